@@ -1,0 +1,19 @@
+# Warnings, sanitizers and asserts for every segue target.
+function(segue_target_options target)
+  target_compile_options(${target} PRIVATE -Wall -Wextra -Wpedantic -Wshadow -Wnon-virtual-dtor -Wcast-align
+                                           -Wnull-dereference -Wdouble-promotion -Wformat=2 -Wimplicit-fallthrough)
+  if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_LESS 13)
+    # GCC 12 reports -Wrestrict false positives inside std::string concatenation (GCC PR 105329).
+    target_compile_options(${target} PRIVATE -Wno-restrict)
+  endif()
+  if(SEGUE_WERROR)
+    target_compile_options(${target} PRIVATE -Werror)
+  endif()
+  if(SEGUE_ASSERTS)
+    target_compile_definitions(${target} PUBLIC SEGUE_ENABLE_ASSERTS)
+  endif()
+  if(SEGUE_SANITIZE)
+    target_compile_options(${target} PUBLIC -fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+    target_link_options(${target} PUBLIC -fsanitize=address,undefined)
+  endif()
+endfunction()

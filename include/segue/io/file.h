@@ -1,0 +1,32 @@
+#pragma once
+// Whole-file access: read-only memory maps for parsing, atomic replacement for writing.
+#include <string>
+#include <string_view>
+
+#include "segue/base/error.h"
+
+namespace segue {
+
+// A read-only view of a whole file, memory-mapped (empty files give an empty view). Move-only.
+class MappedFile {
+ public:
+  static Result<MappedFile> open(const std::string& path);
+  MappedFile() = default;
+  MappedFile(MappedFile&& o) noexcept;
+  MappedFile& operator=(MappedFile&& o) noexcept;
+  MappedFile(const MappedFile&) = delete;
+  MappedFile& operator=(const MappedFile&) = delete;
+  ~MappedFile();
+
+  std::string_view text() const { return {data_, size_}; }
+
+ private:
+  const char* data_ = nullptr;
+  std::size_t size_ = 0;
+};
+
+// Writes `contents` to a temporary file in the same folder, flushes it, then renames it over
+// `path`: readers see the old file or the new one, never a part.
+Status write_file_atomic(const std::string& path, std::string_view contents);
+
+}  // namespace segue

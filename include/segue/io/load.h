@@ -1,0 +1,33 @@
+#pragma once
+// Load any supported motion file into Skeleton + Clip, choosing the reader by extension:
+// .bvh, .asf (skeleton only, zero frames), .amc (with its .asf).
+#include <string>
+#include <vector>
+
+#include "segue/io/bvh.h"
+#include "segue/io/motion.h"
+
+namespace segue {
+
+struct LoadOptions {
+  OffsetMode offset_mode = OffsetMode::Auto;  // BVH position channels vs OFFSET
+  BvhReadOptions bvh;
+  std::string asf_path;                       // for .amc; empty: found beside it (see find_asf_for)
+  double amc_frame_time = 1.0 / 120.0;        // Acclaim files carry no frame rate (CMU: 120 fps)
+};
+
+struct LoadedMotion {
+  Motion motion;
+  std::string format;               // "bvh", "asf" or "asf+amc"
+  std::string skeleton_path;        // the .asf used for an .amc
+  BvhImportInfo bvh;                // BVH only: how position channels were read
+  std::vector<std::string> warnings;
+};
+
+Result<LoadedMotion> load_motion(const std::string& path, const LoadOptions& options = {});
+
+// The ASF beside an AMC: "<dir>/<prefix>.asf" where the AMC is "<prefix>_<trial>.amc" (CMU),
+// else "<dir>/<stem>.asf", else the only .asf in the folder; empty when none is found.
+std::string find_asf_for(const std::string& amc_path);
+
+}  // namespace segue

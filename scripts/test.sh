@@ -1,0 +1,50 @@
+#!/usr/bin/env bash
+# The whole test suite, as README and CI run it:
+#   1. install dependencies (scripts/setup.sh, idempotent)
+#   2. release build with warnings as errors; ctest
+#   3. sanitizer build (ASan + UBSan, asserts on); ctest
+#   4. libFuzzer targets built with clang + sanitizers, SEGUE_FUZZ_SECONDS each (default 60)
+#   5. conformance against three.js and Blender (../shared/checks), a sample of CONFORMANCE_SAMPLE
+#      files (0 = all; default 24 under CI, all otherwise)
+# Set SEGUE_SKIP_SANITIZE=1 / SEGUE_SKIP_FUZZ=1 / SEGUE_SKIP_CONFORMANCE=1 to leave a stage out locally.
+set -euo pipefail
+root=$(cd "$(dirname "$0")/.." && pwd)
+cd "$root"
+jobs=$(nproc)
+
+bash scripts/setup.sh
+
+echo "== release build + tests"
+cmake --preset ci >/dev/null
+cmake --build --preset ci -j "$jobs"
+ctest --preset ci -j "$jobs"
+
+if [ "${SEGUE_SKIP_SANITIZE:-0}" != 1 ]; then
+  echo "== sanitizer build + tests"
+  cmake --preset ci-dev >/dev/null
+  cmake --build --preset ci-dev -j "$jobs"
+  ctest --preset ci-dev -j "$jobs"
+fi
+
+if [ "${SEGUE_SKIP_FUZZ:-0}" != 1 ]; then
+  echo "== fuzzing"
+  cmake --preset fuzz >/dev/null
+  cmake --build --preset fuzz -j "$jobs"
+  secs=${SEGUE_FUZZ_SECONDS:-60}
+  for target in fuzz_bvh fuzz_asf_amc; do
+    corpus=build/fuzz/corpus_$target
+    mkdir -p "$corpus"
+    cp -n fuzz/seeds/$target/* "$corpus"/ 2>/dev/null || true
+    echo "-- $target for ${secs}s"
+    ./build/fuzz/fuzz/$target -max_total_time="$secs" -max_len=65536 -timeout=10 -rss_limit_mb=2048 -print_final_stats=1 "$corpus" 2>&1 | tail -n 12
+  done
+fi
+
+if [ "${SEGUE_SKIP_CONFORMANCE:-0}" != 1 ] && [ -x ../shared/checks/conformance.sh ]; then
+  sample=${CONFORMANCE_SAMPLE:-$([ "${CI:-}" = true ] && echo 24 || echo 0)}
+  echo "== conformance (three.js + Blender), sample=${sample}"
+  args=()
+  [ "$sample" != 0 ] && args=(--sample "$sample")
+  ../shared/checks/conformance.sh "$root/build/ci/segue" "${args[@]}"
+fi
+echo "== all stages passed"

@@ -1,0 +1,87 @@
+#include "segue/io/load.h"
+#include "segue/io/file.h"
+
+#include <algorithm>
+#include <filesystem>
+
+namespace segue {
+
+namespace fs = std::filesystem;
+
+namespace {
+std::string lower_ext(const std::string& path) {
+  std::string e = fs::path(path).extension().string();
+  std::transform(e.begin(), e.end(), e.begin(), [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+  return e;
+}
+}  // namespace
+
+std::string find_asf_for(const std::string& amc_path) {
+  const fs::path p(amc_path);
+  const fs::path dir = p.has_parent_path() ? p.parent_path() : fs::path(".");
+  const std::string stem = p.stem().string();
+  std::error_code ec;
+  std::vector<fs::path> candidates;
+  if (const auto u = stem.find('_'); u != std::string::npos) candidates.push_back(dir / (stem.substr(0, u) + ".asf"));
+  candidates.push_back(dir / (stem + ".asf"));
+  for (const auto& c : candidates)
+    if (fs::is_regular_file(c, ec)) return c.string();
+  std::string only;
+  int count = 0;
+  for (const auto& e : fs::directory_iterator(dir, ec)) {
+    if (lower_ext(e.path().string()) == ".asf") {
+      only = e.path().string();
+      ++count;
+    }
+  }
+  return count == 1 ? only : std::string();
+}
+
+Result<LoadedMotion> load_motion(const std::string& path, const LoadOptions& options) {
+  const std::string ext = lower_ext(path);
+  LoadedMotion out;
+  if (ext == ".asf" || ext == ".amc") {
+    out.skeleton_path = ext == ".asf" ? path : (options.asf_path.empty() ? find_asf_for(path) : options.asf_path);
+    if (out.skeleton_path.empty())
+      return Error{"cannot find the ASF skeleton for this AMC file (looked for <subject>.asf beside it): pass --asf FILE", path};
+    auto asf = read_asf(out.skeleton_path);
+    if (!asf) return asf.error();
+    std::optional<AmcMotion> amc;
+    if (ext == ".amc") {
+      auto a = read_amc(path, *asf);
+      if (!a) return a.error();
+      amc = std::move(a).value();
+    }
+    auto m = motion_from_asf_amc(*asf, amc ? &*amc : nullptr, options.amc_frame_time);
+    if (!m) {
+      Error e = m.error();
+      e.file = path;
+      return e;
+    }
+    out.motion = std::move(m).value();
+    out.format = amc ? "asf+amc" : "asf";
+    return out;
+  }
+  if (ext != ".bvh") {
+    // Sniff: a BVH starts with HIERARCHY whatever its name.
+    auto f = MappedFile::open(path);
+    if (!f) return f.error();
+    const auto t = f->text().substr(0, 64);
+    if (t.find("HIERARCHY") == std::string_view::npos)
+      return Error{"unknown motion format (expected .bvh, .asf or .amc)", path};
+  }
+  auto doc = read_bvh(path, options.bvh, &out.warnings);
+  if (!doc) return doc.error();
+  auto m = motion_from_bvh(*doc, options.offset_mode, &out.bvh);
+  if (!m) {
+    Error e = m.error();
+    e.file = path;
+    return e;
+  }
+  if (out.bvh.ignored_scale) out.warnings.push_back(path + ": scale channels are read but not applied");
+  out.motion = std::move(m).value();
+  out.format = "bvh";
+  return out;
+}
+
+}  // namespace segue

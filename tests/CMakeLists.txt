@@ -1,0 +1,31 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+add_executable(segue_tests
+  test_euler.cpp test_quat.cpp test_skeleton.cpp test_fk.cpp test_bvh_reader.cpp test_bvh_writer.cpp
+  test_bvh_errors.cpp test_motion.cpp test_asf_amc.cpp test_sample.cpp test_shared_data.cpp test_cli.cpp)
+target_link_libraries(segue_tests PRIVATE segue::segue GTest::gtest_main nlohmann_json::nlohmann_json)
+target_compile_definitions(segue_tests PRIVATE
+  SEGUE_FIXTURES="${CMAKE_CURRENT_SOURCE_DIR}/fixtures"
+  SEGUE_SHARED_DATA="${PROJECT_SOURCE_DIR}/../shared/data/mocap"
+  SEGUE_CLI="$<TARGET_FILE:segue>")
+segue_target_options(segue_tests)
+add_dependencies(segue_tests segue)
+find_package(assimp QUIET)
+if(assimp_FOUND)
+  target_sources(segue_tests PRIVATE test_assimp.cpp)
+  target_link_libraries(segue_tests PRIVATE assimp::assimp)
+endif()
+gtest_discover_tests(segue_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+
+# Every public header compiles on its own.
+file(GLOB_RECURSE SEGUE_PUBLIC_HEADERS RELATIVE ${PROJECT_SOURCE_DIR}/include ${PROJECT_SOURCE_DIR}/include/segue/*.h)
+set(SELF_CONTAINED_SOURCES)
+foreach(h ${SEGUE_PUBLIC_HEADERS})
+  string(MAKE_C_IDENTIFIER ${h} id)
+  set(src ${CMAKE_CURRENT_BINARY_DIR}/self_contained/${id}.cpp)
+  file(GENERATE OUTPUT ${src} CONTENT "#include \"${h}\"\n#include \"${h}\"\n")
+  list(APPEND SELF_CONTAINED_SOURCES ${src})
+endforeach()
+add_library(segue_header_check OBJECT ${SELF_CONTAINED_SOURCES})
+target_link_libraries(segue_header_check PRIVATE segue::segue)
+segue_target_options(segue_header_check)

@@ -1,0 +1,79 @@
+// The segue command: exit codes, --json, convert and sample.
+#include <nlohmann/json.hpp>
+#include <fstream>
+#include <sstream>
+
+#include "segue/io/bvh.h"
+#include "test_util.h"
+
+namespace {
+struct CliRun {
+  int code;
+  std::string out, err;
+};
+CliRun run(const std::string& args) {
+  const std::string dir = ::testing::TempDir();
+  const std::string o = dir + "/cli_out.txt", e = dir + "/cli_err.txt";
+  const std::string cmd = std::string(SEGUE_CLI) + " " + args + " >" + o + " 2>" + e;
+  const int status = std::system(cmd.c_str());
+  auto slurp = [](const std::string& p) {
+    std::ifstream in(p);
+    std::stringstream ss;
+    ss << in.rdbuf();
+    return ss.str();
+  };
+  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, slurp(o), slurp(e)};
+}
+}  // namespace
+
+TEST(Cli, UsageErrorsExitOne) {
+  EXPECT_EQ(run("").code, 1);
+  EXPECT_EQ(run("frobnicate").code, 1);
+  EXPECT_EQ(run("convert").code, 1);
+  EXPECT_EQ(run("info --help").code, 0);
+  EXPECT_EQ(run("convert " + segue::test::fixture("good/tiny.asf") + " x.bvh --rotation-order QQQ").code, 1);
+}
+
+TEST(Cli, BadInputExitsTwoWithFileAndLine) {
+  const CliRun r = run("info " + segue::test::fixture("bad/27_too_few_values.bvh"));
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("27_too_few_values.bvh:20:24:"), std::string::npos) << r.err;
+}
+
+TEST(Cli, SampleInfoJsonAndConvert) {
+  const std::string dir = ::testing::TempDir() + "/segue_cli_samples";
+  std::filesystem::remove_all(dir);
+  ASSERT_EQ(run("sample " + dir).code, 0);
+  for (const char* n : {"walk", "run", "walk_turn_left", "walk_turn_right", "idle"}) EXPECT_TRUE(std::filesystem::exists(dir + "/" + n + ".bvh")) << n;
+
+  const CliRun info = run("info --json " + dir + "/walk.bvh " + dir + "/run.bvh");
+  ASSERT_EQ(info.code, 0) << info.err;
+  const auto j = nlohmann::json::parse(info.out);
+  ASSERT_EQ(j.size(), 2u);
+  EXPECT_EQ(j[0]["joints"], 21);
+  EXPECT_EQ(j[0]["frames"], 240);
+  EXPECT_EQ(j[0]["root"], "Hips");
+  EXPECT_EQ(j[0]["signature"], j[1]["signature"]);  // same skeleton
+  EXPECT_NEAR(j[0]["fps"].get<double>(), 30.0, 1e-9);
+  EXPECT_EQ(j[0]["offset_mode"], "replace");
+
+  const std::string out = dir + "/walk_60.bvh";
+  const CliRun conv = run("convert " + dir + "/walk.bvh " + out + " --fps 60 --rotation-order XYZ --frames 10:-10 --scale 0.01");
+  ASSERT_EQ(conv.code, 0) << conv.err;
+  auto d = segue::read_bvh(out);
+  ASSERT_TRUE(d.ok());
+  EXPECT_EQ(d->num_frames, 439);  // 220 frames at 30 fps span 7.3 s: 439 frames at 60 fps
+  EXPECT_NEAR(d->frame_time, 1.0 / 60, 1e-15);
+  EXPECT_EQ(d->joints[1].channels.euler_order(), segue::EulerOrder::XYZ);
+  EXPECT_NEAR(d->joints[1].offset.y, 0.10, 1e-12);  // Spine, scaled from cm to m
+}
+
+TEST(Cli, ConvertAmcFindsItsSkeleton) {
+  const std::string out = ::testing::TempDir() + "/tiny_from_amc.bvh";
+  const CliRun r = run("convert " + segue::test::fixture("good/tiny_01.amc") + " " + out);
+  ASSERT_EQ(r.code, 0) << r.err;
+  auto d = segue::read_bvh(out);
+  ASSERT_TRUE(d.ok());
+  EXPECT_EQ(d->num_frames, 3);
+  EXPECT_NEAR(d->frame_time, 1.0 / 120, 1e-15);
+}

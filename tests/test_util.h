@@ -1,0 +1,43 @@
+#pragma once
+// Helpers shared by the tests: fixture paths, the shared data folder, quaternion comparison.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <map>
+#include <optional>
+
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "segue/math/quat.h"
+
+namespace segue::test {
+
+inline std::string fixture(const std::string& rel) { return std::string(SEGUE_FIXTURES) + "/" + rel; }
+
+// The shared real-data folder, or empty when it is absent (tests then GTEST_SKIP()).
+inline std::string shared_data() {
+  std::error_code ec;
+  return std::filesystem::is_directory(SEGUE_SHARED_DATA, ec) ? std::string(SEGUE_SHARED_DATA) : std::string();
+}
+
+inline std::vector<std::string> shared_files(const std::string& ext, bool include_malformed = false) {
+  std::vector<std::string> out;
+  const std::string root = shared_data();
+  if (root.empty()) return out;
+  for (const auto& e : std::filesystem::recursive_directory_iterator(root)) {
+    if (!e.is_regular_file() || e.path().extension() != ext) continue;
+    const bool bad = e.path().string().find("/malformed/") != std::string::npos;
+    if (bad == include_malformed) out.push_back(e.path().string());
+  }
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
+// Angle (radians) between two rotations, q and -q equal.
+inline double rot_diff(const Quat& a, const Quat& b) { return quat_angle_between(a, b); }
+
+}  // namespace segue::test
