@@ -66,7 +66,7 @@ TEST(BvhErrors, EveryFixtureIsRefusedWithFileLineColumnAndWhatWasExpected) {
       if (c.column) {
         EXPECT_EQ(e.column, c.column) << c.file << ": " << e.to_string();
       }
-      EXPECT_NE(e.to_string().find(":" + std::to_string(c.line) + ":"), std::string::npos);
+      EXPECT_NE(e.to_string().find(": line " + std::to_string(c.line)), std::string::npos);
     }
   }
 }

@@ -37,7 +37,7 @@ TEST(Cli, UsageErrorsExitOne) {
 TEST(Cli, BadInputExitsTwoWithFileAndLine) {
   const CliRun r = run("info " + segue::test::fixture("bad/27_too_few_values.bvh"));
   EXPECT_EQ(r.code, 2);
-  EXPECT_NE(r.err.find("27_too_few_values.bvh:20:24:"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("27_too_few_values.bvh: line 20, column 24: frame 2"), std::string::npos) << r.err;
 }
 
 TEST(Cli, SampleInfoJsonAndConvert) {

@@ -6,13 +6,13 @@
 namespace segue {
 
 std::string Error::to_string() const {
-  std::string s;
-  if (!file.empty()) s += file + ":";
+  // "file: line 12, column 5: message": the words make the position plain to read and to grep.
+  std::string s = file;
   if (line > 0) {
-    s += std::to_string(line) + ":";
-    if (column > 0) s += std::to_string(column) + ":";
+    s += (s.empty() ? "line " : ": line ") + std::to_string(line);
+    if (column > 0) s += ", column " + std::to_string(column);
   }
-  if (!s.empty()) s += " ";
+  if (!s.empty()) s += ": ";
   s += message;
   return s;
 }

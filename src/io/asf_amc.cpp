@@ -223,6 +223,7 @@ class AsfParser {
         if (iequals(k, "id")) {
           double v = 0;
           if (auto s = number(1, v, "id" + who); !s) return s;
+          if (!(v >= -1e9 && v <= 1e9)) return in_.error("bone id out of range" + who, w_[1].column);
           b.id = static_cast<int>(v);
         } else if (iequals(k, "name")) {
           if (w_.size() < 2) return in_.error("expected a bone name after 'name'", w_[0].column);

@@ -125,7 +125,7 @@ class HierarchyParser {
         c_.skip_space();
         continue;
       }
-      if (iequals(w, "MOTION")) break;
+      if (iequals(w, "MOTION") && roots > 0) break;
       c_.set_pos(save);
       return c_.error(std::string(roots == 0 ? "expected ROOT after HIERARCHY" : "expected ROOT or MOTION after the hierarchy") +
                       ", found " + show(w));
@@ -163,6 +163,8 @@ class HierarchyParser {
       while (!name.empty() && (name.back() == ' ' || name.back() == '\t')) name.remove_suffix(1);
     }
     if (name.empty()) return c_.error(std::string("expected a joint name after ") + keyword);
+    if (name.find_first_of("{}") != std::string_view::npos)
+      return c_.error(std::string("a joint name cannot contain '{' or '}': ") + show(name));
     BvhJoint j;
     j.name = std::string(name);
     j.parent = parent;
@@ -484,7 +486,7 @@ Status parse_motion_data(Cursor& c, BvhDocument& d, const BvhReadOptions& opt, i
   if (found != d.num_frames) {
     const std::string m = "frame count mismatch: 'Frames:' says " + std::to_string(d.num_frames) + " but the motion section has " + std::to_string(found) + " data lines";
     if (!opt.accept_frame_count_mismatch) return c.error_at(m, frames_line, 1);
-    if (warnings) warnings->push_back(std::string(c.file()) + ":" + std::to_string(frames_line) + ": " + m + "; using " + std::to_string(found));
+    if (warnings) warnings->push_back(Error(m, std::string(c.file()), frames_line).to_string() + "; using " + std::to_string(found));
     if (found > 2000000000LL) return c.error_at("too many frames", frames_line, 1);
     d.num_frames = static_cast<int>(found);
   }

@@ -21,7 +21,7 @@ struct Error {
   int line = 0;
   int column = 0;
 
-  // "file:line:column: message" (parts that are unknown are left out).
+  // "file: line L, column C: message" (parts that are unknown are left out).
   std::string to_string() const;
 };
 
