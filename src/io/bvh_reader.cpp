@@ -341,7 +341,7 @@ struct ChunkError {
 struct Chunk {
   const char* begin = nullptr;
   const char* end = nullptr;
-  std::vector<double> values;
+  BigVector<double> values;
   long long frames = 0;
   ChunkError error;
 };
@@ -349,7 +349,7 @@ struct Chunk {
 inline bool is_blank(char c) { return c == ' ' || c == '\t' || c == '\f' || c == '\v'; }
 inline bool is_space_or_eol(char c) { return is_blank(c) || c == '\n' || c == '\r'; }
 
-void parse_chunk(Chunk& ch, int channels, std::vector<double>& out) {
+void parse_chunk(Chunk& ch, int channels, BigVector<double>& out) {
   const char* p = ch.begin;
   const char* const end = ch.end;
   std::size_t used = 0;
@@ -480,7 +480,7 @@ Status parse_motion_data(Cursor& c, BvhDocument& d, const BvhReadOptions& opt, i
     d.values.resize(static_cast<std::size_t>(chunks[0].frames) * static_cast<std::size_t>(C));
     chunks[0].frames += chunks[t].frames;
     d.values.insert(d.values.end(), chunks[t].values.begin(), chunks[t].values.end());
-    std::vector<double>().swap(chunks[t].values);
+    BigVector<double>().swap(chunks[t].values);
   }
   const long long found = before;
   if (found != d.num_frames) {

@@ -1,5 +1,7 @@
 #include <cmath>
 
+#include "segue/base/parallel.h"
+
 #include "segue/io/motion.h"
 
 namespace segue {
@@ -87,28 +89,31 @@ Result<Motion> motion_from_bvh(const BvhDocument& doc, OffsetMode mode, BvhImpor
 
   const int nj = static_cast<int>(doc.joints.size());
   Clip clip(nj, doc.num_frames, doc.frame_time);
-  for (int f = 0; f < doc.num_frames; ++f) {
-    const double* v = doc.frame(f);
-    Quat* rot = clip.rotations(f).data();
-    Vec3* pos = clip.translations(f).data();
-    for (int ji = 0; ji < nj; ++ji) {
-      const BvhJoint& j = doc.joints[static_cast<std::size_t>(ji)];
-      Vec3 t = j.offset;
-      Quat q = quat_identity();
-      const double* jv = v + j.first_channel;
-      for (int c = 0; c < j.channels.count; ++c) {
-        const Channel ch = j.channels[c];
-        if (is_rotation(ch)) {
-          q = q * quat_from_axis_index(channel_axis(ch), deg_to_rad(jv[c]));
-        } else if (is_position(ch)) {
-          const int a = channel_axis(ch);
-          t[a] = mode == OffsetMode::Add ? j.offset[a] + jv[c] : jv[c];
+  // Frames are independent: convert them in parallel blocks (sin/cos per channel dominate).
+  parallel_for(0, doc.num_frames, 256, 0, [&](long long first, long long last) {
+    for (int f = static_cast<int>(first); f < static_cast<int>(last); ++f) {
+      const double* v = doc.frame(f);
+      Quat* rot = clip.rotations(f).data();
+      Vec3* pos = clip.translations(f).data();
+      for (int ji = 0; ji < nj; ++ji) {
+        const BvhJoint& j = doc.joints[static_cast<std::size_t>(ji)];
+        Vec3 t = j.offset;
+        Quat q = quat_identity();
+        const double* jv = v + j.first_channel;
+        for (int c = 0; c < j.channels.count; ++c) {
+          const Channel ch = j.channels[c];
+          if (is_rotation(ch)) {
+            q = q * quat_from_axis_index(channel_axis(ch), deg_to_rad(jv[c]));
+          } else if (is_position(ch)) {
+            const int a = channel_axis(ch);
+            t[a] = mode == OffsetMode::Add ? j.offset[a] + jv[c] : jv[c];
+          }
         }
+        rot[ji] = q;
+        pos[ji] = t;
       }
-      rot[ji] = q;
-      pos[ji] = t;
     }
-  }
+  });
   if (info) {
     info->offset_mode = mode;
     info->reason = reason;

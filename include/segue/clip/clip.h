@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "segue/base/assert.h"
+#include "segue/base/big_buffer.h"
 #include "segue/math/quat.h"
 
 namespace segue {
@@ -43,8 +44,8 @@ class Clip {
   int num_joints_ = 0;
   int num_frames_ = 0;
   double frame_time_ = 1.0 / 30.0;
-  std::vector<Quat> rot_;
-  std::vector<Vec3> pos_;
+  BigVector<Quat> rot_;
+  BigVector<Vec3> pos_;
 };
 
 }  // namespace segue

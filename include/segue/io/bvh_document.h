@@ -4,6 +4,7 @@
 #include <string>
 #include <vector>
 
+#include "segue/base/big_buffer.h"
 #include "segue/math/vec3.h"
 #include "segue/skeleton/channels.h"
 
@@ -29,7 +30,7 @@ struct BvhDocument {
   int num_channels = 0;          // values per frame
   int num_frames = 0;
   double frame_time = 0;         // seconds
-  std::vector<double> values;    // num_frames x num_channels, frame-major, as in the file
+  BigVector<double> values;      // num_frames x num_channels, frame-major, as in the file
 
   const double* frame(int f) const { return values.data() + static_cast<std::size_t>(f) * static_cast<std::size_t>(num_channels); }
 };

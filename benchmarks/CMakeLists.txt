@@ -1,0 +1,6 @@
+find_package(benchmark REQUIRED)
+find_package(assimp REQUIRED)
+add_executable(segue_bench_parse bench_parse.cpp)
+target_link_libraries(segue_bench_parse PRIVATE segue::segue benchmark::benchmark assimp::assimp)
+target_compile_definitions(segue_bench_parse PRIVATE SEGUE_SHARED_DATA="${PROJECT_SOURCE_DIR}/../shared/data/mocap")
+segue_target_options(segue_bench_parse)
