@@ -1,0 +1,26 @@
+#!/usr/bin/env bash
+# The main job on segue's own sample data: install, build (release), write the built-in sample
+# motions, inspect them, and convert them (rotation order change, resampling, scaling), checking
+# that the converted files read back. Output goes to out/demo/ (or $1).
+set -euo pipefail
+root=$(cd "$(dirname "$0")/.." && pwd)
+cd "$root"
+out=${1:-out/demo}
+SEGUE_SETUP_MINIMAL=${SEGUE_SETUP_MINIMAL:-0} bash scripts/setup.sh
+cmake --preset release >/dev/null
+cmake --build --preset release -j "$(nproc)" --target segue
+segue=build/release/segue
+
+mkdir -p "$out/samples" "$out/converted"
+echo "== built-in sample motions"
+$segue sample "$out/samples"
+echo "== what they hold"
+$segue info "$out/samples/walk.bvh"
+$segue info --json "$out"/samples/*.bvh >"$out/samples.json"
+echo "== conversions"
+for f in "$out"/samples/*.bvh; do
+  name=$(basename "$f" .bvh)
+  $segue convert "$f" "$out/converted/${name}_xyz_60fps_m.bvh" --rotation-order XYZ --fps 60 --scale 0.01
+done
+$segue info "$out/converted/walk_xyz_60fps_m.bvh"
+echo "== done: $out/samples (BVH), $out/converted (BVH), $out/samples.json"
