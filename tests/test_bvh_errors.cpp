@@ -26,7 +26,7 @@ const Case kCases[] = {
     {"10_joint_before_offset.bvh", "expected OFFSET before JOINT in joint 'Hips'", 5, 2},
     {"11_unknown_keyword.bvh", "expected JOINT, End Site or '}' in joint 'Spine', found 'LIMITS'", 10, 3},
     {"12_truncated_hierarchy.bvh", "unexpected end of file in joint 'Spine': expected '}'", 10, 1},
-    {"13_close_without_offset.bvh", "expected OFFSET before '}' in joint 'Spine'", 8, 3},
+    {"13_close_without_offset.bvh", "expected OFFSET before '}' in joint 'Spine'", 8, 2},
     {"14_bad_channel_count.bvh", "expected a channel count after CHANNELS in joint 'Spine', found 'three'", 9, 12},
     {"15_too_many_channels.bvh", "CHANNELS 12 in joint 'Spine': at most 9 channels", 9, 12},
     {"16_bad_channel_name.bvh", "expected channel 2 of 3 in joint 'Spine' (Xposition ... Zrotation), found 'Xrot'", 9, 24},

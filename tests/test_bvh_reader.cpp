@@ -203,3 +203,16 @@ TEST(BvhReader, AcceptFrameCountMismatchWithWarning) {
   ASSERT_EQ(warnings.size(), 1u);
   EXPECT_NE(warnings[0].find("says 5"), std::string::npos);
 }
+
+TEST(BvhReader, DeepNestingDoesNotExhaustTheStack) {
+  // 50,000 nested joints: the hierarchy parser keeps its own stack.
+  std::string t = "HIERARCHY\nROOT J0\n{\nOFFSET 0 0 0\nCHANNELS 1 Xrotation\n";
+  const int depth = 50000;
+  for (int i = 1; i < depth; ++i) t += "JOINT J" + std::to_string(i) + "\n{\nOFFSET 0 1 0\n";
+  for (int i = 0; i < depth; ++i) t += "}\n";
+  t += "MOTION\nFrames: 1\nFrame Time: 0.01\n7\n";
+  const BvhDocument d = parse_ok(t);
+  EXPECT_EQ(d.joints.size(), static_cast<std::size_t>(depth));
+  EXPECT_EQ(d.joints.back().parent, depth - 2);
+  EXPECT_FALSE(write_bvh(d).empty());
+}

@@ -153,8 +153,8 @@ class HierarchyParser {
     return Ok{};
   }
 
-  // After "ROOT"/"JOINT": name, '{', body, '}'.
-  Status joint(int parent, const char* keyword) {
+  // After "ROOT"/"JOINT": the name and '{'; pushes the new joint on the open stack.
+  Status open_joint(int parent, const char* keyword) {
     std::string_view name = c_.rest_of_line();
     bool brace_on_line = false;
     if (!name.empty() && name.back() == '{') {  // "JOINT Hips {"
@@ -165,13 +165,12 @@ class HierarchyParser {
     if (name.empty()) return c_.error(std::string("expected a joint name after ") + keyword);
     if (name.find_first_of("{}") != std::string_view::npos)
       return c_.error(std::string("a joint name cannot contain '{' or '}': ") + show(name));
+    if (d_.joints.size() >= 100000) return c_.error("more than 100000 joints: not a skeleton");
     BvhJoint j;
     j.name = std::string(name);
     j.parent = parent;
     j.first_channel = d_.num_channels;
     d_.joints.push_back(std::move(j));
-    const int self = static_cast<int>(d_.joints.size()) - 1;
-    if (d_.joints.size() > 100000) return c_.error("more than 100000 joints: not a skeleton");
     if (!brace_on_line) {
       c_.skip_space();
       const char* save = c_.pos();
@@ -181,39 +180,51 @@ class HierarchyParser {
         return c_.error("expected '{' after " + std::string(keyword) + " '" + std::string(name) + "', found " + show(w));
       }
     }
-    bool have_offset = false, have_channels = false, have_children = false;
-    while (true) {
+    open_.push_back({static_cast<int>(d_.joints.size()) - 1});
+    return Ok{};
+  }
+
+  // A ROOT block and everything inside it. Iterative (an explicit stack of open joints), so a
+  // file's nesting depth cannot exhaust the call stack.
+  Status joint(int parent, const char* keyword) {
+    if (auto s = open_joint(parent, keyword); !s) return s;
+    while (!open_.empty()) {
+      Open& top = open_.back();
+      const int self = top.joint;
       c_.skip_space();
       const char* save = c_.pos();
       const int wl = c_.line(), wc = c_.column();
       std::string_view w = c_.word();
-      if (w == "}") break;
-      if (iequals(w, "OFFSET")) {
-        if (have_offset) return c_.error_at("a second OFFSET" + joint_ref(self), wl, wc);
+      if (w == "}") {
+        if (!top.have_offset) return c_.error_at("expected OFFSET before '}'" + joint_ref(self), wl, wc);
+        open_.pop_back();
+      } else if (iequals(w, "OFFSET")) {
+        if (top.have_offset) return c_.error_at("a second OFFSET" + joint_ref(self), wl, wc);
         Vec3 o;
         if (auto s = read_offset(o, self); !s) return s;
         d_.joints[static_cast<std::size_t>(self)].offset = o;
-        have_offset = true;
+        top.have_offset = true;
       } else if (iequals(w, "CHANNELS")) {
-        if (have_channels) return c_.error_at("a second CHANNELS" + joint_ref(self), wl, wc);
+        if (top.have_channels) return c_.error_at("a second CHANNELS" + joint_ref(self), wl, wc);
         if (auto s = channels(self); !s) return s;
-        have_channels = true;
+        top.have_channels = true;
       } else if (iequals(w, "JOINT")) {
-        if (!have_offset) return c_.error_at("expected OFFSET before JOINT" + joint_ref(self), wl, wc);
-        have_children = true;
-        if (auto s = joint(self, "JOINT"); !s) return s;
+        if (!top.have_offset) return c_.error_at("expected OFFSET before JOINT" + joint_ref(self), wl, wc);
+        top.have_children = true;
+        if (auto s = open_joint(self, "JOINT"); !s) return s;  // may reallocate open_: `top` is not used after
       } else if (iequals(w, "End")) {
-        if (!have_offset) return c_.error_at("expected OFFSET before End Site" + joint_ref(self), wl, wc);
+        if (!top.have_offset) return c_.error_at("expected OFFSET before End Site" + joint_ref(self), wl, wc);
+        top.have_children = true;
         if (auto s = end_site(self); !s) return s;
-        have_children = true;
       } else {
         c_.set_pos(save);
         if (w.empty()) return c_.error("unexpected end of file" + joint_ref(self) + ": expected '}'");
-        std::string expected = !have_offset ? "OFFSET" : (!have_channels && !have_children) ? "CHANNELS, JOINT, End Site or '}'" : "JOINT, End Site or '}'";
+        const std::string expected = !top.have_offset ? "OFFSET"
+                                     : (!top.have_channels && !top.have_children) ? "CHANNELS, JOINT, End Site or '}'"
+                                                                                 : "JOINT, End Site or '}'";
         return c_.error("expected " + expected + joint_ref(self) + ", found " + show(w));
       }
     }
-    if (!have_offset) return c_.error("expected OFFSET before '}'" + joint_ref(self));
     return Ok{};
   }
 
@@ -272,8 +283,13 @@ class HierarchyParser {
     return Ok{};
   }
 
+  struct Open {
+    int joint;
+    bool have_offset = false, have_channels = false, have_children = false;
+  };
   Cursor& c_;
   BvhDocument& d_;
+  std::vector<Open> open_;
 };
 
 // ---- 3. motion header ---------------------------------------------------------------------------
