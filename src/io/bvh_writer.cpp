@@ -7,7 +7,8 @@
 namespace segue {
 
 namespace {
-void indent(std::string& out, int depth) { out.append(static_cast<std::size_t>(depth), '\t'); }
+// Indentation is capped: readers ignore it, and a deeply nested file must not grow quadratically.
+void indent(std::string& out, int depth) { out.append(static_cast<std::size_t>(std::min(depth, 32)), '\t'); }
 void offset_line(std::string& out, int depth, Vec3 o) {
   indent(out, depth);
   out += "OFFSET ";
