@@ -37,9 +37,13 @@ segue_library(segue_anim SOURCES src/skeleton/channels.cpp src/skeleton/skeleton
                                  src/clip/fk.cpp src/clip/edit.cpp DEPS segue_math)
 segue_library(segue_io SOURCES src/io/file.cpp src/io/bvh_reader.cpp src/io/bvh_writer.cpp src/io/motion_bvh.cpp
                                src/io/asf_amc.cpp src/io/motion_asf.cpp src/io/load.cpp DEPS segue_anim Threads::Threads)
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+segue_library(segue_retarget SOURCES src/retarget/names.cpp src/retarget/definition.cpp src/retarget/joint_map.cpp
+                                     src/retarget/retarget.cpp DEPS segue_io nlohmann_json::nlohmann_json)
+target_compile_definitions(segue_retarget PRIVATE SEGUE_SOURCE_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data")
 segue_library(segue_sample SOURCES src/sample/locomotion.cpp DEPS segue_io)
 add_library(segue::segue INTERFACE IMPORTED)
-set_property(TARGET segue::segue PROPERTY INTERFACE_LINK_LIBRARIES segue_sample)
+set_property(TARGET segue::segue PROPERTY INTERFACE_LINK_LIBRARIES segue_sample segue_retarget)
 
 # ---- apps ------------------------------------------------------------------------------------------
 add_executable(segue apps/cli/main.cpp apps/cli/progress.cpp)

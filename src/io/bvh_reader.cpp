@@ -458,7 +458,10 @@ Status parse_motion_data(Cursor& c, BvhDocument& d, const BvhReadOptions& opt, i
     at = ch.end;
   }
   // Chunk 0 fills d.values directly (sized from the header); the others fill their own buffers.
-  d.values.assign(static_cast<std::size_t>(d.num_frames) * static_cast<std::size_t>(C), 0.0);
+  // The header's frame count is a claim, not a fact: never allocate more frames than the bytes
+  // left could hold (each value takes at least a digit and a separator).
+  const std::size_t most = len / (2 * static_cast<std::size_t>(C)) + 1;
+  d.values.assign(std::min(static_cast<std::size_t>(d.num_frames), most) * static_cast<std::size_t>(C), 0.0);
   if (threads == 1) {
     parse_chunk(chunks[0], C, d.values);
   } else {

@@ -1,0 +1,61 @@
+#pragma once
+// Retargeting a clip onto another skeleton, both ways of the seed project:
+//   Align   the target keeps its own rest pose (e.g. the canonical T-pose); every mapped bone is
+//           turned, each frame, to point where the source bone points (per-joint rotation offsets
+//           with quaternions; twist follows the source); root translation scaled by leg length.
+//   Lengths the source's joint angles and rest directions are kept and only the bone lengths
+//           become the target's.
+// Unmapped target joints keep their rest orientation (identity local rotation); unmapped source
+// joints are folded into their mapped ancestors.
+#include <string>
+#include <vector>
+
+#include "segue/base/error.h"
+#include "segue/clip/clip.h"
+#include "segue/retarget/definition.h"
+#include "segue/retarget/joint_map.h"
+#include "segue/skeleton/skeleton.h"
+
+namespace segue {
+
+enum class RetargetMethod : std::uint8_t { Align, Lengths };
+
+// Which source joint drives each target joint, and how each target bone is aimed.
+struct RetargetPlan {
+  std::vector<int> source_of;  // per target joint: source joint, or -1
+  std::vector<int> aim;        // per target joint: the mapped descendant its bone points at (through unmapped joints), or -1
+  std::vector<int> second;     // per target joint: a second mapped descendant (orients joints with several limbs), or -1
+  std::vector<int> leg;        // target joints along one leg, for the root scale (may be empty: scale 1)
+};
+
+// `source_of[t]` for every target joint; `preferred_aim[t]` (may be empty) names the descendant a
+// joint should aim at when it has several (the definition's "aim": Hips -> Spine).
+RetargetPlan plan_retarget(const Skeleton& target, std::vector<int> source_of, const std::vector<int>& preferred_aim, std::vector<int> leg);
+
+// The plan for a definition target, from map_joints(source, ..., def).
+RetargetPlan plan_onto_definition(const SkeletonDefinition& def, const JointMap& source_map);
+// The plan for an arbitrary target skeleton, both mapped onto the same definition.
+RetargetPlan plan_between(const SkeletonDefinition& def, const JointMap& source_map, const Skeleton& target, const JointMap& target_map);
+
+struct BoneFidelity {
+  std::string joint;           // target joint whose bone (toward its aim) is measured
+  double mean_deg = 0, max_deg = 0;
+};
+struct RetargetReport {
+  double scale = 1;            // root translation scale (target leg length / source leg length)
+  int mapped = 0, target_joints = 0, source_joints = 0;
+  std::vector<BoneFidelity> bones;  // world bone direction vs the source's, every frame
+  double max_deg = 0, mean_deg = 0;
+};
+
+struct Retargeted {
+  Skeleton skeleton;
+  Clip clip;
+  RetargetReport report;
+};
+
+// `measure` computes the report's bone fidelity (an FK pass over the output; skip for speed).
+Result<Retargeted> retarget(const Skeleton& source, const Clip& clip, const Skeleton& target, const RetargetPlan& plan,
+                            RetargetMethod method = RetargetMethod::Align, bool measure = true);
+
+}  // namespace segue
