@@ -27,6 +27,15 @@ TEST(Skeleton, RejectsEndSiteBeforeItsParent) {
   EXPECT_FALSE(b.build().ok());
 }
 
+TEST(Skeleton, RejectsEndSiteOutsideItsParentsBlock) {
+  SkeletonBuilder b;
+  b.add_joint("root", -1, {});
+  b.add_joint("a", 0, {});
+  b.add_joint("b", 0, {});  // sibling of a: a's block is closed before b opens
+  b.add_end_site(1, {}, 3);
+  EXPECT_FALSE(b.build().ok());
+}
+
 TEST(Skeleton, AccessorsAndFind) {
   SkeletonBuilder b;
   const int r = b.add_joint("Hips", -1, {0, 90, 0}, layout_position_rotation(EulerOrder::ZXY));

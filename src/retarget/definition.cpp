@@ -17,19 +17,22 @@ int SkeletonDefinition::find(std::string_view n) const {
 
 Skeleton SkeletonDefinition::skeleton() const {
   SkeletonBuilder b;
-  std::vector<std::vector<std::pair<int, Vec3>>> sites(joints.size());
-  for (const auto& [p, o] : end_sites) sites[static_cast<std::size_t>(p)].push_back({p, o});
-  // Joints are declared parents-first; end sites go right after their joint's subtree would be
-  // ambiguous for writers, so they are attached after all joints (slot = joint count) when the
-  // joint has children, or right after the joint when it is a leaf.
-  std::vector<int> children(joints.size(), 0);
   for (const auto& j : joints)
-    if (j.parent >= 0) ++children[static_cast<std::size_t>(j.parent)];
-  for (std::size_t i = 0; i < joints.size(); ++i) {
-    const auto& j = joints[i];
     b.add_joint(j.name, j.parent, j.offset, j.parent < 0 ? layout_position_rotation(EulerOrder::ZXY) : layout_rotation(EulerOrder::ZXY));
+  // An end site goes right after its joint's subtree (joints are declared depth first).
+  std::vector<std::pair<int, std::pair<int, Vec3>>> sites;
+  for (const auto& [p, o] : end_sites) {
+    int last = p;
+    for (int k = p + 1; k < static_cast<int>(joints.size()); ++k) {
+      int a = joints[static_cast<std::size_t>(k)].parent;
+      while (a >= 0 && a != p) a = joints[static_cast<std::size_t>(a)].parent;
+      if (a != p) break;
+      last = k;
+    }
+    sites.push_back({last + 1, {p, o}});
   }
-  for (const auto& [p, o] : end_sites) b.add_end_site(p, o, static_cast<int>(joints.size()));
+  std::stable_sort(sites.begin(), sites.end(), [](const auto& x, const auto& y) { return x.first < y.first; });
+  for (const auto& [slot, po] : sites) b.add_end_site(po.first, po.second, slot);
   return std::move(b.build()).value();  // validated when the definition was parsed
 }
 

@@ -102,7 +102,8 @@ Result<JointMap> map_joints(const Skeleton& src, const Clip* pose, const Skeleto
         const bool full = n.full == jd.synonyms[k];
         const bool base = n.side == jd.side && n.base == jd.synonyms[k];
         if (full || base) {
-          cands.push_back({static_cast<int>(k) * 2 + (full ? 0 : 1), d, s});
+          // An exact full-name match outranks any side-and-base match.
+          cands.push_back({full ? static_cast<int>(k) * 2 : 1000 + static_cast<int>(k) * 2, d, s});
           break;
         }
       }
@@ -118,7 +119,7 @@ Result<JointMap> map_joints(const Skeleton& src, const Clip* pose, const Skeleto
       if (cands[k].d == c.d && !taken[static_cast<std::size_t>(cands[k].s)])
         m.warnings.push_back("ambiguous: '" + src.name(c.s) + "' and '" + src.name(cands[k].s) + "' both match '" + def.joints[static_cast<std::size_t>(c.d)].name +
                              "'; took '" + src.name(c.s) + "'");
-    const int k = c.rank / 2;
+    const int k = (c.rank % 1000) / 2;
     mj = {c.s, k == 0 ? MapMethod::Name : MapMethod::Synonym, k == 0 ? 1.0 : std::max(0.5, 0.95 - 0.05 * k)};
     taken[static_cast<std::size_t>(c.s)] = true;
   }

@@ -66,6 +66,13 @@ Result<Skeleton> SkeletonBuilder::build() {
     if (e.parent < 0 || e.parent >= s.num_joints()) return Error{"an end site has no valid parent joint"};
     if (e.slot <= e.parent || e.slot < last_slot || e.slot > s.num_joints())
       return Error{"end sites must follow their parent joint in declaration order"};
+    // Every joint declared between the parent and the end site must be inside the parent's
+    // subtree, or a writer would have closed the parent's block already.
+    for (int k = e.parent + 1; k < e.slot; ++k) {
+      int a = s.parent(k);
+      while (a > e.parent) a = s.parent(a);
+      if (a != e.parent) return Error{"the end site of joint '" + s.name(e.parent) + "' is declared after joints outside its subtree"};
+    }
     last_slot = e.slot;
   }
   return s;
