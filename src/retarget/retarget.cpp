@@ -34,7 +34,8 @@ bool independent(Vec3 a, Vec3 b) { return length(cross(normalize(a), normalize(b
 
 }  // namespace
 
-RetargetPlan plan_retarget(const Skeleton& target, std::vector<int> source_of, const std::vector<int>& preferred_aim, std::vector<int> leg) {
+RetargetPlan plan_retarget(const Skeleton& target, std::vector<int> source_of, const std::vector<int>& preferred_aim, std::vector<int> leg,
+                           const std::vector<int>& key) {
   const int n = target.num_joints();
   RetargetPlan p;
   p.source_of = std::move(source_of);
@@ -62,6 +63,8 @@ RetargetPlan plan_retarget(const Skeleton& target, std::vector<int> source_of, c
     }
     p.aim[static_cast<std::size_t>(j)] = aim;
     const Vec3 av = rest_path(target, j, aim);
+    if (!key.empty())
+      std::stable_sort(f.begin(), f.end(), [&key](int a, int b) { return key[static_cast<std::size_t>(a)] < key[static_cast<std::size_t>(b)]; });
     for (int c : f)
       if (c != aim && independent(av, rest_path(target, j, c))) {
         p.second[static_cast<std::size_t>(j)] = c;
@@ -77,21 +80,24 @@ RetargetPlan plan_onto_definition(const SkeletonDefinition& def, const JointMap&
     src.push_back(map.joints[d].source);
     aim.push_back(def.joints[d].aim);
   }
-  return plan_retarget(def.skeleton(), std::move(src), aim, def.leg);
+  std::vector<int> key(def.joints.size());
+  for (std::size_t d = 0; d < key.size(); ++d) key[d] = static_cast<int>(d);
+  return plan_retarget(def.skeleton(), std::move(src), aim, def.leg, key);
 }
 
 RetargetPlan plan_between(const SkeletonDefinition& def, const JointMap& source_map, const Skeleton& target, const JointMap& target_map) {
   const int n = target.num_joints();
-  std::vector<int> src(static_cast<std::size_t>(n), -1), aim(static_cast<std::size_t>(n), -1), leg;
+  std::vector<int> src(static_cast<std::size_t>(n), -1), aim(static_cast<std::size_t>(n), -1), leg, key(static_cast<std::size_t>(n), 1 << 30);
   for (std::size_t d = 0; d < def.joints.size(); ++d) {
     const int t = target_map.joints[d].source;
     if (t < 0) continue;
+    key[static_cast<std::size_t>(t)] = static_cast<int>(d);
     src[static_cast<std::size_t>(t)] = source_map.joints[d].source;
     if (const int a = def.joints[d].aim; a >= 0) aim[static_cast<std::size_t>(t)] = target_map.joints[static_cast<std::size_t>(a)].source;
   }
   for (int d : def.leg)
     if (const int t = target_map.joints[static_cast<std::size_t>(d)].source; t >= 0) leg.push_back(t);
-  return plan_retarget(target, std::move(src), aim, std::move(leg));
+  return plan_retarget(target, std::move(src), aim, std::move(leg), key);
 }
 
 Result<Retargeted> retarget(const Skeleton& src, const Clip& clip, const Skeleton& tgt, const RetargetPlan& plan, RetargetMethod method, bool measure) {

@@ -29,8 +29,11 @@ struct RetargetPlan {
 };
 
 // `source_of[t]` for every target joint; `preferred_aim[t]` (may be empty) names the descendant a
-// joint should aim at when it has several (the definition's "aim": Hips -> Spine).
-RetargetPlan plan_retarget(const Skeleton& target, std::vector<int> source_of, const std::vector<int>& preferred_aim, std::vector<int> leg);
+// joint should aim at when it has several (the definition's "aim": Hips -> Spine). `key[t]`
+// (may be empty: the target's own order) orders candidates for the second direction, so that
+// retargeting A -> B and B -> A pick the same limbs (both use definition indices).
+RetargetPlan plan_retarget(const Skeleton& target, std::vector<int> source_of, const std::vector<int>& preferred_aim, std::vector<int> leg,
+                           const std::vector<int>& key = {});
 
 // The plan for a definition target, from map_joints(source, ..., def).
 RetargetPlan plan_onto_definition(const SkeletonDefinition& def, const JointMap& source_map);
