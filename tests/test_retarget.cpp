@@ -244,7 +244,7 @@ TEST(Retarget, LengthsReproducesTheSourceAngles) {
   const SkeletonDefinition def = humanoid();
   auto m = map_joints(s, &c, def);
   ASSERT_TRUE(m.ok());
-  auto r = retarget(s, c, def.skeleton(), plan_onto_definition(def, *m), RetargetMethod::Lengths);
+  auto r = retarget(s, c, def.skeleton(), plan_onto_definition(def, *m), RetargetOptions{RetargetMethod::Lengths, true, true});
   ASSERT_TRUE(r.ok());
   int compared = 0;
   for (std::size_t d = 0; d < def.joints.size(); ++d) {
@@ -275,9 +275,13 @@ TEST(Retarget, RoundTripThroughAMixamoRig) {
   auto mix = load_motion(root + "/mixamo-bvh-python/test_freebvh.bvh");
   auto mix_map = map_joints(mix->motion.skeleton, &mix->motion.clip, def);
   ASSERT_TRUE(mix_map.ok());
-  auto to_mix = retarget(canon, c0->clip, mix->motion.skeleton, plan_between(def, *canon_map, mix->motion.skeleton, *mix_map));
+  // Without the feet correction the translation round-trips exactly too (the correction keeps
+  // each rig's support foot on its own ground, which is not an invertible map).
+  RetargetOptions exact;
+  exact.keep_feet = false;
+  auto to_mix = retarget(canon, c0->clip, mix->motion.skeleton, plan_between(def, *canon_map, mix->motion.skeleton, *mix_map), exact);
   ASSERT_TRUE(to_mix.ok());
-  auto back = retarget(mix->motion.skeleton, to_mix->clip, canon, plan_between(def, *mix_map, canon, *canon_map));
+  auto back = retarget(mix->motion.skeleton, to_mix->clip, canon, plan_between(def, *mix_map, canon, *canon_map), exact);
   ASSERT_TRUE(back.ok());
   double worst = 0;
   for (int f = 0; f < walk.num_frames(); ++f)

@@ -304,7 +304,7 @@ int cmd_retarget(const std::string& in, const std::string& out, const MapFlags& 
     plan = plan_onto_definition(*def, *sm);
   }
   const auto method = rf.method == "lengths" ? RetargetMethod::Lengths : RetargetMethod::Align;
-  auto r = retarget(lm->motion.skeleton, lm->motion.clip, target, plan, method, true);
+  auto r = retarget(lm->motion.skeleton, lm->motion.clip, target, plan, RetargetOptions{method, true, true});
   if (!r) return std::fprintf(stderr, "segue: %s\n", r.error().to_string().c_str()), kBadInput;
   if (auto s = save_bvh(bvh_from_motion(r->skeleton, r->clip), out); !s)
     return std::fprintf(stderr, "segue: %s\n", s.error().to_string().c_str()), kBadInput;

@@ -132,6 +132,13 @@ Result<SkeletonDefinition> parse_definition(std::string_view text, std::string_v
     if (k < 0) return bad(file, "\"leg\" names an unknown joint");
     d.leg.push_back(k);
   }
+  for (const char* key : {"root_anchor", "contacts"}) {
+    for (const auto& n : j.value(key, nlohmann::json::array())) {
+      const int k = n.is_string() ? d.find(n.get<std::string>()) : -1;
+      if (k < 0) return bad(file, std::string("\"") + key + "\" names an unknown joint");
+      (std::string(key) == "contacts" ? d.contacts : d.root_anchor).push_back(k);
+    }
+  }
   if (j.contains("orientation")) {
     for (const char* key : {"up", "forward"}) {
       for (const auto& seg : j["orientation"].value(key, nlohmann::json::array())) {

@@ -35,11 +35,15 @@ bool independent(Vec3 a, Vec3 b) { return length(cross(normalize(a), normalize(b
 }  // namespace
 
 RetargetPlan plan_retarget(const Skeleton& target, std::vector<int> source_of, const std::vector<int>& preferred_aim, std::vector<int> leg,
-                           const std::vector<int>& key) {
+                           const std::vector<int>& key, std::vector<int> anchor, std::vector<int> contacts) {
   const int n = target.num_joints();
   RetargetPlan p;
   p.source_of = std::move(source_of);
   p.leg = std::move(leg);
+  for (int a : anchor)
+    if (a >= 0 && p.source_of[static_cast<std::size_t>(a)] >= 0) p.anchor.push_back(a);
+  for (int c : contacts)
+    if (c >= 0 && p.source_of[static_cast<std::size_t>(c)] >= 0) p.contacts.push_back(c);
   p.aim.assign(static_cast<std::size_t>(n), -1);
   p.second.assign(static_cast<std::size_t>(n), -1);
   // The mapped frontier below each joint: mapped descendants reached through unmapped joints only.
@@ -82,7 +86,7 @@ RetargetPlan plan_onto_definition(const SkeletonDefinition& def, const JointMap&
   }
   std::vector<int> key(def.joints.size());
   for (std::size_t d = 0; d < key.size(); ++d) key[d] = static_cast<int>(d);
-  return plan_retarget(def.skeleton(), std::move(src), aim, def.leg, key);
+  return plan_retarget(def.skeleton(), std::move(src), aim, def.leg, key, def.root_anchor, def.contacts);
 }
 
 RetargetPlan plan_between(const SkeletonDefinition& def, const JointMap& source_map, const Skeleton& target, const JointMap& target_map) {
@@ -97,10 +101,17 @@ RetargetPlan plan_between(const SkeletonDefinition& def, const JointMap& source_
   }
   for (int d : def.leg)
     if (const int t = target_map.joints[static_cast<std::size_t>(d)].source; t >= 0) leg.push_back(t);
-  return plan_retarget(target, std::move(src), aim, std::move(leg), key);
+  std::vector<int> anchor, contacts;
+  for (int d : def.root_anchor)
+    if (const int t = target_map.joints[static_cast<std::size_t>(d)].source; t >= 0) anchor.push_back(t);
+  for (int d : def.contacts)
+    if (const int t = target_map.joints[static_cast<std::size_t>(d)].source; t >= 0) contacts.push_back(t);
+  return plan_retarget(target, std::move(src), aim, std::move(leg), key, std::move(anchor), std::move(contacts));
 }
 
-Result<Retargeted> retarget(const Skeleton& src, const Clip& clip, const Skeleton& tgt, const RetargetPlan& plan, RetargetMethod method, bool measure) {
+Result<Retargeted> retarget(const Skeleton& src, const Clip& clip, const Skeleton& tgt, const RetargetPlan& plan, const RetargetOptions& options) {
+  const RetargetMethod method = options.method;
+  const bool measure = options.measure;
   const int nt = tgt.num_joints(), ns = src.num_joints(), nf = clip.num_frames();
   if (static_cast<int>(plan.source_of.size()) != nt) return Error("retarget plan does not fit the target skeleton");
   if (clip.num_joints() != ns) return Error("clip does not fit the source skeleton");
@@ -152,13 +163,31 @@ Result<Retargeted> retarget(const Skeleton& src, const Clip& clip, const Skeleto
   }
   std::vector<Quat> C(static_cast<std::size_t>(nt), quat_identity());
   std::vector<Vec3> aim_rest(static_cast<std::size_t>(nt)), second_rest(static_cast<std::size_t>(nt));
+  // A source bone of zero length (the CMU BVH puts Neck on Spine1) has no direction to follow:
+  // such joints are driven like leaves (source rotation times the rest offset).
+  std::vector<int> aim = plan.aim, second = plan.second;
+  double src_size = 0;
+  for (int j = 0; j < ns; ++j) src_size = std::max(src_size, length(src_rest[static_cast<std::size_t>(j)] - src_rest[0]));
   for (int t = 0; t < nt; ++t) {
     const auto ut = static_cast<std::size_t>(t);
     const int s = plan.source_of[ut];
     if (s < 0) continue;
-    if (plan.aim[ut] >= 0) {
-      aim_rest[ut] = rest_path(skel, t, plan.aim[ut]);
-      const Vec3 a_src = src_rest[static_cast<std::size_t>(plan.source_of[static_cast<std::size_t>(plan.aim[ut])])] - src_rest[static_cast<std::size_t>(s)];
+    auto degenerate = [&](int d) {
+      return d >= 0 && length(src_rest[static_cast<std::size_t>(plan.source_of[static_cast<std::size_t>(d)])] - src_rest[static_cast<std::size_t>(s)]) <= 1e-9 * src_size;
+    };
+    if (degenerate(second[ut])) second[ut] = -1;
+    if (degenerate(aim[ut])) {
+      aim[ut] = second[ut];
+      second[ut] = -1;
+    }
+  }
+  for (int t = 0; t < nt; ++t) {
+    const auto ut = static_cast<std::size_t>(t);
+    const int s = plan.source_of[ut];
+    if (s < 0) continue;
+    if (aim[ut] >= 0) {
+      aim_rest[ut] = rest_path(skel, t, aim[ut]);
+      const Vec3 a_src = src_rest[static_cast<std::size_t>(plan.source_of[static_cast<std::size_t>(aim[ut])])] - src_rest[static_cast<std::size_t>(s)];
       C[ut] = quat_between(normalize(aim_rest[ut], {0, 1, 0}), normalize(a_src, {0, 1, 0}));
     } else {
       for (int a = tgt.parent(t); a >= 0; a = tgt.parent(a))
@@ -167,9 +196,20 @@ Result<Retargeted> retarget(const Skeleton& src, const Clip& clip, const Skeleto
           break;
         }
     }
-    if (plan.second[ut] >= 0) second_rest[ut] = rest_path(skel, t, plan.second[ut]);
+    if (second[ut] >= 0) second_rest[ut] = rest_path(skel, t, second[ut]);
   }
 
+  // The source's ground: the lowest any contact joint gets in the clip.
+  double ground = 0;
+  if (options.keep_feet && !plan.contacts.empty()) {
+    ground = 1e300;
+    std::vector<Quat> r(static_cast<std::size_t>(ns));
+    std::vector<Vec3> q(static_cast<std::size_t>(ns));
+    for (int f = 0; f < nf; ++f) {
+      fk_frame(src, clip.rotations(f), clip.translations(f), r, q);
+      for (int c : plan.contacts) ground = std::min(ground, q[static_cast<std::size_t>(plan.source_of[static_cast<std::size_t>(c)])].y);
+    }
+  }
   out.clip = Clip(nt, nf, clip.frame_time());
   std::vector<Quat> ws(static_cast<std::size_t>(ns)), wt(static_cast<std::size_t>(nt));
   std::vector<Vec3> ps(static_cast<std::size_t>(ns)), pt(static_cast<std::size_t>(nt));
@@ -191,10 +231,10 @@ Result<Retargeted> retarget(const Skeleton& src, const Clip& clip, const Skeleto
           Quat l = quat_identity();
           for (int j = s; j != sp && j >= 0; j = src.parent(j)) l = clip.rotation(f, j) * l;
           w = sp >= 0 ? parent_w * l : ws[us];
-        } else if (plan.aim[ut] >= 0) {
-          const Vec3 a_src = ps[static_cast<std::size_t>(plan.source_of[static_cast<std::size_t>(plan.aim[ut])])] - ps[us];
-          if (plan.second[ut] >= 0) {
-            const Vec3 b_src = ps[static_cast<std::size_t>(plan.source_of[static_cast<std::size_t>(plan.second[ut])])] - ps[us];
+        } else if (aim[ut] >= 0) {
+          const Vec3 a_src = ps[static_cast<std::size_t>(plan.source_of[static_cast<std::size_t>(aim[ut])])] - ps[us];
+          if (second[ut] >= 0) {
+            const Vec3 b_src = ps[static_cast<std::size_t>(plan.source_of[static_cast<std::size_t>(second[ut])])] - ps[us];
             w = independent(a_src, b_src) ? frame_of(a_src, b_src) * quat_conj(frame_of(aim_rest[ut], second_rest[ut])) : ws[us] * C[ut];
           } else {
             w = ws[us] * C[ut];
@@ -209,13 +249,38 @@ Result<Retargeted> retarget(const Skeleton& src, const Clip& clip, const Skeleto
       lr[t] = quat_normalize(quat_inv_mul(parent_w, w));
       lp[t] = (p < 0 && s >= 0) ? ps[static_cast<std::size_t>(s)] * rep.scale : skel.offset(t);
     }
+    if (!plan.anchor.empty()) {
+      // Place the root so the anchors' mean lands on the scaled mean of their sources.
+      fk_frame(skel, out.clip.rotations(f), out.clip.translations(f), wt, pt);
+      Vec3 want{}, have{};
+      for (int a : plan.anchor) {
+        want += ps[static_cast<std::size_t>(plan.source_of[static_cast<std::size_t>(a)])] * rep.scale;
+        have += pt[static_cast<std::size_t>(a)];
+      }
+      const double k = 1.0 / static_cast<double>(plan.anchor.size());
+      for (int t = 0; t < nt; ++t)
+        if (tgt.parent(t) < 0) lp[t] += (want - have) * k;
+    }
+    if (options.keep_feet && !plan.contacts.empty() && ls > 0) {
+      fk_frame(skel, out.clip.rotations(f), out.clip.translations(f), wt, pt);
+      const double sigma = 0.03 * ls;
+      double num = 0, den = 0;
+      for (int c : plan.contacts) {
+        const double ys = ps[static_cast<std::size_t>(plan.source_of[static_cast<std::size_t>(c)])].y;
+        const double w = std::exp(-std::max(0.0, ys - ground) / sigma) + 1e-12;
+        num += w * (ys * rep.scale - pt[static_cast<std::size_t>(c)].y);
+        den += w;
+      }
+      for (int t = 0; t < nt; ++t)
+        if (tgt.parent(t) < 0) lp[t].y += num / den;
+    }
     if (!measure) continue;
     fk_frame(skel, out.clip.rotations(f), out.clip.translations(f), wt, pt);
     for (int t = 0; t < nt; ++t) {
       const auto ut = static_cast<std::size_t>(t);
-      if (plan.source_of[ut] < 0 || plan.aim[ut] < 0) continue;
-      const Vec3 a = pt[static_cast<std::size_t>(plan.aim[ut])] - pt[ut];
-      const Vec3 b = ps[static_cast<std::size_t>(plan.source_of[static_cast<std::size_t>(plan.aim[ut])])] - ps[static_cast<std::size_t>(plan.source_of[ut])];
+      if (plan.source_of[ut] < 0 || aim[ut] < 0) continue;
+      const Vec3 a = pt[static_cast<std::size_t>(aim[ut])] - pt[ut];
+      const Vec3 b = ps[static_cast<std::size_t>(plan.source_of[static_cast<std::size_t>(aim[ut])])] - ps[static_cast<std::size_t>(plan.source_of[ut])];
       const double ang = rad_to_deg(std::atan2(length(cross(a, b)), dot(a, b)));
       sum[ut] += ang;
       worst[ut] = std::max(worst[ut], ang);
@@ -226,7 +291,7 @@ Result<Retargeted> retarget(const Skeleton& src, const Clip& clip, const Skeleto
     int count = 0;
     for (int t = 0; t < nt; ++t) {
       const auto ut = static_cast<std::size_t>(t);
-      if (plan.source_of[ut] < 0 || plan.aim[ut] < 0) continue;
+      if (plan.source_of[ut] < 0 || aim[ut] < 0) continue;
       rep.bones.push_back({tgt.name(t), sum[ut] / nf, worst[ut]});
       rep.max_deg = std::max(rep.max_deg, worst[ut]);
       total += sum[ut] / nf;

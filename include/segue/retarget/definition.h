@@ -36,6 +36,8 @@ struct SkeletonDefinition {
   std::vector<std::pair<int, Vec3>> end_sites;
   std::vector<ChainDefinition> chains;
   std::vector<int> leg;                 // joints whose bone lengths sum to the leg length (root scaling)
+  std::vector<int> root_anchor;         // joints whose mean position is scaled (e.g. the hip joints); empty: the root
+  std::vector<int> contacts;            // joints that touch the ground (feet): their heights are kept
   // Segments (from, to) whose summed directions give the body's up and forward, for the
   // left/right check: "orientation": {"up": [["Hips", "Head"]], "forward": [["LeftFoot", "LeftToe"], ...]}.
   std::vector<std::pair<int, int>> up, forward;

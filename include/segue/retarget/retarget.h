@@ -26,6 +26,20 @@ struct RetargetPlan {
   std::vector<int> aim;        // per target joint: the mapped descendant its bone points at (through unmapped joints), or -1
   std::vector<int> second;     // per target joint: a second mapped descendant (orients joints with several limbs), or -1
   std::vector<int> leg;        // target joints along one leg, for the root scale (may be empty: scale 1)
+  // Target joints whose mean position is placed at `scale` times their sources' mean position
+  // (the hip joints: so feet land where the source's feet land whatever the pelvis shapes);
+  // empty: the root joint itself.
+  std::vector<int> anchor;
+  std::vector<int> contacts;   // target joints that touch the ground (feet), for keep_feet
+};
+
+struct RetargetOptions {
+  RetargetMethod method = RetargetMethod::Align;
+  // Shift the root vertically each frame so the contact joints keep their (scaled) heights; the
+  // lower a source foot, the more it counts (weights exp(-height / (3% of the leg))), so the
+  // support foot stays on the ground whatever the legs' proportions.
+  bool keep_feet = true;
+  bool measure = true;  // compute the report's bone fidelity (an FK pass over the output)
 };
 
 // `source_of[t]` for every target joint; `preferred_aim[t]` (may be empty) names the descendant a
@@ -33,7 +47,7 @@ struct RetargetPlan {
 // (may be empty: the target's own order) orders candidates for the second direction, so that
 // retargeting A -> B and B -> A pick the same limbs (both use definition indices).
 RetargetPlan plan_retarget(const Skeleton& target, std::vector<int> source_of, const std::vector<int>& preferred_aim, std::vector<int> leg,
-                           const std::vector<int>& key = {});
+                           const std::vector<int>& key = {}, std::vector<int> anchor = {}, std::vector<int> contacts = {});
 
 // The plan for a definition target, from map_joints(source, ..., def).
 RetargetPlan plan_onto_definition(const SkeletonDefinition& def, const JointMap& source_map);
@@ -57,8 +71,7 @@ struct Retargeted {
   RetargetReport report;
 };
 
-// `measure` computes the report's bone fidelity (an FK pass over the output; skip for speed).
 Result<Retargeted> retarget(const Skeleton& source, const Clip& clip, const Skeleton& target, const RetargetPlan& plan,
-                            RetargetMethod method = RetargetMethod::Align, bool measure = true);
+                            const RetargetOptions& options = {});
 
 }  // namespace segue
