@@ -23,4 +23,9 @@ for f in "$out"/samples/*.bvh; do
   $segue convert "$f" "$out/converted/${name}_xyz_60fps_m.bvh" --rotation-order XYZ --fps 60 --scale 0.01
 done
 $segue info "$out/converted/walk_xyz_60fps_m.bvh"
-echo "== done: $out/samples (BVH), $out/converted (BVH), $out/samples.json"
+echo "== onto the canonical humanoid"
+$segue map "$out/samples/walk.bvh"
+$segue retarget "$out/samples/walk.bvh" "$out/converted/walk_canonical.bvh" --report
+echo "== the sample library as an archive"
+$segue archive index "$out/samples" --catalog "$out/archive.sqlite" --html "$out/archive"
+echo "== done: $out/samples (BVH), $out/converted (BVH), $out/samples.json, $out/archive/index.html"

@@ -19,8 +19,8 @@ pkgs=(
   # viewer and headless rendering
   libimgui-dev libglfw3-dev libglm-dev libegl-dev libgl-dev libgl1-mesa-dri libegl-mesa0
   xvfb xauth mesa-utils ffmpeg
-  # conformance and export (Blender's glTF add-on needs numpy)
-  blender python3-numpy
+  # conformance and export (Blender's glTF add-on needs numpy); headless Chromium for the HTML catalog test
+  blender python3-numpy chromium
   # distributed database builds
   libopenmpi-dev openmpi-bin
 )

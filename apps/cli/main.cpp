@@ -7,6 +7,7 @@
 //   sample   OUT_DIR                     write the built-in sample motions
 //   map      IN [--to DEF] [--json]      proposed joint mapping onto a skeleton definition
 //   retarget IN OUT [--to DEF|T.bvh]     motion onto another skeleton (align or lengths)
+//   archive  index DIR | list            SQLite catalog of a motion library, static HTML
 #include <CLI/CLI.hpp>
 #include <cmath>
 #include <cstdio>
@@ -14,6 +15,7 @@
 #include <nlohmann/json.hpp>
 
 #include "progress.h"
+#include "segue/archive/catalog.h"
 #include "segue/clip/edit.h"
 #include "segue/clip/fk.h"
 #include "segue/io/bvh.h"
@@ -318,6 +320,52 @@ int cmd_retarget(const std::string& in, const std::string& out, const MapFlags& 
   return kOk;
 }
 
+// ---- archive ------------------------------------------------------------------------------------
+int cmd_archive_index(const std::string& dir, const std::string& catalog, const std::string& html) {
+  std::unique_ptr<cli::Progress> bar;
+  IndexOptions o;
+  o.progress = [&bar](int done, int total) {
+    if (!bar) bar = std::make_unique<cli::Progress>("index", static_cast<std::size_t>(total), "files");
+    bar->advance();
+    if (done == total) bar->finish();
+  };
+  auto st = index_archive(dir, catalog, o);
+  if (!st) return std::fprintf(stderr, "segue: %s\n", st.error().to_string().c_str()), kBadInput;
+  std::printf("%s: %d motion files, %d read, %d unchanged, %d removed, %d unreadable (%.2f s)\n", catalog.c_str(), st->scanned, st->read, st->unchanged,
+              st->removed, st->failed, st->seconds);
+  if (!html.empty()) {
+    if (auto s = write_archive_html(catalog, html); !s) return std::fprintf(stderr, "segue: %s\n", s.error().to_string().c_str()), kBadInput;
+    std::printf("%s/index.html\n", html.c_str());
+  }
+  return kOk;
+}
+
+int cmd_archive_list(const std::string& catalog, const std::string& family, const std::string& category, bool json) {
+  ListFilter f;
+  if (!family.empty()) f.family = family;
+  if (!category.empty()) f.category = category;
+  auto rows = list_archive(catalog, f);
+  if (!rows) return std::fprintf(stderr, "segue: %s\n", rows.error().to_string().c_str()), kBadInput;
+  if (json) {
+    nlohmann::json a = nlohmann::json::array();
+    for (const auto& e : *rows)
+      a.push_back({{"path", e.path}, {"category", e.category}, {"size", e.size}, {"hash", e.hash}, {"format", e.format}, {"family", e.family},
+                   {"signature", e.signature}, {"joints", e.joints}, {"frames", e.frames}, {"fps", e.fps}, {"duration", e.duration}, {"root", e.root},
+                   {"mapping", e.mapping}, {"mapping_note", e.mapping_note}, {"error", e.error}});
+    std::printf("%s\n", a.dump(2).c_str());
+    return kOk;
+  }
+  for (const auto& e : *rows) {
+    if (!e.error.empty()) {
+      std::printf("%-60s ERROR %s\n", e.path.c_str(), e.error.c_str());
+      continue;
+    }
+    std::printf("%-60s %-7s %4d joints %6d frames %6.1f fps %8.2f s  %-28s map %s\n", e.path.c_str(), e.format.c_str(), e.joints, e.frames, e.fps, e.duration,
+                e.family.c_str(), e.mapping.c_str());
+  }
+  return kOk;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -385,6 +433,22 @@ int main(int argc, char** argv) {
     rt->add_flag("--report", rf.report, "Print per-bone direction fidelity");
     rt_flags.add(*rt);
     rt->callback([&] { rc = cmd_retarget(rt_in, rt_out, rmf, rf, rt_flags); });
+
+    auto* archive = app.add_subcommand("archive", "An indexed catalog of a motion library (SQLite), with a static HTML view");
+    archive->require_subcommand(1);
+    std::string ar_dir, ar_catalog = "segue-archive.sqlite", ar_html, ar_family, ar_category;
+    bool ar_json = false;
+    auto* ar_index = archive->add_subcommand("index", "Scan a folder tree of BVH/ASF/AMC files into the catalog; re-indexing reads only changed files");
+    ar_index->add_option("dir", ar_dir, "Folder to scan")->required()->check(CLI::ExistingDirectory);
+    ar_index->add_option("--catalog", ar_catalog, "Catalog file")->capture_default_str();
+    ar_index->add_option("--html", ar_html, "Also write OUT_DIR/index.html");
+    ar_index->callback([&] { rc = cmd_archive_index(ar_dir, ar_catalog, ar_html); });
+    auto* ar_list = archive->add_subcommand("list", "List catalogued files");
+    ar_list->add_option("--catalog", ar_catalog, "Catalog file")->capture_default_str();
+    ar_list->add_option("--family", ar_family, "Only this skeleton family (label or signature)");
+    ar_list->add_option("--category", ar_category, "Only this category (folder)");
+    ar_list->add_flag("--json", ar_json, "Print JSON");
+    ar_list->callback([&] { rc = cmd_archive_list(ar_catalog, ar_family, ar_category, ar_json); });
 
     try {
       app.parse(argc, argv);
