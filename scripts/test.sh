@@ -47,4 +47,18 @@ if [ "${SEGUE_SKIP_CONFORMANCE:-0}" != 1 ] && [ -x ../shared/checks/conformance.
   [ "$sample" != 0 ] && args=(--sample "$sample")
   ../shared/checks/conformance.sh "$root/build/ci/segue" "${args[@]}"
 fi
+if [ "${SEGUE_SKIP_CONFORMANCE:-0}" != 1 ] && [ -x ../shared/checks/conformance.sh ] && [ -d ../shared/data/mocap ]; then
+  echo "== retargeted output read by three.js and Blender"
+  rt=$(mktemp -d)
+  data=../shared/data/mocap
+  for f in bandai-namco/dataset-2_walk_normal_001.bvh cmu-iclone/001_01.bvh cmu-iclone/002_01.bvh cmu-fairmotion/01_01.amc \
+           mixamo-ganimator/Joe_Walk-In-Circle.bvh mocapbank-bvh-python/test_mocapbank.bvh cmu-daz-ganimator-pr17/08_01_trimmed.bvh; do
+    out=$rt/$(echo "$f" | tr '/' '_' | sed 's/\.[a-z]*$//')
+    build/ci/segue retarget "$data/$f" "${out}_canonical.bvh" 2>/dev/null
+    build/ci/segue retarget "$data/$f" "${out}_mixamo.bvh" --to "$data/mixamo-bvh-python/test_freebvh.bvh" 2>/dev/null
+  done
+  build/ci/segue retarget "$data/truebones-ganimator/Crab-dance-long.bvh" "$rt/crab_onto_crab.bvh" --to crab 2>/dev/null
+  DATA_DIR=$rt ../shared/checks/conformance.sh "$root/build/ci/segue"
+  rm -rf "$rt"
+fi
 echo "== all stages passed"
