@@ -31,7 +31,7 @@ if [ "${SEGUE_SKIP_FUZZ:-0}" != 1 ]; then
   cmake --preset fuzz >/dev/null
   cmake --build --preset fuzz -j "$jobs"
   secs=${SEGUE_FUZZ_SECONDS:-60}
-  for target in fuzz_bvh fuzz_asf_amc; do
+  for target in fuzz_bvh fuzz_asf_amc fuzz_definition; do
     corpus=build/fuzz/corpus_$target
     mkdir -p "$corpus"
     cp -n fuzz/seeds/$target/* "$corpus"/ 2>/dev/null || true

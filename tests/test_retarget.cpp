@@ -85,6 +85,8 @@ TEST(Definitions, BadDefinitionsAreRefusedClearly) {
       {"{\"name\": \"x\", \"joints\": [{\"name\": \"a\", \"offset\": [1, 2]}]}", "array of 3 numbers"},
       {"{\"name\": \"x\", \"joints\": [{\"name\": \"a\", \"side\": \"up\"}]}", "left, right or center"},
       {"{\"name\": \"x\", \"joints\": [{\"name\": \"a\"}, {\"name\": \"b\"}]}", "only the first joint may have no parent"},
+      {"{\"name\": []}", "unexpected value"},  // found by fuzz_definition: a wrong type must not throw
+      {"{\"name\": \"x\", \"joints\": [{\"name\": \"a\", \"weight\": \"heavy\"}]}", "unexpected value"},
   };
   for (const C& c : cases) {
     auto r = parse_definition(c.json, "bad.json");

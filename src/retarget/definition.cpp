@@ -46,6 +46,10 @@ Result<Vec3> vec3(const nlohmann::json& v, std::string_view file, const std::str
 }
 }  // namespace
 
+namespace {
+Result<SkeletonDefinition> interpret(const nlohmann::json& j, std::string_view file);
+}  // namespace
+
 Result<SkeletonDefinition> parse_definition(std::string_view text, std::string_view file) {
   nlohmann::json j;
   try {
@@ -58,6 +62,16 @@ Result<SkeletonDefinition> parse_definition(std::string_view text, std::string_v
     }
     return Error("invalid JSON: " + std::string(e.what()), std::string(file), line, col);
   }
+  try {
+    return interpret(j, file);
+  } catch (const nlohmann::json::exception& e) {
+    // A value of the wrong type somewhere ("name": [] ...): nlohmann names the expected type.
+    return bad(file, std::string("unexpected value: ") + e.what());
+  }
+}
+
+namespace {
+Result<SkeletonDefinition> interpret(const nlohmann::json& j, std::string_view file) {
   if (!j.is_object()) return bad(file, "expected a JSON object");
   SkeletonDefinition d;
   d.name = j.value("name", std::string());
@@ -151,6 +165,7 @@ Result<SkeletonDefinition> parse_definition(std::string_view text, std::string_v
   }
   return d;
 }
+}  // namespace
 
 Result<SkeletonDefinition> load_definition(const std::string& path) {
   auto f = MappedFile::open(path);

@@ -36,7 +36,7 @@ Result<MapOverrides> load_map_overrides(const std::string& path) {
   }
   if (!j.is_object() || !j.contains("map") || !j["map"].is_object()) return Error("expected {\"map\": {\"DefinitionJoint\": \"source joint\" or null}}", path);
   MapOverrides o;
-  for (const auto& [k, v] : j["map"].items()) {
+  for (const auto& [k, v] : j["map"].items()) {  // only is_* checks and get<string> after is_string: nothing throws
     if (v.is_null()) o[k] = std::nullopt;
     else if (v.is_string()) o[k] = v.get<std::string>();
     else return Error("map entry '" + k + "': expected a source joint name or null", path);
