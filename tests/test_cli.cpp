@@ -77,3 +77,38 @@ TEST(Cli, ConvertAmcFindsItsSkeleton) {
   EXPECT_EQ(d->num_frames, 3);
   EXPECT_NEAR(d->frame_time, 1.0 / 120, 1e-15);
 }
+
+TEST(Cli, MapRetargetAndArchive) {
+  const std::string dir = ::testing::TempDir() + "/segue_cli_rt";
+  std::filesystem::remove_all(dir);
+  ASSERT_EQ(run("sample " + dir + "/lib").code, 0);
+  const CliRun map = run("map --json " + dir + "/lib/walk.bvh");
+  ASSERT_EQ(map.code, 0) << map.err;
+  const auto j = nlohmann::json::parse(map.out);
+  EXPECT_EQ(j["definition"], "humanoid");
+  EXPECT_EQ(j["mapped"], 21);
+  EXPECT_EQ(j["joints"].size(), 22u);
+  EXPECT_EQ(j["joints"][0]["source"], "Hips");
+  const CliRun rt = run("retarget " + dir + "/lib/run.bvh " + dir + "/run_canonical.bvh --report");
+  ASSERT_EQ(rt.code, 0) << rt.err;
+  EXPECT_NE(rt.out.find("LeftLowLeg"), std::string::npos);
+  auto d = segue::read_bvh(dir + "/run_canonical.bvh");
+  ASSERT_TRUE(d.ok());
+  EXPECT_EQ(d->joints.size(), 22u);
+  EXPECT_EQ(d->num_frames, 150);
+  const CliRun lengths = run("retarget " + dir + "/lib/run.bvh " + dir + "/run_lengths.bvh --method lengths --to " + dir + "/run_canonical.bvh");
+  EXPECT_EQ(lengths.code, 0) << lengths.err;
+  EXPECT_EQ(run("retarget " + dir + "/lib/run.bvh " + dir + "/x.bvh --to no-such-definition").code, 2);
+  EXPECT_EQ(run("retarget " + dir + "/lib/run.bvh " + dir + "/x.bvh --method sideways").code, 1);
+
+  const CliRun idx = run("archive index " + dir + "/lib --catalog " + dir + "/cat.sqlite --html " + dir + "/html");
+  ASSERT_EQ(idx.code, 0) << idx.err;
+  EXPECT_NE(idx.out.find("5 motion files, 5 read"), std::string::npos) << idx.out;
+  EXPECT_TRUE(std::filesystem::exists(dir + "/html/index.html"));
+  const CliRun again = run("archive index " + dir + "/lib --catalog " + dir + "/cat.sqlite");
+  EXPECT_NE(again.out.find("0 read, 5 unchanged"), std::string::npos) << again.out;
+  const CliRun list = run("archive list --json --catalog " + dir + "/cat.sqlite");
+  ASSERT_EQ(list.code, 0);
+  EXPECT_EQ(nlohmann::json::parse(list.out).size(), 5u);
+  EXPECT_EQ(run("archive list --catalog " + dir + "/none.sqlite").code, 2);
+}
