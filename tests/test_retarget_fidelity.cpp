@@ -92,24 +92,34 @@ TEST(RetargetFidelity, ThreeVersionsOfCmu0101Agree) {
 
 // Feet planted in the source stay planted: on frames where a source foot is planted (at the
 // ground and still), the retargeted foot's height matches the source foot's scaled height
-// within 1% of the target's leg length.
-TEST(RetargetFidelity, PlantedFeetStayPlanted) {
-  const auto files = test::shared_files(".bvh");
-  if (files.empty()) GTEST_SKIP() << "shared data absent";
+// within 1% of the target's leg length. Without IK the root follows the support foot and a second
+// planted foot is off by what the legs' proportions change at its knee angle; with fix_feet the
+// legs reach it.
+namespace {
+struct FeetFigures {
+  double worst = 0, worst_bandai = 0, worst_leg_direction = 0, worst_other_direction = 0;
+  std::string worst_file;
+};
+FeetFigures planted_feet(bool fix_feet) {
+  FeetFigures out;
   auto def = find_definition("humanoid");
   const Skeleton target = def->skeleton();
   const int lfoot = def->find("LeftFoot"), rfoot = def->find("RightFoot");
   const double leg = length(target.offset(def->find("LeftLowLeg"))) + length(target.offset(lfoot));
-  double worst = 0, worst_bandai = 0;
-  std::string worst_file;
-  for (const auto& f : files) {
+  for (const auto& f : test::shared_files(".bvh")) {
     if (f.find("Crab") != std::string::npos) continue;
     const bool bandai = f.find("bandai-namco") != std::string::npos;
     auto lm = load_motion(f);
     auto m = map_joints(lm->motion.skeleton, &lm->motion.clip, *def);
-    ASSERT_TRUE(m.ok());
-    auto r = retarget(lm->motion.skeleton, lm->motion.clip, target, plan_onto_definition(*def, *m), RetargetOptions{RetargetMethod::Align, true, false});
-    ASSERT_TRUE(r.ok());
+    EXPECT_TRUE(m.ok());
+    RetargetOptions o;
+    o.fix_feet = fix_feet;
+    auto r = retarget(lm->motion.skeleton, lm->motion.clip, target, plan_onto_definition(*def, *m), o);
+    EXPECT_TRUE(r.ok());
+    for (const auto& b : r->report.bones) {
+      const bool leg_bone = b.joint.find("Leg") != std::string::npos;
+      (leg_bone ? out.worst_leg_direction : out.worst_other_direction) = std::max(leg_bone ? out.worst_leg_direction : out.worst_other_direction, b.max_deg);
+    }
     const Skeleton& src = lm->motion.skeleton;
     const int sf[2] = {m->joints[static_cast<std::size_t>(lfoot)].source, m->joints[static_cast<std::size_t>(rfoot)].source};
     const int tf[2] = {lfoot, rfoot};
@@ -129,23 +139,32 @@ TEST(RetargetFidelity, PlantedFeetStayPlanted) {
         const double speed = length(Vec3{a.x - b.x, 0, a.z - b.z}) / lm->motion.clip.frame_time();
         // Planted: within 3% of the leg of the lowest the foot gets (~2.6 cm on an adult) and
         // slower than 15% of the leg per second (~13 cm/s).
-        const bool contact = a.y - ground < 0.03 * src_leg && speed < 0.15 * src_leg;
-        if (!contact) continue;
+        if (!(a.y - ground < 0.03 * src_leg && speed < 0.15 * src_leg)) continue;
         const double err = std::fabs(pt[static_cast<std::size_t>(fr)][static_cast<std::size_t>(tf[k])].y - a.y * r->report.scale) / leg;
         file_worst = std::max(file_worst, err);
-        if (bandai) worst_bandai = std::max(worst_bandai, err);
-        if (err > worst) {
-          worst = err;
-          worst_file = f;
+        if (bandai) out.worst_bandai = std::max(out.worst_bandai, err);
+        if (err > out.worst) {
+          out.worst = err;
+          out.worst_file = f;
         }
       }
     }
     if (std::getenv("SEGUE_VERBOSE")) std::printf("  %s: %.3f%%\n", f.c_str(), 100 * file_worst);
   }
-  std::printf("planted feet: largest height error %.3f%% of leg length (%s); Bandai Namco %.3f%%\n", 100 * worst, worst_file.c_str(), 100 * worst_bandai);
-  // The root follows the support foot; a second planted foot is off by what the legs'
-  // proportions change at its knee angle (CMU-proportioned skeletons: up to ~6%; exact would
-  // need leg IK, which would bend the source's bone directions).
-  EXPECT_LT(worst_bandai, 0.01);
-  EXPECT_LT(worst, 0.06);
+  return out;
+}
+}  // namespace
+
+TEST(RetargetFidelity, PlantedFeetStayPlanted) {
+  if (test::shared_files(".bvh").empty()) GTEST_SKIP() << "shared data absent";
+  const FeetFigures plain = planted_feet(false), ik = planted_feet(true);
+  std::printf("planted feet, align: largest height error %.3f%% of leg length (%s); Bandai Namco %.3f%%\n", 100 * plain.worst, plain.worst_file.c_str(),
+              100 * plain.worst_bandai);
+  std::printf("planted feet, align + fix_feet: largest %.3f%% (%s); leg bones then differ from the source by up to %.2f degrees, other bones %.2g\n",
+              100 * ik.worst, ik.worst_file.c_str(), ik.worst_leg_direction, ik.worst_other_direction);
+  EXPECT_LT(plain.worst_bandai, 0.01);
+  EXPECT_LT(plain.worst, 0.06);
+  EXPECT_LT(plain.worst_leg_direction, 0.01);
+  EXPECT_LT(ik.worst, 0.01);
+  EXPECT_LT(ik.worst_other_direction, 0.01);
 }

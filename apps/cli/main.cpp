@@ -279,6 +279,7 @@ int cmd_map(const std::string& in, const MapFlags& mf, bool json, const ReadFlag
 struct RetargetFlags {
   std::string method = "align";
   bool report = false;
+  bool fix_feet = false;
 };
 
 int cmd_retarget(const std::string& in, const std::string& out, const MapFlags& mf, const RetargetFlags& rf, const ReadFlags& flags) {
@@ -306,7 +307,10 @@ int cmd_retarget(const std::string& in, const std::string& out, const MapFlags& 
     plan = plan_onto_definition(*def, *sm);
   }
   const auto method = rf.method == "lengths" ? RetargetMethod::Lengths : RetargetMethod::Align;
-  auto r = retarget(lm->motion.skeleton, lm->motion.clip, target, plan, RetargetOptions{method, true, true});
+  RetargetOptions ro;
+  ro.method = method;
+  ro.fix_feet = rf.fix_feet;
+  auto r = retarget(lm->motion.skeleton, lm->motion.clip, target, plan, ro);
   if (!r) return std::fprintf(stderr, "segue: %s\n", r.error().to_string().c_str()), kBadInput;
   if (auto s = save_bvh(bvh_from_motion(r->skeleton, r->clip), out); !s)
     return std::fprintf(stderr, "segue: %s\n", s.error().to_string().c_str()), kBadInput;
@@ -431,6 +435,7 @@ int main(int argc, char** argv) {
         ->capture_default_str();
     rt->add_option("--map", rmf.map_file, "JSON mapping overrides (see segue map --help)")->check(CLI::ExistingFile);
     rt->add_flag("--report", rf.report, "Print per-bone direction fidelity");
+    rt->add_flag("--fix-feet", rf.fix_feet, "Two-bone IK so planted feet keep their scaled height (bends thigh and shin away from the source's directions while planted)");
     rt_flags.add(*rt);
     rt->callback([&] { rc = cmd_retarget(rt_in, rt_out, rmf, rf, rt_flags); });
 

@@ -213,6 +213,75 @@ Result<Retargeted> retarget(const Skeleton& src, const Clip& clip, const Skeleto
   out.clip = Clip(nt, nf, clip.frame_time());
   std::vector<Quat> ws(static_cast<std::size_t>(ns)), wt(static_cast<std::size_t>(nt));
   std::vector<Vec3> ps(static_cast<std::size_t>(ns)), pt(static_cast<std::size_t>(nt));
+  std::vector<Vec3> prev_foot(plan.contacts.size());
+  auto smooth = [](double lo, double hi, double x) {  // 1 at or below lo, 0 at or above hi
+    const double t = std::clamp((hi - x) / (hi - lo), 0.0, 1.0);
+    return t * t * (3 - 2 * t);
+  };
+  // Two-bone IK toward the scaled source height of each planted contact joint (see RetargetOptions).
+  auto fix_feet_ik = [&](int f, const std::vector<Vec3>& src_pos) {
+    std::vector<double> weight(plan.contacts.size(), 0.0);
+    for (std::size_t k = 0; k < plan.contacts.size(); ++k) {
+      const Vec3 sp = src_pos[static_cast<std::size_t>(plan.source_of[static_cast<std::size_t>(plan.contacts[k])])];
+      const double speed = f > 0 ? length(Vec3{sp.x - prev_foot[k].x, 0, sp.z - prev_foot[k].z}) / clip.frame_time() : 0.0;
+      prev_foot[k] = sp;
+      weight[k] = smooth(0.03 * ls, 0.06 * ls, sp.y - ground) * smooth(0.15 * ls, 0.3 * ls, speed);
+    }
+    // A planted foot the straight leg cannot reach lowers the root first (the other leg then bends).
+    fk_frame(skel, out.clip.rotations(f), out.clip.translations(f), wt, pt);
+    double drop = 0;
+    for (std::size_t k = 0; k < plan.contacts.size(); ++k) {
+      const int c = plan.contacts[k], b = tgt.parent(c), a = b >= 0 ? tgt.parent(b) : -1;
+      if (a < 0 || weight[k] <= 0) continue;
+      const Vec3 sp = src_pos[static_cast<std::size_t>(plan.source_of[static_cast<std::size_t>(c)])];
+      const Vec3 hip = pt[static_cast<std::size_t>(a)];
+      Vec3 goal = pt[static_cast<std::size_t>(c)];
+      goal.y += weight[k] * (sp.y * rep.scale - goal.y);
+      const double reach = 0.995 * (length(skel.offset(b)) + length(skel.offset(c)));
+      const double horiz2 = (hip.x - goal.x) * (hip.x - goal.x) + (hip.z - goal.z) * (hip.z - goal.z);
+      if (length(goal - hip) > reach && reach * reach > horiz2) drop = std::max(drop, weight[k] * ((hip.y - goal.y) - std::sqrt(reach * reach - horiz2)));
+    }
+    if (drop > 0) {
+      for (int t = 0; t < nt; ++t)
+        if (tgt.parent(t) < 0) out.clip.translation(f, t).y -= drop;
+    }
+    for (std::size_t k = 0; k < plan.contacts.size(); ++k) {
+      const int c = plan.contacts[k], b = tgt.parent(c), a = b >= 0 ? tgt.parent(b) : -1;
+      if (a < 0) continue;
+      const Vec3 sp = src_pos[static_cast<std::size_t>(plan.source_of[static_cast<std::size_t>(c)])];
+      const double w = weight[k];
+      if (w <= 0) continue;
+      fk_frame(skel, out.clip.rotations(f), out.clip.translations(f), wt, pt);
+      const auto ua = static_cast<std::size_t>(a), ub = static_cast<std::size_t>(b), uc = static_cast<std::size_t>(c);
+      const Vec3 pa = pt[ua], pb = pt[ub], pc = pt[uc];
+      Vec3 goal = pc;
+      goal.y += w * (sp.y * rep.scale - pc.y);
+      const double la = length(pb - pa), lb = length(pc - pb);
+      if (la <= 0 || lb <= 0) continue;
+      const double d = std::clamp(length(goal - pa), std::fabs(la - lb) + 1e-9, la + lb - 1e-9);
+      auto angle = [](Vec3 u, Vec3 v) { return std::atan2(length(cross(u, v)), dot(u, v)); };
+      Vec3 axis = cross(pc - pa, pb - pa);
+      if (length(axis) < 1e-12) axis = quat_rotate(wt[ua], Vec3{1, 0, 0});  // straight leg: bend about the thigh's side axis
+      axis = normalize(axis);
+      const double a0 = angle(pc - pa, pb - pa), b0 = angle(pa - pb, pc - pb);
+      const double a1 = std::acos(std::clamp((la * la + d * d - lb * lb) / (2 * la * d), -1.0, 1.0));
+      const double b1 = std::acos(std::clamp((la * la + lb * lb - d * d) / (2 * la * lb), -1.0, 1.0));
+      const Quat ra = quat_from_axis_angle(axis, a1 - a0), rb = quat_from_axis_angle(axis, b1 - b0);
+      Quat wa = ra * wt[ua];
+      Quat wb = rb * ra * wt[ub];
+      // Point the bent leg at the goal.
+      const Vec3 knee = pa + quat_rotate(wa, skel.offset(b));
+      const Vec3 foot = knee + quat_rotate(wb, skel.offset(c));
+      const Quat sw = quat_between(normalize(foot - pa), normalize(goal - pa));
+      wa = quat_normalize(sw * wa);
+      wb = quat_normalize(sw * wb);
+      const int pa_parent = tgt.parent(a);
+      const Quat wparent = pa_parent >= 0 ? wt[static_cast<std::size_t>(pa_parent)] : quat_identity();
+      out.clip.rotation(f, a) = quat_normalize(quat_inv_mul(wparent, wa));
+      out.clip.rotation(f, b) = quat_normalize(quat_inv_mul(wa, wb));
+      out.clip.rotation(f, c) = quat_normalize(quat_inv_mul(wb, wt[uc]));  // the foot keeps its world orientation
+    }
+  };
   std::vector<double> sum(static_cast<std::size_t>(nt), 0.0), worst(static_cast<std::size_t>(nt), 0.0);
   for (int f = 0; f < nf; ++f) {
     fk_frame(src, clip.rotations(f), clip.translations(f), ws, ps);
@@ -274,6 +343,7 @@ Result<Retargeted> retarget(const Skeleton& src, const Clip& clip, const Skeleto
       for (int t = 0; t < nt; ++t)
         if (tgt.parent(t) < 0) lp[t].y += num / den;
     }
+    if (options.fix_feet && !plan.contacts.empty() && ls > 0) fix_feet_ik(f, ps);
     if (!measure) continue;
     fk_frame(skel, out.clip.rotations(f), out.clip.translations(f), wt, pt);
     for (int t = 0; t < nt; ++t) {

@@ -40,6 +40,12 @@ struct RetargetOptions {
   // support foot stays on the ground whatever the legs' proportions.
   bool keep_feet = true;
   bool measure = true;  // compute the report's bone fidelity (an FK pass over the output)
+  // Two-bone IK on each contact joint's leg (the contact joint's parent and grandparent) while the
+  // source foot is planted (within 3% of the leg of the ground and slower than 15% of the leg per
+  // second, fading out by twice those): the foot reaches its scaled source height; its world
+  // orientation is kept. It bends the thigh and shin away from the source's directions on those
+  // frames, so it is off by default.
+  bool fix_feet = false;
 };
 
 // `source_of[t]` for every target joint; `preferred_aim[t]` (may be empty) names the descendant a
