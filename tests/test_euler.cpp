@@ -41,6 +41,7 @@ TEST(Euler, RoundTripMillionRandomRotationsEveryOrder) {
       const Quat r = quat_from_euler(o, euler_from_quat(o, q));
       worst = std::max(worst, quat_angle_between(q, r));
     }
+    std::printf("euler %s: 10^6 random rotations, largest round-trip error %.3g degrees\n", euler_order_name(o).data(), worst / kDeg);
     EXPECT_LT(worst / kDeg, 1e-9) << euler_order_name(o);
   }
 }

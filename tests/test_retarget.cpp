@@ -289,6 +289,7 @@ TEST(Retarget, RoundTripThroughAMixamoRig) {
   for (int f = 0; f < walk.num_frames(); ++f)
     for (int j = 0; j < canon.num_joints(); ++j)
       if (canon_map->joints[static_cast<std::size_t>(j)].source >= 0) worst = std::max(worst, quat_angle_between(back->clip.rotation(f, j), c0->clip.rotation(f, j)));
+  std::printf("round trip canonical -> Mixamo -> canonical: largest rotation difference %.3g rad\n", worst);
   EXPECT_LT(worst, 1e-6) << "radians";
   const Vec3 d = back->clip.translation(100, 0) - c0->clip.translation(100, 0);
   EXPECT_LT(length(d), 1e-6);

@@ -73,6 +73,7 @@ TEST(SharedData, EulerAnglesReproduceTheFilesNumbers) {
       }
     }
   }
+  std::printf("euler: %lld joint-frames, largest difference to the file's numbers %.3g degrees (%lld in gimbal lock skipped)\n", checked, worst, locked);
   EXPECT_GT(checked, 900000);
   EXPECT_LT(worst, 1e-6) << "degrees, over " << checked << " joint-frames (" << locked << " in gimbal lock skipped)";
 }
