@@ -1,0 +1,90 @@
+#include "segue/graph/features.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "segue/clip/fk.h"
+
+namespace segue {
+
+namespace {
+// log of a unit quaternion (shortest way), as a 3-vector of half-angle * axis.
+Vec3 quat_log_short(Quat q) {
+  if (q.w < 0) q = quat_neg(q);
+  const double s = std::sqrt(q.x * q.x + q.y * q.y + q.z * q.z);
+  if (s < 1e-300) return {};
+  const double half = std::atan2(s, q.w);
+  return Vec3{q.x, q.y, q.z} * (half / s);
+}
+Quat hemisphere(Quat q) { return q.w < 0 ? quat_neg(q) : q; }
+}  // namespace
+
+double heading_of(const Quat& r) {
+  const Vec3 f = quat_rotate(r, Vec3{0, 0, 1});
+  return std::atan2(f.x, f.z);
+}
+
+int FrameFeatures::clip_of(int row) const {
+  const auto it = std::upper_bound(clip_start.begin(), clip_start.end(), row);
+  return static_cast<int>(it - clip_start.begin()) - 1;
+}
+
+FrameFeatures compute_features(const Skeleton& skeleton, const std::vector<const Clip*>& clips, FeatureWeights weights) {
+  FrameFeatures F;
+  const int nj = skeleton.num_joints();
+  F.num_joints = nj;
+  if (weights.joint.empty()) weights.joint.assign(static_cast<std::size_t>(nj), 1.0);
+  weights.joint.resize(static_cast<std::size_t>(nj), 0.0);
+  F.weights = weights;
+  int total = 0;
+  for (const Clip* c : clips) {
+    SEGUE_ASSERT(c->num_joints() == nj, "compute_features: clip does not match the skeleton");
+    F.clip_start.push_back(total);
+    total += c->num_frames();
+  }
+  F.clip_start.push_back(total);
+  F.num_frames = total;
+  const auto N = static_cast<std::size_t>(total), J = static_cast<std::size_t>(nj);
+  F.height.resize(N);
+  F.rotation.resize(N * J);
+  F.root_velocity.resize(N);
+  F.angular_velocity.resize(N * J);
+
+  std::vector<Quat> wr(J);
+  std::vector<Vec3> wp(J);
+  std::size_t row = 0;
+  for (const Clip* c : clips) {
+    const int n = c->num_frames();
+    // The root's world transform per frame (joint 0 is a root: world = local).
+    std::vector<Quat> root_rot(static_cast<std::size_t>(n));
+    std::vector<Vec3> root_pos(static_cast<std::size_t>(n));
+    std::vector<double> head(static_cast<std::size_t>(n));
+    for (int f = 0; f < n; ++f) {
+      root_rot[static_cast<std::size_t>(f)] = c->rotation(f, 0);
+      root_pos[static_cast<std::size_t>(f)] = c->translation(f, 0);
+      head[static_cast<std::size_t>(f)] = heading_of(c->rotation(f, 0));
+    }
+    for (int f = 0; f < n; ++f, ++row) {
+      const auto uf = static_cast<std::size_t>(f);
+      const int a = std::max(0, f - 1), b = std::min(n - 1, f + 1);
+      const double dt = (b - a) * c->frame_time();
+      const Quat unyaw = quat_from_axis_index(1, -head[uf]);
+      F.height[row] = root_pos[uf].y;
+      F.rotation[row * J] = hemisphere(quat_normalize(unyaw * root_rot[uf]));
+      for (int k = 1; k < nj; ++k) F.rotation[row * J + static_cast<std::size_t>(k)] = hemisphere(c->rotation(f, k));
+      if (b == a) {
+        F.root_velocity[row] = {};
+        for (std::size_t k = 0; k < J; ++k) F.angular_velocity[row * J + k] = {};
+        continue;
+      }
+      F.root_velocity[row] = quat_rotate(unyaw, (root_pos[static_cast<std::size_t>(b)] - root_pos[static_cast<std::size_t>(a)]) / dt);
+      for (int k = 0; k < nj; ++k) {
+        const Quat qa = c->rotation(a, k), qb = c->rotation(b, k);
+        F.angular_velocity[row * J + static_cast<std::size_t>(k)] = quat_log_short(quat_inv_mul(qa, qb)) * (2.0 / dt);
+      }
+    }
+  }
+  return F;
+}
+
+}  // namespace segue
