@@ -41,7 +41,7 @@ find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 segue_library(segue_retarget SOURCES src/retarget/names.cpp src/retarget/definition.cpp src/retarget/joint_map.cpp
                                      src/retarget/retarget.cpp DEPS segue_io nlohmann_json::nlohmann_json)
 target_compile_definitions(segue_retarget PRIVATE SEGUE_SOURCE_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data")
-segue_library(segue_graph SOURCES src/graph/features.cpp src/graph/distance.cpp DEPS segue_anim)
+segue_library(segue_graph SOURCES src/graph/features.cpp src/graph/distance.cpp src/graph/transitions.cpp DEPS segue_anim Threads::Threads)
 find_package(SQLite3 REQUIRED)
 segue_library(segue_archive SOURCES src/archive/catalog.cpp DEPS segue_retarget SQLite::SQLite3)
 segue_library(segue_sample SOURCES src/sample/locomotion.cpp DEPS segue_io)

@@ -33,6 +33,23 @@ void expect_kernel_matches_reference(const FrameFeatures& f, int stride) {
 }
 }  // namespace
 
+TEST(Distance, BlocksOfAnyShapeAgreeWithSingleRows) {
+  const Skeleton s = sample_humanoid();
+  const Clip a = generate_locomotion(s, builtin_sample_specs()[0], 30), b = generate_locomotion(s, builtin_sample_specs()[4], 30);
+  const FrameFeatures f = compute_features(s, {&a, &b});
+  const DistanceKernel k(f);
+  const int n = f.num_frames;
+  std::vector<float> row(static_cast<std::size_t>(n)), blk(static_cast<std::size_t>(n) * 11);
+  for (const auto& [i0, i1, j0, j1] : std::vector<std::array<int, 4>>{{0, 7, 3, 40}, {5, 16, 0, n}, {n - 3, n, n - 17, n}, {100, 101, 50, 51}}) {
+    k.block(i0, i1, j0, j1, blk);
+    for (int i = i0; i < i1; ++i) {
+      k.block(i, i + 1, 0, n, row);
+      for (int j = j0; j < j1; ++j)
+        ASSERT_EQ(blk[static_cast<std::size_t>(i - i0) * static_cast<std::size_t>(j1 - j0) + static_cast<std::size_t>(j - j0)], row[static_cast<std::size_t>(j)]) << i << "," << j;
+    }
+  }
+}
+
 TEST(Features, HeadingAndTilt) {
   const Quat r = quat_from_axis_index(1, 0.7) * quat_from_axis_index(0, 0.2);
   EXPECT_NEAR(heading_of(r), 0.7, 1e-12);

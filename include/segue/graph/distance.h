@@ -21,6 +21,7 @@ double frame_distance_reference(const FrameFeatures& f, int i, int j);
 
 class DistanceKernel {
  public:
+  static constexpr int kLanes = 16;  // columns per register tile
   explicit DistanceKernel(const FrameFeatures& f);
   int num_frames() const { return n_; }
   // out[(i - i0) * (j1 - j0) + (j - j0)] = D_ij for rows [i0, i1) and columns [j0, j1).
@@ -29,7 +30,8 @@ class DistanceKernel {
 
  private:
   int n_ = 0, joints_ = 0;
-  // Structure of arrays, each num_frames long: height (scaled by sqrt(w_h)), 4 rotation
+  std::size_t stride_ = 0;  // array length per dimension: num_frames + kLanes of zero padding
+  // Structure of arrays, each stride_ long: height (scaled by sqrt(w_h)), 4 rotation
   // components per joint, 3 velocity components (scaled by sqrt(nu)) for the root and
   // 3 per joint (scaled by sqrt(nu w_k)).
   std::vector<float> h_;
