@@ -216,3 +216,14 @@ TEST(BvhReader, DeepNestingDoesNotExhaustTheStack) {
   EXPECT_EQ(d.joints.back().parent, depth - 2);
   EXPECT_FALSE(write_bvh(d).empty());
 }
+
+TEST(BvhReader, NoChannelsAndAHugeFrameCountIsRefused) {
+  // Found by fuzz_bvh: 43 million frames of nothing would have become a 2.4 GB clip.
+  auto r = parse_bvh("HIERARCHY\nROOT *{\nOFFSET 1 0 0\n}\nMOTION\nFrames:43333334\nFrame Time: 9", "x.bvh");
+  ASSERT_FALSE(r.ok());
+  EXPECT_EQ(r.error().line, 6);
+  EXPECT_NE(r.error().message.find("without any channels"), std::string::npos);
+  auto small = parse_bvh("HIERARCHY\nROOT a\n{\nOFFSET 1 0 0\n}\nMOTION\nFrames: 3\nFrame Time: 0.5\n", "y.bvh");
+  ASSERT_TRUE(small.ok());
+  EXPECT_EQ(small->num_frames, 3);
+}

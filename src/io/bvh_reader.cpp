@@ -429,6 +429,10 @@ Status parse_motion_data(Cursor& c, BvhDocument& d, const BvhReadOptions& opt, i
   const char* me = c.end();
   const int C = d.num_channels;
   if (C == 0) {
+    // Without channels the frame count is backed by no data at all: a huge one is a broken
+    // header, and would only cost memory downstream.
+    if (d.num_frames > 100000)
+      return c.error_at("'Frames: " + std::to_string(d.num_frames) + "' without any channels: the hierarchy declares no motion data (at most 100000 empty frames are accepted)", frames_line, 1);
     const char* p = ms;
     while (p < me && is_space_or_eol(*p)) ++p;
     if (p < me) {
