@@ -28,4 +28,7 @@ $segue map "$out/samples/walk.bvh"
 $segue retarget "$out/samples/walk.bvh" "$out/converted/walk_canonical.bvh" --report
 echo "== the sample library as an archive"
 $segue archive index "$out/samples" --catalog "$out/archive.sqlite" --html "$out/archive"
-echo "== done: $out/samples (BVH), $out/converted (BVH), $out/samples.json, $out/archive/index.html"
+echo "== a motion database of the samples (transitions between frames, pruned)"
+$segue build "$out/motion.db" "$out/samples"
+$segue transitions "$out/motion.db" --clip walk --frame 60 | head -n 6
+echo "== done: $out/samples (BVH), $out/converted (BVH), $out/samples.json, $out/archive/index.html, $out/motion.db"

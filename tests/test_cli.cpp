@@ -112,3 +112,23 @@ TEST(Cli, MapRetargetAndArchive) {
   EXPECT_EQ(nlohmann::json::parse(list.out).size(), 5u);
   EXPECT_EQ(run("archive list --catalog " + dir + "/none.sqlite").code, 2);
 }
+
+TEST(Cli, BuildGraphAndTransitions) {
+  const std::string dir = ::testing::TempDir() + "/segue_cli_db";
+  std::filesystem::remove_all(dir);
+  ASSERT_EQ(run("sample " + dir + "/lib").code, 0);
+  const CliRun b = run("build " + dir + "/motion.db " + dir + "/lib");
+  ASSERT_EQ(b.code, 0) << b.err;
+  EXPECT_NE(b.out.find("5 clips, 1050 frames"), std::string::npos) << b.out;
+  const CliRun g = run("graph --json " + dir + "/motion.db");
+  ASSERT_EQ(g.code, 0);
+  const auto j = nlohmann::json::parse(g.out);
+  EXPECT_EQ(j["frames"], 1050);
+  EXPECT_EQ(j["clips"].size(), 5u);
+  EXPECT_GT(j["transitions"].get<long long>(), 0);
+  const CliRun t = run("transitions " + dir + "/motion.db --clip walk --frame 10 --json");
+  ASSERT_EQ(t.code, 0) << t.err;
+  EXPECT_TRUE(nlohmann::json::parse(t.out).is_array());
+  EXPECT_EQ(run("transitions " + dir + "/motion.db --clip nope --frame 1").code, 2);
+  EXPECT_EQ(run("build " + dir + "/motion.db " + segue::test::fixture("bad/29_value_not_a_number.bvh")).code, 2);
+}
