@@ -30,5 +30,5 @@ echo "== the sample library as an archive"
 $segue archive index "$out/samples" --catalog "$out/archive.sqlite" --html "$out/archive"
 echo "== a motion database of the samples (transitions between frames, pruned)"
 $segue build "$out/motion.db" "$out/samples"
-$segue transitions "$out/motion.db" --clip walk --frame 60 | head -n 6
+$segue transitions "$out/motion.db" --clip walk --frame 30 | head -n 6
 echo "== done: $out/samples (BVH), $out/converted (BVH), $out/samples.json, $out/archive/index.html, $out/motion.db"
