@@ -110,8 +110,14 @@ __attribute__((always_inline)) inline void micro(const float* h, const float* q,
     for (int l = 0; l < lanes; ++l) out_rows[r][l] = acc[r][l];
 }
 
-// Compiled for AVX2+FMA and for the baseline; the loader picks one at run time.
-__attribute__((target_clones("arch=haswell", "default"))) void DistanceKernel::block(int i0, int i1, int j0, int j1, std::span<float> out) const {
+// With GCC: compiled for AVX2+FMA and for the baseline, the loader picks one at run time. (Clang 14
+// does not emit target_clones of member functions; its builds, the fuzzers, use the baseline.)
+#if defined(__GNUC__) && !defined(__clang__)
+#define SEGUE_KERNEL_CLONES __attribute__((target_clones("arch=haswell", "default")))
+#else
+#define SEGUE_KERNEL_CLONES
+#endif
+SEGUE_KERNEL_CLONES void DistanceKernel::block(int i0, int i1, int j0, int j1, std::span<float> out) const {
   const int w = j1 - j0;
   SEGUE_ASSERT(0 <= i0 && i0 <= i1 && i1 <= n_ && 0 <= j0 && j0 <= j1 && j1 <= n_, "DistanceKernel::block: range out of bounds");
   SEGUE_ASSERT(out.size() >= static_cast<std::size_t>(i1 - i0) * static_cast<std::size_t>(w), "DistanceKernel::block: output too small");
