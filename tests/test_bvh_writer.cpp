@@ -2,6 +2,7 @@
 
 #include "segue/clip/fk.h"
 #include "segue/io/bvh.h"
+#include "segue/io/file.h"
 #include "segue/io/motion.h"
 #include "test_util.h"
 
@@ -88,4 +89,10 @@ TEST(BvhWriter, AtomicSaveLeavesNoTemporaryAndReplaces) {
   ASSERT_TRUE(r.ok());
   EXPECT_EQ(r->values[0], 5.0);
   EXPECT_FALSE(save_bvh(*d, dir + "/no/such/dir/x.bvh").ok());
+}
+
+TEST(File, Fnv1a64KnownValues) {
+  EXPECT_EQ(fnv1a64_hex(""), "cbf29ce484222325");
+  EXPECT_EQ(fnv1a64_hex("a"), "af63dc4c8601ec8c");
+  EXPECT_EQ(fnv1a64_hex("foobar"), "85944171f73967e8");
 }

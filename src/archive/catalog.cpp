@@ -96,15 +96,8 @@ std::string fnv1a64_file(const std::string& path, long long& size, std::string& 
     err = f.error().message;
     return "";
   }
-  std::uint64_t h = 1469598103934665603ull;
-  for (unsigned char c : f->text()) {
-    h ^= c;
-    h *= 1099511628211ull;
-  }
   size = static_cast<long long>(f->text().size());
-  char buf[17];
-  std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(h));
-  return buf;
+  return fnv1a64_hex(f->text());
 }
 
 bool motion_ext(const fs::path& p) {

@@ -85,15 +85,7 @@ std::vector<std::string> expand(const std::vector<std::string>& inputs) {
 
 std::string fnv_hex(const std::string& path) {
   auto f = MappedFile::open(path);
-  if (!f) return "";
-  std::uint64_t h = 1469598103934665603ull;
-  for (unsigned char c : f->text()) {
-    h ^= c;
-    h *= 1099511628211ull;
-  }
-  char buf[17];
-  std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(h));
-  return buf;
+  return f ? fnv1a64_hex(f->text()) : std::string();
 }
 }  // namespace
 

@@ -25,6 +25,10 @@ class MappedFile {
   std::size_t size_ = 0;
 };
 
+// FNV-1a 64 of `bytes` as 16 lowercase hex digits: a content fingerprint for catalogs and
+// databases (not cryptographic).
+std::string fnv1a64_hex(std::string_view bytes);
+
 // Writes `contents` to a temporary file in the same folder, flushes it, then renames it over
 // `path`: readers see the old file or the new one, never a part.
 Status write_file_atomic(const std::string& path, std::string_view contents);
