@@ -18,7 +18,7 @@ int Skeleton::num_channels() const {
 
 std::string Skeleton::signature() const {
   // FNV-1a 64 over names, parent indices and end-site parents.
-  std::uint64_t h = 1469598103934665603ull;
+  std::uint64_t h = 14695981039346656037ull;
   auto mix = [&h](const void* p, std::size_t n) {
     const auto* b = static_cast<const unsigned char*>(p);
     for (std::size_t i = 0; i < n; ++i) { h ^= b[i]; h *= 1099511628211ull; }
