@@ -50,9 +50,15 @@ add_library(segue::segue INTERFACE IMPORTED)
 set_property(TARGET segue::segue PROPERTY INTERFACE_LINK_LIBRARIES segue_sample segue_retarget segue_archive segue_graph segue_database)
 
 # ---- apps ------------------------------------------------------------------------------------------
-add_executable(segue apps/cli/main.cpp apps/cli/progress.cpp)
+add_executable(segue apps/cli/main.cpp apps/cli/progress.cpp apps/cli/db_commands.cpp apps/cli/plot_command.cpp apps/cli/mpi_scan.cpp)
 target_link_libraries(segue PRIVATE segue::segue CLI11::CLI11 nlohmann_json::nlohmann_json)
 segue_target_options(segue)
+# Open MPI spreads the motion database's pair scan over ranks (segue build --mpi).
+find_package(MPI COMPONENTS CXX)
+if(MPI_CXX_FOUND AND NOT SEGUE_FUZZ)
+  target_link_libraries(segue PRIVATE MPI::MPI_CXX)
+  target_compile_definitions(segue PRIVATE SEGUE_WITH_MPI=1)
+endif()
 
 if(SEGUE_TESTS)
   enable_testing()

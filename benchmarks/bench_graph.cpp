@@ -67,10 +67,11 @@ void bm_kernel_all_pairs(benchmark::State& st) {
       for (long long b = b0; b < b1; ++b) {
         const int i0 = static_cast<int>(b) * kRows, i1 = std::min(n, i0 + kRows);
         float best = 1e30f;
-        for (int j0 = 0; j0 < n; j0 += kCols) {
-          const int j1 = std::min(n, j0 + kCols);
-          k.block(i0, i1, j0, j1, tile);
-          for (std::size_t t = 0; t < static_cast<std::size_t>(i1 - i0) * static_cast<std::size_t>(j1 - j0); ++t) best = std::min(best, tile[t]);
+        for (int t0 = 0; t0 < k.num_tiles(); t0 += kCols / 16) {
+          const int t1 = std::min(k.num_tiles(), t0 + kCols / 16);
+          k.tiles(i0, i1, t0, t1, tile.data(), kCols);
+          for (int r = 0; r < i1 - i0; ++r)
+            for (int j = 0; j < std::min(kCols, n - t0 * 16); ++j) best = std::min(best, tile[static_cast<std::size_t>(r) * kCols + static_cast<std::size_t>(j)]);
         }
         mins[static_cast<std::size_t>(b)] = best;
       }

@@ -10,26 +10,37 @@
 using namespace segue;
 
 namespace {
+// Relative agreement within 1e-5, measured against max(D, floor) where floor is 1% of the median
+// pair distance: frames closer than that (a fraction of a degree per joint: neighbours in time)
+// are compared in absolute terms, since float32 inputs cannot resolve them to 1e-5 relative.
 void expect_kernel_matches_reference(const FrameFeatures& f, int stride) {
   const DistanceKernel k(f);
   const int n = f.num_frames;
   std::vector<int> rows;
   for (int i = 0; i < n; i += stride) rows.push_back(i);
+  std::vector<double> all;
+  for (int i : rows)
+    for (int j = 0; j < n; j += 7) all.push_back(frame_distance_reference(f, i, j));
+  std::nth_element(all.begin(), all.begin() + static_cast<std::ptrdiff_t>(all.size() / 2), all.end());
+  const double floor = 0.01 * all[all.size() / 2];
   std::vector<float> out(static_cast<std::size_t>(n));
-  double worst = 0;
-  long long pairs = 0;
+  double worst = 0, worst_above = 0;
+  long long pairs = 0, below = 0;
   for (int i : rows) {
     k.block(i, i + 1, 0, n, out);
     for (int j = 0; j < n; j += 1 + (j % 3)) {
       const double ref = frame_distance_reference(f, i, j);
       const double got = out[static_cast<std::size_t>(j)];
-      const double err = std::fabs(got - ref) / std::max(ref, 1e-3);
+      const double err = std::fabs(got - ref) / std::max(ref, floor);
       worst = std::max(worst, err);
+      if (ref >= floor) worst_above = std::max(worst_above, std::fabs(got - ref) / ref);
+      below += ref < floor;
       ++pairs;
-      ASSERT_LE(err, 1e-5) << "pair " << i << ", " << j << ": fast " << got << " reference " << ref;
+      ASSERT_LE(err, 1e-5) << "pair " << i << ", " << j << ": fast " << got << " reference " << ref << " (floor " << floor << ")";
     }
   }
-  std::printf("distance kernel vs reference: %lld pairs, largest relative difference %.2g\n", pairs, worst);
+  std::printf("distance kernel vs reference: %lld pairs, largest relative difference %.2g (%lld pairs closer than %.3g compared against it: %.2g)\n", pairs,
+              worst_above, below, floor, worst);
 }
 }  // namespace
 

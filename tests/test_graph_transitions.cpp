@@ -55,7 +55,7 @@ TEST(Transitions, PrunedGraphOnSampleMotion) {
   TransitionOptions o;
   const TransitionGraph g = build_transitions(f, contacts, o);
   const auto& k = g.counts;
-  EXPECT_EQ(k.pairs, static_cast<long long>(f.num_frames) * f.num_frames);
+  EXPECT_EQ(k.pairs, static_cast<long long>(f.num_frames - static_cast<int>(clips.size())) * f.num_frames);  // rows i+1 of a clip's frames but its first
   EXPECT_LT(k.local_minima, k.pairs / 10);
   EXPECT_GE(k.local_minima, k.after_contacts);
   EXPECT_GE(k.after_contacts, k.after_threshold);

@@ -17,6 +17,7 @@
 #include <filesystem>
 #include <nlohmann/json.hpp>
 
+#include "commands.h"
 #include "progress.h"
 #include "segue/archive/catalog.h"
 #include "segue/clip/edit.h"
@@ -33,7 +34,10 @@ namespace {
 using namespace segue;
 namespace fs = std::filesystem;
 
-enum Exit { kOk = 0, kUsage = 1, kBadInput = 2, kInternal = 3 };
+using cli::kBadInput;
+using cli::kInternal;
+using cli::kOk;
+using cli::kUsage;
 
 // Options every command that reads motion files shares.
 struct ReadFlags {
@@ -374,69 +378,6 @@ int cmd_archive_list(const std::string& catalog, const std::string& family, cons
   return kOk;
 }
 
-// ---- motion database --------------------------------------------------------------------------
-nlohmann::json db_json(const DatabaseInfo& i) {
-  nlohmann::json clips = nlohmann::json::array();
-  for (std::size_t c = 0; c < i.clips.size(); ++c) clips.push_back({{"name", i.clips[c]}, {"frames", i.clip_frames[c]}});
-  return {{"clips", clips},
-          {"frames", i.frames},
-          {"transitions", i.transitions},
-          {"frames_in_largest_component", i.frames_in_largest},
-          {"share_in_largest_component", i.frames ? static_cast<double>(i.frames_in_largest) / i.frames : 0.0},
-          {"sigma", i.sigma},
-          {"definition", i.definition},
-          {"counts", {{"pairs", i.counts.pairs}, {"local_minima", i.counts.local_minima}, {"after_contacts", i.counts.after_contacts},
-                      {"after_threshold", i.counts.after_threshold}, {"after_trivial", i.counts.after_trivial}, {"after_dead_ends", i.counts.after_dead_ends}}}};
-}
-
-void print_db(const DatabaseInfo& i) {
-  std::printf("%zu clips, %d frames, %lld transitions; %d frames (%.1f%%) in the largest strongly connected component; sigma %.4g%s\n", i.clips.size(), i.frames,
-              i.transitions, i.frames_in_largest, i.frames ? 100.0 * i.frames_in_largest / i.frames : 0.0, i.sigma,
-              i.definition.empty() ? "" : (" (on '" + i.definition + "')").c_str());
-  std::printf("  pairs %lld -> local minima %lld -> contacts %lld -> threshold %lld -> trivial %lld -> dead ends %lld\n", i.counts.pairs, i.counts.local_minima,
-              i.counts.after_contacts, i.counts.after_threshold, i.counts.after_trivial, i.counts.after_dead_ends);
-}
-
-int cmd_build(const std::string& db, const std::vector<std::string>& inputs, double threshold, double sigma, bool no_retarget, const std::string& to, int jobs) {
-  DatabaseOptions o;
-  o.transitions.min_probability = threshold;
-  o.transitions.sigma = sigma;
-  o.transitions.threads = jobs;
-  o.retarget = !no_retarget;
-  o.definition = to;
-  auto r = build_database(db, inputs, o);
-  if (!r) return std::fprintf(stderr, "segue: %s\n", r.error().to_string().c_str()), kBadInput;
-  std::printf("%s: ", db.c_str());
-  print_db(*r);
-  return kOk;
-}
-
-int cmd_graph(const std::string& db, bool json) {
-  auto r = read_database_info(db);
-  if (!r) return std::fprintf(stderr, "segue: %s\n", r.error().to_string().c_str()), kBadInput;
-  if (json) {
-    std::printf("%s\n", db_json(*r).dump(2).c_str());
-  } else {
-    print_db(*r);
-    for (std::size_t c = 0; c < r->clips.size(); ++c) std::printf("  %-40s %6d frames\n", r->clips[c].c_str(), r->clip_frames[c]);
-  }
-  return kOk;
-}
-
-int cmd_transitions(const std::string& db, const std::string& clip, int frame, double threshold, bool json) {
-  auto r = transitions_at(db, clip, frame, threshold);
-  if (!r) return std::fprintf(stderr, "segue: %s\n", r.error().to_string().c_str()), kBadInput;
-  if (json) {
-    nlohmann::json a = nlohmann::json::array();
-    for (const auto& t : *r) a.push_back({{"clip", t.clip}, {"frame", t.frame}, {"probability", t.probability}, {"distance", t.distance}});
-    std::printf("%s\n", a.dump(2).c_str());
-    return kOk;
-  }
-  std::printf("%zu transitions from %s frame %d\n", r->size(), clip.c_str(), frame);
-  for (const auto& t : *r) std::printf("  -> %-40s frame %5d  p %.3f  D %.4g\n", t.clip.c_str(), t.frame, t.probability, t.distance);
-  return kOk;
-}
-
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -522,31 +463,8 @@ int main(int argc, char** argv) {
     ar_list->add_flag("--json", ar_json, "Print JSON");
     ar_list->callback([&] { rc = cmd_archive_list(ar_catalog, ar_family, ar_category, ar_json); });
 
-    std::string db_path, db_to = "humanoid", tr_clip;
-    std::vector<std::string> db_inputs;
-    double db_threshold = 0.2, db_sigma = 0, tr_threshold = 0;
-    bool db_no_retarget = false, db_json_out = false;
-    int db_jobs = 0, tr_frame = 0;
-    auto* build = app.add_subcommand("build", "Build a motion database: transitions between frames (Lee et al. 2002), pruned, in SQLite");
-    build->add_option("db", db_path, "Database file (replaced in one transaction)")->required();
-    build->add_option("clips", db_inputs, "Motion files or folders")->required();
-    build->add_option("--threshold", db_threshold, "Keep transitions with probability exp(-D/sigma) at least this")->capture_default_str();
-    build->add_option("--sigma", db_sigma, "sigma of the probabilities; 0: the median candidate distance")->capture_default_str();
-    build->add_option("--to", db_to, "Definition the clips are retargeted onto")->capture_default_str();
-    build->add_flag("--no-retarget", db_no_retarget, "Use the clips' own skeleton (all must share it)");
-    build->add_option("--jobs", db_jobs, "Threads (0: all cores)");
-    build->callback([&] { rc = cmd_build(db_path, db_inputs, db_threshold, db_sigma, db_no_retarget, db_to, db_jobs); });
-    auto* graph = app.add_subcommand("graph", "Summarize a motion database: clips, frames, transitions after each pruning rule, connectivity");
-    graph->add_option("db", db_path, "Database file")->required()->check(CLI::ExistingFile);
-    graph->add_flag("--json", db_json_out, "Print JSON");
-    graph->callback([&] { rc = cmd_graph(db_path, db_json_out); });
-    auto* trans = app.add_subcommand("transitions", "List the transitions leaving one frame of a clip");
-    trans->add_option("db", db_path, "Database file")->required()->check(CLI::ExistingFile);
-    trans->add_option("--clip", tr_clip, "Clip name (see segue graph)")->required();
-    trans->add_option("--frame", tr_frame, "Frame (0-based)")->required();
-    trans->add_option("--threshold", tr_threshold, "Only probabilities at least this");
-    trans->add_flag("--json", db_json_out, "Print JSON");
-    trans->callback([&] { rc = cmd_transitions(db_path, tr_clip, tr_frame, tr_threshold, db_json_out); });
+    cli::add_database_commands(app, rc);
+    cli::add_plot_command(app, rc);
 
     try {
       app.parse(argc, argv);

@@ -17,6 +17,12 @@ void Progress::advance(std::size_t n) {
   draw(false);
 }
 
+void Progress::set(std::size_t done, std::size_t total) {
+  done_ = done;
+  total_ = total;
+  draw(false);
+}
+
 void Progress::finish() {
   if (finished_) return;
   finished_ = true;

@@ -11,6 +11,7 @@ class Progress {
   Progress(std::string label, std::size_t total, std::string unit = "items");
   ~Progress();
   void advance(std::size_t n = 1);
+  void set(std::size_t done, std::size_t total);
   void finish();
 
  private:

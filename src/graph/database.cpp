@@ -1,14 +1,23 @@
 #include "segue/graph/database.h"
 
+#include <fcntl.h>
 #include <sqlite3.h>
+#include <unistd.h>
+
+#include <cerrno>
 
 #include <algorithm>
+#include <chrono>
+#include <cmath>
 #include <cstring>
 #include <filesystem>
 #include <map>
 #include <nlohmann/json.hpp>
 
+#include "segue/clip/fk.h"
+#include "segue/io/bvh.h"
 #include "segue/io/file.h"
+#include "segue/io/motion.h"
 #include "segue/io/load.h"
 #include "segue/retarget/retarget.h"
 
@@ -18,7 +27,7 @@ namespace fs = std::filesystem;
 
 namespace {
 constexpr const char* kKind = "segue motion database";
-constexpr int kSchema = 1;
+constexpr int kSchema = 2;
 
 struct Db {
   sqlite3* db = nullptr;
@@ -87,32 +96,78 @@ std::string fnv_hex(const std::string& path) {
   auto f = MappedFile::open(path);
   return f ? fnv1a64_hex(f->text()) : std::string();
 }
-}  // namespace
 
-Result<DatabaseInfo> build_database(const std::string& db_path, const std::vector<std::string>& inputs, const DatabaseOptions& o) {
-  const std::vector<std::string> files = expand(inputs);
-  if (files.empty()) return Error("no motion files given");
-  {
-    // Refuse a foreign file before any work (opening creates nothing until a table is written).
-    std::error_code ec;
-    if (fs::exists(db_path, ec)) {
-      Db probe;
-      if (auto s = open_db(probe, db_path, false); !s) return s.error();
-    }
+using Clock = std::chrono::steady_clock;
+double since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
+
+// Clips on one skeleton with everything the scan and the file need.
+struct Prepared {
+  Skeleton skeleton;
+  std::string signature;               // of the clips' skeleton (the --no-retarget check)
+  std::vector<Clip> clips;
+  std::vector<std::string> names, paths, hashes;
+  std::vector<std::uint8_t> contacts;  // per row
+};
+
+nlohmann::json params_json(const DatabaseOptions& o, const FeatureWeights& w) {
+  const TransitionOptions& t = o.transitions;
+  return {{"min_probability", t.min_probability}, {"sigma_given", t.sigma}, {"sigma_rule", t.sigma_rule == SigmaRule::ClipPairs ? "clip_pairs" : "quantile"}, {"sigma_quantile", t.sigma_quantile}, {"keep_probability", t.keep_probability},
+          {"window", t.window}, {"trivial_frames", t.trivial_frames},
+          {"prune", {{"contacts", t.prune_contacts}, {"local_maxima", t.prune_local_maxima}, {"threshold", t.prune_threshold}, {"trivial", t.prune_trivial}, {"dead_ends", t.prune_dead_ends}}},
+          {"height_weight", w.height}, {"length_unit", w.length_unit}, {"nu", w.nu}, {"joint_weights", w.joint}, {"retarget", o.retarget}, {"definition", o.definition}};
+}
+
+Status options_from_json(const std::string& text, DatabaseOptions& o) {
+  try {
+    const auto j = nlohmann::json::parse(text);
+    TransitionOptions& t = o.transitions;
+    t.min_probability = j.at("min_probability").get<double>();
+    t.sigma = j.at("sigma_given").get<double>();
+    t.sigma_quantile = j.at("sigma_quantile").get<double>();
+    t.sigma_rule = j.at("sigma_rule").get<std::string>() == "quantile" ? SigmaRule::Quantile : SigmaRule::ClipPairs;
+    t.keep_probability = j.at("keep_probability").get<double>();
+    t.window = j.at("window").get<int>();
+    t.trivial_frames = j.at("trivial_frames").get<int>();
+    const auto& p = j.at("prune");
+    t.prune_contacts = p.at("contacts").get<bool>();
+    t.prune_local_maxima = p.at("local_maxima").get<bool>();
+    t.prune_threshold = p.at("threshold").get<bool>();
+    t.prune_trivial = p.at("trivial").get<bool>();
+    t.prune_dead_ends = p.at("dead_ends").get<bool>();
+    o.weights.height = j.at("height_weight").get<double>();
+    o.weights.length_unit = j.at("length_unit").get<double>();
+    o.weights.nu = j.at("nu").get<double>();
+    o.weights.joint = j.at("joint_weights").get<std::vector<double>>();
+    o.retarget = j.at("retarget").get<bool>();
+    o.definition = j.at("definition").get<std::string>();
+  } catch (const nlohmann::json::exception& e) {
+    return Error(std::string("motion database: damaged build parameters (") + e.what() + ")");
   }
-  // 1. Load every clip onto one skeleton.
+  return Ok{};
+}
+
+std::vector<std::uint8_t> contacts_for(const Skeleton& skel, const Clip& c, bool canonical) {
+  const int lf = skel.find(canonical ? "LeftFoot" : ""), rf = skel.find(canonical ? "RightFoot" : "");
+  const int shin = skel.find("LeftLowLeg");
+  if (lf < 0 || rf < 0 || shin < 0) return std::vector<std::uint8_t>(static_cast<std::size_t>(c.num_frames()), 0);
+  const double leg = length(skel.offset(shin)) + length(skel.offset(lf));
+  return foot_contacts(skel, c, lf, rf, 0.05 * leg, 0.5 * leg);
+}
+
+// Loads, retargets and names `files`, appending to `p` (which may hold a database's clips).
+Status load_inputs(const std::vector<std::string>& files, const DatabaseOptions& o, Prepared& p) {
   std::optional<SkeletonDefinition> def;
   if (o.retarget) {
     auto d = find_definition(o.definition);
     if (!d) return d.error();
     def = std::move(d).value();
   }
-  Skeleton skel;
-  std::vector<Clip> clips;
-  std::vector<std::string> names, hashes;
+  long long done = 0;
   for (const auto& f : files) {
     auto lm = load_motion(f);
     if (!lm) return lm.error();
+    Skeleton skel;
+    Clip clip;
     if (def) {
       auto m = map_joints(lm->motion.skeleton, &lm->motion.clip, *def);
       if (!m) return Error(m.error().message, f);
@@ -120,90 +175,152 @@ Result<DatabaseInfo> build_database(const std::string& db_path, const std::vecto
       ro.measure = false;
       auto r = retarget(lm->motion.skeleton, lm->motion.clip, def->skeleton(), plan_onto_definition(*def, *m), ro);
       if (!r) return Error(r.error().message, f);
-      if (clips.empty()) skel = r->skeleton;
-      clips.push_back(std::move(r->clip));
+      skel = std::move(r->skeleton);
+      clip = std::move(r->clip);
     } else {
-      const Skeleton& s = lm->motion.skeleton;
-      if (clips.empty()) {
-        skel = s;
-      } else if (s.signature() != skel.signature()) {
+      skel = lm->motion.skeleton;
+      clip = std::move(lm->motion.clip);
+      if (!p.signature.empty() && skel.signature() != p.signature) {
         std::string diff;
-        for (int j = 0; j < std::max(s.num_joints(), skel.num_joints()) && diff.size() < 200; ++j) {
-          const std::string a = j < skel.num_joints() ? skel.name(j) : "(none)", b = j < s.num_joints() ? s.name(j) : "(none)";
-          if (a != b || (j < s.num_joints() && j < skel.num_joints() && s.parent(j) != skel.parent(j))) diff += " joint " + std::to_string(j) + ": '" + a + "' vs '" + b + "';";
+        const Skeleton& s0 = p.skeleton;
+        for (int j = 0; j < std::max(skel.num_joints(), s0.num_joints()) && diff.size() < 200; ++j) {
+          const std::string a = j < s0.num_joints() ? s0.name(j) : "(none)", b = j < skel.num_joints() ? skel.name(j) : "(none)";
+          if (a != b || (j < skel.num_joints() && j < s0.num_joints() && skel.parent(j) != s0.parent(j))) diff += " joint " + std::to_string(j) + ": '" + a + "' vs '" + b + "';";
         }
-        return Error("--no-retarget: this clip's skeleton differs from the first clip's (" + files.front() + "):" + (diff.empty() ? " end sites differ" : diff), f);
+        return Error("--no-retarget: this clip's skeleton differs from the database's first clip (" + (p.paths.empty() ? std::string("?") : p.paths.front()) +
+                         "):" + (diff.empty() ? " offsets or end sites differ" : diff),
+                     f);
       }
-      clips.push_back(std::move(lm->motion.clip));
     }
-    std::string name = fs::path(f).stem().string();
-    for (int k = 2; std::find(names.begin(), names.end(), name) != names.end(); ++k) name = fs::path(f).stem().string() + "_" + std::to_string(k);
-    names.push_back(name);
-    hashes.push_back(fnv_hex(f));
-  }
-  // 2. Features, contacts, transitions.
-  FeatureWeights w;
-  if (def) {
-    w.joint.clear();
-    for (const auto& j : def->joints) w.joint.push_back(j.weight);
-  }
-  std::vector<const Clip*> ptrs;
-  for (const auto& c : clips) ptrs.push_back(&c);
-  const FrameFeatures F = compute_features(skel, ptrs, w);
-  std::vector<std::uint8_t> contacts;
-  const int lf = skel.find(def ? "LeftFoot" : ""), rf = skel.find(def ? "RightFoot" : "");
-  if (lf >= 0 && rf >= 0) {
-    const double leg = length(skel.offset(skel.find("LeftLowLeg"))) + length(skel.offset(lf));
-    for (const auto& c : clips) {
-      const auto k = foot_contacts(skel, c, lf, rf, 0.05 * leg, 0.5 * leg);
-      contacts.insert(contacts.end(), k.begin(), k.end());
+    if (p.signature.empty()) {
+      p.signature = skel.signature();
+      p.skeleton = skel;
     }
+    const std::string stem = fs::path(f).stem().string();
+    std::string name = stem;
+    for (int k = 2; std::find(p.names.begin(), p.names.end(), name) != p.names.end(); ++k) name = stem + "_" + std::to_string(k);
+    const auto k = contacts_for(skel, clip, def.has_value());
+    p.contacts.insert(p.contacts.end(), k.begin(), k.end());
+    p.clips.push_back(std::move(clip));
+    p.names.push_back(name);
+    p.paths.push_back(fs::absolute(f).string());
+    p.hashes.push_back(fnv_hex(f));
+    if (o.progress) o.progress("load", ++done, static_cast<long long>(files.size()));
   }
-  const TransitionGraph g = build_transitions(F, contacts, o.transitions);
+  return Ok{};
+}
 
-  // 3. Write, in one transaction.
+FeatureWeights weights_for(const DatabaseOptions& o, const Skeleton& skel) {
+  const int joints = skel.num_joints();
+  FeatureWeights w = o.weights;
+  if (o.length_unit > 0) {
+    w.length_unit = o.length_unit;
+  } else {
+    // 1.7 m over the rest pose's height (lowest to highest joint or end site).
+    const auto b = motion_bounds(skel, Clip(joints, 0, 1.0 / 30));  // no frames: the rest pose
+    const double h = b.max.y - b.min.y;
+    w.length_unit = h > 0 ? 1.7 / h : 1.0;
+  }
+  if (w.joint.empty() && o.retarget) {
+    if (auto d = find_definition(o.definition))
+      for (const auto& j : d->joints) w.joint.push_back(j.weight);
+  }
+  if (w.joint.empty()) w.joint.assign(static_cast<std::size_t>(joints), 1.0);
+  w.joint.resize(static_cast<std::size_t>(joints), 0.0);
+  return w;
+}
+
+FrameFeatures features_of(const Prepared& p, const FeatureWeights& w) {
+  std::vector<const Clip*> ptrs;
+  for (const auto& c : p.clips) ptrs.push_back(&c);
+  return compute_features(p.skeleton, ptrs, w);
+}
+
+// The scan of pairs involving rows >= first_new, in this process or spread out.
+CandidateScan scan_pairs(const FrameFeatures& F, const std::vector<std::uint8_t>& contacts, const DatabaseOptions& o, float cap, int first_new) {
+  ScanOptions so;
+  so.window = o.transitions.window;
+  so.prune_contacts = o.transitions.prune_contacts;
+  so.prune_local_maxima = o.transitions.prune_local_maxima;
+  so.cap = cap;
+  so.threads = o.transitions.threads;
+  if (o.progress) so.progress = [&o](long long d, long long t) { o.progress("pairs", d, t); };
+  const PairScan scan(F, contacts, so);
+  CandidateScan s = o.distributed ? o.distributed->scan(scan, first_new) : scan.run_all(first_new);
+  s.sort();
+  return s;
+}
+
+template <typename T>
+void put_le(std::string& out, T v) {
+  char b[sizeof(T)];
+  std::memcpy(b, &v, sizeof(T));  // the file format is little endian, like every machine we build for
+  out.append(b, sizeof(T));
+}
+
+// Writes the whole database to a temporary file beside db_path (no journal: nobody else sees it)
+// and renames it over db_path, so a reader or a crash sees the old database or the new one, never
+// a mix; also for add and prune, which rewrite everything.
+Status write_all(const std::string& db_path, const Prepared& p, const FeatureWeights& w, const DatabaseOptions& o, const CandidateScan& scan, float cap,
+                 const TransitionGraph& g) {
+  const std::string tmp = db_path + ".tmp-" + std::to_string(::getpid());
+  for (const char* ext : {"", "-journal", "-wal", "-shm"}) ::unlink((tmp + ext).c_str());
   Db d;
-  if (auto s = open_db(d, db_path, true); !s) return s.error();
-  if (!d.exec("PRAGMA journal_mode=WAL") || !d.exec("BEGIN IMMEDIATE")) return d.error("cannot start a transaction");
+  if (auto s = open_db(d, tmp, true); !s) return s.error();
+  if (!d.exec("PRAGMA journal_mode=OFF") || !d.exec("PRAGMA synchronous=OFF") || !d.exec("PRAGMA cache_size=-65536") || !d.exec("BEGIN"))
+    return d.error("cannot start a transaction");
   const char* schema =
       "DROP TABLE IF EXISTS meta; DROP TABLE IF EXISTS clips; DROP TABLE IF EXISTS frames; DROP TABLE IF EXISTS transitions;"
+      "DROP TABLE IF EXISTS candidates; DROP TABLE IF EXISTS blobs;"
       "CREATE TABLE meta(key TEXT PRIMARY KEY, value TEXT);"
       "CREATE TABLE clips(id INTEGER PRIMARY KEY, name TEXT UNIQUE, path TEXT, hash TEXT, first_row INTEGER, frames INTEGER, frame_time REAL);"
       "CREATE TABLE frames(row INTEGER PRIMARY KEY, clip INTEGER, frame INTEGER, contacts INTEGER, component INTEGER, pose BLOB);"
-      "CREATE TABLE transitions(from_row INTEGER, to_row INTEGER, distance REAL, probability REAL, PRIMARY KEY(from_row, to_row)) WITHOUT ROWID;";
+      "CREATE TABLE transitions(from_row INTEGER, to_row INTEGER, distance REAL, probability REAL, PRIMARY KEY(from_row, to_row)) WITHOUT ROWID;"
+      "CREATE TABLE candidates(clip INTEGER PRIMARY KEY, data BLOB);"
+      "CREATE TABLE blobs(name TEXT PRIMARY KEY, data BLOB);";
   if (!d.exec(schema)) {
     Error e = d.error("cannot create tables");
     d.exec("ROLLBACK");
     return e;
   }
   bool ok = true;
+  std::vector<int> first(p.clips.size() + 1, 0);
+  for (std::size_t c = 0; c < p.clips.size(); ++c) first[c + 1] = first[c] + p.clips[c].num_frames();
   {
     St meta(d, "INSERT INTO meta(key, value) VALUES(?, ?)");
-    nlohmann::json counts = {{"pairs", g.counts.pairs}, {"local_minima", g.counts.local_minima}, {"after_contacts", g.counts.after_contacts},
-                             {"after_threshold", g.counts.after_threshold}, {"after_trivial", g.counts.after_trivial}, {"after_dead_ends", g.counts.after_dead_ends}};
-    nlohmann::json params = {{"min_probability", o.transitions.min_probability}, {"sigma_given", o.transitions.sigma}, {"trivial_frames", o.transitions.trivial_frames},
-                             {"prune", {o.transitions.prune_contacts, o.transitions.prune_local_maxima, o.transitions.prune_threshold, o.transitions.prune_trivial, o.transitions.prune_dead_ends}},
-                             {"height_weight", F.weights.height}, {"nu", F.weights.nu}, {"joint_weights", F.weights.joint}};
-    BvhDocument sd = bvh_from_motion(skel, Clip(skel.num_joints(), 0, clips.front().frame_time()));
-    const std::pair<std::string, std::string> kv[] = {{"kind", kKind}, {"schema_version", std::to_string(kSchema)}, {"definition", def ? def->name : ""},
-                                                      {"sigma", std::to_string(g.sigma)}, {"counts", counts.dump()}, {"parameters", params.dump()},
-                                                      {"frames_in_largest", std::to_string(g.frames_in_largest)}, {"skeleton", write_bvh(sd)}};
+    const nlohmann::json counts = {{"pairs", g.counts.pairs}, {"local_minima", g.counts.local_minima}, {"after_contacts", g.counts.after_contacts},
+                                   {"after_threshold", g.counts.after_threshold}, {"after_trivial", g.counts.after_trivial}, {"after_dead_ends", g.counts.after_dead_ends}};
+    const BvhDocument sd = bvh_from_motion(p.skeleton, Clip(p.skeleton.num_joints(), 0, p.clips.front().frame_time()));
+    char cap_text[64], sigma_text[64];
+    std::snprintf(cap_text, sizeof cap_text, "%.9g", static_cast<double>(cap));
+    std::snprintf(sigma_text, sizeof sigma_text, "%.17g", g.sigma);
+    const std::pair<std::string, std::string> kv[] = {{"kind", kKind},
+                                                      {"schema_version", std::to_string(kSchema)},
+                                                      {"definition", o.retarget ? o.definition : ""},
+                                                      {"sigma", sigma_text},
+                                                      {"cap", cap_text},
+                                                      {"counts", counts.dump()},
+                                                      {"parameters", params_json(o, w).dump()},
+                                                      {"frames_in_largest", std::to_string(g.frames_in_largest)},
+                                                      {"signature", p.signature},
+                                                      {"skeleton", write_bvh(sd)}};
     for (const auto& [k, v] : kv) ok = ok && meta.t(1, k).t(2, v).done();
     St cl(d, "INSERT INTO clips(id, name, path, hash, first_row, frames, frame_time) VALUES(?,?,?,?,?,?,?)");
-    for (std::size_t c = 0; c < clips.size(); ++c)
-      ok = ok && cl.n(1, static_cast<long long>(c)).t(2, names[c]).t(3, fs::absolute(files[c]).string()).t(4, hashes[c]).n(5, F.clip_start[c]).n(6, clips[c].num_frames()).r(7, clips[c].frame_time()).done();
+    for (std::size_t c = 0; c < p.clips.size(); ++c)
+      ok = ok && cl.n(1, static_cast<long long>(c)).t(2, p.names[c]).t(3, p.paths[c]).t(4, p.hashes[c]).n(5, first[c]).n(6, p.clips[c].num_frames()).r(7, p.clips[c].frame_time()).done();
     St fr(d, "INSERT INTO frames(row, clip, frame, contacts, component, pose) VALUES(?,?,?,?,?,?)");
-    std::vector<double> pose(static_cast<std::size_t>(skel.num_joints()) * 7);
-    for (std::size_t c = 0; c < clips.size() && ok; ++c) {
-      for (int f = 0; f < clips[c].num_frames() && ok; ++f) {
-        for (int j = 0; j < skel.num_joints(); ++j) {
-          const Quat q = clips[c].rotation(f, j);
-          const Vec3 t = clips[c].translation(f, j);
-          double* p = pose.data() + static_cast<std::size_t>(j) * 7;
-          p[0] = q.w; p[1] = q.x; p[2] = q.y; p[3] = q.z; p[4] = t.x; p[5] = t.y; p[6] = t.z;
+    const int J = p.skeleton.num_joints();
+    std::vector<double> pose(static_cast<std::size_t>(J) * 7);
+    for (std::size_t c = 0; c < p.clips.size() && ok; ++c) {
+      for (int f = 0; f < p.clips[c].num_frames() && ok; ++f) {
+        for (int j = 0; j < J; ++j) {
+          const Quat q = p.clips[c].rotation(f, j);
+          const Vec3 t = p.clips[c].translation(f, j);
+          double* x = pose.data() + static_cast<std::size_t>(j) * 7;
+          x[0] = q.w; x[1] = q.x; x[2] = q.y; x[3] = q.z; x[4] = t.x; x[5] = t.y; x[6] = t.z;
         }
-        const int row = F.clip_start[c] + f;
-        ok = fr.n(1, row).n(2, static_cast<long long>(c)).n(3, f).n(4, contacts.empty() ? 0 : contacts[static_cast<std::size_t>(row)]).n(5, g.component[static_cast<std::size_t>(row)])
+        const int row = first[c] + f;
+        ok = fr.n(1, row).n(2, static_cast<long long>(c)).n(3, f).n(4, p.contacts[static_cast<std::size_t>(row)]).n(5, g.component[static_cast<std::size_t>(row)])
                  .b(6, pose.data(), static_cast<int>(pose.size() * sizeof(double)))
                  .done();
       }
@@ -213,40 +330,347 @@ Result<DatabaseInfo> build_database(const std::string& db_path, const std::vecto
       if (!ok) break;
       ok = tr.n(1, t.from).n(2, t.to).r(3, t.distance).r(4, t.probability).done();
     }
+    St ca(d, "INSERT INTO candidates(clip, data) VALUES(?, ?)");
+    std::string blob;
+    std::size_t k = 0;
+    for (std::size_t c = 0; c < p.clips.size() && ok; ++c) {
+      blob.clear();
+      for (; k < scan.candidates.size() && scan.candidates[k].from < first[c + 1]; ++k) {
+        put_le(blob, static_cast<std::int32_t>(scan.candidates[k].from));
+        put_le(blob, static_cast<std::int32_t>(scan.candidates[k].to));
+        put_le(blob, scan.candidates[k].distance);
+      }
+      ok = ca.n(1, static_cast<long long>(c)).b(2, blob.data(), static_cast<int>(blob.size())).done();
+    }
+    const auto sparse = scan.histogram.to_sparse();
+    St bl(d, "INSERT INTO blobs(name, data) VALUES(?, ?)");
+    ok = ok && bl.t(1, "histogram").b(2, sparse.data(), static_cast<int>(sparse.size() * sizeof(std::uint64_t))).done();
+    ok = ok && bl.t(1, "pair_min").b(2, scan.pair_min.data(), static_cast<int>(scan.pair_min.size() * sizeof(float))).done();
+    const nlohmann::json scan_counts = {{"pairs", scan.pairs}, {"local_minima", scan.local_minima}, {"after_contacts", scan.after_contacts}};
+    ok = ok && meta.t(1, "scan_counts").t(2, scan_counts.dump()).done();
   }
-  if (!ok || !d.exec("COMMIT")) {
+  if (!ok || !d.exec("COMMIT") || !d.exec("PRAGMA journal_mode=WAL")) {
     Error e = d.error("writing failed");
     d.exec("ROLLBACK");
+    sqlite3_close(d.db);
+    d.db = nullptr;
+    ::unlink(tmp.c_str());
     return e;
   }
-  return read_database_info(db_path);
+  sqlite3_close(d.db);
+  d.db = nullptr;
+  if (const int fd = ::open(tmp.c_str(), O_RDONLY); fd >= 0) {
+    ::fsync(fd);
+    ::close(fd);
+  }
+  // A write-ahead log left by the old database (a killed writer, or one still open) would be
+  // replayed onto the new file: fold it into the old file first.
+  std::error_code ec;
+  if (fs::exists(db_path + "-wal", ec)) {
+    Db old;
+    if (open_db(old, db_path, true)) old.exec("PRAGMA wal_checkpoint(TRUNCATE)");
+  }
+  if (::rename(tmp.c_str(), db_path.c_str()) != 0) {
+    ::unlink(tmp.c_str());
+    return Error(std::string("motion database: cannot replace the file: ") + std::strerror(errno), db_path);
+  }
+  ::unlink((db_path + "-wal").c_str());
+  ::unlink((db_path + "-shm").c_str());
+  return Ok{};
+}
+
+// A database's clips, candidates and parameters, as loaded for add and prune.
+struct Stored {
+  DatabaseOptions options;
+  Prepared prepared;
+  CandidateScan scan;
+  float cap = 0;
+};
+
+Result<std::map<std::string, std::string>> read_meta(Db& d) {
+  std::map<std::string, std::string> meta;
+  St q(d, "SELECT key, value FROM meta");
+  if (!q.s) return d.error("cannot read");
+  while (sqlite3_step(q.s) == SQLITE_ROW) {
+    const auto* v = sqlite3_column_text(q.s, 1);
+    meta[reinterpret_cast<const char*>(sqlite3_column_text(q.s, 0))] = v ? reinterpret_cast<const char*>(v) : "";
+  }
+  if (meta["schema_version"] != std::to_string(kSchema))
+    return Error("motion database schema " + meta["schema_version"] + " (this segue reads " + std::to_string(kSchema) + "; rebuild it with segue build)", d.path);
+  return meta;
+}
+
+Result<Skeleton> skeleton_of(const std::map<std::string, std::string>& meta, const std::string& path) {
+  const auto it = meta.find("skeleton");
+  if (it == meta.end()) return Error("motion database: no skeleton", path);
+  auto doc = parse_bvh(it->second, path + " (stored skeleton)");
+  if (!doc) return doc.error();
+  auto m = motion_from_bvh(*doc, OffsetMode::Replace);
+  if (!m) return m.error();
+  return std::move(m->skeleton);
+}
+
+// Clips (poses), contacts and components from the frames table.
+Status read_clips(Db& d, const std::string& path, int joints, std::vector<Clip>& clips, std::vector<std::string>* names, std::vector<std::string>* paths,
+                  std::vector<std::string>* hashes, std::vector<std::uint8_t>& contacts, std::vector<int>& component) {
+  St c(d, "SELECT name, path, hash, first_row, frames, frame_time FROM clips ORDER BY id");
+  std::vector<int> first;
+  while (sqlite3_step(c.s) == SQLITE_ROW) {
+    if (names) names->push_back(reinterpret_cast<const char*>(sqlite3_column_text(c.s, 0)));
+    if (paths) paths->push_back(reinterpret_cast<const char*>(sqlite3_column_text(c.s, 1)));
+    if (hashes) hashes->push_back(reinterpret_cast<const char*>(sqlite3_column_text(c.s, 2)));
+    first.push_back(sqlite3_column_int(c.s, 3));
+    clips.emplace_back(joints, sqlite3_column_int(c.s, 4), sqlite3_column_double(c.s, 5));
+  }
+  int total = 0;
+  for (const auto& k : clips) total += k.num_frames();
+  contacts.assign(static_cast<std::size_t>(total), 0);
+  component.assign(static_cast<std::size_t>(total), -1);
+  St f(d, "SELECT row, clip, frame, contacts, component, pose FROM frames ORDER BY row");
+  int seen = 0;
+  const std::size_t bytes = static_cast<std::size_t>(joints) * 7 * sizeof(double);
+  while (sqlite3_step(f.s) == SQLITE_ROW) {
+    const int row = sqlite3_column_int(f.s, 0), ci = sqlite3_column_int(f.s, 1), fr = sqlite3_column_int(f.s, 2);
+    if (ci < 0 || static_cast<std::size_t>(ci) >= clips.size() || fr < 0 || fr >= clips[static_cast<std::size_t>(ci)].num_frames() || row != first[static_cast<std::size_t>(ci)] + fr ||
+        static_cast<std::size_t>(sqlite3_column_bytes(f.s, 5)) != bytes)
+      return Error("motion database: damaged frames table (row " + std::to_string(row) + ")", path);
+    contacts[static_cast<std::size_t>(row)] = static_cast<std::uint8_t>(sqlite3_column_int(f.s, 3));
+    component[static_cast<std::size_t>(row)] = sqlite3_column_int(f.s, 4);
+    std::vector<double> x(static_cast<std::size_t>(joints) * 7);
+    std::memcpy(x.data(), sqlite3_column_blob(f.s, 5), bytes);
+    Clip& clip = clips[static_cast<std::size_t>(ci)];
+    for (int j = 0; j < joints; ++j) {
+      const double* v = x.data() + static_cast<std::size_t>(j) * 7;
+      clip.rotation(fr, j) = Quat{v[0], v[1], v[2], v[3]};
+      clip.translation(fr, j) = Vec3{v[4], v[5], v[6]};
+    }
+    ++seen;
+  }
+  if (seen != total) return Error("motion database: damaged frames table (" + std::to_string(seen) + " frames for " + std::to_string(total) + ")", path);
+  return Ok{};
+}
+
+Result<Stored> read_stored(const std::string& db_path, bool with_clips) {
+  Db d;
+  if (auto s = open_db(d, db_path, false); !s) return s.error();
+  auto meta = read_meta(d);
+  if (!meta) return meta.error();
+  Stored st;
+  if (auto s = options_from_json((*meta)["parameters"], st.options); !s) return Error(s.error().message, db_path);
+  st.cap = static_cast<float>(std::atof((*meta)["cap"].c_str()));
+  auto skel = skeleton_of(*meta, db_path);
+  if (!skel) return skel.error();
+  Prepared& p = st.prepared;
+  p.skeleton = std::move(skel).value();
+  p.signature = (*meta)["signature"];
+  std::vector<int> component;
+  if (with_clips) {
+    if (auto s = read_clips(d, db_path, p.skeleton.num_joints(), p.clips, &p.names, &p.paths, &p.hashes, p.contacts, component); !s) return s.error();
+  } else {
+    St c(d, "SELECT name, frames, frame_time FROM clips ORDER BY id");
+    while (sqlite3_step(c.s) == SQLITE_ROW) {
+      p.names.push_back(reinterpret_cast<const char*>(sqlite3_column_text(c.s, 0)));
+      p.clips.emplace_back(0, sqlite3_column_int(c.s, 1), sqlite3_column_double(c.s, 2));  // frame counts only
+    }
+  }
+  {
+    St q(d, "SELECT data FROM candidates ORDER BY clip");
+    while (sqlite3_step(q.s) == SQLITE_ROW) {
+      const auto* b = static_cast<const char*>(sqlite3_column_blob(q.s, 0));
+      const std::size_t n = static_cast<std::size_t>(sqlite3_column_bytes(q.s, 0)) / 12;
+      for (std::size_t i = 0; i < n; ++i) {
+        Candidate c;
+        std::int32_t from, to;
+        std::memcpy(&from, b + i * 12, 4);
+        std::memcpy(&to, b + i * 12 + 4, 4);
+        std::memcpy(&c.distance, b + i * 12 + 8, 4);
+        c.from = from;
+        c.to = to;
+        st.scan.candidates.push_back(c);
+      }
+    }
+  }
+  {
+    St q(d, "SELECT data FROM blobs WHERE name = 'histogram'");
+    if (sqlite3_step(q.s) == SQLITE_ROW) {
+      std::vector<std::uint64_t> sparse(static_cast<std::size_t>(sqlite3_column_bytes(q.s, 0)) / sizeof(std::uint64_t));
+      if (!sparse.empty()) std::memcpy(sparse.data(), sqlite3_column_blob(q.s, 0), sparse.size() * sizeof(std::uint64_t));
+      st.scan.histogram = DistanceHistogram::from_sparse(sparse);
+    }
+  }
+  {
+    const auto C = p.clips.size();
+    St q(d, "SELECT data FROM blobs WHERE name = 'pair_min'");
+    if (sqlite3_step(q.s) != SQLITE_ROW || static_cast<std::size_t>(sqlite3_column_bytes(q.s, 0)) != C * C * sizeof(float))
+      return Error("motion database: damaged clip-pair minima", db_path);
+    st.scan.clips = static_cast<int>(C);
+    st.scan.pair_min.resize(C * C);
+    if (C) std::memcpy(st.scan.pair_min.data(), sqlite3_column_blob(q.s, 0), C * C * sizeof(float));
+  }
+  try {
+    const auto c = nlohmann::json::parse((*meta)["scan_counts"]);
+    st.scan.pairs = c.at("pairs").get<long long>();
+    st.scan.local_minima = c.at("local_minima").get<long long>();
+    st.scan.after_contacts = c.at("after_contacts").get<long long>();
+  } catch (const nlohmann::json::exception&) {
+    return Error("motion database: damaged scan counts", db_path);
+  }
+  int n = 0;
+  for (const auto& c : p.clips) n += c.num_frames();
+  for (const Candidate& c : st.scan.candidates)
+    if (c.from < 0 || c.from >= n || c.to < 0 || c.to >= n) return Error("motion database: damaged candidates", db_path);
+  return st;
+}
+
+// Frame layout only (clip starts), for pruning without features.
+FrameFeatures layout_of(const std::vector<Clip>& clips) {
+  FrameFeatures f;
+  for (const auto& c : clips) {
+    f.clip_start.push_back(f.num_frames);
+    f.num_frames += c.num_frames();
+  }
+  f.clip_start.push_back(f.num_frames);
+  return f;
+}
+
+Status refuse_foreign(const std::string& db_path) {
+  std::error_code ec;
+  if (!fs::exists(db_path, ec)) return Ok{};
+  Db probe;
+  return open_db(probe, db_path, false);
+}
+
+// Cut at the threshold the candidates must cover.
+double needed_cut(const TransitionOptions& t, double sigma) {
+  if (!t.prune_threshold) return 3.0e38;
+  return -sigma * std::log(t.min_probability);
+}
+
+Result<DatabaseInfo> finish(const std::string& db_path, const Prepared& p, const FeatureWeights& w, const DatabaseOptions& o, const CandidateScan& scan, float cap,
+                            BuildTimes times, Clock::time_point start) {
+  auto t = Clock::now();
+  const TransitionGraph g = prune_candidates(layout_of(p.clips), scan, o.transitions);
+  times.prune = since(t);
+  t = Clock::now();
+  if (auto s = write_all(db_path, p, w, o, scan, cap, g); !s) return s.error();
+  times.write = since(t);
+  auto info = read_database_info(db_path);
+  if (!info) return info.error();
+  times.total = since(start);
+  info->times = times;
+  return info;
+}
+}  // namespace
+
+Result<DatabaseInfo> build_database(const std::string& db_path, const std::vector<std::string>& inputs, const DatabaseOptions& o) {
+  const auto start = Clock::now();
+  BuildTimes times;
+  const std::vector<std::string> files = expand(inputs);
+  if (files.empty()) return Error("no motion files given");
+  if (auto s = refuse_foreign(db_path); !s) return s.error();  // before any work
+  Prepared p;
+  auto t = Clock::now();
+  if (auto s = load_inputs(files, o, p); !s) return s.error();
+  times.load = since(t);
+  t = Clock::now();
+  const FeatureWeights w = weights_for(o, p.skeleton);
+  const FrameFeatures F = features_of(p, w);
+  times.features = since(t);
+  t = Clock::now();
+  float cap = (!o.distributed || o.distributed->is_root()) ? candidate_cap(F, p.contacts, o.transitions) : 0.0f;
+  if (o.distributed) cap = o.distributed->share(cap);
+  const CandidateScan scan = scan_pairs(F, p.contacts, o, cap, 0);
+  times.pairs = since(t);
+  if (o.distributed && !o.distributed->is_root()) return DatabaseInfo{};
+  return finish(db_path, p, w, o, scan, cap, times, start);
+}
+
+Result<DatabaseInfo> add_to_database(const std::string& db_path, const std::vector<std::string>& inputs, const DatabaseOptions& runtime) {
+  const auto start = Clock::now();
+  BuildTimes times;
+  const std::vector<std::string> files = expand(inputs);
+  if (files.empty()) return Error("no motion files given");
+  auto t = Clock::now();
+  auto st = read_stored(db_path, true);
+  if (!st) return st.error();
+  DatabaseOptions o = st->options;
+  o.transitions.threads = runtime.transitions.threads;
+  o.distributed = runtime.distributed;
+  o.progress = runtime.progress;
+  Prepared& p = st->prepared;
+  for (const auto& f : files) {
+    const std::string abs = fs::absolute(f).string();
+    if (std::find(p.paths.begin(), p.paths.end(), abs) != p.paths.end()) return Error("already in the database (rebuild to replace it)", f);
+  }
+  const int first_new = static_cast<int>(p.contacts.size());
+  if (auto s = load_inputs(files, o, p); !s) return s.error();
+  times.load = since(t);
+  t = Clock::now();
+  const FeatureWeights w = o.weights;
+  const FrameFeatures F = features_of(p, w);
+  times.features = since(t);
+  t = Clock::now();
+  const float cap = st->cap;
+  CandidateScan scan = scan_pairs(F, p.contacts, o, cap, first_new);
+  if (o.distributed && !o.distributed->is_root()) return DatabaseInfo{};
+  st->scan.grow(scan.clips);
+  scan.merge(std::move(st->scan));
+  scan.sort();
+  if (needed_cut(o.transitions, sigma_of(scan, o.transitions)) > static_cast<double>(cap)) {
+    // sigma grew past what the stored candidates cover: scan everything with a new cap.
+    const float new_cap = candidate_cap(F, p.contacts, o.transitions);
+    scan = scan_pairs(F, p.contacts, o, new_cap, 0);
+    times.pairs = since(t);
+    return finish(db_path, p, w, o, scan, new_cap, times, start);
+  }
+  times.pairs = since(t);
+  return finish(db_path, p, w, o, scan, cap, times, start);
+}
+
+Result<DatabaseInfo> prune_database(const std::string& db_path, double min_probability, double sigma) {
+  const auto start = Clock::now();
+  BuildTimes times;
+  auto st = read_stored(db_path, true);
+  if (!st) return st.error();
+  DatabaseOptions o = st->options;
+  if (!(min_probability > 0 && min_probability <= 1)) return Error("threshold must be in (0, 1]", db_path);
+  o.transitions.min_probability = min_probability;
+  if (sigma >= 0) o.transitions.sigma = sigma;
+  times.load = since(start);
+  const double cut = needed_cut(o.transitions, sigma_of(st->scan, o.transitions));
+  if (cut > static_cast<double>(st->cap) * (1 + 1e-6))
+    return Error("threshold " + std::to_string(min_probability) + " needs candidates up to distance " + std::to_string(cut) + ", the database keeps them up to " +
+                     std::to_string(static_cast<double>(st->cap)) + " (rebuild with a lower --keep)",
+                 db_path);
+  const FeatureWeights w = o.weights;
+  return finish(db_path, st->prepared, w, o, st->scan, st->cap, times, start);
 }
 
 Result<DatabaseInfo> read_database_info(const std::string& db_path) {
   Db d;
   if (auto s = open_db(d, db_path, false); !s) return s.error();
+  auto m = read_meta(d);
+  if (!m) return m.error();
+  auto& meta = *m;
   DatabaseInfo info;
-  std::map<std::string, std::string> meta;
-  {
-    St q(d, "SELECT key, value FROM meta");
-    while (sqlite3_step(q.s) == SQLITE_ROW) meta[reinterpret_cast<const char*>(sqlite3_column_text(q.s, 0))] = reinterpret_cast<const char*>(sqlite3_column_text(q.s, 1));
-  }
-  if (meta["schema_version"] != std::to_string(kSchema)) return Error("motion database schema " + meta["schema_version"] + " (this segue reads " + std::to_string(kSchema) + ")", db_path);
   info.definition = meta["definition"];
   info.sigma = std::atof(meta["sigma"].c_str());
+  info.cap = std::atof(meta["cap"].c_str());
   info.frames_in_largest = std::atoi(meta["frames_in_largest"].c_str());
   try {
     const auto c = nlohmann::json::parse(meta["counts"]);
     info.counts = {c.at("pairs").get<long long>(), c.at("local_minima").get<long long>(), c.at("after_contacts").get<long long>(),
                    c.at("after_threshold").get<long long>(), c.at("after_trivial").get<long long>(), c.at("after_dead_ends").get<long long>()};
+    info.min_probability = nlohmann::json::parse(meta["parameters"]).at("min_probability").get<double>();
   } catch (const nlohmann::json::exception&) {
     return Error("motion database: damaged build counts", db_path);
   }
   {
-    St q(d, "SELECT name, frames FROM clips ORDER BY id");
+    St q(d, "SELECT name, frames, first_row FROM clips ORDER BY id");
     while (sqlite3_step(q.s) == SQLITE_ROW) {
       info.clips.push_back(reinterpret_cast<const char*>(sqlite3_column_text(q.s, 0)));
       info.clip_frames.push_back(sqlite3_column_int(q.s, 1));
+      info.clip_first_row.push_back(sqlite3_column_int(q.s, 2));
       info.frames += info.clip_frames.back();
     }
   }
@@ -254,7 +678,40 @@ Result<DatabaseInfo> read_database_info(const std::string& db_path) {
     St q(d, "SELECT COUNT(*) FROM transitions");
     if (sqlite3_step(q.s) == SQLITE_ROW) info.transitions = sqlite3_column_int64(q.s, 0);
   }
+  {
+    St q(d, "SELECT COALESCE(SUM(LENGTH(data)), 0) / 12 FROM candidates");
+    if (sqlite3_step(q.s) == SQLITE_ROW) info.candidates = sqlite3_column_int64(q.s, 0);
+  }
   return info;
+}
+
+int MotionDatabase::clip_of(int row) const {
+  const auto& f = info.clip_first_row;
+  const auto it = std::upper_bound(f.begin(), f.end(), row);
+  return static_cast<int>(it - f.begin()) - 1;
+}
+
+Result<MotionDatabase> load_database(const std::string& db_path) {
+  auto info = read_database_info(db_path);
+  if (!info) return info.error();
+  Db d;
+  if (auto s = open_db(d, db_path, false); !s) return s.error();
+  auto meta = read_meta(d);
+  if (!meta) return meta.error();
+  MotionDatabase m;
+  m.info = std::move(info).value();
+  auto skel = skeleton_of(*meta, db_path);
+  if (!skel) return skel.error();
+  m.skeleton = std::move(skel).value();
+  if (auto s = read_clips(d, db_path, m.skeleton.num_joints(), m.clips, nullptr, nullptr, nullptr, m.contacts, m.component); !s) return s.error();
+  St q(d, "SELECT from_row, to_row, distance, probability FROM transitions ORDER BY from_row, to_row");
+  const int n = m.info.frames;
+  while (sqlite3_step(q.s) == SQLITE_ROW) {
+    Transition t{sqlite3_column_int(q.s, 0), sqlite3_column_int(q.s, 1), static_cast<float>(sqlite3_column_double(q.s, 2)), static_cast<float>(sqlite3_column_double(q.s, 3))};
+    if (t.from < 0 || t.from >= n || t.to < 0 || t.to >= n) return Error("motion database: damaged transitions table", db_path);
+    m.transitions.push_back(t);
+  }
+  return m;
 }
 
 Result<std::vector<TransitionChoice>> transitions_at(const std::string& db_path, const std::string& clip, int frame, double min_probability) {
@@ -276,4 +733,25 @@ Result<std::vector<TransitionChoice>> transitions_at(const std::string& db_path,
   return out;
 }
 
+}  // namespace segue
+
+namespace segue {
+Result<std::vector<long long>> transition_matrix(const std::string& db_path) {
+  auto info = read_database_info(db_path);
+  if (!info) return info.error();
+  const std::size_t C = info->clips.size();
+  std::vector<long long> m(C * C, 0);
+  std::vector<int> clip_of_row(static_cast<std::size_t>(info->frames));
+  for (std::size_t c = 0; c < C; ++c)
+    for (int f = 0; f < info->clip_frames[c]; ++f) clip_of_row[static_cast<std::size_t>(info->clip_first_row[c] + f)] = static_cast<int>(c);
+  Db d;
+  if (auto s = open_db(d, db_path, false); !s) return s.error();
+  St q(d, "SELECT from_row, to_row FROM transitions");
+  while (sqlite3_step(q.s) == SQLITE_ROW) {
+    const long long a = sqlite3_column_int64(q.s, 0), b = sqlite3_column_int64(q.s, 1);
+    if (a < 0 || b < 0 || a >= info->frames || b >= info->frames) return Error("motion database: damaged transitions table", db_path);
+    ++m[static_cast<std::size_t>(clip_of_row[static_cast<std::size_t>(a)]) * C + static_cast<std::size_t>(clip_of_row[static_cast<std::size_t>(b)])];
+  }
+  return m;
+}
 }  // namespace segue

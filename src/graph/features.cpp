@@ -71,7 +71,7 @@ FrameFeatures compute_features(const Skeleton& skeleton, const std::vector<const
       const Quat unyaw = quat_from_axis_index(1, -head[uf]);
       F.height[row] = root_pos[uf].y;
       F.rotation[row * J] = hemisphere(quat_normalize(unyaw * root_rot[uf]));
-      for (int k = 1; k < nj; ++k) F.rotation[row * J + static_cast<std::size_t>(k)] = hemisphere(c->rotation(f, k));
+      for (int k = 1; k < nj; ++k) F.rotation[row * J + static_cast<std::size_t>(k)] = hemisphere(quat_normalize(c->rotation(f, k)));
       if (b == a) {
         F.root_velocity[row] = {};
         for (std::size_t k = 0; k < J; ++k) F.angular_velocity[row * J + k] = {};

@@ -2,7 +2,11 @@
 
 #include <algorithm>
 #include <cmath>
-#include <mutex>
+#include <atomic>
+#include <bit>
+#include <cstring>
+#include <limits>
+#include <thread>
 
 #include "segue/base/parallel.h"
 #include "segue/clip/fk.h"
@@ -87,113 +91,287 @@ std::vector<int> largest_component(const FrameFeatures& f, const std::vector<Tra
   return out;
 }
 
-TransitionGraph build_transitions(const FrameFeatures& f, const std::vector<std::uint8_t>& contacts, const TransitionOptions& o) {
-  TransitionGraph g;
-  const int n = f.num_frames;
-  const DistanceKernel kernel(f);
-  if (n == 0) return g;
-  // Candidates: (i, j) with i + 1 in i's clip; distance D_{i+1, j}. Rows r = i + 1 are computed in
-  // blocks with a one-row halo on each side for the 3 x 3 local-minimum test (neighbours must be in
-  // the same pair of clips).
-  struct Cand {
-    int from, to;
-    float d;
-  };
-  std::vector<Cand> cands;
-  std::mutex mu;
-  constexpr int kRows = 32;
-  const int blocks = (n + kRows - 1) / kRows;
-  // Without the local-maxima rule every pair below the threshold is a candidate: sigma must be
-  // known up front (from a local-minima pass when not given) to cut during the scan.
-  float cut = 3.0e38f;
-  double probe_sigma = 0;
-  if (!o.prune_local_maxima) {
-    double sigma = o.sigma;
-    if (sigma <= 0) {
-      TransitionOptions probe = o;
-      probe.prune_local_maxima = true;
-      sigma = build_transitions(f, contacts, probe).sigma;
-    }
-    if (o.prune_threshold) cut = static_cast<float>(-sigma * std::log(o.min_probability));
-    probe_sigma = sigma;
+// ---- histogram ------------------------------------------------------------------------------
+
+void DistanceHistogram::add(float d) {
+  std::uint32_t bits = std::bit_cast<std::uint32_t>(std::max(d, 0.0f)) >> kShift;
+  bits = std::min<std::uint32_t>(bits, static_cast<std::uint32_t>(bins_.size() - 1));  // NaN, inf
+  ++bins_[bits];
+  ++total_;
+}
+
+void DistanceHistogram::merge(const DistanceHistogram& o) {
+  for (std::size_t i = 0; i < bins_.size(); ++i) bins_[i] += o.bins_[i];
+  total_ += o.total_;
+}
+
+double DistanceHistogram::quantile(double q) const {
+  if (total_ == 0) return 0;
+  const auto k = static_cast<long long>(std::clamp(q, 0.0, 1.0) * static_cast<double>(total_ - 1));
+  long long seen = 0;
+  for (std::size_t i = 0; i < bins_.size(); ++i) {
+    seen += static_cast<long long>(bins_[i]);
+    if (seen > k) return static_cast<double>(std::bit_cast<float>(static_cast<std::uint32_t>((i << kShift) | (1u << (kShift - 1)))));
   }
-  parallel_for(0, blocks, 1, o.threads, [&](long long b0, long long b1) {
-    std::vector<float> buf(static_cast<std::size_t>(kRows + 2) * static_cast<std::size_t>(n));
-    std::vector<Cand> local;
-    for (long long b = b0; b < b1; ++b) {
-      const int r0 = static_cast<int>(b) * kRows, r1 = std::min(n, r0 + kRows);
-      const int h0 = std::max(0, r0 - 1), h1 = std::min(n, r1 + 1);
-      kernel.block(h0, h1, 0, n, buf);
-      auto D = [&](int r, int j) { return buf[static_cast<std::size_t>(r - h0) * static_cast<std::size_t>(n) + static_cast<std::size_t>(j)]; };
-      for (int r = std::max(r0, 1); r < r1; ++r) {
-        const int i = r - 1;
-        const int ci = f.clip_of(i);
-        if (f.clip_of(r) != ci) continue;  // i is its clip's last frame: nothing follows it
-        for (int j = 0; j < n; ++j) {
-          const float d = D(r, j);
-          if (o.prune_local_maxima) {
-            const int cj = f.clip_of(j);
-            bool minimum = true;
-            for (int dr = -1; dr <= 1 && minimum; ++dr) {
-              const int rr = r + dr;
-              if (rr < h0 || rr >= h1 || rr - 1 < 0 || f.clip_of(rr - 1) != ci || f.clip_of(rr) != ci) continue;
-              for (int dj = -1; dj <= 1; ++dj) {
-                const int jj = j + dj;
-                if ((dr == 0 && dj == 0) || jj < 0 || jj >= n || f.clip_of(jj) != cj) continue;
-                const float e = D(rr, jj);
-                // Ties broken by position so a flat valley keeps exactly one candidate.
-                if (e < d || (e == d && (dr < 0 || (dr == 0 && dj < 0)))) {
-                  minimum = false;
-                  break;
-                }
+  return 0;
+}
+
+std::vector<std::uint64_t> DistanceHistogram::to_sparse() const {
+  std::vector<std::uint64_t> out;
+  for (std::size_t i = 0; i < bins_.size(); ++i)
+    if (bins_[i]) {
+      out.push_back(i);
+      out.push_back(bins_[i]);
+    }
+  return out;
+}
+
+DistanceHistogram DistanceHistogram::from_sparse(std::span<const std::uint64_t> s) {
+  DistanceHistogram h;
+  for (std::size_t i = 0; i + 1 < s.size(); i += 2)
+    if (s[i] < h.bins_.size()) {
+      h.bins_[s[i]] += s[i + 1];
+      h.total_ += static_cast<long long>(s[i + 1]);
+    }
+  return h;
+}
+
+void CandidateScan::merge(CandidateScan&& o) {
+  if (candidates.empty()) {
+    candidates = std::move(o.candidates);
+  } else {
+    candidates.insert(candidates.end(), o.candidates.begin(), o.candidates.end());
+  }
+  histogram.merge(o.histogram);
+  if (pair_min.empty()) {
+    pair_min = std::move(o.pair_min);
+    clips = o.clips;
+  } else if (!o.pair_min.empty()) {
+    SEGUE_ASSERT(clips == o.clips, "CandidateScan::merge: different clip counts");
+    for (std::size_t k = 0; k < pair_min.size(); ++k) pair_min[k] = std::min(pair_min[k], o.pair_min[k]);
+  }
+  pairs += o.pairs;
+  local_minima += o.local_minima;
+  after_contacts += o.after_contacts;
+}
+
+void CandidateScan::grow(int c) {
+  SEGUE_ASSERT(c >= clips, "CandidateScan::grow: clips only grow");
+  std::vector<float> m(static_cast<std::size_t>(c) * static_cast<std::size_t>(c), std::numeric_limits<float>::infinity());
+  for (int a = 0; a < clips && !pair_min.empty(); ++a)
+    for (int b = 0; b < clips; ++b)
+      m[static_cast<std::size_t>(a) * static_cast<std::size_t>(c) + static_cast<std::size_t>(b)] = pair_min[static_cast<std::size_t>(a) * static_cast<std::size_t>(clips) + static_cast<std::size_t>(b)];
+  pair_min = std::move(m);
+  clips = c;
+}
+
+void CandidateScan::sort() {
+  std::sort(candidates.begin(), candidates.end(), [](const Candidate& a, const Candidate& b) { return a.from != b.from ? a.from < b.from : a.to < b.to; });
+}
+
+// ---- the pair scan --------------------------------------------------------------------------
+
+namespace {
+
+// Columns j in [a, b) of row M that are local minima over the 3 x 3 neighbourhood (rows U above,
+// Dn below; +inf rows where a neighbour row is not in the same clip), all of j-1 .. j+1 in the
+// same clip. Earlier neighbours (the row above, the left one) must be strictly larger, later ones
+// larger or equal: ties go to the first in scan order. Writes the columns, returns their count.
+#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__)
+__attribute__((target_clones("arch=x86-64-v4", "arch=x86-64-v3", "default")))
+#endif
+int row_minima(const float* U, const float* M, const float* Dn, int a, int b, int* out, unsigned char* flags) {
+  // Non-short-circuit & so the compiler turns the loop into vector compares and masks.
+  const int n = b - a;
+  for (int k = 0; k < n; ++k) {
+    const int j = a + k;
+    const float m = M[j];
+    flags[k] = static_cast<unsigned char>((m < M[j - 1]) & (m <= M[j + 1]) & (m < U[j - 1]) & (m < U[j]) & (m < U[j + 1]) & (m <= Dn[j - 1]) & (m <= Dn[j]) & (m <= Dn[j + 1]));
+  }
+  int count = 0, k = 0;
+  for (; k + 8 <= n; k += 8) {
+    std::uint64_t w;
+    std::memcpy(&w, flags + k, 8);
+    if (!w) continue;
+    for (int q = 0; q < 8; ++q)
+      if (flags[k + q]) out[count++] = a + k + q;
+  }
+  for (; k < n; ++k)
+    if (flags[k]) out[count++] = a + k;
+  return count;
+}
+
+constexpr int kCols = 512;  // columns per tile: (64 + 2 + window) x 514 floats stay in L2
+}  // namespace
+
+PairScan::PairScan(const FrameFeatures& f, const std::vector<std::uint8_t>& contacts, ScanOptions o)
+    : f_(f), contacts_(contacts), o_(std::move(o)), kernel_(f), n_(f.num_frames) {
+  SEGUE_ASSERT(o_.window >= 1, "PairScan: window must be at least 1");
+  SEGUE_ASSERT(contacts_.empty() || contacts_.size() == static_cast<std::size_t>(n_), "PairScan: one contact state per frame");
+  clip_.resize(static_cast<std::size_t>(n_));
+  for (std::size_t c = 0; c + 1 < f.clip_start.size(); ++c)
+    for (int r = f.clip_start[c]; r < f.clip_start[c + 1]; ++r) clip_[static_cast<std::size_t>(r)] = static_cast<int>(c);
+}
+
+CandidateScan PairScan::run_all(int first_new) const {
+  std::vector<int> blocks(static_cast<std::size_t>(num_blocks()));
+  for (std::size_t b = 0; b < blocks.size(); ++b) blocks[b] = static_cast<int>(b);
+  return run(blocks, first_new);
+}
+
+CandidateScan PairScan::run(std::span<const int> blocks, int first_new) const {
+  const int n = n_, W = o_.window;
+  const auto clip = [this](int r) { return clip_[static_cast<std::size_t>(r)]; };
+  const auto end_of = [this](int r) { return f_.clip_start[static_cast<std::size_t>(clip_[static_cast<std::size_t>(r)]) + 1]; };
+  int threads = o_.threads > 0 ? o_.threads : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  threads = std::max(1, std::min<int>(threads, static_cast<int>(blocks.size())));
+  std::vector<CandidateScan> part(static_cast<std::size_t>(threads));
+  std::atomic<std::size_t> next{0};
+  std::atomic<long long> done{0};
+  const bool contacts_rule = o_.prune_contacts && !contacts_.empty();
+  parallel_for(0, threads, 1, threads, [&](long long t0, long long t1) {
+    for (long long t = t0; t < t1; ++t) {
+      CandidateScan& out = part[static_cast<std::size_t>(t)];
+      const int C = static_cast<int>(f_.clip_start.size()) - 1;
+      out.grow(C);
+      const std::size_t ld = static_cast<std::size_t>(kCols + 2 + W + 32);
+      const std::size_t hrows = static_cast<std::size_t>(kRows + 1 + W);
+      std::vector<float> buf(hrows * ld), win(W > 1 ? static_cast<std::size_t>(kRows + 2) * ld : 0), inf(ld, std::numeric_limits<float>::infinity());
+      std::vector<int> found(static_cast<std::size_t>(kCols + 16));
+      std::vector<unsigned char> flags(static_cast<std::size_t>(kCols + 16));
+      for (std::size_t idx; (idx = next.fetch_add(1)) < blocks.size();) {
+        const int b = blocks[idx];
+        const int r0 = b * kRows, r1 = std::min(n, r0 + kRows);
+        const int h0 = std::max(0, r0 - 1), h1 = std::min(n, r1 + W);  // rows of D: r0-1 .. r1 + W - 1
+        const int jlo = r1 - 1 >= first_new ? 0 : first_new;
+        for (int c0 = jlo; c0 < n; c0 += kCols) {
+          const int c1 = std::min(n, c0 + kCols);
+          const int e0 = std::max(0, c0 - 1), e1 = std::min(n, c1 + W);
+          const int tl0 = e0 / 16, tl1 = (e1 + 15) / 16, base = tl0 * 16;
+          kernel_.tiles(h0, h1, tl0, tl1, buf.data(), ld);
+          // Row pointers P(r)[j - base] = D_w(r, j).
+          const float* D = buf.data();
+          int wrow0 = h0;
+          if (W > 1) {
+            const int w0 = h0, w1 = std::min(n, r1 + 1), jend = std::min(n, c1 + 1);
+            for (int r = w0; r < w1; ++r) {
+              const int er = end_of(r);
+              float* o = win.data() + static_cast<std::size_t>(r - w0) * ld;
+              for (int j = e0; j < jend; ++j) {
+                const int ej = end_of(j);
+                const int m_end = std::min({W, er - r, ej - j});
+                float s = 0;
+                for (int m = 0; m < m_end; ++m) s += buf[static_cast<std::size_t>(r + m - h0) * ld + static_cast<std::size_t>(j + m - base)];
+                o[j - base] = s / static_cast<float>(m_end);
               }
             }
-            if (!minimum) continue;
-          } else if (d > cut) {
-            continue;
+            D = win.data();
+            wrow0 = w0;
           }
-          local.push_back({i, j, d});
+          const auto row = [&](int r) { return D + static_cast<std::size_t>(r - wrow0) * ld - base; };
+          for (int r = std::max(r0, 1); r < r1; ++r) {
+            const int ci = clip(r);
+            if (clip(r - 1) != ci) continue;  // r - 1 is its clip's last frame: nothing follows it
+            const int ja = r < first_new ? std::max(c0, first_new) : c0, jb = c1;
+            if (ja >= jb) continue;
+            out.pairs += jb - ja;
+            const bool up = r - 2 >= 0 && clip(r - 2) == ci, down = r + 1 < n && clip(r + 1) == ci;
+            const float* M = row(r);
+            const float* U = up ? row(r - 1) : inf.data() - base;
+            const float* Dn = down ? row(r + 1) : inf.data() - base;
+            const bool rule = o_.prune_local_maxima;
+            const auto take = [&](int j) {  // j is a local minimum
+              if (j == r) return;             // i -> i+1 is playing on
+              if (rule) ++out.local_minima;
+              if (contacts_rule && contacts_[static_cast<std::size_t>(r)] != contacts_[static_cast<std::size_t>(j)]) return;
+              out.histogram.add(M[j]);
+              float& best = out.pair_min[static_cast<std::size_t>(ci) * static_cast<std::size_t>(C) + static_cast<std::size_t>(clip(j))];
+              best = std::min(best, M[j]);
+              if (!rule) return;
+              ++out.after_contacts;
+              if (M[j] <= o_.cap) out.candidates.push_back({r - 1, j, M[j]});
+            };
+            for (int s = ja; s < jb;) {
+              const int cs = f_.clip_start[static_cast<std::size_t>(clip(s))], ce = end_of(s);
+              const int a = s, e = std::min(ce, jb);
+              // Edges of the clip, where a left or right neighbour is in another clip.
+              const auto edge = [&](int j) {
+                const float m = M[j];
+                const bool l = j - 1 >= cs, rr = j + 1 < ce;
+                if ((!l || (m < M[j - 1] && m < U[j - 1] && m <= Dn[j - 1])) && (!rr || (m <= M[j + 1] && m < U[j + 1] && m <= Dn[j + 1])) && m < U[j] && m <= Dn[j]) take(j);
+              };
+              if (a == cs) edge(cs);
+              const int ia = std::max(a, cs + 1), ib = std::min(e, ce - 1);
+              if (ia < ib) {
+                const int k = row_minima(U, M, Dn, ia, ib, found.data(), flags.data());
+                for (int q = 0; q < k; ++q) take(found[static_cast<std::size_t>(q)]);
+              }
+              if (ce - 1 >= a && ce - 1 < e && ce - 1 != cs) edge(ce - 1);
+              s = e;
+            }
+            if (!rule) {
+              // Every pair is a candidate (the histogram still holds only the local minima, so
+              // sigma means the same with the rule on or off).
+              for (int j = ja; j < jb; ++j) {
+                if (j == r) continue;
+                ++out.local_minima;
+                if (contacts_rule && contacts_[static_cast<std::size_t>(r)] != contacts_[static_cast<std::size_t>(j)]) continue;
+                ++out.after_contacts;
+                if (M[j] <= o_.cap) out.candidates.push_back({r - 1, j, M[j]});
+              }
+            }
+          }
         }
+        const long long d = done.fetch_add(1) + 1;
+        if (t == 0 && o_.progress) o_.progress(d, static_cast<long long>(blocks.size()));
       }
     }
-    std::lock_guard<std::mutex> lock(mu);
-    cands.insert(cands.end(), local.begin(), local.end());
   });
-  g.counts.pairs = static_cast<long long>(n) * n;
-  g.counts.local_minima = static_cast<long long>(cands.size());
-  // sigma from the data: the median candidate distance (excluding self pairs i + 1 == j).
-  if (o.sigma > 0) {
-    g.sigma = o.sigma;
-  } else if (probe_sigma > 0) {
-    g.sigma = probe_sigma;
-  } else {
-    std::vector<float> ds;
-    for (const Cand& c : cands)
-      if (c.to != c.from + 1) ds.push_back(c.d);
-    if (!ds.empty()) {
-      std::nth_element(ds.begin(), ds.begin() + static_cast<std::ptrdiff_t>(ds.size() / 2), ds.end());
-      g.sigma = std::max(1e-12, static_cast<double>(ds[ds.size() / 2]));
-    } else {
-      g.sigma = 1;
+  CandidateScan all = std::move(part[0]);
+  for (std::size_t t = 1; t < part.size(); ++t) all.merge(std::move(part[t]));
+  return all;
+}
+
+// ---- pruning ------------------------------------------------------------------------------------
+
+double sigma_of(const CandidateScan& s, const TransitionOptions& o) {
+  if (o.sigma > 0) return o.sigma;
+  if (o.sigma_rule == SigmaRule::ClipPairs) {
+    std::vector<float> best;
+    for (int a = 0; a < s.clips; ++a)
+      for (int b = 0; b < s.clips; ++b) {
+        const float d = s.pair_min[static_cast<std::size_t>(a) * static_cast<std::size_t>(s.clips) + static_cast<std::size_t>(b)];
+        if (a != b && std::isfinite(d)) best.push_back(d);
+      }
+    if (!best.empty()) {
+      std::nth_element(best.begin(), best.begin() + static_cast<std::ptrdiff_t>(best.size() / 2), best.end());
+      return std::max(1e-12, static_cast<double>(best[best.size() / 2]));
     }
+    // One clip: fall through to the candidates' median.
+    return std::max(1e-12, s.histogram.quantile(0.5));
   }
+  return std::max(1e-12, s.histogram.quantile(o.sigma_quantile));
+}
+
+TransitionGraph prune_candidates(const FrameFeatures& f, const CandidateScan& scan, const TransitionOptions& o) {
+  TransitionGraph g;
+  g.counts.pairs = scan.pairs;
+  g.counts.local_minima = scan.local_minima;
+  g.counts.after_contacts = scan.after_contacts;
+  g.sigma = scan.histogram.total() > 0 || o.sigma > 0 ? sigma_of(scan, o) : 1.0;
   std::vector<Transition> kept;
-  long long after_contacts = 0, after_threshold = 0, after_trivial = 0;
-  for (const Cand& c : cands) {
-    if (c.to == c.from + 1) continue;  // that is simply playing on
-    if (o.prune_contacts && !contacts.empty() && contacts[static_cast<std::size_t>(c.from) + 1] != contacts[static_cast<std::size_t>(c.to)]) continue;
-    ++after_contacts;
-    const double p = std::exp(-static_cast<double>(c.d) / g.sigma);
+  long long after_threshold = 0, after_trivial = 0;
+  for (const Candidate& c : scan.candidates) {
+    const double p = std::exp(-static_cast<double>(c.distance) / g.sigma);
     if (o.prune_threshold && p < o.min_probability) continue;
     ++after_threshold;
     if (o.prune_trivial && f.clip_of(c.from) == f.clip_of(c.to) && c.to <= c.from + 1 + o.trivial_frames) continue;
     ++after_trivial;
-    kept.push_back({c.from, c.to, c.d, static_cast<float>(p)});
+    kept.push_back({c.from, c.to, c.distance, static_cast<float>(p)});
   }
-  g.counts.after_contacts = after_contacts;
-  g.counts.after_threshold = after_threshold;
+  // Without the threshold rule, candidates beyond the cap were never kept: count them as passing.
+  g.counts.after_threshold = o.prune_threshold ? after_threshold : scan.after_contacts;
   g.counts.after_trivial = after_trivial;
-  std::sort(kept.begin(), kept.end(), [](const Transition& a, const Transition& b) { return a.from != b.from ? a.from < b.from : a.to < b.to; });
   g.component = largest_component(f, kept, &g.frames_in_largest);
   if (o.prune_dead_ends) {
     std::vector<Transition> inside;
@@ -204,6 +382,50 @@ TransitionGraph build_transitions(const FrameFeatures& f, const std::vector<std:
   g.counts.after_dead_ends = static_cast<long long>(kept.size());
   g.transitions = std::move(kept);
   return g;
+}
+
+float candidate_cap(const FrameFeatures& f, const std::vector<std::uint8_t>& contacts, const TransitionOptions& o) {
+  const double floor_p = o.prune_local_maxima ? std::min(o.keep_probability, o.min_probability) : o.min_probability;
+  if (!o.prune_threshold && o.prune_local_maxima) return 3.0e38f;
+  if (floor_p <= 0) return 3.0e38f;
+  double sigma = o.sigma;
+  if (sigma <= 0) {
+    ScanOptions so;
+    so.window = o.window;
+    so.prune_contacts = o.prune_contacts;
+    so.prune_local_maxima = true;
+    so.cap = -1.0f;  // histogram only
+    so.threads = o.threads;
+    const PairScan scan(f, contacts, so);
+    std::vector<int> sample;
+    for (int b = 0; b < scan.num_blocks(); b += 16) sample.push_back(b);
+    const CandidateScan s = scan.run(sample);
+    if (s.histogram.total() == 0) return 3.0e38f;
+    sigma = 2.0 * sigma_of(s, o);  // margin: the sample's figure is an estimate
+  }
+  return static_cast<float>(-sigma * std::log(floor_p));
+}
+
+TransitionGraph build_transitions(const FrameFeatures& f, const std::vector<std::uint8_t>& contacts, const TransitionOptions& o) {
+  if (f.num_frames == 0) return {};
+  ScanOptions so;
+  so.window = o.window;
+  so.prune_contacts = o.prune_contacts;
+  so.prune_local_maxima = o.prune_local_maxima;
+  so.cap = candidate_cap(f, contacts, o);
+  so.threads = o.threads;
+  const PairScan scan(f, contacts, so);
+  CandidateScan s = scan.run_all();
+  s.sort();
+  return prune_candidates(f, s, o);
+}
+
+double window_distance_reference(const FrameFeatures& f, int r, int j, int window) {
+  const int er = f.clip_start[static_cast<std::size_t>(f.clip_of(r)) + 1], ej = f.clip_start[static_cast<std::size_t>(f.clip_of(j)) + 1];
+  const int m_end = std::min({window, er - r, ej - j});
+  double s = 0;
+  for (int m = 0; m < m_end; ++m) s += frame_distance_reference(f, r + m, j + m);
+  return s / m_end;
 }
 
 std::vector<std::uint8_t> foot_contacts(const Skeleton& s, const Clip& c, int lf, int rf, double height, double speed) {

@@ -1,12 +1,22 @@
 #pragma once
-// The motion database file (SQLite): clips on one skeleton, their frames, foot contacts, the
-// pruned transitions with distance and probability, the strongly connected component and the
-// build parameters. A build is one transaction: an interrupted build leaves the previous
-// database as it was. Schema (version 1):
-//   meta(key PRIMARY KEY, value)       kind, schema_version, definition, sigma, counts, skeleton (BVH text)
+// The motion database file (SQLite, WAL): clips on one skeleton, their frames, foot contacts, the
+// candidates of the pair scan, the pruned transitions with distance and probability, the strongly
+// connected component and every build parameter. Each build, add or prune is one transaction: an
+// interrupted one leaves the previous database as it was. Schema (version 2):
+//   meta(key PRIMARY KEY, value)   kind, schema_version, definition, sigma, cap, counts, parameters,
+//                                  frames_in_largest, skeleton (BVH text of the skeleton, no frames)
 //   clips(id PRIMARY KEY, name UNIQUE, path, hash, first_row, frames, frame_time)
-//   frames(row PRIMARY KEY, clip, frame, contacts, component, pose BLOB)   pose: joints x (w x y z, tx ty tz) doubles
+//   frames(row PRIMARY KEY, clip, frame, contacts, component, pose BLOB)
+//                                  pose: joints x (w x y z, tx ty tz) float64, little endian
 //   transitions(from_row, to_row, distance, probability, PRIMARY KEY(from_row, to_row))
+//   candidates(clip PRIMARY KEY, data BLOB)   per source clip: (from_row int32, to_row int32,
+//                                  distance float32) records sorted by (from_row, to_row), every
+//                                  local minimum with distance <= cap
+//   blobs(name PRIMARY KEY, data BLOB)       'histogram': the candidates' distance histogram
+//                                  (sparse uint64 bin, count pairs)
+// `add` scans only the pairs that involve a new clip and merges them with the stored candidates,
+// so its result equals a full build of all the clips; `prune` re-thresholds from the candidates.
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -15,25 +25,56 @@
 
 namespace segue {
 
+// Spreads the pair scan over processes (see apps/cli/mpi_scan.cpp). Every process runs the same
+// build; only the root writes.
+class DistributedScan {
+ public:
+  virtual ~DistributedScan() = default;
+  virtual bool is_root() const = 0;
+  // The root's value, on every process.
+  virtual float share(float value) = 0;
+  // This process's share of the blocks; the root returns everything merged, the others nothing.
+  virtual CandidateScan scan(const PairScan& scan, int first_new) = 0;
+};
+
 struct DatabaseOptions {
   TransitionOptions transitions;
   bool retarget = true;                 // onto `definition`; false: every clip must share one skeleton
   std::string definition = "humanoid";
+  FeatureWeights weights;               // joint weights empty: the definition's (or 1 each)
+  double length_unit = 0;               // metres per length unit; 0: 1.7 m over the skeleton's rest height
+  DistributedScan* distributed = nullptr;
+  // Called from the building thread: stage ("load", "pairs"), done and total units.
+  std::function<void(const char* stage, long long done, long long total)> progress;
+};
+
+struct BuildTimes {
+  double load = 0, features = 0, pairs = 0, prune = 0, write = 0, total = 0;  // seconds
 };
 
 struct DatabaseInfo {
   std::vector<std::string> clips;       // names (file stems, made unique)
   std::vector<int> clip_frames;
+  std::vector<int> clip_first_row;
   int frames = 0;
-  long long transitions = 0;
+  long long transitions = 0, candidates = 0;
   int frames_in_largest = 0;
-  double sigma = 0;
+  double sigma = 0, min_probability = 0;
+  double cap = 0;                       // candidates are kept up to this distance
   PruneCounts counts;
   std::string definition;               // "" when built without retargeting
+  BuildTimes times;                     // of the operation that returned this (zero when only read)
 };
 
 // `inputs`: motion files (.bvh, .amc) or folders searched recursively for them.
 Result<DatabaseInfo> build_database(const std::string& db_path, const std::vector<std::string>& inputs, const DatabaseOptions& options = {});
+// Adds clips to a database with the parameters it was built with; the pair scan covers only the
+// pairs that involve a new clip. (If the new sigma asks for candidates beyond the stored cap, all
+// pairs are scanned again.) Clip names must stay unique: a clip already in the database is refused.
+Result<DatabaseInfo> add_to_database(const std::string& db_path, const std::vector<std::string>& inputs, const DatabaseOptions& runtime = {});
+// Re-prunes from the stored candidates with a new threshold (and sigma, 0 = keep the rule the
+// database was built with), down to the probability the candidates were kept for.
+Result<DatabaseInfo> prune_database(const std::string& db_path, double min_probability, double sigma = -1);
 Result<DatabaseInfo> read_database_info(const std::string& db_path);
 
 struct TransitionChoice {
@@ -44,4 +85,21 @@ struct TransitionChoice {
 // The transitions leaving frame `frame` of clip `clip`, best first, with probability >= min_probability.
 Result<std::vector<TransitionChoice>> transitions_at(const std::string& db_path, const std::string& clip, int frame, double min_probability = 0);
 
+// Everything a synthesizer or a plot needs, read in one go.
+struct MotionDatabase {
+  DatabaseInfo info;
+  Skeleton skeleton;
+  std::vector<Clip> clips;
+  std::vector<std::uint8_t> contacts;   // per row
+  std::vector<int> component;           // per row: 0 in the largest strongly connected component
+  std::vector<Transition> transitions;  // sorted by (from, to)
+  int clip_of(int row) const;
+};
+Result<MotionDatabase> load_database(const std::string& db_path);
+
+}  // namespace segue
+
+namespace segue {
+// Transitions from clip a to clip b at [a * clips + b], clips in id order.
+Result<std::vector<long long>> transition_matrix(const std::string& db_path);
 }  // namespace segue

@@ -6,13 +6,17 @@
 // acos(|q_i . q_j|) for the pair, the same for q and -q.
 //
 // Two implementations: frame_distance_reference, a plain double per-pair evaluation of the formula,
-// and DistanceKernel, a tiled float32 evaluation that computes the rotation term from the chord
-// s = |q_i - q_j|^2 (well conditioned for similar poses, where 1 - dot cancels) through a
-// polynomial for 4 asin^2(sqrt(s)/2) (max relative error 1e-7 on [0, 2]). The two agree within
-// 1e-5 relative (tested).
+// and DistanceKernel, a register-tiled float32 evaluation that computes the rotation term from the
+// chord s = |q_i - q_j|^2 (well conditioned for similar poses, where 1 - dot cancels) through a
+// degree-6 polynomial for 4 asin^2(sqrt(s)/2) (relative error 4e-7 on [0, 2]). The two agree within
+// 1e-5 relative (tested). Joints of weight 0 cost nothing.
+//
+// Cost: per pair about 18 float operations per weighted joint plus 2 per velocity dimension
+// (22-joint humanoid: ~560), evaluated 16 columns at a time (one AVX-512 register, two AVX2).
 #include <span>
 #include <vector>
 
+#include "segue/base/big_buffer.h"
 #include "segue/graph/features.h"
 
 namespace segue {
@@ -21,24 +25,24 @@ double frame_distance_reference(const FrameFeatures& f, int i, int j);
 
 class DistanceKernel {
  public:
-  static constexpr int kLanes = 16;  // columns per register tile
+  static constexpr int kLanes = 16;  // columns per column tile
   explicit DistanceKernel(const FrameFeatures& f);
   int num_frames() const { return n_; }
-  // out[(i - i0) * (j1 - j0) + (j - j0)] = D_ij for rows [i0, i1) and columns [j0, j1).
-  // Single-threaded; callers split blocks over threads. No allocation.
+  int num_tiles() const { return tiles_; }
+  // out[(i - i0) * ld + (j - 16 t0)] = D_ij for rows [i0, i1) and the columns of tiles [t0, t1)
+  // (columns past num_frames() hold garbage). ld >= 16 (t1 - t0). Single-threaded, no allocation;
+  // callers split blocks over threads.
+  void tiles(int i0, int i1, int t0, int t1, float* out, std::size_t ld) const;
+  // The same for any column range: out[(i - i0) * (j1 - j0) + (j - j0)] = D_ij. Allocates a scratch row.
   void block(int i0, int i1, int j0, int j1, std::span<float> out) const;
 
  private:
-  int n_ = 0, joints_ = 0;
-  std::size_t stride_ = 0;  // array length per dimension: num_frames + kLanes of zero padding
-  // Structure of arrays, each stride_ long: height (scaled by sqrt(w_h)), 4 rotation
-  // components per joint, 3 velocity components (scaled by sqrt(nu)) for the root and
-  // 3 per joint (scaled by sqrt(nu w_k)).
-  std::vector<float> h_;
-  std::vector<float> q_;    // (joint * 4 + component) * n + frame
-  std::vector<float> v_;    // (dim) * n + frame, dims = 3 + 3 * joints
-  std::vector<float> w_;    // w_k
-  int vdims_ = 0;
+  int n_ = 0, tiles_ = 0, dims_ = 0, joints_ = 0;  // joints_: weighted joints only
+  // Column tiles: packed_[(tile * dims_ + d) * 16 + lane], d = height (scaled by sqrt(w_h)), then
+  // 4 quaternion components per weighted joint, then the velocity dimensions (scaled by sqrt(nu)
+  // and sqrt(nu w_k)). Rows: rows_[i * dims_ + d], the same values frame-major for broadcasting.
+  BigVector<float> packed_, rows_;
+  std::vector<float> w_;  // w_k of the weighted joints
 };
 
 }  // namespace segue

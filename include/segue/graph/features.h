@@ -21,8 +21,16 @@ namespace segue {
 
 struct FeatureWeights {
   std::vector<double> joint;  // w_k per joint (joint 0: root tilt); empty = 1 for every joint
-  double height = 1e-4;       // per (length unit)^2: 1e-4 makes centimetres count like metres
-  double nu = 0.1;            // velocity term weight (Lee's nu), per (unit/s)^2 and (rad/s)^2
+  // Lengths (the root's height and velocity) enter in metres: length_unit is metres per length
+  // unit of the clips (0.01 for centimetres). The motion database sets it from the skeleton's
+  // height (1.7 m / rest height), so any file's units and any body size compare alike.
+  double length_unit = 1.0;
+  double height = 1.0;        // weight of (height difference in m)^2
+  // Velocity term weight (Lee's nu), per (m/s)^2 and (rad/s)^2. 0.003: a joint's angular velocity
+  // differing by 1 rad/s counts like its pose differing by 6.3 degrees (2 sqrt(nu) rad), about what
+  // that difference turns in 3 frames at 30 fps. (0.1 let velocities swamp poses: walks and runs
+  // never met.)
+  double nu = 0.003;
 };
 
 // Features of many clips concatenated: frame f of clip c is row clip_start[c] + f.

@@ -3,18 +3,28 @@
 // over the frames of a set of clips. Jumping from frame i to frame j is good when frame i+1
 // resembles frame j: distance D_{i+1,j}, probability P_ij = exp(-D_{i+1,j} / sigma).
 //
-// Pruning, each rule switchable and counted:
-//   contacts     only between frames whose foot contacts agree (contacts[i+1] == contacts[j]);
+// With a window of k frames (Kovar), D_{i+1,j} is replaced by the mean of D_{i+1+m, j+m} over
+// m = 0..k-1 (the frames a blend at the transition covers), truncated where either clip ends.
+//
+// Two stages. The pair scan (PairScan) visits every pair in blocks of rows, never holding an
+// N x N matrix, and yields candidates:
 //   local maxima among neighbouring transitions keep only the best: (i, j) must be a local
-//                minimum of D_{i+1,j} over its 3 x 3 neighbourhood within the same pair of clips;
+//                minimum of D_{i+1,j} over its 3 x 3 neighbourhood within the same pair of clips
+//                (ties go to the earlier pair, so a flat valley keeps exactly one);
+//   contacts     only between frames whose foot contacts agree (contacts[i+1] == contacts[j]).
+// The scan also histograms the candidates' distances (the data's sigma is a quantile of them) and
+// keeps only candidates under a distance cap (the lowest probability a later threshold may ask
+// for), so memory follows the kept candidates, not the pairs. Scans of disjoint blocks merge.
+// Pruning (prune_candidates), each rule switchable and counted:
 //   threshold    P_ij >= min_probability;
 //   trivial      within one clip, no jump backward and none less than `trivial_frames` forward;
 //   dead ends    keep only transitions inside the largest strongly connected component of the
 //                graph of frames (edges i -> i+1 within a clip, and the transitions), so every kept
 //                frame can continue forever (iterative Tarjan: no recursion).
-// No N x N matrix is held: distances are computed in row blocks and reduced on the fly.
 #include <array>
 #include <cstdint>
+#include <functional>
+#include <span>
 #include <vector>
 
 #include "segue/graph/distance.h"
@@ -28,10 +38,21 @@ struct Transition {
   float probability = 0; // exp(-distance / sigma)
 };
 
+// sigma from the data when not given:
+//   ClipPairs  the median, over ordered pairs of different clips, of the pair's best candidate
+//              distance: a typical pair of clips then has its best transition at P = 1/e, so the
+//              threshold keeps transitions between kinds of motion (walk to run), not only within;
+//   Quantile   the sigma_quantile of all candidates' distances (0.5: the median candidate).
+enum class SigmaRule { ClipPairs, Quantile };
+
 struct TransitionOptions {
-  double sigma = 0;              // 0: the median distance of the local-minimum candidates
+  double sigma = 0;              // 0: from the data (sigma_rule)
+  SigmaRule sigma_rule = SigmaRule::ClipPairs;
+  double sigma_quantile = 0.5;
   double min_probability = 0.2;  // threshold rule
-  // With prune_local_maxima off, every pair under the threshold is kept: memory grows with them.
+  // Candidates kept for later thresholds (segue prune, synthesis): down to this probability.
+  double keep_probability = 0.02;
+  int window = 1;                // frames compared per transition (Kovar's k); 1 = Lee's D_{i+1,j}
   bool prune_contacts = true, prune_local_maxima = true, prune_threshold = true, prune_trivial = true, prune_dead_ends = true;
   int trivial_frames = 10;       // "a few frames forward"
   int threads = 0;               // 0 = all cores
@@ -39,8 +60,72 @@ struct TransitionOptions {
 
 struct PruneCounts {
   long long pairs = 0;           // (i, j) pairs evaluated
-  long long local_minima = 0;    // after the local-maxima rule (or all pairs below the threshold when it is off)
+  long long local_minima = 0;    // after the local-maxima rule (all pairs when it is off), playing on (j = i+1) excluded
   long long after_contacts = 0, after_threshold = 0, after_trivial = 0, after_dead_ends = 0;
+};
+
+// Distances of candidates, binned by their float bit pattern (2^11 bins per octave: 0.05%
+// resolution), so that quantiles of any number of candidates cost 4 MiB and merge exactly.
+class DistanceHistogram {
+ public:
+  static constexpr int kShift = 12;
+  DistanceHistogram() : bins_(std::size_t{1} << (31 - kShift), 0) {}
+  void add(float d);
+  void merge(const DistanceHistogram& other);
+  long long total() const { return total_; }
+  // The q-quantile (0 <= q <= 1) as the centre of its bin; 0 when empty.
+  double quantile(double q) const;
+  // Sparse (bin, count) pairs, for files and messages; from_sparse inverts it.
+  std::vector<std::uint64_t> to_sparse() const;
+  static DistanceHistogram from_sparse(std::span<const std::uint64_t> sparse);
+
+ private:
+  std::vector<std::uint64_t> bins_;
+  long long total_ = 0;
+};
+
+struct Candidate {
+  int from = 0, to = 0;
+  float distance = 0;
+};
+
+struct CandidateScan {
+  std::vector<Candidate> candidates;  // unordered until sort(); distance <= cap
+  DistanceHistogram histogram;        // of every candidate after the contacts rule, capped or not
+  int clips = 0;
+  std::vector<float> pair_min;        // clips x clips: the best candidate distance from clip a to b (+inf: none)
+  long long pairs = 0, local_minima = 0, after_contacts = 0;
+  void merge(CandidateScan&& other);  // same clip count, or either side empty
+  void grow(int clips);               // keep pair_min's values for a larger clip count (clips added at the end)
+  void sort();                        // by (from, to): scans of the same pairs in any split compare equal
+};
+
+struct ScanOptions {
+  int window = 1;
+  bool prune_contacts = true, prune_local_maxima = true;
+  float cap = 3.0e38f;           // keep candidates with distance <= cap
+  int threads = 0;
+  std::function<void(long long done, long long total)> progress;  // blocks; from the calling thread
+};
+
+class PairScan {
+ public:
+  static constexpr int kRows = 64;  // rows D_{r, .} per block
+  // `contacts` (may be empty): per frame, a bit per foot (bit 0 left, bit 1 right).
+  PairScan(const FrameFeatures& features, const std::vector<std::uint8_t>& contacts, ScanOptions options);
+  int num_blocks() const { return (n_ + kRows - 1) / kRows; }
+  // Pairs of the blocks' rows, restricted to those involving a frame at or after `first_new`
+  // (the first frame of clips added to an existing database; 0 = every pair).
+  CandidateScan run(std::span<const int> blocks, int first_new = 0) const;
+  CandidateScan run_all(int first_new = 0) const;
+
+ private:
+  const FrameFeatures& f_;
+  const std::vector<std::uint8_t>& contacts_;
+  ScanOptions o_;
+  DistanceKernel kernel_;
+  int n_ = 0;
+  std::vector<int> clip_;  // per frame
 };
 
 struct TransitionGraph {
@@ -51,8 +136,20 @@ struct TransitionGraph {
   PruneCounts counts;
 };
 
-// `contacts` (may be empty): per frame, a bit per foot (bit 0 left, bit 1 right).
+// sigma from the options or the histogram; then threshold, trivial, dead ends. `candidates`
+// sorted (CandidateScan::sort).
+TransitionGraph prune_candidates(const FrameFeatures& features, const CandidateScan& scan, const TransitionOptions& options);
+double sigma_of(const CandidateScan& scan, const TransitionOptions& options);
+
+// Everything in one process: the cap from a sample of the blocks when sigma is not given, the
+// scan of all pairs, then pruning.
 TransitionGraph build_transitions(const FrameFeatures& features, const std::vector<std::uint8_t>& contacts, const TransitionOptions& options = {});
+// The distance cap for `options` (keep_probability, or min_probability with the local-maxima rule
+// off): from options.sigma, or estimated from every 16th block of the scan with a margin of 2.
+float candidate_cap(const FrameFeatures& features, const std::vector<std::uint8_t>& contacts, const TransitionOptions& options);
+
+// The windowed distance of one pair by the plain formula (frame_distance_reference per frame).
+double window_distance_reference(const FrameFeatures& features, int r, int j, int window);
 
 // Largest strongly connected component of frames under the given transitions (edges i -> i+1
 // inside each clip, plus every transition): per frame 0 if in it, -1 otherwise.

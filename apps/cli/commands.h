@@ -1,0 +1,13 @@
+#pragma once
+// Subcommands defined outside main.cpp. Each registers itself on `app` and stores its exit code
+// in `rc` (0 ok, 1 usage, 2 bad input, 3 internal error).
+#include <CLI/CLI.hpp>
+
+namespace segue::cli {
+
+enum Exit { kOk = 0, kUsage = 1, kBadInput = 2, kInternal = 3 };
+
+void add_database_commands(CLI::App& app, int& rc);  // build, add, prune, graph, transitions
+void add_plot_command(CLI::App& app, int& rc);       // plot
+
+}  // namespace segue::cli

@@ -1,0 +1,309 @@
+// segue build | add | prune | graph | transitions: the motion database from the command line.
+#include <cstdio>
+#include <fstream>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <regex>
+
+#include "commands.h"
+#include "mpi_scan.h"
+#include "progress.h"
+#include "segue/graph/database.h"
+#include "segue/retarget/definition.h"
+
+namespace segue::cli {
+namespace {
+
+nlohmann::json counts_json(const PruneCounts& c) {
+  return {{"pairs", c.pairs}, {"local_minima", c.local_minima}, {"after_contacts", c.after_contacts},
+          {"after_threshold", c.after_threshold}, {"after_trivial", c.after_trivial}, {"after_dead_ends", c.after_dead_ends}};
+}
+
+void print_db(const DatabaseInfo& i) {
+  std::printf("%zu clips, %d frames, %lld transitions; %d frames (%.1f%%) in the largest strongly connected component; sigma %.4g, threshold %.3g%s\n",
+              i.clips.size(), i.frames, i.transitions, i.frames_in_largest, i.frames ? 100.0 * i.frames_in_largest / i.frames : 0.0, i.sigma, i.min_probability,
+              i.definition.empty() ? "" : (" (on '" + i.definition + "')").c_str());
+  std::printf("  pairs %lld -> local minima %lld -> contacts %lld -> threshold %lld -> trivial %lld -> dead ends %lld\n", i.counts.pairs, i.counts.local_minima,
+              i.counts.after_contacts, i.counts.after_threshold, i.counts.after_trivial, i.counts.after_dead_ends);
+  if (i.times.total > 0)
+    std::printf("  %.2f s: load %.2f, features %.2f, pairs %.2f (%.0f million/s), prune %.2f, write %.2f; %lld candidates kept for re-thresholding\n", i.times.total,
+                i.times.load, i.times.features, i.times.pairs, i.times.pairs > 0 ? static_cast<double>(i.counts.pairs) / i.times.pairs / 1e6 : 0.0, i.times.prune,
+                i.times.write, i.candidates);
+}
+
+struct BuildFlags {
+  std::string config, to = "humanoid";
+  double threshold = -1, sigma = -1, quantile = -1, keep = -1, nu = -1;
+  int window = 0, jobs = 0;
+  bool no_retarget = false, mpi = false;
+  std::vector<std::string> no_rules;
+};
+
+// Options from --config (JSON) and then the flags given. Config keys: threshold, sigma,
+// sigma_quantile, keep, window, nu, height_weight, trivial_frames, weights {joint: w},
+// prune {contacts, local_maxima, threshold, trivial, dead_ends: bool}.
+Result<DatabaseOptions> options_of(const BuildFlags& b) {
+  DatabaseOptions o;
+  o.retarget = !b.no_retarget;
+  o.definition = b.to;
+  TransitionOptions& t = o.transitions;
+  std::map<std::string, double> named_weights;
+  if (!b.config.empty()) {
+    std::ifstream in(b.config);
+    if (!in) return Error("cannot read", b.config);
+    try {
+      const auto j = nlohmann::json::parse(in);
+      for (const auto& [k, v] : j.items()) {
+        if (k == "threshold") t.min_probability = v.get<double>();
+        else if (k == "sigma") t.sigma = v.get<double>();
+        else if (k == "sigma_quantile") {
+          t.sigma_quantile = v.get<double>();
+          t.sigma_rule = SigmaRule::Quantile;
+        }
+        else if (k == "keep") t.keep_probability = v.get<double>();
+        else if (k == "window") t.window = v.get<int>();
+        else if (k == "nu") o.weights.nu = v.get<double>();
+        else if (k == "height_weight") o.weights.height = v.get<double>();
+        else if (k == "trivial_frames") t.trivial_frames = v.get<int>();
+        else if (k == "weights") named_weights = v.get<std::map<std::string, double>>();
+        else if (k == "prune") {
+          for (const auto& [r, on] : v.items()) {
+            bool* flag = r == "contacts" ? &t.prune_contacts : r == "local_maxima" ? &t.prune_local_maxima : r == "threshold" ? &t.prune_threshold
+                       : r == "trivial" ? &t.prune_trivial : r == "dead_ends" ? &t.prune_dead_ends : nullptr;
+            if (!flag) return Error("unknown pruning rule '" + r + "' (contacts, local_maxima, threshold, trivial, dead_ends)", b.config);
+            *flag = on.get<bool>();
+          }
+        } else {
+          return Error("unknown key '" + k + "' (threshold, sigma, sigma_quantile, keep, window, nu, height_weight, trivial_frames, weights, prune)", b.config);
+        }
+      }
+    } catch (const nlohmann::json::exception& e) {
+      return Error(std::string("bad configuration: ") + e.what(), b.config);
+    }
+  }
+  if (b.threshold >= 0) t.min_probability = b.threshold;
+  if (b.sigma >= 0) t.sigma = b.sigma;
+  if (b.quantile >= 0) {
+    t.sigma_quantile = b.quantile;
+    t.sigma_rule = SigmaRule::Quantile;
+  }
+  if (b.keep >= 0) t.keep_probability = b.keep;
+  if (b.window > 0) t.window = b.window;
+  if (b.nu >= 0) o.weights.nu = b.nu;
+  t.threads = b.jobs;
+  for (const auto& r : b.no_rules) {
+    bool* flag = r == "contacts" ? &t.prune_contacts : r == "local-maxima" ? &t.prune_local_maxima : r == "threshold" ? &t.prune_threshold
+               : r == "trivial" ? &t.prune_trivial : r == "dead-ends" ? &t.prune_dead_ends : nullptr;
+    if (!flag) return Error("--no-prune: unknown rule '" + r + "' (contacts, local-maxima, threshold, trivial, dead-ends)");
+    *flag = false;
+  }
+  if (!(t.min_probability > 0 && t.min_probability <= 1)) return Error("threshold must be in (0, 1]");
+  if (!(t.sigma_quantile > 0 && t.sigma_quantile < 1)) return Error("sigma quantile must be in (0, 1)");
+  if (t.window < 1 || t.window > 60) return Error("window must be 1..60 frames");
+  if (!named_weights.empty()) {
+    if (!o.retarget) return Error("joint weights by name need a definition (drop --no-retarget)", b.config);
+    auto def = find_definition(o.definition);
+    if (!def) return def.error();
+    for (const auto& j : def->joints) o.weights.joint.push_back(j.weight);
+    for (const auto& [name, w] : named_weights) {
+      const auto it = std::find_if(def->joints.begin(), def->joints.end(), [&](const auto& j) { return j.name == name; });
+      if (it == def->joints.end()) return Error("weights: no joint '" + name + "' in definition '" + def->name + "'", b.config);
+      if (w < 0) return Error("weights: '" + name + "' is negative", b.config);
+      o.weights.joint[static_cast<std::size_t>(it - def->joints.begin())] = w;
+    }
+  }
+  return o;
+}
+
+// A progress bar per stage on a terminal.
+struct StageBars {
+  std::unique_ptr<Progress> bar;
+  std::string stage;
+  void operator()(const char* s, long long done, long long total) {
+    if (stage != s) {
+      bar.reset();
+      stage = s;
+      bar = std::make_unique<Progress>(stage == "load" ? "load " : "pairs", static_cast<std::size_t>(total), stage == "load" ? "clips" : "blocks");
+    }
+    bar->set(static_cast<std::size_t>(done), static_cast<std::size_t>(total));
+  }
+};
+
+int run_build(const std::string& db, const std::vector<std::string>& inputs, const BuildFlags& b, bool add) {
+  auto o = options_of(b);
+  if (!o) return std::fprintf(stderr, "segue: %s\n", o.error().to_string().c_str()), kBadInput;
+  std::unique_ptr<DistributedScan> mpi;
+  if (b.mpi) {
+    mpi = make_mpi_scan();
+    if (!mpi) return kUsage;
+    o->distributed = mpi.get();
+  }
+  auto bars = std::make_shared<StageBars>();
+  if (!mpi || mpi->is_root()) o->progress = [bars](const char* s, long long d, long long t) { (*bars)(s, d, t); };
+  auto r = add ? add_to_database(db, inputs, *o) : build_database(db, inputs, *o);
+  bars->bar.reset();
+  if (mpi && !mpi->is_root()) return r ? kOk : kBadInput;
+  if (!r) return std::fprintf(stderr, "segue: %s\n", r.error().to_string().c_str()), kBadInput;
+  std::printf("%s: ", db.c_str());
+  print_db(*r);
+  return kOk;
+}
+
+// Clip groups for the clip-type matrix: the first capture of `pattern` in each clip's name.
+std::vector<std::string> group_names(const std::vector<std::string>& clips, const std::string& pattern) {
+  const std::regex re(pattern);
+  std::vector<std::string> out;
+  for (const auto& c : clips) {
+    std::smatch m;
+    out.push_back(std::regex_search(c, m, re) && m.size() > 1 ? m[1].str() : c);
+  }
+  return out;
+}
+
+int run_graph(const std::string& db, bool json, const std::string& group, bool per_clip) {
+  auto r = read_database_info(db);
+  if (!r) return std::fprintf(stderr, "segue: %s\n", r.error().to_string().c_str()), kBadInput;
+  auto m = transition_matrix(db);
+  if (!m) return std::fprintf(stderr, "segue: %s\n", m.error().to_string().c_str()), kBadInput;
+  const std::size_t C = r->clips.size();
+  std::vector<std::string> groups;
+  try {
+    groups = group_names(r->clips, group);
+  } catch (const std::regex_error& e) {
+    return std::fprintf(stderr, "segue: --group: bad regular expression '%s': %s\n", group.c_str(), e.what()), kUsage;
+  }
+  std::vector<std::string> gl;
+  for (const auto& g : groups)
+    if (std::find(gl.begin(), gl.end(), g) == gl.end()) gl.push_back(g);
+  const std::size_t G = gl.size();
+  std::vector<long long> gm(G * G, 0);
+  std::vector<int> gi(C);
+  for (std::size_t c = 0; c < C; ++c) gi[c] = static_cast<int>(std::find(gl.begin(), gl.end(), groups[c]) - gl.begin());
+  for (std::size_t a = 0; a < C; ++a)
+    for (std::size_t b = 0; b < C; ++b) gm[static_cast<std::size_t>(gi[a]) * G + static_cast<std::size_t>(gi[b])] += (*m)[a * C + b];
+  if (json) {
+    nlohmann::json clips = nlohmann::json::array();
+    for (std::size_t c = 0; c < C; ++c) clips.push_back({{"name", r->clips[c]}, {"frames", r->clip_frames[c]}, {"group", groups[c]}});
+    nlohmann::json cm = nlohmann::json::array(), gmj = nlohmann::json::array();
+    for (std::size_t a = 0; a < C; ++a) cm.push_back(std::vector<long long>(m->begin() + static_cast<std::ptrdiff_t>(a * C), m->begin() + static_cast<std::ptrdiff_t>((a + 1) * C)));
+    for (std::size_t a = 0; a < G; ++a) gmj.push_back(std::vector<long long>(gm.begin() + static_cast<std::ptrdiff_t>(a * G), gm.begin() + static_cast<std::ptrdiff_t>((a + 1) * G)));
+    const nlohmann::json out = {{"clips", clips}, {"frames", r->frames}, {"transitions", r->transitions}, {"candidates", r->candidates},
+                                {"frames_in_largest_component", r->frames_in_largest},
+                                {"share_in_largest_component", r->frames ? static_cast<double>(r->frames_in_largest) / r->frames : 0.0},
+                                {"sigma", r->sigma}, {"threshold", r->min_probability}, {"definition", r->definition}, {"counts", counts_json(r->counts)},
+                                {"clip_matrix", cm}, {"groups", gl}, {"group_matrix", gmj}};
+    std::printf("%s\n", out.dump(2).c_str());
+    return kOk;
+  }
+  print_db(*r);
+  std::printf("\ntransitions between clip groups (row: from, column: to; groups by --group '%s'):\n", group.c_str());
+  std::size_t w = 6;
+  for (const auto& g : gl) w = std::max(w, g.size());
+  std::printf("  %-*s", static_cast<int>(w), "");
+  for (std::size_t b = 0; b < G; ++b) std::printf(" %8s", ("[" + std::to_string(b) + "]").c_str());
+  std::printf("\n");
+  for (std::size_t a = 0; a < G; ++a) {
+    std::printf("  %-*s", static_cast<int>(w), ("[" + std::to_string(a) + "] " + gl[a]).c_str());
+    for (std::size_t b = 0; b < G; ++b) std::printf(" %8lld", gm[a * G + b]);
+    std::printf("\n");
+  }
+  if (per_clip) {
+    std::printf("\ntransitions between clips (from -> to: count):\n");
+    for (std::size_t a = 0; a < C; ++a)
+      for (std::size_t b = 0; b < C; ++b)
+        if ((*m)[a * C + b]) std::printf("  %s -> %s: %lld\n", r->clips[a].c_str(), r->clips[b].c_str(), (*m)[a * C + b]);
+  } else {
+    std::printf("\nclips:\n");
+    for (std::size_t c = 0; c < C; ++c) std::printf("  %-40s %6d frames  group [%d]\n", r->clips[c].c_str(), r->clip_frames[c], gi[c]);
+  }
+  return kOk;
+}
+
+int run_transitions(const std::string& db, const std::string& clip, int frame, double threshold, bool json) {
+  auto r = transitions_at(db, clip, frame, threshold);
+  if (!r) return std::fprintf(stderr, "segue: %s\n", r.error().to_string().c_str()), kBadInput;
+  if (json) {
+    nlohmann::json a = nlohmann::json::array();
+    for (const auto& t : *r) a.push_back({{"clip", t.clip}, {"frame", t.frame}, {"probability", t.probability}, {"distance", t.distance}});
+    std::printf("%s\n", a.dump(2).c_str());
+    return kOk;
+  }
+  std::printf("%zu transitions from %s frame %d\n", r->size(), clip.c_str(), frame);
+  for (const auto& t : *r) std::printf("  -> %-40s frame %5d  p %.3f  D %.4g\n", t.clip.c_str(), t.frame, t.probability, t.distance);
+  return kOk;
+}
+
+void add_build_flags(CLI::App* c, BuildFlags& b) {
+  c->add_option("--config", b.config, "JSON with threshold, sigma, sigma_quantile, keep, window, nu, height_weight, trivial_frames, weights {joint: w}, prune {rule: bool}")
+      ->check(CLI::ExistingFile);
+  c->add_option("--threshold", b.threshold, "Keep transitions with probability exp(-D/sigma) at least this (default 0.2)");
+  c->add_option("--sigma", b.sigma, "sigma of the probabilities (default: from the data)");
+  c->add_option("--sigma-quantile", b.quantile,
+                "sigma from this quantile of all candidates' distances (default: the median over pairs of clips of each pair's best candidate)");
+  c->add_option("--keep", b.keep, "Keep candidates down to this probability for later thresholds (default 0.02)");
+  c->add_option("--window", b.window, "Frames compared per transition (Kovar's window; default 1)");
+  c->add_option("--nu", b.nu, "Weight of the velocity term (default 0.1)");
+  c->add_option("--no-prune", b.no_rules, "Switch a pruning rule off: contacts, local-maxima, threshold, trivial, dead-ends (repeatable)");
+  c->add_option("--to", b.to, "Definition the clips are retargeted onto")->capture_default_str();
+  c->add_flag("--no-retarget", b.no_retarget, "Use the clips' own skeleton (all must share it)");
+  c->add_option("--jobs", b.jobs, "Threads (0: all cores)");
+  c->add_flag("--mpi", b.mpi, "Spread the pair scan over MPI ranks (mpirun -np K segue build ... --mpi); rank 0 writes");
+}
+}  // namespace
+
+void add_database_commands(CLI::App& app, int& rc) {
+  struct State {
+    std::string db, clip, group = "^(.*?)(?:[_-]?[0-9]+)?$";
+    std::vector<std::string> inputs;
+    BuildFlags flags;
+    double threshold = 0, sigma = -1;
+    bool json = false, per_clip = false;
+    int frame = 0;
+  };
+  auto s = std::make_shared<State>();
+  auto* build = app.add_subcommand("build", "Build a motion database: transitions between frames (Lee et al. 2002), pruned, in SQLite");
+  build->add_option("db", s->db, "Database file (replaced in one transaction)")->required();
+  build->add_option("clips", s->inputs, "Motion files or folders")->required();
+  add_build_flags(build, s->flags);
+  build->callback([s, &rc] { rc = run_build(s->db, s->inputs, s->flags, false); });
+
+  auto* add = app.add_subcommand("add", "Add clips to a motion database: only the new pairs are scanned; the result equals a full build");
+  add->add_option("db", s->db, "Database file")->required()->check(CLI::ExistingFile);
+  add->add_option("clips", s->inputs, "Motion files or folders")->required();
+  add->add_option("--jobs", s->flags.jobs, "Threads (0: all cores)");
+  add->add_flag("--mpi", s->flags.mpi, "Spread the pair scan over MPI ranks");
+  add->callback([s, &rc] { rc = run_build(s->db, s->inputs, s->flags, true); });
+
+  auto* prune = app.add_subcommand("prune", "Re-threshold a motion database from its stored candidates, without a rebuild");
+  prune->add_option("db", s->db, "Database file")->required()->check(CLI::ExistingFile);
+  prune->add_option("--threshold", s->threshold, "New threshold on the probability")->required();
+  prune->add_option("--sigma", s->sigma, "New sigma (default: as built)");
+  prune->callback([s, &rc] {
+    auto r = prune_database(s->db, s->threshold, s->sigma);
+    if (!r) {
+      std::fprintf(stderr, "segue: %s\n", r.error().to_string().c_str());
+      rc = kBadInput;
+      return;
+    }
+    std::printf("%s: ", s->db.c_str());
+    print_db(*r);
+    rc = kOk;
+  });
+
+  auto* graph = app.add_subcommand("graph", "Summarize a motion database: transitions after each pruning rule, connectivity, transitions between clips");
+  graph->add_option("db", s->db, "Database file")->required()->check(CLI::ExistingFile);
+  graph->add_flag("--json", s->json, "Print JSON (with the clip-by-clip and group matrices)");
+  graph->add_option("--group", s->group, "Regular expression whose first capture names a clip's group (default: the name without a trailing number)");
+  graph->add_flag("--clips", s->per_clip, "Also list the transitions between every pair of clips");
+  graph->callback([s, &rc] { rc = run_graph(s->db, s->json, s->group, s->per_clip); });
+
+  auto* trans = app.add_subcommand("transitions", "List the transitions leaving one frame of a clip");
+  trans->add_option("db", s->db, "Database file")->required()->check(CLI::ExistingFile);
+  trans->add_option("--clip", s->clip, "Clip name (see segue graph)")->required();
+  trans->add_option("--frame", s->frame, "Frame (0-based)")->required();
+  trans->add_option("--threshold", s->threshold, "Only probabilities at least this");
+  trans->add_flag("--json", s->json, "Print JSON");
+  trans->callback([s, &rc] { rc = run_transitions(s->db, s->clip, s->frame, s->threshold, s->json); });
+}
+
+}  // namespace segue::cli

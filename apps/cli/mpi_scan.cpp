@@ -1,0 +1,86 @@
+#include "mpi_scan.h"
+
+#include <cstdio>
+#include <cstring>
+
+#ifdef SEGUE_WITH_MPI
+#include <mpi.h>
+#endif
+
+namespace segue::cli {
+
+#ifdef SEGUE_WITH_MPI
+namespace {
+class MpiScan final : public DistributedScan {
+ public:
+  MpiScan() {
+    int ready = 0;
+    MPI_Initialized(&ready);
+    if (!ready) MPI_Init(nullptr, nullptr);
+    MPI_Comm_rank(MPI_COMM_WORLD, &rank_);
+    MPI_Comm_size(MPI_COMM_WORLD, &size_);
+  }
+  ~MpiScan() override { MPI_Finalize(); }
+  bool is_root() const override { return rank_ == 0; }
+  float share(float value) override {
+    MPI_Bcast(&value, 1, MPI_FLOAT, 0, MPI_COMM_WORLD);
+    return value;
+  }
+  CandidateScan scan(const PairScan& scan, int first_new) override {
+    std::vector<int> mine;
+    for (int b = rank_; b < scan.num_blocks(); b += size_) mine.push_back(b);
+    CandidateScan s = scan.run(mine, first_new);
+    // Message: 3 counts, histogram length, histogram, candidates (12 bytes each).
+    const auto hist = s.histogram.to_sparse();
+    std::vector<char> msg(4 * sizeof(long long) + hist.size() * sizeof(std::uint64_t) + s.candidates.size() * sizeof(Candidate));
+    const long long head[4] = {s.pairs, s.local_minima, s.after_contacts, static_cast<long long>(hist.size())};
+    std::memcpy(msg.data(), head, sizeof head);
+    if (!hist.empty()) std::memcpy(msg.data() + sizeof head, hist.data(), hist.size() * sizeof(std::uint64_t));
+    if (!s.candidates.empty()) std::memcpy(msg.data() + sizeof head + hist.size() * sizeof(std::uint64_t), s.candidates.data(), s.candidates.size() * sizeof(Candidate));
+    // Sizes first (as long long: a rank's share may pass 2 GiB on big sets), then the bytes in
+    // chunks MPI's int counts can carry.
+    long long bytes = static_cast<long long>(msg.size());
+    std::vector<long long> sizes(static_cast<std::size_t>(size_));
+    MPI_Gather(&bytes, 1, MPI_LONG_LONG, sizes.data(), 1, MPI_LONG_LONG, 0, MPI_COMM_WORLD);
+    constexpr long long kChunk = 1 << 30;
+    if (rank_ != 0) {
+      for (long long off = 0; off < bytes; off += kChunk)
+        MPI_Send(msg.data() + off, static_cast<int>(std::min(kChunk, bytes - off)), MPI_BYTE, 0, 7, MPI_COMM_WORLD);
+      return {};
+    }
+    for (int r = 1; r < size_; ++r) {
+      std::vector<char> in(static_cast<std::size_t>(sizes[static_cast<std::size_t>(r)]));
+      const auto n = static_cast<long long>(in.size());
+      for (long long off = 0; off < n; off += kChunk)
+        MPI_Recv(in.data() + off, static_cast<int>(std::min(kChunk, n - off)), MPI_BYTE, r, 7, MPI_COMM_WORLD, MPI_STATUS_IGNORE);
+      CandidateScan o;
+      long long h[4];
+      std::memcpy(h, in.data(), sizeof h);
+      o.pairs = h[0];
+      o.local_minima = h[1];
+      o.after_contacts = h[2];
+      std::vector<std::uint64_t> sparse(static_cast<std::size_t>(h[3]));
+      if (!sparse.empty()) std::memcpy(sparse.data(), in.data() + sizeof h, sparse.size() * sizeof(std::uint64_t));
+      o.histogram = DistanceHistogram::from_sparse(sparse);
+      const std::size_t at = sizeof h + sparse.size() * sizeof(std::uint64_t);
+      o.candidates.resize((in.size() - at) / sizeof(Candidate));
+      if (!o.candidates.empty()) std::memcpy(o.candidates.data(), in.data() + at, o.candidates.size() * sizeof(Candidate));
+      s.merge(std::move(o));
+    }
+    return s;
+  }
+
+ private:
+  int rank_ = 0, size_ = 1;
+};
+}  // namespace
+
+std::unique_ptr<DistributedScan> make_mpi_scan() { return std::make_unique<MpiScan>(); }
+#else
+std::unique_ptr<DistributedScan> make_mpi_scan() {
+  std::fprintf(stderr, "segue: this segue was built without MPI (install libopenmpi-dev and reconfigure)\n");
+  return nullptr;
+}
+#endif
+
+}  // namespace segue::cli

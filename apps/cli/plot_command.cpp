@@ -1,0 +1,2 @@
+#include "commands.h"
+namespace segue::cli { void add_plot_command(CLI::App&, int&) {} }
