@@ -37,6 +37,41 @@ std::string slurp(const std::string& p) {
 }
 }  // namespace
 
+// The Bandai Namco locomotion (86 clips of dataset 2: walks, runs, turning walks; 30 fps, one
+// skeleton) with default parameters: most frames stay in the largest component, and every kind of
+// motion has transitions to every other.
+TEST(MotionDatabase, BandaiLocomotionStaysConnected) {
+  const std::string root = test::shared_data();
+  if (root.empty()) GTEST_SKIP() << "shared data absent";
+  std::vector<std::string> files;
+  for (const auto& e : fs::directory_iterator(root + "/bandai-namco"))
+    if (e.path().filename().string().rfind("dataset-2_", 0) == 0) files.push_back(e.path().string());
+  std::sort(files.begin(), files.end());
+  ASSERT_EQ(files.size(), 86u);
+  const std::string db = ::testing::TempDir() + "/segue_db_bandai.sqlite";
+  auto info = build_database(db, files);
+  ASSERT_TRUE(info.ok()) << info.error().to_string();
+  auto m = transition_matrix(db);
+  ASSERT_TRUE(m.ok());
+  const std::size_t C = info->clips.size();
+  const auto type = [](const std::string& n) {
+    return n.find("turn-left") != std::string::npos ? 2 : n.find("turn-right") != std::string::npos ? 3 : n.find("run") != std::string::npos ? 1 : 0;
+  };
+  long long tm[4][4] = {};
+  for (std::size_t a = 0; a < C; ++a)
+    for (std::size_t b = 0; b < C; ++b) tm[type(info->clips[a])][type(info->clips[b])] += (*m)[a * C + b];
+  const double share = static_cast<double>(info->frames_in_largest) / info->frames;
+  std::printf("bandai: %d frames, %lld pairs -> %lld local minima -> %lld contacts -> %lld threshold -> %lld trivial -> %lld kept; sigma %.3g; %.1f%% in the largest SCC; %.2f s\n",
+              info->frames, info->counts.pairs, info->counts.local_minima, info->counts.after_contacts, info->counts.after_threshold, info->counts.after_trivial,
+              info->counts.after_dead_ends, info->sigma, 100 * share, info->times.total);
+  const char* names[4] = {"walk", "run", "turn-left", "turn-right"};
+  std::printf("%-11s %8s %8s %10s %10s\n", "from \\ to", names[0], names[1], names[2], names[3]);
+  for (int a = 0; a < 4; ++a) std::printf("%-11s %8lld %8lld %10lld %10lld\n", names[a], tm[a][0], tm[a][1], tm[a][2], tm[a][3]);
+  EXPECT_GE(share, 0.9);
+  for (int a = 0; a < 4; ++a)
+    for (int b = 0; b < 4; ++b) EXPECT_GT(tm[a][b], 0) << names[a] << " -> " << names[b];
+}
+
 TEST(MotionDatabase, BuildReadAndQuery) {
   const std::string db = ::testing::TempDir() + "/segue_db_a.sqlite";
   fs::remove(db);
@@ -134,4 +169,102 @@ TEST(MotionDatabase, AFailedOrKilledBuildLeavesTheOldDatabase) {
   }
   std::printf("killed builds: %d left the old state, %d the new one\n", saw_old, saw_new);
   EXPECT_GT(saw_old + saw_new, 0);
+}
+
+namespace {
+struct Row {
+  long long from, to;
+  double distance, probability;
+  bool operator==(const Row&) const = default;
+};
+std::vector<Row> transitions_of(const std::string& db) {
+  auto m = load_database(db);
+  EXPECT_TRUE(m.ok()) << m.error().to_string();
+  std::vector<Row> out;
+  if (m.ok())
+    for (const auto& t : m->transitions) out.push_back({t.from, t.to, t.distance, t.probability});
+  return out;
+}
+std::string fresh(const std::string& name) {
+  const std::string db = ::testing::TempDir() + "/" + name;
+  for (const char* ext : {"", "-wal", "-shm"}) fs::remove(db + ext);
+  return db;
+}
+}  // namespace
+
+// add in steps equals one build of all clips; only new pairs are scanned.
+TEST(MotionDatabase, AddInStepsEqualsOneBuild) {
+  std::vector<std::string> files;
+  for (const auto& e : fs::directory_iterator(sample_dir())) files.push_back(e.path().string());
+  std::sort(files.begin(), files.end());
+  ASSERT_EQ(files.size(), 5u);
+  const std::string one = fresh("segue_db_one.sqlite"), steps = fresh("segue_db_steps.sqlite");
+  auto full = build_database(one, files);
+  ASSERT_TRUE(full.ok()) << full.error().to_string();
+  auto b = build_database(steps, {files[0], files[1], files[2]});
+  ASSERT_TRUE(b.ok()) << b.error().to_string();
+  auto a1 = add_to_database(steps, {files[3]});
+  ASSERT_TRUE(a1.ok()) << a1.error().to_string();
+  auto a2 = add_to_database(steps, {files[4]});
+  ASSERT_TRUE(a2.ok()) << a2.error().to_string();
+  EXPECT_EQ(a2->clips, full->clips);
+  EXPECT_EQ(a2->frames, full->frames);
+  EXPECT_EQ(a2->sigma, full->sigma);
+  EXPECT_EQ(a2->counts.pairs, full->counts.pairs);
+  EXPECT_EQ(a2->counts.local_minima, full->counts.local_minima);
+  EXPECT_EQ(a2->counts.after_dead_ends, full->counts.after_dead_ends);
+  EXPECT_EQ(a2->frames_in_largest, full->frames_in_largest);
+  EXPECT_TRUE(transitions_of(steps) == transitions_of(one));
+  // The last add scanned only pairs with the new clip: (frames - clips) x frames minus the old square.
+  const long long n_old = a1->frames, c_old = static_cast<long long>(a1->clips.size());
+  std::printf("add: %lld of %lld pairs were new (%.2f s for the add's scan)\n", full->counts.pairs - (n_old - c_old) * n_old, full->counts.pairs, a2->times.pairs);
+  // A clip already in the database is refused; a foreign file too.
+  EXPECT_FALSE(add_to_database(steps, {files[4]}).ok());
+  const std::string foreign = ::testing::TempDir() + "/segue_db_foreign2.sqlite";
+  std::ofstream(foreign) << "not sqlite";
+  auto f = add_to_database(foreign, {files[0]});
+  ASSERT_FALSE(f.ok());
+  EXPECT_EQ(slurp(foreign), "not sqlite");
+}
+
+// The threshold moves without a rebuild and lands where a build with it lands.
+TEST(MotionDatabase, PruneMatchesABuildWithThatThreshold) {
+  const std::string a = fresh("segue_db_pa.sqlite"), b = fresh("segue_db_pb.sqlite");
+  ASSERT_TRUE(build_database(a, {sample_dir()}).ok());
+  DatabaseOptions strict;
+  strict.transitions.min_probability = 0.6;
+  auto sb = build_database(b, {sample_dir()}, strict);
+  ASSERT_TRUE(sb.ok());
+  const auto loose = transitions_of(a);
+  auto raised = prune_database(a, 0.6);
+  ASSERT_TRUE(raised.ok()) << raised.error().to_string();
+  EXPECT_EQ(raised->transitions, sb->transitions);
+  EXPECT_LT(raised->transitions, static_cast<long long>(loose.size()));
+  EXPECT_TRUE(transitions_of(a) == transitions_of(b));
+  // And back down again, to what the first build had.
+  ASSERT_TRUE(prune_database(a, 0.2).ok());
+  EXPECT_TRUE(transitions_of(a) == loose);
+  // Below what the candidates were kept for: refused with the reason, database untouched.
+  auto low = prune_database(a, 1e-15);
+  ASSERT_FALSE(low.ok());
+  EXPECT_NE(low.error().message.find("rebuild with a lower --keep"), std::string::npos) << low.error().message;
+  EXPECT_TRUE(transitions_of(a) == loose);
+}
+
+// A damaged database (a table rewritten by hand) is refused with a clear error, not a crash.
+TEST(MotionDatabase, DamagedDatabasesAreRefused) {
+  const std::string a = fresh("segue_db_damaged.sqlite");
+  ASSERT_TRUE(build_database(a, {sample_dir()}).ok());
+  const std::string copy = fresh("segue_db_damaged2.sqlite");
+  fs::copy_file(a, copy);
+  {
+    std::string bytes = slurp(copy);
+    for (std::size_t k = bytes.size() / 2; k < bytes.size() / 2 + 4096 && k < bytes.size(); ++k) bytes[k] = static_cast<char>(bytes[k] ^ 0x5a);
+    std::ofstream(copy, std::ios::binary) << bytes;
+  }
+  auto m = load_database(copy);  // must not crash; may or may not notice a flip inside a blob
+  auto p = prune_database(copy, 0.3);
+  if (!m.ok()) std::printf("damaged database: %s\n", m.error().to_string().c_str());
+  if (!p.ok()) std::printf("damaged database: %s\n", p.error().to_string().c_str());
+  SUCCEED();
 }

@@ -1,4 +1,7 @@
 // Transitions, pruning and strongly connected components.
+#include <random>
+#include <set>
+
 #include "segue/graph/transitions.h"
 #include "segue/io/load.h"
 #include "segue/sample/locomotion.h"
@@ -66,7 +69,11 @@ TEST(Transitions, PrunedGraphOnSampleMotion) {
   for (const Transition& t : g.transitions) {
     EXPECT_EQ(g.component[static_cast<std::size_t>(t.from)], 0);
     EXPECT_EQ(g.component[static_cast<std::size_t>(t.to)], 0);
-    EXPECT_GE(t.probability, o.min_probability);
+    // Below the threshold only the best transition of a pair of clips (the connect rule).
+    if (static_cast<double>(t.probability) < o.min_probability) {
+      EXPECT_NE(f.clip_of(t.from), f.clip_of(t.to));
+      EXPECT_GE(t.probability, std::exp(-o.connect_factor) * 0.999);
+    }
     EXPECT_EQ(contacts[static_cast<std::size_t>(t.from) + 1], contacts[static_cast<std::size_t>(t.to)]);
     const double d = t.distance;
     EXPECT_NEAR(d, frame_distance_reference(f, t.from + 1, t.to), 1e-4 * (1 + d));
@@ -84,41 +91,174 @@ TEST(Transitions, PrunedGraphOnSampleMotion) {
   EXPECT_DOUBLE_EQ(h.sigma, g.sigma);
 }
 
-TEST(Transitions, BandaiLocomotionStaysConnected) {
-#if defined(__SANITIZE_ADDRESS__)
-  GTEST_SKIP() << "170M pairs: release builds only";
-#endif
-  const std::string root = test::shared_data();
-  if (root.empty()) GTEST_SKIP() << "shared data absent";
-  std::vector<std::string> files;
-  for (const auto& e : std::filesystem::directory_iterator(root + "/bandai-namco"))
-    if (e.path().filename().string().rfind("dataset-2_", 0) == 0) files.push_back(e.path().string());
-  std::sort(files.begin(), files.end());
-  ASSERT_EQ(files.size(), 86u);
-  std::vector<LoadedMotion> lm;
-  std::vector<const Clip*> ptrs;
-  std::vector<std::uint8_t> contacts;
-  std::vector<int> type;  // 0 walk, 1 run, 2 turn left, 3 turn right
-  for (const auto& f : files) {
-    lm.push_back(std::move(load_motion(f)).value());
-    const Skeleton& s = lm.back().motion.skeleton;
-    const auto c = foot_contacts(s, lm.back().motion.clip, s.find("Foot_L"), s.find("Foot_R"), 4.0, 40.0);
-    contacts.insert(contacts.end(), c.begin(), c.end());
-    const std::string n = std::filesystem::path(f).filename().string();
-    type.push_back(n.find("turn-left") != std::string::npos ? 2 : n.find("turn-right") != std::string::npos ? 3 : n.find("run") != std::string::npos ? 1 : 0);
+namespace {
+// The reference path: every D_{r,j} by the plain double formula (windowed), local minima by the
+// definition, the contacts rule, then the same pruning. Near ties (a neighbour within 1e-6
+// relative) may be decided either way by float and double; they are returned in `ties`.
+CandidateScan reference_scan(const FrameFeatures& f, const std::vector<std::uint8_t>& contacts, int window, std::vector<std::pair<int, int>>* ties) {
+  const int n = f.num_frames;
+  std::vector<double> D(static_cast<std::size_t>(n) * static_cast<std::size_t>(n));
+  for (int r = 0; r < n; ++r)
+    for (int j = 0; j < n; ++j) D[static_cast<std::size_t>(r) * static_cast<std::size_t>(n) + static_cast<std::size_t>(j)] = window_distance_reference(f, r, j, window);
+  const auto at = [&](int r, int j) { return D[static_cast<std::size_t>(r) * static_cast<std::size_t>(n) + static_cast<std::size_t>(j)]; };
+  CandidateScan s;
+  s.grow(static_cast<int>(f.clip_start.size()) - 1);
+  for (int r = 1; r < n; ++r) {
+    const int ci = f.clip_of(r);
+    if (f.clip_of(r - 1) != ci) continue;
+    for (int j = 0; j < n; ++j) {
+      ++s.pairs;
+      if (j == r) continue;
+      const int cj = f.clip_of(j);
+      const double d = at(r, j);
+      bool minimum = true, tie = false;
+      for (int dr = -1; dr <= 1; ++dr)
+        for (int dj = -1; dj <= 1; ++dj) {
+          const int rr = r + dr, jj = j + dj;
+          if ((dr == 0 && dj == 0) || rr < 1 || rr >= n || jj < 0 || jj >= n || f.clip_of(rr) != ci || f.clip_of(rr - 1) != ci || f.clip_of(jj) != cj) continue;
+          const double e = at(rr, jj);
+          const bool earlier = dr < 0 || (dr == 0 && dj < 0);
+          if (e < d || (earlier && e == d)) minimum = false;
+          if (std::fabs(e - d) <= 1e-6 * std::max(d, 1e-9)) tie = true;
+        }
+      if (tie && ties) ties->push_back({r - 1, j});
+      if (!minimum) continue;
+      ++s.local_minima;
+      if (!contacts.empty() && contacts[static_cast<std::size_t>(r)] != contacts[static_cast<std::size_t>(j)]) continue;
+      ++s.after_contacts;
+      s.histogram.add(static_cast<float>(d));
+      float& best = s.pair_min[static_cast<std::size_t>(ci) * static_cast<std::size_t>(s.clips) + static_cast<std::size_t>(cj)];
+      best = std::min(best, static_cast<float>(d));
+      s.candidates.push_back({r - 1, j, static_cast<float>(d)});
+    }
   }
-  for (const auto& m : lm) ptrs.push_back(&m.motion.clip);
-  const FrameFeatures f = compute_features(lm[0].motion.skeleton, ptrs);
-  const TransitionGraph g = build_transitions(f, contacts);
-  const double share = static_cast<double>(g.frames_in_largest) / f.num_frames;
-  long long m[4][4] = {};
-  for (const Transition& t : g.transitions) ++m[type[static_cast<std::size_t>(f.clip_of(t.from))]][type[static_cast<std::size_t>(f.clip_of(t.to))]];
-  std::printf("bandai: %d frames, %lld pairs, %lld local minima, %lld after contacts, %lld after threshold, %lld after trivial, %lld kept; %.1f%% of frames in the largest SCC\n",
-              f.num_frames, g.counts.pairs, g.counts.local_minima, g.counts.after_contacts, g.counts.after_threshold, g.counts.after_trivial, g.counts.after_dead_ends, 100 * share);
-  const char* names[4] = {"walk", "run", "turn-left", "turn-right"};
-  std::printf("%-11s %8s %8s %10s %10s\n", "from \\ to", names[0], names[1], names[2], names[3]);
-  for (int a = 0; a < 4; ++a) std::printf("%-11s %8lld %8lld %10lld %10lld\n", names[a], m[a][0], m[a][1], m[a][2], m[a][3]);
-  EXPECT_GE(share, 0.9);
-  for (int a = 0; a < 4; ++a)
-    for (int b = 0; b < 4; ++b) EXPECT_GT(m[a][b], 0) << names[a] << " -> " << names[b];
+  s.sort();
+  return s;
 }
+
+struct SampleSet {
+  std::vector<Clip> clips;
+  std::vector<std::uint8_t> contacts;
+  FrameFeatures features;
+};
+// The sample motions, optionally with a little capture-like noise (rotations jittered by up to
+// `jitter` radians), which breaks their exact repeats and so the ties between them.
+SampleSet sample_set(double fps, double jitter = 0) {
+  SampleSet s;
+  const Skeleton sk = sample_humanoid();
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> u(-1, 1);
+  for (const auto& spec : builtin_sample_specs()) {
+    s.clips.push_back(generate_locomotion(sk, spec, fps));
+    if (jitter > 0)
+      for (int f = 0; f < s.clips.back().num_frames(); ++f)
+        for (int j = 0; j < sk.num_joints(); ++j) {
+          Quat& q = s.clips.back().rotation(f, j);
+          q = quat_normalize(q * quat_from_axis_index(static_cast<int>(rng() % 3), jitter * u(rng)));
+        }
+    for (const auto& c : locomotion_contacts(spec, fps, s.clips.back().num_frames())) s.contacts.push_back(static_cast<std::uint8_t>((c[0] ? 1 : 0) | (c[1] ? 2 : 0)));
+  }
+  std::vector<const Clip*> ptrs;
+  for (const auto& c : s.clips) ptrs.push_back(&c);
+  FeatureWeights w;
+  w.length_unit = 0.01;  // the sample skeleton is in centimetres
+  s.features = compute_features(sk, ptrs, w);
+  return s;
+}
+}  // namespace
+
+// The fast path (tiled float kernel, vectorized local-minimum scan, blocks over threads) against
+// the plain double reference on every pair of the sample motions: the same candidates, the same
+// counts, the same pruned graph.
+TEST(Transitions, ScanEqualsTheReferencePath) {
+  const SampleSet set = sample_set(15, 0.01);  // 525 frames: 275k pairs by the reference formula
+  for (const int window : {1, 4}) {
+    std::vector<std::pair<int, int>> ties;
+    const CandidateScan ref = reference_scan(set.features, set.contacts, window, &ties);
+    ScanOptions so;
+    so.window = window;
+    so.threads = 2;
+    const PairScan scan(set.features, set.contacts, so);
+    CandidateScan fast = scan.run_all();
+    fast.sort();
+    EXPECT_EQ(fast.pairs, ref.pairs);
+    // Candidates equal, but for near ties.
+    std::set<std::pair<int, int>> tie_set(ties.begin(), ties.end()), a, b;
+    for (const auto& c : fast.candidates) a.insert({c.from, c.to});
+    for (const auto& c : ref.candidates) b.insert({c.from, c.to});
+    int differ = 0;
+    for (const auto& p : a)
+      if (!b.count(p)) {
+        ++differ;
+        EXPECT_TRUE(tie_set.count(p)) << "fast-only candidate " << p.first << " -> " << p.second;
+      }
+    for (const auto& p : b)
+      if (!a.count(p)) {
+        ++differ;
+        EXPECT_TRUE(tie_set.count(p)) << "reference-only candidate " << p.first << " -> " << p.second;
+      }
+    std::size_t k = 0;
+    for (const auto& c : fast.candidates) {
+      while (k < ref.candidates.size() && (ref.candidates[k].from < c.from || (ref.candidates[k].from == c.from && ref.candidates[k].to < c.to))) ++k;
+      if (k < ref.candidates.size() && ref.candidates[k].from == c.from && ref.candidates[k].to == c.to) {
+        EXPECT_NEAR(c.distance, ref.candidates[k].distance, 1e-5 * std::max(0.05, static_cast<double>(ref.candidates[k].distance)));
+      }
+    }
+    EXPECT_LE(differ, 2);
+    std::printf("window %d: %zu candidates (reference %zu), %d decided differently, all near ties (%zu ties in the reference)\n", window, fast.candidates.size(),
+                ref.candidates.size(), differ, ties.size());
+    if (differ == 0) {
+      EXPECT_EQ(fast.local_minima, ref.local_minima);
+      EXPECT_EQ(fast.after_contacts, ref.after_contacts);
+      const TransitionOptions o;
+      const TransitionGraph gf = prune_candidates(set.features, fast, o), gr = prune_candidates(set.features, ref, o);
+      EXPECT_NEAR(gf.sigma, gr.sigma, 1e-5 * gr.sigma);
+      ASSERT_EQ(gf.transitions.size(), gr.transitions.size());
+      for (std::size_t t = 0; t < gf.transitions.size(); ++t) {
+        EXPECT_EQ(gf.transitions[t].from, gr.transitions[t].from);
+        EXPECT_EQ(gf.transitions[t].to, gr.transitions[t].to);
+      }
+      EXPECT_EQ(gf.frames_in_largest, gr.frames_in_largest);
+    }
+  }
+}
+
+// Any split of the blocks merges to the same scan (what --mpi and add rely on).
+TEST(Transitions, BlockSplitsMergeToTheSameScan) {
+  const SampleSet set = sample_set(30);
+  ScanOptions so;
+  const PairScan scan(set.features, set.contacts, so);
+  CandidateScan whole = scan.run_all();
+  whole.sort();
+  std::vector<int> even, odd;
+  for (int b = 0; b < scan.num_blocks(); ++b) (b % 2 ? odd : even).push_back(b);
+  CandidateScan parts = scan.run(even);
+  parts.merge(scan.run(odd));
+  parts.sort();
+  ASSERT_EQ(parts.candidates.size(), whole.candidates.size());
+  for (std::size_t k = 0; k < whole.candidates.size(); ++k) {
+    EXPECT_EQ(parts.candidates[k].from, whole.candidates[k].from);
+    EXPECT_EQ(parts.candidates[k].to, whole.candidates[k].to);
+    EXPECT_EQ(parts.candidates[k].distance, whole.candidates[k].distance);
+  }
+  EXPECT_EQ(parts.pair_min, whole.pair_min);
+  EXPECT_EQ(parts.histogram.to_sparse(), whole.histogram.to_sparse());
+  // Pairs involving the last clip only, plus the rest's own pairs, make the whole.
+  const int first_new = set.features.clip_start[4];
+  std::vector<int> all;
+  for (int b = 0; b < scan.num_blocks(); ++b) all.push_back(b);
+  CandidateScan added = scan.run(all, first_new);
+  EXPECT_EQ(added.pairs, static_cast<long long>(whole.pairs) - static_cast<long long>(first_new - 4) * first_new);
+}
+
+TEST(Transitions, HistogramQuantiles) {
+  DistanceHistogram h;
+  for (int i = 1; i <= 1000; ++i) h.add(static_cast<float>(i));
+  EXPECT_NEAR(h.quantile(0.5), 500, 0.5);
+  EXPECT_NEAR(h.quantile(0.1), 100, 0.1);
+  const auto sparse = h.to_sparse();
+  const DistanceHistogram back = DistanceHistogram::from_sparse(sparse);
+  EXPECT_EQ(back.total(), 1000);
+  EXPECT_EQ(back.quantile(0.9), h.quantile(0.9));
+}
+

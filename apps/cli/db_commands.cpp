@@ -16,15 +16,16 @@ namespace {
 
 nlohmann::json counts_json(const PruneCounts& c) {
   return {{"pairs", c.pairs}, {"local_minima", c.local_minima}, {"after_contacts", c.after_contacts},
-          {"after_threshold", c.after_threshold}, {"after_trivial", c.after_trivial}, {"after_dead_ends", c.after_dead_ends}};
+          {"after_threshold", c.after_threshold}, {"after_trivial", c.after_trivial}, {"after_dead_ends", c.after_dead_ends},
+          {"connected", c.connected}};
 }
 
 void print_db(const DatabaseInfo& i) {
   std::printf("%zu clips, %d frames, %lld transitions; %d frames (%.1f%%) in the largest strongly connected component; sigma %.4g, threshold %.3g%s\n",
               i.clips.size(), i.frames, i.transitions, i.frames_in_largest, i.frames ? 100.0 * i.frames_in_largest / i.frames : 0.0, i.sigma, i.min_probability,
               i.definition.empty() ? "" : (" (on '" + i.definition + "')").c_str());
-  std::printf("  pairs %lld -> local minima %lld -> contacts %lld -> threshold %lld -> trivial %lld -> dead ends %lld\n", i.counts.pairs, i.counts.local_minima,
-              i.counts.after_contacts, i.counts.after_threshold, i.counts.after_trivial, i.counts.after_dead_ends);
+  std::printf("  pairs %lld -> local minima %lld -> contacts %lld -> threshold %lld (%lld of them the best between two clips) -> trivial %lld -> dead ends %lld\n",
+              i.counts.pairs, i.counts.local_minima, i.counts.after_contacts, i.counts.after_threshold, i.counts.connected, i.counts.after_trivial, i.counts.after_dead_ends);
   if (i.times.total > 0)
     std::printf("  %.2f s: load %.2f, features %.2f, pairs %.2f (%.0f million/s), prune %.2f, write %.2f; %lld candidates kept for re-thresholding\n", i.times.total,
                 i.times.load, i.times.features, i.times.pairs, i.times.pairs > 0 ? static_cast<double>(i.counts.pairs) / i.times.pairs / 1e6 : 0.0, i.times.prune,
@@ -69,7 +70,7 @@ Result<DatabaseOptions> options_of(const BuildFlags& b) {
         else if (k == "prune") {
           for (const auto& [r, on] : v.items()) {
             bool* flag = r == "contacts" ? &t.prune_contacts : r == "local_maxima" ? &t.prune_local_maxima : r == "threshold" ? &t.prune_threshold
-                       : r == "trivial" ? &t.prune_trivial : r == "dead_ends" ? &t.prune_dead_ends : nullptr;
+                       : r == "trivial" ? &t.prune_trivial : r == "dead_ends" ? &t.prune_dead_ends : r == "connect" ? &t.connect_clips : nullptr;
             if (!flag) return Error("unknown pruning rule '" + r + "' (contacts, local_maxima, threshold, trivial, dead_ends)", b.config);
             *flag = on.get<bool>();
           }
@@ -93,8 +94,8 @@ Result<DatabaseOptions> options_of(const BuildFlags& b) {
   t.threads = b.jobs;
   for (const auto& r : b.no_rules) {
     bool* flag = r == "contacts" ? &t.prune_contacts : r == "local-maxima" ? &t.prune_local_maxima : r == "threshold" ? &t.prune_threshold
-               : r == "trivial" ? &t.prune_trivial : r == "dead-ends" ? &t.prune_dead_ends : nullptr;
-    if (!flag) return Error("--no-prune: unknown rule '" + r + "' (contacts, local-maxima, threshold, trivial, dead-ends)");
+               : r == "trivial" ? &t.prune_trivial : r == "dead-ends" ? &t.prune_dead_ends : r == "connect" ? &t.connect_clips : nullptr;
+    if (!flag) return Error("--no-prune: unknown rule '" + r + "' (contacts, local-maxima, threshold, connect, trivial, dead-ends)");
     *flag = false;
   }
   if (!(t.min_probability > 0 && t.min_probability <= 1)) return Error("threshold must be in (0, 1]");
@@ -243,7 +244,7 @@ void add_build_flags(CLI::App* c, BuildFlags& b) {
   c->add_option("--keep", b.keep, "Keep candidates down to this probability for later thresholds (default 0.02)");
   c->add_option("--window", b.window, "Frames compared per transition (Kovar's window; default 1)");
   c->add_option("--nu", b.nu, "Weight of the velocity term (default 0.1)");
-  c->add_option("--no-prune", b.no_rules, "Switch a pruning rule off: contacts, local-maxima, threshold, trivial, dead-ends (repeatable)");
+  c->add_option("--no-prune", b.no_rules, "Switch a rule off: contacts, local-maxima, threshold, connect, trivial, dead-ends (repeatable)");
   c->add_option("--to", b.to, "Definition the clips are retargeted onto")->capture_default_str();
   c->add_flag("--no-retarget", b.no_retarget, "Use the clips' own skeleton (all must share it)");
   c->add_option("--jobs", b.jobs, "Threads (0: all cores)");

@@ -111,7 +111,7 @@ struct Prepared {
 
 nlohmann::json params_json(const DatabaseOptions& o, const FeatureWeights& w) {
   const TransitionOptions& t = o.transitions;
-  return {{"min_probability", t.min_probability}, {"sigma_given", t.sigma}, {"sigma_rule", t.sigma_rule == SigmaRule::ClipPairs ? "clip_pairs" : "quantile"}, {"sigma_quantile", t.sigma_quantile}, {"keep_probability", t.keep_probability},
+  return {{"min_probability", t.min_probability}, {"sigma_given", t.sigma}, {"sigma_rule", t.sigma_rule == SigmaRule::ClipPairs ? "clip_pairs" : "quantile"}, {"sigma_quantile", t.sigma_quantile}, {"keep_probability", t.keep_probability}, {"connect_clips", t.connect_clips}, {"connect_factor", t.connect_factor},
           {"window", t.window}, {"trivial_frames", t.trivial_frames},
           {"prune", {{"contacts", t.prune_contacts}, {"local_maxima", t.prune_local_maxima}, {"threshold", t.prune_threshold}, {"trivial", t.prune_trivial}, {"dead_ends", t.prune_dead_ends}}},
           {"height_weight", w.height}, {"length_unit", w.length_unit}, {"nu", w.nu}, {"joint_weights", w.joint}, {"retarget", o.retarget}, {"definition", o.definition}};
@@ -126,6 +126,8 @@ Status options_from_json(const std::string& text, DatabaseOptions& o) {
     t.sigma_quantile = j.at("sigma_quantile").get<double>();
     t.sigma_rule = j.at("sigma_rule").get<std::string>() == "quantile" ? SigmaRule::Quantile : SigmaRule::ClipPairs;
     t.keep_probability = j.at("keep_probability").get<double>();
+    t.connect_clips = j.at("connect_clips").get<bool>();
+    t.connect_factor = j.at("connect_factor").get<double>();
     t.window = j.at("window").get<int>();
     t.trivial_frames = j.at("trivial_frames").get<int>();
     const auto& p = j.at("prune");
@@ -289,7 +291,8 @@ Status write_all(const std::string& db_path, const Prepared& p, const FeatureWei
   {
     St meta(d, "INSERT INTO meta(key, value) VALUES(?, ?)");
     const nlohmann::json counts = {{"pairs", g.counts.pairs}, {"local_minima", g.counts.local_minima}, {"after_contacts", g.counts.after_contacts},
-                                   {"after_threshold", g.counts.after_threshold}, {"after_trivial", g.counts.after_trivial}, {"after_dead_ends", g.counts.after_dead_ends}};
+                                   {"after_threshold", g.counts.after_threshold}, {"after_trivial", g.counts.after_trivial}, {"after_dead_ends", g.counts.after_dead_ends},
+                                   {"connected", g.counts.connected}};
     const BvhDocument sd = bvh_from_motion(p.skeleton, Clip(p.skeleton.num_joints(), 0, p.clips.front().frame_time()));
     char cap_text[64], sigma_text[64];
     std::snprintf(cap_text, sizeof cap_text, "%.9g", static_cast<double>(cap));
@@ -660,7 +663,8 @@ Result<DatabaseInfo> read_database_info(const std::string& db_path) {
   try {
     const auto c = nlohmann::json::parse(meta["counts"]);
     info.counts = {c.at("pairs").get<long long>(), c.at("local_minima").get<long long>(), c.at("after_contacts").get<long long>(),
-                   c.at("after_threshold").get<long long>(), c.at("after_trivial").get<long long>(), c.at("after_dead_ends").get<long long>()};
+                   c.at("after_threshold").get<long long>(), c.at("after_trivial").get<long long>(), c.at("after_dead_ends").get<long long>(),
+                   c.at("connected").get<long long>()};
     info.min_probability = nlohmann::json::parse(meta["parameters"]).at("min_probability").get<double>();
   } catch (const nlohmann::json::exception&) {
     return Error("motion database: damaged build counts", db_path);

@@ -361,9 +361,29 @@ TransitionGraph prune_candidates(const FrameFeatures& f, const CandidateScan& sc
   g.sigma = scan.histogram.total() > 0 || o.sigma > 0 ? sigma_of(scan, o) : 1.0;
   std::vector<Transition> kept;
   long long after_threshold = 0, after_trivial = 0;
-  for (const Candidate& c : scan.candidates) {
+  // The connect rule: each ordered pair of different clips' best candidate.
+  std::vector<char> best_of_pair(scan.candidates.size(), 0);
+  if (o.connect_clips && o.prune_threshold) {
+    const auto C = static_cast<std::size_t>(f.clip_start.size() - 1);
+    std::vector<std::size_t> best(C * C, SIZE_MAX);
+    for (std::size_t k = 0; k < scan.candidates.size(); ++k) {
+      const Candidate& c = scan.candidates[k];
+      const auto a = static_cast<std::size_t>(f.clip_of(c.from)), b = static_cast<std::size_t>(f.clip_of(c.to));
+      if (a == b) continue;
+      std::size_t& x = best[a * C + b];
+      if (x == SIZE_MAX || c.distance < scan.candidates[x].distance) x = k;  // ties: the first in (from, to) order
+    }
+    const double limit = o.connect_factor * g.sigma;
+    for (const std::size_t x : best)
+      if (x != SIZE_MAX && static_cast<double>(scan.candidates[x].distance) <= limit) best_of_pair[x] = 1;
+  }
+  for (std::size_t k = 0; k < scan.candidates.size(); ++k) {
+    const Candidate& c = scan.candidates[k];
     const double p = std::exp(-static_cast<double>(c.distance) / g.sigma);
-    if (o.prune_threshold && p < o.min_probability) continue;
+    if (o.prune_threshold && p < o.min_probability) {
+      if (!best_of_pair[k]) continue;
+      ++g.counts.connected;
+    }
     ++after_threshold;
     if (o.prune_trivial && f.clip_of(c.from) == f.clip_of(c.to) && c.to <= c.from + 1 + o.trivial_frames) continue;
     ++after_trivial;
@@ -385,7 +405,8 @@ TransitionGraph prune_candidates(const FrameFeatures& f, const CandidateScan& sc
 }
 
 float candidate_cap(const FrameFeatures& f, const std::vector<std::uint8_t>& contacts, const TransitionOptions& o) {
-  const double floor_p = o.prune_local_maxima ? std::min(o.keep_probability, o.min_probability) : o.min_probability;
+  double floor_p = o.prune_local_maxima ? std::min(o.keep_probability, o.min_probability) : o.min_probability;
+  if (o.connect_clips) floor_p = std::min(floor_p, std::exp(-o.connect_factor));
   if (!o.prune_threshold && o.prune_local_maxima) return 3.0e38f;
   if (floor_p <= 0) return 3.0e38f;
   double sigma = o.sigma;

@@ -17,6 +17,11 @@
 // for), so memory follows the kept candidates, not the pairs. Scans of disjoint blocks merge.
 // Pruning (prune_candidates), each rule switchable and counted:
 //   threshold    P_ij >= min_probability;
+//   connect      (adds back) for every ordered pair of different clips, its best candidate when
+//                the threshold dropped it and P >= exp(-connect_factor): kinds of motion whose
+//                frames are never close (a walk and a run differ 50 times more than two walks)
+//                stay connected through their best transitions, with the low probability that
+//                keeps random walks off them, while the threshold keeps quality within each kind;
 //   trivial      within one clip, no jump backward and none less than `trivial_frames` forward;
 //   dead ends    keep only transitions inside the largest strongly connected component of the
 //                graph of frames (edges i -> i+1 within a clip, and the transitions), so every kept
@@ -52,6 +57,8 @@ struct TransitionOptions {
   double min_probability = 0.2;  // threshold rule
   // Candidates kept for later thresholds (segue prune, synthesis): down to this probability.
   double keep_probability = 0.02;
+  bool connect_clips = true;
+  double connect_factor = 10;    // best transition of a clip pair kept down to D = connect_factor * sigma
   int window = 1;                // frames compared per transition (Kovar's k); 1 = Lee's D_{i+1,j}
   bool prune_contacts = true, prune_local_maxima = true, prune_threshold = true, prune_trivial = true, prune_dead_ends = true;
   int trivial_frames = 10;       // "a few frames forward"
@@ -62,6 +69,7 @@ struct PruneCounts {
   long long pairs = 0;           // (i, j) pairs evaluated
   long long local_minima = 0;    // after the local-maxima rule (all pairs when it is off), playing on (j = i+1) excluded
   long long after_contacts = 0, after_threshold = 0, after_trivial = 0, after_dead_ends = 0;
+  long long connected = 0;       // added back by the connect rule (included in after_threshold)
 };
 
 // Distances of candidates, binned by their float bit pattern (2^11 bins per octave: 0.05%
