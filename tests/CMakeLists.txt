@@ -30,3 +30,11 @@ endforeach()
 add_library(segue_header_check OBJECT ${SELF_CONTAINED_SOURCES})
 target_link_libraries(segue_header_check PRIVATE segue::segue)
 segue_target_options(segue_header_check)
+
+# segue build --mpi over 2 ranks writes the same database as one process.
+find_program(SEGUE_MPIRUN mpirun)
+find_package(Python3 COMPONENTS Interpreter)
+if(MPI_CXX_FOUND AND SEGUE_MPIRUN AND Python3_FOUND)
+  add_test(NAME MpiBuild.SameDatabaseAsOneProcess COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/mpi_build.sh $<TARGET_FILE:segue> ${SEGUE_MPIRUN})
+  set_tests_properties(MpiBuild.SameDatabaseAsOneProcess PROPERTIES TIMEOUT 300)
+endif()

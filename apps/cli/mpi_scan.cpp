@@ -30,13 +30,16 @@ class MpiScan final : public DistributedScan {
     std::vector<int> mine;
     for (int b = rank_; b < scan.num_blocks(); b += size_) mine.push_back(b);
     CandidateScan s = scan.run(mine, first_new);
-    // Message: 3 counts, histogram length, histogram, candidates (12 bytes each).
+    // Message: 3 counts, histogram length, clip count, histogram, clip-pair minima, candidates
+    // (12 bytes each).
     const auto hist = s.histogram.to_sparse();
-    std::vector<char> msg(4 * sizeof(long long) + hist.size() * sizeof(std::uint64_t) + s.candidates.size() * sizeof(Candidate));
-    const long long head[4] = {s.pairs, s.local_minima, s.after_contacts, static_cast<long long>(hist.size())};
+    const std::size_t hist_bytes = hist.size() * sizeof(std::uint64_t), min_bytes = s.pair_min.size() * sizeof(float);
+    const long long head[5] = {s.pairs, s.local_minima, s.after_contacts, static_cast<long long>(hist.size()), s.clips};
+    std::vector<char> msg(sizeof head + hist_bytes + min_bytes + s.candidates.size() * sizeof(Candidate));
     std::memcpy(msg.data(), head, sizeof head);
-    if (!hist.empty()) std::memcpy(msg.data() + sizeof head, hist.data(), hist.size() * sizeof(std::uint64_t));
-    if (!s.candidates.empty()) std::memcpy(msg.data() + sizeof head + hist.size() * sizeof(std::uint64_t), s.candidates.data(), s.candidates.size() * sizeof(Candidate));
+    if (hist_bytes) std::memcpy(msg.data() + sizeof head, hist.data(), hist_bytes);
+    if (min_bytes) std::memcpy(msg.data() + sizeof head + hist_bytes, s.pair_min.data(), min_bytes);
+    if (!s.candidates.empty()) std::memcpy(msg.data() + sizeof head + hist_bytes + min_bytes, s.candidates.data(), s.candidates.size() * sizeof(Candidate));
     // Sizes first (as long long: a rank's share may pass 2 GiB on big sets), then the bytes in
     // chunks MPI's int counts can carry.
     long long bytes = static_cast<long long>(msg.size());
@@ -54,7 +57,7 @@ class MpiScan final : public DistributedScan {
       for (long long off = 0; off < n; off += kChunk)
         MPI_Recv(in.data() + off, static_cast<int>(std::min(kChunk, n - off)), MPI_BYTE, r, 7, MPI_COMM_WORLD, MPI_STATUS_IGNORE);
       CandidateScan o;
-      long long h[4];
+      long long h[5];
       std::memcpy(h, in.data(), sizeof h);
       o.pairs = h[0];
       o.local_minima = h[1];
@@ -62,7 +65,11 @@ class MpiScan final : public DistributedScan {
       std::vector<std::uint64_t> sparse(static_cast<std::size_t>(h[3]));
       if (!sparse.empty()) std::memcpy(sparse.data(), in.data() + sizeof h, sparse.size() * sizeof(std::uint64_t));
       o.histogram = DistanceHistogram::from_sparse(sparse);
-      const std::size_t at = sizeof h + sparse.size() * sizeof(std::uint64_t);
+      o.clips = static_cast<int>(h[4]);
+      o.pair_min.resize(static_cast<std::size_t>(h[4]) * static_cast<std::size_t>(h[4]));
+      std::size_t at = sizeof h + sparse.size() * sizeof(std::uint64_t);
+      if (!o.pair_min.empty()) std::memcpy(o.pair_min.data(), in.data() + at, o.pair_min.size() * sizeof(float));
+      at += o.pair_min.size() * sizeof(float);
       o.candidates.resize((in.size() - at) / sizeof(Candidate));
       if (!o.candidates.empty()) std::memcpy(o.candidates.data(), in.data() + at, o.candidates.size() * sizeof(Candidate));
       s.merge(std::move(o));
