@@ -44,10 +44,11 @@ target_compile_definitions(segue_retarget PRIVATE SEGUE_SOURCE_DATA_DIR="${CMAKE
 segue_library(segue_graph SOURCES src/graph/features.cpp src/graph/distance.cpp src/graph/transitions.cpp DEPS segue_anim Threads::Threads)
 find_package(SQLite3 REQUIRED)
 segue_library(segue_archive SOURCES src/archive/catalog.cpp DEPS segue_retarget SQLite::SQLite3)
-segue_library(segue_database SOURCES src/graph/database.cpp DEPS segue_graph segue_retarget SQLite::SQLite3 nlohmann_json::nlohmann_json)
+segue_library(segue_plot SOURCES src/plot/svg_chart.cpp DEPS)
+segue_library(segue_database SOURCES src/graph/database.cpp src/graph/plots.cpp DEPS segue_graph segue_retarget SQLite::SQLite3 nlohmann_json::nlohmann_json)
 segue_library(segue_sample SOURCES src/sample/locomotion.cpp DEPS segue_io)
 add_library(segue::segue INTERFACE IMPORTED)
-set_property(TARGET segue::segue PROPERTY INTERFACE_LINK_LIBRARIES segue_sample segue_retarget segue_archive segue_graph segue_database)
+set_property(TARGET segue::segue PROPERTY INTERFACE_LINK_LIBRARIES segue_sample segue_retarget segue_archive segue_graph segue_database segue_plot)
 
 # ---- apps ------------------------------------------------------------------------------------------
 add_executable(segue apps/cli/main.cpp apps/cli/progress.cpp apps/cli/db_commands.cpp apps/cli/plot_command.cpp apps/cli/mpi_scan.cpp)

@@ -1,5 +1,6 @@
 // The segue command: exit codes, --json, convert and sample.
 #include <nlohmann/json.hpp>
+#include <filesystem>
 #include <fstream>
 #include <sstream>
 
@@ -131,4 +132,65 @@ TEST(Cli, BuildGraphAndTransitions) {
   EXPECT_TRUE(nlohmann::json::parse(t.out).is_array());
   EXPECT_EQ(run("transitions " + dir + "/motion.db --clip nope --frame 1").code, 2);
   EXPECT_EQ(run("build " + dir + "/motion.db " + segue::test::fixture("bad/29_value_not_a_number.bvh")).code, 2);
+}
+
+// The database commands end to end, and every kind of plot as SVG that an XML parser accepts,
+// holding the marks it should.
+TEST(Cli, DatabaseCommandsAndPlots) {
+  const std::string dir = ::testing::TempDir() + "/segue_cli_plots";
+  std::filesystem::remove_all(dir);
+  ASSERT_EQ(run("sample " + dir + "/clips").code, 0);
+  const std::string db = dir + "/m.db";
+  const CliRun b = run("build " + db + " " + dir + "/clips --threshold 0.3");
+  ASSERT_EQ(b.code, 0) << b.out;
+  EXPECT_NE(b.out.find("largest strongly connected component"), std::string::npos);
+  const CliRun g = run("graph " + db + " --json");
+  ASSERT_EQ(g.code, 0);
+  const auto j = nlohmann::json::parse(g.out);
+  EXPECT_EQ(j["clips"].size(), 5u);
+  EXPECT_EQ(j["clip_matrix"].size(), 5u);
+  long long sum = 0;
+  for (const auto& row : j["clip_matrix"])
+    for (const auto& v : row) sum += v.get<long long>();
+  EXPECT_EQ(sum, j["transitions"].get<long long>());
+  EXPECT_EQ(run("prune " + db + " --threshold 0.5").code, 0);
+  EXPECT_EQ(run("prune " + db + " --threshold 0").code, 2);
+  EXPECT_EQ(run("add " + db + " " + dir + "/clips/walk.bvh").code, 2);  // already there
+  EXPECT_EQ(run("build " + db + " " + dir + "/clips --config " + dir + "/none.json").code, 1);
+  {
+    std::ofstream(dir + "/cfg.json") << R"({"threshold": 0.4, "window": 3, "weights": {"LeftHand": 0, "RightHand": 0}, "prune": {"trivial": false}})";
+    const CliRun c = run("build " + dir + "/c.db " + dir + "/clips --config " + dir + "/cfg.json");
+    EXPECT_EQ(c.code, 0) << c.out;
+    std::ofstream(dir + "/bad.json") << R"({"threshhold": 0.4})";
+    const CliRun bad = run("build " + dir + "/d.db " + dir + "/clips --config " + dir + "/bad.json");
+    EXPECT_EQ(bad.code, 2);
+    EXPECT_NE(bad.err.find("unknown key 'threshhold'"), std::string::npos) << bad.err;
+  }
+  struct Plot {
+    std::string args, element;
+    int at_least;
+  };
+  const Plot plots[] = {{"--kind frames --clip walk", "path", 1},
+                        {"--kind frames --clip walk --clip run --style lines --colors red,blue --title T", "path", 2},
+                        {"--kind frames --clip walk --other-clips --style smooth", "path", 1},
+                        {"--kind jumps --clip walk --clip walk_turn_left", "circle", 10},
+                        {"--kind joints --clip walk --joint LeftUpLeg --joint RightLowLeg", "path", 6},
+                        {"--kind matrix", "rect", 25}};
+  int k = 0;
+  for (const auto& p : plots) {
+    const std::string svg = dir + "/p" + std::to_string(k++) + ".svg";
+    const CliRun r = run("plot " + db + " --out " + svg + " " + p.args);
+    ASSERT_EQ(r.code, 0) << p.args << ": " << r.out;
+    const std::string check = "python3 -c \"import sys, xml.etree.ElementTree as E; r = E.parse(sys.argv[1]).getroot(); "
+                              "assert r.tag.endswith('svg'); print(len(r.findall('.//{http://www.w3.org/2000/svg}" +
+                              p.element + "')))\" " + svg + " > " + svg + ".count";
+    ASSERT_EQ(std::system(check.c_str()), 0) << svg << " is not valid XML/SVG";
+    std::ifstream in(svg + ".count");
+    int count = 0;
+    in >> count;
+    EXPECT_GE(count, p.at_least) << p.args;
+  }
+  EXPECT_EQ(run("plot " + db + " --out " + dir + "/x.svg --kind frames --clip nosuch").code, 2);
+  EXPECT_EQ(run("plot " + db + " --out " + dir + "/x.svg --kind frames --clip walk --style wavy").code, 1);
+  EXPECT_EQ(run("plot " + db + " --out " + dir + "/x.svg --kind joints --clip walk --joint Tail").code, 2);
 }
