@@ -127,8 +127,8 @@ CandidateScan reference_scan(const FrameFeatures& f, const std::vector<std::uint
       if (!contacts.empty() && contacts[static_cast<std::size_t>(r)] != contacts[static_cast<std::size_t>(j)]) continue;
       ++s.after_contacts;
       s.histogram.add(static_cast<float>(d));
-      float& best = s.pair_min[static_cast<std::size_t>(ci) * static_cast<std::size_t>(s.clips) + static_cast<std::size_t>(cj)];
-      best = std::min(best, static_cast<float>(d));
+      Candidate& best = s.pair_best[static_cast<std::size_t>(ci) * static_cast<std::size_t>(s.clips) + static_cast<std::size_t>(cj)];
+      if (const Candidate c{r - 1, j, static_cast<float>(d)}; better(c, best)) best = c;
       s.candidates.push_back({r - 1, j, static_cast<float>(d)});
     }
   }
@@ -241,7 +241,12 @@ TEST(Transitions, BlockSplitsMergeToTheSameScan) {
     EXPECT_EQ(parts.candidates[k].to, whole.candidates[k].to);
     EXPECT_EQ(parts.candidates[k].distance, whole.candidates[k].distance);
   }
-  EXPECT_EQ(parts.pair_min, whole.pair_min);
+  ASSERT_EQ(parts.pair_best.size(), whole.pair_best.size());
+  for (std::size_t k = 0; k < whole.pair_best.size(); ++k) {
+    EXPECT_EQ(parts.pair_best[k].from, whole.pair_best[k].from);
+    EXPECT_EQ(parts.pair_best[k].to, whole.pair_best[k].to);
+    EXPECT_EQ(parts.pair_best[k].distance, whole.pair_best[k].distance);
+  }
   EXPECT_EQ(parts.histogram.to_sparse(), whole.histogram.to_sparse());
   // Pairs involving the last clip only, plus the rest's own pairs, make the whole.
   const int first_new = set.features.clip_start[4];

@@ -17,15 +17,16 @@ namespace {
 nlohmann::json counts_json(const PruneCounts& c) {
   return {{"pairs", c.pairs}, {"local_minima", c.local_minima}, {"after_contacts", c.after_contacts},
           {"after_threshold", c.after_threshold}, {"after_trivial", c.after_trivial}, {"after_dead_ends", c.after_dead_ends},
-          {"connected", c.connected}};
+          {"after_frame_limit", c.after_frame_limit}, {"connected", c.connected}};
 }
 
 void print_db(const DatabaseInfo& i) {
   std::printf("%zu clips, %d frames, %lld transitions; %d frames (%.1f%%) in the largest strongly connected component; sigma %.4g, threshold %.3g%s\n",
               i.clips.size(), i.frames, i.transitions, i.frames_in_largest, i.frames ? 100.0 * i.frames_in_largest / i.frames : 0.0, i.sigma, i.min_probability,
               i.definition.empty() ? "" : (" (on '" + i.definition + "')").c_str());
-  std::printf("  pairs %lld -> local minima %lld -> contacts %lld -> threshold %lld (%lld of them the best between two clips) -> trivial %lld -> dead ends %lld\n",
-              i.counts.pairs, i.counts.local_minima, i.counts.after_contacts, i.counts.after_threshold, i.counts.connected, i.counts.after_trivial, i.counts.after_dead_ends);
+  std::printf("  pairs %lld -> local minima %lld -> contacts %lld -> threshold %lld -> trivial %lld -> best per frame %lld, + best between clips %lld -> dead ends %lld\n",
+              i.counts.pairs, i.counts.local_minima, i.counts.after_contacts, i.counts.after_threshold, i.counts.after_trivial, i.counts.after_frame_limit,
+              i.counts.connected, i.counts.after_dead_ends);
   if (i.times.total > 0)
     std::printf("  %.2f s: load %.2f, features %.2f, pairs %.2f (%.0f million/s), prune %.2f, write %.2f; %lld candidates kept for re-thresholding\n", i.times.total,
                 i.times.load, i.times.features, i.times.pairs, i.times.pairs > 0 ? static_cast<double>(i.counts.pairs) / i.times.pairs / 1e6 : 0.0, i.times.prune,

@@ -33,12 +33,12 @@ class MpiScan final : public DistributedScan {
     // Message: 3 counts, histogram length, clip count, histogram, clip-pair minima, candidates
     // (12 bytes each).
     const auto hist = s.histogram.to_sparse();
-    const std::size_t hist_bytes = hist.size() * sizeof(std::uint64_t), min_bytes = s.pair_min.size() * sizeof(float);
+    const std::size_t hist_bytes = hist.size() * sizeof(std::uint64_t), min_bytes = s.pair_best.size() * sizeof(Candidate);
     const long long head[5] = {s.pairs, s.local_minima, s.after_contacts, static_cast<long long>(hist.size()), s.clips};
     std::vector<char> msg(sizeof head + hist_bytes + min_bytes + s.candidates.size() * sizeof(Candidate));
     std::memcpy(msg.data(), head, sizeof head);
     if (hist_bytes) std::memcpy(msg.data() + sizeof head, hist.data(), hist_bytes);
-    if (min_bytes) std::memcpy(msg.data() + sizeof head + hist_bytes, s.pair_min.data(), min_bytes);
+    if (min_bytes) std::memcpy(msg.data() + sizeof head + hist_bytes, s.pair_best.data(), min_bytes);
     if (!s.candidates.empty()) std::memcpy(msg.data() + sizeof head + hist_bytes + min_bytes, s.candidates.data(), s.candidates.size() * sizeof(Candidate));
     // Sizes first (as long long: a rank's share may pass 2 GiB on big sets), then the bytes in
     // chunks MPI's int counts can carry.
@@ -66,10 +66,10 @@ class MpiScan final : public DistributedScan {
       if (!sparse.empty()) std::memcpy(sparse.data(), in.data() + sizeof h, sparse.size() * sizeof(std::uint64_t));
       o.histogram = DistanceHistogram::from_sparse(sparse);
       o.clips = static_cast<int>(h[4]);
-      o.pair_min.resize(static_cast<std::size_t>(h[4]) * static_cast<std::size_t>(h[4]));
+      o.pair_best.resize(static_cast<std::size_t>(h[4]) * static_cast<std::size_t>(h[4]));
       std::size_t at = sizeof h + sparse.size() * sizeof(std::uint64_t);
-      if (!o.pair_min.empty()) std::memcpy(o.pair_min.data(), in.data() + at, o.pair_min.size() * sizeof(float));
-      at += o.pair_min.size() * sizeof(float);
+      if (!o.pair_best.empty()) std::memcpy(o.pair_best.data(), in.data() + at, o.pair_best.size() * sizeof(Candidate));
+      at += o.pair_best.size() * sizeof(Candidate);
       o.candidates.resize((in.size() - at) / sizeof(Candidate));
       if (!o.candidates.empty()) std::memcpy(o.candidates.data(), in.data() + at, o.candidates.size() * sizeof(Candidate));
       s.merge(std::move(o));

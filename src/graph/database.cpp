@@ -112,6 +112,7 @@ struct Prepared {
 nlohmann::json params_json(const DatabaseOptions& o, const FeatureWeights& w) {
   const TransitionOptions& t = o.transitions;
   return {{"min_probability", t.min_probability}, {"sigma_given", t.sigma}, {"sigma_rule", t.sigma_rule == SigmaRule::ClipPairs ? "clip_pairs" : "quantile"}, {"sigma_quantile", t.sigma_quantile}, {"keep_probability", t.keep_probability}, {"connect_clips", t.connect_clips}, {"connect_factor", t.connect_factor},
+          {"keep_per_frame", t.keep_per_frame}, {"max_per_frame", t.max_per_frame},
           {"window", t.window}, {"trivial_frames", t.trivial_frames},
           {"prune", {{"contacts", t.prune_contacts}, {"local_maxima", t.prune_local_maxima}, {"threshold", t.prune_threshold}, {"trivial", t.prune_trivial}, {"dead_ends", t.prune_dead_ends}}},
           {"height_weight", w.height}, {"length_unit", w.length_unit}, {"nu", w.nu}, {"joint_weights", w.joint}, {"retarget", o.retarget}, {"definition", o.definition}};
@@ -128,6 +129,8 @@ Status options_from_json(const std::string& text, DatabaseOptions& o) {
     t.keep_probability = j.at("keep_probability").get<double>();
     t.connect_clips = j.at("connect_clips").get<bool>();
     t.connect_factor = j.at("connect_factor").get<double>();
+    t.keep_per_frame = j.at("keep_per_frame").get<int>();
+    t.max_per_frame = j.at("max_per_frame").get<int>();
     t.window = j.at("window").get<int>();
     t.trivial_frames = j.at("trivial_frames").get<int>();
     const auto& p = j.at("prune");
@@ -245,6 +248,7 @@ CandidateScan scan_pairs(const FrameFeatures& F, const std::vector<std::uint8_t>
   so.prune_contacts = o.transitions.prune_contacts;
   so.prune_local_maxima = o.transitions.prune_local_maxima;
   so.cap = cap;
+  so.keep_per_frame = o.transitions.keep_per_frame;
   so.threads = o.transitions.threads;
   if (o.progress) so.progress = [&o](long long d, long long t) { o.progress("pairs", d, t); };
   const PairScan scan(F, contacts, so);
@@ -292,7 +296,7 @@ Status write_all(const std::string& db_path, const Prepared& p, const FeatureWei
     St meta(d, "INSERT INTO meta(key, value) VALUES(?, ?)");
     const nlohmann::json counts = {{"pairs", g.counts.pairs}, {"local_minima", g.counts.local_minima}, {"after_contacts", g.counts.after_contacts},
                                    {"after_threshold", g.counts.after_threshold}, {"after_trivial", g.counts.after_trivial}, {"after_dead_ends", g.counts.after_dead_ends},
-                                   {"connected", g.counts.connected}};
+                                   {"connected", g.counts.connected}, {"after_frame_limit", g.counts.after_frame_limit}};
     const BvhDocument sd = bvh_from_motion(p.skeleton, Clip(p.skeleton.num_joints(), 0, p.clips.front().frame_time()));
     char cap_text[64], sigma_text[64];
     std::snprintf(cap_text, sizeof cap_text, "%.9g", static_cast<double>(cap));
@@ -348,7 +352,13 @@ Status write_all(const std::string& db_path, const Prepared& p, const FeatureWei
     const auto sparse = scan.histogram.to_sparse();
     St bl(d, "INSERT INTO blobs(name, data) VALUES(?, ?)");
     ok = ok && bl.t(1, "histogram").b(2, sparse.data(), static_cast<int>(sparse.size() * sizeof(std::uint64_t))).done();
-    ok = ok && bl.t(1, "pair_min").b(2, scan.pair_min.data(), static_cast<int>(scan.pair_min.size() * sizeof(float))).done();
+    std::string pb;
+    for (const Candidate& c : scan.pair_best) {
+      put_le(pb, static_cast<std::int32_t>(c.from));
+      put_le(pb, static_cast<std::int32_t>(c.to));
+      put_le(pb, c.distance);
+    }
+    ok = ok && bl.t(1, "pair_best").b(2, pb.data(), static_cast<int>(pb.size())).done();
     const nlohmann::json scan_counts = {{"pairs", scan.pairs}, {"local_minima", scan.local_minima}, {"after_contacts", scan.after_contacts}};
     ok = ok && meta.t(1, "scan_counts").t(2, scan_counts.dump()).done();
   }
@@ -503,12 +513,20 @@ Result<Stored> read_stored(const std::string& db_path, bool with_clips) {
   }
   {
     const auto C = p.clips.size();
-    St q(d, "SELECT data FROM blobs WHERE name = 'pair_min'");
-    if (sqlite3_step(q.s) != SQLITE_ROW || static_cast<std::size_t>(sqlite3_column_bytes(q.s, 0)) != C * C * sizeof(float))
-      return Error("motion database: damaged clip-pair minima", db_path);
+    St q(d, "SELECT data FROM blobs WHERE name = 'pair_best'");
+    if (sqlite3_step(q.s) != SQLITE_ROW || static_cast<std::size_t>(sqlite3_column_bytes(q.s, 0)) != C * C * 12)
+      return Error("motion database: damaged clip-pair bests", db_path);
     st.scan.clips = static_cast<int>(C);
-    st.scan.pair_min.resize(C * C);
-    if (C) std::memcpy(st.scan.pair_min.data(), sqlite3_column_blob(q.s, 0), C * C * sizeof(float));
+    st.scan.pair_best.resize(C * C);
+    const auto* b = static_cast<const char*>(sqlite3_column_blob(q.s, 0));
+    for (std::size_t i = 0; i < C * C; ++i) {
+      std::int32_t from, to;
+      std::memcpy(&from, b + i * 12, 4);
+      std::memcpy(&to, b + i * 12 + 4, 4);
+      std::memcpy(&st.scan.pair_best[i].distance, b + i * 12 + 8, 4);
+      st.scan.pair_best[i].from = from;
+      st.scan.pair_best[i].to = to;
+    }
   }
   try {
     const auto c = nlohmann::json::parse((*meta)["scan_counts"]);
@@ -618,7 +636,7 @@ Result<DatabaseInfo> add_to_database(const std::string& db_path, const std::vect
   if (o.distributed && !o.distributed->is_root()) return DatabaseInfo{};
   st->scan.grow(scan.clips);
   scan.merge(std::move(st->scan));
-  scan.sort();
+  scan.limit_per_frame(o.transitions.keep_per_frame);  // old frames' best among old and new columns
   if (needed_cut(o.transitions, sigma_of(scan, o.transitions)) > static_cast<double>(cap)) {
     // sigma grew past what the stored candidates cover: scan everything with a new cap.
     const float new_cap = candidate_cap(F, p.contacts, o.transitions);
@@ -664,7 +682,7 @@ Result<DatabaseInfo> read_database_info(const std::string& db_path) {
     const auto c = nlohmann::json::parse(meta["counts"]);
     info.counts = {c.at("pairs").get<long long>(), c.at("local_minima").get<long long>(), c.at("after_contacts").get<long long>(),
                    c.at("after_threshold").get<long long>(), c.at("after_trivial").get<long long>(), c.at("after_dead_ends").get<long long>(),
-                   c.at("connected").get<long long>()};
+                   c.at("connected").get<long long>(), c.at("after_frame_limit").get<long long>()};
     info.min_probability = nlohmann::json::parse(meta["parameters"]).at("min_probability").get<double>();
   } catch (const nlohmann::json::exception&) {
     return Error("motion database: damaged build counts", db_path);

@@ -143,12 +143,13 @@ void CandidateScan::merge(CandidateScan&& o) {
     candidates.insert(candidates.end(), o.candidates.begin(), o.candidates.end());
   }
   histogram.merge(o.histogram);
-  if (pair_min.empty()) {
-    pair_min = std::move(o.pair_min);
+  if (pair_best.empty()) {
+    pair_best = std::move(o.pair_best);
     clips = o.clips;
-  } else if (!o.pair_min.empty()) {
+  } else if (!o.pair_best.empty()) {
     SEGUE_ASSERT(clips == o.clips, "CandidateScan::merge: different clip counts");
-    for (std::size_t k = 0; k < pair_min.size(); ++k) pair_min[k] = std::min(pair_min[k], o.pair_min[k]);
+    for (std::size_t k = 0; k < pair_best.size(); ++k)
+      if (better(o.pair_best[k], pair_best[k])) pair_best[k] = o.pair_best[k];
   }
   pairs += o.pairs;
   local_minima += o.local_minima;
@@ -157,13 +158,40 @@ void CandidateScan::merge(CandidateScan&& o) {
 
 void CandidateScan::grow(int c) {
   SEGUE_ASSERT(c >= clips, "CandidateScan::grow: clips only grow");
-  std::vector<float> m(static_cast<std::size_t>(c) * static_cast<std::size_t>(c), std::numeric_limits<float>::infinity());
-  for (int a = 0; a < clips && !pair_min.empty(); ++a)
+  std::vector<Candidate> m(static_cast<std::size_t>(c) * static_cast<std::size_t>(c), Candidate{0, 0, kNoCandidate});
+  for (int a = 0; a < clips && !pair_best.empty(); ++a)
     for (int b = 0; b < clips; ++b)
-      m[static_cast<std::size_t>(a) * static_cast<std::size_t>(c) + static_cast<std::size_t>(b)] = pair_min[static_cast<std::size_t>(a) * static_cast<std::size_t>(clips) + static_cast<std::size_t>(b)];
-  pair_min = std::move(m);
+      m[static_cast<std::size_t>(a) * static_cast<std::size_t>(c) + static_cast<std::size_t>(b)] = pair_best[static_cast<std::size_t>(a) * static_cast<std::size_t>(clips) + static_cast<std::size_t>(b)];
+  pair_best = std::move(m);
   clips = c;
 }
+
+namespace {
+bool by_position(const Candidate& a, const Candidate& b) { return a.from != b.from ? a.from < b.from : a.to < b.to; }
+
+// Sorts v[begin, end) by position and keeps each source frame's best `keep` (all when keep <= 0).
+void keep_best_per_frame(std::vector<Candidate>& v, std::size_t begin, int keep) {
+  std::sort(v.begin() + static_cast<std::ptrdiff_t>(begin), v.end(), by_position);
+  if (keep <= 0) return;
+  std::size_t w = begin;
+  for (std::size_t a = begin; a < v.size();) {
+    std::size_t b = a;
+    while (b < v.size() && v[b].from == v[a].from) ++b;
+    if (b - a > static_cast<std::size_t>(keep)) {
+      const auto first = v.begin() + static_cast<std::ptrdiff_t>(a), last = v.begin() + static_cast<std::ptrdiff_t>(b);
+      std::nth_element(first, first + keep - 1, last, better);
+      std::sort(first, first + keep, by_position);
+      for (std::size_t k = a; k < a + static_cast<std::size_t>(keep); ++k) v[w++] = v[k];
+    } else {
+      for (std::size_t k = a; k < b; ++k) v[w++] = v[k];
+    }
+    a = b;
+  }
+  v.resize(w);
+}
+}  // namespace
+
+void CandidateScan::limit_per_frame(int keep) { keep_best_per_frame(candidates, 0, keep); }
 
 void CandidateScan::sort() {
   std::sort(candidates.begin(), candidates.end(), [](const Candidate& a, const Candidate& b) { return a.from != b.from ? a.from < b.from : a.to < b.to; });
@@ -241,6 +269,7 @@ CandidateScan PairScan::run(std::span<const int> blocks, int first_new) const {
       std::vector<unsigned char> flags(static_cast<std::size_t>(kCols + 16));
       for (std::size_t idx; (idx = next.fetch_add(1)) < blocks.size();) {
         const int b = blocks[idx];
+        const std::size_t block_first = out.candidates.size();
         const int r0 = b * kRows, r1 = std::min(n, r0 + kRows);
         const int h0 = std::max(0, r0 - 1), h1 = std::min(n, r1 + W);  // rows of D: r0-1 .. r1 + W - 1
         const int jlo = r1 - 1 >= first_new ? 0 : first_new;
@@ -285,8 +314,8 @@ CandidateScan PairScan::run(std::span<const int> blocks, int first_new) const {
               if (rule) ++out.local_minima;
               if (contacts_rule && contacts_[static_cast<std::size_t>(r)] != contacts_[static_cast<std::size_t>(j)]) return;
               out.histogram.add(M[j]);
-              float& best = out.pair_min[static_cast<std::size_t>(ci) * static_cast<std::size_t>(C) + static_cast<std::size_t>(clip(j))];
-              best = std::min(best, M[j]);
+              Candidate& best = out.pair_best[static_cast<std::size_t>(ci) * static_cast<std::size_t>(C) + static_cast<std::size_t>(clip(j))];
+              if (const Candidate c{r - 1, j, M[j]}; better(c, best)) best = c;
               if (!rule) return;
               ++out.after_contacts;
               if (M[j] <= o_.cap) out.candidates.push_back({r - 1, j, M[j]});
@@ -322,6 +351,8 @@ CandidateScan PairScan::run(std::span<const int> blocks, int first_new) const {
             }
           }
         }
+        // Every column of these rows has been seen: keep each row's best.
+        keep_best_per_frame(out.candidates, block_first, o_.keep_per_frame);
         const long long d = done.fetch_add(1) + 1;
         if (t == 0 && o_.progress) o_.progress(d, static_cast<long long>(blocks.size()));
       }
@@ -340,8 +371,8 @@ double sigma_of(const CandidateScan& s, const TransitionOptions& o) {
     std::vector<float> best;
     for (int a = 0; a < s.clips; ++a)
       for (int b = 0; b < s.clips; ++b) {
-        const float d = s.pair_min[static_cast<std::size_t>(a) * static_cast<std::size_t>(s.clips) + static_cast<std::size_t>(b)];
-        if (a != b && std::isfinite(d)) best.push_back(d);
+        const float d = s.pair_best[static_cast<std::size_t>(a) * static_cast<std::size_t>(s.clips) + static_cast<std::size_t>(b)].distance;
+        if (a != b && d < kNoCandidate) best.push_back(d);
       }
     if (!best.empty()) {
       std::nth_element(best.begin(), best.begin() + static_cast<std::ptrdiff_t>(best.size() / 2), best.end());
@@ -359,39 +390,39 @@ TransitionGraph prune_candidates(const FrameFeatures& f, const CandidateScan& sc
   g.counts.local_minima = scan.local_minima;
   g.counts.after_contacts = scan.after_contacts;
   g.sigma = scan.histogram.total() > 0 || o.sigma > 0 ? sigma_of(scan, o) : 1.0;
-  std::vector<Transition> kept;
-  long long after_threshold = 0, after_trivial = 0;
-  // The connect rule: each ordered pair of different clips' best candidate.
-  std::vector<char> best_of_pair(scan.candidates.size(), 0);
-  if (o.connect_clips && o.prune_threshold) {
-    const auto C = static_cast<std::size_t>(f.clip_start.size() - 1);
-    std::vector<std::size_t> best(C * C, SIZE_MAX);
-    for (std::size_t k = 0; k < scan.candidates.size(); ++k) {
-      const Candidate& c = scan.candidates[k];
-      const auto a = static_cast<std::size_t>(f.clip_of(c.from)), b = static_cast<std::size_t>(f.clip_of(c.to));
-      if (a == b) continue;
-      std::size_t& x = best[a * C + b];
-      if (x == SIZE_MAX || c.distance < scan.candidates[x].distance) x = k;  // ties: the first in (from, to) order
-    }
-    const double limit = o.connect_factor * g.sigma;
-    for (const std::size_t x : best)
-      if (x != SIZE_MAX && static_cast<double>(scan.candidates[x].distance) <= limit) best_of_pair[x] = 1;
-  }
-  for (std::size_t k = 0; k < scan.candidates.size(); ++k) {
-    const Candidate& c = scan.candidates[k];
-    const double p = std::exp(-static_cast<double>(c.distance) / g.sigma);
-    if (o.prune_threshold && p < o.min_probability) {
-      if (!best_of_pair[k]) continue;
-      ++g.counts.connected;
-    }
+  const auto prob = [&](float d) { return std::exp(-static_cast<double>(d) / g.sigma); };
+  // threshold, trivial
+  std::vector<Candidate> pass;
+  long long after_threshold = 0;
+  for (const Candidate& c : scan.candidates) {
+    if (o.prune_threshold && prob(c.distance) < o.min_probability) continue;
     ++after_threshold;
     if (o.prune_trivial && f.clip_of(c.from) == f.clip_of(c.to) && c.to <= c.from + 1 + o.trivial_frames) continue;
-    ++after_trivial;
-    kept.push_back({c.from, c.to, c.distance, static_cast<float>(p)});
+    pass.push_back(c);
   }
-  // Without the threshold rule, candidates beyond the cap were never kept: count them as passing.
   g.counts.after_threshold = o.prune_threshold ? after_threshold : scan.after_contacts;
-  g.counts.after_trivial = after_trivial;
+  g.counts.after_trivial = static_cast<long long>(pass.size());
+  // frame limit
+  keep_best_per_frame(pass, 0, o.max_per_frame);
+  g.counts.after_frame_limit = static_cast<long long>(pass.size());
+  // connect: each ordered pair of different clips' best candidate, if not kept already.
+  if (o.connect_clips && o.prune_threshold) {
+    const double limit = o.connect_factor * g.sigma;
+    std::vector<Candidate> add;
+    for (int a = 0; a < scan.clips; ++a)
+      for (int b = 0; b < scan.clips; ++b) {
+        const Candidate& c = scan.pair_best[static_cast<std::size_t>(a) * static_cast<std::size_t>(scan.clips) + static_cast<std::size_t>(b)];
+        if (a == b || c.distance >= kNoCandidate || static_cast<double>(c.distance) > limit) continue;
+        if (!std::binary_search(pass.begin(), pass.end(), c, by_position)) add.push_back(c);
+      }
+    g.counts.connected = static_cast<long long>(add.size());
+    pass.insert(pass.end(), add.begin(), add.end());
+    std::sort(pass.begin(), pass.end(), by_position);
+  }
+  std::vector<Transition> kept;
+  kept.reserve(pass.size());
+  for (const Candidate& c : pass) kept.push_back({c.from, c.to, c.distance, static_cast<float>(prob(c.distance))});
+  // dead ends
   g.component = largest_component(f, kept, &g.frames_in_largest);
   if (o.prune_dead_ends) {
     std::vector<Transition> inside;
@@ -405,8 +436,7 @@ TransitionGraph prune_candidates(const FrameFeatures& f, const CandidateScan& sc
 }
 
 float candidate_cap(const FrameFeatures& f, const std::vector<std::uint8_t>& contacts, const TransitionOptions& o) {
-  double floor_p = o.prune_local_maxima ? std::min(o.keep_probability, o.min_probability) : o.min_probability;
-  if (o.connect_clips) floor_p = std::min(floor_p, std::exp(-o.connect_factor));
+  const double floor_p = o.prune_local_maxima ? std::min(o.keep_probability, o.min_probability) : o.min_probability;
   if (!o.prune_threshold && o.prune_local_maxima) return 3.0e38f;
   if (floor_p <= 0) return 3.0e38f;
   double sigma = o.sigma;
@@ -434,6 +464,7 @@ TransitionGraph build_transitions(const FrameFeatures& f, const std::vector<std:
   so.prune_contacts = o.prune_contacts;
   so.prune_local_maxima = o.prune_local_maxima;
   so.cap = candidate_cap(f, contacts, o);
+  so.keep_per_frame = o.keep_per_frame;
   so.threads = o.threads;
   const PairScan scan(f, contacts, so);
   CandidateScan s = scan.run_all();

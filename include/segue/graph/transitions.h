@@ -23,6 +23,8 @@
 //                stay connected through their best transitions, with the low probability that
 //                keeps random walks off them, while the threshold keeps quality within each kind;
 //   trivial      within one clip, no jump backward and none less than `trivial_frames` forward;
+//   frame limit  each frame keeps its best max_per_frame transitions (a database of many similar
+//                clips otherwise gives every frame hundreds of near-equal options);
 //   dead ends    keep only transitions inside the largest strongly connected component of the
 //                graph of frames (edges i -> i+1 within a clip, and the transitions), so every kept
 //                frame can continue forever (iterative Tarjan: no recursion).
@@ -57,6 +59,8 @@ struct TransitionOptions {
   double min_probability = 0.2;  // threshold rule
   // Candidates kept for later thresholds (segue prune, synthesis): down to this probability.
   double keep_probability = 0.02;
+  int keep_per_frame = 64;       // candidates kept per frame for later thresholds
+  int max_per_frame = 16;        // per-frame limit: each frame keeps its best this many transitions (0: all)
   bool connect_clips = true;
   double connect_factor = 10;    // best transition of a clip pair kept down to D = connect_factor * sigma
   int window = 1;                // frames compared per transition (Kovar's k); 1 = Lee's D_{i+1,j}
@@ -69,7 +73,8 @@ struct PruneCounts {
   long long pairs = 0;           // (i, j) pairs evaluated
   long long local_minima = 0;    // after the local-maxima rule (all pairs when it is off), playing on (j = i+1) excluded
   long long after_contacts = 0, after_threshold = 0, after_trivial = 0, after_dead_ends = 0;
-  long long connected = 0;       // added back by the connect rule (included in after_threshold)
+  long long connected = 0;       // added by the connect rule after the frame limit
+  long long after_frame_limit = 0;
 };
 
 // Distances of candidates, binned by their float bit pattern (2^11 bins per octave: 0.05%
@@ -96,15 +101,21 @@ struct Candidate {
   int from = 0, to = 0;
   float distance = 0;
 };
+// The order candidates compete in: distance, then position (so every split of the work agrees).
+inline bool better(const Candidate& a, const Candidate& b) {
+  return a.distance != b.distance ? a.distance < b.distance : a.from != b.from ? a.from < b.from : a.to < b.to;
+}
+inline constexpr float kNoCandidate = 3.4e38f;
 
 struct CandidateScan {
   std::vector<Candidate> candidates;  // unordered until sort(); distance <= cap
   DistanceHistogram histogram;        // of every candidate after the contacts rule, capped or not
   int clips = 0;
-  std::vector<float> pair_min;        // clips x clips: the best candidate distance from clip a to b (+inf: none)
+  std::vector<Candidate> pair_best;   // clips x clips: the best candidate from clip a to b (distance kNoCandidate: none)
   long long pairs = 0, local_minima = 0, after_contacts = 0;
   void merge(CandidateScan&& other);  // same clip count, or either side empty
-  void grow(int clips);               // keep pair_min's values for a larger clip count (clips added at the end)
+  void grow(int clips);               // keep pair_best's values for a larger clip count (clips added at the end)
+  void limit_per_frame(int keep);     // the best `keep` candidates of each source frame (all when keep <= 0); sorts
   void sort();                        // by (from, to): scans of the same pairs in any split compare equal
 };
 
@@ -112,6 +123,7 @@ struct ScanOptions {
   int window = 1;
   bool prune_contacts = true, prune_local_maxima = true;
   float cap = 3.0e38f;           // keep candidates with distance <= cap
+  int keep_per_frame = 64;       // and only each source frame's best this many (0: all)
   int threads = 0;
   std::function<void(long long done, long long total)> progress;  // blocks; from the calling thread
 };
