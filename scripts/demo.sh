@@ -30,5 +30,11 @@ echo "== the sample library as an archive"
 $segue archive index "$out/samples" --catalog "$out/archive.sqlite" --html "$out/archive"
 echo "== a motion database of the samples (transitions between frames, pruned)"
 $segue build "$out/motion.db" "$out/samples"
+$segue graph "$out/motion.db" | head -n 12
 $segue transitions "$out/motion.db" --clip walk --frame 30 | head -n 6
-echo "== done: $out/samples (BVH), $out/converted (BVH), $out/samples.json, $out/archive/index.html, $out/motion.db"
+mkdir -p "$out/plots"
+$segue plot "$out/motion.db" --kind frames --clip walk --clip run --out "$out/plots/transitions_per_frame.svg"
+$segue plot "$out/motion.db" --kind jumps --clip walk --clip walk_turn_left --out "$out/plots/walk_to_turn.svg"
+$segue plot "$out/motion.db" --kind joints --clip walk --joint LeftUpLeg --joint LeftLowLeg --style smooth --out "$out/plots/walk_legs.svg"
+$segue plot "$out/motion.db" --kind matrix --out "$out/plots/clip_matrix.svg"
+echo "== done: $out/samples (BVH), $out/converted (BVH), $out/samples.json, $out/archive/index.html, $out/motion.db, $out/plots/*.svg"

@@ -232,11 +232,11 @@ TEST(MotionDatabase, PruneMatchesABuildWithThatThreshold) {
   const std::string a = fresh("segue_db_pa.sqlite"), b = fresh("segue_db_pb.sqlite");
   ASSERT_TRUE(build_database(a, {sample_dir()}).ok());
   DatabaseOptions strict;
-  strict.transitions.min_probability = 0.6;
+  strict.transitions.min_probability = 0.95;
   auto sb = build_database(b, {sample_dir()}, strict);
   ASSERT_TRUE(sb.ok());
   const auto loose = transitions_of(a);
-  auto raised = prune_database(a, 0.6);
+  auto raised = prune_database(a, 0.95);
   ASSERT_TRUE(raised.ok()) << raised.error().to_string();
   EXPECT_EQ(raised->transitions, sb->transitions);
   EXPECT_LT(raised->transitions, static_cast<long long>(loose.size()));
@@ -245,7 +245,9 @@ TEST(MotionDatabase, PruneMatchesABuildWithThatThreshold) {
   ASSERT_TRUE(prune_database(a, 0.2).ok());
   EXPECT_TRUE(transitions_of(a) == loose);
   // Below what the candidates were kept for: refused with the reason, database untouched.
-  auto low = prune_database(a, 1e-15);
+  const auto info = read_database_info(a);
+  ASSERT_TRUE(info.ok());
+  auto low = prune_database(a, std::exp(-2 * info->cap / info->sigma));  // needs candidates twice as far as kept
   ASSERT_FALSE(low.ok());
   EXPECT_NE(low.error().message.find("rebuild with a lower --keep"), std::string::npos) << low.error().message;
   EXPECT_TRUE(transitions_of(a) == loose);

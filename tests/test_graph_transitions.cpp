@@ -234,7 +234,7 @@ TEST(Transitions, BlockSplitsMergeToTheSameScan) {
   for (int b = 0; b < scan.num_blocks(); ++b) (b % 2 ? odd : even).push_back(b);
   CandidateScan parts = scan.run(even);
   parts.merge(scan.run(odd));
-  parts.sort();
+  parts.limit_per_frame(so.keep_per_frame);
   ASSERT_EQ(parts.candidates.size(), whole.candidates.size());
   for (std::size_t k = 0; k < whole.candidates.size(); ++k) {
     EXPECT_EQ(parts.candidates[k].from, whole.candidates[k].from);
@@ -259,8 +259,8 @@ TEST(Transitions, BlockSplitsMergeToTheSameScan) {
 TEST(Transitions, HistogramQuantiles) {
   DistanceHistogram h;
   for (int i = 1; i <= 1000; ++i) h.add(static_cast<float>(i));
-  EXPECT_NEAR(h.quantile(0.5), 500, 0.5);
-  EXPECT_NEAR(h.quantile(0.1), 100, 0.1);
+  EXPECT_NEAR(h.quantile(0.5), 500, 500 * 0.003);  // bins are 0.3% wide
+  EXPECT_NEAR(h.quantile(0.1), 100, 100 * 0.003);
   const auto sparse = h.to_sparse();
   const DistanceHistogram back = DistanceHistogram::from_sparse(sparse);
   EXPECT_EQ(back.total(), 1000);

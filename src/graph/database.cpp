@@ -253,7 +253,7 @@ CandidateScan scan_pairs(const FrameFeatures& F, const std::vector<std::uint8_t>
   if (o.progress) so.progress = [&o](long long d, long long t) { o.progress("pairs", d, t); };
   const PairScan scan(F, contacts, so);
   CandidateScan s = o.distributed ? o.distributed->scan(scan, first_new) : scan.run_all(first_new);
-  s.sort();
+  s.limit_per_frame(o.transitions.keep_per_frame);  // parts from several processes meet here
   return s;
 }
 
@@ -598,9 +598,17 @@ Result<DatabaseInfo> build_database(const std::string& db_path, const std::vecto
   const FrameFeatures F = features_of(p, w);
   times.features = since(t);
   t = Clock::now();
-  float cap = (!o.distributed || o.distributed->is_root()) ? candidate_cap(F, p.contacts, o.transitions) : 0.0f;
+  const bool root = !o.distributed || o.distributed->is_root();
+  float cap = root ? candidate_cap(F, p.contacts, o.transitions) : 0.0f;
   if (o.distributed) cap = o.distributed->share(cap);
-  const CandidateScan scan = scan_pairs(F, p.contacts, o, cap, 0);
+  CandidateScan scan = scan_pairs(F, p.contacts, o, cap, 0);
+  // The cap came from an estimate of sigma: if the data's sigma needs more, scan again.
+  float again = root && candidate_floor_cut(scan, o.transitions) > cap ? candidate_floor_cut(scan, o.transitions) * 1.25f : 0.0f;
+  if (o.distributed) again = o.distributed->share(again);
+  if (again > 0) {
+    cap = again;
+    scan = scan_pairs(F, p.contacts, o, cap, 0);
+  }
   times.pairs = since(t);
   if (o.distributed && !o.distributed->is_root()) return DatabaseInfo{};
   return finish(db_path, p, w, o, scan, cap, times, start);
@@ -631,19 +639,23 @@ Result<DatabaseInfo> add_to_database(const std::string& db_path, const std::vect
   const FrameFeatures F = features_of(p, w);
   times.features = since(t);
   t = Clock::now();
-  const float cap = st->cap;
+  float cap = st->cap;
   CandidateScan scan = scan_pairs(F, p.contacts, o, cap, first_new);
-  if (o.distributed && !o.distributed->is_root()) return DatabaseInfo{};
-  st->scan.grow(scan.clips);
-  scan.merge(std::move(st->scan));
-  scan.limit_per_frame(o.transitions.keep_per_frame);  // old frames' best among old and new columns
-  if (needed_cut(o.transitions, sigma_of(scan, o.transitions)) > static_cast<double>(cap)) {
+  const bool root = !o.distributed || o.distributed->is_root();
+  float again = 0;
+  if (root) {
+    st->scan.grow(scan.clips);
+    scan.merge(std::move(st->scan));
+    scan.limit_per_frame(o.transitions.keep_per_frame);  // old frames' best among old and new columns
     // sigma grew past what the stored candidates cover: scan everything with a new cap.
-    const float new_cap = candidate_cap(F, p.contacts, o.transitions);
-    scan = scan_pairs(F, p.contacts, o, new_cap, 0);
-    times.pairs = since(t);
-    return finish(db_path, p, w, o, scan, new_cap, times, start);
+    if (const float need = candidate_floor_cut(scan, o.transitions); need > cap) again = need * 1.25f;
   }
+  if (o.distributed) again = o.distributed->share(again);
+  if (again > 0) {
+    cap = again;
+    scan = scan_pairs(F, p.contacts, o, cap, 0);
+  }
+  if (!root) return DatabaseInfo{};
   times.pairs = since(t);
   return finish(db_path, p, w, o, scan, cap, times, start);
 }

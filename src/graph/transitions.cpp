@@ -3,6 +3,9 @@
 #include <algorithm>
 #include <cmath>
 #include <atomic>
+#if defined(__x86_64__)
+#include <immintrin.h>
+#endif
 #include <bit>
 #include <cstring>
 #include <limits>
@@ -205,31 +208,64 @@ namespace {
 // Dn below; +inf rows where a neighbour row is not in the same clip), all of j-1 .. j+1 in the
 // same clip. Earlier neighbours (the row above, the left one) must be strictly larger, later ones
 // larger or equal: ties go to the first in scan order. Writes the columns, returns their count.
-#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__)
-__attribute__((target_clones("arch=x86-64-v4", "arch=x86-64-v3", "default")))
-#endif
-int row_minima(const float* U, const float* M, const float* Dn, int a, int b, int* out, unsigned char* flags) {
-  // Non-short-circuit & so the compiler turns the loop into vector compares and masks.
-  const int n = b - a;
-  for (int k = 0; k < n; ++k) {
-    const int j = a + k;
+// Every pair of the database passes through here: explicit AVX-512 and AVX2 versions (GCC's
+// vectorizer leaves the compare chain scalar), picked at run time.
+int row_minima_scalar(const float* U, const float* M, const float* Dn, int a, int b, int* out) {
+  int count = 0;
+  for (int j = a; j < b; ++j) {
     const float m = M[j];
-    flags[k] = static_cast<unsigned char>((m < M[j - 1]) & (m <= M[j + 1]) & (m < U[j - 1]) & (m < U[j]) & (m < U[j + 1]) & (m <= Dn[j - 1]) & (m <= Dn[j]) & (m <= Dn[j + 1]));
+    if (m < M[j - 1] && m <= M[j + 1] && m < U[j - 1] && m < U[j] && m < U[j + 1] && m <= Dn[j - 1] && m <= Dn[j] && m <= Dn[j + 1]) out[count++] = j;
   }
-  int count = 0, k = 0;
-  for (; k + 8 <= n; k += 8) {
-    std::uint64_t w;
-    std::memcpy(&w, flags + k, 8);
-    if (!w) continue;
-    for (int q = 0; q < 8; ++q)
-      if (flags[k + q]) out[count++] = a + k + q;
-  }
-  for (; k < n; ++k)
-    if (flags[k]) out[count++] = a + k;
   return count;
 }
 
-constexpr int kCols = 512;  // columns per tile: (64 + 2 + window) x 514 floats stay in L2
+#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__)
+__attribute__((target("avx512f"))) int row_minima_avx512(const float* U, const float* M, const float* Dn, int a, int b, int* out) {
+  int count = 0, j = a;
+  for (; j + 16 <= b; j += 16) {
+    const __m512 m = _mm512_loadu_ps(M + j);
+    __mmask16 k = _mm512_cmp_ps_mask(m, _mm512_loadu_ps(M + j - 1), _CMP_LT_OQ);
+    k = _mm512_mask_cmp_ps_mask(k, m, _mm512_loadu_ps(M + j + 1), _CMP_LE_OQ);
+    k = _mm512_mask_cmp_ps_mask(k, m, _mm512_loadu_ps(U + j - 1), _CMP_LT_OQ);
+    k = _mm512_mask_cmp_ps_mask(k, m, _mm512_loadu_ps(U + j), _CMP_LT_OQ);
+    k = _mm512_mask_cmp_ps_mask(k, m, _mm512_loadu_ps(U + j + 1), _CMP_LT_OQ);
+    k = _mm512_mask_cmp_ps_mask(k, m, _mm512_loadu_ps(Dn + j - 1), _CMP_LE_OQ);
+    k = _mm512_mask_cmp_ps_mask(k, m, _mm512_loadu_ps(Dn + j), _CMP_LE_OQ);
+    k = _mm512_mask_cmp_ps_mask(k, m, _mm512_loadu_ps(Dn + j + 1), _CMP_LE_OQ);
+    for (unsigned bits = k; bits; bits &= bits - 1) out[count++] = j + __builtin_ctz(bits);
+  }
+  return count + row_minima_scalar(U, M, Dn, j, b, out + count);
+}
+
+__attribute__((target("avx2"))) int row_minima_avx2(const float* U, const float* M, const float* Dn, int a, int b, int* out) {
+  int count = 0, j = a;
+  for (; j + 8 <= b; j += 8) {
+    const __m256 m = _mm256_loadu_ps(M + j);
+    __m256 k = _mm256_cmp_ps(m, _mm256_loadu_ps(M + j - 1), _CMP_LT_OQ);
+    k = _mm256_and_ps(k, _mm256_cmp_ps(m, _mm256_loadu_ps(M + j + 1), _CMP_LE_OQ));
+    k = _mm256_and_ps(k, _mm256_cmp_ps(m, _mm256_loadu_ps(U + j - 1), _CMP_LT_OQ));
+    k = _mm256_and_ps(k, _mm256_cmp_ps(m, _mm256_loadu_ps(U + j), _CMP_LT_OQ));
+    k = _mm256_and_ps(k, _mm256_cmp_ps(m, _mm256_loadu_ps(U + j + 1), _CMP_LT_OQ));
+    k = _mm256_and_ps(k, _mm256_cmp_ps(m, _mm256_loadu_ps(Dn + j - 1), _CMP_LE_OQ));
+    k = _mm256_and_ps(k, _mm256_cmp_ps(m, _mm256_loadu_ps(Dn + j), _CMP_LE_OQ));
+    k = _mm256_and_ps(k, _mm256_cmp_ps(m, _mm256_loadu_ps(Dn + j + 1), _CMP_LE_OQ));
+    for (unsigned bits = static_cast<unsigned>(_mm256_movemask_ps(k)); bits; bits &= bits - 1) out[count++] = j + __builtin_ctz(bits);
+  }
+  return count + row_minima_scalar(U, M, Dn, j, b, out + count);
+}
+#endif
+
+using RowMinimaFn = int (*)(const float*, const float*, const float*, int, int, int*);
+RowMinimaFn pick_row_minima() {
+#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__)
+  __builtin_cpu_init();
+  if (__builtin_cpu_supports("avx512f")) return row_minima_avx512;
+  if (__builtin_cpu_supports("avx2")) return row_minima_avx2;
+#endif
+  return row_minima_scalar;
+}
+const RowMinimaFn row_minima = pick_row_minima();
+
 }  // namespace
 
 PairScan::PairScan(const FrameFeatures& f, const std::vector<std::uint8_t>& contacts, ScanOptions o)
@@ -239,127 +275,164 @@ PairScan::PairScan(const FrameFeatures& f, const std::vector<std::uint8_t>& cont
   clip_.resize(static_cast<std::size_t>(n_));
   for (std::size_t c = 0; c + 1 < f.clip_start.size(); ++c)
     for (int r = f.clip_start[c]; r < f.clip_start[c + 1]; ++r) clip_[static_cast<std::size_t>(r)] = static_cast<int>(c);
+  const int blocks = (n_ + kBlock - 1) / kBlock;
+  for (int i = 0; i < blocks; ++i)
+    for (int j = i; j < blocks; ++j) work_.push_back({i, j});
 }
 
 CandidateScan PairScan::run_all(int first_new) const {
-  std::vector<int> blocks(static_cast<std::size_t>(num_blocks()));
-  for (std::size_t b = 0; b < blocks.size(); ++b) blocks[b] = static_cast<int>(b);
-  return run(blocks, first_new);
+  std::vector<int> items(work_.size());
+  for (std::size_t b = 0; b < items.size(); ++b) items[b] = static_cast<int>(b);
+  return run(items, first_new);
 }
 
-CandidateScan PairScan::run(std::span<const int> blocks, int first_new) const {
+// One work item is a pair of blocks of frames (I <= J): the tile of D over rows I and columns J
+// (with a one-frame halo, and the window's frames), scanned as rows I against columns J and,
+// transposed (D is symmetric, bit for bit), as rows J against columns I. Rows receive candidates
+// from many items, in any order: they collect in per-block buffers trimmed to each frame's best
+// `keep_per_frame` as they grow (the best k of a union is the best k of the parts' best k).
+CandidateScan PairScan::run(std::span<const int> items, int first_new) const {
   const int n = n_, W = o_.window;
+  const int nblocks = (n + kBlock - 1) / kBlock;
   const auto clip = [this](int r) { return clip_[static_cast<std::size_t>(r)]; };
   const auto end_of = [this](int r) { return f_.clip_start[static_cast<std::size_t>(clip_[static_cast<std::size_t>(r)]) + 1]; };
   int threads = o_.threads > 0 ? o_.threads : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
-  threads = std::max(1, std::min<int>(threads, static_cast<int>(blocks.size())));
+  threads = std::max(1, std::min<int>(threads, static_cast<int>(items.size())));
   std::vector<CandidateScan> part(static_cast<std::size_t>(threads));
+  struct RowBuffer {
+    std::mutex mu;
+    std::vector<Candidate> c;
+  };
+  std::vector<RowBuffer> rows_of(static_cast<std::size_t>(nblocks));
+  const std::size_t trim_at = o_.keep_per_frame > 0 ? static_cast<std::size_t>(4 * o_.keep_per_frame * kBlock) : SIZE_MAX;
   std::atomic<std::size_t> next{0};
   std::atomic<long long> done{0};
   const bool contacts_rule = o_.prune_contacts && !contacts_.empty();
+  const bool rule = o_.prune_local_maxima;
+  const int C = static_cast<int>(f_.clip_start.size()) - 1;
   parallel_for(0, threads, 1, threads, [&](long long t0, long long t1) {
     for (long long t = t0; t < t1; ++t) {
       CandidateScan& out = part[static_cast<std::size_t>(t)];
-      const int C = static_cast<int>(f_.clip_start.size()) - 1;
       out.grow(C);
-      const std::size_t ld = static_cast<std::size_t>(kCols + 2 + W + 32);
-      const std::size_t hrows = static_cast<std::size_t>(kRows + 1 + W);
-      std::vector<float> buf(hrows * ld), win(W > 1 ? static_cast<std::size_t>(kRows + 2) * ld : 0), inf(ld, std::numeric_limits<float>::infinity());
-      std::vector<int> found(static_cast<std::size_t>(kCols + 16));
-      std::vector<unsigned char> flags(static_cast<std::size_t>(kCols + 16));
-      for (std::size_t idx; (idx = next.fetch_add(1)) < blocks.size();) {
-        const int b = blocks[idx];
-        const std::size_t block_first = out.candidates.size();
-        const int r0 = b * kRows, r1 = std::min(n, r0 + kRows);
-        const int h0 = std::max(0, r0 - 1), h1 = std::min(n, r1 + W);  // rows of D: r0-1 .. r1 + W - 1
-        const int jlo = r1 - 1 >= first_new ? 0 : first_new;
-        for (int c0 = jlo; c0 < n; c0 += kCols) {
-          const int c1 = std::min(n, c0 + kCols);
-          const int e0 = std::max(0, c0 - 1), e1 = std::min(n, c1 + W);
-          const int tl0 = e0 / 16, tl1 = (e1 + 15) / 16, base = tl0 * 16;
-          kernel_.tiles(h0, h1, tl0, tl1, buf.data(), ld);
-          // Row pointers P(r)[j - base] = D_w(r, j).
-          const float* D = buf.data();
-          int wrow0 = h0;
-          if (W > 1) {
-            const int w0 = h0, w1 = std::min(n, r1 + 1), jend = std::min(n, c1 + 1);
-            for (int r = w0; r < w1; ++r) {
-              const int er = end_of(r);
-              float* o = win.data() + static_cast<std::size_t>(r - w0) * ld;
-              for (int j = e0; j < jend; ++j) {
-                const int ej = end_of(j);
-                const int m_end = std::min({W, er - r, ej - j});
-                float s = 0;
-                for (int m = 0; m < m_end; ++m) s += buf[static_cast<std::size_t>(r + m - h0) * ld + static_cast<std::size_t>(j + m - base)];
-                o[j - base] = s / static_cast<float>(m_end);
-              }
-            }
-            D = win.data();
-            wrow0 = w0;
-          }
-          const auto row = [&](int r) { return D + static_cast<std::size_t>(r - wrow0) * ld - base; };
-          for (int r = std::max(r0, 1); r < r1; ++r) {
-            const int ci = clip(r);
-            if (clip(r - 1) != ci) continue;  // r - 1 is its clip's last frame: nothing follows it
-            const int ja = r < first_new ? std::max(c0, first_new) : c0, jb = c1;
-            if (ja >= jb) continue;
-            out.pairs += jb - ja;
-            const bool up = r - 2 >= 0 && clip(r - 2) == ci, down = r + 1 < n && clip(r + 1) == ci;
-            const float* M = row(r);
-            const float* U = up ? row(r - 1) : inf.data() - base;
-            const float* Dn = down ? row(r + 1) : inf.data() - base;
-            const bool rule = o_.prune_local_maxima;
-            const auto take = [&](int j) {  // j is a local minimum
-              if (j == r) return;             // i -> i+1 is playing on
-              if (rule) ++out.local_minima;
-              if (contacts_rule && contacts_[static_cast<std::size_t>(r)] != contacts_[static_cast<std::size_t>(j)]) return;
-              out.histogram.add(M[j]);
-              Candidate& best = out.pair_best[static_cast<std::size_t>(ci) * static_cast<std::size_t>(C) + static_cast<std::size_t>(clip(j))];
-              if (const Candidate c{r - 1, j, M[j]}; better(c, best)) best = c;
-              if (!rule) return;
-              ++out.after_contacts;
-              if (M[j] <= o_.cap) out.candidates.push_back({r - 1, j, M[j]});
+      const std::size_t ld = static_cast<std::size_t>(kBlock + 2 + W + 32);  // tile columns, padded to tiles of 16
+      const std::size_t hrows = static_cast<std::size_t>(kBlock + 1 + W);
+      std::vector<float> buf(hrows * ld), win(W > 1 ? static_cast<std::size_t>(kBlock + 2) * ld : 0), tr(ld * ld);
+      std::vector<float> inf(ld + 2, std::numeric_limits<float>::infinity());
+      std::vector<int> found(static_cast<std::size_t>(kBlock + 16));
+      std::vector<Candidate> mine;
+      // Scans rows [ra, rb) against columns [ca, cb) of D(r, j) = T[(r - row0) * tld + (j - col0)]
+      // (defined one frame around), appending candidates to `mine`.
+      const auto scan_tile = [&](const float* T, std::size_t tld, int row0, int col0, int ra, int rb, int ca, int cb) {
+        const auto row = [&](int r) { return T + static_cast<std::ptrdiff_t>(r - row0) * static_cast<std::ptrdiff_t>(tld) - col0; };
+        for (int r = std::max(ra, 1); r < rb; ++r) {
+          const int ci = clip(r);
+          if (clip(r - 1) != ci) continue;  // r - 1 is its clip's last frame: nothing follows it
+          const int ja = r < first_new ? std::max(ca, first_new) : ca, jb = cb;
+          if (ja >= jb) continue;
+          out.pairs += jb - ja;
+          const bool up = r - 2 >= 0 && clip(r - 2) == ci, down = r + 1 < n && clip(r + 1) == ci;
+          const float* M = row(r);
+          const float* U = up ? row(r - 1) : inf.data() + 1 - (ja - 1);
+          const float* Dn = down ? row(r + 1) : inf.data() + 1 - (ja - 1);
+          const auto take = [&](int j) {  // j is a local minimum
+            if (j == r) return;             // i -> i+1 is playing on
+            if (rule) ++out.local_minima;
+            if (contacts_rule && contacts_[static_cast<std::size_t>(r)] != contacts_[static_cast<std::size_t>(j)]) return;
+            out.histogram.add(M[j]);
+            Candidate& best = out.pair_best[static_cast<std::size_t>(ci) * static_cast<std::size_t>(C) + static_cast<std::size_t>(clip(j))];
+            if (const Candidate c{r - 1, j, M[j]}; better(c, best)) best = c;
+            if (!rule) return;
+            ++out.after_contacts;
+            if (M[j] <= o_.cap) mine.push_back({r - 1, j, M[j]});
+          };
+          for (int s = ja; s < jb;) {
+            const int cs = f_.clip_start[static_cast<std::size_t>(clip(s))], ce = end_of(s);
+            const int a = s, e = std::min(ce, jb);
+            // Edges of the clip, where a left or right neighbour is in another clip.
+            const auto edge = [&](int j) {
+              const float m = M[j];
+              const bool l = j - 1 >= cs, rr = j + 1 < ce;
+              if ((!l || (m < M[j - 1] && m < U[j - 1] && m <= Dn[j - 1])) && (!rr || (m <= M[j + 1] && m < U[j + 1] && m <= Dn[j + 1])) && m < U[j] && m <= Dn[j]) take(j);
             };
-            for (int s = ja; s < jb;) {
-              const int cs = f_.clip_start[static_cast<std::size_t>(clip(s))], ce = end_of(s);
-              const int a = s, e = std::min(ce, jb);
-              // Edges of the clip, where a left or right neighbour is in another clip.
-              const auto edge = [&](int j) {
-                const float m = M[j];
-                const bool l = j - 1 >= cs, rr = j + 1 < ce;
-                if ((!l || (m < M[j - 1] && m < U[j - 1] && m <= Dn[j - 1])) && (!rr || (m <= M[j + 1] && m < U[j + 1] && m <= Dn[j + 1])) && m < U[j] && m <= Dn[j]) take(j);
-              };
-              if (a == cs) edge(cs);
-              const int ia = std::max(a, cs + 1), ib = std::min(e, ce - 1);
-              if (ia < ib) {
-                const int k = row_minima(U, M, Dn, ia, ib, found.data(), flags.data());
-                for (int q = 0; q < k; ++q) take(found[static_cast<std::size_t>(q)]);
-              }
-              if (ce - 1 >= a && ce - 1 < e && ce - 1 != cs) edge(ce - 1);
-              s = e;
+            if (a == cs) edge(cs);
+            const int ia = std::max(a, cs + 1), ib = std::min(e, ce - 1);
+            if (ia < ib) {
+              const int k = row_minima(U, M, Dn, ia, ib, found.data());
+              for (int q = 0; q < k; ++q) take(found[static_cast<std::size_t>(q)]);
             }
-            if (!rule) {
-              // Every pair is a candidate (the histogram still holds only the local minima, so
-              // sigma means the same with the rule on or off).
-              for (int j = ja; j < jb; ++j) {
-                if (j == r) continue;
-                ++out.local_minima;
-                if (contacts_rule && contacts_[static_cast<std::size_t>(r)] != contacts_[static_cast<std::size_t>(j)]) continue;
-                ++out.after_contacts;
-                if (M[j] <= o_.cap) out.candidates.push_back({r - 1, j, M[j]});
-              }
+            if (ce - 1 >= a && ce - 1 < e && ce - 1 != cs) edge(ce - 1);
+            s = e;
+          }
+          if (!rule) {
+            // Every pair is a candidate (the histogram holds only the local minima, so sigma
+            // means the same with the rule on or off).
+            for (int j = ja; j < jb; ++j) {
+              if (j == r) continue;
+              ++out.local_minima;
+              if (contacts_rule && contacts_[static_cast<std::size_t>(r)] != contacts_[static_cast<std::size_t>(j)]) continue;
+              ++out.after_contacts;
+              if (M[j] <= o_.cap) mine.push_back({r - 1, j, M[j]});
             }
           }
         }
-        // Every column of these rows has been seen: keep each row's best.
-        keep_best_per_frame(out.candidates, block_first, o_.keep_per_frame);
+      };
+      const auto deliver = [&](int block) {
+        if (mine.empty()) return;
+        RowBuffer& rb = rows_of[static_cast<std::size_t>(block)];
+        std::lock_guard<std::mutex> lock(rb.mu);
+        rb.c.insert(rb.c.end(), mine.begin(), mine.end());
+        if (rb.c.size() > trim_at) keep_best_per_frame(rb.c, 0, o_.keep_per_frame);
+        mine.clear();
+      };
+      for (std::size_t idx; (idx = next.fetch_add(1)) < items.size();) {
+        const auto [I, J] = work_[static_cast<std::size_t>(items[idx])];
+        const int i0 = I * kBlock, i1 = std::min(n, i0 + kBlock), j0 = J * kBlock, j1 = std::min(n, j0 + kBlock);
+        if (j1 <= first_new) {  // old x old: nothing new here
+          done.fetch_add(1);
+          continue;
+        }
+        const int h0 = std::max(0, i0 - 1), h1 = std::min(n, i1 + W);  // tile rows
+        const int e0 = std::max(0, j0 - 1), e1 = std::min(n, j1 + W);  // tile columns
+        const int tl0 = e0 / 16, tl1 = (e1 + 15) / 16, base = tl0 * 16;
+        kernel_.tiles(h0, h1, tl0, tl1, buf.data(), ld);
+        const float* D = buf.data();
+        const int w1 = std::min(n, i1 + 1), jend = std::min(n, j1 + 1);  // the region the scans read
+        if (W > 1) {
+          for (int r = h0; r < w1; ++r) {
+            const int er = end_of(r);
+            float* o = win.data() + static_cast<std::size_t>(r - h0) * ld;
+            for (int j = e0; j < jend; ++j) {
+              const int m_end = std::min({W, er - r, end_of(j) - j});
+              float sum = 0;
+              for (int m = 0; m < m_end; ++m) sum += buf[static_cast<std::size_t>(r + m - h0) * ld + static_cast<std::size_t>(j + m - base)];
+              o[j - base] = sum / static_cast<float>(m_end);
+            }
+          }
+          D = win.data();
+        }
+        scan_tile(D, ld, h0, base, i0, i1, j0, j1);
+        deliver(I);
+        if (I != J) {
+          // Transposed: rows [e0, jend) x columns [h0, w1).
+          const std::size_t tld = static_cast<std::size_t>(w1 - h0);
+          for (int r = h0; r < w1; ++r)
+            for (int j = e0; j < jend; ++j)
+              tr[static_cast<std::size_t>(j - e0) * tld + static_cast<std::size_t>(r - h0)] = D[static_cast<std::size_t>(r - h0) * ld + static_cast<std::size_t>(j - base)];
+          scan_tile(tr.data(), tld, e0, h0, j0, j1, i0, i1);
+          deliver(J);
+        }
         const long long d = done.fetch_add(1) + 1;
-        if (t == 0 && o_.progress) o_.progress(d, static_cast<long long>(blocks.size()));
+        if (t == 0 && o_.progress) o_.progress(d, static_cast<long long>(items.size()));
       }
     }
   });
   CandidateScan all = std::move(part[0]);
   for (std::size_t t = 1; t < part.size(); ++t) all.merge(std::move(part[t]));
+  all.candidates.clear();
+  for (auto& rb : rows_of) {
+    keep_best_per_frame(rb.c, 0, o_.keep_per_frame);
+    all.candidates.insert(all.candidates.end(), rb.c.begin(), rb.c.end());
+  }
   return all;
 }
 
@@ -448,8 +521,10 @@ float candidate_cap(const FrameFeatures& f, const std::vector<std::uint8_t>& con
     so.cap = -1.0f;  // histogram only
     so.threads = o.threads;
     const PairScan scan(f, contacts, so);
+    // Every 16th block of rows against all columns: every pair of clips those rows belong to.
     std::vector<int> sample;
-    for (int b = 0; b < scan.num_blocks(); b += 16) sample.push_back(b);
+    for (int b = 0; b < scan.num_blocks(); ++b)
+      if (scan.item(b).first % 16 == 0) sample.push_back(b);
     const CandidateScan s = scan.run(sample);
     if (s.histogram.total() == 0) return 3.0e38f;
     sigma = 2.0 * sigma_of(s, o);  // margin: the sample's figure is an estimate
@@ -468,8 +543,17 @@ TransitionGraph build_transitions(const FrameFeatures& f, const std::vector<std:
   so.threads = o.threads;
   const PairScan scan(f, contacts, so);
   CandidateScan s = scan.run_all();
-  s.sort();
+  if (const float need = candidate_floor_cut(s, o); need > so.cap) {  // the estimate was low: scan again
+    so.cap = need * 1.25f;
+    s = PairScan(f, contacts, so).run_all();
+  }
   return prune_candidates(f, s, o);
+}
+
+float candidate_floor_cut(const CandidateScan& scan, const TransitionOptions& o) {
+  const double floor_p = o.prune_local_maxima ? std::min(o.keep_probability, o.min_probability) : o.min_probability;
+  if ((!o.prune_threshold && o.prune_local_maxima) || floor_p <= 0 || scan.histogram.total() == 0) return 0;
+  return static_cast<float>(-sigma_of(scan, o) * std::log(floor_p));
 }
 
 double window_distance_reference(const FrameFeatures& f, int r, int j, int window) {

@@ -77,11 +77,11 @@ struct PruneCounts {
   long long after_frame_limit = 0;
 };
 
-// Distances of candidates, binned by their float bit pattern (2^11 bins per octave: 0.05%
-// resolution), so that quantiles of any number of candidates cost 4 MiB and merge exactly.
+// Distances of candidates, binned by their float bit pattern (2^8 bins per octave: 0.3%
+// resolution), so that quantiles of any number of candidates cost 512 KiB and merge exactly.
 class DistanceHistogram {
  public:
-  static constexpr int kShift = 12;
+  static constexpr int kShift = 15;
   DistanceHistogram() : bins_(std::size_t{1} << (31 - kShift), 0) {}
   void add(float d);
   void merge(const DistanceHistogram& other);
@@ -130,13 +130,16 @@ struct ScanOptions {
 
 class PairScan {
  public:
-  static constexpr int kRows = 64;  // rows D_{r, .} per block
+  static constexpr int kBlock = 256;  // frames per block; work items are pairs of blocks I <= J
   // `contacts` (may be empty): per frame, a bit per foot (bit 0 left, bit 1 right).
   PairScan(const FrameFeatures& features, const std::vector<std::uint8_t>& contacts, ScanOptions options);
-  int num_blocks() const { return (n_ + kRows - 1) / kRows; }
-  // Pairs of the blocks' rows, restricted to those involving a frame at or after `first_new`
-  // (the first frame of clips added to an existing database; 0 = every pair).
-  CandidateScan run(std::span<const int> blocks, int first_new = 0) const;
+  int num_blocks() const { return static_cast<int>(work_.size()); }  // work items
+  std::pair<int, int> item(int k) const { return work_[static_cast<std::size_t>(k)]; }  // blocks (I, J) of frames, I <= J
+  // The pairs of these work items, restricted to those involving a frame at or after `first_new`
+  // (the first frame of clips added to an existing database; 0 = every pair). Candidates come
+  // out sorted, each frame's best keep_per_frame; any split of the items merges (merge, then
+  // limit_per_frame) to the same result.
+  CandidateScan run(std::span<const int> items, int first_new = 0) const;
   CandidateScan run_all(int first_new = 0) const;
 
  private:
@@ -146,6 +149,7 @@ class PairScan {
   DistanceKernel kernel_;
   int n_ = 0;
   std::vector<int> clip_;  // per frame
+  std::vector<std::pair<int, int>> work_;  // block pairs
 };
 
 struct TransitionGraph {
@@ -167,6 +171,10 @@ TransitionGraph build_transitions(const FrameFeatures& features, const std::vect
 // The distance cap for `options` (keep_probability, or min_probability with the local-maxima rule
 // off): from options.sigma, or estimated from every 16th block of the scan with a margin of 2.
 float candidate_cap(const FrameFeatures& features, const std::vector<std::uint8_t>& contacts, const TransitionOptions& options);
+
+// The distance candidates must be kept up to, given the scan's sigma: when a scan's cap (from an
+// estimate) was lower, the scan must run again with a higher one.
+float candidate_floor_cut(const CandidateScan& scan, const TransitionOptions& options);
 
 // The windowed distance of one pair by the plain formula (frame_distance_reference per frame).
 double window_distance_reference(const FrameFeatures& features, int r, int j, int window);
