@@ -140,7 +140,7 @@ int main() {
       }
     });
     kernel_rate = static_cast<double>(n) * n / since(t);
-    std::printf("raw kernel (all cores, no scan): %.0f million pairs/s = %.0f GFLOP/s at 825 flops per pair (22 joints)\n", kernel_rate / 1e6, kernel_rate * 825 / 1e9);
+    std::printf("raw kernel (all cores, no scan): %.0f million pairs/s = %.0f GFLOP/s at 826 flops per pair (22 joints)\n", kernel_rate / 1e6, kernel_rate * 826 / 1e9);
   }
   const double bandai_rate = static_cast<double>(bandai->counts.pairs) / bandai->times.pairs;
   std::printf("speed-up of the build's scan over the reference: %.0fx (raw kernel %.0fx)\n", bandai_rate / ref_rate, kernel_rate / ref_rate);

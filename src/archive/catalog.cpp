@@ -6,6 +6,8 @@
 //         joints, frames, fps, duration, root, mapping, mapping_note, error)
 #include "segue/archive/catalog.h"
 
+#include "segue/base/markup.h"
+
 #include <sqlite3.h>
 #include <sys/stat.h>
 
@@ -287,19 +289,7 @@ Result<std::vector<CatalogEntry>> list_archive(const std::string& catalog_path, 
 
 // ---- 4. HTML -----------------------------------------------------------------------------------
 namespace {
-std::string esc(const std::string& s) {
-  std::string o;
-  for (char c : s) {
-    switch (c) {
-      case '<': o += "&lt;"; break;
-      case '>': o += "&gt;"; break;
-      case '&': o += "&amp;"; break;
-      case '"': o += "&quot;"; break;
-      default: o += c;
-    }
-  }
-  return o;
-}
+std::string esc(const std::string& s) { return markup_escape(s); }
 std::string num(double v, int prec) {
   char b[64];
   std::snprintf(b, sizeof b, "%.*f", prec, v);

@@ -305,6 +305,11 @@ CandidateScan PairScan::run(std::span<const int> items, int first_new) const {
   };
   std::vector<RowBuffer> rows_of(static_cast<std::size_t>(nblocks));
   const std::size_t trim_at = o_.keep_per_frame > 0 ? static_cast<std::size_t>(4 * o_.keep_per_frame * kBlock) : SIZE_MAX;
+  // Per source frame, the distance of its keep_per_frame-th best candidate so far (once it has
+  // that many): worse ones need not be collected. Only ever lowered; read without ordering, as a
+  // stale (higher) value only lets through a candidate the final trim drops.
+  std::vector<std::atomic<float>> row_cut(static_cast<std::size_t>(n));
+  for (auto& c : row_cut) c.store(o_.cap, std::memory_order_relaxed);
   std::atomic<std::size_t> next{0};
   std::atomic<long long> done{0};
   const bool contacts_rule = o_.prune_contacts && !contacts_.empty();
@@ -343,7 +348,7 @@ CandidateScan PairScan::run(std::span<const int> items, int first_new) const {
             if (const Candidate c{r - 1, j, M[j]}; better(c, best)) best = c;
             if (!rule) return;
             ++out.after_contacts;
-            if (M[j] <= o_.cap) mine.push_back({r - 1, j, M[j]});
+            if (M[j] <= row_cut[static_cast<std::size_t>(r - 1)].load(std::memory_order_relaxed)) mine.push_back({r - 1, j, M[j]});
           };
           for (int s = ja; s < jb;) {
             const int cs = f_.clip_start[static_cast<std::size_t>(clip(s))], ce = end_of(s);
@@ -381,7 +386,16 @@ CandidateScan PairScan::run(std::span<const int> items, int first_new) const {
         RowBuffer& rb = rows_of[static_cast<std::size_t>(block)];
         std::lock_guard<std::mutex> lock(rb.mu);
         rb.c.insert(rb.c.end(), mine.begin(), mine.end());
-        if (rb.c.size() > trim_at) keep_best_per_frame(rb.c, 0, o_.keep_per_frame);
+        if (rb.c.size() > trim_at) {
+          keep_best_per_frame(rb.c, 0, o_.keep_per_frame);
+          for (std::size_t a = 0; a < rb.c.size();) {
+            std::size_t b = a;
+            float worst = 0;
+            for (; b < rb.c.size() && rb.c[b].from == rb.c[a].from; ++b) worst = std::max(worst, rb.c[b].distance);
+            if (b - a == static_cast<std::size_t>(o_.keep_per_frame)) row_cut[static_cast<std::size_t>(rb.c[a].from)].store(worst, std::memory_order_relaxed);
+            a = b;
+          }
+        }
         mine.clear();
       };
       for (std::size_t idx; (idx = next.fetch_add(1)) < items.size();) {

@@ -1,5 +1,7 @@
 #include "segue/plot/svg_chart.h"
 
+#include "segue/base/markup.h"
+
 #include <algorithm>
 #include <cstdio>
 
@@ -8,19 +10,7 @@ namespace segue {
 namespace {
 const std::vector<std::string> kPalette = {"#0072B2", "#D55E00", "#009E73", "#CC79A7", "#E69F00", "#56B4E9", "#F0E442", "#000000"};
 
-std::string esc(const std::string& s) {
-  std::string o;
-  for (char c : s) {
-    switch (c) {
-      case '&': o += "&amp;"; break;
-      case '<': o += "&lt;"; break;
-      case '>': o += "&gt;"; break;
-      case '"': o += "&quot;"; break;
-      default: o += c;
-    }
-  }
-  return o;
-}
+std::string esc(const std::string& s) { return markup_escape(s); }
 
 std::string num(double v) {
   char b[32];
