@@ -7,6 +7,8 @@
 #include <random>
 #include <sstream>
 
+#include <sqlite3.h>
+
 #include "segue/graph/database.h"
 #include "segue/io/bvh.h"
 #include "segue/io/motion.h"
@@ -253,20 +255,43 @@ TEST(MotionDatabase, PruneMatchesABuildWithThatThreshold) {
   EXPECT_TRUE(transitions_of(a) == loose);
 }
 
-// A damaged database (a table rewritten by hand) is refused with a clear error, not a crash.
+// A damaged database is refused with a clear error naming the file, never a crash.
 TEST(MotionDatabase, DamagedDatabasesAreRefused) {
   const std::string a = fresh("segue_db_damaged.sqlite");
   ASSERT_TRUE(build_database(a, {sample_dir()}).ok());
-  const std::string copy = fresh("segue_db_damaged2.sqlite");
-  fs::copy_file(a, copy);
+  // Truncated to half: SQLite notices.
+  const std::string cut = fresh("segue_db_damaged_cut.sqlite");
   {
-    std::string bytes = slurp(copy);
-    for (std::size_t k = bytes.size() / 2; k < bytes.size() / 2 + 4096 && k < bytes.size(); ++k) bytes[k] = static_cast<char>(bytes[k] ^ 0x5a);
-    std::ofstream(copy, std::ios::binary) << bytes;
+    const std::string bytes = slurp(a);
+    std::ofstream(cut, std::ios::binary) << bytes.substr(0, bytes.size() / 2);
   }
-  auto m = load_database(copy);  // must not crash; may or may not notice a flip inside a blob
-  auto p = prune_database(copy, 0.3);
-  if (!m.ok()) std::printf("damaged database: %s\n", m.error().to_string().c_str());
-  if (!p.ok()) std::printf("damaged database: %s\n", p.error().to_string().c_str());
-  SUCCEED();
+  auto t = load_database(cut);
+  ASSERT_FALSE(t.ok());
+  EXPECT_NE(t.error().to_string().find(cut), std::string::npos) << t.error().to_string();
+  EXPECT_FALSE(add_to_database(cut, {sample_dir() + "/walk.bvh"}).ok());
+  // Bytes flipped inside: refused or read, but no crash, and a refusal names the file.
+  const std::string flip = fresh("segue_db_damaged_flip.sqlite");
+  {
+    std::string bytes = slurp(a);
+    for (std::size_t k = bytes.size() / 2; k < bytes.size() / 2 + 4096 && k < bytes.size(); ++k) bytes[k] = static_cast<char>(bytes[k] ^ 0x5a);
+    std::ofstream(flip, std::ios::binary) << bytes;
+  }
+  if (auto l = load_database(flip); !l.ok()) {
+    EXPECT_NE(l.error().to_string().find(flip), std::string::npos) << l.error().to_string();
+  }
+  if (auto p = prune_database(flip, 0.3); !p.ok()) {
+    EXPECT_NE(p.error().to_string().find(flip), std::string::npos) << p.error().to_string();
+  }
+  // A table with rows that point nowhere.
+  const std::string bad = fresh("segue_db_damaged_rows.sqlite");
+  fs::copy_file(a, bad);
+  {
+    sqlite3* db = nullptr;
+    ASSERT_EQ(sqlite3_open(bad.c_str(), &db), SQLITE_OK);
+    ASSERT_EQ(sqlite3_exec(db, "UPDATE transitions SET to_row = 99999999 WHERE (from_row, to_row) = (SELECT from_row, to_row FROM transitions LIMIT 1)", nullptr, nullptr, nullptr), SQLITE_OK);
+    sqlite3_close(db);
+  }
+  auto r = load_database(bad);
+  ASSERT_FALSE(r.ok());
+  EXPECT_NE(r.error().message.find("damaged transitions"), std::string::npos) << r.error().message;
 }

@@ -3,7 +3,9 @@
 #include <fstream>
 #include <memory>
 #include <nlohmann/json.hpp>
-#include <regex>
+#include <regex.h>
+
+#include <cctype>
 
 #include "commands.h"
 #include "mpi_scan.h"
@@ -151,14 +153,32 @@ int run_build(const std::string& db, const std::vector<std::string>& inputs, con
   return kOk;
 }
 
-// Clip groups for the clip-type matrix: the first capture of `pattern` in each clip's name.
-std::vector<std::string> group_names(const std::vector<std::string>& clips, const std::string& pattern) {
-  const std::regex re(pattern);
+// Clip groups for the clip-type matrix: the first capture of `pattern` (POSIX extended regular
+// expression) in each clip's name; with no pattern, the name without a trailing number.
+// (POSIX regex.h rather than std::regex, whose GCC 12 headers trip -Werror=maybe-uninitialized.)
+Result<std::vector<std::string>> group_names(const std::vector<std::string>& clips, const std::string& pattern) {
   std::vector<std::string> out;
-  for (const auto& c : clips) {
-    std::smatch m;
-    out.push_back(std::regex_search(c, m, re) && m.size() > 1 ? m[1].str() : c);
+  if (pattern.empty()) {
+    for (const auto& c : clips) {
+      std::size_t e = c.size();
+      while (e > 0 && std::isdigit(static_cast<unsigned char>(c[e - 1]))) --e;
+      if (e < c.size() && e > 0 && (c[e - 1] == '_' || c[e - 1] == '-')) --e;
+      out.push_back(e > 0 ? c.substr(0, e) : c);
+    }
+    return out;
   }
+  regex_t re;
+  if (const int rc = regcomp(&re, pattern.c_str(), REG_EXTENDED); rc != 0) {
+    char msg[256];
+    regerror(rc, &re, msg, sizeof msg);
+    return Error("--group: bad regular expression '" + pattern + "': " + msg);
+  }
+  for (const auto& c : clips) {
+    regmatch_t m[2];
+    const bool hit = regexec(&re, c.c_str(), 2, m, 0) == 0 && m[1].rm_so >= 0;
+    out.push_back(hit ? c.substr(static_cast<std::size_t>(m[1].rm_so), static_cast<std::size_t>(m[1].rm_eo - m[1].rm_so)) : c);
+  }
+  regfree(&re);
   return out;
 }
 
@@ -168,12 +188,9 @@ int run_graph(const std::string& db, bool json, const std::string& group, bool p
   auto m = transition_matrix(db);
   if (!m) return std::fprintf(stderr, "segue: %s\n", m.error().to_string().c_str()), kBadInput;
   const std::size_t C = r->clips.size();
-  std::vector<std::string> groups;
-  try {
-    groups = group_names(r->clips, group);
-  } catch (const std::regex_error& e) {
-    return std::fprintf(stderr, "segue: --group: bad regular expression '%s': %s\n", group.c_str(), e.what()), kUsage;
-  }
+  auto grouped = group_names(r->clips, group);
+  if (!grouped) return std::fprintf(stderr, "segue: %s\n", grouped.error().to_string().c_str()), kUsage;
+  const std::vector<std::string> groups = std::move(grouped).value();
   std::vector<std::string> gl;
   for (const auto& g : groups)
     if (std::find(gl.begin(), gl.end(), g) == gl.end()) gl.push_back(g);
@@ -198,7 +215,7 @@ int run_graph(const std::string& db, bool json, const std::string& group, bool p
     return kOk;
   }
   print_db(*r);
-  std::printf("\ntransitions between clip groups (row: from, column: to; groups by --group '%s'):\n", group.c_str());
+  std::printf("\ntransitions between clip groups (row: from, column: to; %s):\n", group.empty() ? "names without their trailing number" : ("groups by --group '" + group + "'").c_str());
   std::size_t w = 6;
   for (const auto& g : gl) w = std::max(w, g.size());
   std::printf("  %-*s", static_cast<int>(w), "");
@@ -255,7 +272,7 @@ void add_build_flags(CLI::App* c, BuildFlags& b) {
 
 void add_database_commands(CLI::App& app, int& rc) {
   struct State {
-    std::string db, clip, group = "^(.*?)(?:[_-]?[0-9]+)?$";
+    std::string db, clip, group;
     std::vector<std::string> inputs;
     BuildFlags flags;
     double threshold = 0, sigma = -1;
@@ -295,7 +312,7 @@ void add_database_commands(CLI::App& app, int& rc) {
   auto* graph = app.add_subcommand("graph", "Summarize a motion database: transitions after each pruning rule, connectivity, transitions between clips");
   graph->add_option("db", s->db, "Database file")->required()->check(CLI::ExistingFile);
   graph->add_flag("--json", s->json, "Print JSON (with the clip-by-clip and group matrices)");
-  graph->add_option("--group", s->group, "Regular expression whose first capture names a clip's group (default: the name without a trailing number)");
+  graph->add_option("--group", s->group, "POSIX extended regular expression whose first capture names a clip's group (default: the name without a trailing number)");
   graph->add_flag("--clips", s->per_clip, "Also list the transitions between every pair of clips");
   graph->callback([s, &rc] { rc = run_graph(s->db, s->json, s->group, s->per_clip); });
 
