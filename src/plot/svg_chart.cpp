@@ -82,7 +82,10 @@ std::string line_chart_svg(const std::vector<Series>& series, const ChartOptions
   y1 += pad;
   if (y0 != 0) y0 -= pad;
   const auto xt = nice_ticks(x0, x1, 10), yt = nice_ticks(y0, y1, 6);
-  const Frame F{x0, x1, y0, y1, 70, o.width - 20.0 - (series.size() > 1 ? 150 : 0), o.title.empty() ? 15.0 : 40.0, o.height - 50.0};
+  std::size_t longest = 0;
+  for (const auto& sr : series) longest = std::max(longest, sr.label.size());
+  const double legend = series.size() > 1 ? std::min(360.0, 6.6 * static_cast<double>(longest) + 46) : 0;
+  const Frame F{x0, x1, y0, y1, 70, o.width - 20.0 - legend, o.title.empty() ? 15.0 : 40.0, o.height - 50.0};
   std::string s = header(o);
   s += "<g stroke=\"#e4e4e4\" stroke-width=\"1\">\n";
   for (double t : yt) s += "<line x1=\"" + num(F.px0) + "\" x2=\"" + num(F.px1) + "\" y1=\"" + num(F.Y(t)) + "\" y2=\"" + num(F.Y(t)) + "\"/>\n";
@@ -144,9 +147,14 @@ std::string heat_map_svg(const HeatMap& m, const ChartOptions& o) {
   std::size_t label = 0;
   for (const auto& r : m.rows) label = std::max(label, r.size());
   for (const auto& c : m.cols) label = std::max(label, c.size());
-  const double lw = std::min(260.0, 7.0 * static_cast<double>(label) + 10);
-  const double top = (o.title.empty() ? 10.0 : 40.0) + lw, left = lw + 10;
-  const double cell = std::max(4.0, std::min((o.width - left - 90) / std::max<std::size_t>(C, 1), (o.height - top - 20) / std::max<std::size_t>(R, 1)));
+  // Labels need cells of 9 px or more; without them the matrix takes the whole chart.
+  const auto fit = [&](double lw) {
+    const double top = (o.title.empty() ? 10.0 : 40.0) + lw, left = lw + 10;
+    return std::max(3.0, std::min((o.width - left - 90) / static_cast<double>(std::max<std::size_t>(C, 1)), (o.height - top - 20) / static_cast<double>(std::max<std::size_t>(R, 1))));
+  };
+  double lw = std::min(260.0, 7.0 * static_cast<double>(label) + 10);
+  if (fit(lw) < 9) lw = 0;
+  const double top = (o.title.empty() ? 10.0 : 40.0) + lw, left = lw + 10, cell = fit(lw);
   double vmax = 0;
   for (double v : m.values) vmax = std::max(vmax, v);
   const auto level = [&](double v) { return vmax <= 0 ? 0.0 : o.log_color ? std::log1p(std::max(0.0, v)) / std::log1p(vmax) : v / vmax; };
@@ -165,7 +173,7 @@ std::string heat_map_svg(const HeatMap& m, const ChartOptions& o) {
   oo.width = std::max(o.width, static_cast<int>(left + cell * static_cast<double>(C) + 100));
   oo.height = std::max(o.height, static_cast<int>(top + cell * static_cast<double>(R) + 20));
   std::string s = header(oo);
-  const bool labels = cell >= 9;
+  const bool labels = lw > 0;
   for (std::size_t r = 0; r < R; ++r) {
     if (labels)
       s += "<text x=\"" + num(left - 4) + "\" y=\"" + num(top + cell * (static_cast<double>(r) + 0.5) + 4) + "\" text-anchor=\"end\" font-size=\"" +
