@@ -10,7 +10,10 @@ trap 'rm -rf "$work"' EXIT
 "$segue" sample "$work/clips" >/dev/null
 "$segue" build "$work/one.db" "$work/clips" --jobs 1 >/dev/null
 "$segue" build "$work/two.db" "$work/clips" --jobs 2 >/dev/null
-"$mpirun" --allow-run-as-root --oversubscribe -np 2 "$segue" build "$work/mpi.db" "$work/clips" --mpi --jobs 1 >"$work/mpi.out"
+# Open MPI's own allocations (its plugins, its op tables) are never freed: under the sanitizer
+# build LeakSanitizer reports them at exit, so leak checking is off for the ranks only.
+export ASAN_OPTIONS="${ASAN_OPTIONS:+$ASAN_OPTIONS:}detect_leaks=0"
+"$mpirun" --allow-run-as-root --oversubscribe -x ASAN_OPTIONS -np 2 "$segue" build "$work/mpi.db" "$work/clips" --mpi --jobs 1 >"$work/mpi.out"
 cat "$work/mpi.out"
 python3 - "$work/one.db" "$work/two.db" "$work/mpi.db" <<'PY'
 import sqlite3, sys
