@@ -37,4 +37,8 @@ $segue plot "$out/motion.db" --kind frames --clip walk --clip run --out "$out/pl
 $segue plot "$out/motion.db" --kind jumps --clip walk --clip walk_turn_left --out "$out/plots/walk_to_turn.svg"
 $segue plot "$out/motion.db" --kind joints --clip walk --joint LeftUpLeg --joint LeftLowLeg --style smooth --out "$out/plots/walk_legs.svg"
 $segue plot "$out/motion.db" --kind matrix --out "$out/plots/clip_matrix.svg"
-echo "== done: $out/samples (BVH), $out/converted (BVH), $out/samples.json, $out/archive/index.html, $out/motion.db, $out/plots/*.svg"
+echo "== new motion from the database: a 30 s random walk"
+mkdir -p "$out/synth"
+$segue synth "$out/motion.db" --out "$out/synth/random_walk.bvh" --seconds 30 --seed 1 --report "$out/synth/random_walk_report.json"
+$segue info "$out/synth/random_walk.bvh" | head -n 5
+echo "== done: $out/samples (BVH), $out/converted (BVH), $out/samples.json, $out/archive/index.html, $out/motion.db, $out/plots/*.svg, $out/synth/"

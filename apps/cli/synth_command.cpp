@@ -1,0 +1,99 @@
+// segue synth: new motion from a motion database.
+#include <cstdio>
+#include <fstream>
+#include <memory>
+#include <nlohmann/json.hpp>
+
+#include "commands.h"
+#include "segue/io/bvh.h"
+#include "segue/io/file.h"
+#include "segue/io/motion.h"
+#include "segue/synth/synthesizer.h"
+
+namespace segue::cli {
+namespace {
+
+struct SynthFlags {
+  std::string db, out, mode = "random", clip, plan, blend = "inertialize", report;
+  int frame = 0;
+  double seconds = 10, half_life = 0.1, threshold = 0;
+  std::uint64_t seed = 1;
+};
+
+int fail(const std::string& m, int code = kBadInput) {
+  std::fprintf(stderr, "segue: %s\n", m.c_str());
+  return code;
+}
+
+int run_synth(const SynthFlags& f) {
+  SynthOptions o;
+  if (f.mode == "random") o.mode = SynthMode::Random;
+  else if (f.mode == "base") o.mode = SynthMode::Base;
+  else if (f.mode == "plan") o.mode = SynthMode::Plan;
+  else return fail("--mode: random, base or plan (path following is not built yet)", kUsage);
+  if (f.blend == "inertialize") {
+    o.join = JoinMethod::Inertialize;
+  } else if (f.blend.rfind("frames:", 0) == 0) {
+    o.join = JoinMethod::InBetween;
+    try {
+      o.in_between = std::stoi(f.blend.substr(7));
+    } catch (const std::exception&) {
+      return fail("--blend frames:N needs a number of frames", kUsage);
+    }
+    if (o.in_between < 0 || o.in_between > 120) return fail("--blend frames:N: N in 0..120", kUsage);
+  } else {
+    return fail("--blend: inertialize or frames:N", kUsage);
+  }
+  o.clip = f.clip;
+  o.start_frame = f.frame;
+  o.seconds = f.seconds;
+  o.seed = f.seed;
+  o.half_life = f.half_life;
+  o.min_probability = f.threshold;
+  if (o.mode == SynthMode::Plan) {
+    if (f.plan.empty()) return fail("--mode plan needs --plan FILE", kUsage);
+    std::ifstream in(f.plan);
+    if (!in) return fail(f.plan + ": cannot read");
+    try {
+      const auto j = nlohmann::json::parse(in);
+      for (const auto& s : j.at("transitions"))
+        o.plan.push_back({s.at("from_clip").get<std::string>(), s.at("from_frame").get<int>(), s.at("to_clip").get<std::string>(), s.at("to_frame").get<int>()});
+    } catch (const nlohmann::json::exception& e) {
+      return fail(f.plan + ": expected {\"transitions\": [{\"from_clip\", \"from_frame\", \"to_clip\", \"to_frame\"}, ...]}: " + e.what());
+    }
+  }
+  auto db = load_database(f.db);
+  if (!db) return fail(db.error().to_string());
+  auto r = synthesize(*db, o);
+  if (!r) return fail(r.error().to_string());
+  if (auto s = save_bvh(bvh_from_motion(db->skeleton, r->clip), f.out); !s) return fail(s.error().to_string());
+  const SynthReport& rep = r->report;
+  std::printf("wrote %s: %d frames (%.1f s), %zu transitions%s; discontinuity max %.2f (1.0 = the capture's 99th percentile), foot skate %.2f cm/frame mean "
+              "(max %.2f) over %d contact foot-frames; %.1f ms\n",
+              f.out.c_str(), r->clip.num_frames(), r->clip.duration(), rep.transitions.size(), rep.cropped ? ", cropped at a dead end" : "", rep.discontinuity_max,
+              rep.foot_skate_mean_cm, rep.foot_skate_max_cm, rep.contact_frames, rep.seconds_taken * 1e3);
+  if (!f.report.empty())
+    if (auto s = write_file_atomic(f.report, report_json(rep, o, r->clip.frame_time()) + "\n"); !s) return fail(s.error().to_string());
+  return kOk;
+}
+}  // namespace
+
+void add_synth_command(CLI::App& app, int& rc) {
+  auto f = std::make_shared<SynthFlags>();
+  auto* c = app.add_subcommand("synth", "Synthesize motion from a motion database: base clip, random walk or a plan of chosen transitions");
+  c->add_option("db", f->db, "Motion database (segue build)")->required()->check(CLI::ExistingFile);
+  c->add_option("--out", f->out, "Output .bvh (on the database's skeleton)")->required();
+  c->add_option("--mode", f->mode, "random, base or plan")->capture_default_str();
+  c->add_option("--clip", f->clip, "Start clip (base: the clip to play)");
+  c->add_option("--frame", f->frame, "Start frame in the clip");
+  c->add_option("--seconds", f->seconds, "Length of the output")->capture_default_str()->check(CLI::PositiveNumber);
+  c->add_option("--seed", f->seed, "Random seed (same database, same seed: same motion)")->capture_default_str();
+  c->add_option("--plan", f->plan, "JSON {\"transitions\": [{\"from_clip\", \"from_frame\", \"to_clip\", \"to_frame\"}, ...]} (options: segue transitions)");
+  c->add_option("--blend", f->blend, "inertialize, or frames:N (the seed's N in-between frames, between different clips)")->capture_default_str();
+  c->add_option("--half-life", f->half_life, "Inertialization half-life in seconds")->capture_default_str()->check(CLI::PositiveNumber);
+  c->add_option("--threshold", f->threshold, "Only transitions with probability at least this (raise the database's)");
+  c->add_option("--report", f->report, "Write the quality report (JSON): transitions, discontinuity, foot skate, time");
+  c->callback([f, &rc] { rc = run_synth(*f); });
+}
+
+}  // namespace segue::cli

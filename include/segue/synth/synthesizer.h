@@ -1,0 +1,82 @@
+#pragma once
+// Synthesis from a motion database (graph/database.h): a stream of frames cut and pasted from
+// its clips along its transitions, each new segment's root aligned to where the motion is
+// (horizontal position and heading carried over, height and tilt kept: the seed's relative
+// coordinate system), joined by inertialization (default) or the seed's in-between frames.
+//
+// Modes: base (play one clip from its first frame), random (a random walk over the transitions,
+// deterministic for a seed), plan (transitions the user picked, in order). A walk never leaves
+// the largest strongly connected component; if it still reaches a dead end it stops there
+// (cropped). The threshold can be raised here without touching the database.
+//
+// Random walks: after a jump at least `min_segment` seconds play; then each frame with options
+// jumps with probability 1 - exp(-frame_time / mean_segment), to an option drawn in proportion
+// to its probability P = exp(-D / sigma) (Lee's per-frame normalization over the options).
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "segue/base/error.h"
+#include "segue/graph/database.h"
+
+namespace segue {
+
+enum class SynthMode { Base, Random, Plan };
+enum class JoinMethod { Inertialize, InBetween };
+
+// One picked transition: leave clip `from_clip` after frame `from_frame`, continue at `to_frame`
+// of `to_clip` (the options at a frame: transitions_at, `segue transitions`).
+struct PlanStep {
+  std::string from_clip;
+  int from_frame = 0;
+  std::string to_clip;
+  int to_frame = 0;
+};
+
+struct SynthOptions {
+  SynthMode mode = SynthMode::Random;
+  std::string clip;              // start clip (random, plan: the first step's clip if empty; base: required)
+  int start_frame = 0;
+  double seconds = 10;           // length of the output (base: at most the clip)
+  std::uint64_t seed = 1;
+  std::vector<PlanStep> plan;
+  JoinMethod join = JoinMethod::Inertialize;
+  double half_life = 0.1;        // seconds: offsets halve in this time
+  int in_between = 8;            // frames of cross-fade (InBetween, only between different clips)
+  double min_probability = 0;    // raise the database's threshold (0: as built)
+  double min_segment = 0.5, mean_segment = 1.0;  // seconds (random walks)
+};
+
+struct UsedTransition {
+  int output_frame = 0;          // first output frame of the new segment
+  std::string from_clip, to_clip;
+  int from_frame = 0, to_frame = 0;
+  double probability = 0;
+  double discontinuity = 0;      // see SynthReport
+};
+
+// Quality of a synthesized motion. discontinuity: per transition, the largest joint angular
+// acceleration change at the join (frames -2..+2 around it) over the 99th percentile of that
+// quantity inside the database's clips (1.0 = no worse than the capture). Foot skate: mean and
+// worst horizontal speed of a foot while the source frame has it in contact, cm per frame.
+struct SynthReport {
+  std::vector<UsedTransition> transitions;
+  double discontinuity_max = 0, discontinuity_p99_capture = 0;
+  double foot_skate_mean_cm = 0, foot_skate_max_cm = 0;
+  int contact_frames = 0;
+  bool cropped = false;          // a dead end ended the motion early
+  double seconds_taken = 0;      // wall time of the synthesis
+};
+
+struct SynthResult {
+  Clip clip;                     // on the database's skeleton
+  std::vector<int> source_row;   // per output frame: the database row it was cut from
+  SynthReport report;
+};
+
+Result<SynthResult> synthesize(const MotionDatabase& db, const SynthOptions& options);
+
+// JSON text of a report (for --report files).
+std::string report_json(const SynthReport& report, const SynthOptions& options, double frame_time);
+
+}  // namespace segue

@@ -1,0 +1,392 @@
+#include "segue/synth/synthesizer.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <nlohmann/json.hpp>
+#include <random>
+
+#include "segue/clip/fk.h"
+#include "segue/graph/features.h"
+
+namespace segue {
+
+namespace {
+
+// A rigid motion of the ground plane: rotate by `yaw` about +Y, then move by (x, z).
+struct Planar {
+  double yaw = 0, x = 0, z = 0;
+};
+Planar compose(const Planar& a, const Planar& b) {  // a after b
+  const double c = std::cos(a.yaw), s = std::sin(a.yaw);
+  return {a.yaw + b.yaw, a.x + c * b.x + s * b.z, a.z - s * b.x + c * b.z};
+}
+Planar inverse(const Planar& a) {
+  const double c = std::cos(-a.yaw), s = std::sin(-a.yaw);
+  return {-a.yaw, -(c * a.x + s * a.z), -(-s * a.x + c * a.z)};
+}
+// Rotation about +Y by yaw maps (x, z) to (x cos + z sin, -x sin + z cos): the convention of
+// quat_from_axis_index(1, yaw) acting on vectors.
+Vec3 apply(const Planar& m, const Vec3& p) {
+  const double c = std::cos(m.yaw), s = std::sin(m.yaw);
+  return {m.x + c * p.x + s * p.z, p.y, m.z - s * p.x + c * p.z};
+}
+
+Vec3 rotvec(Quat q) {  // axis * angle of a unit quaternion, shortest way
+  if (q.w < 0) q = quat_neg(q);
+  const double s = std::sqrt(q.x * q.x + q.y * q.y + q.z * q.z);
+  if (s < 1e-12) return {2 * q.x, 2 * q.y, 2 * q.z};
+  const double angle = 2 * std::atan2(s, q.w);
+  return Vec3{q.x, q.y, q.z} * (angle / s);
+}
+Quat from_rotvec(const Vec3& v) {
+  const double a = length(v);
+  if (a < 1e-12) return quat_normalize(Quat{1, v.x / 2, v.y / 2, v.z / 2});
+  return quat_from_axis_angle(v / a, a);
+}
+
+struct Pose {
+  std::vector<Quat> r;  // local rotations (root: world)
+  Vec3 root;            // root translation
+};
+
+class Source {
+ public:
+  explicit Source(const MotionDatabase& db) : db_(db) {}
+  int clip_of(int row) const { return db_.clip_of(row); }
+  int first(int clip) const { return db_.info.clip_first_row[static_cast<std::size_t>(clip)]; }
+  int frames(int clip) const { return db_.info.clip_frames[static_cast<std::size_t>(clip)]; }
+  bool next_in_clip(int row) const { return row + 1 < db_.info.frames && clip_of(row + 1) == clip_of(row); }
+  const Clip& clip(int row) const { return db_.clips[static_cast<std::size_t>(clip_of(row))]; }
+  int frame(int row) const { return row - first(clip_of(row)); }
+  Planar ground(int row) const {
+    const Clip& c = clip(row);
+    const int f = frame(row);
+    const Vec3 p = c.translation(f, 0);
+    return {heading_of(c.rotation(f, 0)), p.x, p.z};
+  }
+  // Where the root would be one frame after `row`, also past the clip's end (extrapolated).
+  Planar ground_after(int row) const {
+    if (next_in_clip(row)) return ground(row + 1);
+    if (row - 1 >= 0 && clip_of(row - 1) == clip_of(row)) return compose(ground(row), compose(inverse(ground(row - 1)), ground(row)));
+    return ground(row);
+  }
+  Pose pose(int row, const Planar& m) const {
+    const Clip& c = clip(row);
+    const int f = frame(row);
+    Pose p;
+    p.r.assign(c.rotations(f).begin(), c.rotations(f).end());
+    p.r[0] = quat_normalize(quat_from_axis_index(1, m.yaw) * p.r[0]);
+    p.root = apply(m, c.translation(f, 0));
+    return p;
+  }
+  // The pose of `row`'s successor in its clip (held at the clip's last frame).
+  Pose pose_after(int row, const Planar& m) const {
+    if (next_in_clip(row)) return pose(row + 1, m);
+    Pose p = pose(row, m);
+    const Planar g = compose(m, ground_after(row));
+    p.root = Vec3{g.x, p.root.y, g.z};
+    return p;
+  }
+
+ private:
+  const MotionDatabase& db_;
+};
+
+// Critically damped decay of an offset x0 with velocity v0 (Holden's inertialization).
+Vec3 decay(const Vec3& x0, const Vec3& v0, double y, double t) { return (x0 + (v0 + x0 * y) * t) * std::exp(-y * t); }
+
+double percentile(std::vector<double> v, double q) {
+  if (v.empty()) return 0;
+  const auto k = static_cast<std::ptrdiff_t>(std::clamp(q, 0.0, 1.0) * static_cast<double>(v.size() - 1));
+  std::nth_element(v.begin(), v.begin() + k, v.end());
+  return v[static_cast<std::size_t>(k)];
+}
+
+// Per frame f (1..n-2) the largest over joints of |w(f+1) - w(f)| / dt, w the angular velocity
+// (rad/s) of each joint's local rotation (the root's world rotation).
+std::vector<double> max_angular_acceleration(const Clip& c) {
+  const int n = c.num_frames(), J = c.num_joints();
+  const double dt = c.frame_time();
+  std::vector<double> out(static_cast<std::size_t>(std::max(0, n)), 0.0);
+  if (n < 3) return out;
+  std::vector<Vec3> w(static_cast<std::size_t>(J));
+  for (int f = 0; f + 2 < n; ++f)
+    for (int j = 0; j < J; ++j) {
+      const Vec3 a = rotvec(quat_inv_mul(c.rotation(f, j), c.rotation(f + 1, j))) / dt;
+      const Vec3 b = rotvec(quat_inv_mul(c.rotation(f + 1, j), c.rotation(f + 2, j))) / dt;
+      out[static_cast<std::size_t>(f + 1)] = std::max(out[static_cast<std::size_t>(f + 1)], length(b - a) / dt);
+    }
+  return out;
+}
+}  // namespace
+
+Result<SynthResult> synthesize(const MotionDatabase& db, const SynthOptions& o) {
+  const auto t_start = std::chrono::steady_clock::now();
+  if (db.clips.empty()) return Error("synthesis: the database holds no clips");
+  const Source src(db);
+  const auto clip_index = [&](const std::string& name) -> int {
+    const auto it = std::find(db.info.clips.begin(), db.info.clips.end(), name);
+    return it == db.info.clips.end() ? -1 : static_cast<int>(it - db.info.clips.begin());
+  };
+  const double dt = db.clips.front().frame_time();
+  const int target = std::max(1, static_cast<int>(std::lround(o.seconds / dt)));
+  const int J = db.skeleton.num_joints();
+  const bool have_components = !db.component.empty();
+  const auto in_scc = [&](int row) { return !have_components || db.component[static_cast<std::size_t>(row)] == 0; };
+  // Options leaving a row, above the threshold, staying in the largest component.
+  const auto options = [&](int row) {
+    std::vector<const Transition*> out;
+    auto it = std::lower_bound(db.transitions.begin(), db.transitions.end(), row, [](const Transition& t, int r) { return t.from < r; });
+    for (; it != db.transitions.end() && it->from == row; ++it)
+      if (static_cast<double>(it->probability) >= o.min_probability && in_scc(it->to)) out.push_back(&*it);
+    return out;
+  };
+  const auto find_transition = [&](int from, int to) -> const Transition* {
+    auto it = std::lower_bound(db.transitions.begin(), db.transitions.end(), std::make_pair(from, to),
+                               [](const Transition& t, const std::pair<int, int>& k) { return t.from != k.first ? t.from < k.first : t.to < k.second; });
+    return it != db.transitions.end() && it->from == from && it->to == to ? &*it : nullptr;
+  };
+
+  // 1. The start.
+  std::string start_clip = o.clip;
+  if (start_clip.empty() && o.mode == SynthMode::Plan && !o.plan.empty()) start_clip = o.plan.front().from_clip;
+  int start = -1;
+  if (!start_clip.empty()) {
+    const int c = clip_index(start_clip);
+    if (c < 0) return Error("synthesis: no clip named '" + start_clip + "' in the database");
+    if (o.start_frame < 0 || o.start_frame >= src.frames(c))
+      return Error("synthesis: clip '" + start_clip + "' has frames 0.." + std::to_string(src.frames(c) - 1) + ", not " + std::to_string(o.start_frame));
+    start = src.first(c) + o.start_frame;
+  } else if (o.mode == SynthMode::Base) {
+    return Error("synthesis: the base motion needs a clip (--clip)");
+  } else {
+    for (int r = 0; r < db.info.frames && start < 0; ++r)
+      if (in_scc(r)) start = r;
+    if (start < 0) start = 0;
+  }
+
+  // 2. Which row each output frame plays.
+  SynthResult out;
+  SynthReport& rep = out.report;
+  std::vector<int>& rows = out.source_row;
+  std::vector<int> plan_rows_from, plan_rows_to;
+  std::vector<double> plan_p;
+  if (o.mode == SynthMode::Plan) {
+    int at = start;
+    for (std::size_t k = 0; k < o.plan.size(); ++k) {
+      const PlanStep& s = o.plan[k];
+      const int a = clip_index(s.from_clip), b = clip_index(s.to_clip);
+      const std::string what = "plan step " + std::to_string(k + 1) + " (" + s.from_clip + " frame " + std::to_string(s.from_frame) + " -> " + s.to_clip + " frame " +
+                               std::to_string(s.to_frame) + ")";
+      if (a < 0 || b < 0) return Error("synthesis: " + what + ": no clip named '" + (a < 0 ? s.from_clip : s.to_clip) + "'");
+      if (s.from_frame < 0 || s.from_frame >= src.frames(a) || s.to_frame < 0 || s.to_frame >= src.frames(b)) return Error("synthesis: " + what + ": frame out of range");
+      const int from = src.first(a) + s.from_frame, to = src.first(b) + s.to_frame;
+      if (src.clip_of(at) != a || from < at)
+        return Error("synthesis: " + what + ": not reachable by playing on from " + db.info.clips[static_cast<std::size_t>(src.clip_of(at))] + " frame " +
+                     std::to_string(src.frame(at)));
+      const Transition* tr = find_transition(from, to);
+      if (!tr || static_cast<double>(tr->probability) < o.min_probability) {
+        std::string opts;
+        int shown = 0;
+        for (const Transition* t : options(from)) {
+          if (shown++ == 5) break;
+          opts += (opts.empty() ? "" : ", ") + db.info.clips[static_cast<std::size_t>(src.clip_of(t->to))] + " " + std::to_string(src.frame(t->to));
+        }
+        return Error("synthesis: " + what + ": the database has no such transition" + (opts.empty() ? std::string(" (that frame has none)") : " (that frame offers: " + opts + ")"));
+      }
+      plan_rows_from.push_back(from);
+      plan_rows_to.push_back(to);
+      plan_p.push_back(static_cast<double>(tr->probability));
+      at = to;
+    }
+  }
+  std::mt19937_64 rng(o.seed);
+  const auto uniform = [&rng] { return static_cast<double>(rng() >> 11) * 0x1.0p-53; };
+  const int min_play = std::max(1, static_cast<int>(std::lround(o.min_segment / dt)));
+  const double p_jump = 1 - std::exp(-dt / std::max(1e-6, o.mean_segment));
+  std::size_t next_step = 0;
+  int since = 0;
+  rows.push_back(start);
+  while (static_cast<int>(rows.size()) < target) {
+    const int r = rows.back();
+    const bool can_play_on = src.next_in_clip(r) && (o.mode != SynthMode::Random || in_scc(r + 1) || !in_scc(r));
+    int jump = -1;
+    float jump_p = 0;
+    if (o.mode == SynthMode::Plan) {
+      if (next_step < plan_rows_from.size() && r == plan_rows_from[next_step]) {
+        jump = plan_rows_to[next_step];
+        jump_p = static_cast<float>(plan_p[next_step]);
+        ++next_step;
+      } else if (!can_play_on) {
+        break;  // the plan is done and its last clip ended
+      }
+    } else if (o.mode == SynthMode::Random) {
+      const auto opts = options(r);
+      const bool want = !can_play_on || (since >= min_play && !opts.empty() && uniform() < p_jump);
+      if (want) {
+        if (opts.empty()) {
+          rep.cropped = true;  // a dead end: stop here
+          break;
+        }
+        double total = 0;
+        for (const Transition* t : opts) total += static_cast<double>(t->probability);
+        double u = uniform() * total;
+        const Transition* pick = opts.back();
+        for (const Transition* t : opts)
+          if ((u -= static_cast<double>(t->probability)) <= 0) {
+            pick = t;
+            break;
+          }
+        jump = pick->to;
+        jump_p = pick->probability;
+      }
+    } else if (!can_play_on) {
+      break;  // base motion: the clip ended
+    }
+    if (jump >= 0) {
+      rep.transitions.push_back({static_cast<int>(rows.size()), db.info.clips[static_cast<std::size_t>(src.clip_of(r))],
+                                 db.info.clips[static_cast<std::size_t>(src.clip_of(jump))], src.frame(r), src.frame(jump), jump_p, 0});
+      rows.push_back(jump);
+      since = 0;
+    } else {
+      rows.push_back(r + 1);
+      ++since;
+    }
+  }
+
+  // 3. Frames: aligned segments joined.
+  const int n = static_cast<int>(rows.size());
+  out.clip = Clip(J, n, dt);
+  // The output starts above the origin, at the first frame's own heading.
+  Planar m{0, -src.ground(rows[0]).x, -src.ground(rows[0]).z};
+  const double y = 2 * std::log(2.0) / std::max(1e-3, o.half_life);
+  std::vector<Vec3> off_x(static_cast<std::size_t>(J)), off_v(static_cast<std::size_t>(J));
+  Vec3 root_x{}, root_v{};
+  double tau = 0;
+  // In-between frames: the old segment's continuation, cross-faded over the first frames of a new one.
+  int fade_left = 0, fade_row = -1;
+  Planar fade_m;
+  Pose prev;
+  for (int k = 0; k < n; ++k) {
+    const int r = rows[static_cast<std::size_t>(k)];
+    const bool jumped = k > 0 && r != rows[static_cast<std::size_t>(k - 1)] + 1;
+    if (jumped) {
+      const int i = rows[static_cast<std::size_t>(k - 1)];
+      const Planar m_old = m;
+      m = compose(compose(m_old, src.ground_after(i)), inverse(src.ground(r)));
+      if (o.join == JoinMethod::Inertialize) {
+        // The source's next frame with the current offsets, against the target's.
+        Pose s = src.pose_after(i, m_old);
+        for (int j = 0; j < J; ++j) s.r[static_cast<std::size_t>(j)] = quat_normalize(from_rotvec(decay(off_x[static_cast<std::size_t>(j)], off_v[static_cast<std::size_t>(j)], y, tau + dt)) * s.r[static_cast<std::size_t>(j)]);
+        s.root = s.root + decay(root_x, root_v, y, tau + dt);
+        const Pose t0 = src.pose(r, m);
+        const Pose t1 = src.next_in_clip(r) ? src.pose(r + 1, m) : t0;
+        for (int j = 0; j < J; ++j) {
+          const auto uj = static_cast<std::size_t>(j);
+          off_x[uj] = rotvec(s.r[uj] * quat_conj(t0.r[uj]));
+          const Vec3 vs = rotvec(s.r[uj] * quat_conj(prev.r[uj])) / dt, vt = rotvec(t1.r[uj] * quat_conj(t0.r[uj])) / dt;
+          off_v[uj] = vs - vt;
+        }
+        root_x = s.root - t0.root;
+        root_v = (s.root - prev.root) / dt - (t1.root - t0.root) / dt;
+        tau = 0;
+      } else if (src.clip_of(i) != src.clip_of(r) && o.in_between > 0) {
+        fade_left = o.in_between;
+        fade_row = i;
+        fade_m = m_old;
+      }
+    } else if (k > 0) {
+      tau += dt;
+    }
+    Pose p = src.pose(r, m);
+    if (o.join == JoinMethod::Inertialize && k > 0) {
+      for (int j = 0; j < J; ++j) {
+        const auto uj = static_cast<std::size_t>(j);
+        p.r[uj] = quat_normalize(from_rotvec(decay(off_x[uj], off_v[uj], y, tau)) * p.r[uj]);
+      }
+      p.root = p.root + decay(root_x, root_v, y, tau);
+    } else if (fade_left > 0) {
+      // The old segment's continuation (held at its clip's end), blended toward the new one.
+      const int step = o.in_between - fade_left + 1;
+      int cont = fade_row;
+      for (int s = 0; s < step && src.next_in_clip(cont); ++s) ++cont;
+      const Pose a = src.pose(cont, fade_m);
+      const double w = static_cast<double>(step) / (o.in_between + 1);
+      for (int j = 0; j < J; ++j) p.r[static_cast<std::size_t>(j)] = quat_slerp(a.r[static_cast<std::size_t>(j)], p.r[static_cast<std::size_t>(j)], w);
+      p.root = a.root * (1 - w) + p.root * w;
+      --fade_left;
+    }
+    const Clip& c = src.clip(r);
+    for (int j = 0; j < J; ++j) {
+      out.clip.rotation(k, j) = p.r[static_cast<std::size_t>(j)];
+      out.clip.translation(k, j) = j == 0 ? p.root : c.translation(src.frame(r), j);
+    }
+    prev = std::move(p);
+  }
+
+  // 4. Quality.
+  {
+    std::vector<double> capture;
+    for (const Clip& c : db.clips) {
+      const auto a = max_angular_acceleration(c);
+      for (std::size_t f = 1; f + 1 < a.size(); ++f) capture.push_back(a[f]);
+    }
+    rep.discontinuity_p99_capture = percentile(capture, 0.99);
+    const auto a = max_angular_acceleration(out.clip);
+    for (UsedTransition& t : rep.transitions) {
+      double worst = 0;
+      for (int f = std::max(1, t.output_frame - 2); f <= std::min(n - 2, t.output_frame + 2); ++f) worst = std::max(worst, a[static_cast<std::size_t>(f)]);
+      t.discontinuity = rep.discontinuity_p99_capture > 0 ? worst / rep.discontinuity_p99_capture : 0;
+      rep.discontinuity_max = std::max(rep.discontinuity_max, t.discontinuity);
+    }
+    const int lf = db.skeleton.find("LeftFoot"), rf = db.skeleton.find("RightFoot");
+    if (lf >= 0 && rf >= 0 && !db.contacts.empty()) {
+      const auto b = motion_bounds(db.skeleton, Clip(J, 0, dt));
+      const double cm = b.max.y > b.min.y ? 170.0 / (b.max.y - b.min.y) : 1.0;  // cm per length unit
+      std::vector<Vec3> prev_p;
+      double sum = 0;
+      for (int k = 0; k < n; ++k) {
+        const auto p = fk_positions(db.skeleton, out.clip, k);
+        if (k > 0) {
+          const auto now = db.contacts[static_cast<std::size_t>(rows[static_cast<std::size_t>(k)])], before = db.contacts[static_cast<std::size_t>(rows[static_cast<std::size_t>(k - 1)])];
+          const int feet[2] = {lf, rf};
+          for (int s = 0; s < 2; ++s)
+            if (((now >> s) & 1) && ((before >> s) & 1)) {
+              const Vec3 d = p[static_cast<std::size_t>(feet[s])] - prev_p[static_cast<std::size_t>(feet[s])];
+              const double v = std::sqrt(d.x * d.x + d.z * d.z) * cm;
+              sum += v;
+              rep.foot_skate_max_cm = std::max(rep.foot_skate_max_cm, v);
+              ++rep.contact_frames;
+            }
+        }
+        prev_p = p;
+      }
+      rep.foot_skate_mean_cm = rep.contact_frames ? sum / rep.contact_frames : 0;
+    }
+  }
+  rep.seconds_taken = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
+  return out;
+}
+
+std::string report_json(const SynthReport& r, const SynthOptions& o, double frame_time) {
+  nlohmann::json t = nlohmann::json::array();
+  for (const auto& x : r.transitions)
+    t.push_back({{"output_frame", x.output_frame}, {"time", x.output_frame * frame_time}, {"from_clip", x.from_clip}, {"from_frame", x.from_frame}, {"to_clip", x.to_clip},
+                 {"to_frame", x.to_frame}, {"probability", x.probability}, {"discontinuity", x.discontinuity}});
+  const nlohmann::json j = {{"mode", o.mode == SynthMode::Base ? "base" : o.mode == SynthMode::Random ? "random" : "plan"},
+                            {"seed", o.seed},
+                            {"join", o.join == JoinMethod::Inertialize ? "inertialize" : "frames:" + std::to_string(o.in_between)},
+                            {"transitions", t},
+                            {"discontinuity_max", r.discontinuity_max},
+                            {"capture_p99_angular_acceleration", r.discontinuity_p99_capture},
+                            {"foot_skate_mean_cm_per_frame", r.foot_skate_mean_cm},
+                            {"foot_skate_max_cm_per_frame", r.foot_skate_max_cm},
+                            {"contact_foot_frames", r.contact_frames},
+                            {"cropped_at_dead_end", r.cropped},
+                            {"seconds_taken", r.seconds_taken}};
+  return j.dump(2);
+}
+
+}  // namespace segue

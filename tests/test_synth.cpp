@@ -1,0 +1,186 @@
+// Synthesis: deterministic walks, aligned roots, plans checked against the database, joins.
+#include "segue/synth/synthesizer.h"
+
+#include <filesystem>
+
+#include "segue/io/bvh.h"
+#include "segue/io/motion.h"
+#include "segue/sample/locomotion.h"
+#include "test_util.h"
+
+using namespace segue;
+namespace fs = std::filesystem;
+
+namespace {
+const MotionDatabase& sample_db() {
+  static const MotionDatabase db = [] {
+    const std::string dir = ::testing::TempDir() + "/segue_synth_samples";
+    fs::remove_all(dir);
+    fs::create_directories(dir);
+    const Skeleton s = sample_humanoid();
+    for (const auto& spec : builtin_sample_specs())
+      if (!save_bvh(bvh_from_motion(s, generate_locomotion(s, spec, 30)), dir + "/" + spec.name + ".bvh").ok()) std::abort();
+    const std::string path = dir + "/db.sqlite";
+    if (!build_database(path, {dir}).ok()) std::abort();
+    return std::move(load_database(path)).value();
+  }();
+  return db;
+}
+
+double max_root_step(const Clip& c) {
+  double m = 0;
+  for (int f = 1; f < c.num_frames(); ++f) {
+    const Vec3 d = c.translation(f, 0) - c.translation(f - 1, 0);
+    m = std::max(m, std::sqrt(d.x * d.x + d.z * d.z));
+  }
+  return m;
+}
+}  // namespace
+
+TEST(Synth, RandomWalksAreDeterministicAndStayOnTheGround) {
+  const MotionDatabase& db = sample_db();
+  SynthOptions o;
+  o.seconds = 40;
+  o.seed = 7;
+  auto a = synthesize(db, o), b = synthesize(db, o);
+  ASSERT_TRUE(a.ok()) << a.error().to_string();
+  ASSERT_TRUE(b.ok());
+  EXPECT_EQ(a->clip.num_frames(), 1200);
+  EXPECT_EQ(a->source_row, b->source_row);
+  for (int f = 0; f < a->clip.num_frames(); f += 17)
+    for (int j = 0; j < a->clip.num_joints(); ++j) {
+      EXPECT_EQ(a->clip.rotation(f, j).w, b->clip.rotation(f, j).w);
+      EXPECT_EQ(a->clip.translation(f, j).x, b->clip.translation(f, j).x);
+    }
+  EXPECT_GT(a->report.transitions.size(), 10u);
+  o.seed = 8;
+  auto c = synthesize(db, o);
+  ASSERT_TRUE(c.ok());
+  EXPECT_NE(a->source_row, c->source_row);
+  // The root never jumps: no step between frames beyond what the captured clips do (plus the
+  // inertialization's settling).
+  double clips_step = 0;
+  for (const Clip& k : db.clips) clips_step = std::max(clips_step, max_root_step(k));
+  EXPECT_LE(max_root_step(a->clip), 1.5 * clips_step);
+  // Every jump is a database transition into the largest component.
+  for (std::size_t k = 1; k < a->source_row.size(); ++k) {
+    const int from = a->source_row[k - 1], to = a->source_row[k];
+    if (to == from + 1) continue;
+    const bool found = std::any_of(db.transitions.begin(), db.transitions.end(), [&](const Transition& t) { return t.from == from && t.to == to; });
+    EXPECT_TRUE(found) << from << " -> " << to;
+    EXPECT_EQ(db.component[static_cast<std::size_t>(to)], 0);
+  }
+  std::printf("40 s random walk: %zu transitions, discontinuity max %.2f, foot skate %.2f cm/frame\n", a->report.transitions.size(), a->report.discontinuity_max,
+              a->report.foot_skate_mean_cm);
+}
+
+TEST(Synth, InertializationSmoothsTheJoins) {
+  const MotionDatabase& db = sample_db();
+  SynthOptions o;
+  o.seconds = 60;
+  o.seed = 3;
+  auto inert = synthesize(db, o);
+  o.join = JoinMethod::InBetween;
+  o.in_between = 0;  // hard cuts
+  auto cut = synthesize(db, o);
+  o.in_between = 8;
+  auto fade = synthesize(db, o);
+  ASSERT_TRUE(inert.ok() && cut.ok() && fade.ok());
+  ASSERT_EQ(inert->source_row, cut->source_row);  // the same walk, joined three ways
+  double si = 0, sc = 0, sf = 0;
+  for (std::size_t k = 0; k < inert->report.transitions.size(); ++k) {
+    si += inert->report.transitions[k].discontinuity;
+    sc += cut->report.transitions[k].discontinuity;
+    sf += fade->report.transitions[k].discontinuity;
+  }
+  EXPECT_LT(si, sc);
+  std::printf("sample walk, mean discontinuity at %zu joins: hard cut %.2f, 8 in-between frames %.2f, inertialization %.2f\n", inert->report.transitions.size(),
+              sc / static_cast<double>(inert->report.transitions.size()), sf / static_cast<double>(inert->report.transitions.size()),
+              si / static_cast<double>(inert->report.transitions.size()));
+}
+
+TEST(Synth, BaseMotionPlaysTheClip) {
+  const MotionDatabase& db = sample_db();
+  SynthOptions o;
+  o.mode = SynthMode::Base;
+  o.clip = "run";
+  o.seconds = 100;
+  auto r = synthesize(db, o);
+  ASSERT_TRUE(r.ok()) << r.error().to_string();
+  const Clip& run = db.clips[static_cast<std::size_t>(std::find(db.info.clips.begin(), db.info.clips.end(), "run") - db.info.clips.begin())];
+  ASSERT_EQ(r->clip.num_frames(), run.num_frames());
+  for (int f = 0; f < run.num_frames(); f += 9) {
+    for (int j = 1; j < run.num_joints(); ++j) EXPECT_NEAR(quat_dot(r->clip.rotation(f, j), run.rotation(f, j)), 1.0, 1e-12);
+    EXPECT_NEAR(r->clip.translation(f, 0).y, run.translation(f, 0).y, 1e-9);  // height kept
+  }
+  EXPECT_TRUE(r->report.transitions.empty());
+  o.clip = "moonwalk";
+  EXPECT_FALSE(synthesize(db, o).ok());
+  o.clip.clear();
+  EXPECT_FALSE(synthesize(db, o).ok());
+}
+
+TEST(Synth, PlansFollowChosenTransitionsAndRefuseOthers) {
+  const MotionDatabase& db = sample_db();
+  // Choose, at the first walk frame with options, its best option; then from there the next.
+  const int walk = static_cast<int>(std::find(db.info.clips.begin(), db.info.clips.end(), "walk") - db.info.clips.begin());
+  const int first = db.info.clip_first_row[static_cast<std::size_t>(walk)];
+  const Transition* pick = nullptr;
+  for (const Transition& t : db.transitions)
+    if (t.from >= first + 20 && db.clip_of(t.from) == walk) {
+      pick = &t;
+      break;
+    }
+  ASSERT_NE(pick, nullptr);
+  const int to_clip = db.clip_of(pick->to);
+  SynthOptions o;
+  o.mode = SynthMode::Plan;
+  o.seconds = 20;
+  o.plan = {{"walk", pick->from - first, db.info.clips[static_cast<std::size_t>(to_clip)], pick->to - db.info.clip_first_row[static_cast<std::size_t>(to_clip)]}};
+  auto r = synthesize(db, o);
+  ASSERT_TRUE(r.ok()) << r.error().to_string();
+  ASSERT_EQ(r->report.transitions.size(), 1u);
+  EXPECT_EQ(r->report.transitions[0].from_frame, pick->from - first);
+  EXPECT_EQ(r->report.transitions[0].output_frame, pick->from - first + 1);
+  // A transition the database does not have: refused, naming the options there.
+  o.plan[0].to_frame = (o.plan[0].to_frame + 1) % db.info.clip_frames[static_cast<std::size_t>(to_clip)];
+  auto bad = synthesize(db, o);
+  ASSERT_FALSE(bad.ok());
+  EXPECT_NE(bad.error().message.find("no such transition"), std::string::npos) << bad.error().message;
+  EXPECT_NE(bad.error().message.find("plan step 1"), std::string::npos);
+  // A step that playing on cannot reach (an earlier frame than the start).
+  o.plan[0].to_frame = pick->to - db.info.clip_first_row[static_cast<std::size_t>(to_clip)];
+  o.start_frame = pick->from - first + 1;
+  auto late = synthesize(db, o);
+  ASSERT_FALSE(late.ok());
+  EXPECT_NE(late.error().message.find("not reachable"), std::string::npos) << late.error().message;
+}
+
+// The shared Bandai Namco locomotion: a 60 s random walk, its joins and its feet.
+TEST(Synth, BandaiRandomWalkQuality) {
+  const std::string root = test::shared_data();
+  if (root.empty()) GTEST_SKIP() << "shared data absent";
+  std::vector<std::string> files;
+  for (const auto& e : fs::directory_iterator(root + "/bandai-namco"))
+    if (e.path().filename().string().rfind("dataset-2_", 0) == 0) files.push_back(e.path().string());
+  std::sort(files.begin(), files.end());
+  const std::string path = ::testing::TempDir() + "/segue_synth_bandai.sqlite";
+  ASSERT_TRUE(build_database(path, files).ok());
+  auto db = load_database(path);
+  ASSERT_TRUE(db.ok());
+  double worst = 0, skate = 0;
+  for (std::uint64_t seed = 1; seed <= 5; ++seed) {
+    SynthOptions o;
+    o.seconds = 60;
+    o.seed = seed;
+    auto r = synthesize(*db, o);
+    ASSERT_TRUE(r.ok()) << r.error().to_string();
+    EXPECT_EQ(r->clip.num_frames(), 1800);
+    worst = std::max(worst, r->report.discontinuity_max);
+    skate = std::max(skate, r->report.foot_skate_mean_cm);
+    std::printf("bandai 60 s walk, seed %d: %zu transitions, discontinuity max %.2f, foot skate %.2f cm/frame (max %.2f), %.1f ms\n", static_cast<int>(seed),
+                r->report.transitions.size(), r->report.discontinuity_max, r->report.foot_skate_mean_cm, r->report.foot_skate_max_cm, r->report.seconds_taken * 1e3);
+  }
+  EXPECT_LT(skate, 0.5);
+  EXPECT_LT(worst, 3.0);  // the target is 1.0 (with foot locking and tuned joins, not built yet)
+}
