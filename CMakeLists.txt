@@ -47,9 +47,11 @@ segue_library(segue_archive SOURCES src/archive/catalog.cpp DEPS segue_retarget 
 segue_library(segue_plot SOURCES src/plot/svg_chart.cpp DEPS)
 segue_library(segue_database SOURCES src/graph/database.cpp src/graph/plots.cpp DEPS segue_graph segue_retarget SQLite::SQLite3 nlohmann_json::nlohmann_json)
 segue_library(segue_sample SOURCES src/sample/locomotion.cpp DEPS segue_io)
+find_package(TinyGLTF REQUIRED)
+segue_library(segue_gltf SOURCES src/io/gltf.cpp DEPS segue_io TinyGLTF::TinyGLTF nlohmann_json::nlohmann_json)
 segue_library(segue_synth SOURCES src/synth/synthesizer.cpp DEPS segue_database nlohmann_json::nlohmann_json)
 add_library(segue::segue INTERFACE IMPORTED)
-set_property(TARGET segue::segue PROPERTY INTERFACE_LINK_LIBRARIES segue_sample segue_retarget segue_archive segue_graph segue_database segue_plot segue_synth)
+set_property(TARGET segue::segue PROPERTY INTERFACE_LINK_LIBRARIES segue_sample segue_retarget segue_archive segue_graph segue_database segue_plot segue_synth segue_gltf)
 
 # ---- apps ------------------------------------------------------------------------------------------
 add_executable(segue apps/cli/main.cpp apps/cli/progress.cpp apps/cli/db_commands.cpp apps/cli/plot_command.cpp apps/cli/synth_command.cpp apps/cli/mpi_scan.cpp)

@@ -4,7 +4,7 @@ add_executable(segue_tests
   test_euler.cpp test_quat.cpp test_skeleton.cpp test_fk.cpp test_bvh_reader.cpp test_bvh_writer.cpp
   test_bvh_errors.cpp test_motion.cpp test_asf_amc.cpp test_sample.cpp test_shared_data.cpp test_cli.cpp
   test_retarget.cpp test_retarget_fidelity.cpp test_archive.cpp test_graph_distance.cpp test_graph_transitions.cpp test_graph_database.cpp
-  test_synth.cpp)
+  test_synth.cpp test_gltf.cpp)
 target_link_libraries(segue_tests PRIVATE segue::segue GTest::gtest_main nlohmann_json::nlohmann_json)
 target_compile_definitions(segue_tests PRIVATE
   SEGUE_FIXTURES="${CMAKE_CURRENT_SOURCE_DIR}/fixtures"
@@ -38,4 +38,11 @@ find_package(Python3 COMPONENTS Interpreter)
 if(MPI_CXX_FOUND AND SEGUE_MPIRUN AND Python3_FOUND)
   add_test(NAME MpiBuild.SameDatabaseAsOneProcess COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/mpi_build.sh $<TARGET_FILE:segue> ${SEGUE_MPIRUN})
   set_tests_properties(MpiBuild.SameDatabaseAsOneProcess PROPERTIES TIMEOUT 300)
+endif()
+
+# A .glb opens in Blender with the right bones and frame range.
+find_program(SEGUE_BLENDER blender)
+if(SEGUE_BLENDER)
+  add_test(NAME Gltf.OpensInBlender COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/glb_blender.sh $<TARGET_FILE:segue> ${SEGUE_BLENDER})
+  set_tests_properties(Gltf.OpensInBlender PROPERTIES TIMEOUT 300)
 endif()

@@ -10,5 +10,6 @@ enum Exit { kOk = 0, kUsage = 1, kBadInput = 2, kInternal = 3 };
 void add_database_commands(CLI::App& app, int& rc);  // build, add, prune, graph, transitions
 void add_plot_command(CLI::App& app, int& rc);       // plot
 void add_synth_command(CLI::App& app, int& rc);      // synth
+void add_export_command(CLI::App& app, int& rc);     // export
 
 }  // namespace segue::cli

@@ -466,6 +466,7 @@ int main(int argc, char** argv) {
     cli::add_database_commands(app, rc);
     cli::add_plot_command(app, rc);
     cli::add_synth_command(app, rc);
+    cli::add_export_command(app, rc);
 
     try {
       app.parse(argc, argv);

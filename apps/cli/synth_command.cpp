@@ -7,6 +7,8 @@
 #include "commands.h"
 #include "segue/io/bvh.h"
 #include "segue/io/file.h"
+#include "segue/io/gltf.h"
+#include "segue/io/load.h"
 #include "segue/io/motion.h"
 #include "segue/synth/synthesizer.h"
 
@@ -66,7 +68,8 @@ int run_synth(const SynthFlags& f) {
   if (!db) return fail(db.error().to_string());
   auto r = synthesize(*db, o);
   if (!r) return fail(r.error().to_string());
-  if (auto s = save_bvh(bvh_from_motion(db->skeleton, r->clip), f.out); !s) return fail(s.error().to_string());
+  const bool glb = f.out.size() > 4 && f.out.compare(f.out.size() - 4, 4, ".glb") == 0;
+  if (auto s = glb ? save_glb(db->skeleton, r->clip, f.out) : save_bvh(bvh_from_motion(db->skeleton, r->clip), f.out); !s) return fail(s.error().to_string());
   const SynthReport& rep = r->report;
   std::printf("wrote %s: %d frames (%.1f s), %zu transitions%s; discontinuity max %.2f (1.0 = the capture's 99th percentile), foot skate %.2f cm/frame mean "
               "(max %.2f) over %d contact foot-frames; %.1f ms\n",
@@ -78,11 +81,38 @@ int run_synth(const SynthFlags& f) {
 }
 }  // namespace
 
+void add_export_command(CLI::App& app, int& rc) {
+  struct Flags {
+    std::string in, to;
+  };
+  auto f = std::make_shared<Flags>();
+  auto* c = app.add_subcommand("export", "Export a motion (.bvh, .amc) as glTF 2.0 binary (.glb: skeleton, skin, animation)");
+  c->add_option("in", f->in, "Motion file")->required()->check(CLI::ExistingFile);
+  c->add_option("--to", f->to, "Output .glb")->required();
+  c->callback([f, &rc] {
+    if (f->to.size() < 4 || f->to.compare(f->to.size() - 4, 4, ".glb") != 0) {
+      rc = fail("--to: a .glb file (.blend export is not built yet)", kUsage);
+      return;
+    }
+    auto m = load_motion(f->in);
+    if (!m) {
+      rc = fail(m.error().to_string());
+      return;
+    }
+    if (auto s = save_glb(m->motion.skeleton, m->motion.clip, f->to); !s) {
+      rc = fail(s.error().to_string());
+      return;
+    }
+    std::printf("wrote %s (%d joints, %d frames)\n", f->to.c_str(), m->motion.skeleton.num_joints(), m->motion.clip.num_frames());
+    rc = kOk;
+  });
+}
+
 void add_synth_command(CLI::App& app, int& rc) {
   auto f = std::make_shared<SynthFlags>();
   auto* c = app.add_subcommand("synth", "Synthesize motion from a motion database: base clip, random walk or a plan of chosen transitions");
   c->add_option("db", f->db, "Motion database (segue build)")->required()->check(CLI::ExistingFile);
-  c->add_option("--out", f->out, "Output .bvh (on the database's skeleton)")->required();
+  c->add_option("--out", f->out, "Output .bvh or .glb (on the database's skeleton)")->required();
   c->add_option("--mode", f->mode, "random, base or plan")->capture_default_str();
   c->add_option("--clip", f->clip, "Start clip (base: the clip to play)");
   c->add_option("--frame", f->frame, "Start frame in the clip");
