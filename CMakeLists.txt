@@ -34,7 +34,7 @@ endfunction()
 
 segue_library(segue_math SOURCES src/base/error.cpp src/base/big_buffer.cpp src/math/quat.cpp src/math/euler.cpp)
 segue_library(segue_anim SOURCES src/skeleton/channels.cpp src/skeleton/skeleton.cpp src/clip/clip.cpp
-                                 src/clip/fk.cpp src/clip/edit.cpp DEPS segue_math)
+                                 src/clip/fk.cpp src/clip/edit.cpp src/clip/ik.cpp DEPS segue_math)
 segue_library(segue_io SOURCES src/io/file.cpp src/io/bvh_reader.cpp src/io/bvh_writer.cpp src/io/motion_bvh.cpp
                                src/io/asf_amc.cpp src/io/motion_asf.cpp src/io/load.cpp DEPS segue_anim Threads::Threads)
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)

@@ -99,6 +99,21 @@ TEST(Synth, InertializationSmoothsTheJoins) {
               si / static_cast<double>(inert->report.transitions.size()));
 }
 
+TEST(Synth, FootLockingHoldsPlantedFeet) {
+  const MotionDatabase& db = sample_db();
+  SynthOptions o;
+  o.seconds = 30;
+  o.seed = 5;
+  auto free = synthesize(db, o);
+  o.lock_feet = true;
+  auto held = synthesize(db, o);
+  ASSERT_TRUE(free.ok() && held.ok());
+  EXPECT_EQ(free->source_row, held->source_row);
+  EXPECT_GT(held->report.contact_frames, 100);
+  EXPECT_LT(held->report.foot_skate_mean_cm, 0.25 * free->report.foot_skate_mean_cm + 1e-9);
+  std::printf("sample walk foot skate: %.3f cm/frame free, %.3f locked\n", free->report.foot_skate_mean_cm, held->report.foot_skate_mean_cm);
+}
+
 TEST(Synth, BaseMotionPlaysTheClip) {
   const MotionDatabase& db = sample_db();
   SynthOptions o;
@@ -182,5 +197,15 @@ TEST(Synth, BandaiRandomWalkQuality) {
                 r->report.transitions.size(), r->report.discontinuity_max, r->report.foot_skate_mean_cm, r->report.foot_skate_max_cm, r->report.seconds_taken * 1e3);
   }
   EXPECT_LT(skate, 0.5);
-  EXPECT_LT(worst, 3.0);  // the target is 1.0 (with foot locking and tuned joins, not built yet)
+  EXPECT_LT(worst, 3.0);  // the target is 1.0 (tuned joins not built yet)
+  // With foot locking the planted feet stay put, across joins too.
+  SynthOptions o;
+  o.seconds = 60;
+  o.seed = 1;
+  o.lock_feet = true;
+  auto locked = synthesize(*db, o);
+  ASSERT_TRUE(locked.ok());
+  std::printf("bandai 60 s walk, seed 1, feet locked: discontinuity max %.2f, foot skate %.3f cm/frame (max %.2f)\n", locked->report.discontinuity_max,
+              locked->report.foot_skate_mean_cm, locked->report.foot_skate_max_cm);
+  EXPECT_LT(locked->report.foot_skate_mean_cm, 0.05);
 }

@@ -109,7 +109,8 @@ Result<DatabaseOptions> options_of(const BuildFlags& b) {
     auto def = find_definition(o.definition);
     if (!def) return def.error();
     for (const auto& j : def->joints) o.weights.joint.push_back(j.weight);
-    for (const auto& [name, w] : named_weights) {
+    for (const auto& [joint_name, w] : named_weights) {
+      const std::string name = joint_name;  // clang 14 cannot capture structured bindings
       const auto it = std::find_if(def->joints.begin(), def->joints.end(), [&](const auto& j) { return j.name == name; });
       if (it == def->joints.end()) return Error("weights: no joint '" + name + "' in definition '" + def->name + "'", b.config);
       if (w < 0) return Error("weights: '" + name + "' is negative", b.config);

@@ -19,6 +19,7 @@ struct SynthFlags {
   std::string db, out, mode = "random", clip, plan, blend = "inertialize", report;
   int frame = 0;
   double seconds = 10, half_life = 0.1, threshold = 0;
+  bool fix_feet = false;
   std::uint64_t seed = 1;
 };
 
@@ -52,6 +53,7 @@ int run_synth(const SynthFlags& f) {
   o.seed = f.seed;
   o.half_life = f.half_life;
   o.min_probability = f.threshold;
+  o.lock_feet = f.fix_feet;
   if (o.mode == SynthMode::Plan) {
     if (f.plan.empty()) return fail("--mode plan needs --plan FILE", kUsage);
     std::ifstream in(f.plan);
@@ -122,6 +124,7 @@ void add_synth_command(CLI::App& app, int& rc) {
   c->add_option("--blend", f->blend, "inertialize, or frames:N (the seed's N in-between frames, between different clips)")->capture_default_str();
   c->add_option("--half-life", f->half_life, "Inertialization half-life in seconds")->capture_default_str()->check(CLI::PositiveNumber);
   c->add_option("--threshold", f->threshold, "Only transitions with probability at least this (raise the database's)");
+  c->add_flag("--fix-feet", f->fix_feet, "Lock feet in contact with two-bone IK (also across joins)");
   c->add_option("--report", f->report, "Write the quality report (JSON): transitions, discontinuity, foot skate, time");
   c->callback([f, &rc] { rc = run_synth(*f); });
 }

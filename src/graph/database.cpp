@@ -335,7 +335,7 @@ Status write_all(const std::string& db_path, const Prepared& p, const FeatureWei
     St tr(d, "INSERT INTO transitions(from_row, to_row, distance, probability) VALUES(?,?,?,?)");
     for (const Transition& t : g.transitions) {
       if (!ok) break;
-      ok = tr.n(1, t.from).n(2, t.to).r(3, t.distance).r(4, t.probability).done();
+      ok = tr.n(1, t.from).n(2, t.to).r(3, static_cast<double>(t.distance)).r(4, static_cast<double>(t.probability)).done();
     }
     St ca(d, "INSERT INTO candidates(clip, data) VALUES(?, ?)");
     std::string blob;

@@ -25,7 +25,7 @@ std::vector<Jump> jumps_between(const MotionDatabase& db, int a, int b, double m
   std::vector<Jump> out;
   const auto lo = std::lower_bound(db.transitions.begin(), db.transitions.end(), fa, [](const Transition& t, int row) { return t.from < row; });
   for (auto it = lo; it != db.transitions.end() && it->from < fa + na; ++it)
-    if (it->to >= fb && it->to < fb + nb && static_cast<double>(it->probability) >= min_p) out.push_back({it->from - fa, it->to - fb, it->probability});
+    if (it->to >= fb && it->to < fb + nb && static_cast<double>(it->probability) >= min_p) out.push_back({it->from - fa, it->to - fb, static_cast<double>(it->probability)});
   return out;
 }
 

@@ -8,6 +8,7 @@
 #include <random>
 
 #include "segue/clip/fk.h"
+#include "segue/clip/ik.h"
 #include "segue/graph/features.h"
 
 namespace segue {
@@ -247,7 +248,7 @@ Result<SynthResult> synthesize(const MotionDatabase& db, const SynthOptions& o) 
     }
     if (jump >= 0) {
       rep.transitions.push_back({static_cast<int>(rows.size()), db.info.clips[static_cast<std::size_t>(src.clip_of(r))],
-                                 db.info.clips[static_cast<std::size_t>(src.clip_of(jump))], src.frame(r), src.frame(jump), jump_p, 0});
+                                 db.info.clips[static_cast<std::size_t>(src.clip_of(jump))], src.frame(r), src.frame(jump), static_cast<double>(jump_p), 0});
       rows.push_back(jump);
       since = 0;
     } else {
@@ -326,7 +327,51 @@ Result<SynthResult> synthesize(const MotionDatabase& db, const SynthOptions& o) 
     prev = std::move(p);
   }
 
-  // 4. Quality.
+  // 4. Feet.
+  const int lf = db.skeleton.find("LeftFoot"), rf = db.skeleton.find("RightFoot");
+  if (o.lock_feet && lf >= 0 && rf >= 0 && !db.contacts.empty()) {
+    const int feet[2] = {lf, rf};
+    int knee[2], hip[2];
+    bool ok = true;
+    for (int s = 0; s < 2; ++s) {
+      knee[s] = db.skeleton.parent(feet[s]);
+      hip[s] = knee[s] >= 0 ? db.skeleton.parent(knee[s]) : -1;
+      ok = ok && hip[s] >= 0;
+    }
+    if (ok) {
+      std::vector<Quat> wr(static_cast<std::size_t>(J));
+      std::vector<Vec3> wp(static_cast<std::size_t>(J));
+      bool locked[2] = {false, false};
+      Vec3 lock[2];
+      int release[2] = {0, 0};
+      for (int k = 0; k < n; ++k) {
+        fk_frame(db.skeleton, out.clip.rotations(k), out.clip.translations(k), wr, wp);
+        const auto bits = db.contacts[static_cast<std::size_t>(rows[static_cast<std::size_t>(k)])];
+        for (int s = 0; s < 2; ++s) {
+          const Vec3 here = wp[static_cast<std::size_t>(feet[s])];
+          Vec3 goal = here;
+          if ((bits >> s) & 1) {
+            if (!locked[s]) lock[s] = here;
+            locked[s] = true;
+            release[s] = 0;
+            goal = lock[s];
+          } else if (locked[s]) {
+            locked[s] = false;
+            release[s] = o.release_frames;
+          }
+          if (!locked[s] && release[s] > 0) {
+            const double w = static_cast<double>(release[s]) / (o.release_frames + 1);  // weight of the old lock
+            goal = lock[s] * w + here * (1 - w);
+            --release[s];
+          }
+          // The legs are separate branches: one forward pass serves both.
+          if (length(goal - here) > 0) two_bone_ik(db.skeleton, out.clip, k, hip[s], knee[s], feet[s], goal, wr, wp);
+        }
+      }
+    }
+  }
+
+  // 5. Quality.
   {
     std::vector<double> capture;
     for (const Clip& c : db.clips) {
@@ -341,7 +386,6 @@ Result<SynthResult> synthesize(const MotionDatabase& db, const SynthOptions& o) 
       t.discontinuity = rep.discontinuity_p99_capture > 0 ? worst / rep.discontinuity_p99_capture : 0;
       rep.discontinuity_max = std::max(rep.discontinuity_max, t.discontinuity);
     }
-    const int lf = db.skeleton.find("LeftFoot"), rf = db.skeleton.find("RightFoot");
     if (lf >= 0 && rf >= 0 && !db.contacts.empty()) {
       const auto b = motion_bounds(db.skeleton, Clip(J, 0, dt));
       const double cm = b.max.y > b.min.y ? 170.0 / (b.max.y - b.min.y) : 1.0;  // cm per length unit

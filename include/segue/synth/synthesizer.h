@@ -45,6 +45,10 @@ struct SynthOptions {
   int in_between = 8;            // frames of cross-fade (InBetween, only between different clips)
   double min_probability = 0;    // raise the database's threshold (0: as built)
   double min_segment = 0.5, mean_segment = 1.0;  // seconds (random walks)
+  // Foot locking: while the source frame has a foot in contact, two-bone IK holds it where the
+  // contact began (through joins too); on release it returns to the motion over `release_frames`.
+  bool lock_feet = false;
+  int release_frames = 6;
 };
 
 struct UsedTransition {
