@@ -61,4 +61,17 @@ if [ "${SEGUE_SKIP_CONFORMANCE:-0}" != 1 ] && [ -x ../shared/checks/conformance.
   DATA_DIR=$rt ../shared/checks/conformance.sh "$root/build/ci/segue"
   rm -rf "$rt"
 fi
+if [ "${SEGUE_SKIP_CONFORMANCE:-0}" != 1 ] && [ -x ../shared/checks/conformance.sh ]; then
+  echo "== synthesized motion read by three.js and Blender"
+  sy=$(mktemp -d)
+  build/ci/segue sample "$sy/clips" >/dev/null
+  build/ci/segue build "$sy/m.db" "$sy/clips" >/dev/null
+  mkdir -p "$sy/out"
+  build/ci/segue synth "$sy/m.db" --out "$sy/out/random_walk.bvh" --seconds 20 --seed 1 >/dev/null
+  build/ci/segue synth "$sy/m.db" --out "$sy/out/random_walk_in_between.bvh" --seconds 20 --seed 2 --blend frames:8 >/dev/null
+  build/ci/segue synth "$sy/m.db" --out "$sy/out/random_walk_feet.bvh" --seconds 20 --seed 3 --fix-feet >/dev/null
+  build/ci/segue synth "$sy/m.db" --out "$sy/out/base_run.bvh" --mode base --clip run >/dev/null
+  DATA_DIR=$sy/out ../shared/checks/conformance.sh "$root/build/ci/segue"
+  rm -rf "$sy"
+fi
 echo "== all stages passed"
