@@ -209,3 +209,58 @@ TEST(Synth, BandaiRandomWalkQuality) {
               locked->report.foot_skate_mean_cm, locked->report.foot_skate_max_cm);
   EXPECT_LT(locked->report.foot_skate_mean_cm, 0.05);
 }
+
+TEST(Synth, PathsAreFollowedOrRefused) {
+  const MotionDatabase& db = sample_db();
+  SynthOptions o;
+  o.mode = SynthMode::Path;
+  o.clip = "walk";
+  o.path = std::move(path_shape("line:10")).value();
+  auto r = synthesize(db, o);
+  ASSERT_TRUE(r.ok()) << r.error().to_string();
+  EXPECT_TRUE(r->report.path_completed);
+  EXPECT_LT(r->report.path_rms_m, 0.3);
+  EXPECT_NEAR(r->report.path_length_m, 10, 1e-9);
+  // It starts on the path, along it.
+  EXPECT_NEAR(r->clip.translation(0, 0).x, 0, 1e-9);
+  EXPECT_NEAR(r->clip.translation(0, 0).z, 0, 1e-9);
+  std::printf("sample, straight 10 m: %.3f m RMS, %d frames, planned in %.1f ms\n", r->report.path_rms_m, r->clip.num_frames(), r->report.planning_seconds * 1e3);
+  o.path = {{0, 0}};
+  EXPECT_FALSE(synthesize(db, o).ok());
+  o.path = {{0, 0}, {0, 0}};
+  EXPECT_FALSE(synthesize(db, o).ok());
+  EXPECT_FALSE(path_shape("circle:-1").ok());
+  EXPECT_FALSE(path_shape("spiral:3").ok());
+}
+
+// The fixed paths on the Bandai Namco locomotion.
+TEST(Synth, BandaiPathFollowing) {
+  const std::string root = test::shared_data();
+  if (root.empty()) GTEST_SKIP() << "shared data absent";
+  const std::string path = ::testing::TempDir() + "/segue_synth_bandai.sqlite";
+  if (!fs::exists(path)) {
+    std::vector<std::string> files;
+    for (const auto& e : fs::directory_iterator(root + "/bandai-namco"))
+      if (e.path().filename().string().rfind("dataset-2_", 0) == 0) files.push_back(e.path().string());
+    std::sort(files.begin(), files.end());
+    ASSERT_TRUE(build_database(path, files).ok());
+  }
+  auto db = load_database(path);
+  ASSERT_TRUE(db.ok());
+  for (const char* shape : {"line:20", "circle:3", "s:20", "square:6"}) {
+    SynthOptions o;
+    o.mode = SynthMode::Path;
+    o.clip = "dataset-2_walk_normal_001";
+    o.path = std::move(path_shape(shape)).value();
+    auto r = synthesize(*db, o);
+    ASSERT_TRUE(r.ok()) << r.error().to_string();
+    const SynthReport& p = r->report;
+    std::printf("bandai path %-9s %.1f m: %s, %.3f m RMS (max %.3f), %zu transitions, planning %.1f ms per 10 m, discontinuity max %.2f\n", shape, p.path_length_m,
+                p.path_completed ? "completed" : "not completed", p.path_rms_m, p.path_max_m, p.transitions.size(), p.planning_seconds * 1e4 / p.path_length_m,
+                p.discontinuity_max);
+    EXPECT_TRUE(p.path_completed) << shape;
+    if (std::string(shape).rfind("line", 0) == 0 || std::string(shape).rfind("s:", 0) == 0) {
+      EXPECT_LT(p.path_rms_m, 0.3) << shape;
+    }
+  }
+}

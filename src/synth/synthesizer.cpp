@@ -121,6 +121,31 @@ std::vector<double> max_angular_acceleration(const Clip& c) {
     }
   return out;
 }
+// A polyline on the ground with arc length: nearest points and progress along it.
+struct Polyline {
+  std::vector<Vec3> p;       // y = 0
+  std::vector<double> s;     // arc length at each point
+  double length() const { return s.empty() ? 0 : s.back(); }
+  // Distance of q (xz) to the polyline (the part between arc lengths lo and hi) and the arc
+  // length of the nearest point. The window keeps progress local where a path comes back near
+  // itself (a circle's end is next to its start).
+  std::pair<double, double> project(const Vec3& q, double lo = -1e300, double hi = 1e300) const {
+    double best = 1e300, at = 0;
+    for (std::size_t i = 0; i + 1 < p.size(); ++i) {
+      if (s[i + 1] < lo || s[i] > hi) continue;
+      const Vec3 a = p[i], d = p[i + 1] - a;
+      const double l2 = d.x * d.x + d.z * d.z;
+      const double t = l2 > 0 ? std::clamp(((q.x - a.x) * d.x + (q.z - a.z) * d.z) / l2, 0.0, 1.0) : 0.0;
+      const double dx = q.x - (a.x + t * d.x), dz = q.z - (a.z + t * d.z);
+      const double e = dx * dx + dz * dz;
+      if (e < best) {
+        best = e;
+        at = s[i] + t * (s[i + 1] - s[i]);
+      }
+    }
+    return {std::sqrt(best), at};
+  }
+};
 }  // namespace
 
 Result<SynthResult> synthesize(const MotionDatabase& db, const SynthOptions& o) {
@@ -203,6 +228,28 @@ Result<SynthResult> synthesize(const MotionDatabase& db, const SynthOptions& o) 
       at = to;
     }
   }
+  // Path following: rows chosen by a receding-horizon beam search, with the start aligned onto the path.
+  Planar start_m{0, -src.ground(start).x, -src.ground(start).z};
+  const auto bnds = motion_bounds(db.skeleton, Clip(J, 0, dt));
+  const double unit_m = bnds.max.y > bnds.min.y ? 1.7 / (bnds.max.y - bnds.min.y) : 1.0;  // metres per length unit
+  Polyline path;
+  if (o.mode == SynthMode::Path) {
+    if (o.path.size() < 2) return Error("synthesis: a path needs at least two points");
+    for (const auto& q : o.path) {
+      if (!std::isfinite(q[0]) || !std::isfinite(q[1])) return Error("synthesis: path points must be finite numbers");
+      const Vec3 v{q[0] / unit_m, 0, q[1] / unit_m};
+      if (!path.p.empty() && length(v - path.p.back()) < 1e-9) continue;
+      path.s.push_back(path.p.empty() ? 0.0 : path.s.back() + length(v - path.p.back()));
+      path.p.push_back(v);
+    }
+    if (path.p.size() < 2) return Error("synthesis: the path has no length");
+    const Vec3 d0 = path.p[1] - path.p[0];
+    const Planar g = src.ground(start);
+    start_m.yaw = std::atan2(d0.x, d0.z) - g.yaw;
+    const Vec3 at = apply(Planar{start_m.yaw, 0, 0}, Vec3{g.x, 0, g.z});
+    start_m.x = path.p[0].x - at.x;
+    start_m.z = path.p[0].z - at.z;
+  }
   std::mt19937_64 rng(o.seed);
   const auto uniform = [&rng] { return static_cast<double>(rng() >> 11) * 0x1.0p-53; };
   const int min_play = std::max(1, static_cast<int>(std::lround(o.min_segment / dt)));
@@ -210,7 +257,93 @@ Result<SynthResult> synthesize(const MotionDatabase& db, const SynthOptions& o) 
   std::size_t next_step = 0;
   int since = 0;
   rows.push_back(start);
-  while (static_cast<int>(rows.size()) < target) {
+  if (o.mode == SynthMode::Path) {
+    const auto t_plan = std::chrono::steady_clock::now();
+    const int D = std::max(1, static_cast<int>(std::lround(o.step / dt))), H = std::max(1, static_cast<int>(std::lround(o.lookahead / o.step)));
+    const double mu = o.progress_weight * unit_m;  // reward per length unit of progress, against squared metres of deviation
+    struct Node {
+      int row;
+      Planar m;
+      double cost, s;
+      int first_jump;  // -1: the first step played on
+    };
+    // Plays one step from (row, m): optionally jump first. False if it cannot (a clip ends).
+    const auto play = [&](Node& n, int jump) {
+      if (jump >= 0) {
+        n.m = compose(compose(n.m, src.ground_after(n.row)), inverse(src.ground(jump)));
+        n.row = jump;
+      } else if (src.next_in_clip(n.row) && (in_scc(n.row + 1) || !in_scc(n.row))) {  // outside, walk on into it
+        ++n.row;
+      } else {
+        return false;
+      }
+      for (int i = 0;; ++i) {
+        const Planar g = src.ground(n.row);
+        const auto [d, at] = path.project(apply(n.m, Vec3{g.x, 0, g.z}), n.s - 0.5 / unit_m, n.s + 2.0 / unit_m);
+        n.cost += d * d * unit_m * unit_m;
+        n.s = std::max(n.s, at);
+        if (i + 1 == D) break;
+        if (!src.next_in_clip(n.row) || (!in_scc(n.row + 1) && in_scc(n.row))) return false;
+        ++n.row;
+      }
+      return true;
+    };
+    Planar m_cur = start_m;
+    double s_cur = 0;
+    const int max_frames = std::max(target, static_cast<int>(std::lround(3.0 * path.length() * unit_m / (0.5 * dt))));  // at least 0.5 m/s / 3
+    while (static_cast<int>(rows.size()) < max_frames && s_cur < path.length() - 0.1 / unit_m) {
+      std::vector<Node> beam{{rows.back(), m_cur, 0, s_cur, -2}};
+      for (int level = 0; level < H; ++level) {
+        std::vector<Node> next;
+        for (const Node& b : beam) {
+          std::vector<int> moves{-1};
+          auto opts = options(b.row);
+          std::sort(opts.begin(), opts.end(), [](const Transition* x, const Transition* y) { return x->probability > y->probability; });
+          for (std::size_t k = 0; k < opts.size() && k < 8; ++k) moves.push_back(opts[k]->to);
+          for (int mv : moves) {
+            Node c = b;
+            if (!play(c, mv)) continue;
+            if (level == 0) c.first_jump = mv;
+            next.push_back(c);
+          }
+        }
+        if (next.empty()) break;
+        const auto score = [&](const Node& x) { return x.cost - mu * x.s; };
+        std::sort(next.begin(), next.end(), [&](const Node& x, const Node& y) { return score(x) < score(y); });
+        if (static_cast<int>(next.size()) > o.beam) next.resize(static_cast<std::size_t>(o.beam));
+        beam = std::move(next);
+      }
+      if (beam.front().first_jump == -2) {
+        rep.cropped = true;  // nowhere to go
+        break;
+      }
+      // Commit the best leaf's first step.
+      Node c{rows.back(), m_cur, 0, s_cur, -1};
+      const int jump = beam.front().first_jump;
+      if (jump >= 0) {
+        const int r = rows.back();
+        const Transition* t = find_transition(r, jump);
+        rep.transitions.push_back({static_cast<int>(rows.size()), db.info.clips[static_cast<std::size_t>(src.clip_of(r))], db.info.clips[static_cast<std::size_t>(src.clip_of(jump))],
+                                   src.frame(r), src.frame(jump), t ? static_cast<double>(t->probability) : 0.0, 0});
+        c.m = compose(compose(c.m, src.ground_after(r)), inverse(src.ground(jump)));
+        c.row = jump;
+        rows.push_back(jump);
+      } else {
+        c.row = rows.back() + 1;
+        rows.push_back(c.row);
+      }
+      for (int i = 1; i < D; ++i) {
+        if (!src.next_in_clip(c.row)) break;
+        rows.push_back(++c.row);
+      }
+      const Planar g = src.ground(rows.back());
+      s_cur = std::max(s_cur, path.project(apply(c.m, Vec3{g.x, 0, g.z}), s_cur - 0.5 / unit_m, s_cur + 2.0 / unit_m).second);
+      m_cur = c.m;
+    }
+    rep.path_completed = s_cur >= path.length() - 0.3 / unit_m;
+    rep.planning_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_plan).count();
+  }
+  while (o.mode != SynthMode::Path && static_cast<int>(rows.size()) < target) {
     const int r = rows.back();
     const bool can_play_on = src.next_in_clip(r) && (o.mode != SynthMode::Random || in_scc(r + 1) || !in_scc(r));
     int jump = -1;
@@ -260,8 +393,9 @@ Result<SynthResult> synthesize(const MotionDatabase& db, const SynthOptions& o) 
   // 3. Frames: aligned segments joined.
   const int n = static_cast<int>(rows.size());
   out.clip = Clip(J, n, dt);
-  // The output starts above the origin, at the first frame's own heading.
-  Planar m{0, -src.ground(rows[0]).x, -src.ground(rows[0]).z};
+  // The output starts above the origin, at the first frame's own heading (on a path: at its
+  // start, along it).
+  Planar m = start_m;
   const double y = 2 * std::log(2.0) / std::max(1e-3, o.half_life);
   std::vector<Vec3> off_x(static_cast<std::size_t>(J)), off_v(static_cast<std::size_t>(J));
   Vec3 root_x{}, root_v{};
@@ -410,8 +544,49 @@ Result<SynthResult> synthesize(const MotionDatabase& db, const SynthOptions& o) 
       rep.foot_skate_mean_cm = rep.contact_frames ? sum / rep.contact_frames : 0;
     }
   }
+  if (o.mode == SynthMode::Path) {
+    double sum = 0;
+    for (int k = 0; k < n; ++k) {
+      const double d = path.project(out.clip.translation(k, 0)).first * unit_m;
+      sum += d * d;
+      rep.path_max_m = std::max(rep.path_max_m, d);
+    }
+    rep.path_rms_m = std::sqrt(sum / std::max(1, n));
+    rep.path_length_m = path.length() * unit_m;
+  }
   rep.seconds_taken = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
   return out;
+}
+
+Result<std::vector<std::array<double, 2>>> path_shape(const std::string& name) {
+  const auto colon = name.find(':');
+  double v = 0;
+  try {
+    v = colon == std::string::npos ? 0 : std::stod(name.substr(colon + 1));
+  } catch (const std::exception&) {
+    v = 0;
+  }
+  const std::string kind = name.substr(0, colon);
+  if (!(v > 0) || v > 10000) return Error("path shape '" + name + "': expected line:L, circle:R, s:L or square:S with a positive size in metres");
+  std::vector<std::array<double, 2>> p;
+  if (kind == "line") {
+    for (int i = 0; i <= 20; ++i) p.push_back({0, v * i / 20});
+  } else if (kind == "circle") {
+    for (int i = 0; i <= 72; ++i) {
+      const double a = 2 * kPi * i / 72;  // starts heading +Z, turns left (towards +X)
+      p.push_back({v * (1 - std::cos(a)), v * std::sin(a)});
+    }
+  } else if (kind == "s") {
+    for (int i = 0; i <= 60; ++i) {
+      const double z = v * i / 60;
+      p.push_back({1.0 - std::cos(2 * kPi * z / v), z});
+    }
+  } else if (kind == "square") {
+    p = {{0, 0}, {0, v}, {v, v}, {v, 0}, {0, 0}};
+  } else {
+    return Error("path shape '" + name + "': expected line:L, circle:R, s:L or square:S");
+  }
+  return p;
 }
 
 std::string report_json(const SynthReport& r, const SynthOptions& o, double frame_time) {
@@ -419,7 +594,7 @@ std::string report_json(const SynthReport& r, const SynthOptions& o, double fram
   for (const auto& x : r.transitions)
     t.push_back({{"output_frame", x.output_frame}, {"time", x.output_frame * frame_time}, {"from_clip", x.from_clip}, {"from_frame", x.from_frame}, {"to_clip", x.to_clip},
                  {"to_frame", x.to_frame}, {"probability", x.probability}, {"discontinuity", x.discontinuity}});
-  const nlohmann::json j = {{"mode", o.mode == SynthMode::Base ? "base" : o.mode == SynthMode::Random ? "random" : "plan"},
+  const nlohmann::json j = {{"mode", o.mode == SynthMode::Base ? "base" : o.mode == SynthMode::Random ? "random" : o.mode == SynthMode::Plan ? "plan" : "path"},
                             {"seed", o.seed},
                             {"join", o.join == JoinMethod::Inertialize ? "inertialize" : "frames:" + std::to_string(o.in_between)},
                             {"transitions", t},
@@ -429,6 +604,8 @@ std::string report_json(const SynthReport& r, const SynthOptions& o, double fram
                             {"foot_skate_max_cm_per_frame", r.foot_skate_max_cm},
                             {"contact_foot_frames", r.contact_frames},
                             {"cropped_at_dead_end", r.cropped},
+                            {"path", {{"rms_m", r.path_rms_m}, {"max_m", r.path_max_m}, {"length_m", r.path_length_m}, {"completed", r.path_completed},
+                                      {"planning_seconds", r.planning_seconds}}},
                             {"seconds_taken", r.seconds_taken}};
   return j.dump(2);
 }

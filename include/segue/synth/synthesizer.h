@@ -12,6 +12,7 @@
 // Random walks: after a jump at least `min_segment` seconds play; then each frame with options
 // jumps with probability 1 - exp(-frame_time / mean_segment), to an option drawn in proportion
 // to its probability P = exp(-D / sigma) (Lee's per-frame normalization over the options).
+#include <array>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -21,7 +22,7 @@
 
 namespace segue {
 
-enum class SynthMode { Base, Random, Plan };
+enum class SynthMode { Base, Random, Plan, Path };
 enum class JoinMethod { Inertialize, InBetween };
 
 // One picked transition: leave clip `from_clip` after frame `from_frame`, continue at `to_frame`
@@ -49,6 +50,15 @@ struct SynthOptions {
   // contact began (through joins too); on release it returns to the motion over `release_frames`.
   bool lock_feet = false;
   int release_frames = 6;
+  // Path following: a polyline on the ground (x, z in metres; the motion starts at its first
+  // point, facing along it). A beam search over the graph looks `lookahead` seconds ahead in
+  // steps of `step` seconds, minimizing the root's squared distance to the path while rewarding
+  // progress along it, and commits one step at a time. Ends at the path's end (or after
+  // `seconds`, if the path cannot be finished in that time).
+  std::vector<std::array<double, 2>> path;
+  double step = 0.33, lookahead = 1.33;
+  int beam = 32;
+  double progress_weight = 1.0;  // reward per metre of progress, against squared metres of deviation per frame
 };
 
 struct UsedTransition {
@@ -69,6 +79,10 @@ struct SynthReport {
   double foot_skate_mean_cm = 0, foot_skate_max_cm = 0;
   int contact_frames = 0;
   bool cropped = false;          // a dead end ended the motion early
+  // Path following: the root's distance to the path (metres), whether it reached the end.
+  double path_rms_m = 0, path_max_m = 0, path_length_m = 0;
+  bool path_completed = false;
+  double planning_seconds = 0;
   double seconds_taken = 0;      // wall time of the synthesis
 };
 
@@ -79,6 +93,11 @@ struct SynthResult {
 };
 
 Result<SynthResult> synthesize(const MotionDatabase& db, const SynthOptions& options);
+
+// Test paths by name (metres, starting at the origin heading +Z): "line:L" (straight, L long),
+// "circle:R" (one turn to the left), "s:L" (an S-curve L long, 2 m wide), "square:S" (side S,
+// four 90-degree left corners).
+Result<std::vector<std::array<double, 2>>> path_shape(const std::string& name);
 
 // JSON text of a report (for --report files).
 std::string report_json(const SynthReport& report, const SynthOptions& options, double frame_time);
