@@ -43,12 +43,8 @@ std::string slurp(const std::string& p) {
 // skeleton) with default parameters: most frames stay in the largest component, and every kind of
 // motion has transitions to every other.
 TEST(MotionDatabase, BandaiLocomotionStaysConnected) {
-  const std::string root = test::shared_data();
-  if (root.empty()) GTEST_SKIP() << "shared data absent";
-  std::vector<std::string> files;
-  for (const auto& e : fs::directory_iterator(root + "/bandai-namco"))
-    if (e.path().filename().string().rfind("dataset-2_", 0) == 0) files.push_back(e.path().string());
-  std::sort(files.begin(), files.end());
+  const std::vector<std::string> files = test::bandai_dataset2();
+  if (files.empty()) GTEST_SKIP() << "shared data absent";
   ASSERT_EQ(files.size(), 86u);
   const std::string db = ::testing::TempDir() + "/segue_db_bandai.sqlite";
   auto info = build_database(db, files);

@@ -173,12 +173,8 @@ TEST(Synth, PlansFollowChosenTransitionsAndRefuseOthers) {
 
 // The shared Bandai Namco locomotion: a 60 s random walk, its joins and its feet.
 TEST(Synth, BandaiRandomWalkQuality) {
-  const std::string root = test::shared_data();
-  if (root.empty()) GTEST_SKIP() << "shared data absent";
-  std::vector<std::string> files;
-  for (const auto& e : fs::directory_iterator(root + "/bandai-namco"))
-    if (e.path().filename().string().rfind("dataset-2_", 0) == 0) files.push_back(e.path().string());
-  std::sort(files.begin(), files.end());
+  const std::vector<std::string> files = test::bandai_dataset2();
+  if (files.empty()) GTEST_SKIP() << "shared data absent";
   const std::string path = ::testing::TempDir() + "/segue_synth_bandai.sqlite";
   ASSERT_TRUE(build_database(path, files).ok());
   auto db = load_database(path);
@@ -239,11 +235,7 @@ TEST(Synth, BandaiPathFollowing) {
   if (root.empty()) GTEST_SKIP() << "shared data absent";
   const std::string path = ::testing::TempDir() + "/segue_synth_bandai.sqlite";
   if (!fs::exists(path)) {
-    std::vector<std::string> files;
-    for (const auto& e : fs::directory_iterator(root + "/bandai-namco"))
-      if (e.path().filename().string().rfind("dataset-2_", 0) == 0) files.push_back(e.path().string());
-    std::sort(files.begin(), files.end());
-    ASSERT_TRUE(build_database(path, files).ok());
+    ASSERT_TRUE(build_database(path, test::bandai_dataset2()).ok());
   }
   auto db = load_database(path);
   ASSERT_TRUE(db.ok());

@@ -37,6 +37,18 @@ inline std::vector<std::string> shared_files(const std::string& ext, bool includ
   return out;
 }
 
+// The Bandai Namco locomotion of dataset 2 (86 clips: walks, runs, turning walks), sorted; empty
+// when the shared data is absent.
+inline std::vector<std::string> bandai_dataset2() {
+  std::vector<std::string> files;
+  const std::string root = shared_data();
+  if (root.empty()) return files;
+  for (const auto& e : std::filesystem::directory_iterator(root + "/bandai-namco"))
+    if (e.path().filename().string().rfind("dataset-2_", 0) == 0) files.push_back(e.path().string());
+  std::sort(files.begin(), files.end());
+  return files;
+}
+
 // Angle (radians) between two rotations, q and -q equal.
 inline double rot_diff(const Quat& a, const Quat& b) { return quat_angle_between(a, b); }
 
