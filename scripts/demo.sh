@@ -41,4 +41,7 @@ echo "== new motion from the database: a 30 s random walk"
 mkdir -p "$out/synth"
 $segue synth "$out/motion.db" --out "$out/synth/random_walk.bvh" --seconds 30 --seed 1 --report "$out/synth/random_walk_report.json"
 $segue info "$out/synth/random_walk.bvh" | head -n 5
+echo "== following a path: an S-curve 10 m long"
+$segue synth "$out/motion.db" --out "$out/synth/s_curve.bvh" --mode path --path-shape s:10 --clip walk --fix-feet --report "$out/synth/s_curve_report.json"
+$segue export "$out/synth/s_curve.bvh" --to "$out/synth/s_curve.glb"
 echo "== done: $out/samples (BVH), $out/converted (BVH), $out/samples.json, $out/archive/index.html, $out/motion.db, $out/plots/*.svg, $out/synth/"
