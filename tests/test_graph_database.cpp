@@ -20,15 +20,7 @@ namespace fs = std::filesystem;
 
 namespace {
 std::string sample_dir() {
-  static const std::string dir = [] {
-    const std::string d = ::testing::TempDir() + "/segue_db_samples";
-    fs::remove_all(d);
-    fs::create_directories(d);
-    const Skeleton s = sample_humanoid();
-    for (const auto& spec : builtin_sample_specs())
-      if (!save_bvh(bvh_from_motion(s, generate_locomotion(s, spec, 30)), d + "/" + spec.name + ".bvh").ok()) std::abort();
-    return d;
-  }();
+  static const std::string dir = test::write_sample_clips("segue_db_samples");
   return dir;
 }
 std::string slurp(const std::string& p) {

@@ -14,12 +14,7 @@ namespace fs = std::filesystem;
 namespace {
 const MotionDatabase& sample_db() {
   static const MotionDatabase db = [] {
-    const std::string dir = ::testing::TempDir() + "/segue_synth_samples";
-    fs::remove_all(dir);
-    fs::create_directories(dir);
-    const Skeleton s = sample_humanoid();
-    for (const auto& spec : builtin_sample_specs())
-      if (!save_bvh(bvh_from_motion(s, generate_locomotion(s, spec, 30)), dir + "/" + spec.name + ".bvh").ok()) std::abort();
+    const std::string dir = test::write_sample_clips("segue_synth_samples");
     const std::string path = dir + "/db.sqlite";
     if (!build_database(path, {dir}).ok()) std::abort();
     return std::move(load_database(path)).value();

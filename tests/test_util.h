@@ -12,7 +12,10 @@
 #include <string>
 #include <vector>
 
+#include "segue/io/bvh.h"
+#include "segue/io/motion.h"
 #include "segue/math/quat.h"
+#include "segue/sample/locomotion.h"
 
 namespace segue::test {
 
@@ -47,6 +50,17 @@ inline std::vector<std::string> bandai_dataset2() {
     if (e.path().filename().string().rfind("dataset-2_", 0) == 0) files.push_back(e.path().string());
   std::sort(files.begin(), files.end());
   return files;
+}
+
+// A fresh folder `TempDir()/name` holding the built-in sample motions as BVH at 30 fps.
+inline std::string write_sample_clips(const std::string& name) {
+  const std::string d = ::testing::TempDir() + "/" + name;
+  std::filesystem::remove_all(d);
+  std::filesystem::create_directories(d);
+  const Skeleton s = sample_humanoid();
+  for (const auto& spec : builtin_sample_specs())
+    if (!save_bvh(bvh_from_motion(s, generate_locomotion(s, spec, 30)), d + "/" + spec.name + ".bvh").ok()) std::abort();
+  return d;
 }
 
 // Angle (radians) between two rotations, q and -q equal.
