@@ -13,7 +13,7 @@ namespace fs = std::filesystem;
 
 namespace {
 std::string fresh_dir(const std::string& name) {
-  const std::string d = ::testing::TempDir() + "/" + name;
+  const std::string d = test::temp_path("") + name;
   fs::remove_all(d);
   fs::create_directories(d);
   return d;

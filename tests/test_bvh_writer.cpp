@@ -75,7 +75,7 @@ TEST(BvhWriter, RandomDocumentsRoundTrip) {
 }
 
 TEST(BvhWriter, AtomicSaveLeavesNoTemporaryAndReplaces) {
-  const std::string dir = ::testing::TempDir() + "/segue_writer";
+  const std::string dir = test::temp_path("segue_writer");
   std::filesystem::create_directories(dir);
   const std::string path = dir + "/out.bvh";
   auto d = parse_bvh("HIERARCHY\nROOT r\n{\nOFFSET 0 0 0\nCHANNELS 1 Xrotation\n}\nMOTION\nFrames: 1\nFrame Time: 1\n5\n", "x");

@@ -13,8 +13,7 @@ struct CliRun {
   std::string out, err;
 };
 CliRun run(const std::string& args) {
-  const std::string dir = ::testing::TempDir();
-  const std::string o = dir + "/cli_out.txt", e = dir + "/cli_err.txt";
+  const std::string o = segue::test::temp_path("cli_out.txt"), e = segue::test::temp_path("cli_err.txt");
   const std::string cmd = std::string(SEGUE_CLI) + " " + args + " >" + o + " 2>" + e;
   const int status = std::system(cmd.c_str());
   auto slurp = [](const std::string& p) {
@@ -42,7 +41,7 @@ TEST(Cli, BadInputExitsTwoWithFileAndLine) {
 }
 
 TEST(Cli, SampleInfoJsonAndConvert) {
-  const std::string dir = ::testing::TempDir() + "/segue_cli_samples";
+  const std::string dir = segue::test::temp_path("segue_cli_samples");
   std::filesystem::remove_all(dir);
   ASSERT_EQ(run("sample " + dir).code, 0);
   for (const char* n : {"walk", "run", "walk_turn_left", "walk_turn_right", "idle"}) EXPECT_TRUE(std::filesystem::exists(dir + "/" + n + ".bvh")) << n;
@@ -70,7 +69,7 @@ TEST(Cli, SampleInfoJsonAndConvert) {
 }
 
 TEST(Cli, ConvertAmcFindsItsSkeleton) {
-  const std::string out = ::testing::TempDir() + "/tiny_from_amc.bvh";
+  const std::string out = segue::test::temp_path("tiny_from_amc.bvh");
   const CliRun r = run("convert " + segue::test::fixture("good/tiny_01.amc") + " " + out);
   ASSERT_EQ(r.code, 0) << r.err;
   auto d = segue::read_bvh(out);
@@ -80,7 +79,7 @@ TEST(Cli, ConvertAmcFindsItsSkeleton) {
 }
 
 TEST(Cli, MapRetargetAndArchive) {
-  const std::string dir = ::testing::TempDir() + "/segue_cli_rt";
+  const std::string dir = segue::test::temp_path("segue_cli_rt");
   std::filesystem::remove_all(dir);
   ASSERT_EQ(run("sample " + dir + "/lib").code, 0);
   const CliRun map = run("map --json " + dir + "/lib/walk.bvh");
@@ -115,7 +114,7 @@ TEST(Cli, MapRetargetAndArchive) {
 }
 
 TEST(Cli, BuildGraphAndTransitions) {
-  const std::string dir = ::testing::TempDir() + "/segue_cli_db";
+  const std::string dir = segue::test::temp_path("segue_cli_db");
   std::filesystem::remove_all(dir);
   ASSERT_EQ(run("sample " + dir + "/lib").code, 0);
   const CliRun b = run("build " + dir + "/motion.db " + dir + "/lib");
@@ -137,7 +136,7 @@ TEST(Cli, BuildGraphAndTransitions) {
 // The database commands end to end, and every kind of plot as SVG that an XML parser accepts,
 // holding the marks it should.
 TEST(Cli, DatabaseCommandsAndPlots) {
-  const std::string dir = ::testing::TempDir() + "/segue_cli_plots";
+  const std::string dir = segue::test::temp_path("segue_cli_plots");
   std::filesystem::remove_all(dir);
   ASSERT_EQ(run("sample " + dir + "/clips").code, 0);
   const std::string db = dir + "/m.db";

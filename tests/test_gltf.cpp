@@ -12,7 +12,7 @@ using namespace segue;
 TEST(Gltf, SampleWalkReadsBackWithItsSkeletonAndAnimation) {
   const Skeleton s = sample_humanoid();
   const Clip c = generate_locomotion(s, builtin_sample_specs()[0], 30);
-  const std::string path = ::testing::TempDir() + "/segue_walk.glb";
+  const std::string path = test::temp_path("segue_walk.glb");
   ASSERT_TRUE(save_glb(s, c, path).ok());
   tinygltf::Model m;
   tinygltf::TinyGLTF loader;

@@ -38,7 +38,7 @@ TEST(MotionDatabase, BandaiLocomotionStaysConnected) {
   const std::vector<std::string> files = test::bandai_dataset2();
   if (files.empty()) GTEST_SKIP() << "shared data absent";
   ASSERT_EQ(files.size(), 86u);
-  const std::string db = ::testing::TempDir() + "/segue_db_bandai.sqlite";
+  const std::string db = test::temp_path("segue_db_bandai.sqlite");
   auto info = build_database(db, files);
   ASSERT_TRUE(info.ok()) << info.error().to_string();
   auto m = transition_matrix(db);
@@ -63,7 +63,7 @@ TEST(MotionDatabase, BandaiLocomotionStaysConnected) {
 }
 
 TEST(MotionDatabase, BuildReadAndQuery) {
-  const std::string db = ::testing::TempDir() + "/segue_db_a.sqlite";
+  const std::string db = test::temp_path("segue_db_a.sqlite");
   fs::remove(db);
   auto b = build_database(db, {sample_dir()});
   ASSERT_TRUE(b.ok()) << b.error().to_string();
@@ -94,17 +94,17 @@ TEST(MotionDatabase, BuildReadAndQuery) {
 }
 
 TEST(MotionDatabase, ForeignFilesAreRefusedAndLeftAlone) {
-  const std::string p = ::testing::TempDir() + "/segue_db_foreign.sqlite";
+  const std::string p = test::temp_path("segue_db_foreign.sqlite");
   std::ofstream(p) << "precious, not a database";
   auto b = build_database(p, {sample_dir()});
   ASSERT_FALSE(b.ok());
   EXPECT_NE(b.error().message.find("not a segue motion database"), std::string::npos);
   EXPECT_EQ(slurp(p), "precious, not a database");
-  EXPECT_FALSE(read_database_info(::testing::TempDir() + "/nothing.sqlite").ok());
+  EXPECT_FALSE(read_database_info(test::temp_path("nothing.sqlite")).ok());
 }
 
 TEST(MotionDatabase, NoRetargetNeedsOneSkeleton) {
-  const std::string db = ::testing::TempDir() + "/segue_db_nr.sqlite";
+  const std::string db = test::temp_path("segue_db_nr.sqlite");
   fs::remove(db);
   DatabaseOptions o;
   o.retarget = false;
@@ -112,7 +112,7 @@ TEST(MotionDatabase, NoRetargetNeedsOneSkeleton) {
   ASSERT_TRUE(same.ok()) << same.error().to_string();
   EXPECT_EQ(same->definition, "");
   // A renamed joint makes another skeleton.
-  const std::string odd = ::testing::TempDir() + "/segue_db_odd.bvh";
+  const std::string odd = test::temp_path("segue_db_odd.bvh");
   std::string t = slurp(sample_dir() + "/idle.bvh");
   t.replace(t.find("JOINT Spine"), 11, "JOINT Torso");
   std::ofstream(odd) << t;
@@ -122,7 +122,7 @@ TEST(MotionDatabase, NoRetargetNeedsOneSkeleton) {
 }
 
 TEST(MotionDatabase, AFailedOrKilledBuildLeavesTheOldDatabase) {
-  const std::string db = ::testing::TempDir() + "/segue_db_kill.sqlite";
+  const std::string db = test::temp_path("segue_db_kill.sqlite");
   for (const char* ext : {"", "-wal", "-shm"}) fs::remove(db + ext);
   DatabaseOptions old_o, new_o;
   old_o.transitions.min_probability = 0.2;
@@ -134,7 +134,7 @@ TEST(MotionDatabase, AFailedOrKilledBuildLeavesTheOldDatabase) {
   EXPECT_FALSE(build_database(db, {sample_dir(), test::fixture("bad/27_too_few_values.bvh")}, new_o).ok());
   EXPECT_EQ(read_database_info(db)->transitions, old_n);
   // Kill a build at random moments: the database opens and holds the old or the new state.
-  const std::string other = ::testing::TempDir() + "/segue_db_new.sqlite";
+  const std::string other = test::temp_path("segue_db_new.sqlite");
   for (const char* ext : {"", "-wal", "-shm"}) fs::remove(other + ext);
   const long long new_n = build_database(other, {sample_dir()}, new_o)->transitions;
   ASSERT_NE(old_n, new_n);
@@ -176,7 +176,7 @@ std::vector<Row> transitions_of(const std::string& db) {
   return out;
 }
 std::string fresh(const std::string& name) {
-  const std::string db = ::testing::TempDir() + "/" + name;
+  const std::string db = test::temp_path("") + name;
   for (const char* ext : {"", "-wal", "-shm"}) fs::remove(db + ext);
   return db;
 }
@@ -210,7 +210,7 @@ TEST(MotionDatabase, AddInStepsEqualsOneBuild) {
   std::printf("add: %lld of %lld pairs were new (%.2f s for the add's scan)\n", full->counts.pairs - (n_old - c_old) * n_old, full->counts.pairs, a2->times.pairs);
   // A clip already in the database is refused; a foreign file too.
   EXPECT_FALSE(add_to_database(steps, {files[4]}).ok());
-  const std::string foreign = ::testing::TempDir() + "/segue_db_foreign2.sqlite";
+  const std::string foreign = test::temp_path("segue_db_foreign2.sqlite");
   std::ofstream(foreign) << "not sqlite";
   auto f = add_to_database(foreign, {files[0]});
   ASSERT_FALSE(f.ok());

@@ -170,7 +170,7 @@ TEST(Synth, PlansFollowChosenTransitionsAndRefuseOthers) {
 TEST(Synth, BandaiRandomWalkQuality) {
   const std::vector<std::string> files = test::bandai_dataset2();
   if (files.empty()) GTEST_SKIP() << "shared data absent";
-  const std::string path = ::testing::TempDir() + "/segue_synth_bandai.sqlite";
+  const std::string path = test::temp_path("segue_synth_bandai.sqlite");
   ASSERT_TRUE(build_database(path, files).ok());
   auto db = load_database(path);
   ASSERT_TRUE(db.ok());
@@ -228,7 +228,7 @@ TEST(Synth, PathsAreFollowedOrRefused) {
 TEST(Synth, BandaiPathFollowing) {
   const std::string root = test::shared_data();
   if (root.empty()) GTEST_SKIP() << "shared data absent";
-  const std::string path = ::testing::TempDir() + "/segue_synth_bandai.sqlite";
+  const std::string path = test::temp_path("segue_synth_bandai.sqlite");
   if (!fs::exists(path)) {
     ASSERT_TRUE(build_database(path, test::bandai_dataset2()).ok());
   }

@@ -10,6 +10,9 @@
 
 #include <filesystem>
 #include <string>
+#include <system_error>
+
+#include <unistd.h>
 #include <vector>
 
 #include "segue/io/bvh.h"
@@ -52,9 +55,25 @@ inline std::vector<std::string> bandai_dataset2() {
   return files;
 }
 
-// A fresh folder `TempDir()/name` holding the built-in sample motions as BVH at 30 fps.
+// A path inside this test process's own scratch folder, `TempDir()/segue_<pid>/name`. ctest runs
+// each test case as its own process, two at a time, so fixed names under TempDir() would race
+// (one case deleting the folder another is building in). The folder is removed at exit.
+inline std::string temp_path(const std::string& name) {
+  struct Scratch {
+    std::string dir;
+    Scratch() : dir(::testing::TempDir() + "/segue_" + std::to_string(::getpid())) { std::filesystem::create_directories(dir); }
+    ~Scratch() {
+      std::error_code ec;
+      std::filesystem::remove_all(dir, ec);
+    }
+  };
+  static const Scratch scratch;
+  return scratch.dir + "/" + name;
+}
+
+// A fresh folder `temp_path(name)` holding the built-in sample motions as BVH at 30 fps.
 inline std::string write_sample_clips(const std::string& name) {
-  const std::string d = ::testing::TempDir() + "/" + name;
+  const std::string d = temp_path(name);
   std::filesystem::remove_all(d);
   std::filesystem::create_directories(d);
   const Skeleton s = sample_humanoid();
