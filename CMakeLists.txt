@@ -49,7 +49,7 @@ segue_library(segue_database SOURCES src/graph/database.cpp src/graph/plots.cpp 
 segue_library(segue_sample SOURCES src/sample/locomotion.cpp DEPS segue_io)
 find_package(TinyGLTF REQUIRED)
 segue_library(segue_gltf SOURCES src/io/gltf.cpp DEPS segue_io TinyGLTF::TinyGLTF nlohmann_json::nlohmann_json)
-segue_library(segue_synth SOURCES src/synth/synthesizer.cpp DEPS segue_database nlohmann_json::nlohmann_json)
+segue_library(segue_synth SOURCES src/synth/ground.cpp src/synth/stream.cpp src/synth/synthesizer.cpp DEPS segue_database nlohmann_json::nlohmann_json)
 add_library(segue::segue INTERFACE IMPORTED)
 set_property(TARGET segue::segue PROPERTY INTERFACE_LINK_LIBRARIES segue_sample segue_retarget segue_archive segue_graph segue_database segue_plot segue_synth segue_gltf)
 

@@ -8,95 +8,12 @@
 #include <random>
 
 #include "segue/clip/fk.h"
-#include "segue/clip/ik.h"
 #include "segue/graph/features.h"
+#include "segue/synth/ground.h"
 
 namespace segue {
 
 namespace {
-
-// A rigid motion of the ground plane: rotate by `yaw` about +Y, then move by (x, z).
-struct Planar {
-  double yaw = 0, x = 0, z = 0;
-};
-Planar compose(const Planar& a, const Planar& b) {  // a after b
-  const double c = std::cos(a.yaw), s = std::sin(a.yaw);
-  return {a.yaw + b.yaw, a.x + c * b.x + s * b.z, a.z - s * b.x + c * b.z};
-}
-Planar inverse(const Planar& a) {
-  const double c = std::cos(-a.yaw), s = std::sin(-a.yaw);
-  return {-a.yaw, -(c * a.x + s * a.z), -(-s * a.x + c * a.z)};
-}
-// Rotation about +Y by yaw maps (x, z) to (x cos + z sin, -x sin + z cos): the convention of
-// quat_from_axis_index(1, yaw) acting on vectors.
-Vec3 apply(const Planar& m, const Vec3& p) {
-  const double c = std::cos(m.yaw), s = std::sin(m.yaw);
-  return {m.x + c * p.x + s * p.z, p.y, m.z - s * p.x + c * p.z};
-}
-
-Vec3 rotvec(Quat q) {  // axis * angle of a unit quaternion, shortest way
-  if (q.w < 0) q = quat_neg(q);
-  const double s = std::sqrt(q.x * q.x + q.y * q.y + q.z * q.z);
-  if (s < 1e-12) return {2 * q.x, 2 * q.y, 2 * q.z};
-  const double angle = 2 * std::atan2(s, q.w);
-  return Vec3{q.x, q.y, q.z} * (angle / s);
-}
-Quat from_rotvec(const Vec3& v) {
-  const double a = length(v);
-  if (a < 1e-12) return quat_normalize(Quat{1, v.x / 2, v.y / 2, v.z / 2});
-  return quat_from_axis_angle(v / a, a);
-}
-
-struct Pose {
-  std::vector<Quat> r;  // local rotations (root: world)
-  Vec3 root;            // root translation
-};
-
-class Source {
- public:
-  explicit Source(const MotionDatabase& db) : db_(db) {}
-  int clip_of(int row) const { return db_.clip_of(row); }
-  int first(int clip) const { return db_.info.clip_first_row[static_cast<std::size_t>(clip)]; }
-  int frames(int clip) const { return db_.info.clip_frames[static_cast<std::size_t>(clip)]; }
-  bool next_in_clip(int row) const { return row + 1 < db_.info.frames && clip_of(row + 1) == clip_of(row); }
-  const Clip& clip(int row) const { return db_.clips[static_cast<std::size_t>(clip_of(row))]; }
-  int frame(int row) const { return row - first(clip_of(row)); }
-  Planar ground(int row) const {
-    const Clip& c = clip(row);
-    const int f = frame(row);
-    const Vec3 p = c.translation(f, 0);
-    return {heading_of(c.rotation(f, 0)), p.x, p.z};
-  }
-  // Where the root would be one frame after `row`, also past the clip's end (extrapolated).
-  Planar ground_after(int row) const {
-    if (next_in_clip(row)) return ground(row + 1);
-    if (row - 1 >= 0 && clip_of(row - 1) == clip_of(row)) return compose(ground(row), compose(inverse(ground(row - 1)), ground(row)));
-    return ground(row);
-  }
-  Pose pose(int row, const Planar& m) const {
-    const Clip& c = clip(row);
-    const int f = frame(row);
-    Pose p;
-    p.r.assign(c.rotations(f).begin(), c.rotations(f).end());
-    p.r[0] = quat_normalize(quat_from_axis_index(1, m.yaw) * p.r[0]);
-    p.root = apply(m, c.translation(f, 0));
-    return p;
-  }
-  // The pose of `row`'s successor in its clip (held at the clip's last frame).
-  Pose pose_after(int row, const Planar& m) const {
-    if (next_in_clip(row)) return pose(row + 1, m);
-    Pose p = pose(row, m);
-    const Planar g = compose(m, ground_after(row));
-    p.root = Vec3{g.x, p.root.y, g.z};
-    return p;
-  }
-
- private:
-  const MotionDatabase& db_;
-};
-
-// Critically damped decay of an offset x0 with velocity v0 (Holden's inertialization).
-Vec3 decay(const Vec3& x0, const Vec3& v0, double y, double t) { return (x0 + (v0 + x0 * y) * t) * std::exp(-y * t); }
 
 double percentile(std::vector<double> v, double q) {
   if (v.empty()) return 0;
@@ -115,8 +32,8 @@ std::vector<double> max_angular_acceleration(const Clip& c) {
   std::vector<Vec3> w(static_cast<std::size_t>(J));
   for (int f = 0; f + 2 < n; ++f)
     for (int j = 0; j < J; ++j) {
-      const Vec3 a = rotvec(quat_inv_mul(c.rotation(f, j), c.rotation(f + 1, j))) / dt;
-      const Vec3 b = rotvec(quat_inv_mul(c.rotation(f + 1, j), c.rotation(f + 2, j))) / dt;
+      const Vec3 a = quat_to_rotvec(quat_inv_mul(c.rotation(f, j), c.rotation(f + 1, j))) / dt;
+      const Vec3 b = quat_to_rotvec(quat_inv_mul(c.rotation(f + 1, j), c.rotation(f + 2, j))) / dt;
       out[static_cast<std::size_t>(f + 1)] = std::max(out[static_cast<std::size_t>(f + 1)], length(b - a) / dt);
     }
   return out;
@@ -148,10 +65,57 @@ struct Polyline {
 };
 }  // namespace
 
+double capture_p99_angular_acceleration(const MotionDatabase& db) {
+  std::vector<double> capture;
+  for (const Clip& c : db.clips) {
+    const auto a = max_angular_acceleration(c);
+    for (std::size_t f = 1; f + 1 < a.size(); ++f) capture.push_back(a[f]);
+  }
+  return percentile(capture, 0.99);
+}
+
+void measure_quality(const MotionDatabase& db, const Clip& clip, std::span<const int> rows, SynthReport& rep, double capture_p99) {
+  const int n = clip.num_frames(), J = clip.num_joints();
+  rep.discontinuity_p99_capture = capture_p99 >= 0 ? capture_p99 : capture_p99_angular_acceleration(db);
+  rep.discontinuity_max = 0;
+  const auto a = max_angular_acceleration(clip);
+  for (UsedTransition& t : rep.transitions) {
+    double worst = 0;
+    for (int f = std::max(1, t.output_frame - 2); f <= std::min(n - 2, t.output_frame + 2); ++f) worst = std::max(worst, a[static_cast<std::size_t>(f)]);
+    t.discontinuity = rep.discontinuity_p99_capture > 0 ? worst / rep.discontinuity_p99_capture : 0;
+    rep.discontinuity_max = std::max(rep.discontinuity_max, t.discontinuity);
+  }
+  const int lf = db.skeleton.find("LeftFoot"), rf = db.skeleton.find("RightFoot");
+  rep.foot_skate_max_cm = rep.foot_skate_mean_cm = 0;
+  rep.contact_frames = 0;
+  if (lf < 0 || rf < 0 || db.contacts.empty()) return;
+  const auto b = motion_bounds(db.skeleton, Clip(J, 0, clip.frame_time()));
+  const double cm = b.max.y > b.min.y ? 170.0 / (b.max.y - b.min.y) : 1.0;  // cm per length unit
+  std::vector<Vec3> prev_p;
+  double sum = 0;
+  const int feet[2] = {lf, rf};
+  for (int k = 0; k < n; ++k) {
+    const auto p = fk_positions(db.skeleton, clip, k);
+    if (k > 0) {
+      const auto now = db.contacts[static_cast<std::size_t>(rows[static_cast<std::size_t>(k)])], before = db.contacts[static_cast<std::size_t>(rows[static_cast<std::size_t>(k - 1)])];
+      for (int s = 0; s < 2; ++s)
+        if (((now >> s) & 1) && ((before >> s) & 1)) {
+          const Vec3 d = p[static_cast<std::size_t>(feet[s])] - prev_p[static_cast<std::size_t>(feet[s])];
+          const double v = std::sqrt(d.x * d.x + d.z * d.z) * cm;
+          sum += v;
+          rep.foot_skate_max_cm = std::max(rep.foot_skate_max_cm, v);
+          ++rep.contact_frames;
+        }
+    }
+    prev_p = p;
+  }
+  rep.foot_skate_mean_cm = rep.contact_frames ? sum / rep.contact_frames : 0;
+}
+
 Result<SynthResult> synthesize(const MotionDatabase& db, const SynthOptions& o) {
   const auto t_start = std::chrono::steady_clock::now();
   if (db.clips.empty()) return Error("synthesis: the database holds no clips");
-  const Source src(db);
+  const DatabaseRows src(db);
   const auto clip_index = [&](const std::string& name) -> int {
     const auto it = std::find(db.info.clips.begin(), db.info.clips.end(), name);
     return it == db.info.clips.end() ? -1 : static_cast<int>(it - db.info.clips.begin());
@@ -159,8 +123,7 @@ Result<SynthResult> synthesize(const MotionDatabase& db, const SynthOptions& o) 
   const double dt = db.clips.front().frame_time();
   const int target = std::max(1, static_cast<int>(std::lround(o.seconds / dt)));
   const int J = db.skeleton.num_joints();
-  const bool have_components = !db.component.empty();
-  const auto in_scc = [&](int row) { return !have_components || db.component[static_cast<std::size_t>(row)] == 0; };
+  const auto in_scc = [&](int row) { return src.in_scc(row); };
   // Options leaving a row, above the threshold, staying in the largest component.
   const auto options = [&](int row) {
     std::vector<const Transition*> out;
@@ -229,7 +192,7 @@ Result<SynthResult> synthesize(const MotionDatabase& db, const SynthOptions& o) 
     }
   }
   // Path following: rows chosen by a receding-horizon beam search, with the start aligned onto the path.
-  Planar start_m{0, -src.ground(start).x, -src.ground(start).z};
+  Ground start_m{0, -src.ground(start).x, -src.ground(start).z};
   const auto bnds = motion_bounds(db.skeleton, Clip(J, 0, dt));
   const double unit_m = bnds.max.y > bnds.min.y ? 1.7 / (bnds.max.y - bnds.min.y) : 1.0;  // metres per length unit
   Polyline path;
@@ -244,9 +207,9 @@ Result<SynthResult> synthesize(const MotionDatabase& db, const SynthOptions& o) 
     }
     if (path.p.size() < 2) return Error("synthesis: the path has no length");
     const Vec3 d0 = path.p[1] - path.p[0];
-    const Planar g = src.ground(start);
+    const Ground g = src.ground(start);
     start_m.yaw = std::atan2(d0.x, d0.z) - g.yaw;
-    const Vec3 at = apply(Planar{start_m.yaw, 0, 0}, Vec3{g.x, 0, g.z});
+    const Vec3 at = apply(Ground{start_m.yaw, 0, 0}, Vec3{g.x, 0, g.z});
     start_m.x = path.p[0].x - at.x;
     start_m.z = path.p[0].z - at.z;
   }
@@ -263,32 +226,32 @@ Result<SynthResult> synthesize(const MotionDatabase& db, const SynthOptions& o) 
     const double mu = o.progress_weight * unit_m;  // reward per length unit of progress, against squared metres of deviation
     struct Node {
       int row;
-      Planar m;
+      Ground m;
       double cost, s;
       int first_jump;  // -1: the first step played on
     };
     // Plays one step from (row, m): optionally jump first. False if it cannot (a clip ends).
     const auto play = [&](Node& n, int jump) {
       if (jump >= 0) {
-        n.m = compose(compose(n.m, src.ground_after(n.row)), inverse(src.ground(jump)));
+        n.m = src.jump(n.m, n.row, jump);
         n.row = jump;
-      } else if (src.next_in_clip(n.row) && (in_scc(n.row + 1) || !in_scc(n.row))) {  // outside, walk on into it
+      } else if (src.can_play_on(n.row)) {
         ++n.row;
       } else {
         return false;
       }
       for (int i = 0;; ++i) {
-        const Planar g = src.ground(n.row);
+        const Ground g = src.ground(n.row);
         const auto [d, at] = path.project(apply(n.m, Vec3{g.x, 0, g.z}), n.s - 0.5 / unit_m, n.s + 2.0 / unit_m);
         n.cost += d * d * unit_m * unit_m;
         n.s = std::max(n.s, at);
         if (i + 1 == D) break;
-        if (!src.next_in_clip(n.row) || (!in_scc(n.row + 1) && in_scc(n.row))) return false;
+        if (!src.can_play_on(n.row)) return false;
         ++n.row;
       }
       return true;
     };
-    Planar m_cur = start_m;
+    Ground m_cur = start_m;
     double s_cur = 0;
     const int max_frames = std::max(target, static_cast<int>(std::lround(3.0 * path.length() * unit_m / (0.5 * dt))));  // at least 0.5 m/s / 3
     while (static_cast<int>(rows.size()) < max_frames && s_cur < path.length() - 0.1 / unit_m) {
@@ -325,7 +288,7 @@ Result<SynthResult> synthesize(const MotionDatabase& db, const SynthOptions& o) 
         const Transition* t = find_transition(r, jump);
         rep.transitions.push_back({static_cast<int>(rows.size()), db.info.clips[static_cast<std::size_t>(src.clip_of(r))], db.info.clips[static_cast<std::size_t>(src.clip_of(jump))],
                                    src.frame(r), src.frame(jump), t ? static_cast<double>(t->probability) : 0.0, 0});
-        c.m = compose(compose(c.m, src.ground_after(r)), inverse(src.ground(jump)));
+        c.m = src.jump(c.m, r, jump);
         c.row = jump;
         rows.push_back(jump);
       } else {
@@ -336,7 +299,7 @@ Result<SynthResult> synthesize(const MotionDatabase& db, const SynthOptions& o) 
         if (!src.next_in_clip(c.row)) break;
         rows.push_back(++c.row);
       }
-      const Planar g = src.ground(rows.back());
+      const Ground g = src.ground(rows.back());
       s_cur = std::max(s_cur, path.project(apply(c.m, Vec3{g.x, 0, g.z}), s_cur - 0.5 / unit_m, s_cur + 2.0 / unit_m).second);
       m_cur = c.m;
     }
@@ -390,160 +353,20 @@ Result<SynthResult> synthesize(const MotionDatabase& db, const SynthOptions& o) 
     }
   }
 
-  // 3. Frames: aligned segments joined.
+  // 3. Frames: aligned segments joined (the output starts above the origin at the first
+  // frame's own heading; on a path at its start, along it), feet locked.
   const int n = static_cast<int>(rows.size());
   out.clip = Clip(J, n, dt);
-  // The output starts above the origin, at the first frame's own heading (on a path: at its
-  // start, along it).
-  Planar m = start_m;
-  const double y = 2 * std::log(2.0) / std::max(1e-3, o.half_life);
-  std::vector<Vec3> off_x(static_cast<std::size_t>(J)), off_v(static_cast<std::size_t>(J));
-  Vec3 root_x{}, root_v{};
-  double tau = 0;
-  // In-between frames: the old segment's continuation, cross-faded over the first frames of a new one.
-  int fade_left = 0, fade_row = -1;
-  Planar fade_m;
-  Pose prev;
-  for (int k = 0; k < n; ++k) {
-    const int r = rows[static_cast<std::size_t>(k)];
-    const bool jumped = k > 0 && r != rows[static_cast<std::size_t>(k - 1)] + 1;
-    if (jumped) {
-      const int i = rows[static_cast<std::size_t>(k - 1)];
-      const Planar m_old = m;
-      m = compose(compose(m_old, src.ground_after(i)), inverse(src.ground(r)));
-      if (o.join == JoinMethod::Inertialize) {
-        // The source's next frame with the current offsets, against the target's.
-        Pose s = src.pose_after(i, m_old);
-        for (int j = 0; j < J; ++j) s.r[static_cast<std::size_t>(j)] = quat_normalize(from_rotvec(decay(off_x[static_cast<std::size_t>(j)], off_v[static_cast<std::size_t>(j)], y, tau + dt)) * s.r[static_cast<std::size_t>(j)]);
-        s.root = s.root + decay(root_x, root_v, y, tau + dt);
-        const Pose t0 = src.pose(r, m);
-        const Pose t1 = src.next_in_clip(r) ? src.pose(r + 1, m) : t0;
-        for (int j = 0; j < J; ++j) {
-          const auto uj = static_cast<std::size_t>(j);
-          off_x[uj] = rotvec(s.r[uj] * quat_conj(t0.r[uj]));
-          const Vec3 vs = rotvec(s.r[uj] * quat_conj(prev.r[uj])) / dt, vt = rotvec(t1.r[uj] * quat_conj(t0.r[uj])) / dt;
-          off_v[uj] = vs - vt;
-        }
-        root_x = s.root - t0.root;
-        root_v = (s.root - prev.root) / dt - (t1.root - t0.root) / dt;
-        tau = 0;
-      } else if (src.clip_of(i) != src.clip_of(r) && o.in_between > 0) {
-        fade_left = o.in_between;
-        fade_row = i;
-        fade_m = m_old;
-      }
-    } else if (k > 0) {
-      tau += dt;
-    }
-    Pose p = src.pose(r, m);
-    if (o.join == JoinMethod::Inertialize && k > 0) {
-      for (int j = 0; j < J; ++j) {
-        const auto uj = static_cast<std::size_t>(j);
-        p.r[uj] = quat_normalize(from_rotvec(decay(off_x[uj], off_v[uj], y, tau)) * p.r[uj]);
-      }
-      p.root = p.root + decay(root_x, root_v, y, tau);
-    } else if (fade_left > 0) {
-      // The old segment's continuation (held at its clip's end), blended toward the new one.
-      const int step = o.in_between - fade_left + 1;
-      int cont = fade_row;
-      for (int s = 0; s < step && src.next_in_clip(cont); ++s) ++cont;
-      const Pose a = src.pose(cont, fade_m);
-      const double w = static_cast<double>(step) / (o.in_between + 1);
-      for (int j = 0; j < J; ++j) p.r[static_cast<std::size_t>(j)] = quat_slerp(a.r[static_cast<std::size_t>(j)], p.r[static_cast<std::size_t>(j)], w);
-      p.root = a.root * (1 - w) + p.root * w;
-      --fade_left;
-    }
-    const Clip& c = src.clip(r);
-    for (int j = 0; j < J; ++j) {
-      out.clip.rotation(k, j) = p.r[static_cast<std::size_t>(j)];
-      out.clip.translation(k, j) = j == 0 ? p.root : c.translation(src.frame(r), j);
-    }
-    prev = std::move(p);
+  MotionStream stream(db, o);
+  stream.start(rows.front(), start_m);
+  stream.copy_to(out.clip, 0);
+  for (int k = 1; k < n; ++k) {
+    stream.push(rows[static_cast<std::size_t>(k)]);
+    stream.copy_to(out.clip, k);
   }
 
-  // 4. Feet.
-  const int lf = db.skeleton.find("LeftFoot"), rf = db.skeleton.find("RightFoot");
-  if (o.lock_feet && lf >= 0 && rf >= 0 && !db.contacts.empty()) {
-    const int feet[2] = {lf, rf};
-    int knee[2], hip[2];
-    bool ok = true;
-    for (int s = 0; s < 2; ++s) {
-      knee[s] = db.skeleton.parent(feet[s]);
-      hip[s] = knee[s] >= 0 ? db.skeleton.parent(knee[s]) : -1;
-      ok = ok && hip[s] >= 0;
-    }
-    if (ok) {
-      std::vector<Quat> wr(static_cast<std::size_t>(J));
-      std::vector<Vec3> wp(static_cast<std::size_t>(J));
-      bool locked[2] = {false, false};
-      Vec3 lock[2];
-      int release[2] = {0, 0};
-      for (int k = 0; k < n; ++k) {
-        fk_frame(db.skeleton, out.clip.rotations(k), out.clip.translations(k), wr, wp);
-        const auto bits = db.contacts[static_cast<std::size_t>(rows[static_cast<std::size_t>(k)])];
-        for (int s = 0; s < 2; ++s) {
-          const Vec3 here = wp[static_cast<std::size_t>(feet[s])];
-          Vec3 goal = here;
-          if ((bits >> s) & 1) {
-            if (!locked[s]) lock[s] = here;
-            locked[s] = true;
-            release[s] = 0;
-            goal = lock[s];
-          } else if (locked[s]) {
-            locked[s] = false;
-            release[s] = o.release_frames;
-          }
-          if (!locked[s] && release[s] > 0) {
-            const double w = static_cast<double>(release[s]) / (o.release_frames + 1);  // weight of the old lock
-            goal = lock[s] * w + here * (1 - w);
-            --release[s];
-          }
-          // The legs are separate branches: one forward pass serves both.
-          if (length(goal - here) > 0) two_bone_ik(db.skeleton, out.clip, k, hip[s], knee[s], feet[s], goal, wr, wp);
-        }
-      }
-    }
-  }
-
-  // 5. Quality.
-  {
-    std::vector<double> capture;
-    for (const Clip& c : db.clips) {
-      const auto a = max_angular_acceleration(c);
-      for (std::size_t f = 1; f + 1 < a.size(); ++f) capture.push_back(a[f]);
-    }
-    rep.discontinuity_p99_capture = percentile(capture, 0.99);
-    const auto a = max_angular_acceleration(out.clip);
-    for (UsedTransition& t : rep.transitions) {
-      double worst = 0;
-      for (int f = std::max(1, t.output_frame - 2); f <= std::min(n - 2, t.output_frame + 2); ++f) worst = std::max(worst, a[static_cast<std::size_t>(f)]);
-      t.discontinuity = rep.discontinuity_p99_capture > 0 ? worst / rep.discontinuity_p99_capture : 0;
-      rep.discontinuity_max = std::max(rep.discontinuity_max, t.discontinuity);
-    }
-    if (lf >= 0 && rf >= 0 && !db.contacts.empty()) {
-      const auto b = motion_bounds(db.skeleton, Clip(J, 0, dt));
-      const double cm = b.max.y > b.min.y ? 170.0 / (b.max.y - b.min.y) : 1.0;  // cm per length unit
-      std::vector<Vec3> prev_p;
-      double sum = 0;
-      for (int k = 0; k < n; ++k) {
-        const auto p = fk_positions(db.skeleton, out.clip, k);
-        if (k > 0) {
-          const auto now = db.contacts[static_cast<std::size_t>(rows[static_cast<std::size_t>(k)])], before = db.contacts[static_cast<std::size_t>(rows[static_cast<std::size_t>(k - 1)])];
-          const int feet[2] = {lf, rf};
-          for (int s = 0; s < 2; ++s)
-            if (((now >> s) & 1) && ((before >> s) & 1)) {
-              const Vec3 d = p[static_cast<std::size_t>(feet[s])] - prev_p[static_cast<std::size_t>(feet[s])];
-              const double v = std::sqrt(d.x * d.x + d.z * d.z) * cm;
-              sum += v;
-              rep.foot_skate_max_cm = std::max(rep.foot_skate_max_cm, v);
-              ++rep.contact_frames;
-            }
-        }
-        prev_p = p;
-      }
-      rep.foot_skate_mean_cm = rep.contact_frames ? sum / rep.contact_frames : 0;
-    }
-  }
+  // 4. Quality.
+  measure_quality(db, out.clip, rows, rep);
   if (o.mode == SynthMode::Path) {
     double sum = 0;
     for (int k = 0; k < n; ++k) {

@@ -83,6 +83,22 @@ inline Quat quat_slerp(const Quat& a, Quat b, double t) {
   return quat_normalize({wa * a.w + wb * b.w, wa * a.x + wb * b.x, wa * a.y + wb * b.y, wa * a.z + wb * b.z});
 }
 
+// Rotation vector (axis * angle, radians, the shortest way: angle in [0, pi]) of a unit
+// quaternion, and back: the log and exp maps used for angular velocities and offsets.
+inline Vec3 quat_to_rotvec(Quat q) {
+  if (q.w < 0) q = quat_neg(q);
+  const double s = std::sqrt(q.x * q.x + q.y * q.y + q.z * q.z);
+  if (s < 1e-12) return {2 * q.x, 2 * q.y, 2 * q.z};
+  const double k = 2 * std::atan2(s, q.w) / s;
+  return {q.x * k, q.y * k, q.z * k};
+}
+inline Quat quat_from_rotvec(const Vec3& v) {
+  const double a = std::sqrt(v.x * v.x + v.y * v.y + v.z * v.z);
+  if (a < 1e-12) return quat_normalize(Quat{1, v.x / 2, v.y / 2, v.z / 2});
+  const double k = std::sin(a / 2) / a;
+  return {std::cos(a / 2), v.x * k, v.y * k, v.z * k};
+}
+
 // Row-major 3x3 rotation matrix of a unit quaternion: m[r][c], v'_r = sum_c m[r][c] v_c.
 struct Mat3 { double m[3][3]; };
 constexpr Mat3 quat_to_mat3(const Quat& q) {

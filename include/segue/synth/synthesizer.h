@@ -14,16 +14,17 @@
 // to its probability P = exp(-D / sigma) (Lee's per-frame normalization over the options).
 #include <array>
 #include <cstdint>
+#include <span>
 #include <string>
 #include <vector>
 
 #include "segue/base/error.h"
 #include "segue/graph/database.h"
+#include "segue/synth/stream.h"
 
 namespace segue {
 
 enum class SynthMode { Base, Random, Plan, Path };
-enum class JoinMethod { Inertialize, InBetween };
 
 // One picked transition: leave clip `from_clip` after frame `from_frame`, continue at `to_frame`
 // of `to_clip` (the options at a frame: transitions_at, `segue transitions`).
@@ -34,22 +35,16 @@ struct PlanStep {
   int to_frame = 0;
 };
 
-struct SynthOptions {
+// Joins and feet: StreamOptions (stream.h).
+struct SynthOptions : StreamOptions {
   SynthMode mode = SynthMode::Random;
   std::string clip;              // start clip (random, plan: the first step's clip if empty; base: required)
   int start_frame = 0;
   double seconds = 10;           // length of the output (base: at most the clip)
   std::uint64_t seed = 1;
   std::vector<PlanStep> plan;
-  JoinMethod join = JoinMethod::Inertialize;
-  double half_life = 0.1;        // seconds: offsets halve in this time
-  int in_between = 8;            // frames of cross-fade (InBetween, only between different clips)
   double min_probability = 0;    // raise the database's threshold (0: as built)
   double min_segment = 0.5, mean_segment = 1.0;  // seconds (random walks)
-  // Foot locking: while the source frame has a foot in contact, two-bone IK holds it where the
-  // contact began (through joins too); on release it returns to the motion over `release_frames`.
-  bool lock_feet = false;
-  int release_frames = 6;
   // Path following: a polyline on the ground (x, z in metres; the motion starts at its first
   // point, facing along it). A beam search over the graph looks `lookahead` seconds ahead in
   // steps of `step` seconds, minimizing the root's squared distance to the path while rewarding
@@ -93,6 +88,13 @@ struct SynthResult {
 };
 
 Result<SynthResult> synthesize(const MotionDatabase& db, const SynthOptions& options);
+
+// The 99th percentile, over every frame of the database's clips, of the largest joint angular
+// acceleration change (rad/s^2): the scale of the discontinuity score. About 10 ms on 40k frames.
+double capture_p99_angular_acceleration(const MotionDatabase& db);
+// Fills the report's discontinuities (for its transitions) and foot skate for `clip`, whose frame k
+// was cut from database row rows[k]. capture_p99 < 0: computed.
+void measure_quality(const MotionDatabase& db, const Clip& clip, std::span<const int> rows, SynthReport& report, double capture_p99 = -1);
 
 // Test paths by name (metres, starting at the origin heading +Z): "line:L" (straight, L long),
 // "circle:R" (one turn to the left), "s:L" (an S-curve L long, 2 m wide), "square:S" (side S,

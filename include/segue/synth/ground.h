@@ -1,0 +1,46 @@
+#pragma once
+// Root placement on the ground: the relative coordinate system of synthesis. A frame's root
+// "ground" is its horizontal position (x, z) and heading (yaw about +Y); a new segment is placed by
+// the rigid motion of the plane that carries its first frame's ground onto where the motion is.
+// Height and tilt are never touched. Units are the database's length unit; yaw in radians with
+// the convention of quat_from_axis_index(1, yaw) (math/quat.h): (x, z) -> (x cos + z sin, -x sin + z cos).
+#include "segue/graph/database.h"
+#include "segue/math/vec3.h"
+
+namespace segue {
+
+struct Ground {
+  double yaw = 0, x = 0, z = 0;
+};
+
+Ground compose(const Ground& a, const Ground& b);  // a after b
+Ground inverse(const Ground& a);
+Vec3 apply(const Ground& m, const Vec3& p);        // y kept
+
+// Row-level queries on a database's concatenated frames (row = clip_first_row + frame).
+class DatabaseRows {
+ public:
+  explicit DatabaseRows(const MotionDatabase& db) : db_(&db) {}
+  const MotionDatabase& db() const { return *db_; }
+  int clip_of(int row) const { return db_->clip_of(row); }
+  int first(int clip) const { return db_->info.clip_first_row[static_cast<std::size_t>(clip)]; }
+  int frames(int clip) const { return db_->info.clip_frames[static_cast<std::size_t>(clip)]; }
+  int frame(int row) const { return row - first(clip_of(row)); }
+  const Clip& clip(int row) const { return db_->clips[static_cast<std::size_t>(clip_of(row))]; }
+  bool next_in_clip(int row) const { return row + 1 < db_->info.frames && clip_of(row + 1) == clip_of(row); }
+  // In the largest strongly connected component (true for every row of an unpruned database).
+  bool in_scc(int row) const { return db_->component.empty() || db_->component[static_cast<std::size_t>(row)] == 0; }
+  // Whether a walk may play on from `row` to row + 1: same clip, and not leaving the component
+  // (a row outside it walks on into it).
+  bool can_play_on(int row) const { return next_in_clip(row) && (in_scc(row + 1) || !in_scc(row)); }
+  Ground ground(int row) const;
+  // Where the root would be one frame after `row`, also past the clip's end (extrapolated).
+  Ground ground_after(int row) const;
+  // The placement that continues a segment placed by `m` at `from` with a jump to `to`.
+  Ground jump(const Ground& m, int from, int to) const { return compose(compose(m, ground_after(from)), inverse(ground(to))); }
+
+ private:
+  const MotionDatabase* db_;
+};
+
+}  // namespace segue

@@ -1,0 +1,85 @@
+#pragma once
+// A stream of output frames, one source row at a time: the part of synthesis that turns a
+// sequence of database rows into motion. Each jump re-places the new segment on the ground
+// (synth/ground.h) and is joined by inertialization (Holden: the offset between where the old
+// segment was going and where the new one starts decays critically damped with `half_life`) or
+// by the seed's in-between frames (a slerp cross-fade from the old segment's continuation, only
+// between different clips). Optionally planted feet are locked with two-bone IK.
+//
+// Cost per frame: O(joints) for the join plus one forward-kinematics pass when feet are locked.
+// The batch modes (synthesizer.h), steering (steering.h) and the viewer all drive this.
+#include <span>
+#include <vector>
+
+#include "segue/clip/clip.h"
+#include "segue/graph/database.h"
+#include "segue/synth/ground.h"
+
+namespace segue {
+
+enum class JoinMethod { Inertialize, InBetween };
+
+struct StreamOptions {
+  JoinMethod join = JoinMethod::Inertialize;
+  double half_life = 0.1;        // seconds: offsets halve in this time
+  int in_between = 8;            // frames of cross-fade (InBetween, only between different clips)
+  // Foot locking: while the source frame has a foot in contact, two-bone IK holds it where the
+  // contact began (through joins too); on release it returns to the motion over `release_frames`.
+  bool lock_feet = false;
+  int release_frames = 6;
+};
+
+class MotionStream {
+ public:
+  MotionStream(const MotionDatabase& db, const StreamOptions& options);
+  // Begins (again) at `row`, its clip placed by `placement`.
+  void start(int row, const Ground& placement);
+  // The next frame: `row` is the current row + 1 (playing on) or any other row (a jump).
+  // Asserts that start() was called.
+  void push(int row);
+
+  int row() const { return row_; }
+  const Ground& placement() const { return m_; }
+  // The current frame's root on the ground, in output coordinates (before join offsets).
+  Ground ground() const { return compose(m_, rows_.ground(row_)); }
+  // The current output frame (the database's skeleton; root rotation and translation in output space).
+  std::span<const Quat> rotations() const { return frame_.rotations(0); }
+  std::span<const Vec3> translations() const { return frame_.translations(0); }
+  void copy_to(Clip& clip, int frame) const;
+  const DatabaseRows& rows() const { return rows_; }
+
+ private:
+  struct Pose {
+    std::vector<Quat> r;  // local rotations (root: world)
+    Vec3 root;
+  };
+  Pose pose(int row, const Ground& m) const;
+  Pose pose_after(int row, const Ground& m) const;
+  void emit(Pose p);
+  void lock_feet();
+
+  DatabaseRows rows_;
+  StreamOptions o_;
+  int J_ = 0;
+  double dt_ = 0, y_ = 0;
+  int row_ = -1;
+  Ground m_;
+  // Inertialization: offsets at the last jump and the time since.
+  std::vector<Vec3> off_x_, off_v_;
+  Vec3 root_x_{}, root_v_{};
+  double tau_ = 0;
+  // In-between frames.
+  int fade_left_ = 0, fade_row_ = -1;
+  Ground fade_m_;
+  Pose prev_;
+  Clip frame_;
+  // Feet.
+  int feet_[2] = {-1, -1}, knee_[2] = {-1, -1}, hip_[2] = {-1, -1};
+  bool locked_[2] = {false, false};
+  Vec3 lock_[2];
+  int release_[2] = {0, 0};
+  std::vector<Quat> wr_;
+  std::vector<Vec3> wp_;
+};
+
+}  // namespace segue

@@ -1,0 +1,35 @@
+#include "segue/synth/ground.h"
+
+#include <cmath>
+
+#include "segue/graph/features.h"
+
+namespace segue {
+
+Ground compose(const Ground& a, const Ground& b) {
+  const double c = std::cos(a.yaw), s = std::sin(a.yaw);
+  return {a.yaw + b.yaw, a.x + c * b.x + s * b.z, a.z - s * b.x + c * b.z};
+}
+Ground inverse(const Ground& a) {
+  const double c = std::cos(-a.yaw), s = std::sin(-a.yaw);
+  return {-a.yaw, -(c * a.x + s * a.z), -(-s * a.x + c * a.z)};
+}
+Vec3 apply(const Ground& m, const Vec3& p) {
+  const double c = std::cos(m.yaw), s = std::sin(m.yaw);
+  return {m.x + c * p.x + s * p.z, p.y, m.z - s * p.x + c * p.z};
+}
+
+Ground DatabaseRows::ground(int row) const {
+  const Clip& c = clip(row);
+  const int f = frame(row);
+  const Vec3 p = c.translation(f, 0);
+  return {heading_of(c.rotation(f, 0)), p.x, p.z};
+}
+
+Ground DatabaseRows::ground_after(int row) const {
+  if (next_in_clip(row)) return ground(row + 1);
+  if (row - 1 >= 0 && clip_of(row - 1) == clip_of(row)) return compose(ground(row), compose(inverse(ground(row - 1)), ground(row)));
+  return ground(row);
+}
+
+}  // namespace segue

@@ -1,0 +1,165 @@
+#include "segue/synth/stream.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "segue/base/assert.h"
+#include "segue/clip/fk.h"
+#include "segue/clip/ik.h"
+
+namespace segue {
+
+namespace {
+// Critically damped decay of an offset x0 with velocity v0 (Holden's inertialization).
+Vec3 decay(const Vec3& x0, const Vec3& v0, double y, double t) { return (x0 + (v0 + x0 * y) * t) * std::exp(-y * t); }
+}  // namespace
+
+MotionStream::MotionStream(const MotionDatabase& db, const StreamOptions& o)
+    : rows_(db), o_(o), J_(db.skeleton.num_joints()), dt_(db.clips.empty() ? 1.0 / 30 : db.clips.front().frame_time()),
+      y_(2 * std::log(2.0) / std::max(1e-3, o.half_life)), off_x_(static_cast<std::size_t>(J_)), off_v_(static_cast<std::size_t>(J_)),
+      frame_(J_, 1, dt_), wr_(static_cast<std::size_t>(J_)), wp_(static_cast<std::size_t>(J_)) {
+  const int lf = db.skeleton.find("LeftFoot"), rf = db.skeleton.find("RightFoot");
+  if (o_.lock_feet && lf >= 0 && rf >= 0 && !db.contacts.empty()) {
+    const int feet[2] = {lf, rf};
+    for (int s = 0; s < 2; ++s) {
+      const int knee = db.skeleton.parent(feet[s]);
+      const int hip = knee >= 0 ? db.skeleton.parent(knee) : -1;
+      if (hip < 0) return;  // no leg chain: feet stay as they are
+      feet_[s] = feet[s];
+      knee_[s] = knee;
+      hip_[s] = hip;
+    }
+  }
+}
+
+MotionStream::Pose MotionStream::pose(int row, const Ground& m) const {
+  const Clip& c = rows_.clip(row);
+  const int f = rows_.frame(row);
+  Pose p;
+  p.r.assign(c.rotations(f).begin(), c.rotations(f).end());
+  p.r[0] = quat_normalize(quat_from_axis_index(1, m.yaw) * p.r[0]);
+  p.root = apply(m, c.translation(f, 0));
+  return p;
+}
+
+MotionStream::Pose MotionStream::pose_after(int row, const Ground& m) const {
+  if (rows_.next_in_clip(row)) return pose(row + 1, m);
+  Pose p = pose(row, m);
+  const Ground g = compose(m, rows_.ground_after(row));
+  p.root = Vec3{g.x, p.root.y, g.z};
+  return p;
+}
+
+void MotionStream::start(int row, const Ground& placement) {
+  SEGUE_ASSERT(row >= 0 && row < rows_.db().info.frames, "row out of range");
+  row_ = row;
+  m_ = placement;
+  std::fill(off_x_.begin(), off_x_.end(), Vec3{});
+  std::fill(off_v_.begin(), off_v_.end(), Vec3{});
+  root_x_ = root_v_ = Vec3{};
+  tau_ = 0;
+  fade_left_ = 0;
+  locked_[0] = locked_[1] = false;
+  release_[0] = release_[1] = 0;
+  emit(pose(row, m_));
+}
+
+void MotionStream::push(int r) {
+  SEGUE_ASSERT(row_ >= 0 && r >= 0 && r < rows_.db().info.frames, "push before start, or row out of range");
+  const int i = row_;
+  const bool jumped = r != i + 1 || !rows_.next_in_clip(i);
+  if (jumped) {
+    const Ground m_old = m_;
+    m_ = rows_.jump(m_old, i, r);
+    if (o_.join == JoinMethod::Inertialize) {
+      // The source's next frame with the current offsets, against the target's.
+      Pose s = pose_after(i, m_old);
+      for (int j = 0; j < J_; ++j) {
+        const auto uj = static_cast<std::size_t>(j);
+        s.r[uj] = quat_normalize(quat_from_rotvec(decay(off_x_[uj], off_v_[uj], y_, tau_ + dt_)) * s.r[uj]);
+      }
+      s.root = s.root + decay(root_x_, root_v_, y_, tau_ + dt_);
+      const Pose t0 = pose(r, m_);
+      const Pose t1 = rows_.next_in_clip(r) ? pose(r + 1, m_) : t0;
+      for (int j = 0; j < J_; ++j) {
+        const auto uj = static_cast<std::size_t>(j);
+        off_x_[uj] = quat_to_rotvec(s.r[uj] * quat_conj(t0.r[uj]));
+        const Vec3 vs = quat_to_rotvec(s.r[uj] * quat_conj(prev_.r[uj])) / dt_, vt = quat_to_rotvec(t1.r[uj] * quat_conj(t0.r[uj])) / dt_;
+        off_v_[uj] = vs - vt;
+      }
+      root_x_ = s.root - t0.root;
+      root_v_ = (s.root - prev_.root) / dt_ - (t1.root - t0.root) / dt_;
+      tau_ = 0;
+    } else if (rows_.clip_of(i) != rows_.clip_of(r) && o_.in_between > 0) {
+      fade_left_ = o_.in_between;
+      fade_row_ = i;
+      fade_m_ = m_old;
+    }
+  } else {
+    tau_ += dt_;
+  }
+  row_ = r;
+  Pose p = pose(r, m_);
+  if (o_.join == JoinMethod::Inertialize) {
+    for (int j = 0; j < J_; ++j) {
+      const auto uj = static_cast<std::size_t>(j);
+      p.r[uj] = quat_normalize(quat_from_rotvec(decay(off_x_[uj], off_v_[uj], y_, tau_)) * p.r[uj]);
+    }
+    p.root = p.root + decay(root_x_, root_v_, y_, tau_);
+  } else if (fade_left_ > 0) {
+    // The old segment's continuation (held at its clip's end), blended toward the new one.
+    const int step = o_.in_between - fade_left_ + 1;
+    int cont = fade_row_;
+    for (int s = 0; s < step && rows_.next_in_clip(cont); ++s) ++cont;
+    const Pose a = pose(cont, fade_m_);
+    const double w = static_cast<double>(step) / (o_.in_between + 1);
+    for (int j = 0; j < J_; ++j) p.r[static_cast<std::size_t>(j)] = quat_slerp(a.r[static_cast<std::size_t>(j)], p.r[static_cast<std::size_t>(j)], w);
+    p.root = a.root * (1 - w) + p.root * w;
+    --fade_left_;
+  }
+  emit(std::move(p));
+}
+
+void MotionStream::emit(Pose p) {
+  const Clip& c = rows_.clip(row_);
+  const int f = rows_.frame(row_);
+  for (int j = 0; j < J_; ++j) {
+    frame_.rotation(0, j) = p.r[static_cast<std::size_t>(j)];
+    frame_.translation(0, j) = j == 0 ? p.root : c.translation(f, j);
+  }
+  prev_ = std::move(p);
+  if (feet_[0] >= 0) lock_feet();
+}
+
+void MotionStream::lock_feet() {
+  const Skeleton& sk = rows_.db().skeleton;
+  fk_frame(sk, frame_.rotations(0), frame_.translations(0), wr_, wp_);
+  const auto bits = rows_.db().contacts[static_cast<std::size_t>(row_)];
+  for (int s = 0; s < 2; ++s) {
+    const Vec3 here = wp_[static_cast<std::size_t>(feet_[s])];
+    Vec3 goal = here;
+    if ((bits >> s) & 1) {
+      if (!locked_[s]) lock_[s] = here;
+      locked_[s] = true;
+      release_[s] = 0;
+      goal = lock_[s];
+    } else if (locked_[s]) {
+      locked_[s] = false;
+      release_[s] = o_.release_frames;
+    }
+    if (!locked_[s] && release_[s] > 0) {
+      const double w = static_cast<double>(release_[s]) / (o_.release_frames + 1);  // weight of the old lock
+      goal = lock_[s] * w + here * (1 - w);
+      --release_[s];
+    }
+    // The legs are separate branches: one forward pass serves both.
+    if (length(goal - here) > 0) two_bone_ik(sk, frame_, 0, hip_[s], knee_[s], feet_[s], goal, wr_, wp_);
+  }
+}
+
+void MotionStream::copy_to(Clip& clip, int frame) const {
+  std::copy(frame_.rotations(0).begin(), frame_.rotations(0).end(), clip.rotations(frame).begin());
+  std::copy(frame_.translations(0).begin(), frame_.translations(0).end(), clip.translations(frame).begin());
+}
+
+}  // namespace segue
