@@ -36,7 +36,7 @@ segue_library(segue_math SOURCES src/base/error.cpp src/base/big_buffer.cpp src/
 segue_library(segue_anim SOURCES src/skeleton/channels.cpp src/skeleton/skeleton.cpp src/clip/clip.cpp
                                  src/clip/fk.cpp src/clip/edit.cpp src/clip/ik.cpp DEPS segue_math)
 segue_library(segue_io SOURCES src/io/file.cpp src/io/bvh_reader.cpp src/io/bvh_writer.cpp src/io/motion_bvh.cpp
-                               src/io/asf_amc.cpp src/io/motion_asf.cpp src/io/load.cpp DEPS segue_anim Threads::Threads)
+                               src/io/asf_amc.cpp src/io/motion_asf.cpp src/io/load.cpp src/io/blender.cpp DEPS segue_anim Threads::Threads)
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 segue_library(segue_retarget SOURCES src/retarget/names.cpp src/retarget/definition.cpp src/retarget/joint_map.cpp
                                      src/retarget/retarget.cpp DEPS segue_io nlohmann_json::nlohmann_json)
@@ -49,12 +49,12 @@ segue_library(segue_database SOURCES src/graph/database.cpp src/graph/plots.cpp 
 segue_library(segue_sample SOURCES src/sample/locomotion.cpp DEPS segue_io)
 find_package(TinyGLTF REQUIRED)
 segue_library(segue_gltf SOURCES src/io/gltf.cpp DEPS segue_io TinyGLTF::TinyGLTF nlohmann_json::nlohmann_json)
-segue_library(segue_synth SOURCES src/synth/ground.cpp src/synth/stream.cpp src/synth/synthesizer.cpp DEPS segue_database nlohmann_json::nlohmann_json)
+segue_library(segue_synth SOURCES src/synth/ground.cpp src/synth/stream.cpp src/synth/steering.cpp src/synth/synthesizer.cpp DEPS segue_database nlohmann_json::nlohmann_json)
 add_library(segue::segue INTERFACE IMPORTED)
 set_property(TARGET segue::segue PROPERTY INTERFACE_LINK_LIBRARIES segue_sample segue_retarget segue_archive segue_graph segue_database segue_plot segue_synth segue_gltf)
 
 # ---- apps ------------------------------------------------------------------------------------------
-add_executable(segue apps/cli/main.cpp apps/cli/progress.cpp apps/cli/db_commands.cpp apps/cli/plot_command.cpp apps/cli/synth_command.cpp apps/cli/mpi_scan.cpp)
+add_executable(segue apps/cli/main.cpp apps/cli/progress.cpp apps/cli/db_commands.cpp apps/cli/plot_command.cpp apps/cli/synth_command.cpp apps/cli/retarget_to.cpp apps/cli/mpi_scan.cpp)
 target_link_libraries(segue PRIVATE segue::segue CLI11::CLI11 nlohmann_json::nlohmann_json)
 segue_target_options(segue)
 # Open MPI spreads the motion database's pair scan over ranks (segue build --mpi).

@@ -5,6 +5,7 @@
 #include <sstream>
 
 #include "segue/io/bvh.h"
+#include "segue/io/load.h"
 #include "test_util.h"
 
 namespace {
@@ -192,4 +193,49 @@ TEST(Cli, DatabaseCommandsAndPlots) {
   EXPECT_EQ(run("plot " + db + " --out " + dir + "/x.svg --kind frames --clip nosuch").code, 2);
   EXPECT_EQ(run("plot " + db + " --out " + dir + "/x.svg --kind frames --clip walk --style wavy").code, 1);
   EXPECT_EQ(run("plot " + db + " --out " + dir + "/x.svg --kind joints --clip walk --joint Tail").code, 2);
+}
+
+// synth and export end to end: modes, steering scripts (and their errors), --skeleton, outputs.
+TEST(Cli, SynthAndExport) {
+  const std::string dir = segue::test::temp_path("segue_cli_synth");
+  std::filesystem::remove_all(dir);
+  ASSERT_EQ(run("sample " + dir + "/clips").code, 0);
+  const std::string db = dir + "/m.db";
+  ASSERT_EQ(run("build " + db + " " + dir + "/clips").code, 0);
+  const CliRun r = run("synth " + db + " --seconds 6 --seed 3 --out " + dir + "/walk.bvh --report " + dir + "/walk.json");
+  ASSERT_EQ(r.code, 0) << r.err;
+  std::ifstream rep(dir + "/walk.json");
+  const auto j = nlohmann::json::parse(rep);
+  EXPECT_EQ(j["mode"], "random");
+  EXPECT_EQ(j["seed"], 3);
+  EXPECT_TRUE(j["transitions"].is_array());
+  {
+    std::ofstream(dir + "/steer.txt") << "# time direction speed\n0 0 1.3\n2 90 1.3   # turn toward +X\n4 -45 1.3\n";
+    const CliRun s = run("synth " + db + " --mode steer --steer " + dir + "/steer.txt --seconds 6 --out " + dir + "/steer.glb --report " + dir + "/steer.json");
+    ASSERT_EQ(s.code, 0) << s.err;
+    EXPECT_NE(s.out.find("steering: heading settled after"), std::string::npos) << s.out;
+    std::ifstream sr(dir + "/steer.json");
+    const auto sj = nlohmann::json::parse(sr);
+    EXPECT_EQ(sj["mode"], "steer");
+    EXPECT_EQ(sj["steering"]["settle_seconds"].size(), 3u);
+    std::ofstream(dir + "/bad.txt") << "0 0 1.3\n2 ninety 1.3\n";
+    const CliRun bad = run("synth " + db + " --mode steer --steer " + dir + "/bad.txt --out " + dir + "/x.bvh");
+    EXPECT_EQ(bad.code, 2);
+    EXPECT_NE(bad.err.find("bad.txt:2:3: expected a number"), std::string::npos) << bad.err;
+    std::ofstream(dir + "/back.txt") << "2 0 1.3\n1 0 1.3\n";
+    EXPECT_NE(run("synth " + db + " --mode steer --steer " + dir + "/back.txt --out " + dir + "/x.bvh").err.find("back.txt:2:1: times must not decrease"), std::string::npos);
+    EXPECT_EQ(run("synth " + db + " --mode steer --out " + dir + "/x.bvh").code, 1);
+  }
+  // Onto another skeleton: the sample clip's own (21 joints) instead of the database's.
+  const CliRun t = run("synth " + db + " --seconds 2 --out " + dir + "/onto.bvh --skeleton " + dir + "/clips/walk.bvh");
+  ASSERT_EQ(t.code, 0) << t.err;
+  auto onto = segue::load_motion(dir + "/onto.bvh");
+  auto walk = segue::load_motion(dir + "/clips/walk.bvh");
+  ASSERT_TRUE(onto.ok() && walk.ok());
+  EXPECT_EQ(onto->motion.skeleton.num_joints(), walk->motion.skeleton.num_joints());
+  EXPECT_EQ(onto->motion.clip.num_frames(), 60);
+  EXPECT_EQ(run("synth " + db + " --seconds 2 --out " + dir + "/x.fbx").code, 1);
+  EXPECT_EQ(run("synth " + db + " --seconds 2 --out " + dir + "/x.bvh --skeleton nonesuch").code, 2);
+  EXPECT_EQ(run("export " + dir + "/walk.bvh --to " + dir + "/walk.glb").code, 0);
+  EXPECT_EQ(run("export " + dir + "/walk.bvh --to " + dir + "/walk.bvh.bvh --skeleton " + dir + "/clips/run.bvh").code, 0);
 }

@@ -1,5 +1,6 @@
 // Synthesis: deterministic walks, aligned roots, plans checked against the database, joins.
 #include "segue/synth/synthesizer.h"
+#include "segue/synth/steering.h"
 
 #include <filesystem>
 
@@ -20,6 +21,18 @@ const MotionDatabase& sample_db() {
     return std::move(load_database(path)).value();
   }();
   return db;
+}
+
+// The Bandai Namco locomotion database (built once per test process); nullptr without the shared data.
+const MotionDatabase* bandai_db() {
+  static const std::optional<MotionDatabase> db = []() -> std::optional<MotionDatabase> {
+    const std::vector<std::string> files = test::bandai_dataset2();
+    if (files.empty()) return std::nullopt;
+    const std::string path = test::temp_path("segue_synth_bandai.sqlite");
+    if (!build_database(path, files).ok()) std::abort();
+    return std::move(load_database(path)).value();
+  }();
+  return db ? &*db : nullptr;
 }
 
 double max_root_step(const Clip& c) {
@@ -168,12 +181,8 @@ TEST(Synth, PlansFollowChosenTransitionsAndRefuseOthers) {
 
 // The shared Bandai Namco locomotion: a 60 s random walk, its joins and its feet.
 TEST(Synth, BandaiRandomWalkQuality) {
-  const std::vector<std::string> files = test::bandai_dataset2();
-  if (files.empty()) GTEST_SKIP() << "shared data absent";
-  const std::string path = test::temp_path("segue_synth_bandai.sqlite");
-  ASSERT_TRUE(build_database(path, files).ok());
-  auto db = load_database(path);
-  ASSERT_TRUE(db.ok());
+  const MotionDatabase* db = bandai_db();
+  if (!db) GTEST_SKIP() << "shared data absent";
   double worst = 0, skate = 0;
   for (std::uint64_t seed = 1; seed <= 5; ++seed) {
     SynthOptions o;
@@ -226,14 +235,8 @@ TEST(Synth, PathsAreFollowedOrRefused) {
 
 // The fixed paths on the Bandai Namco locomotion.
 TEST(Synth, BandaiPathFollowing) {
-  const std::string root = test::shared_data();
-  if (root.empty()) GTEST_SKIP() << "shared data absent";
-  const std::string path = test::temp_path("segue_synth_bandai.sqlite");
-  if (!fs::exists(path)) {
-    ASSERT_TRUE(build_database(path, test::bandai_dataset2()).ok());
-  }
-  auto db = load_database(path);
-  ASSERT_TRUE(db.ok());
+  const MotionDatabase* db = bandai_db();
+  if (!db) GTEST_SKIP() << "shared data absent";
   for (const char* shape : {"line:20", "circle:3", "s:20", "square:6"}) {
     SynthOptions o;
     o.mode = SynthMode::Path;
@@ -250,4 +253,65 @@ TEST(Synth, BandaiPathFollowing) {
       EXPECT_LT(p.path_rms_m, 0.3) << shape;
     }
   }
+}
+
+// Steering on the Bandai Namco locomotion: scripted turns of 45 and 90 degrees and a run.
+TEST(Synth, BandaiSteering) {
+  const MotionDatabase* db = bandai_db();
+  if (!db) GTEST_SKIP() << "shared data absent";
+  const double d = kPi / 180;
+  const std::vector<std::vector<SynthOptions::SteerCommand>> scripts = {
+      {{0, 0, 1.3}, {3, 45 * d, 1.3}, {6, 0, 1.3}, {9, -45 * d, 1.3}, {12, -90 * d, 1.3}, {15, -45 * d, 3.5}, {18, 0, 3.5}, {21, 45 * d, 1.3}},
+      {{0, 0, 1.3}, {4, 90 * d, 1.3}, {8, 0, 1.3}, {12, -90 * d, 1.3}, {16, -135 * d, 1.3}, {20, -45 * d, 3.5}, {25, 45 * d, 1.3}}};
+  for (std::size_t k = 0; k < scripts.size(); ++k) {
+    SynthOptions o;
+    o.mode = SynthMode::Steer;
+    o.clip = "dataset-2_walk_normal_001";
+    o.seconds = 30;
+    o.steer = scripts[k];
+    auto r = synthesize(*db, o);
+    ASSERT_TRUE(r.ok()) << r.error().to_string();
+    const SynthReport& p = r->report;
+    ASSERT_EQ(p.steer_settle_s.size(), o.steer.size());
+    std::string settle;
+    std::vector<double> after_start(p.steer_settle_s.begin() + 1, p.steer_settle_s.end());
+    for (double s : after_start) settle += " " + std::to_string(s).substr(0, 4);
+    std::sort(after_start.begin(), after_start.end());
+    std::printf("bandai steering (%s turns): settle (s):%s; heading error once settled %.1f deg; step %.4f ms mean, %.3f ms max; %zu transitions, discontinuity max %.2f, skate %.2f cm/frame\n",
+                k == 0 ? "45-degree" : "90-degree", settle.c_str(), p.steer_heading_error_deg, p.steer_step_ms_mean, p.steer_step_ms_max, p.transitions.size(), p.discontinuity_max,
+                p.foot_skate_mean_cm);
+    EXPECT_LT(p.steer_heading_error_deg, 8);
+    if (k == 0) {
+      EXPECT_LT(after_start[after_start.size() / 2], 1.0);  // the median 45-degree change settles within a second
+    }
+    EXPECT_LT(after_start.back(), k == 0 ? 2.5 : 3.0);
+  }
+}
+
+// Steering on the sample motions: it turns toward the request, the same script gives the same
+// motion, and Steering answers one frame at a time.
+TEST(Synth, SteeringTurnsTowardTheRequest) {
+  const MotionDatabase& db = sample_db();
+  SynthOptions o;
+  o.mode = SynthMode::Steer;
+  o.clip = "walk";
+  o.seconds = 8;
+  o.steer = {{0, 0, 1.3}, {2, kPi / 2, 1.3}};
+  auto a = synthesize(db, o), b = synthesize(db, o);
+  ASSERT_TRUE(a.ok() && b.ok());
+  ASSERT_EQ(a->clip.num_frames(), 240);
+  EXPECT_EQ(a->source_row, b->source_row);
+  const Vec3 d = a->clip.translation(239, 0) - a->clip.translation(209, 0);
+  EXPECT_NEAR(std::atan2(d.x, d.z), kPi / 2, 0.35) << "travel heading at the end";
+  EXPECT_LT(a->report.steer_settle_s.at(1), 3.0);
+  o.steer.clear();
+  EXPECT_FALSE(synthesize(db, o).ok());
+  SteerOptions so;
+  so.clip = "nope";
+  EXPECT_FALSE(Steering::create(db, so).ok());
+  so.clip = "walk";
+  auto st = Steering::create(db, so);
+  ASSERT_TRUE(st.ok());
+  for (int k = 0; k < 30; ++k) st->step({0, 1.3});
+  EXPECT_EQ(st->frames(), 31);
 }

@@ -18,6 +18,7 @@
 #include <nlohmann/json.hpp>
 
 #include "commands.h"
+#include "retarget_to.h"
 #include "progress.h"
 #include "segue/archive/catalog.h"
 #include "segue/clip/edit.h"
@@ -295,30 +296,12 @@ int cmd_retarget(const std::string& in, const std::string& out, const MapFlags& 
   if (!lm) return std::fprintf(stderr, "segue: %s\n", lm.error().to_string().c_str()), kBadInput;
   auto ov = overrides_from(mf);
   if (!ov) return std::fprintf(stderr, "segue: %s\n", ov.error().to_string().c_str()), kBadInput;
-  const bool to_file = fs::path(mf.to).extension() == ".bvh" || fs::path(mf.to).extension() == ".asf" || fs::path(mf.to).extension() == ".amc";
-  auto def = find_definition(to_file ? std::string("humanoid") : mf.to);
-  if (!def) return std::fprintf(stderr, "segue: %s\n", def.error().to_string().c_str()), kBadInput;
-  auto sm = map_joints(lm->motion.skeleton, &lm->motion.clip, *def, *ov);
-  if (!sm) return std::fprintf(stderr, "segue: %s: %s\n", in.c_str(), sm.error().to_string().c_str()), kBadInput;
-  for (const auto& w : sm->warnings) std::fprintf(stderr, "segue: warning: %s\n", w.c_str());
-  Skeleton target;
-  RetargetPlan plan;
-  if (to_file) {
-    auto tl = load_motion(mf.to, flags.options());
-    if (!tl) return std::fprintf(stderr, "segue: %s\n", tl.error().to_string().c_str()), kBadInput;
-    auto tm = map_joints(tl->motion.skeleton, &tl->motion.clip, *def);
-    if (!tm) return std::fprintf(stderr, "segue: %s: %s\n", mf.to.c_str(), tm.error().to_string().c_str()), kBadInput;
-    target = tl->motion.skeleton;
-    plan = plan_between(*def, *sm, target, *tm);
-  } else {
-    target = def->skeleton();
-    plan = plan_onto_definition(*def, *sm);
-  }
-  const auto method = rf.method == "lengths" ? RetargetMethod::Lengths : RetargetMethod::Align;
   RetargetOptions ro;
-  ro.method = method;
+  ro.method = rf.method == "lengths" ? RetargetMethod::Lengths : RetargetMethod::Align;
   ro.fix_feet = rf.fix_feet;
-  auto r = retarget(lm->motion.skeleton, lm->motion.clip, target, plan, ro);
+  std::vector<std::string> warnings;
+  auto r = cli::retarget_onto(lm->motion.skeleton, lm->motion.clip, in, mf.to, *ov, flags.options(), ro, warnings);
+  for (const auto& w : warnings) std::fprintf(stderr, "segue: warning: %s\n", w.c_str());
   if (!r) return std::fprintf(stderr, "segue: %s\n", r.error().to_string().c_str()), kBadInput;
   if (auto s = save_bvh(bvh_from_motion(r->skeleton, r->clip), out); !s)
     return std::fprintf(stderr, "segue: %s\n", s.error().to_string().c_str()), kBadInput;

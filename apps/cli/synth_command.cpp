@@ -1,10 +1,15 @@
 // segue synth: new motion from a motion database.
+#include <cmath>
 #include <cstdio>
+#include <cstdlib>
+#include <cstring>
 #include <fstream>
 #include <memory>
 #include <nlohmann/json.hpp>
 
 #include "commands.h"
+#include "retarget_to.h"
+#include "segue/io/blender.h"
 #include "segue/io/bvh.h"
 #include "segue/io/file.h"
 #include "segue/io/gltf.h"
@@ -15,17 +20,94 @@
 namespace segue::cli {
 namespace {
 
+struct OutFlags {
+  std::string skeleton, blender = "blender";
+  bool open_blender = false;
+};
+
 struct SynthFlags {
-  std::string db, out, mode = "random", clip, plan, blend = "inertialize", report, path, shape;
+  std::string db, out, mode = "random", clip, plan, blend = "inertialize", report, path, shape, steer;
   int frame = 0;
   double seconds = 10, half_life = 0.1, threshold = 0, progress = 1.0, lookahead = 1.33;
-  bool fix_feet = false;
+  bool fix_feet = false, crop = true;
   std::uint64_t seed = 1;
+  OutFlags out_flags;
 };
 
 int fail(const std::string& m, int code = kBadInput) {
   std::fprintf(stderr, "segue: %s\n", m.c_str());
   return code;
+}
+
+bool ends_with(const std::string& s, const char* ext) {
+  const std::size_t n = std::strlen(ext);
+  return s.size() > n && s.compare(s.size() - n, n, ext) == 0;
+}
+
+// Writes a motion as .bvh, .glb or .blend (by extension), retargeted first with --skeleton.
+int write_output(const Skeleton& skeleton, const Clip& clip, const std::string& out, const OutFlags& f, bool fix_feet) {
+  if (!ends_with(out, ".bvh") && !ends_with(out, ".glb") && !ends_with(out, ".blend")) return fail(out + ": the output must end in .bvh, .glb or .blend", kUsage);
+  const Skeleton* sk = &skeleton;
+  const Clip* c = &clip;
+  Retargeted rt;
+  if (!f.skeleton.empty()) {
+    RetargetOptions ro;
+    ro.fix_feet = fix_feet;
+    std::vector<std::string> warnings;
+    auto r = retarget_onto(skeleton, clip, "the synthesized motion", f.skeleton, {}, {}, ro, warnings);
+    for (const auto& w : warnings) std::fprintf(stderr, "segue: warning: %s\n", w.c_str());
+    if (!r) return fail("--skeleton " + f.skeleton + ": " + r.error().to_string());
+    rt = std::move(r).value();
+    sk = &rt.skeleton;
+    c = &rt.clip;
+  }
+  BlenderOptions bo;
+  bo.executable = f.blender;
+  Status s = ends_with(out, ".glb") ? save_glb(*sk, *c, out) : ends_with(out, ".blend") ? save_blend(*sk, *c, out, bo) : save_bvh(bvh_from_motion(*sk, *c), out);
+  if (!s) return fail(s.error().to_string());
+  if (f.open_blender) {
+    if (!ends_with(out, ".blend")) return fail("--open-blender needs a .blend output", kUsage);
+    if (auto o = open_in_blender(out, bo); !o) return fail(o.error().to_string());
+  }
+  return kOk;
+}
+
+void add_out_options(CLI::App* c, OutFlags& f) {
+  c->add_option("--skeleton", f.skeleton, "Retarget the output onto this skeleton: a definition (humanoid, or a .json) or a motion file's skeleton (.bvh/.asf)");
+  c->add_option("--blender", f.blender, "Blender executable for .blend output")->capture_default_str();
+  c->add_flag("--open-blender", f.open_blender, "Open Blender on the .blend when done");
+}
+
+// A steering script: lines "TIME DIRECTION SPEED" (seconds; degrees, 0 = +Z, 90 = +X; m/s),
+// '#' comments. Errors name the file, line and column.
+Result<std::vector<SynthOptions::SteerCommand>> read_steer_script(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) return Error(path + ": cannot read");
+  std::vector<SynthOptions::SteerCommand> out;
+  std::string line;
+  for (int ln = 1; std::getline(in, line); ++ln) {
+    const std::string body = line.substr(0, line.find('#'));
+    double v[3];
+    const char* p = body.c_str();
+    int k = 0;
+    for (; k < 3; ++k) {
+      while (*p == ' ' || *p == '\t' || *p == '\r') ++p;
+      if (*p == 0) break;
+      char* end = nullptr;
+      v[k] = std::strtod(p, &end);
+      if (end == p || !std::isfinite(v[k]))
+        return Error(path + ":" + std::to_string(ln) + ":" + std::to_string(p - body.c_str() + 1) + ": expected a number (TIME DIRECTION_DEG SPEED)");
+      p = end;
+    }
+    while (*p == ' ' || *p == '\t' || *p == '\r') ++p;
+    if (k == 0) continue;
+    if (k < 3) return Error(path + ":" + std::to_string(ln) + ":" + std::to_string(p - body.c_str() + 1) + ": expected TIME DIRECTION_DEG SPEED, got " + std::to_string(k) + " numbers");
+    if (*p != 0) return Error(path + ":" + std::to_string(ln) + ":" + std::to_string(p - body.c_str() + 1) + ": unexpected text after SPEED");
+    if (!out.empty() && v[0] < out.back().time) return Error(path + ":" + std::to_string(ln) + ":1: times must not decrease");
+    out.push_back({v[0], v[1] * kPi / 180, v[2]});
+  }
+  if (out.empty()) return Error(path + ": no steering commands (lines TIME DIRECTION_DEG SPEED)");
+  return out;
 }
 
 int run_synth(const SynthFlags& f) {
@@ -34,7 +116,8 @@ int run_synth(const SynthFlags& f) {
   else if (f.mode == "base") o.mode = SynthMode::Base;
   else if (f.mode == "plan") o.mode = SynthMode::Plan;
   else if (f.mode == "path") o.mode = SynthMode::Path;
-  else return fail("--mode: random, base, plan or path", kUsage);
+  else if (f.mode == "steer") o.mode = SynthMode::Steer;
+  else return fail("--mode: random, base, plan, path or steer", kUsage);
   if (f.blend == "inertialize") {
     o.join = JoinMethod::Inertialize;
   } else if (f.blend.rfind("frames:", 0) == 0) {
@@ -57,6 +140,13 @@ int run_synth(const SynthFlags& f) {
   o.lock_feet = f.fix_feet;
   o.progress_weight = f.progress;
   o.lookahead = f.lookahead;
+  o.crop = f.crop;
+  if (o.mode == SynthMode::Steer) {
+    if (f.steer.empty()) return fail("--mode steer needs --steer FILE", kUsage);
+    auto sc = read_steer_script(f.steer);
+    if (!sc) return fail(sc.error().to_string());
+    o.steer = std::move(sc).value();
+  }
   if (o.mode == SynthMode::Plan) {
     if (f.plan.empty()) return fail("--mode plan needs --plan FILE", kUsage);
     std::ifstream in(f.plan);
@@ -91,8 +181,7 @@ int run_synth(const SynthFlags& f) {
   if (!db) return fail(db.error().to_string());
   auto r = synthesize(*db, o);
   if (!r) return fail(r.error().to_string());
-  const bool glb = f.out.size() > 4 && f.out.compare(f.out.size() - 4, 4, ".glb") == 0;
-  if (auto s = glb ? save_glb(db->skeleton, r->clip, f.out) : save_bvh(bvh_from_motion(db->skeleton, r->clip), f.out); !s) return fail(s.error().to_string());
+  if (const int w = write_output(db->skeleton, r->clip, f.out, f.out_flags, f.fix_feet); w != kOk) return w;
   const SynthReport& rep = r->report;
   std::printf("wrote %s: %d frames (%.1f s), %zu transitions%s; discontinuity max %.2f (1.0 = the capture's 99th percentile), foot skate %.2f cm/frame mean "
               "(max %.2f) over %d contact foot-frames; %.1f ms\n",
@@ -102,7 +191,13 @@ int run_synth(const SynthFlags& f) {
     std::printf("path %.1f m %s: root within %.3f m RMS (max %.3f m) of it; planned in %.1f ms (%.1f ms per 10 m)%s\n", rep.path_length_m,
                 rep.path_completed ? "completed" : "NOT completed", rep.path_rms_m, rep.path_max_m, rep.planning_seconds * 1e3,
                 rep.path_length_m > 0 ? rep.planning_seconds * 1e4 / rep.path_length_m : 0.0,
-                rep.path_rms_m > 0.3 ? " (followed as well as the motion allows: too tight for it)" : "");
+                rep.path_too_tight ? " (followed as well as the motion allows: too tight for it)" : "");
+  if (o.mode == SynthMode::Steer) {
+    std::string settle;
+    for (double x : rep.steer_settle_s) settle += (settle.empty() ? "" : " ") + std::to_string(x).substr(0, 4);
+    std::printf("steering: heading settled after %s s per command; mean heading error once settled %.1f deg; step %.3f ms mean, %.3f ms max\n", settle.c_str(),
+                rep.steer_heading_error_deg, rep.steer_step_ms_mean, rep.steer_step_ms_max);
+  }
   if (!f.report.empty())
     if (auto s = write_file_atomic(f.report, report_json(rep, o, r->clip.frame_time()) + "\n"); !s) return fail(s.error().to_string());
   return kOk;
@@ -112,27 +207,21 @@ int run_synth(const SynthFlags& f) {
 void add_export_command(CLI::App& app, int& rc) {
   struct Flags {
     std::string in, to;
+    OutFlags out;
   };
   auto f = std::make_shared<Flags>();
-  auto* c = app.add_subcommand("export", "Export a motion (.bvh, .amc) as glTF 2.0 binary (.glb: skeleton, skin, animation)");
+  auto* c = app.add_subcommand("export", "Export a motion (.bvh, .amc) as glTF 2.0 binary (.glb), a Blender scene (.blend, Blender run headless) or BVH");
   c->add_option("in", f->in, "Motion file")->required()->check(CLI::ExistingFile);
-  c->add_option("--to", f->to, "Output .glb")->required();
+  c->add_option("--to", f->to, "Output .glb, .blend or .bvh")->required();
+  add_out_options(c, f->out);
   c->callback([f, &rc] {
-    if (f->to.size() < 4 || f->to.compare(f->to.size() - 4, 4, ".glb") != 0) {
-      rc = fail("--to: a .glb file (.blend export is not built yet)", kUsage);
-      return;
-    }
     auto m = load_motion(f->in);
     if (!m) {
       rc = fail(m.error().to_string());
       return;
     }
-    if (auto s = save_glb(m->motion.skeleton, m->motion.clip, f->to); !s) {
-      rc = fail(s.error().to_string());
-      return;
-    }
-    std::printf("wrote %s (%d joints, %d frames)\n", f->to.c_str(), m->motion.skeleton.num_joints(), m->motion.clip.num_frames());
-    rc = kOk;
+    rc = write_output(m->motion.skeleton, m->motion.clip, f->to, f->out, false);
+    if (rc == kOk) std::printf("wrote %s (%d joints, %d frames)\n", f->to.c_str(), m->motion.skeleton.num_joints(), m->motion.clip.num_frames());
   });
 }
 
@@ -140,8 +229,8 @@ void add_synth_command(CLI::App& app, int& rc) {
   auto f = std::make_shared<SynthFlags>();
   auto* c = app.add_subcommand("synth", "Synthesize motion from a motion database: base clip, random walk or a plan of chosen transitions");
   c->add_option("db", f->db, "Motion database (segue build)")->required()->check(CLI::ExistingFile);
-  c->add_option("--out", f->out, "Output .bvh or .glb (on the database's skeleton)")->required();
-  c->add_option("--mode", f->mode, "random, base, plan or path")->capture_default_str();
+  c->add_option("--out", f->out, "Output .bvh, .glb or .blend (on the database's skeleton unless --skeleton)")->required();
+  c->add_option("--mode", f->mode, "random, base, plan, path or steer")->capture_default_str();
   c->add_option("--clip", f->clip, "Start clip (base: the clip to play)");
   c->add_option("--frame", f->frame, "Start frame in the clip");
   c->add_option("--seconds", f->seconds, "Length of the output")->capture_default_str()->check(CLI::PositiveNumber);
@@ -151,6 +240,9 @@ void add_synth_command(CLI::App& app, int& rc) {
   c->add_option("--path-shape", f->shape, "--mode path: line:L, circle:R, s:L or square:S (metres)");
   c->add_option("--progress-weight", f->progress, "--mode path: reward per metre of progress against squared metres of deviation")->capture_default_str();
   c->add_option("--lookahead", f->lookahead, "--mode path: seconds of motion the search looks ahead")->capture_default_str();
+  c->add_option("--steer", f->steer, "--mode steer: a script of lines TIME DIRECTION_DEG SPEED (seconds; 0 = +Z, 90 = +X; m/s)");
+  c->add_flag("--crop,!--no-crop", f->crop, "At a dead end stop (default) or hold the last frame to --seconds");
+  add_out_options(c, f->out_flags);
   c->add_option("--blend", f->blend, "inertialize, or frames:N (the seed's N in-between frames, between different clips)")->capture_default_str();
   c->add_option("--half-life", f->half_life, "Inertialization half-life in seconds")->capture_default_str()->check(CLI::PositiveNumber);
   c->add_option("--threshold", f->threshold, "Only transitions with probability at least this (raise the database's)");

@@ -10,6 +10,7 @@
 #include "segue/clip/fk.h"
 #include "segue/graph/features.h"
 #include "segue/synth/ground.h"
+#include "segue/synth/steering.h"
 
 namespace segue {
 
@@ -112,6 +113,83 @@ void measure_quality(const MotionDatabase& db, const Clip& clip, std::span<const
   rep.foot_skate_mean_cm = rep.contact_frames ? sum / rep.contact_frames : 0;
 }
 
+namespace {
+// Steering from a script of commands (SynthOptions::steer).
+Result<SynthResult> steer_script(const MotionDatabase& db, const SynthOptions& o) {
+  const auto t_start = std::chrono::steady_clock::now();
+  if (o.steer.empty()) return Error("synthesis: steering needs at least one command (--steer)");
+  for (std::size_t i = 0; i < o.steer.size(); ++i) {
+    const auto& c = o.steer[i];
+    if (!std::isfinite(c.time) || !std::isfinite(c.yaw) || !std::isfinite(c.speed) || c.speed < 0 || c.speed > 20 || (i > 0 && c.time < o.steer[i - 1].time))
+      return Error("synthesis: steering command " + std::to_string(i + 1) + ": expected times in order, finite directions and speeds in 0..20 m/s");
+  }
+  SteerOptions so;
+  static_cast<StreamOptions&>(so) = o;
+  static_cast<SteerTuning&>(so) = o.steering;
+  so.clip = o.clip;
+  so.start_frame = o.start_frame;
+  so.min_probability = o.min_probability;
+  auto created = Steering::create(db, so);
+  if (!created.ok()) return created.error();
+  Steering& st = *created;
+  const double dt = db.clips.front().frame_time();
+  const int n = std::max(1, static_cast<int>(std::lround(o.seconds / dt)));
+  SynthResult out;
+  out.clip = Clip(db.skeleton.num_joints(), n, dt);
+  out.source_row.push_back(st.stream().row());
+  st.stream().copy_to(out.clip, 0);
+  std::vector<int> command(static_cast<std::size_t>(n), 0);
+  double step_sum = 0;
+  std::size_t c = 0;
+  for (int k = 1; k < n; ++k) {
+    while (c + 1 < o.steer.size() && o.steer[c + 1].time <= k * dt) ++c;
+    command[static_cast<std::size_t>(k)] = static_cast<int>(c);
+    const auto t0 = std::chrono::steady_clock::now();
+    st.step({o.steer[c].yaw, o.steer[c].speed});
+    const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+    step_sum += ms;
+    out.report.steer_step_ms_max = std::max(out.report.steer_step_ms_max, ms);
+    st.stream().copy_to(out.clip, k);
+    out.source_row.push_back(st.stream().row());
+  }
+  SynthReport& rep = out.report;
+  rep.steer_step_ms_mean = n > 1 ? step_sum / (n - 1) : 0;
+  const DatabaseRows rows(db);
+  for (const auto& j : st.jumps())
+    rep.transitions.push_back({j.output_frame, db.info.clips[static_cast<std::size_t>(rows.clip_of(j.from))], db.info.clips[static_cast<std::size_t>(rows.clip_of(j.to))],
+                               rows.frame(j.from), rows.frame(j.to), j.probability, 0});
+  measure_quality(db, out.clip, out.source_row, rep);
+  // Heading: the root's travel over the last 10 frames.
+  const int w = 10;
+  std::vector<double> err(static_cast<std::size_t>(n), -1);
+  for (int k = w; k < n; ++k) {
+    const Vec3 d = out.clip.translation(k, 0) - out.clip.translation(k - w, 0);
+    if (d.x * d.x + d.z * d.z < 1e-12) continue;
+    const double e = std::remainder(std::atan2(d.x, d.z) - o.steer[static_cast<std::size_t>(command[static_cast<std::size_t>(k)])].yaw, 2 * kPi);
+    err[static_cast<std::size_t>(k)] = std::fabs(e) * 180 / kPi;
+  }
+  double settled_sum = 0;
+  int settled_n = 0;
+  for (std::size_t i = 0; i < o.steer.size(); ++i) {
+    const int a = std::clamp(static_cast<int>(std::lround(o.steer[i].time / dt)), 0, n), b = i + 1 < o.steer.size() ? std::clamp(static_cast<int>(std::lround(o.steer[i + 1].time / dt)), a, n) : n;
+    if (a >= b) continue;
+    int settle = b;
+    for (int k = b - 1; k >= a; --k) {
+      if (err[static_cast<std::size_t>(k)] < 0 || err[static_cast<std::size_t>(k)] >= 15) break;
+      settle = k;
+    }
+    rep.steer_settle_s.push_back((settle - a) * dt);
+    for (int k = settle; k < b; ++k) {
+      settled_sum += err[static_cast<std::size_t>(k)];
+      ++settled_n;
+    }
+  }
+  rep.steer_heading_error_deg = settled_n ? settled_sum / settled_n : 0;
+  rep.seconds_taken = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
+  return out;
+}
+}  // namespace
+
 Result<SynthResult> synthesize(const MotionDatabase& db, const SynthOptions& o) {
   const auto t_start = std::chrono::steady_clock::now();
   if (db.clips.empty()) return Error("synthesis: the database holds no clips");
@@ -137,6 +215,8 @@ Result<SynthResult> synthesize(const MotionDatabase& db, const SynthOptions& o) 
                                [](const Transition& t, const std::pair<int, int>& k) { return t.from != k.first ? t.from < k.first : t.to < k.second; });
     return it != db.transitions.end() && it->from == from && it->to == to ? &*it : nullptr;
   };
+
+  if (o.mode == SynthMode::Steer) return steer_script(db, o);
 
   // 1. The start.
   std::string start_clip = o.clip;
@@ -353,6 +433,9 @@ Result<SynthResult> synthesize(const MotionDatabase& db, const SynthOptions& o) 
     }
   }
 
+  if (rep.cropped && !o.crop)
+    while (static_cast<int>(rows.size()) < target) rows.push_back(rows.back());
+
   // 3. Frames: aligned segments joined (the output starts above the origin at the first
   // frame's own heading; on a path at its start, along it), feet locked.
   const int n = static_cast<int>(rows.size());
@@ -376,6 +459,7 @@ Result<SynthResult> synthesize(const MotionDatabase& db, const SynthOptions& o) 
     }
     rep.path_rms_m = std::sqrt(sum / std::max(1, n));
     rep.path_length_m = path.length() * unit_m;
+    rep.path_too_tight = rep.path_rms_m > 0.3 || !rep.path_completed;
   }
   rep.seconds_taken = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
   return out;
@@ -417,7 +501,7 @@ std::string report_json(const SynthReport& r, const SynthOptions& o, double fram
   for (const auto& x : r.transitions)
     t.push_back({{"output_frame", x.output_frame}, {"time", x.output_frame * frame_time}, {"from_clip", x.from_clip}, {"from_frame", x.from_frame}, {"to_clip", x.to_clip},
                  {"to_frame", x.to_frame}, {"probability", x.probability}, {"discontinuity", x.discontinuity}});
-  const nlohmann::json j = {{"mode", o.mode == SynthMode::Base ? "base" : o.mode == SynthMode::Random ? "random" : o.mode == SynthMode::Plan ? "plan" : "path"},
+  const nlohmann::json j = {{"mode", o.mode == SynthMode::Base ? "base" : o.mode == SynthMode::Random ? "random" : o.mode == SynthMode::Plan ? "plan" : o.mode == SynthMode::Path ? "path" : "steer"},
                             {"seed", o.seed},
                             {"join", o.join == JoinMethod::Inertialize ? "inertialize" : "frames:" + std::to_string(o.in_between)},
                             {"transitions", t},
@@ -427,8 +511,10 @@ std::string report_json(const SynthReport& r, const SynthOptions& o, double fram
                             {"foot_skate_max_cm_per_frame", r.foot_skate_max_cm},
                             {"contact_foot_frames", r.contact_frames},
                             {"cropped_at_dead_end", r.cropped},
-                            {"path", {{"rms_m", r.path_rms_m}, {"max_m", r.path_max_m}, {"length_m", r.path_length_m}, {"completed", r.path_completed},
+                            {"path", {{"rms_m", r.path_rms_m}, {"max_m", r.path_max_m}, {"length_m", r.path_length_m}, {"completed", r.path_completed}, {"too_tight", r.path_too_tight},
                                       {"planning_seconds", r.planning_seconds}}},
+                            {"steering", {{"settle_seconds", r.steer_settle_s}, {"heading_error_deg", r.steer_heading_error_deg},
+                                          {"step_ms_mean", r.steer_step_ms_mean}, {"step_ms_max", r.steer_step_ms_max}}},
                             {"seconds_taken", r.seconds_taken}};
   return j.dump(2);
 }

@@ -38,6 +38,10 @@ class MotionStream {
   // Asserts that start() was called.
   void push(int row);
 
+  // Moves the current segment on the ground by `delta` (applied after its placement) from the next
+  // frame on: steering's bounded heading correction. Small deltas per frame; larger ones jump.
+  void adjust_placement(const Ground& delta) { m_ = compose(delta, m_); }
+
   int row() const { return row_; }
   const Ground& placement() const { return m_; }
   // The current frame's root on the ground, in output coordinates (before join offsets).

@@ -20,11 +20,12 @@
 
 #include "segue/base/error.h"
 #include "segue/graph/database.h"
+#include "segue/synth/steering.h"
 #include "segue/synth/stream.h"
 
 namespace segue {
 
-enum class SynthMode { Base, Random, Plan, Path };
+enum class SynthMode { Base, Random, Plan, Path, Steer };
 
 // One picked transition: leave clip `from_clip` after frame `from_frame`, continue at `to_frame`
 // of `to_clip` (the options at a frame: transitions_at, `segue transitions`).
@@ -45,6 +46,9 @@ struct SynthOptions : StreamOptions {
   std::vector<PlanStep> plan;
   double min_probability = 0;    // raise the database's threshold (0: as built)
   double min_segment = 0.5, mean_segment = 1.0;  // seconds (random walks)
+  // A walk that reaches a dead end anyway (an unpruned database) stops there (crop) or holds its
+  // last frame for the rest of `seconds`.
+  bool crop = true;
   // Path following: a polyline on the ground (x, z in metres; the motion starts at its first
   // point, facing along it). A beam search over the graph looks `lookahead` seconds ahead in
   // steps of `step` seconds, minimizing the root's squared distance to the path while rewarding
@@ -54,6 +58,13 @@ struct SynthOptions : StreamOptions {
   double step = 0.33, lookahead = 1.33;
   int beam = 32;
   double progress_weight = 1.0;  // reward per metre of progress, against squared metres of deviation per frame
+  // Steering (steering.h) from a script: from `time` seconds on, travel toward `yaw` (radians,
+  // 0 = +Z, pi/2 = +X) at `speed` m/s. Runs `seconds`.
+  struct SteerCommand {
+    double time = 0, yaw = 0, speed = 1.3;
+  };
+  std::vector<SteerCommand> steer;
+  SteerTuning steering;
 };
 
 struct UsedTransition {
@@ -77,7 +88,15 @@ struct SynthReport {
   // Path following: the root's distance to the path (metres), whether it reached the end.
   double path_rms_m = 0, path_max_m = 0, path_length_m = 0;
   bool path_completed = false;
+  // The motion could not follow the path closely (RMS above 0.3 m, or the end not reached): the
+  // output is the best the search found; a path too tight for the database's turns.
+  bool path_too_tight = false;
   double planning_seconds = 0;
+  // Steering: per command, the seconds until the travel heading (the root's displacement over the
+  // last 1/3 s) stays within 15 degrees of the request (the rest of the command's time if never);
+  // the mean heading error once settled; the wall time of one step.
+  std::vector<double> steer_settle_s;
+  double steer_heading_error_deg = 0, steer_step_ms_mean = 0, steer_step_ms_max = 0;
   double seconds_taken = 0;      // wall time of the synthesis
 };
 

@@ -1,0 +1,32 @@
+#include "retarget_to.h"
+
+#include <filesystem>
+
+namespace segue::cli {
+
+Result<Retargeted> retarget_onto(const Skeleton& source, const Clip& clip, const std::string& source_name, const std::string& to, const MapOverrides& overrides,
+                                 const LoadOptions& load, const RetargetOptions& options, std::vector<std::string>& warnings) {
+  const std::string ext = std::filesystem::path(to).extension().string();
+  const bool to_file = ext == ".bvh" || ext == ".asf" || ext == ".amc";
+  auto def = find_definition(to_file ? std::string("humanoid") : to);
+  if (!def) return def.error();
+  auto sm = map_joints(source, &clip, *def, overrides);
+  if (!sm) return Error(source_name + ": " + sm.error().to_string());
+  warnings.insert(warnings.end(), sm->warnings.begin(), sm->warnings.end());
+  Skeleton target;
+  RetargetPlan plan;
+  if (to_file) {
+    auto tl = load_motion(to, load);
+    if (!tl) return tl.error();
+    auto tm = map_joints(tl->motion.skeleton, &tl->motion.clip, *def);
+    if (!tm) return Error(to + ": " + tm.error().to_string());
+    target = tl->motion.skeleton;
+    plan = plan_between(*def, *sm, target, *tm);
+  } else {
+    target = def->skeleton();
+    plan = plan_onto_definition(*def, *sm);
+  }
+  return retarget(source, clip, target, plan, options);
+}
+
+}  // namespace segue::cli

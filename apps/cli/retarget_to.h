@@ -1,0 +1,16 @@
+#pragma once
+// A motion onto a target named on the command line: a skeleton definition (name or .json; the
+// target is its canonical skeleton) or a motion file (.bvh, .asf, .amc; its skeleton), both sides
+// mapped through the same definition (humanoid for files). Used by `retarget` and `synth --skeleton`.
+#include <string>
+#include <vector>
+
+#include "segue/io/load.h"
+#include "segue/retarget/retarget.h"
+
+namespace segue::cli {
+
+Result<Retargeted> retarget_onto(const Skeleton& source, const Clip& clip, const std::string& source_name, const std::string& to, const MapOverrides& overrides,
+                                 const LoadOptions& load, const RetargetOptions& options, std::vector<std::string>& warnings);
+
+}  // namespace segue::cli

@@ -1,0 +1,89 @@
+#pragma once
+// Real-time steering (Lee et al. 2002's avatar control, answered the motion-matching way): each
+// frame the user gives a desired travel direction and speed; the avatar plays on through its clip
+// and, at frames with transitions, jumps when a target's next `horizon` seconds of root motion
+// (precomputed per database row, so a decision costs a few dozen multiply-adds per option) follow
+// the request clearly better than playing on does.
+//
+// Cost of a trajectory (metres^2): sum over the horizon points of |p_h - w_h|^2 plus facing_weight *
+// (1 - cos(yaw_h - wyaw_h)), where the wanted trajectory w starts at the current root velocity and
+// facing and approaches the requested ones with `response_half_life` (a spring, as in motion
+// matching: a request to turn around is not a request to teleport), plus
+// transition_weight * -log P for a jump. A jump must win by `hysteresis` (metres^2) and comes at
+// least `min_segment` seconds after the previous one.
+#include <array>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "segue/base/error.h"
+#include "segue/graph/database.h"
+#include "segue/synth/stream.h"
+
+namespace segue {
+
+struct SteerTuning {
+  double horizon = 1.0;              // seconds of future compared, sampled at 1/3, 2/3 and 3/3
+  double min_segment = 0.2;          // seconds between jumps
+  double facing_weight = 1.0;
+  double transition_weight = 0.02;
+  double hysteresis = 0.02;
+  double response_half_life = 0.3;   // seconds for the wanted velocity and facing to get halfway to the request
+  // Heading correction: the avatar is turned about its root by up to this rate (degrees per
+  // second) where the chosen motion's own facing at the horizon misses the request (0: off). Lets
+  // a database without sharp turns answer promptly; feet slide by the correction unless locked.
+  double max_correction = 90;
+};
+
+struct SteerOptions : StreamOptions, SteerTuning {
+  std::string clip;                  // start clip (empty: the first frame in the strongest component)
+  int start_frame = 0;
+  double min_probability = 0;        // raise the database's threshold
+};
+
+// Direction on the ground as a yaw (radians; 0 = +Z, pi/2 = +X, the heading convention of
+// graph/features.h), speed in metres per second.
+struct SteerInput {
+  double yaw = 0;
+  double speed = 1.3;
+};
+
+class Steering {
+ public:
+  // The motion starts at the origin facing +Z. Errors: unknown clip or frame, empty database.
+  static Result<Steering> create(const MotionDatabase& db, const SteerOptions& options);
+
+  // Advances one frame toward `input`; the new frame is stream().rotations()/translations().
+  void step(const SteerInput& input);
+
+  const MotionStream& stream() const { return stream_; }
+  int frames() const { return frames_; }                 // frames produced so far (the start counts)
+  double metres_per_unit() const { return unit_m_; }
+  // Transitions taken so far: (output frame, from row, to row, probability).
+  struct Jump {
+    int output_frame, from, to;
+    double probability;
+  };
+  const std::vector<Jump>& jumps() const { return jumps_; }
+
+ private:
+  Steering(const MotionDatabase& db, const SteerOptions& options);
+  struct Desired {
+    std::array<Ground, 3> at;  // wanted root placement at each horizon point
+  };
+  double cost(int row, const Ground& placement, const Desired& want) const;
+
+  static constexpr int kPoints = 3;
+  const MotionDatabase* db_;
+  SteerOptions o_;
+  MotionStream stream_;
+  double unit_m_ = 1, dt_ = 1.0 / 30;
+  int horizon_frames_ = 30;
+  // Per row and horizon point: where the root is kPoints[h] frames on, relative to the row's own
+  // ground (playing on; extrapolated past the clip's end).
+  std::vector<Ground> future_;
+  int since_jump_ = 0, frames_ = 0;
+  std::vector<Jump> jumps_;
+};
+
+}  // namespace segue

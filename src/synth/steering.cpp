@@ -1,0 +1,132 @@
+#include "segue/synth/steering.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "segue/clip/fk.h"
+
+namespace segue {
+
+Steering::Steering(const MotionDatabase& db, const SteerOptions& o) : db_(&db), o_(o), stream_(db, o) {}
+
+Result<Steering> Steering::create(const MotionDatabase& db, const SteerOptions& o) {
+  if (db.clips.empty() || db.info.frames == 0) return Error("steering: the database holds no clips");
+  Steering s(db, o);
+  const DatabaseRows& rows = s.stream_.rows();
+  s.dt_ = db.clips.front().frame_time();
+  const auto b = motion_bounds(db.skeleton, Clip(db.skeleton.num_joints(), 0, s.dt_));
+  s.unit_m_ = b.max.y > b.min.y ? 1.7 / (b.max.y - b.min.y) : 1.0;
+  s.horizon_frames_ = std::max(kPoints, static_cast<int>(std::lround(o.horizon / s.dt_)));
+  // Future root placements relative to each row, playing on (as a walk may) and extrapolating the
+  // last step past where it must stop: O(rows * horizon frames), ~10 ms on 40k rows.
+  const int n = db.info.frames, H = s.horizon_frames_;
+  s.future_.resize(static_cast<std::size_t>(n) * kPoints);
+  for (int r = 0; r < n; ++r) {
+    const Ground g0_inv = inverse(rows.ground(r));
+    int at = r, h = 0;
+    bool past = false;
+    Ground step{}, extra{};
+    for (int k = 1; k <= H; ++k) {
+      if (!past && rows.can_play_on(at)) {
+        ++at;
+      } else {
+        if (!past) {
+          step = compose(inverse(rows.ground(at)), rows.ground_after(at));
+          step.yaw = 0;  // on in a straight line: a last frame's turn rate is no forecast
+        }
+        past = true;
+        extra = compose(extra, step);
+      }
+      if (k * kPoints >= (h + 1) * H) s.future_[static_cast<std::size_t>(r) * kPoints + static_cast<std::size_t>(h++)] = compose(compose(g0_inv, rows.ground(at)), extra);
+    }
+  }
+  int start = -1;
+  if (!o.clip.empty()) {
+    const auto it = std::find(db.info.clips.begin(), db.info.clips.end(), o.clip);
+    if (it == db.info.clips.end()) return Error("steering: no clip named '" + o.clip + "' in the database");
+    const int c = static_cast<int>(it - db.info.clips.begin());
+    if (o.start_frame < 0 || o.start_frame >= rows.frames(c)) return Error("steering: clip '" + o.clip + "' has frames 0.." + std::to_string(rows.frames(c) - 1));
+    start = rows.first(c) + o.start_frame;
+  } else {
+    for (int r = 0; r < n && start < 0; ++r)
+      if (rows.in_scc(r)) start = r;
+    if (start < 0) start = 0;
+  }
+  const Ground g = rows.ground(start);
+  const Ground to_origin = inverse(g);  // the start's ground onto the origin, facing +Z
+  s.stream_.start(start, to_origin);
+  s.frames_ = 1;
+  return s;
+}
+
+double Steering::cost(int row, const Ground& m, const Desired& want) const {
+  const Ground g = compose(m, stream_.rows().ground(row));
+  double c = 0;
+  for (int h = 0; h < kPoints; ++h) {
+    const Ground f = compose(g, future_[static_cast<std::size_t>(row) * kPoints + static_cast<std::size_t>(h)]);
+    const auto& w = want.at[static_cast<std::size_t>(h)];
+    const double ex = (f.x - w.x) * unit_m_, ez = (f.z - w.z) * unit_m_;
+    c += ex * ex + ez * ez + o_.facing_weight * (1 - std::cos(f.yaw - w.yaw));
+  }
+  return c;
+}
+
+void Steering::step(const SteerInput& in) {
+  const DatabaseRows& rows = stream_.rows();
+  const int r = stream_.row();
+  const bool can_play_on = rows.can_play_on(r);
+  const int min_gap = std::max(1, static_cast<int>(std::lround(o_.min_segment / dt_)));
+  int next = can_play_on ? r + 1 : -1;
+  double p_next = 0;
+  if (!can_play_on || since_jump_ >= min_gap) {
+    // Where the motion is now: the root's ground after this frame (what a jump would start from).
+    const Ground m = stream_.placement();
+    const Ground now = compose(m, rows.ground_after(r)), before = compose(m, rows.ground(r));
+    // The wanted future: velocity and facing move from the current ones to the request,
+    // critically damped... here a first-order spring (exp(-lambda t)), as in motion matching.
+    Desired want;
+    const double lambda = std::log(2.0) / std::max(1e-3, o_.response_half_life);
+    const double vdx = std::sin(in.yaw) * in.speed / unit_m_, vdz = std::cos(in.yaw) * in.speed / unit_m_;  // units per second
+    const double v0x = (now.x - before.x) / dt_, v0z = (now.z - before.z) / dt_;
+    const double dyaw = std::remainder(now.yaw - in.yaw, 2 * kPi);
+    for (int h = 0; h < kPoints; ++h) {
+      const double t = static_cast<double>(h + 1) * horizon_frames_ / kPoints * dt_, decay = (1 - std::exp(-lambda * t)) / lambda;
+      want.at[static_cast<std::size_t>(h)] = {in.yaw + dyaw * std::exp(-lambda * t), now.x + vdx * t + (v0x - vdx) * decay, now.z + vdz * t + (v0z - vdz) * decay};
+    }
+    double best = can_play_on ? cost(r + 1, m, want) - o_.hysteresis : 1e300;
+    auto it = std::lower_bound(db_->transitions.begin(), db_->transitions.end(), r, [](const Transition& t, int x) { return t.from < x; });
+    for (; it != db_->transitions.end() && it->from == r; ++it) {
+      const double p = static_cast<double>(it->probability);
+      if (p < o_.min_probability || !rows.in_scc(it->to)) continue;
+      const double c = cost(it->to, rows.jump(m, r, it->to), want) + o_.transition_weight * -std::log(std::max(p, 1e-9));
+      if (c < best) {
+        best = c;
+        next = it->to;
+        p_next = p;
+      }
+    }
+  }
+  if (next < 0) next = r;  // nowhere to go (a database without components): hold the last frame
+  if (next != r + 1 || !can_play_on) {
+    jumps_.push_back({frames_, r, next, p_next});
+    since_jump_ = 0;
+  } else {
+    ++since_jump_;
+  }
+  stream_.push(next);
+  ++frames_;
+  if (o_.max_correction > 0) {
+    // Where the chosen motion will face at the horizon, against the request: turn the rest of the
+    // way at a bounded rate, about the root.
+    const Ground g = stream_.ground();
+    const Ground f = compose(g, future_[static_cast<std::size_t>(next) * kPoints + kPoints - 1]);
+    const double miss = std::remainder(in.yaw - f.yaw, 2 * kPi);
+    const double limit = o_.max_correction * kPi / 180 * dt_;
+    const double turn = std::clamp(miss * dt_ / std::max(dt_, 0.5 * o_.horizon), -limit, limit);
+    // Rotation by `turn` about (g.x, g.z): translate to the origin, rotate, translate back.
+    const Ground about = compose(Ground{0, g.x, g.z}, compose(Ground{turn, 0, 0}, Ground{0, -g.x, -g.z}));
+    stream_.adjust_placement(about);
+  }
+}
+
+}  // namespace segue
