@@ -197,7 +197,16 @@ TEST(Synth, BandaiRandomWalkQuality) {
                 r->report.transitions.size(), r->report.discontinuity_max, r->report.foot_skate_mean_cm, r->report.foot_skate_max_cm, r->report.seconds_taken * 1e3);
   }
   EXPECT_LT(skate, 0.5);
-  EXPECT_LT(worst, 3.0);  // the target is 1.0 (tuned joins not built yet)
+  EXPECT_LT(worst, 1.25);  // the target is 1.0; seeds 1-10 give 0.81-1.05
+  {
+    SynthOptions f;
+    f.seconds = 60;
+    f.join = JoinMethod::InBetween;
+    f.in_between = 8;
+    auto r = synthesize(*db, f);
+    ASSERT_TRUE(r.ok());
+    std::printf("bandai 60 s walk, seed 1, 8 in-between frames: discontinuity max %.2f, foot skate %.2f cm/frame\n", r->report.discontinuity_max, r->report.foot_skate_mean_cm);
+  }
   // With foot locking the planted feet stay put, across joins too.
   SynthOptions o;
   o.seconds = 60;
@@ -225,6 +234,16 @@ TEST(Synth, PathsAreFollowedOrRefused) {
   EXPECT_NEAR(r->clip.translation(0, 0).x, 0, 1e-9);
   EXPECT_NEAR(r->clip.translation(0, 0).z, 0, 1e-9);
   std::printf("sample, straight 10 m: %.3f m RMS, %d frames, planned in %.1f ms\n", r->report.path_rms_m, r->clip.num_frames(), r->report.planning_seconds * 1e3);
+  EXPECT_FALSE(r->report.path_too_tight);
+  // A circle far tighter than any turn in the motions: followed as well as it goes, and said so.
+  o.path = std::move(path_shape("circle:0.15")).value();
+  o.seconds = 10;
+  auto tight = synthesize(db, o);
+  ASSERT_TRUE(tight.ok()) << tight.error().to_string();
+  EXPECT_TRUE(tight->report.path_too_tight);
+  EXPECT_GT(tight->clip.num_frames(), 30);
+  std::printf("sample, circle of 0.15 m: %.3f m RMS, %s, too tight: %d\n", tight->report.path_rms_m, tight->report.path_completed ? "completed" : "not completed",
+              tight->report.path_too_tight);
   o.path = {{0, 0}};
   EXPECT_FALSE(synthesize(db, o).ok());
   o.path = {{0, 0}, {0, 0}};
@@ -245,13 +264,13 @@ TEST(Synth, BandaiPathFollowing) {
     auto r = synthesize(*db, o);
     ASSERT_TRUE(r.ok()) << r.error().to_string();
     const SynthReport& p = r->report;
-    std::printf("bandai path %-9s %.1f m: %s, %.3f m RMS (max %.3f), %zu transitions, planning %.1f ms per 10 m, discontinuity max %.2f\n", shape, p.path_length_m,
+    std::printf("bandai path %-9s %.1f m: %s, %.3f m RMS (max %.3f), %zu transitions, planning %.1f ms per 10 m, discontinuity max %.2f, skate %.2f cm/frame\n", shape, p.path_length_m,
                 p.path_completed ? "completed" : "not completed", p.path_rms_m, p.path_max_m, p.transitions.size(), p.planning_seconds * 1e4 / p.path_length_m,
-                p.discontinuity_max);
+                p.discontinuity_max, p.foot_skate_mean_cm);
     EXPECT_TRUE(p.path_completed) << shape;
-    if (std::string(shape).rfind("line", 0) == 0 || std::string(shape).rfind("s:", 0) == 0) {
-      EXPECT_LT(p.path_rms_m, 0.3) << shape;
-    }
+    EXPECT_LT(p.path_rms_m, 0.3) << shape;
+    EXPECT_FALSE(p.path_too_tight) << shape;
+    EXPECT_LT(p.planning_seconds * 1e4 / p.path_length_m, 300) << shape;  // target 100 ms per 10 m: a generous bound under ASan
   }
 }
 

@@ -19,6 +19,8 @@ Vec3 apply(const Ground& m, const Vec3& p) {
   return {m.x + c * p.x + s * p.z, p.y, m.z - s * p.x + c * p.z};
 }
 
+Ground rotation_about(double x, double z, double yaw) { return compose(Ground{0, x, z}, compose(Ground{yaw, 0, 0}, Ground{0, -x, -z})); }
+
 Ground DatabaseRows::ground(int row) const {
   const Clip& c = clip(row);
   const int f = frame(row);

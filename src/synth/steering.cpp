@@ -123,9 +123,7 @@ void Steering::step(const SteerInput& in) {
     const double miss = std::remainder(in.yaw - f.yaw, 2 * kPi);
     const double limit = o_.max_correction * kPi / 180 * dt_;
     const double turn = std::clamp(miss * dt_ / std::max(dt_, 0.5 * o_.horizon), -limit, limit);
-    // Rotation by `turn` about (g.x, g.z): translate to the origin, rotate, translate back.
-    const Ground about = compose(Ground{0, g.x, g.z}, compose(Ground{turn, 0, 0}, Ground{0, -g.x, -g.z}));
-    stream_.adjust_placement(about);
+    stream_.adjust_placement(rotation_about(g.x, g.z, turn));
   }
 }
 

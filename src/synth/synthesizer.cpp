@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <map>
 #include <cmath>
 #include <cstdio>
 #include <nlohmann/json.hpp>
@@ -63,27 +64,70 @@ struct Polyline {
     }
     return {std::sqrt(best), at};
   }
+  Vec3 point_at(double at) const {
+    const auto it = std::upper_bound(s.begin(), s.end(), at);
+    if (it == s.begin()) return p.front();
+    if (it == s.end()) return p.back();
+    const std::size_t i = static_cast<std::size_t>(it - s.begin()) - 1;
+    const double t = s[i + 1] > s[i] ? (at - s[i]) / (s[i + 1] - s[i]) : 0;
+    return p[i] + (p[i + 1] - p[i]) * t;
+  }
 };
 }  // namespace
 
-double capture_p99_angular_acceleration(const MotionDatabase& db) {
-  std::vector<double> capture;
+namespace {
+// The frames a join at output frame k disturbs: the angular velocity across the cut (k-1 -> k)
+// enters the accelerations at k-1 and k. The score takes the larger of the two, and the capture's
+// scale is the same statistic (the larger of two consecutive frames' values) over the source
+// clips, so a flawless join scores above 1.0 only as often as the capture itself does (1%).
+constexpr int kJoinWindow = 2;
+
+// Per clip, max over kJoinWindow consecutive frames of the per-frame largest angular acceleration
+// change (frames whose values are defined: 1..n-2).
+std::vector<std::vector<double>> clip_accelerations(const MotionDatabase& db) {
+  std::vector<std::vector<double>> out;
   for (const Clip& c : db.clips) {
     const auto a = max_angular_acceleration(c);
-    for (std::size_t f = 1; f + 1 < a.size(); ++f) capture.push_back(a[f]);
+    std::vector<double> w;
+    for (std::size_t f = 1; f + kJoinWindow <= a.size() - 1 && a.size() > 2; ++f) w.push_back(*std::max_element(a.begin() + static_cast<std::ptrdiff_t>(f), a.begin() + static_cast<std::ptrdiff_t>(f + kJoinWindow)));
+    out.push_back(std::move(w));
   }
-  return percentile(capture, 0.99);
+  return out;
+}
+}  // namespace
+
+double capture_p99_angular_acceleration(const MotionDatabase& db) {
+  std::vector<double> all;
+  for (const auto& a : clip_accelerations(db)) all.insert(all.end(), a.begin(), a.end());
+  return percentile(all, 0.99);
 }
 
-void measure_quality(const MotionDatabase& db, const Clip& clip, std::span<const int> rows, SynthReport& rep, double capture_p99) {
+void measure_quality(const MotionDatabase& db, const Clip& clip, std::span<const int> rows, SynthReport& rep) {
   const int n = clip.num_frames(), J = clip.num_joints();
-  rep.discontinuity_p99_capture = capture_p99 >= 0 ? capture_p99 : capture_p99_angular_acceleration(db);
+  const auto acc = clip_accelerations(db);
+  {
+    std::vector<double> all;
+    for (const auto& v : acc) all.insert(all.end(), v.begin(), v.end());
+    rep.discontinuity_p99_capture = percentile(all, 0.99);
+  }
   rep.discontinuity_max = 0;
   const auto a = max_angular_acceleration(clip);
+  std::map<std::pair<std::string, std::string>, double> scale;  // per pair of clips joined: the p99 of both
+  const auto clip_index = [&](const std::string& name) {
+    return static_cast<std::size_t>(std::find(db.info.clips.begin(), db.info.clips.end(), name) - db.info.clips.begin());
+  };
   for (UsedTransition& t : rep.transitions) {
     double worst = 0;
-    for (int f = std::max(1, t.output_frame - 2); f <= std::min(n - 2, t.output_frame + 2); ++f) worst = std::max(worst, a[static_cast<std::size_t>(f)]);
-    t.discontinuity = rep.discontinuity_p99_capture > 0 ? worst / rep.discontinuity_p99_capture : 0;
+    for (int f = std::max(1, t.output_frame - 1); f <= std::min(n - 2, t.output_frame - 1 + kJoinWindow - 1); ++f) worst = std::max(worst, a[static_cast<std::size_t>(f)]);
+    auto [it, fresh] = scale.try_emplace({t.from_clip, t.to_clip}, 0.0);
+    if (fresh) {
+      const std::size_t x = clip_index(t.from_clip), y = clip_index(t.to_clip);
+      std::vector<double> both;
+      if (x < acc.size()) both = acc[x];
+      if (y < acc.size() && y != x) both.insert(both.end(), acc[y].begin(), acc[y].end());
+      it->second = percentile(both, 0.99);
+    }
+    t.discontinuity = it->second > 0 ? worst / it->second : 0;
     rep.discontinuity_max = std::max(rep.discontinuity_max, t.discontinuity);
   }
   const int lf = db.skeleton.find("LeftFoot"), rf = db.skeleton.find("RightFoot");
@@ -240,6 +284,7 @@ Result<SynthResult> synthesize(const MotionDatabase& db, const SynthOptions& o) 
   SynthResult out;
   SynthReport& rep = out.report;
   std::vector<int>& rows = out.source_row;
+  std::vector<Ground> adjust;  // path following: per output frame, the placement change after it
   std::vector<int> plan_rows_from, plan_rows_to;
   std::vector<double> plan_p;
   if (o.mode == SynthMode::Plan) {
@@ -333,6 +378,29 @@ Result<SynthResult> synthesize(const MotionDatabase& db, const SynthOptions& o) 
     };
     Ground m_cur = start_m;
     double s_cur = 0;
+    // Heading correction (pure pursuit): after each frame the placement turns about the root, at
+    // most max_correction degrees per second, toward a point `carrot` metres on along the path,
+    // by where the motion's next third of a second travels. The search replans from the result.
+    const double limit = o.steering.max_correction * kPi / 180 * dt;
+    const auto correct = [&](Ground& m, int row) {
+      Ground delta{};
+      if (limit > 0) {
+        const Ground g = compose(m, src.ground(row));
+        int at = row;
+        for (int i = 0; i < 10 && src.next_in_clip(at); ++i) ++at;
+        const Ground ga = compose(m, src.ground(at));
+        const double travel = std::hypot(ga.x - g.x, ga.z - g.z) > 1e-9 ? std::atan2(ga.x - g.x, ga.z - g.z) : g.yaw;
+        const double here = path.project(Vec3{g.x, 0, g.z}, s_cur - 0.5 / unit_m, s_cur + 2.0 / unit_m).second;
+        const Vec3 carrot = path.point_at(here + o.carrot / unit_m);
+        if (std::hypot(carrot.x - g.x, carrot.z - g.z) > 1e-9) {
+          const double miss = std::remainder(std::atan2(carrot.x - g.x, carrot.z - g.z) - travel, 2 * kPi);
+          delta = rotation_about(g.x, g.z, std::clamp(miss * dt / 0.5, -limit, limit));
+          m = compose(delta, m);
+        }
+      }
+      adjust.push_back(delta);
+    };
+    correct(m_cur, rows.back());
     const int max_frames = std::max(target, static_cast<int>(std::lround(3.0 * path.length() * unit_m / (0.5 * dt))));  // at least 0.5 m/s / 3
     while (static_cast<int>(rows.size()) < max_frames && s_cur < path.length() - 0.1 / unit_m) {
       std::vector<Node> beam{{rows.back(), m_cur, 0, s_cur, -2}};
@@ -375,9 +443,11 @@ Result<SynthResult> synthesize(const MotionDatabase& db, const SynthOptions& o) 
         c.row = rows.back() + 1;
         rows.push_back(c.row);
       }
+      correct(c.m, c.row);
       for (int i = 1; i < D; ++i) {
         if (!src.next_in_clip(c.row)) break;
         rows.push_back(++c.row);
+        correct(c.m, c.row);
       }
       const Ground g = src.ground(rows.back());
       s_cur = std::max(s_cur, path.project(apply(c.m, Vec3{g.x, 0, g.z}), s_cur - 0.5 / unit_m, s_cur + 2.0 / unit_m).second);
@@ -444,6 +514,7 @@ Result<SynthResult> synthesize(const MotionDatabase& db, const SynthOptions& o) 
   stream.start(rows.front(), start_m);
   stream.copy_to(out.clip, 0);
   for (int k = 1; k < n; ++k) {
+    if (static_cast<std::size_t>(k) <= adjust.size()) stream.adjust_placement(adjust[static_cast<std::size_t>(k - 1)]);
     stream.push(rows[static_cast<std::size_t>(k)]);
     stream.copy_to(out.clip, k);
   }

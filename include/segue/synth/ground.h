@@ -16,6 +16,8 @@ struct Ground {
 Ground compose(const Ground& a, const Ground& b);  // a after b
 Ground inverse(const Ground& a);
 Vec3 apply(const Ground& m, const Vec3& p);        // y kept
+// The rotation by `yaw` about the vertical line through (x, z).
+Ground rotation_about(double x, double z, double yaw);
 
 // Row-level queries on a database's concatenated frames (row = clip_first_row + frame).
 class DatabaseRows {

@@ -58,6 +58,9 @@ struct SynthOptions : StreamOptions {
   double step = 0.33, lookahead = 1.33;
   int beam = 32;
   double progress_weight = 1.0;  // reward per metre of progress, against squared metres of deviation per frame
+  // Heading correction while following a path: toward the path point `carrot` metres ahead, at
+  // most steering.max_correction degrees per second (0: the search alone).
+  double carrot = 1.0;
   // Steering (steering.h) from a script: from `time` seconds on, travel toward `yaw` (radians,
   // 0 = +Z, pi/2 = +X) at `speed` m/s. Runs `seconds`.
   struct SteerCommand {
@@ -76,8 +79,10 @@ struct UsedTransition {
 };
 
 // Quality of a synthesized motion. discontinuity: per transition, the largest joint angular
-// acceleration change at the join (frames -2..+2 around it) over the 99th percentile of that
-// quantity inside the database's clips (1.0 = no worse than the capture). Foot skate: mean and
+// acceleration change at the join (the two frames whose accelerations span the cut) over the 99th
+// percentile of that quantity (same two-frame statistic) inside the two source clips joined (1.0 = no worse than those captures themselves: a
+// run is judged against runs, not against the calmer walks; the whole database's figure is in
+// discontinuity_p99_capture for reference). Foot skate: mean and
 // worst horizontal speed of a foot while the source frame has it in contact, cm per frame.
 struct SynthReport {
   std::vector<UsedTransition> transitions;
@@ -112,8 +117,8 @@ Result<SynthResult> synthesize(const MotionDatabase& db, const SynthOptions& opt
 // acceleration change (rad/s^2): the scale of the discontinuity score. About 10 ms on 40k frames.
 double capture_p99_angular_acceleration(const MotionDatabase& db);
 // Fills the report's discontinuities (for its transitions) and foot skate for `clip`, whose frame k
-// was cut from database row rows[k]. capture_p99 < 0: computed.
-void measure_quality(const MotionDatabase& db, const Clip& clip, std::span<const int> rows, SynthReport& report, double capture_p99 = -1);
+// was cut from database row rows[k].
+void measure_quality(const MotionDatabase& db, const Clip& clip, std::span<const int> rows, SynthReport& report);
 
 // Test paths by name (metres, starting at the origin heading +Z): "line:L" (straight, L long),
 // "circle:R" (one turn to the left), "s:L" (an S-curve L long, 2 m wide), "square:S" (side S,
