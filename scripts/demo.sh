@@ -44,4 +44,11 @@ $segue info "$out/synth/random_walk.bvh" | head -n 5
 echo "== following a path: an S-curve 10 m long"
 $segue synth "$out/motion.db" --out "$out/synth/s_curve.bvh" --mode path --path-shape s:10 --clip walk --fix-feet --report "$out/synth/s_curve_report.json"
 $segue export "$out/synth/s_curve.bvh" --to "$out/synth/s_curve.glb"
+echo "== steering: walk north, turn east, then run south-west (a script of requests)"
+printf '# time_s direction_deg speed_m_per_s\n0 0 1.3\n4 90 1.3\n8 -135 3.0\n' > "$out/synth/steer.txt"
+$segue synth "$out/motion.db" --out "$out/synth/steered.bvh" --mode steer --steer "$out/synth/steer.txt" --seconds 12 --clip walk --report "$out/synth/steered_report.json"
+if command -v blender >/dev/null; then
+  echo "== Blender scene of the random walk (Blender run headless)"
+  $segue export "$out/synth/random_walk.bvh" --to "$out/synth/random_walk.blend"
+fi
 echo "== done: $out/samples (BVH), $out/converted (BVH), $out/samples.json, $out/archive/index.html, $out/motion.db, $out/plots/*.svg, $out/synth/"

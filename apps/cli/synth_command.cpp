@@ -183,7 +183,7 @@ int run_synth(const SynthFlags& f) {
   if (!r) return fail(r.error().to_string());
   if (const int w = write_output(db->skeleton, r->clip, f.out, f.out_flags, f.fix_feet); w != kOk) return w;
   const SynthReport& rep = r->report;
-  std::printf("wrote %s: %d frames (%.1f s), %zu transitions%s; discontinuity max %.2f (1.0 = the capture's 99th percentile), foot skate %.2f cm/frame mean "
+  std::printf("wrote %s: %d frames (%.1f s), %zu transitions%s; discontinuity max %.2f (1.0 = as abrupt as the joined clips themselves at their 1%% most abrupt), foot skate %.2f cm/frame mean "
               "(max %.2f) over %d contact foot-frames; %.1f ms\n",
               f.out.c_str(), r->clip.num_frames(), r->clip.duration(), rep.transitions.size(), rep.cropped ? ", cropped at a dead end" : "", rep.discontinuity_max,
               rep.foot_skate_mean_cm, rep.foot_skate_max_cm, rep.contact_frames, rep.seconds_taken * 1e3);

@@ -371,7 +371,7 @@ Result<SynthResult> synthesize(const MotionDatabase& db, const SynthOptions& o) 
         n.cost += d * d * unit_m * unit_m;
         n.s = std::max(n.s, at);
         if (i + 1 == D) break;
-        if (!src.can_play_on(n.row)) return false;
+        if (!src.can_play_on(n.row)) return !options(n.row).empty();  // a short step, ending where it can jump
         ++n.row;
       }
       return true;
@@ -445,7 +445,7 @@ Result<SynthResult> synthesize(const MotionDatabase& db, const SynthOptions& o) 
       }
       correct(c.m, c.row);
       for (int i = 1; i < D; ++i) {
-        if (!src.next_in_clip(c.row)) break;
+        if (!src.can_play_on(c.row)) break;
         rows.push_back(++c.row);
         correct(c.m, c.row);
       }

@@ -1,7 +1,7 @@
 #pragma once
 // Blender scenes (.blend): Blender itself, run headless, imports the motion as BVH and saves the
 // scene; segue does not write the .blend format. Debian's Blender 3.4 needs its BVH importer's
-// `open(..., 'rU')` patched for Python 3.11 (../docs/conventions.md, "Blender"); the script does
+// `open(..., 'rU')` patched for Python 3.11 (docs/conventions.md, "Blender"); the script does
 // that for the one module only. The armature is in Blender's Z-up frame (the importer's axis
 // conversion), keyed at the clip's own rate (the scene's fps is set from it), frames 1..N.
 // Costs one Blender start (about 1 s) plus the import.
