@@ -4,7 +4,7 @@ add_executable(segue_tests
   test_euler.cpp test_quat.cpp test_skeleton.cpp test_fk.cpp test_bvh_reader.cpp test_bvh_writer.cpp
   test_bvh_errors.cpp test_motion.cpp test_asf_amc.cpp test_sample.cpp test_shared_data.cpp test_cli.cpp
   test_retarget.cpp test_retarget_fidelity.cpp test_archive.cpp test_graph_distance.cpp test_graph_transitions.cpp test_graph_database.cpp
-  test_synth.cpp test_gltf.cpp)
+  test_synth.cpp test_gltf.cpp test_view.cpp)
 target_link_libraries(segue_tests PRIVATE segue::segue GTest::gtest_main nlohmann_json::nlohmann_json)
 target_compile_definitions(segue_tests PRIVATE
   SEGUE_FIXTURES="${CMAKE_CURRENT_SOURCE_DIR}/fixtures"
@@ -16,6 +16,11 @@ find_package(assimp QUIET)
 if(assimp_FOUND)
   target_sources(segue_tests PRIVATE test_assimp.cpp)
   target_link_libraries(segue_tests PRIVATE assimp::assimp)
+endif()
+if(SEGUE_WITH_VIEW)
+  target_sources(segue_tests PRIVATE test_render.cpp)
+  target_link_libraries(segue_tests PRIVATE segue_view_gl)
+  target_compile_definitions(segue_tests PRIVATE SEGUE_GOLDEN="${CMAKE_CURRENT_SOURCE_DIR}/golden")
 endif()
 gtest_discover_tests(segue_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 

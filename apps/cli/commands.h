@@ -11,5 +11,7 @@ void add_database_commands(CLI::App& app, int& rc);  // build, add, prune, graph
 void add_plot_command(CLI::App& app, int& rc);       // plot
 void add_synth_command(CLI::App& app, int& rc);      // synth
 void add_export_command(CLI::App& app, int& rc);     // export
+void add_render_command(CLI::App& app, int& rc);     // render (built with SEGUE_WITH_VIEW)
+void add_view_command(CLI::App& app, int& rc);       // view (built with SEGUE_WITH_VIEW)
 
 }  // namespace segue::cli

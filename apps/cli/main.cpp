@@ -450,6 +450,9 @@ int main(int argc, char** argv) {
     cli::add_plot_command(app, rc);
     cli::add_synth_command(app, rc);
     cli::add_export_command(app, rc);
+#ifdef SEGUE_WITH_VIEW
+    cli::add_render_command(app, rc);
+#endif
 
     try {
       app.parse(argc, argv);

@@ -1,0 +1,140 @@
+// segue render: motion files to PNG, MP4 or GIF with no X server (EGL surfaceless).
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <memory>
+
+#include "commands.h"
+#include "progress.h"
+#include "segue/io/load.h"
+#include "segue/view/offscreen.h"
+
+#if defined(__SANITIZE_ADDRESS__)
+// Mesa's llvmpipe keeps allocations alive until exit; not ours to report.
+extern "C" const char* __lsan_default_suppressions() { return "leak:libLLVM\nleak:libgallium\nleak:swrast_dri\nleak:libEGL_mesa\nleak:libglapi\nleak:libdrm\n"; }
+#endif
+
+namespace segue::cli {
+namespace {
+
+struct RenderFlags {
+  std::vector<std::string> in;
+  std::string out, frames, size = "640x360", camera = "track", mode = "solid", layout = "side";
+  double fps = 0, yaw = 0.6, pitch = 0.3;
+  bool no_shadow = false, no_grid = false, no_trajectory = false, no_contacts = false;
+};
+
+int fail(const std::string& m, int code = kBadInput) {
+  std::fprintf(stderr, "segue: %s\n", m.c_str());
+  return code;
+}
+
+const Color kPalette[] = {{0.90f, 0.45f, 0.20f, 1}, {0.20f, 0.50f, 0.90f, 1}, {0.30f, 0.70f, 0.30f, 1}, {0.75f, 0.30f, 0.70f, 1}, {0.85f, 0.70f, 0.15f, 1}};
+
+int run_render(const RenderFlags& f) {
+  int w = 0, h = 0;
+  if (std::sscanf(f.size.c_str(), "%dx%d", &w, &h) != 2 || w < 16 || h < 16 || w > 8192 || h > 8192) return fail("--size: WxH, 16..8192 each (e.g. 1280x720)", kUsage);
+  const std::string ext = std::filesystem::path(f.out).extension().string();
+  if (ext != ".png" && ext != ".mp4" && ext != ".gif") return fail("--out: a .png, .mp4 or .gif file", kUsage);
+  CameraMode cm;
+  if (f.camera == "track") cm = CameraMode::Track;
+  else if (f.camera == "glue") cm = CameraMode::Glue;
+  else if (f.camera == "fixed") cm = CameraMode::Fixed;
+  else return fail("--camera: track, glue or fixed", kUsage);
+  SceneOptions so;
+  if (f.mode == "solid") so.mode = RenderMode::Solid;
+  else if (f.mode == "lines") so.mode = RenderMode::Lines;
+  else return fail("--mode: lines or solid", kUsage);
+  so.trajectory = !f.no_trajectory;
+  so.contacts = !f.no_contacts;
+  std::vector<Character> cs;
+  for (std::size_t i = 0; i < f.in.size(); ++i) {
+    auto m = load_motion(f.in[i]);
+    if (!m) return fail(m.error().to_string());
+    cs.push_back(Character::make(std::filesystem::path(f.in[i]).stem().string(), std::move(m->motion.skeleton), std::move(m->motion.clip), kPalette[i % 5]));
+  }
+  if (f.layout == "side") arrange_side_by_side(cs);
+  else if (f.layout != "overlay") return fail("--layout: side or overlay", kUsage);
+  const Character& c0 = cs.front();
+  const int n = std::max(1, c0.clip.num_frames());
+  int a = 0, b = n - 1;
+  if (!f.frames.empty()) {
+    const auto colon = f.frames.find(':');
+    try {
+      a = std::stoi(f.frames.substr(0, colon));
+      b = colon == std::string::npos ? a : (colon + 1 < f.frames.size() ? std::stoi(f.frames.substr(colon + 1)) : n - 1);
+    } catch (const std::exception&) {
+      return fail("--frames: A or A:B (frame numbers from 0)", kUsage);
+    }
+    if (a < 0 || b < a || a >= n) return fail("--frames " + f.frames + ": the clip has frames 0.." + std::to_string(n - 1), kUsage);
+    b = std::min(b, n - 1);
+  }
+  if (ext == ".png") b = a;  // one picture: the first frame of the range
+  auto off = OffscreenRenderer::create(w, h);
+  if (!off) return fail(off.error().to_string(), kInternal);
+  Camera cam = initial_camera(cs, cm, a);
+  cam.yaw = f.yaw;
+  cam.pitch = f.pitch;
+  if (cm != CameraMode::Fixed) {
+    cam.glue_set = false;
+    cam.follow(joint_positions(c0, a).front());
+  }
+  RenderStyle style;
+  style.shadow_on = !f.no_shadow;
+  style.grid_on = !f.no_grid;
+  const double dt = c0.clip.frame_time() > 0 ? c0.clip.frame_time() : 1.0 / 30;
+  const double fps = f.fps > 0 ? f.fps : 1.0 / dt;
+  std::optional<VideoWriter> video;
+  if (ext != ".png") {
+    auto v = VideoWriter::open(f.out, w, h, fps);
+    if (!v) return fail(v.error().to_string(), kUsage);
+    video.emplace(std::move(v).value());
+  }
+  Image im;
+  const int count = ext == ".png" ? 1 : static_cast<int>(std::floor((b - a) * dt * fps + 1e-9)) + 1;
+  Progress bar("render", static_cast<std::size_t>(count), "frames");
+  const auto t0 = std::chrono::steady_clock::now();
+  for (int k = 0; k < count; ++k) {
+    const double t = a * dt + k / fps;
+    std::vector<int> frames;
+    for (const Character& c : cs) frames.push_back(c.frame_at(t));
+    if (cm != CameraMode::Fixed) cam.follow(joint_positions(c0, frames.front()).front());
+    off.value()->render(build_draw_list(cs, frames, so), cam, im, style);
+    if (video) {
+      if (auto s = video->add(im.rgba); !s) return fail(s.error().to_string());
+    } else if (auto s = write_png(f.out, im); !s) {
+      return fail(s.error().to_string());
+    }
+    bar.advance();
+  }
+  if (video)
+    if (auto s = video->finish(); !s) return fail(s.error().to_string());
+  bar.finish();
+  const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  std::printf("wrote %s: %d frame%s at %dx%d (%s, %s camera) in %.2f s (%.0f frames/s)\n", f.out.c_str(), count, count == 1 ? "" : "s", w, h, f.mode.c_str(), f.camera.c_str(), secs,
+              count / std::max(secs, 1e-9));
+  return kOk;
+}
+}  // namespace
+
+void add_render_command(CLI::App& app, int& rc) {
+  auto f = std::make_shared<RenderFlags>();
+  auto* c = app.add_subcommand("render", "Render motion to PNG, MP4 or GIF without a display (EGL, Mesa's software renderer)");
+  c->add_option("in", f->in, "Motion files (.bvh, .amc); several are drawn side by side or overlaid")->required()->check(CLI::ExistingFile);
+  c->add_option("--out", f->out, "Output .png (one frame), .mp4 or .gif")->required();
+  c->add_option("--frames", f->frames, "A or A:B, frames of the first motion (default: all; .png: frame A)");
+  c->add_option("--size", f->size, "WxH in pixels")->capture_default_str();
+  c->add_option("--camera", f->camera, "track (follow the root), glue (stay, look at the root) or fixed (frame the whole motion)")->capture_default_str();
+  c->add_option("--mode", f->mode, "lines (bones and joints) or solid (shaded capsules)")->capture_default_str();
+  c->add_option("--layout", f->layout, "side (side by side) or overlay, for several motions")->capture_default_str();
+  c->add_option("--fps", f->fps, "Video frame rate (default: the motion's)");
+  c->add_option("--yaw", f->yaw, "Camera angle about the vertical, radians (0: looking along -Z)")->capture_default_str();
+  c->add_option("--pitch", f->pitch, "Camera angle above the ground, radians")->capture_default_str();
+  c->add_flag("--no-shadow", f->no_shadow, "No shadow");
+  c->add_flag("--no-grid", f->no_grid, "No ground grid");
+  c->add_flag("--no-trajectory", f->no_trajectory, "No root trajectory");
+  c->add_flag("--no-contacts", f->no_contacts, "No foot contact markers");
+  c->callback([f, &rc] { rc = run_render(*f); });
+}
+
+}  // namespace segue::cli

@@ -1,0 +1,79 @@
+#pragma once
+// What the viewer draws, as plain data (no GL): characters (a skeleton and a clip each, placed
+// side by side or overlaid), and per frame a draw list of bones (capsules or lines), joints,
+// root trajectories and foot contact markers. The GL renderer (renderer.h) and tests consume it.
+//
+// Lengths are metres (Character::make converts). Sizes scale with each character's rest height H: solid bones have
+// radius 0.16 x length clamped to [0.012 H, 0.035 H]; bones shorter than 0.5% of H (zero offsets,
+// finger stubs) are drawn as joints only, so every skeleton family (CMU, Mixamo, Bandai, Truebones,
+// the canonical humanoid) looks like a body.
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "segue/clip/clip.h"
+#include "segue/skeleton/skeleton.h"
+
+namespace segue {
+
+enum class RenderMode { Lines, Solid };
+
+struct Color {
+  float r = 1, g = 1, b = 1, a = 1;
+};
+
+struct Character {
+  std::string name;
+  Skeleton skeleton;
+  Clip clip;
+  Color color{0.90f, 0.45f, 0.20f, 1};
+  Vec3 offset{};                       // world translation added to the root
+  std::vector<std::uint8_t> contacts;  // per frame: bit 0 left foot, bit 1 right foot (may be empty)
+  int feet[2] = {-1, -1};              // joints of the left and right foot, or -1
+  double height = 1;                   // rest height in metres
+  double metres_per_unit = 1;          // of skeleton and clip as stored here: make() converts to metres
+  double source_metres_per_unit = 1;   // the file's unit, as guessed by make()
+
+  // Converts to metres (the unit guessed from the rest height), fills height, feet (through the
+  // humanoid joint mapping) and contacts.
+  static Character make(std::string name, Skeleton skeleton, Clip clip, Color color = {0.90f, 0.45f, 0.20f, 1});
+  int frame_at(double seconds) const;  // clamped to the clip
+};
+
+struct SceneOptions {
+  RenderMode mode = RenderMode::Solid;
+  bool grid = true, shadow = true, trajectory = true, contacts = true;
+  int highlight_character = -1, highlight_joint = -1;  // drawn in the highlight colour
+  Color highlight{1.0f, 0.85f, 0.1f, 1};
+};
+
+struct DrawList {
+  struct Bone {
+    Vec3 a, b;
+    float radius;
+    Color color;
+  };
+  struct Ball {
+    Vec3 center;
+    float radius;
+    Color color;
+  };
+  struct Line {
+    Vec3 a, b;
+    Color color;
+  };
+  std::vector<Bone> bones;
+  std::vector<Ball> balls;
+  std::vector<Line> lines;   // trajectories
+  bool lit = true;           // solid: shaded; lines: flat
+  Vec3 lo{}, hi{};           // bounds of what is drawn (for the grid and framing)
+  double grid_step = 100;    // one metre in the first character's units
+};
+
+// The draw list of each character at its frame frames[i] (clamped).
+DrawList build_draw_list(const std::vector<Character>& characters, const std::vector<int>& frames, const SceneOptions& options);
+
+// World position of every joint of a character at a frame (offset applied).
+std::vector<Vec3> joint_positions(const Character& c, int frame);
+
+}  // namespace segue

@@ -1,0 +1,355 @@
+#include "segue/view/renderer.h"
+
+#define GL_GLEXT_PROTOTYPES 1
+#include <GL/gl.h>
+#include <GL/glext.h>
+
+#include <algorithm>
+#include <cmath>
+#include <vector>
+
+namespace segue {
+
+namespace {
+
+constexpr const char* kMeshVs = R"(#version 330 core
+layout(location = 0) in vec3 a_pos;
+layout(location = 1) in vec3 a_nrm;
+layout(location = 2) in vec4 a_m0;
+layout(location = 3) in vec4 a_m1;
+layout(location = 4) in vec4 a_m2;
+layout(location = 5) in vec4 a_m3;
+layout(location = 6) in vec4 a_col;
+uniform mat4 u_vp;
+uniform mat4 u_flatten;
+uniform int u_shadow;
+out vec3 v_nrm;
+out vec4 v_col;
+void main() {
+  mat4 m = mat4(a_m0, a_m1, a_m2, a_m3);
+  vec4 w = m * vec4(a_pos, 1.0);
+  if (u_shadow == 1) w = u_flatten * w;
+  gl_Position = u_vp * w;
+  v_nrm = mat3(m) * a_nrm;
+  v_col = a_col;
+}
+)";
+
+constexpr const char* kMeshFs = R"(#version 330 core
+in vec3 v_nrm;
+in vec4 v_col;
+uniform int u_lit;
+uniform int u_shadow;
+uniform vec4 u_shadow_color;
+out vec4 o_col;
+void main() {
+  if (u_shadow == 1) { o_col = u_shadow_color; return; }
+  if (u_lit == 0) { o_col = v_col; return; }
+  vec3 n = normalize(v_nrm);
+  vec3 key = normalize(vec3(0.35, 0.9, 0.45));
+  float diffuse = max(dot(n, key), 0.0);
+  float sky = 0.5 + 0.5 * n.y;
+  vec3 c = v_col.rgb * (0.28 + 0.22 * sky + 0.62 * diffuse);
+  o_col = vec4(min(c, vec3(1.0)), v_col.a);
+}
+)";
+
+constexpr const char* kLineVs = R"(#version 330 core
+layout(location = 0) in vec3 a_pos;
+layout(location = 1) in vec4 a_col;
+uniform mat4 u_vp;
+out vec4 v_col;
+void main() { gl_Position = u_vp * vec4(a_pos, 1.0); v_col = a_col; }
+)";
+
+constexpr const char* kLineFs = R"(#version 330 core
+in vec4 v_col;
+out vec4 o_col;
+void main() { o_col = v_col; }
+)";
+
+Result<GLuint> compile(GLenum type, const char* src) {
+  const GLuint s = glCreateShader(type);
+  glShaderSource(s, 1, &src, nullptr);
+  glCompileShader(s);
+  GLint ok = 0;
+  glGetShaderiv(s, GL_COMPILE_STATUS, &ok);
+  if (!ok) {
+    char log[2048];
+    glGetShaderInfoLog(s, sizeof log, nullptr, log);
+    glDeleteShader(s);
+    return Error(std::string("GL shader: ") + log);
+  }
+  return s;
+}
+
+Result<GLuint> program(const char* vs, const char* fs) {
+  auto v = compile(GL_VERTEX_SHADER, vs);
+  if (!v) return v.error();
+  auto f = compile(GL_FRAGMENT_SHADER, fs);
+  if (!f) return f.error();
+  const GLuint p = glCreateProgram();
+  glAttachShader(p, *v);
+  glAttachShader(p, *f);
+  glLinkProgram(p);
+  glDeleteShader(*v);
+  glDeleteShader(*f);
+  GLint ok = 0;
+  glGetProgramiv(p, GL_LINK_STATUS, &ok);
+  if (!ok) {
+    char log[2048];
+    glGetProgramInfoLog(p, sizeof log, nullptr, log);
+    return Error(std::string("GL program: ") + log);
+  }
+  return p;
+}
+
+struct Mesh {
+  GLuint vao = 0, vbo = 0, ibo = 0, inst = 0;
+  GLsizei count = 0;
+};
+
+// Vertex: position, normal (6 floats). Instance: 4 columns + colour (20 floats).
+void make_mesh(Mesh& m, const std::vector<float>& verts, const std::vector<unsigned>& idx) {
+  glGenVertexArrays(1, &m.vao);
+  glBindVertexArray(m.vao);
+  glGenBuffers(1, &m.vbo);
+  glBindBuffer(GL_ARRAY_BUFFER, m.vbo);
+  glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(verts.size() * sizeof(float)), verts.data(), GL_STATIC_DRAW);
+  glEnableVertexAttribArray(0);
+  glVertexAttribPointer(0, 3, GL_FLOAT, GL_FALSE, 6 * sizeof(float), nullptr);
+  glEnableVertexAttribArray(1);
+  glVertexAttribPointer(1, 3, GL_FLOAT, GL_FALSE, 6 * sizeof(float), reinterpret_cast<void*>(3 * sizeof(float)));
+  glGenBuffers(1, &m.ibo);
+  glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, m.ibo);
+  glBufferData(GL_ELEMENT_ARRAY_BUFFER, static_cast<GLsizeiptr>(idx.size() * sizeof(unsigned)), idx.data(), GL_STATIC_DRAW);
+  m.count = static_cast<GLsizei>(idx.size());
+  glGenBuffers(1, &m.inst);
+  glBindBuffer(GL_ARRAY_BUFFER, m.inst);
+  for (int k = 0; k < 5; ++k) {
+    glEnableVertexAttribArray(static_cast<GLuint>(2 + k));
+    glVertexAttribPointer(static_cast<GLuint>(2 + k), 4, GL_FLOAT, GL_FALSE, 20 * sizeof(float), reinterpret_cast<void*>(static_cast<std::size_t>(k) * 4 * sizeof(float)));
+    glVertexAttribDivisor(static_cast<GLuint>(2 + k), 1);
+  }
+  glBindVertexArray(0);
+}
+
+// Unit sphere (radius 1), `rings` x `segs`.
+void sphere(std::vector<float>& v, std::vector<unsigned>& i, int rings, int segs) {
+  for (int r = 0; r <= rings; ++r)
+    for (int s = 0; s <= segs; ++s) {
+      const double th = kPi * r / rings, ph = 2 * kPi * s / segs;
+      const float x = static_cast<float>(std::sin(th) * std::cos(ph)), y = static_cast<float>(std::cos(th)), z = static_cast<float>(std::sin(th) * std::sin(ph));
+      v.insert(v.end(), {x, y, z, x, y, z});
+    }
+  for (int r = 0; r < rings; ++r)
+    for (int s = 0; s < segs; ++s) {
+      const unsigned a = static_cast<unsigned>(r * (segs + 1) + s), b = a + static_cast<unsigned>(segs + 1);
+      i.insert(i.end(), {a, b, a + 1, a + 1, b, b + 1});
+    }
+}
+
+// Open cylinder of radius 1 from y = 0 to y = 1.
+void cylinder(std::vector<float>& v, std::vector<unsigned>& i, int segs) {
+  for (int s = 0; s <= segs; ++s) {
+    const double ph = 2 * kPi * s / segs;
+    const float x = static_cast<float>(std::cos(ph)), z = static_cast<float>(std::sin(ph));
+    v.insert(v.end(), {x, 0, z, x, 0, z, x, 1, z, x, 0, z});
+  }
+  for (int s = 0; s < segs; ++s) {
+    const unsigned a = static_cast<unsigned>(2 * s);
+    i.insert(i.end(), {a, a + 1, a + 2, a + 2, a + 1, a + 3});
+  }
+}
+
+void put_color(std::vector<float>& out, const Color& c) { out.insert(out.end(), {c.r, c.g, c.b, c.a}); }
+
+// Columns of the transform taking the unit cylinder onto the bone a -> b with radius r.
+void bone_instance(std::vector<float>& out, const Vec3& a, const Vec3& b, double r, const Color& c) {
+  const Vec3 axis = b - a;
+  const double len = length(axis);
+  const Vec3 y = axis / std::max(len, 1e-12);
+  const Vec3 helper = std::fabs(y.y) < 0.9 ? Vec3{0, 1, 0} : Vec3{1, 0, 0};
+  const Vec3 x = normalize(cross(helper, y)), z = cross(x, y);
+  const auto f = [](double v) { return static_cast<float>(v); };
+  out.insert(out.end(), {f(x.x * r), f(x.y * r), f(x.z * r), 0, f(axis.x), f(axis.y), f(axis.z), 0, f(z.x * r), f(z.y * r), f(z.z * r), 0, f(a.x), f(a.y), f(a.z), 1});
+  put_color(out, c);
+}
+
+void ball_instance(std::vector<float>& out, const Vec3& p, float r, const Color& c, float squash = 1) {
+  const auto f = [](double v) { return static_cast<float>(v); };
+  out.insert(out.end(), {r, 0, 0, 0, 0, r * squash, 0, 0, 0, 0, r, 0, f(p.x), f(p.y), f(p.z), 1});
+  put_color(out, c);
+}
+
+}  // namespace
+
+struct Renderer::Impl {
+  GLuint mesh_prog = 0, line_prog = 0;
+  Mesh ball, bone;
+  GLuint line_vao = 0, line_vbo = 0;
+  std::vector<float> scratch, balls, bones, lines;
+
+  void draw_lines(const std::vector<float>& data, GLenum mode, const Mat4& vp) {
+    if (data.empty()) return;
+    glUseProgram(line_prog);
+    glUniformMatrix4fv(glGetUniformLocation(line_prog, "u_vp"), 1, GL_FALSE, vp.data());
+    glBindVertexArray(line_vao);
+    glBindBuffer(GL_ARRAY_BUFFER, line_vbo);
+    glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(data.size() * sizeof(float)), data.data(), GL_STREAM_DRAW);
+    glDrawArrays(mode, 0, static_cast<GLsizei>(data.size() / 7));
+    glBindVertexArray(0);
+  }
+  void draw_instances(const Mesh& m, const std::vector<float>& inst) {
+    if (inst.empty()) return;
+    glBindVertexArray(m.vao);
+    glBindBuffer(GL_ARRAY_BUFFER, m.inst);
+    glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(inst.size() * sizeof(float)), inst.data(), GL_STREAM_DRAW);
+    glDrawElementsInstanced(GL_TRIANGLES, m.count, GL_UNSIGNED_INT, nullptr, static_cast<GLsizei>(inst.size() / 20));
+    glBindVertexArray(0);
+  }
+};
+
+Result<std::unique_ptr<Renderer>> Renderer::create() {
+  std::unique_ptr<Renderer> r(new Renderer());
+  r->impl_ = std::make_unique<Impl>();
+  Impl& m = *r->impl_;
+  auto mp = program(kMeshVs, kMeshFs);
+  if (!mp) return mp.error();
+  auto lp = program(kLineVs, kLineFs);
+  if (!lp) return lp.error();
+  m.mesh_prog = *mp;
+  m.line_prog = *lp;
+  std::vector<float> v;
+  std::vector<unsigned> i;
+  sphere(v, i, 10, 16);
+  make_mesh(m.ball, v, i);
+  v.clear();
+  i.clear();
+  cylinder(v, i, 16);
+  make_mesh(m.bone, v, i);
+  glGenVertexArrays(1, &m.line_vao);
+  glBindVertexArray(m.line_vao);
+  glGenBuffers(1, &m.line_vbo);
+  glBindBuffer(GL_ARRAY_BUFFER, m.line_vbo);
+  glEnableVertexAttribArray(0);
+  glVertexAttribPointer(0, 3, GL_FLOAT, GL_FALSE, 7 * sizeof(float), nullptr);
+  glEnableVertexAttribArray(1);
+  glVertexAttribPointer(1, 4, GL_FLOAT, GL_FALSE, 7 * sizeof(float), reinterpret_cast<void*>(3 * sizeof(float)));
+  glBindVertexArray(0);
+  if (const GLenum e = glGetError(); e != GL_NO_ERROR) return Error("GL error " + std::to_string(e) + " while setting up the renderer");
+  return r;
+}
+
+Renderer::~Renderer() {
+  if (!impl_) return;
+  for (Mesh* m : {&impl_->ball, &impl_->bone}) {
+    glDeleteBuffers(1, &m->vbo);
+    glDeleteBuffers(1, &m->ibo);
+    glDeleteBuffers(1, &m->inst);
+    glDeleteVertexArrays(1, &m->vao);
+  }
+  glDeleteBuffers(1, &impl_->line_vbo);
+  glDeleteVertexArrays(1, &impl_->line_vao);
+  glDeleteProgram(impl_->mesh_prog);
+  glDeleteProgram(impl_->line_prog);
+}
+
+void Renderer::draw(const DrawList& d, const Camera& cam, int x, int y, int w, int h, const RenderStyle& st) {
+  Impl& m = *impl_;
+  glViewport(x, y, w, h);
+  glEnable(GL_SCISSOR_TEST);
+  glScissor(x, y, w, h);
+  glClearColor(st.background.r, st.background.g, st.background.b, 1);
+  glClearStencil(0);
+  glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT | GL_STENCIL_BUFFER_BIT);
+  glDisable(GL_SCISSOR_TEST);
+  glEnable(GL_DEPTH_TEST);
+  glDepthFunc(GL_LEQUAL);
+  glDisable(GL_CULL_FACE);
+  const Mat4 vp = mat4_mul(cam.projection(static_cast<double>(w) / std::max(1, h)), cam.view());
+
+  // Ground and grid: a square around what is drawn and the camera's target, snapped to the grid.
+  const double g = d.grid_step > 0 ? d.grid_step : 100;
+  const double span = std::max({d.hi.x - d.lo.x, d.hi.z - d.lo.z, 4 * g}) * 0.5 + 3 * g;
+  const double cx = std::round((d.lo.x + d.hi.x) * 0.5 / g) * g, cz = std::round((d.lo.z + d.hi.z) * 0.5 / g) * g;
+  const int n = std::min(400, static_cast<int>(std::ceil(span / g)));
+  std::vector<float>& L = m.lines;
+  L.clear();
+  const auto line = [&](const Vec3& a, const Vec3& b, const Color& c) {
+    L.insert(L.end(), {static_cast<float>(a.x), static_cast<float>(a.y), static_cast<float>(a.z), c.r, c.g, c.b, c.a, static_cast<float>(b.x), static_cast<float>(b.y),
+                       static_cast<float>(b.z), c.r, c.g, c.b, c.a});
+  };
+  if (st.grid_on) {
+    // The plane as two triangles (drawn with the line program as a triangle list).
+    const double e = n * g;
+    std::vector<float> quad;
+    const Color c = st.ground;
+    for (const auto& [px, pz] : {std::pair{-e, -e}, {e, -e}, {e, e}, {-e, -e}, {e, e}, {-e, e}})
+      quad.insert(quad.end(), {static_cast<float>(cx + px), 0, static_cast<float>(cz + pz), c.r, c.g, c.b, 1});
+    glEnable(GL_POLYGON_OFFSET_FILL);
+    glPolygonOffset(1, 1);
+    m.draw_lines(quad, GL_TRIANGLES, vp);
+    glDisable(GL_POLYGON_OFFSET_FILL);
+    for (int k = -n; k <= n; ++k) {
+      line({cx + k * g, 0, cz - e}, {cx + k * g, 0, cz + e}, st.grid);
+      line({cx - e, 0, cz + k * g}, {cx + e, 0, cz + k * g}, st.grid);
+    }
+    m.draw_lines(L, GL_LINES, vp);
+  }
+
+  // Instances.
+  m.bones.clear();
+  m.balls.clear();
+  for (const auto& b : d.bones) bone_instance(m.bones, b.a, b.b, b.radius, b.color);
+  for (const auto& b : d.balls) ball_instance(m.balls, b.center, b.radius, b.color);
+  glUseProgram(m.mesh_prog);
+  glUniformMatrix4fv(glGetUniformLocation(m.mesh_prog, "u_vp"), 1, GL_FALSE, vp.data());
+  // Planar shadow: project along the light onto y = 0.
+  const double lx = -0.35, ly = -1.0, lz = -0.25;  // light direction
+  Mat4 flatten{1, 0, 0, 0, static_cast<float>(-lx / ly), 0.0f, static_cast<float>(-lz / ly), 0, 0, 0, 1, 0, 0, 0.0f, 0, 1};
+  flatten[13] = 0;
+  glUniformMatrix4fv(glGetUniformLocation(m.mesh_prog, "u_flatten"), 1, GL_FALSE, flatten.data());
+  glUniform4f(glGetUniformLocation(m.mesh_prog, "u_shadow_color"), 0.05f, 0.06f, 0.08f, st.shadow_alpha);
+  if (st.shadow_on) {
+    glUniform1i(glGetUniformLocation(m.mesh_prog, "u_shadow"), 1);
+    glEnable(GL_BLEND);
+    glBlendFunc(GL_SRC_ALPHA, GL_ONE_MINUS_SRC_ALPHA);
+    glEnable(GL_STENCIL_TEST);
+    glStencilFunc(GL_EQUAL, 0, 0xFF);
+    glStencilOp(GL_KEEP, GL_KEEP, GL_INCR);
+    glDepthMask(GL_FALSE);
+    glEnable(GL_POLYGON_OFFSET_FILL);
+    glPolygonOffset(-1, -1);
+    m.draw_instances(m.bone, m.bones);
+    m.draw_instances(m.ball, m.balls);
+    glDisable(GL_POLYGON_OFFSET_FILL);
+    glDepthMask(GL_TRUE);
+    glDisable(GL_STENCIL_TEST);
+    glDisable(GL_BLEND);
+  }
+  glUniform1i(glGetUniformLocation(m.mesh_prog, "u_shadow"), 0);
+  glUniform1i(glGetUniformLocation(m.mesh_prog, "u_lit"), d.lit ? 1 : 0);
+  m.draw_instances(m.bone, m.bones);
+  m.draw_instances(m.ball, m.balls);
+
+  // Trajectories over the ground.
+  L.clear();
+  for (const auto& l : d.lines) line(l.a, l.b, l.color);
+  m.draw_lines(L, GL_LINES, vp);
+  glUseProgram(0);
+}
+
+void Renderer::draw_lines(const std::vector<DrawList::Line>& lines, const Camera& cam, int w, int h) {
+  Impl& m = *impl_;
+  const Mat4 vp = mat4_mul(cam.projection(static_cast<double>(w) / std::max(1, h)), cam.view());
+  std::vector<float> L;
+  for (const auto& l : lines)
+    L.insert(L.end(), {static_cast<float>(l.a.x), static_cast<float>(l.a.y), static_cast<float>(l.a.z), l.color.r, l.color.g, l.color.b, l.color.a,
+                       static_cast<float>(l.b.x), static_cast<float>(l.b.y), static_cast<float>(l.b.z), l.color.r, l.color.g, l.color.b, l.color.a});
+  glDisable(GL_DEPTH_TEST);
+  m.draw_lines(L, GL_LINES, vp);
+  glEnable(GL_DEPTH_TEST);
+}
+
+}  // namespace segue

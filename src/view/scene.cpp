@@ -1,0 +1,138 @@
+#include "segue/view/scene.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "segue/clip/edit.h"
+#include "segue/clip/fk.h"
+#include "segue/graph/transitions.h"
+#include "segue/retarget/definition.h"
+#include "segue/retarget/joint_map.h"
+
+namespace segue {
+
+Character Character::make(std::string name, Skeleton skeleton, Clip clip, Color color) {
+  Character c;
+  c.name = std::move(name);
+  c.skeleton = std::move(skeleton);
+  c.clip = std::move(clip);
+  c.color = color;
+  // Everything is drawn in metres: the file's unit is guessed from the rest height (a person of
+  // 1.2-2.3 in metres, centimetres or inches; anything else is scaled to 1.7 m).
+  const Bounds b = motion_bounds(c.skeleton, Clip(c.skeleton.num_joints(), 0, c.clip.frame_time()));
+  const double h = b.max.y > b.min.y ? b.max.y - b.min.y : 1.0;
+  double unit = 1.7 / h;
+  for (const double u : {1.0, 0.01, 0.0254, 0.1, 0.001})
+    if (h * u >= 1.0 && h * u <= 2.4) {
+      unit = u;
+      break;
+    }
+  c.source_metres_per_unit = unit;
+  if (unit != 1.0) {
+    c.skeleton = skeleton_scaled(c.skeleton, unit);
+    clip_scale(c.clip, unit);
+  }
+  c.height = h * unit;
+  c.metres_per_unit = 1.0;
+  if (auto def = find_definition("humanoid")) {
+    if (auto m = map_joints(c.skeleton, &c.clip, *def)) {
+      const int lf = def->find("LeftFoot"), rf = def->find("RightFoot");
+      if (lf >= 0) c.feet[0] = m->joints[static_cast<std::size_t>(lf)].source;
+      if (rf >= 0) c.feet[1] = m->joints[static_cast<std::size_t>(rf)].source;
+    }
+  }
+  if (c.feet[0] >= 0 && c.feet[1] >= 0 && c.clip.num_frames() > 0)
+    c.contacts = foot_contacts(c.skeleton, c.clip, c.feet[0], c.feet[1], 0.03 * c.height, 0.3 * c.height);
+  return c;
+}
+
+int Character::frame_at(double seconds) const {
+  if (clip.num_frames() == 0) return 0;
+  const double f = std::floor(seconds / clip.frame_time() + 1e-6);
+  return static_cast<int>(std::clamp(f, 0.0, static_cast<double>(clip.num_frames() - 1)));
+}
+
+std::vector<Vec3> joint_positions(const Character& c, int frame) {
+  const int J = c.skeleton.num_joints();
+  std::vector<Vec3> p(static_cast<std::size_t>(J));
+  if (c.clip.num_frames() == 0) {
+    for (int j = 0; j < J; ++j) p[static_cast<std::size_t>(j)] = (c.skeleton.parent(j) >= 0 ? p[static_cast<std::size_t>(c.skeleton.parent(j))] : Vec3{}) + c.skeleton.offset(j);
+  } else {
+    std::vector<Quat> r(static_cast<std::size_t>(J));
+    const int f = std::clamp(frame, 0, c.clip.num_frames() - 1);
+    fk_frame(c.skeleton, c.clip.rotations(f), c.clip.translations(f), r, p);
+  }
+  for (auto& q : p) q = q + c.offset;
+  return p;
+}
+
+DrawList build_draw_list(const std::vector<Character>& cs, const std::vector<int>& frames, const SceneOptions& o) {
+  DrawList d;
+  d.lit = o.mode == RenderMode::Solid;
+  bool first = true;
+  const auto grow = [&](const Vec3& p) {
+    if (first) {
+      d.lo = d.hi = p;
+      first = false;
+    }
+    d.lo = {std::min(d.lo.x, p.x), std::min(d.lo.y, p.y), std::min(d.lo.z, p.z)};
+    d.hi = {std::max(d.hi.x, p.x), std::max(d.hi.y, p.y), std::max(d.hi.z, p.z)};
+  };
+  if (!cs.empty()) d.grid_step = 1.0 / cs.front().metres_per_unit;
+  for (std::size_t ci = 0; ci < cs.size(); ++ci) {
+    const Character& c = cs[ci];
+    const int f = ci < frames.size() ? std::clamp(frames[ci], 0, std::max(0, c.clip.num_frames() - 1)) : 0;
+    const auto p = joint_positions(c, f);
+    const Skeleton& s = c.skeleton;
+    const double H = c.height;
+    const bool solid = o.mode == RenderMode::Solid;
+    const auto radius_of = [&](double len) { return solid ? std::clamp(0.16 * len, 0.012 * H, 0.035 * H) : 0.006 * H; };
+    const auto color_of = [&](int joint) { return static_cast<int>(ci) == o.highlight_character && joint == o.highlight_joint ? o.highlight : c.color; };
+    std::vector<double> joint_r(static_cast<std::size_t>(s.num_joints()), solid ? 0.012 * H : 0.012 * H);
+    const auto add_bone = [&](const Vec3& a, const Vec3& b, int joint, int radius_joint) {
+      const double len = length(b - a);
+      if (len < 0.005 * H) return;
+      const double r = radius_of(len);
+      d.bones.push_back({a, b, static_cast<float>(r), color_of(joint)});
+      if (solid) joint_r[static_cast<std::size_t>(radius_joint)] = std::max(joint_r[static_cast<std::size_t>(radius_joint)], r);
+    };
+    // A joint's bone runs from its parent to it (what selecting the joint highlights).
+    for (int j = 1; j < s.num_joints(); ++j)
+      if (s.parent(j) >= 0) add_bone(p[static_cast<std::size_t>(s.parent(j))], p[static_cast<std::size_t>(j)], j, s.parent(j));
+    if (!s.end_sites().empty() && c.clip.num_frames() > 0) {
+      std::vector<Quat> wr(static_cast<std::size_t>(s.num_joints()));
+      std::vector<Vec3> wp(static_cast<std::size_t>(s.num_joints()));
+      std::vector<Vec3> ends(s.end_sites().size());
+      fk_frame(s, c.clip.rotations(f), c.clip.translations(f), wr, wp);
+      fk_end_sites(s, wr, wp, ends);
+      for (std::size_t e = 0; e < ends.size(); ++e) {
+        const int par = s.end_sites()[e].parent;
+        add_bone(p[static_cast<std::size_t>(par)], ends[e] + c.offset, par, par);
+        grow(ends[e] + c.offset);
+      }
+    }
+    for (int j = 0; j < s.num_joints(); ++j) {
+      const Color col = color_of(j);
+      const Color lighter{std::min(1.0f, col.r * 0.6f + 0.4f), std::min(1.0f, col.g * 0.6f + 0.4f), std::min(1.0f, col.b * 0.6f + 0.4f), col.a};
+      d.balls.push_back({p[static_cast<std::size_t>(j)], static_cast<float>(solid ? joint_r[static_cast<std::size_t>(j)] : 0.012 * H), solid ? col : lighter});
+      grow(p[static_cast<std::size_t>(j)]);
+    }
+    if (o.contacts && !c.contacts.empty())
+      for (int side = 0; side < 2; ++side)
+        if (c.feet[side] >= 0 && (c.contacts[static_cast<std::size_t>(f)] >> side) & 1) {
+          const Vec3 q = p[static_cast<std::size_t>(c.feet[side])];
+          d.balls.push_back({Vec3{q.x, 0.004 * H, q.z}, static_cast<float>(0.03 * H), Color{0.15f, 0.85f, 0.35f, 1}});
+        }
+    if (o.trajectory && c.clip.num_frames() > 1) {
+      const Color tc{c.color.r * 0.7f, c.color.g * 0.7f, c.color.b * 0.7f, 1};
+      const int step = std::max(1, c.clip.num_frames() / 2000);
+      for (int k = step; k < c.clip.num_frames(); k += step) {
+        const Vec3 a = c.clip.translation(k - step, 0) + c.offset, b = c.clip.translation(k, 0) + c.offset;
+        d.lines.push_back({Vec3{a.x, 0.002 * H, a.z}, Vec3{b.x, 0.002 * H, b.z}, tc});
+      }
+    }
+  }
+  return d;
+}
+
+}  // namespace segue

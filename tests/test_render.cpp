@@ -1,0 +1,145 @@
+// Headless rendering (EGL surfaceless): a golden image, the skeleton where its joints project,
+// frames that change as the motion plays, videos of the right length.
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+
+#include "segue/io/bvh.h"
+#include "segue/io/motion.h"
+#include "segue/sample/locomotion.h"
+#include "segue/view/offscreen.h"
+#include "test_util.h"
+
+using namespace segue;
+
+#if defined(__SANITIZE_ADDRESS__)
+// Mesa's llvmpipe keeps allocations alive until exit.
+extern "C" const char* __lsan_default_suppressions() { return "leak:libLLVM\nleak:libgallium\nleak:swrast_dri\nleak:libEGL_mesa\nleak:libglapi\nleak:libdrm\n"; }
+#endif
+
+namespace {
+Character sample_walk() {
+  const Skeleton s = sample_humanoid();
+  return Character::make("walk", s, generate_locomotion(s, builtin_sample_specs().front(), 30));
+}
+
+OffscreenRenderer& renderer(int w, int h) {
+  static std::unique_ptr<OffscreenRenderer> r;
+  if (!r || r->width() != w || r->height() != h) {
+    auto made = OffscreenRenderer::create(w, h);
+    if (!made) {
+      ADD_FAILURE() << made.error().to_string();
+      std::abort();
+    }
+    r = std::move(made).value();
+  }
+  return *r;
+}
+
+Image render(const std::vector<Character>& cs, int frame, const SceneOptions& so, Camera* out_cam = nullptr, int w = 320, int h = 180) {
+  Camera cam = initial_camera(cs, CameraMode::Track, frame);
+  Image im;
+  renderer(w, h).render(build_draw_list(cs, {frame}, so), cam, im);
+  if (out_cam) *out_cam = cam;
+  return im;
+}
+
+const std::uint8_t* px(const Image& im, int x, int y) { return im.rgba.data() + (static_cast<std::size_t>(y) * static_cast<std::size_t>(im.width) + static_cast<std::size_t>(x)) * 4; }
+}  // namespace
+
+TEST(Render, MatchesTheGoldenImage) {
+  const Image im = render({sample_walk()}, 40, {});
+  const std::string golden = std::string(SEGUE_GOLDEN) + "/walk_frame40_320x180.png";
+  if (std::getenv("SEGUE_UPDATE_GOLDEN")) {
+    ASSERT_TRUE(write_png(golden, im).ok());
+  }
+  auto want = read_png(golden);
+  ASSERT_TRUE(want.ok()) << want.error().to_string();
+  const ImageDiff d = compare_images(im, *want, 16);
+  // Small differences (another Mesa build's rounding) pass; a moved bone does not.
+  EXPECT_LT(static_cast<double>(d.mismatched) / static_cast<double>(d.pixels), 0.003) << d.mismatched << " of " << d.pixels << " pixels differ, by up to " << d.max_channel_diff;
+  if (d.mismatched > 0) {
+    const std::string actual = ::testing::TempDir() + "/segue_render_actual.png";  // kept for a look
+    EXPECT_TRUE(write_png(actual, im).ok());
+    std::printf("rendered image differs from %s: see %s\n", golden.c_str(), actual.c_str());
+  }
+}
+
+TEST(Render, TheSkeletonIsWhereItsJointsProject) {
+  const Character walk = sample_walk();
+  for (RenderMode mode : {RenderMode::Solid, RenderMode::Lines}) {
+    SceneOptions so;
+    so.mode = mode;
+    Camera cam;
+    const Image im = render({walk}, 25, so, &cam, 640, 360);
+    const auto p = joint_positions(walk, 25);
+    int hits = 0;
+    for (const Vec3& q : p) {
+      double x = 0, y = 0;
+      ASSERT_TRUE(cam.project(q, im.width, im.height, x, y));
+      bool orange = false;  // the character's colour (or its lighter joint shade) within 2 px
+      for (int dy = -2; dy <= 2; ++dy)
+        for (int dx = -2; dx <= 2; ++dx) {
+          const int xi = static_cast<int>(x) + dx, yi = static_cast<int>(y) + dy;
+          if (xi < 0 || yi < 0 || xi >= im.width || yi >= im.height) continue;
+          const std::uint8_t* c = px(im, xi, yi);
+          orange = orange || (c[0] > c[2] + 60 && c[0] > 120);
+        }
+      hits += orange;
+    }
+    EXPECT_GE(hits, static_cast<int>(p.size()) * 9 / 10) << (mode == RenderMode::Solid ? "solid" : "lines");
+    // And the background is not the character's colour far from it.
+    const std::uint8_t* corner = px(im, 2, 2);
+    EXPECT_FALSE(corner[0] > corner[2] + 60);
+  }
+}
+
+TEST(Render, FramesChangeAsTheMotionPlays) {
+  const Character walk = sample_walk();
+  const Image a = render({walk}, 0, {}), b = render({walk}, 15, {});
+  const ImageDiff d = compare_images(a, b, 16);
+  EXPECT_GT(d.mismatched, d.pixels / 200);
+  SceneOptions lines;
+  lines.mode = RenderMode::Lines;
+  EXPECT_GT(compare_images(a, render({walk}, 0, lines), 16).mismatched, d.pixels / 200);
+}
+
+TEST(Render, VideosHaveTheirFrameCountAndSize) {
+  if (std::system("command -v ffprobe >/dev/null 2>&1") != 0) GTEST_SKIP() << "ffmpeg absent";
+  for (const char* ext : {".mp4", ".gif"}) {
+    const std::string path = test::temp_path(std::string("video") + ext);
+    auto v = VideoWriter::open(path, 96, 64, 30);
+    ASSERT_TRUE(v.ok()) << v.error().to_string();
+    const Character walk = sample_walk();
+    Image im;
+    for (int f = 0; f < 12; ++f) {
+      Camera cam = initial_camera({walk}, CameraMode::Track, f);
+      renderer(96, 64).render(build_draw_list({walk}, {f}, {}), cam, im);
+      ASSERT_TRUE(v->add(im.rgba).ok());
+    }
+    ASSERT_TRUE(v->finish().ok());
+    const std::string probe = test::temp_path("probe.txt");
+    ASSERT_EQ(std::system(("ffprobe -v error -count_frames -select_streams v:0 -show_entries stream=nb_read_frames,width,height -of csv=p=0 '" + path + "' >" + probe).c_str()), 0);
+    std::ifstream in(probe);
+    std::string line;
+    std::getline(in, line);
+    EXPECT_EQ(line, "96,64,12") << ext;
+  }
+  EXPECT_FALSE(VideoWriter::open(test::temp_path("odd.mp4"), 95, 64, 30).ok());  // H.264 wants even sizes
+  EXPECT_FALSE(VideoWriter::open(test::temp_path("x.avi"), 96, 64, 30).ok());
+}
+
+TEST(Render, TheCommandWritesPicturesAndRefusesBadInput) {
+  const std::string dir = test::write_sample_clips("render_cli");
+  const std::string cli = SEGUE_CLI;
+  EXPECT_EQ(std::system((cli + " render " + dir + "/walk.bvh --out " + dir + "/walk.png --frames 10 --size 200x120 >/dev/null").c_str()), 0);
+  auto im = read_png(dir + "/walk.png");
+  ASSERT_TRUE(im.ok());
+  EXPECT_EQ(im->width, 200);
+  EXPECT_EQ(im->height, 120);
+  EXPECT_EQ(std::system((cli + " render " + dir + "/walk.bvh " + dir + "/run.bvh --out " + dir + "/two.gif --frames 0:9 --size 160x90 --mode lines --camera fixed >/dev/null").c_str()), 0);
+  EXPECT_TRUE(std::filesystem::exists(dir + "/two.gif"));
+  EXPECT_NE(std::system((cli + " render " + test::fixture("bad/29_value_not_a_number.bvh") + " --out " + dir + "/bad.png 2>/dev/null").c_str()), 0);
+  EXPECT_FALSE(std::filesystem::exists(dir + "/bad.png"));
+  EXPECT_NE(std::system((cli + " render " + dir + "/walk.bvh --out " + dir + "/x.png --frames 900 2>/dev/null").c_str()), 0);
+}
