@@ -81,7 +81,15 @@ if(SEGUE_WITH_VIEW)
   target_sources(segue PRIVATE apps/cli/render_command.cpp)
   target_link_libraries(segue PRIVATE segue_view_gl)
   target_compile_definitions(segue PRIVATE SEGUE_WITH_VIEW=1)
+  # The interactive viewer: Debian's ImGui 1.86 is a static library with the GLFW and OpenGL 3
+  # backends compiled in, found through pkg-config only.
+  if(IMGUI_FOUND AND glfw3_FOUND)
+    target_sources(segue PRIVATE apps/viewer/viewer.cpp apps/cli/view_command.cpp)
+    target_link_libraries(segue PRIVATE PkgConfig::IMGUI glfw)
+    target_compile_definitions(segue PRIVATE SEGUE_WITH_VIEWER=1)
+  endif()
 endif()
+message(STATUS "segue: viewer (ImGui + GLFW) ${IMGUI_FOUND} ${glfw3_FOUND}")
 # Open MPI spreads the motion database's pair scan over ranks (segue build --mpi).
 find_package(MPI COMPONENTS CXX)
 if(MPI_CXX_FOUND AND NOT SEGUE_FUZZ)

@@ -4,6 +4,9 @@
 #include <filesystem>
 #include <fstream>
 
+#include <nlohmann/json.hpp>
+#include <sys/wait.h>
+
 #include "segue/io/bvh.h"
 #include "segue/io/motion.h"
 #include "segue/sample/locomotion.h"
@@ -142,4 +145,85 @@ TEST(Render, TheCommandWritesPicturesAndRefusesBadInput) {
   EXPECT_NE(std::system((cli + " render " + test::fixture("bad/29_value_not_a_number.bvh") + " --out " + dir + "/bad.png 2>/dev/null").c_str()), 0);
   EXPECT_FALSE(std::filesystem::exists(dir + "/bad.png"));
   EXPECT_NE(std::system((cli + " render " + dir + "/walk.bvh --out " + dir + "/x.png --frames 900 2>/dev/null").c_str()), 0);
+}
+
+// The viewer under Xvfb, driven by a script: each screenshot shows what it should.
+namespace {
+bool character_pixel_near(const Image& im, double x, double y, const std::uint8_t* bg) {
+  for (int dy = -2; dy <= 2; ++dy)
+    for (int dx = -2; dx <= 2; ++dx) {
+      const int xi = static_cast<int>(x) + dx, yi = static_cast<int>(y) + dy;
+      if (xi < 0 || yi < 0 || xi >= im.width || yi >= im.height) continue;
+      const std::uint8_t* c = px(im, xi, yi);
+      int diff = 0;
+      for (int k = 0; k < 3; ++k) diff = std::max(diff, std::abs(c[k] - bg[k]));
+      // Neither the sky nor the ground (light grey), nor a grid line.
+      if (diff > 40 && !(c[0] > 200 && c[1] > 200 && c[2] > 200) && !(std::abs(c[0] - c[2]) < 12 && std::abs(c[0] - c[1]) < 12)) return true;
+    }
+  return false;
+}
+}  // namespace
+
+TEST(Viewer, ScriptedSessionUnderXvfb) {
+  if (std::system("command -v xvfb-run >/dev/null 2>&1") != 0) GTEST_SKIP() << "xvfb-run absent";
+  const std::string cli = SEGUE_CLI;
+  if (std::system((cli + " view --help >/dev/null 2>&1").c_str()) != 0) GTEST_SKIP() << "segue built without the viewer";
+  const std::string dir = test::write_sample_clips("viewer");
+  ASSERT_EQ(std::system((cli + " build " + dir + "/db.sqlite " + dir + " >/dev/null 2>&1").c_str()), 0);
+  std::ofstream(dir + "/bad.bvh") << "HIERARCHY\nROOT Hips\n{\n  OFFSET 0 0\n";
+  const std::string script = dir + "/script.txt";
+  std::ofstream(script) << "open " << dir << "/walk.bvh\nopen " << dir << "/run.bvh\nwait 2\nscreenshot " << dir << "/s1.png\nplay\nwait 30\nscreenshot " << dir
+                        << "/s2.png\nmode lines\ncamera glue\nselect LeftKnee\npanel browser on\nwait 2\nscreenshot " << dir << "/s3.png\npanel browser off\nopen " << dir
+                        << "/bad.bvh\nwait 1\nscreenshot " << dir << "/s4.png\ndb " << dir << "/db.sqlite\npanel graphs on\npanel convert on\nsynth base walk\npause\nseek 1.0\nhighlight 0\nwait 2\nscreenshot "
+                        << dir << "/s5.png\nchoose 0\nplay\nwait 10\npath 0 0 0 3 2 5 4 5\nwait 20\nscreenshot " << dir << "/s6.png\nsteer 90 1.3\nwait 60\nscreenshot " << dir
+                        << "/s7.png\nquit\n";
+  const int rc = std::system(("xvfb-run -a -s '-screen 0 1280x720x24' " + cli + " view --script " + script + " > " + dir + "/view.log 2>&1").c_str());
+  // The bad file is an error of the script (exit 2), shown in the app, and the session went on.
+  EXPECT_EQ(WEXITSTATUS(rc), 2);
+  const std::uint8_t sky[3] = {204, 214, 224};
+  std::vector<Image> shots;
+  for (int k = 1; k <= 7; ++k) {
+    const std::string png = dir + "/s" + std::to_string(k) + ".png";
+    auto im = read_png(png);
+    ASSERT_TRUE(im.ok()) << png << ": " << im.error().to_string();
+    EXPECT_EQ(im->width, 1280);
+    std::ifstream js(png + ".json");
+    const auto j = nlohmann::json::parse(js);
+    // Joints on screen (outside the panels) show the skeleton's pixels.
+    int tested = 0, hits = 0;
+    for (const auto& c : j["characters"])
+      for (const auto& p : c["joints_px"]) {
+        const double x = p[0], y = p[1];
+        if (x < 3 || y < 3 || x > im->width - 4 || y > im->height - 4) continue;
+        bool under_panel = false;
+        for (const auto& [name, r] : j["panels"].items())
+          under_panel = under_panel || (x >= r[0].get<double>() - 3 && x <= r[0].get<double>() + r[2].get<double>() + 3 && y >= r[1].get<double>() - 3 && y <= r[1].get<double>() + r[3].get<double>() + 3);
+        if (under_panel) continue;
+        ++tested;
+        hits += character_pixel_near(*im, x, y, sky);
+      }
+    std::printf("%s: %d joints on screen outside panels, %d show the skeleton\n", png.c_str(), tested, hits);
+    EXPECT_GE(tested, k <= 2 ? 20 : 3) << png;  // later shots have panels over much of the scene
+    EXPECT_GE(hits, tested * 8 / 10) << png << ": " << hits << " of " << tested << " joints show the skeleton";
+    // Panels are drawn where ImGui put them: dark pixels inside.
+    EXPECT_TRUE(j["panels"].contains("main")) << png;
+    for (const auto& [name, r] : j["panels"].items()) {
+      const int cx = static_cast<int>(r[0].get<double>() + r[2].get<double>() / 2), cy = static_cast<int>(r[1].get<double>() + 12);
+      const std::uint8_t* c = px(*im, std::clamp(cx, 0, im->width - 1), std::clamp(cy, 0, im->height - 1));
+      EXPECT_LT(c[0] + c[1] + c[2], 3 * 110) << png << ": panel " << name;
+    }
+    if (k == 3) {
+      EXPECT_TRUE(j["panels"].contains("skeleton") && j["panels"].contains("browser")) << png;
+    }
+    if (k == 4) {
+      EXPECT_NE(j["error"].get<std::string>().find("bad.bvh"), std::string::npos) << j["error"];
+    }
+    if (k == 5) {
+      EXPECT_TRUE(j["panels"].contains("database") && j["panels"].contains("graphs") && j["panels"].contains("convert")) << png;
+    }
+    shots.push_back(std::move(im).value());
+  }
+  // Playback moves the picture.
+  EXPECT_GT(compare_images(shots[0], shots[1], 16).mismatched, 500);
+  EXPECT_GT(compare_images(shots[5], shots[6], 16).mismatched, 500);
 }

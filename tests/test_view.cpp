@@ -23,6 +23,14 @@ TEST(ViewCamera, ProjectsTheTargetToTheCentreAndFollowsByMode) {
   ASSERT_TRUE(c.project(c.target + Vec3{0, 10, 0}, 640, 360, x, y));
   EXPECT_LT(y, 180);
   EXPECT_FALSE(c.project(c.eye() + (c.eye() - c.target), 640, 360, x, y));  // behind the camera
+  // The ray through a projected ground point comes back to it.
+  {
+    const Vec3 g{30, 0, -5};
+    ASSERT_TRUE(c.project(g, 640, 360, x, y));
+    Vec3 back;
+    ASSERT_TRUE(c.ground_point(x, y, 640, 360, back));
+    EXPECT_NEAR(length(back - g), 0, 1e-3);
+  }
   // Fixed ignores the root; track moves with it; glue stays put and turns.
   c.follow({100, 0, 0});
   EXPECT_NEAR(c.target.x, 10, 1e-12);

@@ -453,6 +453,9 @@ int main(int argc, char** argv) {
 #ifdef SEGUE_WITH_VIEW
     cli::add_render_command(app, rc);
 #endif
+#ifdef SEGUE_WITH_VIEWER
+    cli::add_view_command(app, rc);
+#endif
 
     try {
       app.parse(argc, argv);

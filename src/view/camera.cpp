@@ -62,6 +62,26 @@ bool Camera::project(const Vec3& p, int w, int h, double& x, double& y) const {
   return true;
 }
 
+void Camera::ray(double x, double y, int w, int h, Vec3& origin, Vec3& dir) const {
+  origin = eye();
+  const Vec3 f = normalize(target - origin);
+  const Vec3 s = normalize(cross(f, {0, 1, 0}));
+  const Vec3 u = cross(s, f);
+  const double t = std::tan(fov_y / 2), aspect = static_cast<double>(w) / std::max(1, h);
+  const double nx = (2 * x / w - 1) * t * aspect, ny = (1 - 2 * y / h) * t;
+  dir = normalize(f + s * nx + u * ny);
+}
+
+bool Camera::ground_point(double x, double y, int w, int h, Vec3& out) const {
+  Vec3 o, d;
+  ray(x, y, w, h, o, d);
+  if (d.y > -1e-9) return false;
+  const double t = -o.y / d.y;
+  out = o + d * t;
+  out.y = 0;
+  return true;
+}
+
 void Camera::follow(const Vec3& root) {
   switch (mode) {
     case CameraMode::Fixed:

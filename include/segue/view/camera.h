@@ -33,6 +33,11 @@ struct Camera {
   // Pixel (x right, y down) of a world point in a w x h image; false behind the camera.
   bool project(const Vec3& p, int w, int h, double& x, double& y) const;
 
+  // The ray through pixel (x, y): origin at the eye, unit direction. Where it meets the ground
+  // (y = 0): false if it points up or along it.
+  void ray(double x, double y, int w, int h, Vec3& origin, Vec3& direction) const;
+  bool ground_point(double x, double y, int w, int h, Vec3& out) const;
+
   // Follows the root per the mode (call every frame with the character's root position).
   void follow(const Vec3& root);
   // Looks at the box from the current angles, far enough to fit it.

@@ -1,0 +1,31 @@
+// segue view: the interactive viewer (apps/viewer).
+#include <cstdio>
+#include <memory>
+
+#include "../viewer/viewer.h"
+#include "commands.h"
+
+namespace segue::cli {
+
+void add_view_command(CLI::App& app, int& rc) {
+  struct Flags {
+    viewer::ViewerArgs args;
+    std::string size = "1280x720";
+  };
+  auto f = std::make_shared<Flags>();
+  auto* c = app.add_subcommand("view", "Open the viewer: play, compare, convert motions; build on a database: choose transitions, sketch paths, steer");
+  c->add_option("files", f->args.files, "Motions (.bvh, .amc) and motion databases (.db, .sqlite) to open");
+  c->add_option("--script", f->args.script, "Run a file of viewer actions (open, play, camera, mode, panel, choose, path, steer, screenshot, quit)");
+  c->add_option("--size", f->size, "Window size WxH")->capture_default_str();
+  c->add_flag("--fixed-step", f->args.fixed_step, "Advance 1/60 s per drawn frame (scripts do)");
+  c->callback([f, &rc] {
+    if (std::sscanf(f->size.c_str(), "%dx%d", &f->args.width, &f->args.height) != 2 || f->args.width < 64 || f->args.height < 64) {
+      std::fprintf(stderr, "segue: --size: WxH\n");
+      rc = kUsage;
+      return;
+    }
+    rc = viewer::run_viewer(f->args);
+  });
+}
+
+}  // namespace segue::cli

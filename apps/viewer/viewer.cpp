@@ -1,0 +1,1014 @@
+// segue view. One App holds everything the panels show; each frame: script actions, input,
+// playback, the 3D scene (Renderer into the default framebuffer), then the ImGui panels over it.
+//
+// Script actions (one per line, '#' comments), run between frames:
+//   open PATH | db PATH | play | pause | loop on|off | speed X | seek SECONDS | step N | wait FRAMES
+//   camera fixed|glue|track|reset|frame | mode lines|solid | panel NAME on|off (skeleton, database,
+//   graphs, convert, browser, steer) | select JOINT | synth random SECONDS | synth base CLIP
+//   choose K (take the K-th option at the current frame) | highlight K (preview it)
+//   path X1 Z1 X2 Z2 ... (a sketched path, metres) | steer YAW_DEG SPEED | steer off
+//   convert (retarget the selected motion onto the humanoid, overlaid) | screenshot FILE.png | quit
+// A screenshot also writes FILE.json: the projected joints of every character and the rectangle
+// of every panel, so a test can check the picture against what should be in it.
+#include "viewer.h"
+
+#define GL_GLEXT_PROTOTYPES 1
+#include <GL/gl.h>
+#include <GL/glext.h>
+#include <GLFW/glfw3.h>
+#include <imgui.h>
+#include <backends/imgui_impl_glfw.h>
+#include <backends/imgui_impl_opengl3.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <sstream>
+
+#include "segue/clip/edit.h"
+#include "segue/clip/fk.h"
+#include "segue/graph/database.h"
+#include "segue/graph/plots.h"
+#include "segue/io/bvh.h"
+#include "segue/io/gltf.h"
+#include "segue/io/blender.h"
+#include "segue/io/load.h"
+#include "segue/io/motion.h"
+#include "segue/math/euler.h"
+#include "segue/retarget/retarget.h"
+#include "segue/synth/steering.h"
+#include "segue/synth/synthesizer.h"
+#include "segue/view/image.h"
+#include "segue/view/offscreen.h"
+#include "segue/view/renderer.h"
+
+namespace fs = std::filesystem;
+
+namespace segue::viewer {
+namespace {
+
+const Color kPalette[] = {{0.90f, 0.45f, 0.20f, 1}, {0.20f, 0.50f, 0.90f, 1}, {0.30f, 0.70f, 0.30f, 1}, {0.75f, 0.30f, 0.70f, 1}, {0.85f, 0.70f, 0.15f, 1}};
+
+struct Rect {
+  float x, y, w, h;
+};
+
+struct App {
+  GLFWwindow* window = nullptr;
+  std::unique_ptr<Renderer> renderer;
+  std::vector<Character> chars;
+  std::vector<std::string> sources;  // file or "synth:..." per character
+  double time = 0;
+  bool playing = false, loop = true, side_by_side = true;
+  float speed = 1;
+  Camera cam;
+  SceneOptions scene;
+  int sel = 0, sel_joint = -1;
+  std::string status, error;
+  bool show_skeleton = true, show_database = false, show_graphs = false, show_convert = false, show_browser = false, show_steer = false;
+  std::map<std::string, Rect> panels;  // drawn this frame
+  // Database and synthesis.
+  std::optional<MotionDatabase> db;
+  std::string db_path;
+  float threshold = 0, half_life = 0.1f, seconds = 20;
+  int join = 0, in_between = 8, seed = 1, base_clip = 0;
+  bool fix_feet = false;
+  int synth_index = -1;              // the character holding synthesized motion
+  std::vector<int> synth_rows;       // its source row per frame
+  std::vector<PlanStep> plan;
+  int highlight_option = -1;
+  // Sketch and steer.
+  bool sketch_mode = false, sketch_drawing = false;
+  std::vector<Vec3> sketch;          // metres
+  std::optional<Steering> steering;
+  int steer_index = -1;
+  SteerInput steer_input;
+  bool steer_from_script = false;
+  double steer_accum = 0;
+  std::vector<Vec3> steer_trail;
+  // Browser.
+  std::string browse_dir = fs::current_path().string();
+  char save_path[512] = "out.bvh";
+  // Script.
+  std::vector<std::string> script;
+  std::size_t script_pos = 0;
+  int wait_frames = 0;
+  std::string pending_screenshot;
+  bool quit = false;
+  int script_errors = 0;
+  bool fixed_step = false;
+  int frame_count = 0;
+};
+
+void fail(App& a, const std::string& message) {
+  a.error = message;
+  std::fprintf(stderr, "segue view: %s\n", message.c_str());
+}
+
+double duration_of(const App& a) {
+  double d = 0;
+  for (const Character& c : a.chars) d = std::max(d, c.clip.duration());
+  return d;
+}
+
+// Opened files side by side (or overlaid); synthesized and steered motion stays where it was
+// made, so it lines up with a sketched path.
+void relayout(App& a) {
+  std::vector<Character*> files;
+  for (std::size_t i = 0; i < a.chars.size(); ++i) {
+    a.chars[i].offset = {};
+    if (a.sources[i].rfind("synth:", 0) != 0 && a.sources[i] != "steer" && a.sources[i] != "convert") files.push_back(&a.chars[i]);
+  }
+  if (!a.side_by_side || files.size() < 2) return;
+  std::vector<Character> tmp;
+  for (Character* c : files) tmp.push_back(*c);
+  arrange_side_by_side(tmp);
+  for (std::size_t i = 0; i < files.size(); ++i) files[i]->offset = tmp[i].offset;
+}
+
+void add_character(App& a, Character c, const std::string& source) {
+  c.color = kPalette[a.chars.size() % 5];
+  a.chars.push_back(std::move(c));
+  a.sources.push_back(source);
+  relayout(a);
+  a.sel = static_cast<int>(a.chars.size()) - 1;
+  a.cam = initial_camera(a.chars, a.cam.mode, a.chars.back().frame_at(a.time));
+}
+
+void replace_character(App& a, int index, Character c, const std::string& source) {
+  if (index < 0 || index >= static_cast<int>(a.chars.size())) {
+    add_character(a, std::move(c), source);
+    return;
+  }
+  c.color = a.chars[static_cast<std::size_t>(index)].color;
+  a.chars[static_cast<std::size_t>(index)] = std::move(c);
+  a.sources[static_cast<std::size_t>(index)] = source;
+  relayout(a);
+}
+
+bool open_database(App& a, const std::string& path) {
+  auto db = load_database(path);
+  if (!db) {
+    fail(a, db.error().to_string());
+    return false;
+  }
+  a.db = std::move(db).value();
+  a.db_path = path;
+  a.show_database = true;
+  a.status = "opened database " + path + ": " + std::to_string(a.db->clips.size()) + " clips, " + std::to_string(a.db->transitions.size()) + " transitions";
+  return true;
+}
+
+bool open_file(App& a, const std::string& path) {
+  const std::string ext = fs::path(path).extension().string();
+  if (ext == ".db" || ext == ".sqlite") return open_database(a, path);
+  auto m = load_motion(path);
+  if (!m) {
+    fail(a, m.error().to_string());
+    return false;
+  }
+  add_character(a, Character::make(fs::path(path).stem().string(), std::move(m->motion.skeleton), std::move(m->motion.clip)), path);
+  a.status = "opened " + path;
+  a.error.clear();
+  return true;
+}
+
+SynthOptions synth_options(const App& a) {
+  SynthOptions o;
+  o.seconds = a.seconds;
+  o.seed = static_cast<std::uint64_t>(a.seed);
+  o.min_probability = a.threshold;
+  o.join = a.join == 0 ? JoinMethod::Inertialize : JoinMethod::InBetween;
+  o.in_between = a.in_between;
+  o.half_life = a.half_life;
+  o.lock_feet = a.fix_feet;
+  return o;
+}
+
+bool run_synthesis(App& a, const SynthOptions& o, const std::string& label) {
+  if (!a.db) {
+    fail(a, "open a motion database first");
+    return false;
+  }
+  auto r = synthesize(*a.db, o);
+  if (!r) {
+    fail(a, r.error().to_string());
+    return false;
+  }
+  a.synth_rows = r->source_row;
+  char msg[256];
+  std::snprintf(msg, sizeof msg, "%s: %d frames, %zu transitions, discontinuity max %.2f, foot skate %.2f cm/frame%s", label.c_str(), r->clip.num_frames(),
+                r->report.transitions.size(), r->report.discontinuity_max, r->report.foot_skate_mean_cm,
+                o.mode == SynthMode::Path ? (", path RMS " + std::to_string(r->report.path_rms_m).substr(0, 5) + " m").c_str() : "");
+  a.status = msg;
+  a.error.clear();
+  replace_character(a, a.synth_index, Character::make("synthesized", a.db->skeleton, std::move(r->clip)), "synth:" + label);
+  a.synth_index = a.synth_index >= 0 ? a.synth_index : static_cast<int>(a.chars.size()) - 1;
+  a.sel = a.synth_index;
+  a.time = 0;
+  a.playing = true;
+  return true;
+}
+
+// The database row under the playhead of the selected character (synthesized motion, or a clip of
+// the database opened by name), or -1.
+int current_row(const App& a) {
+  if (!a.db || a.sel < 0 || a.sel >= static_cast<int>(a.chars.size())) return -1;
+  const Character& c = a.chars[static_cast<std::size_t>(a.sel)];
+  const int f = c.frame_at(a.time);
+  if (a.sel == a.synth_index && f < static_cast<int>(a.synth_rows.size())) return a.synth_rows[static_cast<std::size_t>(f)];
+  const auto it = std::find(a.db->info.clips.begin(), a.db->info.clips.end(), c.name);
+  if (it == a.db->info.clips.end()) return -1;
+  const auto ci = static_cast<std::size_t>(it - a.db->info.clips.begin());
+  return f < a.db->info.clip_frames[ci] ? a.db->info.clip_first_row[ci] + f : -1;
+}
+
+std::vector<const Transition*> options_at(const App& a, int row) {
+  std::vector<const Transition*> out;
+  if (!a.db || row < 0) return out;
+  for (auto it = std::lower_bound(a.db->transitions.begin(), a.db->transitions.end(), row, [](const Transition& t, int r) { return t.from < r; });
+       it != a.db->transitions.end() && it->from == row; ++it)
+    if (static_cast<double>(it->probability) >= static_cast<double>(a.threshold)) out.push_back(&*it);
+  std::sort(out.begin(), out.end(), [](const Transition* x, const Transition* y) { return x->probability > y->probability; });
+  return out;
+}
+
+// Takes option k at the playhead: extends the plan and synthesizes it again.
+bool choose(App& a, int k) {
+  const int row = current_row(a);
+  const auto opts = options_at(a, row);
+  if (k < 0 || k >= static_cast<int>(opts.size())) {
+    fail(a, "no option " + std::to_string(k) + " at this frame (" + std::to_string(opts.size()) + " options)");
+    return false;
+  }
+  const DatabaseRows rows(*a.db);
+  const Transition* t = opts[static_cast<std::size_t>(k)];
+  if (a.sel != a.synth_index) a.plan.clear();  // starting from a database clip: a new plan
+  a.plan.push_back({a.db->info.clips[static_cast<std::size_t>(rows.clip_of(row))], rows.frame(row), a.db->info.clips[static_cast<std::size_t>(rows.clip_of(t->to))], rows.frame(t->to)});
+  SynthOptions o = synth_options(a);
+  o.mode = SynthMode::Plan;
+  o.plan = a.plan;
+  o.clip = a.plan.front().from_clip;
+  o.seconds = 1e6;  // until the plan's last clip ends
+  const double keep = a.time;
+  if (!run_synthesis(a, o, "plan of " + std::to_string(a.plan.size()) + " transitions")) {
+    a.plan.pop_back();
+    return false;
+  }
+  a.time = keep;
+  return true;
+}
+
+bool follow_sketch(App& a) {
+  if (!a.db) {
+    fail(a, "open a motion database first");
+    return false;
+  }
+  if (a.sketch.size() < 2) {
+    fail(a, "draw a path on the ground first (at least two points)");
+    return false;
+  }
+  SynthOptions o = synth_options(a);
+  o.mode = SynthMode::Path;
+  for (const Vec3& p : a.sketch) o.path.push_back({p.x, p.z});
+  return run_synthesis(a, o, "path of " + std::to_string(a.sketch.size()) + " points");
+}
+
+void start_steering(App& a) {
+  if (!a.db) {
+    fail(a, "open a motion database first");
+    return;
+  }
+  SteerOptions so;
+  static_cast<StreamOptions&>(so) = synth_options(a);
+  so.min_probability = a.threshold;
+  auto s = Steering::create(*a.db, so);
+  if (!s) {
+    fail(a, s.error().to_string());
+    return;
+  }
+  a.steering.emplace(std::move(s).value());
+  Clip one(a.db->skeleton.num_joints(), 1, a.db->clips.front().frame_time());
+  a.steering->stream().copy_to(one, 0);
+  Character c = Character::make("steered", a.db->skeleton, std::move(one));
+  c.contacts.clear();
+  replace_character(a, a.steer_index, std::move(c), "steer");
+  a.steer_index = a.steer_index >= 0 ? a.steer_index : static_cast<int>(a.chars.size()) - 1;
+  a.chars[static_cast<std::size_t>(a.steer_index)].offset = {};
+  a.sel = a.steer_index;
+  a.steer_trail.clear();
+  a.show_steer = true;
+  a.cam.mode = CameraMode::Track;
+}
+
+void stop_steering(App& a) {
+  a.steering.reset();
+  a.steer_from_script = false;
+}
+
+// One steering frame per 1/fps of time; the character shows the newest frame.
+void advance_steering(App& a, double dt) {
+  if (!a.steering || a.steer_index < 0) return;
+  Character& c = a.chars[static_cast<std::size_t>(a.steer_index)];
+  const double ft = c.clip.frame_time();
+  a.steer_accum += dt;
+  while (a.steer_accum >= ft) {
+    a.steer_accum -= ft;
+    a.steering->step(a.steer_input);
+  }
+  // The stream is in database units; the character in metres.
+  Clip one(a.db->skeleton.num_joints(), 1, ft);
+  a.steering->stream().copy_to(one, 0);
+  clip_scale(one, c.source_metres_per_unit);
+  c.clip = std::move(one);
+  c.offset = {};
+  const Vec3 root = c.clip.translation(0, 0);
+  if (a.steer_trail.empty() || length(a.steer_trail.back() - root) > 0.05) a.steer_trail.push_back({root.x, 0.003, root.z});
+  if (a.steer_trail.size() > 3000) a.steer_trail.erase(a.steer_trail.begin());
+}
+
+// Keyboard steering: WASD or arrows relative to the camera; shift runs.
+void keyboard_steering(App& a) {
+  if (!a.steering || a.steer_from_script || ImGui::GetIO().WantCaptureKeyboard) return;
+  GLFWwindow* w = a.window;
+  const auto down = [w](int k1, int k2) { return glfwGetKey(w, k1) == GLFW_PRESS || glfwGetKey(w, k2) == GLFW_PRESS; };
+  double fx = 0, fz = 0;
+  const Vec3 f = a.cam.target - a.cam.eye();
+  const double yaw_cam = std::atan2(f.x, f.z);
+  if (down(GLFW_KEY_W, GLFW_KEY_UP)) fz += 1;
+  if (down(GLFW_KEY_S, GLFW_KEY_DOWN)) fz -= 1;
+  if (down(GLFW_KEY_A, GLFW_KEY_LEFT)) fx += 1;
+  if (down(GLFW_KEY_D, GLFW_KEY_RIGHT)) fx -= 1;
+  const bool run = glfwGetKey(w, GLFW_KEY_LEFT_SHIFT) == GLFW_PRESS || glfwGetKey(w, GLFW_KEY_RIGHT_SHIFT) == GLFW_PRESS;
+  // Gamepad: left stick, right trigger runs.
+  GLFWgamepadstate pad;
+  if (glfwJoystickIsGamepad(GLFW_JOYSTICK_1) && glfwGetGamepadState(GLFW_JOYSTICK_1, &pad)) {
+    const double sx = pad.axes[GLFW_GAMEPAD_AXIS_LEFT_X], sy = pad.axes[GLFW_GAMEPAD_AXIS_LEFT_Y];
+    if (sx * sx + sy * sy > 0.04) {
+      fx = -sx;
+      fz = -sy;
+    }
+  }
+  if (fx == 0 && fz == 0) return;  // keep the last request
+  a.steer_input.yaw = yaw_cam + std::atan2(fx, fz);
+  a.steer_input.speed = run ? 3.5 : 1.3;
+}
+
+void run_script_line(App& a, const std::string& line) {
+  std::istringstream in(line);
+  std::string cmd;
+  in >> cmd;
+  if (cmd.empty() || cmd[0] == '#') return;
+  std::string arg;
+  const auto bad = [&](const std::string& why) {
+    ++a.script_errors;
+    fail(a, "script: '" + line + "': " + why);
+  };
+  if (cmd == "open") {
+    std::getline(in >> std::ws, arg);
+    if (!open_file(a, arg)) ++a.script_errors;
+  } else if (cmd == "db") {
+    std::getline(in >> std::ws, arg);
+    if (!open_database(a, arg)) ++a.script_errors;
+  } else if (cmd == "play") {
+    a.playing = true;
+  } else if (cmd == "pause") {
+    a.playing = false;
+  } else if (cmd == "loop") {
+    in >> arg;
+    a.loop = arg != "off";
+  } else if (cmd == "speed") {
+    in >> a.speed;
+  } else if (cmd == "seek") {
+    in >> a.time;
+  } else if (cmd == "step") {
+    int n = 1;
+    in >> n;
+    const double ft = a.chars.empty() ? 1.0 / 30 : a.chars[static_cast<std::size_t>(std::clamp(a.sel, 0, static_cast<int>(a.chars.size()) - 1))].clip.frame_time();
+    a.time = std::max(0.0, a.time + n * ft);
+  } else if (cmd == "wait") {
+    in >> a.wait_frames;
+  } else if (cmd == "camera") {
+    in >> arg;
+    if (arg == "fixed") a.cam.mode = CameraMode::Fixed;
+    else if (arg == "glue") {
+      a.cam.mode = CameraMode::Glue;
+      a.cam.glue_set = false;
+    } else if (arg == "track") a.cam.mode = CameraMode::Track;
+    else if (arg == "reset") a.cam.reset();
+    else if (arg == "frame") a.cam = initial_camera(a.chars, a.cam.mode, 0);
+    else bad("camera fixed|glue|track|reset|frame");
+  } else if (cmd == "mode") {
+    in >> arg;
+    if (arg == "lines") a.scene.mode = RenderMode::Lines;
+    else if (arg == "solid") a.scene.mode = RenderMode::Solid;
+    else bad("mode lines|solid");
+  } else if (cmd == "panel") {
+    std::string on;
+    in >> arg >> on;
+    const bool v = on != "off";
+    if (arg == "skeleton") a.show_skeleton = v;
+    else if (arg == "database") a.show_database = v;
+    else if (arg == "graphs") a.show_graphs = v;
+    else if (arg == "convert") a.show_convert = v;
+    else if (arg == "browser") a.show_browser = v;
+    else if (arg == "steer") a.show_steer = v;
+    else bad("no panel '" + arg + "'");
+  } else if (cmd == "select") {
+    in >> arg;
+    if (a.chars.empty()) return bad("nothing open");
+    const int j = a.chars[static_cast<std::size_t>(a.sel)].skeleton.find(arg);
+    if (j < 0) return bad("no joint '" + arg + "'");
+    a.sel_joint = j;
+    a.show_skeleton = true;
+  } else if (cmd == "synth") {
+    in >> arg;
+    SynthOptions o = synth_options(a);
+    if (arg == "random") {
+      double s = 0;
+      if (in >> s) o.seconds = s;
+      if (!run_synthesis(a, o, "random walk")) ++a.script_errors;
+    } else if (arg == "base") {
+      in >> o.clip;
+      o.mode = SynthMode::Base;
+      o.seconds = 1e6;
+      if (!run_synthesis(a, o, "base motion " + o.clip)) ++a.script_errors;
+    } else {
+      bad("synth random [SECONDS] | synth base CLIP");
+    }
+  } else if (cmd == "choose") {
+    int k = 0;
+    in >> k;
+    if (!choose(a, k)) ++a.script_errors;
+  } else if (cmd == "highlight") {
+    in >> a.highlight_option;
+  } else if (cmd == "path") {
+    a.sketch.clear();
+    double x = 0, z = 0;
+    while (in >> x >> z) a.sketch.push_back({x, 0.004, z});
+    if (!follow_sketch(a)) ++a.script_errors;
+  } else if (cmd == "steer") {
+    in >> arg;
+    if (arg == "off") return stop_steering(a);
+    double speed = 1.3;
+    in >> speed;
+    if (!a.steering) start_steering(a);
+    if (!a.steering) return bad("steering needs a database");
+    a.steer_input = {std::stod(arg) * kPi / 180, speed};
+    a.steer_from_script = true;
+  } else if (cmd == "convert") {
+    a.show_convert = true;
+    if (a.chars.empty()) return bad("nothing open");
+    const Character& c = a.chars[static_cast<std::size_t>(a.sel)];
+    auto def = find_definition("humanoid");
+    auto m = def ? map_joints(c.skeleton, &c.clip, *def) : Result<JointMap>(def.error());
+    if (!m) return bad(m.error().to_string());
+    auto r = retarget(c.skeleton, c.clip, def->skeleton(), plan_onto_definition(*def, *m));
+    if (!r) return bad(r.error().to_string());
+    Character out = Character::make(c.name + " (humanoid)", std::move(r->skeleton), std::move(r->clip));
+    const bool was = a.side_by_side;
+    a.side_by_side = false;  // overlaid on the source
+    add_character(a, std::move(out), "convert");
+    a.side_by_side = was;
+    a.chars.back().offset = c.offset;
+  } else if (cmd == "screenshot") {
+    std::getline(in >> std::ws, a.pending_screenshot);
+  } else if (cmd == "quit") {
+    a.quit = true;
+  } else {
+    bad("unknown action");
+  }
+}
+
+void write_screenshot(App& a, int w, int h) {
+  Image im;
+  im.width = w;
+  im.height = h;
+  im.rgba.resize(static_cast<std::size_t>(w) * static_cast<std::size_t>(h) * 4);
+  glPixelStorei(GL_PACK_ALIGNMENT, 1);
+  glReadBuffer(GL_BACK);
+  glReadPixels(0, 0, w, h, GL_RGBA, GL_UNSIGNED_BYTE, im.rgba.data());
+  const std::size_t row = static_cast<std::size_t>(w) * 4;
+  for (int y = 0; y < h / 2; ++y) std::swap_ranges(im.rgba.begin() + static_cast<std::ptrdiff_t>(y * row), im.rgba.begin() + static_cast<std::ptrdiff_t>((y + 1) * row), im.rgba.begin() + static_cast<std::ptrdiff_t>((h - 1 - y) * row));
+  if (auto s = write_png(a.pending_screenshot, im); !s) {
+    fail(a, s.error().to_string());
+    ++a.script_errors;
+  }
+  nlohmann::json j;
+  j["width"] = w;
+  j["height"] = h;
+  j["time"] = a.time;
+  j["error"] = a.error;
+  j["status"] = a.status;
+  nlohmann::json chars = nlohmann::json::array();
+  for (const Character& c : a.chars) {
+    nlohmann::json pts = nlohmann::json::array();
+    for (const Vec3& p : joint_positions(c, c.frame_at(a.time))) {
+      double x = 0, y = 0;
+      if (a.cam.project(p, w, h, x, y)) pts.push_back({x, y});
+    }
+    chars.push_back({{"name", c.name}, {"frame", c.frame_at(a.time)}, {"color", {c.color.r, c.color.g, c.color.b}}, {"joints_px", pts}});
+  }
+  j["characters"] = chars;
+  for (const auto& [name, r] : a.panels) j["panels"][name] = {r.x, r.y, r.w, r.h};
+  std::ofstream(a.pending_screenshot + ".json") << j.dump(1);
+  a.pending_screenshot.clear();
+}
+
+void note_panel(App& a, const char* name) {
+  const ImVec2 p = ImGui::GetWindowPos(), s = ImGui::GetWindowSize();
+  a.panels[name] = {p.x, p.y, s.x, s.y};
+}
+
+// ---- panels -------------------------------------------------------------------------------------
+
+void main_panel(App& a) {
+  ImGui::SetNextWindowPos(ImVec2(8, 8), ImGuiCond_FirstUseEver);
+  ImGui::SetNextWindowSize(ImVec2(330, 330), ImGuiCond_FirstUseEver);
+  ImGui::Begin("segue");
+  note_panel(a, "main");
+  if (ImGui::Button("Open...")) a.show_browser = true;
+  ImGui::SameLine();
+  if (ImGui::Checkbox("side by side", &a.side_by_side)) relayout(a);
+  for (std::size_t i = 0; i < a.chars.size(); ++i) {
+    ImGui::PushID(static_cast<int>(i));
+    ImGui::ColorButton("##c", ImVec4(a.chars[i].color.r, a.chars[i].color.g, a.chars[i].color.b, 1), ImGuiColorEditFlags_NoTooltip, ImVec2(12, 12));
+    ImGui::SameLine();
+    if (ImGui::Selectable(a.chars[i].name.c_str(), a.sel == static_cast<int>(i))) a.sel = static_cast<int>(i);
+    ImGui::PopID();
+  }
+  ImGui::Separator();
+  // Playback.
+  if (ImGui::Button(a.playing ? "Pause" : "Play")) a.playing = !a.playing;
+  const double ft = a.chars.empty() ? 1.0 / 30 : a.chars[static_cast<std::size_t>(std::clamp(a.sel, 0, static_cast<int>(a.chars.size()) - 1))].clip.frame_time();
+  ImGui::SameLine();
+  if (ImGui::Button("<")) a.time = std::max(0.0, a.time - ft);
+  ImGui::SameLine();
+  if (ImGui::Button(">")) a.time += ft;
+  ImGui::SameLine();
+  ImGui::Checkbox("loop", &a.loop);
+  float t = static_cast<float>(a.time);
+  if (ImGui::SliderFloat("time", &t, 0, static_cast<float>(std::max(duration_of(a), 1e-3)), "%.2f s")) a.time = t;
+  ImGui::SliderFloat("speed", &a.speed, 0.1f, 4.0f, "%.2fx");
+  ImGui::Separator();
+  // Camera and drawing.
+  int mode = static_cast<int>(a.cam.mode);
+  ImGui::Text("camera");
+  ImGui::SameLine();
+  if (ImGui::RadioButton("fixed", &mode, 0)) a.cam.mode = CameraMode::Fixed;
+  ImGui::SameLine();
+  if (ImGui::RadioButton("glue", &mode, 1)) {
+    a.cam.mode = CameraMode::Glue;
+    a.cam.glue_set = false;
+  }
+  ImGui::SameLine();
+  if (ImGui::RadioButton("track", &mode, 2)) a.cam.mode = CameraMode::Track;
+  if (ImGui::Button("reset")) a.cam.reset();
+  ImGui::SameLine();
+  if (ImGui::Button("frame")) a.cam = initial_camera(a.chars, a.cam.mode, 0);
+  int rm = a.scene.mode == RenderMode::Solid ? 1 : 0;
+  ImGui::SameLine();
+  if (ImGui::RadioButton("lines", &rm, 0)) a.scene.mode = RenderMode::Lines;
+  ImGui::SameLine();
+  if (ImGui::RadioButton("solid", &rm, 1)) a.scene.mode = RenderMode::Solid;
+  ImGui::Checkbox("trajectory", &a.scene.trajectory);
+  ImGui::SameLine();
+  ImGui::Checkbox("contacts", &a.scene.contacts);
+  ImGui::Separator();
+  ImGui::Checkbox("skeleton", &a.show_skeleton);
+  ImGui::SameLine();
+  ImGui::Checkbox("database", &a.show_database);
+  ImGui::SameLine();
+  ImGui::Checkbox("graphs", &a.show_graphs);
+  ImGui::Checkbox("convert", &a.show_convert);
+  ImGui::SameLine();
+  ImGui::Checkbox("steer", &a.show_steer);
+  if (!a.error.empty()) ImGui::TextColored(ImVec4(1, 0.3f, 0.3f, 1), "%s", a.error.c_str());
+  else if (!a.status.empty()) ImGui::TextWrapped("%s", a.status.c_str());
+  ImGui::End();
+}
+
+void skeleton_node(App& a, const Skeleton& s, const std::vector<std::vector<int>>& kids, int j) {
+  ImGuiTreeNodeFlags f = ImGuiTreeNodeFlags_OpenOnArrow | ImGuiTreeNodeFlags_DefaultOpen | ImGuiTreeNodeFlags_SpanAvailWidth;
+  if (kids[static_cast<std::size_t>(j)].empty()) f |= ImGuiTreeNodeFlags_Leaf;
+  if (a.sel_joint == j) f |= ImGuiTreeNodeFlags_Selected;
+  const bool open = ImGui::TreeNodeEx(reinterpret_cast<void*>(static_cast<std::intptr_t>(j + 1)), f, "%s", s.name(j).c_str());
+  if (ImGui::IsItemClicked()) a.sel_joint = j;
+  if (open) {
+    for (int k : kids[static_cast<std::size_t>(j)]) skeleton_node(a, s, kids, k);
+    ImGui::TreePop();
+  }
+}
+
+void skeleton_panel(App& a) {
+  if (!a.show_skeleton || a.chars.empty()) return;
+  ImGui::SetNextWindowPos(ImVec2(8, 346), ImGuiCond_FirstUseEver);
+  ImGui::SetNextWindowSize(ImVec2(330, 360), ImGuiCond_FirstUseEver);
+  ImGui::Begin("Skeleton", &a.show_skeleton);
+  note_panel(a, "skeleton");
+  const Character& c = a.chars[static_cast<std::size_t>(std::clamp(a.sel, 0, static_cast<int>(a.chars.size()) - 1))];
+  const Skeleton& s = c.skeleton;
+  if (a.sel_joint >= 0 && a.sel_joint < s.num_joints() && c.clip.num_frames() > 1) {
+    // Rotation curves of the selected joint (local, ZYX Euler degrees) over the clip.
+    std::vector<float> curve[3];
+    for (int f = 0; f < c.clip.num_frames(); ++f) {
+      const auto e = euler_from_quat(EulerOrder::ZYX, c.clip.rotation(f, a.sel_joint));
+      for (int k = 0; k < 3; ++k) curve[k].push_back(static_cast<float>(e[static_cast<std::size_t>(k)] * 180 / kPi));
+    }
+    const char* label[3] = {"Z", "Y", "X"};
+    ImGui::Text("%s: local rotation (degrees)", s.name(a.sel_joint).c_str());
+    for (int k = 0; k < 3; ++k) ImGui::PlotLines(label[k], curve[k].data(), static_cast<int>(curve[k].size()), 0, nullptr, -180, 180, ImVec2(0, 40));
+  }
+  std::vector<std::vector<int>> kids(static_cast<std::size_t>(s.num_joints()));
+  for (int j = 1; j < s.num_joints(); ++j)
+    if (s.parent(j) >= 0) kids[static_cast<std::size_t>(s.parent(j))].push_back(j);
+  ImGui::BeginChild("tree");
+  if (s.num_joints() > 0) skeleton_node(a, s, kids, 0);
+  ImGui::EndChild();
+  ImGui::End();
+}
+
+void browser_panel(App& a) {
+  if (!a.show_browser) return;
+  ImGui::SetNextWindowSize(ImVec2(420, 380), ImGuiCond_FirstUseEver);
+  ImGui::SetNextWindowPos(ImVec2(350, 60), ImGuiCond_FirstUseEver);
+  ImGui::Begin("Open", &a.show_browser);
+  note_panel(a, "browser");
+  ImGui::TextWrapped("%s", a.browse_dir.c_str());
+  if (ImGui::Button("..")) a.browse_dir = fs::path(a.browse_dir).parent_path().string();
+  std::error_code ec;
+  std::vector<fs::directory_entry> entries;
+  for (const auto& e : fs::directory_iterator(a.browse_dir, fs::directory_options::skip_permission_denied, ec)) entries.push_back(e);
+  std::sort(entries.begin(), entries.end(), [](const auto& x, const auto& y) { return x.path().filename() < y.path().filename(); });
+  ImGui::BeginChild("files");
+  for (const auto& e : entries) {
+    const std::string name = e.path().filename().string();
+    const std::string ext = e.path().extension().string();
+    if (e.is_directory(ec)) {
+      if (ImGui::Selectable((name + "/").c_str())) a.browse_dir = e.path().string();
+    } else if (ext == ".bvh" || ext == ".amc" || ext == ".db" || ext == ".sqlite") {
+      if (ImGui::Selectable(name.c_str())) open_file(a, e.path().string());
+    }
+  }
+  ImGui::EndChild();
+  ImGui::End();
+}
+
+void database_panel(App& a) {
+  if (!a.show_database) return;
+  ImGui::SetNextWindowPos(ImVec2(static_cast<float>(ImGui::GetIO().DisplaySize.x - 380), 8), ImGuiCond_FirstUseEver);
+  ImGui::SetNextWindowSize(ImVec2(372, 520), ImGuiCond_FirstUseEver);
+  ImGui::Begin("Database and synthesis", &a.show_database);
+  note_panel(a, "database");
+  if (!a.db) {
+    ImGui::TextWrapped("Open a motion database (segue build DB CLIPS...) with Open... or drop it on the window.");
+    ImGui::End();
+    return;
+  }
+  ImGui::TextWrapped("%s: %zu clips, %d frames, %zu transitions", fs::path(a.db_path).filename().string().c_str(), a.db->clips.size(), a.db->info.frames, a.db->transitions.size());
+  ImGui::SliderFloat("threshold", &a.threshold, 0, 1, "P >= %.2f");
+  ImGui::Combo("join", &a.join, "inertialize\0in-between frames\0");
+  if (a.join == 0) ImGui::SliderFloat("half-life", &a.half_life, 0.02f, 0.5f, "%.2f s");
+  else ImGui::SliderInt("frames", &a.in_between, 0, 30);
+  ImGui::Checkbox("fix feet", &a.fix_feet);
+  ImGui::SliderFloat("seconds", &a.seconds, 1, 120, "%.0f s");
+  ImGui::InputInt("seed", &a.seed);
+  if (ImGui::Button("Random walk")) run_synthesis(a, synth_options(a), "random walk");
+  std::vector<const char*> names;
+  for (const auto& n : a.db->info.clips) names.push_back(n.c_str());
+  ImGui::Combo("base", &a.base_clip, names.data(), static_cast<int>(names.size()));
+  ImGui::SameLine();
+  if (ImGui::Button("Play base")) {
+    SynthOptions o = synth_options(a);
+    o.mode = SynthMode::Base;
+    o.clip = a.db->info.clips[static_cast<std::size_t>(std::clamp(a.base_clip, 0, static_cast<int>(names.size()) - 1))];
+    o.seconds = 1e6;
+    a.plan.clear();
+    run_synthesis(a, o, "base motion " + o.clip);
+  }
+  ImGui::Separator();
+  // Choose transitions: the options at the playhead.
+  const int row = current_row(a);
+  const auto opts = options_at(a, row);
+  if (row < 0) {
+    ImGui::TextWrapped("Play a base motion to choose transitions.");
+  } else {
+    const DatabaseRows rows(*a.db);
+    ImGui::Text("%s frame %d: %zu options", a.db->info.clips[static_cast<std::size_t>(rows.clip_of(row))].c_str(), rows.frame(row), opts.size());
+    if (!opts.empty()) a.playing = a.playing && !ImGui::IsWindowHovered(ImGuiHoveredFlags_ChildWindows);
+    ImGui::BeginChild("options", ImVec2(0, 150), true);
+    for (std::size_t k = 0; k < opts.size(); ++k) {
+      char label[160];
+      std::snprintf(label, sizeof label, "%s frame %d  P %.2f", a.db->info.clips[static_cast<std::size_t>(rows.clip_of(opts[k]->to))].c_str(), rows.frame(opts[k]->to),
+                    static_cast<double>(opts[k]->probability));
+      if (ImGui::Selectable(label, a.highlight_option == static_cast<int>(k))) a.highlight_option = static_cast<int>(k);
+      if (ImGui::IsItemHovered()) a.highlight_option = static_cast<int>(k);
+    }
+    ImGui::EndChild();
+    if (ImGui::Button("Take highlighted") && a.highlight_option >= 0) choose(a, a.highlight_option);
+    ImGui::SameLine();
+    if (ImGui::Button("Clear plan")) a.plan.clear();
+  }
+  ImGui::Separator();
+  ImGui::Checkbox("sketch a path (drag on the ground)", &a.sketch_mode);
+  if (ImGui::Button("Follow path")) follow_sketch(a);
+  ImGui::SameLine();
+  if (ImGui::Button("Clear path")) a.sketch.clear();
+  ImGui::InputText("file", a.save_path, sizeof a.save_path);
+  if (ImGui::Button("Save .bvh/.glb/.blend") && a.sel >= 0 && a.sel < static_cast<int>(a.chars.size())) {
+    const Character& c = a.chars[static_cast<std::size_t>(a.sel)];
+    const std::string p = a.save_path;
+    Status s = p.size() > 4 && p.compare(p.size() - 4, 4, ".glb") == 0 ? save_glb(c.skeleton, c.clip, p)
+               : p.size() > 6 && p.compare(p.size() - 6, 6, ".blend") == 0 ? save_blend(c.skeleton, c.clip, p)
+                                                                             : save_bvh(bvh_from_motion(c.skeleton, c.clip), p);
+    if (!s) fail(a, s.error().to_string());
+    else a.status = "saved " + p;
+  }
+  ImGui::End();
+}
+
+void graphs_panel(App& a) {
+  if (!a.show_graphs) return;
+  ImGui::SetNextWindowPos(ImVec2(350, static_cast<float>(ImGui::GetIO().DisplaySize.y - 210)), ImGuiCond_FirstUseEver);
+  ImGui::SetNextWindowSize(ImVec2(540, 200), ImGuiCond_FirstUseEver);
+  ImGui::Begin("Graphs", &a.show_graphs);
+  note_panel(a, "graphs");
+  if (!a.db) {
+    ImGui::TextWrapped("Open a motion database for its graphs.");
+    ImGui::End();
+    return;
+  }
+  static int clip = 0, other = -1;
+  static bool between_only = false;
+  std::vector<const char*> names;
+  for (const auto& n : a.db->info.clips) names.push_back(n.c_str());
+  ImGui::Combo("clip", &clip, names.data(), static_cast<int>(names.size()));
+  ImGui::Checkbox("to other clips only", &between_only);
+  clip = std::clamp(clip, 0, static_cast<int>(names.size()) - 1);
+  const auto counts = transitions_per_frame(*a.db, clip, a.threshold, between_only);
+  std::vector<float> v(counts.begin(), counts.end());
+  ImGui::PlotHistogram("##per_frame", v.data(), static_cast<int>(v.size()), 0, "transitions per frame (click: play there)", 0, FLT_MAX, ImVec2(-1, 90));
+  if (ImGui::IsItemClicked() && !v.empty()) {
+    const float x = (ImGui::GetIO().MousePos.x - ImGui::GetItemRectMin().x) / std::max(1.0f, ImGui::GetItemRectSize().x);
+    const int f = std::clamp(static_cast<int>(x * static_cast<float>(v.size())), 0, static_cast<int>(v.size()) - 1);
+    SynthOptions o = synth_options(a);
+    o.mode = SynthMode::Base;
+    o.clip = names[static_cast<std::size_t>(clip)];
+    o.seconds = 1e6;
+    if (run_synthesis(a, o, "base motion " + o.clip)) {
+      a.time = f * a.db->clips[static_cast<std::size_t>(clip)].frame_time();
+      a.playing = false;
+    }
+  }
+  static_cast<void>(other);
+  ImGui::End();
+}
+
+void convert_panel(App& a) {
+  if (!a.show_convert || a.chars.empty()) return;
+  ImGui::SetNextWindowPos(ImVec2(350, 8), ImGuiCond_FirstUseEver);
+  ImGui::SetNextWindowSize(ImVec2(380, 420), ImGuiCond_FirstUseEver);
+  ImGui::Begin("Convert", &a.show_convert);
+  note_panel(a, "convert");
+  const Character& c = a.chars[static_cast<std::size_t>(std::clamp(a.sel, 0, static_cast<int>(a.chars.size()) - 1))];
+  static std::string cached_for;
+  static std::optional<JointMap> map;
+  static std::optional<SkeletonDefinition> def;
+  if (cached_for != c.name + std::to_string(c.skeleton.num_joints())) {
+    cached_for = c.name + std::to_string(c.skeleton.num_joints());
+    map.reset();
+    if (auto d = find_definition("humanoid")) {
+      def = std::move(d).value();
+      if (auto m = map_joints(c.skeleton, &c.clip, *def)) map = std::move(m).value();
+    }
+  }
+  if (!map || !def) {
+    ImGui::Text("no mapping onto the humanoid");
+    ImGui::End();
+    return;
+  }
+  ImGui::Text("%s onto humanoid: %d of %d joints mapped", c.name.c_str(), map->num_mapped(), def->skeleton().num_joints());
+  if (ImGui::Button("Retarget and overlay")) run_script_line(a, "convert");
+  ImGui::BeginChild("map");
+  ImGui::Columns(3);
+  for (int j = 0; j < def->skeleton().num_joints(); ++j) {
+    const JointMatch& m = map->joints[static_cast<std::size_t>(j)];
+    ImGui::TextUnformatted(def->skeleton().name(j).c_str());
+    ImGui::NextColumn();
+    ImGui::TextUnformatted(m.source >= 0 ? c.skeleton.name(m.source).c_str() : "-");
+    ImGui::NextColumn();
+    ImGui::Text("%s %.2f", std::string(map_method_name(m.method)).c_str(), m.confidence);
+    ImGui::NextColumn();
+  }
+  ImGui::Columns(1);
+  ImGui::EndChild();
+  ImGui::End();
+}
+
+void steer_panel(App& a) {
+  if (!a.show_steer) return;
+  ImGui::SetNextWindowPos(ImVec2(static_cast<float>(ImGui::GetIO().DisplaySize.x - 300), static_cast<float>(ImGui::GetIO().DisplaySize.y - 150)), ImGuiCond_FirstUseEver);
+  ImGui::SetNextWindowSize(ImVec2(292, 140), ImGuiCond_FirstUseEver);
+  ImGui::Begin("Steer", &a.show_steer);
+  note_panel(a, "steer");
+  if (!a.steering) {
+    if (ImGui::Button("Start steering")) start_steering(a);
+    ImGui::TextWrapped("WASD or arrows (relative to the camera), shift to run; a gamepad's left stick.");
+  } else {
+    ImGui::Text("heading %.0f deg, %.1f m/s", a.steer_input.yaw * 180 / kPi, a.steer_input.speed);
+    ImGui::Text("%zu transitions", a.steering->jumps().size());
+    if (ImGui::Button("Stop")) stop_steering(a);
+  }
+  ImGui::End();
+}
+
+// ---- the scene ------------------------------------------------------------------------------------
+
+void draw_scene(App& a, int w, int h) {
+  std::vector<int> frames;
+  for (const Character& c : a.chars) frames.push_back(c.frame_at(a.time));
+  SceneOptions so = a.scene;
+  so.highlight_character = a.sel;
+  so.highlight_joint = a.sel_joint;
+  std::vector<Character> extra;
+  // A preview of the highlighted option: the target pose where the jump would put it.
+  const int row = current_row(a);
+  const auto opts = options_at(a, row);
+  if (a.db && a.highlight_option >= 0 && a.highlight_option < static_cast<int>(opts.size()) && a.sel >= 0 && a.sel < static_cast<int>(a.chars.size())) {
+    const DatabaseRows rows(*a.db);
+    const int to = opts[static_cast<std::size_t>(a.highlight_option)]->to;
+    const Character& cur = a.chars[static_cast<std::size_t>(a.sel)];
+    // The current frame's ground in the character's metres, and the jump's placement of `to`.
+    const Clip& src = a.db->clips[static_cast<std::size_t>(rows.clip_of(row))];
+    Clip pose(a.db->skeleton.num_joints(), 1, src.frame_time());
+    const Clip& tc = a.db->clips[static_cast<std::size_t>(rows.clip_of(to))];
+    const int tf = rows.frame(to);
+    for (int j = 0; j < pose.num_joints(); ++j) {
+      pose.rotation(0, j) = tc.rotation(tf, j);
+      pose.translation(0, j) = tc.translation(tf, j);
+    }
+    Character ghost = Character::make("preview", a.db->skeleton, std::move(pose), Color{0.95f, 0.95f, 0.95f, 1});
+    const Vec3 here = cur.clip.translation(cur.frame_at(a.time), 0) + cur.offset;
+    const Vec3 there = ghost.clip.translation(0, 0);
+    ghost.offset = Vec3{here.x - there.x, 0, here.z - there.z};
+    ghost.contacts.clear();
+    extra.push_back(std::move(ghost));
+  }
+  DrawList d;
+  if (extra.empty()) {
+    d = build_draw_list(a.chars, frames, so);
+  } else {
+    std::vector<Character> all = a.chars;
+    all.insert(all.end(), extra.begin(), extra.end());
+    frames.push_back(0);
+    d = build_draw_list(all, frames, so);
+  }
+  a.renderer->draw(d, a.cam, 0, 0, w, h);
+  std::vector<DrawList::Line> lines;
+  for (std::size_t k = 1; k < a.sketch.size(); ++k) lines.push_back({a.sketch[k - 1], a.sketch[k], Color{0.1f, 0.2f, 0.9f, 1}});
+  for (std::size_t k = 1; k < a.steer_trail.size(); ++k) lines.push_back({a.steer_trail[k - 1], a.steer_trail[k], Color{0.2f, 0.6f, 0.2f, 1}});
+  if (!lines.empty()) a.renderer->draw_lines(lines, a.cam, w, h);
+}
+
+void mouse(App& a, int w, int h) {
+  ImGuiIO& io = ImGui::GetIO();
+  if (io.WantCaptureMouse) return;
+  const ImVec2 d = io.MouseDelta;
+  if (a.sketch_mode) {
+    Vec3 g;
+    if (ImGui::IsMouseClicked(0)) {
+      a.sketch.clear();
+      a.sketch_drawing = true;
+    }
+    if (a.sketch_drawing && ImGui::IsMouseDown(0) && a.cam.ground_point(io.MousePos.x, io.MousePos.y, w, h, g))
+      if (a.sketch.empty() || length(a.sketch.back() - g) > 0.15) a.sketch.push_back({g.x, 0.004, g.z});
+    if (a.sketch_drawing && ImGui::IsMouseReleased(0)) {
+      a.sketch_drawing = false;
+      follow_sketch(a);
+    }
+  } else if (ImGui::IsMouseDown(0)) {
+    a.cam.orbit(d.x, d.y);
+  }
+  if (ImGui::IsMouseDown(1) || ImGui::IsMouseDown(2)) a.cam.pan(d.x, d.y, h);
+  if (io.MouseWheel != 0) a.cam.zoom(io.MouseWheel);
+}
+
+void on_drop(GLFWwindow* w, int count, const char** paths) {
+  App& a = *static_cast<App*>(glfwGetWindowUserPointer(w));
+  for (int i = 0; i < count; ++i) open_file(a, paths[i]);
+}
+
+}  // namespace
+
+int run_viewer(const ViewerArgs& args) {
+  if (!glfwInit()) {
+    std::fprintf(stderr, "segue view: cannot start GLFW (no display? run under xvfb-run, or use segue render)\n");
+    return 2;
+  }
+  glfwWindowHint(GLFW_CONTEXT_VERSION_MAJOR, 3);
+  glfwWindowHint(GLFW_CONTEXT_VERSION_MINOR, 3);
+  glfwWindowHint(GLFW_OPENGL_PROFILE, GLFW_OPENGL_CORE_PROFILE);
+  glfwWindowHint(GLFW_OPENGL_FORWARD_COMPAT, GLFW_TRUE);
+  glfwWindowHint(GLFW_STENCIL_BITS, 8);
+  glfwWindowHint(GLFW_DEPTH_BITS, 24);
+  App a;
+  a.fixed_step = args.fixed_step || !args.script.empty();
+  a.window = glfwCreateWindow(args.width, args.height, "segue", nullptr, nullptr);
+  if (!a.window) {
+    std::fprintf(stderr, "segue view: cannot open a window with an OpenGL 3.3 core context\n");
+    glfwTerminate();
+    return 2;
+  }
+  glfwMakeContextCurrent(a.window);
+  glfwSwapInterval(a.fixed_step ? 0 : 1);
+  glfwSetWindowUserPointer(a.window, &a);
+  glfwSetDropCallback(a.window, on_drop);
+  IMGUI_CHECKVERSION();
+  ImGui::CreateContext();
+  ImGui::GetIO().IniFilename = nullptr;  // the layout is the program's, not a file's
+  ImGui::StyleColorsDark();
+  ImGui_ImplGlfw_InitForOpenGL(a.window, true);
+  ImGui_ImplOpenGL3_Init("#version 330 core");
+  auto r = Renderer::create();
+  if (!r) {
+    std::fprintf(stderr, "segue view: %s\n", r.error().to_string().c_str());
+    return 2;
+  }
+  a.renderer = std::move(r).value();
+  for (const auto& f : args.files) open_file(a, f);
+  if (!args.script.empty()) {
+    std::ifstream in(args.script);
+    if (!in) {
+      std::fprintf(stderr, "segue view: %s: cannot read the script\n", args.script.c_str());
+      return 2;
+    }
+    for (std::string line; std::getline(in, line);) a.script.push_back(line);
+  }
+  auto last = std::chrono::steady_clock::now();
+  while (!glfwWindowShouldClose(a.window) && !a.quit) {
+    glfwPollEvents();
+    // Script: actions until a wait or a screenshot.
+    while (a.wait_frames == 0 && a.pending_screenshot.empty() && a.script_pos < a.script.size() && !a.quit) run_script_line(a, a.script[a.script_pos++]);
+    if (a.wait_frames > 0) --a.wait_frames;
+    if (!a.script.empty() && a.script_pos >= a.script.size() && a.wait_frames == 0 && a.pending_screenshot.empty()) a.quit = true;
+    const auto now = std::chrono::steady_clock::now();
+    const double dt = a.fixed_step ? 1.0 / 60 : std::min(0.1, std::chrono::duration<double>(now - last).count());
+    last = now;
+    ImGui_ImplOpenGL3_NewFrame();
+    ImGui_ImplGlfw_NewFrame();
+    ImGui::NewFrame();
+    int w = 0, h = 0;
+    glfwGetFramebufferSize(a.window, &w, &h);
+    mouse(a, w, h);
+    keyboard_steering(a);
+    if (!ImGui::GetIO().WantCaptureKeyboard && ImGui::IsKeyPressed(GLFW_KEY_SPACE)) a.playing = !a.playing;
+    if (a.playing) {
+      a.time += dt * static_cast<double>(a.speed);
+      const double d = duration_of(a);
+      if (a.time > d) a.time = a.loop && d > 0 ? std::fmod(a.time, d) : d;
+    }
+    advance_steering(a, a.steering ? dt : 0);
+    if (!a.chars.empty()) {
+      const Character& c = a.chars[static_cast<std::size_t>(std::clamp(a.sel, 0, static_cast<int>(a.chars.size()) - 1))];
+      a.cam.follow(joint_positions(c, c.frame_at(a.time)).front());
+    }
+    a.panels.clear();
+    main_panel(a);
+    skeleton_panel(a);
+    browser_panel(a);
+    database_panel(a);
+    graphs_panel(a);
+    convert_panel(a);
+    steer_panel(a);
+    ImGui::Render();
+    glBindFramebuffer(GL_FRAMEBUFFER, 0);
+    if (a.chars.empty()) {
+      glViewport(0, 0, w, h);
+      glClearColor(0.80f, 0.84f, 0.88f, 1);
+      glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT | GL_STENCIL_BUFFER_BIT);
+    } else {
+      draw_scene(a, w, h);
+    }
+    glViewport(0, 0, w, h);
+    ImGui_ImplOpenGL3_RenderDrawData(ImGui::GetDrawData());
+    if (!a.pending_screenshot.empty()) write_screenshot(a, w, h);
+    glfwSwapBuffers(a.window);
+    ++a.frame_count;
+  }
+  a.renderer.reset();
+  ImGui_ImplOpenGL3_Shutdown();
+  ImGui_ImplGlfw_Shutdown();
+  ImGui::DestroyContext();
+  glfwDestroyWindow(a.window);
+  glfwTerminate();
+  return a.script_errors > 0 ? 2 : 0;
+}
+
+}  // namespace segue::viewer
