@@ -18,6 +18,7 @@ void add_view_command(CLI::App& app, int& rc) {
   c->add_option("--script", f->args.script, "Run a file of viewer actions (open, play, camera, mode, panel, choose, path, steer, screenshot, quit)");
   c->add_option("--size", f->size, "Window size WxH")->capture_default_str();
   c->add_flag("--fixed-step", f->args.fixed_step, "Advance 1/60 s per drawn frame (scripts do)");
+  c->add_flag("--stats", f->args.stats, "Print frame times at exit");
   c->callback([f, &rc] {
     if (std::sscanf(f->size.c_str(), "%dx%d", &f->args.width, &f->args.height) != 2 || f->args.width < 64 || f->args.height < 64) {
       std::fprintf(stderr, "segue: --size: WxH\n");

@@ -616,11 +616,19 @@ void skeleton_panel(App& a) {
   const Character& c = a.chars[static_cast<std::size_t>(std::clamp(a.sel, 0, static_cast<int>(a.chars.size()) - 1))];
   const Skeleton& s = c.skeleton;
   if (a.sel_joint >= 0 && a.sel_joint < s.num_joints() && c.clip.num_frames() > 1) {
-    // Rotation curves of the selected joint (local, ZYX Euler degrees) over the clip.
-    std::vector<float> curve[3];
-    for (int f = 0; f < c.clip.num_frames(); ++f) {
-      const auto e = euler_from_quat(EulerOrder::ZYX, c.clip.rotation(f, a.sel_joint));
-      for (int k = 0; k < 3; ++k) curve[k].push_back(static_cast<float>(e[static_cast<std::size_t>(k)] * 180 / kPi));
+    // Rotation curves of the selected joint (local, ZYX Euler degrees, continuous) over the clip;
+    // computed once per selection.
+    static std::vector<float> curve[3];
+    static std::string curve_key;
+    const std::string key = c.name + "/" + std::to_string(a.sel) + "/" + std::to_string(a.sel_joint) + "/" + std::to_string(c.clip.num_frames());
+    if (key != curve_key) {
+      curve_key = key;
+      std::array<double, 3> prev{0, 0, 0};
+      for (auto& v : curve) v.clear();
+      for (int f = 0; f < c.clip.num_frames(); ++f) {
+        prev = euler_from_quat(EulerOrder::ZYX, c.clip.rotation(f, a.sel_joint), prev);
+        for (int k = 0; k < 3; ++k) curve[k].push_back(static_cast<float>(prev[static_cast<std::size_t>(k)] * 180 / kPi));
+      }
     }
     const char* label[3] = {"Z", "Y", "X"};
     ImGui::Text("%s: local rotation (degrees)", s.name(a.sel_joint).c_str());
@@ -952,7 +960,9 @@ int run_viewer(const ViewerArgs& args) {
     for (std::string line; std::getline(in, line);) a.script.push_back(line);
   }
   auto last = std::chrono::steady_clock::now();
+  std::vector<double> frame_ms;
   while (!glfwWindowShouldClose(a.window) && !a.quit) {
+    const auto frame_start = std::chrono::steady_clock::now();
     glfwPollEvents();
     // Script: actions until a wait or a screenshot.
     while (a.wait_frames == 0 && a.pending_screenshot.empty() && a.script_pos < a.script.size() && !a.quit) run_script_line(a, a.script[a.script_pos++]);
@@ -1000,7 +1010,19 @@ int run_viewer(const ViewerArgs& args) {
     ImGui_ImplOpenGL3_RenderDrawData(ImGui::GetDrawData());
     if (!a.pending_screenshot.empty()) write_screenshot(a, w, h);
     glfwSwapBuffers(a.window);
+    if (args.stats) {
+      glFinish();
+      frame_ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - frame_start).count());
+    }
     ++a.frame_count;
+  }
+  if (args.stats && frame_ms.size() > 20) {
+    std::vector<double> v(frame_ms.begin() + 10, frame_ms.end());  // after warm-up
+    double sum = 0;
+    for (double x : v) sum += x;
+    std::sort(v.begin(), v.end());
+    std::printf("segue view: %zu frames at %dx%d with %zu characters: %.2f ms mean (%.0f frames/s), %.2f ms 95th percentile\n", v.size(), args.width, args.height, a.chars.size(),
+                sum / static_cast<double>(v.size()), 1000.0 * static_cast<double>(v.size()) / sum, v[v.size() * 95 / 100]);
   }
   a.renderer.reset();
   ImGui_ImplOpenGL3_Shutdown();

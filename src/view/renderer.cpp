@@ -222,11 +222,11 @@ Result<std::unique_ptr<Renderer>> Renderer::create() {
   m.line_prog = *lp;
   std::vector<float> v;
   std::vector<unsigned> i;
-  sphere(v, i, 10, 16);
+  sphere(v, i, 7, 12);  // small on screen: 168 triangles are round enough, and llvmpipe pays per triangle
   make_mesh(m.ball, v, i);
   v.clear();
   i.clear();
-  cylinder(v, i, 16);
+  cylinder(v, i, 12);
   make_mesh(m.bone, v, i);
   glGenVertexArrays(1, &m.line_vao);
   glBindVertexArray(m.line_vao);
