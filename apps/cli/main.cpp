@@ -329,6 +329,9 @@ int cmd_archive_index(const std::string& dir, const std::string& catalog, const 
   std::printf("%s: %d motion files, %d read, %d unchanged, %d removed, %d unreadable (%.2f s)\n", catalog.c_str(), st->scanned, st->read, st->unchanged,
               st->removed, st->failed, st->seconds);
   if (!html.empty()) {
+#ifdef SEGUE_WITH_VIEW
+    if (const int t = cli::render_thumbnails(dir, catalog, html); t != kOk) return t;
+#endif
     if (auto s = write_archive_html(catalog, html); !s) return std::fprintf(stderr, "segue: %s\n", s.error().to_string().c_str()), kBadInput;
     std::printf("%s/index.html\n", html.c_str());
   }

@@ -6,6 +6,7 @@
 
 #include "commands.h"
 #include "progress.h"
+#include "segue/archive/catalog.h"
 #include "segue/io/load.h"
 #include "segue/view/offscreen.h"
 
@@ -15,6 +16,7 @@ extern "C" const char* __lsan_default_suppressions() { return "leak:libLLVM\nlea
 #endif
 
 namespace segue::cli {
+namespace fs = std::filesystem;
 namespace {
 
 struct RenderFlags {
@@ -116,6 +118,44 @@ int run_render(const RenderFlags& f) {
   return kOk;
 }
 }  // namespace
+
+int render_thumbnails(const std::string& root, const std::string& catalog, const std::string& out_dir) {
+  auto entries = list_archive(catalog);
+  if (!entries) return fail(entries.error().to_string());
+  std::unique_ptr<OffscreenRenderer> off;
+  int made = 0, failed = 0;
+  Progress bar("thumbnails", entries->size(), "files");
+  for (const CatalogEntry& e : *entries) {
+    bar.advance();
+    if (!e.error.empty() || e.frames < 1) continue;
+    const fs::path src = fs::path(root) / e.path, png = fs::path(out_dir) / "thumbs" / (e.path + ".png");
+    std::error_code ec;
+    if (fs::exists(png, ec) && fs::last_write_time(png, ec) >= fs::last_write_time(src, ec)) continue;  // up to date
+    auto m = load_motion(src.string());
+    if (!m) {
+      ++failed;
+      continue;
+    }
+    if (!off) {
+      auto o = OffscreenRenderer::create(160, 90);
+      if (!o) return fail(o.error().to_string(), kInternal);
+      off = std::move(o).value();
+    }
+    std::vector<Character> cs{Character::make(e.path, std::move(m->motion.skeleton), std::move(m->motion.clip))};
+    const int frame = cs[0].clip.num_frames() / 2;
+    Camera cam = initial_camera(cs, CameraMode::Track, frame);
+    SceneOptions so;
+    so.trajectory = false;
+    Image im;
+    off->render(build_draw_list(cs, {frame}, so), cam, im);
+    fs::create_directories(png.parent_path(), ec);
+    if (write_png(png.string(), im).ok()) ++made;
+    else ++failed;
+  }
+  bar.finish();
+  std::printf("%d thumbnails rendered%s\n", made, failed ? (", " + std::to_string(failed) + " failed").c_str() : "");
+  return kOk;
+}
 
 void add_render_command(CLI::App& app, int& rc) {
   auto f = std::make_shared<RenderFlags>();

@@ -129,6 +129,7 @@ DrawList build_draw_list(const std::vector<Character>& cs, const std::vector<int
       for (int k = step; k < c.clip.num_frames(); k += step) {
         const Vec3 a = c.clip.translation(k - step, 0) + c.offset, b = c.clip.translation(k, 0) + c.offset;
         d.lines.push_back({Vec3{a.x, 0.002 * H, a.z}, Vec3{b.x, 0.002 * H, b.z}, tc});
+        grow(Vec3{b.x, 0, b.z});  // the grid covers the whole path
       }
     }
   }
