@@ -174,15 +174,15 @@ TEST(Viewer, ScriptedSessionUnderXvfb) {
   const std::string script = dir + "/script.txt";
   std::ofstream(script) << "open " << dir << "/walk.bvh\nopen " << dir << "/run.bvh\nwait 2\nscreenshot " << dir << "/s1.png\nplay\nwait 30\nscreenshot " << dir
                         << "/s2.png\nmode lines\ncamera glue\nselect LeftKnee\npanel browser on\nwait 2\nscreenshot " << dir << "/s3.png\npanel browser off\nopen " << dir
-                        << "/bad.bvh\nwait 1\nscreenshot " << dir << "/s4.png\ndb " << dir << "/db.sqlite\npanel graphs on\npanel convert on\nsynth base walk\npause\nseek 1.0\nhighlight 0\nwait 2\nscreenshot "
+                        << "/bad.bvh\nwait 1\nscreenshot " << dir << "/s4.png\nbuild " << dir << "/built.db\npanel graphs on\nsynth base walk\npause\nseek 1.0\nhighlight 0\nwait 2\nscreenshot "
                         << dir << "/s5.png\nchoose 0\nplay\nwait 10\npath 0 0 0 3 2 5 4 5\nwait 20\nscreenshot " << dir << "/s6.png\nsteer 90 1.3\nwait 60\nscreenshot " << dir
-                        << "/s7.png\nquit\n";
+                        << "/s7.png\npanel convert on\nconvert\nwait 2\nscreenshot " << dir << "/s8.png\nquit\n";
   const int rc = std::system(("xvfb-run -a -s '-screen 0 1280x720x24' " + cli + " view --script " + script + " > " + dir + "/view.log 2>&1").c_str());
   // The bad file is an error of the script (exit 2), shown in the app, and the session went on.
   EXPECT_EQ(WEXITSTATUS(rc), 2);
   const std::uint8_t sky[3] = {204, 214, 224};
   std::vector<Image> shots;
-  for (int k = 1; k <= 7; ++k) {
+  for (int k = 1; k <= 8; ++k) {
     const std::string png = dir + "/s" + std::to_string(k) + ".png";
     auto im = read_png(png);
     ASSERT_TRUE(im.ok()) << png << ": " << im.error().to_string();
@@ -203,7 +203,7 @@ TEST(Viewer, ScriptedSessionUnderXvfb) {
         hits += character_pixel_near(*im, x, y, sky);
       }
     std::printf("%s: %d joints on screen outside panels, %d show the skeleton\n", png.c_str(), tested, hits);
-    EXPECT_GE(tested, k <= 2 ? 20 : 3) << png;  // later shots have panels over much of the scene
+    EXPECT_GE(tested, k <= 2 ? 20 : k == 8 ? 0 : 3) << png;  // later shots have panels over much of the scene
     EXPECT_GE(hits, tested * 8 / 10) << png << ": " << hits << " of " << tested << " joints show the skeleton";
     // Panels are drawn where ImGui put them: dark pixels inside.
     EXPECT_TRUE(j["panels"].contains("main")) << png;
@@ -219,10 +219,15 @@ TEST(Viewer, ScriptedSessionUnderXvfb) {
       EXPECT_NE(j["error"].get<std::string>().find("bad.bvh"), std::string::npos) << j["error"];
     }
     if (k == 5) {
-      EXPECT_TRUE(j["panels"].contains("database") && j["panels"].contains("graphs") && j["panels"].contains("convert")) << png;
+      EXPECT_TRUE(j["panels"].contains("database") && j["panels"].contains("graphs")) << png;
+    }
+    if (k == 8) {
+      EXPECT_TRUE(j["panels"].contains("convert")) << png;
+      EXPECT_NE(j["characters"].back()["name"].get<std::string>().find("(humanoid)"), std::string::npos);  // the retargeted overlay
     }
     shots.push_back(std::move(im).value());
   }
+  EXPECT_TRUE(std::filesystem::exists(dir + "/built.db"));  // built in the app from the open files
   // Playback moves the picture.
   EXPECT_GT(compare_images(shots[0], shots[1], 16).mismatched, 500);
   EXPECT_GT(compare_images(shots[5], shots[6], 16).mismatched, 500);
