@@ -22,7 +22,8 @@ ctest --preset ci -j "$jobs"
 if [ "${SEGUE_SKIP_SANITIZE:-0}" != 1 ]; then
   echo "== sanitizer build + tests"
   cmake --preset ci-dev >/dev/null
-  cmake --build --preset ci-dev -j "$jobs"
+  # What the tests run (the benchmarks build, warnings as errors, in the release stage).
+  cmake --build --preset ci-dev -j "$jobs" --target segue segue_tests segue_header_check
   ctest --preset ci-dev -j "$jobs"
 fi
 

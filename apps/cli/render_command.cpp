@@ -31,8 +31,6 @@ int fail(const std::string& m, int code = kBadInput) {
   return code;
 }
 
-const Color kPalette[] = {{0.90f, 0.45f, 0.20f, 1}, {0.20f, 0.50f, 0.90f, 1}, {0.30f, 0.70f, 0.30f, 1}, {0.75f, 0.30f, 0.70f, 1}, {0.85f, 0.70f, 0.15f, 1}};
-
 int run_render(const RenderFlags& f) {
   int w = 0, h = 0;
   if (std::sscanf(f.size.c_str(), "%dx%d", &w, &h) != 2 || w < 16 || h < 16 || w > 8192 || h > 8192) return fail("--size: WxH, 16..8192 each (e.g. 1280x720)", kUsage);
@@ -53,7 +51,7 @@ int run_render(const RenderFlags& f) {
   for (std::size_t i = 0; i < f.in.size(); ++i) {
     auto m = load_motion(f.in[i]);
     if (!m) return fail(m.error().to_string());
-    cs.push_back(Character::make(std::filesystem::path(f.in[i]).stem().string(), std::move(m->motion.skeleton), std::move(m->motion.clip), kPalette[i % 5]));
+    cs.push_back(Character::make(std::filesystem::path(f.in[i]).stem().string(), std::move(m->motion.skeleton), std::move(m->motion.clip), character_color(static_cast<int>(i))));
   }
   if (f.layout == "side") arrange_side_by_side(cs);
   else if (f.layout != "overlay") return fail("--layout: side or overlay", kUsage);

@@ -40,6 +40,8 @@
 #include "segue/clip/edit.h"
 #include "segue/clip/fk.h"
 #include "segue/graph/database.h"
+#include "segue/graph/features.h"
+#include "segue/synth/ground.h"
 #include "segue/graph/plots.h"
 #include "segue/io/bvh.h"
 #include "segue/io/gltf.h"
@@ -58,8 +60,6 @@ namespace fs = std::filesystem;
 
 namespace segue::viewer {
 namespace {
-
-const Color kPalette[] = {{0.90f, 0.45f, 0.20f, 1}, {0.20f, 0.50f, 0.90f, 1}, {0.30f, 0.70f, 0.30f, 1}, {0.75f, 0.30f, 0.70f, 1}, {0.85f, 0.70f, 0.15f, 1}};
 
 struct Rect {
   float x, y, w, h;
@@ -148,7 +148,7 @@ void relayout(App& a) {
 }
 
 void add_character(App& a, Character c, const std::string& source) {
-  c.color = kPalette[a.chars.size() % 5];
+  c.color = character_color(static_cast<int>(a.chars.size()));
   a.chars.push_back(std::move(c));
   a.sources.push_back(source);
   relayout(a);
@@ -1001,19 +1001,24 @@ void draw_scene(App& a, int w, int h) {
     const DatabaseRows rows(*a.db);
     const int to = opts[static_cast<std::size_t>(a.highlight_option)]->to;
     const Character& cur = a.chars[static_cast<std::size_t>(a.sel)];
-    // The current frame's ground in the character's metres, and the jump's placement of `to`.
-    const Clip& src = a.db->clips[static_cast<std::size_t>(rows.clip_of(row))];
-    Clip pose(a.db->skeleton.num_joints(), 1, src.frame_time());
+    // The target pose placed as the jump would place it: its root turned to the current heading
+    // and moved onto the current root (on the floor), in the database's units, then shown in metres.
     const Clip& tc = a.db->clips[static_cast<std::size_t>(rows.clip_of(to))];
     const int tf = rows.frame(to);
+    const int cf = cur.frame_at(a.time);
+    const double to_units = 1 / cur.source_metres_per_unit;
+    const Vec3 here = (cur.clip.translation(cf, 0) + cur.offset) * to_units;
+    const Ground g_to = rows.ground(to);
+    const double turn = heading_of(cur.clip.rotation(cf, 0)) - g_to.yaw;
+    Clip pose(a.db->skeleton.num_joints(), 1, tc.frame_time());
     for (int j = 0; j < pose.num_joints(); ++j) {
       pose.rotation(0, j) = tc.rotation(tf, j);
       pose.translation(0, j) = tc.translation(tf, j);
     }
+    pose.rotation(0, 0) = quat_normalize(quat_from_axis_index(1, turn) * pose.rotation(0, 0));
+    const Vec3 p = apply(Ground{turn, 0, 0}, tc.translation(tf, 0) - Vec3{g_to.x, 0, g_to.z});
+    pose.translation(0, 0) = Vec3{here.x + p.x, p.y, here.z + p.z};
     Character ghost = Character::make("preview", a.db->skeleton, std::move(pose), Color{0.95f, 0.95f, 0.95f, 1});
-    const Vec3 here = cur.clip.translation(cur.frame_at(a.time), 0) + cur.offset;
-    const Vec3 there = ghost.clip.translation(0, 0);
-    ghost.offset = Vec3{here.x - there.x, 0, here.z - there.z};
     ghost.contacts.clear();
     extra.push_back(std::move(ghost));
   }

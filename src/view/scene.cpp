@@ -11,6 +11,11 @@
 
 namespace segue {
 
+Color character_color(int i) {
+  static const Color palette[] = {{0.90f, 0.45f, 0.20f, 1}, {0.20f, 0.50f, 0.90f, 1}, {0.30f, 0.70f, 0.30f, 1}, {0.75f, 0.30f, 0.70f, 1}, {0.85f, 0.70f, 0.15f, 1}};
+  return palette[static_cast<std::size_t>(((i % 5) + 5) % 5)];
+}
+
 Character Character::make(std::string name, Skeleton skeleton, Clip clip, Color color) {
   Character c;
   c.name = std::move(name);

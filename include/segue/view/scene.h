@@ -22,6 +22,9 @@ struct Color {
   float r = 1, g = 1, b = 1, a = 1;
 };
 
+// Distinct colours for characters side by side: orange, blue, green, purple, yellow, repeating.
+Color character_color(int index);
+
 struct Character {
   std::string name;
   Skeleton skeleton;
