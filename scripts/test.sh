@@ -3,7 +3,7 @@
 #   1. install dependencies (scripts/setup.sh, idempotent)
 #   2. release build with warnings as errors; ctest
 #   3. sanitizer build (ASan + UBSan, asserts on); ctest
-#   4. libFuzzer targets built with clang + sanitizers, SEGUE_FUZZ_SECONDS each (default 60)
+#   4. libFuzzer targets built with clang + sanitizers, SEGUE_FUZZ_SECONDS each (default 60; 40 under CI)
 #   5. conformance against three.js and Blender (../shared/checks), a sample of CONFORMANCE_SAMPLE
 #      files (0 = all; default 24 under CI, all otherwise)
 # Set SEGUE_SKIP_SANITIZE=1 / SEGUE_SKIP_FUZZ=1 / SEGUE_SKIP_CONFORMANCE=1 to leave a stage out locally.
@@ -31,7 +31,7 @@ if [ "${SEGUE_SKIP_FUZZ:-0}" != 1 ]; then
   echo "== fuzzing"
   cmake --preset fuzz >/dev/null
   cmake --build --preset fuzz -j "$jobs"
-  secs=${SEGUE_FUZZ_SECONDS:-60}
+  secs=${SEGUE_FUZZ_SECONDS:-$([ "${CI:-}" = true ] && echo 40 || echo 60)}  # CI's 30 minutes are shared by every stage
   for target in fuzz_bvh fuzz_asf_amc fuzz_definition; do
     corpus=build/fuzz/corpus_$target
     mkdir -p "$corpus"
