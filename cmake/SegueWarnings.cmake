@@ -16,4 +16,9 @@ function(segue_target_options target)
     target_compile_options(${target} PUBLIC -fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
     target_link_options(${target} PUBLIC -fsanitize=address,undefined)
   endif()
+  if(SEGUE_FUZZ)
+    # Coverage feedback from the parsers themselves, not only from the fuzz entry points: without it
+    # libFuzzer mutates blind (about 80 edges instead of thousands).
+    target_compile_options(${target} PRIVATE -fsanitize=fuzzer-no-link)
+  endif()
 endfunction()

@@ -16,7 +16,10 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     if (doc.error().line <= 0) std::abort();  // every refusal names a line
     return 0;
   }
-  if (static_cast<std::size_t>(doc->num_frames) * static_cast<std::size_t>(doc->num_channels) > (1u << 20)) return 0;
+  // Harness limits, not reader limits: a clip holds frames x joints poses, and a skeleton of
+  // thousands of channel-less joints over many frames is valid BVH but gigabytes once converted.
+  const auto frames = static_cast<std::size_t>(doc->num_frames);
+  if (frames * static_cast<std::size_t>(doc->num_channels) > (1u << 20) || frames * doc->joints.size() > (1u << 20)) return 0;
   auto again = segue::parse_bvh(segue::write_bvh(*doc), "again.bvh");
   if (!again || again->values.size() != doc->values.size() ||
       (!doc->values.empty() && std::memcmp(again->values.data(), doc->values.data(), doc->values.size() * sizeof(double)) != 0))

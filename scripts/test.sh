@@ -30,14 +30,25 @@ fi
 if [ "${SEGUE_SKIP_FUZZ:-0}" != 1 ]; then
   echo "== fuzzing"
   cmake --preset fuzz >/dev/null
-  cmake --build --preset fuzz -j "$jobs"
+  cmake --build --preset fuzz -j "$jobs" --target fuzz_bvh fuzz_asf_amc fuzz_definition
   secs=${SEGUE_FUZZ_SECONDS:-$([ "${CI:-}" = true ] && echo 40 || echo 60)}  # CI's 30 minutes are shared by every stage
   for target in fuzz_bvh fuzz_asf_amc fuzz_definition; do
     corpus=build/fuzz/corpus_$target
-    mkdir -p "$corpus"
+    artifacts=build/fuzz/artifacts_$target/
+    mkdir -p "$corpus" "$artifacts"
     cp -n fuzz/seeds/$target/* "$corpus"/ 2>/dev/null || true
     echo "-- $target for ${secs}s"
-    ./build/fuzz/fuzz/$target -max_total_time="$secs" -max_len=65536 -timeout=10 -rss_limit_mb=2048 -print_final_stats=1 "$corpus" 2>&1 | tail -n 12
+    log=build/fuzz/$target.log
+    if ./build/fuzz/fuzz/$target -max_total_time="$secs" -max_len=65536 -timeout=10 -rss_limit_mb=2048 \
+         -print_final_stats=1 -artifact_prefix="$artifacts" "$corpus" >"$log" 2>&1; then
+      tail -n 8 "$log"
+    else
+      # A finding: the whole report, and the input as base64 so it can be replayed from the CI log alone
+      # (base64 -d > crash; build/fuzz/fuzz/TARGET crash).
+      tail -n 120 "$log"
+      for f in "$artifacts"*; do [ -f "$f" ] && { echo "input $f:"; head -c 65536 "$f" | base64; }; done
+      exit 1
+    fi
   done
 fi
 

@@ -48,6 +48,8 @@ const Case kCases[] = {
     {"32_more_frames_than_header.bvh", "'Frames:' says 1 but the motion section has 2 data lines", 17, 1},
     {"33_no_channels_but_data.bvh", "expected no motion values: the hierarchy declares no channels", 10, 1},
     {"34_merge_conflict.bvh", "frame 2: expected a number for joint 'Hips' Xposition (value 1 of 9), found '<<<<<<<'", 20, 1},
+    {"35_channels_after_child.bvh", "CHANNELS after a child JOINT in joint 'Hips': a joint's channels must come before its children", 14, 2},
+    {"36_empty_frames_wide_skeleton.bvh", "without any channels: the hierarchy declares no motion data (at most 333333 empty frames are accepted for 3 joint(s))", 18, 1},
 };
 }  // namespace
 

@@ -87,6 +87,7 @@ TEST(Definitions, BadDefinitionsAreRefusedClearly) {
       {"{\"name\": \"x\", \"joints\": [{\"name\": \"a\"}, {\"name\": \"b\"}]}", "only the first joint may have no parent"},
       {"{\"name\": []}", "unexpected value"},  // found by fuzz_definition: a wrong type must not throw
       {"{\"name\": \"x\", \"joints\": [{\"name\": \"a\", \"weight\": \"heavy\"}]}", "unexpected value"},
+      {"{\"name\": \"x\", \"joints\": [{\"name\": \"a\", \"weight\": 7e429}]}", "number overflow"},  // found by fuzz_definition
   };
   for (const C& c : cases) {
     auto r = parse_definition(c.json, "bad.json");

@@ -206,6 +206,10 @@ class HierarchyParser {
         top.have_offset = true;
       } else if (iequals(w, "CHANNELS")) {
         if (top.have_channels) return c_.error_at("a second CHANNELS" + joint_ref(self), wl, wc);
+        // The motion data lists channels in joint declaration order, so a joint's CHANNELS after
+        // one of its child JOINTs has no place in that order (after an End Site it still has).
+        if (static_cast<int>(d_.joints.size()) != self + 1)
+          return c_.error_at("CHANNELS after a child JOINT" + joint_ref(self) + ": a joint's channels must come before its children", wl, wc);
         if (auto s = channels(self); !s) return s;
         top.have_channels = true;
       } else if (iequals(w, "JOINT")) {
@@ -431,8 +435,14 @@ Status parse_motion_data(Cursor& c, BvhDocument& d, const BvhReadOptions& opt, i
   if (C == 0) {
     // Without channels the frame count is backed by no data at all: a huge one is a broken
     // header, and would only cost memory downstream.
-    if (d.num_frames > 100000)
-      return c.error_at("'Frames: " + std::to_string(d.num_frames) + "' without any channels: the hierarchy declares no motion data (at most 100000 empty frames are accepted)", frames_line, 1);
+    // The limit counts joint-frames (what a clip of this file holds), so a wide skeleton cannot
+    // turn a small file into gigabytes either.
+    constexpr long long kMostEmpty = 1000000;
+    const long long joints = std::max<long long>(1, static_cast<long long>(d.joints.size()));
+    if (static_cast<long long>(d.num_frames) * joints > kMostEmpty)
+      return c.error_at("'Frames: " + std::to_string(d.num_frames) + "' without any channels: the hierarchy declares no motion data (at most " +
+                            std::to_string(kMostEmpty / joints) + " empty frames are accepted for " + std::to_string(joints) + " joint(s))",
+                        frames_line, 1);
     const char* p = ms;
     while (p < me && is_space_or_eol(*p)) ++p;
     if (p < me) {

@@ -61,6 +61,9 @@ Result<SkeletonDefinition> parse_definition(std::string_view text, std::string_v
       if (text[i] == '\n') { ++line; col = 1; } else { ++col; }
     }
     return Error("invalid JSON: " + std::string(e.what()), std::string(file), line, col);
+  } catch (const nlohmann::json::exception& e) {
+    // Not a syntax error but still the text's fault, e.g. a number beyond double's range (1e999).
+    return Error("invalid JSON: " + std::string(e.what()), std::string(file));
   }
   try {
     return interpret(j, file);

@@ -31,7 +31,7 @@ Result<MapOverrides> load_map_overrides(const std::string& path) {
   nlohmann::json j;
   try {
     j = nlohmann::json::parse(f->text());
-  } catch (const nlohmann::json::parse_error& e) {
+  } catch (const nlohmann::json::exception& e) {  // syntax, or a number beyond double's range
     return Error(std::string("invalid JSON: ") + e.what(), path);
   }
   if (!j.is_object() || !j.contains("map") || !j["map"].is_object()) return Error("expected {\"map\": {\"DefinitionJoint\": \"source joint\" or null}}", path);
