@@ -207,16 +207,23 @@ TEST(Synth, BandaiRandomWalkQuality) {
     ASSERT_TRUE(r.ok());
     std::printf("bandai 60 s walk, seed 1, 8 in-between frames: discontinuity max %.2f, foot skate %.2f cm/frame\n", r->report.discontinuity_max, r->report.foot_skate_mean_cm);
   }
-  // With foot locking the planted feet stay put, across joins too.
-  SynthOptions o;
-  o.seconds = 60;
-  o.seed = 1;
-  o.lock_feet = true;
-  auto locked = synthesize(*db, o);
-  ASSERT_TRUE(locked.ok());
-  std::printf("bandai 60 s walk, seed 1, feet locked: discontinuity max %.2f, foot skate %.3f cm/frame (max %.2f)\n", locked->report.discontinuity_max,
-              locked->report.foot_skate_mean_cm, locked->report.foot_skate_max_cm);
-  EXPECT_LT(locked->report.foot_skate_mean_cm, 0.05);
+  // With foot locking the planted feet stay put, across joins too, and the joins score as they
+  // do without it (holding the foot's height as well bent knees at heel-off: seeds 1-3 scored
+  // 1.30, 1.13 and 1.44 that way).
+  double locked_worst = 0;
+  for (std::uint64_t seed = 1; seed <= 3; ++seed) {
+    SynthOptions o;
+    o.seconds = 60;
+    o.seed = seed;
+    o.lock_feet = true;
+    auto locked = synthesize(*db, o);
+    ASSERT_TRUE(locked.ok());
+    std::printf("bandai 60 s walk, seed %d, feet locked: discontinuity max %.2f, foot skate %.3f cm/frame (max %.2f)\n", static_cast<int>(seed),
+                locked->report.discontinuity_max, locked->report.foot_skate_mean_cm, locked->report.foot_skate_max_cm);
+    EXPECT_LT(locked->report.foot_skate_mean_cm, 0.05);
+    locked_worst = std::max(locked_worst, locked->report.discontinuity_max);
+  }
+  EXPECT_LT(locked_worst, 1.15);
 }
 
 TEST(Synth, PathsAreFollowedOrRefused) {

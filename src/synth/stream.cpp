@@ -60,7 +60,7 @@ void MotionStream::start(int row, const Ground& placement) {
   tau_ = 0;
   fade_left_ = 0;
   locked_[0] = locked_[1] = false;
-  release_[0] = release_[1] = 0;
+  releasing_[0] = releasing_[1] = false;
   emit(pose(row, m_));
 }
 
@@ -135,23 +135,32 @@ void MotionStream::lock_feet() {
   const Skeleton& sk = rows_.db().skeleton;
   fk_frame(sk, frame_.rotations(0), frame_.translations(0), wr_, wp_);
   const auto bits = rows_.db().contacts[static_cast<std::size_t>(row_)];
+  const double y = 2 * std::log(2.0) / std::max(1e-3, o_.release_half_life);
   for (int s = 0; s < 2; ++s) {
     const Vec3 here = wp_[static_cast<std::size_t>(feet_[s])];
     Vec3 goal = here;
+    const auto released = [&] { return here + decay(rel_x_[s], rel_v_[s], y, rel_t_[s]); };
     if ((bits >> s) & 1) {
-      if (!locked_[s]) lock_[s] = here;
+      if (!locked_[s]) lock_[s] = releasing_[s] ? released() : here;
       locked_[s] = true;
-      release_[s] = 0;
+      releasing_[s] = false;
       goal = lock_[s];
     } else if (locked_[s]) {
+      // The goal stood still and the motion's foot moves on: the offset starts at their
+      // difference, with the opposite of the foot's velocity.
       locked_[s] = false;
-      release_[s] = o_.release_frames;
+      releasing_[s] = true;
+      rel_x_[s] = Vec3{lock_[s].x - here.x, 0, lock_[s].z - here.z};
+      rel_v_[s] = Vec3{here_prev_[s].x - here.x, 0, here_prev_[s].z - here.z} / dt_;
+      rel_t_[s] = 0;
     }
-    if (!locked_[s] && release_[s] > 0) {
-      const double w = static_cast<double>(release_[s]) / (o_.release_frames + 1);  // weight of the old lock
-      goal = lock_[s] * w + here * (1 - w);
-      --release_[s];
+    if (releasing_[s]) {
+      goal = released();
+      rel_t_[s] += dt_;
+      if (rel_t_[s] > 8 * o_.release_half_life) releasing_[s] = false;  // under 0.3% of the offset left
     }
+    goal.y = here.y;
+    here_prev_[s] = here;
     // The legs are separate branches: one forward pass serves both.
     if (length(goal - here) > 0) two_bone_ik(sk, frame_, 0, hip_[s], knee_[s], feet_[s], goal, wr_, wp_);
   }

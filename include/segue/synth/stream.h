@@ -24,9 +24,13 @@ struct StreamOptions {
   double half_life = 0.1;        // seconds: offsets halve in this time
   int in_between = 8;            // frames of cross-fade (InBetween, only between different clips)
   // Foot locking: while the source frame has a foot in contact, two-bone IK holds it where the
-  // contact began (through joins too); on release it returns to the motion over `release_frames`.
+  // contact began (through joins too), on the ground plane only: its height follows the motion, so
+  // a heel lifting before the contact ends lifts the foot (holding the height too bent the knee
+  // against the lift and raised join scores by 30%). On release the offset from the motion's foot
+  // decays critically damped with `release_half_life`, starting from its velocity, so the foot's
+  // path stays smooth; a contact that begins during a release locks where the foot then is.
   bool lock_feet = false;
-  int release_frames = 6;
+  double release_half_life = 0.1;  // seconds
 };
 
 class MotionStream {
@@ -80,8 +84,11 @@ class MotionStream {
   // Feet.
   int feet_[2] = {-1, -1}, knee_[2] = {-1, -1}, hip_[2] = {-1, -1};
   bool locked_[2] = {false, false};
-  Vec3 lock_[2];
-  int release_[2] = {0, 0};
+  Vec3 lock_[2];                  // the held position (its y is not used)
+  bool releasing_[2] = {false, false};
+  Vec3 rel_x_[2], rel_v_[2];      // at the release: goal - motion's foot on the ground plane, and its velocity
+  double rel_t_[2] = {0, 0};      // seconds since the release
+  Vec3 here_prev_[2];             // the motion's foot last frame
   std::vector<Quat> wr_;
   std::vector<Vec3> wp_;
 };
