@@ -12,6 +12,7 @@
 // Each line carries the report's discontinuity (1.0 = the capture's 99th percentile) and foot skate.
 #include <algorithm>
 #include <chrono>
+#include <cstdlib>
 #include <cstdio>
 #include <filesystem>
 #include <random>
@@ -116,9 +117,14 @@ int main() {
       yaw += turn;
       o.steer.push_back({3.0 * k, yaw, rng() % 4 == 0 ? 3.5 : 1.3});
     }
+    // SEGUE_STEER_CORRECTION=deg/s and SEGUE_STEER_RESPONSE=seconds try other tunings.
+    if (const char* e = std::getenv("SEGUE_STEER_CORRECTION")) o.steering.max_correction = std::atof(e);
+    if (const char* e = std::getenv("SEGUE_STEER_RESPONSE")) o.steering.response_half_life = std::atof(e);
+    std::printf("  tuning: correction up to %.0f deg/s, response half-life %.2f s\n", o.steering.max_correction, o.steering.response_half_life);
     std::vector<double> step_us;
     SteerOptions so;
     static_cast<StreamOptions&>(so) = o;
+    static_cast<SteerTuning&>(so) = o.steering;
     so.clip = start_clip;
     auto st = Steering::create(*db, so);
     if (!st) return std::fprintf(stderr, "%s\n", st.error().to_string().c_str()), 1;

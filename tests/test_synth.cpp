@@ -306,10 +306,10 @@ TEST(Synth, BandaiSteering) {
                 k == 0 ? "45-degree" : "90-degree", settle.c_str(), p.steer_heading_error_deg, p.steer_step_ms_mean, p.steer_step_ms_max, p.transitions.size(), p.discontinuity_max,
                 p.foot_skate_mean_cm);
     EXPECT_LT(p.steer_heading_error_deg, 8);
-    if (k == 0) {
-      EXPECT_LT(after_start[after_start.size() / 2], 1.0);  // the median 45-degree change settles within a second
-    }
-    EXPECT_LT(after_start.back(), k == 0 ? 2.5 : 3.0);
+    // Every request settles within a second (the target); with the correction measured
+    // at the horizon instead of now, the 90-degree ones took 0.63-1.86 s.
+    EXPECT_LT(after_start.back(), 1.0);
+    EXPECT_LT(after_start[after_start.size() / 2], k == 0 ? 0.7 : 0.9);
   }
 }
 

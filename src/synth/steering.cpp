@@ -116,13 +116,14 @@ void Steering::step(const SteerInput& in) {
   stream_.push(next);
   ++frames_;
   if (o_.max_correction > 0) {
-    // Where the chosen motion will face at the horizon, against the request: turn the rest of the
-    // way at a bounded rate, about the root.
+    // Where the avatar faces now, against the request: turn about the root at miss / correction_time
+    // per second, at most max_correction. (Measured against the facing the chosen motion would
+    // reach at the horizon instead, the correction left the turn to the clip's own ~60 degrees
+    // per second: 90-degree requests settled in 1.50 s median, now 0.77 s.)
     const Ground g = stream_.ground();
-    const Ground f = compose(g, future_[static_cast<std::size_t>(next) * kPoints + kPoints - 1]);
-    const double miss = std::remainder(in.yaw - f.yaw, 2 * kPi);
+    const double miss = std::remainder(in.yaw - g.yaw, 2 * kPi);
     const double limit = o_.max_correction * kPi / 180 * dt_;
-    const double turn = std::clamp(miss * dt_ / std::max(dt_, 0.5 * o_.horizon), -limit, limit);
+    const double turn = std::clamp(miss * dt_ / std::max(dt_, o_.correction_time), -limit, limit);
     stream_.adjust_placement(rotation_about(g.x, g.z, turn));
   }
 }

@@ -379,9 +379,9 @@ Result<SynthResult> synthesize(const MotionDatabase& db, const SynthOptions& o) 
     Ground m_cur = start_m;
     double s_cur = 0;
     // Heading correction (pure pursuit): after each frame the placement turns about the root, at
-    // most max_correction degrees per second, toward a point `carrot` metres on along the path,
+    // most path_correction degrees per second, toward a point `carrot` metres on along the path,
     // by where the motion's next third of a second travels. The search replans from the result.
-    const double limit = o.steering.max_correction * kPi / 180 * dt;
+    const double limit = o.path_correction * kPi / 180 * dt;
     const auto correct = [&](Ground& m, int row) {
       Ground delta{};
       if (limit > 0) {

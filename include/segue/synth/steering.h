@@ -29,10 +29,12 @@ struct SteerTuning {
   double transition_weight = 0.02;
   double hysteresis = 0.02;
   double response_half_life = 0.3;   // seconds for the wanted velocity and facing to get halfway to the request
-  // Heading correction: the avatar is turned about its root by up to this rate (degrees per
-  // second) where the chosen motion's own facing at the horizon misses the request (0: off). Lets
-  // a database without sharp turns answer promptly; feet slide by the correction unless locked.
-  double max_correction = 90;
+  // Heading correction: each frame the avatar is turned about its root toward the request by
+  // (facing miss) / correction_time per second, at most max_correction degrees per second (0: off).
+  // Lets a database whose turns are gentle (walks turn ~60 degrees per second) answer within a
+  // second; feet slide by the correction unless locked (--fix-feet).
+  double max_correction = 150;
+  double correction_time = 0.25;     // seconds
 };
 
 struct SteerOptions : StreamOptions, SteerTuning {

@@ -59,8 +59,9 @@ struct SynthOptions : StreamOptions {
   int beam = 32;
   double progress_weight = 1.0;  // reward per metre of progress, against squared metres of deviation per frame
   // Heading correction while following a path: toward the path point `carrot` metres ahead, at
-  // most steering.max_correction degrees per second (0: the search alone).
+  // most `path_correction` degrees per second (0: the search alone).
   double carrot = 1.0;
+  double path_correction = 90;
   // Steering (steering.h) from a script: from `time` seconds on, travel toward `yaw` (radians,
   // 0 = +Z, pi/2 = +X) at `speed` m/s. Runs `seconds`.
   struct SteerCommand {
