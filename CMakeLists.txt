@@ -32,7 +32,7 @@ function(segue_library name)
   segue_target_options(${name})
 endfunction()
 
-segue_library(segue_math SOURCES src/base/error.cpp src/base/big_buffer.cpp src/math/quat.cpp src/math/euler.cpp)
+segue_library(segue_math SOURCES src/base/error.cpp src/base/big_buffer.cpp src/base/allocator.cpp src/math/quat.cpp src/math/euler.cpp)
 segue_library(segue_anim SOURCES src/skeleton/channels.cpp src/skeleton/skeleton.cpp src/clip/clip.cpp
                                  src/clip/fk.cpp src/clip/edit.cpp src/clip/ik.cpp DEPS segue_math)
 segue_library(segue_io SOURCES src/io/file.cpp src/io/bvh_reader.cpp src/io/bvh_writer.cpp src/io/motion_bvh.cpp

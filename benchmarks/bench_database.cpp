@@ -17,6 +17,7 @@
 #include <fstream>
 #include <string>
 
+#include "segue/base/allocator.h"
 #include "segue/base/parallel.h"
 #include "segue/clip/edit.h"
 #include "segue/graph/database.h"
@@ -73,6 +74,7 @@ Clip mirrored(const Skeleton& s, const Clip& c) {
 }  // namespace
 
 int main() {
+  keep_freed_memory();  // as the CLI does (base/allocator.h): builds here are the CLI's builds
   const fs::path dir = fs::path(SEGUE_SHARED_DATA) / "bandai-namco";
   std::error_code ec;
   if (!fs::is_directory(dir, ec)) {

@@ -1,4 +1,5 @@
 // Transitions, pruning and strongly connected components.
+#include <map>
 #include <random>
 #include <set>
 
@@ -267,3 +268,38 @@ TEST(Transitions, HistogramQuantiles) {
   EXPECT_EQ(back.quantile(0.9), h.quantile(0.9));
 }
 
+
+// limit_per_frame (counting sort by source frame, then each frame's best) against the plain
+// definition: sort everything, keep each frame's `keep` best by better(), order by position. On
+// narrow and wide ranges of source frames (the wide one takes std::sort), with ties in distance.
+TEST(Transitions, LimitPerFrameMatchesThePlainDefinition) {
+  std::mt19937 rng(5);
+  for (int range : {1, 7, 256, 13037, 5000000}) {
+    for (int keep : {0, 1, 3, 64}) {
+      CandidateScan s;
+      std::uniform_int_distribution<int> from(100, 100 + range - 1), to(0, 20000), dist(0, 50);
+      std::set<std::pair<int, int>> seen;  // a scan never yields a pair twice
+      while (s.candidates.size() < 4000) {
+        const Candidate c{from(rng), to(rng), static_cast<float>(dist(rng)) * 0.25f};
+        if (seen.insert({c.from, c.to}).second) s.candidates.push_back(c);
+      }
+      std::vector<Candidate> want = s.candidates;
+      std::map<int, std::vector<Candidate>> by_frame;
+      for (const Candidate& c : want) by_frame[c.from].push_back(c);
+      want.clear();
+      for (auto& [f, v] : by_frame) {
+        std::sort(v.begin(), v.end(), better);
+        if (keep > 0 && v.size() > static_cast<std::size_t>(keep)) v.resize(static_cast<std::size_t>(keep));
+        std::sort(v.begin(), v.end(), [](const Candidate& a, const Candidate& b) { return a.to < b.to; });
+        want.insert(want.end(), v.begin(), v.end());
+      }
+      s.limit_per_frame(keep);
+      ASSERT_EQ(s.candidates.size(), want.size()) << range << " " << keep;
+      for (std::size_t k = 0; k < want.size(); ++k) {
+        EXPECT_EQ(s.candidates[k].from, want[k].from);
+        EXPECT_EQ(s.candidates[k].to, want[k].to);
+        EXPECT_EQ(s.candidates[k].distance, want[k].distance);
+      }
+    }
+  }
+}

@@ -12,6 +12,7 @@
 //   graph    DB [--json]                 what a motion database holds
 //   transitions DB --clip C --frame F    the options at one frame
 #include <CLI/CLI.hpp>
+#include <string_view>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -21,6 +22,7 @@
 #include "retarget_to.h"
 #include "progress.h"
 #include "segue/archive/catalog.h"
+#include "segue/base/allocator.h"
 #include "segue/clip/edit.h"
 #include "segue/clip/fk.h"
 #include "segue/graph/database.h"
@@ -367,6 +369,9 @@ int cmd_archive_list(const std::string& catalog, const std::string& family, cons
 }  // namespace
 
 int main(int argc, char** argv) {
+  // Batch commands reuse freed memory instead of faulting fresh pages in (base/allocator.h); the
+  // interactive viewer keeps the allocator's default and gives memory back.
+  if (argc < 2 || std::string_view(argv[1]) != "view") segue::keep_freed_memory();
   try {
     CLI::App app{"segue: read, convert and synthesize motion-capture data"};
     app.require_subcommand(1);

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "segue/base/parallel.h"
 #include "segue/clip/fk.h"
 
 namespace segue {
@@ -50,10 +51,11 @@ FrameFeatures compute_features(const Skeleton& skeleton, const std::vector<const
   F.root_velocity.resize(N);
   F.angular_velocity.resize(N * J);
 
-  std::vector<Quat> wr(J);
-  std::vector<Vec3> wp(J);
-  std::size_t row = 0;
-  for (const Clip* c : clips) {
+  // Clips are independent: they fill their own rows, in parallel.
+  parallel_for(0, static_cast<long long>(clips.size()), 1, 0, [&](long long c0, long long c1) {
+  for (long long ci = c0; ci < c1; ++ci) {
+    const Clip* c = clips[static_cast<std::size_t>(ci)];
+    std::size_t row = static_cast<std::size_t>(F.clip_start[static_cast<std::size_t>(ci)]);
     const int n = c->num_frames();
     // The root's world transform per frame (joint 0 is a root: world = local).
     std::vector<Quat> root_rot(static_cast<std::size_t>(n));
@@ -84,6 +86,7 @@ FrameFeatures compute_features(const Skeleton& skeleton, const std::vector<const
       }
     }
   }
+  });
   return F;
 }
 

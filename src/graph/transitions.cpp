@@ -172,9 +172,44 @@ void CandidateScan::grow(int c) {
 namespace {
 bool by_position(const Candidate& a, const Candidate& b) { return a.from != b.from ? a.from < b.from : a.to < b.to; }
 
+// Orders v[begin, end) by position. The source frames of a buffer span a small range (a block's
+// 256 rows, or the database's frames for hundreds of thousands of candidates): a counting sort by
+// source frame, then each frame's few candidates by target, costs O(n) where std::sort cost
+// a sixth of a Bandai build's scan.
+void sort_by_position(std::vector<Candidate>& v, std::size_t begin) {
+  const std::size_t n = v.size() - begin;
+  if (n < 64) {
+    std::sort(v.begin() + static_cast<std::ptrdiff_t>(begin), v.end(), by_position);
+    return;
+  }
+  int lo = v[begin].from, hi = lo;
+  for (std::size_t k = begin; k < v.size(); ++k) {
+    lo = std::min(lo, v[k].from);
+    hi = std::max(hi, v[k].from);
+  }
+  const std::size_t range = static_cast<std::size_t>(hi) - static_cast<std::size_t>(lo) + 1;
+  if (range > 4 * n + 1024) {
+    std::sort(v.begin() + static_cast<std::ptrdiff_t>(begin), v.end(), by_position);
+    return;
+  }
+  std::vector<std::size_t> at(range + 1, 0);
+  for (std::size_t k = begin; k < v.size(); ++k) ++at[static_cast<std::size_t>(v[k].from - lo) + 1];
+  for (std::size_t r = 0; r < range; ++r) at[r + 1] += at[r];
+  std::vector<Candidate> out(n);
+  for (std::size_t k = begin; k < v.size(); ++k) out[at[static_cast<std::size_t>(v[k].from - lo)]++] = v[k];
+  // at[r] is now the end of frame r's run (and the start of r + 1's).
+  std::size_t a = 0;
+  for (std::size_t r = 0; r < range; ++r) {
+    const std::size_t b = at[r];
+    if (b - a > 1) std::sort(out.begin() + static_cast<std::ptrdiff_t>(a), out.begin() + static_cast<std::ptrdiff_t>(b), [](const Candidate& x, const Candidate& y) { return x.to < y.to; });
+    a = b;
+  }
+  std::copy(out.begin(), out.end(), v.begin() + static_cast<std::ptrdiff_t>(begin));
+}
+
 // Sorts v[begin, end) by position and keeps each source frame's best `keep` (all when keep <= 0).
 void keep_best_per_frame(std::vector<Candidate>& v, std::size_t begin, int keep) {
-  std::sort(v.begin() + static_cast<std::ptrdiff_t>(begin), v.end(), by_position);
+  sort_by_position(v, begin);
   if (keep <= 0) return;
   std::size_t w = begin;
   for (std::size_t a = begin; a < v.size();) {
@@ -196,9 +231,7 @@ void keep_best_per_frame(std::vector<Candidate>& v, std::size_t begin, int keep)
 
 void CandidateScan::limit_per_frame(int keep) { keep_best_per_frame(candidates, 0, keep); }
 
-void CandidateScan::sort() {
-  std::sort(candidates.begin(), candidates.end(), [](const Candidate& a, const Candidate& b) { return a.from != b.from ? a.from < b.from : a.to < b.to; });
-}
+void CandidateScan::sort() { sort_by_position(candidates, 0); }
 
 // ---- the pair scan --------------------------------------------------------------------------
 
@@ -234,7 +267,22 @@ __attribute__((target("avx512f"))) int row_minima_avx512(const float* U, const f
     k = _mm512_mask_cmp_ps_mask(k, m, _mm512_loadu_ps(Dn + j + 1), _CMP_LE_OQ);
     for (unsigned bits = k; bits; bits &= bits - 1) out[count++] = j + __builtin_ctz(bits);
   }
-  return count + row_minima_scalar(U, M, Dn, j, b, out + count);
+  if (j < b) {
+    // The last 1..15 columns under a mask (masked-off lanes are not read): clips of ~150 frames
+    // leave such a tail in every row of every tile, which the scalar loop made 3% of a build.
+    const __mmask16 live = static_cast<__mmask16>((1u << (b - j)) - 1);
+    const __m512 m = _mm512_maskz_loadu_ps(live, M + j);
+    __mmask16 k = _mm512_mask_cmp_ps_mask(live, m, _mm512_maskz_loadu_ps(live, M + j - 1), _CMP_LT_OQ);
+    k = _mm512_mask_cmp_ps_mask(k, m, _mm512_maskz_loadu_ps(live, M + j + 1), _CMP_LE_OQ);
+    k = _mm512_mask_cmp_ps_mask(k, m, _mm512_maskz_loadu_ps(live, U + j - 1), _CMP_LT_OQ);
+    k = _mm512_mask_cmp_ps_mask(k, m, _mm512_maskz_loadu_ps(live, U + j), _CMP_LT_OQ);
+    k = _mm512_mask_cmp_ps_mask(k, m, _mm512_maskz_loadu_ps(live, U + j + 1), _CMP_LT_OQ);
+    k = _mm512_mask_cmp_ps_mask(k, m, _mm512_maskz_loadu_ps(live, Dn + j - 1), _CMP_LE_OQ);
+    k = _mm512_mask_cmp_ps_mask(k, m, _mm512_maskz_loadu_ps(live, Dn + j), _CMP_LE_OQ);
+    k = _mm512_mask_cmp_ps_mask(k, m, _mm512_maskz_loadu_ps(live, Dn + j + 1), _CMP_LE_OQ);
+    for (unsigned bits = k; bits; bits &= bits - 1) out[count++] = j + __builtin_ctz(bits);
+  }
+  return count;
 }
 
 __attribute__((target("avx2"))) int row_minima_avx2(const float* U, const float* M, const float* Dn, int a, int b, int* out) {
