@@ -7,8 +7,10 @@
 #include <nlohmann/json.hpp>
 #include <sys/wait.h>
 
+#include "segue/graph/database.h"
 #include "segue/io/bvh.h"
 #include "segue/io/motion.h"
+#include "segue/retarget/definition.h"
 #include "segue/sample/locomotion.h"
 #include "segue/view/offscreen.h"
 #include "test_util.h"
@@ -174,7 +176,7 @@ TEST(Viewer, ScriptedSessionUnderXvfb) {
   const std::string script = dir + "/script.txt";
   std::ofstream(script) << "open " << dir << "/walk.bvh\nopen " << dir << "/run.bvh\nwait 2\nscreenshot " << dir << "/s1.png\nplay\nwait 30\nscreenshot " << dir
                         << "/s2.png\nmode lines\ncamera glue\nselect LeftKnee\npanel browser on\nwait 2\nscreenshot " << dir << "/s3.png\npanel browser off\nopen " << dir
-                        << "/bad.bvh\nwait 1\nscreenshot " << dir << "/s4.png\nbuild " << dir << "/built.db\npanel graphs on\nsynth base walk\npause\nseek 1.0\nhighlight 0\nwait 2\nscreenshot "
+                        << "/bad.bvh\nwait 1\nscreenshot " << dir << "/s4.png\nbuild-option threshold 0.35\nbuild-option LeftHand 0\nbuild-option nu 0.004\nbuild " << dir << "/built.db\npanel graphs on\nsynth base walk\npause\nseek 1.0\nhighlight 0\nwait 2\nscreenshot "
                         << dir << "/s5.png\nchoose 0\nplay\nwait 10\npath 0 0 0 3 2 5 4 5\nwait 20\nscreenshot " << dir << "/s6.png\nsteer 90 1.3\nwait 60\nscreenshot " << dir
                         << "/s7.png\npanel convert on\nconvert\nwait 2\nscreenshot " << dir << "/s8.png\nquit\n";
   const int rc = std::system(("xvfb-run -a -s '-screen 0 1280x720x24' " + cli + " view --script " + script + " > " + dir + "/view.log 2>&1").c_str());
@@ -228,6 +230,19 @@ TEST(Viewer, ScriptedSessionUnderXvfb) {
     shots.push_back(std::move(im).value());
   }
   EXPECT_TRUE(std::filesystem::exists(dir + "/built.db"));  // built in the app from the open files
+  {
+    // ... with the build options the script set (threshold, nu, a joint's weight).
+    auto info = read_database_info(dir + "/built.db");
+    ASSERT_TRUE(info.ok()) << info.error().to_string();
+    EXPECT_NEAR(info->min_probability, 0.35, 1e-6);
+    const auto params = nlohmann::json::parse(info->parameters);
+    EXPECT_NEAR(params.at("nu").get<double>(), 0.004, 1e-6);
+    auto def = find_definition("humanoid");
+    ASSERT_TRUE(def.ok());
+    const auto& w = params.at("joint_weights");
+    for (std::size_t k = 0; k < def->joints.size(); ++k)
+      EXPECT_NEAR(w.at(k).get<double>(), def->joints[k].name == "LeftHand" ? 0.0 : def->joints[k].weight, 1e-6) << def->joints[k].name;
+  }
   // Playback moves the picture.
   EXPECT_GT(compare_images(shots[0], shots[1], 16).mismatched, 500);
   EXPECT_GT(compare_images(shots[5], shots[6], 16).mismatched, 500);

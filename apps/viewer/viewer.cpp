@@ -2,7 +2,8 @@
 // playback, the 3D scene (Renderer into the default framebuffer), then the ImGui panels over it.
 //
 // Script actions (one per line, '#' comments), run between frames:
-//   open PATH | db PATH | build DB_PATH (from the open files) | play | pause | loop on|off | speed X | seek SECONDS | step N | wait FRAMES
+//   open PATH | db PATH | build DB_PATH (from the open files) | build-option threshold|sigma|nu|height VALUE
+//   build-option JOINT WEIGHT | play | pause | loop on|off | speed X | seek SECONDS | step N | wait FRAMES
 //   camera fixed|glue|track|reset|frame | mode lines|solid | panel NAME on|off (skeleton, database,
 //   graphs, convert, browser, steer) | select JOINT | synth random SECONDS | synth base CLIP
 //   choose K (take the K-th option at the current frame) | highlight K (preview it)
@@ -104,6 +105,12 @@ struct App {
   std::atomic<bool> work_done{false};
   std::string work_label, work_error, work_db;
   char db_out[512] = "motion.db";
+  // Build options (new databases; "Add them" keeps the database's own): the threshold on P, sigma
+  // (0: from the data), Lee's nu, the height weight and one weight per joint of the canonical
+  // skeleton (from its definition, until edited).
+  float build_threshold = 0.2f, build_sigma = 0, build_nu = 0.003f, build_height = 1.0f;
+  std::vector<std::string> weight_names;
+  std::vector<float> weights;
   bool crop = true;
   // Convert: manual joint overrides (definition joint -> source joint index, -1 none).
   std::map<std::string, int> overrides;
@@ -180,6 +187,17 @@ bool open_database(App& a, const std::string& path) {
   return true;
 }
 
+// The canonical skeleton's joints and their default weights, once.
+void ensure_build_weights(App& a) {
+  if (!a.weight_names.empty()) return;
+  if (auto d = find_definition("humanoid")) {
+    for (const auto& j : d->joints) {
+      a.weight_names.push_back(j.name);
+      a.weights.push_back(static_cast<float>(j.weight));
+    }
+  }
+}
+
 // Builds (or adds to) a database from the opened files on a worker thread; the panel shows
 // progress and opens the result when done.
 void start_database_work(App& a, bool add) {
@@ -196,8 +214,15 @@ void start_database_work(App& a, bool add) {
   a.work_error.clear();
   a.work_fraction = 0;
   a.work_done = false;
-  a.worker = std::thread([&a, files, add] {
-    DatabaseOptions o;
+  ensure_build_weights(a);
+  DatabaseOptions opts;
+  opts.transitions.min_probability = std::clamp(static_cast<double>(a.build_threshold), 1e-3, 1.0);
+  opts.transitions.sigma = std::max(0.0, static_cast<double>(a.build_sigma));
+  opts.weights.nu = std::max(0.0, static_cast<double>(a.build_nu));
+  opts.weights.height = std::max(0.0, static_cast<double>(a.build_height));
+  for (float w : a.weights) opts.weights.joint.push_back(std::max(0.0, static_cast<double>(w)));
+  a.worker = std::thread([&a, files, add, opts] {
+    DatabaseOptions o = opts;
     o.progress = [&a](const char*, long long done, long long total) {
       if (total > 0) a.work_fraction = static_cast<double>(done) / static_cast<double>(total);
     };
@@ -435,6 +460,19 @@ void run_script_line(App& a, const std::string& line) {
     } else {
       open_database(a, a.work_db);
     }
+  } else if (cmd == "build-option") {
+    // build-option threshold|sigma|nu|height VALUE, or build-option JOINT WEIGHT
+    std::string name;
+    double v = 0;
+    if (!(in >> name >> v) || !std::isfinite(v) || v < 0) return bad("expected a name and a value >= 0");
+    ensure_build_weights(a);
+    const auto f = static_cast<float>(v);
+    if (name == "threshold") a.build_threshold = f;
+    else if (name == "sigma") a.build_sigma = f;
+    else if (name == "nu") a.build_nu = f;
+    else if (name == "height") a.build_height = f;
+    else if (auto it = std::find(a.weight_names.begin(), a.weight_names.end(), name); it != a.weight_names.end()) a.weights[static_cast<std::size_t>(it - a.weight_names.begin())] = f;
+    else return bad("no build option or humanoid joint '" + name + "'");
   } else if (cmd == "db") {
     std::getline(in >> std::ws, arg);
     if (!open_database(a, arg)) ++a.script_errors;
@@ -743,6 +781,17 @@ void database_panel(App& a) {
     if (ImGui::Button("Build from the open files")) start_database_work(a, false);
     ImGui::SameLine();
     if (a.db && ImGui::Button("Add them")) start_database_work(a, true);
+    if (ImGui::CollapsingHeader("build options")) {
+      ensure_build_weights(a);
+      ImGui::SliderFloat("build threshold", &a.build_threshold, 0.01f, 1.0f, "P >= %.2f");
+      ImGui::InputFloat("sigma (0: data)", &a.build_sigma, 0.01f, 0.1f, "%.3f");
+      ImGui::SliderFloat("nu (velocity)", &a.build_nu, 0.0f, 0.05f, "%.4f");
+      ImGui::SliderFloat("height weight", &a.build_height, 0.0f, 5.0f, "%.2f");
+      ImGui::TextDisabled("joint weights (0: ignored); adding keeps the database's own");
+      ImGui::BeginChild("weights", ImVec2(0, 140), true);
+      for (std::size_t k = 0; k < a.weights.size(); ++k) ImGui::SliderFloat(a.weight_names[k].c_str(), &a.weights[k], 0.0f, 2.0f, "%.2f");
+      ImGui::EndChild();
+    }
   }
   if (!a.db) {
     ImGui::TextWrapped("Or open a motion database (segue build DB CLIPS...) with Open... or drop it on the window.");

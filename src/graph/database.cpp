@@ -761,6 +761,7 @@ Result<DatabaseInfo> read_database_info(const std::string& db_path) {
   auto& meta = *m;
   DatabaseInfo info;
   info.definition = meta["definition"];
+  info.parameters = meta["parameters"];
   info.sigma = std::atof(meta["sigma"].c_str());
   info.cap = std::atof(meta["cap"].c_str());
   info.frames_in_largest = std::atoi(meta["frames_in_largest"].c_str());

@@ -63,6 +63,7 @@ struct DatabaseInfo {
   double cap = 0;                       // candidates are kept up to this distance
   PruneCounts counts;
   std::string definition;               // "" when built without retargeting
+  std::string parameters;               // every build parameter, the JSON object stored in meta
   BuildTimes times;                     // of the operation that returned this (zero when only read)
 };
 
