@@ -84,7 +84,7 @@ if(SEGUE_WITH_VIEW)
   # The interactive viewer: Debian's ImGui 1.86 is a static library with the GLFW and OpenGL 3
   # backends compiled in, found through pkg-config only.
   if(IMGUI_FOUND AND glfw3_FOUND)
-    target_sources(segue PRIVATE apps/viewer/viewer.cpp apps/cli/view_command.cpp)
+    target_sources(segue PRIVATE apps/viewer/viewer.cpp apps/viewer/app.cpp apps/viewer/script.cpp apps/viewer/panels.cpp apps/cli/view_command.cpp)
     target_link_libraries(segue PRIVATE PkgConfig::IMGUI glfw)
     target_compile_definitions(segue PRIVATE SEGUE_WITH_VIEWER=1)
   endif()

@@ -1,0 +1,314 @@
+// segue view: opening files, database work on a worker thread, synthesis, choosing transitions,
+// following a sketch, steering (app.h).
+#include "app.h"
+
+namespace segue::viewer {
+
+void fail(App& a, const std::string& message) {
+  a.error = message;
+  std::fprintf(stderr, "segue view: %s\n", message.c_str());
+}
+
+double duration_of(const App& a) {
+  double d = 0;
+  for (const Character& c : a.chars) d = std::max(d, c.clip.duration());
+  return d;
+}
+
+// Opened files side by side (or overlaid); synthesized and steered motion stays where it was
+// made, so it lines up with a sketched path.
+void relayout(App& a) {
+  std::vector<Character*> files;
+  for (std::size_t i = 0; i < a.chars.size(); ++i) {
+    a.chars[i].offset = {};
+    if (a.sources[i].rfind("synth:", 0) != 0 && a.sources[i] != "steer" && a.sources[i] != "convert") files.push_back(&a.chars[i]);
+  }
+  if (!a.side_by_side || files.size() < 2) return;
+  std::vector<Character> tmp;
+  for (Character* c : files) tmp.push_back(*c);
+  arrange_side_by_side(tmp);
+  for (std::size_t i = 0; i < files.size(); ++i) files[i]->offset = tmp[i].offset;
+}
+
+void add_character(App& a, Character c, const std::string& source) {
+  c.color = character_color(static_cast<int>(a.chars.size()));
+  a.chars.push_back(std::move(c));
+  a.sources.push_back(source);
+  relayout(a);
+  a.sel = static_cast<int>(a.chars.size()) - 1;
+  a.cam = initial_camera(a.chars, a.cam.mode, a.chars.back().frame_at(a.time));
+}
+
+void replace_character(App& a, int index, Character c, const std::string& source) {
+  if (index < 0 || index >= static_cast<int>(a.chars.size())) {
+    add_character(a, std::move(c), source);
+    return;
+  }
+  c.color = a.chars[static_cast<std::size_t>(index)].color;
+  a.chars[static_cast<std::size_t>(index)] = std::move(c);
+  a.sources[static_cast<std::size_t>(index)] = source;
+  relayout(a);
+}
+
+bool open_database(App& a, const std::string& path) {
+  auto db = load_database(path);
+  if (!db) {
+    fail(a, db.error().to_string());
+    return false;
+  }
+  a.db = std::move(db).value();
+  a.db_path = path;
+  a.show_database = true;
+  a.status = "opened database " + path + ": " + std::to_string(a.db->clips.size()) + " clips, " + std::to_string(a.db->transitions.size()) + " transitions";
+  return true;
+}
+
+// The canonical skeleton's joints and their default weights, once.
+void ensure_build_weights(App& a) {
+  if (!a.weight_names.empty()) return;
+  if (auto d = find_definition("humanoid")) {
+    for (const auto& j : d->joints) {
+      a.weight_names.push_back(j.name);
+      a.weights.push_back(static_cast<float>(j.weight));
+    }
+  }
+}
+
+// Builds (or adds to) a database from the opened files on a worker thread; the panel shows
+// progress and opens the result when done.
+void start_database_work(App& a, bool add) {
+  if (a.worker.joinable()) return;
+  std::vector<std::string> files;
+  for (const auto& src : a.sources)
+    if (src.rfind("synth:", 0) != 0 && src != "steer" && src != "convert") files.push_back(src);
+  if (files.empty()) {
+    fail(a, "open some motion files first: the database is built from them");
+    return;
+  }
+  a.work_db = add && !a.db_path.empty() ? a.db_path : std::string(a.db_out);
+  a.work_label = (add ? "adding " : "building ") + std::to_string(files.size()) + " clips";
+  a.work_error.clear();
+  a.work_fraction = 0;
+  a.work_done = false;
+  ensure_build_weights(a);
+  DatabaseOptions opts;
+  opts.transitions.min_probability = std::clamp(static_cast<double>(a.build_threshold), 1e-3, 1.0);
+  opts.transitions.sigma = std::max(0.0, static_cast<double>(a.build_sigma));
+  opts.weights.nu = std::max(0.0, static_cast<double>(a.build_nu));
+  opts.weights.height = std::max(0.0, static_cast<double>(a.build_height));
+  for (float w : a.weights) opts.weights.joint.push_back(std::max(0.0, static_cast<double>(w)));
+  a.worker = std::thread([&a, files, add, opts] {
+    DatabaseOptions o = opts;
+    o.progress = [&a](const char*, long long done, long long total) {
+      if (total > 0) a.work_fraction = static_cast<double>(done) / static_cast<double>(total);
+    };
+    auto r = add ? add_to_database(a.work_db, files, o) : build_database(a.work_db, files, o);
+    if (!r) a.work_error = r.error().to_string();
+    a.work_done = true;
+  });
+}
+
+void poll_database_work(App& a) {
+  if (!a.worker.joinable() || !a.work_done) return;
+  a.worker.join();
+  if (!a.work_error.empty()) fail(a, a.work_error);
+  else open_database(a, a.work_db);
+}
+
+bool open_file(App& a, const std::string& path) {
+  const std::string ext = fs::path(path).extension().string();
+  if (ext == ".db" || ext == ".sqlite") return open_database(a, path);
+  auto m = load_motion(path);
+  if (!m) {
+    fail(a, m.error().to_string());
+    return false;
+  }
+  add_character(a, Character::make(fs::path(path).stem().string(), std::move(m->motion.skeleton), std::move(m->motion.clip)), path);
+  a.status = "opened " + path;
+  a.error.clear();
+  return true;
+}
+
+SynthOptions synth_options(const App& a) {
+  SynthOptions o;
+  o.seconds = a.seconds;
+  o.seed = static_cast<std::uint64_t>(a.seed);
+  o.min_probability = a.threshold;
+  o.join = a.join == 0 ? JoinMethod::Inertialize : JoinMethod::InBetween;
+  o.in_between = a.in_between;
+  o.half_life = a.half_life;
+  o.lock_feet = a.fix_feet;
+  o.crop = a.crop;
+  return o;
+}
+
+bool run_synthesis(App& a, const SynthOptions& o, const std::string& label) {
+  if (!a.db) {
+    fail(a, "open a motion database first");
+    return false;
+  }
+  auto r = synthesize(*a.db, o);
+  if (!r) {
+    fail(a, r.error().to_string());
+    return false;
+  }
+  a.synth_rows = r->source_row;
+  char msg[256];
+  std::snprintf(msg, sizeof msg, "%s: %d frames, %zu transitions, discontinuity max %.2f, foot skate %.2f cm/frame%s", label.c_str(), r->clip.num_frames(),
+                r->report.transitions.size(), r->report.discontinuity_max, r->report.foot_skate_mean_cm,
+                o.mode == SynthMode::Path ? (", path RMS " + std::to_string(r->report.path_rms_m).substr(0, 5) + " m").c_str() : "");
+  a.status = msg;
+  a.error.clear();
+  replace_character(a, a.synth_index, Character::make("synthesized", a.db->skeleton, std::move(r->clip)), "synth:" + label);
+  a.synth_index = a.synth_index >= 0 ? a.synth_index : static_cast<int>(a.chars.size()) - 1;
+  a.sel = a.synth_index;
+  a.time = 0;
+  a.playing = true;
+  return true;
+}
+
+// The database row under the playhead of the selected character (synthesized motion, or a clip of
+// the database opened by name), or -1.
+int current_row(const App& a) {
+  if (!a.db || a.sel < 0 || a.sel >= static_cast<int>(a.chars.size())) return -1;
+  const Character& c = a.chars[static_cast<std::size_t>(a.sel)];
+  const int f = c.frame_at(a.time);
+  if (a.sel == a.synth_index && f < static_cast<int>(a.synth_rows.size())) return a.synth_rows[static_cast<std::size_t>(f)];
+  const auto it = std::find(a.db->info.clips.begin(), a.db->info.clips.end(), c.name);
+  if (it == a.db->info.clips.end()) return -1;
+  const auto ci = static_cast<std::size_t>(it - a.db->info.clips.begin());
+  return f < a.db->info.clip_frames[ci] ? a.db->info.clip_first_row[ci] + f : -1;
+}
+
+std::vector<const Transition*> options_at(const App& a, int row) {
+  std::vector<const Transition*> out;
+  if (!a.db || row < 0) return out;
+  for (auto it = std::lower_bound(a.db->transitions.begin(), a.db->transitions.end(), row, [](const Transition& t, int r) { return t.from < r; });
+       it != a.db->transitions.end() && it->from == row; ++it)
+    if (static_cast<double>(it->probability) >= static_cast<double>(a.threshold)) out.push_back(&*it);
+  std::sort(out.begin(), out.end(), [](const Transition* x, const Transition* y) { return x->probability > y->probability; });
+  return out;
+}
+
+// Takes option k at the playhead: extends the plan and synthesizes it again.
+bool choose(App& a, int k) {
+  const int row = current_row(a);
+  const auto opts = options_at(a, row);
+  if (k < 0 || k >= static_cast<int>(opts.size())) {
+    fail(a, "no option " + std::to_string(k) + " at this frame (" + std::to_string(opts.size()) + " options)");
+    return false;
+  }
+  const DatabaseRows rows(*a.db);
+  const Transition* t = opts[static_cast<std::size_t>(k)];
+  if (a.sel != a.synth_index) a.plan.clear();  // starting from a database clip: a new plan
+  a.plan.push_back({a.db->info.clips[static_cast<std::size_t>(rows.clip_of(row))], rows.frame(row), a.db->info.clips[static_cast<std::size_t>(rows.clip_of(t->to))], rows.frame(t->to)});
+  SynthOptions o = synth_options(a);
+  o.mode = SynthMode::Plan;
+  o.plan = a.plan;
+  o.clip = a.plan.front().from_clip;
+  o.seconds = 1e6;  // until the plan's last clip ends
+  const double keep = a.time;
+  if (!run_synthesis(a, o, "plan of " + std::to_string(a.plan.size()) + " transitions")) {
+    a.plan.pop_back();
+    return false;
+  }
+  a.time = keep;
+  return true;
+}
+
+bool follow_sketch(App& a) {
+  if (!a.db) {
+    fail(a, "open a motion database first");
+    return false;
+  }
+  if (a.sketch.size() < 2) {
+    fail(a, "draw a path on the ground first (at least two points)");
+    return false;
+  }
+  SynthOptions o = synth_options(a);
+  o.mode = SynthMode::Path;
+  for (const Vec3& p : a.sketch) o.path.push_back({p.x, p.z});
+  return run_synthesis(a, o, "path of " + std::to_string(a.sketch.size()) + " points");
+}
+
+void start_steering(App& a) {
+  if (!a.db) {
+    fail(a, "open a motion database first");
+    return;
+  }
+  SteerOptions so;
+  static_cast<StreamOptions&>(so) = synth_options(a);
+  so.min_probability = a.threshold;
+  auto s = Steering::create(*a.db, so);
+  if (!s) {
+    fail(a, s.error().to_string());
+    return;
+  }
+  a.steering.emplace(std::move(s).value());
+  Clip one(a.db->skeleton.num_joints(), 1, a.db->clips.front().frame_time());
+  a.steering->stream().copy_to(one, 0);
+  Character c = Character::make("steered", a.db->skeleton, std::move(one));
+  c.contacts.clear();
+  replace_character(a, a.steer_index, std::move(c), "steer");
+  a.steer_index = a.steer_index >= 0 ? a.steer_index : static_cast<int>(a.chars.size()) - 1;
+  a.chars[static_cast<std::size_t>(a.steer_index)].offset = {};
+  a.sel = a.steer_index;
+  a.steer_trail.clear();
+  a.show_steer = true;
+  a.cam.mode = CameraMode::Track;
+}
+
+void stop_steering(App& a) {
+  a.steering.reset();
+  a.steer_from_script = false;
+}
+
+// One steering frame per 1/fps of time; the character shows the newest frame.
+void advance_steering(App& a, double dt) {
+  if (!a.steering || a.steer_index < 0) return;
+  Character& c = a.chars[static_cast<std::size_t>(a.steer_index)];
+  const double ft = c.clip.frame_time();
+  a.steer_accum += dt;
+  while (a.steer_accum >= ft) {
+    a.steer_accum -= ft;
+    a.steering->step(a.steer_input);
+  }
+  // The stream is in database units; the character in metres.
+  Clip one(a.db->skeleton.num_joints(), 1, ft);
+  a.steering->stream().copy_to(one, 0);
+  clip_scale(one, c.source_metres_per_unit);
+  c.clip = std::move(one);
+  c.offset = {};
+  const Vec3 root = c.clip.translation(0, 0);
+  if (a.steer_trail.empty() || length(a.steer_trail.back() - root) > 0.05) a.steer_trail.push_back({root.x, 0.003, root.z});
+  if (a.steer_trail.size() > 3000) a.steer_trail.erase(a.steer_trail.begin());
+}
+
+// Keyboard steering: WASD or arrows relative to the camera; shift runs.
+void keyboard_steering(App& a) {
+  if (!a.steering || a.steer_from_script || ImGui::GetIO().WantCaptureKeyboard) return;
+  GLFWwindow* w = a.window;
+  const auto down = [w](int k1, int k2) { return glfwGetKey(w, k1) == GLFW_PRESS || glfwGetKey(w, k2) == GLFW_PRESS; };
+  double fx = 0, fz = 0;
+  const Vec3 f = a.cam.target - a.cam.eye();
+  const double yaw_cam = std::atan2(f.x, f.z);
+  if (down(GLFW_KEY_W, GLFW_KEY_UP)) fz += 1;
+  if (down(GLFW_KEY_S, GLFW_KEY_DOWN)) fz -= 1;
+  if (down(GLFW_KEY_A, GLFW_KEY_LEFT)) fx += 1;
+  if (down(GLFW_KEY_D, GLFW_KEY_RIGHT)) fx -= 1;
+  const bool run = glfwGetKey(w, GLFW_KEY_LEFT_SHIFT) == GLFW_PRESS || glfwGetKey(w, GLFW_KEY_RIGHT_SHIFT) == GLFW_PRESS;
+  // Gamepad: left stick, right trigger runs.
+  GLFWgamepadstate pad;
+  if (glfwJoystickIsGamepad(GLFW_JOYSTICK_1) && glfwGetGamepadState(GLFW_JOYSTICK_1, &pad)) {
+    const double sx = pad.axes[GLFW_GAMEPAD_AXIS_LEFT_X], sy = pad.axes[GLFW_GAMEPAD_AXIS_LEFT_Y];
+    if (sx * sx + sy * sy > 0.04) {
+      fx = -sx;
+      fz = -sy;
+    }
+  }
+  if (fx == 0 && fz == 0) return;  // keep the last request
+  a.steer_input.yaw = yaw_cam + std::atan2(fx, fz);
+  a.steer_input.speed = run ? 3.5 : 1.3;
+}
+
+}  // namespace segue::viewer

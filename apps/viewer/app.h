@@ -1,0 +1,165 @@
+#pragma once
+// The viewer's state and the operations its panels, script and main loop share (segue view).
+// Files: app.cpp (opening files, database work, synthesis, choices, sketch, steering),
+// script.cpp (--script actions, screenshots with their JSON), panels.cpp (the ImGui panels),
+// viewer.cpp (the 3D scene, mouse, the main loop; the script actions are listed at its top).
+// Internal to apps/viewer.
+#include "viewer.h"
+
+#define GL_GLEXT_PROTOTYPES 1
+#include <GL/gl.h>
+#include <GL/glext.h>
+#include <GLFW/glfw3.h>
+#include <imgui.h>
+#include <backends/imgui_impl_glfw.h>
+#include <backends/imgui_impl_opengl3.h>
+#if defined(__SANITIZE_ADDRESS__)
+#include <sanitizer/lsan_interface.h>
+#endif
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <atomic>
+#include <thread>
+#include <sstream>
+
+#include "segue/clip/edit.h"
+#include "segue/clip/fk.h"
+#include "segue/graph/database.h"
+#include "segue/graph/features.h"
+#include "segue/synth/ground.h"
+#include "segue/graph/plots.h"
+#include "segue/io/bvh.h"
+#include "segue/io/gltf.h"
+#include "segue/io/blender.h"
+#include "segue/io/load.h"
+#include "segue/io/motion.h"
+#include "segue/math/euler.h"
+#include "segue/retarget/retarget.h"
+#include "segue/synth/steering.h"
+#include "segue/synth/synthesizer.h"
+#include "segue/view/image.h"
+#include "segue/view/offscreen.h"
+#include "segue/view/renderer.h"
+
+namespace fs = std::filesystem;
+
+
+namespace segue::viewer {
+
+struct Rect {
+  float x, y, w, h;
+};
+
+struct App {
+  GLFWwindow* window = nullptr;
+  std::unique_ptr<Renderer> renderer;
+  std::vector<Character> chars;
+  std::vector<std::string> sources;  // file or "synth:..." per character
+  double time = 0;
+  bool playing = false, loop = true, side_by_side = true;
+  float speed = 1;
+  Camera cam;
+  SceneOptions scene;
+  int sel = 0, sel_joint = -1;
+  std::string status, error;
+  bool show_skeleton = true, show_database = false, show_graphs = false, show_convert = false, show_browser = false, show_steer = false;
+  std::map<std::string, Rect> panels;  // drawn this frame
+  // Database and synthesis.
+  std::optional<MotionDatabase> db;
+  std::string db_path;
+  float threshold = 0, half_life = 0.1f, seconds = 20;
+  int join = 0, in_between = 8, seed = 1, base_clip = 0;
+  bool fix_feet = false;
+  int synth_index = -1;              // the character holding synthesized motion
+  std::vector<int> synth_rows;       // its source row per frame
+  std::vector<PlanStep> plan;
+  int highlight_option = -1;
+  // Sketch and steer.
+  bool sketch_mode = false, sketch_drawing = false;
+  std::vector<Vec3> sketch;          // metres
+  std::optional<Steering> steering;
+  int steer_index = -1;
+  SteerInput steer_input;
+  bool steer_from_script = false;
+  double steer_accum = 0;
+  std::vector<Vec3> steer_trail;
+  // A database build or add running in the background (the window stays live).
+  std::thread worker;
+  std::atomic<double> work_fraction{0};
+  std::atomic<bool> work_done{false};
+  std::string work_label, work_error, work_db;
+  char db_out[512] = "motion.db";
+  // Build options (new databases; "Add them" keeps the database's own): the threshold on P, sigma
+  // (0: from the data), Lee's nu, the height weight and one weight per joint of the canonical
+  // skeleton (from its definition, until edited).
+  float build_threshold = 0.2f, build_sigma = 0, build_nu = 0.003f, build_height = 1.0f;
+  std::vector<std::string> weight_names;
+  std::vector<float> weights;
+  bool crop = true;
+  // Convert: manual joint overrides (definition joint -> source joint index, -1 none).
+  std::map<std::string, int> overrides;
+  // Browser.
+  std::string browse_dir = fs::current_path().string();
+  char save_path[512] = "out.bvh";
+  // Script.
+  std::vector<std::string> script;
+  std::size_t script_pos = 0;
+  int wait_frames = 0;
+  std::string pending_screenshot;
+  bool quit = false;
+  int script_errors = 0;
+  bool fixed_step = false;
+  int frame_count = 0;
+};
+
+// app.cpp
+void fail(App& a, const std::string& message);
+double duration_of(const App& a);
+void relayout(App& a);
+void add_character(App& a, Character c, const std::string& source);
+void replace_character(App& a, int index, Character c, const std::string& source);
+bool open_database(App& a, const std::string& path);
+void ensure_build_weights(App& a);
+void start_database_work(App& a, bool add);
+void poll_database_work(App& a);
+bool open_file(App& a, const std::string& path);
+SynthOptions synth_options(const App& a);
+bool run_synthesis(App& a, const SynthOptions& o, const std::string& label);
+int current_row(const App& a);
+std::vector<const Transition*> options_at(const App& a, int row);
+bool choose(App& a, int k);
+bool follow_sketch(App& a);
+void start_steering(App& a);
+void stop_steering(App& a);
+void advance_steering(App& a, double dt);
+void keyboard_steering(App& a);
+
+// script.cpp
+void run_script_line(App& a, const std::string& line);
+void write_screenshot(App& a, int w, int h);
+
+// panels.cpp
+void note_panel(App& a, const char* name);
+void main_panel(App& a);
+void skeleton_panel(App& a);
+void browser_panel(App& a);
+void database_panel(App& a);
+void graphs_panel(App& a);
+void convert_panel(App& a);
+void steer_panel(App& a);
+
+// viewer.cpp
+void draw_scene(App& a, int w, int h);
+void mouse(App& a, int w, int h);
+void on_drop(GLFWwindow* w, int count, const char** paths);
+
+}  // namespace segue::viewer
