@@ -120,6 +120,20 @@ TEST(ViewScene, SharedSkeletonFamiliesFindTheirFeet) {
     }
     const DrawList d = build_draw_list({c}, {0}, {});
     EXPECT_GT(d.bones.size(), 5u) << f;
+    // Cameras follow, and trajectories trace, the joint that travels: the body joint's world
+    // position is FK's, and over the clip it moves (Bandai dataset 2's joint_Root stays at the
+    // origin while Hips walk off; following joint 0 left the character out of the picture).
+    const int last = c.clip.num_frames() - 1;
+    const auto p0 = joint_positions(c, 0), p1 = joint_positions(c, last);
+    EXPECT_LT(length(c.body_position(0) - p0[static_cast<std::size_t>(c.body)]), 1e-9) << f;
+    EXPECT_LT(length(c.body_position(last) - p1[static_cast<std::size_t>(c.body)]), 1e-9) << f;
+    if (f.find("bandai") != std::string::npos) {
+      // dataset 2 keeps joint_Root at the origin (Hips travel); dataset 1 moves joint_Root itself.
+      if (f.find("dataset-2") != std::string::npos) {
+        EXPECT_EQ(c.skeleton.name(c.body), "Hips") << f;
+      }
+      EXPECT_GT(length(c.body_position(last) - c.body_position(0)), 1.0) << f;  // metres walked
+    }
     ++checked;
   }
   EXPECT_GT(checked, 5);

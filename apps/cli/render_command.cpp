@@ -77,7 +77,7 @@ int run_render(const RenderFlags& f) {
   cam.pitch = f.pitch;
   if (cm != CameraMode::Fixed) {
     cam.glue_set = false;
-    cam.follow(joint_positions(c0, a).front());
+    cam.follow(c0.body_position(a));
   }
   RenderStyle style;
   style.shadow_on = !f.no_shadow;
@@ -98,7 +98,7 @@ int run_render(const RenderFlags& f) {
     const double t = a * dt + k / fps;
     std::vector<int> frames;
     for (const Character& c : cs) frames.push_back(c.frame_at(t));
-    if (cm != CameraMode::Fixed) cam.follow(joint_positions(c0, frames.front()).front());
+    if (cm != CameraMode::Fixed) cam.follow(c0.body_position(frames.front()));
     off.value()->render(build_draw_list(cs, frames, so), cam, im, style);
     if (video) {
       if (auto s = video->add(im.rgba); !s) return fail(s.error().to_string());

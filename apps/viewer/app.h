@@ -104,6 +104,7 @@ struct App {
   float build_threshold = 0.2f, build_sigma = 0, build_nu = 0.003f, build_height = 1.0f;
   std::vector<std::string> weight_names;
   std::vector<float> weights;
+  int open_build_options = -1;       // a script's request to open (1) or close (0) that section; -1 none
   bool crop = true;
   // Convert: manual joint overrides (definition joint -> source joint index, -1 none).
   std::map<std::string, int> overrides;

@@ -163,6 +163,10 @@ void database_panel(App& a) {
     if (ImGui::Button("Build from the open files")) start_database_work(a, false);
     ImGui::SameLine();
     if (a.db && ImGui::Button("Add them")) start_database_work(a, true);
+    if (a.open_build_options >= 0) {
+      ImGui::SetNextItemOpen(a.open_build_options == 1);
+      a.open_build_options = -1;
+    }
     if (ImGui::CollapsingHeader("build options")) {
       ensure_build_weights(a);
       ImGui::SliderFloat("build threshold", &a.build_threshold, 0.01f, 1.0f, "P >= %.2f");

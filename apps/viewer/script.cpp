@@ -87,6 +87,7 @@ void run_script_line(App& a, const std::string& line) {
     else if (arg == "convert") a.show_convert = v;
     else if (arg == "browser") a.show_browser = v;
     else if (arg == "steer") a.show_steer = v;
+    else if (arg == "build-options") a.open_build_options = v ? 1 : 0;  // the database panel's section
     else bad("no panel '" + arg + "'");
   } else if (cmd == "select") {
     in >> arg;

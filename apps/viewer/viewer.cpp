@@ -5,7 +5,7 @@
 //   open PATH | db PATH | build DB_PATH (from the open files) | build-option threshold|sigma|nu|height VALUE
 //   build-option JOINT WEIGHT | play | pause | loop on|off | speed X | seek SECONDS | step N | wait FRAMES
 //   camera fixed|glue|track|reset|frame | mode lines|solid | panel NAME on|off (skeleton, database,
-//   graphs, convert, browser, steer) | select JOINT | synth random SECONDS | synth base CLIP
+//   graphs, convert, browser, steer, build-options) | select JOINT | synth random SECONDS | synth base CLIP
 //   choose K (take the K-th option at the current frame) | highlight K (preview it)
 //   path X1 Z1 X2 Z2 ... (a sketched path, metres) | steer YAW_DEG SPEED | steer off
 //   convert (retarget the selected motion onto the humanoid, overlaid) | screenshot FILE.png | quit
@@ -184,7 +184,7 @@ int run_viewer(const ViewerArgs& args) {
     poll_database_work(a);
     if (!a.chars.empty()) {
       const Character& c = a.chars[static_cast<std::size_t>(std::clamp(a.sel, 0, static_cast<int>(a.chars.size()) - 1))];
-      a.cam.follow(joint_positions(c, c.frame_at(a.time)).front());
+      a.cam.follow(c.body_position(c.frame_at(a.time)));
     }
     a.panels.clear();
     main_panel(a);

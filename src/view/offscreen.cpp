@@ -20,8 +20,7 @@ Camera initial_camera(const std::vector<Character>& cs, CameraMode mode, int fra
     cam.frame_box(lo, hi);
   } else {
     const Character& c = cs.front();
-    const auto p = joint_positions(c, frame);
-    const Vec3 root = p.front();
+    const Vec3 root = c.body_position(frame);
     const double h = c.height;
     // A body-sized box around the root: the character fills most of the picture's height.
     cam.frame_box(Vec3{root.x - 0.3 * h, 0, root.z - 0.3 * h}, Vec3{root.x + 0.3 * h, h, root.z + 0.3 * h});

@@ -48,7 +48,31 @@ Character Character::make(std::string name, Skeleton skeleton, Clip clip, Color 
   }
   if (c.feet[0] >= 0 && c.feet[1] >= 0 && c.clip.num_frames() > 0)
     c.contacts = foot_contacts(c.skeleton, c.clip, c.feet[0], c.feet[1], 0.03 * c.height, 0.3 * c.height);
+  // The travelling joint: joint 0 if it moves (more than 1 cm over the clip), else its child that
+  // moves most.
+  const auto travel = [&](int j) {
+    double most = 0;
+    for (int f = 1; f < c.clip.num_frames(); ++f) most = std::max(most, length(c.clip.translation(f, j) - c.clip.translation(0, j)));
+    return most;
+  };
+  if (c.skeleton.num_joints() > 1 && travel(0) < 0.01) {
+    double best = 0.01;
+    for (int j = 1; j < c.skeleton.num_joints(); ++j)
+      if (c.skeleton.parent(j) == 0)
+        if (const double t = travel(j); t > best) {
+          best = t;
+          c.body = j;
+        }
+  }
   return c;
+}
+
+Vec3 Character::body_position(int frame) const {
+  if (clip.num_frames() == 0) return offset;
+  const int f = std::clamp(frame, 0, clip.num_frames() - 1);
+  Vec3 p = clip.translation(f, body);
+  if (body != 0) p = clip.translation(f, 0) + quat_rotate(clip.rotation(f, 0), p);  // body is a child of joint 0
+  return p + offset;
 }
 
 int Character::frame_at(double seconds) const {
@@ -102,8 +126,11 @@ DrawList build_draw_list(const std::vector<Character>& cs, const std::vector<int
       if (solid) joint_r[static_cast<std::size_t>(radius_joint)] = std::max(joint_r[static_cast<std::size_t>(radius_joint)], r);
     };
     // A joint's bone runs from its parent to it (what selecting the joint highlights).
+    // A motionless joint 0 under a travelling body (Bandai's joint_Root at the origin) is a handle,
+    // not a bone: neither it nor its link to the body is drawn.
+    const bool handle = c.body != 0;
     for (int j = 1; j < s.num_joints(); ++j)
-      if (s.parent(j) >= 0) add_bone(p[static_cast<std::size_t>(s.parent(j))], p[static_cast<std::size_t>(j)], j, s.parent(j));
+      if (s.parent(j) >= 0 && !(handle && s.parent(j) == 0)) add_bone(p[static_cast<std::size_t>(s.parent(j))], p[static_cast<std::size_t>(j)], j, s.parent(j));
     if (!s.end_sites().empty() && c.clip.num_frames() > 0) {
       std::vector<Quat> wr(static_cast<std::size_t>(s.num_joints()));
       std::vector<Vec3> wp(static_cast<std::size_t>(s.num_joints()));
@@ -112,11 +139,12 @@ DrawList build_draw_list(const std::vector<Character>& cs, const std::vector<int
       fk_end_sites(s, wr, wp, ends);
       for (std::size_t e = 0; e < ends.size(); ++e) {
         const int par = s.end_sites()[e].parent;
+        if (handle && par == 0) continue;
         add_bone(p[static_cast<std::size_t>(par)], ends[e] + c.offset, par, par);
         grow(ends[e] + c.offset);
       }
     }
-    for (int j = 0; j < s.num_joints(); ++j) {
+    for (int j = handle ? 1 : 0; j < s.num_joints(); ++j) {
       const Color col = color_of(j);
       const Color lighter{std::min(1.0f, col.r * 0.6f + 0.4f), std::min(1.0f, col.g * 0.6f + 0.4f), std::min(1.0f, col.b * 0.6f + 0.4f), col.a};
       d.balls.push_back({p[static_cast<std::size_t>(j)], static_cast<float>(solid ? joint_r[static_cast<std::size_t>(j)] : 0.012 * H), solid ? col : lighter});
@@ -132,7 +160,7 @@ DrawList build_draw_list(const std::vector<Character>& cs, const std::vector<int
       const Color tc{c.color.r * 0.7f, c.color.g * 0.7f, c.color.b * 0.7f, 1};
       const int step = std::max(1, c.clip.num_frames() / 2000);
       for (int k = step; k < c.clip.num_frames(); k += step) {
-        const Vec3 a = c.clip.translation(k - step, 0) + c.offset, b = c.clip.translation(k, 0) + c.offset;
+        const Vec3 a = c.body_position(k - step), b = c.body_position(k);
         d.lines.push_back({Vec3{a.x, 0.002 * H, a.z}, Vec3{b.x, 0.002 * H, b.z}, tc});
         grow(Vec3{b.x, 0, b.z});  // the grid covers the whole path
       }

@@ -36,11 +36,16 @@ struct Character {
   double height = 1;                   // rest height in metres
   double metres_per_unit = 1;          // of skeleton and clip as stored here: make() converts to metres
   double source_metres_per_unit = 1;   // the file's unit, as guessed by make()
+  // The joint that carries the body through the scene, which cameras follow and trajectories
+  // trace: joint 0, unless joint 0 stays put and a child of it moves (Bandai Namco's files have a
+  // motionless joint_Root at the origin above which Hips travel).
+  int body = 0;
 
   // Converts to metres (the unit guessed from the rest height), fills height, feet (through the
   // humanoid joint mapping) and contacts.
   static Character make(std::string name, Skeleton skeleton, Clip clip, Color color = {0.90f, 0.45f, 0.20f, 1});
   int frame_at(double seconds) const;  // clamped to the clip
+  Vec3 body_position(int frame) const;  // world position of `body` (offset included)
 };
 
 struct SceneOptions {
