@@ -190,7 +190,7 @@ Status load_inputs(const std::vector<std::string>& files, const DatabaseOptions&
   std::vector<Loaded> got(files.size());
   std::atomic<long long> done{0};
   std::mutex progress_mu;
-  parallel_for(0, static_cast<long long>(files.size()), 1, 0, [&](long long a, long long b) {
+  parallel_for(0, static_cast<long long>(files.size()), 1, o.transitions.threads, [&](long long a, long long b) {  // --jobs
     for (long long i = a; i < b; ++i) {
       const std::string& f = files[static_cast<std::size_t>(i)];
       Loaded& out = got[static_cast<std::size_t>(i)];

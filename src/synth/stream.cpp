@@ -157,7 +157,7 @@ void MotionStream::lock_feet() {
     if (releasing_[s]) {
       goal = released();
       rel_t_[s] += dt_;
-      if (rel_t_[s] > 8 * o_.release_half_life) releasing_[s] = false;  // under 0.3% of the offset left
+      if (rel_t_[s] > 8 * o_.release_half_life) releasing_[s] = false;  // under 0.02% of the offset left
     }
     goal.y = here.y;
     here_prev_[s] = here;
