@@ -31,6 +31,7 @@
 #include <thread>
 #include <sstream>
 
+#include "segue/base/assert.h"
 #include "segue/clip/edit.h"
 #include "segue/clip/fk.h"
 #include "segue/graph/database.h"
@@ -121,6 +122,12 @@ struct App {
   bool fixed_step = false;
   int frame_count = 0;
 };
+
+// The selected character (a.sel clamped to the open ones); there must be at least one.
+inline const Character& selected(const App& a) {
+  SEGUE_ASSERT(!a.chars.empty(), "selected: no character open");
+  return a.chars[static_cast<std::size_t>(std::clamp(a.sel, 0, static_cast<int>(a.chars.size()) - 1))];
+}
 
 // app.cpp
 void fail(App& a, const std::string& message);

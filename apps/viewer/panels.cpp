@@ -28,7 +28,7 @@ void main_panel(App& a) {
   ImGui::Separator();
   // Playback.
   if (ImGui::Button(a.playing ? "Pause" : "Play")) a.playing = !a.playing;
-  const double ft = a.chars.empty() ? 1.0 / 30 : a.chars[static_cast<std::size_t>(std::clamp(a.sel, 0, static_cast<int>(a.chars.size()) - 1))].clip.frame_time();
+  const double ft = a.chars.empty() ? 1.0 / 30 : selected(a).clip.frame_time();
   ImGui::SameLine();
   if (ImGui::Button("<")) a.time = std::max(0.0, a.time - ft);
   ImGui::SameLine();
@@ -94,7 +94,7 @@ void skeleton_panel(App& a) {
   ImGui::SetNextWindowSize(ImVec2(330, 360), ImGuiCond_FirstUseEver);
   ImGui::Begin("Skeleton", &a.show_skeleton);
   note_panel(a, "skeleton");
-  const Character& c = a.chars[static_cast<std::size_t>(std::clamp(a.sel, 0, static_cast<int>(a.chars.size()) - 1))];
+  const Character& c = selected(a);
   const Skeleton& s = c.skeleton;
   if (a.sel_joint >= 0 && a.sel_joint < s.num_joints() && c.clip.num_frames() > 1) {
     // Rotation curves of the selected joint (local, ZYX Euler degrees, continuous) over the clip;
@@ -345,7 +345,7 @@ void convert_panel(App& a) {
   ImGui::SetNextWindowSize(ImVec2(380, 420), ImGuiCond_FirstUseEver);
   ImGui::Begin("Convert", &a.show_convert);
   note_panel(a, "convert");
-  const Character& c = a.chars[static_cast<std::size_t>(std::clamp(a.sel, 0, static_cast<int>(a.chars.size()) - 1))];
+  const Character& c = selected(a);
   static std::string cached_for;
   static std::optional<JointMap> map;
   static std::optional<SkeletonDefinition> def;
@@ -376,7 +376,7 @@ void convert_panel(App& a) {
   ImGui::InputText("##out", out, sizeof out);
   ImGui::SameLine();
   if (ImGui::Button("Save selected")) {
-    const Character& s = a.chars[static_cast<std::size_t>(std::clamp(a.sel, 0, static_cast<int>(a.chars.size()) - 1))];
+    const Character& s = selected(a);
     if (auto st = save_bvh(bvh_from_motion(s.skeleton, s.clip), out); !st) fail(a, st.error().to_string());
     else a.status = std::string("saved ") + out;
   }

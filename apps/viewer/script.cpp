@@ -58,7 +58,7 @@ void run_script_line(App& a, const std::string& line) {
   } else if (cmd == "step") {
     int n = 1;
     in >> n;
-    const double ft = a.chars.empty() ? 1.0 / 30 : a.chars[static_cast<std::size_t>(std::clamp(a.sel, 0, static_cast<int>(a.chars.size()) - 1))].clip.frame_time();
+    const double ft = a.chars.empty() ? 1.0 / 30 : selected(a).clip.frame_time();
     a.time = std::max(0.0, a.time + n * ft);
   } else if (cmd == "wait") {
     in >> a.wait_frames;

@@ -183,7 +183,7 @@ int run_viewer(const ViewerArgs& args) {
     advance_steering(a, a.steering ? dt : 0);
     poll_database_work(a);
     if (!a.chars.empty()) {
-      const Character& c = a.chars[static_cast<std::size_t>(std::clamp(a.sel, 0, static_cast<int>(a.chars.size()) - 1))];
+      const Character& c = selected(a);
       a.cam.follow(c.body_position(c.frame_at(a.time)));
     }
     a.panels.clear();
