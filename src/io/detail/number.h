@@ -25,20 +25,21 @@ inline bool scan_double(const char*& p, const char* end, double& out) {
   std::uint64_t mant = 0;
   int sig = 0, frac = 0;
   bool any = false;
-  while (s < end && static_cast<unsigned>(*s - '0') < 10u) {
-    mant = mant * 10 + static_cast<unsigned>(*s - '0');
-    sig += (mant != 0);
+  // sig counts significant digits (from the first non-zero one); mant takes at most 19 of them, so
+  // it never wraps (a wrapped mant of 0 once stopped the count and let a 40-digit number through
+  // the fast path with a wrong value; found by fuzz_bvh).
+  const auto digit = [&](unsigned d) {
+    if (sig > 0 || d != 0) ++sig;
+    if (sig <= 19) mant = mant * 10 + d;
     any = true;
     ++s;
-  }
+  };
+  while (s < end && static_cast<unsigned>(*s - '0') < 10u) digit(static_cast<unsigned>(*s - '0'));
   if (s < end && *s == '.') {
     ++s;
     while (s < end && static_cast<unsigned>(*s - '0') < 10u) {
-      mant = mant * 10 + static_cast<unsigned>(*s - '0');
-      sig += (mant != 0);
+      digit(static_cast<unsigned>(*s - '0'));
       ++frac;
-      any = true;
-      ++s;
     }
   }
   if (!any) return false;
