@@ -12,13 +12,13 @@ pkgs=(
   # build
   build-essential cmake pkg-config ninja-build git clang libclang-rt-14-dev
   # core library
-  libeigen3-dev libtbb-dev libsqlite3-dev libcli11-dev libfmt-dev nlohmann-json3-dev
-  libtinygltf-dev libstb-dev
+  libsqlite3-dev libcli11-dev nlohmann-json3-dev libtinygltf-dev libstb-dev
   # tests and benchmarks
   libgtest-dev libgmock-dev libbenchmark-dev libassimp-dev python3
-  # viewer and headless rendering
-  libimgui-dev libglfw3-dev libglm-dev libegl-dev libgl-dev libgl1-mesa-dri libegl-mesa0
-  xvfb xauth mesa-utils ffmpeg
+  # viewer and headless rendering: GL through glvnd (libOpenGL + libEGL; libgl-dev for the GL
+  # headers), Mesa's software drivers, Xvfb for the scripted viewer test, ffmpeg for video
+  libimgui-dev libglfw3-dev libopengl-dev libegl-dev libgl-dev libgl1-mesa-dri libegl-mesa0
+  xvfb xauth ffmpeg
   # conformance and export (Blender's glTF add-on needs numpy); headless Chromium for the HTML catalog test
   blender python3-numpy chromium
   # distributed database builds
@@ -26,7 +26,7 @@ pkgs=(
 )
 if [ "${SEGUE_SETUP_MINIMAL:-0}" = 1 ]; then
   pkgs=(build-essential cmake pkg-config ninja-build clang libclang-rt-14-dev libsqlite3-dev
-        libcli11-dev libfmt-dev nlohmann-json3-dev libgtest-dev libgmock-dev libbenchmark-dev libassimp-dev)
+        libcli11-dev nlohmann-json3-dev libtinygltf-dev libstb-dev libgtest-dev libgmock-dev libbenchmark-dev libassimp-dev)
 fi
 
 # Node.js and npm: the machine's own when present (a nodesource nodejs bundles npm and conflicts

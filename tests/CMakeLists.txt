@@ -24,6 +24,19 @@ if(SEGUE_WITH_VIEW)
 endif()
 gtest_discover_tests(segue_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 
+# A part that configure switched off still shows in ctest's summary as a skipped test with the reason,
+# instead of vanishing from the list.
+function(segue_skipped_test name reason)
+  add_test(NAME ${name} COMMAND sh -c "echo 'skipped: ${reason}'; exit 77")
+  set_tests_properties(${name} PROPERTIES SKIP_RETURN_CODE 77)
+endfunction()
+if(NOT assimp_FOUND)
+  segue_skipped_test(Assimp.FkMatchesAssimpNodeTransformsOnEverySharedBvh "Assimp not found (Debian: libassimp-dev)")
+endif()
+if(NOT SEGUE_WITH_VIEW)
+  segue_skipped_test(Render.HeadlessRendering "segue built without headless rendering: missing ${SEGUE_VIEW_MISSING}")
+endif()
+
 # Every public header compiles on its own.
 file(GLOB_RECURSE SEGUE_PUBLIC_HEADERS RELATIVE ${PROJECT_SOURCE_DIR}/include ${PROJECT_SOURCE_DIR}/include/segue/*.h)
 set(SELF_CONTAINED_SOURCES)
@@ -40,9 +53,11 @@ segue_target_options(segue_header_check)
 # segue build --mpi over 2 ranks writes the same database as one process.
 find_program(SEGUE_MPIRUN mpirun)
 find_package(Python3 COMPONENTS Interpreter)
-if(MPI_CXX_FOUND AND SEGUE_MPIRUN AND Python3_FOUND)
+if(TARGET MPI::MPI_CXX AND SEGUE_MPIRUN AND Python3_FOUND)
   add_test(NAME MpiBuild.SameDatabaseAsOneProcess COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/mpi_build.sh $<TARGET_FILE:segue> ${SEGUE_MPIRUN})
   set_tests_properties(MpiBuild.SameDatabaseAsOneProcess PROPERTIES TIMEOUT 300)
+else()
+  segue_skipped_test(MpiBuild.SameDatabaseAsOneProcess "needs MPI::MPI_CXX, mpirun and python3 (Debian: libopenmpi-dev openmpi-bin python3)")
 endif()
 
 # A .glb opens in Blender with the right bones and frame range.
@@ -52,4 +67,7 @@ if(SEGUE_BLENDER)
   set_tests_properties(Gltf.OpensInBlender PROPERTIES TIMEOUT 300)
   add_test(NAME Blend.SavedScenesOpenInBlender COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/blend_blender.sh $<TARGET_FILE:segue> ${SEGUE_BLENDER})
   set_tests_properties(Blend.SavedScenesOpenInBlender PROPERTIES TIMEOUT 300)
+else()
+  segue_skipped_test(Gltf.OpensInBlender "blender not found (Debian: blender python3-numpy)")
+  segue_skipped_test(Blend.SavedScenesOpenInBlender "blender not found (Debian: blender python3-numpy)")
 endif()
