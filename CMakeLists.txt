@@ -23,7 +23,7 @@ find_package(Threads REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 
-# ---- core library, one target per layer: math <- anim (skeleton, clip) <- io <- sample ----------
+# ---- core library, one target per layer -----------------------------------------------------------
 function(segue_library name)
   cmake_parse_arguments(A "" "" "SOURCES;DEPS" ${ARGN})
   add_library(${name} STATIC ${A_SOURCES})
@@ -32,24 +32,30 @@ function(segue_library name)
   segue_target_options(${name})
 endfunction()
 
-segue_library(segue_math SOURCES src/base/error.cpp src/base/big_buffer.cpp src/base/allocator.cpp src/math/quat.cpp src/math/euler.cpp)
-segue_library(segue_anim SOURCES src/skeleton/channels.cpp src/skeleton/skeleton.cpp src/clip/clip.cpp
-                                 src/clip/fk.cpp src/clip/edit.cpp src/clip/ik.cpp DEPS segue_math)
-segue_library(segue_io SOURCES src/io/file.cpp src/io/bvh_reader.cpp src/io/bvh_writer.cpp src/io/motion_bvh.cpp
-                               src/io/asf_amc.cpp src/io/motion_asf.cpp src/io/load.cpp src/io/blender.cpp DEPS segue_anim Threads::Threads)
-segue_library(segue_retarget SOURCES src/retarget/names.cpp src/retarget/definition.cpp src/retarget/joint_map.cpp
-                                     src/retarget/retarget.cpp DEPS segue_io nlohmann_json::nlohmann_json)
-target_compile_definitions(segue_retarget PRIVATE SEGUE_SOURCE_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data")
-segue_library(segue_graph SOURCES src/graph/features.cpp src/graph/distance.cpp src/graph/transitions.cpp DEPS segue_anim Threads::Threads)
+# Layers (docs/architecture.md; tests/check_layers.py enforces the include rules):
+#   base <- math <- anim (skeleton, clip) <- io, retarget, graph <- database <- synth
+#   view (scene, camera) over anim and retarget; view_gl (GL, EGL) over view; archive, sample, plot.
+segue_library(segue_base SOURCES src/base/error.cpp src/base/big_buffer.cpp src/base/allocator.cpp src/base/file.cpp DEPS Threads::Threads)
 find_package(SQLite3 REQUIRED)
-segue_library(segue_archive SOURCES src/archive/catalog.cpp DEPS segue_retarget SQLite::SQLite3)
-segue_library(segue_plot SOURCES src/plot/svg_chart.cpp DEPS)
-segue_library(segue_database SOURCES src/graph/database.cpp src/graph/plots.cpp DEPS segue_graph segue_retarget SQLite::SQLite3 nlohmann_json::nlohmann_json)
-segue_library(segue_sample SOURCES src/sample/locomotion.cpp DEPS segue_io)
+segue_library(segue_sqlite SOURCES src/base/sqlite.cpp DEPS segue_base SQLite::SQLite3)
+segue_library(segue_math SOURCES src/math/quat.cpp src/math/euler.cpp DEPS segue_base)
+segue_library(segue_anim SOURCES src/skeleton/channels.cpp src/skeleton/skeleton.cpp src/clip/clip.cpp
+                                 src/clip/fk.cpp src/clip/edit.cpp src/clip/ik.cpp
+                                 src/clip/contacts.cpp src/clip/heading.cpp src/clip/units.cpp DEPS segue_math)
+segue_library(segue_io SOURCES src/io/bvh_reader.cpp src/io/bvh_writer.cpp src/io/motion_bvh.cpp
+                               src/io/asf_amc.cpp src/io/motion_asf.cpp src/io/load.cpp src/io/blender.cpp DEPS segue_anim)
+segue_library(segue_retarget SOURCES src/retarget/names.cpp src/retarget/definition.cpp src/retarget/joint_map.cpp
+                                     src/retarget/retarget.cpp DEPS segue_anim nlohmann_json::nlohmann_json)
+target_compile_definitions(segue_retarget PRIVATE SEGUE_SOURCE_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data")
+segue_library(segue_graph SOURCES src/graph/features.cpp src/graph/distance.cpp src/graph/transitions.cpp DEPS segue_anim)
+segue_library(segue_archive SOURCES src/archive/catalog.cpp DEPS segue_io segue_retarget segue_sqlite)
+segue_library(segue_plot SOURCES src/plot/svg_chart.cpp DEPS segue_base)
+segue_library(segue_database SOURCES src/database/database.cpp src/database/plots.cpp DEPS segue_graph segue_io segue_retarget segue_sqlite nlohmann_json::nlohmann_json)
+segue_library(segue_sample SOURCES src/sample/locomotion.cpp DEPS segue_anim)
 find_package(TinyGLTF REQUIRED)
 segue_library(segue_gltf SOURCES src/io/gltf.cpp DEPS segue_io TinyGLTF::TinyGLTF nlohmann_json::nlohmann_json)
 segue_library(segue_synth SOURCES src/synth/ground.cpp src/synth/stream.cpp src/synth/steering.cpp src/synth/synthesizer.cpp DEPS segue_database nlohmann_json::nlohmann_json)
-segue_library(segue_view SOURCES src/view/camera.cpp src/view/scene.cpp DEPS segue_graph segue_retarget)
+segue_library(segue_view SOURCES src/view/camera.cpp src/view/scene.cpp DEPS segue_anim segue_retarget)
 # The GL side of the viewer: found packages switch it on (SEGUE_SETUP_MINIMAL machines build without).
 find_package(PkgConfig)
 set(OpenGL_GL_PREFERENCE GLVND)
@@ -81,7 +87,7 @@ else()
 endif()
 if(SEGUE_WITH_VIEW)
   segue_library(segue_view_gl SOURCES src/view/renderer.cpp src/view/headless.cpp src/view/image.cpp src/view/offscreen.cpp
-                DEPS segue_view segue_io OpenGL::OpenGL OpenGL::EGL PkgConfig::STB)
+                DEPS segue_view OpenGL::OpenGL OpenGL::EGL PkgConfig::STB)
 endif()
 add_library(segue::segue INTERFACE IMPORTED)
 set_property(TARGET segue::segue PROPERTY INTERFACE_LINK_LIBRARIES segue_sample segue_retarget segue_archive segue_graph segue_database segue_plot segue_synth segue_gltf segue_view)

@@ -20,7 +20,7 @@
 #include "segue/base/allocator.h"
 #include "segue/base/parallel.h"
 #include "segue/clip/edit.h"
-#include "segue/graph/database.h"
+#include "segue/database/database.h"
 #include "segue/graph/distance.h"
 #include "segue/io/bvh.h"
 #include "segue/io/motion.h"

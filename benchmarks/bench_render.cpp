@@ -14,7 +14,7 @@
 #include <cstdio>
 #include <filesystem>
 
-#include "segue/graph/database.h"
+#include "segue/database/database.h"
 #include "segue/io/bvh.h"
 #include "segue/io/motion.h"
 #include "segue/sample/locomotion.h"

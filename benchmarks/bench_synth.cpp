@@ -18,7 +18,7 @@
 #include <random>
 #include <string>
 
-#include "segue/graph/database.h"
+#include "segue/database/database.h"
 #include "segue/io/bvh.h"
 #include "segue/io/motion.h"
 #include "segue/sample/locomotion.h"

@@ -4,7 +4,7 @@ add_executable(segue_tests
   test_euler.cpp test_quat.cpp test_skeleton.cpp test_fk.cpp test_bvh_reader.cpp test_bvh_writer.cpp
   test_bvh_errors.cpp test_motion.cpp test_asf_amc.cpp test_sample.cpp test_shared_data.cpp test_cli.cpp
   test_retarget.cpp test_retarget_fidelity.cpp test_archive.cpp test_graph_distance.cpp test_graph_transitions.cpp test_graph_database.cpp
-  test_synth.cpp test_gltf.cpp test_view.cpp)
+  test_synth.cpp test_gltf.cpp test_view.cpp test_heading.cpp test_units.cpp test_contacts.cpp)
 target_link_libraries(segue_tests PRIVATE segue::segue GTest::gtest_main nlohmann_json::nlohmann_json)
 target_compile_definitions(segue_tests PRIVATE
   SEGUE_FIXTURES="${CMAKE_CURRENT_SOURCE_DIR}/fixtures"
@@ -50,9 +50,17 @@ add_library(segue_header_check OBJECT ${SELF_CONTAINED_SOURCES})
 target_link_libraries(segue_header_check PRIVATE segue::segue)
 segue_target_options(segue_header_check)
 
+# Every #include follows the layer table of docs/architecture.md, and a wrong one is caught.
+find_package(Python3 COMPONENTS Interpreter)
+if(Python3_FOUND)
+  add_test(NAME Layers.IncludesFollowTheLayerTable COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/check_layers.py ${PROJECT_SOURCE_DIR})
+  add_test(NAME Layers.AForbiddenIncludeIsRefused COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/layers_forbidden.sh ${PROJECT_SOURCE_DIR})
+else()
+  segue_skipped_test(Layers.IncludesFollowTheLayerTable "needs python3")
+endif()
+
 # segue build --mpi over 2 ranks writes the same database as one process.
 find_program(SEGUE_MPIRUN mpirun)
-find_package(Python3 COMPONENTS Interpreter)
 if(TARGET MPI::MPI_CXX AND SEGUE_MPIRUN AND Python3_FOUND)
   add_test(NAME MpiBuild.SameDatabaseAsOneProcess COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/mpi_build.sh $<TARGET_FILE:segue> ${SEGUE_MPIRUN})
   set_tests_properties(MpiBuild.SameDatabaseAsOneProcess PROPERTIES TIMEOUT 300)

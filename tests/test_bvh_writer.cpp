@@ -2,7 +2,7 @@
 
 #include "segue/clip/fk.h"
 #include "segue/io/bvh.h"
-#include "segue/io/file.h"
+#include "segue/base/file.h"
 #include "segue/io/motion.h"
 #include "test_util.h"
 

@@ -9,7 +9,7 @@
 
 #include <sqlite3.h>
 
-#include "segue/graph/database.h"
+#include "segue/database/database.h"
 #include "segue/io/bvh.h"
 #include "segue/io/motion.h"
 #include "segue/sample/locomotion.h"

@@ -61,12 +61,6 @@ TEST(Distance, BlocksOfAnyShapeAgreeWithSingleRows) {
   }
 }
 
-TEST(Features, HeadingAndTilt) {
-  const Quat r = quat_from_axis_index(1, 0.7) * quat_from_axis_index(0, 0.2);
-  EXPECT_NEAR(heading_of(r), 0.7, 1e-12);
-  EXPECT_NEAR(heading_of(quat_from_axis_index(1, -2.5)), -2.5, 1e-12);
-}
-
 TEST(Features, PlaceAndHeadingAreFactoredOut) {
   const Skeleton s = sample_humanoid();
   const Clip a = generate_locomotion(s, builtin_sample_specs()[2], 30);  // turning walk

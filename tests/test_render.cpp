@@ -7,7 +7,7 @@
 #include <nlohmann/json.hpp>
 #include <sys/wait.h>
 
-#include "segue/graph/database.h"
+#include "segue/database/database.h"
 #include "segue/io/bvh.h"
 #include "segue/io/motion.h"
 #include "segue/retarget/definition.h"

@@ -10,7 +10,7 @@
 #include "commands.h"
 #include "mpi_scan.h"
 #include "progress.h"
-#include "segue/graph/database.h"
+#include "segue/database/database.h"
 #include "segue/retarget/definition.h"
 
 namespace segue::cli {

@@ -25,7 +25,7 @@
 #include "segue/base/allocator.h"
 #include "segue/clip/edit.h"
 #include "segue/clip/fk.h"
-#include "segue/graph/database.h"
+#include "segue/database/database.h"
 #include "segue/io/bvh.h"
 #include "segue/io/load.h"
 #include "segue/retarget/joint_map.h"

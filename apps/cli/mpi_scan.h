@@ -4,7 +4,7 @@
 // The result is the same database a single process writes (candidates are sorted after merging).
 #include <memory>
 
-#include "segue/graph/database.h"
+#include "segue/database/database.h"
 
 namespace segue::cli {
 

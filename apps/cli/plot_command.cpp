@@ -4,8 +4,8 @@
 #include <sstream>
 
 #include "commands.h"
-#include "segue/graph/plots.h"
-#include "segue/io/file.h"
+#include "segue/database/plots.h"
+#include "segue/base/file.h"
 #include "segue/io/load.h"
 #include "segue/plot/svg_chart.h"
 

@@ -11,7 +11,7 @@
 #include "retarget_to.h"
 #include "segue/io/blender.h"
 #include "segue/io/bvh.h"
-#include "segue/io/file.h"
+#include "segue/base/file.h"
 #include "segue/io/gltf.h"
 #include "segue/io/load.h"
 #include "segue/io/motion.h"

@@ -7,6 +7,7 @@
 #include "segue/archive/catalog.h"
 
 #include "segue/base/markup.h"
+#include "segue/base/sqlite.h"
 
 #include <sqlite3.h>
 #include <sys/stat.h>
@@ -18,7 +19,7 @@
 #include <map>
 #include <set>
 
-#include "segue/io/file.h"
+#include "segue/base/file.h"
 #include "segue/io/load.h"
 #include "segue/retarget/joint_map.h"
 
@@ -31,55 +32,9 @@ namespace {
 constexpr int kSchemaVersion = 1;
 
 // ---- 1. SQLite helpers -------------------------------------------------------------------------
-class Db {
- public:
-  ~Db() {
-    if (db_) sqlite3_close(db_);
-  }
-  Status open(const std::string& path, bool create) {
-    const int flags = create ? SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE : SQLITE_OPEN_READONLY;
-    if (sqlite3_open_v2(path.c_str(), &db_, flags, nullptr) != SQLITE_OK) return Error(std::string("cannot open catalog: ") + sqlite3_errmsg(db_), path);
-    sqlite3_busy_timeout(db_, 5000);
-    path_ = path;
-    return Ok{};
-  }
-  Status exec(const char* sql) {
-    char* err = nullptr;
-    if (sqlite3_exec(db_, sql, nullptr, nullptr, &err) != SQLITE_OK) {
-      std::string m = err ? err : "unknown error";
-      sqlite3_free(err);
-      return Error("catalog: " + m, path_);
-    }
-    return Ok{};
-  }
-  sqlite3* get() { return db_; }
-  Error error(const std::string& what) const { return Error("catalog: " + what + ": " + sqlite3_errmsg(db_), path_); }
-
- private:
-  sqlite3* db_ = nullptr;
-  std::string path_;
-};
-
-class Stmt {
- public:
-  Stmt(Db& db, const char* sql) { sqlite3_prepare_v2(db.get(), sql, -1, &s_, nullptr); }
-  ~Stmt() { sqlite3_finalize(s_); }
-  bool ok() const { return s_ != nullptr; }
-  Stmt& text(int i, const std::string& v) { sqlite3_bind_text(s_, i, v.c_str(), static_cast<int>(v.size()), SQLITE_TRANSIENT); return *this; }
-  Stmt& integer(int i, long long v) { sqlite3_bind_int64(s_, i, v); return *this; }
-  Stmt& real(int i, double v) { sqlite3_bind_double(s_, i, v); return *this; }
-  int step() { return sqlite3_step(s_); }
-  void reset() { sqlite3_reset(s_); sqlite3_clear_bindings(s_); }
-  std::string col_text(int i) const {
-    const auto* t = sqlite3_column_text(s_, i);
-    return t ? reinterpret_cast<const char*>(t) : "";
-  }
-  long long col_int(int i) const { return sqlite3_column_int64(s_, i); }
-  double col_real(int i) const { return sqlite3_column_double(s_, i); }
-
- private:
-  sqlite3_stmt* s_ = nullptr;
-};
+using Db = sqlite::Database;
+using Stmt = sqlite::Statement;
+constexpr int kCreate = SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE;
 
 Status check_schema(Db& db, bool created) {
   Stmt q(db, "SELECT value FROM meta WHERE key = 'schema_version'");
@@ -90,16 +45,6 @@ Status check_schema(Db& db, bool created) {
   if (q.step() != SQLITE_ROW) return db.error("not a segue archive catalog (no schema version)");
   if (q.col_text(0) != std::to_string(kSchemaVersion)) return db.error("catalog schema version " + q.col_text(0) + " (this segue reads " + std::to_string(kSchemaVersion) + ")");
   return Ok{};
-}
-
-std::string fnv1a64_file(const std::string& path, long long& size, std::string& err) {
-  auto f = MappedFile::open(path);
-  if (!f) {
-    err = f.error().message;
-    return "";
-  }
-  size = static_cast<long long>(f->text().size());
-  return fnv1a64_hex(f->text());
 }
 
 bool motion_ext(const fs::path& p) {
@@ -114,12 +59,13 @@ CatalogEntry read_entry(const std::string& root, const std::string& rel, const S
   const auto slash = rel.rfind('/');
   e.category = slash == std::string::npos ? "" : rel.substr(0, slash);
   const std::string full = (fs::path(root) / rel).string();
-  std::string err;
-  e.hash = fnv1a64_file(full, e.size, err);
-  if (!err.empty()) {
-    e.error = err;
+  auto fp = fingerprint_file(full);
+  if (!fp) {
+    e.error = fp.error().message;
     return e;
   }
+  e.hash = fp->hash;
+  e.size = fp->size;
   auto lm = load_motion(full);
   if (!lm) {
     Error x = lm.error();
@@ -164,7 +110,7 @@ Result<IndexStats> index_archive(const std::string& root, const std::string& cat
   if (!fs::is_directory(root, ec)) return Error("not a folder", root);
   const bool existed = fs::exists(catalog_path, ec);
   Db db;
-  if (auto s = db.open(catalog_path, true); !s) return s.error();
+  if (auto s = db.open(catalog_path, kCreate, "catalog"); !s) return s.error();
   if (existed) {
     if (auto s = check_schema(db, false); !s) return s.error();
   }
@@ -256,7 +202,7 @@ Result<std::vector<CatalogEntry>> list_archive(const std::string& catalog_path, 
   std::error_code ec;
   if (!fs::is_regular_file(catalog_path, ec)) return Error("no catalog here (run segue archive index first)", catalog_path);
   Db db;
-  if (auto s = db.open(catalog_path, false); !s) return s.error();
+  if (auto s = db.open(catalog_path, SQLITE_OPEN_READONLY, "catalog"); !s) return s.error();
   if (auto s = check_schema(db, false); !s) return s.error();
   Stmt q(db,
          "SELECT path, category, size, hash, format, family, signature, joints, frames, fps, duration, root, mapping, mapping_note, error FROM files"

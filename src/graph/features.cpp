@@ -5,6 +5,7 @@
 
 #include "segue/base/parallel.h"
 #include "segue/clip/fk.h"
+#include "segue/clip/heading.h"
 
 namespace segue {
 
@@ -19,11 +20,6 @@ Vec3 quat_log_short(Quat q) {
 }
 Quat hemisphere(Quat q) { return q.w < 0 ? quat_neg(q) : q; }
 }  // namespace
-
-double heading_of(const Quat& r) {
-  const Vec3 f = quat_rotate(r, Vec3{0, 0, 1});
-  return std::atan2(f.x, f.z);
-}
 
 int FrameFeatures::clip_of(int row) const {
   const auto it = std::upper_bound(clip_start.begin(), clip_start.end(), row);

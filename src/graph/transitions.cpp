@@ -344,7 +344,7 @@ CandidateScan PairScan::run(std::span<const int> items, int first_new) const {
   const int nblocks = (n + kBlock - 1) / kBlock;
   const auto clip = [this](int r) { return clip_[static_cast<std::size_t>(r)]; };
   const auto end_of = [this](int r) { return f_.clip_start[static_cast<std::size_t>(clip_[static_cast<std::size_t>(r)]) + 1]; };
-  int threads = o_.threads > 0 ? o_.threads : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  int threads = worker_threads(o_.threads);
   threads = std::max(1, std::min<int>(threads, static_cast<int>(items.size())));
   std::vector<CandidateScan> part(static_cast<std::size_t>(threads));
   struct RowBuffer {
@@ -624,38 +624,6 @@ double window_distance_reference(const FrameFeatures& f, int r, int j, int windo
   double s = 0;
   for (int m = 0; m < m_end; ++m) s += frame_distance_reference(f, r + m, j + m);
   return s / m_end;
-}
-
-std::vector<std::uint8_t> foot_contacts(const Skeleton& s, const Clip& c, int lf, int rf, double height, double speed) {
-  const int n = c.num_frames();
-  std::vector<std::array<Vec3, 2>> p(static_cast<std::size_t>(n));
-  double ground = 1e300;
-  for (int f = 0; f < n; ++f) {
-    const auto wp = fk_positions(s, c, f);
-    p[static_cast<std::size_t>(f)] = {wp[static_cast<std::size_t>(lf)], wp[static_cast<std::size_t>(rf)]};
-    ground = std::min({ground, wp[static_cast<std::size_t>(lf)].y, wp[static_cast<std::size_t>(rf)].y});
-  }
-  std::vector<std::uint8_t> raw(static_cast<std::size_t>(n), 0), out(static_cast<std::size_t>(n), 0);
-  for (int f = 0; f < n; ++f) {
-    const int a = std::max(0, f - 1), b = std::min(n - 1, f + 1);
-    for (int k = 0; k < 2; ++k) {
-      const Vec3 d = p[static_cast<std::size_t>(b)][static_cast<std::size_t>(k)] - p[static_cast<std::size_t>(a)][static_cast<std::size_t>(k)];
-      const double v = b > a ? length(Vec3{d.x, 0, d.z}) / ((b - a) * c.frame_time()) : 0.0;
-      if (p[static_cast<std::size_t>(f)][static_cast<std::size_t>(k)].y - ground < height && v < speed) raw[static_cast<std::size_t>(f)] |= static_cast<std::uint8_t>(1u << k);
-    }
-  }
-  // Median of 5 per foot bit.
-  for (int f = 0; f < n; ++f)
-    for (int k = 0; k < 2; ++k) {
-      int on = 0, total = 0;
-      for (int d = -2; d <= 2; ++d) {
-        const int g = std::clamp(f + d, 0, n - 1);
-        on += (raw[static_cast<std::size_t>(g)] >> k) & 1;
-        ++total;
-      }
-      if (2 * on > total) out[static_cast<std::size_t>(f)] |= static_cast<std::uint8_t>(1u << k);
-    }
-  return out;
 }
 
 }  // namespace segue

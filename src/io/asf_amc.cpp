@@ -6,7 +6,7 @@
 #include <charconv>
 
 #include "detail/number.h"
-#include "segue/io/file.h"
+#include "segue/base/file.h"
 
 namespace segue {
 

@@ -16,7 +16,7 @@
 #include <unistd.h>
 
 #include "segue/io/bvh.h"
-#include "segue/io/file.h"
+#include "segue/base/file.h"
 #include "segue/io/motion.h"
 
 extern char** environ;

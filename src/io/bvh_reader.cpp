@@ -6,7 +6,8 @@
 
 #include "detail/number.h"
 #include "segue/io/bvh.h"
-#include "segue/io/file.h"
+#include "segue/base/file.h"
+#include "segue/base/parallel.h"
 
 namespace segue {
 namespace {
@@ -452,7 +453,7 @@ Status parse_motion_data(Cursor& c, BvhDocument& d, const BvhReadOptions& opt, i
     return Ok{};
   }
 
-  int threads = opt.threads > 0 ? opt.threads : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  int threads = worker_threads(opt.threads);
   const std::size_t len = static_cast<std::size_t>(me - ms);
   constexpr std::size_t kMinChunk = 1u << 20;  // below ~1 MB a thread costs more than it saves
   threads = static_cast<int>(std::min<std::size_t>(static_cast<std::size_t>(std::min(threads, 16)), std::max<std::size_t>(1, len / kMinChunk)));
@@ -476,17 +477,18 @@ Status parse_motion_data(Cursor& c, BvhDocument& d, const BvhReadOptions& opt, i
   // left could hold (each value takes at least a digit and a separator).
   const std::size_t most = len / (2 * static_cast<std::size_t>(C)) + 1;
   d.values.assign(std::min(static_cast<std::size_t>(d.num_frames), most) * static_cast<std::size_t>(C), 0.0);
-  if (threads == 1) {
-    parse_chunk(chunks[0], C, d.values);
-  } else {
-    std::vector<std::thread> pool;
-    for (std::size_t t = 1; t < chunks.size(); ++t) {
-      chunks[t].values.resize(static_cast<std::size_t>(chunks[t].end - chunks[t].begin) / 8 + 64);
-      pool.emplace_back([&chunks, t, C] { parse_chunk(chunks[t], C, chunks[t].values); });
+  // Chunk 0 (the calling thread's) parses into d.values, the others into their own buffers.
+  parallel_for(0, threads, 1, threads, [&](long long t0, long long t1) {
+    for (long long t = t0; t < t1; ++t) {
+      Chunk& ch = chunks[static_cast<std::size_t>(t)];
+      if (t == 0) {
+        parse_chunk(ch, C, d.values);
+      } else {
+        ch.values.resize(static_cast<std::size_t>(ch.end - ch.begin) / 8 + 64);
+        parse_chunk(ch, C, ch.values);
+      }
     }
-    parse_chunk(chunks[0], C, d.values);
-    for (auto& th : pool) th.join();
-  }
+  });
   long long before = 0;
   for (const Chunk& ch : chunks) {
     if (ch.error.kind != ChunkError::kNone) {

@@ -2,7 +2,7 @@
 
 #include "detail/number.h"
 #include "segue/io/bvh.h"
-#include "segue/io/file.h"
+#include "segue/base/file.h"
 
 namespace segue {
 

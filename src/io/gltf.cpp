@@ -6,8 +6,9 @@
 #include <sstream>
 #include <tiny_gltf.h>  // Debian's libtinygltf2d holds the implementation
 
+#include "segue/base/file.h"
 #include "segue/clip/fk.h"
-#include "segue/io/file.h"
+#include "segue/clip/units.h"
 
 namespace segue {
 
@@ -43,10 +44,7 @@ Status save_glb(const Skeleton& s, const Clip& c, const std::string& path, const
   if (J == 0) return Error("glTF export: the skeleton has no joints", path);
   if (c.num_joints() != J) return Error("glTF export: the clip does not match the skeleton", path);
   double unit = o.metres_per_unit;
-  if (unit <= 0) {
-    const Bounds b = motion_bounds(s, Clip(J, 0, c.frame_time()));
-    unit = b.max.y - b.min.y > 10 ? 0.01 : 1.0;
-  }
+  if (unit <= 0) unit = guess_metres_per_unit(s);
   tinygltf::Model m;
   m.asset.version = "2.0";
   m.asset.generator = "segue";

@@ -1,5 +1,5 @@
 #include "segue/io/load.h"
-#include "segue/io/file.h"
+#include "segue/base/file.h"
 
 #include <algorithm>
 #include <filesystem>

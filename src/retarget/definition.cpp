@@ -5,7 +5,7 @@
 #include <filesystem>
 #include <nlohmann/json.hpp>
 
-#include "segue/io/file.h"
+#include "segue/base/file.h"
 
 namespace segue {
 

@@ -6,7 +6,7 @@
 #include <set>
 
 #include "segue/clip/fk.h"
-#include "segue/io/file.h"
+#include "segue/base/file.h"
 
 namespace segue {
 

@@ -2,7 +2,7 @@
 
 #include <cmath>
 
-#include "segue/graph/features.h"
+#include "segue/clip/heading.h"
 
 namespace segue {
 

@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "segue/clip/fk.h"
+#include "segue/clip/units.h"
 
 namespace segue {
 
@@ -14,8 +15,7 @@ Result<Steering> Steering::create(const MotionDatabase& db, const SteerOptions& 
   Steering s(db, o);
   const DatabaseRows& rows = s.stream_.rows();
   s.dt_ = db.clips.front().frame_time();
-  const auto b = motion_bounds(db.skeleton, Clip(db.skeleton.num_joints(), 0, s.dt_));
-  s.unit_m_ = b.max.y > b.min.y ? 1.7 / (b.max.y - b.min.y) : 1.0;
+  s.unit_m_ = standard_metres_per_unit(db.skeleton);
   s.horizon_frames_ = std::max(kPoints, static_cast<int>(std::lround(o.horizon / s.dt_)));
   // Future root placements relative to each row, playing on (as a walk may) and extrapolating the
   // last step past where it must stop: O(rows * horizon frames), ~10 ms on 40k rows.

@@ -9,7 +9,8 @@
 #include <random>
 
 #include "segue/clip/fk.h"
-#include "segue/graph/features.h"
+#include "segue/clip/heading.h"
+#include "segue/clip/units.h"
 #include "segue/synth/ground.h"
 #include "segue/synth/steering.h"
 
@@ -103,7 +104,7 @@ double capture_p99_angular_acceleration(const MotionDatabase& db) {
 }
 
 void measure_quality(const MotionDatabase& db, const Clip& clip, std::span<const int> rows, SynthReport& rep) {
-  const int n = clip.num_frames(), J = clip.num_joints();
+  const int n = clip.num_frames();
   const auto acc = clip_accelerations(db);
   {
     std::vector<double> all;
@@ -134,8 +135,7 @@ void measure_quality(const MotionDatabase& db, const Clip& clip, std::span<const
   rep.foot_skate_max_cm = rep.foot_skate_mean_cm = 0;
   rep.contact_frames = 0;
   if (lf < 0 || rf < 0 || db.contacts.empty()) return;
-  const auto b = motion_bounds(db.skeleton, Clip(J, 0, clip.frame_time()));
-  const double cm = b.max.y > b.min.y ? 170.0 / (b.max.y - b.min.y) : 1.0;  // cm per length unit
+  const double cm = 100 * standard_metres_per_unit(db.skeleton);  // cm per length unit
   std::vector<Vec3> prev_p;
   double sum = 0;
   const int feet[2] = {lf, rf};
@@ -318,8 +318,7 @@ Result<SynthResult> synthesize(const MotionDatabase& db, const SynthOptions& o) 
   }
   // Path following: rows chosen by a receding-horizon beam search, with the start aligned onto the path.
   Ground start_m{0, -src.ground(start).x, -src.ground(start).z};
-  const auto bnds = motion_bounds(db.skeleton, Clip(J, 0, dt));
-  const double unit_m = bnds.max.y > bnds.min.y ? 1.7 / (bnds.max.y - bnds.min.y) : 1.0;  // metres per length unit
+  const double unit_m = standard_metres_per_unit(db.skeleton);  // metres per length unit
   Polyline path;
   if (o.mode == SynthMode::Path) {
     if (o.path.size() < 2) return Error("synthesis: a path needs at least two points");

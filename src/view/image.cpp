@@ -9,7 +9,7 @@
 #include <stb/stb_image.h>
 #include <stb/stb_image_write.h>
 
-#include "segue/io/file.h"
+#include "segue/base/file.h"
 
 namespace segue {
 

@@ -5,7 +5,8 @@
 
 #include "segue/clip/edit.h"
 #include "segue/clip/fk.h"
-#include "segue/graph/transitions.h"
+#include "segue/clip/contacts.h"
+#include "segue/clip/units.h"
 #include "segue/retarget/definition.h"
 #include "segue/retarget/joint_map.h"
 
@@ -24,14 +25,8 @@ Character Character::make(std::string name, Skeleton skeleton, Clip clip, Color 
   c.color = color;
   // Everything is drawn in metres: the file's unit is guessed from the rest height (a person of
   // 1.2-2.3 in metres, centimetres or inches; anything else is scaled to 1.7 m).
-  const Bounds b = motion_bounds(c.skeleton, Clip(c.skeleton.num_joints(), 0, c.clip.frame_time()));
-  const double h = b.max.y > b.min.y ? b.max.y - b.min.y : 1.0;
-  double unit = 1.7 / h;
-  for (const double u : {1.0, 0.01, 0.0254, 0.1, 0.001})
-    if (h * u >= 1.0 && h * u <= 2.4) {
-      unit = u;
-      break;
-    }
+  const double h = rest_height(c.skeleton) > 0 ? rest_height(c.skeleton) : 1.0;
+  const double unit = guess_metres_per_unit(c.skeleton);
   c.source_metres_per_unit = unit;
   if (unit != 1.0) {
     c.skeleton = skeleton_scaled(c.skeleton, unit);
@@ -47,7 +42,7 @@ Character Character::make(std::string name, Skeleton skeleton, Clip clip, Color 
     }
   }
   if (c.feet[0] >= 0 && c.feet[1] >= 0 && c.clip.num_frames() > 0)
-    c.contacts = foot_contacts(c.skeleton, c.clip, c.feet[0], c.feet[1], 0.03 * c.height, 0.3 * c.height);
+    c.contacts = foot_contacts(c.skeleton, c.clip, c.feet[0], c.feet[1]);
   // The travelling joint: joint 0 if it moves (more than 1 cm over the clip), else its child that
   // moves most.
   const auto travel = [&](int j) {

@@ -49,7 +49,4 @@ struct FrameFeatures {
 // All clips must use `skeleton` (same joint count). Allocates once; O(frames x joints).
 FrameFeatures compute_features(const Skeleton& skeleton, const std::vector<const Clip*>& clips, FeatureWeights weights = {});
 
-// The heading (radians about +Y) of a world rotation: the yaw of its +Z axis on the ground.
-double heading_of(const Quat& world_rotation);
-
 }  // namespace segue

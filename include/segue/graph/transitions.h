@@ -183,9 +183,4 @@ double window_distance_reference(const FrameFeatures& features, int r, int j, in
 // inside each clip, plus every transition): per frame 0 if in it, -1 otherwise.
 std::vector<int> largest_component(const FrameFeatures& features, const std::vector<Transition>& transitions, int* size = nullptr);
 
-// Foot contact bits per frame from world foot heights and speeds (median-filtered over 5 frames):
-// a foot is in contact when within `height` of the clip's lowest foot height and slower than
-// `speed` (length units per second).
-std::vector<std::uint8_t> foot_contacts(const Skeleton& skeleton, const Clip& clip, int left_foot, int right_foot, double height, double speed);
-
 }  // namespace segue

@@ -4,7 +4,7 @@
 // the rigid motion of the plane that carries its first frame's ground onto where the motion is.
 // Height and tilt are never touched. Units are the database's length unit; yaw in radians with
 // the convention of quat_from_axis_index(1, yaw) (math/quat.h): (x, z) -> (x cos + z sin, -x sin + z cos).
-#include "segue/graph/database.h"
+#include "segue/database/database.h"
 #include "segue/math/vec3.h"
 
 namespace segue {

@@ -17,7 +17,7 @@
 #include <vector>
 
 #include "segue/base/error.h"
-#include "segue/graph/database.h"
+#include "segue/database/database.h"
 #include "segue/synth/stream.h"
 
 namespace segue {

@@ -12,7 +12,7 @@
 #include <vector>
 
 #include "segue/clip/clip.h"
-#include "segue/graph/database.h"
+#include "segue/database/database.h"
 #include "segue/synth/ground.h"
 
 namespace segue {

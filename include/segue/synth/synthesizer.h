@@ -1,5 +1,5 @@
 #pragma once
-// Synthesis from a motion database (graph/database.h): a stream of frames cut and pasted from
+// Synthesis from a motion database (database/database.h): a stream of frames cut and pasted from
 // its clips along its transitions, each new segment's root aligned to where the motion is
 // (horizontal position and heading carried over, height and tilt kept: the seed's relative
 // coordinate system), joined by inertialization (default) or the seed's in-between frames.
@@ -19,7 +19,7 @@
 #include <vector>
 
 #include "segue/base/error.h"
-#include "segue/graph/database.h"
+#include "segue/database/database.h"
 #include "segue/synth/steering.h"
 #include "segue/synth/stream.h"
 

@@ -1,12 +1,12 @@
 #pragma once
 // What the seed's graphing wizard showed, as data for charts (plot/svg_chart.h, the viewer):
 // transitions per frame of a clip, the jumps between two clips, joint rotation curves, and the
-// clip-by-clip transition matrix (graph/database.h: transition_matrix).
+// clip-by-clip transition matrix (database/database.h: transition_matrix).
 #include <array>
 #include <vector>
 
 #include "segue/clip/clip.h"
-#include "segue/graph/database.h"
+#include "segue/database/database.h"
 #include "segue/math/euler.h"
 
 namespace segue {

@@ -29,6 +29,13 @@ class MappedFile {
 // databases (not cryptographic).
 std::string fnv1a64_hex(std::string_view bytes);
 
+// A whole file's content fingerprint (fnv1a64_hex of its bytes) and its size in bytes.
+struct FileFingerprint {
+  std::string hash;
+  long long size = 0;
+};
+Result<FileFingerprint> fingerprint_file(const std::string& path);
+
 // Writes `contents` to a temporary file in the same folder, flushes it, then renames it over
 // `path`: readers see the old file or the new one, never a part.
 Status write_file_atomic(const std::string& path, std::string_view contents);

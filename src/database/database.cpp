@@ -1,4 +1,4 @@
-#include "segue/graph/database.h"
+#include "segue/database/database.h"
 
 #include <fcntl.h>
 #include <sqlite3.h>
@@ -18,9 +18,12 @@
 #include <nlohmann/json.hpp>
 
 #include "segue/base/parallel.h"
+#include "segue/base/sqlite.h"
+#include "segue/clip/contacts.h"
 #include "segue/clip/fk.h"
+#include "segue/clip/units.h"
 #include "segue/io/bvh.h"
-#include "segue/io/file.h"
+#include "segue/base/file.h"
 #include "segue/io/motion.h"
 #include "segue/io/load.h"
 #include "segue/retarget/retarget.h"
@@ -33,30 +36,8 @@ namespace {
 constexpr const char* kKind = "segue motion database";
 constexpr int kSchema = 2;
 
-struct Db {
-  sqlite3* db = nullptr;
-  std::string path;
-  ~Db() {
-    if (db) sqlite3_close(db);
-  }
-  Error error(const std::string& what) const { return Error("motion database: " + what + (db ? std::string(": ") + sqlite3_errmsg(db) : ""), path); }
-  bool exec(const char* sql) { return sqlite3_exec(db, sql, nullptr, nullptr, nullptr) == SQLITE_OK; }
-};
-
-struct St {
-  sqlite3_stmt* s = nullptr;
-  St(Db& d, const char* sql) { sqlite3_prepare_v2(d.db, sql, -1, &s, nullptr); }
-  ~St() { sqlite3_finalize(s); }
-  St& t(int i, const std::string& v) { sqlite3_bind_text(s, i, v.c_str(), static_cast<int>(v.size()), SQLITE_TRANSIENT); return *this; }
-  St& n(int i, long long v) { sqlite3_bind_int64(s, i, v); return *this; }
-  St& r(int i, double v) { sqlite3_bind_double(s, i, v); return *this; }
-  St& b(int i, const void* p, int bytes) { sqlite3_bind_blob(s, i, p, bytes, SQLITE_TRANSIENT); return *this; }
-  bool done() {
-    const bool ok = sqlite3_step(s) == SQLITE_DONE;
-    sqlite3_reset(s);
-    return ok;
-  }
-};
+using Db = sqlite::Database;
+using St = sqlite::Statement;
 
 // "INSERT ... VALUES" followed by `rows` copies of the row's placeholders.
 std::string batch_sql(const std::string& insert, const std::string& row, int rows) {
@@ -66,20 +47,14 @@ std::string batch_sql(const std::string& insert, const std::string& row, int row
 }
 
 Status open_db(Db& d, const std::string& path, bool write) {
-  d.path = path;
   std::error_code ec;
   const bool existed = fs::exists(path, ec);
   if (!write && !existed) return Error("no motion database here", path);
-  if (sqlite3_open_v2(path.c_str(), &d.db, write ? (SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE) : SQLITE_OPEN_READONLY, nullptr) != SQLITE_OK)
-    return d.error("cannot open");
-  sqlite3_busy_timeout(d.db, 5000);
+  if (auto s = d.open(path, write ? (SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE) : SQLITE_OPEN_READONLY, "motion database"); !s) return s;
   if (existed) {
     // A file that is not ours (or not SQLite at all) is refused, never overwritten.
-    sqlite3_stmt* q = nullptr;
-    const bool ok = sqlite3_prepare_v2(d.db, "SELECT value FROM meta WHERE key = 'kind'", -1, &q, nullptr) == SQLITE_OK && sqlite3_step(q) == SQLITE_ROW &&
-                    std::strcmp(reinterpret_cast<const char*>(sqlite3_column_text(q, 0)), kKind) == 0;
-    sqlite3_finalize(q);
-    if (!ok) return Error("not a segue motion database (refusing to touch it)", path);
+    St q(d, "SELECT value FROM meta WHERE key = 'kind'");
+    if (!q.ok() || !q.row() || q.col_text(0) != kKind) return Error("not a segue motion database (refusing to touch it)", path);
   }
   return Ok{};
 }
@@ -101,11 +76,6 @@ std::vector<std::string> expand(const std::vector<std::string>& inputs) {
     }
   }
   return out;
-}
-
-std::string fnv_hex(const std::string& path) {
-  auto f = MappedFile::open(path);
-  return f ? fnv1a64_hex(f->text()) : std::string();
 }
 
 using Clock = std::chrono::steady_clock;
@@ -163,11 +133,7 @@ Status options_from_json(const std::string& text, DatabaseOptions& o) {
 }
 
 std::vector<std::uint8_t> contacts_for(const Skeleton& skel, const Clip& c, bool canonical) {
-  const int lf = skel.find(canonical ? "LeftFoot" : ""), rf = skel.find(canonical ? "RightFoot" : "");
-  const int shin = skel.find("LeftLowLeg");
-  if (lf < 0 || rf < 0 || shin < 0) return std::vector<std::uint8_t>(static_cast<std::size_t>(c.num_frames()), 0);
-  const double leg = length(skel.offset(shin)) + length(skel.offset(lf));
-  return foot_contacts(skel, c, lf, rf, 0.05 * leg, 0.5 * leg);
+  return foot_contacts(skel, c, skel.find(canonical ? "LeftFoot" : ""), skel.find(canonical ? "RightFoot" : ""));
 }
 
 // Loads, retargets and names `files`, appending to `p` (which may hold a database's clips).
@@ -218,7 +184,7 @@ Status load_inputs(const std::vector<std::string>& files, const DatabaseOptions&
       }
       if (!out.error) {
         out.contacts = contacts_for(out.skel, out.clip, def.has_value());
-        out.hash = fnv_hex(f);
+        if (auto fp = fingerprint_file(f)) out.hash = fp->hash;
       }
       const long long n = done.fetch_add(1) + 1;
       if (o.progress) {
@@ -265,10 +231,7 @@ FeatureWeights weights_for(const DatabaseOptions& o, const Skeleton& skel) {
   if (o.length_unit > 0) {
     w.length_unit = o.length_unit;
   } else {
-    // 1.7 m over the rest pose's height (lowest to highest joint or end site).
-    const auto b = motion_bounds(skel, Clip(joints, 0, 1.0 / 30));  // no frames: the rest pose
-    const double h = b.max.y - b.min.y;
-    w.length_unit = h > 0 ? 1.7 / h : 1.0;
+    w.length_unit = standard_metres_per_unit(skel);
   }
   if (w.joint.empty() && o.retarget) {
     if (auto d = find_definition(o.definition))
@@ -319,8 +282,8 @@ Status write_all(const std::string& db_path, const Prepared& p, const FeatureWei
   if (auto s = open_db(d, tmp, true); !s) return s.error();
   // 64 KiB pages: a third less time to commit and sync than 4 KiB ones for the ~30 MB of a
   // Bandai-sized database (poses are 1.3 KB each, candidate blobs ~100 KB).
-  if (!d.exec("PRAGMA page_size=65536") || !d.exec("PRAGMA journal_mode=OFF") || !d.exec("PRAGMA synchronous=OFF") || !d.exec("PRAGMA cache_size=-131072") ||
-      !d.exec("BEGIN"))
+  if (!d.try_exec("PRAGMA page_size=65536") || !d.try_exec("PRAGMA journal_mode=OFF") || !d.try_exec("PRAGMA synchronous=OFF") || !d.try_exec("PRAGMA cache_size=-131072") ||
+      !d.try_exec("BEGIN"))
     return d.error("cannot start a transaction");
   const char* schema =
       "DROP TABLE IF EXISTS meta; DROP TABLE IF EXISTS clips; DROP TABLE IF EXISTS frames; DROP TABLE IF EXISTS transitions;"
@@ -331,9 +294,9 @@ Status write_all(const std::string& db_path, const Prepared& p, const FeatureWei
       "CREATE TABLE transitions(from_row INTEGER, to_row INTEGER, distance REAL, probability REAL, PRIMARY KEY(from_row, to_row)) WITHOUT ROWID;"
       "CREATE TABLE candidates(clip INTEGER PRIMARY KEY, data BLOB);"
       "CREATE TABLE blobs(name TEXT PRIMARY KEY, data BLOB);";
-  if (!d.exec(schema)) {
+  if (!d.try_exec(schema)) {
     Error e = d.error("cannot create tables");
-    d.exec("ROLLBACK");
+    d.try_exec("ROLLBACK");
     return e;
   }
   bool ok = true;
@@ -358,10 +321,10 @@ Status write_all(const std::string& db_path, const Prepared& p, const FeatureWei
                                                       {"frames_in_largest", std::to_string(g.frames_in_largest)},
                                                       {"signature", p.signature},
                                                       {"skeleton", write_bvh(sd)}};
-    for (const auto& [k, v] : kv) ok = ok && meta.t(1, k).t(2, v).done();
+    for (const auto& [k, v] : kv) ok = ok && meta.text(1, k).text(2, v).done();
     St cl(d, "INSERT INTO clips(id, name, path, hash, first_row, frames, frame_time) VALUES(?,?,?,?,?,?,?)");
     for (std::size_t c = 0; c < p.clips.size(); ++c)
-      ok = ok && cl.n(1, static_cast<long long>(c)).t(2, p.names[c]).t(3, p.paths[c]).t(4, p.hashes[c]).n(5, first[c]).n(6, p.clips[c].num_frames()).r(7, p.clips[c].frame_time()).done();
+      ok = ok && cl.integer(1, static_cast<long long>(c)).text(2, p.names[c]).text(3, p.paths[c]).text(4, p.hashes[c]).integer(5, first[c]).integer(6, p.clips[c].num_frames()).real(7, p.clips[c].frame_time()).done();
     // Frames and transitions go in batches of rows per statement: one sqlite3_step per batch
     // halves the cost of 185k transition rows (Bandai); the last, partial batch has its own
     // statement.
@@ -392,8 +355,8 @@ Status write_all(const std::string& db_path, const Prepared& p, const FeatureWei
           x[0] = q.w; x[1] = q.x; x[2] = q.y; x[3] = q.z; x[4] = t.x; x[5] = t.y; x[6] = t.z;
         }
         const int b = 6 * i;
-        st.n(b + 1, fr_row.row).n(b + 2, fr_row.clip).n(b + 3, fr_row.frame).n(b + 4, p.contacts[static_cast<std::size_t>(fr_row.row)]).n(b + 5, g.component[static_cast<std::size_t>(fr_row.row)]);
-        sqlite3_bind_blob(st.s, b + 6, poses.data() + static_cast<std::size_t>(i) * pose_values, static_cast<int>(pose_values * sizeof(double)), SQLITE_STATIC);
+        st.integer(b + 1, fr_row.row).integer(b + 2, fr_row.clip).integer(b + 3, fr_row.frame).integer(b + 4, p.contacts[static_cast<std::size_t>(fr_row.row)]).integer(b + 5, g.component[static_cast<std::size_t>(fr_row.row)]);
+        sqlite3_bind_blob(st.get(), b + 6, poses.data() + static_cast<std::size_t>(i) * pose_values, static_cast<int>(pose_values * sizeof(double)), SQLITE_STATIC);
       }
       ok = st.done();
       k += static_cast<std::size_t>(m);
@@ -406,7 +369,7 @@ Status write_all(const std::string& db_path, const Prepared& p, const FeatureWei
       const int m = full ? kTransitionBatch : 1;
       for (int i = 0; i < m; ++i) {
         const Transition& t = g.transitions[k + static_cast<std::size_t>(i)];
-        st.n(4 * i + 1, t.from).n(4 * i + 2, t.to).r(4 * i + 3, static_cast<double>(t.distance)).r(4 * i + 4, static_cast<double>(t.probability));
+        st.integer(4 * i + 1, t.from).integer(4 * i + 2, t.to).real(4 * i + 3, static_cast<double>(t.distance)).real(4 * i + 4, static_cast<double>(t.probability));
       }
       ok = st.done();
       k += static_cast<std::size_t>(m);
@@ -421,31 +384,29 @@ Status write_all(const std::string& db_path, const Prepared& p, const FeatureWei
         put_le(blob, static_cast<std::int32_t>(scan.candidates[k].to));
         put_le(blob, scan.candidates[k].distance);
       }
-      ok = ca.n(1, static_cast<long long>(c)).b(2, blob.data(), static_cast<int>(blob.size())).done();
+      ok = ca.integer(1, static_cast<long long>(c)).blob(2, blob.data(), static_cast<int>(blob.size())).done();
     }
     const auto sparse = scan.histogram.to_sparse();
     St bl(d, "INSERT INTO blobs(name, data) VALUES(?, ?)");
-    ok = ok && bl.t(1, "histogram").b(2, sparse.data(), static_cast<int>(sparse.size() * sizeof(std::uint64_t))).done();
+    ok = ok && bl.text(1, "histogram").blob(2, sparse.data(), static_cast<int>(sparse.size() * sizeof(std::uint64_t))).done();
     std::string pb;
     for (const Candidate& c : scan.pair_best) {
       put_le(pb, static_cast<std::int32_t>(c.from));
       put_le(pb, static_cast<std::int32_t>(c.to));
       put_le(pb, c.distance);
     }
-    ok = ok && bl.t(1, "pair_best").b(2, pb.data(), static_cast<int>(pb.size())).done();
+    ok = ok && bl.text(1, "pair_best").blob(2, pb.data(), static_cast<int>(pb.size())).done();
     const nlohmann::json scan_counts = {{"pairs", scan.pairs}, {"local_minima", scan.local_minima}, {"after_contacts", scan.after_contacts}};
-    ok = ok && meta.t(1, "scan_counts").t(2, scan_counts.dump()).done();
+    ok = ok && meta.text(1, "scan_counts").text(2, scan_counts.dump()).done();
   }
-  if (!ok || !d.exec("COMMIT") || !d.exec("PRAGMA journal_mode=WAL")) {
+  if (!ok || !d.try_exec("COMMIT") || !d.try_exec("PRAGMA journal_mode=WAL")) {
     Error e = d.error("writing failed");
-    d.exec("ROLLBACK");
-    sqlite3_close(d.db);
-    d.db = nullptr;
+    d.try_exec("ROLLBACK");
+    d.close();
     ::unlink(tmp.c_str());
     return e;
   }
-  sqlite3_close(d.db);
-  d.db = nullptr;
+  d.close();
   if (const int fd = ::open(tmp.c_str(), O_RDONLY); fd >= 0) {
     ::fsync(fd);
     ::close(fd);
@@ -455,7 +416,7 @@ Status write_all(const std::string& db_path, const Prepared& p, const FeatureWei
   std::error_code ec;
   if (fs::exists(db_path + "-wal", ec)) {
     Db old;
-    if (open_db(old, db_path, true)) old.exec("PRAGMA wal_checkpoint(TRUNCATE)");
+    if (open_db(old, db_path, true)) old.try_exec("PRAGMA wal_checkpoint(TRUNCATE)");
   }
   if (::rename(tmp.c_str(), db_path.c_str()) != 0) {
     ::unlink(tmp.c_str());
@@ -477,13 +438,10 @@ struct Stored {
 Result<std::map<std::string, std::string>> read_meta(Db& d) {
   std::map<std::string, std::string> meta;
   St q(d, "SELECT key, value FROM meta");
-  if (!q.s) return d.error("cannot read");
-  while (sqlite3_step(q.s) == SQLITE_ROW) {
-    const auto* v = sqlite3_column_text(q.s, 1);
-    meta[reinterpret_cast<const char*>(sqlite3_column_text(q.s, 0))] = v ? reinterpret_cast<const char*>(v) : "";
-  }
+  if (!q.ok()) return d.error("cannot read");
+  while (q.row()) meta[q.col_text(0)] = q.col_text(1);
   if (meta["schema_version"] != std::to_string(kSchema))
-    return Error("motion database schema " + meta["schema_version"] + " (this segue reads " + std::to_string(kSchema) + "; rebuild it with segue build)", d.path);
+    return Error("motion database schema " + meta["schema_version"] + " (this segue reads " + std::to_string(kSchema) + "; rebuild it with segue build)", d.path());
   return meta;
 }
 
@@ -502,12 +460,12 @@ Status read_clips(Db& d, const std::string& path, int joints, std::vector<Clip>&
                   std::vector<std::string>* hashes, std::vector<std::uint8_t>& contacts, std::vector<int>& component) {
   St c(d, "SELECT name, path, hash, first_row, frames, frame_time FROM clips ORDER BY id");
   std::vector<int> first;
-  while (sqlite3_step(c.s) == SQLITE_ROW) {
-    if (names) names->push_back(reinterpret_cast<const char*>(sqlite3_column_text(c.s, 0)));
-    if (paths) paths->push_back(reinterpret_cast<const char*>(sqlite3_column_text(c.s, 1)));
-    if (hashes) hashes->push_back(reinterpret_cast<const char*>(sqlite3_column_text(c.s, 2)));
-    first.push_back(sqlite3_column_int(c.s, 3));
-    clips.emplace_back(joints, sqlite3_column_int(c.s, 4), sqlite3_column_double(c.s, 5));
+  while (c.row()) {
+    if (names) names->push_back(c.col_text(0));
+    if (paths) paths->push_back(c.col_text(1));
+    if (hashes) hashes->push_back(c.col_text(2));
+    first.push_back(static_cast<int>(c.col_int(3)));
+    clips.emplace_back(joints, static_cast<int>(c.col_int(4)), c.col_real(5));
   }
   int total = 0;
   for (const auto& k : clips) total += k.num_frames();
@@ -516,15 +474,15 @@ Status read_clips(Db& d, const std::string& path, int joints, std::vector<Clip>&
   St f(d, "SELECT row, clip, frame, contacts, component, pose FROM frames ORDER BY row");
   int seen = 0;
   const std::size_t bytes = static_cast<std::size_t>(joints) * 7 * sizeof(double);
-  while (sqlite3_step(f.s) == SQLITE_ROW) {
-    const int row = sqlite3_column_int(f.s, 0), ci = sqlite3_column_int(f.s, 1), fr = sqlite3_column_int(f.s, 2);
+  while (f.row()) {
+    const int row = static_cast<int>(f.col_int(0)), ci = static_cast<int>(f.col_int(1)), fr = static_cast<int>(f.col_int(2));
     if (ci < 0 || static_cast<std::size_t>(ci) >= clips.size() || fr < 0 || fr >= clips[static_cast<std::size_t>(ci)].num_frames() || row != first[static_cast<std::size_t>(ci)] + fr ||
-        static_cast<std::size_t>(sqlite3_column_bytes(f.s, 5)) != bytes)
+        f.col_blob(5).size() != bytes)
       return Error("motion database: damaged frames table (row " + std::to_string(row) + ")", path);
-    contacts[static_cast<std::size_t>(row)] = static_cast<std::uint8_t>(sqlite3_column_int(f.s, 3));
-    component[static_cast<std::size_t>(row)] = sqlite3_column_int(f.s, 4);
+    contacts[static_cast<std::size_t>(row)] = static_cast<std::uint8_t>(static_cast<int>(f.col_int(3)));
+    component[static_cast<std::size_t>(row)] = static_cast<int>(f.col_int(4));
     std::vector<double> x(static_cast<std::size_t>(joints) * 7);
-    std::memcpy(x.data(), sqlite3_column_blob(f.s, 5), bytes);
+    std::memcpy(x.data(), f.col_blob(5).data(), bytes);
     Clip& clip = clips[static_cast<std::size_t>(ci)];
     for (int j = 0; j < joints; ++j) {
       const double* v = x.data() + static_cast<std::size_t>(j) * 7;
@@ -555,16 +513,16 @@ Result<Stored> read_stored(const std::string& db_path, bool with_clips) {
     if (auto s = read_clips(d, db_path, p.skeleton.num_joints(), p.clips, &p.names, &p.paths, &p.hashes, p.contacts, component); !s) return s.error();
   } else {
     St c(d, "SELECT name, frames, frame_time FROM clips ORDER BY id");
-    while (sqlite3_step(c.s) == SQLITE_ROW) {
-      p.names.push_back(reinterpret_cast<const char*>(sqlite3_column_text(c.s, 0)));
-      p.clips.emplace_back(0, sqlite3_column_int(c.s, 1), sqlite3_column_double(c.s, 2));  // frame counts only
+    while (c.row()) {
+      p.names.push_back(c.col_text(0));
+      p.clips.emplace_back(0, static_cast<int>(c.col_int(1)), c.col_real(2));  // frame counts only
     }
   }
   {
     St q(d, "SELECT data FROM candidates ORDER BY clip");
-    while (sqlite3_step(q.s) == SQLITE_ROW) {
-      const auto* b = static_cast<const char*>(sqlite3_column_blob(q.s, 0));
-      const std::size_t n = static_cast<std::size_t>(sqlite3_column_bytes(q.s, 0)) / 12;
+    while (q.row()) {
+      const auto* b = q.col_blob(0).data();
+      const std::size_t n = q.col_blob(0).size() / 12;
       for (std::size_t i = 0; i < n; ++i) {
         Candidate c;
         std::int32_t from, to;
@@ -579,20 +537,20 @@ Result<Stored> read_stored(const std::string& db_path, bool with_clips) {
   }
   {
     St q(d, "SELECT data FROM blobs WHERE name = 'histogram'");
-    if (sqlite3_step(q.s) == SQLITE_ROW) {
-      std::vector<std::uint64_t> sparse(static_cast<std::size_t>(sqlite3_column_bytes(q.s, 0)) / sizeof(std::uint64_t));
-      if (!sparse.empty()) std::memcpy(sparse.data(), sqlite3_column_blob(q.s, 0), sparse.size() * sizeof(std::uint64_t));
+    if (q.row()) {
+      std::vector<std::uint64_t> sparse(q.col_blob(0).size() / sizeof(std::uint64_t));
+      if (!sparse.empty()) std::memcpy(sparse.data(), q.col_blob(0).data(), sparse.size() * sizeof(std::uint64_t));
       st.scan.histogram = DistanceHistogram::from_sparse(sparse);
     }
   }
   {
     const auto C = p.clips.size();
     St q(d, "SELECT data FROM blobs WHERE name = 'pair_best'");
-    if (sqlite3_step(q.s) != SQLITE_ROW || static_cast<std::size_t>(sqlite3_column_bytes(q.s, 0)) != C * C * 12)
+    if (!q.row() || q.col_blob(0).size() != C * C * 12)
       return Error("motion database: damaged clip-pair bests", db_path);
     st.scan.clips = static_cast<int>(C);
     st.scan.pair_best.resize(C * C);
-    const auto* b = static_cast<const char*>(sqlite3_column_blob(q.s, 0));
+    const auto* b = q.col_blob(0).data();
     for (std::size_t i = 0; i < C * C; ++i) {
       std::int32_t from, to;
       std::memcpy(&from, b + i * 12, 4);
@@ -776,20 +734,20 @@ Result<DatabaseInfo> read_database_info(const std::string& db_path) {
   }
   {
     St q(d, "SELECT name, frames, first_row FROM clips ORDER BY id");
-    while (sqlite3_step(q.s) == SQLITE_ROW) {
-      info.clips.push_back(reinterpret_cast<const char*>(sqlite3_column_text(q.s, 0)));
-      info.clip_frames.push_back(sqlite3_column_int(q.s, 1));
-      info.clip_first_row.push_back(sqlite3_column_int(q.s, 2));
+    while (q.row()) {
+      info.clips.push_back(q.col_text(0));
+      info.clip_frames.push_back(static_cast<int>(q.col_int(1)));
+      info.clip_first_row.push_back(static_cast<int>(q.col_int(2)));
       info.frames += info.clip_frames.back();
     }
   }
   {
     St q(d, "SELECT COUNT(*) FROM transitions");
-    if (sqlite3_step(q.s) == SQLITE_ROW) info.transitions = sqlite3_column_int64(q.s, 0);
+    if (q.row()) info.transitions = q.col_int(0);
   }
   {
     St q(d, "SELECT COALESCE(SUM(LENGTH(data)), 0) / 12 FROM candidates");
-    if (sqlite3_step(q.s) == SQLITE_ROW) info.candidates = sqlite3_column_int64(q.s, 0);
+    if (q.row()) info.candidates = q.col_int(0);
   }
   return info;
 }
@@ -815,8 +773,8 @@ Result<MotionDatabase> load_database(const std::string& db_path) {
   if (auto s = read_clips(d, db_path, m.skeleton.num_joints(), m.clips, nullptr, nullptr, nullptr, m.contacts, m.component); !s) return s.error();
   St q(d, "SELECT from_row, to_row, distance, probability FROM transitions ORDER BY from_row, to_row");
   const int n = m.info.frames;
-  while (sqlite3_step(q.s) == SQLITE_ROW) {
-    Transition t{sqlite3_column_int(q.s, 0), sqlite3_column_int(q.s, 1), static_cast<float>(sqlite3_column_double(q.s, 2)), static_cast<float>(sqlite3_column_double(q.s, 3))};
+  while (q.row()) {
+    Transition t{static_cast<int>(q.col_int(0)), static_cast<int>(q.col_int(1)), static_cast<float>(q.col_real(2)), static_cast<float>(q.col_real(3))};
     if (t.from < 0 || t.from >= n || t.to < 0 || t.to >= n) return Error("motion database: damaged transitions table", db_path);
     m.transitions.push_back(t);
   }
@@ -827,18 +785,18 @@ Result<std::vector<TransitionChoice>> transitions_at(const std::string& db_path,
   Db d;
   if (auto s = open_db(d, db_path, false); !s) return s.error();
   St c(d, "SELECT first_row, frames FROM clips WHERE name = ?");
-  c.t(1, clip);
-  if (sqlite3_step(c.s) != SQLITE_ROW) return Error("no clip named '" + clip + "' in the database", db_path);
-  const long long first = sqlite3_column_int64(c.s, 0);
-  const int frames = sqlite3_column_int(c.s, 1);
+  c.text(1, clip);
+  if (!c.row()) return Error("no clip named '" + clip + "' in the database", db_path);
+  const long long first = c.col_int(0);
+  const int frames = static_cast<int>(c.col_int(1));
   if (frame < 0 || frame >= frames) return Error("clip '" + clip + "' has frames 0.." + std::to_string(frames - 1) + ", not " + std::to_string(frame), db_path);
   St q(d,
        "SELECT clips.name, frames.frame, t.probability, t.distance FROM transitions t JOIN frames ON frames.row = t.to_row JOIN clips ON clips.id = frames.clip"
        " WHERE t.from_row = ? AND t.probability >= ? ORDER BY t.probability DESC");
-  q.n(1, first + frame).r(2, min_probability);
+  q.integer(1, first + frame).real(2, min_probability);
   std::vector<TransitionChoice> out;
-  while (sqlite3_step(q.s) == SQLITE_ROW)
-    out.push_back({reinterpret_cast<const char*>(sqlite3_column_text(q.s, 0)), sqlite3_column_int(q.s, 1), sqlite3_column_double(q.s, 2), sqlite3_column_double(q.s, 3)});
+  while (q.row())
+    out.push_back({q.col_text(0), static_cast<int>(q.col_int(1)), q.col_real(2), q.col_real(3)});
   return out;
 }
 
@@ -856,8 +814,8 @@ Result<std::vector<long long>> transition_matrix(const std::string& db_path) {
   Db d;
   if (auto s = open_db(d, db_path, false); !s) return s.error();
   St q(d, "SELECT from_row, to_row FROM transitions");
-  while (sqlite3_step(q.s) == SQLITE_ROW) {
-    const long long a = sqlite3_column_int64(q.s, 0), b = sqlite3_column_int64(q.s, 1);
+  while (q.row()) {
+    const long long a = q.col_int(0), b = q.col_int(1);
     if (a < 0 || b < 0 || a >= info->frames || b >= info->frames) return Error("motion database: damaged transitions table", db_path);
     ++m[static_cast<std::size_t>(clip_of_row[static_cast<std::size_t>(a)]) * C + static_cast<std::size_t>(clip_of_row[static_cast<std::size_t>(b)])];
   }

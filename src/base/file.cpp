@@ -1,4 +1,4 @@
-#include "segue/io/file.h"
+#include "segue/base/file.h"
 
 #include <fcntl.h>
 #include <sys/mman.h>
@@ -69,6 +69,12 @@ std::string fnv1a64_hex(std::string_view bytes) {
   char buf[17];
   std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(h));
   return buf;
+}
+
+Result<FileFingerprint> fingerprint_file(const std::string& path) {
+  auto f = MappedFile::open(path);
+  if (!f) return f.error();
+  return FileFingerprint{fnv1a64_hex(f->text()), static_cast<long long>(f->text().size())};
 }
 
 Status write_file_atomic(const std::string& path, std::string_view contents) {

@@ -1,4 +1,4 @@
-#include "segue/graph/plots.h"
+#include "segue/database/plots.h"
 
 #include "segue/math/vec3.h"
 
