@@ -24,12 +24,19 @@ find_package(CLI11 REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 
 # ---- core library, one target per layer -----------------------------------------------------------
+include(GNUInstallDirs)
+set(SEGUE_LIBRARIES)  # every library target, for the umbrella target and the install
 function(segue_library name)
   cmake_parse_arguments(A "" "" "SOURCES;DEPS" ${ARGN})
   add_library(${name} STATIC ${A_SOURCES})
-  target_include_directories(${name} PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
+  target_include_directories(${name} PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>
+                             PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
   target_link_libraries(${name} PUBLIC ${A_DEPS})
+  string(REPLACE "segue_" "" short ${name})
+  set_target_properties(${name} PROPERTIES EXPORT_NAME ${short} POSITION_INDEPENDENT_CODE ON)
+  add_library(segue::${short} ALIAS ${name})
   segue_target_options(${name})
+  set(SEGUE_LIBRARIES ${SEGUE_LIBRARIES} ${name} PARENT_SCOPE)
 endfunction()
 
 # Layers (docs/architecture.md; tests/check_layers.py enforces the include rules):
@@ -46,7 +53,8 @@ segue_library(segue_io SOURCES src/io/bvh_reader.cpp src/io/bvh_writer.cpp src/i
                                src/io/asf_amc.cpp src/io/motion_asf.cpp src/io/load.cpp src/io/blender.cpp DEPS segue_anim)
 segue_library(segue_retarget SOURCES src/retarget/names.cpp src/retarget/definition.cpp src/retarget/joint_map.cpp
                                      src/retarget/retarget.cpp DEPS segue_anim nlohmann_json::nlohmann_json)
-target_compile_definitions(segue_retarget PRIVATE SEGUE_SOURCE_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data")
+target_compile_definitions(segue_retarget PRIVATE SEGUE_SOURCE_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data"
+                                                  SEGUE_INSTALL_DATA_DIR="${CMAKE_INSTALL_FULL_DATADIR}/segue")
 segue_library(segue_graph SOURCES src/graph/features.cpp src/graph/distance.cpp src/graph/transitions.cpp DEPS segue_anim)
 segue_library(segue_archive SOURCES src/archive/catalog.cpp DEPS segue_io segue_retarget segue_sqlite)
 segue_library(segue_plot SOURCES src/plot/svg_chart.cpp DEPS segue_base)
@@ -89,24 +97,45 @@ if(SEGUE_WITH_VIEW)
   segue_library(segue_view_gl SOURCES src/view/renderer.cpp src/view/headless.cpp src/view/image.cpp src/view/offscreen.cpp
                 DEPS segue_view OpenGL::OpenGL OpenGL::EGL PkgConfig::STB)
 endif()
-add_library(segue::segue INTERFACE IMPORTED)
-set_property(TARGET segue::segue PROPERTY INTERFACE_LINK_LIBRARIES segue_sample segue_retarget segue_archive segue_graph segue_database segue_plot segue_synth segue_gltf segue_view)
+# Everything at once: segue::segue (in this tree and for find_package(segue)).
+add_library(segue_all INTERFACE)
+target_link_libraries(segue_all INTERFACE ${SEGUE_LIBRARIES})
+set_target_properties(segue_all PROPERTIES EXPORT_NAME segue)
+add_library(segue::segue ALIAS segue_all)
 
 # ---- apps ------------------------------------------------------------------------------------------
-add_executable(segue apps/cli/main.cpp apps/cli/progress.cpp apps/cli/db_commands.cpp apps/cli/plot_command.cpp apps/cli/synth_command.cpp apps/cli/retarget_to.cpp apps/cli/mpi_scan.cpp)
-target_link_libraries(segue PRIVATE segue::segue CLI11::CLI11 nlohmann_json::nlohmann_json)
+# `segue` links no GL, GLFW or MPI: the commands that need them run in helper programs beside it
+# (apps/cli/helpers.h), so every other command starts without loading them.
+add_custom_target(segue_version
+  COMMAND ${CMAKE_COMMAND} -DVERSION=${PROJECT_VERSION} -DSOURCE_DIR=${CMAKE_CURRENT_SOURCE_DIR} -DOUT=${CMAKE_CURRENT_BINARY_DIR}/generated/segue_version.h
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/cmake/version.cmake
+  BYPRODUCTS ${CMAKE_CURRENT_BINARY_DIR}/generated/segue_version.h
+  COMMENT "segue version from git")
+add_library(segue_cli STATIC apps/cli/run.cpp apps/cli/helpers.cpp apps/cli/progress.cpp apps/cli/motion_commands.cpp apps/cli/retarget_commands.cpp
+                             apps/cli/archive_command.cpp apps/cli/db_commands.cpp apps/cli/plot_command.cpp apps/cli/synth_command.cpp apps/cli/retarget_to.cpp)
+add_dependencies(segue_cli segue_version)
+target_include_directories(segue_cli PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
+target_link_libraries(segue_cli PUBLIC segue::segue CLI11::CLI11 nlohmann_json::nlohmann_json)
+segue_target_options(segue_cli)
+# mpi_scan.cpp is compiled into each program that runs the database commands, with or without MPI.
+add_executable(segue apps/cli/main.cpp apps/cli/mpi_scan.cpp)
+target_link_libraries(segue PRIVATE segue_cli)
 segue_target_options(segue)
+set(SEGUE_HELPERS)
 if(SEGUE_WITH_VIEW)
-  target_sources(segue PRIVATE apps/cli/render_command.cpp)
-  target_link_libraries(segue PRIVATE segue_view_gl)
-  target_compile_definitions(segue PRIVATE SEGUE_WITH_VIEW=1)
+  add_executable(segue-render apps/cli/render_main.cpp apps/cli/render_command.cpp)
+  target_link_libraries(segue-render PRIVATE segue_cli segue_view_gl)
+  segue_target_options(segue-render)
+  list(APPEND SEGUE_HELPERS segue-render)
   # The interactive viewer: Debian's ImGui 1.86 is a static library with the GLFW and OpenGL 3
   # backends compiled in, found through pkg-config only.
   if(TARGET PkgConfig::IMGUI AND TARGET glfw)
     set(SEGUE_WITH_VIEWER ON)
-    target_sources(segue PRIVATE apps/viewer/viewer.cpp apps/viewer/app.cpp apps/viewer/script.cpp apps/viewer/panels.cpp apps/cli/view_command.cpp)
-    target_link_libraries(segue PRIVATE PkgConfig::IMGUI glfw)
-    target_compile_definitions(segue PRIVATE SEGUE_WITH_VIEWER=1)
+    add_executable(segue-view apps/cli/view_main.cpp apps/cli/view_command.cpp apps/viewer/viewer.cpp apps/viewer/app.cpp apps/viewer/script.cpp
+                              apps/viewer/panels.cpp)
+    target_link_libraries(segue-view PRIVATE segue_cli segue_view_gl PkgConfig::IMGUI glfw)
+    segue_target_options(segue-view)
+    list(APPEND SEGUE_HELPERS segue-view)
   endif()
 endif()
 if(SEGUE_WITH_VIEWER)
@@ -117,12 +146,32 @@ endif()
 # Open MPI spreads the motion database's pair scan over ranks (segue build --mpi).
 find_package(MPI COMPONENTS CXX)
 if(TARGET MPI::MPI_CXX AND NOT SEGUE_FUZZ)
-  target_link_libraries(segue PRIVATE MPI::MPI_CXX)
-  target_compile_definitions(segue PRIVATE SEGUE_WITH_MPI=1)
+  add_executable(segue-mpi apps/cli/mpi_main.cpp apps/cli/mpi_scan.cpp)
+  target_link_libraries(segue-mpi PRIVATE segue_cli MPI::MPI_CXX)
+  target_compile_definitions(segue-mpi PRIVATE SEGUE_WITH_MPI=1)
+  segue_target_options(segue-mpi)
+  list(APPEND SEGUE_HELPERS segue-mpi)
   message(STATUS "segue: build --mpi ON (Open MPI)")
 elseif(NOT SEGUE_FUZZ)
   message(STATUS "segue: build --mpi OFF: needs MPI::MPI_CXX (Debian: libopenmpi-dev)")
 endif()
+
+# ---- install: cmake --install BUILD [--prefix P] ----------------------------------------------------
+# bin/segue, libexec/segue/segue-* (the helpers), the public headers, share/segue/skeletons, the
+# static libraries and a CMake package: find_package(segue) gives segue::segue and segue::<layer>.
+include(CMakePackageConfigHelpers)
+install(TARGETS segue RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+if(SEGUE_HELPERS)
+  install(TARGETS ${SEGUE_HELPERS} RUNTIME DESTINATION ${CMAKE_INSTALL_LIBEXECDIR}/segue)
+endif()
+install(TARGETS ${SEGUE_LIBRARIES} segue_all EXPORT segueTargets ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
+install(DIRECTORY include/segue DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(DIRECTORY data/skeletons DESTINATION ${CMAKE_INSTALL_DATADIR}/segue)
+install(EXPORT segueTargets NAMESPACE segue:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/segue)
+set(SEGUE_PACKAGE_WITH_VIEW ${SEGUE_WITH_VIEW})
+configure_package_config_file(cmake/segueConfig.cmake.in ${CMAKE_CURRENT_BINARY_DIR}/segueConfig.cmake INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/segue)
+write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/segueConfigVersion.cmake COMPATIBILITY SameMinorVersion)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/segueConfig.cmake ${CMAKE_CURRENT_BINARY_DIR}/segueConfigVersion.cmake DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/segue)
 
 if(SEGUE_TESTS)
   enable_testing()

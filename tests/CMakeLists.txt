@@ -4,21 +4,23 @@ add_executable(segue_tests
   test_euler.cpp test_quat.cpp test_skeleton.cpp test_fk.cpp test_bvh_reader.cpp test_bvh_writer.cpp
   test_bvh_errors.cpp test_motion.cpp test_asf_amc.cpp test_sample.cpp test_shared_data.cpp test_cli.cpp
   test_retarget.cpp test_retarget_fidelity.cpp test_archive.cpp test_graph_distance.cpp test_graph_transitions.cpp test_graph_database.cpp
-  test_synth.cpp test_gltf.cpp test_view.cpp test_heading.cpp test_units.cpp test_contacts.cpp)
+  test_synth.cpp test_gltf.cpp test_view.cpp test_heading.cpp test_units.cpp test_contacts.cpp
+  test_base.cpp test_sqlite.cpp test_ik.cpp test_channels.cpp test_svg_chart.cpp
+  test_ground.cpp test_stream.cpp test_bvh_document.cpp test_blender.cpp)
 target_link_libraries(segue_tests PRIVATE segue::segue GTest::gtest_main nlohmann_json::nlohmann_json)
 target_compile_definitions(segue_tests PRIVATE
   SEGUE_FIXTURES="${CMAKE_CURRENT_SOURCE_DIR}/fixtures"
   SEGUE_SHARED_DATA="${PROJECT_SOURCE_DIR}/../shared/data/mocap"
   SEGUE_CLI="$<TARGET_FILE:segue>")
 segue_target_options(segue_tests)
-add_dependencies(segue_tests segue)
+add_dependencies(segue_tests segue ${SEGUE_HELPERS})
 find_package(assimp QUIET)
 if(assimp_FOUND)
   target_sources(segue_tests PRIVATE test_assimp.cpp)
   target_link_libraries(segue_tests PRIVATE assimp::assimp)
 endif()
 if(SEGUE_WITH_VIEW)
-  target_sources(segue_tests PRIVATE test_render.cpp)
+  target_sources(segue_tests PRIVATE test_render.cpp test_image.cpp)
   target_link_libraries(segue_tests PRIVATE segue_view_gl)
   target_compile_definitions(segue_tests PRIVATE SEGUE_GOLDEN="${CMAKE_CURRENT_SOURCE_DIR}/golden")
 endif()
@@ -79,3 +81,15 @@ else()
   segue_skipped_test(Gltf.OpensInBlender "blender not found (Debian: blender python3-numpy)")
   segue_skipped_test(Blend.SavedScenesOpenInBlender "blender not found (Debian: blender python3-numpy)")
 endif()
+
+# The core `segue` loads no GL, GLFW, X11 or MPI library (they belong to the helpers).
+add_test(NAME Cli.CoreLoadsNoGuiOrMpiLibraries COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/startup_libraries.sh $<TARGET_FILE:segue>)
+
+# A downstream project builds and runs against `cmake --install` output (find_package(segue)).
+add_test(NAME Install.DownstreamProjectBuildsAgainstTheInstalledTree
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/consumer.sh ${PROJECT_BINARY_DIR} ${CMAKE_CURRENT_SOURCE_DIR}/consumer ${CMAKE_COMMAND})
+set_tests_properties(Install.DownstreamProjectBuildsAgainstTheInstalledTree PROPERTIES TIMEOUT 600 RUN_SERIAL TRUE)
+
+# The README's tour runs as written; docs/cli.md and every --help name the same flags.
+add_test(NAME Docs.ReadmeTourRunsAsWritten COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/readme_tour.sh $<TARGET_FILE:segue> ${PROJECT_SOURCE_DIR}/README.md)
+add_test(NAME Docs.CliReferenceMatchesEveryHelp COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/test_cli_docs.sh $<TARGET_FILE:segue> ${PROJECT_SOURCE_DIR}/docs/cli.md)

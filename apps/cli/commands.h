@@ -8,14 +8,15 @@ namespace segue::cli {
 
 enum Exit { kOk = 0, kUsage = 1, kBadInput = 2, kInternal = 3 };
 
+void add_motion_commands(CLI::App& app, int& rc);    // info, convert, sample
+void add_retarget_commands(CLI::App& app, int& rc);  // map, retarget
+void add_archive_command(CLI::App& app, int& rc);    // archive index | list
 void add_database_commands(CLI::App& app, int& rc);  // build, add, prune, graph, transitions
 void add_plot_command(CLI::App& app, int& rc);       // plot
 void add_synth_command(CLI::App& app, int& rc);      // synth
 void add_export_command(CLI::App& app, int& rc);     // export
-void add_render_command(CLI::App& app, int& rc);     // render (built with SEGUE_WITH_VIEW)
-void add_view_command(CLI::App& app, int& rc);       // view (built with SEGUE_WITH_VIEWER)
-// Renders OUT_DIR/thumbs/<path>.png (160x90, the middle frame) for every readable file of the
-// catalog whose thumbnail is missing or older than the file (built with SEGUE_WITH_VIEW).
-int render_thumbnails(const std::string& root, const std::string& catalog, const std::string& out_dir);
+void add_render_command(CLI::App& app, int& rc);     // render (segue-render)
+void add_thumbnails_command(CLI::App& app, int& rc); // thumbnails ROOT CATALOG OUT_DIR, hidden (segue-render, for archive --html)
+void add_view_command(CLI::App& app, int& rc);       // view (segue-view)
 
 }  // namespace segue::cli

@@ -117,7 +117,9 @@ int run_render(const RenderFlags& f) {
 }
 }  // namespace
 
-int render_thumbnails(const std::string& root, const std::string& catalog, const std::string& out_dir) {
+// Renders OUT_DIR/thumbs/<path>.png (160x90, the middle frame) for every readable file of the
+// catalog whose thumbnail is missing or older than the file.
+static int render_thumbnails(const std::string& root, const std::string& catalog, const std::string& out_dir) {
   auto entries = list_archive(catalog);
   if (!entries) return fail(entries.error().to_string());
   std::unique_ptr<OffscreenRenderer> off;
@@ -153,6 +155,19 @@ int render_thumbnails(const std::string& root, const std::string& catalog, const
   bar.finish();
   std::printf("%d thumbnails rendered%s\n", made, failed ? (", " + std::to_string(failed) + " failed").c_str() : "");
   return kOk;
+}
+
+void add_thumbnails_command(CLI::App& app, int& rc) {
+  struct Args {
+    std::string root, catalog, out_dir;
+  };
+  auto a = std::make_shared<Args>();
+  auto* c = app.add_subcommand("thumbnails", "Thumbnails of a catalog's files for its HTML (run by segue archive index --html)");
+  c->group("");  // hidden: an implementation detail of archive
+  c->add_option("root", a->root)->required();
+  c->add_option("catalog", a->catalog)->required();
+  c->add_option("out_dir", a->out_dir)->required();
+  c->callback([a, &rc] { rc = render_thumbnails(a->root, a->catalog, a->out_dir); });
 }
 
 void add_render_command(CLI::App& app, int& rc) {

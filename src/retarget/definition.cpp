@@ -177,8 +177,13 @@ Result<SkeletonDefinition> load_definition(const std::string& path) {
 }
 
 std::string definitions_dir() {
+  // $SEGUE_DATA_DIR, else the source tree this was built from (a build tree), else the installed
+  // share/segue (cmake --install).
   if (const char* env = std::getenv("SEGUE_DATA_DIR"); env && *env) return std::string(env) + "/skeletons";
-  return std::string(SEGUE_SOURCE_DATA_DIR) + "/skeletons";
+  std::error_code ec;
+  const std::string source = std::string(SEGUE_SOURCE_DATA_DIR) + "/skeletons";
+  if (std::filesystem::is_directory(source, ec)) return source;
+  return std::string(SEGUE_INSTALL_DATA_DIR) + "/skeletons";
 }
 
 Result<SkeletonDefinition> find_definition(const std::string& name_or_path) {

@@ -1,0 +1,141 @@
+// segue map and retarget: joint mappings onto a skeleton definition, motion onto another skeleton.
+#include <nlohmann/json.hpp>
+
+#include "commands.h"
+#include "options.h"
+#include "retarget_to.h"
+#include "segue/io/bvh.h"
+#include "segue/io/load.h"
+#include "segue/retarget/joint_map.h"
+#include "segue/retarget/retarget.h"
+
+namespace segue::cli {
+namespace {
+
+// ---- map / retarget -----------------------------------------------------------------------------
+struct MapFlags {
+  std::string to = "humanoid";
+  std::string map_file;
+};
+
+Result<MapOverrides> overrides_from(const MapFlags& mf) {
+  if (mf.map_file.empty()) return MapOverrides{};
+  return load_map_overrides(mf.map_file);
+}
+
+nlohmann::json map_json(const Skeleton& s, const SkeletonDefinition& def, const JointMap& m) {
+  nlohmann::json j;
+  j["definition"] = def.name;
+  j["mapped"] = m.num_mapped();
+  j["joints"] = nlohmann::json::array();
+  for (std::size_t d = 0; d < def.joints.size(); ++d) {
+    const auto& mj = m.joints[d];
+    j["joints"].push_back({{"joint", def.joints[d].name},
+                           {"source", mj.source >= 0 ? nlohmann::json(s.name(mj.source)) : nlohmann::json(nullptr)},
+                           {"method", std::string(map_method_name(mj.method))},
+                           {"confidence", mj.confidence}});
+  }
+  nlohmann::json folded = nlohmann::json::object();
+  for (int sj = 0; sj < s.num_joints(); ++sj) {
+    if (m.target_of_source[static_cast<std::size_t>(sj)] >= 0) continue;
+    int a = s.parent(sj);
+    while (a >= 0 && m.target_of_source[static_cast<std::size_t>(a)] < 0) a = s.parent(a);
+    folded[s.name(sj)] = a >= 0 ? nlohmann::json(def.joints[static_cast<std::size_t>(m.target_of_source[static_cast<std::size_t>(a)])].name) : nlohmann::json(nullptr);
+  }
+  j["folded"] = folded;
+  j["warnings"] = m.warnings;
+  return j;
+}
+
+int cmd_map(const std::string& in, const MapFlags& mf, bool json, const ReadFlags& flags) {
+  auto lm = load_motion(in, flags.options());
+  if (!lm) return std::fprintf(stderr, "segue: %s\n", lm.error().to_string().c_str()), kBadInput;
+  auto def = find_definition(mf.to);
+  if (!def) return std::fprintf(stderr, "segue: %s\n", def.error().to_string().c_str()), kBadInput;
+  auto ov = overrides_from(mf);
+  if (!ov) return std::fprintf(stderr, "segue: %s\n", ov.error().to_string().c_str()), kBadInput;
+  auto m = map_joints(lm->motion.skeleton, &lm->motion.clip, *def, *ov);
+  if (!m) return std::fprintf(stderr, "segue: %s: %s\n", in.c_str(), m.error().to_string().c_str()), kBadInput;
+  const auto j = map_json(lm->motion.skeleton, *def, *m);
+  if (json) {
+    std::printf("%s\n", j.dump(2).c_str());
+    return kOk;
+  }
+  std::printf("%s -> %s: %d of %zu joints mapped\n", in.c_str(), def->name.c_str(), m->num_mapped(), def->joints.size());
+  for (const auto& e : j["joints"])
+    std::printf("  %-14s <- %-34s %-9s %.2f\n", e["joint"].get<std::string>().c_str(), e["source"].is_null() ? "(none: stays at rest)" : e["source"].get<std::string>().c_str(),
+                e["method"].get<std::string>().c_str(), e["confidence"].get<double>());
+  if (!j["folded"].empty()) {
+    std::printf("  folded into their mapped ancestor:");
+    for (const auto& [k, v] : j["folded"].items()) std::printf(" %s", k.c_str());
+    std::printf("\n");
+  }
+  for (const auto& w : m->warnings) std::fprintf(stderr, "segue: warning: %s\n", w.c_str());
+  return kOk;
+}
+
+struct RetargetFlags {
+  std::string method = "align";
+  bool report = false;
+  bool fix_feet = false;
+};
+
+int cmd_retarget(const std::string& in, const std::string& out, const MapFlags& mf, const RetargetFlags& rf, const ReadFlags& flags) {
+  auto lm = load_motion(in, flags.options());
+  if (!lm) return std::fprintf(stderr, "segue: %s\n", lm.error().to_string().c_str()), kBadInput;
+  auto ov = overrides_from(mf);
+  if (!ov) return std::fprintf(stderr, "segue: %s\n", ov.error().to_string().c_str()), kBadInput;
+  RetargetOptions ro;
+  ro.method = rf.method == "lengths" ? RetargetMethod::Lengths : RetargetMethod::Align;
+  ro.fix_feet = rf.fix_feet;
+  std::vector<std::string> warnings;
+  auto r = cli::retarget_onto(lm->motion.skeleton, lm->motion.clip, in, mf.to, *ov, flags.options(), ro, warnings);
+  for (const auto& w : warnings) std::fprintf(stderr, "segue: warning: %s\n", w.c_str());
+  if (!r) return std::fprintf(stderr, "segue: %s\n", r.error().to_string().c_str()), kBadInput;
+  if (auto s = save_bvh(bvh_from_motion(r->skeleton, r->clip), out); !s)
+    return std::fprintf(stderr, "segue: %s\n", s.error().to_string().c_str()), kBadInput;
+  const RetargetReport& rep = r->report;
+  std::fprintf(stderr, "segue: wrote %s (%d joints, %d frames; %d target joints driven, root scale %.4g; bone direction error mean %.2g, max %.2g degrees)\n",
+               out.c_str(), r->skeleton.num_joints(), r->clip.num_frames(), rep.mapped, rep.scale, rep.mean_deg, rep.max_deg);
+  if (rf.report) {
+    std::printf("%-16s %12s %12s\n", "bone", "mean deg", "max deg");
+    for (const auto& b : rep.bones) std::printf("%-16s %12.3g %12.3g\n", b.joint.c_str(), b.mean_deg, b.max_deg);
+  }
+  return kOk;
+}
+
+}  // namespace
+
+void add_retarget_commands(CLI::App& app, int& rc) {
+  // Option storage must outlive parsing: static, as each add_* function runs once per process.
+  static ReadFlags map_flags;
+  static MapFlags mf;
+  static std::string map_in;
+  static bool map_json_out = false;
+  auto* map = app.add_subcommand("map", "Show how a file's joints map onto a skeleton definition (name, synonym, chain; confidence)");
+  map->add_option("in", map_in, "Motion file")->required()->check(CLI::ExistingFile);
+  map->add_option("--to", mf.to, "Definition name (data/skeletons/NAME.json) or a .json file")->capture_default_str();
+  map->add_option("--map", mf.map_file, "JSON overrides: {\"map\": {\"LeftUpArm\": \"mixamorig:LeftArm\", \"Spine1\": null}}")->check(CLI::ExistingFile);
+  map->add_flag("--json", map_json_out, "Print JSON");
+  map_flags.add(*map);
+  map->callback([&] { rc = cmd_map(map_in, mf, map_json_out, map_flags); });
+
+  static ReadFlags rt_flags;
+  static MapFlags rmf;
+  static RetargetFlags rf;
+  static std::string rt_in, rt_out;
+  auto* rt = app.add_subcommand("retarget", "Move a motion onto another skeleton and write BVH");
+  rt->add_option("in", rt_in, "Motion file")->required()->check(CLI::ExistingFile);
+  rt->add_option("out", rt_out, "Output .bvh")->required();
+  rt->add_option("--to", rmf.to, "Definition name or .json, or a target .bvh whose skeleton to use")->capture_default_str();
+  rt->add_option("--method", rf.method, "align (target keeps its rest pose; bones point where the source's do) or lengths (source angles, target bone lengths)")
+      ->check(CLI::IsMember({"align", "lengths"}))
+      ->capture_default_str();
+  rt->add_option("--map", rmf.map_file, "JSON mapping overrides (see segue map --help)")->check(CLI::ExistingFile);
+  rt->add_flag("--report", rf.report, "Print per-bone direction fidelity");
+  rt->add_flag("--fix-feet", rf.fix_feet, "Two-bone IK so planted feet keep their scaled height (bends thigh and shin away from the source's directions while planted)");
+  rt_flags.add(*rt);
+  rt->callback([&] { rc = cmd_retarget(rt_in, rt_out, rmf, rf, rt_flags); });
+}
+
+}  // namespace segue::cli

@@ -1,0 +1,73 @@
+// base/: error.h, markup.h, big_buffer.h, parallel.h (one file for the small header-only pieces).
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <cstdint>
+#include <new>
+#include <numeric>
+#include <stdexcept>
+#include <vector>
+
+#include "segue/base/big_buffer.h"
+#include "segue/base/error.h"
+#include "segue/base/markup.h"
+#include "segue/base/parallel.h"
+
+using namespace segue;
+
+TEST(Error, ToStringLeavesOutWhatIsUnknown) {
+  EXPECT_EQ(Error("expected OFFSET", "a.bvh", 3, 7).to_string(), "a.bvh: line 3, column 7: expected OFFSET");
+  EXPECT_EQ(Error("no frames", "a.bvh").to_string(), "a.bvh: no frames");
+  EXPECT_EQ(Error("out of memory").to_string(), "out of memory");
+}
+
+TEST(Error, ResultHoldsAValueOrAnError) {
+  Result<int> ok = 4;
+  Result<int> bad = Error("nope");
+  ASSERT_TRUE(ok.ok());
+  EXPECT_EQ(*ok, 4);
+  ASSERT_FALSE(bad);
+  EXPECT_EQ(bad.error().message, "nope");
+  Status s = Ok{};
+  EXPECT_TRUE(s.ok());
+}
+
+TEST(Markup, EscapesTheFiveSpecialCharactersItMust) {
+  EXPECT_EQ(markup_escape("a<b>&\"c'"), "a&lt;b&gt;&amp;&quot;c'");
+  EXPECT_EQ(markup_escape(""), "");
+}
+
+TEST(BigBuffer, LargeBlocksAreHugePageAlignedAndUsable) {
+  BigVector<double> v(std::size_t{1} << 20);  // 8 MiB: the huge-page path
+  EXPECT_EQ(reinterpret_cast<std::uintptr_t>(v.data()) % (std::size_t{2} << 20), 0u);
+  std::iota(v.begin(), v.end(), 0.0);
+  EXPECT_EQ(v.back(), static_cast<double>(v.size() - 1));
+  BigVector<int> small(10, 7);  // operator new
+  EXPECT_EQ(small[9], 7);
+}
+
+TEST(Parallel, EveryIndexExactlyOnceWhateverTheThreads) {
+  for (const int threads : {0, 1, 2, 3, 8})
+    for (const long long n : {0LL, 1LL, 5LL, 1000LL}) {
+      std::vector<std::atomic<int>> seen(static_cast<std::size_t>(n));
+      parallel_for(0, n, 1, threads, [&](long long a, long long b) {
+        for (long long i = a; i < b; ++i) seen[static_cast<std::size_t>(i)]++;
+      });
+      for (long long i = 0; i < n; ++i) ASSERT_EQ(seen[static_cast<std::size_t>(i)].load(), 1) << threads << " threads, n " << n << ", i " << i;
+    }
+  EXPECT_EQ(worker_threads(3), 3);
+  EXPECT_GE(worker_threads(0), 1);
+}
+
+TEST(Parallel, AFailureInAWorkerReachesTheCaller) {
+  // The block of the last worker throws: the caller sees the exception, not std::terminate.
+  EXPECT_THROW(parallel_for(0, 100, 1, 4,
+                            [](long long a, long long b) {
+                              if (b == 100 && a > 0) throw std::bad_alloc();
+                            }),
+               std::bad_alloc);
+  EXPECT_THROW(parallel_for(0, 100, 1, 4, [](long long a, long long) {
+                 if (a == 0) throw std::runtime_error("caller's block");
+               }),
+               std::runtime_error);
+}
