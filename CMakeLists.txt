@@ -156,6 +156,10 @@ elseif(NOT SEGUE_FUZZ)
   message(STATUS "segue: build --mpi OFF: needs MPI::MPI_CXX (Debian: libopenmpi-dev)")
 endif()
 
+# segue and every helper this configuration has: `cmake --build ... --target segue_programs`.
+add_custom_target(segue_programs)
+add_dependencies(segue_programs segue ${SEGUE_HELPERS})
+
 # ---- install: cmake --install BUILD [--prefix P] ----------------------------------------------------
 # bin/segue, libexec/segue/segue-* (the helpers), the public headers, share/segue/skeletons, the
 # static libraries and a CMake package: find_package(segue) gives segue::segue and segue::<layer>.

@@ -23,7 +23,7 @@ if [ "${SEGUE_SKIP_SANITIZE:-0}" != 1 ]; then
   echo "== sanitizer build + tests"
   cmake --preset ci-dev >/dev/null
   # What the tests run (the benchmarks build, warnings as errors, in the release stage).
-  cmake --build --preset ci-dev -j "$jobs" --target segue segue_tests segue_header_check
+  cmake --build --preset ci-dev -j "$jobs" --target segue_programs segue_tests segue_header_check
   ctest --preset ci-dev -j "$jobs"
 fi
 

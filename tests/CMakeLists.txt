@@ -86,9 +86,14 @@ endif()
 add_test(NAME Cli.CoreLoadsNoGuiOrMpiLibraries COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/startup_libraries.sh $<TARGET_FILE:segue>)
 
 # A downstream project builds and runs against `cmake --install` output (find_package(segue)).
-add_test(NAME Install.DownstreamProjectBuildsAgainstTheInstalledTree
-         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/consumer.sh ${PROJECT_BINARY_DIR} ${CMAKE_CURRENT_SOURCE_DIR}/consumer ${CMAKE_COMMAND})
-set_tests_properties(Install.DownstreamProjectBuildsAgainstTheInstalledTree PROPERTIES TIMEOUT 600 RUN_SERIAL TRUE)
+# (Not under the sanitizers: a consumer would have to link their runtimes too.)
+if(SEGUE_SANITIZE)
+  segue_skipped_test(Install.DownstreamProjectBuildsAgainstTheInstalledTree "runs in the release build (sanitizer-built libraries need the sanitizer runtimes)")
+else()
+  add_test(NAME Install.DownstreamProjectBuildsAgainstTheInstalledTree
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/consumer.sh ${PROJECT_BINARY_DIR} ${CMAKE_CURRENT_SOURCE_DIR}/consumer ${CMAKE_COMMAND})
+  set_tests_properties(Install.DownstreamProjectBuildsAgainstTheInstalledTree PROPERTIES TIMEOUT 600 RUN_SERIAL TRUE)
+endif()
 
 # The README's tour runs as written; docs/cli.md and every --help name the same flags.
 add_test(NAME Docs.ReadmeTourRunsAsWritten COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/readme_tour.sh $<TARGET_FILE:segue> ${PROJECT_SOURCE_DIR}/README.md)
