@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include "segue/base/allocator.h"
+#include "segue/base/assert.h"
 #include "segue/clip/clip.h"
 
 using namespace segue;

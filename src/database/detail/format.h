@@ -1,0 +1,67 @@
+#pragma once
+// The motion database's private pieces, shared by its source files (not installed):
+//   inputs.cpp     motion files in: expand folders, load, retarget, name, contacts
+//   format.cpp     the SQLite file: schema, one writer per table, the atomic replace, reading back
+//   database.cpp   the pipeline: build, add, prune (features, the pair scan, pruning, write)
+//   queries.cpp    what readers ask: info, load, the transitions at a frame, the clip matrix
+// The schema itself is documented in segue/database/database.h.
+#include <map>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "segue/base/sqlite.h"
+#include "segue/database/database.h"
+
+namespace segue::detail {
+
+inline constexpr const char* kKind = "segue motion database";
+inline constexpr int kSchema = 2;
+
+using Db = sqlite::Database;
+using St = sqlite::Statement;
+
+// Clips on one skeleton with everything the scan and the file need.
+struct Prepared {
+  Skeleton skeleton;
+  std::string signature;               // of the clips' skeleton (the --no-retarget check)
+  std::vector<Clip> clips;
+  std::vector<std::string> names, paths, hashes;
+  std::vector<std::uint8_t> contacts;  // per row
+};
+
+
+// A database's clips, candidates and parameters, as loaded for add and prune.
+struct Stored {
+  DatabaseOptions options;
+  Prepared prepared;
+  CandidateScan scan;
+  float cap = 0;
+};
+
+
+// ---- inputs.cpp
+// Motion files (.bvh, .amc) named or found under folders, sorted, each once.
+std::vector<std::string> expand(const std::vector<std::string>& inputs);
+// Loads, retargets and names `files`, appending to `p` (which may hold a database's clips).
+Status load_inputs(const std::vector<std::string>& files, const DatabaseOptions& o, Prepared& p);
+
+// ---- format.cpp
+// Opens (write: creates) a motion database; an existing file that is not one is refused untouched.
+Status open_db(Db& d, const std::string& path, bool write);
+// The build parameters as stored in meta 'parameters', and back.
+nlohmann::json params_json(const DatabaseOptions& o, const FeatureWeights& w);
+Status options_from_json(const std::string& text, DatabaseOptions& o);
+// Writes the whole database to a temporary file beside db_path (no journal: nobody else sees it)
+// and renames it over db_path, so a reader or a crash sees the old database or the new one, never
+// a mix; also for add and prune, which rewrite everything.
+Status write_all(const std::string& db_path, const Prepared& p, const FeatureWeights& w, const DatabaseOptions& o, const CandidateScan& scan, float cap,
+                 const TransitionGraph& g);
+Result<std::map<std::string, std::string>> read_meta(Db& d);
+Result<Skeleton> skeleton_of(const std::map<std::string, std::string>& meta, const std::string& path);
+Status read_clips(Db& d, const std::string& path, int joints, std::vector<Clip>& clips, std::vector<std::string>* names, std::vector<std::string>* paths,
+                  std::vector<std::string>* hashes, std::vector<std::uint8_t>& contacts, std::vector<int>& component);
+Result<Stored> read_stored(const std::string& db_path, bool with_clips);
+
+}  // namespace segue::detail

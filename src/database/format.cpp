@@ -1,0 +1,433 @@
+// The motion database file (detail/format.h; the schema is in segue/database/database.h).
+#include <fcntl.h>
+#include <sqlite3.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <atomic>
+#include <cerrno>
+#include <chrono>
+#include <cmath>
+#include <cstring>
+#include <filesystem>
+#include <map>
+#include <mutex>
+#include <optional>
+#include <nlohmann/json.hpp>
+
+#include "detail/format.h"
+#include "segue/io/bvh.h"
+#include "segue/io/motion.h"
+
+namespace segue::detail {
+namespace fs = std::filesystem;
+
+namespace {
+// "INSERT ... VALUES" followed by `rows` copies of the row's placeholders.
+std::string batch_sql(const std::string& insert, const std::string& row, int rows) {
+  std::string q = insert;
+  for (int i = 0; i < rows; ++i) q += (i ? "," : "") + row;
+  return q;
+}
+
+
+template <typename T>
+void put_le(std::string& out, T v) {
+  char b[sizeof(T)];
+  std::memcpy(b, &v, sizeof(T));  // the file format is little endian, like every machine we build for
+  out.append(b, sizeof(T));
+}
+
+}  // namespace
+
+Status open_db(Db& d, const std::string& path, bool write) {
+  std::error_code ec;
+  const bool existed = fs::exists(path, ec);
+  if (!write && !existed) return Error("no motion database here", path);
+  if (auto s = d.open(path, write ? (SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE) : SQLITE_OPEN_READONLY, "motion database"); !s) return s;
+  if (existed) {
+    // A file that is not ours (or not SQLite at all) is refused, never overwritten.
+    St q(d, "SELECT value FROM meta WHERE key = 'kind'");
+    if (!q.ok() || !q.row() || q.col_text(0) != kKind) return Error("not a segue motion database (refusing to touch it)", path);
+  }
+  return Ok{};
+}
+
+
+nlohmann::json params_json(const DatabaseOptions& o, const FeatureWeights& w) {
+  const TransitionOptions& t = o.transitions;
+  return {{"min_probability", t.min_probability}, {"sigma_given", t.sigma}, {"sigma_rule", t.sigma_rule == SigmaRule::ClipPairs ? "clip_pairs" : "quantile"}, {"sigma_quantile", t.sigma_quantile}, {"keep_probability", t.keep_probability}, {"connect_clips", t.connect_clips}, {"connect_factor", t.connect_factor},
+          {"keep_per_frame", t.keep_per_frame}, {"max_per_frame", t.max_per_frame},
+          {"window", t.window}, {"trivial_frames", t.trivial_frames},
+          {"prune", {{"contacts", t.prune_contacts}, {"local_maxima", t.prune_local_maxima}, {"threshold", t.prune_threshold}, {"trivial", t.prune_trivial}, {"dead_ends", t.prune_dead_ends}}},
+          {"height_weight", w.height}, {"length_unit", w.length_unit}, {"nu", w.nu}, {"joint_weights", w.joint}, {"retarget", o.retarget}, {"definition", o.definition}};
+}
+
+Status options_from_json(const std::string& text, DatabaseOptions& o) {
+  try {
+    const auto j = nlohmann::json::parse(text);
+    TransitionOptions& t = o.transitions;
+    t.min_probability = j.at("min_probability").get<double>();
+    t.sigma = j.at("sigma_given").get<double>();
+    t.sigma_quantile = j.at("sigma_quantile").get<double>();
+    t.sigma_rule = j.at("sigma_rule").get<std::string>() == "quantile" ? SigmaRule::Quantile : SigmaRule::ClipPairs;
+    t.keep_probability = j.at("keep_probability").get<double>();
+    t.connect_clips = j.at("connect_clips").get<bool>();
+    t.connect_factor = j.at("connect_factor").get<double>();
+    t.keep_per_frame = j.at("keep_per_frame").get<int>();
+    t.max_per_frame = j.at("max_per_frame").get<int>();
+    t.window = j.at("window").get<int>();
+    t.trivial_frames = j.at("trivial_frames").get<int>();
+    const auto& p = j.at("prune");
+    t.prune_contacts = p.at("contacts").get<bool>();
+    t.prune_local_maxima = p.at("local_maxima").get<bool>();
+    t.prune_threshold = p.at("threshold").get<bool>();
+    t.prune_trivial = p.at("trivial").get<bool>();
+    t.prune_dead_ends = p.at("dead_ends").get<bool>();
+    o.weights.height = j.at("height_weight").get<double>();
+    o.weights.length_unit = j.at("length_unit").get<double>();
+    o.weights.nu = j.at("nu").get<double>();
+    o.weights.joint = j.at("joint_weights").get<std::vector<double>>();
+    o.retarget = j.at("retarget").get<bool>();
+    o.definition = j.at("definition").get<std::string>();
+  } catch (const nlohmann::json::exception& e) {
+    return Error(std::string("motion database: damaged build parameters (") + e.what() + ")");
+  }
+  return Ok{};
+}
+
+// ---- writing: one function per table, then write_all -------------------------------------------
+namespace {
+// meta: kind, version, definition, sigma, cap, counts, parameters, the skeleton, scan counts.
+bool write_meta(Db& d, const Prepared& p, const FeatureWeights& w, const DatabaseOptions& o, const CandidateScan& scan, float cap, const TransitionGraph& g) {
+  bool ok = true;
+  St meta(d, "INSERT INTO meta(key, value) VALUES(?, ?)");
+  const nlohmann::json counts = {{"pairs", g.counts.pairs}, {"local_minima", g.counts.local_minima}, {"after_contacts", g.counts.after_contacts},
+                                 {"after_threshold", g.counts.after_threshold}, {"after_trivial", g.counts.after_trivial}, {"after_dead_ends", g.counts.after_dead_ends},
+                                 {"connected", g.counts.connected}, {"after_frame_limit", g.counts.after_frame_limit}};
+  const BvhDocument sd = bvh_from_motion(p.skeleton, Clip(p.skeleton.num_joints(), 0, p.clips.front().frame_time()));
+  char cap_text[64], sigma_text[64];
+  std::snprintf(cap_text, sizeof cap_text, "%.9g", static_cast<double>(cap));
+  std::snprintf(sigma_text, sizeof sigma_text, "%.17g", g.sigma);
+  const std::pair<std::string, std::string> kv[] = {{"kind", kKind},
+                                                    {"schema_version", std::to_string(kSchema)},
+                                                    {"definition", o.retarget ? o.definition : ""},
+                                                    {"sigma", sigma_text},
+                                                    {"cap", cap_text},
+                                                    {"counts", counts.dump()},
+                                                    {"parameters", params_json(o, w).dump()},
+                                                    {"frames_in_largest", std::to_string(g.frames_in_largest)},
+                                                    {"signature", p.signature},
+                                                    {"skeleton", write_bvh(sd)}};
+  for (const auto& [k, v] : kv) ok = ok && meta.text(1, k).text(2, v).done();
+  const nlohmann::json scan_counts = {{"pairs", scan.pairs}, {"local_minima", scan.local_minima}, {"after_contacts", scan.after_contacts}};
+  return ok && meta.text(1, "scan_counts").text(2, scan_counts.dump()).done();
+}
+
+// clips: one row per clip with its first row in the frames table.
+bool write_clips(Db& d, const Prepared& p, const std::vector<int>& first) {
+  bool ok = true;
+  St cl(d, "INSERT INTO clips(id, name, path, hash, first_row, frames, frame_time) VALUES(?,?,?,?,?,?,?)");
+  for (std::size_t c = 0; c < p.clips.size(); ++c)
+    ok = ok && cl.integer(1, static_cast<long long>(c)).text(2, p.names[c]).text(3, p.paths[c]).text(4, p.hashes[c]).integer(5, first[c]).integer(6, p.clips[c].num_frames()).real(7, p.clips[c].frame_time()).done();
+  return ok;
+}
+
+// frames: one row per frame with its contacts, component and pose.
+bool write_frames(Db& d, const Prepared& p, const std::vector<int>& first, const TransitionGraph& g) {
+  bool ok = true;
+  // Frames and transitions go in batches of rows per statement: one sqlite3_step per batch
+  // halves the cost of 185k transition rows (Bandai); the last, partial batch has its own
+  // statement.
+  const int J = p.skeleton.num_joints();
+  const std::size_t pose_values = static_cast<std::size_t>(J) * 7;
+  constexpr int kFrameBatch = 32;
+  std::vector<double> poses(pose_values * kFrameBatch);
+  struct Row {
+    int clip, frame, row;
+  };
+  std::vector<Row> rows;
+  rows.reserve(static_cast<std::size_t>(first.back()));
+  for (std::size_t c = 0; c < p.clips.size(); ++c)
+    for (int f = 0; f < p.clips[c].num_frames(); ++f) rows.push_back({static_cast<int>(c), f, first[c] + f});
+  const std::string frame_sql = "INSERT INTO frames(row, clip, frame, contacts, component, pose) VALUES", frame_values = "(?,?,?,?,?,?)";
+  St fr_batch(d, batch_sql(frame_sql, frame_values, kFrameBatch).c_str()), fr_one(d, batch_sql(frame_sql, frame_values, 1).c_str());
+  for (std::size_t k = 0; k < rows.size() && ok;) {
+    const bool full = k + kFrameBatch <= rows.size();
+    St& st = full ? fr_batch : fr_one;
+    const int m = full ? kFrameBatch : 1;
+    for (int i = 0; i < m; ++i) {
+      const Row& fr_row = rows[k + static_cast<std::size_t>(i)];
+      const Clip& clip = p.clips[static_cast<std::size_t>(fr_row.clip)];
+      double* x = poses.data() + static_cast<std::size_t>(i) * pose_values;
+      for (int j = 0; j < J; ++j, x += 7) {
+        const Quat q = clip.rotation(fr_row.frame, j);
+        const Vec3 t = clip.translation(fr_row.frame, j);
+        x[0] = q.w; x[1] = q.x; x[2] = q.y; x[3] = q.z; x[4] = t.x; x[5] = t.y; x[6] = t.z;
+      }
+      const int b = 6 * i;
+      st.integer(b + 1, fr_row.row).integer(b + 2, fr_row.clip).integer(b + 3, fr_row.frame).integer(b + 4, p.contacts[static_cast<std::size_t>(fr_row.row)]).integer(b + 5, g.component[static_cast<std::size_t>(fr_row.row)]);
+      sqlite3_bind_blob(st.get(), b + 6, poses.data() + static_cast<std::size_t>(i) * pose_values, static_cast<int>(pose_values * sizeof(double)), SQLITE_STATIC);
+    }
+    ok = st.done();
+    k += static_cast<std::size_t>(m);
+  }
+  return ok;
+}
+
+// transitions: the pruned transitions.
+bool write_transitions(Db& d, const TransitionGraph& g) {
+  constexpr int kTransitionBatch = 64;
+  bool ok = true;
+  const std::string tr_sql = "INSERT INTO transitions(from_row, to_row, distance, probability) VALUES", tr_values = "(?,?,?,?)";
+  St tr_batch(d, batch_sql(tr_sql, tr_values, kTransitionBatch).c_str()), tr_one(d, batch_sql(tr_sql, tr_values, 1).c_str());
+  for (std::size_t k = 0; k < g.transitions.size() && ok;) {
+    const bool full = k + kTransitionBatch <= g.transitions.size();
+    St& st = full ? tr_batch : tr_one;
+    const int m = full ? kTransitionBatch : 1;
+    for (int i = 0; i < m; ++i) {
+      const Transition& t = g.transitions[k + static_cast<std::size_t>(i)];
+      st.integer(4 * i + 1, t.from).integer(4 * i + 2, t.to).real(4 * i + 3, static_cast<double>(t.distance)).real(4 * i + 4, static_cast<double>(t.probability));
+    }
+    ok = st.done();
+    k += static_cast<std::size_t>(m);
+  }
+  return ok;
+}
+
+// candidates: per source clip, its candidates as packed records.
+bool write_candidates(Db& d, const Prepared& p, const std::vector<int>& first, const CandidateScan& scan) {
+  bool ok = true;
+  St ca(d, "INSERT INTO candidates(clip, data) VALUES(?, ?)");
+  std::string blob;
+  std::size_t k = 0;
+  for (std::size_t c = 0; c < p.clips.size() && ok; ++c) {
+    blob.clear();
+    for (; k < scan.candidates.size() && scan.candidates[k].from < first[c + 1]; ++k) {
+      put_le(blob, static_cast<std::int32_t>(scan.candidates[k].from));
+      put_le(blob, static_cast<std::int32_t>(scan.candidates[k].to));
+      put_le(blob, scan.candidates[k].distance);
+    }
+    ok = ca.integer(1, static_cast<long long>(c)).blob(2, blob.data(), static_cast<int>(blob.size())).done();
+  }
+  return ok;
+}
+
+// blobs: the candidates' distance histogram and the best candidate of every clip pair.
+bool write_blobs(Db& d, const CandidateScan& scan) {
+  bool ok = true;
+  const auto sparse = scan.histogram.to_sparse();
+  St bl(d, "INSERT INTO blobs(name, data) VALUES(?, ?)");
+  ok = ok && bl.text(1, "histogram").blob(2, sparse.data(), static_cast<int>(sparse.size() * sizeof(std::uint64_t))).done();
+  std::string pb;
+  for (const Candidate& c : scan.pair_best) {
+    put_le(pb, static_cast<std::int32_t>(c.from));
+    put_le(pb, static_cast<std::int32_t>(c.to));
+    put_le(pb, c.distance);
+  }
+  ok = ok && bl.text(1, "pair_best").blob(2, pb.data(), static_cast<int>(pb.size())).done();
+  return ok;
+}
+}  // namespace
+
+// The schema, every table, then the atomic replace (detail/format.h).
+Status write_all(const std::string& db_path, const Prepared& p, const FeatureWeights& w, const DatabaseOptions& o, const CandidateScan& scan, float cap,
+                 const TransitionGraph& g) {
+  const std::string tmp = db_path + ".tmp-" + std::to_string(::getpid());
+  for (const char* ext : {"", "-journal", "-wal", "-shm"}) ::unlink((tmp + ext).c_str());
+  Db d;
+  if (auto s = open_db(d, tmp, true); !s) return s.error();
+  // 64 KiB pages: a third less time to commit and sync than 4 KiB ones for the ~30 MB of a
+  // Bandai-sized database (poses are 1.3 KB each, candidate blobs ~100 KB).
+  if (!d.try_exec("PRAGMA page_size=65536") || !d.try_exec("PRAGMA journal_mode=OFF") || !d.try_exec("PRAGMA synchronous=OFF") || !d.try_exec("PRAGMA cache_size=-131072") ||
+      !d.try_exec("BEGIN"))
+    return d.error("cannot start a transaction");
+  const char* schema =
+      "DROP TABLE IF EXISTS meta; DROP TABLE IF EXISTS clips; DROP TABLE IF EXISTS frames; DROP TABLE IF EXISTS transitions;"
+      "DROP TABLE IF EXISTS candidates; DROP TABLE IF EXISTS blobs;"
+      "CREATE TABLE meta(key TEXT PRIMARY KEY, value TEXT);"
+      "CREATE TABLE clips(id INTEGER PRIMARY KEY, name TEXT UNIQUE, path TEXT, hash TEXT, first_row INTEGER, frames INTEGER, frame_time REAL);"
+      "CREATE TABLE frames(row INTEGER PRIMARY KEY, clip INTEGER, frame INTEGER, contacts INTEGER, component INTEGER, pose BLOB);"
+      "CREATE TABLE transitions(from_row INTEGER, to_row INTEGER, distance REAL, probability REAL, PRIMARY KEY(from_row, to_row)) WITHOUT ROWID;"
+      "CREATE TABLE candidates(clip INTEGER PRIMARY KEY, data BLOB);"
+      "CREATE TABLE blobs(name TEXT PRIMARY KEY, data BLOB);";
+  if (!d.try_exec(schema)) {
+    Error e = d.error("cannot create tables");
+    d.try_exec("ROLLBACK");
+    return e;
+  }
+  std::vector<int> first(p.clips.size() + 1, 0);
+  for (std::size_t c = 0; c < p.clips.size(); ++c) first[c + 1] = first[c] + p.clips[c].num_frames();
+  const bool ok = write_meta(d, p, w, o, scan, cap, g) && write_clips(d, p, first) && write_frames(d, p, first, g) && write_transitions(d, g) &&
+                  write_candidates(d, p, first, scan) && write_blobs(d, scan);
+  if (!ok || !d.try_exec("COMMIT") || !d.try_exec("PRAGMA journal_mode=WAL")) {
+    Error e = d.error("writing failed");
+    d.try_exec("ROLLBACK");
+    d.close();
+    ::unlink(tmp.c_str());
+    return e;
+  }
+  d.close();
+  if (const int fd = ::open(tmp.c_str(), O_RDONLY); fd >= 0) {
+    ::fsync(fd);
+    ::close(fd);
+  }
+  // A write-ahead log left by the old database (a killed writer, or one still open) would be
+  // replayed onto the new file: fold it into the old file first.
+  std::error_code ec;
+  if (fs::exists(db_path + "-wal", ec)) {
+    Db old;
+    if (open_db(old, db_path, true)) old.try_exec("PRAGMA wal_checkpoint(TRUNCATE)");
+  }
+  if (::rename(tmp.c_str(), db_path.c_str()) != 0) {
+    ::unlink(tmp.c_str());
+    return Error(std::string("motion database: cannot replace the file: ") + std::strerror(errno), db_path);
+  }
+  ::unlink((db_path + "-wal").c_str());
+  ::unlink((db_path + "-shm").c_str());
+  return Ok{};
+}
+
+
+Result<std::map<std::string, std::string>> read_meta(Db& d) {
+  std::map<std::string, std::string> meta;
+  St q(d, "SELECT key, value FROM meta");
+  if (!q.ok()) return d.error("cannot read");
+  while (q.row()) meta[q.col_text(0)] = q.col_text(1);
+  if (meta["schema_version"] != std::to_string(kSchema))
+    return Error("motion database schema " + meta["schema_version"] + " (this segue reads " + std::to_string(kSchema) + "; rebuild it with segue build)", d.path());
+  return meta;
+}
+
+Result<Skeleton> skeleton_of(const std::map<std::string, std::string>& meta, const std::string& path) {
+  const auto it = meta.find("skeleton");
+  if (it == meta.end()) return Error("motion database: no skeleton", path);
+  auto doc = parse_bvh(it->second, path + " (stored skeleton)");
+  if (!doc) return doc.error();
+  auto m = motion_from_bvh(*doc, OffsetMode::Replace);
+  if (!m) return m.error();
+  return std::move(m->skeleton);
+}
+
+// Clips (poses), contacts and components from the frames table.
+Status read_clips(Db& d, const std::string& path, int joints, std::vector<Clip>& clips, std::vector<std::string>* names, std::vector<std::string>* paths,
+                  std::vector<std::string>* hashes, std::vector<std::uint8_t>& contacts, std::vector<int>& component) {
+  St c(d, "SELECT name, path, hash, first_row, frames, frame_time FROM clips ORDER BY id");
+  std::vector<int> first;
+  while (c.row()) {
+    if (names) names->push_back(c.col_text(0));
+    if (paths) paths->push_back(c.col_text(1));
+    if (hashes) hashes->push_back(c.col_text(2));
+    first.push_back(static_cast<int>(c.col_int(3)));
+    clips.emplace_back(joints, static_cast<int>(c.col_int(4)), c.col_real(5));
+  }
+  int total = 0;
+  for (const auto& k : clips) total += k.num_frames();
+  contacts.assign(static_cast<std::size_t>(total), 0);
+  component.assign(static_cast<std::size_t>(total), -1);
+  St f(d, "SELECT row, clip, frame, contacts, component, pose FROM frames ORDER BY row");
+  int seen = 0;
+  const std::size_t bytes = static_cast<std::size_t>(joints) * 7 * sizeof(double);
+  while (f.row()) {
+    const int row = static_cast<int>(f.col_int(0)), ci = static_cast<int>(f.col_int(1)), fr = static_cast<int>(f.col_int(2));
+    if (ci < 0 || static_cast<std::size_t>(ci) >= clips.size() || fr < 0 || fr >= clips[static_cast<std::size_t>(ci)].num_frames() || row != first[static_cast<std::size_t>(ci)] + fr ||
+        f.col_blob(5).size() != bytes)
+      return Error("motion database: damaged frames table (row " + std::to_string(row) + ")", path);
+    contacts[static_cast<std::size_t>(row)] = static_cast<std::uint8_t>(static_cast<int>(f.col_int(3)));
+    component[static_cast<std::size_t>(row)] = static_cast<int>(f.col_int(4));
+    std::vector<double> x(static_cast<std::size_t>(joints) * 7);
+    std::memcpy(x.data(), f.col_blob(5).data(), bytes);
+    Clip& clip = clips[static_cast<std::size_t>(ci)];
+    for (int j = 0; j < joints; ++j) {
+      const double* v = x.data() + static_cast<std::size_t>(j) * 7;
+      clip.rotation(fr, j) = Quat{v[0], v[1], v[2], v[3]};
+      clip.translation(fr, j) = Vec3{v[4], v[5], v[6]};
+    }
+    ++seen;
+  }
+  if (seen != total) return Error("motion database: damaged frames table (" + std::to_string(seen) + " frames for " + std::to_string(total) + ")", path);
+  return Ok{};
+}
+
+Result<Stored> read_stored(const std::string& db_path, bool with_clips) {
+  Db d;
+  if (auto s = open_db(d, db_path, false); !s) return s.error();
+  auto meta = read_meta(d);
+  if (!meta) return meta.error();
+  Stored st;
+  if (auto s = options_from_json((*meta)["parameters"], st.options); !s) return Error(s.error().message, db_path);
+  st.cap = static_cast<float>(std::atof((*meta)["cap"].c_str()));
+  auto skel = skeleton_of(*meta, db_path);
+  if (!skel) return skel.error();
+  Prepared& p = st.prepared;
+  p.skeleton = std::move(skel).value();
+  p.signature = (*meta)["signature"];
+  std::vector<int> component;
+  if (with_clips) {
+    if (auto s = read_clips(d, db_path, p.skeleton.num_joints(), p.clips, &p.names, &p.paths, &p.hashes, p.contacts, component); !s) return s.error();
+  } else {
+    St c(d, "SELECT name, frames, frame_time FROM clips ORDER BY id");
+    while (c.row()) {
+      p.names.push_back(c.col_text(0));
+      p.clips.emplace_back(0, static_cast<int>(c.col_int(1)), c.col_real(2));  // frame counts only
+    }
+  }
+  {
+    St q(d, "SELECT data FROM candidates ORDER BY clip");
+    while (q.row()) {
+      const auto* b = q.col_blob(0).data();
+      const std::size_t n = q.col_blob(0).size() / 12;
+      for (std::size_t i = 0; i < n; ++i) {
+        Candidate c;
+        std::int32_t from, to;
+        std::memcpy(&from, b + i * 12, 4);
+        std::memcpy(&to, b + i * 12 + 4, 4);
+        std::memcpy(&c.distance, b + i * 12 + 8, 4);
+        c.from = from;
+        c.to = to;
+        st.scan.candidates.push_back(c);
+      }
+    }
+  }
+  {
+    St q(d, "SELECT data FROM blobs WHERE name = 'histogram'");
+    if (q.row()) {
+      std::vector<std::uint64_t> sparse(q.col_blob(0).size() / sizeof(std::uint64_t));
+      if (!sparse.empty()) std::memcpy(sparse.data(), q.col_blob(0).data(), sparse.size() * sizeof(std::uint64_t));
+      st.scan.histogram = DistanceHistogram::from_sparse(sparse);
+    }
+  }
+  {
+    const auto C = p.clips.size();
+    St q(d, "SELECT data FROM blobs WHERE name = 'pair_best'");
+    if (!q.row() || q.col_blob(0).size() != C * C * 12)
+      return Error("motion database: damaged clip-pair bests", db_path);
+    st.scan.clips = static_cast<int>(C);
+    st.scan.pair_best.resize(C * C);
+    const auto* b = q.col_blob(0).data();
+    for (std::size_t i = 0; i < C * C; ++i) {
+      std::int32_t from, to;
+      std::memcpy(&from, b + i * 12, 4);
+      std::memcpy(&to, b + i * 12 + 4, 4);
+      std::memcpy(&st.scan.pair_best[i].distance, b + i * 12 + 8, 4);
+      st.scan.pair_best[i].from = from;
+      st.scan.pair_best[i].to = to;
+    }
+  }
+  try {
+    const auto c = nlohmann::json::parse((*meta)["scan_counts"]);
+    st.scan.pairs = c.at("pairs").get<long long>();
+    st.scan.local_minima = c.at("local_minima").get<long long>();
+    st.scan.after_contacts = c.at("after_contacts").get<long long>();
+  } catch (const nlohmann::json::exception&) {
+    return Error("motion database: damaged scan counts", db_path);
+  }
+  int n = 0;
+  for (const auto& c : p.clips) n += c.num_frames();
+  for (const Candidate& c : st.scan.candidates)
+    if (c.from < 0 || c.from >= n || c.to < 0 || c.to >= n) return Error("motion database: damaged candidates", db_path);
+  return st;
+}
+
+
+}  // namespace segue::detail

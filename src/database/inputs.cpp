@@ -1,0 +1,146 @@
+// Motion files into a motion database's clips: found, loaded in parallel, retargeted onto the
+// definition, named uniquely, with their foot contacts (detail/format.h).
+#include <fcntl.h>
+#include <sqlite3.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <atomic>
+#include <cerrno>
+#include <chrono>
+#include <cmath>
+#include <cstring>
+#include <filesystem>
+#include <map>
+#include <mutex>
+#include <optional>
+#include <nlohmann/json.hpp>
+
+#include "detail/format.h"
+#include "segue/base/file.h"
+#include "segue/base/parallel.h"
+#include "segue/clip/contacts.h"
+#include "segue/io/load.h"
+#include "segue/retarget/retarget.h"
+
+namespace segue::detail {
+namespace fs = std::filesystem;
+
+std::vector<std::string> expand(const std::vector<std::string>& inputs) {
+  std::vector<std::string> out;
+  std::error_code ec;
+  for (const auto& in : inputs) {
+    if (fs::is_directory(in, ec)) {
+      std::vector<std::string> found;
+      for (const auto& e : fs::recursive_directory_iterator(in, ec)) {
+        const auto x = e.path().extension().string();
+        if (e.is_regular_file(ec) && (x == ".bvh" || x == ".amc" || x == ".BVH" || x == ".AMC")) found.push_back(e.path().string());
+      }
+      std::sort(found.begin(), found.end());
+      out.insert(out.end(), found.begin(), found.end());
+    } else {
+      out.push_back(in);
+    }
+  }
+  return out;
+}
+
+
+namespace {
+std::vector<std::uint8_t> contacts_for(const Skeleton& skel, const Clip& c, bool canonical) {
+  return foot_contacts(skel, c, skel.find(canonical ? "LeftFoot" : ""), skel.find(canonical ? "RightFoot" : ""));
+}
+
+}  // namespace
+
+// Loads, retargets and names `files`, appending to `p` (which may hold a database's clips).
+Status load_inputs(const std::vector<std::string>& files, const DatabaseOptions& o, Prepared& p) {
+  std::optional<SkeletonDefinition> def;
+  if (o.retarget) {
+    auto d = find_definition(o.definition);
+    if (!d) return d.error();
+    def = std::move(d).value();
+  }
+  // Files load, retarget and hash in parallel (each on its own); the results join `p` in order,
+  // so names, the skeleton check and the first error are those of a sequential load.
+  struct Loaded {
+    std::optional<Error> error;
+    Skeleton skel;
+    Clip clip;
+    std::vector<std::uint8_t> contacts;
+    std::string hash;
+  };
+  std::vector<Loaded> got(files.size());
+  std::atomic<long long> done{0};
+  std::mutex progress_mu;
+  parallel_for(0, static_cast<long long>(files.size()), 1, o.transitions.threads, [&](long long a, long long b) {  // --jobs
+    for (long long i = a; i < b; ++i) {
+      const std::string& f = files[static_cast<std::size_t>(i)];
+      Loaded& out = got[static_cast<std::size_t>(i)];
+      auto lm = load_motion(f);
+      if (!lm) {
+        out.error = lm.error();
+      } else if (def) {
+        auto m = map_joints(lm->motion.skeleton, &lm->motion.clip, *def);
+        if (!m) {
+          out.error = Error(m.error().message, f);
+        } else {
+          RetargetOptions ro;
+          ro.measure = false;
+          auto r = retarget(lm->motion.skeleton, lm->motion.clip, def->skeleton(), plan_onto_definition(*def, *m), ro);
+          if (!r) {
+            out.error = Error(r.error().message, f);
+          } else {
+            out.skel = std::move(r->skeleton);
+            out.clip = std::move(r->clip);
+          }
+        }
+      } else {
+        out.skel = std::move(lm->motion.skeleton);
+        out.clip = std::move(lm->motion.clip);
+      }
+      if (!out.error) {
+        out.contacts = contacts_for(out.skel, out.clip, def.has_value());
+        if (auto fp = fingerprint_file(f)) out.hash = fp->hash;
+      }
+      const long long n = done.fetch_add(1) + 1;
+      if (o.progress) {
+        std::lock_guard<std::mutex> lock(progress_mu);
+        o.progress("load", n, static_cast<long long>(files.size()));
+      }
+    }
+  });
+  for (std::size_t i = 0; i < files.size(); ++i) {
+    const std::string& f = files[i];
+    Loaded& in = got[i];
+    if (in.error) return *in.error;
+    if (!def && !p.signature.empty() && in.skel.signature() != p.signature) {
+      std::string diff;
+      const Skeleton& s0 = p.skeleton;
+      const Skeleton& skel = in.skel;
+      for (int j = 0; j < std::max(skel.num_joints(), s0.num_joints()) && diff.size() < 200; ++j) {
+        const std::string a = j < s0.num_joints() ? s0.name(j) : "(none)", b = j < skel.num_joints() ? skel.name(j) : "(none)";
+        if (a != b || (j < skel.num_joints() && j < s0.num_joints() && skel.parent(j) != s0.parent(j))) diff += " joint " + std::to_string(j) + ": '" + a + "' vs '" + b + "';";
+      }
+      return Error("--no-retarget: this clip's skeleton differs from the database's first clip (" + (p.paths.empty() ? std::string("?") : p.paths.front()) +
+                       "):" + (diff.empty() ? " offsets or end sites differ" : diff),
+                   f);
+    }
+    if (p.signature.empty()) {
+      p.signature = in.skel.signature();
+      p.skeleton = in.skel;
+    }
+    const std::string stem = fs::path(f).stem().string();
+    std::string name = stem;
+    for (int k = 2; std::find(p.names.begin(), p.names.end(), name) != p.names.end(); ++k) name = stem + "_" + std::to_string(k);
+    p.contacts.insert(p.contacts.end(), in.contacts.begin(), in.contacts.end());
+    p.clips.push_back(std::move(in.clip));
+    p.names.push_back(name);
+    p.paths.push_back(fs::absolute(f).string());
+    p.hashes.push_back(std::move(in.hash));
+  }
+  return Ok{};
+}
+
+
+}  // namespace segue::detail
