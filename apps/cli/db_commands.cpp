@@ -2,6 +2,7 @@
 #include <cstdio>
 #include <fstream>
 #include <memory>
+#include <optional>
 #include <nlohmann/json.hpp>
 #include <regex.h>
 
@@ -36,64 +37,40 @@ void print_db(const DatabaseInfo& i) {
 }
 
 struct BuildFlags {
-  std::string config, to = "humanoid";
-  double threshold = -1, sigma = -1, quantile = -1, keep = -1, nu = -1;
-  int window = 0, jobs = 0;
+  std::string config, to = DatabaseOptions{}.definition;
+  std::optional<double> threshold, sigma, quantile, keep, nu;
+  std::optional<int> window;
+  int jobs = 0;
   bool no_retarget = false, mpi = false;
   std::vector<std::string> no_rules;
 };
 
-// Options from --config (JSON) and then the flags given. Config keys: threshold, sigma,
-// sigma_quantile, keep, window, nu, height_weight, trivial_frames, weights {joint: w},
-// prune {contacts, local_maxima, threshold, trivial, dead_ends: bool}.
+// Options from --config (JSON, database/options.h's keys) and then the flags given, checked once.
 Result<DatabaseOptions> options_of(const BuildFlags& b) {
   DatabaseOptions o;
   o.retarget = !b.no_retarget;
   o.definition = b.to;
   TransitionOptions& t = o.transitions;
-  std::map<std::string, double> named_weights;
   if (!b.config.empty()) {
     std::ifstream in(b.config);
     if (!in) return Error("cannot read", b.config);
+    nlohmann::json j;
     try {
-      const auto j = nlohmann::json::parse(in);
-      for (const auto& [k, v] : j.items()) {
-        if (k == "threshold") t.min_probability = v.get<double>();
-        else if (k == "sigma") t.sigma = v.get<double>();
-        else if (k == "sigma_quantile") {
-          t.sigma_quantile = v.get<double>();
-          t.sigma_rule = SigmaRule::Quantile;
-        }
-        else if (k == "keep") t.keep_probability = v.get<double>();
-        else if (k == "window") t.window = v.get<int>();
-        else if (k == "nu") o.weights.nu = v.get<double>();
-        else if (k == "height_weight") o.weights.height = v.get<double>();
-        else if (k == "trivial_frames") t.trivial_frames = v.get<int>();
-        else if (k == "weights") named_weights = v.get<std::map<std::string, double>>();
-        else if (k == "prune") {
-          for (const auto& [r, on] : v.items()) {
-            bool* flag = r == "contacts" ? &t.prune_contacts : r == "local_maxima" ? &t.prune_local_maxima : r == "threshold" ? &t.prune_threshold
-                       : r == "trivial" ? &t.prune_trivial : r == "dead_ends" ? &t.prune_dead_ends : r == "connect" ? &t.connect_clips : nullptr;
-            if (!flag) return Error("unknown pruning rule '" + r + "' (contacts, local_maxima, threshold, trivial, dead_ends)", b.config);
-            *flag = on.get<bool>();
-          }
-        } else {
-          return Error("unknown key '" + k + "' (threshold, sigma, sigma_quantile, keep, window, nu, height_weight, trivial_frames, weights, prune)", b.config);
-        }
-      }
+      j = nlohmann::json::parse(in);
     } catch (const nlohmann::json::exception& e) {
       return Error(std::string("bad configuration: ") + e.what(), b.config);
     }
+    if (auto s = options_from_json(j, o, b.config); !s) return s.error();
   }
-  if (b.threshold >= 0) t.min_probability = b.threshold;
-  if (b.sigma >= 0) t.sigma = b.sigma;
-  if (b.quantile >= 0) {
-    t.sigma_quantile = b.quantile;
+  if (b.threshold) t.min_probability = *b.threshold;
+  if (b.sigma) t.sigma = *b.sigma;
+  if (b.quantile) {
+    t.sigma_quantile = *b.quantile;
     t.sigma_rule = SigmaRule::Quantile;
   }
-  if (b.keep >= 0) t.keep_probability = b.keep;
-  if (b.window > 0) t.window = b.window;
-  if (b.nu >= 0) o.weights.nu = b.nu;
+  if (b.keep) t.keep_probability = *b.keep;
+  if (b.window) t.window = *b.window;
+  if (b.nu) o.weights.nu = *b.nu;
   t.threads = b.jobs;
   for (const auto& r : b.no_rules) {
     bool* flag = r == "contacts" ? &t.prune_contacts : r == "local-maxima" ? &t.prune_local_maxima : r == "threshold" ? &t.prune_threshold
@@ -101,22 +78,7 @@ Result<DatabaseOptions> options_of(const BuildFlags& b) {
     if (!flag) return Error("--no-prune: unknown rule '" + r + "' (contacts, local-maxima, threshold, connect, trivial, dead-ends)");
     *flag = false;
   }
-  if (!(t.min_probability > 0 && t.min_probability <= 1)) return Error("threshold must be in (0, 1]");
-  if (!(t.sigma_quantile > 0 && t.sigma_quantile < 1)) return Error("sigma quantile must be in (0, 1)");
-  if (t.window < 1 || t.window > 60) return Error("window must be 1..60 frames");
-  if (!named_weights.empty()) {
-    if (!o.retarget) return Error("joint weights by name need a definition (drop --no-retarget)", b.config);
-    auto def = find_definition(o.definition);
-    if (!def) return def.error();
-    for (const auto& j : def->joints) o.weights.joint.push_back(j.weight);
-    for (const auto& [joint_name, w] : named_weights) {
-      const std::string name = joint_name;  // clang 14 cannot capture structured bindings
-      const auto it = std::find_if(def->joints.begin(), def->joints.end(), [&](const auto& j) { return j.name == name; });
-      if (it == def->joints.end()) return Error("weights: no joint '" + name + "' in definition '" + def->name + "'", b.config);
-      if (w < 0) return Error("weights: '" + name + "' is negative", b.config);
-      o.weights.joint[static_cast<std::size_t>(it - def->joints.begin())] = w;
-    }
-  }
+  if (auto s = o.validate(); !s) return s.error();
   return o;
 }
 
@@ -254,15 +216,21 @@ int run_transitions(const std::string& db, const std::string& clip, int frame, d
 }
 
 void add_build_flags(CLI::App* c, BuildFlags& b) {
-  c->add_option("--config", b.config, "JSON with threshold, sigma, sigma_quantile, keep, window, nu, height_weight, trivial_frames, weights {joint: w}, prune {rule: bool}")
+  const DatabaseOptions defaults;
+  const auto num = [](double v) {
+    char buf[32];
+    std::snprintf(buf, sizeof buf, "%g", v);
+    return std::string(buf);
+  };
+  c->add_option("--config", b.config, "JSON build options: threshold, sigma, sigma_rule, sigma_quantile, keep, window, nu, height_weight, trivial_frames, weights {joint: w}, prune {rule: bool}, ... (docs/motion_database.md)")
       ->check(CLI::ExistingFile);
-  c->add_option("--threshold", b.threshold, "Keep transitions with probability exp(-D/sigma) at least this (default 0.2)");
+  c->add_option("--threshold", b.threshold, "Keep transitions with probability exp(-D/sigma) at least this (default " + num(defaults.transitions.min_probability) + ")");
   c->add_option("--sigma", b.sigma, "sigma of the probabilities (default: from the data)");
   c->add_option("--sigma-quantile", b.quantile,
                 "sigma from this quantile of all candidates' distances (default: the median over pairs of clips of each pair's best candidate)");
-  c->add_option("--keep", b.keep, "Keep candidates down to this probability for later thresholds (default 0.02)");
-  c->add_option("--window", b.window, "Frames compared per transition (Kovar's window; default 1)");
-  c->add_option("--nu", b.nu, "Weight of the velocity term (default 0.1)");
+  c->add_option("--keep", b.keep, "Keep candidates down to this probability for later thresholds (default " + num(defaults.transitions.keep_probability) + ")");
+  c->add_option("--window", b.window, "Frames compared per transition (Kovar's window; default " + std::to_string(defaults.transitions.window) + ")");
+  c->add_option("--nu", b.nu, "Weight of the velocity term (Lee's nu; default " + num(defaults.weights.nu) + ")");
   c->add_option("--no-prune", b.no_rules, "Switch a rule off: contacts, local-maxima, threshold, connect, trivial, dead-ends (repeatable)");
   c->add_option("--to", b.to, "Definition the clips are retargeted onto")->capture_default_str();
   c->add_flag("--no-retarget", b.no_retarget, "Use the clips' own skeleton (all must share it)");

@@ -92,11 +92,15 @@ void start_database_work(App& a, bool add) {
   a.work_done = false;
   ensure_build_weights(a);
   DatabaseOptions opts;
-  opts.transitions.min_probability = std::clamp(static_cast<double>(a.build_threshold), 1e-3, 1.0);
-  opts.transitions.sigma = std::max(0.0, static_cast<double>(a.build_sigma));
-  opts.weights.nu = std::max(0.0, static_cast<double>(a.build_nu));
-  opts.weights.height = std::max(0.0, static_cast<double>(a.build_height));
-  for (float w : a.weights) opts.weights.joint.push_back(std::max(0.0, static_cast<double>(w)));
+  opts.transitions.min_probability = a.build_threshold;
+  if (a.build_sigma > 0) opts.transitions.sigma = a.build_sigma;  // 0 in the panel: from the data
+  opts.weights.nu = a.build_nu;
+  opts.weights.height = a.build_height;
+  for (float w : a.weights) opts.weights.joint.push_back(w);
+  if (auto s = opts.validate(); !s) {  // the one check the CLI and the stored parameters use too
+    fail(a, "build options: " + s.error().message);
+    return;
+  }
   a.worker = std::thread([&a, files, add, opts] {
     DatabaseOptions o = opts;
     o.progress = [&a](const char*, long long done, long long total) {

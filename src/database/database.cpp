@@ -34,8 +34,8 @@ double since(Clock::time_point t) { return std::chrono::duration<double>(Clock::
 FeatureWeights weights_for(const DatabaseOptions& o, const Skeleton& skel) {
   const int joints = skel.num_joints();
   FeatureWeights w = o.weights;
-  if (o.length_unit > 0) {
-    w.length_unit = o.length_unit;
+  if (o.length_unit) {
+    w.length_unit = *o.length_unit;
   } else {
     w.length_unit = standard_metres_per_unit(skel);
   }
@@ -90,10 +90,7 @@ Status refuse_foreign(const std::string& db_path) {
 }
 
 // Cut at the threshold the candidates must cover.
-double needed_cut(const TransitionOptions& t, double sigma) {
-  if (!t.prune_threshold) return 3.0e38;
-  return -sigma * std::log(t.min_probability);
-}
+double needed_cut(const TransitionOptions& t, double sigma) { return t.prune_threshold ? distance_cut(sigma, t.min_probability) : 3.0e38; }
 
 Result<DatabaseInfo> finish(const std::string& db_path, const Prepared& p, const FeatureWeights& w, const DatabaseOptions& o, const CandidateScan& scan, float cap,
                             BuildTimes times, Clock::time_point start) {
@@ -197,7 +194,8 @@ Result<DatabaseInfo> prune_database(const std::string& db_path, double min_proba
   DatabaseOptions o = st->options;
   if (!(min_probability > 0 && min_probability <= 1)) return Error("threshold must be in (0, 1]", db_path);
   o.transitions.min_probability = min_probability;
-  if (sigma >= 0) o.transitions.sigma = sigma;
+  if (sigma > 0) o.transitions.sigma = sigma;
+  else if (sigma == 0) o.transitions.sigma.reset();  // from the data, by the rule it was built with
   times.load = since(start);
   const double cut = needed_cut(o.transitions, sigma_of(st->scan, o.transitions));
   if (cut > static_cast<double>(st->cap) * (1 + 1e-6))

@@ -54,45 +54,39 @@ Status open_db(Db& d, const std::string& path, bool write) {
 }
 
 
-nlohmann::json params_json(const DatabaseOptions& o, const FeatureWeights& w) {
-  const TransitionOptions& t = o.transitions;
-  return {{"min_probability", t.min_probability}, {"sigma_given", t.sigma}, {"sigma_rule", t.sigma_rule == SigmaRule::ClipPairs ? "clip_pairs" : "quantile"}, {"sigma_quantile", t.sigma_quantile}, {"keep_probability", t.keep_probability}, {"connect_clips", t.connect_clips}, {"connect_factor", t.connect_factor},
-          {"keep_per_frame", t.keep_per_frame}, {"max_per_frame", t.max_per_frame},
-          {"window", t.window}, {"trivial_frames", t.trivial_frames},
-          {"prune", {{"contacts", t.prune_contacts}, {"local_maxima", t.prune_local_maxima}, {"threshold", t.prune_threshold}, {"trivial", t.prune_trivial}, {"dead_ends", t.prune_dead_ends}}},
-          {"height_weight", w.height}, {"length_unit", w.length_unit}, {"nu", w.nu}, {"joint_weights", w.joint}, {"retarget", o.retarget}, {"definition", o.definition}};
+nlohmann::json stored_parameters(const DatabaseOptions& o, const FeatureWeights& w) {
+  DatabaseOptions resolved = o;
+  resolved.weights = w;
+  resolved.length_unit = w.length_unit;
+  return options_to_json(resolved);
 }
 
-Status options_from_json(const std::string& text, DatabaseOptions& o) {
+Status read_stored_parameters(const std::string& text, DatabaseOptions& o) {
+  const std::string source = "motion database: stored build parameters";
   try {
-    const auto j = nlohmann::json::parse(text);
-    TransitionOptions& t = o.transitions;
-    t.min_probability = j.at("min_probability").get<double>();
-    t.sigma = j.at("sigma_given").get<double>();
-    t.sigma_quantile = j.at("sigma_quantile").get<double>();
-    t.sigma_rule = j.at("sigma_rule").get<std::string>() == "quantile" ? SigmaRule::Quantile : SigmaRule::ClipPairs;
-    t.keep_probability = j.at("keep_probability").get<double>();
-    t.connect_clips = j.at("connect_clips").get<bool>();
-    t.connect_factor = j.at("connect_factor").get<double>();
-    t.keep_per_frame = j.at("keep_per_frame").get<int>();
-    t.max_per_frame = j.at("max_per_frame").get<int>();
-    t.window = j.at("window").get<int>();
-    t.trivial_frames = j.at("trivial_frames").get<int>();
-    const auto& p = j.at("prune");
-    t.prune_contacts = p.at("contacts").get<bool>();
-    t.prune_local_maxima = p.at("local_maxima").get<bool>();
-    t.prune_threshold = p.at("threshold").get<bool>();
-    t.prune_trivial = p.at("trivial").get<bool>();
-    t.prune_dead_ends = p.at("dead_ends").get<bool>();
-    o.weights.height = j.at("height_weight").get<double>();
-    o.weights.length_unit = j.at("length_unit").get<double>();
-    o.weights.nu = j.at("nu").get<double>();
-    o.weights.joint = j.at("joint_weights").get<std::vector<double>>();
-    o.retarget = j.at("retarget").get<bool>();
-    o.definition = j.at("definition").get<std::string>();
+    nlohmann::json j = nlohmann::json::parse(text);
+    if (j.is_object() && j.contains("min_probability")) {
+      // Written before the options had one spelling (schema 2 files of segue 0.1 before 2026-12):
+      // the same values under older names.
+      nlohmann::json n = j;
+      n.erase("min_probability");
+      n.erase("sigma_given");
+      n.erase("keep_probability");
+      n.erase("connect_clips");
+      n["threshold"] = j.at("min_probability");
+      const double given = j.at("sigma_given").get<double>();
+      n["sigma"] = given > 0 ? nlohmann::json(given) : nlohmann::json(nullptr);
+      n["keep"] = j.at("keep_probability");
+      n["prune"]["connect"] = j.at("connect_clips");
+      j = std::move(n);
+    }
+    if (auto s = options_from_json(j, o, source); !s) return s;
+    // Stored weights are the ones the build resolved: add and prune use them as they are.
+    if (o.length_unit) o.weights.length_unit = *o.length_unit;
   } catch (const nlohmann::json::exception& e) {
-    return Error(std::string("motion database: damaged build parameters (") + e.what() + ")");
+    return Error(source + ": " + e.what());
   }
+  if (auto s = o.validate(); !s) return Error(source + ": " + s.error().message);
   return Ok{};
 }
 
@@ -115,7 +109,7 @@ bool write_meta(Db& d, const Prepared& p, const FeatureWeights& w, const Databas
                                                     {"sigma", sigma_text},
                                                     {"cap", cap_text},
                                                     {"counts", counts.dump()},
-                                                    {"parameters", params_json(o, w).dump()},
+                                                    {"parameters", stored_parameters(o, w).dump()},
                                                     {"frames_in_largest", std::to_string(g.frames_in_largest)},
                                                     {"signature", p.signature},
                                                     {"skeleton", write_bvh(sd)}};
@@ -355,7 +349,7 @@ Result<Stored> read_stored(const std::string& db_path, bool with_clips) {
   auto meta = read_meta(d);
   if (!meta) return meta.error();
   Stored st;
-  if (auto s = options_from_json((*meta)["parameters"], st.options); !s) return Error(s.error().message, db_path);
+  if (auto s = read_stored_parameters((*meta)["parameters"], st.options); !s) return Error(s.error().message, db_path);
   st.cap = static_cast<float>(std::atof((*meta)["cap"].c_str()));
   auto skel = skeleton_of(*meta, db_path);
   if (!skel) return skel.error();

@@ -38,10 +38,12 @@ Result<DatabaseInfo> read_database_info(const std::string& db_path) {
     info.counts = {c.at("pairs").get<long long>(), c.at("local_minima").get<long long>(), c.at("after_contacts").get<long long>(),
                    c.at("after_threshold").get<long long>(), c.at("after_trivial").get<long long>(), c.at("after_dead_ends").get<long long>(),
                    c.at("connected").get<long long>(), c.at("after_frame_limit").get<long long>()};
-    info.min_probability = nlohmann::json::parse(meta["parameters"]).at("min_probability").get<double>();
   } catch (const nlohmann::json::exception&) {
     return Error("motion database: damaged build counts", db_path);
   }
+  DatabaseOptions built;
+  if (auto s = read_stored_parameters(meta["parameters"], built); !s) return Error(s.error().message, db_path);
+  info.min_probability = built.transitions.min_probability;
   {
     St q(d, "SELECT name, frames, first_row FROM clips ORDER BY id");
     while (q.row()) {

@@ -501,7 +501,7 @@ CandidateScan PairScan::run(std::span<const int> items, int first_new) const {
 // ---- pruning ------------------------------------------------------------------------------------
 
 double sigma_of(const CandidateScan& s, const TransitionOptions& o) {
-  if (o.sigma > 0) return o.sigma;
+  if (o.sigma) return *o.sigma;
   if (o.sigma_rule == SigmaRule::ClipPairs) {
     std::vector<float> best;
     for (int a = 0; a < s.clips; ++a)
@@ -524,7 +524,7 @@ TransitionGraph prune_candidates(const FrameFeatures& f, const CandidateScan& sc
   g.counts.pairs = scan.pairs;
   g.counts.local_minima = scan.local_minima;
   g.counts.after_contacts = scan.after_contacts;
-  g.sigma = scan.histogram.total() > 0 || o.sigma > 0 ? sigma_of(scan, o) : 1.0;
+  g.sigma = scan.histogram.total() > 0 || o.sigma ? sigma_of(scan, o) : 1.0;
   const auto prob = [&](float d) { return std::exp(-static_cast<double>(d) / g.sigma); };
   // threshold, trivial
   std::vector<Candidate> pass;
@@ -570,12 +570,14 @@ TransitionGraph prune_candidates(const FrameFeatures& f, const CandidateScan& sc
   return g;
 }
 
+double floor_probability(const TransitionOptions& o) { return o.prune_local_maxima ? std::min(o.keep_probability, o.min_probability) : o.min_probability; }
+
 float candidate_cap(const FrameFeatures& f, const std::vector<std::uint8_t>& contacts, const TransitionOptions& o) {
-  const double floor_p = o.prune_local_maxima ? std::min(o.keep_probability, o.min_probability) : o.min_probability;
+  const double floor_p = floor_probability(o);
   if (!o.prune_threshold && o.prune_local_maxima) return 3.0e38f;
   if (floor_p <= 0) return 3.0e38f;
-  double sigma = o.sigma;
-  if (sigma <= 0) {
+  double sigma = o.sigma.value_or(0);
+  if (!o.sigma) {
     ScanOptions so;
     so.window = o.window;
     so.prune_contacts = o.prune_contacts;
@@ -591,7 +593,7 @@ float candidate_cap(const FrameFeatures& f, const std::vector<std::uint8_t>& con
     if (s.histogram.total() == 0) return 3.0e38f;
     sigma = 2.0 * sigma_of(s, o);  // margin: the sample's figure is an estimate
   }
-  return static_cast<float>(-sigma * std::log(floor_p));
+  return static_cast<float>(distance_cut(sigma, floor_p));
 }
 
 TransitionGraph build_transitions(const FrameFeatures& f, const std::vector<std::uint8_t>& contacts, const TransitionOptions& o) {
@@ -613,9 +615,9 @@ TransitionGraph build_transitions(const FrameFeatures& f, const std::vector<std:
 }
 
 float candidate_floor_cut(const CandidateScan& scan, const TransitionOptions& o) {
-  const double floor_p = o.prune_local_maxima ? std::min(o.keep_probability, o.min_probability) : o.min_probability;
+  const double floor_p = floor_probability(o);
   if ((!o.prune_threshold && o.prune_local_maxima) || floor_p <= 0 || scan.histogram.total() == 0) return 0;
-  return static_cast<float>(-sigma_of(scan, o) * std::log(floor_p));
+  return static_cast<float>(distance_cut(sigma_of(scan, o), floor_p));
 }
 
 double window_distance_reference(const FrameFeatures& f, int r, int j, int window) {

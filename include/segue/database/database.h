@@ -21,32 +21,10 @@
 #include <vector>
 
 #include "segue/base/error.h"
+#include "segue/database/options.h"
 #include "segue/graph/transitions.h"
 
 namespace segue {
-
-// Spreads the pair scan over processes (see apps/cli/mpi_scan.cpp). Every process runs the same
-// build; only the root writes.
-class DistributedScan {
- public:
-  virtual ~DistributedScan() = default;
-  virtual bool is_root() const = 0;
-  // The root's value, on every process.
-  virtual float share(float value) = 0;
-  // This process's share of the blocks; the root returns everything merged, the others nothing.
-  virtual CandidateScan scan(const PairScan& scan, int first_new) = 0;
-};
-
-struct DatabaseOptions {
-  TransitionOptions transitions;
-  bool retarget = true;                 // onto `definition`; false: every clip must share one skeleton
-  std::string definition = "humanoid";
-  FeatureWeights weights;               // joint weights empty: the definition's (or 1 each)
-  double length_unit = 0;               // metres per length unit; 0: 1.7 m over the skeleton's rest height
-  DistributedScan* distributed = nullptr;
-  // Called from the building thread: stage ("load", "pairs"), done and total units.
-  std::function<void(const char* stage, long long done, long long total)> progress;
-};
 
 struct BuildTimes {
   double load = 0, features = 0, pairs = 0, prune = 0, write = 0, total = 0;  // seconds

@@ -29,8 +29,10 @@
 //                graph of frames (edges i -> i+1 within a clip, and the transitions), so every kept
 //                frame can continue forever (iterative Tarjan: no recursion).
 #include <array>
+#include <cmath>
 #include <cstdint>
 #include <functional>
+#include <optional>
 #include <span>
 #include <vector>
 
@@ -53,7 +55,7 @@ struct Transition {
 enum class SigmaRule { ClipPairs, Quantile };
 
 struct TransitionOptions {
-  double sigma = 0;              // 0: from the data (sigma_rule)
+  std::optional<double> sigma;   // unset: from the data (sigma_rule)
   SigmaRule sigma_rule = SigmaRule::ClipPairs;
   double sigma_quantile = 0.5;
   double min_probability = 0.2;  // threshold rule
@@ -164,6 +166,13 @@ struct TransitionGraph {
 // sorted (CandidateScan::sort).
 TransitionGraph prune_candidates(const FrameFeatures& features, const CandidateScan& scan, const TransitionOptions& options);
 double sigma_of(const CandidateScan& scan, const TransitionOptions& options);
+
+// The one distance cut: a transition has probability exp(-D / sigma) >= p exactly when
+// D <= -sigma ln p.
+inline double distance_cut(double sigma, double probability) { return -sigma * std::log(probability); }
+// The lowest probability whose candidates must be kept: keep_probability under the local-maxima
+// rule (later thresholds may ask for it), else the threshold itself.
+double floor_probability(const TransitionOptions& options);
 
 // Everything in one process: the cap from a sample of the blocks when sigma is not given, the
 // scan of all pairs, then pruning.

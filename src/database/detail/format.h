@@ -50,9 +50,10 @@ Status load_inputs(const std::vector<std::string>& files, const DatabaseOptions&
 // ---- format.cpp
 // Opens (write: creates) a motion database; an existing file that is not one is refused untouched.
 Status open_db(Db& d, const std::string& path, bool write);
-// The build parameters as stored in meta 'parameters', and back.
-nlohmann::json params_json(const DatabaseOptions& o, const FeatureWeights& w);
-Status options_from_json(const std::string& text, DatabaseOptions& o);
+// The build parameters as stored in meta 'parameters' (options.h's mapping, with the weights and
+// length unit the build resolved), and back (validated; older spellings accepted).
+nlohmann::json stored_parameters(const DatabaseOptions& o, const FeatureWeights& w);
+Status read_stored_parameters(const std::string& text, DatabaseOptions& o);
 // Writes the whole database to a temporary file beside db_path (no journal: nobody else sees it)
 // and renames it over db_path, so a reader or a crash sees the old database or the new one, never
 // a mix; also for add and prune, which rewrite everything.

@@ -1,0 +1,65 @@
+#pragma once
+// Every build parameter of a motion database in one type, with its one JSON mapping and its one
+// check. The same keys are used by `segue build --config FILE`, by the parameters a database
+// stores (meta 'parameters', re-read by add and prune) and by the viewer:
+//   threshold       P = exp(-D / sigma) kept at least this (0, 1]                       0.2
+//   sigma           number, or null: from the data by sigma_rule                          null
+//   sigma_rule      "clip_pairs" (median best distance between clips) or "quantile"      clip_pairs
+//   sigma_quantile  the quantile of candidate distances for "quantile" (0, 1); giving it
+//                   alone also selects the rule                                            0.5
+//   keep            candidates kept down to this probability, for later thresholds        0.02
+//   keep_per_frame, max_per_frame, connect_factor, window, trivial_frames                 64, 16, 10, 1, 10
+//   prune           {"contacts", "local_maxima", "threshold", "connect", "trivial",
+//                    "dead_ends": bool}                                                   all true
+//   nu, height_weight                                                                      0.003, 1
+//   length_unit     metres per length unit, or null: 1.7 m over the rest height           null
+//   joint_weights   one weight per joint of the definition (as stored)                    the definition's
+//   weights         {"JointName": w} by the definition's joint names (input only)
+//   retarget, definition                                                                   true, "humanoid"
+// Names are those of graph/transitions.h and graph/features.h, which say what each one does.
+#include <functional>
+#include <string>
+#include <string_view>
+
+#include <nlohmann/json.hpp>
+
+#include "segue/base/error.h"
+#include "segue/graph/features.h"
+#include "segue/graph/transitions.h"
+
+namespace segue {
+
+// Spreads the pair scan over processes (see apps/cli/mpi_scan.cpp). Every process runs the same
+// build; only the root writes.
+class DistributedScan {
+ public:
+  virtual ~DistributedScan() = default;
+  virtual bool is_root() const = 0;
+  // The root's value, on every process.
+  virtual float share(float value) = 0;
+  // This process's share of the blocks; the root returns everything merged, the others nothing.
+  virtual CandidateScan scan(const PairScan& scan, int first_new) = 0;
+};
+
+struct DatabaseOptions {
+  TransitionOptions transitions;
+  bool retarget = true;                 // onto `definition`; false: every clip must share one skeleton
+  std::string definition = "humanoid";
+  FeatureWeights weights;               // joint weights empty: the definition's (or 1 each)
+  std::optional<double> length_unit;    // metres per length unit; unset: 1.7 m over the skeleton's rest height
+  DistributedScan* distributed = nullptr;
+  // Called from the building thread: stage ("load", "pairs"), done and total units.
+  std::function<void(const char* stage, long long done, long long total)> progress;
+
+  // Every value in its range (the table above); the error names the key.
+  Status validate() const;
+};
+
+// The options as JSON, every key of the table (weights as joint_weights).
+nlohmann::json options_to_json(const DatabaseOptions& options);
+// Applies the keys present in `j` to `options`; unknown keys and wrong types are errors naming
+// `source` (a file, or "stored parameters"). Named weights need the definition (retarget on).
+// Does not validate: call validate() once everything is applied.
+Status options_from_json(const nlohmann::json& j, DatabaseOptions& options, const std::string& source);
+
+}  // namespace segue
