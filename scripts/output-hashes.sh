@@ -46,6 +46,11 @@ PY
 "$segue" synth motion.db --out s_curve.bvh --mode path --path-shape s:10 --clip walk --fix-feet --report s_curve.json >/dev/null
 printf '0 0 1.3\n4 90 1.3\n8 -135 3.0\n' >steer.txt
 "$segue" synth motion.db --out steered.bvh --mode steer --steer steer.txt --seconds 12 --clip walk --report steered.json >/dev/null
+"$segue" synth motion.db --out base.bvh --mode base --clip run --report base.json >/dev/null
+# A plan through the first option at walk frame 30 (whatever the database offers there).
+to=$("$segue" transitions motion.db --clip walk --frame 30 --json | python3 -c "import json, sys; t = json.load(sys.stdin)[0]; print(t['clip'], t['frame'])")
+printf '{"transitions": [{"from_clip": "walk", "from_frame": 30, "to_clip": "%s", "to_frame": %s}]}\n' $to >plan.json
+"$segue" synth motion.db --out plan.bvh --mode plan --plan plan.json --seconds 8 --report plan.json.report >/dev/null
 "$segue" retarget samples/walk.bvh walk_canonical.bvh >/dev/null 2>&1
 "$segue" export s_curve.bvh --to s_curve.glb >/dev/null
 "$segue" plot motion.db --kind matrix --out matrix.svg >/dev/null
@@ -59,6 +64,6 @@ if [ -d "$shared" ]; then
   tables bandai.db
 fi
 tables motion.db
-for f in samples.json random_walk.json feet.json s_curve.json steered.json; do json_hash "$f"; done
-sha256sum samples/*.bvh random_walk.bvh feet.bvh s_curve.bvh steered.bvh walk_canonical.bvh s_curve.glb matrix.svg $(ls *.png 2>/dev/null) |
+for f in samples.json random_walk.json feet.json s_curve.json steered.json base.json plan.json.report; do json_hash "$f"; done
+sha256sum samples/*.bvh random_walk.bvh feet.bvh s_curve.bvh steered.bvh base.bvh plan.bvh walk_canonical.bvh s_curve.glb matrix.svg $(ls *.png 2>/dev/null) |
   awk '{print substr($1, 1, 16) "  " $2}'

@@ -222,7 +222,7 @@ void add_build_flags(CLI::App* c, BuildFlags& b) {
     std::snprintf(buf, sizeof buf, "%g", v);
     return std::string(buf);
   };
-  c->add_option("--config", b.config, "JSON build options: threshold, sigma, sigma_rule, sigma_quantile, keep, window, nu, height_weight, trivial_frames, weights {joint: w}, prune {rule: bool}, ... (docs/motion_database.md)")
+  c->add_option("--config", b.config, "JSON build options: threshold, sigma, sigma_rule, sigma_quantile, keep, window, nu, height_weight, trivial_frames, weights {joint: w}, prune {rule: bool}, ... (docs/cli.md)")
       ->check(CLI::ExistingFile);
   c->add_option("--threshold", b.threshold, "Keep transitions with probability exp(-D/sigma) at least this (default " + num(defaults.transitions.min_probability) + ")");
   c->add_option("--sigma", b.sigma, "sigma of the probabilities (default: from the data)");

@@ -234,303 +234,384 @@ Result<SynthResult> steer_script(const MotionDatabase& db, const SynthOptions& o
 }
 }  // namespace
 
-Result<SynthResult> synthesize(const MotionDatabase& db, const SynthOptions& o) {
-  const auto t_start = std::chrono::steady_clock::now();
-  if (db.clips.empty()) return Error("synthesis: the database holds no clips");
-  const DatabaseRows src(db);
-  const auto clip_index = [&](const std::string& name) -> int {
+namespace {
+
+// What every batch mode reads: the database's rows, the options, and the queries on transitions.
+struct Source {
+  const MotionDatabase& db;
+  const SynthOptions& o;
+  DatabaseRows src;
+  double dt;
+  int target;  // output frames asked for (o.seconds)
+
+  Source(const MotionDatabase& d, const SynthOptions& opts)
+      : db(d), o(opts), src(d), dt(d.clips.front().frame_time()), target(std::max(1, static_cast<int>(std::lround(opts.seconds / dt)))) {}
+
+  int clip_index(const std::string& name) const {
     const auto it = std::find(db.info.clips.begin(), db.info.clips.end(), name);
     return it == db.info.clips.end() ? -1 : static_cast<int>(it - db.info.clips.begin());
-  };
-  const double dt = db.clips.front().frame_time();
-  const int target = std::max(1, static_cast<int>(std::lround(o.seconds / dt)));
-  const int J = db.skeleton.num_joints();
-  const auto in_scc = [&](int row) { return src.in_scc(row); };
+  }
   // Options leaving a row, above the threshold, staying in the largest component.
-  const auto options = [&](int row) {
+  std::vector<const Transition*> options(int row) const {
     std::vector<const Transition*> out;
     auto it = std::lower_bound(db.transitions.begin(), db.transitions.end(), row, [](const Transition& t, int r) { return t.from < r; });
     for (; it != db.transitions.end() && it->from == row; ++it)
-      if (static_cast<double>(it->probability) >= o.min_probability && in_scc(it->to)) out.push_back(&*it);
+      if (static_cast<double>(it->probability) >= o.min_probability && src.in_scc(it->to)) out.push_back(&*it);
     return out;
-  };
-  const auto find_transition = [&](int from, int to) -> const Transition* {
+  }
+  const Transition* find_transition(int from, int to) const {
     auto it = std::lower_bound(db.transitions.begin(), db.transitions.end(), std::make_pair(from, to),
                                [](const Transition& t, const std::pair<int, int>& k) { return t.from != k.first ? t.from < k.first : t.to < k.second; });
     return it != db.transitions.end() && it->from == from && it->to == to ? &*it : nullptr;
-  };
+  }
+  // Records the jump that output frame `at` makes from row r to row `to` in the report.
+  void record_jump(SynthReport& rep, int at, int r, int to, double p) const {
+    rep.transitions.push_back({at, db.info.clips[static_cast<std::size_t>(src.clip_of(r))], db.info.clips[static_cast<std::size_t>(src.clip_of(to))], src.frame(r),
+                               src.frame(to), p, 0});
+  }
+};
 
-  if (o.mode == SynthMode::Steer) return steer_script(db, o);
-
-  // 1. The start.
+// Stage 1: the row the output starts at: --clip/--frame, the plan's first clip, or the first row
+// of the largest strongly connected component.
+Result<int> start_row(const Source& S) {
+  const SynthOptions& o = S.o;
   std::string start_clip = o.clip;
   if (start_clip.empty() && o.mode == SynthMode::Plan && !o.plan.empty()) start_clip = o.plan.front().from_clip;
   int start = -1;
   if (!start_clip.empty()) {
-    const int c = clip_index(start_clip);
+    const int c = S.clip_index(start_clip);
     if (c < 0) return Error("synthesis: no clip named '" + start_clip + "' in the database");
-    if (o.start_frame < 0 || o.start_frame >= src.frames(c))
-      return Error("synthesis: clip '" + start_clip + "' has frames 0.." + std::to_string(src.frames(c) - 1) + ", not " + std::to_string(o.start_frame));
-    start = src.first(c) + o.start_frame;
+    if (o.start_frame < 0 || o.start_frame >= S.src.frames(c))
+      return Error("synthesis: clip '" + start_clip + "' has frames 0.." + std::to_string(S.src.frames(c) - 1) + ", not " + std::to_string(o.start_frame));
+    start = S.src.first(c) + o.start_frame;
   } else if (o.mode == SynthMode::Base) {
     return Error("synthesis: the base motion needs a clip (--clip)");
   } else {
-    for (int r = 0; r < db.info.frames && start < 0; ++r)
-      if (in_scc(r)) start = r;
+    for (int r = 0; r < S.db.info.frames && start < 0; ++r)
+      if (S.src.in_scc(r)) start = r;
     if (start < 0) start = 0;
   }
+  return start;
+}
 
-  // 2. Which row each output frame plays.
-  SynthResult out;
-  SynthReport& rep = out.report;
-  std::vector<int>& rows = out.source_row;
-  std::vector<Ground> adjust;  // path following: per output frame, the placement change after it
-  std::vector<int> plan_rows_from, plan_rows_to;
-  std::vector<double> plan_p;
-  if (o.mode == SynthMode::Plan) {
-    int at = start;
-    for (std::size_t k = 0; k < o.plan.size(); ++k) {
-      const PlanStep& s = o.plan[k];
-      const int a = clip_index(s.from_clip), b = clip_index(s.to_clip);
-      const std::string what = "plan step " + std::to_string(k + 1) + " (" + s.from_clip + " frame " + std::to_string(s.from_frame) + " -> " + s.to_clip + " frame " +
-                               std::to_string(s.to_frame) + ")";
-      if (a < 0 || b < 0) return Error("synthesis: " + what + ": no clip named '" + (a < 0 ? s.from_clip : s.to_clip) + "'");
-      if (s.from_frame < 0 || s.from_frame >= src.frames(a) || s.to_frame < 0 || s.to_frame >= src.frames(b)) return Error("synthesis: " + what + ": frame out of range");
-      const int from = src.first(a) + s.from_frame, to = src.first(b) + s.to_frame;
-      if (src.clip_of(at) != a || from < at)
-        return Error("synthesis: " + what + ": not reachable by playing on from " + db.info.clips[static_cast<std::size_t>(src.clip_of(at))] + " frame " +
-                     std::to_string(src.frame(at)));
-      const Transition* tr = find_transition(from, to);
-      if (!tr || static_cast<double>(tr->probability) < o.min_probability) {
-        std::string opts;
-        int shown = 0;
-        for (const Transition* t : options(from)) {
-          if (shown++ == 5) break;
-          opts += (opts.empty() ? "" : ", ") + db.info.clips[static_cast<std::size_t>(src.clip_of(t->to))] + " " + std::to_string(src.frame(t->to));
-        }
-        return Error("synthesis: " + what + ": the database has no such transition" + (opts.empty() ? std::string(" (that frame has none)") : " (that frame offers: " + opts + ")"));
+// A plan's steps as database rows, each checked against the database.
+struct PlanRows {
+  std::vector<int> from, to;
+  std::vector<double> p;
+};
+Result<PlanRows> plan_rows(const Source& S, int start) {
+  PlanRows out;
+  int at = start;
+  const DatabaseRows& src = S.src;
+  for (std::size_t k = 0; k < S.o.plan.size(); ++k) {
+    const PlanStep& s = S.o.plan[k];
+    const int a = S.clip_index(s.from_clip), b = S.clip_index(s.to_clip);
+    const std::string what = "plan step " + std::to_string(k + 1) + " (" + s.from_clip + " frame " + std::to_string(s.from_frame) + " -> " + s.to_clip + " frame " +
+                             std::to_string(s.to_frame) + ")";
+    if (a < 0 || b < 0) return Error("synthesis: " + what + ": no clip named '" + (a < 0 ? s.from_clip : s.to_clip) + "'");
+    if (s.from_frame < 0 || s.from_frame >= src.frames(a) || s.to_frame < 0 || s.to_frame >= src.frames(b)) return Error("synthesis: " + what + ": frame out of range");
+    const int from = src.first(a) + s.from_frame, to = src.first(b) + s.to_frame;
+    if (src.clip_of(at) != a || from < at)
+      return Error("synthesis: " + what + ": not reachable by playing on from " + S.db.info.clips[static_cast<std::size_t>(src.clip_of(at))] + " frame " +
+                   std::to_string(src.frame(at)));
+    const Transition* tr = S.find_transition(from, to);
+    if (!tr || static_cast<double>(tr->probability) < S.o.min_probability) {
+      std::string opts;
+      int shown = 0;
+      for (const Transition* t : S.options(from)) {
+        if (shown++ == 5) break;
+        opts += (opts.empty() ? "" : ", ") + S.db.info.clips[static_cast<std::size_t>(src.clip_of(t->to))] + " " + std::to_string(src.frame(t->to));
       }
-      plan_rows_from.push_back(from);
-      plan_rows_to.push_back(to);
-      plan_p.push_back(static_cast<double>(tr->probability));
-      at = to;
+      return Error("synthesis: " + what + ": the database has no such transition" + (opts.empty() ? std::string(" (that frame has none)") : " (that frame offers: " + opts + ")"));
     }
+    out.from.push_back(from);
+    out.to.push_back(to);
+    out.p.push_back(static_cast<double>(tr->probability));
+    at = to;
   }
-  // Path following: rows chosen by a receding-horizon beam search, with the start aligned onto the path.
-  Ground start_m{0, -src.ground(start).x, -src.ground(start).z};
-  const double unit_m = standard_metres_per_unit(db.skeleton);  // metres per length unit
+  return out;
+}
+
+// The path in the database's length units (duplicate points dropped), and the placement that
+// starts the motion at its first point facing along it.
+Result<Polyline> path_polyline(const Source& S, double unit_m) {
+  if (S.o.path.size() < 2) return Error("synthesis: a path needs at least two points");
   Polyline path;
-  if (o.mode == SynthMode::Path) {
-    if (o.path.size() < 2) return Error("synthesis: a path needs at least two points");
-    for (const auto& q : o.path) {
-      if (!std::isfinite(q[0]) || !std::isfinite(q[1])) return Error("synthesis: path points must be finite numbers");
-      const Vec3 v{q[0] / unit_m, 0, q[1] / unit_m};
-      if (!path.p.empty() && length(v - path.p.back()) < 1e-9) continue;
-      path.s.push_back(path.p.empty() ? 0.0 : path.s.back() + length(v - path.p.back()));
-      path.p.push_back(v);
-    }
-    if (path.p.size() < 2) return Error("synthesis: the path has no length");
-    const Vec3 d0 = path.p[1] - path.p[0];
-    const Ground g = src.ground(start);
-    start_m.yaw = std::atan2(d0.x, d0.z) - g.yaw;
-    const Vec3 at = apply(Ground{start_m.yaw, 0, 0}, Vec3{g.x, 0, g.z});
-    start_m.x = path.p[0].x - at.x;
-    start_m.z = path.p[0].z - at.z;
+  for (const auto& q : S.o.path) {
+    if (!std::isfinite(q[0]) || !std::isfinite(q[1])) return Error("synthesis: path points must be finite numbers");
+    const Vec3 v{q[0] / unit_m, 0, q[1] / unit_m};
+    if (!path.p.empty() && length(v - path.p.back()) < 1e-9) continue;
+    path.s.push_back(path.p.empty() ? 0.0 : path.s.back() + length(v - path.p.back()));
+    path.p.push_back(v);
   }
-  std::mt19937_64 rng(o.seed);
-  const auto uniform = [&rng] { return static_cast<double>(rng() >> 11) * 0x1.0p-53; };
-  const int min_play = std::max(1, static_cast<int>(std::lround(o.min_segment / dt)));
-  const double p_jump = 1 - std::exp(-dt / std::max(1e-6, o.mean_segment));
-  std::size_t next_step = 0;
-  int since = 0;
-  rows.push_back(start);
-  if (o.mode == SynthMode::Path) {
-    const auto t_plan = std::chrono::steady_clock::now();
-    const int D = std::max(1, static_cast<int>(std::lround(o.step / dt))), H = std::max(1, static_cast<int>(std::lround(o.lookahead / o.step)));
-    const double mu = o.progress_weight * unit_m;  // reward per length unit of progress, against squared metres of deviation
-    struct Node {
-      int row;
-      Ground m;
-      double cost, s;
-      int first_jump;  // -1: the first step played on
-    };
-    // Plays one step from (row, m): optionally jump first. False if it cannot (a clip ends).
-    const auto play = [&](Node& n, int jump) {
-      if (jump >= 0) {
-        n.m = src.jump(n.m, n.row, jump);
-        n.row = jump;
-      } else if (src.can_play_on(n.row)) {
-        ++n.row;
-      } else {
-        return false;
-      }
-      for (int i = 0;; ++i) {
-        const Ground g = src.ground(n.row);
-        const auto [d, at] = path.project(apply(n.m, Vec3{g.x, 0, g.z}), n.s - 0.5 / unit_m, n.s + 2.0 / unit_m);
-        n.cost += d * d * unit_m * unit_m;
-        n.s = std::max(n.s, at);
-        if (i + 1 == D) break;
-        if (!src.can_play_on(n.row)) return !options(n.row).empty();  // a short step, ending where it can jump
-        ++n.row;
-      }
-      return true;
-    };
-    Ground m_cur = start_m;
-    double s_cur = 0;
-    // Heading correction (pure pursuit): after each frame the placement turns about the root, at
-    // most path_correction degrees per second, toward a point `carrot` metres on along the path,
-    // by where the motion's next third of a second travels. The search replans from the result.
-    const double limit = o.path_correction * kPi / 180 * dt;
-    const auto correct = [&](Ground& m, int row) {
-      Ground delta{};
-      if (limit > 0) {
-        const Ground g = compose(m, src.ground(row));
-        int at = row;
-        for (int i = 0; i < 10 && src.next_in_clip(at); ++i) ++at;
-        const Ground ga = compose(m, src.ground(at));
-        const double travel = std::hypot(ga.x - g.x, ga.z - g.z) > 1e-9 ? std::atan2(ga.x - g.x, ga.z - g.z) : g.yaw;
-        const double here = path.project(Vec3{g.x, 0, g.z}, s_cur - 0.5 / unit_m, s_cur + 2.0 / unit_m).second;
-        const Vec3 carrot = path.point_at(here + o.carrot / unit_m);
-        if (std::hypot(carrot.x - g.x, carrot.z - g.z) > 1e-9) {
-          const double miss = std::remainder(std::atan2(carrot.x - g.x, carrot.z - g.z) - travel, 2 * kPi);
-          delta = rotation_about(g.x, g.z, std::clamp(miss * dt / 0.5, -limit, limit));
-          m = compose(delta, m);
-        }
-      }
-      adjust.push_back(delta);
-    };
-    correct(m_cur, rows.back());
-    const int max_frames = std::max(target, static_cast<int>(std::lround(3.0 * path.length() * unit_m / (0.5 * dt))));  // at least 0.5 m/s / 3
-    while (static_cast<int>(rows.size()) < max_frames && s_cur < path.length() - 0.1 / unit_m) {
-      std::vector<Node> beam{{rows.back(), m_cur, 0, s_cur, -2}};
-      for (int level = 0; level < H; ++level) {
-        std::vector<Node> next;
-        for (const Node& b : beam) {
-          std::vector<int> moves{-1};
-          auto opts = options(b.row);
-          std::sort(opts.begin(), opts.end(), [](const Transition* x, const Transition* y) { return x->probability > y->probability; });
-          for (std::size_t k = 0; k < opts.size() && k < 8; ++k) moves.push_back(opts[k]->to);
-          for (int mv : moves) {
-            Node c = b;
-            if (!play(c, mv)) continue;
-            if (level == 0) c.first_jump = mv;
-            next.push_back(c);
-          }
-        }
-        if (next.empty()) break;
-        const auto score = [&](const Node& x) { return x.cost - mu * x.s; };
-        std::sort(next.begin(), next.end(), [&](const Node& x, const Node& y) { return score(x) < score(y); });
-        if (static_cast<int>(next.size()) > o.beam) next.resize(static_cast<std::size_t>(o.beam));
-        beam = std::move(next);
-      }
-      if (beam.front().first_jump == -2) {
-        rep.cropped = true;  // nowhere to go
-        break;
-      }
-      // Commit the best leaf's first step.
-      Node c{rows.back(), m_cur, 0, s_cur, -1};
-      const int jump = beam.front().first_jump;
-      if (jump >= 0) {
-        const int r = rows.back();
-        const Transition* t = find_transition(r, jump);
-        rep.transitions.push_back({static_cast<int>(rows.size()), db.info.clips[static_cast<std::size_t>(src.clip_of(r))], db.info.clips[static_cast<std::size_t>(src.clip_of(jump))],
-                                   src.frame(r), src.frame(jump), t ? static_cast<double>(t->probability) : 0.0, 0});
-        c.m = src.jump(c.m, r, jump);
-        c.row = jump;
-        rows.push_back(jump);
-      } else {
-        c.row = rows.back() + 1;
-        rows.push_back(c.row);
-      }
-      correct(c.m, c.row);
-      for (int i = 1; i < D; ++i) {
-        if (!src.can_play_on(c.row)) break;
-        rows.push_back(++c.row);
-        correct(c.m, c.row);
-      }
-      const Ground g = src.ground(rows.back());
-      s_cur = std::max(s_cur, path.project(apply(c.m, Vec3{g.x, 0, g.z}), s_cur - 0.5 / unit_m, s_cur + 2.0 / unit_m).second);
-      m_cur = c.m;
-    }
-    rep.path_completed = s_cur >= path.length() - 0.3 / unit_m;
-    rep.planning_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_plan).count();
-  }
-  while (o.mode != SynthMode::Path && static_cast<int>(rows.size()) < target) {
-    const int r = rows.back();
-    const bool can_play_on = src.next_in_clip(r) && (o.mode != SynthMode::Random || in_scc(r + 1) || !in_scc(r));
-    int jump = -1;
-    float jump_p = 0;
-    if (o.mode == SynthMode::Plan) {
-      if (next_step < plan_rows_from.size() && r == plan_rows_from[next_step]) {
-        jump = plan_rows_to[next_step];
-        jump_p = static_cast<float>(plan_p[next_step]);
-        ++next_step;
-      } else if (!can_play_on) {
-        break;  // the plan is done and its last clip ended
-      }
-    } else if (o.mode == SynthMode::Random) {
-      const auto opts = options(r);
-      const bool want = !can_play_on || (since >= min_play && !opts.empty() && uniform() < p_jump);
-      if (want) {
-        if (opts.empty()) {
-          rep.cropped = true;  // a dead end: stop here
-          break;
-        }
-        double total = 0;
-        for (const Transition* t : opts) total += static_cast<double>(t->probability);
-        double u = uniform() * total;
-        const Transition* pick = opts.back();
-        for (const Transition* t : opts)
-          if ((u -= static_cast<double>(t->probability)) <= 0) {
-            pick = t;
-            break;
-          }
-        jump = pick->to;
-        jump_p = pick->probability;
-      }
-    } else if (!can_play_on) {
-      break;  // base motion: the clip ended
-    }
+  if (path.p.size() < 2) return Error("synthesis: the path has no length");
+  return path;
+}
+Ground path_start(const Source& S, const Polyline& path, int start) {
+  Ground start_m{0, -S.src.ground(start).x, -S.src.ground(start).z};
+  const Vec3 d0 = path.p[1] - path.p[0];
+  const Ground g = S.src.ground(start);
+  start_m.yaw = std::atan2(d0.x, d0.z) - g.yaw;
+  const Vec3 at = apply(Ground{start_m.yaw, 0, 0}, Vec3{g.x, 0, g.z});
+  start_m.x = path.p[0].x - at.x;
+  start_m.z = path.p[0].z - at.z;
+  return start_m;
+}
+
+// Stage 2 for --mode path: rows by a receding-horizon beam search over the graph (steps of
+// o.step seconds, o.lookahead ahead, o.beam nodes), with a pure-pursuit heading correction after
+// each frame (`adjust`, per output frame: the placement change after it).
+void follow_path(const Source& S, const Polyline& path, double unit_m, const Ground& start_m, std::vector<int>& rows, std::vector<Ground>& adjust,
+                 SynthReport& rep) {
+  const SynthOptions& o = S.o;
+  const DatabaseRows& src = S.src;
+  const double dt = S.dt;
+  const auto t_plan = std::chrono::steady_clock::now();
+  const int D = std::max(1, static_cast<int>(std::lround(o.step / dt))), H = std::max(1, static_cast<int>(std::lround(o.lookahead / o.step)));
+  const double mu = o.progress_weight * unit_m;  // reward per length unit of progress, against squared metres of deviation
+  struct Node {
+    int row;
+    Ground m;
+    double cost, s;
+    int first_jump;  // -1: the first step played on
+  };
+  // Plays one step from (row, m): optionally jump first. False if it cannot (a clip ends).
+  const auto play = [&](Node& n, int jump) {
     if (jump >= 0) {
-      rep.transitions.push_back({static_cast<int>(rows.size()), db.info.clips[static_cast<std::size_t>(src.clip_of(r))],
-                                 db.info.clips[static_cast<std::size_t>(src.clip_of(jump))], src.frame(r), src.frame(jump), static_cast<double>(jump_p), 0});
+      n.m = src.jump(n.m, n.row, jump);
+      n.row = jump;
+    } else if (src.can_play_on(n.row)) {
+      ++n.row;
+    } else {
+      return false;
+    }
+    for (int i = 0;; ++i) {
+      const Ground g = src.ground(n.row);
+      const auto [d, at] = path.project(apply(n.m, Vec3{g.x, 0, g.z}), n.s - 0.5 / unit_m, n.s + 2.0 / unit_m);
+      n.cost += d * d * unit_m * unit_m;
+      n.s = std::max(n.s, at);
+      if (i + 1 == D) break;
+      if (!src.can_play_on(n.row)) return !S.options(n.row).empty();  // a short step, ending where it can jump
+      ++n.row;
+    }
+    return true;
+  };
+  Ground m_cur = start_m;
+  double s_cur = 0;
+  // Heading correction (pure pursuit): after each frame the placement turns about the root, at
+  // most path_correction degrees per second, toward a point `carrot` metres on along the path,
+  // by where the motion's next third of a second travels. The search replans from the result.
+  const double limit = o.path_correction * kPi / 180 * dt;
+  const auto correct = [&](Ground& m, int row) {
+    Ground delta{};
+    if (limit > 0) {
+      const Ground g = compose(m, src.ground(row));
+      int at = row;
+      for (int i = 0; i < 10 && src.next_in_clip(at); ++i) ++at;
+      const Ground ga = compose(m, src.ground(at));
+      const double travel = std::hypot(ga.x - g.x, ga.z - g.z) > 1e-9 ? std::atan2(ga.x - g.x, ga.z - g.z) : g.yaw;
+      const double here = path.project(Vec3{g.x, 0, g.z}, s_cur - 0.5 / unit_m, s_cur + 2.0 / unit_m).second;
+      const Vec3 carrot = path.point_at(here + o.carrot / unit_m);
+      if (std::hypot(carrot.x - g.x, carrot.z - g.z) > 1e-9) {
+        const double miss = std::remainder(std::atan2(carrot.x - g.x, carrot.z - g.z) - travel, 2 * kPi);
+        delta = rotation_about(g.x, g.z, std::clamp(miss * dt / 0.5, -limit, limit));
+        m = compose(delta, m);
+      }
+    }
+    adjust.push_back(delta);
+  };
+  correct(m_cur, rows.back());
+  const int max_frames = std::max(S.target, static_cast<int>(std::lround(3.0 * path.length() * unit_m / (0.5 * dt))));  // at least 0.5 m/s / 3
+  while (static_cast<int>(rows.size()) < max_frames && s_cur < path.length() - 0.1 / unit_m) {
+    std::vector<Node> beam{{rows.back(), m_cur, 0, s_cur, -2}};
+    for (int level = 0; level < H; ++level) {
+      std::vector<Node> next;
+      for (const Node& b : beam) {
+        std::vector<int> moves{-1};
+        auto opts = S.options(b.row);
+        std::sort(opts.begin(), opts.end(), [](const Transition* x, const Transition* y) { return x->probability > y->probability; });
+        for (std::size_t k = 0; k < opts.size() && k < 8; ++k) moves.push_back(opts[k]->to);
+        for (int mv : moves) {
+          Node c = b;
+          if (!play(c, mv)) continue;
+          if (level == 0) c.first_jump = mv;
+          next.push_back(c);
+        }
+      }
+      if (next.empty()) break;
+      const auto score = [&](const Node& x) { return x.cost - mu * x.s; };
+      std::sort(next.begin(), next.end(), [&](const Node& x, const Node& y) { return score(x) < score(y); });
+      if (static_cast<int>(next.size()) > o.beam) next.resize(static_cast<std::size_t>(o.beam));
+      beam = std::move(next);
+    }
+    if (beam.front().first_jump == -2) {
+      rep.cropped = true;  // nowhere to go
+      break;
+    }
+    // Commit the best leaf's first step.
+    Node c{rows.back(), m_cur, 0, s_cur, -1};
+    const int jump = beam.front().first_jump;
+    if (jump >= 0) {
+      const int r = rows.back();
+      const Transition* t = S.find_transition(r, jump);
+      S.record_jump(rep, static_cast<int>(rows.size()), r, jump, t ? static_cast<double>(t->probability) : 0.0);
+      c.m = src.jump(c.m, r, jump);
+      c.row = jump;
       rows.push_back(jump);
-      since = 0;
+    } else {
+      c.row = rows.back() + 1;
+      rows.push_back(c.row);
+    }
+    correct(c.m, c.row);
+    for (int i = 1; i < D; ++i) {
+      if (!src.can_play_on(c.row)) break;
+      rows.push_back(++c.row);
+      correct(c.m, c.row);
+    }
+    const Ground g = src.ground(rows.back());
+    s_cur = std::max(s_cur, path.project(apply(c.m, Vec3{g.x, 0, g.z}), s_cur - 0.5 / unit_m, s_cur + 2.0 / unit_m).second);
+    m_cur = c.m;
+  }
+  rep.path_completed = s_cur >= path.length() - 0.3 / unit_m;
+  rep.planning_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_plan).count();
+}
+
+// Stage 2 for --mode base: the clip plays on to its end (or o.seconds).
+void play_base(const Source& S, std::vector<int>& rows) {
+  while (static_cast<int>(rows.size()) < S.target && S.src.next_in_clip(rows.back())) rows.push_back(rows.back() + 1);
+}
+
+// Stage 2 for --mode plan: plays on, taking each planned transition where it leaves.
+void play_plan(const Source& S, const PlanRows& plan, std::vector<int>& rows, SynthReport& rep) {
+  std::size_t next_step = 0;
+  while (static_cast<int>(rows.size()) < S.target) {
+    const int r = rows.back();
+    if (next_step < plan.from.size() && r == plan.from[next_step]) {
+      const int jump = plan.to[next_step];
+      S.record_jump(rep, static_cast<int>(rows.size()), r, jump, static_cast<double>(static_cast<float>(plan.p[next_step])));
+      ++next_step;
+      rows.push_back(jump);
+    } else if (!S.src.next_in_clip(r)) {
+      break;  // the plan is done and its last clip ended
     } else {
       rows.push_back(r + 1);
-      ++since;
     }
   }
+}
 
-  if (rep.cropped && !o.crop)
-    while (static_cast<int>(rows.size()) < target) rows.push_back(rows.back());
+// Stage 2 for --mode random: plays on, and after at least o.min_segment seconds jumps with a rate
+// that makes segments o.mean_segment long on average, to a transition drawn by probability;
+// never leaving the largest strongly connected component. Stops at a dead end (rep.cropped).
+void random_walk(const Source& S, std::vector<int>& rows, SynthReport& rep) {
+  const SynthOptions& o = S.o;
+  const DatabaseRows& src = S.src;
+  std::mt19937_64 rng(o.seed);
+  const auto uniform = [&rng] { return static_cast<double>(rng() >> 11) * 0x1.0p-53; };
+  const int min_play = std::max(1, static_cast<int>(std::lround(o.min_segment / S.dt)));
+  const double p_jump = 1 - std::exp(-S.dt / std::max(1e-6, o.mean_segment));
+  int since = 0;
+  while (static_cast<int>(rows.size()) < S.target) {
+    const int r = rows.back();
+    const bool can_play_on = src.next_in_clip(r) && (src.in_scc(r + 1) || !src.in_scc(r));
+    const auto opts = S.options(r);
+    const bool want = !can_play_on || (since >= min_play && !opts.empty() && uniform() < p_jump);
+    if (!want) {
+      rows.push_back(r + 1);
+      ++since;
+      continue;
+    }
+    if (opts.empty()) {
+      rep.cropped = true;  // a dead end: stop here
+      break;
+    }
+    double total = 0;
+    for (const Transition* t : opts) total += static_cast<double>(t->probability);
+    double u = uniform() * total;
+    const Transition* pick = opts.back();
+    for (const Transition* t : opts)
+      if ((u -= static_cast<double>(t->probability)) <= 0) {
+        pick = t;
+        break;
+      }
+    S.record_jump(rep, static_cast<int>(rows.size()), r, pick->to, static_cast<double>(pick->probability));
+    rows.push_back(pick->to);
+    since = 0;
+  }
+}
 
-  // 3. Frames: aligned segments joined (the output starts above the origin at the first
-  // frame's own heading; on a path at its start, along it), feet locked.
+// Stage 3: frames from rows: aligned segments joined (the output starts above the origin at the
+// first frame's own heading; on a path at its start, along it), feet locked.
+Clip frames_of(const MotionDatabase& db, const SynthOptions& o, const std::vector<int>& rows, const Ground& start_m, const std::vector<Ground>& adjust) {
   const int n = static_cast<int>(rows.size());
-  out.clip = Clip(J, n, dt);
+  Clip clip(db.skeleton.num_joints(), n, db.clips.front().frame_time());
   MotionStream stream(db, o);
   stream.start(rows.front(), start_m);
-  stream.copy_to(out.clip, 0);
+  stream.copy_to(clip, 0);
   for (int k = 1; k < n; ++k) {
     if (static_cast<std::size_t>(k) <= adjust.size()) stream.adjust_placement(adjust[static_cast<std::size_t>(k - 1)]);
     stream.push(rows[static_cast<std::size_t>(k)]);
-    stream.copy_to(out.clip, k);
+    stream.copy_to(clip, k);
+  }
+  return clip;
+}
+
+// Stage 4 for paths: how closely the output's root followed the path, in metres.
+void measure_path(const Clip& clip, const Polyline& path, double unit_m, SynthReport& rep) {
+  const int n = clip.num_frames();
+  double sum = 0;
+  for (int k = 0; k < n; ++k) {
+    const double d = path.project(clip.translation(k, 0)).first * unit_m;
+    sum += d * d;
+    rep.path_max_m = std::max(rep.path_max_m, d);
+  }
+  rep.path_rms_m = std::sqrt(sum / std::max(1, n));
+  rep.path_length_m = path.length() * unit_m;
+  rep.path_too_tight = rep.path_rms_m > 0.3 || !rep.path_completed;
+}
+
+}  // namespace
+
+Result<SynthResult> synthesize(const MotionDatabase& db, const SynthOptions& o) {
+  const auto t_start = std::chrono::steady_clock::now();
+  if (db.clips.empty()) return Error("synthesis: the database holds no clips");
+  if (o.mode == SynthMode::Steer) return steer_script(db, o);
+  const Source S(db, o);
+  auto start = start_row(S);
+  if (!start) return start.error();
+  PlanRows plan;
+  if (o.mode == SynthMode::Plan) {
+    auto p = plan_rows(S, *start);
+    if (!p) return p.error();
+    plan = std::move(p).value();
+  }
+  const double unit_m = standard_metres_per_unit(db.skeleton);  // metres per length unit
+  Polyline path;
+  Ground start_m{0, -S.src.ground(*start).x, -S.src.ground(*start).z};
+  if (o.mode == SynthMode::Path) {
+    auto p = path_polyline(S, unit_m);
+    if (!p) return p.error();
+    path = std::move(p).value();
+    start_m = path_start(S, path, *start);
   }
 
-  // 4. Quality.
-  measure_quality(db, out.clip, rows, rep);
-  if (o.mode == SynthMode::Path) {
-    double sum = 0;
-    for (int k = 0; k < n; ++k) {
-      const double d = path.project(out.clip.translation(k, 0)).first * unit_m;
-      sum += d * d;
-      rep.path_max_m = std::max(rep.path_max_m, d);
-    }
-    rep.path_rms_m = std::sqrt(sum / std::max(1, n));
-    rep.path_length_m = path.length() * unit_m;
-    rep.path_too_tight = rep.path_rms_m > 0.3 || !rep.path_completed;
+  SynthResult out;
+  SynthReport& rep = out.report;
+  std::vector<int>& rows = out.source_row;
+  std::vector<Ground> adjust;
+  rows.push_back(*start);
+  switch (o.mode) {
+    case SynthMode::Path: follow_path(S, path, unit_m, start_m, rows, adjust, rep); break;
+    case SynthMode::Base: play_base(S, rows); break;
+    case SynthMode::Plan: play_plan(S, plan, rows, rep); break;
+    case SynthMode::Random: random_walk(S, rows, rep); break;
+    case SynthMode::Steer: break;  // handled above
   }
+  if (rep.cropped && !o.crop)
+    while (static_cast<int>(rows.size()) < S.target) rows.push_back(rows.back());
+
+  out.clip = frames_of(db, o, rows, start_m, adjust);
+  measure_quality(db, out.clip, rows, rep);
+  if (o.mode == SynthMode::Path) measure_path(out.clip, path, unit_m, rep);
   rep.seconds_taken = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
   return out;
 }
