@@ -11,6 +11,7 @@ void add_view_command(CLI::App& app, int& rc) {
   struct Flags {
     viewer::ViewerArgs args;
     std::string size = "1280x720";
+    bool list_actions = false;
   };
   auto f = std::make_shared<Flags>();
   auto* c = app.add_subcommand("view", "Open the viewer: play, compare, convert motions; build on a database: choose transitions, sketch paths, steer");
@@ -19,7 +20,13 @@ void add_view_command(CLI::App& app, int& rc) {
   c->add_option("--size", f->size, "Window size WxH")->capture_default_str();
   c->add_flag("--fixed-step", f->args.fixed_step, "Advance 1/60 s per drawn frame (scripts do)");
   c->add_flag("--stats", f->args.stats, "Print frame times at exit");
+  c->add_flag("--list-actions", f->list_actions, "Print the --script actions (a Markdown table, as docs/viewer.md lists them) and exit");
   c->callback([f, &rc] {
+    if (f->list_actions) {
+      std::printf("%s", viewer::script_actions_markdown().c_str());
+      rc = kOk;
+      return;
+    }
     if (std::sscanf(f->size.c_str(), "%dx%d", &f->args.width, &f->args.height) != 2 || f->args.width < 64 || f->args.height < 64) {
       std::fprintf(stderr, "segue: --size: WxH\n");
       rc = kUsage;

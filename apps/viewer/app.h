@@ -26,6 +26,7 @@
 #include <map>
 #include <memory>
 #include <nlohmann/json.hpp>
+#include <span>
 #include <optional>
 #include <atomic>
 #include <thread>
@@ -151,8 +152,17 @@ void stop_steering(App& a);
 void advance_steering(App& a, double dt);
 void keyboard_steering(App& a);
 
-// script.cpp
+// script.cpp: the --script actions, a table (name, arguments, help, handler).
+struct Line;  // one action's line being read (script.cpp)
+struct ScriptAction {
+  const char* name;
+  const char* args;  // usage of the arguments, "" for none
+  const char* help;
+  void (*run)(const Line& line);
+};
+extern const std::span<const ScriptAction> script_actions;
 void run_script_line(App& a, const std::string& line);
+std::string script_actions_markdown();  // the table as docs/viewer.md lists it
 void write_screenshot(App& a, int w, int h);
 
 // panels.cpp

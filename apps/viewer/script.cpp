@@ -3,156 +3,227 @@
 
 namespace segue::viewer {
 
+// One action's arguments as read from its line, and how it reports a mistake.
+struct Line {
+  App& a;
+  std::istringstream& in;
+  const std::string& text;
+  void bad(const std::string& why) const {
+    ++a.script_errors;
+    fail(a, "script: '" + text + "': " + why);
+  }
+  std::string rest() const {  // the rest of the line (a path may hold spaces)
+    std::string r;
+    std::getline(in >> std::ws, r);
+    return r;
+  }
+  std::string word() const {
+    std::string w;
+    in >> w;
+    return w;
+  }
+};
+
+namespace {
+
+void act_open(const Line& l) {
+  if (!open_file(l.a, l.rest())) ++l.a.script_errors;
+}
+void act_db(const Line& l) {
+  if (!open_database(l.a, l.rest())) ++l.a.script_errors;
+}
+void act_build(const Line& l) {
+  App& a = l.a;
+  std::snprintf(a.db_out, sizeof a.db_out, "%s", l.rest().c_str());
+  start_database_work(a, false);
+  if (a.worker.joinable()) a.worker.join();  // scripts wait for it
+  a.work_done = true;
+  if (!a.work_error.empty()) {
+    ++a.script_errors;
+    fail(a, a.work_error);
+  } else {
+    open_database(a, a.work_db);
+  }
+}
+void act_build_option(const Line& l) {
+  App& a = l.a;
+  std::string name;
+  double v = 0;
+  if (!(l.in >> name >> v) || !std::isfinite(v) || v < 0) return l.bad("expected a name and a value >= 0");
+  ensure_build_weights(a);
+  const auto f = static_cast<float>(v);
+  if (name == "threshold") a.build_threshold = f;
+  else if (name == "sigma") a.build_sigma = f;
+  else if (name == "nu") a.build_nu = f;
+  else if (name == "height") a.build_height = f;
+  else if (auto it = std::find(a.weight_names.begin(), a.weight_names.end(), name); it != a.weight_names.end()) a.weights[static_cast<std::size_t>(it - a.weight_names.begin())] = f;
+  else return l.bad("no build option or humanoid joint '" + name + "'");
+}
+void act_play(const Line& l) { l.a.playing = true; }
+void act_pause(const Line& l) { l.a.playing = false; }
+void act_loop(const Line& l) { l.a.loop = l.word() != "off"; }
+void act_speed(const Line& l) { l.in >> l.a.speed; }
+void act_seek(const Line& l) { l.in >> l.a.time; }
+void act_step(const Line& l) {
+  App& a = l.a;
+  int n = 1;
+  l.in >> n;
+  const double ft = a.chars.empty() ? 1.0 / 30 : selected(a).clip.frame_time();
+  a.time = std::max(0.0, a.time + n * ft);
+}
+void act_wait(const Line& l) { l.in >> l.a.wait_frames; }
+void act_camera(const Line& l) {
+  App& a = l.a;
+  const std::string arg = l.word();
+  if (arg == "fixed") a.cam.mode = CameraMode::Fixed;
+  else if (arg == "glue") {
+    a.cam.mode = CameraMode::Glue;
+    a.cam.glue_set = false;
+  } else if (arg == "track") a.cam.mode = CameraMode::Track;
+  else if (arg == "reset") a.cam.reset();
+  else if (arg == "frame") a.cam = initial_camera(a.chars, a.cam.mode, 0);
+  else l.bad("camera fixed|glue|track|reset|frame");
+}
+void act_mode(const Line& l) {
+  const std::string arg = l.word();
+  if (arg == "lines") l.a.scene.mode = RenderMode::Lines;
+  else if (arg == "solid") l.a.scene.mode = RenderMode::Solid;
+  else l.bad("mode lines|solid");
+}
+void act_panel(const Line& l) {
+  App& a = l.a;
+  const std::string arg = l.word();
+  const bool v = l.word() != "off";
+  if (arg == "skeleton") a.show_skeleton = v;
+  else if (arg == "database") a.show_database = v;
+  else if (arg == "graphs") a.show_graphs = v;
+  else if (arg == "convert") a.show_convert = v;
+  else if (arg == "browser") a.show_browser = v;
+  else if (arg == "steer") a.show_steer = v;
+  else if (arg == "build-options") a.open_build_options = v ? 1 : 0;  // the database panel's section
+  else l.bad("no panel '" + arg + "'");
+}
+void act_select(const Line& l) {
+  App& a = l.a;
+  const std::string arg = l.word();
+  if (a.chars.empty()) return l.bad("nothing open");
+  const int j = a.chars[static_cast<std::size_t>(a.sel)].skeleton.find(arg);
+  if (j < 0) return l.bad("no joint '" + arg + "'");
+  a.sel_joint = j;
+  a.show_skeleton = true;
+}
+void act_synth(const Line& l) {
+  App& a = l.a;
+  const std::string arg = l.word();
+  SynthOptions o = synth_options(a);
+  if (arg == "random") {
+    double s = 0;
+    if (l.in >> s) o.seconds = s;
+    if (!run_synthesis(a, o, "random walk")) ++a.script_errors;
+  } else if (arg == "base") {
+    l.in >> o.clip;
+    o.mode = SynthMode::Base;
+    o.seconds = 1e6;
+    if (!run_synthesis(a, o, "base motion " + o.clip)) ++a.script_errors;
+  } else {
+    l.bad("synth random [SECONDS] | synth base CLIP");
+  }
+}
+void act_choose(const Line& l) {
+  int k = 0;
+  l.in >> k;
+  if (!choose(l.a, k)) ++l.a.script_errors;
+}
+void act_highlight(const Line& l) { l.in >> l.a.highlight_option; }
+void act_path(const Line& l) {
+  App& a = l.a;
+  a.sketch.clear();
+  double x = 0, z = 0;
+  while (l.in >> x >> z) a.sketch.push_back({x, 0.004, z});
+  if (!follow_sketch(a)) ++a.script_errors;
+}
+void act_steer(const Line& l) {
+  App& a = l.a;
+  const std::string arg = l.word();
+  if (arg == "off") return stop_steering(a);
+  double speed = 1.3;
+  l.in >> speed;
+  if (!a.steering) start_steering(a);
+  if (!a.steering) return l.bad("steering needs a database");
+  a.steer_input = {std::stod(arg) * kPi / 180, speed};
+  a.steer_from_script = true;
+}
+void act_convert(const Line& l) {
+  App& a = l.a;
+  a.show_convert = true;
+  if (a.chars.empty()) return l.bad("nothing open");
+  const Character& c = a.chars[static_cast<std::size_t>(a.sel)];
+  auto def = find_definition("humanoid");
+  MapOverrides ov;
+  for (const auto& [k, v] : a.overrides) ov[k] = v >= 0 ? std::optional<std::string>(c.skeleton.name(v)) : std::nullopt;
+  auto m = def ? map_joints(c.skeleton, &c.clip, *def, ov) : Result<JointMap>(def.error());
+  if (!m) return l.bad(m.error().to_string());
+  auto r = retarget(c.skeleton, c.clip, def->skeleton(), plan_onto_definition(*def, *m));
+  if (!r) return l.bad(r.error().to_string());
+  Character out = Character::make(c.name + " (humanoid)", std::move(r->skeleton), std::move(r->clip));
+  const Vec3 where = c.offset;  // `c` dies when the list grows
+  add_character(a, std::move(out), "convert");
+  a.chars.back().offset = where;  // overlaid on the source
+}
+void act_screenshot(const Line& l) { l.a.pending_screenshot = l.rest(); }
+void act_quit(const Line& l) { l.a.quit = true; }
+
+}  // namespace
+
+// The table: what each action takes and does; docs/viewer.md's list is printed from it
+// (segue view --list-actions) and a test keeps the two the same.
+const ScriptAction kScriptActions[] = {
+    {"open", "PATH", "open a motion (.bvh, .amc) or a database (.db, .sqlite)", act_open},
+    {"db", "PATH", "open a motion database", act_db},
+    {"build", "DB_PATH", "build a database from the open motion files (waits for it) and open it", act_build},
+    {"build-option", "NAME VALUE", "a build option of the database panel: threshold, sigma (0: from the data), nu, height, or a humanoid joint's weight", act_build_option},
+    {"play", "", "start playback", act_play},
+    {"pause", "", "stop playback", act_pause},
+    {"loop", "on|off", "loop playback", act_loop},
+    {"speed", "X", "playback speed (1: real time)", act_speed},
+    {"seek", "SECONDS", "go to a time", act_seek},
+    {"step", "N", "move N frames (of the selected motion; negative: back)", act_step},
+    {"wait", "FRAMES", "let FRAMES frames be drawn before the next action", act_wait},
+    {"camera", "fixed|glue|track|reset|frame", "the camera mode, or reset it, or frame the motions", act_camera},
+    {"mode", "lines|solid", "bones as lines or shaded capsules", act_mode},
+    {"panel", "NAME on|off", "show a panel: skeleton, database, graphs, convert, browser, steer; build-options opens that section", act_panel},
+    {"select", "JOINT", "select a joint of the selected motion (its bone highlighted, its curves shown)", act_select},
+    {"synth", "random [SECONDS] | base CLIP", "synthesize from the open database", act_synth},
+    {"choose", "K", "take the K-th option at the current frame", act_choose},
+    {"highlight", "K", "preview the K-th option at the current frame", act_highlight},
+    {"path", "X1 Z1 X2 Z2 ...", "follow a sketched path (metres on the ground)", act_path},
+    {"steer", "YAW_DEG SPEED | off", "steer toward a direction (0: +Z, 90: +X) at a speed in m/s, or stop", act_steer},
+    {"convert", "", "retarget the selected motion onto the humanoid, overlaid", act_convert},
+    {"screenshot", "FILE.png", "save the window (and FILE.png.json: joints on screen, panel rectangles)", act_screenshot},
+    {"quit", "", "exit (the exit code is 2 when an action failed)", act_quit},
+};
+const std::span<const ScriptAction> script_actions{kScriptActions};
+
 void run_script_line(App& a, const std::string& line) {
   std::istringstream in(line);
   std::string cmd;
   in >> cmd;
   if (cmd.empty() || cmd[0] == '#') return;
-  std::string arg;
-  const auto bad = [&](const std::string& why) {
-    ++a.script_errors;
-    fail(a, "script: '" + line + "': " + why);
+  const Line l{a, in, line};
+  for (const ScriptAction& act : script_actions)
+    if (cmd == act.name) return act.run(l);
+  l.bad("unknown action");
+}
+
+std::string script_actions_markdown() {
+  const auto cell = [](std::string t) {  // a '|' inside a table cell must be escaped, code spans too
+    for (std::size_t at = t.find('|'); at != std::string::npos; at = t.find('|', at + 2)) t.replace(at, 1, "\\|");
+    return t;
   };
-  if (cmd == "open") {
-    std::getline(in >> std::ws, arg);
-    if (!open_file(a, arg)) ++a.script_errors;
-  } else if (cmd == "build") {
-    std::getline(in >> std::ws, arg);
-    std::snprintf(a.db_out, sizeof a.db_out, "%s", arg.c_str());
-    start_database_work(a, false);
-    if (a.worker.joinable()) a.worker.join();  // scripts wait for it
-    a.work_done = true;
-    if (!a.work_error.empty()) {
-      ++a.script_errors;
-      fail(a, a.work_error);
-    } else {
-      open_database(a, a.work_db);
-    }
-  } else if (cmd == "build-option") {
-    // build-option threshold|sigma|nu|height VALUE, or build-option JOINT WEIGHT
-    std::string name;
-    double v = 0;
-    if (!(in >> name >> v) || !std::isfinite(v) || v < 0) return bad("expected a name and a value >= 0");
-    ensure_build_weights(a);
-    const auto f = static_cast<float>(v);
-    if (name == "threshold") a.build_threshold = f;
-    else if (name == "sigma") a.build_sigma = f;
-    else if (name == "nu") a.build_nu = f;
-    else if (name == "height") a.build_height = f;
-    else if (auto it = std::find(a.weight_names.begin(), a.weight_names.end(), name); it != a.weight_names.end()) a.weights[static_cast<std::size_t>(it - a.weight_names.begin())] = f;
-    else return bad("no build option or humanoid joint '" + name + "'");
-  } else if (cmd == "db") {
-    std::getline(in >> std::ws, arg);
-    if (!open_database(a, arg)) ++a.script_errors;
-  } else if (cmd == "play") {
-    a.playing = true;
-  } else if (cmd == "pause") {
-    a.playing = false;
-  } else if (cmd == "loop") {
-    in >> arg;
-    a.loop = arg != "off";
-  } else if (cmd == "speed") {
-    in >> a.speed;
-  } else if (cmd == "seek") {
-    in >> a.time;
-  } else if (cmd == "step") {
-    int n = 1;
-    in >> n;
-    const double ft = a.chars.empty() ? 1.0 / 30 : selected(a).clip.frame_time();
-    a.time = std::max(0.0, a.time + n * ft);
-  } else if (cmd == "wait") {
-    in >> a.wait_frames;
-  } else if (cmd == "camera") {
-    in >> arg;
-    if (arg == "fixed") a.cam.mode = CameraMode::Fixed;
-    else if (arg == "glue") {
-      a.cam.mode = CameraMode::Glue;
-      a.cam.glue_set = false;
-    } else if (arg == "track") a.cam.mode = CameraMode::Track;
-    else if (arg == "reset") a.cam.reset();
-    else if (arg == "frame") a.cam = initial_camera(a.chars, a.cam.mode, 0);
-    else bad("camera fixed|glue|track|reset|frame");
-  } else if (cmd == "mode") {
-    in >> arg;
-    if (arg == "lines") a.scene.mode = RenderMode::Lines;
-    else if (arg == "solid") a.scene.mode = RenderMode::Solid;
-    else bad("mode lines|solid");
-  } else if (cmd == "panel") {
-    std::string on;
-    in >> arg >> on;
-    const bool v = on != "off";
-    if (arg == "skeleton") a.show_skeleton = v;
-    else if (arg == "database") a.show_database = v;
-    else if (arg == "graphs") a.show_graphs = v;
-    else if (arg == "convert") a.show_convert = v;
-    else if (arg == "browser") a.show_browser = v;
-    else if (arg == "steer") a.show_steer = v;
-    else if (arg == "build-options") a.open_build_options = v ? 1 : 0;  // the database panel's section
-    else bad("no panel '" + arg + "'");
-  } else if (cmd == "select") {
-    in >> arg;
-    if (a.chars.empty()) return bad("nothing open");
-    const int j = a.chars[static_cast<std::size_t>(a.sel)].skeleton.find(arg);
-    if (j < 0) return bad("no joint '" + arg + "'");
-    a.sel_joint = j;
-    a.show_skeleton = true;
-  } else if (cmd == "synth") {
-    in >> arg;
-    SynthOptions o = synth_options(a);
-    if (arg == "random") {
-      double s = 0;
-      if (in >> s) o.seconds = s;
-      if (!run_synthesis(a, o, "random walk")) ++a.script_errors;
-    } else if (arg == "base") {
-      in >> o.clip;
-      o.mode = SynthMode::Base;
-      o.seconds = 1e6;
-      if (!run_synthesis(a, o, "base motion " + o.clip)) ++a.script_errors;
-    } else {
-      bad("synth random [SECONDS] | synth base CLIP");
-    }
-  } else if (cmd == "choose") {
-    int k = 0;
-    in >> k;
-    if (!choose(a, k)) ++a.script_errors;
-  } else if (cmd == "highlight") {
-    in >> a.highlight_option;
-  } else if (cmd == "path") {
-    a.sketch.clear();
-    double x = 0, z = 0;
-    while (in >> x >> z) a.sketch.push_back({x, 0.004, z});
-    if (!follow_sketch(a)) ++a.script_errors;
-  } else if (cmd == "steer") {
-    in >> arg;
-    if (arg == "off") return stop_steering(a);
-    double speed = 1.3;
-    in >> speed;
-    if (!a.steering) start_steering(a);
-    if (!a.steering) return bad("steering needs a database");
-    a.steer_input = {std::stod(arg) * kPi / 180, speed};
-    a.steer_from_script = true;
-  } else if (cmd == "convert") {
-    a.show_convert = true;
-    if (a.chars.empty()) return bad("nothing open");
-    const Character& c = a.chars[static_cast<std::size_t>(a.sel)];
-    auto def = find_definition("humanoid");
-    MapOverrides ov;
-    for (const auto& [k, v] : a.overrides) ov[k] = v >= 0 ? std::optional<std::string>(c.skeleton.name(v)) : std::nullopt;
-    auto m = def ? map_joints(c.skeleton, &c.clip, *def, ov) : Result<JointMap>(def.error());
-    if (!m) return bad(m.error().to_string());
-    auto r = retarget(c.skeleton, c.clip, def->skeleton(), plan_onto_definition(*def, *m));
-    if (!r) return bad(r.error().to_string());
-    Character out = Character::make(c.name + " (humanoid)", std::move(r->skeleton), std::move(r->clip));
-    const Vec3 where = c.offset;  // `c` dies when the list grows
-    add_character(a, std::move(out), "convert");
-    a.chars.back().offset = where;  // overlaid on the source
-  } else if (cmd == "screenshot") {
-    std::getline(in >> std::ws, a.pending_screenshot);
-  } else if (cmd == "quit") {
-    a.quit = true;
-  } else {
-    bad("unknown action");
-  }
+  std::string out = "| action | arguments | what it does |\n|---|---|---|\n";
+  for (const ScriptAction& act : script_actions)
+    out += std::string("| `") + act.name + "` | " + (*act.args ? "`" + cell(act.args) + "`" : std::string()) + " | " + cell(act.help) + " |\n";
+  return out;
 }
 
 void write_screenshot(App& a, int w, int h) {

@@ -1,14 +1,8 @@
 // segue view. One App holds everything the panels show; each frame: script actions, input,
 // playback, the 3D scene (Renderer into the default framebuffer), then the ImGui panels over it.
 //
-// Script actions (one per line, '#' comments), run between frames:
-//   open PATH | db PATH | build DB_PATH (from the open files) | build-option threshold|sigma|nu|height VALUE
-//   build-option JOINT WEIGHT | play | pause | loop on|off | speed X | seek SECONDS | step N | wait FRAMES
-//   camera fixed|glue|track|reset|frame | mode lines|solid | panel NAME on|off (skeleton, database,
-//   graphs, convert, browser, steer, build-options) | select JOINT | synth random SECONDS | synth base CLIP
-//   choose K (take the K-th option at the current frame) | highlight K (preview it)
-//   path X1 Z1 X2 Z2 ... (a sketched path, metres) | steer YAW_DEG SPEED | steer off
-//   convert (retarget the selected motion onto the humanoid, overlaid) | screenshot FILE.png | quit
+// Script actions (one per line, '#' comments), run between frames: the table in script.cpp
+// (kScriptActions), listed in docs/viewer.md and by `segue view --list-actions`.
 // A screenshot also writes FILE.json: the projected joints of every character and the rectangle
 // of every panel, so a test can check the picture against what should be in it.
 #include "app.h"

@@ -18,4 +18,7 @@ struct ViewerArgs {
 // Returns the process exit code: 0, or 2 when a script action failed.
 int run_viewer(const ViewerArgs& args);
 
+// The --script actions as a Markdown table (script.cpp's table; docs/viewer.md lists it).
+std::string script_actions_markdown();
+
 }  // namespace segue::viewer
