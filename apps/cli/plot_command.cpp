@@ -32,6 +32,118 @@ int fail(const std::string& m) {
   return kBadInput;
 }
 
+// --kind joints: a joint's rotation curves, from a motion file or a database clip.
+Result<std::string> joints_chart(const PlotFlags& p, ChartOptions o) {
+  // A motion file or a database clip.
+  Clip clip;
+  Skeleton skel;
+  std::string what;
+  const bool is_db = p.in.size() > 3 && (p.in.ends_with(".db") || p.in.ends_with(".sqlite"));
+  if (is_db) {
+    auto db = load_database(p.in);
+    if (!db) return Error(db.error().to_string());
+    if (p.clips.size() != 1) return Error("--kind joints on a database needs one --clip");
+    const auto it = std::find(db->info.clips.begin(), db->info.clips.end(), p.clips[0]);
+    if (it == db->info.clips.end()) return Error("no clip named '" + p.clips[0] + "' in " + p.in);
+    clip = db->clips[static_cast<std::size_t>(it - db->info.clips.begin())];
+    skel = db->skeleton;
+    what = p.clips[0];
+  } else {
+    auto m = load_motion(p.in);
+    if (!m) return Error(m.error().to_string());
+    clip = std::move(m->motion.clip);
+    skel = std::move(m->motion.skeleton);
+    what = p.in;
+  }
+  if (p.joints.empty()) return Error("--kind joints needs --joint NAME (repeatable)");
+  EulerOrder order;
+  const std::string orders[6] = {"XYZ", "XZY", "YXZ", "YZX", "ZXY", "ZYX"};
+  const auto oi = std::find(std::begin(orders), std::end(orders), p.order);
+  if (oi == std::end(orders)) return Error("--order: one of XYZ XZY YXZ YZX ZXY ZYX");
+  order = kAllEulerOrders[static_cast<std::size_t>(oi - std::begin(orders))];
+  std::vector<Series> series;
+  for (const auto& jn : p.joints) {
+    const int j = skel.find(jn);
+    if (j < 0) {
+      std::string names;
+      for (int k = 0; k < skel.num_joints() && names.size() < 300; ++k) names += (k ? ", " : "") + skel.name(k);
+      return Error("no joint '" + jn + "' (joints: " + names + ")");
+    }
+    const auto c = joint_curves(clip, j, order);
+    for (int k = 0; k < 3; ++k) {
+      Series s;
+      s.label = jn + " " + p.order[static_cast<std::size_t>(k)];
+      for (int f = 0; f < clip.num_frames(); ++f) s.x.push_back(f), s.y.push_back(c[static_cast<std::size_t>(k)][static_cast<std::size_t>(f)]);
+      series.push_back(std::move(s));
+    }
+  }
+  if (o.title.empty()) o.title = "Joint rotations: " + what;
+  o.x_label = "frame";
+  o.y_label = "degrees (" + p.order + " Euler angles)";
+  return line_chart_svg(series, o);
+}
+
+// --kind frames | jumps | matrix: a database's transitions.
+Result<std::string> database_chart(const PlotFlags& p, ChartOptions o) {
+  auto db = load_database(p.in);
+  if (!db) return Error(db.error().to_string());
+  const auto clip_index = [&](const std::string& name) -> int {
+    const auto it = std::find(db->info.clips.begin(), db->info.clips.end(), name);
+    return it == db->info.clips.end() ? -1 : static_cast<int>(it - db->info.clips.begin());
+  };
+  std::vector<int> ids;
+  for (const auto& c : p.clips) {
+    const int id = clip_index(c);
+    if (id < 0) return Error("no clip named '" + c + "' in " + p.in + " (see segue graph)");
+    ids.push_back(id);
+  }
+  const double thr = p.threshold;
+  if (p.kind == "frames") {
+    if (ids.empty() || ids.size() > 2) return Error("--kind frames needs one --clip, or two to compare");
+    std::vector<Series> series;
+    for (int id : ids) {
+      const auto k = transitions_per_frame(*db, id, thr, p.others);
+      Series s;
+      s.label = db->info.clips[static_cast<std::size_t>(id)];
+      for (std::size_t f = 0; f < k.size(); ++f) s.x.push_back(static_cast<double>(f)), s.y.push_back(k[f]);
+      series.push_back(std::move(s));
+    }
+    if (o.title.empty()) o.title = std::string("Transitions per frame") + (p.others ? " into other clips" : "") + (thr > 0 ? " (p >= " + std::to_string(thr).substr(0, 4) + ")" : "");
+    o.x_label = "frame";
+    o.y_label = "transitions";
+    if (p.style.empty()) o.style = CurveStyle::Steps;
+    return line_chart_svg(series, o);
+  } else if (p.kind == "jumps") {
+    if (ids.size() != 2) return Error("--kind jumps needs two --clip");
+    std::vector<Series> series;
+    for (int dir = 0; dir < 2; ++dir) {
+      const int a = ids[static_cast<std::size_t>(dir)], b = ids[static_cast<std::size_t>(1 - dir)];
+      Series s;
+      s.label = db->info.clips[static_cast<std::size_t>(a)] + " -> " + db->info.clips[static_cast<std::size_t>(b)];
+      for (const Jump& j : jumps_between(*db, a, b, thr)) {
+        // Both directions in one frame: x in the first clip, y in the second.
+        s.x.push_back(dir == 0 ? j.from_frame : j.to_frame);
+        s.y.push_back(dir == 0 ? j.to_frame : j.from_frame);
+      }
+      series.push_back(std::move(s));
+    }
+    if (o.title.empty()) o.title = "Transitions between " + p.clips[0] + " and " + p.clips[1];
+    o.x_label = "frame of " + p.clips[0];
+    o.y_label = "frame of " + p.clips[1];
+    if (p.style.empty()) o.style = CurveStyle::Points;
+    return line_chart_svg(series, o);
+  } else if (p.kind == "matrix") {
+    auto m = transition_matrix(p.in);
+    if (!m) return Error(m.error().to_string());
+    HeatMap h;
+    h.rows = h.cols = db->info.clips;
+    h.values.assign(m->begin(), m->end());
+    if (o.title.empty()) o.title = "Transitions from clip (row) to clip (column)";
+    return heat_map_svg(h, o);
+  }
+  return Error("--kind: frames, jumps, joints or matrix");  // (run_plot checks first)
+}
+
 int run_plot(const PlotFlags& p) {
   ChartOptions o;
   o.title = p.title;
@@ -40,117 +152,13 @@ int run_plot(const PlotFlags& p) {
     std::fprintf(stderr, "segue: --style: '%s' is not lines, steps, smooth or points\n", p.style.c_str());
     return kUsage;
   }
-  std::string svg;
-  if (p.kind == "joints") {
-    // A motion file or a database clip.
-    Clip clip;
-    Skeleton skel;
-    std::string what;
-    const bool is_db = p.in.size() > 3 && (p.in.ends_with(".db") || p.in.ends_with(".sqlite"));
-    if (is_db) {
-      auto db = load_database(p.in);
-      if (!db) return fail(db.error().to_string());
-      if (p.clips.size() != 1) return fail("--kind joints on a database needs one --clip");
-      const auto it = std::find(db->info.clips.begin(), db->info.clips.end(), p.clips[0]);
-      if (it == db->info.clips.end()) return fail("no clip named '" + p.clips[0] + "' in " + p.in);
-      clip = db->clips[static_cast<std::size_t>(it - db->info.clips.begin())];
-      skel = db->skeleton;
-      what = p.clips[0];
-    } else {
-      auto m = load_motion(p.in);
-      if (!m) return fail(m.error().to_string());
-      clip = std::move(m->motion.clip);
-      skel = std::move(m->motion.skeleton);
-      what = p.in;
-    }
-    if (p.joints.empty()) return fail("--kind joints needs --joint NAME (repeatable)");
-    EulerOrder order;
-    const std::string orders[6] = {"XYZ", "XZY", "YXZ", "YZX", "ZXY", "ZYX"};
-    const auto oi = std::find(std::begin(orders), std::end(orders), p.order);
-    if (oi == std::end(orders)) return fail("--order: one of XYZ XZY YXZ YZX ZXY ZYX");
-    order = kAllEulerOrders[static_cast<std::size_t>(oi - std::begin(orders))];
-    std::vector<Series> series;
-    for (const auto& jn : p.joints) {
-      const int j = skel.find(jn);
-      if (j < 0) {
-        std::string names;
-        for (int k = 0; k < skel.num_joints() && names.size() < 300; ++k) names += (k ? ", " : "") + skel.name(k);
-        return fail("no joint '" + jn + "' (joints: " + names + ")");
-      }
-      const auto c = joint_curves(clip, j, order);
-      for (int k = 0; k < 3; ++k) {
-        Series s;
-        s.label = jn + " " + p.order[static_cast<std::size_t>(k)];
-        for (int f = 0; f < clip.num_frames(); ++f) s.x.push_back(f), s.y.push_back(c[static_cast<std::size_t>(k)][static_cast<std::size_t>(f)]);
-        series.push_back(std::move(s));
-      }
-    }
-    if (o.title.empty()) o.title = "Joint rotations: " + what;
-    o.x_label = "frame";
-    o.y_label = "degrees (" + p.order + " Euler angles)";
-    svg = line_chart_svg(series, o);
-  } else {
-    auto db = load_database(p.in);
-    if (!db) return fail(db.error().to_string());
-    const auto clip_index = [&](const std::string& name) -> int {
-      const auto it = std::find(db->info.clips.begin(), db->info.clips.end(), name);
-      return it == db->info.clips.end() ? -1 : static_cast<int>(it - db->info.clips.begin());
-    };
-    std::vector<int> ids;
-    for (const auto& c : p.clips) {
-      const int id = clip_index(c);
-      if (id < 0) return fail("no clip named '" + c + "' in " + p.in + " (see segue graph)");
-      ids.push_back(id);
-    }
-    const double thr = p.threshold;
-    if (p.kind == "frames") {
-      if (ids.empty() || ids.size() > 2) return fail("--kind frames needs one --clip, or two to compare");
-      std::vector<Series> series;
-      for (int id : ids) {
-        const auto k = transitions_per_frame(*db, id, thr, p.others);
-        Series s;
-        s.label = db->info.clips[static_cast<std::size_t>(id)];
-        for (std::size_t f = 0; f < k.size(); ++f) s.x.push_back(static_cast<double>(f)), s.y.push_back(k[f]);
-        series.push_back(std::move(s));
-      }
-      if (o.title.empty()) o.title = std::string("Transitions per frame") + (p.others ? " into other clips" : "") + (thr > 0 ? " (p >= " + std::to_string(thr).substr(0, 4) + ")" : "");
-      o.x_label = "frame";
-      o.y_label = "transitions";
-      if (p.style.empty()) o.style = CurveStyle::Steps;
-      svg = line_chart_svg(series, o);
-    } else if (p.kind == "jumps") {
-      if (ids.size() != 2) return fail("--kind jumps needs two --clip");
-      std::vector<Series> series;
-      for (int dir = 0; dir < 2; ++dir) {
-        const int a = ids[static_cast<std::size_t>(dir)], b = ids[static_cast<std::size_t>(1 - dir)];
-        Series s;
-        s.label = db->info.clips[static_cast<std::size_t>(a)] + " -> " + db->info.clips[static_cast<std::size_t>(b)];
-        for (const Jump& j : jumps_between(*db, a, b, thr)) {
-          // Both directions in one frame: x in the first clip, y in the second.
-          s.x.push_back(dir == 0 ? j.from_frame : j.to_frame);
-          s.y.push_back(dir == 0 ? j.to_frame : j.from_frame);
-        }
-        series.push_back(std::move(s));
-      }
-      if (o.title.empty()) o.title = "Transitions between " + p.clips[0] + " and " + p.clips[1];
-      o.x_label = "frame of " + p.clips[0];
-      o.y_label = "frame of " + p.clips[1];
-      if (p.style.empty()) o.style = CurveStyle::Points;
-      svg = line_chart_svg(series, o);
-    } else if (p.kind == "matrix") {
-      auto m = transition_matrix(p.in);
-      if (!m) return fail(m.error().to_string());
-      HeatMap h;
-      h.rows = h.cols = db->info.clips;
-      h.values.assign(m->begin(), m->end());
-      if (o.title.empty()) o.title = "Transitions from clip (row) to clip (column)";
-      svg = heat_map_svg(h, o);
-    } else {
-      std::fprintf(stderr, "segue: --kind: frames, jumps, joints or matrix\n");
-      return kUsage;
-    }
+  if (p.kind != "joints" && p.kind != "frames" && p.kind != "jumps" && p.kind != "matrix") {
+    std::fprintf(stderr, "segue: --kind: frames, jumps, joints or matrix\n");
+    return kUsage;
   }
-  if (auto s = write_file_atomic(p.out, svg); !s) return fail(s.error().to_string());
+  auto svg = p.kind == "joints" ? joints_chart(p, o) : database_chart(p, o);
+  if (!svg) return fail(svg.error().to_string());
+  if (auto s = write_file_atomic(p.out, *svg); !s) return fail(s.error().to_string());
   std::printf("wrote %s\n", p.out.c_str());
   return kOk;
 }

@@ -104,11 +104,13 @@ struct LeakCheckOff {
 };
 #endif
 
-int run_viewer(const ViewerArgs& args) {
-  const LeakCheckOff no_leak_check;
+namespace {
+// GLFW's window with a GL 3.3 core context, ImGui on it, the renderer. False (with a message)
+// when any of them cannot be had.
+bool open_window(App& a, const ViewerArgs& args) {
   if (!glfwInit()) {
     std::fprintf(stderr, "segue view: cannot start GLFW (no display? run under xvfb-run, or use segue render)\n");
-    return 2;
+    return false;
   }
   glfwWindowHint(GLFW_CONTEXT_VERSION_MAJOR, 3);
   glfwWindowHint(GLFW_CONTEXT_VERSION_MINOR, 3);
@@ -116,13 +118,11 @@ int run_viewer(const ViewerArgs& args) {
   glfwWindowHint(GLFW_OPENGL_FORWARD_COMPAT, GLFW_TRUE);
   glfwWindowHint(GLFW_STENCIL_BITS, 8);
   glfwWindowHint(GLFW_DEPTH_BITS, 24);
-  App a;
-  a.fixed_step = args.fixed_step || !args.script.empty();
   a.window = glfwCreateWindow(args.width, args.height, "segue", nullptr, nullptr);
   if (!a.window) {
     std::fprintf(stderr, "segue view: cannot open a window with an OpenGL 3.3 core context\n");
     glfwTerminate();
-    return 2;
+    return false;
   }
   glfwMakeContextCurrent(a.window);
   glfwSwapInterval(a.fixed_step ? 0 : 1);
@@ -137,9 +137,76 @@ int run_viewer(const ViewerArgs& args) {
   auto r = Renderer::create();
   if (!r) {
     std::fprintf(stderr, "segue view: %s\n", r.error().to_string().c_str());
-    return 2;
+    return false;
   }
   a.renderer = std::move(r).value();
+  return true;
+}
+
+// One frame: script actions, input, playback and steering, the panels, the scene, the screenshot.
+void run_frame(App& a, double dt) {
+  // Script: actions until a wait or a screenshot.
+  while (a.wait_frames == 0 && a.pending_screenshot.empty() && a.script_pos < a.script.size() && !a.quit) run_script_line(a, a.script[a.script_pos++]);
+  if (a.wait_frames > 0) --a.wait_frames;
+  if (!a.script.empty() && a.script_pos >= a.script.size() && a.wait_frames == 0 && a.pending_screenshot.empty()) a.quit = true;
+  ImGui_ImplOpenGL3_NewFrame();
+  ImGui_ImplGlfw_NewFrame();
+  ImGui::NewFrame();
+  int w = 0, h = 0;
+  glfwGetFramebufferSize(a.window, &w, &h);
+  mouse(a, w, h);
+  keyboard_steering(a);
+  if (!ImGui::GetIO().WantCaptureKeyboard && ImGui::IsKeyPressed(GLFW_KEY_SPACE)) a.playing = !a.playing;
+  if (a.playing) {
+    a.time += dt * static_cast<double>(a.speed);
+    const double d = duration_of(a);
+    if (a.time > d) a.time = a.loop && d > 0 ? std::fmod(a.time, d) : d;
+  }
+  advance_steering(a, a.steering ? dt : 0);
+  poll_database_work(a);
+  if (!a.chars.empty()) {
+    const Character& c = selected(a);
+    a.cam.follow(c.body_position(c.frame_at(a.time)));
+  }
+  a.panels.clear();
+  main_panel(a);
+  skeleton_panel(a);
+  browser_panel(a);
+  database_panel(a);
+  graphs_panel(a);
+  convert_panel(a);
+  steer_panel(a);
+  ImGui::Render();
+  glBindFramebuffer(GL_FRAMEBUFFER, 0);
+  if (a.chars.empty()) {
+    glViewport(0, 0, w, h);
+    glClearColor(0.80f, 0.84f, 0.88f, 1);
+    glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT | GL_STENCIL_BUFFER_BIT);
+  } else {
+    draw_scene(a, w, h);
+  }
+  glViewport(0, 0, w, h);
+  ImGui_ImplOpenGL3_RenderDrawData(ImGui::GetDrawData());
+  if (!a.pending_screenshot.empty()) write_screenshot(a, w, h);
+  glfwSwapBuffers(a.window);
+}
+
+void print_frame_stats(const App& a, const ViewerArgs& args, const std::vector<double>& frame_ms) {
+  if (frame_ms.size() <= 20) return;
+  std::vector<double> v(frame_ms.begin() + 10, frame_ms.end());  // after warm-up
+  double sum = 0;
+  for (double x : v) sum += x;
+  std::sort(v.begin(), v.end());
+  std::printf("segue view: %zu frames at %dx%d with %zu characters: %.2f ms mean (%.0f frames/s), %.2f ms 95th percentile\n", v.size(), args.width, args.height, a.chars.size(),
+              sum / static_cast<double>(v.size()), 1000.0 * static_cast<double>(v.size()) / sum, v[v.size() * 95 / 100]);
+}
+}  // namespace
+
+int run_viewer(const ViewerArgs& args) {
+  const LeakCheckOff no_leak_check;
+  App a;
+  a.fixed_step = args.fixed_step || !args.script.empty();
+  if (!open_window(a, args)) return 2;
   for (const auto& f : args.files) open_file(a, f);
   if (!args.script.empty()) {
     std::ifstream in(args.script);
@@ -154,67 +221,17 @@ int run_viewer(const ViewerArgs& args) {
   while (!glfwWindowShouldClose(a.window) && !a.quit) {
     const auto frame_start = std::chrono::steady_clock::now();
     glfwPollEvents();
-    // Script: actions until a wait or a screenshot.
-    while (a.wait_frames == 0 && a.pending_screenshot.empty() && a.script_pos < a.script.size() && !a.quit) run_script_line(a, a.script[a.script_pos++]);
-    if (a.wait_frames > 0) --a.wait_frames;
-    if (!a.script.empty() && a.script_pos >= a.script.size() && a.wait_frames == 0 && a.pending_screenshot.empty()) a.quit = true;
     const auto now = std::chrono::steady_clock::now();
     const double dt = a.fixed_step ? 1.0 / 60 : std::min(0.1, std::chrono::duration<double>(now - last).count());
     last = now;
-    ImGui_ImplOpenGL3_NewFrame();
-    ImGui_ImplGlfw_NewFrame();
-    ImGui::NewFrame();
-    int w = 0, h = 0;
-    glfwGetFramebufferSize(a.window, &w, &h);
-    mouse(a, w, h);
-    keyboard_steering(a);
-    if (!ImGui::GetIO().WantCaptureKeyboard && ImGui::IsKeyPressed(GLFW_KEY_SPACE)) a.playing = !a.playing;
-    if (a.playing) {
-      a.time += dt * static_cast<double>(a.speed);
-      const double d = duration_of(a);
-      if (a.time > d) a.time = a.loop && d > 0 ? std::fmod(a.time, d) : d;
-    }
-    advance_steering(a, a.steering ? dt : 0);
-    poll_database_work(a);
-    if (!a.chars.empty()) {
-      const Character& c = selected(a);
-      a.cam.follow(c.body_position(c.frame_at(a.time)));
-    }
-    a.panels.clear();
-    main_panel(a);
-    skeleton_panel(a);
-    browser_panel(a);
-    database_panel(a);
-    graphs_panel(a);
-    convert_panel(a);
-    steer_panel(a);
-    ImGui::Render();
-    glBindFramebuffer(GL_FRAMEBUFFER, 0);
-    if (a.chars.empty()) {
-      glViewport(0, 0, w, h);
-      glClearColor(0.80f, 0.84f, 0.88f, 1);
-      glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT | GL_STENCIL_BUFFER_BIT);
-    } else {
-      draw_scene(a, w, h);
-    }
-    glViewport(0, 0, w, h);
-    ImGui_ImplOpenGL3_RenderDrawData(ImGui::GetDrawData());
-    if (!a.pending_screenshot.empty()) write_screenshot(a, w, h);
-    glfwSwapBuffers(a.window);
+    run_frame(a, dt);
     if (args.stats) {
       glFinish();
       frame_ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - frame_start).count());
     }
     ++a.frame_count;
   }
-  if (args.stats && frame_ms.size() > 20) {
-    std::vector<double> v(frame_ms.begin() + 10, frame_ms.end());  // after warm-up
-    double sum = 0;
-    for (double x : v) sum += x;
-    std::sort(v.begin(), v.end());
-    std::printf("segue view: %zu frames at %dx%d with %zu characters: %.2f ms mean (%.0f frames/s), %.2f ms 95th percentile\n", v.size(), args.width, args.height, a.chars.size(),
-                sum / static_cast<double>(v.size()), 1000.0 * static_cast<double>(v.size()) / sum, v[v.size() * 95 / 100]);
-  }
+  if (args.stats) print_frame_stats(a, args, frame_ms);
   if (a.worker.joinable()) a.worker.join();  // a build in flight finishes (its file is written atomically)
   a.renderer.reset();
   ImGui_ImplOpenGL3_Shutdown();

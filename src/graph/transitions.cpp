@@ -339,6 +339,9 @@ CandidateScan PairScan::run_all(int first_new) const {
 // transposed (D is symmetric, bit for bit), as rows J against columns I. Rows receive candidates
 // from many items, in any order: they collect in per-block buffers trimmed to each frame's best
 // `keep_per_frame` as they grow (the best k of a union is the best k of the parts' best k).
+// Why one long function (158 lines): it is the build's hot loop (~70% of the FMA peak); the
+// per-thread tile buffers, the shared row buffers and cuts and the scan_tile lambda share state
+// that separate functions would pass by the dozen, and its stages are the named lambdas inside.
 CandidateScan PairScan::run(std::span<const int> items, int first_new) const {
   const int n = n_, W = o_.window;
   const int nblocks = (n + kBlock - 1) / kBlock;

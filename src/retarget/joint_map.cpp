@@ -61,6 +61,9 @@ std::vector<Vec3> rest_positions(const Skeleton& s) {
 
 }  // namespace
 
+// Why one long function (175 lines): issue 12 changes what it must do (only what a body needs is
+// required; missing neck, chest, collars or toes are filled and reported); it is cut at its
+// stages with that change.
 Result<JointMap> map_joints(const Skeleton& src, const Clip* pose, const SkeletonDefinition& def, const MapOverrides& overrides) {
   const int nd = static_cast<int>(def.joints.size()), ns = src.num_joints();
   std::set<std::string> known;

@@ -111,6 +111,8 @@ RetargetPlan plan_between(const SkeletonDefinition& def, const JointMap& source_
   return plan_retarget(target, std::move(src), aim, std::move(leg), key, std::move(anchor), std::move(contacts));
 }
 
+// Why one long function (238 lines): issue 12 replaces this algorithm (rest maps to rest through a
+// shared match pose, twist kept); it is cut at its stages then, not before.
 Result<Retargeted> retarget(const Skeleton& src, const Clip& clip, const Skeleton& tgt, const RetargetPlan& plan, const RetargetOptions& options) {
   const RetargetMethod method = options.method;
   const bool measure = options.measure;
