@@ -57,7 +57,7 @@ TEST(Transitions, PrunedGraphOnSampleMotion) {
   for (const auto& c : clips) ptrs.push_back(&c);
   const FrameFeatures f = compute_features(s, ptrs);
   TransitionOptions o;
-  const TransitionGraph g = build_transitions(f, contacts, o);
+  const TransitionGraph g = build_transitions(f, contacts, o).graph;
   const auto& k = g.counts;
   EXPECT_EQ(k.pairs, static_cast<long long>(f.num_frames - static_cast<int>(clips.size())) * f.num_frames);  // rows i+1 of a clip's frames but its first
   EXPECT_LT(k.local_minima, k.pairs / 10);
@@ -87,7 +87,7 @@ TEST(Transitions, PrunedGraphOnSampleMotion) {
   // The same graph with the local-maxima rule off keeps a superset of pairs.
   TransitionOptions all = o;
   all.prune_local_maxima = false;
-  const TransitionGraph h = build_transitions(f, contacts, all);
+  const TransitionGraph h = build_transitions(f, contacts, all).graph;
   EXPECT_GE(h.counts.after_trivial, g.counts.after_trivial);
   EXPECT_DOUBLE_EQ(h.sigma, g.sigma);
 }

@@ -54,22 +54,13 @@ FrameFeatures features_of(const Prepared& p, const FeatureWeights& w) {
   return compute_features(p.skeleton, ptrs, w);
 }
 
-// The scan of pairs involving rows >= first_new, in this process or spread out.
-CandidateScan scan_pairs(const FrameFeatures& F, const std::vector<std::uint8_t>& contacts, const DatabaseOptions& o, float cap, int first_new) {
-  ScanOptions so;
-  so.window = o.transitions.window;
-  so.prune_contacts = o.transitions.prune_contacts;
-  so.prune_local_maxima = o.transitions.prune_local_maxima;
-  so.cap = cap;
-  so.keep_per_frame = o.transitions.keep_per_frame;
-  so.threads = o.transitions.threads;
-  if (o.progress) so.progress = [&o](long long d, long long t) { o.progress("pairs", d, t); };
-  const PairScan scan(F, contacts, so);
-  CandidateScan s = o.distributed ? o.distributed->scan(scan, first_new) : scan.run_all(first_new);
-  s.limit_per_frame(o.transitions.keep_per_frame);  // parts from several processes meet here
-  return s;
+// The pipeline's input from the options (progress reported as the "pairs" stage).
+TransitionBuildInput pipeline_input(const DatabaseOptions& o) {
+  TransitionBuildInput in;
+  in.distributed = o.distributed;
+  if (o.progress) in.progress = [&o](long long d, long long t) { o.progress("pairs", d, t); };
+  return in;
 }
-
 
 // Frame layout only (clip starts), for pruning without features.
 FrameFeatures layout_of(const std::vector<Clip>& clips) {
@@ -92,12 +83,10 @@ Status refuse_foreign(const std::string& db_path) {
 // Cut at the threshold the candidates must cover.
 double needed_cut(const TransitionOptions& t, double sigma) { return t.prune_threshold ? distance_cut(sigma, t.min_probability) : 3.0e38; }
 
+// Writes what a build, add or prune made and reads back what the file now says.
 Result<DatabaseInfo> finish(const std::string& db_path, const Prepared& p, const FeatureWeights& w, const DatabaseOptions& o, const CandidateScan& scan, float cap,
-                            BuildTimes times, Clock::time_point start) {
-  auto t = Clock::now();
-  const TransitionGraph g = prune_candidates(layout_of(p.clips), scan, o.transitions);
-  times.prune = since(t);
-  t = Clock::now();
+                            const TransitionGraph& g, BuildTimes times, Clock::time_point start) {
+  const auto t = Clock::now();
   if (auto s = write_all(db_path, p, w, o, scan, cap, g); !s) return s.error();
   times.write = since(t);
   auto info = read_database_info(db_path);
@@ -124,20 +113,11 @@ Result<DatabaseInfo> build_database(const std::string& db_path, const std::vecto
   const FrameFeatures F = features_of(p, w);
   times.features = since(t);
   t = Clock::now();
-  const bool root = !o.distributed || o.distributed->is_root();
-  float cap = root ? candidate_cap(F, p.contacts, o.transitions) : 0.0f;
-  if (o.distributed) cap = o.distributed->share(cap);
-  CandidateScan scan = scan_pairs(F, p.contacts, o, cap, 0);
-  // The cap came from an estimate of sigma: if the data's sigma needs more, scan again.
-  float again = root && candidate_floor_cut(scan, o.transitions) > cap ? candidate_floor_cut(scan, o.transitions) * 1.25f : 0.0f;
-  if (o.distributed) again = o.distributed->share(again);
-  if (again > 0) {
-    cap = again;
-    scan = scan_pairs(F, p.contacts, o, cap, 0);
-  }
-  times.pairs = since(t);
+  TransitionBuild b = build_transitions(F, p.contacts, o.transitions, pipeline_input(o));
+  times.prune = b.prune_seconds;
+  times.pairs = since(t) - times.prune;
   if (o.distributed && !o.distributed->is_root()) return DatabaseInfo{};
-  return finish(db_path, p, w, o, scan, cap, times, start);
+  return finish(db_path, p, w, o, b.scan, b.cap, b.graph, times, start);
 }
 
 Result<DatabaseInfo> add_to_database(const std::string& db_path, const std::vector<std::string>& inputs, const DatabaseOptions& runtime) {
@@ -165,25 +145,15 @@ Result<DatabaseInfo> add_to_database(const std::string& db_path, const std::vect
   const FrameFeatures F = features_of(p, w);
   times.features = since(t);
   t = Clock::now();
-  float cap = st->cap;
-  CandidateScan scan = scan_pairs(F, p.contacts, o, cap, first_new);
-  const bool root = !o.distributed || o.distributed->is_root();
-  float again = 0;
-  if (root) {
-    st->scan.grow(scan.clips);
-    scan.merge(std::move(st->scan));
-    scan.limit_per_frame(o.transitions.keep_per_frame);  // old frames' best among old and new columns
-    // sigma grew past what the stored candidates cover: scan everything with a new cap.
-    if (const float need = candidate_floor_cut(scan, o.transitions); need > cap) again = need * 1.25f;
-  }
-  if (o.distributed) again = o.distributed->share(again);
-  if (again > 0) {
-    cap = again;
-    scan = scan_pairs(F, p.contacts, o, cap, 0);
-  }
-  if (!root) return DatabaseInfo{};
-  times.pairs = since(t);
-  return finish(db_path, p, w, o, scan, cap, times, start);
+  TransitionBuildInput in = pipeline_input(o);
+  in.cap = st->cap;
+  in.first_new = first_new;
+  in.previous = std::move(st->scan);
+  TransitionBuild b = build_transitions(F, p.contacts, o.transitions, std::move(in));
+  times.prune = b.prune_seconds;
+  times.pairs = since(t) - times.prune;
+  if (o.distributed && !o.distributed->is_root()) return DatabaseInfo{};
+  return finish(db_path, p, w, o, b.scan, b.cap, b.graph, times, start);
 }
 
 Result<DatabaseInfo> prune_database(const std::string& db_path, double min_probability, double sigma) {
@@ -203,7 +173,10 @@ Result<DatabaseInfo> prune_database(const std::string& db_path, double min_proba
                      std::to_string(static_cast<double>(st->cap)) + " (rebuild with a lower --keep)",
                  db_path);
   const FeatureWeights w = o.weights;
-  return finish(db_path, st->prepared, w, o, st->scan, st->cap, times, start);
+  const auto t = Clock::now();
+  const TransitionGraph g = prune_candidates(layout_of(st->prepared.clips), st->scan, o.transitions);
+  times.prune = since(t);
+  return finish(db_path, st->prepared, w, o, st->scan, st->cap, g, times, start);
 }
 
 

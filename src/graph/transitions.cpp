@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <atomic>
+#include <chrono>
 #if defined(__x86_64__)
 #include <immintrin.h>
 #endif
@@ -599,22 +600,54 @@ float candidate_cap(const FrameFeatures& f, const std::vector<std::uint8_t>& con
   return static_cast<float>(distance_cut(sigma, floor_p));
 }
 
-TransitionGraph build_transitions(const FrameFeatures& f, const std::vector<std::uint8_t>& contacts, const TransitionOptions& o) {
-  if (f.num_frames == 0) return {};
-  ScanOptions so;
-  so.window = o.window;
-  so.prune_contacts = o.prune_contacts;
-  so.prune_local_maxima = o.prune_local_maxima;
-  so.cap = candidate_cap(f, contacts, o);
-  so.keep_per_frame = o.keep_per_frame;
-  so.threads = o.threads;
-  const PairScan scan(f, contacts, so);
-  CandidateScan s = scan.run_all();
-  if (const float need = candidate_floor_cut(s, o); need > so.cap) {  // the estimate was low: scan again
-    so.cap = need * 1.25f;
-    s = PairScan(f, contacts, so).run_all();
+TransitionBuild build_transitions(const FrameFeatures& f, const std::vector<std::uint8_t>& contacts, const TransitionOptions& o, TransitionBuildInput in) {
+  TransitionBuild out;
+  if (f.num_frames == 0) return out;
+  DistributedScan* const dist = in.distributed;
+  const bool root = !dist || dist->is_root();
+  const auto scan_with = [&](float cap, int first_new) {
+    ScanOptions so;
+    so.window = o.window;
+    so.prune_contacts = o.prune_contacts;
+    so.prune_local_maxima = o.prune_local_maxima;
+    so.cap = cap;
+    so.keep_per_frame = o.keep_per_frame;
+    so.threads = o.threads;
+    so.progress = in.progress;
+    const PairScan scan(f, contacts, so);
+    CandidateScan s = dist ? dist->scan(scan, first_new) : scan.run_all(first_new);
+    s.limit_per_frame(o.keep_per_frame);  // parts from several processes meet here
+    return s;
+  };
+  float cap = in.cap.value_or(0.0f);
+  if (!in.cap) {
+    cap = root ? candidate_cap(f, contacts, o) : 0.0f;
+    if (dist) cap = dist->share(cap);
   }
-  return prune_candidates(f, s, o);
+  CandidateScan scan = scan_with(cap, in.first_new);
+  float again = 0;
+  if (root) {
+    if (in.first_new > 0) {
+      in.previous.grow(scan.clips);
+      scan.merge(std::move(in.previous));
+      scan.limit_per_frame(o.keep_per_frame);  // old frames' best among old and new columns
+    }
+    // The cap came from an estimate of sigma (or an earlier build's): if the data's sigma needs
+    // more, scan every pair again.
+    if (const float need = candidate_floor_cut(scan, o); need > cap) again = need * 1.25f;
+  }
+  if (dist) again = dist->share(again);
+  if (again > 0) {
+    cap = again;
+    scan = scan_with(cap, 0);
+  }
+  out.cap = cap;
+  if (!root) return out;
+  const auto t = std::chrono::steady_clock::now();
+  out.graph = prune_candidates(f, scan, o);
+  out.prune_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
+  out.scan = std::move(scan);
+  return out;
 }
 
 float candidate_floor_cut(const CandidateScan& scan, const TransitionOptions& o) {

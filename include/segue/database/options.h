@@ -29,18 +29,6 @@
 
 namespace segue {
 
-// Spreads the pair scan over processes (see apps/cli/mpi_scan.cpp). Every process runs the same
-// build; only the root writes.
-class DistributedScan {
- public:
-  virtual ~DistributedScan() = default;
-  virtual bool is_root() const = 0;
-  // The root's value, on every process.
-  virtual float share(float value) = 0;
-  // This process's share of the blocks; the root returns everything merged, the others nothing.
-  virtual CandidateScan scan(const PairScan& scan, int first_new) = 0;
-};
-
 struct DatabaseOptions {
   TransitionOptions transitions;
   bool retarget = true;                 // onto `definition`; false: every clip must share one skeleton

@@ -174,9 +174,38 @@ inline double distance_cut(double sigma, double probability) { return -sigma * s
 // rule (later thresholds may ask for it), else the threshold itself.
 double floor_probability(const TransitionOptions& options);
 
-// Everything in one process: the cap from a sample of the blocks when sigma is not given, the
-// scan of all pairs, then pruning.
-TransitionGraph build_transitions(const FrameFeatures& features, const std::vector<std::uint8_t>& contacts, const TransitionOptions& options = {});
+// Spreads the pair scan over processes (apps/cli/mpi_scan.cpp does it with Open MPI). Every process runs the same
+// build; only the root writes.
+class DistributedScan {
+ public:
+  virtual ~DistributedScan() = default;
+  virtual bool is_root() const = 0;
+  // The root's value, on every process.
+  virtual float share(float value) = 0;
+  // This process's share of the blocks; the root returns everything merged, the others nothing.
+  virtual CandidateScan scan(const PairScan& scan, int first_new) = 0;
+};
+
+// The one pipeline from features to transitions, used by a database's build and add and by the
+// tests: the candidate cap (from options.sigma, or estimated from every 16th block with a margin
+// of 2), the pair scan (spread over processes when `distributed` is given), merged with the
+// candidates of an earlier scan when adding, a second scan of every pair when the data's sigma
+// needs a higher cap than the first one had, then pruning (prune_candidates).
+struct TransitionBuildInput {
+  DistributedScan* distributed = nullptr;
+  std::function<void(long long done, long long total)> progress;  // blocks; from the calling thread
+  std::optional<float> cap;   // the cap the earlier candidates were kept to (add); unset: estimate it
+  int first_new = 0;          // scan only pairs involving a frame at or after this one (add)
+  CandidateScan previous;     // add: the stored candidates of the frames before first_new
+};
+struct TransitionBuild {
+  CandidateScan scan;         // every kept candidate (the database stores them for later thresholds)
+  float cap = 0;              // the distance they were kept up to
+  TransitionGraph graph;      // empty on processes other than the root
+  double prune_seconds = 0;
+};
+TransitionBuild build_transitions(const FrameFeatures& features, const std::vector<std::uint8_t>& contacts, const TransitionOptions& options,
+                                  TransitionBuildInput input = {});
 // The distance cap for `options` (keep_probability, or min_probability with the local-maxima rule
 // off): from options.sigma, or estimated from every 16th block of the scan with a margin of 2.
 float candidate_cap(const FrameFeatures& features, const std::vector<std::uint8_t>& contacts, const TransitionOptions& options);
