@@ -50,7 +50,7 @@ $segue synth "$out/motion.db" --out "$out/synth/steered.bvh" --mode steer --stee
 if $segue render --help >/dev/null 2>&1; then
   echo "== previews of the synthesized motion (headless rendering, no display needed)"
   $segue render "$out/synth/s_curve.bvh" --out "$out/synth/s_curve.png" --frames 150 --size 960x540 --camera fixed
-  $segue render "$out/synth/random_walk.bvh" --out "$out/synth/random_walk.mp4" --frames 0:299 --size 640x360
+  $segue render "$out/synth/random_walk.bvh" --out "$out/synth/random_walk.mp4" --frames 0:300 --size 640x360
 fi
 if command -v blender >/dev/null; then
   echo "== Blender scene of the random walk (Blender run headless)"

@@ -239,3 +239,35 @@ TEST(Cli, SynthAndExport) {
   EXPECT_EQ(run("export " + dir + "/walk.bvh --to " + dir + "/walk.glb").code, 0);
   EXPECT_EQ(run("export " + dir + "/walk.bvh --to " + dir + "/walk.bvh.bvh --skeleton " + dir + "/clips/run.bvh").code, 0);
 }
+
+// One --frames grammar for every command (apps/cli/options.h): B exclusive, negatives from the
+// end, A alone; an empty or out-of-range selection refused (convert used to write 0 frames).
+TEST(Cli, FramesMeanTheSameInConvertAndRender) {
+  const std::string dir = segue::test::write_sample_clips("cli_frames");  // walk: 240 frames
+  const auto frames_of = [&](const std::string& path) {
+    const CliRun r = run("info --json " + path);
+    const auto j = nlohmann::json::parse(r.out);
+    return j[0]["frames"].get<int>();
+  };
+  ASSERT_EQ(run("convert " + dir + "/walk.bvh " + dir + "/a.bvh --frames 0:60").code, 0);
+  EXPECT_EQ(frames_of(dir + "/a.bvh"), 60);
+  ASSERT_EQ(run("convert " + dir + "/walk.bvh " + dir + "/b.bvh --frames 10:-10").code, 0);
+  EXPECT_EQ(frames_of(dir + "/b.bvh"), 220);
+  ASSERT_EQ(run("convert " + dir + "/walk.bvh " + dir + "/c.bvh --frames 17").code, 0);
+  EXPECT_EQ(frames_of(dir + "/c.bvh"), 1);
+  ASSERT_EQ(run("convert " + dir + "/walk.bvh " + dir + "/d.bvh --frames :-40").code, 0);
+  EXPECT_EQ(frames_of(dir + "/d.bvh"), 200);
+  const CliRun none = run("convert " + dir + "/walk.bvh " + dir + "/e.bvh --frames 300:400");
+  EXPECT_EQ(none.code, 1);
+  EXPECT_NE(none.err.find("selects no frames of a clip with frames 0..239"), std::string::npos) << none.err;
+  EXPECT_FALSE(std::filesystem::exists(dir + "/e.bvh"));
+  EXPECT_EQ(run("convert " + dir + "/walk.bvh " + dir + "/e.bvh --frames 5:5").code, 1);
+  EXPECT_EQ(run("convert " + dir + "/walk.bvh " + dir + "/e.bvh --frames x:3").code, 1);
+  if (run("render --help").code != 0) GTEST_SKIP() << "segue built without headless rendering";
+  // render counts frames the same way: 0:12 is twelve frames of video.
+  const CliRun r = run("render " + dir + "/walk.bvh --out " + dir + "/w.gif --frames 0:12 --size 64x64 --mode lines");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find(": 12 frames at 64x64"), std::string::npos) << r.out;
+  EXPECT_EQ(run("render " + dir + "/walk.bvh --out " + dir + "/w.png --frames 240").code, 1);
+  EXPECT_EQ(run("render " + dir + "/walk.bvh --out " + dir + "/w.png --size 10x10").code, 1);
+}

@@ -88,28 +88,6 @@ struct ConvertFlags {
   std::string frames;
 };
 
-// "A:B" with either side optional and negative values counting from the end; B exclusive.
-bool parse_range(const std::string& s, int n, int& a, int& b) {
-  const auto colon = s.find(':');
-  if (colon == std::string::npos) return false;
-  auto num = [n](const std::string& t, int dflt, int& out) {
-    if (t.empty()) { out = dflt; return true; }
-    try {
-      std::size_t used = 0;
-      const int v = std::stoi(t, &used);
-      if (used != t.size()) return false;
-      out = v < 0 ? n + v : v;
-      return true;
-    } catch (...) {
-      return false;
-    }
-  };
-  if (!num(s.substr(0, colon), 0, a) || !num(s.substr(colon + 1), n, b)) return false;
-  a = std::clamp(a, 0, n);
-  b = std::clamp(b, 0, n);
-  return a <= b;
-}
-
 int cmd_convert(const std::string& in, const std::string& out, const ConvertFlags& cf, const ReadFlags& flags) {
   auto r = load_motion(in, flags.options());
   if (!r) {
@@ -120,12 +98,12 @@ int cmd_convert(const std::string& in, const std::string& out, const ConvertFlag
   Skeleton skel = r->motion.skeleton;
   Clip clip = std::move(r->motion.clip);
   if (!cf.frames.empty()) {
-    int a = 0, b = 0;
-    if (!parse_range(cf.frames, clip.num_frames(), a, b)) {
-      std::fprintf(stderr, "segue: --frames %s: expected A:B (first frame, one past the last; either may be empty or negative)\n", cf.frames.c_str());
+    auto range = parse_frames(cf.frames, clip.num_frames());
+    if (!range) {
+      std::fprintf(stderr, "segue: %s: %s\n", in.c_str(), range.error().message.c_str());
       return kUsage;
     }
-    clip = clip_slice(clip, a, b);
+    clip = clip_slice(clip, range->first, range->second);
   }
   if (cf.fps > 0) clip = clip_resample(clip, 1.0 / cf.fps);
   if (cf.scale != 1.0) {
@@ -188,7 +166,7 @@ void add_motion_commands(CLI::App& app, int& rc) {
       ->check([](const std::string& s) { return euler_order_from_name(s) ? std::string() : "expected one of XYZ XZY YXZ YZX ZXY ZYX"; });
   convert->add_option("--scale", cf.scale, "Multiply all lengths by S")->check(CLI::PositiveNumber);
   convert->add_option("--fps", cf.fps, "Resample to F frames per second (slerp)")->check(CLI::PositiveNumber);
-  convert->add_option("--frames", cf.frames, "Keep frames A:B (0-based, B exclusive, negative from the end)");
+  convert->add_option("--frames", cf.frames, "Keep frames A:B (0-based, B exclusive; either may be left out; negative: from the end) or frame A");
   conv_flags.add(*convert);
   convert->callback([&] { rc = cmd_convert(conv_in, conv_out, cf, conv_flags); });
 

@@ -5,6 +5,7 @@
 #include <memory>
 
 #include "commands.h"
+#include "options.h"
 #include "progress.h"
 #include "segue/archive/catalog.h"
 #include "segue/io/load.h"
@@ -33,7 +34,8 @@ int fail(const std::string& m, int code = kBadInput) {
 
 int run_render(const RenderFlags& f) {
   int w = 0, h = 0;
-  if (std::sscanf(f.size.c_str(), "%dx%d", &w, &h) != 2 || w < 16 || h < 16 || w > 8192 || h > 8192) return fail("--size: WxH, 16..8192 each (e.g. 1280x720)", kUsage);
+  if (auto sz = parse_size(f.size, 16, 8192)) std::tie(w, h) = *sz;
+  else return fail(sz.error().message, kUsage);
   const std::string ext = std::filesystem::path(f.out).extension().string();
   if (ext != ".png" && ext != ".mp4" && ext != ".gif") return fail("--out: a .png, .mp4 or .gif file", kUsage);
   CameraMode cm;
@@ -57,17 +59,12 @@ int run_render(const RenderFlags& f) {
   else if (f.layout != "overlay") return fail("--layout: side or overlay", kUsage);
   const Character& c0 = cs.front();
   const int n = std::max(1, c0.clip.num_frames());
-  int a = 0, b = n - 1;
+  int a = 0, b = n - 1;  // first and last frame drawn
   if (!f.frames.empty()) {
-    const auto colon = f.frames.find(':');
-    try {
-      a = std::stoi(f.frames.substr(0, colon));
-      b = colon == std::string::npos ? a : (colon + 1 < f.frames.size() ? std::stoi(f.frames.substr(colon + 1)) : n - 1);
-    } catch (const std::exception&) {
-      return fail("--frames: A or A:B (frame numbers from 0)", kUsage);
-    }
-    if (a < 0 || b < a || a >= n) return fail("--frames " + f.frames + ": the clip has frames 0.." + std::to_string(n - 1), kUsage);
-    b = std::min(b, n - 1);
+    auto range = parse_frames(f.frames, n);
+    if (!range) return fail(f.in.front() + ": " + range.error().message, kUsage);
+    a = range->first;
+    b = range->second - 1;
   }
   if (ext == ".png") b = a;  // one picture: the first frame of the range
   auto off = OffscreenRenderer::create(w, h);
@@ -175,7 +172,7 @@ void add_render_command(CLI::App& app, int& rc) {
   auto* c = app.add_subcommand("render", "Render motion to PNG, MP4 or GIF without a display (EGL, Mesa's software renderer)");
   c->add_option("in", f->in, "Motion files (.bvh, .amc); several are drawn side by side or overlaid")->required()->check(CLI::ExistingFile);
   c->add_option("--out", f->out, "Output .png (one frame), .mp4 or .gif")->required();
-  c->add_option("--frames", f->frames, "A or A:B, frames of the first motion (default: all; .png: frame A)");
+  c->add_option("--frames", f->frames, "Frames A:B of the first motion (0-based, B exclusive; either may be left out; negative: from the end) or frame A (default: all; .png: the first)");
   c->add_option("--size", f->size, "WxH in pixels")->capture_default_str();
   c->add_option("--camera", f->camera, "track (follow the root), glue (stay, look at the root) or fixed (frame the whole motion)")->capture_default_str();
   c->add_option("--mode", f->mode, "lines (bones and joints) or solid (shaded capsules)")->capture_default_str();

@@ -4,6 +4,7 @@
 
 #include "../viewer/viewer.h"
 #include "commands.h"
+#include "options.h"
 
 namespace segue::cli {
 
@@ -27,11 +28,13 @@ void add_view_command(CLI::App& app, int& rc) {
       rc = kOk;
       return;
     }
-    if (std::sscanf(f->size.c_str(), "%dx%d", &f->args.width, &f->args.height) != 2 || f->args.width < 64 || f->args.height < 64) {
-      std::fprintf(stderr, "segue: --size: WxH\n");
+    auto size = parse_size(f->size, 64, 16384);
+    if (!size) {
+      std::fprintf(stderr, "segue: %s\n", size.error().message.c_str());
       rc = kUsage;
       return;
     }
+    std::tie(f->args.width, f->args.height) = *size;
     rc = viewer::run_viewer(f->args);
   });
 }
