@@ -98,8 +98,11 @@ if(SEGUE_WITH_VIEW)
                 DEPS segue_view OpenGL::OpenGL OpenGL::EGL PkgConfig::STB)
 endif()
 # Everything at once: segue::segue (in this tree and for find_package(segue)).
+# (Not the GL part: segue::view_gl is linked by what draws, so nothing else pulls in GL.)
+set(SEGUE_CORE_LIBRARIES ${SEGUE_LIBRARIES})
+list(REMOVE_ITEM SEGUE_CORE_LIBRARIES segue_view_gl)
 add_library(segue_all INTERFACE)
-target_link_libraries(segue_all INTERFACE ${SEGUE_LIBRARIES})
+target_link_libraries(segue_all INTERFACE ${SEGUE_CORE_LIBRARIES})
 set_target_properties(segue_all PROPERTIES EXPORT_NAME segue)
 add_library(segue::segue ALIAS segue_all)
 

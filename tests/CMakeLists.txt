@@ -24,7 +24,15 @@ if(SEGUE_WITH_VIEW)
   target_link_libraries(segue_tests PRIVATE segue_view_gl)
   target_compile_definitions(segue_tests PRIVATE SEGUE_GOLDEN="${CMAKE_CURRENT_SOURCE_DIR}/golden")
 endif()
-gtest_discover_tests(segue_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+# The tests that draw with GL run without LeakSanitizer's exit-time scan: Mesa's llvmpipe threads
+# outlive a test's context, and the scan then now and then crashes in its tracer ("Tracer caught
+# signal 11" after a passing Render.MatchesTheGoldenImage, in a fresh-machine run). The viewer
+# switches the leak check off for the GL driver the same way; every other test keeps it.
+set(SEGUE_GL_TESTS "Render.*:Headless.*:Renderer.*:Viewer.*")
+gtest_discover_tests(segue_tests TEST_FILTER "-${SEGUE_GL_TESTS}" DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+if(SEGUE_WITH_VIEW)
+  gtest_discover_tests(segue_tests TEST_FILTER "${SEGUE_GL_TESTS}" DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600 ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0")
+endif()
 
 # A part that configure switched off still shows in ctest's summary as a skipped test with the reason,
 # instead of vanishing from the list.
