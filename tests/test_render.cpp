@@ -3,6 +3,8 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
+#include <string>
 
 #include <nlohmann/json.hpp>
 #include <sys/wait.h>
@@ -179,9 +181,21 @@ TEST(Viewer, ScriptedSessionUnderXvfb) {
                         << "/bad.bvh\nwait 1\nscreenshot " << dir << "/s4.png\nbuild-option threshold 0.35\nbuild-option LeftHand 0\nbuild-option nu 0.004\nbuild " << dir << "/built.db\npanel graphs on\nsynth base walk\npause\nseek 1.0\nhighlight 0\nwait 2\nscreenshot "
                         << dir << "/s5.png\nchoose 0\nplay\nwait 10\npath 0 0 0 3 2 5 4 5\nwait 20\nscreenshot " << dir << "/s6.png\nsteer 90 1.3\nwait 60\nscreenshot " << dir
                         << "/s7.png\npanel convert on\nconvert\nwait 2\nscreenshot " << dir << "/s8.png\nquit\n";
-  const int rc = std::system(("xvfb-run -a -s '-screen 0 1280x720x24' " + cli + " view --script " + script + " > " + dir + "/view.log 2>&1").c_str());
+  // The viewer's own exit code is kept inside the X session: xvfb-run's exit code can also be its own
+  // (5 when it fails to remove its temporary directory, as it once did on CI after a good session).
+  const std::string rc_file = dir + "/view.rc";
+  const int rc = std::system(("xvfb-run -a -s '-screen 0 1280x720x24' sh -c '\"$0\" view --script \"$1\"; echo $? >\"$2\"' " + cli + " " + script + " " + rc_file + " > " + dir +
+                              "/view.log 2>&1")
+                                 .c_str());
+  std::string view_rc;
+  std::ifstream(rc_file) >> view_rc;
+  std::string log;
+  {
+    std::ifstream in(dir + "/view.log");
+    log.assign(std::istreambuf_iterator<char>(in), {});
+  }
   // The bad file is an error of the script (exit 2), shown in the app, and the session went on.
-  EXPECT_EQ(WEXITSTATUS(rc), 2);
+  EXPECT_EQ(view_rc, "2") << "xvfb-run exit " << WEXITSTATUS(rc) << "; the session printed:\n" << log;
   const std::uint8_t sky[3] = {204, 214, 224};
   std::vector<Image> shots;
   for (int k = 1; k <= 8; ++k) {
