@@ -42,7 +42,7 @@ endfunction()
 # Layers (docs/architecture.md; tests/check_layers.py enforces the include rules):
 #   base <- math <- anim (skeleton, clip) <- io, retarget, graph <- database <- synth
 #   view (scene, camera) over anim and retarget; view_gl (GL, EGL) over view; archive, sample, plot.
-segue_library(segue_base SOURCES src/base/error.cpp src/base/big_buffer.cpp src/base/allocator.cpp src/base/file.cpp DEPS Threads::Threads)
+segue_library(segue_base SOURCES src/base/error.cpp src/base/big_buffer.cpp src/base/allocator.cpp src/base/file.cpp src/base/suggest.cpp DEPS Threads::Threads)
 find_package(SQLite3 REQUIRED)
 segue_library(segue_sqlite SOURCES src/base/sqlite.cpp DEPS segue_base SQLite::SQLite3)
 segue_library(segue_math SOURCES src/math/quat.cpp src/math/euler.cpp DEPS segue_base)
@@ -63,7 +63,7 @@ segue_library(segue_sample SOURCES src/sample/locomotion.cpp DEPS segue_anim)
 find_package(TinyGLTF REQUIRED)
 segue_library(segue_gltf SOURCES src/io/gltf.cpp DEPS segue_io TinyGLTF::TinyGLTF nlohmann_json::nlohmann_json)
 segue_library(segue_synth SOURCES src/synth/ground.cpp src/synth/stream.cpp src/synth/steering.cpp src/synth/synthesizer.cpp DEPS segue_database nlohmann_json::nlohmann_json)
-segue_library(segue_view SOURCES src/view/camera.cpp src/view/scene.cpp DEPS segue_anim segue_retarget)
+segue_library(segue_view SOURCES src/view/camera.cpp src/view/scene.cpp src/view/framing.cpp DEPS segue_anim segue_retarget)
 # The GL side of the viewer: found packages switch it on (SEGUE_SETUP_MINIMAL machines build without).
 find_package(PkgConfig)
 set(OpenGL_GL_PREFERENCE GLVND)

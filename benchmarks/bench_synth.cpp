@@ -94,6 +94,7 @@ int main() {
   for (const char* shape : {"line:20", "circle:3", "s:20", "square:6"}) {
     SynthOptions o;
     o.mode = SynthMode::Path;
+    o.seconds = 0;  // as long as the path needs
     o.clip = start_clip;
     o.path = std::move(path_shape(shape)).value();
     auto r = synthesize(*db, o);

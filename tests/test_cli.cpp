@@ -154,7 +154,7 @@ TEST(Cli, DatabaseCommandsAndPlots) {
     for (const auto& v : row) sum += v.get<long long>();
   EXPECT_EQ(sum, j["transitions"].get<long long>());
   EXPECT_EQ(run("prune " + db + " --threshold 0.5").code, 0);
-  EXPECT_EQ(run("prune " + db + " --threshold 0").code, 2);
+  EXPECT_EQ(run("prune " + db + " --threshold 0").code, 1);  // out of (0, 1]: a usage error
   EXPECT_EQ(run("add " + db + " " + dir + "/clips/walk.bvh").code, 2);  // already there
   EXPECT_EQ(run("build " + db + " " + dir + "/clips --config " + dir + "/none.json").code, 1);
   {

@@ -3,7 +3,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
-#include <iterator>
+#include <sstream>
 #include <string>
 
 #include <nlohmann/json.hpp>
@@ -189,13 +189,13 @@ TEST(Viewer, ScriptedSessionUnderXvfb) {
                                  .c_str());
   std::string view_rc;
   std::ifstream(rc_file) >> view_rc;
-  std::string log;
+  std::ostringstream log;
   {
     std::ifstream in(dir + "/view.log");
-    log.assign(std::istreambuf_iterator<char>(in), {});
+    if (in) log << in.rdbuf();
   }
   // The bad file is an error of the script (exit 2), shown in the app, and the session went on.
-  EXPECT_EQ(view_rc, "2") << "xvfb-run exit " << WEXITSTATUS(rc) << "; the session printed:\n" << log;
+  EXPECT_EQ(view_rc, "2") << "xvfb-run exit " << WEXITSTATUS(rc) << "; the session printed:\n" << log.str();
   const std::uint8_t sky[3] = {204, 214, 224};
   std::vector<Image> shots;
   for (int k = 1; k <= 8; ++k) {

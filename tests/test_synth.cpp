@@ -242,6 +242,24 @@ TEST(Synth, PathsAreFollowedOrRefused) {
   EXPECT_NEAR(r->clip.translation(0, 0).z, 0, 1e-9);
   std::printf("sample, straight 10 m: %.3f m RMS, %d frames, planned in %.1f ms\n", r->report.path_rms_m, r->clip.num_frames(), r->report.planning_seconds * 1e3);
   EXPECT_FALSE(r->report.path_too_tight);
+  {
+    // --seconds is honoured: the same path cut at 3 s, not completed; 0 is as long as it needs.
+    SynthOptions cut = o;
+    cut.seconds = 3;
+    auto c = synthesize(db, cut);
+    ASSERT_TRUE(c.ok());
+    EXPECT_FALSE(c->report.path_completed);
+    EXPECT_LE(c->clip.duration(), 3.0 + 1e-6);
+    cut.seconds = 0;
+    c = synthesize(db, cut);
+    ASSERT_TRUE(c.ok());
+    EXPECT_TRUE(c->report.path_completed);
+    cut.seconds = 0;
+    cut.mode = SynthMode::Random;
+    EXPECT_FALSE(synthesize(db, cut).ok());  // 0 means something only for paths
+    cut.seconds = kMaxSynthSeconds * 2;
+    EXPECT_FALSE(synthesize(db, cut).ok());
+  }
   // A circle far tighter than any turn in the motions: followed as well as it goes, and said so.
   o.path = std::move(path_shape("circle:0.15")).value();
   o.seconds = 10;
@@ -267,6 +285,7 @@ TEST(Synth, BandaiPathFollowing) {
     SynthOptions o;
     o.mode = SynthMode::Path;
     o.clip = "dataset-2_walk_normal_001";
+    o.seconds = 0;  // as long as the path needs
     o.path = std::move(path_shape(shape)).value();
     auto r = synthesize(*db, o);
     ASSERT_TRUE(r.ok()) << r.error().to_string();

@@ -13,6 +13,8 @@
 #include "progress.h"
 #include "segue/database/database.h"
 #include "segue/retarget/definition.h"
+#include "segue/base/suggest.h"
+#include "options.h"
 
 namespace segue::cli {
 namespace {
@@ -27,13 +29,39 @@ void print_db(const DatabaseInfo& i) {
   std::printf("%zu clips, %d frames, %lld transitions; %d frames (%.1f%%) in the largest strongly connected component; sigma %.4g, threshold %.3g%s\n",
               i.clips.size(), i.frames, i.transitions, i.frames_in_largest, i.frames ? 100.0 * i.frames_in_largest / i.frames : 0.0, i.sigma, i.min_probability,
               i.definition.empty() ? "" : (" (on '" + i.definition + "')").c_str());
-  std::printf("  pairs %lld -> local minima %lld -> contacts %lld -> threshold %lld -> trivial %lld -> best per frame %lld, + best between clips %lld -> dead ends %lld\n",
-              i.counts.pairs, i.counts.local_minima, i.counts.after_contacts, i.counts.after_threshold, i.counts.after_trivial, i.counts.after_frame_limit,
-              i.counts.connected, i.counts.after_dead_ends);
-  if (i.times.total > 0)
-    std::printf("  %.2f s: load %.2f, features %.2f, pairs %.2f (%.0f million/s), prune %.2f, write %.2f; %lld candidates kept for re-thresholding\n", i.times.total,
-                i.times.load, i.times.features, i.times.pairs, i.times.pairs > 0 ? static_cast<double>(i.counts.pairs) / i.times.pairs / 1e6 : 0.0, i.times.prune,
-                i.times.write, i.candidates);
+  // A prune starts from the stored candidates: it scans no pairs, so it shows no pair count or rate.
+  const std::string pairs = i.counts.pairs > 0 ? "pairs " + std::to_string(i.counts.pairs) + " -> " : "from the stored candidates: ";
+  std::printf("  %slocal minima %lld -> contacts %lld -> threshold %lld -> trivial %lld -> best per frame %lld, + best between clips %lld -> dead ends %lld\n", pairs.c_str(),
+              i.counts.local_minima, i.counts.after_contacts, i.counts.after_threshold, i.counts.after_trivial, i.counts.after_frame_limit, i.counts.connected,
+              i.counts.after_dead_ends);
+  if (i.times.total > 0) {
+    char scan[96] = "";
+    if (i.times.pairs > 0 && i.counts.pairs > 0)
+      std::snprintf(scan, sizeof scan, ", pairs %.2f (%.0f million/s)", i.times.pairs, static_cast<double>(i.counts.pairs) / i.times.pairs / 1e6);
+    std::printf("  %.2f s: load %.2f, features %.2f%s, prune %.2f, write %.2f; %lld candidates kept for re-thresholding\n", i.times.total, i.times.load,
+                i.times.features, scan, i.times.prune, i.times.write, i.candidates);
+  }
+}
+
+// Warnings of a build, add or prune: the library's, then clips no transition joins to the rest
+// (a random walk never reaches them), with what changes that.
+void print_warnings(const std::string& db, const DatabaseInfo& i) {
+  for (const auto& w : i.warnings) std::fprintf(stderr, "segue: warning: %s\n", w.c_str());
+  auto m = transition_matrix(db);
+  if (!m) return;
+  const std::size_t C = i.clips.size();
+  std::vector<std::string> alone;
+  for (std::size_t a = 0; a < C; ++a) {
+    long long other = 0;
+    for (std::size_t b = 0; b < C; ++b)
+      if (b != a) other += (*m)[a * C + b] + (*m)[b * C + a];
+    if (other == 0 && C > 1) alone.push_back(i.clips[a]);
+  }
+  if (alone.empty()) return;
+  std::fprintf(stderr,
+               "segue: warning: %zu of %zu clips have no transitions to or from the other clips: %s. Synthesis never reaches them. A lower threshold keeps more "
+               "(segue prune %s --threshold %.2g re-thresholds without a rebuild, down to the --keep the database was built with), and clips like them give them partners.\n",
+               alone.size(), C, name_list(alone).c_str(), db.c_str(), i.min_probability / 2);
 }
 
 struct BuildFlags {
@@ -99,6 +127,8 @@ struct StageBars {
 int run_build(const std::string& db, const std::vector<std::string>& inputs, const BuildFlags& b, bool add) {
   auto o = options_of(b);
   if (!o) return std::fprintf(stderr, "segue: %s\n", o.error().to_string().c_str()), kBadInput;
+  if (!add)
+    if (auto w = check_output_path(db); !w) return std::fprintf(stderr, "segue: %s\n", w.error().to_string().c_str()), kBadInput;
   std::unique_ptr<DistributedScan> mpi;
   if (b.mpi) {
     mpi = make_mpi_scan();
@@ -110,9 +140,10 @@ int run_build(const std::string& db, const std::vector<std::string>& inputs, con
   auto r = add ? add_to_database(db, inputs, *o) : build_database(db, inputs, *o);
   bars->bar.reset();
   if (mpi && !mpi->is_root()) return r ? kOk : kBadInput;
-  if (!r) return std::fprintf(stderr, "segue: %s\n", r.error().to_string().c_str()), kBadInput;
+  if (!r) return std::fprintf(stderr, "segue: %s\n", with_mapping_hint(r.error().to_string(), false).c_str()), kBadInput;
   std::printf("%s: ", db.c_str());
   print_db(*r);
+  print_warnings(db, *r);
   return kOk;
 }
 
@@ -232,7 +263,7 @@ void add_build_flags(CLI::App* c, BuildFlags& b) {
   c->add_option("--window", b.window, "Frames compared per transition (Kovar's window; default " + std::to_string(defaults.transitions.window) + ")");
   c->add_option("--nu", b.nu, "Weight of the velocity term (Lee's nu; default " + num(defaults.weights.nu) + ")");
   c->add_option("--no-prune", b.no_rules, "Switch a rule off: contacts, local-maxima, threshold, connect, trivial, dead-ends (repeatable)");
-  c->add_option("--to", b.to, "Definition the clips are retargeted onto")->capture_default_str();
+  add_skeleton_option(*c, b.to, "Skeleton definition the clips are retargeted onto (and whose names find the feet with --no-retarget)");
   c->add_flag("--no-retarget", b.no_retarget, "Use the clips' own skeleton (all must share it)");
   c->add_option("--jobs", b.jobs, "Threads (0: all cores)");
   c->add_flag("--mpi", b.mpi, "Spread the pair scan over MPI ranks (mpirun -np K segue build ... --mpi); rank 0 writes");
@@ -244,7 +275,8 @@ void add_database_commands(CLI::App& app, int& rc) {
     std::string db, clip, group;
     std::vector<std::string> inputs;
     BuildFlags flags;
-    double threshold = 0, sigma = -1;
+    double threshold = 0;
+    std::optional<double> sigma;
     bool json = false, per_clip = false;
     int frame = 0;
   };
@@ -264,10 +296,10 @@ void add_database_commands(CLI::App& app, int& rc) {
 
   auto* prune = app.add_subcommand("prune", "Re-threshold a motion database from its stored candidates, without a rebuild");
   prune->add_option("db", s->db, "Database file")->required()->check(CLI::ExistingFile);
-  prune->add_option("--threshold", s->threshold, "New threshold on the probability")->required();
-  prune->add_option("--sigma", s->sigma, "New sigma (default: as built)");
+  prune->add_option("--threshold", s->threshold, "New threshold on the probability, in (0, 1]")->required()->check(within(1e-9, 1));
+  prune->add_option("--sigma", s->sigma, "New sigma (default: as built)")->check(positive());
   prune->callback([s, &rc] {
-    auto r = prune_database(s->db, s->threshold, s->sigma);
+    auto r = prune_database(s->db, s->threshold, s->sigma.value_or(-1));
     if (!r) {
       std::fprintf(stderr, "segue: %s\n", r.error().to_string().c_str());
       rc = kBadInput;
@@ -275,6 +307,7 @@ void add_database_commands(CLI::App& app, int& rc) {
     }
     std::printf("%s: ", s->db.c_str());
     print_db(*r);
+    print_warnings(s->db, *r);
     rc = kOk;
   });
 

@@ -88,7 +88,11 @@ struct ConvertFlags {
   std::string frames;
 };
 
-int cmd_convert(const std::string& in, const std::string& out, const ConvertFlags& cf, const ReadFlags& flags) {
+int cmd_convert(const std::string& in, const OutputArg& output, const ConvertFlags& cf, const ReadFlags& flags) {
+  if (const std::string p = output.problem(); !p.empty()) return std::fprintf(stderr, "segue convert: %s\n", p.c_str()), kUsage;
+  const std::string& out = output.path();
+  if (const std::string e = output_extension(out, {".bvh"}, "convert writes BVH (segue export writes .glb and .blend)"); !e.empty())
+    return std::fprintf(stderr, "segue: %s\n", e.c_str()), kUsage;
   auto r = load_motion(in, flags.options());
   if (!r) {
     std::fprintf(stderr, "segue: %s\n", r.error().to_string().c_str());
@@ -117,7 +121,7 @@ int cmd_convert(const std::string& in, const std::string& out, const ConvertFlag
     std::fprintf(stderr, "segue: %s\n", s.error().to_string().c_str());
     return kBadInput;
   }
-  std::fprintf(stderr, "segue: wrote %s (%d joints, %d frames at %s fps; offsets read as %s)\n", out.c_str(), skel.num_joints(), clip.num_frames(),
+  std::printf("wrote %s (%d joints, %d frames at %s fps; offsets read as %s)\n", out.c_str(), skel.num_joints(), clip.num_frames(),
                fmt_double(1.0 / clip.frame_time()).c_str(), r->format == "bvh" ? offset_mode_name(r->bvh.offset_mode).data() : "asf");
   return kOk;
 }
@@ -158,14 +162,15 @@ void add_motion_commands(CLI::App& app, int& rc) {
 
   static ReadFlags conv_flags;
   static ConvertFlags cf;
-  static std::string conv_in, conv_out;
+  static std::string conv_in;
+  static OutputArg conv_out;
   auto* convert = app.add_subcommand("convert", "Convert BVH or ASF/AMC to BVH that Blender, Assimp and three.js read alike");
   convert->add_option("in", conv_in, "Input: .bvh, .amc (with its .asf) or .asf")->required()->check(CLI::ExistingFile);
-  convert->add_option("out", conv_out, "Output .bvh (written atomically)")->required();
+  conv_out.add(*convert, "Output .bvh (written atomically)", true);
   convert->add_option("--rotation-order", cf.rotation_order, "Euler order for every joint (XYZ XZY YXZ YZX ZXY ZYX); default: each joint's own")
       ->check([](const std::string& s) { return euler_order_from_name(s) ? std::string() : "expected one of XYZ XZY YXZ YZX ZXY ZYX"; });
-  convert->add_option("--scale", cf.scale, "Multiply all lengths by S")->check(CLI::PositiveNumber);
-  convert->add_option("--fps", cf.fps, "Resample to F frames per second (slerp)")->check(CLI::PositiveNumber);
+  convert->add_option("--scale", cf.scale, "Multiply all lengths by S")->check(positive());
+  convert->add_option("--fps", cf.fps, "Resample to F frames per second (slerp; 0: keep the file's rate)")->check(frame_rate(true));
   convert->add_option("--frames", cf.frames, "Keep frames A:B (0-based, B exclusive; either may be left out; negative: from the end) or frame A");
   conv_flags.add(*convert);
   convert->callback([&] { rc = cmd_convert(conv_in, conv_out, cf, conv_flags); });
@@ -174,7 +179,7 @@ void add_motion_commands(CLI::App& app, int& rc) {
   static double sample_fps = 30;
   auto* sample = app.add_subcommand("sample", "Write the built-in procedural sample motions (walk, run, turns, idle) as BVH");
   sample->add_option("out_dir", sample_dir, "Folder to write into")->required();
-  sample->add_option("--fps", sample_fps, "Frame rate")->check(CLI::PositiveNumber);
+  sample->add_option("--fps", sample_fps, "Frame rate")->check(frame_rate());
   sample->callback([&] { rc = cmd_sample(sample_dir, sample_fps); });
 }
 

@@ -2,13 +2,113 @@
 // Options and output helpers shared by the commands that read motion files.
 #include <CLI/CLI.hpp>
 
+#include <cctype>
+#include <cmath>
 #include <cstdio>
+#include <initializer_list>
 #include <string>
 #include <utility>
 
+#include "segue/base/file.h"
 #include "segue/io/load.h"
 
 namespace segue::cli {
+
+// ---- One name per idea (docs/cli.md, "Names"): these helpers are the only places the shared
+// options are declared, so every command spells and checks them alike.
+
+// A number's check with a plain message: finite and > 0 (CLI::PositiveNumber prints the range
+// of a double, a 300-digit number, when it refuses).
+inline CLI::Validator positive() {
+  return CLI::Validator(
+      [](std::string& s) -> std::string {
+        char* end = nullptr;
+        const double v = std::strtod(s.c_str(), &end);
+        return end != s.c_str() && *end == 0 && std::isfinite(v) && v > 0 ? std::string() : "expected a number greater than 0, not '" + s + "'";
+      },
+      "> 0");
+}
+// Finite and within [lo, hi].
+inline CLI::Validator within(double lo, double hi) {
+  return CLI::Validator(
+      [lo, hi](std::string& s) -> std::string {
+        char* end = nullptr;
+        const double v = std::strtod(s.c_str(), &end);
+        if (end != s.c_str() && *end == 0 && std::isfinite(v) && v >= lo && v <= hi) return "";
+        char b[160];
+        std::snprintf(b, sizeof b, "expected a number from %g to %g, not '%s'", lo, hi, s.c_str());
+        return b;
+      },
+      "");
+}
+
+// A frame rate: > 0 and at most 1000 fps (a resample above that is a typo that would take the
+// machine's memory: --fps 3e6 asks for 3 million frames per second of motion).
+// `zero_keeps`: 0 is also taken (it keeps the input's rate).
+inline CLI::Validator frame_rate(bool zero_keeps = false) {
+  return CLI::Validator(
+      [zero_keeps](std::string& s) -> std::string {
+        char* end = nullptr;
+        const double v = std::strtod(s.c_str(), &end);
+        const bool ok = end != s.c_str() && *end == 0 && std::isfinite(v) && ((v > 0 && v <= 1000) || (zero_keeps && v == 0));
+        return ok ? std::string() : "expected frames per second greater than 0, at most 1000" + std::string(zero_keeps ? " (or 0: the input's)" : "") + ", not '" + s + "'";
+      },
+      "");
+}
+
+// The target skeleton: --skeleton everywhere; --to, its name in map, retarget and build before
+// 0.2, stays as a hidden alias.
+inline CLI::Option* add_skeleton_option(CLI::App& c, std::string& value, const std::string& help) {
+  auto* o = c.add_option("--skeleton", value, help);
+  c.add_option("--to", value, "old name of --skeleton")->group("");
+  return o;
+}
+
+// An output file: --out/-o everywhere. `positional`: the command also takes it as its last
+// argument (convert, retarget), as it did before --out existed. `alias`: an older flag name kept
+// hidden (export's --to).
+struct OutputArg {
+  std::string positional, flag;
+  const std::string& path() const { return flag.empty() ? positional : flag; }
+  void add(CLI::App& c, const std::string& help, bool as_positional, const char* alias = nullptr) {
+    if (as_positional) c.add_option("out", positional, help + " (or --out)");
+    auto* o = c.add_option("-o,--out", flag, help);
+    if (alias) c.add_option(alias, flag, "old name of --out")->group("");
+    if (!as_positional && !alias) o->required();  // else problem() says what is missing
+  }
+  // "" when exactly one output was given, else what is wrong.
+  std::string problem() const {
+    if (positional.empty() && flag.empty()) return "no output given: add --out FILE";
+    if (!positional.empty() && !flag.empty()) return "two outputs given (" + positional + " and --out " + flag + "): give one";
+    return "";
+  }
+};
+
+// "" when `path` ends in one of `exts` (ASCII case-insensitive) and can be written (its folder
+// exists and is writable), else the message: what the command writes and the endings it takes.
+inline std::string output_extension(const std::string& path, std::initializer_list<const char*> exts, const std::string& writes) {
+  std::string low = path;
+  for (char& ch : low) ch = static_cast<char>(std::tolower(static_cast<unsigned char>(ch)));
+  bool ok = false;
+  std::string list;
+  std::size_t k = 0;
+  for (const char* e : exts) {
+    const std::string ext = e;
+    ok = ok || (low.size() > ext.size() && low.compare(low.size() - ext.size(), ext.size(), ext) == 0);
+    list += (k == 0 ? "" : k + 1 == exts.size() ? " or " : ", ") + ext;
+    ++k;
+  }
+  if (!ok) return path + ": " + writes + "; the output must end in " + list;
+  if (auto s = check_output_path(path); !s) return s.error().to_string();
+  return "";
+}
+
+// After an error about mapping joints (the library's messages end by pointing to a mapping
+// override file): how this command takes one. Commands without --map send the user to those with it.
+inline std::string with_mapping_hint(const std::string& message, bool has_map_flag) {
+  if (message.find("mapping override file") == std::string::npos) return message;
+  return message + (has_map_flag ? " Give it with --map FILE." : " segue map and segue retarget take one with --map FILE; retarget the clip first, or use --no-retarget where a command has it.");
+}
 
 // Options every command that reads motion files shares.
 struct ReadFlags {
@@ -21,7 +121,7 @@ struct ReadFlags {
     app.add_option("--offset-mode", offset_mode, "How BVH position channels combine with OFFSET: auto (decide from the data), add, replace")
         ->check(CLI::IsMember({"auto", "add", "replace"}));
     app.add_option("--asf", asf, "ASF skeleton for an AMC file (default: <subject>.asf beside it)");
-    app.add_option("--amc-fps", amc_fps, "Frame rate of AMC files, which do not store one (CMU: 120)")->check(CLI::PositiveNumber);
+    app.add_option("--amc-fps", amc_fps, "Frame rate of AMC files, which do not store one (CMU: 120)")->check(positive());
     app.add_flag("--accept-frame-count-mismatch", accept_mismatch, "Warn instead of failing when a BVH 'Frames:' count disagrees with its data");
   }
   LoadOptions options() const {

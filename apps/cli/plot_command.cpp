@@ -1,11 +1,13 @@
-// segue plot: the seed's graphing wizard as SVG files.
+// segue plot: charts of a motion database or a motion (the graphs of the 2003 thesis, docs/references.md) as SVG files.
 #include <cstdio>
 #include <memory>
 #include <sstream>
 
 #include "commands.h"
+#include "options.h"
 #include "segue/database/plots.h"
 #include "segue/base/file.h"
+#include "segue/base/suggest.h"
 #include "segue/io/load.h"
 #include "segue/plot/svg_chart.h"
 
@@ -43,9 +45,9 @@ Result<std::string> joints_chart(const PlotFlags& p, ChartOptions o) {
     auto db = load_database(p.in);
     if (!db) return Error(db.error().to_string());
     if (p.clips.size() != 1) return Error("--kind joints on a database needs one --clip");
-    const auto it = std::find(db->info.clips.begin(), db->info.clips.end(), p.clips[0]);
-    if (it == db->info.clips.end()) return Error("no clip named '" + p.clips[0] + "' in " + p.in);
-    clip = db->clips[static_cast<std::size_t>(it - db->info.clips.begin())];
+    const int id = find_clip(db->info.clips, p.clips[0]);
+    if (id < 0) return unknown_clip(db->info.clips, p.clips[0], p.in);
+    clip = db->clips[static_cast<std::size_t>(id)];
     skel = db->skeleton;
     what = p.clips[0];
   } else {
@@ -65,9 +67,10 @@ Result<std::string> joints_chart(const PlotFlags& p, ChartOptions o) {
   for (const auto& jn : p.joints) {
     const int j = skel.find(jn);
     if (j < 0) {
-      std::string names;
-      for (int k = 0; k < skel.num_joints() && names.size() < 300; ++k) names += (k ? ", " : "") + skel.name(k);
-      return Error("no joint '" + jn + "' (joints: " + names + ")");
+      std::vector<std::string> names;
+      for (int k = 0; k < skel.num_joints(); ++k) names.push_back(skel.name(k));
+      const std::string hint = did_you_mean(jn, names);
+      return Error("no joint '" + jn + "' in " + what + (hint.empty() ? " (its joints: " + name_list(names, 40) + ")" : hint));
     }
     const auto c = joint_curves(clip, j, order);
     for (int k = 0; k < 3; ++k) {
@@ -87,14 +90,10 @@ Result<std::string> joints_chart(const PlotFlags& p, ChartOptions o) {
 Result<std::string> database_chart(const PlotFlags& p, ChartOptions o) {
   auto db = load_database(p.in);
   if (!db) return Error(db.error().to_string());
-  const auto clip_index = [&](const std::string& name) -> int {
-    const auto it = std::find(db->info.clips.begin(), db->info.clips.end(), name);
-    return it == db->info.clips.end() ? -1 : static_cast<int>(it - db->info.clips.begin());
-  };
   std::vector<int> ids;
   for (const auto& c : p.clips) {
-    const int id = clip_index(c);
-    if (id < 0) return Error("no clip named '" + c + "' in " + p.in + " (see segue graph)");
+    const int id = find_clip(db->info.clips, c);
+    if (id < 0) return unknown_clip(db->info.clips, c, p.in);
     ids.push_back(id);
   }
   const double thr = p.threshold;
@@ -154,6 +153,10 @@ int run_plot(const PlotFlags& p) {
   }
   if (p.kind != "joints" && p.kind != "frames" && p.kind != "jumps" && p.kind != "matrix") {
     std::fprintf(stderr, "segue: --kind: frames, jumps, joints or matrix\n");
+    return kUsage;
+  }
+  if (auto e = output_extension(p.out, {".svg"}, "plot writes SVG"); !e.empty()) {
+    std::fprintf(stderr, "segue: %s\n", e.c_str());
     return kUsage;
   }
   auto svg = p.kind == "joints" ? joints_chart(p, o) : database_chart(p, o);

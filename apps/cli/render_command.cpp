@@ -1,4 +1,5 @@
 // segue render: motion files to PNG, MP4 or GIF with no X server (EGL surfaceless).
+#include <cctype>
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
@@ -22,7 +23,8 @@ namespace {
 
 struct RenderFlags {
   std::vector<std::string> in;
-  std::string out, frames, size = "640x360", camera = "track", mode = "solid", layout = "side";
+  OutputArg out;
+  std::string frames, size = "640x360", camera = "track", mode = "solid", layout = "side";
   double fps = 0, yaw = 0.6, pitch = 0.3;
   bool no_shadow = false, no_grid = false, no_trajectory = false, no_contacts = false;
 };
@@ -36,8 +38,9 @@ int run_render(const RenderFlags& f) {
   int w = 0, h = 0;
   if (auto sz = parse_size(f.size, 16, 8192)) std::tie(w, h) = *sz;
   else return fail(sz.error().message, kUsage);
-  const std::string ext = std::filesystem::path(f.out).extension().string();
-  if (ext != ".png" && ext != ".mp4" && ext != ".gif") return fail("--out: a .png, .mp4 or .gif file", kUsage);
+  if (const std::string e = output_extension(f.out.path(), {".png", ".mp4", ".gif"}, "render writes a PNG picture or an MP4 or GIF video"); !e.empty()) return fail(e, kUsage);
+  std::string ext = std::filesystem::path(f.out.path()).extension().string();
+  for (char& ch : ext) ch = static_cast<char>(std::tolower(static_cast<unsigned char>(ch)));
   CameraMode cm;
   if (f.camera == "track") cm = CameraMode::Track;
   else if (f.camera == "glue") cm = CameraMode::Glue;
@@ -72,9 +75,14 @@ int run_render(const RenderFlags& f) {
   Camera cam = initial_camera(cs, cm, a);
   cam.yaw = f.yaw;
   cam.pitch = f.pitch;
+  const auto frames_at = [&](double t) {
+    std::vector<int> frames;
+    for (const Character& c : cs) frames.push_back(c.frame_at(t));
+    return frames;
+  };
   if (cm != CameraMode::Fixed) {
     cam.glue_set = false;
-    cam.follow(c0.body_position(a));
+    follow_group(cam, cs, frames_at(a * (c0.clip.frame_time() > 0 ? c0.clip.frame_time() : 1.0 / 30)));
   }
   RenderStyle style;
   style.shadow_on = !f.no_shadow;
@@ -83,7 +91,7 @@ int run_render(const RenderFlags& f) {
   const double fps = f.fps > 0 ? f.fps : 1.0 / dt;
   std::optional<VideoWriter> video;
   if (ext != ".png") {
-    auto v = VideoWriter::open(f.out, w, h, fps);
+    auto v = VideoWriter::open(f.out.path(), w, h, fps);
     if (!v) return fail(v.error().to_string(), kUsage);
     video.emplace(std::move(v).value());
   }
@@ -93,13 +101,12 @@ int run_render(const RenderFlags& f) {
   const auto t0 = std::chrono::steady_clock::now();
   for (int k = 0; k < count; ++k) {
     const double t = a * dt + k / fps;
-    std::vector<int> frames;
-    for (const Character& c : cs) frames.push_back(c.frame_at(t));
-    if (cm != CameraMode::Fixed) cam.follow(c0.body_position(frames.front()));
+    const std::vector<int> frames = frames_at(t);
+    if (cm != CameraMode::Fixed) follow_group(cam, cs, frames);  // every motion stays in the picture
     off.value()->render(build_draw_list(cs, frames, so), cam, im, style);
     if (video) {
       if (auto s = video->add(im.rgba); !s) return fail(s.error().to_string());
-    } else if (auto s = write_png(f.out, im); !s) {
+    } else if (auto s = write_png(f.out.path(), im); !s) {
       return fail(s.error().to_string());
     }
     bar.advance();
@@ -108,7 +115,7 @@ int run_render(const RenderFlags& f) {
     if (auto s = video->finish(); !s) return fail(s.error().to_string());
   bar.finish();
   const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  std::printf("wrote %s: %d frame%s at %dx%d (%s, %s camera) in %.2f s (%.0f frames/s)\n", f.out.c_str(), count, count == 1 ? "" : "s", w, h, f.mode.c_str(), f.camera.c_str(), secs,
+  std::printf("wrote %s: %d frame%s at %dx%d (%s, %s camera) in %.2f s (%.0f frames/s)\n", f.out.path().c_str(), count, count == 1 ? "" : "s", w, h, f.mode.c_str(), f.camera.c_str(), secs,
               count / std::max(secs, 1e-9));
   return kOk;
 }
@@ -171,13 +178,13 @@ void add_render_command(CLI::App& app, int& rc) {
   auto f = std::make_shared<RenderFlags>();
   auto* c = app.add_subcommand("render", "Render motion to PNG, MP4 or GIF without a display (EGL, Mesa's software renderer)");
   c->add_option("in", f->in, "Motion files (.bvh, .amc); several are drawn side by side or overlaid")->required()->check(CLI::ExistingFile);
-  c->add_option("--out", f->out, "Output .png (one frame), .mp4 or .gif")->required();
+  f->out.add(*c, "Output .png (one frame), .mp4 or .gif", false);
   c->add_option("--frames", f->frames, "Frames A:B of the first motion (0-based, B exclusive; either may be left out; negative: from the end) or frame A (default: all; .png: the first)");
   c->add_option("--size", f->size, "WxH in pixels")->capture_default_str();
   c->add_option("--camera", f->camera, "track (follow the root), glue (stay, look at the root) or fixed (frame the whole motion)")->capture_default_str();
   c->add_option("--mode", f->mode, "lines (bones and joints) or solid (shaded capsules)")->capture_default_str();
   c->add_option("--layout", f->layout, "side (side by side) or overlay, for several motions")->capture_default_str();
-  c->add_option("--fps", f->fps, "Video frame rate (default: the motion's)");
+  c->add_option("--fps", f->fps, "Video frame rate (0: the motion's)")->check(frame_rate(true));
   c->add_option("--yaw", f->yaw, "Camera angle about the vertical, radians (0: looking along -Z)")->capture_default_str();
   c->add_option("--pitch", f->pitch, "Camera angle above the ground, radians")->capture_default_str();
   c->add_flag("--no-shadow", f->no_shadow, "No shadow");

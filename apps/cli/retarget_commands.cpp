@@ -14,7 +14,7 @@ namespace {
 
 // ---- map / retarget -----------------------------------------------------------------------------
 struct MapFlags {
-  std::string to = "humanoid";
+  std::string skeleton = "humanoid";
   std::string map_file;
 };
 
@@ -50,12 +50,12 @@ nlohmann::json map_json(const Skeleton& s, const SkeletonDefinition& def, const 
 int cmd_map(const std::string& in, const MapFlags& mf, bool json, const ReadFlags& flags) {
   auto lm = load_motion(in, flags.options());
   if (!lm) return std::fprintf(stderr, "segue: %s\n", lm.error().to_string().c_str()), kBadInput;
-  auto def = find_definition(mf.to);
+  auto def = find_definition(mf.skeleton);
   if (!def) return std::fprintf(stderr, "segue: %s\n", def.error().to_string().c_str()), kBadInput;
   auto ov = overrides_from(mf);
   if (!ov) return std::fprintf(stderr, "segue: %s\n", ov.error().to_string().c_str()), kBadInput;
   auto m = map_joints(lm->motion.skeleton, &lm->motion.clip, *def, *ov);
-  if (!m) return std::fprintf(stderr, "segue: %s: %s\n", in.c_str(), m.error().to_string().c_str()), kBadInput;
+  if (!m) return std::fprintf(stderr, "segue: %s: %s\n", in.c_str(), with_mapping_hint(m.error().to_string(), true).c_str()), kBadInput;
   const auto j = map_json(lm->motion.skeleton, *def, *m);
   if (json) {
     std::printf("%s\n", j.dump(2).c_str());
@@ -80,7 +80,11 @@ struct RetargetFlags {
   bool fix_feet = false;
 };
 
-int cmd_retarget(const std::string& in, const std::string& out, const MapFlags& mf, const RetargetFlags& rf, const ReadFlags& flags) {
+int cmd_retarget(const std::string& in, const OutputArg& output, const MapFlags& mf, const RetargetFlags& rf, const ReadFlags& flags) {
+  if (const std::string p = output.problem(); !p.empty()) return std::fprintf(stderr, "segue retarget: %s\n", p.c_str()), kUsage;
+  const std::string& out = output.path();
+  if (const std::string e = output_extension(out, {".bvh"}, "retarget writes BVH (segue export --skeleton writes .glb and .blend)"); !e.empty())
+    return std::fprintf(stderr, "segue: %s\n", e.c_str()), kUsage;
   auto lm = load_motion(in, flags.options());
   if (!lm) return std::fprintf(stderr, "segue: %s\n", lm.error().to_string().c_str()), kBadInput;
   auto ov = overrides_from(mf);
@@ -89,13 +93,13 @@ int cmd_retarget(const std::string& in, const std::string& out, const MapFlags& 
   ro.method = rf.method == "lengths" ? RetargetMethod::Lengths : RetargetMethod::Align;
   ro.fix_feet = rf.fix_feet;
   std::vector<std::string> warnings;
-  auto r = cli::retarget_onto(lm->motion.skeleton, lm->motion.clip, in, mf.to, *ov, flags.options(), ro, warnings);
+  auto r = cli::retarget_onto(lm->motion.skeleton, lm->motion.clip, in, mf.skeleton, *ov, flags.options(), ro, warnings);
   for (const auto& w : warnings) std::fprintf(stderr, "segue: warning: %s\n", w.c_str());
-  if (!r) return std::fprintf(stderr, "segue: %s\n", r.error().to_string().c_str()), kBadInput;
+  if (!r) return std::fprintf(stderr, "segue: %s\n", with_mapping_hint(r.error().to_string(), true).c_str()), kBadInput;
   if (auto s = save_bvh(bvh_from_motion(r->skeleton, r->clip), out); !s)
     return std::fprintf(stderr, "segue: %s\n", s.error().to_string().c_str()), kBadInput;
   const RetargetReport& rep = r->report;
-  std::fprintf(stderr, "segue: wrote %s (%d joints, %d frames; %d target joints driven, root scale %.4g; bone direction error mean %.2g, max %.2g degrees)\n",
+  std::printf("wrote %s (%d joints, %d frames; %d target joints driven, root scale %.4g; bone direction error mean %.2g, max %.2g degrees)\n",
                out.c_str(), r->skeleton.num_joints(), r->clip.num_frames(), rep.mapped, rep.scale, rep.mean_deg, rep.max_deg);
   if (rf.report) {
     std::printf("%-16s %12s %12s\n", "bone", "mean deg", "max deg");
@@ -114,7 +118,7 @@ void add_retarget_commands(CLI::App& app, int& rc) {
   static bool map_json_out = false;
   auto* map = app.add_subcommand("map", "Show how a file's joints map onto a skeleton definition (name, synonym, chain; confidence)");
   map->add_option("in", map_in, "Motion file")->required()->check(CLI::ExistingFile);
-  map->add_option("--to", mf.to, "Definition name (data/skeletons/NAME.json) or a .json file")->capture_default_str();
+  add_skeleton_option(*map, mf.skeleton, "Skeleton definition: a name (data/skeletons/NAME.json) or a .json file");
   map->add_option("--map", mf.map_file, "JSON overrides: {\"map\": {\"LeftUpArm\": \"mixamorig:LeftArm\", \"Spine1\": null}}")->check(CLI::ExistingFile);
   map->add_flag("--json", map_json_out, "Print JSON");
   map_flags.add(*map);
@@ -123,11 +127,12 @@ void add_retarget_commands(CLI::App& app, int& rc) {
   static ReadFlags rt_flags;
   static MapFlags rmf;
   static RetargetFlags rf;
-  static std::string rt_in, rt_out;
+  static std::string rt_in;
+  static OutputArg rt_out;
   auto* rt = app.add_subcommand("retarget", "Move a motion onto another skeleton and write BVH");
   rt->add_option("in", rt_in, "Motion file")->required()->check(CLI::ExistingFile);
-  rt->add_option("out", rt_out, "Output .bvh")->required();
-  rt->add_option("--to", rmf.to, "Definition name or .json, or a target .bvh whose skeleton to use")->capture_default_str();
+  rt_out.add(*rt, "Output .bvh", true);
+  add_skeleton_option(*rt, rmf.skeleton, "Target skeleton: a definition (name or .json), or a .bvh/.asf whose skeleton to use");
   rt->add_option("--method", rf.method, "align (target keeps its rest pose; bones point where the source's do) or lengths (source angles, target bone lengths)")
       ->check(CLI::IsMember({"align", "lengths"}))
       ->capture_default_str();

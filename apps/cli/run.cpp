@@ -1,5 +1,7 @@
 #include "run.h"
 
+#include <algorithm>
+#include <cctype>
 #include <cstdio>
 #include <exception>
 #include <new>
@@ -7,9 +9,72 @@
 #include "commands.h"
 #include "helpers.h"
 #include "segue/base/allocator.h"
+#include "segue/base/suggest.h"
 #include "segue_version.h"
 
 namespace segue::cli {
+
+namespace {
+// A list option's captured default is "[]": nothing worth showing in --help.
+void hide_empty_defaults(CLI::App& app) {
+  for (CLI::Option* o : app.get_options())
+    if (o->get_default_str() == "[]") o->default_str("");
+  for (CLI::App* sub : app.get_subcommands([](CLI::App*) { return true; })) hide_empty_defaults(*sub);
+}
+
+std::string command_path(const CLI::App* c) {
+  std::string out;
+  for (; c; c = c->get_parent()) out = c->get_name() + (out.empty() ? "" : " " + out);
+  return out;
+}
+
+bool has_option(const CLI::App& c, const std::string& token) {
+  const bool is_long = token.rfind("--", 0) == 0;
+  const std::string name = token.substr(is_long ? 2 : 1);
+  for (const CLI::Option* o : c.get_options()) {
+    const auto& names = is_long ? o->get_lnames() : o->get_snames();
+    if (std::find(names.begin(), names.end(), name) != names.end()) return true;
+    if (is_long && o->get_fnames().size() && std::find(o->get_fnames().begin(), o->get_fnames().end(), name) != o->get_fnames().end()) return true;
+  }
+  return false;
+}
+
+// After a parse error: the deepest command named on the line, and for each word that is neither
+// one of its options nor one of its subcommands, the closest ones it has (hidden aliases left
+// out). Returns that command, for "Run 'segue CMD --help'".
+const CLI::App* explain(CLI::App& app, int argc, char** argv, std::string& hints) {
+  CLI::App* cur = &app;
+  for (int i = 1; i < argc; ++i) {
+    const std::string t = argv[i];
+    if (t == "--") break;
+    if (t.size() > 1 && t[0] == '-' && !std::isdigit(static_cast<unsigned char>(t[1])) && t[1] != '.') {
+      const std::string name = t.substr(0, t.find('='));
+      if (has_option(*cur, name)) continue;
+      std::vector<std::string> flags;
+      for (const CLI::Option* o : cur->get_options())
+        if (!o->get_group().empty())
+          for (const auto& l : o->get_lnames()) flags.push_back("--" + l);
+      const std::string hint = did_you_mean(name, flags, "");
+      hints += "  " + name + ": " + command_path(cur) + " has no such option" + hint + "\n";
+      continue;
+    }
+    CLI::App* sub = nullptr;
+    std::vector<std::string> names;
+    for (CLI::App* c : cur->get_subcommands([](CLI::App*) { return true; })) {
+      if (!c->get_group().empty()) names.push_back(c->get_name());
+      if (c->check_name(t)) sub = c;
+    }
+    if (sub) {
+      cur = sub;
+    } else if (cur->get_require_subcommand_min() > 0 && !names.empty()) {
+      const std::string hint = did_you_mean(t, names, "");
+      hints += "  " + t + ": not a command of " + command_path(cur) + (hint.empty() ? " (its commands: " + name_list(names, 20) + ")" : hint) + "\n";
+      break;
+    }
+  }
+  return cur;
+}
+}  // namespace
 
 int run_app(int argc, char** argv, std::span<const AddCommands> commands, bool keep_freed_memory) {
   remember_arguments(argc, argv);
@@ -17,15 +82,26 @@ int run_app(int argc, char** argv, std::span<const AddCommands> commands, bool k
   try {
     CLI::App app{"segue: read, convert and synthesize motion-capture data", "segue"};
     app.require_subcommand(1);
+    // Every --help shows each option's default, taken from the variable it sets (so from the
+    // library's option structs where a command starts from one): no default is typed twice.
+    app.option_defaults()->always_capture_default();
     app.set_version_flag("--version", "segue " SEGUE_VERSION_STRING);
     app.footer("Exit codes: 0 ok, 1 usage, 2 bad input, 3 internal error.");
     int rc = kOk;
     for (const AddCommands add : commands) add(app, rc);
+    hide_empty_defaults(app);
     try {
       app.parse(argc, argv);
     } catch (const CLI::ParseError& e) {
-      const int code = app.exit(e);
-      return code == 0 ? kOk : kUsage;
+      if (e.get_exit_code() == 0 || dynamic_cast<const CLI::CallForHelp*>(&e) || dynamic_cast<const CLI::CallForAllHelp*>(&e)) {
+        const int code = app.exit(e);
+        return code == 0 ? kOk : kUsage;
+      }
+      std::string hints;
+      const CLI::App* cmd = explain(app, argc, argv, hints);
+      const std::string path = command_path(cmd);
+      std::fprintf(stderr, "%s: %s\n%sRun '%s --help' for %s.\n", path.c_str(), e.what(), hints.c_str(), path.c_str(), cmd == &app ? "the commands" : "its options");
+      return kUsage;
     }
     return rc;
   } catch (const std::bad_alloc&) {

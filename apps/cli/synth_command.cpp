@@ -1,4 +1,5 @@
 // segue synth: new motion from a motion database.
+#include <cctype>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -8,6 +9,7 @@
 #include <nlohmann/json.hpp>
 
 #include "commands.h"
+#include "options.h"
 #include "retarget_to.h"
 #include "segue/io/blender.h"
 #include "segue/io/bvh.h"
@@ -25,28 +27,64 @@ struct OutFlags {
   bool open_blender = false;
 };
 
+// Defaults come from SynthOptions, the library's, so --help shows what the library does.
 struct SynthFlags {
-  std::string db, out, mode = "random", clip, plan, blend = "inertialize", report, path, shape, steer;
-  int frame = 0;
-  double seconds = 10, half_life = 0.1, threshold = 0, progress = 1.0, lookahead = 1.33;
-  bool fix_feet = false, crop = true;
-  std::uint64_t seed = 1;
+  SynthOptions defaults;
+  std::string db, mode, clip, plan, blend = "inertialize", report, path, shape, steer;
+  OutputArg out;
+  int frame = defaults.start_frame;
+  double seconds = defaults.seconds, half_life = defaults.half_life, threshold = defaults.min_probability, progress = defaults.progress_weight,
+         lookahead = defaults.lookahead;
+  bool fix_feet = defaults.lock_feet, crop = defaults.crop, no_crop = false;
+  std::uint64_t seed = defaults.seed;
   OutFlags out_flags;
+  CLI::App* cmd = nullptr;  // to ask which options were given
+  bool given(const char* name) const { return cmd->count(name) > 0; }
 };
+
+// The mode: --mode, or the one the options given imply (--plan: plan, --path/--path-shape: path,
+// --steer: steer; otherwise random). An option of another mode is refused, naming it.
+Result<std::string> mode_of(const SynthFlags& f) {
+  struct Owned {
+    const char* flag;
+    const char* mode;
+  };
+  static constexpr Owned kOwned[] = {{"--plan", "plan"}, {"--path", "path"}, {"--path-shape", "path"}, {"--progress-weight", "path"}, {"--lookahead", "path"}, {"--steer", "steer"}};
+  std::string mode = f.mode, implied_by;
+  for (const Owned& o : kOwned) {
+    if (!f.given(o.flag)) continue;
+    if (mode.empty()) {
+      mode = o.mode;
+      implied_by = o.flag;
+    } else if (mode != o.mode) {
+      return Error(std::string(o.flag) + " is an option of --mode " + o.mode + ", not of --mode " + mode + (implied_by.empty() ? "" : " (which " + implied_by + " implies)"));
+    }
+  }
+  if (mode.empty()) mode = "random";
+  if (f.given("--no-crop") && mode != "random") return Error("--no-crop applies to --mode random (a walk that reaches a dead end), not to --mode " + mode);
+  if (f.given("--clip") && mode == "plan") return Error("--mode plan starts at its first step's clip; --clip is not used (give from_clip in the plan)");
+  if (f.given("--frame") && !f.given("--clip") && mode != "plan") return Error("--frame needs --clip (the frame is of that clip)");
+  return mode;
+}
 
 int fail(const std::string& m, int code = kBadInput) {
   std::fprintf(stderr, "segue: %s\n", m.c_str());
   return code;
 }
 
+// ASCII case-insensitive, as output_extension (options.h) checks endings.
 bool ends_with(const std::string& s, const char* ext) {
   const std::size_t n = std::strlen(ext);
-  return s.size() > n && s.compare(s.size() - n, n, ext) == 0;
+  if (s.size() <= n) return false;
+  for (std::size_t k = 0; k < n; ++k)
+    if (std::tolower(static_cast<unsigned char>(s[s.size() - n + k])) != ext[k]) return false;
+  return true;
 }
 
 // Writes a motion as .bvh, .glb or .blend (by extension), retargeted first with --skeleton.
-int write_output(const Skeleton& skeleton, const Clip& clip, const std::string& out, const OutFlags& f, bool fix_feet) {
-  if (!ends_with(out, ".bvh") && !ends_with(out, ".glb") && !ends_with(out, ".blend")) return fail(out + ": the output must end in .bvh, .glb or .blend", kUsage);
+// `joints`: set to the joints of what was written (the --skeleton's when retargeted).
+int write_output(const Skeleton& skeleton, const Clip& clip, const std::string& out, const OutFlags& f, bool fix_feet, int* joints = nullptr) {
+  if (const std::string e = output_extension(out, {".bvh", ".glb", ".blend"}, "this writes BVH, glTF binary or a Blender scene"); !e.empty()) return fail(e, kUsage);
   const Skeleton* sk = &skeleton;
   const Clip* c = &clip;
   Retargeted rt;
@@ -56,11 +94,12 @@ int write_output(const Skeleton& skeleton, const Clip& clip, const std::string& 
     std::vector<std::string> warnings;
     auto r = retarget_onto(skeleton, clip, "the synthesized motion", f.skeleton, {}, {}, ro, warnings);
     for (const auto& w : warnings) std::fprintf(stderr, "segue: warning: %s\n", w.c_str());
-    if (!r) return fail("--skeleton " + f.skeleton + ": " + r.error().to_string());
+    if (!r) return fail("--skeleton " + f.skeleton + ": " + with_mapping_hint(r.error().to_string(), false));
     rt = std::move(r).value();
     sk = &rt.skeleton;
     c = &rt.clip;
   }
+  if (joints) *joints = sk->num_joints();
   BlenderOptions bo;
   bo.executable = f.blender;
   Status s = ends_with(out, ".glb") ? save_glb(*sk, *c, out) : ends_with(out, ".blend") ? save_blend(*sk, *c, out, bo) : save_bvh(bvh_from_motion(*sk, *c), out);
@@ -73,8 +112,8 @@ int write_output(const Skeleton& skeleton, const Clip& clip, const std::string& 
 }
 
 void add_out_options(CLI::App* c, OutFlags& f) {
-  c->add_option("--skeleton", f.skeleton, "Retarget the output onto this skeleton: a definition (humanoid, or a .json) or a motion file's skeleton (.bvh/.asf)");
-  c->add_option("--blender", f.blender, "Blender executable for .blend output")->capture_default_str();
+  c->add_option("--skeleton", f.skeleton, "Retarget the output onto this skeleton: a definition (humanoid, or a .json) or a motion file's skeleton (.bvh/.asf); default: as it is");
+  c->add_option("--blender", f.blender, "Blender executable for .blend output");
   c->add_flag("--open-blender", f.open_blender, "Open Blender on the .blend when done");
 }
 
@@ -111,12 +150,16 @@ Result<std::vector<SynthOptions::SteerCommand>> read_steer_script(const std::str
 }
 
 int run_synth(const SynthFlags& f) {
+  if (const std::string p = f.out.problem(); !p.empty()) return fail(p, kUsage);
+  if (const std::string e = output_extension(f.out.path(), {".bvh", ".glb", ".blend"}, "synth writes BVH, glTF binary or a Blender scene"); !e.empty()) return fail(e, kUsage);
+  auto mode = mode_of(f);
+  if (!mode) return fail(mode.error().message, kUsage);
   SynthOptions o;
-  if (f.mode == "random") o.mode = SynthMode::Random;
-  else if (f.mode == "base") o.mode = SynthMode::Base;
-  else if (f.mode == "plan") o.mode = SynthMode::Plan;
-  else if (f.mode == "path") o.mode = SynthMode::Path;
-  else if (f.mode == "steer") o.mode = SynthMode::Steer;
+  if (*mode == "random") o.mode = SynthMode::Random;
+  else if (*mode == "base") o.mode = SynthMode::Base;
+  else if (*mode == "plan") o.mode = SynthMode::Plan;
+  else if (*mode == "path") o.mode = SynthMode::Path;
+  else if (*mode == "steer") o.mode = SynthMode::Steer;
   else return fail("--mode: random, base, plan, path or steer", kUsage);
   if (f.blend == "inertialize") {
     o.join = JoinMethod::Inertialize;
@@ -133,14 +176,14 @@ int run_synth(const SynthFlags& f) {
   }
   o.clip = f.clip;
   o.start_frame = f.frame;
-  o.seconds = f.seconds;
+  o.seconds = o.mode == SynthMode::Path && !f.given("--seconds") ? 0 : f.seconds;  // path: as long as it needs unless --seconds
   o.seed = f.seed;
   o.half_life = f.half_life;
   o.min_probability = f.threshold;
   o.lock_feet = f.fix_feet;
   o.progress_weight = f.progress;
   o.lookahead = f.lookahead;
-  o.crop = f.crop;
+  o.crop = !f.no_crop;
   if (o.mode == SynthMode::Steer) {
     if (f.steer.empty()) return fail("--mode steer needs --steer FILE", kUsage);
     auto sc = read_steer_script(f.steer);
@@ -181,17 +224,18 @@ int run_synth(const SynthFlags& f) {
   if (!db) return fail(db.error().to_string());
   auto r = synthesize(*db, o);
   if (!r) return fail(r.error().to_string());
-  if (const int w = write_output(db->skeleton, r->clip, f.out, f.out_flags, f.fix_feet); w != kOk) return w;
+  int joints = 0;
+  if (const int w = write_output(db->skeleton, r->clip, f.out.path(), f.out_flags, f.fix_feet, &joints); w != kOk) return w;
   const SynthReport& rep = r->report;
   std::printf("wrote %s: %d frames (%.1f s), %zu transitions%s; discontinuity max %.2f (1.0 = as abrupt as the joined clips themselves at their 1%% most abrupt), foot skate %.2f cm/frame mean "
               "(max %.2f) over %d contact foot-frames; %.1f ms\n",
-              f.out.c_str(), r->clip.num_frames(), r->clip.duration(), rep.transitions.size(), rep.cropped ? ", cropped at a dead end" : "", rep.discontinuity_max,
+              f.out.path().c_str(), r->clip.num_frames(), r->clip.duration(), rep.transitions.size(), rep.cropped ? ", cropped at a dead end" : "", rep.discontinuity_max,
               rep.foot_skate_mean_cm, rep.foot_skate_max_cm, rep.contact_frames, rep.seconds_taken * 1e3);
   if (o.mode == SynthMode::Path)
     std::printf("path %.1f m %s: root within %.3f m RMS (max %.3f m) of it; planned in %.1f ms (%.1f ms per 10 m)%s\n", rep.path_length_m,
                 rep.path_completed ? "completed" : "NOT completed", rep.path_rms_m, rep.path_max_m, rep.planning_seconds * 1e3,
                 rep.path_length_m > 0 ? rep.planning_seconds * 1e4 / rep.path_length_m : 0.0,
-                rep.path_too_tight ? " (followed as well as the motion allows: too tight for it)" : "");
+                !rep.path_completed && f.given("--seconds") ? " (cut at --seconds)" : rep.path_too_tight ? " (followed as well as the motion allows: too tight for it)" : "");
   if (o.mode == SynthMode::Steer) {
     std::string settle;
     for (double x : rep.steer_settle_s) settle += (settle.empty() ? "" : " ") + std::to_string(x).substr(0, 4);
@@ -206,13 +250,14 @@ int run_synth(const SynthFlags& f) {
 
 void add_export_command(CLI::App& app, int& rc) {
   struct Flags {
-    std::string in, to;
+    std::string in;
+    OutputArg to;
     OutFlags out;
   };
   auto f = std::make_shared<Flags>();
   auto* c = app.add_subcommand("export", "Export a motion (.bvh, .amc) as glTF 2.0 binary (.glb), a Blender scene (.blend, Blender run headless) or BVH");
   c->add_option("in", f->in, "Motion file")->required()->check(CLI::ExistingFile);
-  c->add_option("--to", f->to, "Output .glb, .blend or .bvh")->required();
+  f->to.add(*c, "Output .glb, .blend or .bvh", false, "--to");
   add_out_options(c, f->out);
   c->callback([f, &rc] {
     auto m = load_motion(f->in);
@@ -220,32 +265,51 @@ void add_export_command(CLI::App& app, int& rc) {
       rc = fail(m.error().to_string());
       return;
     }
-    rc = write_output(m->motion.skeleton, m->motion.clip, f->to, f->out, false);
-    if (rc == kOk) std::printf("wrote %s (%d joints, %d frames)\n", f->to.c_str(), m->motion.skeleton.num_joints(), m->motion.clip.num_frames());
+    if (const std::string p = f->to.problem(); !p.empty()) {
+      rc = fail(p, kUsage);
+      return;
+    }
+    if (const std::string e = output_extension(f->to.path(), {".bvh", ".glb", ".blend"}, "export writes BVH, glTF binary or a Blender scene"); !e.empty()) {
+      rc = fail(e, kUsage);
+      return;
+    }
+    int joints = 0;
+    rc = write_output(m->motion.skeleton, m->motion.clip, f->to.path(), f->out, false, &joints);
+    if (rc == kOk) std::printf("wrote %s (%d joints, %d frames)\n", f->to.path().c_str(), joints, m->motion.clip.num_frames());
   });
 }
 
 void add_synth_command(CLI::App& app, int& rc) {
   auto f = std::make_shared<SynthFlags>();
-  auto* c = app.add_subcommand("synth", "Synthesize motion from a motion database: base clip, random walk or a plan of chosen transitions");
+  auto* c = app.add_subcommand("synth", "Synthesize motion from a motion database: a clip, a random walk, a plan of chosen transitions, a path to follow or steering");
+  f->cmd = c;
   c->add_option("db", f->db, "Motion database (segue build)")->required()->check(CLI::ExistingFile);
-  c->add_option("--out", f->out, "Output .bvh, .glb or .blend (on the database's skeleton unless --skeleton)")->required();
-  c->add_option("--mode", f->mode, "random, base, plan, path or steer")->capture_default_str();
-  c->add_option("--clip", f->clip, "Start clip (base: the clip to play)");
-  c->add_option("--frame", f->frame, "Start frame in the clip");
-  c->add_option("--seconds", f->seconds, "Length of the output")->capture_default_str()->check(CLI::PositiveNumber);
-  c->add_option("--seed", f->seed, "Random seed (same database, same seed: same motion)")->capture_default_str();
-  c->add_option("--plan", f->plan, "JSON {\"transitions\": [{\"from_clip\", \"from_frame\", \"to_clip\", \"to_frame\"}, ...]} (options: segue transitions)");
-  c->add_option("--path", f->path, "--mode path: JSON {\"points\": [[x, z], ...]} in metres (starts where the motion starts, along its first segment)");
+  f->out.add(*c, "Output .bvh, .glb or .blend (on the database's skeleton unless --skeleton)", false);
+  c->add_option("--mode", f->mode,
+                "random (a random walk by the transitions' probabilities), base (one clip as it is), plan (chosen transitions), path (follow a path), steer (a steering "
+                "script); default: the mode --plan, --path, --path-shape or --steer implies, else random")
+      ->check(CLI::IsMember({"random", "base", "plan", "path", "steer"}));
+  c->add_option("--clip", f->clip,
+                "Start clip (random, path, steer; default: the first clip in the largest strongly connected component); base: the clip to play (required); plan: not used");
+  c->add_option("--frame", f->frame, "Start frame of --clip (0-based)");
+  c->add_option("--seconds", f->seconds,
+                "Length in seconds. random, steer: exactly this; base: the clip from --frame to its end, cut at this; plan: the plan, then its last clip to its end, "
+                "cut at this; path: at most this (not given: as long as the path needs)")
+      ->check(within(0.001, kMaxSynthSeconds));
+  c->add_option("--seed", f->seed, "Random seed (random mode; the same database and seed give the same motion)");
+  c->add_option("--plan", f->plan, "--mode plan: JSON {\"transitions\": [{\"from_clip\", \"from_frame\", \"to_clip\", \"to_frame\"}, ...]} (options: segue transitions)")
+      ->check(CLI::ExistingFile);
+  c->add_option("--path", f->path, "--mode path: JSON {\"points\": [[x, z], ...]} in metres (starts where the motion starts, along its first segment)")->check(CLI::ExistingFile);
   c->add_option("--path-shape", f->shape, "--mode path: line:L, circle:R, s:L or square:S (metres)");
-  c->add_option("--progress-weight", f->progress, "--mode path: reward per metre of progress against squared metres of deviation")->capture_default_str();
-  c->add_option("--lookahead", f->lookahead, "--mode path: seconds of motion the search looks ahead")->capture_default_str();
-  c->add_option("--steer", f->steer, "--mode steer: a script of lines TIME DIRECTION_DEG SPEED (seconds; 0 = +Z, 90 = +X; m/s)");
-  c->add_flag("--crop,!--no-crop", f->crop, "At a dead end stop (default) or hold the last frame to --seconds");
+  c->add_option("--progress-weight", f->progress, "--mode path: reward per metre of progress against squared metres of deviation")->check(within(0, 1000));
+  c->add_option("--lookahead", f->lookahead, "--mode path: seconds of motion the search looks ahead")->check(within(0.1, 10));
+  c->add_option("--steer", f->steer, "--mode steer: a script of lines TIME DIRECTION_DEG SPEED (seconds; 0 = +Z, 90 = +X; m/s)")->check(CLI::ExistingFile);
+  c->add_flag("--no-crop", f->no_crop, "--mode random: at a dead end hold the last frame to --seconds (default: stop there)");
+  c->add_flag("--crop", f->crop, "--mode random: at a dead end stop (the default)")->group("");
   add_out_options(c, f->out_flags);
-  c->add_option("--blend", f->blend, "inertialize, or frames:N (the seed's N in-between frames, between different clips)")->capture_default_str();
-  c->add_option("--half-life", f->half_life, "Inertialization half-life in seconds")->capture_default_str()->check(CLI::PositiveNumber);
-  c->add_option("--threshold", f->threshold, "Only transitions with probability at least this (raise the database's)");
+  c->add_option("--blend", f->blend, "How segments join: inertialize (offsets decay, no frames lost), or frames:N (N in-between frames cross-faded, after a jump to another clip)");
+  c->add_option("--half-life", f->half_life, "Inertialization half-life in seconds")->check(within(0.001, 10));
+  c->add_option("--threshold", f->threshold, "Only transitions with probability at least this (0: the database's own threshold)")->check(within(0, 1));
   c->add_flag("--fix-feet", f->fix_feet, "Lock feet in contact with two-bone IK (also across joins)");
   c->add_option("--report", f->report, "Write the quality report (JSON): transitions, discontinuity, foot skate, time");
   c->callback([f, &rc] { rc = run_synth(*f); });

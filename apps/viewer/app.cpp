@@ -210,7 +210,7 @@ bool choose(App& a, int k) {
   o.mode = SynthMode::Plan;
   o.plan = a.plan;
   o.clip = a.plan.front().from_clip;
-  o.seconds = 1e6;  // until the plan's last clip ends
+  o.seconds = kMaxSynthSeconds;  // until the plan's last clip ends
   const double keep = a.time;
   if (!run_synthesis(a, o, "plan of " + std::to_string(a.plan.size()) + " transitions")) {
     a.plan.pop_back();
@@ -231,6 +231,7 @@ bool follow_sketch(App& a) {
   }
   SynthOptions o = synth_options(a);
   o.mode = SynthMode::Path;
+  o.seconds = 0;  // as long as the sketched path needs
   for (const Vec3& p : a.sketch) o.path.push_back({p.x, p.z});
   return run_synthesis(a, o, "path of " + std::to_string(a.sketch.size()) + " points");
 }

@@ -78,7 +78,8 @@ struct App {
   // Database and synthesis.
   std::optional<MotionDatabase> db;
   std::string db_path;
-  float threshold = 0, half_life = 0.1f, seconds = 20;
+  // The CLI's defaults (SynthOptions): the same database gives the same motion in both.
+  float threshold = 0, half_life = static_cast<float>(SynthOptions{}.half_life), seconds = static_cast<float>(SynthOptions{}.seconds);
   int join = 0, in_between = 8, seed = 1, base_clip = 0;
   bool fix_feet = false;
   int synth_index = -1;              // the character holding synthesized motion

@@ -204,7 +204,7 @@ void database_panel(App& a) {
     SynthOptions o = synth_options(a);
     o.mode = SynthMode::Base;
     o.clip = a.db->info.clips[static_cast<std::size_t>(std::clamp(a.base_clip, 0, static_cast<int>(names.size()) - 1))];
-    o.seconds = 1e6;
+    o.seconds = kMaxSynthSeconds;
     a.plan.clear();
     run_synthesis(a, o, "base motion " + o.clip);
   }
@@ -272,7 +272,7 @@ void graphs_panel(App& a) {
     SynthOptions o = synth_options(a);
     o.mode = SynthMode::Base;
     o.clip = names[static_cast<std::size_t>(c)];
-    o.seconds = 1e6;
+    o.seconds = kMaxSynthSeconds;
     if (run_synthesis(a, o, "base motion " + o.clip)) {
       a.time = f * a.db->clips[static_cast<std::size_t>(c)].frame_time();
       a.playing = false;

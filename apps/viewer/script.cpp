@@ -123,7 +123,7 @@ void act_synth(const Line& l) {
   } else if (arg == "base") {
     l.in >> o.clip;
     o.mode = SynthMode::Base;
-    o.seconds = 1e6;
+    o.seconds = kMaxSynthSeconds;
     if (!run_synthesis(a, o, "base motion " + o.clip)) ++a.script_errors;
   } else {
     l.bad("synth random [SECONDS] | synth base CLIP");

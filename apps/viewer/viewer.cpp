@@ -164,9 +164,10 @@ void run_frame(App& a, double dt) {
   }
   advance_steering(a, a.steering ? dt : 0);
   poll_database_work(a);
-  if (!a.chars.empty()) {
-    const Character& c = selected(a);
-    a.cam.follow(c.body_position(c.frame_at(a.time)));
+  if (!a.chars.empty()) {  // every character stays in the picture (framing.h)
+    std::vector<int> frames;
+    for (const Character& c : a.chars) frames.push_back(c.frame_at(a.time));
+    follow_group(a.cam, a.chars, frames);
   }
   a.panels.clear();
   main_panel(a);

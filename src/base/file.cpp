@@ -9,6 +9,7 @@
 #include <cstdint>
 #include <cstdio>
 #include <cstring>
+#include <filesystem>
 #include <random>
 
 namespace segue {
@@ -77,11 +78,24 @@ Result<FileFingerprint> fingerprint_file(const std::string& path) {
   return FileFingerprint{fnv1a64_hex(f->text()), static_cast<long long>(f->text().size())};
 }
 
+Status check_output_path(const std::string& path) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  if (path.empty()) return Error("no output file given");
+  if (fs::is_directory(path, ec)) return Error("cannot write: it is a folder; give a file name", path);
+  const fs::path folder = fs::path(path).parent_path().empty() ? fs::path(".") : fs::path(path).parent_path();
+  if (!fs::exists(folder, ec)) return Error("cannot write: the folder " + folder.string() + " does not exist", path);
+  if (!fs::is_directory(folder, ec)) return Error("cannot write: " + folder.string() + " is not a folder", path);
+  if (::access(folder.c_str(), W_OK) != 0) return Error("cannot write: the folder " + folder.string() + " is not writable (" + std::strerror(errno) + ")", path);
+  return Ok{};
+}
+
 Status write_file_atomic(const std::string& path, std::string_view contents) {
+  if (auto s = check_output_path(path); !s) return s;
   std::random_device rd;
   const std::string tmp = path + ".tmp" + std::to_string(rd() % 1000000) + "~";
   const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
-  if (fd < 0) return Error{std::string("cannot create: ") + std::strerror(errno), tmp};
+  if (fd < 0) return Error{std::string("cannot write: ") + std::strerror(errno), path};
   const char* p = contents.data();
   std::size_t left = contents.size();
   while (left > 0) {

@@ -93,6 +93,7 @@ Result<DatabaseInfo> finish(const std::string& db_path, const Prepared& p, const
   if (!info) return info.error();
   times.total = since(start);
   info->times = times;
+  info->warnings = p.warnings;
   return info;
 }
 }  // namespace

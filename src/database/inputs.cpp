@@ -47,19 +47,29 @@ std::vector<std::string> expand(const std::vector<std::string>& inputs) {
 
 
 namespace {
-std::vector<std::uint8_t> contacts_for(const Skeleton& skel, const Clip& c, bool canonical) {
-  return foot_contacts(skel, c, skel.find(canonical ? "LeftFoot" : ""), skel.find(canonical ? "RightFoot" : ""));
+// The feet of a clip's skeleton: by name on the definition's skeleton (retargeted clips), else
+// through the joint mapping onto the definition (--no-retarget keeps the clip's own names, so
+// "LeftFoot" may be "l_ankle" or "mixamorig:LeftFoot"). {-1, -1} when they cannot be found.
+std::pair<int, int> feet_of(const Skeleton& skel, const Clip& c, const SkeletonDefinition* retargeted_onto, const SkeletonDefinition* for_names) {
+  if (retargeted_onto) return {skel.find("LeftFoot"), skel.find("RightFoot")};
+  if (!for_names) return {-1, -1};
+  auto m = map_joints(skel, &c, *for_names);
+  if (!m) return {-1, -1};
+  const int l = for_names->find("LeftFoot"), r = for_names->find("RightFoot");
+  return {l >= 0 ? m->joints[static_cast<std::size_t>(l)].source : -1, r >= 0 ? m->joints[static_cast<std::size_t>(r)].source : -1};
 }
 
 }  // namespace
 
 // Loads, retargets and names `files`, appending to `p` (which may hold a database's clips).
 Status load_inputs(const std::vector<std::string>& files, const DatabaseOptions& o, Prepared& p) {
-  std::optional<SkeletonDefinition> def;
+  std::optional<SkeletonDefinition> def, names;  // what clips are retargeted onto; else what finds their feet
   if (o.retarget) {
     auto d = find_definition(o.definition);
     if (!d) return d.error();
     def = std::move(d).value();
+  } else if (auto d = find_definition(o.definition.empty() ? "humanoid" : o.definition)) {
+    names = std::move(d).value();
   }
   // Files load, retarget and hash in parallel (each on its own); the results join `p` in order,
   // so names, the skeleton check and the first error are those of a sequential load.
@@ -69,6 +79,7 @@ Status load_inputs(const std::vector<std::string>& files, const DatabaseOptions&
     Clip clip;
     std::vector<std::uint8_t> contacts;
     std::string hash;
+    bool feet_found = true;
   };
   std::vector<Loaded> got(files.size());
   std::atomic<long long> done{0};
@@ -100,7 +111,9 @@ Status load_inputs(const std::vector<std::string>& files, const DatabaseOptions&
         out.clip = std::move(lm->motion.clip);
       }
       if (!out.error) {
-        out.contacts = contacts_for(out.skel, out.clip, def.has_value());
+        const auto [left, right] = feet_of(out.skel, out.clip, def ? &*def : nullptr, names ? &*names : nullptr);
+        out.feet_found = left >= 0 && right >= 0;
+        out.contacts = foot_contacts(out.skel, out.clip, left, right);
         if (auto fp = fingerprint_file(f)) out.hash = fp->hash;
       }
       const long long n = done.fetch_add(1) + 1;
@@ -133,6 +146,8 @@ Status load_inputs(const std::vector<std::string>& files, const DatabaseOptions&
     const std::string stem = fs::path(f).stem().string();
     std::string name = stem;
     for (int k = 2; std::find(p.names.begin(), p.names.end(), name) != p.names.end(); ++k) name = stem + "_" + std::to_string(k);
+    if (!in.feet_found)
+      p.warnings.push_back(f + ": its feet were not found (no joints map to LeftFoot and RightFoot), so the foot-contact rule does not apply to this clip");
     p.contacts.insert(p.contacts.end(), in.contacts.begin(), in.contacts.end());
     p.clips.push_back(std::move(in.clip));
     p.names.push_back(name);

@@ -16,10 +16,25 @@
 #include <nlohmann/json.hpp>
 
 #include "detail/format.h"
+#include "segue/base/suggest.h"
 
 namespace segue {
 
 using namespace detail;
+
+int find_clip(const std::vector<std::string>& clips, const std::string& name) {
+  auto it = std::find(clips.begin(), clips.end(), name);
+  if (it == clips.end()) {
+    const std::string stem = std::filesystem::path(name).stem().string();
+    if (!stem.empty() && stem != name) it = std::find(clips.begin(), clips.end(), stem);
+  }
+  return it == clips.end() ? -1 : static_cast<int>(it - clips.begin());
+}
+
+Error unknown_clip(const std::vector<std::string>& clips, const std::string& name, const std::string& db_path) {
+  const std::string hint = did_you_mean(name, clips);
+  return Error("no clip named '" + name + "' in the database" + (hint.empty() ? " (its clips: " + name_list(clips) + "; segue graph lists them)" : hint), db_path);
+}
 
 Result<DatabaseInfo> read_database_info(const std::string& db_path) {
   Db d;
@@ -96,9 +111,13 @@ Result<MotionDatabase> load_database(const std::string& db_path) {
 Result<std::vector<TransitionChoice>> transitions_at(const std::string& db_path, const std::string& clip, int frame, double min_probability) {
   Db d;
   if (auto s = open_db(d, db_path, false); !s) return s.error();
+  std::vector<std::string> names;
+  for (St all(d, "SELECT name FROM clips ORDER BY id"); all.row();) names.push_back(all.col_text(0));
+  const int id = find_clip(names, clip);
+  if (id < 0) return unknown_clip(names, clip, db_path);
   St c(d, "SELECT first_row, frames FROM clips WHERE name = ?");
-  c.text(1, clip);
-  if (!c.row()) return Error("no clip named '" + clip + "' in the database", db_path);
+  c.text(1, names[static_cast<std::size_t>(id)]);
+  if (!c.row()) return unknown_clip(names, clip, db_path);
   const long long first = c.col_int(0);
   const int frames = static_cast<int>(c.col_int(1));
   if (frame < 0 || frame >= frames) return Error("clip '" + clip + "' has frames 0.." + std::to_string(frames - 1) + ", not " + std::to_string(frame), db_path);

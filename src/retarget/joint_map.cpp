@@ -161,7 +161,7 @@ Result<JointMap> map_joints(const Skeleton& src, const Clip* pose, const Skeleto
       missing += (missing.empty() ? "" : ", ") + def.joints[static_cast<std::size_t>(d)].name;
   if (!missing.empty())
     return Error("cannot map this skeleton (root '" + src.name(0) + "', " + std::to_string(ns) + " joints) onto '" + def.name +
-                 "': nothing matches " + missing + ". Is it a " + (def.kind.empty() ? def.name : def.kind) + "? Use --map FILE to map joints by hand.");
+                 "': nothing matches " + missing + ". Is it a " + (def.kind.empty() ? def.name : def.kind) + "? Its joints can be mapped by hand with a mapping override file (docs/skeleton_definitions.md).");
 
   // 5. Hierarchy: each mapping lies below the mapping of its nearest mapped definition ancestor.
   for (int d = 0; d < nd; ++d) {
@@ -173,7 +173,7 @@ Result<JointMap> map_joints(const Skeleton& src, const Clip* pose, const Skeleto
     const int sa = m.joints[static_cast<std::size_t>(a)].source;
     if (!is_ancestor(src, sa, s))
       return Error("'" + def.joints[static_cast<std::size_t>(d)].name + "' maps to '" + src.name(s) + "', which is not below '" + src.name(sa) + "' (the mapping of '" +
-                   def.joints[static_cast<std::size_t>(a)].name + "'): fix the names or use --map FILE");
+                   def.joints[static_cast<std::size_t>(a)].name + "'): fix the names, or map them by hand with a mapping override file");
   }
 
   // 6. Left/right. The definition's "orientation" names joints giving up (e.g. Hips -> Head) and
@@ -229,7 +229,7 @@ Result<JointMap> map_joints(const Skeleton& src, const Clip* pose, const Skeleto
         }
       }
       if (disagree > agree)
-        return Error("left/right swap: the joints mapped to " + swapped + " lie on the source's right side; check the names or use --map FILE");
+        return Error("left/right swap: the joints mapped to " + swapped + " lie on the source's right side; check the names, or map them by hand with a mapping override file");
       if (disagree > 0) m.warnings.push_back("left/right looks swapped for " + swapped + " in the first frame's pose");
     }
   }

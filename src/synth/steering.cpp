@@ -42,9 +42,8 @@ Result<Steering> Steering::create(const MotionDatabase& db, const SteerOptions& 
   }
   int start = -1;
   if (!o.clip.empty()) {
-    const auto it = std::find(db.info.clips.begin(), db.info.clips.end(), o.clip);
-    if (it == db.info.clips.end()) return Error("steering: no clip named '" + o.clip + "' in the database");
-    const int c = static_cast<int>(it - db.info.clips.begin());
+    const int c = find_clip(db.info.clips, o.clip);
+    if (c < 0) return Error("steering: " + unknown_clip(db.info.clips, o.clip).message);
     if (o.start_frame < 0 || o.start_frame >= rows.frames(c)) return Error("steering: clip '" + o.clip + "' has frames 0.." + std::to_string(rows.frames(c) - 1));
     start = rows.first(c) + o.start_frame;
   } else {

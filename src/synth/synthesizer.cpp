@@ -245,12 +245,9 @@ struct Source {
   int target;  // output frames asked for (o.seconds)
 
   Source(const MotionDatabase& d, const SynthOptions& opts)
-      : db(d), o(opts), src(d), dt(d.clips.front().frame_time()), target(std::max(1, static_cast<int>(std::lround(opts.seconds / dt)))) {}
+      : db(d), o(opts), src(d), dt(d.clips.front().frame_time()), target(std::max(1, static_cast<int>(std::lround(std::min(opts.seconds, kMaxSynthSeconds) / dt)))) {}
 
-  int clip_index(const std::string& name) const {
-    const auto it = std::find(db.info.clips.begin(), db.info.clips.end(), name);
-    return it == db.info.clips.end() ? -1 : static_cast<int>(it - db.info.clips.begin());
-  }
+  int clip_index(const std::string& name) const { return find_clip(db.info.clips, name); }
   // Options leaving a row, above the threshold, staying in the largest component.
   std::vector<const Transition*> options(int row) const {
     std::vector<const Transition*> out;
@@ -280,7 +277,7 @@ Result<int> start_row(const Source& S) {
   int start = -1;
   if (!start_clip.empty()) {
     const int c = S.clip_index(start_clip);
-    if (c < 0) return Error("synthesis: no clip named '" + start_clip + "' in the database");
+    if (c < 0) return Error("synthesis: " + unknown_clip(S.db.info.clips, start_clip).message);
     if (o.start_frame < 0 || o.start_frame >= S.src.frames(c))
       return Error("synthesis: clip '" + start_clip + "' has frames 0.." + std::to_string(S.src.frames(c) - 1) + ", not " + std::to_string(o.start_frame));
     start = S.src.first(c) + o.start_frame;
@@ -308,7 +305,7 @@ Result<PlanRows> plan_rows(const Source& S, int start) {
     const int a = S.clip_index(s.from_clip), b = S.clip_index(s.to_clip);
     const std::string what = "plan step " + std::to_string(k + 1) + " (" + s.from_clip + " frame " + std::to_string(s.from_frame) + " -> " + s.to_clip + " frame " +
                              std::to_string(s.to_frame) + ")";
-    if (a < 0 || b < 0) return Error("synthesis: " + what + ": no clip named '" + (a < 0 ? s.from_clip : s.to_clip) + "'");
+    if (a < 0 || b < 0) return Error("synthesis: " + what + ": " + unknown_clip(S.db.info.clips, a < 0 ? s.from_clip : s.to_clip).message);
     if (s.from_frame < 0 || s.from_frame >= src.frames(a) || s.to_frame < 0 || s.to_frame >= src.frames(b)) return Error("synthesis: " + what + ": frame out of range");
     const int from = src.first(a) + s.from_frame, to = src.first(b) + s.to_frame;
     if (src.clip_of(at) != a || from < at)
@@ -421,7 +418,8 @@ void follow_path(const Source& S, const Polyline& path, double unit_m, const Gro
     adjust.push_back(delta);
   };
   correct(m_cur, rows.back());
-  const int max_frames = std::max(S.target, static_cast<int>(std::lround(3.0 * path.length() * unit_m / (0.5 * dt))));  // at least 0.5 m/s / 3
+  // o.seconds, or (0) as long as the path needs: at most its length at a sixth of a walk's speed.
+  const int max_frames = o.seconds > 0 ? S.target : static_cast<int>(std::lround(3.0 * path.length() * unit_m / (0.5 * dt)));
   while (static_cast<int>(rows.size()) < max_frames && s_cur < path.length() - 0.1 / unit_m) {
     std::vector<Node> beam{{rows.back(), m_cur, 0, s_cur, -2}};
     for (int level = 0; level < H; ++level) {
@@ -574,6 +572,10 @@ void measure_path(const Clip& clip, const Polyline& path, double unit_m, SynthRe
 Result<SynthResult> synthesize(const MotionDatabase& db, const SynthOptions& o) {
   const auto t_start = std::chrono::steady_clock::now();
   if (db.clips.empty()) return Error("synthesis: the database holds no clips");
+  // Lengths: a day of motion at most (at 120 fps, 10 million frames, ~15 GB of poses for a
+  // 65-joint skeleton is already more than a machine should be asked for by a typo).
+  if (!std::isfinite(o.seconds) || o.seconds > kMaxSynthSeconds || o.seconds < 0 || (o.seconds == 0 && o.mode != SynthMode::Path))
+    return Error("synthesis: the length must be more than 0 and at most " + std::to_string(static_cast<int>(kMaxSynthSeconds)) + " seconds, not " + std::to_string(o.seconds));
   if (o.mode == SynthMode::Steer) return steer_script(db, o);
   const Source S(db, o);
   auto start = start_row(S);

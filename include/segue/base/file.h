@@ -36,6 +36,10 @@ struct FileFingerprint {
 };
 Result<FileFingerprint> fingerprint_file(const std::string& path);
 
+// Whether `path` can be written as an output before any work starts: its folder exists, is a
+// folder and is writable, and `path` is not a folder. The error names `path` as the user gave it.
+Status check_output_path(const std::string& path);
+
 // Writes `contents` to a temporary file in the same folder, flushes it, then renames it over
 // `path`: readers see the old file or the new one, never a part.
 Status write_file_atomic(const std::string& path, std::string_view contents);

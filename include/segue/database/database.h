@@ -43,6 +43,7 @@ struct DatabaseInfo {
   std::string definition;               // "" when built without retargeting
   std::string parameters;               // every build parameter, the JSON object stored in meta
   BuildTimes times;                     // of the operation that returned this (zero when only read)
+  std::vector<std::string> warnings;    // of the operation that returned this (e.g. a clip whose feet were not found)
 };
 
 // `inputs`: motion files (.bvh, .amc) or folders searched recursively for them.
@@ -55,6 +56,12 @@ Result<DatabaseInfo> add_to_database(const std::string& db_path, const std::vect
 // database was built with), down to the probability the candidates were kept for.
 Result<DatabaseInfo> prune_database(const std::string& db_path, double min_probability, double sigma = -1);
 Result<DatabaseInfo> read_database_info(const std::string& db_path);
+
+// A clip by name: its exact name, or a file name or path whose stem is one ("walk.bvh",
+// "data/walk.bvh" for "walk"). -1 when there is none.
+int find_clip(const std::vector<std::string>& clips, const std::string& name);
+// The error for a clip name that is not there, naming the closest clips (or those there are).
+Error unknown_clip(const std::vector<std::string>& clips, const std::string& name, const std::string& db_path = {});
 
 struct TransitionChoice {
   std::string clip;

@@ -36,12 +36,18 @@ struct PlanStep {
   int to_frame = 0;
 };
 
+// The longest output synthesize() makes: a day.
+inline constexpr double kMaxSynthSeconds = 86400;
+
 // Joins and feet: StreamOptions (stream.h).
 struct SynthOptions : StreamOptions {
   SynthMode mode = SynthMode::Random;
   std::string clip;              // start clip (random, plan: the first step's clip if empty; base: required)
   int start_frame = 0;
-  double seconds = 10;           // length of the output (base: at most the clip)
+  // Length of the output in seconds, in (0, kMaxSynthSeconds]. random, steer: exactly this;
+  // base: the clip from start_frame to its end, cut at this; plan: the plan and then its last
+  // clip to its end, cut at this; path: at most this, and 0 means as long as the path needs.
+  double seconds = 10;
   std::uint64_t seed = 1;
   std::vector<PlanStep> plan;
   double min_probability = 0;    // raise the database's threshold (0: as built)
@@ -52,8 +58,8 @@ struct SynthOptions : StreamOptions {
   // Path following: a polyline on the ground (x, z in metres; the motion starts at its first
   // point, facing along it). A beam search over the graph looks `lookahead` seconds ahead in
   // steps of `step` seconds, minimizing the root's squared distance to the path while rewarding
-  // progress along it, and commits one step at a time. Ends at the path's end (or after
-  // `seconds`, if the path cannot be finished in that time).
+  // progress along it, and commits one step at a time. Ends at the path's end, or after
+  // `seconds` when that is not 0.
   std::vector<std::array<double, 2>> path;
   double step = 0.33, lookahead = 1.33;
   int beam = 32;

@@ -5,20 +5,13 @@
 #include <vector>
 
 #include "segue/view/camera.h"
+#include "segue/view/framing.h"
 #include "segue/view/headless.h"
 #include "segue/view/image.h"
 #include "segue/view/renderer.h"
 #include "segue/view/scene.h"
 
 namespace segue {
-
-// The camera a fresh view starts with: from the front-right and a little above; `mode` Fixed
-// frames the characters' whole motion, Glue and Track frame the first character at `frame`.
-Camera initial_camera(const std::vector<Character>& characters, CameraMode mode, int frame);
-
-// Places characters side by side along +X (each offset so its motion's box starts a metre after
-// the previous one's), or overlaid (offsets zero).
-void arrange_side_by_side(std::vector<Character>& characters);
 
 class OffscreenRenderer {
  public:

@@ -29,6 +29,7 @@ struct Prepared {
   std::vector<Clip> clips;
   std::vector<std::string> names, paths, hashes;
   std::vector<std::uint8_t> contacts;  // per row
+  std::vector<std::string> warnings;   // for the user (DatabaseInfo::warnings); not stored
 };
 
 
