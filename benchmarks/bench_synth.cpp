@@ -3,7 +3,7 @@
 // Database: the shared Bandai Namco locomotion (dataset 2, 86 clips at 30 fps) built with
 // default parameters; without the shared data, the built-in sample motions.
 //   (1) a random walk of one hour (108,000 frames at 30 fps): inertialized (the default), with
-//       the seed's 8 in-between frames, and inertialized with locked feet; target under 1 s.
+//       the 2003 thesis's 8 in-between frames, and inertialized with locked feet; target under 1 s.
 //   (2) path following on the fixed paths: planning time per metre and per 10 m (target
 //       under 100 ms per 10 m), RMS distance to the path.
 //   (3) steering: 10 minutes driven by a fixed pseudo-random script (a new direction every 3 s,

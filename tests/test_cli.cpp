@@ -271,3 +271,102 @@ TEST(Cli, FramesMeanTheSameInConvertAndRender) {
   EXPECT_EQ(run("render " + dir + "/walk.bvh --out " + dir + "/w.png --frames 240").code, 1);
   EXPECT_EQ(run("render " + dir + "/walk.bvh --out " + dir + "/w.png --size 10x10").code, 1);
 }
+
+// Issue 18's findings, each as it was found: one name per idea, nothing ignored, errors that fit.
+TEST(Cli, OneNamePerIdeaAcrossCommands) {
+  const std::string dir = segue::test::write_sample_clips("cli_names");
+  const std::string walk = dir + "/walk.bvh";
+  // The target skeleton is --skeleton everywhere (retarget --skeleton humanoid used to fail), --to still works.
+  EXPECT_EQ(run("retarget " + walk + " -o " + dir + "/r1.bvh --skeleton humanoid").code, 0);
+  EXPECT_EQ(run("retarget " + walk + " " + dir + "/r2.bvh --to humanoid").code, 0);
+  EXPECT_EQ(run("map " + walk + " --skeleton humanoid").code, 0);
+  // Every output is --out/-o (export --out used to fail: "--to is required"); export --to still works.
+  EXPECT_EQ(run("export " + walk + " --out " + dir + "/w.glb").code, 0);
+  EXPECT_EQ(run("export " + walk + " --to " + dir + "/w2.glb").code, 0);
+  EXPECT_EQ(run("convert " + walk + " -o " + dir + "/c.bvh").code, 0);
+  EXPECT_EQ(run("convert " + walk + " " + dir + "/c2.bvh --out " + dir + "/c3.bvh").code, 1);  // two outputs
+  EXPECT_EQ(run("export " + walk).code, 1);
+  // "wrote" is on stdout for every command.
+  EXPECT_NE(run("convert " + walk + " " + dir + "/c4.bvh").out.find("wrote"), std::string::npos);
+  // export --skeleton T.bvh reports the joints written, not the input's.
+  const CliRun e = run("export " + walk + " -o " + dir + "/e.bvh --skeleton " + walk);
+  EXPECT_NE(e.out.find("(21 joints"), std::string::npos) << e.out;
+}
+
+TEST(Cli, NothingIgnoredSilently) {
+  const std::string dir = segue::test::write_sample_clips("cli_ignored");
+  const std::string db = dir + "/db.sqlite", walk = dir + "/walk.bvh";
+  ASSERT_EQ(run("build " + db + " " + dir).code, 0);
+  // An output extension that is not what the command writes is refused, before any work.
+  EXPECT_EQ(run("convert " + walk + " " + dir + "/out.fbx").code, 1);
+  EXPECT_FALSE(std::filesystem::exists(dir + "/out.fbx"));
+  const CliRun plot = run("plot " + db + " --kind matrix --out " + dir + "/x.png");
+  EXPECT_EQ(plot.code, 1);
+  EXPECT_NE(plot.err.find(".svg"), std::string::npos) << plot.err;
+  EXPECT_FALSE(std::filesystem::exists(dir + "/x.png"));
+  // A missing output folder names the user's path, not a temporary file.
+  const CliRun nodir = run("convert " + walk + " " + dir + "/nodir/out.bvh");
+  EXPECT_NE(nodir.err.find(dir + "/nodir/out.bvh"), std::string::npos) << nodir.err;
+  EXPECT_EQ(nodir.err.find(".tmp"), std::string::npos) << nodir.err;
+  // --path-shape implies --mode path (it used to make a random walk); with another mode it is refused.
+  const CliRun path = run("synth " + db + " -o " + dir + "/p.bvh --path-shape line:3");
+  EXPECT_EQ(path.code, 0);
+  EXPECT_NE(path.out.find("path 3.0 m"), std::string::npos) << path.out;
+  EXPECT_EQ(run("synth " + db + " -o " + dir + "/p.bvh --path-shape line:3 --mode random").code, 1);
+  EXPECT_EQ(run("synth " + db + " -o " + dir + "/p.bvh --mode base --clip walk --no-crop").code, 1);
+  EXPECT_EQ(run("synth " + db + " -o " + dir + "/p.bvh --frame 3").code, 1);  // a frame of which clip?
+  // --seconds is honoured in path mode: 2 s of a 20 m path, not the whole path.
+  const CliRun cut = run("synth " + db + " -o " + dir + "/p2.bvh --path-shape line:20 --seconds 2");
+  EXPECT_NE(cut.out.find(" frames (2.0 s)"), std::string::npos) << cut.out;
+  // Numbers out of range get a plain message (--fps 0 printed a 300-digit range).
+  const CliRun fps = run("sample " + dir + "/s2 --fps 0");
+  EXPECT_EQ(fps.code, 1);
+  EXPECT_NE(fps.err.find("greater than 0"), std::string::npos) << fps.err;
+  EXPECT_LT(fps.err.size(), 200u) << fps.err;
+  EXPECT_EQ(run("convert " + walk + " " + dir + "/f.bvh --fps 3e6").code, 1);
+  // --no-retarget keeps the contacts rule (it used to pass every local minimum: 9,255 -> 9,255).
+  const std::string clips = walk + " " + dir + "/run.bvh " + dir + "/idle.bvh " + dir + "/walk_turn_left.bvh " + dir + "/walk_turn_right.bvh";
+  ASSERT_EQ(run("build " + dir + "/nr.db " + clips + " --no-retarget").code, 0);
+  const auto j = nlohmann::json::parse(run("graph " + dir + "/nr.db --json").out);
+  EXPECT_LT(j["counts"]["after_contacts"].get<long long>(), j["counts"]["local_minima"].get<long long>() * 3 / 4);
+  // Clips left without transitions are listed with a hint.
+  const CliRun lone = run("build " + dir + "/lone.db " + clips + " --threshold 0.95 --no-prune connect");
+  EXPECT_NE(lone.err.find("no transitions to or from the other clips"), std::string::npos) << lone.err;
+  EXPECT_NE(lone.err.find("segue prune"), std::string::npos) << lone.err;
+  // prune scans no pairs and says no rate.
+  const CliRun pr = run("prune " + db + " --threshold 0.3");
+  EXPECT_EQ(pr.code, 0);
+  EXPECT_EQ(pr.out.find("million/s"), std::string::npos) << pr.out;
+}
+
+TEST(Cli, ErrorsSuggestWhatExists) {
+  const std::string dir = segue::test::write_sample_clips("cli_suggest");
+  const std::string db = dir + "/db.sqlite";
+  ASSERT_EQ(run("build " + db + " " + dir).code, 0);
+  ASSERT_EQ(run("archive index " + dir + " --catalog " + dir + "/cat.sqlite").code, 0);
+  const CliRun sub = run("archive indx " + dir);
+  EXPECT_EQ(sub.code, 1);
+  EXPECT_NE(sub.err.find("did you mean index"), std::string::npos) << sub.err;
+  EXPECT_NE(run("buidl " + db).err.find("did you mean build"), std::string::npos);
+  const CliRun flag = run("synth " + db + " -o " + dir + "/x.bvh --thresold 0.3");
+  EXPECT_NE(flag.err.find("did you mean --threshold"), std::string::npos) << flag.err;
+  // Only flags the command has: synth has no --map, so its mapping errors do not offer one.
+  const CliRun map = run("synth " + db + " -o " + dir + "/x.bvh --skeleton " + segue::test::fixture("good/tiny.asf"));
+  EXPECT_EQ(map.err.find("Use --map"), std::string::npos) << map.err;
+  // Clip names: the closest, and a file name finds its clip.
+  const CliRun clip = run("transitions " + db + " --clip wlak --frame 3");
+  EXPECT_NE(clip.err.find("did you mean 'walk'"), std::string::npos) << clip.err;
+  EXPECT_EQ(run("transitions " + db + " --clip walk.bvh --frame 3").code, 0);
+  const CliRun joint = run("plot " + dir + "/walk.bvh --kind joints --joint LeftKne -o " + dir + "/j.svg");
+  EXPECT_NE(joint.err.find("did you mean 'LeftKnee'"), std::string::npos) << joint.err;
+  // Files are told apart by what they are.
+  const CliRun cat = run("archive list --catalog " + db);
+  EXPECT_NE(cat.err.find("it is a segue motion database"), std::string::npos) << cat.err;
+  const CliRun notdb = run("synth " + dir + "/cat.sqlite -o " + dir + "/x.bvh");
+  EXPECT_NE(notdb.err.find("it is a segue archive catalog"), std::string::npos) << notdb.err;
+  const CliRun bvh = run("graph " + dir + "/walk.bvh");
+  EXPECT_NE(bvh.err.find("it is a BVH motion file"), std::string::npos) << bvh.err;
+  // A family by a part of its label.
+  const CliRun fam = run("archive list --catalog " + dir + "/cat.sqlite --family hips");
+  EXPECT_NE(fam.out.find("walk.bvh"), std::string::npos) << fam.out << fam.err;
+}

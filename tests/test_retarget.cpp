@@ -59,7 +59,7 @@ TEST(Definitions, ShippedDefinitionsLoad) {
     for (const auto& j : h.joints) found = found || std::find(j.synonyms.begin(), j.synonyms.end(), seed) != j.synonyms.end();
     EXPECT_TRUE(found) << seed;
   }
-  EXPECT_GE(h.find("LeftUpArm"), 0);  // the seed's names are joint names
+  EXPECT_GE(h.find("LeftUpArm"), 0);  // the 2003 thesis's names are joint names
   EXPECT_GE(h.find("LeftLowLeg"), 0);
   const Skeleton s = h.skeleton();
   EXPECT_EQ(s.num_end_sites(), 5);

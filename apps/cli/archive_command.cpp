@@ -1,4 +1,5 @@
 // segue archive: an indexed catalog of a motion library, with a static HTML view.
+#include <algorithm>
 #include <memory>
 #include <nlohmann/json.hpp>
 
@@ -6,6 +7,7 @@
 #include "helpers.h"
 #include "progress.h"
 #include "segue/archive/catalog.h"
+#include "segue/base/suggest.h"
 
 namespace segue::cli {
 namespace {
@@ -39,6 +41,21 @@ int cmd_archive_list(const std::string& catalog, const std::string& family, cons
   if (!category.empty()) f.category = category;
   auto rows = list_archive(catalog, f);
   if (!rows) return std::fprintf(stderr, "segue: %s\n", rows.error().to_string().c_str()), kBadInput;
+  if (rows->empty() && (f.family || f.category)) {
+    // Nothing matched a filter: name what the catalog holds.
+    auto all = list_archive(catalog);
+    std::vector<std::string> families, categories;
+    if (all)
+      for (const auto& e : *all) {
+        if (!e.family.empty() && std::find(families.begin(), families.end(), e.family) == families.end()) families.push_back(e.family);
+        if (std::find(categories.begin(), categories.end(), e.category) == categories.end()) categories.push_back(e.category);
+      }
+    if (f.family && !families.empty())
+      std::fprintf(stderr, "segue: no files of family '%s'%s; the catalog's families: %s\n", family.c_str(), did_you_mean(family, families).c_str(), name_list(families, 12).c_str());
+    if (f.category && !categories.empty())
+      std::fprintf(stderr, "segue: no files in category '%s'%s; the catalog's categories: %s\n", category.c_str(), did_you_mean(category, categories).c_str(),
+                   name_list(categories, 12).c_str());
+  }
   if (json) {
     nlohmann::json a = nlohmann::json::array();
     for (const auto& e : *rows)
@@ -74,8 +91,8 @@ void add_archive_command(CLI::App& app, int& rc) {
   ar_index->callback([&] { rc = cmd_archive_index(ar_dir, ar_catalog, ar_html); });
   auto* ar_list = archive->add_subcommand("list", "List catalogued files");
   ar_list->add_option("--catalog", ar_catalog, "Catalog file")->capture_default_str();
-  ar_list->add_option("--family", ar_family, "Only this skeleton family (label or signature)");
-  ar_list->add_option("--category", ar_category, "Only this category (folder)");
+  ar_list->add_option("--family", ar_family, "Only this skeleton family: its label, a part of it (joint_Root, 65j) or a signature's first digits");
+  ar_list->add_option("--category", ar_category, "Only this category (folder, with its subfolders)");
   ar_list->add_flag("--json", ar_json, "Print JSON");
   ar_list->callback([&] { rc = cmd_archive_list(ar_catalog, ar_family, ar_category, ar_json); });
 }

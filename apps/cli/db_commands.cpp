@@ -253,7 +253,7 @@ void add_build_flags(CLI::App* c, BuildFlags& b) {
     std::snprintf(buf, sizeof buf, "%g", v);
     return std::string(buf);
   };
-  c->add_option("--config", b.config, "JSON build options: threshold, sigma, sigma_rule, sigma_quantile, keep, window, nu, height_weight, trivial_frames, weights {joint: w}, prune {rule: bool}, ... (docs/cli.md)")
+  c->add_option("--config", b.config, "JSON build options: threshold, sigma, sigma_rule, sigma_quantile, keep, window, nu, height_weight, trivial_frames, weights {joint: w}, prune {rule: bool}, ... (docs/cli.md); flags given override it (default: none)")
       ->check(CLI::ExistingFile);
   c->add_option("--threshold", b.threshold, "Keep transitions with probability exp(-D/sigma) at least this (default " + num(defaults.transitions.min_probability) + ")");
   c->add_option("--sigma", b.sigma, "sigma of the probabilities (default: from the data)");
@@ -262,7 +262,7 @@ void add_build_flags(CLI::App* c, BuildFlags& b) {
   c->add_option("--keep", b.keep, "Keep candidates down to this probability for later thresholds (default " + num(defaults.transitions.keep_probability) + ")");
   c->add_option("--window", b.window, "Frames compared per transition (Kovar's window; default " + std::to_string(defaults.transitions.window) + ")");
   c->add_option("--nu", b.nu, "Weight of the velocity term (Lee's nu; default " + num(defaults.weights.nu) + ")");
-  c->add_option("--no-prune", b.no_rules, "Switch a rule off: contacts, local-maxima, threshold, connect, trivial, dead-ends (repeatable)");
+  c->add_option("--no-prune", b.no_rules, "Switch a rule off: contacts, local-maxima, threshold, connect, trivial, dead-ends (repeatable; default: all on)");
   add_skeleton_option(*c, b.to, "Skeleton definition the clips are retargeted onto (and whose names find the feet with --no-retarget)");
   c->add_flag("--no-retarget", b.no_retarget, "Use the clips' own skeleton (all must share it)");
   c->add_option("--jobs", b.jobs, "Threads (0: all cores)");

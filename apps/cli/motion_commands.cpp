@@ -171,7 +171,7 @@ void add_motion_commands(CLI::App& app, int& rc) {
       ->check([](const std::string& s) { return euler_order_from_name(s) ? std::string() : "expected one of XYZ XZY YXZ YZX ZXY ZYX"; });
   convert->add_option("--scale", cf.scale, "Multiply all lengths by S")->check(positive());
   convert->add_option("--fps", cf.fps, "Resample to F frames per second (slerp; 0: keep the file's rate)")->check(frame_rate(true));
-  convert->add_option("--frames", cf.frames, "Keep frames A:B (0-based, B exclusive; either may be left out; negative: from the end) or frame A");
+  convert->add_option("--frames", cf.frames, "Keep frames A:B (0-based, B exclusive; either may be left out; negative: from the end) or frame A (default: all)");
   conv_flags.add(*convert);
   convert->callback([&] { rc = cmd_convert(conv_in, conv_out, cf, conv_flags); });
 

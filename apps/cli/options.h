@@ -72,7 +72,7 @@ struct OutputArg {
   const std::string& path() const { return flag.empty() ? positional : flag; }
   void add(CLI::App& c, const std::string& help, bool as_positional, const char* alias = nullptr) {
     if (as_positional) c.add_option("out", positional, help + " (or --out)");
-    auto* o = c.add_option("-o,--out", flag, help);
+    auto* o = c.add_option("-o,--out", flag, help + (as_positional ? " (required, here or as the last argument)" : alias ? " (required)" : ""));
     if (alias) c.add_option(alias, flag, "old name of --out")->group("");
     if (!as_positional && !alias) o->required();  // else problem() says what is missing
   }

@@ -15,7 +15,8 @@ namespace segue::cli {
 namespace {
 
 struct PlotFlags {
-  std::string in, out, kind = "frames", title, style, colors, order = "ZXY";
+  OutputArg out;
+  std::string in, kind = "frames", title, style, colors, order = "ZXY";
   std::vector<std::string> clips, joints;
   double threshold = 0;
   bool others = false;
@@ -155,14 +156,14 @@ int run_plot(const PlotFlags& p) {
     std::fprintf(stderr, "segue: --kind: frames, jumps, joints or matrix\n");
     return kUsage;
   }
-  if (auto e = output_extension(p.out, {".svg"}, "plot writes SVG"); !e.empty()) {
+  if (auto e = output_extension(p.out.path(), {".svg"}, "plot writes SVG"); !e.empty()) {
     std::fprintf(stderr, "segue: %s\n", e.c_str());
     return kUsage;
   }
   auto svg = p.kind == "joints" ? joints_chart(p, o) : database_chart(p, o);
   if (!svg) return fail(svg.error().to_string());
-  if (auto s = write_file_atomic(p.out, *svg); !s) return fail(s.error().to_string());
-  std::printf("wrote %s\n", p.out.c_str());
+  if (auto s = write_file_atomic(p.out.path(), *svg); !s) return fail(s.error().to_string());
+  std::printf("wrote %s\n", p.out.path().c_str());
   return kOk;
 }
 }  // namespace
@@ -171,17 +172,17 @@ void add_plot_command(CLI::App& app, int& rc) {
   auto p = std::make_shared<PlotFlags>();
   auto* c = app.add_subcommand("plot", "Plot a motion database or motion as SVG: transitions per frame, jumps between clips, joint curves, the clip matrix");
   c->add_option("in", p->in, "Motion database (.db, .sqlite), or a motion file for --kind joints")->required()->check(CLI::ExistingFile);
-  c->add_option("--out", p->out, "SVG file to write")->required();
+  p->out.add(*c, "SVG file to write", false);
   c->add_option("--kind", p->kind, "frames (transitions per frame of one or two clips), jumps (between two clips), joints (rotation curves), matrix")
       ->capture_default_str();
-  c->add_option("--clip", p->clips, "Clip name (repeat for two)");
-  c->add_option("--joint", p->joints, "Joint name for --kind joints (repeatable)");
+  c->add_option("--clip", p->clips, "Clip name (repeat for two; --kind frames and jumps need them, joints on a database one; matrix: not used, default: all clips)");
+  c->add_option("--joint", p->joints, "Joint name for --kind joints (repeatable; required there)");
   c->add_option("--order", p->order, "Euler order of the joint curves")->capture_default_str();
   c->add_option("--threshold", p->threshold, "Only transitions with probability at least this");
   c->add_flag("--other-clips", p->others, "--kind frames: count only transitions into other clips");
-  c->add_option("--title", p->title, "Chart title");
-  c->add_option("--style", p->style, "lines, steps, smooth or points");
-  c->add_option("--colors", p->colors, "Comma-separated CSS colours for the series");
+  c->add_option("--title", p->title, "Chart title (default: what is plotted, of what)");
+  c->add_option("--style", p->style, "lines, steps, smooth or points (default: each kind's own)");
+  c->add_option("--colors", p->colors, "Comma-separated CSS colours for the series (default: the palette)");
   c->callback([p, &rc] { rc = run_plot(*p); });
 }
 

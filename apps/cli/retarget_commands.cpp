@@ -119,7 +119,7 @@ void add_retarget_commands(CLI::App& app, int& rc) {
   auto* map = app.add_subcommand("map", "Show how a file's joints map onto a skeleton definition (name, synonym, chain; confidence)");
   map->add_option("in", map_in, "Motion file")->required()->check(CLI::ExistingFile);
   add_skeleton_option(*map, mf.skeleton, "Skeleton definition: a name (data/skeletons/NAME.json) or a .json file");
-  map->add_option("--map", mf.map_file, "JSON overrides: {\"map\": {\"LeftUpArm\": \"mixamorig:LeftArm\", \"Spine1\": null}}")->check(CLI::ExistingFile);
+  map->add_option("--map", mf.map_file, "JSON overrides: {\"map\": {\"LeftUpArm\": \"mixamorig:LeftArm\", \"Spine1\": null}} (without it: names, synonyms and the hierarchy)")->check(CLI::ExistingFile);
   map->add_flag("--json", map_json_out, "Print JSON");
   map_flags.add(*map);
   map->callback([&] { rc = cmd_map(map_in, mf, map_json_out, map_flags); });
@@ -136,7 +136,7 @@ void add_retarget_commands(CLI::App& app, int& rc) {
   rt->add_option("--method", rf.method, "align (target keeps its rest pose; bones point where the source's do) or lengths (source angles, target bone lengths)")
       ->check(CLI::IsMember({"align", "lengths"}))
       ->capture_default_str();
-  rt->add_option("--map", rmf.map_file, "JSON mapping overrides (see segue map --help)")->check(CLI::ExistingFile);
+  rt->add_option("--map", rmf.map_file, "JSON mapping overrides, see segue map --help (without it: names, synonyms and the hierarchy)")->check(CLI::ExistingFile);
   rt->add_flag("--report", rf.report, "Print per-bone direction fidelity");
   rt->add_flag("--fix-feet", rf.fix_feet, "Two-bone IK so planted feet keep their scaled height (bends thigh and shin away from the source's directions while planted)");
   rt_flags.add(*rt);

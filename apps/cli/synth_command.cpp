@@ -297,13 +297,13 @@ void add_synth_command(CLI::App& app, int& rc) {
                 "cut at this; path: at most this (not given: as long as the path needs)")
       ->check(within(0.001, kMaxSynthSeconds));
   c->add_option("--seed", f->seed, "Random seed (random mode; the same database and seed give the same motion)");
-  c->add_option("--plan", f->plan, "--mode plan: JSON {\"transitions\": [{\"from_clip\", \"from_frame\", \"to_clip\", \"to_frame\"}, ...]} (options: segue transitions)")
+  c->add_option("--plan", f->plan, "Implies --mode plan: JSON {\"transitions\": [{\"from_clip\", \"from_frame\", \"to_clip\", \"to_frame\"}, ...]} (options: segue transitions)")
       ->check(CLI::ExistingFile);
-  c->add_option("--path", f->path, "--mode path: JSON {\"points\": [[x, z], ...]} in metres (starts where the motion starts, along its first segment)")->check(CLI::ExistingFile);
-  c->add_option("--path-shape", f->shape, "--mode path: line:L, circle:R, s:L or square:S (metres)");
+  c->add_option("--path", f->path, "Implies --mode path: JSON {\"points\": [[x, z], ...]} in metres (starts where the motion starts, along its first segment)")->check(CLI::ExistingFile);
+  c->add_option("--path-shape", f->shape, "Implies --mode path: a built-in path, line:L, circle:R, s:L or square:S (metres)");
   c->add_option("--progress-weight", f->progress, "--mode path: reward per metre of progress against squared metres of deviation")->check(within(0, 1000));
   c->add_option("--lookahead", f->lookahead, "--mode path: seconds of motion the search looks ahead")->check(within(0.1, 10));
-  c->add_option("--steer", f->steer, "--mode steer: a script of lines TIME DIRECTION_DEG SPEED (seconds; 0 = +Z, 90 = +X; m/s)")->check(CLI::ExistingFile);
+  c->add_option("--steer", f->steer, "Implies --mode steer: a script of lines TIME DIRECTION_DEG SPEED (seconds; 0 = +Z, 90 = +X; m/s)")->check(CLI::ExistingFile);
   c->add_flag("--no-crop", f->no_crop, "--mode random: at a dead end hold the last frame to --seconds (default: stop there)");
   c->add_flag("--crop", f->crop, "--mode random: at a dead end stop (the default)")->group("");
   add_out_options(c, f->out_flags);

@@ -294,7 +294,7 @@ void graphs_panel(App& a) {
       if (other == clip) break;
     }
   } else if (kind == 1) {
-    // The seed's "main transition jumps": only transitions from one clip into another.
+    // The 2003 thesis's "main transition jumps": only transitions from one clip into another.
     ImGui::Combo("from", &clip, names.data(), C);
     ImGui::Combo("to", &other, names.data(), C);
     const auto jumps = jumps_between(*a.db, clip, other, a.threshold);

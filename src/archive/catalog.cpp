@@ -36,13 +36,23 @@ using Db = sqlite::Database;
 using Stmt = sqlite::Statement;
 constexpr int kCreate = SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE;
 
+// A file that is not a catalog is named for what it is ("it is a segue motion database").
+Error not_a_catalog(const Db& db, const char* why) {
+  const std::string what = sqlite::describe_file(db.path());
+  return Error(what.empty() || what == "an SQLite database" ? std::string("not a segue archive catalog (") + why + ")" : "not a segue archive catalog: it is " + what, db.path());
+}
+
 Status check_schema(Db& db, bool created) {
   Stmt q(db, "SELECT value FROM meta WHERE key = 'schema_version'");
   if (!q.ok()) {
     if (created) return Ok{};
-    return db.error("not a segue archive catalog (no meta table)");
+    return not_a_catalog(db, "no meta table");
   }
-  if (q.step() != SQLITE_ROW) return db.error("not a segue archive catalog (no schema version)");
+  if (q.step() != SQLITE_ROW) return not_a_catalog(db, "no schema version");
+  {
+    Stmt kind(db, "SELECT value FROM meta WHERE key = 'kind'");
+    if (kind.ok() && kind.row()) return not_a_catalog(db, "another kind of file");
+  }
   if (q.col_text(0) != std::to_string(kSchemaVersion)) return db.error("catalog schema version " + q.col_text(0) + " (this segue reads " + std::to_string(kSchemaVersion) + ")");
   return Ok{};
 }
@@ -206,7 +216,10 @@ Result<std::vector<CatalogEntry>> list_archive(const std::string& catalog_path, 
   if (auto s = check_schema(db, false); !s) return s.error();
   Stmt q(db,
          "SELECT path, category, size, hash, format, family, signature, joints, frames, fps, duration, root, mapping, mapping_note, error FROM files"
-         " WHERE (?1 IS NULL OR family = ?1 OR signature = ?1) AND (?2 IS NULL OR category = ?2) ORDER BY path");
+         // A family by its label, a part of it ("joint_Root", "65j") or a signature's first digits;
+         // a category (folder) with its subfolders.
+         " WHERE (?1 IS NULL OR family = ?1 OR instr(lower(family), lower(?1)) > 0 OR (length(?1) >= 4 AND substr(signature, 1, length(?1)) = lower(?1)))"
+         " AND (?2 IS NULL OR category = ?2 OR substr(category, 1, length(?2) + 1) = ?2 || '/') ORDER BY path");
   if (!q.ok()) return db.error("query");
   if (filter.family) q.text(1, *filter.family);
   if (filter.category) q.text(2, *filter.category);

@@ -1,6 +1,44 @@
 #include "segue/base/sqlite.h"
 
+#include <cctype>
+#include <filesystem>
+#include <fstream>
+
 namespace segue::sqlite {
+
+std::string describe_file(const std::string& path) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  if (fs::is_directory(path, ec)) return "a folder";
+  if (!fs::is_regular_file(path, ec)) return "";  // devices and FIFOs are not opened here: a FIFO would block
+  std::ifstream in(path, std::ios::binary);
+  char head[64] = {};
+  in.read(head, sizeof head);
+  const std::string h(head, static_cast<std::size_t>(in.gcount()));
+  if (h.empty()) return "an empty file";
+  if (h.rfind("SQLite format 3", 0) == 0) {
+    Database d;
+    if (!d.open(path, SQLITE_OPEN_READONLY, "file")) return "an SQLite database";
+    Statement kind(d, "SELECT value FROM meta WHERE key = 'kind'");
+    if (kind.ok() && kind.row() && kind.col_text(0).find("motion database") != std::string::npos) return "a segue motion database";
+    Statement version(d, "SELECT value FROM meta WHERE key = 'schema_version'");
+    Statement files(d, "SELECT 1 FROM files LIMIT 1");
+    if (version.ok() && files.ok()) return "a segue archive catalog";
+    return "an SQLite database";
+  }
+  std::size_t k = 0;
+  while (k < h.size() && std::isspace(static_cast<unsigned char>(h[k]))) ++k;
+  const std::string word = h.substr(k, h.find_first_of(" \t\r\n", k) - k);
+  if (word == "HIERARCHY") return "a BVH motion file";
+  if (word == ":version" || word == "#" || word.rfind(":name", 0) == 0) {
+    const std::string ext = fs::path(path).extension().string();
+    return ext == ".asf" || ext == ".ASF" ? "an ASF skeleton file" : "an Acclaim file";
+  }
+  if (word == ":FULLY-SPECIFIED" || word == ":DEGREES") return "an AMC motion file";
+  const std::string ext = fs::path(path).extension().string();
+  if (ext == ".amc" || ext == ".AMC") return "an AMC motion file";
+  return "";
+}
 
 Status Database::open(const std::string& path, int flags, std::string kind) {
   close();

@@ -48,7 +48,15 @@ Status open_db(Db& d, const std::string& path, bool write) {
   if (existed) {
     // A file that is not ours (or not SQLite at all) is refused, never overwritten.
     St q(d, "SELECT value FROM meta WHERE key = 'kind'");
-    if (!q.ok() || !q.row() || q.col_text(0) != kKind) return Error("not a segue motion database (refusing to touch it)", path);
+    if (!q.ok() || !q.row() || q.col_text(0) != kKind) {
+      d.close();
+      const std::string what = sqlite::describe_file(path);
+      return Error("not a segue motion database" + (what.empty() ? std::string() : ": it is " + what) +
+                       (what == "a segue archive catalog" ? " (segue archive list --catalog reads it)"
+                        : what.find("motion file") != std::string::npos ? " (segue build DB FILES makes a database of motion files)" : "") +
+                       (write ? "; refusing to touch it" : ""),
+                   path);
+    }
   }
   return Ok{};
 }

@@ -11,6 +11,12 @@
 
 namespace segue::sqlite {
 
+// What a file is, for messages that refuse it ("it is a segue archive catalog"): a segue motion
+// database, a segue archive catalog, another SQLite database, a BVH, ASF or AMC file (by their
+// first words), a folder, an empty file; "" when none of these. Reads at most the file's header
+// and its meta table, never writes.
+std::string describe_file(const std::string& path);
+
 class Database {
  public:
   Database() = default;

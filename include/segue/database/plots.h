@@ -1,5 +1,5 @@
 #pragma once
-// What the seed's graphing wizard showed, as data for charts (plot/svg_chart.h, the viewer):
+// What the 2003 thesis's graphing wizard showed, as data for charts (plot/svg_chart.h, the viewer):
 // transitions per frame of a clip, the jumps between two clips, joint rotation curves, and the
 // clip-by-clip transition matrix (database/database.h: transition_matrix).
 #include <array>

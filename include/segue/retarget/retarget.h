@@ -1,5 +1,5 @@
 #pragma once
-// Retargeting a clip onto another skeleton, both ways of the seed project:
+// Retargeting a clip onto another skeleton, both ways of the 2003 thesis (docs/references.md):
 //   Align   the target keeps its own rest pose (e.g. the canonical T-pose); every mapped bone is
 //           turned, each frame, to point where the source bone points (per-joint rotation offsets
 //           with quaternions; twist follows the source); root translation scaled by leg length.

@@ -3,7 +3,7 @@
 // sequence of database rows into motion. Each jump re-places the new segment on the ground
 // (synth/ground.h) and is joined by inertialization (Holden: the offset between where the old
 // segment was going and where the new one starts decays critically damped with `half_life`) or
-// by the seed's in-between frames (a slerp cross-fade from the old segment's continuation, only
+// by the 2003 thesis's in-between frames (a slerp cross-fade from the old segment's continuation, only
 // between different clips). Optionally planted feet are locked with two-bone IK.
 //
 // Cost per frame: O(joints) for the join plus one forward-kinematics pass when feet are locked.

@@ -1,8 +1,8 @@
 #pragma once
 // Synthesis from a motion database (database/database.h): a stream of frames cut and pasted from
 // its clips along its transitions, each new segment's root aligned to where the motion is
-// (horizontal position and heading carried over, height and tilt kept: the seed's relative
-// coordinate system), joined by inertialization (default) or the seed's in-between frames.
+// (horizontal position and heading carried over, height and tilt kept: the 2003 thesis's relative
+// coordinate system), joined by inertialization (default) or the 2003 thesis's in-between frames.
 //
 // Modes: base (play one clip from its first frame), random (a random walk over the transitions,
 // deterministic for a seed), plan (transitions the user picked, in order). A walk never leaves

@@ -1,8 +1,8 @@
 #pragma once
 // The viewer's camera: an orbit around a target point (yaw about +Y, pitch above the ground,
-// distance), perspective. Y is up, right-handed, lengths in the motion's own units. The seed's
+// distance), perspective. Y is up, right-handed, lengths in the motion's own units. The 2003 thesis's
 // three modes decide what the target does as the motion plays:
-//   Fixed  (the seed's "reset") the target stays where it was put (reset: the origin);
+//   Fixed  (the 2003 thesis's "reset") the target stays where it was put (reset: the origin);
 //   Glue   the camera stays where it is and turns to keep looking at the root;
 //   Track  the camera moves with the root, keeping its angle and distance.
 // Matrices are column-major float[16] (OpenGL's layout): m[col * 4 + row].
@@ -46,7 +46,7 @@ struct Camera {
   void orbit(double dx, double dy);
   void pan(double dx, double dy, int viewport_height);
   void zoom(double steps);
-  void reset();  // the seed's reset: look at the origin
+  void reset();  // the 2003 thesis's reset: look at the origin
 };
 
 }  // namespace segue
