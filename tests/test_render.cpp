@@ -151,6 +151,31 @@ TEST(Render, TheCommandWritesPicturesAndRefusesBadInput) {
   EXPECT_NE(std::system((cli + " render " + dir + "/walk.bvh --out " + dir + "/x.png --frames 900 2>/dev/null").c_str()), 0);
 }
 
+// Several motions are all seen: side by side under the track camera, each character's colour
+// covers part of the picture (the run used to leave the picture while the camera tracked the walk).
+TEST(Render, SeveralMotionsAreAllInThePicture) {
+  const std::string dir = test::write_sample_clips("render_group");
+  const std::string cli = SEGUE_CLI;
+  if (std::system((cli + " render --help >/dev/null 2>&1").c_str()) != 0) GTEST_SKIP() << "segue built without headless rendering";
+  for (const char* frame : {"0", "60", "-1"}) {
+    const std::string png = dir + "/two_" + frame + ".png";
+    ASSERT_EQ(std::system((cli + " render " + dir + "/walk.bvh " + dir + "/run.bvh -o " + png + " --frames " + frame + " --size 320x180 --no-trajectory >/dev/null").c_str()), 0);
+    auto im = read_png(png);
+    ASSERT_TRUE(im.ok());
+    int orange = 0, blue = 0;  // character_color(0) and (1), shaded
+    for (int y = 0; y < im->height; ++y)
+      for (int x = 0; x < im->width; ++x) {
+        const std::uint8_t* c = px(*im, x, y);
+        orange += c[0] > c[1] + 30 && c[1] > c[2] + 15;
+        blue += c[2] > c[0] + 60 && c[2] > c[1] + 20;
+      }
+    // At the walk's last frame the run has long ended 10 m ahead: both are in the picture, smaller.
+    const int least = std::string(frame) == "-1" ? 40 : 150;
+    EXPECT_GT(orange, least) << "frame " << frame << ": the walk";
+    EXPECT_GT(blue, least) << "frame " << frame << ": the run";
+  }
+}
+
 // The viewer under Xvfb, driven by a script: each screenshot shows what it should.
 namespace {
 bool character_pixel_near(const Image& im, double x, double y, const std::uint8_t* bg) {
@@ -260,4 +285,36 @@ TEST(Viewer, ScriptedSessionUnderXvfb) {
   // Playback moves the picture.
   EXPECT_GT(compare_images(shots[0], shots[1], 16).mismatched, 500);
   EXPECT_GT(compare_images(shots[5], shots[6], 16).mismatched, 500);
+}
+
+// The viewer's first minute: the hint until the first interaction, and the empty start's
+// "open the sample motions", whose five characters are all on screen side by side.
+TEST(Viewer, FirstMinuteHintAndSampleMotions) {
+  if (std::system("command -v xvfb-run >/dev/null 2>&1") != 0) GTEST_SKIP() << "xvfb-run absent";
+  const std::string cli = SEGUE_CLI;
+  if (std::system((cli + " view --help >/dev/null 2>&1").c_str()) != 0) GTEST_SKIP() << "segue built without the viewer";
+  const std::string dir = test::temp_path("viewer_first");
+  std::filesystem::create_directories(dir);
+  std::ofstream(dir + "/script.txt") << "screenshot " << dir << "/none.png\nhint on\nwait 2\nscreenshot " << dir << "/empty.png\nsamples\nwait 2\nscreenshot " << dir
+                                     << "/samples.png\nquit\n";
+  const std::string rc_file = dir + "/view.rc";
+  std::system(("xvfb-run -a -s '-screen 0 1280x720x24' sh -c '\"$0\" view --script \"$1\"; echo $? >\"$2\"' " + cli + " " + dir + "/script.txt " + rc_file + " >" + dir +
+               "/view.log 2>&1")
+                  .c_str());
+  std::string rc;
+  std::ifstream(rc_file) >> rc;
+  ASSERT_EQ(rc, "0");
+  const auto json_of = [&](const char* name) { return nlohmann::json::parse(std::ifstream(dir + "/" + name + ".png.json")); };
+  EXPECT_FALSE(json_of("none")["panels"].contains("hint"));  // a script starts without it
+  EXPECT_TRUE(json_of("empty")["panels"].contains("hint"));
+  const auto j = json_of("samples");
+  ASSERT_EQ(j["characters"].size(), 5u);
+  for (const auto& c : j["characters"]) {
+    int inside = 0, total = 0;
+    for (const auto& p : c["joints_px"]) {
+      ++total;
+      inside += p[0].get<double>() > 0 && p[0].get<double>() < 1280 && p[1].get<double>() > 0 && p[1].get<double>() < 720;
+    }
+    EXPECT_EQ(inside, total) << c["name"] << ": " << inside << " of " << total << " joints on screen";
+  }
 }

@@ -58,6 +58,7 @@ bool open_database(App& a, const std::string& path) {
   }
   a.db = std::move(db).value();
   a.db_path = path;
+  std::snprintf(a.db_out, sizeof a.db_out, "%s", path.c_str());  // Build rewrites it, Add adds to it
   a.show_database = true;
   a.status = "opened database " + path + ": " + std::to_string(a.db->clips.size()) + " clips, " + std::to_string(a.db->transitions.size()) + " transitions";
   return true;
@@ -131,6 +132,22 @@ bool open_file(App& a, const std::string& path) {
   a.status = "opened " + path;
   a.error.clear();
   return true;
+}
+
+bool open_samples(App& a) {
+  std::error_code ec;
+  const fs::path dir = fs::temp_directory_path(ec) / ("segue-samples-" + std::to_string(::getuid()));
+  fs::create_directories(dir, ec);
+  if (ec) return fail(a, "cannot create " + dir.string() + ": " + ec.message()), false;
+  const Skeleton skel = sample_humanoid();
+  bool ok = true;
+  for (const auto& spec : builtin_sample_specs()) {
+    const std::string path = (dir / (spec.name + ".bvh")).string();
+    if (auto s = save_bvh(bvh_from_motion(skel, generate_locomotion(skel, spec, 30)), path); !s) return fail(a, s.error().to_string()), false;
+    ok = open_file(a, path) && ok;
+  }
+  a.status = "opened the sample motions from " + dir.string() + " (segue sample writes them too); press space to play";
+  return ok;
 }
 
 SynthOptions synth_options(const App& a) {

@@ -31,6 +31,7 @@
 #include <atomic>
 #include <thread>
 #include <sstream>
+#include <unistd.h>
 
 #include "segue/base/assert.h"
 #include "segue/clip/edit.h"
@@ -46,6 +47,7 @@
 #include "segue/io/motion.h"
 #include "segue/math/euler.h"
 #include "segue/retarget/retarget.h"
+#include "segue/sample/locomotion.h"
 #include "segue/synth/steering.h"
 #include "segue/synth/synthesizer.h"
 #include "segue/view/image.h"
@@ -115,6 +117,9 @@ struct App {
   std::string browse_dir = fs::current_path().string();
   char save_path[512] = "out.bvh";
   // Script.
+  // The first-minute hint (mouse, space, panels): shown until the first click, wheel or key;
+  // a script starts without it ("hint on" shows it).
+  bool show_hint = true;
   std::vector<std::string> script;
   std::size_t script_pos = 0;
   int wait_frames = 0;
@@ -141,6 +146,8 @@ bool open_database(App& a, const std::string& path);
 void ensure_build_weights(App& a);
 void start_database_work(App& a, bool add);
 void poll_database_work(App& a);
+// Writes the built-in sample motions (segue sample) to a temporary folder and opens them.
+bool open_samples(App& a);
 bool open_file(App& a, const std::string& path);
 SynthOptions synth_options(const App& a);
 bool run_synthesis(App& a, const SynthOptions& o, const std::string& label);
@@ -168,6 +175,7 @@ void write_screenshot(App& a, int w, int h);
 
 // panels.cpp
 void note_panel(App& a, const char* name);
+void hint_panel(App& a);
 void main_panel(App& a);
 void skeleton_panel(App& a);
 void browser_panel(App& a);

@@ -10,6 +10,25 @@ void note_panel(App& a, const char* name) {
 
 // ---- panels -------------------------------------------------------------------------------------
 
+// What a first-time user needs on screen: how to move the camera, play, and where things are.
+// Drawn on ImGui's foreground list, above every panel, and takes no input.
+void hint_panel(App& a) {
+  if (!a.show_hint) return;
+  const char* lines[3] = {"Left-drag: orbit    Right- or middle-drag: pan    Wheel: zoom    Space: play / pause",
+                          a.chars.empty() ? "Open... (top left) or drop .bvh, .amc or .db files here; or open the sample motions."
+                                          : "The panel at the top left plays, frames the camera and opens Skeleton, Database, Graphs, Convert and Steer.",
+                          "(click or press a key to hide this)"};
+  const float pad = 8, line_h = ImGui::GetTextLineHeightWithSpacing();
+  float w = 0;
+  for (const char* l : lines) w = std::max(w, ImGui::CalcTextSize(l).x);
+  const ImVec2 size = ImGui::GetIO().DisplaySize;
+  const ImVec2 lo(std::floor((size.x - w) * 0.5f) - pad, size.y - 12 - 3 * line_h - 2 * pad), hi(lo.x + w + 2 * pad, size.y - 12);
+  ImDrawList* dl = ImGui::GetForegroundDrawList();
+  dl->AddRectFilled(lo, hi, IM_COL32(20, 22, 26, 220), 4);
+  for (int k = 0; k < 3; ++k) dl->AddText(ImVec2(lo.x + pad, lo.y + pad + k * line_h), k == 2 ? IM_COL32(150, 150, 150, 255) : IM_COL32(235, 235, 235, 255), lines[k]);
+  a.panels["hint"] = {lo.x, lo.y, hi.x - lo.x, hi.y - lo.y};
+}
+
 void main_panel(App& a) {
   ImGui::SetNextWindowPos(ImVec2(8, 8), ImGuiCond_FirstUseEver);
   ImGui::SetNextWindowSize(ImVec2(330, 330), ImGuiCond_FirstUseEver);
@@ -17,6 +36,8 @@ void main_panel(App& a) {
   note_panel(a, "main");
   if (ImGui::Button("Open...")) a.show_browser = true;
   ImGui::SameLine();
+  if (a.chars.empty() && !a.db && ImGui::Button("Open the sample motions")) open_samples(a);
+  if (a.chars.empty() && !a.db) ImGui::SameLine();
   if (ImGui::Checkbox("side by side", &a.side_by_side)) relayout(a);
   for (std::size_t i = 0; i < a.chars.size(); ++i) {
     ImGui::PushID(static_cast<int>(i));
@@ -71,8 +92,13 @@ void main_panel(App& a) {
   ImGui::Checkbox("convert", &a.show_convert);
   ImGui::SameLine();
   ImGui::Checkbox("steer", &a.show_steer);
-  if (!a.error.empty()) ImGui::TextColored(ImVec4(1, 0.3f, 0.3f, 1), "%s", a.error.c_str());
-  else if (!a.status.empty()) ImGui::TextWrapped("%s", a.status.c_str());
+  if (!a.error.empty()) {
+    ImGui::PushStyleColor(ImGuiCol_Text, ImVec4(1, 0.3f, 0.3f, 1));
+    ImGui::TextWrapped("%s", a.error.c_str());  // wrapped: a path and a reason do not fit one line
+    ImGui::PopStyleColor();
+  } else if (!a.status.empty()) {
+    ImGui::TextWrapped("%s", a.status.c_str());
+  }
   ImGui::End();
 }
 
@@ -157,6 +183,7 @@ void database_panel(App& a) {
   ImGui::Begin("Database and synthesis", &a.show_database);
   note_panel(a, "database");
   ImGui::InputText("database file", a.db_out, sizeof a.db_out);
+  if (ImGui::IsItemHovered()) ImGui::SetTooltip("The file Build writes (replacing it) and Add adds the open files to; opening a database shows it here.");
   if (a.worker.joinable()) {
     ImGui::ProgressBar(static_cast<float>(a.work_fraction.load()), ImVec2(-1, 0), a.work_label.c_str());
   } else {
@@ -169,7 +196,8 @@ void database_panel(App& a) {
     }
     if (ImGui::CollapsingHeader("build options")) {
       ensure_build_weights(a);
-      ImGui::SliderFloat("build threshold", &a.build_threshold, 0.01f, 1.0f, "P >= %.2f");
+      ImGui::SliderFloat("keep transitions", &a.build_threshold, 0.01f, 1.0f, "P >= %.2f");
+      if (ImGui::IsItemHovered()) ImGui::SetTooltip("Build: the transitions the database keeps (segue build --threshold). Lower keeps more.");
       ImGui::InputFloat("sigma (0: data)", &a.build_sigma, 0.01f, 0.1f, "%.3f");
       ImGui::SliderFloat("nu (velocity)", &a.build_nu, 0.0f, 0.05f, "%.4f");
       ImGui::SliderFloat("height weight", &a.build_height, 0.0f, 5.0f, "%.2f");
@@ -186,7 +214,10 @@ void database_panel(App& a) {
   }
   ImGui::Separator();
   ImGui::TextWrapped("%s: %zu clips, %d frames, %zu transitions", fs::path(a.db_path).filename().string().c_str(), a.db->clips.size(), a.db->info.frames, a.db->transitions.size());
-  ImGui::SliderFloat("threshold", &a.threshold, 0, 1, "P >= %.2f");
+  ImGui::SliderFloat("use transitions", &a.threshold, 0, 1, "P >= %.2f");
+  if (ImGui::IsItemHovered())
+    ImGui::SetTooltip("Synthesis: only the database's transitions with at least this probability (segue synth --threshold); it keeps P >= %.2f, so lower has no effect.",
+                      a.db->info.min_probability);
   ImGui::Combo("join", &a.join, "inertialize\0in-between frames\0");
   if (a.join == 0) ImGui::SliderFloat("half-life", &a.half_life, 0.02f, 0.5f, "%.2f s");
   else ImGui::SliderInt("frames", &a.in_between, 0, 30);

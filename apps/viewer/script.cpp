@@ -29,6 +29,10 @@ namespace {
 void act_open(const Line& l) {
   if (!open_file(l.a, l.rest())) ++l.a.script_errors;
 }
+void act_samples(const Line& l) {
+  if (!open_samples(l.a)) ++l.a.script_errors;
+}
+void act_hint(const Line& l) { l.a.show_hint = l.word() != "off"; }
 void act_db(const Line& l) {
   if (!open_database(l.a, l.rest())) ++l.a.script_errors;
 }
@@ -179,6 +183,8 @@ void act_quit(const Line& l) { l.a.quit = true; }
 // (segue view --list-actions) and a test keeps the two the same.
 const ScriptAction kScriptActions[] = {
     {"open", "PATH", "open a motion (.bvh, .amc) or a database (.db, .sqlite)", act_open},
+    {"samples", "", "write the built-in sample motions to a temporary folder and open them (the empty start's button)", act_samples},
+    {"hint", "on|off", "the first-minute hint (mouse, space, panels); a script starts without it", act_hint},
     {"db", "PATH", "open a motion database", act_db},
     {"build", "DB_PATH", "build a database from the open motion files (waits for it) and open it", act_build},
     {"build-option", "NAME VALUE", "a build option of the database panel: threshold, sigma (0: from the data), nu, height, or a humanoid joint's weight", act_build_option},

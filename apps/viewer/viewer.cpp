@@ -62,6 +62,7 @@ void draw_scene(App& a, int w, int h) {
 
 void mouse(App& a, int w, int h) {
   ImGuiIO& io = ImGui::GetIO();
+  if (ImGui::IsAnyMouseDown() || io.MouseWheel != 0 || !io.InputQueueCharacters.empty() || ImGui::IsKeyPressed(GLFW_KEY_SPACE)) a.show_hint = false;
   if (io.WantCaptureMouse) return;
   const ImVec2 d = io.MouseDelta;
   if (a.sketch_mode) {
@@ -170,6 +171,7 @@ void run_frame(App& a, double dt) {
     follow_group(a.cam, a.chars, frames);
   }
   a.panels.clear();
+  hint_panel(a);
   main_panel(a);
   skeleton_panel(a);
   browser_panel(a);
@@ -216,6 +218,7 @@ int run_viewer(const ViewerArgs& args) {
       return 2;
     }
     for (std::string line; std::getline(in, line);) a.script.push_back(line);
+    a.show_hint = false;  // screenshots show the scene; "hint on" brings it back
   }
   auto last = std::chrono::steady_clock::now();
   std::vector<double> frame_ms;
