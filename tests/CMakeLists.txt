@@ -105,6 +105,7 @@ endif()
 
 # The README's tour runs as written; docs/cli.md and every --help name the same flags.
 add_test(NAME Docs.ReadmeTourRunsAsWritten COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/readme_tour.sh $<TARGET_FILE:segue> ${PROJECT_SOURCE_DIR}/README.md)
+add_test(NAME Docs.CliExamplesRunAsWritten COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/readme_tour.sh $<TARGET_FILE:segue> ${PROJECT_SOURCE_DIR}/docs/cli.md examples)
 add_test(NAME Docs.CliReferenceMatchesEveryHelp COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/test_cli_docs.sh $<TARGET_FILE:segue> ${PROJECT_SOURCE_DIR}/docs/cli.md)
 add_test(NAME Docs.OneNamePerIdeaInEveryHelp COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/test_cli_names.py $<TARGET_FILE:segue> ${PROJECT_SOURCE_DIR})
 add_test(NAME Docs.ViewerScriptActionsMatchTheTable COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/test_viewer_actions_doc.sh $<TARGET_FILE:segue> ${PROJECT_SOURCE_DIR}/docs/viewer.md)
