@@ -283,3 +283,97 @@ TEST(MotionDatabase, DamagedDatabasesAreRefused) {
   ASSERT_FALSE(r.ok());
   EXPECT_NE(r.error().message.find("damaged transitions"), std::string::npos) << r.error().message;
 }
+
+// Crafted databases (issue 17): each edit a user could make with the sqlite3 shell is refused by
+// every reader and writer with an error naming the file, never a crash, a runaway allocation or a
+// silent wrong result, and the file is left byte-identical.
+TEST(MotionDatabase, CraftedValuesAreRefusedByEveryReader) {
+  const std::string good = fresh("segue_db_crafted.sqlite");
+  ASSERT_TRUE(build_database(good, {sample_dir()}).ok());
+  const char* edits[] = {
+      "DELETE FROM transitions; DELETE FROM frames WHERE clip = 0; UPDATE clips SET frames = 0 WHERE id = (SELECT MIN(id) FROM clips)",
+      "UPDATE clips SET frames = -5 WHERE id = (SELECT MIN(id) FROM clips)",
+      "UPDATE clips SET first_row = 100000000 WHERE id = (SELECT MIN(id) + 1 FROM clips)",
+      "UPDATE clips SET first_row = -1000000 WHERE id = (SELECT MIN(id) + 1 FROM clips)",
+      // A consistent shift of the last clip's rows and first_row (leaves a gap).
+      "UPDATE clips SET first_row = first_row + 7 WHERE id = (SELECT MAX(id) FROM clips); UPDATE frames SET row = -row - 1 WHERE clip = (SELECT COUNT(*) - 1 FROM clips);"
+      "UPDATE frames SET row = -row - 1 + 7 WHERE row < 0",
+      "UPDATE clips SET frames = 2000000000 WHERE id = (SELECT MIN(id) FROM clips)",
+      "UPDATE clips SET frames = 'many' WHERE id = (SELECT MIN(id) FROM clips)",
+      "UPDATE clips SET name = NULL WHERE id = (SELECT MIN(id) FROM clips)",
+      "UPDATE clips SET frame_time = 0",
+      "UPDATE clips SET frame_time = -0.1",
+      "UPDATE clips SET frame_time = NULL",
+      "UPDATE clips SET frame_time = 9e999",
+      "UPDATE meta SET value = NULL WHERE key = 'kind'",
+      "UPDATE meta SET value = 'nan' WHERE key = 'sigma'",
+      "UPDATE meta SET value = NULL WHERE key = 'counts'",
+      "UPDATE meta SET value = '99999999' WHERE key = 'frames_in_largest'",
+      "UPDATE transitions SET to_row = to_row + 4294967296",
+      "UPDATE transitions SET probability = 5",
+      "UPDATE transitions SET distance = -1",
+      "UPDATE frames SET pose = zeroblob(length(pose)) WHERE row = 3",
+      "UPDATE frames SET pose = x'00' WHERE row = 3",
+      "UPDATE frames SET contacts = 99 WHERE row = 3",
+      "UPDATE frames SET component = 99999999 WHERE row = 3",
+      "UPDATE frames SET clip = 77 WHERE row = 3",
+      "DELETE FROM frames WHERE row = 3",
+      "~UPDATE blobs SET data = zeroblob(length(data)) WHERE name = 'pair_best'",
+      "~UPDATE blobs SET data = x'0102' WHERE name = 'pair_best'",
+      "~UPDATE candidates SET data = x'0102030405'",
+      "~UPDATE candidates SET data = zeroblob(12) || x'ffffff7f' || zeroblob(8)",
+      "~DROP TABLE candidates",
+      "DROP TABLE frames",
+  };
+  // "~": damage to what only writers read (candidates, clip-pair bests): readers may load the
+  // file, prune and add must refuse it (prune with the candidates table gone rewrote the database
+  // with 0 transitions).
+  const std::string extra = test::temp_path("segue_db_crafted_extra");
+  fs::create_directories(extra);
+  fs::copy_file(sample_dir() + "/walk.bvh", extra + "/walk_again.bvh", fs::copy_options::overwrite_existing);
+  int k = 0;
+  for (const char* edit : edits) {
+    const bool writers_only = edit[0] == '~';
+    const char* sql = edit + (writers_only ? 1 : 0);
+    const std::string path = fresh("segue_db_crafted_" + std::to_string(k++) + ".sqlite");
+    fs::copy_file(good, path);
+    {
+      sqlite3* db = nullptr;
+      ASSERT_EQ(sqlite3_open(path.c_str(), &db), SQLITE_OK);
+      char* err = nullptr;
+      const int rc = sqlite3_exec(db, sql, nullptr, nullptr, &err);
+      ASSERT_EQ(rc, SQLITE_OK) << sql << ": " << (err ? err : "");
+      sqlite3_close(db);
+    }
+    const std::string before = std::to_string(std::hash<std::string>{}(slurp(path)));
+    const auto refused = [&](const Error& e, const std::string& where, const char* who) {
+      EXPECT_NE(e.to_string().find(where), std::string::npos) << who << " after " << sql << ": " << e.to_string();
+    };
+    // Readers refuse, naming the file, and leave it as it was.
+    auto l = load_database(path);
+    if (!writers_only) {
+      EXPECT_FALSE(l.ok()) << "load_database accepted: " << sql;
+    }
+    if (!l.ok()) refused(l.error(), path, "load_database");
+    if (auto i = read_database_info(path); !i.ok()) refused(i.error(), path, "read_database_info");
+    if (auto m = transition_matrix(path); !m.ok()) refused(m.error(), path, "transition_matrix");
+    if (auto t = transitions_at(path, "walk", 3); !t.ok()) refused(t.error(), path, "transitions_at");
+    EXPECT_EQ(std::to_string(std::hash<std::string>{}(slurp(path))), before) << "a reader changed the file after: " << sql;
+    // Writers (prune and add rebuild every table from the clips and candidates) refuse and leave
+    // the file, or write a database that reads back whole.
+    for (int w = 0; w < 2; ++w) {
+      const std::string copy = path + (w ? ".add" : ".prune");
+      fs::copy_file(path, copy, fs::copy_options::overwrite_existing);
+      auto r = w ? add_to_database(copy, {extra + "/walk_again.bvh"}) : prune_database(copy, 0.3);
+      if (writers_only) {
+        EXPECT_FALSE(r.ok()) << (w ? "add" : "prune") << " accepted: " << sql;
+      }
+      if (!r.ok()) {
+        refused(r.error(), copy, w ? "add" : "prune");
+        EXPECT_EQ(std::to_string(std::hash<std::string>{}(slurp(copy))), before) << (w ? "add" : "prune") << " changed the file it refused after: " << sql;
+      } else {
+        EXPECT_TRUE(load_database(copy).ok()) << (w ? "add" : "prune") << " wrote a database that does not read after: " << sql;
+      }
+    }
+  }
+}

@@ -311,39 +311,81 @@ Result<Skeleton> skeleton_of(const std::map<std::string, std::string>& meta, con
   return std::move(m->skeleton);
 }
 
-// Clips (poses), contacts and components from the frames table.
-Status read_clips(Db& d, const std::string& path, int joints, std::vector<Clip>& clips, std::vector<std::string>* names, std::vector<std::string>* paths,
-                  std::vector<std::string>* hashes, std::vector<std::uint8_t>& contacts, std::vector<int>& component) {
-  St c(d, "SELECT name, path, hash, first_row, frames, frame_time FROM clips ORDER BY id");
-  std::vector<int> first;
+Result<ClipRows> read_clip_rows(Db& d, const std::string& path) {
+  ClipRows r;
+  St c(d, "SELECT name, path, hash, first_row, frames, frame_time, typeof(first_row), typeof(frames), typeof(frame_time) FROM clips ORDER BY id");
+  if (!c.ok()) return Error("motion database: no clips table", path);
+  long long next = 0;
   while (c.row()) {
-    if (names) names->push_back(c.col_text(0));
-    if (paths) paths->push_back(c.col_text(1));
-    if (hashes) hashes->push_back(c.col_text(2));
-    first.push_back(static_cast<int>(c.col_int(3)));
-    clips.emplace_back(joints, static_cast<int>(c.col_int(4)), c.col_real(5));
+    const std::string at = "motion database: clips table, clip " + std::to_string(r.names.size() + 1) + ": ";
+    if (c.col_null(0) || c.col_text(0).empty()) return Error(at + "no name", path);
+    if (c.col_text(6) != "integer" || c.col_text(7) != "integer" || (c.col_text(8) != "real" && c.col_text(8) != "integer"))
+      return Error(at + "first_row, frames and frame_time must be numbers", path);
+    const long long first = c.col_int(3), frames = c.col_int(4);
+    const double ft = c.col_real(5);
+    if (frames < 1) return Error(at + "frames " + std::to_string(frames) + " (at least 1)", path);
+    if (first != next) return Error(at + "first_row " + std::to_string(first) + " (the rows before it end at " + std::to_string(next) + ")", path);
+    if (!std::isfinite(ft) || ft <= 0 || ft > 1) return Error(at + "frame_time " + std::to_string(ft) + " (seconds, in (0, 1])", path);
+    next = first + frames;
+    if (next > kMaxDatabaseFrames) return Error(at + "more than " + std::to_string(kMaxDatabaseFrames) + " frames in all", path);
+    if (std::find(r.names.begin(), r.names.end(), c.col_text(0)) != r.names.end()) return Error(at + "name '" + c.col_text(0) + "' appears twice", path);
+    r.names.push_back(c.col_text(0));
+    r.paths.push_back(c.col_text(1));
+    r.hashes.push_back(c.col_text(2));
+    r.first.push_back(static_cast<int>(first));
+    r.frames.push_back(static_cast<int>(frames));
+    r.frame_time.push_back(ft);
   }
-  int total = 0;
-  for (const auto& k : clips) total += k.num_frames();
+  if (r.names.empty()) return Error("motion database: no clips", path);
+  r.total = static_cast<int>(next);
+  // Before anything is sized by the clips table: it must agree with the frames it describes.
+  St n(d, "SELECT COUNT(*) FROM frames");
+  if (!n.ok() || !n.row()) return Error("motion database: no frames table", path);
+  if (n.col_int(0) != r.total)
+    return Error("motion database: the clips table describes " + std::to_string(r.total) + " frames, the frames table holds " + std::to_string(n.col_int(0)), path);
+  return r;
+}
+
+Result<Transition> checked_transition(long long from, long long to, double distance, double probability, int frames, const std::string& path) {
+  if (from < 0 || from >= frames || to < 0 || to >= frames || !std::isfinite(distance) || distance < 0 || !std::isfinite(probability) || probability < 0 || probability > 1)
+    return Error("motion database: damaged transitions table (row " + std::to_string(from) + " -> " + std::to_string(to) + ")", path);
+  return Transition{static_cast<int>(from), static_cast<int>(to), static_cast<float>(distance), static_cast<float>(probability)};
+}
+
+// Clips (poses), contacts and components from the frames table, every row checked.
+Status read_clips(Db& d, const std::string& path, int joints, const ClipRows& rows, std::vector<Clip>& clips, std::vector<std::uint8_t>& contacts,
+                  std::vector<int>& component) {
+  clips.clear();
+  for (std::size_t k = 0; k < rows.names.size(); ++k) clips.emplace_back(joints, rows.frames[k], rows.frame_time[k]);
+  const int total = rows.total;
   contacts.assign(static_cast<std::size_t>(total), 0);
   component.assign(static_cast<std::size_t>(total), -1);
   St f(d, "SELECT row, clip, frame, contacts, component, pose FROM frames ORDER BY row");
+  if (!f.ok()) return Error("motion database: no frames table", path);
   int seen = 0;
   const std::size_t bytes = static_cast<std::size_t>(joints) * 7 * sizeof(double);
+  std::vector<double> x(static_cast<std::size_t>(joints) * 7);
   while (f.row()) {
-    const int row = static_cast<int>(f.col_int(0)), ci = static_cast<int>(f.col_int(1)), fr = static_cast<int>(f.col_int(2));
-    if (ci < 0 || static_cast<std::size_t>(ci) >= clips.size() || fr < 0 || fr >= clips[static_cast<std::size_t>(ci)].num_frames() || row != first[static_cast<std::size_t>(ci)] + fr ||
-        f.col_blob(5).size() != bytes)
-      return Error("motion database: damaged frames table (row " + std::to_string(row) + ")", path);
-    contacts[static_cast<std::size_t>(row)] = static_cast<std::uint8_t>(static_cast<int>(f.col_int(3)));
-    component[static_cast<std::size_t>(row)] = static_cast<int>(f.col_int(4));
-    std::vector<double> x(static_cast<std::size_t>(joints) * 7);
+    const long long row = f.col_int(0), ci = f.col_int(1), fr = f.col_int(2), ct = f.col_int(3), comp = f.col_int(4);
+    const auto bad = [&](const std::string& what) { return Error("motion database: damaged frames table (row " + std::to_string(row) + "): " + what, path); };
+    if (row != seen) return bad("rows must run 0, 1, 2, ... (expected " + std::to_string(seen) + ")");
+    if (ci < 0 || static_cast<std::size_t>(ci) >= clips.size()) return bad("clip " + std::to_string(ci) + " is not in the clips table");
+    if (fr < 0 || fr >= rows.frames[static_cast<std::size_t>(ci)] || row != rows.first[static_cast<std::size_t>(ci)] + fr) return bad("frame " + std::to_string(fr) + " is not that row of its clip");
+    if (ct < 0 || ct > 3) return bad("contacts " + std::to_string(ct) + " (bits for two feet)");
+    if (comp < -1 || comp >= total) return bad("component " + std::to_string(comp));
+    if (f.col_blob(5).size() != bytes) return bad("pose of " + std::to_string(f.col_blob(5).size()) + " bytes, expected " + std::to_string(bytes));
+    contacts[static_cast<std::size_t>(row)] = static_cast<std::uint8_t>(ct);
+    component[static_cast<std::size_t>(row)] = static_cast<int>(comp);
     std::memcpy(x.data(), f.col_blob(5).data(), bytes);
     Clip& clip = clips[static_cast<std::size_t>(ci)];
     for (int j = 0; j < joints; ++j) {
       const double* v = x.data() + static_cast<std::size_t>(j) * 7;
-      clip.rotation(fr, j) = Quat{v[0], v[1], v[2], v[3]};
-      clip.translation(fr, j) = Vec3{v[4], v[5], v[6]};
+      for (int k = 0; k < 7; ++k)
+        if (!std::isfinite(v[k]) || std::abs(v[k]) > 1e12) return bad("a pose value that is not a finite number");
+      const double norm = v[0] * v[0] + v[1] * v[1] + v[2] * v[2] + v[3] * v[3];
+      if (norm < 0.25 || norm > 4) return bad("a rotation that is not a unit quaternion");
+      clip.rotation(static_cast<int>(fr), j) = Quat{v[0], v[1], v[2], v[3]};
+      clip.translation(static_cast<int>(fr), j) = Vec3{v[4], v[5], v[6]};
     }
     ++seen;
   }
@@ -354,6 +396,7 @@ Status read_clips(Db& d, const std::string& path, int joints, std::vector<Clip>&
 Result<Stored> read_stored(const std::string& db_path, bool with_clips) {
   Db d;
   if (auto s = open_db(d, db_path, false); !s) return s.error();
+  if (!d.try_exec("BEGIN")) return d.error("cannot start a read transaction");  // one snapshot
   auto meta = read_meta(d);
   if (!meta) return meta.error();
   Stored st;
@@ -365,19 +408,22 @@ Result<Stored> read_stored(const std::string& db_path, bool with_clips) {
   p.skeleton = std::move(skel).value();
   p.signature = (*meta)["signature"];
   std::vector<int> component;
+  auto rows = read_clip_rows(d, db_path);
+  if (!rows) return rows.error();
+  p.names = rows->names;
   if (with_clips) {
-    if (auto s = read_clips(d, db_path, p.skeleton.num_joints(), p.clips, &p.names, &p.paths, &p.hashes, p.contacts, component); !s) return s.error();
+    p.paths = rows->paths;
+    p.hashes = rows->hashes;
+    if (auto s = read_clips(d, db_path, p.skeleton.num_joints(), *rows, p.clips, p.contacts, component); !s) return s.error();
   } else {
-    St c(d, "SELECT name, frames, frame_time FROM clips ORDER BY id");
-    while (c.row()) {
-      p.names.push_back(c.col_text(0));
-      p.clips.emplace_back(0, static_cast<int>(c.col_int(1)), c.col_real(2));  // frame counts only
-    }
+    for (std::size_t k = 0; k < rows->names.size(); ++k) p.clips.emplace_back(0, rows->frames[k], rows->frame_time[k]);  // frame counts only
   }
   {
     St q(d, "SELECT data FROM candidates ORDER BY clip");
+    if (!q.ok()) return Error("motion database: no candidates table (rebuild it with segue build)", db_path);
     while (q.row()) {
       const auto* b = q.col_blob(0).data();
+      if (q.col_blob(0).size() % 12 != 0) return Error("motion database: damaged candidates (a blob of " + std::to_string(q.col_blob(0).size()) + " bytes)", db_path);
       const std::size_t n = q.col_blob(0).size() / 12;
       for (std::size_t i = 0; i < n; ++i) {
         Candidate c;
@@ -393,7 +439,9 @@ Result<Stored> read_stored(const std::string& db_path, bool with_clips) {
   }
   {
     St q(d, "SELECT data FROM blobs WHERE name = 'histogram'");
+    if (!q.ok()) return Error("motion database: no blobs table", db_path);
     if (q.row()) {
+      if (q.col_blob(0).size() % sizeof(std::uint64_t) != 0) return Error("motion database: damaged distance histogram", db_path);
       std::vector<std::uint64_t> sparse(q.col_blob(0).size() / sizeof(std::uint64_t));
       if (!sparse.empty()) std::memcpy(sparse.data(), q.col_blob(0).data(), sparse.size() * sizeof(std::uint64_t));
       st.scan.histogram = DistanceHistogram::from_sparse(sparse);
@@ -414,6 +462,13 @@ Result<Stored> read_stored(const std::string& db_path, bool with_clips) {
       std::memcpy(&st.scan.pair_best[i].distance, b + i * 12 + 8, 4);
       st.scan.pair_best[i].from = from;
       st.scan.pair_best[i].to = to;
+      // Each entry is a candidate from clip a to clip b, or none (kNoCandidate).
+      const Candidate& pb = st.scan.pair_best[i];
+      const std::size_t a = i / C, bc = i % C;
+      const bool none = pb.distance >= kNoCandidate;
+      const auto in_clip = [&](int r, std::size_t k) { return r >= rows->first[k] && r < rows->first[k] + rows->frames[k]; };
+      if (!none && (!std::isfinite(pb.distance) || pb.distance < 0 || !in_clip(pb.from, a) || !in_clip(pb.to, bc)))
+        return Error("motion database: damaged clip-pair bests (clips " + std::to_string(a + 1) + " -> " + std::to_string(bc + 1) + ")", db_path);
     }
   }
   try {
@@ -427,7 +482,8 @@ Result<Stored> read_stored(const std::string& db_path, bool with_clips) {
   int n = 0;
   for (const auto& c : p.clips) n += c.num_frames();
   for (const Candidate& c : st.scan.candidates)
-    if (c.from < 0 || c.from >= n || c.to < 0 || c.to >= n) return Error("motion database: damaged candidates", db_path);
+    if (c.from < 0 || c.from >= n || c.to < 0 || c.to >= n || !std::isfinite(c.distance) || c.distance < 0) return Error("motion database: damaged candidates", db_path);
+  if (!std::isfinite(st.cap) || st.cap < 0) return Error("motion database: damaged candidate cap", db_path);
   return st;
 }
 

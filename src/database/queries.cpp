@@ -36,18 +36,38 @@ Error unknown_clip(const std::vector<std::string>& clips, const std::string& nam
   return Error("no clip named '" + name + "' in the database" + (hint.empty() ? " (its clips: " + name_list(clips) + "; segue graph lists them)" : hint), db_path);
 }
 
-Result<DatabaseInfo> read_database_info(const std::string& db_path) {
-  Db d;
-  if (auto s = open_db(d, db_path, false); !s) return s.error();
+namespace {
+// Opens the file for reading inside one read transaction: everything read through `d` is one
+// snapshot, even while a writer renames a new file over the path (this connection keeps the file
+// it opened).
+Status open_snapshot(Db& d, const std::string& db_path) {
+  if (auto s = open_db(d, db_path, false); !s) return s;
+  if (!d.try_exec("BEGIN")) return d.error("cannot start a read transaction");
+  return Ok{};
+}
+
+double meta_number(const std::map<std::string, std::string>& meta, const char* key, bool& ok) {
+  const auto it = meta.find(key);
+  if (it == meta.end()) return ok = false, 0.0;
+  char* end = nullptr;
+  const double v = std::strtod(it->second.c_str(), &end);
+  if (end == it->second.c_str() || *end != 0 || !std::isfinite(v)) ok = false;
+  return v;
+}
+
+// What read_database_info returns, from an open snapshot; every value checked.
+Result<DatabaseInfo> read_info(Db& d, const std::string& db_path, ClipRows* rows_out) {
   auto m = read_meta(d);
   if (!m) return m.error();
   auto& meta = *m;
   DatabaseInfo info;
   info.definition = meta["definition"];
   info.parameters = meta["parameters"];
-  info.sigma = std::atof(meta["sigma"].c_str());
-  info.cap = std::atof(meta["cap"].c_str());
-  info.frames_in_largest = std::atoi(meta["frames_in_largest"].c_str());
+  bool ok = true;
+  info.sigma = meta_number(meta, "sigma", ok);
+  info.cap = meta_number(meta, "cap", ok);
+  const double largest = meta_number(meta, "frames_in_largest", ok);
+  if (!ok || info.sigma <= 0 || info.cap < 0) return Error("motion database: damaged meta table (sigma, cap or frames_in_largest)", db_path);
   try {
     const auto c = nlohmann::json::parse(meta["counts"]);
     info.counts = {c.at("pairs").get<long long>(), c.at("local_minima").get<long long>(), c.at("after_contacts").get<long long>(),
@@ -59,24 +79,33 @@ Result<DatabaseInfo> read_database_info(const std::string& db_path) {
   DatabaseOptions built;
   if (auto s = read_stored_parameters(meta["parameters"], built); !s) return Error(s.error().message, db_path);
   info.min_probability = built.transitions.min_probability;
-  {
-    St q(d, "SELECT name, frames, first_row FROM clips ORDER BY id");
-    while (q.row()) {
-      info.clips.push_back(q.col_text(0));
-      info.clip_frames.push_back(static_cast<int>(q.col_int(1)));
-      info.clip_first_row.push_back(static_cast<int>(q.col_int(2)));
-      info.frames += info.clip_frames.back();
-    }
-  }
+  auto rows = read_clip_rows(d, db_path);
+  if (!rows) return rows.error();
+  info.clips = rows->names;
+  info.clip_frames = rows->frames;
+  info.clip_first_row = rows->first;
+  info.frames = rows->total;
+  if (largest < 0 || largest > info.frames) return Error("motion database: damaged meta table (frames_in_largest)", db_path);
+  info.frames_in_largest = static_cast<int>(largest);
   {
     St q(d, "SELECT COUNT(*) FROM transitions");
-    if (q.row()) info.transitions = q.col_int(0);
+    if (!q.ok() || !q.row()) return Error("motion database: no transitions table", db_path);
+    info.transitions = q.col_int(0);
   }
   {
     St q(d, "SELECT COALESCE(SUM(LENGTH(data)), 0) / 12 FROM candidates");
-    if (q.row()) info.candidates = q.col_int(0);
+    if (!q.ok() || !q.row()) return Error("motion database: no candidates table (rebuild it with segue build)", db_path);
+    info.candidates = q.col_int(0);
   }
+  if (rows_out) *rows_out = std::move(rows).value();
   return info;
+}
+}  // namespace
+
+Result<DatabaseInfo> read_database_info(const std::string& db_path) {
+  Db d;
+  if (auto s = open_snapshot(d, db_path); !s) return s.error();
+  return read_info(d, db_path, nullptr);
 }
 
 int MotionDatabase::clip_of(int row) const {
@@ -86,10 +115,11 @@ int MotionDatabase::clip_of(int row) const {
 }
 
 Result<MotionDatabase> load_database(const std::string& db_path) {
-  auto info = read_database_info(db_path);
-  if (!info) return info.error();
   Db d;
-  if (auto s = open_db(d, db_path, false); !s) return s.error();
+  if (auto s = open_snapshot(d, db_path); !s) return s.error();
+  ClipRows rows;
+  auto info = read_info(d, db_path, &rows);
+  if (!info) return info.error();
   auto meta = read_meta(d);
   if (!meta) return meta.error();
   MotionDatabase m;
@@ -97,29 +127,27 @@ Result<MotionDatabase> load_database(const std::string& db_path) {
   auto skel = skeleton_of(*meta, db_path);
   if (!skel) return skel.error();
   m.skeleton = std::move(skel).value();
-  if (auto s = read_clips(d, db_path, m.skeleton.num_joints(), m.clips, nullptr, nullptr, nullptr, m.contacts, m.component); !s) return s.error();
+  if (m.skeleton.num_joints() < 1) return Error("motion database: the stored skeleton has no joints", db_path);
+  if (auto s = read_clips(d, db_path, m.skeleton.num_joints(), rows, m.clips, m.contacts, m.component); !s) return s.error();
   St q(d, "SELECT from_row, to_row, distance, probability FROM transitions ORDER BY from_row, to_row");
   const int n = m.info.frames;
   while (q.row()) {
-    Transition t{static_cast<int>(q.col_int(0)), static_cast<int>(q.col_int(1)), static_cast<float>(q.col_real(2)), static_cast<float>(q.col_real(3))};
-    if (t.from < 0 || t.from >= n || t.to < 0 || t.to >= n) return Error("motion database: damaged transitions table", db_path);
-    m.transitions.push_back(t);
+    auto t = checked_transition(q.col_int(0), q.col_int(1), q.col_real(2), q.col_real(3), n, db_path);
+    if (!t) return t.error();
+    m.transitions.push_back(*t);
   }
   return m;
 }
 
 Result<std::vector<TransitionChoice>> transitions_at(const std::string& db_path, const std::string& clip, int frame, double min_probability) {
   Db d;
-  if (auto s = open_db(d, db_path, false); !s) return s.error();
-  std::vector<std::string> names;
-  for (St all(d, "SELECT name FROM clips ORDER BY id"); all.row();) names.push_back(all.col_text(0));
-  const int id = find_clip(names, clip);
-  if (id < 0) return unknown_clip(names, clip, db_path);
-  St c(d, "SELECT first_row, frames FROM clips WHERE name = ?");
-  c.text(1, names[static_cast<std::size_t>(id)]);
-  if (!c.row()) return unknown_clip(names, clip, db_path);
-  const long long first = c.col_int(0);
-  const int frames = static_cast<int>(c.col_int(1));
+  if (auto s = open_snapshot(d, db_path); !s) return s.error();
+  auto rows = read_clip_rows(d, db_path);
+  if (!rows) return rows.error();
+  const int id = find_clip(rows->names, clip);
+  if (id < 0) return unknown_clip(rows->names, clip, db_path);
+  const long long first = rows->first[static_cast<std::size_t>(id)];
+  const int frames = rows->frames[static_cast<std::size_t>(id)];
   if (frame < 0 || frame >= frames) return Error("clip '" + clip + "' has frames 0.." + std::to_string(frames - 1) + ", not " + std::to_string(frame), db_path);
   St q(d,
        "SELECT clips.name, frames.frame, t.probability, t.distance FROM transitions t JOIN frames ON frames.row = t.to_row JOIN clips ON clips.id = frames.clip"
@@ -133,20 +161,21 @@ Result<std::vector<TransitionChoice>> transitions_at(const std::string& db_path,
 
 
 Result<std::vector<long long>> transition_matrix(const std::string& db_path) {
-  auto info = read_database_info(db_path);
-  if (!info) return info.error();
-  const std::size_t C = info->clips.size();
-  std::vector<long long> m(C * C, 0);
-  std::vector<int> clip_of_row(static_cast<std::size_t>(info->frames));
-  for (std::size_t c = 0; c < C; ++c)
-    for (int f = 0; f < info->clip_frames[c]; ++f) clip_of_row[static_cast<std::size_t>(info->clip_first_row[c] + f)] = static_cast<int>(c);
   Db d;
-  if (auto s = open_db(d, db_path, false); !s) return s.error();
-  St q(d, "SELECT from_row, to_row FROM transitions");
+  if (auto s = open_snapshot(d, db_path); !s) return s.error();
+  auto rows = read_clip_rows(d, db_path);
+  if (!rows) return rows.error();
+  const std::size_t C = rows->names.size();
+  std::vector<long long> m(C * C, 0);
+  std::vector<int> clip_of_row(static_cast<std::size_t>(rows->total));
+  for (std::size_t c = 0; c < C; ++c)
+    for (int f = 0; f < rows->frames[c]; ++f) clip_of_row[static_cast<std::size_t>(rows->first[c] + f)] = static_cast<int>(c);
+  St q(d, "SELECT from_row, to_row, distance, probability FROM transitions");
+  if (!q.ok()) return Error("motion database: no transitions table", db_path);
   while (q.row()) {
-    const long long a = q.col_int(0), b = q.col_int(1);
-    if (a < 0 || b < 0 || a >= info->frames || b >= info->frames) return Error("motion database: damaged transitions table", db_path);
-    ++m[static_cast<std::size_t>(clip_of_row[static_cast<std::size_t>(a)]) * C + static_cast<std::size_t>(clip_of_row[static_cast<std::size_t>(b)])];
+    auto t = checked_transition(q.col_int(0), q.col_int(1), q.col_real(2), q.col_real(3), rows->total, db_path);
+    if (!t) return t.error();
+    ++m[static_cast<std::size_t>(clip_of_row[static_cast<std::size_t>(t->from)]) * C + static_cast<std::size_t>(clip_of_row[static_cast<std::size_t>(t->to)])];
   }
   return m;
 }

@@ -60,10 +60,27 @@ Status read_stored_parameters(const std::string& text, DatabaseOptions& o);
 // a mix; also for add and prune, which rewrite everything.
 Status write_all(const std::string& db_path, const Prepared& p, const FeatureWeights& w, const DatabaseOptions& o, const CandidateScan& scan, float cap,
                  const TransitionGraph& g);
+// Reading validates every value before it is used (counts, offsets, indexes, blob sizes, finite
+// numbers, NULLs): a crafted or damaged file is refused naming the table and row, and nothing
+// read is trusted further than SQLite's own integrity. Readers take one read transaction, so a
+// writer replacing the file meanwhile is never half seen.
+inline constexpr long long kMaxDatabaseFrames = 50'000'000;  // ~ 115 hours at 120 fps
+
+// The clips table, checked: names unique and non-empty, frames >= 1, rows contiguous from 0,
+// frame times finite in (0, 1] s, and the total no more than the frames table holds.
+struct ClipRows {
+  std::vector<std::string> names, paths, hashes;
+  std::vector<int> first, frames;
+  std::vector<double> frame_time;
+  int total = 0;
+};
+Result<ClipRows> read_clip_rows(Db& d, const std::string& path);
+// A transitions row, checked: rows in [0, frames), distance finite and >= 0, probability in [0, 1].
+Result<Transition> checked_transition(long long from, long long to, double distance, double probability, int frames, const std::string& path);
 Result<std::map<std::string, std::string>> read_meta(Db& d);
 Result<Skeleton> skeleton_of(const std::map<std::string, std::string>& meta, const std::string& path);
-Status read_clips(Db& d, const std::string& path, int joints, std::vector<Clip>& clips, std::vector<std::string>* names, std::vector<std::string>* paths,
-                  std::vector<std::string>* hashes, std::vector<std::uint8_t>& contacts, std::vector<int>& component);
+Status read_clips(Db& d, const std::string& path, int joints, const ClipRows& rows, std::vector<Clip>& clips, std::vector<std::uint8_t>& contacts,
+                  std::vector<int>& component);
 Result<Stored> read_stored(const std::string& db_path, bool with_clips);
 
 }  // namespace segue::detail
