@@ -1,5 +1,7 @@
 // One malformed fixture per error path of the BVH reader: the message says what was expected,
 // and the error names the file, line and column.
+#include <sys/stat.h>
+
 #include "segue/io/bvh.h"
 #include "test_util.h"
 
@@ -86,7 +88,15 @@ TEST(BvhErrors, MissingFileAndDirectory) {
   EXPECT_NE(r.error().message.find("cannot open"), std::string::npos);
   auto d = read_bvh(test::fixture("bad"));
   ASSERT_FALSE(d.ok());
-  EXPECT_NE(d.error().message.find("not a regular file"), std::string::npos);
+  EXPECT_NE(d.error().message.find("is a folder, not a file"), std::string::npos) << d.error().message;
+  // A FIFO with no writer is refused at once, not waited on for ever.
+  const std::string fifo = test::temp_path("no_writer.bvh");
+  std::filesystem::remove(fifo);
+  ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
+  auto f = read_bvh(fifo);
+  ASSERT_FALSE(f.ok());
+  EXPECT_NE(f.error().message.find("pipe"), std::string::npos) << f.error().message;
+  std::filesystem::remove(fifo);
 }
 
 TEST(BvhErrors, TruncationAtEveryByteNeverCrashes) {

@@ -221,9 +221,9 @@ TEST(Cli, SynthAndExport) {
     std::ofstream(dir + "/bad.txt") << "0 0 1.3\n2 ninety 1.3\n";
     const CliRun bad = run("synth " + db + " --mode steer --steer " + dir + "/bad.txt --out " + dir + "/x.bvh");
     EXPECT_EQ(bad.code, 2);
-    EXPECT_NE(bad.err.find("bad.txt:2:3: expected a number"), std::string::npos) << bad.err;
+    EXPECT_NE(bad.err.find("bad.txt: line 2, column 3: expected a number"), std::string::npos) << bad.err;
     std::ofstream(dir + "/back.txt") << "2 0 1.3\n1 0 1.3\n";
-    EXPECT_NE(run("synth " + db + " --mode steer --steer " + dir + "/back.txt --out " + dir + "/x.bvh").err.find("back.txt:2:1: times must not decrease"), std::string::npos);
+    EXPECT_NE(run("synth " + db + " --mode steer --steer " + dir + "/back.txt --out " + dir + "/x.bvh").err.find("back.txt: line 2, column 1: times must not decrease"), std::string::npos);
     EXPECT_EQ(run("synth " + db + " --mode steer --out " + dir + "/x.bvh").code, 1);
   }
   // Onto another skeleton: the sample clip's own (21 joints) instead of the database's.

@@ -1,14 +1,19 @@
 // The motion database file: build, read back, query, refuse foreign files, survive kills.
 #include <signal.h>
+#include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <atomic>
 #include <fstream>
+#include <mutex>
+#include <thread>
 #include <random>
 #include <sstream>
 
 #include <sqlite3.h>
 
+#include "segue/base/file.h"
 #include "segue/database/database.h"
 #include "segue/io/bvh.h"
 #include "segue/io/motion.h"
@@ -376,4 +381,107 @@ TEST(MotionDatabase, CraftedValuesAreRefusedByEveryReader) {
       }
     }
   }
+}
+
+// Two writers, 20 rounds each, and readers looping meanwhile (issue 17: two `segue add` both
+// reported success and the file held the clips of one): every clip a writer added is in the final
+// database, and no reader ever sees a damaged or half-replaced file.
+TEST(MotionDatabase, ConcurrentWritersLoseNothingAndReadersSeeWholeFiles) {
+  const std::string dir = test::temp_path("segue_db_concurrent");
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  const Skeleton skel = sample_humanoid();
+  auto specs = builtin_sample_specs();
+  const int rounds = 20;
+  std::vector<std::string> clips[2];
+  for (int w = 0; w < 2; ++w)
+    for (int r = 0; r < rounds; ++r) {
+      LocomotionSpec s = specs[static_cast<std::size_t>((w * rounds + r) % static_cast<int>(specs.size()))];
+      s.seconds = 0.7;
+      const std::string p = dir + "/w" + std::to_string(w) + "_" + std::to_string(r) + ".bvh";
+      ASSERT_TRUE(save_bvh(bvh_from_motion(skel, generate_locomotion(skel, s, 15)), p).ok());
+      clips[w].push_back(p);
+    }
+  const std::string db = dir + "/shared.sqlite";
+  ASSERT_TRUE(build_database(db, {sample_dir() + "/walk.bvh", sample_dir() + "/run.bvh"}).ok());
+  // The writers are processes, as two `segue add` would be.
+  pid_t pids[2];
+  for (int w = 0; w < 2; ++w) {
+    pids[w] = ::fork();
+    ASSERT_GE(pids[w], 0);
+    if (pids[w] == 0) {
+      int failed = 0;
+      for (const auto& c : clips[w]) failed += add_to_database(db, {c}).ok() ? 0 : 1;
+      ::_exit(failed);
+    }
+  }
+  // The reader starts after the forks (a fork copies only the forking thread).
+  std::atomic<bool> done{false};
+  std::atomic<int> reads{0}, bad_reads{0};
+  std::string first_bad;
+  std::mutex mu;
+  std::thread reader([&] {
+    while (!done) {
+      auto m = load_database(db);
+      ++reads;
+      if (!m.ok()) {
+        ++bad_reads;
+        std::lock_guard<std::mutex> l(mu);
+        if (first_bad.empty()) first_bad = m.error().to_string();
+      }
+    }
+  });
+  int failures = 0;
+  for (pid_t p : pids) {
+    int status = 0;
+    ::waitpid(p, &status, 0);
+    failures += WIFEXITED(status) ? WEXITSTATUS(status) : 100;
+  }
+  done = true;
+  reader.join();
+  EXPECT_EQ(failures, 0);
+  auto info = read_database_info(db);
+  ASSERT_TRUE(info.ok()) << info.error().to_string();
+  EXPECT_EQ(info->clips.size(), 2u + 2u * rounds);
+  for (int w = 0; w < 2; ++w)
+    for (int r = 0; r < rounds; ++r) {
+      const std::string name = "w" + std::to_string(w) + "_" + std::to_string(r);
+      EXPECT_NE(std::find(info->clips.begin(), info->clips.end(), name), info->clips.end()) << name << " was lost";
+    }
+  EXPECT_EQ(bad_reads, 0) << first_bad;
+  std::printf("2 writers x %d adds, %d reads while they ran, %d refused\n", rounds, reads.load(), bad_reads.load());
+}
+
+// Outputs through symlinks replace the target and keep the link; devices and FIFOs are refused,
+// never replaced by a regular file; a dead writer's temporary file goes on the next write.
+TEST(MotionDatabase, SpecialOutputsAndStaleTemporaries) {
+  const std::string dir = test::temp_path("segue_db_special");
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  const std::string real = dir + "/real.sqlite", link = dir + "/link.sqlite";
+  fs::create_symlink("real.sqlite", link);
+  ASSERT_TRUE(build_database(link, {sample_dir() + "/walk.bvh"}).ok());
+  EXPECT_TRUE(fs::is_symlink(link));
+  EXPECT_TRUE(fs::is_regular_file(real));
+  EXPECT_TRUE(load_database(link).ok());
+  const std::string fifo = dir + "/fifo.sqlite";
+  ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
+  auto f = build_database(fifo, {sample_dir() + "/walk.bvh"});
+  ASSERT_FALSE(f.ok());
+  EXPECT_NE(f.error().message.find("pipe"), std::string::npos) << f.error().message;
+  EXPECT_TRUE(fs::is_fifo(fifo));
+  EXPECT_FALSE(write_file_atomic(fifo, "x").ok());
+  EXPECT_TRUE(fs::is_fifo(fifo));
+  if (fs::exists("/dev/full")) {
+    EXPECT_FALSE(write_file_atomic("/dev/full", "x").ok());
+    EXPECT_TRUE(fs::is_character_file("/dev/full"));
+  }
+  // A writer killed mid-write left real.sqlite.tmp-PID (PID no longer running): removed.
+  pid_t gone = ::fork();
+  if (gone == 0) ::_exit(0);
+  ::waitpid(gone, nullptr, 0);
+  const std::string stale = real + ".tmp-" + std::to_string(gone);
+  std::ofstream(stale) << "half a database";
+  ASSERT_TRUE(add_to_database(link, {sample_dir() + "/run.bvh"}).ok());
+  EXPECT_FALSE(fs::exists(stale));
 }

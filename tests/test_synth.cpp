@@ -1,5 +1,6 @@
 // Synthesis: deterministic walks, aligned roots, plans checked against the database, joins.
 #include "segue/synth/synthesizer.h"
+#include "segue/synth/inputs.h"
 #include "segue/synth/steering.h"
 
 #include <filesystem>
@@ -358,4 +359,37 @@ TEST(Synth, SteeringTurnsTowardTheRequest) {
   ASSERT_TRUE(st.ok());
   for (int k = 0; k < 30; ++k) st->step({0, 1.3});
   EXPECT_EQ(st->frames(), 31);
+}
+
+// The files synthesis reads (synth/inputs.h): values bounded, errors with line and column.
+TEST(SynthInputs, PlansPathsAndSteeringScriptsAreCheckedBeforeUse) {
+  auto plan = parse_plan(R"({"transitions": [{"from_clip": "walk", "from_frame": 30, "to_clip": "run", "to_frame": 12}]})", "p.json");
+  ASSERT_TRUE(plan.ok()) << plan.error().to_string();
+  EXPECT_EQ(plan->front().to_frame, 12);
+  // A frame of 1e20 used to wrap to -2147483648; 2.5 and -1 are no frames either.
+  for (const char* frame : {"1e20", "2.5", "-1", "\"3\""}) {
+    const std::string text = std::string(R"({"transitions": [{"from_clip": "walk", "from_frame": )") + frame + R"(, "to_clip": "run", "to_frame": 12}]})";
+    EXPECT_FALSE(parse_plan(text, "p.json").ok()) << frame;
+  }
+  auto syntax = parse_plan("{\"transitions\": [\n  {\"from_clip\": walk}]}", "p.json");
+  ASSERT_FALSE(syntax.ok());
+  EXPECT_EQ(syntax.error().line, 2) << syntax.error().to_string();
+  EXPECT_GT(syntax.error().column, 1);
+  EXPECT_FALSE(parse_plan(R"({"transitions": []})", "p.json").ok());
+  auto path = parse_path(R"({"points": [[0, 0], [3, 4.5]]})", "q.json");
+  ASSERT_TRUE(path.ok());
+  EXPECT_DOUBLE_EQ(path->back()[1], 4.5);
+  EXPECT_FALSE(parse_path(R"({"points": [[0, 0]]})", "q.json").ok());
+  EXPECT_FALSE(parse_path(R"({"points": [[0, 0], [1e300, 0]]})", "q.json").ok());
+  EXPECT_FALSE(parse_path(R"({"points": [[0, 0], [1, "x"]]})", "q.json").ok());
+  auto steer = parse_steer_script("# t dir speed\n0 0 1.3\n2 90 1.3 # turn\n", "s.txt");
+  ASSERT_TRUE(steer.ok());
+  ASSERT_EQ(steer->size(), 2u);
+  EXPECT_NEAR(steer->back().yaw, kPi / 2, 1e-12);
+  auto speed = parse_steer_script("0 0 300\n", "s.txt");
+  ASSERT_FALSE(speed.ok());
+  EXPECT_EQ(speed.error().line, 1);
+  auto late = parse_steer_script("0 0 1\n1e12 0 1\n", "s.txt");
+  EXPECT_FALSE(late.ok());
+  EXPECT_FALSE(parse_steer_script("# nothing\n", "s.txt").ok());
 }

@@ -80,15 +80,9 @@ Result<DatabaseOptions> options_of(const BuildFlags& b) {
   o.definition = b.to;
   TransitionOptions& t = o.transitions;
   if (!b.config.empty()) {
-    std::ifstream in(b.config);
-    if (!in) return Error("cannot read", b.config);
-    nlohmann::json j;
-    try {
-      j = nlohmann::json::parse(in);
-    } catch (const nlohmann::json::exception& e) {
-      return Error(std::string("bad configuration: ") + e.what(), b.config);
-    }
-    if (auto s = options_from_json(j, o, b.config); !s) return s.error();
+    auto text = read_text_file(b.config);
+    if (!text) return text.error();
+    if (auto s = options_from_text(*text, o, b.config); !s) return s.error();
   }
   if (b.threshold) t.min_probability = *b.threshold;
   if (b.sigma) t.sigma = *b.sigma;
@@ -135,6 +129,7 @@ int run_build(const std::string& db, const std::vector<std::string>& inputs, con
     if (!mpi) return kUsage;
     o->distributed = mpi.get();
   }
+  o->notice = [](const std::string& m) { std::fprintf(stderr, "segue: %s\n", m.c_str()); };
   auto bars = std::make_shared<StageBars>();
   if (!mpi || mpi->is_root()) o->progress = [bars](const char* s, long long d, long long t) { (*bars)(s, d, t); };
   auto r = add ? add_to_database(db, inputs, *o) : build_database(db, inputs, *o);

@@ -17,6 +17,7 @@
 #include "segue/io/gltf.h"
 #include "segue/io/load.h"
 #include "segue/io/motion.h"
+#include "segue/synth/inputs.h"
 #include "segue/synth/synthesizer.h"
 
 namespace segue::cli {
@@ -117,38 +118,6 @@ void add_out_options(CLI::App* c, OutFlags& f) {
   c->add_flag("--open-blender", f.open_blender, "Open Blender on the .blend when done");
 }
 
-// A steering script: lines "TIME DIRECTION SPEED" (seconds; degrees, 0 = +Z, 90 = +X; m/s),
-// '#' comments. Errors name the file, line and column.
-Result<std::vector<SynthOptions::SteerCommand>> read_steer_script(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) return Error(path + ": cannot read");
-  std::vector<SynthOptions::SteerCommand> out;
-  std::string line;
-  for (int ln = 1; std::getline(in, line); ++ln) {
-    const std::string body = line.substr(0, line.find('#'));
-    double v[3];
-    const char* p = body.c_str();
-    int k = 0;
-    for (; k < 3; ++k) {
-      while (*p == ' ' || *p == '\t' || *p == '\r') ++p;
-      if (*p == 0) break;
-      char* end = nullptr;
-      v[k] = std::strtod(p, &end);
-      if (end == p || !std::isfinite(v[k]))
-        return Error(path + ":" + std::to_string(ln) + ":" + std::to_string(p - body.c_str() + 1) + ": expected a number (TIME DIRECTION_DEG SPEED)");
-      p = end;
-    }
-    while (*p == ' ' || *p == '\t' || *p == '\r') ++p;
-    if (k == 0) continue;
-    if (k < 3) return Error(path + ":" + std::to_string(ln) + ":" + std::to_string(p - body.c_str() + 1) + ": expected TIME DIRECTION_DEG SPEED, got " + std::to_string(k) + " numbers");
-    if (*p != 0) return Error(path + ":" + std::to_string(ln) + ":" + std::to_string(p - body.c_str() + 1) + ": unexpected text after SPEED");
-    if (!out.empty() && v[0] < out.back().time) return Error(path + ":" + std::to_string(ln) + ":1: times must not decrease");
-    out.push_back({v[0], v[1] * kPi / 180, v[2]});
-  }
-  if (out.empty()) return Error(path + ": no steering commands (lines TIME DIRECTION_DEG SPEED)");
-  return out;
-}
-
 int run_synth(const SynthFlags& f) {
   if (const std::string p = f.out.problem(); !p.empty()) return fail(p, kUsage);
   if (const std::string e = output_extension(f.out.path(), {".bvh", ".glb", ".blend"}, "synth writes BVH, glTF binary or a Blender scene"); !e.empty()) return fail(e, kUsage);
@@ -186,21 +155,19 @@ int run_synth(const SynthFlags& f) {
   o.crop = !f.no_crop;
   if (o.mode == SynthMode::Steer) {
     if (f.steer.empty()) return fail("--mode steer needs --steer FILE", kUsage);
-    auto sc = read_steer_script(f.steer);
+    auto text = read_text_file(f.steer);
+    if (!text) return fail(text.error().to_string());
+    auto sc = parse_steer_script(*text, f.steer);
     if (!sc) return fail(sc.error().to_string());
     o.steer = std::move(sc).value();
   }
   if (o.mode == SynthMode::Plan) {
     if (f.plan.empty()) return fail("--mode plan needs --plan FILE", kUsage);
-    std::ifstream in(f.plan);
-    if (!in) return fail(f.plan + ": cannot read");
-    try {
-      const auto j = nlohmann::json::parse(in);
-      for (const auto& s : j.at("transitions"))
-        o.plan.push_back({s.at("from_clip").get<std::string>(), s.at("from_frame").get<int>(), s.at("to_clip").get<std::string>(), s.at("to_frame").get<int>()});
-    } catch (const nlohmann::json::exception& e) {
-      return fail(f.plan + ": expected {\"transitions\": [{\"from_clip\", \"from_frame\", \"to_clip\", \"to_frame\"}, ...]}: " + e.what());
-    }
+    auto text = read_text_file(f.plan);
+    if (!text) return fail(text.error().to_string());
+    auto plan = parse_plan(*text, f.plan);
+    if (!plan) return fail(plan.error().to_string());
+    o.plan = std::move(plan).value();
   }
   if (o.mode == SynthMode::Path) {
     if (!f.shape.empty()) {
@@ -208,14 +175,11 @@ int run_synth(const SynthFlags& f) {
       if (!p) return fail(p.error().message, kUsage);
       o.path = std::move(p).value();
     } else if (!f.path.empty()) {
-      std::ifstream in(f.path);
-      if (!in) return fail(f.path + ": cannot read");
-      try {
-        const auto j = nlohmann::json::parse(in);
-        for (const auto& q : j.at("points")) o.path.push_back({q.at(0).get<double>(), q.at(1).get<double>()});
-      } catch (const nlohmann::json::exception& e) {
-        return fail(f.path + ": expected {\"points\": [[x, z], ...]} in metres: " + e.what());
-      }
+      auto text = read_text_file(f.path);
+      if (!text) return fail(text.error().to_string());
+      auto points = parse_path(*text, f.path);
+      if (!points) return fail(points.error().to_string());
+      o.path = std::move(points).value();
     } else {
       return fail("--mode path needs --path FILE or --path-shape NAME", kUsage);
     }

@@ -15,7 +15,8 @@
 namespace segue {
 
 Result<MappedFile> MappedFile::open(const std::string& path) {
-  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+  // O_NONBLOCK: a FIFO with no writer would block open() for ever; it is refused below instead.
+  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC | O_NONBLOCK);
   if (fd < 0) return Error{std::string("cannot open: ") + std::strerror(errno), path};
   struct stat st {};
   if (::fstat(fd, &st) != 0) {
@@ -25,7 +26,10 @@ Result<MappedFile> MappedFile::open(const std::string& path) {
   }
   if (!S_ISREG(st.st_mode)) {
     ::close(fd);
-    return Error{"not a regular file", path};
+    return Error{S_ISDIR(st.st_mode) ? "is a folder, not a file" : S_ISFIFO(st.st_mode) ? "is a pipe (FIFO), not a file; segue reads regular files"
+                 : S_ISCHR(st.st_mode) || S_ISBLK(st.st_mode)       ? "is a device, not a file; segue reads regular files"
+                                                                     : "not a regular file",
+                 path};
   }
   MappedFile m;
   m.size_ = static_cast<std::size_t>(st.st_size);
@@ -41,6 +45,13 @@ Result<MappedFile> MappedFile::open(const std::string& path) {
   }
   ::close(fd);
   return m;
+}
+
+Result<std::string> read_text_file(const std::string& path, std::size_t max_bytes) {
+  auto m = MappedFile::open(path);
+  if (!m) return m.error();
+  if (m->text().size() > max_bytes) return Error("larger than " + std::to_string(max_bytes >> 20) + " MB; not a file of this kind", path);
+  return std::string(m->text());
 }
 
 MappedFile::MappedFile(MappedFile&& o) noexcept : data_(o.data_), size_(o.size_) {
@@ -78,24 +89,52 @@ Result<FileFingerprint> fingerprint_file(const std::string& path) {
   return FileFingerprint{fnv1a64_hex(f->text()), static_cast<long long>(f->text().size())};
 }
 
-Status check_output_path(const std::string& path) {
+Result<std::string> resolve_output(const std::string& path) {
   namespace fs = std::filesystem;
   std::error_code ec;
-  if (path.empty()) return Error("no output file given");
-  if (fs::is_directory(path, ec)) return Error("cannot write: it is a folder; give a file name", path);
+  fs::path p = path;
+  for (int hops = 0; hops < 40; ++hops) {
+    const fs::file_status st = fs::symlink_status(p, ec);
+    if (ec || st.type() == fs::file_type::not_found) return p.string();  // a new file
+    if (st.type() == fs::file_type::symlink) {
+      const fs::path target = fs::read_symlink(p, ec);
+      if (ec) return Error("cannot read the symbolic link: " + ec.message(), path);
+      p = target.is_absolute() ? target : p.parent_path() / target;
+      continue;
+    }
+    if (st.type() == fs::file_type::regular) return p.string();
+    const char* what = st.type() == fs::file_type::directory ? "a folder; give a file name"
+                       : st.type() == fs::file_type::fifo    ? "a pipe (FIFO); segue writes regular files"
+                       : st.type() == fs::file_type::socket  ? "a socket; segue writes regular files"
+                                                             : "a device; segue writes regular files (it would replace the device)";
+    return Error(std::string("cannot write: it is ") + what, path);
+  }
+  return Error("cannot write: too many levels of symbolic links", path);
+}
+
+Status check_output_path(const std::string& given) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  if (given.empty()) return Error("no output file given");
+  auto resolved = resolve_output(given);
+  if (!resolved) return resolved.error();
+  const std::string& path = *resolved;
   const fs::path folder = fs::path(path).parent_path().empty() ? fs::path(".") : fs::path(path).parent_path();
-  if (!fs::exists(folder, ec)) return Error("cannot write: the folder " + folder.string() + " does not exist", path);
-  if (!fs::is_directory(folder, ec)) return Error("cannot write: " + folder.string() + " is not a folder", path);
-  if (::access(folder.c_str(), W_OK) != 0) return Error("cannot write: the folder " + folder.string() + " is not writable (" + std::strerror(errno) + ")", path);
+  if (!fs::exists(folder, ec)) return Error("cannot write: the folder " + folder.string() + " does not exist", given);
+  if (!fs::is_directory(folder, ec)) return Error("cannot write: " + folder.string() + " is not a folder", given);
+  if (::access(folder.c_str(), W_OK) != 0) return Error("cannot write: the folder " + folder.string() + " is not writable (" + std::strerror(errno) + ")", given);
   return Ok{};
 }
 
-Status write_file_atomic(const std::string& path, std::string_view contents) {
-  if (auto s = check_output_path(path); !s) return s;
+Status write_file_atomic(const std::string& given, std::string_view contents) {
+  if (auto s = check_output_path(given); !s) return s;
+  auto resolved = resolve_output(given);
+  if (!resolved) return resolved.error();
+  const std::string& path = *resolved;  // a symlink's target: the link stays
   std::random_device rd;
   const std::string tmp = path + ".tmp" + std::to_string(rd() % 1000000) + "~";
   const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
-  if (fd < 0) return Error{std::string("cannot write: ") + std::strerror(errno), path};
+  if (fd < 0) return Error{std::string("cannot write: ") + std::strerror(errno), given};
   const char* p = contents.data();
   std::size_t left = contents.size();
   while (left > 0) {
@@ -105,19 +144,19 @@ Status write_file_atomic(const std::string& path, std::string_view contents) {
       const int e = errno;
       ::close(fd);
       ::unlink(tmp.c_str());
-      return Error{std::string("cannot write: ") + std::strerror(e), path};
+      return Error{std::string("cannot write: ") + std::strerror(e), given};
     }
     p += w;
     left -= static_cast<std::size_t>(w);
   }
   if (::fsync(fd) != 0 || ::close(fd) != 0) {
     ::unlink(tmp.c_str());
-    return Error{"cannot flush", path};
+    return Error{"cannot flush", given};
   }
   if (::rename(tmp.c_str(), path.c_str()) != 0) {
     const int e = errno;
     ::unlink(tmp.c_str());
-    return Error{std::string("cannot replace: ") + std::strerror(e), path};
+    return Error{std::string("cannot replace: ") + std::strerror(e), given};
   }
   return Ok{};
 }

@@ -1,6 +1,9 @@
 #include "segue/base/sqlite.h"
 
+#include <unistd.h>
+
 #include <cctype>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 
@@ -40,10 +43,39 @@ std::string describe_file(const std::string& path) {
   return "";
 }
 
+namespace {
+// "file:" URI of a path, with the characters URIs reserve percent-encoded.
+std::string file_uri(const std::string& path) {
+  std::string out = "file:";
+  for (const unsigned char c : std::filesystem::absolute(path).string()) {
+    if (std::isalnum(c) || c == '/' || c == '.' || c == '-' || c == '_' || c == '~') {
+      out += static_cast<char>(c);
+    } else {
+      char b[4];
+      std::snprintf(b, sizeof b, "%%%02X", c);
+      out += b;
+    }
+  }
+  return out;
+}
+}  // namespace
+
 Status Database::open(const std::string& path, int flags, std::string kind) {
   close();
   path_ = path;
   kind_ = std::move(kind);
+  // Reading from read-only media (or a file or folder this user may not write): a database in
+  // WAL mode needs to create DB-shm beside it, which fails there, so it is opened immutable
+  // (nobody can be writing it), which needs no side files.
+  if ((flags & SQLITE_OPEN_READONLY) != 0) {
+    const std::filesystem::path dir = std::filesystem::path(path).parent_path().empty() ? std::filesystem::path(".") : std::filesystem::path(path).parent_path();
+    if (::access(path.c_str(), F_OK) == 0 && (::access(path.c_str(), W_OK) != 0 || ::access(dir.c_str(), W_OK) != 0)) {
+      const std::string uri = file_uri(path) + "?immutable=1";
+      if (sqlite3_open_v2(uri.c_str(), &db_, flags | SQLITE_OPEN_URI, nullptr) != SQLITE_OK) return error("cannot open (read-only)");
+      sqlite3_busy_timeout(db_, 5000);
+      return Ok{};
+    }
+  }
   if (sqlite3_open_v2(path.c_str(), &db_, flags, nullptr) != SQLITE_OK) return error("cannot open");
   sqlite3_busy_timeout(db_, 5000);
   return Ok{};

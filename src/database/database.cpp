@@ -18,6 +18,7 @@
 #include <nlohmann/json.hpp>
 
 #include "detail/format.h"
+#include "segue/base/file.h"
 #include "segue/clip/units.h"
 #include "segue/retarget/definition.h"
 
@@ -104,6 +105,13 @@ Result<DatabaseInfo> build_database(const std::string& db_path, const std::vecto
   BuildTimes times;
   const std::vector<std::string> files = expand(inputs);
   if (files.empty()) return Error("no motion files given");
+  if (auto s = check_output_path(db_path); !s) return s.error();
+  std::optional<WriterLock> lock;  // the writer (rank 0) only: other ranks never write
+  if (!o.distributed || o.distributed->is_root()) {
+    auto l = WriterLock::acquire(db_path, o.notice, o.lock_wait_seconds);
+    if (!l) return l.error();
+    lock.emplace(std::move(l).value());
+  }
   if (auto s = refuse_foreign(db_path); !s) return s.error();  // before any work
   Prepared p;
   auto t = Clock::now();
@@ -126,6 +134,12 @@ Result<DatabaseInfo> add_to_database(const std::string& db_path, const std::vect
   BuildTimes times;
   const std::vector<std::string> files = expand(inputs);
   if (files.empty()) return Error("no motion files given");
+  std::optional<WriterLock> lock;  // from reading what is stored to the rename: one writer at a time
+  if (!runtime.distributed || runtime.distributed->is_root()) {
+    auto l = WriterLock::acquire(db_path, runtime.notice, runtime.lock_wait_seconds);
+    if (!l) return l.error();
+    lock.emplace(std::move(l).value());
+  }
   auto t = Clock::now();
   auto st = read_stored(db_path, true);
   if (!st) return st.error();
@@ -160,6 +174,8 @@ Result<DatabaseInfo> add_to_database(const std::string& db_path, const std::vect
 Result<DatabaseInfo> prune_database(const std::string& db_path, double min_probability, double sigma) {
   const auto start = Clock::now();
   BuildTimes times;
+  auto lock = WriterLock::acquire(db_path, nullptr, DatabaseOptions{}.lock_wait_seconds);
+  if (!lock) return lock.error();
   auto st = read_stored(db_path, true);
   if (!st) return st.error();
   DatabaseOptions o = st->options;

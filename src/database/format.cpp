@@ -16,6 +16,7 @@
 #include <nlohmann/json.hpp>
 
 #include "detail/format.h"
+#include "segue/base/file.h"
 #include "segue/io/bvh.h"
 #include "segue/io/motion.h"
 
@@ -233,8 +234,12 @@ bool write_blobs(Db& d, const CandidateScan& scan) {
 }  // namespace
 
 // The schema, every table, then the atomic replace (detail/format.h).
-Status write_all(const std::string& db_path, const Prepared& p, const FeatureWeights& w, const DatabaseOptions& o, const CandidateScan& scan, float cap,
+Status write_all(const std::string& given, const Prepared& p, const FeatureWeights& w, const DatabaseOptions& o, const CandidateScan& scan, float cap,
                  const TransitionGraph& g) {
+  auto resolved = resolve_output(given);  // through a symlink: the link stays, its target is replaced
+  if (!resolved) return resolved.error();
+  const std::string& db_path = *resolved;
+  remove_stale_temporaries(db_path);  // the caller holds the writer lock
   const std::string tmp = db_path + ".tmp-" + std::to_string(::getpid());
   for (const char* ext : {"", "-journal", "-wal", "-shm"}) ::unlink((tmp + ext).c_str());
   Db d;

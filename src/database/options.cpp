@@ -130,4 +130,19 @@ Status options_from_json(const nlohmann::json& j, DatabaseOptions& o, const std:
   return Ok{};
 }
 
+Status options_from_text(std::string_view text, DatabaseOptions& options, const std::string& file) {
+  nlohmann::json j;
+  try {
+    j = nlohmann::json::parse(text);
+  } catch (const nlohmann::json::parse_error& e) {
+    int line = 1, column = 1;
+    for (std::size_t k = 0; k + 1 < e.byte && k < text.size(); ++k) {
+      if (text[k] == '\n') ++line, column = 1;
+      else ++column;
+    }
+    return Error("not JSON (expected an object of build options, docs/cli.md)", file, line, column);
+  }
+  return options_from_json(j, options, file);
+}
+
 }  // namespace segue

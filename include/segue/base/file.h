@@ -8,6 +8,7 @@
 namespace segue {
 
 // A read-only view of a whole file, memory-mapped (empty files give an empty view). Move-only.
+// Only regular files open: a folder, FIFO, socket or device is refused at once (never blocks).
 class MappedFile {
  public:
   static Result<MappedFile> open(const std::string& path);
@@ -25,6 +26,10 @@ class MappedFile {
   std::size_t size_ = 0;
 };
 
+// A whole regular file as text, refused above `max_bytes` (for small inputs: plans, paths,
+// scripts, configurations); the same refusals as MappedFile.
+Result<std::string> read_text_file(const std::string& path, std::size_t max_bytes = 64u << 20);
+
 // FNV-1a 64 of `bytes` as 16 lowercase hex digits: a content fingerprint for catalogs and
 // databases (not cryptographic).
 std::string fnv1a64_hex(std::string_view bytes);
@@ -36,12 +41,18 @@ struct FileFingerprint {
 };
 Result<FileFingerprint> fingerprint_file(const std::string& path);
 
+// The file an output to `path` really replaces: `path` itself, or the file a symlink (or a
+// chain of them) points to, so the link stays and its target is replaced atomically. An existing
+// path that is not a regular file (a device such as /dev/full, a FIFO, a socket, a folder) is
+// refused: writing it by temporary file and rename would replace the device with a file.
+Result<std::string> resolve_output(const std::string& path);
+
 // Whether `path` can be written as an output before any work starts: its folder exists, is a
 // folder and is writable, and `path` is not a folder. The error names `path` as the user gave it.
 Status check_output_path(const std::string& path);
 
 // Writes `contents` to a temporary file in the same folder, flushes it, then renames it over
-// `path`: readers see the old file or the new one, never a part.
+// `path` (resolve_output's: through symlinks): readers see the old file or the new one, never a part.
 Status write_file_atomic(const std::string& path, std::string_view contents);
 
 }  // namespace segue

@@ -38,6 +38,10 @@ struct DatabaseOptions {
   DistributedScan* distributed = nullptr;
   // Called from the building thread: stage ("load", "pairs"), done and total units.
   std::function<void(const char* stage, long long done, long long total)> progress;
+  // Told once when another process is writing the same database and this one waits for it
+  // (up to lock_wait_seconds, then refused). Runtime only, like progress.
+  std::function<void(const std::string& message)> notice;
+  double lock_wait_seconds = 600;
 
   // Every value in its range (the table above); the error names the key.
   Status validate() const;
@@ -49,5 +53,7 @@ nlohmann::json options_to_json(const DatabaseOptions& options);
 // `source` (a file, or "stored parameters"). Named weights need the definition (retarget on).
 // Does not validate: call validate() once everything is applied.
 Status options_from_json(const nlohmann::json& j, DatabaseOptions& options, const std::string& source);
+// The same from a --config file's text; a JSON syntax error gives its line and column.
+Status options_from_text(std::string_view text, DatabaseOptions& options, const std::string& file);
 
 }  // namespace segue

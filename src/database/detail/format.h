@@ -5,6 +5,7 @@
 //   database.cpp   the pipeline: build, add, prune (features, the pair scan, pruning, write)
 //   queries.cpp    what readers ask: info, load, the transitions at a frame, the clip matrix
 // The schema itself is documented in segue/database/database.h.
+#include <functional>
 #include <map>
 #include <string>
 #include <vector>
@@ -47,6 +48,27 @@ struct Stored {
 std::vector<std::string> expand(const std::vector<std::string>& inputs);
 // Loads, retargets and names `files`, appending to `p` (which may hold a database's clips).
 Status load_inputs(const std::vector<std::string>& files, const DatabaseOptions& o, Prepared& p);
+
+// ---- lock.cpp
+// One writer at a time per database: an advisory lock (flock) on DB.lock beside the file, held
+// from reading what is stored to renaming the new file into place, so two `segue add` never both
+// start from the same old file (one waits, up to wait_seconds, telling `notice` once). The lock
+// file stays (removing it would race); it holds the writer's pid for the message.
+class WriterLock {
+ public:
+  static Result<WriterLock> acquire(const std::string& db_path, const std::function<void(const std::string&)>& notice, double wait_seconds);
+  WriterLock() = default;
+  WriterLock(WriterLock&& o) noexcept : fd_(o.fd_) { o.fd_ = -1; }
+  WriterLock& operator=(WriterLock&& o) noexcept;
+  WriterLock(const WriterLock&) = delete;
+  WriterLock& operator=(const WriterLock&) = delete;
+  ~WriterLock();
+
+ private:
+  int fd_ = -1;
+};
+// Temporary files of writers that died (DB.tmp-PID whose process is gone), removed under the lock.
+void remove_stale_temporaries(const std::string& db_path);
 
 // ---- format.cpp
 // Opens (write: creates) a motion database; an existing file that is not one is refused untouched.

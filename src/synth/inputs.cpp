@@ -1,0 +1,128 @@
+#include "segue/synth/inputs.h"
+
+#include <cmath>
+#include <cstdlib>
+#include <nlohmann/json.hpp>
+
+#include "segue/math/vec3.h"
+
+namespace segue {
+namespace {
+// Line and column (1-based) of a byte offset.
+Error at_byte(const std::string& file, std::string_view text, std::size_t byte, const std::string& message) {
+  int line = 1, column = 1;
+  for (std::size_t k = 0; k < byte && k < text.size(); ++k) {
+    if (text[k] == '\n') {
+      ++line;
+      column = 1;
+    } else {
+      ++column;
+    }
+  }
+  return Error(message, file, line, column);
+}
+
+Result<nlohmann::json> parse_json(std::string_view text, const std::string& file, const char* expected) {
+  try {
+    return nlohmann::json::parse(text);
+  } catch (const nlohmann::json::parse_error& e) {
+    return at_byte(file, text, e.byte > 0 ? e.byte - 1 : 0, std::string("not JSON (expected ") + expected + ")");
+  }
+}
+
+// A whole number in [0, 2^31) (plan frames): 1e20 or 2.5 are refused, not wrapped.
+bool frame_number(const nlohmann::json& v, int& out) {
+  if (!v.is_number()) return false;
+  const double d = v.get<double>();
+  if (!std::isfinite(d) || d < 0 || d >= 2147483648.0 || std::floor(d) != d) return false;
+  out = static_cast<int>(d);
+  return true;
+}
+}  // namespace
+
+Result<std::vector<PlanStep>> parse_plan(std::string_view text, const std::string& file) {
+  static constexpr const char* kShape = "{\"transitions\": [{\"from_clip\", \"from_frame\", \"to_clip\", \"to_frame\"}, ...]}";
+  auto j = parse_json(text, file, kShape);
+  if (!j) return j.error();
+  if (!j->is_object() || !j->contains("transitions") || !(*j)["transitions"].is_array()) return Error(std::string("expected ") + kShape, file);
+  const auto& steps = (*j)["transitions"];
+  if (steps.size() > kMaxInputItems) return Error("more than " + std::to_string(kMaxInputItems) + " steps", file);
+  std::vector<PlanStep> out;
+  for (std::size_t k = 0; k < steps.size(); ++k) {
+    const auto& s = steps[k];
+    const std::string at = "step " + std::to_string(k + 1) + ": ";
+    if (!s.is_object()) return Error(at + "expected an object with from_clip, from_frame, to_clip, to_frame", file);
+    PlanStep p;
+    for (const char* key : {"from_clip", "to_clip"}) {
+      if (!s.contains(key) || !s[key].is_string() || s[key].get<std::string>().empty()) return Error(at + key + " must be a clip name", file);
+    }
+    p.from_clip = s["from_clip"].get<std::string>();
+    p.to_clip = s["to_clip"].get<std::string>();
+    if (!s.contains("from_frame") || !frame_number(s["from_frame"], p.from_frame)) return Error(at + "from_frame must be a whole number from 0", file);
+    if (!s.contains("to_frame") || !frame_number(s["to_frame"], p.to_frame)) return Error(at + "to_frame must be a whole number from 0", file);
+    out.push_back(std::move(p));
+  }
+  if (out.empty()) return Error("the plan has no transitions", file);
+  return out;
+}
+
+Result<std::vector<std::array<double, 2>>> parse_path(std::string_view text, const std::string& file) {
+  static constexpr const char* kShape = "{\"points\": [[x, z], ...]} in metres";
+  auto j = parse_json(text, file, kShape);
+  if (!j) return j.error();
+  if (!j->is_object() || !j->contains("points") || !(*j)["points"].is_array()) return Error(std::string("expected ") + kShape, file);
+  const auto& pts = (*j)["points"];
+  if (pts.size() > kMaxInputItems) return Error("more than " + std::to_string(kMaxInputItems) + " points", file);
+  std::vector<std::array<double, 2>> out;
+  for (std::size_t k = 0; k < pts.size(); ++k) {
+    const auto& q = pts[k];
+    if (!q.is_array() || q.size() != 2 || !q[0].is_number() || !q[1].is_number()) return Error("point " + std::to_string(k + 1) + ": expected [x, z]", file);
+    const double x = q[0].get<double>(), z = q[1].get<double>();
+    if (!std::isfinite(x) || !std::isfinite(z) || std::abs(x) > 1e5 || std::abs(z) > 1e5)
+      return Error("point " + std::to_string(k + 1) + ": coordinates must be finite metres within 100 km", file);
+    out.push_back({x, z});
+  }
+  if (out.size() < 2) return Error("a path needs at least two points", file);
+  return out;
+}
+
+Result<std::vector<SynthOptions::SteerCommand>> parse_steer_script(std::string_view text, const std::string& file) {
+  std::vector<SynthOptions::SteerCommand> out;
+  std::size_t start = 0;
+  for (int ln = 1; start <= text.size(); ++ln) {
+    std::size_t end = text.find('\n', start);
+    if (end == std::string_view::npos) end = text.size();
+    std::string body(text.substr(start, end - start));
+    start = end + 1;
+    if (const auto hash = body.find('#'); hash != std::string::npos) body.resize(hash);
+    double v[3];
+    const char* p = body.c_str();
+    const auto col = [&] { return static_cast<int>(p - body.c_str()) + 1; };
+    int k = 0;
+    for (; k < 3; ++k) {
+      while (*p == ' ' || *p == '\t' || *p == '\r') ++p;
+      if (*p == 0) break;
+      char* stop = nullptr;
+      v[k] = std::strtod(p, &stop);
+      if (stop == p || !std::isfinite(v[k])) return Error("expected a number (TIME DIRECTION_DEG SPEED)", file, ln, col());
+      p = stop;
+    }
+    while (*p == ' ' || *p == '\t' || *p == '\r') ++p;
+    if (k == 0 && *p == 0) {
+      if (end == text.size()) break;
+      continue;
+    }
+    if (k < 3) return Error("expected TIME DIRECTION_DEG SPEED, got " + std::to_string(k) + " numbers", file, ln, col());
+    if (*p != 0) return Error("unexpected text after SPEED", file, ln, col());
+    if (v[0] < 0 || v[0] > kMaxSynthSeconds) return Error("TIME must be from 0 to " + std::to_string(static_cast<int>(kMaxSynthSeconds)) + " seconds", file, ln, 1);
+    if (!out.empty() && v[0] < out.back().time) return Error("times must not decrease", file, ln, 1);
+    if (v[2] < 0 || v[2] > 20) return Error("SPEED must be from 0 to 20 m/s", file, ln, 1);
+    if (out.size() >= kMaxInputItems) return Error("more than " + std::to_string(kMaxInputItems) + " commands", file, ln, 1);
+    out.push_back({v[0], v[1] * kPi / 180, v[2]});
+    if (end == text.size()) break;
+  }
+  if (out.empty()) return Error("no steering commands (lines TIME DIRECTION_DEG SPEED)", file);
+  return out;
+}
+
+}  // namespace segue
