@@ -109,7 +109,13 @@ int cmd_convert(const std::string& in, const OutputArg& output, const ConvertFla
     }
     clip = clip_slice(clip, range->first, range->second);
   }
-  if (cf.fps > 0) clip = clip_resample(clip, 1.0 / cf.fps);
+  if (cf.fps > 0) {
+    const double frames = clip.duration() * cf.fps + 1;
+    if (const std::string m = memory_problem(frames * skel.num_joints() * kBytesPerJointFrame, "--fps " + fmt_double(cf.fps) + " (" + fmt_double(frames, 4) + " frames)");
+        !m.empty())
+      return std::fprintf(stderr, "segue: %s: %s\n", in.c_str(), m.c_str()), kUsage;
+    clip = clip_resample(clip, 1.0 / cf.fps);
+  }
   if (cf.scale != 1.0) {
     skel = skeleton_scaled(skel, cf.scale);
     clip_scale(clip, cf.scale);

@@ -186,6 +186,12 @@ int run_synth(const SynthFlags& f) {
   }
   auto db = load_database(f.db);
   if (!db) return fail(db.error().to_string());
+  if (!db->clips.empty() && o.seconds > 0) {
+    const double frames = o.seconds / db->clips.front().frame_time() + 1;
+    if (const std::string m = memory_problem(frames * db->skeleton.num_joints() * kBytesPerJointFrame, "--seconds " + std::to_string(static_cast<long long>(o.seconds)));
+        !m.empty())
+      return fail(m, kUsage);
+  }
   auto r = synthesize(*db, o);
   if (!r) return fail(r.error().to_string());
   int joints = 0;

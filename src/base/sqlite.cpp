@@ -82,7 +82,9 @@ Status Database::open(const std::string& path, int flags, std::string kind) {
 }
 
 void Database::close() {
-  if (db_) sqlite3_close(db_);
+  // _v2: a statement still open (finalized later by its destructor) keeps the connection alive
+  // until then, where sqlite3_close would fail with SQLITE_BUSY and leak it.
+  if (db_) sqlite3_close_v2(db_);
   db_ = nullptr;
 }
 

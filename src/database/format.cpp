@@ -50,7 +50,6 @@ Status open_db(Db& d, const std::string& path, bool write) {
     // A file that is not ours (or not SQLite at all) is refused, never overwritten.
     St q(d, "SELECT value FROM meta WHERE key = 'kind'");
     if (!q.ok() || !q.row() || q.col_text(0) != kKind) {
-      d.close();
       const std::string what = sqlite::describe_file(path);
       return Error("not a segue motion database" + (what.empty() ? std::string() : ": it is " + what) +
                        (what == "a segue archive catalog" ? " (segue archive list --catalog reads it)"

@@ -49,10 +49,13 @@ struct Polyline {
   // Distance of q (xz) to the polyline (the part between arc lengths lo and hi) and the arc
   // length of the nearest point. The window keeps progress local where a path comes back near
   // itself (a circle's end is next to its start).
+  // Cost: the segments within the window (found by binary search on s), all without one.
   std::pair<double, double> project(const Vec3& q, double lo = -1e300, double hi = 1e300) const {
     double best = 1e300, at = 0;
-    for (std::size_t i = 0; i + 1 < p.size(); ++i) {
-      if (s[i + 1] < lo || s[i] > hi) continue;
+    const std::size_t first = static_cast<std::size_t>(std::max<std::ptrdiff_t>(0, (std::lower_bound(s.begin(), s.end(), lo) - s.begin()) - 1));
+    for (std::size_t i = first; i + 1 < p.size(); ++i) {
+      if (s[i] > hi) break;
+      if (s[i + 1] < lo) continue;
       const Vec3 a = p[i], d = p[i + 1] - a;
       const double l2 = d.x * d.x + d.z * d.z;
       const double t = l2 > 0 ? std::clamp(((q.x - a.x) * d.x + (q.z - a.z) * d.z) / l2, 0.0, 1.0) : 0.0;
@@ -334,10 +337,19 @@ Result<PlanRows> plan_rows(const Source& S, int start) {
 Result<Polyline> path_polyline(const Source& S, double unit_m) {
   if (S.o.path.size() < 2) return Error("synthesis: a path needs at least two points");
   Polyline path;
-  for (const auto& q : S.o.path) {
+  // Points closer than 10 cm to the last one kept are dropped (the last point always stays): a
+  // densely sampled path (a sketch, 10^5 points per km) costs what a sparse one of that shape
+  // does, and sparse paths are kept exactly as given.
+  const double min_gap = 0.1 / unit_m;
+  for (std::size_t k = 0; k < S.o.path.size(); ++k) {
+    const auto& q = S.o.path[k];
     if (!std::isfinite(q[0]) || !std::isfinite(q[1])) return Error("synthesis: path points must be finite numbers");
     const Vec3 v{q[0] / unit_m, 0, q[1] / unit_m};
-    if (!path.p.empty() && length(v - path.p.back()) < 1e-9) continue;
+    const bool last = k + 1 == S.o.path.size();
+    if (!path.p.empty()) {
+      const double d = length(v - path.p.back());
+      if (d < 1e-9 || (d < min_gap && !last)) continue;  // repeated, or too close (the last point stays)
+    }
     path.s.push_back(path.p.empty() ? 0.0 : path.s.back() + length(v - path.p.back()));
     path.p.push_back(v);
   }

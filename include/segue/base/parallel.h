@@ -42,10 +42,17 @@ void parallel_for(long long begin, long long end, long long min_block, int threa
       if (!failure) failure = std::current_exception();
     }
   };
+  // A thread that cannot be started (no memory for its stack) leaves its blocks to the caller:
+  // a joinable std::thread destroyed by an exception would std::terminate the process instead.
   std::vector<std::thread> pool;
-  pool.reserve(static_cast<std::size_t>(t - 1));
-  for (long long i = 1; i < t; ++i) pool.emplace_back([&, i] { guarded(begin + n * i / t, begin + n * (i + 1) / t); });
+  long long started = 1;
+  try {
+    pool.reserve(static_cast<std::size_t>(t - 1));
+    for (long long i = 1; i < t; ++i, ++started) pool.emplace_back([&, i] { guarded(begin + n * i / t, begin + n * (i + 1) / t); });
+  } catch (...) {
+  }
   guarded(begin, begin + n / t);
+  for (long long i = started; i < t; ++i) guarded(begin + n * i / t, begin + n * (i + 1) / t);
   for (auto& th : pool) th.join();
   if (failure) std::rethrow_exception(failure);
 }
