@@ -1,8 +1,12 @@
 // base/: error.h, markup.h, big_buffer.h, parallel.h (one file for the small header-only pieces).
 #include <gtest/gtest.h>
+#include <sys/resource.h>
+#include <sys/wait.h>
+#include <unistd.h>
 
 #include <atomic>
 #include <cstdint>
+#include <fstream>
 #include <new>
 #include <numeric>
 #include <stdexcept>
@@ -70,4 +74,35 @@ TEST(Parallel, AFailureInAWorkerReachesTheCaller) {
                  if (a == 0) throw std::runtime_error("caller's block");
                }),
                std::runtime_error);
+}
+
+// Threads that cannot be started (no address space for their stacks) leave their blocks to the
+// caller: every item is still done, and the process does not std::terminate (issue 17: "terminate
+// called without an active exception" when memory ran out with several threads).
+TEST(Parallel, BlocksOfThreadsThatCannotStartRunOnTheCaller) {
+#if defined(__SANITIZE_ADDRESS__)
+  GTEST_SKIP() << "an address-space limit breaks AddressSanitizer's shadow memory";
+#else
+  const pid_t pid = ::fork();
+  ASSERT_GE(pid, 0);
+  if (pid == 0) {
+    std::ifstream statm("/proc/self/statm");
+    long pages = 0;
+    statm >> pages;
+    const rlim_t now = static_cast<rlim_t>(pages) * static_cast<rlim_t>(::sysconf(_SC_PAGE_SIZE));
+    const rlimit lim{now + (4u << 20), now + (4u << 20)};  // room for small allocations, not an 8 MB stack
+    ::setrlimit(RLIMIT_AS, &lim);
+    std::vector<int> done(1000, 0);
+    parallel_for(0, 1000, 1, 8, [&](long long a, long long b) {
+      for (long long i = a; i < b; ++i) done[static_cast<std::size_t>(i)] = 1;
+    });
+    int sum = 0;
+    for (int d : done) sum += d;
+    ::_exit(sum == 1000 ? 0 : 1);
+  }
+  int status = 0;
+  ::waitpid(pid, &status, 0);
+  ASSERT_TRUE(WIFEXITED(status)) << "killed by signal " << (WIFSIGNALED(status) ? WTERMSIG(status) : 0);
+  EXPECT_EQ(WEXITSTATUS(status), 0);
+#endif
 }

@@ -1,4 +1,6 @@
 // The segue command: exit codes, --json, convert and sample.
+#include <sys/stat.h>
+
 #include <nlohmann/json.hpp>
 #include <filesystem>
 #include <fstream>
@@ -13,9 +15,10 @@ struct CliRun {
   int code;
   std::string out, err;
 };
-CliRun run(const std::string& args) {
+// `env`: assignments put before the command ("SEGUE_MEMORY_LIMIT=0.05").
+CliRun run(const std::string& args, const std::string& env = "") {
   const std::string o = segue::test::temp_path("cli_out.txt"), e = segue::test::temp_path("cli_err.txt");
-  const std::string cmd = std::string(SEGUE_CLI) + " " + args + " >" + o + " 2>" + e;
+  const std::string cmd = (env.empty() ? "" : env + " ") + std::string(SEGUE_CLI) + " " + args + " >" + o + " 2>" + e;
   const int status = std::system(cmd.c_str());
   auto slurp = [](const std::string& p) {
     std::ifstream in(p);
@@ -369,4 +372,29 @@ TEST(Cli, ErrorsSuggestWhatExists) {
   // A family by a part of its label.
   const CliRun fam = run("archive list --catalog " + dir + "/cat.sqlite --family hips");
   EXPECT_NE(fam.out.find("walk.bvh"), std::string::npos) << fam.out << fam.err;
+}
+
+// Runaway sizes are refused before any work, with the limit and how to raise it (issue 17:
+// convert --fps 3e6 took the machine's memory; synth --seconds 1e7 reached 2.8 GB, then bad_alloc).
+TEST(Cli, RunawaySizesAreRefusedBeforeWork) {
+  const std::string dir = segue::test::write_sample_clips("cli_limits");
+  const std::string db = dir + "/db.sqlite", walk = dir + "/walk.bvh";
+  ASSERT_EQ(run("build " + db + " " + walk + " " + dir + "/run.bvh").code, 0);
+  const CliRun synth = run("synth " + db + " -o " + dir + "/long.bvh --seconds 1e7");
+  EXPECT_EQ(synth.code, 1);  // beyond a day: out of --seconds' range
+  const CliRun mem = run("synth " + db + " -o " + dir + "/long.bvh --seconds 3600", "SEGUE_MEMORY_LIMIT=0.05");
+  EXPECT_EQ(mem.code, 1);
+  EXPECT_NE(mem.err.find("SEGUE_MEMORY_LIMIT"), std::string::npos) << mem.err;
+  EXPECT_FALSE(std::filesystem::exists(dir + "/long.bvh"));
+  const CliRun fps = run("convert " + walk + " " + dir + "/fast.bvh --fps 1000", "SEGUE_MEMORY_LIMIT=0.001");
+  EXPECT_EQ(fps.code, 1);
+  EXPECT_NE(fps.err.find("would need about"), std::string::npos) << fps.err;
+  EXPECT_EQ(run("convert " + walk + " " + dir + "/fast.bvh --fps nan").code, 1);
+  EXPECT_EQ(run("render " + walk + " -o " + dir + "/x.mp4 --fps -1").code, 1);
+  // A FIFO as input is refused at once (it used to block for ever).
+  const std::string fifo = dir + "/pipe.bvh";
+  ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
+  const CliRun pipe = run("info " + fifo);
+  EXPECT_EQ(pipe.code, 2);
+  EXPECT_NE(pipe.err.find("pipe"), std::string::npos) << pipe.err;
 }

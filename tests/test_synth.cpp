@@ -393,3 +393,25 @@ TEST(SynthInputs, PlansPathsAndSteeringScriptsAreCheckedBeforeUse) {
   EXPECT_FALSE(late.ok());
   EXPECT_FALSE(parse_steer_script("# nothing\n", "s.txt").ok());
 }
+
+// Path following's cost does not grow with how densely the path is sampled (issue 17: a 1 km
+// line took 0.57 s with 2 points and over 60 s with 10^5): the same 50 m line as 2 points and as
+// 50,000 gives the same motion, in comparable time.
+TEST(Synth, DenselySampledPathsCostWhatSparseOnesDo) {
+  const MotionDatabase& db = sample_db();
+  SynthOptions o;
+  o.mode = SynthMode::Path;
+  o.clip = "walk";
+  o.seconds = 0;
+  o.path = {{0, 0}, {0, 50}};
+  auto sparse = synthesize(db, o);
+  ASSERT_TRUE(sparse.ok());
+  o.path.clear();
+  for (int k = 0; k <= 50000; ++k) o.path.push_back({0, 50.0 * k / 50000});
+  auto dense = synthesize(db, o);
+  ASSERT_TRUE(dense.ok());
+  EXPECT_EQ(dense->clip.num_frames(), sparse->clip.num_frames());
+  EXPECT_NEAR(dense->report.path_rms_m, sparse->report.path_rms_m, 0.01);
+  std::printf("50 m line: %.1f ms with 2 points, %.1f ms with 50,001\n", sparse->report.seconds_taken * 1e3, dense->report.seconds_taken * 1e3);
+  EXPECT_LT(dense->report.seconds_taken, 10 * sparse->report.seconds_taken + 0.5);
+}
