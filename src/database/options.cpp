@@ -91,7 +91,8 @@ Status options_from_json(const nlohmann::json& j, DatabaseOptions& o, const std:
       else if (k == "trivial_frames") t.trivial_frames = v.get<int>();
       else if (k == "prune") {
         if (!v.is_object()) return Error("build options: prune: expected {rule: true|false}", source);
-        for (const auto& [r, on] : v.items()) {
+        for (const auto& [key, on] : v.items()) {
+          const std::string r = key;  // a structured binding cannot be captured before C++20 in clang 14
           const auto* rule = std::find_if(std::begin(kRules), std::end(kRules), [&](const Rule& x) { return r == x.name; });
           if (rule == std::end(kRules)) return Error("build options: unknown pruning rule '" + r + "' (contacts, local_maxima, threshold, connect, trivial, dead_ends)", source);
           t.*(rule->flag) = on.get<bool>();
@@ -141,6 +142,8 @@ Status options_from_text(std::string_view text, DatabaseOptions& options, const 
       else ++column;
     }
     return Error("not JSON (expected an object of build options, docs/cli.md)", file, line, column);
+  } catch (const nlohmann::json::exception& e) {  // e.g. out_of_range: a number beyond a double
+    return Error(std::string("not usable JSON: ") + e.what(), file);
   }
   return options_from_json(j, options, file);
 }

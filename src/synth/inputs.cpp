@@ -27,6 +27,8 @@ Result<nlohmann::json> parse_json(std::string_view text, const std::string& file
     return nlohmann::json::parse(text);
   } catch (const nlohmann::json::parse_error& e) {
     return at_byte(file, text, e.byte > 0 ? e.byte - 1 : 0, std::string("not JSON (expected ") + expected + ")");
+  } catch (const nlohmann::json::exception& e) {  // e.g. out_of_range: a number beyond a double
+    return Error(std::string("not usable JSON (") + e.what() + "; expected " + expected + ")", file);
   }
 }
 
