@@ -1,6 +1,9 @@
 #include <random>
 
 #include "segue/clip/fk.h"
+#include <cmath>
+#include <limits>
+
 #include "segue/io/bvh.h"
 #include "segue/base/file.h"
 #include "segue/io/motion.h"
@@ -89,6 +92,18 @@ TEST(BvhWriter, AtomicSaveLeavesNoTemporaryAndReplaces) {
   ASSERT_TRUE(r.ok());
   EXPECT_EQ(r->values[0], 5.0);
   EXPECT_FALSE(save_bvh(*d, dir + "/no/such/dir/x.bvh").ok());
+  // What no reader takes is never written: "nan" values, a frame time of 0 or inf.
+  BvhDocument bad = *d;
+  bad.values.data()[0] = std::nan("");
+  auto nan = save_bvh(bad, dir + "/nan.bvh");
+  ASSERT_FALSE(nan.ok());
+  EXPECT_NE(nan.error().message.find("frame 0, channel 0"), std::string::npos) << nan.error().message;
+  bad = *d;
+  bad.frame_time = std::numeric_limits<double>::infinity();
+  EXPECT_FALSE(save_bvh(bad, dir + "/inf.bvh").ok());
+  bad.frame_time = 0;
+  EXPECT_FALSE(save_bvh(bad, dir + "/zero.bvh").ok());
+  EXPECT_FALSE(std::filesystem::exists(dir + "/nan.bvh") || std::filesystem::exists(dir + "/inf.bvh") || std::filesystem::exists(dir + "/zero.bvh"));
 }
 
 TEST(File, Fnv1a64KnownValues) {

@@ -1,4 +1,5 @@
 #include <algorithm>
+#include <cmath>
 
 #include "detail/number.h"
 #include "segue/io/bvh.h"
@@ -90,6 +91,17 @@ std::string write_bvh(const BvhDocument& doc) {
   return out;
 }
 
-Status save_bvh(const BvhDocument& doc, const std::string& path) { return write_file_atomic(path, write_bvh(doc)); }
+// A file that says "nan" or "Frame Time: inf" is one no reader takes (segue's own refuses it), so
+// it is never written: the error says which frame and channel.
+Status save_bvh(const BvhDocument& doc, const std::string& path) {
+  if (!(std::isfinite(doc.frame_time) && doc.frame_time > 0)) return Error("cannot write a frame time of " + std::to_string(doc.frame_time) + " s", path);
+  const std::size_t n = doc.values.size();
+  for (std::size_t k = 0; k < n; ++k)
+    if (!std::isfinite(doc.values.data()[k])) {
+      const std::size_t c = static_cast<std::size_t>(std::max(1, doc.num_channels));
+      return Error("cannot write frame " + std::to_string(k / c) + ", channel " + std::to_string(k % c) + ": not a finite number", path);
+    }
+  return write_file_atomic(path, write_bvh(doc));
+}
 
 }  // namespace segue

@@ -1,5 +1,7 @@
 #include "segue/view/image.h"
 
+#include <unistd.h>
+
 #include <csignal>
 #include <cstring>
 #include <filesystem>
@@ -71,7 +73,10 @@ Result<VideoWriter> VideoWriter::open(const std::string& path, int w, int h, dou
   VideoWriter v;
   v.path_ = path;
   v.tmp_ = std::filesystem::absolute(path).string() + ".tmp";
-  v.log_ = v.tmp_ + ".log";
+  // ffmpeg's own messages go to the temporary folder: beside the output they would be lost with
+  // it when that folder cannot be written, and the error would have no reason.
+  std::error_code ec;
+  v.log_ = (std::filesystem::temp_directory_path(ec) / ("segue-ffmpeg-" + std::to_string(::getpid()) + "-" + std::filesystem::path(path).filename().string() + ".log")).string();
   v.frame_bytes_ = static_cast<std::size_t>(w) * static_cast<std::size_t>(h) * 4;
   char rate[32];
   std::snprintf(rate, sizeof rate, "%.6g", fps);
