@@ -485,3 +485,25 @@ TEST(MotionDatabase, SpecialOutputsAndStaleTemporaries) {
   ASSERT_TRUE(add_to_database(link, {sample_dir() + "/run.bvh"}).ok());
   EXPECT_FALSE(fs::exists(stale));
 }
+
+// A valid database on read-only media reads (issue 17: "not a segue motion database", as WAL mode
+// wants DB-shm beside the file). Needs a read-only file system: a tmpfs remounted read-only, when
+// this process may mount one.
+TEST(MotionDatabase, ReadsFromReadOnlyMedia) {
+  if (::geteuid() != 0) GTEST_SKIP() << "mounting a read-only file system needs root";
+  const std::string dir = test::temp_path("segue_db_readonly");
+  fs::create_directories(dir);
+  if (std::system(("mount -t tmpfs -o size=32m tmpfs '" + dir + "' 2>/dev/null").c_str()) != 0) GTEST_SKIP() << "cannot mount a tmpfs here";
+  const std::string db = dir + "/db.sqlite";
+  const bool built = build_database(db, {sample_dir() + "/walk.bvh", sample_dir() + "/run.bvh"}).ok();
+  const bool ro = std::system(("mount -o remount,ro '" + dir + "' 2>/dev/null").c_str()) == 0;
+  auto m = load_database(db);
+  auto i = read_database_info(db);
+  auto t = transitions_at(db, "walk", 3);
+  std::system(("umount '" + dir + "' 2>/dev/null").c_str());
+  ASSERT_TRUE(built);
+  if (!ro) GTEST_SKIP() << "cannot remount read-only here";
+  EXPECT_TRUE(m.ok()) << m.error().to_string();
+  EXPECT_TRUE(i.ok()) << i.error().to_string();
+  EXPECT_TRUE(t.ok()) << t.error().to_string();
+}
