@@ -250,7 +250,7 @@ TEST(Synth, PathsAreFollowedOrRefused) {
     auto c = synthesize(db, cut);
     ASSERT_TRUE(c.ok());
     EXPECT_FALSE(c->report.path_completed);
-    EXPECT_LE(c->clip.duration(), 3.0 + 1e-6);
+    EXPECT_EQ(c->clip.num_frames(), static_cast<int>(std::lround(3.0 / c->clip.frame_time())));  // cut exactly, not at the next step
     cut.seconds = 0;
     c = synthesize(db, cut);
     ASSERT_TRUE(c.ok());

@@ -622,6 +622,12 @@ Result<SynthResult> synthesize(const MotionDatabase& db, const SynthOptions& o) 
   }
   if (rep.cropped && !o.crop)
     while (static_cast<int>(rows.size()) < S.target) rows.push_back(rows.back());
+  // The search commits whole steps, so a path cut by o.seconds may run a few frames over: cut.
+  if (o.mode == SynthMode::Path && o.seconds > 0 && static_cast<int>(rows.size()) > S.target) {
+    rows.resize(static_cast<std::size_t>(S.target));
+    if (adjust.size() > rows.size()) adjust.resize(rows.size());
+    std::erase_if(rep.transitions, [&](const UsedTransition& t) { return t.output_frame >= S.target; });
+  }
 
   out.clip = frames_of(db, o, rows, start_m, adjust);
   measure_quality(db, out.clip, rows, rep);
