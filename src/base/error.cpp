@@ -17,6 +17,19 @@ std::string Error::to_string() const {
   return s;
 }
 
+Error error_at_offset(std::string message, std::string file, std::string_view text, std::size_t offset) {
+  int line = 1, column = 1;
+  for (std::size_t k = 0; k < offset && k < text.size(); ++k) {
+    if (text[k] == '\n') {
+      ++line;
+      column = 1;
+    } else {
+      ++column;
+    }
+  }
+  return Error(std::move(message), std::move(file), line, column);
+}
+
 namespace detail {
 void assert_fail(const char* expr, const char* msg, const char* file, int line) {
   std::fprintf(stderr, "%s:%d: assertion failed: %s (%s)\n", file, line, expr, msg);

@@ -136,12 +136,7 @@ Status options_from_text(std::string_view text, DatabaseOptions& options, const 
   try {
     j = nlohmann::json::parse(text);
   } catch (const nlohmann::json::parse_error& e) {
-    int line = 1, column = 1;
-    for (std::size_t k = 0; k + 1 < e.byte && k < text.size(); ++k) {
-      if (text[k] == '\n') ++line, column = 1;
-      else ++column;
-    }
-    return Error("not JSON (expected an object of build options, docs/cli.md)", file, line, column);
+    return error_at_offset("not JSON (expected an object of build options, docs/cli.md)", file, text, e.byte > 0 ? e.byte - 1 : 0);
   } catch (const nlohmann::json::exception& e) {  // e.g. out_of_range: a number beyond a double
     return Error(std::string("not usable JSON: ") + e.what(), file);
   }

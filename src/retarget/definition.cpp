@@ -55,12 +55,7 @@ Result<SkeletonDefinition> parse_definition(std::string_view text, std::string_v
   try {
     j = nlohmann::json::parse(text);
   } catch (const nlohmann::json::parse_error& e) {
-    // e.byte is 1-based; turn it into a line and column.
-    int line = 1, col = 1;
-    for (std::size_t i = 0; i + 1 < e.byte && i < text.size(); ++i) {
-      if (text[i] == '\n') { ++line; col = 1; } else { ++col; }
-    }
-    return Error("invalid JSON: " + std::string(e.what()), std::string(file), line, col);
+    return error_at_offset("invalid JSON: " + std::string(e.what()), std::string(file), text, e.byte > 0 ? e.byte - 1 : 0);
   } catch (const nlohmann::json::exception& e) {
     // Not a syntax error but still the text's fault, e.g. a number beyond double's range (1e999).
     return Error("invalid JSON: " + std::string(e.what()), std::string(file));

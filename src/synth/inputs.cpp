@@ -8,28 +8,24 @@
 
 namespace segue {
 namespace {
-// Line and column (1-based) of a byte offset.
-Error at_byte(const std::string& file, std::string_view text, std::size_t byte, const std::string& message) {
-  int line = 1, column = 1;
-  for (std::size_t k = 0; k < byte && k < text.size(); ++k) {
-    if (text[k] == '\n') {
-      ++line;
-      column = 1;
-    } else {
-      ++column;
-    }
-  }
-  return Error(message, file, line, column);
-}
-
 Result<nlohmann::json> parse_json(std::string_view text, const std::string& file, const char* expected) {
   try {
     return nlohmann::json::parse(text);
   } catch (const nlohmann::json::parse_error& e) {
-    return at_byte(file, text, e.byte > 0 ? e.byte - 1 : 0, std::string("not JSON (expected ") + expected + ")");
+    return error_at_offset(std::string("not JSON (expected ") + expected + ")", file, text, e.byte > 0 ? e.byte - 1 : 0);
   } catch (const nlohmann::json::exception& e) {  // e.g. out_of_range: a number beyond a double
     return Error(std::string("not usable JSON (") + e.what() + "; expected " + expected + ")", file);
   }
+}
+
+// The array under `key` of a JSON object, at most kMaxInputItems long (`shape` and `items` for
+// the messages).
+Result<nlohmann::json> array_under(std::string_view text, const std::string& file, const char* key, const char* shape, const char* items) {
+  auto j = parse_json(text, file, shape);
+  if (!j) return j.error();
+  if (!j->is_object() || !j->contains(key) || !(*j)[key].is_array()) return Error(std::string("expected ") + shape, file);
+  if ((*j)[key].size() > kMaxInputItems) return Error("more than " + std::to_string(kMaxInputItems) + " " + items, file);
+  return std::move((*j)[key]);
 }
 
 // A whole number in [0, 2^31) (plan frames): 1e20 or 2.5 are refused, not wrapped.
@@ -44,11 +40,9 @@ bool frame_number(const nlohmann::json& v, int& out) {
 
 Result<std::vector<PlanStep>> parse_plan(std::string_view text, const std::string& file) {
   static constexpr const char* kShape = "{\"transitions\": [{\"from_clip\", \"from_frame\", \"to_clip\", \"to_frame\"}, ...]}";
-  auto j = parse_json(text, file, kShape);
-  if (!j) return j.error();
-  if (!j->is_object() || !j->contains("transitions") || !(*j)["transitions"].is_array()) return Error(std::string("expected ") + kShape, file);
-  const auto& steps = (*j)["transitions"];
-  if (steps.size() > kMaxInputItems) return Error("more than " + std::to_string(kMaxInputItems) + " steps", file);
+  auto array = array_under(text, file, "transitions", kShape, "steps");
+  if (!array) return array.error();
+  const nlohmann::json& steps = *array;
   std::vector<PlanStep> out;
   for (std::size_t k = 0; k < steps.size(); ++k) {
     const auto& s = steps[k];
@@ -70,11 +64,9 @@ Result<std::vector<PlanStep>> parse_plan(std::string_view text, const std::strin
 
 Result<std::vector<std::array<double, 2>>> parse_path(std::string_view text, const std::string& file) {
   static constexpr const char* kShape = "{\"points\": [[x, z], ...]} in metres";
-  auto j = parse_json(text, file, kShape);
-  if (!j) return j.error();
-  if (!j->is_object() || !j->contains("points") || !(*j)["points"].is_array()) return Error(std::string("expected ") + kShape, file);
-  const auto& pts = (*j)["points"];
-  if (pts.size() > kMaxInputItems) return Error("more than " + std::to_string(kMaxInputItems) + " points", file);
+  auto array = array_under(text, file, "points", kShape, "points");
+  if (!array) return array.error();
+  const nlohmann::json& pts = *array;
   std::vector<std::array<double, 2>> out;
   for (std::size_t k = 0; k < pts.size(); ++k) {
     const auto& q = pts[k];

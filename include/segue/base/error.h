@@ -3,6 +3,7 @@
 // (base/assert.h); the two are never mixed: nothing a file contains can trip an assert.
 #include <cstdint>
 #include <string>
+#include <string_view>
 #include <utility>
 #include <variant>
 
@@ -24,6 +25,10 @@ struct Error {
   // "file: line L, column C: message" (parts that are unknown are left out).
   std::string to_string() const;
 };
+
+// An error at byte `offset` (0-based) of `text`, with its line and column: for parsers that
+// report a byte position (nlohmann::json's parse_error::byte is that plus one).
+Error error_at_offset(std::string message, std::string file, std::string_view text, std::size_t offset);
 
 // A value or the Error that prevented it. Accessing the wrong alternative is a programmer mistake.
 template <typename T>
