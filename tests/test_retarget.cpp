@@ -247,7 +247,7 @@ TEST(Retarget, LengthsReproducesTheSourceAngles) {
   const SkeletonDefinition def = humanoid();
   auto m = map_joints(s, &c, def);
   ASSERT_TRUE(m.ok());
-  auto r = retarget(s, c, def.skeleton(), plan_onto_definition(def, *m), RetargetOptions{RetargetMethod::Lengths, true, true});
+  auto r = retarget(s, c, def.skeleton(), plan_onto_definition(def, *m), [] { RetargetOptions o; o.method = RetargetMethod::Lengths; return o; }());
   ASSERT_TRUE(r.ok());
   int compared = 0;
   for (std::size_t d = 0; d < def.joints.size(); ++d) {
@@ -280,11 +280,18 @@ TEST(Retarget, RoundTripThroughAMixamoRig) {
   ASSERT_TRUE(mix_map.ok());
   // Without the feet correction the translation round-trips exactly too (the correction keeps
   // each rig's support foot on its own ground, which is not an invertible map).
+  // Each rig's neutral pose from its own file, the same both ways.
   RetargetOptions exact;
   exact.keep_feet = false;
-  auto to_mix = retarget(canon, c0->clip, mix->motion.skeleton, plan_between(def, *canon_map, mix->motion.skeleton, *mix_map), exact);
+  const RetargetPlan there = plan_between(def, *canon_map, mix->motion.skeleton, *mix_map), back_plan = plan_between(def, *mix_map, canon, *canon_map);
+  const auto canon_neutral = target_neutral_pose(canon, c0->clip, back_plan), mix_neutral = target_neutral_pose(mix->motion.skeleton, mix->motion.clip, there);
+  exact.source_neutral = canon_neutral;
+  exact.target_neutral = mix_neutral;
+  auto to_mix = retarget(canon, c0->clip, mix->motion.skeleton, there, exact);
   ASSERT_TRUE(to_mix.ok());
-  auto back = retarget(mix->motion.skeleton, to_mix->clip, canon, plan_between(def, *mix_map, canon, *canon_map), exact);
+  exact.source_neutral = mix_neutral;
+  exact.target_neutral = canon_neutral;
+  auto back = retarget(mix->motion.skeleton, to_mix->clip, canon, back_plan, exact);
   ASSERT_TRUE(back.ok());
   double worst = 0;
   for (int f = 0; f < walk.num_frames(); ++f)

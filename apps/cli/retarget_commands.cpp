@@ -78,6 +78,7 @@ struct RetargetFlags {
   std::string method = "align";
   bool report = false;
   bool fix_feet = false;
+  int match_frame = -1;
 };
 
 int cmd_retarget(const std::string& in, const OutputArg& output, const MapFlags& mf, const RetargetFlags& rf, const ReadFlags& flags) {
@@ -92,6 +93,7 @@ int cmd_retarget(const std::string& in, const OutputArg& output, const MapFlags&
   RetargetOptions ro;
   ro.method = rf.method == "lengths" ? RetargetMethod::Lengths : RetargetMethod::Align;
   ro.fix_feet = rf.fix_feet;
+  ro.match_frame = rf.match_frame;
   std::vector<std::string> warnings;
   auto r = cli::retarget_onto(lm->motion.skeleton, lm->motion.clip, in, mf.skeleton, *ov, flags.options(), ro, warnings);
   for (const auto& w : warnings) std::fprintf(stderr, "segue: warning: %s\n", w.c_str());
@@ -102,8 +104,14 @@ int cmd_retarget(const std::string& in, const OutputArg& output, const MapFlags&
   std::printf("wrote %s (%d joints, %d frames; %d target joints driven, root scale %.4g; bone direction error mean %.2g, max %.2g degrees)\n",
                out.c_str(), r->skeleton.num_joints(), r->clip.num_frames(), rep.mapped, rep.scale, rep.mean_deg, rep.max_deg);
   if (rf.report) {
-    std::printf("%-16s %12s %12s\n", "bone", "mean deg", "max deg");
-    for (const auto& b : rep.bones) std::printf("%-16s %12.3g %12.3g\n", b.joint.c_str(), b.mean_deg, b.max_deg);
+    // Twist: the largest about the bone over the clip, the target's against its bind pose beside
+    // the source's against its rest; a rig that maps badly has target twist the source lacks.
+    std::printf("%-16s %10s %10s %13s %13s\n", "bone", "dir mean", "dir max", "twist target", "twist source");
+    for (const auto& b : rep.bones)
+      std::printf("%-16s %10.3g %10.3g %13.1f %13.1f\n", b.joint.c_str(), b.mean_deg, b.max_deg, b.twist_max_deg, b.source_twist_max_deg);
+    std::printf("(degrees; direction: the bone against the source bone, every frame)\n");
+    std::printf("largest twist difference on joints mapped one to one: %.2f degrees\n", rep.twist_max_deg);
+    for (const auto& f : rep.filled) std::printf("filled: %s %s\n", f.joint.c_str(), f.how.c_str());
   }
   return kOk;
 }
@@ -137,7 +145,9 @@ void add_retarget_commands(CLI::App& app, int& rc) {
       ->check(CLI::IsMember({"align", "lengths"}))
       ->capture_default_str();
   rt->add_option("--map", rmf.map_file, "JSON mapping overrides, see segue map --help (without it: names, synonyms and the hierarchy)")->check(CLI::ExistingFile);
-  rt->add_flag("--report", rf.report, "Print per-bone direction fidelity");
+  rt->add_flag("--report", rf.report, "Print per bone: direction fidelity and the largest twist (target against its bind pose, source against its rest); joints filled in");
+  rt->add_option("--match-frame", rf.match_frame, "Source frame posed as the target's bind pose (e.g. a T-pose frame 0); without it the match pose is built from both rest poses")
+      ->check(CLI::NonNegativeNumber);
   rt->add_flag("--fix-feet", rf.fix_feet, "Two-bone IK so planted feet keep their scaled height (bends thigh and shin away from the source's directions while planted)");
   rt_flags.add(*rt);
   rt->callback([&] { rc = cmd_retarget(rt_in, rt_out, rmf, rf, rt_flags); });

@@ -15,6 +15,7 @@ Result<Retargeted> retarget_onto(const Skeleton& source, const Clip& clip, const
   warnings.insert(warnings.end(), sm->warnings.begin(), sm->warnings.end());
   Skeleton target;
   RetargetPlan plan;
+  RetargetOptions o = options;
   if (to_file) {
     auto tl = load_motion(to, load);
     if (!tl) return tl.error();
@@ -22,11 +23,13 @@ Result<Retargeted> retarget_onto(const Skeleton& source, const Clip& clip, const
     if (!tm) return Error(to + ": " + tm.error().to_string());
     target = tl->motion.skeleton;
     plan = plan_between(*def, *sm, target, *tm);
+    // The target file's own frames say what its rest frames mean (its neutral pose).
+    if (o.target_neutral.empty()) o.target_neutral = target_neutral_pose(target, tl->motion.clip, plan);
   } else {
     target = def->skeleton();
     plan = plan_onto_definition(*def, *sm);
   }
-  return retarget(source, clip, target, plan, options);
+  return retarget(source, clip, target, plan, o);
 }
 
 }  // namespace segue::cli

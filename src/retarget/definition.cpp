@@ -137,6 +137,8 @@ Result<SkeletonDefinition> interpret(const nlohmann::json& j, std::string_view f
       if (k < 0) return bad(file, "a chain names an unknown joint");
       cd.joints.push_back(k);
     }
+    if (c.contains("required") && !c["required"].is_boolean()) return bad(file, "a chain's \"required\" must be true or false");
+    cd.required = c.value("required", false);
     d.chains.push_back(std::move(cd));
   }
   for (const auto& n : j.value("leg", nlohmann::json::array())) {

@@ -129,7 +129,12 @@ Result<JointMap> map_joints(const Skeleton& src, const Clip* pose, const Skeleto
 
   // 3. Chains: the source joints strictly between the mappings of `from` and `to`, by position.
   for (const auto& c : def.chains) {
-    const int sf = m.joints[static_cast<std::size_t>(c.from)].source, st = m.joints[static_cast<std::size_t>(c.to)].source;
+    const int sf = m.joints[static_cast<std::size_t>(c.from)].source;
+    int st = m.joints[static_cast<std::size_t>(c.to)].source;
+    // No joint for the chain's end (a rig whose spine goes straight to the head): run the chain
+    // to the first mapped child of the end instead.
+    for (int d = 0; d < nd && st < 0; ++d)
+      if (def.joints[static_cast<std::size_t>(d)].parent == c.to) st = m.joints[static_cast<std::size_t>(d)].source;
     if (sf < 0 || st < 0) continue;
     if (!is_ancestor(src, sf, st)) {
       m.warnings.push_back("chain " + def.joints[static_cast<std::size_t>(c.from)].name + " -> " + def.joints[static_cast<std::size_t>(c.to)].name +
@@ -159,6 +164,12 @@ Result<JointMap> map_joints(const Skeleton& src, const Clip* pose, const Skeleto
   for (int d = 0; d < nd; ++d)
     if (def.joints[static_cast<std::size_t>(d)].required && m.joints[static_cast<std::size_t>(d)].source < 0)
       missing += (missing.empty() ? "" : ", ") + def.joints[static_cast<std::size_t>(d)].name;
+  for (const auto& c : def.chains) {
+    if (!c.required || std::any_of(c.joints.begin(), c.joints.end(), [&](int k) { return m.joints[static_cast<std::size_t>(k)].source >= 0; })) continue;
+    std::string names;
+    for (int k : c.joints) names += (names.empty() ? "" : " or ") + def.joints[static_cast<std::size_t>(k)].name;
+    missing += (missing.empty() ? "" : ", ") + names;
+  }
   if (!missing.empty())
     return Error("cannot map this skeleton (root '" + src.name(0) + "', " + std::to_string(ns) + " joints) onto '" + def.name +
                  "': nothing matches " + missing + ". Is it a " + (def.kind.empty() ? def.name : def.kind) + "? Its joints can be mapped by hand with a mapping override file (docs/skeleton_definitions.md).");

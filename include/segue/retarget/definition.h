@@ -25,9 +25,12 @@ struct JointDefinition {
 
 // Joints between two mapped joints that are assigned by their position along the source chain
 // (first to first, last to last), not by name: spines are named too differently for names.
+// When `to` is unmapped (a rig without a neck) the chain runs to the first mapped child of `to`.
+// `required`: a source must have at least one joint for the chain (a humanoid needs one spine joint).
 struct ChainDefinition {
   int from = -1, to = -1;
   std::vector<int> joints;
+  bool required = false;
 };
 
 struct SkeletonDefinition {
