@@ -49,8 +49,10 @@ segue_library(segue_math SOURCES src/math/quat.cpp src/math/euler.cpp DEPS segue
 segue_library(segue_anim SOURCES src/skeleton/channels.cpp src/skeleton/skeleton.cpp src/clip/clip.cpp
                                  src/clip/fk.cpp src/clip/edit.cpp src/clip/ik.cpp src/clip/rebase.cpp
                                  src/clip/contacts.cpp src/clip/heading.cpp src/clip/units.cpp DEPS segue_math)
+find_package(assimp REQUIRED)  # FBX and glTF characters (Debian: libassimp-dev)
 segue_library(segue_io SOURCES src/io/bvh_reader.cpp src/io/bvh_writer.cpp src/io/motion_bvh.cpp
-                               src/io/asf_amc.cpp src/io/motion_asf.cpp src/io/load.cpp src/io/blender.cpp DEPS segue_anim)
+                               src/io/asf_amc.cpp src/io/motion_asf.cpp src/io/load.cpp src/io/blender.cpp src/io/scene.cpp DEPS segue_anim)
+target_link_libraries(segue_io PRIVATE assimp::assimp)
 segue_library(segue_retarget SOURCES src/retarget/names.cpp src/retarget/definition.cpp src/retarget/joint_map.cpp
                                      src/retarget/retarget.cpp DEPS segue_anim nlohmann_json::nlohmann_json)
 target_compile_definitions(segue_retarget PRIVATE SEGUE_SOURCE_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data"

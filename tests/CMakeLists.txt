@@ -3,7 +3,7 @@ include(GoogleTest)
 add_executable(segue_tests
   test_euler.cpp test_quat.cpp test_skeleton.cpp test_fk.cpp test_bvh_reader.cpp test_bvh_writer.cpp
   test_bvh_errors.cpp test_motion.cpp test_asf_amc.cpp test_sample.cpp test_shared_data.cpp test_cli.cpp
-  test_retarget.cpp test_retarget_fidelity.cpp test_retarget_twist.cpp test_archive.cpp test_graph_distance.cpp test_graph_transitions.cpp test_graph_database.cpp
+  test_retarget.cpp test_retarget_fidelity.cpp test_retarget_twist.cpp test_scene.cpp test_archive.cpp test_graph_distance.cpp test_graph_transitions.cpp test_graph_database.cpp
   test_synth.cpp test_gltf.cpp test_view.cpp test_heading.cpp test_units.cpp test_contacts.cpp
   test_base.cpp test_sqlite.cpp test_ik.cpp test_channels.cpp test_svg_chart.cpp
   test_ground.cpp test_stream.cpp test_bvh_document.cpp test_blender.cpp test_vec3.cpp test_clip.cpp test_plots.cpp test_options.cpp)

@@ -1,5 +1,6 @@
 #include "segue/io/load.h"
 #include "segue/base/file.h"
+#include "segue/io/scene.h"
 
 #include <algorithm>
 #include <filesystem>
@@ -62,13 +63,22 @@ Result<LoadedMotion> load_motion(const std::string& path, const LoadOptions& opt
     out.format = amc ? "asf+amc" : "asf";
     return out;
   }
+  if (is_scene_file(path)) {
+    auto sc = read_scene(path);
+    if (!sc) return sc.error();
+    out.motion = {std::move(sc->skeleton), std::move(sc->clip)};
+    out.format = ext == ".fbx" ? "fbx" : "gltf";
+    out.warnings = std::move(sc->warnings);
+    if (sc->animations > 1) out.warnings.push_back(path + ": " + std::to_string(sc->animations) + " animations; read the first ('" + sc->animation + "')");
+    return out;
+  }
   if (ext != ".bvh") {
     // Sniff: a BVH starts with HIERARCHY whatever its name.
     auto f = MappedFile::open(path);
     if (!f) return f.error();
     const auto t = f->text().substr(0, 64);
     if (t.find("HIERARCHY") == std::string_view::npos)
-      return Error{"unknown motion format (expected .bvh, .asf or .amc)", path};
+      return Error{"unknown motion format (expected .bvh, .asf, .amc, .fbx, .gltf or .glb)", path};
   }
   auto doc = read_bvh(path, options.bvh, &out.warnings);
   if (!doc) return doc.error();

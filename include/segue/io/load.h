@@ -1,6 +1,7 @@
 #pragma once
 // Load any supported motion file into Skeleton + Clip, choosing the reader by extension:
-// .bvh, .asf (skeleton only, zero frames), .amc (with its .asf).
+// .bvh, .asf (skeleton only, zero frames), .amc (with its .asf), .fbx/.gltf/.glb (scene.h: the
+// skeleton in its bind pose and the first animation; the meshes are read by read_scene).
 #include <string>
 #include <vector>
 
@@ -18,7 +19,7 @@ struct LoadOptions {
 
 struct LoadedMotion {
   Motion motion;
-  std::string format;               // "bvh", "asf" or "asf+amc"
+  std::string format;               // "bvh", "asf", "asf+amc", "fbx" or "gltf"
   std::string skeleton_path;        // the .asf used for an .amc
   BvhImportInfo bvh;                // BVH only: how position channels were read
   std::vector<std::string> warnings;

@@ -1,0 +1,48 @@
+#pragma once
+// Characters and animations from FBX and glTF 2.0 (.fbx, .gltf, .glb) through Assimp: the skeleton
+// in its bind pose, skinned meshes, and the first animation sampled at its own rate.
+//
+// Conventions (docs/conventions.md, docs/formats/characters.md): the bind pose becomes the
+// skeleton's rest (rest frames aligned with the world, offsets = bind position differences), so a
+// joint's world rotation in a frame is its rotation away from the bind pose, W_j = R_j(t) B_j^-1,
+// and skinning is v(t) = sum_j w_j (W_j (v - b_j) + p_j(t)) with b_j the joint's bind position.
+// Coordinates: Y up, in the file's length unit after its own node transforms (glTF: metres; FBX:
+// the scene's unit after Assimp applies the file's unit scale and axes).
+#include <array>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "segue/base/error.h"
+#include "segue/clip/clip.h"
+#include "segue/skeleton/skeleton.h"
+
+namespace segue {
+
+struct SkinnedMesh {
+  std::string name;
+  std::vector<Vec3> positions, normals;           // bind pose, world coordinates
+  std::vector<std::array<std::uint32_t, 3>> triangles;
+  std::vector<std::array<int, 4>> joints;         // per vertex: up to 4 skeleton joints (-1: none)
+  std::vector<std::array<float, 4>> weights;      // per vertex: their weights, summing to 1
+};
+
+struct SceneMotion {
+  Skeleton skeleton;
+  Clip clip;                          // the first animation; the bind pose (one frame) when there is none
+  std::vector<SkinnedMesh> meshes;
+  std::vector<Vec3> bind_positions;   // per joint, world (= rest positions of `skeleton`)
+  std::string animation;              // its name; empty when the file has none
+  int animations = 0;                 // how many the file holds
+  double ticks_per_second = 0;        // as the file states (0: not stated)
+  std::vector<std::string> warnings;
+};
+
+// Fails with the file and Assimp's reason on malformed files, and with what the file holds when it
+// has no skeleton (meshes without bones, no animated nodes).
+Result<SceneMotion> read_scene(const std::string& path);
+
+// True for the extensions read_scene reads.
+bool is_scene_file(const std::string& path);
+
+}  // namespace segue

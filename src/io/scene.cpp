@@ -1,0 +1,427 @@
+#include "segue/io/scene.h"
+
+#include <assimp/Importer.hpp>
+#include <assimp/config.h>
+#include <assimp/postprocess.h>
+#include <assimp/scene.h>
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <map>
+#include <set>
+
+#include "segue/base/file.h"
+
+namespace segue {
+
+namespace {
+
+// A rigid transform with a uniform scale taken out (node transforms may scale: FBX unit scales).
+struct Xf {
+  double m[4][4];
+};
+Xf from_ai(const aiMatrix4x4& a) {
+  const float* p = &a.a1;
+  Xf x{};
+  for (int r = 0; r < 4; ++r)
+    for (int c = 0; c < 4; ++c) x.m[r][c] = p[r * 4 + c];
+  return x;
+}
+Xf mul(const Xf& a, const Xf& b) {
+  Xf x{};
+  for (int r = 0; r < 4; ++r)
+    for (int c = 0; c < 4; ++c) {
+      double s = 0;
+      for (int k = 0; k < 4; ++k) s += a.m[r][k] * b.m[k][c];
+      x.m[r][c] = s;
+    }
+  return x;
+}
+Xf identity_xf() {
+  Xf x{};
+  for (int i = 0; i < 4; ++i) x.m[i][i] = 1;
+  return x;
+}
+// Inverse of an affine matrix (3x3 part inverted in general).
+Xf inverse(const Xf& a) {
+  const auto& m = a.m;
+  const double det = m[0][0] * (m[1][1] * m[2][2] - m[1][2] * m[2][1]) - m[0][1] * (m[1][0] * m[2][2] - m[1][2] * m[2][0]) +
+                     m[0][2] * (m[1][0] * m[2][1] - m[1][1] * m[2][0]);
+  Xf x = identity_xf();
+  if (std::abs(det) < 1e-300) return x;
+  const double id = 1.0 / det;
+  x.m[0][0] = (m[1][1] * m[2][2] - m[1][2] * m[2][1]) * id;
+  x.m[0][1] = (m[0][2] * m[2][1] - m[0][1] * m[2][2]) * id;
+  x.m[0][2] = (m[0][1] * m[1][2] - m[0][2] * m[1][1]) * id;
+  x.m[1][0] = (m[1][2] * m[2][0] - m[1][0] * m[2][2]) * id;
+  x.m[1][1] = (m[0][0] * m[2][2] - m[0][2] * m[2][0]) * id;
+  x.m[1][2] = (m[0][2] * m[1][0] - m[0][0] * m[1][2]) * id;
+  x.m[2][0] = (m[1][0] * m[2][1] - m[1][1] * m[2][0]) * id;
+  x.m[2][1] = (m[0][1] * m[2][0] - m[0][0] * m[2][1]) * id;
+  x.m[2][2] = (m[0][0] * m[1][1] - m[0][1] * m[1][0]) * id;
+  for (int r = 0; r < 3; ++r) x.m[r][3] = -(x.m[r][0] * m[0][3] + x.m[r][1] * m[1][3] + x.m[r][2] * m[2][3]);
+  return x;
+}
+Vec3 position(const Xf& x) { return {x.m[0][3], x.m[1][3], x.m[2][3]}; }
+Vec3 apply_point(const Xf& x, Vec3 v) {
+  return {x.m[0][0] * v.x + x.m[0][1] * v.y + x.m[0][2] * v.z + x.m[0][3], x.m[1][0] * v.x + x.m[1][1] * v.y + x.m[1][2] * v.z + x.m[1][3],
+          x.m[2][0] * v.x + x.m[2][1] * v.y + x.m[2][2] * v.z + x.m[2][3]};
+}
+// The rotation of the 3x3 part (columns normalized: scale removed).
+Quat rotation(const Xf& x) {
+  Vec3 c[3];
+  for (int k = 0; k < 3; ++k) c[k] = normalize(Vec3{x.m[0][k], x.m[1][k], x.m[2][k]}, Vec3{k == 0 ? 1.0 : 0.0, k == 1 ? 1.0 : 0.0, k == 2 ? 1.0 : 0.0});
+  return quat_from_mat3({{{c[0].x, c[1].x, c[2].x}, {c[0].y, c[1].y, c[2].y}, {c[0].z, c[1].z, c[2].z}}});
+}
+Xf trs(Vec3 t, Quat r, Vec3 s) {
+  const Mat3 R = quat_to_mat3(r);
+  Xf x = identity_xf();
+  const double sc[3] = {s.x, s.y, s.z};
+  for (int i = 0; i < 3; ++i)
+    for (int k = 0; k < 3; ++k) x.m[i][k] = R.m[i][k] * sc[k];
+  x.m[0][3] = t.x;
+  x.m[1][3] = t.y;
+  x.m[2][3] = t.z;
+  return x;
+}
+
+// Key sampling: linear for vectors, shortest-arc slerp for rotations, clamped at the ends.
+template <class Key, class V, class Lerp>
+V sample(const Key* keys, unsigned n, double t, Lerp lerp, V (*get)(const Key&)) {
+  if (n == 0) return V{};
+  if (t <= keys[0].mTime || n == 1) return get(keys[0]);
+  if (t >= keys[n - 1].mTime) return get(keys[n - 1]);
+  const Key* hi = std::upper_bound(keys, keys + n, t, [](double a, const Key& k) { return a < k.mTime; });
+  const Key* lo = hi - 1;
+  const double u = (t - lo->mTime) / std::max(1e-300, hi->mTime - lo->mTime);
+  return lerp(get(*lo), get(*hi), u);
+}
+Vec3 vec_of(const aiVectorKey& k) { return {k.mValue.x, k.mValue.y, k.mValue.z}; }
+Quat quat_of(const aiQuatKey& k) { return quat_normalize({k.mValue.w, k.mValue.x, k.mValue.y, k.mValue.z}); }
+
+std::string lower_ext(const std::string& path) {
+  std::string e = std::filesystem::path(path).extension().string();
+  std::transform(e.begin(), e.end(), e.begin(), [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+  return e;
+}
+
+}  // namespace
+
+bool is_scene_file(const std::string& path) {
+  const std::string e = lower_ext(path);
+  return e == ".fbx" || e == ".gltf" || e == ".glb";
+}
+
+Result<SceneMotion> read_scene(const std::string& path) {
+  {
+    // Same checks as every reader: a regular, readable file (no FIFOs, no devices).
+    auto f = MappedFile::open(path);
+    if (!f) return f.error();
+    if (f->text().empty()) return Error("empty file (expected an FBX or glTF character)", path);
+  }
+  Assimp::Importer imp;
+  // Fold FBX pivots and pre/post rotations into the nodes instead of $AssimpFbx$ helper nodes.
+  imp.SetPropertyBool(AI_CONFIG_IMPORT_FBX_PRESERVE_PIVOTS, false);
+  imp.SetPropertyBool(AI_CONFIG_IMPORT_FBX_READ_CAMERAS, false);
+  imp.SetPropertyBool(AI_CONFIG_IMPORT_FBX_READ_LIGHTS, false);
+  const aiScene* sc = imp.ReadFile(path, aiProcess_Triangulate | aiProcess_JoinIdenticalVertices | aiProcess_LimitBoneWeights | aiProcess_GenSmoothNormals |
+                                             aiProcess_ValidateDataStructure);
+  if (!sc || !sc->mRootNode) return Error(std::string("cannot read this file as ") + (lower_ext(path) == ".fbx" ? "FBX" : "glTF") + ": " + imp.GetErrorString(), path);
+
+  SceneMotion out;
+  // Nodes by name; the node world transforms at rest.
+  std::map<std::string, const aiNode*> by_name;
+  std::map<const aiNode*, Xf> rest_world;
+  std::vector<const aiNode*> stack{sc->mRootNode};
+  {
+    std::vector<std::pair<const aiNode*, Xf>> st{{sc->mRootNode, from_ai(sc->mRootNode->mTransformation)}};
+    while (!st.empty()) {
+      auto [n, w] = st.back();
+      st.pop_back();
+      by_name.emplace(n->mName.C_Str(), n);
+      rest_world[n] = w;
+      for (unsigned c = 0; c < n->mNumChildren; ++c) st.push_back({n->mChildren[c], mul(w, from_ai(n->mChildren[c]->mTransformation))});
+    }
+  }
+  // Joints: nodes skinned meshes bind to, and nodes the first animation moves, with the nodes
+  // between them and their lowest common ancestor.
+  std::set<const aiNode*> wanted;
+  std::map<std::string, Xf> bind_of;  // bone name -> bind world (mesh world * offset^-1)
+  std::map<const aiNode*, std::vector<unsigned>> mesh_nodes;
+  for (const auto& [n, w] : rest_world)
+    for (unsigned k = 0; k < n->mNumMeshes; ++k) mesh_nodes[n].push_back(n->mMeshes[k]);
+  for (const auto& [node, meshes] : mesh_nodes)
+    for (unsigned mi : meshes) {
+      const aiMesh* m = sc->mMeshes[mi];
+      for (unsigned b = 0; b < m->mNumBones; ++b) {
+        const std::string bn = m->mBones[b]->mName.C_Str();
+        if (auto it = by_name.find(bn); it != by_name.end()) {
+          wanted.insert(it->second);
+          bind_of.emplace(bn, mul(rest_world[node], inverse(from_ai(m->mBones[b]->mOffsetMatrix))));
+        }
+      }
+    }
+  const aiAnimation* anim = sc->mNumAnimations > 0 ? sc->mAnimations[0] : nullptr;
+  out.animations = static_cast<int>(sc->mNumAnimations);
+  std::map<const aiNode*, const aiNodeAnim*> channel;
+  if (anim) {
+    out.animation = anim->mName.C_Str();
+    out.ticks_per_second = anim->mTicksPerSecond;
+    for (unsigned c = 0; c < anim->mNumChannels; ++c)
+      if (auto it = by_name.find(anim->mChannels[c]->mNodeName.C_Str()); it != by_name.end()) {
+        channel[it->second] = anim->mChannels[c];
+        wanted.insert(it->second);
+      }
+  }
+  if (wanted.empty()) {
+    unsigned verts = 0;
+    for (unsigned i = 0; i < sc->mNumMeshes; ++i) verts += sc->mMeshes[i]->mNumVertices;
+    return Error("no skeleton here: the file holds " + std::to_string(sc->mNumMeshes) + " meshes (" + std::to_string(verts) + " vertices) without bones and " +
+                     std::to_string(sc->mNumAnimations) + " animations moving no node; segue reads characters (skinned meshes) and skeletal animation",
+                 path);
+  }
+  // Parents (Assimp nodes know theirs) and the lowest common ancestor.
+  auto depth = [](const aiNode* n) {
+    int d = 0;
+    for (; n->mParent; n = n->mParent) ++d;
+    return d;
+  };
+  const aiNode* lca = *wanted.begin();
+  for (const aiNode* n : wanted) {
+    const aiNode* a = lca;
+    const aiNode* b = n;
+    while (depth(a) > depth(b)) a = a->mParent;
+    while (depth(b) > depth(a)) b = b->mParent;
+    while (a != b) {
+      a = a->mParent;
+      b = b->mParent;
+    }
+    lca = a;
+  }
+  // Nodes above the skeleton that hold only the scene's placement (Blender's armature object: a
+  // constant scale 100 and the axis turn) are not joints: while the common ancestor has a single
+  // wanted child path and does not move, step down.
+  auto constant_channel = [&](const aiNode* n) {
+    const auto it = channel.find(n);
+    if (it == channel.end()) return true;
+    const aiNodeAnim* ch = it->second;
+    auto same_v = [](const aiVectorKey* k, unsigned c) {
+      for (unsigned i = 1; i < c; ++i)
+        if (!(k[i].mValue == k[0].mValue)) return false;
+      return true;
+    };
+    bool same_r = true;
+    for (unsigned i = 1; i < ch->mNumRotationKeys; ++i) same_r = same_r && ch->mRotationKeys[i].mValue == ch->mRotationKeys[0].mValue;
+    return same_r && same_v(ch->mPositionKeys, ch->mNumPositionKeys) && same_v(ch->mScalingKeys, ch->mNumScalingKeys);
+  };
+  while (!bind_of.count(lca->mName.C_Str()) && constant_channel(lca)) {
+    const aiNode* only = nullptr;
+    int count = 0;
+    for (unsigned c = 0; c < lca->mNumChildren; ++c) {
+      bool holds = false;
+      for (const aiNode* n : wanted)
+        for (const aiNode* a = n; a && !holds; a = a->mParent) holds = a == lca->mChildren[c];
+      if (holds) {
+        only = lca->mChildren[c];
+        ++count;
+      }
+    }
+    if (count != 1) break;
+    if (auto it = channel.find(lca); it != channel.end() && it->second->mNumRotationKeys > 0) {
+      // Its constant keys are its placement: bake them into the node's rest transform.
+      const aiNodeAnim* ch = it->second;
+      const aiVector3D p = ch->mNumPositionKeys ? ch->mPositionKeys[0].mValue : aiVector3D();
+      const aiVector3D sc3 = ch->mNumScalingKeys ? ch->mScalingKeys[0].mValue : aiVector3D(1, 1, 1);
+      const aiQuaternion q = ch->mRotationKeys[0].mValue;
+      Xf placed = trs({p.x, p.y, p.z}, quat_normalize({q.w, q.x, q.y, q.z}), {sc3.x, sc3.y, sc3.z});
+      const Xf above = lca->mParent ? rest_world[lca->mParent] : identity_xf();
+      const Xf old_world = rest_world[lca], new_world = mul(above, placed);
+      // Everything below moves with it: recompute the rest worlds of the subtree.
+      const Xf delta = mul(new_world, inverse(old_world));
+      for (auto& [n, w] : rest_world)
+        for (const aiNode* a = n; a; a = a->mParent)
+          if (a == lca) {
+            w = mul(delta, w);
+            break;
+          }
+    }
+    wanted.erase(lca);
+    channel.erase(lca);
+    lca = only;
+  }
+  std::set<const aiNode*> joints;
+  for (const aiNode* n : wanted)
+    for (const aiNode* a = n; a; a = a->mParent) {
+      joints.insert(a);
+      if (a == lca) break;
+    }
+  // Preorder from the common ancestor: parents before children.
+  std::vector<const aiNode*> order;
+  std::map<const aiNode*, int> index;
+  std::vector<const aiNode*> st{lca};
+  while (!st.empty()) {
+    const aiNode* n = st.back();
+    st.pop_back();
+    index[n] = static_cast<int>(order.size());
+    order.push_back(n);
+    for (unsigned c = n->mNumChildren; c-- > 0;)
+      if (joints.count(n->mChildren[c])) st.push_back(n->mChildren[c]);
+  }
+  const int nj = static_cast<int>(order.size());
+  // Bind pose: the bone's bind where a mesh gives one, else the rest world transform carried from
+  // the nearest bound ancestor (so a non-bone joint moves rigidly with its bound parent).
+  std::vector<Xf> bind(static_cast<std::size_t>(nj));
+  for (int j = 0; j < nj; ++j) {
+    const aiNode* n = order[static_cast<std::size_t>(j)];
+    if (auto it = bind_of.find(n->mName.C_Str()); it != bind_of.end()) {
+      bind[static_cast<std::size_t>(j)] = it->second;
+    } else if (j > 0 && n->mParent && index.count(n->mParent)) {
+      bind[static_cast<std::size_t>(j)] = mul(bind[static_cast<std::size_t>(index[n->mParent])], from_ai(n->mTransformation));
+    } else {
+      bind[static_cast<std::size_t>(j)] = rest_world[n];
+    }
+  }
+  SkeletonBuilder sb;
+  out.bind_positions.resize(static_cast<std::size_t>(nj));
+  std::vector<Quat> bind_rot(static_cast<std::size_t>(nj));
+  for (int j = 0; j < nj; ++j) {
+    const aiNode* n = order[static_cast<std::size_t>(j)];
+    const int p = j == 0 ? -1 : index[n->mParent];
+    const Vec3 bp = position(bind[static_cast<std::size_t>(j)]);
+    out.bind_positions[static_cast<std::size_t>(j)] = bp;
+    bind_rot[static_cast<std::size_t>(j)] = rotation(bind[static_cast<std::size_t>(j)]);
+    const Vec3 off = p >= 0 ? bp - out.bind_positions[static_cast<std::size_t>(p)] : bp;
+    sb.add_joint(n->mName.C_Str(), p, off, p < 0 ? layout_position_rotation(EulerOrder::ZYX) : layout_rotation(EulerOrder::ZYX));
+  }
+  auto sk = sb.build();
+  if (!sk) return Error(sk.error().message, path);
+  out.skeleton = std::move(sk).value();
+
+  // Frames: the animation's own key rate (the smallest key spacing), over its duration.
+  double dt = 1.0 / 30.0, tps = anim && anim->mTicksPerSecond > 0 ? anim->mTicksPerSecond : 25.0;
+  int nf = 1;
+  if (anim && !channel.empty()) {
+    // The key rate: the densest channel's mean spacing (key times are floats: glTF's seconds
+    // become float milliseconds, so single spacings are off by 1e-4), snapped to a whole number
+    // of frames per second when within 0.01.
+    double first = 1e300, last = -1e300;
+    unsigned most = 0;
+    double most_span = 0;
+    for (const auto& [n, ch] : channel) {
+      auto scan = [&](const auto* keys, unsigned count) {
+        if (count == 0) return;
+        first = std::min(first, static_cast<double>(keys[0].mTime));
+        last = std::max(last, static_cast<double>(keys[count - 1].mTime));
+        if (count > most) {
+          most = count;
+          most_span = keys[count - 1].mTime - keys[0].mTime;
+        }
+      };
+      scan(ch->mPositionKeys, ch->mNumPositionKeys);
+      scan(ch->mRotationKeys, ch->mNumRotationKeys);
+      scan(ch->mScalingKeys, ch->mNumScalingKeys);
+    }
+    double step = most > 1 && most_span > 0 ? most_span / (most - 1) : 1.0;
+    if (const double fps = tps / step; std::abs(fps - std::round(fps)) < 0.01 && std::round(fps) > 0) step = tps / std::round(fps);
+    if (!(last >= first)) last = first = 0;
+    dt = step / tps;
+    nf = static_cast<int>(std::lround((last - first) / step)) + 1;
+    if (nf < 1 || nf > 10000000) return Error("the animation's keys span " + std::to_string(nf) + " frames (expected 1 to 10^7)", path);
+    out.clip = Clip(nj, nf, dt);
+    // World transforms per frame: nodes above the skeleton at rest, joints animated.
+    const aiNode* above = lca->mParent;
+    const Xf base = above ? rest_world[above] : identity_xf();
+    std::vector<Xf> world(static_cast<std::size_t>(nj));
+    std::vector<Quat> wr(static_cast<std::size_t>(nj));
+    for (int f = 0; f < nf; ++f) {
+      const double t = first + f * step;
+      for (int j = 0; j < nj; ++j) {
+        const aiNode* n = order[static_cast<std::size_t>(j)];
+        Xf local = from_ai(n->mTransformation);
+        if (auto it = channel.find(n); it != channel.end()) {
+          const aiNodeAnim* ch = it->second;
+          // Components not keyed keep the node's own.
+          aiVector3D s0, p0;
+          aiQuaternion r0;
+          n->mTransformation.Decompose(s0, r0, p0);
+          const Vec3 tp = ch->mNumPositionKeys ? sample(ch->mPositionKeys, ch->mNumPositionKeys, t, [](Vec3 a, Vec3 b, double u) { return a + (b - a) * u; }, &vec_of)
+                                               : Vec3{p0.x, p0.y, p0.z};
+          const Quat tr = ch->mNumRotationKeys ? sample(ch->mRotationKeys, ch->mNumRotationKeys, t, [](Quat a, Quat b, double u) { return quat_slerp(a, b, u); }, &quat_of)
+                                               : quat_normalize({r0.w, r0.x, r0.y, r0.z});
+          const Vec3 ts = ch->mNumScalingKeys ? sample(ch->mScalingKeys, ch->mNumScalingKeys, t, [](Vec3 a, Vec3 b, double u) { return a + (b - a) * u; }, &vec_of)
+                                              : Vec3{s0.x, s0.y, s0.z};
+          local = trs(tp, tr, ts);
+        }
+        const int p = out.skeleton.parent(j);
+        world[static_cast<std::size_t>(j)] = mul(p >= 0 ? world[static_cast<std::size_t>(p)] : base, local);
+        // Rotation away from the bind pose (segue's rest frames are the world's).
+        wr[static_cast<std::size_t>(j)] = quat_normalize(rotation(world[static_cast<std::size_t>(j)]) * quat_conj(bind_rot[static_cast<std::size_t>(j)]));
+        const Vec3 pos = position(world[static_cast<std::size_t>(j)]);
+        if (p >= 0) {
+          out.clip.rotation(f, j) = quat_normalize(quat_inv_mul(wr[static_cast<std::size_t>(p)], wr[static_cast<std::size_t>(j)]));
+          out.clip.translation(f, j) = quat_rotate(quat_conj(wr[static_cast<std::size_t>(p)]), pos - position(world[static_cast<std::size_t>(p)]));
+        } else {
+          out.clip.rotation(f, j) = wr[static_cast<std::size_t>(j)];
+          out.clip.translation(f, j) = pos;
+        }
+      }
+    }
+  } else {
+    out.clip = Clip(nj, 1, dt);
+    for (int j = 0; j < nj; ++j) {
+      out.clip.rotation(0, j) = quat_identity();
+      out.clip.translation(0, j) = out.skeleton.offset(j);
+    }
+    if (!anim) out.warnings.push_back(path + ": no animation; the bind pose is one frame");
+  }
+
+  // Skinned meshes, in world coordinates at bind.
+  for (const auto& [node, meshes] : mesh_nodes)
+    for (unsigned mi : meshes) {
+      const aiMesh* m = sc->mMeshes[mi];
+      if (m->mNumBones == 0 || !(m->mPrimitiveTypes & aiPrimitiveType_TRIANGLE)) continue;
+      SkinnedMesh sm;
+      sm.name = m->mName.C_Str();
+      const Xf w = rest_world[node];
+      const Quat wrot = rotation(w);
+      sm.positions.reserve(m->mNumVertices);
+      for (unsigned v = 0; v < m->mNumVertices; ++v) {
+        sm.positions.push_back(apply_point(w, {m->mVertices[v].x, m->mVertices[v].y, m->mVertices[v].z}));
+        sm.normals.push_back(m->mNormals ? normalize(quat_rotate(wrot, Vec3{m->mNormals[v].x, m->mNormals[v].y, m->mNormals[v].z}), {0, 1, 0}) : Vec3{0, 1, 0});
+      }
+      for (unsigned f = 0; f < m->mNumFaces; ++f)
+        if (m->mFaces[f].mNumIndices == 3) sm.triangles.push_back({m->mFaces[f].mIndices[0], m->mFaces[f].mIndices[1], m->mFaces[f].mIndices[2]});
+      sm.joints.assign(m->mNumVertices, {-1, -1, -1, -1});
+      sm.weights.assign(m->mNumVertices, {0, 0, 0, 0});
+      for (unsigned b = 0; b < m->mNumBones; ++b) {
+        const aiBone* bone = m->mBones[b];
+        const auto it = by_name.find(bone->mName.C_Str());
+        if (it == by_name.end() || !index.count(it->second)) continue;
+        const int j = index[it->second];
+        for (unsigned k = 0; k < bone->mNumWeights; ++k) {
+          const unsigned v = bone->mWeights[k].mVertexId;
+          if (v >= m->mNumVertices) continue;
+          auto& jw = sm.joints[v];
+          auto& ww = sm.weights[v];
+          // Keep the 4 largest (LimitBoneWeights already cut to 4).
+          int slot = 0;
+          for (int s = 1; s < 4; ++s)
+            if (ww[static_cast<std::size_t>(s)] < ww[static_cast<std::size_t>(slot)]) slot = s;
+          if (bone->mWeights[k].mWeight > ww[static_cast<std::size_t>(slot)]) {
+            ww[static_cast<std::size_t>(slot)] = bone->mWeights[k].mWeight;
+            jw[static_cast<std::size_t>(slot)] = j;
+          }
+        }
+      }
+      for (auto& ww : sm.weights) {
+        const float s = ww[0] + ww[1] + ww[2] + ww[3];
+        if (s > 0)
+          for (float& x : ww) x /= s;
+      }
+      out.meshes.push_back(std::move(sm));
+    }
+  return out;
+}
+
+}  // namespace segue
