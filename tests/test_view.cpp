@@ -80,6 +80,7 @@ TEST(ViewScene, DrawListsFitTheSkeletonAndMarkContacts) {
   SceneOptions o;
   o.highlight_character = 0;
   o.highlight_joint = walk.feet[0];
+  o.body = false;  // capsules: the skeleton itself
   const DrawList d = build_draw_list({walk}, {10}, o);
   EXPECT_GE(d.bones.size(), static_cast<std::size_t>(s.num_joints() - 2));
   EXPECT_GE(d.balls.size(), static_cast<std::size_t>(s.num_joints()));
@@ -118,8 +119,32 @@ TEST(ViewScene, SharedSkeletonFamiliesFindTheirFeet) {
       EXPECT_GE(c.feet[0], 0) << f;
       EXPECT_GE(c.feet[1], 0) << f;
     }
-    const DrawList d = build_draw_list({c}, {0}, {});
+    SceneOptions capsules;
+    capsules.body = false;
+    const DrawList d = build_draw_list({c}, {0}, capsules);
     EXPECT_GT(d.bones.size(), 5u) << f;
+    // With bodies: one skinned mannequin, every vertex near the posed skeleton.
+    const DrawList b = build_draw_list({c}, {0}, {});
+    ASSERT_EQ(b.skins.size(), 1u) << f;
+    ASSERT_EQ(b.skins[0].palette.size(), static_cast<std::size_t>(12 * c.skeleton.num_joints())) << f;
+    const SkinnedMesh& mesh = b.skins[0].meshes->front();
+    const auto verts = skin_positions(mesh, b.skins[0].palette);
+    const auto joints = joint_positions(c, 0);
+    double far = 0;
+    for (std::size_t v = 0; v < verts.size(); v += 7) {
+      double nearest = 1e300;
+      for (int j = 1; j < c.skeleton.num_joints(); ++j)
+        if (const int p = c.skeleton.parent(j); p >= 0 && !(c.body != 0 && p == 0)) {
+          const Vec3 a = joints[static_cast<std::size_t>(p)], e = joints[static_cast<std::size_t>(j)], ab = e - a;
+          const double t = std::clamp(dot(verts[v] - a, ab) / std::max(1e-12, dot(ab, ab)), 0.0, 1.0);
+          nearest = std::min(nearest, length(verts[v] - (a + ab * t)));
+        }
+      far = std::max(far, nearest / c.height);
+    }
+    // (Truebones' crab is wide and low: its height is no measure of its limbs' thickness.)
+    if (f.find("truebones") == std::string::npos) {
+      EXPECT_LT(far, 0.2) << f << ": a mannequin vertex strays from the skeleton (fraction of the height)";
+    }
     // Cameras follow, and trajectories trace, the joint that travels: the body joint's world
     // position is FK's, and over the clip it moves (Bandai dataset 2's joint_Root stays at the
     // origin while Hips walk off; following joint 0 left the character out of the picture).

@@ -4,11 +4,13 @@
 #include <cstdio>
 #include <filesystem>
 #include <memory>
+#include <optional>
 
 #include "commands.h"
 #include "options.h"
 #include "progress.h"
 #include "segue/archive/catalog.h"
+#include "retarget_to.h"
 #include "segue/io/load.h"
 #include "segue/view/offscreen.h"
 
@@ -24,9 +26,9 @@ namespace {
 struct RenderFlags {
   std::vector<std::string> in;
   OutputArg out;
-  std::string frames, size = "640x360", camera = "track", mode = "solid", layout = "side";
+  std::string frames, size = "640x360", camera = "track", mode = "solid", layout = "side", character;
   double fps = 0, yaw = 0.6, pitch = 0.3;
-  bool no_shadow = false, no_grid = false, no_trajectory = false, no_contacts = false;
+  bool no_shadow = false, no_grid = false, no_trajectory = false, no_contacts = false, show_skeleton = false;
 };
 
 int fail(const std::string& m, int code = kBadInput) {
@@ -52,11 +54,28 @@ int run_render(const RenderFlags& f) {
   else return fail("--mode: lines or solid", kUsage);
   so.trajectory = !f.no_trajectory;
   so.contacts = !f.no_contacts;
+  so.skeleton = f.show_skeleton;
+  std::optional<CharacterFile> who;
+  if (!f.character.empty()) {
+    auto c = load_character(f.character);
+    if (!c) return fail(c.error().to_string());
+    who = std::move(c).value();
+  }
   std::vector<Character> cs;
   for (std::size_t i = 0; i < f.in.size(); ++i) {
-    auto m = load_motion(f.in[i]);
+    auto m = load_character(f.in[i]);
     if (!m) return fail(m.error().to_string());
-    cs.push_back(Character::make(std::filesystem::path(f.in[i]).stem().string(), std::move(m->motion.skeleton), std::move(m->motion.clip), character_color(static_cast<int>(i))));
+    const std::string name = std::filesystem::path(f.in[i]).stem().string();
+    if (who) {
+      // The motion onto the character's skeleton, drawn with its meshes.
+      std::vector<std::string> warnings;
+      auto r = retarget_onto(m->skeleton, m->clip, f.in[i], f.character, {}, {}, RetargetOptions{}, warnings);
+      for (const auto& wmsg : warnings) std::fprintf(stderr, "segue: warning: %s\n", wmsg.c_str());
+      if (!r) return fail(r.error().to_string());
+      cs.push_back(Character::make(name, std::move(r->skeleton), std::move(r->clip), character_color(static_cast<int>(i)), who->meshes));
+    } else {
+      cs.push_back(Character::make(name, std::move(m->skeleton), std::move(m->clip), character_color(static_cast<int>(i)), std::move(m->meshes)));
+    }
   }
   if (f.layout == "side") arrange_side_by_side(cs);
   else if (f.layout != "overlay") return fail("--layout: side or overlay", kUsage);
@@ -177,12 +196,15 @@ void add_thumbnails_command(CLI::App& app, int& rc) {
 void add_render_command(CLI::App& app, int& rc) {
   auto f = std::make_shared<RenderFlags>();
   auto* c = app.add_subcommand("render", "Render motion to PNG, MP4 or GIF without a display (EGL, Mesa's software renderer)");
-  c->add_option("in", f->in, "Motion files (.bvh, .amc); several are drawn side by side or overlaid")->required()->check(CLI::ExistingFile);
+  c->add_option("in", f->in, "Motion files (.bvh, .amc, .fbx, .glb, .gltf); several are drawn side by side or overlaid")->required()->check(CLI::ExistingFile);
+  c->add_option("--character", f->character, "A character (.fbx, .glb, .gltf: its meshes; .bvh: its skeleton, as a mannequin): the motions are retargeted onto it (without it: each motion on its own skeleton)")
+      ->check(CLI::ExistingFile);
+  c->add_flag("--show-skeleton", f->show_skeleton, "Draw the skeleton as lines over the body (solid mode)");
   f->out.add(*c, "Output .png (one frame), .mp4 or .gif", false);
   c->add_option("--frames", f->frames, "Frames A:B of the first motion (0-based, B exclusive; either may be left out; negative: from the end) or frame A (default: all; .png: the first)");
   c->add_option("--size", f->size, "WxH in pixels")->capture_default_str();
   c->add_option("--camera", f->camera, "track (follow the root), glue (stay, look at the root) or fixed (frame the whole motion)")->capture_default_str();
-  c->add_option("--mode", f->mode, "lines (bones and joints) or solid (shaded capsules)")->capture_default_str();
+  c->add_option("--mode", f->mode, "lines (bones and joints) or solid (the shaded body: the character's meshes, else a mannequin made from the skeleton)")->capture_default_str();
   c->add_option("--layout", f->layout, "side (side by side) or overlay, for several motions")->capture_default_str();
   c->add_option("--fps", f->fps, "Video frame rate (0: the motion's)")->check(frame_rate(true));
   c->add_option("--yaw", f->yaw, "Camera angle about the vertical, radians (0: looking along -Z)")->capture_default_str();

@@ -4,10 +4,25 @@
 
 namespace segue::cli {
 
+Result<CharacterFile> load_character(const std::string& path, const LoadOptions& load) {
+  if (is_scene_file(path)) {
+    auto sc = read_scene(path);
+    if (!sc) return sc.error();
+    return CharacterFile{std::move(sc->skeleton), std::move(sc->clip), std::move(sc->meshes)};
+  }
+  auto m = load_motion(path, load);
+  if (!m) return m.error();
+  return CharacterFile{std::move(m->motion.skeleton), std::move(m->motion.clip), {}};
+}
+
+bool names_a_file(const std::string& to) {
+  const std::string ext = std::filesystem::path(to).extension().string();
+  return ext == ".bvh" || ext == ".asf" || ext == ".amc" || is_scene_file(to);
+}
+
 Result<Retargeted> retarget_onto(const Skeleton& source, const Clip& clip, const std::string& source_name, const std::string& to, const MapOverrides& overrides,
                                  const LoadOptions& load, const RetargetOptions& options, std::vector<std::string>& warnings) {
-  const std::string ext = std::filesystem::path(to).extension().string();
-  const bool to_file = ext == ".bvh" || ext == ".asf" || ext == ".amc";
+  const bool to_file = names_a_file(to);
   auto def = find_definition(to_file ? std::string("humanoid") : to);
   if (!def) return def.error();
   auto sm = map_joints(source, &clip, *def, overrides);

@@ -382,6 +382,7 @@ Result<SceneMotion> read_scene(const std::string& path) {
       const aiMesh* m = sc->mMeshes[mi];
       if (m->mNumBones == 0 || !(m->mPrimitiveTypes & aiPrimitiveType_TRIANGLE)) continue;
       SkinnedMesh sm;
+      sm.id = next_mesh_id();
       sm.name = m->mName.C_Str();
       const Xf w = rest_world[node];
       const Quat wrot = rotation(w);
@@ -392,6 +393,18 @@ Result<SceneMotion> read_scene(const std::string& path) {
       }
       for (unsigned f = 0; f < m->mNumFaces; ++f)
         if (m->mFaces[f].mNumIndices == 3) sm.triangles.push_back({m->mFaces[f].mIndices[0], m->mFaces[f].mIndices[1], m->mFaces[f].mIndices[2]});
+      // Smooth normals from the triangles (area-weighted), facing the way the triangles wind:
+      // files' own normals are often split per face or unnormalized by exporters.
+      {
+        std::vector<Vec3> acc(sm.positions.size(), Vec3{});
+        for (const auto& t : sm.triangles) {
+          const Vec3 a = sm.positions[t[0]], b = sm.positions[t[1]], c = sm.positions[t[2]];
+          const Vec3 nrm = cross(b - a, c - a);
+          for (std::uint32_t k : t) acc[k] += nrm;
+        }
+        for (std::size_t v = 0; v < acc.size(); ++v)
+          if (length(acc[v]) > 0) sm.normals[v] = normalize(acc[v]);
+      }
       sm.joints.assign(m->mNumVertices, {-1, -1, -1, -1});
       sm.weights.assign(m->mNumVertices, {0, 0, 0, 0});
       for (unsigned b = 0; b < m->mNumBones; ++b) {

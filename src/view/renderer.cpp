@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <map>
 #include <vector>
 
 namespace segue {
@@ -46,6 +47,52 @@ void main() {
   if (u_shadow == 1) { o_col = u_shadow_color; return; }
   if (u_lit == 0) { o_col = v_col; return; }
   vec3 n = normalize(v_nrm);
+  vec3 key = normalize(vec3(0.35, 0.9, 0.45));
+  float diffuse = max(dot(n, key), 0.0);
+  float sky = 0.5 + 0.5 * n.y;
+  vec3 c = v_col.rgb * (0.28 + 0.22 * sky + 0.62 * diffuse);
+  o_col = vec4(min(c, vec3(1.0)), v_col.a);
+}
+)";
+
+// Linear blend skinning: 3x4 joint matrices (rows) from a buffer texture, 3 texels per joint.
+constexpr const char* kSkinVs = R"(#version 330 core
+layout(location = 0) in vec3 a_pos;
+layout(location = 1) in vec3 a_nrm;
+layout(location = 2) in ivec4 a_joints;
+layout(location = 3) in vec4 a_weights;
+uniform samplerBuffer u_palette;
+uniform mat4 u_vp;
+uniform mat4 u_flatten;
+uniform int u_shadow;
+uniform vec4 u_color;
+out vec3 v_nrm;
+out vec4 v_col;
+mat4 joint_matrix(int j) {
+  return transpose(mat4(texelFetch(u_palette, 3 * j), texelFetch(u_palette, 3 * j + 1), texelFetch(u_palette, 3 * j + 2), vec4(0.0, 0.0, 0.0, 1.0)));
+}
+void main() {
+  mat4 m = mat4(0.0);
+  for (int k = 0; k < 4; ++k)
+    if (a_joints[k] >= 0) m += a_weights[k] * joint_matrix(a_joints[k]);
+  vec4 w = m * vec4(a_pos, 1.0);
+  if (u_shadow == 1) w = u_flatten * w;
+  gl_Position = u_vp * w;
+  v_nrm = mat3(m) * a_nrm;
+  v_col = u_color;
+}
+)";
+
+// Meshes from files may wind their triangles either way: the side facing the camera is lit.
+constexpr const char* kSkinFs = R"(#version 330 core
+in vec3 v_nrm;
+in vec4 v_col;
+uniform int u_shadow;
+uniform vec4 u_shadow_color;
+out vec4 o_col;
+void main() {
+  if (u_shadow == 1) { o_col = u_shadow_color; return; }
+  vec3 n = normalize(gl_FrontFacing ? v_nrm : -v_nrm);
   vec3 key = normalize(vec3(0.35, 0.9, 0.45));
   float diffuse = max(dot(n, key), 0.0);
   float sky = 0.5 + 0.5 * n.y;
@@ -184,8 +231,17 @@ void ball_instance(std::vector<float>& out, const Vec3& p, float r, const Color&
 
 }  // namespace
 
+// A skinned mesh on the GPU: positions+normals, joints (int), weights; triangles.
+struct SkinBuffers {
+  GLuint vao = 0, vbo = 0, jbo = 0, ibo = 0;
+  GLsizei count = 0;
+  bool used = false;
+};
+
 struct Renderer::Impl {
-  GLuint mesh_prog = 0, line_prog = 0;
+  GLuint mesh_prog = 0, line_prog = 0, skin_prog = 0;
+  GLuint palette_buf = 0, palette_tex = 0;
+  std::map<std::uint64_t, SkinBuffers> skins;  // by SkinnedMesh::id; unused ones are freed after each draw
   Mesh ball, bone;
   GLuint line_vao = 0, line_vbo = 0;
   std::vector<float> scratch, balls, bones, lines;
@@ -198,6 +254,67 @@ struct Renderer::Impl {
     glBindBuffer(GL_ARRAY_BUFFER, line_vbo);
     glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(data.size() * sizeof(float)), data.data(), GL_STREAM_DRAW);
     glDrawArrays(mode, 0, static_cast<GLsizei>(data.size() / 7));
+    glBindVertexArray(0);
+  }
+  SkinBuffers& upload(const SkinnedMesh& mesh) {
+    SkinBuffers& b = skins[mesh.id];
+    b.used = true;
+    if (b.vao) return b;
+    std::vector<float> v;
+    v.reserve(mesh.positions.size() * 10);
+    std::vector<int> jt;
+    jt.reserve(mesh.positions.size() * 4);
+    for (std::size_t i = 0; i < mesh.positions.size(); ++i) {
+      const Vec3 p = mesh.positions[i], n = i < mesh.normals.size() ? mesh.normals[i] : Vec3{0, 1, 0};
+      v.insert(v.end(), {static_cast<float>(p.x), static_cast<float>(p.y), static_cast<float>(p.z), static_cast<float>(n.x), static_cast<float>(n.y), static_cast<float>(n.z)});
+      const auto& w = mesh.weights[i];
+      v.insert(v.end(), {w[0], w[1], w[2], w[3]});
+      for (int k = 0; k < 4; ++k) jt.push_back(mesh.joints[i][static_cast<std::size_t>(k)]);
+    }
+    glGenVertexArrays(1, &b.vao);
+    glBindVertexArray(b.vao);
+    glGenBuffers(1, &b.vbo);
+    glBindBuffer(GL_ARRAY_BUFFER, b.vbo);
+    glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(v.size() * sizeof(float)), v.data(), GL_STATIC_DRAW);
+    glEnableVertexAttribArray(0);
+    glVertexAttribPointer(0, 3, GL_FLOAT, GL_FALSE, 10 * sizeof(float), nullptr);
+    glEnableVertexAttribArray(1);
+    glVertexAttribPointer(1, 3, GL_FLOAT, GL_FALSE, 10 * sizeof(float), reinterpret_cast<void*>(3 * sizeof(float)));
+    glEnableVertexAttribArray(3);
+    glVertexAttribPointer(3, 4, GL_FLOAT, GL_FALSE, 10 * sizeof(float), reinterpret_cast<void*>(6 * sizeof(float)));
+    glGenBuffers(1, &b.jbo);
+    glBindBuffer(GL_ARRAY_BUFFER, b.jbo);
+    glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(jt.size() * sizeof(int)), jt.data(), GL_STATIC_DRAW);
+    glEnableVertexAttribArray(2);
+    glVertexAttribIPointer(2, 4, GL_INT, 4 * sizeof(int), nullptr);
+    glGenBuffers(1, &b.ibo);
+    glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, b.ibo);
+    glBufferData(GL_ELEMENT_ARRAY_BUFFER, static_cast<GLsizeiptr>(mesh.triangles.size() * sizeof(mesh.triangles[0])), mesh.triangles.data(), GL_STATIC_DRAW);
+    b.count = static_cast<GLsizei>(mesh.triangles.size() * 3);
+    glBindVertexArray(0);
+    return b;
+  }
+  static void release(SkinBuffers& b) {
+    glDeleteBuffers(1, &b.vbo);
+    glDeleteBuffers(1, &b.jbo);
+    glDeleteBuffers(1, &b.ibo);
+    glDeleteVertexArrays(1, &b.vao);
+  }
+  // Draws every skinned body with the skin program (its uniforms u_vp, u_flatten, u_shadow set).
+  void draw_skins(const DrawList& d) {
+    glActiveTexture(GL_TEXTURE0);
+    glBindTexture(GL_TEXTURE_BUFFER, palette_tex);
+    glUniform1i(glGetUniformLocation(skin_prog, "u_palette"), 0);
+    for (const auto& sk : d.skins) {
+      glBindBuffer(GL_TEXTURE_BUFFER, palette_buf);
+      glBufferData(GL_TEXTURE_BUFFER, static_cast<GLsizeiptr>(sk.palette.size() * sizeof(float)), sk.palette.data(), GL_STREAM_DRAW);
+      glUniform4f(glGetUniformLocation(skin_prog, "u_color"), sk.color.r, sk.color.g, sk.color.b, sk.color.a);
+      for (const SkinnedMesh& mesh : *sk.meshes) {
+        const SkinBuffers& b = upload(mesh);
+        glBindVertexArray(b.vao);
+        glDrawElements(GL_TRIANGLES, b.count, GL_UNSIGNED_INT, nullptr);
+      }
+    }
     glBindVertexArray(0);
   }
   void draw_instances(const Mesh& m, const std::vector<float>& inst) {
@@ -218,8 +335,17 @@ Result<std::unique_ptr<Renderer>> Renderer::create() {
   if (!mp) return mp.error();
   auto lp = program(kLineVs, kLineFs);
   if (!lp) return lp.error();
+  auto sp = program(kSkinVs, kSkinFs);
+  if (!sp) return sp.error();
   m.mesh_prog = *mp;
   m.line_prog = *lp;
+  m.skin_prog = *sp;
+  glGenBuffers(1, &m.palette_buf);
+  glBindBuffer(GL_TEXTURE_BUFFER, m.palette_buf);
+  glBufferData(GL_TEXTURE_BUFFER, 12 * sizeof(float), nullptr, GL_STREAM_DRAW);
+  glGenTextures(1, &m.palette_tex);
+  glBindTexture(GL_TEXTURE_BUFFER, m.palette_tex);
+  glTexBuffer(GL_TEXTURE_BUFFER, GL_RGBA32F, m.palette_buf);
   std::vector<float> v;
   std::vector<unsigned> i;
   sphere(v, i, 7, 12);  // small on screen: 168 triangles are round enough, and llvmpipe pays per triangle
@@ -251,6 +377,10 @@ Renderer::~Renderer() {
   }
   glDeleteBuffers(1, &impl_->line_vbo);
   glDeleteVertexArrays(1, &impl_->line_vao);
+  for (auto& [id, b] : impl_->skins) Impl::release(b);
+  glDeleteTextures(1, &impl_->palette_tex);
+  glDeleteBuffers(1, &impl_->palette_buf);
+  glDeleteProgram(impl_->skin_prog);
   glDeleteProgram(impl_->mesh_prog);
   glDeleteProgram(impl_->line_prog);
 }
@@ -323,6 +453,15 @@ void Renderer::draw(const DrawList& d, const Camera& cam, int x, int y, int w, i
     glPolygonOffset(-1, -1);
     m.draw_instances(m.bone, m.bones);
     m.draw_instances(m.ball, m.balls);
+    if (!d.skins.empty()) {
+      glUseProgram(m.skin_prog);
+      glUniformMatrix4fv(glGetUniformLocation(m.skin_prog, "u_vp"), 1, GL_FALSE, vp.data());
+      glUniformMatrix4fv(glGetUniformLocation(m.skin_prog, "u_flatten"), 1, GL_FALSE, flatten.data());
+      glUniform4f(glGetUniformLocation(m.skin_prog, "u_shadow_color"), 0.05f, 0.06f, 0.08f, st.shadow_alpha);
+      glUniform1i(glGetUniformLocation(m.skin_prog, "u_shadow"), 1);
+      m.draw_skins(d);
+      glUseProgram(m.mesh_prog);
+    }
     glDisable(GL_POLYGON_OFFSET_FILL);
     glDepthMask(GL_TRUE);
     glDisable(GL_STENCIL_TEST);
@@ -332,11 +471,34 @@ void Renderer::draw(const DrawList& d, const Camera& cam, int x, int y, int w, i
   glUniform1i(glGetUniformLocation(m.mesh_prog, "u_lit"), d.lit ? 1 : 0);
   m.draw_instances(m.bone, m.bones);
   m.draw_instances(m.ball, m.balls);
+  if (!d.skins.empty()) {
+    glUseProgram(m.skin_prog);
+    glUniformMatrix4fv(glGetUniformLocation(m.skin_prog, "u_vp"), 1, GL_FALSE, vp.data());
+    glUniform1i(glGetUniformLocation(m.skin_prog, "u_shadow"), 0);
+    m.draw_skins(d);
+  }
+  // GPU copies of meshes no longer drawn are freed.
+  for (auto it = m.skins.begin(); it != m.skins.end();) {
+    if (!it->second.used) {
+      Impl::release(it->second);
+      it = m.skins.erase(it);
+    } else {
+      it->second.used = false;
+      ++it;
+    }
+  }
 
-  // Trajectories over the ground.
+  // Trajectories over the ground; the skeleton over bodies.
   L.clear();
   for (const auto& l : d.lines) line(l.a, l.b, l.color);
   m.draw_lines(L, GL_LINES, vp);
+  if (!d.overlay.empty()) {
+    L.clear();
+    for (const auto& l : d.overlay) line(l.a, l.b, l.color);
+    glDisable(GL_DEPTH_TEST);
+    m.draw_lines(L, GL_LINES, vp);
+    glEnable(GL_DEPTH_TEST);
+  }
   glUseProgram(0);
 }
 

@@ -9,6 +9,10 @@
 #include "segue/clip/units.h"
 #include "segue/retarget/definition.h"
 #include "segue/retarget/joint_map.h"
+#include "segue/retarget/retarget.h"
+#include "segue/clip/rebase.h"
+
+#include <optional>
 
 namespace segue {
 
@@ -17,7 +21,7 @@ Color character_color(int i) {
   return palette[static_cast<std::size_t>(((i % 5) + 5) % 5)];
 }
 
-Character Character::make(std::string name, Skeleton skeleton, Clip clip, Color color) {
+Character Character::make(std::string name, Skeleton skeleton, Clip clip, Color color, std::vector<SkinnedMesh> meshes) {
   Character c;
   c.name = std::move(name);
   c.skeleton = std::move(skeleton);
@@ -34,15 +38,19 @@ Character Character::make(std::string name, Skeleton skeleton, Clip clip, Color 
   }
   c.height = h * unit;
   c.metres_per_unit = 1.0;
+  c.own_meshes = !meshes.empty();
+  c.rest = rest_positions(c.skeleton);
+  int hips = 0;
+  std::optional<JointMap> map;
   if (auto def = find_definition("humanoid")) {
     if (auto m = map_joints(c.skeleton, &c.clip, *def)) {
-      const int lf = def->find("LeftFoot"), rf = def->find("RightFoot");
-      if (lf >= 0) c.feet[0] = m->joints[static_cast<std::size_t>(lf)].source;
-      if (rf >= 0) c.feet[1] = m->joints[static_cast<std::size_t>(rf)].source;
+      map = std::move(m).value();
+      const int lf = def->find("LeftFoot"), rf = def->find("RightFoot"), hp = def->find("Hips");
+      if (lf >= 0) c.feet[0] = map->joints[static_cast<std::size_t>(lf)].source;
+      if (rf >= 0) c.feet[1] = map->joints[static_cast<std::size_t>(rf)].source;
+      if (hp >= 0 && map->joints[static_cast<std::size_t>(hp)].source >= 0) hips = map->joints[static_cast<std::size_t>(hp)].source;
     }
   }
-  if (c.feet[0] >= 0 && c.feet[1] >= 0 && c.clip.num_frames() > 0)
-    c.contacts = foot_contacts(c.skeleton, c.clip, c.feet[0], c.feet[1]);
   // The travelling joint: joint 0 if it moves (more than 1 cm over the clip), else its child that
   // moves most.
   const auto travel = [&](int j) {
@@ -59,6 +67,26 @@ Character Character::make(std::string name, Skeleton skeleton, Clip clip, Color 
           c.body = j;
         }
   }
+  const int handle = c.body != 0 ? 0 : -1;
+  if (meshes.empty()) {
+    // The mannequin is shaped in the rest pose when it stands like a body; a rest pose that does
+    // not (Bandai's bones all rest along +X) gives way to the rig's neutral pose from its data.
+    const Bounds rb = motion_bounds(c.skeleton, Clip{});
+    const double up = rb.max.y - rb.min.y, wide = std::max(rb.max.x - rb.min.x, rb.max.z - rb.min.z);
+    if (up < 1.2 * wide && c.clip.num_frames() > 0) {
+      c.bind = pose_world(c.skeleton, neutral_pose(c.skeleton, c.clip, hips));
+      const Skeleton posed = rebase_skeleton(c.skeleton, c.bind);
+      c.rest = rest_positions(posed);
+      meshes.push_back(make_mannequin(posed, handle));
+    } else {
+      meshes.push_back(make_mannequin(c.skeleton, handle));
+    }
+  } else if (unit != 1.0) {
+    for (SkinnedMesh& m : meshes) scale_mesh(m, unit);
+  }
+  c.meshes = std::make_shared<const std::vector<SkinnedMesh>>(std::move(meshes));
+  if (c.feet[0] >= 0 && c.feet[1] >= 0 && c.clip.num_frames() > 0)
+    c.contacts = foot_contacts(c.skeleton, c.clip, c.feet[0], c.feet[1]);
   return c;
 }
 
@@ -124,6 +152,23 @@ DrawList build_draw_list(const std::vector<Character>& cs, const std::vector<int
     // A motionless joint 0 under a travelling body (Bandai's joint_Root at the origin) is a handle,
     // not a bone: neither it nor its link to the body is drawn.
     const bool handle = c.body != 0;
+    if (solid && o.body && c.meshes && !c.meshes->empty() && c.clip.num_frames() > 0) {
+      // The skinned body, and the skeleton as lines over it when asked.
+      std::vector<Quat> wr(static_cast<std::size_t>(s.num_joints()));
+      std::vector<Vec3> wp(static_cast<std::size_t>(s.num_joints()));
+      fk_frame(s, c.clip.rotations(f), c.clip.translations(f), wr, wp);
+      for (Vec3& q : wp) q = q + c.offset;
+      DrawList::Skin sk{c.meshes, {}, color_of(-2)};
+      skin_palette(wr, wp, c.rest, sk.palette, c.bind);
+      d.skins.push_back(std::move(sk));
+      for (int j = 0; j < s.num_joints(); ++j) grow(p[static_cast<std::size_t>(j)]);
+      if (o.skeleton)
+        for (int j = 1; j < s.num_joints(); ++j)
+          if (s.parent(j) >= 0 && !(handle && s.parent(j) == 0))
+            d.overlay.push_back({p[static_cast<std::size_t>(s.parent(j))], p[static_cast<std::size_t>(j)], j == o.highlight_joint && static_cast<int>(ci) == o.highlight_character ? o.highlight : Color{0.1f, 0.1f, 0.12f, 1}});
+      if (static_cast<int>(ci) == o.highlight_character && o.highlight_joint >= 0 && o.highlight_joint < s.num_joints())
+        d.balls.push_back({p[static_cast<std::size_t>(o.highlight_joint)], static_cast<float>(0.02 * H), o.highlight});
+    } else {
     for (int j = 1; j < s.num_joints(); ++j)
       if (s.parent(j) >= 0 && !(handle && s.parent(j) == 0)) add_bone(p[static_cast<std::size_t>(s.parent(j))], p[static_cast<std::size_t>(j)], j, s.parent(j));
     if (!s.end_sites().empty() && c.clip.num_frames() > 0) {
@@ -144,6 +189,7 @@ DrawList build_draw_list(const std::vector<Character>& cs, const std::vector<int
       const Color lighter{std::min(1.0f, col.r * 0.6f + 0.4f), std::min(1.0f, col.g * 0.6f + 0.4f), std::min(1.0f, col.b * 0.6f + 0.4f), col.a};
       d.balls.push_back({p[static_cast<std::size_t>(j)], static_cast<float>(solid ? joint_r[static_cast<std::size_t>(j)] : 0.012 * H), solid ? col : lighter});
       grow(p[static_cast<std::size_t>(j)]);
+    }
     }
     if (o.contacts && !c.contacts.empty())
       for (int side = 0; side < 2; ++side)

@@ -16,16 +16,9 @@
 #include "segue/base/error.h"
 #include "segue/clip/clip.h"
 #include "segue/skeleton/skeleton.h"
+#include "segue/skeleton/skin.h"
 
 namespace segue {
-
-struct SkinnedMesh {
-  std::string name;
-  std::vector<Vec3> positions, normals;           // bind pose, world coordinates
-  std::vector<std::array<std::uint32_t, 3>> triangles;
-  std::vector<std::array<int, 4>> joints;         // per vertex: up to 4 skeleton joints (-1: none)
-  std::vector<std::array<float, 4>> weights;      // per vertex: their weights, summing to 1
-};
 
 struct SceneMotion {
   Skeleton skeleton;

@@ -1,0 +1,54 @@
+#pragma once
+// Skinned meshes bound to a skeleton's rest pose, linear blend skinning, and a procedural
+// mannequin body for any skeleton.
+//
+// A mesh is stored in the rest (bind) pose in world coordinates, in the skeleton's length unit.
+// segue's rest frames are aligned with the world, so joint j's skinning transform on a frame is
+// its world rotation W_j and x -> W_j (x - b_j) + p_j (b_j: rest position, p_j: position on the
+// frame). `skin_palette` writes these as 3x4 row-major matrices, what the GPU shader reads.
+#include <array>
+#include <cstdint>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "segue/math/quat.h"
+#include "segue/skeleton/skeleton.h"
+
+namespace segue {
+
+struct SkinnedMesh {
+  std::string name;
+  std::vector<Vec3> positions, normals;           // bind pose, world coordinates
+  std::vector<std::array<std::uint32_t, 3>> triangles;
+  std::vector<std::array<int, 4>> joints;         // per vertex: up to 4 skeleton joints (-1: none)
+  std::vector<std::array<float, 4>> weights;      // per vertex: their weights, summing to 1
+  // Identifies the mesh's contents for caches (GPU buffers): a new number whenever a mesh is
+  // made or changed through these functions.
+  std::uint64_t id = 0;
+};
+
+std::uint64_t next_mesh_id();
+
+// Rest positions of every joint (all rotations the identity).
+std::vector<Vec3> rest_positions(const Skeleton& s);
+
+// 12 floats per joint: rows of [W_j | p_j - W_j b_j]. A mesh bound to another pose than the rest
+// (`bind_rotations` B_j: its joints' world rotations; `rest` then its positions) uses W_j B_j^-1.
+void skin_palette(std::span<const Quat> world_rotations, std::span<const Vec3> world_positions, std::span<const Vec3> rest, std::vector<float>& out,
+                  std::span<const Quat> bind_rotations = {});
+
+// The mesh's vertices on a frame (CPU reference of the shader).
+std::vector<Vec3> skin_positions(const SkinnedMesh& mesh, std::span<const float> palette);
+
+// Scales positions (e.g. to metres) in place.
+void scale_mesh(SkinnedMesh& mesh, double factor);
+
+// A mannequin for any skeleton: a tapered capsule per bone (torso bones wide, the head a ball,
+// limbs thinner toward hands and feet), each vertex weighted to the bones near it with weights
+// falling with distance, so joints bend smoothly. Bones shorter than 0.5% of the rest height
+// (zero offsets, finger stubs) get no capsule. `handle` (or -1): a joint that is not part of the
+// body (Bandai's motionless joint_Root at the origin): no capsule starts there.
+SkinnedMesh make_mannequin(const Skeleton& s, int handle = -1);
+
+}  // namespace segue
