@@ -82,6 +82,10 @@ endif()
 find_program(SEGUE_BLENDER blender)
 if(SEGUE_BLENDER)
   add_test(NAME Gltf.OpensInBlender COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/glb_blender.sh $<TARGET_FILE:segue> ${SEGUE_BLENDER})
+  # Skinned bodies (the mannequin; Geno when the shared data is there): Blender's evaluated
+  # vertices against segue's skinning, and three.js's GLTFLoader (when npm's three is installed).
+  add_test(NAME Gltf.SkinnedBodiesMatchBlenderAndThreejs COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/glb_skin_check.sh $<TARGET_FILE:segue> ${SEGUE_BLENDER}
+                                                                 ${PROJECT_SOURCE_DIR}/../shared/data/mocap ${PROJECT_SOURCE_DIR})
   set_tests_properties(Gltf.OpensInBlender PROPERTIES TIMEOUT 300)
   add_test(NAME Blend.SavedScenesOpenInBlender COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/blend_blender.sh $<TARGET_FILE:segue> ${SEGUE_BLENDER})
   set_tests_properties(Blend.SavedScenesOpenInBlender PROPERTIES TIMEOUT 300)

@@ -17,6 +17,8 @@
 #include "segue/io/gltf.h"
 #include "segue/io/load.h"
 #include "segue/io/motion.h"
+#include "segue/clip/fk.h"
+#include "segue/clip/units.h"
 #include "segue/synth/inputs.h"
 #include "segue/synth/synthesizer.h"
 
@@ -24,7 +26,7 @@ namespace segue::cli {
 namespace {
 
 struct OutFlags {
-  std::string skeleton, blender = "blender";
+  std::string skeleton, character, blender = "blender";
   bool open_blender = false;
 };
 
@@ -82,28 +84,54 @@ bool ends_with(const std::string& s, const char* ext) {
   return true;
 }
 
-// Writes a motion as .bvh, .glb or .blend (by extension), retargeted first with --skeleton.
-// `joints`: set to the joints of what was written (the --skeleton's when retargeted).
-int write_output(const Skeleton& skeleton, const Clip& clip, const std::string& out, const OutFlags& f, bool fix_feet, int* joints = nullptr) {
-  if (const std::string e = output_extension(out, {".bvh", ".glb", ".blend"}, "this writes BVH, glTF binary or a Blender scene"); !e.empty()) return fail(e, kUsage);
-  const Skeleton* sk = &skeleton;
-  const Clip* c = &clip;
-  Retargeted rt;
-  if (!f.skeleton.empty()) {
+// What an output holds: the motion retargeted onto --skeleton or --character (or as it is), and
+// for a .glb the body (the character's meshes, else the mannequin, shaped in the rest pose or in
+// the first frame's pose when the rest does not stand like a body).
+struct Prepared {
+  Skeleton skeleton;
+  Clip clip;
+  Body body;
+};
+Result<Prepared> prepare_output(const Skeleton& skeleton, const Clip& clip, const OutFlags& f, bool fix_feet, bool with_body) {
+  Prepared p{skeleton, clip, {}};
+  if (!f.skeleton.empty() && !f.character.empty()) return Error("--skeleton and --character both name a target: give one");
+  const std::string& onto = f.character.empty() ? f.skeleton : f.character;
+  if (!f.character.empty()) {
+    if (!names_a_file(f.character)) return Error("--character: expected a .fbx, .glb, .gltf or .bvh file");
+    auto ch = load_character(f.character);
+    if (!ch) return Error("--character " + ch.error().to_string());
+    p.body.meshes = std::move(ch->meshes);
+  }
+  if (!onto.empty()) {
     RetargetOptions ro;
     ro.fix_feet = fix_feet;
     std::vector<std::string> warnings;
-    auto r = retarget_onto(skeleton, clip, "the synthesized motion", f.skeleton, {}, {}, ro, warnings);
+    auto r = retarget_onto(skeleton, clip, "the motion", onto, {}, {}, ro, warnings);
     for (const auto& w : warnings) std::fprintf(stderr, "segue: warning: %s\n", w.c_str());
-    if (!r) return fail("--skeleton " + f.skeleton + ": " + with_mapping_hint(r.error().to_string(), false));
-    rt = std::move(r).value();
-    sk = &rt.skeleton;
-    c = &rt.clip;
+    if (!r) return Error((f.character.empty() ? "--skeleton " : "--character ") + onto + ": " + with_mapping_hint(r.error().to_string(), false));
+    p.skeleton = std::move(r->skeleton);
+    p.clip = std::move(r->clip);
   }
+  if (p.body.meshes.empty() && with_body)
+    p.body = make_mannequin_body(p.skeleton, p.clip.num_frames() > 0 ? std::vector<Quat>(p.clip.rotations(0).begin(), p.clip.rotations(0).end()) : std::vector<Quat>{});
+  return p;
+}
+
+// Writes a motion as .bvh, .glb or .blend (by extension), retargeted first with --skeleton or
+// --character. `joints`: set to the joints of what was written.
+int write_output(const Skeleton& skeleton, const Clip& clip, const std::string& out, const OutFlags& f, bool fix_feet, int* joints = nullptr) {
+  if (const std::string e = output_extension(out, {".bvh", ".glb", ".blend"}, "this writes BVH, glTF binary or a Blender scene"); !e.empty()) return fail(e, kUsage);
+  auto prep = prepare_output(skeleton, clip, f, fix_feet, ends_with(out, ".glb"));
+  if (!prep) return fail(prep.error().message, prep.error().message.rfind("--skeleton and", 0) == 0 || prep.error().message.rfind("--character: expected", 0) == 0 ? kUsage : kBadInput);
+  const Skeleton* sk = &prep->skeleton;
+  const Clip* c = &prep->clip;
+  const Body& body = prep->body;
   if (joints) *joints = sk->num_joints();
   BlenderOptions bo;
   bo.executable = f.blender;
-  Status s = ends_with(out, ".glb") ? save_glb(*sk, *c, out) : ends_with(out, ".blend") ? save_blend(*sk, *c, out, bo) : save_bvh(bvh_from_motion(*sk, *c), out);
+  GltfExportOptions go;
+  go.body = &body;
+  Status s = ends_with(out, ".glb") ? save_glb(*sk, *c, out, go) : ends_with(out, ".blend") ? save_blend(*sk, *c, out, bo) : save_bvh(bvh_from_motion(*sk, *c), out);
   if (!s) return fail(s.error().to_string());
   if (f.open_blender) {
     if (!ends_with(out, ".blend")) return fail("--open-blender needs a .blend output", kUsage);
@@ -114,6 +142,9 @@ int write_output(const Skeleton& skeleton, const Clip& clip, const std::string& 
 
 void add_out_options(CLI::App* c, OutFlags& f) {
   c->add_option("--skeleton", f.skeleton, "Retarget the output onto this skeleton: a definition (humanoid, or a .json) or a motion file's skeleton (.bvh/.asf); default: as it is");
+  c->add_option("--character", f.character,
+                "Retarget the output onto this character (.fbx, .glb, .gltf) and write its meshes into a .glb (without it a .glb carries the mannequin)")
+      ->check(CLI::ExistingFile);
   c->add_option("--blender", f.blender, "Blender executable for .blend output");
   c->add_flag("--open-blender", f.open_blender, "Open Blender on the .blend when done");
 }
@@ -246,6 +277,59 @@ void add_export_command(CLI::App& app, int& rc) {
     int joints = 0;
     rc = write_output(m->motion.skeleton, m->motion.clip, f->to.path(), f->out, false, &joints);
     if (rc == kOk) std::printf("wrote %s (%d joints, %d frames)\n", f->to.path().c_str(), joints, m->motion.clip.num_frames());
+  });
+}
+
+// Hidden: the body's skinned vertices as segue computes them, for the conformance checks against
+// Blender and three.js (tests/glb_skin_blender.sh): "FRAME x y z" lines in metres, glTF axes.
+void add_skin_points_command(CLI::App& app, int& rc) {
+  struct Flags {
+    std::string in, out, frames = "0";
+    OutFlags of;
+  };
+  auto f = std::make_shared<Flags>();
+  auto* c = app.add_subcommand("skin-points", "Skinned vertex positions of an export's body (for conformance checks)");
+  c->group("");
+  c->add_option("in", f->in)->required()->check(CLI::ExistingFile);
+  c->add_option("out", f->out)->required();
+  c->add_option("--frames", f->frames);
+  c->add_option("--character", f->of.character);
+  c->callback([f, &rc] {
+    auto m = load_motion(f->in);
+    if (!m) {
+      rc = fail(m.error().to_string());
+      return;
+    }
+    auto p = prepare_output(m->motion.skeleton, m->motion.clip, f->of, false, true);
+    if (!p) {
+      rc = fail(p.error().message);
+      return;
+    }
+    const double unit = guess_metres_per_unit(p->skeleton);
+    std::string text;
+    std::vector<Quat> wr(static_cast<std::size_t>(p->skeleton.num_joints()));
+    std::vector<Vec3> wp(wr.size());
+    std::vector<float> pal;
+    std::size_t at = 0;
+    for (std::string_view rest = f->frames; at != std::string_view::npos;) {
+      const std::size_t comma = rest.find(',', at);
+      const int frame = std::atoi(std::string(rest.substr(at, comma == std::string_view::npos ? std::string_view::npos : comma - at)).c_str());
+      at = comma == std::string_view::npos ? comma : comma + 1;
+      if (frame < 0 || frame >= p->clip.num_frames()) {
+        rc = fail("frame " + std::to_string(frame) + " is past the motion", kUsage);
+        return;
+      }
+      fk_frame(p->skeleton, p->clip.rotations(frame), p->clip.translations(frame), wr, wp);
+      skin_palette(wr, wp, p->body.bind_positions.empty() ? rest_positions(p->skeleton) : p->body.bind_positions, pal, p->body.bind_rotations);
+      for (const SkinnedMesh& mesh : p->body.meshes)
+        for (const Vec3& v : skin_positions(mesh, pal)) {
+          char line[128];
+          std::snprintf(line, sizeof line, "%d %.6f %.6f %.6f\n", frame, v.x * unit, v.y * unit, v.z * unit);
+          text += line;
+        }
+    }
+    if (auto s = write_file_atomic(f->out, text); !s) rc = fail(s.error().to_string());
+    else rc = kOk;
   });
 }
 

@@ -207,4 +207,34 @@ SkinnedMesh make_mannequin(const Skeleton& s, int handle) {
   return m;
 }
 
+Body make_mannequin_body(const Skeleton& s, std::span<const Quat> locals, int handle) {
+  Body b;
+  const std::vector<Vec3> P = rest_positions(s);
+  Vec3 lo{1e300, 1e300, 1e300}, hi{-1e300, -1e300, -1e300};
+  for (const Vec3& p : P) {
+    lo = {std::min(lo.x, p.x), std::min(lo.y, p.y), std::min(lo.z, p.z)};
+    hi = {std::max(hi.x, p.x), std::max(hi.y, p.y), std::max(hi.z, p.z)};
+  }
+  const bool stands = hi.y - lo.y >= 1.2 * std::max(hi.x - lo.x, hi.z - lo.z);
+  if (stands || static_cast<int>(locals.size()) != s.num_joints()) {
+    b.meshes.push_back(make_mannequin(s, handle));
+    b.bind_positions = P;
+    return b;
+  }
+  // The pose as the rest: offsets rotated by the parents' world rotations.
+  b.bind_rotations.resize(static_cast<std::size_t>(s.num_joints()));
+  SkeletonBuilder sb;
+  for (int j = 0; j < s.num_joints(); ++j) {
+    const int p = s.parent(j);
+    const Quat pw = p >= 0 ? b.bind_rotations[static_cast<std::size_t>(p)] : quat_identity();
+    b.bind_rotations[static_cast<std::size_t>(j)] = quat_normalize(pw * locals[static_cast<std::size_t>(j)]);
+    sb.add_joint(s.name(j), p, p >= 0 ? quat_rotate(pw, s.offset(j)) : s.offset(j), s.layout(j));
+  }
+  for (const EndSite& e : s.end_sites()) sb.add_end_site(e.parent, quat_rotate(b.bind_rotations[static_cast<std::size_t>(e.parent)], e.offset), e.slot);
+  const Skeleton posed = std::move(sb.build()).value();
+  b.meshes.push_back(make_mannequin(posed, handle));
+  b.bind_positions = rest_positions(posed);
+  return b;
+}
+
 }  // namespace segue

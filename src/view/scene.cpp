@@ -10,7 +10,6 @@
 #include "segue/retarget/definition.h"
 #include "segue/retarget/joint_map.h"
 #include "segue/retarget/retarget.h"
-#include "segue/clip/rebase.h"
 
 #include <optional>
 
@@ -69,18 +68,13 @@ Character Character::make(std::string name, Skeleton skeleton, Clip clip, Color 
   }
   const int handle = c.body != 0 ? 0 : -1;
   if (meshes.empty()) {
-    // The mannequin is shaped in the rest pose when it stands like a body; a rest pose that does
-    // not (Bandai's bones all rest along +X) gives way to the rig's neutral pose from its data.
-    const Bounds rb = motion_bounds(c.skeleton, Clip{});
-    const double up = rb.max.y - rb.min.y, wide = std::max(rb.max.x - rb.min.x, rb.max.z - rb.min.z);
-    if (up < 1.2 * wide && c.clip.num_frames() > 0) {
-      c.bind = pose_world(c.skeleton, neutral_pose(c.skeleton, c.clip, hips));
-      const Skeleton posed = rebase_skeleton(c.skeleton, c.bind);
-      c.rest = rest_positions(posed);
-      meshes.push_back(make_mannequin(posed, handle));
-    } else {
-      meshes.push_back(make_mannequin(c.skeleton, handle));
-    }
+    // The mannequin, shaped in the rig's neutral pose when its rest does not stand like a body
+    // (Bandai's bones all rest along +X).
+    const std::vector<Quat> neutral = c.clip.num_frames() > 0 ? neutral_pose(c.skeleton, c.clip, hips) : std::vector<Quat>{};
+    Body b = make_mannequin_body(c.skeleton, neutral, handle);
+    meshes = std::move(b.meshes);
+    c.bind = std::move(b.bind_rotations);
+    c.rest = std::move(b.bind_positions);
   } else if (unit != 1.0) {
     for (SkinnedMesh& m : meshes) scale_mesh(m, unit);
   }

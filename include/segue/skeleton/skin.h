@@ -51,4 +51,16 @@ void scale_mesh(SkinnedMesh& mesh, double factor);
 // body (Bandai's motionless joint_Root at the origin): no capsule starts there.
 SkinnedMesh make_mannequin(const Skeleton& s, int handle = -1);
 
+// A mesh with the pose it is bound to: joint world rotations (empty: the rest, all identity) and
+// positions. What exporters write as inverse bind matrices and skin_palette takes.
+struct Body {
+  std::vector<SkinnedMesh> meshes;
+  std::vector<Quat> bind_rotations;
+  std::vector<Vec3> bind_positions;
+};
+// The mannequin of a skeleton, shaped in its rest pose when that stands like a body (taller than
+// 1.2 times its width), else in `pose_locals` (a body-like pose of the rig, e.g. its neutral pose or
+// a frame's local rotations; ignored when empty or the rest stands).
+Body make_mannequin_body(const Skeleton& s, std::span<const Quat> pose_locals, int handle = -1);
+
 }  // namespace segue
