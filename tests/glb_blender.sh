@@ -11,6 +11,9 @@ trap 'rm -rf "$work"' EXIT
 "$segue" export "$work/clips/walk.bvh" --to "$work/walk.glb" >/dev/null
 cat >"$work/check.py" <<'PY'
 import bpy, sys
+import numpy
+# Blender 3.4's glTF importer uses numpy.bool (meshes with skins), which NumPy 1.24 removed.
+if not hasattr(numpy, "bool"): numpy.bool = bool
 path, bones, seconds = sys.argv[sys.argv.index("--") + 1:]
 bpy.ops.wm.read_factory_settings(use_empty=True)
 bpy.ops.import_scene.gltf(filepath=path)
