@@ -1,6 +1,7 @@
 #!/bin/bash
 # A .blend written by segue (export and synth) opens in Blender (headless) with one armature of the
-# right bone count and an action over frames 1..N at the clip's rate.
+# right bone count, an action over frames 1..N at the clip's rate, and the body (the mannequin)
+# bound to the armature.
 # Usage: blend_blender.sh SEGUE BLENDER
 set -euo pipefail
 segue=$1
@@ -26,7 +27,11 @@ assert abs(lo - 1) < 1e-3 and abs(hi - int(frames)) < 1e-3, f"frame range {lo}..
 scene = bpy.context.scene
 rate = scene.render.fps / scene.render.fps_base
 assert abs(rate - float(fps)) < 1e-3, f"scene rate {rate}, expected {fps}"
-print(f"blender: {path.split('/')[-1]}: 1 armature, {bones} bones, action 1..{hi:.0f} at {rate:.3g} fps")
+meshes = [o for o in bpy.data.objects if o.type == 'MESH']
+assert len(meshes) == 1, f"{len(meshes)} meshes (the body)"
+mods = [m for m in meshes[0].modifiers if m.type == 'ARMATURE' and m.object == arms[0]]
+assert mods, "the body is not bound to the armature"
+print(f"blender: {path.split('/')[-1]}: 1 armature, {bones} bones, action 1..{hi:.0f} at {rate:.3g} fps, body of {len(meshes[0].data.vertices)} vertices bound to it")
 PY
 for name in walk synth; do
   bvh="$work/clips/walk.bvh"

@@ -4,7 +4,9 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <filesystem>
 #include <fstream>
+#include <unistd.h>
 #include <memory>
 #include <nlohmann/json.hpp>
 
@@ -121,7 +123,7 @@ Result<Prepared> prepare_output(const Skeleton& skeleton, const Clip& clip, cons
 // --character. `joints`: set to the joints of what was written.
 int write_output(const Skeleton& skeleton, const Clip& clip, const std::string& out, const OutFlags& f, bool fix_feet, int* joints = nullptr) {
   if (const std::string e = output_extension(out, {".bvh", ".glb", ".blend"}, "this writes BVH, glTF binary or a Blender scene"); !e.empty()) return fail(e, kUsage);
-  auto prep = prepare_output(skeleton, clip, f, fix_feet, ends_with(out, ".glb"));
+  auto prep = prepare_output(skeleton, clip, f, fix_feet, ends_with(out, ".glb") || ends_with(out, ".blend"));
   if (!prep) return fail(prep.error().message, prep.error().message.rfind("--skeleton and", 0) == 0 || prep.error().message.rfind("--character: expected", 0) == 0 ? kUsage : kBadInput);
   const Skeleton* sk = &prep->skeleton;
   const Clip* c = &prep->clip;
@@ -131,7 +133,19 @@ int write_output(const Skeleton& skeleton, const Clip& clip, const std::string& 
   bo.executable = f.blender;
   GltfExportOptions go;
   go.body = &body;
-  Status s = ends_with(out, ".glb") ? save_glb(*sk, *c, out, go) : ends_with(out, ".blend") ? save_blend(*sk, *c, out, bo) : save_bvh(bvh_from_motion(*sk, *c), out);
+  Status s = Ok{};
+  if (ends_with(out, ".glb")) {
+    s = save_glb(*sk, *c, out, go);
+  } else if (ends_with(out, ".blend")) {
+    // The body goes through a glTF binary that Blender imports (mesh, skin and action).
+    const std::string glb = out + ".tmp" + std::to_string(::getpid()) + ".glb";
+    s = save_glb(*sk, *c, glb, go);
+    if (s) s = save_blend_from_gltf(glb, 1.0 / c->frame_time(), out, bo);
+    std::error_code ec;
+    std::filesystem::remove(glb, ec);
+  } else {
+    s = save_bvh(bvh_from_motion(*sk, *c), out);
+  }
   if (!s) return fail(s.error().to_string());
   if (f.open_blender) {
     if (!ends_with(out, ".blend")) return fail("--open-blender needs a .blend output", kUsage);

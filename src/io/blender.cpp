@@ -42,6 +42,34 @@ bpy.ops.wm.save_as_mainfile(filepath=out, compress=True)
 print('segue: saved', out)
 )PY";
 
+// Imports argv[-3] (glTF binary with the body), saves argv[-1]; argv[-2] is the frame rate.
+constexpr const char* kGltfScript = R"PY(
+import bpy, sys
+import numpy
+# Blender 3.4's glTF importer uses numpy.bool (skinned meshes), which NumPy 1.24 (Debian 12) removed.
+if not hasattr(numpy, 'bool'): numpy.bool = bool
+glb, fps, out = sys.argv[sys.argv.index('--') + 1:]
+bpy.ops.wm.read_factory_settings(use_empty=True)
+scene = bpy.context.scene
+scene.render.fps = max(1, round(float(fps)))
+scene.render.fps_base = scene.render.fps / float(fps)
+r = bpy.ops.import_scene.gltf(filepath=glb)
+assert r == {'FINISHED'}, r
+# Keys on frames 1..N, as the BVH path writes them (the importer starts at frame 0).
+for act in bpy.data.actions:
+    for fc in act.fcurves:
+        for kp in fc.keyframe_points:
+            kp.co.x += 1
+            kp.handle_left.x += 1
+            kp.handle_right.x += 1
+acts = list(bpy.data.actions)
+if acts:
+    lo, hi = acts[0].frame_range
+    scene.frame_start, scene.frame_end = int(round(lo)), int(round(hi))
+bpy.ops.wm.save_as_mainfile(filepath=out, compress=True)
+print('segue: saved', out)
+)PY";
+
 std::string tail_of(const std::string& path, std::size_t bytes) {
   std::ifstream in(path, std::ios::binary);
   std::stringstream ss;
@@ -81,23 +109,21 @@ Result<int> run(const std::vector<std::string>& args, const std::string& log, do
 
 }  // namespace
 
-Status save_blend(const Skeleton& skeleton, const Clip& clip, const std::string& path, const BlenderOptions& o) {
-  if (clip.num_frames() < 1) return Error(path + ": no frames to save");
-  // Blender wants absolute paths.
-  const std::string base = std::filesystem::absolute(path).string() + ".tmp" + std::to_string(::getpid());
-  const std::string bvh = base + ".bvh", py = base + ".py", log = base + ".log", out = base + ".blend";
+namespace {
+// Runs `script` on `input` with Blender and moves its saved scene onto `path`.
+Status run_blender_save(const char* script, const std::string& input, double fps_value, const std::string& base, const std::string& path, const BlenderOptions& o) {
+  const std::string py = base + ".py", log = base + ".log", out = base + ".blend";
   struct Cleanup {
     std::vector<std::string> files;
     ~Cleanup() {
       std::error_code ec;
       for (const auto& f : files) std::filesystem::remove(f, ec);
     }
-  } cleanup{{bvh, py, log, out, out + "1"}};
-  if (auto s = save_bvh(bvh_from_motion(skeleton, clip), bvh); !s) return s;
-  if (auto s = write_file_atomic(py, kScript); !s) return s;
+  } cleanup{{py, log, out, out + "1"}};
+  if (auto s = write_file_atomic(py, script); !s) return s;
   char fps[32];
-  std::snprintf(fps, sizeof fps, "%.9g", 1.0 / clip.frame_time());
-  auto rc = run({o.executable, "-b", "--factory-startup", "--python-exit-code", "1", "--python", py, "--", bvh, fps, out}, log, o.timeout_seconds);
+  std::snprintf(fps, sizeof fps, "%.9g", fps_value);
+  auto rc = run({o.executable, "-b", "--factory-startup", "--python-exit-code", "1", "--python", py, "--", input, fps, out}, log, o.timeout_seconds);
   if (!rc) return Error(path + ": " + rc.error().message);
   std::error_code ec;
   if (*rc != 0 || !std::filesystem::exists(out, ec))
@@ -105,6 +131,28 @@ Status save_blend(const Skeleton& skeleton, const Clip& clip, const std::string&
   std::filesystem::rename(out, path, ec);
   if (ec) return Error(path + ": cannot replace: " + ec.message());
   return Ok{};
+}
+}  // namespace
+
+Status save_blend(const Skeleton& skeleton, const Clip& clip, const std::string& path, const BlenderOptions& o) {
+  if (clip.num_frames() < 1) return Error(path + ": no frames to save");
+  // Blender wants absolute paths.
+  const std::string base = std::filesystem::absolute(path).string() + ".tmp" + std::to_string(::getpid());
+  const std::string bvh = base + ".bvh";
+  struct Cleanup {
+    std::string f;
+    ~Cleanup() {
+      std::error_code ec;
+      std::filesystem::remove(f, ec);
+    }
+  } cleanup{bvh};
+  if (auto s = save_bvh(bvh_from_motion(skeleton, clip), bvh); !s) return s;
+  return run_blender_save(kScript, bvh, 1.0 / clip.frame_time(), base, path, o);
+}
+
+Status save_blend_from_gltf(const std::string& glb_path, double fps, const std::string& path, const BlenderOptions& o) {
+  const std::string base = std::filesystem::absolute(path).string() + ".tmp" + std::to_string(::getpid());
+  return run_blender_save(kGltfScript, std::filesystem::absolute(glb_path).string(), fps, base, path, o);
 }
 
 Status open_in_blender(const std::string& blend_path, const BlenderOptions& o) {

@@ -22,6 +22,11 @@ struct BlenderOptions {
 // fails, and the error carries the tail of Blender's output.
 Status save_blend(const Skeleton& skeleton, const Clip& clip, const std::string& path, const BlenderOptions& options = {});
 
+// The same from a glTF binary (segue's save_glb with a body): Blender's glTF importer brings the
+// armature, the skinned mesh bound to it (an Armature modifier) and the action; `fps` is the
+// clip's rate, set as the scene's before the import so keys land on frames.
+Status save_blend_from_gltf(const std::string& glb_path, double fps, const std::string& path, const BlenderOptions& options = {});
+
 // Starts Blender with its window on `blend_path` and returns without waiting.
 Status open_in_blender(const std::string& blend_path, const BlenderOptions& options = {});
 
