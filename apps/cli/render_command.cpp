@@ -91,9 +91,7 @@ int run_render(const RenderFlags& f) {
   if (ext == ".png") b = a;  // one picture: the first frame of the range
   auto off = OffscreenRenderer::create(w, h);
   if (!off) return fail(off.error().to_string(), kInternal);
-  Camera cam = initial_camera(cs, cm, a);
-  cam.yaw = f.yaw;
-  cam.pitch = f.pitch;
+  Camera cam = initial_camera(cs, cm, a, static_cast<double>(w) / h, f.yaw, f.pitch);
   const auto frames_at = [&](double t) {
     std::vector<int> frames;
     for (const Character& c : cs) frames.push_back(c.frame_at(t));

@@ -123,14 +123,45 @@ void poll_database_work(App& a) {
 bool open_file(App& a, const std::string& path) {
   const std::string ext = fs::path(path).extension().string();
   if (ext == ".db" || ext == ".sqlite") return open_database(a, path);
-  auto m = load_motion(path);
+  // Characters (.fbx, .glb, .gltf) come with their meshes; with a character chosen (--character,
+  // the "character" action) every motion is retargeted onto it and drawn with its body.
+  auto m = cli::load_character(path);
   if (!m) {
     fail(a, m.error().to_string());
     return false;
   }
-  add_character(a, Character::make(fs::path(path).stem().string(), std::move(m->motion.skeleton), std::move(m->motion.clip)), path);
+  const std::string name = fs::path(path).stem().string();
+  if (a.character) {
+    std::vector<std::string> warnings;
+    auto r = cli::retarget_onto(m->skeleton, m->clip, path, a.character_path, {}, {}, RetargetOptions{}, warnings);
+    if (!r) {
+      fail(a, r.error().to_string());
+      return false;
+    }
+    add_character(a, Character::make(name, std::move(r->skeleton), std::move(r->clip), {0.90f, 0.45f, 0.20f, 1}, a.character->meshes), path);
+  } else {
+    add_character(a, Character::make(name, std::move(m->skeleton), std::move(m->clip), {0.90f, 0.45f, 0.20f, 1}, std::move(m->meshes)), path);
+  }
   a.status = "opened " + path;
   a.error.clear();
+  return true;
+}
+
+bool choose_character(App& a, const std::string& path) {
+  if (path.empty() || path == "none") {
+    a.character.reset();
+    a.character_path.clear();
+    a.status = "motions on their own skeletons";
+    return true;
+  }
+  auto c = cli::load_character(path);
+  if (!c) {
+    fail(a, c.error().to_string());
+    return false;
+  }
+  a.character = std::move(c).value();
+  a.character_path = path;
+  a.status = "character " + path + ": motions opened from now on are retargeted onto it";
   return true;
 }
 

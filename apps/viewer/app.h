@@ -53,6 +53,7 @@
 #include "segue/view/image.h"
 #include "segue/view/offscreen.h"
 #include "segue/view/renderer.h"
+#include "../cli/retarget_to.h"
 
 namespace fs = std::filesystem;
 
@@ -65,6 +66,9 @@ struct Rect {
 
 struct App {
   GLFWwindow* window = nullptr;
+  // The character motions are retargeted onto (--character, the "character" action), or none.
+  std::optional<cli::CharacterFile> character;
+  std::string character_path;
   std::unique_ptr<Renderer> renderer;
   std::vector<Character> chars;
   std::vector<std::string> sources;  // file or "synth:..." per character
@@ -148,6 +152,8 @@ void start_database_work(App& a, bool add);
 void poll_database_work(App& a);
 // Writes the built-in sample motions (segue sample) to a temporary folder and opens them.
 bool open_samples(App& a);
+// Motions opened from now on are retargeted onto this character (.fbx, .glb, .bvh); "none": not.
+bool choose_character(App& a, const std::string& path);
 bool open_file(App& a, const std::string& path);
 SynthOptions synth_options(const App& a);
 bool run_synthesis(App& a, const SynthOptions& o, const std::string& label);

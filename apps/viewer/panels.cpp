@@ -83,6 +83,9 @@ void main_panel(App& a) {
   ImGui::Checkbox("trajectory", &a.scene.trajectory);
   ImGui::SameLine();
   ImGui::Checkbox("contacts", &a.scene.contacts);
+  ImGui::Checkbox("body", &a.scene.body);  // solid: the skinned mesh or mannequin; off: capsules
+  ImGui::SameLine();
+  ImGui::Checkbox("bones over body", &a.scene.skeleton);
   ImGui::Separator();
   ImGui::Checkbox("skeleton", &a.show_skeleton);
   ImGui::SameLine();

@@ -94,6 +94,17 @@ void act_mode(const Line& l) {
   else if (arg == "solid") l.a.scene.mode = RenderMode::Solid;
   else l.bad("mode lines|solid");
 }
+void act_body(const Line& l) {
+  const std::string arg = l.word();
+  if (arg == "on") l.a.scene.body = true, l.a.scene.skeleton = false;
+  else if (arg == "off") l.a.scene.body = false;
+  else if (arg == "bones") l.a.scene.body = true, l.a.scene.skeleton = true;
+  else l.bad("body on|off|bones");
+}
+void act_character(const Line& l) {
+  const std::string arg = l.rest();
+  if (!choose_character(l.a, arg)) l.bad("character FILE|none (a .fbx, .glb, .gltf or .bvh that opens)");
+}
 void act_panel(const Line& l) {
   App& a = l.a;
   const std::string arg = l.word();
@@ -196,7 +207,9 @@ const ScriptAction kScriptActions[] = {
     {"step", "N", "move N frames (of the selected motion; negative: back)", act_step},
     {"wait", "FRAMES", "let FRAMES frames be drawn before the next action", act_wait},
     {"camera", "fixed|glue|track|reset|frame", "the camera mode, or reset it, or frame the motions", act_camera},
-    {"mode", "lines|solid", "bones as lines or shaded capsules", act_mode},
+    {"mode", "lines|solid", "bones as lines, or solid: shaded bodies", act_mode},
+    {"body", "on|off|bones", "solid mode: the skinned body (the character's mesh or a mannequin), capsules (off), or the body with the bones drawn over it", act_body},
+    {"character", "FILE|none", "retarget motions opened from now on onto this character (.fbx, .glb, .bvh) and draw its meshes", act_character},
     {"panel", "NAME on|off", "show a panel: skeleton, database, graphs, convert, browser, steer; build-options opens that section", act_panel},
     {"select", "JOINT", "select a joint of the selected motion (its bone highlighted, its curves shown)", act_select},
     {"synth", "random [SECONDS] | base CLIP", "synthesize from the open database", act_synth},

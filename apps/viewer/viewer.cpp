@@ -210,6 +210,7 @@ int run_viewer(const ViewerArgs& args) {
   App a;
   a.fixed_step = args.fixed_step || !args.script.empty();
   if (!open_window(a, args)) return 2;
+  if (!args.character.empty() && !choose_character(a, args.character)) return 2;
   for (const auto& f : args.files) open_file(a, f);
   if (!args.script.empty()) {
     std::ifstream in(args.script);

@@ -109,6 +109,25 @@ void Camera::frame_box(const Vec3& lo, const Vec3& hi) {
   glue_set = false;
 }
 
+void Camera::fit_box(const Vec3& lo, const Vec3& hi, double aspect) {
+  target = (lo + hi) * 0.5;
+  glue_set = false;
+  const double c = std::cos(pitch);
+  const Vec3 back{std::sin(yaw) * c, std::sin(pitch), std::cos(yaw) * c};  // target -> eye
+  const Vec3 f = back * -1.0;
+  const Vec3 s = normalize(cross(f, {0, 1, 0}), {1, 0, 0});
+  const Vec3 u = cross(s, f);
+  const double ty = std::tan(fov_y / 2), tx = ty * std::max(1e-3, aspect);
+  double d = 1e-3;
+  for (int k = 0; k < 8; ++k) {
+    const Vec3 corner{k & 1 ? hi.x : lo.x, k & 2 ? hi.y : lo.y, k & 4 ? hi.z : lo.z};
+    const Vec3 v = corner - target;
+    const double x = dot(v, s), y = dot(v, u), z = dot(v, f);
+    d = std::max({d, std::abs(x) / (0.95 * tx) - z, std::abs(y) / (0.95 * ty) - z});
+  }
+  distance = d;
+}
+
 void Camera::orbit(double dx, double dy) {
   if (mode == CameraMode::Glue && glue_set) glue_set = false;  // orbiting re-places the glued eye
   yaw -= dx * 0.008;

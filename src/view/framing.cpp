@@ -22,9 +22,16 @@ void body_box(const std::vector<Character>& cs, const std::vector<int>& frames, 
 }
 }  // namespace
 
-Camera initial_camera(const std::vector<Character>& cs, CameraMode mode, int frame) {
+Camera initial_camera(const std::vector<Character>& cs, CameraMode mode, int frame, double aspect) {
+  const Camera defaults;
+  return initial_camera(cs, mode, frame, aspect, defaults.yaw, defaults.pitch);
+}
+
+Camera initial_camera(const std::vector<Character>& cs, CameraMode mode, int frame, double aspect, double yaw, double pitch) {
   Camera cam;
   cam.mode = mode;
+  cam.yaw = yaw;
+  cam.pitch = pitch;
   if (cs.empty()) return cam;
   if (mode == CameraMode::Fixed) {
     Vec3 lo{1e300, 1e300, 1e300}, hi{-1e300, -1e300, -1e300};
@@ -33,7 +40,7 @@ Camera initial_camera(const std::vector<Character>& cs, CameraMode mode, int fra
       lo = {std::min(lo.x, b.min.x + c.offset.x), std::min(lo.y, b.min.y + c.offset.y), std::min(lo.z, b.min.z + c.offset.z)};
       hi = {std::max(hi.x, b.max.x + c.offset.x), std::max(hi.y, b.max.y + c.offset.y), std::max(hi.z, b.max.z + c.offset.z)};
     }
-    cam.frame_box(lo, hi);
+    cam.fit_box(lo, hi, aspect);
   } else {
     std::vector<int> frames;
     for (const Character& c : cs) frames.push_back(std::min(frame, std::max(0, c.clip.num_frames() - 1)));

@@ -42,6 +42,10 @@ struct Camera {
   void follow(const Vec3& root);
   // Looks at the box from the current angles, far enough to fit it.
   void frame_box(const Vec3& lo, const Vec3& hi);
+  // Looks at the box's centre from the current yaw and pitch, as close as keeps all 8 corners in
+  // a picture of that aspect (with a 5% margin): a long flat path fills the width instead of
+  // leaving the body small in a sphere around it.
+  void fit_box(const Vec3& lo, const Vec3& hi, double aspect);
   // Mouse: orbit by pixels, pan by pixels (in the view plane), zoom by wheel steps.
   void orbit(double dx, double dy);
   void pan(double dx, double dy, int viewport_height);

@@ -8,9 +8,12 @@
 
 namespace segue {
 
-// The camera a fresh view starts with: from the front-right and a little above; `mode` Fixed
-// frames the characters' whole motion, Glue and Track frame every character's body at `frame`.
-Camera initial_camera(const std::vector<Character>& characters, CameraMode mode, int frame);
+// The camera a fresh view starts with: from the front-right and a little above (or `yaw`,
+// `pitch`); `mode` Fixed frames the characters' whole motion (their bodies over the clip: the path
+// and the body, fitted to a picture of `aspect`), Glue and Track frame every character's body at
+// `frame`.
+Camera initial_camera(const std::vector<Character>& characters, CameraMode mode, int frame, double aspect = 16.0 / 9.0);
+Camera initial_camera(const std::vector<Character>& characters, CameraMode mode, int frame, double aspect, double yaw, double pitch);
 
 // Places characters side by side: each one's body at its first frame stands to the right (+X)
 // of the previous one's, a metre and a body apart, level with the first in Z; so at the start
