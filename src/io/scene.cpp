@@ -86,17 +86,6 @@ Xf trs(Vec3 t, Quat r, Vec3 s) {
   return x;
 }
 
-// Key sampling: linear for vectors, shortest-arc slerp for rotations, clamped at the ends.
-template <class Key, class V, class Lerp>
-V sample(const Key* keys, unsigned n, double t, Lerp lerp, V (*get)(const Key&)) {
-  if (n == 0) return V{};
-  if (t <= keys[0].mTime || n == 1) return get(keys[0]);
-  if (t >= keys[n - 1].mTime) return get(keys[n - 1]);
-  const Key* hi = std::upper_bound(keys, keys + n, t, [](double a, const Key& k) { return a < k.mTime; });
-  const Key* lo = hi - 1;
-  const double u = (t - lo->mTime) / std::max(1e-300, hi->mTime - lo->mTime);
-  return lerp(get(*lo), get(*hi), u);
-}
 Vec3 vec_of(const aiVectorKey& k) { return {k.mValue.x, k.mValue.y, k.mValue.z}; }
 Quat quat_of(const aiQuatKey& k) { return quat_normalize({k.mValue.w, k.mValue.x, k.mValue.y, k.mValue.z}); }
 
@@ -329,41 +318,104 @@ Result<SceneMotion> read_scene(const std::string& path) {
     nf = static_cast<int>(std::lround((last - first) / step)) + 1;
     if (nf < 1 || nf > 10000000) return Error("the animation's keys span " + std::to_string(nf) + " frames (expected 1 to 10^7)", path);
     out.clip = Clip(nj, nf, dt);
-    // World transforms per frame: nodes above the skeleton at rest, joints animated.
+    // World transforms per frame: nodes above the skeleton at rest, joints animated. Per joint
+    // its rest TRS and channel are looked up once, and each channel's keys are walked with a
+    // cursor (frame times only grow). Where every scale is uniform (skeletons almost always:
+    // FBX unit scales are) transforms compose as rotation, translation and one scale factor;
+    // otherwise as 4x4 matrices.
     const aiNode* above = lca->mParent;
     const Xf base = above ? rest_world[above] : identity_xf();
+    struct Joint {
+      Vec3 t, s;
+      Quat r;
+      const aiNodeAnim* ch = nullptr;
+      unsigned kp = 0, kr = 0, ks = 0;  // key cursors
+    };
+    std::vector<Joint> js(static_cast<std::size_t>(nj));
+    auto uniform = [](Vec3 v) { return std::abs(v.x - v.y) <= 1e-6 * std::abs(v.x) && std::abs(v.x - v.z) <= 1e-6 * std::abs(v.x); };
+    bool all_uniform = true;
+    for (int j = 0; j < nj; ++j) {
+      const aiNode* n = order[static_cast<std::size_t>(j)];
+      aiVector3D s0, p0;
+      aiQuaternion r0;
+      n->mTransformation.Decompose(s0, r0, p0);
+      Joint& J = js[static_cast<std::size_t>(j)];
+      J.t = {p0.x, p0.y, p0.z};
+      J.s = {s0.x, s0.y, s0.z};
+      J.r = quat_normalize({r0.w, r0.x, r0.y, r0.z});
+      all_uniform = all_uniform && uniform(J.s);
+      if (auto it = channel.find(n); it != channel.end()) {
+        J.ch = it->second;
+        for (unsigned k = 0; k < J.ch->mNumScalingKeys; ++k) all_uniform = all_uniform && uniform(vec_of(J.ch->mScalingKeys[k]));
+      }
+    }
+    aiVector3D bs, bp;
+    aiQuaternion bq;
+    aiMatrix4x4 base_ai;
+    for (int r = 0; r < 4; ++r)
+      for (int c = 0; c < 4; ++c) base_ai[static_cast<unsigned>(r)][static_cast<unsigned>(c)] = static_cast<float>(base.m[r][c]);
+    base_ai.Decompose(bs, bq, bp);
+    all_uniform = all_uniform && uniform({bs.x, bs.y, bs.z});
+    // Linear interpolation at time t between the keys around the cursor, which moves forward.
+    // A key within a thousandth of a frame of t is t's (key times are floats: glTF's become
+    // float milliseconds), so keys on frames are taken as they are, without interpolating.
+    const double eps = 1e-3 * step;
+    auto at_vec = [eps](const aiVectorKey* k, unsigned n, unsigned& c, double t) {
+      while (c + 1 < n && k[c + 1].mTime <= t + eps) ++c;
+      if (c + 1 >= n || t <= k[c].mTime + eps) return vec_of(k[c]);
+      const double u = (t - k[c].mTime) / std::max(1e-300, k[c + 1].mTime - k[c].mTime);
+      const Vec3 a = vec_of(k[c]), b = vec_of(k[c + 1]);
+      return a + (b - a) * u;
+    };
+    auto at_quat = [eps](const aiQuatKey* k, unsigned n, unsigned& c, double t) {
+      while (c + 1 < n && k[c + 1].mTime <= t + eps) ++c;
+      if (c + 1 >= n || t <= k[c].mTime + eps) return quat_of(k[c]);
+      const double u = (t - k[c].mTime) / std::max(1e-300, k[c + 1].mTime - k[c].mTime);
+      return quat_slerp(quat_of(k[c]), quat_of(k[c + 1]), u);
+    };
+    struct Rts {
+      Quat r;
+      Vec3 t;
+      double s;
+    };
+    std::vector<Rts> wq(static_cast<std::size_t>(nj));
     std::vector<Xf> world(static_cast<std::size_t>(nj));
     std::vector<Quat> wr(static_cast<std::size_t>(nj));
+    std::vector<Vec3> wp(static_cast<std::size_t>(nj));
+    const Rts base_q{quat_normalize({bq.w, bq.x, bq.y, bq.z}), {bp.x, bp.y, bp.z}, bs.x};
     for (int f = 0; f < nf; ++f) {
       const double t = first + f * step;
       for (int j = 0; j < nj; ++j) {
-        const aiNode* n = order[static_cast<std::size_t>(j)];
-        Xf local = from_ai(n->mTransformation);
-        if (auto it = channel.find(n); it != channel.end()) {
-          const aiNodeAnim* ch = it->second;
-          // Components not keyed keep the node's own.
-          aiVector3D s0, p0;
-          aiQuaternion r0;
-          n->mTransformation.Decompose(s0, r0, p0);
-          const Vec3 tp = ch->mNumPositionKeys ? sample(ch->mPositionKeys, ch->mNumPositionKeys, t, [](Vec3 a, Vec3 b, double u) { return a + (b - a) * u; }, &vec_of)
-                                               : Vec3{p0.x, p0.y, p0.z};
-          const Quat tr = ch->mNumRotationKeys ? sample(ch->mRotationKeys, ch->mNumRotationKeys, t, [](Quat a, Quat b, double u) { return quat_slerp(a, b, u); }, &quat_of)
-                                               : quat_normalize({r0.w, r0.x, r0.y, r0.z});
-          const Vec3 ts = ch->mNumScalingKeys ? sample(ch->mScalingKeys, ch->mNumScalingKeys, t, [](Vec3 a, Vec3 b, double u) { return a + (b - a) * u; }, &vec_of)
-                                              : Vec3{s0.x, s0.y, s0.z};
-          local = trs(tp, tr, ts);
+        Joint& J = js[static_cast<std::size_t>(j)];
+        Vec3 tp = J.t, ts = J.s;
+        Quat tr = J.r;
+        if (J.ch) {  // components not keyed keep the node's own
+          if (J.ch->mNumPositionKeys) tp = at_vec(J.ch->mPositionKeys, J.ch->mNumPositionKeys, J.kp, t);
+          if (J.ch->mNumRotationKeys) tr = at_quat(J.ch->mRotationKeys, J.ch->mNumRotationKeys, J.kr, t);
+          if (J.ch->mNumScalingKeys) ts = at_vec(J.ch->mScalingKeys, J.ch->mNumScalingKeys, J.ks, t);
         }
         const int p = out.skeleton.parent(j);
-        world[static_cast<std::size_t>(j)] = mul(p >= 0 ? world[static_cast<std::size_t>(p)] : base, local);
-        // Rotation away from the bind pose (segue's rest frames are the world's).
-        wr[static_cast<std::size_t>(j)] = quat_normalize(rotation(world[static_cast<std::size_t>(j)]) * quat_conj(bind_rot[static_cast<std::size_t>(j)]));
-        const Vec3 pos = position(world[static_cast<std::size_t>(j)]);
-        if (p >= 0) {
-          out.clip.rotation(f, j) = quat_normalize(quat_inv_mul(wr[static_cast<std::size_t>(p)], wr[static_cast<std::size_t>(j)]));
-          out.clip.translation(f, j) = quat_rotate(quat_conj(wr[static_cast<std::size_t>(p)]), pos - position(world[static_cast<std::size_t>(p)]));
+        const auto uj = static_cast<std::size_t>(j);
+        Quat rot;
+        if (all_uniform) {
+          const Rts& pw = p >= 0 ? wq[static_cast<std::size_t>(p)] : base_q;
+          // Products of unit quaternions stay unit to rounding; only the stored rotation is normalized.
+          wq[uj] = {pw.r * tr, pw.t + quat_rotate(pw.r, tp * pw.s), pw.s * ts.x};
+          rot = wq[uj].r;
+          wp[uj] = wq[uj].t;
         } else {
-          out.clip.rotation(f, j) = wr[static_cast<std::size_t>(j)];
-          out.clip.translation(f, j) = pos;
+          world[uj] = mul(p >= 0 ? world[static_cast<std::size_t>(p)] : base, trs(tp, tr, ts));
+          rot = rotation(world[uj]);
+          wp[uj] = position(world[uj]);
+        }
+        // Rotation away from the bind pose (segue's rest frames are the world's).
+        wr[uj] = rot * quat_conj(bind_rot[uj]);
+        if (p >= 0) {
+          out.clip.rotation(f, j) = quat_normalize(quat_inv_mul(wr[static_cast<std::size_t>(p)], wr[uj]));
+          out.clip.translation(f, j) = quat_rotate(quat_conj(wr[static_cast<std::size_t>(p)]), wp[uj] - wp[static_cast<std::size_t>(p)]);
+        } else {
+          out.clip.rotation(f, j) = quat_normalize(wr[uj]);
+          out.clip.translation(f, j) = wp[uj];
         }
       }
     }
