@@ -2,7 +2,9 @@
 //   (1) FBX and glTF load time: segue's read_scene (skeleton, bind pose, animation sampled at its
 //       rate, skinned meshes) against Assimp's own import of the same file with the same
 //       post-processing (triangulate, join identical vertices, limit bone weights, smooth
-//       normals, validate); target: segue adds under 20%.
+//       normals, validate); target: segue adds under 20%. In process (SEGUE_ASSIMP_IN_PROCESS=1)
+//       and as by default, with Assimp in a forked child (its crashes on malformed files become
+//       errors), which adds the fork and copy-on-write faults.
 //   (2) headless rendering of one skinned Geno at 640x360 (target 100 frames/s) and four at
 //       1280x720 (the viewer's size; target 60 frames/s), drawn and read back.
 // Needs the shared data (../shared/data); skips what is absent.
@@ -61,14 +63,19 @@ int main() {
       if (!s) std::printf("  assimp failed on %s\n", rel);
     });
     int frames = 0, verts = 0;
-    const double ts = best_of(5, [&] {
+    const auto load = [&] {
       auto r = read_scene(f);
       if (!r) return;
       frames = r->clip.num_frames();
       verts = 0;
       for (const auto& m : r->meshes) verts += static_cast<int>(m.positions.size());
-    });
-    std::printf("  %-52s Assimp %7.1f ms, segue %7.1f ms (+%.0f%%; %d frames, %d vertices)\n", rel, ta * 1e3, ts * 1e3, (ts / ta - 1) * 100, frames, verts);
+    };
+    setenv("SEGUE_ASSIMP_IN_PROCESS", "1", 1);
+    const double ts = best_of(5, load);
+    unsetenv("SEGUE_ASSIMP_IN_PROCESS");
+    const double ti = best_of(5, load);  // the default: Assimp in a forked child
+    std::printf("  %-52s Assimp %6.1f ms, segue %6.1f ms (%+.0f%%), isolated (default) %6.1f ms; %d frames, %d vertices\n", rel, ta * 1e3, ts * 1e3,
+                (ts / ta - 1) * 100, ti * 1e3, frames, verts);
   }
 #ifdef SEGUE_BENCH_RENDER
   std::printf("\n(2) skinned Geno walking (a Bandai walk retargeted onto it), drawn and read back\n");

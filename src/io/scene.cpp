@@ -6,6 +6,13 @@
 #include <assimp/scene.h>
 
 #include <algorithm>
+#include <cerrno>
+#include <cstdlib>
+#include <cstring>
+#include <string_view>
+
+#include <sys/wait.h>
+#include <unistd.h>
 #include <cmath>
 #include <filesystem>
 #include <map>
@@ -102,7 +109,20 @@ bool is_scene_file(const std::string& path) {
   return e == ".fbx" || e == ".gltf" || e == ".glb";
 }
 
-Result<SceneMotion> read_scene(const std::string& path) {
+namespace {
+Result<SceneMotion> from_scene(const aiScene* sc, const std::string& path);
+// The importer settings every read uses.
+void configure(Assimp::Importer& imp) {
+  // Fold FBX pivots and pre/post rotations into the nodes instead of $AssimpFbx$ helper nodes.
+  imp.SetPropertyBool(AI_CONFIG_IMPORT_FBX_PRESERVE_PIVOTS, false);
+  imp.SetPropertyBool(AI_CONFIG_IMPORT_FBX_READ_CAMERAS, false);
+  imp.SetPropertyBool(AI_CONFIG_IMPORT_FBX_READ_LIGHTS, false);
+}
+constexpr unsigned kFlags = aiProcess_Triangulate | aiProcess_JoinIdenticalVertices | aiProcess_LimitBoneWeights | aiProcess_GenSmoothNormals | aiProcess_ValidateDataStructure;
+}  // namespace
+
+namespace {
+Result<SceneMotion> read_scene_here(const std::string& path) {
   {
     // Same checks as every reader: a regular, readable file (no FIFOs, no devices).
     auto f = MappedFile::open(path);
@@ -110,14 +130,226 @@ Result<SceneMotion> read_scene(const std::string& path) {
     if (f->text().empty()) return Error("empty file (expected an FBX or glTF character)", path);
   }
   Assimp::Importer imp;
-  // Fold FBX pivots and pre/post rotations into the nodes instead of $AssimpFbx$ helper nodes.
-  imp.SetPropertyBool(AI_CONFIG_IMPORT_FBX_PRESERVE_PIVOTS, false);
-  imp.SetPropertyBool(AI_CONFIG_IMPORT_FBX_READ_CAMERAS, false);
-  imp.SetPropertyBool(AI_CONFIG_IMPORT_FBX_READ_LIGHTS, false);
-  const aiScene* sc = imp.ReadFile(path, aiProcess_Triangulate | aiProcess_JoinIdenticalVertices | aiProcess_LimitBoneWeights | aiProcess_GenSmoothNormals |
-                                             aiProcess_ValidateDataStructure);
+  configure(imp);
+  const aiScene* sc = imp.ReadFile(path, kFlags);
   if (!sc || !sc->mRootNode) return Error(std::string("cannot read this file as ") + (lower_ext(path) == ".fbx" ? "FBX" : "glTF") + ": " + imp.GetErrorString(), path);
+  return from_scene(sc, path);
+}
 
+Result<SceneMotion> read_scene_memory_here(std::span<const std::uint8_t> bytes, const std::string& format, const std::string& name) {
+  if (bytes.empty()) return Error("empty file (expected an FBX or glTF character)", name);
+  Assimp::Importer imp;
+  configure(imp);
+  const aiScene* sc = imp.ReadFileFromMemory(bytes.data(), bytes.size(), kFlags, format.c_str());
+  if (!sc || !sc->mRootNode) return Error("cannot read this as " + format + ": " + imp.GetErrorString(), name);
+  return from_scene(sc, name);
+}
+
+// ---- Isolation: Assimp's parsers crash on some malformed files (fuzzing found a SEGV in its
+// glTF 2 importer on a skin without inverse bind matrices). The import runs in a forked child
+// that sends the result back through a pipe; a child killed by a signal becomes an error about
+// the file. Costs a fork (about 1 ms) and a copy of the result.
+struct Writer {
+  std::string b;
+  template <class T>
+  void pod(const T& v) {
+    b.append(reinterpret_cast<const char*>(&v), sizeof v);
+  }
+  void str(const std::string& s) {
+    pod(static_cast<std::uint64_t>(s.size()));
+    b += s;
+  }
+  template <class T>
+  void vec(const std::vector<T>& v) {
+    pod(static_cast<std::uint64_t>(v.size()));
+    b.append(reinterpret_cast<const char*>(v.data()), v.size() * sizeof(T));
+  }
+};
+struct Reader {
+  std::string_view b;
+  bool ok = true;
+  template <class T>
+  T pod() {
+    T v{};
+    if (b.size() < sizeof v) {
+      ok = false;
+      return v;
+    }
+    std::memcpy(&v, b.data(), sizeof v);
+    b.remove_prefix(sizeof v);
+    return v;
+  }
+  std::string str() {
+    const auto n = pod<std::uint64_t>();
+    if (!ok || n > b.size()) return ok = false, std::string();
+    std::string s(b.substr(0, n));
+    b.remove_prefix(n);
+    return s;
+  }
+  template <class T>
+  std::vector<T> vec() {
+    const auto n = pod<std::uint64_t>();
+    if (!ok || n > b.size() / std::max<std::size_t>(1, sizeof(T))) return ok = false, std::vector<T>();
+    std::vector<T> v(n);
+    std::memcpy(v.data(), b.data(), n * sizeof(T));
+    b.remove_prefix(n * sizeof(T));
+    return v;
+  }
+};
+
+std::string serialize(const Result<SceneMotion>& r) {
+  Writer w;
+  w.pod(static_cast<std::uint8_t>(r.ok()));
+  if (!r) {
+    w.str(r.error().message);
+    w.str(r.error().file);
+    w.pod(r.error().line);
+    w.pod(r.error().column);
+    return w.b;
+  }
+  const SceneMotion& m = *r;
+  const Skeleton& s = m.skeleton;
+  w.pod(s.num_joints());
+  for (int j = 0; j < s.num_joints(); ++j) {
+    w.str(s.name(j));
+    w.pod(s.parent(j));
+    w.pod(s.offset(j));
+  }
+  w.pod(m.clip.num_frames());
+  w.pod(m.clip.frame_time());
+  for (int f = 0; f < m.clip.num_frames(); ++f) {
+    w.b.append(reinterpret_cast<const char*>(m.clip.rotations(f).data()), m.clip.rotations(f).size_bytes());
+    w.b.append(reinterpret_cast<const char*>(m.clip.translations(f).data()), m.clip.translations(f).size_bytes());
+  }
+  w.pod(static_cast<std::uint64_t>(m.meshes.size()));
+  for (const SkinnedMesh& x : m.meshes) {
+    w.str(x.name);
+    w.vec(x.positions);
+    w.vec(x.normals);
+    w.vec(x.triangles);
+    w.vec(x.joints);
+    w.vec(x.weights);
+  }
+  w.vec(m.bind_positions);
+  w.str(m.animation);
+  w.pod(m.animations);
+  w.pod(m.ticks_per_second);
+  w.pod(static_cast<std::uint64_t>(m.warnings.size()));
+  for (const auto& x : m.warnings) w.str(x);
+  return w.b;
+}
+
+Result<SceneMotion> deserialize(std::string_view bytes, const std::string& name) {
+  Reader r{bytes};
+  const bool ok = r.pod<std::uint8_t>() != 0;
+  if (!r.ok) return Error("reading this file stopped without a result", name);
+  if (!ok) {
+    Error e;
+    e.message = r.str();
+    e.file = r.str();
+    e.line = r.pod<int>();
+    e.column = r.pod<int>();
+    return e;
+  }
+  SceneMotion m;
+  const int nj = r.pod<int>();
+  if (!r.ok || nj < 1 || nj > 1000000) return Error("reading this file gave no skeleton", name);
+  SkeletonBuilder sb;
+  for (int j = 0; j < nj && r.ok; ++j) {
+    std::string n = r.str();
+    const int p = r.pod<int>();
+    const Vec3 off = r.pod<Vec3>();
+    sb.add_joint(std::move(n), p, off, p < 0 ? layout_position_rotation(EulerOrder::ZYX) : layout_rotation(EulerOrder::ZYX));
+  }
+  auto sk = sb.build();
+  if (!r.ok || !sk) return Error("reading this file gave a broken skeleton", name);
+  m.skeleton = std::move(sk).value();
+  const int nf = r.pod<int>();
+  const double dt = r.pod<double>();
+  if (!r.ok || nf < 1 || static_cast<std::size_t>(nf) * static_cast<std::size_t>(nj) * (sizeof(Quat) + sizeof(Vec3)) > r.b.size()) return Error("reading this file gave a broken animation", name);
+  m.clip = Clip(nj, nf, dt);
+  for (int f = 0; f < nf; ++f) {
+    std::memcpy(m.clip.rotations(f).data(), r.b.data(), m.clip.rotations(f).size_bytes());
+    r.b.remove_prefix(m.clip.rotations(f).size_bytes());
+    std::memcpy(m.clip.translations(f).data(), r.b.data(), m.clip.translations(f).size_bytes());
+    r.b.remove_prefix(m.clip.translations(f).size_bytes());
+  }
+  const auto nm = r.pod<std::uint64_t>();
+  for (std::uint64_t k = 0; k < nm && r.ok; ++k) {
+    SkinnedMesh x;
+    x.id = next_mesh_id();
+    x.name = r.str();
+    x.positions = r.vec<Vec3>();
+    x.normals = r.vec<Vec3>();
+    x.triangles = r.vec<std::array<std::uint32_t, 3>>();
+    x.joints = r.vec<std::array<int, 4>>();
+    x.weights = r.vec<std::array<float, 4>>();
+    m.meshes.push_back(std::move(x));
+  }
+  m.bind_positions = r.vec<Vec3>();
+  m.animation = r.str();
+  m.animations = r.pod<int>();
+  m.ticks_per_second = r.pod<double>();
+  const auto nw = r.pod<std::uint64_t>();
+  for (std::uint64_t k = 0; k < nw && r.ok; ++k) m.warnings.push_back(r.str());
+  if (!r.ok) return Error("reading this file gave a truncated result", name);
+  return m;
+}
+
+template <class F>
+Result<SceneMotion> isolated(const std::string& name, F&& read) {
+  // SEGUE_ASSIMP_IN_PROCESS=1: trusted files, no fork (a fork costs about 0.1 s on machines
+  // where copying page tables is slow, such as some virtual machines).
+  if (const char* e = std::getenv("SEGUE_ASSIMP_IN_PROCESS"); e && std::string_view(e) == "1") return read();
+  int fds[2];
+  if (::pipe(fds) != 0) return read();  // no pipe: read in this process
+  const pid_t pid = ::fork();
+  if (pid < 0) {
+    ::close(fds[0]);
+    ::close(fds[1]);
+    return read();
+  }
+  if (pid == 0) {
+    ::close(fds[0]);
+    const std::string bytes = serialize(read());
+    std::size_t at = 0;
+    while (at < bytes.size()) {
+      const ssize_t n = ::write(fds[1], bytes.data() + at, bytes.size() - at);
+      if (n <= 0) break;
+      at += static_cast<std::size_t>(n);
+    }
+    ::close(fds[1]);
+    ::_exit(0);
+  }
+  ::close(fds[1]);
+  std::string bytes;
+  char buf[1 << 16];
+  for (;;) {
+    const ssize_t n = ::read(fds[0], buf, sizeof buf);
+    if (n > 0) bytes.append(buf, static_cast<std::size_t>(n));
+    else if (n == 0 || errno != EINTR) break;
+  }
+  ::close(fds[0]);
+  int status = 0;
+  while (::waitpid(pid, &status, 0) < 0 && errno == EINTR) {
+  }
+  if (WIFSIGNALED(status))
+    return Error("Assimp crashed reading this file (signal " + std::to_string(WTERMSIG(status)) + "): it is malformed, or uses something Assimp 5.2 mishandles", name);
+  if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) return Error("reading this file failed (the reader exited " + std::to_string(WEXITSTATUS(status)) + ")", name);
+  return deserialize(bytes, name);
+}
+}  // namespace
+
+Result<SceneMotion> read_scene(const std::string& path) {
+  return isolated(path, [&] { return read_scene_here(path); });
+}
+
+Result<SceneMotion> read_scene_memory(std::span<const std::uint8_t> bytes, const std::string& format, const std::string& name) {
+  return isolated(name, [&] { return read_scene_memory_here(bytes, format, name); });
+}
+
+namespace {
+Result<SceneMotion> from_scene(const aiScene* sc, const std::string& path) {
   SceneMotion out;
   // Nodes by name; the node world transforms at rest.
   std::map<std::string, const aiNode*> by_name;
@@ -488,5 +720,7 @@ Result<SceneMotion> read_scene(const std::string& path) {
     }
   return out;
 }
+
+}  // namespace
 
 }  // namespace segue

@@ -10,6 +10,7 @@
 // the scene's unit after Assimp applies the file's unit scale and axes).
 #include <array>
 #include <cstdint>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -34,6 +35,10 @@ struct SceneMotion {
 // Fails with the file and Assimp's reason on malformed files, and with what the file holds when it
 // has no skeleton (meshes without bones, no animated nodes).
 Result<SceneMotion> read_scene(const std::string& path);
+
+// The same from bytes in memory; `format` is the extension without the dot ("fbx", "glb",
+// "gltf"), `name` names the source in errors.
+Result<SceneMotion> read_scene_memory(std::span<const std::uint8_t> bytes, const std::string& format, const std::string& name);
 
 // True for the extensions read_scene reads.
 bool is_scene_file(const std::string& path);
