@@ -178,8 +178,11 @@ TEST(RetargetTwist, RoundTripsThroughGenoGiveBackTheLocalRotations) {
     const double w = worst_local_difference(back->clip, s.motion.clip, local);
     EXPECT_GE(compared, 15) << s.name;
     std::printf("%s -> Geno -> back: %d joints, largest local rotation difference %.3g rad\n", s.name.c_str(), compared, w);
-    // CMU's comes back to 1e-14; Bandai's to 1.4e-6 (measured; not yet explained, so the bound
-    // is 1e-5: a wrong match or a lost roll shows as 0.1 rad and more).
+    // CMU's comes back to 1e-14; Bandai's to 1.4e-6: Bandai's files give every joint position
+    // channels, so its bones change direction by up to 3e-7 rad from frame to frame against
+    // their rest offsets, and each mapped bone is aimed exactly where the source bone points
+    // (Bandai onto its own skeleton is off by the same 3.2e-7 at the hips). A wrong match or a
+    // lost roll shows as 0.1 rad and more.
     EXPECT_LT(w, 1e-5) << s.name;
   }
 }
