@@ -9,6 +9,9 @@
 #include "segue/clip/fk.h"
 #include "segue/io/load.h"
 #include "segue/io/scene.h"
+#include "segue/database/database.h"
+#include "segue/io/gltf.h"
+#include "segue/sample/locomotion.h"
 #include "test_util.h"
 
 using namespace segue;
@@ -140,4 +143,27 @@ TEST(Scene, MalformedFilesAreRefusedClearly) {
   auto r = load_motion(p);
   ASSERT_FALSE(r.ok());
   EXPECT_NE(r.error().message.find("no skeleton"), std::string::npos) << r.error().to_string();
+}
+
+// A folder of glTF animations builds a motion database like the BVH it was written from (glTF
+// keeps floats, so transitions may differ in the last digits, not in number of clips and frames).
+TEST(Scene, AFolderOfGltfBuildsADatabase) {
+  const std::string bvh = test::write_sample_clips("scene_bvh");
+  const std::string glb = test::temp_path("scene_glb");
+  std::filesystem::create_directories(glb);
+  const Skeleton s = sample_humanoid();
+  for (const auto& spec : builtin_sample_specs()) {
+    const Clip c = generate_locomotion(s, spec, 30);
+    const Body body = make_mannequin_body(s, {});
+    GltfExportOptions o;
+    o.body = &body;
+    ASSERT_TRUE(save_glb(s, c, glb + "/" + spec.name + ".glb", o).ok());
+  }
+  auto a = build_database(test::temp_path("from_bvh.sqlite"), {bvh});
+  auto b = build_database(test::temp_path("from_glb.sqlite"), {glb});
+  ASSERT_TRUE(a.ok()) << a.error().to_string();
+  ASSERT_TRUE(b.ok()) << b.error().to_string();
+  EXPECT_EQ(b->clips, a->clips);
+  EXPECT_EQ(b->frames, a->frames);
+  EXPECT_NEAR(static_cast<double>(b->transitions), static_cast<double>(a->transitions), 0.1 * static_cast<double>(a->transitions) + 2);
 }

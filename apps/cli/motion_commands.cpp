@@ -127,8 +127,12 @@ int cmd_convert(const std::string& in, const OutputArg& output, const ConvertFla
     std::fprintf(stderr, "segue: %s\n", s.error().to_string().c_str());
     return kBadInput;
   }
-  std::printf("wrote %s (%d joints, %d frames at %s fps; offsets read as %s)\n", out.c_str(), skel.num_joints(), clip.num_frames(),
-               fmt_double(1.0 / clip.frame_time()).c_str(), r->format == "bvh" ? offset_mode_name(r->bvh.offset_mode).data() : "asf");
+  if (r->format == "bvh" || r->format.rfind("asf", 0) == 0)
+    std::printf("wrote %s (%d joints, %d frames at %s fps; offsets read as %s)\n", out.c_str(), skel.num_joints(), clip.num_frames(),
+                fmt_double(1.0 / clip.frame_time()).c_str(), r->format == "bvh" ? offset_mode_name(r->bvh.offset_mode).data() : "asf");
+  else
+    std::printf("wrote %s (%d joints, %d frames at %s fps; from %s, bind pose as rest)\n", out.c_str(), skel.num_joints(), clip.num_frames(),
+                fmt_double(1.0 / clip.frame_time()).c_str(), r->format.c_str());
   return kOk;
 }
 
@@ -171,7 +175,7 @@ void add_motion_commands(CLI::App& app, int& rc) {
   static std::string conv_in;
   static OutputArg conv_out;
   auto* convert = app.add_subcommand("convert", "Convert BVH or ASF/AMC to BVH that Blender, Assimp and three.js read alike");
-  convert->add_option("in", conv_in, "Input: .bvh, .amc (with its .asf) or .asf")->required()->check(CLI::ExistingFile);
+  convert->add_option("in", conv_in, "Input: .bvh, .amc (with its .asf), .asf, .fbx, .glb or .gltf")->required()->check(CLI::ExistingFile);
   conv_out.add(*convert, "Output .bvh (written atomically)", true);
   convert->add_option("--rotation-order", cf.rotation_order, "Euler order for every joint (XYZ XZY YXZ YZX ZXY ZYX); default: each joint's own")
       ->check([](const std::string& s) { return euler_order_from_name(s) ? std::string() : "expected one of XYZ XZY YXZ YZX ZXY ZYX"; });

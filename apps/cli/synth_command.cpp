@@ -270,7 +270,7 @@ void add_export_command(CLI::App& app, int& rc) {
     OutFlags out;
   };
   auto f = std::make_shared<Flags>();
-  auto* c = app.add_subcommand("export", "Export a motion (.bvh, .amc) as glTF 2.0 binary (.glb), a Blender scene (.blend, Blender run headless) or BVH");
+  auto* c = app.add_subcommand("export", "Export a motion (.bvh, .amc, .fbx, .glb) as glTF 2.0 binary (.glb, with the body), a Blender scene (.blend, Blender run headless) or BVH");
   c->add_option("in", f->in, "Motion file")->required()->check(CLI::ExistingFile);
   f->to.add(*c, "Output .glb, .blend or .bvh", false, "--to");
   add_out_options(c, f->out);

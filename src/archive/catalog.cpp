@@ -60,7 +60,7 @@ Status check_schema(Db& db, bool created) {
 bool motion_ext(const fs::path& p) {
   std::string e = p.extension().string();
   std::transform(e.begin(), e.end(), e.begin(), [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
-  return e == ".bvh" || e == ".amc" || e == ".asf";
+  return e == ".bvh" || e == ".amc" || e == ".asf" || e == ".fbx" || e == ".glb" || e == ".gltf";
 }
 
 CatalogEntry read_entry(const std::string& root, const std::string& rel, const SkeletonDefinition* def) {

@@ -5,6 +5,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <cctype>
 #include <atomic>
 #include <cerrno>
 #include <chrono>
@@ -33,8 +34,10 @@ std::vector<std::string> expand(const std::vector<std::string>& inputs) {
     if (fs::is_directory(in, ec)) {
       std::vector<std::string> found;
       for (const auto& e : fs::recursive_directory_iterator(in, ec)) {
-        const auto x = e.path().extension().string();
-        if (e.is_regular_file(ec) && (x == ".bvh" || x == ".amc" || x == ".BVH" || x == ".AMC")) found.push_back(e.path().string());
+        std::string x = e.path().extension().string();
+        for (char& c : x) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+        // Motion files: BVH, AMC (with their ASF), FBX and glTF animations.
+        if (e.is_regular_file(ec) && (x == ".bvh" || x == ".amc" || x == ".fbx" || x == ".glb" || x == ".gltf")) found.push_back(e.path().string());
       }
       std::sort(found.begin(), found.end());
       out.insert(out.end(), found.begin(), found.end());
