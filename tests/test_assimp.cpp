@@ -3,12 +3,16 @@
 // segue is forced to the same reading here. Assimp keeps keys in float; the comparison
 // evaluates its keys in double.
 #include <assimp/cimport.h>
+#include <assimp/postprocess.h>
 #include <assimp/scene.h>
 
 #include <map>
 
 #include "segue/clip/fk.h"
 #include "segue/io/load.h"
+#include "segue/io/scene.h"
+
+#include <set>
 #include "test_util.h"
 
 using namespace segue;
@@ -80,4 +84,42 @@ TEST(Assimp, FkMatchesAssimpNodeTransformsOnEverySharedBvh) {
     ++compared_files;
   }
   std::printf("assimp: %d files, largest FK position difference %.3g length units\n", compared_files, overall);
+}
+
+// Geno.fbx's meshes as segue reads them have the vertex, triangle and bone counts Assimp itself
+// reports for the same file with the same post-processing (segue keeps skinned meshes only).
+TEST(Assimp, GenoMeshCountsAreAssimpsOwn) {
+  const std::string root = test::shared_data();
+  if (root.empty()) GTEST_SKIP() << "shared data absent";
+  const std::string f = root + "/../characters/geno/Geno.fbx";
+  const aiScene* scene = aiImportFile(f.c_str(), aiProcess_Triangulate | aiProcess_JoinIdenticalVertices | aiProcess_LimitBoneWeights | aiProcess_GenSmoothNormals |
+                                                     aiProcess_ValidateDataStructure);
+  ASSERT_NE(scene, nullptr) << aiGetErrorString();
+  std::size_t verts = 0, tris = 0;
+  std::set<std::string> bones;
+  for (unsigned i = 0; i < scene->mNumMeshes; ++i) {
+    const aiMesh* m = scene->mMeshes[i];
+    if (m->mNumBones == 0) continue;
+    verts += m->mNumVertices;
+    for (unsigned k = 0; k < m->mNumFaces; ++k) tris += m->mFaces[k].mNumIndices == 3;
+    for (unsigned b = 0; b < m->mNumBones; ++b) bones.insert(m->mBones[b]->mName.C_Str());
+  }
+  aiReleaseImport(scene);
+  auto sc = read_scene(f);
+  ASSERT_TRUE(sc.ok()) << sc.error().to_string();
+  std::size_t our_verts = 0, our_tris = 0;
+  std::set<int> used;
+  for (const SkinnedMesh& m : sc->meshes) {
+    our_verts += m.positions.size();
+    our_tris += m.triangles.size();
+    for (std::size_t v = 0; v < m.joints.size(); ++v)
+      for (int k = 0; k < 4; ++k)
+        if (m.joints[v][static_cast<std::size_t>(k)] >= 0 && m.weights[v][static_cast<std::size_t>(k)] > 0) used.insert(m.joints[v][static_cast<std::size_t>(k)]);
+  }
+  std::printf("Geno.fbx: Assimp %zu vertices, %zu triangles, %zu bones; segue %zu, %zu, %zu joints weighted (%d in the skeleton)\n", verts, tris, bones.size(), our_verts,
+              our_tris, used.size(), sc->skeleton.num_joints());
+  EXPECT_EQ(our_verts, verts);
+  EXPECT_EQ(our_tris, tris);
+  EXPECT_LE(used.size(), bones.size());
+  for (const std::string& b : bones) EXPECT_GE(sc->skeleton.find(b), 0) << "bone " << b << " is not a joint";
 }
