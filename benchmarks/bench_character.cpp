@@ -107,6 +107,24 @@ int main() {
       if (k >= 0) t += since(t0);
     }
     std::printf("  %d Geno%s (%zu vertices each) at %dx%d: %.1f ms a frame, %.0f frames/s (target %d)\n", n, n > 1 ? "s" : " ", verts, w, h, t / frames * 1e3, frames / t, target);
+    // Where the time goes: without shadows (one skinning pass fewer) and without the read-back.
+    RenderStyle no_shadow;
+    no_shadow.shadow_on = false;
+    double t2 = 0;
+    for (int k = 0; k < frames; ++k) {
+      std::vector<int> f(static_cast<std::size_t>(n), k % r->clip.num_frames());
+      const auto t0 = Clock::now();
+      off.value()->render(build_draw_list(cs, f, {}), cam, im, no_shadow);
+      t2 += since(t0);
+    }
+    double tl = 0;
+    for (int k = 0; k < frames; ++k) {
+      std::vector<int> f(static_cast<std::size_t>(n), k % r->clip.num_frames());
+      const auto t0 = Clock::now();
+      (void)build_draw_list(cs, f, {});
+      tl += since(t0);
+    }
+    std::printf("    without shadows %.1f ms a frame; building the draw list (FK, palettes) %.2f ms\n", t2 / frames * 1e3, tl / frames * 1e3);
   }
 #endif
   return 0;

@@ -55,19 +55,18 @@ void main() {
 }
 )";
 
-// Linear blend skinning: 3x4 joint matrices (rows) from a buffer texture, 3 texels per joint.
-constexpr const char* kSkinVs = R"(#version 330 core
+// Linear blend skinning, 3x4 joint matrices (rows) from a buffer texture, 3 texels per joint:
+// once a frame into a buffer (transform feedback, no rasterizing): the shadow pass and
+// the lit pass then draw the posed vertices, so the costly part (12 palette fetches a vertex)
+// runs once instead of twice.
+constexpr const char* kSkinTfVs = R"(#version 330 core
 layout(location = 0) in vec3 a_pos;
 layout(location = 1) in vec3 a_nrm;
 layout(location = 2) in ivec4 a_joints;
 layout(location = 3) in vec4 a_weights;
 uniform samplerBuffer u_palette;
-uniform mat4 u_vp;
-uniform mat4 u_flatten;
-uniform int u_shadow;
-uniform vec4 u_color;
-out vec3 v_nrm;
-out vec4 v_col;
+out vec3 o_pos;
+out vec3 o_nrm;
 mat4 joint_matrix(int j) {
   return transpose(mat4(texelFetch(u_palette, 3 * j), texelFetch(u_palette, 3 * j + 1), texelFetch(u_palette, 3 * j + 2), vec4(0.0, 0.0, 0.0, 1.0)));
 }
@@ -75,10 +74,25 @@ void main() {
   mat4 m = mat4(0.0);
   for (int k = 0; k < 4; ++k)
     if (a_joints[k] >= 0) m += a_weights[k] * joint_matrix(a_joints[k]);
-  vec4 w = m * vec4(a_pos, 1.0);
+  o_pos = (m * vec4(a_pos, 1.0)).xyz;
+  o_nrm = mat3(m) * a_nrm;
+}
+)";
+
+constexpr const char* kPosedVs = R"(#version 330 core
+layout(location = 0) in vec3 a_pos;
+layout(location = 1) in vec3 a_nrm;
+uniform mat4 u_vp;
+uniform mat4 u_flatten;
+uniform int u_shadow;
+uniform vec4 u_color;
+out vec3 v_nrm;
+out vec4 v_col;
+void main() {
+  vec4 w = vec4(a_pos, 1.0);
   if (u_shadow == 1) w = u_flatten * w;
   gl_Position = u_vp * w;
-  v_nrm = mat3(m) * a_nrm;
+  v_nrm = a_nrm;
   v_col = u_color;
 }
 )";
@@ -130,17 +144,23 @@ Result<GLuint> compile(GLenum type, const char* src) {
   return s;
 }
 
+// `fs` null: a vertex-only program whose outputs o_pos, o_nrm are captured (transform feedback).
 Result<GLuint> program(const char* vs, const char* fs) {
   auto v = compile(GL_VERTEX_SHADER, vs);
   if (!v) return v.error();
-  auto f = compile(GL_FRAGMENT_SHADER, fs);
-  if (!f) return f.error();
   const GLuint p = glCreateProgram();
   glAttachShader(p, *v);
-  glAttachShader(p, *f);
+  if (fs) {
+    auto f = compile(GL_FRAGMENT_SHADER, fs);
+    if (!f) return f.error();
+    glAttachShader(p, *f);
+    glDeleteShader(*f);
+  } else {
+    const char* outs[] = {"o_pos", "o_nrm"};
+    glTransformFeedbackVaryings(p, 2, outs, GL_INTERLEAVED_ATTRIBS);
+  }
   glLinkProgram(p);
   glDeleteShader(*v);
-  glDeleteShader(*f);
   GLint ok = 0;
   glGetProgramiv(p, GL_LINK_STATUS, &ok);
   if (!ok) {
@@ -238,8 +258,17 @@ struct SkinBuffers {
   bool used = false;
 };
 
+// One drawn body's posed vertices (positions and normals, 6 floats each), written by the skinning
+// pass; a VAO over them with the mesh's triangles.
+struct Posed {
+  GLuint vao = 0, vbo = 0;
+  GLsizei vertices = 0;
+  GLuint ibo = 0;  // the mesh's (not owned)
+};
+
 struct Renderer::Impl {
-  GLuint mesh_prog = 0, line_prog = 0, skin_prog = 0;
+  GLuint mesh_prog = 0, line_prog = 0, skin_tf_prog = 0, posed_prog = 0;
+  std::vector<std::vector<Posed>> posed;  // per skin of the draw list, per mesh
   GLuint palette_buf = 0, palette_tex = 0;
   std::map<std::uint64_t, SkinBuffers> skins;  // by SkinnedMesh::id; unused ones are freed after each draw
   Mesh ball, bone;
@@ -300,19 +329,59 @@ struct Renderer::Impl {
     glDeleteBuffers(1, &b.ibo);
     glDeleteVertexArrays(1, &b.vao);
   }
-  // Draws every skinned body with the skin program (its uniforms u_vp, u_flatten, u_shadow set).
-  void draw_skins(const DrawList& d) {
+  // Poses every skinned body of the list into its posed buffer (one skinning pass a frame).
+  void pose_skins(const DrawList& d) {
+    if (posed.size() < d.skins.size()) posed.resize(d.skins.size());
+    glUseProgram(skin_tf_prog);
     glActiveTexture(GL_TEXTURE0);
     glBindTexture(GL_TEXTURE_BUFFER, palette_tex);
-    glUniform1i(glGetUniformLocation(skin_prog, "u_palette"), 0);
-    for (const auto& sk : d.skins) {
+    glUniform1i(glGetUniformLocation(skin_tf_prog, "u_palette"), 0);
+    glEnable(GL_RASTERIZER_DISCARD);
+    for (std::size_t k = 0; k < d.skins.size(); ++k) {
+      const auto& sk = d.skins[k];
       glBindBuffer(GL_TEXTURE_BUFFER, palette_buf);
       glBufferData(GL_TEXTURE_BUFFER, static_cast<GLsizeiptr>(sk.palette.size() * sizeof(float)), sk.palette.data(), GL_STREAM_DRAW);
-      glUniform4f(glGetUniformLocation(skin_prog, "u_color"), sk.color.r, sk.color.g, sk.color.b, sk.color.a);
-      for (const SkinnedMesh& mesh : *sk.meshes) {
+      auto& out = posed[k];
+      if (out.size() < sk.meshes->size()) out.resize(sk.meshes->size());
+      for (std::size_t i = 0; i < sk.meshes->size(); ++i) {
+        const SkinnedMesh& mesh = (*sk.meshes)[i];
         const SkinBuffers& b = upload(mesh);
+        Posed& p = out[i];
+        const auto nv = static_cast<GLsizei>(mesh.positions.size());
+        if (!p.vao) {
+          glGenVertexArrays(1, &p.vao);
+          glGenBuffers(1, &p.vbo);
+        }
+        glBindVertexArray(p.vao);
+        glBindBuffer(GL_ARRAY_BUFFER, p.vbo);
+        if (p.vertices != nv) glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(nv) * 6 * static_cast<GLsizeiptr>(sizeof(float)), nullptr, GL_STREAM_COPY);
+        p.vertices = nv;
+        glEnableVertexAttribArray(0);
+        glVertexAttribPointer(0, 3, GL_FLOAT, GL_FALSE, 6 * sizeof(float), nullptr);
+        glEnableVertexAttribArray(1);
+        glVertexAttribPointer(1, 3, GL_FLOAT, GL_FALSE, 6 * sizeof(float), reinterpret_cast<void*>(3 * sizeof(float)));
+        p.ibo = b.ibo;
+        glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, p.ibo);
         glBindVertexArray(b.vao);
-        glDrawElements(GL_TRIANGLES, b.count, GL_UNSIGNED_INT, nullptr);
+        glBindBufferBase(GL_TRANSFORM_FEEDBACK_BUFFER, 0, p.vbo);
+        glBeginTransformFeedback(GL_POINTS);
+        glDrawArrays(GL_POINTS, 0, nv);
+        glEndTransformFeedback();
+      }
+    }
+    glBindBufferBase(GL_TRANSFORM_FEEDBACK_BUFFER, 0, 0);
+    glDisable(GL_RASTERIZER_DISCARD);
+    glBindVertexArray(0);
+  }
+  // Draws the posed bodies with the posed program (its uniforms u_vp, u_flatten, u_shadow set).
+  void draw_skins(const DrawList& d) {
+    for (std::size_t k = 0; k < d.skins.size() && k < posed.size(); ++k) {
+      const auto& sk = d.skins[k];
+      glUniform4f(glGetUniformLocation(posed_prog, "u_color"), sk.color.r, sk.color.g, sk.color.b, sk.color.a);
+      for (std::size_t i = 0; i < sk.meshes->size() && i < posed[k].size(); ++i) {
+        const SkinnedMesh& mesh = (*sk.meshes)[i];
+        glBindVertexArray(posed[k][i].vao);
+        glDrawElements(GL_TRIANGLES, static_cast<GLsizei>(mesh.triangles.size() * 3), GL_UNSIGNED_INT, nullptr);
       }
     }
     glBindVertexArray(0);
@@ -335,11 +404,14 @@ Result<std::unique_ptr<Renderer>> Renderer::create() {
   if (!mp) return mp.error();
   auto lp = program(kLineVs, kLineFs);
   if (!lp) return lp.error();
-  auto sp = program(kSkinVs, kSkinFs);
-  if (!sp) return sp.error();
+  auto tp = program(kSkinTfVs, nullptr);
+  if (!tp) return tp.error();
+  auto pp = program(kPosedVs, kSkinFs);
+  if (!pp) return pp.error();
+  m.skin_tf_prog = *tp;
+  m.posed_prog = *pp;
   m.mesh_prog = *mp;
   m.line_prog = *lp;
-  m.skin_prog = *sp;
   glGenBuffers(1, &m.palette_buf);
   glBindBuffer(GL_TEXTURE_BUFFER, m.palette_buf);
   glBufferData(GL_TEXTURE_BUFFER, 12 * sizeof(float), nullptr, GL_STREAM_DRAW);
@@ -380,7 +452,13 @@ Renderer::~Renderer() {
   for (auto& [id, b] : impl_->skins) Impl::release(b);
   glDeleteTextures(1, &impl_->palette_tex);
   glDeleteBuffers(1, &impl_->palette_buf);
-  glDeleteProgram(impl_->skin_prog);
+  for (auto& v : impl_->posed)
+    for (Posed& p : v) {
+      glDeleteBuffers(1, &p.vbo);
+      glDeleteVertexArrays(1, &p.vao);
+    }
+  glDeleteProgram(impl_->skin_tf_prog);
+  glDeleteProgram(impl_->posed_prog);
   glDeleteProgram(impl_->mesh_prog);
   glDeleteProgram(impl_->line_prog);
 }
@@ -428,6 +506,9 @@ void Renderer::draw(const DrawList& d, const Camera& cam, int x, int y, int w, i
     m.draw_lines(L, GL_LINES, vp);
   }
 
+  // Bodies: skinned once into their posed buffers, drawn by the shadow and lit passes.
+  if (!d.skins.empty()) m.pose_skins(d);
+
   // Instances.
   m.bones.clear();
   m.balls.clear();
@@ -454,11 +535,11 @@ void Renderer::draw(const DrawList& d, const Camera& cam, int x, int y, int w, i
     m.draw_instances(m.bone, m.bones);
     m.draw_instances(m.ball, m.balls);
     if (!d.skins.empty()) {
-      glUseProgram(m.skin_prog);
-      glUniformMatrix4fv(glGetUniformLocation(m.skin_prog, "u_vp"), 1, GL_FALSE, vp.data());
-      glUniformMatrix4fv(glGetUniformLocation(m.skin_prog, "u_flatten"), 1, GL_FALSE, flatten.data());
-      glUniform4f(glGetUniformLocation(m.skin_prog, "u_shadow_color"), 0.05f, 0.06f, 0.08f, st.shadow_alpha);
-      glUniform1i(glGetUniformLocation(m.skin_prog, "u_shadow"), 1);
+      glUseProgram(m.posed_prog);
+      glUniformMatrix4fv(glGetUniformLocation(m.posed_prog, "u_vp"), 1, GL_FALSE, vp.data());
+      glUniformMatrix4fv(glGetUniformLocation(m.posed_prog, "u_flatten"), 1, GL_FALSE, flatten.data());
+      glUniform4f(glGetUniformLocation(m.posed_prog, "u_shadow_color"), 0.05f, 0.06f, 0.08f, st.shadow_alpha);
+      glUniform1i(glGetUniformLocation(m.posed_prog, "u_shadow"), 1);
       m.draw_skins(d);
       glUseProgram(m.mesh_prog);
     }
@@ -472,9 +553,9 @@ void Renderer::draw(const DrawList& d, const Camera& cam, int x, int y, int w, i
   m.draw_instances(m.bone, m.bones);
   m.draw_instances(m.ball, m.balls);
   if (!d.skins.empty()) {
-    glUseProgram(m.skin_prog);
-    glUniformMatrix4fv(glGetUniformLocation(m.skin_prog, "u_vp"), 1, GL_FALSE, vp.data());
-    glUniform1i(glGetUniformLocation(m.skin_prog, "u_shadow"), 0);
+    glUseProgram(m.posed_prog);
+    glUniformMatrix4fv(glGetUniformLocation(m.posed_prog, "u_vp"), 1, GL_FALSE, vp.data());
+    glUniform1i(glGetUniformLocation(m.posed_prog, "u_shadow"), 0);
     m.draw_skins(d);
   }
   // GPU copies of meshes no longer drawn are freed.
