@@ -274,9 +274,25 @@ void database_panel(App& a) {
   if (ImGui::Button("Save .bvh/.glb/.blend") && a.sel >= 0 && a.sel < static_cast<int>(a.chars.size())) {
     const Character& c = a.chars[static_cast<std::size_t>(a.sel)];
     const std::string p = a.save_path;
-    Status s = p.size() > 4 && p.compare(p.size() - 4, 4, ".glb") == 0 ? save_glb(c.skeleton, c.clip, p)
-               : p.size() > 6 && p.compare(p.size() - 6, 6, ".blend") == 0 ? save_blend(c.skeleton, c.clip, p)
-                                                                             : save_bvh(bvh_from_motion(c.skeleton, c.clip), p);
+    // .glb and .blend carry the body drawn (its mesh or the mannequin), in metres as drawn.
+    Body body;
+    if (c.meshes) body = {*c.meshes, c.bind, c.rest};
+    GltfExportOptions go;
+    go.metres_per_unit = 1;
+    go.body = &body;
+    const bool glb = p.size() > 4 && p.compare(p.size() - 4, 4, ".glb") == 0, blend = p.size() > 6 && p.compare(p.size() - 6, 6, ".blend") == 0;
+    Status s = Ok{};
+    if (glb) {
+      s = save_glb(c.skeleton, c.clip, p, go);
+    } else if (blend) {
+      const std::string tmp = p + ".tmp" + std::to_string(::getpid()) + ".glb";
+      s = save_glb(c.skeleton, c.clip, tmp, go);
+      if (s) s = save_blend_from_gltf(tmp, 1.0 / c.clip.frame_time(), p);
+      std::error_code ec;
+      fs::remove(tmp, ec);
+    } else {
+      s = save_bvh(bvh_from_motion(c.skeleton, c.clip), p);
+    }
     if (!s) fail(a, s.error().to_string());
     else a.status = "saved " + p;
   }
