@@ -53,7 +53,14 @@ void draw_scene(App& a, int w, int h) {
     frames.push_back(0);
     d = build_draw_list(all, frames, so);
   }
-  a.renderer->draw(d, a.cam, 0, 0, w, h);
+  // Bodies with many vertices cast capsule shadows: the meshes' own would cost a second pass over
+  // every triangle (9 ms a frame for four 10k-vertex characters under llvmpipe).
+  RenderStyle style;
+  std::size_t body_vertices = 0;
+  for (const auto& sk : d.skins)
+    for (const auto& mesh : *sk.meshes) body_vertices += mesh.positions.size();
+  style.mesh_shadows = body_vertices <= 20000;
+  a.renderer->draw(d, a.cam, 0, 0, w, h, style);
   std::vector<DrawList::Line> lines;
   for (std::size_t k = 1; k < a.sketch.size(); ++k) lines.push_back({a.sketch[k - 1], a.sketch[k], Color{0.1f, 0.2f, 0.9f, 1}});
   for (std::size_t k = 1; k < a.steer_trail.size(); ++k) lines.push_back({a.steer_trail[k - 1], a.steer_trail[k], Color{0.2f, 0.6f, 0.2f, 1}});

@@ -534,7 +534,15 @@ void Renderer::draw(const DrawList& d, const Camera& cam, int x, int y, int w, i
     glPolygonOffset(-1, -1);
     m.draw_instances(m.bone, m.bones);
     m.draw_instances(m.ball, m.balls);
-    if (!d.skins.empty()) {
+    if (!st.mesh_shadows && !d.shadow_bones.empty()) {
+      m.scratch.clear();
+      for (const auto& b : d.shadow_bones) bone_instance(m.scratch, b.a, b.b, b.radius, b.color);
+      m.draw_instances(m.bone, m.scratch);
+      m.scratch.clear();
+      for (const auto& b : d.shadow_bones) ball_instance(m.scratch, b.b, b.radius, b.color);
+      m.draw_instances(m.ball, m.scratch);
+    }
+    if (!d.skins.empty() && st.mesh_shadows) {
       glUseProgram(m.posed_prog);
       glUniformMatrix4fv(glGetUniformLocation(m.posed_prog, "u_vp"), 1, GL_FALSE, vp.data());
       glUniformMatrix4fv(glGetUniformLocation(m.posed_prog, "u_flatten"), 1, GL_FALSE, flatten.data());

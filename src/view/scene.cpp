@@ -156,6 +156,12 @@ DrawList build_draw_list(const std::vector<Character>& cs, const std::vector<int
       skin_palette(wr, wp, c.rest, sk.palette, c.bind);
       d.skins.push_back(std::move(sk));
       for (int j = 0; j < s.num_joints(); ++j) grow(p[static_cast<std::size_t>(j)]);
+      for (int j = 1; j < s.num_joints(); ++j)
+        if (const int pj = s.parent(j); pj >= 0 && !(handle && pj == 0)) {
+          const Vec3 a = p[static_cast<std::size_t>(pj)], b = p[static_cast<std::size_t>(j)];
+          const double len = length(b - a);
+          if (len >= 0.005 * H) d.shadow_bones.push_back({a, b, static_cast<float>(std::clamp(0.25 * len, 0.02 * H, 0.06 * H)), c.color});
+        }
       if (o.skeleton)
         for (int j = 1; j < s.num_joints(); ++j)
           if (s.parent(j) >= 0 && !(handle && s.parent(j) == 0))

@@ -20,6 +20,10 @@ struct RenderStyle {
   Color grid{0.70f, 0.71f, 0.72f, 1};
   float shadow_alpha = 0.30f;
   bool grid_on = true, shadow_on = true;
+  // Skinned bodies cast their meshes' shadows (exact, a second pass over every triangle), or,
+  // off, the shadows of capsules along their bones (nearly free; the viewer turns this off when
+  // bodies hold many vertices, to keep 60 frames/s on a software renderer).
+  bool mesh_shadows = true;
 };
 
 class Renderer {

@@ -91,6 +91,9 @@ struct DrawList {
     Color color;
   };
   std::vector<Skin> skins;
+  // The bodies' stand-in for cheap shadows: capsules along their bones, a little thicker than the
+  // skeleton's (RenderStyle::mesh_shadows off draws these instead of the meshes' shadows).
+  std::vector<Bone> shadow_bones;
   std::vector<Line> overlay; // drawn over everything (the skeleton over a body)
   bool lit = true;           // solid: shaded; lines: flat
   Vec3 lo{}, hi{};           // bounds of what is drawn (for the grid and framing)
