@@ -59,23 +59,41 @@ void main() {
 // once a frame into a buffer (transform feedback, no rasterizing): the shadow pass and
 // the lit pass then draw the posed vertices, so the costly part (12 palette fetches a vertex)
 // runs once instead of twice.
-constexpr const char* kSkinTfVs = R"(#version 330 core
+// Two ways to read the palette: a uniform array (fast under llvmpipe; its size is set from
+// GL_MAX_VERTEX_UNIFORM_VECTORS when the program is made) or, for skeletons larger than that,
+// a buffer texture.
+constexpr const char* kSkinTfHead = R"(#version 330 core
 layout(location = 0) in vec3 a_pos;
 layout(location = 1) in vec3 a_nrm;
 layout(location = 2) in ivec4 a_joints;
 layout(location = 3) in vec4 a_weights;
-uniform samplerBuffer u_palette;
 out vec3 o_pos;
 out vec3 o_nrm;
-mat4 joint_matrix(int j) {
-  return transpose(mat4(texelFetch(u_palette, 3 * j), texelFetch(u_palette, 3 * j + 1), texelFetch(u_palette, 3 * j + 2), vec4(0.0, 0.0, 0.0, 1.0)));
-}
+)";
+constexpr const char* kSkinTfUniform = R"(
+uniform vec4 u_pal[3 * JOINTS];
+vec4 row(int i) { return u_pal[i]; }
+)";
+constexpr const char* kSkinTfTexture = R"(
+uniform samplerBuffer u_palette;
+vec4 row(int i) { return texelFetch(u_palette, i); }
+)";
+constexpr const char* kSkinTfMain = R"(
 void main() {
-  mat4 m = mat4(0.0);
-  for (int k = 0; k < 4; ++k)
-    if (a_joints[k] >= 0) m += a_weights[k] * joint_matrix(a_joints[k]);
-  o_pos = (m * vec4(a_pos, 1.0)).xyz;
-  o_nrm = mat3(m) * a_nrm;
+  // Rows of the blended 3x4 matrix.
+  vec4 r0 = vec4(0.0), r1 = vec4(0.0), r2 = vec4(0.0);
+  for (int k = 0; k < 4; ++k) {
+    int j = a_joints[k];
+    if (j >= 0) {
+      float w = a_weights[k];
+      r0 += w * row(3 * j);
+      r1 += w * row(3 * j + 1);
+      r2 += w * row(3 * j + 2);
+    }
+  }
+  vec4 p = vec4(a_pos, 1.0);
+  o_pos = vec3(dot(r0, p), dot(r1, p), dot(r2, p));
+  o_nrm = vec3(dot(r0.xyz, a_nrm), dot(r1.xyz, a_nrm), dot(r2.xyz, a_nrm));
 }
 )";
 
@@ -267,7 +285,8 @@ struct Posed {
 };
 
 struct Renderer::Impl {
-  GLuint mesh_prog = 0, line_prog = 0, skin_tf_prog = 0, posed_prog = 0;
+  GLuint mesh_prog = 0, line_prog = 0, skin_tf_prog = 0, skin_tf_tex_prog = 0, posed_prog = 0;
+  int uniform_joints = 0;  // skeletons up to this size read their palette from uniforms
   std::vector<std::vector<Posed>> posed;  // per skin of the draw list, per mesh
   GLuint palette_buf = 0, palette_tex = 0;
   std::map<std::uint64_t, SkinBuffers> skins;  // by SkinnedMesh::id; unused ones are freed after each draw
@@ -332,15 +351,21 @@ struct Renderer::Impl {
   // Poses every skinned body of the list into its posed buffer (one skinning pass a frame).
   void pose_skins(const DrawList& d) {
     if (posed.size() < d.skins.size()) posed.resize(d.skins.size());
-    glUseProgram(skin_tf_prog);
-    glActiveTexture(GL_TEXTURE0);
-    glBindTexture(GL_TEXTURE_BUFFER, palette_tex);
-    glUniform1i(glGetUniformLocation(skin_tf_prog, "u_palette"), 0);
     glEnable(GL_RASTERIZER_DISCARD);
     for (std::size_t k = 0; k < d.skins.size(); ++k) {
       const auto& sk = d.skins[k];
-      glBindBuffer(GL_TEXTURE_BUFFER, palette_buf);
-      glBufferData(GL_TEXTURE_BUFFER, static_cast<GLsizeiptr>(sk.palette.size() * sizeof(float)), sk.palette.data(), GL_STREAM_DRAW);
+      const auto joints = static_cast<int>(sk.palette.size() / 12);
+      if (joints <= uniform_joints) {
+        glUseProgram(skin_tf_prog);
+        glUniform4fv(glGetUniformLocation(skin_tf_prog, "u_pal"), 3 * joints, sk.palette.data());
+      } else {
+        glUseProgram(skin_tf_tex_prog);
+        glActiveTexture(GL_TEXTURE0);
+        glBindTexture(GL_TEXTURE_BUFFER, palette_tex);
+        glUniform1i(glGetUniformLocation(skin_tf_tex_prog, "u_palette"), 0);
+        glBindBuffer(GL_TEXTURE_BUFFER, palette_buf);
+        glBufferData(GL_TEXTURE_BUFFER, static_cast<GLsizeiptr>(sk.palette.size() * sizeof(float)), sk.palette.data(), GL_STREAM_DRAW);
+      }
       auto& out = posed[k];
       if (out.size() < sk.meshes->size()) out.resize(sk.meshes->size());
       for (std::size_t i = 0; i < sk.meshes->size(); ++i) {
@@ -404,8 +429,16 @@ Result<std::unique_ptr<Renderer>> Renderer::create() {
   if (!mp) return mp.error();
   auto lp = program(kLineVs, kLineFs);
   if (!lp) return lp.error();
-  auto tp = program(kSkinTfVs, nullptr);
+  GLint vectors = 0;
+  glGetIntegerv(GL_MAX_VERTEX_UNIFORM_VECTORS, &vectors);
+  m.uniform_joints = std::clamp((vectors - 32) / 3, 0, 256);
+  const std::string uniform_vs = std::string(kSkinTfHead) + "#define JOINTS " + std::to_string(std::max(1, m.uniform_joints)) + "\n" + kSkinTfUniform + kSkinTfMain;
+  const std::string texture_vs = std::string(kSkinTfHead) + kSkinTfTexture + kSkinTfMain;
+  auto tp = program(uniform_vs.c_str(), nullptr);
   if (!tp) return tp.error();
+  auto tt = program(texture_vs.c_str(), nullptr);
+  if (!tt) return tt.error();
+  m.skin_tf_tex_prog = *tt;
   auto pp = program(kPosedVs, kSkinFs);
   if (!pp) return pp.error();
   m.skin_tf_prog = *tp;
@@ -458,6 +491,7 @@ Renderer::~Renderer() {
       glDeleteVertexArrays(1, &p.vao);
     }
   glDeleteProgram(impl_->skin_tf_prog);
+  glDeleteProgram(impl_->skin_tf_tex_prog);
   glDeleteProgram(impl_->posed_prog);
   glDeleteProgram(impl_->mesh_prog);
   glDeleteProgram(impl_->line_prog);
