@@ -296,11 +296,27 @@ Result<SceneMotion> deserialize(std::string_view bytes, const std::string& name)
   return m;
 }
 
+// True when this process runs more than one thread (Linux: /proc/self/task lists them).
+bool other_threads() {
+  std::error_code ec;
+  int n = 0;
+  for (const auto& e : std::filesystem::directory_iterator("/proc/self/task", ec)) {
+    (void)e;
+    if (++n > 1) return true;
+  }
+  return false;
+}
+
 template <class F>
 Result<SceneMotion> isolated(const std::string& name, F&& read) {
   // SEGUE_ASSIMP_IN_PROCESS=1: trusted files, no fork (a fork costs about 0.1 s on machines
   // where copying page tables is slow, such as some virtual machines).
   if (const char* e = std::getenv("SEGUE_ASSIMP_IN_PROCESS"); e && std::string_view(e) == "1") return read();
+  // Forking a process with other threads can leave the child waiting for a lock another thread
+  // held (the allocator's, a sanitizer's): a database build loading files on several threads
+  // hung so under the sanitizers. So only a single-threaded process isolates; with threads the
+  // read runs here.
+  if (other_threads()) return read();
   int fds[2];
   if (::pipe(fds) != 0) return read();  // no pipe: read in this process
   const pid_t pid = ::fork();
