@@ -41,6 +41,12 @@ std::vector<Rig> shared_rigs(const SkeletonDefinition& def) {
   return rigs;
 }
 
+const Rig* find_rig(const std::vector<Rig>& rigs, const char* part) {
+  for (const Rig& r : rigs)
+    if (r.name.find(part) != std::string::npos) return &r;
+  return nullptr;
+}
+
 double worst_local_difference(const Clip& a, const Clip& b, const std::vector<bool>& which) {
   double worst = 0;
   for (int f = 0; f < std::min(a.num_frames(), b.num_frames()); ++f)
@@ -94,9 +100,7 @@ TEST(RetargetTwist, TwistIsTheSourcesAndWalksStayUntwisted) {
   const SkeletonDefinition def = std::move(find_definition("humanoid")).value();
   const auto rigs = shared_rigs(def);
   if (rigs.empty()) GTEST_SKIP() << "shared data absent";
-  const Rig* geno = nullptr;
-  for (const Rig& r : rigs)
-    if (r.name.find("Geno") != std::string::npos) geno = &r;
+  const Rig* geno = find_rig(rigs, "Geno");
   ASSERT_NE(geno, nullptr);
   const char* walks[] = {"dataset-2_walk_normal_001", "007_02", "Joe_Walk-In-Circle", "xia_normal"};
   const Skeleton canon = def.skeleton();
@@ -139,9 +143,7 @@ TEST(RetargetTwist, RoundTripsThroughGenoGiveBackTheLocalRotations) {
   const SkeletonDefinition def = std::move(find_definition("humanoid")).value();
   const auto rigs = shared_rigs(def);
   if (rigs.empty()) GTEST_SKIP() << "shared data absent";
-  const Rig* geno = nullptr;
-  for (const Rig& r : rigs)
-    if (r.name.find("Geno") != std::string::npos) geno = &r;
+  const Rig* geno = find_rig(rigs, "Geno");
   ASSERT_NE(geno, nullptr);
   for (const Rig& s : rigs) {
     if (s.name.find("dataset-2_walk") == std::string::npos && s.name.find("007_02") == std::string::npos) continue;
@@ -227,9 +229,7 @@ TEST(RetargetTwist, ARigWithoutANeckMapsAndItsNeckIsFilled) {
   const std::string root = test::shared_data();
   const auto rigs = shared_rigs(def);
   if (rigs.empty()) GTEST_SKIP() << "shared data absent for the Geno half";
-  const Rig* geno = nullptr;
-  for (const Rig& x : rigs)
-    if (x.name.find("Geno") != std::string::npos) geno = &x;
+  const Rig* geno = find_rig(rigs, "Geno");
   ASSERT_NE(geno, nullptr);
   auto rg = retarget(neckless, c, geno->motion.skeleton, plan_between(def, *m, geno->motion.skeleton, geno->map));
   ASSERT_TRUE(rg.ok());

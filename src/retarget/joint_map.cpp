@@ -52,13 +52,6 @@ bool is_ancestor(const Skeleton& s, int a, int j) {
   return false;
 }
 
-std::vector<Vec3> rest_positions(const Skeleton& s) {
-  std::vector<Quat> r(static_cast<std::size_t>(s.num_joints()), quat_identity()), wr(r.size());
-  std::vector<Vec3> t(s.offsets().begin(), s.offsets().end()), wp(r.size());
-  fk_frame(s, r, t, wr, wp);
-  return wp;
-}
-
 }  // namespace
 
 // Why one long function (175 lines): issue 12 changes what it must do (only what a body needs is

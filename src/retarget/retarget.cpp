@@ -139,15 +139,6 @@ struct Setup {
   double leg_target = 0, leg_source = 0;
 };
 
-// Rest positions with every rotation the identity (rest frames are aligned with the world).
-std::vector<Vec3> rest_positions(const Skeleton& s) {
-  const auto n = static_cast<std::size_t>(s.num_joints());
-  std::vector<Quat> r(n, quat_identity()), wr(n);
-  std::vector<Vec3> t(s.offsets().begin(), s.offsets().end()), p(n);
-  fk_frame(s, r, t, wr, p);
-  return p;
-}
-
 // The match pose: per source joint, its world rotation when the source is posed so each mapped
 // bone points along the target's rest bone (joints with two limbs: both, the first exactly).
 // Top-down, so a joint's turn carries its descendants; folded joints keep identity local rotations,

@@ -78,4 +78,10 @@ Result<Skeleton> SkeletonBuilder::build() {
   return s;
 }
 
+std::vector<Vec3> rest_positions(const Skeleton& s) {
+  std::vector<Vec3> p(static_cast<std::size_t>(s.num_joints()));
+  for (int j = 0; j < s.num_joints(); ++j) p[static_cast<std::size_t>(j)] = (s.parent(j) >= 0 ? p[static_cast<std::size_t>(s.parent(j))] : Vec3{}) + s.offset(j);
+  return p;
+}
+
 }  // namespace segue

@@ -36,17 +36,20 @@ void main() {
 }
 )";
 
+// u_two_sided: meshes from files may wind their triangles either way, so the side facing the
+// camera is lit.
 constexpr const char* kMeshFs = R"(#version 330 core
 in vec3 v_nrm;
 in vec4 v_col;
 uniform int u_lit;
+uniform int u_two_sided;
 uniform int u_shadow;
 uniform vec4 u_shadow_color;
 out vec4 o_col;
 void main() {
   if (u_shadow == 1) { o_col = u_shadow_color; return; }
   if (u_lit == 0) { o_col = v_col; return; }
-  vec3 n = normalize(v_nrm);
+  vec3 n = normalize(u_two_sided == 1 && !gl_FrontFacing ? -v_nrm : v_nrm);
   vec3 key = normalize(vec3(0.35, 0.9, 0.45));
   float diffuse = max(dot(n, key), 0.0);
   float sky = 0.5 + 0.5 * n.y;
@@ -112,24 +115,6 @@ void main() {
   gl_Position = u_vp * w;
   v_nrm = a_nrm;
   v_col = u_color;
-}
-)";
-
-// Meshes from files may wind their triangles either way: the side facing the camera is lit.
-constexpr const char* kSkinFs = R"(#version 330 core
-in vec3 v_nrm;
-in vec4 v_col;
-uniform int u_shadow;
-uniform vec4 u_shadow_color;
-out vec4 o_col;
-void main() {
-  if (u_shadow == 1) { o_col = u_shadow_color; return; }
-  vec3 n = normalize(gl_FrontFacing ? v_nrm : -v_nrm);
-  vec3 key = normalize(vec3(0.35, 0.9, 0.45));
-  float diffuse = max(dot(n, key), 0.0);
-  float sky = 0.5 + 0.5 * n.y;
-  vec3 c = v_col.rgb * (0.28 + 0.22 * sky + 0.62 * diffuse);
-  o_col = vec4(min(c, vec3(1.0)), v_col.a);
 }
 )";
 
@@ -439,7 +424,7 @@ Result<std::unique_ptr<Renderer>> Renderer::create() {
   auto tt = program(texture_vs.c_str(), nullptr);
   if (!tt) return tt.error();
   m.skin_tf_tex_prog = *tt;
-  auto pp = program(kPosedVs, kSkinFs);
+  auto pp = program(kPosedVs, kMeshFs);
   if (!pp) return pp.error();
   m.skin_tf_prog = *tp;
   m.posed_prog = *pp;
@@ -598,6 +583,8 @@ void Renderer::draw(const DrawList& d, const Camera& cam, int x, int y, int w, i
     glUseProgram(m.posed_prog);
     glUniformMatrix4fv(glGetUniformLocation(m.posed_prog, "u_vp"), 1, GL_FALSE, vp.data());
     glUniform1i(glGetUniformLocation(m.posed_prog, "u_shadow"), 0);
+    glUniform1i(glGetUniformLocation(m.posed_prog, "u_lit"), 1);
+    glUniform1i(glGetUniformLocation(m.posed_prog, "u_two_sided"), 1);
     m.draw_skins(d);
   }
   // GPU copies of meshes no longer drawn are freed.

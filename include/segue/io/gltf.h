@@ -13,7 +13,7 @@
 #include "segue/base/error.h"
 #include "segue/clip/clip.h"
 #include "segue/skeleton/skeleton.h"
-#include "segue/skeleton/skin.h"
+#include "segue/clip/skin.h"
 
 namespace segue {
 

@@ -57,6 +57,9 @@ class Skeleton {
   std::vector<EndSite> end_sites_;
 };
 
+// World positions of every joint in the rest pose (all rotations the identity: offsets add up).
+std::vector<Vec3> rest_positions(const Skeleton& s);
+
 class SkeletonBuilder {
  public:
   // Returns the new joint's index. `parent` is -1 for a root.

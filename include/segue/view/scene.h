@@ -14,7 +14,7 @@
 
 #include "segue/clip/clip.h"
 #include "segue/skeleton/skeleton.h"
-#include "segue/skeleton/skin.h"
+#include "segue/clip/skin.h"
 
 namespace segue {
 

@@ -30,9 +30,6 @@ struct SkinnedMesh {
 
 std::uint64_t next_mesh_id();
 
-// Rest positions of every joint (all rotations the identity).
-std::vector<Vec3> rest_positions(const Skeleton& s);
-
 // 12 floats per joint: rows of [W_j | p_j - W_j b_j]. A mesh bound to another pose than the rest
 // (`bind_rotations` B_j: its joints' world rotations; `rest` then its positions) uses W_j B_j^-1.
 void skin_palette(std::span<const Quat> world_rotations, std::span<const Vec3> world_positions, std::span<const Vec3> rest, std::vector<float>& out,

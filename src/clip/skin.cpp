@@ -1,4 +1,6 @@
-#include "segue/skeleton/skin.h"
+#include "segue/clip/skin.h"
+
+#include "segue/clip/rebase.h"
 
 #include <algorithm>
 #include <atomic>
@@ -9,12 +11,6 @@ namespace segue {
 std::uint64_t next_mesh_id() {
   static std::atomic<std::uint64_t> n{0};
   return ++n;
-}
-
-std::vector<Vec3> rest_positions(const Skeleton& s) {
-  std::vector<Vec3> p(static_cast<std::size_t>(s.num_joints()));
-  for (int j = 0; j < s.num_joints(); ++j) p[static_cast<std::size_t>(j)] = (s.parent(j) >= 0 ? p[static_cast<std::size_t>(s.parent(j))] : Vec3{}) + s.offset(j);
-  return p;
 }
 
 void skin_palette(std::span<const Quat> wr, std::span<const Vec3> wp, std::span<const Vec3> rest, std::vector<float>& out, std::span<const Quat> bind) {
@@ -221,17 +217,9 @@ Body make_mannequin_body(const Skeleton& s, std::span<const Quat> locals, int ha
     b.bind_positions = P;
     return b;
   }
-  // The pose as the rest: offsets rotated by the parents' world rotations.
-  b.bind_rotations.resize(static_cast<std::size_t>(s.num_joints()));
-  SkeletonBuilder sb;
-  for (int j = 0; j < s.num_joints(); ++j) {
-    const int p = s.parent(j);
-    const Quat pw = p >= 0 ? b.bind_rotations[static_cast<std::size_t>(p)] : quat_identity();
-    b.bind_rotations[static_cast<std::size_t>(j)] = quat_normalize(pw * locals[static_cast<std::size_t>(j)]);
-    sb.add_joint(s.name(j), p, p >= 0 ? quat_rotate(pw, s.offset(j)) : s.offset(j), s.layout(j));
-  }
-  for (const EndSite& e : s.end_sites()) sb.add_end_site(e.parent, quat_rotate(b.bind_rotations[static_cast<std::size_t>(e.parent)], e.offset), e.slot);
-  const Skeleton posed = std::move(sb.build()).value();
+  // The pose as the rest (rebase.h).
+  b.bind_rotations = pose_world(s, locals);
+  const Skeleton posed = rebase_skeleton(s, b.bind_rotations);
   b.meshes.push_back(make_mannequin(posed, handle));
   b.bind_positions = rest_positions(posed);
   return b;
