@@ -16,7 +16,7 @@ target_link_libraries(fuzz_database PRIVATE segue_database segue_sample SQLite::
 add_executable(fuzz_inputs fuzz_inputs.cpp)
 target_link_libraries(fuzz_inputs PRIVATE segue_synth segue_database)
 add_executable(fuzz_scene fuzz_scene.cpp)
-target_link_libraries(fuzz_scene PRIVATE segue_io)
+target_link_libraries(fuzz_scene PRIVATE segue_io assimp::assimp)  # assimp: the crash pre-check
 foreach(t fuzz_database fuzz_inputs fuzz_scene)
   target_compile_options(${t} PRIVATE -fsanitize=fuzzer)
   target_link_options(${t} PRIVATE -fsanitize=fuzzer)

@@ -167,3 +167,50 @@ TEST(Scene, AFolderOfGltfBuildsADatabase) {
   EXPECT_EQ(b->frames, a->frames);
   EXPECT_NEAR(static_cast<double>(b->transitions), static_cast<double>(a->transitions), 0.1 * static_cast<double>(a->transitions) + 2);
 }
+
+// Assimp 5.2's glTF importer dereferences null on a skin without inverseBindMatrices (valid glTF:
+// identity matrices). Read alone, in a database build on two threads, or among other files, such
+// a file is an error naming it and the process goes on: the reads run in isolated processes.
+TEST(Scene, AFileThatCrashesAssimpIsAnErrorAboutIt) {
+  if (const char* e = std::getenv("SEGUE_ASSIMP_IN_PROCESS"); e && std::string(e) == "1") GTEST_SKIP() << "isolation switched off";
+  const Skeleton s = sample_humanoid();
+  const auto specs = builtin_sample_specs();
+  const std::string dir = test::temp_path("crashes_assimp");
+  std::filesystem::create_directories(dir);
+  const Body body = make_mannequin_body(s, {});
+  GltfExportOptions o;
+  o.body = &body;
+  const std::string good = dir + "/good.glb", bad = dir + "/bad.glb";
+  ASSERT_TRUE(save_glb(s, generate_locomotion(s, specs[0], 30), good, o).ok());
+  std::string bytes;
+  {
+    std::ifstream in(good, std::ios::binary);
+    std::ostringstream all;
+    all << in.rdbuf();
+    bytes = all.str();
+  }
+  const auto at = bytes.find("\"inverseBindMatrices\"");
+  ASSERT_NE(at, std::string::npos);
+  bytes.replace(at, 21, "\"inverseBinXMatrices\"");  // same length: the GLB chunk sizes stay right
+  std::ofstream(bad, std::ios::binary) << bytes;
+
+  auto one = read_scene(bad);
+  ASSERT_FALSE(one.ok());
+  EXPECT_EQ(one.error().file, bad);
+  EXPECT_NE(one.error().message.find("Assimp crashed"), std::string::npos) << one.error().to_string();
+
+  auto many = load_motions({good, bad, good}, {}, 2);
+  ASSERT_EQ(many.size(), 3u);
+  EXPECT_TRUE(many[0].ok());
+  EXPECT_FALSE(many[1].ok());
+  EXPECT_TRUE(many[2].ok());
+  if (many[0].ok() && many[2].ok()) {
+    EXPECT_EQ(many[0]->motion.clip.num_frames(), many[2]->motion.clip.num_frames());
+  }
+
+  DatabaseOptions d;
+  d.transitions.threads = 2;
+  auto db = build_database(test::temp_path("crashes_assimp.sqlite"), {dir}, d);
+  ASSERT_FALSE(db.ok());
+  EXPECT_EQ(db.error().file, bad) << db.error().to_string();
+}

@@ -112,7 +112,8 @@ struct StageBars {
     if (stage != s) {
       bar.reset();
       stage = s;
-      bar = std::make_unique<Progress>(stage == "load" ? "load " : "pairs", static_cast<std::size_t>(total), stage == "load" ? "clips" : "blocks");
+      const bool files = stage == "load" || stage == "read";  // read: FBX/glTF files, before the load
+      bar = std::make_unique<Progress>(files ? stage + " " : "pairs", static_cast<std::size_t>(total), files ? "clips" : "blocks");
     }
     bar->set(static_cast<std::size_t>(done), static_cast<std::size_t>(total));
   }

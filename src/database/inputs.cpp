@@ -22,6 +22,7 @@
 #include "segue/base/parallel.h"
 #include "segue/clip/contacts.h"
 #include "segue/io/load.h"
+#include "segue/io/scene.h"
 #include "segue/retarget/retarget.h"
 
 namespace segue::detail {
@@ -85,13 +86,24 @@ Status load_inputs(const std::vector<std::string>& files, const DatabaseOptions&
     bool feet_found = true;
   };
   std::vector<Loaded> got(files.size());
+  // FBX and glTF files are read first, several at once in isolated reader processes (a file that
+  // crashes Assimp becomes an error about it); the threads below would rule the isolation out.
+  std::vector<std::string> scene_files;
+  for (const auto& f : files)
+    if (is_scene_file(f)) scene_files.push_back(f);
+  auto scenes = load_motions(scene_files, {}, o.transitions.threads, [&](long long n, long long total) {
+    if (o.progress) o.progress("read", n, total);
+  });
+  std::vector<std::optional<Result<LoadedMotion>>> preloaded(files.size());
+  for (std::size_t i = 0, k = 0; i < files.size(); ++i)
+    if (is_scene_file(files[i])) preloaded[i] = std::move(scenes[k++]);
   std::atomic<long long> done{0};
   std::mutex progress_mu;
   parallel_for(0, static_cast<long long>(files.size()), 1, o.transitions.threads, [&](long long a, long long b) {  // --jobs
     for (long long i = a; i < b; ++i) {
       const std::string& f = files[static_cast<std::size_t>(i)];
       Loaded& out = got[static_cast<std::size_t>(i)];
-      auto lm = load_motion(f);
+      auto lm = preloaded[static_cast<std::size_t>(i)] ? std::move(*preloaded[static_cast<std::size_t>(i)]) : load_motion(f);
       if (!lm) {
         out.error = lm.error();
       } else if (def) {

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <filesystem>
+#include <utility>
 
 namespace segue {
 
@@ -15,7 +16,29 @@ std::string lower_ext(const std::string& path) {
   std::transform(e.begin(), e.end(), e.begin(), [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
   return e;
 }
+Result<LoadedMotion> from_scene(Result<SceneMotion> sc, const std::string& path) {
+  if (!sc) return sc.error();
+  LoadedMotion out;
+  out.motion = {std::move(sc->skeleton), std::move(sc->clip)};
+  out.format = lower_ext(path) == ".fbx" ? "fbx" : "gltf";
+  out.warnings = std::move(sc->warnings);
+  if (sc->animations > 1) out.warnings.push_back(path + ": " + std::to_string(sc->animations) + " animations; read the first ('" + sc->animation + "')");
+  return out;
+}
 }  // namespace
+
+std::vector<Result<LoadedMotion>> load_motions(const std::vector<std::string>& paths, const LoadOptions& options, int jobs,
+                                               const std::function<void(long long, long long)>& progress) {
+  std::vector<std::string> scenes;
+  for (const auto& p : paths)
+    if (is_scene_file(p)) scenes.push_back(p);
+  auto read = read_scenes(scenes, jobs, progress);
+  std::vector<Result<LoadedMotion>> out;
+  out.reserve(paths.size());
+  std::size_t k = 0;
+  for (const auto& p : paths) out.push_back(is_scene_file(p) ? from_scene(std::move(read[k++]), p) : load_motion(p, options));
+  return out;
+}
 
 std::string find_asf_for(const std::string& amc_path) {
   const fs::path p(amc_path);
@@ -63,15 +86,7 @@ Result<LoadedMotion> load_motion(const std::string& path, const LoadOptions& opt
     out.format = amc ? "asf+amc" : "asf";
     return out;
   }
-  if (is_scene_file(path)) {
-    auto sc = read_scene(path);
-    if (!sc) return sc.error();
-    out.motion = {std::move(sc->skeleton), std::move(sc->clip)};
-    out.format = ext == ".fbx" ? "fbx" : "gltf";
-    out.warnings = std::move(sc->warnings);
-    if (sc->animations > 1) out.warnings.push_back(path + ": " + std::to_string(sc->animations) + " animations; read the first ('" + sc->animation + "')");
-    return out;
-  }
+  if (is_scene_file(path)) return from_scene(read_scene(path), path);
   if (ext != ".bvh") {
     // Sniff: a BVH starts with HIERARCHY whatever its name.
     auto f = MappedFile::open(path);

@@ -1,8 +1,5 @@
 #include "segue/io/scene.h"
 
-#include <assimp/Importer.hpp>
-#include <assimp/config.h>
-#include <assimp/postprocess.h>
 #include <assimp/scene.h>
 
 #include <algorithm>
@@ -12,6 +9,7 @@
 #include <string_view>
 
 #include <sys/wait.h>
+#include <thread>
 #include <unistd.h>
 #include <cmath>
 #include <filesystem>
@@ -19,6 +17,7 @@
 #include <set>
 
 #include "segue/base/file.h"
+#include "assimp_import.h"
 
 namespace segue {
 
@@ -112,13 +111,8 @@ bool is_scene_file(const std::string& path) {
 namespace {
 Result<SceneMotion> from_scene(const aiScene* sc, const std::string& path);
 // The importer settings every read uses.
-void configure(Assimp::Importer& imp) {
-  // Fold FBX pivots and pre/post rotations into the nodes instead of $AssimpFbx$ helper nodes.
-  imp.SetPropertyBool(AI_CONFIG_IMPORT_FBX_PRESERVE_PIVOTS, false);
-  imp.SetPropertyBool(AI_CONFIG_IMPORT_FBX_READ_CAMERAS, false);
-  imp.SetPropertyBool(AI_CONFIG_IMPORT_FBX_READ_LIGHTS, false);
-}
-constexpr unsigned kFlags = aiProcess_Triangulate | aiProcess_JoinIdenticalVertices | aiProcess_LimitBoneWeights | aiProcess_GenSmoothNormals | aiProcess_ValidateDataStructure;
+using detail::configure_assimp;
+using detail::kAssimpFlags;
 }  // namespace
 
 namespace {
@@ -130,8 +124,8 @@ Result<SceneMotion> read_scene_here(const std::string& path) {
     if (f->text().empty()) return Error("empty file (expected an FBX or glTF character)", path);
   }
   Assimp::Importer imp;
-  configure(imp);
-  const aiScene* sc = imp.ReadFile(path, kFlags);
+  configure_assimp(imp);
+  const aiScene* sc = imp.ReadFile(path, kAssimpFlags);
   if (!sc || !sc->mRootNode) return Error(std::string("cannot read this file as ") + (lower_ext(path) == ".fbx" ? "FBX" : "glTF") + ": " + imp.GetErrorString(), path);
   return from_scene(sc, path);
 }
@@ -139,8 +133,8 @@ Result<SceneMotion> read_scene_here(const std::string& path) {
 Result<SceneMotion> read_scene_memory_here(std::span<const std::uint8_t> bytes, const std::string& format, const std::string& name) {
   if (bytes.empty()) return Error("empty file (expected an FBX or glTF character)", name);
   Assimp::Importer imp;
-  configure(imp);
-  const aiScene* sc = imp.ReadFileFromMemory(bytes.data(), bytes.size(), kFlags, format.c_str());
+  configure_assimp(imp);
+  const aiScene* sc = imp.ReadFileFromMemory(bytes.data(), bytes.size(), kAssimpFlags, format.c_str());
   if (!sc || !sc->mRootNode) return Error("cannot read this as " + format + ": " + imp.GetErrorString(), name);
   return from_scene(sc, name);
 }
@@ -307,23 +301,28 @@ bool other_threads() {
   return false;
 }
 
-template <class F>
-Result<SceneMotion> isolated(const std::string& name, F&& read) {
+bool in_process_forced() {
   // SEGUE_ASSIMP_IN_PROCESS=1: trusted files, no fork (a fork costs about 0.1 s on machines
   // where copying page tables is slow, such as some virtual machines).
-  if (const char* e = std::getenv("SEGUE_ASSIMP_IN_PROCESS"); e && std::string_view(e) == "1") return read();
-  // Forking a process with other threads can leave the child waiting for a lock another thread
-  // held (the allocator's, a sanitizer's): a database build loading files on several threads
-  // hung so under the sanitizers. So only a single-threaded process isolates; with threads the
-  // read runs here.
-  if (other_threads()) return read();
+  const char* e = std::getenv("SEGUE_ASSIMP_IN_PROCESS");
+  return e && std::string_view(e) == "1";
+}
+
+// A forked reader: the child runs `read` and sends the serialized result through the pipe.
+struct Child {
+  pid_t pid = -1;
+  int fd = -1;
+};
+
+template <class F>
+Child spawn(F&& read) {
   int fds[2];
-  if (::pipe(fds) != 0) return read();  // no pipe: read in this process
+  if (::pipe(fds) != 0) return {};
   const pid_t pid = ::fork();
   if (pid < 0) {
     ::close(fds[0]);
     ::close(fds[1]);
-    return read();
+    return {};
   }
   if (pid == 0) {
     ::close(fds[0]);
@@ -338,23 +337,64 @@ Result<SceneMotion> isolated(const std::string& name, F&& read) {
     ::_exit(0);
   }
   ::close(fds[1]);
+  return {pid, fds[0]};
+}
+
+Result<SceneMotion> collect(Child c, const std::string& name) {
   std::string bytes;
   char buf[1 << 16];
   for (;;) {
-    const ssize_t n = ::read(fds[0], buf, sizeof buf);
+    const ssize_t n = ::read(c.fd, buf, sizeof buf);
     if (n > 0) bytes.append(buf, static_cast<std::size_t>(n));
     else if (n == 0 || errno != EINTR) break;
   }
-  ::close(fds[0]);
+  ::close(c.fd);
   int status = 0;
-  while (::waitpid(pid, &status, 0) < 0 && errno == EINTR) {
+  while (::waitpid(c.pid, &status, 0) < 0 && errno == EINTR) {
   }
   if (WIFSIGNALED(status))
     return Error("Assimp crashed reading this file (signal " + std::to_string(WTERMSIG(status)) + "): it is malformed, or uses something Assimp 5.2 mishandles", name);
   if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) return Error("reading this file failed (the reader exited " + std::to_string(WEXITSTATUS(status)) + ")", name);
   return deserialize(bytes, name);
 }
+
+template <class F>
+Result<SceneMotion> isolated(const std::string& name, F&& read) {
+  // Forking a process with other threads can leave the child waiting for a lock another thread
+  // held (the allocator's, a sanitizer's): a database build loading files on several threads
+  // hung so under the sanitizers. So only a single-threaded process isolates; with threads the
+  // read runs here (read_scenes reads many files isolated before threads start).
+  if (in_process_forced() || other_threads()) return read();
+  const Child c = spawn(read);
+  if (c.pid < 0) return read();  // no pipe or no fork: read in this process
+  return collect(c, name);
+}
 }  // namespace
+
+std::vector<Result<SceneMotion>> read_scenes(const std::vector<std::string>& paths, int jobs, const std::function<void(long long, long long)>& progress) {
+  std::vector<Result<SceneMotion>> out;
+  out.reserve(paths.size());
+  if (in_process_forced() || other_threads() || paths.size() < 2) {
+    for (const auto& p : paths) {
+      out.push_back(read_scene(p));
+      if (progress) progress(static_cast<long long>(out.size()), static_cast<long long>(paths.size()));
+    }
+    return out;
+  }
+  if (jobs <= 0) jobs = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  // A window of up to `jobs` readers; results are collected in order (a later child whose pipe
+  // is full waits for its turn, never the other way round).
+  std::vector<Child> window(paths.size());
+  std::size_t next = 0;
+  auto start = [&](std::size_t i) { window[i] = spawn([&, i] { return read_scene_here(paths[i]); }); };
+  for (; next < paths.size() && next < static_cast<std::size_t>(jobs); ++next) start(next);
+  for (std::size_t i = 0; i < paths.size(); ++i) {
+    out.push_back(window[i].pid < 0 ? read_scene_here(paths[i]) : collect(window[i], paths[i]));
+    if (next < paths.size()) start(next++);
+    if (progress) progress(static_cast<long long>(out.size()), static_cast<long long>(paths.size()));
+  }
+  return out;
+}
 
 Result<SceneMotion> read_scene(const std::string& path) {
   return isolated(path, [&] { return read_scene_here(path); });

@@ -2,6 +2,7 @@
 // Load any supported motion file into Skeleton + Clip, choosing the reader by extension:
 // .bvh, .asf (skeleton only, zero frames), .amc (with its .asf), .fbx/.gltf/.glb (scene.h: the
 // skeleton in its bind pose and the first animation; the meshes are read by read_scene).
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -26,6 +27,14 @@ struct LoadedMotion {
 };
 
 Result<LoadedMotion> load_motion(const std::string& path, const LoadOptions& options = {});
+
+// Many files, as load_motion would, in the order of `paths`. FBX and glTF files are read up to
+// `jobs` at once in isolated processes (read_scenes), so one that crashes Assimp becomes an error
+// about that file, not the end of this process; call it before starting threads. Other formats
+// are read here, in order.
+// `progress(done, total)` follows the FBX and glTF reads.
+std::vector<Result<LoadedMotion>> load_motions(const std::vector<std::string>& paths, const LoadOptions& options = {}, int jobs = 0,
+                                               const std::function<void(long long, long long)>& progress = {});
 
 // The ASF beside an AMC: "<dir>/<prefix>.asf" where the AMC is "<prefix>_<trial>.amc" (CMU),
 // else "<dir>/<stem>.asf", else the only .asf in the folder; empty when none is found.

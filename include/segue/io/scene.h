@@ -10,6 +10,7 @@
 // the scene's unit after Assimp applies the file's unit scale and axes).
 #include <array>
 #include <cstdint>
+#include <functional>
 #include <span>
 #include <string>
 #include <vector>
@@ -39,6 +40,13 @@ Result<SceneMotion> read_scene(const std::string& path);
 // The same from bytes in memory; `format` is the extension without the dot ("fbx", "glb",
 // "gltf"), `name` names the source in errors.
 Result<SceneMotion> read_scene_memory(std::span<const std::uint8_t> bytes, const std::string& format, const std::string& name);
+
+// Many files, each as read_scene would, up to `jobs` at once (0: one per core) in isolated reader
+// processes; results in the order of `paths`. Call it before starting threads: in a process that
+// already runs other threads it reads one file after another, in process (see read_scene).
+// `progress(done, total)` is called after each file.
+std::vector<Result<SceneMotion>> read_scenes(const std::vector<std::string>& paths, int jobs = 0,
+                                             const std::function<void(long long, long long)>& progress = {});
 
 // True for the extensions read_scene reads.
 bool is_scene_file(const std::string& path);
