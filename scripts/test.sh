@@ -43,10 +43,11 @@ if [ "${SEGUE_SKIP_FUZZ:-0}" != 1 ]; then
          -print_final_stats=1 -artifact_prefix="$artifacts" "$corpus" >"$log" 2>&1; then
       tail -n 8 "$log"
     else
-      # A finding: the whole report, and the input as base64 so it can be replayed from the CI log alone
-      # (base64 -d > crash; build/fuzz/fuzz/TARGET crash).
-      tail -n 120 "$log"
-      for f in "$artifacts"*; do [ -f "$f" ] && { echo "input $f:"; head -c 65536 "$f" | base64; }; done
+      # A finding: the input as base64 so it can be replayed from the CI log alone (base64 -d > crash;
+      # build/fuzz/fuzz/TARGET crash), then the report last, so a log cut to its tail still shows it.
+      for f in "$artifacts"*; do [ -f "$f" ] && { echo "input $f:"; head -c 65536 "$f" | base64 -w 0; echo; }; done
+      tail -n 60 "$log"
+      echo "== fuzzing: $target found the input above (report just above)"
       exit 1
     fi
   done
