@@ -87,10 +87,15 @@ if(SEGUE_BLENDER)
   add_test(NAME Gltf.SkinnedBodiesMatchBlenderAndThreejs COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/glb_skin_check.sh $<TARGET_FILE:segue> ${SEGUE_BLENDER}
                                                                  ${PROJECT_SOURCE_DIR}/../shared/data/mocap ${PROJECT_SOURCE_DIR})
   set_tests_properties(Gltf.OpensInBlender PROPERTIES TIMEOUT 300)
+  # FBX read as Blender reads it: every joint on every frame (exit 77: no shared FBX files).
+  add_test(NAME Fbx.ReadAsBlenderReadsIt COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/fbx_blender_check.sh $<TARGET_FILE:segue> ${SEGUE_BLENDER}
+                                                  ${PROJECT_SOURCE_DIR}/../shared/data/mocap)
+  set_tests_properties(Fbx.ReadAsBlenderReadsIt PROPERTIES TIMEOUT 300 SKIP_RETURN_CODE 77)
   add_test(NAME Blend.SavedScenesOpenInBlender COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/blend_blender.sh $<TARGET_FILE:segue> ${SEGUE_BLENDER})
   set_tests_properties(Blend.SavedScenesOpenInBlender PROPERTIES TIMEOUT 300)
 else()
   segue_skipped_test(Gltf.OpensInBlender "blender not found (Debian: blender python3-numpy)")
+  segue_skipped_test(Fbx.ReadAsBlenderReadsIt "blender not found (Debian: blender python3-numpy)")
   segue_skipped_test(Blend.SavedScenesOpenInBlender "blender not found (Debian: blender python3-numpy)")
 endif()
 

@@ -60,9 +60,10 @@ TEST(Scene, BlenderExportsGiveTheBvhTheyWereMadeFrom) {
       for (auto [j, k] : same) worst = std::max(worst, length(pa[static_cast<std::size_t>(j)] - pb[static_cast<std::size_t>(k)] * c.scale) / h);
     }
     std::printf("%-34s %2d joints x %4d frames: largest joint position difference %.2g of the body height\n", c.file, static_cast<int>(same.size()), nf, worst);
-    // glTF: to 3e-6 of the height. FBX: Blender simplifies its curves (Bezier keys, some dropped)
-    // and Assimp interpolates the kept keys linearly, without the tangents: up to 1.1% of the
-    // height on the salsa, 0.36% on the walk (measured). A wrong axis, unit or frame is >10%.
+    // glTF: to 3e-6 of the height. FBX: Blender's exporter drops keys that change less than 0.1%
+    // of their magnitude, so the files differ from their BVH by up to 1.1% of the height (salsa),
+    // 0.36% (walk); Blender's own reading of them differs as much, and segue reads them as Blender
+    // does within 6.1e-5 (tests/fbx_blender_check.sh). A wrong axis, unit or frame is >10%.
     const bool fbx = std::string(c.file).find(".fbx") != std::string::npos;
     EXPECT_LT(worst, fbx ? 0.015 : 1e-4) << c.file;
   }

@@ -39,7 +39,7 @@ constexpr AddCommands kCommands[] = {
     add_plot_command,       // plot
     add_synth_command,      // synth
     add_export_command,     // export
-    add_skin_points_command,  // skin-points (hidden)
+    add_check_commands,     // skin-points, joint-points (hidden)
     add_render_stub,        // render -> segue-render
     add_view_stub,          // view -> segue-view
 };

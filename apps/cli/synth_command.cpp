@@ -294,9 +294,50 @@ void add_export_command(CLI::App& app, int& rc) {
   });
 }
 
-// Hidden: the body's skinned vertices as segue computes them, for the conformance checks against
-// Blender and three.js (tests/glb_skin_blender.sh): "FRAME x y z" lines in metres, glTF axes.
-void add_skin_points_command(CLI::App& app, int& rc) {
+namespace {
+// Hidden: every joint's world position on every frame of a motion file as segue reads it, for the
+// reader checks against Blender (tests/fbx_blender_check.sh): "FRAME NAME x y z" lines in the
+// file's units and axes.
+void add_joint_points_command(CLI::App& app, int& rc) {
+  struct Flags {
+    std::string in, out;
+  };
+  auto f = std::make_shared<Flags>();
+  auto* c = app.add_subcommand("joint-points", "Joint world positions of a motion file on every frame (for conformance checks)");
+  c->group("");
+  c->add_option("in", f->in)->required()->check(CLI::ExistingFile);
+  c->add_option("out", f->out)->required();
+  c->callback([f, &rc] {
+    auto m = load_motion(f->in);
+    if (!m) {
+      rc = fail(m.error().to_string());
+      return;
+    }
+    const Skeleton& s = m->motion.skeleton;
+    const Clip& clip = m->motion.clip;
+    std::string text;
+    std::vector<Quat> wr(static_cast<std::size_t>(s.num_joints()));
+    std::vector<Vec3> wp(wr.size());
+    for (int frame = 0; frame < clip.num_frames(); ++frame) {
+      fk_frame(s, clip.rotations(frame), clip.translations(frame), wr, wp);
+      for (int j = 0; j < s.num_joints(); ++j) {
+        char line[256];
+        const Vec3 p = wp[static_cast<std::size_t>(j)];
+        std::snprintf(line, sizeof line, "%d %s %.9g %.9g %.9g\n", frame, s.name(j).c_str(), p.x, p.y, p.z);
+        text += line;
+      }
+    }
+    if (auto w = write_file_atomic(f->out, text); !w) rc = fail(w.error().to_string());
+    else rc = kOk;
+  });
+}
+}  // namespace
+
+// Hidden commands for the conformance checks. skin-points: the body's skinned vertices as segue
+// computes them, against Blender and three.js (tests/glb_skin_check.sh): "FRAME x y z" lines in
+// metres, glTF axes. joint-points: above.
+void add_check_commands(CLI::App& app, int& rc) {
+  add_joint_points_command(app, rc);
   struct Flags {
     std::string in, out, frames = "0";
     OutFlags of;
