@@ -42,8 +42,17 @@ names = [b.name for b in arm.pose.bones if b.name in seg[0]]
 # object (Blender also keeps bones for helper and end nodes that carry no skin, which segue drops).
 assert len(names) >= len(seg[0]) - 1, f"only {len(names)} of segue's {len(seg[0])} joints are bones in Blender"
 A, B = [], []
-for f in frames:
-    scene.frame_set(first + f)
+# segue's frames fall on the file's keys, so Blender is evaluated at the densest curve's keys (a
+# file Blender wrote from a BVH with "Frame Time: 0.016667" keys at 59.9988 per second, which its
+# importer places between its 60 fps frames).
+at = [first + f for f in frames]
+if act:
+    dense = max(act.fcurves, key=lambda c: len(c.keyframe_points))
+    keys = [k.co.x for k in dense.keyframe_points]
+    if len(keys) == len(frames):
+        at = keys
+for f, x in zip(frames, at):
+    scene.frame_set(int(np.floor(x)), subframe=float(x - np.floor(x)))
     m = arm.matrix_world
     # No animation: segue's one frame is the bind pose, Blender's rest (its pose is the nodes' own
     # transforms, which a file may leave elsewhere).

@@ -63,7 +63,7 @@ TEST(Scene, BlenderExportsGiveTheBvhTheyWereMadeFrom) {
     // glTF: to 3e-6 of the height. FBX: Blender's exporter drops keys that change less than 0.1%
     // of their magnitude, so the files differ from their BVH by up to 1.1% of the height (salsa),
     // 0.36% (walk); Blender's own reading of them differs as much, and segue reads them as Blender
-    // does within 6.1e-5 (tests/fbx_blender_check.sh). A wrong axis, unit or frame is >10%.
+    // does within 4e-6 (tests/fbx_blender_check.sh). A wrong axis, unit or frame is >10%.
     const bool fbx = std::string(c.file).find(".fbx") != std::string::npos;
     EXPECT_LT(worst, fbx ? 0.015 : 1e-4) << c.file;
   }
@@ -198,7 +198,7 @@ TEST(Scene, AFileThatCrashesAssimpIsAnErrorAboutIt) {
   auto one = read_scene(bad);
   ASSERT_FALSE(one.ok());
   EXPECT_EQ(one.error().file, bad);
-  EXPECT_NE(one.error().message.find("Assimp crashed"), std::string::npos) << one.error().to_string();
+  EXPECT_NE(one.error().message.find("crashed the reader"), std::string::npos) << one.error().to_string();
 
   auto many = load_motions({good, bad, good}, {}, 2);
   ASSERT_EQ(many.size(), 3u);

@@ -352,9 +352,10 @@ Result<SceneMotion> collect(Child c, const std::string& name) {
   int status = 0;
   while (::waitpid(c.pid, &status, 0) < 0 && errno == EINTR) {
   }
-  if (WIFSIGNALED(status))
-    return Error("Assimp crashed reading this file (signal " + std::to_string(WTERMSIG(status)) + "): it is malformed, or uses something Assimp 5.2 mishandles", name);
-  if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) return Error("reading this file failed (the reader exited " + std::to_string(WEXITSTATUS(status)) + ")", name);
+  // Killed by a signal, or (under a sanitizer, which catches the signal) exited with an error.
+  const std::string how = WIFSIGNALED(status) ? "signal " + std::to_string(WTERMSIG(status)) : "exit " + std::to_string(WEXITSTATUS(status));
+  if (WIFSIGNALED(status) || !WIFEXITED(status) || WEXITSTATUS(status) != 0)
+    return Error("reading this file crashed the reader (" + how + "): it is malformed, or uses something Assimp 5.2 mishandles", name);
   return deserialize(bytes, name);
 }
 
@@ -580,8 +581,8 @@ Result<SceneMotion> from_scene(const aiScene* sc, const std::string& path) {
   int nf = 1;
   if (anim && !channel.empty()) {
     // The key rate: the densest channel's mean spacing (key times are floats: glTF's seconds
-    // become float milliseconds, so single spacings are off by 1e-4), snapped to a whole number
-    // of frames per second when within 0.01.
+    // become float milliseconds, so single spacings are off by 1e-4); the frame time it gives is
+    // snapped to a whole number of frames per second when within 0.01.
     double first = 1e300, last = -1e300;
     unsigned most = 0;
     double most_span = 0;
@@ -599,10 +600,14 @@ Result<SceneMotion> from_scene(const aiScene* sc, const std::string& path) {
       scan(ch->mRotationKeys, ch->mNumRotationKeys);
       scan(ch->mScalingKeys, ch->mNumScalingKeys);
     }
-    double step = most > 1 && most_span > 0 ? most_span / (most - 1) : 1.0;
-    if (const double fps = tps / step; std::abs(fps - std::round(fps)) < 0.01 && std::round(fps) > 0) step = tps / std::round(fps);
+    // Frames fall on the keys: the sampling step is the keys' own spacing in ticks. Only the frame
+    // time is snapped: an FBX that Blender wrote from a BVH with "Frame Time: 0.0166667" keys at
+    // 59.9988 per second, and sampling at 1/60 s drifted off its keys (a 3% interpolation by the
+    // clip's end, and a slerp on every frame).
+    const double step = most > 1 && most_span > 0 ? most_span / (most - 1) : 1.0;
     if (!(last >= first)) last = first = 0;
     dt = step / tps;
+    if (const double fps = 1.0 / dt; std::abs(fps - std::round(fps)) < 0.01 && std::round(fps) > 0) dt = 1.0 / std::round(fps);
     nf = static_cast<int>(std::lround((last - first) / step)) + 1;
     if (nf < 1 || nf > 10000000) return Error("the animation's keys span " + std::to_string(nf) + " frames (expected 1 to 10^7)", path);
     out.clip = Clip(nj, nf, dt);
@@ -661,20 +666,29 @@ Result<SceneMotion> from_scene(const aiScene* sc, const std::string& path) {
       const double u = (t - k[c].mTime) / std::max(1e-300, k[c + 1].mTime - k[c].mTime);
       return quat_slerp(quat_of(k[c]), quat_of(k[c + 1]), u);
     };
-    struct Rts {
-      Quat r;
-      Vec3 t;
-      double s;
-    };
-    std::vector<Rts> wq(static_cast<std::size_t>(nj));
-    std::vector<Xf> world(static_cast<std::size_t>(nj));
-    std::vector<Quat> wr(static_cast<std::size_t>(nj));
-    std::vector<Vec3> wp(static_cast<std::size_t>(nj));
-    const Rts base_q{quat_normalize({bq.w, bq.x, bq.y, bq.z}), {bp.x, bp.y, bp.z}, bs.x};
-    for (int f = 0; f < nf; ++f) {
-      const double t = first + f * step;
-      for (int j = 0; j < nj; ++j) {
-        Joint& J = js[static_cast<std::size_t>(j)];
+    // In blocks of frames, joint by joint (parents first) within a block: each joint's key arrays
+    // are read in runs and the block's world transforms stay in cache. (Frame by frame, every
+    // joint's three key arrays are separate streams that miss the cache on long clips; whole
+    // clips joint by joint need arrays whose fresh pages cost more than the misses.)
+    // World per joint and frame of the block: rotation, position, uniform scale (or a 4x4 matrix).
+    const std::size_t NF = static_cast<std::size_t>(nf), block = 64;
+    std::vector<Quat> wrot(static_cast<std::size_t>(nj) * block);
+    std::vector<Vec3> wpos(wrot.size());
+    std::vector<double> wscale(all_uniform ? wrot.size() : 0);
+    std::vector<Xf> wxf(all_uniform ? 0 : wrot.size());
+    const Quat base_r = quat_normalize({bq.w, bq.x, bq.y, bq.z});
+    const Vec3 base_t{bp.x, bp.y, bp.z};
+    const double base_s = bs.x;
+    for (std::size_t f0 = 0; f0 < NF; f0 += block)
+    for (int j = 0; j < nj; ++j) {
+      Joint& J = js[static_cast<std::size_t>(j)];
+      const int p = out.skeleton.parent(j);
+      const std::size_t jo = static_cast<std::size_t>(j) * block, po0 = p >= 0 ? static_cast<std::size_t>(p) * block : 0;
+      const Quat bind_c = quat_conj(bind_rot[static_cast<std::size_t>(j)]);
+      const Quat parent_bind_c = p >= 0 ? quat_conj(bind_rot[static_cast<std::size_t>(p)]) : quat_identity();
+      for (std::size_t f = f0; f < std::min(NF, f0 + block); ++f) {
+        const std::size_t o = jo + (f - f0), po = po0 + (f - f0);  // this frame's slots in the block
+        const double t = first + static_cast<double>(f) * step;
         Vec3 tp = J.t, ts = J.s;
         Quat tr = J.r;
         if (J.ch) {  // components not keyed keep the node's own
@@ -682,28 +696,29 @@ Result<SceneMotion> from_scene(const aiScene* sc, const std::string& path) {
           if (J.ch->mNumRotationKeys) tr = at_quat(J.ch->mRotationKeys, J.ch->mNumRotationKeys, J.kr, t);
           if (J.ch->mNumScalingKeys) ts = at_vec(J.ch->mScalingKeys, J.ch->mNumScalingKeys, J.ks, t);
         }
-        const int p = out.skeleton.parent(j);
-        const auto uj = static_cast<std::size_t>(j);
-        Quat rot;
         if (all_uniform) {
-          const Rts& pw = p >= 0 ? wq[static_cast<std::size_t>(p)] : base_q;
+          const Quat pr = p >= 0 ? wrot[po] : base_r;
+          const Vec3 pt = p >= 0 ? wpos[po] : base_t;
+          const double ps = p >= 0 ? wscale[po] : base_s;
           // Products of unit quaternions stay unit to rounding; only the stored rotation is normalized.
-          wq[uj] = {pw.r * tr, pw.t + quat_rotate(pw.r, tp * pw.s), pw.s * ts.x};
-          rot = wq[uj].r;
-          wp[uj] = wq[uj].t;
+          wrot[o] = pr * tr;
+          wpos[o] = pt + quat_rotate(pr, tp * ps);
+          wscale[o] = ps * ts.x;
         } else {
-          world[uj] = mul(p >= 0 ? world[static_cast<std::size_t>(p)] : base, trs(tp, tr, ts));
-          rot = rotation(world[uj]);
-          wp[uj] = position(world[uj]);
+          wxf[o] = mul(p >= 0 ? wxf[po] : base, trs(tp, tr, ts));
+          wrot[o] = rotation(wxf[o]);
+          wpos[o] = position(wxf[o]);
         }
         // Rotation away from the bind pose (segue's rest frames are the world's).
-        wr[uj] = rot * quat_conj(bind_rot[uj]);
+        const Quat wr = wrot[o] * bind_c;
+        const int fi = static_cast<int>(f);
         if (p >= 0) {
-          out.clip.rotation(f, j) = quat_normalize(quat_inv_mul(wr[static_cast<std::size_t>(p)], wr[uj]));
-          out.clip.translation(f, j) = quat_rotate(quat_conj(wr[static_cast<std::size_t>(p)]), wp[uj] - wp[static_cast<std::size_t>(p)]);
+          const Quat pwr = wrot[po] * parent_bind_c;
+          out.clip.rotation(fi, j) = quat_normalize(quat_inv_mul(pwr, wr));
+          out.clip.translation(fi, j) = quat_rotate(quat_conj(pwr), wpos[o] - wpos[po]);
         } else {
-          out.clip.rotation(f, j) = quat_normalize(wr[uj]);
-          out.clip.translation(f, j) = wp[uj];
+          out.clip.rotation(fi, j) = quat_normalize(wr);
+          out.clip.translation(fi, j) = wpos[o];
         }
       }
     }
