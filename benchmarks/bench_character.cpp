@@ -8,9 +8,6 @@
 //   (2) headless rendering of one skinned Geno at 640x360 (target 100 frames/s) and four at
 //       1280x720 (the viewer's size; target 60 frames/s), drawn and read back.
 // Needs the shared data (../shared/data); skips what is absent.
-#include <assimp/Importer.hpp>
-#include <assimp/config.h>
-#include <assimp/postprocess.h>
 #include <assimp/scene.h>
 
 #include <algorithm>
@@ -18,6 +15,7 @@
 #include <cstdio>
 #include <filesystem>
 
+#include "../src/io/assimp_import.h"
 #include "segue/io/load.h"
 #include "segue/io/scene.h"
 #include "segue/retarget/definition.h"
@@ -55,11 +53,8 @@ int main() {
     if (!fs::exists(f)) continue;
     const double ta = best_of(5, [&] {
       Assimp::Importer imp;
-      imp.SetPropertyBool(AI_CONFIG_IMPORT_FBX_PRESERVE_PIVOTS, false);
-      imp.SetPropertyBool(AI_CONFIG_IMPORT_FBX_READ_CAMERAS, false);
-      imp.SetPropertyBool(AI_CONFIG_IMPORT_FBX_READ_LIGHTS, false);
-      const aiScene* s = imp.ReadFile(f, aiProcess_Triangulate | aiProcess_JoinIdenticalVertices | aiProcess_LimitBoneWeights | aiProcess_GenSmoothNormals |
-                                             aiProcess_ValidateDataStructure);
+      detail::configure_assimp(imp);  // the reader's own settings and post-processing
+      const aiScene* s = imp.ReadFile(f, detail::kAssimpFlags);
       if (!s) std::printf("  assimp failed on %s\n", rel);
     });
     int frames = 0, verts = 0;
