@@ -23,6 +23,7 @@
 #include <vector>
 
 #include "../src/io/assimp_import.h"
+#include "segue/base/file.h"
 #include "segue/io/scene.h"
 
 namespace {
@@ -35,29 +36,6 @@ struct Worker {
 };
 Worker worker;
 
-bool read_all(int fd, void* p, std::size_t n) {
-  auto* c = static_cast<char*>(p);
-  while (n > 0) {
-    const ssize_t k = ::read(fd, c, n);
-    if (k < 0 && errno == EINTR) continue;
-    if (k <= 0) return false;
-    c += k;
-    n -= static_cast<std::size_t>(k);
-  }
-  return true;
-}
-bool write_all(int fd, const void* p, std::size_t n) {
-  const auto* c = static_cast<const char*>(p);
-  while (n > 0) {
-    const ssize_t k = ::write(fd, c, n);
-    if (k < 0 && errno == EINTR) continue;
-    if (k <= 0) return false;
-    c += k;
-    n -= static_cast<std::size_t>(k);
-  }
-  return true;
-}
-
 [[noreturn]] void serve(int in, int out) {
   // The worker is a copy of the fuzzer: its crash handlers would write Assimp's fault as a crash
   // artifact of ours. Here a fault just ends the worker.
@@ -69,16 +47,16 @@ bool write_all(int fd, const void* p, std::size_t n) {
   for (;;) {
     std::uint64_t n = 0;
     char format[8] = {};
-    if (!read_all(in, &n, sizeof n) || !read_all(in, format, sizeof format)) ::_exit(0);
+    if (!segue::read_exact(in, &n, sizeof n) || !segue::read_exact(in, format, sizeof format)) ::_exit(0);
     buf.resize(n);
-    if (!read_all(in, buf.data(), n)) ::_exit(0);
+    if (!segue::read_exact(in, buf.data(), n)) ::_exit(0);
     {
       Assimp::Importer imp;
       segue::detail::configure_assimp(imp);
       imp.ReadFileFromMemory(buf.data(), buf.size(), segue::detail::kAssimpFlags, format);
     }
     const char ok = 1;
-    if (!write_all(out, &ok, 1)) ::_exit(0);
+    if (!segue::write_all(out, &ok, 1)) ::_exit(0);
   }
 }
 
@@ -119,14 +97,14 @@ bool assimp_survives(const std::uint8_t* data, std::size_t size, const char* for
   char f[8] = {};
   std::strncpy(f, format, sizeof f - 1);
   const std::uint64_t n = size;
-  bool ok = write_all(worker.to, &n, sizeof n) && write_all(worker.to, f, sizeof f) && write_all(worker.to, data, size);
+  bool ok = segue::write_all(worker.to, &n, sizeof n) && segue::write_all(worker.to, f, sizeof f) && segue::write_all(worker.to, data, size);
   if (ok) {
     pollfd p{worker.from, POLLIN, 0};
     int r;
     while ((r = ::poll(&p, 1, 8000)) < 0 && errno == EINTR) {
     }
     char c = 0;
-    ok = r == 1 && read_all(worker.from, &c, 1) && c == 1;
+    ok = r == 1 && segue::read_exact(worker.from, &c, 1) && c == 1;
   }
   if (!ok) stop_worker();  // crashed or hung: the next input gets a fresh worker
   return ok;

@@ -135,19 +135,11 @@ Status write_file_atomic(const std::string& given, std::string_view contents) {
   const std::string tmp = path + ".tmp" + std::to_string(rd() % 1000000) + "~";
   const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
   if (fd < 0) return Error{std::string("cannot write: ") + std::strerror(errno), given};
-  const char* p = contents.data();
-  std::size_t left = contents.size();
-  while (left > 0) {
-    const ssize_t w = ::write(fd, p, left);
-    if (w < 0) {
-      if (errno == EINTR) continue;
-      const int e = errno;
-      ::close(fd);
-      ::unlink(tmp.c_str());
-      return Error{std::string("cannot write: ") + std::strerror(e), given};
-    }
-    p += w;
-    left -= static_cast<std::size_t>(w);
+  if (!write_all(fd, contents.data(), contents.size())) {
+    const int e = errno;
+    ::close(fd);
+    ::unlink(tmp.c_str());
+    return Error{std::string("cannot write: ") + std::strerror(e), given};
   }
   if (::fsync(fd) != 0 || ::close(fd) != 0) {
     ::unlink(tmp.c_str());
@@ -159,6 +151,41 @@ Status write_file_atomic(const std::string& given, std::string_view contents) {
     return Error{std::string("cannot replace: ") + std::strerror(e), given};
   }
   return Ok{};
+}
+
+bool write_all(int fd, const void* data, std::size_t n) {
+  const auto* p = static_cast<const char*>(data);
+  while (n > 0) {
+    const ssize_t w = ::write(fd, p, n);
+    if (w < 0 && errno == EINTR) continue;
+    if (w <= 0) return false;
+    p += w;
+    n -= static_cast<std::size_t>(w);
+  }
+  return true;
+}
+
+bool read_exact(int fd, void* data, std::size_t n) {
+  auto* p = static_cast<char*>(data);
+  while (n > 0) {
+    const ssize_t r = ::read(fd, p, n);
+    if (r < 0 && errno == EINTR) continue;
+    if (r <= 0) return false;
+    p += r;
+    n -= static_cast<std::size_t>(r);
+  }
+  return true;
+}
+
+std::string read_to_end(int fd) {
+  std::string out;
+  char buf[1 << 16];
+  for (;;) {
+    const ssize_t r = ::read(fd, buf, sizeof buf);
+    if (r > 0) out.append(buf, static_cast<std::size_t>(r));
+    else if (r == 0 || errno != EINTR) break;
+  }
+  return out;
 }
 
 }  // namespace segue

@@ -327,12 +327,7 @@ Child spawn(F&& read) {
   if (pid == 0) {
     ::close(fds[0]);
     const std::string bytes = serialize(read());
-    std::size_t at = 0;
-    while (at < bytes.size()) {
-      const ssize_t n = ::write(fds[1], bytes.data() + at, bytes.size() - at);
-      if (n <= 0) break;
-      at += static_cast<std::size_t>(n);
-    }
+    (void)write_all(fds[1], bytes.data(), bytes.size());  // a short result is refused by deserialize
     ::close(fds[1]);
     ::_exit(0);
   }
@@ -341,13 +336,7 @@ Child spawn(F&& read) {
 }
 
 Result<SceneMotion> collect(Child c, const std::string& name) {
-  std::string bytes;
-  char buf[1 << 16];
-  for (;;) {
-    const ssize_t n = ::read(c.fd, buf, sizeof buf);
-    if (n > 0) bytes.append(buf, static_cast<std::size_t>(n));
-    else if (n == 0 || errno != EINTR) break;
-  }
+  const std::string bytes = read_to_end(c.fd);
   ::close(c.fd);
   int status = 0;
   while (::waitpid(c.pid, &status, 0) < 0 && errno == EINTR) {
@@ -385,12 +374,12 @@ std::vector<Result<SceneMotion>> read_scenes(const std::vector<std::string>& pat
   if (jobs <= 0) jobs = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   // A window of up to `jobs` readers; results are collected in order (a later child whose pipe
   // is full waits for its turn, never the other way round).
-  std::vector<Child> window(paths.size());
+  std::vector<Child> children(paths.size());
   std::size_t next = 0;
-  auto start = [&](std::size_t i) { window[i] = spawn([&, i] { return read_scene_here(paths[i]); }); };
+  auto start = [&](std::size_t i) { children[i] = spawn([&, i] { return read_scene_here(paths[i]); }); };
   for (; next < paths.size() && next < static_cast<std::size_t>(jobs); ++next) start(next);
   for (std::size_t i = 0; i < paths.size(); ++i) {
-    out.push_back(window[i].pid < 0 ? read_scene_here(paths[i]) : collect(window[i], paths[i]));
+    out.push_back(children[i].pid < 0 ? read_scene_here(paths[i]) : collect(children[i], paths[i]));
     if (next < paths.size()) start(next++);
     if (progress) progress(static_cast<long long>(out.size()), static_cast<long long>(paths.size()));
   }
@@ -673,6 +662,7 @@ Result<SceneMotion> from_scene(const aiScene* sc, const std::string& path) {
     // World per joint and frame of the block: rotation, position, uniform scale (or a 4x4 matrix).
     const std::size_t NF = static_cast<std::size_t>(nf), block = 64;
     std::vector<Quat> wrot(static_cast<std::size_t>(nj) * block);
+    std::vector<Quat> wrel(wrot.size());  // world rotation away from the bind pose
     std::vector<Vec3> wpos(wrot.size());
     std::vector<double> wscale(all_uniform ? wrot.size() : 0);
     std::vector<Xf> wxf(all_uniform ? 0 : wrot.size());
@@ -685,7 +675,6 @@ Result<SceneMotion> from_scene(const aiScene* sc, const std::string& path) {
       const int p = out.skeleton.parent(j);
       const std::size_t jo = static_cast<std::size_t>(j) * block, po0 = p >= 0 ? static_cast<std::size_t>(p) * block : 0;
       const Quat bind_c = quat_conj(bind_rot[static_cast<std::size_t>(j)]);
-      const Quat parent_bind_c = p >= 0 ? quat_conj(bind_rot[static_cast<std::size_t>(p)]) : quat_identity();
       for (std::size_t f = f0; f < std::min(NF, f0 + block); ++f) {
         const std::size_t o = jo + (f - f0), po = po0 + (f - f0);  // this frame's slots in the block
         const double t = first + static_cast<double>(f) * step;
@@ -710,10 +699,10 @@ Result<SceneMotion> from_scene(const aiScene* sc, const std::string& path) {
           wpos[o] = position(wxf[o]);
         }
         // Rotation away from the bind pose (segue's rest frames are the world's).
-        const Quat wr = wrot[o] * bind_c;
+        const Quat wr = wrel[o] = wrot[o] * bind_c;
         const int fi = static_cast<int>(f);
         if (p >= 0) {
-          const Quat pwr = wrot[po] * parent_bind_c;
+          const Quat pwr = wrel[po];
           out.clip.rotation(fi, j) = quat_normalize(quat_inv_mul(pwr, wr));
           out.clip.translation(fi, j) = quat_rotate(quat_conj(pwr), wpos[o] - wpos[po]);
         } else {

@@ -55,4 +55,11 @@ Status check_output_path(const std::string& path);
 // `path` (resolve_output's: through symlinks): readers see the old file or the new one, never a part.
 Status write_file_atomic(const std::string& path, std::string_view contents);
 
+// Descriptors (pipes, files), retrying interrupted calls. write_all: all `n` bytes, false on an
+// error (errno says which). read_exact: exactly `n` bytes, false on an error or an early end.
+// read_to_end: everything until the end (an error ends it too).
+bool write_all(int fd, const void* data, std::size_t n);
+bool read_exact(int fd, void* data, std::size_t n);
+std::string read_to_end(int fd);
+
 }  // namespace segue
