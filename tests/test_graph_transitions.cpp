@@ -303,3 +303,37 @@ TEST(Transitions, LimitPerFrameMatchesThePlainDefinition) {
     }
   }
 }
+
+// A clip's natural variation (what sigma per pair of clips is made of) is a property of the
+// motion, not of its frame rate; a run varies more than a walk; a held pose gets the floor.
+TEST(Transitions, VariationIsTheMotionsNotTheFrameRates) {
+  const Skeleton s = sample_humanoid();
+  const auto specs = builtin_sample_specs();
+  const Clip walk30 = generate_locomotion(s, specs[0], 30), walk120 = generate_locomotion(s, specs[0], 120), walk24 = generate_locomotion(s, specs[0], 24);
+  const Clip run30 = generate_locomotion(s, specs[1], 30);
+  Clip held(s.num_joints(), 40, 1.0 / 30);
+  for (int f = 0; f < 40; ++f)
+    for (int j = 0; j < s.num_joints(); ++j) {
+      held.rotation(f, j) = walk30.rotation(0, j);
+      held.translation(f, j) = walk30.translation(0, j);
+    }
+  const FrameFeatures f = compute_features(s, {&walk30, &walk120, &walk24, &run30, &held});
+  ASSERT_EQ(f.variation.size(), 5u);
+  std::printf("variation: walk at 30 fps %.4g, 120 fps %.4g, 24 fps %.4g; run %.4g; held pose %.3g\n", f.variation[0], f.variation[1], f.variation[2],
+              f.variation[3], f.variation[4]);
+  // Within 15% (velocities are central differences over two frames, smoother at 30 fps than at
+  // 120); distances of neighbouring frames alone would differ 16 times.
+  EXPECT_NEAR(f.variation[1], f.variation[0], 0.15 * f.variation[0]);
+  EXPECT_NEAR(f.variation[2], f.variation[0], 0.15 * f.variation[0]);
+  EXPECT_GT(f.variation[3], 2 * f.variation[0]);
+  EXPECT_EQ(f.variation[4], kMinVariation);
+  // sigma of a pair: the factor times the mean of the two.
+  TransitionOptions o;
+  const SigmaModel m = sigma_of(f, CandidateScan{}, o);
+  EXPECT_TRUE(m.per_pair());
+  EXPECT_DOUBLE_EQ(m.of(0, 3), kVariationFactor * 0.5 * (f.variation[0] + f.variation[3]));
+  EXPECT_DOUBLE_EQ(m.of(0, 3), m.of(3, 0));
+  EXPECT_DOUBLE_EQ(m.largest(), kVariationFactor * f.variation[3]);
+  o.sigma = 0.5;
+  EXPECT_DOUBLE_EQ(sigma_of(f, CandidateScan{}, o).of(0, 3), 0.5);
+}

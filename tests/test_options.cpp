@@ -89,34 +89,27 @@ TEST(Options, NamedWeightsNeedAndUseTheDefinition) {
   EXPECT_FALSE(options_from_json({{"weights", {{"LeftHand", 0.0}}}}, own, "test").ok());
 }
 
-TEST(Options, ADatabaseWithTheOlderSpellingStillReads) {
+// Schema 2 (one sigma for all) is not read: the refusal names the command that rebuilds it from
+// the sources the file lists. A damaged parameter is refused, naming what is wrong.
+TEST(Options, AnOlderSchemaIsRefusedWithItsRebuildCommand) {
   const std::string dir = test::write_sample_clips("options_legacy");
   const std::string db = dir + "/db.sqlite";
   ASSERT_TRUE(build_database(db, {dir}).ok());
-  auto before = read_database_info(db);
-  ASSERT_TRUE(before.ok());
-  // The parameters as databases written before the options had one spelling stored them.
-  const std::string legacy =
-      R"({"min_probability":0.2,"sigma_given":0.0,"sigma_rule":"clip_pairs","sigma_quantile":0.5,"keep_probability":0.02,"connect_clips":true,)"
-      R"("connect_factor":10.0,"keep_per_frame":64,"max_per_frame":16,"window":1,"trivial_frames":10,"prune":{"contacts":true,"local_maxima":true,)"
-      R"("threshold":true,"trivial":true,"dead_ends":true},"height_weight":1.0,"length_unit":)" +
-      nlohmann::json(nlohmann::json::parse(before->parameters).at("length_unit")).dump() +
-      R"(,"nu":0.003,"joint_weights":)" + nlohmann::json::parse(before->parameters).at("joint_weights").dump() + R"(,"retarget":true,"definition":"humanoid"})";
   sqlite3* h = nullptr;
   ASSERT_EQ(sqlite3_open(db.c_str(), &h), SQLITE_OK);
-  sqlite3_stmt* st = nullptr;
-  sqlite3_prepare_v2(h, "UPDATE meta SET value = ? WHERE key = 'parameters'", -1, &st, nullptr);
-  sqlite3_bind_text(st, 1, legacy.c_str(), -1, SQLITE_TRANSIENT);
-  ASSERT_EQ(sqlite3_step(st), SQLITE_DONE);
-  sqlite3_finalize(st);
+  ASSERT_EQ(sqlite3_exec(h, "UPDATE meta SET value = '2' WHERE key = 'schema_version'", nullptr, nullptr, nullptr), SQLITE_OK);
   sqlite3_close(h);
-  auto info = read_database_info(db);
-  ASSERT_TRUE(info.ok()) << info.error().to_string();
-  EXPECT_EQ(info->min_probability, 0.2);
-  auto pruned = prune_database(db, 0.2);
-  ASSERT_TRUE(pruned.ok()) << pruned.error().to_string();
-  EXPECT_EQ(pruned->transitions, before->transitions);  // the same parameters, the same result
-  // A damaged parameter is refused, naming what is wrong.
+  auto old = read_database_info(db);
+  ASSERT_FALSE(old.ok());
+  const std::string m = old.error().message;
+  EXPECT_NE(m.find("schema 2, written by an older segue (this segue reads 3)"), std::string::npos) << m;
+  EXPECT_NE(m.find("segue build " + db + " " + dir + "/"), std::string::npos) << m;
+  EXPECT_NE(m.find("--sigma-rule clip_pairs"), std::string::npos) << m;
+  EXPECT_FALSE(add_to_database(db, {dir}).ok());
+  ASSERT_EQ(sqlite3_open(db.c_str(), &h), SQLITE_OK);
+  ASSERT_EQ(sqlite3_exec(h, "UPDATE meta SET value = '3' WHERE key = 'schema_version'", nullptr, nullptr, nullptr), SQLITE_OK);
+  sqlite3_close(h);
+  ASSERT_TRUE(read_database_info(db).ok());
   ASSERT_EQ(sqlite3_open(db.c_str(), &h), SQLITE_OK);
   ASSERT_EQ(sqlite3_exec(h, "UPDATE meta SET value = '{\"threshold\": -1}' WHERE key = 'parameters'", nullptr, nullptr, nullptr), SQLITE_OK);
   sqlite3_close(h);

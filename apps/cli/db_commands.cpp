@@ -26,8 +26,9 @@ nlohmann::json counts_json(const PruneCounts& c) {
 }
 
 void print_db(const DatabaseInfo& i) {
-  std::printf("%zu clips, %d frames, %lld transitions; %d frames (%.1f%%) in the largest strongly connected component; sigma %.4g, threshold %.3g%s\n",
-              i.clips.size(), i.frames, i.transitions, i.frames_in_largest, i.frames ? 100.0 * i.frames_in_largest / i.frames : 0.0, i.sigma, i.min_probability,
+  std::printf("%zu clips, %d frames, %lld transitions; %d frames (%.1f%%) in the largest strongly connected component; sigma %s%.4g, threshold %.3g%s\n",
+              i.clips.size(), i.frames, i.transitions, i.frames_in_largest, i.frames ? 100.0 * i.frames_in_largest / i.frames : 0.0,
+              i.sigma_per_pair ? "per pair of clips, median " : "", i.sigma, i.min_probability,
               i.definition.empty() ? "" : (" (on '" + i.definition + "')").c_str());
   // A prune starts from the stored candidates: it scans no pairs, so it shows no pair count or rate.
   const std::string pairs = i.counts.pairs > 0 ? "pairs " + std::to_string(i.counts.pairs) + " -> " : "from the stored candidates: ";
@@ -66,7 +67,8 @@ void print_warnings(const std::string& db, const DatabaseInfo& i) {
 
 struct BuildFlags {
   std::string config, to = DatabaseOptions{}.definition;
-  std::optional<double> threshold, sigma, quantile, keep, nu;
+  std::optional<double> threshold, sigma, quantile, keep, nu, variation_factor;
+  std::optional<std::string> sigma_rule;
   std::optional<int> window;
   int jobs = 0;
   bool no_retarget = false, mpi = false;
@@ -90,6 +92,8 @@ Result<DatabaseOptions> options_of(const BuildFlags& b) {
     t.sigma_quantile = *b.quantile;
     t.sigma_rule = SigmaRule::Quantile;
   }
+  if (b.sigma_rule) t.sigma_rule = *b.sigma_rule == "clip_pairs" ? SigmaRule::ClipPairs : *b.sigma_rule == "quantile" ? SigmaRule::Quantile : SigmaRule::Variation;
+  if (b.variation_factor) t.variation_factor = *b.variation_factor;
   if (b.keep) t.keep_probability = *b.keep;
   if (b.window) t.window = *b.window;
   if (b.nu) o.weights.nu = *b.nu;
@@ -252,9 +256,15 @@ void add_build_flags(CLI::App* c, BuildFlags& b) {
   c->add_option("--config", b.config, "JSON build options: threshold, sigma, sigma_rule, sigma_quantile, keep, window, nu, height_weight, trivial_frames, weights {joint: w}, prune {rule: bool}, ... (docs/cli.md); flags given override it (default: none)")
       ->check(CLI::ExistingFile);
   c->add_option("--threshold", b.threshold, "Keep transitions with probability exp(-D/sigma) at least this (default " + num(defaults.transitions.min_probability) + ")");
-  c->add_option("--sigma", b.sigma, "sigma of the probabilities (default: from the data)");
-  c->add_option("--sigma-quantile", b.quantile,
-                "sigma from this quantile of all candidates' distances (default: the median over pairs of clips of each pair's best candidate)");
+  c->add_option("--sigma", b.sigma, "One sigma for every transition (default: from the data, by --sigma-rule)");
+  c->add_option("--sigma-rule", b.sigma_rule,
+                "sigma from the data: variation (per pair of clips, from how much each changes in 1/30 s; the default), clip_pairs (one sigma: the median over pairs "
+                "of clips of each pair's best candidate) or quantile")
+      ->check(CLI::IsMember({"variation", "clip_pairs", "quantile"}));
+  c->add_option("--variation-factor", b.variation_factor,
+                "variation rule: sigma of clips a and b = this x the mean of their variations (default " + num(kVariationFactor) + ")")
+      ->check(CLI::PositiveNumber);
+  c->add_option("--sigma-quantile", b.quantile, "sigma from this quantile of all candidates' distances, selecting --sigma-rule quantile (default: none; the rule decides)");
   c->add_option("--keep", b.keep, "Keep candidates down to this probability for later thresholds (default " + num(defaults.transitions.keep_probability) + ")");
   c->add_option("--window", b.window, "Frames compared per transition (Kovar's window; default " + std::to_string(defaults.transitions.window) + ")");
   c->add_option("--nu", b.nu, "Weight of the velocity term (Lee's nu; default " + num(defaults.weights.nu) + ")");

@@ -82,4 +82,14 @@ std::string name_list(std::span<const std::string> names, std::size_t max) {
   return out;
 }
 
+std::string shell_quote(std::string_view word) {
+  const bool plain = !word.empty() && std::all_of(word.begin(), word.end(), [](char c) {
+    return (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') || std::string_view("/._-+:,=@").find(c) != std::string_view::npos;
+  });
+  if (plain) return std::string(word);
+  std::string q = "'";
+  for (char c : word) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
+  return q + "'";
+}
+
 }  // namespace segue

@@ -63,14 +63,15 @@ TransitionBuildInput pipeline_input(const DatabaseOptions& o) {
   return in;
 }
 
-// Frame layout only (clip starts), for pruning without features.
-FrameFeatures layout_of(const std::vector<Clip>& clips) {
+// Frame layout only (clip starts and the clips' stored variation), for pruning without features.
+FrameFeatures layout_of(const Prepared& p) {
   FrameFeatures f;
-  for (const auto& c : clips) {
+  for (const auto& c : p.clips) {
     f.clip_start.push_back(f.num_frames);
     f.num_frames += c.num_frames();
   }
   f.clip_start.push_back(f.num_frames);
+  f.variation = p.variation;
   return f;
 }
 
@@ -120,6 +121,7 @@ Result<DatabaseInfo> build_database(const std::string& db_path, const std::vecto
   t = Clock::now();
   const FeatureWeights w = weights_for(o, p.skeleton);
   const FrameFeatures F = features_of(p, w);
+  p.variation = F.variation;
   times.features = since(t);
   t = Clock::now();
   TransitionBuild b = build_transitions(F, p.contacts, o.transitions, pipeline_input(o));
@@ -158,6 +160,7 @@ Result<DatabaseInfo> add_to_database(const std::string& db_path, const std::vect
   t = Clock::now();
   const FeatureWeights w = o.weights;
   const FrameFeatures F = features_of(p, w);
+  p.variation = F.variation;
   times.features = since(t);
   t = Clock::now();
   TransitionBuildInput in = pipeline_input(o);
@@ -184,14 +187,15 @@ Result<DatabaseInfo> prune_database(const std::string& db_path, double min_proba
   if (sigma > 0) o.transitions.sigma = sigma;
   else if (sigma == 0) o.transitions.sigma.reset();  // from the data, by the rule it was built with
   times.load = since(start);
-  const double cut = needed_cut(o.transitions, sigma_of(st->scan, o.transitions));
+  const FrameFeatures layout = layout_of(st->prepared);
+  const double cut = needed_cut(o.transitions, sigma_of(layout, st->scan, o.transitions).largest());
   if (cut > static_cast<double>(st->cap) * (1 + 1e-6))
     return Error("threshold " + std::to_string(min_probability) + " needs candidates up to distance " + std::to_string(cut) + ", the database keeps them up to " +
                      std::to_string(static_cast<double>(st->cap)) + " (rebuild with a lower --keep)",
                  db_path);
   const FeatureWeights w = o.weights;
   const auto t = Clock::now();
-  const TransitionGraph g = prune_candidates(layout_of(st->prepared.clips), st->scan, o.transitions);
+  const TransitionGraph g = prune_candidates(layout, st->scan, o.transitions);
   times.prune = since(t);
   return finish(db_path, st->prepared, w, o, st->scan, st->cap, g, times, start);
 }

@@ -16,7 +16,9 @@
 #include <nlohmann/json.hpp>
 
 #include "detail/format.h"
+#include "segue/base/assert.h"
 #include "segue/base/file.h"
+#include "segue/base/suggest.h"
 #include "segue/io/bvh.h"
 #include "segue/io/motion.h"
 
@@ -72,22 +74,7 @@ nlohmann::json stored_parameters(const DatabaseOptions& o, const FeatureWeights&
 Status read_stored_parameters(const std::string& text, DatabaseOptions& o) {
   const std::string source = "motion database: stored build parameters";
   try {
-    nlohmann::json j = nlohmann::json::parse(text);
-    if (j.is_object() && j.contains("min_probability")) {
-      // Written before the options had one spelling (schema 2 files of segue 0.1 before 2026-12):
-      // the same values under older names.
-      nlohmann::json n = j;
-      n.erase("min_probability");
-      n.erase("sigma_given");
-      n.erase("keep_probability");
-      n.erase("connect_clips");
-      n["threshold"] = j.at("min_probability");
-      const double given = j.at("sigma_given").get<double>();
-      n["sigma"] = given > 0 ? nlohmann::json(given) : nlohmann::json(nullptr);
-      n["keep"] = j.at("keep_probability");
-      n["prune"]["connect"] = j.at("connect_clips");
-      j = std::move(n);
-    }
+    const nlohmann::json j = nlohmann::json::parse(text);
     if (auto s = options_from_json(j, o, source); !s) return s;
     // Stored weights are the ones the build resolved: add and prune use them as they are.
     if (o.length_unit) o.weights.length_unit = *o.length_unit;
@@ -129,9 +116,10 @@ bool write_meta(Db& d, const Prepared& p, const FeatureWeights& w, const Databas
 // clips: one row per clip with its first row in the frames table.
 bool write_clips(Db& d, const Prepared& p, const std::vector<int>& first) {
   bool ok = true;
-  St cl(d, "INSERT INTO clips(id, name, path, hash, first_row, frames, frame_time) VALUES(?,?,?,?,?,?,?)");
+  SEGUE_ASSERT(p.variation.size() == p.clips.size(), "write_clips: a variation per clip");
+  St cl(d, "INSERT INTO clips(id, name, path, hash, first_row, frames, frame_time, variation) VALUES(?,?,?,?,?,?,?,?)");
   for (std::size_t c = 0; c < p.clips.size(); ++c)
-    ok = ok && cl.integer(1, static_cast<long long>(c)).text(2, p.names[c]).text(3, p.paths[c]).text(4, p.hashes[c]).integer(5, first[c]).integer(6, p.clips[c].num_frames()).real(7, p.clips[c].frame_time()).done();
+    ok = ok && cl.integer(1, static_cast<long long>(c)).text(2, p.names[c]).text(3, p.paths[c]).text(4, p.hashes[c]).integer(5, first[c]).integer(6, p.clips[c].num_frames()).real(7, p.clips[c].frame_time()).real(8, p.variation[c]).done();
   return ok;
 }
 
@@ -252,7 +240,7 @@ Status write_all(const std::string& given, const Prepared& p, const FeatureWeigh
       "DROP TABLE IF EXISTS meta; DROP TABLE IF EXISTS clips; DROP TABLE IF EXISTS frames; DROP TABLE IF EXISTS transitions;"
       "DROP TABLE IF EXISTS candidates; DROP TABLE IF EXISTS blobs;"
       "CREATE TABLE meta(key TEXT PRIMARY KEY, value TEXT);"
-      "CREATE TABLE clips(id INTEGER PRIMARY KEY, name TEXT UNIQUE, path TEXT, hash TEXT, first_row INTEGER, frames INTEGER, frame_time REAL);"
+      "CREATE TABLE clips(id INTEGER PRIMARY KEY, name TEXT UNIQUE, path TEXT, hash TEXT, first_row INTEGER, frames INTEGER, frame_time REAL, variation REAL);"
       "CREATE TABLE frames(row INTEGER PRIMARY KEY, clip INTEGER, frame INTEGER, contacts INTEGER, component INTEGER, pose BLOB);"
       "CREATE TABLE transitions(from_row INTEGER, to_row INTEGER, distance REAL, probability REAL, PRIMARY KEY(from_row, to_row)) WITHOUT ROWID;"
       "CREATE TABLE candidates(clip INTEGER PRIMARY KEY, data BLOB);"
@@ -300,8 +288,23 @@ Result<std::map<std::string, std::string>> read_meta(Db& d) {
   St q(d, "SELECT key, value FROM meta");
   if (!q.ok()) return d.error("cannot read");
   while (q.row()) meta[q.col_text(0)] = q.col_text(1);
-  if (meta["schema_version"] != std::to_string(kSchema))
-    return Error("motion database schema " + meta["schema_version"] + " (this segue reads " + std::to_string(kSchema) + "; rebuild it with segue build)", d.path());
+  if (meta["schema_version"] != std::to_string(kSchema)) {
+    const std::string v = meta["schema_version"];
+    const bool older = !v.empty() && std::atoi(v.c_str()) < kSchema;
+    std::string how = "rebuild it with segue build";
+    if (older) {
+      // The clips table of every older schema names the source files: say the command.
+      std::vector<std::string> paths;
+      if (St c(d, "SELECT path FROM clips ORDER BY id"); c.ok())
+        while (c.row()) paths.push_back(c.col_text(0));
+      std::string cmd = "segue build " + shell_quote(d.path());
+      for (std::size_t k = 0; k < std::min<std::size_t>(paths.size(), 6); ++k) cmd += " " + shell_quote(paths[k]);
+      if (paths.size() > 6) cmd += " ... (" + std::to_string(paths.size()) + " files: sqlite3 " + shell_quote(d.path()) + " 'SELECT path FROM clips')";
+      how = "rebuild it from its sources with the options it was built with: " + cmd +
+            "; schema 3 judges transitions per pair of clips (add --sigma-rule clip_pairs for the old single sigma)";
+    }
+    return Error("motion database schema " + v + (older ? ", written by an older segue" : "") + " (this segue reads " + std::to_string(kSchema) + "): " + how, d.path());
+  }
   return meta;
 }
 
@@ -317,7 +320,7 @@ Result<Skeleton> skeleton_of(const std::map<std::string, std::string>& meta, con
 
 Result<ClipRows> read_clip_rows(Db& d, const std::string& path) {
   ClipRows r;
-  St c(d, "SELECT name, path, hash, first_row, frames, frame_time, typeof(first_row), typeof(frames), typeof(frame_time) FROM clips ORDER BY id");
+  St c(d, "SELECT name, path, hash, first_row, frames, frame_time, typeof(first_row), typeof(frames), typeof(frame_time), variation, typeof(variation) FROM clips ORDER BY id");
   if (!c.ok()) return Error("motion database: no clips table", path);
   long long next = 0;
   while (c.row()) {
@@ -330,6 +333,9 @@ Result<ClipRows> read_clip_rows(Db& d, const std::string& path) {
     if (frames < 1) return Error(at + "frames " + std::to_string(frames) + " (at least 1)", path);
     if (first != next) return Error(at + "first_row " + std::to_string(first) + " (the rows before it end at " + std::to_string(next) + ")", path);
     if (!std::isfinite(ft) || ft <= 0 || ft > 1) return Error(at + "frame_time " + std::to_string(ft) + " (seconds, in (0, 1])", path);
+    const double var = c.col_real(9);
+    if ((c.col_text(10) != "real" && c.col_text(10) != "integer") || !std::isfinite(var) || var <= 0 || var > 1e6)
+      return Error(at + "variation must be a positive number", path);
     next = first + frames;
     if (next > kMaxDatabaseFrames) return Error(at + "more than " + std::to_string(kMaxDatabaseFrames) + " frames in all", path);
     if (std::find(r.names.begin(), r.names.end(), c.col_text(0)) != r.names.end()) return Error(at + "name '" + c.col_text(0) + "' appears twice", path);
@@ -339,6 +345,7 @@ Result<ClipRows> read_clip_rows(Db& d, const std::string& path) {
     r.first.push_back(static_cast<int>(first));
     r.frames.push_back(static_cast<int>(frames));
     r.frame_time.push_back(ft);
+    r.variation.push_back(var);
   }
   if (r.names.empty()) return Error("motion database: no clips", path);
   r.total = static_cast<int>(next);
@@ -415,6 +422,7 @@ Result<Stored> read_stored(const std::string& db_path, bool with_clips) {
   auto rows = read_clip_rows(d, db_path);
   if (!rows) return rows.error();
   p.names = rows->names;
+  p.variation = rows->variation;
   if (with_clips) {
     p.paths = rows->paths;
     p.hashes = rows->hashes;

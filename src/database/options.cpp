@@ -8,7 +8,7 @@
 namespace segue {
 namespace {
 
-constexpr const char* kKeys = "threshold, sigma, sigma_rule, sigma_quantile, keep, keep_per_frame, max_per_frame, connect_factor, window, trivial_frames, prune, nu, height_weight, length_unit, joint_weights, weights, retarget, definition";
+constexpr const char* kKeys = "threshold, sigma, sigma_rule, sigma_quantile, variation_factor, keep, keep_per_frame, max_per_frame, connect_factor, window, trivial_frames, prune, nu, height_weight, length_unit, joint_weights, weights, retarget, definition";
 
 struct Rule {
   const char* name;
@@ -17,6 +17,8 @@ struct Rule {
 constexpr Rule kRules[] = {{"contacts", &TransitionOptions::prune_contacts},   {"local_maxima", &TransitionOptions::prune_local_maxima},
                            {"threshold", &TransitionOptions::prune_threshold}, {"connect", &TransitionOptions::connect_clips},
                            {"trivial", &TransitionOptions::prune_trivial},     {"dead_ends", &TransitionOptions::prune_dead_ends}};
+
+const char* sigma_rule_name(SigmaRule r) { return r == SigmaRule::ClipPairs ? "clip_pairs" : r == SigmaRule::Quantile ? "quantile" : "variation"; }
 
 Error range_error(const char* key, const std::string& what) { return Error(std::string(key) + " must be " + what); }
 
@@ -28,6 +30,7 @@ Status DatabaseOptions::validate() const {
   if (!(t.min_probability > 0 && t.min_probability <= 1)) return range_error("threshold", "in (0, 1]");
   if (t.sigma && !(*t.sigma > 0 && finite(*t.sigma))) return range_error("sigma", "a positive number (or unset: from the data)");
   if (!(t.sigma_quantile > 0 && t.sigma_quantile < 1)) return range_error("sigma_quantile", "in (0, 1)");
+  if (!(t.variation_factor >= 0 && finite(t.variation_factor))) return range_error("variation_factor", "positive (or 0: the default)");
   if (!(t.keep_probability > 0 && t.keep_probability <= 1)) return range_error("keep", "in (0, 1]");
   if (t.keep_per_frame < 0) return range_error("keep_per_frame", "0 (all) or more");
   if (t.max_per_frame < 0) return range_error("max_per_frame", "0 (all) or more");
@@ -49,8 +52,9 @@ nlohmann::json options_to_json(const DatabaseOptions& o) {
   for (const Rule& r : kRules) prune[r.name] = t.*(r.flag);
   return {{"threshold", t.min_probability},
           {"sigma", t.sigma ? nlohmann::json(*t.sigma) : nlohmann::json(nullptr)},
-          {"sigma_rule", t.sigma_rule == SigmaRule::ClipPairs ? "clip_pairs" : "quantile"},
+          {"sigma_rule", sigma_rule_name(t.sigma_rule)},
           {"sigma_quantile", t.sigma_quantile},
+          {"variation_factor", t.variation_factor > 0 ? t.variation_factor : kVariationFactor},
           {"keep", t.keep_probability},
           {"keep_per_frame", t.keep_per_frame},
           {"max_per_frame", t.max_per_frame},
@@ -79,10 +83,12 @@ Status options_from_json(const nlohmann::json& j, DatabaseOptions& o, const std:
         else t.sigma = v.get<double>();
       } else if (k == "sigma_rule") {
         const auto r = v.get<std::string>();
-        if (r != "clip_pairs" && r != "quantile") return Error("build options: sigma_rule: expected \"clip_pairs\" or \"quantile\", found \"" + r + "\"", source);
-        t.sigma_rule = r == "quantile" ? SigmaRule::Quantile : SigmaRule::ClipPairs;
+        if (r != "variation" && r != "clip_pairs" && r != "quantile")
+          return Error("build options: sigma_rule: expected \"variation\", \"clip_pairs\" or \"quantile\", found \"" + r + "\"", source);
+        t.sigma_rule = r == "quantile" ? SigmaRule::Quantile : r == "clip_pairs" ? SigmaRule::ClipPairs : SigmaRule::Variation;
         rule_given = true;
       } else if (k == "sigma_quantile") t.sigma_quantile = v.get<double>();
+      else if (k == "variation_factor") t.variation_factor = v.get<double>();
       else if (k == "keep") t.keep_probability = v.get<double>();
       else if (k == "keep_per_frame") t.keep_per_frame = v.get<int>();
       else if (k == "max_per_frame") t.max_per_frame = v.get<int>();

@@ -6,6 +6,7 @@
 #include "segue/base/parallel.h"
 #include "segue/clip/fk.h"
 #include "segue/clip/heading.h"
+#include "segue/graph/distance.h"
 
 namespace segue {
 
@@ -82,6 +83,23 @@ FrameFeatures compute_features(const Skeleton& skeleton, const std::vector<const
       }
     }
   }
+  });
+  F.variation.assign(clips.size(), kMinVariation);
+  parallel_for(0, static_cast<long long>(clips.size()), 1, 0, [&](long long c0, long long c1) {
+    std::vector<double> d;
+    for (long long ci = c0; ci < c1; ++ci) {
+      const Clip* c = clips[static_cast<std::size_t>(ci)];
+      const int n = c->num_frames(), first = F.clip_start[static_cast<std::size_t>(ci)];
+      // Frames about 1/30 s apart (k frames at this clip's rate), so that capture noise, which does
+      // not shrink with the frame time, is not magnified at 120 fps.
+      const int k = std::max(1, static_cast<int>(std::lround(kVariationSeconds / c->frame_time())));
+      if (n <= k) continue;
+      const double scale = kVariationSeconds / (k * c->frame_time());
+      d.clear();
+      for (int f = 0; f + k < n; ++f) d.push_back(frame_distance_reference(F, first + f, first + f + k) * scale * scale);
+      std::nth_element(d.begin(), d.begin() + static_cast<std::ptrdiff_t>(d.size() / 2), d.end());
+      F.variation[static_cast<std::size_t>(ci)] = std::max(kMinVariation, d[d.size() / 2]);
+    }
   });
   return F;
 }

@@ -12,6 +12,7 @@
 #include <limits>
 #include <thread>
 
+#include "segue/base/assert.h"
 #include "segue/base/parallel.h"
 #include "segue/clip/fk.h"
 
@@ -504,8 +505,46 @@ CandidateScan PairScan::run(std::span<const int> items, int first_new) const {
 
 // ---- pruning ------------------------------------------------------------------------------------
 
-double sigma_of(const CandidateScan& s, const TransitionOptions& o) {
-  if (o.sigma) return *o.sigma;
+SigmaModel SigmaModel::uniform(double sigma) {
+  SigmaModel m;
+  m.sigma_ = sigma;
+  return m;
+}
+
+SigmaModel SigmaModel::per_clip(std::vector<double> variation, double factor) {
+  SigmaModel m;
+  m.variation_ = std::move(variation);
+  m.factor_ = factor;
+  if (m.variation_.empty()) m.sigma_ = 1;
+  return m;
+}
+
+double SigmaModel::largest() const {
+  if (variation_.empty()) return sigma_;
+  return factor_ * *std::max_element(variation_.begin(), variation_.end());
+}
+
+double SigmaModel::typical() const {
+  if (variation_.size() < 2) return variation_.empty() ? sigma_ : of(0, 0);
+  std::vector<double> all;
+  const int n = static_cast<int>(variation_.size());
+  // At most 1,000 clips' pairs: a million values is enough for a median.
+  const int step = std::max(1, n / 1000);
+  for (int a = 0; a < n; a += step)
+    for (int b = 0; b < n; b += step)
+      if (a != b) all.push_back(of(a, b));
+  if (all.empty()) return of(0, 0);
+  std::nth_element(all.begin(), all.begin() + static_cast<std::ptrdiff_t>(all.size() / 2), all.end());
+  return all[all.size() / 2];
+}
+
+SigmaModel sigma_of(const FrameFeatures& f, const CandidateScan& s, const TransitionOptions& o) {
+  if (o.sigma) return SigmaModel::uniform(*o.sigma);
+  if (o.sigma_rule == SigmaRule::Variation) {
+    SEGUE_ASSERT(f.variation.size() + 1 == f.clip_start.size(), "sigma_of: features without the clips' variation");
+    return SigmaModel::per_clip(f.variation, o.variation_factor > 0 ? o.variation_factor : kVariationFactor);
+  }
+  if (s.histogram.total() == 0) return SigmaModel::uniform(1.0);
   if (o.sigma_rule == SigmaRule::ClipPairs) {
     std::vector<float> best;
     for (int a = 0; a < s.clips; ++a)
@@ -515,12 +554,12 @@ double sigma_of(const CandidateScan& s, const TransitionOptions& o) {
       }
     if (!best.empty()) {
       std::nth_element(best.begin(), best.begin() + static_cast<std::ptrdiff_t>(best.size() / 2), best.end());
-      return std::max(1e-12, static_cast<double>(best[best.size() / 2]));
+      return SigmaModel::uniform(std::max(1e-12, static_cast<double>(best[best.size() / 2])));
     }
     // One clip: fall through to the candidates' median.
-    return std::max(1e-12, s.histogram.quantile(0.5));
+    return SigmaModel::uniform(std::max(1e-12, s.histogram.quantile(0.5)));
   }
-  return std::max(1e-12, s.histogram.quantile(o.sigma_quantile));
+  return SigmaModel::uniform(std::max(1e-12, s.histogram.quantile(o.sigma_quantile)));
 }
 
 TransitionGraph prune_candidates(const FrameFeatures& f, const CandidateScan& scan, const TransitionOptions& o) {
@@ -528,13 +567,15 @@ TransitionGraph prune_candidates(const FrameFeatures& f, const CandidateScan& sc
   g.counts.pairs = scan.pairs;
   g.counts.local_minima = scan.local_minima;
   g.counts.after_contacts = scan.after_contacts;
-  g.sigma = scan.histogram.total() > 0 || o.sigma ? sigma_of(scan, o) : 1.0;
-  const auto prob = [&](float d) { return std::exp(-static_cast<double>(d) / g.sigma); };
+  g.sigmas = sigma_of(f, scan, o);
+  g.sigma = g.sigmas.typical();
+  const auto sigma = [&](const Candidate& c) { return g.sigmas.of(f.clip_of(c.from), f.clip_of(c.to)); };
+  const auto prob = [&](const Candidate& c) { return std::exp(-static_cast<double>(c.distance) / sigma(c)); };
   // threshold, trivial
   std::vector<Candidate> pass;
   long long after_threshold = 0;
   for (const Candidate& c : scan.candidates) {
-    if (o.prune_threshold && prob(c.distance) < o.min_probability) continue;
+    if (o.prune_threshold && prob(c) < o.min_probability) continue;
     ++after_threshold;
     if (o.prune_trivial && f.clip_of(c.from) == f.clip_of(c.to) && c.to <= c.from + 1 + o.trivial_frames) continue;
     pass.push_back(c);
@@ -546,12 +587,11 @@ TransitionGraph prune_candidates(const FrameFeatures& f, const CandidateScan& sc
   g.counts.after_frame_limit = static_cast<long long>(pass.size());
   // connect: each ordered pair of different clips' best candidate, if not kept already.
   if (o.connect_clips && o.prune_threshold) {
-    const double limit = o.connect_factor * g.sigma;
     std::vector<Candidate> add;
     for (int a = 0; a < scan.clips; ++a)
       for (int b = 0; b < scan.clips; ++b) {
         const Candidate& c = scan.pair_best[static_cast<std::size_t>(a) * static_cast<std::size_t>(scan.clips) + static_cast<std::size_t>(b)];
-        if (a == b || c.distance >= kNoCandidate || static_cast<double>(c.distance) > limit) continue;
+        if (a == b || c.distance >= kNoCandidate || static_cast<double>(c.distance) > o.connect_factor * g.sigmas.of(a, b)) continue;
         if (!std::binary_search(pass.begin(), pass.end(), c, by_position)) add.push_back(c);
       }
     g.counts.connected = static_cast<long long>(add.size());
@@ -560,7 +600,7 @@ TransitionGraph prune_candidates(const FrameFeatures& f, const CandidateScan& sc
   }
   std::vector<Transition> kept;
   kept.reserve(pass.size());
-  for (const Candidate& c : pass) kept.push_back({c.from, c.to, c.distance, static_cast<float>(prob(c.distance))});
+  for (const Candidate& c : pass) kept.push_back({c.from, c.to, c.distance, static_cast<float>(prob(c))});
   // dead ends
   g.component = largest_component(f, kept, &g.frames_in_largest);
   if (o.prune_dead_ends) {
@@ -581,7 +621,9 @@ float candidate_cap(const FrameFeatures& f, const std::vector<std::uint8_t>& con
   if (!o.prune_threshold && o.prune_local_maxima) return 3.0e38f;
   if (floor_p <= 0) return 3.0e38f;
   double sigma = o.sigma.value_or(0);
-  if (!o.sigma) {
+  if (!o.sigma && o.sigma_rule == SigmaRule::Variation) {
+    sigma = sigma_of(f, CandidateScan{}, o).largest();  // known before any scan
+  } else if (!o.sigma) {
     ScanOptions so;
     so.window = o.window;
     so.prune_contacts = o.prune_contacts;
@@ -595,7 +637,7 @@ float candidate_cap(const FrameFeatures& f, const std::vector<std::uint8_t>& con
       if (scan.item(b).first % 16 == 0) sample.push_back(b);
     const CandidateScan s = scan.run(sample);
     if (s.histogram.total() == 0) return 3.0e38f;
-    sigma = 2.0 * sigma_of(s, o);  // margin: the sample's figure is an estimate
+    sigma = 2.0 * sigma_of(f, s, o).largest();  // margin: the sample's figure is an estimate
   }
   return static_cast<float>(distance_cut(sigma, floor_p));
 }
@@ -634,7 +676,7 @@ TransitionBuild build_transitions(const FrameFeatures& f, const std::vector<std:
     }
     // The cap came from an estimate of sigma (or an earlier build's): if the data's sigma needs
     // more, scan every pair again.
-    if (const float need = candidate_floor_cut(scan, o); need > cap) again = need * 1.25f;
+    if (const float need = candidate_floor_cut(f, scan, o); need > cap) again = need * 1.25f;
   }
   if (dist) again = dist->share(again);
   if (again > 0) {
@@ -650,10 +692,10 @@ TransitionBuild build_transitions(const FrameFeatures& f, const std::vector<std:
   return out;
 }
 
-float candidate_floor_cut(const CandidateScan& scan, const TransitionOptions& o) {
+float candidate_floor_cut(const FrameFeatures& f, const CandidateScan& scan, const TransitionOptions& o) {
   const double floor_p = floor_probability(o);
   if ((!o.prune_threshold && o.prune_local_maxima) || floor_p <= 0 || scan.histogram.total() == 0) return 0;
-  return static_cast<float>(distance_cut(sigma_of(scan, o), floor_p));
+  return static_cast<float>(distance_cut(sigma_of(f, scan, o).largest(), floor_p));
 }
 
 double window_distance_reference(const FrameFeatures& f, int r, int j, int window) {

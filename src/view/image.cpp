@@ -1,5 +1,7 @@
 #include "segue/view/image.h"
 
+#include "segue/base/suggest.h"
+
 #include <unistd.h>
 
 #include <csignal>
@@ -16,11 +18,6 @@
 namespace segue {
 
 namespace {
-std::string shell_quote(const std::string& s) {
-  std::string q = "'";
-  for (char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
-  return q + "'";
-}
 std::string tail_of(const std::string& path) {
   std::ifstream in(path);
   std::stringstream ss;

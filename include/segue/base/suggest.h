@@ -23,4 +23,8 @@ std::string did_you_mean(std::string_view name, std::span<const std::string> can
 // "a, b, c and 7 more": a list for a message, shortened after `max` names.
 std::string name_list(std::span<const std::string> names, std::size_t max = 8);
 
+// A word for a POSIX shell command a message suggests: single-quoted unless it is plain
+// (letters, digits and / . _ - + : , = @).
+std::string shell_quote(std::string_view word);
+
 }  // namespace segue

@@ -2,10 +2,12 @@
 // The motion database file (SQLite, WAL): clips on one skeleton, their frames, foot contacts, the
 // candidates of the pair scan, the pruned transitions with distance and probability, the strongly
 // connected component and every build parameter. Each build, add or prune is one transaction: an
-// interrupted one leaves the previous database as it was. Schema (version 2):
+// interrupted one leaves the previous database as it was. Schema (version 3; older files are
+// refused with the command that rebuilds them):
 //   meta(key PRIMARY KEY, value)   kind, schema_version, definition, sigma, cap, counts, parameters,
 //                                  frames_in_largest, skeleton (BVH text of the skeleton, no frames)
-//   clips(id PRIMARY KEY, name UNIQUE, path, hash, first_row, frames, frame_time)
+//   clips(id PRIMARY KEY, name UNIQUE, path, hash, first_row, frames, frame_time, variation)
+//                                  variation: FrameFeatures::variation (sigma per pair of clips)
 //   frames(row PRIMARY KEY, clip, frame, contacts, component, pose BLOB)
 //                                  pose: joints x (w x y z, tx ty tz) float64, little endian
 //   transitions(from_row, to_row, distance, probability, PRIMARY KEY(from_row, to_row))
@@ -37,7 +39,8 @@ struct DatabaseInfo {
   int frames = 0;
   long long transitions = 0, candidates = 0;
   int frames_in_largest = 0;
-  double sigma = 0, min_probability = 0;
+  double sigma = 0, min_probability = 0;  // sigma: the one sigma, or the median over pairs of clips when per pair
+  bool sigma_per_pair = false;          // sigma rule "variation": each pair of clips has its own
   double cap = 0;                       // candidates are kept up to this distance
   PruneCounts counts;
   std::string definition;               // "" when built without retargeting

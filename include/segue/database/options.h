@@ -4,9 +4,11 @@
 // stores (meta 'parameters', re-read by add and prune) and by the viewer:
 //   threshold       P = exp(-D / sigma) kept at least this (0, 1]                       0.2
 //   sigma           number, or null: from the data by sigma_rule                          null
-//   sigma_rule      "clip_pairs" (median best distance between clips) or "quantile"      clip_pairs
+//   sigma_rule      "variation" (per pair of clips, from their frame-to-frame variation),
+//                   "clip_pairs" (one: median best distance between clips) or "quantile"  variation
 //   sigma_quantile  the quantile of candidate distances for "quantile" (0, 1); giving it
 //                   alone also selects the rule                                            0.5
+//   variation_factor  "variation": sigma_ab = factor * (v_a + v_b) / 2                     2
 //   keep            candidates kept down to this probability, for later thresholds        0.02
 //   keep_per_frame, max_per_frame, connect_factor, window, trivial_frames                 64, 16, 10, 1, 10
 //   prune           {"contacts", "local_maxima", "threshold", "connect", "trivial",

@@ -42,9 +42,19 @@ struct FrameFeatures {
   std::vector<Vec3> root_velocity;      // num_frames, in the heading frame
   std::vector<Vec3> angular_velocity;   // num_frames x num_joints
   FeatureWeights weights;        // with weights.joint sized num_joints
+  // Per clip, its natural variation: the median distance between frames 1/30 s apart, scaled to
+  // exactly 1/30 s ((1/30 / gap)^2; every term of the distance grows with the square of the time
+  // between two frames of smooth motion), floored at kMinVariation. What a transition's distance
+  // is judged against (SigmaRule::Variation): a run varies more from frame to frame than a walk.
+  std::vector<double> variation;
 
   int clip_of(int row) const;
 };
+
+// The variation of a clip that barely moves (a held pose): a transition into or out of it is judged
+// as if it moved about 0.3 degrees per 1/30 s in every weighted joint.
+inline constexpr double kMinVariation = 1e-5;
+inline constexpr double kVariationSeconds = 1.0 / 30.0;
 
 // All clips must use `skeleton` (same joint count). Allocates once; O(frames x joints).
 FrameFeatures compute_features(const Skeleton& skeleton, const std::vector<const Clip*>& clips, FeatureWeights weights = {});

@@ -47,17 +47,24 @@ struct Transition {
   float probability = 0; // exp(-distance / sigma)
 };
 
-// sigma from the data when not given:
-//   ClipPairs  the median, over ordered pairs of different clips, of the pair's best candidate
-//              distance: a typical pair of clips then has its best transition at P = 1/e, so the
-//              threshold keeps transitions between kinds of motion (walk to run), not only within;
-//   Quantile   the sigma_quantile of all candidates' distances (0.5: the median candidate).
-enum class SigmaRule { ClipPairs, Quantile };
+// sigma when not given (options.sigma):
+//   Variation  per pair of clips: sigma_ab = variation_factor * (v_a + v_b) / 2, where v is a
+//              clip's natural variation (FrameFeatures::variation, the median distance between
+//              its frames 1/30 s apart). A transition is judged against how much the two clips it
+//              joins change by themselves in a frame: a run varies more than a walk, so runs keep
+//              transitions between runs that a walk's scale would refuse. Whether a candidate
+//              between clips a and b passes depends on a and b only, never on what else is in the
+//              set (docs/motion_database.md argues the choice);
+//   ClipPairs  one sigma for all: the median, over ordered pairs of different clips, of the pair's
+//              best candidate distance (set by the majority: the default before schema 3);
+//   Quantile   one sigma for all: the sigma_quantile of all candidates' distances.
+enum class SigmaRule { Variation, ClipPairs, Quantile };
 
 struct TransitionOptions {
   std::optional<double> sigma;   // unset: from the data (sigma_rule)
-  SigmaRule sigma_rule = SigmaRule::ClipPairs;
+  SigmaRule sigma_rule = SigmaRule::Variation;
   double sigma_quantile = 0.5;
+  double variation_factor = 0;   // Variation: sigma_ab = this * (v_a + v_b) / 2; 0 = kVariationFactor
   double min_probability = 0.2;  // threshold rule
   // Candidates kept for later thresholds (segue prune, synthesis): down to this probability.
   double keep_probability = 0.02;
@@ -154,18 +161,38 @@ class PairScan {
   std::vector<std::pair<int, int>> work_;  // block pairs
 };
 
+inline constexpr double kVariationFactor = 2.0;
+
+// The sigma of every ordered pair of clips (source a, target b).
+class SigmaModel {
+ public:
+  SigmaModel() = default;
+  static SigmaModel uniform(double sigma);
+  static SigmaModel per_clip(std::vector<double> variation, double factor);
+  double of(int a, int b) const { return variation_.empty() ? sigma_ : factor_ * 0.5 * (variation_[static_cast<std::size_t>(a)] + variation_[static_cast<std::size_t>(b)]); }
+  double largest() const;   // over all pairs
+  double typical() const;   // one figure for messages: the median over ordered pairs (a, b) of different clips
+  bool per_pair() const { return !variation_.empty(); }
+
+ private:
+  double sigma_ = 1, factor_ = 0;
+  std::vector<double> variation_;
+};
+
 struct TransitionGraph {
   std::vector<Transition> transitions;  // sorted by (from, to)
   std::vector<int> component;           // per frame: 0 if in the largest strongly connected component, -1 otherwise
   int frames_in_largest = 0;
-  double sigma = 0;
+  double sigma = 0;                     // SigmaModel::typical()
+  SigmaModel sigmas;
   PruneCounts counts;
 };
 
 // sigma from the options or the histogram; then threshold, trivial, dead ends. `candidates`
 // sorted (CandidateScan::sort).
+// `features` needs only clip_start and (for SigmaRule::Variation) variation.
 TransitionGraph prune_candidates(const FrameFeatures& features, const CandidateScan& scan, const TransitionOptions& options);
-double sigma_of(const CandidateScan& scan, const TransitionOptions& options);
+SigmaModel sigma_of(const FrameFeatures& features, const CandidateScan& scan, const TransitionOptions& options);
 
 // The one distance cut: a transition has probability exp(-D / sigma) >= p exactly when
 // D <= -sigma ln p.
@@ -212,7 +239,7 @@ float candidate_cap(const FrameFeatures& features, const std::vector<std::uint8_
 
 // The distance candidates must be kept up to, given the scan's sigma: when a scan's cap (from an
 // estimate) was lower, the scan must run again with a higher one.
-float candidate_floor_cut(const CandidateScan& scan, const TransitionOptions& options);
+float candidate_floor_cut(const FrameFeatures& features, const CandidateScan& scan, const TransitionOptions& options);
 
 // The windowed distance of one pair by the plain formula (frame_distance_reference per frame).
 double window_distance_reference(const FrameFeatures& features, int r, int j, int window);

@@ -18,7 +18,7 @@
 namespace segue::detail {
 
 inline constexpr const char* kKind = "segue motion database";
-inline constexpr int kSchema = 2;
+inline constexpr int kSchema = 3;
 
 using Db = sqlite::Database;
 using St = sqlite::Statement;
@@ -30,6 +30,7 @@ struct Prepared {
   std::vector<Clip> clips;
   std::vector<std::string> names, paths, hashes;
   std::vector<std::uint8_t> contacts;  // per row
+  std::vector<double> variation;       // per clip (FrameFeatures::variation)
   std::vector<std::string> warnings;   // for the user (DatabaseInfo::warnings); not stored
 };
 
@@ -94,6 +95,7 @@ struct ClipRows {
   std::vector<std::string> names, paths, hashes;
   std::vector<int> first, frames;
   std::vector<double> frame_time;
+  std::vector<double> variation;
   int total = 0;
 };
 Result<ClipRows> read_clip_rows(Db& d, const std::string& path);
