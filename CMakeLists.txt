@@ -60,7 +60,7 @@ target_compile_definitions(segue_retarget PRIVATE SEGUE_SOURCE_DATA_DIR="${CMAKE
 segue_library(segue_graph SOURCES src/graph/features.cpp src/graph/distance.cpp src/graph/transitions.cpp DEPS segue_anim)
 segue_library(segue_archive SOURCES src/archive/catalog.cpp DEPS segue_io segue_retarget segue_sqlite)
 segue_library(segue_plot SOURCES src/plot/svg_chart.cpp DEPS segue_base)
-segue_library(segue_database SOURCES src/database/database.cpp src/database/inputs.cpp src/database/format.cpp src/database/queries.cpp src/database/options.cpp src/database/plots.cpp src/database/lock.cpp DEPS segue_graph segue_io segue_retarget segue_sqlite nlohmann_json::nlohmann_json)
+segue_library(segue_database SOURCES src/database/database.cpp src/database/tags.cpp src/database/inputs.cpp src/database/format.cpp src/database/queries.cpp src/database/options.cpp src/database/plots.cpp src/database/lock.cpp DEPS segue_graph segue_io segue_retarget segue_sqlite nlohmann_json::nlohmann_json)
 segue_library(segue_sample SOURCES src/sample/locomotion.cpp DEPS segue_anim)
 find_package(TinyGLTF REQUIRED)
 segue_library(segue_gltf SOURCES src/io/gltf.cpp DEPS segue_io TinyGLTF::TinyGLTF nlohmann_json::nlohmann_json)

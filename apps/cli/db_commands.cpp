@@ -12,6 +12,7 @@
 #include "mpi_scan.h"
 #include "progress.h"
 #include "segue/database/database.h"
+#include "segue/database/tags.h"
 #include "segue/retarget/definition.h"
 #include "segue/base/suggest.h"
 #include "options.h"
@@ -314,6 +315,66 @@ void add_database_commands(CLI::App& app, int& rc) {
     std::printf("%s: ", s->db.c_str());
     print_db(*r);
     print_warnings(s->db, *r);
+    rc = kOk;
+  });
+
+  struct TagFlags {
+    std::string db, clip, frames, tag;
+    bool remove = false, list = false, json = false;
+  };
+  auto tf = std::make_shared<TagFlags>();
+  auto* tag = app.add_subcommand("tag", "Tag frames of a clip (exclude: never played; no-enter: no transition lands there; any other tag for --tags), or list the tags");
+  tag->add_option("db", tf->db, "Database file")->required()->check(CLI::ExistingFile);
+  tag->add_option("--clip", tf->clip, "Clip name (see segue graph); required unless --list");
+  tag->add_option("--frames", tf->frames, "Frames A:B (0-based, inclusive), or A for one frame; default: the whole clip");
+  tag->add_option("--tag", tf->tag, "The tag: exclude, no-enter, or a name of your own (walk, take 3); required unless --list");
+  tag->add_flag("--remove", tf->remove, "Take the tag off those frames instead");
+  tag->add_flag("--list", tf->list, "List the database's tags (default: add --tag)");
+  tag->add_flag("--json", tf->json, "--list: print JSON");
+  tag->callback([tf, &rc] {
+    const auto fail = [&](const std::string& m, int code) {
+      std::fprintf(stderr, "segue tag: %s\n", m.c_str());
+      rc = code;
+    };
+    if (tf->list) {
+      if (!tf->clip.empty() || !tf->tag.empty() || !tf->frames.empty() || tf->remove) return fail("--list takes no --clip, --frames, --tag or --remove", kUsage);
+      auto tags = read_tags(tf->db);
+      if (!tags) return fail(tags.error().to_string(), kBadInput);
+      if (tf->json) {
+        nlohmann::json j = nlohmann::json::array();
+        for (const TagRange& t : *tags) j.push_back({{"clip", t.clip}, {"frames", {t.first, t.last}}, {"tag", t.tag}});
+        std::printf("%s\n", nlohmann::json{{"tags", j}}.dump(2).c_str());
+      } else {
+        for (const TagRange& t : *tags) std::printf("%-40s frames %5d..%-5d %s\n", t.clip.c_str(), t.first, t.last, t.tag.c_str());
+        if (tags->empty()) std::printf("no tags\n");
+      }
+      rc = kOk;
+      return;
+    }
+    if (tf->clip.empty() || tf->tag.empty()) return fail("--clip and --tag are required (or --list)", kUsage);
+    TagRange r{tf->clip, 0, -1, tf->tag};
+    if (!tf->frames.empty()) {
+      const auto colon = tf->frames.find(':');
+      const std::string a = tf->frames.substr(0, colon), b = colon == std::string::npos ? a : tf->frames.substr(colon + 1);
+      const auto whole = [](const std::string& t, int& out) {
+        if (t.empty() || t.size() > 9 || !std::all_of(t.begin(), t.end(), [](char c) { return c >= '0' && c <= '9'; })) return false;
+        out = std::stoi(t);
+        return true;
+      };
+      if (!whole(a, r.first) || !whole(b, r.last)) return fail("--frames " + tf->frames + ": expected A:B (0-based frames, A <= B) or A", kUsage);
+    } else {
+      auto info = read_database_info(tf->db);
+      if (!info) return fail(info.error().to_string(), kBadInput);
+      const int c = find_clip(info->clips, tf->clip);
+      if (c < 0) return fail(unknown_clip(info->clips, tf->clip, tf->db).to_string(), kBadInput);
+      r.last = info->clip_frames[static_cast<std::size_t>(c)] - 1;
+    }
+    auto out = tag_database(tf->db, r, tf->remove);
+    if (!out) return fail(out.error().to_string(), kBadInput);
+    std::printf("%s: %s '%s' %s frames %d..%d of %s\n", tf->db.c_str(), tf->remove ? "removed" : "tagged", r.tag.c_str(), tf->remove ? "from" : "on", r.first, r.last,
+                tf->clip.c_str());
+    std::printf("%s: ", tf->db.c_str());
+    print_db(*out);
     rc = kOk;
   });
 

@@ -36,6 +36,7 @@ struct OutFlags {
 struct SynthFlags {
   SynthOptions defaults;
   std::string db, mode, clip, plan, blend = "inertialize", report, path, shape, steer;
+  std::vector<std::string> tags, tag_costs;
   OutputArg out;
   int frame = defaults.start_frame;
   double seconds = defaults.seconds, half_life = defaults.half_life, threshold = defaults.min_probability, progress = defaults.progress_weight,
@@ -69,6 +70,9 @@ Result<std::string> mode_of(const SynthFlags& f) {
   if (f.given("--no-crop") && mode != "random") return Error("--no-crop applies to --mode random (a walk that reaches a dead end), not to --mode " + mode);
   if (f.given("--clip") && mode == "plan") return Error("--mode plan starts at its first step's clip; --clip is not used (give from_clip in the plan)");
   if (f.given("--frame") && !f.given("--clip") && mode != "plan") return Error("--frame needs --clip (the frame is of that clip)");
+  for (const char* flag : {"--tags", "--tag-cost"})
+    if (f.given(flag) && (mode == "base" || mode == "plan"))
+      return Error(std::string(flag) + " limits what --mode random, path and steer choose; --mode " + mode + " plays what it is given");
   return mode;
 }
 
@@ -198,6 +202,15 @@ int run_synth(const SynthFlags& f) {
   o.progress_weight = f.progress;
   o.lookahead = f.lookahead;
   o.crop = !f.no_crop;
+  o.limits.tags = f.tags;
+  for (const std::string& tc : f.tag_costs) {
+    const auto eq = tc.rfind('=');
+    char* end = nullptr;
+    const double v = eq == std::string::npos ? 0 : std::strtod(tc.c_str() + eq + 1, &end);
+    if (eq == std::string::npos || eq == 0 || end == tc.c_str() + eq + 1 || *end != '\0' || !(v > 0) || !std::isfinite(v))
+      return fail("--tag-cost " + tc + ": expected TAG=FACTOR with a positive factor (run=2 makes entering run frames half as likely)", kUsage);
+    o.limits.costs[tc.substr(0, eq)] = v;
+  }
   if (o.mode == SynthMode::Steer) {
     if (f.steer.empty()) return fail("--mode steer needs --steer FILE", kUsage);
     auto text = read_text_file(f.steer);
@@ -420,6 +433,10 @@ void add_synth_command(CLI::App& app, int& rc) {
   c->add_option("--half-life", f->half_life, "Inertialization half-life in seconds")->check(within(0.001, 10));
   c->add_option("--threshold", f->threshold, "Only transitions with probability at least this (0: the database's own threshold)")->check(within(0, 1));
   c->add_flag("--fix-feet", f->fix_feet, "Lock feet in contact with two-bone IK (also across joins)");
+  c->add_option("--tags", f->tags, "--mode random, path, steer: only frames tagged one of these (segue tag), inside their loops of transitions (default: every frame)")
+      ->delimiter(',');
+  c->add_option("--tag-cost", f->tag_costs,
+                "TAG=FACTOR: transitions into frames with TAG count with probability P/FACTOR (repeatable; default: none)");
   c->add_option("--report", f->report, "Write the quality report (JSON): transitions, discontinuity, foot skate, time");
   c->callback([f, &rc] { rc = run_synth(*f); });
 }

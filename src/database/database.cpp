@@ -15,11 +15,13 @@
 #include <map>
 #include <mutex>
 #include <optional>
+#include <tuple>
 #include <nlohmann/json.hpp>
 
 #include "detail/format.h"
 #include "segue/base/file.h"
 #include "segue/clip/units.h"
+#include "segue/database/tags.h"
 #include "segue/retarget/definition.h"
 
 namespace segue {
@@ -75,6 +77,17 @@ FrameFeatures layout_of(const Prepared& p) {
   return f;
 }
 
+// The annotations' rule bytes per row (empty when no frame has exclude or no-enter).
+std::vector<std::uint8_t> rules_for(const Prepared& p) {
+  std::vector<int> first;
+  int n = 0;
+  for (const auto& c : p.clips) {
+    first.push_back(n);
+    n += c.num_frames();
+  }
+  return rules_of(p.tags, p.names, first, n);
+}
+
 Status refuse_foreign(const std::string& db_path) {
   std::error_code ec;
   if (!fs::exists(db_path, ec)) return Ok{};
@@ -124,7 +137,7 @@ Result<DatabaseInfo> build_database(const std::string& db_path, const std::vecto
   p.variation = F.variation;
   times.features = since(t);
   t = Clock::now();
-  TransitionBuild b = build_transitions(F, p.contacts, o.transitions, pipeline_input(o));
+  TransitionBuild b = build_transitions(F, p.contacts, o.transitions, pipeline_input(o), rules_for(p));
   times.prune = b.prune_seconds;
   times.pairs = since(t) - times.prune;
   if (o.distributed && !o.distributed->is_root()) return DatabaseInfo{};
@@ -167,7 +180,7 @@ Result<DatabaseInfo> add_to_database(const std::string& db_path, const std::vect
   in.cap = st->cap;
   in.first_new = first_new;
   in.previous = std::move(st->scan);
-  TransitionBuild b = build_transitions(F, p.contacts, o.transitions, std::move(in));
+  TransitionBuild b = build_transitions(F, p.contacts, o.transitions, std::move(in), rules_for(p));
   times.prune = b.prune_seconds;
   times.pairs = since(t) - times.prune;
   if (o.distributed && !o.distributed->is_root()) return DatabaseInfo{};
@@ -195,9 +208,58 @@ Result<DatabaseInfo> prune_database(const std::string& db_path, double min_proba
                  db_path);
   const FeatureWeights w = o.weights;
   const auto t = Clock::now();
-  const TransitionGraph g = prune_candidates(layout, st->scan, o.transitions);
+  const TransitionGraph g = prune_candidates(layout, st->scan, o.transitions, rules_for(st->prepared));
   times.prune = since(t);
   return finish(db_path, st->prepared, w, o, st->scan, st->cap, g, times, start);
+}
+
+Result<DatabaseInfo> tag_database(const std::string& db_path, const TagRange& range, bool remove) {
+  const auto start = Clock::now();
+  BuildTimes times;
+  if (auto s = check_tag(range.tag); !s) return Error(s.error().message, db_path);
+  auto lock = WriterLock::acquire(db_path, nullptr, DatabaseOptions{}.lock_wait_seconds);
+  if (!lock) return lock.error();
+  auto st = read_stored(db_path, true);
+  if (!st) return st.error();
+  Prepared& p = st->prepared;
+  const int c = find_clip(p.names, range.clip);
+  if (c < 0) return unknown_clip(p.names, range.clip, db_path);
+  const int frames = p.clips[static_cast<std::size_t>(c)].num_frames();
+  if (range.first < 0 || range.last < range.first || range.last >= frames)
+    return Error("frames " + std::to_string(range.first) + ":" + std::to_string(range.last) + " are not in clip '" + p.names[static_cast<std::size_t>(c)] +
+                     "' (frames 0.." + std::to_string(frames - 1) + ")",
+                 db_path);
+  // This tag's frames in this clip, changed, then cut into ranges again (adding merges overlapping
+  // and touching ranges; removing cuts them).
+  const std::string& name = p.names[static_cast<std::size_t>(c)];
+  std::vector<char> on(static_cast<std::size_t>(frames), 0);
+  std::vector<TagRange> next;
+  for (const TagRange& t : p.tags) {
+    if (t.clip == name && t.tag == range.tag) std::fill(on.begin() + t.first, on.begin() + t.last + 1, 1);
+    else next.push_back(t);
+  }
+  std::fill(on.begin() + range.first, on.begin() + range.last + 1, remove ? 0 : 1);
+  for (int f = 0; f < frames;) {
+    if (!on[static_cast<std::size_t>(f)]) {
+      ++f;
+      continue;
+    }
+    int e = f;
+    while (e + 1 < frames && on[static_cast<std::size_t>(e) + 1]) ++e;
+    next.push_back({name, f, e, range.tag});
+    f = e + 1;
+  }
+  std::sort(next.begin(), next.end(), [&](const TagRange& a, const TagRange& b) {
+    const int ca = find_clip(p.names, a.clip), cb = find_clip(p.names, b.clip);
+    return std::tie(ca, a.first, a.last, a.tag) < std::tie(cb, b.first, b.last, b.tag);
+  });
+  p.tags = std::move(next);
+  times.load = since(start);
+  const DatabaseOptions& o = st->options;
+  const auto t = Clock::now();
+  const TransitionGraph g = prune_candidates(layout_of(p), st->scan, o.transitions, rules_for(p));
+  times.prune = since(t);
+  return finish(db_path, p, o.weights, o, st->scan, st->cap, g, times, start);
 }
 
 

@@ -19,6 +19,7 @@
 #include "segue/base/assert.h"
 #include "segue/base/file.h"
 #include "segue/base/suggest.h"
+#include "segue/database/tags.h"
 #include "segue/io/bvh.h"
 #include "segue/io/motion.h"
 
@@ -203,6 +204,18 @@ bool write_candidates(Db& d, const Prepared& p, const std::vector<int>& first, c
   return ok;
 }
 
+// tags: one row per range, clip by id.
+bool write_tags(Db& d, const Prepared& p) {
+  bool ok = true;
+  St t(d, "INSERT INTO tags(clip, first_frame, last_frame, tag) VALUES(?,?,?,?)");
+  for (const TagRange& r : p.tags) {
+    const auto it = std::find(p.names.begin(), p.names.end(), r.clip);
+    SEGUE_ASSERT(it != p.names.end(), "write_tags: a tag on a clip the database does not hold");
+    ok = ok && t.integer(1, it - p.names.begin()).integer(2, r.first).integer(3, r.last).text(4, r.tag).done();
+  }
+  return ok;
+}
+
 // blobs: the candidates' distance histogram and the best candidate of every clip pair.
 bool write_blobs(Db& d, const CandidateScan& scan) {
   bool ok = true;
@@ -238,13 +251,14 @@ Status write_all(const std::string& given, const Prepared& p, const FeatureWeigh
     return d.error("cannot start a transaction");
   const char* schema =
       "DROP TABLE IF EXISTS meta; DROP TABLE IF EXISTS clips; DROP TABLE IF EXISTS frames; DROP TABLE IF EXISTS transitions;"
-      "DROP TABLE IF EXISTS candidates; DROP TABLE IF EXISTS blobs;"
+      "DROP TABLE IF EXISTS candidates; DROP TABLE IF EXISTS blobs; DROP TABLE IF EXISTS tags;"
       "CREATE TABLE meta(key TEXT PRIMARY KEY, value TEXT);"
       "CREATE TABLE clips(id INTEGER PRIMARY KEY, name TEXT UNIQUE, path TEXT, hash TEXT, first_row INTEGER, frames INTEGER, frame_time REAL, variation REAL);"
       "CREATE TABLE frames(row INTEGER PRIMARY KEY, clip INTEGER, frame INTEGER, contacts INTEGER, component INTEGER, pose BLOB);"
       "CREATE TABLE transitions(from_row INTEGER, to_row INTEGER, distance REAL, probability REAL, PRIMARY KEY(from_row, to_row)) WITHOUT ROWID;"
       "CREATE TABLE candidates(clip INTEGER PRIMARY KEY, data BLOB);"
-      "CREATE TABLE blobs(name TEXT PRIMARY KEY, data BLOB);";
+      "CREATE TABLE blobs(name TEXT PRIMARY KEY, data BLOB);"
+      "CREATE TABLE tags(clip INTEGER, first_frame INTEGER, last_frame INTEGER, tag TEXT);";
   if (!d.try_exec(schema)) {
     Error e = d.error("cannot create tables");
     d.try_exec("ROLLBACK");
@@ -253,7 +267,7 @@ Status write_all(const std::string& given, const Prepared& p, const FeatureWeigh
   std::vector<int> first(p.clips.size() + 1, 0);
   for (std::size_t c = 0; c < p.clips.size(); ++c) first[c + 1] = first[c] + p.clips[c].num_frames();
   const bool ok = write_meta(d, p, w, o, scan, cap, g) && write_clips(d, p, first) && write_frames(d, p, first, g) && write_transitions(d, g) &&
-                  write_candidates(d, p, first, scan) && write_blobs(d, scan);
+                  write_candidates(d, p, first, scan) && write_blobs(d, scan) && write_tags(d, p);
   if (!ok || !d.try_exec("COMMIT") || !d.try_exec("PRAGMA journal_mode=WAL")) {
     Error e = d.error("writing failed");
     d.try_exec("ROLLBACK");
@@ -496,7 +510,40 @@ Result<Stored> read_stored(const std::string& db_path, bool with_clips) {
   for (const Candidate& c : st.scan.candidates)
     if (c.from < 0 || c.from >= n || c.to < 0 || c.to >= n || !std::isfinite(c.distance) || c.distance < 0) return Error("motion database: damaged candidates", db_path);
   if (!std::isfinite(st.cap) || st.cap < 0) return Error("motion database: damaged candidate cap", db_path);
+  auto tags = read_tag_rows(d, db_path, *rows);
+  if (!tags) return tags.error();
+  p.tags = std::move(tags).value();
   return st;
+}
+
+Result<std::vector<TagRange>> read_tag_rows(Db& d, const std::string& path, const ClipRows& rows) {
+  std::vector<TagRange> out;
+  St q(d, "SELECT clip, first_frame, last_frame, tag, typeof(clip), typeof(first_frame), typeof(last_frame), typeof(tag) FROM tags ORDER BY clip, first_frame, last_frame, tag");
+  if (!q.ok()) return Error("motion database: no tags table", path);
+  while (q.row()) {
+    const long long c = q.col_int(0), a = q.col_int(1), b = q.col_int(2);
+    const std::string at = "motion database: damaged tags table (clip " + std::to_string(c) + ", frames " + std::to_string(a) + ".." + std::to_string(b) + "): ";
+    if (q.col_text(4) != "integer" || q.col_text(5) != "integer" || q.col_text(6) != "integer" || q.col_text(7) != "text") return Error(at + "clip, first_frame and last_frame must be integers and tag text", path);
+    if (c < 0 || static_cast<std::size_t>(c) >= rows.names.size()) return Error(at + "no such clip", path);
+    if (a < 0 || b < a || b >= rows.frames[static_cast<std::size_t>(c)]) return Error(at + "frames outside the clip's 0.." + std::to_string(rows.frames[static_cast<std::size_t>(c)] - 1), path);
+    if (auto s = check_tag(q.col_text(3)); !s) return Error(at + s.error().message, path);
+    out.push_back({rows.names[static_cast<std::size_t>(c)], static_cast<int>(a), static_cast<int>(b), q.col_text(3)});
+  }
+  return out;
+}
+
+std::vector<std::uint8_t> rules_of(const std::vector<TagRange>& tags, const std::vector<std::string>& names, const std::vector<int>& first, int total) {
+  std::vector<std::uint8_t> r;
+  for (const TagRange& t : tags) {
+    const std::uint8_t bit = t.tag == kExcludeTag ? kNeverPlay : t.tag == kNoEnterTag ? kNoEnter : 0;
+    if (!bit) continue;
+    const auto it = std::find(names.begin(), names.end(), t.clip);
+    SEGUE_ASSERT(it != names.end(), "rules_of: a tag on a clip that is not there");
+    if (r.empty()) r.assign(static_cast<std::size_t>(total), 0);
+    const int base = first[static_cast<std::size_t>(it - names.begin())];
+    for (int f = t.first; f <= t.last; ++f) r[static_cast<std::size_t>(base + f)] |= bit;
+  }
+  return r;
 }
 
 

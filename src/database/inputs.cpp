@@ -18,6 +18,7 @@
 #include <nlohmann/json.hpp>
 
 #include "detail/format.h"
+#include "segue/database/tags.h"
 #include "segue/base/file.h"
 #include "segue/base/parallel.h"
 #include "segue/clip/contacts.h"
@@ -163,6 +164,9 @@ Status load_inputs(const std::vector<std::string>& files, const DatabaseOptions&
     for (int k = 2; std::find(p.names.begin(), p.names.end(), name) != p.names.end(); ++k) name = stem + "_" + std::to_string(k);
     if (!in.feet_found)
       p.warnings.push_back(f + ": its feet were not found (no joints map to LeftFoot and RightFoot), so the foot-contact rule does not apply to this clip");
+    auto tags = read_tag_sidecar(f, name, in.clip.num_frames());
+    if (!tags) return tags.error();
+    p.tags.insert(p.tags.end(), tags->begin(), tags->end());
     p.contacts.insert(p.contacts.end(), in.contacts.begin(), in.contacts.end());
     p.clips.push_back(std::move(in.clip));
     p.names.push_back(name);

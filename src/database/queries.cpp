@@ -130,6 +130,9 @@ Result<MotionDatabase> load_database(const std::string& db_path) {
   m.skeleton = std::move(skel).value();
   if (m.skeleton.num_joints() < 1) return Error("motion database: the stored skeleton has no joints", db_path);
   if (auto s = read_clips(d, db_path, m.skeleton.num_joints(), rows, m.clips, m.contacts, m.component); !s) return s.error();
+  auto tags = read_tag_rows(d, db_path, rows);
+  if (!tags) return tags.error();
+  m.tags = std::move(tags).value();
   St q(d, "SELECT from_row, to_row, distance, probability FROM transitions ORDER BY from_row, to_row");
   const int n = m.info.frames;
   while (q.row()) {

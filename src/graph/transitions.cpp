@@ -18,23 +18,27 @@
 
 namespace segue {
 
-std::vector<int> largest_component(const FrameFeatures& f, const std::vector<Transition>& transitions, int* size) {
+std::vector<int> largest_component(const FrameFeatures& f, const std::vector<Transition>& transitions, int* size, std::span<const std::uint8_t> allowed) {
   const int n = f.num_frames;
+  SEGUE_ASSERT(allowed.empty() || allowed.size() == static_cast<std::size_t>(n), "largest_component: one flag per frame");
+  const auto ok = [&](int i) { return allowed.empty() || allowed[static_cast<std::size_t>(i)] != 0; };
   // Adjacency in CSR form: the within-clip successor first, then transitions.
   std::vector<int> deg(static_cast<std::size_t>(n) + 1, 0);
-  auto next_in_clip = [&f](int i) {
+  auto next_in_clip = [&f, &ok](int i) {
     const int c = f.clip_of(i);
-    return i + 1 < f.clip_start[static_cast<std::size_t>(c) + 1] ? i + 1 : -1;
+    return i + 1 < f.clip_start[static_cast<std::size_t>(c) + 1] && ok(i) && ok(i + 1) ? i + 1 : -1;
   };
+  const auto edge_ok = [&](const Transition& t) { return ok(t.from) && ok(t.to); };
   for (int i = 0; i < n; ++i) deg[static_cast<std::size_t>(i)] += next_in_clip(i) >= 0;
-  for (const Transition& t : transitions) ++deg[static_cast<std::size_t>(t.from)];
+  for (const Transition& t : transitions) deg[static_cast<std::size_t>(t.from)] += edge_ok(t);
   std::vector<int> start(static_cast<std::size_t>(n) + 1, 0);
   for (int i = 0; i < n; ++i) start[static_cast<std::size_t>(i) + 1] = start[static_cast<std::size_t>(i)] + deg[static_cast<std::size_t>(i)];
   std::vector<int> adj(static_cast<std::size_t>(start[static_cast<std::size_t>(n)]));
   std::vector<int> fill(start.begin(), start.end() - 1);
   for (int i = 0; i < n; ++i)
     if (const int nx = next_in_clip(i); nx >= 0) adj[static_cast<std::size_t>(fill[static_cast<std::size_t>(i)]++)] = nx;
-  for (const Transition& t : transitions) adj[static_cast<std::size_t>(fill[static_cast<std::size_t>(t.from)]++)] = t.to;
+  for (const Transition& t : transitions)
+    if (edge_ok(t)) adj[static_cast<std::size_t>(fill[static_cast<std::size_t>(t.from)]++)] = t.to;
 
   // Iterative Tarjan.
   std::vector<int> index(static_cast<std::size_t>(n), -1), low(static_cast<std::size_t>(n), 0), comp(static_cast<std::size_t>(n), -1);
@@ -562,7 +566,11 @@ SigmaModel sigma_of(const FrameFeatures& f, const CandidateScan& s, const Transi
   return SigmaModel::uniform(std::max(1e-12, s.histogram.quantile(o.sigma_quantile)));
 }
 
-TransitionGraph prune_candidates(const FrameFeatures& f, const CandidateScan& scan, const TransitionOptions& o) {
+TransitionGraph prune_candidates(const FrameFeatures& f, const CandidateScan& scan, const TransitionOptions& o, std::span<const std::uint8_t> rules) {
+  SEGUE_ASSERT(rules.empty() || rules.size() == static_cast<std::size_t>(f.num_frames), "prune_candidates: one rule byte per frame");
+  const auto rule = [&](int row) { return rules.empty() ? std::uint8_t{0} : rules[static_cast<std::size_t>(row)]; };
+  // Annotations come first: what they forbid is not a transition at all (not counted by any rule).
+  const auto forbidden = [&](const Candidate& c) { return (rule(c.from) & kNeverPlay) || (rule(c.to) & (kNeverPlay | kNoEnter)); };
   TransitionGraph g;
   g.counts.pairs = scan.pairs;
   g.counts.local_minima = scan.local_minima;
@@ -575,6 +583,7 @@ TransitionGraph prune_candidates(const FrameFeatures& f, const CandidateScan& sc
   std::vector<Candidate> pass;
   long long after_threshold = 0;
   for (const Candidate& c : scan.candidates) {
+    if (forbidden(c)) continue;
     if (o.prune_threshold && prob(c) < o.min_probability) continue;
     ++after_threshold;
     if (o.prune_trivial && f.clip_of(c.from) == f.clip_of(c.to) && c.to <= c.from + 1 + o.trivial_frames) continue;
@@ -588,10 +597,22 @@ TransitionGraph prune_candidates(const FrameFeatures& f, const CandidateScan& sc
   // connect: each ordered pair of different clips' best candidate, if not kept already.
   if (o.connect_clips && o.prune_threshold) {
     std::vector<Candidate> add;
+    const auto C = static_cast<std::size_t>(scan.clips);
+    // With annotations, a pair whose best candidate is forbidden falls back to its best allowed
+    // candidate among the kept ones.
+    std::vector<Candidate> allowed_best;
+    if (!rules.empty()) {
+      allowed_best.assign(C * C, Candidate{0, 0, kNoCandidate});
+      for (const Candidate& c : scan.candidates) {
+        Candidate& b = allowed_best[static_cast<std::size_t>(f.clip_of(c.from)) * C + static_cast<std::size_t>(f.clip_of(c.to))];
+        if (!forbidden(c) && better(c, b)) b = c;
+      }
+    }
     for (int a = 0; a < scan.clips; ++a)
       for (int b = 0; b < scan.clips; ++b) {
-        const Candidate& c = scan.pair_best[static_cast<std::size_t>(a) * static_cast<std::size_t>(scan.clips) + static_cast<std::size_t>(b)];
-        if (a == b || c.distance >= kNoCandidate || static_cast<double>(c.distance) > o.connect_factor * g.sigmas.of(a, b)) continue;
+        const std::size_t k = static_cast<std::size_t>(a) * C + static_cast<std::size_t>(b);
+        const Candidate& c = !rules.empty() && forbidden(scan.pair_best[k]) ? allowed_best[k] : scan.pair_best[k];
+        if (a == b || c.distance >= kNoCandidate || static_cast<double>(c.distance) > o.connect_factor * g.sigmas.of(a, b) || forbidden(c)) continue;
         if (!std::binary_search(pass.begin(), pass.end(), c, by_position)) add.push_back(c);
       }
     g.counts.connected = static_cast<long long>(add.size());
@@ -602,7 +623,12 @@ TransitionGraph prune_candidates(const FrameFeatures& f, const CandidateScan& sc
   kept.reserve(pass.size());
   for (const Candidate& c : pass) kept.push_back({c.from, c.to, c.distance, static_cast<float>(prob(c))});
   // dead ends
-  g.component = largest_component(f, kept, &g.frames_in_largest);
+  std::vector<std::uint8_t> playable;
+  if (!rules.empty()) {
+    playable.resize(rules.size());
+    for (std::size_t i = 0; i < rules.size(); ++i) playable[i] = (rules[i] & kNeverPlay) ? 0 : 1;
+  }
+  g.component = largest_component(f, kept, &g.frames_in_largest, playable);
   if (o.prune_dead_ends) {
     std::vector<Transition> inside;
     for (const Transition& t : kept)
@@ -642,7 +668,8 @@ float candidate_cap(const FrameFeatures& f, const std::vector<std::uint8_t>& con
   return static_cast<float>(distance_cut(sigma, floor_p));
 }
 
-TransitionBuild build_transitions(const FrameFeatures& f, const std::vector<std::uint8_t>& contacts, const TransitionOptions& o, TransitionBuildInput in) {
+TransitionBuild build_transitions(const FrameFeatures& f, const std::vector<std::uint8_t>& contacts, const TransitionOptions& o, TransitionBuildInput in,
+                                  std::span<const std::uint8_t> frame_rules) {
   TransitionBuild out;
   if (f.num_frames == 0) return out;
   DistributedScan* const dist = in.distributed;
@@ -686,7 +713,7 @@ TransitionBuild build_transitions(const FrameFeatures& f, const std::vector<std:
   out.cap = cap;
   if (!root) return out;
   const auto t = std::chrono::steady_clock::now();
-  out.graph = prune_candidates(f, scan, o);
+  out.graph = prune_candidates(f, scan, o, frame_rules);
   out.prune_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
   out.scan = std::move(scan);
   return out;

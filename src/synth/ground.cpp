@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "segue/clip/heading.h"
+#include "segue/database/tags.h"
 
 namespace segue {
 
@@ -20,6 +21,29 @@ Vec3 apply(const Ground& m, const Vec3& p) {
 }
 
 Ground rotation_about(double x, double z, double yaw) { return compose(Ground{0, x, z}, compose(Ground{yaw, 0, 0}, Ground{0, -x, -z})); }
+
+Result<DatabaseRows> DatabaseRows::limited(const MotionDatabase& db, const TagLimits& limits) {
+  DatabaseRows r(db);
+  if (!db.tags.empty()) {
+    auto rules = frame_rules(db);
+    if (!rules.empty()) r.rules_ = std::make_shared<const std::vector<std::uint8_t>>(std::move(rules));
+  }
+  if (!limits.tags.empty()) {
+    auto on = frames_with_tags(db, limits.tags);
+    if (!on) return on.error();
+    std::string what = "tagged ";
+    for (std::size_t k = 0; k < limits.tags.size(); ++k) what += (k ? (k + 1 == limits.tags.size() ? " or " : ", ") : "") + limits.tags[k];
+    auto comp = component_within(db, *on, what);
+    if (!comp) return comp.error();
+    r.component_ = std::make_shared<const std::vector<int>>(std::move(comp).value());
+  }
+  if (!limits.costs.empty()) {
+    auto c = row_cost_factors(db, limits.costs);
+    if (!c) return c.error();
+    r.cost_ = std::make_shared<const std::vector<float>>(std::move(c).value());
+  }
+  return r;
+}
 
 Ground DatabaseRows::ground(int row) const {
   const Clip& c = clip(row);

@@ -8,11 +8,13 @@
 
 namespace segue {
 
-Steering::Steering(const MotionDatabase& db, const SteerOptions& o) : db_(&db), o_(o), stream_(db, o) {}
+Steering::Steering(const DatabaseRows& rows, const SteerOptions& o) : db_(&rows.db()), o_(o), stream_(rows, o) {}
 
 Result<Steering> Steering::create(const MotionDatabase& db, const SteerOptions& o) {
   if (db.clips.empty() || db.info.frames == 0) return Error("steering: the database holds no clips");
-  Steering s(db, o);
+  auto limited = DatabaseRows::limited(db, o.limits);
+  if (!limited) return Error("steering: " + limited.error().message);
+  Steering s(*limited, o);
   const DatabaseRows& rows = s.stream_.rows();
   s.dt_ = db.clips.front().frame_time();
   s.unit_m_ = standard_metres_per_unit(db.skeleton);
@@ -46,6 +48,9 @@ Result<Steering> Steering::create(const MotionDatabase& db, const SteerOptions& 
     if (c < 0) return Error("steering: " + unknown_clip(db.info.clips, o.clip).message);
     if (o.start_frame < 0 || o.start_frame >= rows.frames(c)) return Error("steering: clip '" + o.clip + "' has frames 0.." + std::to_string(rows.frames(c) - 1));
     start = rows.first(c) + o.start_frame;
+    if (rows.excluded(start)) return Error("steering: frame " + std::to_string(o.start_frame) + " of clip '" + o.clip + "' is tagged exclude (never played)");
+    if (!o.limits.tags.empty() && !rows.in_scc(start))
+      return Error("steering: frame " + std::to_string(o.start_frame) + " of clip '" + o.clip + "' is outside the frames the tags allow and their loops");
   } else {
     for (int r = 0; r < n && start < 0; ++r)
       if (rows.in_scc(r)) start = r;
@@ -96,8 +101,8 @@ void Steering::step(const SteerInput& in) {
     auto it = std::lower_bound(db_->transitions.begin(), db_->transitions.end(), r, [](const Transition& t, int x) { return t.from < x; });
     for (; it != db_->transitions.end() && it->from == r; ++it) {
       const double p = static_cast<double>(it->probability);
-      if (p < o_.min_probability || !rows.in_scc(it->to)) continue;
-      const double c = cost(it->to, rows.jump(m, r, it->to), want) + o_.transition_weight * -std::log(std::max(p, 1e-9));
+      if (p < o_.min_probability || !rows.in_scc(it->to) || rows.excluded(it->to)) continue;
+      const double c = cost(it->to, rows.jump(m, r, it->to), want) + o_.transition_weight * -std::log(std::max(p / rows.cost(it->to), 1e-9));
       if (c < best) {
         best = c;
         next = it->to;

@@ -14,8 +14,12 @@ namespace {
 Vec3 decay(const Vec3& x0, const Vec3& v0, double y, double t) { return (x0 + (v0 + x0 * y) * t) * std::exp(-y * t); }
 }  // namespace
 
-MotionStream::MotionStream(const MotionDatabase& db, const StreamOptions& o)
-    : rows_(db), o_(o), J_(db.skeleton.num_joints()), dt_(db.clips.empty() ? 1.0 / 30 : db.clips.front().frame_time()),
+MotionStream::MotionStream(const MotionDatabase& db, const StreamOptions& o) : MotionStream(DatabaseRows(db), o) {}
+
+MotionStream::MotionStream(const DatabaseRows& rows, const StreamOptions& o) : MotionStream(rows, rows.db(), o) {}
+
+MotionStream::MotionStream(const DatabaseRows& rows, const MotionDatabase& db, const StreamOptions& o)
+    : rows_(rows), o_(o), J_(db.skeleton.num_joints()), dt_(db.clips.empty() ? 1.0 / 30 : db.clips.front().frame_time()),
       y_(2 * std::log(2.0) / std::max(1e-3, o.half_life)), off_x_(static_cast<std::size_t>(J_)), off_v_(static_cast<std::size_t>(J_)),
       frame_(J_, 1, dt_), wr_(static_cast<std::size_t>(J_)), wp_(static_cast<std::size_t>(J_)) {
   const int lf = db.skeleton.find("LeftFoot"), rf = db.skeleton.find("RightFoot");

@@ -176,6 +176,7 @@ Result<SynthResult> steer_script(const MotionDatabase& db, const SynthOptions& o
   so.clip = o.clip;
   so.start_frame = o.start_frame;
   so.min_probability = o.min_probability;
+  so.limits = o.limits;
   auto created = Steering::create(db, so);
   if (!created.ok()) return created.error();
   Steering& st = *created;
@@ -247,8 +248,8 @@ struct Source {
   double dt;
   int target;  // output frames asked for (o.seconds)
 
-  Source(const MotionDatabase& d, const SynthOptions& opts)
-      : db(d), o(opts), src(d), dt(d.clips.front().frame_time()), target(std::max(1, static_cast<int>(std::lround(std::min(opts.seconds, kMaxSynthSeconds) / dt)))) {}
+  Source(const DatabaseRows& rows, const SynthOptions& opts)
+      : db(rows.db()), o(opts), src(rows), dt(db.clips.front().frame_time()), target(std::max(1, static_cast<int>(std::lround(std::min(opts.seconds, kMaxSynthSeconds) / dt)))) {}
 
   int clip_index(const std::string& name) const { return find_clip(db.info.clips, name); }
   // Options leaving a row, above the threshold, staying in the largest component.
@@ -256,7 +257,7 @@ struct Source {
     std::vector<const Transition*> out;
     auto it = std::lower_bound(db.transitions.begin(), db.transitions.end(), row, [](const Transition& t, int r) { return t.from < r; });
     for (; it != db.transitions.end() && it->from == row; ++it)
-      if (static_cast<double>(it->probability) >= o.min_probability && src.in_scc(it->to)) out.push_back(&*it);
+      if (static_cast<double>(it->probability) >= o.min_probability && src.in_scc(it->to) && !src.excluded(it->to)) out.push_back(&*it);
     return out;
   }
   const Transition* find_transition(int from, int to) const {
@@ -284,6 +285,9 @@ Result<int> start_row(const Source& S) {
     if (o.start_frame < 0 || o.start_frame >= S.src.frames(c))
       return Error("synthesis: clip '" + start_clip + "' has frames 0.." + std::to_string(S.src.frames(c) - 1) + ", not " + std::to_string(o.start_frame));
     start = S.src.first(c) + o.start_frame;
+    if (S.src.excluded(start)) return Error("synthesis: frame " + std::to_string(o.start_frame) + " of clip '" + start_clip + "' is tagged exclude (never played)");
+    if (!o.limits.tags.empty() && o.mode != SynthMode::Base && o.mode != SynthMode::Plan && !S.src.in_scc(start))
+      return Error("synthesis: frame " + std::to_string(o.start_frame) + " of clip '" + start_clip + "' is outside the frames the tags allow (--tags) and their loops");
   } else if (o.mode == SynthMode::Base) {
     return Error("synthesis: the base motion needs a clip (--clip)");
   } else {
@@ -311,6 +315,8 @@ Result<PlanRows> plan_rows(const Source& S, int start) {
     if (a < 0 || b < 0) return Error("synthesis: " + what + ": " + unknown_clip(S.db.info.clips, a < 0 ? s.from_clip : s.to_clip).message);
     if (s.from_frame < 0 || s.from_frame >= src.frames(a) || s.to_frame < 0 || s.to_frame >= src.frames(b)) return Error("synthesis: " + what + ": frame out of range");
     const int from = src.first(a) + s.from_frame, to = src.first(b) + s.to_frame;
+    for (int r = at; r <= from; ++r)
+      if (src.excluded(r)) return Error("synthesis: " + what + ": plays frame " + std::to_string(src.frame(r)) + " of " + s.from_clip + ", which is tagged exclude");
     if (src.clip_of(at) != a || from < at)
       return Error("synthesis: " + what + ": not reachable by playing on from " + S.db.info.clips[static_cast<std::size_t>(src.clip_of(at))] + " frame " +
                    std::to_string(src.frame(at)));
@@ -487,8 +493,14 @@ void follow_path(const Source& S, const Polyline& path, double unit_m, const Gro
 }
 
 // Stage 2 for --mode base: the clip plays on to its end (or o.seconds).
-void play_base(const Source& S, std::vector<int>& rows) {
-  while (static_cast<int>(rows.size()) < S.target && S.src.next_in_clip(rows.back())) rows.push_back(rows.back() + 1);
+void play_base(const Source& S, std::vector<int>& rows, SynthReport& rep) {
+  while (static_cast<int>(rows.size()) < S.target && S.src.next_in_clip(rows.back())) {
+    if (S.src.excluded(rows.back() + 1)) {
+      rep.cropped = true;  // excluded frames are never played
+      break;
+    }
+    rows.push_back(rows.back() + 1);
+  }
 }
 
 // Stage 2 for --mode plan: plays on, taking each planned transition where it leaves.
@@ -534,12 +546,14 @@ void random_walk(const Source& S, std::vector<int>& rows, SynthReport& rep) {
       rep.cropped = true;  // a dead end: stop here
       break;
     }
+    // Drawn by P / the cost factor of where it lands (tag costs; 1 without).
+    const auto weight = [&](const Transition* t) { return static_cast<double>(t->probability) / src.cost(t->to); };
     double total = 0;
-    for (const Transition* t : opts) total += static_cast<double>(t->probability);
+    for (const Transition* t : opts) total += weight(t);
     double u = uniform() * total;
     const Transition* pick = opts.back();
     for (const Transition* t : opts)
-      if ((u -= static_cast<double>(t->probability)) <= 0) {
+      if ((u -= weight(t)) <= 0) {
         pick = t;
         break;
       }
@@ -589,7 +603,11 @@ Result<SynthResult> synthesize(const MotionDatabase& db, const SynthOptions& o) 
   if (!std::isfinite(o.seconds) || o.seconds > kMaxSynthSeconds || o.seconds < 0 || (o.seconds == 0 && o.mode != SynthMode::Path))
     return Error("synthesis: the length must be more than 0 and at most " + std::to_string(static_cast<int>(kMaxSynthSeconds)) + " seconds, not " + std::to_string(o.seconds));
   if (o.mode == SynthMode::Steer) return steer_script(db, o);
-  const Source S(db, o);
+  TagLimits limits = o.limits;
+  if (o.mode == SynthMode::Base || o.mode == SynthMode::Plan) limits = {};  // they play what they are given (exclusions aside)
+  auto rows_or = DatabaseRows::limited(db, limits);
+  if (!rows_or) return Error("synthesis: " + rows_or.error().message);
+  const Source S(*rows_or, o);
   auto start = start_row(S);
   if (!start) return start.error();
   PlanRows plan;
@@ -615,7 +633,7 @@ Result<SynthResult> synthesize(const MotionDatabase& db, const SynthOptions& o) 
   rows.push_back(*start);
   switch (o.mode) {
     case SynthMode::Path: follow_path(S, path, unit_m, start_m, rows, adjust, rep); break;
-    case SynthMode::Base: play_base(S, rows); break;
+    case SynthMode::Base: play_base(S, rows, rep); break;
     case SynthMode::Plan: play_plan(S, plan, rows, rep); break;
     case SynthMode::Random: random_walk(S, rows, rep); break;
     case SynthMode::Steer: break;  // handled above

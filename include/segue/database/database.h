@@ -14,6 +14,7 @@
 //   candidates(clip PRIMARY KEY, data BLOB)   per source clip: (from_row int32, to_row int32,
 //                                  distance float32) records sorted by (from_row, to_row), every
 //                                  local minimum with distance <= cap
+//   tags(clip, first_frame, last_frame, tag)  annotations (database/tags.h), frames inclusive
 //   blobs(name PRIMARY KEY, data BLOB)       'histogram': the candidates' distance histogram
 //                                  (sparse uint64 bin, count pairs)
 // `add` scans only the pairs that involve a new clip and merges them with the stored candidates,
@@ -66,6 +67,13 @@ int find_clip(const std::vector<std::string>& clips, const std::string& name);
 // The error for a clip name that is not there, naming the closest clips (or those there are).
 Error unknown_clip(const std::vector<std::string>& clips, const std::string& name, const std::string& db_path = {});
 
+// A tag on frames first..last (inclusive) of a clip (database/tags.h says what tags do).
+struct TagRange {
+  std::string clip;
+  int first = 0, last = 0;
+  std::string tag;
+};
+
 struct TransitionChoice {
   std::string clip;
   int frame = 0;
@@ -82,6 +90,7 @@ struct MotionDatabase {
   std::vector<std::uint8_t> contacts;   // per row
   std::vector<int> component;           // per row: 0 in the largest strongly connected component
   std::vector<Transition> transitions;  // sorted by (from, to)
+  std::vector<TagRange> tags;           // by clip id, then first frame
   int clip_of(int row) const;
 };
 Result<MotionDatabase> load_database(const std::string& db_path);

@@ -190,8 +190,15 @@ struct TransitionGraph {
 
 // sigma from the options or the histogram; then threshold, trivial, dead ends. `candidates`
 // sorted (CandidateScan::sort).
-// `features` needs only clip_start and (for SigmaRule::Variation) variation.
-TransitionGraph prune_candidates(const FrameFeatures& features, const CandidateScan& scan, const TransitionOptions& options);
+// Per frame, what annotations forbid (database/tags.h makes them from tags): bits of kNeverPlay
+// (no transition leaves or lands there, and the frame is outside every component: a walk never
+// plays it) and kNoEnter (no transition lands there; playing on into it is fine).
+inline constexpr std::uint8_t kNeverPlay = 1, kNoEnter = 2;
+
+// `features` needs only clip_start and (for SigmaRule::Variation) variation. `frame_rules`: empty,
+// or one byte per frame (kNeverPlay, kNoEnter).
+TransitionGraph prune_candidates(const FrameFeatures& features, const CandidateScan& scan, const TransitionOptions& options,
+                                 std::span<const std::uint8_t> frame_rules = {});
 SigmaModel sigma_of(const FrameFeatures& features, const CandidateScan& scan, const TransitionOptions& options);
 
 // The one distance cut: a transition has probability exp(-D / sigma) >= p exactly when
@@ -232,7 +239,7 @@ struct TransitionBuild {
   double prune_seconds = 0;
 };
 TransitionBuild build_transitions(const FrameFeatures& features, const std::vector<std::uint8_t>& contacts, const TransitionOptions& options,
-                                  TransitionBuildInput input = {});
+                                  TransitionBuildInput input = {}, std::span<const std::uint8_t> frame_rules = {});
 // The distance cap for `options` (keep_probability, or min_probability with the local-maxima rule
 // off): from options.sigma, or estimated from every 16th block of the scan with a margin of 2.
 float candidate_cap(const FrameFeatures& features, const std::vector<std::uint8_t>& contacts, const TransitionOptions& options);
@@ -245,7 +252,9 @@ float candidate_floor_cut(const FrameFeatures& features, const CandidateScan& sc
 double window_distance_reference(const FrameFeatures& features, int r, int j, int window);
 
 // Largest strongly connected component of frames under the given transitions (edges i -> i+1
-// inside each clip, plus every transition): per frame 0 if in it, -1 otherwise.
-std::vector<int> largest_component(const FrameFeatures& features, const std::vector<Transition>& transitions, int* size = nullptr);
+// inside each clip, plus every transition): per frame 0 if in it, -1 otherwise. `allowed`
+// (empty, or one flag per frame): only edges between allowed frames count.
+std::vector<int> largest_component(const FrameFeatures& features, const std::vector<Transition>& transitions, int* size = nullptr,
+                                   std::span<const std::uint8_t> allowed = {});
 
 }  // namespace segue

@@ -4,6 +4,13 @@
 // the rigid motion of the plane that carries its first frame's ground onto where the motion is.
 // Height and tilt are never touched. Units are the database's length unit; yaw in radians with
 // the convention of quat_from_axis_index(1, yaw) (math/quat.h): (x, z) -> (x cos + z sin, -x sin + z cos).
+#include <map>
+#include <memory>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "segue/base/error.h"
 #include "segue/database/database.h"
 #include "segue/math/vec3.h"
 
@@ -20,9 +27,19 @@ Vec3 apply(const Ground& m, const Vec3& p);        // y kept
 Ground rotation_about(double x, double z, double yaw);
 
 // Row-level queries on a database's concatenated frames (row = clip_first_row + frame).
+// Which frames a motion may use (database/tags.h): none of an excluded range; with `tags`, only frames
+// carrying one of them, inside their largest strongly connected part; `costs` (tag -> factor)
+// divide the probability of transitions landing in a tag's frames.
+struct TagLimits {
+  std::vector<std::string> tags;
+  std::map<std::string, double> costs;
+};
+
 class DatabaseRows {
  public:
   explicit DatabaseRows(const MotionDatabase& db) : db_(&db) {}
+  // Rows limited by tags. Errors: a tag no frame carries, tagged frames without a loop, a factor <= 0.
+  static Result<DatabaseRows> limited(const MotionDatabase& db, const TagLimits& limits);
   const MotionDatabase& db() const { return *db_; }
   int clip_of(int row) const { return db_->clip_of(row); }
   int first(int clip) const { return db_->info.clip_first_row[static_cast<std::size_t>(clip)]; }
@@ -30,8 +47,16 @@ class DatabaseRows {
   int frame(int row) const { return row - first(clip_of(row)); }
   const Clip& clip(int row) const { return db_->clips[static_cast<std::size_t>(clip_of(row))]; }
   bool next_in_clip(int row) const { return row + 1 < db_->info.frames && clip_of(row + 1) == clip_of(row); }
-  // In the largest strongly connected component (true for every row of an unpruned database).
-  bool in_scc(int row) const { return db_->component.empty() || db_->component[static_cast<std::size_t>(row)] == 0; }
+  // In the largest strongly connected component (true for every row of an unpruned database), or
+  // with tags, in the tagged frames' own.
+  bool in_scc(int row) const {
+    const std::vector<int>& c = component_ ? *component_ : db_->component;
+    return c.empty() || c[static_cast<std::size_t>(row)] == 0;
+  }
+  // A transition landing at `row` counts with probability P / cost(row) (1 without cost factors).
+  double cost(int row) const { return cost_ ? static_cast<double>((*cost_)[static_cast<std::size_t>(row)]) : 1.0; }
+  // Never to be played (tagged exclude).
+  bool excluded(int row) const { return rules_ && ((*rules_)[static_cast<std::size_t>(row)] & 1) != 0; }
   // Whether a walk may play on from `row` to row + 1: same clip, and not leaving the component
   // (a row outside it walks on into it).
   bool can_play_on(int row) const { return next_in_clip(row) && (in_scc(row + 1) || !in_scc(row)); }
@@ -43,6 +68,10 @@ class DatabaseRows {
 
  private:
   const MotionDatabase* db_;
+  // Shared: the rows are copied into streams and searches.
+  std::shared_ptr<const std::vector<int>> component_;
+  std::shared_ptr<const std::vector<float>> cost_;
+  std::shared_ptr<const std::vector<std::uint8_t>> rules_;
 };
 
 }  // namespace segue

@@ -18,6 +18,7 @@
 
 #include "segue/base/error.h"
 #include "segue/database/database.h"
+#include "segue/synth/ground.h"
 #include "segue/synth/stream.h"
 
 namespace segue {
@@ -41,6 +42,7 @@ struct SteerOptions : StreamOptions, SteerTuning {
   std::string clip;                  // start clip (empty: the first frame in the strongest component)
   int start_frame = 0;
   double min_probability = 0;        // raise the database's threshold
+  TagLimits limits;                  // frames it may use (synth/ground.h)
 };
 
 // Direction on the ground as a yaw (radians; 0 = +Z, pi/2 = +X, the heading convention of
@@ -69,7 +71,7 @@ class Steering {
   const std::vector<Jump>& jumps() const { return jumps_; }
 
  private:
-  Steering(const MotionDatabase& db, const SteerOptions& options);
+  Steering(const DatabaseRows& rows, const SteerOptions& options);
   struct Desired {
     std::array<Ground, 3> at;  // wanted root placement at each horizon point
   };

@@ -36,6 +36,8 @@ struct StreamOptions {
 class MotionStream {
  public:
   MotionStream(const MotionDatabase& db, const StreamOptions& options);
+  // With rows limited by tags (DatabaseRows::limited).
+  MotionStream(const DatabaseRows& rows, const StreamOptions& options);
   // Begins (again) at `row`, its clip placed by `placement`.
   void start(int row, const Ground& placement);
   // The next frame: `row` is the current row + 1 (playing on) or any other row (a jump).
@@ -57,6 +59,7 @@ class MotionStream {
   const DatabaseRows& rows() const { return rows_; }
 
  private:
+  MotionStream(const DatabaseRows& rows, const MotionDatabase& db, const StreamOptions& options);
   struct Pose {
     std::vector<Quat> r;  // local rotations (root: world)
     Vec3 root;

@@ -75,6 +75,10 @@ struct SynthOptions : StreamOptions {
   };
   std::vector<SteerCommand> steer;
   SteerTuning steering;
+  // Frames the motion may use (every mode but base and plan): by tags, with cost factors.
+  // Excluded frames are never played in any mode: base stops before them, a plan through them
+  // is refused.
+  TagLimits limits;
 };
 
 struct UsedTransition {

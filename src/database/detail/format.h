@@ -31,6 +31,8 @@ struct Prepared {
   std::vector<std::string> names, paths, hashes;
   std::vector<std::uint8_t> contacts;  // per row
   std::vector<double> variation;       // per clip (FrameFeatures::variation)
+  std::vector<TagRange> tags;          // annotations, clip by name
+
   std::vector<std::string> warnings;   // for the user (DatabaseInfo::warnings); not stored
 };
 
@@ -106,5 +108,9 @@ Result<Skeleton> skeleton_of(const std::map<std::string, std::string>& meta, con
 Status read_clips(Db& d, const std::string& path, int joints, const ClipRows& rows, std::vector<Clip>& clips, std::vector<std::uint8_t>& contacts,
                   std::vector<int>& component);
 Result<Stored> read_stored(const std::string& db_path, bool with_clips);
+// The tags table, every row checked against the clips.
+Result<std::vector<TagRange>> read_tag_rows(Db& d, const std::string& path, const ClipRows& rows);
+// Per row rule bytes (kNeverPlay, kNoEnter) of tags over clips with these first rows.
+std::vector<std::uint8_t> rules_of(const std::vector<TagRange>& tags, const std::vector<std::string>& names, const std::vector<int>& first, int total);
 
 }  // namespace segue::detail
