@@ -53,7 +53,7 @@ find_package(assimp REQUIRED)  # FBX and glTF characters (Debian: libassimp-dev)
 segue_library(segue_io SOURCES src/io/bvh_reader.cpp src/io/bvh_writer.cpp src/io/motion_bvh.cpp
                                src/io/asf_amc.cpp src/io/motion_asf.cpp src/io/load.cpp src/io/blender.cpp src/io/scene.cpp DEPS segue_anim)
 target_link_libraries(segue_io PRIVATE assimp::assimp)
-segue_library(segue_retarget SOURCES src/retarget/names.cpp src/retarget/definition.cpp src/retarget/joint_map.cpp
+segue_library(segue_retarget SOURCES src/retarget/names.cpp src/retarget/mirror.cpp src/retarget/definition.cpp src/retarget/joint_map.cpp
                                      src/retarget/retarget.cpp DEPS segue_anim nlohmann_json::nlohmann_json)
 target_compile_definitions(segue_retarget PRIVATE SEGUE_SOURCE_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data"
                                                   SEGUE_INSTALL_DATA_DIR="${CMAKE_INSTALL_FULL_DATADIR}/segue")

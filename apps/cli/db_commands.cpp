@@ -72,7 +72,7 @@ struct BuildFlags {
   std::optional<std::string> sigma_rule;
   std::optional<int> window;
   int jobs = 0;
-  bool no_retarget = false, mpi = false;
+  bool no_retarget = false, mpi = false, mirror = false;
   std::vector<std::string> no_rules;
 };
 
@@ -87,6 +87,7 @@ Result<DatabaseOptions> options_of(const BuildFlags& b) {
     if (!text) return text.error();
     if (auto s = options_from_text(*text, o, b.config); !s) return s.error();
   }
+  if (b.mirror) o.mirror = true;
   if (b.threshold) t.min_probability = *b.threshold;
   if (b.sigma) t.sigma = *b.sigma;
   if (b.quantile) {
@@ -272,6 +273,7 @@ void add_build_flags(CLI::App* c, BuildFlags& b) {
   c->add_option("--no-prune", b.no_rules, "Switch a rule off: contacts, local-maxima, threshold, connect, trivial, dead-ends (repeatable; default: all on)");
   add_skeleton_option(*c, b.to, "Skeleton definition the clips are retargeted onto (and whose names find the feet with --no-retarget)");
   c->add_flag("--no-retarget", b.no_retarget, "Use the clips' own skeleton (all must share it)");
+  c->add_flag("--mirror", b.mirror, "Also store every clip mirrored left to right (NAME_mirror): twice the motion, turns both ways (default: off)");
   c->add_option("--jobs", b.jobs, "Threads (0: all cores)");
   c->add_flag("--mpi", b.mpi, "Spread the pair scan over MPI ranks (mpirun -np K segue build ... --mpi); rank 0 writes");
 }

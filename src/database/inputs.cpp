@@ -24,6 +24,7 @@
 #include "segue/clip/contacts.h"
 #include "segue/io/load.h"
 #include "segue/io/scene.h"
+#include "segue/retarget/mirror.h"
 #include "segue/retarget/retarget.h"
 
 namespace segue::detail {
@@ -139,6 +140,7 @@ Status load_inputs(const std::vector<std::string>& files, const DatabaseOptions&
       }
     }
   });
+  std::optional<MirrorMap> mirror;
   for (std::size_t i = 0; i < files.size(); ++i) {
     const std::string& f = files[i];
     Loaded& in = got[i];
@@ -160,8 +162,12 @@ Status load_inputs(const std::vector<std::string>& files, const DatabaseOptions&
       p.skeleton = in.skel;
     }
     const std::string stem = fs::path(f).stem().string();
-    std::string name = stem;
-    for (int k = 2; std::find(p.names.begin(), p.names.end(), name) != p.names.end(); ++k) name = stem + "_" + std::to_string(k);
+    const auto unique = [&](const std::string& base) {
+      std::string name = base;
+      for (int k = 2; std::find(p.names.begin(), p.names.end(), name) != p.names.end(); ++k) name = base + "_" + std::to_string(k);
+      return name;
+    };
+    const std::string name = unique(stem);
     if (!in.feet_found)
       p.warnings.push_back(f + ": its feet were not found (no joints map to LeftFoot and RightFoot), so the foot-contact rule does not apply to this clip");
     auto tags = read_tag_sidecar(f, name, in.clip.num_frames());
@@ -171,7 +177,22 @@ Status load_inputs(const std::vector<std::string>& files, const DatabaseOptions&
     p.clips.push_back(std::move(in.clip));
     p.names.push_back(name);
     p.paths.push_back(fs::absolute(f).string());
-    p.hashes.push_back(std::move(in.hash));
+    p.hashes.push_back(in.hash);
+    if (o.mirror) {
+      // Right after its original, named NAME_mirror: the same source, left and right exchanged.
+      if (!mirror) {
+        auto m = mirror_map(p.skeleton);
+        if (!m) return Error(m.error().message + " (--mirror)", f);
+        mirror = std::move(m).value();
+      }
+      const std::string mname = unique(name + "_mirror");
+      for (std::size_t k = 0, n = tags->size(); k < n; ++k) p.tags.push_back({mname, (*tags)[k].first, (*tags)[k].last, (*tags)[k].tag});
+      for (const std::uint8_t c : in.contacts) p.contacts.push_back(mirror_contacts(c));
+      p.clips.push_back(mirror_clip(p.clips.back(), *mirror));
+      p.names.push_back(mname);
+      p.paths.push_back(fs::absolute(f).string());
+      p.hashes.push_back(in.hash);
+    }
   }
   return Ok{};
 }

@@ -8,7 +8,7 @@
 namespace segue {
 namespace {
 
-constexpr const char* kKeys = "threshold, sigma, sigma_rule, sigma_quantile, variation_factor, keep, keep_per_frame, max_per_frame, connect_factor, window, trivial_frames, prune, nu, height_weight, length_unit, joint_weights, weights, retarget, definition";
+constexpr const char* kKeys = "threshold, sigma, sigma_rule, sigma_quantile, variation_factor, keep, keep_per_frame, max_per_frame, connect_factor, window, trivial_frames, prune, nu, height_weight, length_unit, joint_weights, weights, retarget, definition, mirror";
 
 struct Rule {
   const char* name;
@@ -67,6 +67,7 @@ nlohmann::json options_to_json(const DatabaseOptions& o) {
           {"length_unit", o.length_unit ? nlohmann::json(*o.length_unit) : nlohmann::json(nullptr)},
           {"joint_weights", o.weights.joint},
           {"retarget", o.retarget},
+          {"mirror", o.mirror},
           {"definition", o.definition}};
 }
 
@@ -111,6 +112,7 @@ Status options_from_json(const nlohmann::json& j, DatabaseOptions& o, const std:
       } else if (k == "joint_weights") o.weights.joint = v.get<std::vector<double>>();
       else if (k == "weights") named = &v;
       else if (k == "retarget") o.retarget = v.get<bool>();
+      else if (k == "mirror") o.mirror = v.get<bool>();
       else if (k == "definition") o.definition = v.get<std::string>();
       else return Error("build options: unknown key '" + k + "' (" + kKeys + ")", source);
     }
