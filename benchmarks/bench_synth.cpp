@@ -15,6 +15,7 @@
 #include <cstdlib>
 #include <cstdio>
 #include <filesystem>
+#include <numeric>
 #include <random>
 #include <string>
 
@@ -22,6 +23,7 @@
 #include "segue/io/bvh.h"
 #include "segue/io/motion.h"
 #include "segue/sample/locomotion.h"
+#include "segue/synth/spline.h"
 #include "segue/synth/steering.h"
 #include "segue/synth/synthesizer.h"
 
@@ -90,19 +92,52 @@ int main() {
                 p.seconds_taken, p.transitions.size(), p.discontinuity_max, p.foot_skate_mean_cm);
   }
 
-  std::printf("\n(2) path following (beam 32, look-ahead 1.33 s); target under 100 ms per 10 m, within 0.3 m RMS\n");
-  for (const char* shape : {"line:20", "circle:3", "s:20", "square:6"}) {
-    SynthOptions o;
-    o.mode = SynthMode::Path;
-    o.seconds = 0;  // as long as the path needs
-    o.clip = start_clip;
-    o.path = std::move(path_shape(shape)).value();
-    auto r = synthesize(*db, o);
-    if (!r) return std::fprintf(stderr, "%s\n", r.error().to_string().c_str()), 1;
-    const SynthReport& p = r->report;
-    std::printf("  %-9s %5.1f m: planning %6.1f ms (%.2f ms per metre, %.1f ms per 10 m), %.3f m RMS (max %.2f)%s%s, discontinuity max %.2f\n", shape, p.path_length_m,
-                p.planning_seconds * 1e3, p.planning_seconds * 1e3 / p.path_length_m, p.planning_seconds * 1e4 / p.path_length_m, p.path_rms_m, p.path_max_m,
-                p.path_completed ? "" : ", not completed", p.path_too_tight ? ", too tight" : "", p.discontinuity_max);
+  std::printf("\n(2) path following (beam 32, look-ahead 1.33 s); target under 100 ms per 10 m, within 0.3 m RMS (0.15 m for the spline paths)\n");
+  std::printf("    branching per action (options grouped by pose clusters) and per transition (the 8 most probable, the default)\n");
+  // Spline paths as path files give them (synth/spline.h): an S through 5 control points, and a
+  // cubic Bezier bend.
+  const std::vector<GroundPoint> s_control = {{0, 0}, {1.5, 5}, {-1.5, 10}, {1.5, 15}, {0, 20}};
+  const std::vector<GroundPoint> bend = {{0, 0}, {0, 4}, {2, 8}, {6, 8}, {10, 8}, {12, 4}, {12, 0}};
+  for (const char* shape : {"line:20", "circle:3", "s:20", "eight:3", "square:6", "catmull-rom S 20 m", "bezier bend"}) {
+    for (const bool by_action : {true, false}) {
+      SynthOptions o;
+      o.mode = SynthMode::Path;
+      o.seconds = 0;  // as long as the path needs
+      o.clip = start_clip;
+      o.search_actions = by_action;
+      const std::string name = shape;
+      if (name == "catmull-rom S 20 m") o.path = std::move(sample_spline(SplineKind::CatmullRom, s_control)).value();
+      else if (name == "bezier bend") o.path = std::move(sample_spline(SplineKind::Bezier, bend)).value();
+      else o.path = std::move(path_shape(shape)).value();
+      auto r = synthesize(*db, o);
+      if (!r) return std::fprintf(stderr, "%s\n", r.error().to_string().c_str()), 1;
+      const SynthReport& p = r->report;
+      std::printf("  %-18s %-10s %5.1f m: planning %6.1f ms (%.1f ms per 10 m), %.3f m RMS (max %.2f)%s%s, discontinuity max %.2f\n", shape,
+                  by_action ? "actions" : "transitions", p.path_length_m, p.planning_seconds * 1e3, p.planning_seconds * 1e4 / p.path_length_m, p.path_rms_m, p.path_max_m,
+                  p.path_completed ? "" : ", not completed", p.path_too_tight ? ", too tight" : "", p.discontinuity_max);
+    }
+  }
+
+  std::printf("\n(2b) re-planning while a control point is dragged: a 10 m Catmull-Rom path through 4 points, its third point moved\n"
+              "     20 times by 5 cm; each re-plan samples the spline and plans the whole path again; target under 50 ms\n");
+  {
+    std::vector<double> ms;
+    double rms = 0;
+    for (int k = 0; k < 20; ++k) {
+      const std::vector<GroundPoint> control = {{0, 0}, {0.5, 3.5}, {-0.5 + 0.05 * k, 6.5}, {0, 10}};
+      const auto t0 = Clock::now();
+      SynthOptions o;
+      o.mode = SynthMode::Path;
+      o.seconds = 0;
+      o.clip = start_clip;
+      o.path = std::move(sample_spline(SplineKind::CatmullRom, control)).value();
+      auto r = synthesize(*db, o);
+      if (!r) return std::fprintf(stderr, "%s\n", r.error().to_string().c_str()), 1;
+      ms.push_back(since(t0) * 1e3);
+      rms = std::max(rms, r->report.path_rms_m);
+    }
+    std::printf("  re-plan (spline, search, joins and the report): mean %.1f ms, 95th percentile %.1f ms, worst %.1f ms; worst RMS %.3f m\n",
+                std::accumulate(ms.begin(), ms.end(), 0.0) / static_cast<double>(ms.size()), pct(ms, 0.95), pct(ms, 1.0), rms);
   }
 
   std::printf("\n(3) steering, 10 minutes, a new request every 3 s; target under 1 ms a step\n");

@@ -13,6 +13,8 @@
 #include "progress.h"
 #include "segue/database/database.h"
 #include "segue/database/tags.h"
+#include "segue/database/actions.h"
+#include "segue/graph/clusters.h"
 #include "segue/retarget/definition.h"
 #include "segue/base/suggest.h"
 #include "options.h"
@@ -73,6 +75,7 @@ struct BuildFlags {
   std::optional<int> window;
   int jobs = 0;
   bool no_retarget = false, mpi = false, mirror = false;
+  std::optional<int> clusters;
   std::vector<std::string> no_rules;
 };
 
@@ -88,6 +91,7 @@ Result<DatabaseOptions> options_of(const BuildFlags& b) {
     if (auto s = options_from_text(*text, o, b.config); !s) return s.error();
   }
   if (b.mirror) o.mirror = true;
+  if (b.clusters) o.clusters = *b.clusters;
   if (b.threshold) t.min_probability = *b.threshold;
   if (b.sigma) t.sigma = *b.sigma;
   if (b.quantile) {
@@ -248,6 +252,84 @@ int run_transitions(const std::string& db, const std::string& clip, int frame, d
   return kOk;
 }
 
+// segue transitions --clusters: the options at a frame as actions (database/actions.h).
+int run_actions(const std::string& path, const std::string& clip, int frame, double threshold, bool json) {
+  auto db = load_database(path);
+  if (!db) return std::fprintf(stderr, "segue: %s\n", db.error().to_string().c_str()), kBadInput;
+  const int c = find_clip(db->info.clips, clip);
+  if (c < 0) return std::fprintf(stderr, "segue: %s\n", unknown_clip(db->info.clips, clip, path).to_string().c_str()), kBadInput;
+  const int frames = db->info.clip_frames[static_cast<std::size_t>(c)];
+  if (frame < 0 || frame >= frames) return std::fprintf(stderr, "segue: %s: clip '%s' has frames 0..%d, not %d\n", path.c_str(), clip.c_str(), frames - 1, frame), kBadInput;
+  const int row = db->info.clip_first_row[static_cast<std::size_t>(c)] + frame;
+  ActionOptions ao;
+  ao.min_probability = threshold;
+  const std::vector<Action> actions = actions_at(*db, row, ao);
+  const auto where = [&](int target) -> std::pair<std::string, int> {
+    const int r = target == kPlayOn ? row + 1 : target;
+    const int k = db->clip_of(r);
+    return {db->info.clips[static_cast<std::size_t>(k)], r - db->info.clip_first_row[static_cast<std::size_t>(k)]};
+  };
+  if (json) {
+    nlohmann::json a = nlohmann::json::array();
+    for (const Action& x : actions) {
+      nlohmann::json opts = nlohmann::json::array();
+      for (std::size_t k = 0; k < x.targets.size(); ++k) {
+        const auto [cn, f] = where(x.targets[k]);
+        opts.push_back({{"clip", cn}, {"frame", f}, {"probability", x.probability[k]}, {"play_on", x.targets[k] == kPlayOn}});
+      }
+      a.push_back({{"clusters", x.path}, {"options", opts}});
+    }
+    std::printf("%s\n", nlohmann::json{{"actions", a}}.dump(2).c_str());
+    return kOk;
+  }
+  std::size_t n = 0;
+  for (const Action& x : actions) n += x.targets.size();
+  std::printf("%zu actions (%zu options) at %s frame %d\n", actions.size(), n, clip.c_str(), frame);
+  for (const Action& x : actions) {
+    std::string path_text;
+    for (const int k : x.path) path_text += (path_text.empty() ? "" : " > ") + std::to_string(k);
+    const auto [cn, f] = where(x.representative());
+    std::printf("  clusters %-16s %2zu option%s, e.g. %s%s frame %d (p %.3f)\n", path_text.c_str(), x.targets.size(), x.targets.size() == 1 ? "" : "s",
+                x.representative() == kPlayOn ? "play on to " : "-> ", cn.c_str(), f, x.probability.front());
+  }
+  return kOk;
+}
+
+// segue clusters: the pose clusters, their agreement with the clip groups, options and actions per frame.
+int run_clusters(const std::string& path, const std::string& group, bool json) {
+  auto db = load_database(path);
+  if (!db) return std::fprintf(stderr, "segue: %s\n", db.error().to_string().c_str()), kBadInput;
+  auto groups = group_names(db->info.clips, group);
+  if (!groups) return std::fprintf(stderr, "segue clusters: %s\n", groups.error().message.c_str()), kUsage;
+  std::vector<std::string> names;
+  std::vector<int> label(static_cast<std::size_t>(db->info.frames));
+  for (int r = 0; r < db->info.frames; ++r) {
+    const std::string& g = (*groups)[static_cast<std::size_t>(db->clip_of(r))];
+    auto it = std::find(names.begin(), names.end(), g);
+    if (it == names.end()) it = names.insert(names.end(), g);
+    label[static_cast<std::size_t>(r)] = static_cast<int>(it - names.begin());
+  }
+  const ClusterAgreement a = cluster_agreement(db->cluster, label);
+  const ActionCounts n = count_actions(*db);
+  std::vector<int> size(static_cast<std::size_t>(db->clusters), 0);
+  for (const int c : db->cluster) ++size[static_cast<std::size_t>(c)];
+  if (json) {
+    std::printf("%s\n", nlohmann::json{{"clusters", db->clusters}, {"sizes", size}, {"groups", names}, {"purity", a.purity}, {"adjusted_rand", a.adjusted_rand},
+                                      {"options_per_frame", n.options}, {"actions_per_frame", n.actions}, {"most_options", n.most_options}, {"most_actions", n.most_actions},
+                                      {"frames_with_transitions", n.frames}}
+                                        .dump(2)
+                                        .c_str());
+    return kOk;
+  }
+  const auto [lo, hi] = std::minmax_element(size.begin(), size.end());
+  std::printf("%s: %d pose clusters of %d to %d frames (%d frames)\n", path.c_str(), db->clusters, size.empty() ? 0 : *lo, size.empty() ? 0 : *hi, db->info.frames);
+  std::printf("  agreement with the %zu clip groups (%s): purity %.3f, adjusted Rand index %.3f\n", names.size(), group.empty() ? "names without their trailing number" : group.c_str(), a.purity,
+              a.adjusted_rand);
+  std::printf("  per frame with transitions (%d): %.2f options (transitions and playing on, at most %d) -> %.2f actions (at most %d)\n", n.frames, n.options, n.most_options,
+              n.actions, n.most_actions);
+  return kOk;
+}
+
 void add_build_flags(CLI::App* c, BuildFlags& b) {
   const DatabaseOptions defaults;
   const auto num = [](double v) {
@@ -273,6 +355,7 @@ void add_build_flags(CLI::App* c, BuildFlags& b) {
   c->add_option("--no-prune", b.no_rules, "Switch a rule off: contacts, local-maxima, threshold, connect, trivial, dead-ends (repeatable; default: all on)");
   add_skeleton_option(*c, b.to, "Skeleton definition the clips are retargeted onto (and whose names find the feet with --no-retarget)");
   c->add_flag("--no-retarget", b.no_retarget, "Use the clips' own skeleton (all must share it)");
+  c->add_option("--clusters", b.clusters, "Pose clusters for actions (segue clusters; default: sqrt(frames / 32), 2 to 32)")->check(CLI::Range(1, 4096));
   c->add_flag("--mirror", b.mirror, "Also store every clip mirrored left to right (NAME_mirror): twice the motion, turns both ways (default: off)");
   c->add_option("--jobs", b.jobs, "Threads (0: all cores)");
   c->add_flag("--mpi", b.mpi, "Spread the pair scan over MPI ranks (mpirun -np K segue build ... --mpi); rank 0 writes");
@@ -393,7 +476,14 @@ void add_database_commands(CLI::App& app, int& rc) {
   trans->add_option("--frame", s->frame, "Frame (0-based)")->required();
   trans->add_option("--threshold", s->threshold, "Only probabilities at least this");
   trans->add_flag("--json", s->json, "Print JSON");
-  trans->callback([s, &rc] { rc = run_transitions(s->db, s->clip, s->frame, s->threshold, s->json); });
+  trans->add_flag("--clusters", s->per_clip, "Group the options into actions by the pose clusters they lead through (Lee's cluster tree; default: every transition)");
+  trans->callback([s, &rc] { rc = s->per_clip ? run_actions(s->db, s->clip, s->frame, s->threshold, s->json) : run_transitions(s->db, s->clip, s->frame, s->threshold, s->json); });
+
+  auto* clusters = app.add_subcommand("clusters", "Pose clusters of a motion database (Lee et al. 2002's higher layer): agreement with the clip groups, options and actions per frame");
+  clusters->add_option("db", s->db, "Database file")->required()->check(CLI::ExistingFile);
+  clusters->add_option("--group", s->group, "POSIX extended regular expression whose first capture names a clip's group (default: the name without a trailing number)");
+  clusters->add_flag("--json", s->json, "Print JSON");
+  clusters->callback([s, &rc] { rc = run_clusters(s->db, s->group, s->json); });
 }
 
 }  // namespace segue::cli

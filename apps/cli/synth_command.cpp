@@ -421,8 +421,8 @@ void add_synth_command(CLI::App& app, int& rc) {
   c->add_option("--seed", f->seed, "Random seed (random mode; the same database and seed give the same motion)");
   c->add_option("--plan", f->plan, "Implies --mode plan: JSON {\"transitions\": [{\"from_clip\", \"from_frame\", \"to_clip\", \"to_frame\"}, ...]} (options: segue transitions)")
       ->check(CLI::ExistingFile);
-  c->add_option("--path", f->path, "Implies --mode path: JSON {\"points\": [[x, z], ...]} in metres (starts where the motion starts, along its first segment)")->check(CLI::ExistingFile);
-  c->add_option("--path-shape", f->shape, "Implies --mode path: a built-in path, line:L, circle:R, s:L or square:S (metres)");
+  c->add_option("--path", f->path, "Implies --mode path: JSON {\"points\": [[x, z], ...]}, or control points {\"catmull_rom\": [...]} or {\"bezier\": [...]}, in metres (starts where the motion starts, along its first segment)")->check(CLI::ExistingFile);
+  c->add_option("--path-shape", f->shape, "Implies --mode path: a built-in path, line:L, circle:R, s:L, square:S or eight:R (metres)");
   c->add_option("--progress-weight", f->progress, "--mode path: reward per metre of progress against squared metres of deviation")->check(within(0, 1000));
   c->add_option("--lookahead", f->lookahead, "--mode path: seconds of motion the search looks ahead")->check(within(0.1, 10));
   c->add_option("--steer", f->steer, "Implies --mode steer: a script of lines TIME DIRECTION_DEG SPEED (seconds; 0 = +Z, 90 = +X; m/s)")->check(CLI::ExistingFile);

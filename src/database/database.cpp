@@ -22,6 +22,7 @@
 #include "segue/base/file.h"
 #include "segue/clip/units.h"
 #include "segue/database/tags.h"
+#include "segue/graph/clusters.h"
 #include "segue/retarget/definition.h"
 
 namespace segue {
@@ -75,6 +76,13 @@ FrameFeatures layout_of(const Prepared& p) {
   f.clip_start.push_back(f.num_frames);
   f.variation = p.variation;
   return f;
+}
+
+ClusterOptions cluster_options(const DatabaseOptions& o) {
+  ClusterOptions c;
+  c.clusters = o.clusters;
+  c.threads = o.transitions.threads;
+  return c;
 }
 
 // The annotations' rule bytes per row (empty when no frame has exclude or no-enter).
@@ -135,6 +143,7 @@ Result<DatabaseInfo> build_database(const std::string& db_path, const std::vecto
   const FeatureWeights w = weights_for(o, p.skeleton);
   const FrameFeatures F = features_of(p, w);
   p.variation = F.variation;
+  p.cluster = cluster_poses(F, cluster_options(o)).of;
   times.features = since(t);
   t = Clock::now();
   TransitionBuild b = build_transitions(F, p.contacts, o.transitions, pipeline_input(o), rules_for(p));
@@ -174,6 +183,7 @@ Result<DatabaseInfo> add_to_database(const std::string& db_path, const std::vect
   const FeatureWeights w = o.weights;
   const FrameFeatures F = features_of(p, w);
   p.variation = F.variation;
+  p.cluster = cluster_poses(F, cluster_options(o)).of;
   times.features = since(t);
   t = Clock::now();
   TransitionBuildInput in = pipeline_input(o);

@@ -141,7 +141,8 @@ bool write_frames(Db& d, const Prepared& p, const std::vector<int>& first, const
   rows.reserve(static_cast<std::size_t>(first.back()));
   for (std::size_t c = 0; c < p.clips.size(); ++c)
     for (int f = 0; f < p.clips[c].num_frames(); ++f) rows.push_back({static_cast<int>(c), f, first[c] + f});
-  const std::string frame_sql = "INSERT INTO frames(row, clip, frame, contacts, component, pose) VALUES", frame_values = "(?,?,?,?,?,?)";
+  SEGUE_ASSERT(p.cluster.size() == rows.size(), "write_frames: a cluster per frame");
+  const std::string frame_sql = "INSERT INTO frames(row, clip, frame, contacts, component, cluster, pose) VALUES", frame_values = "(?,?,?,?,?,?,?)";
   St fr_batch(d, batch_sql(frame_sql, frame_values, kFrameBatch).c_str()), fr_one(d, batch_sql(frame_sql, frame_values, 1).c_str());
   for (std::size_t k = 0; k < rows.size() && ok;) {
     const bool full = k + kFrameBatch <= rows.size();
@@ -156,9 +157,10 @@ bool write_frames(Db& d, const Prepared& p, const std::vector<int>& first, const
         const Vec3 t = clip.translation(fr_row.frame, j);
         x[0] = q.w; x[1] = q.x; x[2] = q.y; x[3] = q.z; x[4] = t.x; x[5] = t.y; x[6] = t.z;
       }
-      const int b = 6 * i;
-      st.integer(b + 1, fr_row.row).integer(b + 2, fr_row.clip).integer(b + 3, fr_row.frame).integer(b + 4, p.contacts[static_cast<std::size_t>(fr_row.row)]).integer(b + 5, g.component[static_cast<std::size_t>(fr_row.row)]);
-      sqlite3_bind_blob(st.get(), b + 6, poses.data() + static_cast<std::size_t>(i) * pose_values, static_cast<int>(pose_values * sizeof(double)), SQLITE_STATIC);
+      const int b = 7 * i;
+      const auto ur = static_cast<std::size_t>(fr_row.row);
+      st.integer(b + 1, fr_row.row).integer(b + 2, fr_row.clip).integer(b + 3, fr_row.frame).integer(b + 4, p.contacts[ur]).integer(b + 5, g.component[ur]).integer(b + 6, p.cluster[ur]);
+      sqlite3_bind_blob(st.get(), b + 7, poses.data() + static_cast<std::size_t>(i) * pose_values, static_cast<int>(pose_values * sizeof(double)), SQLITE_STATIC);
     }
     ok = st.done();
     k += static_cast<std::size_t>(m);
@@ -254,7 +256,7 @@ Status write_all(const std::string& given, const Prepared& p, const FeatureWeigh
       "DROP TABLE IF EXISTS candidates; DROP TABLE IF EXISTS blobs; DROP TABLE IF EXISTS tags;"
       "CREATE TABLE meta(key TEXT PRIMARY KEY, value TEXT);"
       "CREATE TABLE clips(id INTEGER PRIMARY KEY, name TEXT UNIQUE, path TEXT, hash TEXT, first_row INTEGER, frames INTEGER, frame_time REAL, variation REAL);"
-      "CREATE TABLE frames(row INTEGER PRIMARY KEY, clip INTEGER, frame INTEGER, contacts INTEGER, component INTEGER, pose BLOB);"
+      "CREATE TABLE frames(row INTEGER PRIMARY KEY, clip INTEGER, frame INTEGER, contacts INTEGER, component INTEGER, cluster INTEGER, pose BLOB);"
       "CREATE TABLE transitions(from_row INTEGER, to_row INTEGER, distance REAL, probability REAL, PRIMARY KEY(from_row, to_row)) WITHOUT ROWID;"
       "CREATE TABLE candidates(clip INTEGER PRIMARY KEY, data BLOB);"
       "CREATE TABLE blobs(name TEXT PRIMARY KEY, data BLOB);"
@@ -379,13 +381,14 @@ Result<Transition> checked_transition(long long from, long long to, double dista
 
 // Clips (poses), contacts and components from the frames table, every row checked.
 Status read_clips(Db& d, const std::string& path, int joints, const ClipRows& rows, std::vector<Clip>& clips, std::vector<std::uint8_t>& contacts,
-                  std::vector<int>& component) {
+                  std::vector<int>& component, std::vector<int>* cluster) {
   clips.clear();
   for (std::size_t k = 0; k < rows.names.size(); ++k) clips.emplace_back(joints, rows.frames[k], rows.frame_time[k]);
   const int total = rows.total;
   contacts.assign(static_cast<std::size_t>(total), 0);
   component.assign(static_cast<std::size_t>(total), -1);
-  St f(d, "SELECT row, clip, frame, contacts, component, pose FROM frames ORDER BY row");
+  if (cluster) cluster->assign(static_cast<std::size_t>(total), 0);
+  St f(d, "SELECT row, clip, frame, contacts, component, cluster, pose FROM frames ORDER BY row");
   if (!f.ok()) return Error("motion database: no frames table", path);
   int seen = 0;
   const std::size_t bytes = static_cast<std::size_t>(joints) * 7 * sizeof(double);
@@ -398,10 +401,13 @@ Status read_clips(Db& d, const std::string& path, int joints, const ClipRows& ro
     if (fr < 0 || fr >= rows.frames[static_cast<std::size_t>(ci)] || row != rows.first[static_cast<std::size_t>(ci)] + fr) return bad("frame " + std::to_string(fr) + " is not that row of its clip");
     if (ct < 0 || ct > 3) return bad("contacts " + std::to_string(ct) + " (bits for two feet)");
     if (comp < -1 || comp >= total) return bad("component " + std::to_string(comp));
-    if (f.col_blob(5).size() != bytes) return bad("pose of " + std::to_string(f.col_blob(5).size()) + " bytes, expected " + std::to_string(bytes));
+    const long long cl = f.col_int(5);
+    if (cl < 0 || cl >= kMaxClusters) return bad("cluster " + std::to_string(cl) + " (0.." + std::to_string(kMaxClusters - 1) + ")");
+    if (cluster) (*cluster)[static_cast<std::size_t>(row)] = static_cast<int>(cl);
+    if (f.col_blob(6).size() != bytes) return bad("pose of " + std::to_string(f.col_blob(6).size()) + " bytes, expected " + std::to_string(bytes));
     contacts[static_cast<std::size_t>(row)] = static_cast<std::uint8_t>(ct);
     component[static_cast<std::size_t>(row)] = static_cast<int>(comp);
-    std::memcpy(x.data(), f.col_blob(5).data(), bytes);
+    std::memcpy(x.data(), f.col_blob(6).data(), bytes);
     Clip& clip = clips[static_cast<std::size_t>(ci)];
     for (int j = 0; j < joints; ++j) {
       const double* v = x.data() + static_cast<std::size_t>(j) * 7;
@@ -440,7 +446,7 @@ Result<Stored> read_stored(const std::string& db_path, bool with_clips) {
   if (with_clips) {
     p.paths = rows->paths;
     p.hashes = rows->hashes;
-    if (auto s = read_clips(d, db_path, p.skeleton.num_joints(), *rows, p.clips, p.contacts, component); !s) return s.error();
+    if (auto s = read_clips(d, db_path, p.skeleton.num_joints(), *rows, p.clips, p.contacts, component, &p.cluster); !s) return s.error();
   } else {
     for (std::size_t k = 0; k < rows->names.size(); ++k) p.clips.emplace_back(0, rows->frames[k], rows->frame_time[k]);  // frame counts only
   }

@@ -8,7 +8,7 @@
 namespace segue {
 namespace {
 
-constexpr const char* kKeys = "threshold, sigma, sigma_rule, sigma_quantile, variation_factor, keep, keep_per_frame, max_per_frame, connect_factor, window, trivial_frames, prune, nu, height_weight, length_unit, joint_weights, weights, retarget, definition, mirror";
+constexpr const char* kKeys = "threshold, sigma, sigma_rule, sigma_quantile, variation_factor, keep, keep_per_frame, max_per_frame, connect_factor, window, trivial_frames, prune, nu, height_weight, length_unit, joint_weights, weights, retarget, definition, mirror, clusters";
 
 struct Rule {
   const char* name;
@@ -42,6 +42,7 @@ Status DatabaseOptions::validate() const {
   if (length_unit && !(*length_unit > 0 && finite(*length_unit))) return range_error("length_unit", "positive (or unset: from the body's height)");
   for (const double w : weights.joint)
     if (!(w >= 0 && finite(w))) return range_error("joint_weights", "0 or more each");
+  if (clusters < 0 || clusters > 4096) return range_error("clusters", "0 (from the frame count) to 4096");
   if (retarget && definition.empty()) return range_error("definition", "a definition name or .json file when retargeting");
   return Ok{};
 }
@@ -68,6 +69,7 @@ nlohmann::json options_to_json(const DatabaseOptions& o) {
           {"joint_weights", o.weights.joint},
           {"retarget", o.retarget},
           {"mirror", o.mirror},
+          {"clusters", o.clusters},
           {"definition", o.definition}};
 }
 
@@ -113,6 +115,7 @@ Status options_from_json(const nlohmann::json& j, DatabaseOptions& o, const std:
       else if (k == "weights") named = &v;
       else if (k == "retarget") o.retarget = v.get<bool>();
       else if (k == "mirror") o.mirror = v.get<bool>();
+      else if (k == "clusters") o.clusters = v.get<int>();
       else if (k == "definition") o.definition = v.get<std::string>();
       else return Error("build options: unknown key '" + k + "' (" + kKeys + ")", source);
     }

@@ -129,7 +129,8 @@ Result<MotionDatabase> load_database(const std::string& db_path) {
   if (!skel) return skel.error();
   m.skeleton = std::move(skel).value();
   if (m.skeleton.num_joints() < 1) return Error("motion database: the stored skeleton has no joints", db_path);
-  if (auto s = read_clips(d, db_path, m.skeleton.num_joints(), rows, m.clips, m.contacts, m.component); !s) return s.error();
+  if (auto s = read_clips(d, db_path, m.skeleton.num_joints(), rows, m.clips, m.contacts, m.component, &m.cluster); !s) return s.error();
+  for (const int c : m.cluster) m.clusters = std::max(m.clusters, c + 1);
   auto tags = read_tag_rows(d, db_path, rows);
   if (!tags) return tags.error();
   m.tags = std::move(tags).value();

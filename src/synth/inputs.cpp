@@ -5,6 +5,7 @@
 #include <nlohmann/json.hpp>
 
 #include "segue/math/vec3.h"
+#include "segue/synth/spline.h"
 
 namespace segue {
 namespace {
@@ -63,8 +64,15 @@ Result<std::vector<PlanStep>> parse_plan(std::string_view text, const std::strin
 }
 
 Result<std::vector<std::array<double, 2>>> parse_path(std::string_view text, const std::string& file) {
-  static constexpr const char* kShape = "{\"points\": [[x, z], ...]} in metres";
-  auto array = array_under(text, file, "points", kShape, "points");
+  static constexpr const char* kShape = "{\"points\": [[x, z], ...]}, {\"catmull_rom\": [[x, z], ...]} or {\"bezier\": [[x, z], ...]} in metres";
+  const char* key = "points";
+  {
+    auto j = parse_json(text, file, kShape);
+    if (!j) return j.error();
+    if (j->is_object() && j->contains("catmull_rom")) key = "catmull_rom";
+    else if (j->is_object() && j->contains("bezier")) key = "bezier";
+  }
+  auto array = array_under(text, file, key, kShape, "points");
   if (!array) return array.error();
   const nlohmann::json& pts = *array;
   std::vector<std::array<double, 2>> out;
@@ -75,6 +83,11 @@ Result<std::vector<std::array<double, 2>>> parse_path(std::string_view text, con
     if (!std::isfinite(x) || !std::isfinite(z) || std::abs(x) > 1e5 || std::abs(z) > 1e5)
       return Error("point " + std::to_string(k + 1) + ": coordinates must be finite metres within 100 km", file);
     out.push_back({x, z});
+  }
+  if (std::string_view(key) != "points") {
+    auto curve = sample_spline(std::string_view(key) == "bezier" ? SplineKind::Bezier : SplineKind::CatmullRom, out);
+    if (!curve) return Error(curve.error().message, file);
+    return std::move(curve).value();
   }
   if (out.size() < 2) return Error("a path needs at least two points", file);
   return out;

@@ -1,5 +1,7 @@
 #include "segue/synth/synthesizer.h"
 
+#include "segue/database/actions.h"
+
 #include <algorithm>
 #include <chrono>
 #include <map>
@@ -383,6 +385,7 @@ void follow_path(const Source& S, const Polyline& path, double unit_m, const Gro
   const double dt = S.dt;
   const auto t_plan = std::chrono::steady_clock::now();
   const int D = std::max(1, static_cast<int>(std::lround(o.step / dt))), H = std::max(1, static_cast<int>(std::lround(o.lookahead / o.step)));
+  const bool by_action = o.search_actions && !S.db.cluster.empty();
   const double mu = o.progress_weight * unit_m;  // reward per length unit of progress, against squared metres of deviation
   struct Node {
     int row;
@@ -446,7 +449,19 @@ void follow_path(const Source& S, const Polyline& path, double unit_m, const Gro
         std::vector<int> moves{-1};
         auto opts = S.options(b.row);
         std::sort(opts.begin(), opts.end(), [](const Transition* x, const Transition* y) { return x->probability > y->probability; });
-        for (std::size_t k = 0; k < opts.size() && k < 8; ++k) moves.push_back(opts[k]->to);
+        if (by_action) {
+          // The most probable option of each cluster path, playing on's path taken already.
+          std::vector<std::vector<int>> seen{cluster_path(S.db, src.next_in_clip(b.row) ? b.row + 1 : b.row)};
+          for (const Transition* t : opts) {
+            if (moves.size() > 8) break;
+            std::vector<int> p = cluster_path(S.db, t->to);
+            if (std::find(seen.begin(), seen.end(), p) != seen.end()) continue;
+            seen.push_back(std::move(p));
+            moves.push_back(t->to);
+          }
+        } else {
+          for (std::size_t k = 0; k < opts.size() && k < 8; ++k) moves.push_back(opts[k]->to);
+        }
         for (int mv : moves) {
           Node c = b;
           if (!play(c, mv)) continue;
@@ -663,7 +678,7 @@ Result<std::vector<std::array<double, 2>>> path_shape(const std::string& name) {
     v = 0;
   }
   const std::string kind = name.substr(0, colon);
-  if (!(v > 0) || v > 10000) return Error("path shape '" + name + "': expected line:L, circle:R, s:L or square:S with a positive size in metres");
+  if (!(v > 0) || v > 10000) return Error("path shape '" + name + "': expected line:L, circle:R, s:L, square:S or eight:R with a positive size in metres");
   std::vector<std::array<double, 2>> p;
   if (kind == "line") {
     for (int i = 0; i <= 20; ++i) p.push_back({0, v * i / 20});
@@ -679,8 +694,15 @@ Result<std::vector<std::array<double, 2>>> path_shape(const std::string& name) {
     }
   } else if (kind == "square") {
     p = {{0, 0}, {0, v}, {v, v}, {v, 0}, {0, 0}};
+  } else if (kind == "eight") {
+    // A figure eight of two loops of radius v: left around (v, 0), then right around (-v, 0).
+    for (int i = 0; i <= 144; ++i) {
+      const double a = 2 * kPi * (i % 72) / 72;
+      if (i <= 72) p.push_back({v * (1 - std::cos(a)), v * std::sin(a)});
+      else p.push_back({-v * (1 - std::cos(a)), v * std::sin(a)});
+    }
   } else {
-    return Error("path shape '" + name + "': expected line:L, circle:R, s:L or square:S");
+    return Error("path shape '" + name + "': expected line:L, circle:R, s:L, square:S or eight:R");
   }
   return p;
 }

@@ -8,7 +8,7 @@
 //                                  frames_in_largest, skeleton (BVH text of the skeleton, no frames)
 //   clips(id PRIMARY KEY, name UNIQUE, path, hash, first_row, frames, frame_time, variation)
 //                                  variation: FrameFeatures::variation (sigma per pair of clips)
-//   frames(row PRIMARY KEY, clip, frame, contacts, component, pose BLOB)
+//   frames(row PRIMARY KEY, clip, frame, contacts, component, cluster, pose BLOB)
 //                                  pose: joints x (w x y z, tx ty tz) float64, little endian
 //   transitions(from_row, to_row, distance, probability, PRIMARY KEY(from_row, to_row))
 //   candidates(clip PRIMARY KEY, data BLOB)   per source clip: (from_row int32, to_row int32,
@@ -91,6 +91,8 @@ struct MotionDatabase {
   std::vector<int> component;           // per row: 0 in the largest strongly connected component
   std::vector<Transition> transitions;  // sorted by (from, to)
   std::vector<TagRange> tags;           // by clip id, then first frame
+  std::vector<int> cluster;             // per row: its pose cluster (graph/clusters.h)
+  int clusters = 0;                     // how many
   int clip_of(int row) const;
 };
 Result<MotionDatabase> load_database(const std::string& db_path);

@@ -18,6 +18,7 @@
 //   joint_weights   one weight per joint of the definition (as stored)                    the definition's
 //   weights         {"JointName": w} by the definition's joint names (input only)
 //   retarget, definition                                                                   true, "humanoid"
+//   clusters        pose clusters (Lee's higher layer), or 0: clamp(sqrt(frames / 32), 2, 32)  0
 //   mirror          a mirrored copy of every clip, stored as its own clip NAME_mirror      false
 // Names are those of graph/transitions.h and graph/features.h, which say what each one does.
 #include <functional>
@@ -35,6 +36,7 @@ namespace segue {
 struct DatabaseOptions {
   TransitionOptions transitions;
   bool retarget = true;                 // onto `definition`; false: every clip must share one skeleton
+  int clusters = 0;                     // pose clusters (graph/clusters.h); 0: from the frame count
   bool mirror = false;                  // also store each clip mirrored (retarget/mirror.h) as NAME_mirror
   std::string definition = "humanoid";
   FeatureWeights weights;               // joint weights empty: the definition's (or 1 each)

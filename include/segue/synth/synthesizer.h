@@ -66,6 +66,11 @@ struct SynthOptions : StreamOptions {
   double progress_weight = 1.0;  // reward per metre of progress, against squared metres of deviation per frame
   // Heading correction while following a path: toward the path point `carrot` metres ahead, at
   // most `path_correction` degrees per second (0: the search alone).
+  // Branch once per action (database/actions.h: options grouped by the pose clusters they lead
+  // through) instead of once per transition (the 8 most probable). Half the planning time, but
+  // paths are followed less closely (on Bandai: a 6 m square becomes too tight, 0.61 m RMS
+  // against 0.065): pose clusters do not tell where an option leads on the ground. Off by default.
+  bool search_actions = false;
   double carrot = 1.0;
   double path_correction = 90;
   // Steering (steering.h) from a script: from `time` seconds on, travel toward `yaw` (radians,

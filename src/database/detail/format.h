@@ -31,6 +31,7 @@ struct Prepared {
   std::vector<std::string> names, paths, hashes;
   std::vector<std::uint8_t> contacts;  // per row
   std::vector<double> variation;       // per clip (FrameFeatures::variation)
+  std::vector<int> cluster;            // per row: its pose cluster (graph/clusters.h)
   std::vector<TagRange> tags;          // annotations, clip by name
 
   std::vector<std::string> warnings;   // for the user (DatabaseInfo::warnings); not stored
@@ -105,8 +106,9 @@ Result<ClipRows> read_clip_rows(Db& d, const std::string& path);
 Result<Transition> checked_transition(long long from, long long to, double distance, double probability, int frames, const std::string& path);
 Result<std::map<std::string, std::string>> read_meta(Db& d);
 Result<Skeleton> skeleton_of(const std::map<std::string, std::string>& meta, const std::string& path);
+inline constexpr int kMaxClusters = 1 << 20;
 Status read_clips(Db& d, const std::string& path, int joints, const ClipRows& rows, std::vector<Clip>& clips, std::vector<std::uint8_t>& contacts,
-                  std::vector<int>& component);
+                  std::vector<int>& component, std::vector<int>* cluster = nullptr);
 Result<Stored> read_stored(const std::string& db_path, bool with_clips);
 // The tags table, every row checked against the clips.
 Result<std::vector<TagRange>> read_tag_rows(Db& d, const std::string& path, const ClipRows& rows);
