@@ -191,6 +191,12 @@ SynthOptions synth_options(const App& a) {
   o.half_life = a.half_life;
   o.lock_feet = a.fix_feet;
   o.crop = a.crop;
+  std::stringstream tags(a.tags_text);
+  for (std::string t; std::getline(tags, t, ',');) {
+    t.erase(0, t.find_first_not_of(' '));
+    t.erase(t.find_last_not_of(' ') + 1);
+    if (!t.empty()) o.limits.tags.push_back(t);
+  }
   return o;
 }
 
@@ -284,6 +290,33 @@ bool follow_sketch(App& a) {
   return run_synthesis(a, o, "path of " + std::to_string(a.sketch.size()) + " points");
 }
 
+bool follow_spline(App& a) {
+  if (!a.db) {
+    fail(a, "open a motion database first");
+    return false;
+  }
+  std::vector<GroundPoint> control;
+  for (const Vec3& p : a.spline_points) control.push_back({p.x, p.z});
+  const auto t0 = std::chrono::steady_clock::now();
+  auto curve = sample_spline(a.spline_kind == 1 ? SplineKind::Bezier : SplineKind::CatmullRom, control);
+  if (!curve) {
+    a.spline_curve.clear();
+    fail(a, curve.error().message);
+    return false;
+  }
+  a.spline_curve.clear();
+  for (const auto& q : *curve) a.spline_curve.push_back({q[0], 0.004, q[1]});
+  SynthOptions o = synth_options(a);
+  o.mode = SynthMode::Path;
+  o.seconds = 0;
+  o.path = std::move(curve).value();
+  const double keep = a.time;
+  const bool ok = run_synthesis(a, o, std::string(a.spline_kind == 1 ? "Bezier" : "Catmull-Rom") + " path of " + std::to_string(control.size()) + " control points");
+  a.replan_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  a.time = std::min(keep, duration_of(a));
+  return ok;
+}
+
 void start_steering(App& a) {
   if (!a.db) {
     fail(a, "open a motion database first");
@@ -292,6 +325,7 @@ void start_steering(App& a) {
   SteerOptions so;
   static_cast<StreamOptions&>(so) = synth_options(a);
   so.min_probability = a.threshold;
+  so.limits = synth_options(a).limits;
   auto s = Steering::create(*a.db, so);
   if (!s) {
     fail(a, s.error().to_string());

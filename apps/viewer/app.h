@@ -48,6 +48,8 @@
 #include "segue/math/euler.h"
 #include "segue/retarget/retarget.h"
 #include "segue/sample/locomotion.h"
+#include "segue/database/actions.h"
+#include "segue/synth/spline.h"
 #include "segue/synth/steering.h"
 #include "segue/synth/synthesizer.h"
 #include "segue/view/image.h"
@@ -92,6 +94,15 @@ struct App {
   std::vector<int> synth_rows;       // its source row per frame
   std::vector<PlanStep> plan;
   int highlight_option = -1;
+  bool group_actions = true;         // the choice list as actions (database/actions.h) when the database has clusters
+  char tags_text[256] = "";          // --tags for random walks, paths and steering: comma-separated
+  // Spline path editing: control points on the ground (metres); the curve they make (wanted) and
+  // the root path of the motion that follows it (followed) are drawn.
+  bool spline_mode = false;
+  int spline_kind = 0;               // 0 centripetal Catmull-Rom, 1 cubic Bezier
+  std::vector<Vec3> spline_points, spline_curve;
+  int spline_drag = -1;
+  double replan_ms = 0;              // the last re-plan's wall time
   // Sketch and steer.
   bool sketch_mode = false, sketch_drawing = false;
   std::vector<Vec3> sketch;          // metres
@@ -161,6 +172,8 @@ int current_row(const App& a);
 std::vector<const Transition*> options_at(const App& a, int row);
 bool choose(App& a, int k);
 bool follow_sketch(App& a);
+// Follows the spline of a.spline_points (a.spline_kind), re-planning the whole path.
+bool follow_spline(App& a);
 void start_steering(App& a);
 void stop_steering(App& a);
 void advance_steering(App& a, double dt);

@@ -252,13 +252,44 @@ void database_panel(App& a) {
     const DatabaseRows rows(*a.db);
     ImGui::Text("%s frame %d: %zu options", a.db->info.clips[static_cast<std::size_t>(rows.clip_of(row))].c_str(), rows.frame(row), opts.size());
     if (!opts.empty()) a.playing = a.playing && !ImGui::IsWindowHovered(ImGuiHoveredFlags_ChildWindows);
+    if (a.db->clusters > 0) ImGui::Checkbox("group into actions (pose clusters they lead through)", &a.group_actions);
     ImGui::BeginChild("options", ImVec2(0, 150), true);
-    for (std::size_t k = 0; k < opts.size(); ++k) {
+    const auto option_label = [&](const Transition* t) {
       char label[160];
-      std::snprintf(label, sizeof label, "%s frame %d  P %.2f", a.db->info.clips[static_cast<std::size_t>(rows.clip_of(opts[k]->to))].c_str(), rows.frame(opts[k]->to),
-                    static_cast<double>(opts[k]->probability));
-      if (ImGui::Selectable(label, a.highlight_option == static_cast<int>(k))) a.highlight_option = static_cast<int>(k);
-      if (ImGui::IsItemHovered()) a.highlight_option = static_cast<int>(k);
+      std::snprintf(label, sizeof label, "%s frame %d  P %.2f", a.db->info.clips[static_cast<std::size_t>(rows.clip_of(t->to))].c_str(), rows.frame(t->to),
+                    static_cast<double>(t->probability));
+      return std::string(label);
+    };
+    const auto option_row = [&](std::size_t k, const std::string& label) {
+      ImGui::PushID(static_cast<int>(k));
+      if (ImGui::Selectable(label.c_str(), a.highlight_option == static_cast<int>(k))) a.highlight_option = static_cast<int>(k);
+      if (ImGui::IsItemHovered()) a.highlight_option = static_cast<int>(k);  // the preview follows the mouse
+      ImGui::PopID();
+    };
+    if (a.group_actions && a.db->clusters > 0) {
+      // One line per action, previewing its representative; open it for its transitions.
+      ActionOptions ao;
+      ao.min_probability = a.threshold;
+      const std::vector<Action> actions = actions_at(*a.db, row, ao);
+      int shown = 0;
+      for (const Action& act : actions) {
+        std::vector<std::size_t> members;
+        for (const int t : act.targets)
+          for (std::size_t k = 0; k < opts.size(); ++k)
+            if (opts[k]->to == t) members.push_back(k);
+        if (members.empty()) continue;  // playing on alone: nothing to take
+        ImGui::PushID(shown++);
+        const bool open = ImGui::TreeNodeEx("action", ImGuiTreeNodeFlags_SpanAvailWidth, "%s  (%zu option%s)", option_label(opts[members.front()]).c_str(), members.size(),
+                                            members.size() == 1 ? "" : "s");
+        if (ImGui::IsItemHovered()) a.highlight_option = static_cast<int>(members.front());
+        if (open) {
+          for (const std::size_t k : members) option_row(k, option_label(opts[k]));
+          ImGui::TreePop();
+        }
+        ImGui::PopID();
+      }
+    } else {
+      for (std::size_t k = 0; k < opts.size(); ++k) option_row(k, option_label(opts[k]));
     }
     ImGui::EndChild();
     if (ImGui::Button("Take highlighted") && a.highlight_option >= 0) choose(a, a.highlight_option);
@@ -266,7 +297,18 @@ void database_panel(App& a) {
     if (ImGui::Button("Clear plan")) a.plan.clear();
   }
   ImGui::Separator();
+  ImGui::InputText("tags (walk,run)", a.tags_text, sizeof a.tags_text);
+  if (ImGui::IsItemHovered()) ImGui::SetTooltip("random walks, paths and steering keep to frames with one of these tags (segue tag); empty: every frame");
   ImGui::Checkbox("sketch a path (drag on the ground)", &a.sketch_mode);
+  if (ImGui::Checkbox("edit a spline path", &a.spline_mode) && a.spline_mode) a.sketch_mode = false;
+  if (a.spline_mode) {
+    ImGui::SameLine();
+    ImGui::SetNextItemWidth(130);
+    if (ImGui::Combo("##kind", &a.spline_kind, "Catmull-Rom\0Bezier\0") && a.spline_points.size() >= 2) follow_spline(a);
+    ImGui::TextWrapped("click: add a point; drag a point: move it (the motion re-plans); shift-click: insert on the nearest segment; right-click a point: delete it. "
+                       "%zu points; last re-plan %.0f ms", a.spline_points.size(), a.replan_ms);
+    if (ImGui::Button("Clear points")) a.spline_points.clear(), a.spline_curve.clear();
+  }
   if (ImGui::Button("Follow path")) follow_sketch(a);
   ImGui::SameLine();
   if (ImGui::Button("Clear path")) a.sketch.clear();

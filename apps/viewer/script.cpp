@@ -157,6 +157,32 @@ void act_path(const Line& l) {
   while (l.in >> x >> z) a.sketch.push_back({x, 0.004, z});
   if (!follow_sketch(a)) ++a.script_errors;
 }
+void act_spline(const Line& l) {
+  App& a = l.a;
+  const std::string kind = l.word();
+  if (kind != "catmull-rom" && kind != "bezier") return l.bad("spline catmull-rom|bezier X1 Z1 X2 Z2 ...");
+  a.spline_kind = kind == "bezier" ? 1 : 0;
+  a.spline_mode = true;
+  a.spline_points.clear();
+  double x = 0, z = 0;
+  while (l.in >> x >> z) a.spline_points.push_back({x, 0.004, z});
+  if (!follow_spline(a)) ++a.script_errors;
+}
+void act_spline_move(const Line& l) {
+  App& a = l.a;
+  int k = -1;
+  double x = 0, z = 0;
+  if (!(l.in >> k >> x >> z) || k < 0 || k >= static_cast<int>(a.spline_points.size())) return l.bad("spline-move K X Z (K a control point of the spline)");
+  a.spline_points[static_cast<std::size_t>(k)] = {x, 0.004, z};
+  if (!follow_spline(a)) ++a.script_errors;
+}
+void act_tags(const Line& l) {
+  std::string rest;
+  std::getline(l.in, rest);
+  rest.erase(0, rest.find_first_not_of(' '));
+  std::snprintf(l.a.tags_text, sizeof l.a.tags_text, "%s", rest == "none" ? "" : rest.c_str());
+}
+void act_actions(const Line& l) { l.a.group_actions = l.word() != "off"; }
 void act_steer(const Line& l) {
   App& a = l.a;
   const std::string arg = l.word();
@@ -216,6 +242,10 @@ const ScriptAction kScriptActions[] = {
     {"choose", "K", "take the K-th option at the current frame", act_choose},
     {"highlight", "K", "preview the K-th option at the current frame", act_highlight},
     {"path", "X1 Z1 X2 Z2 ...", "follow a sketched path (metres on the ground)", act_path},
+    {"spline", "catmull-rom|bezier X1 Z1 X2 Z2 ...", "edit a spline path through (or guided by) these control points (metres) and follow it", act_spline},
+    {"spline-move", "K X Z", "move control point K of the spline path (the motion re-plans)", act_spline_move},
+    {"tags", "TAG,TAG... | none", "random walks, paths and steering keep to frames with one of these tags", act_tags},
+    {"actions", "on|off", "the choice list grouped into actions by pose clusters, or every transition", act_actions},
     {"steer", "YAW_DEG SPEED | off", "steer toward a direction (0: +Z, 90: +X) at a speed in m/s, or stop", act_steer},
     {"convert", "", "retarget the selected motion onto the humanoid, overlaid", act_convert},
     {"screenshot", "FILE.png", "save the window (and FILE.png.json: joints on screen, panel rectangles)", act_screenshot},

@@ -64,6 +64,24 @@ void draw_scene(App& a, int w, int h) {
   std::vector<DrawList::Line> lines;
   for (std::size_t k = 1; k < a.sketch.size(); ++k) lines.push_back({a.sketch[k - 1], a.sketch[k], Color{0.1f, 0.2f, 0.9f, 1}});
   for (std::size_t k = 1; k < a.steer_trail.size(); ++k) lines.push_back({a.steer_trail[k - 1], a.steer_trail[k], Color{0.2f, 0.6f, 0.2f, 1}});
+  // A spline path: its control points (crosses), the wanted curve (blue) and the followed root path (orange).
+  for (const Vec3& p : a.spline_points) {
+    const double r = a.spline_drag >= 0 && &p == &a.spline_points[static_cast<std::size_t>(a.spline_drag)] ? 0.25 : 0.15;
+    lines.push_back({p + Vec3{-r, 0, 0}, p + Vec3{r, 0, 0}, Color{0.9f, 0.1f, 0.1f, 1}});
+    lines.push_back({p + Vec3{0, 0, -r}, p + Vec3{0, 0, r}, Color{0.9f, 0.1f, 0.1f, 1}});
+  }
+  if (a.spline_kind == 1)
+    for (std::size_t k = 1; k < a.spline_points.size(); ++k)
+      if (k % 3 != 2) lines.push_back({a.spline_points[k - 1], a.spline_points[k], Color{0.6f, 0.6f, 0.6f, 1}});  // Bezier handles
+  for (std::size_t k = 1; k < a.spline_curve.size(); ++k) lines.push_back({a.spline_curve[k - 1], a.spline_curve[k], Color{0.1f, 0.3f, 0.95f, 1}});
+  if (!a.spline_curve.empty() && a.synth_index >= 0 && a.synth_index < static_cast<int>(a.chars.size())) {
+    const Clip& c = a.chars[static_cast<std::size_t>(a.synth_index)].clip;
+    const double u = a.chars[static_cast<std::size_t>(a.synth_index)].metres_per_unit;
+    for (int f = 1; f < c.num_frames(); ++f) {
+      const Vec3 p0 = c.translation(f - 1, 0), p1 = c.translation(f, 0);
+      lines.push_back({Vec3{p0.x * u, 0.006, p0.z * u}, Vec3{p1.x * u, 0.006, p1.z * u}, Color{0.95f, 0.55f, 0.1f, 1}});
+    }
+  }
   if (!lines.empty()) a.renderer->draw_lines(lines, a.cam, w, h);
 }
 
@@ -84,6 +102,47 @@ void mouse(App& a, int w, int h) {
       a.sketch_drawing = false;
       follow_sketch(a);
     }
+  } else if (a.spline_mode) {
+    Vec3 g;
+    const bool on_ground = a.cam.ground_point(io.MousePos.x, io.MousePos.y, w, h, g);
+    g.y = 0.004;
+    const auto nearest = [&](double within) {
+      int best = -1;
+      double bd = within;
+      for (std::size_t k = 0; k < a.spline_points.size(); ++k)
+        if (const double e = length(a.spline_points[k] - g); e < bd) bd = e, best = static_cast<int>(k);
+      return best;
+    };
+    if (on_ground && ImGui::IsMouseClicked(0)) {
+      a.spline_drag = nearest(0.4);
+      if (a.spline_drag < 0) {
+        if (io.KeyShift && a.spline_points.size() >= 2) {
+          // Insert on the nearest segment.
+          std::size_t at = 1;
+          double bd = 1e300;
+          for (std::size_t k = 1; k < a.spline_points.size(); ++k) {
+            const Vec3 p = a.spline_points[k - 1], q = a.spline_points[k], e = q - p;
+            const double t = std::clamp(dot(g - p, e) / std::max(1e-12, dot(e, e)), 0.0, 1.0);
+            if (const double dd = length(p + e * t - g); dd < bd) bd = dd, at = k;
+          }
+          a.spline_points.insert(a.spline_points.begin() + static_cast<std::ptrdiff_t>(at), g);
+        } else {
+          a.spline_points.push_back(g);
+        }
+        if (a.spline_points.size() >= 2) follow_spline(a);
+      }
+    }
+    if (a.spline_drag >= 0 && ImGui::IsMouseDown(0) && on_ground && (d.x != 0 || d.y != 0)) {
+      a.spline_points[static_cast<std::size_t>(a.spline_drag)] = g;
+      if (a.spline_points.size() >= 2) follow_spline(a);  // live: the motion re-plans as the point moves
+    }
+    if (ImGui::IsMouseReleased(0)) a.spline_drag = -1;
+    if (on_ground && ImGui::IsMouseClicked(1))
+      if (const int k = nearest(0.4); k >= 0) {
+        a.spline_points.erase(a.spline_points.begin() + k);
+        if (a.spline_points.size() >= 2) follow_spline(a);
+        else a.spline_curve.clear();
+      }
   } else if (ImGui::IsMouseDown(0)) {
     a.cam.orbit(d.x, d.y);
   }
