@@ -287,6 +287,47 @@ TEST(Viewer, ScriptedSessionUnderXvfb) {
   EXPECT_GT(compare_images(shots[5], shots[6], 16).mismatched, 500);
 }
 
+// Choices as actions, and a spline path edited by script: the path is drawn (its blue curve on
+// screen) and the motion re-planned when a control point moves.
+TEST(Viewer, ActionsAndSplinePathUnderXvfb) {
+  if (std::system("command -v xvfb-run >/dev/null 2>&1") != 0) GTEST_SKIP() << "xvfb-run absent";
+  const std::string cli = SEGUE_CLI;
+  if (std::system((cli + " view --help >/dev/null 2>&1").c_str()) != 0) GTEST_SKIP() << "segue built without the viewer";
+  const std::string dir = test::write_sample_clips("viewer_spline");
+  ASSERT_EQ(std::system((cli + " build " + dir + "/db.sqlite " + dir + " >/dev/null 2>&1").c_str()), 0);
+  const std::string script = dir + "/script.txt";
+  std::ofstream(script) << "db " << dir << "/db.sqlite\nsynth base walk\npause\nseek 2.0\nactions on\nwait 2\nscreenshot " << dir
+                        << "/a.png\nspline catmull-rom 0 0 1 3 -1 6 0 9\ncamera frame\nwait 2\nscreenshot " << dir << "/b.png\nspline-move 2 -2 6\nwait 2\nscreenshot " << dir
+                        << "/c.png\nquit\n";
+  const std::string rc_file = dir + "/view.rc";
+  std::system(("xvfb-run -a -s '-screen 0 1280x720x24' sh -c '\"$0\" view --script \"$1\"; echo $? >\"$2\"' " + cli + " " + script + " " + rc_file + " > " + dir + "/view.log 2>&1").c_str());
+  std::string view_rc;
+  std::ifstream(rc_file) >> view_rc;
+  EXPECT_EQ(view_rc, "0");
+  const auto json = [&](const char* name) {
+    std::ifstream js(dir + "/" + name + ".json");
+    return nlohmann::json::parse(js);
+  };
+  const auto a = json("a.png"), b = json("b.png"), c = json("c.png");
+  EXPECT_GT(a["choices"]["options"].get<int>(), 0);
+  EXPECT_LE(a["choices"]["actions"].get<int>(), a["choices"]["options"].get<int>() + 1);
+  EXPECT_EQ(b["spline"]["points"].get<int>(), 4);
+  EXPECT_GT(b["spline"]["curve_points"].get<int>(), 80);
+  EXPECT_NE(b["status"].get<std::string>().find("Catmull-Rom path of 4 control points"), std::string::npos) << b["status"];
+  EXPECT_GT(c["spline"]["replan_ms"].get<double>(), 0);
+  // The drawn curve: blue pixels (0.1, 0.3, 0.95) in the picture, and they move with the point.
+  auto ib = read_png(dir + "/b.png"), ic = read_png(dir + "/c.png");
+  ASSERT_TRUE(ib.ok() && ic.ok());
+  int blue = 0;
+  for (int y = 0; y < ib->height; ++y)
+    for (int x = 0; x < ib->width; ++x) {
+      const std::uint8_t* p = px(*ib, x, y);
+      blue += p[2] > 180 && p[0] < 80 && p[1] < 120;
+    }
+  EXPECT_GT(blue, 100);
+  EXPECT_GT(compare_images(*ib, *ic, 16).mismatched, 200);
+}
+
 // The viewer's first minute: the hint until the first interaction, and the empty start's
 // "open the sample motions", whose five characters are all on screen side by side.
 TEST(Viewer, FirstMinuteHintAndSampleMotions) {

@@ -306,6 +306,14 @@ void write_screenshot(App& a, int w, int h) {
   }
   j["characters"] = chars;
   for (const auto& [name, r] : a.panels) j["panels"][name] = {r.x, r.y, r.w, r.h};
+  // The choice at the playhead and the spline path being edited.
+  if (a.db) {
+    const int at = current_row(a);
+    ActionOptions ao;
+    ao.min_probability = a.threshold;
+    j["choices"] = {{"options", options_at(a, at).size()}, {"actions", at >= 0 ? actions_at(*a.db, at, ao).size() : 0}};
+  }
+  j["spline"] = {{"points", a.spline_points.size()}, {"curve_points", a.spline_curve.size()}, {"replan_ms", a.replan_ms}};
   std::ofstream(a.pending_screenshot + ".json") << j.dump(1);
   a.pending_screenshot.clear();
 }
