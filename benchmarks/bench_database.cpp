@@ -21,6 +21,7 @@
 #include "segue/base/parallel.h"
 #include "segue/clip/edit.h"
 #include "segue/database/database.h"
+#include "segue/retarget/mirror.h"
 #include "segue/graph/distance.h"
 #include "segue/io/bvh.h"
 #include "segue/io/motion.h"
@@ -41,7 +42,7 @@ double peak_mib() {
 }
 
 void report(const char* what, const DatabaseInfo& i, double peak) {
-  std::printf("%s: %zu clips, %d frames, %lld pairs in %.2f s (%.1f million pairs/s over the scan); total %.2f s (load %.2f, features %.2f, prune %.2f, write %.2f)\n",
+  std::printf("%s: %zu clips, %d frames, %lld pairs in %.2f s (%.1f million pairs/s over the scan); total %.2f s (load %.2f, features and clusters %.2f, prune %.2f, write %.2f)\n",
               what, i.clips.size(), i.frames, i.counts.pairs, i.times.pairs, static_cast<double>(i.counts.pairs) / i.times.pairs / 1e6, i.times.total, i.times.load,
               i.times.features, i.times.prune, i.times.write);
   std::printf("  peak memory %.0f MiB; %lld transitions (%.1f per frame), %.1f%% of frames in the largest SCC, sigma %.3g\n", peak, i.transitions,
@@ -53,23 +54,8 @@ int type_of(const std::string& n) {
 }
 
 Clip mirrored(const Skeleton& s, const Clip& c) {
-  Clip m = c;
-  std::vector<int> other(static_cast<std::size_t>(s.num_joints()));
-  for (int j = 0; j < s.num_joints(); ++j) {
-    std::string n = s.name(j);
-    if (n.rfind("Left", 0) == 0) n = "Right" + n.substr(4);
-    else if (n.rfind("Right", 0) == 0) n = "Left" + n.substr(5);
-    const int o = s.find(n);
-    other[static_cast<std::size_t>(j)] = o >= 0 ? o : j;
-  }
-  for (int f = 0; f < c.num_frames(); ++f)
-    for (int j = 0; j < s.num_joints(); ++j) {
-      const Quat q = c.rotation(f, other[static_cast<std::size_t>(j)]);
-      const Vec3 t = c.translation(f, other[static_cast<std::size_t>(j)]);
-      m.rotation(f, j) = Quat{q.w, q.x, -q.y, -q.z};
-      m.translation(f, j) = Vec3{-t.x, t.y, t.z};
-    }
-  return m;
+  static const MirrorMap map = std::move(mirror_map(s)).value();
+  return mirror_clip(c, map);
 }
 }  // namespace
 
@@ -95,6 +81,18 @@ int main() {
   const double bandai_peak = peak_mib();
   if (!bandai) return std::fprintf(stderr, "%s\n", bandai.error().to_string().c_str()), 1;
   report("(i) bandai", *bandai, bandai_peak);
+  {
+    // (i-b) The same with --mirror: twice the frames, four times the pairs.
+    DatabaseOptions m;
+    m.mirror = true;
+    reset_peak();
+    auto mb = build_database((tmp / "bandai_mirror.db").string(), files, m);
+    const double peak = peak_mib();
+    if (!mb) return std::fprintf(stderr, "%s\n", mb.error().to_string().c_str()), 1;
+    report("(i-b) bandai --mirror", *mb, peak);
+    std::printf("  --mirror costs %.2fx the build time of (i) (%.2f s against %.2f s) for 2x the frames and %.1fx the pairs\n", mb->times.total / bandai->times.total,
+                mb->times.total, bandai->times.total, static_cast<double>(mb->counts.pairs) / static_cast<double>(bandai->counts.pairs));
+  }
   {
     auto m = transition_matrix((tmp / "bandai.db").string());
     long long tm[4][4] = {};
@@ -177,6 +175,17 @@ int main() {
   report("(ii) one hour", *hour, hour_peak);
   const double hour_rate = static_cast<double>(hour->counts.pairs) / hour->times.pairs;
   std::printf("  speed-up of the scan over the reference: %.0fx\n", hour_rate / ref_rate);
+  if (!std::getenv("SEGUE_BENCH_NO_HOUR_MIRROR")) {
+    // (iii) The hour with --mirror: two hours of motion.
+    DatabaseOptions m = o;
+    m.mirror = true;
+    reset_peak();
+    auto mh = build_database((tmp / "hour_mirror.db").string(), {(tmp / "hour").string()}, m);
+    const double peak = peak_mib();
+    if (!mh) return std::fprintf(stderr, "%s\n", mh.error().to_string().c_str()), 1;
+    report("(iii) one hour --mirror", *mh, peak);
+    std::printf("  --mirror costs %.2fx the build time of (ii) (%.1f s against %.1f s)\n", mh->times.total / hour->times.total, mh->times.total, hour->times.total);
+  }
   if (!std::getenv("SEGUE_BENCH_KEEP")) fs::remove_all(tmp);
   return 0;
 }
