@@ -32,12 +32,14 @@ std::vector<int> cluster_path(const MotionDatabase& db, int row, const ActionOpt
   return path_from(db, row, step_of(db, o), std::max(1, o.samples));
 }
 
-std::vector<Action> actions_at(const MotionDatabase& db, int row, const ActionOptions& o) {
+namespace {
+// actions_at with the annotations' rule bytes given (frame_rules: one pass over every row, made
+// once by callers that ask for many frames).
+std::vector<Action> actions_with(const MotionDatabase& db, int row, const ActionOptions& o, const std::vector<std::uint8_t>& rules) {
   std::vector<Action> out;
   if (db.cluster.empty() || row < 0 || row >= db.info.frames) return out;
   const int samples = std::max(1, o.samples);
   const int step = step_of(db, o);
-  const std::vector<std::uint8_t> rules = frame_rules(db);
   const auto playable = [&](int r) {
     return (db.component.empty() || db.component[static_cast<std::size_t>(r)] == 0) && (rules.empty() || !(rules[static_cast<std::size_t>(r)] & kNeverPlay));
   };
@@ -67,16 +69,20 @@ std::vector<Action> actions_at(const MotionDatabase& db, int row, const ActionOp
   std::stable_sort(out.begin(), out.end(), [](const Action& x, const Action& y) { return x.probability.front() > y.probability.front(); });
   return out;
 }
+}  // namespace
+
+std::vector<Action> actions_at(const MotionDatabase& db, int row, const ActionOptions& o) { return actions_with(db, row, o, frame_rules(db)); }
 
 ActionCounts count_actions(const MotionDatabase& db, const ActionOptions& o) {
   ActionCounts c;
   if (db.cluster.empty()) return c;
   std::vector<int> with(static_cast<std::size_t>(db.info.frames), 0);
   for (const Transition& t : db.transitions) ++with[static_cast<std::size_t>(t.from)];
+  const std::vector<std::uint8_t> rules = frame_rules(db);
   double sum_o = 0, sum_a = 0;
   for (int r = 0; r < db.info.frames; ++r) {
     if (with[static_cast<std::size_t>(r)] == 0 || (!db.component.empty() && db.component[static_cast<std::size_t>(r)] != 0)) continue;
-    const std::vector<Action> a = actions_at(db, r, o);
+    const std::vector<Action> a = actions_with(db, r, o, rules);
     int n = 0;
     for (const Action& x : a) n += static_cast<int>(x.targets.size());
     sum_o += n;

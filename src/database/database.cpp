@@ -259,9 +259,11 @@ Result<DatabaseInfo> tag_database(const std::string& db_path, const TagRange& ra
     next.push_back({name, f, e, range.tag});
     f = e + 1;
   }
+  // By clip id, as the tags table is read back.
+  std::map<std::string, int> id;
+  for (std::size_t k = 0; k < p.names.size(); ++k) id[p.names[k]] = static_cast<int>(k);
   std::sort(next.begin(), next.end(), [&](const TagRange& a, const TagRange& b) {
-    const int ca = find_clip(p.names, a.clip), cb = find_clip(p.names, b.clip);
-    return std::tie(ca, a.first, a.last, a.tag) < std::tie(cb, b.first, b.last, b.tag);
+    return std::tie(id[a.clip], a.first, a.last, a.tag) < std::tie(id[b.clip], b.first, b.last, b.tag);
   });
   p.tags = std::move(next);
   times.load = since(start);

@@ -36,15 +36,13 @@ Error unknown_clip(const std::vector<std::string>& clips, const std::string& nam
   return Error("no clip named '" + name + "' in the database" + (hint.empty() ? " (its clips: " + name_list(clips) + "; segue graph lists them)" : hint), db_path);
 }
 
-namespace {
-// Opens the file for reading inside one read transaction: everything read through `d` is one
-// snapshot, even while a writer renames a new file over the path (this connection keeps the file
-// it opened).
-Status open_snapshot(Db& d, const std::string& db_path) {
+Status detail::open_snapshot(Db& d, const std::string& db_path) {
   if (auto s = open_db(d, db_path, false); !s) return s;
   if (!d.try_exec("BEGIN")) return d.error("cannot start a read transaction");
   return Ok{};
 }
+
+namespace {
 
 double meta_number(const std::map<std::string, std::string>& meta, const char* key, bool& ok) {
   const auto it = meta.find(key);

@@ -67,9 +67,13 @@ Result<std::vector<TagRange>> read_tag_sidecar(const std::string& motion_path, c
 }
 
 Result<std::vector<TagRange>> read_tags(const std::string& db_path) {
-  auto m = load_database(db_path);
-  if (!m) return m.error();
-  return std::move(m->tags);
+  // The clips and tags tables only: no poses or transitions are read.
+  detail::Db d;
+  if (auto s = detail::open_snapshot(d, db_path); !s) return s.error();
+  if (auto meta = detail::read_meta(d); !meta) return meta.error();
+  auto rows = detail::read_clip_rows(d, db_path);
+  if (!rows) return rows.error();
+  return detail::read_tag_rows(d, db_path, *rows);
 }
 
 std::vector<std::uint8_t> frame_rules(const MotionDatabase& db) { return detail::rules_of(db.tags, db.info.clips, db.info.clip_first_row, db.info.frames); }

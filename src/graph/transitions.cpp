@@ -577,7 +577,12 @@ TransitionGraph prune_candidates(const FrameFeatures& f, const CandidateScan& sc
   g.counts.after_contacts = scan.after_contacts;
   g.sigmas = sigma_of(f, scan, o);
   g.sigma = g.sigmas.typical();
-  const auto sigma = [&](const Candidate& c) { return g.sigmas.of(f.clip_of(c.from), f.clip_of(c.to)); };
+  // Each row's clip, once: every candidate asks for two.
+  std::vector<int> clip_of_row(static_cast<std::size_t>(f.num_frames));
+  for (std::size_t c = 0; c + 1 < f.clip_start.size(); ++c)
+    std::fill(clip_of_row.begin() + f.clip_start[c], clip_of_row.begin() + f.clip_start[c + 1], static_cast<int>(c));
+  const auto clip = [&](int row) { return clip_of_row[static_cast<std::size_t>(row)]; };
+  const auto sigma = [&](const Candidate& c) { return g.sigmas.of(clip(c.from), clip(c.to)); };
   const auto prob = [&](const Candidate& c) { return std::exp(-static_cast<double>(c.distance) / sigma(c)); };
   // threshold, trivial
   std::vector<Candidate> pass;
@@ -586,7 +591,7 @@ TransitionGraph prune_candidates(const FrameFeatures& f, const CandidateScan& sc
     if (forbidden(c)) continue;
     if (o.prune_threshold && prob(c) < o.min_probability) continue;
     ++after_threshold;
-    if (o.prune_trivial && f.clip_of(c.from) == f.clip_of(c.to) && c.to <= c.from + 1 + o.trivial_frames) continue;
+    if (o.prune_trivial && clip(c.from) == clip(c.to) && c.to <= c.from + 1 + o.trivial_frames) continue;
     pass.push_back(c);
   }
   g.counts.after_threshold = o.prune_threshold ? after_threshold : scan.after_contacts;
@@ -604,7 +609,7 @@ TransitionGraph prune_candidates(const FrameFeatures& f, const CandidateScan& sc
     if (!rules.empty()) {
       allowed_best.assign(C * C, Candidate{0, 0, kNoCandidate});
       for (const Candidate& c : scan.candidates) {
-        Candidate& b = allowed_best[static_cast<std::size_t>(f.clip_of(c.from)) * C + static_cast<std::size_t>(f.clip_of(c.to))];
+        Candidate& b = allowed_best[static_cast<std::size_t>(clip(c.from)) * C + static_cast<std::size_t>(clip(c.to))];
         if (!forbidden(c) && better(c, b)) b = c;
       }
     }

@@ -56,7 +56,7 @@ class DatabaseRows {
   // A transition landing at `row` counts with probability P / cost(row) (1 without cost factors).
   double cost(int row) const { return cost_ ? static_cast<double>((*cost_)[static_cast<std::size_t>(row)]) : 1.0; }
   // Never to be played (tagged exclude).
-  bool excluded(int row) const { return rules_ && ((*rules_)[static_cast<std::size_t>(row)] & 1) != 0; }
+  bool excluded(int row) const { return rules_ && ((*rules_)[static_cast<std::size_t>(row)] & kNeverPlay) != 0; }
   // Whether a walk may play on from `row` to row + 1: same clip, and not leaving the component
   // (a row outside it walks on into it).
   bool can_play_on(int row) const { return next_in_clip(row) && (in_scc(row + 1) || !in_scc(row)); }

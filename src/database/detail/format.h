@@ -110,6 +110,10 @@ inline constexpr int kMaxClusters = 1 << 20;
 Status read_clips(Db& d, const std::string& path, int joints, const ClipRows& rows, std::vector<Clip>& clips, std::vector<std::uint8_t>& contacts,
                   std::vector<int>& component, std::vector<int>* cluster = nullptr);
 Result<Stored> read_stored(const std::string& db_path, bool with_clips);
+// Opens the file for reading inside one read transaction: everything read through `d` is one
+// snapshot, even while a writer renames a new file over the path (this connection keeps the file
+// it opened).
+Status open_snapshot(Db& d, const std::string& db_path);
 // The tags table, every row checked against the clips.
 Result<std::vector<TagRange>> read_tag_rows(Db& d, const std::string& path, const ClipRows& rows);
 // Per row rule bytes (kNeverPlay, kNoEnter) of tags over clips with these first rows.
