@@ -40,7 +40,8 @@ struct SynthFlags {
   OutputArg out;
   int frame = defaults.start_frame;
   double seconds = defaults.seconds, half_life = defaults.half_life, threshold = defaults.min_probability, progress = defaults.progress_weight,
-         lookahead = defaults.lookahead;
+         lookahead = defaults.lookahead, search_interval = defaults.matching.search_interval, unlock_radius = defaults.unlock_radius,
+         path_speed = defaults.path_speed;
   bool fix_feet = defaults.lock_feet, crop = defaults.crop, no_crop = false;
   std::uint64_t seed = defaults.seed;
   OutFlags out_flags;
@@ -49,7 +50,8 @@ struct SynthFlags {
 };
 
 // The mode: --mode, or the one the options given imply (--plan: plan, --path/--path-shape: path,
-// --steer: steer; otherwise random). An option of another mode is refused, naming it.
+// --steer: steer; otherwise random). An option of another mode is refused, naming it; --mode
+// match takes --steer or --path.
 Result<std::string> mode_of(const SynthFlags& f) {
   struct Owned {
     const char* flag;
@@ -59,6 +61,7 @@ Result<std::string> mode_of(const SynthFlags& f) {
   std::string mode = f.mode, implied_by;
   for (const Owned& o : kOwned) {
     if (!f.given(o.flag)) continue;
+    if (f.mode == "match" && (std::strcmp(o.flag, "--steer") == 0 || std::strcmp(o.flag, "--path") == 0 || std::strcmp(o.flag, "--path-shape") == 0)) continue;
     if (mode.empty()) {
       mode = o.mode;
       implied_by = o.flag;
@@ -67,6 +70,8 @@ Result<std::string> mode_of(const SynthFlags& f) {
     }
   }
   if (mode.empty()) mode = "random";
+  for (const char* flag : {"--search-interval", "--path-speed"})
+    if (f.given(flag) && mode != "match") return Error(std::string(flag) + " is an option of --mode match, not of --mode " + mode);
   if (f.given("--no-crop") && mode != "random") return Error("--no-crop applies to --mode random (a walk that reaches a dead end), not to --mode " + mode);
   if (f.given("--clip") && mode == "plan") return Error("--mode plan starts at its first step's clip; --clip is not used (give from_clip in the plan)");
   if (f.given("--frame") && !f.given("--clip") && mode != "plan") return Error("--frame needs --clip (the frame is of that clip)");
@@ -178,7 +183,8 @@ int run_synth(const SynthFlags& f) {
   else if (*mode == "plan") o.mode = SynthMode::Plan;
   else if (*mode == "path") o.mode = SynthMode::Path;
   else if (*mode == "steer") o.mode = SynthMode::Steer;
-  else return fail("--mode: random, base, plan, path or steer", kUsage);
+  else if (*mode == "match") o.mode = SynthMode::Match;
+  else return fail("--mode: random, base, plan, path, steer or match", kUsage);
   if (f.blend == "inertialize") {
     o.join = JoinMethod::Inertialize;
   } else if (f.blend.rfind("frames:", 0) == 0) {
@@ -199,6 +205,9 @@ int run_synth(const SynthFlags& f) {
   o.half_life = f.half_life;
   o.min_probability = f.threshold;
   o.lock_feet = f.fix_feet;
+  o.unlock_radius = f.unlock_radius;
+  o.matching.search_interval = f.search_interval;
+  o.path_speed = f.path_speed;
   o.progress_weight = f.progress;
   o.lookahead = f.lookahead;
   o.crop = !f.no_crop;
@@ -211,7 +220,9 @@ int run_synth(const SynthFlags& f) {
       return fail("--tag-cost " + tc + ": expected TAG=FACTOR with a positive factor (run=2 makes entering run frames half as likely)", kUsage);
     o.limits.costs[tc.substr(0, eq)] = v;
   }
-  if (o.mode == SynthMode::Steer) {
+  if (o.mode == SynthMode::Match && f.steer.empty() == (f.path.empty() && f.shape.empty()))
+    return fail("--mode match needs --steer FILE (a steering script) or --path FILE (a path to follow), one of them", kUsage);
+  if (o.mode == SynthMode::Steer || (o.mode == SynthMode::Match && !f.steer.empty())) {
     if (f.steer.empty()) return fail("--mode steer needs --steer FILE", kUsage);
     auto text = read_text_file(f.steer);
     if (!text) return fail(text.error().to_string());
@@ -227,7 +238,7 @@ int run_synth(const SynthFlags& f) {
     if (!plan) return fail(plan.error().to_string());
     o.plan = std::move(plan).value();
   }
-  if (o.mode == SynthMode::Path) {
+  if (o.mode == SynthMode::Path || (o.mode == SynthMode::Match && (!f.path.empty() || !f.shape.empty()))) {
     if (!f.shape.empty()) {
       auto p = path_shape(f.shape);
       if (!p) return fail(p.error().message, kUsage);
@@ -259,12 +270,17 @@ int run_synth(const SynthFlags& f) {
               "(max %.2f) over %d contact foot-frames; %.1f ms\n",
               f.out.path().c_str(), r->clip.num_frames(), r->clip.duration(), rep.transitions.size(), rep.cropped ? ", cropped at a dead end" : "", rep.discontinuity_max,
               rep.foot_skate_mean_cm, rep.foot_skate_max_cm, rep.contact_frames, rep.seconds_taken * 1e3);
+  if (o.mode == SynthMode::Match && !o.path.empty())
+    std::printf("path %.1f m %s: root within %.3f m RMS (max %.3f m) of it\n", rep.path_length_m, rep.path_completed ? "completed" : "NOT completed", rep.path_rms_m, rep.path_max_m);
   if (o.mode == SynthMode::Path)
     std::printf("path %.1f m %s: root within %.3f m RMS (max %.3f m) of it; planned in %.1f ms (%.1f ms per 10 m)%s\n", rep.path_length_m,
                 rep.path_completed ? "completed" : "NOT completed", rep.path_rms_m, rep.path_max_m, rep.planning_seconds * 1e3,
                 rep.path_length_m > 0 ? rep.planning_seconds * 1e4 / rep.path_length_m : 0.0,
                 !rep.path_completed && f.given("--seconds") ? " (cut at --seconds)" : rep.path_too_tight ? " (followed as well as the motion allows: too tight for it)" : "");
-  if (o.mode == SynthMode::Steer) {
+  if (o.mode == SynthMode::Match)
+    std::printf("matching: %lld searches, %.1f us mean, %.1f us at the 99th percentile; %.2f switches per second\n", rep.match_searches, rep.match_query_us_mean,
+                rep.match_query_us_p99, rep.switches_per_second);
+  if (o.mode == SynthMode::Steer || (o.mode == SynthMode::Match && o.path.empty())) {
     std::string settle;
     for (double x : rep.steer_settle_s) settle += (settle.empty() ? "" : " ") + std::to_string(x).substr(0, 4);
     std::printf("steering: heading settled after %s s per command; mean heading error once settled %.1f deg; step %.3f ms mean, %.3f ms max\n", settle.c_str(),
@@ -409,8 +425,9 @@ void add_synth_command(CLI::App& app, int& rc) {
   f->out.add(*c, "Output .bvh, .glb or .blend (on the database's skeleton unless --skeleton)", false);
   c->add_option("--mode", f->mode,
                 "random (a random walk by the transitions' probabilities), base (one clip as it is), plan (chosen transitions), path (follow a path), steer (a steering "
-                "script); default: the mode --plan, --path, --path-shape or --steer implies, else random")
-      ->check(CLI::IsMember({"random", "base", "plan", "path", "steer"}));
+                "script, by the graph's transitions), match (motion matching: a steering script or a path, by searching every frame); default: the mode --plan, --path, "
+                "--path-shape or --steer implies, else random")
+      ->check(CLI::IsMember({"random", "base", "plan", "path", "steer", "match"}));
   c->add_option("--clip", f->clip,
                 "Start clip (random, path, steer; default: the first clip in the largest strongly connected component); base: the clip to play (required); plan: not used");
   c->add_option("--frame", f->frame, "Start frame of --clip (0-based)");
@@ -421,11 +438,11 @@ void add_synth_command(CLI::App& app, int& rc) {
   c->add_option("--seed", f->seed, "Random seed (random mode; the same database and seed give the same motion)");
   c->add_option("--plan", f->plan, "Implies --mode plan: JSON {\"transitions\": [{\"from_clip\", \"from_frame\", \"to_clip\", \"to_frame\"}, ...]} (options: segue transitions)")
       ->check(CLI::ExistingFile);
-  c->add_option("--path", f->path, "Implies --mode path: JSON {\"points\": [[x, z], ...]}, or control points {\"catmull_rom\": [...]} or {\"bezier\": [...]}, in metres (starts where the motion starts, along its first segment)")->check(CLI::ExistingFile);
+  c->add_option("--path", f->path, "Implies --mode path (or with --mode match): JSON {\"points\": [[x, z], ...]}, or control points {\"catmull_rom\": [...]} or {\"bezier\": [...]}, in metres (starts where the motion starts, along its first segment)")->check(CLI::ExistingFile);
   c->add_option("--path-shape", f->shape, "Implies --mode path: a built-in path, line:L, circle:R, s:L, square:S or eight:R (metres)");
   c->add_option("--progress-weight", f->progress, "--mode path: reward per metre of progress against squared metres of deviation")->check(within(0, 1000));
   c->add_option("--lookahead", f->lookahead, "--mode path: seconds of motion the search looks ahead")->check(within(0.1, 10));
-  c->add_option("--steer", f->steer, "Implies --mode steer: a script of lines TIME DIRECTION_DEG SPEED (seconds; 0 = +Z, 90 = +X; m/s)")->check(CLI::ExistingFile);
+  c->add_option("--steer", f->steer, "Implies --mode steer (or with --mode match): a script of lines TIME DIRECTION_DEG SPEED (seconds; 0 = +Z, 90 = +X; m/s)")->check(CLI::ExistingFile);
   c->add_flag("--no-crop", f->no_crop, "--mode random: at a dead end hold the last frame to --seconds (default: stop there)");
   c->add_flag("--crop", f->crop, "--mode random: at a dead end stop (the default)")->group("");
   add_out_options(c, f->out_flags);
@@ -433,6 +450,11 @@ void add_synth_command(CLI::App& app, int& rc) {
   c->add_option("--half-life", f->half_life, "Inertialization half-life in seconds")->check(within(0.001, 10));
   c->add_option("--threshold", f->threshold, "Only transitions with probability at least this (0: the database's own threshold)")->check(within(0, 1));
   c->add_flag("--fix-feet", f->fix_feet, "Lock feet in contact with two-bone IK (also across joins)");
+  c->add_option("--unlock-radius", f->unlock_radius, "--fix-feet: a locked foot this far (metres) from the motion's foot is released until its next contact (0: never)")
+      ->check(within(0, 10))->capture_default_str();
+  c->add_option("--search-interval", f->search_interval, "--mode match: seconds between searches (a sharp change of the request searches at once)")
+      ->check(within(0.001, 10))->capture_default_str();
+  c->add_option("--path-speed", f->path_speed, "--mode match --path: travel speed along the path, m/s")->check(within(0.1, 20))->capture_default_str();
   c->add_option("--tags", f->tags, "--mode random, path, steer: only frames tagged one of these (segue tag), inside their loops of transitions (default: every frame)")
       ->delimiter(',');
   c->add_option("--tag-cost", f->tag_costs,

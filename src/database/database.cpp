@@ -223,6 +223,24 @@ Result<DatabaseInfo> prune_database(const std::string& db_path, double min_proba
   return finish(db_path, st->prepared, w, o, st->scan, st->cap, g, times, start);
 }
 
+Result<DatabaseInfo> set_match_schema(const std::string& db_path, const MatchSchema& schema) {
+  const auto start = Clock::now();
+  BuildTimes times;
+  auto lock = WriterLock::acquire(db_path, nullptr, DatabaseOptions{}.lock_wait_seconds);
+  if (!lock) return lock.error();
+  auto st = read_stored(db_path, true);
+  if (!st) return st.error();
+  if (auto j = schema_joints(schema, st->prepared.skeleton); !j) return Error(j.error().message, db_path);
+  DatabaseOptions o = st->options;
+  o.match = schema;
+  times.load = since(start);
+  // The same pruning from the same candidates: the transitions are what they were.
+  const auto t = Clock::now();
+  const TransitionGraph g = prune_candidates(layout_of(st->prepared), st->scan, o.transitions, rules_for(st->prepared));
+  times.prune = since(t);
+  return finish(db_path, st->prepared, o.weights, o, st->scan, st->cap, g, times, start);
+}
+
 Result<DatabaseInfo> tag_database(const std::string& db_path, const TagRange& range, bool remove) {
   const auto start = Clock::now();
   BuildTimes times;

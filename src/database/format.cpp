@@ -22,6 +22,7 @@
 #include "segue/database/tags.h"
 #include "segue/io/bvh.h"
 #include "segue/io/motion.h"
+#include "segue/match/features.h"
 
 namespace segue::detail {
 namespace fs = std::filesystem;
@@ -235,12 +236,30 @@ bool write_blobs(Db& d, const CandidateScan& scan) {
 }
 }  // namespace
 
+// match_features: per clip, its raw motion-matching features (match/features.h) as float32 frames x
+// values, computed from the clips with the stored schema.
+bool write_match(Db& d, const Prepared& p, const MatchSchema& schema, const std::vector<int>& joints) {
+  St ins(d, "INSERT INTO match_features(clip, data) VALUES(?, ?)");
+  std::vector<float> raw;
+  std::string blob;
+  for (std::size_t c = 0; c < p.clips.size(); ++c) {
+    raw.clear();
+    clip_match_features(p.skeleton, p.clips[c], schema, joints, raw);
+    blob.clear();
+    for (const float v : raw) put_le(blob, v);
+    if (!ins.ok() || !ins.integer(1, static_cast<long long>(c)).blob(2, blob.data(), static_cast<int>(blob.size())).done()) return false;
+  }
+  return true;
+}
+
 // The schema, every table, then the atomic replace (detail/format.h).
 Status write_all(const std::string& given, const Prepared& p, const FeatureWeights& w, const DatabaseOptions& o, const CandidateScan& scan, float cap,
                  const TransitionGraph& g) {
   auto resolved = resolve_output(given);  // through a symlink: the link stays, its target is replaced
   if (!resolved) return resolved.error();
   const std::string& db_path = *resolved;
+  auto match_joints = schema_joints(o.match, p.skeleton);
+  if (!match_joints) return Error(match_joints.error().message, db_path);
   remove_stale_temporaries(db_path);  // the caller holds the writer lock
   const std::string tmp = db_path + ".tmp-" + std::to_string(::getpid());
   for (const char* ext : {"", "-journal", "-wal", "-shm"}) ::unlink((tmp + ext).c_str());
@@ -253,14 +272,15 @@ Status write_all(const std::string& given, const Prepared& p, const FeatureWeigh
     return d.error("cannot start a transaction");
   const char* schema =
       "DROP TABLE IF EXISTS meta; DROP TABLE IF EXISTS clips; DROP TABLE IF EXISTS frames; DROP TABLE IF EXISTS transitions;"
-      "DROP TABLE IF EXISTS candidates; DROP TABLE IF EXISTS blobs; DROP TABLE IF EXISTS tags;"
+      "DROP TABLE IF EXISTS candidates; DROP TABLE IF EXISTS blobs; DROP TABLE IF EXISTS tags; DROP TABLE IF EXISTS match_features;"
       "CREATE TABLE meta(key TEXT PRIMARY KEY, value TEXT);"
       "CREATE TABLE clips(id INTEGER PRIMARY KEY, name TEXT UNIQUE, path TEXT, hash TEXT, first_row INTEGER, frames INTEGER, frame_time REAL, variation REAL);"
       "CREATE TABLE frames(row INTEGER PRIMARY KEY, clip INTEGER, frame INTEGER, contacts INTEGER, component INTEGER, cluster INTEGER, pose BLOB);"
       "CREATE TABLE transitions(from_row INTEGER, to_row INTEGER, distance REAL, probability REAL, PRIMARY KEY(from_row, to_row)) WITHOUT ROWID;"
       "CREATE TABLE candidates(clip INTEGER PRIMARY KEY, data BLOB);"
       "CREATE TABLE blobs(name TEXT PRIMARY KEY, data BLOB);"
-      "CREATE TABLE tags(clip INTEGER, first_frame INTEGER, last_frame INTEGER, tag TEXT);";
+      "CREATE TABLE tags(clip INTEGER, first_frame INTEGER, last_frame INTEGER, tag TEXT);"
+      "CREATE TABLE match_features(clip INTEGER PRIMARY KEY, data BLOB);";
   if (!d.try_exec(schema)) {
     Error e = d.error("cannot create tables");
     d.try_exec("ROLLBACK");
@@ -269,7 +289,8 @@ Status write_all(const std::string& given, const Prepared& p, const FeatureWeigh
   std::vector<int> first(p.clips.size() + 1, 0);
   for (std::size_t c = 0; c < p.clips.size(); ++c) first[c + 1] = first[c] + p.clips[c].num_frames();
   const bool ok = write_meta(d, p, w, o, scan, cap, g) && write_clips(d, p, first) && write_frames(d, p, first, g) && write_transitions(d, g) &&
-                  write_candidates(d, p, first, scan) && write_blobs(d, scan) && write_tags(d, p);
+                  write_candidates(d, p, first, scan) && write_blobs(d, scan) && write_tags(d, p) &&
+                  write_match(d, p, o.match, *match_joints);
   if (!ok || !d.try_exec("COMMIT") || !d.try_exec("PRAGMA journal_mode=WAL")) {
     Error e = d.error("writing failed");
     d.try_exec("ROLLBACK");

@@ -8,7 +8,7 @@
 namespace segue {
 namespace {
 
-constexpr const char* kKeys = "threshold, sigma, sigma_rule, sigma_quantile, variation_factor, keep, keep_per_frame, max_per_frame, connect_factor, window, trivial_frames, prune, nu, height_weight, length_unit, joint_weights, weights, retarget, definition, mirror, clusters";
+constexpr const char* kKeys = "threshold, sigma, sigma_rule, sigma_quantile, variation_factor, keep, keep_per_frame, max_per_frame, connect_factor, window, trivial_frames, prune, nu, height_weight, length_unit, joint_weights, weights, retarget, definition, mirror, clusters, match";
 
 struct Rule {
   const char* name;
@@ -70,6 +70,7 @@ nlohmann::json options_to_json(const DatabaseOptions& o) {
           {"retarget", o.retarget},
           {"mirror", o.mirror},
           {"clusters", o.clusters},
+          {"match", schema_to_json(o.match)},
           {"definition", o.definition}};
 }
 
@@ -116,6 +117,11 @@ Status options_from_json(const nlohmann::json& j, DatabaseOptions& o, const std:
       else if (k == "retarget") o.retarget = v.get<bool>();
       else if (k == "mirror") o.mirror = v.get<bool>();
       else if (k == "clusters") o.clusters = v.get<int>();
+      else if (k == "match") {
+        auto s = schema_from_json(v, source);
+        if (!s) return s.error();
+        o.match = std::move(s).value();
+      }
       else if (k == "definition") o.definition = v.get<std::string>();
       else return Error("build options: unknown key '" + k + "' (" + kKeys + ")", source);
     }

@@ -17,6 +17,7 @@
 
 #include "detail/format.h"
 #include "segue/base/suggest.h"
+#include "segue/match/features.h"
 
 namespace segue {
 
@@ -132,6 +133,36 @@ Result<MotionDatabase> load_database(const std::string& db_path) {
   auto tags = read_tag_rows(d, db_path, rows);
   if (!tags) return tags.error();
   m.tags = std::move(tags).value();
+  {
+    DatabaseOptions stored;
+    if (auto s = read_stored_parameters((*meta)["parameters"], stored); !s) return Error(s.error().message, db_path);
+    m.match_schema = stored.match;
+    auto joints = schema_joints(m.match_schema, m.skeleton);
+    if (!joints) return Error(joints.error().message, db_path);
+    const std::size_t V = static_cast<std::size_t>(m.match_schema.values());
+    St f(d, "SELECT clip, data FROM match_features ORDER BY clip");
+    if (f.ok()) {
+      long long expect = 0;
+      while (f.row()) {
+        const auto b = f.col_blob(1);
+        if (f.col_int(0) != expect || expect >= static_cast<long long>(rows.frames.size()))
+          return Error("motion database: damaged match_features (clip " + std::to_string(f.col_int(0) + 1) + " where clip " + std::to_string(expect + 1) + " was expected)", db_path);
+        const std::size_t frames = static_cast<std::size_t>(rows.frames[static_cast<std::size_t>(expect)]);
+        if (b.size() != frames * V * sizeof(float))
+          return Error("motion database: damaged match_features row for clip " + std::to_string(f.col_int(0) + 1) + " (expected " + std::to_string(frames * V * 4) + " bytes)", db_path);
+        const std::size_t at = m.match_features.size();
+        m.match_features.resize(at + frames * V);
+        std::memcpy(m.match_features.data() + at, b.data(), b.size());
+        ++expect;
+      }
+      if (expect != static_cast<long long>(rows.frames.size())) return Error("motion database: match_features holds " + std::to_string(expect) + " of " + std::to_string(rows.frames.size()) + " clips", db_path);
+      for (const float v : m.match_features)
+        if (!std::isfinite(v)) return Error("motion database: damaged match_features (a value that is not finite)", db_path);
+    } else {
+      // A file written before the table existed: the same features, computed now.
+      for (const Clip& c : m.clips) clip_match_features(m.skeleton, c, m.match_schema, *joints, m.match_features);
+    }
+  }
   St q(d, "SELECT from_row, to_row, distance, probability FROM transitions ORDER BY from_row, to_row");
   const int n = m.info.frames;
   while (q.row()) {

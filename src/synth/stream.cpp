@@ -6,6 +6,7 @@
 #include "segue/base/assert.h"
 #include "segue/clip/fk.h"
 #include "segue/clip/ik.h"
+#include "segue/clip/units.h"
 
 namespace segue {
 
@@ -22,6 +23,7 @@ MotionStream::MotionStream(const DatabaseRows& rows, const MotionDatabase& db, c
     : rows_(rows), o_(o), J_(db.skeleton.num_joints()), dt_(db.clips.empty() ? 1.0 / 30 : db.clips.front().frame_time()),
       y_(2 * std::log(2.0) / std::max(1e-3, o.half_life)), off_x_(static_cast<std::size_t>(J_)), off_v_(static_cast<std::size_t>(J_)),
       frame_(J_, 1, dt_), wr_(static_cast<std::size_t>(J_)), wp_(static_cast<std::size_t>(J_)) {
+  unlock_units_ = o.unlock_radius > 0 ? o.unlock_radius / standard_metres_per_unit(db.skeleton) : 0;
   const int lf = db.skeleton.find("LeftFoot"), rf = db.skeleton.find("RightFoot");
   if (o_.lock_feet && lf >= 0 && rf >= 0 && !db.contacts.empty()) {
     const int feet[2] = {lf, rf};
@@ -65,6 +67,7 @@ void MotionStream::start(int row, const Ground& placement) {
   fade_left_ = 0;
   locked_[0] = locked_[1] = false;
   releasing_[0] = releasing_[1] = false;
+  unlocked_[0] = unlocked_[1] = false;
   emit(pose(row, m_));
 }
 
@@ -144,7 +147,12 @@ void MotionStream::lock_feet() {
     const Vec3 here = wp_[static_cast<std::size_t>(feet_[s])];
     Vec3 goal = here;
     const auto released = [&] { return here + decay(rel_x_[s], rel_v_[s], y, rel_t_[s]); };
-    if ((bits >> s) & 1) {
+    const bool contact = ((bits >> s) & 1) != 0;
+    if (!contact) unlocked_[s] = false;
+    const double dx = lock_[s].x - here.x, dz = lock_[s].z - here.z;
+    const bool too_far = locked_[s] && unlock_units_ > 0 && dx * dx + dz * dz > unlock_units_ * unlock_units_;
+    if (too_far) unlocked_[s] = true;
+    if (contact && !unlocked_[s]) {
       if (!locked_[s]) lock_[s] = releasing_[s] ? released() : here;
       locked_[s] = true;
       releasing_[s] = false;

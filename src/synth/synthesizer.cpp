@@ -10,10 +10,12 @@
 #include <nlohmann/json.hpp>
 #include <random>
 
+#include "segue/clip/edit.h"
 #include "segue/clip/fk.h"
 #include "segue/clip/heading.h"
 #include "segue/clip/units.h"
 #include "segue/synth/ground.h"
+#include "segue/synth/matching.h"
 #include "segue/synth/steering.h"
 
 namespace segue {
@@ -163,57 +165,25 @@ void measure_quality(const MotionDatabase& db, const Clip& clip, std::span<const
 }
 
 namespace {
-// Steering from a script of commands (SynthOptions::steer).
-Result<SynthResult> steer_script(const MotionDatabase& db, const SynthOptions& o) {
-  const auto t_start = std::chrono::steady_clock::now();
+Status check_commands(const SynthOptions& o) {
   if (o.steer.empty()) return Error("synthesis: steering needs at least one command (--steer)");
   for (std::size_t i = 0; i < o.steer.size(); ++i) {
     const auto& c = o.steer[i];
     if (!std::isfinite(c.time) || !std::isfinite(c.yaw) || !std::isfinite(c.speed) || c.speed < 0 || c.speed > 20 || (i > 0 && c.time < o.steer[i - 1].time))
       return Error("synthesis: steering command " + std::to_string(i + 1) + ": expected times in order, finite directions and speeds in 0..20 m/s");
   }
-  SteerOptions so;
-  static_cast<StreamOptions&>(so) = o;
-  static_cast<SteerTuning&>(so) = o.steering;
-  so.clip = o.clip;
-  so.start_frame = o.start_frame;
-  so.min_probability = o.min_probability;
-  so.limits = o.limits;
-  auto created = Steering::create(db, so);
-  if (!created.ok()) return created.error();
-  Steering& st = *created;
-  const double dt = db.clips.front().frame_time();
-  const int n = std::max(1, static_cast<int>(std::lround(o.seconds / dt)));
-  SynthResult out;
-  out.clip = Clip(db.skeleton.num_joints(), n, dt);
-  out.source_row.push_back(st.stream().row());
-  st.stream().copy_to(out.clip, 0);
-  std::vector<int> command(static_cast<std::size_t>(n), 0);
-  double step_sum = 0;
-  std::size_t c = 0;
-  for (int k = 1; k < n; ++k) {
-    while (c + 1 < o.steer.size() && o.steer[c + 1].time <= k * dt) ++c;
-    command[static_cast<std::size_t>(k)] = static_cast<int>(c);
-    const auto t0 = std::chrono::steady_clock::now();
-    st.step({o.steer[c].yaw, o.steer[c].speed});
-    const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
-    step_sum += ms;
-    out.report.steer_step_ms_max = std::max(out.report.steer_step_ms_max, ms);
-    st.stream().copy_to(out.clip, k);
-    out.source_row.push_back(st.stream().row());
-  }
-  SynthReport& rep = out.report;
-  rep.steer_step_ms_mean = n > 1 ? step_sum / (n - 1) : 0;
-  const DatabaseRows rows(db);
-  for (const auto& j : st.jumps())
-    rep.transitions.push_back({j.output_frame, db.info.clips[static_cast<std::size_t>(rows.clip_of(j.from))], db.info.clips[static_cast<std::size_t>(rows.clip_of(j.to))],
-                               rows.frame(j.from), rows.frame(j.to), j.probability, 0});
-  measure_quality(db, out.clip, out.source_row, rep);
+  return Ok{};
+}
+
+// Settle times and heading error of a steered motion against its commands (SynthReport).
+void measure_steering(const SynthOptions& o, const Clip& clip, std::span<const int> command, SynthReport& rep) {
+  const int n = clip.num_frames();
+  const double dt = clip.frame_time();
   // Heading: the root's travel over the last 10 frames.
   const int w = 10;
   std::vector<double> err(static_cast<std::size_t>(n), -1);
   for (int k = w; k < n; ++k) {
-    const Vec3 d = out.clip.translation(k, 0) - out.clip.translation(k - w, 0);
+    const Vec3 d = clip.translation(k, 0) - clip.translation(k - w, 0);
     if (d.x * d.x + d.z * d.z < 1e-12) continue;
     const double e = std::remainder(std::atan2(d.x, d.z) - o.steer[static_cast<std::size_t>(command[static_cast<std::size_t>(k)])].yaw, 2 * kPi);
     err[static_cast<std::size_t>(k)] = std::fabs(e) * 180 / kPi;
@@ -235,6 +205,143 @@ Result<SynthResult> steer_script(const MotionDatabase& db, const SynthOptions& o
     }
   }
   rep.steer_heading_error_deg = settled_n ? settled_sum / settled_n : 0;
+}
+
+// Runs a controller (Steering or Matching) for n frames, the input of frame k from `input(k, root)`
+// (root: the output root's ground so far); stops early when `input` says so (returns false).
+template <typename Controller, typename Input>
+SynthResult drive(Controller& st, const MotionDatabase& db, int n, Input&& input) {
+  SynthResult out;
+  out.clip = Clip(db.skeleton.num_joints(), n, db.clips.front().frame_time());
+  out.source_row.push_back(st.stream().row());
+  st.stream().copy_to(out.clip, 0);
+  double step_sum = 0;
+  int k = 1;
+  for (; k < n; ++k) {
+    SteerInput in;
+    if (!input(k, st.stream().ground(), in)) break;
+    const auto t0 = std::chrono::steady_clock::now();
+    st.step(in);
+    const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+    step_sum += ms;
+    out.report.steer_step_ms_max = std::max(out.report.steer_step_ms_max, ms);
+    st.stream().copy_to(out.clip, k);
+    out.source_row.push_back(st.stream().row());
+  }
+  if (k < n) out.clip = clip_slice(out.clip, 0, k);
+  out.report.steer_step_ms_mean = k > 1 ? step_sum / (k - 1) : 0;
+  return out;
+}
+
+// Steering or matching from a script of commands (SynthOptions::steer), or matching along a path.
+Result<SynthResult> steer_script(const MotionDatabase& db, const SynthOptions& o) {
+  const auto t_start = std::chrono::steady_clock::now();
+  const bool match = o.mode == SynthMode::Match;
+  const bool along_path = match && !o.path.empty();
+  if (!along_path)
+    if (auto s = check_commands(o); !s) return s.error();
+  const double dt = db.clips.front().frame_time();
+  const double unit_m = standard_metres_per_unit(db.skeleton);
+  int n = std::max(1, static_cast<int>(std::lround(o.seconds / dt)));
+  std::vector<int> command(static_cast<std::size_t>(n), 0);
+  std::size_t c = 0;
+  // Commands by frame; along a path: toward the point `carrot` metres ahead of the nearest.
+  Polyline path;
+  double progress = 0;
+  bool completed = false;
+  if (along_path) {
+    for (const auto& q : o.path) {
+      if (!std::isfinite(q[0]) || !std::isfinite(q[1])) return Error("synthesis: path points must be finite numbers");
+      const Vec3 v{q[0] / unit_m, 0, q[1] / unit_m};
+      if (!path.p.empty() && length(v - path.p.back()) < 1e-9) continue;
+      path.s.push_back(path.p.empty() ? 0.0 : path.s.back() + length(v - path.p.back()));
+      path.p.push_back(v);
+    }
+    if (path.p.size() < 2) return Error("synthesis: the path has no length");
+    if (o.seconds == 0) n = std::max(1, static_cast<int>(std::lround(std::min(kMaxSynthSeconds, 3 * path.length() * unit_m / std::max(0.1, o.path_speed) + 10) / dt)));
+  }
+  const auto input = [&](int k, const Ground& root, SteerInput& in) {
+    if (!along_path) {
+      while (c + 1 < o.steer.size() && o.steer[c + 1].time <= k * dt) ++c;
+      command[static_cast<std::size_t>(k)] = static_cast<int>(c);
+      in = {o.steer[c].yaw, o.steer[c].speed};
+      return true;
+    }
+    const Vec3 here{root.x, 0, root.z};
+    progress = path.project(here, progress - 1.0 / unit_m, progress + 2.0 / unit_m).second;
+    if (path.length() - progress < 0.25 / unit_m) {
+      completed = true;
+      return false;
+    }
+    const Vec3 aim = path.point_at(progress + o.carrot / unit_m) - here;
+    in = {std::atan2(aim.x, aim.z), o.path_speed};
+    return true;
+  };
+  SynthResult out;
+  const DatabaseRows rows(db);
+  if (match) {
+    MatchOptions mo;
+    static_cast<StreamOptions&>(mo) = o;
+    static_cast<MatchTuning&>(mo) = o.matching;
+    mo.clip = o.clip;
+    mo.start_frame = o.start_frame;
+    mo.limits = o.limits;
+    if (along_path) {
+      const Vec3 d0 = path.p[1] - path.p[0];
+      mo.start_at = {std::atan2(d0.x, d0.z), path.p[0].x, path.p[0].z};
+    }
+    auto created = Matching::create(db, mo);
+    if (!created.ok()) return created.error();
+    Matching& mm = *created;
+    out = drive(mm, db, n, input);
+    for (const auto& j : mm.switches())
+      out.report.transitions.push_back({j.output_frame, db.info.clips[static_cast<std::size_t>(rows.clip_of(j.from))], db.info.clips[static_cast<std::size_t>(rows.clip_of(j.to))],
+                                        rows.frame(j.from), rows.frame(j.to), 0, 0});
+    std::vector<double> q = mm.query_us();
+    SynthReport& rep = out.report;
+    rep.match_searches = static_cast<long long>(q.size());
+    if (!q.empty()) {
+      double sum = 0;
+      for (const double x : q) sum += x;
+      rep.match_query_us_mean = sum / static_cast<double>(q.size());
+      std::sort(q.begin(), q.end());
+      rep.match_query_us_p99 = q[std::min(q.size() - 1, static_cast<std::size_t>(0.99 * static_cast<double>(q.size())))];
+      rep.match_query_us_max = q.back();
+    }
+  } else {
+    SteerOptions so;
+    static_cast<StreamOptions&>(so) = o;
+    static_cast<SteerTuning&>(so) = o.steering;
+    so.clip = o.clip;
+    so.start_frame = o.start_frame;
+    so.min_probability = o.min_probability;
+    so.limits = o.limits;
+    auto created = Steering::create(db, so);
+    if (!created.ok()) return created.error();
+    Steering& st = *created;
+    out = drive(st, db, n, input);
+    for (const auto& j : st.jumps())
+      out.report.transitions.push_back({j.output_frame, db.info.clips[static_cast<std::size_t>(rows.clip_of(j.from))], db.info.clips[static_cast<std::size_t>(rows.clip_of(j.to))],
+                                        rows.frame(j.from), rows.frame(j.to), j.probability, 0});
+  }
+  SynthReport& rep = out.report;
+  measure_quality(db, out.clip, out.source_row, rep);
+  const double secs = out.clip.num_frames() * dt;
+  rep.switches_per_second = secs > 0 ? static_cast<double>(rep.transitions.size()) / secs : 0;
+  if (!along_path) {
+    measure_steering(o, out.clip, command, rep);
+  } else {
+    double sum = 0;
+    for (int k = 0; k < out.clip.num_frames(); ++k) {
+      const double d = path.project(out.clip.translation(k, 0)).first * unit_m;
+      sum += d * d;
+      rep.path_max_m = std::max(rep.path_max_m, d);
+    }
+    rep.path_rms_m = std::sqrt(sum / std::max(1, out.clip.num_frames()));
+    rep.path_length_m = path.length() * unit_m;
+    rep.path_completed = completed;
+    rep.path_too_tight = rep.path_rms_m > 0.3 || !completed;
+  }
   rep.seconds_taken = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
   return out;
 }
@@ -617,7 +724,7 @@ Result<SynthResult> synthesize(const MotionDatabase& db, const SynthOptions& o) 
   // 65-joint skeleton is already more than a machine should be asked for by a typo).
   if (!std::isfinite(o.seconds) || o.seconds > kMaxSynthSeconds || o.seconds < 0 || (o.seconds == 0 && o.mode != SynthMode::Path))
     return Error("synthesis: the length must be more than 0 and at most " + std::to_string(static_cast<int>(kMaxSynthSeconds)) + " seconds, not " + std::to_string(o.seconds));
-  if (o.mode == SynthMode::Steer) return steer_script(db, o);
+  if (o.mode == SynthMode::Steer || o.mode == SynthMode::Match) return steer_script(db, o);
   TagLimits limits = o.limits;
   if (o.mode == SynthMode::Base || o.mode == SynthMode::Plan) limits = {};  // they play what they are given (exclusions aside)
   auto rows_or = DatabaseRows::limited(db, limits);
@@ -651,7 +758,8 @@ Result<SynthResult> synthesize(const MotionDatabase& db, const SynthOptions& o) 
     case SynthMode::Base: play_base(S, rows, rep); break;
     case SynthMode::Plan: play_plan(S, plan, rows, rep); break;
     case SynthMode::Random: random_walk(S, rows, rep); break;
-    case SynthMode::Steer: break;  // handled above
+    case SynthMode::Steer:
+    case SynthMode::Match: break;  // handled above
   }
   if (rep.cropped && !o.crop)
     while (static_cast<int>(rows.size()) < S.target) rows.push_back(rows.back());
@@ -712,7 +820,7 @@ std::string report_json(const SynthReport& r, const SynthOptions& o, double fram
   for (const auto& x : r.transitions)
     t.push_back({{"output_frame", x.output_frame}, {"time", x.output_frame * frame_time}, {"from_clip", x.from_clip}, {"from_frame", x.from_frame}, {"to_clip", x.to_clip},
                  {"to_frame", x.to_frame}, {"probability", x.probability}, {"discontinuity", x.discontinuity}});
-  const nlohmann::json j = {{"mode", o.mode == SynthMode::Base ? "base" : o.mode == SynthMode::Random ? "random" : o.mode == SynthMode::Plan ? "plan" : o.mode == SynthMode::Path ? "path" : "steer"},
+  const nlohmann::json j = {{"mode", o.mode == SynthMode::Base ? "base" : o.mode == SynthMode::Random ? "random" : o.mode == SynthMode::Plan ? "plan" : o.mode == SynthMode::Path ? "path" : o.mode == SynthMode::Steer ? "steer" : "match"},
                             {"seed", o.seed},
                             {"join", o.join == JoinMethod::Inertialize ? "inertialize" : "frames:" + std::to_string(o.in_between)},
                             {"transitions", t},
@@ -725,7 +833,8 @@ std::string report_json(const SynthReport& r, const SynthOptions& o, double fram
                             {"path", {{"rms_m", r.path_rms_m}, {"max_m", r.path_max_m}, {"length_m", r.path_length_m}, {"completed", r.path_completed}, {"too_tight", r.path_too_tight},
                                       {"planning_seconds", r.planning_seconds}}},
                             {"steering", {{"settle_seconds", r.steer_settle_s}, {"heading_error_deg", r.steer_heading_error_deg},
-                                          {"step_ms_mean", r.steer_step_ms_mean}, {"step_ms_max", r.steer_step_ms_max}}},
+                                          {"step_ms_mean", r.steer_step_ms_mean}, {"step_ms_max", r.steer_step_ms_max}, {"switches_per_second", r.switches_per_second}}},
+                            {"matching", {{"searches", r.match_searches}, {"query_us_mean", r.match_query_us_mean}, {"query_us_p99", r.match_query_us_p99}, {"query_us_max", r.match_query_us_max}}},
                             {"seconds_taken", r.seconds_taken}};
   return j.dump(2);
 }

@@ -17,6 +17,10 @@
 //   tags(clip, first_frame, last_frame, tag)  annotations (database/tags.h), frames inclusive
 //   blobs(name PRIMARY KEY, data BLOB)       'histogram': the candidates' distance histogram
 //                                  (sparse uint64 bin, count pairs)
+//   match_features(clip PRIMARY KEY, data BLOB)  per clip: its raw motion-matching features
+//                                  (match/features.h) as float32 frames x values, for the schema
+//                                  in the parameters' "match"; rewritten by every build, add,
+//                                  prune and tag (a file without it gets them computed on load)
 // `add` scans only the pairs that involve a new clip and merges them with the stored candidates,
 // so its result equals a full build of all the clips; `prune` re-thresholds from the candidates.
 #include <functional>
@@ -26,6 +30,7 @@
 #include "segue/base/error.h"
 #include "segue/database/options.h"
 #include "segue/graph/transitions.h"
+#include "segue/match/schema.h"
 
 namespace segue {
 
@@ -60,6 +65,9 @@ Result<DatabaseInfo> add_to_database(const std::string& db_path, const std::vect
 // database was built with), down to the probability the candidates were kept for.
 Result<DatabaseInfo> prune_database(const std::string& db_path, double min_probability, double sigma = -1);
 Result<DatabaseInfo> read_database_info(const std::string& db_path);
+// Stores motion-matching features under a new schema (the transitions stay as they are).
+// Errors: a joint the skeleton does not have.
+Result<DatabaseInfo> set_match_schema(const std::string& db_path, const MatchSchema& schema);
 
 // A clip by name: its exact name, or a file name or path whose stem is one ("walk.bvh",
 // "data/walk.bvh" for "walk"). -1 when there is none.
@@ -93,6 +101,9 @@ struct MotionDatabase {
   std::vector<TagRange> tags;           // by clip id, then first frame
   std::vector<int> cluster;             // per row: its pose cluster (graph/clusters.h)
   int clusters = 0;                     // how many
+  // Motion matching (match/features.h): the schema and every row's raw features, rows x values.
+  MatchSchema match_schema;
+  std::vector<float> match_features;
   int clip_of(int row) const;
 };
 Result<MotionDatabase> load_database(const std::string& db_path);

@@ -20,6 +20,7 @@
 //   retarget, definition                                                                   true, "humanoid"
 //   clusters        pose clusters (Lee's higher layer), or 0: clamp(sqrt(frames / 32), 2, 32)  0
 //   mirror          a mirrored copy of every clip, stored as its own clip NAME_mirror      false
+//   match           the motion-matching feature schema (match/schema.h)               Holden's 27 values
 // Names are those of graph/transitions.h and graph/features.h, which say what each one does.
 #include <functional>
 #include <string>
@@ -30,6 +31,7 @@
 #include "segue/base/error.h"
 #include "segue/graph/features.h"
 #include "segue/graph/transitions.h"
+#include "segue/match/schema.h"
 
 namespace segue {
 
@@ -39,6 +41,7 @@ struct DatabaseOptions {
   int clusters = 0;                     // pose clusters (graph/clusters.h); 0: from the frame count
   bool mirror = false;                  // also store each clip mirrored (retarget/mirror.h) as NAME_mirror
   std::string definition = "humanoid";
+  MatchSchema match = default_match_schema();  // features stored for motion matching
   FeatureWeights weights;               // joint weights empty: the definition's (or 1 each)
   std::optional<double> length_unit;    // metres per length unit; unset: 1.7 m over the skeleton's rest height
   DistributedScan* distributed = nullptr;

@@ -29,8 +29,12 @@ struct StreamOptions {
   // against the lift and raised join scores by 30%). On release the offset from the motion's foot
   // decays critically damped with `release_half_life`, starting from its velocity, so the foot's
   // path stays smooth; a contact that begins during a release locks where the foot then is.
+  // A locked foot further than `unlock_radius` metres (on the ground) from the motion's foot is
+  // released early and locks again only at its next contact (Holden's unlock radius): a turn or
+  // a jump never drags a leg out straight. 0: only contacts release.
   bool lock_feet = false;
   double release_half_life = 0.1;  // seconds
+  double unlock_radius = 0.2;      // metres
 };
 
 class MotionStream {
@@ -89,6 +93,8 @@ class MotionStream {
   bool locked_[2] = {false, false};
   Vec3 lock_[2];                  // the held position (its y is not used)
   bool releasing_[2] = {false, false};
+  bool unlocked_[2] = {false, false};  // released by the radius during a contact: no relock until it ends
+  double unlock_units_ = 0;       // unlock_radius in length units (0: off)
   Vec3 rel_x_[2], rel_v_[2];      // at the release: goal - motion's foot on the ground plane, and its velocity
   double rel_t_[2] = {0, 0};      // seconds since the release
   Vec3 here_prev_[2];             // the motion's foot last frame

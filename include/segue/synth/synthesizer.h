@@ -20,12 +20,13 @@
 
 #include "segue/base/error.h"
 #include "segue/database/database.h"
+#include "segue/synth/matching.h"
 #include "segue/synth/steering.h"
 #include "segue/synth/stream.h"
 
 namespace segue {
 
-enum class SynthMode { Base, Random, Plan, Path, Steer };
+enum class SynthMode { Base, Random, Plan, Path, Steer, Match };
 
 // One picked transition: leave clip `from_clip` after frame `from_frame`, continue at `to_frame`
 // of `to_clip` (the options at a frame: transitions_at, `segue transitions`).
@@ -80,6 +81,10 @@ struct SynthOptions : StreamOptions {
   };
   std::vector<SteerCommand> steer;
   SteerTuning steering;
+  // Motion matching (matching.h) from the same script, or along `path` (toward the point
+  // `carrot` metres ahead of the nearest, at `path_speed` m/s; ends at the path's end).
+  MatchTuning matching;
+  double path_speed = 1.3;
   // Frames the motion may use (every mode but base and plan): by tags, with cost factors.
   // Excluded frames are never played in any mode: base stops before them, a plan through them
   // is refused.
@@ -118,6 +123,10 @@ struct SynthReport {
   // the mean heading error once settled; the wall time of one step.
   std::vector<double> steer_settle_s;
   double steer_heading_error_deg = 0, steer_step_ms_mean = 0, steer_step_ms_max = 0;
+  double switches_per_second = 0;  // steering's transitions, matching's switches
+  // Matching: searches made and their wall time (micro-seconds).
+  long long match_searches = 0;
+  double match_query_us_mean = 0, match_query_us_p99 = 0, match_query_us_max = 0;
   double seconds_taken = 0;      // wall time of the synthesis
 };
 

@@ -1,0 +1,133 @@
+#pragma once
+// Motion matching (Clavet 2016; Holden's Motion-Matching demo), driven like steering.h: each frame
+// the user gives a wanted travel direction and speed. A simulated character turns them into a
+// wanted trajectory through critically damped springs (velocity and facing, each with a half-life);
+// every `search_interval` seconds, and at once when the request changes sharply or the motion
+// reaches a frame it may not continue from, the whole database is searched (match/search.h) for
+// the frame whose features (match/schema.h: feet, hips, the trajectory ahead) best fit the current
+// pose and the wanted trajectory. A better frame than the one playing on is jumped to, joined by
+// inertialization (stream.h), feet optionally locked.
+//
+// The simulation and the character stay together: the simulation is kept within `clamp_distance`
+// of the character's root, and the character is turned toward the simulation's facing at most
+// `max_correction` degrees per second (steering's heading correction).
+//
+// Cost per frame: O(joints) for the stream, plus one search per `search_interval` (micro-seconds:
+// match/search.h). Many characters share one MatchSearch.
+#include <array>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "segue/base/error.h"
+#include "segue/database/database.h"
+#include "segue/match/features.h"
+#include "segue/match/search.h"
+#include "segue/synth/ground.h"
+#include "segue/synth/steering.h"
+#include "segue/synth/stream.h"
+
+namespace segue {
+
+struct MatchTuning {
+  double search_interval = 0.1;      // seconds between searches
+  double velocity_half_life = 0.2;   // seconds: the simulated velocity gets halfway to the request
+  double facing_half_life = 0.15;    // seconds: the simulated facing gets halfway to the request
+  double continue_bias = 0.01;       // added to every other frame's cost: playing on wins ties and near-ties
+  double ignore_surrounding = 0.33;  // seconds: frames this close to the playing one are not candidates
+  double end_margin = 0.33;          // seconds: the last frames of each clip are never jumped to
+  double change_velocity = 0.5;      // m/s: a request this far from the last search's searches now
+  double change_facing = 30;         // degrees: likewise for the facing
+  double clamp_distance = 0.15;      // metres: the simulation's furthest from the character
+  double max_correction = 150;       // degrees per second toward the simulated facing (0: off)
+  double correction_time = 0.2;      // seconds: the facing miss corrected per second is miss / this
+};
+
+// The searchable database: features normalized over every row, frames a search may land on, and
+// the index. Built once per database and tag limits; shared by any number of Matching objects.
+class MatchSearch {
+ public:
+  // Errors: a database without features for its schema, tags no frame carries.
+  static Result<std::shared_ptr<const MatchSearch>> build(const MotionDatabase& db, const TagLimits& limits, const MatchTuning& tuning);
+  const MatchIndex& index() const { return index_; }
+  const MatchSchema& schema() const { return schema_; }
+  const FeatureNormalization& normalization() const { return norm_; }
+  const DatabaseRows& rows() const { return rows_; }
+  // The first value of each channel in a feature vector (channels().size() + 1 entries).
+  const std::vector<int>& channel_starts() const { return starts_; }
+
+ private:
+  MatchSearch(const DatabaseRows& rows) : rows_(rows) {}
+  DatabaseRows rows_;
+  MatchSchema schema_;
+  FeatureNormalization norm_;
+  MatchIndex index_;
+  std::vector<int> starts_;
+};
+
+struct MatchOptions : StreamOptions, MatchTuning {
+  std::string clip;                  // start clip (empty: the first frame a search may land on)
+  int start_frame = 0;
+  TagLimits limits;
+  Ground start_at;                   // where the start frame's root is placed, length units (default: origin, facing +Z)
+};
+
+class Matching {
+ public:
+  // The motion starts at the origin facing +Z. `search`: shared (built from the same database and
+  // limits), or null to build one. Errors: unknown clip or frame, empty database.
+  static Result<Matching> create(const MotionDatabase& db, const MatchOptions& options, std::shared_ptr<const MatchSearch> search = nullptr);
+
+  // Advances one frame toward `input`; the new frame is stream().rotations()/translations().
+  void step(const SteerInput& input);
+
+  const MotionStream& stream() const { return stream_; }
+  int frames() const { return frames_; }
+  // Switches so far: output frame, from row, to row, cost before and after (normalized feature units).
+  struct Switch {
+    int output_frame, from, to;
+    float cost_before, cost_after;
+  };
+  const std::vector<Switch>& switches() const { return switches_; }
+  // Wall time of every search so far, micro-seconds.
+  const std::vector<double>& query_us() const { return query_us_; }
+  long long searches() const { return static_cast<long long>(query_us_.size()); }
+
+  // What the last search saw (the viewer's debugger): the wanted trajectory (output coordinates,
+  // length units: the points at the schema's trajectory times, or every 1/3 s up to 1 s when it
+  // has none) and the query vector (normalized).
+  const std::vector<Ground>& desired() const { return desired_; }
+  const std::vector<float>& query() const { return query_; }
+  // Where the playing frame's own trajectory goes (output coordinates), at the same times.
+  std::vector<Ground> predicted() const;
+  // The k best frames for the last query, each with its cost per channel.
+  struct Candidate {
+    int row = -1;
+    float cost = 0;
+    std::vector<float> channel_cost;
+  };
+  std::vector<Candidate> candidates(int k) const;
+  const MatchSearch& search() const { return *search_; }
+
+ private:
+  Matching(const MotionDatabase& db, std::shared_ptr<const MatchSearch> s, const MatchOptions& o);
+  void make_query(int row, const Ground& here);
+  std::vector<double> trajectory_times() const;
+
+  std::shared_ptr<const MatchSearch> search_;
+  MatchOptions o_;
+  MotionStream stream_;
+  double dt_ = 1.0 / 30, unit_m_ = 1;
+  int skip_ = 10;                    // ignore_surrounding in frames
+  // The simulation (output coordinates, length units; yaw in radians).
+  double sx_ = 0, sz_ = 0, svx_ = 0, svz_ = 0, sax_ = 0, saz_ = 0, syaw_ = 0, sw_ = 0;
+  double last_vx_ = 0, last_vz_ = 0, last_yaw_ = 0;  // the request at the last search (units/s, radians)
+  double timer_ = 0;
+  int frames_ = 0;
+  std::vector<Switch> switches_;
+  std::vector<double> query_us_;
+  std::vector<Ground> desired_;
+  std::vector<float> query_, raw_;
+};
+
+}  // namespace segue

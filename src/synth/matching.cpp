@@ -1,0 +1,238 @@
+#include "segue/synth/matching.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+
+#include "segue/clip/units.h"
+#include "segue/math/quat.h"
+
+namespace segue {
+
+namespace {
+// Holden's critically damped springs ("Spring-It-On", 2021): y = 2 ln 2 / half-life.
+double damping(double half_life) { return 2 * std::log(2.0) / std::max(1e-4, half_life); }
+// Position x with velocity v and acceleration a, driven toward velocity vd, after t seconds.
+void spring_velocity(double& x, double& v, double& a, double vd, double y, double t) {
+  const double j0 = v - vd, j1 = a + j0 * y, e = std::exp(-y * t);
+  x = e * (-j1 / (y * y) + (-j0 - j1 * t) / y) + j1 / (y * y) + j0 / y + vd * t + x;
+  v = e * (j0 + j1 * t) + vd;
+  a = e * (a - j1 * y * t);
+}
+// An angle q with rate w driven toward qd (the shorter way), after t seconds.
+void spring_angle(double& q, double& w, double qd, double y, double t) {
+  const double j0 = std::remainder(q - qd, 2 * kPi), j1 = w + j0 * y, e = std::exp(-y * t);
+  q = e * (j0 + j1 * t) + qd;
+  w = e * (w - j1 * y * t);
+}
+}  // namespace
+
+Result<std::shared_ptr<const MatchSearch>> MatchSearch::build(const MotionDatabase& db, const TagLimits& limits, const MatchTuning& tuning) {
+  if (db.clips.empty() || db.info.frames == 0) return Error("motion matching: the database holds no clips");
+  const int V = db.match_schema.values(), n = db.info.frames;
+  if (V <= 0 || db.match_features.size() != static_cast<std::size_t>(n) * static_cast<std::size_t>(V))
+    return Error("motion matching: the database has no features for its schema (segue match-features DB)");
+  auto limited = DatabaseRows::limited(db, limits);
+  if (!limited) return Error("motion matching: " + limited.error().message);
+  std::shared_ptr<MatchSearch> s(new MatchSearch(*limited));
+  s->schema_ = db.match_schema;
+  s->starts_.push_back(0);
+  for (const auto& c : s->schema_.channels) s->starts_.push_back(s->starts_.back() + c.values());
+  s->norm_ = FeatureNormalization::of(s->schema_, db.match_features, n);
+  std::vector<float> normalized(db.match_features.size());
+  s->norm_.apply(db.match_features, normalized);
+  const double dt = db.clips.front().frame_time();
+  const int margin = std::max(1, static_cast<int>(std::lround(tuning.end_margin / dt)));
+  const DatabaseRows& rows = s->rows_;
+  std::vector<std::uint8_t> allowed(static_cast<std::size_t>(n), 0);
+  for (int r = 0; r < n; ++r)
+    allowed[static_cast<std::size_t>(r)] = !rows.excluded(r) && rows.frame(r) < rows.frames(rows.clip_of(r)) - margin && rows.next_in_clip(r) && !rows.excluded(r + 1) &&
+                                           (limits.tags.empty() || rows.in_scc(r));
+  s->index_ = MatchIndex(normalized, V, allowed);
+  return std::shared_ptr<const MatchSearch>(std::move(s));
+}
+
+Matching::Matching(const MotionDatabase& db, std::shared_ptr<const MatchSearch> s, const MatchOptions& o)
+    : search_(std::move(s)), o_(o), stream_(search_->rows(), o), dt_(db.clips.front().frame_time()), unit_m_(standard_metres_per_unit(db.skeleton)) {}
+
+Result<Matching> Matching::create(const MotionDatabase& db, const MatchOptions& o, std::shared_ptr<const MatchSearch> search) {
+  if (!search) {
+    auto b = MatchSearch::build(db, o.limits, o);
+    if (!b) return b.error();
+    search = std::move(b).value();
+  }
+  for (const double x : {o.search_interval, o.velocity_half_life, o.facing_half_life, o.continue_bias, o.ignore_surrounding, o.end_margin, o.change_velocity, o.change_facing,
+                         o.clamp_distance, o.max_correction, o.correction_time})
+    if (!std::isfinite(x) || x < 0) return Error("motion matching: tuning values must be finite and 0 or more");
+  Matching m(db, search, o);
+  const DatabaseRows& rows = search->rows();
+  const MatchIndex& idx = search->index();
+  int start = -1;
+  if (!o.clip.empty()) {
+    const int c = find_clip(db.info.clips, o.clip);
+    if (c < 0) return Error("motion matching: " + unknown_clip(db.info.clips, o.clip).message);
+    if (o.start_frame < 0 || o.start_frame >= rows.frames(c)) return Error("motion matching: clip '" + o.clip + "' has frames 0.." + std::to_string(rows.frames(c) - 1));
+    start = rows.first(c) + o.start_frame;
+    if (rows.excluded(start)) return Error("motion matching: frame " + std::to_string(o.start_frame) + " of clip '" + o.clip + "' is tagged exclude (never played)");
+  } else {
+    for (int r = 0; r < idx.rows() && start < 0; ++r)
+      if (idx.allowed(r)) start = r;
+    if (start < 0) return Error("motion matching: no frame may be played (every clip shorter than the end margin, or excluded)");
+  }
+  m.skip_ = static_cast<int>(std::lround(o.ignore_surrounding / m.dt_));
+  m.stream_.start(start, compose(o.start_at, inverse(rows.ground(start))));
+  const Ground g = m.stream_.ground(), after = compose(m.stream_.placement(), rows.ground_after(start));
+  m.sx_ = g.x;
+  m.sz_ = g.z;
+  m.svx_ = (after.x - g.x) / m.dt_;
+  m.svz_ = (after.z - g.z) / m.dt_;
+  m.syaw_ = m.last_yaw_ = g.yaw;
+  m.last_vx_ = m.svx_;
+  m.last_vz_ = m.svz_;
+  m.frames_ = 1;
+  return m;
+}
+
+std::vector<double> Matching::trajectory_times() const {
+  for (const auto& c : search_->schema().channels)
+    if (c.kind == ChannelKind::TrajectoryPosition) return c.times;
+  return {1.0 / 3, 2.0 / 3, 1.0};
+}
+
+void Matching::make_query(int row, const Ground& here) {
+  const MatchSchema& schema = search_->schema();
+  const std::size_t V = static_cast<std::size_t>(schema.values());
+  const auto& raw_db = stream_.rows().db().match_features;
+  raw_.assign(raw_db.begin() + static_cast<std::ptrdiff_t>(static_cast<std::size_t>(row) * V), raw_db.begin() + static_cast<std::ptrdiff_t>((static_cast<std::size_t>(row) + 1) * V));
+  const CharacterFrame me{here.yaw, here.x, here.z};
+  const double yv = damping(o_.velocity_half_life), yf = damping(o_.facing_half_life);
+  // The simulation's future at time t (t > 0); the past is the motion's own (the row's features).
+  const auto future = [&](double t) {
+    double x = sx_, vx = svx_, ax = sax_, z = sz_, vz = svz_, az = saz_, q = syaw_, w = sw_;
+    spring_velocity(x, vx, ax, last_vx_, yv, t);
+    spring_velocity(z, vz, az, last_vz_, yv, t);
+    spring_angle(q, w, last_yaw_, yf, t);
+    return Ground{q, x, z};
+  };
+  std::size_t at = 0;
+  for (const auto& c : schema.channels) {
+    if (c.is_trajectory())
+      for (std::size_t k = 0; k < c.times.size(); ++k) {
+        const double t = c.times[k];
+        if (t > 0) {
+          const Ground g = future(t);
+          if (c.kind == ChannelKind::TrajectoryPosition) {
+            double lx, lz;
+            me.to_local(g.x, g.z, lx, lz);
+            raw_[at + 2 * k] = static_cast<float>(lx);
+            raw_[at + 2 * k + 1] = static_cast<float>(lz);
+          } else {
+            raw_[at + 2 * k] = static_cast<float>(std::sin(g.yaw - me.yaw));
+            raw_[at + 2 * k + 1] = static_cast<float>(std::cos(g.yaw - me.yaw));
+          }
+        }
+      }
+    at += static_cast<std::size_t>(c.values());
+  }
+  query_.resize(V);
+  search_->normalization().apply(raw_, query_);
+  desired_.clear();
+  for (const double t : trajectory_times())
+    if (t > 0) desired_.push_back(future(t));
+}
+
+void Matching::step(const SteerInput& in) {
+  const DatabaseRows& rows = stream_.rows();
+  const MatchIndex& idx = search_->index();
+  const int r = stream_.row();
+  const double vdx = std::sin(in.yaw) * in.speed / unit_m_, vdz = std::cos(in.yaw) * in.speed / unit_m_;
+  // The simulation moves one frame toward the request, then is kept near the character.
+  const double yv = damping(o_.velocity_half_life), yf = damping(o_.facing_half_life);
+  spring_velocity(sx_, svx_, sax_, vdx, yv, dt_);
+  spring_velocity(sz_, svz_, saz_, vdz, yv, dt_);
+  spring_angle(syaw_, sw_, in.yaw, yf, dt_);
+  const Ground here = stream_.ground();
+  const double cx = sx_ - here.x, cz = sz_ - here.z, d = std::hypot(cx, cz) * unit_m_;
+  if (d > o_.clamp_distance) {
+    sx_ = here.x + cx * o_.clamp_distance / d;
+    sz_ = here.z + cz * o_.clamp_distance / d;
+  }
+  timer_ -= dt_;
+  const bool incumbent_ok = rows.can_play_on(r) && idx.allowed(r + 1);
+  const bool sharp = std::hypot(vdx - last_vx_, vdz - last_vz_) * unit_m_ > o_.change_velocity ||
+                     std::fabs(std::remainder(in.yaw - last_yaw_, 2 * kPi)) > o_.change_facing * kPi / 180;
+  int next = -1;
+  if (timer_ <= 0 || sharp || !incumbent_ok) {
+    last_vx_ = vdx;
+    last_vz_ = vdz;
+    last_yaw_ = in.yaw;
+    const auto t0 = std::chrono::steady_clock::now();
+    make_query(r, here);
+    const MatchIndex::Match inc = incumbent_ok ? MatchIndex::Match{r, idx.cost(r, query_)} : MatchIndex::Match{};
+    const MatchIndex::Match best = idx.search(query_, static_cast<float>(o_.continue_bias), r - skip_, r + skip_, inc);
+    query_us_.push_back(std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count());
+    timer_ = o_.search_interval;
+    if (best.row >= 0 && best.row != r) {
+      next = best.row + 1;  // allowed rows play on (MatchSearch::build)
+      switches_.push_back({frames_, r, next, inc.cost, best.cost});
+    }
+  }
+  if (next < 0) next = rows.can_play_on(r) && !rows.excluded(r + 1) ? r + 1 : r;  // nothing better: play on (or hold)
+  stream_.push(next);
+  ++frames_;
+  if (o_.max_correction > 0) {
+    const Ground g = stream_.ground();
+    const double miss = std::remainder(syaw_ - g.yaw, 2 * kPi);
+    const double limit = o_.max_correction * kPi / 180 * dt_;
+    const double turn = std::clamp(miss * dt_ / std::max(dt_, o_.correction_time), -limit, limit);
+    stream_.adjust_placement(rotation_about(g.x, g.z, turn));
+  }
+}
+
+std::vector<Ground> Matching::predicted() const {
+  std::vector<Ground> out;
+  const MatchSchema& schema = search_->schema();
+  const std::size_t V = static_cast<std::size_t>(schema.values());
+  const float* f = stream_.rows().db().match_features.data() + static_cast<std::size_t>(stream_.row()) * V;
+  const Ground here = stream_.ground();
+  const float* pos = nullptr;
+  const float* dir = nullptr;
+  std::size_t np = 0;
+  for (std::size_t c = 0; c < schema.channels.size(); ++c) {
+    const auto& ch = schema.channels[c];
+    const float* at = f + search_->channel_starts()[c];
+    if (ch.kind == ChannelKind::TrajectoryPosition && !pos) {
+      pos = at;
+      np = ch.times.size();
+    }
+    if (ch.kind == ChannelKind::TrajectoryDirection && !dir) dir = at;
+  }
+  for (std::size_t k = 0; pos && k < np; ++k) {
+    const Vec3 p = apply(here, Vec3{static_cast<double>(pos[2 * k]), 0, static_cast<double>(pos[2 * k + 1])});
+    const double yaw = dir ? here.yaw + std::atan2(static_cast<double>(dir[2 * k]), static_cast<double>(dir[2 * k + 1])) : here.yaw;
+    out.push_back({yaw, p.x, p.z});
+  }
+  return out;
+}
+
+std::vector<Matching::Candidate> Matching::candidates(int k) const {
+  std::vector<Candidate> out;
+  if (query_.empty()) return out;
+  const auto& starts = search_->channel_starts();
+  for (const auto& m : search_->index().best(query_, k)) {
+    Candidate c{m.row, m.cost, {}};
+    const auto x = search_->index().features(m.row);
+    for (std::size_t ch = 0; ch + 1 < starts.size(); ++ch) {
+      float s = 0;
+      for (int j = starts[ch]; j < starts[ch + 1]; ++j) {
+        const float e = x[static_cast<std::size_t>(j)] - query_[static_cast<std::size_t>(j)];
+        s += e * e;
+      }
+      c.channel_cost.push_back(s);
+    }
+    out.push_back(std::move(c));
+  }
+  return out;
+}
+
+}  // namespace segue
