@@ -97,6 +97,10 @@ Result<Figures> measure(const MotionDatabase& db, SynthMode mode, const std::vec
   o.clip = clip;
   o.steer = cmds;
   o.seconds = cmds.back().time + 3;
+  // SEGUE_MATCH_TUNING="velocity_half_life facing_half_life max_correction correction_time bias" tries others.
+  if (const char* e = std::getenv("SEGUE_MATCH_TUNING"))
+    std::sscanf(e, "%lf %lf %lf %lf %lf", &o.matching.velocity_half_life, &o.matching.facing_half_life, &o.matching.max_correction, &o.matching.correction_time,
+                &o.matching.continue_bias);
   Figures f;
   for (const bool lock : {false, true}) {
     o.lock_feet = lock;
@@ -247,6 +251,7 @@ int main() {
   }
   std::vector<int> rturn;
   const auto rnd = random_requests(600, 7, rturn);
+  if (std::getenv("SEGUE_BENCH_QUICK")) return 0;  // (1) only, for tuning
   std::printf("\n(2) 10 minutes of random requests (a new one every 3 s)\n");
   for (const auto mode : {SynthMode::Steer, SynthMode::Match}) {
     auto f = measure(*db, mode, rnd, rturn, start);

@@ -5,9 +5,13 @@
 #include <cmath>
 #include <random>
 
+#include "segue/database/database.h"
+#include "segue/database/tags.h"
 #include "segue/match/features.h"
 #include "segue/match/schema.h"
 #include "segue/match/search.h"
+#include "segue/synth/matching.h"
+#include "segue/synth/synthesizer.h"
 #include "test_util.h"
 
 namespace segue {
@@ -64,6 +68,168 @@ TEST(MatchIndex, SameAnswerAsBruteForceOnThousandsOfQueries) {
       }
     }
     EXPECT_GT(jumped, 1000);  // the searches found other rows, not only the incumbent
+  }
+}
+
+const MotionDatabase& sample_db() {
+  static const MotionDatabase db = [] {
+    const std::string dir = test::write_sample_clips("segue_match_samples");
+    if (!build_database(dir + "/db.sqlite", {dir}).ok()) std::abort();
+    return std::move(load_database(dir + "/db.sqlite")).value();
+  }();
+  return db;
+}
+
+TEST(MatchSchema, DefaultJsonRoundTripAndErrors) {
+  const MatchSchema d = default_match_schema();
+  EXPECT_EQ(d.values(), 27);
+  auto back = schema_from_json(schema_to_json(d), "round trip");
+  ASSERT_TRUE(back.ok()) << back.error().to_string();
+  EXPECT_EQ(*back, d);
+  for (const char* bad : {R"({"channels": []})", R"({"channels": [{"kind": "pose", "joint": "Hips"}]})", R"({"channels": [{"kind": "position"}]})",
+                          R"({"channels": [{"kind": "velocity", "joint": "Hips", "weight": -1}]})", R"({"channels": [{"kind": "trajectory_position", "times": [0]}]})",
+                          R"({"channels": [{"kind": "trajectory_position", "times": [1], "joint": "Hips"}]})", R"({"chanels": []})"}) {
+    auto r = schema_from_text(bad, "s.json");
+    EXPECT_FALSE(r.ok()) << bad;
+    if (!r.ok()) {
+      EXPECT_EQ(r.error().file, "s.json");
+    }
+  }
+  auto syntax = schema_from_text("{\n  \"channels\": [,]\n}", "s.json");
+  ASSERT_FALSE(syntax.ok());
+  EXPECT_EQ(syntax.error().line, 2);
+  EXPECT_GT(syntax.error().column, 1);
+  MatchSchema typo = d;
+  typo.channels[0].joint = "LeftFot";
+  auto j = schema_joints(typo, sample_db().skeleton);
+  ASSERT_FALSE(j.ok());
+  EXPECT_NE(j.error().message.find("LeftFoot"), std::string::npos) << j.error().message;  // the closest name
+}
+
+TEST(MatchFeatures, StoredByTheDatabaseAndKeptInStepByAdd) {
+  const MotionDatabase& db = sample_db();
+  const std::size_t V = static_cast<std::size_t>(db.match_schema.values());
+  ASSERT_EQ(db.match_features.size(), static_cast<std::size_t>(db.info.frames) * V);
+  // What is stored is what the clips give.
+  std::vector<float> fresh;
+  const auto joints = std::move(schema_joints(db.match_schema, db.skeleton)).value();
+  for (const Clip& c : db.clips) clip_match_features(db.skeleton, c, db.match_schema, joints, fresh);
+  EXPECT_EQ(fresh, db.match_features);
+  // A straight walk: the trajectory 1 s ahead lies ahead (+Z in the character's frame), facing on.
+  const int walk = find_clip(db.info.clips, "walk");
+  ASSERT_GE(walk, 0);
+  const std::size_t row = static_cast<std::size_t>(db.info.clip_first_row[static_cast<std::size_t>(walk)] + 5);
+  const float* f = db.match_features.data() + row * V;
+  EXPECT_GT(f[15 + 5], 50.0f);                 // trajectory position z at 1 s (cm)
+  EXPECT_LT(std::fabs(f[15 + 4]), 0.2f * f[15 + 5]);
+  EXPECT_NEAR(f[21 + 5], 1.0f, 0.05f);         // facing z at 1 s
+  // add = build, features too.
+  const std::string dir = test::write_sample_clips("segue_match_add");
+  std::vector<std::string> all, first;
+  for (const auto& e : std::filesystem::directory_iterator(dir)) all.push_back(e.path().string());
+  std::sort(all.begin(), all.end());
+  first.assign(all.begin(), all.begin() + 2);
+  ASSERT_TRUE(build_database(dir + "/a.sqlite", first).ok());
+  ASSERT_TRUE(add_to_database(dir + "/a.sqlite", std::vector<std::string>(all.begin() + 2, all.end())).ok());
+  ASSERT_TRUE(build_database(dir + "/b.sqlite", all).ok());
+  auto a = load_database(dir + "/a.sqlite");
+  auto b = load_database(dir + "/b.sqlite");
+  ASSERT_TRUE(a.ok() && b.ok());
+  EXPECT_EQ(a->match_features, b->match_features);
+  // On demand under another schema: the transitions stay, the features change.
+  MatchSchema two;
+  two.channels = {{ChannelKind::Velocity, "Hips", {}, 1.0}, {ChannelKind::TrajectoryDirection, "", {-0.5, 0.5}, 2.0}};
+  ASSERT_TRUE(set_match_schema(dir + "/b.sqlite", two).ok());
+  auto c = load_database(dir + "/b.sqlite");
+  ASSERT_TRUE(c.ok());
+  EXPECT_EQ(c->match_schema, two);
+  EXPECT_EQ(c->match_features.size(), static_cast<std::size_t>(c->info.frames) * 7);
+  EXPECT_EQ(c->transitions.size(), b->transitions.size());
+  // add keeps the stored schema.
+  ASSERT_TRUE(add_to_database(dir + "/b.sqlite", {test::write_sample_clips("segue_match_add2") + "/walk.bvh"}).ok());
+  auto d = load_database(dir + "/b.sqlite");
+  ASSERT_TRUE(d.ok());
+  EXPECT_EQ(d->match_schema, two);
+  EXPECT_EQ(d->match_features.size(), static_cast<std::size_t>(d->info.frames) * 7);
+  EXPECT_GT(d->info.frames, c->info.frames);
+}
+
+TEST(Matching, DeterministicAndNeverPlaysExcludedFrames) {
+  const std::string dir = test::write_sample_clips("segue_match_tags");
+  const std::string path = dir + "/db.sqlite";
+  ASSERT_TRUE(build_database(path, {dir}).ok());
+  auto info = read_database_info(path);
+  ASSERT_TRUE(info.ok());
+  const int walk = find_clip(info->clips, "walk");
+  ASSERT_TRUE(tag_database(path, {"walk", 40, 80, "exclude"}, false).ok());
+  auto db = load_database(path);
+  ASSERT_TRUE(db.ok());
+  SynthOptions o;
+  o.mode = SynthMode::Match;
+  o.seconds = 40;
+  for (int k = 0; k < 20; ++k) o.steer.push_back({2.0 * k, (k * 97 % 360) * kPi / 180, k % 3 == 0 ? 3.0 : 1.3});
+  auto r1 = synthesize(*db, o), r2 = synthesize(*db, o);
+  ASSERT_TRUE(r1.ok()) << r1.error().to_string();
+  ASSERT_TRUE(r2.ok());
+  EXPECT_EQ(r1->source_row, r2->source_row);
+  EXPECT_GT(r1->report.transitions.size(), 10u);
+  EXPECT_GT(r1->report.match_searches, 300);
+  const int first = info->clip_first_row[static_cast<std::size_t>(walk)];
+  int near = 0;
+  for (const int row : r1->source_row) {
+    EXPECT_FALSE(row >= first + 40 && row <= first + 80) << "played excluded row " << row;
+    if (row >= first + 20 && row < first + 40) ++near;
+  }
+  EXPECT_GT(near, 0);  // it came up to the excluded range and jumped away
+}
+
+// The issue's targets, on the shared Bandai set: the scripted requests.
+TEST(Matching, BandaiScriptedRequestsSettleFast) {
+  const std::vector<std::string> files = test::bandai_dataset2();
+  if (files.empty()) GTEST_SKIP() << "shared data absent";
+  const std::string path = test::temp_path("match_bandai.sqlite");
+  ASSERT_TRUE(build_database(path, files).ok());
+  auto db = load_database(path);
+  ASSERT_TRUE(db.ok());
+  SynthOptions o;
+  o.mode = SynthMode::Match;
+  o.clip = "dataset-2_walk_normal_001";
+  const int turns[] = {45, 90, 135, 180, -45, -90, -135, 180, 90, -90, 45, -45, 135, -135, 90, -90, 180, 45, -135, 90};
+  std::vector<int> turn_of = {0};
+  double yaw = 0;
+  o.steer.push_back({0, 0, 1.3});
+  for (const int d : turns) {
+    yaw += d * kPi / 180;
+    o.steer.push_back({3.0 * static_cast<double>(o.steer.size()), yaw, 1.3});
+    turn_of.push_back(std::abs(d));
+  }
+  o.seconds = 3.0 * static_cast<double>(o.steer.size());
+  for (const bool lock : {false, true}) {
+    o.lock_feet = lock;
+    auto r = synthesize(*db, o);
+    ASSERT_TRUE(r.ok()) << r.error().to_string();
+    const SynthReport& p = r->report;
+    if (lock) {
+      std::printf("locked foot skate %.2f cm/frame\n", p.foot_skate_mean_cm);
+      EXPECT_LT(p.foot_skate_mean_cm, 0.5);
+      continue;
+    }
+    std::vector<double> at90, at180;
+    for (std::size_t i = 1; i < p.steer_settle_s.size(); ++i) {
+      if (turn_of[i] == 90) at90.push_back(p.steer_settle_s[i]);
+      if (turn_of[i] == 180) at180.push_back(p.steer_settle_s[i]);
+    }
+    std::sort(at90.begin(), at90.end());
+    std::sort(at180.begin(), at180.end());
+    const double m90 = at90[at90.size() / 2], m180 = at180[at180.size() / 2];
+    int over = 0;
+    for (const auto& t : p.transitions) over += t.discontinuity > 1.0;
+    std::printf("90 degrees: %.2f s median; 180: %.2f s; heading error %.1f deg; %d of %zu switches over 1.0; query %.1f us mean\n", m90, m180, p.steer_heading_error_deg, over,
+                p.transitions.size(), p.match_query_us_mean);
+    EXPECT_LT(m90, 0.45);
+    EXPECT_LT(m180, 0.9);
+    EXPECT_LT(p.steer_heading_error_deg, 5);
+    EXPECT_LE(over, static_cast<int>(p.transitions.size() / 100));
   }
 }
 

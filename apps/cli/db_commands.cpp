@@ -15,6 +15,7 @@
 #include "segue/database/tags.h"
 #include "segue/database/actions.h"
 #include "segue/graph/clusters.h"
+#include "segue/match/features.h"
 #include "segue/retarget/definition.h"
 #include "segue/base/suggest.h"
 #include "options.h"
@@ -69,7 +70,7 @@ void print_warnings(const std::string& db, const DatabaseInfo& i) {
 }
 
 struct BuildFlags {
-  std::string config, to = DatabaseOptions{}.definition;
+  std::string config, to = DatabaseOptions{}.definition, match_schema;
   std::optional<double> threshold, sigma, quantile, keep, nu, variation_factor;
   std::optional<std::string> sigma_rule;
   std::optional<int> window;
@@ -92,6 +93,13 @@ Result<DatabaseOptions> options_of(const BuildFlags& b) {
   }
   if (b.mirror) o.mirror = true;
   if (b.clusters) o.clusters = *b.clusters;
+  if (!b.match_schema.empty()) {
+    auto text = read_text_file(b.match_schema);
+    if (!text) return text.error();
+    auto schema = schema_from_text(*text, b.match_schema);
+    if (!schema) return schema.error();
+    o.match = std::move(schema).value();
+  }
   if (b.threshold) t.min_probability = *b.threshold;
   if (b.sigma) t.sigma = *b.sigma;
   if (b.quantile) {
@@ -357,6 +365,10 @@ void add_build_flags(CLI::App* c, BuildFlags& b) {
   c->add_flag("--no-retarget", b.no_retarget, "Use the clips' own skeleton (all must share it)");
   c->add_option("--clusters", b.clusters, "Pose clusters for actions (segue clusters; default: sqrt(frames / 32), 2 to 32)")->check(CLI::Range(1, 4096));
   c->add_flag("--mirror", b.mirror, "Also store every clip mirrored left to right (NAME_mirror): twice the motion, turns both ways (default: off)");
+  c->add_option("--match-schema", b.match_schema,
+                "JSON feature schema for motion matching, {\"channels\": [{\"kind\", \"joint\" or \"times\", \"weight\"}, ...]} (default: both feet's positions and velocities, the hips' "
+                "velocity, the trajectory's positions and facing at 1/3, 2/3 and 1 s; docs/synthesis.md)")
+      ->check(CLI::ExistingFile);
   c->add_option("--jobs", b.jobs, "Threads (0: all cores)");
   c->add_flag("--mpi", b.mpi, "Spread the pair scan over MPI ranks (mpirun -np K segue build ... --mpi); rank 0 writes");
 }
@@ -478,6 +490,53 @@ void add_database_commands(CLI::App& app, int& rc) {
   trans->add_flag("--json", s->json, "Print JSON");
   trans->add_flag("--clusters", s->per_clip, "Group the options into actions by the pose clusters they lead through (Lee's cluster tree; default: every transition)");
   trans->callback([s, &rc] { rc = s->per_clip ? run_actions(s->db, s->clip, s->frame, s->threshold, s->json) : run_transitions(s->db, s->clip, s->frame, s->threshold, s->json); });
+
+  struct MatchFlags {
+    std::string db, schema;
+    bool json = false;
+  };
+  auto mf = std::make_shared<MatchFlags>();
+  auto* match = app.add_subcommand("match-features", "Show the motion-matching feature schema of a motion database and each channel's spread, or store features under a new schema");
+  match->add_option("db", mf->db, "Database file")->required()->check(CLI::ExistingFile);
+  match->add_option("--schema", mf->schema, "JSON schema to store features under (rewrites the feature table only; default: show the stored one)")->check(CLI::ExistingFile);
+  match->add_flag("--json", mf->json, "Print JSON");
+  match->callback([mf, &rc] {
+    const auto fail = [&](const std::string& m, int code) {
+      std::fprintf(stderr, "segue match-features: %s\n", m.c_str());
+      rc = code;
+    };
+    if (!mf->schema.empty()) {
+      auto text = read_text_file(mf->schema);
+      if (!text) return fail(text.error().to_string(), kBadInput);
+      auto schema = schema_from_text(*text, mf->schema);
+      if (!schema) return fail(schema.error().to_string(), kBadInput);
+      auto r = set_match_schema(mf->db, *schema);
+      if (!r) return fail(r.error().to_string(), kBadInput);
+    }
+    auto db = load_database(mf->db);
+    if (!db) return fail(db.error().to_string(), kBadInput);
+    const MatchSchema& schema = db->match_schema;
+    const auto norm = FeatureNormalization::of(schema, db->match_features, db->info.frames);
+    nlohmann::json channels = nlohmann::json::array();
+    std::size_t at = 0;
+    for (const auto& c : schema.channels) {
+      const std::size_t k = static_cast<std::size_t>(c.values());
+      // The channel's spread (its values' mean standard deviation), as the normalization used it.
+      const float scale = norm.scale[at];
+      const double spread = scale > 0 ? c.weight / static_cast<double>(scale) : 0;
+      channels.push_back({{"channel", channel_label(c)}, {"values", k}, {"weight", c.weight}, {"spread", spread}});
+      at += k;
+    }
+    if (mf->json) {
+      std::printf("%s\n", nlohmann::json{{"schema", schema_to_json(schema)}, {"frames", db->info.frames}, {"values", schema.values()}, {"channels", channels}}.dump(2).c_str());
+    } else {
+      std::printf("%s: %d frames x %d feature values%s\n", mf->db.c_str(), db->info.frames, schema.values(), mf->schema.empty() ? "" : " (stored under the new schema)");
+      for (const auto& c : channels)
+        std::printf("  %-44s %d values, weight %-5g spread %.4g (length units, per second for velocities)\n", c["channel"].get<std::string>().c_str(), c["values"].get<int>(),
+                    c["weight"].get<double>(), c["spread"].get<double>());
+    }
+    rc = kOk;
+  });
 
   auto* clusters = app.add_subcommand("clusters", "Pose clusters of a motion database (Lee et al. 2002's higher layer): agreement with the clip groups, options and actions per frame");
   clusters->add_option("db", s->db, "Database file")->required()->check(CLI::ExistingFile);

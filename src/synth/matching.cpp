@@ -80,6 +80,14 @@ Result<Matching> Matching::create(const MotionDatabase& db, const MatchOptions& 
     if (start < 0) return Error("motion matching: no frame may be played (every clip shorter than the end margin, or excluded)");
   }
   m.skip_ = static_cast<int>(std::lround(o.ignore_surrounding / m.dt_));
+  for (std::size_t c = 0; c < search->schema().channels.size() && m.travel_at_ < 0; ++c) {
+    const auto& ch = search->schema().channels[c];
+    for (std::size_t k = 0; ch.kind == ChannelKind::TrajectoryPosition && k < ch.times.size(); ++k)
+      if (ch.times[k] > 0) {
+        m.travel_at_ = search->channel_starts()[c] + 2 * static_cast<int>(k);
+        break;
+      }
+  }
   m.stream_.start(start, compose(o.start_at, inverse(rows.ground(start))));
   const Ground g = m.stream_.ground(), after = compose(m.stream_.placement(), rows.ground_after(start));
   m.sx_ = g.x;
@@ -181,8 +189,18 @@ void Matching::step(const SteerInput& in) {
   stream_.push(next);
   ++frames_;
   if (o_.max_correction > 0) {
+    // The playing frame's travel over the next trajectory point (its own features) against the
+    // simulation's: what the character will do against what is wanted. (Against the facing instead,
+    // a clip whose travel leans off its root's heading kept that lean: 7.6 degrees of heading error
+    // once settled on Bandai; now 2.9.)
     const Ground g = stream_.ground();
-    const double miss = std::remainder(syaw_ - g.yaw, 2 * kPi);
+    double lean = 0;
+    if (travel_at_ >= 0) {
+      const float* f = stream_.rows().db().match_features.data() + static_cast<std::size_t>(stream_.row()) * static_cast<std::size_t>(search_->schema().values()) + travel_at_;
+      if (std::hypot(static_cast<double>(f[0]), static_cast<double>(f[1])) * unit_m_ > 0.05) lean = std::atan2(static_cast<double>(f[0]), static_cast<double>(f[1]));
+    }
+    const double want = std::hypot(svx_, svz_) * unit_m_ > 0.1 ? std::atan2(svx_, svz_) : syaw_;
+    const double miss = std::remainder(want - (g.yaw + lean), 2 * kPi);
     const double limit = o_.max_correction * kPi / 180 * dt_;
     const double turn = std::clamp(miss * dt_ / std::max(dt_, o_.correction_time), -limit, limit);
     stream_.adjust_placement(rotation_about(g.x, g.z, turn));

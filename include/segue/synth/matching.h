@@ -9,8 +9,9 @@
 // inertialization (stream.h), feet optionally locked.
 //
 // The simulation and the character stay together: the simulation is kept within `clamp_distance`
-// of the character's root, and the character is turned toward the simulation's facing at most
-// `max_correction` degrees per second (steering's heading correction).
+// of the character's root, and the character is turned about its root so that the playing frame's
+// own coming travel (its trajectory feature) points where the simulation travels, at most
+// `max_correction` degrees per second (steering's heading correction, aimed at travel).
 //
 // Cost per frame: O(joints) for the stream, plus one search per `search_interval` (micro-seconds:
 // match/search.h). Many characters share one MatchSearch.
@@ -31,16 +32,18 @@ namespace segue {
 
 struct MatchTuning {
   double search_interval = 0.1;      // seconds between searches
-  double velocity_half_life = 0.2;   // seconds: the simulated velocity gets halfway to the request
-  double facing_half_life = 0.15;    // seconds: the simulated facing gets halfway to the request
+  // Tuned on Bandai by bench_match (SEGUE_MATCH_TUNING): half-lives of 0.2 s and corrections of
+  // 150 degrees per second settled 90-degree requests in 0.53 s median; these in 0.43 s.
+  double velocity_half_life = 0.05;  // seconds: the simulated velocity gets halfway to the request
+  double facing_half_life = 0.05;    // seconds: the simulated facing gets halfway to the request
   double continue_bias = 0.01;       // added to every other frame's cost: playing on wins ties and near-ties
   double ignore_surrounding = 0.33;  // seconds: frames this close to the playing one are not candidates
   double end_margin = 0.33;          // seconds: the last frames of each clip are never jumped to
   double change_velocity = 0.5;      // m/s: a request this far from the last search's searches now
   double change_facing = 30;         // degrees: likewise for the facing
   double clamp_distance = 0.15;      // metres: the simulation's furthest from the character
-  double max_correction = 150;       // degrees per second toward the simulated facing (0: off)
-  double correction_time = 0.2;      // seconds: the facing miss corrected per second is miss / this
+  double max_correction = 300;       // degrees per second toward the simulated travel (0: off)
+  double correction_time = 0.1;      // seconds: the travel miss corrected per second is miss / this
 };
 
 // The searchable database: features normalized over every row, frames a search may land on, and
@@ -119,6 +122,7 @@ class Matching {
   MotionStream stream_;
   double dt_ = 1.0 / 30, unit_m_ = 1;
   int skip_ = 10;                    // ignore_surrounding in frames
+  int travel_at_ = -1;               // the first future trajectory position's value in a feature vector
   // The simulation (output coordinates, length units; yaw in radians).
   double sx_ = 0, sz_ = 0, svx_ = 0, svz_ = 0, sax_ = 0, saz_ = 0, syaw_ = 0, sw_ = 0;
   double last_vx_ = 0, last_vz_ = 0, last_yaw_ = 0;  // the request at the last search (units/s, radians)
