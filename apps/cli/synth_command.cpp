@@ -200,7 +200,8 @@ int run_synth(const SynthFlags& f) {
   }
   o.clip = f.clip;
   o.start_frame = f.frame;
-  o.seconds = o.mode == SynthMode::Path && !f.given("--seconds") ? 0 : f.seconds;  // path: as long as it needs unless --seconds
+  const bool along = o.mode == SynthMode::Path || (o.mode == SynthMode::Match && (!f.path.empty() || !f.shape.empty()));
+  o.seconds = along && !f.given("--seconds") ? 0 : f.seconds;  // a path: as long as it needs unless --seconds
   o.seed = f.seed;
   o.half_life = f.half_life;
   o.min_probability = f.threshold;
@@ -432,8 +433,8 @@ void add_synth_command(CLI::App& app, int& rc) {
                 "Start clip (random, path, steer; default: the first clip in the largest strongly connected component); base: the clip to play (required); plan: not used");
   c->add_option("--frame", f->frame, "Start frame of --clip (0-based)");
   c->add_option("--seconds", f->seconds,
-                "Length in seconds. random, steer: exactly this; base: the clip from --frame to its end, cut at this; plan: the plan, then its last clip to its end, "
-                "cut at this; path: at most this (not given: as long as the path needs)")
+                "Length in seconds. random, steer, match with --steer: exactly this; base: the clip from --frame to its end, cut at this; plan: the plan, then its last clip to its end, "
+                "cut at this; path and match along a path: at most this (not given: as long as the path needs)")
       ->check(within(0.001, kMaxSynthSeconds));
   c->add_option("--seed", f->seed, "Random seed (random mode; the same database and seed give the same motion)");
   c->add_option("--plan", f->plan, "Implies --mode plan: JSON {\"transitions\": [{\"from_clip\", \"from_frame\", \"to_clip\", \"to_frame\"}, ...]} (options: segue transitions)")

@@ -24,6 +24,7 @@
 #include "segue/database/tags.h"
 #include "segue/graph/clusters.h"
 #include "segue/retarget/definition.h"
+#include "segue/retarget/joint_map.h"
 
 namespace segue {
 
@@ -106,6 +107,45 @@ Status refuse_foreign(const std::string& db_path) {
 // Cut at the threshold the candidates must cover.
 double needed_cut(const TransitionOptions& t, double sigma) { return t.prune_threshold ? distance_cut(sigma, t.min_probability) : 3.0e38; }
 
+// The match schema's joints named as the clips' skeleton names them: a name the skeleton lacks is
+// found through the joint mapping onto the definition (--no-retarget keeps the clips' own names,
+// so "LeftFoot" may be "l_ankle"). Channels of the default schema whose joint is not found are
+// dropped with a warning (a crab has no feet to match); a schema the user gave must resolve.
+Status resolve_match_schema(DatabaseOptions& o, Prepared& p) {
+  if (p.clips.empty()) return Ok{};
+  const bool is_default = o.match == default_match_schema();
+  std::optional<JointMap> map;
+  std::optional<SkeletonDefinition> def;
+  MatchSchema out;
+  std::string dropped;
+  for (MatchChannel c : o.match.channels) {
+    if (!c.is_trajectory() && p.skeleton.find(c.joint) < 0) {
+      if (!map && !def && !o.definition.empty()) {
+        if (auto d = find_definition(o.definition)) {
+          def = std::move(d).value();
+          if (auto m = map_joints(p.skeleton, &p.clips.front(), *def)) map = std::move(m).value();
+        }
+      }
+      const int k = def ? def->find(c.joint) : -1;
+      const int source = map && k >= 0 ? map->joints[static_cast<std::size_t>(k)].source : -1;
+      if (source < 0) {
+        if (!is_default) {
+          auto e = schema_joints(MatchSchema{{c}}, p.skeleton);  // fails: the message names the closest joints
+          return Error((e ? "match schema: no joint '" + c.joint + "'" : e.error().message) + (map ? ", directly or through the definition's mapping" : ""));
+        }
+        dropped += (dropped.empty() ? "" : ", ") + channel_label(c);
+        continue;
+      }
+      c.joint = p.skeleton.name(source);
+    }
+    out.channels.push_back(std::move(c));
+  }
+  if (!dropped.empty())
+    p.warnings.push_back("motion matching: the skeleton has no joints for " + dropped + " (no joint maps to them), so features leave them out");
+  o.match = std::move(out);
+  return Ok{};
+}
+
 // Writes what a build, add or prune made and reads back what the file now says.
 Result<DatabaseInfo> finish(const std::string& db_path, const Prepared& p, const FeatureWeights& w, const DatabaseOptions& o, const CandidateScan& scan, float cap,
                             const TransitionGraph& g, BuildTimes times, Clock::time_point start) {
@@ -122,7 +162,8 @@ Result<DatabaseInfo> finish(const std::string& db_path, const Prepared& p, const
 }  // namespace
 
 
-Result<DatabaseInfo> build_database(const std::string& db_path, const std::vector<std::string>& inputs, const DatabaseOptions& o) {
+Result<DatabaseInfo> build_database(const std::string& db_path, const std::vector<std::string>& inputs, const DatabaseOptions& given) {
+  DatabaseOptions o = given;
   const auto start = Clock::now();
   BuildTimes times;
   const std::vector<std::string> files = expand(inputs);
@@ -138,6 +179,7 @@ Result<DatabaseInfo> build_database(const std::string& db_path, const std::vecto
   Prepared p;
   auto t = Clock::now();
   if (auto s = load_inputs(files, o, p); !s) return s.error();
+  if (auto s = resolve_match_schema(o, p); !s) return s.error();
   times.load = since(t);
   t = Clock::now();
   const FeatureWeights w = weights_for(o, p.skeleton);
@@ -230,9 +272,9 @@ Result<DatabaseInfo> set_match_schema(const std::string& db_path, const MatchSch
   if (!lock) return lock.error();
   auto st = read_stored(db_path, true);
   if (!st) return st.error();
-  if (auto j = schema_joints(schema, st->prepared.skeleton); !j) return Error(j.error().message, db_path);
   DatabaseOptions o = st->options;
   o.match = schema;
+  if (auto s = resolve_match_schema(o, st->prepared); !s) return Error(s.error().message, db_path);
   times.load = since(start);
   // The same pruning from the same candidates: the transitions are what they were.
   const auto t = Clock::now();

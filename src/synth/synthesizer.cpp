@@ -722,7 +722,7 @@ Result<SynthResult> synthesize(const MotionDatabase& db, const SynthOptions& o) 
   if (db.clips.empty()) return Error("synthesis: the database holds no clips");
   // Lengths: a day of motion at most (at 120 fps, 10 million frames, ~15 GB of poses for a
   // 65-joint skeleton is already more than a machine should be asked for by a typo).
-  if (!std::isfinite(o.seconds) || o.seconds > kMaxSynthSeconds || o.seconds < 0 || (o.seconds == 0 && o.mode != SynthMode::Path))
+  if (!std::isfinite(o.seconds) || o.seconds > kMaxSynthSeconds || o.seconds < 0 || (o.seconds == 0 && o.mode != SynthMode::Path && !(o.mode == SynthMode::Match && !o.path.empty())))
     return Error("synthesis: the length must be more than 0 and at most " + std::to_string(static_cast<int>(kMaxSynthSeconds)) + " seconds, not " + std::to_string(o.seconds));
   if (o.mode == SynthMode::Steer || o.mode == SynthMode::Match) return steer_script(db, o);
   TagLimits limits = o.limits;

@@ -47,7 +47,8 @@ struct SynthOptions : StreamOptions {
   int start_frame = 0;
   // Length of the output in seconds, in (0, kMaxSynthSeconds]. random, steer: exactly this;
   // base: the clip from start_frame to its end, cut at this; plan: the plan and then its last
-  // clip to its end, cut at this; path: at most this, and 0 means as long as the path needs.
+  // clip to its end, cut at this; path (and match along a path): at most this, and 0 means as long
+  // as the path needs.
   double seconds = 10;
   std::uint64_t seed = 1;
   std::vector<PlanStep> plan;
