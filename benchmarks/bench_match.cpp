@@ -186,7 +186,7 @@ int query_times(const char* name, const MotionDatabase& db, const std::vector<Sy
   const MatchIndex& idx = (*search)->index();
   const int skip = static_cast<int>(std::lround(MatchTuning{}.ignore_surrounding / dt));
   const float bias = static_cast<float>(MatchTuning{}.continue_bias);
-  std::vector<double> fast_us, brute_us;
+  std::vector<double> fast_us, brute_us, with_inc, without_inc;
   long long boxes = 0, rows = 0, differ = 0;
   std::size_t c = 0;
   for (int k = 1; k < n; ++k) {
@@ -208,6 +208,7 @@ int query_times(const char* name, const MotionDatabase& db, const std::vector<Sy
     const auto b = idx.brute_force(q, bias, r - skip, r + skip, inc);
     brute_us.push_back(since(t0) * 1e6);
     fast_us.back() = us;
+    (ok ? with_inc : without_inc).push_back(us);
     boxes += st.boxes;
     rows += st.rows;
     if (a.row != b.row || a.cost != b.cost) ++differ;
@@ -217,6 +218,8 @@ int query_times(const char* name, const MotionDatabase& db, const std::vector<Sy
               "%lld of %zu answers differ from brute force; index built in %.0f ms\n",
               name, db.info.frames, mean(fast_us), pct(fast_us, 0.99), mean(brute_us), mean(brute_us) / std::max(1e-9, mean(fast_us)), static_cast<double>(boxes) / qn,
               static_cast<double>(rows) / qn, differ, fast_us.size(), build_s * 1e3);
+  std::printf("  %-28s searches with a frame playing on: %zu, %.1f us mean; forced (the playing frame may not go on): %zu, %.1f us mean\n", "", with_inc.size(), mean(with_inc),
+              without_inc.size(), mean(without_inc));
   return differ == 0 ? 0 : 1;
 }
 }  // namespace

@@ -328,6 +328,57 @@ TEST(Viewer, ActionsAndSplinePathUnderXvfb) {
   EXPECT_GT(compare_images(*ib, *ic, 16).mismatched, 200);
 }
 
+// Steering switched live between the graph and motion matching, matching's debugger (wanted and
+// predicted trajectories drawn, the best candidates with a cost per channel) and a matched crowd.
+TEST(Viewer, MatchingSteeringAndCrowdUnderXvfb) {
+  if (std::system("command -v xvfb-run >/dev/null 2>&1") != 0) GTEST_SKIP() << "xvfb-run absent";
+  const std::string cli = SEGUE_CLI;
+  if (std::system((cli + " view --help >/dev/null 2>&1").c_str()) != 0) GTEST_SKIP() << "segue built without the viewer";
+  const std::string dir = test::write_sample_clips("viewer_match");
+  ASSERT_EQ(std::system((cli + " build " + dir + "/db.sqlite " + dir + " >/dev/null 2>&1").c_str()), 0);
+  const std::string script = dir + "/script.txt";
+  std::ofstream(script) << "db " << dir << "/db.sqlite\npanel steer on\nsteer 0 1.3\nwait 20\nscreenshot " << dir << "/graph.png\nsteer-mode match\nsteer 90 1.3\nwait 40\nscreenshot "
+                        << dir << "/match.png\ncrowd 100\nwait 10\nscreenshot " << dir << "/crowd.png\ncrowd off\nsteer-mode graph\nwait 5\nscreenshot " << dir << "/back.png\nquit\n";
+  const std::string rc_file = dir + "/view.rc";
+  std::system(("xvfb-run -a -s '-screen 0 1280x720x24' sh -c '\"$0\" view --script \"$1\"; echo $? >\"$2\"' " + cli + " " + script + " " + rc_file + " > " + dir + "/view.log 2>&1").c_str());
+  std::string view_rc;
+  std::ifstream(rc_file) >> view_rc;
+  EXPECT_EQ(view_rc, "0");
+  const auto json = [&](const char* name) {
+    std::ifstream js(dir + "/" + name + ".json");
+    return nlohmann::json::parse(js);
+  };
+  const auto g = json("graph.png"), m = json("match.png"), c = json("crowd.png"), b = json("back.png");
+  EXPECT_EQ(g["steering"]["mode"], "graph");
+  EXPECT_EQ(m["steering"]["mode"], "match");
+  EXPECT_GT(m["steering"]["searches"].get<int>(), 3);
+  EXPECT_EQ(m["steering"]["desired_points"].get<int>(), 3);
+  EXPECT_EQ(m["steering"]["predicted_points"].get<int>(), 3);
+  ASSERT_EQ(m["steering"]["candidates"].size(), 5u);
+  for (const auto& cand : m["steering"]["candidates"]) {
+    ASSERT_EQ(cand["channels"].size(), 7u);  // the default schema's channels
+    double sum = 0;
+    for (const auto& x : cand["channels"]) sum += x.get<double>();
+    EXPECT_NEAR(sum, cand["cost"].get<double>(), 1e-3 * (1 + sum));
+  }
+  EXPECT_EQ(c["steering"]["crowd"].get<int>(), 100);
+  EXPECT_EQ(c["characters"].size(), 101u);
+  EXPECT_EQ(b["steering"]["mode"], "graph");
+  EXPECT_EQ(b["characters"].size(), 1u);
+  // The trajectories are drawn: cyan (0.1, 0.85, 0.9) and magenta (0.9, 0.2, 0.8) pixels.
+  auto im = read_png(dir + "/match.png");
+  ASSERT_TRUE(im.ok());
+  int cyan = 0, magenta = 0;
+  for (int y = 0; y < im->height; ++y)
+    for (int x = 0; x < im->width; ++x) {
+      const std::uint8_t* p = px(*im, x, y);
+      cyan += p[0] < 80 && p[1] > 170 && p[2] > 170;
+      magenta += p[0] > 170 && p[1] < 90 && p[2] > 150;
+    }
+  EXPECT_GT(cyan, 20);
+  EXPECT_GT(magenta, 20);
+}
+
 // The viewer's first minute: the hint until the first interaction, and the empty start's
 // "open the sample motions", whose five characters are all on screen side by side.
 TEST(Viewer, FirstMinuteHintAndSampleMotions) {

@@ -21,7 +21,7 @@ void relayout(App& a) {
   std::vector<Character*> files;
   for (std::size_t i = 0; i < a.chars.size(); ++i) {
     a.chars[i].offset = {};
-    if (a.sources[i].rfind("synth:", 0) != 0 && a.sources[i] != "steer" && a.sources[i] != "convert") files.push_back(&a.chars[i]);
+    if (a.sources[i].rfind("synth:", 0) != 0 && a.sources[i] != "steer" && a.sources[i] != "convert" && a.sources[i] != "crowd") files.push_back(&a.chars[i]);
   }
   if (!a.side_by_side || files.size() < 2) return;
   std::vector<Character> tmp;
@@ -81,7 +81,7 @@ void start_database_work(App& a, bool add) {
   if (a.worker.joinable()) return;
   std::vector<std::string> files;
   for (const auto& src : a.sources)
-    if (src.rfind("synth:", 0) != 0 && src != "steer" && src != "convert") files.push_back(src);
+    if (src.rfind("synth:", 0) != 0 && src != "steer" && src != "convert" && src != "crowd") files.push_back(src);
   if (files.empty()) {
     fail(a, "open some motion files first: the database is built from them");
     return;
@@ -317,23 +317,77 @@ bool follow_spline(App& a) {
   return ok;
 }
 
+namespace {
+// The stream of whichever controller runs.
+const MotionStream* steer_stream(const App& a) { return a.matching ? &a.matching->stream() : a.steering ? &a.steering->stream() : nullptr; }
+
+// Starts the chosen controller: at clip/frame and placement `at` when given (a live switch keeps
+// the character where it is), else at the origin.
+bool start_controller(App& a, const std::string& clip, int frame, const Ground* at) {
+  const SynthOptions o = synth_options(a);
+  a.steering.reset();
+  a.matching.reset();
+  if (a.steer_match) {
+    MatchOptions mo;
+    static_cast<StreamOptions&>(mo) = o;
+    mo.limits = o.limits;
+    mo.clip = clip;
+    mo.start_frame = frame;
+    if (at) mo.start_at = *at;
+    if (!a.match_search) {
+      auto s = MatchSearch::build(*a.db, mo.limits, mo);
+      if (!s) {
+        fail(a, s.error().to_string());
+        return false;
+      }
+      a.match_search = std::move(s).value();
+    }
+    auto m = Matching::create(*a.db, mo, a.match_search);
+    if (!m) {
+      fail(a, m.error().to_string());
+      return false;
+    }
+    a.matching.emplace(std::move(m).value());
+  } else {
+    SteerOptions so;
+    static_cast<StreamOptions&>(so) = o;
+    so.min_probability = a.threshold;
+    so.limits = o.limits;
+    so.clip = clip;
+    so.start_frame = frame;
+    if (at) so.start_at = *at;
+    auto s = Steering::create(*a.db, so);
+    if (!s) {
+      fail(a, s.error().to_string());
+      return false;
+    }
+    a.steering.emplace(std::move(s).value());
+  }
+  return true;
+}
+}  // namespace
+
+void switch_steering(App& a, bool match) {
+  if (a.steer_match == match && (a.matching || a.steering || !a.db)) return;
+  a.steer_match = match;
+  const MotionStream* s = steer_stream(a);
+  if (!s || !a.db) return;
+  const int row = s->row();
+  const DatabaseRows rows(*a.db);
+  const std::string clip = a.db->info.clips[static_cast<std::size_t>(rows.clip_of(row))];
+  const Ground here = s->ground();
+  if (start_controller(a, clip, rows.frame(row), &here)) a.status = std::string("steering by ") + (match ? "motion matching" : "the graph's transitions");
+}
+
 void start_steering(App& a) {
   if (!a.db) {
     fail(a, "open a motion database first");
     return;
   }
-  SteerOptions so;
-  static_cast<StreamOptions&>(so) = synth_options(a);
-  so.min_probability = a.threshold;
-  so.limits = synth_options(a).limits;
-  auto s = Steering::create(*a.db, so);
-  if (!s) {
-    fail(a, s.error().to_string());
-    return;
-  }
-  a.steering.emplace(std::move(s).value());
+  a.match_search.reset();  // the tags may have changed
+  if (!start_controller(a, "", 0, nullptr)) return;
   Clip one(a.db->skeleton.num_joints(), 1, a.db->clips.front().frame_time());
-  a.steering->stream().copy_to(one, 0);
+  steer_stream(a)->copy_to(one, 0);
   Character c = Character::make("steered", a.db->skeleton, std::move(one));
   c.contacts.clear();
   replace_character(a, a.steer_index, std::move(c), "steer");
@@ -347,22 +401,24 @@ void start_steering(App& a) {
 
 void stop_steering(App& a) {
   a.steering.reset();
+  a.matching.reset();
   a.steer_from_script = false;
 }
 
 // One steering frame per 1/fps of time; the character shows the newest frame.
 void advance_steering(App& a, double dt) {
-  if (!a.steering || a.steer_index < 0) return;
+  if (!steer_stream(a) || a.steer_index < 0) return;
   Character& c = a.chars[static_cast<std::size_t>(a.steer_index)];
   const double ft = c.clip.frame_time();
   a.steer_accum += dt;
   while (a.steer_accum >= ft) {
     a.steer_accum -= ft;
-    a.steering->step(a.steer_input);
+    if (a.matching) a.matching->step(a.steer_input);
+    else a.steering->step(a.steer_input);
   }
   // The stream is in database units; the character in metres.
   Clip one(a.db->skeleton.num_joints(), 1, ft);
-  a.steering->stream().copy_to(one, 0);
+  steer_stream(a)->copy_to(one, 0);
   clip_scale(one, c.source_metres_per_unit);
   c.clip = std::move(one);
   c.offset = {};
@@ -372,8 +428,93 @@ void advance_steering(App& a, double dt) {
 }
 
 // Keyboard steering: WASD or arrows relative to the camera; shift runs.
+void start_crowd(App& a, int n) {
+  // An old crowd goes first (its characters are consecutive; those after it move up).
+  if (a.crowd_first >= 0) {
+    const auto first = a.chars.begin() + a.crowd_first, last = first + static_cast<std::ptrdiff_t>(a.crowd.size());
+    a.chars.erase(first, last);
+    a.sources.erase(a.sources.begin() + a.crowd_first, a.sources.begin() + a.crowd_first + static_cast<std::ptrdiff_t>(a.crowd.size()));
+    const int old = static_cast<int>(a.crowd.size());
+    for (int* idx : {&a.steer_index, &a.synth_index})
+      if (*idx >= a.crowd_first + old) *idx -= old;
+    a.sel = std::min(a.sel, std::max(0, static_cast<int>(a.chars.size()) - 1));
+  }
+  a.crowd.clear();
+  a.crowd_input.clear();
+  a.crowd_next.clear();
+  a.crowd_first = -1;
+  if (n <= 0) return;
+  if (!a.db) {
+    fail(a, "open a motion database first");
+    return;
+  }
+  if (!a.match_search) {
+    auto s = MatchSearch::build(*a.db, synth_options(a).limits, MatchTuning{});
+    if (!s) {
+      fail(a, s.error().to_string());
+      return;
+    }
+    a.match_search = std::move(s).value();
+  }
+  const double unit = standard_metres_per_unit(a.db->skeleton);
+  const int side = static_cast<int>(std::ceil(std::sqrt(static_cast<double>(n))));
+  a.crowd_first = static_cast<int>(a.chars.size());
+  for (int i = 0; i < n; ++i) {
+    MatchOptions mo;
+    static_cast<StreamOptions&>(mo) = synth_options(a);
+    mo.start_at = {2 * kPi * i / n, 2.5 * (i % side - side / 2) / unit, 2.5 * (i / side - side / 2) / unit};
+    auto m = Matching::create(*a.db, mo, a.match_search);
+    if (!m) {
+      fail(a, m.error().to_string());
+      return;
+    }
+    a.crowd.push_back(std::move(m).value());
+    a.crowd_input.push_back({mo.start_at.yaw, 1.3});
+    a.crowd_next.push_back(1 + (i % 7) * 0.4);
+    Clip one(a.db->skeleton.num_joints(), 1, a.db->clips.front().frame_time());
+    a.crowd.back().stream().copy_to(one, 0);
+    Character c = Character::make("crowd " + std::to_string(i + 1), a.db->skeleton, std::move(one));
+    c.contacts.clear();
+    a.chars.push_back(std::move(c));
+    a.sources.push_back("crowd");
+    a.chars.back().offset = {};
+  }
+  a.status = std::to_string(n) + " matched characters, each with its own requests";
+}
+
+void advance_crowd(App& a, double dt) {
+  if (a.crowd.empty() || a.crowd_first < 0) return;
+  const double ft = a.db->clips.front().frame_time();
+  a.crowd_accum += dt;
+  const auto t0 = std::chrono::steady_clock::now();
+  int steps = 0;
+  while (a.crowd_accum >= ft) {
+    a.crowd_accum -= ft;
+    ++steps;
+    for (std::size_t i = 0; i < a.crowd.size(); ++i) {
+      a.crowd_next[i] -= ft;
+      if (a.crowd_next[i] <= 0) {  // a new request: a turn of up to 135 degrees, walk or (one in four) run
+        a.crowd_rng = a.crowd_rng * 6364136223846793005ULL + 1442695040888963407ULL;
+        const int turn = static_cast<int>((a.crowd_rng >> 33) % 7) - 3;
+        a.crowd_input[i] = {a.crowd_input[i].yaw + turn * kPi / 4, (a.crowd_rng >> 40) % 4 == 0 ? 3.5 : 1.3};
+        a.crowd_next[i] = 2 + static_cast<double>((a.crowd_rng >> 45) % 3);
+      }
+      a.crowd[i].step(a.crowd_input[i]);
+    }
+  }
+  if (steps > 0) a.crowd_step_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count() / steps;
+  for (std::size_t i = 0; i < a.crowd.size(); ++i) {
+    Character& c = a.chars[static_cast<std::size_t>(a.crowd_first) + i];
+    Clip one(a.db->skeleton.num_joints(), 1, ft);
+    a.crowd[i].stream().copy_to(one, 0);
+    clip_scale(one, c.source_metres_per_unit);
+    c.clip = std::move(one);
+    c.offset = {};
+  }
+}
+
 void keyboard_steering(App& a) {
-  if (!a.steering || a.steer_from_script || ImGui::GetIO().WantCaptureKeyboard) return;
+  if (!steer_stream(a) || a.steer_from_script || ImGui::GetIO().WantCaptureKeyboard) return;
   GLFWwindow* w = a.window;
   const auto down = [w](int k1, int k2) { return glfwGetKey(w, k1) == GLFW_PRESS || glfwGetKey(w, k2) == GLFW_PRESS; };
   double fx = 0, fz = 0;

@@ -35,6 +35,7 @@
 
 #include "segue/base/assert.h"
 #include "segue/clip/edit.h"
+#include "segue/clip/units.h"
 #include "segue/clip/fk.h"
 #include "segue/database/database.h"
 #include "segue/clip/heading.h"
@@ -50,6 +51,7 @@
 #include "segue/sample/locomotion.h"
 #include "segue/database/actions.h"
 #include "segue/synth/spline.h"
+#include "segue/synth/matching.h"
 #include "segue/synth/steering.h"
 #include "segue/synth/synthesizer.h"
 #include "segue/view/image.h"
@@ -112,6 +114,17 @@ struct App {
   bool steer_from_script = false;
   double steer_accum = 0;
   std::vector<Vec3> steer_trail;
+  // Steering by the graph (steering) or by motion matching (matching), switched live; the
+  // matched crowd: characters steered independently by random requests, one search shared.
+  bool steer_match = false;
+  std::optional<Matching> matching;
+  std::shared_ptr<const MatchSearch> match_search;
+  std::vector<Matching> crowd;
+  std::vector<SteerInput> crowd_input;
+  std::vector<double> crowd_next;    // seconds until each one's next request
+  int crowd_first = -1;              // its first character in chars
+  double crowd_accum = 0, crowd_step_ms = 0;
+  std::uint64_t crowd_rng = 1;
   // A database build or add running in the background (the window stays live).
   std::thread worker;
   std::atomic<double> work_fraction{0};
@@ -178,6 +191,11 @@ void start_steering(App& a);
 void stop_steering(App& a);
 void advance_steering(App& a, double dt);
 void keyboard_steering(App& a);
+// Graph steering or motion matching from where the steered character is now.
+void switch_steering(App& a, bool match);
+// N matched characters (0: none) on a grid, each with random requests every few seconds.
+void start_crowd(App& a, int n);
+void advance_crowd(App& a, double dt);
 
 // script.cpp: the --script actions, a table (name, arguments, help, handler).
 struct Line;  // one action's line being read (script.cpp)

@@ -497,17 +497,59 @@ void convert_panel(App& a) {
 
 void steer_panel(App& a) {
   if (!a.show_steer) return;
-  ImGui::SetNextWindowPos(ImVec2(static_cast<float>(ImGui::GetIO().DisplaySize.x - 300), static_cast<float>(ImGui::GetIO().DisplaySize.y - 150)), ImGuiCond_FirstUseEver);
-  ImGui::SetNextWindowSize(ImVec2(292, 140), ImGuiCond_FirstUseEver);
+  ImGui::SetNextWindowPos(ImVec2(static_cast<float>(ImGui::GetIO().DisplaySize.x - 540), static_cast<float>(ImGui::GetIO().DisplaySize.y - 270)), ImGuiCond_FirstUseEver);
+  ImGui::SetNextWindowSize(ImVec2(532, 262), ImGuiCond_FirstUseEver);
   ImGui::Begin("Steer", &a.show_steer);
   note_panel(a, "steer");
-  if (!a.steering) {
+  int method = a.steer_match ? 1 : 0;
+  ImGui::RadioButton("graph", &method, 0);
+  if (ImGui::IsItemHovered()) ImGui::SetTooltip("steer by the database's transitions (Lee et al. 2002): jumps only where the graph has one");
+  ImGui::SameLine();
+  ImGui::RadioButton("motion matching", &method, 1);
+  if (ImGui::IsItemHovered()) ImGui::SetTooltip("search every frame of the database every 0.1 s for the best fit to the pose and the wanted trajectory (cyan; magenta: where the playing frame goes)");
+  if ((method == 1) != a.steer_match) switch_steering(a, method == 1);
+  if (!a.steering && !a.matching) {
     if (ImGui::Button("Start steering")) start_steering(a);
     ImGui::TextWrapped("WASD or arrows (relative to the camera), shift to run; a gamepad's left stick.");
   } else {
     ImGui::Text("heading %.0f deg, %.1f m/s", a.steer_input.yaw * 180 / kPi, a.steer_input.speed);
-    ImGui::Text("%zu transitions", a.steering->jumps().size());
+    if (a.steering) ImGui::Text("%zu transitions", a.steering->jumps().size());
+    if (a.matching) {
+      const auto& q = a.matching->query_us();
+      double sum = 0;
+      for (const double x : q) sum += x;
+      ImGui::Text("%zu switches, %lld searches, %.1f us a search", a.matching->switches().size(), a.matching->searches(), q.empty() ? 0.0 : sum / static_cast<double>(q.size()));
+      // The best frames for the last query and their cost per channel (what a rewind debugger shows).
+      const auto cands = a.matching->candidates(5);
+      const auto& schema = a.matching->search().schema();
+      const DatabaseRows rows(*a.db);
+      if (!cands.empty() && ImGui::BeginTable("candidates", static_cast<int>(schema.channels.size()) + 2, ImGuiTableFlags_Borders | ImGuiTableFlags_SizingFixedFit | ImGuiTableFlags_ScrollX)) {
+        ImGui::TableSetupColumn("frame");
+        ImGui::TableSetupColumn("cost");
+        for (const auto& ch : schema.channels) ImGui::TableSetupColumn(channel_label(ch).c_str());
+        ImGui::TableHeadersRow();
+        for (const auto& c : cands) {
+          ImGui::TableNextRow();
+          ImGui::TableNextColumn();
+          ImGui::Text("%s:%d%s", a.db->info.clips[static_cast<std::size_t>(rows.clip_of(c.row))].c_str(), rows.frame(c.row), c.row == a.matching->stream().row() ? " (playing)" : "");
+          ImGui::TableNextColumn();
+          ImGui::Text("%.3f", static_cast<double>(c.cost));
+          for (const float x : c.channel_cost) {
+            ImGui::TableNextColumn();
+            ImGui::Text("%.3f", static_cast<double>(x));
+          }
+        }
+        ImGui::EndTable();
+      }
+    }
     if (ImGui::Button("Stop")) stop_steering(a);
+  }
+  if (a.crowd.empty()) {
+    if (ImGui::Button("100 matched characters")) start_crowd(a, 100);
+    if (ImGui::IsItemHovered()) ImGui::SetTooltip("a crowd steered by motion matching, each character with its own random requests");
+  } else {
+    ImGui::Text("crowd of %zu: %.2f ms a frame for all", a.crowd.size(), a.crowd_step_ms);
+    if (ImGui::Button("Remove the crowd")) start_crowd(a, 0);
   }
   ImGui::End();
 }

@@ -189,10 +189,28 @@ void act_steer(const Line& l) {
   if (arg == "off") return stop_steering(a);
   double speed = 1.3;
   l.in >> speed;
-  if (!a.steering) start_steering(a);
-  if (!a.steering) return l.bad("steering needs a database");
+  if (!a.steering && !a.matching) start_steering(a);
+  if (!a.steering && !a.matching) return l.bad("steering needs a database");
   a.steer_input = {std::stod(arg) * kPi / 180, speed};
   a.steer_from_script = true;
+}
+void act_steer_mode(const Line& l) {
+  const std::string arg = l.word();
+  if (arg != "graph" && arg != "match") return l.bad("expected graph or match");
+  switch_steering(l.a, arg == "match");
+}
+void act_crowd(const Line& l) {
+  const std::string arg = l.word();
+  int n = 0;
+  if (arg != "off") {
+    try {
+      n = std::stoi(arg);
+    } catch (const std::exception&) {
+      return l.bad("expected a number of characters (1 to 400) or off");
+    }
+    if (n < 1 || n > 400) return l.bad("expected a number of characters (1 to 400) or off");
+  }
+  start_crowd(l.a, n);
 }
 void act_convert(const Line& l) {
   App& a = l.a;
@@ -247,6 +265,8 @@ const ScriptAction kScriptActions[] = {
     {"tags", "TAG,TAG... | none", "random walks, paths and steering keep to frames with one of these tags", act_tags},
     {"actions", "on|off", "the choice list grouped into actions by pose clusters, or every transition", act_actions},
     {"steer", "YAW_DEG SPEED | off", "steer toward a direction (0: +Z, 90: +X) at a speed in m/s, or stop", act_steer},
+    {"steer-mode", "graph|match", "steer by the graph's transitions or by motion matching (switched live, where the character is)", act_steer_mode},
+    {"crowd", "N|off", "N characters steered by motion matching, each with its own random requests (one search shared)", act_crowd},
     {"convert", "", "retarget the selected motion onto the humanoid, overlaid", act_convert},
     {"screenshot", "FILE.png", "save the window (and FILE.png.json: joints on screen, panel rectangles)", act_screenshot},
     {"quit", "", "exit (the exit code is 2 when an action failed)", act_quit},
@@ -314,6 +334,19 @@ void write_screenshot(App& a, int w, int h) {
     j["choices"] = {{"options", options_at(a, at).size()}, {"actions", at >= 0 ? actions_at(*a.db, at, ao).size() : 0}};
   }
   j["spline"] = {{"points", a.spline_points.size()}, {"curve_points", a.spline_curve.size()}, {"replan_ms", a.replan_ms}};
+  // Steering: which method, and for matching what its debugger shows.
+  nlohmann::json st = {{"mode", a.matching ? "match" : a.steering ? "graph" : "off"}, {"crowd", a.crowd.size()}, {"crowd_step_ms", a.crowd_step_ms}};
+  if (a.steering) st["transitions"] = a.steering->jumps().size();
+  if (a.matching) {
+    st["switches"] = a.matching->switches().size();
+    st["searches"] = a.matching->searches();
+    st["desired_points"] = a.matching->desired().size();
+    st["predicted_points"] = a.matching->predicted().size();
+    nlohmann::json cands = nlohmann::json::array();
+    for (const auto& c : a.matching->candidates(5)) cands.push_back({{"row", c.row}, {"cost", c.cost}, {"channels", c.channel_cost}});
+    st["candidates"] = cands;
+  }
+  j["steering"] = st;
   std::ofstream(a.pending_screenshot + ".json") << j.dump(1);
   a.pending_screenshot.clear();
 }

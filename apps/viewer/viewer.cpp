@@ -64,6 +64,23 @@ void draw_scene(App& a, int w, int h) {
   std::vector<DrawList::Line> lines;
   for (std::size_t k = 1; k < a.sketch.size(); ++k) lines.push_back({a.sketch[k - 1], a.sketch[k], Color{0.1f, 0.2f, 0.9f, 1}});
   for (std::size_t k = 1; k < a.steer_trail.size(); ++k) lines.push_back({a.steer_trail[k - 1], a.steer_trail[k], Color{0.2f, 0.6f, 0.2f, 1}});
+  // Motion matching: the wanted trajectory (cyan) and where the playing frame's own goes (magenta),
+  // from the root, with a tick for the facing at each point.
+  if (a.matching && a.steer_index >= 0) {
+    const double u = a.chars[static_cast<std::size_t>(a.steer_index)].source_metres_per_unit;
+    const Ground here = a.matching->stream().ground();
+    const auto polyline = [&](const std::vector<Ground>& pts, Color c) {
+      Vec3 prev{here.x * u, 0.01, here.z * u};
+      for (const Ground& g : pts) {
+        const Vec3 p{g.x * u, 0.01, g.z * u};
+        lines.push_back({prev, p, c});
+        lines.push_back({p, p + Vec3{std::sin(g.yaw) * 0.2, 0, std::cos(g.yaw) * 0.2}, c});
+        prev = p;
+      }
+    };
+    polyline(a.matching->desired(), Color{0.1f, 0.85f, 0.9f, 1});
+    polyline(a.matching->predicted(), Color{0.9f, 0.2f, 0.8f, 1});
+  }
   // A spline path: its control points (crosses), the wanted curve (blue) and the followed root path (orange).
   for (const Vec3& p : a.spline_points) {
     const double r = a.spline_drag >= 0 && &p == &a.spline_points[static_cast<std::size_t>(a.spline_drag)] ? 0.25 : 0.15;
@@ -229,7 +246,8 @@ void run_frame(App& a, double dt) {
     const double d = duration_of(a);
     if (a.time > d) a.time = a.loop && d > 0 ? std::fmod(a.time, d) : d;
   }
-  advance_steering(a, a.steering ? dt : 0);
+  advance_steering(a, a.steering || a.matching ? dt : 0);
+  advance_crowd(a, dt);
   poll_database_work(a);
   if (!a.chars.empty()) {  // every character stays in the picture (framing.h)
     std::vector<int> frames;

@@ -26,12 +26,10 @@ template <int W>
 __attribute__((always_inline)) inline float reduce(typename Vec<W>::T acc) {
   if constexpr (W == 4) {
     return (acc[0] + acc[2]) + (acc[1] + acc[3]);
+  } else if constexpr (W == 8) {
+    return reduce<4>(__builtin_shufflevector(acc, acc, 0, 1, 2, 3) + __builtin_shufflevector(acc, acc, 4, 5, 6, 7));
   } else {
-    using H = typename Vec<W / 2>::T;
-    H a, b;
-    std::memcpy(&a, &acc, sizeof(H));
-    std::memcpy(&b, reinterpret_cast<const char*>(&acc) + sizeof(H), sizeof(H));
-    return reduce<W / 2>(a + b);
+    return reduce<8>(__builtin_shufflevector(acc, acc, 0, 1, 2, 3, 4, 5, 6, 7) + __builtin_shufflevector(acc, acc, 8, 9, 10, 11, 12, 13, 14, 15));
   }
 }
 template <int W>
@@ -69,8 +67,9 @@ struct Args {
   const int* id;       // tree order -> row
   int stride, rows;
   const float* q;
-  const float* box;    // nodes x (lo: stride, hi: stride), siblings adjacent
-  const int* left;     // nodes: first child (the second is left + 1), or -1 for a leaf
+  const float* pairs;  // per inner node (pair_at): its two children's boxes, lo and hi each, 4 x stride
+  const int* pair_at;
+  const int* right;    // nodes: the second child (the first is the next node), or -1 for a leaf
   const int* first;    // nodes: first tree-order row
   const int* count;
   const std::uint8_t* allowed;  // by row (brute force)
@@ -102,17 +101,12 @@ __attribute__((always_inline)) inline MatchIndex::Match search_impl(const Args& 
   };
   Item stack[128];  // depth <= 64 (median splits of at most 2^31 rows), two per level
   int top = 0;
-  const auto bound_of = [&](int n) {
-    const float* b = A.box + static_cast<std::size_t>(n) * 2 * S;
-    return box_cost<W>(b, b + S, A.q, A.stride) + A.bias;
-  };
-  stack[top++] = {bound_of(0), 0};
-  st.boxes += 1;
+  stack[top++] = {0.0f, 0};  // every cost is at least 0
   while (top > 0) {
     const Item it = stack[--top];
     if (!may_hold(it.bound, best, incumbent)) continue;
-    const int l = A.left[it.node];
-    if (l < 0) {
+    const int r = A.right[it.node];
+    if (r < 0) {
       const int r0 = A.first[it.node], r1 = r0 + A.count[it.node];
       st.rows += r1 - r0;
       for (int i = r0; i < r1; ++i) {
@@ -123,14 +117,16 @@ __attribute__((always_inline)) inline MatchIndex::Match search_impl(const Args& 
       }
       continue;
     }
-    const float a = bound_of(l), b = bound_of(l + 1);
+    const int l = it.node + 1;
+    const float* pb = A.pairs + static_cast<std::size_t>(A.pair_at[it.node]) * 4 * S;
+    const float a = box_cost<W>(pb, pb + S, A.q, A.stride) + A.bias, b = box_cost<W>(pb + 2 * S, pb + 3 * S, A.q, A.stride) + A.bias;
     st.boxes += 2;
     if (a <= b) {
-      stack[top++] = {b, l + 1};
+      stack[top++] = {b, r};
       stack[top++] = {a, l};
     } else {
       stack[top++] = {a, l};
-      stack[top++] = {b, l + 1};
+      stack[top++] = {b, r};
     }
   }
   return best;
@@ -201,12 +197,12 @@ void MatchIndex::build_tree(std::vector<int>& ids) {
   const std::size_t S = static_cast<std::size_t>(stride_);
   Tree& t = tree_;
   const auto x = [&](int row) { return data_.data() + static_cast<std::size_t>(row) * S; };
-  // Nodes in the order made; children of a node are made together (left, left + 1).
-  const auto add_node = [&](int first, int count) {
+  // Depth first: a node's first child follows it, so a descent reads memory in order.
+  const auto build = [&](const auto& self, int first, int count) -> int {
     const int n = static_cast<int>(t.first.size());
     t.first.push_back(first);
     t.count.push_back(count);
-    t.left.push_back(-1);
+    t.right.push_back(-1);
     t.box.resize(t.box.size() + S, std::numeric_limits<float>::infinity());
     t.box.resize(t.box.size() + S, -std::numeric_limits<float>::infinity());
     float* lo = t.box.data() + static_cast<std::size_t>(n) * 2 * S;
@@ -218,29 +214,37 @@ void MatchIndex::build_tree(std::vector<int>& ids) {
         hi[j] = std::max(hi[j], v[j]);
       }
     }
-    return n;
-  };
-  add_node(0, static_cast<int>(ids.size()));
-  for (std::size_t n = 0; n < t.first.size(); ++n) {  // breadth first: the vector grows as it goes
-    const int first = t.first[n], count = t.count[n];
-    if (count <= kLeaf) continue;
+    if (count <= kLeaf) return n;
     std::size_t dim = 0;
     float widest = -1;
-    for (std::size_t j = 0; j < S; ++j) {
-      const float w = t.box[n * 2 * S + S + j] - t.box[n * 2 * S + j];
-      if (w > widest) {
-        widest = w;
+    for (std::size_t j = 0; j < S; ++j)
+      if (hi[j] - lo[j] > widest) {
+        widest = hi[j] - lo[j];
         dim = j;
       }
-    }
-    if (!(widest > 0)) continue;  // every row the same: a leaf, however many
+    if (!(widest > 0)) return n;  // every row the same: a leaf, however many
     const int half = count / 2;
     auto b = ids.begin() + first;
     std::nth_element(b, b + half, b + count, [&](int p, int q) { return x(p)[dim] < x(q)[dim] || (x(p)[dim] == x(q)[dim] && p < q); });
-    const int l = add_node(first, half);
-    add_node(first + half, count - half);
-    t.left[n] = l;
+    self(self, first, half);  // node n + 1
+    const int r = self(self, first + half, count - half);
+    t.right[static_cast<std::size_t>(n)] = r;
+    return n;
+  };
+  build(build, 0, static_cast<int>(ids.size()));
+  // Each inner node holds its children's boxes side by side: one visit reads one block.
+  t.pair_at.assign(t.first.size(), -1);
+  int pairs = 0;
+  for (std::size_t n = 0; n < t.first.size(); ++n)
+    if (t.right[n] >= 0) t.pair_at[n] = pairs++;
+  t.pairs.resize(static_cast<std::size_t>(pairs) * 4 * S);
+  for (std::size_t n = 0; n < t.first.size(); ++n) {
+    if (t.right[n] < 0) continue;
+    float* out = t.pairs.data() + static_cast<std::size_t>(t.pair_at[n]) * 4 * S;
+    std::copy_n(t.box.data() + (n + 1) * 2 * S, 2 * S, out);
+    std::copy_n(t.box.data() + static_cast<std::size_t>(t.right[n]) * 2 * S, 2 * S, out + 2 * S);
   }
+  std::vector<float>().swap(t.box);
   t.id = ids;
   t.data.resize(ids.size() * S);
   for (std::size_t i = 0; i < ids.size(); ++i) std::copy_n(x(ids[i]), S, t.data.data() + i * S);
@@ -268,7 +272,7 @@ float MatchIndex::cost(int row, std::span<const float> query) const {
 MatchIndex::Match MatchIndex::search(std::span<const float> query, float bias, int skip_first, int skip_last, Match incumbent, Stats* stats) const {
   Padded p;
   padded(query, p.q);
-  Args A{tree_.data.data(), tree_.id.data(), stride_, static_cast<int>(tree_.id.size()), p.q, tree_.box.data(), tree_.left.data(), tree_.first.data(),
+  Args A{tree_.data.data(), tree_.id.data(), stride_, static_cast<int>(tree_.id.size()), p.q, tree_.pairs.data(), tree_.pair_at.data(), tree_.right.data(), tree_.first.data(),
          tree_.count.data(), allowed_.data(), bias, skip_first, skip_last};
   Stats local;
   const Match m = kernels().search(A, incumbent, stats ? *stats : local);
@@ -278,7 +282,7 @@ MatchIndex::Match MatchIndex::search(std::span<const float> query, float bias, i
 MatchIndex::Match MatchIndex::brute_force(std::span<const float> query, float bias, int skip_first, int skip_last, Match incumbent) const {
   Padded p;
   padded(query, p.q);
-  Args A{data_.data(), nullptr, stride_, rows_, p.q, nullptr, nullptr, nullptr, nullptr, allowed_.data(), bias, skip_first, skip_last};
+  Args A{data_.data(), nullptr, stride_, rows_, p.q, nullptr, nullptr, nullptr, nullptr, nullptr, allowed_.data(), bias, skip_first, skip_last};
   return kernels().brute(A, incumbent);
 }
 

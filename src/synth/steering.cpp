@@ -57,8 +57,7 @@ Result<Steering> Steering::create(const MotionDatabase& db, const SteerOptions& 
     if (start < 0) start = 0;
   }
   const Ground g = rows.ground(start);
-  const Ground to_origin = inverse(g);  // the start's ground onto the origin, facing +Z
-  s.stream_.start(start, to_origin);
+  s.stream_.start(start, compose(o.start_at, inverse(g)));  // the start's ground onto start_at (the origin, facing +Z)
   s.frames_ = 1;
   return s;
 }

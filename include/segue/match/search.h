@@ -53,11 +53,11 @@ class MatchIndex {
   std::span<const float> features(int row) const { return {data_.data() + static_cast<std::size_t>(row) * static_cast<std::size_t>(stride_), static_cast<std::size_t>(values_)}; }
 
  private:
-  // A bounding-box tree over the allowed rows in feature space (nodes breadth first; a node's
-  // children are left and left + 1), with the rows copied in tree order.
+  // A bounding-box tree over the allowed rows in feature space (nodes depth first: a node's
+  // first child is the next node, its second `right`), with the rows copied in tree order.
   struct Tree {
-    std::vector<float> box, data;  // nodes x (lo, hi) x stride; rows x stride in tree order
-    std::vector<int> left, first, count, id;  // per node; id: tree order -> row
+    std::vector<float> box, pairs, data;  // while building: nodes x (lo, hi); per inner node its children's; rows in tree order
+    std::vector<int> right, first, count, pair_at, id;  // per node; id: tree order -> row
   };
   void padded(std::span<const float> query, float* out) const;
   void build_tree(std::vector<int>& ids);

@@ -43,6 +43,7 @@ struct SteerOptions : StreamOptions, SteerTuning {
   int start_frame = 0;
   double min_probability = 0;        // raise the database's threshold
   TagLimits limits;                  // frames it may use (synth/ground.h)
+  Ground start_at;                   // where the start frame's root is placed, length units (default: origin, facing +Z)
 };
 
 // Direction on the ground as a yaw (radians; 0 = +Z, pi/2 = +X, the heading convention of
