@@ -228,6 +228,34 @@ TEST(Cli, SynthAndExport) {
     std::ofstream(dir + "/back.txt") << "2 0 1.3\n1 0 1.3\n";
     EXPECT_NE(run("synth " + db + " --mode steer --steer " + dir + "/back.txt --out " + dir + "/x.bvh").err.find("back.txt: line 2, column 1: times must not decrease"), std::string::npos);
     EXPECT_EQ(run("synth " + db + " --mode steer --out " + dir + "/x.bvh").code, 1);
+    // Motion matching from the same script: steer's report fields and the query times.
+    const CliRun m = run("synth " + db + " --mode match --steer " + dir + "/steer.txt --seconds 6 --fix-feet --out " + dir + "/match.glb --report " + dir + "/match.json");
+    ASSERT_EQ(m.code, 0) << m.err;
+    EXPECT_NE(m.out.find("matching: "), std::string::npos) << m.out;
+    std::ifstream mr(dir + "/match.json");
+    const auto mj = nlohmann::json::parse(mr);
+    EXPECT_EQ(mj["mode"], "match");
+    EXPECT_EQ(mj["steering"]["settle_seconds"].size(), 3u);
+    EXPECT_GT(mj["matching"]["searches"].get<int>(), 30);
+    EXPECT_GT(mj["matching"]["query_us_mean"].get<double>(), 0);
+    EXPECT_GT(mj["transitions"].size(), 0u);
+    for (const char* key : {"discontinuity_max", "foot_skate_mean_cm_per_frame"}) EXPECT_TRUE(mj.contains(key)) << key;
+    // Along a path, as long as the path needs.
+    const CliRun mp = run("synth " + db + " --mode match --path-shape s:8 --out " + dir + "/match_path.bvh");
+    ASSERT_EQ(mp.code, 0) << mp.err;
+    EXPECT_NE(mp.out.find("completed: root within"), std::string::npos) << mp.out;
+    // Options of other modes, or neither input, are refused.
+    EXPECT_EQ(run("synth " + db + " --mode match --out " + dir + "/x.bvh").code, 1);
+    EXPECT_EQ(run("synth " + db + " --mode match --plan " + dir + "/steer.txt --out " + dir + "/x.bvh").code, 1);
+    EXPECT_EQ(run("synth " + db + " --search-interval 0.2 --out " + dir + "/x.bvh").code, 1);
+    std::ofstream(dir + "/schema.json") << "{\"channels\": [{\"kind\": \"velocity\", \"joint\": \"Hips\"}, {\"kind\": \"trajectory_direction\", \"times\": [0.5, 1]}]}";
+    const CliRun mf = run("match-features " + db + " --schema " + dir + "/schema.json --json");
+    ASSERT_EQ(mf.code, 0) << mf.err;
+    EXPECT_EQ(nlohmann::json::parse(mf.out)["values"], 7);
+    std::ofstream(dir + "/schema_bad.json") << "{\"channels\": [{\"kind\": \"velocity\", \"joint\": \"Hipz\"}]}";
+    const CliRun mb = run("match-features " + db + " --schema " + dir + "/schema_bad.json");
+    EXPECT_EQ(mb.code, 2);
+    EXPECT_NE(mb.err.find("Hips"), std::string::npos) << mb.err;  // the closest joint named
   }
   // Onto another skeleton: the sample clip's own (21 joints) instead of the database's.
   const CliRun t = run("synth " + db + " --seconds 2 --out " + dir + "/onto.bvh --skeleton " + dir + "/clips/walk.bvh");
