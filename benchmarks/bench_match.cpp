@@ -246,20 +246,23 @@ int main() {
 
   std::vector<int> turn_of;
   const auto script = scripted(turn_of);
+  std::vector<int> rturn;
+  const auto rnd = random_requests(600, 7, rturn);
+  const bool queries_only = std::getenv("SEGUE_BENCH_QUERIES") != nullptr;  // (3) and (4) only
+  if (!queries_only) {
   std::printf("\n(1) scripted requests (%zu; turns of 45-180 degrees, then walk/run/walk/stop/walk)\n", script.size());
   for (const auto mode : {SynthMode::Steer, SynthMode::Match}) {
     auto f = measure(*db, mode, script, turn_of, start);
     if (!f) return std::fprintf(stderr, "%s\n", f.error().to_string().c_str()), 1;
     print(mode == SynthMode::Steer ? "graph" : "matching", *f);
   }
-  std::vector<int> rturn;
-  const auto rnd = random_requests(600, 7, rturn);
   if (std::getenv("SEGUE_BENCH_QUICK")) return 0;  // (1) only, for tuning
   std::printf("\n(2) 10 minutes of random requests (a new one every 3 s)\n");
   for (const auto mode : {SynthMode::Steer, SynthMode::Match}) {
     auto f = measure(*db, mode, rnd, rturn, start);
     if (!f) return std::fprintf(stderr, "%s\n", f.error().to_string().c_str()), 1;
     print(mode == SynthMode::Steer ? "graph" : "matching", *f);
+  }
   }
 
   std::printf("\n(3) query time, exact, one core (targets: under 10 us mean at one hour, under 30 us at four hours)\n");

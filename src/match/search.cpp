@@ -89,7 +89,8 @@ __attribute__((always_inline)) inline bool may_hold(float bound, const MatchInde
   return bound < best.cost || (bound == best.cost && best.row != incumbent);
 }
 
-// Depth first, the nearer child first; a node is left when its bound says no row inside can win.
+// Best first: down the nearer child to a leaf, the farther ones kept in a heap by bound, then on
+// from the nearest kept; a node is left when its bound says no row inside can win.
 template <int W>
 __attribute__((always_inline)) inline MatchIndex::Match search_impl(const Args& A, MatchIndex::Match best, MatchIndex::Stats& st) {
   const std::size_t S = static_cast<std::size_t>(A.stride);
@@ -99,35 +100,48 @@ __attribute__((always_inline)) inline MatchIndex::Match search_impl(const Args& 
     float bound;
     int node;
   };
-  Item stack[128];  // depth <= 64 (median splits of at most 2^31 rows), two per level
-  int top = 0;
-  stack[top++] = {0.0f, 0};  // every cost is at least 0
-  while (top > 0) {
-    const Item it = stack[--top];
-    if (!may_hold(it.bound, best, incumbent)) continue;
-    const int r = A.right[it.node];
-    if (r < 0) {
-      const int r0 = A.first[it.node], r1 = r0 + A.count[it.node];
-      st.rows += r1 - r0;
-      for (int i = r0; i < r1; ++i) {
-        const int row = A.id[i];
-        if (row >= A.skip_first && row <= A.skip_last) continue;
-        const float c = row_cost<W>(A.data + static_cast<std::size_t>(i) * S, A.q, A.stride) + A.bias;
-        if (better(c, row, best, incumbent)) best = {row, c};
+  // Greedy descent to a leaf along the nearer child, the farther ones kept in a heap by bound;
+  // then the nearest kept node next (best first). The heap holds at most one node per box tested.
+  thread_local std::vector<Item> heap;
+  heap.clear();
+  const auto later = [](const Item& x, const Item& y) { return x.bound > y.bound || (x.bound == y.bound && x.node > y.node); };
+  Item it{0.0f, 0};  // every cost is at least 0
+  for (;;) {
+    if (may_hold(it.bound, best, incumbent)) {
+      int n = it.node;
+      bool open = true;
+      for (int r = A.right[n]; r >= 0; r = A.right[n]) {
+        const float* pb = A.pairs + static_cast<std::size_t>(A.pair_at[n]) * 4 * S;
+        const float a = box_cost<W>(pb, pb + S, A.q, A.stride) + A.bias, b = box_cost<W>(pb + 2 * S, pb + 3 * S, A.q, A.stride) + A.bias;
+        st.boxes += 2;
+        const bool left_first = a <= b;
+        const Item near{left_first ? a : b, left_first ? n + 1 : r}, far{left_first ? b : a, left_first ? r : n + 1};
+        if (may_hold(far.bound, best, incumbent)) {
+          heap.push_back(far);
+          std::push_heap(heap.begin(), heap.end(), later);
+        }
+        if (!may_hold(near.bound, best, incumbent)) {
+          open = false;
+          break;
+        }
+        n = near.node;
       }
-      continue;
+      if (open) {
+        const int r0 = A.first[n], r1 = r0 + A.count[n];
+        st.rows += r1 - r0;
+        for (int i = r0; i < r1; ++i) {
+          const int row = A.id[i];
+          if (row >= A.skip_first && row <= A.skip_last) continue;
+          const float c = row_cost<W>(A.data + static_cast<std::size_t>(i) * S, A.q, A.stride) + A.bias;
+          if (better(c, row, best, incumbent)) best = {row, c};
+        }
+      }
     }
-    const int l = it.node + 1;
-    const float* pb = A.pairs + static_cast<std::size_t>(A.pair_at[it.node]) * 4 * S;
-    const float a = box_cost<W>(pb, pb + S, A.q, A.stride) + A.bias, b = box_cost<W>(pb + 2 * S, pb + 3 * S, A.q, A.stride) + A.bias;
-    st.boxes += 2;
-    if (a <= b) {
-      stack[top++] = {b, r};
-      stack[top++] = {a, l};
-    } else {
-      stack[top++] = {a, l};
-      stack[top++] = {b, r};
-    }
+    if (heap.empty()) break;
+    std::pop_heap(heap.begin(), heap.end(), later);
+    it = heap.back();
+    heap.pop_back();
+    if (it.bound > best.cost) break;  // the nearest left is too far: so is every other
   }
   return best;
 }

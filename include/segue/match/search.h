@@ -3,19 +3,21 @@
 // (squared Euclidean) to a query, among the rows a search may land on, answered exactly as a scan
 // of every row would (same row, same cost; tests compare them).
 //
-// Acceleration (after Holden's Motion-Matching demo, which bounds runs of 16 and 64 consecutive
-// frames): axis-aligned boxes over runs of 16, 128 and 1024 consecutive rows, aligned on row
-// numbers, searched best first (branch and bound: the boxes of each level in the order of their
-// distance to the query, each box's children likewise). Consecutive frames have similar
-// features, so a box's distance to the query (the squared distance to its nearest point, a lower
-// bound of every row inside it) skips whole seconds of motion once a good row is known, and best
-// first finds a good row early; the continuing row's cost is known before the search starts. Rows are padded to a multiple of 16 floats and compared 16 (AVX-512), 8 (AVX2)
-// or 4 at a time, chosen once per process from the CPU; the bound and the row cost add their terms
-// in the same order, so in floating point too a box's bound never exceeds a row inside it and
+// Acceleration: a bounding-box tree over feature space (the allowed rows split at the median of
+// their widest value down to leaves of 8), searched best first: down the nearer child to a leaf,
+// the farther ones kept in a heap by their box's distance to the query (the squared distance to
+// its nearest point: a lower bound of every row inside), then on from the nearest kept, until no
+// kept box can beat the best row. The continuing row's cost is the first bound. (Holden's boxes
+// over runs of 16 and 64 consecutive frames were tried first: half a second of walking spans a
+// whole gait cycle of foot positions, so a fifth of the rows were still tested.) Rows are padded
+// to a multiple of 16 floats and compared 16 (AVX-512), 8 (AVX2) or 4 at a time, chosen once per
+// process from the CPU; with contraction into FMAs off (CMakeLists.txt), the bound and the row
+// cost round alike, so in floating point too a box's bound never exceeds a row inside it and
 // skipping is exact.
 //
-// Memory: rows x padded values x 4 bytes, plus ~15% for the boxes (an hour at 30 fps with 27
-// values: 13.8 MB + 2 MB).
+// Memory: rows x padded values x 4 bytes twice (row order, tree order) plus one box pair per
+// inner node, ~ rows / 8 x 4 x padded values x 4 bytes: ~300 bytes per row at 27 values (an hour
+// at 30 fps: 33 MB).
 #include <cstdint>
 #include <limits>
 #include <span>
