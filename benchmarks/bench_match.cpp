@@ -20,6 +20,8 @@
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
+#include <fstream>
+#include <iterator>
 #include <random>
 #include <string>
 
@@ -88,6 +90,10 @@ std::vector<SynthOptions::SteerCommand> random_requests(double seconds, std::uin
 struct Figures {
   std::vector<double> settle[4];  // 45, 90, 135, 180
   double heading_error = 0, disc_share = 0, disc_p99 = 0, skate_free = 0, skate_locked = 0, switches = 0, query_mean = 0, query_p99 = 0;
+  // Speed changes: per request, seconds until the root's speed (over 1/3 s) stays within 20% of
+  // it (-1: never); a stop's speed at its end.
+  std::vector<std::pair<double, double>> speed_settle;  // (requested m/s, seconds)
+  double stop_speed = -1;
   std::size_t joins = 0;
 };
 
@@ -123,6 +129,27 @@ Result<Figures> measure(const MotionDatabase& db, SynthMode mode, const std::vec
     f.switches = p.switches_per_second;
     f.query_mean = p.match_query_us_mean;
     f.query_p99 = p.match_query_us_p99;
+    const Clip& out = r->clip;
+    const double dt = out.frame_time(), u = standard_metres_per_unit(db.skeleton);
+    const int w = 10, n = out.num_frames();
+    const auto speed_at = [&](int k) {
+      const Vec3 step = out.translation(k, 0) - out.translation(k - w, 0);
+      return std::hypot(step.x, step.z) * u / (w * dt);
+    };
+    for (std::size_t i = 1; i < cmds.size() && i < turn_of.size(); ++i) {
+      if (turn_of[i] >= 0) continue;
+      const int a = static_cast<int>(std::lround(cmds[i].time / dt)), b = std::min(n, i + 1 < cmds.size() ? static_cast<int>(std::lround(cmds[i + 1].time / dt)) : n);
+      if (cmds[i].speed == 0) {
+        f.stop_speed = speed_at(b - 1);
+        continue;
+      }
+      int settle = -1;
+      for (int k = b - 1; k >= std::max(a, w); --k) {
+        if (std::fabs(speed_at(k) - cmds[i].speed) > 0.2 * cmds[i].speed) break;
+        settle = k;
+      }
+      f.speed_settle.push_back({cmds[i].speed, settle < 0 ? -1 : (settle - a) * dt});
+    }
   }
   return f;
 }
@@ -134,6 +161,15 @@ void print(const char* name, const Figures& f) {
               f.heading_error, f.joins, 100 * f.disc_share, f.disc_p99, f.skate_free, f.skate_locked, f.switches);
   if (f.query_mean > 0) std::printf("; query %.1f us mean, %.1f us p99", f.query_mean, f.query_p99);
   std::printf("\n");
+  if (!f.speed_settle.empty() || f.stop_speed >= 0) {
+    std::printf("  %-8s speed changes:", "");
+    for (const auto& [v, t] : f.speed_settle) {
+      if (t < 0) std::printf(" to %.1f m/s never within 20%%;", v);
+      else std::printf(" to %.1f m/s within 20%% after %.2f s;", v, t);
+    }
+    if (f.stop_speed >= 0) std::printf(" a stop request ends at %.2f m/s (the database has no standing clips)", f.stop_speed);
+    std::printf("\n");
+  }
 }
 
 // `target` frames of motion from `base`'s clips: mirrored and time-warped copies (no transitions:
@@ -239,6 +275,14 @@ int main() {
   fs::create_directories(tmp);
   const std::string path = (tmp / "bandai.db").string();
   if (auto b = build_database(path, files); !b) return std::fprintf(stderr, "%s\n", b.error().to_string().c_str()), 1;
+  if (const char* f = std::getenv("SEGUE_MATCH_SCHEMA")) {  // another feature schema (a JSON file) to try
+    std::ifstream in(f);
+    const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    auto schema = schema_from_text(text, f);
+    if (!schema) return std::fprintf(stderr, "%s\n", schema.error().to_string().c_str()), 1;
+    if (auto r = set_match_schema(path, *schema); !r) return std::fprintf(stderr, "%s\n", r.error().to_string().c_str()), 1;
+    std::printf("feature schema from %s\n", f);
+  }
   auto db = load_database(path);
   if (!db) return std::fprintf(stderr, "%s\n", db.error().to_string().c_str()), 1;
   const std::string start = "dataset-2_walk_normal_001";

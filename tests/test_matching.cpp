@@ -6,6 +6,7 @@
 #include <random>
 
 #include "segue/database/database.h"
+#include "segue/clip/units.h"
 #include "segue/database/tags.h"
 #include "segue/match/features.h"
 #include "segue/match/schema.h"
@@ -203,6 +204,10 @@ TEST(Matching, BandaiScriptedRequestsSettleFast) {
     o.steer.push_back({3.0 * static_cast<double>(o.steer.size()), yaw, 1.3});
     turn_of.push_back(std::abs(d));
   }
+  for (const double v : {3.5, 1.3}) {  // speed changes: run, then walk again
+    o.steer.push_back({3.0 * static_cast<double>(o.steer.size()), yaw, v});
+    turn_of.push_back(-1);
+  }
   o.seconds = 3.0 * static_cast<double>(o.steer.size());
   for (const bool lock : {false, true}) {
     o.lock_feet = lock;
@@ -213,6 +218,21 @@ TEST(Matching, BandaiScriptedRequestsSettleFast) {
       std::printf("locked foot skate %.2f cm/frame\n", p.foot_skate_mean_cm);
       EXPECT_LT(p.foot_skate_mean_cm, 0.5);
       continue;
+    }
+    // The root's speed over 1/3 s reaches each new speed within 20% in under a second.
+    const Clip& out = r->clip;
+    const double dt = out.frame_time(), u = standard_metres_per_unit(db->skeleton);
+    for (std::size_t i = 1; i < o.steer.size(); ++i) {
+      if (turn_of[i] >= 0) continue;
+      const int a = static_cast<int>(std::lround(o.steer[i].time / dt)), b = i + 1 < o.steer.size() ? static_cast<int>(std::lround(o.steer[i + 1].time / dt)) : out.num_frames();
+      int settle = b;
+      for (int k = b - 1; k >= a; --k) {
+        const Vec3 step = out.translation(k, 0) - out.translation(k - 10, 0);
+        if (std::fabs(std::hypot(step.x, step.z) * u / (10 * dt) - o.steer[i].speed) > 0.2 * o.steer[i].speed) break;
+        settle = k;
+      }
+      std::printf("to %.1f m/s: within 20%% after %.2f s\n", o.steer[i].speed, (settle - a) * dt);
+      EXPECT_LT((settle - a) * dt, 1.0) << "to " << o.steer[i].speed << " m/s";
     }
     std::vector<double> at90, at180;
     for (std::size_t i = 1; i < p.steer_settle_s.size(); ++i) {

@@ -50,7 +50,7 @@ MatchSchema default_match_schema() {
   MatchSchema s;
   s.channels = {{ChannelKind::Position, "LeftFoot", {}, 0.75},        {ChannelKind::Position, "RightFoot", {}, 0.75},
                 {ChannelKind::Velocity, "LeftFoot", {}, 1.0},         {ChannelKind::Velocity, "RightFoot", {}, 1.0},
-                {ChannelKind::Velocity, "Hips", {}, 1.0},             {ChannelKind::TrajectoryPosition, "", t, 1.0},
+                {ChannelKind::Velocity, "Hips", {}, 1.0},             {ChannelKind::TrajectoryPosition, "", t, 2.0},
                 {ChannelKind::TrajectoryDirection, "", t, 1.5}};
   return s;
 }
