@@ -47,6 +47,8 @@ $segue export "$out/synth/s_curve.bvh" --to "$out/synth/s_curve.glb"
 echo "== steering: walk north, turn east, then run south-west (a script of requests)"
 printf '# time_s direction_deg speed_m_per_s\n0 0 1.3\n4 90 1.3\n8 -135 3.0\n' > "$out/synth/steer.txt"
 $segue synth "$out/motion.db" --out "$out/synth/steered.bvh" --mode steer --steer "$out/synth/steer.txt" --seconds 12 --clip walk --report "$out/synth/steered_report.json"
+echo "== the same requests by motion matching (every frame searched every 0.1 s), feet locked"
+$segue synth "$out/motion.db" --out "$out/synth/matched.bvh" --mode match --steer "$out/synth/steer.txt" --seconds 12 --clip walk --fix-feet --report "$out/synth/matched_report.json"
 if $segue render --help >/dev/null 2>&1; then
   echo "== previews of the synthesized motion (headless rendering, no display needed)"
   $segue render "$out/synth/s_curve.bvh" --out "$out/synth/s_curve.png" --frames 150 --size 960x540 --camera fixed
