@@ -87,6 +87,8 @@ if [ "${SEGUE_SKIP_CONFORMANCE:-0}" != 1 ] && [ -x ../shared/checks/conformance.
   build/ci/segue synth "$sy/m.db" --out "$sy/out/square_path.bvh" --mode path --path-shape square:4 --clip walk --fix-feet >/dev/null
   printf '0 0 1.3\n3 90 1.3\n6 -135 3.0\n' >"$sy/steer.txt"
   build/ci/segue synth "$sy/m.db" --out "$sy/out/steered.bvh" --mode steer --steer "$sy/steer.txt" --seconds 9 >/dev/null
+  build/ci/segue synth "$sy/m.db" --out "$sy/out/matched.bvh" --mode match --steer "$sy/steer.txt" --seconds 9 --fix-feet >/dev/null
+  build/ci/segue synth "$sy/m.db" --out "$sy/out/matched_path.bvh" --mode match --path-shape s:8 >/dev/null
   build/ci/segue synth "$sy/m.db" --out "$sy/out/walk_onto_sample_skeleton.bvh" --seconds 5 --skeleton "$sy/clips/walk.bvh" >/dev/null
   DATA_DIR=$sy/out ../shared/checks/conformance.sh "$root/build/ci/segue"
   rm -rf "$sy"
