@@ -6,6 +6,7 @@
 #include <random>
 
 #include "segue/database/database.h"
+#include "segue/base/sqlite.h"
 #include "segue/clip/units.h"
 #include "segue/database/tags.h"
 #include "segue/match/features.h"
@@ -124,6 +125,20 @@ TEST(MatchFeatures, StoredByTheDatabaseAndKeptInStepByAdd) {
   EXPECT_GT(f[15 + 5], 50.0f);                 // trajectory position z at 1 s (cm)
   EXPECT_LT(std::fabs(f[15 + 4]), 0.2f * f[15 + 5]);
   EXPECT_NEAR(f[21 + 5], 1.0f, 0.05f);         // facing z at 1 s
+  // A file from before the table: the same features, computed on load.
+  {
+    const std::string old = test::temp_path("match_old.sqlite");
+    const std::string dir0 = test::write_sample_clips("segue_match_old");
+    ASSERT_TRUE(build_database(old, {dir0}).ok());
+    {
+      sqlite::Database d;
+      ASSERT_TRUE(d.open(old, SQLITE_OPEN_READWRITE, "test").ok());
+      ASSERT_TRUE(d.try_exec("DROP TABLE match_features"));
+    }
+    auto o = load_database(old);
+    ASSERT_TRUE(o.ok()) << o.error().to_string();
+    EXPECT_EQ(o->match_features, db.match_features);
+  }
   // add = build, features too.
   const std::string dir = test::write_sample_clips("segue_match_add");
   std::vector<std::string> all, first;

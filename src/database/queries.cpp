@@ -138,9 +138,9 @@ Result<MotionDatabase> load_database(const std::string& db_path) {
     if (auto s = read_stored_parameters((*meta)["parameters"], stored); !s) return Error(s.error().message, db_path);
     m.match_schema = stored.match;
     auto joints = schema_joints(m.match_schema, m.skeleton);
-    if (!joints) return Error(joints.error().message, db_path);
     const std::size_t V = static_cast<std::size_t>(m.match_schema.values());
     St f(d, "SELECT clip, data FROM match_features ORDER BY clip");
+    if (f.ok() && !joints) return Error(joints.error().message, db_path);  // a stored schema names the skeleton's own joints
     if (f.ok()) {
       long long expect = 0;
       while (f.row()) {
@@ -158,10 +158,10 @@ Result<MotionDatabase> load_database(const std::string& db_path) {
       if (expect != static_cast<long long>(rows.frames.size())) return Error("motion database: match_features holds " + std::to_string(expect) + " of " + std::to_string(rows.frames.size()) + " clips", db_path);
       for (const float v : m.match_features)
         if (!std::isfinite(v)) return Error("motion database: damaged match_features (a value that is not finite)", db_path);
-    } else {
+    } else if (joints) {
       // A file written before the table existed: the same features, computed now.
       for (const Clip& c : m.clips) clip_match_features(m.skeleton, c, m.match_schema, *joints, m.match_features);
-    }
+    }  // else (its own joint names, --no-retarget): no features until `segue match-features DB --schema FILE`
   }
   St q(d, "SELECT from_row, to_row, distance, probability FROM transitions ORDER BY from_row, to_row");
   const int n = m.info.frames;

@@ -31,7 +31,8 @@ Result<std::shared_ptr<const MatchSearch>> MatchSearch::build(const MotionDataba
   if (db.clips.empty() || db.info.frames == 0) return Error("motion matching: the database holds no clips");
   const int V = db.match_schema.values(), n = db.info.frames;
   if (V <= 0 || db.match_features.size() != static_cast<std::size_t>(n) * static_cast<std::size_t>(V))
-    return Error("motion matching: the database has no features for its schema (segue match-features DB)");
+    return Error("motion matching: the database has no features (a file from before they were stored, whose skeleton lacks the default schema's joints: "
+                 "store them with segue match-features DB --schema FILE naming its joints, or rebuild it)");
   auto limited = DatabaseRows::limited(db, limits);
   if (!limited) return Error("motion matching: " + limited.error().message);
   std::shared_ptr<MatchSearch> s(new MatchSearch(*limited));
