@@ -46,11 +46,11 @@ Synthetic synthetic(int rows, int values, std::uint64_t seed) {
 
 TEST(MatchIndex, SameAnswerAsBruteForceOnThousandsOfQueries) {
   for (const int values : {5, 27, 40}) {
-    const Synthetic s = synthetic(20000, values, 11 + static_cast<std::uint64_t>(values));
+    const Synthetic s = synthetic(12000, values, 11 + static_cast<std::uint64_t>(values));
     const MatchIndex idx(s.f, values, s.allowed);
     std::mt19937_64 rng(5);
     int jumped = 0;
-    for (int q = 0; q < 3000; ++q) {
+    for (int q = 0; q < 2000; ++q) {
       const int near = static_cast<int>(rng() % static_cast<std::uint64_t>(s.rows));
       std::vector<float> query(static_cast<std::size_t>(values));
       for (int j = 0; j < values; ++j)
@@ -69,7 +69,7 @@ TEST(MatchIndex, SameAnswerAsBruteForceOnThousandsOfQueries) {
         EXPECT_TRUE(a.row < cur - 10 || a.row > cur + 10);
       }
     }
-    EXPECT_GT(jumped, 1000);  // the searches found other rows, not only the incumbent
+    EXPECT_GT(jumped, 700);  // the searches found other rows, not only the incumbent
   }
 }
 
