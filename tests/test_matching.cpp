@@ -199,6 +199,32 @@ TEST(Matching, DeterministicAndNeverPlaysExcludedFrames) {
   EXPECT_GT(near, 0);  // it came up to the excluded range and jumped away
 }
 
+// Switching between graph steering and matching goes on from the same stream: no cut.
+TEST(Matching, ContinuesSeamlesslyFromGraphSteering) {
+  const MotionDatabase& db = sample_db();
+  auto st = Steering::create(db, SteerOptions{});
+  ASSERT_TRUE(st.ok()) << st.error().to_string();
+  for (int k = 0; k < 60; ++k) st->step({0.5, 1.3});
+  auto mm = Matching::create(db, MatchOptions{});
+  ASSERT_TRUE(mm.ok()) << mm.error().to_string();
+  mm->continue_from(st->stream());
+  EXPECT_EQ(mm->stream().row(), st->stream().row());
+  const auto root = [](const MotionStream& s) { return s.translations()[0]; };
+  const Vec3 before = root(st->stream());
+  double largest = 0;
+  Vec3 prev = before;
+  for (int k = 0; k < 30; ++k) {
+    mm->step({1.5, 1.3});
+    const Vec3 p = root(mm->stream());
+    largest = std::max(largest, length(Vec3{p.x - prev.x, 0, p.z - prev.z}));
+    prev = p;
+  }
+  // At 1.3 m/s and 30 fps a frame moves the root ~4.3 cm (units here: cm); a cut to the origin
+  // would move it metres.
+  EXPECT_LT(largest, 10.0);
+  EXPECT_GT(length(prev - before), 20.0);
+}
+
 // The targets, on the shared Bandai set: the scripted requests.
 TEST(Matching, BandaiScriptedRequestsSettleFast) {
   const std::vector<std::string> files = test::bandai_dataset2();

@@ -376,7 +376,11 @@ void switch_steering(App& a, bool match) {
   const DatabaseRows rows(*a.db);
   const std::string clip = a.db->info.clips[static_cast<std::size_t>(rows.clip_of(row))];
   const Ground here = s->ground();
-  if (start_controller(a, clip, rows.frame(row), &here)) a.status = std::string("steering by ") + (match ? "motion matching" : "the graph's transitions");
+  const MotionStream old = *s;  // the new controller goes on from it: no cut
+  if (!start_controller(a, clip, rows.frame(row), &here)) return;
+  if (a.matching) a.matching->continue_from(old);
+  else a.steering->continue_from(old);
+  a.status = std::string("steering by ") + (match ? "motion matching" : "the graph's transitions");
 }
 
 void start_steering(App& a) {

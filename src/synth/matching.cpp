@@ -81,6 +81,8 @@ Result<Matching> Matching::create(const MotionDatabase& db, const MatchOptions& 
     if (start < 0) return Error("motion matching: no frame may be played (every clip shorter than the end margin, or excluded)");
   }
   m.skip_ = static_cast<int>(std::lround(o.ignore_surrounding / m.dt_));
+  m.stream_.start(start, compose(o.start_at, inverse(rows.ground(start))));
+  m.reset_simulation();
   for (std::size_t c = 0; c < search->schema().channels.size() && m.travel_at_ < 0; ++c) {
     const auto& ch = search->schema().channels[c];
     for (std::size_t k = 0; ch.kind == ChannelKind::TrajectoryPosition && k < ch.times.size(); ++k)
@@ -89,17 +91,28 @@ Result<Matching> Matching::create(const MotionDatabase& db, const MatchOptions& 
         break;
       }
   }
-  m.stream_.start(start, compose(o.start_at, inverse(rows.ground(start))));
-  const Ground g = m.stream_.ground(), after = compose(m.stream_.placement(), rows.ground_after(start));
-  m.sx_ = g.x;
-  m.sz_ = g.z;
-  m.svx_ = (after.x - g.x) / m.dt_;
-  m.svz_ = (after.z - g.z) / m.dt_;
-  m.syaw_ = m.last_yaw_ = g.yaw;
-  m.last_vx_ = m.svx_;
-  m.last_vz_ = m.svz_;
   m.frames_ = 1;
   return m;
+}
+
+// The simulation at the character: its position, its velocity playing on, its facing.
+void Matching::reset_simulation() {
+  const int r = stream_.row();
+  const Ground g = stream_.ground(), after = compose(stream_.placement(), stream_.rows().ground_after(r));
+  sx_ = g.x;
+  sz_ = g.z;
+  svx_ = (after.x - g.x) / dt_;
+  svz_ = (after.z - g.z) / dt_;
+  sax_ = saz_ = sw_ = 0;
+  syaw_ = last_yaw_ = g.yaw;
+  last_vx_ = svx_;
+  last_vz_ = svz_;
+  timer_ = 0;
+}
+
+void Matching::continue_from(const MotionStream& s) {
+  stream_ = s;
+  reset_simulation();
 }
 
 std::vector<double> Matching::trajectory_times() const {

@@ -62,6 +62,11 @@ Result<Steering> Steering::create(const MotionDatabase& db, const SteerOptions& 
   return s;
 }
 
+void Steering::continue_from(const MotionStream& s) {
+  stream_ = s;
+  since_jump_ = 0;
+}
+
 double Steering::cost(int row, const Ground& m, const Desired& want) const {
   const Ground g = compose(m, stream_.rows().ground(row));
   double c = 0;

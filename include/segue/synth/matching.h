@@ -83,6 +83,9 @@ class Matching {
 
   // Advances one frame toward `input`; the new frame is stream().rotations()/translations().
   void step(const SteerInput& input);
+  // Goes on from another controller's stream (same database and tag limits): its row, placement,
+  // join offsets and locked feet carry over, and the simulation restarts from where the character is.
+  void continue_from(const MotionStream& stream);
 
   const MotionStream& stream() const { return stream_; }
   int frames() const { return frames_; }
@@ -115,6 +118,7 @@ class Matching {
  private:
   Matching(const MotionDatabase& db, std::shared_ptr<const MatchSearch> s, const MatchOptions& o);
   void make_query(int row, const Ground& here);
+  void reset_simulation();
   std::vector<double> trajectory_times() const;
 
   std::shared_ptr<const MatchSearch> search_;

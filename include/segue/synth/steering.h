@@ -60,6 +60,9 @@ class Steering {
 
   // Advances one frame toward `input`; the new frame is stream().rotations()/translations().
   void step(const SteerInput& input);
+  // Goes on from another controller's stream (same database and tag limits): its row, placement,
+  // join offsets and locked feet carry over, so a switch between steering and matching is seamless.
+  void continue_from(const MotionStream& stream);
 
   const MotionStream& stream() const { return stream_; }
   int frames() const { return frames_; }                 // frames produced so far (the start counts)
