@@ -17,6 +17,7 @@
 #include <fstream>
 #include <string>
 
+#include "bench_util.h"
 #include "segue/base/allocator.h"
 #include "segue/base/parallel.h"
 #include "segue/clip/edit.h"
@@ -61,16 +62,11 @@ Clip mirrored(const Skeleton& s, const Clip& c) {
 
 int main() {
   keep_freed_memory();  // as the CLI does (base/allocator.h): builds here are the CLI's builds
-  const fs::path dir = fs::path(SEGUE_SHARED_DATA) / "bandai-namco";
-  std::error_code ec;
-  if (!fs::is_directory(dir, ec)) {
-    std::printf("shared data absent (%s): nothing to measure\n", dir.c_str());
+  const std::vector<std::string> files = bench::bandai_dataset2(SEGUE_SHARED_DATA);
+  if (files.empty()) {
+    std::printf("shared data absent (%s/bandai-namco): nothing to measure\n", SEGUE_SHARED_DATA);
     return 0;
   }
-  std::vector<std::string> files;
-  for (const auto& e : fs::directory_iterator(dir))
-    if (e.path().filename().string().rfind("dataset-2_", 0) == 0) files.push_back(e.path().string());
-  std::sort(files.begin(), files.end());
   const fs::path tmp = fs::temp_directory_path() / "segue_bench_database";
   fs::remove_all(tmp);
   fs::create_directories(tmp / "hour");

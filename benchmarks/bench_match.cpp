@@ -20,11 +20,11 @@
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
-#include <fstream>
-#include <iterator>
 #include <random>
 #include <string>
 
+#include "bench_util.h"
+#include "segue/base/file.h"
 #include "segue/clip/contacts.h"
 #include "segue/clip/units.h"
 #include "segue/clip/edit.h"
@@ -36,15 +36,11 @@
 
 namespace fs = std::filesystem;
 using namespace segue;
-using Clock = std::chrono::steady_clock;
+using bench::Clock;
+using bench::pct;
+using bench::since;
 
 namespace {
-double since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
-double pct(std::vector<double> v, double q) {
-  if (v.empty()) return 0;
-  std::sort(v.begin(), v.end());
-  return v[static_cast<std::size_t>(q * static_cast<double>(v.size() - 1))];
-}
 double mean(const std::vector<double>& v) {
   double s = 0;
   for (const double x : v) s += x;
@@ -261,24 +257,19 @@ int query_times(const char* name, const MotionDatabase& db, const std::vector<Sy
 }  // namespace
 
 int main() {
-  const fs::path dir = fs::path(SEGUE_SHARED_DATA) / "bandai-namco";
-  std::error_code ec;
-  if (!fs::is_directory(dir, ec)) {
-    std::printf("shared data absent (%s): nothing to measure\n", dir.c_str());
+  const std::vector<std::string> files = bench::bandai_dataset2(SEGUE_SHARED_DATA);
+  if (files.empty()) {
+    std::printf("shared data absent (%s/bandai-namco): nothing to measure\n", SEGUE_SHARED_DATA);
     return 0;
   }
-  std::vector<std::string> files;
-  for (const auto& e : fs::directory_iterator(dir))
-    if (e.path().filename().string().rfind("dataset-2_", 0) == 0) files.push_back(e.path().string());
-  std::sort(files.begin(), files.end());
   const fs::path tmp = fs::temp_directory_path() / "segue_bench_match";
   fs::create_directories(tmp);
   const std::string path = (tmp / "bandai.db").string();
   if (auto b = build_database(path, files); !b) return std::fprintf(stderr, "%s\n", b.error().to_string().c_str()), 1;
   if (const char* f = std::getenv("SEGUE_MATCH_SCHEMA")) {  // another feature schema (a JSON file) to try
-    std::ifstream in(f);
-    const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-    auto schema = schema_from_text(text, f);
+    auto text = read_text_file(f);
+    if (!text) return std::fprintf(stderr, "%s\n", text.error().to_string().c_str()), 1;
+    auto schema = schema_from_text(*text, f);
     if (!schema) return std::fprintf(stderr, "%s\n", schema.error().to_string().c_str()), 1;
     if (auto r = set_match_schema(path, *schema); !r) return std::fprintf(stderr, "%s\n", r.error().to_string().c_str()), 1;
     std::printf("feature schema from %s\n", f);

@@ -19,6 +19,7 @@
 #include <random>
 #include <string>
 
+#include "bench_util.h"
 #include "segue/database/database.h"
 #include "segue/io/bvh.h"
 #include "segue/io/motion.h"
@@ -29,17 +30,9 @@
 
 namespace fs = std::filesystem;
 using namespace segue;
-using Clock = std::chrono::steady_clock;
-
-namespace {
-double since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
-
-double pct(std::vector<double> v, double q) {
-  if (v.empty()) return 0;
-  std::sort(v.begin(), v.end());
-  return v[static_cast<std::size_t>(q * static_cast<double>(v.size() - 1))];
-}
-}  // namespace
+using bench::Clock;
+using bench::pct;
+using bench::since;
 
 int main() {
   const fs::path tmp = fs::temp_directory_path() / "segue_bench_synth";

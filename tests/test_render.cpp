@@ -191,6 +191,17 @@ bool character_pixel_near(const Image& im, double x, double y, const std::uint8_
     }
   return false;
 }
+// Runs `CLI view --script SCRIPT` under Xvfb, the session's output in DIR/view.log. Returns the
+// viewer's own exit code, kept inside the X session: xvfb-run's exit code can also be its own (5
+// when it fails to remove its temporary directory, as it once did on CI after a good session).
+std::string run_viewer_script(const std::string& cli, const std::string& script, const std::string& dir) {
+  const std::string rc_file = dir + "/view.rc";
+  std::filesystem::remove(rc_file);
+  std::system(("xvfb-run -a -s '-screen 0 1280x720x24' sh -c '\"$0\" view --script \"$1\"; echo $? >\"$2\"' " + cli + " " + script + " " + rc_file + " > " + dir + "/view.log 2>&1").c_str());
+  std::string rc;
+  std::ifstream(rc_file) >> rc;
+  return rc;
+}
 }  // namespace
 
 TEST(Viewer, ScriptedSessionUnderXvfb) {
@@ -206,21 +217,14 @@ TEST(Viewer, ScriptedSessionUnderXvfb) {
                         << "/bad.bvh\nwait 1\nscreenshot " << dir << "/s4.png\nbuild-option threshold 0.35\nbuild-option LeftHand 0\nbuild-option nu 0.004\nbuild " << dir << "/built.db\npanel graphs on\nsynth base walk\npause\nseek 1.0\nhighlight 0\nwait 2\nscreenshot "
                         << dir << "/s5.png\nchoose 0\nplay\nwait 10\npath 0 0 0 3 2 5 4 5\nwait 20\nscreenshot " << dir << "/s6.png\nsteer 90 1.3\nwait 60\nscreenshot " << dir
                         << "/s7.png\npanel convert on\nconvert\nwait 2\nscreenshot " << dir << "/s8.png\nquit\n";
-  // The viewer's own exit code is kept inside the X session: xvfb-run's exit code can also be its own
-  // (5 when it fails to remove its temporary directory, as it once did on CI after a good session).
-  const std::string rc_file = dir + "/view.rc";
-  const int rc = std::system(("xvfb-run -a -s '-screen 0 1280x720x24' sh -c '\"$0\" view --script \"$1\"; echo $? >\"$2\"' " + cli + " " + script + " " + rc_file + " > " + dir +
-                              "/view.log 2>&1")
-                                 .c_str());
-  std::string view_rc;
-  std::ifstream(rc_file) >> view_rc;
+  const std::string view_rc = run_viewer_script(cli, script, dir);
   std::ostringstream log;
   {
     std::ifstream in(dir + "/view.log");
     if (in) log << in.rdbuf();
   }
   // The bad file is an error of the script (exit 2), shown in the app, and the session went on.
-  EXPECT_EQ(view_rc, "2") << "xvfb-run exit " << WEXITSTATUS(rc) << "; the session printed:\n" << log.str();
+  EXPECT_EQ(view_rc, "2") << "the session printed:\n" << log.str();
   const std::uint8_t sky[3] = {204, 214, 224};
   std::vector<Image> shots;
   for (int k = 1; k <= 8; ++k) {
@@ -299,11 +303,7 @@ TEST(Viewer, ActionsAndSplinePathUnderXvfb) {
   std::ofstream(script) << "db " << dir << "/db.sqlite\nsynth base walk\npause\nseek 2.0\nactions on\nwait 2\nscreenshot " << dir
                         << "/a.png\nspline catmull-rom 0 0 1 3 -1 6 0 9\ncamera frame\nwait 2\nscreenshot " << dir << "/b.png\nspline-move 2 -2 6\nwait 2\nscreenshot " << dir
                         << "/c.png\nquit\n";
-  const std::string rc_file = dir + "/view.rc";
-  std::system(("xvfb-run -a -s '-screen 0 1280x720x24' sh -c '\"$0\" view --script \"$1\"; echo $? >\"$2\"' " + cli + " " + script + " " + rc_file + " > " + dir + "/view.log 2>&1").c_str());
-  std::string view_rc;
-  std::ifstream(rc_file) >> view_rc;
-  EXPECT_EQ(view_rc, "0");
+  EXPECT_EQ(run_viewer_script(cli, script, dir), "0");
   const auto json = [&](const char* name) {
     std::ifstream js(dir + "/" + name + ".json");
     return nlohmann::json::parse(js);
@@ -339,11 +339,7 @@ TEST(Viewer, MatchingSteeringAndCrowdUnderXvfb) {
   const std::string script = dir + "/script.txt";
   std::ofstream(script) << "db " << dir << "/db.sqlite\npanel steer on\nsteer 0 1.3\nwait 20\nscreenshot " << dir << "/graph.png\nsteer-mode match\nsteer 90 1.3\nwait 40\nscreenshot "
                         << dir << "/match.png\ncrowd 100\nwait 10\nscreenshot " << dir << "/crowd.png\ncrowd off\nsteer-mode graph\nwait 5\nscreenshot " << dir << "/back.png\nquit\n";
-  const std::string rc_file = dir + "/view.rc";
-  std::system(("xvfb-run -a -s '-screen 0 1280x720x24' sh -c '\"$0\" view --script \"$1\"; echo $? >\"$2\"' " + cli + " " + script + " " + rc_file + " > " + dir + "/view.log 2>&1").c_str());
-  std::string view_rc;
-  std::ifstream(rc_file) >> view_rc;
-  EXPECT_EQ(view_rc, "0");
+  EXPECT_EQ(run_viewer_script(cli, script, dir), "0");
   const auto json = [&](const char* name) {
     std::ifstream js(dir + "/" + name + ".json");
     return nlohmann::json::parse(js);
@@ -389,13 +385,7 @@ TEST(Viewer, FirstMinuteHintAndSampleMotions) {
   std::filesystem::create_directories(dir);
   std::ofstream(dir + "/script.txt") << "screenshot " << dir << "/none.png\nhint on\nwait 2\nscreenshot " << dir << "/empty.png\nsamples\nwait 2\nscreenshot " << dir
                                      << "/samples.png\nquit\n";
-  const std::string rc_file = dir + "/view.rc";
-  std::system(("xvfb-run -a -s '-screen 0 1280x720x24' sh -c '\"$0\" view --script \"$1\"; echo $? >\"$2\"' " + cli + " " + dir + "/script.txt " + rc_file + " >" + dir +
-               "/view.log 2>&1")
-                  .c_str());
-  std::string rc;
-  std::ifstream(rc_file) >> rc;
-  ASSERT_EQ(rc, "0");
+  ASSERT_EQ(run_viewer_script(cli, dir + "/script.txt", dir), "0");
   const auto json_of = [&](const char* name) { return nlohmann::json::parse(std::ifstream(dir + "/" + name + ".png.json")); };
   EXPECT_FALSE(json_of("none")["panels"].contains("hint"));  // a script starts without it
   EXPECT_TRUE(json_of("empty")["panels"].contains("hint"));

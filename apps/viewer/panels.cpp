@@ -515,10 +515,7 @@ void steer_panel(App& a) {
     ImGui::Text("heading %.0f deg, %.1f m/s", a.steer_input.yaw * 180 / kPi, a.steer_input.speed);
     if (a.steering) ImGui::Text("%zu transitions", a.steering->jumps().size());
     if (a.matching) {
-      const auto& q = a.matching->query_us();
-      double sum = 0;
-      for (const double x : q) sum += x;
-      ImGui::Text("%zu switches, %lld searches, %.1f us a search", a.matching->switches().size(), a.matching->searches(), q.empty() ? 0.0 : sum / static_cast<double>(q.size()));
+      ImGui::Text("%zu switches, %lld searches, %.1f us a search", a.matching->switches().size(), a.matching->searches(), a.matching->query_us_mean());
       // The best frames for the last query and their cost per channel (what a rewind debugger shows).
       const auto cands = a.matching->candidates(5);
       const auto& schema = a.matching->search().schema();

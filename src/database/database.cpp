@@ -159,6 +159,13 @@ Result<DatabaseInfo> finish(const std::string& db_path, const Prepared& p, const
   info->warnings = p.warnings;
   return info;
 }
+// Prunes the stored candidates again (tags or options changed) and writes everything.
+Result<DatabaseInfo> reprune_and_finish(const std::string& db_path, const Stored& st, const DatabaseOptions& o, BuildTimes times, Clock::time_point start) {
+  const auto t = Clock::now();
+  const TransitionGraph g = prune_candidates(layout_of(st.prepared), st.scan, o.transitions, rules_for(st.prepared));
+  times.prune = since(t);
+  return finish(db_path, st.prepared, o.weights, o, st.scan, st.cap, g, times, start);
+}
 }  // namespace
 
 
@@ -276,11 +283,7 @@ Result<DatabaseInfo> set_match_schema(const std::string& db_path, const MatchSch
   o.match = schema;
   if (auto s = resolve_match_schema(o, st->prepared); !s) return Error(s.error().message, db_path);
   times.load = since(start);
-  // The same pruning from the same candidates: the transitions are what they were.
-  const auto t = Clock::now();
-  const TransitionGraph g = prune_candidates(layout_of(st->prepared), st->scan, o.transitions, rules_for(st->prepared));
-  times.prune = since(t);
-  return finish(db_path, st->prepared, o.weights, o, st->scan, st->cap, g, times, start);
+  return reprune_and_finish(db_path, *st, o, times, start);  // the same candidates: the transitions are what they were
 }
 
 Result<DatabaseInfo> tag_database(const std::string& db_path, const TagRange& range, bool remove) {
@@ -327,11 +330,7 @@ Result<DatabaseInfo> tag_database(const std::string& db_path, const TagRange& ra
   });
   p.tags = std::move(next);
   times.load = since(start);
-  const DatabaseOptions& o = st->options;
-  const auto t = Clock::now();
-  const TransitionGraph g = prune_candidates(layout_of(p), st->scan, o.transitions, rules_for(p));
-  times.prune = since(t);
-  return finish(db_path, p, o.weights, o, st->scan, st->cap, g, times, start);
+  return reprune_and_finish(db_path, *st, st->options, times, start);
 }
 
 

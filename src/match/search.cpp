@@ -303,13 +303,19 @@ MatchIndex::Match MatchIndex::brute_force(std::span<const float> query, float bi
 std::vector<MatchIndex::Match> MatchIndex::best(std::span<const float> query, int k) const {
   Padded p;
   padded(query, p.q);
-  std::vector<Match> all;
-  for (int r = 0; r < rows_; ++r)
-    if (allowed_[static_cast<std::size_t>(r)]) all.push_back({r, kernels().cost(data_.data() + static_cast<std::size_t>(r) * static_cast<std::size_t>(stride_), p.q, stride_)});
-  const std::size_t n = std::min(all.size(), static_cast<std::size_t>(std::max(0, k)));
-  std::partial_sort(all.begin(), all.begin() + static_cast<std::ptrdiff_t>(n), all.end(), [](const Match& a, const Match& b) { return a.cost < b.cost || (a.cost == b.cost && a.row < b.row); });
-  all.resize(n);
-  return all;
+  // The k best so far, kept sorted (k is a handful: the viewer asks for 5 every frame).
+  const auto before = [](const Match& a, const Match& b) { return a.cost < b.cost || (a.cost == b.cost && a.row < b.row); };
+  std::vector<Match> top;
+  const std::size_t K = static_cast<std::size_t>(std::max(0, k));
+  if (K == 0) return top;
+  for (int r = 0; r < rows_; ++r) {
+    if (!allowed_[static_cast<std::size_t>(r)]) continue;
+    const Match m{r, kernels().cost(data_.data() + static_cast<std::size_t>(r) * static_cast<std::size_t>(stride_), p.q, stride_)};
+    if (top.size() == K && !before(m, top.back())) continue;
+    top.insert(std::upper_bound(top.begin(), top.end(), m, before), m);
+    if (top.size() > K) top.pop_back();
+  }
+  return top;
 }
 
 }  // namespace segue

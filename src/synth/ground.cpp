@@ -45,6 +45,16 @@ Result<DatabaseRows> DatabaseRows::limited(const MotionDatabase& db, const TagLi
   return r;
 }
 
+Result<int> DatabaseRows::start_row(const std::string& clip, int f, bool with_tags, const std::string& who) const {
+  const int c = find_clip(db_->info.clips, clip);
+  if (c < 0) return Error(who + ": " + unknown_clip(db_->info.clips, clip).message);
+  if (f < 0 || f >= frames(c)) return Error(who + ": clip '" + clip + "' has frames 0.." + std::to_string(frames(c) - 1));
+  const int row = first(c) + f;
+  if (excluded(row)) return Error(who + ": frame " + std::to_string(f) + " of clip '" + clip + "' is tagged exclude (never played)");
+  if (with_tags && !in_scc(row)) return Error(who + ": frame " + std::to_string(f) + " of clip '" + clip + "' is outside the frames the tags allow and their loops");
+  return row;
+}
+
 Ground DatabaseRows::ground(int row) const {
   const Clip& c = clip(row);
   const int f = frame(row);

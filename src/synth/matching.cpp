@@ -70,11 +70,11 @@ Result<Matching> Matching::create(const MotionDatabase& db, const MatchOptions& 
   const MatchIndex& idx = search->index();
   int start = -1;
   if (!o.clip.empty()) {
-    const int c = find_clip(db.info.clips, o.clip);
-    if (c < 0) return Error("motion matching: " + unknown_clip(db.info.clips, o.clip).message);
-    if (o.start_frame < 0 || o.start_frame >= rows.frames(c)) return Error("motion matching: clip '" + o.clip + "' has frames 0.." + std::to_string(rows.frames(c) - 1));
-    start = rows.first(c) + o.start_frame;
-    if (rows.excluded(start)) return Error("motion matching: frame " + std::to_string(o.start_frame) + " of clip '" + o.clip + "' is tagged exclude (never played)");
+    // With tags, a start outside the tagged frames is refused as steering refuses it (a search
+    // would leave it at once).
+    auto r = rows.start_row(o.clip, o.start_frame, !o.limits.tags.empty(), "motion matching");
+    if (!r) return r.error();
+    start = *r;
   } else {
     for (int r = 0; r < idx.rows() && start < 0; ++r)
       if (idx.allowed(r)) start = r;
@@ -193,6 +193,7 @@ void Matching::step(const SteerInput& in) {
     const MatchIndex::Match inc = incumbent_ok ? MatchIndex::Match{r, idx.cost(r, query_)} : MatchIndex::Match{};
     const MatchIndex::Match best = idx.search(query_, static_cast<float>(o_.continue_bias), r - skip_, r + skip_, inc);
     query_us_.push_back(std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count());
+    query_us_sum_ += query_us_.back();
     timer_ = o_.search_interval;
     if (best.row >= 0 && best.row != r) {
       next = best.row + 1;  // allowed rows play on (MatchSearch::build)

@@ -44,13 +44,9 @@ Result<Steering> Steering::create(const MotionDatabase& db, const SteerOptions& 
   }
   int start = -1;
   if (!o.clip.empty()) {
-    const int c = find_clip(db.info.clips, o.clip);
-    if (c < 0) return Error("steering: " + unknown_clip(db.info.clips, o.clip).message);
-    if (o.start_frame < 0 || o.start_frame >= rows.frames(c)) return Error("steering: clip '" + o.clip + "' has frames 0.." + std::to_string(rows.frames(c) - 1));
-    start = rows.first(c) + o.start_frame;
-    if (rows.excluded(start)) return Error("steering: frame " + std::to_string(o.start_frame) + " of clip '" + o.clip + "' is tagged exclude (never played)");
-    if (!o.limits.tags.empty() && !rows.in_scc(start))
-      return Error("steering: frame " + std::to_string(o.start_frame) + " of clip '" + o.clip + "' is outside the frames the tags allow and their loops");
+    auto r = rows.start_row(o.clip, o.start_frame, !o.limits.tags.empty(), "steering");
+    if (!r) return r.error();
+    start = *r;
   } else {
     for (int r = 0; r < n && start < 0; ++r)
       if (rows.in_scc(r)) start = r;

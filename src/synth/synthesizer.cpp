@@ -279,6 +279,10 @@ Result<SynthResult> steer_script(const MotionDatabase& db, const SynthOptions& o
   };
   SynthResult out;
   const DatabaseRows rows(db);
+  const auto used = [&](int output_frame, int from, int to, double probability) {
+    out.report.transitions.push_back({output_frame, db.info.clips[static_cast<std::size_t>(rows.clip_of(from))], db.info.clips[static_cast<std::size_t>(rows.clip_of(to))],
+                                      rows.frame(from), rows.frame(to), probability, 0});
+  };
   if (match) {
     MatchOptions mo;
     static_cast<StreamOptions&>(mo) = o;
@@ -294,16 +298,12 @@ Result<SynthResult> steer_script(const MotionDatabase& db, const SynthOptions& o
     if (!created.ok()) return created.error();
     Matching& mm = *created;
     out = drive(mm, db, n, input);
-    for (const auto& j : mm.switches())
-      out.report.transitions.push_back({j.output_frame, db.info.clips[static_cast<std::size_t>(rows.clip_of(j.from))], db.info.clips[static_cast<std::size_t>(rows.clip_of(j.to))],
-                                        rows.frame(j.from), rows.frame(j.to), 0, 0});
+    for (const auto& j : mm.switches()) used(j.output_frame, j.from, j.to, 0);
     std::vector<double> q = mm.query_us();
     SynthReport& rep = out.report;
     rep.match_searches = static_cast<long long>(q.size());
+    rep.match_query_us_mean = mm.query_us_mean();
     if (!q.empty()) {
-      double sum = 0;
-      for (const double x : q) sum += x;
-      rep.match_query_us_mean = sum / static_cast<double>(q.size());
       std::sort(q.begin(), q.end());
       rep.match_query_us_p99 = q[std::min(q.size() - 1, static_cast<std::size_t>(0.99 * static_cast<double>(q.size())))];
       rep.match_query_us_max = q.back();
@@ -320,9 +320,7 @@ Result<SynthResult> steer_script(const MotionDatabase& db, const SynthOptions& o
     if (!created.ok()) return created.error();
     Steering& st = *created;
     out = drive(st, db, n, input);
-    for (const auto& j : st.jumps())
-      out.report.transitions.push_back({j.output_frame, db.info.clips[static_cast<std::size_t>(rows.clip_of(j.from))], db.info.clips[static_cast<std::size_t>(rows.clip_of(j.to))],
-                                        rows.frame(j.from), rows.frame(j.to), j.probability, 0});
+    for (const auto& j : st.jumps()) used(j.output_frame, j.from, j.to, j.probability);
   }
   SynthReport& rep = out.report;
   measure_quality(db, out.clip, out.source_row, rep);

@@ -63,6 +63,10 @@ class DatabaseRows {
   Ground ground(int row) const;
   // Where the root would be one frame after `row`, also past the clip's end (extrapolated).
   Ground ground_after(int row) const;
+  // The row of frame `frame` of clip `clip`, for a controller to start at (`who` starts messages).
+  // Errors: an unknown clip, a frame outside it, a frame tagged exclude, and with tags a frame
+  // outside the frames they allow and their loops.
+  Result<int> start_row(const std::string& clip, int frame, bool with_tags, const std::string& who) const;
   // The placement that continues a segment placed by `m` at `from` with a jump to `to`.
   Ground jump(const Ground& m, int from, int to) const { return compose(compose(m, ground_after(from)), inverse(ground(to))); }
 

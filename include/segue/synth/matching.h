@@ -97,6 +97,7 @@ class Matching {
   const std::vector<Switch>& switches() const { return switches_; }
   // Wall time of every search so far, micro-seconds.
   const std::vector<double>& query_us() const { return query_us_; }
+  double query_us_mean() const { return query_us_.empty() ? 0 : query_us_sum_ / static_cast<double>(query_us_.size()); }
   long long searches() const { return static_cast<long long>(query_us_.size()); }
 
   // What the last search saw (the viewer's debugger): the wanted trajectory (output coordinates,
@@ -134,6 +135,7 @@ class Matching {
   int frames_ = 0;
   std::vector<Switch> switches_;
   std::vector<double> query_us_;
+  double query_us_sum_ = 0;
   std::vector<Ground> desired_;
   std::vector<float> query_, raw_;
 };
