@@ -357,9 +357,14 @@ TEST(Cli, NothingIgnoredSilently) {
   EXPECT_EQ(run("convert " + walk + " " + dir + "/f.bvh --fps 3e6").code, 1);
   // --no-retarget keeps the contacts rule (it used to pass every local minimum: 9,255 -> 9,255).
   const std::string clips = walk + " " + dir + "/run.bvh " + dir + "/idle.bvh " + dir + "/walk_turn_left.bvh " + dir + "/walk_turn_right.bvh";
-  ASSERT_EQ(run("build " + dir + "/nr.db " + clips + " --no-retarget").code, 0);
-  const auto j = nlohmann::json::parse(run("graph " + dir + "/nr.db --json").out);
-  EXPECT_LT(j["counts"]["after_contacts"].get<long long>(), j["counts"]["local_minima"].get<long long>() * 3 / 4);
+  // (The scan line of the build's output counts the local minima it saw, and those whose feet agree.)
+  const CliRun nr = run("build " + dir + "/nr.db " + clips + " --no-retarget");
+  ASSERT_EQ(nr.code, 0);
+  long long seen = 0, agreeing = 0;
+  const std::size_t at = nr.out.find("local minima seen");
+  ASSERT_NE(at, std::string::npos) << nr.out;
+  ASSERT_EQ(std::sscanf(nr.out.c_str() + nr.out.rfind(';', at) + 1, " %lld local minima seen, %lld with feet agreeing", &seen, &agreeing), 2) << nr.out;
+  EXPECT_LT(agreeing, seen * 3 / 4) << nr.out;
   // Clips left without transitions are listed with a hint.
   const CliRun lone = run("build " + dir + "/lone.db " + clips + " --threshold 0.95 --no-prune connect");
   EXPECT_NE(lone.err.find("no transitions to or from the other clips"), std::string::npos) << lone.err;

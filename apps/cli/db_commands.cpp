@@ -36,9 +36,26 @@ void print_db(const DatabaseInfo& i) {
               i.definition.empty() ? "" : (" (on '" + i.definition + "')").c_str());
   // A prune starts from the stored candidates: it scans no pairs, so it shows no pair count or rate.
   const std::string pairs = i.counts.pairs > 0 ? "pairs " + std::to_string(i.counts.pairs) + " -> " : "from the stored candidates: ";
-  std::printf("  %slocal minima %lld -> contacts %lld -> threshold %lld -> trivial %lld -> best per frame %lld, + best between clips %lld -> dead ends %lld\n", pairs.c_str(),
-              i.counts.local_minima, i.counts.after_contacts, i.counts.after_threshold, i.counts.after_trivial, i.counts.after_frame_limit, i.counts.connected,
-              i.counts.after_dead_ends);
+  if (i.counts.local_minima == i.counts.after_contacts && i.counts.after_contacts == i.candidates)
+    // The cuts were known before the scan (sigma per pair of clips, or given): only what can be kept is counted.
+    std::printf("  %skept candidates %lld (local minima, feet agreeing, each frame's best under its pair's cap) -> threshold %lld -> trivial %lld -> best per frame %lld, + best between clips %lld -> dead ends %lld\n",
+                pairs.c_str(), i.counts.after_contacts, i.counts.after_threshold, i.counts.after_trivial, i.counts.after_frame_limit, i.counts.connected, i.counts.after_dead_ends);
+  else
+    std::printf("  %slocal minima %lld -> contacts %lld -> threshold %lld -> trivial %lld -> best per frame %lld, + best between clips %lld -> dead ends %lld\n", pairs.c_str(),
+                i.counts.local_minima, i.counts.after_contacts, i.counts.after_threshold, i.counts.after_trivial, i.counts.after_frame_limit, i.counts.connected,
+                i.counts.after_dead_ends);
+  if (const ScanWork& w = i.work; w.pairs > 0) {
+    // What this scan computed: pairs in the kernel's tiles (halos and padding included).
+    const double all = static_cast<double>(w.pairs);
+    long long stopped = 0;
+    for (int s = 0; s < DistanceKernel::kStages; ++s) stopped += w.stopped[static_cast<std::size_t>(s)];
+    std::printf("  scan: %lld pairs in tiles; %.1f%% skipped by the partial-distance bound (", w.pairs, 100.0 * static_cast<double>(stopped) / all);
+    for (int s = 0; s < DistanceKernel::kStages; ++s) std::printf("%s%.1f%%", s ? " / " : "", 100.0 * static_cast<double>(w.stopped[static_cast<std::size_t>(s)]) / all);
+    std::printf(" at its %d checkpoints), %.1f%% evaluated in full; work %.1f%% of a full scan; %lld local minima seen, %lld with feet agreeing",
+                DistanceKernel::kStages, 100.0 * static_cast<double>(w.stopped[DistanceKernel::kStages]) / all, 100.0 * w.work / all, w.local_minima, w.after_contacts);
+    if (w.old_pairs > 0) std::printf("; %lld stored pairs not rescanned", w.old_pairs);
+    std::printf("\n");
+  }
   if (i.times.total > 0) {
     char scan[96] = "";
     if (i.times.pairs > 0 && i.counts.pairs > 0)
@@ -75,7 +92,7 @@ struct BuildFlags {
   std::optional<std::string> sigma_rule;
   std::optional<int> window;
   int jobs = 0;
-  bool no_retarget = false, mpi = false, mirror = false;
+  bool no_retarget = false, mpi = false, mirror = false, full_scan = false;
   std::optional<int> clusters;
   std::vector<std::string> no_rules;
 };
@@ -112,6 +129,7 @@ Result<DatabaseOptions> options_of(const BuildFlags& b) {
   if (b.window) t.window = *b.window;
   if (b.nu) o.weights.nu = *b.nu;
   t.threads = b.jobs;
+  o.full_scan = b.full_scan;
   for (const auto& r : b.no_rules) {
     bool* flag = r == "contacts" ? &t.prune_contacts : r == "local-maxima" ? &t.prune_local_maxima : r == "threshold" ? &t.prune_threshold
                : r == "trivial" ? &t.prune_trivial : r == "dead-ends" ? &t.prune_dead_ends : r == "connect" ? &t.connect_clips : nullptr;
@@ -371,6 +389,7 @@ void add_build_flags(CLI::App* c, BuildFlags& b) {
       ->check(CLI::ExistingFile);
   c->add_option("--jobs", b.jobs, "Threads (0: all cores)");
   c->add_flag("--mpi", b.mpi, "Spread the pair scan over MPI ranks (mpirun -np K segue build ... --mpi); rank 0 writes");
+  c->add_flag("--full-scan", b.full_scan, "Evaluate every pair in full, without the scan's bounds: the same database, slower (for comparison)");
 }
 }  // namespace
 
@@ -396,6 +415,7 @@ void add_database_commands(CLI::App& app, int& rc) {
   add->add_option("clips", s->inputs, "Motion files or folders")->required();
   add->add_option("--jobs", s->flags.jobs, "Threads (0: all cores)");
   add->add_flag("--mpi", s->flags.mpi, "Spread the pair scan over MPI ranks");
+  add->add_flag("--full-scan", s->flags.full_scan, "Evaluate every new pair in full, without the scan's bounds (the same database)");
   add->callback([s, &rc] { rc = run_build(s->db, s->inputs, s->flags, true); });
 
   auto* prune = app.add_subcommand("prune", "Re-threshold a motion database from its stored candidates, without a rebuild");

@@ -26,10 +26,10 @@ class MpiScan final : public DistributedScan {
     MPI_Bcast(&value, 1, MPI_FLOAT, 0, MPI_COMM_WORLD);
     return value;
   }
-  CandidateScan scan(const PairScan& scan, int first_new) override {
+  CandidateScan scan(const PairScan& scan, int first_new, std::span<const Candidate> seed) override {
     std::vector<int> mine;
     for (int b = rank_; b < scan.num_blocks(); b += size_) mine.push_back(b);
-    CandidateScan s = scan.run(mine, first_new);
+    CandidateScan s = scan.run(mine, first_new, seed);
     // Message: 3 counts, histogram length, clip count, histogram, clip-pair minima, candidates
     // (12 bytes each).
     const auto hist = s.histogram.to_sparse();

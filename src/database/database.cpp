@@ -63,6 +63,7 @@ FrameFeatures features_of(const Prepared& p, const FeatureWeights& w) {
 TransitionBuildInput pipeline_input(const DatabaseOptions& o) {
   TransitionBuildInput in;
   in.distributed = o.distributed;
+  in.full_scan = o.full_scan;
   if (o.progress) in.progress = [&o](long long d, long long t) { o.progress("pairs", d, t); };
   return in;
 }
@@ -156,6 +157,7 @@ Result<DatabaseInfo> finish(const std::string& db_path, const Prepared& p, const
   if (!info) return info.error();
   times.total = since(start);
   info->times = times;
+  info->work = scan.work;
   info->warnings = p.warnings;
   return info;
 }
@@ -219,6 +221,7 @@ Result<DatabaseInfo> add_to_database(const std::string& db_path, const std::vect
   DatabaseOptions o = st->options;
   o.transitions.threads = runtime.transitions.threads;
   o.distributed = runtime.distributed;
+  o.full_scan = runtime.full_scan;
   o.progress = runtime.progress;
   Prepared& p = st->prepared;
   for (const auto& f : files) {

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <cstring>
 
 namespace segue {
@@ -27,44 +28,116 @@ DistanceKernel::DistanceKernel(const FrameFeatures& f) : n_(f.num_frames) {
   std::vector<std::size_t> active;
   for (std::size_t k = 0; k < J; ++k)
     if (f.weights.joint[k] > 0) active.push_back(k);
-  joints_ = static_cast<int>(active.size());
-  dims_ = 1 + 4 * joints_ + 3 + 3 * joints_;
+  const int joints = static_cast<int>(active.size());
+  dims_ = 1 + 4 * joints + 3 + 3 * joints;
   tiles_ = (n_ + kLanes - 1) / kLanes;
   const auto D = static_cast<std::size_t>(dims_);
-  // One spare tile and row of zeros: loops may read a full tile past the last frame.
-  packed_.assign((static_cast<std::size_t>(tiles_) + 1) * D * kLanes, 0.0f);
-  rows_.assign((static_cast<std::size_t>(n_) + kLanes) * D, 0.0f);
-  for (std::size_t a = 0; a < active.size(); ++a) w_.push_back(static_cast<float>(f.weights.joint[active[a]]));
   const double u = f.weights.length_unit;
   const double sh = std::sqrt(f.weights.height) * u, snu = std::sqrt(f.weights.nu);
+  // Units in the formula's order (height, rotations, root velocity, angular velocities), with
+  // their dimensions in that order in `v` below.
+  std::vector<Unit> canonical;
+  canonical.push_back({0, 1, 0});
+  for (int a = 0; a < joints; ++a) canonical.push_back({1 + 4 * a, 4, static_cast<float>(f.weights.joint[active[static_cast<std::size_t>(a)]])});
+  canonical.push_back({1 + 4 * joints, 3, 0});
+  for (int a = 0; a < joints; ++a) canonical.push_back({4 + 4 * joints + 3 * a, 3, 0});
   // The height enters as (a - b)^2 only: it is stored relative to the first frame's, so float
   // rounding is relative to the data's spread, not to its magnitude (heights of 100 cm rounded to
   // float are off by 4e-6: 1e-5 of a distance between close frames). The reference is the first
   // frame's, not a mean, so that adding clips leaves every stored value, and distance, as it was.
   const double h0 = n_ > 0 ? f.height[0] : 0.0;
-  std::vector<float> v(D);
+  std::vector<float> v(static_cast<std::size_t>(n_) * D);
   for (std::size_t i = 0; i < static_cast<std::size_t>(n_); ++i) {
+    float* o = v.data() + i * D;
     std::size_t d = 0;
-    v[d++] = static_cast<float>(sh * (f.height[i] - h0));
+    o[d++] = static_cast<float>(sh * (f.height[i] - h0));
     for (std::size_t k : active) {
       const Quat q = f.rotation[i * J + k];
-      v[d++] = static_cast<float>(q.w);
-      v[d++] = static_cast<float>(q.x);
-      v[d++] = static_cast<float>(q.y);
-      v[d++] = static_cast<float>(q.z);
+      o[d++] = static_cast<float>(q.w);
+      o[d++] = static_cast<float>(q.x);
+      o[d++] = static_cast<float>(q.y);
+      o[d++] = static_cast<float>(q.z);
     }
-    for (int c = 0; c < 3; ++c) v[d++] = static_cast<float>(snu * u * f.root_velocity[i][c]);
+    for (int c = 0; c < 3; ++c) o[d++] = static_cast<float>(snu * u * f.root_velocity[i][c]);
     for (std::size_t k : active) {
       const double s = snu * std::sqrt(f.weights.joint[k]);
-      for (int c = 0; c < 3; ++c) v[d++] = static_cast<float>(s * f.angular_velocity[i * J + k][c]);
+      for (int c = 0; c < 3; ++c) o[d++] = static_cast<float>(s * f.angular_velocity[i * J + k][c]);
     }
+  }
+  // Summation order: heaviest term per unit of cost first, measured on 4,096 pairs of the first
+  // clip's frames (a fixed sequence). Only the first clip decides, so clips added later change no
+  // distance's bits: `add` equals a build of every clip. (Limbs come first on every humanoid
+  // capture measured: lower legs, forearms, feet; spine, neck and collars last.) Cost per 16
+  // pairs: ~18 operations a rotation, 2 a dimension.
+  const auto cost = [](const Unit& un) { return un.kind == 4 ? 18.0 : 2.0 * un.kind; };
+  std::vector<double> mean(canonical.size(), 0.0);
+  if (const int m = std::min(f.clip_start.size() > 1 ? f.clip_start[1] : n_, 8192); m > 1) {
+    std::uint32_t seed = 12345;
+    const auto next = [&] { seed = seed * 1664525u + 1013904223u; return static_cast<int>((seed >> 8) % static_cast<std::uint32_t>(m)); };
+    for (int t = 0; t < 4096; ++t) {
+      const float* a = v.data() + static_cast<std::size_t>(next()) * D;
+      const float* b = v.data() + static_cast<std::size_t>(next()) * D;
+      for (std::size_t q = 0; q < canonical.size(); ++q) {
+        const Unit& un = canonical[q];
+        double s = 0;
+        for (int d = 0; d < un.kind; ++d) {
+          const double x = static_cast<double>(a[un.offset + d]) - static_cast<double>(b[un.offset + d]);
+          s += x * x;
+        }
+        if (un.kind == 4) {
+          s = std::min(s, 4.0 - s);
+          const double h = std::asin(std::min(1.0, std::sqrt(std::max(0.0, s)) / 2));
+          s = static_cast<double>(un.w) * 4 * h * h;
+        }
+        mean[q] += s;
+      }
+    }
+  }
+  std::vector<std::size_t> order(canonical.size());
+  for (std::size_t q = 0; q < order.size(); ++q) order[q] = q;
+  std::stable_sort(order.begin(), order.end(), [&](std::size_t x, std::size_t y) { return mean[x] / cost(canonical[x]) > mean[y] / cost(canonical[y]); });
+  // Packed in summation order: unit q's dimensions at its new offset.
+  std::vector<std::size_t> from;  // packed dimension -> dimension of v
+  for (std::size_t q : order) {
+    Unit un = canonical[q];
+    const int at = static_cast<int>(from.size());
+    for (int d = 0; d < un.kind; ++d) from.push_back(static_cast<std::size_t>(un.offset + d));
+    un.offset = at;
+    units_.push_back(un);
+  }
+  double total = 0;
+  for (const Unit& un : units_) total += cost(un);
+  // Checkpoints after these shares of the work: where a tile far from every threshold has
+  // usually shown it (the heaviest 5% of the work holds ~40% of a typical distance).
+  const double at[kStages] = {0.05, 0.1, 0.17, 0.26, 0.4, 0.6};
+  double sum = 0;
+  int s = 0;
+  for (std::size_t q = 0; q < units_.size() && s < kStages; ++q) {
+    sum += cost(units_[q]);
+    while (s < kStages && sum >= at[s] * total) {
+      checkpoints_.push_back(static_cast<int>(q) + 1);
+      stage_cost_.push_back(sum / total);
+      ++s;
+    }
+  }
+  while (static_cast<int>(checkpoints_.size()) < kStages) {
+    checkpoints_.push_back(static_cast<int>(units_.size()));
+    stage_cost_.push_back(1.0);
+  }
+  // One spare tile and row of zeros: loops may read a full tile past the last frame.
+  packed_.assign((static_cast<std::size_t>(tiles_) + 1) * D * kLanes, 0.0f);
+  rows_.assign((static_cast<std::size_t>(n_) + kLanes) * D, 0.0f);
+  for (std::size_t i = 0; i < static_cast<std::size_t>(n_); ++i) {
     const std::size_t tile = i / kLanes, lane = i % kLanes;
-    for (d = 0; d < D; ++d) {
-      packed_[(tile * D + d) * kLanes + lane] = v[d];
-      rows_[i * D + d] = v[d];
+    for (std::size_t d = 0; d < D; ++d) {
+      const float x = v[i * D + from[d]];
+      packed_[(tile * D + d) * kLanes + lane] = x;
+      rows_[i * D + d] = x;
     }
   }
 }
+
+double DistanceKernel::stage_cost(int s) const { return s >= kStages ? 1.0 : stage_cost_[static_cast<std::size_t>(s)]; }
 
 namespace {
 // The vector type never crosses a call boundary (everything below is inlined into one caller per
@@ -72,6 +145,7 @@ namespace {
 #pragma GCC diagnostic ignored "-Wpsabi"
 // GCC vector extension: one AVX-512 register, two AVX2 ones, four SSE ones.
 typedef float v16 __attribute__((vector_size(64)));
+typedef int v16i __attribute__((vector_size(64)));
 
 // 4 asin^2(sqrt(s)/2) / s on [0, 2]: Chebyshev interpolant of degree 6 in s, relative error 4e-7
 // in float evaluation (the exact |log|^2 is then s * chord_poly(s)).
@@ -86,75 +160,125 @@ __attribute__((always_inline)) inline v16 chord_poly(v16 s) {
   return p;
 }
 
+// True when every lane of m is set (a tree of shuffles: no scalar extraction).
+__attribute__((always_inline)) inline bool all_set(v16i m) {
+  m &= __builtin_shuffle(m, v16i{8, 9, 10, 11, 12, 13, 14, 15, 0, 1, 2, 3, 4, 5, 6, 7});
+  m &= __builtin_shuffle(m, v16i{4, 5, 6, 7, 0, 1, 2, 3, 12, 13, 14, 15, 8, 9, 10, 11});
+  m &= __builtin_shuffle(m, v16i{2, 3, 0, 1, 6, 7, 4, 5, 10, 11, 8, 9, 14, 15, 12, 13});
+  m &= __builtin_shuffle(m, v16i{1, 0, 3, 2, 5, 4, 7, 6, 9, 8, 11, 10, 13, 12, 15, 14});
+  return m[0] != 0;
+}
+
 struct KernelData {
   const float* packed;
   const float* rows;
-  const float* w;
-  int dims, joints;
+  const DistanceKernel::Unit* units;
+  const int* checkpoints;
+  int dims, num_units;
 };
 
-// R rows x 16 columns accumulate in registers across every feature dimension: each column value
-// loaded serves R rows and each row value (a broadcast) 16 columns.
-template <int R>
-__attribute__((always_inline)) inline void micro(const KernelData& k, int i, int tile, float* out, std::size_t ld) {
+// R rows x 16 columns accumulate in registers across every unit, in summation order: each column
+// value loaded serves R rows and each row value (a broadcast) 16 columns. Bounded: after each
+// checkpoint, stop when every lane exceeds its threshold (the sum only grows). Returns the
+// checkpoint stopped at, or kStages when complete.
+template <int R, bool Bounded>
+__attribute__((always_inline)) inline int eval(const KernelData& k, int i, int tile, const float* thr, std::size_t thr_ld, float* out, std::size_t ld) {
   const float* col = k.packed + static_cast<std::size_t>(tile) * static_cast<std::size_t>(k.dims) * 16;
   const float* row[R];
   for (int r = 0; r < R; ++r) row[r] = k.rows + static_cast<std::size_t>(i + r) * static_cast<std::size_t>(k.dims);
-  v16 acc[R];
-  {
-    v16 c;
-    std::memcpy(&c, col, sizeof c);
-    for (int r = 0; r < R; ++r) {
-      const v16 d = row[r][0] - c;
-      acc[r] = d * d;
-    }
+  v16 acc[R], th[R];
+  for (int r = 0; r < R; ++r) {
+    acc[r] = v16{};
+    if constexpr (Bounded) std::memcpy(&th[r], thr + static_cast<std::size_t>(r) * thr_ld, sizeof th[r]);
   }
-  for (int j = 0; j < k.joints; ++j) {
-    const int o = 1 + 4 * j;
-    v16 c0, c1, c2, c3;
-    std::memcpy(&c0, col + (o + 0) * 16, sizeof c0);
-    std::memcpy(&c1, col + (o + 1) * 16, sizeof c1);
-    std::memcpy(&c2, col + (o + 2) * 16, sizeof c2);
-    std::memcpy(&c3, col + (o + 3) * 16, sizeof c3);
-    const float wj = k.w[j];
-    for (int r = 0; r < R; ++r) {
-      const v16 d0 = row[r][o] - c0, d1 = row[r][o + 1] - c1, d2 = row[r][o + 2] - c2, d3 = row[r][o + 3] - c3;
-      v16 s = d0 * d0 + d1 * d1 + d2 * d2 + d3 * d3;
-      const v16 t = 4.0f - s;
-      s = s < t ? s : t;  // |a - b|^2 or |a + b|^2: q and -q are one rotation
-      acc[r] += (wj * s) * chord_poly(s);
+  int u = 0;
+  constexpr int stages = Bounded ? DistanceKernel::kStages : 0;
+  for (int s = 0; s <= stages; ++s) {
+    const int end = s < stages ? k.checkpoints[s] : k.num_units;
+    for (; u < end; ++u) {
+      const DistanceKernel::Unit& un = k.units[u];
+      const int o = un.offset;
+      if (un.kind == 4) {
+        v16 c0, c1, c2, c3;
+        std::memcpy(&c0, col + (o + 0) * 16, sizeof c0);
+        std::memcpy(&c1, col + (o + 1) * 16, sizeof c1);
+        std::memcpy(&c2, col + (o + 2) * 16, sizeof c2);
+        std::memcpy(&c3, col + (o + 3) * 16, sizeof c3);
+        const float wj = un.w;
+        for (int r = 0; r < R; ++r) {
+          const v16 d0 = row[r][o] - c0, d1 = row[r][o + 1] - c1, d2 = row[r][o + 2] - c2, d3 = row[r][o + 3] - c3;
+          v16 sq = d0 * d0 + d1 * d1 + d2 * d2 + d3 * d3;
+          const v16 t = 4.0f - sq;
+          sq = sq < t ? sq : t;  // |a - b|^2 or |a + b|^2: q and -q are one rotation
+          acc[r] += (wj * sq) * chord_poly(sq);
+        }
+      } else {
+        for (int d = o; d < o + un.kind; ++d) {
+          v16 c;
+          std::memcpy(&c, col + d * 16, sizeof c);
+          for (int r = 0; r < R; ++r) {
+            const v16 t = row[r][d] - c;
+            acc[r] += t * t;
+          }
+        }
+      }
     }
-  }
-  for (int d = 1 + 4 * k.joints; d < k.dims; ++d) {
-    v16 c;
-    std::memcpy(&c, col + d * 16, sizeof c);
-    for (int r = 0; r < R; ++r) {
-      const v16 t = row[r][d] - c;
-      acc[r] += t * t;
+    if constexpr (Bounded) {
+      if (s < stages) {
+        v16i m = acc[0] > th[0];
+        for (int r = 1; r < R; ++r) m &= acc[r] > th[r];
+        if (all_set(m)) {
+          const v16 inf = v16{} + __builtin_inff();
+          for (int r = 0; r < R; ++r) std::memcpy(out + static_cast<std::size_t>(r) * ld, &inf, sizeof inf);
+          return s;
+        }
+      }
     }
   }
   for (int r = 0; r < R; ++r) std::memcpy(out + static_cast<std::size_t>(r) * ld, &acc[r], sizeof acc[r]);
+  return DistanceKernel::kStages;
 }
 
-template <int R>
-__attribute__((always_inline)) inline void run(const KernelData& k, int i0, int i1, int t0, int t1, float* out, std::size_t ld) {
+// Rows in groups of R (kRowsBounded for both entry points: a value's bits must not depend on
+// which one computed it), the rest one at a time.
+template <int R, bool Bounded>
+__attribute__((always_inline)) inline void run(const KernelData& k, int i0, int i1, int t0, int t1, const float* thr, std::size_t thr_ld, float* out, std::size_t ld, long long* stopped) {
   int i = i0;
   for (; i + R <= i1; i += R)
-    for (int t = t0; t < t1; ++t) micro<R>(k, i, t, out + static_cast<std::size_t>(i - i0) * ld + static_cast<std::size_t>(t - t0) * 16, ld);
+    for (int t = t0; t < t1; ++t) {
+      const std::size_t at = static_cast<std::size_t>(i - i0) * ld + static_cast<std::size_t>(t - t0) * 16;
+      const int s = eval<R, Bounded>(k, i, t, Bounded ? thr + static_cast<std::size_t>(i - i0) * thr_ld + static_cast<std::size_t>(t - t0) * 16 : nullptr, thr_ld, out + at, ld);
+      if constexpr (Bounded) stopped[s] += R * 16;
+    }
   for (; i < i1; ++i)
-    for (int t = t0; t < t1; ++t) micro<1>(k, i, t, out + static_cast<std::size_t>(i - i0) * ld + static_cast<std::size_t>(t - t0) * 16, ld);
+    for (int t = t0; t < t1; ++t) {
+      const std::size_t at = static_cast<std::size_t>(i - i0) * ld + static_cast<std::size_t>(t - t0) * 16;
+      const int s = eval<1, Bounded>(k, i, t, Bounded ? thr + static_cast<std::size_t>(i - i0) * thr_ld + static_cast<std::size_t>(t - t0) * 16 : nullptr, thr_ld, out + at, ld);
+      if constexpr (Bounded) stopped[s] += 16;
+    }
 }
 
-// Compiled three times, picked at run time: AVX-512 (32 registers: 8 rows), AVX2+FMA (16
-// registers: 4 rows), and the baseline. GCC only (clang builds, the fuzzers, use the baseline).
+constexpr int kRows = DistanceKernel::kRowsBounded;
+
+// Compiled three times, picked at run time: AVX-512, AVX2+FMA, and the baseline. GCC only (clang
+// builds, the fuzzers, use the baseline).
 #if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__)
 #define SEGUE_KERNEL_DISPATCH 1
-__attribute__((target("arch=x86-64-v4"))) void run_v4(const KernelData& k, int i0, int i1, int t0, int t1, float* out, std::size_t ld) { run<8>(k, i0, i1, t0, t1, out, ld); }
-__attribute__((target("arch=x86-64-v3"))) void run_v3(const KernelData& k, int i0, int i1, int t0, int t1, float* out, std::size_t ld) { run<4>(k, i0, i1, t0, t1, out, ld); }
+__attribute__((target("arch=x86-64-v4"))) void run_v4(const KernelData& k, int i0, int i1, int t0, int t1, const float* thr, std::size_t thr_ld, float* out, std::size_t ld, long long* st) {
+  if (thr) run<kRows, true>(k, i0, i1, t0, t1, thr, thr_ld, out, ld, st);
+  else run<kRows, false>(k, i0, i1, t0, t1, thr, thr_ld, out, ld, st);
+}
+__attribute__((target("arch=x86-64-v3"))) void run_v3(const KernelData& k, int i0, int i1, int t0, int t1, const float* thr, std::size_t thr_ld, float* out, std::size_t ld, long long* st) {
+  if (thr) run<kRows, true>(k, i0, i1, t0, t1, thr, thr_ld, out, ld, st);
+  else run<kRows, false>(k, i0, i1, t0, t1, thr, thr_ld, out, ld, st);
+}
 #endif
-void run_base(const KernelData& k, int i0, int i1, int t0, int t1, float* out, std::size_t ld) { run<4>(k, i0, i1, t0, t1, out, ld); }
+void run_base(const KernelData& k, int i0, int i1, int t0, int t1, const float* thr, std::size_t thr_ld, float* out, std::size_t ld, long long* st) {
+  if (thr) run<kRows, true>(k, i0, i1, t0, t1, thr, thr_ld, out, ld, st);
+  else run<kRows, false>(k, i0, i1, t0, t1, thr, thr_ld, out, ld, st);
+}
 
-using RunFn = void (*)(const KernelData&, int, int, int, int, float*, std::size_t);
+using RunFn = void (*)(const KernelData&, int, int, int, int, const float*, std::size_t, float*, std::size_t, long long*);
 RunFn pick() {
 #ifdef SEGUE_KERNEL_DISPATCH
   __builtin_cpu_init();
@@ -169,8 +293,16 @@ const RunFn g_run = pick();
 void DistanceKernel::tiles(int i0, int i1, int t0, int t1, float* out, std::size_t ld) const {
   SEGUE_ASSERT(0 <= i0 && i0 <= i1 && i1 <= n_ && 0 <= t0 && t0 <= t1 && t1 <= tiles_, "DistanceKernel::tiles: range out of bounds");
   SEGUE_ASSERT(ld >= static_cast<std::size_t>(t1 - t0) * kLanes, "DistanceKernel::tiles: leading dimension too small");
-  const KernelData k{packed_.data(), rows_.data(), w_.data(), dims_, joints_};
-  g_run(k, i0, i1, t0, t1, out, ld);
+  const KernelData k{packed_.data(), rows_.data(), units_.data(), checkpoints_.data(), dims_, static_cast<int>(units_.size())};
+  g_run(k, i0, i1, t0, t1, nullptr, 0, out, ld, nullptr);
+}
+
+void DistanceKernel::tiles_bounded(int i0, int i1, int t0, int t1, const float* thr, std::size_t thr_ld, float* out, std::size_t ld, long long* stopped) const {
+  SEGUE_ASSERT(0 <= i0 && i0 <= i1 && i1 <= n_ && 0 <= t0 && t0 <= t1 && t1 <= tiles_, "DistanceKernel::tiles_bounded: range out of bounds");
+  SEGUE_ASSERT(ld >= static_cast<std::size_t>(t1 - t0) * kLanes && thr_ld >= static_cast<std::size_t>(t1 - t0) * kLanes, "DistanceKernel::tiles_bounded: leading dimension too small");
+  SEGUE_ASSERT(thr && stopped, "DistanceKernel::tiles_bounded: thresholds and counters required");
+  const KernelData k{packed_.data(), rows_.data(), units_.data(), checkpoints_.data(), dims_, static_cast<int>(units_.size())};
+  g_run(k, i0, i1, t0, t1, thr, thr_ld, out, ld, stopped);
 }
 
 void DistanceKernel::block(int i0, int i1, int j0, int j1, std::span<float> out) const {

@@ -163,6 +163,16 @@ void CandidateScan::merge(CandidateScan&& o) {
   pairs += o.pairs;
   local_minima += o.local_minima;
   after_contacts += o.after_contacts;
+  work.merge(o.work);
+}
+
+void ScanWork::merge(const ScanWork& o) {
+  pairs += o.pairs;
+  old_pairs += o.old_pairs;
+  for (std::size_t s = 0; s < stopped.size(); ++s) stopped[s] += o.stopped[s];
+  work += o.work;
+  local_minima += o.local_minima;
+  after_contacts += o.after_contacts;
 }
 
 void CandidateScan::grow(int c) {
@@ -334,21 +344,42 @@ PairScan::PairScan(const FrameFeatures& f, const std::vector<std::uint8_t>& cont
     for (int j = i; j < blocks; ++j) work_.push_back({i, j});
 }
 
-CandidateScan PairScan::run_all(int first_new) const {
+CandidateScan PairScan::run_all(int first_new, std::span<const Candidate> seed) const {
   std::vector<int> items(work_.size());
   for (std::size_t b = 0; b < items.size(); ++b) items[b] = static_cast<int>(b);
-  return run(items, first_new);
+  return run(items, first_new, seed);
 }
+
+float clip_pair_cut(float cap, const std::vector<double>& scale, int a, int b) {
+  if (scale.empty() || cap >= 3.0e38f) return cap;
+  return cap * static_cast<float>(0.5 * (scale[static_cast<std::size_t>(a)] + scale[static_cast<std::size_t>(b)]));
+}
+
+float PairScan::cut(int a, int b) const { return clip_pair_cut(o_.cap, o_.clip_scale, a, b); }
+float PairScan::pair_cut(int a, int b) const { return a == b ? cut(a, b) : clip_pair_cut(o_.pair_cap, o_.clip_scale, a, b); }
 
 // One work item is a pair of blocks of frames (I <= J): the tile of D over rows I and columns J
 // (with a one-frame halo, and the window's frames), scanned as rows I against columns J and,
 // transposed (D is symmetric, bit for bit), as rows J against columns I. Rows receive candidates
 // from many items, in any order: they collect in per-block buffers trimmed to each frame's best
 // `keep_per_frame` as they grow (the best k of a union is the best k of the parts' best k).
-// Why one long function (158 lines): it is the build's hot loop (~70% of the FMA peak); the
-// per-thread tile buffers, the shared row buffers and cuts and the scan_tile lambda share state
-// that separate functions would pass by the dozen, and its stages are the named lambdas inside.
-CandidateScan PairScan::run(std::span<const int> items, int first_new) const {
+//
+// Bounds (ScanOptions::bounds). A pair (r, j) must be known exactly when its distance could be
+// kept: need(r, j) = max(min(cut_ab, R(r - 1)), P_ab), where R(i) is frame i's keep_per_frame-th
+// best candidate so far (a per-frame heap; +inf until it has that many), P_ab the best candidate
+// of clips (a, b) so far (from pair_cut_ab down), and a, b the clips of r and j. A pair also
+// decides whether its 3 x 3 neighbours are local minima, so the kernel may stop a pair only above
+// the largest need in its neighbourhood, for both uses (rows r against j, and j against r):
+// thr(r, j) = max over {(r, j), (j, r)} of max(min(cut_ab, Rext(row)), P_ab), Rext(r) = max of
+// R(r - 2 .. r). A stopped pair reads as +inf. That is exact: a pair that is kept has D <= its
+// need at the end, which is at most its need at any earlier time (all thresholds only fall); each
+// neighbour the kernel stopped had D' > thr >= that need >= D, so treating it as +inf changes no
+// decision about a kept pair. Pairs that wrongly pass as local minima next to a stopped one have
+// D >= D' > their need, so the row buffers and pair bests never take them.
+// Why one long function: it is the build's hot loop; the per-thread tile buffers, the shared row
+// buffers, heaps and cuts and the scan_tile lambda share state that separate functions would pass
+// by the dozen, and its stages are the named lambdas inside.
+CandidateScan PairScan::run(std::span<const int> items, int first_new, std::span<const Candidate> seed) const {
   const int n = n_, W = o_.window;
   const int nblocks = (n + kBlock - 1) / kBlock;
   const auto clip = [this](int r) { return clip_[static_cast<std::size_t>(r)]; };
@@ -361,17 +392,58 @@ CandidateScan PairScan::run(std::span<const int> items, int first_new) const {
     std::vector<Candidate> c;
   };
   std::vector<RowBuffer> rows_of(static_cast<std::size_t>(nblocks));
-  const std::size_t trim_at = o_.keep_per_frame > 0 ? static_cast<std::size_t>(4 * o_.keep_per_frame * kBlock) : SIZE_MAX;
-  // Per source frame, the distance of its keep_per_frame-th best candidate so far (once it has
-  // that many): worse ones need not be collected. Only ever lowered; read without ordering, as a
-  // stale (higher) value only lets through a candidate the final trim drops.
+  const int K = o_.keep_per_frame;
+  const std::size_t trim_at = K > 0 ? static_cast<std::size_t>(4 * K * kBlock) : SIZE_MAX;
+  const bool known = o_.known_cuts;
+  const bool bounded = known && o_.bounds && W == 1;
+  // Per source frame, the distance of its K-th best candidate so far (once it has that many):
+  // worse ones need not be collected, nor (bounded) computed. Only ever lowered; read without
+  // ordering, as a stale (higher) value only lets through what the final trim drops. Kept exact
+  // by a max-heap of each frame's K best distances, under its block's lock.
   std::vector<std::atomic<float>> row_cut(static_cast<std::size_t>(n));
-  for (auto& c : row_cut) c.store(o_.cap, std::memory_order_relaxed);
+  for (auto& c : row_cut) c.store(known ? 3.0e38f : o_.cap, std::memory_order_relaxed);
+  std::vector<float> heap(K > 0 ? static_cast<std::size_t>(n) * static_cast<std::size_t>(K) : 0);
+  std::vector<int> heap_size(K > 0 ? static_cast<std::size_t>(n) : 0, 0);
+  const auto heap_push = [&](int from, float d) {  // caller holds from's block lock
+    float* h = heap.data() + static_cast<std::size_t>(from) * static_cast<std::size_t>(K);
+    int& hs = heap_size[static_cast<std::size_t>(from)];
+    if (hs < K) {
+      h[hs++] = d;
+      std::push_heap(h, h + hs);
+    } else if (d < h[0]) {
+      std::pop_heap(h, h + K);
+      h[K - 1] = d;
+      std::push_heap(h, h + K);
+    } else {
+      return;
+    }
+    if (hs == K) row_cut[static_cast<std::size_t>(from)].store(h[0], std::memory_order_relaxed);
+  };
+  if (K > 0)
+    for (const Candidate& c : seed)
+      if (c.from < first_new) heap_push(c.from, c.distance);
+  const int C = static_cast<int>(f_.clip_start.size()) - 1;
+  // Per ordered clip pair, the best candidate so far (from its cut down): a pair's best can only
+  // be beaten below it. Bounded scans only.
+  std::vector<std::atomic<float>> pair_thr(bounded ? static_cast<std::size_t>(C) * static_cast<std::size_t>(C) : 0);
+  if (bounded)
+    for (int a = 0; a < C; ++a)
+      for (int b = 0; b < C; ++b) pair_thr[static_cast<std::size_t>(a) * static_cast<std::size_t>(C) + static_cast<std::size_t>(b)].store(pair_cut(a, b), std::memory_order_relaxed);
+  const auto lower_pair = [&](int a, int b, float d) {
+    std::atomic<float>& p = pair_thr[static_cast<std::size_t>(a) * static_cast<std::size_t>(C) + static_cast<std::size_t>(b)];
+    for (float cur = p.load(std::memory_order_relaxed); d < cur && !p.compare_exchange_weak(cur, d, std::memory_order_relaxed);) {
+    }
+  };
+  std::vector<float> clip_cut(static_cast<std::size_t>(C) * static_cast<std::size_t>(C)), clip_pair_cut(clip_cut.size());
+  for (int a = 0; a < C; ++a)
+    for (int b = 0; b < C; ++b) {
+      clip_cut[static_cast<std::size_t>(a) * static_cast<std::size_t>(C) + static_cast<std::size_t>(b)] = known ? cut(a, b) : o_.cap;
+      clip_pair_cut[static_cast<std::size_t>(a) * static_cast<std::size_t>(C) + static_cast<std::size_t>(b)] = known ? pair_cut(a, b) : 3.0e38f;
+    }
   std::atomic<std::size_t> next{0};
   std::atomic<long long> done{0};
   const bool contacts_rule = o_.prune_contacts && !contacts_.empty();
   const bool rule = o_.prune_local_maxima;
-  const int C = static_cast<int>(f_.clip_start.size()) - 1;
   parallel_for(0, threads, 1, threads, [&](long long t0, long long t1) {
     for (long long t = t0; t < t1; ++t) {
       CandidateScan& out = part[static_cast<std::size_t>(t)];
@@ -379,6 +451,7 @@ CandidateScan PairScan::run(std::span<const int> items, int first_new) const {
       const std::size_t ld = static_cast<std::size_t>(kBlock + 2 + W + 32);  // tile columns, padded to tiles of 16
       const std::size_t hrows = static_cast<std::size_t>(kBlock + 1 + W);
       std::vector<float> buf(hrows * ld), win(W > 1 ? static_cast<std::size_t>(kBlock + 2) * ld : 0), tr(ld * ld);
+      std::vector<float> thr(bounded ? hrows * ld : 0), col_ext(bounded ? ld : 0);
       std::vector<float> inf(ld + 2, std::numeric_limits<float>::infinity());
       std::vector<int> found(static_cast<std::size_t>(kBlock + 16));
       std::vector<Candidate> mine;
@@ -396,16 +469,21 @@ CandidateScan PairScan::run(std::span<const int> items, int first_new) const {
           const float* M = row(r);
           const float* U = up ? row(r - 1) : inf.data() + 1 - (ja - 1);
           const float* Dn = down ? row(r + 1) : inf.data() + 1 - (ja - 1);
+          const std::size_t crow = static_cast<std::size_t>(ci) * static_cast<std::size_t>(C);
           const auto take = [&](int j) {  // j is a local minimum
             if (j == r) return;             // i -> i+1 is playing on
-            if (rule) ++out.local_minima;
+            if (rule) ++out.work.local_minima;
             if (contacts_rule && contacts_[static_cast<std::size_t>(r)] != contacts_[static_cast<std::size_t>(j)]) return;
-            out.histogram.add(M[j]);
-            Candidate& best = out.pair_best[static_cast<std::size_t>(ci) * static_cast<std::size_t>(C) + static_cast<std::size_t>(clip(j))];
-            if (const Candidate c{r - 1, j, M[j]}; better(c, best)) best = c;
+            const int cj = clip(j);
+            if (!known) out.histogram.add(M[j]);
+            Candidate& best = out.pair_best[crow + static_cast<std::size_t>(cj)];
+            if (const Candidate c{r - 1, j, M[j]}; (!known || M[j] <= clip_pair_cut[crow + static_cast<std::size_t>(cj)]) && better(c, best)) {
+              best = c;
+              if (bounded) lower_pair(ci, cj, M[j]);
+            }
             if (!rule) return;
-            ++out.after_contacts;
-            if (M[j] <= row_cut[static_cast<std::size_t>(r - 1)].load(std::memory_order_relaxed)) mine.push_back({r - 1, j, M[j]});
+            ++out.work.after_contacts;
+            if (M[j] <= clip_cut[crow + static_cast<std::size_t>(cj)] && M[j] <= row_cut[static_cast<std::size_t>(r - 1)].load(std::memory_order_relaxed)) mine.push_back({r - 1, j, M[j]});
           };
           for (int s = ja; s < jb;) {
             const int cs = f_.clip_start[static_cast<std::size_t>(clip(s))], ce = end_of(s);
@@ -430,10 +508,10 @@ CandidateScan PairScan::run(std::span<const int> items, int first_new) const {
             // means the same with the rule on or off).
             for (int j = ja; j < jb; ++j) {
               if (j == r) continue;
-              ++out.local_minima;
+              ++out.work.local_minima;
               if (contacts_rule && contacts_[static_cast<std::size_t>(r)] != contacts_[static_cast<std::size_t>(j)]) continue;
-              ++out.after_contacts;
-              if (M[j] <= o_.cap) mine.push_back({r - 1, j, M[j]});
+              ++out.work.after_contacts;
+              if (M[j] <= clip_cut[crow + static_cast<std::size_t>(clip(j))] && M[j] <= row_cut[static_cast<std::size_t>(r - 1)].load(std::memory_order_relaxed)) mine.push_back({r - 1, j, M[j]});
             }
           }
         }
@@ -442,30 +520,69 @@ CandidateScan PairScan::run(std::span<const int> items, int first_new) const {
         if (mine.empty()) return;
         RowBuffer& rb = rows_of[static_cast<std::size_t>(block)];
         std::lock_guard<std::mutex> lock(rb.mu);
+        if (K > 0)
+          for (const Candidate& c : mine) heap_push(c.from, c.distance);
         rb.c.insert(rb.c.end(), mine.begin(), mine.end());
-        if (rb.c.size() > trim_at) {
-          keep_best_per_frame(rb.c, 0, o_.keep_per_frame);
-          for (std::size_t a = 0; a < rb.c.size();) {
-            std::size_t b = a;
-            float worst = 0;
-            for (; b < rb.c.size() && rb.c[b].from == rb.c[a].from; ++b) worst = std::max(worst, rb.c[b].distance);
-            if (b - a == static_cast<std::size_t>(o_.keep_per_frame)) row_cut[static_cast<std::size_t>(rb.c[a].from)].store(worst, std::memory_order_relaxed);
-            a = b;
+        if (rb.c.size() > trim_at) keep_best_per_frame(rb.c, 0, K);
+        mine.clear();
+      };
+      // Rext(i) = max(R(i - 2), R(i - 1), R(i)): the loosest row cut of row i's neighbourhood.
+      const auto rext = [&](int i) {
+        float v = 0;
+        for (int q = std::max(0, i - 2); q <= std::min(n - 1, i); ++q) v = std::max(v, row_cut[static_cast<std::size_t>(q)].load(std::memory_order_relaxed));
+        return v;
+      };
+      // thr over rows [h0, h1) x columns [base, base + 16 * tiles): -1 (stop at once) outside
+      // [e0, e1), where nothing is read.
+      const auto thresholds = [&](int h0, int h1, int base, int tiles, int e0, int e1) {
+        const int w = 16 * tiles;
+        for (int j = base; j < base + w; ++j) col_ext[static_cast<std::size_t>(j - base)] = j >= e0 && j < e1 ? rext(j) : 0;
+        for (int r = h0; r < h1; ++r) {
+          float* o = thr.data() + static_cast<std::size_t>(r - h0) * ld;
+          const int a = clip(r);
+          const float re = rext(r);
+          const std::size_t ra = static_cast<std::size_t>(a) * static_cast<std::size_t>(C);
+          for (int j = base; j < base + w; ++j) {
+            if (j < e0 || j >= e1) {
+              o[j - base] = -1.0f;
+              continue;
+            }
+            const int b = clip(j);
+            const std::size_t ab = ra + static_cast<std::size_t>(b), ba = static_cast<std::size_t>(b) * static_cast<std::size_t>(C) + static_cast<std::size_t>(a);
+            const float cab = clip_cut[ab];
+            const float ce = col_ext[static_cast<std::size_t>(j - base)];
+            const float need_rj = std::max(std::min(cab, re), pair_thr[ab].load(std::memory_order_relaxed));
+            const float need_jr = std::max(std::min(cab, ce), pair_thr[ba].load(std::memory_order_relaxed));
+            o[j - base] = std::max(need_rj, need_jr);
           }
         }
-        mine.clear();
       };
       for (std::size_t idx; (idx = next.fetch_add(1)) < items.size();) {
         const auto [I, J] = work_[static_cast<std::size_t>(items[idx])];
         const int i0 = I * kBlock, i1 = std::min(n, i0 + kBlock), j0 = J * kBlock, j1 = std::min(n, j0 + kBlock);
         if (j1 <= first_new) {  // old x old: nothing new here
+          out.work.old_pairs += static_cast<long long>(i1 - i0) * (j1 - j0) * (I == J ? 1 : 2);
           done.fetch_add(1);
           continue;
         }
         const int h0 = std::max(0, i0 - 1), h1 = std::min(n, i1 + W);  // tile rows
         const int e0 = std::max(0, j0 - 1), e1 = std::min(n, j1 + W);  // tile columns
         const int tl0 = e0 / 16, tl1 = (e1 + 15) / 16, base = tl0 * 16;
-        kernel_.tiles(h0, h1, tl0, tl1, buf.data(), ld);
+        if (bounded) {
+          thresholds(h0, h1, base, tl1 - tl0, e0, e1);
+          std::array<long long, DistanceKernel::kStages + 1> st{};
+          kernel_.tiles_bounded(h0, h1, tl0, tl1, thr.data(), ld, buf.data(), ld, st.data());
+          for (int q = 0; q <= DistanceKernel::kStages; ++q) {
+            out.work.stopped[static_cast<std::size_t>(q)] += st[static_cast<std::size_t>(q)];
+            out.work.work += static_cast<double>(st[static_cast<std::size_t>(q)]) * kernel_.stage_cost(q);
+          }
+        } else {
+          kernel_.tiles(h0, h1, tl0, tl1, buf.data(), ld);
+          const long long cells = static_cast<long long>(h1 - h0) * 16 * (tl1 - tl0);
+          out.work.stopped[DistanceKernel::kStages] += cells;
+          out.work.work += static_cast<double>(cells);
+        }
+        out.work.pairs += static_cast<long long>(h1 - h0) * 16 * (tl1 - tl0);
         const float* D = buf.data();
         const int w1 = std::min(n, i1 + 1), jend = std::min(n, j1 + 1);  // the region the scans read
         if (W > 1) {
@@ -501,8 +618,14 @@ CandidateScan PairScan::run(std::span<const int> items, int first_new) const {
   for (std::size_t t = 1; t < part.size(); ++t) all.merge(std::move(part[t]));
   all.candidates.clear();
   for (auto& rb : rows_of) {
-    keep_best_per_frame(rb.c, 0, o_.keep_per_frame);
+    keep_best_per_frame(rb.c, 0, K);
     all.candidates.insert(all.candidates.end(), rb.c.begin(), rb.c.end());
+  }
+  // The funnel: with known cuts only the kept candidates are known (build_transitions fills them
+  // in after merging); otherwise every local minimum was seen.
+  if (!known) {
+    all.local_minima = all.work.local_minima;
+    all.after_contacts = all.work.after_contacts;
   }
   return all;
 }
@@ -673,32 +796,94 @@ float candidate_cap(const FrameFeatures& f, const std::vector<std::uint8_t>& con
   return static_cast<float>(distance_cut(sigma, floor_p));
 }
 
+ScanCuts scan_cuts(const FrameFeatures& f, const TransitionOptions& o) {
+  ScanCuts c;
+  c.known = o.sigma.has_value() || o.sigma_rule == SigmaRule::Variation;
+  if (!c.known) return c;
+  // sigma_ab = unit * m_ab: one sigma (m = 1), or Variation's factor times the clips' mean variation.
+  double unit = 1;
+  if (o.sigma) {
+    unit = *o.sigma;
+  } else {
+    SEGUE_ASSERT(f.variation.size() + 1 == f.clip_start.size(), "scan_cuts: features without the clips' variation");
+    unit = o.variation_factor > 0 ? o.variation_factor : kVariationFactor;
+    c.scale = f.variation;
+  }
+  const double floor_p = floor_probability(o);
+  const bool capped = (o.prune_threshold || !o.prune_local_maxima) && floor_p > 0;
+  c.cap = capped ? static_cast<float>(distance_cut(unit, floor_p)) : 3.0e38f;
+  const bool connect = o.connect_clips && o.prune_threshold;
+  c.pair_cap = connect ? std::max(c.cap, static_cast<float>(o.connect_factor * unit)) : c.cap;
+  const double largest = c.scale.empty() ? 1.0 : *std::max_element(c.scale.begin(), c.scale.end());
+  c.largest = capped ? static_cast<float>(distance_cut(unit * largest, floor_p)) : 3.0e38f;
+  return c;
+}
+
 TransitionBuild build_transitions(const FrameFeatures& f, const std::vector<std::uint8_t>& contacts, const TransitionOptions& o, TransitionBuildInput in,
                                   std::span<const std::uint8_t> frame_rules) {
   TransitionBuild out;
   if (f.num_frames == 0) return out;
   DistributedScan* const dist = in.distributed;
   const bool root = !dist || dist->is_root();
-  const auto scan_with = [&](float cap, int first_new) {
+  const ScanCuts cuts = scan_cuts(f, o);
+  const auto scan_with = [&](float cap, int first_new, std::span<const Candidate> seed) {
     ScanOptions so;
     so.window = o.window;
     so.prune_contacts = o.prune_contacts;
     so.prune_local_maxima = o.prune_local_maxima;
     so.cap = cap;
+    so.known_cuts = cuts.known;
+    so.clip_scale = cuts.scale;
+    so.pair_cap = cuts.pair_cap;
+    so.bounds = cuts.known && !in.full_scan;
     so.keep_per_frame = o.keep_per_frame;
     so.threads = o.threads;
     so.progress = in.progress;
     const PairScan scan(f, contacts, so);
-    CandidateScan s = dist ? dist->scan(scan, first_new) : scan.run_all(first_new);
+    CandidateScan s = dist ? dist->scan(scan, first_new, seed) : scan.run_all(first_new, seed);
     s.limit_per_frame(o.keep_per_frame);  // parts from several processes meet here
     return s;
   };
+  if (cuts.known) {
+    // Every cut is known before the scan: one scan, recording only what can be kept.
+    if (in.first_new > 0 && root) {
+      // What the stored scan kept beyond these cuts (a file from before them) is dropped, so the
+      // result equals a build of all the clips.
+      const int C = static_cast<int>(f.clip_start.size()) - 1;
+      in.previous.grow(C);
+      const auto kept = [&](const Candidate& c, bool pair) {
+        const int a = f.clip_of(c.from), b = f.clip_of(c.to);
+        const float lim = pair && a != b ? clip_pair_cut(cuts.pair_cap, cuts.scale, a, b) : clip_pair_cut(cuts.cap, cuts.scale, a, b);
+        return c.distance <= lim;
+      };
+      std::erase_if(in.previous.candidates, [&](const Candidate& c) { return !kept(c, false); });
+      for (Candidate& c : in.previous.pair_best)
+        if (c.distance < kNoCandidate && !kept(c, true)) c = Candidate{0, 0, kNoCandidate};
+    }
+    CandidateScan scan = scan_with(cuts.cap, in.first_new, in.first_new > 0 ? std::span<const Candidate>(in.previous.candidates) : std::span<const Candidate>{});
+    out.cap = cuts.largest;
+    if (!root) return out;
+    if (in.first_new > 0) {
+      in.previous.grow(scan.clips);
+      in.previous.work = {};
+      scan.merge(std::move(in.previous));
+      scan.limit_per_frame(o.keep_per_frame);
+    }
+    scan.histogram = DistanceHistogram{};
+    for (const Candidate& c : scan.candidates) scan.histogram.add(c.distance);
+    scan.local_minima = scan.after_contacts = static_cast<long long>(scan.candidates.size());
+    const auto t = std::chrono::steady_clock::now();
+    out.graph = prune_candidates(f, scan, o, frame_rules);
+    out.prune_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
+    out.scan = std::move(scan);
+    return out;
+  }
   float cap = in.cap.value_or(0.0f);
   if (!in.cap) {
     cap = root ? candidate_cap(f, contacts, o) : 0.0f;
     if (dist) cap = dist->share(cap);
   }
-  CandidateScan scan = scan_with(cap, in.first_new);
+  CandidateScan scan = scan_with(cap, in.first_new, {});
   float again = 0;
   if (root) {
     if (in.first_new > 0) {
@@ -713,7 +898,7 @@ TransitionBuild build_transitions(const FrameFeatures& f, const std::vector<std:
   if (dist) again = dist->share(again);
   if (again > 0) {
     cap = again;
-    scan = scan_with(cap, 0);
+    scan = scan_with(cap, 0, {});
   }
   out.cap = cap;
   if (!root) return out;

@@ -52,6 +52,7 @@ struct DatabaseInfo {
   std::string definition;               // "" when built without retargeting
   std::string parameters;               // every build parameter, the JSON object stored in meta
   BuildTimes times;                     // of the operation that returned this (zero when only read)
+  ScanWork work;                        // of the pair scan of the operation that returned this (bounds, pairs evaluated)
   std::vector<std::string> warnings;    // of the operation that returned this (e.g. a clip whose feet were not found)
 };
 

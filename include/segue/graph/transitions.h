@@ -116,12 +116,28 @@ inline bool better(const Candidate& a, const Candidate& b) {
 }
 inline constexpr float kNoCandidate = 3.4e38f;
 
+// What a scan did, for messages (not stored: a bounded scan and a full one differ here and only
+// here). Pairs in groups of DistanceKernel::kRowsBounded rows x 16 columns.
+struct ScanWork {
+  long long pairs = 0;                 // pairs of the scan's items (with halos and padding)
+  long long old_pairs = 0;             // of items `add` had no need to scan (old x old)
+  std::array<long long, 7> stopped{};  // pairs stopped by the partial-distance bound at checkpoint s (DistanceKernel::kStages: evaluated in full)
+  double work = 0;                     // pairs' worth of full evaluations done
+  long long local_minima = 0, after_contacts = 0;  // among the pairs evaluated
+  void merge(const ScanWork& o);
+};
+
 struct CandidateScan {
   std::vector<Candidate> candidates;  // unordered until sort(); distance <= cap
-  DistanceHistogram histogram;        // of every candidate after the contacts rule, capped or not
+  // Of every candidate after the contacts rule, capped or not; with the cuts known before the
+  // scan (ScanOptions::known_cuts), of the kept candidates only.
+  DistanceHistogram histogram;
   int clips = 0;
   std::vector<Candidate> pair_best;   // clips x clips: the best candidate from clip a to b (distance kNoCandidate: none)
+  // pairs: every pair of frames considered. local_minima, after_contacts: the funnel; with the
+  // cuts known before the scan, the number of kept candidates (a bounded scan never sees the rest).
   long long pairs = 0, local_minima = 0, after_contacts = 0;
+  ScanWork work;
   void merge(CandidateScan&& other);  // same clip count, or either side empty
   void grow(int clips);               // keep pair_best's values for a larger clip count (clips added at the end)
   void limit_per_frame(int keep);     // the best `keep` candidates of each source frame (all when keep <= 0); sorts
@@ -131,7 +147,18 @@ struct CandidateScan {
 struct ScanOptions {
   int window = 1;
   bool prune_contacts = true, prune_local_maxima = true;
-  float cap = 3.0e38f;           // keep candidates with distance <= cap
+  float cap = 3.0e38f;           // keep candidates with distance <= cap (times m_ab when clip_scale is given)
+  // Cuts known before the scan (sigma given, or per pair of clips): only what can be kept is
+  // recorded. Per ordered pair of clips (a, b), m_ab = (clip_scale[a] + clip_scale[b]) / 2 (1
+  // when clip_scale is empty); candidates are kept up to cap * m_ab, and the pair's best candidate
+  // is recorded up to pair_cap * m_ab (a != b; cap * m_aa within a clip). The histogram and the
+  // funnel counts then describe the kept candidates.
+  bool known_cuts = false;
+  std::vector<double> clip_scale;
+  float pair_cap = 0;
+  // With known cuts and window 1: skip, through DistanceKernel::tiles_bounded, every group of pairs
+  // whose partial distance already exceeds all that could keep it (exact: the result is the same).
+  bool bounds = false;
   int keep_per_frame = 64;       // and only each source frame's best this many (0: all)
   int threads = 0;
   std::function<void(long long done, long long total)> progress;  // blocks; from the calling thread
@@ -148,8 +175,13 @@ class PairScan {
   // (the first frame of clips added to an existing database; 0 = every pair). Candidates come
   // out sorted, each frame's best keep_per_frame; any split of the items merges (merge, then
   // limit_per_frame) to the same result.
-  CandidateScan run(std::span<const int> items, int first_new = 0) const;
-  CandidateScan run_all(int first_new = 0) const;
+  // `seed` (add): the stored candidates of frames before first_new, sorted by source frame; their
+  // per-frame best start each row's threshold where the stored scan left it.
+  CandidateScan run(std::span<const int> items, int first_new = 0, std::span<const Candidate> seed = {}) const;
+  CandidateScan run_all(int first_new = 0, std::span<const Candidate> seed = {}) const;
+  // The cut of ordered clip pair (a, b): candidates are kept up to it (ScanOptions).
+  float cut(int a, int b) const;
+  float pair_cut(int a, int b) const;
 
  private:
   const FrameFeatures& f_;
@@ -217,7 +249,7 @@ class DistributedScan {
   // The root's value, on every process.
   virtual float share(float value) = 0;
   // This process's share of the blocks; the root returns everything merged, the others nothing.
-  virtual CandidateScan scan(const PairScan& scan, int first_new) = 0;
+  virtual CandidateScan scan(const PairScan& scan, int first_new, std::span<const Candidate> seed) = 0;
 };
 
 // The one pipeline from features to transitions, used by a database's build and add and by the
@@ -231,6 +263,7 @@ struct TransitionBuildInput {
   std::optional<float> cap;   // the cap the earlier candidates were kept to (add); unset: estimate it
   int first_new = 0;          // scan only pairs involving a frame at or after this one (add)
   CandidateScan previous;     // add: the stored candidates of the frames before first_new
+  bool full_scan = false;     // evaluate every pair in full (no bounds): the same result, for comparison
 };
 struct TransitionBuild {
   CandidateScan scan;         // every kept candidate (the database stores them for later thresholds)
@@ -240,6 +273,19 @@ struct TransitionBuild {
 };
 TransitionBuild build_transitions(const FrameFeatures& features, const std::vector<std::uint8_t>& contacts, const TransitionOptions& options,
                                   TransitionBuildInput input = {}, std::span<const std::uint8_t> frame_rules = {});
+// The cuts of a scan whose sigma is known before it (options.sigma, or SigmaRule::Variation):
+// candidates of clips (a, b) are kept up to clip_pair_cut(cap, scale, a, b), the pair's best up
+// to clip_pair_cut(pair_cap, ...) (ScanOptions). `largest`: the loosest pair's cap (the file's
+// "cap"). known = false: the data's sigma decides (ClipPairs, Quantile), every pair is scanned.
+struct ScanCuts {
+  bool known = false;
+  float cap = 0, pair_cap = 0, largest = 0;
+  std::vector<double> scale;
+};
+ScanCuts scan_cuts(const FrameFeatures& features, const TransitionOptions& options);
+// cap * (scale[a] + scale[b]) / 2, or cap when scale is empty.
+float clip_pair_cut(float cap, const std::vector<double>& scale, int a, int b);
+
 // The distance cap for `options` (keep_probability, or min_probability with the local-maxima rule
 // off): from options.sigma, or estimated from every 16th block of the scan with a margin of 2.
 float candidate_cap(const FrameFeatures& features, const std::vector<std::uint8_t>& contacts, const TransitionOptions& options);
