@@ -54,6 +54,7 @@ void print_db(const DatabaseInfo& i) {
     std::printf(" at its %d checkpoints), %.1f%% evaluated in full; work %.1f%% of a full scan; %lld local minima seen, %lld with feet agreeing",
                 DistanceKernel::kStages, 100.0 * static_cast<double>(w.stopped[DistanceKernel::kStages]) / all, 100.0 * w.work / all, w.local_minima, w.after_contacts);
     if (w.old_pairs > 0) std::printf("; %lld stored pairs not rescanned", w.old_pairs);
+    if (w.seed_seconds > 0) std::printf("; first candidates of clip pairs found in %.2f s", w.seed_seconds);
     std::printf("\n");
   }
   if (i.times.total > 0) {

@@ -160,13 +160,18 @@ __attribute__((always_inline)) inline v16 chord_poly(v16 s) {
   return p;
 }
 
-// True when every lane of m is set (a tree of shuffles: no scalar extraction).
-__attribute__((always_inline)) inline bool all_set(v16i m) {
-  m &= __builtin_shuffle(m, v16i{8, 9, 10, 11, 12, 13, 14, 15, 0, 1, 2, 3, 4, 5, 6, 7});
-  m &= __builtin_shuffle(m, v16i{4, 5, 6, 7, 0, 1, 2, 3, 12, 13, 14, 15, 8, 9, 10, 11});
-  m &= __builtin_shuffle(m, v16i{2, 3, 0, 1, 6, 7, 4, 5, 10, 11, 8, 9, 14, 15, 12, 13});
-  m &= __builtin_shuffle(m, v16i{1, 0, 3, 2, 5, 4, 7, 6, 9, 8, 11, 10, 13, 12, 15, 14});
-  return m[0] != 0;
+// True when every lane of m is positive: a tree of shuffles and minimums (a vector compare into
+// a mask was scalarized lane by lane, and doubled the bounded kernel's time).
+__attribute__((always_inline)) inline bool all_positive(v16 m) {
+  v16 t = __builtin_shuffle(m, v16i{8, 9, 10, 11, 12, 13, 14, 15, 0, 1, 2, 3, 4, 5, 6, 7});
+  m = m < t ? m : t;
+  t = __builtin_shuffle(m, v16i{4, 5, 6, 7, 0, 1, 2, 3, 12, 13, 14, 15, 8, 9, 10, 11});
+  m = m < t ? m : t;
+  t = __builtin_shuffle(m, v16i{2, 3, 0, 1, 6, 7, 4, 5, 10, 11, 8, 9, 14, 15, 12, 13});
+  m = m < t ? m : t;
+  t = __builtin_shuffle(m, v16i{1, 0, 3, 2, 5, 4, 7, 6, 9, 8, 11, 10, 13, 12, 15, 14});
+  m = m < t ? m : t;
+  return m[0] > 0.0f;
 }
 
 struct KernelData {
@@ -186,52 +191,55 @@ __attribute__((always_inline)) inline int eval(const KernelData& k, int i, int t
   const float* col = k.packed + static_cast<std::size_t>(tile) * static_cast<std::size_t>(k.dims) * 16;
   const float* row[R];
   for (int r = 0; r < R; ++r) row[r] = k.rows + static_cast<std::size_t>(i + r) * static_cast<std::size_t>(k.dims);
-  v16 acc[R], th[R];
-  for (int r = 0; r < R; ++r) {
-    acc[r] = v16{};
-    if constexpr (Bounded) std::memcpy(&th[r], thr + static_cast<std::size_t>(r) * thr_ld, sizeof th[r]);
-  }
-  int u = 0;
-  constexpr int stages = Bounded ? DistanceKernel::kStages : 0;
-  for (int s = 0; s <= stages; ++s) {
-    const int end = s < stages ? k.checkpoints[s] : k.num_units;
-    for (; u < end; ++u) {
-      const DistanceKernel::Unit& un = k.units[u];
-      const int o = un.offset;
-      if (un.kind == 4) {
-        v16 c0, c1, c2, c3;
-        std::memcpy(&c0, col + (o + 0) * 16, sizeof c0);
-        std::memcpy(&c1, col + (o + 1) * 16, sizeof c1);
-        std::memcpy(&c2, col + (o + 2) * 16, sizeof c2);
-        std::memcpy(&c3, col + (o + 3) * 16, sizeof c3);
-        const float wj = un.w;
+  v16 acc[R];
+  for (int r = 0; r < R; ++r) acc[r] = v16{};
+  int stage = 0, next = Bounded ? k.checkpoints[0] : -1;
+  for (int u = 0; u < k.num_units; ++u) {
+    const DistanceKernel::Unit& un = k.units[u];
+    const int o = un.offset;
+    if (un.kind == 4) {
+      v16 c0, c1, c2, c3;
+      std::memcpy(&c0, col + (o + 0) * 16, sizeof c0);
+      std::memcpy(&c1, col + (o + 1) * 16, sizeof c1);
+      std::memcpy(&c2, col + (o + 2) * 16, sizeof c2);
+      std::memcpy(&c3, col + (o + 3) * 16, sizeof c3);
+      const float wj = un.w;
+      for (int r = 0; r < R; ++r) {
+        const v16 d0 = row[r][o] - c0, d1 = row[r][o + 1] - c1, d2 = row[r][o + 2] - c2, d3 = row[r][o + 3] - c3;
+        v16 sq = d0 * d0 + d1 * d1 + d2 * d2 + d3 * d3;
+        const v16 t = 4.0f - sq;
+        sq = sq < t ? sq : t;  // |a - b|^2 or |a + b|^2: q and -q are one rotation
+        acc[r] += (wj * sq) * chord_poly(sq);
+      }
+    } else {
+      for (int d = o; d < o + un.kind; ++d) {
+        v16 c;
+        std::memcpy(&c, col + d * 16, sizeof c);
         for (int r = 0; r < R; ++r) {
-          const v16 d0 = row[r][o] - c0, d1 = row[r][o + 1] - c1, d2 = row[r][o + 2] - c2, d3 = row[r][o + 3] - c3;
-          v16 sq = d0 * d0 + d1 * d1 + d2 * d2 + d3 * d3;
-          const v16 t = 4.0f - sq;
-          sq = sq < t ? sq : t;  // |a - b|^2 or |a + b|^2: q and -q are one rotation
-          acc[r] += (wj * sq) * chord_poly(sq);
-        }
-      } else {
-        for (int d = o; d < o + un.kind; ++d) {
-          v16 c;
-          std::memcpy(&c, col + d * 16, sizeof c);
-          for (int r = 0; r < R; ++r) {
-            const v16 t = row[r][d] - c;
-            acc[r] += t * t;
-          }
+          const v16 t = row[r][d] - c;
+          acc[r] += t * t;
         }
       }
     }
     if constexpr (Bounded) {
-      if (s < stages) {
-        v16i m = acc[0] > th[0];
-        for (int r = 1; r < R; ++r) m &= acc[r] > th[r];
-        if (all_set(m)) {
+      if (u + 1 == next) {
+        // acc > thr in every lane: the smallest acc - thr is positive (a float difference is 0
+        // only when the two are equal, and -inf when thr is +inf).
+        v16 th;
+        std::memcpy(&th, thr, sizeof th);
+        v16 m = acc[0] - th;
+        for (int r = 1; r < R; ++r) {
+          std::memcpy(&th, thr + static_cast<std::size_t>(r) * thr_ld, sizeof th);
+          const v16 d = acc[r] - th;
+          m = m < d ? m : d;
+        }
+        if (all_positive(m)) {
           const v16 inf = v16{} + __builtin_inff();
           for (int r = 0; r < R; ++r) std::memcpy(out + static_cast<std::size_t>(r) * ld, &inf, sizeof inf);
-          return s;
+          return stage;
         }
+        ++stage;
+        next = stage < DistanceKernel::kStages ? k.checkpoints[stage] : -1;
       }
     }
   }
@@ -262,39 +270,48 @@ constexpr int kRows = DistanceKernel::kRowsBounded;
 
 // Compiled three times, picked at run time: AVX-512, AVX2+FMA, and the baseline. GCC only (clang
 // builds, the fuzzers, use the baseline).
+// Each variant its own function: sharing one function, the two loops' register allocation
+// interfered (the bounded one ran at half speed).
 #if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__)
 #define SEGUE_KERNEL_DISPATCH 1
-__attribute__((target("arch=x86-64-v4"))) void run_v4(const KernelData& k, int i0, int i1, int t0, int t1, const float* thr, std::size_t thr_ld, float* out, std::size_t ld, long long* st) {
-  if (thr) run<kRows, true>(k, i0, i1, t0, t1, thr, thr_ld, out, ld, st);
-  else run<kRows, false>(k, i0, i1, t0, t1, thr, thr_ld, out, ld, st);
-}
-__attribute__((target("arch=x86-64-v3"))) void run_v3(const KernelData& k, int i0, int i1, int t0, int t1, const float* thr, std::size_t thr_ld, float* out, std::size_t ld, long long* st) {
-  if (thr) run<kRows, true>(k, i0, i1, t0, t1, thr, thr_ld, out, ld, st);
-  else run<kRows, false>(k, i0, i1, t0, t1, thr, thr_ld, out, ld, st);
-}
+#define SEGUE_KERNEL_VARIANT(name, isa, bounded)                                                                                           \
+  __attribute__((target(isa), noinline)) void name(const KernelData& k, int i0, int i1, int t0, int t1, const float* thr, std::size_t thr_ld, float* out, \
+                                                      std::size_t ld, long long* st) {                                                      \
+    run<kRows, bounded>(k, i0, i1, t0, t1, thr, thr_ld, out, ld, st);                                                                        \
+  }
+SEGUE_KERNEL_VARIANT(run_v4, "arch=x86-64-v4", false)
+SEGUE_KERNEL_VARIANT(run_v4_bounded, "arch=x86-64-v4", true)
+SEGUE_KERNEL_VARIANT(run_v3, "arch=x86-64-v3", false)
+SEGUE_KERNEL_VARIANT(run_v3_bounded, "arch=x86-64-v3", true)
+#undef SEGUE_KERNEL_VARIANT
 #endif
-void run_base(const KernelData& k, int i0, int i1, int t0, int t1, const float* thr, std::size_t thr_ld, float* out, std::size_t ld, long long* st) {
-  if (thr) run<kRows, true>(k, i0, i1, t0, t1, thr, thr_ld, out, ld, st);
-  else run<kRows, false>(k, i0, i1, t0, t1, thr, thr_ld, out, ld, st);
+__attribute__((noinline)) void run_base(const KernelData& k, int i0, int i1, int t0, int t1, const float* thr, std::size_t thr_ld, float* out, std::size_t ld, long long* st) {
+  run<kRows, false>(k, i0, i1, t0, t1, thr, thr_ld, out, ld, st);
+}
+__attribute__((noinline)) void run_base_bounded(const KernelData& k, int i0, int i1, int t0, int t1, const float* thr, std::size_t thr_ld, float* out, std::size_t ld, long long* st) {
+  run<kRows, true>(k, i0, i1, t0, t1, thr, thr_ld, out, ld, st);
 }
 
 using RunFn = void (*)(const KernelData&, int, int, int, int, const float*, std::size_t, float*, std::size_t, long long*);
-RunFn pick() {
+struct RunFns {
+  RunFn full, bounded;
+};
+RunFns pick() {
 #ifdef SEGUE_KERNEL_DISPATCH
   __builtin_cpu_init();
-  if (__builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512vl") && __builtin_cpu_supports("avx512bw") && __builtin_cpu_supports("avx512dq")) return run_v4;
-  if (__builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma")) return run_v3;
+  if (__builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512vl") && __builtin_cpu_supports("avx512bw") && __builtin_cpu_supports("avx512dq")) return {run_v4, run_v4_bounded};
+  if (__builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma")) return {run_v3, run_v3_bounded};
 #endif
-  return run_base;
+  return {run_base, run_base_bounded};
 }
-const RunFn g_run = pick();
+const RunFns g_run = pick();
 }  // namespace
 
 void DistanceKernel::tiles(int i0, int i1, int t0, int t1, float* out, std::size_t ld) const {
   SEGUE_ASSERT(0 <= i0 && i0 <= i1 && i1 <= n_ && 0 <= t0 && t0 <= t1 && t1 <= tiles_, "DistanceKernel::tiles: range out of bounds");
   SEGUE_ASSERT(ld >= static_cast<std::size_t>(t1 - t0) * kLanes, "DistanceKernel::tiles: leading dimension too small");
   const KernelData k{packed_.data(), rows_.data(), units_.data(), checkpoints_.data(), dims_, static_cast<int>(units_.size())};
-  g_run(k, i0, i1, t0, t1, nullptr, 0, out, ld, nullptr);
+  g_run.full(k, i0, i1, t0, t1, nullptr, 0, out, ld, nullptr);
 }
 
 void DistanceKernel::tiles_bounded(int i0, int i1, int t0, int t1, const float* thr, std::size_t thr_ld, float* out, std::size_t ld, long long* stopped) const {
@@ -302,7 +319,7 @@ void DistanceKernel::tiles_bounded(int i0, int i1, int t0, int t1, const float* 
   SEGUE_ASSERT(ld >= static_cast<std::size_t>(t1 - t0) * kLanes && thr_ld >= static_cast<std::size_t>(t1 - t0) * kLanes, "DistanceKernel::tiles_bounded: leading dimension too small");
   SEGUE_ASSERT(thr && stopped, "DistanceKernel::tiles_bounded: thresholds and counters required");
   const KernelData k{packed_.data(), rows_.data(), units_.data(), checkpoints_.data(), dims_, static_cast<int>(units_.size())};
-  g_run(k, i0, i1, t0, t1, thr, thr_ld, out, ld, stopped);
+  g_run.bounded(k, i0, i1, t0, t1, thr, thr_ld, out, ld, stopped);
 }
 
 void DistanceKernel::block(int i0, int i1, int j0, int j1, std::span<float> out) const {

@@ -171,6 +171,7 @@ void ScanWork::merge(const ScanWork& o) {
   old_pairs += o.old_pairs;
   for (std::size_t s = 0; s < stopped.size(); ++s) stopped[s] += o.stopped[s];
   work += o.work;
+  seed_seconds += o.seed_seconds;
   local_minima += o.local_minima;
   after_contacts += o.after_contacts;
 }
@@ -186,6 +187,7 @@ void CandidateScan::grow(int c) {
 }
 
 namespace {
+bool rule_on_for_seeds(const ScanOptions& o) { return o.prune_local_maxima; }
 bool by_position(const Candidate& a, const Candidate& b) { return a.from != b.from ? a.from < b.from : a.to < b.to; }
 
 // Orders v[begin, end) by position. The source frames of a buffer span a small range (a block's
@@ -355,6 +357,61 @@ float clip_pair_cut(float cap, const std::vector<double>& scale, int a, int b) {
   return cap * static_cast<float>(0.5 * (scale[static_cast<std::size_t>(a)] + scale[static_cast<std::size_t>(b)]));
 }
 
+// Descent in the order the scan ranks pairs, key (D, r, j): a pair is a local minimum exactly
+// when its key is below every neighbour's in the same clip pair (earlier neighbours strictly
+// larger, later ones larger or equal: scan_tile's rule). Each step moves to the smallest
+// neighbour, so the key falls and the walk ends. 3 x 3 values come from the kernel (3 rows x
+// one or two tiles of 16: ~50 pairs a step).
+Candidate PairScan::descend_to_candidate(int a, int b) const {
+  constexpr int kDescents = 1;  // one descent (of at most 2 tries): more found better bests, but cost more than they saved
+  const int cs_a = f_.clip_start[static_cast<std::size_t>(a)], ce_a = f_.clip_start[static_cast<std::size_t>(a) + 1];
+  const int cs_b = f_.clip_start[static_cast<std::size_t>(b)], ce_b = f_.clip_start[static_cast<std::size_t>(b) + 1];
+  if (ce_a - cs_a < 2 || ce_b - cs_b < 1) return {0, 0, kNoCandidate};
+  std::uint32_t seed = static_cast<std::uint32_t>(a) * 2654435761u ^ (static_cast<std::uint32_t>(b) + 0x9e3779b9u);
+  const auto next = [&](int lo, int hi) {
+    seed = seed * 1664525u + 1013904223u;
+    return lo + static_cast<int>((seed >> 8) % static_cast<std::uint32_t>(hi - lo));
+  };
+  std::vector<float> tile(3 * 32);
+  constexpr float inf = std::numeric_limits<float>::infinity();
+  Candidate best{0, 0, kNoCandidate};
+  for (int attempt = 0, found = 0; attempt < 2 * kDescents && found < kDescents; ++attempt) {
+    int r = next(cs_a + 1, ce_a), j = next(cs_b, ce_b);
+    for (int step = 0; step < 200; ++step) {
+      // D over rows r-1..r+1, columns j-1..j+1 (+inf outside the clip pair's valid rows and columns).
+      const int r0 = std::max(r - 1, 0), r1 = std::min(r + 2, n_);
+      const int t0 = std::max(j - 1, 0) / 16, t1 = std::min(j + 1, n_ - 1) / 16 + 1;  // one tile, unless j is at a tile's edge
+      kernel_.tiles(r0, r1, t0, t1, tile.data(), 32);
+      float v[3][3];
+      for (int dr = -1; dr <= 1; ++dr)
+        for (int dj = -1; dj <= 1; ++dj) {
+          const int rr = r + dr, jj = j + dj;
+          // Rows: r's clip, and r - 2 too for the row above (r - 1's own predecessor); columns: b.
+          const bool ok = rr - 1 >= cs_a && rr < ce_a && jj >= cs_b && jj < ce_b;
+          v[dr + 1][dj + 1] = ok ? tile[static_cast<std::size_t>(rr - r0) * 32 + static_cast<std::size_t>(jj - t0 * 16)] : inf;
+        }
+      const float m = v[1][1];
+      int br = 1, bj = 1;
+      for (int x = 0; x < 3; ++x)
+        for (int y = 0; y < 3; ++y)
+          if (v[x][y] < v[br][bj] || (v[x][y] == v[br][bj] && (x < br || (x == br && y < bj)))) {
+            br = x;
+            bj = y;
+          }
+      if (br == 1 && bj == 1) {
+        // (r, j) is a local minimum: a candidate if the feet agree.
+        if (!contacts_.empty() && o_.prune_contacts && contacts_[static_cast<std::size_t>(r)] != contacts_[static_cast<std::size_t>(j)]) break;
+        ++found;
+        if (const Candidate c{r - 1, j, m}; better(c, best)) best = c;
+        break;
+      }
+      r += br - 1;
+      j += bj - 1;
+    }
+  }
+  return best;
+}
+
 float PairScan::cut(int a, int b) const { return clip_pair_cut(o_.cap, o_.clip_scale, a, b); }
 float PairScan::pair_cut(int a, int b) const { return a == b ? cut(a, b) : clip_pair_cut(o_.pair_cap, o_.clip_scale, a, b); }
 
@@ -434,12 +491,60 @@ CandidateScan PairScan::run(std::span<const int> items, int first_new, std::span
     for (float cur = p.load(std::memory_order_relaxed); d < cur && !p.compare_exchange_weak(cur, d, std::memory_order_relaxed);) {
     }
   };
+  // Each pair of different clips starts from a candidate found by descent (when the local-maxima
+  // rule is on: a descent ends at a local minimum), a little above its distance: the descent's
+  // kernel call groups rows differently from the scan's, and a last-bit difference must not put
+  // the pair's true best above its threshold.
+  const auto seed_start = std::chrono::steady_clock::now();
+  if (bounded && rule_on_for_seeds(o_)) {
+    const std::size_t cc = static_cast<std::size_t>(C);
+    parallel_for(0, C, 1, o_.threads, [&](long long a0, long long a1) {
+      for (long long a = a0; a < a1; ++a)
+        for (int b = 0; b < C; ++b) {
+          if (b == a || (first_new > 0 && f_.clip_start[static_cast<std::size_t>(std::max<long long>(a, b)) + 1] <= first_new)) continue;  // old x old: not scanned
+          const Candidate c = descend_to_candidate(static_cast<int>(a), b);
+          if (c.distance < kNoCandidate) lower_pair(static_cast<int>(a), b, c.distance * (1.0f + 1e-5f));
+          (void)cc;
+        }
+    });
+  }
   std::vector<float> clip_cut(static_cast<std::size_t>(C) * static_cast<std::size_t>(C)), clip_pair_cut(clip_cut.size());
   for (int a = 0; a < C; ++a)
     for (int b = 0; b < C; ++b) {
       clip_cut[static_cast<std::size_t>(a) * static_cast<std::size_t>(C) + static_cast<std::size_t>(b)] = known ? cut(a, b) : o_.cap;
       clip_pair_cut[static_cast<std::size_t>(a) * static_cast<std::size_t>(C) + static_cast<std::size_t>(b)] = known ? pair_cut(a, b) : 3.0e38f;
     }
+  const double seed_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - seed_start).count();
+  // Bounded: the most alike blocks first (by the distance between their frames' mean features),
+  // so that every frame meets its best candidates early and its threshold falls before the far
+  // blocks come; the order changes no result, only how much is skipped.
+  std::vector<int> order(items.begin(), items.end());
+  if (bounded && order.size() > 1) {
+    const int dims = kernel_.dims();
+    std::vector<double> mean(static_cast<std::size_t>(nblocks) * static_cast<std::size_t>(dims), 0.0);
+    for (int i = 0; i < n; ++i) {
+      const float* x = kernel_.features(i);
+      double* m = mean.data() + static_cast<std::size_t>(i / kBlock) * static_cast<std::size_t>(dims);
+      for (int d = 0; d < dims; ++d) m[d] += static_cast<double>(x[d]);
+    }
+    for (int b = 0; b < nblocks; ++b) {
+      const double size = std::min(n, (b + 1) * kBlock) - b * kBlock;
+      for (int d = 0; d < dims; ++d) mean[static_cast<std::size_t>(b) * static_cast<std::size_t>(dims) + static_cast<std::size_t>(d)] /= size;
+    }
+    std::vector<std::pair<double, int>> keyed;
+    keyed.reserve(order.size());
+    for (int it : order) {
+      const auto [I, J] = work_[static_cast<std::size_t>(it)];
+      double d2 = 0;
+      for (int d = 0; d < dims; ++d) {
+        const double x = mean[static_cast<std::size_t>(I) * static_cast<std::size_t>(dims) + static_cast<std::size_t>(d)] - mean[static_cast<std::size_t>(J) * static_cast<std::size_t>(dims) + static_cast<std::size_t>(d)];
+        d2 += x * x;
+      }
+      keyed.push_back({d2, it});
+    }
+    std::sort(keyed.begin(), keyed.end());
+    for (std::size_t q = 0; q < keyed.size(); ++q) order[q] = keyed[q].second;
+  }
   std::atomic<std::size_t> next{0};
   std::atomic<long long> done{0};
   const bool contacts_rule = o_.prune_contacts && !contacts_.empty();
@@ -533,32 +638,42 @@ CandidateScan PairScan::run(std::span<const int> items, int first_new, std::span
         return v;
       };
       // thr over rows [h0, h1) x columns [base, base + 16 * tiles): -1 (stop at once) outside
-      // [e0, e1), where nothing is read.
+      // [e0, e1), where nothing is read. Rows and columns each span a few clips: the column part
+      // (pair (j, r)) is made once per row clip, the row part (pair (r, j)) once per row and column
+      // clip, and each value is the larger of the two (one vectorized pass per run of columns).
+      std::vector<float> col_part(bounded ? ld : 0);
       const auto thresholds = [&](int h0, int h1, int base, int tiles, int e0, int e1) {
         const int w = 16 * tiles;
         for (int j = base; j < base + w; ++j) col_ext[static_cast<std::size_t>(j - base)] = j >= e0 && j < e1 ? rext(j) : 0;
-        for (int r = h0; r < h1; ++r) {
-          float* o = thr.data() + static_cast<std::size_t>(r - h0) * ld;
-          const int a = clip(r);
-          const float re = rext(r);
+        for (int r0 = h0; r0 < h1;) {
+          const int a = clip(r0), r1 = std::min(h1, end_of(r0));
           const std::size_t ra = static_cast<std::size_t>(a) * static_cast<std::size_t>(C);
-          for (int j = base; j < base + w; ++j) {
-            if (j < e0 || j >= e1) {
-              o[j - base] = -1.0f;
-              continue;
-            }
-            const int b = clip(j);
+          for (int j0 = e0; j0 < e1;) {
+            const int b = clip(j0), j1 = std::min(e1, end_of(j0));
             const std::size_t ab = ra + static_cast<std::size_t>(b), ba = static_cast<std::size_t>(b) * static_cast<std::size_t>(C) + static_cast<std::size_t>(a);
-            const float cab = clip_cut[ab];
-            const float ce = col_ext[static_cast<std::size_t>(j - base)];
-            const float need_rj = std::max(std::min(cab, re), pair_thr[ab].load(std::memory_order_relaxed));
-            const float need_jr = std::max(std::min(cab, ce), pair_thr[ba].load(std::memory_order_relaxed));
-            o[j - base] = std::max(need_rj, need_jr);
+            const float cab = clip_cut[ab], pba = pair_thr[ba].load(std::memory_order_relaxed);
+            for (int j = j0; j < j1; ++j) col_part[static_cast<std::size_t>(j - base)] = std::max(std::min(cab, col_ext[static_cast<std::size_t>(j - base)]), pba);
+            j0 = j1;
           }
+          for (int r = r0; r < r1; ++r) {
+            float* o = thr.data() + static_cast<std::size_t>(r - h0) * ld;
+            const float re = rext(r);
+            for (int j = base; j < e0; ++j) o[j - base] = -1.0f;
+            for (int j = e1; j < base + w; ++j) o[j - base] = -1.0f;
+            for (int j0 = e0; j0 < e1;) {
+              const int b = clip(j0), j1 = std::min(e1, end_of(j0));
+              const std::size_t ab = ra + static_cast<std::size_t>(b);
+              const float rp = std::max(std::min(clip_cut[ab], re), pair_thr[ab].load(std::memory_order_relaxed));
+              const float* cp = col_part.data() - base;
+              for (int j = j0; j < j1; ++j) o[j - base] = std::max(rp, cp[j]);
+              j0 = j1;
+            }
+          }
+          r0 = r1;
         }
       };
-      for (std::size_t idx; (idx = next.fetch_add(1)) < items.size();) {
-        const auto [I, J] = work_[static_cast<std::size_t>(items[idx])];
+      for (std::size_t idx; (idx = next.fetch_add(1)) < order.size();) {
+        const auto [I, J] = work_[static_cast<std::size_t>(order[idx])];
         const int i0 = I * kBlock, i1 = std::min(n, i0 + kBlock), j0 = J * kBlock, j1 = std::min(n, j0 + kBlock);
         if (j1 <= first_new) {  // old x old: nothing new here
           out.work.old_pairs += static_cast<long long>(i1 - i0) * (j1 - j0) * (I == J ? 1 : 2);
@@ -616,6 +731,7 @@ CandidateScan PairScan::run(std::span<const int> items, int first_new, std::span
   });
   CandidateScan all = std::move(part[0]);
   for (std::size_t t = 1; t < part.size(); ++t) all.merge(std::move(part[t]));
+  all.work.seed_seconds = seed_seconds;
   all.candidates.clear();
   for (auto& rb : rows_of) {
     keep_best_per_frame(rb.c, 0, K);

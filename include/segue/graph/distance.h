@@ -58,6 +58,8 @@ class DistanceKernel {
     float w = 0;
   };
   const std::vector<Unit>& units() const { return units_; }  // in summation order
+  int dims() const { return dims_; }
+  const float* features(int i) const { return rows_.data() + static_cast<std::size_t>(i) * static_cast<std::size_t>(dims_); }  // frame i's dimensions, in unit order
 
  private:
   int n_ = 0, tiles_ = 0, dims_ = 0;

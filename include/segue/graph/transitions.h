@@ -124,6 +124,7 @@ struct ScanWork {
   std::array<long long, 7> stopped{};  // pairs stopped by the partial-distance bound at checkpoint s (DistanceKernel::kStages: evaluated in full)
   double work = 0;                     // pairs' worth of full evaluations done
   long long local_minima = 0, after_contacts = 0;  // among the pairs evaluated
+  double seed_seconds = 0;             // finding each clip pair's first candidate (PairScan::descend_to_candidate)
   void merge(const ScanWork& o);
 };
 
@@ -182,6 +183,11 @@ class PairScan {
   // The cut of ordered clip pair (a, b): candidates are kept up to it (ScanOptions).
   float cut(int a, int b) const;
   float pair_cut(int a, int b) const;
+
+  // A candidate of clips a -> b (a != b) found by descent from a few starting pairs: its distance
+  // is an upper bound of the pair's best, which lets the bounded scan skip the rest of the pair
+  // from its first tile on. Distance kNoCandidate when the descents found none.
+  Candidate descend_to_candidate(int a, int b) const;
 
  private:
   const FrameFeatures& f_;
