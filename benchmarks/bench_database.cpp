@@ -1,16 +1,23 @@
 // Motion database build, end to end (not a timed test: figures to read and compare).
 //
-// (i)  the shared Bandai Namco locomotion (dataset 2: 86 clips, 13,037 frames at 30 fps),
-//      retargeted onto the canonical humanoid, built with default parameters;
-// (ii) one hour of 30 fps motion (108,000 frames) made from those clips: mirrored (left and right
-//      swapped, x -> -x) and time-warped (0.8x to 1.2x speed) copies, written as BVH on the
-//      canonical skeleton and built with --no-retarget.
-// For each: wall time per stage, pair distances per second over the whole scan, peak resident
-// memory of the build (VmHWM after resetting it through /proc/self/clear_refs), transitions and
-// the share of frames in the largest strongly connected component. In the same run, the plain
-// double reference (frame_distance_reference) is timed on a 600 x 600 subset of (i)'s frames and
-// the raw kernel on all of (i)'s pairs; the speed-ups are printed.
+// (i)   the shared Bandai Namco locomotion (dataset 2: 86 clips, 13,037 frames at 30 fps),
+//       retargeted onto the canonical humanoid, built with default parameters;
+// (ii)  one hour of 30 fps motion (108,000 frames) made from those clips: mirrored (left and right
+//       swapped, x -> -x) and time-warped (0.75x to 1.25x speed) copies, written as BVH on the
+//       canonical skeleton and built with --no-retarget;
+// (iii) the hour with --mirror (two hours);
+// (iv)  with SEGUE_BENCH_BIG=1: five hours (540,000 frames, made the same way; the hour is its
+//       first 108,000), and four hours of it built, then the fifth hour added.
+// For each: wall time per stage, pairs per second, what the bounded scan skipped (per checkpoint
+// of the partial-distance bound) and evaluated, peak resident memory (VmHWM after resetting it
+// through /proc/self/clear_refs) and per frame. (i) and (ii) are built again with --full-scan in
+// the same run: the speed-up, and whether every table is the same (hashed). In the same run, the
+// plain double reference (frame_distance_reference) is timed on a 600 x 600 subset of (i)'s
+// frames and the raw kernel on all of (i)'s pairs.
+#include <sqlite3.h>
+
 #include <chrono>
+#include <cmath>
 #include <cstdlib>
 #include <cstdio>
 #include <filesystem>
@@ -46,8 +53,64 @@ void report(const char* what, const DatabaseInfo& i, double peak) {
   std::printf("%s: %zu clips, %d frames, %lld pairs in %.2f s (%.1f million pairs/s over the scan); total %.2f s (load %.2f, features and clusters %.2f, prune %.2f, write %.2f)\n",
               what, i.clips.size(), i.frames, i.counts.pairs, i.times.pairs, static_cast<double>(i.counts.pairs) / i.times.pairs / 1e6, i.times.total, i.times.load,
               i.times.features, i.times.prune, i.times.write);
-  std::printf("  peak memory %.0f MiB; %lld transitions (%.1f per frame), %.1f%% of frames in the largest SCC, sigma %.3g\n", peak, i.transitions,
-              static_cast<double>(i.transitions) / i.frames, 100.0 * i.frames_in_largest / i.frames, i.sigma);
+  std::printf("  peak memory %.0f MiB (%.0f bytes per frame); %lld transitions (%.1f per frame), %.1f%% of frames in the largest SCC, sigma %.3g\n", peak,
+              peak * 1048576.0 / i.frames, i.transitions, static_cast<double>(i.transitions) / i.frames, 100.0 * i.frames_in_largest / i.frames, i.sigma);
+  const ScanWork& w = i.work;
+  if (w.pairs == 0) return;
+  const double all = static_cast<double>(w.pairs);
+  long long stopped = 0;
+  std::printf("  scan: %lld pairs in tiles (each unordered pair once, with halos); skipped by the bound at checkpoints", w.pairs);
+  for (int s = 0; s < DistanceKernel::kStages; ++s) {
+    stopped += w.stopped[static_cast<std::size_t>(s)];
+    std::printf(" %.1f%%", 100.0 * static_cast<double>(w.stopped[static_cast<std::size_t>(s)]) / all);
+  }
+  std::printf(" (%.1f%% in all), evaluated in full %.1f%%; work %.1f%% of a full scan; clip pairs' first candidates %.2f s", 100.0 * static_cast<double>(stopped) / all,
+              100.0 * static_cast<double>(w.stopped[DistanceKernel::kStages]) / all, 100.0 * w.work / all, w.seed_seconds);
+  if (w.old_pairs) std::printf("; %lld stored pairs not rescanned", w.old_pairs);
+  std::printf("\n");
+}
+
+// Every table of a database, hashed row by row (primary-key order): equal files hash equal.
+std::string tables_hash(const std::string& path) {
+  sqlite3* db = nullptr;
+  if (sqlite3_open_v2(path.c_str(), &db, SQLITE_OPEN_READONLY, nullptr) != SQLITE_OK) return "?";
+  std::vector<std::string> names;
+  sqlite3_stmt* st = nullptr;
+  sqlite3_prepare_v2(db, "SELECT name FROM sqlite_master WHERE type = 'table' ORDER BY name", -1, &st, nullptr);
+  while (sqlite3_step(st) == SQLITE_ROW) names.emplace_back(reinterpret_cast<const char*>(sqlite3_column_text(st, 0)));
+  sqlite3_finalize(st);
+  std::uint64_t h = 1469598103934665603ull;  // FNV-1a over types and bytes
+  const auto mix = [&h](const void* p, std::size_t n) {
+    for (std::size_t k = 0; k < n; ++k) h = (h ^ static_cast<const unsigned char*>(p)[k]) * 1099511628211ull;
+  };
+  for (const auto& t : names) {
+    mix(t.data(), t.size());
+    sqlite3_prepare_v2(db, ("SELECT * FROM " + t + " ORDER BY 1, 2").c_str(), -1, &st, nullptr);
+    while (sqlite3_step(st) == SQLITE_ROW)
+      for (int c = 0; c < sqlite3_column_count(st); ++c) {
+        const int type = sqlite3_column_type(st, c);
+        mix(&type, sizeof type);
+        if (const void* b = sqlite3_column_blob(st, c)) mix(b, static_cast<std::size_t>(sqlite3_column_bytes(st, c)));
+      }
+    sqlite3_finalize(st);
+  }
+  sqlite3_close(db);
+  char out[32];
+  std::snprintf(out, sizeof out, "%016llx", static_cast<unsigned long long>(h));
+  return out;
+}
+
+// Builds `inputs` again with --full-scan and prints the speed-up and whether the files agree.
+bool compare_full_scan(const char* what, const std::string& db, const std::vector<std::string>& inputs, DatabaseOptions o, const DatabaseInfo& bounded) {
+  o.full_scan = true;
+  const std::string full = db + ".full";
+  reset_peak();
+  auto f = build_database(full, inputs, o);
+  if (!f) return std::fprintf(stderr, "%s\n", f.error().to_string().c_str()), false;
+  const std::string a = tables_hash(db), b = tables_hash(full);
+  std::printf("  %s with --full-scan: scan %.2f s, total %.2f s (peak %.0f MiB); bounded scan %.2fx faster, whole build %.2fx; tables %s (%s %s)\n", what, f->times.pairs,
+              f->times.total, peak_mib(), f->times.pairs / bounded.times.pairs, f->times.total / bounded.times.total, a == b ? "identical" : "DIFFERENT", a.c_str(), b.c_str());
+  return a == b;
 }
 
 int type_of(const std::string& n) {
@@ -77,6 +140,7 @@ int main() {
   const double bandai_peak = peak_mib();
   if (!bandai) return std::fprintf(stderr, "%s\n", bandai.error().to_string().c_str()), 1;
   report("(i) bandai", *bandai, bandai_peak);
+  bool identical = compare_full_scan("bandai", (tmp / "bandai.db").string(), files, {}, *bandai);
   {
     // (i-b) The same with --mirror: twice the frames, four times the pairs.
     DatabaseOptions m;
@@ -142,12 +206,16 @@ int main() {
   std::printf("speed-up of the build's scan over the reference: %.0fx (raw kernel %.0fx)\n", bandai_rate / ref_rate, kernel_rate / ref_rate);
 
   // (ii) One hour: mirrored and time-warped copies. (SEGUE_BENCH_FRAMES=N: N frames instead.)
-  const double speeds[] = {1.0, 0.8, 1.2, 0.9, 1.1};
-  const int target = std::getenv("SEGUE_BENCH_FRAMES") ? std::atoi(std::getenv("SEGUE_BENCH_FRAMES")) : 108000;
+  // With SEGUE_BENCH_BIG, five hours are written; the hour is their first 108,000 frames.
+  const bool big = std::getenv("SEGUE_BENCH_BIG") != nullptr;
+  const double speeds[] = {1.0, 0.8, 1.2, 0.9, 1.1, 0.85, 1.15, 0.95, 1.05, 0.75, 1.25, 0.825, 1.175, 0.875, 1.125, 0.925, 1.075, 0.975, 1.025, 0.775, 1.225};
+  const int target = big ? 540000 : std::getenv("SEGUE_BENCH_FRAMES") ? std::atoi(std::getenv("SEGUE_BENCH_FRAMES")) : 108000;
+  const int hour_frames = std::min(target, 108000);
+  std::vector<std::pair<std::string, int>> written;  // file, first frame
   int frames = 0, k = 0;
-  for (int pass = 0; frames < target && pass < 10; ++pass) {
+  for (int pass = 0; frames < target && pass < 42; ++pass) {
     const bool mirror = pass % 2 == 1;
-    const double speed = speeds[(pass / 2) % 5];
+    const double speed = speeds[(pass / 2) % 21];
     for (std::size_t c = 0; c < db->clips.size() && frames < target; ++c) {
       Clip clip = mirror ? mirrored(db->skeleton, db->clips[c]) : db->clips[c];
       if (speed != 1.0) {
@@ -155,20 +223,28 @@ int main() {
         clip = clip_resample(clip, ft * speed);
         clip.set_frame_time(ft);
       }
-      if (frames + clip.num_frames() > target) clip = clip_slice(clip, 0, target - frames);
-      frames += clip.num_frames();
+      // The hour ends exactly at 108,000 frames (its last clip cut), as before; so does the set.
+      const int end = frames < hour_frames ? hour_frames : target;
+      if (frames + clip.num_frames() > end) clip = clip_slice(clip, 0, end - frames);
       char name[64];
-      std::snprintf(name, sizeof name, "c%04d_%s.bvh", k++, db->info.clips[c].c_str());
-      if (auto s = save_bvh(bvh_from_motion(db->skeleton, clip), (tmp / "hour" / name).string()); !s) return std::fprintf(stderr, "%s\n", s.error().to_string().c_str()), 1;
+      std::snprintf(name, sizeof name, "c%05d_%s.bvh", k++, db->info.clips[c].c_str());
+      const fs::path path = tmp / "hour" / name;
+      if (auto s = save_bvh(bvh_from_motion(db->skeleton, clip), path.string()); !s) return std::fprintf(stderr, "%s\n", s.error().to_string().c_str()), 1;
+      written.push_back({path.string(), frames});
+      frames += clip.num_frames();
     }
   }
+  std::vector<std::string> hour_files;
+  for (const auto& [f, first] : written)
+    if (first < hour_frames) hour_files.push_back(f);
   DatabaseOptions o;
   o.retarget = false;
   reset_peak();
-  auto hour = build_database((tmp / "hour.db").string(), {(tmp / "hour").string()}, o);
+  auto hour = build_database((tmp / "hour.db").string(), hour_files, o);
   const double hour_peak = peak_mib();
   if (!hour) return std::fprintf(stderr, "%s\n", hour.error().to_string().c_str()), 1;
   report("(ii) one hour", *hour, hour_peak);
+  identical = compare_full_scan("one hour", (tmp / "hour.db").string(), hour_files, o, *hour) && identical;
   const double hour_rate = static_cast<double>(hour->counts.pairs) / hour->times.pairs;
   std::printf("  speed-up of the scan over the reference: %.0fx\n", hour_rate / ref_rate);
   if (!std::getenv("SEGUE_BENCH_NO_HOUR_MIRROR")) {
@@ -176,12 +252,41 @@ int main() {
     DatabaseOptions m = o;
     m.mirror = true;
     reset_peak();
-    auto mh = build_database((tmp / "hour_mirror.db").string(), {(tmp / "hour").string()}, m);
+    auto mh = build_database((tmp / "hour_mirror.db").string(), hour_files, m);
     const double peak = peak_mib();
     if (!mh) return std::fprintf(stderr, "%s\n", mh.error().to_string().c_str()), 1;
     report("(iii) one hour --mirror", *mh, peak);
     std::printf("  --mirror costs %.2fx the build time of (ii) (%.1f s against %.1f s)\n", mh->times.total / hour->times.total, mh->times.total, hour->times.total);
   }
+  if (big) {
+    // (iv) Five hours; four of them, then the fifth added (a build of the five is the reference).
+    std::vector<std::string> all, four, fifth;
+    for (const auto& [f, first] : written) {
+      all.push_back(f);
+      (first < 432000 ? four : fifth).push_back(f);
+    }
+    reset_peak();
+    auto five = build_database((tmp / "five.db").string(), all, o);
+    const double five_peak = peak_mib();
+    if (!five) return std::fprintf(stderr, "%s\n", five.error().to_string().c_str()), 1;
+    report("(iv) five hours", *five, five_peak);
+    // Per work item (a pair of 256-frame blocks), for projections: the scan's wall time over items.
+    const double blocks = std::ceil(five->frames / 256.0), items = blocks * (blocks + 1) / 2;
+    std::printf("  %.0f work items, %.2f ms each on average (scan wall time x 2 cores / items)\n", items, five->times.pairs * 2 * 1000 / items);
+    reset_peak();
+    auto f4 = build_database((tmp / "four.db").string(), four, o);
+    if (!f4) return std::fprintf(stderr, "%s\n", f4.error().to_string().c_str()), 1;
+    report("(iv-a) four hours", *f4, peak_mib());
+    reset_peak();
+    auto added = add_to_database((tmp / "four.db").string(), fifth, o);
+    if (!added) return std::fprintf(stderr, "%s\n", added.error().to_string().c_str()), 1;
+    report("(iv-b) four hours + add of the fifth", *added, peak_mib());
+    const std::string a = tables_hash((tmp / "four.db").string()), b = tables_hash((tmp / "five.db").string());
+    std::printf("  add of the fifth hour: %.1f s against %.1f s for the five-hour build; tables %s the five-hour build's (%s %s)\n", added->times.total, five->times.total,
+                a == b ? "identical to" : "DIFFERENT from", a.c_str(), b.c_str());
+    identical = identical && a == b;
+  }
+  std::printf("every bounded scan wrote the full scan's database: %s\n", identical ? "yes" : "NO");
   if (!std::getenv("SEGUE_BENCH_KEEP")) fs::remove_all(tmp);
-  return 0;
+  return identical ? 0 : 1;
 }

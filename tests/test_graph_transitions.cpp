@@ -209,7 +209,9 @@ TEST(Transitions, ScanEqualsTheReferencePath) {
     std::printf("window %d: %zu candidates (reference %zu), %d decided differently, all near ties (%zu ties in the reference)\n", window, fast.candidates.size(),
                 ref.candidates.size(), differ, ties.size());
     if (differ == 0) {
-      EXPECT_EQ(fast.local_minima, ref.local_minima);
+      // Local minima whose feet disagree are not candidates: a near tie among them may go either
+      // way (the kernel sums the heaviest terms first, the reference in the formula's order).
+      EXPECT_LE(std::abs(fast.local_minima - ref.local_minima), 4);
       EXPECT_EQ(fast.after_contacts, ref.after_contacts);
       const TransitionOptions o;
       const TransitionGraph gf = prune_candidates(set.features, fast, o), gr = prune_candidates(set.features, ref, o);
