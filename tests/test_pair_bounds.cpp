@@ -55,9 +55,11 @@ std::string fresh(const std::string& name) {
 // something (or the comparison would not exercise them).
 void expect_same_database(const std::string& name, const std::vector<std::string>& files, DatabaseOptions o) {
   const std::string bounded = fresh("segue_bounds_" + name + ".db"), full = fresh("segue_full_" + name + ".db");
+  o.bounded_scan = true;  // these sets are smaller than the size bounds start at by default
   auto b = build_database(bounded, files, o);
   ASSERT_TRUE(b.ok()) << b.error().to_string();
   o.full_scan = true;
+  o.bounded_scan = false;
   auto f = build_database(full, files, o);
   ASSERT_TRUE(f.ok()) << f.error().to_string();
   long long stopped = 0;
@@ -161,9 +163,11 @@ TEST(PairBounds, BoundedAddEqualsBuild) {
   const std::vector<std::string> files = sample_files();
   ASSERT_GE(files.size(), 4u);
   const std::string one = fresh("segue_bounds_one.db"), steps = fresh("segue_bounds_steps.db");
-  ASSERT_TRUE(build_database(one, files).ok());
-  ASSERT_TRUE(build_database(steps, {files.begin(), files.end() - 2}).ok());
-  auto a = add_to_database(steps, {files.end() - 2, files.end()});
+  DatabaseOptions o;
+  o.bounded_scan = true;
+  ASSERT_TRUE(build_database(one, files, o).ok());
+  ASSERT_TRUE(build_database(steps, {files.begin(), files.end() - 2}, o).ok());
+  auto a = add_to_database(steps, {files.end() - 2, files.end()}, o);
   ASSERT_TRUE(a.ok()) << a.error().to_string();
   EXPECT_GT(a->work.old_pairs, 0);
   EXPECT_TRUE(tables_of(one) == tables_of(steps)) << "add wrote a different database than one build";

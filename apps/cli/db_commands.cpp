@@ -93,7 +93,7 @@ struct BuildFlags {
   std::optional<std::string> sigma_rule;
   std::optional<int> window;
   int jobs = 0;
-  bool no_retarget = false, mpi = false, mirror = false, full_scan = false;
+  bool no_retarget = false, mpi = false, mirror = false, full_scan = false, bounded_scan = false;
   std::optional<int> clusters;
   std::vector<std::string> no_rules;
 };
@@ -131,6 +131,8 @@ Result<DatabaseOptions> options_of(const BuildFlags& b) {
   if (b.nu) o.weights.nu = *b.nu;
   t.threads = b.jobs;
   o.full_scan = b.full_scan;
+  o.bounded_scan = b.bounded_scan;
+  if (b.full_scan && b.bounded_scan) return Error("--full-scan and --bounded-scan: one or the other");
   for (const auto& r : b.no_rules) {
     bool* flag = r == "contacts" ? &t.prune_contacts : r == "local-maxima" ? &t.prune_local_maxima : r == "threshold" ? &t.prune_threshold
                : r == "trivial" ? &t.prune_trivial : r == "dead-ends" ? &t.prune_dead_ends : r == "connect" ? &t.connect_clips : nullptr;
@@ -390,7 +392,8 @@ void add_build_flags(CLI::App* c, BuildFlags& b) {
       ->check(CLI::ExistingFile);
   c->add_option("--jobs", b.jobs, "Threads (0: all cores)");
   c->add_flag("--mpi", b.mpi, "Spread the pair scan over MPI ranks (mpirun -np K segue build ... --mpi); rank 0 writes");
-  c->add_flag("--full-scan", b.full_scan, "Evaluate every pair in full, without the scan's bounds: the same database, slower (for comparison)");
+  c->add_flag("--full-scan", b.full_scan, "Evaluate every pair in full, without the scan's bounds: the same database (for comparison)");
+  c->add_flag("--bounded-scan", b.bounded_scan, "Use the scan's bounds at any size (default: from 65,536 frames on, where they start to pay): the same database");
 }
 }  // namespace
 
@@ -417,6 +420,7 @@ void add_database_commands(CLI::App& app, int& rc) {
   add->add_option("--jobs", s->flags.jobs, "Threads (0: all cores)");
   add->add_flag("--mpi", s->flags.mpi, "Spread the pair scan over MPI ranks");
   add->add_flag("--full-scan", s->flags.full_scan, "Evaluate every new pair in full, without the scan's bounds (the same database)");
+  add->add_flag("--bounded-scan", s->flags.bounded_scan, "Use the scan's bounds at any size (the same database)");
   add->callback([s, &rc] { rc = run_build(s->db, s->inputs, s->flags, true); });
 
   auto* prune = app.add_subcommand("prune", "Re-threshold a motion database from its stored candidates, without a rebuild");

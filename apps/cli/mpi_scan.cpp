@@ -1,5 +1,6 @@
 #include "mpi_scan.h"
 
+#include <algorithm>
 #include <cstdio>
 #include <cstring>
 
@@ -26,10 +27,54 @@ class MpiScan final : public DistributedScan {
     MPI_Bcast(&value, 1, MPI_FLOAT, 0, MPI_COMM_WORLD);
     return value;
   }
+  // Items go to ranks by estimated work (PairScan::estimate_work, each rank estimating every
+  // size-th item, shared with Allgatherv), largest first to the least loaded rank: every rank
+  // computes the same assignment. The root prints each rank's work and idle time.
   CandidateScan scan(const PairScan& scan, int first_new, std::span<const Candidate> seed) override {
+    const int items = scan.num_blocks();
+    std::vector<int> probe;
+    for (int k = rank_; k < items; k += size_) probe.push_back(k);
+    const double t_est = MPI_Wtime();
+    std::vector<double> est = scan.estimate_work(probe);
+    for (std::size_t q = 0; q < probe.size(); ++q)
+      if ((scan.item(probe[q]).second + 1) * PairScan::kBlock <= first_new) est[q] = 0;  // old x old (add): not scanned
+    std::vector<int> counts(static_cast<std::size_t>(size_)), displs(static_cast<std::size_t>(size_));
+    for (int r = 0, at = 0; r < size_; ++r) {
+      counts[static_cast<std::size_t>(r)] = (items - r + size_ - 1) / size_;
+      displs[static_cast<std::size_t>(r)] = at;
+      at += counts[static_cast<std::size_t>(r)];
+    }
+    std::vector<double> all(static_cast<std::size_t>(items));
+    MPI_Allgatherv(est.data(), static_cast<int>(est.size()), MPI_DOUBLE, all.data(), counts.data(), displs.data(), MPI_DOUBLE, MPI_COMM_WORLD);
+    const double est_seconds = MPI_Wtime() - t_est;
+    const auto estimate = [&](int k) { return all[static_cast<std::size_t>(displs[static_cast<std::size_t>(k % size_)] + k / size_)]; };
+    std::vector<int> by_work(static_cast<std::size_t>(items));
+    for (int k = 0; k < items; ++k) by_work[static_cast<std::size_t>(k)] = k;
+    std::stable_sort(by_work.begin(), by_work.end(), [&](int a, int b) { return estimate(a) > estimate(b); });
+    std::vector<double> load(static_cast<std::size_t>(size_), 0.0);
     std::vector<int> mine;
-    for (int b = rank_; b < scan.num_blocks(); b += size_) mine.push_back(b);
+    for (int k : by_work) {
+      const auto least = static_cast<int>(std::min_element(load.begin(), load.end()) - load.begin());
+      load[static_cast<std::size_t>(least)] += estimate(k);
+      if (least == rank_) mine.push_back(k);
+    }
+    std::sort(mine.begin(), mine.end());
+    const double t_scan = MPI_Wtime();
     CandidateScan s = scan.run(mine, first_new, seed);
+    const double scan_seconds = MPI_Wtime() - t_scan;
+    // Per rank: items, estimated work, work done, scan seconds, estimate seconds.
+    const double mine_stats[5] = {static_cast<double>(mine.size()), load[static_cast<std::size_t>(rank_)], s.work.work, scan_seconds, est_seconds};
+    std::vector<double> stats(static_cast<std::size_t>(size_) * 5);
+    MPI_Gather(mine_stats, 5, MPI_DOUBLE, stats.data(), 5, MPI_DOUBLE, 0, MPI_COMM_WORLD);
+    if (rank_ == 0) {
+      double longest = 0;
+      for (int r = 0; r < size_; ++r) longest = std::max(longest, stats[static_cast<std::size_t>(r) * 5 + 3]);
+      std::printf("MPI: %d ranks, items split by estimated work (estimates took %.2f s):\n", size_, est_seconds);
+      for (int r = 0; r < size_; ++r) {
+        const double* x = stats.data() + static_cast<std::size_t>(r) * 5;
+        std::printf("  rank %d: %.0f items, estimated %.3g pairs' worth, evaluated %.3g, scan %.2f s, idle %.2f s\n", r, x[0], x[1], x[2], x[3], longest - x[3]);
+      }
+    }
     // Message: 3 counts, histogram length, clip count, histogram, clip-pair minima, candidates
     // (12 bytes each).
     const auto hist = s.histogram.to_sparse();

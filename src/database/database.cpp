@@ -64,6 +64,7 @@ TransitionBuildInput pipeline_input(const DatabaseOptions& o) {
   TransitionBuildInput in;
   in.distributed = o.distributed;
   in.full_scan = o.full_scan;
+  in.bounded_scan = o.bounded_scan;
   if (o.progress) in.progress = [&o](long long d, long long t) { o.progress("pairs", d, t); };
   return in;
 }
@@ -222,6 +223,7 @@ Result<DatabaseInfo> add_to_database(const std::string& db_path, const std::vect
   o.transitions.threads = runtime.transitions.threads;
   o.distributed = runtime.distributed;
   o.full_scan = runtime.full_scan;
+  o.bounded_scan = runtime.bounded_scan;
   o.progress = runtime.progress;
   Prepared& p = st->prepared;
   for (const auto& f : files) {

@@ -108,8 +108,8 @@ DistanceKernel::DistanceKernel(const FrameFeatures& f) : n_(f.num_frames) {
   double total = 0;
   for (const Unit& un : units_) total += cost(un);
   // Checkpoints after these shares of the work: where a tile far from every threshold has
-  // usually shown it (the heaviest 5% of the work holds ~40% of a typical distance).
-  const double at[kStages] = {0.05, 0.1, 0.17, 0.26, 0.4, 0.6};
+  // usually shown it (earlier checks stopped under 3% of the pairs on the benchmark sets and cost more than that).
+  const double at[kStages] = {0.17, 0.26, 0.4, 0.6};
   double sum = 0;
   int s = 0;
   for (std::size_t q = 0; q < units_.size() && s < kStages; ++q) {

@@ -412,6 +412,46 @@ Candidate PairScan::descend_to_candidate(int a, int b) const {
   return best;
 }
 
+std::vector<double> PairScan::estimate_work(std::span<const int> items) const {
+  std::vector<double> out(items.size(), 0.0);
+  const bool bounded = o_.known_cuts && o_.bounds && o_.window == 1;
+  const int n = n_;
+  parallel_for(0, static_cast<long long>(items.size()), 16, o_.threads, [&](long long k0, long long k1) {
+    const std::size_t ld = static_cast<std::size_t>(kBlock + 48);
+    std::vector<float> buf(4 * ld), thr(4 * ld);
+    for (long long k = k0; k < k1; ++k) {
+      const auto [I, J] = work_[static_cast<std::size_t>(items[static_cast<std::size_t>(k)])];
+      const int i0 = I * kBlock, i1 = std::min(n, i0 + kBlock), j0 = J * kBlock, j1 = std::min(n, j0 + kBlock);
+      const double pairs = static_cast<double>(i1 - i0) * (j1 - j0);
+      if (!bounded) {
+        out[static_cast<std::size_t>(k)] = pairs;
+        continue;
+      }
+      const int tl0 = j0 / 16, tl1 = (j1 + 15) / 16, base = tl0 * 16;
+      double work = 0, seen = 0;
+      for (int r0 = i0; r0 + 4 <= i1; r0 += 64) {
+        for (int r = 0; r < 4; ++r)
+          for (int j = base; j < tl1 * 16; ++j) {
+            float t = -1.0f;
+            if (j >= j0 && j < j1) {
+              const int a = clip_[static_cast<std::size_t>(r0 + r)], b = clip_[static_cast<std::size_t>(j)];
+              t = std::max(cut(a, b), pair_cut(a, b));
+            }
+            thr[static_cast<std::size_t>(r) * ld + static_cast<std::size_t>(j - base)] = t;
+          }
+        std::array<long long, DistanceKernel::kStages + 1> st{};
+        kernel_.tiles_bounded(r0, r0 + 4, tl0, tl1, thr.data(), ld, buf.data(), ld, st.data());
+        for (int q = 0; q <= DistanceKernel::kStages; ++q) {
+          work += static_cast<double>(st[static_cast<std::size_t>(q)]) * kernel_.stage_cost(q);
+          seen += static_cast<double>(st[static_cast<std::size_t>(q)]);
+        }
+      }
+      out[static_cast<std::size_t>(k)] = seen > 0 ? pairs * work / seen : pairs;
+    }
+  });
+  return out;
+}
+
 float PairScan::cut(int a, int b) const { return clip_pair_cut(o_.cap, o_.clip_scale, a, b); }
 float PairScan::pair_cut(int a, int b) const { return a == b ? cut(a, b) : clip_pair_cut(o_.pair_cap, o_.clip_scale, a, b); }
 
@@ -951,7 +991,7 @@ TransitionBuild build_transitions(const FrameFeatures& f, const std::vector<std:
     so.known_cuts = cuts.known;
     so.clip_scale = cuts.scale;
     so.pair_cap = cuts.pair_cap;
-    so.bounds = cuts.known && !in.full_scan;
+    so.bounds = cuts.known && !in.full_scan && (in.bounded_scan || f.num_frames >= TransitionBuildInput::kBoundsFrom);
     so.keep_per_frame = o.keep_per_frame;
     so.threads = o.threads;
     so.progress = in.progress;

@@ -46,8 +46,9 @@ struct DatabaseOptions {
   std::optional<double> length_unit;    // metres per length unit; unset: 1.7 m over the skeleton's rest height
   DistributedScan* distributed = nullptr;
   // Evaluate every pair in full, without the scan's bounds (graph/transitions.h): the same
-  // database, for comparison. Runtime only, like distributed.
-  bool full_scan = false;
+  // database, for comparison. bounded_scan: bounds whatever the size (by default only from
+  // TransitionBuildInput's kBoundsFrom frames on). Runtime only, like distributed.
+  bool full_scan = false, bounded_scan = false;
   // Called from the building thread: stage ("load", "pairs"), done and total units.
   std::function<void(const char* stage, long long done, long long total)> progress;
   // Told once when another process is writing the same database and this one waits for it

@@ -33,7 +33,7 @@ class DistanceKernel {
  public:
   static constexpr int kLanes = 16;  // columns per column tile
   static constexpr int kRowsBounded = 4;  // rows that tiles_bounded carries together (and tiles, so both give the same bits)
-  static constexpr int kStages = 6;  // checkpoints of tiles_bounded
+  static constexpr int kStages = 4;  // checkpoints of tiles_bounded
   explicit DistanceKernel(const FrameFeatures& f);
   int num_frames() const { return n_; }
   int num_tiles() const { return tiles_; }

@@ -121,7 +121,7 @@ inline constexpr float kNoCandidate = 3.4e38f;
 struct ScanWork {
   long long pairs = 0;                 // pairs of the scan's items (with halos and padding)
   long long old_pairs = 0;             // of items `add` had no need to scan (old x old)
-  std::array<long long, 7> stopped{};  // pairs stopped by the partial-distance bound at checkpoint s (DistanceKernel::kStages: evaluated in full)
+  std::array<long long, 5> stopped{};  // pairs stopped by the partial-distance bound at checkpoint s (DistanceKernel::kStages: evaluated in full)
   double work = 0;                     // pairs' worth of full evaluations done
   long long local_minima = 0, after_contacts = 0;  // among the pairs evaluated
   double seed_seconds = 0;             // finding each clip pair's first candidate (PairScan::descend_to_candidate)
@@ -184,6 +184,10 @@ class PairScan {
   float cut(int a, int b) const;
   float pair_cut(int a, int b) const;
 
+  // Estimated work of each of these items (pairs' worth of full evaluations), for splitting them
+  // over processes by work rather than by count: the bounded kernel on 4 rows in every 64 of the
+  // item, against thresholds that know nothing of the scan yet (each pair's cut). ~2% of a scan.
+  std::vector<double> estimate_work(std::span<const int> items) const;
   // A candidate of clips a -> b (a != b) found by descent from a few starting pairs: its distance
   // is an upper bound of the pair's best, which lets the bounded scan skip the rest of the pair
   // from its first tile on. Distance kNoCandidate when the descents found none.
@@ -270,6 +274,12 @@ struct TransitionBuildInput {
   int first_new = 0;          // scan only pairs involving a frame at or after this one (add)
   CandidateScan previous;     // add: the stored candidates of the frames before first_new
   bool full_scan = false;     // evaluate every pair in full (no bounds): the same result, for comparison
+  bool bounded_scan = false;  // bounds at any size
+  // Bounds from this many frames on. Below, their bookkeeping (thresholds, each clip pair's first
+  // candidate, the ordering) costs more than they save: Bandai's 13,037 frames scan in 0.56 s
+  // bounded against 0.46 s in full; the benchmark's hour is even (29-35 s either way, with 26% less
+  // work bounded).
+  static constexpr int kBoundsFrom = 65536;
 };
 struct TransitionBuild {
   CandidateScan scan;         // every kept candidate (the database stores them for later thresholds)
