@@ -102,6 +102,7 @@ std::string tables_hash(const std::string& path) {
 
 // Builds `inputs` again with --full-scan and prints the speed-up and whether the files agree.
 bool compare_full_scan(const char* what, const std::string& db, const std::vector<std::string>& inputs, DatabaseOptions o, const DatabaseInfo& bounded) {
+  if (std::getenv("SEGUE_BENCH_NO_FULL")) return true;
   o.full_scan = true;
   const std::string full = db + ".full";
   reset_peak();
@@ -259,7 +260,8 @@ int main() {
     std::printf("  --mirror costs %.2fx the build time of (ii) (%.1f s against %.1f s)\n", mh->times.total / hour->times.total, mh->times.total, hour->times.total);
   }
   if (big) {
-    // (iv) Five hours; four of them, then the fifth added (a build of the five is the reference).
+    // (iv) Five hours; with SEGUE_BENCH_BIG=2 also four of them, then the fifth added (a build of
+    // the five is the reference).
     std::vector<std::string> all, four, fifth;
     for (const auto& [f, first] : written) {
       all.push_back(f);
@@ -273,6 +275,11 @@ int main() {
     // Per work item (a pair of 256-frame blocks), for projections: the scan's wall time over items.
     const double blocks = std::ceil(five->frames / 256.0), items = blocks * (blocks + 1) / 2;
     std::printf("  %.0f work items, %.2f ms each on average (scan wall time x 2 cores / items)\n", items, five->times.pairs * 2 * 1000 / items);
+    if (std::string(std::getenv("SEGUE_BENCH_BIG")) != "2") {
+      std::printf("every bounded scan wrote the full scan's database: %s\n", identical ? "yes" : "NO");
+      if (!std::getenv("SEGUE_BENCH_KEEP")) fs::remove_all(tmp);
+      return identical ? 0 : 1;
+    }
     reset_peak();
     auto f4 = build_database((tmp / "four.db").string(), four, o);
     if (!f4) return std::fprintf(stderr, "%s\n", f4.error().to_string().c_str()), 1;

@@ -162,17 +162,23 @@ __attribute__((always_inline)) inline v16 chord_poly(v16 s) {
 
 // True when every lane of m is positive: a tree of shuffles and minimums (a vector compare into
 // a mask was scalarized lane by lane, and doubled the bounded kernel's time).
+#if defined(__clang__)  // the fuzzers' compiler names the shuffle differently
+#define SEGUE_SHUFFLE(v, ...) __builtin_shufflevector(v, v, __VA_ARGS__)
+#else
+#define SEGUE_SHUFFLE(v, ...) __builtin_shuffle(v, v16i{__VA_ARGS__})
+#endif
 __attribute__((always_inline)) inline bool all_positive(v16 m) {
-  v16 t = __builtin_shuffle(m, v16i{8, 9, 10, 11, 12, 13, 14, 15, 0, 1, 2, 3, 4, 5, 6, 7});
+  v16 t = SEGUE_SHUFFLE(m, 8, 9, 10, 11, 12, 13, 14, 15, 0, 1, 2, 3, 4, 5, 6, 7);
   m = m < t ? m : t;
-  t = __builtin_shuffle(m, v16i{4, 5, 6, 7, 0, 1, 2, 3, 12, 13, 14, 15, 8, 9, 10, 11});
+  t = SEGUE_SHUFFLE(m, 4, 5, 6, 7, 0, 1, 2, 3, 12, 13, 14, 15, 8, 9, 10, 11);
   m = m < t ? m : t;
-  t = __builtin_shuffle(m, v16i{2, 3, 0, 1, 6, 7, 4, 5, 10, 11, 8, 9, 14, 15, 12, 13});
+  t = SEGUE_SHUFFLE(m, 2, 3, 0, 1, 6, 7, 4, 5, 10, 11, 8, 9, 14, 15, 12, 13);
   m = m < t ? m : t;
-  t = __builtin_shuffle(m, v16i{1, 0, 3, 2, 5, 4, 7, 6, 9, 8, 11, 10, 13, 12, 15, 14});
+  t = SEGUE_SHUFFLE(m, 1, 0, 3, 2, 5, 4, 7, 6, 9, 8, 11, 10, 13, 12, 15, 14);
   m = m < t ? m : t;
   return m[0] > 0.0f;
 }
+#undef SEGUE_SHUFFLE
 
 struct KernelData {
   const float* packed;

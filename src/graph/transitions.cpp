@@ -1002,9 +1002,10 @@ TransitionBuild build_transitions(const FrameFeatures& f, const std::vector<std:
   };
   if (cuts.known) {
     // Every cut is known before the scan: one scan, recording only what can be kept.
-    if (in.first_new > 0 && root) {
+    if (in.first_new > 0) {
       // What the stored scan kept beyond these cuts (a file from before them) is dropped, so the
-      // result equals a build of all the clips.
+      // result equals a build of all the clips; on every process, as the candidates left seed the
+      // old frames' thresholds.
       const int C = static_cast<int>(f.clip_start.size()) - 1;
       in.previous.grow(C);
       const auto kept = [&](const Candidate& c, bool pair) {
