@@ -187,7 +187,6 @@ void CandidateScan::grow(int c) {
 }
 
 namespace {
-bool rule_on_for_seeds(const ScanOptions& o) { return o.prune_local_maxima; }
 bool by_position(const Candidate& a, const Candidate& b) { return a.from != b.from ? a.from < b.from : a.to < b.to; }
 
 // Orders v[begin, end) by position. The source frames of a buffer span a small range (a block's
@@ -536,15 +535,13 @@ CandidateScan PairScan::run(std::span<const int> items, int first_new, std::span
   // kernel call groups rows differently from the scan's, and a last-bit difference must not put
   // the pair's true best above its threshold.
   const auto seed_start = std::chrono::steady_clock::now();
-  if (bounded && rule_on_for_seeds(o_)) {
-    const std::size_t cc = static_cast<std::size_t>(C);
+  if (bounded && o_.prune_local_maxima) {
     parallel_for(0, C, 1, o_.threads, [&](long long a0, long long a1) {
       for (long long a = a0; a < a1; ++a)
         for (int b = 0; b < C; ++b) {
           if (b == a || (first_new > 0 && f_.clip_start[static_cast<std::size_t>(std::max<long long>(a, b)) + 1] <= first_new)) continue;  // old x old: not scanned
           const Candidate c = descend_to_candidate(static_cast<int>(a), b);
           if (c.distance < kNoCandidate) lower_pair(static_cast<int>(a), b, c.distance * (1.0f + 1e-5f));
-          (void)cc;
         }
     });
   }

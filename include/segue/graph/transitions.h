@@ -15,6 +15,9 @@
 // The scan also histograms the candidates' distances (the data's sigma is a quantile of them) and
 // keeps only candidates under a distance cap (the lowest probability a later threshold may ask
 // for), so memory follows the kept candidates, not the pairs. Scans of disjoint blocks merge.
+// When every cut is known before the scan (a given sigma, or sigma per pair of clips), it records
+// only what can be kept, and may skip, exactly, the pairs that cannot be (ScanOptions::bounds;
+// the argument is at PairScan::run).
 // Pruning (prune_candidates), each rule switchable and counted:
 //   threshold    P_ij >= min_probability;
 //   connect      (adds back) for every ordered pair of different clips, its best candidate when
