@@ -35,7 +35,7 @@ DistanceKernel::DistanceKernel(const FrameFeatures& f) : n_(f.num_frames) {
   const double u = f.weights.length_unit;
   const double sh = std::sqrt(f.weights.height) * u, snu = std::sqrt(f.weights.nu);
   // Units in the formula's order (height, rotations, root velocity, angular velocities), with
-  // their dimensions in that order in `v` below.
+  // their dimensions in that order in `values` below.
   std::vector<Unit> canonical;
   canonical.push_back({0, 1, 0});
   for (int a = 0; a < joints; ++a) canonical.push_back({1 + 4 * a, 4, static_cast<float>(f.weights.joint[active[static_cast<std::size_t>(a)]])});
@@ -46,9 +46,9 @@ DistanceKernel::DistanceKernel(const FrameFeatures& f) : n_(f.num_frames) {
   // float are off by 4e-6: 1e-5 of a distance between close frames). The reference is the first
   // frame's, not a mean, so that adding clips leaves every stored value, and distance, as it was.
   const double h0 = n_ > 0 ? f.height[0] : 0.0;
-  std::vector<float> v(static_cast<std::size_t>(n_) * D);
-  for (std::size_t i = 0; i < static_cast<std::size_t>(n_); ++i) {
-    float* o = v.data() + i * D;
+  // Frame i's values in the formula's order (computed twice for the sampled frames rather than
+  // held for all: a copy of every frame's values would add ~630 bytes a frame to a build's peak).
+  const auto values = [&](std::size_t i, float* o) {
     std::size_t d = 0;
     o[d++] = static_cast<float>(sh * (f.height[i] - h0));
     for (std::size_t k : active) {
@@ -63,7 +63,7 @@ DistanceKernel::DistanceKernel(const FrameFeatures& f) : n_(f.num_frames) {
       const double s = snu * std::sqrt(f.weights.joint[k]);
       for (int c = 0; c < 3; ++c) o[d++] = static_cast<float>(s * f.angular_velocity[i * J + k][c]);
     }
-  }
+  };
   // Summation order: heaviest term per unit of cost first, measured on 4,096 pairs of the first
   // clip's frames (a fixed sequence). Only the first clip decides, so clips added later change no
   // distance's bits: `add` equals a build of every clip. (Limbs come first on every humanoid
@@ -72,6 +72,8 @@ DistanceKernel::DistanceKernel(const FrameFeatures& f) : n_(f.num_frames) {
   const auto cost = [](const Unit& un) { return un.kind == 4 ? 18.0 : 2.0 * un.kind; };
   std::vector<double> mean(canonical.size(), 0.0);
   if (const int m = std::min(f.clip_start.size() > 1 ? f.clip_start[1] : n_, 8192); m > 1) {
+    std::vector<float> v(static_cast<std::size_t>(m) * D);
+    for (int i = 0; i < m; ++i) values(static_cast<std::size_t>(i), v.data() + static_cast<std::size_t>(i) * D);
     std::uint32_t seed = 12345;
     const auto next = [&] { seed = seed * 1664525u + 1013904223u; return static_cast<int>((seed >> 8) % static_cast<std::uint32_t>(m)); };
     for (int t = 0; t < 4096; ++t) {
@@ -127,10 +129,12 @@ DistanceKernel::DistanceKernel(const FrameFeatures& f) : n_(f.num_frames) {
   // One spare tile and row of zeros: loops may read a full tile past the last frame.
   packed_.assign((static_cast<std::size_t>(tiles_) + 1) * D * kLanes, 0.0f);
   rows_.assign((static_cast<std::size_t>(n_) + kLanes) * D, 0.0f);
+  std::vector<float> v(D);
   for (std::size_t i = 0; i < static_cast<std::size_t>(n_); ++i) {
+    values(i, v.data());
     const std::size_t tile = i / kLanes, lane = i % kLanes;
     for (std::size_t d = 0; d < D; ++d) {
-      const float x = v[i * D + from[d]];
+      const float x = v[from[d]];
       packed_[(tile * D + d) * kLanes + lane] = x;
       rows_[i * D + d] = x;
     }

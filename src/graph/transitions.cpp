@@ -356,6 +356,8 @@ float clip_pair_cut(float cap, const std::vector<double>& scale, int a, int b) {
   return cap * static_cast<float>(0.5 * (scale[static_cast<std::size_t>(a)] + scale[static_cast<std::size_t>(b)]));
 }
 
+float clip_pair_best_cut(float cap, float pair_cap, const std::vector<double>& scale, int a, int b) { return clip_pair_cut(a == b ? cap : pair_cap, scale, a, b); }
+
 // Descent in the order the scan ranks pairs, key (D, r, j): a pair is a local minimum exactly
 // when its key is below every neighbour's in the same clip pair (earlier neighbours strictly
 // larger, later ones larger or equal: scan_tile's rule). Each step moves to the smallest
@@ -371,7 +373,7 @@ Candidate PairScan::descend_to_candidate(int a, int b) const {
     seed = seed * 1664525u + 1013904223u;
     return lo + static_cast<int>((seed >> 8) % static_cast<std::uint32_t>(hi - lo));
   };
-  std::vector<float> tile(3 * 32);
+  float tile[3 * 32];  // called once per pair of clips (millions): no allocation
   constexpr float inf = std::numeric_limits<float>::infinity();
   Candidate best{0, 0, kNoCandidate};
   for (int attempt = 0, found = 0; attempt < 2 * kDescents && found < kDescents; ++attempt) {
@@ -380,7 +382,7 @@ Candidate PairScan::descend_to_candidate(int a, int b) const {
       // D over rows r-1..r+1, columns j-1..j+1 (+inf outside the clip pair's valid rows and columns).
       const int r0 = std::max(r - 1, 0), r1 = std::min(r + 2, n_);
       const int t0 = std::max(j - 1, 0) / 16, t1 = std::min(j + 1, n_ - 1) / 16 + 1;  // one tile, unless j is at a tile's edge
-      kernel_.tiles(r0, r1, t0, t1, tile.data(), 32);
+      kernel_.tiles(r0, r1, t0, t1, tile, 32);
       float v[3][3];
       for (int dr = -1; dr <= 1; ++dr)
         for (int dj = -1; dj <= 1; ++dj) {
@@ -434,7 +436,7 @@ std::vector<double> PairScan::estimate_work(std::span<const int> items) const {
             float t = -1.0f;
             if (j >= j0 && j < j1) {
               const int a = clip_[static_cast<std::size_t>(r0 + r)], b = clip_[static_cast<std::size_t>(j)];
-              t = std::max(cut(a, b), pair_cut(a, b));
+              t = pair_cut(a, b);  // never below cut(a, b)
             }
             thr[static_cast<std::size_t>(r) * ld + static_cast<std::size_t>(j - base)] = t;
           }
@@ -452,7 +454,7 @@ std::vector<double> PairScan::estimate_work(std::span<const int> items) const {
 }
 
 float PairScan::cut(int a, int b) const { return clip_pair_cut(o_.cap, o_.clip_scale, a, b); }
-float PairScan::pair_cut(int a, int b) const { return a == b ? cut(a, b) : clip_pair_cut(o_.pair_cap, o_.clip_scale, a, b); }
+float PairScan::pair_cut(int a, int b) const { return clip_pair_best_cut(o_.cap, o_.pair_cap, o_.clip_scale, a, b); }
 
 // One work item is a pair of blocks of frames (I <= J): the tile of D over rows I and columns J
 // (with a one-frame halo, and the window's frames), scanned as rows I against columns J and,
@@ -519,12 +521,18 @@ CandidateScan PairScan::run(std::span<const int> items, int first_new, std::span
     for (const Candidate& c : seed)
       if (c.from < first_new) heap_push(c.from, c.distance);
   const int C = static_cast<int>(f_.clip_start.size()) - 1;
+  const std::size_t pairs_of_clips = static_cast<std::size_t>(C) * static_cast<std::size_t>(C);
+  // Per ordered clip pair (a * C + b): its cut, and the cut of its best.
+  std::vector<float> clip_cut(pairs_of_clips), best_cut(pairs_of_clips);
+  for (int a = 0; a < C; ++a)
+    for (int b = 0; b < C; ++b) {
+      clip_cut[static_cast<std::size_t>(a) * static_cast<std::size_t>(C) + static_cast<std::size_t>(b)] = known ? cut(a, b) : o_.cap;
+      best_cut[static_cast<std::size_t>(a) * static_cast<std::size_t>(C) + static_cast<std::size_t>(b)] = known ? pair_cut(a, b) : 3.0e38f;
+    }
   // Per ordered clip pair, the best candidate so far (from its cut down): a pair's best can only
   // be beaten below it. Bounded scans only.
-  std::vector<std::atomic<float>> pair_thr(bounded ? static_cast<std::size_t>(C) * static_cast<std::size_t>(C) : 0);
-  if (bounded)
-    for (int a = 0; a < C; ++a)
-      for (int b = 0; b < C; ++b) pair_thr[static_cast<std::size_t>(a) * static_cast<std::size_t>(C) + static_cast<std::size_t>(b)].store(pair_cut(a, b), std::memory_order_relaxed);
+  std::vector<std::atomic<float>> pair_thr(bounded ? pairs_of_clips : 0);
+  for (std::size_t q = 0; q < pair_thr.size(); ++q) pair_thr[q].store(best_cut[q], std::memory_order_relaxed);
   const auto lower_pair = [&](int a, int b, float d) {
     std::atomic<float>& p = pair_thr[static_cast<std::size_t>(a) * static_cast<std::size_t>(C) + static_cast<std::size_t>(b)];
     for (float cur = p.load(std::memory_order_relaxed); d < cur && !p.compare_exchange_weak(cur, d, std::memory_order_relaxed);) {
@@ -545,12 +553,6 @@ CandidateScan PairScan::run(std::span<const int> items, int first_new, std::span
         }
     });
   }
-  std::vector<float> clip_cut(static_cast<std::size_t>(C) * static_cast<std::size_t>(C)), clip_pair_cut(clip_cut.size());
-  for (int a = 0; a < C; ++a)
-    for (int b = 0; b < C; ++b) {
-      clip_cut[static_cast<std::size_t>(a) * static_cast<std::size_t>(C) + static_cast<std::size_t>(b)] = known ? cut(a, b) : o_.cap;
-      clip_pair_cut[static_cast<std::size_t>(a) * static_cast<std::size_t>(C) + static_cast<std::size_t>(b)] = known ? pair_cut(a, b) : 3.0e38f;
-    }
   const double seed_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - seed_start).count();
   // Bounded: the most alike blocks first (by the distance between their frames' mean features),
   // so that every frame meets its best candidates early and its threshold falls before the far
@@ -619,7 +621,7 @@ CandidateScan PairScan::run(std::span<const int> items, int first_new, std::span
             const int cj = clip(j);
             if (!known) out.histogram.add(M[j]);
             Candidate& best = out.pair_best[crow + static_cast<std::size_t>(cj)];
-            if (const Candidate c{r - 1, j, M[j]}; (!known || M[j] <= clip_pair_cut[crow + static_cast<std::size_t>(cj)]) && better(c, best)) {
+            if (const Candidate c{r - 1, j, M[j]}; (!known || M[j] <= best_cut[crow + static_cast<std::size_t>(cj)]) && better(c, best)) {
               best = c;
               if (bounded) lower_pair(ci, cj, M[j]);
             }
@@ -979,6 +981,12 @@ TransitionBuild build_transitions(const FrameFeatures& f, const std::vector<std:
   DistributedScan* const dist = in.distributed;
   const bool root = !dist || dist->is_root();
   const ScanCuts cuts = scan_cuts(f, o);
+  const auto prune = [&](CandidateScan&& scan) {  // the root's last step, timed
+    const auto t = std::chrono::steady_clock::now();
+    out.graph = prune_candidates(f, scan, o, frame_rules);
+    out.prune_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
+    out.scan = std::move(scan);
+  };
   const auto scan_with = [&](float cap, int first_new, std::span<const Candidate> seed) {
     ScanOptions so;
     so.window = o.window;
@@ -1007,8 +1015,7 @@ TransitionBuild build_transitions(const FrameFeatures& f, const std::vector<std:
       in.previous.grow(C);
       const auto kept = [&](const Candidate& c, bool pair) {
         const int a = f.clip_of(c.from), b = f.clip_of(c.to);
-        const float lim = pair && a != b ? clip_pair_cut(cuts.pair_cap, cuts.scale, a, b) : clip_pair_cut(cuts.cap, cuts.scale, a, b);
-        return c.distance <= lim;
+        return c.distance <= (pair ? clip_pair_best_cut(cuts.cap, cuts.pair_cap, cuts.scale, a, b) : clip_pair_cut(cuts.cap, cuts.scale, a, b));
       };
       std::erase_if(in.previous.candidates, [&](const Candidate& c) { return !kept(c, false); });
       for (Candidate& c : in.previous.pair_best)
@@ -1026,10 +1033,7 @@ TransitionBuild build_transitions(const FrameFeatures& f, const std::vector<std:
     scan.histogram = DistanceHistogram{};
     for (const Candidate& c : scan.candidates) scan.histogram.add(c.distance);
     scan.local_minima = scan.after_contacts = static_cast<long long>(scan.candidates.size());
-    const auto t = std::chrono::steady_clock::now();
-    out.graph = prune_candidates(f, scan, o, frame_rules);
-    out.prune_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
-    out.scan = std::move(scan);
+    prune(std::move(scan));
     return out;
   }
   float cap = in.cap.value_or(0.0f);
@@ -1056,10 +1060,7 @@ TransitionBuild build_transitions(const FrameFeatures& f, const std::vector<std:
   }
   out.cap = cap;
   if (!root) return out;
-  const auto t = std::chrono::steady_clock::now();
-  out.graph = prune_candidates(f, scan, o, frame_rules);
-  out.prune_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
-  out.scan = std::move(scan);
+  prune(std::move(scan));
   return out;
 }
 

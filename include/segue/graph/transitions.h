@@ -304,6 +304,9 @@ struct ScanCuts {
 ScanCuts scan_cuts(const FrameFeatures& features, const TransitionOptions& options);
 // cap * (scale[a] + scale[b]) / 2, or cap when scale is empty.
 float clip_pair_cut(float cap, const std::vector<double>& scale, int a, int b);
+// The distance up to which clips a -> b record their best candidate: pair_cap's for two clips,
+// cap's within one (the connect rule joins different clips only).
+float clip_pair_best_cut(float cap, float pair_cap, const std::vector<double>& scale, int a, int b);
 
 // The distance cap for `options` (keep_probability, or min_probability with the local-maxima rule
 // off): from options.sigma, or estimated from every 16th block of the scan with a margin of 2.
