@@ -108,6 +108,26 @@ TEST(MotionDatabase, ForeignFilesAreRefusedAndLeftAlone) {
   EXPECT_FALSE(read_database_info(test::temp_path("nothing.sqlite")).ok());
 }
 
+// A frame time the reader would refuse is refused by the build, naming the file, before anything
+// is written (1e-288 s made every velocity inf; 2 s is beyond what the format holds).
+TEST(MotionDatabase, FrameTimesOutsideTheFormatAreRefusedByTheBuild) {
+  const std::string db = test::temp_path("segue_db_frame_time.sqlite");
+  fs::remove(db);
+  for (const char* ft : {"1.0965597163664834e-288", "2"}) {
+    const std::string odd = test::temp_path(std::string("segue_db_ft_") + (ft[0] == '2' ? "slow" : "fast") + ".bvh");
+    std::string t = slurp(sample_dir() + "/walk.bvh");
+    const auto at = t.find("Frame Time:");
+    ASSERT_NE(at, std::string::npos);
+    t.replace(at, t.find('\n', at) - at, std::string("Frame Time: ") + ft);
+    std::ofstream(odd) << t;
+    auto r = build_database(db, {sample_dir() + "/run.bvh", odd});
+    ASSERT_FALSE(r.ok()) << ft;
+    EXPECT_NE(r.error().to_string().find(odd), std::string::npos) << r.error().to_string();
+    EXPECT_NE(r.error().message.find("frames per second"), std::string::npos) << r.error().message;
+    EXPECT_FALSE(fs::exists(db));
+  }
+}
+
 TEST(MotionDatabase, NoRetargetNeedsOneSkeleton) {
   const std::string db = test::temp_path("segue_db_nr.sqlite");
   fs::remove(db);
@@ -310,6 +330,7 @@ TEST(MotionDatabase, CraftedValuesAreRefusedByEveryReader) {
       "UPDATE clips SET frame_time = -0.1",
       "UPDATE clips SET frame_time = NULL",
       "UPDATE clips SET frame_time = 9e999",
+      "UPDATE clips SET frame_time = 1.0965597163664834e-288 WHERE id = (SELECT MIN(id) FROM clips)",  // fuzz_database: prune accepted it and wrote what load refused
       "UPDATE meta SET value = NULL WHERE key = 'kind'",
       "UPDATE meta SET value = 'nan' WHERE key = 'sigma'",
       "UPDATE meta SET value = NULL WHERE key = 'counts'",

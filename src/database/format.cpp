@@ -8,6 +8,7 @@
 #include <cerrno>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <filesystem>
 #include <map>
@@ -238,19 +239,50 @@ bool write_blobs(Db& d, const CandidateScan& scan) {
 
 // match_features: per clip, its raw motion-matching features (match/features.h) as float32 frames x
 // values, computed from the clips with the stored schema.
-bool write_match(Db& d, const Prepared& p, const MatchSchema& schema, const std::vector<int>& joints) {
+bool write_match(Db& d, const Prepared& p, const MatchSchema& schema, const std::vector<int>& joints, std::string& bad) {
   St ins(d, "INSERT INTO match_features(clip, data) VALUES(?, ?)");
   std::vector<float> raw;
   std::string blob;
   for (std::size_t c = 0; c < p.clips.size(); ++c) {
     raw.clear();
     clip_match_features(p.skeleton, p.clips[c], schema, joints, raw);
+    if (!std::all_of(raw.begin(), raw.end(), [](float v) { return std::isfinite(v); })) {
+      bad = "clip '" + p.names[c] + "': its motion-matching features are not finite (positions or velocities beyond float range)";
+      return false;
+    }
     blob.clear();
     for (const float v : raw) put_le(blob, v);
     if (!ins.ok() || !ins.integer(1, static_cast<long long>(c)).blob(2, blob.data(), static_cast<int>(blob.size())).done()) return false;
   }
   return true;
 }
+
+namespace {
+// What every reader refuses is never written (fuzz_database: a crafted frame time made prune write
+// NaN features that replaced the file, then failed to read back). Cheap next to the write: one
+// pass over values already in memory; the match features are checked as write_match makes them.
+Status check_values(const Prepared& p, const CandidateScan& scan, float cap, const TransitionGraph& g, const std::string& path) {
+  const auto bad = [&](const std::string& what) { return Error("motion database: not written: " + what, path); };
+  if (!(std::isfinite(g.sigma) && g.sigma > 0) || !(std::isfinite(cap) && cap >= 0)) return bad("sigma or the candidates' cap is not a positive finite number");
+  for (std::size_t c = 0; c < p.clips.size(); ++c) {
+    const double ft = p.clips[c].frame_time(), v = p.variation[c];
+    if (!(ft >= kMinFrameTime && ft <= kMaxFrameTime)) return bad("clip '" + p.names[c] + "': frame time outside 0.0001 to 1 s");
+    if (!(std::isfinite(v) && v > 0 && v <= 1e6)) return bad("clip '" + p.names[c] + "': its variation is not a positive finite number");
+    const Clip& clip = p.clips[c];
+    for (int f = 0; f < clip.num_frames(); ++f)
+      for (int j = 0; j < clip.num_joints(); ++j) {
+        const Quat q = clip.rotation(f, j);
+        const Vec3 t = clip.translation(f, j);
+        if (!std::isfinite(q.w + q.x + q.y + q.z + t.x + t.y + t.z)) return bad("clip '" + p.names[c] + "', frame " + std::to_string(f) + ": a pose value is not finite");
+      }
+  }
+  for (const Transition& t : g.transitions)
+    if (!(std::isfinite(t.distance) && t.distance >= 0 && std::isfinite(t.probability))) return bad("a transition's distance or probability is not finite");
+  for (const Candidate& c : scan.candidates)
+    if (!(std::isfinite(c.distance) && c.distance >= 0)) return bad("a candidate's distance is not finite");
+  return Ok{};
+}
+}  // namespace
 
 // The schema, every table, then the atomic replace (detail/format.h).
 Status write_all(const std::string& given, const Prepared& p, const FeatureWeights& w, const DatabaseOptions& o, const CandidateScan& scan, float cap,
@@ -260,6 +292,7 @@ Status write_all(const std::string& given, const Prepared& p, const FeatureWeigh
   const std::string& db_path = *resolved;
   auto match_joints = schema_joints(o.match, p.skeleton);
   if (!match_joints) return Error(match_joints.error().message, db_path);
+  if (auto s = check_values(p, scan, cap, g, db_path); !s) return s.error();
   remove_stale_temporaries(db_path);  // the caller holds the writer lock
   const std::string tmp = db_path + ".tmp-" + std::to_string(::getpid());
   for (const char* ext : {"", "-journal", "-wal", "-shm"}) ::unlink((tmp + ext).c_str());
@@ -287,12 +320,13 @@ Status write_all(const std::string& given, const Prepared& p, const FeatureWeigh
     return e;
   }
   std::vector<int> first(p.clips.size() + 1, 0);
+  std::string bad;  // why write_match refused, if it did
   for (std::size_t c = 0; c < p.clips.size(); ++c) first[c + 1] = first[c] + p.clips[c].num_frames();
   const bool ok = write_meta(d, p, w, o, scan, cap, g) && write_clips(d, p, first) && write_frames(d, p, first, g) && write_transitions(d, g) &&
                   write_candidates(d, p, first, scan) && write_blobs(d, scan) && write_tags(d, p) &&
-                  write_match(d, p, o.match, *match_joints);
+                  write_match(d, p, o.match, *match_joints, bad);
   if (!ok || !d.try_exec("COMMIT") || !d.try_exec("PRAGMA journal_mode=WAL")) {
-    Error e = d.error("writing failed");
+    Error e = bad.empty() ? d.error("writing failed") : Error("motion database: not written: " + bad, db_path);
     d.try_exec("ROLLBACK");
     d.close();
     ::unlink(tmp.c_str());
@@ -369,7 +403,11 @@ Result<ClipRows> read_clip_rows(Db& d, const std::string& path) {
     const double ft = c.col_real(5);
     if (frames < 1) return Error(at + "frames " + std::to_string(frames) + " (at least 1)", path);
     if (first != next) return Error(at + "first_row " + std::to_string(first) + " (the rows before it end at " + std::to_string(next) + ")", path);
-    if (!std::isfinite(ft) || ft <= 0 || ft > 1) return Error(at + "frame_time " + std::to_string(ft) + " (seconds, in (0, 1])", path);
+    if (!(ft >= kMinFrameTime && ft <= kMaxFrameTime)) {
+      char v[32];
+      std::snprintf(v, sizeof v, "%g", ft);
+      return Error(at + "frame_time " + v + " s (from 0.0001 to 1 s)", path);
+    }
     const double var = c.col_real(9);
     if ((c.col_text(10) != "real" && c.col_text(10) != "integer") || !std::isfinite(var) || var <= 0 || var > 1e6)
       return Error(at + "variation must be a positive number", path);

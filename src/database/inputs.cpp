@@ -10,6 +10,7 @@
 #include <cerrno>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <filesystem>
 #include <map>
@@ -145,6 +146,11 @@ Status load_inputs(const std::vector<std::string>& files, const DatabaseOptions&
     const std::string& f = files[i];
     Loaded& in = got[i];
     if (in.error) return *in.error;
+    if (const double ft = in.clip.frame_time(); !(ft >= kMinFrameTime && ft <= kMaxFrameTime)) {
+      char v[64];
+      std::snprintf(v, sizeof v, "%g s (%g frames per second)", ft, 1 / ft);
+      return Error(std::string("frame time ") + v + ": a motion database takes clips of 1 to 10,000 frames per second (resample it first: segue convert --fps)", f);
+    }
     if (!def && !p.signature.empty() && in.skel.signature() != p.signature) {
       std::string diff;
       const Skeleton& s0 = p.skeleton;

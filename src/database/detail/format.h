@@ -91,9 +91,13 @@ Status write_all(const std::string& db_path, const Prepared& p, const FeatureWei
 // read is trusted further than SQLite's own integrity. Readers take one read transaction, so a
 // writer replacing the file meanwhile is never half seen.
 inline constexpr long long kMaxDatabaseFrames = 50'000'000;  // ~ 115 hours at 120 fps
+// Frame times a database holds: 1 to 10,000 frames per second. The build refuses a clip outside
+// (velocities of a 1e-288 s frame overflow to inf and every feature after them is NaN), and the
+// reader refuses a stored one, so what a build writes is what a reader takes.
+inline constexpr double kMinFrameTime = 1e-4, kMaxFrameTime = 1.0;  // seconds
 
 // The clips table, checked: names unique and non-empty, frames >= 1, rows contiguous from 0,
-// frame times finite in (0, 1] s, and the total no more than the frames table holds.
+// frame times in [kMinFrameTime, kMaxFrameTime], and the total no more than the frames table holds.
 struct ClipRows {
   std::vector<std::string> names, paths, hashes;
   std::vector<int> first, frames;
