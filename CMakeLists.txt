@@ -121,11 +121,18 @@ add_custom_target(segue_version
           -P ${CMAKE_CURRENT_SOURCE_DIR}/cmake/version.cmake
   BYPRODUCTS ${CMAKE_CURRENT_BINARY_DIR}/generated/segue_version.h
   COMMENT "segue version from git")
+# What the CLI, the viewer and the Python module share: a motion onto a named target, and writing
+# a motion as .bvh, .glb or .blend (apps/common); public API only.
+add_library(segue_app_common STATIC apps/common/retarget_to.cpp apps/common/output.cpp)
+target_include_directories(segue_app_common PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/apps/common)
+target_link_libraries(segue_app_common PUBLIC segue::segue)
+set_target_properties(segue_app_common PROPERTIES POSITION_INDEPENDENT_CODE ON)
+segue_target_options(segue_app_common)
 add_library(segue_cli STATIC apps/cli/run.cpp apps/cli/helpers.cpp apps/cli/progress.cpp apps/cli/motion_commands.cpp apps/cli/retarget_commands.cpp
-                             apps/cli/archive_command.cpp apps/cli/db_commands.cpp apps/cli/plot_command.cpp apps/cli/synth_command.cpp apps/cli/retarget_to.cpp)
+                             apps/cli/archive_command.cpp apps/cli/db_commands.cpp apps/cli/plot_command.cpp apps/cli/synth_command.cpp)
 add_dependencies(segue_cli segue_version)
 target_include_directories(segue_cli PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
-target_link_libraries(segue_cli PUBLIC segue::segue CLI11::CLI11 nlohmann_json::nlohmann_json)
+target_link_libraries(segue_cli PUBLIC segue_app_common CLI11::CLI11 nlohmann_json::nlohmann_json)
 segue_target_options(segue_cli)
 # mpi_scan.cpp is compiled into each program that runs the database commands, with or without MPI.
 add_executable(segue apps/cli/main.cpp apps/cli/mpi_scan.cpp)
@@ -133,8 +140,12 @@ target_link_libraries(segue PRIVATE segue_cli)
 segue_target_options(segue)
 set(SEGUE_HELPERS)
 if(SEGUE_WITH_VIEW)
+  add_library(segue_app_render STATIC apps/common/render_frames.cpp)
+  target_link_libraries(segue_app_render PUBLIC segue_app_common segue_view_gl)
+  set_target_properties(segue_app_render PROPERTIES POSITION_INDEPENDENT_CODE ON)
+  segue_target_options(segue_app_render)
   add_executable(segue-render apps/cli/render_main.cpp apps/cli/render_command.cpp)
-  target_link_libraries(segue-render PRIVATE segue_cli segue_view_gl)
+  target_link_libraries(segue-render PRIVATE segue_cli segue_app_render)
   segue_target_options(segue-render)
   list(APPEND SEGUE_HELPERS segue-render)
   # The interactive viewer: Debian's ImGui 1.86 is a static library with the GLFW and OpenGL 3
@@ -164,6 +175,65 @@ if(TARGET MPI::MPI_CXX AND NOT SEGUE_FUZZ)
   message(STATUS "segue: build --mpi ON (Open MPI)")
 elseif(NOT SEGUE_FUZZ)
   message(STATUS "segue: build --mpi OFF: needs MPI::MPI_CXX (Debian: libopenmpi-dev)")
+endif()
+
+# ---- Python: import segue (apps/python) ------------------------------------------------------------
+# The compiled part (_segue: motions, databases, synthesis; _render: the headless renderer, so that
+# importing segue loads no GL) and the package around it, laid out in BUILD/python/segue: use it
+# with PYTHONPATH=BUILD/python, or `cmake --install` it into the system's dist-packages.
+# Not in sanitizer or fuzz builds (an ASan runtime would have to be preloaded into python3).
+option(SEGUE_PYTHON "Build the Python module (Debian: pybind11-dev python3-dev python3-numpy)" ON)
+set(SEGUE_WITH_PYTHON OFF)
+if(SEGUE_PYTHON AND NOT SEGUE_FUZZ AND NOT SEGUE_SANITIZE)
+  # The system's Python: the one Blender 3.4 runs and dist-packages belongs to (a pyenv or venv
+  # python3 earlier on PATH would build a module neither can import). -DPython_EXECUTABLE=... overrides.
+  if(NOT DEFINED Python_EXECUTABLE AND EXISTS /usr/bin/python3)
+    set(Python_EXECUTABLE /usr/bin/python3)
+  endif()
+  find_package(Python 3.9 COMPONENTS Interpreter Development.Module)
+  set(PYBIND11_FINDPYTHON ON)
+  find_package(pybind11 2.6 CONFIG QUIET)
+  if(Python_FOUND AND TARGET pybind11::module)
+    set(SEGUE_WITH_PYTHON ON)
+  else()
+    message(STATUS "segue: Python module OFF: needs Python 3 development files and pybind11 (Debian: python3-dev pybind11-dev)")
+  endif()
+endif()
+if(SEGUE_WITH_PYTHON)
+  set(SEGUE_PYTHON_DIR ${CMAKE_CURRENT_BINARY_DIR}/python)
+  pybind11_add_module(segue_python MODULE NO_EXTRAS apps/python/module.cpp apps/python/motion.cpp apps/python/database.cpp apps/python/synth.cpp)
+  set_target_properties(segue_python PROPERTIES OUTPUT_NAME _segue LIBRARY_OUTPUT_DIRECTORY ${SEGUE_PYTHON_DIR}/segue)
+  target_link_libraries(segue_python PRIVATE segue_app_common nlohmann_json::nlohmann_json)
+  segue_target_options(segue_python)
+  set(SEGUE_PYTHON_TARGETS segue_python)
+  if(SEGUE_WITH_VIEW)
+    pybind11_add_module(segue_python_render MODULE NO_EXTRAS apps/python/render.cpp)
+    set_target_properties(segue_python_render PROPERTIES OUTPUT_NAME _render LIBRARY_OUTPUT_DIRECTORY ${SEGUE_PYTHON_DIR}/segue)
+    target_link_libraries(segue_python_render PRIVATE segue_app_render nlohmann_json::nlohmann_json)
+    segue_target_options(segue_python_render)
+    list(APPEND SEGUE_PYTHON_TARGETS segue_python_render)
+  endif()
+  # The package's Python files beside the modules.
+  file(GLOB SEGUE_PYTHON_FILES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/apps/python/segue/*)
+  set(SEGUE_PYTHON_COPIES)
+  foreach(f ${SEGUE_PYTHON_FILES})
+    get_filename_component(n ${f} NAME)
+    add_custom_command(OUTPUT ${SEGUE_PYTHON_DIR}/segue/${n} COMMAND ${CMAKE_COMMAND} -E copy_if_different ${f} ${SEGUE_PYTHON_DIR}/segue/${n} DEPENDS ${f})
+    list(APPEND SEGUE_PYTHON_COPIES ${SEGUE_PYTHON_DIR}/segue/${n})
+  endforeach()
+  add_custom_target(segue_python_files ALL DEPENDS ${SEGUE_PYTHON_COPIES})
+  add_dependencies(segue_python segue_python_files)
+  # Where `cmake --install` puts the package: Debian's dist-packages for the prefix (/usr:
+  # /usr/lib/python3/dist-packages, on Blender's path; /usr/local: /usr/local/lib/python3.X/dist-packages).
+  if(CMAKE_INSTALL_PREFIX STREQUAL "/usr")
+    set(SEGUE_PYTHON_INSTALL_DIR_DEFAULT lib/python3/dist-packages)
+  else()
+    set(SEGUE_PYTHON_INSTALL_DIR_DEFAULT lib/python${Python_VERSION_MAJOR}.${Python_VERSION_MINOR}/dist-packages)
+  endif()
+  set(SEGUE_PYTHON_INSTALL_DIR ${SEGUE_PYTHON_INSTALL_DIR_DEFAULT} CACHE STRING "Where the segue Python package is installed, under the prefix")
+  install(TARGETS ${SEGUE_PYTHON_TARGETS} LIBRARY DESTINATION ${SEGUE_PYTHON_INSTALL_DIR}/segue)
+  install(FILES ${SEGUE_PYTHON_FILES} DESTINATION ${SEGUE_PYTHON_INSTALL_DIR}/segue)
+  message(STATUS "segue: Python module ON (${Python_EXECUTABLE}, pybind11 ${pybind11_VERSION}; installs into PREFIX/${SEGUE_PYTHON_INSTALL_DIR})")
 endif()
 
 # segue and every helper this configuration has: `cmake --build ... --target segue_programs`.

@@ -23,6 +23,8 @@ pkgs=(
   blender python3-numpy chromium
   # distributed database builds
   libopenmpi-dev openmpi-bin
+  # the Python module (import segue) and its tests
+  pybind11-dev python3-dev python3-numpy python3-pytest
 )
 if [ "${SEGUE_SETUP_MINIMAL:-0}" = 1 ]; then
   pkgs=(build-essential cmake pkg-config ninja-build clang libclang-rt-14-dev libsqlite3-dev

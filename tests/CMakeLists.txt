@@ -78,6 +78,20 @@ else()
   segue_skipped_test(MpiBuild.SameDatabaseAsOneProcess "needs MPI::MPI_CXX, mpirun and python3 (Debian: libopenmpi-dev openmpi-bin python3)")
 endif()
 
+# The Python module (import segue): pytest over tests/python, against the segue program's results.
+if(SEGUE_WITH_PYTHON)
+  execute_process(COMMAND ${Python_EXECUTABLE} -c "import pytest, numpy" RESULT_VARIABLE SEGUE_PYTEST_MISSING OUTPUT_QUIET ERROR_QUIET)
+  if(SEGUE_PYTEST_MISSING)
+    segue_skipped_test(Python.ApiMatchesTheCli "${Python_EXECUTABLE} has no pytest or numpy (Debian: python3-pytest python3-numpy)")
+  else()
+    add_test(NAME Python.ApiMatchesTheCli COMMAND ${Python_EXECUTABLE} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/python)
+    set_tests_properties(Python.ApiMatchesTheCli PROPERTIES TIMEOUT 600 ENVIRONMENT
+                         "PYTHONPATH=${SEGUE_PYTHON_DIR};SEGUE_CLI=$<TARGET_FILE:segue>;SEGUE_SHARED_DATA=${PROJECT_SOURCE_DIR}/../shared/data")
+  endif()
+else()
+  segue_skipped_test(Python.ApiMatchesTheCli "segue built without the Python module (SEGUE_PYTHON=OFF, a sanitizer build, or no pybind11-dev/python3-dev)")
+endif()
+
 # A .glb opens in Blender with the right bones and frame range.
 find_program(SEGUE_BLENDER blender)
 if(SEGUE_BLENDER)

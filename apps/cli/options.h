@@ -12,6 +12,7 @@
 #include <string>
 #include <utility>
 
+#include "retarget_to.h"  // with_mapping_hint
 #include "segue/base/file.h"
 #include "segue/io/load.h"
 
@@ -104,13 +105,6 @@ inline std::string output_extension(const std::string& path, std::initializer_li
   if (!ok) return path + ": " + writes + "; the output must end in " + list;
   if (auto s = check_output_path(path); !s) return s.error().to_string();
   return "";
-}
-
-// After an error about mapping joints (the library's messages end by pointing to a mapping
-// override file): how this command takes one. Commands without --map send the user to those with it.
-inline std::string with_mapping_hint(const std::string& message, bool has_map_flag) {
-  if (message.find("mapping override file") == std::string::npos) return message;
-  return message + (has_map_flag ? " Give it with --map FILE." : " segue map and segue retarget take one with --map FILE; retarget the clip first, or use --no-retarget where a command has it.");
 }
 
 // How much memory a command may plan to use, in bytes: SEGUE_MEMORY_LIMIT (in GB) when set, else

@@ -10,6 +10,7 @@
 #include "options.h"
 #include "progress.h"
 #include "segue/archive/catalog.h"
+#include "render_frames.h"
 #include "retarget_to.h"
 #include "segue/io/load.h"
 #include "segue/view/offscreen.h"
@@ -91,43 +92,32 @@ int run_render(const RenderFlags& f) {
   if (ext == ".png") b = a;  // one picture: the first frame of the range
   auto off = OffscreenRenderer::create(w, h);
   if (!off) return fail(off.error().to_string(), kInternal);
-  Camera cam = initial_camera(cs, cm, a, static_cast<double>(w) / h, f.yaw, f.pitch);
-  const auto frames_at = [&](double t) {
-    std::vector<int> frames;
-    for (const Character& c : cs) frames.push_back(c.frame_at(t));
-    return frames;
-  };
-  if (cm != CameraMode::Fixed) {
-    cam.glue_set = false;
-    follow_group(cam, cs, frames_at(a * (c0.clip.frame_time() > 0 ? c0.clip.frame_time() : 1.0 / 30)));
-  }
-  RenderStyle style;
-  style.shadow_on = !f.no_shadow;
-  style.grid_on = !f.no_grid;
-  const double dt = c0.clip.frame_time() > 0 ? c0.clip.frame_time() : 1.0 / 30;
-  const double fps = f.fps > 0 ? f.fps : 1.0 / dt;
+  RenderSettings rs;
+  rs.camera = cm;
+  rs.scene = so;
+  rs.style.shadow_on = !f.no_shadow;
+  rs.style.grid_on = !f.no_grid;
+  rs.yaw = f.yaw;
+  rs.pitch = f.pitch;
+  rs.fps = ext == ".png" ? 0 : f.fps;
+  rs.first = a;
+  rs.last = b;
+  const double fps = f.fps > 0 ? f.fps : 1.0 / (c0.clip.frame_time() > 0 ? c0.clip.frame_time() : 1.0 / 30);
   std::optional<VideoWriter> video;
   if (ext != ".png") {
     auto v = VideoWriter::open(f.out.path(), w, h, fps);
     if (!v) return fail(v.error().to_string(), kUsage);
     video.emplace(std::move(v).value());
   }
-  Image im;
-  const int count = ext == ".png" ? 1 : static_cast<int>(std::floor((b - a) * dt * fps + 1e-9)) + 1;
-  Progress bar("render", static_cast<std::size_t>(count), "frames");
+  Progress bar("render", static_cast<std::size_t>(render_frame_count(cs, rs)), "frames");
   const auto t0 = std::chrono::steady_clock::now();
-  for (int k = 0; k < count; ++k) {
-    const double t = a * dt + k / fps;
-    const std::vector<int> frames = frames_at(t);
-    if (cm != CameraMode::Fixed) follow_group(cam, cs, frames);  // every motion stays in the picture
-    off.value()->render(build_draw_list(cs, frames, so), cam, im, style);
-    if (video) {
-      if (auto s = video->add(im.rgba); !s) return fail(s.error().to_string());
-    } else if (auto s = write_png(f.out.path(), im); !s) {
-      return fail(s.error().to_string());
-    }
+  auto drawn = render_frames(**off, cs, rs, [&](const Image& im, int) -> Status {
+    Status st = video ? video->add(im.rgba) : write_png(f.out.path(), im);
     bar.advance();
-  }
+    return st;
+  });
+  if (!drawn) return fail(drawn.error().to_string());
+  const int count = *drawn;
   if (video)
     if (auto s = video->finish(); !s) return fail(s.error().to_string());
   bar.finish();

@@ -12,6 +12,7 @@
 
 #include "commands.h"
 #include "options.h"
+#include "output.h"
 #include "retarget_to.h"
 #include "segue/io/blender.h"
 #include "segue/io/bvh.h"
@@ -86,78 +87,22 @@ int fail(const std::string& m, int code = kBadInput) {
   return code;
 }
 
-// ASCII case-insensitive, as output_extension (options.h) checks endings.
-bool ends_with(const std::string& s, const char* ext) {
-  const std::size_t n = std::strlen(ext);
-  if (s.size() <= n) return false;
-  for (std::size_t k = 0; k < n; ++k)
-    if (std::tolower(static_cast<unsigned char>(s[s.size() - n + k])) != ext[k]) return false;
-  return true;
-}
-
-// What an output holds: the motion retargeted onto --skeleton or --character (or as it is), and
-// for a .glb the body (the character's meshes, else the mannequin, shaped in the rest pose or in
-// the first frame's pose when the rest does not stand like a body).
-struct Prepared {
-  Skeleton skeleton;
-  Clip clip;
-  Body body;
-};
-Result<Prepared> prepare_output(const Skeleton& skeleton, const Clip& clip, const OutFlags& f, bool fix_feet, bool with_body) {
-  Prepared p{skeleton, clip, {}};
-  if (!f.skeleton.empty() && !f.character.empty()) return Error("--skeleton and --character both name a target: give one");
-  const std::string& onto = f.character.empty() ? f.skeleton : f.character;
-  if (!f.character.empty()) {
-    if (!names_a_file(f.character)) return Error("--character: expected a .fbx, .glb, .gltf or .bvh file");
-    auto ch = load_character(f.character);
-    if (!ch) return Error("--character " + ch.error().to_string());
-    p.body.meshes = std::move(ch->meshes);
-  }
-  if (!onto.empty()) {
-    RetargetOptions ro;
-    ro.fix_feet = fix_feet;
-    std::vector<std::string> warnings;
-    auto r = retarget_onto(skeleton, clip, "the motion", onto, {}, {}, ro, warnings);
-    for (const auto& w : warnings) std::fprintf(stderr, "segue: warning: %s\n", w.c_str());
-    if (!r) return Error((f.character.empty() ? "--skeleton " : "--character ") + onto + ": " + with_mapping_hint(r.error().to_string(), false));
-    p.skeleton = std::move(r->skeleton);
-    p.clip = std::move(r->clip);
-  }
-  if (p.body.meshes.empty() && with_body)
-    p.body = make_mannequin_body(p.skeleton, p.clip.num_frames() > 0 ? std::vector<Quat>(p.clip.rotations(0).begin(), p.clip.rotations(0).end()) : std::vector<Quat>{});
-  return p;
-}
-
 // Writes a motion as .bvh, .glb or .blend (by extension), retargeted first with --skeleton or
-// --character. `joints`: set to the joints of what was written.
+// --character (apps/common/output.h). `joints`: set to the joints of what was written.
 int write_output(const Skeleton& skeleton, const Clip& clip, const std::string& out, const OutFlags& f, bool fix_feet, int* joints = nullptr) {
   if (const std::string e = output_extension(out, {".bvh", ".glb", ".blend"}, "this writes BVH, glTF binary or a Blender scene"); !e.empty()) return fail(e, kUsage);
-  auto prep = prepare_output(skeleton, clip, f, fix_feet, ends_with(out, ".glb") || ends_with(out, ".blend"));
-  if (!prep) return fail(prep.error().message, prep.error().message.rfind("--skeleton and", 0) == 0 || prep.error().message.rfind("--character: expected", 0) == 0 ? kUsage : kBadInput);
-  const Skeleton* sk = &prep->skeleton;
-  const Clip* c = &prep->clip;
-  const Body& body = prep->body;
-  if (joints) *joints = sk->num_joints();
-  BlenderOptions bo;
-  bo.executable = f.blender;
-  GltfExportOptions go;
-  go.body = &body;
-  Status s = Ok{};
-  if (ends_with(out, ".glb")) {
-    s = save_glb(*sk, *c, out, go);
-  } else if (ends_with(out, ".blend")) {
-    // The body goes through a glTF binary that Blender imports (mesh, skin and action).
-    const std::string glb = out + ".tmp" + std::to_string(::getpid()) + ".glb";
-    s = save_glb(*sk, *c, glb, go);
-    if (s) s = save_blend_from_gltf(glb, 1.0 / c->frame_time(), out, bo);
-    std::error_code ec;
-    std::filesystem::remove(glb, ec);
-  } else {
-    s = save_bvh(bvh_from_motion(*sk, *c), out);
+  std::vector<std::string> warnings;
+  const Status s = save_motion(skeleton, clip, out, OutputTarget{f.skeleton, f.character, f.blender, fix_feet}, warnings, joints);
+  for (const auto& w : warnings) std::fprintf(stderr, "segue: warning: %s\n", w.c_str());
+  if (!s) {
+    const std::string& m = s.error().message;
+    const bool usage = m.rfind("--skeleton and", 0) == 0 || m.rfind("--character: expected", 0) == 0;
+    return fail(s.error().file.empty() || s.error().file == out ? m : s.error().to_string(), usage ? kUsage : kBadInput);
   }
-  if (!s) return fail(s.error().to_string());
   if (f.open_blender) {
-    if (!ends_with(out, ".blend")) return fail("--open-blender needs a .blend output", kUsage);
+    if (!output_extension(out, {".blend"}, "").empty()) return fail("--open-blender needs a .blend output", kUsage);
+    BlenderOptions bo;
+    bo.executable = f.blender;
     if (auto o = open_in_blender(out, bo); !o) return fail(o.error().to_string());
   }
   return kOk;
@@ -385,7 +330,8 @@ void add_check_commands(CLI::App& app, int& rc) {
       rc = fail(m.error().to_string());
       return;
     }
-    auto p = prepare_output(m->motion.skeleton, m->motion.clip, f->of, false, true);
+    std::vector<std::string> warnings;
+    auto p = prepare_output(m->motion.skeleton, m->motion.clip, OutputTarget{f->of.skeleton, f->of.character, f->of.blender, false}, true, warnings);
     if (!p) {
       rc = fail(p.error().message);
       return;

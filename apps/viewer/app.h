@@ -57,7 +57,7 @@
 #include "segue/view/image.h"
 #include "segue/view/offscreen.h"
 #include "segue/view/renderer.h"
-#include "../cli/retarget_to.h"
+#include "../common/retarget_to.h"
 
 namespace fs = std::filesystem;
 

@@ -768,6 +768,8 @@ CandidateScan PairScan::run(std::span<const int> items, int first_new, std::span
       }
     }
   });
+  // Thread 0 reports as it goes; the last items may end on another thread, so the end is said here.
+  if (o_.progress) o_.progress(static_cast<long long>(items.size()), static_cast<long long>(items.size()));
   CandidateScan all = std::move(part[0]);
   for (std::size_t t = 1; t < part.size(); ++t) all.merge(std::move(part[t]));
   all.work.seed_seconds = seed_seconds;

@@ -1,0 +1,73 @@
+#include "output.h"
+
+#include <unistd.h>
+
+#include <cctype>
+#include <filesystem>
+
+#include "retarget_to.h"
+#include "segue/io/blender.h"
+#include "segue/io/bvh.h"
+#include "segue/io/gltf.h"
+#include "segue/io/motion.h"
+
+namespace segue::cli {
+namespace {
+// ASCII case-insensitive.
+bool ends_with(const std::string& s, const char* ext) {
+  const std::size_t n = std::char_traits<char>::length(ext);
+  if (s.size() <= n) return false;
+  for (std::size_t k = 0; k < n; ++k)
+    if (std::tolower(static_cast<unsigned char>(s[s.size() - n + k])) != ext[k]) return false;
+  return true;
+}
+
+}  // namespace
+
+Result<PreparedOutput> prepare_output(const Skeleton& skeleton, const Clip& clip, const OutputTarget& t, bool with_body, std::vector<std::string>& warnings) {
+  PreparedOutput p{skeleton, clip, {}};
+  if (!t.skeleton.empty() && !t.character.empty()) return Error("--skeleton and --character both name a target: give one");
+  const std::string& onto = t.character.empty() ? t.skeleton : t.character;
+  if (!t.character.empty()) {
+    if (!names_a_file(t.character)) return Error("--character: expected a .fbx, .glb, .gltf or .bvh file");
+    auto ch = load_character(t.character);
+    if (!ch) return Error("--character " + ch.error().to_string());
+    p.body.meshes = std::move(ch->meshes);
+  }
+  if (!onto.empty()) {
+    RetargetOptions ro;
+    ro.fix_feet = t.fix_feet;
+    auto r = retarget_onto(skeleton, clip, "the motion", onto, {}, {}, ro, warnings);
+    if (!r) return Error((t.character.empty() ? "--skeleton " : "--character ") + onto + ": " + with_mapping_hint(r.error().to_string(), false));
+    p.skeleton = std::move(r->skeleton);
+    p.clip = std::move(r->clip);
+  }
+  if (p.body.meshes.empty() && with_body)
+    p.body = make_mannequin_body(p.skeleton, p.clip.num_frames() > 0 ? std::vector<Quat>(p.clip.rotations(0).begin(), p.clip.rotations(0).end()) : std::vector<Quat>{});
+  return p;
+}
+
+Status save_motion(const Skeleton& skeleton, const Clip& clip, const std::string& out, const OutputTarget& t, std::vector<std::string>& warnings, int* joints) {
+  const bool glb = ends_with(out, ".glb"), blend = ends_with(out, ".blend");
+  if (!glb && !blend && !ends_with(out, ".bvh")) return Error("expected a .bvh, .glb or .blend output", out);
+  auto prep = prepare_output(skeleton, clip, t, glb || blend, warnings);
+  if (!prep) return prep.error();
+  if (joints) *joints = prep->skeleton.num_joints();
+  GltfExportOptions go;
+  go.body = &prep->body;
+  if (glb) return save_glb(prep->skeleton, prep->clip, out, go);
+  if (blend) {
+    // The body goes through a glTF binary that Blender imports (mesh, skin and action).
+    BlenderOptions bo;
+    bo.executable = t.blender;
+    const std::string tmp = out + ".tmp" + std::to_string(::getpid()) + ".glb";
+    Status s = save_glb(prep->skeleton, prep->clip, tmp, go);
+    if (s) s = save_blend_from_gltf(tmp, 1.0 / prep->clip.frame_time(), out, bo);
+    std::error_code ec;
+    std::filesystem::remove(tmp, ec);
+    return s;
+  }
+  return save_bvh(bvh_from_motion(prep->skeleton, prep->clip), out);
+}
+
+}  // namespace segue::cli

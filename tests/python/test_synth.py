@@ -1,0 +1,109 @@
+"""Synthesis and the controllers from Python: the same motion as `segue synth` for the same inputs."""
+import json
+import math
+
+import numpy as np
+import pytest
+
+import segue
+from conftest import run_cli
+
+# What differs between two runs of the same synthesis: wall times.
+TIMES = {"seconds_taken", "planning_seconds", "step_ms_mean", "step_ms_max", "query_us_mean", "query_us_p99", "query_us_max"}
+
+
+def without_times(d):
+    if isinstance(d, dict):
+        return {k: without_times(v) for k, v in d.items() if k not in TIMES}
+    if isinstance(d, list):
+        return [without_times(v) for v in d]
+    return d
+
+
+def same_as_cli(db, tmp_path, cli_args, **kw):
+    clip, report = segue.synth(db, **kw)
+    mine, theirs, rep = tmp_path / "py.bvh", tmp_path / "cli.bvh", tmp_path / "report.json"
+    segue.save(clip, str(mine))
+    run_cli("synth", db.path, "--out", theirs, "--report", rep, *cli_args)
+    assert mine.read_text() == theirs.read_text()
+    assert without_times(report) == without_times(json.loads(rep.read_text()))
+    return clip, report
+
+
+@pytest.mark.parametrize("seed", [1, 7])
+def test_random_walks_equal_the_cli(sample_db, tmp_path, seed):
+    clip, report = same_as_cli(sample_db, tmp_path, ["--seed", seed, "--seconds", 8], seed=seed, seconds=8)
+    assert report["mode"] == "random" and len(clip) == 240 and len(clip.source_rows) == len(clip)
+
+
+def test_joins_feet_and_base_equal_the_cli(sample_db, tmp_path):
+    same_as_cli(sample_db, tmp_path, ["--seed", 3, "--seconds", 6, "--blend", "frames:6", "--fix-feet"], seed=3, seconds=6, blend="frames:6", fix_feet=True)
+    clip, _ = same_as_cli(sample_db, tmp_path, ["--mode", "base", "--clip", "run"], mode="base", clip="run")
+    mine, stored = clip.positions()[0], sample_db.clip("run").positions()[0]
+    np.testing.assert_allclose(mine - mine[0] * [1, 0, 1], stored - stored[0] * [1, 0, 1], atol=1e-6)  # placed at the origin, the same pose
+
+
+def test_a_plan_equals_the_cli(sample_db, tmp_path):
+    to = sample_db.transitions("walk", 60)[0]
+    plan = [{"from_clip": "walk", "from_frame": 60, "to_clip": to["clip"], "to_frame": to["frame"]}]
+    (tmp_path / "plan.json").write_text(json.dumps({"transitions": plan}))
+    _, report = same_as_cli(sample_db, tmp_path, ["--plan", tmp_path / "plan.json", "--seconds", 5], plan=plan, seconds=5)
+    assert report["mode"] == "plan" and report["transitions"][0]["to_frame"] == to["frame"]
+
+
+def test_paths_equal_the_cli(sample_db, tmp_path):
+    _, report = same_as_cli(sample_db, tmp_path, ["--path-shape", "circle:3"], path="circle:3")
+    assert report["path"]["completed"] and report["path"]["rms_m"] < 0.3
+    points = [[0, 0], [0, 3], [2, 5], [4, 5]]
+    (tmp_path / "path.json").write_text(json.dumps({"points": points}))
+    same_as_cli(sample_db, tmp_path, ["--path", tmp_path / "path.json"], path=points)
+
+
+def test_steer_and_match_scripts_equal_the_cli(sample_db, tmp_path):
+    script = [(0, 0, 1.3), (2, 90, 1.3), (4, -45, 1.0)]
+    (tmp_path / "steer.txt").write_text("".join(f"{t} {d} {s}\n" for t, d, s in script))
+    _, report = same_as_cli(sample_db, tmp_path, ["--steer", tmp_path / "steer.txt", "--seconds", 6], steer=script, seconds=6)
+    assert report["mode"] == "steer" and len(report["steering"]["settle_seconds"]) == 3
+    _, report = same_as_cli(sample_db, tmp_path, ["--mode", "match", "--steer", tmp_path / "steer.txt", "--seconds", 6], mode="match", steer=script, seconds=6)
+    assert report["matching"]["searches"] > 10
+
+
+def test_synth_errors(sample_db):
+    with pytest.raises(segue.Error, match="mode"):
+        segue.synth(sample_db, mode="dance")
+    with pytest.raises(segue.Error, match="plan"):
+        segue.synth(sample_db, mode="plan")
+    with pytest.raises(segue.Error):
+        segue.synth(sample_db, clip="nothing_like_it")
+    with pytest.raises(segue.Error, match="blend"):
+        segue.synth(sample_db, blend="smoothly")
+    with pytest.raises(segue.Error):
+        segue.synth(sample_db, plan=[{"from_clip": "walk", "from_frame": 5}])
+    with pytest.raises(segue.Error, match="steering"):
+        segue.synth(sample_db, mode="steer", steer=[(0, 0, 1)], steering={"horizonn": 1})
+
+
+def test_a_thousand_steering_steps_from_python(sample_db):
+    s = segue.Steering(sample_db)
+    for k in range(1000):
+        s.step(yaw=math.pi / 2 if k >= 300 else 0.0, speed=1.3)  # along +Z, then turn toward +X
+    assert s.frames == 1001 and s.steps == 1000
+    clip = s.clip()
+    assert len(clip) == 1001 and (clip.source_rows >= 0).all()
+    root = clip.root_positions
+    unit = 1.0 / 100  # the samples are in centimetres
+    late = (root[-1] - root[700]) * unit
+    assert late[0] > 3.0 and abs(late[2]) < 0.5 * late[0], late  # heading +X, at about walking speed
+    assert s.rotations.shape == (clip.num_joints, 4) and len(s.root_position) == 3
+    np.testing.assert_allclose(s.rotations, clip.rotations[-1])
+
+
+def test_matching_steps(sample_db):
+    m = segue.Matching(sample_db, tuning={"search_interval": 0.1})
+    for _ in range(300):
+        m.step(yaw=-math.pi / 2, speed=1.3)
+    assert m.searches >= 25 and m.query_us_mean > 0
+    x, z, yaw = m.ground
+    assert x < -1.0
+    with pytest.raises(segue.Error):
+        m.step(yaw=0, speed=-1)
