@@ -153,16 +153,23 @@ py::tuple synth(py::object db_object, std::optional<std::string> mode_name, std:
   return py::make_tuple(out, from_json(nlohmann::json::parse(report)));
 }
 
-// A controller's output so far, frame by frame (each step appends one), as a Clip.
+// A controller's output so far, frame by frame (each step appends one), as a Clip. Kept in blocks
+// of kBlock frames: a growing array would copy (and fault in afresh) everything recorded at each
+// doubling, and a page fault costs ~9 us on this machine.
 struct Recording {
+  static constexpr std::size_t kBlock = 4096;
   Skeleton skeleton;
   double frame_time = 1.0 / 30;
-  std::vector<Quat> rotations;
-  std::vector<Vec3> translations;
+  std::vector<std::vector<Quat>> rotations;
+  std::vector<std::vector<Vec3>> translations;
   std::vector<int> rows;
   void add(const MotionStream& s) {
-    rotations.insert(rotations.end(), s.rotations().begin(), s.rotations().end());
-    translations.insert(translations.end(), s.translations().begin(), s.translations().end());
+    if (rows.size() % kBlock == 0) {
+      rotations.emplace_back().reserve(kBlock * s.rotations().size());
+      translations.emplace_back().reserve(kBlock * s.translations().size());
+    }
+    rotations.back().insert(rotations.back().end(), s.rotations().begin(), s.rotations().end());
+    translations.back().insert(translations.back().end(), s.translations().begin(), s.translations().end());
     rows.push_back(s.row());
   }
   MotionPtr clip(const std::string& name) const {
@@ -170,12 +177,13 @@ struct Recording {
     auto m = std::make_shared<Motion>();
     m->skeleton = skeleton;
     m->clip = Clip(J, F, frame_time);
-    for (int f = 0; f < F; ++f)
+    for (int f = 0; f < F; ++f) {
+      const std::size_t b = static_cast<std::size_t>(f) / kBlock, at = (static_cast<std::size_t>(f) % kBlock) * static_cast<std::size_t>(J);
       for (int j = 0; j < J; ++j) {
-        const std::size_t k = static_cast<std::size_t>(f) * static_cast<std::size_t>(J) + static_cast<std::size_t>(j);
-        m->clip.rotation(f, j) = rotations[k];
-        m->clip.translation(f, j) = translations[k];
+        m->clip.rotation(f, j) = rotations[b][at + static_cast<std::size_t>(j)];
+        m->clip.translation(f, j) = translations[b][at + static_cast<std::size_t>(j)];
       }
+    }
     m->name = name;
     m->source_rows = rows;
     return m;
@@ -199,7 +207,7 @@ template <typename Controller>
 struct Stepper {
   std::shared_ptr<const MotionDatabase> db;
   std::optional<Controller> c;
-  bool record = true;
+  bool record = false;
   Recording rec;
   double step_seconds = 0;  // the C++ steps' wall time, summed (the Python overhead is the rest)
   long long steps = 0;
@@ -239,9 +247,9 @@ void bind_stepper_common(py::class_<S, std::shared_ptr<S>>& cls) {
       .def_readonly("steps", &S::steps)
       .def_readonly("step_seconds", &S::step_seconds, "Wall time of the C++ steps so far, seconds.")
       .def("clip", [](const S& s) {
-        if (!s.record) raise("clip(): made with record=False");
+        if (!s.record) raise("clip(): the controller was made without record=True");
         return s.rec.clip("steered");
-      }, "Everything played so far as a Clip (record=True, the default), with source_rows.");
+      }, "Everything played so far as a Clip, with source_rows (made with record=True; recording costs ~1.2 KB per frame).");
 }
 }  // namespace
 
@@ -279,7 +287,7 @@ void bind_synth(py::module_& m) {
     return s;
   }), py::arg("db"), py::kw_only(), py::arg("clip") = "", py::arg("frame") = 0, py::arg("fix_feet") = false, py::arg("blend") = "inertialize",
       py::arg("half_life") = StreamOptions{}.half_life, py::arg("threshold") = 0.0, py::arg("tags") = std::vector<std::string>{},
-      py::arg("tag_costs") = std::map<std::string, double>{}, py::arg("record") = true, py::arg("tuning") = py::none());
+      py::arg("tag_costs") = std::map<std::string, double>{}, py::arg("record") = false, py::arg("tuning") = py::none());
   bind_stepper_common(steering);
   steering.def_property_readonly("jumps", [](const SteerStepper& s) {
     py::list out;
@@ -306,7 +314,7 @@ void bind_synth(py::module_& m) {
     s->start();
     return s;
   }), py::arg("db"), py::kw_only(), py::arg("clip") = "", py::arg("frame") = 0, py::arg("fix_feet") = false, py::arg("half_life") = StreamOptions{}.half_life,
-      py::arg("tags") = std::vector<std::string>{}, py::arg("record") = true, py::arg("tuning") = py::none());
+      py::arg("tags") = std::vector<std::string>{}, py::arg("record") = false, py::arg("tuning") = py::none());
   bind_stepper_common(matching);
   matching.def_property_readonly("searches", [](const MatchStepper& s) { return s.c->searches(); })
       .def_property_readonly("query_us_mean", [](const MatchStepper& s) { return s.c->query_us_mean(); }, "Mean wall time of a search, micro-seconds.")

@@ -84,7 +84,7 @@ def test_synth_errors(sample_db):
 
 
 def test_a_thousand_steering_steps_from_python(sample_db):
-    s = segue.Steering(sample_db)
+    s = segue.Steering(sample_db, record=True)
     for k in range(1000):
         s.step(yaw=math.pi / 2 if k >= 300 else 0.0, speed=1.3)  # along +Z, then turn toward +X
     assert s.frames == 1001 and s.steps == 1000
@@ -107,3 +107,5 @@ def test_matching_steps(sample_db):
     assert x < -1.0
     with pytest.raises(segue.Error):
         m.step(yaw=0, speed=-1)
+    with pytest.raises(segue.Error, match="record"):
+        m.clip()
