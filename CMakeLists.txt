@@ -236,6 +236,15 @@ if(SEGUE_WITH_PYTHON)
   message(STATUS "segue: Python module ON (${Python_EXECUTABLE}, pybind11 ${pybind11_VERSION}; installs into PREFIX/${SEGUE_PYTHON_INSTALL_DIR})")
 endif()
 
+# ---- the Blender add-on (blender/segue_motion), as the zip Blender's Preferences > Add-ons > Install takes
+file(GLOB SEGUE_ADDON_FILES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/blender/segue_motion/*.py)
+set(SEGUE_ADDON_ZIP ${CMAKE_CURRENT_BINARY_DIR}/segue_motion.zip)
+add_custom_command(OUTPUT ${SEGUE_ADDON_ZIP}
+                   COMMAND ${CMAKE_COMMAND} -E tar cf ${SEGUE_ADDON_ZIP} --format=zip segue_motion
+                   WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/blender DEPENDS ${SEGUE_ADDON_FILES} COMMENT "segue_motion.zip (the Blender add-on)")
+add_custom_target(segue_blender_addon ALL DEPENDS ${SEGUE_ADDON_ZIP})
+install(FILES ${SEGUE_ADDON_ZIP} DESTINATION ${CMAKE_INSTALL_DATADIR}/segue)
+
 # segue and every helper this configuration has: `cmake --build ... --target segue_programs`.
 add_custom_target(segue_programs)
 add_dependencies(segue_programs segue ${SEGUE_HELPERS})

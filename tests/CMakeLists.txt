@@ -88,7 +88,17 @@ if(SEGUE_WITH_PYTHON)
     set_tests_properties(Python.ApiMatchesTheCli PROPERTIES TIMEOUT 600 ENVIRONMENT
                          "PYTHONPATH=${SEGUE_PYTHON_DIR};SEGUE_CLI=$<TARGET_FILE:segue>;SEGUE_SHARED_DATA=${PROJECT_SOURCE_DIR}/../shared/data")
   endif()
+  # The Blender add-on, headless: installs from its zip, builds a database, follows a curve.
+  find_program(SEGUE_BLENDER_FOR_ADDON blender)
+  if(SEGUE_BLENDER_FOR_ADDON)
+    add_test(NAME Blender.AddonFollowsACurve COMMAND sh -c "d=$(mktemp -d) && \"$0\" sample \"$d\" >/dev/null && BLENDER_USER_SCRIPTS=$d/scripts \"$1\" -b --factory-startup --python-exit-code 1 --python \"$2\" -- \"$3\" \"$4\" \"$d\" \"$5\"; rc=$?; rm -rf \"$d\"; exit $rc"
+             $<TARGET_FILE:segue> ${SEGUE_BLENDER_FOR_ADDON} ${CMAKE_CURRENT_SOURCE_DIR}/blender_addon.py ${SEGUE_ADDON_ZIP} ${SEGUE_PYTHON_DIR} ${PROJECT_SOURCE_DIR}/../shared/data)
+    set_tests_properties(Blender.AddonFollowsACurve PROPERTIES TIMEOUT 600)
+  else()
+    segue_skipped_test(Blender.AddonFollowsACurve "blender not found (Debian: blender)")
+  endif()
 else()
+  segue_skipped_test(Blender.AddonFollowsACurve "segue built without the Python module")
   segue_skipped_test(Python.ApiMatchesTheCli "segue built without the Python module (SEGUE_PYTHON=OFF, a sanitizer build, or no pybind11-dev/python3-dev)")
 endif()
 
