@@ -70,8 +70,8 @@ class SegueSettings(bpy.types.PropertyGroup):
     db_path: StringProperty(name="Database", subtype="FILE_PATH", default="//motion.sqlite", description="The motion database file (.sqlite)")
     threshold: FloatProperty(name="Threshold", default=0.2, min=0.001, max=1.0, description="Transitions kept with probability at least this")
     mirror: BoolProperty(name="Mirror clips", default=False, description="Also store every clip mirrored")
-    mode: EnumProperty(name="Mode", items=[("random", "Random walk", "A random walk over the transitions"),
-                                           ("path", "Follow curve", "Follow a curve object drawn in the scene"),
+    mode: EnumProperty(name="Mode", items=[("random", "Walk", "A random walk over the transitions"),
+                                           ("path", "Curve", "Follow a curve object drawn in the scene"),
                                            ("plan", "Plan", "The transitions listed below, in order")], default="random")
     curve: PointerProperty(name="Curve", type=bpy.types.Object, poll=_is_curve, description="A Bezier or NURBS curve to follow (its first spline, on the ground)")
     start_clip: StringProperty(name="Start clip", description="Clip to start from (empty: the database's first in its largest component)")
@@ -279,36 +279,36 @@ class SEGUE_PT_panel(bpy.types.Panel):
         col = self.layout.column()
         box = col.box()
         box.label(text="Motion database", icon="FILE_FOLDER")
-        box.prop(s, "motion_folder")
-        box.prop(s, "db_path")
-        row = box.row()
-        row.prop(s, "threshold")
-        row.prop(s, "mirror")
-        row = box.row()
-        row.operator("segue.build_database", icon="MODIFIER")
-        row.operator("segue.open_database", icon="FILEBROWSER")
+        box.label(text="Motion files (folder):")
+        box.prop(s, "motion_folder", text="")
+        box.label(text="Database file:")
+        box.prop(s, "db_path", text="")
+        box.prop(s, "threshold")
+        box.prop(s, "mirror")
+        row = box.row(align=True)
+        row.operator("segue.build_database", text="Build", icon="MODIFIER")
+        row.operator("segue.open_database", text="Open", icon="FILEBROWSER")
         box = col.box()
-        box.label(text="Synthesis", icon="ARMATURE_DATA")
-        box.prop(s, "mode", expand=True)
+        box.label(text="Synthesize onto the armature", icon="ARMATURE_DATA")
+        box.row().prop(s, "mode", expand=True)
         if s.mode == "path":
-            box.prop(s, "curve")
+            box.prop(s, "curve", text="Curve")
         elif s.mode == "plan":
-            box.template_list("SEGUE_UL_plan", "", s, "plan", s, "plan_index", rows=4)
-            row = box.row()
-            row.operator("segue.plan_add", icon="ADD")
-            row.operator("segue.plan_remove", icon="REMOVE")
+            box.template_list("SEGUE_UL_plan", "", s, "plan", s, "plan_index", rows=3)
+            row = box.row(align=True)
+            row.operator("segue.plan_add", text="Add", icon="ADD")
+            row.operator("segue.plan_remove", text="Remove", icon="REMOVE")
         if s.mode != "plan":
-            box.prop(s, "start_clip")
-        row = box.row()
-        row.prop(s, "seconds")
-        row.prop(s, "seed")
-        row = box.row()
-        row.prop(s, "join")
-        row.prop(s, "half_life" if s.join == "inertialize" else "in_between")
+            box.prop(s, "start_clip", text="Start")
+        box.prop(s, "seconds")
+        box.prop(s, "seed")
+        box.prop(s, "join", text="")
+        box.prop(s, "half_life" if s.join == "inertialize" else "in_between")
         box.prop(s, "fix_feet")
-        box.operator("segue.synthesize", icon="PLAY")
+        box.operator("segue.synthesize", text="Synthesize", icon="PLAY")
         if s.status:
-            col.label(text=s.status)
+            for part in s.status.split(", "):
+                col.label(text=part)
 
 
 classes = (SeguePreferences, SeguePlanStep, SegueSettings, SEGUE_OT_build, SEGUE_OT_open, SEGUE_OT_plan_add, SEGUE_OT_plan_remove, SEGUE_OT_synthesize,
