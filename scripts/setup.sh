@@ -25,6 +25,8 @@ pkgs=(
   libopenmpi-dev openmpi-bin
   # the Python module (import segue) and its tests
   pybind11-dev python3-dev python3-numpy python3-pytest
+  # docs/python.md's plots (its examples run as a test)
+  python3-matplotlib
 )
 if [ "${SEGUE_SETUP_MINIMAL:-0}" = 1 ]; then
   pkgs=(build-essential cmake pkg-config ninja-build clang libclang-rt-14-dev libsqlite3-dev

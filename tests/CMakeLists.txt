@@ -86,7 +86,7 @@ if(SEGUE_WITH_PYTHON)
   else()
     add_test(NAME Python.ApiMatchesTheCli COMMAND ${Python_EXECUTABLE} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/python)
     set_tests_properties(Python.ApiMatchesTheCli PROPERTIES TIMEOUT 600 ENVIRONMENT
-                         "PYTHONPATH=${SEGUE_PYTHON_DIR};SEGUE_CLI=$<TARGET_FILE:segue>;SEGUE_SHARED_DATA=${PROJECT_SOURCE_DIR}/../shared/data")
+                         "PYTHONPATH=${SEGUE_PYTHON_DIR};SEGUE_CLI=$<TARGET_FILE:segue>;SEGUE_BUILD_DIR=${PROJECT_BINARY_DIR};SEGUE_SHARED_DATA=${PROJECT_SOURCE_DIR}/../shared/data")
   endif()
   # The Blender add-on, headless: installs from its zip, builds a database, follows a curve.
   find_program(SEGUE_BLENDER_FOR_ADDON blender)
