@@ -98,7 +98,8 @@ std::vector<SynthOptions::SteerCommand> steer_of(const py::object& s) {
 py::tuple synth(py::object db_object, std::optional<std::string> mode_name, std::optional<double> seconds, std::uint64_t seed, const std::string& clip, int frame,
                 const py::object& plan, const py::object& path, const py::object& steer, const std::string& blend, double half_life, double threshold, bool fix_feet,
                 double unlock_radius, double search_interval, double path_speed, double progress_weight, double lookahead, bool crop,
-                const std::vector<std::string>& tags, const std::map<std::string, double>& tag_costs, const py::object& steering, const py::object& matching) {
+                const std::vector<std::string>& tags, const std::map<std::string, double>& tag_costs, const py::object& steering, const py::object& matching,
+                double min_segment, double mean_segment, int beam, double search_step, double carrot, double path_correction, bool search_actions) {
   // The mode: given, or the one the inputs imply (plan, path, steer), as `segue synth` decides.
   std::string mode = mode_name.value_or("");
   if (mode.empty()) mode = !plan.is_none() ? "plan" : !path.is_none() ? "path" : !steer.is_none() ? "steer" : "random";
@@ -132,6 +133,18 @@ py::tuple synth(py::object db_object, std::optional<std::string> mode_name, std:
   o.lookahead = lookahead;
   o.crop = crop;
   o.limits = limits_of(tags, tag_costs);
+  const auto within = [](double v, double lo, double hi, const char* name) {
+    if (!(v >= lo && v <= hi)) raise(std::string(name) + ": from " + std::to_string(lo) + " to " + std::to_string(hi));
+    return v;
+  };
+  o.min_segment = within(min_segment, 0, 60, "min_segment");
+  o.mean_segment = within(mean_segment, 1e-3, 600, "mean_segment");
+  o.beam = static_cast<int>(within(beam, 1, 1024, "beam"));
+  o.step = within(search_step, 0.01, 10, "search_step");
+  o.lookahead = within(lookahead, 0.1, 10, "lookahead");
+  o.carrot = within(carrot, 0, 100, "carrot");
+  o.path_correction = within(path_correction, 0, 3600, "path_correction");
+  o.search_actions = search_actions;
   apply_tuning(steering, steer_fields(o.steering), "steering");
   apply_tuning(matching, match_fields(o.matching), "matching");
   if (!plan.is_none()) o.plan = plan_of(plan);
@@ -205,6 +218,7 @@ py::array_t<double> pose_translations(const MotionStream& s) {
 // controller, and what it has played when recording.
 template <typename Controller>
 struct Stepper {
+  using ControllerType = Controller;
   std::shared_ptr<const MotionDatabase> db;
   std::optional<Controller> c;
   bool record = false;
@@ -227,6 +241,22 @@ struct Stepper {
 };
 using SteerStepper = Stepper<Steering>;
 using MatchStepper = Stepper<Matching>;
+
+// A controller on `db` from its options (those both kinds take set here), started and recording
+// its first frame when asked.
+template <typename S, typename Options>
+std::shared_ptr<S> start_stepper(py::object db, Options& o, const std::string& clip, int frame, bool fix_feet, double half_life, bool record) {
+  auto s = std::make_shared<S>();
+  s->db = database_contents(db);
+  o.clip = clip;
+  o.start_frame = frame;
+  o.lock_feet = fix_feet;
+  o.half_life = half_life;
+  s->record = record;
+  s->c.emplace(unwrap(S::ControllerType::create(*s->db, o)));
+  s->start();
+  return s;
+}
 
 template <typename S>
 void bind_stepper_common(py::class_<S, std::shared_ptr<S>>& cls) {
@@ -260,31 +290,25 @@ void bind_synth(py::module_& m) {
         py::arg("search_interval") = MatchTuning{}.search_interval, py::arg("path_speed") = SynthOptions{}.path_speed,
         py::arg("progress_weight") = SynthOptions{}.progress_weight, py::arg("lookahead") = SynthOptions{}.lookahead, py::arg("crop") = true,
         py::arg("tags") = std::vector<std::string>{}, py::arg("tag_costs") = std::map<std::string, double>{}, py::arg("steering") = py::none(),
-        py::arg("matching") = py::none(),
+        py::arg("matching") = py::none(), py::arg("min_segment") = SynthOptions{}.min_segment, py::arg("mean_segment") = SynthOptions{}.mean_segment,
+        py::arg("beam") = SynthOptions{}.beam, py::arg("search_step") = SynthOptions{}.step, py::arg("carrot") = SynthOptions{}.carrot,
+        py::arg("path_correction") = SynthOptions{}.path_correction, py::arg("search_actions") = SynthOptions{}.search_actions,
         "Synthesize motion from a Database (as `segue synth`): mode random (a random walk), base (one clip), plan (chosen transitions: plan=), "
         "path (follow path=), steer (steer= commands, by the graph) or match (motion matching, by steer= or path=); default: the mode the inputs imply, "
-        "else random. seconds: the length (path: as long as it needs). Returns (clip, report), the report being `segue synth --report`'s JSON as a dict.");
+        "else random. seconds: the length (path: as long as it needs). Random walks: min_segment and mean_segment seconds between jumps. Paths: the beam "
+        "search's beam, search_step and lookahead (seconds), carrot (metres) and path_correction (degrees per second), search_actions. Returns (clip, report), the report being `segue synth --report`'s JSON as a dict.");
 
   py::class_<SteerStepper, std::shared_ptr<SteerStepper>> steering(m, "Steering",
       "Real-time steering by the motion graph (synth/steering.h): each step() takes a travel direction and speed and plays one frame, jumping along "
       "transitions whose next second of root motion follows the request better.");
   steering.def(py::init([](py::object db, const std::string& clip, int frame, bool fix_feet, const std::string& blend, double half_life, double threshold,
                            const std::vector<std::string>& tags, const std::map<std::string, double>& tag_costs, bool record, const py::object& tuning) {
-    auto s = std::make_shared<SteerStepper>();
-    s->db = database_contents(db);
     SteerOptions o;
-    o.clip = clip;
-    o.start_frame = frame;
-    o.lock_feet = fix_feet;
     set_blend(o, blend);
-    o.half_life = half_life;
     o.min_probability = threshold;
     o.limits = limits_of(tags, tag_costs);
     apply_tuning(tuning, steer_fields(o), "tuning");
-    s->record = record;
-    s->c.emplace(unwrap(Steering::create(*s->db, o)));
-    s->start();
-    return s;
+    return start_stepper<SteerStepper>(db, o, clip, frame, fix_feet, half_life, record);
   }), py::arg("db"), py::kw_only(), py::arg("clip") = "", py::arg("frame") = 0, py::arg("fix_feet") = false, py::arg("blend") = "inertialize",
       py::arg("half_life") = StreamOptions{}.half_life, py::arg("threshold") = 0.0, py::arg("tags") = std::vector<std::string>{},
       py::arg("tag_costs") = std::map<std::string, double>{}, py::arg("record") = false, py::arg("tuning") = py::none());
@@ -300,19 +324,10 @@ void bind_synth(py::module_& m) {
       "(future trajectory, feet, hips) best match the request and the current pose is searched, exactly, and played on from.");
   matching.def(py::init([](py::object db, const std::string& clip, int frame, bool fix_feet, double half_life, const std::vector<std::string>& tags, bool record,
                            const py::object& tuning) {
-    auto s = std::make_shared<MatchStepper>();
-    s->db = database_contents(db);
     MatchOptions o;
-    o.clip = clip;
-    o.start_frame = frame;
-    o.lock_feet = fix_feet;
-    o.half_life = half_life;
     o.limits = limits_of(tags, {});
     apply_tuning(tuning, match_fields(o), "tuning");
-    s->record = record;
-    s->c.emplace(unwrap(Matching::create(*s->db, o)));
-    s->start();
-    return s;
+    return start_stepper<MatchStepper>(db, o, clip, frame, fix_feet, half_life, record);
   }), py::arg("db"), py::kw_only(), py::arg("clip") = "", py::arg("frame") = 0, py::arg("fix_feet") = false, py::arg("half_life") = StreamOptions{}.half_life,
       py::arg("tags") = std::vector<std::string>{}, py::arg("record") = false, py::arg("tuning") = py::none());
   bind_stepper_common(matching);

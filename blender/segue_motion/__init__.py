@@ -37,6 +37,10 @@ def _segue():
     return segue
 
 
+def _describe(db):
+    return f"{len(db.clips)} clips, {db.num_frames} frames, {db.num_transitions} transitions"
+
+
 def _database(settings):
     segue = _segue()
     path = bpy.path.abspath(settings.db_path)
@@ -136,7 +140,7 @@ class SEGUE_OT_build(bpy.types.Operator):
             self.report({"ERROR"}, str(e))
             return {"CANCELLED"}
         _databases[path] = db
-        s.status = f"{len(db.clips)} clips, {db.num_frames} frames, {db.num_transitions} transitions ({db.info['times']['total']:.2f} s)"
+        s.status = f"{_describe(db)} ({db.info['times']['total']:.2f} s)"
         self.report({"INFO"}, s.status)
         return {"FINISHED"}
 
@@ -155,7 +159,7 @@ class SEGUE_OT_open(bpy.types.Operator):
         except segue.Error as e:
             self.report({"ERROR"}, str(e))
             return {"CANCELLED"}
-        s.status = f"{len(db.clips)} clips, {db.num_frames} frames, {db.num_transitions} transitions"
+        s.status = _describe(db)
         return {"FINISHED"}
 
 

@@ -8,14 +8,19 @@ from segue import _segue
 
 def stub_names(path):
     tree = ast.parse(pathlib.Path(path).read_text())
-    top, members = set(), {}
+    top, members, bases = set(), {}, {}
     for node in tree.body:
         if isinstance(node, (ast.FunctionDef, ast.ClassDef)):
             top.add(node.name)
         if isinstance(node, ast.ClassDef):
+            bases[node.name] = [b.id for b in node.bases if isinstance(b, ast.Name)]
             members[node.name] = {n.name if isinstance(n, ast.FunctionDef) else n.target.id for n in node.body
                                   if isinstance(n, ast.FunctionDef) or (isinstance(n, ast.AnnAssign) and isinstance(n.target, ast.Name))}
-    return top, members
+    for cls in members:  # a stub class has its stub bases' members too
+        for b in bases[cls]:
+            members[cls] |= members.get(b, set())
+    top = {t for t in top if not t.startswith("_")}
+    return top, {c: m for c, m in members.items() if not c.startswith("_")}
 
 
 def public(obj):

@@ -68,6 +68,19 @@ def test_steer_and_match_scripts_equal_the_cli(sample_db, tmp_path):
     assert report["matching"]["searches"] > 10
 
 
+def test_walk_and_search_options(sample_db):
+    calm, calm_report = segue.synth(sample_db, seconds=10, seed=2, min_segment=2.0, mean_segment=4.0)
+    busy, busy_report = segue.synth(sample_db, seconds=10, seed=2, min_segment=0.2, mean_segment=0.3)
+    assert len(calm_report["transitions"]) < len(busy_report["transitions"])
+    gaps = np.diff([t["time"] for t in calm_report["transitions"]])
+    assert (gaps >= 2.0 - 1e-6).all()
+    _, narrow = segue.synth(sample_db, path="s:6", beam=2)
+    _, wide = segue.synth(sample_db, path="s:6", beam=64)
+    assert wide["path"]["rms_m"] != narrow["path"]["rms_m"]  # the beam is used (wider is not always closer: progress is rewarded too)
+    with pytest.raises(segue.Error, match="beam"):
+        segue.synth(sample_db, path="s:6", beam=0)
+
+
 def test_synth_errors(sample_db):
     with pytest.raises(segue.Error, match="mode"):
         segue.synth(sample_db, mode="dance")
