@@ -123,26 +123,9 @@ int run_synth(const SynthFlags& f) {
   auto mode = mode_of(f);
   if (!mode) return fail(mode.error().message, kUsage);
   SynthOptions o;
-  if (*mode == "random") o.mode = SynthMode::Random;
-  else if (*mode == "base") o.mode = SynthMode::Base;
-  else if (*mode == "plan") o.mode = SynthMode::Plan;
-  else if (*mode == "path") o.mode = SynthMode::Path;
-  else if (*mode == "steer") o.mode = SynthMode::Steer;
-  else if (*mode == "match") o.mode = SynthMode::Match;
+  if (auto m = synth_mode_from_name(*mode)) o.mode = *m;
   else return fail("--mode: random, base, plan, path, steer or match", kUsage);
-  if (f.blend == "inertialize") {
-    o.join = JoinMethod::Inertialize;
-  } else if (f.blend.rfind("frames:", 0) == 0) {
-    o.join = JoinMethod::InBetween;
-    try {
-      o.in_between = std::stoi(f.blend.substr(7));
-    } catch (const std::exception&) {
-      return fail("--blend frames:N needs a number of frames", kUsage);
-    }
-    if (o.in_between < 0 || o.in_between > 120) return fail("--blend frames:N: N in 0..120", kUsage);
-  } else {
-    return fail("--blend: inertialize or frames:N", kUsage);
-  }
+  if (auto j = parse_join(f.blend, o); !j) return fail("--blend: " + j.error().message, kUsage);
   o.clip = f.clip;
   o.start_frame = f.frame;
   const bool along = o.mode == SynthMode::Path || (o.mode == SynthMode::Match && (!f.path.empty() || !f.shape.empty()));

@@ -44,20 +44,7 @@ std::map<std::string, double*> match_fields(MatchTuning& t) {
 }
 
 void set_blend(StreamOptions& o, const std::string& blend) {
-  if (blend == "inertialize") {
-    o.join = JoinMethod::Inertialize;
-    return;
-  }
-  if (blend.rfind("frames:", 0) == 0) {
-    char* end = nullptr;
-    const long n = std::strtol(blend.c_str() + 7, &end, 10);
-    if (end != blend.c_str() + 7 && *end == '\0' && n >= 0 && n <= 120) {
-      o.join = JoinMethod::InBetween;
-      o.in_between = static_cast<int>(n);
-      return;
-    }
-  }
-  raise("blend: 'inertialize' or 'frames:N' with N in 0..120, not '" + blend + "'");
+  if (auto j = parse_join(blend, o); !j) raise("blend: " + j.error().message);
 }
 
 TagLimits limits_of(const std::vector<std::string>& tags, const std::map<std::string, double>& costs) {
@@ -104,11 +91,9 @@ py::tuple synth(py::object db_object, std::optional<std::string> mode_name, std:
   std::string mode = mode_name.value_or("");
   if (mode.empty()) mode = !plan.is_none() ? "plan" : !path.is_none() ? "path" : !steer.is_none() ? "steer" : "random";
   SynthOptions o;
-  static const std::map<std::string, SynthMode> kModes = {{"random", SynthMode::Random}, {"base", SynthMode::Base}, {"plan", SynthMode::Plan},
-                                                          {"path", SynthMode::Path},     {"steer", SynthMode::Steer}, {"match", SynthMode::Match}};
-  auto it = kModes.find(mode);
-  if (it == kModes.end()) raise("mode: random, base, plan, path, steer or match, not '" + mode + "'");
-  o.mode = it->second;
+  const std::optional<SynthMode> named = synth_mode_from_name(mode);
+  if (!named) raise("mode: random, base, plan, path, steer or match, not '" + mode + "'");
+  o.mode = *named;
   const bool along = o.mode == SynthMode::Path || (o.mode == SynthMode::Match && !path.is_none());
   if (o.mode == SynthMode::Plan && plan.is_none()) raise("mode 'plan' needs plan=[{from_clip, from_frame, to_clip, to_frame}, ...]");
   if (o.mode == SynthMode::Path && path.is_none()) raise("mode 'path' needs path= (points [[x, z], ...] in metres, or a shape such as 'circle:2')");

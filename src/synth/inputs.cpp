@@ -93,6 +93,24 @@ Result<std::vector<std::array<double, 2>>> parse_path(std::string_view text, con
   return out;
 }
 
+Status parse_join(std::string_view spec, StreamOptions& o) {
+  if (spec == "inertialize") {
+    o.join = JoinMethod::Inertialize;
+    return Ok{};
+  }
+  if (spec.substr(0, 7) == "frames:") {
+    const std::string n(spec.substr(7));
+    char* end = nullptr;
+    const long v = std::strtol(n.c_str(), &end, 10);
+    if (!n.empty() && *end == '\0' && v >= 0 && v <= 120) {
+      o.join = JoinMethod::InBetween;
+      o.in_between = static_cast<int>(v);
+      return Ok{};
+    }
+  }
+  return Error("expected inertialize or frames:N (N in-between frames, 0..120), found '" + std::string(spec) + "'");
+}
+
 Result<std::vector<SynthOptions::SteerCommand>> parse_steer_script(std::string_view text, const std::string& file) {
   std::vector<SynthOptions::SteerCommand> out;
   std::size_t start = 0;

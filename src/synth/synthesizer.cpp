@@ -813,12 +813,30 @@ Result<std::vector<std::array<double, 2>>> path_shape(const std::string& name) {
   return p;
 }
 
+namespace {
+constexpr std::pair<SynthMode, std::string_view> kModeNames[] = {{SynthMode::Base, "base"}, {SynthMode::Random, "random"}, {SynthMode::Plan, "plan"},
+                                                                 {SynthMode::Path, "path"}, {SynthMode::Steer, "steer"}, {SynthMode::Match, "match"}};
+}  // namespace
+
+std::string_view synth_mode_name(SynthMode mode) {
+  for (const auto& [m, name] : kModeNames)
+    if (m == mode) return name;
+  SEGUE_ASSERT(false, "synth_mode_name: not a mode");
+  return "";
+}
+
+std::optional<SynthMode> synth_mode_from_name(std::string_view name) {
+  for (const auto& [m, n] : kModeNames)
+    if (n == name) return m;
+  return std::nullopt;
+}
+
 std::string report_json(const SynthReport& r, const SynthOptions& o, double frame_time) {
   nlohmann::json t = nlohmann::json::array();
   for (const auto& x : r.transitions)
     t.push_back({{"output_frame", x.output_frame}, {"time", x.output_frame * frame_time}, {"from_clip", x.from_clip}, {"from_frame", x.from_frame}, {"to_clip", x.to_clip},
                  {"to_frame", x.to_frame}, {"probability", x.probability}, {"discontinuity", x.discontinuity}});
-  const nlohmann::json j = {{"mode", o.mode == SynthMode::Base ? "base" : o.mode == SynthMode::Random ? "random" : o.mode == SynthMode::Plan ? "plan" : o.mode == SynthMode::Path ? "path" : o.mode == SynthMode::Steer ? "steer" : "match"},
+  const nlohmann::json j = {{"mode", std::string(synth_mode_name(o.mode))},
                             {"seed", o.seed},
                             {"join", o.join == JoinMethod::Inertialize ? "inertialize" : "frames:" + std::to_string(o.in_between)},
                             {"transitions", t},

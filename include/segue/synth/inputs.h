@@ -20,6 +20,9 @@ inline constexpr std::size_t kMaxInputItems = 100000;
 Result<std::vector<PlanStep>> parse_plan(std::string_view text, const std::string& file);
 // {"points": [[x, z], ...]} in metres; at least two points.
 Result<std::vector<std::array<double, 2>>> parse_path(std::string_view text, const std::string& file);
+// How segments join, as `segue synth --blend` and the Python module take it: "inertialize", or
+// "frames:N" (N in-between frames cross-faded, 0..120). Sets join and in_between.
+Status parse_join(std::string_view spec, StreamOptions& options);
 // Lines "TIME DIRECTION_DEG SPEED" (seconds; degrees, 0 = +Z, 90 = +X; m/s), '#' comments;
 // times must not decrease. Directions come back in radians.
 Result<std::vector<SynthOptions::SteerCommand>> parse_steer_script(std::string_view text, const std::string& file);

@@ -14,6 +14,7 @@
 // to its probability P = exp(-D / sigma) (Lee's per-frame normalization over the options).
 #include <array>
 #include <cstdint>
+#include <optional>
 #include <span>
 #include <string>
 #include <vector>
@@ -27,6 +28,10 @@
 namespace segue {
 
 enum class SynthMode { Base, Random, Plan, Path, Steer, Match };
+// The modes' names, as `segue synth --mode`, the report and the Python module spell them:
+// base, random, plan, path, steer, match.
+std::string_view synth_mode_name(SynthMode mode);
+std::optional<SynthMode> synth_mode_from_name(std::string_view name);
 
 // One picked transition: leave clip `from_clip` after frame `from_frame`, continue at `to_frame`
 // of `to_clip` (the options at a frame: transitions_at, `segue transitions`).
