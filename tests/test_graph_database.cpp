@@ -128,6 +128,31 @@ TEST(MotionDatabase, FrameTimesOutsideTheFormatAreRefusedByTheBuild) {
   }
 }
 
+// A root 1e300 units away on one frame reads as a number, but its features overflow: the writers
+// refuse before anything is written, so build leaves no file and add leaves the old one as it was.
+TEST(MotionDatabase, ValuesBeyondFloatRangeAreNeverWritten) {
+  const std::string huge = test::temp_path("segue_db_huge.bvh");
+  std::string t = slurp(sample_dir() + "/walk.bvh");
+  const auto motion = t.find('\n', t.find("Frame Time:")) + 1;
+  const auto line = t.find('\n', t.find('\n', motion) + 1) + 1;  // the third frame
+  t.replace(line, t.find(' ', line) - line, "1e300");
+  std::ofstream(huge) << t;
+  const std::string db = test::temp_path("segue_db_huge.sqlite");
+  fs::remove(db);
+  auto b = build_database(db, {sample_dir() + "/run.bvh", huge});
+  ASSERT_FALSE(b.ok());
+  EXPECT_NE(b.error().message.find("not written"), std::string::npos) << b.error().to_string();
+  EXPECT_NE(b.error().message.find("segue_db_huge"), std::string::npos) << b.error().to_string();
+  EXPECT_FALSE(fs::exists(db));
+  ASSERT_TRUE(build_database(db, {sample_dir() + "/run.bvh"}).ok());
+  const std::string before = slurp(db);
+  auto a = add_to_database(db, {huge});
+  ASSERT_FALSE(a.ok());
+  EXPECT_NE(a.error().message.find("not written"), std::string::npos) << a.error().to_string();
+  EXPECT_EQ(slurp(db), before);
+  EXPECT_TRUE(load_database(db).ok());
+}
+
 TEST(MotionDatabase, NoRetargetNeedsOneSkeleton) {
   const std::string db = test::temp_path("segue_db_nr.sqlite");
   fs::remove(db);

@@ -127,7 +127,7 @@ bool write_clips(Db& d, const Prepared& p, const std::vector<int>& first) {
 }
 
 // frames: one row per frame with its contacts, component and pose.
-bool write_frames(Db& d, const Prepared& p, const std::vector<int>& first, const TransitionGraph& g) {
+bool write_frames(Db& d, const Prepared& p, const std::vector<int>& first, const TransitionGraph& g, std::string& bad) {
   bool ok = true;
   // Frames and transitions go in batches of rows per statement: one sqlite3_step per batch
   // halves the cost of 185k transition rows (Bandai); the last, partial batch has its own
@@ -158,6 +158,10 @@ bool write_frames(Db& d, const Prepared& p, const std::vector<int>& first, const
         const Quat q = clip.rotation(fr_row.frame, j);
         const Vec3 t = clip.translation(fr_row.frame, j);
         x[0] = q.w; x[1] = q.x; x[2] = q.y; x[3] = q.z; x[4] = t.x; x[5] = t.y; x[6] = t.z;
+        if (!std::isfinite(q.w + q.x + q.y + q.z + t.x + t.y + t.z)) {
+          bad = "clip '" + p.names[static_cast<std::size_t>(fr_row.clip)] + "', frame " + std::to_string(fr_row.frame) + ": a pose value is not finite";
+          return false;
+        }
       }
       const int b = 7 * i;
       const auto ur = static_cast<std::size_t>(fr_row.row);
@@ -260,7 +264,8 @@ bool write_match(Db& d, const Prepared& p, const MatchSchema& schema, const std:
 namespace {
 // What every reader refuses is never written (fuzz_database: a crafted frame time made prune write
 // NaN features that replaced the file, then failed to read back). Cheap next to the write: one
-// pass over values already in memory; the match features are checked as write_match makes them.
+// pass over values already in memory; poses and match features are checked as write_frames and
+// write_match pack them.
 Status check_values(const Prepared& p, const CandidateScan& scan, float cap, const TransitionGraph& g, const std::string& path) {
   const auto bad = [&](const std::string& what) { return Error("motion database: not written: " + what, path); };
   if (!(std::isfinite(g.sigma) && g.sigma > 0) || !(std::isfinite(cap) && cap >= 0)) return bad("sigma or the candidates' cap is not a positive finite number");
@@ -268,13 +273,6 @@ Status check_values(const Prepared& p, const CandidateScan& scan, float cap, con
     const double ft = p.clips[c].frame_time(), v = p.variation[c];
     if (!(ft >= kMinFrameTime && ft <= kMaxFrameTime)) return bad("clip '" + p.names[c] + "': frame time outside 0.0001 to 1 s");
     if (!(std::isfinite(v) && v > 0 && v <= 1e6)) return bad("clip '" + p.names[c] + "': its variation is not a positive finite number");
-    const Clip& clip = p.clips[c];
-    for (int f = 0; f < clip.num_frames(); ++f)
-      for (int j = 0; j < clip.num_joints(); ++j) {
-        const Quat q = clip.rotation(f, j);
-        const Vec3 t = clip.translation(f, j);
-        if (!std::isfinite(q.w + q.x + q.y + q.z + t.x + t.y + t.z)) return bad("clip '" + p.names[c] + "', frame " + std::to_string(f) + ": a pose value is not finite");
-      }
   }
   for (const Transition& t : g.transitions)
     if (!(std::isfinite(t.distance) && t.distance >= 0 && std::isfinite(t.probability))) return bad("a transition's distance or probability is not finite");
@@ -320,9 +318,9 @@ Status write_all(const std::string& given, const Prepared& p, const FeatureWeigh
     return e;
   }
   std::vector<int> first(p.clips.size() + 1, 0);
-  std::string bad;  // why write_match refused, if it did
+  std::string bad;  // why write_frames or write_match refused, if one did
   for (std::size_t c = 0; c < p.clips.size(); ++c) first[c + 1] = first[c] + p.clips[c].num_frames();
-  const bool ok = write_meta(d, p, w, o, scan, cap, g) && write_clips(d, p, first) && write_frames(d, p, first, g) && write_transitions(d, g) &&
+  const bool ok = write_meta(d, p, w, o, scan, cap, g) && write_clips(d, p, first) && write_frames(d, p, first, g, bad) && write_transitions(d, g) &&
                   write_candidates(d, p, first, scan) && write_blobs(d, scan) && write_tags(d, p) &&
                   write_match(d, p, o.match, *match_joints, bad);
   if (!ok || !d.try_exec("COMMIT") || !d.try_exec("PRAGMA journal_mode=WAL")) {
