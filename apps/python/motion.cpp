@@ -78,6 +78,11 @@ MotionPtr load(const std::string& path, const std::string& offset_mode, const st
   return m;
 }
 
+Vec3 finite_position(Vec3 p, const char* what, int frame, int joint) {
+  if (!std::isfinite(p.x + p.y + p.z)) raise(std::string(what) + ": frame " + std::to_string(frame) + ", joint " + std::to_string(joint) + " is not finite");
+  return p;
+}
+
 // A clip from arrays: rotations frames x joints x 4 (w x y z; normalized here) and either
 // translations frames x joints x 3 or root_positions frames x 3 (the other joints at their offsets).
 MotionPtr make_clip(const Skeleton& s, const py::array_t<double, py::array::c_style | py::array::forcecast>& rot, const py::object& translations,
@@ -104,18 +109,13 @@ MotionPtr make_clip(const Skeleton& s, const py::array_t<double, py::array::c_st
     if (!t || t.ndim() != 3 || t.shape(0) != F || t.shape(1) != J || t.shape(2) != 3) raise("translations: expected an array of " + std::to_string(F) + " x " + std::to_string(J) + " x 3");
     auto v = t.unchecked<3>();
     for (int f = 0; f < F; ++f)
-      for (int j = 0; j < J; ++j) m->clip.translation(f, j) = Vec3{v(f, j, 0), v(f, j, 1), v(f, j, 2)};
+      for (int j = 0; j < J; ++j) m->clip.translation(f, j) = finite_position(Vec3{v(f, j, 0), v(f, j, 1), v(f, j, 2)}, "translations", f, j);
   } else if (!root_positions.is_none()) {
     auto t = py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(root_positions);
     if (!t || t.ndim() != 2 || t.shape(0) != F || t.shape(1) != 3) raise("root_positions: expected an array of " + std::to_string(F) + " x 3");
     auto v = t.unchecked<2>();
-    for (int f = 0; f < F; ++f) m->clip.translation(f, 0) = Vec3{v(f, 0), v(f, 1), v(f, 2)};
+    for (int f = 0; f < F; ++f) m->clip.translation(f, 0) = finite_position(Vec3{v(f, 0), v(f, 1), v(f, 2)}, "root_positions", f, 0);
   }
-  for (int f = 0; f < F; ++f)
-    for (int j = 0; j < J; ++j) {
-      const Vec3 p = m->clip.translation(f, j);
-      if (!std::isfinite(p.x + p.y + p.z)) raise("translations: frame " + std::to_string(f) + ", joint " + std::to_string(j) + " is not finite");
-    }
   return m;
 }
 

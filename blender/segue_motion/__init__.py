@@ -37,6 +37,12 @@ def _segue():
     return segue
 
 
+def _refused(op, error):
+    """An operator's answer to bad input: the message in Blender's status bar, nothing changed."""
+    op.report({"ERROR"}, str(error))
+    return {"CANCELLED"}
+
+
 def _describe(db):
     return f"{len(db.clips)} clips, {db.num_frames} frames, {db.num_transitions} transitions"
 
@@ -137,8 +143,7 @@ class SEGUE_OT_build(bpy.types.Operator):
             wm = context.window_manager
             db = segue.build(path, [folder], threshold=s.threshold, mirror=s.mirror, progress=lambda stage, done, total: wm.progress_update(done))
         except segue.Error as e:
-            self.report({"ERROR"}, str(e))
-            return {"CANCELLED"}
+            return _refused(self, e)
         _databases[path] = db
         s.status = f"{_describe(db)} ({db.info['times']['total']:.2f} s)"
         self.report({"INFO"}, s.status)
@@ -157,8 +162,7 @@ class SEGUE_OT_open(bpy.types.Operator):
         try:
             db = _database(s)
         except segue.Error as e:
-            self.report({"ERROR"}, str(e))
-            return {"CANCELLED"}
+            return _refused(self, e)
         s.status = _describe(db)
         return {"FINISHED"}
 
@@ -187,8 +191,7 @@ class SEGUE_OT_plan_add(bpy.types.Operator):
                     frame = f
                     break
         except (segue.Error, ValueError) as e:
-            self.report({"ERROR"}, str(e))
-            return {"CANCELLED"}
+            return _refused(self, e)
         if not options:
             self.report({"WARNING"}, f"no transition leaves '{clip}' after frame {frame}")
             return {"CANCELLED"}
@@ -259,8 +262,7 @@ class SEGUE_OT_synthesize(bpy.types.Operator):
             last_clip = moved
             context.scene.frame_end = context.scene.frame_start + len(moved) - 1
         except (segue.Error, ValueError) as e:
-            self.report({"ERROR"}, str(e))
-            return {"CANCELLED"}
+            return _refused(self, e)
         s.status = (f"{action.name}: {len(moved)} frames, {len(report['transitions'])} transitions, discontinuity max {report['discontinuity_max']:.2f}, "
                     f"foot skate {report['foot_skate_mean_cm_per_frame']:.2f} cm/frame" + (f", path RMS {report['path']['rms_m']:.3f} m" if s.mode == "path" else ""))
         self.report({"INFO"}, s.status)

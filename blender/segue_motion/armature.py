@@ -122,10 +122,11 @@ def write_action(obj, clip, name, frame_start=1):
     for j, n in enumerate(names):
         R = rest_rotation(obj, bones[n])
         B = qmul(qmul(qconj(R), Lw[:, j]), R)
-        # One hemisphere frame to frame, so interpolation never takes the long way round.
-        for f in range(1, F):
-            if np.dot(B[f], B[f - 1]) < 0:
-                B[f] = -B[f]
+        # One hemisphere frame to frame, so interpolation never takes the long way round: each
+        # frame's sign flips with the product of the sign changes before it.
+        if F > 1:
+            turn = np.where(np.einsum("ij,ij->i", B[1:], B[:-1]) < 0, -1.0, 1.0)
+            B[1:] *= np.cumprod(turn)[:, None]
         pb = obj.pose.bones[n]
         pb.rotation_mode = "QUATERNION"
         for i in range(4):
@@ -133,12 +134,8 @@ def write_action(obj, clip, name, frame_start=1):
     # The root: where the clip's root is (metres, world), as a location in its rest space.
     root = bones[names[0]]
     p_world = to_blender(np.array(clip.root_positions))
-    inv = obj.matrix_world.inverted()
-    rest = root.matrix_local
-    rest_inv = rest.inverted()
-    import mathutils
-
-    loc = np.array([np.array(rest_inv @ (inv @ mathutils.Vector(p))) for p in p_world])
+    to_rest = np.array(root.matrix_local.inverted() @ obj.matrix_world.inverted())  # world point -> the root bone's rest space
+    loc = p_world @ to_rest[:3, :3].T + to_rest[:3, 3]
     for i in range(3):
         keys(f'pose.bones["{names[0]}"].location', i, loc[:, i], names[0])
     return action

@@ -78,6 +78,14 @@ def test_a_clip_from_arrays_saves_and_loads_back(samples, tmp_path):
     np.testing.assert_allclose(back.positions(), c.positions(), atol=1e-5)
     with pytest.raises(segue.Error, match="rotations"):
         segue.Clip(c.skeleton, np.zeros((3, len(c.skeleton), 4)))
+    bad = c.translations.copy()
+    bad[5, 3, 1] = np.inf
+    with pytest.raises(segue.Error, match="translations: frame 5, joint 3"):
+        segue.Clip(c.skeleton, c.rotations, translations=bad)
+    roots = c.root_positions.copy()
+    roots[2, 0] = np.nan
+    with pytest.raises(segue.Error, match="root_positions: frame 2"):
+        segue.Clip(c.skeleton, c.rotations, root_positions=roots)
 
 
 def test_save_writes_what_the_cli_export_writes(samples, tmp_path):
