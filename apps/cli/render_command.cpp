@@ -15,11 +15,6 @@
 #include "segue/io/load.h"
 #include "segue/view/offscreen.h"
 
-#if defined(__SANITIZE_ADDRESS__)
-// Mesa's llvmpipe keeps allocations alive until exit; not ours to report.
-extern "C" const char* __lsan_default_suppressions() { return "leak:libLLVM\nleak:libgallium\nleak:swrast_dri\nleak:libEGL_mesa\nleak:libglapi\nleak:libdrm\n"; }
-#endif
-
 namespace segue::cli {
 namespace fs = std::filesystem;
 namespace {

@@ -172,22 +172,6 @@ void on_drop(GLFWwindow* w, int count, const char** paths) {
   for (int i = 0; i < count; ++i) open_file(a, paths[i]);
 }
 
-
-#if defined(__SANITIZE_ADDRESS__)
-// Mesa's GLX/DRI driver, loaded with dlopen, keeps allocations it never frees, some made lazily at
-// the first frames (reported against an unloaded "<unknown module>", so no suppression can name
-// them). Leak checking is off while the viewer runs; the library it calls is leak-checked by the
-// other tests.
-struct LeakCheckOff {
-  LeakCheckOff() { __lsan_disable(); }
-  ~LeakCheckOff() { __lsan_enable(); }
-};
-#else
-struct LeakCheckOff {
-  LeakCheckOff() {}  // user-provided: a guard variable, not an unused one
-};
-#endif
-
 namespace {
 // GLFW's window with a GL 3.3 core context, ImGui on it, the renderer. False (with a message)
 // when any of them cannot be had.
@@ -290,7 +274,6 @@ void print_frame_stats(const App& a, const ViewerArgs& args, const std::vector<d
 }  // namespace
 
 int run_viewer(const ViewerArgs& args) {
-  const LeakCheckOff no_leak_check;
   App a;
   a.fixed_step = args.fixed_step || !args.script.empty();
   if (!open_window(a, args)) return 2;
