@@ -5,6 +5,9 @@
 // (ii)  one hour of 30 fps motion (108,000 frames) made from those clips: mirrored (left and right
 //       swapped, x -> -x) and time-warped (0.75x to 1.25x speed) copies, written as BVH on the
 //       canonical skeleton and built with --no-retarget;
+// (ii-b) the hour with the three rules that set the bound's thresholds relaxed (16 candidates a
+//       frame, none below the threshold, no connect rule): how much those rules cost the bound;
+//       SEGUE_BENCH_NO_RULES=1 leaves it out;
 // (iii) the hour with --mirror (two hours);
 // (iv)  with SEGUE_BENCH_BIG=1: five hours (540,000 frames, made the same way; the hour is its
 //       first 108,000), and four hours of it built, then the fifth hour added.
@@ -248,6 +251,24 @@ int main() {
   identical = compare_full_scan("one hour", (tmp / "hour.db").string(), hour_files, o, *hour) && identical;
   const double hour_rate = static_cast<double>(hour->counts.pairs) / hour->times.pairs;
   std::printf("  speed-up of the scan over the reference: %.0fx\n", hour_rate / ref_rate);
+  if (!std::getenv("SEGUE_BENCH_NO_RULES")) {
+    // (ii-b) What the database's rules cost the bound (issue 15): the hour again with each frame's
+    // 16 best kept instead of 64, nothing kept below the threshold for later re-thresholding, and
+    // no connect rule (which needs the exact best of every pair of clips). Not a database anyone
+    // should want (the connect rule is what keeps kinds of motion joined), but the most these
+    // three rules can be holding the partial-distance bound back.
+    DatabaseOptions r = o;
+    r.transitions.keep_per_frame = 16;
+    r.transitions.keep_probability = r.transitions.min_probability;
+    r.transitions.connect_clips = false;
+    reset_peak();
+    auto rh = build_database((tmp / "hour_rules.db").string(), hour_files, r);
+    const double peak = peak_mib();
+    if (!rh) return std::fprintf(stderr, "%s\n", rh.error().to_string().c_str()), 1;
+    report("(ii-b) one hour, keep_per_frame 16, keep = threshold, no connect", *rh, peak);
+    std::printf("  the three rules cost the bound %.2fx the scan (%.1f s against %.1f s), %.2fx its work\n", hour->times.pairs / rh->times.pairs, hour->times.pairs, rh->times.pairs,
+                hour->work.work / rh->work.work);
+  }
   if (!std::getenv("SEGUE_BENCH_NO_HOUR_MIRROR")) {
     // (iii) The hour with --mirror: two hours of motion.
     DatabaseOptions m = o;

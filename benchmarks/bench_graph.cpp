@@ -5,11 +5,13 @@
 // thread, over a 500 x 500 block of frames spread over the set. "kernel": DistanceKernel over
 // all N x N pairs in 64 x 2048 tiles, rows split over all cores (parallel_for), each tile
 // reduced to its minimum so no N x N matrix exists. The ratio is printed at the end.
+// "cluster_poses": the database's pose clustering of the same frames, on one thread and on all.
 #include <benchmark/benchmark.h>
 
 #include <filesystem>
 
 #include "segue/base/parallel.h"
+#include "segue/graph/clusters.h"
 #include "segue/graph/distance.h"
 #include "segue/io/load.h"
 
@@ -39,8 +41,6 @@ Data* data() {
   return d;
 }
 
-
-
 void bm_reference(benchmark::State& st) {
   Data* d = data();
   if (!d) return st.SkipWithError("shared data absent");
@@ -51,7 +51,6 @@ void bm_reference(benchmark::State& st) {
       for (int b = 0; b < m; ++b) sum += segue::frame_distance_reference(d->features, a * step, b * step);
   benchmark::DoNotOptimize(sum);
   st.counters["pairs_per_s"] = benchmark::Counter(static_cast<double>(m) * m * static_cast<double>(st.iterations()), benchmark::Counter::kIsRate);
-
 }
 
 void bm_kernel_all_pairs(benchmark::State& st) {
@@ -82,8 +81,25 @@ void bm_kernel_all_pairs(benchmark::State& st) {
   st.counters["pairs_per_s"] = benchmark::Counter(pairs * static_cast<double>(st.iterations()), benchmark::Counter::kIsRate);
   st.counters["frames"] = n;
 }
+// Lee's pose clusters over the same frames (graph/clusters.h: k-means++ and Lloyd, the count the
+// database picks, 20 here), on st.range(0) threads (0: all cores).
+void bm_cluster_poses(benchmark::State& st) {
+  Data* d = data();
+  if (!d) return st.SkipWithError("shared data absent");
+  segue::ClusterOptions o;
+  o.threads = static_cast<int>(st.range(0));
+  int iterations = 0;
+  for (auto _ : st) {
+    const segue::PoseClusters c = segue::cluster_poses(d->features, o);
+    iterations = c.iterations;
+    benchmark::DoNotOptimize(c.of.data());
+  }
+  st.counters["frames"] = d->features.num_frames;
+  st.counters["lloyd_iterations"] = iterations;
+}
 }  // namespace
 
+BENCHMARK(bm_cluster_poses)->Arg(1)->Arg(0)->Unit(benchmark::kMillisecond)->MinTime(1.0);
 BENCHMARK(bm_reference)->Unit(benchmark::kMillisecond)->MinTime(1.0);
 BENCHMARK(bm_kernel_all_pairs)->Unit(benchmark::kMillisecond)->MinTime(2.0);
 

@@ -20,6 +20,30 @@ TEST(Clusters, AgreementOfKnownPartitions) {
   EXPECT_LT(ari, 1.0);
 }
 
+// The clusters depend on the features alone: the seeding's sums are split in fixed chunks and
+// the means by dimension, so any number of threads gives the same clusters (a database built
+// with --jobs 1, 2 or across MPI ranks holds the same cluster table). More frames than one chunk.
+TEST(Clusters, TheSameClustersForAnyNumberOfThreads) {
+  const Skeleton s = sample_humanoid();
+  std::vector<Clip> clips;
+  for (int speed = 0; speed < 6; ++speed)
+    for (const auto& spec : builtin_sample_specs()) clips.push_back(generate_locomotion(s, spec, 30 + 10 * speed));
+  std::vector<const Clip*> ptrs;
+  for (const Clip& c : clips) ptrs.push_back(&c);
+  const FrameFeatures f = compute_features(s, ptrs);
+  ASSERT_GT(f.num_frames, 2 * 4096);  // three chunks or more
+  ClusterOptions o;
+  o.threads = 1;
+  const PoseClusters one = cluster_poses(f, o);
+  for (const int t : {2, 3, 7}) {
+    o.threads = t;
+    const PoseClusters many = cluster_poses(f, o);
+    EXPECT_EQ(many.of, one.of) << t << " threads";
+    EXPECT_EQ(many.iterations, one.iterations) << t << " threads";
+  }
+  for (const int size : one.size) EXPECT_GT(size, 0);
+}
+
 TEST(Clusters, ActionsPartitionTheOptionsAtEveryFrame) {
   const std::string dir = test::write_sample_clips("clusters_sample");
   const std::string path = dir + "/db.sqlite";

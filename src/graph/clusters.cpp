@@ -11,13 +11,18 @@
 namespace segue {
 
 namespace {
-// The embedding (see the header), one row of `dims` floats per frame.
+// Rows are padded with zeros to a multiple of this many floats, the width dist2 works in.
+constexpr int kLanes = 16;
+
+// The embedding (see the header), one row of `dims` floats per frame (`dims` a multiple of
+// kLanes; the padding is zero).
 std::vector<float> embed(const FrameFeatures& f, int& dims) {
   const auto J = static_cast<std::size_t>(f.num_joints);
   std::vector<std::size_t> active;
   for (std::size_t k = 0; k < J; ++k)
     if (f.weights.joint[k] > 0) active.push_back(k);
-  dims = static_cast<int>(1 + 4 * active.size() + 3 + 3 * active.size());
+  const int used = static_cast<int>(1 + 4 * active.size() + 3 + 3 * active.size());
+  dims = (used + kLanes - 1) / kLanes * kLanes;
   const double u = f.weights.length_unit, sh = std::sqrt(f.weights.height) * u, snu = std::sqrt(f.weights.nu);
   std::vector<float> x(static_cast<std::size_t>(f.num_frames) * static_cast<std::size_t>(dims));
   for (int i = 0; i < f.num_frames; ++i) {
@@ -39,13 +44,21 @@ std::vector<float> embed(const FrameFeatures& f, int& dims) {
   }
   return x;
 }
+// Squared distance of two padded rows. kLanes running sums (which the compiler keeps in vector
+// registers), then added pairwise in a fixed order: the result depends on the rows only, never on
+// the machine or the threads. Cost: d / kLanes vector steps; the assignment pass is frames x
+// clusters of these, so one sum in a single register (a chain of dependent adds, about 4 cycles
+// each) made clustering most of the hour's "features" stage.
 float dist2(const float* a, const float* b, int d) {
-  float s = 0;
-  for (int k = 0; k < d; ++k) {
-    const float e = a[k] - b[k];
-    s += e * e;
-  }
-  return s;
+  float acc[kLanes] = {};
+  for (int k = 0; k < d; k += kLanes)
+    for (int l = 0; l < kLanes; ++l) {
+      const float e = a[k + l] - b[k + l];
+      acc[l] += e * e;
+    }
+  for (int w = kLanes / 2; w >= 1; w /= 2)
+    for (int l = 0; l < w; ++l) acc[l] += acc[l + w];
+  return acc[0];
 }
 }  // namespace
 
@@ -70,14 +83,29 @@ PoseClusters cluster_poses(const FrameFeatures& f, const ClusterOptions& o) {
   std::vector<float> centre(static_cast<std::size_t>(k) * D);
   std::vector<float> nearest(static_cast<std::size_t>(n), 3.4e38f);
   int pick = static_cast<int>(uniform() * n) % n;
+  const int threads = worker_threads(o.threads);
+  // The total of `nearest` is summed per fixed chunk of frames, then the chunks in order: the
+  // same sum for any number of threads.
+  constexpr int kChunk = 4096;
+  const int chunks = (n + kChunk - 1) / kChunk;
+  std::vector<double> chunk_total(static_cast<std::size_t>(chunks));
   for (int c = 0; c < k; ++c) {
     std::copy(row(pick), row(pick) + d, centre.data() + static_cast<std::size_t>(c) * D);
-    double total = 0;
-    for (int i = 0; i < n; ++i) {
-      nearest[static_cast<std::size_t>(i)] = std::min(nearest[static_cast<std::size_t>(i)], dist2(row(i), centre.data() + static_cast<std::size_t>(c) * D, d));
-      total += static_cast<double>(nearest[static_cast<std::size_t>(i)]);
-    }
+    const float* cc = centre.data() + static_cast<std::size_t>(c) * D;
+    parallel_for(0, chunks, 1, threads, [&](long long q0, long long q1) {
+      for (long long q = q0; q < q1; ++q) {
+        double t = 0;
+        for (long long i = q * kChunk, e = std::min<long long>(n, (q + 1) * kChunk); i < e; ++i) {
+          float& m = nearest[static_cast<std::size_t>(i)];
+          m = std::min(m, dist2(row(static_cast<int>(i)), cc, d));
+          t += static_cast<double>(m);
+        }
+        chunk_total[static_cast<std::size_t>(q)] = t;
+      }
+    });
     if (c + 1 == k) break;
+    double total = 0;
+    for (const double t : chunk_total) total += t;
     double u = uniform() * total;
     pick = n - 1;
     for (int i = 0; i < n; ++i)
@@ -88,7 +116,6 @@ PoseClusters cluster_poses(const FrameFeatures& f, const ClusterOptions& o) {
   }
   // Lloyd iterations: assign in parallel, then recompute the centres (an empty cluster keeps its centre).
   out.of.assign(static_cast<std::size_t>(n), -1);
-  const int threads = worker_threads(o.threads);
   for (int it = 0; it < std::max(1, o.iterations); ++it) {
     std::vector<long long> changed(static_cast<std::size_t>(threads), 0);
     parallel_for(0, threads, 1, threads, [&](long long t0, long long t1) {
@@ -112,13 +139,18 @@ PoseClusters cluster_poses(const FrameFeatures& f, const ClusterOptions& o) {
     long long moved = 0;
     for (const long long c : changed) moved += c;
     if (moved == 0) break;
+    // The means, split over threads by dimension: each sum still adds its frames in order.
     std::vector<double> sum(static_cast<std::size_t>(k) * D, 0.0);
     std::vector<int> count(static_cast<std::size_t>(k), 0);
-    for (int i = 0; i < n; ++i) {
-      const auto c = static_cast<std::size_t>(out.of[static_cast<std::size_t>(i)]);
-      ++count[c];
-      for (std::size_t q = 0; q < D; ++q) sum[c * D + q] += static_cast<double>(row(i)[q]);
-    }
+    for (int i = 0; i < n; ++i) ++count[static_cast<std::size_t>(out.of[static_cast<std::size_t>(i)])];
+    parallel_for(0, d / kLanes, 1, threads, [&](long long g0, long long g1) {
+      const auto q0 = static_cast<std::size_t>(g0 * kLanes), q1 = static_cast<std::size_t>(g1 * kLanes);
+      for (int i = 0; i < n; ++i) {
+        const auto c = static_cast<std::size_t>(out.of[static_cast<std::size_t>(i)]);
+        const float* r = row(i);
+        for (std::size_t q = q0; q < q1; ++q) sum[c * D + q] += static_cast<double>(r[q]);
+      }
+    });
     for (std::size_t c = 0; c < static_cast<std::size_t>(k); ++c)
       if (count[c] > 0)
         for (std::size_t q = 0; q < D; ++q) centre[c * D + q] = static_cast<float>(sum[c * D + q] / count[c]);
