@@ -26,8 +26,9 @@ if(SEGUE_WITH_VIEW)
 endif()
 # The tests that draw with GL run without LeakSanitizer's exit-time scan: Mesa's llvmpipe threads
 # outlive a test's context, and the scan then now and then crashes in its tracer ("Tracer caught
-# signal 11" after a passing Render.MatchesTheGoldenImage, in a fresh-machine run). The viewer
-# switches the leak check off for the GL driver the same way; every other test keeps it.
+# signal 11" after a passing Render.MatchesTheGoldenImage, in a fresh-machine run). The GL helpers
+# segue-render and segue-view do the same for themselves (apps/cli/gl_helper_sanitizer.cpp);
+# every other test keeps it.
 set(SEGUE_GL_TESTS "Render.*:Headless.*:Renderer.*:Viewer.*")
 gtest_discover_tests(segue_tests TEST_FILTER "-${SEGUE_GL_TESTS}" DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 if(SEGUE_WITH_VIEW)

@@ -124,7 +124,7 @@ int run_synth(const SynthFlags& f) {
   if (!mode) return fail(mode.error().message, kUsage);
   SynthOptions o;
   if (auto m = synth_mode_from_name(*mode)) o.mode = *m;
-  else return fail("--mode: random, base, plan, path, steer or match", kUsage);
+  else return fail("--mode: " + m.error().message, kUsage);
   if (auto j = parse_join(f.blend, o); !j) return fail("--blend: " + j.error().message, kUsage);
   o.clip = f.clip;
   o.start_frame = f.frame;

@@ -91,8 +91,8 @@ py::tuple synth(py::object db_object, std::optional<std::string> mode_name, std:
   std::string mode = mode_name.value_or("");
   if (mode.empty()) mode = !plan.is_none() ? "plan" : !path.is_none() ? "path" : !steer.is_none() ? "steer" : "random";
   SynthOptions o;
-  const std::optional<SynthMode> named = synth_mode_from_name(mode);
-  if (!named) raise("mode: random, base, plan, path, steer or match, not '" + mode + "'");
+  auto named = synth_mode_from_name(mode);
+  if (!named) raise("mode: " + named.error().message);
   o.mode = *named;
   const bool along = o.mode == SynthMode::Path || (o.mode == SynthMode::Match && !path.is_none());
   if (o.mode == SynthMode::Plan && plan.is_none()) raise("mode 'plan' needs plan=[{from_clip, from_frame, to_clip, to_frame}, ...]");

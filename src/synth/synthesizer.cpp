@@ -825,10 +825,13 @@ std::string_view synth_mode_name(SynthMode mode) {
   return "";
 }
 
-std::optional<SynthMode> synth_mode_from_name(std::string_view name) {
-  for (const auto& [m, n] : kModeNames)
+Result<SynthMode> synth_mode_from_name(std::string_view name) {
+  std::string names;
+  for (const auto& [m, n] : kModeNames) {
     if (n == name) return m;
-  return std::nullopt;
+    names += (names.empty() ? "" : ", ") + std::string(n);
+  }
+  return Error("expected one of " + names + ", found '" + std::string(name) + "'");
 }
 
 std::string report_json(const SynthReport& r, const SynthOptions& o, double frame_time) {

@@ -14,7 +14,6 @@
 // to its probability P = exp(-D / sigma) (Lee's per-frame normalization over the options).
 #include <array>
 #include <cstdint>
-#include <optional>
 #include <span>
 #include <string>
 #include <vector>
@@ -29,9 +28,9 @@ namespace segue {
 
 enum class SynthMode { Base, Random, Plan, Path, Steer, Match };
 // The modes' names, as `segue synth --mode`, the report and the Python module spell them:
-// base, random, plan, path, steer, match.
+// base, random, plan, path, steer, match. An unknown name is an error that lists them.
 std::string_view synth_mode_name(SynthMode mode);
-std::optional<SynthMode> synth_mode_from_name(std::string_view name);
+Result<SynthMode> synth_mode_from_name(std::string_view name);
 
 // One picked transition: leave clip `from_clip` after frame `from_frame`, continue at `to_frame`
 // of `to_clip` (the options at a frame: transitions_at, `segue transitions`).
