@@ -8,9 +8,8 @@
 // the same clusters) in the embedding whose squared Euclidean distance approximates the frame
 // distance D of graph/distance.h: per frame sqrt(w_h) * u * y, sqrt(w_k) * q_k (4 numbers per
 // joint, hemisphere w >= 0; |q_i - q_j|^2 is about the squared half-angle for near poses),
-// sqrt(nu) * u * v and sqrt(nu * w_k) * w_k. Cost O(frames x clusters x dims x iterations):
-// 136 ms for the 13k Bandai frames and 20 clusters on one thread here, 74 ms on two
-// (segue_bench_graph, bm_cluster_poses).
+// sqrt(nu) * u * v and sqrt(nu * w_k) * w_k. Cost O(frames x clusters x dims x iterations)
+// (segue_bench_graph, bm_cluster_poses, measures it; docs/design_figures.md).
 #include <cstdint>
 #include <vector>
 
