@@ -23,12 +23,6 @@
 namespace segue::cli {
 namespace {
 
-nlohmann::json counts_json(const PruneCounts& c) {
-  return {{"pairs", c.pairs}, {"local_minima", c.local_minima}, {"after_contacts", c.after_contacts},
-          {"after_threshold", c.after_threshold}, {"after_trivial", c.after_trivial}, {"after_dead_ends", c.after_dead_ends},
-          {"after_frame_limit", c.after_frame_limit}, {"connected", c.connected}};
-}
-
 void print_db(const DatabaseInfo& i) {
   std::printf("%zu clips, %d frames, %lld transitions; %d frames (%.1f%%) in the largest strongly connected component; sigma %s%.4g, threshold %.3g%s\n",
               i.clips.size(), i.frames, i.transitions, i.frames_in_largest, i.frames ? 100.0 * i.frames_in_largest / i.frames : 0.0,
@@ -50,9 +44,9 @@ void print_db(const DatabaseInfo& i) {
     // What this scan computed: pairs in the kernel's tiles (halos and padding included).
     const double all = static_cast<double>(w.pairs);
     long long stopped = 0;
-    for (int s = 0; s < DistanceKernel::kStages; ++s) stopped += w.stopped[static_cast<std::size_t>(s)];
+    for (int s = 0; s < DistanceKernel::kStages; ++s) stopped += w.stopped[s];
     std::printf("  scan: %lld pairs in tiles; %.1f%% skipped by the partial-distance bound (", w.pairs, 100.0 * static_cast<double>(stopped) / all);
-    for (int s = 0; s < DistanceKernel::kStages; ++s) std::printf("%s%.1f%%", s ? " / " : "", 100.0 * static_cast<double>(w.stopped[static_cast<std::size_t>(s)]) / all);
+    for (int s = 0; s < DistanceKernel::kStages; ++s) std::printf("%s%.1f%%", s ? " / " : "", 100.0 * static_cast<double>(w.stopped[s]) / all);
     std::printf(" at its %d checkpoints), %.1f%% evaluated in full; work %.1f%% of a full scan; %lld %s seen, %lld with feet agreeing",
                 DistanceKernel::kStages, 100.0 * static_cast<double>(w.stopped[DistanceKernel::kStages]) / all, 100.0 * w.work / all, w.local_minima, minima, w.after_contacts);
     if (w.old_pairs > 0) std::printf("; %lld stored pairs not rescanned", w.old_pairs);
@@ -245,7 +239,7 @@ int run_graph(const std::string& db, bool json, const std::string& group, bool p
     const nlohmann::json out = {{"clips", clips}, {"frames", r->frames}, {"transitions", r->transitions}, {"candidates", r->candidates},
                                 {"frames_in_largest_component", r->frames_in_largest},
                                 {"share_in_largest_component", r->frames ? static_cast<double>(r->frames_in_largest) / r->frames : 0.0},
-                                {"sigma", r->sigma}, {"threshold", r->min_probability}, {"definition", r->definition}, {"counts", counts_json(r->counts)},
+                                {"sigma", r->sigma}, {"threshold", r->min_probability}, {"definition", r->definition}, {"counts", counts_to_json(r->counts)},
                                 {"clip_matrix", cm}, {"groups", gl}, {"group_matrix", gmj}};
     std::printf("%s\n", out.dump(2).c_str());
     return kOk;
@@ -294,16 +288,16 @@ int run_actions(const std::string& path, const std::string& clip, int frame, dou
   if (!db) return std::fprintf(stderr, "segue: %s\n", db.error().to_string().c_str()), kBadInput;
   const int c = find_clip(db->info.clips, clip);
   if (c < 0) return std::fprintf(stderr, "segue: %s\n", unknown_clip(db->info.clips, clip, path).to_string().c_str()), kBadInput;
-  const int frames = db->info.clip_frames[static_cast<std::size_t>(c)];
+  const int frames = db->info.clip_frames[c];
   if (frame < 0 || frame >= frames) return std::fprintf(stderr, "segue: %s: clip '%s' has frames 0..%d, not %d\n", path.c_str(), clip.c_str(), frames - 1, frame), kBadInput;
-  const int row = db->info.clip_first_row[static_cast<std::size_t>(c)] + frame;
+  const int row = db->info.clip_first_row[c] + frame;
   ActionOptions ao;
   ao.min_probability = threshold;
   const std::vector<Action> actions = actions_at(*db, row, ao);
   const auto where = [&](int target) -> std::pair<std::string, int> {
     const int r = target == kPlayOn ? row + 1 : target;
     const int k = db->clip_of(r);
-    return {db->info.clips[static_cast<std::size_t>(k)], r - db->info.clip_first_row[static_cast<std::size_t>(k)]};
+    return {db->info.clips[k], r - db->info.clip_first_row[k]};
   };
   if (json) {
     nlohmann::json a = nlohmann::json::array();
@@ -340,15 +334,15 @@ int run_clusters(const std::string& path, const std::string& group, bool json) {
   std::vector<std::string> names;
   std::vector<int> label(static_cast<std::size_t>(db->info.frames));
   for (int r = 0; r < db->info.frames; ++r) {
-    const std::string& g = (*groups)[static_cast<std::size_t>(db->clip_of(r))];
+    const std::string& g = (*groups)[db->clip_of(r)];
     auto it = std::find(names.begin(), names.end(), g);
     if (it == names.end()) it = names.insert(names.end(), g);
-    label[static_cast<std::size_t>(r)] = static_cast<int>(it - names.begin());
+    label[r] = static_cast<int>(it - names.begin());
   }
   const ClusterAgreement a = cluster_agreement(db->cluster, label);
   const ActionCounts n = count_actions(*db);
   std::vector<int> size(static_cast<std::size_t>(db->clusters), 0);
-  for (const int c : db->cluster) ++size[static_cast<std::size_t>(c)];
+  for (const int c : db->cluster) ++size[c];
   if (json) {
     std::printf("%s\n", nlohmann::json{{"clusters", db->clusters}, {"sizes", size}, {"groups", names}, {"purity", a.purity}, {"adjusted_rand", a.adjusted_rand},
                                       {"options_per_frame", n.options}, {"actions_per_frame", n.actions}, {"most_options", n.most_options}, {"most_actions", n.most_actions},
@@ -407,17 +401,166 @@ void add_build_flags(CLI::App* c, BuildFlags& b) {
 }
 }  // namespace
 
+namespace {
+// The flags of the database commands (each parses only its own).
+struct DatabaseFlags {
+  std::string db, clip, group;
+  std::vector<std::string> inputs;
+  BuildFlags flags;
+  double threshold = 0;
+  std::optional<double> sigma;
+  bool json = false, per_clip = false;
+  int frame = 0;
+};
+struct TagFlags {
+  std::string db, clip, frames, tag;
+  bool remove = false, list = false, json = false;
+};
+struct MatchFlags {
+  std::string db, schema;
+  bool json = false;
+};
+
+// segue tag: add or remove a tag on frames of a clip, or list the tags.
+int run_tag(const TagFlags& f) {
+  if (f.list) {
+    if (!f.clip.empty() || !f.tag.empty() || !f.frames.empty() || f.remove) return fail("--list takes no --clip, --frames, --tag or --remove", kUsage, "tag");
+    auto tags = read_tags(f.db);
+    if (!tags) return fail(tags.error().to_string(), kBadInput, "tag");
+    if (f.json) {
+      nlohmann::json j = nlohmann::json::array();
+      for (const TagRange& t : *tags) j.push_back({{"clip", t.clip}, {"frames", {t.first, t.last}}, {"tag", t.tag}});
+      std::printf("%s\n", nlohmann::json{{"tags", j}}.dump(2).c_str());
+    } else {
+      for (const TagRange& t : *tags) std::printf("%-40s frames %5d..%-5d %s\n", t.clip.c_str(), t.first, t.last, t.tag.c_str());
+      if (tags->empty()) std::printf("no tags\n");
+    }
+    return kOk;
+  }
+  if (f.clip.empty() || f.tag.empty()) return fail("--clip and --tag are required (or --list)", kUsage, "tag");
+  TagRange r{f.clip, 0, -1, f.tag};
+  if (!f.frames.empty()) {
+    const auto colon = f.frames.find(':');
+    const std::string a = f.frames.substr(0, colon), b = colon == std::string::npos ? a : f.frames.substr(colon + 1);
+    const auto whole = [](const std::string& t, int& out) {
+      if (t.empty() || t.size() > 9 || !std::all_of(t.begin(), t.end(), [](char c) { return c >= '0' && c <= '9'; })) return false;
+      out = std::stoi(t);
+      return true;
+    };
+    if (!whole(a, r.first) || !whole(b, r.last)) return fail("--frames " + f.frames + ": expected A:B (0-based frames, A <= B) or A", kUsage, "tag");
+  } else {
+    auto info = read_database_info(f.db);
+    if (!info) return fail(info.error().to_string(), kBadInput, "tag");
+    const int c = find_clip(info->clips, f.clip);
+    if (c < 0) return fail(unknown_clip(info->clips, f.clip, f.db).to_string(), kBadInput, "tag");
+    r.last = info->clip_frames[c] - 1;
+  }
+  auto out = tag_database(f.db, r, f.remove);
+  if (!out) return fail(out.error().to_string(), kBadInput, "tag");
+  std::printf("%s: %s '%s' %s frames %d..%d of %s\n", f.db.c_str(), f.remove ? "removed" : "tagged", r.tag.c_str(), f.remove ? "from" : "on", r.first, r.last,
+              f.clip.c_str());
+  std::printf("%s: ", f.db.c_str());
+  print_db(*out);
+  return kOk;
+}
+
+// segue match-features: the stored feature schema and each channel's spread, or a new schema.
+int run_match_features(const MatchFlags& f) {
+  if (!f.schema.empty()) {
+    auto text = read_text_file(f.schema);
+    if (!text) return fail(text.error().to_string(), kBadInput, "match-features");
+    auto schema = schema_from_text(*text, f.schema);
+    if (!schema) return fail(schema.error().to_string(), kBadInput, "match-features");
+    auto r = set_match_schema(f.db, *schema);
+    if (!r) return fail(r.error().to_string(), kBadInput, "match-features");
+  }
+  auto db = load_database(f.db);
+  if (!db) return fail(db.error().to_string(), kBadInput, "match-features");
+  const MatchSchema& schema = db->match_schema;
+  const auto norm = FeatureNormalization::of(schema, db->match_features, db->info.frames);
+  nlohmann::json channels = nlohmann::json::array();
+  std::size_t at = 0;
+  for (const auto& c : schema.channels) {
+    const std::size_t k = static_cast<std::size_t>(c.values());
+    // The channel's spread (its values' mean standard deviation), as the normalization used it.
+    const float scale = norm.scale[at];
+    const double spread = scale > 0 ? c.weight / static_cast<double>(scale) : 0;
+    channels.push_back({{"channel", channel_label(c)}, {"values", k}, {"weight", c.weight}, {"spread", spread}});
+    at += k;
+  }
+  if (f.json) {
+    std::printf("%s\n", nlohmann::json{{"schema", schema_to_json(schema)}, {"frames", db->info.frames}, {"values", schema.values()}, {"channels", channels}}.dump(2).c_str());
+  } else {
+    std::printf("%s: %d frames x %d feature values%s\n", f.db.c_str(), db->info.frames, schema.values(), f.schema.empty() ? "" : " (stored under the new schema)");
+    for (const auto& c : channels)
+      std::printf("  %-44s %d values, weight %-5g spread %.4g (length units, per second for velocities)\n", c["channel"].get<std::string>().c_str(), c["values"].get<int>(),
+                  c["weight"].get<double>(), c["spread"].get<double>());
+  }
+  return kOk;
+}
+
+// segue prune: a new threshold (and sigma) from the stored candidates.
+int run_prune(const std::string& db, double threshold, std::optional<double> sigma) {
+  auto r = prune_database(db, threshold, sigma.value_or(-1));
+  if (!r) return fail(r.error().to_string());
+  std::printf("%s: ", db.c_str());
+  print_db(*r);
+  print_warnings(db, *r);
+  return kOk;
+}
+
+// tag: frames marked for synthesis.
+void add_tag_command(CLI::App& app, int& rc) {
+  auto tf = std::make_shared<TagFlags>();
+  auto* tag = app.add_subcommand("tag", "Tag frames of a clip (exclude: never played; no-enter: no transition lands there; any other tag for --tags), or list the tags");
+  tag->add_option("db", tf->db, "Database file")->required()->check(CLI::ExistingFile);
+  tag->add_option("--clip", tf->clip, "Clip name (see segue graph); required unless --list");
+  tag->add_option("--frames", tf->frames, "Frames A:B (0-based, inclusive), or A for one frame; default: the whole clip");
+  tag->add_option("--tag", tf->tag, "The tag: exclude, no-enter, or a name of your own (walk, take 3); required unless --list");
+  tag->add_flag("--remove", tf->remove, "Take the tag off those frames instead");
+  tag->add_flag("--list", tf->list, "List the database's tags (default: add --tag)");
+  tag->add_flag("--json", tf->json, "--list: print JSON");
+  tag->callback([tf, &rc] { rc = run_tag(*tf); });
+}
+
+// graph, transitions, match-features, clusters: what a database holds.
+void add_inspect_commands(CLI::App& app, int& rc, const std::shared_ptr<DatabaseFlags>& s) {
+
+  auto* graph = app.add_subcommand("graph", "Summarize a motion database: transitions after each pruning rule, connectivity, transitions between clips");
+  graph->add_option("db", s->db, "Database file")->required()->check(CLI::ExistingFile);
+  graph->add_flag("--json", s->json, "Print JSON (with the clip-by-clip and group matrices)");
+  graph->add_option("--group", s->group, "POSIX extended regular expression whose first capture names a clip's group (default: the name without a trailing number)");
+  graph->add_flag("--clips", s->per_clip, "Also list the transitions between every pair of clips");
+  graph->callback([s, &rc] { rc = run_graph(s->db, s->json, s->group, s->per_clip); });
+
+  auto* trans = app.add_subcommand("transitions", "List the transitions leaving one frame of a clip");
+  trans->add_option("db", s->db, "Database file")->required()->check(CLI::ExistingFile);
+  trans->add_option("--clip", s->clip, "Clip name (see segue graph)")->required();
+  trans->add_option("--frame", s->frame, "Frame (0-based)")->required();
+  trans->add_option("--threshold", s->threshold, "Only probabilities at least this");
+  trans->add_flag("--json", s->json, "Print JSON");
+  trans->add_flag("--clusters", s->per_clip, "Group the options into actions by the pose clusters they lead through (Lee's cluster tree; default: every transition)");
+  trans->callback([s, &rc] { rc = s->per_clip ? run_actions(s->db, s->clip, s->frame, s->threshold, s->json) : run_transitions(s->db, s->clip, s->frame, s->threshold, s->json); });
+
+  auto mf = std::make_shared<MatchFlags>();
+  auto* match = app.add_subcommand("match-features", "Show the motion-matching feature schema of a motion database and each channel's spread, or store features under a new schema");
+  match->add_option("db", mf->db, "Database file")->required()->check(CLI::ExistingFile);
+  match->add_option("--schema", mf->schema, "JSON schema to store features under (rewrites the feature table only; default: show the stored one)")->check(CLI::ExistingFile);
+  match->add_flag("--json", mf->json, "Print JSON");
+  match->callback([mf, &rc] { rc = run_match_features(*mf); });
+
+  auto* clusters = app.add_subcommand("clusters", "Pose clusters of a motion database (Lee et al. 2002's higher layer): agreement with the clip groups, options and actions per frame");
+  clusters->add_option("db", s->db, "Database file")->required()->check(CLI::ExistingFile);
+  clusters->add_option("--group", s->group, "POSIX extended regular expression whose first capture names a clip's group (default: the name without a trailing number)");
+  clusters->add_flag("--json", s->json, "Print JSON");
+  clusters->callback([s, &rc] { rc = run_clusters(s->db, s->group, s->json); });
+}
+
+}  // namespace
+
+// build, add, prune (and, through the two above, tag and the commands that inspect a database).
 void add_database_commands(CLI::App& app, int& rc) {
-  struct State {
-    std::string db, clip, group;
-    std::vector<std::string> inputs;
-    BuildFlags flags;
-    double threshold = 0;
-    std::optional<double> sigma;
-    bool json = false, per_clip = false;
-    int frame = 0;
-  };
-  auto s = std::make_shared<State>();
+  auto s = std::make_shared<DatabaseFlags>();
   auto* build = app.add_subcommand("build", "Build a motion database: transitions between frames (Lee et al. 2002), pruned, in SQLite");
   build->add_option("db", s->db, "Database file (replaced in one transaction)")->required();
   build->add_option("clips", s->inputs, "Motion files or folders")->required();
@@ -437,147 +580,10 @@ void add_database_commands(CLI::App& app, int& rc) {
   prune->add_option("db", s->db, "Database file")->required()->check(CLI::ExistingFile);
   prune->add_option("--threshold", s->threshold, "New threshold on the probability, in (0, 1]")->required()->check(within(1e-9, 1));
   prune->add_option("--sigma", s->sigma, "New sigma (default: as built)")->check(positive());
-  prune->callback([s, &rc] {
-    auto r = prune_database(s->db, s->threshold, s->sigma.value_or(-1));
-    if (!r) {
-      std::fprintf(stderr, "segue: %s\n", r.error().to_string().c_str());
-      rc = kBadInput;
-      return;
-    }
-    std::printf("%s: ", s->db.c_str());
-    print_db(*r);
-    print_warnings(s->db, *r);
-    rc = kOk;
-  });
+  prune->callback([s, &rc] { rc = run_prune(s->db, s->threshold, s->sigma); });
 
-  struct TagFlags {
-    std::string db, clip, frames, tag;
-    bool remove = false, list = false, json = false;
-  };
-  auto tf = std::make_shared<TagFlags>();
-  auto* tag = app.add_subcommand("tag", "Tag frames of a clip (exclude: never played; no-enter: no transition lands there; any other tag for --tags), or list the tags");
-  tag->add_option("db", tf->db, "Database file")->required()->check(CLI::ExistingFile);
-  tag->add_option("--clip", tf->clip, "Clip name (see segue graph); required unless --list");
-  tag->add_option("--frames", tf->frames, "Frames A:B (0-based, inclusive), or A for one frame; default: the whole clip");
-  tag->add_option("--tag", tf->tag, "The tag: exclude, no-enter, or a name of your own (walk, take 3); required unless --list");
-  tag->add_flag("--remove", tf->remove, "Take the tag off those frames instead");
-  tag->add_flag("--list", tf->list, "List the database's tags (default: add --tag)");
-  tag->add_flag("--json", tf->json, "--list: print JSON");
-  tag->callback([tf, &rc] {
-    const auto fail = [&](const std::string& m, int code) {
-      std::fprintf(stderr, "segue tag: %s\n", m.c_str());
-      rc = code;
-    };
-    if (tf->list) {
-      if (!tf->clip.empty() || !tf->tag.empty() || !tf->frames.empty() || tf->remove) return fail("--list takes no --clip, --frames, --tag or --remove", kUsage);
-      auto tags = read_tags(tf->db);
-      if (!tags) return fail(tags.error().to_string(), kBadInput);
-      if (tf->json) {
-        nlohmann::json j = nlohmann::json::array();
-        for (const TagRange& t : *tags) j.push_back({{"clip", t.clip}, {"frames", {t.first, t.last}}, {"tag", t.tag}});
-        std::printf("%s\n", nlohmann::json{{"tags", j}}.dump(2).c_str());
-      } else {
-        for (const TagRange& t : *tags) std::printf("%-40s frames %5d..%-5d %s\n", t.clip.c_str(), t.first, t.last, t.tag.c_str());
-        if (tags->empty()) std::printf("no tags\n");
-      }
-      rc = kOk;
-      return;
-    }
-    if (tf->clip.empty() || tf->tag.empty()) return fail("--clip and --tag are required (or --list)", kUsage);
-    TagRange r{tf->clip, 0, -1, tf->tag};
-    if (!tf->frames.empty()) {
-      const auto colon = tf->frames.find(':');
-      const std::string a = tf->frames.substr(0, colon), b = colon == std::string::npos ? a : tf->frames.substr(colon + 1);
-      const auto whole = [](const std::string& t, int& out) {
-        if (t.empty() || t.size() > 9 || !std::all_of(t.begin(), t.end(), [](char c) { return c >= '0' && c <= '9'; })) return false;
-        out = std::stoi(t);
-        return true;
-      };
-      if (!whole(a, r.first) || !whole(b, r.last)) return fail("--frames " + tf->frames + ": expected A:B (0-based frames, A <= B) or A", kUsage);
-    } else {
-      auto info = read_database_info(tf->db);
-      if (!info) return fail(info.error().to_string(), kBadInput);
-      const int c = find_clip(info->clips, tf->clip);
-      if (c < 0) return fail(unknown_clip(info->clips, tf->clip, tf->db).to_string(), kBadInput);
-      r.last = info->clip_frames[static_cast<std::size_t>(c)] - 1;
-    }
-    auto out = tag_database(tf->db, r, tf->remove);
-    if (!out) return fail(out.error().to_string(), kBadInput);
-    std::printf("%s: %s '%s' %s frames %d..%d of %s\n", tf->db.c_str(), tf->remove ? "removed" : "tagged", r.tag.c_str(), tf->remove ? "from" : "on", r.first, r.last,
-                tf->clip.c_str());
-    std::printf("%s: ", tf->db.c_str());
-    print_db(*out);
-    rc = kOk;
-  });
-
-  auto* graph = app.add_subcommand("graph", "Summarize a motion database: transitions after each pruning rule, connectivity, transitions between clips");
-  graph->add_option("db", s->db, "Database file")->required()->check(CLI::ExistingFile);
-  graph->add_flag("--json", s->json, "Print JSON (with the clip-by-clip and group matrices)");
-  graph->add_option("--group", s->group, "POSIX extended regular expression whose first capture names a clip's group (default: the name without a trailing number)");
-  graph->add_flag("--clips", s->per_clip, "Also list the transitions between every pair of clips");
-  graph->callback([s, &rc] { rc = run_graph(s->db, s->json, s->group, s->per_clip); });
-
-  auto* trans = app.add_subcommand("transitions", "List the transitions leaving one frame of a clip");
-  trans->add_option("db", s->db, "Database file")->required()->check(CLI::ExistingFile);
-  trans->add_option("--clip", s->clip, "Clip name (see segue graph)")->required();
-  trans->add_option("--frame", s->frame, "Frame (0-based)")->required();
-  trans->add_option("--threshold", s->threshold, "Only probabilities at least this");
-  trans->add_flag("--json", s->json, "Print JSON");
-  trans->add_flag("--clusters", s->per_clip, "Group the options into actions by the pose clusters they lead through (Lee's cluster tree; default: every transition)");
-  trans->callback([s, &rc] { rc = s->per_clip ? run_actions(s->db, s->clip, s->frame, s->threshold, s->json) : run_transitions(s->db, s->clip, s->frame, s->threshold, s->json); });
-
-  struct MatchFlags {
-    std::string db, schema;
-    bool json = false;
-  };
-  auto mf = std::make_shared<MatchFlags>();
-  auto* match = app.add_subcommand("match-features", "Show the motion-matching feature schema of a motion database and each channel's spread, or store features under a new schema");
-  match->add_option("db", mf->db, "Database file")->required()->check(CLI::ExistingFile);
-  match->add_option("--schema", mf->schema, "JSON schema to store features under (rewrites the feature table only; default: show the stored one)")->check(CLI::ExistingFile);
-  match->add_flag("--json", mf->json, "Print JSON");
-  match->callback([mf, &rc] {
-    const auto fail = [&](const std::string& m, int code) {
-      std::fprintf(stderr, "segue match-features: %s\n", m.c_str());
-      rc = code;
-    };
-    if (!mf->schema.empty()) {
-      auto text = read_text_file(mf->schema);
-      if (!text) return fail(text.error().to_string(), kBadInput);
-      auto schema = schema_from_text(*text, mf->schema);
-      if (!schema) return fail(schema.error().to_string(), kBadInput);
-      auto r = set_match_schema(mf->db, *schema);
-      if (!r) return fail(r.error().to_string(), kBadInput);
-    }
-    auto db = load_database(mf->db);
-    if (!db) return fail(db.error().to_string(), kBadInput);
-    const MatchSchema& schema = db->match_schema;
-    const auto norm = FeatureNormalization::of(schema, db->match_features, db->info.frames);
-    nlohmann::json channels = nlohmann::json::array();
-    std::size_t at = 0;
-    for (const auto& c : schema.channels) {
-      const std::size_t k = static_cast<std::size_t>(c.values());
-      // The channel's spread (its values' mean standard deviation), as the normalization used it.
-      const float scale = norm.scale[at];
-      const double spread = scale > 0 ? c.weight / static_cast<double>(scale) : 0;
-      channels.push_back({{"channel", channel_label(c)}, {"values", k}, {"weight", c.weight}, {"spread", spread}});
-      at += k;
-    }
-    if (mf->json) {
-      std::printf("%s\n", nlohmann::json{{"schema", schema_to_json(schema)}, {"frames", db->info.frames}, {"values", schema.values()}, {"channels", channels}}.dump(2).c_str());
-    } else {
-      std::printf("%s: %d frames x %d feature values%s\n", mf->db.c_str(), db->info.frames, schema.values(), mf->schema.empty() ? "" : " (stored under the new schema)");
-      for (const auto& c : channels)
-        std::printf("  %-44s %d values, weight %-5g spread %.4g (length units, per second for velocities)\n", c["channel"].get<std::string>().c_str(), c["values"].get<int>(),
-                    c["weight"].get<double>(), c["spread"].get<double>());
-    }
-    rc = kOk;
-  });
-
-  auto* clusters = app.add_subcommand("clusters", "Pose clusters of a motion database (Lee et al. 2002's higher layer): agreement with the clip groups, options and actions per frame");
-  clusters->add_option("db", s->db, "Database file")->required()->check(CLI::ExistingFile);
-  clusters->add_option("--group", s->group, "POSIX extended regular expression whose first capture names a clip's group (default: the name without a trailing number)");
-  clusters->add_flag("--json", s->json, "Print JSON");
-  clusters->callback([s, &rc] { rc = run_clusters(s->db, s->group, s->json); });
+  add_tag_command(app, rc);
+  add_inspect_commands(app, rc, s);
 }
 
 }  // namespace segue::cli

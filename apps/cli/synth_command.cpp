@@ -36,7 +36,7 @@ struct OutFlags {
 // Defaults come from SynthOptions, the library's, so --help shows what the library does.
 struct SynthFlags {
   SynthOptions defaults;
-  std::string db, mode, clip, plan, blend = "inertialize", report, path, shape, steer;
+  std::string db, mode, clip, plan, blend = "inertialize", report, path, shape, steer, config;
   std::vector<std::string> tags, tag_costs;
   OutputArg out;
   int frame = defaults.start_frame;
@@ -52,17 +52,17 @@ struct SynthFlags {
 
 // The mode: --mode, or the one the options given imply (--plan: plan, --path/--path-shape: path,
 // --steer: steer; otherwise random). An option of another mode is refused, naming it; --mode
-// match takes --steer or --path.
-Result<std::string> mode_of(const SynthFlags& f) {
+// match takes --steer or --path. `chosen`: --mode, or the mode a --config file names.
+Result<std::string> mode_of(const SynthFlags& f, const std::string& chosen) {
   struct Owned {
     const char* flag;
     const char* mode;
   };
   static constexpr Owned kOwned[] = {{"--plan", "plan"}, {"--path", "path"}, {"--path-shape", "path"}, {"--progress-weight", "path"}, {"--lookahead", "path"}, {"--steer", "steer"}};
-  std::string mode = f.mode, implied_by;
+  std::string mode = chosen, implied_by;
   for (const Owned& o : kOwned) {
     if (!f.given(o.flag)) continue;
-    if (f.mode == "match" && (std::strcmp(o.flag, "--steer") == 0 || std::strcmp(o.flag, "--path") == 0 || std::strcmp(o.flag, "--path-shape") == 0)) continue;
+    if (chosen == "match" && (std::strcmp(o.flag, "--steer") == 0 || std::strcmp(o.flag, "--path") == 0 || std::strcmp(o.flag, "--path-shape") == 0)) continue;
     if (mode.empty()) {
       mode = o.mode;
       implied_by = o.flag;
@@ -82,10 +82,6 @@ Result<std::string> mode_of(const SynthFlags& f) {
   return mode;
 }
 
-int fail(const std::string& m, int code = kBadInput) {
-  std::fprintf(stderr, "segue: %s\n", m.c_str());
-  return code;
-}
 
 // Writes a motion as .bvh, .glb or .blend (by extension), retargeted first with --skeleton or
 // --character (apps/common/output.h). `joints`: set to the joints of what was written.
@@ -117,71 +113,109 @@ void add_out_options(CLI::App* c, OutFlags& f) {
   c->add_flag("--open-blender", f.open_blender, "Open Blender on the .blend when done");
 }
 
+// A file the user named: its text, or the error to print.
+Result<std::string> input_text(const std::string& file) {
+  auto text = read_text_file(file);
+  if (!text) return text.error();
+  return std::move(text).value();
+}
+
+// The flags given, as synthesis options' JSON keys (synth/options.h): what a --config file holds,
+// so both go through the library's one mapping and check. Inputs from files are read here, so
+// their errors name the file, line and column.
+Result<nlohmann::json> flags_json(const SynthFlags& f, const std::string& mode) {
+  nlohmann::json j = nlohmann::json::object();
+  struct Value {
+    const char* flag;
+    const char* key;
+    nlohmann::json value;
+  };
+  const Value values[] = {{"--clip", "clip", f.clip},
+                          {"--frame", "frame", f.frame},
+                          {"--seconds", "seconds", f.seconds},
+                          {"--seed", "seed", f.seed},
+                          {"--blend", "blend", f.blend},
+                          {"--half-life", "half_life", f.half_life},
+                          {"--threshold", "threshold", f.threshold},
+                          {"--fix-feet", "fix_feet", f.fix_feet},
+                          {"--unlock-radius", "unlock_radius", f.unlock_radius},
+                          {"--search-interval", "search_interval", f.search_interval},
+                          {"--path-speed", "path_speed", f.path_speed},
+                          {"--progress-weight", "progress_weight", f.progress},
+                          {"--lookahead", "lookahead", f.lookahead},
+                          {"--no-crop", "crop", !f.no_crop},
+                          {"--tags", "tags", f.tags}};
+  for (const Value& v : values)
+    if (f.given(v.flag)) j[v.key] = v.value;
+  if (!mode.empty()) j["mode"] = mode;
+  if (f.given("--tag-cost")) {
+    j["tag_costs"] = nlohmann::json::object();
+    for (const std::string& tc : f.tag_costs) {
+      const auto eq = tc.rfind('=');
+      char* end = nullptr;
+      const double v = eq == std::string::npos ? 0 : std::strtod(tc.c_str() + eq + 1, &end);
+      if (eq == std::string::npos || eq == 0 || end == tc.c_str() + eq + 1 || *end != '\0' || !(v > 0) || !std::isfinite(v))
+        return Error("--tag-cost " + tc + ": expected TAG=FACTOR with a positive factor (run=2 makes entering run frames half as likely)");
+      j["tag_costs"][tc.substr(0, eq)] = v;
+    }
+  }
+  if (!f.steer.empty()) {
+    auto text = input_text(f.steer);
+    if (!text) return text.error();
+    if (auto sc = parse_steer_script(*text, f.steer); !sc) return sc.error();
+    j["steer"] = *text;
+  }
+  if (!f.plan.empty()) {
+    auto text = input_text(f.plan);
+    if (!text) return text.error();
+    if (auto plan = parse_plan(*text, f.plan); !plan) return plan.error();
+    j["plan"] = nlohmann::json::parse(*text);
+  }
+  if (!f.shape.empty()) {
+    if (auto p = path_shape(f.shape); !p) return Error(p.error().message);
+    j["path"] = f.shape;
+  } else if (!f.path.empty()) {
+    auto text = input_text(f.path);
+    if (!text) return text.error();
+    if (auto points = parse_path(*text, f.path); !points) return points.error();
+    j["path"] = nlohmann::json::parse(*text);
+  }
+  return j;
+}
+
+// --config FILE, then the flags given over it, through synth_options_from_json and validate().
+// Returns the exit code on failure.
+int synth_options(const SynthFlags& f, SynthOptions& o) {
+  nlohmann::json j = nlohmann::json::object();
+  std::string source = "the command line";
+  if (!f.config.empty()) {
+    auto text = input_text(f.config);
+    if (!text) return fail(text.error().to_string());
+    auto cj = synth_options_json(*text, f.config);
+    if (!cj) return fail(cj.error().to_string());
+    j = std::move(cj).value();
+    source = f.config;
+  }
+  const std::string configured = j.contains("mode") && j["mode"].is_string() ? j["mode"].get<std::string>() : "";
+  auto mode = mode_of(f, f.given("--mode") ? f.mode : configured);
+  if (!mode) return fail(mode.error().message, kUsage);
+  const bool mode_given = f.given("--mode") || !configured.empty() || *mode != "random";
+  auto flags = flags_json(f, mode_given ? *mode : "");
+  if (!flags) {
+    const bool usage = flags.error().file.empty();
+    return fail(usage ? flags.error().message : flags.error().to_string(), usage ? kUsage : kBadInput);
+  }
+  j.update(*flags);
+  if (auto s = synth_options_from_json(j, o, source); !s) return fail(s.error().to_string(), kUsage);
+  if (auto v = o.validate(); !v) return fail(v.error().message, kUsage);
+  return kOk;
+}
+
 int run_synth(const SynthFlags& f) {
   if (const std::string p = f.out.problem(); !p.empty()) return fail(p, kUsage);
   if (const std::string e = output_extension(f.out.path(), {".bvh", ".glb", ".blend"}, "synth writes BVH, glTF binary or a Blender scene"); !e.empty()) return fail(e, kUsage);
-  auto mode = mode_of(f);
-  if (!mode) return fail(mode.error().message, kUsage);
   SynthOptions o;
-  if (auto m = synth_mode_from_name(*mode)) o.mode = *m;
-  else return fail("--mode: " + m.error().message, kUsage);
-  if (auto j = parse_join(f.blend, o); !j) return fail("--blend: " + j.error().message, kUsage);
-  o.clip = f.clip;
-  o.start_frame = f.frame;
-  const bool along = o.mode == SynthMode::Path || (o.mode == SynthMode::Match && (!f.path.empty() || !f.shape.empty()));
-  o.seconds = along && !f.given("--seconds") ? 0 : f.seconds;  // a path: as long as it needs unless --seconds
-  o.seed = f.seed;
-  o.half_life = f.half_life;
-  o.min_probability = f.threshold;
-  o.lock_feet = f.fix_feet;
-  o.unlock_radius = f.unlock_radius;
-  o.matching.search_interval = f.search_interval;
-  o.path_speed = f.path_speed;
-  o.progress_weight = f.progress;
-  o.lookahead = f.lookahead;
-  o.crop = !f.no_crop;
-  o.limits.tags = f.tags;
-  for (const std::string& tc : f.tag_costs) {
-    const auto eq = tc.rfind('=');
-    char* end = nullptr;
-    const double v = eq == std::string::npos ? 0 : std::strtod(tc.c_str() + eq + 1, &end);
-    if (eq == std::string::npos || eq == 0 || end == tc.c_str() + eq + 1 || *end != '\0' || !(v > 0) || !std::isfinite(v))
-      return fail("--tag-cost " + tc + ": expected TAG=FACTOR with a positive factor (run=2 makes entering run frames half as likely)", kUsage);
-    o.limits.costs[tc.substr(0, eq)] = v;
-  }
-  if (o.mode == SynthMode::Match && f.steer.empty() == (f.path.empty() && f.shape.empty()))
-    return fail("--mode match needs --steer FILE (a steering script) or --path FILE (a path to follow), one of them", kUsage);
-  if (o.mode == SynthMode::Steer || (o.mode == SynthMode::Match && !f.steer.empty())) {
-    if (f.steer.empty()) return fail("--mode steer needs --steer FILE", kUsage);
-    auto text = read_text_file(f.steer);
-    if (!text) return fail(text.error().to_string());
-    auto sc = parse_steer_script(*text, f.steer);
-    if (!sc) return fail(sc.error().to_string());
-    o.steer = std::move(sc).value();
-  }
-  if (o.mode == SynthMode::Plan) {
-    if (f.plan.empty()) return fail("--mode plan needs --plan FILE", kUsage);
-    auto text = read_text_file(f.plan);
-    if (!text) return fail(text.error().to_string());
-    auto plan = parse_plan(*text, f.plan);
-    if (!plan) return fail(plan.error().to_string());
-    o.plan = std::move(plan).value();
-  }
-  if (o.mode == SynthMode::Path || (o.mode == SynthMode::Match && (!f.path.empty() || !f.shape.empty()))) {
-    if (!f.shape.empty()) {
-      auto p = path_shape(f.shape);
-      if (!p) return fail(p.error().message, kUsage);
-      o.path = std::move(p).value();
-    } else if (!f.path.empty()) {
-      auto text = read_text_file(f.path);
-      if (!text) return fail(text.error().to_string());
-      auto points = parse_path(*text, f.path);
-      if (!points) return fail(points.error().to_string());
-      o.path = std::move(points).value();
-    } else {
-      return fail("--mode path needs --path FILE or --path-shape NAME", kUsage);
-    }
-  }
+  if (const int rc = synth_options(f, o); rc != kOk) return rc;
   auto db = load_database(f.db);
   if (!db) return fail(db.error().to_string());
   if (!db->clips.empty() && o.seconds > 0) {
@@ -193,7 +227,7 @@ int run_synth(const SynthFlags& f) {
   auto r = synthesize(*db, o);
   if (!r) return fail(r.error().to_string());
   int joints = 0;
-  if (const int w = write_output(db->skeleton, r->clip, f.out.path(), f.out_flags, f.fix_feet, &joints); w != kOk) return w;
+  if (const int w = write_output(db->skeleton, r->clip, f.out.path(), f.out_flags, o.lock_feet, &joints); w != kOk) return w;
   const SynthReport& rep = r->report;
   std::printf("wrote %s: %d frames (%.1f s), %zu transitions%s; discontinuity max %.2f (1.0 = as abrupt as the joined clips themselves at their 1%% most abrupt), foot skate %.2f cm/frame mean "
               "(max %.2f) over %d contact foot-frames; %.1f ms\n",
@@ -216,7 +250,7 @@ int run_synth(const SynthFlags& f) {
                 rep.steer_heading_error_deg, rep.steer_step_ms_mean, rep.steer_step_ms_max);
   }
   if (!f.report.empty())
-    if (auto s = write_file_atomic(f.report, report_json(rep, o, r->clip.frame_time()) + "\n"); !s) return fail(s.error().to_string());
+    if (auto s = write_file_atomic(f.report, report_to_json(rep, o, r->clip.frame_time()).dump(2) + "\n"); !s) return fail(s.error().to_string());
   return kOk;
 }
 }  // namespace
@@ -280,7 +314,7 @@ void add_joint_points_command(CLI::App& app, int& rc) {
       fk_frame(s, clip.rotations(frame), clip.translations(frame), wr, wp);
       for (int j = 0; j < s.num_joints(); ++j) {
         char line[256];
-        const Vec3 p = wp[static_cast<std::size_t>(j)];
+        const Vec3 p = wp[j];
         std::snprintf(line, sizeof line, "%d %s %.9g %.9g %.9g\n", frame, s.name(j).c_str(), p.x, p.y, p.z);
         text += line;
       }
@@ -390,6 +424,10 @@ void add_synth_command(CLI::App& app, int& rc) {
   c->add_option("--tag-cost", f->tag_costs,
                 "TAG=FACTOR: transitions into frames with TAG count with probability P/FACTOR (repeatable; default: none)");
   c->add_option("--report", f->report, "Write the quality report (JSON): transitions, discontinuity, foot skate, time");
+  c->add_option("--config", f->config,
+                "JSON synthesis options: mode, clip, seconds, seed, plan, path, steer, blend, half_life, fix_feet, threshold, tags, steering {...}, matching {...}, ... "
+                "(docs/cli.md); flags given override it (default: none)")
+      ->check(CLI::ExistingFile);
   c->callback([f, &rc] { rc = run_synth(*f); });
 }
 

@@ -34,33 +34,7 @@ struct Progress {
   }
 };
 
-py::dict info_dict(const DatabaseInfo& i) {
-  py::dict d;
-  d["clips"] = i.clips;
-  d["clip_frames"] = i.clip_frames;
-  d["clip_first_row"] = i.clip_first_row;
-  d["frames"] = i.frames;
-  d["transitions"] = i.transitions;
-  d["candidates"] = i.candidates;
-  d["frames_in_largest"] = i.frames_in_largest;
-  d["sigma"] = i.sigma;
-  d["sigma_per_pair"] = i.sigma_per_pair;
-  d["min_probability"] = i.min_probability;
-  d["cap"] = i.cap;
-  d["definition"] = i.definition;
-  d["parameters"] = i.parameters.empty() ? py::object(py::dict()) : from_json(nlohmann::json::parse(i.parameters, nullptr, false));
-  const PruneCounts& c = i.counts;
-  d["counts"] = py::dict(py::arg("pairs") = c.pairs, py::arg("local_minima") = c.local_minima, py::arg("after_contacts") = c.after_contacts,
-                         py::arg("after_threshold") = c.after_threshold, py::arg("after_trivial") = c.after_trivial, py::arg("after_dead_ends") = c.after_dead_ends,
-                         py::arg("connected") = c.connected, py::arg("after_frame_limit") = c.after_frame_limit);
-  const BuildTimes& t = i.times;
-  d["times"] = py::dict(py::arg("load") = t.load, py::arg("features") = t.features, py::arg("pairs") = t.pairs, py::arg("prune") = t.prune, py::arg("write") = t.write,
-                        py::arg("total") = t.total);
-  d["scan"] = py::dict(py::arg("pairs") = i.work.pairs, py::arg("old_pairs") = i.work.old_pairs, py::arg("stopped") = std::vector<long long>(i.work.stopped.begin(), i.work.stopped.end()),
-                       py::arg("work") = i.work.work);
-  d["warnings"] = i.warnings;
-  return d;
-}
+py::dict info_dict(const DatabaseInfo& i) { return from_json(info_to_json(i)).cast<py::dict>(); }
 
 // A database as Python holds it: the file, what it says about itself, and its contents read on
 // first use (synthesis, rows, clips) and again after every write made through this object.
@@ -116,10 +90,12 @@ py::array_t<T> array_of(const std::vector<T>& v) {
 }
 }  // namespace
 
-void bind_database(py::module_& m) {
-  py::class_<Database, std::shared_ptr<Database>>(m, "Database",
-                                                  "A motion database file (segue build): clips on one skeleton, the transitions between their frames, pose clusters, tags.")
-      .def_property_readonly("path", &Database::path)
+namespace {
+using DatabaseClass = py::class_<Database, std::shared_ptr<Database>>;
+
+// What a database holds: clips, rows, transitions, features, tags.
+void bind_database_contents(DatabaseClass& cls) {
+  cls.def_property_readonly("path", &Database::path)
       .def_property_readonly("info", [](const Database& d) { return info_dict(d.info()); },
                              "What the file says (clips, counts of each pruning rule, sigma, parameters) and, after build, add or prune, their times and warnings.")
       .def_property_readonly("clips", [](const Database& d) { return d.info().clips; }, "Clip names, in row order.")
@@ -131,21 +107,21 @@ void bind_database(py::module_& m) {
         const MotionDatabase& db = d.loaded();
         auto out = std::make_shared<Motion>();
         out->skeleton = db.skeleton;
-        out->clip = db.clips[static_cast<std::size_t>(c)];
-        out->name = db.info.clips[static_cast<std::size_t>(c)];
-        const int first = db.info.clip_first_row[static_cast<std::size_t>(c)];
+        out->clip = db.clips[c];
+        out->name = db.info.clips[c];
+        const int first = db.info.clip_first_row[c];
         for (int f = 0; f < out->clip.num_frames(); ++f) out->source_rows.push_back(first + f);
         return out;
       }, py::arg("name"), "A stored clip (on the database's skeleton), by name or file name.")
       .def("row", [](Database& d, const std::string& clip, int frame) {
         const int c = d.clip_index(clip);
-        if (frame < 0 || frame >= d.info().clip_frames[static_cast<std::size_t>(c)]) raise("frame " + std::to_string(frame) + " is not in clip '" + d.info().clips[static_cast<std::size_t>(c)] + "'", d.path());
-        return d.info().clip_first_row[static_cast<std::size_t>(c)] + frame;
+        if (frame < 0 || frame >= d.info().clip_frames[c]) raise("frame " + std::to_string(frame) + " is not in clip '" + d.info().clips[c] + "'", d.path());
+        return d.info().clip_first_row[c] + frame;
       }, py::arg("clip"), py::arg("frame"), "The row of a clip's frame (rows number every frame of every clip, in clip order).")
       .def("clip_frame", [](Database& d, int row) {
         if (row < 0 || row >= d.info().frames) raise("row " + std::to_string(row) + " is not in the database (" + std::to_string(d.info().frames) + " rows)", d.path());
         const int c = d.loaded().clip_of(row);
-        return py::make_tuple(d.info().clips[static_cast<std::size_t>(c)], row - d.info().clip_first_row[static_cast<std::size_t>(c)]);
+        return py::make_tuple(d.info().clips[c], row - d.info().clip_first_row[c]);
       }, py::arg("row"), "(clip name, frame) of a row.")
       .def("transitions", [](Database& d, const std::string& clip, int frame, double min_probability) {
         std::vector<TransitionChoice> t;
@@ -196,8 +172,12 @@ void bind_database(py::module_& m) {
         py::list out;
         for (const TagRange& t : unwrap(read_tags(d.path()))) out.append(py::dict(py::arg("clip") = t.clip, py::arg("first") = t.first, py::arg("last") = t.last, py::arg("tag") = t.tag));
         return out;
-      }, "Tags on frame ranges (first..last inclusive) as dicts of clip, first, last, tag.")
-      .def("tag", [](Database& d, const std::string& clip, int first, int last, const std::string& tag, bool remove) {
+      }, "Tags on frame ranges (first..last inclusive) as dicts of clip, first, last, tag.");
+}
+
+// What changes it: tags, clips added, a new threshold.
+void bind_database_edits(DatabaseClass& cls) {
+  cls.def("tag", [](Database& d, const std::string& clip, int first, int last, const std::string& tag, bool remove) {
         Result<DatabaseInfo> r = Error("");
         {
           py::gil_scoped_release unlocked;
@@ -234,7 +214,14 @@ void bind_database(py::module_& m) {
         return "<segue.Database '" + d.path() + "': " + std::to_string(d.info().clips.size()) + " clips, " + std::to_string(d.info().frames) + " frames, " +
                std::to_string(d.info().transitions) + " transitions>";
       });
+}
+}  // namespace
 
+void bind_database(py::module_& m) {
+  DatabaseClass cls(m, "Database",
+                                                  "A motion database file (segue build): clips on one skeleton, the transitions between their frames, pose clusters, tags.");
+  bind_database_contents(cls);
+  bind_database_edits(cls);
   m.def("build", [](const std::string& db_path, const std::vector<std::string>& files, const py::object& progress, int jobs, bool full_scan, const py::kwargs& options) {
     DatabaseOptions o = options_from(options);
     Progress p{progress, nullptr};

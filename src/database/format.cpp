@@ -94,9 +94,7 @@ namespace {
 bool write_meta(Db& d, const Prepared& p, const FeatureWeights& w, const DatabaseOptions& o, const CandidateScan& scan, float cap, const TransitionGraph& g) {
   bool ok = true;
   St meta(d, "INSERT INTO meta(key, value) VALUES(?, ?)");
-  const nlohmann::json counts = {{"pairs", g.counts.pairs}, {"local_minima", g.counts.local_minima}, {"after_contacts", g.counts.after_contacts},
-                                 {"after_threshold", g.counts.after_threshold}, {"after_trivial", g.counts.after_trivial}, {"after_dead_ends", g.counts.after_dead_ends},
-                                 {"connected", g.counts.connected}, {"after_frame_limit", g.counts.after_frame_limit}};
+  const nlohmann::json counts = counts_to_json(g.counts);
   const BvhDocument sd = bvh_from_motion(p.skeleton, Clip(p.skeleton.num_joints(), 0, p.clips.front().frame_time()));
   char cap_text[64], sigma_text[64];
   std::snprintf(cap_text, sizeof cap_text, "%.9g", static_cast<double>(cap));
@@ -140,7 +138,7 @@ bool write_frames(Db& d, const Prepared& p, const std::vector<int>& first, const
     int clip, frame, row;
   };
   std::vector<Row> rows;
-  rows.reserve(static_cast<std::size_t>(first.back()));
+  rows.reserve(first.back());
   for (std::size_t c = 0; c < p.clips.size(); ++c)
     for (int f = 0; f < p.clips[c].num_frames(); ++f) rows.push_back({static_cast<int>(c), f, first[c] + f});
   SEGUE_ASSERT(p.cluster.size() == rows.size(), "write_frames: a cluster per frame");
@@ -152,14 +150,14 @@ bool write_frames(Db& d, const Prepared& p, const std::vector<int>& first, const
     const int m = full ? kFrameBatch : 1;
     for (int i = 0; i < m; ++i) {
       const Row& fr_row = rows[k + static_cast<std::size_t>(i)];
-      const Clip& clip = p.clips[static_cast<std::size_t>(fr_row.clip)];
+      const Clip& clip = p.clips[fr_row.clip];
       double* x = poses.data() + static_cast<std::size_t>(i) * pose_values;
       for (int j = 0; j < J; ++j, x += 7) {
         const Quat q = clip.rotation(fr_row.frame, j);
         const Vec3 t = clip.translation(fr_row.frame, j);
         x[0] = q.w; x[1] = q.x; x[2] = q.y; x[3] = q.z; x[4] = t.x; x[5] = t.y; x[6] = t.z;
         if (!std::isfinite(q.w + q.x + q.y + q.z + t.x + t.y + t.z)) {
-          bad = "clip '" + p.names[static_cast<std::size_t>(fr_row.clip)] + "', frame " + std::to_string(fr_row.frame) + ": a pose value is not finite";
+          bad = "clip '" + p.names[fr_row.clip] + "', frame " + std::to_string(fr_row.frame) + ": a pose value is not finite";
           return false;
         }
       }
@@ -442,8 +440,8 @@ Status read_clips(Db& d, const std::string& path, int joints, const ClipRows& ro
   clips.clear();
   for (std::size_t k = 0; k < rows.names.size(); ++k) clips.emplace_back(joints, rows.frames[k], rows.frame_time[k]);
   const int total = rows.total;
-  contacts.assign(static_cast<std::size_t>(total), 0);
-  component.assign(static_cast<std::size_t>(total), -1);
+  contacts.assign(total, 0);
+  component.assign(total, -1);
   if (cluster) cluster->assign(static_cast<std::size_t>(total), 0);
   St f(d, "SELECT row, clip, frame, contacts, component, cluster, pose FROM frames ORDER BY row");
   if (!f.ok()) return Error("motion database: no frames table", path);
@@ -455,17 +453,17 @@ Status read_clips(Db& d, const std::string& path, int joints, const ClipRows& ro
     const auto bad = [&](const std::string& what) { return Error("motion database: damaged frames table (row " + std::to_string(row) + "): " + what, path); };
     if (row != seen) return bad("rows must run 0, 1, 2, ... (expected " + std::to_string(seen) + ")");
     if (ci < 0 || static_cast<std::size_t>(ci) >= clips.size()) return bad("clip " + std::to_string(ci) + " is not in the clips table");
-    if (fr < 0 || fr >= rows.frames[static_cast<std::size_t>(ci)] || row != rows.first[static_cast<std::size_t>(ci)] + fr) return bad("frame " + std::to_string(fr) + " is not that row of its clip");
+    if (fr < 0 || fr >= rows.frames[ci] || row != rows.first[ci] + fr) return bad("frame " + std::to_string(fr) + " is not that row of its clip");
     if (ct < 0 || ct > 3) return bad("contacts " + std::to_string(ct) + " (bits for two feet)");
     if (comp < -1 || comp >= total) return bad("component " + std::to_string(comp));
     const long long cl = f.col_int(5);
     if (cl < 0 || cl >= kMaxClusters) return bad("cluster " + std::to_string(cl) + " (0.." + std::to_string(kMaxClusters - 1) + ")");
-    if (cluster) (*cluster)[static_cast<std::size_t>(row)] = static_cast<int>(cl);
+    if (cluster) (*cluster)[row] = static_cast<int>(cl);
     if (f.col_blob(6).size() != bytes) return bad("pose of " + std::to_string(f.col_blob(6).size()) + " bytes, expected " + std::to_string(bytes));
-    contacts[static_cast<std::size_t>(row)] = static_cast<std::uint8_t>(ct);
-    component[static_cast<std::size_t>(row)] = static_cast<int>(comp);
+    contacts[row] = static_cast<std::uint8_t>(ct);
+    component[row] = static_cast<int>(comp);
     std::memcpy(x.data(), f.col_blob(6).data(), bytes);
-    Clip& clip = clips[static_cast<std::size_t>(ci)];
+    Clip& clip = clips[ci];
     for (int j = 0; j < joints; ++j) {
       const double* v = x.data() + static_cast<std::size_t>(j) * 7;
       for (int k = 0; k < 7; ++k)
@@ -481,6 +479,8 @@ Status read_clips(Db& d, const std::string& path, int joints, const ClipRows& ro
   return Ok{};
 }
 
+// Long: every table of one snapshot read in order inside one read transaction, each a few
+// checked lines; kept together so no read can fall outside the snapshot.
 Result<Stored> read_stored(const std::string& db_path, bool with_clips) {
   Db d;
   if (auto s = open_db(d, db_path, false); !s) return s.error();
@@ -588,9 +588,9 @@ Result<std::vector<TagRange>> read_tag_rows(Db& d, const std::string& path, cons
     const std::string at = "motion database: damaged tags table (clip " + std::to_string(c) + ", frames " + std::to_string(a) + ".." + std::to_string(b) + "): ";
     if (q.col_text(4) != "integer" || q.col_text(5) != "integer" || q.col_text(6) != "integer" || q.col_text(7) != "text") return Error(at + "clip, first_frame and last_frame must be integers and tag text", path);
     if (c < 0 || static_cast<std::size_t>(c) >= rows.names.size()) return Error(at + "no such clip", path);
-    if (a < 0 || b < a || b >= rows.frames[static_cast<std::size_t>(c)]) return Error(at + "frames outside the clip's 0.." + std::to_string(rows.frames[static_cast<std::size_t>(c)] - 1), path);
+    if (a < 0 || b < a || b >= rows.frames[c]) return Error(at + "frames outside the clip's 0.." + std::to_string(rows.frames[c] - 1), path);
     if (auto s = check_tag(q.col_text(3)); !s) return Error(at + s.error().message, path);
-    out.push_back({rows.names[static_cast<std::size_t>(c)], static_cast<int>(a), static_cast<int>(b), q.col_text(3)});
+    out.push_back({rows.names[c], static_cast<int>(a), static_cast<int>(b), q.col_text(3)});
   }
   return out;
 }
@@ -602,9 +602,9 @@ std::vector<std::uint8_t> rules_of(const std::vector<TagRange>& tags, const std:
     if (!bit) continue;
     const auto it = std::find(names.begin(), names.end(), t.clip);
     SEGUE_ASSERT(it != names.end(), "rules_of: a tag on a clip that is not there");
-    if (r.empty()) r.assign(static_cast<std::size_t>(total), 0);
-    const int base = first[static_cast<std::size_t>(it - names.begin())];
-    for (int f = t.first; f <= t.last; ++f) r[static_cast<std::size_t>(base + f)] |= bit;
+    if (r.empty()) r.assign(total, 0);
+    const int base = first[it - names.begin()];
+    for (int f = t.first; f <= t.last; ++f) r[base + f] |= bit;
   }
   return r;
 }

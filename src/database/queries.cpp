@@ -67,13 +67,11 @@ Result<DatabaseInfo> read_info(Db& d, const std::string& db_path, ClipRows* rows
   info.cap = meta_number(meta, "cap", ok);
   const double largest = meta_number(meta, "frames_in_largest", ok);
   if (!ok || info.sigma <= 0 || info.cap < 0) return Error("motion database: damaged meta table (sigma, cap or frames_in_largest)", db_path);
-  try {
-    const auto c = nlohmann::json::parse(meta["counts"]);
-    info.counts = {c.at("pairs").get<long long>(), c.at("local_minima").get<long long>(), c.at("after_contacts").get<long long>(),
-                   c.at("after_threshold").get<long long>(), c.at("after_trivial").get<long long>(), c.at("after_dead_ends").get<long long>(),
-                   c.at("connected").get<long long>(), c.at("after_frame_limit").get<long long>()};
-  } catch (const nlohmann::json::exception&) {
-    return Error("motion database: damaged build counts", db_path);
+  {
+    const auto c = nlohmann::json::parse(meta["counts"], nullptr, false);
+    auto counts = counts_from_json(c);
+    if (!counts) return Error("motion database: damaged build counts", db_path);
+    info.counts = *counts;
   }
   DatabaseOptions built;
   if (auto s = read_stored_parameters(meta["parameters"], built); !s) return Error(s.error().message, db_path);
@@ -148,7 +146,7 @@ Result<MotionDatabase> load_database(const std::string& db_path) {
         const auto b = f.col_blob(1);
         if (f.col_int(0) != expect || expect >= static_cast<long long>(rows.frames.size()))
           return Error("motion database: damaged match_features (clip " + std::to_string(f.col_int(0) + 1) + " where clip " + std::to_string(expect + 1) + " was expected)", db_path);
-        const std::size_t frames = static_cast<std::size_t>(rows.frames[static_cast<std::size_t>(expect)]);
+        const std::size_t frames = static_cast<std::size_t>(rows.frames[expect]);
         if (b.size() != frames * V * sizeof(float))
           return Error("motion database: damaged match_features row for clip " + std::to_string(f.col_int(0) + 1) + " (expected " + std::to_string(frames * V * 4) + " bytes)", db_path);
         const std::size_t at = m.match_features.size();
@@ -181,8 +179,8 @@ Result<std::vector<TransitionChoice>> transitions_at(const std::string& db_path,
   if (!rows) return rows.error();
   const int id = find_clip(rows->names, clip);
   if (id < 0) return unknown_clip(rows->names, clip, db_path);
-  const long long first = rows->first[static_cast<std::size_t>(id)];
-  const int frames = rows->frames[static_cast<std::size_t>(id)];
+  const long long first = rows->first[id];
+  const int frames = rows->frames[id];
   if (frame < 0 || frame >= frames) return Error("clip '" + clip + "' has frames 0.." + std::to_string(frames - 1) + ", not " + std::to_string(frame), db_path);
   St q(d,
        "SELECT clips.name, frames.frame, t.probability, t.distance FROM transitions t JOIN frames ON frames.row = t.to_row JOIN clips ON clips.id = frames.clip"
@@ -204,14 +202,64 @@ Result<std::vector<long long>> transition_matrix(const std::string& db_path) {
   std::vector<long long> m(C * C, 0);
   std::vector<int> clip_of_row(static_cast<std::size_t>(rows->total));
   for (std::size_t c = 0; c < C; ++c)
-    for (int f = 0; f < rows->frames[c]; ++f) clip_of_row[static_cast<std::size_t>(rows->first[c] + f)] = static_cast<int>(c);
+    for (int f = 0; f < rows->frames[c]; ++f) clip_of_row[rows->first[c] + f] = static_cast<int>(c);
   St q(d, "SELECT from_row, to_row, distance, probability FROM transitions");
   if (!q.ok()) return Error("motion database: no transitions table", db_path);
   while (q.row()) {
     auto t = checked_transition(q.col_int(0), q.col_int(1), q.col_real(2), q.col_real(3), rows->total, db_path);
     if (!t) return t.error();
-    ++m[static_cast<std::size_t>(clip_of_row[static_cast<std::size_t>(t->from)]) * C + static_cast<std::size_t>(clip_of_row[static_cast<std::size_t>(t->to)])];
+    ++m[static_cast<std::size_t>(clip_of_row[t->from]) * C + static_cast<std::size_t>(clip_of_row[t->to])];
   }
   return m;
 }
+nlohmann::json counts_to_json(const PruneCounts& c) {
+  return {{"pairs", c.pairs},
+          {"local_minima", c.local_minima},
+          {"after_contacts", c.after_contacts},
+          {"after_threshold", c.after_threshold},
+          {"after_trivial", c.after_trivial},
+          {"after_frame_limit", c.after_frame_limit},
+          {"connected", c.connected},
+          {"after_dead_ends", c.after_dead_ends}};
+}
+
+Result<PruneCounts> counts_from_json(const nlohmann::json& c) {
+  try {
+    PruneCounts n;
+    n.pairs = c.at("pairs").get<long long>();
+    n.local_minima = c.at("local_minima").get<long long>();
+    n.after_contacts = c.at("after_contacts").get<long long>();
+    n.after_threshold = c.at("after_threshold").get<long long>();
+    n.after_trivial = c.at("after_trivial").get<long long>();
+    n.after_frame_limit = c.at("after_frame_limit").get<long long>();
+    n.connected = c.at("connected").get<long long>();
+    n.after_dead_ends = c.at("after_dead_ends").get<long long>();
+    return n;
+  } catch (const nlohmann::json::exception& e) {
+    return Error(std::string("build counts: ") + e.what());
+  }
+}
+
+nlohmann::json info_to_json(const DatabaseInfo& i) {
+  const BuildTimes& t = i.times;
+  const nlohmann::json parameters = i.parameters.empty() ? nlohmann::json::object() : nlohmann::json::parse(i.parameters, nullptr, false);
+  return {{"clips", i.clips},
+          {"clip_frames", i.clip_frames},
+          {"clip_first_row", i.clip_first_row},
+          {"frames", i.frames},
+          {"transitions", i.transitions},
+          {"candidates", i.candidates},
+          {"frames_in_largest", i.frames_in_largest},
+          {"sigma", i.sigma},
+          {"sigma_per_pair", i.sigma_per_pair},
+          {"min_probability", i.min_probability},
+          {"cap", i.cap},
+          {"definition", i.definition},
+          {"parameters", parameters.is_discarded() ? nlohmann::json::object() : parameters},
+          {"counts", counts_to_json(i.counts)},
+          {"times", {{"load", t.load}, {"features", t.features}, {"pairs", t.pairs}, {"prune", t.prune}, {"write", t.write}, {"total", t.total}}},
+          {"scan", {{"pairs", i.work.pairs}, {"old_pairs", i.work.old_pairs}, {"stopped", i.work.stopped}, {"work", i.work.work}}},
+          {"warnings", i.warnings}};
+}
+
 }  // namespace segue

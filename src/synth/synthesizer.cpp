@@ -26,7 +26,7 @@ double percentile(std::vector<double> v, double q) {
   if (v.empty()) return 0;
   const auto k = static_cast<std::ptrdiff_t>(std::clamp(q, 0.0, 1.0) * static_cast<double>(v.size() - 1));
   std::nth_element(v.begin(), v.begin() + k, v.end());
-  return v[static_cast<std::size_t>(k)];
+  return v[k];
 }
 
 // Per frame f (1..n-2) the largest over joints of |w(f+1) - w(f)| / dt, w the angular velocity
@@ -41,7 +41,7 @@ std::vector<double> max_angular_acceleration(const Clip& c) {
     for (int j = 0; j < J; ++j) {
       const Vec3 a = quat_to_rotvec(quat_inv_mul(c.rotation(f, j), c.rotation(f + 1, j))) / dt;
       const Vec3 b = quat_to_rotvec(quat_inv_mul(c.rotation(f + 1, j), c.rotation(f + 2, j))) / dt;
-      out[static_cast<std::size_t>(f + 1)] = std::max(out[static_cast<std::size_t>(f + 1)], length(b - a) / dt);
+      out[f + 1] = std::max(out[f + 1], length(b - a) / dt);
     }
   return out;
 }
@@ -126,7 +126,7 @@ void measure_quality(const MotionDatabase& db, const Clip& clip, std::span<const
   };
   for (UsedTransition& t : rep.transitions) {
     double worst = 0;
-    for (int f = std::max(1, t.output_frame - 1); f <= std::min(n - 2, t.output_frame - 1 + kJoinWindow - 1); ++f) worst = std::max(worst, a[static_cast<std::size_t>(f)]);
+    for (int f = std::max(1, t.output_frame - 1); f <= std::min(n - 2, t.output_frame - 1 + kJoinWindow - 1); ++f) worst = std::max(worst, a[f]);
     auto [it, fresh] = scale.try_emplace({t.from_clip, t.to_clip}, 0.0);
     if (fresh) {
       const std::size_t x = clip_index(t.from_clip), y = clip_index(t.to_clip);
@@ -149,10 +149,10 @@ void measure_quality(const MotionDatabase& db, const Clip& clip, std::span<const
   for (int k = 0; k < n; ++k) {
     const auto p = fk_positions(db.skeleton, clip, k);
     if (k > 0) {
-      const auto now = db.contacts[static_cast<std::size_t>(rows[static_cast<std::size_t>(k)])], before = db.contacts[static_cast<std::size_t>(rows[static_cast<std::size_t>(k - 1)])];
+      const auto now = db.contacts[rows[static_cast<std::size_t>(k)]], before = db.contacts[rows[static_cast<std::size_t>(k - 1)]];
       for (int s = 0; s < 2; ++s)
         if (((now >> s) & 1) && ((before >> s) & 1)) {
-          const Vec3 d = p[static_cast<std::size_t>(feet[s])] - prev_p[static_cast<std::size_t>(feet[s])];
+          const Vec3 d = p[feet[s]] - prev_p[feet[s]];
           const double v = std::sqrt(d.x * d.x + d.z * d.z) * cm;
           sum += v;
           rep.foot_skate_max_cm = std::max(rep.foot_skate_max_cm, v);
@@ -185,8 +185,8 @@ void measure_steering(const SynthOptions& o, const Clip& clip, std::span<const i
   for (int k = w; k < n; ++k) {
     const Vec3 d = clip.translation(k, 0) - clip.translation(k - w, 0);
     if (d.x * d.x + d.z * d.z < 1e-12) continue;
-    const double e = std::remainder(std::atan2(d.x, d.z) - o.steer[static_cast<std::size_t>(command[static_cast<std::size_t>(k)])].yaw, 2 * kPi);
-    err[static_cast<std::size_t>(k)] = std::fabs(e) * 180 / kPi;
+    const double e = std::remainder(std::atan2(d.x, d.z) - o.steer[command[static_cast<std::size_t>(k)]].yaw, 2 * kPi);
+    err[k] = std::fabs(e) * 180 / kPi;
   }
   double settled_sum = 0;
   int settled_n = 0;
@@ -195,12 +195,12 @@ void measure_steering(const SynthOptions& o, const Clip& clip, std::span<const i
     if (a >= b) continue;
     int settle = b;
     for (int k = b - 1; k >= a; --k) {
-      if (err[static_cast<std::size_t>(k)] < 0 || err[static_cast<std::size_t>(k)] >= 15) break;
+      if (err[k] < 0 || err[k] >= 15) break;
       settle = k;
     }
     rep.steer_settle_s.push_back((settle - a) * dt);
     for (int k = settle; k < b; ++k) {
-      settled_sum += err[static_cast<std::size_t>(k)];
+      settled_sum += err[k];
       ++settled_n;
     }
   }
@@ -234,6 +234,8 @@ SynthResult drive(Controller& st, const MotionDatabase& db, int n, Input&& input
 }
 
 // Steering or matching from a script of commands (SynthOptions::steer), or matching along a path.
+// Long: the one loop that drives either controller from the script, records each frame and
+// measures the report's steering figures as it goes (split, it would pass a dozen running sums).
 Result<SynthResult> steer_script(const MotionDatabase& db, const SynthOptions& o) {
   const auto t_start = std::chrono::steady_clock::now();
   const bool match = o.mode == SynthMode::Match;
@@ -263,7 +265,7 @@ Result<SynthResult> steer_script(const MotionDatabase& db, const SynthOptions& o
   const auto input = [&](int k, const Ground& root, SteerInput& in) {
     if (!along_path) {
       while (c + 1 < o.steer.size() && o.steer[c + 1].time <= k * dt) ++c;
-      command[static_cast<std::size_t>(k)] = static_cast<int>(c);
+      command[k] = static_cast<int>(c);
       in = {o.steer[c].yaw, o.steer[c].speed};
       return true;
     }
@@ -280,7 +282,7 @@ Result<SynthResult> steer_script(const MotionDatabase& db, const SynthOptions& o
   SynthResult out;
   const DatabaseRows rows(db);
   const auto used = [&](int output_frame, int from, int to, double probability) {
-    out.report.transitions.push_back({output_frame, db.info.clips[static_cast<std::size_t>(rows.clip_of(from))], db.info.clips[static_cast<std::size_t>(rows.clip_of(to))],
+    out.report.transitions.push_back({output_frame, db.info.clips[rows.clip_of(from)], db.info.clips[rows.clip_of(to)],
                                       rows.frame(from), rows.frame(to), probability, 0});
   };
   if (match) {
@@ -374,7 +376,7 @@ struct Source {
   }
   // Records the jump that output frame `at` makes from row r to row `to` in the report.
   void record_jump(SynthReport& rep, int at, int r, int to, double p) const {
-    rep.transitions.push_back({at, db.info.clips[static_cast<std::size_t>(src.clip_of(r))], db.info.clips[static_cast<std::size_t>(src.clip_of(to))], src.frame(r),
+    rep.transitions.push_back({at, db.info.clips[src.clip_of(r)], db.info.clips[src.clip_of(to)], src.frame(r),
                                src.frame(to), p, 0});
   }
 };
@@ -425,7 +427,7 @@ Result<PlanRows> plan_rows(const Source& S, int start) {
     for (int r = at; r <= from; ++r)
       if (src.excluded(r)) return Error("synthesis: " + what + ": plays frame " + std::to_string(src.frame(r)) + " of " + s.from_clip + ", which is tagged exclude");
     if (src.clip_of(at) != a || from < at)
-      return Error("synthesis: " + what + ": not reachable by playing on from " + S.db.info.clips[static_cast<std::size_t>(src.clip_of(at))] + " frame " +
+      return Error("synthesis: " + what + ": not reachable by playing on from " + S.db.info.clips[src.clip_of(at)] + " frame " +
                    std::to_string(src.frame(at)));
     const Transition* tr = S.find_transition(from, to);
     if (!tr || static_cast<double>(tr->probability) < S.o.min_probability) {
@@ -433,7 +435,7 @@ Result<PlanRows> plan_rows(const Source& S, int start) {
       int shown = 0;
       for (const Transition* t : S.options(from)) {
         if (shown++ == 5) break;
-        opts += (opts.empty() ? "" : ", ") + S.db.info.clips[static_cast<std::size_t>(src.clip_of(t->to))] + " " + std::to_string(src.frame(t->to));
+        opts += (opts.empty() ? "" : ", ") + S.db.info.clips[src.clip_of(t->to)] + " " + std::to_string(src.frame(t->to));
       }
       return Error("synthesis: " + what + ": the database has no such transition" + (opts.empty() ? std::string(" (that frame has none)") : " (that frame offers: " + opts + ")"));
     }
@@ -480,136 +482,183 @@ Ground path_start(const Source& S, const Polyline& path, int start) {
   return start_m;
 }
 
-// Stage 2 for --mode path: rows by a receding-horizon beam search over the graph (steps of
-// o.step seconds, o.lookahead ahead, o.beam nodes), with a pure-pursuit heading correction after
-// each frame (`adjust`, per output frame: the placement change after it).
-void follow_path(const Source& S, const Polyline& path, double unit_m, const Ground& start_m, std::vector<int>& rows, std::vector<Ground>& adjust,
-                 SynthReport& rep) {
-  const SynthOptions& o = S.o;
-  const DatabaseRows& src = S.src;
-  const double dt = S.dt;
-  const auto t_plan = std::chrono::steady_clock::now();
-  const int D = std::max(1, static_cast<int>(std::lround(o.step / dt))), H = std::max(1, static_cast<int>(std::lround(o.lookahead / o.step)));
-  const bool by_action = o.search_actions && !S.db.cluster.empty();
-  const double mu = o.progress_weight * unit_m;  // reward per length unit of progress, against squared metres of deviation
+// --mode path's search: a receding-horizon beam search over the graph (steps of o.step
+// seconds, o.lookahead ahead, o.beam nodes), one step committed at a time, with a pure-pursuit
+// heading correction after each frame.
+class PathFollower {
+ public:
+  PathFollower(const Source& S, const Polyline& path, double unit_m, std::vector<int>& rows, std::vector<Ground>& adjust)
+      : S_(S),
+        o_(S.o),
+        src_(S.src),
+        path_(path),
+        unit_m_(unit_m),
+        dt_(S.dt),
+        rows_(rows),
+        adjust_(adjust),
+        D_(std::max(1, static_cast<int>(std::lround(o_.step / dt_)))),
+        H_(std::max(1, static_cast<int>(std::lround(o_.lookahead / o_.step)))),
+        by_action_(o_.search_actions && !S.db.cluster.empty()),
+        mu_(o_.progress_weight * unit_m),
+        limit_(o_.path_correction * kPi / 180 * dt_) {}
+
+  void run(const Ground& start_m, SynthReport& rep) {
+    const auto t_plan = std::chrono::steady_clock::now();
+    m_cur_ = start_m;
+    correct(m_cur_, rows_.back());
+    // o.seconds, or (0) as long as the path needs: at most its length at a sixth of a walk's speed.
+    const int max_frames = o_.seconds > 0 ? S_.target : static_cast<int>(std::lround(3.0 * path_.length() * unit_m_ / (0.5 * dt_)));
+    while (static_cast<int>(rows_.size()) < max_frames && s_cur_ < path_.length() - 0.1 / unit_m_) {
+      const int first = search();
+      if (first == -2) {
+        rep.cropped = true;  // nowhere to go
+        break;
+      }
+      commit(first, rep);
+    }
+    rep.path_completed = s_cur_ >= path_.length() - 0.3 / unit_m_;
+    rep.planning_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_plan).count();
+  }
+
+ private:
   struct Node {
     int row;
     Ground m;
-    double cost, s;
-    int first_jump;  // -1: the first step played on
+    double cost, s;  // squared deviation so far (square metres per frame); arc length reached
+    int first_jump;  // -1: the first step played on; -2: the root (no step)
   };
+
   // Plays one step from (row, m): optionally jump first. False if it cannot (a clip ends).
-  const auto play = [&](Node& n, int jump) {
+  bool play(Node& n, int jump) const {
     if (jump >= 0) {
-      n.m = src.jump(n.m, n.row, jump);
+      n.m = src_.jump(n.m, n.row, jump);
       n.row = jump;
-    } else if (src.can_play_on(n.row)) {
+    } else if (src_.can_play_on(n.row)) {
       ++n.row;
     } else {
       return false;
     }
     for (int i = 0;; ++i) {
-      const Ground g = src.ground(n.row);
-      const auto [d, at] = path.project(apply(n.m, Vec3{g.x, 0, g.z}), n.s - 0.5 / unit_m, n.s + 2.0 / unit_m);
-      n.cost += d * d * unit_m * unit_m;
+      const Ground g = src_.ground(n.row);
+      const auto [d, at] = path_.project(apply(n.m, Vec3{g.x, 0, g.z}), n.s - 0.5 / unit_m_, n.s + 2.0 / unit_m_);
+      n.cost += d * d * unit_m_ * unit_m_;
       n.s = std::max(n.s, at);
-      if (i + 1 == D) break;
-      if (!src.can_play_on(n.row)) return !S.options(n.row).empty();  // a short step, ending where it can jump
+      if (i + 1 == D_) break;
+      if (!src_.can_play_on(n.row)) return !S_.options(n.row).empty();  // a short step, ending where it can jump
       ++n.row;
     }
     return true;
-  };
-  Ground m_cur = start_m;
-  double s_cur = 0;
+  }
+
   // Heading correction (pure pursuit): after each frame the placement turns about the root, at
   // most path_correction degrees per second, toward a point `carrot` metres on along the path,
   // by where the motion's next third of a second travels. The search replans from the result.
-  const double limit = o.path_correction * kPi / 180 * dt;
-  const auto correct = [&](Ground& m, int row) {
+  void correct(Ground& m, int row) {
     Ground delta{};
-    if (limit > 0) {
-      const Ground g = compose(m, src.ground(row));
+    if (limit_ > 0) {
+      const Ground g = compose(m, src_.ground(row));
       int at = row;
-      for (int i = 0; i < 10 && src.next_in_clip(at); ++i) ++at;
-      const Ground ga = compose(m, src.ground(at));
+      for (int i = 0; i < 10 && src_.next_in_clip(at); ++i) ++at;
+      const Ground ga = compose(m, src_.ground(at));
       const double travel = std::hypot(ga.x - g.x, ga.z - g.z) > 1e-9 ? std::atan2(ga.x - g.x, ga.z - g.z) : g.yaw;
-      const double here = path.project(Vec3{g.x, 0, g.z}, s_cur - 0.5 / unit_m, s_cur + 2.0 / unit_m).second;
-      const Vec3 carrot = path.point_at(here + o.carrot / unit_m);
+      const double here = path_.project(Vec3{g.x, 0, g.z}, s_cur_ - 0.5 / unit_m_, s_cur_ + 2.0 / unit_m_).second;
+      const Vec3 carrot = path_.point_at(here + o_.carrot / unit_m_);
       if (std::hypot(carrot.x - g.x, carrot.z - g.z) > 1e-9) {
         const double miss = std::remainder(std::atan2(carrot.x - g.x, carrot.z - g.z) - travel, 2 * kPi);
-        delta = rotation_about(g.x, g.z, std::clamp(miss * dt / 0.5, -limit, limit));
+        delta = rotation_about(g.x, g.z, std::clamp(miss * dt_ / 0.5, -limit_, limit_));
         m = compose(delta, m);
       }
     }
-    adjust.push_back(delta);
-  };
-  correct(m_cur, rows.back());
-  // o.seconds, or (0) as long as the path needs: at most its length at a sixth of a walk's speed.
-  const int max_frames = o.seconds > 0 ? S.target : static_cast<int>(std::lround(3.0 * path.length() * unit_m / (0.5 * dt)));
-  while (static_cast<int>(rows.size()) < max_frames && s_cur < path.length() - 0.1 / unit_m) {
-    std::vector<Node> beam{{rows.back(), m_cur, 0, s_cur, -2}};
-    for (int level = 0; level < H; ++level) {
+    adjust_.push_back(delta);
+  }
+
+  // The moves a node branches into: playing on (-1) and its most probable options (at most 8),
+  // or, by action, the most probable option of each cluster path.
+  std::vector<int> moves_from(int row) const {
+    std::vector<int> moves{-1};
+    auto opts = S_.options(row);
+    std::sort(opts.begin(), opts.end(), [](const Transition* x, const Transition* y) { return x->probability > y->probability; });
+    if (by_action_) {
+      // Playing on's cluster path is taken already.
+      std::vector<std::vector<int>> seen{cluster_path(S_.db, src_.next_in_clip(row) ? row + 1 : row)};
+      for (const Transition* t : opts) {
+        if (moves.size() > 8) break;
+        std::vector<int> p = cluster_path(S_.db, t->to);
+        if (std::find(seen.begin(), seen.end(), p) != seen.end()) continue;
+        seen.push_back(std::move(p));
+        moves.push_back(t->to);
+      }
+    } else {
+      for (std::size_t k = 0; k < opts.size() && k < 8; ++k) moves.push_back(opts[k]->to);
+    }
+    return moves;
+  }
+
+  // The best leaf's first move after H levels of the beam (-2: none could be played).
+  int search() const {
+    std::vector<Node> beam{{rows_.back(), m_cur_, 0, s_cur_, -2}};
+    const auto score = [&](const Node& x) { return x.cost - mu_ * x.s; };
+    for (int level = 0; level < H_; ++level) {
       std::vector<Node> next;
-      for (const Node& b : beam) {
-        std::vector<int> moves{-1};
-        auto opts = S.options(b.row);
-        std::sort(opts.begin(), opts.end(), [](const Transition* x, const Transition* y) { return x->probability > y->probability; });
-        if (by_action) {
-          // The most probable option of each cluster path, playing on's path taken already.
-          std::vector<std::vector<int>> seen{cluster_path(S.db, src.next_in_clip(b.row) ? b.row + 1 : b.row)};
-          for (const Transition* t : opts) {
-            if (moves.size() > 8) break;
-            std::vector<int> p = cluster_path(S.db, t->to);
-            if (std::find(seen.begin(), seen.end(), p) != seen.end()) continue;
-            seen.push_back(std::move(p));
-            moves.push_back(t->to);
-          }
-        } else {
-          for (std::size_t k = 0; k < opts.size() && k < 8; ++k) moves.push_back(opts[k]->to);
-        }
-        for (int mv : moves) {
+      for (const Node& b : beam)
+        for (int mv : moves_from(b.row)) {
           Node c = b;
           if (!play(c, mv)) continue;
           if (level == 0) c.first_jump = mv;
           next.push_back(c);
         }
-      }
       if (next.empty()) break;
-      const auto score = [&](const Node& x) { return x.cost - mu * x.s; };
       std::sort(next.begin(), next.end(), [&](const Node& x, const Node& y) { return score(x) < score(y); });
-      if (static_cast<int>(next.size()) > o.beam) next.resize(static_cast<std::size_t>(o.beam));
+      if (static_cast<int>(next.size()) > o_.beam) next.resize(o_.beam);
       beam = std::move(next);
     }
-    if (beam.front().first_jump == -2) {
-      rep.cropped = true;  // nowhere to go
-      break;
-    }
-    // Commit the best leaf's first step.
-    Node c{rows.back(), m_cur, 0, s_cur, -1};
-    const int jump = beam.front().first_jump;
+    return beam.front().first_jump;
+  }
+
+  // Plays the chosen first step (a jump, or playing on) frame by frame, correcting after each.
+  void commit(int jump, SynthReport& rep) {
+    Node c{rows_.back(), m_cur_, 0, s_cur_, -1};
     if (jump >= 0) {
-      const int r = rows.back();
-      const Transition* t = S.find_transition(r, jump);
-      S.record_jump(rep, static_cast<int>(rows.size()), r, jump, t ? static_cast<double>(t->probability) : 0.0);
-      c.m = src.jump(c.m, r, jump);
+      const int r = rows_.back();
+      const Transition* t = S_.find_transition(r, jump);
+      S_.record_jump(rep, static_cast<int>(rows_.size()), r, jump, t ? static_cast<double>(t->probability) : 0.0);
+      c.m = src_.jump(c.m, r, jump);
       c.row = jump;
-      rows.push_back(jump);
+      rows_.push_back(jump);
     } else {
-      c.row = rows.back() + 1;
-      rows.push_back(c.row);
+      c.row = rows_.back() + 1;
+      rows_.push_back(c.row);
     }
     correct(c.m, c.row);
-    for (int i = 1; i < D; ++i) {
-      if (!src.can_play_on(c.row)) break;
-      rows.push_back(++c.row);
+    for (int i = 1; i < D_; ++i) {
+      if (!src_.can_play_on(c.row)) break;
+      rows_.push_back(++c.row);
       correct(c.m, c.row);
     }
-    const Ground g = src.ground(rows.back());
-    s_cur = std::max(s_cur, path.project(apply(c.m, Vec3{g.x, 0, g.z}), s_cur - 0.5 / unit_m, s_cur + 2.0 / unit_m).second);
-    m_cur = c.m;
+    const Ground g = src_.ground(rows_.back());
+    s_cur_ = std::max(s_cur_, path_.project(apply(c.m, Vec3{g.x, 0, g.z}), s_cur_ - 0.5 / unit_m_, s_cur_ + 2.0 / unit_m_).second);
+    m_cur_ = c.m;
   }
-  rep.path_completed = s_cur >= path.length() - 0.3 / unit_m;
-  rep.planning_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_plan).count();
+
+  const Source& S_;
+  const SynthOptions& o_;
+  const DatabaseRows& src_;
+  const Polyline& path_;
+  const double unit_m_, dt_;
+  std::vector<int>& rows_;
+  std::vector<Ground>& adjust_;  // per output frame: the placement change after it
+  const int D_, H_;              // frames per step; steps looked ahead
+  const bool by_action_;
+  const double mu_;              // reward per length unit of progress, against squared metres of deviation
+  const double limit_;           // the heading correction's most per frame, radians
+  Ground m_cur_;
+  double s_cur_ = 0;             // arc length reached
+};
+
+// Stage 2 for --mode path (PathFollower).
+void follow_path(const Source& S, const Polyline& path, double unit_m, const Ground& start_m, std::vector<int>& rows, std::vector<Ground>& adjust,
+                 SynthReport& rep) {
+  PathFollower(S, path, unit_m, rows, adjust).run(start_m, rep);
 }
 
 // Stage 2 for --mode base: the clip plays on to its end (or o.seconds).
@@ -692,8 +741,8 @@ Clip frames_of(const MotionDatabase& db, const SynthOptions& o, const std::vecto
   stream.start(rows.front(), start_m);
   stream.copy_to(clip, 0);
   for (int k = 1; k < n; ++k) {
-    if (static_cast<std::size_t>(k) <= adjust.size()) stream.adjust_placement(adjust[static_cast<std::size_t>(k - 1)]);
-    stream.push(rows[static_cast<std::size_t>(k)]);
+    if (static_cast<std::size_t>(k) <= adjust.size()) stream.adjust_placement(adjust[k - 1]);
+    stream.push(rows[k]);
     stream.copy_to(clip, k);
   }
   return clip;
@@ -763,7 +812,7 @@ Result<SynthResult> synthesize(const MotionDatabase& db, const SynthOptions& o) 
     while (static_cast<int>(rows.size()) < S.target) rows.push_back(rows.back());
   // The search commits whole steps, so a path cut by o.seconds may run a few frames over: cut.
   if (o.mode == SynthMode::Path && o.seconds > 0 && static_cast<int>(rows.size()) > S.target) {
-    rows.resize(static_cast<std::size_t>(S.target));
+    rows.resize(S.target);
     if (adjust.size() > rows.size()) adjust.resize(rows.size());
     std::erase_if(rep.transitions, [&](const UsedTransition& t) { return t.output_frame >= S.target; });
   }
@@ -834,7 +883,7 @@ Result<SynthMode> synth_mode_from_name(std::string_view name) {
   return Error("expected one of " + names + ", found '" + std::string(name) + "'");
 }
 
-std::string report_json(const SynthReport& r, const SynthOptions& o, double frame_time) {
+nlohmann::json report_to_json(const SynthReport& r, const SynthOptions& o, double frame_time) {
   nlohmann::json t = nlohmann::json::array();
   for (const auto& x : r.transitions)
     t.push_back({{"output_frame", x.output_frame}, {"time", x.output_frame * frame_time}, {"from_clip", x.from_clip}, {"from_frame", x.from_frame}, {"to_clip", x.to_clip},
@@ -855,7 +904,7 @@ std::string report_json(const SynthReport& r, const SynthOptions& o, double fram
                                           {"step_ms_mean", r.steer_step_ms_mean}, {"step_ms_max", r.steer_step_ms_max}, {"switches_per_second", r.switches_per_second}}},
                             {"matching", {{"searches", r.match_searches}, {"query_us_mean", r.match_query_us_mean}, {"query_us_p99", r.match_query_us_p99}, {"query_us_max", r.match_query_us_max}}},
                             {"seconds_taken", r.seconds_taken}};
-  return j.dump(2);
+  return j;
 }
 
 }  // namespace segue

@@ -38,11 +38,12 @@ from ._segue import (  # noqa: F401  (the public names)
     retarget,
     save,
     synth,
+    synth_options,
 )
 
 __all__ = [
     "Clip", "Database", "Error", "Matching", "Skeleton", "Steering", "build", "build_options", "load", "map_joints", "open",
-    "retarget", "save", "synth", "render", "render_file", "png_bytes", "Video",
+    "retarget", "save", "synth", "synth_options", "render", "render_file", "png_bytes", "Video",
 ]
 
 

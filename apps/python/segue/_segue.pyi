@@ -120,15 +120,14 @@ def build_options() -> dict[str, Any]: ...
 
 PathInput = Union[str, Sequence[Sequence[float]], Mapping[str, Any]]
 
-def synth(db: Database, *, mode: Optional[str] = None, seconds: Optional[float] = None, seed: int = 1, clip: str = "", frame: int = 0,
-          plan: Union[None, Sequence[Mapping[str, Any]], Mapping[str, Any]] = None, path: Optional[PathInput] = None,
-          steer: Union[None, str, Sequence[Sequence[float]]] = None, blend: str = "inertialize", half_life: float = 0.1, threshold: float = 0.0,
-          fix_feet: bool = False, unlock_radius: float = 0.2, search_interval: float = 0.1, path_speed: float = 1.3,
-          progress_weight: float = 1.0, lookahead: float = 1.33, crop: bool = True, tags: Sequence[str] = (),
-          tag_costs: Mapping[str, float] = {}, steering: Optional[Mapping[str, float]] = None,
-          matching: Optional[Mapping[str, float]] = None, min_segment: float = 0.5, mean_segment: float = 1.0, beam: int = 32,
-          search_step: float = 0.33, carrot: float = 1.0, path_correction: float = 90.0,
-          search_actions: bool = False) -> tuple[Clip, dict[str, Any]]: ...
+def synth(db: Database, **options: Any) -> tuple[Clip, dict[str, Any]]:
+    """Synthesize motion, as `segue synth --config` does: the keywords are its JSON keys (mode, seconds,
+    seed, clip, frame, plan, path, steer, blend, half_life, threshold, fix_feet, unlock_radius,
+    search_interval, path_speed, progress_weight, lookahead, crop, tags, tag_costs, steering, matching,
+    min_segment, mean_segment, beam, search_step, carrot, path_correction, search_actions).
+    synth_options() lists every one with its default. Returns (clip, report)."""
+    ...
+def synth_options() -> dict[str, Any]: ...
 
 class _Controller:
     """What Steering and Matching share: one frame per step()."""

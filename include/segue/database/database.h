@@ -57,6 +57,16 @@ struct DatabaseInfo {
   std::vector<std::string> warnings;    // of the operation that returned this (e.g. a clip whose feet were not found)
 };
 
+// The pruning funnel as JSON {"pairs", "local_minima", "after_contacts", "after_threshold",
+// "after_trivial", "after_frame_limit", "connected", "after_dead_ends"}: the database's meta
+// 'counts', `segue graph --json` and segue.Database.info. counts_from_json needs every key.
+nlohmann::json counts_to_json(const PruneCounts& counts);
+Result<PruneCounts> counts_from_json(const nlohmann::json& j);
+// What a database says about itself, as JSON: clips (names, frames, first rows), frames,
+// transitions, candidates, frames_in_largest, sigma, sigma_per_pair, min_probability, cap,
+// definition, parameters (the stored object), counts, times, scan, warnings.
+nlohmann::json info_to_json(const DatabaseInfo& info);
+
 // `inputs`: motion files (.bvh, .amc) or folders searched recursively for them.
 Result<DatabaseInfo> build_database(const std::string& db_path, const std::vector<std::string>& inputs, const DatabaseOptions& options = {});
 // Adds clips to a database with the parameters it was built with; the pair scan covers only the

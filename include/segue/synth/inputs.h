@@ -10,7 +10,7 @@
 #include <vector>
 
 #include "segue/base/error.h"
-#include "segue/synth/synthesizer.h"
+#include "segue/synth/options.h"
 
 namespace segue {
 

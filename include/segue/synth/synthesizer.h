@@ -20,81 +20,9 @@
 
 #include "segue/base/error.h"
 #include "segue/database/database.h"
-#include "segue/synth/matching.h"
-#include "segue/synth/steering.h"
-#include "segue/synth/stream.h"
+#include "segue/synth/options.h"
 
 namespace segue {
-
-enum class SynthMode { Base, Random, Plan, Path, Steer, Match };
-// The modes' names, as `segue synth --mode`, the report and the Python module spell them:
-// base, random, plan, path, steer, match. An unknown name is an error that lists them.
-std::string_view synth_mode_name(SynthMode mode);
-Result<SynthMode> synth_mode_from_name(std::string_view name);
-
-// One picked transition: leave clip `from_clip` after frame `from_frame`, continue at `to_frame`
-// of `to_clip` (the options at a frame: transitions_at, `segue transitions`).
-struct PlanStep {
-  std::string from_clip;
-  int from_frame = 0;
-  std::string to_clip;
-  int to_frame = 0;
-};
-
-// The longest output synthesize() makes: a day.
-inline constexpr double kMaxSynthSeconds = 86400;
-
-// Joins and feet: StreamOptions (stream.h).
-struct SynthOptions : StreamOptions {
-  SynthMode mode = SynthMode::Random;
-  std::string clip;              // start clip (random, plan: the first step's clip if empty; base: required)
-  int start_frame = 0;
-  // Length of the output in seconds, in (0, kMaxSynthSeconds]. random, steer: exactly this;
-  // base: the clip from start_frame to its end, cut at this; plan: the plan and then its last
-  // clip to its end, cut at this; path (and match along a path): at most this, and 0 means as long
-  // as the path needs.
-  double seconds = 10;
-  std::uint64_t seed = 1;
-  std::vector<PlanStep> plan;
-  double min_probability = 0;    // raise the database's threshold (0: as built)
-  double min_segment = 0.5, mean_segment = 1.0;  // seconds (random walks)
-  // A walk that reaches a dead end anyway (an unpruned database) stops there (crop) or holds its
-  // last frame for the rest of `seconds`.
-  bool crop = true;
-  // Path following: a polyline on the ground (x, z in metres; the motion starts at its first
-  // point, facing along it). A beam search over the graph looks `lookahead` seconds ahead in
-  // steps of `step` seconds, minimizing the root's squared distance to the path while rewarding
-  // progress along it, and commits one step at a time. Ends at the path's end, or after
-  // `seconds` when that is not 0.
-  std::vector<std::array<double, 2>> path;
-  double step = 0.33, lookahead = 1.33;
-  int beam = 32;
-  double progress_weight = 1.0;  // reward per metre of progress, against squared metres of deviation per frame
-  // Heading correction while following a path: toward the path point `carrot` metres ahead, at
-  // most `path_correction` degrees per second (0: the search alone).
-  // Branch once per action (database/actions.h: options grouped by the pose clusters they lead
-  // through) instead of once per transition (the 8 most probable). Half the planning time, but
-  // paths are followed less closely (on Bandai: a 6 m square becomes too tight, 0.61 m RMS
-  // against 0.065): pose clusters do not tell where an option leads on the ground. Off by default.
-  bool search_actions = false;
-  double carrot = 1.0;
-  double path_correction = 90;
-  // Steering (steering.h) from a script: from `time` seconds on, travel toward `yaw` (radians,
-  // 0 = +Z, pi/2 = +X) at `speed` m/s. Runs `seconds`.
-  struct SteerCommand {
-    double time = 0, yaw = 0, speed = 1.3;
-  };
-  std::vector<SteerCommand> steer;
-  SteerTuning steering;
-  // Motion matching (matching.h) from the same script, or along `path` (toward the point
-  // `carrot` metres ahead of the nearest, at `path_speed` m/s; ends at the path's end).
-  MatchTuning matching;
-  double path_speed = 1.3;
-  // Frames the motion may use (every mode but base and plan): by tags, with cost factors.
-  // Excluded frames are never played in any mode: base stops before them, a plan through them
-  // is refused.
-  TagLimits limits;
-};
 
 struct UsedTransition {
   int output_frame = 0;          // first output frame of the new segment
@@ -144,7 +72,7 @@ struct SynthResult {
 Result<SynthResult> synthesize(const MotionDatabase& db, const SynthOptions& options);
 
 // The 99th percentile, over every frame of the database's clips, of the largest joint angular
-// acceleration change (rad/s^2): the scale of the discontinuity score. About 10 ms on 40k frames.
+// acceleration change (rad/s^2): the scale of the discontinuity score. O(frames x joints).
 double capture_p99_angular_acceleration(const MotionDatabase& db);
 // Fills the report's discontinuities (for its transitions) and foot skate for `clip`, whose frame k
 // was cut from database row rows[k].
@@ -155,7 +83,7 @@ void measure_quality(const MotionDatabase& db, const Clip& clip, std::span<const
 // four 90-degree left corners).
 Result<std::vector<std::array<double, 2>>> path_shape(const std::string& name);
 
-// JSON text of a report (for --report files).
-std::string report_json(const SynthReport& report, const SynthOptions& options, double frame_time);
+// A report as JSON (`segue synth --report`'s file, segue.synth's dict).
+nlohmann::json report_to_json(const SynthReport& report, const SynthOptions& options, double frame_time);
 
 }  // namespace segue
