@@ -12,11 +12,20 @@
 #include <string>
 #include <utility>
 
+#include "commands.h"     // exit codes
 #include "retarget_to.h"  // with_mapping_hint
 #include "segue/base/file.h"
 #include "segue/io/load.h"
+#include "segue/base/text.h"
 
 namespace segue::cli {
+
+// Says what went wrong on stderr ("segue: MESSAGE", or "segue COMMAND: MESSAGE") and returns the
+// exit code to give (commands.h: 1 usage, 2 bad input).
+inline int fail(const std::string& message, int code = kBadInput, const char* command = nullptr) {
+  std::fprintf(stderr, "segue%s%s: %s\n", command ? " " : "", command ? command : "", message.c_str());
+  return code;
+}
 
 // ---- One name per idea (docs/cli.md, "Names"): these helpers are the only places the shared
 // options are declared, so every command spells and checks them alike.
@@ -91,8 +100,7 @@ struct OutputArg {
 // "" when `path` ends in one of `exts` (ASCII case-insensitive) and can be written (its folder
 // exists and is writable), else the message: what the command writes and the endings it takes.
 inline std::string output_extension(const std::string& path, std::initializer_list<const char*> exts, const std::string& writes) {
-  std::string low = path;
-  for (char& ch : low) ch = static_cast<char>(std::tolower(static_cast<unsigned char>(ch)));
+  const std::string low = ascii_lowercase(path);
   bool ok = false;
   std::string list;
   std::size_t k = 0;

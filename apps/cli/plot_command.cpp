@@ -30,10 +30,6 @@ std::vector<std::string> split(const std::string& s) {
   return out;
 }
 
-int fail(const std::string& m) {
-  std::fprintf(stderr, "segue: %s\n", m.c_str());
-  return kBadInput;
-}
 
 // --kind joints: a joint's rotation curves, from a motion file or a database clip.
 Result<std::string> joints_chart(const PlotFlags& p, ChartOptions o) {
@@ -48,7 +44,7 @@ Result<std::string> joints_chart(const PlotFlags& p, ChartOptions o) {
     if (p.clips.size() != 1) return Error("--kind joints on a database needs one --clip");
     const int id = find_clip(db->info.clips, p.clips[0]);
     if (id < 0) return unknown_clip(db->info.clips, p.clips[0], p.in);
-    clip = db->clips[static_cast<std::size_t>(id)];
+    clip = db->clips[id];
     skel = db->skeleton;
     what = p.clips[0];
   } else {
@@ -63,7 +59,7 @@ Result<std::string> joints_chart(const PlotFlags& p, ChartOptions o) {
   const std::string orders[6] = {"XYZ", "XZY", "YXZ", "YZX", "ZXY", "ZYX"};
   const auto oi = std::find(std::begin(orders), std::end(orders), p.order);
   if (oi == std::end(orders)) return Error("--order: one of XYZ XZY YXZ YZX ZXY ZYX");
-  order = kAllEulerOrders[static_cast<std::size_t>(oi - std::begin(orders))];
+  order = kAllEulerOrders[oi - std::begin(orders)];
   std::vector<Series> series;
   for (const auto& jn : p.joints) {
     const int j = skel.find(jn);
@@ -76,8 +72,8 @@ Result<std::string> joints_chart(const PlotFlags& p, ChartOptions o) {
     const auto c = joint_curves(clip, j, order);
     for (int k = 0; k < 3; ++k) {
       Series s;
-      s.label = jn + " " + p.order[static_cast<std::size_t>(k)];
-      for (int f = 0; f < clip.num_frames(); ++f) s.x.push_back(f), s.y.push_back(c[static_cast<std::size_t>(k)][static_cast<std::size_t>(f)]);
+      s.label = jn + " " + p.order[k];
+      for (int f = 0; f < clip.num_frames(); ++f) s.x.push_back(f), s.y.push_back(c[k][f]);
       series.push_back(std::move(s));
     }
   }
@@ -104,7 +100,7 @@ Result<std::string> database_chart(const PlotFlags& p, ChartOptions o) {
     for (int id : ids) {
       const auto k = transitions_per_frame(*db, id, thr, p.others);
       Series s;
-      s.label = db->info.clips[static_cast<std::size_t>(id)];
+      s.label = db->info.clips[id];
       for (std::size_t f = 0; f < k.size(); ++f) s.x.push_back(static_cast<double>(f)), s.y.push_back(k[f]);
       series.push_back(std::move(s));
     }
@@ -117,9 +113,9 @@ Result<std::string> database_chart(const PlotFlags& p, ChartOptions o) {
     if (ids.size() != 2) return Error("--kind jumps needs two --clip");
     std::vector<Series> series;
     for (int dir = 0; dir < 2; ++dir) {
-      const int a = ids[static_cast<std::size_t>(dir)], b = ids[static_cast<std::size_t>(1 - dir)];
+      const int a = ids[dir], b = ids[1 - dir];
       Series s;
-      s.label = db->info.clips[static_cast<std::size_t>(a)] + " -> " + db->info.clips[static_cast<std::size_t>(b)];
+      s.label = db->info.clips[a] + " -> " + db->info.clips[b];
       for (const Jump& j : jumps_between(*db, a, b, thr)) {
         // Both directions in one frame: x in the first clip, y in the second.
         s.x.push_back(dir == 0 ? j.from_frame : j.to_frame);

@@ -14,6 +14,7 @@
 #include "retarget_to.h"
 #include "segue/io/load.h"
 #include "segue/view/offscreen.h"
+#include "segue/base/text.h"
 
 namespace segue::cli {
 namespace fs = std::filesystem;
@@ -27,18 +28,15 @@ struct RenderFlags {
   bool no_shadow = false, no_grid = false, no_trajectory = false, no_contacts = false, show_skeleton = false;
 };
 
-int fail(const std::string& m, int code = kBadInput) {
-  std::fprintf(stderr, "segue: %s\n", m.c_str());
-  return code;
-}
 
+// Long: the flags checked in the order --help lists them, then one call to render; each check is
+// a line or two.
 int run_render(const RenderFlags& f) {
   int w = 0, h = 0;
   if (auto sz = parse_size(f.size, 16, 8192)) std::tie(w, h) = *sz;
   else return fail(sz.error().message, kUsage);
   if (const std::string e = output_extension(f.out.path(), {".png", ".mp4", ".gif"}, "render writes a PNG picture or an MP4 or GIF video"); !e.empty()) return fail(e, kUsage);
-  std::string ext = std::filesystem::path(f.out.path()).extension().string();
-  for (char& ch : ext) ch = static_cast<char>(std::tolower(static_cast<unsigned char>(ch)));
+  const std::string ext = lower_extension(f.out.path());
   CameraMode cm;
   if (f.camera == "track") cm = CameraMode::Track;
   else if (f.camera == "glue") cm = CameraMode::Glue;

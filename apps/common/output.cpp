@@ -10,6 +10,7 @@
 #include "segue/io/bvh.h"
 #include "segue/io/gltf.h"
 #include "segue/io/motion.h"
+#include "segue/base/text.h"
 
 namespace segue::cli {
 namespace {
@@ -18,7 +19,7 @@ bool ends_with(const std::string& s, const char* ext) {
   const std::size_t n = std::char_traits<char>::length(ext);
   if (s.size() <= n) return false;
   for (std::size_t k = 0; k < n; ++k)
-    if (std::tolower(static_cast<unsigned char>(s[s.size() - n + k])) != ext[k]) return false;
+    if (ascii_lower(s[s.size() - n + k]) != ext[k]) return false;
   return true;
 }
 

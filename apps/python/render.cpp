@@ -11,6 +11,7 @@
 #include "retarget_to.h"
 #include "segue/view/image.h"
 #include "segue/view/offscreen.h"
+#include "segue/base/text.h"
 
 namespace segue::python {
 namespace {
@@ -152,8 +153,7 @@ PYBIND11_MODULE(_render, m) {
                           const std::string& mode, const std::string& layout, const std::string& character, double yaw, double pitch, bool shadow, bool grid,
                           bool trajectory, bool contacts, bool skeleton) {
     Look look = look_of(width, height, camera, mode, layout, character, yaw, pitch, shadow, grid, trajectory, contacts, skeleton);
-    std::string ext = std::filesystem::path(path).extension().string();
-    for (char& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+    const std::string ext = lower_extension(path);
     if (ext != ".png" && ext != ".mp4" && ext != ".gif") raise("render_file writes .png (one frame), .mp4 or .gif", path);
     if (!(fps >= 0 && fps <= 1000)) raise("fps: 0 (the motion's) up to 1000");
     std::vector<Character> cs = characters_of(clips, look);

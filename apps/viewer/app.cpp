@@ -2,6 +2,37 @@
 // following a sketch, steering (app.h).
 #include "app.h"
 
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <unistd.h>
+
+#include "segue/clip/edit.h"
+#include "segue/clip/fk.h"
+#include "segue/clip/heading.h"
+#include "segue/clip/units.h"
+#include "segue/database/actions.h"
+#include "segue/database/plots.h"
+#include "segue/base/text.h"
+#include "segue/io/blender.h"
+#include "segue/io/bvh.h"
+#include "segue/io/gltf.h"
+#include "segue/io/load.h"
+#include "segue/io/motion.h"
+#include "segue/math/euler.h"
+#include "segue/retarget/retarget.h"
+#include "segue/sample/locomotion.h"
+#include "segue/synth/ground.h"
+#include "segue/synth/options.h"
+#include "segue/synth/spline.h"
+#include "segue/view/image.h"
+#include "segue/view/offscreen.h"
+
 namespace segue::viewer {
 
 void fail(App& a, const std::string& message) {
@@ -44,9 +75,9 @@ void replace_character(App& a, int index, Character c, const std::string& source
     add_character(a, std::move(c), source);
     return;
   }
-  c.color = a.chars[static_cast<std::size_t>(index)].color;
-  a.chars[static_cast<std::size_t>(index)] = std::move(c);
-  a.sources[static_cast<std::size_t>(index)] = source;
+  c.color = a.chars[index].color;
+  a.chars[index] = std::move(c);
+  a.sources[index] = source;
   relayout(a);
 }
 
@@ -181,22 +212,26 @@ bool open_samples(App& a) {
   return ok;
 }
 
+// The panels' values as synthesis options' JSON keys (synth/options.h), through the library's
+// one mapping, as `segue synth --config` reads them; the widgets keep every value in range.
 SynthOptions synth_options(const App& a) {
-  SynthOptions o;
-  o.seconds = a.seconds;
-  o.seed = static_cast<std::uint64_t>(a.seed);
-  o.min_probability = a.threshold;
-  o.join = a.join == 0 ? JoinMethod::Inertialize : JoinMethod::InBetween;
-  o.in_between = a.in_between;
-  o.half_life = a.half_life;
-  o.lock_feet = a.fix_feet;
-  o.crop = a.crop;
+  nlohmann::json j = {{"seconds", a.seconds},
+                      {"seed", a.seed},
+                      {"threshold", a.threshold},
+                      {"blend", a.join == 0 ? std::string("inertialize") : "frames:" + std::to_string(a.in_between)},
+                      {"half_life", a.half_life},
+                      {"fix_feet", a.fix_feet},
+                      {"crop", a.crop},
+                      {"tags", nlohmann::json::array()}};
   std::stringstream tags(a.tags_text);
   for (std::string t; std::getline(tags, t, ',');) {
     t.erase(0, t.find_first_not_of(' '));
     t.erase(t.find_last_not_of(' ') + 1);
-    if (!t.empty()) o.limits.tags.push_back(t);
+    if (!t.empty()) j["tags"].push_back(t);
   }
+  SynthOptions o;
+  const Status s = synth_options_from_json(j, o, "the viewer's synthesis panel");
+  SEGUE_ASSERT(s.ok(), "the viewer's synthesis values are keys of synth/options.h");
   return o;
 }
 
@@ -229,9 +264,9 @@ bool run_synthesis(App& a, const SynthOptions& o, const std::string& label) {
 // the database opened by name), or -1.
 int current_row(const App& a) {
   if (!a.db || a.sel < 0 || a.sel >= static_cast<int>(a.chars.size())) return -1;
-  const Character& c = a.chars[static_cast<std::size_t>(a.sel)];
+  const Character& c = a.chars[a.sel];
   const int f = c.frame_at(a.time);
-  if (a.sel == a.synth_index && f < static_cast<int>(a.synth_rows.size())) return a.synth_rows[static_cast<std::size_t>(f)];
+  if (a.sel == a.synth_index && f < static_cast<int>(a.synth_rows.size())) return a.synth_rows[f];
   const auto it = std::find(a.db->info.clips.begin(), a.db->info.clips.end(), c.name);
   if (it == a.db->info.clips.end()) return -1;
   const auto ci = static_cast<std::size_t>(it - a.db->info.clips.begin());
@@ -257,9 +292,9 @@ bool choose(App& a, int k) {
     return false;
   }
   const DatabaseRows rows(*a.db);
-  const Transition* t = opts[static_cast<std::size_t>(k)];
+  const Transition* t = opts[k];
   if (a.sel != a.synth_index) a.plan.clear();  // starting from a database clip: a new plan
-  a.plan.push_back({a.db->info.clips[static_cast<std::size_t>(rows.clip_of(row))], rows.frame(row), a.db->info.clips[static_cast<std::size_t>(rows.clip_of(t->to))], rows.frame(t->to)});
+  a.plan.push_back({a.db->info.clips[rows.clip_of(row)], rows.frame(row), a.db->info.clips[rows.clip_of(t->to)], rows.frame(t->to)});
   SynthOptions o = synth_options(a);
   o.mode = SynthMode::Plan;
   o.plan = a.plan;
@@ -317,9 +352,10 @@ bool follow_spline(App& a) {
   return ok;
 }
 
+const MotionStream* steer_stream(const App& a) { return a.matching ? &a.matching->stream() : a.steering ? &a.steering->stream() : nullptr; }
+
 namespace {
 // The stream of whichever controller runs.
-const MotionStream* steer_stream(const App& a) { return a.matching ? &a.matching->stream() : a.steering ? &a.steering->stream() : nullptr; }
 
 // Starts the chosen controller: at clip/frame and placement `at` when given (a live switch keeps
 // the character where it is), else at the origin.
@@ -374,7 +410,7 @@ void switch_steering(App& a, bool match) {
   if (!s || !a.db) return;
   const int row = s->row();
   const DatabaseRows rows(*a.db);
-  const std::string clip = a.db->info.clips[static_cast<std::size_t>(rows.clip_of(row))];
+  const std::string clip = a.db->info.clips[rows.clip_of(row)];
   const Ground here = s->ground();
   const MotionStream old = *s;  // the new controller goes on from it: no cut
   if (!start_controller(a, clip, rows.frame(row), &here)) return;
@@ -396,7 +432,7 @@ void start_steering(App& a) {
   c.contacts.clear();
   replace_character(a, a.steer_index, std::move(c), "steer");
   a.steer_index = a.steer_index >= 0 ? a.steer_index : static_cast<int>(a.chars.size()) - 1;
-  a.chars[static_cast<std::size_t>(a.steer_index)].offset = {};
+  a.chars[a.steer_index].offset = {};
   a.sel = a.steer_index;
   a.steer_trail.clear();
   a.show_steer = true;
@@ -412,7 +448,7 @@ void stop_steering(App& a) {
 // One steering frame per 1/fps of time; the character shows the newest frame.
 void advance_steering(App& a, double dt) {
   if (!steer_stream(a) || a.steer_index < 0) return;
-  Character& c = a.chars[static_cast<std::size_t>(a.steer_index)];
+  Character& c = a.chars[a.steer_index];
   const double ft = c.clip.frame_time();
   a.steer_accum += dt;
   while (a.steer_accum >= ft) {
@@ -517,30 +553,32 @@ void advance_crowd(App& a, double dt) {
   }
 }
 
-void keyboard_steering(App& a) {
-  if (!steer_stream(a) || a.steer_from_script || ImGui::GetIO().WantCaptureKeyboard) return;
-  GLFWwindow* w = a.window;
-  const auto down = [w](int k1, int k2) { return glfwGetKey(w, k1) == GLFW_PRESS || glfwGetKey(w, k2) == GLFW_PRESS; };
-  double fx = 0, fz = 0;
-  const Vec3 f = a.cam.target - a.cam.eye();
-  const double yaw_cam = std::atan2(f.x, f.z);
-  if (down(GLFW_KEY_W, GLFW_KEY_UP)) fz += 1;
-  if (down(GLFW_KEY_S, GLFW_KEY_DOWN)) fz -= 1;
-  if (down(GLFW_KEY_A, GLFW_KEY_LEFT)) fx += 1;
-  if (down(GLFW_KEY_D, GLFW_KEY_RIGHT)) fx -= 1;
-  const bool run = glfwGetKey(w, GLFW_KEY_LEFT_SHIFT) == GLFW_PRESS || glfwGetKey(w, GLFW_KEY_RIGHT_SHIFT) == GLFW_PRESS;
-  // Gamepad: left stick, right trigger runs.
-  GLFWgamepadstate pad;
-  if (glfwJoystickIsGamepad(GLFW_JOYSTICK_1) && glfwGetGamepadState(GLFW_JOYSTICK_1, &pad)) {
-    const double sx = pad.axes[GLFW_GAMEPAD_AXIS_LEFT_X], sy = pad.axes[GLFW_GAMEPAD_AXIS_LEFT_Y];
-    if (sx * sx + sy * sy > 0.04) {
-      fx = -sx;
-      fz = -sy;
-    }
+
+// Saves the selected character as .bvh, or .glb/.blend with the body drawn (its mesh or the
+// mannequin), in metres as drawn.
+void save_selected(App& a, const std::string& p) {
+  const Character& c = a.chars[a.sel];
+  Body body;
+  if (c.meshes) body = {*c.meshes, c.bind, c.rest};
+  GltfExportOptions go;
+  go.metres_per_unit = 1;
+  go.body = &body;
+  const std::string ext = lower_extension(p);
+  const bool glb = ext == ".glb", blend = ext == ".blend";
+  Status s = Ok{};
+  if (glb) {
+    s = save_glb(c.skeleton, c.clip, p, go);
+  } else if (blend) {
+    const std::string tmp = p + ".tmp" + std::to_string(::getpid()) + ".glb";
+    s = save_glb(c.skeleton, c.clip, tmp, go);
+    if (s) s = save_blend_from_gltf(tmp, 1.0 / c.clip.frame_time(), p);
+    std::error_code ec;
+    fs::remove(tmp, ec);
+  } else {
+    s = save_bvh(bvh_from_motion(c.skeleton, c.clip), p);
   }
-  if (fx == 0 && fz == 0) return;  // keep the last request
-  a.steer_input.yaw = yaw_cam + std::atan2(fx, fz);
-  a.steer_input.speed = run ? 3.5 : 1.3;
+  if (!s) fail(a, s.error().to_string());
+  else a.status = "saved " + p;
 }
 
 }  // namespace segue::viewer

@@ -3,58 +3,35 @@
 // Files: app.cpp (opening files, database work, synthesis, choices, sketch, steering),
 // script.cpp (--script actions, screenshots with their JSON), panels.cpp (the ImGui panels),
 // viewer.cpp (the 3D scene, mouse, the main loop; the script actions are listed at its top).
-// Internal to apps/viewer.
+// Internal to apps/viewer; sees no GL or GLFW (viewer.cpp alone does).
 #include "viewer.h"
 
-#define GL_GLEXT_PROTOTYPES 1
-#include <GL/gl.h>
-#include <GL/glext.h>
-#include <GLFW/glfw3.h>
-#include <imgui.h>
-#include <backends/imgui_impl_glfw.h>
-#include <backends/imgui_impl_opengl3.h>
-
 #include <algorithm>
-#include <chrono>
-#include <cmath>
-#include <cstdio>
+#include <atomic>
+#include <cstdint>
 #include <filesystem>
-#include <fstream>
 #include <map>
 #include <memory>
-#include <nlohmann/json.hpp>
-#include <span>
 #include <optional>
-#include <atomic>
+#include <span>
+#include <string>
 #include <thread>
-#include <sstream>
-#include <unistd.h>
+#include <vector>
 
 #include "segue/base/assert.h"
-#include "segue/clip/edit.h"
-#include "segue/clip/units.h"
-#include "segue/clip/fk.h"
 #include "segue/database/database.h"
-#include "segue/clip/heading.h"
-#include "segue/synth/ground.h"
-#include "segue/database/plots.h"
-#include "segue/io/bvh.h"
-#include "segue/io/gltf.h"
-#include "segue/io/blender.h"
-#include "segue/io/load.h"
-#include "segue/io/motion.h"
-#include "segue/math/euler.h"
-#include "segue/retarget/retarget.h"
-#include "segue/sample/locomotion.h"
-#include "segue/database/actions.h"
-#include "segue/synth/spline.h"
 #include "segue/synth/matching.h"
 #include "segue/synth/steering.h"
 #include "segue/synth/synthesizer.h"
+#include "segue/view/camera.h"
+#include "segue/view/framing.h"
 #include "segue/view/image.h"
-#include "segue/view/offscreen.h"
 #include "segue/view/renderer.h"
+#include "segue/view/scene.h"
 #include "../common/retarget_to.h"
+
+// GLFW's window, opaque here: only viewer.cpp, which opens it, sees GLFW and GL.
+struct GLFWwindow;
 
 namespace fs = std::filesystem;
 
@@ -158,7 +135,7 @@ struct App {
 // The selected character (a.sel clamped to the open ones); there must be at least one.
 inline const Character& selected(const App& a) {
   SEGUE_ASSERT(!a.chars.empty(), "selected: no character open");
-  return a.chars[static_cast<std::size_t>(std::clamp(a.sel, 0, static_cast<int>(a.chars.size()) - 1))];
+  return a.chars[std::clamp(a.sel, 0, static_cast<int>(a.chars.size()) - 1)];
 }
 
 // app.cpp
@@ -177,6 +154,7 @@ bool open_samples(App& a);
 bool choose_character(App& a, const std::string& path);
 bool open_file(App& a, const std::string& path);
 SynthOptions synth_options(const App& a);
+void save_selected(App& a, const std::string& path);  // .bvh, .glb or .blend by extension
 bool run_synthesis(App& a, const SynthOptions& o, const std::string& label);
 int current_row(const App& a);
 std::vector<const Transition*> options_at(const App& a, int row);
@@ -187,7 +165,7 @@ bool follow_spline(App& a);
 void start_steering(App& a);
 void stop_steering(App& a);
 void advance_steering(App& a, double dt);
-void keyboard_steering(App& a);
+const MotionStream* steer_stream(const App& a);  // the steered character's stream, if any
 // Graph steering or motion matching from where the steered character is now.
 void switch_steering(App& a, bool match);
 // N matched characters (0: none) on a grid, each with random requests every few seconds.
@@ -218,9 +196,12 @@ void graphs_panel(App& a);
 void convert_panel(App& a);
 void steer_panel(App& a);
 
-// viewer.cpp
+// viewer.cpp: what needs the window (GLFW) or GL.
 void draw_scene(App& a, int w, int h);
 void mouse(App& a, int w, int h);
-void on_drop(GLFWwindow* w, int count, const char** paths);
+// WASD or the arrow keys (shift runs) and a gamepad's left stick, relative to the camera.
+void keyboard_steering(App& a);
+// The window's back buffer, top row first.
+Image read_window_pixels(int w, int h);
 
 }  // namespace segue::viewer

@@ -1,6 +1,38 @@
 // segue view: the ImGui panels (app.h).
 #include "app.h"
 
+#include <imgui.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <unistd.h>
+
+#include "segue/clip/edit.h"
+#include "segue/clip/fk.h"
+#include "segue/clip/heading.h"
+#include "segue/clip/units.h"
+#include "segue/database/actions.h"
+#include "segue/database/plots.h"
+#include "segue/io/blender.h"
+#include "segue/io/bvh.h"
+#include "segue/io/gltf.h"
+#include "segue/io/load.h"
+#include "segue/io/motion.h"
+#include "segue/math/euler.h"
+#include "segue/retarget/retarget.h"
+#include "segue/sample/locomotion.h"
+#include "segue/synth/ground.h"
+#include "segue/synth/options.h"
+#include "segue/synth/spline.h"
+#include "segue/view/image.h"
+#include "segue/view/offscreen.h"
+
 namespace segue::viewer {
 
 void note_panel(App& a, const char* name) {
@@ -107,12 +139,12 @@ void main_panel(App& a) {
 
 void skeleton_node(App& a, const Skeleton& s, const std::vector<std::vector<int>>& kids, int j) {
   ImGuiTreeNodeFlags f = ImGuiTreeNodeFlags_OpenOnArrow | ImGuiTreeNodeFlags_DefaultOpen | ImGuiTreeNodeFlags_SpanAvailWidth;
-  if (kids[static_cast<std::size_t>(j)].empty()) f |= ImGuiTreeNodeFlags_Leaf;
+  if (kids[j].empty()) f |= ImGuiTreeNodeFlags_Leaf;
   if (a.sel_joint == j) f |= ImGuiTreeNodeFlags_Selected;
   const bool open = ImGui::TreeNodeEx(reinterpret_cast<void*>(static_cast<std::intptr_t>(j + 1)), f, "%s", s.name(j).c_str());
   if (ImGui::IsItemClicked()) a.sel_joint = j;
   if (open) {
-    for (int k : kids[static_cast<std::size_t>(j)]) skeleton_node(a, s, kids, k);
+    for (int k : kids[j]) skeleton_node(a, s, kids, k);
     ImGui::TreePop();
   }
 }
@@ -137,7 +169,7 @@ void skeleton_panel(App& a) {
       for (auto& v : curve) v.clear();
       for (int f = 0; f < c.clip.num_frames(); ++f) {
         prev = euler_from_quat(EulerOrder::ZYX, c.clip.rotation(f, a.sel_joint), prev);
-        for (int k = 0; k < 3; ++k) curve[k].push_back(static_cast<float>(prev[static_cast<std::size_t>(k)] * 180 / kPi));
+        for (int k = 0; k < 3; ++k) curve[k].push_back(static_cast<float>(prev[k] * 180 / kPi));
       }
     }
     const char* label[3] = {"Z", "Y", "X"};
@@ -146,7 +178,7 @@ void skeleton_panel(App& a) {
   }
   std::vector<std::vector<int>> kids(static_cast<std::size_t>(s.num_joints()));
   for (int j = 1; j < s.num_joints(); ++j)
-    if (s.parent(j) >= 0) kids[static_cast<std::size_t>(s.parent(j))].push_back(j);
+    if (s.parent(j) >= 0) kids[s.parent(j)].push_back(j);
   ImGui::BeginChild("tree");
   if (s.num_joints() > 0) skeleton_node(a, s, kids, 0);
   ImGui::EndChild();
@@ -179,14 +211,10 @@ void browser_panel(App& a) {
   ImGui::End();
 }
 
-void database_panel(App& a) {
-  if (!a.show_database) return;
-  ImGui::SetNextWindowPos(ImVec2(static_cast<float>(ImGui::GetIO().DisplaySize.x - 380), 8), ImGuiCond_FirstUseEver);
-  ImGui::SetNextWindowSize(ImVec2(372, 520), ImGuiCond_FirstUseEver);
-  ImGui::Begin("Database and synthesis", &a.show_database);
-  note_panel(a, "database");
-  ImGui::InputText("database file", a.db_out, sizeof a.db_out);
-  if (ImGui::IsItemHovered()) ImGui::SetTooltip("The file Build writes (replacing it) and Add adds the open files to; opening a database shows it here.");
+namespace {
+
+// Build or Add (with their options), or the progress of one running.
+void build_section(App& a) {
   if (a.worker.joinable()) {
     ImGui::ProgressBar(static_cast<float>(a.work_fraction.load()), ImVec2(-1, 0), a.work_label.c_str());
   } else {
@@ -210,12 +238,10 @@ void database_panel(App& a) {
       ImGui::EndChild();
     }
   }
-  if (!a.db) {
-    ImGui::TextWrapped("Or open a motion database (segue build DB CLIPS...) with Open... or drop it on the window.");
-    ImGui::End();
-    return;
-  }
-  ImGui::Separator();
+}
+
+// Random walks and base motion, with the join, feet and length they use.
+void synthesis_section(App& a) {
   ImGui::TextWrapped("%s: %zu clips, %d frames, %zu transitions", fs::path(a.db_path).filename().string().c_str(), a.db->clips.size(), a.db->info.frames, a.db->transitions.size());
   ImGui::SliderFloat("use transitions", &a.threshold, 0, 1, "P >= %.2f");
   if (ImGui::IsItemHovered())
@@ -237,26 +263,28 @@ void database_panel(App& a) {
   if (ImGui::Button("Play base")) {
     SynthOptions o = synth_options(a);
     o.mode = SynthMode::Base;
-    o.clip = a.db->info.clips[static_cast<std::size_t>(std::clamp(a.base_clip, 0, static_cast<int>(names.size()) - 1))];
+    o.clip = a.db->info.clips[std::clamp(a.base_clip, 0, static_cast<int>(names.size()) - 1)];
     o.seconds = kMaxSynthSeconds;
     a.plan.clear();
     run_synthesis(a, o, "base motion " + o.clip);
   }
-  ImGui::Separator();
-  // Choose transitions: the options at the playhead.
+}
+
+// Choose transitions: the options at the playhead (as actions when the database has clusters).
+void choices_section(App& a) {
   const int row = current_row(a);
   const auto opts = options_at(a, row);
   if (row < 0) {
     ImGui::TextWrapped("Play a base motion to choose transitions.");
   } else {
     const DatabaseRows rows(*a.db);
-    ImGui::Text("%s frame %d: %zu options", a.db->info.clips[static_cast<std::size_t>(rows.clip_of(row))].c_str(), rows.frame(row), opts.size());
+    ImGui::Text("%s frame %d: %zu options", a.db->info.clips[rows.clip_of(row)].c_str(), rows.frame(row), opts.size());
     if (!opts.empty()) a.playing = a.playing && !ImGui::IsWindowHovered(ImGuiHoveredFlags_ChildWindows);
     if (a.db->clusters > 0) ImGui::Checkbox("group into actions (pose clusters they lead through)", &a.group_actions);
     ImGui::BeginChild("options", ImVec2(0, 150), true);
     const auto option_label = [&](const Transition* t) {
       char label[160];
-      std::snprintf(label, sizeof label, "%s frame %d  P %.2f", a.db->info.clips[static_cast<std::size_t>(rows.clip_of(t->to))].c_str(), rows.frame(t->to),
+      std::snprintf(label, sizeof label, "%s frame %d  P %.2f", a.db->info.clips[rows.clip_of(t->to)].c_str(), rows.frame(t->to),
                     static_cast<double>(t->probability));
       return std::string(label);
     };
@@ -296,7 +324,10 @@ void database_panel(App& a) {
     ImGui::SameLine();
     if (ImGui::Button("Clear plan")) a.plan.clear();
   }
-  ImGui::Separator();
+}
+
+// Tags, a sketched or spline path to follow.
+void paths_section(App& a) {
   ImGui::InputText("tags (walk,run)", a.tags_text, sizeof a.tags_text);
   if (ImGui::IsItemHovered()) ImGui::SetTooltip("random walks, paths and steering keep to frames with one of these tags (segue tag); empty: every frame");
   ImGui::Checkbox("sketch a path (drag on the ground)", &a.sketch_mode);
@@ -312,35 +343,36 @@ void database_panel(App& a) {
   if (ImGui::Button("Follow path")) follow_sketch(a);
   ImGui::SameLine();
   if (ImGui::Button("Clear path")) a.sketch.clear();
-  ImGui::InputText("file", a.save_path, sizeof a.save_path);
-  if (ImGui::Button("Save .bvh/.glb/.blend") && a.sel >= 0 && a.sel < static_cast<int>(a.chars.size())) {
-    const Character& c = a.chars[static_cast<std::size_t>(a.sel)];
-    const std::string p = a.save_path;
-    // .glb and .blend carry the body drawn (its mesh or the mannequin), in metres as drawn.
-    Body body;
-    if (c.meshes) body = {*c.meshes, c.bind, c.rest};
-    GltfExportOptions go;
-    go.metres_per_unit = 1;
-    go.body = &body;
-    const bool glb = p.size() > 4 && p.compare(p.size() - 4, 4, ".glb") == 0, blend = p.size() > 6 && p.compare(p.size() - 6, 6, ".blend") == 0;
-    Status s = Ok{};
-    if (glb) {
-      s = save_glb(c.skeleton, c.clip, p, go);
-    } else if (blend) {
-      const std::string tmp = p + ".tmp" + std::to_string(::getpid()) + ".glb";
-      s = save_glb(c.skeleton, c.clip, tmp, go);
-      if (s) s = save_blend_from_gltf(tmp, 1.0 / c.clip.frame_time(), p);
-      std::error_code ec;
-      fs::remove(tmp, ec);
-    } else {
-      s = save_bvh(bvh_from_motion(c.skeleton, c.clip), p);
-    }
-    if (!s) fail(a, s.error().to_string());
-    else a.status = "saved " + p;
+}
+
+}  // namespace
+
+void database_panel(App& a) {
+  if (!a.show_database) return;
+  ImGui::SetNextWindowPos(ImVec2(static_cast<float>(ImGui::GetIO().DisplaySize.x - 380), 8), ImGuiCond_FirstUseEver);
+  ImGui::SetNextWindowSize(ImVec2(372, 520), ImGuiCond_FirstUseEver);
+  ImGui::Begin("Database and synthesis", &a.show_database);
+  note_panel(a, "database");
+  ImGui::InputText("database file", a.db_out, sizeof a.db_out);
+  if (ImGui::IsItemHovered()) ImGui::SetTooltip("The file Build writes (replacing it) and Add adds the open files to; opening a database shows it here.");
+  build_section(a);
+  if (!a.db) {
+    ImGui::TextWrapped("Or open a motion database (segue build DB CLIPS...) with Open... or drop it on the window.");
+    ImGui::End();
+    return;
   }
+  ImGui::Separator();
+  synthesis_section(a);
+  ImGui::Separator();
+  choices_section(a);
+  ImGui::Separator();
+  paths_section(a);
+  ImGui::InputText("file", a.save_path, sizeof a.save_path);
+  if (ImGui::Button("Save .bvh/.glb/.blend") && a.sel >= 0 && a.sel < static_cast<int>(a.chars.size())) save_selected(a, a.save_path);
   ImGui::End();
 }
 
+// Long: one ImGui window of plots whose tabs share the database's per-frame series.
 void graphs_panel(App& a) {
   if (!a.show_graphs) return;
   ImGui::SetNextWindowPos(ImVec2(350, static_cast<float>(ImGui::GetIO().DisplaySize.y - 250)), ImGuiCond_FirstUseEver);
@@ -363,10 +395,10 @@ void graphs_panel(App& a) {
   const auto play_at = [&](int c, int f) {
     SynthOptions o = synth_options(a);
     o.mode = SynthMode::Base;
-    o.clip = names[static_cast<std::size_t>(c)];
+    o.clip = names[c];
     o.seconds = kMaxSynthSeconds;
     if (run_synthesis(a, o, "base motion " + o.clip)) {
-      a.time = f * a.db->clips[static_cast<std::size_t>(c)].frame_time();
+      a.time = f * a.db->clips[c].frame_time();
       a.playing = false;
     }
   };
@@ -380,7 +412,7 @@ void graphs_panel(App& a) {
       const auto counts = transitions_per_frame(*a.db, which, a.threshold, between_only);
       std::vector<float> v(counts.begin(), counts.end());
       ImGui::PushID(which);
-      ImGui::PlotHistogram("##per_frame", v.data(), static_cast<int>(v.size()), 0, names[static_cast<std::size_t>(which)], 0, FLT_MAX, ImVec2(ImGui::GetContentRegionAvail().x, 50));
+      ImGui::PlotHistogram("##per_frame", v.data(), static_cast<int>(v.size()), 0, names[which], 0, FLT_MAX, ImVec2(ImGui::GetContentRegionAvail().x, 50));
       if (ImGui::IsItemClicked() && !v.empty()) play_at(which, std::clamp(static_cast<int>(clicked_fraction() * static_cast<float>(v.size())), 0, static_cast<int>(v.size()) - 1));
       ImGui::PopID();
       if (other == clip) break;
@@ -390,9 +422,9 @@ void graphs_panel(App& a) {
     ImGui::Combo("from", &clip, names.data(), C);
     ImGui::Combo("to", &other, names.data(), C);
     const auto jumps = jumps_between(*a.db, clip, other, a.threshold);
-    std::vector<float> v(static_cast<std::size_t>(a.db->info.clip_frames[static_cast<std::size_t>(clip)]), 0.0f);
+    std::vector<float> v(static_cast<std::size_t>(a.db->info.clip_frames[clip]), 0.0f);
     for (const auto& j : jumps)
-      if (j.from_frame >= 0 && j.from_frame < static_cast<int>(v.size())) v[static_cast<std::size_t>(j.from_frame)] = std::max(v[static_cast<std::size_t>(j.from_frame)], static_cast<float>(j.probability));
+      if (j.from_frame >= 0 && j.from_frame < static_cast<int>(v.size())) v[j.from_frame] = std::max(v[j.from_frame], static_cast<float>(j.probability));
     ImGui::PlotHistogram("##jumps", v.data(), static_cast<int>(v.size()), 0, "best jump probability per frame (click: play there)", 0, 1, ImVec2(ImGui::GetContentRegionAvail().x, 90));
     if (ImGui::IsItemClicked() && !v.empty()) play_at(clip, std::clamp(static_cast<int>(clicked_fraction() * static_cast<float>(v.size())), 0, static_cast<int>(v.size()) - 1));
     ImGui::Text("%zu transitions", jumps.size());
@@ -401,8 +433,8 @@ void graphs_panel(App& a) {
     static std::vector<int> matrix;
     static std::size_t matrix_for = 0;
     if (matrix_for != a.db->transitions.size() + static_cast<std::size_t>(C)) {
-      matrix.assign(static_cast<std::size_t>(C * C), 0);
-      for (const Transition& t : a.db->transitions) ++matrix[static_cast<std::size_t>(a.db->clip_of(t.from) * C + a.db->clip_of(t.to))];
+      matrix.assign(C * C, 0);
+      for (const Transition& t : a.db->transitions) ++matrix[a.db->clip_of(t.from) * C + a.db->clip_of(t.to)];
       matrix_for = a.db->transitions.size() + static_cast<std::size_t>(C);
     }
     const int most = std::max(1, *std::max_element(matrix.begin(), matrix.end()));
@@ -411,7 +443,7 @@ void graphs_panel(App& a) {
     ImDrawList* dl = ImGui::GetWindowDrawList();
     for (int r = 0; r < C; ++r)
       for (int c = 0; c < C; ++c) {
-        const int n = matrix[static_cast<std::size_t>(r * C + c)];
+        const int n = matrix[r * C + c];
         const float t = n ? static_cast<float>(std::log1p(n) / std::log1p(most)) : 0.0f;
         const ImVec2 p0(origin.x + static_cast<float>(c) * cell, origin.y + static_cast<float>(r) * cell);
         dl->AddRectFilled(p0, ImVec2(p0.x + cell, p0.y + cell), ImGui::GetColorU32(ImVec4(0.1f + 0.9f * t, 0.2f + 0.5f * t, 0.5f - 0.4f * t, 1)));
@@ -420,7 +452,7 @@ void graphs_panel(App& a) {
     if (ImGui::IsItemHovered()) {
       const ImVec2 m = ImGui::GetIO().MousePos;
       const int c = std::clamp(static_cast<int>((m.x - origin.x) / cell), 0, C - 1), r = std::clamp(static_cast<int>((m.y - origin.y) / cell), 0, C - 1);
-      ImGui::SetTooltip("%s -> %s: %d transitions", names[static_cast<std::size_t>(r)], names[static_cast<std::size_t>(c)], matrix[static_cast<std::size_t>(r * C + c)]);
+      ImGui::SetTooltip("%s -> %s: %d transitions", names[r], names[c], matrix[r * C + c]);
       if (ImGui::IsItemClicked()) {
         clip = r;
         other = c;
@@ -475,7 +507,7 @@ void convert_panel(App& a) {
   ImGui::BeginChild("map");
   ImGui::Columns(3);
   for (int j = 0; j < def->skeleton().num_joints(); ++j) {
-    const JointMatch& m = map->joints[static_cast<std::size_t>(j)];
+    const JointMatch& m = map->joints[j];
     ImGui::TextUnformatted(def->skeleton().name(j).c_str());
     ImGui::NextColumn();
     ImGui::PushID(j);
@@ -528,7 +560,7 @@ void steer_panel(App& a) {
         for (const auto& c : cands) {
           ImGui::TableNextRow();
           ImGui::TableNextColumn();
-          ImGui::Text("%s:%d%s", a.db->info.clips[static_cast<std::size_t>(rows.clip_of(c.row))].c_str(), rows.frame(c.row), c.row == a.matching->stream().row() ? " (playing)" : "");
+          ImGui::Text("%s:%d%s", a.db->info.clips[rows.clip_of(c.row)].c_str(), rows.frame(c.row), c.row == a.matching->stream().row() ? " (playing)" : "");
           ImGui::TableNextColumn();
           ImGui::Text("%.3f", static_cast<double>(c.cost));
           for (const float x : c.channel_cost) {

@@ -1,6 +1,36 @@
 // segue view: the --script actions and screenshots (app.h).
 #include "app.h"
 
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <unistd.h>
+
+#include "segue/clip/edit.h"
+#include "segue/clip/fk.h"
+#include "segue/clip/heading.h"
+#include "segue/clip/units.h"
+#include "segue/database/actions.h"
+#include "segue/database/plots.h"
+#include "segue/io/blender.h"
+#include "segue/io/bvh.h"
+#include "segue/io/gltf.h"
+#include "segue/io/load.h"
+#include "segue/io/motion.h"
+#include "segue/math/euler.h"
+#include "segue/retarget/retarget.h"
+#include "segue/sample/locomotion.h"
+#include "segue/synth/ground.h"
+#include "segue/synth/options.h"
+#include "segue/synth/spline.h"
+#include "segue/view/image.h"
+#include "segue/view/offscreen.h"
+
 namespace segue::viewer {
 
 // One action's arguments as read from its line, and how it reports a mistake.
@@ -60,7 +90,7 @@ void act_build_option(const Line& l) {
   else if (name == "sigma") a.build_sigma = f;
   else if (name == "nu") a.build_nu = f;
   else if (name == "height") a.build_height = f;
-  else if (auto it = std::find(a.weight_names.begin(), a.weight_names.end(), name); it != a.weight_names.end()) a.weights[static_cast<std::size_t>(it - a.weight_names.begin())] = f;
+  else if (auto it = std::find(a.weight_names.begin(), a.weight_names.end(), name); it != a.weight_names.end()) a.weights[it - a.weight_names.begin()] = f;
   else return l.bad("no build option or humanoid joint '" + name + "'");
 }
 void act_play(const Line& l) { l.a.playing = true; }
@@ -122,7 +152,7 @@ void act_select(const Line& l) {
   App& a = l.a;
   const std::string arg = l.word();
   if (a.chars.empty()) return l.bad("nothing open");
-  const int j = a.chars[static_cast<std::size_t>(a.sel)].skeleton.find(arg);
+  const int j = a.chars[a.sel].skeleton.find(arg);
   if (j < 0) return l.bad("no joint '" + arg + "'");
   a.sel_joint = j;
   a.show_skeleton = true;
@@ -173,7 +203,7 @@ void act_spline_move(const Line& l) {
   int k = -1;
   double x = 0, z = 0;
   if (!(l.in >> k >> x >> z) || k < 0 || k >= static_cast<int>(a.spline_points.size())) return l.bad("spline-move K X Z (K a control point of the spline)");
-  a.spline_points[static_cast<std::size_t>(k)] = {x, 0.004, z};
+  a.spline_points[k] = {x, 0.004, z};
   if (!follow_spline(a)) ++a.script_errors;
 }
 void act_tags(const Line& l) {
@@ -216,7 +246,7 @@ void act_convert(const Line& l) {
   App& a = l.a;
   a.show_convert = true;
   if (a.chars.empty()) return l.bad("nothing open");
-  const Character& c = a.chars[static_cast<std::size_t>(a.sel)];
+  const Character& c = a.chars[a.sel];
   auto def = find_definition("humanoid");
   MapOverrides ov;
   for (const auto& [k, v] : a.overrides) ov[k] = v >= 0 ? std::optional<std::string>(c.skeleton.name(v)) : std::nullopt;
@@ -296,15 +326,7 @@ std::string script_actions_markdown() {
 }
 
 void write_screenshot(App& a, int w, int h) {
-  Image im;
-  im.width = w;
-  im.height = h;
-  im.rgba.resize(static_cast<std::size_t>(w) * static_cast<std::size_t>(h) * 4);
-  glPixelStorei(GL_PACK_ALIGNMENT, 1);
-  glReadBuffer(GL_BACK);
-  glReadPixels(0, 0, w, h, GL_RGBA, GL_UNSIGNED_BYTE, im.rgba.data());
-  const std::size_t row = static_cast<std::size_t>(w) * 4;
-  for (int y = 0; y < h / 2; ++y) std::swap_ranges(im.rgba.begin() + static_cast<std::ptrdiff_t>(y * row), im.rgba.begin() + static_cast<std::ptrdiff_t>((y + 1) * row), im.rgba.begin() + static_cast<std::ptrdiff_t>((h - 1 - y) * row));
+  const Image im = read_window_pixels(w, h);
   if (auto s = write_png(a.pending_screenshot, im); !s) {
     fail(a, s.error().to_string());
     ++a.script_errors;

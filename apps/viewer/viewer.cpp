@@ -7,8 +7,88 @@
 // of every panel, so a test can check the picture against what should be in it.
 #include "app.h"
 
+#define GL_GLEXT_PROTOTYPES 1
+#include <GL/gl.h>
+#include <GL/glext.h>
+#include <GLFW/glfw3.h>
+#include <imgui.h>
+#include <backends/imgui_impl_glfw.h>
+#include <backends/imgui_impl_opengl3.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <unistd.h>
+
+#include "segue/clip/edit.h"
+#include "segue/clip/fk.h"
+#include "segue/clip/heading.h"
+#include "segue/clip/units.h"
+#include "segue/database/actions.h"
+#include "segue/database/plots.h"
+#include "segue/io/blender.h"
+#include "segue/io/bvh.h"
+#include "segue/io/gltf.h"
+#include "segue/io/load.h"
+#include "segue/io/motion.h"
+#include "segue/math/euler.h"
+#include "segue/retarget/retarget.h"
+#include "segue/sample/locomotion.h"
+#include "segue/synth/ground.h"
+#include "segue/synth/options.h"
+#include "segue/synth/spline.h"
+#include "segue/view/image.h"
+#include "segue/view/offscreen.h"
+
 namespace segue::viewer {
 
+void keyboard_steering(App& a) {
+  if (!steer_stream(a) || a.steer_from_script || ImGui::GetIO().WantCaptureKeyboard) return;
+  GLFWwindow* w = a.window;
+  const auto down = [w](int k1, int k2) { return glfwGetKey(w, k1) == GLFW_PRESS || glfwGetKey(w, k2) == GLFW_PRESS; };
+  double fx = 0, fz = 0;
+  const Vec3 f = a.cam.target - a.cam.eye();
+  const double yaw_cam = std::atan2(f.x, f.z);
+  if (down(GLFW_KEY_W, GLFW_KEY_UP)) fz += 1;
+  if (down(GLFW_KEY_S, GLFW_KEY_DOWN)) fz -= 1;
+  if (down(GLFW_KEY_A, GLFW_KEY_LEFT)) fx += 1;
+  if (down(GLFW_KEY_D, GLFW_KEY_RIGHT)) fx -= 1;
+  const bool run = glfwGetKey(w, GLFW_KEY_LEFT_SHIFT) == GLFW_PRESS || glfwGetKey(w, GLFW_KEY_RIGHT_SHIFT) == GLFW_PRESS;
+  // Gamepad: left stick, right trigger runs.
+  GLFWgamepadstate pad;
+  if (glfwJoystickIsGamepad(GLFW_JOYSTICK_1) && glfwGetGamepadState(GLFW_JOYSTICK_1, &pad)) {
+    const double sx = pad.axes[GLFW_GAMEPAD_AXIS_LEFT_X], sy = pad.axes[GLFW_GAMEPAD_AXIS_LEFT_Y];
+    if (sx * sx + sy * sy > 0.04) {
+      fx = -sx;
+      fz = -sy;
+    }
+  }
+  if (fx == 0 && fz == 0) return;  // keep the last request
+  a.steer_input.yaw = yaw_cam + std::atan2(fx, fz);
+  a.steer_input.speed = run ? 3.5 : 1.3;
+}
+
+Image read_window_pixels(int w, int h) {
+  Image im;
+  im.width = w;
+  im.height = h;
+  im.rgba.resize(static_cast<std::size_t>(w) * static_cast<std::size_t>(h) * 4);
+  glPixelStorei(GL_PACK_ALIGNMENT, 1);
+  glReadBuffer(GL_BACK);
+  glReadPixels(0, 0, w, h, GL_RGBA, GL_UNSIGNED_BYTE, im.rgba.data());
+  const std::size_t row = static_cast<std::size_t>(w) * 4;
+  for (int y = 0; y < h / 2; ++y) std::swap_ranges(im.rgba.begin() + static_cast<std::ptrdiff_t>(y * row), im.rgba.begin() + static_cast<std::ptrdiff_t>((y + 1) * row), im.rgba.begin() + static_cast<std::ptrdiff_t>((h - 1 - y) * row));
+  return im;
+}
+
+
+// Long: one frame of the 3D view (layout, camera, draw list, the sketch, spline, trail and
+// choice preview over it), in drawing order; each part is a few lines of the same draw list.
 void draw_scene(App& a, int w, int h) {
   std::vector<int> frames;
   for (const Character& c : a.chars) frames.push_back(c.frame_at(a.time));
@@ -21,11 +101,11 @@ void draw_scene(App& a, int w, int h) {
   const auto opts = options_at(a, row);
   if (a.db && a.highlight_option >= 0 && a.highlight_option < static_cast<int>(opts.size()) && a.sel >= 0 && a.sel < static_cast<int>(a.chars.size())) {
     const DatabaseRows rows(*a.db);
-    const int to = opts[static_cast<std::size_t>(a.highlight_option)]->to;
-    const Character& cur = a.chars[static_cast<std::size_t>(a.sel)];
+    const int to = opts[a.highlight_option]->to;
+    const Character& cur = a.chars[a.sel];
     // The target pose placed as the jump would place it: its root turned to the current heading
     // and moved onto the current root (on the floor), in the database's units, then shown in metres.
-    const Clip& tc = a.db->clips[static_cast<std::size_t>(rows.clip_of(to))];
+    const Clip& tc = a.db->clips[rows.clip_of(to)];
     const int tf = rows.frame(to);
     const int cf = cur.frame_at(a.time);
     const double to_units = 1 / cur.source_metres_per_unit;
@@ -54,7 +134,7 @@ void draw_scene(App& a, int w, int h) {
     d = build_draw_list(all, frames, so);
   }
   // Bodies with many vertices cast capsule shadows: the meshes' own would cost a second pass over
-  // every triangle (9 ms a frame for four 10k-vertex characters under llvmpipe).
+  // every triangle, under software GL a large share of a frame (docs/design_figures.md).
   RenderStyle style;
   std::size_t body_vertices = 0;
   for (const auto& sk : d.skins)
@@ -67,7 +147,7 @@ void draw_scene(App& a, int w, int h) {
   // Motion matching: the wanted trajectory (cyan) and where the playing frame's own goes (magenta),
   // from the root, with a tick for the facing at each point.
   if (a.matching && a.steer_index >= 0) {
-    const double u = a.chars[static_cast<std::size_t>(a.steer_index)].source_metres_per_unit;
+    const double u = a.chars[a.steer_index].source_metres_per_unit;
     const Ground here = a.matching->stream().ground();
     const auto polyline = [&](const std::vector<Ground>& pts, Color c) {
       Vec3 prev{here.x * u, 0.01, here.z * u};
@@ -83,7 +163,7 @@ void draw_scene(App& a, int w, int h) {
   }
   // A spline path: its control points (crosses), the wanted curve (blue) and the followed root path (orange).
   for (const Vec3& p : a.spline_points) {
-    const double r = a.spline_drag >= 0 && &p == &a.spline_points[static_cast<std::size_t>(a.spline_drag)] ? 0.25 : 0.15;
+    const double r = a.spline_drag >= 0 && &p == &a.spline_points[a.spline_drag] ? 0.25 : 0.15;
     lines.push_back({p + Vec3{-r, 0, 0}, p + Vec3{r, 0, 0}, Color{0.9f, 0.1f, 0.1f, 1}});
     lines.push_back({p + Vec3{0, 0, -r}, p + Vec3{0, 0, r}, Color{0.9f, 0.1f, 0.1f, 1}});
   }
@@ -92,8 +172,8 @@ void draw_scene(App& a, int w, int h) {
       if (k % 3 != 2) lines.push_back({a.spline_points[k - 1], a.spline_points[k], Color{0.6f, 0.6f, 0.6f, 1}});  // Bezier handles
   for (std::size_t k = 1; k < a.spline_curve.size(); ++k) lines.push_back({a.spline_curve[k - 1], a.spline_curve[k], Color{0.1f, 0.3f, 0.95f, 1}});
   if (!a.spline_curve.empty() && a.synth_index >= 0 && a.synth_index < static_cast<int>(a.chars.size())) {
-    const Clip& c = a.chars[static_cast<std::size_t>(a.synth_index)].clip;
-    const double u = a.chars[static_cast<std::size_t>(a.synth_index)].metres_per_unit;
+    const Clip& c = a.chars[a.synth_index].clip;
+    const double u = a.chars[a.synth_index].metres_per_unit;
     for (int f = 1; f < c.num_frames(); ++f) {
       const Vec3 p0 = c.translation(f - 1, 0), p1 = c.translation(f, 0);
       lines.push_back({Vec3{p0.x * u, 0.006, p0.z * u}, Vec3{p1.x * u, 0.006, p1.z * u}, Color{0.95f, 0.55f, 0.1f, 1}});
@@ -150,7 +230,7 @@ void mouse(App& a, int w, int h) {
       }
     }
     if (a.spline_drag >= 0 && ImGui::IsMouseDown(0) && on_ground && (d.x != 0 || d.y != 0)) {
-      a.spline_points[static_cast<std::size_t>(a.spline_drag)] = g;
+      a.spline_points[a.spline_drag] = g;
       if (a.spline_points.size() >= 2) follow_spline(a);  // live: the motion re-plans as the point moves
     }
     if (ImGui::IsMouseReleased(0)) a.spline_drag = -1;

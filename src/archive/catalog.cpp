@@ -22,6 +22,7 @@
 #include "segue/base/file.h"
 #include "segue/io/load.h"
 #include "segue/retarget/joint_map.h"
+#include "segue/base/text.h"
 
 namespace segue {
 
@@ -58,8 +59,7 @@ Status check_schema(Db& db, bool created) {
 }
 
 bool motion_ext(const fs::path& p) {
-  std::string e = p.extension().string();
-  std::transform(e.begin(), e.end(), e.begin(), [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+  const std::string e = lower_extension(p.string());
   return e == ".bvh" || e == ".amc" || e == ".asf" || e == ".fbx" || e == ".glb" || e == ".gltf";
 }
 
@@ -114,6 +114,8 @@ long long mtime_ns(const fs::path& p) {
 }  // namespace
 
 // ---- 2. indexing -------------------------------------------------------------------------------
+// Long: walk, fingerprint, read and write one catalog transaction, with the counts the caller
+// reports; the stages share the open catalog and the files' rows.
 Result<IndexStats> index_archive(const std::string& root, const std::string& catalog_path, const IndexOptions& options) {
   const auto t0 = std::chrono::steady_clock::now();
   std::error_code ec;

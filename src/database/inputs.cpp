@@ -27,6 +27,7 @@
 #include "segue/io/scene.h"
 #include "segue/retarget/mirror.h"
 #include "segue/retarget/retarget.h"
+#include "segue/base/text.h"
 
 namespace segue::detail {
 namespace fs = std::filesystem;
@@ -38,8 +39,7 @@ std::vector<std::string> expand(const std::vector<std::string>& inputs) {
     if (fs::is_directory(in, ec)) {
       std::vector<std::string> found;
       for (const auto& e : fs::recursive_directory_iterator(in, ec)) {
-        std::string x = e.path().extension().string();
-        for (char& c : x) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+        const std::string x = lower_extension(e.path().string());
         // Motion files: BVH, AMC (with their ASF), FBX and glTF animations.
         if (e.is_regular_file(ec) && (x == ".bvh" || x == ".amc" || x == ".fbx" || x == ".glb" || x == ".gltf")) found.push_back(e.path().string());
       }
@@ -53,22 +53,107 @@ std::vector<std::string> expand(const std::vector<std::string>& inputs) {
 }
 
 
+
+// Loads, retargets and names `files`, appending to `p` (which may hold a database's clips).
 namespace {
-// The feet of a clip's skeleton: by name on the definition's skeleton (retargeted clips), else
-// through the joint mapping onto the definition (--no-retarget keeps the clip's own names, so
-// "LeftFoot" may be "l_ankle" or "mixamorig:LeftFoot"). {-1, -1} when they cannot be found.
-std::pair<int, int> feet_of(const Skeleton& skel, const Clip& c, const SkeletonDefinition* retargeted_onto, const SkeletonDefinition* for_names) {
-  if (retargeted_onto) return {skel.find("LeftFoot"), skel.find("RightFoot")};
-  if (!for_names) return {-1, -1};
-  auto m = map_joints(skel, &c, *for_names);
-  if (!m) return {-1, -1};
-  const int l = for_names->find("LeftFoot"), r = for_names->find("RightFoot");
-  return {l >= 0 ? m->joints[static_cast<std::size_t>(l)].source : -1, r >= 0 ? m->joints[static_cast<std::size_t>(r)].source : -1};
+
+// One input file loaded, retargeted (onto `def`, when given), its feet found (through `names`
+// when not retargeted) and its contacts and fingerprint taken.
+struct Loaded {
+  std::optional<Error> error;
+  Skeleton skel;
+  Clip clip;
+  std::vector<std::uint8_t> contacts;
+  std::string hash;
+  bool feet_found = true;
+};
+Loaded load_one(const std::string& f, std::optional<Result<LoadedMotion>> preloaded, const std::optional<SkeletonDefinition>& def,
+                const std::optional<SkeletonDefinition>& names) {
+  Loaded out;
+  auto lm = preloaded ? std::move(*preloaded) : load_motion(f);
+  if (!lm) {
+    out.error = lm.error();
+  } else if (def) {
+    auto m = map_joints(lm->motion.skeleton, &lm->motion.clip, *def);
+    if (!m) {
+      out.error = Error(m.error().message, f);
+    } else {
+      RetargetOptions ro;
+      ro.measure = false;
+      auto r = retarget(lm->motion.skeleton, lm->motion.clip, def->skeleton(), plan_onto_definition(*def, *m), ro);
+      if (!r) {
+        out.error = Error(r.error().message, f);
+      } else {
+        out.skel = std::move(r->skeleton);
+        out.clip = std::move(r->clip);
+      }
+    }
+  } else {
+    out.skel = std::move(lm->motion.skeleton);
+    out.clip = std::move(lm->motion.clip);
+  }
+  if (!out.error) {
+    const SkeletonDefinition* onto = def ? &*def : names ? &*names : nullptr;
+    const BodyJoints body = onto ? find_body_joints(out.skel, &out.clip, *onto) : BodyJoints{};
+    const int left = body.left_foot, right = body.right_foot;
+    out.feet_found = left >= 0 && right >= 0;
+    out.contacts = foot_contacts(out.skel, out.clip, left, right);
+    if (auto fp = fingerprint_file(f)) out.hash = fp->hash;
+  }
+  return out;
+}
+
+// --no-retarget: every clip must have the first clip's skeleton; the error lists where they differ.
+Error skeleton_mismatch(const Skeleton& s0, const Skeleton& skel, const Prepared& p, const std::string& f) {
+  std::string diff;
+  for (int j = 0; j < std::max(skel.num_joints(), s0.num_joints()) && diff.size() < 200; ++j) {
+    const std::string a = j < s0.num_joints() ? s0.name(j) : "(none)", b = j < skel.num_joints() ? skel.name(j) : "(none)";
+    if (a != b || (j < skel.num_joints() && j < s0.num_joints() && skel.parent(j) != s0.parent(j))) diff += " joint " + std::to_string(j) + ": '" + a + "' vs '" + b + "';";
+  }
+  return Error("--no-retarget: this clip's skeleton differs from the database's first clip (" + (p.paths.empty() ? std::string("?") : p.paths.front()) +
+                   "):" + (diff.empty() ? " offsets or end sites differ" : diff),
+               f);
+}
+
+// Appends one loaded clip (and its mirror) to `p` under a unique name, with its tags.
+Status append_clip(const std::string& f, Loaded& in, const DatabaseOptions& o, std::optional<MirrorMap>& mirror, Prepared& p) {
+  const std::string stem = fs::path(f).stem().string();
+  const auto unique = [&](const std::string& base) {
+    std::string name = base;
+    for (int k = 2; std::find(p.names.begin(), p.names.end(), name) != p.names.end(); ++k) name = base + "_" + std::to_string(k);
+    return name;
+  };
+  const std::string name = unique(stem);
+  if (!in.feet_found)
+    p.warnings.push_back(f + ": its feet were not found (no joints map to LeftFoot and RightFoot), so the foot-contact rule does not apply to this clip");
+  auto tags = read_tag_sidecar(f, name, in.clip.num_frames());
+  if (!tags) return tags.error();
+  p.tags.insert(p.tags.end(), tags->begin(), tags->end());
+  p.contacts.insert(p.contacts.end(), in.contacts.begin(), in.contacts.end());
+  p.clips.push_back(std::move(in.clip));
+  p.names.push_back(name);
+  p.paths.push_back(fs::absolute(f).string());
+  p.hashes.push_back(in.hash);
+  if (o.mirror) {
+    // Right after its original, named NAME_mirror: the same source, left and right exchanged.
+    if (!mirror) {
+      auto m = mirror_map(p.skeleton);
+      if (!m) return Error(m.error().message + " (--mirror)", f);
+      mirror = std::move(m).value();
+    }
+    const std::string mname = unique(name + "_mirror");
+    for (std::size_t k = 0, n = tags->size(); k < n; ++k) p.tags.push_back({mname, (*tags)[k].first, (*tags)[k].last, (*tags)[k].tag});
+    for (const std::uint8_t c : in.contacts) p.contacts.push_back(mirror_contacts(c));
+    p.clips.push_back(mirror_clip(p.clips.back(), *mirror));
+    p.names.push_back(mname);
+    p.paths.push_back(fs::absolute(f).string());
+    p.hashes.push_back(in.hash);
+  }
+  return Ok{};
 }
 
 }  // namespace
 
-// Loads, retargets and names `files`, appending to `p` (which may hold a database's clips).
 Status load_inputs(const std::vector<std::string>& files, const DatabaseOptions& o, Prepared& p) {
   std::optional<SkeletonDefinition> def, names;  // what clips are retargeted onto; else what finds their feet
   if (o.retarget) {
@@ -80,14 +165,6 @@ Status load_inputs(const std::vector<std::string>& files, const DatabaseOptions&
   }
   // Files load, retarget and hash in parallel (each on its own); the results join `p` in order,
   // so names, the skeleton check and the first error are those of a sequential load.
-  struct Loaded {
-    std::optional<Error> error;
-    Skeleton skel;
-    Clip clip;
-    std::vector<std::uint8_t> contacts;
-    std::string hash;
-    bool feet_found = true;
-  };
   std::vector<Loaded> got(files.size());
   // FBX and glTF files are read first, several at once in isolated reader processes (a file that
   // crashes Assimp becomes an error about it); the threads below would rule the isolation out.
@@ -104,36 +181,7 @@ Status load_inputs(const std::vector<std::string>& files, const DatabaseOptions&
   std::mutex progress_mu;
   parallel_for(0, static_cast<long long>(files.size()), 1, o.transitions.threads, [&](long long a, long long b) {  // --jobs
     for (long long i = a; i < b; ++i) {
-      const std::string& f = files[static_cast<std::size_t>(i)];
-      Loaded& out = got[static_cast<std::size_t>(i)];
-      auto lm = preloaded[static_cast<std::size_t>(i)] ? std::move(*preloaded[static_cast<std::size_t>(i)]) : load_motion(f);
-      if (!lm) {
-        out.error = lm.error();
-      } else if (def) {
-        auto m = map_joints(lm->motion.skeleton, &lm->motion.clip, *def);
-        if (!m) {
-          out.error = Error(m.error().message, f);
-        } else {
-          RetargetOptions ro;
-          ro.measure = false;
-          auto r = retarget(lm->motion.skeleton, lm->motion.clip, def->skeleton(), plan_onto_definition(*def, *m), ro);
-          if (!r) {
-            out.error = Error(r.error().message, f);
-          } else {
-            out.skel = std::move(r->skeleton);
-            out.clip = std::move(r->clip);
-          }
-        }
-      } else {
-        out.skel = std::move(lm->motion.skeleton);
-        out.clip = std::move(lm->motion.clip);
-      }
-      if (!out.error) {
-        const auto [left, right] = feet_of(out.skel, out.clip, def ? &*def : nullptr, names ? &*names : nullptr);
-        out.feet_found = left >= 0 && right >= 0;
-        out.contacts = foot_contacts(out.skel, out.clip, left, right);
-        if (auto fp = fingerprint_file(f)) out.hash = fp->hash;
-      }
+      got[i] = load_one(files[i], std::move(preloaded[i]), def, names);
       const long long n = done.fetch_add(1) + 1;
       if (o.progress) {
         std::lock_guard<std::mutex> lock(progress_mu);
@@ -151,54 +199,12 @@ Status load_inputs(const std::vector<std::string>& files, const DatabaseOptions&
       std::snprintf(v, sizeof v, "%g s (%g frames per second)", ft, 1 / ft);
       return Error(std::string("frame time ") + v + ": a motion database takes clips of 1 to 10,000 frames per second (resample it first: segue convert --fps)", f);
     }
-    if (!def && !p.signature.empty() && in.skel.signature() != p.signature) {
-      std::string diff;
-      const Skeleton& s0 = p.skeleton;
-      const Skeleton& skel = in.skel;
-      for (int j = 0; j < std::max(skel.num_joints(), s0.num_joints()) && diff.size() < 200; ++j) {
-        const std::string a = j < s0.num_joints() ? s0.name(j) : "(none)", b = j < skel.num_joints() ? skel.name(j) : "(none)";
-        if (a != b || (j < skel.num_joints() && j < s0.num_joints() && skel.parent(j) != s0.parent(j))) diff += " joint " + std::to_string(j) + ": '" + a + "' vs '" + b + "';";
-      }
-      return Error("--no-retarget: this clip's skeleton differs from the database's first clip (" + (p.paths.empty() ? std::string("?") : p.paths.front()) +
-                       "):" + (diff.empty() ? " offsets or end sites differ" : diff),
-                   f);
-    }
+    if (!def && !p.signature.empty() && in.skel.signature() != p.signature) return skeleton_mismatch(p.skeleton, in.skel, p, f);
     if (p.signature.empty()) {
       p.signature = in.skel.signature();
       p.skeleton = in.skel;
     }
-    const std::string stem = fs::path(f).stem().string();
-    const auto unique = [&](const std::string& base) {
-      std::string name = base;
-      for (int k = 2; std::find(p.names.begin(), p.names.end(), name) != p.names.end(); ++k) name = base + "_" + std::to_string(k);
-      return name;
-    };
-    const std::string name = unique(stem);
-    if (!in.feet_found)
-      p.warnings.push_back(f + ": its feet were not found (no joints map to LeftFoot and RightFoot), so the foot-contact rule does not apply to this clip");
-    auto tags = read_tag_sidecar(f, name, in.clip.num_frames());
-    if (!tags) return tags.error();
-    p.tags.insert(p.tags.end(), tags->begin(), tags->end());
-    p.contacts.insert(p.contacts.end(), in.contacts.begin(), in.contacts.end());
-    p.clips.push_back(std::move(in.clip));
-    p.names.push_back(name);
-    p.paths.push_back(fs::absolute(f).string());
-    p.hashes.push_back(in.hash);
-    if (o.mirror) {
-      // Right after its original, named NAME_mirror: the same source, left and right exchanged.
-      if (!mirror) {
-        auto m = mirror_map(p.skeleton);
-        if (!m) return Error(m.error().message + " (--mirror)", f);
-        mirror = std::move(m).value();
-      }
-      const std::string mname = unique(name + "_mirror");
-      for (std::size_t k = 0, n = tags->size(); k < n; ++k) p.tags.push_back({mname, (*tags)[k].first, (*tags)[k].last, (*tags)[k].tag});
-      for (const std::uint8_t c : in.contacts) p.contacts.push_back(mirror_contacts(c));
-      p.clips.push_back(mirror_clip(p.clips.back(), *mirror));
-      p.names.push_back(mname);
-      p.paths.push_back(fs::absolute(f).string());
-      p.hashes.push_back(in.hash);
-    }
+    if (auto s = append_clip(f, in, o, mirror, p); !s) return s;
   }
   return Ok{};
 }

@@ -7,6 +7,7 @@
 
 #include "detail/number.h"
 #include "segue/base/file.h"
+#include "segue/base/text.h"
 
 namespace segue {
 
@@ -71,13 +72,6 @@ class Lines {
   std::size_t pos_ = 0;
   int line_ = 0;
 };
-
-bool iequals(std::string_view a, std::string_view b) {
-  if (a.size() != b.size()) return false;
-  for (std::size_t i = 0; i < a.size(); ++i)
-    if ((a[i] | 0x20) != (b[i] | 0x20)) return false;
-  return true;
-}
 
 bool to_double(std::string_view w, double& v) {
   const char* p = w.data();
@@ -196,7 +190,7 @@ class AsfParser {
           if (auto s = number(static_cast<std::size_t>(c) + 1, a_.root_position[c], "the root position"); !s) return s;
       } else if (iequals(k, "orientation")) {
         for (int c = 0; c < 3; ++c)
-          if (auto s = number(static_cast<std::size_t>(c) + 1, a_.root_orientation[static_cast<std::size_t>(c)], "the root orientation"); !s) return s;
+          if (auto s = number(static_cast<std::size_t>(c) + 1, a_.root_orientation[c], "the root orientation"); !s) return s;
       } else {
         return in_.error("expected order, axis, position or orientation in :root, found " + quoted(k), w_[0].column);
       }
@@ -238,7 +232,7 @@ class AsfParser {
           have_len = true;
         } else if (iequals(k, "axis")) {
           for (int c = 0; c < 3; ++c)
-            if (auto s = number(static_cast<std::size_t>(c) + 1, b.axis[static_cast<std::size_t>(c)], "axis" + who); !s) return s;
+            if (auto s = number(static_cast<std::size_t>(c) + 1, b.axis[c], "axis" + who); !s) return s;
           if (auto s = order(4, b.axis_order, "after the axis angles" + who); !s) return s;
         } else if (iequals(k, "dof")) {
           for (std::size_t i = 1; i < w_.size(); ++i) {
@@ -274,16 +268,16 @@ class AsfParser {
       for (std::size_t i = 1; i < w_.size(); ++i) {
         const int child = a_.find(w_[i].text);
         if (child < 0) return in_.error("unknown bone " + quoted(w_[i].text) + " in :hierarchy", w_[i].column);
-        if (a_.bones[static_cast<std::size_t>(child)].parent != -2)
+        if (a_.bones[child].parent != -2)
           return in_.error("bone " + quoted(w_[i].text) + " has two parents in :hierarchy", w_[i].column);
-        a_.bones[static_cast<std::size_t>(child)].parent = parent;
+        a_.bones[child].parent = parent;
       }
     }
     // Cycles: every bone must reach the root.
     for (std::size_t i = 0; i < a_.bones.size(); ++i) {
       int p = a_.bones[i].parent;
       std::size_t steps = 0;
-      while (p >= 0 && steps++ <= a_.bones.size()) p = a_.bones[static_cast<std::size_t>(p)].parent;
+      while (p >= 0 && steps++ <= a_.bones.size()) p = a_.bones[p].parent;
       if (p >= 0) return in_.error("bone '" + a_.bones[i].name + "' is part of a cycle in :hierarchy");
     }
     more = in_.next(w_);
@@ -352,8 +346,8 @@ Result<AmcMotion> parse_amc(std::string_view text, std::string_view file_name, c
     } else {
       const int b = asf.find(k);
       if (b < 0) return in.error("unknown bone " + quoted(k) + " (not in the ASF skeleton)", w[0].column);
-      count = asf.bones[static_cast<std::size_t>(b)].dofs.size();
-      dst += first[static_cast<std::size_t>(b)];
+      count = asf.bones[b].dofs.size();
+      dst += first[b];
     }
     if (w.size() - 1 != count)
       return in.error("expected " + std::to_string(count) + " values for " + quoted(k) + " (its dofs in the ASF), found " +

@@ -8,6 +8,7 @@
 #include "segue/io/bvh.h"
 #include "segue/base/file.h"
 #include "segue/base/parallel.h"
+#include "segue/base/text.h"
 
 namespace segue {
 namespace {
@@ -82,13 +83,6 @@ class Cursor {
   std::string_view file_;
 };
 
-bool iequals(std::string_view a, std::string_view b) {
-  if (a.size() != b.size()) return false;
-  for (std::size_t i = 0; i < a.size(); ++i)
-    if ((a[i] | 0x20) != (b[i] | 0x20)) return false;
-  return true;
-}
-
 std::string number_text(double v) {
   std::string s;
   detail::append_double(s, v);
@@ -135,7 +129,7 @@ class HierarchyParser {
   }
 
  private:
-  std::string joint_ref(int j) const { return j < 0 ? std::string() : " in joint '" + d_.joints[static_cast<std::size_t>(j)].name + "'"; }
+  std::string joint_ref(int j) const { return j < 0 ? std::string() : " in joint '" + d_.joints[j].name + "'"; }
 
   Status read_number(double& v, int joint, const char* what) {
     c_.skip_space();
@@ -203,7 +197,7 @@ class HierarchyParser {
         if (top.have_offset) return c_.error_at("a second OFFSET" + joint_ref(self), wl, wc);
         Vec3 o;
         if (auto s = read_offset(o, self); !s) return s;
-        d_.joints[static_cast<std::size_t>(self)].offset = o;
+        d_.joints[self].offset = o;
         top.have_offset = true;
       } else if (iequals(w, "CHANNELS")) {
         if (top.have_channels) return c_.error_at("a second CHANNELS" + joint_ref(self), wl, wc);
@@ -243,7 +237,7 @@ class HierarchyParser {
     if (n < 0) return c_.error_at("expected a channel count after CHANNELS" + joint_ref(self) + ", found " + show(w), nl, nc);
     if (n > ChannelLayout::kMaxChannels)
       return c_.error_at("CHANNELS " + std::to_string(n) + joint_ref(self) + ": at most 9 channels (3 position, 3 rotation, 3 scale) are supported", nl, nc);
-    auto& layout = d_.joints[static_cast<std::size_t>(self)].channels;
+    auto& layout = d_.joints[self].channels;
     for (int i = 0; i < n; ++i) {
       c_.skip_space();
       const int l = c_.line(), col = c_.column();
@@ -427,6 +421,8 @@ std::string value_ref(const BvhDocument& d, int v) {
   return "no joint";
 }
 
+// Long: the MOTION block's hot path: the frame-count check, the split into chunks over threads and
+// the per-chunk number scanner share one set of cursors and error positions.
 Status parse_motion_data(Cursor& c, BvhDocument& d, const BvhReadOptions& opt, int frames_line, std::vector<std::string>* warnings) {
   // Skip the rest of the Frame Time line.
   if (!c.at_end()) c.newline();
@@ -460,7 +456,7 @@ Status parse_motion_data(Cursor& c, BvhDocument& d, const BvhReadOptions& opt, i
   std::vector<Chunk> chunks(static_cast<std::size_t>(threads));
   const char* at = ms;
   for (int t = 0; t < threads; ++t) {
-    Chunk& ch = chunks[static_cast<std::size_t>(t)];
+    Chunk& ch = chunks[t];
     ch.begin = at;
     if (t == threads - 1) {
       ch.end = me;
@@ -480,7 +476,7 @@ Status parse_motion_data(Cursor& c, BvhDocument& d, const BvhReadOptions& opt, i
   // Chunk 0 (the calling thread's) parses into d.values, the others into their own buffers.
   parallel_for(0, threads, 1, threads, [&](long long t0, long long t1) {
     for (long long t = t0; t < t1; ++t) {
-      Chunk& ch = chunks[static_cast<std::size_t>(t)];
+      Chunk& ch = chunks[t];
       if (t == 0) {
         parse_chunk(ch, C, d.values);
       } else {

@@ -1,6 +1,7 @@
 #include "segue/io/load.h"
 #include "segue/base/file.h"
 #include "segue/io/scene.h"
+#include "segue/base/text.h"
 
 #include <algorithm>
 #include <filesystem>
@@ -11,16 +12,11 @@ namespace segue {
 namespace fs = std::filesystem;
 
 namespace {
-std::string lower_ext(const std::string& path) {
-  std::string e = fs::path(path).extension().string();
-  std::transform(e.begin(), e.end(), e.begin(), [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
-  return e;
-}
 Result<LoadedMotion> from_scene(Result<SceneMotion> sc, const std::string& path) {
   if (!sc) return sc.error();
   LoadedMotion out;
   out.motion = {std::move(sc->skeleton), std::move(sc->clip)};
-  out.format = lower_ext(path) == ".fbx" ? "fbx" : "gltf";
+  out.format = lower_extension(path) == ".fbx" ? "fbx" : "gltf";
   out.warnings = std::move(sc->warnings);
   if (sc->animations > 1) out.warnings.push_back(path + ": " + std::to_string(sc->animations) + " animations; read the first ('" + sc->animation + "')");
   return out;
@@ -53,7 +49,7 @@ std::string find_asf_for(const std::string& amc_path) {
   std::string only;
   int count = 0;
   for (const auto& e : fs::directory_iterator(dir, ec)) {
-    if (lower_ext(e.path().string()) == ".asf") {
+    if (lower_extension(e.path().string()) == ".asf") {
       only = e.path().string();
       ++count;
     }
@@ -62,7 +58,7 @@ std::string find_asf_for(const std::string& amc_path) {
 }
 
 Result<LoadedMotion> load_motion(const std::string& path, const LoadOptions& options) {
-  const std::string ext = lower_ext(path);
+  const std::string ext = lower_extension(path);
   LoadedMotion out;
   if (ext == ".asf" || ext == ".amc") {
     out.skeleton_path = ext == ".asf" ? path : (options.asf_path.empty() ? find_asf_for(path) : options.asf_path);

@@ -1,16 +1,11 @@
 #include "segue/skeleton/channels.h"
+#include "segue/base/text.h"
 
 namespace segue {
 
 namespace {
 constexpr std::string_view kNames[] = {"Xposition", "Yposition", "Zposition", "Xrotation", "Yrotation",
                                        "Zrotation", "Xscale",    "Yscale",    "Zscale"};
-bool iequals(std::string_view a, std::string_view b) {
-  if (a.size() != b.size()) return false;
-  for (std::size_t i = 0; i < a.size(); ++i)
-    if ((a[i] | 0x20) != (b[i] | 0x20)) return false;
-  return true;
-}
 }  // namespace
 
 std::string_view channel_name(Channel c) { return kNames[static_cast<int>(c)]; }

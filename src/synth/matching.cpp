@@ -6,12 +6,13 @@
 
 #include "segue/clip/units.h"
 #include "segue/math/quat.h"
+#include "segue/math/damper.h"
 
 namespace segue {
 
 namespace {
 // Holden's critically damped springs ("Spring-It-On", 2021): y = 2 ln 2 / half-life.
-double damping(double half_life) { return 2 * std::log(2.0) / std::max(1e-4, half_life); }
+double damping(double half_life) { return halflife_to_spring(half_life); }
 // Position x with velocity v and acceleration a, driven toward velocity vd, after t seconds.
 void spring_velocity(double& x, double& v, double& a, double vd, double y, double t) {
   const double j0 = v - vd, j1 = a + j0 * y, e = std::exp(-y * t);
@@ -47,7 +48,7 @@ Result<std::shared_ptr<const MatchSearch>> MatchSearch::build(const MotionDataba
   const DatabaseRows& rows = s->rows_;
   std::vector<std::uint8_t> allowed(static_cast<std::size_t>(n), 0);
   for (int r = 0; r < n; ++r)
-    allowed[static_cast<std::size_t>(r)] = !rows.excluded(r) && rows.frame(r) < rows.frames(rows.clip_of(r)) - margin && rows.next_in_clip(r) && !rows.excluded(r + 1) &&
+    allowed[r] = !rows.excluded(r) && rows.frame(r) < rows.frames(rows.clip_of(r)) - margin && rows.next_in_clip(r) && !rows.excluded(r + 1) &&
                                            (limits.tags.empty() || rows.in_scc(r));
   s->index_ = MatchIndex(normalized, V, allowed);
   return std::shared_ptr<const MatchSearch>(std::move(s));
@@ -206,8 +207,7 @@ void Matching::step(const SteerInput& in) {
   if (o_.max_correction > 0) {
     // The playing frame's travel over the next trajectory point (its own features) against the
     // simulation's: what the character will do against what is wanted. (Against the facing instead,
-    // a clip whose travel leans off its root's heading kept that lean: 7.6 degrees of heading error
-    // once settled on Bandai; now 2.9.)
+    // a clip whose travel leans off its root's heading kept that lean: docs/design_figures.md.)
     const Ground g = stream_.ground();
     double lean = 0;
     if (travel_at_ >= 0) {
@@ -258,7 +258,7 @@ std::vector<Matching::Candidate> Matching::candidates(int k) const {
     for (std::size_t ch = 0; ch + 1 < starts.size(); ++ch) {
       float s = 0;
       for (int j = starts[ch]; j < starts[ch + 1]; ++j) {
-        const float e = x[static_cast<std::size_t>(j)] - query_[static_cast<std::size_t>(j)];
+        const float e = x[j] - query_[j];
         s += e * e;
       }
       c.channel_cost.push_back(s);

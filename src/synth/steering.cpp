@@ -5,6 +5,7 @@
 
 #include "segue/clip/fk.h"
 #include "segue/clip/units.h"
+#include "segue/math/damper.h"
 
 namespace segue {
 
@@ -20,7 +21,7 @@ Result<Steering> Steering::create(const MotionDatabase& db, const SteerOptions& 
   s.unit_m_ = standard_metres_per_unit(db.skeleton);
   s.horizon_frames_ = std::max(kPoints, static_cast<int>(std::lround(o.horizon / s.dt_)));
   // Future root placements relative to each row, playing on (as a walk may) and extrapolating the
-  // last step past where it must stop: O(rows * horizon frames), ~10 ms on 40k rows.
+  // last step past where it must stop: O(rows * horizon frames).
   const int n = db.info.frames, H = s.horizon_frames_;
   s.future_.resize(static_cast<std::size_t>(n) * kPoints);
   for (int r = 0; r < n; ++r) {
@@ -68,7 +69,7 @@ double Steering::cost(int row, const Ground& m, const Desired& want) const {
   double c = 0;
   for (int h = 0; h < kPoints; ++h) {
     const Ground f = compose(g, future_[static_cast<std::size_t>(row) * kPoints + static_cast<std::size_t>(h)]);
-    const auto& w = want.at[static_cast<std::size_t>(h)];
+    const auto& w = want.at[h];
     const double ex = (f.x - w.x) * unit_m_, ez = (f.z - w.z) * unit_m_;
     c += ex * ex + ez * ez + o_.facing_weight * (1 - std::cos(f.yaw - w.yaw));
   }
@@ -89,13 +90,13 @@ void Steering::step(const SteerInput& in) {
     // The wanted future: velocity and facing move from the current ones to the request,
     // critically damped... here a first-order spring (exp(-lambda t)), as in motion matching.
     Desired want;
-    const double lambda = std::log(2.0) / std::max(1e-3, o_.response_half_life);
+    const double lambda = halflife_to_decay(o_.response_half_life);
     const double vdx = std::sin(in.yaw) * in.speed / unit_m_, vdz = std::cos(in.yaw) * in.speed / unit_m_;  // units per second
     const double v0x = (now.x - before.x) / dt_, v0z = (now.z - before.z) / dt_;
     const double dyaw = std::remainder(now.yaw - in.yaw, 2 * kPi);
     for (int h = 0; h < kPoints; ++h) {
       const double t = static_cast<double>(h + 1) * horizon_frames_ / kPoints * dt_, decay = (1 - std::exp(-lambda * t)) / lambda;
-      want.at[static_cast<std::size_t>(h)] = {in.yaw + dyaw * std::exp(-lambda * t), now.x + vdx * t + (v0x - vdx) * decay, now.z + vdz * t + (v0z - vdz) * decay};
+      want.at[h] = {in.yaw + dyaw * std::exp(-lambda * t), now.x + vdx * t + (v0x - vdx) * decay, now.z + vdz * t + (v0z - vdz) * decay};
     }
     double best = can_play_on ? cost(r + 1, m, want) - o_.hysteresis : 1e300;
     auto it = std::lower_bound(db_->transitions.begin(), db_->transitions.end(), r, [](const Transition& t, int x) { return t.from < x; });
@@ -122,8 +123,8 @@ void Steering::step(const SteerInput& in) {
   if (o_.max_correction > 0) {
     // Where the avatar faces now, against the request: turn about the root at miss / correction_time
     // per second, at most max_correction. (Measured against the facing the chosen motion would
-    // reach at the horizon instead, the correction left the turn to the clip's own ~60 degrees
-    // per second: 90-degree requests settled in 1.50 s median, now 0.77 s.)
+    // reach at the horizon instead, the correction left the turn to the clip's own turning rate,
+    // and requests settled twice as slowly: docs/design_figures.md.)
     const Ground g = stream_.ground();
     const double miss = std::remainder(in.yaw - g.yaw, 2 * kPi);
     const double limit = o_.max_correction * kPi / 180 * dt_;

@@ -7,6 +7,7 @@
 #include "segue/clip/fk.h"
 #include "segue/clip/ik.h"
 #include "segue/clip/units.h"
+#include "segue/math/damper.h"
 
 namespace segue {
 
@@ -21,7 +22,7 @@ MotionStream::MotionStream(const DatabaseRows& rows, const StreamOptions& o) : M
 
 MotionStream::MotionStream(const DatabaseRows& rows, const MotionDatabase& db, const StreamOptions& o)
     : rows_(rows), o_(o), J_(db.skeleton.num_joints()), dt_(db.clips.empty() ? 1.0 / 30 : db.clips.front().frame_time()),
-      y_(2 * std::log(2.0) / std::max(1e-3, o.half_life)), off_x_(static_cast<std::size_t>(J_)), off_v_(static_cast<std::size_t>(J_)),
+      y_(halflife_to_spring(o.half_life)), off_x_(static_cast<std::size_t>(J_)), off_v_(static_cast<std::size_t>(J_)),
       frame_(J_, 1, dt_), wr_(static_cast<std::size_t>(J_)), wp_(static_cast<std::size_t>(J_)) {
   unlock_units_ = o.unlock_radius > 0 ? o.unlock_radius / standard_metres_per_unit(db.skeleton) : 0;
   const int lf = db.skeleton.find("LeftFoot"), rf = db.skeleton.find("RightFoot");
@@ -120,7 +121,7 @@ void MotionStream::push(int r) {
     for (int s = 0; s < step && rows_.next_in_clip(cont); ++s) ++cont;
     const Pose a = pose(cont, fade_m_);
     const double w = static_cast<double>(step) / (o_.in_between + 1);
-    for (int j = 0; j < J_; ++j) p.r[static_cast<std::size_t>(j)] = quat_slerp(a.r[static_cast<std::size_t>(j)], p.r[static_cast<std::size_t>(j)], w);
+    for (int j = 0; j < J_; ++j) p.r[j] = quat_slerp(a.r[j], p.r[j], w);
     p.root = a.root * (1 - w) + p.root * w;
     --fade_left_;
   }
@@ -131,7 +132,7 @@ void MotionStream::emit(Pose p) {
   const Clip& c = rows_.clip(row_);
   const int f = rows_.frame(row_);
   for (int j = 0; j < J_; ++j) {
-    frame_.rotation(0, j) = p.r[static_cast<std::size_t>(j)];
+    frame_.rotation(0, j) = p.r[j];
     frame_.translation(0, j) = j == 0 ? p.root : c.translation(f, j);
   }
   prev_ = std::move(p);
@@ -141,10 +142,10 @@ void MotionStream::emit(Pose p) {
 void MotionStream::lock_feet() {
   const Skeleton& sk = rows_.db().skeleton;
   fk_frame(sk, frame_.rotations(0), frame_.translations(0), wr_, wp_);
-  const auto bits = rows_.db().contacts[static_cast<std::size_t>(row_)];
-  const double y = 2 * std::log(2.0) / std::max(1e-3, o_.release_half_life);
+  const auto bits = rows_.db().contacts[row_];
+  const double y = halflife_to_spring(o_.release_half_life);
   for (int s = 0; s < 2; ++s) {
-    const Vec3 here = wp_[static_cast<std::size_t>(feet_[s])];
+    const Vec3 here = wp_[feet_[s]];
     Vec3 goal = here;
     const auto released = [&] { return here + decay(rel_x_[s], rel_v_[s], y, rel_t_[s]); };
     const bool contact = ((bits >> s) & 1) != 0;

@@ -17,7 +17,7 @@ namespace segue {
 
 Color character_color(int i) {
   static const Color palette[] = {{0.90f, 0.45f, 0.20f, 1}, {0.20f, 0.50f, 0.90f, 1}, {0.30f, 0.70f, 0.30f, 1}, {0.75f, 0.30f, 0.70f, 1}, {0.85f, 0.70f, 0.15f, 1}};
-  return palette[static_cast<std::size_t>(((i % 5) + 5) % 5)];
+  return palette[((i % 5) + 5) % 5];
 }
 
 Character Character::make(std::string name, Skeleton skeleton, Clip clip, Color color, std::vector<SkinnedMesh> meshes) {
@@ -40,15 +40,11 @@ Character Character::make(std::string name, Skeleton skeleton, Clip clip, Color 
   c.own_meshes = !meshes.empty();
   c.rest = rest_positions(c.skeleton);
   int hips = 0;
-  std::optional<JointMap> map;
   if (auto def = find_definition("humanoid")) {
-    if (auto m = map_joints(c.skeleton, &c.clip, *def)) {
-      map = std::move(m).value();
-      const int lf = def->find("LeftFoot"), rf = def->find("RightFoot"), hp = def->find("Hips");
-      if (lf >= 0) c.feet[0] = map->joints[static_cast<std::size_t>(lf)].source;
-      if (rf >= 0) c.feet[1] = map->joints[static_cast<std::size_t>(rf)].source;
-      if (hp >= 0 && map->joints[static_cast<std::size_t>(hp)].source >= 0) hips = map->joints[static_cast<std::size_t>(hp)].source;
-    }
+    const BodyJoints b = find_body_joints(c.skeleton, &c.clip, *def);
+    c.feet[0] = b.left_foot;
+    c.feet[1] = b.right_foot;
+    if (b.hips >= 0) hips = b.hips;
   }
   // The travelling joint: joint 0 if it moves (more than 1 cm over the clip), else its child that
   // moves most.
@@ -102,7 +98,7 @@ std::vector<Vec3> joint_positions(const Character& c, int frame) {
   const int J = c.skeleton.num_joints();
   std::vector<Vec3> p(static_cast<std::size_t>(J));
   if (c.clip.num_frames() == 0) {
-    for (int j = 0; j < J; ++j) p[static_cast<std::size_t>(j)] = (c.skeleton.parent(j) >= 0 ? p[static_cast<std::size_t>(c.skeleton.parent(j))] : Vec3{}) + c.skeleton.offset(j);
+    for (int j = 0; j < J; ++j) p[j] = (c.skeleton.parent(j) >= 0 ? p[c.skeleton.parent(j)] : Vec3{}) + c.skeleton.offset(j);
   } else {
     std::vector<Quat> r(static_cast<std::size_t>(J));
     const int f = std::clamp(frame, 0, c.clip.num_frames() - 1);
@@ -112,100 +108,141 @@ std::vector<Vec3> joint_positions(const Character& c, int frame) {
   return p;
 }
 
+namespace {
+
+// One character's frame in a draw list: its pose (forward kinematics once, world rotations and
+// positions with the character's offset) and the shapes made from it.
+class CharacterShapes {
+ public:
+  // `first`: no point has grown the list's bounds yet (shared by every character of the list).
+  CharacterShapes(DrawList& d, bool& first, const Character& c, int index, int frame, const SceneOptions& o)
+      : d_(d), first_(first), c_(c), s_(c.skeleton), o_(o), index_(index), f_(frame), H_(c.height), solid_(o.mode == RenderMode::Solid), handle_(c.body != 0) {
+    const int J = s_.num_joints();
+    wr_.resize(J);
+    p_.resize(J);
+    if (c.clip.num_frames() == 0) {
+      for (int j = 0; j < J; ++j) p_[j] = (s_.parent(j) >= 0 ? p_[s_.parent(j)] : Vec3{}) + s_.offset(j);
+    } else {
+      fk_frame(s_, c.clip.rotations(f_), c.clip.translations(f_), wr_, p_);
+    }
+    for (Vec3& q : p_) q = q + c.offset;
+  }
+  // A joint's bone runs from its parent to it (what selecting the joint highlights). A motionless
+  // joint 0 under a travelling body (Bandai's joint_Root at the origin) is a handle, not a bone:
+  // neither it nor its link to the body is drawn.
+  bool drawn_link(int j) const { return s_.parent(j) >= 0 && !(handle_ && s_.parent(j) == 0); }
+
+  // The skinned body, its shadow as capsules, and the skeleton as lines over it when asked.
+  void skinned() {
+    DrawList::Skin sk{c_.meshes, {}, color_of(-2)};
+    skin_palette(wr_, p_, c_.rest, sk.palette, c_.bind);
+    d_.skins.push_back(std::move(sk));
+    for (int j = 0; j < s_.num_joints(); ++j) grow(p_[j]);
+    for (int j = 1; j < s_.num_joints(); ++j)
+      if (drawn_link(j)) {
+        const Vec3 a = p_[s_.parent(j)], b = p_[j];
+        const double len = length(b - a);
+        if (len >= 0.005 * H_) d_.shadow_bones.push_back({a, b, static_cast<float>(std::clamp(0.25 * len, 0.02 * H_, 0.06 * H_)), c_.color});
+      }
+    if (o_.skeleton)
+      for (int j = 1; j < s_.num_joints(); ++j)
+        if (drawn_link(j)) d_.overlay.push_back({p_[s_.parent(j)], p_[j], highlighted(j) ? o_.highlight : Color{0.1f, 0.1f, 0.12f, 1}});
+    if (index_ == o_.highlight_character && o_.highlight_joint >= 0 && o_.highlight_joint < s_.num_joints())
+      d_.balls.push_back({p_[o_.highlight_joint], static_cast<float>(0.02 * H_), o_.highlight});
+  }
+
+  // Capsules and joint balls (solid), or thin lines and small balls (wire).
+  void capsules() {
+    std::vector<double> joint_r(s_.num_joints(), 0.012 * H_);
+    const auto add_bone = [&](const Vec3& a, const Vec3& b, int joint, int radius_joint) {
+      const double len = length(b - a);
+      if (len < 0.005 * H_) return;
+      const double r = solid_ ? std::clamp(0.16 * len, 0.012 * H_, 0.035 * H_) : 0.006 * H_;
+      d_.bones.push_back({a, b, static_cast<float>(r), color_of(joint)});
+      if (solid_) joint_r[radius_joint] = std::max(joint_r[radius_joint], r);
+    };
+    for (int j = 1; j < s_.num_joints(); ++j)
+      if (drawn_link(j)) add_bone(p_[s_.parent(j)], p_[j], j, s_.parent(j));
+    if (!s_.end_sites().empty() && c_.clip.num_frames() > 0) {
+      std::vector<Vec3> ends(s_.end_sites().size());
+      fk_end_sites(s_, wr_, p_, ends);  // p_ carries the offset, so the ends do too
+      for (std::size_t e = 0; e < ends.size(); ++e) {
+        const int par = s_.end_sites()[e].parent;
+        if (handle_ && par == 0) continue;
+        add_bone(p_[par], ends[e], par, par);
+        grow(ends[e]);
+      }
+    }
+    for (int j = handle_ ? 1 : 0; j < s_.num_joints(); ++j) {
+      const Color col = color_of(j);
+      const Color lighter{std::min(1.0f, col.r * 0.6f + 0.4f), std::min(1.0f, col.g * 0.6f + 0.4f), std::min(1.0f, col.b * 0.6f + 0.4f), col.a};
+      d_.balls.push_back({p_[j], static_cast<float>(solid_ ? joint_r[j] : 0.012 * H_), solid_ ? col : lighter});
+      grow(p_[j]);
+    }
+  }
+
+  // A disc under each foot in contact on this frame.
+  void contacts() {
+    for (int side = 0; side < 2; ++side)
+      if (c_.feet[side] >= 0 && (c_.contacts[f_] >> side) & 1) {
+        const Vec3 q = p_[c_.feet[side]];
+        d_.balls.push_back({Vec3{q.x, 0.004 * H_, q.z}, static_cast<float>(0.03 * H_), Color{0.15f, 0.85f, 0.35f, 1}});
+      }
+  }
+
+  // The body's path over the whole clip, on the ground (at most 2,000 segments).
+  void trajectory() {
+    const Color tc{c_.color.r * 0.7f, c_.color.g * 0.7f, c_.color.b * 0.7f, 1};
+    const int step = std::max(1, c_.clip.num_frames() / 2000);
+    for (int k = step; k < c_.clip.num_frames(); k += step) {
+      const Vec3 a = c_.body_position(k - step), b = c_.body_position(k);
+      d_.lines.push_back({Vec3{a.x, 0.002 * H_, a.z}, Vec3{b.x, 0.002 * H_, b.z}, tc});
+      grow(Vec3{b.x, 0, b.z});  // the grid covers the whole path
+    }
+  }
+
+ private:
+  bool highlighted(int joint) const { return index_ == o_.highlight_character && joint == o_.highlight_joint; }
+  Color color_of(int joint) const { return highlighted(joint) ? o_.highlight : c_.color; }
+  void grow(const Vec3& p) {
+    if (first_) {
+      d_.lo = d_.hi = p;
+      first_ = false;
+    }
+    d_.lo = {std::min(d_.lo.x, p.x), std::min(d_.lo.y, p.y), std::min(d_.lo.z, p.z)};
+    d_.hi = {std::max(d_.hi.x, p.x), std::max(d_.hi.y, p.y), std::max(d_.hi.z, p.z)};
+  }
+
+  DrawList& d_;
+  bool& first_;
+  const Character& c_;
+  const Skeleton& s_;
+  const SceneOptions& o_;
+  const int index_, f_;
+  const double H_;
+  const bool solid_, handle_;
+  std::vector<Quat> wr_;
+  std::vector<Vec3> p_;
+};
+
+}  // namespace
+
 DrawList build_draw_list(const std::vector<Character>& cs, const std::vector<int>& frames, const SceneOptions& o) {
   DrawList d;
   d.lit = o.mode == RenderMode::Solid;
-  bool first = true;
-  const auto grow = [&](const Vec3& p) {
-    if (first) {
-      d.lo = d.hi = p;
-      first = false;
-    }
-    d.lo = {std::min(d.lo.x, p.x), std::min(d.lo.y, p.y), std::min(d.lo.z, p.z)};
-    d.hi = {std::max(d.hi.x, p.x), std::max(d.hi.y, p.y), std::max(d.hi.z, p.z)};
-  };
   if (!cs.empty()) d.grid_step = 1.0 / cs.front().metres_per_unit;
+  bool first = true;
   for (std::size_t ci = 0; ci < cs.size(); ++ci) {
     const Character& c = cs[ci];
     const int f = ci < frames.size() ? std::clamp(frames[ci], 0, std::max(0, c.clip.num_frames() - 1)) : 0;
-    const auto p = joint_positions(c, f);
-    const Skeleton& s = c.skeleton;
-    const double H = c.height;
-    const bool solid = o.mode == RenderMode::Solid;
-    const auto radius_of = [&](double len) { return solid ? std::clamp(0.16 * len, 0.012 * H, 0.035 * H) : 0.006 * H; };
-    const auto color_of = [&](int joint) { return static_cast<int>(ci) == o.highlight_character && joint == o.highlight_joint ? o.highlight : c.color; };
-    std::vector<double> joint_r(static_cast<std::size_t>(s.num_joints()), solid ? 0.012 * H : 0.012 * H);
-    const auto add_bone = [&](const Vec3& a, const Vec3& b, int joint, int radius_joint) {
-      const double len = length(b - a);
-      if (len < 0.005 * H) return;
-      const double r = radius_of(len);
-      d.bones.push_back({a, b, static_cast<float>(r), color_of(joint)});
-      if (solid) joint_r[static_cast<std::size_t>(radius_joint)] = std::max(joint_r[static_cast<std::size_t>(radius_joint)], r);
-    };
-    // A joint's bone runs from its parent to it (what selecting the joint highlights).
-    // A motionless joint 0 under a travelling body (Bandai's joint_Root at the origin) is a handle,
-    // not a bone: neither it nor its link to the body is drawn.
-    const bool handle = c.body != 0;
-    if (solid && o.body && c.meshes && !c.meshes->empty() && c.clip.num_frames() > 0) {
-      // The skinned body, and the skeleton as lines over it when asked.
-      std::vector<Quat> wr(static_cast<std::size_t>(s.num_joints()));
-      std::vector<Vec3> wp(static_cast<std::size_t>(s.num_joints()));
-      fk_frame(s, c.clip.rotations(f), c.clip.translations(f), wr, wp);
-      for (Vec3& q : wp) q = q + c.offset;
-      DrawList::Skin sk{c.meshes, {}, color_of(-2)};
-      skin_palette(wr, wp, c.rest, sk.palette, c.bind);
-      d.skins.push_back(std::move(sk));
-      for (int j = 0; j < s.num_joints(); ++j) grow(p[static_cast<std::size_t>(j)]);
-      for (int j = 1; j < s.num_joints(); ++j)
-        if (const int pj = s.parent(j); pj >= 0 && !(handle && pj == 0)) {
-          const Vec3 a = p[static_cast<std::size_t>(pj)], b = p[static_cast<std::size_t>(j)];
-          const double len = length(b - a);
-          if (len >= 0.005 * H) d.shadow_bones.push_back({a, b, static_cast<float>(std::clamp(0.25 * len, 0.02 * H, 0.06 * H)), c.color});
-        }
-      if (o.skeleton)
-        for (int j = 1; j < s.num_joints(); ++j)
-          if (s.parent(j) >= 0 && !(handle && s.parent(j) == 0))
-            d.overlay.push_back({p[static_cast<std::size_t>(s.parent(j))], p[static_cast<std::size_t>(j)], j == o.highlight_joint && static_cast<int>(ci) == o.highlight_character ? o.highlight : Color{0.1f, 0.1f, 0.12f, 1}});
-      if (static_cast<int>(ci) == o.highlight_character && o.highlight_joint >= 0 && o.highlight_joint < s.num_joints())
-        d.balls.push_back({p[static_cast<std::size_t>(o.highlight_joint)], static_cast<float>(0.02 * H), o.highlight});
+    CharacterShapes shapes(d, first, c, static_cast<int>(ci), f, o);
+    if (o.mode == RenderMode::Solid && o.body && c.meshes && !c.meshes->empty() && c.clip.num_frames() > 0) {
+      shapes.skinned();
     } else {
-    for (int j = 1; j < s.num_joints(); ++j)
-      if (s.parent(j) >= 0 && !(handle && s.parent(j) == 0)) add_bone(p[static_cast<std::size_t>(s.parent(j))], p[static_cast<std::size_t>(j)], j, s.parent(j));
-    if (!s.end_sites().empty() && c.clip.num_frames() > 0) {
-      std::vector<Quat> wr(static_cast<std::size_t>(s.num_joints()));
-      std::vector<Vec3> wp(static_cast<std::size_t>(s.num_joints()));
-      std::vector<Vec3> ends(s.end_sites().size());
-      fk_frame(s, c.clip.rotations(f), c.clip.translations(f), wr, wp);
-      fk_end_sites(s, wr, wp, ends);
-      for (std::size_t e = 0; e < ends.size(); ++e) {
-        const int par = s.end_sites()[e].parent;
-        if (handle && par == 0) continue;
-        add_bone(p[static_cast<std::size_t>(par)], ends[e] + c.offset, par, par);
-        grow(ends[e] + c.offset);
-      }
+      shapes.capsules();
     }
-    for (int j = handle ? 1 : 0; j < s.num_joints(); ++j) {
-      const Color col = color_of(j);
-      const Color lighter{std::min(1.0f, col.r * 0.6f + 0.4f), std::min(1.0f, col.g * 0.6f + 0.4f), std::min(1.0f, col.b * 0.6f + 0.4f), col.a};
-      d.balls.push_back({p[static_cast<std::size_t>(j)], static_cast<float>(solid ? joint_r[static_cast<std::size_t>(j)] : 0.012 * H), solid ? col : lighter});
-      grow(p[static_cast<std::size_t>(j)]);
-    }
-    }
-    if (o.contacts && !c.contacts.empty())
-      for (int side = 0; side < 2; ++side)
-        if (c.feet[side] >= 0 && (c.contacts[static_cast<std::size_t>(f)] >> side) & 1) {
-          const Vec3 q = p[static_cast<std::size_t>(c.feet[side])];
-          d.balls.push_back({Vec3{q.x, 0.004 * H, q.z}, static_cast<float>(0.03 * H), Color{0.15f, 0.85f, 0.35f, 1}});
-        }
-    if (o.trajectory && c.clip.num_frames() > 1) {
-      const Color tc{c.color.r * 0.7f, c.color.g * 0.7f, c.color.b * 0.7f, 1};
-      const int step = std::max(1, c.clip.num_frames() / 2000);
-      for (int k = step; k < c.clip.num_frames(); k += step) {
-        const Vec3 a = c.body_position(k - step), b = c.body_position(k);
-        d.lines.push_back({Vec3{a.x, 0.002 * H, a.z}, Vec3{b.x, 0.002 * H, b.z}, tc});
-        grow(Vec3{b.x, 0, b.z});  // the grid covers the whole path
-      }
-    }
+    if (o.contacts && !c.contacts.empty()) shapes.contacts();
+    if (o.trajectory && c.clip.num_frames() > 1) shapes.trajectory();
   }
   return d;
 }

@@ -41,4 +41,14 @@ Result<MapOverrides> load_map_overrides(const std::string& path);
 // joint, when overrides name unknown joints, and on a left/right swap.
 Result<JointMap> map_joints(const Skeleton& source, const Clip* pose, const SkeletonDefinition& def, const MapOverrides& overrides = {});
 
+// The joints every user of a body needs: the feet (contacts, foot locking, markers) and the hips.
+// The one feet finder: by the definition's names when the skeleton has them (a retargeted clip),
+// else through map_joints onto it (names of any exporter: "l_ankle",
+// "mixamorig:LeftFoot", Bandai's "Foot_L"). -1 where the skeleton has no such joint.
+struct BodyJoints {
+  int left_foot = -1, right_foot = -1, hips = -1;
+  bool has_feet() const { return left_foot >= 0 && right_foot >= 0; }
+};
+BodyJoints find_body_joints(const Skeleton& skeleton, const Clip* pose, const SkeletonDefinition& definition);
+
 }  // namespace segue
