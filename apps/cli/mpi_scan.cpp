@@ -30,6 +30,8 @@ class MpiScan final : public DistributedScan {
   // Items go to ranks by estimated work (PairScan::estimate_work, each rank estimating every
   // size-th item, shared with Allgatherv), largest first to the least loaded rank: every rank
   // computes the same assignment. The root prints each rank's work and idle time.
+  // Long: estimate, assign, scan and gather are the four collective steps every rank takes in the
+  // same order; keeping them in one function keeps the MPI calls visibly matched.
   CandidateScan scan(const PairScan& scan, int first_new, std::span<const Candidate> seed) override {
     const int items = scan.num_blocks();
     std::vector<int> probe;
@@ -40,22 +42,22 @@ class MpiScan final : public DistributedScan {
       if ((scan.item(probe[q]).second + 1) * PairScan::kBlock <= first_new) est[q] = 0;  // old x old (add): not scanned
     std::vector<int> counts(static_cast<std::size_t>(size_)), displs(static_cast<std::size_t>(size_));
     for (int r = 0, at = 0; r < size_; ++r) {
-      counts[static_cast<std::size_t>(r)] = (items - r + size_ - 1) / size_;
-      displs[static_cast<std::size_t>(r)] = at;
-      at += counts[static_cast<std::size_t>(r)];
+      counts[r] = (items - r + size_ - 1) / size_;
+      displs[r] = at;
+      at += counts[r];
     }
     std::vector<double> all(static_cast<std::size_t>(items));
     MPI_Allgatherv(est.data(), static_cast<int>(est.size()), MPI_DOUBLE, all.data(), counts.data(), displs.data(), MPI_DOUBLE, MPI_COMM_WORLD);
     const double est_seconds = MPI_Wtime() - t_est;
-    const auto estimate = [&](int k) { return all[static_cast<std::size_t>(displs[static_cast<std::size_t>(k % size_)] + k / size_)]; };
+    const auto estimate = [&](int k) { return all[displs[static_cast<std::size_t>(k % size_)] + k / size_]; };
     std::vector<int> by_work(static_cast<std::size_t>(items));
-    for (int k = 0; k < items; ++k) by_work[static_cast<std::size_t>(k)] = k;
+    for (int k = 0; k < items; ++k) by_work[k] = k;
     std::stable_sort(by_work.begin(), by_work.end(), [&](int a, int b) { return estimate(a) > estimate(b); });
     std::vector<double> load(static_cast<std::size_t>(size_), 0.0);
     std::vector<int> mine;
     for (int k : by_work) {
       const auto least = static_cast<int>(std::min_element(load.begin(), load.end()) - load.begin());
-      load[static_cast<std::size_t>(least)] += estimate(k);
+      load[least] += estimate(k);
       if (least == rank_) mine.push_back(k);
     }
     std::sort(mine.begin(), mine.end());
@@ -63,7 +65,7 @@ class MpiScan final : public DistributedScan {
     CandidateScan s = scan.run(mine, first_new, seed);
     const double scan_seconds = MPI_Wtime() - t_scan;
     // Per rank: items, estimated work, work done, scan seconds, estimate seconds.
-    const double mine_stats[5] = {static_cast<double>(mine.size()), load[static_cast<std::size_t>(rank_)], s.work.work, scan_seconds, est_seconds};
+    const double mine_stats[5] = {static_cast<double>(mine.size()), load[rank_], s.work.work, scan_seconds, est_seconds};
     std::vector<double> stats(static_cast<std::size_t>(size_) * 5);
     MPI_Gather(mine_stats, 5, MPI_DOUBLE, stats.data(), 5, MPI_DOUBLE, 0, MPI_COMM_WORLD);
     if (rank_ == 0) {
@@ -97,7 +99,7 @@ class MpiScan final : public DistributedScan {
       return {};
     }
     for (int r = 1; r < size_; ++r) {
-      std::vector<char> in(static_cast<std::size_t>(sizes[static_cast<std::size_t>(r)]));
+      std::vector<char> in(static_cast<std::size_t>(sizes[r]));
       const auto n = static_cast<long long>(in.size());
       for (long long off = 0; off < n; off += kChunk)
         MPI_Recv(in.data() + off, static_cast<int>(std::min(kChunk, n - off)), MPI_BYTE, r, 7, MPI_COMM_WORLD, MPI_STATUS_IGNORE);

@@ -24,7 +24,7 @@ py::array_t<double> vec3_rows(std::span<const Vec3> v) {
   py::array_t<double> a({static_cast<py::ssize_t>(v.size()), py::ssize_t{3}});
   auto w = a.mutable_unchecked<2>();
   for (py::ssize_t i = 0; i < static_cast<py::ssize_t>(v.size()); ++i) {
-    const Vec3& p = v[static_cast<std::size_t>(i)];
+    const Vec3& p = v[i];
     w(i, 0) = p.x;
     w(i, 1) = p.y;
     w(i, 2) = p.z;
@@ -174,7 +174,9 @@ py::dict report_dict(const RetargetReport& r, const std::vector<std::string>& wa
 }
 }  // namespace
 
-void bind_motion(py::module_& m) {
+namespace {
+// segue.Skeleton.
+void bind_skeleton(py::module_& m) {
   py::class_<Skeleton>(m, "Skeleton", "A skeleton: joints with parents (parents before children), rest offsets in the parent's frame (the rest pose has "
                                       "every rotation the identity), end sites. Immutable.")
       .def_property_readonly("num_joints", &Skeleton::num_joints)
@@ -192,7 +194,11 @@ void bind_motion(py::module_& m) {
       .def_property_readonly("signature", &Skeleton::signature, "16 hex digits, equal for skeletons with the same names and structure.")
       .def("rest_positions", [](const Skeleton& s) { return vec3_rows(rest_positions(s)); }, "World positions of the joints in the rest pose, joints x 3.")
       .def("__repr__", [](const Skeleton& s) { return "<segue.Skeleton " + std::to_string(s.num_joints()) + " joints" + (s.num_joints() ? ", root '" + s.name(0) + "'" : "") + ">"; });
+}
 
+// segue.Clip: a skeleton with its frames, arrays as views.
+// Long: one Python class's binding chain (each .def a property or method with its docstring).
+void bind_clip(py::module_& m) {
   py::class_<Motion, MotionPtr>(m, "Clip", "A motion: a skeleton and its frames (local rotations and translations of every joint, frame-major).")
       .def(py::init(&make_clip), py::arg("skeleton"), py::arg("rotations"), py::arg("translations") = py::none(), py::arg("root_positions") = py::none(),
            py::arg("fps") = 30.0,
@@ -232,9 +238,9 @@ void bind_motion(py::module_& m) {
           for (int f = 0; f < F; ++f) {
             fk_frame(c.skeleton, c.clip.rotations(f), c.clip.translations(f), wr, wp);
             for (int j = 0; j < J; ++j, o += 3) {
-              o[0] = wp[static_cast<std::size_t>(j)].x;
-              o[1] = wp[static_cast<std::size_t>(j)].y;
-              o[2] = wp[static_cast<std::size_t>(j)].z;
+              o[0] = wp[j].x;
+              o[1] = wp[j].y;
+              o[2] = wp[j].z;
             }
           }
         }
@@ -273,7 +279,12 @@ void bind_motion(py::module_& m) {
                       c.clip.num_joints());
         return std::string(b);
       });
+}
+}  // namespace
 
+void bind_motion(py::module_& m) {
+  bind_skeleton(m);
+  bind_clip(m);
   m.def("load", &load, py::arg("path"), py::arg("offset_mode") = "auto", py::arg("asf") = "", py::arg("amc_fps") = 120.0,
         "Read a motion file: .bvh, .asf (skeleton only), .amc (with the .asf beside it, or `asf`), .fbx, .gltf or .glb. "
         "offset_mode: how BVH position channels combine with OFFSET (auto, replace, add). Raises segue.Error with file, line and column.");

@@ -34,8 +34,8 @@ std::vector<Vec3> skin_positions(const SkinnedMesh& m, std::span<const float> pa
     const Vec3 x = m.positions[v];
     Vec3 acc{};
     for (int k = 0; k < 4; ++k) {
-      const int j = m.joints[v][static_cast<std::size_t>(k)];
-      const double w = static_cast<double>(m.weights[v][static_cast<std::size_t>(k)]);
+      const int j = m.joints[v][k];
+      const double w = static_cast<double>(m.weights[v][k]);
       if (j < 0 || w <= 0) continue;
       const float* f = pal.data() + static_cast<std::size_t>(j) * 12;
       double o[12];
@@ -66,26 +66,69 @@ struct Segment {
   double r0, r1;
 };
 
-}  // namespace
+// Geometry: a tapered tube with round caps (a capsule) from a to b, 12 around, 6 along + caps.
+void emit_capsule(SkinnedMesh& m, Vec3 a, Vec3 b, double r0, double r1) {
+  constexpr int kAround = 12, kAlong = 6, kCap = 3;
+  const Vec3 axis = b - a;
+  const double len = length(axis);
+  const Vec3 y = axis / std::max(len, 1e-12);
+  const Vec3 helper = std::abs(y.y) < 0.9 ? Vec3{0, 1, 0} : Vec3{1, 0, 0};
+  const Vec3 x = normalize(cross(helper, y)), z = cross(x, y);
+  const auto base = static_cast<std::uint32_t>(m.positions.size());
+  // Rings: caps from the start pole, the tube, caps to the end pole.
+  std::vector<std::pair<double, double>> rings;  // (position along axis, radius scale), with normal tilt
+  std::vector<double> tilt;
+  for (int k = kCap; k >= 1; --k) {
+    const double th = kPi / 2 * k / kCap;
+    rings.push_back({-r0 * std::sin(th), r0 * std::cos(th)});
+    tilt.push_back(-std::sin(th));
+  }
+  for (int k = 0; k <= kAlong; ++k) {
+    const double t = static_cast<double>(k) / kAlong;
+    rings.push_back({len * t, r0 + (r1 - r0) * t});
+    tilt.push_back(0);
+  }
+  for (int k = 1; k <= kCap; ++k) {
+    const double th = kPi / 2 * k / kCap;
+    rings.push_back({len + r1 * std::sin(th), r1 * std::cos(th)});
+    tilt.push_back(std::sin(th));
+  }
+  for (std::size_t k = 0; k < rings.size(); ++k)
+    for (int i = 0; i < kAround; ++i) {
+      const double ph = 2 * kPi * i / kAround;
+      const Vec3 radial = x * std::cos(ph) + z * std::sin(ph);
+      m.positions.push_back(a + y * rings[k].first + radial * std::max(rings[k].second, 1e-6));
+      m.normals.push_back(normalize(radial * std::sqrt(std::max(0.0, 1 - tilt[k] * tilt[k])) + y * tilt[k], y));
+    }
+  for (std::size_t k = 0; k + 1 < rings.size(); ++k)
+    for (int i = 0; i < kAround; ++i) {
+      const auto i1 = static_cast<std::uint32_t>((i + 1) % kAround);
+      const auto r = base + static_cast<std::uint32_t>(k * kAround), q = r + kAround;
+      m.triangles.push_back({r + static_cast<std::uint32_t>(i), q + static_cast<std::uint32_t>(i), r + i1});
+      m.triangles.push_back({r + i1, q + static_cast<std::uint32_t>(i), q + i1});
+    }
+}
 
-SkinnedMesh make_mannequin(const Skeleton& s, int handle) {
-  SkinnedMesh m;
-  m.name = "mannequin";
-  m.id = next_mesh_id();
+// The body's parts on a skeleton's rest pose: a capsule per bone (radii by where it is on the
+// body), one per end site, a nub on leaf joints without one, and a ball for the head.
+struct MannequinParts {
+  std::vector<Segment> segs;
+  double H = 1;  // body height, length units
+};
+MannequinParts mannequin_parts(const Skeleton& s, int handle) {
   const int n = s.num_joints();
-  if (n == 0) return m;
   const std::vector<Vec3> P = rest_positions(s);
   double lo = 1e300, hi = -1e300;
   for (const Vec3& p : P) {
     lo = std::min(lo, p.y);
     hi = std::max(hi, p.y);
   }
-  for (const EndSite& e : s.end_sites()) hi = std::max(hi, P[static_cast<std::size_t>(e.parent)].y + e.offset.y);
+  for (const EndSite& e : s.end_sites()) hi = std::max(hi, P[e.parent].y + e.offset.y);
   const double H = std::max(hi - lo, 1e-9);
   const double cx = P[handle == 0 && n > 1 ? 1 : 0].x;
   std::vector<int> children(static_cast<std::size_t>(n), 0);
   for (int j = 1; j < n; ++j)
-    if (s.parent(j) >= 0) ++children[static_cast<std::size_t>(s.parent(j))];
+    if (s.parent(j) >= 0) ++children[s.parent(j)];
   std::vector<Segment> segs;
   auto add = [&](int j, Vec3 a, Vec3 b) {
     const double len = length(b - a);
@@ -99,7 +142,7 @@ SkinnedMesh make_mannequin(const Skeleton& s, int handle) {
     } else if (centre && vertical) {                 // torso: widest at the chest
       r0 = (0.075 + 0.02 * std::clamp((up - 0.5) / 0.3, 0.0, 1.0)) * H;
       r1 = r0 * 1.05;
-    } else if (centre || children[static_cast<std::size_t>(j)] >= 3) {  // pelvis and shoulders joining limbs
+    } else if (centre || children[j] >= 3) {  // pelvis and shoulders joining limbs
       r0 = r1 = 0.05 * H;
     } else {
       r0 = std::clamp(0.14 * len, 0.02 * H, 0.045 * H);
@@ -108,73 +151,32 @@ SkinnedMesh make_mannequin(const Skeleton& s, int handle) {
     segs.push_back({a, b, j, r0, r1});
   };
   for (int j = 1; j < n; ++j)
-    if (const int p = s.parent(j); p >= 0) add(p, P[static_cast<std::size_t>(p)], P[static_cast<std::size_t>(j)]);
+    if (const int p = s.parent(j); p >= 0) add(p, P[p], P[j]);
   int head = -1;  // the topmost centre joint: a ball for the head
   for (int j = 0; j < n; ++j)
-    if (std::abs(P[static_cast<std::size_t>(j)].x - cx) < 0.04 * H && (head < 0 || P[static_cast<std::size_t>(j)].y > P[static_cast<std::size_t>(head)].y)) head = j;
-  for (const EndSite& e : s.end_sites()) add(e.parent, P[static_cast<std::size_t>(e.parent)], P[static_cast<std::size_t>(e.parent)] + e.offset);
+    if (std::abs(P[j].x - cx) < 0.04 * H && (head < 0 || P[j].y > P[head].y)) head = j;
+  for (const EndSite& e : s.end_sites()) add(e.parent, P[e.parent], P[e.parent] + e.offset);
   // Leaf joints without end sites (hands, feet of files without them): a short nub.
   for (int j = 0; j < n; ++j)
-    if (children[static_cast<std::size_t>(j)] == 0 && j != head) {
+    if (children[j] == 0 && j != head) {
       bool has_end = false;
       for (const EndSite& e : s.end_sites()) has_end = has_end || e.parent == j;
       const int p = s.parent(j);
       if (!has_end && p >= 0) {
-        const Vec3 d = P[static_cast<std::size_t>(j)] - P[static_cast<std::size_t>(p)];
-        if (length(d) > 1e-9) add(j, P[static_cast<std::size_t>(j)], P[static_cast<std::size_t>(j)] + normalize(d) * (0.05 * H));
+        const Vec3 d = P[j] - P[p];
+        if (length(d) > 1e-9) add(j, P[j], P[j] + normalize(d) * (0.05 * H));
       }
     }
-
-  // Geometry: per segment a tapered tube with round caps (a capsule), 12 around, 6 along + caps.
-  constexpr int kAround = 12, kAlong = 6, kCap = 3;
-  auto emit_capsule = [&](Vec3 a, Vec3 b, double r0, double r1) {
-    const Vec3 axis = b - a;
-    const double len = length(axis);
-    const Vec3 y = axis / std::max(len, 1e-12);
-    const Vec3 helper = std::abs(y.y) < 0.9 ? Vec3{0, 1, 0} : Vec3{1, 0, 0};
-    const Vec3 x = normalize(cross(helper, y)), z = cross(x, y);
-    const auto base = static_cast<std::uint32_t>(m.positions.size());
-    // Rings: caps from the start pole, the tube, caps to the end pole.
-    std::vector<std::pair<double, double>> rings;  // (position along axis, radius scale), with normal tilt
-    std::vector<double> tilt;
-    for (int k = kCap; k >= 1; --k) {
-      const double th = kPi / 2 * k / kCap;
-      rings.push_back({-r0 * std::sin(th), r0 * std::cos(th)});
-      tilt.push_back(-std::sin(th));
-    }
-    for (int k = 0; k <= kAlong; ++k) {
-      const double t = static_cast<double>(k) / kAlong;
-      rings.push_back({len * t, r0 + (r1 - r0) * t});
-      tilt.push_back(0);
-    }
-    for (int k = 1; k <= kCap; ++k) {
-      const double th = kPi / 2 * k / kCap;
-      rings.push_back({len + r1 * std::sin(th), r1 * std::cos(th)});
-      tilt.push_back(std::sin(th));
-    }
-    for (std::size_t k = 0; k < rings.size(); ++k)
-      for (int i = 0; i < kAround; ++i) {
-        const double ph = 2 * kPi * i / kAround;
-        const Vec3 radial = x * std::cos(ph) + z * std::sin(ph);
-        m.positions.push_back(a + y * rings[k].first + radial * std::max(rings[k].second, 1e-6));
-        m.normals.push_back(normalize(radial * std::sqrt(std::max(0.0, 1 - tilt[k] * tilt[k])) + y * tilt[k], y));
-      }
-    for (std::size_t k = 0; k + 1 < rings.size(); ++k)
-      for (int i = 0; i < kAround; ++i) {
-        const auto i1 = static_cast<std::uint32_t>((i + 1) % kAround);
-        const auto r = base + static_cast<std::uint32_t>(k * kAround), q = r + kAround;
-        m.triangles.push_back({r + static_cast<std::uint32_t>(i), q + static_cast<std::uint32_t>(i), r + i1});
-        m.triangles.push_back({r + i1, q + static_cast<std::uint32_t>(i), q + i1});
-      }
-  };
-  for (const Segment& g : segs) emit_capsule(g.a, g.b, g.r0, g.r1);
   if (head >= 0) {
-    const Vec3 c = P[static_cast<std::size_t>(head)] + Vec3{0, 0.04 * H, 0.01 * H};
-    emit_capsule(c - Vec3{0, 0.035 * H, 0}, c + Vec3{0, 0.035 * H, 0}, 0.055 * H, 0.05 * H);
+    const Vec3 c = P[head] + Vec3{0, 0.04 * H, 0.01 * H};
     segs.push_back({c - Vec3{0, 0.035 * H, 0}, c + Vec3{0, 0.035 * H, 0}, head, 0.055 * H, 0.05 * H});
   }
-  // Weights: each segment's joint, by distance to the segment's surface, w = 1 / (1 + (d/s)^4)
-  // with s = 0.04 H; the four largest, normalized. Near a joint both bones share the vertex.
+  return {std::move(segs), H};
+}
+
+// Weights: each segment's joint, by distance to the segment's surface, w = 1 / (1 + (d/s)^4)
+// with s = 0.04 H; the four largest, normalized. Near a joint both bones share the vertex.
+void weight_vertices(SkinnedMesh& m, const std::vector<Segment>& segs, int n, double H) {
   m.joints.assign(m.positions.size(), {-1, -1, -1, -1});
   m.weights.assign(m.positions.size(), {0, 0, 0, 0});
   const double sc = 0.04 * H;
@@ -184,22 +186,34 @@ SkinnedMesh make_mannequin(const Skeleton& s, int handle) {
     for (const Segment& g : segs) {
       const double d = std::max(0.0, segment_distance(m.positions[v], g.a, g.b) - std::min(g.r0, g.r1));
       const double w = 1.0 / (1.0 + std::pow(d / sc, 4));
-      best[static_cast<std::size_t>(g.joint)] = std::max(best[static_cast<std::size_t>(g.joint)], w);
+      best[g.joint] = std::max(best[g.joint], w);
     }
     std::array<std::pair<double, int>, 4> top{};
     for (auto& t : top) t = {0.0, -1};
     for (int j = 0; j < n; ++j) {
-      const double w = best[static_cast<std::size_t>(j)];
+      const double w = best[j];
       auto* lowest = std::min_element(top.begin(), top.end());
       if (w > lowest->first) *lowest = {w, j};
     }
     double sum = 0;
     for (const auto& t : top) sum += t.first;
     for (int k = 0; k < 4; ++k) {
-      m.joints[v][static_cast<std::size_t>(k)] = top[static_cast<std::size_t>(k)].second;
-      m.weights[v][static_cast<std::size_t>(k)] = sum > 0 ? static_cast<float>(top[static_cast<std::size_t>(k)].first / sum) : 0.0f;
+      m.joints[v][k] = top[k].second;
+      m.weights[v][k] = sum > 0 ? static_cast<float>(top[k].first / sum) : 0.0f;
     }
   }
+}
+
+}  // namespace
+
+SkinnedMesh make_mannequin(const Skeleton& s, int handle) {
+  SkinnedMesh m;
+  m.name = "mannequin";
+  m.id = next_mesh_id();
+  if (s.num_joints() == 0) return m;
+  const MannequinParts parts = mannequin_parts(s, handle);
+  for (const Segment& g : parts.segs) emit_capsule(m, g.a, g.b, g.r0, g.r1);
+  weight_vertices(m, parts.segs, s.num_joints(), parts.H);
   return m;
 }
 

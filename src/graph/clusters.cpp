@@ -67,6 +67,8 @@ int cluster_count(const ClusterOptions& o, int frames) {
   return std::clamp(static_cast<int>(std::lround(std::sqrt(frames / 32.0))), std::min(2, std::max(1, frames)), 32);
 }
 
+// Long: k-means++ seeding and Lloyd's iterations, over threads in fixed chunks that share the
+// buffers which make every thread count give the same clusters.
 PoseClusters cluster_poses(const FrameFeatures& f, const ClusterOptions& o) {
   PoseClusters out;
   const int n = f.num_frames;
@@ -96,11 +98,11 @@ PoseClusters cluster_poses(const FrameFeatures& f, const ClusterOptions& o) {
       for (long long q = q0; q < q1; ++q) {
         double t = 0;
         for (long long i = q * kChunk, e = std::min<long long>(n, (q + 1) * kChunk); i < e; ++i) {
-          float& m = nearest[static_cast<std::size_t>(i)];
+          float& m = nearest[i];
           m = std::min(m, dist2(row(static_cast<int>(i)), cc, d));
           t += static_cast<double>(m);
         }
-        chunk_total[static_cast<std::size_t>(q)] = t;
+        chunk_total[q] = t;
       }
     });
     if (c + 1 == k) break;
@@ -109,13 +111,13 @@ PoseClusters cluster_poses(const FrameFeatures& f, const ClusterOptions& o) {
     double u = uniform() * total;
     pick = n - 1;
     for (int i = 0; i < n; ++i)
-      if ((u -= static_cast<double>(nearest[static_cast<std::size_t>(i)])) <= 0) {
+      if ((u -= static_cast<double>(nearest[i])) <= 0) {
         pick = i;
         break;
       }
   }
   // Lloyd iterations: assign in parallel, then recompute the centres (an empty cluster keeps its centre).
-  out.of.assign(static_cast<std::size_t>(n), -1);
+  out.of.assign(n, -1);
   for (int it = 0; it < std::max(1, o.iterations); ++it) {
     std::vector<long long> changed(static_cast<std::size_t>(threads), 0);
     parallel_for(0, threads, 1, threads, [&](long long t0, long long t1) {
@@ -128,9 +130,9 @@ PoseClusters cluster_poses(const FrameFeatures& f, const ClusterOptions& o) {
             const float e = dist2(row(static_cast<int>(i)), centre.data() + static_cast<std::size_t>(c) * D, d);
             if (e < bd) bd = e, best = c;
           }
-          if (out.of[static_cast<std::size_t>(i)] != best) {
-            out.of[static_cast<std::size_t>(i)] = best;
-            ++changed[static_cast<std::size_t>(t)];
+          if (out.of[i] != best) {
+            out.of[i] = best;
+            ++changed[t];
           }
         }
       }
@@ -142,11 +144,11 @@ PoseClusters cluster_poses(const FrameFeatures& f, const ClusterOptions& o) {
     // The means, split over threads by dimension: each sum still adds its frames in order.
     std::vector<double> sum(static_cast<std::size_t>(k) * D, 0.0);
     std::vector<int> count(static_cast<std::size_t>(k), 0);
-    for (int i = 0; i < n; ++i) ++count[static_cast<std::size_t>(out.of[static_cast<std::size_t>(i)])];
+    for (int i = 0; i < n; ++i) ++count[out.of[static_cast<std::size_t>(i)]];
     parallel_for(0, d / kLanes, 1, threads, [&](long long g0, long long g1) {
       const auto q0 = static_cast<std::size_t>(g0 * kLanes), q1 = static_cast<std::size_t>(g1 * kLanes);
       for (int i = 0; i < n; ++i) {
-        const auto c = static_cast<std::size_t>(out.of[static_cast<std::size_t>(i)]);
+        const auto c = static_cast<std::size_t>(out.of[i]);
         const float* r = row(i);
         for (std::size_t q = q0; q < q1; ++q) sum[c * D + q] += static_cast<double>(r[q]);
       }
@@ -155,8 +157,8 @@ PoseClusters cluster_poses(const FrameFeatures& f, const ClusterOptions& o) {
       if (count[c] > 0)
         for (std::size_t q = 0; q < D; ++q) centre[c * D + q] = static_cast<float>(sum[c * D + q] / count[c]);
   }
-  out.size.assign(static_cast<std::size_t>(k), 0);
-  for (const int c : out.of) ++out.size[static_cast<std::size_t>(c)];
+  out.size.assign(k, 0);
+  for (const int c : out.of) ++out.size[c];
   return out;
 }
 

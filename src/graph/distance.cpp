@@ -23,6 +23,8 @@ double frame_distance_reference(const FrameFeatures& f, int i, int j) {
   return pose + f.weights.nu * vel;
 }
 
+// Long: one pass lays out every frame's feature vector in the kernel's blocked order (weights,
+// per-stage scales, padding); its steps share the layout's indices, so it stays one function.
 DistanceKernel::DistanceKernel(const FrameFeatures& f) : n_(f.num_frames) {
   const auto J = static_cast<std::size_t>(f.num_joints);
   std::vector<std::size_t> active;
@@ -38,7 +40,7 @@ DistanceKernel::DistanceKernel(const FrameFeatures& f) : n_(f.num_frames) {
   // their dimensions in that order in `values` below.
   std::vector<Unit> canonical;
   canonical.push_back({0, 1, 0});
-  for (int a = 0; a < joints; ++a) canonical.push_back({1 + 4 * a, 4, static_cast<float>(f.weights.joint[active[static_cast<std::size_t>(a)]])});
+  for (int a = 0; a < joints; ++a) canonical.push_back({1 + 4 * a, 4, static_cast<float>(f.weights.joint[active[a]])});
   canonical.push_back({1 + 4 * joints, 3, 0});
   for (int a = 0; a < joints; ++a) canonical.push_back({4 + 4 * joints + 3 * a, 3, 0});
   // The height enters as (a - b)^2 only: it is stored relative to the first frame's, so float
@@ -110,7 +112,7 @@ DistanceKernel::DistanceKernel(const FrameFeatures& f) : n_(f.num_frames) {
   double total = 0;
   for (const Unit& un : units_) total += cost(un);
   // Checkpoints after these shares of the work: where a tile far from every threshold has
-  // usually shown it (earlier checks stopped under 3% of the pairs on the benchmark sets and cost more than that).
+  // usually shown it (earlier checks stopped too few pairs to pay for themselves: docs/design_figures.md).
   const double at[kStages] = {0.17, 0.26, 0.4, 0.6};
   double sum = 0;
   int s = 0;
@@ -141,7 +143,7 @@ DistanceKernel::DistanceKernel(const FrameFeatures& f) : n_(f.num_frames) {
   }
 }
 
-double DistanceKernel::stage_cost(int s) const { return s >= kStages ? 1.0 : stage_cost_[static_cast<std::size_t>(s)]; }
+double DistanceKernel::stage_cost(int s) const { return s >= kStages ? 1.0 : stage_cost_[s]; }
 
 namespace {
 // The vector type never crosses a call boundary (everything below is inlined into one caller per

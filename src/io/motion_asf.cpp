@@ -13,6 +13,8 @@ Quat acclaim_axis(EulerOrder order, const std::array<double, 3>& v, bool degrees
 }
 }  // namespace
 
+// Long: the ASF's bones to joints and the AMC's frames to rotations, in one pass over the same
+// per-bone tables (axes, Euler order, degrees of freedom).
 Result<Motion> motion_from_asf_amc(const AsfSkeleton& asf, const AmcMotion* amc, double frame_time) {
   const auto nb = asf.bones.size();
   // Joint order: root, then bones depth first from the root, children in :bonedata order.
@@ -20,7 +22,7 @@ Result<Motion> motion_from_asf_amc(const AsfSkeleton& asf, const AmcMotion* amc,
   for (std::size_t b = 0; b < nb; ++b) {
     const int p = asf.bones[b].parent;
     if (p < -1) return Error{"bone '" + asf.bones[b].name + "' is not in the hierarchy"};
-    children[static_cast<std::size_t>(p + 1)].push_back(static_cast<int>(b));
+    children[p + 1].push_back(static_cast<int>(b));
   }
   std::vector<int> joint_of(nb, -1);
   std::vector<int> bone_of;  // joint -> bone (-1 for the root)
@@ -31,22 +33,22 @@ Result<Motion> motion_from_asf_amc(const AsfSkeleton& asf, const AmcMotion* amc,
   std::vector<std::pair<int, std::size_t>> stack{{-1, 0}};
   while (!stack.empty()) {
     auto& [bone, next] = stack.back();
-    const auto& kids = children[static_cast<std::size_t>(bone + 1)];
+    const auto& kids = children[bone + 1];
     if (next == kids.size()) {
       if (bone >= 0 && kids.empty()) {
-        const AsfBone& B = asf.bones[static_cast<std::size_t>(bone)];
-        sb.add_end_site(joint_of[static_cast<std::size_t>(bone)], B.direction * B.length);
+        const AsfBone& B = asf.bones[bone];
+        sb.add_end_site(joint_of[bone], B.direction * B.length);
       }
       stack.pop_back();
       continue;
     }
     const int child = kids[next++];
-    const AsfBone& C = asf.bones[static_cast<std::size_t>(child)];
-    const int parent_joint = bone < 0 ? 0 : joint_of[static_cast<std::size_t>(bone)];
-    const Vec3 offset = bone < 0 ? Vec3{} : asf.bones[static_cast<std::size_t>(bone)].direction * asf.bones[static_cast<std::size_t>(bone)].length;
+    const AsfBone& C = asf.bones[child];
+    const int parent_joint = bone < 0 ? 0 : joint_of[bone];
+    const Vec3 offset = bone < 0 ? Vec3{} : asf.bones[bone].direction * asf.bones[bone].length;
     bool rotates = false;
     for (AsfDof d : C.dofs) rotates = rotates || (d == AsfDof::RX || d == AsfDof::RY || d == AsfDof::RZ);
-    joint_of[static_cast<std::size_t>(child)] = sb.add_joint(C.name, parent_joint, offset, rotates ? layout_rotation(EulerOrder::ZYX) : ChannelLayout{});
+    joint_of[child] = sb.add_joint(C.name, parent_joint, offset, rotates ? layout_rotation(EulerOrder::ZYX) : ChannelLayout{});
     bone_of.push_back(child);
     stack.push_back({child, 0});
   }
@@ -79,9 +81,9 @@ Result<Motion> motion_from_asf_amc(const AsfSkeleton& asf, const AmcMotion* amc,
   for (int f = 0; f < nf; ++f) {
     const double* v = amc->values.data() + static_cast<std::size_t>(f) * static_cast<std::size_t>(nv);
     for (int j = 0; j < nj; ++j) {
-      const int b = bone_of[static_cast<std::size_t>(j)];
-      const std::vector<AsfDof>& dofs = b < 0 ? asf.root_order : asf.bones[static_cast<std::size_t>(b)].dofs;
-      const double* dv = v + (b < 0 ? 0 : first[static_cast<std::size_t>(b)]);
+      const int b = bone_of[j];
+      const std::vector<AsfDof>& dofs = b < 0 ? asf.root_order : asf.bones[b].dofs;
+      const double* dv = v + (b < 0 ? 0 : first[b]);
       Quat m = quat_identity();
       Vec3 t{};
       bool translated = false;

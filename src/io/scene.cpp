@@ -17,6 +17,7 @@
 #include <set>
 
 #include "segue/base/file.h"
+#include "segue/base/text.h"
 #include "assimp_import.h"
 
 namespace segue {
@@ -95,16 +96,11 @@ Xf trs(Vec3 t, Quat r, Vec3 s) {
 Vec3 vec_of(const aiVectorKey& k) { return {k.mValue.x, k.mValue.y, k.mValue.z}; }
 Quat quat_of(const aiQuatKey& k) { return quat_normalize({k.mValue.w, k.mValue.x, k.mValue.y, k.mValue.z}); }
 
-std::string lower_ext(const std::string& path) {
-  std::string e = std::filesystem::path(path).extension().string();
-  std::transform(e.begin(), e.end(), e.begin(), [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
-  return e;
-}
 
 }  // namespace
 
 bool is_scene_file(const std::string& path) {
-  const std::string e = lower_ext(path);
+  const std::string e = lower_extension(path);
   return e == ".fbx" || e == ".gltf" || e == ".glb";
 }
 
@@ -126,7 +122,7 @@ Result<SceneMotion> read_scene_here(const std::string& path) {
   Assimp::Importer imp;
   configure_assimp(imp);
   const aiScene* sc = imp.ReadFile(path, kAssimpFlags);
-  if (!sc || !sc->mRootNode) return Error(std::string("cannot read this file as ") + (lower_ext(path) == ".fbx" ? "FBX" : "glTF") + ": " + imp.GetErrorString(), path);
+  if (!sc || !sc->mRootNode) return Error(std::string("cannot read this file as ") + (lower_extension(path) == ".fbx" ? "FBX" : "glTF") + ": " + imp.GetErrorString(), path);
   return from_scene(sc, path);
 }
 
@@ -395,12 +391,71 @@ Result<SceneMotion> read_scene_memory(std::span<const std::uint8_t> bytes, const
 }
 
 namespace {
-Result<SceneMotion> from_scene(const aiScene* sc, const std::string& path) {
+
+// FBX or glTF through Assimp, to a skeleton, a clip and skinned meshes, in stages:
+// index_nodes (every node by name, with its rest world transform), find_joints (the nodes meshes
+// bind to and the first animation moves; an error when there are none), find_common_ancestor,
+// drop_placement_nodes (the scene's placement above the skeleton is not a joint), order_joints
+// (parents first), build_skeleton (bind pose), sample_animation (the animation's own key rate,
+// sampled per block of frames) and read_mesh (each skinned mesh, in world coordinates at bind).
+struct SceneReader {
+  SceneReader(const aiScene* scene, const std::string& file) : sc(scene), path(file) {}
+  const aiScene* sc;
+  const std::string& path;
   SceneMotion out;
-  // Nodes by name; the node world transforms at rest.
   std::map<std::string, const aiNode*> by_name;
   std::map<const aiNode*, Xf> rest_world;
-  std::vector<const aiNode*> stack{sc->mRootNode};
+  std::set<const aiNode*> wanted;
+  std::map<std::string, Xf> bind_of;  // bone name -> bind world (mesh world * offset^-1)
+  std::map<const aiNode*, std::vector<unsigned>> mesh_nodes;
+  const aiAnimation* anim = nullptr;
+  std::map<const aiNode*, const aiNodeAnim*> channel;
+  const aiNode* lca = nullptr;
+  std::vector<const aiNode*> order;
+  std::map<const aiNode*, int> index;
+  int nj = 0;
+  std::vector<Quat> bind_rot;
+
+  // The animation's frames: they fall on its keys (times in ticks).
+  struct KeyTimes {
+    double first = 0, step = 1, dt = 1.0 / 30;
+    int frames = 1;
+  };
+  // One joint as the sampler walks it: its rest TRS and its channel's key cursors.
+  struct AnimatedJoint {
+    Vec3 t, s;
+    Quat r;
+    const aiNodeAnim* ch = nullptr;
+    unsigned kp = 0, kr = 0, ks = 0;  // key cursors
+  };
+  struct Animated {
+    std::vector<AnimatedJoint> joints;
+    bool uniform = true;  // every scale uniform: transforms compose as rotation, translation, one scale
+    Xf base;              // the world of the nodes above the skeleton, at rest
+    Quat base_r;
+    Vec3 base_t;
+    double base_s = 1;
+  };
+
+  Result<SceneMotion> read() {
+    index_nodes();
+    if (auto s = find_joints(); !s) return s.error();
+    find_common_ancestor();
+    drop_placement_nodes();
+    order_joints();
+    if (auto s = build_skeleton(); !s) return s.error();
+    if (auto s = sample_animation(); !s) return s.error();
+    for (const auto& [node, meshes] : mesh_nodes)
+      for (unsigned mi : meshes) {
+        const aiMesh* m = sc->mMeshes[mi];
+        if (m->mNumBones == 0 || !(m->mPrimitiveTypes & aiPrimitiveType_TRIANGLE)) continue;
+        out.meshes.push_back(read_mesh(node, m));
+      }
+    return std::move(out);
+  }
+
+  // Nodes by name; the node world transforms at rest.
+  void index_nodes() {
   {
     std::vector<std::pair<const aiNode*, Xf>> st{{sc->mRootNode, from_ai(sc->mRootNode->mTransformation)}};
     while (!st.empty()) {
@@ -411,11 +466,11 @@ Result<SceneMotion> from_scene(const aiScene* sc, const std::string& path) {
       for (unsigned c = 0; c < n->mNumChildren; ++c) st.push_back({n->mChildren[c], mul(w, from_ai(n->mChildren[c]->mTransformation))});
     }
   }
+  }
+
+  Status find_joints() {
   // Joints: nodes skinned meshes bind to, and nodes the first animation moves, with the nodes
   // between them and their lowest common ancestor.
-  std::set<const aiNode*> wanted;
-  std::map<std::string, Xf> bind_of;  // bone name -> bind world (mesh world * offset^-1)
-  std::map<const aiNode*, std::vector<unsigned>> mesh_nodes;
   for (const auto& [n, w] : rest_world)
     for (unsigned k = 0; k < n->mNumMeshes; ++k) mesh_nodes[n].push_back(n->mMeshes[k]);
   for (const auto& [node, meshes] : mesh_nodes)
@@ -429,9 +484,8 @@ Result<SceneMotion> from_scene(const aiScene* sc, const std::string& path) {
         }
       }
     }
-  const aiAnimation* anim = sc->mNumAnimations > 0 ? sc->mAnimations[0] : nullptr;
+  anim = sc->mNumAnimations > 0 ? sc->mAnimations[0] : nullptr;
   out.animations = static_cast<int>(sc->mNumAnimations);
-  std::map<const aiNode*, const aiNodeAnim*> channel;
   if (anim) {
     out.animation = anim->mName.C_Str();
     out.ticks_per_second = anim->mTicksPerSecond;
@@ -448,13 +502,17 @@ Result<SceneMotion> from_scene(const aiScene* sc, const std::string& path) {
                      std::to_string(sc->mNumAnimations) + " animations moving no node; segue reads characters (skinned meshes) and skeletal animation",
                  path);
   }
+  return Ok{};
+  }
+
+  void find_common_ancestor() {
   // Parents (Assimp nodes know theirs) and the lowest common ancestor.
   auto depth = [](const aiNode* n) {
     int d = 0;
     for (; n->mParent; n = n->mParent) ++d;
     return d;
   };
-  const aiNode* lca = *wanted.begin();
+  lca = *wanted.begin();
   for (const aiNode* n : wanted) {
     const aiNode* a = lca;
     const aiNode* b = n;
@@ -466,6 +524,9 @@ Result<SceneMotion> from_scene(const aiScene* sc, const std::string& path) {
     }
     lca = a;
   }
+  }
+
+  void drop_placement_nodes() {
   // Nodes above the skeleton that hold only the scene's placement (Blender's armature object: a
   // constant scale 100 and the axis turn) are not joints: while the common ancestor has a single
   // wanted child path and does not move, step down.
@@ -517,6 +578,9 @@ Result<SceneMotion> from_scene(const aiScene* sc, const std::string& path) {
     channel.erase(lca);
     lca = only;
   }
+  }
+
+  void order_joints() {
   std::set<const aiNode*> joints;
   for (const aiNode* n : wanted)
     for (const aiNode* a = n; a; a = a->mParent) {
@@ -524,8 +588,6 @@ Result<SceneMotion> from_scene(const aiScene* sc, const std::string& path) {
       if (a == lca) break;
     }
   // Preorder from the common ancestor: parents before children.
-  std::vector<const aiNode*> order;
-  std::map<const aiNode*, int> index;
   std::vector<const aiNode*> st{lca};
   while (!st.empty()) {
     const aiNode* n = st.back();
@@ -535,251 +597,277 @@ Result<SceneMotion> from_scene(const aiScene* sc, const std::string& path) {
     for (unsigned c = n->mNumChildren; c-- > 0;)
       if (joints.count(n->mChildren[c])) st.push_back(n->mChildren[c]);
   }
-  const int nj = static_cast<int>(order.size());
+  nj = static_cast<int>(order.size());
+  }
+
+  Status build_skeleton() {
   // Bind pose: the bone's bind where a mesh gives one, else the rest world transform carried from
   // the nearest bound ancestor (so a non-bone joint moves rigidly with its bound parent).
   std::vector<Xf> bind(static_cast<std::size_t>(nj));
   for (int j = 0; j < nj; ++j) {
-    const aiNode* n = order[static_cast<std::size_t>(j)];
+    const aiNode* n = order[j];
     if (auto it = bind_of.find(n->mName.C_Str()); it != bind_of.end()) {
-      bind[static_cast<std::size_t>(j)] = it->second;
+      bind[j] = it->second;
     } else if (j > 0 && n->mParent && index.count(n->mParent)) {
-      bind[static_cast<std::size_t>(j)] = mul(bind[static_cast<std::size_t>(index[n->mParent])], from_ai(n->mTransformation));
+      bind[j] = mul(bind[index[n->mParent]], from_ai(n->mTransformation));
     } else {
-      bind[static_cast<std::size_t>(j)] = rest_world[n];
+      bind[j] = rest_world[n];
     }
   }
   SkeletonBuilder sb;
-  out.bind_positions.resize(static_cast<std::size_t>(nj));
-  std::vector<Quat> bind_rot(static_cast<std::size_t>(nj));
+  out.bind_positions.resize(nj);
+  bind_rot.resize(nj);
   for (int j = 0; j < nj; ++j) {
-    const aiNode* n = order[static_cast<std::size_t>(j)];
+    const aiNode* n = order[j];
     const int p = j == 0 ? -1 : index[n->mParent];
-    const Vec3 bp = position(bind[static_cast<std::size_t>(j)]);
-    out.bind_positions[static_cast<std::size_t>(j)] = bp;
-    bind_rot[static_cast<std::size_t>(j)] = rotation(bind[static_cast<std::size_t>(j)]);
-    const Vec3 off = p >= 0 ? bp - out.bind_positions[static_cast<std::size_t>(p)] : bp;
+    const Vec3 bp = position(bind[j]);
+    out.bind_positions[j] = bp;
+    bind_rot[j] = rotation(bind[j]);
+    const Vec3 off = p >= 0 ? bp - out.bind_positions[p] : bp;
     sb.add_joint(n->mName.C_Str(), p, off, p < 0 ? layout_position_rotation(EulerOrder::ZYX) : layout_rotation(EulerOrder::ZYX));
   }
   auto sk = sb.build();
   if (!sk) return Error(sk.error().message, path);
   out.skeleton = std::move(sk).value();
-
-  // Frames: the animation's own key rate (the smallest key spacing), over its duration.
-  double dt = 1.0 / 30.0, tps = anim && anim->mTicksPerSecond > 0 ? anim->mTicksPerSecond : 25.0;
-  int nf = 1;
-  if (anim && !channel.empty()) {
-    // The key rate: the densest channel's mean spacing (key times are floats: glTF's seconds
-    // become float milliseconds, so single spacings are off by 1e-4); the frame time it gives is
-    // snapped to a whole number of frames per second when within 0.01.
-    double first = 1e300, last = -1e300;
-    unsigned most = 0;
-    double most_span = 0;
-    for (const auto& [n, ch] : channel) {
-      auto scan = [&](const auto* keys, unsigned count) {
-        if (count == 0) return;
-        first = std::min(first, static_cast<double>(keys[0].mTime));
-        last = std::max(last, static_cast<double>(keys[count - 1].mTime));
-        if (count > most) {
-          most = count;
-          most_span = keys[count - 1].mTime - keys[0].mTime;
-        }
-      };
-      scan(ch->mPositionKeys, ch->mNumPositionKeys);
-      scan(ch->mRotationKeys, ch->mNumRotationKeys);
-      scan(ch->mScalingKeys, ch->mNumScalingKeys);
-    }
-    // Frames fall on the keys: the sampling step is the keys' own spacing in ticks. Only the frame
-    // time is snapped: an FBX that Blender wrote from a BVH with "Frame Time: 0.0166667" keys at
-    // 59.9988 per second, and sampling at 1/60 s drifted off its keys (a 3% interpolation by the
-    // clip's end, and a slerp on every frame).
-    const double step = most > 1 && most_span > 0 ? most_span / (most - 1) : 1.0;
-    if (!(last >= first)) last = first = 0;
-    dt = step / tps;
-    if (const double fps = 1.0 / dt; std::abs(fps - std::round(fps)) < 0.01 && std::round(fps) > 0) dt = 1.0 / std::round(fps);
-    nf = static_cast<int>(std::lround((last - first) / step)) + 1;
-    if (nf < 1 || nf > 10000000) return Error("the animation's keys span " + std::to_string(nf) + " frames (expected 1 to 10^7)", path);
-    out.clip = Clip(nj, nf, dt);
-    // World transforms per frame: nodes above the skeleton at rest, joints animated. Per joint
-    // its rest TRS and channel are looked up once, and each channel's keys are walked with a
-    // cursor (frame times only grow). Where every scale is uniform (skeletons almost always:
-    // FBX unit scales are) transforms compose as rotation, translation and one scale factor;
-    // otherwise as 4x4 matrices.
-    const aiNode* above = lca->mParent;
-    const Xf base = above ? rest_world[above] : identity_xf();
-    struct Joint {
-      Vec3 t, s;
-      Quat r;
-      const aiNodeAnim* ch = nullptr;
-      unsigned kp = 0, kr = 0, ks = 0;  // key cursors
-    };
-    std::vector<Joint> js(static_cast<std::size_t>(nj));
-    auto uniform = [](Vec3 v) { return std::abs(v.x - v.y) <= 1e-6 * std::abs(v.x) && std::abs(v.x - v.z) <= 1e-6 * std::abs(v.x); };
-    bool all_uniform = true;
-    for (int j = 0; j < nj; ++j) {
-      const aiNode* n = order[static_cast<std::size_t>(j)];
-      aiVector3D s0, p0;
-      aiQuaternion r0;
-      n->mTransformation.Decompose(s0, r0, p0);
-      Joint& J = js[static_cast<std::size_t>(j)];
-      J.t = {p0.x, p0.y, p0.z};
-      J.s = {s0.x, s0.y, s0.z};
-      J.r = quat_normalize({r0.w, r0.x, r0.y, r0.z});
-      all_uniform = all_uniform && uniform(J.s);
-      if (auto it = channel.find(n); it != channel.end()) {
-        J.ch = it->second;
-        for (unsigned k = 0; k < J.ch->mNumScalingKeys; ++k) all_uniform = all_uniform && uniform(vec_of(J.ch->mScalingKeys[k]));
-      }
-    }
-    aiVector3D bs, bp;
-    aiQuaternion bq;
-    aiMatrix4x4 base_ai;
-    for (int r = 0; r < 4; ++r)
-      for (int c = 0; c < 4; ++c) base_ai[static_cast<unsigned>(r)][static_cast<unsigned>(c)] = static_cast<float>(base.m[r][c]);
-    base_ai.Decompose(bs, bq, bp);
-    all_uniform = all_uniform && uniform({bs.x, bs.y, bs.z});
-    // Linear interpolation at time t between the keys around the cursor, which moves forward.
-    // A key within a thousandth of a frame of t is t's (key times are floats: glTF's become
-    // float milliseconds), so keys on frames are taken as they are, without interpolating.
-    const double eps = 1e-3 * step;
-    auto at_vec = [eps](const aiVectorKey* k, unsigned n, unsigned& c, double t) {
-      while (c + 1 < n && k[c + 1].mTime <= t + eps) ++c;
-      if (c + 1 >= n || t <= k[c].mTime + eps) return vec_of(k[c]);
-      const double u = (t - k[c].mTime) / std::max(1e-300, k[c + 1].mTime - k[c].mTime);
-      const Vec3 a = vec_of(k[c]), b = vec_of(k[c + 1]);
-      return a + (b - a) * u;
-    };
-    auto at_quat = [eps](const aiQuatKey* k, unsigned n, unsigned& c, double t) {
-      while (c + 1 < n && k[c + 1].mTime <= t + eps) ++c;
-      if (c + 1 >= n || t <= k[c].mTime + eps) return quat_of(k[c]);
-      const double u = (t - k[c].mTime) / std::max(1e-300, k[c + 1].mTime - k[c].mTime);
-      return quat_slerp(quat_of(k[c]), quat_of(k[c + 1]), u);
-    };
-    // In blocks of frames, joint by joint (parents first) within a block: each joint's key arrays
-    // are read in runs and the block's world transforms stay in cache. (Frame by frame, every
-    // joint's three key arrays are separate streams that miss the cache on long clips; whole
-    // clips joint by joint need arrays whose fresh pages cost more than the misses.)
-    // World per joint and frame of the block: rotation, position, uniform scale (or a 4x4 matrix).
-    const std::size_t NF = static_cast<std::size_t>(nf), block = 64;
-    std::vector<Quat> wrot(static_cast<std::size_t>(nj) * block);
-    std::vector<Quat> wrel(wrot.size());  // world rotation away from the bind pose
-    std::vector<Vec3> wpos(wrot.size());
-    std::vector<double> wscale(all_uniform ? wrot.size() : 0);
-    std::vector<Xf> wxf(all_uniform ? 0 : wrot.size());
-    const Quat base_r = quat_normalize({bq.w, bq.x, bq.y, bq.z});
-    const Vec3 base_t{bp.x, bp.y, bp.z};
-    const double base_s = bs.x;
-    for (std::size_t f0 = 0; f0 < NF; f0 += block)
-    for (int j = 0; j < nj; ++j) {
-      Joint& J = js[static_cast<std::size_t>(j)];
-      const int p = out.skeleton.parent(j);
-      const std::size_t jo = static_cast<std::size_t>(j) * block, po0 = p >= 0 ? static_cast<std::size_t>(p) * block : 0;
-      const Quat bind_c = quat_conj(bind_rot[static_cast<std::size_t>(j)]);
-      for (std::size_t f = f0; f < std::min(NF, f0 + block); ++f) {
-        const std::size_t o = jo + (f - f0), po = po0 + (f - f0);  // this frame's slots in the block
-        const double t = first + static_cast<double>(f) * step;
-        Vec3 tp = J.t, ts = J.s;
-        Quat tr = J.r;
-        if (J.ch) {  // components not keyed keep the node's own
-          if (J.ch->mNumPositionKeys) tp = at_vec(J.ch->mPositionKeys, J.ch->mNumPositionKeys, J.kp, t);
-          if (J.ch->mNumRotationKeys) tr = at_quat(J.ch->mRotationKeys, J.ch->mNumRotationKeys, J.kr, t);
-          if (J.ch->mNumScalingKeys) ts = at_vec(J.ch->mScalingKeys, J.ch->mNumScalingKeys, J.ks, t);
-        }
-        if (all_uniform) {
-          const Quat pr = p >= 0 ? wrot[po] : base_r;
-          const Vec3 pt = p >= 0 ? wpos[po] : base_t;
-          const double ps = p >= 0 ? wscale[po] : base_s;
-          // Products of unit quaternions stay unit to rounding; only the stored rotation is normalized.
-          wrot[o] = pr * tr;
-          wpos[o] = pt + quat_rotate(pr, tp * ps);
-          wscale[o] = ps * ts.x;
-        } else {
-          wxf[o] = mul(p >= 0 ? wxf[po] : base, trs(tp, tr, ts));
-          wrot[o] = rotation(wxf[o]);
-          wpos[o] = position(wxf[o]);
-        }
-        // Rotation away from the bind pose (segue's rest frames are the world's).
-        const Quat wr = wrel[o] = wrot[o] * bind_c;
-        const int fi = static_cast<int>(f);
-        if (p >= 0) {
-          const Quat pwr = wrel[po];
-          out.clip.rotation(fi, j) = quat_normalize(quat_inv_mul(pwr, wr));
-          out.clip.translation(fi, j) = quat_rotate(quat_conj(pwr), wpos[o] - wpos[po]);
-        } else {
-          out.clip.rotation(fi, j) = quat_normalize(wr);
-          out.clip.translation(fi, j) = wpos[o];
-        }
-      }
-    }
-  } else {
-    out.clip = Clip(nj, 1, dt);
-    for (int j = 0; j < nj; ++j) {
-      out.clip.rotation(0, j) = quat_identity();
-      out.clip.translation(0, j) = out.skeleton.offset(j);
-    }
-    if (!anim) out.warnings.push_back(path + ": no animation; the bind pose is one frame");
+  return Ok{};
   }
 
-  // Skinned meshes, in world coordinates at bind.
-  for (const auto& [node, meshes] : mesh_nodes)
-    for (unsigned mi : meshes) {
-      const aiMesh* m = sc->mMeshes[mi];
-      if (m->mNumBones == 0 || !(m->mPrimitiveTypes & aiPrimitiveType_TRIANGLE)) continue;
-      SkinnedMesh sm;
-      sm.id = next_mesh_id();
-      sm.name = m->mName.C_Str();
-      const Xf w = rest_world[node];
-      const Quat wrot = rotation(w);
-      sm.positions.reserve(m->mNumVertices);
-      for (unsigned v = 0; v < m->mNumVertices; ++v) {
-        sm.positions.push_back(apply_point(w, {m->mVertices[v].x, m->mVertices[v].y, m->mVertices[v].z}));
-        sm.normals.push_back(m->mNormals ? normalize(quat_rotate(wrot, Vec3{m->mNormals[v].x, m->mNormals[v].y, m->mNormals[v].z}), {0, 1, 0}) : Vec3{0, 1, 0});
+  Status sample_animation() {
+    if (!anim || channel.empty()) {
+      out.clip = Clip(nj, 1, 1.0 / 30.0);
+      for (int j = 0; j < nj; ++j) {
+        out.clip.rotation(0, j) = quat_identity();
+        out.clip.translation(0, j) = out.skeleton.offset(j);
       }
-      for (unsigned f = 0; f < m->mNumFaces; ++f)
-        if (m->mFaces[f].mNumIndices == 3) sm.triangles.push_back({m->mFaces[f].mIndices[0], m->mFaces[f].mIndices[1], m->mFaces[f].mIndices[2]});
-      // Smooth normals from the triangles (area-weighted), facing the way the triangles wind:
-      // files' own normals are often split per face or unnormalized by exporters.
-      {
-        std::vector<Vec3> acc(sm.positions.size(), Vec3{});
-        for (const auto& t : sm.triangles) {
-          const Vec3 a = sm.positions[t[0]], b = sm.positions[t[1]], c = sm.positions[t[2]];
-          const Vec3 nrm = cross(b - a, c - a);
-          for (std::uint32_t k : t) acc[k] += nrm;
-        }
-        for (std::size_t v = 0; v < acc.size(); ++v)
-          if (length(acc[v]) > 0) sm.normals[v] = normalize(acc[v]);
-      }
-      sm.joints.assign(m->mNumVertices, {-1, -1, -1, -1});
-      sm.weights.assign(m->mNumVertices, {0, 0, 0, 0});
-      for (unsigned b = 0; b < m->mNumBones; ++b) {
-        const aiBone* bone = m->mBones[b];
-        const auto it = by_name.find(bone->mName.C_Str());
-        if (it == by_name.end() || !index.count(it->second)) continue;
-        const int j = index[it->second];
-        for (unsigned k = 0; k < bone->mNumWeights; ++k) {
-          const unsigned v = bone->mWeights[k].mVertexId;
-          if (v >= m->mNumVertices) continue;
-          auto& jw = sm.joints[v];
-          auto& ww = sm.weights[v];
-          // Keep the 4 largest (LimitBoneWeights already cut to 4).
-          int slot = 0;
-          for (int s = 1; s < 4; ++s)
-            if (ww[static_cast<std::size_t>(s)] < ww[static_cast<std::size_t>(slot)]) slot = s;
-          if (bone->mWeights[k].mWeight > ww[static_cast<std::size_t>(slot)]) {
-            ww[static_cast<std::size_t>(slot)] = bone->mWeights[k].mWeight;
-            jw[static_cast<std::size_t>(slot)] = j;
-          }
-        }
-      }
-      for (auto& ww : sm.weights) {
-        const float s = ww[0] + ww[1] + ww[2] + ww[3];
-        if (s > 0)
-          for (float& x : ww) x /= s;
-      }
-      out.meshes.push_back(std::move(sm));
+      if (!anim) out.warnings.push_back(path + ": no animation; the bind pose is one frame");
+      return Ok{};
     }
-  return out;
+    auto k = key_times();
+    if (!k) return k.error();
+    out.clip = Clip(nj, k->frames, k->dt);
+    sample_blocks(*k, animated_joints());
+    return Ok{};
+  }
+
+  Result<KeyTimes> key_times() const {
+    const double tps = anim->mTicksPerSecond > 0 ? anim->mTicksPerSecond : 25.0;
+  // The key rate: the densest channel's mean spacing (key times are floats: glTF's seconds
+  // become float milliseconds, so single spacings are off by 1e-4); the frame time it gives is
+  // snapped to a whole number of frames per second when within 0.01.
+  double first = 1e300, last = -1e300;
+  unsigned most = 0;
+  double most_span = 0;
+  for (const auto& [n, ch] : channel) {
+    auto scan = [&](const auto* keys, unsigned count) {
+      if (count == 0) return;
+      first = std::min(first, static_cast<double>(keys[0].mTime));
+      last = std::max(last, static_cast<double>(keys[count - 1].mTime));
+      if (count > most) {
+        most = count;
+        most_span = keys[count - 1].mTime - keys[0].mTime;
+      }
+    };
+    scan(ch->mPositionKeys, ch->mNumPositionKeys);
+    scan(ch->mRotationKeys, ch->mNumRotationKeys);
+    scan(ch->mScalingKeys, ch->mNumScalingKeys);
+  }
+  // Frames fall on the keys: the sampling step is the keys' own spacing in ticks. Only the frame
+  // time is snapped: an FBX that Blender wrote from a BVH with "Frame Time: 0.0166667" keys at
+  // 59.9988 per second, and sampling at 1/60 s drifted off its keys (a 3% interpolation by the
+  // clip's end, and a slerp on every frame).
+  KeyTimes k;
+  k.step = most > 1 && most_span > 0 ? most_span / (most - 1) : 1.0;
+  if (!(last >= first)) last = first = 0;
+  k.first = first;
+  k.dt = k.step / tps;
+  if (const double fps = 1.0 / k.dt; std::abs(fps - std::round(fps)) < 0.01 && std::round(fps) > 0) k.dt = 1.0 / std::round(fps);
+  k.frames = static_cast<int>(std::lround((last - first) / k.step)) + 1;
+  if (k.frames < 1 || k.frames > 10000000) return Error("the animation's keys span " + std::to_string(k.frames) + " frames (expected 1 to 10^7)", path);
+  return k;
+
+  }
+
+  Animated animated_joints() const {
+  // World transforms per frame: nodes above the skeleton at rest, joints animated. Per joint
+  // its rest TRS and channel are looked up once, and each channel's keys are walked with a
+  // cursor (frame times only grow). Where every scale is uniform (skeletons almost always:
+  // FBX unit scales are) transforms compose as rotation, translation and one scale factor;
+  // otherwise as 4x4 matrices.
+  const aiNode* above = lca->mParent;
+  const Xf base = above ? rest_world.at(above) : identity_xf();
+  Animated a;
+  a.base = base;
+  std::vector<AnimatedJoint>& js = a.joints;
+  js.resize(nj);
+  auto uniform = [](Vec3 v) { return std::abs(v.x - v.y) <= 1e-6 * std::abs(v.x) && std::abs(v.x - v.z) <= 1e-6 * std::abs(v.x); };
+  bool& all_uniform = a.uniform;
+  for (int j = 0; j < nj; ++j) {
+    const aiNode* n = order[j];
+    aiVector3D s0, p0;
+    aiQuaternion r0;
+    n->mTransformation.Decompose(s0, r0, p0);
+    AnimatedJoint& J = js[j];
+    J.t = {p0.x, p0.y, p0.z};
+    J.s = {s0.x, s0.y, s0.z};
+    J.r = quat_normalize({r0.w, r0.x, r0.y, r0.z});
+    all_uniform = all_uniform && uniform(J.s);
+    if (auto it = channel.find(n); it != channel.end()) {
+      J.ch = it->second;
+      for (unsigned k = 0; k < J.ch->mNumScalingKeys; ++k) all_uniform = all_uniform && uniform(vec_of(J.ch->mScalingKeys[k]));
+    }
+  }
+  aiVector3D bs, bp;
+  aiQuaternion bq;
+  aiMatrix4x4 base_ai;
+  for (int r = 0; r < 4; ++r)
+    for (int c = 0; c < 4; ++c) base_ai[static_cast<unsigned>(r)][static_cast<unsigned>(c)] = static_cast<float>(base.m[r][c]);
+  base_ai.Decompose(bs, bq, bp);
+  all_uniform = all_uniform && uniform({bs.x, bs.y, bs.z});
+  a.base_r = quat_normalize({bq.w, bq.x, bq.y, bq.z});
+  a.base_t = {bp.x, bp.y, bp.z};
+  a.base_s = bs.x;
+  return a;
+  }
+
+  void sample_blocks(const KeyTimes& times, Animated joints);
+  SkinnedMesh read_mesh(const aiNode* node, const aiMesh* m);
+};
+
+void SceneReader::sample_blocks(const KeyTimes& times, Animated aj) {
+  // Linear interpolation at time t between the keys around the cursor, which moves forward.
+  // A key within a thousandth of a frame of t is t's (key times are floats: glTF's become
+  // float milliseconds), so keys on frames are taken as they are, without interpolating.
+  const double step = times.step, first = times.first;
+  const double eps = 1e-3 * step;
+  auto at_vec = [eps](const aiVectorKey* k, unsigned n, unsigned& c, double t) {
+    while (c + 1 < n && k[c + 1].mTime <= t + eps) ++c;
+    if (c + 1 >= n || t <= k[c].mTime + eps) return vec_of(k[c]);
+    const double u = (t - k[c].mTime) / std::max(1e-300, k[c + 1].mTime - k[c].mTime);
+    const Vec3 a = vec_of(k[c]), b = vec_of(k[c + 1]);
+    return a + (b - a) * u;
+  };
+  auto at_quat = [eps](const aiQuatKey* k, unsigned n, unsigned& c, double t) {
+    while (c + 1 < n && k[c + 1].mTime <= t + eps) ++c;
+    if (c + 1 >= n || t <= k[c].mTime + eps) return quat_of(k[c]);
+    const double u = (t - k[c].mTime) / std::max(1e-300, k[c + 1].mTime - k[c].mTime);
+    return quat_slerp(quat_of(k[c]), quat_of(k[c + 1]), u);
+  };
+  // In blocks of frames, joint by joint (parents first) within a block: each joint's key arrays
+  // are read in runs and the block's world transforms stay in cache. (Frame by frame, every
+  // joint's three key arrays are separate streams that miss the cache on long clips; whole
+  // clips joint by joint need arrays whose fresh pages cost more than the misses.)
+  // World per joint and frame of the block: rotation, position, uniform scale (or a 4x4 matrix).
+  const std::size_t NF = static_cast<std::size_t>(times.frames), block = 64;
+  const bool all_uniform = aj.uniform;
+  const Xf& base = aj.base;
+  std::vector<Quat> wrot(static_cast<std::size_t>(nj) * block);
+  std::vector<Quat> wrel(wrot.size());  // world rotation away from the bind pose
+  std::vector<Vec3> wpos(wrot.size());
+  std::vector<double> wscale(all_uniform ? wrot.size() : 0);
+  std::vector<Xf> wxf(all_uniform ? 0 : wrot.size());
+  const Quat base_r = aj.base_r;
+  const Vec3 base_t = aj.base_t;
+  const double base_s = aj.base_s;
+  for (std::size_t f0 = 0; f0 < NF; f0 += block)
+  for (int j = 0; j < nj; ++j) {
+    AnimatedJoint& J = aj.joints[j];
+    const int p = out.skeleton.parent(j);
+    const std::size_t jo = static_cast<std::size_t>(j) * block, po0 = p >= 0 ? static_cast<std::size_t>(p) * block : 0;
+    const Quat bind_c = quat_conj(bind_rot[j]);
+    for (std::size_t f = f0; f < std::min(NF, f0 + block); ++f) {
+      const std::size_t o = jo + (f - f0), po = po0 + (f - f0);  // this frame's slots in the block
+      const double t = first + static_cast<double>(f) * step;
+      Vec3 tp = J.t, ts = J.s;
+      Quat tr = J.r;
+      if (J.ch) {  // components not keyed keep the node's own
+        if (J.ch->mNumPositionKeys) tp = at_vec(J.ch->mPositionKeys, J.ch->mNumPositionKeys, J.kp, t);
+        if (J.ch->mNumRotationKeys) tr = at_quat(J.ch->mRotationKeys, J.ch->mNumRotationKeys, J.kr, t);
+        if (J.ch->mNumScalingKeys) ts = at_vec(J.ch->mScalingKeys, J.ch->mNumScalingKeys, J.ks, t);
+      }
+      if (all_uniform) {
+        const Quat pr = p >= 0 ? wrot[po] : base_r;
+        const Vec3 pt = p >= 0 ? wpos[po] : base_t;
+        const double ps = p >= 0 ? wscale[po] : base_s;
+        // Products of unit quaternions stay unit to rounding; only the stored rotation is normalized.
+        wrot[o] = pr * tr;
+        wpos[o] = pt + quat_rotate(pr, tp * ps);
+        wscale[o] = ps * ts.x;
+      } else {
+        wxf[o] = mul(p >= 0 ? wxf[po] : base, trs(tp, tr, ts));
+        wrot[o] = rotation(wxf[o]);
+        wpos[o] = position(wxf[o]);
+      }
+      // Rotation away from the bind pose (segue's rest frames are the world's).
+      const Quat wr = wrel[o] = wrot[o] * bind_c;
+      const int fi = static_cast<int>(f);
+      if (p >= 0) {
+        const Quat pwr = wrel[po];
+        out.clip.rotation(fi, j) = quat_normalize(quat_inv_mul(pwr, wr));
+        out.clip.translation(fi, j) = quat_rotate(quat_conj(pwr), wpos[o] - wpos[po]);
+      } else {
+        out.clip.rotation(fi, j) = quat_normalize(wr);
+        out.clip.translation(fi, j) = wpos[o];
+      }
+    }
+  }
 }
+
+SkinnedMesh SceneReader::read_mesh(const aiNode* node, const aiMesh* m) {
+  SkinnedMesh sm;
+  sm.id = next_mesh_id();
+  sm.name = m->mName.C_Str();
+  const Xf w = rest_world.at(node);
+  const Quat wrot = rotation(w);
+  sm.positions.reserve(m->mNumVertices);
+  for (unsigned v = 0; v < m->mNumVertices; ++v) {
+    sm.positions.push_back(apply_point(w, {m->mVertices[v].x, m->mVertices[v].y, m->mVertices[v].z}));
+    sm.normals.push_back(m->mNormals ? normalize(quat_rotate(wrot, Vec3{m->mNormals[v].x, m->mNormals[v].y, m->mNormals[v].z}), {0, 1, 0}) : Vec3{0, 1, 0});
+  }
+  for (unsigned f = 0; f < m->mNumFaces; ++f)
+    if (m->mFaces[f].mNumIndices == 3) sm.triangles.push_back({m->mFaces[f].mIndices[0], m->mFaces[f].mIndices[1], m->mFaces[f].mIndices[2]});
+  // Smooth normals from the triangles (area-weighted), facing the way the triangles wind:
+  // files' own normals are often split per face or unnormalized by exporters.
+  {
+    std::vector<Vec3> acc(sm.positions.size(), Vec3{});
+    for (const auto& t : sm.triangles) {
+      const Vec3 a = sm.positions[t[0]], b = sm.positions[t[1]], c = sm.positions[t[2]];
+      const Vec3 nrm = cross(b - a, c - a);
+      for (std::uint32_t k : t) acc[k] += nrm;
+    }
+    for (std::size_t v = 0; v < acc.size(); ++v)
+      if (length(acc[v]) > 0) sm.normals[v] = normalize(acc[v]);
+  }
+  sm.joints.assign(m->mNumVertices, {-1, -1, -1, -1});
+  sm.weights.assign(m->mNumVertices, {0, 0, 0, 0});
+  for (unsigned b = 0; b < m->mNumBones; ++b) {
+    const aiBone* bone = m->mBones[b];
+    const auto it = by_name.find(bone->mName.C_Str());
+    if (it == by_name.end() || !index.count(it->second)) continue;
+    const int j = index.at(it->second);
+    for (unsigned k = 0; k < bone->mNumWeights; ++k) {
+      const unsigned v = bone->mWeights[k].mVertexId;
+      if (v >= m->mNumVertices) continue;
+      auto& jw = sm.joints[v];
+      auto& ww = sm.weights[v];
+      // Keep the 4 largest (LimitBoneWeights already cut to 4).
+      int slot = 0;
+      for (int s = 1; s < 4; ++s)
+        if (ww[s] < ww[slot]) slot = s;
+      if (bone->mWeights[k].mWeight > ww[slot]) {
+        ww[slot] = bone->mWeights[k].mWeight;
+        jw[slot] = j;
+      }
+    }
+  }
+  for (auto& ww : sm.weights) {
+    const float s = ww[0] + ww[1] + ww[2] + ww[3];
+    if (s > 0)
+      for (float& x : ww) x /= s;
+  }
+  return sm;
+}
+
+Result<SceneMotion> from_scene(const aiScene* sc, const std::string& path) { return SceneReader(sc, path).read(); }
 
 }  // namespace
 

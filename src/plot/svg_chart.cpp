@@ -60,6 +60,7 @@ bool curve_style_from_name(const std::string& n, CurveStyle& out) {
   return true;
 }
 
+// Long: ranges, axes, ticks, series and legend written in SVG's painting order into one string.
 std::string line_chart_svg(const std::vector<Series>& series, const ChartOptions& o) {
   double x0 = 1e300, x1 = -1e300, y0 = 1e300, y1 = -1e300;
   for (const auto& s : series)

@@ -24,8 +24,8 @@ Skeleton SkeletonDefinition::skeleton() const {
   for (const auto& [p, o] : end_sites) {
     int last = p;
     for (int k = p + 1; k < static_cast<int>(joints.size()); ++k) {
-      int a = joints[static_cast<std::size_t>(k)].parent;
-      while (a >= 0 && a != p) a = joints[static_cast<std::size_t>(a)].parent;
+      int a = joints[k].parent;
+      while (a >= 0 && a != p) a = joints[a].parent;
       if (a != p) break;
       last = k;
     }
@@ -69,6 +69,8 @@ Result<SkeletonDefinition> parse_definition(std::string_view text, std::string_v
 }
 
 namespace {
+// Long: the definition file's keys in the order docs/skeleton_definitions.md gives them, each
+// checked where it is read (a table of small checks, not stages).
 Result<SkeletonDefinition> interpret(const nlohmann::json& j, std::string_view file) {
   if (!j.is_object()) return bad(file, "expected a JSON object");
   SkeletonDefinition d;
@@ -115,8 +117,8 @@ Result<SkeletonDefinition> interpret(const nlohmann::json& j, std::string_view f
     if (aims[i].empty()) continue;
     const int a = d.find(aims[i]);
     if (a < 0) return bad(file, "joint '" + d.joints[i].name + "': aim '" + aims[i] + "' is not a joint");
-    int p = d.joints[static_cast<std::size_t>(a)].parent;
-    while (p >= 0 && p != static_cast<int>(i)) p = d.joints[static_cast<std::size_t>(p)].parent;
+    int p = d.joints[a].parent;
+    while (p >= 0 && p != static_cast<int>(i)) p = d.joints[p].parent;
     if (p != static_cast<int>(i)) return bad(file, "joint '" + d.joints[i].name + "': aim '" + aims[i] + "' is not below it");
     d.joints[i].aim = a;
   }

@@ -302,7 +302,7 @@ struct Renderer::Impl {
       v.insert(v.end(), {static_cast<float>(p.x), static_cast<float>(p.y), static_cast<float>(p.z), static_cast<float>(n.x), static_cast<float>(n.y), static_cast<float>(n.z)});
       const auto& w = mesh.weights[i];
       v.insert(v.end(), {w[0], w[1], w[2], w[3]});
-      for (int k = 0; k < 4; ++k) jt.push_back(mesh.joints[i][static_cast<std::size_t>(k)]);
+      for (int k = 0; k < 4; ++k) jt.push_back(mesh.joints[i][k]);
     }
     glGenVertexArrays(1, &b.vao);
     glBindVertexArray(b.vao);
@@ -396,6 +396,120 @@ struct Renderer::Impl {
     }
     glBindVertexArray(0);
   }
+  // One line segment, two vertices of position and colour, appended to `lines`.
+  void add_line(const Vec3& a, const Vec3& b, const Color& c) {
+    lines.insert(lines.end(), {static_cast<float>(a.x), static_cast<float>(a.y), static_cast<float>(a.z), c.r, c.g, c.b, c.a, static_cast<float>(b.x),
+                               static_cast<float>(b.y), static_cast<float>(b.z), c.r, c.g, c.b, c.a});
+  }
+
+  void draw_ground(const DrawList& d, const Mat4& vp, const RenderStyle& st) {
+  // Ground and grid: a square around what is drawn and the camera's target, snapped to the grid.
+  const double g = d.grid_step > 0 ? d.grid_step : 100;
+  const double span = std::max({d.hi.x - d.lo.x, d.hi.z - d.lo.z, 4 * g}) * 0.5 + 3 * g;
+  const double cx = std::round((d.lo.x + d.hi.x) * 0.5 / g) * g, cz = std::round((d.lo.z + d.hi.z) * 0.5 / g) * g;
+  const int n = std::min(400, static_cast<int>(std::ceil(span / g)));
+  lines.clear();
+  if (st.grid_on) {
+    // The plane as two triangles (drawn with the line program as a triangle list).
+    const double e = n * g;
+    std::vector<float> quad;
+    const Color c = st.ground;
+    for (const auto& [px, pz] : {std::pair{-e, -e}, {e, -e}, {e, e}, {-e, -e}, {e, e}, {-e, e}})
+      quad.insert(quad.end(), {static_cast<float>(cx + px), 0, static_cast<float>(cz + pz), c.r, c.g, c.b, 1});
+    glEnable(GL_POLYGON_OFFSET_FILL);
+    glPolygonOffset(1, 1);
+    draw_lines(quad, GL_TRIANGLES, vp);
+    glDisable(GL_POLYGON_OFFSET_FILL);
+    for (int k = -n; k <= n; ++k) {
+      add_line({cx + k * g, 0, cz - e}, {cx + k * g, 0, cz + e}, st.grid);
+      add_line({cx - e, 0, cz + k * g}, {cx + e, 0, cz + k * g}, st.grid);
+    }
+    draw_lines(lines, GL_LINES, vp);
+  }
+
+  }
+
+  // Planar shadows: everything projected along the light onto y = 0, each pixel darkened once
+  // (the stencil), blended over the ground.
+  void draw_shadows(const DrawList& d, const Mat4& vp, const Mat4& flatten, const RenderStyle& st) {
+    if (!st.shadow_on) return;
+  glUniform1i(glGetUniformLocation(mesh_prog, "u_shadow"), 1);
+  glEnable(GL_BLEND);
+  glBlendFunc(GL_SRC_ALPHA, GL_ONE_MINUS_SRC_ALPHA);
+  glEnable(GL_STENCIL_TEST);
+  glStencilFunc(GL_EQUAL, 0, 0xFF);
+  glStencilOp(GL_KEEP, GL_KEEP, GL_INCR);
+  glDepthMask(GL_FALSE);
+  glEnable(GL_POLYGON_OFFSET_FILL);
+  glPolygonOffset(-1, -1);
+  draw_instances(bone, bones);
+  draw_instances(ball, balls);
+  if (!st.mesh_shadows && !d.shadow_bones.empty()) {
+    scratch.clear();
+    for (const auto& b : d.shadow_bones) bone_instance(scratch, b.a, b.b, b.radius, b.color);
+    draw_instances(bone, scratch);
+    scratch.clear();
+    for (const auto& b : d.shadow_bones) ball_instance(scratch, b.b, b.radius, b.color);
+    draw_instances(ball, scratch);
+  }
+  if (!d.skins.empty() && st.mesh_shadows) {
+    glUseProgram(posed_prog);
+    glUniformMatrix4fv(glGetUniformLocation(posed_prog, "u_vp"), 1, GL_FALSE, vp.data());
+    glUniformMatrix4fv(glGetUniformLocation(posed_prog, "u_flatten"), 1, GL_FALSE, flatten.data());
+    glUniform4f(glGetUniformLocation(posed_prog, "u_shadow_color"), 0.05f, 0.06f, 0.08f, st.shadow_alpha);
+    glUniform1i(glGetUniformLocation(posed_prog, "u_shadow"), 1);
+    draw_skins(d);
+    glUseProgram(mesh_prog);
+  }
+  glDisable(GL_POLYGON_OFFSET_FILL);
+  glDepthMask(GL_TRUE);
+  glDisable(GL_STENCIL_TEST);
+  glDisable(GL_BLEND);
+  }
+
+  void draw_lit(const DrawList& d, const Mat4& vp) {
+  glUniform1i(glGetUniformLocation(mesh_prog, "u_shadow"), 0);
+  glUniform1i(glGetUniformLocation(mesh_prog, "u_lit"), d.lit ? 1 : 0);
+  draw_instances(bone, bones);
+  draw_instances(ball, balls);
+  if (!d.skins.empty()) {
+    glUseProgram(posed_prog);
+    glUniformMatrix4fv(glGetUniformLocation(posed_prog, "u_vp"), 1, GL_FALSE, vp.data());
+    glUniform1i(glGetUniformLocation(posed_prog, "u_shadow"), 0);
+    glUniform1i(glGetUniformLocation(posed_prog, "u_lit"), 1);
+    glUniform1i(glGetUniformLocation(posed_prog, "u_two_sided"), 1);
+    draw_skins(d);
+  }
+  }
+
+  // GPU copies of meshes no longer drawn are freed.
+  void release_unused() {
+  for (auto it = skins.begin(); it != skins.end();) {
+    if (!it->second.used) {
+      release(it->second);
+      it = skins.erase(it);
+    } else {
+      it->second.used = false;
+      ++it;
+    }
+  }
+
+  }
+
+  // Trajectories over the ground; the skeleton over bodies.
+  void draw_overlays(const DrawList& d, const Mat4& vp) {
+  lines.clear();
+  for (const auto& l : d.lines) add_line(l.a, l.b, l.color);
+  draw_lines(lines, GL_LINES, vp);
+  if (!d.overlay.empty()) {
+    lines.clear();
+    for (const auto& l : d.overlay) add_line(l.a, l.b, l.color);
+    glDisable(GL_DEPTH_TEST);
+    draw_lines(lines, GL_LINES, vp);
+    glEnable(GL_DEPTH_TEST);
+  }
+  }
+
   void draw_instances(const Mesh& m, const std::vector<float>& inst) {
     if (inst.empty()) return;
     glBindVertexArray(m.vao);
@@ -495,39 +609,9 @@ void Renderer::draw(const DrawList& d, const Camera& cam, int x, int y, int w, i
   glDepthFunc(GL_LEQUAL);
   glDisable(GL_CULL_FACE);
   const Mat4 vp = mat4_mul(cam.projection(static_cast<double>(w) / std::max(1, h)), cam.view());
-
-  // Ground and grid: a square around what is drawn and the camera's target, snapped to the grid.
-  const double g = d.grid_step > 0 ? d.grid_step : 100;
-  const double span = std::max({d.hi.x - d.lo.x, d.hi.z - d.lo.z, 4 * g}) * 0.5 + 3 * g;
-  const double cx = std::round((d.lo.x + d.hi.x) * 0.5 / g) * g, cz = std::round((d.lo.z + d.hi.z) * 0.5 / g) * g;
-  const int n = std::min(400, static_cast<int>(std::ceil(span / g)));
-  std::vector<float>& L = m.lines;
-  L.clear();
-  const auto line = [&](const Vec3& a, const Vec3& b, const Color& c) {
-    L.insert(L.end(), {static_cast<float>(a.x), static_cast<float>(a.y), static_cast<float>(a.z), c.r, c.g, c.b, c.a, static_cast<float>(b.x), static_cast<float>(b.y),
-                       static_cast<float>(b.z), c.r, c.g, c.b, c.a});
-  };
-  if (st.grid_on) {
-    // The plane as two triangles (drawn with the line program as a triangle list).
-    const double e = n * g;
-    std::vector<float> quad;
-    const Color c = st.ground;
-    for (const auto& [px, pz] : {std::pair{-e, -e}, {e, -e}, {e, e}, {-e, -e}, {e, e}, {-e, e}})
-      quad.insert(quad.end(), {static_cast<float>(cx + px), 0, static_cast<float>(cz + pz), c.r, c.g, c.b, 1});
-    glEnable(GL_POLYGON_OFFSET_FILL);
-    glPolygonOffset(1, 1);
-    m.draw_lines(quad, GL_TRIANGLES, vp);
-    glDisable(GL_POLYGON_OFFSET_FILL);
-    for (int k = -n; k <= n; ++k) {
-      line({cx + k * g, 0, cz - e}, {cx + k * g, 0, cz + e}, st.grid);
-      line({cx - e, 0, cz + k * g}, {cx + e, 0, cz + k * g}, st.grid);
-    }
-    m.draw_lines(L, GL_LINES, vp);
-  }
-
+  m.draw_ground(d, vp, st);
   // Bodies: skinned once into their posed buffers, drawn by the shadow and lit passes.
   if (!d.skins.empty()) m.pose_skins(d);
-
   // Instances.
   m.bones.clear();
   m.balls.clear();
@@ -541,74 +625,10 @@ void Renderer::draw(const DrawList& d, const Camera& cam, int x, int y, int w, i
   flatten[13] = 0;
   glUniformMatrix4fv(glGetUniformLocation(m.mesh_prog, "u_flatten"), 1, GL_FALSE, flatten.data());
   glUniform4f(glGetUniformLocation(m.mesh_prog, "u_shadow_color"), 0.05f, 0.06f, 0.08f, st.shadow_alpha);
-  if (st.shadow_on) {
-    glUniform1i(glGetUniformLocation(m.mesh_prog, "u_shadow"), 1);
-    glEnable(GL_BLEND);
-    glBlendFunc(GL_SRC_ALPHA, GL_ONE_MINUS_SRC_ALPHA);
-    glEnable(GL_STENCIL_TEST);
-    glStencilFunc(GL_EQUAL, 0, 0xFF);
-    glStencilOp(GL_KEEP, GL_KEEP, GL_INCR);
-    glDepthMask(GL_FALSE);
-    glEnable(GL_POLYGON_OFFSET_FILL);
-    glPolygonOffset(-1, -1);
-    m.draw_instances(m.bone, m.bones);
-    m.draw_instances(m.ball, m.balls);
-    if (!st.mesh_shadows && !d.shadow_bones.empty()) {
-      m.scratch.clear();
-      for (const auto& b : d.shadow_bones) bone_instance(m.scratch, b.a, b.b, b.radius, b.color);
-      m.draw_instances(m.bone, m.scratch);
-      m.scratch.clear();
-      for (const auto& b : d.shadow_bones) ball_instance(m.scratch, b.b, b.radius, b.color);
-      m.draw_instances(m.ball, m.scratch);
-    }
-    if (!d.skins.empty() && st.mesh_shadows) {
-      glUseProgram(m.posed_prog);
-      glUniformMatrix4fv(glGetUniformLocation(m.posed_prog, "u_vp"), 1, GL_FALSE, vp.data());
-      glUniformMatrix4fv(glGetUniformLocation(m.posed_prog, "u_flatten"), 1, GL_FALSE, flatten.data());
-      glUniform4f(glGetUniformLocation(m.posed_prog, "u_shadow_color"), 0.05f, 0.06f, 0.08f, st.shadow_alpha);
-      glUniform1i(glGetUniformLocation(m.posed_prog, "u_shadow"), 1);
-      m.draw_skins(d);
-      glUseProgram(m.mesh_prog);
-    }
-    glDisable(GL_POLYGON_OFFSET_FILL);
-    glDepthMask(GL_TRUE);
-    glDisable(GL_STENCIL_TEST);
-    glDisable(GL_BLEND);
-  }
-  glUniform1i(glGetUniformLocation(m.mesh_prog, "u_shadow"), 0);
-  glUniform1i(glGetUniformLocation(m.mesh_prog, "u_lit"), d.lit ? 1 : 0);
-  m.draw_instances(m.bone, m.bones);
-  m.draw_instances(m.ball, m.balls);
-  if (!d.skins.empty()) {
-    glUseProgram(m.posed_prog);
-    glUniformMatrix4fv(glGetUniformLocation(m.posed_prog, "u_vp"), 1, GL_FALSE, vp.data());
-    glUniform1i(glGetUniformLocation(m.posed_prog, "u_shadow"), 0);
-    glUniform1i(glGetUniformLocation(m.posed_prog, "u_lit"), 1);
-    glUniform1i(glGetUniformLocation(m.posed_prog, "u_two_sided"), 1);
-    m.draw_skins(d);
-  }
-  // GPU copies of meshes no longer drawn are freed.
-  for (auto it = m.skins.begin(); it != m.skins.end();) {
-    if (!it->second.used) {
-      Impl::release(it->second);
-      it = m.skins.erase(it);
-    } else {
-      it->second.used = false;
-      ++it;
-    }
-  }
-
-  // Trajectories over the ground; the skeleton over bodies.
-  L.clear();
-  for (const auto& l : d.lines) line(l.a, l.b, l.color);
-  m.draw_lines(L, GL_LINES, vp);
-  if (!d.overlay.empty()) {
-    L.clear();
-    for (const auto& l : d.overlay) line(l.a, l.b, l.color);
-    glDisable(GL_DEPTH_TEST);
-    m.draw_lines(L, GL_LINES, vp);
-    glEnable(GL_DEPTH_TEST);
-  }
+  m.draw_shadows(d, vp, flatten, st);
+  m.draw_lit(d, vp);
+  m.release_unused();
+  m.draw_overlays(d, vp);
   glUseProgram(0);
 }
 
