@@ -68,8 +68,8 @@ void report(const char* what, const DatabaseInfo& i, double peak) {
   long long stopped = 0;
   std::printf("  scan: %lld pairs in tiles (each unordered pair once, with halos); skipped by the bound at checkpoints", w.pairs);
   for (int s = 0; s < DistanceKernel::kStages; ++s) {
-    stopped += w.stopped[static_cast<std::size_t>(s)];
-    std::printf(" %.1f%%", 100.0 * static_cast<double>(w.stopped[static_cast<std::size_t>(s)]) / all);
+    stopped += w.stopped[s];
+    std::printf(" %.1f%%", 100.0 * static_cast<double>(w.stopped[s]) / all);
   }
   std::printf(" (%.1f%% in all), evaluated in full %.1f%%; work %.1f%% of a full scan; clip pairs' first candidates %.2f s", 100.0 * static_cast<double>(stopped) / all,
               100.0 * static_cast<double>(w.stopped[DistanceKernel::kStages]) / all, 100.0 * w.work / all, w.seed_seconds);
@@ -231,7 +231,7 @@ int main() {
           k.tiles(i0, i1, t0, std::min(tiles, t0 + 128), tile.data(), 2048);
           best = std::min(best, tile[0]);
         }
-        mins[static_cast<std::size_t>(b)] = best;
+        mins[b] = best;
       }
     });
     kernel_rate = static_cast<double>(n) * n / since(t);

@@ -72,7 +72,7 @@ void bm_kernel_all_pairs(benchmark::State& st) {
           for (int r = 0; r < i1 - i0; ++r)
             for (int j = 0; j < std::min(kCols, n - t0 * 16); ++j) best = std::min(best, tile[static_cast<std::size_t>(r) * kCols + static_cast<std::size_t>(j)]);
         }
-        mins[static_cast<std::size_t>(b)] = best;
+        mins[b] = best;
       }
     });
     benchmark::DoNotOptimize(mins);

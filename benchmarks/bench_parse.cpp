@@ -46,8 +46,8 @@ std::string generated_file() {
   char buf[32];
   for (int f = 0; f < frames; ++f) {
     for (int c = 0; c < channels; ++c) {
-      v[static_cast<std::size_t>(c)] += step(rng);
-      std::snprintf(buf, sizeof buf, c ? " %.6f" : "%.6f", v[static_cast<std::size_t>(c)]);
+      v[c] += step(rng);
+      std::snprintf(buf, sizeof buf, c ? " %.6f" : "%.6f", v[c]);
       t += buf;
     }
     t += '\n';

@@ -16,7 +16,7 @@ inline double since(Clock::time_point t) { return std::chrono::duration<double>(
 inline double pct(std::vector<double> v, double q) {
   if (v.empty()) return 0;
   std::sort(v.begin(), v.end());
-  return v[static_cast<std::size_t>(q * static_cast<double>(v.size() - 1))];
+  return v[q * static_cast<double>(v.size() - 1)];
 }
 
 // The Bandai Namco locomotion of dataset 2 (86 clips) under `mocap_dir`, sorted; empty when absent.

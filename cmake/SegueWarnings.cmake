@@ -10,7 +10,9 @@ function(segue_target_options target)
     target_compile_options(${target} PRIVATE -Werror)
   endif()
   if(SEGUE_ASSERTS)
-    target_compile_definitions(${target} PUBLIC SEGUE_ENABLE_ASSERTS)
+    # SEGUE_ASSERT on, and every std::vector / std::span / std::array subscript bounds-checked by
+    # libstdc++ (the code indexes containers with ints directly: docs/architecture.md, Indices).
+    target_compile_definitions(${target} PUBLIC SEGUE_ENABLE_ASSERTS _GLIBCXX_ASSERTIONS)
   endif()
   if(SEGUE_SANITIZE)
     target_compile_options(${target} PUBLIC -fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)

@@ -11,6 +11,8 @@ if [ "$(id -u)" -ne 0 ]; then sudo="sudo"; fi
 pkgs=(
   # build
   build-essential cmake pkg-config ninja-build git clang libclang-rt-14-dev
+  # style: the formatting check (clang-format 14, the version .clang-format is checked with)
+  clang-format
   # core library
   libsqlite3-dev libcli11-dev nlohmann-json3-dev libtinygltf-dev libstb-dev
   # tests and benchmarks
@@ -29,7 +31,7 @@ pkgs=(
   python3-matplotlib
 )
 if [ "${SEGUE_SETUP_MINIMAL:-0}" = 1 ]; then
-  pkgs=(build-essential cmake pkg-config ninja-build clang libclang-rt-14-dev libsqlite3-dev
+  pkgs=(build-essential cmake pkg-config ninja-build clang libclang-rt-14-dev clang-format libsqlite3-dev
         libcli11-dev nlohmann-json3-dev libtinygltf-dev libstb-dev libgtest-dev libgmock-dev libbenchmark-dev libassimp-dev)
 fi
 

@@ -1,13 +1,24 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
+# One folder per module of the library (docs/architecture.md), each test file named for the
+# header it tests; apps/ holds the command's tests. Tests that need Assimp or GL are added below.
 add_executable(segue_tests
-  test_euler.cpp test_quat.cpp test_skeleton.cpp test_fk.cpp test_bvh_reader.cpp test_bvh_writer.cpp
-  test_bvh_errors.cpp test_motion.cpp test_asf_amc.cpp test_sample.cpp test_shared_data.cpp test_cli.cpp
-  test_retarget.cpp test_retarget_fidelity.cpp test_retarget_twist.cpp test_scene.cpp test_archive.cpp test_graph_distance.cpp test_graph_transitions.cpp test_graph_database.cpp
-  test_synth.cpp test_gltf.cpp test_view.cpp test_heading.cpp test_units.cpp test_contacts.cpp
-  test_base.cpp test_sqlite.cpp test_ik.cpp test_channels.cpp test_svg_chart.cpp
-  test_ground.cpp test_stream.cpp test_bvh_document.cpp test_blender.cpp test_vec3.cpp test_clip.cpp test_plots.cpp test_options.cpp test_database_defaults.cpp test_tags.cpp test_mirror.cpp test_clusters.cpp test_spline.cpp test_matching.cpp test_pair_bounds.cpp test_contact_changes.cpp)
+  base/test_base.cpp base/test_sqlite.cpp
+  math/test_euler.cpp math/test_quat.cpp math/test_vec3.cpp
+  skeleton/test_channels.cpp skeleton/test_skeleton.cpp
+  clip/test_clip.cpp clip/test_contacts.cpp clip/test_fk.cpp clip/test_heading.cpp clip/test_ik.cpp clip/test_units.cpp
+  io/test_asf_amc.cpp io/test_blender.cpp io/test_bvh_document.cpp io/test_bvh_errors.cpp io/test_bvh_reader.cpp io/test_bvh_writer.cpp io/test_gltf.cpp io/test_motion.cpp io/test_scene.cpp io/test_shared_data.cpp
+  retarget/test_mirror.cpp retarget/test_retarget.cpp retarget/test_retarget_fidelity.cpp retarget/test_retarget_twist.cpp
+  graph/test_clusters.cpp graph/test_contact_changes.cpp graph/test_distance.cpp graph/test_pair_bounds.cpp graph/test_transitions.cpp
+  database/test_database.cpp database/test_defaults.cpp database/test_options.cpp database/test_plots.cpp database/test_tags.cpp
+  synth/test_ground.cpp synth/test_matching.cpp synth/test_options.cpp synth/test_spline.cpp synth/test_stream.cpp synth/test_synthesizer.cpp
+  view/test_view.cpp
+  archive/test_catalog.cpp
+  plot/test_svg_chart.cpp
+  sample/test_locomotion.cpp
+  apps/test_cli.cpp)
 target_link_libraries(segue_tests PRIVATE segue::segue GTest::gtest_main nlohmann_json::nlohmann_json)
+target_include_directories(segue_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})  # test_util.h
 target_compile_definitions(segue_tests PRIVATE
   SEGUE_FIXTURES="${CMAKE_CURRENT_SOURCE_DIR}/fixtures"
   SEGUE_SHARED_DATA="${PROJECT_SOURCE_DIR}/../shared/data/mocap"
@@ -16,11 +27,11 @@ segue_target_options(segue_tests)
 add_dependencies(segue_tests segue ${SEGUE_HELPERS})
 find_package(assimp QUIET)
 if(assimp_FOUND)
-  target_sources(segue_tests PRIVATE test_assimp.cpp)
+  target_sources(segue_tests PRIVATE io/test_assimp.cpp)
   target_link_libraries(segue_tests PRIVATE assimp::assimp)
 endif()
 if(SEGUE_WITH_VIEW)
-  target_sources(segue_tests PRIVATE test_render.cpp test_image.cpp)
+  target_sources(segue_tests PRIVATE view/test_render.cpp view/test_image.cpp)
   target_link_libraries(segue_tests PRIVATE segue_view_gl)
   target_compile_definitions(segue_tests PRIVATE SEGUE_GOLDEN="${CMAKE_CURRENT_SOURCE_DIR}/golden")
 endif()
@@ -69,6 +80,15 @@ if(Python3_FOUND)
 else()
   segue_skipped_test(Layers.IncludesFollowTheLayerTable "needs python3")
 endif()
+
+# The code's shape: no function over 120 lines in src/ or apps/ (past 80, a '// Long:' reason),
+# the scanner itself on known shapes, and every C++ file as clang-format 14 writes it.
+if(Python3_FOUND)
+  add_test(NAME Style.NoFunctionOver120Lines COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/check_function_length.py ${PROJECT_SOURCE_DIR})
+  add_test(NAME Style.FunctionLengthScannerFindsEveryShape COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/check_function_length.py --self-test)
+endif()
+add_test(NAME Style.ClangFormatChangesNothing COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/check_format.sh ${PROJECT_SOURCE_DIR})
+set_tests_properties(Style.ClangFormatChangesNothing PROPERTIES SKIP_RETURN_CODE 77)
 
 # segue build --mpi over 2 ranks writes the same database as one process.
 find_program(SEGUE_MPIRUN mpirun)

@@ -4,8 +4,10 @@
 The matrix is written once, in the doc, between '<!-- layers -->' and '<!-- /layers -->': one table
 row per module, `| module | what it may include |`, the second cell a space-separated list of
 modules (its own included). A module is a folder under include/segue/ and src/ (src/io/detail/ is
-part of io); apps/cli and apps/viewer are modules too. Rows may also name system headers a module
-may use (`<GL/...>`); system headers listed under any module are forbidden everywhere else.
+part of io); apps/cli and apps/viewer are modules too. A row may instead name one file
+(apps/viewer/viewer.cpp): that file follows its own row, not its module's. Rows may also name
+third-party headers a module may use (`<GL/...>`); headers listed under any row are forbidden
+everywhere else.
 
   tests/check_layers.py [REPO_ROOT]   exit 0 when every include is allowed, 1 with a list otherwise
 """
@@ -46,6 +48,9 @@ for top in ("include", "src", "apps"):
         if path.suffix not in (".h", ".cpp") or not path.is_file():
             continue
         mod = module_of(path)
+        own = str(path.relative_to(root))
+        if own in allowed:  # a row of its own
+            mod = own
         if mod not in allowed:
             problems.append(f"{path.relative_to(root)}: module '{mod}' is not in the layer table")
             continue

@@ -37,10 +37,10 @@ nlohmann::json map_json(const Skeleton& s, const SkeletonDefinition& def, const 
   }
   nlohmann::json folded = nlohmann::json::object();
   for (int sj = 0; sj < s.num_joints(); ++sj) {
-    if (m.target_of_source[static_cast<std::size_t>(sj)] >= 0) continue;
+    if (m.target_of_source[sj] >= 0) continue;
     int a = s.parent(sj);
-    while (a >= 0 && m.target_of_source[static_cast<std::size_t>(a)] < 0) a = s.parent(a);
-    folded[s.name(sj)] = a >= 0 ? nlohmann::json(def.joints[static_cast<std::size_t>(m.target_of_source[static_cast<std::size_t>(a)])].name) : nlohmann::json(nullptr);
+    while (a >= 0 && m.target_of_source[a] < 0) a = s.parent(a);
+    folded[s.name(sj)] = a >= 0 ? nlohmann::json(def.joints[m.target_of_source[static_cast<std::size_t>(a)]].name) : nlohmann::json(nullptr);
   }
   j["folded"] = folded;
   j["warnings"] = m.warnings;

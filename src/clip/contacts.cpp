@@ -24,16 +24,16 @@ std::vector<std::uint8_t> foot_contacts(const Skeleton& s, const Clip& c, int lf
   double ground = 1e300;
   for (int f = 0; f < n; ++f) {
     const auto wp = fk_positions(s, c, f);
-    p[static_cast<std::size_t>(f)] = {wp[static_cast<std::size_t>(lf)], wp[static_cast<std::size_t>(rf)]};
-    ground = std::min({ground, wp[static_cast<std::size_t>(lf)].y, wp[static_cast<std::size_t>(rf)].y});
+    p[f] = {wp[lf], wp[rf]};
+    ground = std::min({ground, wp[lf].y, wp[rf].y});
   }
   std::vector<std::uint8_t> raw(static_cast<std::size_t>(n), 0), out(static_cast<std::size_t>(n), 0);
   for (int f = 0; f < n; ++f) {
     const int a = std::max(0, f - 1), b = std::min(n - 1, f + 1);
     for (int k = 0; k < 2; ++k) {
-      const Vec3 d = p[static_cast<std::size_t>(b)][static_cast<std::size_t>(k)] - p[static_cast<std::size_t>(a)][static_cast<std::size_t>(k)];
+      const Vec3 d = p[b][k] - p[a][k];
       const double v = b > a ? length(Vec3{d.x, 0, d.z}) / ((b - a) * c.frame_time()) : 0.0;
-      if (p[static_cast<std::size_t>(f)][static_cast<std::size_t>(k)].y - ground < height && v < speed) raw[static_cast<std::size_t>(f)] |= static_cast<std::uint8_t>(1u << k);
+      if (p[f][k].y - ground < height && v < speed) raw[f] |= static_cast<std::uint8_t>(1u << k);
     }
   }
   // Median of 5 per foot bit.
@@ -42,10 +42,10 @@ std::vector<std::uint8_t> foot_contacts(const Skeleton& s, const Clip& c, int lf
       int on = 0, total = 0;
       for (int d = -2; d <= 2; ++d) {
         const int g = std::clamp(f + d, 0, n - 1);
-        on += (raw[static_cast<std::size_t>(g)] >> k) & 1;
+        on += (raw[g] >> k) & 1;
         ++total;
       }
-      if (2 * on > total) out[static_cast<std::size_t>(f)] |= static_cast<std::uint8_t>(1u << k);
+      if (2 * on > total) out[f] |= static_cast<std::uint8_t>(1u << k);
     }
   return out;
 }

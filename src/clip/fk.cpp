@@ -13,7 +13,7 @@ void fk_frame(const Skeleton& skeleton, std::span<const Quat> local_rotations, s
                "fk_frame: outputs smaller than the skeleton");
   const auto parents = skeleton.parents();
   for (int j = 0; j < n; ++j) {
-    const int p = parents[static_cast<std::size_t>(j)];
+    const int p = parents[j];
     const auto uj = static_cast<std::size_t>(j);
     if (p < 0) {
       out_world_rotations[uj] = local_rotations[uj];

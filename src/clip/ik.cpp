@@ -28,7 +28,7 @@ bool two_bone_ik(const Skeleton& s, Clip& clip, int f, int a, int b, int c, cons
   wa = quat_normalize(sw * wa);
   wb = quat_normalize(sw * wb);
   const int pp = s.parent(a);
-  const Quat wparent = pp >= 0 ? wt[static_cast<std::size_t>(pp)] : quat_identity();
+  const Quat wparent = pp >= 0 ? wt[pp] : quat_identity();
   clip.rotation(f, a) = quat_normalize(quat_inv_mul(wparent, wa));
   clip.rotation(f, b) = quat_normalize(quat_inv_mul(wa, wb));
   clip.rotation(f, c) = quat_normalize(quat_inv_mul(wb, wt[uc]));  // the foot keeps its world orientation

@@ -11,7 +11,7 @@ std::vector<Quat> pose_world(const Skeleton& s, std::span<const Quat> locals) {
   std::vector<Quat> w(static_cast<std::size_t>(n));
   for (int j = 0; j < n; ++j) {
     const int p = s.parent(j);
-    w[static_cast<std::size_t>(j)] = quat_normalize(p >= 0 ? w[static_cast<std::size_t>(p)] * locals[static_cast<std::size_t>(j)] : locals[static_cast<std::size_t>(j)]);
+    w[j] = quat_normalize(p >= 0 ? w[p] * locals[j] : locals[j]);
   }
   return w;
 }
@@ -20,10 +20,10 @@ Skeleton rebase_skeleton(const Skeleton& s, std::span<const Quat> world) {
   SkeletonBuilder b;
   for (int j = 0; j < s.num_joints(); ++j) {
     const int p = s.parent(j);
-    const Vec3 off = p >= 0 ? quat_rotate(world[static_cast<std::size_t>(p)], s.offset(j)) : s.offset(j);
+    const Vec3 off = p >= 0 ? quat_rotate(world[p], s.offset(j)) : s.offset(j);
     b.add_joint(s.name(j), p, off, s.layout(j));
   }
-  for (const EndSite& e : s.end_sites()) b.add_end_site(e.parent, quat_rotate(world[static_cast<std::size_t>(e.parent)], e.offset), e.slot);
+  for (const EndSite& e : s.end_sites()) b.add_end_site(e.parent, quat_rotate(world[e.parent], e.offset), e.slot);
   return std::move(b.build()).value();
 }
 
@@ -35,8 +35,8 @@ Clip change(const Skeleton& s, const Clip& clip, std::span<const Quat> world, bo
   for (int f = 0; f < clip.num_frames(); ++f) {
     for (int j = 0; j < n; ++j) {
       const int p = s.parent(j);
-      const Quat tp = p >= 0 ? world[static_cast<std::size_t>(p)] : quat_identity();
-      const Quat tj = world[static_cast<std::size_t>(j)];
+      const Quat tp = p >= 0 ? world[p] : quat_identity();
+      const Quat tj = world[j];
       if (forward) {
         out.rotation(f, j) = quat_normalize(tp * clip.rotation(f, j) * quat_conj(tj));
         out.translation(f, j) = quat_rotate(tp, clip.translation(f, j));

@@ -14,12 +14,12 @@ int step_of(const MotionDatabase& db, const ActionOptions& o) {
   return std::max(1, static_cast<int>(std::lround(o.seconds / dt / std::max(1, o.samples))));
 }
 std::vector<int> path_from(const MotionDatabase& db, int row, int step, int samples) {
-  std::vector<int> p{db.cluster[static_cast<std::size_t>(row)]};
+  std::vector<int> p{db.cluster[row]};
   const int clip = db.clip_of(row);
-  const int end = db.info.clip_first_row[static_cast<std::size_t>(clip)] + db.info.clip_frames[static_cast<std::size_t>(clip)];
+  const int end = db.info.clip_first_row[clip] + db.info.clip_frames[clip];
   for (int k = 1; k <= samples; ++k) {
     const int r = std::min(end - 1, row + k * step);
-    const int c = db.cluster[static_cast<std::size_t>(r)];
+    const int c = db.cluster[r];
     if (c != p.back()) p.push_back(c);
     if (r == end - 1) break;
   }
@@ -41,7 +41,7 @@ std::vector<Action> actions_with(const MotionDatabase& db, int row, const Action
   const int samples = std::max(1, o.samples);
   const int step = step_of(db, o);
   const auto playable = [&](int r) {
-    return (db.component.empty() || db.component[static_cast<std::size_t>(r)] == 0) && (rules.empty() || !(rules[static_cast<std::size_t>(r)] & kNeverPlay));
+    return (db.component.empty() || db.component[r] == 0) && (rules.empty() || !(rules[r] & kNeverPlay));
   };
   std::map<std::vector<int>, std::size_t> index;
   const auto add = [&](int target, int landing, double p) {
@@ -77,11 +77,11 @@ ActionCounts count_actions(const MotionDatabase& db, const ActionOptions& o) {
   ActionCounts c;
   if (db.cluster.empty()) return c;
   std::vector<int> with(static_cast<std::size_t>(db.info.frames), 0);
-  for (const Transition& t : db.transitions) ++with[static_cast<std::size_t>(t.from)];
+  for (const Transition& t : db.transitions) ++with[t.from];
   const std::vector<std::uint8_t> rules = frame_rules(db);
   double sum_o = 0, sum_a = 0;
   for (int r = 0; r < db.info.frames; ++r) {
-    if (with[static_cast<std::size_t>(r)] == 0 || (!db.component.empty() && db.component[static_cast<std::size_t>(r)] != 0)) continue;
+    if (with[r] == 0 || (!db.component.empty() && db.component[r] != 0)) continue;
     const std::vector<Action> a = actions_with(db, r, o, rules);
     int n = 0;
     for (const Action& x : a) n += static_cast<int>(x.targets.size());

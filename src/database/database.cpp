@@ -48,8 +48,8 @@ FeatureWeights weights_for(const DatabaseOptions& o, const Skeleton& skel) {
     if (auto d = find_definition(o.definition))
       for (const auto& j : d->joints) w.joint.push_back(j.weight);
   }
-  if (w.joint.empty()) w.joint.assign(static_cast<std::size_t>(joints), 1.0);
-  w.joint.resize(static_cast<std::size_t>(joints), 0.0);
+  if (w.joint.empty()) w.joint.assign(joints, 1.0);
+  w.joint.resize(joints, 0.0);
   return w;
 }
 
@@ -129,7 +129,7 @@ Status resolve_match_schema(DatabaseOptions& o, Prepared& p) {
         }
       }
       const int k = def ? def->find(c.joint) : -1;
-      const int source = map && k >= 0 ? map->joints[static_cast<std::size_t>(k)].source : -1;
+      const int source = map && k >= 0 ? map->joints[k].source : -1;
       if (source < 0) {
         if (!is_default) {
           auto e = schema_joints(MatchSchema{{c}}, p.skeleton);  // fails: the message names the closest joints
@@ -302,14 +302,14 @@ Result<DatabaseInfo> tag_database(const std::string& db_path, const TagRange& ra
   Prepared& p = st->prepared;
   const int c = find_clip(p.names, range.clip);
   if (c < 0) return unknown_clip(p.names, range.clip, db_path);
-  const int frames = p.clips[static_cast<std::size_t>(c)].num_frames();
+  const int frames = p.clips[c].num_frames();
   if (range.first < 0 || range.last < range.first || range.last >= frames)
-    return Error("frames " + std::to_string(range.first) + ":" + std::to_string(range.last) + " are not in clip '" + p.names[static_cast<std::size_t>(c)] +
+    return Error("frames " + std::to_string(range.first) + ":" + std::to_string(range.last) + " are not in clip '" + p.names[c] +
                      "' (frames 0.." + std::to_string(frames - 1) + ")",
                  db_path);
   // This tag's frames in this clip, changed, then cut into ranges again (adding merges overlapping
   // and touching ranges; removing cuts them).
-  const std::string& name = p.names[static_cast<std::size_t>(c)];
+  const std::string& name = p.names[c];
   std::vector<char> on(static_cast<std::size_t>(frames), 0);
   std::vector<TagRange> next;
   for (const TagRange& t : p.tags) {
@@ -318,7 +318,7 @@ Result<DatabaseInfo> tag_database(const std::string& db_path, const TagRange& ra
   }
   std::fill(on.begin() + range.first, on.begin() + range.last + 1, remove ? 0 : 1);
   for (int f = 0; f < frames;) {
-    if (!on[static_cast<std::size_t>(f)]) {
+    if (!on[f]) {
       ++f;
       continue;
     }

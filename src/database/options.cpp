@@ -156,7 +156,7 @@ Status options_from_json(const nlohmann::json& j, DatabaseOptions& o, const std:
         if (it == def->joints.end()) return Error("build options: weights: no joint '" + joint + "' in definition '" + def->name + "'", source);
         const double x = w.get<double>();
         if (!(x >= 0)) return Error("build options: weights: '" + joint + "' is negative", source);
-        o.weights.joint[static_cast<std::size_t>(it - def->joints.begin())] = x;
+        o.weights.joint[it - def->joints.begin()] = x;
       }
     }
   } catch (const nlohmann::json::exception& e) {

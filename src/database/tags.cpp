@@ -51,7 +51,7 @@ Result<std::vector<TagRange>> read_tag_sidecar(const std::string& motion_path, c
       return Error(at + "expected {\"frames\": [first, last], \"tag\": \"name\"}", path);
     int ab[2] = {0, 0};
     for (int i = 0; i < 2; ++i) {
-      const nlohmann::json& v = e["frames"][static_cast<std::size_t>(i)];
+      const nlohmann::json& v = e["frames"][i];
       const double d = v.is_number() ? v.get<double>() : -1;
       if (!std::isfinite(d) || d < 0 || d >= 2147483648.0 || std::floor(d) != d) return Error(at + "frames must be whole numbers from 0", path);
       ab[i] = static_cast<int>(d);
@@ -85,8 +85,8 @@ void mark(const MotionDatabase& db, const std::string& tag, std::vector<std::uin
     if (t.tag != tag) continue;
     const int c = find_clip(db.info.clips, t.clip);
     if (c < 0) continue;
-    const int base = db.info.clip_first_row[static_cast<std::size_t>(c)];
-    for (int f = t.first; f <= t.last; ++f) out[static_cast<std::size_t>(base + f)] = 1;
+    const int base = db.info.clip_first_row[c];
+    for (int f = t.first; f <= t.last; ++f) out[base + f] = 1;
     any = true;
   }
 }

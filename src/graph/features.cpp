@@ -31,8 +31,8 @@ FrameFeatures compute_features(const Skeleton& skeleton, const std::vector<const
   FrameFeatures F;
   const int nj = skeleton.num_joints();
   F.num_joints = nj;
-  if (weights.joint.empty()) weights.joint.assign(static_cast<std::size_t>(nj), 1.0);
-  weights.joint.resize(static_cast<std::size_t>(nj), 0.0);
+  if (weights.joint.empty()) weights.joint.assign(nj, 1.0);
+  weights.joint.resize(nj, 0.0);
   F.weights = weights;
   int total = 0;
   for (const Clip* c : clips) {
@@ -52,17 +52,17 @@ FrameFeatures compute_features(const Skeleton& skeleton, const std::vector<const
   // Clips are independent: they fill their own rows, in parallel.
   parallel_for(0, static_cast<long long>(clips.size()), 1, 0, [&](long long c0, long long c1) {
   for (long long ci = c0; ci < c1; ++ci) {
-    const Clip* c = clips[static_cast<std::size_t>(ci)];
-    std::size_t row = static_cast<std::size_t>(F.clip_start[static_cast<std::size_t>(ci)]);
+    const Clip* c = clips[ci];
+    std::size_t row = static_cast<std::size_t>(F.clip_start[ci]);
     const int n = c->num_frames();
     // The root's world transform per frame (joint 0 is a root: world = local).
     std::vector<Quat> root_rot(static_cast<std::size_t>(n));
     std::vector<Vec3> root_pos(static_cast<std::size_t>(n));
     std::vector<double> head(static_cast<std::size_t>(n));
     for (int f = 0; f < n; ++f) {
-      root_rot[static_cast<std::size_t>(f)] = c->rotation(f, 0);
-      root_pos[static_cast<std::size_t>(f)] = c->translation(f, 0);
-      head[static_cast<std::size_t>(f)] = heading_of(c->rotation(f, 0));
+      root_rot[f] = c->rotation(f, 0);
+      root_pos[f] = c->translation(f, 0);
+      head[f] = heading_of(c->rotation(f, 0));
     }
     for (int f = 0; f < n; ++f, ++row) {
       const auto uf = static_cast<std::size_t>(f);
@@ -77,7 +77,7 @@ FrameFeatures compute_features(const Skeleton& skeleton, const std::vector<const
         for (std::size_t k = 0; k < J; ++k) F.angular_velocity[row * J + k] = {};
         continue;
       }
-      F.root_velocity[row] = quat_rotate(unyaw, (root_pos[static_cast<std::size_t>(b)] - root_pos[static_cast<std::size_t>(a)]) / dt);
+      F.root_velocity[row] = quat_rotate(unyaw, (root_pos[b] - root_pos[a]) / dt);
       for (int k = 0; k < nj; ++k) {
         const Quat qa = c->rotation(a, k), qb = c->rotation(b, k);
         F.angular_velocity[row * J + static_cast<std::size_t>(k)] = quat_log_short(quat_inv_mul(qa, qb)) * (2.0 / dt);
@@ -89,8 +89,8 @@ FrameFeatures compute_features(const Skeleton& skeleton, const std::vector<const
   parallel_for(0, static_cast<long long>(clips.size()), 1, 0, [&](long long c0, long long c1) {
     std::vector<double> d;
     for (long long ci = c0; ci < c1; ++ci) {
-      const Clip* c = clips[static_cast<std::size_t>(ci)];
-      const int n = c->num_frames(), first = F.clip_start[static_cast<std::size_t>(ci)];
+      const Clip* c = clips[ci];
+      const int n = c->num_frames(), first = F.clip_start[ci];
       // Frames about 1/30 s apart (k frames at this clip's rate), so that capture noise, which does
       // not shrink with the frame time, is not magnified at 120 fps.
       const int k = std::max(1, static_cast<int>(std::lround(kVariationSeconds / c->frame_time())));
@@ -99,7 +99,7 @@ FrameFeatures compute_features(const Skeleton& skeleton, const std::vector<const
       d.clear();
       for (int f = 0; f + k < n; ++f) d.push_back(frame_distance_reference(F, first + f, first + f + k) * scale * scale);
       std::nth_element(d.begin(), d.begin() + static_cast<std::ptrdiff_t>(d.size() / 2), d.end());
-      F.variation[static_cast<std::size_t>(ci)] = std::max(kMinVariation, d[d.size() / 2]);
+      F.variation[ci] = std::max(kMinVariation, d[d.size() / 2]);
     }
   });
   return F;

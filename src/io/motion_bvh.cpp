@@ -96,7 +96,7 @@ Result<Motion> motion_from_bvh(const BvhDocument& doc, OffsetMode mode, BvhImpor
       Quat* rot = clip.rotations(f).data();
       Vec3* pos = clip.translations(f).data();
       for (int ji = 0; ji < nj; ++ji) {
-        const BvhJoint& j = doc.joints[static_cast<std::size_t>(ji)];
+        const BvhJoint& j = doc.joints[ji];
         Vec3 t = j.offset;
         Quat q = quat_identity();
         const double* jv = v + j.first_channel;
@@ -136,7 +136,7 @@ BvhDocument bvh_from_motion(const Skeleton& skeleton, const Clip& clip, const Bv
   std::vector<Plan> plan(static_cast<std::size_t>(nj));
   for (int j = 0; j < nj; ++j) {
     const ChannelLayout& l = skeleton.layout(j);
-    Plan& p = plan[static_cast<std::size_t>(j)];
+    Plan& p = plan[j];
     bool moves = false, turns = false;
     for (int f = 1; f < nf && !moves; ++f) moves = !(clip.translation(f, j) == clip.translation(0, j));
     for (int f = 0; f < nf && !turns; ++f) turns = quat_angle_between(clip.rotation(f, j), quat_identity()) > 0.0;
@@ -171,8 +171,8 @@ BvhDocument bvh_from_motion(const Skeleton& skeleton, const Clip& clip, const Bv
   for (int f = 0; f < nf; ++f) {
     double* v = doc.values.data() + static_cast<std::size_t>(f) * static_cast<std::size_t>(doc.num_channels);
     for (int j = 0; j < nj; ++j) {
-      const Plan& p = plan[static_cast<std::size_t>(j)];
-      double* jv = v + doc.joints[static_cast<std::size_t>(j)].first_channel;
+      const Plan& p = plan[j];
+      double* jv = v + doc.joints[j].first_channel;
       if (p.position) {
         const Vec3 t = clip.translation(f, j);
         *jv++ = t.x;
@@ -180,9 +180,9 @@ BvhDocument bvh_from_motion(const Skeleton& skeleton, const Clip& clip, const Bv
         *jv++ = t.z;
       }
       if (p.order) {
-        auto& ref = prev[static_cast<std::size_t>(j)];
+        auto& ref = prev[j];
         ref = euler_from_quat(*p.order, clip.rotation(f, j), ref);
-        for (int k = 0; k < 3; ++k) jv[k] = rad_to_deg(ref[static_cast<std::size_t>(k)]);
+        for (int k = 0; k < 3; ++k) jv[k] = rad_to_deg(ref[k]);
       }
     }
   }

@@ -35,29 +35,29 @@ void clip_match_features(const Skeleton& sk, const Clip& clip, const MatchSchema
   if (!used.empty())
     for (int f = 0; f < n; ++f) {
       fk_frame(sk, clip.rotations(f), clip.translations(f), wr, wp);
-      for (std::size_t u = 0; u < used.size(); ++u) world[static_cast<std::size_t>(f) * used.size() + u] = wp[static_cast<std::size_t>(used[u])];
+      for (std::size_t u = 0; u < used.size(); ++u) world[static_cast<std::size_t>(f) * used.size() + u] = wp[used[u]];
     }
   const auto at = [&](int f, int joint) {
     const std::size_t u = static_cast<std::size_t>(std::find(used.begin(), used.end(), joint) - used.begin());
     return world[static_cast<std::size_t>(f) * used.size() + u];
   };
   std::vector<CharacterFrame> ground(static_cast<std::size_t>(n));
-  for (int f = 0; f < n; ++f) ground[static_cast<std::size_t>(f)] = CharacterFrame::of(clip, f);
+  for (int f = 0; f < n; ++f) ground[f] = CharacterFrame::of(clip, f);
   // The ground k frames from f, beyond the clip's ends going on straight with the end's last step.
   const auto ground_at = [&](int g) {
-    if (g >= 0 && g < n) return ground[static_cast<std::size_t>(g)];
+    if (g >= 0 && g < n) return ground[g];
     const bool after = g >= n;
     const int e = after ? n - 1 : 0, e2 = n > 1 ? (after ? n - 2 : 1) : e;
-    CharacterFrame r = ground[static_cast<std::size_t>(e)];
+    CharacterFrame r = ground[e];
     const double k = after ? g - e : e - g;
-    r.x += k * (ground[static_cast<std::size_t>(e)].x - ground[static_cast<std::size_t>(e2)].x);
-    r.z += k * (ground[static_cast<std::size_t>(e)].z - ground[static_cast<std::size_t>(e2)].z);
+    r.x += k * (ground[e].x - ground[e2].x);
+    r.z += k * (ground[e].z - ground[e2].z);
     return r;
   };
   const std::size_t V = static_cast<std::size_t>(schema.values()), base = out.size();
   out.resize(base + static_cast<std::size_t>(n) * V);
   for (int f = 0; f < n; ++f) {
-    const CharacterFrame& me = ground[static_cast<std::size_t>(f)];
+    const CharacterFrame& me = ground[f];
     const double c = std::cos(me.yaw), s = std::sin(me.yaw);
     float* o = out.data() + base + static_cast<std::size_t>(f) * V;
     for (std::size_t ch = 0; ch < schema.channels.size(); ++ch) {

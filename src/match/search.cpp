@@ -198,7 +198,7 @@ MatchIndex::MatchIndex(std::span<const float> normalized, int values, std::span<
   // The tree: allowed rows split at the median of their widest value, down to kLeaf rows.
   std::vector<int> ids;
   for (int r = 0; r < rows_; ++r)
-    if (allowed_[static_cast<std::size_t>(r)]) ids.push_back(r);
+    if (allowed_[r]) ids.push_back(r);
   tree_ = {};
   if (!ids.empty()) build_tree(ids);
 }
@@ -222,7 +222,7 @@ void MatchIndex::build_tree(std::vector<int>& ids) {
     float* lo = t.box.data() + static_cast<std::size_t>(n) * 2 * S;
     float* hi = lo + S;
     for (int i = first; i < first + count; ++i) {
-      const float* v = x(ids[static_cast<std::size_t>(i)]);
+      const float* v = x(ids[i]);
       for (std::size_t j = 0; j < S; ++j) {
         lo[j] = std::min(lo[j], v[j]);
         hi[j] = std::max(hi[j], v[j]);
@@ -242,7 +242,7 @@ void MatchIndex::build_tree(std::vector<int>& ids) {
     std::nth_element(b, b + half, b + count, [&](int p, int q) { return x(p)[dim] < x(q)[dim] || (x(p)[dim] == x(q)[dim] && p < q); });
     self(self, first, half);  // node n + 1
     const int r = self(self, first + half, count - half);
-    t.right[static_cast<std::size_t>(n)] = r;
+    t.right[n] = r;
     return n;
   };
   build(build, 0, static_cast<int>(ids.size()));
@@ -309,7 +309,7 @@ std::vector<MatchIndex::Match> MatchIndex::best(std::span<const float> query, in
   const std::size_t K = static_cast<std::size_t>(std::max(0, k));
   if (K == 0) return top;
   for (int r = 0; r < rows_; ++r) {
-    if (!allowed_[static_cast<std::size_t>(r)]) continue;
+    if (!allowed_[r]) continue;
     const Match m{r, kernels().cost(data_.data() + static_cast<std::size_t>(r) * static_cast<std::size_t>(stride_), p.q, stride_)};
     if (top.size() == K && !before(m, top.back())) continue;
     top.insert(std::upper_bound(top.begin(), top.end(), m, before), m);

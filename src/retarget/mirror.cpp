@@ -10,12 +10,12 @@ namespace segue {
 Result<MirrorMap> mirror_map(const Skeleton& s) {
   const int n = s.num_joints();
   MirrorMap m;
-  m.partner.resize(static_cast<std::size_t>(n));
+  m.partner.resize(n);
   std::map<std::string, int> left, right;
   std::vector<NormalizedName> names;
   for (int j = 0; j < n; ++j) {
     names.push_back(normalize_joint_name(s.name(j)));
-    m.partner[static_cast<std::size_t>(j)] = j;
+    m.partner[j] = j;
     const NormalizedName& nn = names.back();
     if (nn.side == Side::Left) left[nn.base] = j;
     if (nn.side == Side::Right) right[nn.base] = j;
@@ -25,9 +25,9 @@ Result<MirrorMap> mirror_map(const Skeleton& s) {
   for (const auto& [base, l] : left) {
     const auto it = right.find(base);
     if (it == right.end()) return Error("mirroring: joint '" + s.name(l) + "' (left) has no right partner");
-    m.partner[static_cast<std::size_t>(l)] = it->second;
-    m.partner[static_cast<std::size_t>(it->second)] = l;
-    lateral = lateral + (rest[static_cast<std::size_t>(l)] - rest[static_cast<std::size_t>(it->second)]);
+    m.partner[l] = it->second;
+    m.partner[it->second] = l;
+    lateral = lateral + (rest[l] - rest[it->second]);
     ++m.pairs;
   }
   for (const auto& [base, r] : right)
@@ -53,7 +53,7 @@ Clip mirror_clip(const Clip& clip, const MirrorMap& m) {
       if (m.axis == 0) q = {q.w, q.x, -q.y, -q.z}, t.x = -t.x;
       else if (m.axis == 1) q = {q.w, -q.x, q.y, -q.z}, t.y = -t.y;
       else q = {q.w, -q.x, -q.y, q.z}, t.z = -t.z;
-      const int p = m.partner[static_cast<std::size_t>(j)];
+      const int p = m.partner[j];
       out.rotation(f, p) = q;
       out.translation(f, p) = t;
     }

@@ -56,37 +56,37 @@ RetargetPlan plan_retarget(const Skeleton& target, std::vector<int> source_of, c
   p.source_of = std::move(source_of);
   p.leg = std::move(leg);
   for (int a : anchor)
-    if (a >= 0 && p.source_of[static_cast<std::size_t>(a)] >= 0) p.anchor.push_back(a);
+    if (a >= 0 && p.source_of[a] >= 0) p.anchor.push_back(a);
   for (int c : contacts)
-    if (c >= 0 && p.source_of[static_cast<std::size_t>(c)] >= 0) p.contacts.push_back(c);
-  p.aim.assign(static_cast<std::size_t>(n), -1);
-  p.second.assign(static_cast<std::size_t>(n), -1);
+    if (c >= 0 && p.source_of[c] >= 0) p.contacts.push_back(c);
+  p.aim.assign(n, -1);
+  p.second.assign(n, -1);
   // The mapped frontier below each joint: mapped descendants reached through unmapped joints only.
   std::vector<std::vector<int>> frontier(static_cast<std::size_t>(n));
   for (int j = 0; j < n; ++j) {
-    if (p.source_of[static_cast<std::size_t>(j)] < 0) continue;
+    if (p.source_of[j] < 0) continue;
     for (int a = target.parent(j); a >= 0; a = target.parent(a)) {
-      frontier[static_cast<std::size_t>(a)].push_back(j);
-      if (p.source_of[static_cast<std::size_t>(a)] >= 0) break;
+      frontier[a].push_back(j);
+      if (p.source_of[a] >= 0) break;
     }
   }
   for (int j = 0; j < n; ++j) {
-    auto& f = frontier[static_cast<std::size_t>(j)];
-    if (p.source_of[static_cast<std::size_t>(j)] < 0 || f.empty()) continue;
+    auto& f = frontier[j];
+    if (p.source_of[j] < 0 || f.empty()) continue;
     int aim = f.front();
-    const int pref = preferred_aim.empty() ? -1 : preferred_aim[static_cast<std::size_t>(j)];
+    const int pref = preferred_aim.empty() ? -1 : preferred_aim[j];
     for (int c : f) {
       // The frontier joint through which the preferred aim is reached (or the aim itself).
       for (int x = pref; x >= 0 && x != j; x = target.parent(x))
         if (x == c) aim = c;
     }
-    p.aim[static_cast<std::size_t>(j)] = aim;
+    p.aim[j] = aim;
     const Vec3 av = rest_path(target, j, aim);
     if (!key.empty())
-      std::stable_sort(f.begin(), f.end(), [&key](int a, int b) { return key[static_cast<std::size_t>(a)] < key[static_cast<std::size_t>(b)]; });
+      std::stable_sort(f.begin(), f.end(), [&key](int a, int b) { return key[a] < key[b]; });
     for (int c : f)
       if (c != aim && independent(av, rest_path(target, j, c))) {
-        p.second[static_cast<std::size_t>(j)] = c;
+        p.second[j] = c;
         break;
       }
   }
@@ -110,17 +110,17 @@ RetargetPlan plan_between(const SkeletonDefinition& def, const JointMap& source_
   for (std::size_t d = 0; d < def.joints.size(); ++d) {
     const int t = target_map.joints[d].source;
     if (t < 0) continue;
-    key[static_cast<std::size_t>(t)] = static_cast<int>(d);
-    src[static_cast<std::size_t>(t)] = source_map.joints[d].source;
-    if (const int a = def.joints[d].aim; a >= 0) aim[static_cast<std::size_t>(t)] = target_map.joints[static_cast<std::size_t>(a)].source;
+    key[t] = static_cast<int>(d);
+    src[t] = source_map.joints[d].source;
+    if (const int a = def.joints[d].aim; a >= 0) aim[t] = target_map.joints[a].source;
   }
   for (int d : def.leg)
-    if (const int t = target_map.joints[static_cast<std::size_t>(d)].source; t >= 0) leg.push_back(t);
+    if (const int t = target_map.joints[d].source; t >= 0) leg.push_back(t);
   std::vector<int> anchor, contacts;
   for (int d : def.root_anchor)
-    if (const int t = target_map.joints[static_cast<std::size_t>(d)].source; t >= 0) anchor.push_back(t);
+    if (const int t = target_map.joints[d].source; t >= 0) anchor.push_back(t);
   for (int d : def.contacts)
-    if (const int t = target_map.joints[static_cast<std::size_t>(d)].source; t >= 0) contacts.push_back(t);
+    if (const int t = target_map.joints[d].source; t >= 0) contacts.push_back(t);
   return plan_retarget(target, std::move(src), aim, std::move(leg), key, std::move(anchor), std::move(contacts));
 }
 
@@ -148,22 +148,22 @@ std::vector<Quat> match_from_rest(const Skeleton& src, const Skeleton& tgt, cons
   const int ns = src.num_joints(), nt = tgt.num_joints();
   std::vector<int> target_of(static_cast<std::size_t>(ns), -1);
   for (int t = 0; t < nt; ++t)
-    if (const int s = plan.source_of[static_cast<std::size_t>(t)]; s >= 0) target_of[static_cast<std::size_t>(s)] = t;
+    if (const int s = plan.source_of[t]; s >= 0) target_of[s] = t;
   std::vector<Quat> m(static_cast<std::size_t>(ns), quat_identity());
   for (int s = 0; s < ns; ++s) {
     const auto us = static_cast<std::size_t>(s);
     const int p = src.parent(s);
-    m[us] = p >= 0 ? m[static_cast<std::size_t>(p)] : quat_identity();
+    m[us] = p >= 0 ? m[p] : quat_identity();
     const int t = target_of[us];
     if (t < 0) continue;
     const auto ut = static_cast<std::size_t>(t);
     const int a = su.aim[ut], b = su.second[ut];
     if (a < 0) continue;
     const Vec3 want_a = su.aim_rest[ut];
-    const Vec3 have_a = quat_rotate(m[us], rest_path(src, s, plan.source_of[static_cast<std::size_t>(a)]));
+    const Vec3 have_a = quat_rotate(m[us], rest_path(src, s, plan.source_of[a]));
     if (b >= 0) {
       const Vec3 want_b = rest_path(tgt, t, b);
-      const Vec3 have_b = quat_rotate(m[us], rest_path(src, s, plan.source_of[static_cast<std::size_t>(b)]));
+      const Vec3 have_b = quat_rotate(m[us], rest_path(src, s, plan.source_of[b]));
       if (independent(want_a, want_b) && independent(have_a, have_b)) {
         m[us] = quat_normalize(frame_of(want_a, want_b) * quat_conj(frame_of(have_a, have_b)) * m[us]);
         continue;
@@ -179,7 +179,7 @@ Setup make_setup(const Skeleton& src, const Skeleton& tgt, const Skeleton& skel,
   Setup su;
   for (std::size_t i = 1; i < plan.leg.size(); ++i) {
     const int a = plan.leg[i - 1], b = plan.leg[i];
-    const int sa = plan.source_of[static_cast<std::size_t>(a)], sb = plan.source_of[static_cast<std::size_t>(b)];
+    const int sa = plan.source_of[a], sb = plan.source_of[b];
     if (sa < 0 || sb < 0) continue;
     su.leg_target += path_length(tgt, a, b);
     su.leg_source += path_length(src, sa, sb);
@@ -188,7 +188,7 @@ Setup make_setup(const Skeleton& src, const Skeleton& tgt, const Skeleton& skel,
   // such joints aim along their second limb, or are driven like leaves.
   const std::vector<Vec3> src_rest = rest_positions(src);
   double src_size = 0;
-  for (int j = 0; j < ns; ++j) src_size = std::max(src_size, length(src_rest[static_cast<std::size_t>(j)] - src_rest[0]));
+  for (int j = 0; j < ns; ++j) src_size = std::max(src_size, length(src_rest[j] - src_rest[0]));
   su.aim = plan.aim;
   su.second = plan.second;
   for (int t = 0; t < nt; ++t) {
@@ -196,7 +196,7 @@ Setup make_setup(const Skeleton& src, const Skeleton& tgt, const Skeleton& skel,
     const int s = plan.source_of[ut];
     if (s < 0) continue;
     auto degenerate = [&](int d) {
-      return d >= 0 && length(src_rest[static_cast<std::size_t>(plan.source_of[static_cast<std::size_t>(d)])] - src_rest[static_cast<std::size_t>(s)]) <= 1e-9 * src_size;
+      return d >= 0 && length(src_rest[plan.source_of[static_cast<std::size_t>(d)]] - src_rest[s]) <= 1e-9 * src_size;
     };
     if (degenerate(su.second[ut])) su.second[ut] = -1;
     if (degenerate(su.aim[ut])) {
@@ -204,16 +204,16 @@ Setup make_setup(const Skeleton& src, const Skeleton& tgt, const Skeleton& skel,
       su.second[ut] = -1;
     }
   }
-  su.aim_rest.assign(static_cast<std::size_t>(nt), Vec3{});
-  su.chain_owner.assign(static_cast<std::size_t>(nt), -1);
-  su.chain_bones.assign(static_cast<std::size_t>(nt), 0);
+  su.aim_rest.assign(nt, Vec3{});
+  su.chain_owner.assign(nt, -1);
+  su.chain_bones.assign(nt, 0);
   for (int t = 0; t < nt; ++t) {
     const auto ut = static_cast<std::size_t>(t);
     const int a = su.aim[ut];
     if (plan.source_of[ut] < 0 || a < 0) continue;
     su.aim_rest[ut] = rest_path(skel, t, a);
     for (int j = skel.parent(a); j != t && j >= 0; j = skel.parent(j)) {
-      su.chain_owner[static_cast<std::size_t>(j)] = t;
+      su.chain_owner[j] = t;
       ++su.chain_bones[ut];
     }
     ++su.chain_bones[ut];
@@ -221,16 +221,16 @@ Setup make_setup(const Skeleton& src, const Skeleton& tgt, const Skeleton& skel,
   // The offsets from the match pose.
   std::vector<Quat> m;
   if (match_frame >= 0) {
-    m.resize(static_cast<std::size_t>(ns));
+    m.resize(ns);
     std::vector<Vec3> pos(static_cast<std::size_t>(ns));
     fk_frame(src, clip.rotations(match_frame), clip.translations(match_frame), m, pos);
   } else {
     m = match_from_rest(src, skel, plan, su);
   }
   su.match = m;
-  su.offset.assign(static_cast<std::size_t>(nt), quat_identity());
+  su.offset.assign(nt, quat_identity());
   for (int t = 0; t < nt; ++t)
-    if (const int s = plan.source_of[static_cast<std::size_t>(t)]; s >= 0) su.offset[static_cast<std::size_t>(t)] = quat_conj(m[static_cast<std::size_t>(s)]);
+    if (const int s = plan.source_of[t]; s >= 0) su.offset[t] = quat_conj(m[s]);
   return su;
 }
 
@@ -239,8 +239,8 @@ Skeleton lengths_skeleton(const Skeleton& src, const Skeleton& tgt, const Retarg
   SkeletonBuilder b;
   for (int t = 0; t < tgt.num_joints(); ++t) {
     Vec3 off = tgt.offset(t);
-    const int s = plan.source_of[static_cast<std::size_t>(t)], p = tgt.parent(t);
-    const int sp = p >= 0 ? plan.source_of[static_cast<std::size_t>(p)] : -1;
+    const int s = plan.source_of[t], p = tgt.parent(t);
+    const int sp = p >= 0 ? plan.source_of[p] : -1;
     if (s >= 0 && sp >= 0) off = normalize(rest_path(src, sp, s), normalize(off)) * length(tgt.offset(t));
     b.add_joint(tgt.name(t), p, off, tgt.layout(t));
   }
@@ -256,21 +256,21 @@ void align_frame(const Skeleton& skel, const RetargetPlan& plan, const Setup& su
   for (int t = 0; t < nt; ++t) {
     const auto ut = static_cast<std::size_t>(t);
     const int s = plan.source_of[ut], p = skel.parent(t);
-    const Quat parent_w = p >= 0 ? wt[static_cast<std::size_t>(p)] : quat_identity();
+    const Quat parent_w = p >= 0 ? wt[p] : quat_identity();
     if (s < 0) {
       // Inside an aim chain the local rotation was set with the chain's owner; else the rest pose.
       if (su.chain_owner[ut] < 0) lr[t] = quat_identity();
       wt[ut] = parent_w * lr[t];
       continue;
     }
-    Quat w = ws[static_cast<std::size_t>(s)] * su.offset[ut];
+    Quat w = ws[s] * su.offset[ut];
     const int a = su.aim[ut];
     if (a >= 0) {
       const int m = su.chain_bones[ut];
       Quat share = quat_identity();
       if (m > 1) {
         // Equal shares of the rotation from this joint to its aim, for the joints in between.
-        const Quat wa = ws[static_cast<std::size_t>(plan.source_of[static_cast<std::size_t>(a)])] * su.offset[static_cast<std::size_t>(a)];
+        const Quat wa = ws[plan.source_of[static_cast<std::size_t>(a)]] * su.offset[a];
         share = quat_slerp(quat_identity(), quat_normalize(quat_inv_mul(w, wa)), 1.0 / m);
         for (int j = skel.parent(a); j != t; j = skel.parent(j)) lr[j] = share;
       }
@@ -287,7 +287,7 @@ void align_frame(const Skeleton& skel, const RetargetPlan& plan, const Setup& su
       } else {
         v = su.aim_rest[ut];
       }
-      const Vec3 want = ps[static_cast<std::size_t>(plan.source_of[static_cast<std::size_t>(a)])] - ps[static_cast<std::size_t>(s)];
+      const Vec3 want = ps[plan.source_of[static_cast<std::size_t>(a)]] - ps[s];
       w = quat_normalize(quat_between(normalize(quat_rotate(w, v), {0, 1, 0}), normalize(want, {0, 1, 0})) * w);
     }
     wt[ut] = w;
@@ -317,8 +317,8 @@ struct Feet {
     fk_frame(skel, out.rotations(f), out.translations(f), wt, pt);
     Vec3 want{}, have{};
     for (int a : plan.anchor) {
-      want += ps[static_cast<std::size_t>(plan.source_of[static_cast<std::size_t>(a)])] * scale;
-      have += pt[static_cast<std::size_t>(a)];
+      want += ps[plan.source_of[static_cast<std::size_t>(a)]] * scale;
+      have += pt[a];
     }
     shift_roots(out, f, (want - have) * (1.0 / static_cast<double>(plan.anchor.size())));
   }
@@ -332,9 +332,9 @@ struct Feet {
     const double sigma = 0.03 * leg_source;
     double num = 0, den = 0;
     for (int c : plan.contacts) {
-      const double ys = ps[static_cast<std::size_t>(plan.source_of[static_cast<std::size_t>(c)])].y;
+      const double ys = ps[plan.source_of[static_cast<std::size_t>(c)]].y;
       const double w = std::exp(-std::max(0.0, ys - ground) / sigma) + 1e-12;
-      num += w * (ys * scale - pt[static_cast<std::size_t>(c)].y);
+      num += w * (ys * scale - pt[c].y);
       den += w;
     }
     shift_roots(out, f, {0, num / den, 0});
@@ -345,7 +345,7 @@ struct Feet {
     const double ls = leg_source;
     std::vector<double> weight(plan.contacts.size(), 0.0);
     for (std::size_t k = 0; k < plan.contacts.size(); ++k) {
-      const Vec3 sp = src_pos[static_cast<std::size_t>(plan.source_of[static_cast<std::size_t>(plan.contacts[k])])];
+      const Vec3 sp = src_pos[plan.source_of[static_cast<std::size_t>(plan.contacts[k])]];
       const double speed = f > 0 ? length(Vec3{sp.x - prev_foot[k].x, 0, sp.z - prev_foot[k].z}) / frame_time : 0.0;
       prev_foot[k] = sp;
       weight[k] = smoothstep_down(0.03 * ls, 0.06 * ls, sp.y - ground) * smoothstep_down(0.15 * ls, 0.3 * ls, speed);
@@ -356,9 +356,9 @@ struct Feet {
     for (std::size_t k = 0; k < plan.contacts.size(); ++k) {
       const int c = plan.contacts[k], b = skel.parent(c), a = b >= 0 ? skel.parent(b) : -1;
       if (a < 0 || weight[k] <= 0) continue;
-      const Vec3 sp = src_pos[static_cast<std::size_t>(plan.source_of[static_cast<std::size_t>(c)])];
-      const Vec3 hip = pt[static_cast<std::size_t>(a)];
-      Vec3 goal = pt[static_cast<std::size_t>(c)];
+      const Vec3 sp = src_pos[plan.source_of[static_cast<std::size_t>(c)]];
+      const Vec3 hip = pt[a];
+      Vec3 goal = pt[c];
       goal.y += weight[k] * (sp.y * scale - goal.y);
       const double reach = 0.995 * (length(skel.offset(b)) + length(skel.offset(c)));
       const double horiz2 = (hip.x - goal.x) * (hip.x - goal.x) + (hip.z - goal.z) * (hip.z - goal.z);
@@ -368,9 +368,9 @@ struct Feet {
     for (std::size_t k = 0; k < plan.contacts.size(); ++k) {
       const int c = plan.contacts[k], b = skel.parent(c), a = b >= 0 ? skel.parent(b) : -1;
       if (a < 0 || weight[k] <= 0) continue;
-      const Vec3 sp = src_pos[static_cast<std::size_t>(plan.source_of[static_cast<std::size_t>(c)])];
+      const Vec3 sp = src_pos[plan.source_of[static_cast<std::size_t>(c)]];
       fk_frame(skel, out.rotations(f), out.translations(f), wt, pt);
-      Vec3 goal = pt[static_cast<std::size_t>(c)];
+      Vec3 goal = pt[c];
       goal.y += weight[k] * (sp.y * scale - goal.y);
       two_bone_ik(skel, out, f, a, b, c, goal, wt, pt);
     }
@@ -384,7 +384,7 @@ double source_ground(const Skeleton& src, const Clip& clip, const RetargetPlan& 
   std::vector<Vec3> q(r.size());
   for (int f = 0; f < clip.num_frames(); ++f) {
     fk_frame(src, clip.rotations(f), clip.translations(f), r, q);
-    for (int c : plan.contacts) ground = std::min(ground, q[static_cast<std::size_t>(plan.source_of[static_cast<std::size_t>(c)])].y);
+    for (int c : plan.contacts) ground = std::min(ground, q[plan.source_of[static_cast<std::size_t>(c)]].y);
   }
   return ground;
 }
@@ -416,32 +416,32 @@ struct Measure {
       const auto ut = static_cast<std::size_t>(t);
       const int sj = plan.source_of[ut], a = su.aim[ut];
       if (sj < 0 || a < 0) continue;
-      const int sa = plan.source_of[static_cast<std::size_t>(a)];
+      const int sa = plan.source_of[a];
       src_axis[ut] = normalize(rest_path(src, sj, sa), {0, 1, 0});
       const int tp = skel.parent(t);
-      const bool parent_1to1 = tp < 0 ? src.parent(sj) < 0 : plan.source_of[static_cast<std::size_t>(tp)] == src.parent(sj);
+      const bool parent_1to1 = tp < 0 ? src.parent(sj) < 0 : plan.source_of[tp] == src.parent(sj);
       one_to_one[ut] = parent_1to1 && skel.parent(a) == t && src.parent(sa) == sj;
     }
     // A parent whose own bone bends in the source (folded joints on its way to its aim) is swung
     // each frame to point exactly; that swing turns its children's frames: not one to one.
     for (int t = 0; t < skel.num_joints(); ++t) {
       const int tp = skel.parent(t);
-      if (tp < 0 || !one_to_one[static_cast<std::size_t>(t)]) continue;
-      const int pa = su.aim[static_cast<std::size_t>(tp)], sp = plan.source_of[static_cast<std::size_t>(tp)];
-      if (pa < 0 || sp < 0 || src.parent(plan.source_of[static_cast<std::size_t>(pa)]) != sp) one_to_one[static_cast<std::size_t>(t)] = false;
+      if (tp < 0 || !one_to_one[t]) continue;
+      const int pa = su.aim[tp], sp = plan.source_of[tp];
+      if (pa < 0 || sp < 0 || src.parent(plan.source_of[pa]) != sp) one_to_one[t] = false;
     }
   }
   // The source joint's rotation from its match pose to frame f, in its own frame: its local
   // rotation relative to its mapped parent's source (folded joints composed), against the same
   // in the match pose. Its twist is what the target's twist relative to the bind pose keeps.
   Quat source_delta(int t, std::span<const Quat> ws) const {
-    const int sj = plan.source_of[static_cast<std::size_t>(t)];
+    const int sj = plan.source_of[t];
     int p = skel.parent(t);
-    while (p >= 0 && plan.source_of[static_cast<std::size_t>(p)] < 0) p = skel.parent(p);
-    const int sp = p >= 0 ? plan.source_of[static_cast<std::size_t>(p)] : -1;
+    while (p >= 0 && plan.source_of[p] < 0) p = skel.parent(p);
+    const int sp = p >= 0 ? plan.source_of[p] : -1;
     const auto us = static_cast<std::size_t>(sj);
-    const Quat ls = sp >= 0 ? quat_inv_mul(ws[static_cast<std::size_t>(sp)], ws[us]) : ws[us];
-    const Quat lm = sp >= 0 ? quat_inv_mul(su.match[static_cast<std::size_t>(sp)], su.match[us]) : su.match[us];
+    const Quat ls = sp >= 0 ? quat_inv_mul(ws[sp], ws[us]) : ws[us];
+    const Quat lm = sp >= 0 ? quat_inv_mul(su.match[sp], su.match[us]) : su.match[us];
     return quat_normalize(quat_inv_mul(lm, ls));
   }
   void frame(const Clip& out, int f, std::span<const Quat> ws, std::span<const Vec3> ps) {
@@ -450,8 +450,8 @@ struct Measure {
       const auto ut = static_cast<std::size_t>(t);
       const int a = su.aim[ut];
       if (plan.source_of[ut] < 0 || a < 0) continue;
-      const Vec3 va = pt[static_cast<std::size_t>(a)] - pt[ut];
-      const Vec3 vb = ps[static_cast<std::size_t>(plan.source_of[static_cast<std::size_t>(a)])] - ps[static_cast<std::size_t>(plan.source_of[ut])];
+      const Vec3 va = pt[a] - pt[ut];
+      const Vec3 vb = ps[plan.source_of[static_cast<std::size_t>(a)]] - ps[plan.source_of[ut]];
       const double ang = rad_to_deg(std::atan2(length(cross(va, vb)), dot(va, vb)));
       sum[ut] += ang;
       worst[ut] = std::max(worst[ut], ang);
@@ -486,12 +486,12 @@ std::vector<Quat> neutral_pose(const Skeleton& s, const Clip& clip, int hips) {
   std::vector<Quat> out(static_cast<std::size_t>(n), quat_identity());
   if (clip.num_frames() == 0 || clip.num_joints() != n) return out;
   std::vector<bool> fixed(static_cast<std::size_t>(n), false);
-  for (int j = hips; j >= 0; j = s.parent(j)) fixed[static_cast<std::size_t>(j)] = true;
+  for (int j = hips; j >= 0; j = s.parent(j)) fixed[j] = true;
   for (int j = 0; j < n; ++j) {
     // Only joints below the body's root: a joint not under `hips` (a second root) keeps identity.
     bool below = false;
     for (int a = s.parent(j); a >= 0 && !below; a = s.parent(a)) below = a == hips;
-    if (fixed[static_cast<std::size_t>(j)] || !below) continue;
+    if (fixed[j] || !below) continue;
     Quat sum{0, 0, 0, 0};
     const Quat ref = clip.rotation(0, j);
     for (int f = 0; f < clip.num_frames(); ++f) {
@@ -500,7 +500,7 @@ std::vector<Quat> neutral_pose(const Skeleton& s, const Clip& clip, int hips) {
       sum = {sum.w + sg * q.w, sum.x + sg * q.x, sum.y + sg * q.y, sum.z + sg * q.z};
     }
     if (std::sqrt(quat_dot(sum, sum)) < 1e-6 * clip.num_frames()) continue;
-    out[static_cast<std::size_t>(j)] = nearest_axis_rotation(quat_normalize(sum));
+    out[j] = nearest_axis_rotation(quat_normalize(sum));
   }
   return out;
 }
@@ -508,7 +508,7 @@ std::vector<Quat> neutral_pose(const Skeleton& s, const Clip& clip, int hips) {
 std::vector<Quat> target_neutral_pose(const Skeleton& target, const Clip& target_clip, const RetargetPlan& plan) {
   int hips = -1;
   for (int t = 0; t < target.num_joints() && hips < 0; ++t)
-    if (plan.source_of[static_cast<std::size_t>(t)] >= 0) hips = t;
+    if (plan.source_of[t] >= 0) hips = t;
   return hips >= 0 ? neutral_pose(target, target_clip, hips) : std::vector<Quat>(static_cast<std::size_t>(target.num_joints()), quat_identity());
 }
 
@@ -532,12 +532,12 @@ Result<Neutral> neutral_of(const Skeleton& src, const Clip& clip, const Skeleton
   Neutral n;
   if (options.method == RetargetMethod::Lengths) return n;
   int hips = -1;
-  for (int t = 0; t < tgt.num_joints() && hips < 0; ++t) hips = plan.source_of[static_cast<std::size_t>(t)];
+  for (int t = 0; t < tgt.num_joints() && hips < 0; ++t) hips = plan.source_of[t];
   if (hips >= src.num_joints()) return Error("retarget plan names a source joint the source lacks");
   std::vector<Quat> sn = options.source_neutral;
   if (sn.empty()) sn = options.estimate_source_neutral && hips >= 0 ? neutral_pose(src, clip, hips) : std::vector<Quat>(static_cast<std::size_t>(src.num_joints()), quat_identity());
   std::vector<Quat> tn = options.target_neutral;
-  if (tn.empty()) tn.assign(static_cast<std::size_t>(tgt.num_joints()), quat_identity());
+  if (tn.empty()) tn.assign(tgt.num_joints(), quat_identity());
   if (static_cast<int>(sn.size()) != src.num_joints() || static_cast<int>(tn.size()) != tgt.num_joints())
     return Error("retarget: a neutral pose needs one rotation per joint");
   n.identity = all_identity(sn) && all_identity(tn);
@@ -570,7 +570,7 @@ Result<Clip> match_pose(const Skeleton& src, const Clip& clip, const Skeleton& t
   Clip m(src.num_joints(), 1, clip.frame_time());
   for (int j = 0; j < src.num_joints(); ++j) {
     const int p = src.parent(j);
-    m.rotation(0, j) = quat_normalize(p >= 0 ? quat_inv_mul(su.match[static_cast<std::size_t>(p)], su.match[static_cast<std::size_t>(j)]) : su.match[static_cast<std::size_t>(j)]);
+    m.rotation(0, j) = quat_normalize(p >= 0 ? quat_inv_mul(su.match[p], su.match[j]) : su.match[j]);
     m.translation(0, j) = src2.offset(j);
   }
   return id ? m : unbase_clip(src, m, n->src_world);
@@ -582,7 +582,7 @@ Result<Retargeted> retarget_rebased(const Skeleton& src, const Clip& clip, const
   if (static_cast<int>(plan.source_of.size()) != nt) return Error("retarget plan does not fit the target skeleton");
   if (clip.num_joints() != ns) return Error("clip does not fit the source skeleton");
   for (int t = 0; t < nt; ++t)
-    if (plan.source_of[static_cast<std::size_t>(t)] >= ns) return Error("retarget plan names a source joint the source lacks");
+    if (plan.source_of[t] >= ns) return Error("retarget plan names a source joint the source lacks");
   if (std::all_of(plan.source_of.begin(), plan.source_of.end(), [](int s) { return s < 0; })) return Error("no target joint is mapped to the source");
   if (options.match_frame >= nf) return Error("the match frame " + std::to_string(options.match_frame) + " is past the clip's " + std::to_string(nf) + " frames");
 
@@ -597,8 +597,8 @@ Result<Retargeted> retarget_rebased(const Skeleton& src, const Clip& clip, const
   rep.scale = (su.leg_target > 0 && su.leg_source > 0) ? su.leg_target / su.leg_source : 1.0;
   if (!lengths)
     for (int t = 0; t < nt; ++t)
-      if (const int o = su.chain_owner[static_cast<std::size_t>(t)]; o >= 0)
-        rep.filled.push_back({tgt.name(t), "shares the rotation from " + tgt.name(o) + " to " + tgt.name(su.aim[static_cast<std::size_t>(o)])});
+      if (const int o = su.chain_owner[t]; o >= 0)
+        rep.filled.push_back({tgt.name(t), "shares the rotation from " + tgt.name(o) + " to " + tgt.name(su.aim[o])});
 
   const double ground = options.keep_feet && !plan.contacts.empty() ? source_ground(src, clip, plan) : 0.0;
   Feet feet{src, skel, plan, options, rep.scale, su.leg_source, ground, clip.frame_time(), std::vector<Quat>(static_cast<std::size_t>(nt)),
@@ -614,24 +614,24 @@ Result<Retargeted> retarget_rebased(const Skeleton& src, const Clip& clip, const
     if (lengths) {
       // Source local rotations along the folded path since the mapped parent, composed.
       for (int t = 0; t < nt; ++t) {
-        const int s = plan.source_of[static_cast<std::size_t>(t)], p = tgt.parent(t);
-        const int sp = p >= 0 ? plan.source_of[static_cast<std::size_t>(p)] : -1;
+        const int s = plan.source_of[t], p = tgt.parent(t);
+        const int sp = p >= 0 ? plan.source_of[p] : -1;
         Quat l = quat_identity();
         if (s >= 0 && sp >= 0) {
           for (int j = s; j != sp && j >= 0; j = src.parent(j)) l = clip.rotation(f, j) * l;
         } else if (s >= 0) {
-          const Quat parent_w = p >= 0 ? wt[static_cast<std::size_t>(p)] : quat_identity();
-          l = quat_inv_mul(parent_w, ws[static_cast<std::size_t>(s)]);
+          const Quat parent_w = p >= 0 ? wt[p] : quat_identity();
+          l = quat_inv_mul(parent_w, ws[s]);
         }
         lr[t] = quat_normalize(l);
-        wt[static_cast<std::size_t>(t)] = (p >= 0 ? wt[static_cast<std::size_t>(p)] : quat_identity()) * lr[t];
+        wt[t] = (p >= 0 ? wt[p] : quat_identity()) * lr[t];
       }
     } else {
       align_frame(skel, plan, su, ws, ps, wt, lr);
     }
     for (int t = 0; t < nt; ++t) {
-      const int s = plan.source_of[static_cast<std::size_t>(t)];
-      lp[t] = (tgt.parent(t) < 0 && s >= 0) ? ps[static_cast<std::size_t>(s)] * rep.scale : skel.offset(t);
+      const int s = plan.source_of[t];
+      lp[t] = (tgt.parent(t) < 0 && s >= 0) ? ps[s] * rep.scale : skel.offset(t);
     }
     feet.place_root(out.clip, f, ps);
     feet.keep(out.clip, f, ps);

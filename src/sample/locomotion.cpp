@@ -145,7 +145,7 @@ std::vector<std::array<bool, 2>> locomotion_contacts(const LocomotionSpec& spec,
   const Path path{spec.speed, spec.turn_rate};
   std::vector<std::array<bool, 2>> out(static_cast<std::size_t>(num_frames));
   for (int f = 0; f < num_frames; ++f)
-    for (int side = 0; side < 2; ++side) out[static_cast<std::size_t>(f)][static_cast<std::size_t>(side)] = foot_at(path, g, side, f / fps).planted;
+    for (int side = 0; side < 2; ++side) out[f][side] = foot_at(path, g, side, f / fps).planted;
   return out;
 }
 
@@ -173,23 +173,23 @@ Clip generate_locomotion(const Skeleton& sk, const LocomotionSpec& spec, double 
     root.y = height;
     const double pelvis_twist = spec.gait == Gait::Idle ? 0.02 * std::sin(w) : 0.10 * std::sin(w);
     const Quat pelvis = yaw(heading + pelvis_twist) * roll(spec.gait == Gait::Idle ? -0.01 * std::sin(w) : 0.03 * std::sin(w));
-    world[static_cast<std::size_t>(hips)] = pelvis;
+    world[hips] = pelvis;
     const Quat torso = yaw(heading) * pitch(g.lean) * roll(-0.02 * std::sin(w));
-    world[static_cast<std::size_t>(spine)] = yaw(heading + pelvis_twist * 0.5) * pitch(g.lean * 0.5);
-    world[static_cast<std::size_t>(chest)] = torso * pitch(spec.gait == Gait::Idle ? 0.01 * std::sin(2 * kPi * t / 3.1) : 0.0);
-    world[static_cast<std::size_t>(neck)] = yaw(heading) * pitch(-g.lean * 0.5);
-    world[static_cast<std::size_t>(head)] = yaw(heading) * pitch(-g.lean * 0.3);
+    world[spine] = yaw(heading + pelvis_twist * 0.5) * pitch(g.lean * 0.5);
+    world[chest] = torso * pitch(spec.gait == Gait::Idle ? 0.01 * std::sin(2 * kPi * t / 3.1) : 0.0);
+    world[neck] = yaw(heading) * pitch(-g.lean * 0.5);
+    world[head] = yaw(heading) * pitch(-g.lean * 0.3);
     for (int side = 0; side < 2; ++side) {
       const double s = side == 0 ? 1 : -1;
       const std::string p = side == 0 ? "Left" : "Right";
       // Arms swing opposite to the legs: the left arm is back when the left foot strikes.
       const double swing = -s * g.arm_swing * std::cos(w) + (spec.gait == Gait::Run ? 0.15 : 0.0);
       const Quat down = roll(-s * 1.35);
-      world[static_cast<std::size_t>(sk.find(p + "Collar"))] = torso;
-      world[static_cast<std::size_t>(sk.find(p + "Shoulder"))] = torso * pitch(-swing) * down;
+      world[sk.find(p + "Collar")] = torso;
+      world[sk.find(p + "Shoulder")] = torso * pitch(-swing) * down;
       const double bend = g.elbow + (spec.gait == Gait::Walk ? 0.15 * std::max(0.0, swing) : 0.0);
-      world[static_cast<std::size_t>(sk.find(p + "Elbow"))] = torso * pitch(-swing - bend) * down;
-      world[static_cast<std::size_t>(sk.find(p + "Wrist"))] = torso * pitch(-swing - bend) * down;
+      world[sk.find(p + "Elbow")] = torso * pitch(-swing - bend) * down;
+      world[sk.find(p + "Wrist")] = torso * pitch(-swing - bend) * down;
 
       // Legs: two-bone IK from the hip joint to the ankle above the foot's ground point.
       const FootState foot = foot_at(path, g, side, t);
@@ -207,16 +207,16 @@ Clip generate_locomotion(const Skeleton& sk, const LocomotionSpec& spec, double 
       const double a = std::acos(ca);
       const Vec3 knee = hip + (u * std::cos(a) + fp * std::sin(a)) * kThigh;
       const Vec3 ankle_reached = hip + u * d;
-      world[static_cast<std::size_t>(sk.find(p + "Hip"))] = frame_from_down(knee - hip, fp);
-      world[static_cast<std::size_t>(sk.find(p + "Knee"))] = frame_from_down(ankle_reached - knee, fp);
-      world[static_cast<std::size_t>(sk.find(p + "Ankle"))] = foot_rot;
-      world[static_cast<std::size_t>(sk.find(p + "Toe"))] = foot_rot;
+      world[sk.find(p + "Hip")] = frame_from_down(knee - hip, fp);
+      world[sk.find(p + "Knee")] = frame_from_down(ankle_reached - knee, fp);
+      world[sk.find(p + "Ankle")] = foot_rot;
+      world[sk.find(p + "Toe")] = foot_rot;
     }
     // Local = parent_world^-1 * world; translations are the skeleton's offsets but for the root.
     for (int j = 0; j < nj; ++j) {
       const int par = sk.parent(j);
-      clip.rotation(f, j) = par < 0 ? world[static_cast<std::size_t>(j)]
-                                    : quat_normalize(quat_inv_mul(world[static_cast<std::size_t>(par)], world[static_cast<std::size_t>(j)]));
+      clip.rotation(f, j) = par < 0 ? world[j]
+                                    : quat_normalize(quat_inv_mul(world[par], world[j]));
       clip.translation(f, j) = par < 0 ? root : sk.offset(j);
     }
   }

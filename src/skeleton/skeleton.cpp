@@ -6,7 +6,7 @@ namespace segue {
 
 int Skeleton::find(std::string_view name) const {
   for (int j = 0; j < num_joints(); ++j)
-    if (names_[static_cast<std::size_t>(j)] == name) return j;
+    if (names_[j] == name) return j;
   return -1;
 }
 
@@ -24,9 +24,9 @@ std::string Skeleton::signature() const {
     for (std::size_t i = 0; i < n; ++i) { h ^= b[i]; h *= 1099511628211ull; }
   };
   for (int j = 0; j < num_joints(); ++j) {
-    const auto& n = names_[static_cast<std::size_t>(j)];
+    const auto& n = names_[j];
     mix(n.data(), n.size());
-    const std::int32_t p = parents_[static_cast<std::size_t>(j)];
+    const std::int32_t p = parents_[j];
     mix(&p, sizeof p);
   }
   for (const auto& e : end_sites_) {
@@ -80,7 +80,7 @@ Result<Skeleton> SkeletonBuilder::build() {
 
 std::vector<Vec3> rest_positions(const Skeleton& s) {
   std::vector<Vec3> p(static_cast<std::size_t>(s.num_joints()));
-  for (int j = 0; j < s.num_joints(); ++j) p[static_cast<std::size_t>(j)] = (s.parent(j) >= 0 ? p[static_cast<std::size_t>(s.parent(j))] : Vec3{}) + s.offset(j);
+  for (int j = 0; j < s.num_joints(); ++j) p[j] = (s.parent(j) >= 0 ? p[s.parent(j)] : Vec3{}) + s.offset(j);
   return p;
 }
 

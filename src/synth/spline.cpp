@@ -40,7 +40,7 @@ Result<std::vector<GroundPoint>> sample_spline(SplineKind kind, const std::vecto
     const auto at = [&](std::ptrdiff_t i) -> GroundPoint {
       if (i < 0) return {2 * p[0][0] - p[1][0], 2 * p[0][1] - p[1][1]};
       if (static_cast<std::size_t>(i) >= n) return {2 * p[n - 1][0] - p[n - 2][0], 2 * p[n - 1][1] - p[n - 2][1]};
-      return p[static_cast<std::size_t>(i)];
+      return p[i];
     };
     dense.reserve((n - 1) * kDense + 1);
     for (std::ptrdiff_t s = 0; s + 1 < static_cast<std::ptrdiff_t>(n); ++s)

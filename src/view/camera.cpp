@@ -10,8 +10,8 @@ Mat4 mat4_mul(const Mat4& a, const Mat4& b) {
   for (int c = 0; c < 4; ++c)
     for (int rr = 0; rr < 4; ++rr) {
       float s = 0;
-      for (int k = 0; k < 4; ++k) s += a[static_cast<std::size_t>(k * 4 + rr)] * b[static_cast<std::size_t>(c * 4 + k)];
-      r[static_cast<std::size_t>(c * 4 + rr)] = s;
+      for (int k = 0; k < 4; ++k) s += a[k * 4 + rr] * b[c * 4 + k];
+      r[c * 4 + rr] = s;
     }
   return r;
 }
@@ -55,7 +55,7 @@ bool Camera::project(const Vec3& p, int w, int h, double& x, double& y) const {
   const double v[4] = {p.x, p.y, p.z, 1};
   double o[4] = {0, 0, 0, 0};
   for (int r = 0; r < 4; ++r)
-    for (int k = 0; k < 4; ++k) o[r] += static_cast<double>(m[static_cast<std::size_t>(k * 4 + r)]) * v[k];
+    for (int k = 0; k < 4; ++k) o[r] += static_cast<double>(m[k * 4 + r]) * v[k];
   if (o[3] <= 0) return false;
   x = (o[0] / o[3] * 0.5 + 0.5) * w;
   y = (1 - (o[1] / o[3] * 0.5 + 0.5)) * h;

@@ -2,7 +2,7 @@
 // An allocator for the large frame arrays (BVH values, clip channels). Blocks of 4 MiB and more
 // are 2 MiB aligned and advised for transparent huge pages: on this project's VMs a 4 KiB page
 // fault costs microseconds, and a 100,000-frame clip otherwise spends more time faulting in fresh
-// memory than parsing (measured: 17k faults ~ 190 ms for 71 MB). Smaller blocks use operator new.
+// memory than parsing (docs/design_figures.md). Smaller blocks use operator new.
 #include <cstddef>
 #include <new>
 #include <vector>

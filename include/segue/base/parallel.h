@@ -47,7 +47,7 @@ void parallel_for(long long begin, long long end, long long min_block, int threa
   std::vector<std::thread> pool;
   long long started = 1;
   try {
-    pool.reserve(static_cast<std::size_t>(t - 1));
+    pool.reserve(t - 1);
     for (long long i = 1; i < t; ++i, ++started) pool.emplace_back([&, i] { guarded(begin + n * i / t, begin + n * (i + 1) / t); });
   } catch (...) {
   }

@@ -4,8 +4,7 @@
 // clips); normalization is computed over every row when a search is built, so adding clips changes
 // only the spreads, not the stored values.
 //
-// Cost: one forward-kinematics pass per frame, O(frames x joints); ~30 ms for the 13k frames of the
-// shared Bandai set.
+// Cost: one forward-kinematics pass per frame, O(frames x joints).
 #include <cstdint>
 #include <span>
 #include <vector>

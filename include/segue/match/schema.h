@@ -16,9 +16,8 @@
 // so a weight says how much the channel counts, whatever its units. The default is that demo's
 // schema, both feet's positions (0.75) and velocities (1), the hips' velocity (1), the future
 // trajectory's positions and facing (1.5) at 1/3, 2/3 and 1 s, 27 values, with the trajectory's
-// positions weighted 2 instead of 1: at 1, a run asked to walk kept running for 2.4 s on Bandai
-// (the pose terms of running frames outweighed the trajectory); at 2 it walks after 0.33 s, and
-// 90-degree turns settle in 0.40 s instead of 0.43 (bench_match).
+// positions weighted 2 instead of 1: at 1, the pose terms of running frames outweighed the
+// trajectory and a run asked to walk kept running (bench_match; docs/design_figures.md).
 //
 // JSON (segue build --match-schema FILE, segue match-features DB --schema FILE):
 //   {"channels": [{"kind": "position", "joint": "LeftFoot", "weight": 0.75},

@@ -51,7 +51,7 @@ class MatchIndex {
   float cost(int row, std::span<const float> query) const;  // squared distance
   int rows() const { return rows_; }
   int values() const { return values_; }
-  bool allowed(int row) const { return allowed_[static_cast<std::size_t>(row)] != 0; }
+  bool allowed(int row) const { return allowed_[row] != 0; }
   std::span<const float> features(int row) const { return {data_.data() + static_cast<std::size_t>(row) * static_cast<std::size_t>(stride_), static_cast<std::size_t>(values_)}; }
 
  private:

@@ -25,7 +25,7 @@ struct ChannelLayout {
   std::array<Channel, kMaxChannels> channels{};
   std::uint8_t count = 0;
 
-  Channel operator[](int i) const { return channels[static_cast<std::size_t>(i)]; }
+  Channel operator[](int i) const { return channels[i]; }
   void push(Channel c) { channels[count++] = c; }
   bool has_position() const;
   bool has_rotation() const;

@@ -29,10 +29,10 @@ class Skeleton {
 
   int num_joints() const { return static_cast<int>(names_.size()); }
   int num_end_sites() const { return static_cast<int>(end_sites_.size()); }
-  const std::string& name(int j) const { return names_[static_cast<std::size_t>(j)]; }
-  int parent(int j) const { return parents_[static_cast<std::size_t>(j)]; }
-  Vec3 offset(int j) const { return offsets_[static_cast<std::size_t>(j)]; }
-  const ChannelLayout& layout(int j) const { return layouts_[static_cast<std::size_t>(j)]; }
+  const std::string& name(int j) const { return names_[j]; }
+  int parent(int j) const { return parents_[j]; }
+  Vec3 offset(int j) const { return offsets_[j]; }
+  const ChannelLayout& layout(int j) const { return layouts_[j]; }
 
   std::span<const std::string> names() const { return names_; }
   std::span<const int> parents() const { return parents_; }

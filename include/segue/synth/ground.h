@@ -42,21 +42,21 @@ class DatabaseRows {
   static Result<DatabaseRows> limited(const MotionDatabase& db, const TagLimits& limits);
   const MotionDatabase& db() const { return *db_; }
   int clip_of(int row) const { return db_->clip_of(row); }
-  int first(int clip) const { return db_->info.clip_first_row[static_cast<std::size_t>(clip)]; }
-  int frames(int clip) const { return db_->info.clip_frames[static_cast<std::size_t>(clip)]; }
+  int first(int clip) const { return db_->info.clip_first_row[clip]; }
+  int frames(int clip) const { return db_->info.clip_frames[clip]; }
   int frame(int row) const { return row - first(clip_of(row)); }
-  const Clip& clip(int row) const { return db_->clips[static_cast<std::size_t>(clip_of(row))]; }
+  const Clip& clip(int row) const { return db_->clips[clip_of(row)]; }
   bool next_in_clip(int row) const { return row + 1 < db_->info.frames && clip_of(row + 1) == clip_of(row); }
   // In the largest strongly connected component (true for every row of an unpruned database), or
   // with tags, in the tagged frames' own.
   bool in_scc(int row) const {
     const std::vector<int>& c = component_ ? *component_ : db_->component;
-    return c.empty() || c[static_cast<std::size_t>(row)] == 0;
+    return c.empty() || c[row] == 0;
   }
   // A transition landing at `row` counts with probability P / cost(row) (1 without cost factors).
-  double cost(int row) const { return cost_ ? static_cast<double>((*cost_)[static_cast<std::size_t>(row)]) : 1.0; }
+  double cost(int row) const { return cost_ ? static_cast<double>((*cost_)[row]) : 1.0; }
   // Never to be played (tagged exclude).
-  bool excluded(int row) const { return rules_ && ((*rules_)[static_cast<std::size_t>(row)] & kNeverPlay) != 0; }
+  bool excluded(int row) const { return rules_ && ((*rules_)[row] & kNeverPlay) != 0; }
   // Whether a walk may play on from `row` to row + 1: same clip, and not leaving the component
   // (a row outside it walks on into it).
   bool can_play_on(int row) const { return next_in_clip(row) && (in_scc(row + 1) || !in_scc(row)); }

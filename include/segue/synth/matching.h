@@ -32,8 +32,7 @@ namespace segue {
 
 struct MatchTuning {
   double search_interval = 0.1;      // seconds between searches
-  // Tuned on Bandai by bench_match (SEGUE_MATCH_TUNING): half-lives of 0.2 s and corrections of
-  // 150 degrees per second settled 90-degree requests in 0.53 s median; these in 0.40 s.
+  // Tuned on Bandai by bench_match (SEGUE_MATCH_TUNING; docs/design_figures.md has the runs).
   double velocity_half_life = 0.05;  // seconds: the simulated velocity gets halfway to the request
   double facing_half_life = 0.05;    // seconds: the simulated facing gets halfway to the request
   double continue_bias = 0.01;       // added to every other frame's cost: playing on wins ties and near-ties
