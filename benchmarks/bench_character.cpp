@@ -47,8 +47,8 @@ int main() {
   const std::string data = SEGUE_SHARED_DATA;
   if (!fs::is_directory(data)) return std::printf("shared data absent (%s): nothing to measure\n", data.c_str()), 0;
   std::printf("(1) load time, best of 5: segue read_scene against Assimp's import alone; target under +20%%\n");
-  for (const char* rel : {"characters/geno/Geno.fbx", "exports/blender-3.4/mixamo_Joe_Salsa-Dancing-6.fbx", "exports/blender-3.4/mixamo_Joe_Salsa-Dancing-6.glb",
-                          "exports/blender-3.4/cmu_01_01.glb"}) {
+  for (const char* rel : {"characters/geno/Geno.fbx", "exports/blender-3.4/mixamo_Joe_Salsa-Dancing-6.fbx",
+                          "exports/blender-3.4/mixamo_Joe_Salsa-Dancing-6.glb", "exports/blender-3.4/cmu_01_01.glb"}) {
     const std::string f = data + "/" + rel;
     if (!fs::exists(f)) continue;
     const double ta = best_of(5, [&] {
@@ -101,7 +101,8 @@ int main() {
       off.value()->render(build_draw_list(cs, f, {}), cam, im);
       if (k >= 0) t += since(t0);
     }
-    std::printf("  %d Geno%s (%zu vertices each) at %dx%d: %.1f ms a frame, %.0f frames/s (target %d)\n", n, n > 1 ? "s" : " ", verts, w, h, t / frames * 1e3, frames / t, target);
+    std::printf("  %d Geno%s (%zu vertices each) at %dx%d: %.1f ms a frame, %.0f frames/s (target %d)\n", n, n > 1 ? "s" : " ", verts, w, h, t / frames * 1e3,
+                frames / t, target);
     // Where the time goes: without shadows (one skinning pass fewer) and without the read-back.
     RenderStyle no_shadow;
     no_shadow.shadow_on = false;

@@ -57,9 +57,11 @@ double peak_mib() {
 }
 
 void report(const char* what, const DatabaseInfo& i, double peak) {
-  std::printf("%s: %zu clips, %d frames, %lld pairs in %.2f s (%.1f million pairs/s over the scan); total %.2f s (load %.2f, features and clusters %.2f, prune %.2f, write %.2f)\n",
-              what, i.clips.size(), i.frames, i.counts.pairs, i.times.pairs, static_cast<double>(i.counts.pairs) / i.times.pairs / 1e6, i.times.total, i.times.load,
-              i.times.features, i.times.prune, i.times.write);
+  std::printf(
+      "%s: %zu clips, %d frames, %lld pairs in %.2f s (%.1f million pairs/s over the scan); total %.2f s (load %.2f, features and clusters %.2f, prune %.2f, "
+      "write %.2f)\n",
+      what, i.clips.size(), i.frames, i.counts.pairs, i.times.pairs, static_cast<double>(i.counts.pairs) / i.times.pairs / 1e6, i.times.total, i.times.load,
+      i.times.features, i.times.prune, i.times.write);
   std::printf("  peak memory %.0f MiB (%.0f bytes per frame); %lld transitions (%.1f per frame), %.1f%% of frames in the largest SCC, sigma %.3g\n", peak,
               peak * 1048576.0 / i.frames, i.transitions, static_cast<double>(i.transitions) / i.frames, 100.0 * i.frames_in_largest / i.frames, i.sigma);
   const ScanWork& w = i.work;
@@ -71,8 +73,9 @@ void report(const char* what, const DatabaseInfo& i, double peak) {
     stopped += w.stopped[s];
     std::printf(" %.1f%%", 100.0 * static_cast<double>(w.stopped[s]) / all);
   }
-  std::printf(" (%.1f%% in all), evaluated in full %.1f%%; work %.1f%% of a full scan; clip pairs' first candidates %.2f s", 100.0 * static_cast<double>(stopped) / all,
-              100.0 * static_cast<double>(w.stopped[DistanceKernel::kStages]) / all, 100.0 * w.work / all, w.seed_seconds);
+  std::printf(" (%.1f%% in all), evaluated in full %.1f%%; work %.1f%% of a full scan; clip pairs' first candidates %.2f s",
+              100.0 * static_cast<double>(stopped) / all, 100.0 * static_cast<double>(w.stopped[DistanceKernel::kStages]) / all, 100.0 * w.work / all,
+              w.seed_seconds);
   if (w.old_pairs) std::printf("; %lld stored pairs not rescanned", w.old_pairs);
   std::printf("\n");
 }
@@ -116,15 +119,17 @@ bool compare_full_scan(const char* what, const std::string& db, const std::vecto
   auto f = build_database(full, inputs, o);
   if (!f) return std::fprintf(stderr, "%s\n", f.error().to_string().c_str()), false;
   const std::string a = tables_hash(db), b = tables_hash(full);
-  std::printf("  %s with --full-scan: scan %.2f s, total %.2f s (peak %.0f MiB); bounded scan %.2fx faster, whole build %.2fx; tables %s (%s %s)\n", what, f->times.pairs,
-              f->times.total, peak_mib(), f->times.pairs / bounded.times.pairs, f->times.total / bounded.times.total, a == b ? "identical" : "DIFFERENT", a.c_str(), b.c_str());
+  std::printf("  %s with --full-scan: scan %.2f s, total %.2f s (peak %.0f MiB); bounded scan %.2fx faster, whole build %.2fx; tables %s (%s %s)\n", what,
+              f->times.pairs, f->times.total, peak_mib(), f->times.pairs / bounded.times.pairs, f->times.total / bounded.times.total,
+              a == b ? "identical" : "DIFFERENT", a.c_str(), b.c_str());
   return a == b;
 }
 
 // A build with transitions at contact changes (graph/transitions.h) beside the every-frame build
 // `every` of the same inputs: its figures, the speed-up, and a bounded scan of it (bounds at any
 // size) against its full scan, table for table.
-bool contact_changes_row(const char* label, const char* what, const fs::path& db, const std::vector<std::string>& inputs, DatabaseOptions o, const DatabaseInfo* every) {
+bool contact_changes_row(const char* label, const char* what, const fs::path& db, const std::vector<std::string>& inputs, DatabaseOptions o,
+                         const DatabaseInfo* every) {
   o.transitions.frames = TransitionFrames::ContactChanges;
   reset_peak();
   auto c = build_database(db.string(), inputs, o);
@@ -132,17 +137,20 @@ bool contact_changes_row(const char* label, const char* what, const fs::path& db
   if (!c) return std::fprintf(stderr, "%s\n", c.error().to_string().c_str()), false;
   report(label, *c, peak);
   if (every)
-    std::printf("  %.2fx faster than every frame's build (%.2f s against %.2f s; scan %.2f s against %.2f s): %lld pairs against %lld (%.1f%%), %lld transitions against %lld, "
-                "%.1f%% of the frames in the largest component against %.1f%%\n",
-                every->times.total / c->times.total, c->times.total, every->times.total, c->times.pairs, every->times.pairs, c->counts.pairs, every->counts.pairs,
-                100.0 * static_cast<double>(c->counts.pairs) / static_cast<double>(every->counts.pairs), c->transitions, every->transitions,
-                100.0 * c->frames_in_largest / c->frames, 100.0 * every->frames_in_largest / every->frames);
+    std::printf(
+        "  %.2fx faster than every frame's build (%.2f s against %.2f s; scan %.2f s against %.2f s): %lld pairs against %lld (%.1f%%), %lld transitions "
+        "against %lld, "
+        "%.1f%% of the frames in the largest component against %.1f%%\n",
+        every->times.total / c->times.total, c->times.total, every->times.total, c->times.pairs, every->times.pairs, c->counts.pairs, every->counts.pairs,
+        100.0 * static_cast<double>(c->counts.pairs) / static_cast<double>(every->counts.pairs), c->transitions, every->transitions,
+        100.0 * c->frames_in_largest / c->frames, 100.0 * every->frames_in_largest / every->frames);
   if (std::getenv("SEGUE_BENCH_NO_FULL")) return true;
   o.bounded_scan = true;
   const fs::path bounded = db.string() + ".bounded";
   auto b = build_database(bounded.string(), inputs, o);
   if (!b) return std::fprintf(stderr, "%s\n", b.error().to_string().c_str()), false;
-  std::printf("  %s bounded (at any size): scan %.2f s, %.1f%% of a full scan's work\n", what, b->times.pairs, 100.0 * b->work.work / static_cast<double>(std::max(1LL, b->work.pairs)));
+  std::printf("  %s bounded (at any size): scan %.2f s, %.1f%% of a full scan's work\n", what, b->times.pairs,
+              100.0 * b->work.work / static_cast<double>(std::max(1LL, b->work.pairs)));
   return compare_full_scan(what, bounded.string(), inputs, o, *b);
 }
 
@@ -175,7 +183,8 @@ int main() {
   report("(i) bandai", *bandai, bandai_peak);
   bool identical = compare_full_scan("bandai", (tmp / "bandai.db").string(), files, {}, *bandai);
   // (i-c) Transitions at contact changes only.
-  identical = contact_changes_row("(i-c) bandai, transitions at contact changes", "bandai at contact changes", tmp / "bandai_cc.db", files, {}, &*bandai) && identical;
+  identical =
+      contact_changes_row("(i-c) bandai, transitions at contact changes", "bandai at contact changes", tmp / "bandai_cc.db", files, {}, &*bandai) && identical;
   {
     // (i-b) The same with --mirror: twice the frames, four times the pairs.
     DatabaseOptions m;
@@ -185,8 +194,9 @@ int main() {
     const double peak = peak_mib();
     if (!mb) return std::fprintf(stderr, "%s\n", mb.error().to_string().c_str()), 1;
     report("(i-b) bandai --mirror", *mb, peak);
-    std::printf("  --mirror costs %.2fx the build time of (i) (%.2f s against %.2f s) for 2x the frames and %.1fx the pairs\n", mb->times.total / bandai->times.total,
-                mb->times.total, bandai->times.total, static_cast<double>(mb->counts.pairs) / static_cast<double>(bandai->counts.pairs));
+    std::printf("  --mirror costs %.2fx the build time of (i) (%.2f s against %.2f s) for 2x the frames and %.1fx the pairs\n",
+                mb->times.total / bandai->times.total, mb->times.total, bandai->times.total,
+                static_cast<double>(mb->counts.pairs) / static_cast<double>(bandai->counts.pairs));
   }
   {
     auto m = transition_matrix((tmp / "bandai.db").string());
@@ -235,7 +245,8 @@ int main() {
       }
     });
     kernel_rate = static_cast<double>(n) * n / since(t);
-    std::printf("raw kernel (all cores, no scan): %.0f million pairs/s = %.0f GFLOP/s at 826 flops per pair (22 joints)\n", kernel_rate / 1e6, kernel_rate * 826 / 1e9);
+    std::printf("raw kernel (all cores, no scan): %.0f million pairs/s = %.0f GFLOP/s at 826 flops per pair (22 joints)\n", kernel_rate / 1e6,
+                kernel_rate * 826 / 1e9);
   }
   const double bandai_rate = static_cast<double>(bandai->counts.pairs) / bandai->times.pairs;
   std::printf("speed-up of the build's scan over the reference: %.0fx (raw kernel %.0fx)\n", bandai_rate / ref_rate, kernel_rate / ref_rate);
@@ -284,7 +295,9 @@ int main() {
   std::printf("  speed-up of the scan over the reference: %.0fx\n", hour_rate / ref_rate);
   // (ii-c) The hour with transitions at contact changes only: what changing what is searched buys
   // (issue 15's targets are for the whole build).
-  identical = contact_changes_row("(ii-c) one hour, transitions at contact changes", "the hour at contact changes", tmp / "hour_cc.db", hour_files, o, &*hour) && identical;
+  identical =
+      contact_changes_row("(ii-c) one hour, transitions at contact changes", "the hour at contact changes", tmp / "hour_cc.db", hour_files, o, &*hour) &&
+      identical;
   if (!std::getenv("SEGUE_BENCH_NO_RULES")) {
     // (ii-b) What the database's rules cost the bound (issue 15): the hour again with each frame's
     // 16 best kept instead of 64, nothing kept below the threshold for later re-thresholding, and
@@ -300,8 +313,8 @@ int main() {
     const double peak = peak_mib();
     if (!rh) return std::fprintf(stderr, "%s\n", rh.error().to_string().c_str()), 1;
     report("(ii-b) one hour, keep_per_frame 16, keep = threshold, no connect", *rh, peak);
-    std::printf("  the three rules cost the bound %.2fx the scan (%.1f s against %.1f s), %.2fx its work\n", hour->times.pairs / rh->times.pairs, hour->times.pairs, rh->times.pairs,
-                hour->work.work / rh->work.work);
+    std::printf("  the three rules cost the bound %.2fx the scan (%.1f s against %.1f s), %.2fx its work\n", hour->times.pairs / rh->times.pairs,
+                hour->times.pairs, rh->times.pairs, hour->work.work / rh->work.work);
   }
   if (!std::getenv("SEGUE_BENCH_NO_HOUR_MIRROR")) {
     // (iii) The hour with --mirror: two hours of motion.
@@ -312,7 +325,8 @@ int main() {
     const double peak = peak_mib();
     if (!mh) return std::fprintf(stderr, "%s\n", mh.error().to_string().c_str()), 1;
     report("(iii) one hour --mirror", *mh, peak);
-    std::printf("  --mirror costs %.2fx the build time of (ii) (%.1f s against %.1f s)\n", mh->times.total / hour->times.total, mh->times.total, hour->times.total);
+    std::printf("  --mirror costs %.2fx the build time of (ii) (%.1f s against %.1f s)\n", mh->times.total / hour->times.total, mh->times.total,
+                hour->times.total);
   }
   if (big) {
     // (iv) Five hours; with SEGUE_BENCH_BIG=2 also four of them, then the fifth added (a build of
@@ -324,7 +338,9 @@ int main() {
     }
     // (iv-c) Five hours at contact changes (SEGUE_BENCH_BIG_CC_ONLY: only this, not the every-frame
     // build of (iv), which takes ten minutes or more).
-    identical = contact_changes_row("(iv-c) five hours, transitions at contact changes", "five hours at contact changes", tmp / "five_cc.db", all, o, nullptr) && identical;
+    identical =
+        contact_changes_row("(iv-c) five hours, transitions at contact changes", "five hours at contact changes", tmp / "five_cc.db", all, o, nullptr) &&
+        identical;
     if (std::getenv("SEGUE_BENCH_BIG_CC_ONLY")) {
       std::printf("every bounded scan wrote the full scan's database: %s\n", identical ? "yes" : "NO");
       if (!std::getenv("SEGUE_BENCH_KEEP")) fs::remove_all(tmp);
@@ -352,8 +368,8 @@ int main() {
     if (!added) return std::fprintf(stderr, "%s\n", added.error().to_string().c_str()), 1;
     report("(iv-b) four hours + add of the fifth", *added, peak_mib());
     const std::string a = tables_hash((tmp / "four.db").string()), b = tables_hash((tmp / "five.db").string());
-    std::printf("  add of the fifth hour: %.1f s against %.1f s for the five-hour build; tables %s the five-hour build's (%s %s)\n", added->times.total, five->times.total,
-                a == b ? "identical to" : "DIFFERENT from", a.c_str(), b.c_str());
+    std::printf("  add of the fifth hour: %.1f s against %.1f s for the five-hour build; tables %s the five-hour build's (%s %s)\n", added->times.total,
+                five->times.total, a == b ? "identical to" : "DIFFERENT from", a.c_str(), b.c_str());
     identical = identical && a == b;
   }
   std::printf("every bounded scan wrote the full scan's database: %s\n", identical ? "yes" : "NO");

@@ -70,7 +70,8 @@ void bm_kernel_all_pairs(benchmark::State& st) {
           const int t1 = std::min(k.num_tiles(), t0 + kCols / 16);
           k.tiles(i0, i1, t0, t1, tile.data(), kCols);
           for (int r = 0; r < i1 - i0; ++r)
-            for (int j = 0; j < std::min(kCols, n - t0 * 16); ++j) best = std::min(best, tile[static_cast<std::size_t>(r) * kCols + static_cast<std::size_t>(j)]);
+            for (int j = 0; j < std::min(kCols, n - t0 * 16); ++j)
+              best = std::min(best, tile[static_cast<std::size_t>(r) * kCols + static_cast<std::size_t>(j)]);
         }
         mins[b] = best;
       }

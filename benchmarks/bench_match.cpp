@@ -93,7 +93,8 @@ struct Figures {
   std::size_t joins = 0;
 };
 
-Result<Figures> measure(const MotionDatabase& db, SynthMode mode, const std::vector<SynthOptions::SteerCommand>& cmds, const std::vector<int>& turn_of, const std::string& clip) {
+Result<Figures> measure(const MotionDatabase& db, SynthMode mode, const std::vector<SynthOptions::SteerCommand>& cmds, const std::vector<int>& turn_of,
+                        const std::string& clip) {
   SynthOptions o;
   o.mode = mode;
   o.clip = clip;
@@ -134,7 +135,8 @@ Result<Figures> measure(const MotionDatabase& db, SynthMode mode, const std::vec
     };
     for (std::size_t i = 1; i < cmds.size() && i < turn_of.size(); ++i) {
       if (turn_of[i] >= 0) continue;
-      const int a = static_cast<int>(std::lround(cmds[i].time / dt)), b = std::min(n, i + 1 < cmds.size() ? static_cast<int>(std::lround(cmds[i + 1].time / dt)) : n);
+      const int a = static_cast<int>(std::lround(cmds[i].time / dt)),
+                b = std::min(n, i + 1 < cmds.size() ? static_cast<int>(std::lround(cmds[i + 1].time / dt)) : n);
       if (cmds[i].speed == 0) {
         f.stop_speed = speed_at(b - 1);
         continue;
@@ -153,15 +155,18 @@ Result<Figures> measure(const MotionDatabase& db, SynthMode mode, const std::vec
 void print(const char* name, const Figures& f) {
   std::printf("  %-8s", name);
   for (int k = 0; k < 4; ++k) std::printf(" %3d: %.2f/%.2f s", 45 * (k + 1), pct(f.settle[k], 0.5), pct(f.settle[k], 0.9));
-  std::printf("\n  %-8s heading error %.1f deg; %zu joins, %.1f%% at most 1.0, 99th percentile %.2f; foot skate %.2f free, %.2f locked cm/frame; %.2f switches/s", "",
-              f.heading_error, f.joins, 100 * f.disc_share, f.disc_p99, f.skate_free, f.skate_locked, f.switches);
+  std::printf(
+      "\n  %-8s heading error %.1f deg; %zu joins, %.1f%% at most 1.0, 99th percentile %.2f; foot skate %.2f free, %.2f locked cm/frame; %.2f switches/s", "",
+      f.heading_error, f.joins, 100 * f.disc_share, f.disc_p99, f.skate_free, f.skate_locked, f.switches);
   if (f.query_mean > 0) std::printf("; query %.1f us mean, %.1f us p99", f.query_mean, f.query_p99);
   std::printf("\n");
   if (!f.speed_settle.empty() || f.stop_speed >= 0) {
     std::printf("  %-8s speed changes:", "");
     for (const auto& [v, t] : f.speed_settle) {
-      if (t < 0) std::printf(" to %.1f m/s never within 20%%;", v);
-      else std::printf(" to %.1f m/s within 20%% after %.2f s;", v, t);
+      if (t < 0)
+        std::printf(" to %.1f m/s never within 20%%;", v);
+      else
+        std::printf(" to %.1f m/s within 20%% after %.2f s;", v, t);
     }
     if (f.stop_speed >= 0) std::printf(" a stop request ends at %.2f m/s (the database has no standing clips)", f.stop_speed);
     std::printf("\n");
@@ -246,12 +251,13 @@ int query_times(const char* name, const MotionDatabase& db, const std::vector<Sy
     if (a.row != b.row || a.cost != b.cost) ++differ;
   }
   const double qn = static_cast<double>(fast_us.size());
-  std::printf("  %-28s %7d frames: exact search %6.1f us mean, %6.1f us p99; brute force %7.1f us mean (%.0fx); %.0f boxes and %.0f rows tested per query; "
-              "%lld of %zu answers differ from brute force; index built in %.0f ms\n",
-              name, db.info.frames, mean(fast_us), pct(fast_us, 0.99), mean(brute_us), mean(brute_us) / std::max(1e-9, mean(fast_us)), static_cast<double>(boxes) / qn,
-              static_cast<double>(rows) / qn, differ, fast_us.size(), build_s * 1e3);
-  std::printf("  %-28s searches with a frame playing on: %zu, %.1f us mean; forced (the playing frame may not go on): %zu, %.1f us mean\n", "", with_inc.size(), mean(with_inc),
-              without_inc.size(), mean(without_inc));
+  std::printf(
+      "  %-28s %7d frames: exact search %6.1f us mean, %6.1f us p99; brute force %7.1f us mean (%.0fx); %.0f boxes and %.0f rows tested per query; "
+      "%lld of %zu answers differ from brute force; index built in %.0f ms\n",
+      name, db.info.frames, mean(fast_us), pct(fast_us, 0.99), mean(brute_us), mean(brute_us) / std::max(1e-9, mean(fast_us)), static_cast<double>(boxes) / qn,
+      static_cast<double>(rows) / qn, differ, fast_us.size(), build_s * 1e3);
+  std::printf("  %-28s searches with a frame playing on: %zu, %.1f us mean; forced (the playing frame may not go on): %zu, %.1f us mean\n", "", with_inc.size(),
+              mean(with_inc), without_inc.size(), mean(without_inc));
   return differ == 0 ? 0 : 1;
 }
 }  // namespace
@@ -277,7 +283,8 @@ int main() {
   auto db = load_database(path);
   if (!db) return std::fprintf(stderr, "%s\n", db.error().to_string().c_str()), 1;
   const std::string start = "dataset-2_walk_normal_001";
-  std::printf("database: the shared Bandai Namco locomotion, %zu clips, %d frames; settle times median/90th percentile by turn\n", db->clips.size(), db->info.frames);
+  std::printf("database: the shared Bandai Namco locomotion, %zu clips, %d frames; settle times median/90th percentile by turn\n", db->clips.size(),
+              db->info.frames);
 
   std::vector<int> turn_of;
   const auto script = scripted(turn_of);
@@ -285,19 +292,19 @@ int main() {
   const auto rnd = random_requests(600, 7, rturn);
   const bool queries_only = std::getenv("SEGUE_BENCH_QUERIES") != nullptr;  // (3) and (4) only
   if (!queries_only) {
-  std::printf("\n(1) scripted requests (%zu; turns of 45-180 degrees, then walk/run/walk/stop/walk)\n", script.size());
-  for (const auto mode : {SynthMode::Steer, SynthMode::Match}) {
-    auto f = measure(*db, mode, script, turn_of, start);
-    if (!f) return std::fprintf(stderr, "%s\n", f.error().to_string().c_str()), 1;
-    print(mode == SynthMode::Steer ? "graph" : "matching", *f);
-  }
-  if (std::getenv("SEGUE_BENCH_QUICK")) return 0;  // (1) only, for tuning
-  std::printf("\n(2) 10 minutes of random requests (a new one every 3 s)\n");
-  for (const auto mode : {SynthMode::Steer, SynthMode::Match}) {
-    auto f = measure(*db, mode, rnd, rturn, start);
-    if (!f) return std::fprintf(stderr, "%s\n", f.error().to_string().c_str()), 1;
-    print(mode == SynthMode::Steer ? "graph" : "matching", *f);
-  }
+    std::printf("\n(1) scripted requests (%zu; turns of 45-180 degrees, then walk/run/walk/stop/walk)\n", script.size());
+    for (const auto mode : {SynthMode::Steer, SynthMode::Match}) {
+      auto f = measure(*db, mode, script, turn_of, start);
+      if (!f) return std::fprintf(stderr, "%s\n", f.error().to_string().c_str()), 1;
+      print(mode == SynthMode::Steer ? "graph" : "matching", *f);
+    }
+    if (std::getenv("SEGUE_BENCH_QUICK")) return 0;  // (1) only, for tuning
+    std::printf("\n(2) 10 minutes of random requests (a new one every 3 s)\n");
+    for (const auto mode : {SynthMode::Steer, SynthMode::Match}) {
+      auto f = measure(*db, mode, rnd, rturn, start);
+      if (!f) return std::fprintf(stderr, "%s\n", f.error().to_string().c_str()), 1;
+      print(mode == SynthMode::Steer ? "graph" : "matching", *f);
+    }
   }
 
   std::printf("\n(3) query time, exact, one core (targets: under 10 us mean at one hour, under 30 us at four hours)\n");
@@ -340,8 +347,8 @@ int main() {
     }
     long long searches = 0;
     for (const auto& c : crowd) searches += c.searches();
-    std::printf("  %zu characters, 60 s: %.3f ms per frame mean, %.3f ms p99, %.3f ms worst; %.1f searches per frame\n", crowd.size(), mean(ms), pct(ms, 0.99), pct(ms, 1.0),
-                static_cast<double>(searches) / static_cast<double>(ms.size()));
+    std::printf("  %zu characters, 60 s: %.3f ms per frame mean, %.3f ms p99, %.3f ms worst; %.1f searches per frame\n", crowd.size(), mean(ms), pct(ms, 0.99),
+                pct(ms, 1.0), static_cast<double>(searches) / static_cast<double>(ms.size()));
   }
   return bad;
 }

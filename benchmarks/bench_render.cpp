@@ -33,7 +33,8 @@ int main() {
   const Skeleton s = sample_humanoid();
   const auto specs = builtin_sample_specs();
   std::vector<Character> ten;
-  for (int i = 0; i < 10; ++i) ten.push_back(Character::make("c" + std::to_string(i), s, generate_locomotion(s, specs[static_cast<std::size_t>(i) % specs.size()], 30)));
+  for (int i = 0; i < 10; ++i)
+    ten.push_back(Character::make("c" + std::to_string(i), s, generate_locomotion(s, specs[static_cast<std::size_t>(i) % specs.size()], 30)));
   arrange_side_by_side(ten);
   std::printf("(1) the viewer's scene at 1280x720 (solid, shadows, grid, trajectories); target 60 frames/s with 10 characters\n");
   {
@@ -73,8 +74,8 @@ int main() {
     for (int k = 0; k < 30; ++k)
       if (!write_png(png, im).ok()) return 1;
     const double t_png = since(t0) / 30;
-    std::printf("  %.0f frames/s drawn and read back (%.2f ms a frame); PNG encoding adds %.1f ms a frame (%.0f frames/s with PNG files)\n", frames / t, t / frames * 1e3,
-                t_png * 1e3, 1 / (t / frames + t_png));
+    std::printf("  %.0f frames/s drawn and read back (%.2f ms a frame); PNG encoding adds %.1f ms a frame (%.0f frames/s with PNG files)\n", frames / t,
+                t / frames * 1e3, t_png * 1e3, 1 / (t / frames + t_png));
   }
   std::printf("\n(3) steering latency on the sample database\n");
   {
@@ -116,8 +117,10 @@ int main() {
       latency.push_back(responded < 0 ? 90 : responded);
     }
     std::sort(latency.begin(), latency.end());
-    std::printf("  a 90-degree request turns the travel direction 10 degrees toward it after %d frames median (%.0f ms of motion at 30 fps), %d worst; a step takes %.1f us\n",
-                latency[latency.size() / 2], latency[latency.size() / 2] * 1000.0 / 30, latency.back(), step_wall / steps * 1e6);
+    std::printf(
+        "  a 90-degree request turns the travel direction 10 degrees toward it after %d frames median (%.0f ms of motion at 30 fps), %d worst; a step takes "
+        "%.1f us\n",
+        latency[latency.size() / 2], latency[latency.size() / 2] * 1000.0 / 30, latency.back(), step_wall / steps * 1e6);
   }
   return 0;
 }

@@ -58,7 +58,8 @@ void bm_retarget(benchmark::State& st, segue::RetargetMethod method, bool measur
     auto r = segue::retarget(f->lm.motion.skeleton, f->lm.motion.clip, f->target, f->plan, o);
     benchmark::DoNotOptimize(r);
   }
-  st.counters["frames_per_s"] = benchmark::Counter(static_cast<double>(f->lm.motion.clip.num_frames()) * static_cast<double>(st.iterations()), benchmark::Counter::kIsRate);
+  st.counters["frames_per_s"] =
+      benchmark::Counter(static_cast<double>(f->lm.motion.clip.num_frames()) * static_cast<double>(st.iterations()), benchmark::Counter::kIsRate);
   st.counters["source_joints"] = f->lm.motion.skeleton.num_joints();
 }
 

@@ -81,8 +81,10 @@ int main() {
     if (!r) return std::fprintf(stderr, "%s\n", r.error().to_string().c_str()), 1;
     const SynthReport& p = r->report;
     std::printf("  %-28s %6.3f s (%.0fx real time; %.2f of the 1 s target): %zu transitions, discontinuity max %.2f, foot skate %.3f cm/frame\n",
-                variant == 0 ? "inertialized" : variant == 1 ? "8 in-between frames" : "inertialized, feet locked", p.seconds_taken, 3600 / p.seconds_taken,
-                p.seconds_taken, p.transitions.size(), p.discontinuity_max, p.foot_skate_mean_cm);
+                variant == 0       ? "inertialized"
+                    : variant == 1 ? "8 in-between frames"
+                                   : "inertialized, feet locked",
+                p.seconds_taken, 3600 / p.seconds_taken, p.seconds_taken, p.transitions.size(), p.discontinuity_max, p.foot_skate_mean_cm);
   }
 
   std::printf("\n(2) path following (beam 32, look-ahead 1.33 s); target under 100 ms per 10 m, within 0.3 m RMS (0.15 m for the spline paths)\n");
@@ -99,20 +101,24 @@ int main() {
       o.clip = start_clip;
       o.search_actions = by_action;
       const std::string name = shape;
-      if (name == "catmull-rom S 20 m") o.path = std::move(sample_spline(SplineKind::CatmullRom, s_control)).value();
-      else if (name == "bezier bend") o.path = std::move(sample_spline(SplineKind::Bezier, bend)).value();
-      else o.path = std::move(path_shape(shape)).value();
+      if (name == "catmull-rom S 20 m")
+        o.path = std::move(sample_spline(SplineKind::CatmullRom, s_control)).value();
+      else if (name == "bezier bend")
+        o.path = std::move(sample_spline(SplineKind::Bezier, bend)).value();
+      else
+        o.path = std::move(path_shape(shape)).value();
       auto r = synthesize(*db, o);
       if (!r) return std::fprintf(stderr, "%s\n", r.error().to_string().c_str()), 1;
       const SynthReport& p = r->report;
       std::printf("  %-18s %-10s %5.1f m: planning %6.1f ms (%.1f ms per 10 m), %.3f m RMS (max %.2f)%s%s, discontinuity max %.2f\n", shape,
-                  by_action ? "actions" : "transitions", p.path_length_m, p.planning_seconds * 1e3, p.planning_seconds * 1e4 / p.path_length_m, p.path_rms_m, p.path_max_m,
-                  p.path_completed ? "" : ", not completed", p.path_too_tight ? ", too tight" : "", p.discontinuity_max);
+                  by_action ? "actions" : "transitions", p.path_length_m, p.planning_seconds * 1e3, p.planning_seconds * 1e4 / p.path_length_m, p.path_rms_m,
+                  p.path_max_m, p.path_completed ? "" : ", not completed", p.path_too_tight ? ", too tight" : "", p.discontinuity_max);
     }
   }
 
-  std::printf("\n(2b) re-planning while a control point is dragged: a 10 m Catmull-Rom path through 4 points, its third point moved\n"
-              "     20 times by 5 cm; each re-plan samples the spline and plans the whole path again; target under 50 ms\n");
+  std::printf(
+      "\n(2b) re-planning while a control point is dragged: a 10 m Catmull-Rom path through 4 points, its third point moved\n"
+      "     20 times by 5 cm; each re-plan samples the spline and plans the whole path again; target under 50 ms\n");
   {
     std::vector<double> ms;
     double rms = 0;
@@ -167,8 +173,8 @@ int main() {
     }
     double sum = 0;
     for (double v : step_us) sum += v;
-    std::printf("  step: %.1f us mean, %.1f us 99th percentile, %.1f us worst (%.4f of the 1 ms target); %zu transitions\n", sum / static_cast<double>(step_us.size()),
-                pct(step_us, 0.99), pct(step_us, 1.0), pct(step_us, 1.0) / 1e3, st->jumps().size());
+    std::printf("  step: %.1f us mean, %.1f us 99th percentile, %.1f us worst (%.4f of the 1 ms target); %zu transitions\n",
+                sum / static_cast<double>(step_us.size()), pct(step_us, 0.99), pct(step_us, 1.0), pct(step_us, 1.0) / 1e3, st->jumps().size());
     auto r = synthesize(*db, o);
     if (!r) return std::fprintf(stderr, "%s\n", r.error().to_string().c_str()), 1;
     const SynthReport& p = r->report;
@@ -179,10 +185,10 @@ int main() {
       by_turn[std::min(k, 3)].push_back(s[i]);
     }
     for (int k = 1; k < 4; ++k)
-      std::printf("  %3d-degree requests (%2zu): heading settles within 15 degrees after %.2f s median, %.2f s 90th percentile, %.2f s worst\n", 45 * k, by_turn[k].size(),
-                  pct(by_turn[k], 0.5), pct(by_turn[k], 0.9), pct(by_turn[k], 1.0));
-    std::printf("  heading error once settled %.1f degrees; discontinuity max %.2f; foot skate %.2f cm/frame (synthesis with its report: %.2f s)\n", p.steer_heading_error_deg,
-                p.discontinuity_max, p.foot_skate_mean_cm, p.seconds_taken);
+      std::printf("  %3d-degree requests (%2zu): heading settles within 15 degrees after %.2f s median, %.2f s 90th percentile, %.2f s worst\n", 45 * k,
+                  by_turn[k].size(), pct(by_turn[k], 0.5), pct(by_turn[k], 0.9), pct(by_turn[k], 1.0));
+    std::printf("  heading error once settled %.1f degrees; discontinuity max %.2f; foot skate %.2f cm/frame (synthesis with its report: %.2f s)\n",
+                p.steer_heading_error_deg, p.discontinuity_max, p.foot_skate_mean_cm, p.seconds_taken);
   }
   return 0;
 }

@@ -29,11 +29,24 @@ struct Column {
 };
 // Every column a reader uses.
 constexpr Column kColumns[] = {
-    {"clips", "name", "id"},          {"clips", "path", "id"},          {"clips", "first_row", "id"},    {"clips", "frames", "id"},
-    {"clips", "frame_time", "id"},    {"frames", "row", "row"},         {"frames", "clip", "row"},       {"frames", "frame", "row"},
-    {"frames", "contacts", "row"},    {"frames", "component", "row"},   {"frames", "pose", "row"},       {"transitions", "from_row", "from_row"},
-    {"transitions", "to_row", "from_row"}, {"transitions", "distance", "from_row"}, {"transitions", "probability", "from_row"},
-    {"candidates", "data", "clip"},   {"blobs", "data", "name"},        {"meta", "value", "key"},
+    {"clips", "name", "id"},
+    {"clips", "path", "id"},
+    {"clips", "first_row", "id"},
+    {"clips", "frames", "id"},
+    {"clips", "frame_time", "id"},
+    {"frames", "row", "row"},
+    {"frames", "clip", "row"},
+    {"frames", "frame", "row"},
+    {"frames", "contacts", "row"},
+    {"frames", "component", "row"},
+    {"frames", "pose", "row"},
+    {"transitions", "from_row", "from_row"},
+    {"transitions", "to_row", "from_row"},
+    {"transitions", "distance", "from_row"},
+    {"transitions", "probability", "from_row"},
+    {"candidates", "data", "clip"},
+    {"blobs", "data", "name"},
+    {"meta", "value", "key"},
 };
 
 void edit(sqlite3* db, const std::uint8_t* r) {
@@ -73,7 +86,7 @@ void edit(sqlite3* db, const std::uint8_t* r) {
     }
     case 4: {  // one byte of a blob (or text) changed, or the value cut short
       const std::string sql = std::string("UPDATE ") + c.table + " SET " + c.column + " = CASE WHEN length(" + c.column + ") > 0 THEN substr(CAST(" + c.column +
-                              " AS BLOB), 1, ?1) || ?2 || substr(CAST(" + c.column + " AS BLOB), ?1 + 2) ELSE " + c.column + " END" + where;
+          " AS BLOB), 1, ?1) || ?2 || substr(CAST(" + c.column + " AS BLOB), ?1 + 2) ELSE " + c.column + " END" + where;
       sqlite3_prepare_v2(db, sql.c_str(), -1, &s, nullptr);
       sqlite3_bind_int(s, 1, static_cast<int>(static_cast<std::uint32_t>(iv) % 4096));
       sqlite3_bind_blob(s, 2, r + 11, r[10] & 1 ? 1 : 0, SQLITE_TRANSIENT);
@@ -104,8 +117,10 @@ extern "C" int LLVMFuzzerInitialize(int*, char***) {
     specs[k].seconds = 1.0;
     const std::string p = g_dir + "/" + specs[k].name + ".bvh";
     if (!segue::save_bvh(segue::bvh_from_motion(skel, segue::generate_locomotion(skel, specs[k], 15)), p)) std::abort();
-    if (k < 2) clips.push_back(p);
-    else g_extra = p;
+    if (k < 2)
+      clips.push_back(p);
+    else
+      g_extra = p;
   }
   g_pristine = g_dir + "/pristine.db";
   if (!segue::build_database(g_pristine, clips).ok()) std::abort();
@@ -127,8 +142,10 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   if (auto t = segue::transition_matrix(path); !t) refused_or_whole(t.error(), path);
   if (auto t = segue::transitions_at(path, "walk", 2); !t) (void)t;  // may name the clip instead
   if (size > 0 && (data[size - 1] & 1)) {
-    if (auto p = segue::prune_database(path, 0.3); !p) refused_or_whole(p.error(), path);
-    else if (!segue::load_database(path).ok()) std::abort();  // a write reads back whole
+    if (auto p = segue::prune_database(path, 0.3); !p)
+      refused_or_whole(p.error(), path);
+    else if (!segue::load_database(path).ok())
+      std::abort();  // a write reads back whole
   } else if (size > 0) {
     if (auto a = segue::add_to_database(path, {g_extra}); a.ok() && !segue::load_database(path).ok()) std::abort();
   }

@@ -65,8 +65,7 @@ void stop_worker() {
   ::close(worker.to);
   ::close(worker.from);
   ::kill(worker.pid, SIGKILL);
-  while (::waitpid(worker.pid, nullptr, 0) < 0 && errno == EINTR) {
-  }
+  while (::waitpid(worker.pid, nullptr, 0) < 0 && errno == EINTR) {}
   worker = {};
 }
 
@@ -101,8 +100,7 @@ bool assimp_survives(const std::uint8_t* data, std::size_t size, const char* for
   if (ok) {
     pollfd p{worker.from, POLLIN, 0};
     int r;
-    while ((r = ::poll(&p, 1, 8000)) < 0 && errno == EINTR) {
-    }
+    while ((r = ::poll(&p, 1, 8000)) < 0 && errno == EINTR) {}
     char c = 0;
     ok = r == 1 && segue::read_exact(worker.from, &c, 1) && c == 1;
   }

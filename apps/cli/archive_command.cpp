@@ -26,9 +26,11 @@ int cmd_archive_index(const std::string& dir, const std::string& catalog, const 
   std::printf("%s: %d motion files, %d read, %d unchanged, %d removed, %d unreadable (%.2f s)\n", catalog.c_str(), st->scanned, st->read, st->unchanged,
               st->removed, st->failed, st->seconds);
   if (!html.empty()) {
-// Thumbnails need GL: the segue-render helper draws them when it is installed.
-    if (const int t = run_helper("segue-render", {"thumbnails", dir, catalog, html}); t > 0) return t;
-    else if (t < 0) std::fprintf(stderr, "segue: no thumbnails in the HTML (segue-render is not installed)\n");
+    // Thumbnails need GL: the segue-render helper draws them when it is installed.
+    if (const int t = run_helper("segue-render", {"thumbnails", dir, catalog, html}); t > 0)
+      return t;
+    else if (t < 0)
+      std::fprintf(stderr, "segue: no thumbnails in the HTML (segue-render is not installed)\n");
     if (auto s = write_archive_html(catalog, html); !s) return std::fprintf(stderr, "segue: %s\n", s.error().to_string().c_str()), kBadInput;
     std::printf("%s/index.html\n", html.c_str());
   }
@@ -51,7 +53,8 @@ int cmd_archive_list(const std::string& catalog, const std::string& family, cons
         if (std::find(categories.begin(), categories.end(), e.category) == categories.end()) categories.push_back(e.category);
       }
     if (f.family && !families.empty())
-      std::fprintf(stderr, "segue: no files of family '%s'%s; the catalog's families: %s\n", family.c_str(), did_you_mean(family, families).c_str(), name_list(families, 12).c_str());
+      std::fprintf(stderr, "segue: no files of family '%s'%s; the catalog's families: %s\n", family.c_str(), did_you_mean(family, families).c_str(),
+                   name_list(families, 12).c_str());
     if (f.category && !categories.empty())
       std::fprintf(stderr, "segue: no files in category '%s'%s; the catalog's categories: %s\n", category.c_str(), did_you_mean(category, categories).c_str(),
                    name_list(categories, 12).c_str());
@@ -59,9 +62,21 @@ int cmd_archive_list(const std::string& catalog, const std::string& family, cons
   if (json) {
     nlohmann::json a = nlohmann::json::array();
     for (const auto& e : *rows)
-      a.push_back({{"path", e.path}, {"category", e.category}, {"size", e.size}, {"hash", e.hash}, {"format", e.format}, {"family", e.family},
-                   {"signature", e.signature}, {"joints", e.joints}, {"frames", e.frames}, {"fps", e.fps}, {"duration", e.duration}, {"root", e.root},
-                   {"mapping", e.mapping}, {"mapping_note", e.mapping_note}, {"error", e.error}});
+      a.push_back({{"path", e.path},
+                   {"category", e.category},
+                   {"size", e.size},
+                   {"hash", e.hash},
+                   {"format", e.format},
+                   {"family", e.family},
+                   {"signature", e.signature},
+                   {"joints", e.joints},
+                   {"frames", e.frames},
+                   {"fps", e.fps},
+                   {"duration", e.duration},
+                   {"root", e.root},
+                   {"mapping", e.mapping},
+                   {"mapping_note", e.mapping_note},
+                   {"error", e.error}});
     std::printf("%s\n", a.dump(2).c_str());
     return kOk;
   }

@@ -30,16 +30,20 @@ void print_db(const DatabaseInfo& i) {
               i.definition.empty() ? "" : (" (on '" + i.definition + "')").c_str());
   // A prune starts from the stored candidates: it scans no pairs, so it shows no pair count or rate.
   const bool sparse = i.transition_frames == TransitionFrames::ContactChanges;
-  const std::string pairs = i.counts.pairs > 0 ? (sparse ? "pairs of contact-change frames " : "pairs ") + std::to_string(i.counts.pairs) + " -> " : "from the stored candidates: ";
+  const std::string pairs =
+      i.counts.pairs > 0 ? (sparse ? "pairs of contact-change frames " : "pairs ") + std::to_string(i.counts.pairs) + " -> " : "from the stored candidates: ";
   const char* minima = sparse ? "pairs" : "local minima";
   if (i.counts.local_minima == i.counts.after_contacts && i.counts.after_contacts == i.candidates)
     // The cuts were known before the scan (sigma per pair of clips, or given): only what can be kept is counted.
-    std::printf("  %skept candidates %lld (%s, feet agreeing, each frame's best under its pair's cap) -> threshold %lld -> trivial %lld -> best per frame %lld, + best between clips %lld -> dead ends %lld\n",
-                pairs.c_str(), i.counts.after_contacts, minima, i.counts.after_threshold, i.counts.after_trivial, i.counts.after_frame_limit, i.counts.connected, i.counts.after_dead_ends);
+    std::printf(
+        "  %skept candidates %lld (%s, feet agreeing, each frame's best under its pair's cap) -> threshold %lld -> trivial %lld -> best per frame %lld, + best "
+        "between clips %lld -> dead ends %lld\n",
+        pairs.c_str(), i.counts.after_contacts, minima, i.counts.after_threshold, i.counts.after_trivial, i.counts.after_frame_limit, i.counts.connected,
+        i.counts.after_dead_ends);
   else
-    std::printf("  %s%s %lld -> contacts %lld -> threshold %lld -> trivial %lld -> best per frame %lld, + best between clips %lld -> dead ends %lld\n", pairs.c_str(), minima,
-                i.counts.local_minima, i.counts.after_contacts, i.counts.after_threshold, i.counts.after_trivial, i.counts.after_frame_limit, i.counts.connected,
-                i.counts.after_dead_ends);
+    std::printf("  %s%s %lld -> contacts %lld -> threshold %lld -> trivial %lld -> best per frame %lld, + best between clips %lld -> dead ends %lld\n",
+                pairs.c_str(), minima, i.counts.local_minima, i.counts.after_contacts, i.counts.after_threshold, i.counts.after_trivial,
+                i.counts.after_frame_limit, i.counts.connected, i.counts.after_dead_ends);
   if (const ScanWork& w = i.work; w.pairs > 0) {
     // What this scan computed: pairs in the kernel's tiles (halos and padding included).
     const double all = static_cast<double>(w.pairs);
@@ -47,8 +51,8 @@ void print_db(const DatabaseInfo& i) {
     for (int s = 0; s < DistanceKernel::kStages; ++s) stopped += w.stopped[s];
     std::printf("  scan: %lld pairs in tiles; %.1f%% skipped by the partial-distance bound (", w.pairs, 100.0 * static_cast<double>(stopped) / all);
     for (int s = 0; s < DistanceKernel::kStages; ++s) std::printf("%s%.1f%%", s ? " / " : "", 100.0 * static_cast<double>(w.stopped[s]) / all);
-    std::printf(" at its %d checkpoints), %.1f%% evaluated in full; work %.1f%% of a full scan; %lld %s seen, %lld with feet agreeing",
-                DistanceKernel::kStages, 100.0 * static_cast<double>(w.stopped[DistanceKernel::kStages]) / all, 100.0 * w.work / all, w.local_minima, minima, w.after_contacts);
+    std::printf(" at its %d checkpoints), %.1f%% evaluated in full; work %.1f%% of a full scan; %lld %s seen, %lld with feet agreeing", DistanceKernel::kStages,
+                100.0 * static_cast<double>(w.stopped[DistanceKernel::kStages]) / all, 100.0 * w.work / all, w.local_minima, minima, w.after_contacts);
     if (w.old_pairs > 0) std::printf("; %lld stored pairs not rescanned", w.old_pairs);
     if (w.seed_seconds > 0) std::printf("; first candidates of clip pairs found in %.2f s", w.seed_seconds);
     std::printf("\n");
@@ -77,10 +81,12 @@ void print_warnings(const std::string& db, const DatabaseInfo& i) {
     if (other == 0 && C > 1) alone.push_back(i.clips[a]);
   }
   if (alone.empty()) return;
-  std::fprintf(stderr,
-               "segue: warning: %zu of %zu clips have no transitions to or from the other clips: %s. Synthesis never reaches them. A lower threshold keeps more "
-               "(segue prune %s --threshold %.2g re-thresholds without a rebuild, down to the --keep the database was built with), and clips like them give them partners.\n",
-               alone.size(), C, name_list(alone).c_str(), db.c_str(), i.min_probability / 2);
+  std::fprintf(
+      stderr,
+      "segue: warning: %zu of %zu clips have no transitions to or from the other clips: %s. Synthesis never reaches them. A lower threshold keeps more "
+      "(segue prune %s --threshold %.2g re-thresholds without a rebuild, down to the --keep the database was built with), and clips like them give them "
+      "partners.\n",
+      alone.size(), C, name_list(alone).c_str(), db.c_str(), i.min_probability / 2);
 }
 
 struct BuildFlags {
@@ -120,7 +126,8 @@ Result<DatabaseOptions> options_of(const BuildFlags& b) {
     t.sigma_quantile = *b.quantile;
     t.sigma_rule = SigmaRule::Quantile;
   }
-  if (b.sigma_rule) t.sigma_rule = *b.sigma_rule == "clip_pairs" ? SigmaRule::ClipPairs : *b.sigma_rule == "quantile" ? SigmaRule::Quantile : SigmaRule::Variation;
+  if (b.sigma_rule)
+    t.sigma_rule = *b.sigma_rule == "clip_pairs" ? SigmaRule::ClipPairs : *b.sigma_rule == "quantile" ? SigmaRule::Quantile : SigmaRule::Variation;
   if (b.variation_factor) t.variation_factor = *b.variation_factor;
   if (b.keep) t.keep_probability = *b.keep;
   if (b.window) t.window = *b.window;
@@ -135,8 +142,13 @@ Result<DatabaseOptions> options_of(const BuildFlags& b) {
   o.bounded_scan = b.bounded_scan;
   if (b.full_scan && b.bounded_scan) return Error("--full-scan and --bounded-scan: one or the other");
   for (const auto& r : b.no_rules) {
-    bool* flag = r == "contacts" ? &t.prune_contacts : r == "local-maxima" ? &t.prune_local_maxima : r == "threshold" ? &t.prune_threshold
-               : r == "trivial" ? &t.prune_trivial : r == "dead-ends" ? &t.prune_dead_ends : r == "connect" ? &t.connect_clips : nullptr;
+    bool* flag = r == "contacts" ? &t.prune_contacts
+        : r == "local-maxima"    ? &t.prune_local_maxima
+        : r == "threshold"       ? &t.prune_threshold
+        : r == "trivial"         ? &t.prune_trivial
+        : r == "dead-ends"       ? &t.prune_dead_ends
+        : r == "connect"         ? &t.connect_clips
+                                 : nullptr;
     if (!flag) return Error("--no-prune: unknown rule '" + r + "' (contacts, local-maxima, threshold, connect, trivial, dead-ends)");
     *flag = false;
   }
@@ -234,18 +246,29 @@ int run_graph(const std::string& db, bool json, const std::string& group, bool p
     nlohmann::json clips = nlohmann::json::array();
     for (std::size_t c = 0; c < C; ++c) clips.push_back({{"name", r->clips[c]}, {"frames", r->clip_frames[c]}, {"group", groups[c]}});
     nlohmann::json cm = nlohmann::json::array(), gmj = nlohmann::json::array();
-    for (std::size_t a = 0; a < C; ++a) cm.push_back(std::vector<long long>(m->begin() + static_cast<std::ptrdiff_t>(a * C), m->begin() + static_cast<std::ptrdiff_t>((a + 1) * C)));
-    for (std::size_t a = 0; a < G; ++a) gmj.push_back(std::vector<long long>(gm.begin() + static_cast<std::ptrdiff_t>(a * G), gm.begin() + static_cast<std::ptrdiff_t>((a + 1) * G)));
-    const nlohmann::json out = {{"clips", clips}, {"frames", r->frames}, {"transitions", r->transitions}, {"candidates", r->candidates},
+    for (std::size_t a = 0; a < C; ++a)
+      cm.push_back(std::vector<long long>(m->begin() + static_cast<std::ptrdiff_t>(a * C), m->begin() + static_cast<std::ptrdiff_t>((a + 1) * C)));
+    for (std::size_t a = 0; a < G; ++a)
+      gmj.push_back(std::vector<long long>(gm.begin() + static_cast<std::ptrdiff_t>(a * G), gm.begin() + static_cast<std::ptrdiff_t>((a + 1) * G)));
+    const nlohmann::json out = {{"clips", clips},
+                                {"frames", r->frames},
+                                {"transitions", r->transitions},
+                                {"candidates", r->candidates},
                                 {"frames_in_largest_component", r->frames_in_largest},
                                 {"share_in_largest_component", r->frames ? static_cast<double>(r->frames_in_largest) / r->frames : 0.0},
-                                {"sigma", r->sigma}, {"threshold", r->min_probability}, {"definition", r->definition}, {"counts", counts_to_json(r->counts)},
-                                {"clip_matrix", cm}, {"groups", gl}, {"group_matrix", gmj}};
+                                {"sigma", r->sigma},
+                                {"threshold", r->min_probability},
+                                {"definition", r->definition},
+                                {"counts", counts_to_json(r->counts)},
+                                {"clip_matrix", cm},
+                                {"groups", gl},
+                                {"group_matrix", gmj}};
     std::printf("%s\n", out.dump(2).c_str());
     return kOk;
   }
   print_db(*r);
-  std::printf("\ntransitions between clip groups (row: from, column: to; %s):\n", group.empty() ? "names without their trailing number" : ("groups by --group '" + group + "'").c_str());
+  std::printf("\ntransitions between clip groups (row: from, column: to; %s):\n",
+              group.empty() ? "names without their trailing number" : ("groups by --group '" + group + "'").c_str());
   std::size_t w = 6;
   for (const auto& g : gl) w = std::max(w, g.size());
   std::printf("  %-*s", static_cast<int>(w), "");
@@ -289,7 +312,8 @@ int run_actions(const std::string& path, const std::string& clip, int frame, dou
   const int c = find_clip(db->info.clips, clip);
   if (c < 0) return std::fprintf(stderr, "segue: %s\n", unknown_clip(db->info.clips, clip, path).to_string().c_str()), kBadInput;
   const int frames = db->info.clip_frames[c];
-  if (frame < 0 || frame >= frames) return std::fprintf(stderr, "segue: %s: clip '%s' has frames 0..%d, not %d\n", path.c_str(), clip.c_str(), frames - 1, frame), kBadInput;
+  if (frame < 0 || frame >= frames)
+    return std::fprintf(stderr, "segue: %s: clip '%s' has frames 0..%d, not %d\n", path.c_str(), clip.c_str(), frames - 1, frame), kBadInput;
   const int row = db->info.clip_first_row[c] + frame;
   ActionOptions ao;
   ao.min_probability = threshold;
@@ -344,19 +368,28 @@ int run_clusters(const std::string& path, const std::string& group, bool json) {
   std::vector<int> size(static_cast<std::size_t>(db->clusters), 0);
   for (const int c : db->cluster) ++size[c];
   if (json) {
-    std::printf("%s\n", nlohmann::json{{"clusters", db->clusters}, {"sizes", size}, {"groups", names}, {"purity", a.purity}, {"adjusted_rand", a.adjusted_rand},
-                                      {"options_per_frame", n.options}, {"actions_per_frame", n.actions}, {"most_options", n.most_options}, {"most_actions", n.most_actions},
-                                      {"frames_with_transitions", n.frames}}
-                                        .dump(2)
-                                        .c_str());
+    std::printf("%s\n",
+                nlohmann::json{{"clusters", db->clusters},
+                               {"sizes", size},
+                               {"groups", names},
+                               {"purity", a.purity},
+                               {"adjusted_rand", a.adjusted_rand},
+                               {"options_per_frame", n.options},
+                               {"actions_per_frame", n.actions},
+                               {"most_options", n.most_options},
+                               {"most_actions", n.most_actions},
+                               {"frames_with_transitions", n.frames}}
+                    .dump(2)
+                    .c_str());
     return kOk;
   }
   const auto [lo, hi] = std::minmax_element(size.begin(), size.end());
-  std::printf("%s: %d pose clusters of %d to %d frames (%d frames)\n", path.c_str(), db->clusters, size.empty() ? 0 : *lo, size.empty() ? 0 : *hi, db->info.frames);
-  std::printf("  agreement with the %zu clip groups (%s): purity %.3f, adjusted Rand index %.3f\n", names.size(), group.empty() ? "names without their trailing number" : group.c_str(), a.purity,
-              a.adjusted_rand);
-  std::printf("  per frame with transitions (%d): %.2f options (transitions and playing on, at most %d) -> %.2f actions (at most %d)\n", n.frames, n.options, n.most_options,
-              n.actions, n.most_actions);
+  std::printf("%s: %d pose clusters of %d to %d frames (%d frames)\n", path.c_str(), db->clusters, size.empty() ? 0 : *lo, size.empty() ? 0 : *hi,
+              db->info.frames);
+  std::printf("  agreement with the %zu clip groups (%s): purity %.3f, adjusted Rand index %.3f\n", names.size(),
+              group.empty() ? "names without their trailing number" : group.c_str(), a.purity, a.adjusted_rand);
+  std::printf("  per frame with transitions (%d): %.2f options (transitions and playing on, at most %d) -> %.2f actions (at most %d)\n", n.frames, n.options,
+              n.most_options, n.actions, n.most_actions);
   return kOk;
 }
 
@@ -367,23 +400,29 @@ void add_build_flags(CLI::App* c, BuildFlags& b) {
     std::snprintf(buf, sizeof buf, "%g", v);
     return std::string(buf);
   };
-  c->add_option("--config", b.config, "JSON build options: threshold, sigma, sigma_rule, sigma_quantile, keep, window, nu, height_weight, trivial_frames, weights {joint: w}, prune {rule: bool}, ... (docs/cli.md); flags given override it (default: none)")
+  c->add_option("--config", b.config,
+                "JSON build options: threshold, sigma, sigma_rule, sigma_quantile, keep, window, nu, height_weight, trivial_frames, weights {joint: w}, prune "
+                "{rule: bool}, ... (docs/cli.md); flags given override it (default: none)")
       ->check(CLI::ExistingFile);
-  c->add_option("--threshold", b.threshold, "Keep transitions with probability exp(-D/sigma) at least this (default " + num(defaults.transitions.min_probability) + ")");
+  c->add_option("--threshold", b.threshold,
+                "Keep transitions with probability exp(-D/sigma) at least this (default " + num(defaults.transitions.min_probability) + ")");
   c->add_option("--sigma", b.sigma, "One sigma for every transition (default: from the data, by --sigma-rule)");
-  c->add_option("--sigma-rule", b.sigma_rule,
-                "sigma from the data: variation (per pair of clips, from how much each changes in 1/30 s; the default), clip_pairs (one sigma: the median over pairs "
-                "of clips of each pair's best candidate) or quantile")
+  c->add_option(
+       "--sigma-rule", b.sigma_rule,
+       "sigma from the data: variation (per pair of clips, from how much each changes in 1/30 s; the default), clip_pairs (one sigma: the median over pairs "
+       "of clips of each pair's best candidate) or quantile")
       ->check(CLI::IsMember({"variation", "clip_pairs", "quantile"}));
   c->add_option("--variation-factor", b.variation_factor,
                 "variation rule: sigma of clips a and b = this x the mean of their variations (default " + num(kVariationFactor) + ")")
       ->check(CLI::PositiveNumber);
-  c->add_option("--sigma-quantile", b.quantile, "sigma from this quantile of all candidates' distances, selecting --sigma-rule quantile (default: none; the rule decides)");
+  c->add_option("--sigma-quantile", b.quantile,
+                "sigma from this quantile of all candidates' distances, selecting --sigma-rule quantile (default: none; the rule decides)");
   c->add_option("--keep", b.keep, "Keep candidates down to this probability for later thresholds (default " + num(defaults.transitions.keep_probability) + ")");
   c->add_option("--window", b.window, "Frames compared per transition (Kovar's window; default " + std::to_string(defaults.transitions.window) + ")");
-  c->add_option("--transitions-at", b.transitions_at,
-                "Frames a transition may use: every_frame (the local minima of the distance; the default) or contact_changes (only where a foot plants or lifts, "
-                "and every contact_gap s where none does: a scan of ~1/80 of the pairs; docs/motion_database.md)");
+  c->add_option(
+      "--transitions-at", b.transitions_at,
+      "Frames a transition may use: every_frame (the local minima of the distance; the default) or contact_changes (only where a foot plants or lifts, "
+      "and every contact_gap s where none does: a scan of ~1/80 of the pairs; docs/motion_database.md)");
   c->add_option("--nu", b.nu, "Weight of the velocity term (Lee's nu; default " + num(defaults.weights.nu) + ")");
   c->add_option("--no-prune", b.no_rules, "Switch a rule off: contacts, local-maxima, threshold, connect, trivial, dead-ends (repeatable; default: all on)");
   add_skeleton_option(*c, b.to, "Skeleton definition the clips are retargeted onto (and whose names find the feet with --no-retarget)");
@@ -391,13 +430,15 @@ void add_build_flags(CLI::App* c, BuildFlags& b) {
   c->add_option("--clusters", b.clusters, "Pose clusters for actions (segue clusters; default: sqrt(frames / 32), 2 to 32)")->check(CLI::Range(1, 4096));
   c->add_flag("--mirror", b.mirror, "Also store every clip mirrored left to right (NAME_mirror): twice the motion, turns both ways (default: off)");
   c->add_option("--match-schema", b.match_schema,
-                "JSON feature schema for motion matching, {\"channels\": [{\"kind\", \"joint\" or \"times\", \"weight\"}, ...]} (default: both feet's positions and velocities, the hips' "
+                "JSON feature schema for motion matching, {\"channels\": [{\"kind\", \"joint\" or \"times\", \"weight\"}, ...]} (default: both feet's "
+                "positions and velocities, the hips' "
                 "velocity, the trajectory's positions and facing at 1/3, 2/3 and 1 s; docs/synthesis.md)")
       ->check(CLI::ExistingFile);
   c->add_option("--jobs", b.jobs, "Threads (0: all cores)");
   c->add_flag("--mpi", b.mpi, "Spread the pair scan over MPI ranks (mpirun -np K segue build ... --mpi); rank 0 writes");
   c->add_flag("--full-scan", b.full_scan, "Evaluate every pair in full, without the scan's bounds: the same database (for comparison)");
-  c->add_flag("--bounded-scan", b.bounded_scan, "Use the scan's bounds at any size (default: from 65,536 frames on, where they start to pay): the same database");
+  c->add_flag("--bounded-scan", b.bounded_scan,
+              "Use the scan's bounds at any size (default: from 65,536 frames on, where they start to pay): the same database");
 }
 }  // namespace
 
@@ -489,12 +530,15 @@ int run_match_features(const MatchFlags& f) {
     at += k;
   }
   if (f.json) {
-    std::printf("%s\n", nlohmann::json{{"schema", schema_to_json(schema)}, {"frames", db->info.frames}, {"values", schema.values()}, {"channels", channels}}.dump(2).c_str());
+    std::printf(
+        "%s\n",
+        nlohmann::json{{"schema", schema_to_json(schema)}, {"frames", db->info.frames}, {"values", schema.values()}, {"channels", channels}}.dump(2).c_str());
   } else {
-    std::printf("%s: %d frames x %d feature values%s\n", f.db.c_str(), db->info.frames, schema.values(), f.schema.empty() ? "" : " (stored under the new schema)");
+    std::printf("%s: %d frames x %d feature values%s\n", f.db.c_str(), db->info.frames, schema.values(),
+                f.schema.empty() ? "" : " (stored under the new schema)");
     for (const auto& c : channels)
-      std::printf("  %-44s %d values, weight %-5g spread %.4g (length units, per second for velocities)\n", c["channel"].get<std::string>().c_str(), c["values"].get<int>(),
-                  c["weight"].get<double>(), c["spread"].get<double>());
+      std::printf("  %-44s %d values, weight %-5g spread %.4g (length units, per second for velocities)\n", c["channel"].get<std::string>().c_str(),
+                  c["values"].get<int>(), c["weight"].get<double>(), c["spread"].get<double>());
   }
   return kOk;
 }
@@ -512,7 +556,8 @@ int run_prune(const std::string& db, double threshold, std::optional<double> sig
 // tag: frames marked for synthesis.
 void add_tag_command(CLI::App& app, int& rc) {
   auto tf = std::make_shared<TagFlags>();
-  auto* tag = app.add_subcommand("tag", "Tag frames of a clip (exclude: never played; no-enter: no transition lands there; any other tag for --tags), or list the tags");
+  auto* tag = app.add_subcommand(
+      "tag", "Tag frames of a clip (exclude: never played; no-enter: no transition lands there; any other tag for --tags), or list the tags");
   tag->add_option("db", tf->db, "Database file")->required()->check(CLI::ExistingFile);
   tag->add_option("--clip", tf->clip, "Clip name (see segue graph); required unless --list");
   tag->add_option("--frames", tf->frames, "Frames A:B (0-based, inclusive), or A for one frame; default: the whole clip");
@@ -525,11 +570,11 @@ void add_tag_command(CLI::App& app, int& rc) {
 
 // graph, transitions, match-features, clusters: what a database holds.
 void add_inspect_commands(CLI::App& app, int& rc, const std::shared_ptr<DatabaseFlags>& s) {
-
   auto* graph = app.add_subcommand("graph", "Summarize a motion database: transitions after each pruning rule, connectivity, transitions between clips");
   graph->add_option("db", s->db, "Database file")->required()->check(CLI::ExistingFile);
   graph->add_flag("--json", s->json, "Print JSON (with the clip-by-clip and group matrices)");
-  graph->add_option("--group", s->group, "POSIX extended regular expression whose first capture names a clip's group (default: the name without a trailing number)");
+  graph->add_option("--group", s->group,
+                    "POSIX extended regular expression whose first capture names a clip's group (default: the name without a trailing number)");
   graph->add_flag("--clips", s->per_clip, "Also list the transitions between every pair of clips");
   graph->callback([s, &rc] { rc = run_graph(s->db, s->json, s->group, s->per_clip); });
 
@@ -539,19 +584,26 @@ void add_inspect_commands(CLI::App& app, int& rc, const std::shared_ptr<Database
   trans->add_option("--frame", s->frame, "Frame (0-based)")->required();
   trans->add_option("--threshold", s->threshold, "Only probabilities at least this");
   trans->add_flag("--json", s->json, "Print JSON");
-  trans->add_flag("--clusters", s->per_clip, "Group the options into actions by the pose clusters they lead through (Lee's cluster tree; default: every transition)");
-  trans->callback([s, &rc] { rc = s->per_clip ? run_actions(s->db, s->clip, s->frame, s->threshold, s->json) : run_transitions(s->db, s->clip, s->frame, s->threshold, s->json); });
+  trans->add_flag("--clusters", s->per_clip,
+                  "Group the options into actions by the pose clusters they lead through (Lee's cluster tree; default: every transition)");
+  trans->callback([s, &rc] {
+    rc = s->per_clip ? run_actions(s->db, s->clip, s->frame, s->threshold, s->json) : run_transitions(s->db, s->clip, s->frame, s->threshold, s->json);
+  });
 
   auto mf = std::make_shared<MatchFlags>();
-  auto* match = app.add_subcommand("match-features", "Show the motion-matching feature schema of a motion database and each channel's spread, or store features under a new schema");
+  auto* match = app.add_subcommand(
+      "match-features", "Show the motion-matching feature schema of a motion database and each channel's spread, or store features under a new schema");
   match->add_option("db", mf->db, "Database file")->required()->check(CLI::ExistingFile);
-  match->add_option("--schema", mf->schema, "JSON schema to store features under (rewrites the feature table only; default: show the stored one)")->check(CLI::ExistingFile);
+  match->add_option("--schema", mf->schema, "JSON schema to store features under (rewrites the feature table only; default: show the stored one)")
+      ->check(CLI::ExistingFile);
   match->add_flag("--json", mf->json, "Print JSON");
   match->callback([mf, &rc] { rc = run_match_features(*mf); });
 
-  auto* clusters = app.add_subcommand("clusters", "Pose clusters of a motion database (Lee et al. 2002's higher layer): agreement with the clip groups, options and actions per frame");
+  auto* clusters = app.add_subcommand(
+      "clusters", "Pose clusters of a motion database (Lee et al. 2002's higher layer): agreement with the clip groups, options and actions per frame");
   clusters->add_option("db", s->db, "Database file")->required()->check(CLI::ExistingFile);
-  clusters->add_option("--group", s->group, "POSIX extended regular expression whose first capture names a clip's group (default: the name without a trailing number)");
+  clusters->add_option("--group", s->group,
+                       "POSIX extended regular expression whose first capture names a clip's group (default: the name without a trailing number)");
   clusters->add_flag("--json", s->json, "Print JSON");
   clusters->callback([s, &rc] { rc = run_clusters(s->db, s->group, s->json); });
 }

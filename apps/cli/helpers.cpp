@@ -35,7 +35,9 @@ int exec_helper(const std::string& name) {
   const std::string path = helper_path(name);
   if (path.empty()) {
     std::fprintf(stderr, "segue: %s is not installed beside segue (this build has no %s; see the configure messages)\n", name.c_str(),
-                 name == "segue-mpi" ? "Open MPI" : name == "segue-view" ? "viewer" : "headless rendering");
+                 name == "segue-mpi"        ? "Open MPI"
+                     : name == "segue-view" ? "viewer"
+                                            : "headless rendering");
     return kUsage;
   }
   std::vector<char*> args{const_cast<char*>(path.c_str())};
@@ -61,8 +63,7 @@ int run_helper(const std::string& name, const std::vector<std::string>& args) {
     ::_exit(127);
   }
   int status = 0;
-  while (::waitpid(pid, &status, 0) < 0 && errno == EINTR) {
-  }
+  while (::waitpid(pid, &status, 0) < 0 && errno == EINTR) {}
   return WIFEXITED(status) ? WEXITSTATUS(status) : kInternal;
 }
 

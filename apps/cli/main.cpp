@@ -28,7 +28,8 @@ void add_render_stub(CLI::App& app, int& rc) {
   add_helper_command(app, "render", "Render motion to PNG, MP4 or GIF without a display (EGL, Mesa's software renderer)", "segue-render", rc);
 }
 void add_view_stub(CLI::App& app, int& rc) {
-  add_helper_command(app, "view", "Open the viewer: play, compare, convert motions; build on a database: choose transitions, sketch paths, steer", "segue-view", rc);
+  add_helper_command(app, "view", "Open the viewer: play, compare, convert motions; build on a database: choose transitions, sketch paths, steer", "segue-view",
+                     rc);
 }
 
 constexpr AddCommands kCommands[] = {

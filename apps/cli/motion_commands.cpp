@@ -111,7 +111,8 @@ int cmd_convert(const std::string& in, const OutputArg& output, const ConvertFla
   }
   if (cf.fps > 0) {
     const double frames = clip.duration() * cf.fps + 1;
-    if (const std::string m = memory_problem(frames * skel.num_joints() * kBytesPerJointFrame, "--fps " + fmt_double(cf.fps) + " (" + fmt_double(frames, 4) + " frames)");
+    if (const std::string m =
+            memory_problem(frames * skel.num_joints() * kBytesPerJointFrame, "--fps " + fmt_double(cf.fps) + " (" + fmt_double(frames, 4) + " frames)");
         !m.empty())
       return std::fprintf(stderr, "segue: %s: %s\n", in.c_str(), m.c_str()), kUsage;
     clip = clip_resample(clip, 1.0 / cf.fps);
@@ -181,7 +182,8 @@ void add_motion_commands(CLI::App& app, int& rc) {
       ->check([](const std::string& s) { return euler_order_from_name(s) ? std::string() : "expected one of XYZ XZY YXZ YZX ZXY ZYX"; });
   convert->add_option("--scale", cf.scale, "Multiply all lengths by S")->check(positive());
   convert->add_option("--fps", cf.fps, "Resample to F frames per second (slerp; 0: keep the file's rate)")->check(frame_rate(true));
-  convert->add_option("--frames", cf.frames, "Keep frames A:B (0-based, B exclusive; either may be left out; negative: from the end) or frame A (default: all)");
+  convert->add_option("--frames", cf.frames,
+                      "Keep frames A:B (0-based, B exclusive; either may be left out; negative: from the end) or frame A (default: all)");
   conv_flags.add(*convert);
   convert->callback([&] { rc = cmd_convert(conv_in, conv_out, cf, conv_flags); });
 

@@ -74,7 +74,8 @@ class MpiScan final : public DistributedScan {
       std::printf("MPI: %d ranks, items split by estimated work (estimates took %.2f s):\n", size_, est_seconds);
       for (int r = 0; r < size_; ++r) {
         const double* x = stats.data() + static_cast<std::size_t>(r) * 5;
-        std::printf("  rank %d: %.0f items, estimated %.3g pairs' worth, evaluated %.3g, scan %.2f s, idle %.2f s\n", r, x[0], x[1], x[2], x[3], longest - x[3]);
+        std::printf("  rank %d: %.0f items, estimated %.3g pairs' worth, evaluated %.3g, scan %.2f s, idle %.2f s\n", r, x[0], x[1], x[2], x[3],
+                    longest - x[3]);
       }
     }
     // Message: 3 counts, histogram length, clip count, histogram, clip-pair minima, candidates

@@ -64,7 +64,8 @@ inline CLI::Validator frame_rate(bool zero_keeps = false) {
         char* end = nullptr;
         const double v = std::strtod(s.c_str(), &end);
         const bool ok = end != s.c_str() && *end == 0 && std::isfinite(v) && ((v > 0 && v <= 1000) || (zero_keeps && v == 0));
-        return ok ? std::string() : "expected frames per second greater than 0, at most 1000" + std::string(zero_keeps ? " (or 0: the input's)" : "") + ", not '" + s + "'";
+        return ok ? std::string()
+                  : "expected frames per second greater than 0, at most 1000" + std::string(zero_keeps ? " (or 0: the input's)" : "") + ", not '" + s + "'";
       },
       "");
 }
@@ -134,8 +135,10 @@ inline std::string memory_problem(double bytes, const std::string& what) {
   if (bytes <= limit) return "";
   const auto size = [](double v) {
     char t[32];
-    if (v >= 1e9) std::snprintf(t, sizeof t, "%.1f GB", v / 1e9);
-    else std::snprintf(t, sizeof t, "%.0f MB", v / 1e6);
+    if (v >= 1e9)
+      std::snprintf(t, sizeof t, "%.1f GB", v / 1e9);
+    else
+      std::snprintf(t, sizeof t, "%.0f MB", v / 1e6);
     return std::string(t);
   };
   return what + " would need about " + size(bytes) + ", more than the " + size(limit) + " this machine allows (SEGUE_MEMORY_LIMIT=GB raises the limit)";
@@ -204,7 +207,8 @@ inline Result<std::pair<int, int>> parse_frames(const std::string& text, int num
                                              : number(text.substr(0, colon), 0, a) && number(text.substr(colon + 1), num_frames, b);
   if (!ok) return Error("--frames " + text + ": expected A:B (first frame, one past the last; either may be left out or negative) or A");
   if (a < 0 || b > num_frames || a >= b)
-    return Error("--frames " + text + ": selects no frames of a clip with frames 0.." + std::to_string(num_frames - 1) + " (" + std::to_string(num_frames) + " frames)");
+    return Error("--frames " + text + ": selects no frames of a clip with frames 0.." + std::to_string(num_frames - 1) + " (" + std::to_string(num_frames) +
+                 " frames)");
   return std::pair<int, int>{a, b};
 }
 

@@ -30,7 +30,6 @@ std::vector<std::string> split(const std::string& s) {
   return out;
 }
 
-
 // --kind joints: a joint's rotation curves, from a motion file or a database clip.
 Result<std::string> joints_chart(const PlotFlags& p, ChartOptions o) {
   // A motion file or a database clip.
@@ -104,7 +103,9 @@ Result<std::string> database_chart(const PlotFlags& p, ChartOptions o) {
       for (std::size_t f = 0; f < k.size(); ++f) s.x.push_back(static_cast<double>(f)), s.y.push_back(k[f]);
       series.push_back(std::move(s));
     }
-    if (o.title.empty()) o.title = std::string("Transitions per frame") + (p.others ? " into other clips" : "") + (thr > 0 ? " (p >= " + std::to_string(thr).substr(0, 4) + ")" : "");
+    if (o.title.empty())
+      o.title =
+          std::string("Transitions per frame") + (p.others ? " into other clips" : "") + (thr > 0 ? " (p >= " + std::to_string(thr).substr(0, 4) + ")" : "");
     o.x_label = "frame";
     o.y_label = "transitions";
     if (p.style.empty()) o.style = CurveStyle::Steps;
@@ -171,7 +172,8 @@ void add_plot_command(CLI::App& app, int& rc) {
   p->out.add(*c, "SVG file to write", false);
   c->add_option("--kind", p->kind, "frames (transitions per frame of one or two clips), jumps (between two clips), joints (rotation curves), matrix")
       ->capture_default_str();
-  c->add_option("--clip", p->clips, "Clip name (repeat for two; --kind frames and jumps need them, joints on a database one; matrix: not used, default: all clips)");
+  c->add_option("--clip", p->clips,
+                "Clip name (repeat for two; --kind frames and jumps need them, joints on a database one; matrix: not used, default: all clips)");
   c->add_option("--joint", p->joints, "Joint name for --kind joints (repeatable; required there)");
   c->add_option("--order", p->order, "Euler order of the joint curves")->capture_default_str();
   c->add_option("--threshold", p->threshold, "Only transitions with probability at least this");

@@ -7,8 +7,12 @@
 namespace segue::cli {
 
 Progress::Progress(std::string label, std::size_t total, std::string unit)
-    : label_(std::move(label)), unit_(std::move(unit)), total_(total), tty_(::isatty(STDERR_FILENO) != 0),
-      start_(std::chrono::steady_clock::now()), last_draw_(start_) {}
+    : label_(std::move(label)),
+      unit_(std::move(unit)),
+      total_(total),
+      tty_(::isatty(STDERR_FILENO) != 0),
+      start_(std::chrono::steady_clock::now()),
+      last_draw_(start_) {}
 
 Progress::~Progress() { finish(); }
 
@@ -43,8 +47,7 @@ void Progress::draw(bool force) {
   std::string bar(static_cast<std::size_t>(fill), '#');
   bar.resize(width, '.');
   const double eta = rate > 0 ? static_cast<double>(total_ - std::min(done_, total_)) / rate : 0;
-  std::fprintf(stderr, "\r%s [%s] %zu/%zu %s  %.1f %s/s  ETA %.0fs ", label_.c_str(), bar.c_str(), done_, total_, unit_.c_str(), rate,
-               unit_.c_str(), eta);
+  std::fprintf(stderr, "\r%s [%s] %zu/%zu %s  %.1f %s/s  ETA %.0fs ", label_.c_str(), bar.c_str(), done_, total_, unit_.c_str(), rate, unit_.c_str(), eta);
   std::fflush(stderr);
 }
 

@@ -28,24 +28,33 @@ struct RenderFlags {
   bool no_shadow = false, no_grid = false, no_trajectory = false, no_contacts = false, show_skeleton = false;
 };
 
-
 // Long: the flags checked in the order --help lists them, then one call to render; each check is
 // a line or two.
 int run_render(const RenderFlags& f) {
   int w = 0, h = 0;
-  if (auto sz = parse_size(f.size, 16, 8192)) std::tie(w, h) = *sz;
-  else return fail(sz.error().message, kUsage);
-  if (const std::string e = output_extension(f.out.path(), {".png", ".mp4", ".gif"}, "render writes a PNG picture or an MP4 or GIF video"); !e.empty()) return fail(e, kUsage);
+  if (auto sz = parse_size(f.size, 16, 8192))
+    std::tie(w, h) = *sz;
+  else
+    return fail(sz.error().message, kUsage);
+  if (const std::string e = output_extension(f.out.path(), {".png", ".mp4", ".gif"}, "render writes a PNG picture or an MP4 or GIF video"); !e.empty())
+    return fail(e, kUsage);
   const std::string ext = lower_extension(f.out.path());
   CameraMode cm;
-  if (f.camera == "track") cm = CameraMode::Track;
-  else if (f.camera == "glue") cm = CameraMode::Glue;
-  else if (f.camera == "fixed") cm = CameraMode::Fixed;
-  else return fail("--camera: track, glue or fixed", kUsage);
+  if (f.camera == "track")
+    cm = CameraMode::Track;
+  else if (f.camera == "glue")
+    cm = CameraMode::Glue;
+  else if (f.camera == "fixed")
+    cm = CameraMode::Fixed;
+  else
+    return fail("--camera: track, glue or fixed", kUsage);
   SceneOptions so;
-  if (f.mode == "solid") so.mode = RenderMode::Solid;
-  else if (f.mode == "lines") so.mode = RenderMode::Lines;
-  else return fail("--mode: lines or solid", kUsage);
+  if (f.mode == "solid")
+    so.mode = RenderMode::Solid;
+  else if (f.mode == "lines")
+    so.mode = RenderMode::Lines;
+  else
+    return fail("--mode: lines or solid", kUsage);
   so.trajectory = !f.no_trajectory;
   so.contacts = !f.no_contacts;
   so.skeleton = f.show_skeleton;
@@ -71,8 +80,10 @@ int run_render(const RenderFlags& f) {
       cs.push_back(Character::make(name, std::move(m->skeleton), std::move(m->clip), character_color(static_cast<int>(i)), std::move(m->meshes)));
     }
   }
-  if (f.layout == "side") arrange_side_by_side(cs);
-  else if (f.layout != "overlay") return fail("--layout: side or overlay", kUsage);
+  if (f.layout == "side")
+    arrange_side_by_side(cs);
+  else if (f.layout != "overlay")
+    return fail("--layout: side or overlay", kUsage);
   const Character& c0 = cs.front();
   const int n = std::max(1, c0.clip.num_frames());
   int a = 0, b = n - 1;  // first and last frame drawn
@@ -115,8 +126,8 @@ int run_render(const RenderFlags& f) {
     if (auto s = video->finish(); !s) return fail(s.error().to_string());
   bar.finish();
   const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  std::printf("wrote %s: %d frame%s at %dx%d (%s, %s camera) in %.2f s (%.0f frames/s)\n", f.out.path().c_str(), count, count == 1 ? "" : "s", w, h, f.mode.c_str(), f.camera.c_str(), secs,
-              count / std::max(secs, 1e-9));
+  std::printf("wrote %s: %d frame%s at %dx%d (%s, %s camera) in %.2f s (%.0f frames/s)\n", f.out.path().c_str(), count, count == 1 ? "" : "s", w, h,
+              f.mode.c_str(), f.camera.c_str(), secs, count / std::max(secs, 1e-9));
   return kOk;
 }
 }  // namespace
@@ -153,8 +164,10 @@ static int render_thumbnails(const std::string& root, const std::string& catalog
     Image im;
     off->render(build_draw_list(cs, {frame}, so), cam, im);
     fs::create_directories(png.parent_path(), ec);
-    if (write_png(png.string(), im).ok()) ++made;
-    else ++failed;
+    if (write_png(png.string(), im).ok())
+      ++made;
+    else
+      ++failed;
   }
   bar.finish();
   std::printf("%d thumbnails rendered%s\n", made, failed ? (", " + std::to_string(failed) + " failed").c_str() : "");
@@ -178,14 +191,19 @@ void add_render_command(CLI::App& app, int& rc) {
   auto f = std::make_shared<RenderFlags>();
   auto* c = app.add_subcommand("render", "Render motion to PNG, MP4 or GIF without a display (EGL, Mesa's software renderer)");
   c->add_option("in", f->in, "Motion files (.bvh, .amc, .fbx, .glb, .gltf); several are drawn side by side or overlaid")->required()->check(CLI::ExistingFile);
-  c->add_option("--character", f->character, "A character (.fbx, .glb, .gltf: its meshes; .bvh: its skeleton, as a mannequin): the motions are retargeted onto it (without it: each motion on its own skeleton)")
+  c->add_option("--character", f->character,
+                "A character (.fbx, .glb, .gltf: its meshes; .bvh: its skeleton, as a mannequin): the motions are retargeted onto it (without it: each motion "
+                "on its own skeleton)")
       ->check(CLI::ExistingFile);
   c->add_flag("--show-skeleton", f->show_skeleton, "Draw the skeleton as lines over the body (solid mode)");
   f->out.add(*c, "Output .png (one frame), .mp4 or .gif", false);
-  c->add_option("--frames", f->frames, "Frames A:B of the first motion (0-based, B exclusive; either may be left out; negative: from the end) or frame A (default: all; .png: the first)");
+  c->add_option(
+      "--frames", f->frames,
+      "Frames A:B of the first motion (0-based, B exclusive; either may be left out; negative: from the end) or frame A (default: all; .png: the first)");
   c->add_option("--size", f->size, "WxH in pixels")->capture_default_str();
   c->add_option("--camera", f->camera, "track (follow the root), glue (stay, look at the root) or fixed (frame the whole motion)")->capture_default_str();
-  c->add_option("--mode", f->mode, "lines (bones and joints) or solid (the shaded body: the character's meshes, else a mannequin made from the skeleton)")->capture_default_str();
+  c->add_option("--mode", f->mode, "lines (bones and joints) or solid (the shaded body: the character's meshes, else a mannequin made from the skeleton)")
+      ->capture_default_str();
   c->add_option("--layout", f->layout, "side (side by side) or overlay, for several motions")->capture_default_str();
   c->add_option("--fps", f->fps, "Video frame rate (0: the motion's)")->check(frame_rate(true));
   c->add_option("--yaw", f->yaw, "Camera angle about the vertical, radians (0: looking along -Z)")->capture_default_str();

@@ -63,8 +63,9 @@ int cmd_map(const std::string& in, const MapFlags& mf, bool json, const ReadFlag
   }
   std::printf("%s -> %s: %d of %zu joints mapped\n", in.c_str(), def->name.c_str(), m->num_mapped(), def->joints.size());
   for (const auto& e : j["joints"])
-    std::printf("  %-14s <- %-34s %-9s %.2f\n", e["joint"].get<std::string>().c_str(), e["source"].is_null() ? "(none: stays at rest)" : e["source"].get<std::string>().c_str(),
-                e["method"].get<std::string>().c_str(), e["confidence"].get<double>());
+    std::printf("  %-14s <- %-34s %-9s %.2f\n", e["joint"].get<std::string>().c_str(),
+                e["source"].is_null() ? "(none: stays at rest)" : e["source"].get<std::string>().c_str(), e["method"].get<std::string>().c_str(),
+                e["confidence"].get<double>());
   if (!j["folded"].empty()) {
     std::printf("  folded into their mapped ancestor:");
     for (const auto& [k, v] : j["folded"].items()) std::printf(" %s", k.c_str());
@@ -98,11 +99,10 @@ int cmd_retarget(const std::string& in, const OutputArg& output, const MapFlags&
   auto r = cli::retarget_onto(lm->motion.skeleton, lm->motion.clip, in, mf.skeleton, *ov, flags.options(), ro, warnings);
   for (const auto& w : warnings) std::fprintf(stderr, "segue: warning: %s\n", w.c_str());
   if (!r) return std::fprintf(stderr, "segue: %s\n", with_mapping_hint(r.error().to_string(), true).c_str()), kBadInput;
-  if (auto s = save_bvh(bvh_from_motion(r->skeleton, r->clip), out); !s)
-    return std::fprintf(stderr, "segue: %s\n", s.error().to_string().c_str()), kBadInput;
+  if (auto s = save_bvh(bvh_from_motion(r->skeleton, r->clip), out); !s) return std::fprintf(stderr, "segue: %s\n", s.error().to_string().c_str()), kBadInput;
   const RetargetReport& rep = r->report;
-  std::printf("wrote %s (%d joints, %d frames; %d target joints driven, root scale %.4g; bone direction error mean %.2g, max %.2g degrees)\n",
-               out.c_str(), r->skeleton.num_joints(), r->clip.num_frames(), rep.mapped, rep.scale, rep.mean_deg, rep.max_deg);
+  std::printf("wrote %s (%d joints, %d frames; %d target joints driven, root scale %.4g; bone direction error mean %.2g, max %.2g degrees)\n", out.c_str(),
+              r->skeleton.num_joints(), r->clip.num_frames(), rep.mapped, rep.scale, rep.mean_deg, rep.max_deg);
   if (rf.report) {
     // Twist: the largest about the bone over the clip, the target's against its bind pose beside
     // the source's against its rest; a rig that maps badly has target twist the source lacks.
@@ -127,7 +127,9 @@ void add_retarget_commands(CLI::App& app, int& rc) {
   auto* map = app.add_subcommand("map", "Show how a file's joints map onto a skeleton definition (name, synonym, chain; confidence)");
   map->add_option("in", map_in, "Motion file")->required()->check(CLI::ExistingFile);
   add_skeleton_option(*map, mf.skeleton, "Skeleton definition: a name (data/skeletons/NAME.json) or a .json file");
-  map->add_option("--map", mf.map_file, "JSON overrides: {\"map\": {\"LeftUpArm\": \"mixamorig:LeftArm\", \"Spine1\": null}} (without it: names, synonyms and the hierarchy)")->check(CLI::ExistingFile);
+  map->add_option("--map", mf.map_file,
+                  "JSON overrides: {\"map\": {\"LeftUpArm\": \"mixamorig:LeftArm\", \"Spine1\": null}} (without it: names, synonyms and the hierarchy)")
+      ->check(CLI::ExistingFile);
   map->add_flag("--json", map_json_out, "Print JSON");
   map_flags.add(*map);
   map->callback([&] { rc = cmd_map(map_in, mf, map_json_out, map_flags); });
@@ -144,11 +146,15 @@ void add_retarget_commands(CLI::App& app, int& rc) {
   rt->add_option("--method", rf.method, "align (target keeps its rest pose; bones point where the source's do) or lengths (source angles, target bone lengths)")
       ->check(CLI::IsMember({"align", "lengths"}))
       ->capture_default_str();
-  rt->add_option("--map", rmf.map_file, "JSON mapping overrides, see segue map --help (without it: names, synonyms and the hierarchy)")->check(CLI::ExistingFile);
-  rt->add_flag("--report", rf.report, "Print per bone: direction fidelity and the largest twist (target against its bind pose, source against its rest); joints filled in");
-  rt->add_option("--match-frame", rf.match_frame, "Source frame posed as the target's bind pose (e.g. a T-pose frame 0); without it the match pose is built from both rest poses")
+  rt->add_option("--map", rmf.map_file, "JSON mapping overrides, see segue map --help (without it: names, synonyms and the hierarchy)")
+      ->check(CLI::ExistingFile);
+  rt->add_flag("--report", rf.report,
+               "Print per bone: direction fidelity and the largest twist (target against its bind pose, source against its rest); joints filled in");
+  rt->add_option("--match-frame", rf.match_frame,
+                 "Source frame posed as the target's bind pose (e.g. a T-pose frame 0); without it the match pose is built from both rest poses")
       ->check(CLI::NonNegativeNumber);
-  rt->add_flag("--fix-feet", rf.fix_feet, "Two-bone IK so planted feet keep their scaled height (bends thigh and shin away from the source's directions while planted)");
+  rt->add_flag("--fix-feet", rf.fix_feet,
+               "Two-bone IK so planted feet keep their scaled height (bends thigh and shin away from the source's directions while planted)");
   rt_flags.add(*rt);
   rt->callback([&] { rc = cmd_retarget(rt_in, rt_out, rmf, rf, rt_flags); });
 }

@@ -100,7 +100,8 @@ int run_app(int argc, char** argv, std::span<const AddCommands> commands, bool k
       std::string hints;
       const CLI::App* cmd = explain(app, argc, argv, hints);
       const std::string path = command_path(cmd);
-      std::fprintf(stderr, "%s: %s\n%sRun '%s --help' for %s.\n", path.c_str(), e.what(), hints.c_str(), path.c_str(), cmd == &app ? "the commands" : "its options");
+      std::fprintf(stderr, "%s: %s\n%sRun '%s --help' for %s.\n", path.c_str(), e.what(), hints.c_str(), path.c_str(),
+                   cmd == &app ? "the commands" : "its options");
       return kUsage;
     }
     return rc;

@@ -58,7 +58,8 @@ Result<std::string> mode_of(const SynthFlags& f, const std::string& chosen) {
     const char* flag;
     const char* mode;
   };
-  static constexpr Owned kOwned[] = {{"--plan", "plan"}, {"--path", "path"}, {"--path-shape", "path"}, {"--progress-weight", "path"}, {"--lookahead", "path"}, {"--steer", "steer"}};
+  static constexpr Owned kOwned[] = {{"--plan", "plan"},      {"--path", "path"},  {"--path-shape", "path"}, {"--progress-weight", "path"},
+                                     {"--lookahead", "path"}, {"--steer", "steer"}};
   std::string mode = chosen, implied_by;
   for (const Owned& o : kOwned) {
     if (!f.given(o.flag)) continue;
@@ -67,7 +68,8 @@ Result<std::string> mode_of(const SynthFlags& f, const std::string& chosen) {
       mode = o.mode;
       implied_by = o.flag;
     } else if (mode != o.mode) {
-      return Error(std::string(o.flag) + " is an option of --mode " + o.mode + ", not of --mode " + mode + (implied_by.empty() ? "" : " (which " + implied_by + " implies)"));
+      return Error(std::string(o.flag) + " is an option of --mode " + o.mode + ", not of --mode " + mode +
+                   (implied_by.empty() ? "" : " (which " + implied_by + " implies)"));
     }
   }
   if (mode.empty()) mode = "random";
@@ -82,11 +84,11 @@ Result<std::string> mode_of(const SynthFlags& f, const std::string& chosen) {
   return mode;
 }
 
-
 // Writes a motion as .bvh, .glb or .blend (by extension), retargeted first with --skeleton or
 // --character (apps/common/output.h). `joints`: set to the joints of what was written.
 int write_output(const Skeleton& skeleton, const Clip& clip, const std::string& out, const OutFlags& f, bool fix_feet, int* joints = nullptr) {
-  if (const std::string e = output_extension(out, {".bvh", ".glb", ".blend"}, "this writes BVH, glTF binary or a Blender scene"); !e.empty()) return fail(e, kUsage);
+  if (const std::string e = output_extension(out, {".bvh", ".glb", ".blend"}, "this writes BVH, glTF binary or a Blender scene"); !e.empty())
+    return fail(e, kUsage);
   std::vector<std::string> warnings;
   const Status s = save_motion(skeleton, clip, out, OutputTarget{f.skeleton, f.character, f.blender, fix_feet}, warnings, joints);
   for (const auto& w : warnings) std::fprintf(stderr, "segue: warning: %s\n", w.c_str());
@@ -105,7 +107,8 @@ int write_output(const Skeleton& skeleton, const Clip& clip, const std::string& 
 }
 
 void add_out_options(CLI::App* c, OutFlags& f) {
-  c->add_option("--skeleton", f.skeleton, "Retarget the output onto this skeleton: a definition (humanoid, or a .json) or a motion file's skeleton (.bvh/.asf); default: as it is");
+  c->add_option("--skeleton", f.skeleton,
+                "Retarget the output onto this skeleton: a definition (humanoid, or a .json) or a motion file's skeleton (.bvh/.asf); default: as it is");
   c->add_option("--character", f.character,
                 "Retarget the output onto this character (.fbx, .glb, .gltf) and write its meshes into a .glb (without it a .glb carries the mannequin)")
       ->check(CLI::ExistingFile);
@@ -213,14 +216,16 @@ int synth_options(const SynthFlags& f, SynthOptions& o) {
 
 int run_synth(const SynthFlags& f) {
   if (const std::string p = f.out.problem(); !p.empty()) return fail(p, kUsage);
-  if (const std::string e = output_extension(f.out.path(), {".bvh", ".glb", ".blend"}, "synth writes BVH, glTF binary or a Blender scene"); !e.empty()) return fail(e, kUsage);
+  if (const std::string e = output_extension(f.out.path(), {".bvh", ".glb", ".blend"}, "synth writes BVH, glTF binary or a Blender scene"); !e.empty())
+    return fail(e, kUsage);
   SynthOptions o;
   if (const int rc = synth_options(f, o); rc != kOk) return rc;
   auto db = load_database(f.db);
   if (!db) return fail(db.error().to_string());
   if (!db->clips.empty() && o.seconds > 0) {
     const double frames = o.seconds / db->clips.front().frame_time() + 1;
-    if (const std::string m = memory_problem(frames * db->skeleton.num_joints() * kBytesPerJointFrame, "--seconds " + std::to_string(static_cast<long long>(o.seconds)));
+    if (const std::string m =
+            memory_problem(frames * db->skeleton.num_joints() * kBytesPerJointFrame, "--seconds " + std::to_string(static_cast<long long>(o.seconds)));
         !m.empty())
       return fail(m, kUsage);
   }
@@ -229,20 +234,25 @@ int run_synth(const SynthFlags& f) {
   int joints = 0;
   if (const int w = write_output(db->skeleton, r->clip, f.out.path(), f.out_flags, o.lock_feet, &joints); w != kOk) return w;
   const SynthReport& rep = r->report;
-  std::printf("wrote %s: %d frames (%.1f s), %zu transitions%s; discontinuity max %.2f (1.0 = as abrupt as the joined clips themselves at their 1%% most abrupt), foot skate %.2f cm/frame mean "
-              "(max %.2f) over %d contact foot-frames; %.1f ms\n",
-              f.out.path().c_str(), r->clip.num_frames(), r->clip.duration(), rep.transitions.size(), rep.cropped ? ", cropped at a dead end" : "", rep.discontinuity_max,
-              rep.foot_skate_mean_cm, rep.foot_skate_max_cm, rep.contact_frames, rep.seconds_taken * 1e3);
+  std::printf(
+      "wrote %s: %d frames (%.1f s), %zu transitions%s; discontinuity max %.2f (1.0 = as abrupt as the joined clips themselves at their 1%% most abrupt), foot "
+      "skate %.2f cm/frame mean "
+      "(max %.2f) over %d contact foot-frames; %.1f ms\n",
+      f.out.path().c_str(), r->clip.num_frames(), r->clip.duration(), rep.transitions.size(), rep.cropped ? ", cropped at a dead end" : "",
+      rep.discontinuity_max, rep.foot_skate_mean_cm, rep.foot_skate_max_cm, rep.contact_frames, rep.seconds_taken * 1e3);
   if (o.mode == SynthMode::Match && !o.path.empty())
-    std::printf("path %.1f m %s: root within %.3f m RMS (max %.3f m) of it\n", rep.path_length_m, rep.path_completed ? "completed" : "NOT completed", rep.path_rms_m, rep.path_max_m);
+    std::printf("path %.1f m %s: root within %.3f m RMS (max %.3f m) of it\n", rep.path_length_m, rep.path_completed ? "completed" : "NOT completed",
+                rep.path_rms_m, rep.path_max_m);
   if (o.mode == SynthMode::Path)
     std::printf("path %.1f m %s: root within %.3f m RMS (max %.3f m) of it; planned in %.1f ms (%.1f ms per 10 m)%s\n", rep.path_length_m,
                 rep.path_completed ? "completed" : "NOT completed", rep.path_rms_m, rep.path_max_m, rep.planning_seconds * 1e3,
                 rep.path_length_m > 0 ? rep.planning_seconds * 1e4 / rep.path_length_m : 0.0,
-                !rep.path_completed && f.given("--seconds") ? " (cut at --seconds)" : rep.path_too_tight ? " (followed as well as the motion allows: too tight for it)" : "");
+                !rep.path_completed && f.given("--seconds") ? " (cut at --seconds)"
+                    : rep.path_too_tight                    ? " (followed as well as the motion allows: too tight for it)"
+                                                            : "");
   if (o.mode == SynthMode::Match)
-    std::printf("matching: %lld searches, %.1f us mean, %.1f us at the 99th percentile; %.2f switches per second\n", rep.match_searches, rep.match_query_us_mean,
-                rep.match_query_us_p99, rep.switches_per_second);
+    std::printf("matching: %lld searches, %.1f us mean, %.1f us at the 99th percentile; %.2f switches per second\n", rep.match_searches,
+                rep.match_query_us_mean, rep.match_query_us_p99, rep.switches_per_second);
   if (o.mode == SynthMode::Steer || (o.mode == SynthMode::Match && o.path.empty())) {
     std::string settle;
     for (double x : rep.steer_settle_s) settle += (settle.empty() ? "" : " ") + std::to_string(x).substr(0, 4);
@@ -262,7 +272,8 @@ void add_export_command(CLI::App& app, int& rc) {
     OutFlags out;
   };
   auto f = std::make_shared<Flags>();
-  auto* c = app.add_subcommand("export", "Export a motion (.bvh, .amc, .fbx, .glb) as glTF 2.0 binary (.glb, with the body), a Blender scene (.blend, Blender run headless) or BVH");
+  auto* c = app.add_subcommand(
+      "export", "Export a motion (.bvh, .amc, .fbx, .glb) as glTF 2.0 binary (.glb, with the body), a Blender scene (.blend, Blender run headless) or BVH");
   c->add_option("in", f->in, "Motion file")->required()->check(CLI::ExistingFile);
   f->to.add(*c, "Output .glb, .blend or .bvh", false, "--to");
   add_out_options(c, f->out);
@@ -319,8 +330,10 @@ void add_joint_points_command(CLI::App& app, int& rc) {
         text += line;
       }
     }
-    if (auto w = write_file_atomic(f->out, text); !w) rc = fail(w.error().to_string());
-    else rc = kOk;
+    if (auto w = write_file_atomic(f->out, text); !w)
+      rc = fail(w.error().to_string());
+    else
+      rc = kOk;
   });
 }
 }  // namespace
@@ -376,57 +389,73 @@ void add_check_commands(CLI::App& app, int& rc) {
           text += line;
         }
     }
-    if (auto s = write_file_atomic(f->out, text); !s) rc = fail(s.error().to_string());
-    else rc = kOk;
+    if (auto s = write_file_atomic(f->out, text); !s)
+      rc = fail(s.error().to_string());
+    else
+      rc = kOk;
   });
 }
 
 void add_synth_command(CLI::App& app, int& rc) {
   auto f = std::make_shared<SynthFlags>();
-  auto* c = app.add_subcommand("synth", "Synthesize motion from a motion database: a clip, a random walk, a plan of chosen transitions, a path to follow or steering");
+  auto* c = app.add_subcommand("synth",
+                               "Synthesize motion from a motion database: a clip, a random walk, a plan of chosen transitions, a path to follow or steering");
   f->cmd = c;
   c->add_option("db", f->db, "Motion database (segue build)")->required()->check(CLI::ExistingFile);
   f->out.add(*c, "Output .bvh, .glb or .blend (on the database's skeleton unless --skeleton)", false);
-  c->add_option("--mode", f->mode,
-                "random (a random walk by the transitions' probabilities), base (one clip as it is), plan (chosen transitions), path (follow a path), steer (a steering "
-                "script, by the graph's transitions), match (motion matching: a steering script or a path, by searching every frame); default: the mode --plan, --path, "
-                "--path-shape or --steer implies, else random")
+  c->add_option(
+       "--mode", f->mode,
+       "random (a random walk by the transitions' probabilities), base (one clip as it is), plan (chosen transitions), path (follow a path), steer (a steering "
+       "script, by the graph's transitions), match (motion matching: a steering script or a path, by searching every frame); default: the mode --plan, --path, "
+       "--path-shape or --steer implies, else random")
       ->check(CLI::IsMember({"random", "base", "plan", "path", "steer", "match"}));
   c->add_option("--clip", f->clip,
-                "Start clip (random, path, steer; default: the first clip in the largest strongly connected component); base: the clip to play (required); plan: not used");
+                "Start clip (random, path, steer; default: the first clip in the largest strongly connected component); base: the clip to play (required); "
+                "plan: not used");
   c->add_option("--frame", f->frame, "Start frame of --clip (0-based)");
   c->add_option("--seconds", f->seconds,
-                "Length in seconds. random, steer, match with --steer: exactly this; base: the clip from --frame to its end, cut at this; plan: the plan, then its last clip to its end, "
+                "Length in seconds. random, steer, match with --steer: exactly this; base: the clip from --frame to its end, cut at this; plan: the plan, then "
+                "its last clip to its end, "
                 "cut at this; path and match along a path: at most this (not given: as long as the path needs)")
       ->check(within(0.001, kMaxSynthSeconds));
   c->add_option("--seed", f->seed, "Random seed (random mode; the same database and seed give the same motion)");
-  c->add_option("--plan", f->plan, "Implies --mode plan: JSON {\"transitions\": [{\"from_clip\", \"from_frame\", \"to_clip\", \"to_frame\"}, ...]} (options: segue transitions)")
+  c->add_option("--plan", f->plan,
+                "Implies --mode plan: JSON {\"transitions\": [{\"from_clip\", \"from_frame\", \"to_clip\", \"to_frame\"}, ...]} (options: segue transitions)")
       ->check(CLI::ExistingFile);
-  c->add_option("--path", f->path, "Implies --mode path (or with --mode match): JSON {\"points\": [[x, z], ...]}, or control points {\"catmull_rom\": [...]} or {\"bezier\": [...]}, in metres (starts where the motion starts, along its first segment)")->check(CLI::ExistingFile);
+  c->add_option("--path", f->path,
+                "Implies --mode path (or with --mode match): JSON {\"points\": [[x, z], ...]}, or control points {\"catmull_rom\": [...]} or {\"bezier\": "
+                "[...]}, in metres (starts where the motion starts, along its first segment)")
+      ->check(CLI::ExistingFile);
   c->add_option("--path-shape", f->shape, "Implies --mode path: a built-in path, line:L, circle:R, s:L, square:S or eight:R (metres)");
   c->add_option("--progress-weight", f->progress, "--mode path: reward per metre of progress against squared metres of deviation")->check(within(0, 1000));
   c->add_option("--lookahead", f->lookahead, "--mode path: seconds of motion the search looks ahead")->check(within(0.1, 10));
-  c->add_option("--steer", f->steer, "Implies --mode steer (or with --mode match): a script of lines TIME DIRECTION_DEG SPEED (seconds; 0 = +Z, 90 = +X; m/s)")->check(CLI::ExistingFile);
+  c->add_option("--steer", f->steer, "Implies --mode steer (or with --mode match): a script of lines TIME DIRECTION_DEG SPEED (seconds; 0 = +Z, 90 = +X; m/s)")
+      ->check(CLI::ExistingFile);
   c->add_flag("--no-crop", f->no_crop, "--mode random: at a dead end hold the last frame to --seconds (default: stop there)");
   c->add_flag("--crop", f->crop, "--mode random: at a dead end stop (the default)")->group("");
   add_out_options(c, f->out_flags);
-  c->add_option("--blend", f->blend, "How segments join: inertialize (offsets decay, no frames lost), or frames:N (N in-between frames cross-faded, after a jump to another clip)");
+  c->add_option("--blend", f->blend,
+                "How segments join: inertialize (offsets decay, no frames lost), or frames:N (N in-between frames cross-faded, after a jump to another clip)");
   c->add_option("--half-life", f->half_life, "Inertialization half-life in seconds")->check(within(0.001, 10));
   c->add_option("--threshold", f->threshold, "Only transitions with probability at least this (0: the database's own threshold)")->check(within(0, 1));
   c->add_flag("--fix-feet", f->fix_feet, "Lock feet in contact with two-bone IK (also across joins)");
-  c->add_option("--unlock-radius", f->unlock_radius, "--fix-feet: a locked foot this far (metres) from the motion's foot is released until its next contact (0: never)")
-      ->check(within(0, 10))->capture_default_str();
+  c->add_option("--unlock-radius", f->unlock_radius,
+                "--fix-feet: a locked foot this far (metres) from the motion's foot is released until its next contact (0: never)")
+      ->check(within(0, 10))
+      ->capture_default_str();
   c->add_option("--search-interval", f->search_interval, "--mode match: seconds between searches (a sharp change of the request searches at once)")
-      ->check(within(0.001, 10))->capture_default_str();
+      ->check(within(0.001, 10))
+      ->capture_default_str();
   c->add_option("--path-speed", f->path_speed, "--mode match --path: travel speed along the path, m/s")->check(within(0.1, 20))->capture_default_str();
-  c->add_option("--tags", f->tags, "--mode random, path, steer: only frames tagged one of these (segue tag), inside their loops of transitions (default: every frame)")
+  c->add_option("--tags", f->tags,
+                "--mode random, path, steer: only frames tagged one of these (segue tag), inside their loops of transitions (default: every frame)")
       ->delimiter(',');
-  c->add_option("--tag-cost", f->tag_costs,
-                "TAG=FACTOR: transitions into frames with TAG count with probability P/FACTOR (repeatable; default: none)");
+  c->add_option("--tag-cost", f->tag_costs, "TAG=FACTOR: transitions into frames with TAG count with probability P/FACTOR (repeatable; default: none)");
   c->add_option("--report", f->report, "Write the quality report (JSON): transitions, discontinuity, foot skate, time");
-  c->add_option("--config", f->config,
-                "JSON synthesis options: mode, clip, seconds, seed, plan, path, steer, blend, half_life, fix_feet, threshold, tags, steering {...}, matching {...}, ... "
-                "(docs/cli.md); flags given override it (default: none)")
+  c->add_option(
+       "--config", f->config,
+       "JSON synthesis options: mode, clip, seconds, seed, plan, path, steer, blend, half_life, fix_feet, threshold, tags, steering {...}, matching {...}, ... "
+       "(docs/cli.md); flags given override it (default: none)")
       ->check(CLI::ExistingFile);
   c->callback([f, &rc] { rc = run_synth(*f); });
 }

@@ -17,9 +17,12 @@ void add_view_command(CLI::App& app, int& rc) {
   auto f = std::make_shared<Flags>();
   auto* c = app.add_subcommand("view", "Open the viewer: play, compare, convert motions; build on a database: choose transitions, sketch paths, steer");
   c->add_option("files", f->args.files, "Motions (.bvh, .amc), characters (.fbx, .glb, .gltf) and motion databases (.db, .sqlite) to open");
-  c->add_option("--character", f->args.character, "Retarget every motion opened onto this character (.fbx, .glb, .gltf: drawn with its meshes; .bvh: its skeleton) (without it: each on its own skeleton)")
+  c->add_option(
+       "--character", f->args.character,
+       "Retarget every motion opened onto this character (.fbx, .glb, .gltf: drawn with its meshes; .bvh: its skeleton) (without it: each on its own skeleton)")
       ->check(CLI::ExistingFile);
-  c->add_option("--script", f->args.script, "Run a file of viewer actions (open, play, camera, mode, panel, choose, path, steer, screenshot, quit); without it the viewer is interactive");
+  c->add_option("--script", f->args.script,
+                "Run a file of viewer actions (open, play, camera, mode, panel, choose, path, steer, screenshot, quit); without it the viewer is interactive");
   c->add_option("--size", f->size, "Window size WxH")->capture_default_str();
   c->add_flag("--fixed-step", f->args.fixed_step, "Advance 1/60 s per drawn frame (scripts do)");
   c->add_flag("--stats", f->args.stats, "Print frame times at exit");

@@ -44,7 +44,8 @@ Result<PreparedOutput> prepare_output(const Skeleton& skeleton, const Clip& clip
     p.clip = std::move(r->clip);
   }
   if (p.body.meshes.empty() && with_body)
-    p.body = make_mannequin_body(p.skeleton, p.clip.num_frames() > 0 ? std::vector<Quat>(p.clip.rotations(0).begin(), p.clip.rotations(0).end()) : std::vector<Quat>{});
+    p.body = make_mannequin_body(p.skeleton,
+                                 p.clip.num_frames() > 0 ? std::vector<Quat>(p.clip.rotations(0).begin(), p.clip.rotations(0).end()) : std::vector<Quat>{});
   return p;
 }
 

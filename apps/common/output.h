@@ -26,7 +26,8 @@ struct PreparedOutput {
   Clip clip;
   Body body;
 };
-Result<PreparedOutput> prepare_output(const Skeleton& skeleton, const Clip& clip, const OutputTarget& target, bool with_body, std::vector<std::string>& warnings);
+Result<PreparedOutput> prepare_output(const Skeleton& skeleton, const Clip& clip, const OutputTarget& target, bool with_body,
+                                      std::vector<std::string>& warnings);
 
 // Writes atomically; an extension other than .bvh, .glb or .blend is an error. `warnings` gets the retargeting's (a joint mapped by a guess); `joints`, when
 // given, the joint count of what was written.

@@ -15,7 +15,8 @@ int render_frame_count(const std::vector<Character>& cs, const RenderSettings& s
   return static_cast<int>(std::floor((s.last - s.first) * dt * fps + 1e-9)) + 1;
 }
 
-Result<int> render_frames(OffscreenRenderer& off, const std::vector<Character>& cs, const RenderSettings& s, const std::function<Status(const Image&, int)>& each) {
+Result<int> render_frames(OffscreenRenderer& off, const std::vector<Character>& cs, const RenderSettings& s,
+                          const std::function<Status(const Image&, int)>& each) {
   SEGUE_ASSERT(!cs.empty(), "render_frames: no characters");
   const double dt = frame_time_of(cs), fps = s.fps > 0 ? s.fps : 1.0 / dt;
   const int w = off.width(), h = off.height();

@@ -27,9 +27,10 @@ bool names_a_file(const std::string& to);
 // override file): how this command takes one. Commands without --map send the user to those with it.
 inline std::string with_mapping_hint(const std::string& message, bool has_map_flag) {
   if (message.find("mapping override file") == std::string::npos) return message;
-  return message + (has_map_flag ? " Give it with --map FILE." : " segue map and segue retarget take one with --map FILE; retarget the clip first, or use --no-retarget where a command has it.");
+  return message +
+      (has_map_flag ? " Give it with --map FILE."
+                    : " segue map and segue retarget take one with --map FILE; retarget the clip first, or use --no-retarget where a command has it.");
 }
-
 
 Result<Retargeted> retarget_onto(const Skeleton& source, const Clip& clip, const std::string& source_name, const std::string& to, const MapOverrides& overrides,
                                  const LoadOptions& load, const RetargetOptions& options, std::vector<std::string>& warnings);

@@ -41,7 +41,8 @@ py::array clip_view(const MotionPtr& m, bool rotations, bool root_only, py::hand
   static_assert(sizeof(Quat) == 4 * sizeof(double) && sizeof(Vec3) == 3 * sizeof(double), "Quat and Vec3 are packed doubles");
   double* data = nullptr;
   if (F > 0 && J > 0)
-    data = rotations ? reinterpret_cast<double*>(const_cast<Quat*>(c.rotations(0).data())) : reinterpret_cast<double*>(const_cast<Vec3*>(c.translations(0).data()));
+    data = rotations ? reinterpret_cast<double*>(const_cast<Quat*>(c.rotations(0).data()))
+                     : reinterpret_cast<double*>(const_cast<Vec3*>(c.translations(0).data()));
   if (!data) return root_only ? py::array_t<double>({F, width}) : py::array_t<double>({F, J, width});
   if (root_only) return py::array(py::dtype::of<double>(), {F, width}, {J * elem, py::ssize_t{sizeof(double)}}, data, owner);
   return py::array(py::dtype::of<double>(), {F, J, width}, {J * elem, elem, py::ssize_t{sizeof(double)}}, data, owner);
@@ -99,14 +100,16 @@ MotionPtr make_clip(const Skeleton& s, const py::array_t<double, py::array::c_st
     for (int j = 0; j < J; ++j) {
       Quat q{r(f, j, 0), r(f, j, 1), r(f, j, 2), r(f, j, 3)};
       const double n = std::sqrt(q.w * q.w + q.x * q.x + q.y * q.y + q.z * q.z);
-      if (!(n > 1e-12) || !std::isfinite(n)) raise("rotations: frame " + std::to_string(f) + ", joint " + std::to_string(j) + " is not a rotation (zero or not finite)");
+      if (!(n > 1e-12) || !std::isfinite(n))
+        raise("rotations: frame " + std::to_string(f) + ", joint " + std::to_string(j) + " is not a rotation (zero or not finite)");
       m->clip.rotation(f, j) = Quat{q.w / n, q.x / n, q.y / n, q.z / n};
       m->clip.translation(f, j) = s.offset(j);
     }
   if (!translations.is_none() && !root_positions.is_none()) raise("give translations or root_positions, not both");
   if (!translations.is_none()) {
     auto t = py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(translations);
-    if (!t || t.ndim() != 3 || t.shape(0) != F || t.shape(1) != J || t.shape(2) != 3) raise("translations: expected an array of " + std::to_string(F) + " x " + std::to_string(J) + " x 3");
+    if (!t || t.ndim() != 3 || t.shape(0) != F || t.shape(1) != J || t.shape(2) != 3)
+      raise("translations: expected an array of " + std::to_string(F) + " x " + std::to_string(J) + " x 3");
     auto v = t.unchecked<3>();
     for (int f = 0; f < F; ++f)
       for (int j = 0; j < J; ++j) m->clip.translation(f, j) = finite_position(Vec3{v(f, j, 0), v(f, j, 1), v(f, j, 2)}, "translations", f, j);
@@ -177,23 +180,34 @@ py::dict report_dict(const RetargetReport& r, const std::vector<std::string>& wa
 namespace {
 // segue.Skeleton.
 void bind_skeleton(py::module_& m) {
-  py::class_<Skeleton>(m, "Skeleton", "A skeleton: joints with parents (parents before children), rest offsets in the parent's frame (the rest pose has "
-                                      "every rotation the identity), end sites. Immutable.")
+  py::class_<Skeleton>(m, "Skeleton",
+                       "A skeleton: joints with parents (parents before children), rest offsets in the parent's frame (the rest pose has "
+                       "every rotation the identity), end sites. Immutable.")
       .def_property_readonly("num_joints", &Skeleton::num_joints)
       .def("__len__", &Skeleton::num_joints)
-      .def_property_readonly("names", [](const Skeleton& s) { return std::vector<std::string>(s.names().begin(), s.names().end()); }, "Joint names, in joint order.")
-      .def_property_readonly("parents", [](const Skeleton& s) { return py::array_t<int>(static_cast<py::ssize_t>(s.parents().size()), s.parents().data()); },
-                             "Parent of each joint (-1 for a root), int32 array (a copy).")
-      .def_property_readonly("offsets", [](const Skeleton& s) { return vec3_rows(s.offsets()); }, "Rest offsets, joints x 3, in the file's length unit (a copy).")
-      .def_property_readonly("end_sites", [](const Skeleton& s) {
-        py::list out;
-        for (const EndSite& e : s.end_sites()) out.append(py::make_tuple(e.parent, py::make_tuple(e.offset.x, e.offset.y, e.offset.z)));
-        return out;
-      }, "End sites as (parent joint, (x, y, z) offset).")
-      .def("find", [](const Skeleton& s, const std::string& name) { return s.find(name); }, py::arg("name"), "Index of the joint named `name`, or -1.")
+      .def_property_readonly(
+          "names", [](const Skeleton& s) { return std::vector<std::string>(s.names().begin(), s.names().end()); }, "Joint names, in joint order.")
+      .def_property_readonly(
+          "parents", [](const Skeleton& s) { return py::array_t<int>(static_cast<py::ssize_t>(s.parents().size()), s.parents().data()); },
+          "Parent of each joint (-1 for a root), int32 array (a copy).")
+      .def_property_readonly(
+          "offsets", [](const Skeleton& s) { return vec3_rows(s.offsets()); }, "Rest offsets, joints x 3, in the file's length unit (a copy).")
+      .def_property_readonly(
+          "end_sites",
+          [](const Skeleton& s) {
+            py::list out;
+            for (const EndSite& e : s.end_sites()) out.append(py::make_tuple(e.parent, py::make_tuple(e.offset.x, e.offset.y, e.offset.z)));
+            return out;
+          },
+          "End sites as (parent joint, (x, y, z) offset).")
+      .def(
+          "find", [](const Skeleton& s, const std::string& name) { return s.find(name); }, py::arg("name"), "Index of the joint named `name`, or -1.")
       .def_property_readonly("signature", &Skeleton::signature, "16 hex digits, equal for skeletons with the same names and structure.")
-      .def("rest_positions", [](const Skeleton& s) { return vec3_rows(rest_positions(s)); }, "World positions of the joints in the rest pose, joints x 3.")
-      .def("__repr__", [](const Skeleton& s) { return "<segue.Skeleton " + std::to_string(s.num_joints()) + " joints" + (s.num_joints() ? ", root '" + s.name(0) + "'" : "") + ">"; });
+      .def(
+          "rest_positions", [](const Skeleton& s) { return vec3_rows(rest_positions(s)); }, "World positions of the joints in the rest pose, joints x 3.")
+      .def("__repr__", [](const Skeleton& s) {
+        return "<segue.Skeleton " + std::to_string(s.num_joints()) + " joints" + (s.num_joints() ? ", root '" + s.name(0) + "'" : "") + ">";
+      });
 }
 
 // segue.Clip: a skeleton with its frames, arrays as views.
@@ -204,79 +218,104 @@ void bind_clip(py::module_& m) {
            py::arg("fps") = 30.0,
            "A clip from arrays: rotations frames x joints x 4 (w, x, y, z; normalized), and translations frames x joints x 3 or root_positions frames x 3 "
            "(the other joints at their rest offsets; neither: every joint at its offset). Copies.")
-      .def_property_readonly("skeleton", [](const Motion& c) { return c.skeleton; }, "The skeleton (a copy).")
+      .def_property_readonly(
+          "skeleton", [](const Motion& c) { return c.skeleton; }, "The skeleton (a copy).")
       .def_property_readonly("num_frames", [](const Motion& c) { return c.clip.num_frames(); })
       .def_property_readonly("num_joints", [](const Motion& c) { return c.clip.num_joints(); })
       .def("__len__", [](const Motion& c) { return c.clip.num_frames(); })
-      .def_property("frame_time", [](const Motion& c) { return c.clip.frame_time(); },
-                    [](Motion& c, double t) {
-                      if (!(t > 0 && t <= 1e6)) raise("frame_time: seconds per frame, positive");
-                      c.clip.set_frame_time(t);
-                    },
-                    "Seconds per frame.")
-      .def_property_readonly("fps", [](const Motion& c) { return 1.0 / c.clip.frame_time(); }, "Frames per second.")
-      .def_property_readonly("duration", [](const Motion& c) { return c.clip.duration(); }, "Seconds from the first frame to the last.")
+      .def_property(
+          "frame_time", [](const Motion& c) { return c.clip.frame_time(); },
+          [](Motion& c, double t) {
+            if (!(t > 0 && t <= 1e6)) raise("frame_time: seconds per frame, positive");
+            c.clip.set_frame_time(t);
+          },
+          "Seconds per frame.")
+      .def_property_readonly(
+          "fps", [](const Motion& c) { return 1.0 / c.clip.frame_time(); }, "Frames per second.")
+      .def_property_readonly(
+          "duration", [](const Motion& c) { return c.clip.duration(); }, "Seconds from the first frame to the last.")
       .def_readwrite("name", &Motion::name, "The file's stem, or what synthesis or the database called it.")
       .def_readonly("format", &Motion::format, "What it was read from: bvh, asf, asf+amc, fbx or gltf ('' when made in memory).")
       .def_readonly("warnings", &Motion::warnings, "What reading the file noticed (a guess it made).")
-      .def_property_readonly("source_rows", [](const Motion& c) { return py::array_t<int>(static_cast<py::ssize_t>(c.source_rows.size()), c.source_rows.data()); },
-                             "Synthesized clips: the database row each frame was cut from (int32; empty otherwise).")
-      .def_property_readonly("rotations", [](py::object self) { return clip_view(self.cast<MotionPtr>(), true, false, self); },
-                             "Local rotations, frames x joints x 4 quaternions (w, x, y, z), float64: a writable view of the clip's memory (no copy).")
-      .def_property_readonly("translations", [](py::object self) { return clip_view(self.cast<MotionPtr>(), false, false, self); },
-                             "Local translations, frames x joints x 3 (a joint without animated translation holds its offset): a writable view.")
-      .def_property_readonly("root_positions", [](py::object self) { return clip_view(self.cast<MotionPtr>(), false, true, self); },
-                             "The root joint's translation, frames x 3: a writable view (strided, into translations).")
-      .def("positions", [](const Motion& c) {
-        const int F = c.clip.num_frames(), J = c.clip.num_joints();
-        py::array_t<double> out({static_cast<py::ssize_t>(F), static_cast<py::ssize_t>(J), py::ssize_t{3}});
-        double* o = out.mutable_data();
-        {
-          py::gil_scoped_release unlocked;
-          std::vector<Quat> wr(static_cast<std::size_t>(J));
-          std::vector<Vec3> wp(static_cast<std::size_t>(J));
-          for (int f = 0; f < F; ++f) {
-            fk_frame(c.skeleton, c.clip.rotations(f), c.clip.translations(f), wr, wp);
-            for (int j = 0; j < J; ++j, o += 3) {
-              o[0] = wp[j].x;
-              o[1] = wp[j].y;
-              o[2] = wp[j].z;
+      .def_property_readonly(
+          "source_rows", [](const Motion& c) { return py::array_t<int>(static_cast<py::ssize_t>(c.source_rows.size()), c.source_rows.data()); },
+          "Synthesized clips: the database row each frame was cut from (int32; empty otherwise).")
+      .def_property_readonly(
+          "rotations", [](py::object self) { return clip_view(self.cast<MotionPtr>(), true, false, self); },
+          "Local rotations, frames x joints x 4 quaternions (w, x, y, z), float64: a writable view of the clip's memory (no copy).")
+      .def_property_readonly(
+          "translations", [](py::object self) { return clip_view(self.cast<MotionPtr>(), false, false, self); },
+          "Local translations, frames x joints x 3 (a joint without animated translation holds its offset): a writable view.")
+      .def_property_readonly(
+          "root_positions", [](py::object self) { return clip_view(self.cast<MotionPtr>(), false, true, self); },
+          "The root joint's translation, frames x 3: a writable view (strided, into translations).")
+      .def(
+          "positions",
+          [](const Motion& c) {
+            const int F = c.clip.num_frames(), J = c.clip.num_joints();
+            py::array_t<double> out({static_cast<py::ssize_t>(F), static_cast<py::ssize_t>(J), py::ssize_t{3}});
+            double* o = out.mutable_data();
+            {
+              py::gil_scoped_release unlocked;
+              std::vector<Quat> wr(static_cast<std::size_t>(J));
+              std::vector<Vec3> wp(static_cast<std::size_t>(J));
+              for (int f = 0; f < F; ++f) {
+                fk_frame(c.skeleton, c.clip.rotations(f), c.clip.translations(f), wr, wp);
+                for (int j = 0; j < J; ++j, o += 3) {
+                  o[0] = wp[j].x;
+                  o[1] = wp[j].y;
+                  o[2] = wp[j].z;
+                }
+              }
             }
-          }
-        }
-        return out;
-      }, "World positions of every joint on every frame (forward kinematics), frames x joints x 3, a new array.")
-      .def("slice", [](const Motion& c, int first, py::object last) {
-        const int n = c.clip.num_frames();
-        int b = last.is_none() ? n : last.cast<int>();
-        int a = first < 0 ? first + n : first;
-        if (b < 0) b += n;
-        if (a < 0 || a > n || b < a || b > n) raise("slice(" + std::to_string(first) + ", " + (last.is_none() ? "None" : std::to_string(last.cast<int>())) + "): out of the " + std::to_string(n) + " frames");
-        return with_clip(c, clip_slice(c.clip, a, b));
-      }, py::arg("first") = 0, py::arg("last") = py::none(), "Frames [first, last) (negative: from the end), a new clip.")
-      .def("resample", [](const Motion& c, double fps) {
-        if (!(fps > 0 && fps <= 10000)) raise("resample: frames per second in (0, 10000]");
-        py::gil_scoped_release unlocked;
-        return with_clip(c, clip_resample(c.clip, 1.0 / fps));
-      }, py::arg("fps"), "The same time span at `fps` (rotations by slerp), a new clip.")
-      .def("mirror", [](const Motion& c) {
-        auto map = unwrap(mirror_map(c.skeleton));
-        auto out = with_clip(c, mirror_clip(c.clip, map));
-        out->name = c.name + "_mirror";
-        return out;
-      }, "Left and right swapped (joints paired by name, mirrored across the skeleton's side plane), a new clip.")
-      .def("scaled", [](const Motion& c, double s) {
-        if (!(s > 0) || !std::isfinite(s)) raise("scaled: a positive factor");
-        auto out = with_clip(c, c.clip);
-        out->skeleton = skeleton_scaled(c.skeleton, s);
-        clip_scale(out->clip, s);
-        return out;
-      }, py::arg("factor"), "Every length times `factor` (offsets, end sites, translations), a new clip.")
+            return out;
+          },
+          "World positions of every joint on every frame (forward kinematics), frames x joints x 3, a new array.")
+      .def(
+          "slice",
+          [](const Motion& c, int first, py::object last) {
+            const int n = c.clip.num_frames();
+            int b = last.is_none() ? n : last.cast<int>();
+            int a = first < 0 ? first + n : first;
+            if (b < 0) b += n;
+            if (a < 0 || a > n || b < a || b > n)
+              raise("slice(" + std::to_string(first) + ", " + (last.is_none() ? "None" : std::to_string(last.cast<int>())) + "): out of the " +
+                    std::to_string(n) + " frames");
+            return with_clip(c, clip_slice(c.clip, a, b));
+          },
+          py::arg("first") = 0, py::arg("last") = py::none(), "Frames [first, last) (negative: from the end), a new clip.")
+      .def(
+          "resample",
+          [](const Motion& c, double fps) {
+            if (!(fps > 0 && fps <= 10000)) raise("resample: frames per second in (0, 10000]");
+            py::gil_scoped_release unlocked;
+            return with_clip(c, clip_resample(c.clip, 1.0 / fps));
+          },
+          py::arg("fps"), "The same time span at `fps` (rotations by slerp), a new clip.")
+      .def(
+          "mirror",
+          [](const Motion& c) {
+            auto map = unwrap(mirror_map(c.skeleton));
+            auto out = with_clip(c, mirror_clip(c.clip, map));
+            out->name = c.name + "_mirror";
+            return out;
+          },
+          "Left and right swapped (joints paired by name, mirrored across the skeleton's side plane), a new clip.")
+      .def(
+          "scaled",
+          [](const Motion& c, double s) {
+            if (!(s > 0) || !std::isfinite(s)) raise("scaled: a positive factor");
+            auto out = with_clip(c, c.clip);
+            out->skeleton = skeleton_scaled(c.skeleton, s);
+            clip_scale(out->clip, s);
+            return out;
+          },
+          py::arg("factor"), "Every length times `factor` (offsets, end sites, translations), a new clip.")
       .def("copy", [](const Motion& c) { return std::make_shared<Motion>(c); })
       .def("__repr__", [](const Motion& c) {
         char b[160];
-        std::snprintf(b, sizeof b, "<segue.Clip '%s': %d frames at %.4g fps (%.2f s), %d joints>", c.name.c_str(), c.clip.num_frames(), 1.0 / c.clip.frame_time(), c.clip.duration(),
-                      c.clip.num_joints());
+        std::snprintf(b, sizeof b, "<segue.Clip '%s': %d frames at %.4g fps (%.2f s), %d joints>", c.name.c_str(), c.clip.num_frames(),
+                      1.0 / c.clip.frame_time(), c.clip.duration(), c.clip.num_joints());
         return std::string(b);
       });
 }
@@ -288,46 +327,55 @@ void bind_motion(py::module_& m) {
   m.def("load", &load, py::arg("path"), py::arg("offset_mode") = "auto", py::arg("asf") = "", py::arg("amc_fps") = 120.0,
         "Read a motion file: .bvh, .asf (skeleton only), .amc (with the .asf beside it, or `asf`), .fbx, .gltf or .glb. "
         "offset_mode: how BVH position channels combine with OFFSET (auto, replace, add). Raises segue.Error with file, line and column.");
-  m.def("save", [](const Motion& c, const std::string& path, const std::string& skeleton, const std::string& character, bool fix_feet, const std::string& blender) {
-    std::vector<std::string> warnings;
-    Status s = Ok{};
-    {
-      py::gil_scoped_release unlocked;
-      s = cli::save_motion(c.skeleton, c.clip, path, cli::OutputTarget{skeleton, character, blender, fix_feet}, warnings);
-    }
-    if (!s && s.error().file.empty()) raise(s.error().message, path);
-    check(s);
-    return warnings;
-  }, py::arg("clip"), py::arg("path"), py::arg("skeleton") = "", py::arg("character") = "", py::arg("fix_feet") = false, py::arg("blender") = "blender",
-        "Write a motion as .bvh, .glb (with a body: the character's meshes, else a mannequin) or .blend (Blender run headless), as `segue export` and "
-        "`segue synth` write, atomically; retargeted first onto `skeleton` (a definition or a motion file) or `character` (.fbx/.glb). Returns the warnings.");
-  m.def("map_joints", [](const Motion& c, const std::string& definition, const py::object& overrides) {
-    auto def = unwrap(find_definition(definition));
-    auto jm = unwrap(map_joints(c.skeleton, &c.clip, def, overrides_from(overrides)));
-    return map_dict(c.skeleton, jm, def);
-  }, py::arg("clip"), py::arg("definition") = "humanoid", py::arg("overrides") = py::none(),
-        "How the clip's joints map onto a skeleton definition (as `segue map`): per definition joint its source joint, method and confidence. "
-        "overrides: {definition joint: source joint or None}, or a mapping file's path.");
-  m.def("retarget", [](const Motion& c, const std::string& to, bool fix_feet, bool keep_feet, const py::object& overrides) {
-    RetargetOptions ro;
-    ro.fix_feet = fix_feet;
-    ro.keep_feet = keep_feet;
-    std::vector<std::string> warnings;
-    const MapOverrides ov = overrides_from(overrides);
-    Result<Retargeted> r = Error("");
-    {
-      py::gil_scoped_release unlocked;
-      r = cli::retarget_onto(c.skeleton, c.clip, c.name.empty() ? "the motion" : c.name, to, ov, {}, ro, warnings);
-    }
-    Retargeted t = unwrap(std::move(r));
-    auto out = std::make_shared<Motion>();
-    out->skeleton = std::move(t.skeleton);
-    out->clip = std::move(t.clip);
-    out->name = c.name;
-    return py::make_tuple(out, report_dict(t.report, warnings));
-  }, py::arg("clip"), py::arg("to"), py::arg("fix_feet") = false, py::arg("keep_feet") = true, py::arg("overrides") = py::none(),
-        "Move a motion onto another skeleton (as `segue retarget`): `to` is a definition (humanoid, or a .json) or a motion file whose skeleton is the target. "
-        "Returns (clip, report) with the report's bone fidelity as a dict.");
+  m.def(
+      "save",
+      [](const Motion& c, const std::string& path, const std::string& skeleton, const std::string& character, bool fix_feet, const std::string& blender) {
+        std::vector<std::string> warnings;
+        Status s = Ok{};
+        {
+          py::gil_scoped_release unlocked;
+          s = cli::save_motion(c.skeleton, c.clip, path, cli::OutputTarget{skeleton, character, blender, fix_feet}, warnings);
+        }
+        if (!s && s.error().file.empty()) raise(s.error().message, path);
+        check(s);
+        return warnings;
+      },
+      py::arg("clip"), py::arg("path"), py::arg("skeleton") = "", py::arg("character") = "", py::arg("fix_feet") = false, py::arg("blender") = "blender",
+      "Write a motion as .bvh, .glb (with a body: the character's meshes, else a mannequin) or .blend (Blender run headless), as `segue export` and "
+      "`segue synth` write, atomically; retargeted first onto `skeleton` (a definition or a motion file) or `character` (.fbx/.glb). Returns the warnings.");
+  m.def(
+      "map_joints",
+      [](const Motion& c, const std::string& definition, const py::object& overrides) {
+        auto def = unwrap(find_definition(definition));
+        auto jm = unwrap(map_joints(c.skeleton, &c.clip, def, overrides_from(overrides)));
+        return map_dict(c.skeleton, jm, def);
+      },
+      py::arg("clip"), py::arg("definition") = "humanoid", py::arg("overrides") = py::none(),
+      "How the clip's joints map onto a skeleton definition (as `segue map`): per definition joint its source joint, method and confidence. "
+      "overrides: {definition joint: source joint or None}, or a mapping file's path.");
+  m.def(
+      "retarget",
+      [](const Motion& c, const std::string& to, bool fix_feet, bool keep_feet, const py::object& overrides) {
+        RetargetOptions ro;
+        ro.fix_feet = fix_feet;
+        ro.keep_feet = keep_feet;
+        std::vector<std::string> warnings;
+        const MapOverrides ov = overrides_from(overrides);
+        Result<Retargeted> r = Error("");
+        {
+          py::gil_scoped_release unlocked;
+          r = cli::retarget_onto(c.skeleton, c.clip, c.name.empty() ? "the motion" : c.name, to, ov, {}, ro, warnings);
+        }
+        Retargeted t = unwrap(std::move(r));
+        auto out = std::make_shared<Motion>();
+        out->skeleton = std::move(t.skeleton);
+        out->clip = std::move(t.clip);
+        out->name = c.name;
+        return py::make_tuple(out, report_dict(t.report, warnings));
+      },
+      py::arg("clip"), py::arg("to"), py::arg("fix_feet") = false, py::arg("keep_feet") = true, py::arg("overrides") = py::none(),
+      "Move a motion onto another skeleton (as `segue retarget`): `to` is a definition (humanoid, or a .json) or a motion file whose skeleton is the target. "
+      "Returns (clip, report) with the report's bone fidelity as a dict.");
 }
 
 }  // namespace segue::python

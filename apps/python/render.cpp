@@ -33,7 +33,8 @@ struct Look {
 
 std::vector<Character> characters_of(const py::object& clips, const Look& look) {
   std::vector<MotionPtr> list;
-  if (py::isinstance<Motion>(clips)) list.push_back(clips.cast<MotionPtr>());
+  if (py::isinstance<Motion>(clips))
+    list.push_back(clips.cast<MotionPtr>());
   else
     for (py::handle h : clips) list.push_back(h.cast<MotionPtr>());
   if (list.empty()) raise("render: no clips given");
@@ -51,20 +52,29 @@ std::vector<Character> characters_of(const py::object& clips, const Look& look) 
       cs.push_back(Character::make(m.name, m.skeleton, m.clip, character_color(static_cast<int>(i))));
     }
   }
-  if (look.layout == "side") arrange_side_by_side(cs);
-  else if (look.layout != "overlay") raise("layout: side or overlay");
+  if (look.layout == "side")
+    arrange_side_by_side(cs);
+  else if (look.layout != "overlay")
+    raise("layout: side or overlay");
   return cs;
 }
 
 cli::RenderSettings settings_of(const Look& look, int first, int last) {
   cli::RenderSettings s;
-  if (look.camera == "track") s.camera = CameraMode::Track;
-  else if (look.camera == "glue") s.camera = CameraMode::Glue;
-  else if (look.camera == "fixed") s.camera = CameraMode::Fixed;
-  else raise("camera: track, glue or fixed");
-  if (look.mode == "solid") s.scene.mode = RenderMode::Solid;
-  else if (look.mode == "lines") s.scene.mode = RenderMode::Lines;
-  else raise("mode: solid or lines");
+  if (look.camera == "track")
+    s.camera = CameraMode::Track;
+  else if (look.camera == "glue")
+    s.camera = CameraMode::Glue;
+  else if (look.camera == "fixed")
+    s.camera = CameraMode::Fixed;
+  else
+    raise("camera: track, glue or fixed");
+  if (look.mode == "solid")
+    s.scene.mode = RenderMode::Solid;
+  else if (look.mode == "lines")
+    s.scene.mode = RenderMode::Lines;
+  else
+    raise("mode: solid or lines");
   s.scene.trajectory = look.trajectory;
   s.scene.contacts = look.contacts;
   s.scene.skeleton = look.skeleton;
@@ -113,8 +123,8 @@ std::pair<int, int> range_of(const py::object& frames, int n) {
   return {a, b - 1};
 }
 
-Look look_of(int width, int height, const std::string& camera, const std::string& mode, const std::string& layout, const std::string& character, double yaw, double pitch,
-             bool shadow, bool grid, bool trajectory, bool contacts, bool skeleton) {
+Look look_of(int width, int height, const std::string& camera, const std::string& mode, const std::string& layout, const std::string& character, double yaw,
+             double pitch, bool shadow, bool grid, bool trajectory, bool contacts, bool skeleton) {
   Look l{width, height, camera, mode, layout, character, yaw, pitch, 0, shadow, grid, trajectory, contacts, skeleton};
   check_size(l);
   return l;
@@ -128,52 +138,60 @@ PYBIND11_MODULE(_render, m) {
   using namespace segue::python;
   register_error_translator(py::module_::import("segue._segue").attr("Error"));  // the Clip type is _segue's too
   m.doc() = "segue's headless renderer (EGL); use segue.render and segue.render_file";
-  m.def("render", [](const py::object& clips, int frame, int width, int height, const std::string& camera, const std::string& mode, const std::string& layout,
-                     const std::string& character, double yaw, double pitch, bool shadow, bool grid, bool trajectory, bool contacts, bool skeleton) {
-    const Look look = look_of(width, height, camera, mode, layout, character, yaw, pitch, shadow, grid, trajectory, contacts, skeleton);
-    std::vector<Character> cs = characters_of(clips, look);
-    const int n = cs.front().clip.num_frames();
-    const int f = frame < 0 ? frame + n : frame;
-    if (f < 0 || f >= n) raise("frame " + std::to_string(frame) + ": the first clip has " + std::to_string(n) + " frames");
-    const cli::RenderSettings s = settings_of(look, f, f);
-    Image picture;
-    {
-      py::gil_scoped_release unlocked;
-      auto drawn = cli::render_frames(renderer(width, height), cs, s, [&](const Image& im, int) -> Status {
-        picture = im;
-        return Ok{};
-      });
-      if (!drawn) throw Raised{drawn.error()};
-    }
-    return rgb_of(picture);
-  }, py::arg("clips"), py::arg("frame") = 0, py::kw_only(), py::arg("width") = 640, py::arg("height") = 360, py::arg("camera") = "track", py::arg("mode") = "solid",
-        py::arg("layout") = "side", py::arg("character") = "", py::arg("yaw") = 0.6, py::arg("pitch") = 0.3, py::arg("shadow") = true, py::arg("grid") = true,
-        py::arg("trajectory") = true, py::arg("contacts") = true, py::arg("skeleton") = false);
-  m.def("render_file", [](const py::object& clips, const std::string& path, const py::object& frames, double fps, int width, int height, const std::string& camera,
-                          const std::string& mode, const std::string& layout, const std::string& character, double yaw, double pitch, bool shadow, bool grid,
-                          bool trajectory, bool contacts, bool skeleton) {
-    Look look = look_of(width, height, camera, mode, layout, character, yaw, pitch, shadow, grid, trajectory, contacts, skeleton);
-    const std::string ext = lower_extension(path);
-    if (ext != ".png" && ext != ".mp4" && ext != ".gif") raise("render_file writes .png (one frame), .mp4 or .gif", path);
-    if (!(fps >= 0 && fps <= 1000)) raise("fps: 0 (the motion's) up to 1000");
-    std::vector<Character> cs = characters_of(clips, look);
-    auto [a, b] = range_of(frames, cs.front().clip.num_frames());
-    if (ext == ".png") b = a;
-    look.fps = fps;
-    const cli::RenderSettings s = settings_of(look, a, b);
-    const double dt = cs.front().clip.frame_time() > 0 ? cs.front().clip.frame_time() : 1.0 / 30;
-    int count = 0;
-    {
-      py::gil_scoped_release unlocked;
-      std::optional<VideoWriter> video;
-      if (ext != ".png") video.emplace(unwrap(VideoWriter::open(path, width, height, fps > 0 ? fps : 1.0 / dt)));
-      auto drawn = cli::render_frames(renderer(width, height), cs, s, [&](const Image& im, int) { return video ? video->add(im.rgba) : write_png(path, im); });
-      if (!drawn) throw Raised{drawn.error()};
-      if (video) check(video->finish());
-      count = *drawn;
-    }
-    return count;
-  }, py::arg("clips"), py::arg("path"), py::kw_only(), py::arg("frames") = py::none(), py::arg("fps") = 0.0, py::arg("width") = 640, py::arg("height") = 360,
-        py::arg("camera") = "track", py::arg("mode") = "solid", py::arg("layout") = "side", py::arg("character") = "", py::arg("yaw") = 0.6, py::arg("pitch") = 0.3,
-        py::arg("shadow") = true, py::arg("grid") = true, py::arg("trajectory") = true, py::arg("contacts") = true, py::arg("skeleton") = false);
+  m.def(
+      "render",
+      [](const py::object& clips, int frame, int width, int height, const std::string& camera, const std::string& mode, const std::string& layout,
+         const std::string& character, double yaw, double pitch, bool shadow, bool grid, bool trajectory, bool contacts, bool skeleton) {
+        const Look look = look_of(width, height, camera, mode, layout, character, yaw, pitch, shadow, grid, trajectory, contacts, skeleton);
+        std::vector<Character> cs = characters_of(clips, look);
+        const int n = cs.front().clip.num_frames();
+        const int f = frame < 0 ? frame + n : frame;
+        if (f < 0 || f >= n) raise("frame " + std::to_string(frame) + ": the first clip has " + std::to_string(n) + " frames");
+        const cli::RenderSettings s = settings_of(look, f, f);
+        Image picture;
+        {
+          py::gil_scoped_release unlocked;
+          auto drawn = cli::render_frames(renderer(width, height), cs, s, [&](const Image& im, int) -> Status {
+            picture = im;
+            return Ok{};
+          });
+          if (!drawn) throw Raised{drawn.error()};
+        }
+        return rgb_of(picture);
+      },
+      py::arg("clips"), py::arg("frame") = 0, py::kw_only(), py::arg("width") = 640, py::arg("height") = 360, py::arg("camera") = "track",
+      py::arg("mode") = "solid", py::arg("layout") = "side", py::arg("character") = "", py::arg("yaw") = 0.6, py::arg("pitch") = 0.3, py::arg("shadow") = true,
+      py::arg("grid") = true, py::arg("trajectory") = true, py::arg("contacts") = true, py::arg("skeleton") = false);
+  m.def(
+      "render_file",
+      [](const py::object& clips, const std::string& path, const py::object& frames, double fps, int width, int height, const std::string& camera,
+         const std::string& mode, const std::string& layout, const std::string& character, double yaw, double pitch, bool shadow, bool grid, bool trajectory,
+         bool contacts, bool skeleton) {
+        Look look = look_of(width, height, camera, mode, layout, character, yaw, pitch, shadow, grid, trajectory, contacts, skeleton);
+        const std::string ext = lower_extension(path);
+        if (ext != ".png" && ext != ".mp4" && ext != ".gif") raise("render_file writes .png (one frame), .mp4 or .gif", path);
+        if (!(fps >= 0 && fps <= 1000)) raise("fps: 0 (the motion's) up to 1000");
+        std::vector<Character> cs = characters_of(clips, look);
+        auto [a, b] = range_of(frames, cs.front().clip.num_frames());
+        if (ext == ".png") b = a;
+        look.fps = fps;
+        const cli::RenderSettings s = settings_of(look, a, b);
+        const double dt = cs.front().clip.frame_time() > 0 ? cs.front().clip.frame_time() : 1.0 / 30;
+        int count = 0;
+        {
+          py::gil_scoped_release unlocked;
+          std::optional<VideoWriter> video;
+          if (ext != ".png") video.emplace(unwrap(VideoWriter::open(path, width, height, fps > 0 ? fps : 1.0 / dt)));
+          auto drawn =
+              cli::render_frames(renderer(width, height), cs, s, [&](const Image& im, int) { return video ? video->add(im.rgba) : write_png(path, im); });
+          if (!drawn) throw Raised{drawn.error()};
+          if (video) check(video->finish());
+          count = *drawn;
+        }
+        return count;
+      },
+      py::arg("clips"), py::arg("path"), py::kw_only(), py::arg("frames") = py::none(), py::arg("fps") = 0.0, py::arg("width") = 640, py::arg("height") = 360,
+      py::arg("camera") = "track", py::arg("mode") = "solid", py::arg("layout") = "side", py::arg("character") = "", py::arg("yaw") = 0.6,
+      py::arg("pitch") = 0.3, py::arg("shadow") = true, py::arg("grid") = true, py::arg("trajectory") = true, py::arg("contacts") = true,
+      py::arg("skeleton") = false);
 }

@@ -155,24 +155,37 @@ template <typename S>
 void bind_stepper_common(py::class_<S, std::shared_ptr<S>>& cls) {
   cls.def("step", &S::step, py::arg("yaw") = 0.0, py::arg("speed") = 1.3,
           "Advance one frame toward travelling along `yaw` (radians; 0 = +Z, pi/2 = +X) at `speed` m/s.")
-      .def_property_readonly("frames", [](const S& s) { return s.c->frames(); }, "Frames produced so far (the start counts).")
-      .def_property_readonly("row", [](const S& s) { return s.c->stream().row(); }, "The database row playing now.")
-      .def_property_readonly("rotations", [](const S& s) { return pose_rotations(s.c->stream()); }, "This frame's local rotations, joints x 4 (a copy).")
-      .def_property_readonly("translations", [](const S& s) { return pose_translations(s.c->stream()); }, "This frame's local translations, joints x 3 (a copy).")
-      .def_property_readonly("root_position", [](const S& s) {
-        const Vec3 p = s.c->stream().translations()[0];
-        return py::make_tuple(p.x, p.y, p.z);
-      }, "This frame's root position (x, y, z) in the database's length unit.")
-      .def_property_readonly("ground", [](const S& s) {
-        const Ground g = s.c->stream().ground();
-        return py::make_tuple(g.x, g.z, g.yaw);
-      }, "Where the root stands on the ground now: (x, z, yaw).")
+      .def_property_readonly(
+          "frames", [](const S& s) { return s.c->frames(); }, "Frames produced so far (the start counts).")
+      .def_property_readonly(
+          "row", [](const S& s) { return s.c->stream().row(); }, "The database row playing now.")
+      .def_property_readonly(
+          "rotations", [](const S& s) { return pose_rotations(s.c->stream()); }, "This frame's local rotations, joints x 4 (a copy).")
+      .def_property_readonly(
+          "translations", [](const S& s) { return pose_translations(s.c->stream()); }, "This frame's local translations, joints x 3 (a copy).")
+      .def_property_readonly(
+          "root_position",
+          [](const S& s) {
+            const Vec3 p = s.c->stream().translations()[0];
+            return py::make_tuple(p.x, p.y, p.z);
+          },
+          "This frame's root position (x, y, z) in the database's length unit.")
+      .def_property_readonly(
+          "ground",
+          [](const S& s) {
+            const Ground g = s.c->stream().ground();
+            return py::make_tuple(g.x, g.z, g.yaw);
+          },
+          "Where the root stands on the ground now: (x, z, yaw).")
       .def_readonly("steps", &S::steps)
       .def_readonly("step_seconds", &S::step_seconds, "Wall time of the C++ steps so far, seconds.")
-      .def("clip", [](const S& s) {
-        if (!s.record) raise("clip(): the controller was made without record=True");
-        return s.rec.clip("steered");
-      }, "Everything played so far as a Clip, with source_rows (made with record=True; recording costs ~1.2 KB per frame).");
+      .def(
+          "clip",
+          [](const S& s) {
+            if (!s.record) raise("clip(): the controller was made without record=True");
+            return s.rec.clip("steered");
+          },
+          "Everything played so far as a Clip, with source_rows (made with record=True; recording costs ~1.2 KB per frame).");
 }
 }  // namespace
 
@@ -184,51 +197,66 @@ void bind_synth(py::module_& m) {
         "search's beam, search_step and lookahead (seconds), carrot (metres) and path_correction (degrees per second), search_actions. The keywords are "
         "`segue synth --config`'s keys; segue.synth_options() lists every one with its default. None leaves a key at its default. Returns (clip, report), "
         "the report being `segue synth --report`'s JSON as a dict.");
-  m.def("synth_options", [] { return from_json(synth_options_to_json(SynthOptions{})); },
-        "Every option segue.synth takes (and `segue synth --config` reads), with its default, as a dict.");
+  m.def(
+      "synth_options", [] { return from_json(synth_options_to_json(SynthOptions{})); },
+      "Every option segue.synth takes (and `segue synth --config` reads), with its default, as a dict.");
 
-  py::class_<SteerStepper, std::shared_ptr<SteerStepper>> steering(m, "Steering",
+  py::class_<SteerStepper, std::shared_ptr<SteerStepper>> steering(
+      m, "Steering",
       "Real-time steering by the motion graph (synth/steering.h): each step() takes a travel direction and speed and plays one frame, jumping along "
       "transitions whose next second of root motion follows the request better.");
   steering.def(py::init([](py::object db, const std::string& clip, int frame, bool fix_feet, const std::string& blend, double half_life, double threshold,
                            const std::vector<std::string>& tags, const std::map<std::string, double>& tag_costs, bool record, const py::object& tuning) {
-    SteerOptions o;
-    set_blend(o, blend);
-    o.min_probability = threshold;
-    o.limits = limits_of(tags, tag_costs);
-    apply_steer_tuning(tuning, o);
-    return start_stepper<SteerStepper>(db, o, clip, frame, fix_feet, half_life, record);
-  }), py::arg("db"), py::kw_only(), py::arg("clip") = "", py::arg("frame") = 0, py::arg("fix_feet") = false, py::arg("blend") = "inertialize",
-      py::arg("half_life") = StreamOptions{}.half_life, py::arg("threshold") = 0.0, py::arg("tags") = std::vector<std::string>{},
-      py::arg("tag_costs") = std::map<std::string, double>{}, py::arg("record") = false, py::arg("tuning") = py::none());
+                 SteerOptions o;
+                 set_blend(o, blend);
+                 o.min_probability = threshold;
+                 o.limits = limits_of(tags, tag_costs);
+                 apply_steer_tuning(tuning, o);
+                 return start_stepper<SteerStepper>(db, o, clip, frame, fix_feet, half_life, record);
+               }),
+               py::arg("db"), py::kw_only(), py::arg("clip") = "", py::arg("frame") = 0, py::arg("fix_feet") = false, py::arg("blend") = "inertialize",
+               py::arg("half_life") = StreamOptions{}.half_life, py::arg("threshold") = 0.0, py::arg("tags") = std::vector<std::string>{},
+               py::arg("tag_costs") = std::map<std::string, double>{}, py::arg("record") = false, py::arg("tuning") = py::none());
   bind_stepper_common(steering);
-  steering.def_property_readonly("jumps", [](const SteerStepper& s) {
-    py::list out;
-    for (const Steering::Jump& j : s.c->jumps()) out.append(py::dict(py::arg("output_frame") = j.output_frame, py::arg("from_row") = j.from, py::arg("to_row") = j.to, py::arg("probability") = j.probability));
-    return out;
-  }, "Transitions taken so far.");
+  steering.def_property_readonly(
+      "jumps",
+      [](const SteerStepper& s) {
+        py::list out;
+        for (const Steering::Jump& j : s.c->jumps())
+          out.append(py::dict(py::arg("output_frame") = j.output_frame, py::arg("from_row") = j.from, py::arg("to_row") = j.to,
+                              py::arg("probability") = j.probability));
+        return out;
+      },
+      "Transitions taken so far.");
 
-  py::class_<MatchStepper, std::shared_ptr<MatchStepper>> matching(m, "Matching",
+  py::class_<MatchStepper, std::shared_ptr<MatchStepper>> matching(
+      m, "Matching",
       "Motion matching (synth/matching.h, after Holden et al.'s Learned Motion Matching): every search_interval seconds the frame whose features "
       "(future trajectory, feet, hips) best match the request and the current pose is searched, exactly, and played on from.");
-  matching.def(py::init([](py::object db, const std::string& clip, int frame, bool fix_feet, double half_life, const std::vector<std::string>& tags, bool record,
-                           const py::object& tuning) {
-    MatchOptions o;
-    o.limits = limits_of(tags, {});
-    apply_match_tuning(tuning, o);
-    return start_stepper<MatchStepper>(db, o, clip, frame, fix_feet, half_life, record);
-  }), py::arg("db"), py::kw_only(), py::arg("clip") = "", py::arg("frame") = 0, py::arg("fix_feet") = false, py::arg("half_life") = StreamOptions{}.half_life,
-      py::arg("tags") = std::vector<std::string>{}, py::arg("record") = false, py::arg("tuning") = py::none());
+  matching.def(py::init([](py::object db, const std::string& clip, int frame, bool fix_feet, double half_life, const std::vector<std::string>& tags,
+                           bool record, const py::object& tuning) {
+                 MatchOptions o;
+                 o.limits = limits_of(tags, {});
+                 apply_match_tuning(tuning, o);
+                 return start_stepper<MatchStepper>(db, o, clip, frame, fix_feet, half_life, record);
+               }),
+               py::arg("db"), py::kw_only(), py::arg("clip") = "", py::arg("frame") = 0, py::arg("fix_feet") = false,
+               py::arg("half_life") = StreamOptions{}.half_life, py::arg("tags") = std::vector<std::string>{}, py::arg("record") = false,
+               py::arg("tuning") = py::none());
   bind_stepper_common(matching);
   matching.def_property_readonly("searches", [](const MatchStepper& s) { return s.c->searches(); })
-      .def_property_readonly("query_us_mean", [](const MatchStepper& s) { return s.c->query_us_mean(); }, "Mean wall time of a search, micro-seconds.")
-      .def_property_readonly("switches", [](const MatchStepper& s) {
-        py::list out;
-        for (const Matching::Switch& w : s.c->switches())
-          out.append(py::dict(py::arg("output_frame") = w.output_frame, py::arg("from_row") = w.from, py::arg("to_row") = w.to, py::arg("cost_before") = w.cost_before,
-                              py::arg("cost_after") = w.cost_after));
-        return out;
-      }, "Jumps the searches made so far.");
+      .def_property_readonly(
+          "query_us_mean", [](const MatchStepper& s) { return s.c->query_us_mean(); }, "Mean wall time of a search, micro-seconds.")
+      .def_property_readonly(
+          "switches",
+          [](const MatchStepper& s) {
+            py::list out;
+            for (const Matching::Switch& w : s.c->switches())
+              out.append(py::dict(py::arg("output_frame") = w.output_frame, py::arg("from_row") = w.from, py::arg("to_row") = w.to,
+                                  py::arg("cost_before") = w.cost_before, py::arg("cost_after") = w.cost_after));
+            return out;
+          },
+          "Jumps the searches made so far.");
 }
 
 }  // namespace segue::python

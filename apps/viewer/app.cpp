@@ -147,8 +147,10 @@ void start_database_work(App& a, bool add) {
 void poll_database_work(App& a) {
   if (!a.worker.joinable() || !a.work_done) return;
   a.worker.join();
-  if (!a.work_error.empty()) fail(a, a.work_error);
-  else open_database(a, a.work_db);
+  if (!a.work_error.empty())
+    fail(a, a.work_error);
+  else
+    open_database(a, a.work_db);
 }
 
 bool open_file(App& a, const std::string& path) {
@@ -215,14 +217,10 @@ bool open_samples(App& a) {
 // The panels' values as synthesis options' JSON keys (synth/options.h), through the library's
 // one mapping, as `segue synth --config` reads them; the widgets keep every value in range.
 SynthOptions synth_options(const App& a) {
-  nlohmann::json j = {{"seconds", a.seconds},
-                      {"seed", a.seed},
-                      {"threshold", a.threshold},
-                      {"blend", a.join == 0 ? std::string("inertialize") : "frames:" + std::to_string(a.in_between)},
-                      {"half_life", a.half_life},
-                      {"fix_feet", a.fix_feet},
-                      {"crop", a.crop},
-                      {"tags", nlohmann::json::array()}};
+  nlohmann::json j = {{"seconds", a.seconds},     {"seed", a.seed},
+                      {"threshold", a.threshold}, {"blend", a.join == 0 ? std::string("inertialize") : "frames:" + std::to_string(a.in_between)},
+                      {"half_life", a.half_life}, {"fix_feet", a.fix_feet},
+                      {"crop", a.crop},           {"tags", nlohmann::json::array()}};
   std::stringstream tags(a.tags_text);
   for (std::string t; std::getline(tags, t, ',');) {
     t.erase(0, t.find_first_not_of(' '));
@@ -276,7 +274,7 @@ int current_row(const App& a) {
 std::vector<const Transition*> options_at(const App& a, int row) {
   std::vector<const Transition*> out;
   if (!a.db || row < 0) return out;
-  for (auto it = std::lower_bound(a.db->transitions.begin(), a.db->transitions.end(), row, [](const Transition& t, int r) { return t.from < r; });
+  for (auto it = std::lower_bound(a.db->transitions.begin(), a.db->transitions.end(), row, [](const Transition&t, int r) { return t.from < r; });
        it != a.db->transitions.end() && it->from == row; ++it)
     if (static_cast<double>(it->probability) >= static_cast<double>(a.threshold)) out.push_back(&*it);
   std::sort(out.begin(), out.end(), [](const Transition* x, const Transition* y) { return x->probability > y->probability; });
@@ -346,7 +344,8 @@ bool follow_spline(App& a) {
   o.seconds = 0;
   o.path = std::move(curve).value();
   const double keep = a.time;
-  const bool ok = run_synthesis(a, o, std::string(a.spline_kind == 1 ? "Bezier" : "Catmull-Rom") + " path of " + std::to_string(control.size()) + " control points");
+  const bool ok =
+      run_synthesis(a, o, std::string(a.spline_kind == 1 ? "Bezier" : "Catmull-Rom") + " path of " + std::to_string(control.size()) + " control points");
   a.replan_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
   a.time = std::min(keep, duration_of(a));
   return ok;
@@ -414,8 +413,10 @@ void switch_steering(App& a, bool match) {
   const Ground here = s->ground();
   const MotionStream old = *s;  // the new controller goes on from it: no cut
   if (!start_controller(a, clip, rows.frame(row), &here)) return;
-  if (a.matching) a.matching->continue_from(old);
-  else a.steering->continue_from(old);
+  if (a.matching)
+    a.matching->continue_from(old);
+  else
+    a.steering->continue_from(old);
   a.status = std::string("steering by ") + (match ? "motion matching" : "the graph's transitions");
 }
 
@@ -453,8 +454,10 @@ void advance_steering(App& a, double dt) {
   a.steer_accum += dt;
   while (a.steer_accum >= ft) {
     a.steer_accum -= ft;
-    if (a.matching) a.matching->step(a.steer_input);
-    else a.steering->step(a.steer_input);
+    if (a.matching)
+      a.matching->step(a.steer_input);
+    else
+      a.steering->step(a.steer_input);
   }
   // The stream is in database units; the character in metres.
   Clip one(a.db->skeleton.num_joints(), 1, ft);
@@ -553,7 +556,6 @@ void advance_crowd(App& a, double dt) {
   }
 }
 
-
 // Saves the selected character as .bvh, or .glb/.blend with the body drawn (its mesh or the
 // mannequin), in metres as drawn.
 void save_selected(App& a, const std::string& p) {
@@ -577,8 +579,10 @@ void save_selected(App& a, const std::string& p) {
   } else {
     s = save_bvh(bvh_from_motion(c.skeleton, c.clip), p);
   }
-  if (!s) fail(a, s.error().to_string());
-  else a.status = "saved " + p;
+  if (!s)
+    fail(a, s.error().to_string());
+  else
+    a.status = "saved " + p;
 }
 
 }  // namespace segue::viewer

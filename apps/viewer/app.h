@@ -35,7 +35,6 @@ struct GLFWwindow;
 
 namespace fs = std::filesystem;
 
-
 namespace segue::viewer {
 
 struct Rect {
@@ -66,22 +65,22 @@ struct App {
   float threshold = 0, half_life = static_cast<float>(SynthOptions{}.half_life), seconds = static_cast<float>(SynthOptions{}.seconds);
   int join = 0, in_between = 8, seed = 1, base_clip = 0;
   bool fix_feet = false;
-  int synth_index = -1;              // the character holding synthesized motion
-  std::vector<int> synth_rows;       // its source row per frame
+  int synth_index = -1;         // the character holding synthesized motion
+  std::vector<int> synth_rows;  // its source row per frame
   std::vector<PlanStep> plan;
   int highlight_option = -1;
-  bool group_actions = true;         // the choice list as actions (database/actions.h) when the database has clusters
-  char tags_text[256] = "";          // --tags for random walks, paths and steering: comma-separated
+  bool group_actions = true;  // the choice list as actions (database/actions.h) when the database has clusters
+  char tags_text[256] = "";   // --tags for random walks, paths and steering: comma-separated
   // Spline path editing: control points on the ground (metres); the curve they make (wanted) and
   // the root path of the motion that follows it (followed) are drawn.
   bool spline_mode = false;
-  int spline_kind = 0;               // 0 centripetal Catmull-Rom, 1 cubic Bezier
+  int spline_kind = 0;  // 0 centripetal Catmull-Rom, 1 cubic Bezier
   std::vector<Vec3> spline_points, spline_curve;
   int spline_drag = -1;
-  double replan_ms = 0;              // the last re-plan's wall time
+  double replan_ms = 0;  // the last re-plan's wall time
   // Sketch and steer.
   bool sketch_mode = false, sketch_drawing = false;
-  std::vector<Vec3> sketch;          // metres
+  std::vector<Vec3> sketch;  // metres
   std::optional<Steering> steering;
   int steer_index = -1;
   SteerInput steer_input;
@@ -95,8 +94,8 @@ struct App {
   std::shared_ptr<const MatchSearch> match_search;
   std::vector<Matching> crowd;
   std::vector<SteerInput> crowd_input;
-  std::vector<double> crowd_next;    // seconds until each one's next request
-  int crowd_first = -1;              // its first character in chars
+  std::vector<double> crowd_next;  // seconds until each one's next request
+  int crowd_first = -1;            // its first character in chars
   double crowd_accum = 0, crowd_step_ms = 0;
   std::uint64_t crowd_rng = 1;
   // A database build or add running in the background (the window stays live).
@@ -111,7 +110,7 @@ struct App {
   float build_threshold = 0.2f, build_sigma = 0, build_nu = 0.003f, build_height = 1.0f;
   std::vector<std::string> weight_names;
   std::vector<float> weights;
-  int open_build_options = -1;       // a script's request to open (1) or close (0) that section; -1 none
+  int open_build_options = -1;  // a script's request to open (1) or close (0) that section; -1 none
   bool crop = true;
   // Convert: manual joint overrides (definition joint -> source joint index, -1 none).
   std::map<std::string, int> overrides;

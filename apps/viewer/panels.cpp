@@ -57,7 +57,8 @@ void hint_panel(App& a) {
   const ImVec2 lo(std::floor((size.x - w) * 0.5f) - pad, size.y - 12 - 3 * line_h - 2 * pad), hi(lo.x + w + 2 * pad, size.y - 12);
   ImDrawList* dl = ImGui::GetForegroundDrawList();
   dl->AddRectFilled(lo, hi, IM_COL32(20, 22, 26, 220), 4);
-  for (int k = 0; k < 3; ++k) dl->AddText(ImVec2(lo.x + pad, lo.y + pad + k * line_h), k == 2 ? IM_COL32(150, 150, 150, 255) : IM_COL32(235, 235, 235, 255), lines[k]);
+  for (int k = 0; k < 3; ++k)
+    dl->AddText(ImVec2(lo.x + pad, lo.y + pad + k * line_h), k == 2 ? IM_COL32(150, 150, 150, 255) : IM_COL32(235, 235, 235, 255), lines[k]);
   a.panels["hint"] = {lo.x, lo.y, hi.x - lo.x, hi.y - lo.y};
 }
 
@@ -242,14 +243,18 @@ void build_section(App& a) {
 
 // Random walks and base motion, with the join, feet and length they use.
 void synthesis_section(App& a) {
-  ImGui::TextWrapped("%s: %zu clips, %d frames, %zu transitions", fs::path(a.db_path).filename().string().c_str(), a.db->clips.size(), a.db->info.frames, a.db->transitions.size());
+  ImGui::TextWrapped("%s: %zu clips, %d frames, %zu transitions", fs::path(a.db_path).filename().string().c_str(), a.db->clips.size(), a.db->info.frames,
+                     a.db->transitions.size());
   ImGui::SliderFloat("use transitions", &a.threshold, 0, 1, "P >= %.2f");
   if (ImGui::IsItemHovered())
-    ImGui::SetTooltip("Synthesis: only the database's transitions with at least this probability (segue synth --threshold); it keeps P >= %.2f, so lower has no effect.",
-                      a.db->info.min_probability);
+    ImGui::SetTooltip(
+        "Synthesis: only the database's transitions with at least this probability (segue synth --threshold); it keeps P >= %.2f, so lower has no effect.",
+        a.db->info.min_probability);
   ImGui::Combo("join", &a.join, "inertialize\0in-between frames\0");
-  if (a.join == 0) ImGui::SliderFloat("half-life", &a.half_life, 0.02f, 0.5f, "%.2f s");
-  else ImGui::SliderInt("frames", &a.in_between, 0, 30);
+  if (a.join == 0)
+    ImGui::SliderFloat("half-life", &a.half_life, 0.02f, 0.5f, "%.2f s");
+  else
+    ImGui::SliderInt("frames", &a.in_between, 0, 30);
   ImGui::Checkbox("fix feet", &a.fix_feet);
   ImGui::SameLine();
   ImGui::Checkbox("crop at dead ends", &a.crop);
@@ -307,8 +312,8 @@ void choices_section(App& a) {
             if (opts[k]->to == t) members.push_back(k);
         if (members.empty()) continue;  // playing on alone: nothing to take
         ImGui::PushID(shown++);
-        const bool open = ImGui::TreeNodeEx("action", ImGuiTreeNodeFlags_SpanAvailWidth, "%s  (%zu option%s)", option_label(opts[members.front()]).c_str(), members.size(),
-                                            members.size() == 1 ? "" : "s");
+        const bool open = ImGui::TreeNodeEx("action", ImGuiTreeNodeFlags_SpanAvailWidth, "%s  (%zu option%s)", option_label(opts[members.front()]).c_str(),
+                                            members.size(), members.size() == 1 ? "" : "s");
         if (ImGui::IsItemHovered()) a.highlight_option = static_cast<int>(members.front());
         if (open) {
           for (const std::size_t k : members) option_row(k, option_label(opts[k]));
@@ -336,8 +341,10 @@ void paths_section(App& a) {
     ImGui::SameLine();
     ImGui::SetNextItemWidth(130);
     if (ImGui::Combo("##kind", &a.spline_kind, "Catmull-Rom\0Bezier\0") && a.spline_points.size() >= 2) follow_spline(a);
-    ImGui::TextWrapped("click: add a point; drag a point: move it (the motion re-plans); shift-click: insert on the nearest segment; right-click a point: delete it. "
-                       "%zu points; last re-plan %.0f ms", a.spline_points.size(), a.replan_ms);
+    ImGui::TextWrapped(
+        "click: add a point; drag a point: move it (the motion re-plans); shift-click: insert on the nearest segment; right-click a point: delete it. "
+        "%zu points; last re-plan %.0f ms",
+        a.spline_points.size(), a.replan_ms);
     if (ImGui::Button("Clear points")) a.spline_points.clear(), a.spline_curve.clear();
   }
   if (ImGui::Button("Follow path")) follow_sketch(a);
@@ -413,7 +420,8 @@ void graphs_panel(App& a) {
       std::vector<float> v(counts.begin(), counts.end());
       ImGui::PushID(which);
       ImGui::PlotHistogram("##per_frame", v.data(), static_cast<int>(v.size()), 0, names[which], 0, FLT_MAX, ImVec2(ImGui::GetContentRegionAvail().x, 50));
-      if (ImGui::IsItemClicked() && !v.empty()) play_at(which, std::clamp(static_cast<int>(clicked_fraction() * static_cast<float>(v.size())), 0, static_cast<int>(v.size()) - 1));
+      if (ImGui::IsItemClicked() && !v.empty())
+        play_at(which, std::clamp(static_cast<int>(clicked_fraction() * static_cast<float>(v.size())), 0, static_cast<int>(v.size()) - 1));
       ImGui::PopID();
       if (other == clip) break;
     }
@@ -425,8 +433,10 @@ void graphs_panel(App& a) {
     std::vector<float> v(static_cast<std::size_t>(a.db->info.clip_frames[clip]), 0.0f);
     for (const auto& j : jumps)
       if (j.from_frame >= 0 && j.from_frame < static_cast<int>(v.size())) v[j.from_frame] = std::max(v[j.from_frame], static_cast<float>(j.probability));
-    ImGui::PlotHistogram("##jumps", v.data(), static_cast<int>(v.size()), 0, "best jump probability per frame (click: play there)", 0, 1, ImVec2(ImGui::GetContentRegionAvail().x, 90));
-    if (ImGui::IsItemClicked() && !v.empty()) play_at(clip, std::clamp(static_cast<int>(clicked_fraction() * static_cast<float>(v.size())), 0, static_cast<int>(v.size()) - 1));
+    ImGui::PlotHistogram("##jumps", v.data(), static_cast<int>(v.size()), 0, "best jump probability per frame (click: play there)", 0, 1,
+                         ImVec2(ImGui::GetContentRegionAvail().x, 90));
+    if (ImGui::IsItemClicked() && !v.empty())
+      play_at(clip, std::clamp(static_cast<int>(clicked_fraction() * static_cast<float>(v.size())), 0, static_cast<int>(v.size()) - 1));
     ImGui::Text("%zu transitions", jumps.size());
   } else {
     // Transitions from row clip to column clip, shaded by count (log scale); hover for numbers.
@@ -482,8 +492,10 @@ void convert_panel(App& a) {
       def = std::move(d).value();
       MapOverrides ov;
       for (const auto& [k, v] : a.overrides) ov[k] = v >= 0 ? std::optional<std::string>(c.skeleton.name(v)) : std::nullopt;
-      if (auto m = map_joints(c.skeleton, &c.clip, *def, ov)) map = std::move(m).value();
-      else fail(a, m.error().to_string());
+      if (auto m = map_joints(c.skeleton, &c.clip, *def, ov))
+        map = std::move(m).value();
+      else
+        fail(a, m.error().to_string());
     }
   }
   if (!map || !def) {
@@ -495,14 +507,17 @@ void convert_panel(App& a) {
   if (ImGui::Button("Retarget and overlay")) run_script_line(a, "convert");
   ImGui::SameLine();
   if (ImGui::Button("Reset overrides")) a.overrides.clear();
-  ImGui::TextWrapped("Click a source joint to override it; the retargeted motion is saved from the main list (select it, then Save in the database panel or below).");
+  ImGui::TextWrapped(
+      "Click a source joint to override it; the retargeted motion is saved from the main list (select it, then Save in the database panel or below).");
   static char out[512] = "converted.bvh";
   ImGui::InputText("##out", out, sizeof out);
   ImGui::SameLine();
   if (ImGui::Button("Save selected")) {
     const Character& s = selected(a);
-    if (auto st = save_bvh(bvh_from_motion(s.skeleton, s.clip), out); !st) fail(a, st.error().to_string());
-    else a.status = std::string("saved ") + out;
+    if (auto st = save_bvh(bvh_from_motion(s.skeleton, s.clip), out); !st)
+      fail(a, st.error().to_string());
+    else
+      a.status = std::string("saved ") + out;
   }
   ImGui::BeginChild("map");
   ImGui::Columns(3);
@@ -529,7 +544,8 @@ void convert_panel(App& a) {
 
 void steer_panel(App& a) {
   if (!a.show_steer) return;
-  ImGui::SetNextWindowPos(ImVec2(static_cast<float>(ImGui::GetIO().DisplaySize.x - 540), static_cast<float>(ImGui::GetIO().DisplaySize.y - 270)), ImGuiCond_FirstUseEver);
+  ImGui::SetNextWindowPos(ImVec2(static_cast<float>(ImGui::GetIO().DisplaySize.x - 540), static_cast<float>(ImGui::GetIO().DisplaySize.y - 270)),
+                          ImGuiCond_FirstUseEver);
   ImGui::SetNextWindowSize(ImVec2(532, 262), ImGuiCond_FirstUseEver);
   ImGui::Begin("Steer", &a.show_steer);
   note_panel(a, "steer");
@@ -538,7 +554,9 @@ void steer_panel(App& a) {
   if (ImGui::IsItemHovered()) ImGui::SetTooltip("steer by the database's transitions (Lee et al. 2002): jumps only where the graph has one");
   ImGui::SameLine();
   ImGui::RadioButton("motion matching", &method, 1);
-  if (ImGui::IsItemHovered()) ImGui::SetTooltip("search every frame of the database every 0.1 s for the best fit to the pose and the wanted trajectory (cyan; magenta: where the playing frame goes)");
+  if (ImGui::IsItemHovered())
+    ImGui::SetTooltip(
+        "search every frame of the database every 0.1 s for the best fit to the pose and the wanted trajectory (cyan; magenta: where the playing frame goes)");
   if ((method == 1) != a.steer_match) switch_steering(a, method == 1);
   if (!a.steering && !a.matching) {
     if (ImGui::Button("Start steering")) start_steering(a);
@@ -552,7 +570,9 @@ void steer_panel(App& a) {
       const auto cands = a.matching->candidates(5);
       const auto& schema = a.matching->search().schema();
       const DatabaseRows rows(*a.db);
-      if (!cands.empty() && ImGui::BeginTable("candidates", static_cast<int>(schema.channels.size()) + 2, ImGuiTableFlags_Borders | ImGuiTableFlags_SizingFixedFit | ImGuiTableFlags_ScrollX)) {
+      if (!cands.empty() &&
+          ImGui::BeginTable("candidates", static_cast<int>(schema.channels.size()) + 2,
+                            ImGuiTableFlags_Borders | ImGuiTableFlags_SizingFixedFit | ImGuiTableFlags_ScrollX)) {
         ImGui::TableSetupColumn("frame");
         ImGui::TableSetupColumn("cost");
         for (const auto& ch : schema.channels) ImGui::TableSetupColumn(channel_label(ch).c_str());

@@ -86,12 +86,18 @@ void act_build_option(const Line& l) {
   if (!(l.in >> name >> v) || !std::isfinite(v) || v < 0) return l.bad("expected a name and a value >= 0");
   ensure_build_weights(a);
   const auto f = static_cast<float>(v);
-  if (name == "threshold") a.build_threshold = f;
-  else if (name == "sigma") a.build_sigma = f;
-  else if (name == "nu") a.build_nu = f;
-  else if (name == "height") a.build_height = f;
-  else if (auto it = std::find(a.weight_names.begin(), a.weight_names.end(), name); it != a.weight_names.end()) a.weights[it - a.weight_names.begin()] = f;
-  else return l.bad("no build option or humanoid joint '" + name + "'");
+  if (name == "threshold")
+    a.build_threshold = f;
+  else if (name == "sigma")
+    a.build_sigma = f;
+  else if (name == "nu")
+    a.build_nu = f;
+  else if (name == "height")
+    a.build_height = f;
+  else if (auto it = std::find(a.weight_names.begin(), a.weight_names.end(), name); it != a.weight_names.end())
+    a.weights[it - a.weight_names.begin()] = f;
+  else
+    return l.bad("no build option or humanoid joint '" + name + "'");
 }
 void act_play(const Line& l) { l.a.playing = true; }
 void act_pause(const Line& l) { l.a.playing = false; }
@@ -109,27 +115,39 @@ void act_wait(const Line& l) { l.in >> l.a.wait_frames; }
 void act_camera(const Line& l) {
   App& a = l.a;
   const std::string arg = l.word();
-  if (arg == "fixed") a.cam.mode = CameraMode::Fixed;
+  if (arg == "fixed")
+    a.cam.mode = CameraMode::Fixed;
   else if (arg == "glue") {
     a.cam.mode = CameraMode::Glue;
     a.cam.glue_set = false;
-  } else if (arg == "track") a.cam.mode = CameraMode::Track;
-  else if (arg == "reset") a.cam.reset();
-  else if (arg == "frame") a.cam = initial_camera(a.chars, a.cam.mode, 0);
-  else l.bad("camera fixed|glue|track|reset|frame");
+  } else if (arg == "track")
+    a.cam.mode = CameraMode::Track;
+  else if (arg == "reset")
+    a.cam.reset();
+  else if (arg == "frame")
+    a.cam = initial_camera(a.chars, a.cam.mode, 0);
+  else
+    l.bad("camera fixed|glue|track|reset|frame");
 }
 void act_mode(const Line& l) {
   const std::string arg = l.word();
-  if (arg == "lines") l.a.scene.mode = RenderMode::Lines;
-  else if (arg == "solid") l.a.scene.mode = RenderMode::Solid;
-  else l.bad("mode lines|solid");
+  if (arg == "lines")
+    l.a.scene.mode = RenderMode::Lines;
+  else if (arg == "solid")
+    l.a.scene.mode = RenderMode::Solid;
+  else
+    l.bad("mode lines|solid");
 }
 void act_body(const Line& l) {
   const std::string arg = l.word();
-  if (arg == "on") l.a.scene.body = true, l.a.scene.skeleton = false;
-  else if (arg == "off") l.a.scene.body = false;
-  else if (arg == "bones") l.a.scene.body = true, l.a.scene.skeleton = true;
-  else l.bad("body on|off|bones");
+  if (arg == "on")
+    l.a.scene.body = true, l.a.scene.skeleton = false;
+  else if (arg == "off")
+    l.a.scene.body = false;
+  else if (arg == "bones")
+    l.a.scene.body = true, l.a.scene.skeleton = true;
+  else
+    l.bad("body on|off|bones");
 }
 void act_character(const Line& l) {
   const std::string arg = l.rest();
@@ -139,14 +157,22 @@ void act_panel(const Line& l) {
   App& a = l.a;
   const std::string arg = l.word();
   const bool v = l.word() != "off";
-  if (arg == "skeleton") a.show_skeleton = v;
-  else if (arg == "database") a.show_database = v;
-  else if (arg == "graphs") a.show_graphs = v;
-  else if (arg == "convert") a.show_convert = v;
-  else if (arg == "browser") a.show_browser = v;
-  else if (arg == "steer") a.show_steer = v;
-  else if (arg == "build-options") a.open_build_options = v ? 1 : 0;  // the database panel's section
-  else l.bad("no panel '" + arg + "'");
+  if (arg == "skeleton")
+    a.show_skeleton = v;
+  else if (arg == "database")
+    a.show_database = v;
+  else if (arg == "graphs")
+    a.show_graphs = v;
+  else if (arg == "convert")
+    a.show_convert = v;
+  else if (arg == "browser")
+    a.show_browser = v;
+  else if (arg == "steer")
+    a.show_steer = v;
+  else if (arg == "build-options")
+    a.open_build_options = v ? 1 : 0;  // the database panel's section
+  else
+    l.bad("no panel '" + arg + "'");
 }
 void act_select(const Line& l) {
   App& a = l.a;
@@ -272,7 +298,8 @@ const ScriptAction kScriptActions[] = {
     {"hint", "on|off", "the first-minute hint (mouse, space, panels); a script starts without it", act_hint},
     {"db", "PATH", "open a motion database", act_db},
     {"build", "DB_PATH", "build a database from the open motion files (waits for it) and open it", act_build},
-    {"build-option", "NAME VALUE", "a build option of the database panel: threshold, sigma (0: from the data), nu, height, or a humanoid joint's weight", act_build_option},
+    {"build-option", "NAME VALUE", "a build option of the database panel: threshold, sigma (0: from the data), nu, height, or a humanoid joint's weight",
+     act_build_option},
     {"play", "", "start playback", act_play},
     {"pause", "", "stop playback", act_pause},
     {"loop", "on|off", "loop playback", act_loop},
@@ -282,7 +309,8 @@ const ScriptAction kScriptActions[] = {
     {"wait", "FRAMES", "let FRAMES frames be drawn before the next action", act_wait},
     {"camera", "fixed|glue|track|reset|frame", "the camera mode, or reset it, or frame the motions", act_camera},
     {"mode", "lines|solid", "bones as lines, or solid: shaded bodies", act_mode},
-    {"body", "on|off|bones", "solid mode: the skinned body (the character's mesh or a mannequin), capsules (off), or the body with the bones drawn over it", act_body},
+    {"body", "on|off|bones", "solid mode: the skinned body (the character's mesh or a mannequin), capsules (off), or the body with the bones drawn over it",
+     act_body},
     {"character", "FILE|none", "retarget motions opened from now on onto this character (.fbx, .glb, .bvh) and draw its meshes", act_character},
     {"panel", "NAME on|off", "show a panel: skeleton, database, graphs, convert, browser, steer; build-options opens that section", act_panel},
     {"select", "JOINT", "select a joint of the selected motion (its bone highlighted, its curves shown)", act_select},

@@ -82,10 +82,11 @@ Image read_window_pixels(int w, int h) {
   glReadBuffer(GL_BACK);
   glReadPixels(0, 0, w, h, GL_RGBA, GL_UNSIGNED_BYTE, im.rgba.data());
   const std::size_t row = static_cast<std::size_t>(w) * 4;
-  for (int y = 0; y < h / 2; ++y) std::swap_ranges(im.rgba.begin() + static_cast<std::ptrdiff_t>(y * row), im.rgba.begin() + static_cast<std::ptrdiff_t>((y + 1) * row), im.rgba.begin() + static_cast<std::ptrdiff_t>((h - 1 - y) * row));
+  for (int y = 0; y < h / 2; ++y)
+    std::swap_ranges(im.rgba.begin() + static_cast<std::ptrdiff_t>(y * row), im.rgba.begin() + static_cast<std::ptrdiff_t>((y + 1) * row),
+                     im.rgba.begin() + static_cast<std::ptrdiff_t>((h - 1 - y) * row));
   return im;
 }
-
 
 // Long: one frame of the 3D view (layout, camera, draw list, the sketch, spline, trail and
 // choice preview over it), in drawing order; each part is a few lines of the same draw list.
@@ -237,8 +238,10 @@ void mouse(App& a, int w, int h) {
     if (on_ground && ImGui::IsMouseClicked(1))
       if (const int k = nearest(0.4); k >= 0) {
         a.spline_points.erase(a.spline_points.begin() + k);
-        if (a.spline_points.size() >= 2) follow_spline(a);
-        else a.spline_curve.clear();
+        if (a.spline_points.size() >= 2)
+          follow_spline(a);
+        else
+          a.spline_curve.clear();
       }
   } else if (ImGui::IsMouseDown(0)) {
     a.cam.orbit(d.x, d.y);
@@ -348,8 +351,8 @@ void print_frame_stats(const App& a, const ViewerArgs& args, const std::vector<d
   double sum = 0;
   for (double x : v) sum += x;
   std::sort(v.begin(), v.end());
-  std::printf("segue view: %zu frames at %dx%d with %zu characters: %.2f ms mean (%.0f frames/s), %.2f ms 95th percentile\n", v.size(), args.width, args.height, a.chars.size(),
-              sum / static_cast<double>(v.size()), 1000.0 * static_cast<double>(v.size()) / sum, v[v.size() * 95 / 100]);
+  std::printf("segue view: %zu frames at %dx%d with %zu characters: %.2f ms mean (%.0f frames/s), %.2f ms 95th percentile\n", v.size(), args.width, args.height,
+              a.chars.size(), sum / static_cast<double>(v.size()), 1000.0 * static_cast<double>(v.size()) / sum, v[v.size() * 95 / 100]);
 }
 }  // namespace
 

@@ -12,8 +12,8 @@ struct ViewerArgs {
   std::string script;              // a file of actions (see viewer.cpp: run_script) for tests and demos
   std::string character;           // retarget every opened motion onto this character (.fbx, .glb, .bvh)
   int width = 1280, height = 720;
-  bool fixed_step = false;         // advance 1/60 s per drawn frame instead of wall time (scripts)
-  bool stats = false;              // print the mean and 95th-percentile frame time at exit
+  bool fixed_step = false;  // advance 1/60 s per drawn frame instead of wall time (scripts)
+  bool stats = false;       // print the mean and 95th-percentile frame time at exit
 };
 
 // Returns the process exit code: 0, or 2 when a script action failed.

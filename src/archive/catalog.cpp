@@ -40,7 +40,9 @@ constexpr int kCreate = SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE;
 // A file that is not a catalog is named for what it is ("it is a segue motion database").
 Error not_a_catalog(const Db& db, const char* why) {
   const std::string what = sqlite::describe_file(db.path());
-  return Error(what.empty() || what == "an SQLite database" ? std::string("not a segue archive catalog (") + why + ")" : "not a segue archive catalog: it is " + what, db.path());
+  return Error(
+      what.empty() || what == "an SQLite database" ? std::string("not a segue archive catalog (") + why + ")" : "not a segue archive catalog: it is " + what,
+      db.path());
 }
 
 Status check_schema(Db& db, bool created) {
@@ -54,7 +56,8 @@ Status check_schema(Db& db, bool created) {
     Stmt kind(db, "SELECT value FROM meta WHERE key = 'kind'");
     if (kind.ok() && kind.row()) return not_a_catalog(db, "another kind of file");
   }
-  if (q.col_text(0) != std::to_string(kSchemaVersion)) return db.error("catalog schema version " + q.col_text(0) + " (this segue reads " + std::to_string(kSchemaVersion) + ")");
+  if (q.col_text(0) != std::to_string(kSchemaVersion))
+    return db.error("catalog schema version " + q.col_text(0) + " (this segue reads " + std::to_string(kSchemaVersion) + ")");
   return Ok{};
 }
 
@@ -193,8 +196,8 @@ Result<IndexStats> index_archive(const std::string& root, const std::string& cat
     ++st.removed;
   }
   Stmt meta(db, "INSERT OR REPLACE INTO meta(key, value) VALUES(?, ?)");
-  const std::pair<std::string, std::string> kv[] = {{"schema_version", std::to_string(kSchemaVersion)}, {"root", fs::absolute(root).string()},
-                                                    {"definition", options.definition}};
+  const std::pair<std::string, std::string> kv[] = {
+      {"schema_version", std::to_string(kSchemaVersion)}, {"root", fs::absolute(root).string()}, {"definition", options.definition}};
   for (const auto& [key, value] : kv) {
     meta.text(1, key).text(2, value);
     meta.step();
@@ -263,6 +266,7 @@ std::string anchor(const std::string& c) {
 }
 }  // namespace
 
+// Long: the page's HTML written in document order (head, filters, one table row per clip).
 Status write_archive_html(const std::string& catalog_path, const std::string& out_dir) {
   auto rows = list_archive(catalog_path);
   if (!rows) return rows.error();
@@ -300,7 +304,7 @@ Status write_archive_html(const std::string& catalog_path, const std::string& ou
        "td.n{text-align:right}tr.err td{background:#fee}.thumb{width:96px;height:54px;background:#f4f4f4}"
        "nav a{margin-right:1em}\n</style></head><body>\n";
   h += "<h1>Motion archive</h1>\n<p>" + std::to_string(rows->size()) + " files in " + std::to_string(by_cat.size()) + " categories, " +
-       std::to_string(fams.size()) + " skeleton families, " + std::to_string(errors) + " unreadable.</p>\n<nav>";
+      std::to_string(fams.size()) + " skeleton families, " + std::to_string(errors) + " unreadable.</p>\n<nav>";
   for (const auto& [c, v] : by_cat) h += "<a href=\"#" + anchor(c) + "\">" + esc(c) + " (" + std::to_string(v.size()) + ")</a> ";
   h += "</nav>\n<h2>Skeleton families by joint count and source</h2>\n";
   // Bar chart: one bar per family, length = joint count, labelled with its sources.
@@ -310,32 +314,35 @@ Status write_archive_html(const std::string& catalog_path, const std::string& ou
   int maxj = 1;
   for (const Fam* f : fv) maxj = std::max(maxj, f->joints);
   const int bar_h = 22, left = 260, width = 900;
-  h += "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"" + std::to_string(width) + "\" height=\"" + std::to_string(40 + bar_h * static_cast<int>(fv.size())) +
-       "\" role=\"img\" aria-label=\"skeleton families\">\n";
+  h += "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"" + std::to_string(width) + "\" height=\"" +
+      std::to_string(40 + bar_h * static_cast<int>(fv.size())) + "\" role=\"img\" aria-label=\"skeleton families\">\n";
   int y = 20;
   for (const Fam* f : fv) {
     std::string src;
     for (const auto& s : f->sources) src += (src.empty() ? "" : ", ") + s;
     const int w = static_cast<int>(static_cast<double>(width - left - 170) * f->joints / maxj);
     h += "<text x=\"" + std::to_string(left - 6) + "\" y=\"" + std::to_string(y + 15) + "\" text-anchor=\"end\" font-size=\"12\">" + esc(src) + "</text>";
-    h += "<rect x=\"" + std::to_string(left) + "\" y=\"" + std::to_string(y + 3) + "\" width=\"" + std::to_string(w) + "\" height=\"" + std::to_string(bar_h - 6) +
-         "\" fill=\"" + (f->mapping == "no" ? "#c96" : "#69c") + "\"><title>" + esc(f->label) + ": " + std::to_string(f->files) + " files</title></rect>";
+    h += "<rect x=\"" + std::to_string(left) + "\" y=\"" + std::to_string(y + 3) + "\" width=\"" + std::to_string(w) + "\" height=\"" +
+        std::to_string(bar_h - 6) + "\" fill=\"" + (f->mapping == "no" ? "#c96" : "#69c") + "\"><title>" + esc(f->label) + ": " + std::to_string(f->files) +
+        " files</title></rect>";
     h += "<text x=\"" + std::to_string(left + w + 6) + "\" y=\"" + std::to_string(y + 15) + "\" font-size=\"12\">" + std::to_string(f->joints) + " joints, " +
-         std::to_string(f->files) + (f->files == 1 ? " file" : " files") + "</text>\n";
+        std::to_string(f->files) + (f->files == 1 ? " file" : " files") + "</text>\n";
     y += bar_h;
   }
   h += "</svg>\n<p>Blue: maps onto the canonical humanoid; brown: does not.</p>\n";
   for (const auto& [c, v] : by_cat) {
-    h += "<h2 id=\"" + anchor(c) + "\">" + esc(c) + "</h2>\n<table><tr><th>preview</th><th>file</th><th>format</th><th>joints</th><th>frames</th><th>fps</th>"
-         "<th>seconds</th><th>family</th><th>canonical mapping</th><th>error</th></tr>\n";
+    h += "<h2 id=\"" + anchor(c) + "\">" + esc(c) +
+        "</h2>\n<table><tr><th>preview</th><th>file</th><th>format</th><th>joints</th><th>frames</th><th>fps</th>"
+        "<th>seconds</th><th>family</th><th>canonical mapping</th><th>error</th></tr>\n";
     for (const CatalogEntry* e : v) {
       const std::string thumb = "thumbs/" + e->path + ".png";
       const bool has_thumb = fs::exists(fs::path(out_dir) / thumb, ec);
       h += std::string("<tr") + (e->error.empty() ? "" : " class=\"err\"") + "><td>" +
-           (has_thumb ? "<img class=\"thumb\" src=\"" + esc(thumb) + "\" alt=\"\">" : "<div class=\"thumb\"></div>") + "</td>";
+          (has_thumb ? "<img class=\"thumb\" src=\"" + esc(thumb) + "\" alt=\"\">" : "<div class=\"thumb\"></div>") + "</td>";
       h += "<td>" + esc(e->path.substr(e->path.rfind('/') == std::string::npos ? 0 : e->path.rfind('/') + 1)) + "</td><td>" + esc(e->format) + "</td>";
-      h += "<td class=\"n\">" + (e->error.empty() ? std::to_string(e->joints) : "") + "</td><td class=\"n\">" + (e->error.empty() ? std::to_string(e->frames) : "") +
-           "</td><td class=\"n\">" + (e->error.empty() ? num(e->fps, 1) : "") + "</td><td class=\"n\">" + (e->error.empty() ? num(e->duration, 2) : "") + "</td>";
+      h += "<td class=\"n\">" + (e->error.empty() ? std::to_string(e->joints) : "") + "</td><td class=\"n\">" +
+          (e->error.empty() ? std::to_string(e->frames) : "") + "</td><td class=\"n\">" + (e->error.empty() ? num(e->fps, 1) : "") + "</td><td class=\"n\">" +
+          (e->error.empty() ? num(e->duration, 2) : "") + "</td>";
       h += "<td>" + esc(e->family) + "</td><td title=\"" + esc(e->mapping_note) + "\">" + esc(e->mapping) + "</td><td>" + esc(e->error) + "</td></tr>\n";
     }
     h += "</table>\n";

@@ -26,9 +26,10 @@ Result<MappedFile> MappedFile::open(const std::string& path) {
   }
   if (!S_ISREG(st.st_mode)) {
     ::close(fd);
-    return Error{S_ISDIR(st.st_mode) ? "is a folder, not a file" : S_ISFIFO(st.st_mode) ? "is a pipe (FIFO), not a file; segue reads regular files"
-                 : S_ISCHR(st.st_mode) || S_ISBLK(st.st_mode)       ? "is a device, not a file; segue reads regular files"
-                                                                     : "not a regular file",
+    return Error{S_ISDIR(st.st_mode)                              ? "is a folder, not a file"
+                     : S_ISFIFO(st.st_mode)                       ? "is a pipe (FIFO), not a file; segue reads regular files"
+                     : S_ISCHR(st.st_mode) || S_ISBLK(st.st_mode) ? "is a device, not a file; segue reads regular files"
+                                                                  : "not a regular file",
                  path};
   }
   MappedFile m;
@@ -104,8 +105,8 @@ Result<std::string> resolve_output(const std::string& path) {
     }
     if (st.type() == fs::file_type::regular) return p.string();
     const char* what = st.type() == fs::file_type::directory ? "a folder; give a file name"
-                       : st.type() == fs::file_type::fifo    ? "a pipe (FIFO); segue writes regular files"
-                       : st.type() == fs::file_type::socket  ? "a socket; segue writes regular files"
+        : st.type() == fs::file_type::fifo                   ? "a pipe (FIFO); segue writes regular files"
+        : st.type() == fs::file_type::socket                 ? "a socket; segue writes regular files"
                                                              : "a device; segue writes regular files (it would replace the device)";
     return Error(std::string("cannot write: it is ") + what, path);
   }
@@ -122,7 +123,8 @@ Status check_output_path(const std::string& given) {
   const fs::path folder = fs::path(path).parent_path().empty() ? fs::path(".") : fs::path(path).parent_path();
   if (!fs::exists(folder, ec)) return Error("cannot write: the folder " + folder.string() + " does not exist", given);
   if (!fs::is_directory(folder, ec)) return Error("cannot write: " + folder.string() + " is not a folder", given);
-  if (::access(folder.c_str(), W_OK) != 0) return Error("cannot write: the folder " + folder.string() + " is not writable (" + std::strerror(errno) + ")", given);
+  if (::access(folder.c_str(), W_OK) != 0)
+    return Error("cannot write: the folder " + folder.string() + " is not writable (" + std::strerror(errno) + ")", given);
   return Ok{};
 }
 
@@ -182,8 +184,10 @@ std::string read_to_end(int fd) {
   char buf[1 << 16];
   for (;;) {
     const ssize_t r = ::read(fd, buf, sizeof buf);
-    if (r > 0) out.append(buf, static_cast<std::size_t>(r));
-    else if (r == 0 || errno != EINTR) break;
+    if (r > 0)
+      out.append(buf, static_cast<std::size_t>(r));
+    else if (r == 0 || errno != EINTR)
+      break;
   }
   return out;
 }

@@ -68,7 +68,8 @@ Status Database::open(const std::string& path, int flags, std::string kind) {
   // WAL mode needs to create DB-shm beside it, which fails there, so it is opened immutable
   // (nobody can be writing it), which needs no side files.
   if ((flags & SQLITE_OPEN_READONLY) != 0) {
-    const std::filesystem::path dir = std::filesystem::path(path).parent_path().empty() ? std::filesystem::path(".") : std::filesystem::path(path).parent_path();
+    const std::filesystem::path dir =
+        std::filesystem::path(path).parent_path().empty() ? std::filesystem::path(".") : std::filesystem::path(path).parent_path();
     if (::access(path.c_str(), F_OK) == 0 && (::access(path.c_str(), W_OK) != 0 || ::access(dir.c_str(), W_OK) != 0)) {
       const std::string uri = file_uri(path) + "?immutable=1";
       if (sqlite3_open_v2(uri.c_str(), &db_, flags | SQLITE_OPEN_URI, nullptr) != SQLITE_OK) return error("cannot open (read-only)");

@@ -52,7 +52,7 @@ std::vector<std::string> closest_names(std::string_view name, std::span<const st
     int d = edit_distance(name, c);
     const std::string lc = lowered(c);
     if (d > limit && low.size() >= 3 && lc.find(low) != std::string::npos) d = limit;  // a part of the name
-    if (d > limit && is_subsequence(low, lc)) d = limit;          // letters left out ("tresh" for "threshold")
+    if (d > limit && is_subsequence(low, lc)) d = limit;                               // letters left out ("tresh" for "threshold")
     if (d <= limit && d < static_cast<int>(std::max(name.size(), c.size()))) scored.emplace_back(d, &c);
   }
   std::stable_sort(scored.begin(), scored.end(), [](const auto& x, const auto& y) { return x.first < y.first; });

@@ -43,8 +43,7 @@ Clip clip_resample(const Clip& clip, double frame_time) {
 
 Skeleton skeleton_scaled(const Skeleton& skeleton, double s) {
   SkeletonBuilder b;
-  for (int j = 0; j < skeleton.num_joints(); ++j)
-    b.add_joint(skeleton.name(j), skeleton.parent(j), skeleton.offset(j) * s, skeleton.layout(j));
+  for (int j = 0; j < skeleton.num_joints(); ++j) b.add_joint(skeleton.name(j), skeleton.parent(j), skeleton.offset(j) * s, skeleton.layout(j));
   for (const EndSite& e : skeleton.end_sites()) b.add_end_site(e.parent, e.offset * s, e.slot);
   return std::move(b.build()).value();  // same structure as a valid skeleton: cannot fail
 }

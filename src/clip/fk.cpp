@@ -4,11 +4,10 @@
 
 namespace segue {
 
-void fk_frame(const Skeleton& skeleton, std::span<const Quat> local_rotations, std::span<const Vec3> local_translations,
-              std::span<Quat> out_world_rotations, std::span<Vec3> out_world_positions) {
+void fk_frame(const Skeleton& skeleton, std::span<const Quat> local_rotations, std::span<const Vec3> local_translations, std::span<Quat> out_world_rotations,
+              std::span<Vec3> out_world_positions) {
   const int n = skeleton.num_joints();
-  SEGUE_ASSERT(static_cast<int>(local_rotations.size()) >= n && static_cast<int>(local_translations.size()) >= n,
-               "fk_frame: inputs smaller than the skeleton");
+  SEGUE_ASSERT(static_cast<int>(local_rotations.size()) >= n && static_cast<int>(local_translations.size()) >= n, "fk_frame: inputs smaller than the skeleton");
   SEGUE_ASSERT(static_cast<int>(out_world_rotations.size()) >= n && static_cast<int>(out_world_positions.size()) >= n,
                "fk_frame: outputs smaller than the skeleton");
   const auto parents = skeleton.parents();

@@ -62,7 +62,7 @@ double segment_distance(Vec3 p, Vec3 a, Vec3 b) {
 
 struct Segment {
   Vec3 a, b;
-  int joint;   // the joint whose rotation moves it (the segment's start)
+  int joint;  // the joint whose rotation moves it (the segment's start)
   double r0, r1;
 };
 
@@ -137,9 +137,9 @@ MannequinParts mannequin_parts(const Skeleton& s, int handle) {
     const bool vertical = std::abs(b.y - a.y) > 0.6 * len;
     double r0, r1;
     const double up = (std::min(a.y, b.y) - lo) / H;  // height on the body, 0 feet .. 1 top
-    if (centre && vertical && up > 0.82) {           // neck and head
+    if (centre && vertical && up > 0.82) {            // neck and head
       r0 = r1 = 0.028 * H;
-    } else if (centre && vertical) {                 // torso: widest at the chest
+    } else if (centre && vertical) {  // torso: widest at the chest
       r0 = (0.075 + 0.02 * std::clamp((up - 0.5) / 0.3, 0.0, 1.0)) * H;
       r1 = r0 * 1.05;
     } else if (centre || children[j] >= 3) {  // pelvis and shoulders joining limbs

@@ -40,9 +40,7 @@ std::vector<Action> actions_with(const MotionDatabase& db, int row, const Action
   if (db.cluster.empty() || row < 0 || row >= db.info.frames) return out;
   const int samples = std::max(1, o.samples);
   const int step = step_of(db, o);
-  const auto playable = [&](int r) {
-    return (db.component.empty() || db.component[r] == 0) && (rules.empty() || !(rules[r] & kNeverPlay));
-  };
+  const auto playable = [&](int r) { return (db.component.empty() || db.component[r] == 0) && (rules.empty() || !(rules[r] & kNeverPlay)); };
   std::map<std::vector<int>, std::size_t> index;
   const auto add = [&](int target, int landing, double p) {
     const std::vector<int> path = path_from(db, landing, step, samples);
@@ -53,7 +51,8 @@ std::vector<Action> actions_with(const MotionDatabase& db, int row, const Action
     a.probability.push_back(p);
   };
   const int clip = db.clip_of(row);
-  if (row + 1 < db.info.frames && db.clip_of(row + 1) == clip && !(rules.size() && (rules[static_cast<std::size_t>(row) + 1] & kNeverPlay))) add(kPlayOn, row + 1, 1.0);
+  if (row + 1 < db.info.frames && db.clip_of(row + 1) == clip && !(rules.size() && (rules[static_cast<std::size_t>(row) + 1] & kNeverPlay)))
+    add(kPlayOn, row + 1, 1.0);
   auto it = std::lower_bound(db.transitions.begin(), db.transitions.end(), row, [](const Transition& t, int r) { return t.from < r; });
   for (; it != db.transitions.end() && it->from == row; ++it)
     if (static_cast<double>(it->probability) >= o.min_probability && playable(it->to)) add(it->to, it->to, static_cast<double>(it->probability));

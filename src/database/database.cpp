@@ -35,7 +35,6 @@ namespace {
 using Clock = std::chrono::steady_clock;
 double since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
 
-
 FeatureWeights weights_for(const DatabaseOptions& o, const Skeleton& skel) {
   const int joints = skel.num_joints();
   FeatureWeights w = o.weights;
@@ -149,8 +148,8 @@ Status resolve_match_schema(DatabaseOptions& o, Prepared& p) {
 }
 
 // Writes what a build, add or prune made and reads back what the file now says.
-Result<DatabaseInfo> finish(const std::string& db_path, const Prepared& p, const FeatureWeights& w, const DatabaseOptions& o, const CandidateScan& scan, float cap,
-                            const TransitionGraph& g, BuildTimes times, Clock::time_point start) {
+Result<DatabaseInfo> finish(const std::string& db_path, const Prepared& p, const FeatureWeights& w, const DatabaseOptions& o, const CandidateScan& scan,
+                            float cap, const TransitionGraph& g, BuildTimes times, Clock::time_point start) {
   const auto t = Clock::now();
   if (auto s = write_all(db_path, p, w, o, scan, cap, g); !s) return s.error();
   times.write = since(t);
@@ -170,7 +169,6 @@ Result<DatabaseInfo> reprune_and_finish(const std::string& db_path, const Stored
   return finish(db_path, st.prepared, o.weights, o, st.scan, st.cap, g, times, start);
 }
 }  // namespace
-
 
 Result<DatabaseInfo> build_database(const std::string& db_path, const std::vector<std::string>& inputs, const DatabaseOptions& given) {
   DatabaseOptions o = given;
@@ -261,14 +259,16 @@ Result<DatabaseInfo> prune_database(const std::string& db_path, double min_proba
   DatabaseOptions o = st->options;
   if (!(min_probability > 0 && min_probability <= 1)) return Error("threshold must be in (0, 1]", db_path);
   o.transitions.min_probability = min_probability;
-  if (sigma > 0) o.transitions.sigma = sigma;
-  else if (sigma == 0) o.transitions.sigma.reset();  // from the data, by the rule it was built with
+  if (sigma > 0)
+    o.transitions.sigma = sigma;
+  else if (sigma == 0)
+    o.transitions.sigma.reset();  // from the data, by the rule it was built with
   times.load = since(start);
   const FrameFeatures layout = layout_of(st->prepared);
   const double cut = needed_cut(o.transitions, sigma_of(layout, st->scan, o.transitions).largest());
   if (cut > static_cast<double>(st->cap) * (1 + 1e-6))
-    return Error("threshold " + std::to_string(min_probability) + " needs candidates up to distance " + std::to_string(cut) + ", the database keeps them up to " +
-                     std::to_string(static_cast<double>(st->cap)) + " (rebuild with a lower --keep)",
+    return Error("threshold " + std::to_string(min_probability) + " needs candidates up to distance " + std::to_string(cut) +
+                     ", the database keeps them up to " + std::to_string(static_cast<double>(st->cap)) + " (rebuild with a lower --keep)",
                  db_path);
   const FeatureWeights w = o.weights;
   const auto t = Clock::now();
@@ -304,8 +304,8 @@ Result<DatabaseInfo> tag_database(const std::string& db_path, const TagRange& ra
   if (c < 0) return unknown_clip(p.names, range.clip, db_path);
   const int frames = p.clips[c].num_frames();
   if (range.first < 0 || range.last < range.first || range.last >= frames)
-    return Error("frames " + std::to_string(range.first) + ":" + std::to_string(range.last) + " are not in clip '" + p.names[c] +
-                     "' (frames 0.." + std::to_string(frames - 1) + ")",
+    return Error("frames " + std::to_string(range.first) + ":" + std::to_string(range.last) + " are not in clip '" + p.names[c] + "' (frames 0.." +
+                     std::to_string(frames - 1) + ")",
                  db_path);
   // This tag's frames in this clip, changed, then cut into ranges again (adding merges overlapping
   // and touching ranges; removing cuts them).
@@ -313,8 +313,10 @@ Result<DatabaseInfo> tag_database(const std::string& db_path, const TagRange& ra
   std::vector<char> on(static_cast<std::size_t>(frames), 0);
   std::vector<TagRange> next;
   for (const TagRange& t : p.tags) {
-    if (t.clip == name && t.tag == range.tag) std::fill(on.begin() + t.first, on.begin() + t.last + 1, 1);
-    else next.push_back(t);
+    if (t.clip == name && t.tag == range.tag)
+      std::fill(on.begin() + t.first, on.begin() + t.last + 1, 1);
+    else
+      next.push_back(t);
   }
   std::fill(on.begin() + range.first, on.begin() + range.last + 1, remove ? 0 : 1);
   for (int f = 0; f < frames;) {
@@ -330,13 +332,11 @@ Result<DatabaseInfo> tag_database(const std::string& db_path, const TagRange& ra
   // By clip id, as the tags table is read back.
   std::map<std::string, int> id;
   for (std::size_t k = 0; k < p.names.size(); ++k) id[p.names[k]] = static_cast<int>(k);
-  std::sort(next.begin(), next.end(), [&](const TagRange& a, const TagRange& b) {
-    return std::tie(id[a.clip], a.first, a.last, a.tag) < std::tie(id[b.clip], b.first, b.last, b.tag);
-  });
+  std::sort(next.begin(), next.end(),
+            [&](const TagRange& a, const TagRange& b) { return std::tie(id[a.clip], a.first, a.last, a.tag) < std::tie(id[b.clip], b.first, b.last, b.tag); });
   p.tags = std::move(next);
   times.load = since(start);
   return reprune_and_finish(db_path, *st, st->options, times, start);
 }
-
 
 }  // namespace segue

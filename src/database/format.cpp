@@ -36,7 +36,6 @@ std::string batch_sql(const std::string& insert, const std::string& row, int row
   return q;
 }
 
-
 template <typename T>
 void put_le(std::string& out, T v) {
   char b[sizeof(T)];
@@ -57,15 +56,15 @@ Status open_db(Db& d, const std::string& path, bool write) {
     if (!q.ok() || !q.row() || q.col_text(0) != kKind) {
       const std::string what = sqlite::describe_file(path);
       return Error("not a segue motion database" + (what.empty() ? std::string() : ": it is " + what) +
-                       (what == "a segue archive catalog" ? " (segue archive list --catalog reads it)"
-                        : what.find("motion file") != std::string::npos ? " (segue build DB FILES makes a database of motion files)" : "") +
+                       (what == "a segue archive catalog"                   ? " (segue archive list --catalog reads it)"
+                            : what.find("motion file") != std::string::npos ? " (segue build DB FILES makes a database of motion files)"
+                                                                            : "") +
                        (write ? "; refusing to touch it" : ""),
                    path);
     }
   }
   return Ok{};
 }
-
 
 nlohmann::json stored_parameters(const DatabaseOptions& o, const FeatureWeights& w) {
   DatabaseOptions resolved = o;
@@ -120,7 +119,16 @@ bool write_clips(Db& d, const Prepared& p, const std::vector<int>& first) {
   SEGUE_ASSERT(p.variation.size() == p.clips.size(), "write_clips: a variation per clip");
   St cl(d, "INSERT INTO clips(id, name, path, hash, first_row, frames, frame_time, variation) VALUES(?,?,?,?,?,?,?,?)");
   for (std::size_t c = 0; c < p.clips.size(); ++c)
-    ok = ok && cl.integer(1, static_cast<long long>(c)).text(2, p.names[c]).text(3, p.paths[c]).text(4, p.hashes[c]).integer(5, first[c]).integer(6, p.clips[c].num_frames()).real(7, p.clips[c].frame_time()).real(8, p.variation[c]).done();
+    ok = ok &&
+        cl.integer(1, static_cast<long long>(c))
+            .text(2, p.names[c])
+            .text(3, p.paths[c])
+            .text(4, p.hashes[c])
+            .integer(5, first[c])
+            .integer(6, p.clips[c].num_frames())
+            .real(7, p.clips[c].frame_time())
+            .real(8, p.variation[c])
+            .done();
   return ok;
 }
 
@@ -155,7 +163,13 @@ bool write_frames(Db& d, const Prepared& p, const std::vector<int>& first, const
       for (int j = 0; j < J; ++j, x += 7) {
         const Quat q = clip.rotation(fr_row.frame, j);
         const Vec3 t = clip.translation(fr_row.frame, j);
-        x[0] = q.w; x[1] = q.x; x[2] = q.y; x[3] = q.z; x[4] = t.x; x[5] = t.y; x[6] = t.z;
+        x[0] = q.w;
+        x[1] = q.x;
+        x[2] = q.y;
+        x[3] = q.z;
+        x[4] = t.x;
+        x[5] = t.y;
+        x[6] = t.z;
         if (!std::isfinite(q.w + q.x + q.y + q.z + t.x + t.y + t.z)) {
           bad = "clip '" + p.names[fr_row.clip] + "', frame " + std::to_string(fr_row.frame) + ": a pose value is not finite";
           return false;
@@ -163,8 +177,14 @@ bool write_frames(Db& d, const Prepared& p, const std::vector<int>& first, const
       }
       const int b = 7 * i;
       const auto ur = static_cast<std::size_t>(fr_row.row);
-      st.integer(b + 1, fr_row.row).integer(b + 2, fr_row.clip).integer(b + 3, fr_row.frame).integer(b + 4, p.contacts[ur]).integer(b + 5, g.component[ur]).integer(b + 6, p.cluster[ur]);
-      sqlite3_bind_blob(st.get(), b + 7, poses.data() + static_cast<std::size_t>(i) * pose_values, static_cast<int>(pose_values * sizeof(double)), SQLITE_STATIC);
+      st.integer(b + 1, fr_row.row)
+          .integer(b + 2, fr_row.clip)
+          .integer(b + 3, fr_row.frame)
+          .integer(b + 4, p.contacts[ur])
+          .integer(b + 5, g.component[ur])
+          .integer(b + 6, p.cluster[ur]);
+      sqlite3_bind_blob(st.get(), b + 7, poses.data() + static_cast<std::size_t>(i) * pose_values, static_cast<int>(pose_values * sizeof(double)),
+                        SQLITE_STATIC);
     }
     ok = st.done();
     k += static_cast<std::size_t>(m);
@@ -184,7 +204,10 @@ bool write_transitions(Db& d, const TransitionGraph& g) {
     const int m = full ? kTransitionBatch : 1;
     for (int i = 0; i < m; ++i) {
       const Transition& t = g.transitions[k + static_cast<std::size_t>(i)];
-      st.integer(4 * i + 1, t.from).integer(4 * i + 2, t.to).real(4 * i + 3, static_cast<double>(t.distance)).real(4 * i + 4, static_cast<double>(t.probability));
+      st.integer(4 * i + 1, t.from)
+          .integer(4 * i + 2, t.to)
+          .real(4 * i + 3, static_cast<double>(t.distance))
+          .real(4 * i + 4, static_cast<double>(t.probability));
     }
     ok = st.done();
     k += static_cast<std::size_t>(m);
@@ -296,8 +319,8 @@ Status write_all(const std::string& given, const Prepared& p, const FeatureWeigh
   if (auto s = open_db(d, tmp, true); !s) return s.error();
   // 64 KiB pages: a third less time to commit and sync than 4 KiB ones for the ~30 MB of a
   // Bandai-sized database (poses are 1.3 KB each, candidate blobs ~100 KB).
-  if (!d.try_exec("PRAGMA page_size=65536") || !d.try_exec("PRAGMA journal_mode=OFF") || !d.try_exec("PRAGMA synchronous=OFF") || !d.try_exec("PRAGMA cache_size=-131072") ||
-      !d.try_exec("BEGIN"))
+  if (!d.try_exec("PRAGMA page_size=65536") || !d.try_exec("PRAGMA journal_mode=OFF") || !d.try_exec("PRAGMA synchronous=OFF") ||
+      !d.try_exec("PRAGMA cache_size=-131072") || !d.try_exec("BEGIN"))
     return d.error("cannot start a transaction");
   const char* schema =
       "DROP TABLE IF EXISTS meta; DROP TABLE IF EXISTS clips; DROP TABLE IF EXISTS frames; DROP TABLE IF EXISTS transitions;"
@@ -319,8 +342,7 @@ Status write_all(const std::string& given, const Prepared& p, const FeatureWeigh
   std::string bad;  // why write_frames or write_match refused, if one did
   for (std::size_t c = 0; c < p.clips.size(); ++c) first[c + 1] = first[c] + p.clips[c].num_frames();
   const bool ok = write_meta(d, p, w, o, scan, cap, g) && write_clips(d, p, first) && write_frames(d, p, first, g, bad) && write_transitions(d, g) &&
-                  write_candidates(d, p, first, scan) && write_blobs(d, scan) && write_tags(d, p) &&
-                  write_match(d, p, o.match, *match_joints, bad);
+      write_candidates(d, p, first, scan) && write_blobs(d, scan) && write_tags(d, p) && write_match(d, p, o.match, *match_joints, bad);
   if (!ok || !d.try_exec("COMMIT") || !d.try_exec("PRAGMA journal_mode=WAL")) {
     Error e = bad.empty() ? d.error("writing failed") : Error("motion database: not written: " + bad, db_path);
     d.try_exec("ROLLBACK");
@@ -349,7 +371,6 @@ Status write_all(const std::string& given, const Prepared& p, const FeatureWeigh
   return Ok{};
 }
 
-
 Result<std::map<std::string, std::string>> read_meta(Db& d) {
   std::map<std::string, std::string> meta;
   St q(d, "SELECT key, value FROM meta");
@@ -368,9 +389,10 @@ Result<std::map<std::string, std::string>> read_meta(Db& d) {
       for (std::size_t k = 0; k < std::min<std::size_t>(paths.size(), 6); ++k) cmd += " " + shell_quote(paths[k]);
       if (paths.size() > 6) cmd += " ... (" + std::to_string(paths.size()) + " files: sqlite3 " + shell_quote(d.path()) + " 'SELECT path FROM clips')";
       how = "rebuild it from its sources with the options it was built with: " + cmd +
-            "; schema 3 judges transitions per pair of clips (add --sigma-rule clip_pairs for the old single sigma)";
+          "; schema 3 judges transitions per pair of clips (add --sigma-rule clip_pairs for the old single sigma)";
     }
-    return Error("motion database schema " + v + (older ? ", written by an older segue" : "") + " (this segue reads " + std::to_string(kSchema) + "): " + how, d.path());
+    return Error("motion database schema " + v + (older ? ", written by an older segue" : "") + " (this segue reads " + std::to_string(kSchema) + "): " + how,
+                 d.path());
   }
   return meta;
 }
@@ -387,7 +409,9 @@ Result<Skeleton> skeleton_of(const std::map<std::string, std::string>& meta, con
 
 Result<ClipRows> read_clip_rows(Db& d, const std::string& path) {
   ClipRows r;
-  St c(d, "SELECT name, path, hash, first_row, frames, frame_time, typeof(first_row), typeof(frames), typeof(frame_time), variation, typeof(variation) FROM clips ORDER BY id");
+  St c(d,
+       "SELECT name, path, hash, first_row, frames, frame_time, typeof(first_row), typeof(frames), typeof(frame_time), variation, typeof(variation) FROM clips "
+       "ORDER BY id");
   if (!c.ok()) return Error("motion database: no clips table", path);
   long long next = 0;
   while (c.row()) {
@@ -424,12 +448,14 @@ Result<ClipRows> read_clip_rows(Db& d, const std::string& path) {
   St n(d, "SELECT COUNT(*) FROM frames");
   if (!n.ok() || !n.row()) return Error("motion database: no frames table", path);
   if (n.col_int(0) != r.total)
-    return Error("motion database: the clips table describes " + std::to_string(r.total) + " frames, the frames table holds " + std::to_string(n.col_int(0)), path);
+    return Error("motion database: the clips table describes " + std::to_string(r.total) + " frames, the frames table holds " + std::to_string(n.col_int(0)),
+                 path);
   return r;
 }
 
 Result<Transition> checked_transition(long long from, long long to, double distance, double probability, int frames, const std::string& path) {
-  if (from < 0 || from >= frames || to < 0 || to >= frames || !std::isfinite(distance) || distance < 0 || !std::isfinite(probability) || probability < 0 || probability > 1)
+  if (from < 0 || from >= frames || to < 0 || to >= frames || !std::isfinite(distance) || distance < 0 || !std::isfinite(probability) || probability < 0 ||
+      probability > 1)
     return Error("motion database: damaged transitions table (row " + std::to_string(from) + " -> " + std::to_string(to) + ")", path);
   return Transition{static_cast<int>(from), static_cast<int>(to), static_cast<float>(distance), static_cast<float>(probability)};
 }
@@ -512,7 +538,8 @@ Result<Stored> read_stored(const std::string& db_path, bool with_clips) {
     if (!q.ok()) return Error("motion database: no candidates table (rebuild it with segue build)", db_path);
     while (q.row()) {
       const auto* b = q.col_blob(0).data();
-      if (q.col_blob(0).size() % 12 != 0) return Error("motion database: damaged candidates (a blob of " + std::to_string(q.col_blob(0).size()) + " bytes)", db_path);
+      if (q.col_blob(0).size() % 12 != 0)
+        return Error("motion database: damaged candidates (a blob of " + std::to_string(q.col_blob(0).size()) + " bytes)", db_path);
       const std::size_t n = q.col_blob(0).size() / 12;
       for (std::size_t i = 0; i < n; ++i) {
         Candidate c;
@@ -539,8 +566,7 @@ Result<Stored> read_stored(const std::string& db_path, bool with_clips) {
   {
     const auto C = p.clips.size();
     St q(d, "SELECT data FROM blobs WHERE name = 'pair_best'");
-    if (!q.row() || q.col_blob(0).size() != C * C * 12)
-      return Error("motion database: damaged clip-pair bests", db_path);
+    if (!q.row() || q.col_blob(0).size() != C * C * 12) return Error("motion database: damaged clip-pair bests", db_path);
     st.scan.clips = static_cast<int>(C);
     st.scan.pair_best.resize(C * C);
     const auto* b = q.col_blob(0).data();
@@ -571,7 +597,8 @@ Result<Stored> read_stored(const std::string& db_path, bool with_clips) {
   int n = 0;
   for (const auto& c : p.clips) n += c.num_frames();
   for (const Candidate& c : st.scan.candidates)
-    if (c.from < 0 || c.from >= n || c.to < 0 || c.to >= n || !std::isfinite(c.distance) || c.distance < 0) return Error("motion database: damaged candidates", db_path);
+    if (c.from < 0 || c.from >= n || c.to < 0 || c.to >= n || !std::isfinite(c.distance) || c.distance < 0)
+      return Error("motion database: damaged candidates", db_path);
   if (!std::isfinite(st.cap) || st.cap < 0) return Error("motion database: damaged candidate cap", db_path);
   auto tags = read_tag_rows(d, db_path, *rows);
   if (!tags) return tags.error();
@@ -581,12 +608,16 @@ Result<Stored> read_stored(const std::string& db_path, bool with_clips) {
 
 Result<std::vector<TagRange>> read_tag_rows(Db& d, const std::string& path, const ClipRows& rows) {
   std::vector<TagRange> out;
-  St q(d, "SELECT clip, first_frame, last_frame, tag, typeof(clip), typeof(first_frame), typeof(last_frame), typeof(tag) FROM tags ORDER BY clip, first_frame, last_frame, tag");
+  St q(d,
+       "SELECT clip, first_frame, last_frame, tag, typeof(clip), typeof(first_frame), typeof(last_frame), typeof(tag) FROM tags ORDER BY clip, first_frame, "
+       "last_frame, tag");
   if (!q.ok()) return Error("motion database: no tags table", path);
   while (q.row()) {
     const long long c = q.col_int(0), a = q.col_int(1), b = q.col_int(2);
-    const std::string at = "motion database: damaged tags table (clip " + std::to_string(c) + ", frames " + std::to_string(a) + ".." + std::to_string(b) + "): ";
-    if (q.col_text(4) != "integer" || q.col_text(5) != "integer" || q.col_text(6) != "integer" || q.col_text(7) != "text") return Error(at + "clip, first_frame and last_frame must be integers and tag text", path);
+    const std::string at =
+        "motion database: damaged tags table (clip " + std::to_string(c) + ", frames " + std::to_string(a) + ".." + std::to_string(b) + "): ";
+    if (q.col_text(4) != "integer" || q.col_text(5) != "integer" || q.col_text(6) != "integer" || q.col_text(7) != "text")
+      return Error(at + "clip, first_frame and last_frame must be integers and tag text", path);
     if (c < 0 || static_cast<std::size_t>(c) >= rows.names.size()) return Error(at + "no such clip", path);
     if (a < 0 || b < a || b >= rows.frames[c]) return Error(at + "frames outside the clip's 0.." + std::to_string(rows.frames[c] - 1), path);
     if (auto s = check_tag(q.col_text(3)); !s) return Error(at + s.error().message, path);
@@ -608,6 +639,5 @@ std::vector<std::uint8_t> rules_of(const std::vector<TagRange>& tags, const std:
   }
   return r;
 }
-
 
 }  // namespace segue::detail

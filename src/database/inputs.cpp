@@ -52,8 +52,6 @@ std::vector<std::string> expand(const std::vector<std::string>& inputs) {
   return out;
 }
 
-
-
 // Loads, retargets and names `files`, appending to `p` (which may hold a database's clips).
 namespace {
 
@@ -108,7 +106,8 @@ Error skeleton_mismatch(const Skeleton& s0, const Skeleton& skel, const Prepared
   std::string diff;
   for (int j = 0; j < std::max(skel.num_joints(), s0.num_joints()) && diff.size() < 200; ++j) {
     const std::string a = j < s0.num_joints() ? s0.name(j) : "(none)", b = j < skel.num_joints() ? skel.name(j) : "(none)";
-    if (a != b || (j < skel.num_joints() && j < s0.num_joints() && skel.parent(j) != s0.parent(j))) diff += " joint " + std::to_string(j) + ": '" + a + "' vs '" + b + "';";
+    if (a != b || (j < skel.num_joints() && j < s0.num_joints() && skel.parent(j) != s0.parent(j)))
+      diff += " joint " + std::to_string(j) + ": '" + a + "' vs '" + b + "';";
   }
   return Error("--no-retarget: this clip's skeleton differs from the database's first clip (" + (p.paths.empty() ? std::string("?") : p.paths.front()) +
                    "):" + (diff.empty() ? " offsets or end sites differ" : diff),
@@ -197,7 +196,8 @@ Status load_inputs(const std::vector<std::string>& files, const DatabaseOptions&
     if (const double ft = in.clip.frame_time(); !(ft >= kMinFrameTime && ft <= kMaxFrameTime)) {
       char v[64];
       std::snprintf(v, sizeof v, "%g s (%g frames per second)", ft, 1 / ft);
-      return Error(std::string("frame time ") + v + ": a motion database takes clips of 1 to 10,000 frames per second (resample it first: segue convert --fps)", f);
+      return Error(std::string("frame time ") + v + ": a motion database takes clips of 1 to 10,000 frames per second (resample it first: segue convert --fps)",
+                   f);
     }
     if (!def && !p.signature.empty() && in.skel.signature() != p.signature) return skeleton_mismatch(p.skeleton, in.skel, p, f);
     if (p.signature.empty()) {
@@ -208,6 +208,5 @@ Status load_inputs(const std::vector<std::string>& files, const DatabaseOptions&
   }
   return Ok{};
 }
-
 
 }  // namespace segue::detail

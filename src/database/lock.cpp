@@ -40,7 +40,8 @@ Result<WriterLock> WriterLock::acquire(const std::string& db_path, const std::fu
     const std::string who = pid[0] ? "process " + std::string(pid) : "another process";
     if (std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count() > wait_seconds) {
       ::close(fd);
-      return Error("motion database: " + who + " is still writing it after " + std::to_string(static_cast<int>(wait_seconds)) + " s; try again when it is done", db_path);
+      return Error("motion database: " + who + " is still writing it after " + std::to_string(static_cast<int>(wait_seconds)) + " s; try again when it is done",
+                   db_path);
     }
     if (!told && notice) notice("waiting for " + who + ", which is writing " + db_path);
     told = true;
@@ -60,8 +61,7 @@ WriterLock& WriterLock::operator=(WriterLock&& o) noexcept {
 
 WriterLock::~WriterLock() {
   if (fd_ >= 0) {
-    if (::ftruncate(fd_, 0) != 0) {
-    }
+    if (::ftruncate(fd_, 0) != 0) {}
     ::flock(fd_, LOCK_UN);
     ::close(fd_);
   }

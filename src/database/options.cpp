@@ -8,7 +8,9 @@
 namespace segue {
 namespace {
 
-constexpr const char* kKeys = "threshold, sigma, sigma_rule, sigma_quantile, variation_factor, keep, keep_per_frame, max_per_frame, connect_factor, window, transitions_at, contact_gap, trivial_frames, prune, nu, height_weight, length_unit, joint_weights, weights, retarget, definition, mirror, clusters, match";
+constexpr const char* kKeys =
+    "threshold, sigma, sigma_rule, sigma_quantile, variation_factor, keep, keep_per_frame, max_per_frame, connect_factor, window, transitions_at, contact_gap, "
+    "trivial_frames, prune, nu, height_weight, length_unit, joint_weights, weights, retarget, definition, mirror, clusters, match";
 
 struct Rule {
   const char* name;
@@ -44,7 +46,8 @@ Status DatabaseOptions::validate() const {
   if (t.max_per_frame < 0) return range_error("max_per_frame", "0 (all) or more");
   if (!(t.connect_factor > 0 && finite(t.connect_factor))) return range_error("connect_factor", "positive");
   if (t.window < 1 || t.window > 60) return range_error("window", "1..60 frames");
-  if (t.frames == TransitionFrames::ContactChanges && t.window != 1) return range_error("window", "1 with transitions at contact changes (they compare single frames)");
+  if (t.frames == TransitionFrames::ContactChanges && t.window != 1)
+    return range_error("window", "1 with transitions at contact changes (they compare single frames)");
   if (!(t.contact_gap > 0 && t.contact_gap <= 10)) return range_error("contact_gap", "in (0, 10] seconds");
   if (t.trivial_frames < 0) return range_error("trivial_frames", "0 or more");
   if (!(weights.nu >= 0 && finite(weights.nu))) return range_error("nu", "0 or more");
@@ -86,6 +89,7 @@ nlohmann::json options_to_json(const DatabaseOptions& o) {
           {"definition", o.definition}};
 }
 
+// Long: one branch per key of the table in database/options.h, each a line or two.
 Status options_from_json(const nlohmann::json& j, DatabaseOptions& o, const std::string& source) {
   if (!j.is_object()) return Error("build options: expected a JSON object of " + std::string(kKeys), source);
   TransitionOptions& t = o.transitions;
@@ -93,54 +97,77 @@ Status options_from_json(const nlohmann::json& j, DatabaseOptions& o, const std:
   bool rule_given = false;
   try {
     for (const auto& [k, v] : j.items()) {
-      if (k == "threshold") t.min_probability = v.get<double>();
+      if (k == "threshold")
+        t.min_probability = v.get<double>();
       else if (k == "sigma") {
-        if (v.is_null()) t.sigma.reset();
-        else t.sigma = v.get<double>();
+        if (v.is_null())
+          t.sigma.reset();
+        else
+          t.sigma = v.get<double>();
       } else if (k == "sigma_rule") {
         const auto r = v.get<std::string>();
         if (r != "variation" && r != "clip_pairs" && r != "quantile")
           return Error("build options: sigma_rule: expected \"variation\", \"clip_pairs\" or \"quantile\", found \"" + r + "\"", source);
         t.sigma_rule = r == "quantile" ? SigmaRule::Quantile : r == "clip_pairs" ? SigmaRule::ClipPairs : SigmaRule::Variation;
         rule_given = true;
-      } else if (k == "sigma_quantile") t.sigma_quantile = v.get<double>();
-      else if (k == "variation_factor") t.variation_factor = v.get<double>();
-      else if (k == "keep") t.keep_probability = v.get<double>();
-      else if (k == "keep_per_frame") t.keep_per_frame = v.get<int>();
-      else if (k == "max_per_frame") t.max_per_frame = v.get<int>();
-      else if (k == "connect_factor") t.connect_factor = v.get<double>();
-      else if (k == "window") t.window = v.get<int>();
+      } else if (k == "sigma_quantile")
+        t.sigma_quantile = v.get<double>();
+      else if (k == "variation_factor")
+        t.variation_factor = v.get<double>();
+      else if (k == "keep")
+        t.keep_probability = v.get<double>();
+      else if (k == "keep_per_frame")
+        t.keep_per_frame = v.get<int>();
+      else if (k == "max_per_frame")
+        t.max_per_frame = v.get<int>();
+      else if (k == "connect_factor")
+        t.connect_factor = v.get<double>();
+      else if (k == "window")
+        t.window = v.get<int>();
       else if (k == "transitions_at") {
         auto m = transition_frames_from_name(v.get<std::string>());
         if (!m) return Error("build options: transitions_at: " + m.error().message, source);
         t.frames = *m;
-      } else if (k == "contact_gap") t.contact_gap = v.get<double>();
-      else if (k == "trivial_frames") t.trivial_frames = v.get<int>();
+      } else if (k == "contact_gap")
+        t.contact_gap = v.get<double>();
+      else if (k == "trivial_frames")
+        t.trivial_frames = v.get<int>();
       else if (k == "prune") {
         if (!v.is_object()) return Error("build options: prune: expected {rule: true|false}", source);
         for (const auto& [key, on] : v.items()) {
           const std::string r = key;  // a structured binding cannot be captured before C++20 in clang 14
           const auto* rule = std::find_if(std::begin(kRules), std::end(kRules), [&](const Rule& x) { return r == x.name; });
-          if (rule == std::end(kRules)) return Error("build options: unknown pruning rule '" + r + "' (contacts, local_maxima, threshold, connect, trivial, dead_ends)", source);
+          if (rule == std::end(kRules))
+            return Error("build options: unknown pruning rule '" + r + "' (contacts, local_maxima, threshold, connect, trivial, dead_ends)", source);
           t.*(rule->flag) = on.get<bool>();
         }
-      } else if (k == "nu") o.weights.nu = v.get<double>();
-      else if (k == "height_weight") o.weights.height = v.get<double>();
+      } else if (k == "nu")
+        o.weights.nu = v.get<double>();
+      else if (k == "height_weight")
+        o.weights.height = v.get<double>();
       else if (k == "length_unit") {
-        if (v.is_null()) o.length_unit.reset();
-        else o.length_unit = v.get<double>();
-      } else if (k == "joint_weights") o.weights.joint = v.get<std::vector<double>>();
-      else if (k == "weights") named = &v;
-      else if (k == "retarget") o.retarget = v.get<bool>();
-      else if (k == "mirror") o.mirror = v.get<bool>();
-      else if (k == "clusters") o.clusters = v.get<int>();
+        if (v.is_null())
+          o.length_unit.reset();
+        else
+          o.length_unit = v.get<double>();
+      } else if (k == "joint_weights")
+        o.weights.joint = v.get<std::vector<double>>();
+      else if (k == "weights")
+        named = &v;
+      else if (k == "retarget")
+        o.retarget = v.get<bool>();
+      else if (k == "mirror")
+        o.mirror = v.get<bool>();
+      else if (k == "clusters")
+        o.clusters = v.get<int>();
       else if (k == "match") {
         auto s = schema_from_json(v, source);
         if (!s) return s.error();
         o.match = std::move(s).value();
-      }
-      else if (k == "definition") o.definition = v.get<std::string>();
-      else return Error("build options: unknown key '" + k + "' (" + kKeys + ")", source);
+      } else if (k == "definition")
+        o.definition = v.get<std::string>();
+      else
+        return Error("build options: unknown key '" + k + "' (" + kKeys + ")", source);
     }
     if (j.contains("sigma_quantile") && !rule_given) t.sigma_rule = SigmaRule::Quantile;
     if (named) {

@@ -19,13 +19,15 @@ std::vector<int> transitions_per_frame(const MotionDatabase& db, int clip, doubl
 }
 
 std::vector<Jump> jumps_between(const MotionDatabase& db, int a, int b, double min_p) {
-  SEGUE_ASSERT(a >= 0 && b >= 0 && static_cast<std::size_t>(a) < db.clips.size() && static_cast<std::size_t>(b) < db.clips.size(), "jumps_between: no such clip");
+  SEGUE_ASSERT(a >= 0 && b >= 0 && static_cast<std::size_t>(a) < db.clips.size() && static_cast<std::size_t>(b) < db.clips.size(),
+               "jumps_between: no such clip");
   const int fa = db.info.clip_first_row[a], na = db.info.clip_frames[a];
   const int fb = db.info.clip_first_row[b], nb = db.info.clip_frames[b];
   std::vector<Jump> out;
   const auto lo = std::lower_bound(db.transitions.begin(), db.transitions.end(), fa, [](const Transition& t, int row) { return t.from < row; });
   for (auto it = lo; it != db.transitions.end() && it->from < fa + na; ++it)
-    if (it->to >= fb && it->to < fb + nb && static_cast<double>(it->probability) >= min_p) out.push_back({it->from - fa, it->to - fb, static_cast<double>(it->probability)});
+    if (it->to >= fb && it->to < fb + nb && static_cast<double>(it->probability) >= min_p)
+      out.push_back({it->from - fa, it->to - fb, static_cast<double>(it->probability)});
   return out;
 }
 

@@ -34,7 +34,8 @@ int find_clip(const std::vector<std::string>& clips, const std::string& name) {
 
 Error unknown_clip(const std::vector<std::string>& clips, const std::string& name, const std::string& db_path) {
   const std::string hint = did_you_mean(name, clips);
-  return Error("no clip named '" + name + "' in the database" + (hint.empty() ? " (its clips: " + name_list(clips) + "; segue graph lists them)" : hint), db_path);
+  return Error("no clip named '" + name + "' in the database" + (hint.empty() ? " (its clips: " + name_list(clips) + "; segue graph lists them)" : hint),
+               db_path);
 }
 
 Status detail::open_snapshot(Db& d, const std::string& db_path) {
@@ -145,16 +146,21 @@ Result<MotionDatabase> load_database(const std::string& db_path) {
       while (f.row()) {
         const auto b = f.col_blob(1);
         if (f.col_int(0) != expect || expect >= static_cast<long long>(rows.frames.size()))
-          return Error("motion database: damaged match_features (clip " + std::to_string(f.col_int(0) + 1) + " where clip " + std::to_string(expect + 1) + " was expected)", db_path);
+          return Error("motion database: damaged match_features (clip " + std::to_string(f.col_int(0) + 1) + " where clip " + std::to_string(expect + 1) +
+                           " was expected)",
+                       db_path);
         const std::size_t frames = static_cast<std::size_t>(rows.frames[expect]);
         if (b.size() != frames * V * sizeof(float))
-          return Error("motion database: damaged match_features row for clip " + std::to_string(f.col_int(0) + 1) + " (expected " + std::to_string(frames * V * 4) + " bytes)", db_path);
+          return Error("motion database: damaged match_features row for clip " + std::to_string(f.col_int(0) + 1) + " (expected " +
+                           std::to_string(frames * V * 4) + " bytes)",
+                       db_path);
         const std::size_t at = m.match_features.size();
         m.match_features.resize(at + frames * V);
         std::memcpy(m.match_features.data() + at, b.data(), b.size());
         ++expect;
       }
-      if (expect != static_cast<long long>(rows.frames.size())) return Error("motion database: match_features holds " + std::to_string(expect) + " of " + std::to_string(rows.frames.size()) + " clips", db_path);
+      if (expect != static_cast<long long>(rows.frames.size()))
+        return Error("motion database: match_features holds " + std::to_string(expect) + " of " + std::to_string(rows.frames.size()) + " clips", db_path);
       for (const float v : m.match_features)
         if (!std::isfinite(v)) return Error("motion database: damaged match_features (a value that is not finite)", db_path);
     } else if (joints) {
@@ -187,11 +193,9 @@ Result<std::vector<TransitionChoice>> transitions_at(const std::string& db_path,
        " WHERE t.from_row = ? AND t.probability >= ? ORDER BY t.probability DESC");
   q.integer(1, first + frame).real(2, min_probability);
   std::vector<TransitionChoice> out;
-  while (q.row())
-    out.push_back({q.col_text(0), static_cast<int>(q.col_int(1)), q.col_real(2), q.col_real(3)});
+  while (q.row()) out.push_back({q.col_text(0), static_cast<int>(q.col_int(1)), q.col_real(2), q.col_real(3)});
   return out;
 }
-
 
 Result<std::vector<long long>> transition_matrix(const std::string& db_path) {
   Db d;

@@ -57,7 +57,8 @@ Result<std::vector<TagRange>> read_tag_sidecar(const std::string& motion_path, c
       ab[i] = static_cast<int>(d);
     }
     if (ab[1] < ab[0] || ab[1] >= frames)
-      return Error(at + "frames " + std::to_string(ab[0]) + ".." + std::to_string(ab[1]) + " are not in " + m.filename().string() + " (frames 0.." + std::to_string(frames - 1) + ")",
+      return Error(at + "frames " + std::to_string(ab[0]) + ".." + std::to_string(ab[1]) + " are not in " + m.filename().string() + " (frames 0.." +
+                       std::to_string(frames - 1) + ")",
                    path);
     const std::string tag = e["tag"].get<std::string>();
     if (auto s = check_tag(tag); !s) return Error(at + s.error().message, path);
@@ -98,8 +99,9 @@ std::vector<std::string> tag_names(const MotionDatabase& db) {
 Error unknown_tag(const MotionDatabase& db, const std::string& tag) {
   const std::vector<std::string> names = tag_names(db);
   return Error("no frame of the database has the tag '" + tag + "'" +
-               (names.empty() ? std::string(" (it has no tags: segue tag DB --clip C --frames A:B --tag T adds them)")
-                              : did_you_mean(tag, names).empty() ? " (its tags: " + name_list(names) + ")" : did_you_mean(tag, names)));
+               (names.empty()                          ? std::string(" (it has no tags: segue tag DB --clip C --frames A:B --tag T adds them)")
+                    : did_you_mean(tag, names).empty() ? " (its tags: " + name_list(names) + ")"
+                                                       : did_you_mean(tag, names)));
 }
 }  // namespace
 

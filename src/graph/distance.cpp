@@ -77,7 +77,10 @@ DistanceKernel::DistanceKernel(const FrameFeatures& f) : n_(f.num_frames) {
     std::vector<float> v(static_cast<std::size_t>(m) * D);
     for (int i = 0; i < m; ++i) values(static_cast<std::size_t>(i), v.data() + static_cast<std::size_t>(i) * D);
     std::uint32_t seed = 12345;
-    const auto next = [&] { seed = seed * 1664525u + 1013904223u; return static_cast<int>((seed >> 8) % static_cast<std::uint32_t>(m)); };
+    const auto next = [&] {
+      seed = seed * 1664525u + 1013904223u;
+      return static_cast<int>((seed >> 8) % static_cast<std::uint32_t>(m));
+    };
     for (int t = 0; t < 4096; ++t) {
       const float* a = v.data() + static_cast<std::size_t>(next()) * D;
       const float* b = v.data() + static_cast<std::size_t>(next()) * D;
@@ -262,18 +265,21 @@ __attribute__((always_inline)) inline int eval(const KernelData& k, int i, int t
 // Rows in groups of R (kRowsBounded for both entry points: a value's bits must not depend on
 // which one computed it), the rest one at a time.
 template <int R, bool Bounded>
-__attribute__((always_inline)) inline void run(const KernelData& k, int i0, int i1, int t0, int t1, const float* thr, std::size_t thr_ld, float* out, std::size_t ld, long long* stopped) {
+__attribute__((always_inline)) inline void run(const KernelData& k, int i0, int i1, int t0, int t1, const float* thr, std::size_t thr_ld, float* out,
+                                               std::size_t ld, long long* stopped) {
   int i = i0;
   for (; i + R <= i1; i += R)
     for (int t = t0; t < t1; ++t) {
       const std::size_t at = static_cast<std::size_t>(i - i0) * ld + static_cast<std::size_t>(t - t0) * 16;
-      const int s = eval<R, Bounded>(k, i, t, Bounded ? thr + static_cast<std::size_t>(i - i0) * thr_ld + static_cast<std::size_t>(t - t0) * 16 : nullptr, thr_ld, out + at, ld);
+      const int s = eval<R, Bounded>(k, i, t, Bounded ? thr + static_cast<std::size_t>(i - i0) * thr_ld + static_cast<std::size_t>(t - t0) * 16 : nullptr,
+                                     thr_ld, out + at, ld);
       if constexpr (Bounded) stopped[s] += R * 16;
     }
   for (; i < i1; ++i)
     for (int t = t0; t < t1; ++t) {
       const std::size_t at = static_cast<std::size_t>(i - i0) * ld + static_cast<std::size_t>(t - t0) * 16;
-      const int s = eval<1, Bounded>(k, i, t, Bounded ? thr + static_cast<std::size_t>(i - i0) * thr_ld + static_cast<std::size_t>(t - t0) * 16 : nullptr, thr_ld, out + at, ld);
+      const int s = eval<1, Bounded>(k, i, t, Bounded ? thr + static_cast<std::size_t>(i - i0) * thr_ld + static_cast<std::size_t>(t - t0) * 16 : nullptr,
+                                     thr_ld, out + at, ld);
       if constexpr (Bounded) stopped[s] += 16;
     }
 }
@@ -286,10 +292,10 @@ constexpr int kRows = DistanceKernel::kRowsBounded;
 // interfered (the bounded one ran at half speed).
 #if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__)
 #define SEGUE_KERNEL_DISPATCH 1
-#define SEGUE_KERNEL_VARIANT(name, isa, bounded)                                                                                           \
+#define SEGUE_KERNEL_VARIANT(name, isa, bounded)                                                                                                          \
   __attribute__((target(isa), noinline)) void name(const KernelData& k, int i0, int i1, int t0, int t1, const float* thr, std::size_t thr_ld, float* out, \
-                                                      std::size_t ld, long long* st) {                                                      \
-    run<kRows, bounded>(k, i0, i1, t0, t1, thr, thr_ld, out, ld, st);                                                                        \
+                                                   std::size_t ld, long long* st) {                                                                       \
+    run<kRows, bounded>(k, i0, i1, t0, t1, thr, thr_ld, out, ld, st);                                                                                     \
   }
 SEGUE_KERNEL_VARIANT(run_v4, "arch=x86-64-v4", false)
 SEGUE_KERNEL_VARIANT(run_v4_bounded, "arch=x86-64-v4", true)
@@ -297,10 +303,12 @@ SEGUE_KERNEL_VARIANT(run_v3, "arch=x86-64-v3", false)
 SEGUE_KERNEL_VARIANT(run_v3_bounded, "arch=x86-64-v3", true)
 #undef SEGUE_KERNEL_VARIANT
 #endif
-__attribute__((noinline)) void run_base(const KernelData& k, int i0, int i1, int t0, int t1, const float* thr, std::size_t thr_ld, float* out, std::size_t ld, long long* st) {
+__attribute__((noinline)) void run_base(const KernelData& k, int i0, int i1, int t0, int t1, const float* thr, std::size_t thr_ld, float* out, std::size_t ld,
+                                        long long* st) {
   run<kRows, false>(k, i0, i1, t0, t1, thr, thr_ld, out, ld, st);
 }
-__attribute__((noinline)) void run_base_bounded(const KernelData& k, int i0, int i1, int t0, int t1, const float* thr, std::size_t thr_ld, float* out, std::size_t ld, long long* st) {
+__attribute__((noinline)) void run_base_bounded(const KernelData& k, int i0, int i1, int t0, int t1, const float* thr, std::size_t thr_ld, float* out,
+                                                std::size_t ld, long long* st) {
   run<kRows, true>(k, i0, i1, t0, t1, thr, thr_ld, out, ld, st);
 }
 
@@ -311,7 +319,8 @@ struct RunFns {
 RunFns pick() {
 #ifdef SEGUE_KERNEL_DISPATCH
   __builtin_cpu_init();
-  if (__builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512vl") && __builtin_cpu_supports("avx512bw") && __builtin_cpu_supports("avx512dq")) return {run_v4, run_v4_bounded};
+  if (__builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512vl") && __builtin_cpu_supports("avx512bw") && __builtin_cpu_supports("avx512dq"))
+    return {run_v4, run_v4_bounded};
   if (__builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma")) return {run_v3, run_v3_bounded};
 #endif
   return {run_base, run_base_bounded};
@@ -328,7 +337,8 @@ void DistanceKernel::tiles(int i0, int i1, int t0, int t1, float* out, std::size
 
 void DistanceKernel::tiles_bounded(int i0, int i1, int t0, int t1, const float* thr, std::size_t thr_ld, float* out, std::size_t ld, long long* stopped) const {
   SEGUE_ASSERT(0 <= i0 && i0 <= i1 && i1 <= n_ && 0 <= t0 && t0 <= t1 && t1 <= tiles_, "DistanceKernel::tiles_bounded: range out of bounds");
-  SEGUE_ASSERT(ld >= static_cast<std::size_t>(t1 - t0) * kLanes && thr_ld >= static_cast<std::size_t>(t1 - t0) * kLanes, "DistanceKernel::tiles_bounded: leading dimension too small");
+  SEGUE_ASSERT(ld >= static_cast<std::size_t>(t1 - t0) * kLanes && thr_ld >= static_cast<std::size_t>(t1 - t0) * kLanes,
+               "DistanceKernel::tiles_bounded: leading dimension too small");
   SEGUE_ASSERT(thr && stopped, "DistanceKernel::tiles_bounded: thresholds and counters required");
   const KernelData k{packed_.data(), rows_.data(), units_.data(), checkpoints_.data(), dims_, static_cast<int>(units_.size())};
   g_run.bounded(k, i0, i1, t0, t1, thr, thr_ld, out, ld, stopped);
@@ -344,7 +354,8 @@ void DistanceKernel::block(int i0, int i1, int j0, int j1, std::span<float> out)
   std::vector<float> row(ld);
   for (int i = i0; i < i1; ++i) {
     tiles(i, i + 1, t0, t1, row.data(), ld);
-    std::memcpy(out.data() + static_cast<std::size_t>(i - i0) * static_cast<std::size_t>(w), row.data() + (j0 - t0 * kLanes), static_cast<std::size_t>(w) * sizeof(float));
+    std::memcpy(out.data() + static_cast<std::size_t>(i - i0) * static_cast<std::size_t>(w), row.data() + (j0 - t0 * kLanes),
+                static_cast<std::size_t>(w) * sizeof(float));
   }
 }
 

@@ -51,39 +51,39 @@ FrameFeatures compute_features(const Skeleton& skeleton, const std::vector<const
 
   // Clips are independent: they fill their own rows, in parallel.
   parallel_for(0, static_cast<long long>(clips.size()), 1, 0, [&](long long c0, long long c1) {
-  for (long long ci = c0; ci < c1; ++ci) {
-    const Clip* c = clips[ci];
-    std::size_t row = static_cast<std::size_t>(F.clip_start[ci]);
-    const int n = c->num_frames();
-    // The root's world transform per frame (joint 0 is a root: world = local).
-    std::vector<Quat> root_rot(static_cast<std::size_t>(n));
-    std::vector<Vec3> root_pos(static_cast<std::size_t>(n));
-    std::vector<double> head(static_cast<std::size_t>(n));
-    for (int f = 0; f < n; ++f) {
-      root_rot[f] = c->rotation(f, 0);
-      root_pos[f] = c->translation(f, 0);
-      head[f] = heading_of(c->rotation(f, 0));
-    }
-    for (int f = 0; f < n; ++f, ++row) {
-      const auto uf = static_cast<std::size_t>(f);
-      const int a = std::max(0, f - 1), b = std::min(n - 1, f + 1);
-      const double dt = (b - a) * c->frame_time();
-      const Quat unyaw = quat_from_axis_index(1, -head[uf]);
-      F.height[row] = root_pos[uf].y;
-      F.rotation[row * J] = hemisphere(quat_normalize(unyaw * root_rot[uf]));
-      for (int k = 1; k < nj; ++k) F.rotation[row * J + static_cast<std::size_t>(k)] = hemisphere(quat_normalize(c->rotation(f, k)));
-      if (b == a) {
-        F.root_velocity[row] = {};
-        for (std::size_t k = 0; k < J; ++k) F.angular_velocity[row * J + k] = {};
-        continue;
+    for (long long ci = c0; ci < c1; ++ci) {
+      const Clip* c = clips[ci];
+      std::size_t row = static_cast<std::size_t>(F.clip_start[ci]);
+      const int n = c->num_frames();
+      // The root's world transform per frame (joint 0 is a root: world = local).
+      std::vector<Quat> root_rot(static_cast<std::size_t>(n));
+      std::vector<Vec3> root_pos(static_cast<std::size_t>(n));
+      std::vector<double> head(static_cast<std::size_t>(n));
+      for (int f = 0; f < n; ++f) {
+        root_rot[f] = c->rotation(f, 0);
+        root_pos[f] = c->translation(f, 0);
+        head[f] = heading_of(c->rotation(f, 0));
       }
-      F.root_velocity[row] = quat_rotate(unyaw, (root_pos[b] - root_pos[a]) / dt);
-      for (int k = 0; k < nj; ++k) {
-        const Quat qa = c->rotation(a, k), qb = c->rotation(b, k);
-        F.angular_velocity[row * J + static_cast<std::size_t>(k)] = quat_log_short(quat_inv_mul(qa, qb)) * (2.0 / dt);
+      for (int f = 0; f < n; ++f, ++row) {
+        const auto uf = static_cast<std::size_t>(f);
+        const int a = std::max(0, f - 1), b = std::min(n - 1, f + 1);
+        const double dt = (b - a) * c->frame_time();
+        const Quat unyaw = quat_from_axis_index(1, -head[uf]);
+        F.height[row] = root_pos[uf].y;
+        F.rotation[row * J] = hemisphere(quat_normalize(unyaw * root_rot[uf]));
+        for (int k = 1; k < nj; ++k) F.rotation[row * J + static_cast<std::size_t>(k)] = hemisphere(quat_normalize(c->rotation(f, k)));
+        if (b == a) {
+          F.root_velocity[row] = {};
+          for (std::size_t k = 0; k < J; ++k) F.angular_velocity[row * J + k] = {};
+          continue;
+        }
+        F.root_velocity[row] = quat_rotate(unyaw, (root_pos[b] - root_pos[a]) / dt);
+        for (int k = 0; k < nj; ++k) {
+          const Quat qa = c->rotation(a, k), qb = c->rotation(b, k);
+          F.angular_velocity[row * J + static_cast<std::size_t>(k)] = quat_log_short(quat_inv_mul(qa, qb)) * (2.0 / dt);
+        }
       }
     }
-  }
   });
   F.variation.assign(clips.size(), kMinVariation);
   parallel_for(0, static_cast<long long>(clips.size()), 1, 0, [&](long long c0, long long c1) {

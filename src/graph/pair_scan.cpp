@@ -97,7 +97,8 @@ void CandidateScan::grow(int c) {
   std::vector<Candidate> m(static_cast<std::size_t>(c) * static_cast<std::size_t>(c), Candidate{0, 0, kNoCandidate});
   for (int a = 0; a < clips && !pair_best.empty(); ++a)
     for (int b = 0; b < clips; ++b)
-      m[static_cast<std::size_t>(a) * static_cast<std::size_t>(c) + static_cast<std::size_t>(b)] = pair_best[static_cast<std::size_t>(a) * static_cast<std::size_t>(clips) + static_cast<std::size_t>(b)];
+      m[static_cast<std::size_t>(a) * static_cast<std::size_t>(c) + static_cast<std::size_t>(b)] =
+          pair_best[static_cast<std::size_t>(a) * static_cast<std::size_t>(clips) + static_cast<std::size_t>(b)];
   pair_best = std::move(m);
   clips = c;
 }
@@ -132,7 +133,9 @@ void sort_by_position(std::vector<Candidate>& v) {
   std::size_t a = 0;
   for (std::size_t r = 0; r < range; ++r) {
     const std::size_t b = at[r];
-    if (b - a > 1) std::sort(out.begin() + static_cast<std::ptrdiff_t>(a), out.begin() + static_cast<std::ptrdiff_t>(b), [](const Candidate& x, const Candidate& y) { return x.to < y.to; });
+    if (b - a > 1)
+      std::sort(out.begin() + static_cast<std::ptrdiff_t>(a), out.begin() + static_cast<std::ptrdiff_t>(b),
+                [](const Candidate& x, const Candidate& y) { return x.to < y.to; });
     a = b;
   }
   std::copy(out.begin(), out.end(), v.begin() + static_cast<std::ptrdiff_t>(begin));
@@ -271,7 +274,9 @@ float clip_pair_cut(float cap, const std::vector<double>& scale, int a, int b) {
   return cap * static_cast<float>(0.5 * (scale[a] + scale[b]));
 }
 
-float clip_pair_best_cut(float cap, float pair_cap, const std::vector<double>& scale, int a, int b) { return clip_pair_cut(a == b ? cap : pair_cap, scale, a, b); }
+float clip_pair_best_cut(float cap, float pair_cap, const std::vector<double>& scale, int a, int b) {
+  return clip_pair_cut(a == b ? cap : pair_cap, scale, a, b);
+}
 
 // Descent in the order the scan ranks pairs, key (D, r, j): a pair is a local minimum exactly
 // when its key is below every neighbour's in the same clip pair (earlier neighbours strictly
@@ -438,8 +443,7 @@ class PairScanRun {
   }
   void lower_pair(int a, int b, float d) {
     std::atomic<float>& p = pair_thr_[pair_index(a, b)];
-    for (float cur = p.load(std::memory_order_relaxed); d < cur && !p.compare_exchange_weak(cur, d, std::memory_order_relaxed);) {
-    }
+    for (float cur = p.load(std::memory_order_relaxed); d < cur && !p.compare_exchange_weak(cur, d, std::memory_order_relaxed);) {}
   }
 
   const PairScan& s_;
@@ -447,7 +451,7 @@ class PairScanRun {
   const std::vector<std::uint8_t>& contacts_;
   const ScanOptions& o_;
   const DistanceKernel& kernel_;
-  const std::vector<int>& clip_;                   // per frame
+  const std::vector<int>& clip_;                  // per frame
   const std::vector<std::pair<int, int>>& work_;  // block pairs
   std::span<const int> items_;
   const int first_new_, n_, W_, K_, C_, nblocks_;
@@ -673,7 +677,9 @@ void TileScanner::scan_item(int item) {
     // Transposed: rows [e0, jend) x columns [h0, w1).
     const std::size_t tld = static_cast<std::size_t>(w1 - h0);
     for (int r = h0; r < w1; ++r)
-      for (int j = e0; j < jend; ++j) tr_[static_cast<std::size_t>(j - e0) * tld + static_cast<std::size_t>(r - h0)] = D[static_cast<std::size_t>(r - h0) * ld_ + static_cast<std::size_t>(j - base)];
+      for (int j = e0; j < jend; ++j)
+        tr_[static_cast<std::size_t>(j - e0) * tld + static_cast<std::size_t>(r - h0)] =
+            D[static_cast<std::size_t>(r - h0) * ld_ + static_cast<std::size_t>(j - base)];
     scan_tile(tr_.data(), tld, e0, h0, j0, j1, i0, i1);
     deliver(J);
   }
@@ -845,7 +851,8 @@ void TileScanner::scan_local_minima(const Row& row, int ja, int jb) {
     const auto edge = [&](int j) {
       const float m = M[j];
       const bool l = j - 1 >= cs, rr = j + 1 < ce;
-      if ((!l || (m < M[j - 1] && m < U[j - 1] && m <= Dn[j - 1])) && (!rr || (m <= M[j + 1] && m < U[j + 1] && m <= Dn[j + 1])) && m < U[j] && m <= Dn[j]) take(row, j);
+      if ((!l || (m < M[j - 1] && m < U[j - 1] && m <= Dn[j - 1])) && (!rr || (m <= M[j + 1] && m < U[j + 1] && m <= Dn[j + 1])) && m < U[j] && m <= Dn[j])
+        take(row, j);
     };
     if (a == cs) edge(cs);
     const int ia = std::max(a, cs + 1), ib = std::min(e, ce - 1);

@@ -34,7 +34,7 @@ std::vector<int> largest_component(const FrameFeatures& f, const std::vector<Tra
   // Iterative Tarjan.
   std::vector<int> index(static_cast<std::size_t>(n), -1), low(static_cast<std::size_t>(n), 0), comp(static_cast<std::size_t>(n), -1);
   std::vector<char> on_stack(static_cast<std::size_t>(n), 0);
-  std::vector<int> stack, call;        // Tarjan stack; DFS stack of frames
+  std::vector<int> stack, call;                           // Tarjan stack; DFS stack of frames
   std::vector<int> edge(static_cast<std::size_t>(n), 0);  // next edge to visit per frame
   int counter = 0, ncomp = 0, best = -1, best_size = 0;
   for (int root = 0; root < n; ++root) {

@@ -101,9 +101,7 @@ namespace {
 // Candidates between compact frames (keyed by the compared frame r itself: ScanOptions::every_pair)
 // and rows of the input: play row(r) - 1, land on row(j). Both maps are increasing, so a sorted
 // list stays sorted. to_compact drops what is not between transition frames.
-Candidate to_rows(const TransitionFrameSet& s, const Candidate& c) {
-  return {s.row[c.from] - 1, s.row[c.to], c.distance};
-}
+Candidate to_rows(const TransitionFrameSet& s, const Candidate& c) { return {s.row[c.from] - 1, s.row[c.to], c.distance}; }
 std::optional<Candidate> to_compact(const TransitionFrameSet& s, const Candidate& c) {
   const std::size_t n = s.compact.size();
   if (c.from < 0 || static_cast<std::size_t>(c.from) + 1 >= n || c.to < 0 || static_cast<std::size_t>(c.to) >= n) return std::nullopt;
@@ -268,8 +266,8 @@ class TransitionPipeline {
 
 }  // namespace
 
-TransitionBuild build_transitions(const FrameFeatures& full, const std::vector<std::uint8_t>& full_contacts, const TransitionOptions& o, TransitionBuildInput in,
-                                  std::span<const std::uint8_t> frame_rules) {
+TransitionBuild build_transitions(const FrameFeatures& full, const std::vector<std::uint8_t>& full_contacts, const TransitionOptions& o,
+                                  TransitionBuildInput in, std::span<const std::uint8_t> frame_rules) {
   if (full.num_frames == 0) return {};
   return TransitionPipeline(full, full_contacts, o, in, frame_rules).run();
 }

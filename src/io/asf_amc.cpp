@@ -61,7 +61,10 @@ class Lines {
     return false;
   }
   // Puts the last line back (next() returns it again).
-  void unread(std::size_t pos, int line) { pos_ = pos; line_ = line; }
+  void unread(std::size_t pos, int line) {
+    pos_ = pos;
+    line_ = line;
+  }
   std::size_t pos() const { return pos_; }
   int line() const { return line_; }
   Error error(std::string m, int column = 1) const { return Error{std::move(m), std::string(file_), line_, column}; }
@@ -268,8 +271,7 @@ class AsfParser {
       for (std::size_t i = 1; i < w_.size(); ++i) {
         const int child = a_.find(w_[i].text);
         if (child < 0) return in_.error("unknown bone " + quoted(w_[i].text) + " in :hierarchy", w_[i].column);
-        if (a_.bones[child].parent != -2)
-          return in_.error("bone " + quoted(w_[i].text) + " has two parents in :hierarchy", w_[i].column);
+        if (a_.bones[child].parent != -2) return in_.error("bone " + quoted(w_[i].text) + " has two parents in :hierarchy", w_[i].column);
         a_.bones[child].parent = parent;
       }
     }
@@ -350,8 +352,8 @@ Result<AmcMotion> parse_amc(std::string_view text, std::string_view file_name, c
       dst += first[b];
     }
     if (w.size() - 1 != count)
-      return in.error("expected " + std::to_string(count) + " values for " + quoted(k) + " (its dofs in the ASF), found " +
-                          std::to_string(w.size() - 1), w[0].column);
+      return in.error("expected " + std::to_string(count) + " values for " + quoted(k) + " (its dofs in the ASF), found " + std::to_string(w.size() - 1),
+                      w[0].column);
     for (std::size_t i = 0; i < count; ++i)
       if (!to_double(w[i + 1].text, dst[i]))
         return in.error("expected a number for " + quoted(k) + " value " + std::to_string(i + 1) + ", found " + quoted(w[i + 1].text), w[i + 1].column);

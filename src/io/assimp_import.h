@@ -15,7 +15,7 @@ inline void configure_assimp(Assimp::Importer& imp) {
   imp.SetPropertyBool(AI_CONFIG_IMPORT_FBX_READ_LIGHTS, false);
 }
 
-inline constexpr unsigned kAssimpFlags = aiProcess_Triangulate | aiProcess_JoinIdenticalVertices | aiProcess_LimitBoneWeights |
-                                         aiProcess_GenSmoothNormals | aiProcess_ValidateDataStructure;
+inline constexpr unsigned kAssimpFlags =
+    aiProcess_Triangulate | aiProcess_JoinIdenticalVertices | aiProcess_LimitBoneWeights | aiProcess_GenSmoothNormals | aiProcess_ValidateDataStructure;
 
 }  // namespace segue::detail

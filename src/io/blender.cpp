@@ -111,7 +111,8 @@ Result<int> run(const std::vector<std::string>& args, const std::string& log, do
 
 namespace {
 // Runs `script` on `input` with Blender and moves its saved scene onto `path`.
-Status run_blender_save(const char* script, const std::string& input, double fps_value, const std::string& base, const std::string& path, const BlenderOptions& o) {
+Status run_blender_save(const char* script, const std::string& input, double fps_value, const std::string& base, const std::string& path,
+                        const BlenderOptions& o) {
   const std::string py = base + ".py", log = base + ".log", out = base + ".blend";
   struct Cleanup {
     std::vector<std::string> files;
@@ -126,8 +127,7 @@ Status run_blender_save(const char* script, const std::string& input, double fps
   auto rc = run({o.executable, "-b", "--factory-startup", "--python-exit-code", "1", "--python", py, "--", input, fps, out}, log, o.timeout_seconds);
   if (!rc) return Error(path + ": " + rc.error().message);
   std::error_code ec;
-  if (*rc != 0 || !std::filesystem::exists(out, ec))
-    return Error(path + ": Blender failed (exit " + std::to_string(*rc) + "): " + tail_of(log, 600));
+  if (*rc != 0 || !std::filesystem::exists(out, ec)) return Error(path + ": Blender failed (exit " + std::to_string(*rc) + "): " + tail_of(log, 600));
   std::filesystem::rename(out, path, ec);
   if (ec) return Error(path + ": cannot replace: " + ec.message());
   return Ok{};

@@ -122,8 +122,7 @@ class HierarchyParser {
       }
       if (iequals(w, "MOTION") && roots > 0) break;
       c_.set_pos(save);
-      return c_.error(std::string(roots == 0 ? "expected ROOT after HIERARCHY" : "expected ROOT or MOTION after the hierarchy") +
-                      ", found " + show(w));
+      return c_.error(std::string(roots == 0 ? "expected ROOT after HIERARCHY" : "expected ROOT or MOTION after the hierarchy") + ", found " + show(w));
     }
     return Ok{};
   }
@@ -158,8 +157,7 @@ class HierarchyParser {
       while (!name.empty() && (name.back() == ' ' || name.back() == '\t')) name.remove_suffix(1);
     }
     if (name.empty()) return c_.error(std::string("expected a joint name after ") + keyword);
-    if (name.find_first_of("{}") != std::string_view::npos)
-      return c_.error(std::string("a joint name cannot contain '{' or '}': ") + show(name));
+    if (name.find_first_of("{}") != std::string_view::npos) return c_.error(std::string("a joint name cannot contain '{' or '}': ") + show(name));
     if (d_.joints.size() >= 100000) return c_.error("more than 100000 joints: not a skeleton");
     BvhJoint j;
     j.name = std::string(name);
@@ -218,9 +216,9 @@ class HierarchyParser {
       } else {
         c_.set_pos(save);
         if (w.empty()) return c_.error("unexpected end of file" + joint_ref(self) + ": expected '}'");
-        const std::string expected = !top.have_offset ? "OFFSET"
-                                     : (!top.have_channels && !top.have_children) ? "CHANNELS, JOINT, End Site or '}'"
-                                                                                 : "JOINT, End Site or '}'";
+        const std::string expected = !top.have_offset    ? "OFFSET"
+            : (!top.have_channels && !top.have_children) ? "CHANNELS, JOINT, End Site or '}'"
+                                                         : "JOINT, End Site or '}'";
         return c_.error("expected " + expected + joint_ref(self) + ", found " + show(w));
       }
     }
@@ -232,8 +230,7 @@ class HierarchyParser {
     const int nl = c_.line(), nc = c_.column();
     std::string_view w = c_.word();
     int n = -1;
-    if (!w.empty() && w.size() <= 2 && std::all_of(w.begin(), w.end(), [](char ch) { return ch >= '0' && ch <= '9'; }))
-      n = std::stoi(std::string(w));
+    if (!w.empty() && w.size() <= 2 && std::all_of(w.begin(), w.end(), [](char ch) { return ch >= '0' && ch <= '9'; })) n = std::stoi(std::string(w));
     if (n < 0) return c_.error_at("expected a channel count after CHANNELS" + joint_ref(self) + ", found " + show(w), nl, nc);
     if (n > ChannelLayout::kMaxChannels)
       return c_.error_at("CHANNELS " + std::to_string(n) + joint_ref(self) + ": at most 9 channels (3 position, 3 rotation, 3 scale) are supported", nl, nc);
@@ -244,8 +241,9 @@ class HierarchyParser {
       std::string_view cw = c_.word();
       auto ch = channel_from_name(cw);
       if (!ch)
-        return c_.error_at("expected channel " + std::to_string(i + 1) + " of " + std::to_string(n) + joint_ref(self) +
-                               " (Xposition ... Zrotation), found " + show(cw), l, col);
+        return c_.error_at(
+            "expected channel " + std::to_string(i + 1) + " of " + std::to_string(n) + joint_ref(self) + " (Xposition ... Zrotation), found " + show(cw), l,
+            col);
       if (!is_rotation(*ch))
         for (int k = 0; k < layout.count; ++k)
           if (layout[k] == *ch) return c_.error_at("channel " + std::string(cw) + " appears twice" + joint_ref(self), l, col);
@@ -323,8 +321,12 @@ Status parse_motion_header(Cursor& c, BvhDocument& d) {
   if (iequals(a, "Frame")) {
     c.skip_blank();
     std::string_view b = c.word();
-    if (iequals(b, "Time:")) ok = true;
-    else if (iequals(b, "Time")) { c.skip_blank(); ok = c.word() == ":"; }
+    if (iequals(b, "Time:"))
+      ok = true;
+    else if (iequals(b, "Time")) {
+      c.skip_blank();
+      ok = c.word() == ":";
+    }
   }
   if (!ok) return c.error_at("expected 'Frame Time:' after the frame count, found " + show(a), tl, tc);
   c.skip_blank();
@@ -341,7 +343,6 @@ Status parse_motion_header(Cursor& c, BvhDocument& d) {
   if (!c.at_line_end()) return c.error("expected the end of the 'Frame Time:' line, found " + show(c.word()));
   return Ok{};
 }
-
 
 // ---- 4. motion data -----------------------------------------------------------------------------
 // One chunk of data lines, parsed into `out` (frame-major). Lines hold exactly `channels` numbers
@@ -500,7 +501,8 @@ Status parse_motion_data(Cursor& c, BvhDocument& d, const BvhReadOptions& opt, i
           break;
         default: {
           Cursor probe(std::string_view(ch.error.pos, static_cast<std::size_t>(me - ch.error.pos)), "");
-          m += "expected a number for " + value_ref(d, ch.error.value) + " (value " + std::to_string(ch.error.value + 1) + " of " + std::to_string(C) + "), found " + show(probe.word());
+          m += "expected a number for " + value_ref(d, ch.error.value) + " (value " + std::to_string(ch.error.value + 1) + " of " + std::to_string(C) +
+              "), found " + show(probe.word());
         }
       }
       return c.error_at(m, l, col);
@@ -515,7 +517,8 @@ Status parse_motion_data(Cursor& c, BvhDocument& d, const BvhReadOptions& opt, i
   }
   const long long found = before;
   if (found != d.num_frames) {
-    const std::string m = "frame count mismatch: 'Frames:' says " + std::to_string(d.num_frames) + " but the motion section has " + std::to_string(found) + " data lines";
+    const std::string m =
+        "frame count mismatch: 'Frames:' says " + std::to_string(d.num_frames) + " but the motion section has " + std::to_string(found) + " data lines";
     if (!opt.accept_frame_count_mismatch) return c.error_at(m, frames_line, 1);
     if (warnings) warnings->push_back(Error(m, std::string(c.file()), frames_line).to_string() + "; using " + std::to_string(found));
     if (found > 2000000000LL) return c.error_at("too many frames", frames_line, 1);
@@ -529,8 +532,7 @@ Status parse_motion_data(Cursor& c, BvhDocument& d, const BvhReadOptions& opt, i
 }  // namespace
 
 // ---- 5. entry points ------------------------------------------------------------------------------
-Result<BvhDocument> parse_bvh(std::string_view text, std::string_view file_name, const BvhReadOptions& options,
-                              std::vector<std::string>* warnings) {
+Result<BvhDocument> parse_bvh(std::string_view text, std::string_view file_name, const BvhReadOptions& options, std::vector<std::string>* warnings) {
   Cursor c(text, file_name);
   BvhDocument d;
   HierarchyParser h(c, d);

@@ -99,8 +99,10 @@ class GlbWriter {
       m_.nodes.push_back(node);
     }
     for (int j = 0; j < J_; ++j) {
-      if (s_.parent(j) >= 0) m_.nodes[s_.parent(j)].children.push_back(j);
-      else roots_.push_back(j);
+      if (s_.parent(j) >= 0)
+        m_.nodes[s_.parent(j)].children.push_back(j);
+      else
+        roots_.push_back(j);
     }
   }
 
@@ -185,8 +187,8 @@ class GlbWriter {
     std::vector<std::uint16_t> jts;
     for (const auto& jv : sm.joints)
       for (int k = 0; k < 4; ++k) jts.push_back(static_cast<std::uint16_t>(std::max(0, jv[k])));
-    prim.attributes["JOINTS_0"] =
-        add_raw_accessor(m_, jts.data(), jts.size() * 2, TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT, TINYGLTF_TYPE_VEC4, sm.positions.size(), TINYGLTF_TARGET_ARRAY_BUFFER);
+    prim.attributes["JOINTS_0"] = add_raw_accessor(m_, jts.data(), jts.size() * 2, TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT, TINYGLTF_TYPE_VEC4,
+                                                   sm.positions.size(), TINYGLTF_TARGET_ARRAY_BUFFER);
     prim.indices = add_raw_accessor(m_, sm.triangles.data(), sm.triangles.size() * 12, TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT, TINYGLTF_TYPE_SCALAR,
                                     sm.triangles.size() * 3, TINYGLTF_TARGET_ELEMENT_ARRAY_BUFFER);
     prim.mode = TINYGLTF_MODE_TRIANGLES;

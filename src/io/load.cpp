@@ -62,8 +62,7 @@ Result<LoadedMotion> load_motion(const std::string& path, const LoadOptions& opt
   LoadedMotion out;
   if (ext == ".asf" || ext == ".amc") {
     out.skeleton_path = ext == ".asf" ? path : (options.asf_path.empty() ? find_asf_for(path) : options.asf_path);
-    if (out.skeleton_path.empty())
-      return Error{"cannot find the ASF skeleton for this AMC file (looked for <subject>.asf beside it): pass --asf FILE", path};
+    if (out.skeleton_path.empty()) return Error{"cannot find the ASF skeleton for this AMC file (looked for <subject>.asf beside it): pass --asf FILE", path};
     auto asf = read_asf(out.skeleton_path);
     if (!asf) return asf.error();
     std::optional<AmcMotion> amc;
@@ -88,8 +87,7 @@ Result<LoadedMotion> load_motion(const std::string& path, const LoadOptions& opt
     auto f = MappedFile::open(path);
     if (!f) return f.error();
     const auto t = f->text().substr(0, 64);
-    if (t.find("HIERARCHY") == std::string_view::npos)
-      return Error{"unknown motion format (expected .bvh, .asf, .amc, .fbx, .gltf or .glb)", path};
+    if (t.find("HIERARCHY") == std::string_view::npos) return Error{"unknown motion format (expected .bvh, .asf, .amc, .fbx, .gltf or .glb)", path};
   }
   auto doc = read_bvh(path, options.bvh, &out.warnings);
   if (!doc) return doc.error();

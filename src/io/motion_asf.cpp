@@ -89,13 +89,29 @@ Result<Motion> motion_from_asf_amc(const AsfSkeleton& asf, const AmcMotion* amc,
       bool translated = false;
       for (std::size_t k = 0; k < dofs.size(); ++k) {
         switch (dofs[k]) {
-          case AsfDof::RX: m = quat_from_axis_index(0, rad(dv[k])) * m; break;
-          case AsfDof::RY: m = quat_from_axis_index(1, rad(dv[k])) * m; break;
-          case AsfDof::RZ: m = quat_from_axis_index(2, rad(dv[k])) * m; break;
-          case AsfDof::TX: t.x = dv[k]; translated = true; break;
-          case AsfDof::TY: t.y = dv[k]; translated = true; break;
-          case AsfDof::TZ: t.z = dv[k]; translated = true; break;
-          case AsfDof::L: break;  // bone stretching: not representable in BVH; ignored
+          case AsfDof::RX:
+            m = quat_from_axis_index(0, rad(dv[k])) * m;
+            break;
+          case AsfDof::RY:
+            m = quat_from_axis_index(1, rad(dv[k])) * m;
+            break;
+          case AsfDof::RZ:
+            m = quat_from_axis_index(2, rad(dv[k])) * m;
+            break;
+          case AsfDof::TX:
+            t.x = dv[k];
+            translated = true;
+            break;
+          case AsfDof::TY:
+            t.y = dv[k];
+            translated = true;
+            break;
+          case AsfDof::TZ:
+            t.z = dv[k];
+            translated = true;
+            break;
+          case AsfDof::L:
+            break;  // bone stretching: not representable in BVH; ignored
         }
       }
       const std::size_t ai = static_cast<std::size_t>(b + 1);

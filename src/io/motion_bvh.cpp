@@ -8,9 +8,12 @@ namespace segue {
 
 std::string_view offset_mode_name(OffsetMode m) {
   switch (m) {
-    case OffsetMode::Auto: return "auto";
-    case OffsetMode::Replace: return "replace";
-    case OffsetMode::Add: return "add";
+    case OffsetMode::Auto:
+      return "auto";
+    case OffsetMode::Replace:
+      return "replace";
+    case OffsetMode::Add:
+      return "add";
   }
   return "auto";
 }

@@ -53,8 +53,8 @@ Xf identity_xf() {
 // Inverse of an affine matrix (3x3 part inverted in general).
 Xf inverse(const Xf& a) {
   const auto& m = a.m;
-  const double det = m[0][0] * (m[1][1] * m[2][2] - m[1][2] * m[2][1]) - m[0][1] * (m[1][0] * m[2][2] - m[1][2] * m[2][0]) +
-                     m[0][2] * (m[1][0] * m[2][1] - m[1][1] * m[2][0]);
+  const double det =
+      m[0][0] * (m[1][1] * m[2][2] - m[1][2] * m[2][1]) - m[0][1] * (m[1][0] * m[2][2] - m[1][2] * m[2][0]) + m[0][2] * (m[1][0] * m[2][1] - m[1][1] * m[2][0]);
   Xf x = identity_xf();
   if (std::abs(det) < 1e-300) return x;
   const double id = 1.0 / det;
@@ -96,7 +96,6 @@ Xf trs(Vec3 t, Quat r, Vec3 s) {
 Vec3 vec_of(const aiVectorKey& k) { return {k.mValue.x, k.mValue.y, k.mValue.z}; }
 Quat quat_of(const aiQuatKey& k) { return quat_normalize({k.mValue.w, k.mValue.x, k.mValue.y, k.mValue.z}); }
 
-
 }  // namespace
 
 bool is_scene_file(const std::string& path) {
@@ -122,7 +121,8 @@ Result<SceneMotion> read_scene_here(const std::string& path) {
   Assimp::Importer imp;
   configure_assimp(imp);
   const aiScene* sc = imp.ReadFile(path, kAssimpFlags);
-  if (!sc || !sc->mRootNode) return Error(std::string("cannot read this file as ") + (lower_extension(path) == ".fbx" ? "FBX" : "glTF") + ": " + imp.GetErrorString(), path);
+  if (!sc || !sc->mRootNode)
+    return Error(std::string("cannot read this file as ") + (lower_extension(path) == ".fbx" ? "FBX" : "glTF") + ": " + imp.GetErrorString(), path);
   return from_scene(sc, path);
 }
 
@@ -256,7 +256,8 @@ Result<SceneMotion> deserialize(std::string_view bytes, const std::string& name)
   m.skeleton = std::move(sk).value();
   const int nf = r.pod<int>();
   const double dt = r.pod<double>();
-  if (!r.ok || nf < 1 || static_cast<std::size_t>(nf) * static_cast<std::size_t>(nj) * (sizeof(Quat) + sizeof(Vec3)) > r.b.size()) return Error("reading this file gave a broken animation", name);
+  if (!r.ok || nf < 1 || static_cast<std::size_t>(nf) * static_cast<std::size_t>(nj) * (sizeof(Quat) + sizeof(Vec3)) > r.b.size())
+    return Error("reading this file gave a broken animation", name);
   m.clip = Clip(nj, nf, dt);
   for (int f = 0; f < nf; ++f) {
     std::memcpy(m.clip.rotations(f).data(), r.b.data(), m.clip.rotations(f).size_bytes());
@@ -335,8 +336,7 @@ Result<SceneMotion> collect(Child c, const std::string& name) {
   const std::string bytes = read_to_end(c.fd);
   ::close(c.fd);
   int status = 0;
-  while (::waitpid(c.pid, &status, 0) < 0 && errno == EINTR) {
-  }
+  while (::waitpid(c.pid, &status, 0) < 0 && errno == EINTR) {}
   // Killed by a signal, or (under a sanitizer, which catches the signal) exited with an error.
   const std::string how = WIFSIGNALED(status) ? "signal " + std::to_string(WTERMSIG(status)) : "exit " + std::to_string(WEXITSTATUS(status));
   if (WIFSIGNALED(status) || !WIFEXITED(status) || WEXITSTATUS(status) != 0)
@@ -456,180 +456,181 @@ struct SceneReader {
 
   // Nodes by name; the node world transforms at rest.
   void index_nodes() {
-  {
-    std::vector<std::pair<const aiNode*, Xf>> st{{sc->mRootNode, from_ai(sc->mRootNode->mTransformation)}};
-    while (!st.empty()) {
-      auto [n, w] = st.back();
-      st.pop_back();
-      by_name.emplace(n->mName.C_Str(), n);
-      rest_world[n] = w;
-      for (unsigned c = 0; c < n->mNumChildren; ++c) st.push_back({n->mChildren[c], mul(w, from_ai(n->mChildren[c]->mTransformation))});
+    {
+      std::vector<std::pair<const aiNode*, Xf>> st{{sc->mRootNode, from_ai(sc->mRootNode->mTransformation)}};
+      while (!st.empty()) {
+        auto [n, w] = st.back();
+        st.pop_back();
+        by_name.emplace(n->mName.C_Str(), n);
+        rest_world[n] = w;
+        for (unsigned c = 0; c < n->mNumChildren; ++c) st.push_back({n->mChildren[c], mul(w, from_ai(n->mChildren[c]->mTransformation))});
+      }
     }
-  }
   }
 
   Status find_joints() {
-  // Joints: nodes skinned meshes bind to, and nodes the first animation moves, with the nodes
-  // between them and their lowest common ancestor.
-  for (const auto& [n, w] : rest_world)
-    for (unsigned k = 0; k < n->mNumMeshes; ++k) mesh_nodes[n].push_back(n->mMeshes[k]);
-  for (const auto& [node, meshes] : mesh_nodes)
-    for (unsigned mi : meshes) {
-      const aiMesh* m = sc->mMeshes[mi];
-      for (unsigned b = 0; b < m->mNumBones; ++b) {
-        const std::string bn = m->mBones[b]->mName.C_Str();
-        if (auto it = by_name.find(bn); it != by_name.end()) {
-          wanted.insert(it->second);
-          bind_of.emplace(bn, mul(rest_world[node], inverse(from_ai(m->mBones[b]->mOffsetMatrix))));
+    // Joints: nodes skinned meshes bind to, and nodes the first animation moves, with the nodes
+    // between them and their lowest common ancestor.
+    for (const auto& [n, w] : rest_world)
+      for (unsigned k = 0; k < n->mNumMeshes; ++k) mesh_nodes[n].push_back(n->mMeshes[k]);
+    for (const auto& [node, meshes] : mesh_nodes)
+      for (unsigned mi : meshes) {
+        const aiMesh* m = sc->mMeshes[mi];
+        for (unsigned b = 0; b < m->mNumBones; ++b) {
+          const std::string bn = m->mBones[b]->mName.C_Str();
+          if (auto it = by_name.find(bn); it != by_name.end()) {
+            wanted.insert(it->second);
+            bind_of.emplace(bn, mul(rest_world[node], inverse(from_ai(m->mBones[b]->mOffsetMatrix))));
+          }
         }
       }
+    anim = sc->mNumAnimations > 0 ? sc->mAnimations[0] : nullptr;
+    out.animations = static_cast<int>(sc->mNumAnimations);
+    if (anim) {
+      out.animation = anim->mName.C_Str();
+      out.ticks_per_second = anim->mTicksPerSecond;
+      for (unsigned c = 0; c < anim->mNumChannels; ++c)
+        if (auto it = by_name.find(anim->mChannels[c]->mNodeName.C_Str()); it != by_name.end()) {
+          channel[it->second] = anim->mChannels[c];
+          wanted.insert(it->second);
+        }
     }
-  anim = sc->mNumAnimations > 0 ? sc->mAnimations[0] : nullptr;
-  out.animations = static_cast<int>(sc->mNumAnimations);
-  if (anim) {
-    out.animation = anim->mName.C_Str();
-    out.ticks_per_second = anim->mTicksPerSecond;
-    for (unsigned c = 0; c < anim->mNumChannels; ++c)
-      if (auto it = by_name.find(anim->mChannels[c]->mNodeName.C_Str()); it != by_name.end()) {
-        channel[it->second] = anim->mChannels[c];
-        wanted.insert(it->second);
-      }
-  }
-  if (wanted.empty()) {
-    unsigned verts = 0;
-    for (unsigned i = 0; i < sc->mNumMeshes; ++i) verts += sc->mMeshes[i]->mNumVertices;
-    return Error("no skeleton here: the file holds " + std::to_string(sc->mNumMeshes) + " meshes (" + std::to_string(verts) + " vertices) without bones and " +
-                     std::to_string(sc->mNumAnimations) + " animations moving no node; segue reads characters (skinned meshes) and skeletal animation",
-                 path);
-  }
-  return Ok{};
+    if (wanted.empty()) {
+      unsigned verts = 0;
+      for (unsigned i = 0; i < sc->mNumMeshes; ++i) verts += sc->mMeshes[i]->mNumVertices;
+      return Error("no skeleton here: the file holds " + std::to_string(sc->mNumMeshes) + " meshes (" + std::to_string(verts) +
+                       " vertices) without bones and " + std::to_string(sc->mNumAnimations) +
+                       " animations moving no node; segue reads characters (skinned meshes) and skeletal animation",
+                   path);
+    }
+    return Ok{};
   }
 
   void find_common_ancestor() {
-  // Parents (Assimp nodes know theirs) and the lowest common ancestor.
-  auto depth = [](const aiNode* n) {
-    int d = 0;
-    for (; n->mParent; n = n->mParent) ++d;
-    return d;
-  };
-  lca = *wanted.begin();
-  for (const aiNode* n : wanted) {
-    const aiNode* a = lca;
-    const aiNode* b = n;
-    while (depth(a) > depth(b)) a = a->mParent;
-    while (depth(b) > depth(a)) b = b->mParent;
-    while (a != b) {
-      a = a->mParent;
-      b = b->mParent;
+    // Parents (Assimp nodes know theirs) and the lowest common ancestor.
+    auto depth = [](const aiNode* n) {
+      int d = 0;
+      for (; n->mParent; n = n->mParent) ++d;
+      return d;
+    };
+    lca = *wanted.begin();
+    for (const aiNode* n : wanted) {
+      const aiNode* a = lca;
+      const aiNode* b = n;
+      while (depth(a) > depth(b)) a = a->mParent;
+      while (depth(b) > depth(a)) b = b->mParent;
+      while (a != b) {
+        a = a->mParent;
+        b = b->mParent;
+      }
+      lca = a;
     }
-    lca = a;
-  }
   }
 
   void drop_placement_nodes() {
-  // Nodes above the skeleton that hold only the scene's placement (Blender's armature object: a
-  // constant scale 100 and the axis turn) are not joints: while the common ancestor has a single
-  // wanted child path and does not move, step down.
-  auto constant_channel = [&](const aiNode* n) {
-    const auto it = channel.find(n);
-    if (it == channel.end()) return true;
-    const aiNodeAnim* ch = it->second;
-    auto same_v = [](const aiVectorKey* k, unsigned c) {
-      for (unsigned i = 1; i < c; ++i)
-        if (!(k[i].mValue == k[0].mValue)) return false;
-      return true;
-    };
-    bool same_r = true;
-    for (unsigned i = 1; i < ch->mNumRotationKeys; ++i) same_r = same_r && ch->mRotationKeys[i].mValue == ch->mRotationKeys[0].mValue;
-    return same_r && same_v(ch->mPositionKeys, ch->mNumPositionKeys) && same_v(ch->mScalingKeys, ch->mNumScalingKeys);
-  };
-  while (!bind_of.count(lca->mName.C_Str()) && constant_channel(lca)) {
-    const aiNode* only = nullptr;
-    int count = 0;
-    for (unsigned c = 0; c < lca->mNumChildren; ++c) {
-      bool holds = false;
-      for (const aiNode* n : wanted)
-        for (const aiNode* a = n; a && !holds; a = a->mParent) holds = a == lca->mChildren[c];
-      if (holds) {
-        only = lca->mChildren[c];
-        ++count;
-      }
-    }
-    if (count != 1) break;
-    if (auto it = channel.find(lca); it != channel.end() && it->second->mNumRotationKeys > 0) {
-      // Its constant keys are its placement: bake them into the node's rest transform.
+    // Nodes above the skeleton that hold only the scene's placement (Blender's armature object: a
+    // constant scale 100 and the axis turn) are not joints: while the common ancestor has a single
+    // wanted child path and does not move, step down.
+    auto constant_channel = [&](const aiNode* n) {
+      const auto it = channel.find(n);
+      if (it == channel.end()) return true;
       const aiNodeAnim* ch = it->second;
-      const aiVector3D p = ch->mNumPositionKeys ? ch->mPositionKeys[0].mValue : aiVector3D();
-      const aiVector3D sc3 = ch->mNumScalingKeys ? ch->mScalingKeys[0].mValue : aiVector3D(1, 1, 1);
-      const aiQuaternion q = ch->mRotationKeys[0].mValue;
-      Xf placed = trs({p.x, p.y, p.z}, quat_normalize({q.w, q.x, q.y, q.z}), {sc3.x, sc3.y, sc3.z});
-      const Xf above = lca->mParent ? rest_world[lca->mParent] : identity_xf();
-      const Xf old_world = rest_world[lca], new_world = mul(above, placed);
-      // Everything below moves with it: recompute the rest worlds of the subtree.
-      const Xf delta = mul(new_world, inverse(old_world));
-      for (auto& [n, w] : rest_world)
-        for (const aiNode* a = n; a; a = a->mParent)
-          if (a == lca) {
-            w = mul(delta, w);
-            break;
-          }
+      auto same_v = [](const aiVectorKey* k, unsigned c) {
+        for (unsigned i = 1; i < c; ++i)
+          if (!(k[i].mValue == k[0].mValue)) return false;
+        return true;
+      };
+      bool same_r = true;
+      for (unsigned i = 1; i < ch->mNumRotationKeys; ++i) same_r = same_r && ch->mRotationKeys[i].mValue == ch->mRotationKeys[0].mValue;
+      return same_r && same_v(ch->mPositionKeys, ch->mNumPositionKeys) && same_v(ch->mScalingKeys, ch->mNumScalingKeys);
+    };
+    while (!bind_of.count(lca->mName.C_Str()) && constant_channel(lca)) {
+      const aiNode* only = nullptr;
+      int count = 0;
+      for (unsigned c = 0; c < lca->mNumChildren; ++c) {
+        bool holds = false;
+        for (const aiNode* n : wanted)
+          for (const aiNode* a = n; a && !holds; a = a->mParent) holds = a == lca->mChildren[c];
+        if (holds) {
+          only = lca->mChildren[c];
+          ++count;
+        }
+      }
+      if (count != 1) break;
+      if (auto it = channel.find(lca); it != channel.end() && it->second->mNumRotationKeys > 0) {
+        // Its constant keys are its placement: bake them into the node's rest transform.
+        const aiNodeAnim* ch = it->second;
+        const aiVector3D p = ch->mNumPositionKeys ? ch->mPositionKeys[0].mValue : aiVector3D();
+        const aiVector3D sc3 = ch->mNumScalingKeys ? ch->mScalingKeys[0].mValue : aiVector3D(1, 1, 1);
+        const aiQuaternion q = ch->mRotationKeys[0].mValue;
+        Xf placed = trs({p.x, p.y, p.z}, quat_normalize({q.w, q.x, q.y, q.z}), {sc3.x, sc3.y, sc3.z});
+        const Xf above = lca->mParent ? rest_world[lca->mParent] : identity_xf();
+        const Xf old_world = rest_world[lca], new_world = mul(above, placed);
+        // Everything below moves with it: recompute the rest worlds of the subtree.
+        const Xf delta = mul(new_world, inverse(old_world));
+        for (auto& [n, w] : rest_world)
+          for (const aiNode* a = n; a; a = a->mParent)
+            if (a == lca) {
+              w = mul(delta, w);
+              break;
+            }
+      }
+      wanted.erase(lca);
+      channel.erase(lca);
+      lca = only;
     }
-    wanted.erase(lca);
-    channel.erase(lca);
-    lca = only;
-  }
   }
 
   void order_joints() {
-  std::set<const aiNode*> joints;
-  for (const aiNode* n : wanted)
-    for (const aiNode* a = n; a; a = a->mParent) {
-      joints.insert(a);
-      if (a == lca) break;
+    std::set<const aiNode*> joints;
+    for (const aiNode* n : wanted)
+      for (const aiNode* a = n; a; a = a->mParent) {
+        joints.insert(a);
+        if (a == lca) break;
+      }
+    // Preorder from the common ancestor: parents before children.
+    std::vector<const aiNode*> st{lca};
+    while (!st.empty()) {
+      const aiNode* n = st.back();
+      st.pop_back();
+      index[n] = static_cast<int>(order.size());
+      order.push_back(n);
+      for (unsigned c = n->mNumChildren; c-- > 0;)
+        if (joints.count(n->mChildren[c])) st.push_back(n->mChildren[c]);
     }
-  // Preorder from the common ancestor: parents before children.
-  std::vector<const aiNode*> st{lca};
-  while (!st.empty()) {
-    const aiNode* n = st.back();
-    st.pop_back();
-    index[n] = static_cast<int>(order.size());
-    order.push_back(n);
-    for (unsigned c = n->mNumChildren; c-- > 0;)
-      if (joints.count(n->mChildren[c])) st.push_back(n->mChildren[c]);
-  }
-  nj = static_cast<int>(order.size());
+    nj = static_cast<int>(order.size());
   }
 
   Status build_skeleton() {
-  // Bind pose: the bone's bind where a mesh gives one, else the rest world transform carried from
-  // the nearest bound ancestor (so a non-bone joint moves rigidly with its bound parent).
-  std::vector<Xf> bind(static_cast<std::size_t>(nj));
-  for (int j = 0; j < nj; ++j) {
-    const aiNode* n = order[j];
-    if (auto it = bind_of.find(n->mName.C_Str()); it != bind_of.end()) {
-      bind[j] = it->second;
-    } else if (j > 0 && n->mParent && index.count(n->mParent)) {
-      bind[j] = mul(bind[index[n->mParent]], from_ai(n->mTransformation));
-    } else {
-      bind[j] = rest_world[n];
+    // Bind pose: the bone's bind where a mesh gives one, else the rest world transform carried from
+    // the nearest bound ancestor (so a non-bone joint moves rigidly with its bound parent).
+    std::vector<Xf> bind(static_cast<std::size_t>(nj));
+    for (int j = 0; j < nj; ++j) {
+      const aiNode* n = order[j];
+      if (auto it = bind_of.find(n->mName.C_Str()); it != bind_of.end()) {
+        bind[j] = it->second;
+      } else if (j > 0 && n->mParent && index.count(n->mParent)) {
+        bind[j] = mul(bind[index[n->mParent]], from_ai(n->mTransformation));
+      } else {
+        bind[j] = rest_world[n];
+      }
     }
-  }
-  SkeletonBuilder sb;
-  out.bind_positions.resize(nj);
-  bind_rot.resize(nj);
-  for (int j = 0; j < nj; ++j) {
-    const aiNode* n = order[j];
-    const int p = j == 0 ? -1 : index[n->mParent];
-    const Vec3 bp = position(bind[j]);
-    out.bind_positions[j] = bp;
-    bind_rot[j] = rotation(bind[j]);
-    const Vec3 off = p >= 0 ? bp - out.bind_positions[p] : bp;
-    sb.add_joint(n->mName.C_Str(), p, off, p < 0 ? layout_position_rotation(EulerOrder::ZYX) : layout_rotation(EulerOrder::ZYX));
-  }
-  auto sk = sb.build();
-  if (!sk) return Error(sk.error().message, path);
-  out.skeleton = std::move(sk).value();
-  return Ok{};
+    SkeletonBuilder sb;
+    out.bind_positions.resize(nj);
+    bind_rot.resize(nj);
+    for (int j = 0; j < nj; ++j) {
+      const aiNode* n = order[j];
+      const int p = j == 0 ? -1 : index[n->mParent];
+      const Vec3 bp = position(bind[j]);
+      out.bind_positions[j] = bp;
+      bind_rot[j] = rotation(bind[j]);
+      const Vec3 off = p >= 0 ? bp - out.bind_positions[p] : bp;
+      sb.add_joint(n->mName.C_Str(), p, off, p < 0 ? layout_position_rotation(EulerOrder::ZYX) : layout_rotation(EulerOrder::ZYX));
+    }
+    auto sk = sb.build();
+    if (!sk) return Error(sk.error().message, path);
+    out.skeleton = std::move(sk).value();
+    return Ok{};
   }
 
   Status sample_animation() {
@@ -651,82 +652,81 @@ struct SceneReader {
 
   Result<KeyTimes> key_times() const {
     const double tps = anim->mTicksPerSecond > 0 ? anim->mTicksPerSecond : 25.0;
-  // The key rate: the densest channel's mean spacing (key times are floats: glTF's seconds
-  // become float milliseconds, so single spacings are off by 1e-4); the frame time it gives is
-  // snapped to a whole number of frames per second when within 0.01.
-  double first = 1e300, last = -1e300;
-  unsigned most = 0;
-  double most_span = 0;
-  for (const auto& [n, ch] : channel) {
-    auto scan = [&](const auto* keys, unsigned count) {
-      if (count == 0) return;
-      first = std::min(first, static_cast<double>(keys[0].mTime));
-      last = std::max(last, static_cast<double>(keys[count - 1].mTime));
-      if (count > most) {
-        most = count;
-        most_span = keys[count - 1].mTime - keys[0].mTime;
-      }
-    };
-    scan(ch->mPositionKeys, ch->mNumPositionKeys);
-    scan(ch->mRotationKeys, ch->mNumRotationKeys);
-    scan(ch->mScalingKeys, ch->mNumScalingKeys);
-  }
-  // Frames fall on the keys: the sampling step is the keys' own spacing in ticks. Only the frame
-  // time is snapped: an FBX that Blender wrote from a BVH with "Frame Time: 0.0166667" keys at
-  // 59.9988 per second, and sampling at 1/60 s drifted off its keys (a 3% interpolation by the
-  // clip's end, and a slerp on every frame).
-  KeyTimes k;
-  k.step = most > 1 && most_span > 0 ? most_span / (most - 1) : 1.0;
-  if (!(last >= first)) last = first = 0;
-  k.first = first;
-  k.dt = k.step / tps;
-  if (const double fps = 1.0 / k.dt; std::abs(fps - std::round(fps)) < 0.01 && std::round(fps) > 0) k.dt = 1.0 / std::round(fps);
-  k.frames = static_cast<int>(std::lround((last - first) / k.step)) + 1;
-  if (k.frames < 1 || k.frames > 10000000) return Error("the animation's keys span " + std::to_string(k.frames) + " frames (expected 1 to 10^7)", path);
-  return k;
-
+    // The key rate: the densest channel's mean spacing (key times are floats: glTF's seconds
+    // become float milliseconds, so single spacings are off by 1e-4); the frame time it gives is
+    // snapped to a whole number of frames per second when within 0.01.
+    double first = 1e300, last = -1e300;
+    unsigned most = 0;
+    double most_span = 0;
+    for (const auto& [n, ch] : channel) {
+      auto scan = [&](const auto* keys, unsigned count) {
+        if (count == 0) return;
+        first = std::min(first, static_cast<double>(keys[0].mTime));
+        last = std::max(last, static_cast<double>(keys[count - 1].mTime));
+        if (count > most) {
+          most = count;
+          most_span = keys[count - 1].mTime - keys[0].mTime;
+        }
+      };
+      scan(ch->mPositionKeys, ch->mNumPositionKeys);
+      scan(ch->mRotationKeys, ch->mNumRotationKeys);
+      scan(ch->mScalingKeys, ch->mNumScalingKeys);
+    }
+    // Frames fall on the keys: the sampling step is the keys' own spacing in ticks. Only the frame
+    // time is snapped: an FBX that Blender wrote from a BVH with "Frame Time: 0.0166667" keys at
+    // 59.9988 per second, and sampling at 1/60 s drifted off its keys (a 3% interpolation by the
+    // clip's end, and a slerp on every frame).
+    KeyTimes k;
+    k.step = most > 1 && most_span > 0 ? most_span / (most - 1) : 1.0;
+    if (!(last >= first)) last = first = 0;
+    k.first = first;
+    k.dt = k.step / tps;
+    if (const double fps = 1.0 / k.dt; std::abs(fps - std::round(fps)) < 0.01 && std::round(fps) > 0) k.dt = 1.0 / std::round(fps);
+    k.frames = static_cast<int>(std::lround((last - first) / k.step)) + 1;
+    if (k.frames < 1 || k.frames > 10000000) return Error("the animation's keys span " + std::to_string(k.frames) + " frames (expected 1 to 10^7)", path);
+    return k;
   }
 
   Animated animated_joints() const {
-  // World transforms per frame: nodes above the skeleton at rest, joints animated. Per joint
-  // its rest TRS and channel are looked up once, and each channel's keys are walked with a
-  // cursor (frame times only grow). Where every scale is uniform (skeletons almost always:
-  // FBX unit scales are) transforms compose as rotation, translation and one scale factor;
-  // otherwise as 4x4 matrices.
-  const aiNode* above = lca->mParent;
-  const Xf base = above ? rest_world.at(above) : identity_xf();
-  Animated a;
-  a.base = base;
-  std::vector<AnimatedJoint>& js = a.joints;
-  js.resize(nj);
-  auto uniform = [](Vec3 v) { return std::abs(v.x - v.y) <= 1e-6 * std::abs(v.x) && std::abs(v.x - v.z) <= 1e-6 * std::abs(v.x); };
-  bool& all_uniform = a.uniform;
-  for (int j = 0; j < nj; ++j) {
-    const aiNode* n = order[j];
-    aiVector3D s0, p0;
-    aiQuaternion r0;
-    n->mTransformation.Decompose(s0, r0, p0);
-    AnimatedJoint& J = js[j];
-    J.t = {p0.x, p0.y, p0.z};
-    J.s = {s0.x, s0.y, s0.z};
-    J.r = quat_normalize({r0.w, r0.x, r0.y, r0.z});
-    all_uniform = all_uniform && uniform(J.s);
-    if (auto it = channel.find(n); it != channel.end()) {
-      J.ch = it->second;
-      for (unsigned k = 0; k < J.ch->mNumScalingKeys; ++k) all_uniform = all_uniform && uniform(vec_of(J.ch->mScalingKeys[k]));
+    // World transforms per frame: nodes above the skeleton at rest, joints animated. Per joint
+    // its rest TRS and channel are looked up once, and each channel's keys are walked with a
+    // cursor (frame times only grow). Where every scale is uniform (skeletons almost always:
+    // FBX unit scales are) transforms compose as rotation, translation and one scale factor;
+    // otherwise as 4x4 matrices.
+    const aiNode* above = lca->mParent;
+    const Xf base = above ? rest_world.at(above) : identity_xf();
+    Animated a;
+    a.base = base;
+    std::vector<AnimatedJoint>& js = a.joints;
+    js.resize(nj);
+    auto uniform = [](Vec3 v) { return std::abs(v.x - v.y) <= 1e-6 * std::abs(v.x) && std::abs(v.x - v.z) <= 1e-6 * std::abs(v.x); };
+    bool& all_uniform = a.uniform;
+    for (int j = 0; j < nj; ++j) {
+      const aiNode* n = order[j];
+      aiVector3D s0, p0;
+      aiQuaternion r0;
+      n->mTransformation.Decompose(s0, r0, p0);
+      AnimatedJoint& J = js[j];
+      J.t = {p0.x, p0.y, p0.z};
+      J.s = {s0.x, s0.y, s0.z};
+      J.r = quat_normalize({r0.w, r0.x, r0.y, r0.z});
+      all_uniform = all_uniform && uniform(J.s);
+      if (auto it = channel.find(n); it != channel.end()) {
+        J.ch = it->second;
+        for (unsigned k = 0; k < J.ch->mNumScalingKeys; ++k) all_uniform = all_uniform && uniform(vec_of(J.ch->mScalingKeys[k]));
+      }
     }
-  }
-  aiVector3D bs, bp;
-  aiQuaternion bq;
-  aiMatrix4x4 base_ai;
-  for (int r = 0; r < 4; ++r)
-    for (int c = 0; c < 4; ++c) base_ai[static_cast<unsigned>(r)][static_cast<unsigned>(c)] = static_cast<float>(base.m[r][c]);
-  base_ai.Decompose(bs, bq, bp);
-  all_uniform = all_uniform && uniform({bs.x, bs.y, bs.z});
-  a.base_r = quat_normalize({bq.w, bq.x, bq.y, bq.z});
-  a.base_t = {bp.x, bp.y, bp.z};
-  a.base_s = bs.x;
-  return a;
+    aiVector3D bs, bp;
+    aiQuaternion bq;
+    aiMatrix4x4 base_ai;
+    for (int r = 0; r < 4; ++r)
+      for (int c = 0; c < 4; ++c) base_ai[static_cast<unsigned>(r)][static_cast<unsigned>(c)] = static_cast<float>(base.m[r][c]);
+    base_ai.Decompose(bs, bq, bp);
+    all_uniform = all_uniform && uniform({bs.x, bs.y, bs.z});
+    a.base_r = quat_normalize({bq.w, bq.x, bq.y, bq.z});
+    a.base_t = {bp.x, bp.y, bp.z};
+    a.base_s = bs.x;
+    return a;
   }
 
   void sample_blocks(const KeyTimes& times, Animated joints);
@@ -769,47 +769,47 @@ void SceneReader::sample_blocks(const KeyTimes& times, Animated aj) {
   const Vec3 base_t = aj.base_t;
   const double base_s = aj.base_s;
   for (std::size_t f0 = 0; f0 < NF; f0 += block)
-  for (int j = 0; j < nj; ++j) {
-    AnimatedJoint& J = aj.joints[j];
-    const int p = out.skeleton.parent(j);
-    const std::size_t jo = static_cast<std::size_t>(j) * block, po0 = p >= 0 ? static_cast<std::size_t>(p) * block : 0;
-    const Quat bind_c = quat_conj(bind_rot[j]);
-    for (std::size_t f = f0; f < std::min(NF, f0 + block); ++f) {
-      const std::size_t o = jo + (f - f0), po = po0 + (f - f0);  // this frame's slots in the block
-      const double t = first + static_cast<double>(f) * step;
-      Vec3 tp = J.t, ts = J.s;
-      Quat tr = J.r;
-      if (J.ch) {  // components not keyed keep the node's own
-        if (J.ch->mNumPositionKeys) tp = at_vec(J.ch->mPositionKeys, J.ch->mNumPositionKeys, J.kp, t);
-        if (J.ch->mNumRotationKeys) tr = at_quat(J.ch->mRotationKeys, J.ch->mNumRotationKeys, J.kr, t);
-        if (J.ch->mNumScalingKeys) ts = at_vec(J.ch->mScalingKeys, J.ch->mNumScalingKeys, J.ks, t);
-      }
-      if (all_uniform) {
-        const Quat pr = p >= 0 ? wrot[po] : base_r;
-        const Vec3 pt = p >= 0 ? wpos[po] : base_t;
-        const double ps = p >= 0 ? wscale[po] : base_s;
-        // Products of unit quaternions stay unit to rounding; only the stored rotation is normalized.
-        wrot[o] = pr * tr;
-        wpos[o] = pt + quat_rotate(pr, tp * ps);
-        wscale[o] = ps * ts.x;
-      } else {
-        wxf[o] = mul(p >= 0 ? wxf[po] : base, trs(tp, tr, ts));
-        wrot[o] = rotation(wxf[o]);
-        wpos[o] = position(wxf[o]);
-      }
-      // Rotation away from the bind pose (segue's rest frames are the world's).
-      const Quat wr = wrel[o] = wrot[o] * bind_c;
-      const int fi = static_cast<int>(f);
-      if (p >= 0) {
-        const Quat pwr = wrel[po];
-        out.clip.rotation(fi, j) = quat_normalize(quat_inv_mul(pwr, wr));
-        out.clip.translation(fi, j) = quat_rotate(quat_conj(pwr), wpos[o] - wpos[po]);
-      } else {
-        out.clip.rotation(fi, j) = quat_normalize(wr);
-        out.clip.translation(fi, j) = wpos[o];
+    for (int j = 0; j < nj; ++j) {
+      AnimatedJoint& J = aj.joints[j];
+      const int p = out.skeleton.parent(j);
+      const std::size_t jo = static_cast<std::size_t>(j) * block, po0 = p >= 0 ? static_cast<std::size_t>(p) * block : 0;
+      const Quat bind_c = quat_conj(bind_rot[j]);
+      for (std::size_t f = f0; f < std::min(NF, f0 + block); ++f) {
+        const std::size_t o = jo + (f - f0), po = po0 + (f - f0);  // this frame's slots in the block
+        const double t = first + static_cast<double>(f) * step;
+        Vec3 tp = J.t, ts = J.s;
+        Quat tr = J.r;
+        if (J.ch) {  // components not keyed keep the node's own
+          if (J.ch->mNumPositionKeys) tp = at_vec(J.ch->mPositionKeys, J.ch->mNumPositionKeys, J.kp, t);
+          if (J.ch->mNumRotationKeys) tr = at_quat(J.ch->mRotationKeys, J.ch->mNumRotationKeys, J.kr, t);
+          if (J.ch->mNumScalingKeys) ts = at_vec(J.ch->mScalingKeys, J.ch->mNumScalingKeys, J.ks, t);
+        }
+        if (all_uniform) {
+          const Quat pr = p >= 0 ? wrot[po] : base_r;
+          const Vec3 pt = p >= 0 ? wpos[po] : base_t;
+          const double ps = p >= 0 ? wscale[po] : base_s;
+          // Products of unit quaternions stay unit to rounding; only the stored rotation is normalized.
+          wrot[o] = pr * tr;
+          wpos[o] = pt + quat_rotate(pr, tp * ps);
+          wscale[o] = ps * ts.x;
+        } else {
+          wxf[o] = mul(p >= 0 ? wxf[po] : base, trs(tp, tr, ts));
+          wrot[o] = rotation(wxf[o]);
+          wpos[o] = position(wxf[o]);
+        }
+        // Rotation away from the bind pose (segue's rest frames are the world's).
+        const Quat wr = wrel[o] = wrot[o] * bind_c;
+        const int fi = static_cast<int>(f);
+        if (p >= 0) {
+          const Quat pwr = wrel[po];
+          out.clip.rotation(fi, j) = quat_normalize(quat_inv_mul(pwr, wr));
+          out.clip.translation(fi, j) = quat_rotate(quat_conj(pwr), wpos[o] - wpos[po]);
+        } else {
+          out.clip.rotation(fi, j) = quat_normalize(wr);
+          out.clip.translation(fi, j) = wpos[o];
+        }
       }
     }
-  }
 }
 
 SkinnedMesh SceneReader::read_mesh(const aiNode* node, const aiMesh* m) {

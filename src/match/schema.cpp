@@ -25,10 +25,14 @@ bool operator==(const MatchChannel& a, const MatchChannel& b) { return a.kind ==
 
 const char* channel_kind_name(ChannelKind k) {
   switch (k) {
-    case ChannelKind::Position: return "position";
-    case ChannelKind::Velocity: return "velocity";
-    case ChannelKind::TrajectoryPosition: return "trajectory_position";
-    case ChannelKind::TrajectoryDirection: return "trajectory_direction";
+    case ChannelKind::Position:
+      return "position";
+    case ChannelKind::Velocity:
+      return "velocity";
+    case ChannelKind::TrajectoryPosition:
+      return "trajectory_position";
+    case ChannelKind::TrajectoryDirection:
+      return "trajectory_direction";
   }
   return "?";
 }
@@ -48,9 +52,8 @@ std::string channel_label(const MatchChannel& c) {
 MatchSchema default_match_schema() {
   const std::vector<double> t = {1.0 / 3, 2.0 / 3, 1.0};
   MatchSchema s;
-  s.channels = {{ChannelKind::Position, "LeftFoot", {}, 0.75},        {ChannelKind::Position, "RightFoot", {}, 0.75},
-                {ChannelKind::Velocity, "LeftFoot", {}, 1.0},         {ChannelKind::Velocity, "RightFoot", {}, 1.0},
-                {ChannelKind::Velocity, "Hips", {}, 1.0},             {ChannelKind::TrajectoryPosition, "", t, 2.0},
+  s.channels = {{ChannelKind::Position, "LeftFoot", {}, 0.75}, {ChannelKind::Position, "RightFoot", {}, 0.75}, {ChannelKind::Velocity, "LeftFoot", {}, 1.0},
+                {ChannelKind::Velocity, "RightFoot", {}, 1.0}, {ChannelKind::Velocity, "Hips", {}, 1.0},       {ChannelKind::TrajectoryPosition, "", t, 2.0},
                 {ChannelKind::TrajectoryDirection, "", t, 1.5}};
   return s;
 }
@@ -59,8 +62,10 @@ nlohmann::json schema_to_json(const MatchSchema& s) {
   nlohmann::json ch = nlohmann::json::array();
   for (const auto& c : s.channels) {
     nlohmann::json j = {{"kind", channel_kind_name(c.kind)}, {"weight", c.weight}};
-    if (c.is_trajectory()) j["times"] = c.times;
-    else j["joint"] = c.joint;
+    if (c.is_trajectory())
+      j["times"] = c.times;
+    else
+      j["joint"] = c.joint;
     ch.push_back(j);
   }
   return {{"channels", ch}};
@@ -82,11 +87,16 @@ Result<MatchSchema> schema_from_json(const nlohmann::json& j, const std::string&
       if (k == "kind") {
         if (!v.is_string()) return bad(at + "kind: expected one of " + kKinds);
         const std::string name = v.get<std::string>();
-        if (name == "position") m.kind = ChannelKind::Position;
-        else if (name == "velocity") m.kind = ChannelKind::Velocity;
-        else if (name == "trajectory_position") m.kind = ChannelKind::TrajectoryPosition;
-        else if (name == "trajectory_direction") m.kind = ChannelKind::TrajectoryDirection;
-        else return bad(at + "unknown kind '" + name + "' (" + kKinds + ")");
+        if (name == "position")
+          m.kind = ChannelKind::Position;
+        else if (name == "velocity")
+          m.kind = ChannelKind::Velocity;
+        else if (name == "trajectory_position")
+          m.kind = ChannelKind::TrajectoryPosition;
+        else if (name == "trajectory_direction")
+          m.kind = ChannelKind::TrajectoryDirection;
+        else
+          return bad(at + "unknown kind '" + name + "' (" + kKinds + ")");
         kind = true;
       } else if (k == "joint") {
         if (!v.is_string() || v.get<std::string>().empty()) return bad(at + "joint: expected a joint name");

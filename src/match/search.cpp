@@ -12,10 +12,20 @@ namespace {
 typedef float v4 __attribute__((vector_size(16)));
 typedef float v8 __attribute__((vector_size(32)));
 typedef float v16 __attribute__((vector_size(64)));
-template <int W> struct Vec;
-template <> struct Vec<4> { using T = v4; };
-template <> struct Vec<8> { using T = v8; };
-template <> struct Vec<16> { using T = v16; };
+template <int W>
+struct Vec;
+template <>
+struct Vec<4> {
+  using T = v4;
+};
+template <>
+struct Vec<8> {
+  using T = v8;
+};
+template <>
+struct Vec<16> {
+  using T = v16;
+};
 
 // Squared distance of q to a row, and to a box (q clamped into [lo, hi] per value). Both add the
 // same terms in the same order, so bound <= cost holds in floating point as well (each term of the
@@ -63,14 +73,14 @@ __attribute__((always_inline)) inline float box_cost(const float* lo, const floa
 }
 
 struct Args {
-  const float* data;   // rows in tree order, stride floats each
-  const int* id;       // tree order -> row
+  const float* data;  // rows in tree order, stride floats each
+  const int* id;      // tree order -> row
   int stride, rows;
   const float* q;
   const float* pairs;  // per inner node (pair_at): its two children's boxes, lo and hi each, 4 x stride
   const int* pair_at;
-  const int* right;    // nodes: the second child (the first is the next node), or -1 for a leaf
-  const int* first;    // nodes: first tree-order row
+  const int* right;  // nodes: the second child (the first is the next node), or -1 for a leaf
+  const int* first;  // nodes: first tree-order row
   const int* count;
   const std::uint8_t* allowed;  // by row (brute force)
   float bias;
@@ -156,9 +166,9 @@ __attribute__((always_inline)) inline MatchIndex::Match brute_impl(const Args& A
   return best;
 }
 
-#define SEGUE_MATCH_VARIANT(NAME, W, ATTR)                                                                                          \
+#define SEGUE_MATCH_VARIANT(NAME, W, ATTR)                                                                                                   \
   ATTR MatchIndex::Match search_##NAME(const Args& A, MatchIndex::Match best, MatchIndex::Stats& st) { return search_impl<W>(A, best, st); } \
-  ATTR MatchIndex::Match brute_##NAME(const Args& A, MatchIndex::Match best) { return brute_impl<W>(A, best); } \
+  ATTR MatchIndex::Match brute_##NAME(const Args& A, MatchIndex::Match best) { return brute_impl<W>(A, best); }                              \
   ATTR float cost_##NAME(const float* x, const float* q, int stride) { return row_cost<W>(x, q, stride); }
 
 SEGUE_MATCH_VARIANT(v4, 16, __attribute__((target("arch=x86-64-v4"))))
@@ -286,8 +296,20 @@ float MatchIndex::cost(int row, std::span<const float> query) const {
 MatchIndex::Match MatchIndex::search(std::span<const float> query, float bias, int skip_first, int skip_last, Match incumbent, Stats* stats) const {
   Padded p;
   padded(query, p.q);
-  Args A{tree_.data.data(), tree_.id.data(), stride_, static_cast<int>(tree_.id.size()), p.q, tree_.pairs.data(), tree_.pair_at.data(), tree_.right.data(), tree_.first.data(),
-         tree_.count.data(), allowed_.data(), bias, skip_first, skip_last};
+  Args A{tree_.data.data(),
+         tree_.id.data(),
+         stride_,
+         static_cast<int>(tree_.id.size()),
+         p.q,
+         tree_.pairs.data(),
+         tree_.pair_at.data(),
+         tree_.right.data(),
+         tree_.first.data(),
+         tree_.count.data(),
+         allowed_.data(),
+         bias,
+         skip_first,
+         skip_last};
   Stats local;
   const Match m = kernels().search(A, incumbent, stats ? *stats : local);
   return m;

@@ -20,8 +20,10 @@ std::string num(double v) {
 
 std::string tick_label(double v) {
   char b[32];
-  if (v != 0 && (std::fabs(v) >= 1e5 || std::fabs(v) < 1e-3)) std::snprintf(b, sizeof b, "%.2g", v);
-  else std::snprintf(b, sizeof b, "%g", v);
+  if (v != 0 && (std::fabs(v) >= 1e5 || std::fabs(v) < 1e-3))
+    std::snprintf(b, sizeof b, "%.2g", v);
+  else
+    std::snprintf(b, sizeof b, "%g", v);
   return b;
 }
 
@@ -36,7 +38,7 @@ std::vector<double> nice_ticks(double lo, double hi, int want) {
 }
 
 struct Frame {
-  double x0, x1, y0, y1;   // data range
+  double x0, x1, y0, y1;      // data range
   double px0, px1, py0, py1;  // plot area in pixels (py0 top)
   double X(double x) const { return px0 + (x - x0) / (x1 - x0) * (px1 - px0); }
   double Y(double y) const { return py1 - (y - y0) / (y1 - y0) * (py1 - py0); }
@@ -44,19 +46,25 @@ struct Frame {
 
 std::string header(const ChartOptions& o) {
   std::string s = "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"" + std::to_string(o.width) + "\" height=\"" +
-                  std::to_string(o.height) + "\" viewBox=\"0 0 " + std::to_string(o.width) + " " + std::to_string(o.height) +
-                  "\" font-family=\"Helvetica, Arial, sans-serif\" font-size=\"12\">\n<rect width=\"100%\" height=\"100%\" fill=\"white\"/>\n";
-  if (!o.title.empty()) s += "<text x=\"" + num(o.width / 2.0) + "\" y=\"22\" text-anchor=\"middle\" font-size=\"15\" font-weight=\"bold\">" + esc(o.title) + "</text>\n";
+      std::to_string(o.height) + "\" viewBox=\"0 0 " + std::to_string(o.width) + " " + std::to_string(o.height) +
+      "\" font-family=\"Helvetica, Arial, sans-serif\" font-size=\"12\">\n<rect width=\"100%\" height=\"100%\" fill=\"white\"/>\n";
+  if (!o.title.empty())
+    s += "<text x=\"" + num(o.width / 2.0) + "\" y=\"22\" text-anchor=\"middle\" font-size=\"15\" font-weight=\"bold\">" + esc(o.title) + "</text>\n";
   return s;
 }
 }  // namespace
 
 bool curve_style_from_name(const std::string& n, CurveStyle& out) {
-  if (n == "lines") out = CurveStyle::Lines;
-  else if (n == "steps") out = CurveStyle::Steps;
-  else if (n == "smooth" || n == "smoothed") out = CurveStyle::Smoothed;
-  else if (n == "points") out = CurveStyle::Points;
-  else return false;
+  if (n == "lines")
+    out = CurveStyle::Lines;
+  else if (n == "steps")
+    out = CurveStyle::Steps;
+  else if (n == "smooth" || n == "smoothed")
+    out = CurveStyle::Smoothed;
+  else if (n == "points")
+    out = CurveStyle::Points;
+  else
+    return false;
   return true;
 }
 
@@ -92,10 +100,11 @@ std::string line_chart_svg(const std::vector<Series>& series, const ChartOptions
   for (double t : yt) s += "<line x1=\"" + num(F.px0) + "\" x2=\"" + num(F.px1) + "\" y1=\"" + num(F.Y(t)) + "\" y2=\"" + num(F.Y(t)) + "\"/>\n";
   for (double t : xt) s += "<line y1=\"" + num(F.py0) + "\" y2=\"" + num(F.py1) + "\" x1=\"" + num(F.X(t)) + "\" x2=\"" + num(F.X(t)) + "\"/>\n";
   s += "</g>\n<rect x=\"" + num(F.px0) + "\" y=\"" + num(F.py0) + "\" width=\"" + num(F.px1 - F.px0) + "\" height=\"" + num(F.py1 - F.py0) +
-       "\" fill=\"none\" stroke=\"#444\"/>\n<g fill=\"#333\">\n";
+      "\" fill=\"none\" stroke=\"#444\"/>\n<g fill=\"#333\">\n";
   for (double t : yt) s += "<text x=\"" + num(F.px0 - 6) + "\" y=\"" + num(F.Y(t) + 4) + "\" text-anchor=\"end\">" + tick_label(t) + "</text>\n";
   for (double t : xt) s += "<text x=\"" + num(F.X(t)) + "\" y=\"" + num(F.py1 + 16) + "\" text-anchor=\"middle\">" + tick_label(t) + "</text>\n";
-  if (!o.x_label.empty()) s += "<text x=\"" + num((F.px0 + F.px1) / 2) + "\" y=\"" + num(o.height - 12.0) + "\" text-anchor=\"middle\">" + esc(o.x_label) + "</text>\n";
+  if (!o.x_label.empty())
+    s += "<text x=\"" + num((F.px0 + F.px1) / 2) + "\" y=\"" + num(o.height - 12.0) + "\" text-anchor=\"middle\">" + esc(o.x_label) + "</text>\n";
   if (!o.y_label.empty())
     s += "<text transform=\"translate(16," + num((F.py0 + F.py1) / 2) + ") rotate(-90)\" text-anchor=\"middle\">" + esc(o.y_label) + "</text>\n";
   s += "</g>\n";
@@ -107,7 +116,8 @@ std::string line_chart_svg(const std::vector<Series>& series, const ChartOptions
     s += "<g><title>" + esc(sr.label) + "</title>\n";
     if (o.style == CurveStyle::Points) {
       for (std::size_t i = 0; i < n; ++i)
-        if (std::isfinite(sr.x[i]) && std::isfinite(sr.y[i])) s += "<circle cx=\"" + num(F.X(sr.x[i])) + "\" cy=\"" + num(F.Y(sr.y[i])) + "\" r=\"2.2\" fill=\"" + color + "\" fill-opacity=\"0.7\"/>\n";
+        if (std::isfinite(sr.x[i]) && std::isfinite(sr.y[i]))
+          s += "<circle cx=\"" + num(F.X(sr.x[i])) + "\" cy=\"" + num(F.Y(sr.y[i])) + "\" r=\"2.2\" fill=\"" + color + "\" fill-opacity=\"0.7\"/>\n";
     } else if (n > 0) {
       std::string d = "M" + num(F.X(sr.x[0])) + "," + num(F.Y(sr.y[0]));
       for (std::size_t i = 1; i < n; ++i) {
@@ -131,14 +141,15 @@ std::string line_chart_svg(const std::vector<Series>& series, const ChartOptions
     s += "</g>\n";
     if (series.size() > 1) {
       const double ly = F.py0 + 8 + 18.0 * static_cast<double>(k);
-      s += "<rect x=\"" + num(F.px1 + 14) + "\" y=\"" + num(ly - 8) + "\" width=\"14\" height=\"10\" fill=\"" + color + "\"/>\n<text x=\"" + num(F.px1 + 34) + "\" y=\"" +
-           num(ly + 1) + "\">" + esc(sr.label) + "</text>\n";
+      s += "<rect x=\"" + num(F.px1 + 14) + "\" y=\"" + num(ly - 8) + "\" width=\"14\" height=\"10\" fill=\"" + color + "\"/>\n<text x=\"" + num(F.px1 + 34) +
+          "\" y=\"" + num(ly + 1) + "\">" + esc(sr.label) + "</text>\n";
     }
   }
   if (std::isfinite(o.marker_y)) {
     s += "<line x1=\"" + num(F.px0) + "\" x2=\"" + num(F.px1) + "\" y1=\"" + num(F.Y(o.marker_y)) + "\" y2=\"" + num(F.Y(o.marker_y)) +
-         "\" stroke=\"#b00\" stroke-dasharray=\"6 4\"/>\n";
-    if (!o.marker_label.empty()) s += "<text x=\"" + num(F.px1 - 4) + "\" y=\"" + num(F.Y(o.marker_y) - 5) + "\" text-anchor=\"end\" fill=\"#b00\">" + esc(o.marker_label) + "</text>\n";
+        "\" stroke=\"#b00\" stroke-dasharray=\"6 4\"/>\n";
+    if (!o.marker_label.empty())
+      s += "<text x=\"" + num(F.px1 - 4) + "\" y=\"" + num(F.Y(o.marker_y) - 5) + "\" text-anchor=\"end\" fill=\"#b00\">" + esc(o.marker_label) + "</text>\n";
   }
   return s + "</svg>\n";
 }
@@ -151,7 +162,9 @@ std::string heat_map_svg(const HeatMap& m, const ChartOptions& o) {
   // Labels need cells of 9 px or more; without them the matrix takes the whole chart.
   const auto fit = [&](double lw) {
     const double top = (o.title.empty() ? 10.0 : 40.0) + lw, left = lw + 10;
-    return std::max(3.0, std::min((o.width - left - 90) / static_cast<double>(std::max<std::size_t>(C, 1)), (o.height - top - 20) / static_cast<double>(std::max<std::size_t>(R, 1))));
+    return std::max(3.0,
+                    std::min((o.width - left - 90) / static_cast<double>(std::max<std::size_t>(C, 1)),
+                             (o.height - top - 20) / static_cast<double>(std::max<std::size_t>(R, 1))));
   };
   double lw = std::min(260.0, 7.0 * static_cast<double>(label) + 10);
   if (fit(lw) < 9) lw = 0;
@@ -178,23 +191,25 @@ std::string heat_map_svg(const HeatMap& m, const ChartOptions& o) {
   for (std::size_t r = 0; r < R; ++r) {
     if (labels)
       s += "<text x=\"" + num(left - 4) + "\" y=\"" + num(top + cell * (static_cast<double>(r) + 0.5) + 4) + "\" text-anchor=\"end\" font-size=\"" +
-           num(std::min(12.0, cell * 0.8)) + "\">" + esc(m.rows[r]) + "</text>\n";
+          num(std::min(12.0, cell * 0.8)) + "\">" + esc(m.rows[r]) + "</text>\n";
     for (std::size_t c = 0; c < C; ++c) {
       const double v = m.values[r * C + c];
-      s += "<rect x=\"" + num(left + cell * static_cast<double>(c)) + "\" y=\"" + num(top + cell * static_cast<double>(r)) + "\" width=\"" + num(cell) + "\" height=\"" + num(cell) +
-           "\" fill=\"" + (v > 0 ? color(level(v)) : std::string("#f4f4f4")) + "\"><title>" + esc(m.rows[r]) + " -> " + esc(m.cols[c]) + ": " + tick_label(v) + "</title></rect>\n";
+      s += "<rect x=\"" + num(left + cell * static_cast<double>(c)) + "\" y=\"" + num(top + cell * static_cast<double>(r)) + "\" width=\"" + num(cell) +
+          "\" height=\"" + num(cell) + "\" fill=\"" + (v > 0 ? color(level(v)) : std::string("#f4f4f4")) + "\"><title>" + esc(m.rows[r]) + " -> " +
+          esc(m.cols[c]) + ": " + tick_label(v) + "</title></rect>\n";
     }
   }
   if (labels)
     for (std::size_t c = 0; c < C; ++c)
       s += "<text transform=\"translate(" + num(left + cell * (static_cast<double>(c) + 0.5) + 4) + "," + num(top - 4) + ") rotate(-90)\" font-size=\"" +
-           num(std::min(12.0, cell * 0.8)) + "\">" + esc(m.cols[c]) + "</text>\n";
+          num(std::min(12.0, cell * 0.8)) + "\">" + esc(m.cols[c]) + "</text>\n";
   // Colour scale.
   const double sx = left + cell * static_cast<double>(C) + 20, sy = top, sh = std::min(200.0, cell * static_cast<double>(R));
   for (int i = 0; i < 20; ++i)
-    s += "<rect x=\"" + num(sx) + "\" y=\"" + num(sy + sh * (19 - i) / 20.0) + "\" width=\"14\" height=\"" + num(sh / 20 + 0.5) + "\" fill=\"" + color((i + 0.5) / 20.0) + "\"/>\n";
-  s += "<text x=\"" + num(sx + 18) + "\" y=\"" + num(sy + 10) + "\">" + tick_label(vmax) + "</text>\n<text x=\"" + num(sx + 18) + "\" y=\"" + num(sy + sh) + "\">" +
-       (o.log_color ? "1" : "0") + "</text>\n";
+    s += "<rect x=\"" + num(sx) + "\" y=\"" + num(sy + sh * (19 - i) / 20.0) + "\" width=\"14\" height=\"" + num(sh / 20 + 0.5) + "\" fill=\"" +
+        color((i + 0.5) / 20.0) + "\"/>\n";
+  s += "<text x=\"" + num(sx + 18) + "\" y=\"" + num(sy + 10) + "\">" + tick_label(vmax) + "</text>\n<text x=\"" + num(sx + 18) + "\" y=\"" + num(sy + sh) +
+      "\">" + (o.log_color ? "1" : "0") + "</text>\n";
   return s + "</svg>\n";
 }
 

@@ -98,9 +98,12 @@ Result<SkeletonDefinition> interpret(const nlohmann::json& j, std::string_view f
     if (!off) return off.error();
     jd.offset = *off;
     const std::string side = jj.value("side", std::string("center"));
-    if (side == "left") jd.side = Side::Left;
-    else if (side == "right") jd.side = Side::Right;
-    else if (side != "center") return bad(file, who + ": \"side\" must be left, right or center");
+    if (side == "left")
+      jd.side = Side::Left;
+    else if (side == "right")
+      jd.side = Side::Right;
+    else if (side != "center")
+      return bad(file, who + ": \"side\" must be left, right or center");
     jd.weight = jj.value("weight", 1.0);
     jd.required = jj.value("required", false);
     for (const auto& s : jj.value("synonyms", nlohmann::json::array())) {

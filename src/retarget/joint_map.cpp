@@ -12,11 +12,16 @@ namespace segue {
 
 std::string_view map_method_name(MapMethod m) {
   switch (m) {
-    case MapMethod::Override: return "override";
-    case MapMethod::Name: return "name";
-    case MapMethod::Synonym: return "synonym";
-    case MapMethod::Chain: return "chain";
-    case MapMethod::Unmapped: break;
+    case MapMethod::Override:
+      return "override";
+    case MapMethod::Name:
+      return "name";
+    case MapMethod::Synonym:
+      return "synonym";
+    case MapMethod::Chain:
+      return "chain";
+    case MapMethod::Unmapped:
+      break;
   }
   return "unmapped";
 }
@@ -37,9 +42,12 @@ Result<MapOverrides> load_map_overrides(const std::string& path) {
   if (!j.is_object() || !j.contains("map") || !j["map"].is_object()) return Error("expected {\"map\": {\"DefinitionJoint\": \"source joint\" or null}}", path);
   MapOverrides o;
   for (const auto& [k, v] : j["map"].items()) {  // only is_* checks and get<string> after is_string: nothing throws
-    if (v.is_null()) o[k] = std::nullopt;
-    else if (v.is_string()) o[k] = v.get<std::string>();
-    else return Error("map entry '" + k + "': expected a source joint name or null", path);
+    if (v.is_null())
+      o[k] = std::nullopt;
+    else if (v.is_string())
+      o[k] = v.get<std::string>();
+    else
+      return Error("map entry '" + k + "': expected a source joint name or null", path);
   }
   return o;
 }
@@ -129,8 +137,8 @@ struct JointMapper {
       // Two free sources equally good for one joint: say so (the one nearer the root is taken).
       for (std::size_t k = i + 1; k < cands.size() && cands[k].rank == c.rank; ++k)
         if (cands[k].d == c.d && !taken[cands[k].s])
-          m.warnings.push_back("ambiguous: '" + src.name(c.s) + "' and '" + src.name(cands[k].s) + "' both match '" + def.joints[c.d].name +
-                               "'; took '" + src.name(c.s) + "'");
+          m.warnings.push_back("ambiguous: '" + src.name(c.s) + "' and '" + src.name(cands[k].s) + "' both match '" + def.joints[c.d].name + "'; took '" +
+                               src.name(c.s) + "'");
       const int k = (c.rank % 1000) / 2;
       mj = {c.s, k == 0 ? MapMethod::Name : MapMethod::Synonym, k == 0 ? 1.0 : std::max(0.5, 0.95 - 0.05 * k)};
       taken[c.s] = true;
@@ -148,8 +156,8 @@ struct JointMapper {
         if (def.joints[d].parent == c.to) st = m.joints[d].source;
       if (sf < 0 || st < 0) continue;
       if (!is_ancestor(src, sf, st)) {
-        m.warnings.push_back("chain " + def.joints[c.from].name + " -> " + def.joints[c.to].name +
-                             ": '" + src.name(sf) + "' is not above '" + src.name(st) + "'");
+        m.warnings.push_back("chain " + def.joints[c.from].name + " -> " + def.joints[c.to].name + ": '" + src.name(sf) + "' is not above '" + src.name(st) +
+                             "'");
         continue;
       }
       std::vector<int> path;
@@ -165,7 +173,7 @@ struct JointMapper {
         taken[s] = true;
       };
       if (n == 0 || k == 0) continue;
-      assign(c.joints.back(), free.back());                         // the last joint (e.g. Chest, where arms branch)
+      assign(c.joints.back(), free.back());                          // the last joint (e.g. Chest, where arms branch)
       if (n >= 2 && k >= 2) assign(c.joints.front(), free.front());  // the first (e.g. Spine)
       for (int i = 1; i + 1 < k && i < n - 1; ++i) assign(c.joints[i], free[i]);
     }
@@ -175,8 +183,7 @@ struct JointMapper {
   Status check_required() const {
     std::string missing;
     for (int d = 0; d < nd; ++d)
-      if (def.joints[d].required && m.joints[d].source < 0)
-        missing += (missing.empty() ? "" : ", ") + def.joints[d].name;
+      if (def.joints[d].required && m.joints[d].source < 0) missing += (missing.empty() ? "" : ", ") + def.joints[d].name;
     for (const auto& c : def.chains) {
       if (!c.required || std::any_of(c.joints.begin(), c.joints.end(), [&](int k) { return m.joints[k].source >= 0; })) continue;
       std::string names;
@@ -184,8 +191,9 @@ struct JointMapper {
       missing += (missing.empty() ? "" : ", ") + names;
     }
     if (!missing.empty())
-      return Error("cannot map this skeleton (root '" + src.name(0) + "', " + std::to_string(ns) + " joints) onto '" + def.name +
-                   "': nothing matches " + missing + ". Is it a " + (def.kind.empty() ? def.name : def.kind) + "? Its joints can be mapped by hand with a mapping override file (docs/skeleton_definitions.md).");
+      return Error("cannot map this skeleton (root '" + src.name(0) + "', " + std::to_string(ns) + " joints) onto '" + def.name + "': nothing matches " +
+                   missing + ". Is it a " + (def.kind.empty() ? def.name : def.kind) +
+                   "? Its joints can be mapped by hand with a mapping override file (docs/skeleton_definitions.md).");
     return Ok{};
   }
 
@@ -205,13 +213,13 @@ struct JointMapper {
     return Ok{};
   }
 
-    // 6. Left/right. The definition's "orientation" names joints giving up (e.g. Hips -> Head) and
-    //    forward (e.g. feet -> toes, summed over both sides, so side-independent); left = up x forward
-    //    in the definition's rest pose and in the source's first frame. Every mapped left/right pair
-    //    rooted at a center joint (hips, collars) must point the same way along it; votes are
-    //    weighted by the pair's distance in the source.
+  // 6. Left/right. The definition's "orientation" names joints giving up (e.g. Hips -> Head) and
+  //    forward (e.g. feet -> toes, summed over both sides, so side-independent); left = up x forward
+  //    in the definition's rest pose and in the source's first frame. Every mapped left/right pair
+  //    rooted at a center joint (hips, collars) must point the same way along it; votes are
+  //    weighted by the pair's distance in the source.
   bool orient() {
-  sp = pose && pose->num_frames() > 0 ? fk_positions(src, *pose, 0) : rest_positions(src);
+    sp = pose && pose->num_frames() > 0 ? fk_positions(src, *pose, 0) : rest_positions(src);
     dp = rest_positions(def.skeleton());
     const auto direction = [&](const std::vector<std::pair<int, int>>& segs, bool source_side, bool& ok) {
       Vec3 v{};
@@ -266,7 +274,8 @@ struct JointMapper {
           }
         }
         if (disagree > agree)
-          return Error("left/right swap: the joints mapped to " + swapped + " lie on the source's right side; check the names, or map them by hand with a mapping override file");
+          return Error("left/right swap: the joints mapped to " + swapped +
+                       " lie on the source's right side; check the names, or map them by hand with a mapping override file");
         if (disagree > 0) m.warnings.push_back("left/right looks swapped for " + swapped + " in the first frame's pose");
       }
     }

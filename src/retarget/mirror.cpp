@@ -50,9 +50,12 @@ Clip mirror_clip(const Clip& clip, const MirrorMap& m) {
       Quat q = clip.rotation(f, j);
       Vec3 t = clip.translation(f, j);
       // M q M: the vector part reflected and negated (a reflection maps an axial vector v to -M v).
-      if (m.axis == 0) q = {q.w, q.x, -q.y, -q.z}, t.x = -t.x;
-      else if (m.axis == 1) q = {q.w, -q.x, q.y, -q.z}, t.y = -t.y;
-      else q = {q.w, -q.x, -q.y, q.z}, t.z = -t.z;
+      if (m.axis == 0)
+        q = {q.w, q.x, -q.y, -q.z}, t.x = -t.x;
+      else if (m.axis == 1)
+        q = {q.w, -q.x, q.y, -q.z}, t.y = -t.y;
+      else
+        q = {q.w, -q.x, -q.y, q.z}, t.z = -t.z;
       const int p = m.partner[j];
       out.rotation(f, p) = q;
       out.translation(f, p) = t;

@@ -7,9 +7,12 @@ namespace segue {
 
 std::string_view side_name(Side s) {
   switch (s) {
-    case Side::Left: return "left";
-    case Side::Right: return "right";
-    case Side::Center: break;
+    case Side::Left:
+      return "left";
+    case Side::Right:
+      return "right";
+    case Side::Center:
+      break;
   }
   return "center";
 }
@@ -44,7 +47,7 @@ std::vector<std::string> words(std::string_view s) {
     }
     if (!cur.empty()) {
       const char p = s[i - 1];
-      const bool case_up = upper(c) && lowerc(p);                                            // aB
+      const bool case_up = upper(c) && lowerc(p);                                             // aB
       const bool acronym_end = upper(c) && upper(p) && i + 1 < s.size() && lowerc(s[i + 1]);  // ABc -> A Bc
       if (case_up || acronym_end) flush();
     }
@@ -74,11 +77,16 @@ NormalizedName normalize_joint_name(std::string_view name, const std::function<b
   for (std::size_t i = 0; i < w.size() && n.side == Side::Center; ++i) {
     std::string lw;
     for (char c : w[i]) lw += lower(c);
-    if (lw == "left" || lw == "l") n.side = Side::Left;
-    else if (lw == "right" || lw == "r") n.side = Side::Right;
-    else continue;
-    if (w.size() > 1) w.erase(w.begin() + static_cast<std::ptrdiff_t>(i));
-    else n.side = Side::Center;  // a joint called just "L"
+    if (lw == "left" || lw == "l")
+      n.side = Side::Left;
+    else if (lw == "right" || lw == "r")
+      n.side = Side::Right;
+    else
+      continue;
+    if (w.size() > 1)
+      w.erase(w.begin() + static_cast<std::ptrdiff_t>(i));
+    else
+      n.side = Side::Center;  // a joint called just "L"
   }
   for (const auto& x : w)
     for (char c : x) n.base += lower(c);

@@ -82,8 +82,7 @@ RetargetPlan plan_retarget(const Skeleton& target, std::vector<int> source_of, c
     }
     p.aim[j] = aim;
     const Vec3 av = rest_path(target, j, aim);
-    if (!key.empty())
-      std::stable_sort(f.begin(), f.end(), [&key](int a, int b) { return key[a] < key[b]; });
+    if (!key.empty()) std::stable_sort(f.begin(), f.end(), [&key](int a, int b) { return key[a] < key[b]; });
     for (int c : f)
       if (c != aim && independent(av, rest_path(target, j, c))) {
         p.second[j] = c;
@@ -124,15 +123,14 @@ RetargetPlan plan_between(const SkeletonDefinition& def, const JointMap& source_
   return plan_retarget(target, std::move(src), aim, std::move(leg), key, std::move(anchor), std::move(contacts));
 }
 
-
 namespace {
 
 // What retarget() derives once from the two skeletons and the plan.
 struct Setup {
-  std::vector<int> aim, second;       // the plan's, with zero-length source bones dropped
-  std::vector<Vec3> aim_rest;         // per target joint: rest vector to its aim (target rest frame = world)
-  std::vector<Quat> offset;           // per target joint: O_b = M_src(b)^-1, identity for unmapped joints
-  std::vector<Quat> match;            // per source joint: its world rotation in the match pose
+  std::vector<int> aim, second;  // the plan's, with zero-length source bones dropped
+  std::vector<Vec3> aim_rest;    // per target joint: rest vector to its aim (target rest frame = world)
+  std::vector<Quat> offset;      // per target joint: O_b = M_src(b)^-1, identity for unmapped joints
+  std::vector<Quat> match;       // per source joint: its world rotation in the match pose
   // Aim chains: per target joint, the mapped joint whose aim chain it lies on (strictly inside),
   // or -1; and per mapped joint the number of bones from it to its aim.
   std::vector<int> chain_owner, chain_bones;
@@ -195,9 +193,7 @@ Setup make_setup(const Skeleton& src, const Skeleton& tgt, const Skeleton& skel,
     const auto ut = static_cast<std::size_t>(t);
     const int s = plan.source_of[ut];
     if (s < 0) continue;
-    auto degenerate = [&](int d) {
-      return d >= 0 && length(src_rest[plan.source_of[static_cast<std::size_t>(d)]] - src_rest[s]) <= 1e-9 * src_size;
-    };
+    auto degenerate = [&](int d) { return d >= 0 && length(src_rest[plan.source_of[static_cast<std::size_t>(d)]] - src_rest[s]) <= 1e-9 * src_size; };
     if (degenerate(su.second[ut])) su.second[ut] = -1;
     if (degenerate(su.aim[ut])) {
       su.aim[ut] = su.second[ut];
@@ -535,7 +531,9 @@ Result<Neutral> neutral_of(const Skeleton& src, const Clip& clip, const Skeleton
   for (int t = 0; t < tgt.num_joints() && hips < 0; ++t) hips = plan.source_of[t];
   if (hips >= src.num_joints()) return Error("retarget plan names a source joint the source lacks");
   std::vector<Quat> sn = options.source_neutral;
-  if (sn.empty()) sn = options.estimate_source_neutral && hips >= 0 ? neutral_pose(src, clip, hips) : std::vector<Quat>(static_cast<std::size_t>(src.num_joints()), quat_identity());
+  if (sn.empty())
+    sn = options.estimate_source_neutral && hips >= 0 ? neutral_pose(src, clip, hips)
+                                                      : std::vector<Quat>(static_cast<std::size_t>(src.num_joints()), quat_identity());
   std::vector<Quat> tn = options.target_neutral;
   if (tn.empty()) tn.assign(tgt.num_joints(), quat_identity());
   if (static_cast<int>(sn.size()) != src.num_joints() || static_cast<int>(tn.size()) != tgt.num_joints())
@@ -584,7 +582,8 @@ Result<Retargeted> retarget_rebased(const Skeleton& src, const Clip& clip, const
   for (int t = 0; t < nt; ++t)
     if (plan.source_of[t] >= ns) return Error("retarget plan names a source joint the source lacks");
   if (std::all_of(plan.source_of.begin(), plan.source_of.end(), [](int s) { return s < 0; })) return Error("no target joint is mapped to the source");
-  if (options.match_frame >= nf) return Error("the match frame " + std::to_string(options.match_frame) + " is past the clip's " + std::to_string(nf) + " frames");
+  if (options.match_frame >= nf)
+    return Error("the match frame " + std::to_string(options.match_frame) + " is past the clip's " + std::to_string(nf) + " frames");
 
   const bool lengths = options.method == RetargetMethod::Lengths;
   Retargeted out;
@@ -601,8 +600,17 @@ Result<Retargeted> retarget_rebased(const Skeleton& src, const Clip& clip, const
         rep.filled.push_back({tgt.name(t), "shares the rotation from " + tgt.name(o) + " to " + tgt.name(su.aim[o])});
 
   const double ground = options.keep_feet && !plan.contacts.empty() ? source_ground(src, clip, plan) : 0.0;
-  Feet feet{src, skel, plan, options, rep.scale, su.leg_source, ground, clip.frame_time(), std::vector<Quat>(static_cast<std::size_t>(nt)),
-            std::vector<Vec3>(static_cast<std::size_t>(nt)), std::vector<Vec3>(plan.contacts.size())};
+  Feet feet{src,
+            skel,
+            plan,
+            options,
+            rep.scale,
+            su.leg_source,
+            ground,
+            clip.frame_time(),
+            std::vector<Quat>(static_cast<std::size_t>(nt)),
+            std::vector<Vec3>(static_cast<std::size_t>(nt)),
+            std::vector<Vec3>(plan.contacts.size())};
   Measure measure(src, skel, plan, su, clip);
   out.clip = Clip(nt, nf, clip.frame_time());
   std::vector<Quat> ws(static_cast<std::size_t>(ns)), wt(static_cast<std::size_t>(nt));

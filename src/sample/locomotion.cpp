@@ -13,19 +13,22 @@ constexpr double kThigh = 45, kShin = 44, kAnkleHeight = 8, kHipSide = 9, kHipDr
 constexpr double kFootSide = 10;  // half the distance between the feet's plants
 
 struct GaitParams {
-  double cadence;    // steps per second (two steps per stride)
-  double duty;       // share of a stride a foot is on the ground
-  double height;     // mean height of the Hips joint
-  double bob;        // height oscillation amplitude (walk: highest at mid-stance; run: lowest)
-  double clearance;  // swing foot peak height
+  double cadence;                 // steps per second (two steps per stride)
+  double duty;                    // share of a stride a foot is on the ground
+  double height;                  // mean height of the Hips joint
+  double bob;                     // height oscillation amplitude (walk: highest at mid-stance; run: lowest)
+  double clearance;               // swing foot peak height
   double arm_swing, elbow, lean;  // radians
 };
 
 GaitParams params_for(Gait g) {
   switch (g) {
-    case Gait::Run: return {2.8, 0.35, 90, 3.0, 16, 0.55, 1.4, 0.14};
-    case Gait::Walk: return {1.8, 0.60, 93, 1.5, 8, 0.30, 0.25, 0.03};
-    case Gait::Idle: break;
+    case Gait::Run:
+      return {2.8, 0.35, 90, 3.0, 16, 0.55, 1.4, 0.14};
+    case Gait::Walk:
+      return {1.8, 0.60, 93, 1.5, 8, 0.30, 0.25, 0.03};
+    case Gait::Idle:
+      break;
   }
   return {0, 1, 95.5, 0, 0, 0.03, 0.15, 0.0};
 }
@@ -70,7 +73,7 @@ Plant plant(const Path& path, const GaitParams& g, int side, int k) {
 }
 
 struct FootState {
-  Vec3 pos;   // ground point under the ankle
+  Vec3 pos;  // ground point under the ankle
   double yaw;
   double lift;  // 0 planted .. 1 mid-swing
   bool planted;
@@ -215,8 +218,7 @@ Clip generate_locomotion(const Skeleton& sk, const LocomotionSpec& spec, double 
     // Local = parent_world^-1 * world; translations are the skeleton's offsets but for the root.
     for (int j = 0; j < nj; ++j) {
       const int par = sk.parent(j);
-      clip.rotation(f, j) = par < 0 ? world[j]
-                                    : quat_normalize(quat_inv_mul(world[par], world[j]));
+      clip.rotation(f, j) = par < 0 ? world[j] : quat_normalize(quat_inv_mul(world[par], world[j]));
       clip.translation(f, j) = par < 0 ? root : sk.offset(j);
     }
   }

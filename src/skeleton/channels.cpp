@@ -4,8 +4,7 @@
 namespace segue {
 
 namespace {
-constexpr std::string_view kNames[] = {"Xposition", "Yposition", "Zposition", "Xrotation", "Yrotation",
-                                       "Zrotation", "Xscale",    "Yscale",    "Zscale"};
+constexpr std::string_view kNames[] = {"Xposition", "Yposition", "Zposition", "Xrotation", "Yrotation", "Zrotation", "Xscale", "Yscale", "Zscale"};
 }  // namespace
 
 std::string_view channel_name(Channel c) { return kNames[static_cast<int>(c)]; }
@@ -17,12 +16,14 @@ std::optional<Channel> channel_from_name(std::string_view name) {
 }
 
 bool ChannelLayout::has_position() const {
-  for (int i = 0; i < count; ++i) if (is_position((*this)[i])) return true;
+  for (int i = 0; i < count; ++i)
+    if (is_position((*this)[i])) return true;
   return false;
 }
 bool ChannelLayout::has_rotation() const { return num_rotations() > 0; }
 bool ChannelLayout::has_scale() const {
-  for (int i = 0; i < count; ++i) if (is_scale((*this)[i])) return true;
+  for (int i = 0; i < count; ++i)
+    if (is_scale((*this)[i])) return true;
   return false;
 }
 int ChannelLayout::num_rotations() const {

@@ -21,7 +21,10 @@ std::string Skeleton::signature() const {
   std::uint64_t h = 14695981039346656037ull;
   auto mix = [&h](const void* p, std::size_t n) {
     const auto* b = static_cast<const unsigned char*>(p);
-    for (std::size_t i = 0; i < n; ++i) { h ^= b[i]; h *= 1099511628211ull; }
+    for (std::size_t i = 0; i < n; ++i) {
+      h ^= b[i];
+      h *= 1099511628211ull;
+    }
   };
   for (int j = 0; j < num_joints(); ++j) {
     const auto& n = names_[j];
@@ -47,9 +50,7 @@ int SkeletonBuilder::add_joint(std::string name, int parent, Vec3 offset, Channe
   return num_joints() - 1;
 }
 
-void SkeletonBuilder::add_end_site(int parent, Vec3 offset, int slot) {
-  s_.end_sites_.push_back({parent, offset, slot < 0 ? num_joints() : slot});
-}
+void SkeletonBuilder::add_end_site(int parent, Vec3 offset, int slot) { s_.end_sites_.push_back({parent, offset, slot < 0 ? num_joints() : slot}); }
 
 Result<Skeleton> SkeletonBuilder::build() {
   Skeleton s = std::move(s_);
@@ -57,15 +58,12 @@ Result<Skeleton> SkeletonBuilder::build() {
   if (s.num_joints() == 0) return Error{"a skeleton needs at least one joint"};
   for (int j = 0; j < s.num_joints(); ++j) {
     const int p = s.parent(j);
-    if (p < -1 || p >= j)
-      return Error{"joint '" + s.name(j) + "' has parent index " + std::to_string(p) +
-                   ": parents must be listed before their children"};
+    if (p < -1 || p >= j) return Error{"joint '" + s.name(j) + "' has parent index " + std::to_string(p) + ": parents must be listed before their children"};
   }
   int last_slot = 0;
   for (const auto& e : s.end_sites_) {
     if (e.parent < 0 || e.parent >= s.num_joints()) return Error{"an end site has no valid parent joint"};
-    if (e.slot <= e.parent || e.slot < last_slot || e.slot > s.num_joints())
-      return Error{"end sites must follow their parent joint in declaration order"};
+    if (e.slot <= e.parent || e.slot < last_slot || e.slot > s.num_joints()) return Error{"end sites must follow their parent joint in declaration order"};
     // Every joint declared between the parent and the end site must be inside the parent's
     // subtree, or a writer would have closed the parent's block already.
     for (int k = e.parent + 1; k < e.slot; ++k) {

@@ -51,7 +51,8 @@ Result<int> DatabaseRows::start_row(const std::string& clip, int f, bool with_ta
   if (f < 0 || f >= frames(c)) return Error(who + ": clip '" + clip + "' has frames 0.." + std::to_string(frames(c) - 1));
   const int row = first(c) + f;
   if (excluded(row)) return Error(who + ": frame " + std::to_string(f) + " of clip '" + clip + "' is tagged exclude (never played)");
-  if (with_tags && !in_scc(row)) return Error(who + ": frame " + std::to_string(f) + " of clip '" + clip + "' is outside the frames the tags allow and their loops");
+  if (with_tags && !in_scc(row))
+    return Error(who + ": frame " + std::to_string(f) + " of clip '" + clip + "' is outside the frames the tags allow and their loops");
   return row;
 }
 

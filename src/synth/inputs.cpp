@@ -69,8 +69,10 @@ Result<std::vector<std::array<double, 2>>> parse_path(std::string_view text, con
   {
     auto j = parse_json(text, file, kShape);
     if (!j) return j.error();
-    if (j->is_object() && j->contains("catmull_rom")) key = "catmull_rom";
-    else if (j->is_object() && j->contains("bezier")) key = "bezier";
+    if (j->is_object() && j->contains("catmull_rom"))
+      key = "catmull_rom";
+    else if (j->is_object() && j->contains("bezier"))
+      key = "bezier";
   }
   auto array = array_under(text, file, key, kShape, "points");
   if (!array) return array.error();
@@ -139,7 +141,8 @@ Result<std::vector<SynthOptions::SteerCommand>> parse_steer_script(std::string_v
     }
     if (k < 3) return Error("expected TIME DIRECTION_DEG SPEED, got " + std::to_string(k) + " numbers", file, ln, col());
     if (*p != 0) return Error("unexpected text after SPEED", file, ln, col());
-    if (v[0] < 0 || v[0] > kMaxSynthSeconds) return Error("TIME must be from 0 to " + std::to_string(static_cast<int>(kMaxSynthSeconds)) + " seconds", file, ln, 1);
+    if (v[0] < 0 || v[0] > kMaxSynthSeconds)
+      return Error("TIME must be from 0 to " + std::to_string(static_cast<int>(kMaxSynthSeconds)) + " seconds", file, ln, 1);
     if (!out.empty() && v[0] < out.back().time) return Error("times must not decrease", file, ln, 1);
     if (v[2] < 0 || v[2] > 20) return Error("SPEED must be from 0 to 20 m/s", file, ln, 1);
     if (out.size() >= kMaxInputItems) return Error("more than " + std::to_string(kMaxInputItems) + " commands", file, ln, 1);

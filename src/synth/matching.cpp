@@ -32,8 +32,9 @@ Result<std::shared_ptr<const MatchSearch>> MatchSearch::build(const MotionDataba
   if (db.clips.empty() || db.info.frames == 0) return Error("motion matching: the database holds no clips");
   const int V = db.match_schema.values(), n = db.info.frames;
   if (V <= 0 || db.match_features.size() != static_cast<std::size_t>(n) * static_cast<std::size_t>(V))
-    return Error("motion matching: the database has no features (a file from before they were stored, whose skeleton lacks the default schema's joints: "
-                 "store them with segue match-features DB --schema FILE naming its joints, or rebuild it)");
+    return Error(
+        "motion matching: the database has no features (a file from before they were stored, whose skeleton lacks the default schema's joints: "
+        "store them with segue match-features DB --schema FILE naming its joints, or rebuild it)");
   auto limited = DatabaseRows::limited(db, limits);
   if (!limited) return Error("motion matching: " + limited.error().message);
   std::shared_ptr<MatchSearch> s(new MatchSearch(*limited));
@@ -49,7 +50,7 @@ Result<std::shared_ptr<const MatchSearch>> MatchSearch::build(const MotionDataba
   std::vector<std::uint8_t> allowed(static_cast<std::size_t>(n), 0);
   for (int r = 0; r < n; ++r)
     allowed[r] = !rows.excluded(r) && rows.frame(r) < rows.frames(rows.clip_of(r)) - margin && rows.next_in_clip(r) && !rows.excluded(r + 1) &&
-                                           (limits.tags.empty() || rows.in_scc(r));
+        (limits.tags.empty() || rows.in_scc(r));
   s->index_ = MatchIndex(normalized, V, allowed);
   return std::shared_ptr<const MatchSearch>(std::move(s));
 }
@@ -63,8 +64,8 @@ Result<Matching> Matching::create(const MotionDatabase& db, const MatchOptions& 
     if (!b) return b.error();
     search = std::move(b).value();
   }
-  for (const double x : {o.search_interval, o.velocity_half_life, o.facing_half_life, o.continue_bias, o.ignore_surrounding, o.end_margin, o.change_velocity, o.change_facing,
-                         o.clamp_distance, o.max_correction, o.correction_time})
+  for (const double x : {o.search_interval, o.velocity_half_life, o.facing_half_life, o.continue_bias, o.ignore_surrounding, o.end_margin, o.change_velocity,
+                         o.change_facing, o.clamp_distance, o.max_correction, o.correction_time})
     if (!std::isfinite(x) || x < 0) return Error("motion matching: tuning values must be finite and 0 or more");
   Matching m(db, search, o);
   const DatabaseRows& rows = search->rows();
@@ -126,7 +127,8 @@ void Matching::make_query(int row, const Ground& here) {
   const MatchSchema& schema = search_->schema();
   const std::size_t V = static_cast<std::size_t>(schema.values());
   const auto& raw_db = stream_.rows().db().match_features;
-  raw_.assign(raw_db.begin() + static_cast<std::ptrdiff_t>(static_cast<std::size_t>(row) * V), raw_db.begin() + static_cast<std::ptrdiff_t>((static_cast<std::size_t>(row) + 1) * V));
+  raw_.assign(raw_db.begin() + static_cast<std::ptrdiff_t>(static_cast<std::size_t>(row) * V),
+              raw_db.begin() + static_cast<std::ptrdiff_t>((static_cast<std::size_t>(row) + 1) * V));
   const CharacterFrame me{here.yaw, here.x, here.z};
   const double yv = damping(o_.velocity_half_life), yf = damping(o_.facing_half_life);
   // The simulation's future at time t (t > 0); the past is the motion's own (the row's features).
@@ -183,7 +185,7 @@ void Matching::step(const SteerInput& in) {
   timer_ -= dt_;
   const bool incumbent_ok = rows.can_play_on(r) && idx.allowed(r + 1);
   const bool sharp = std::hypot(vdx - last_vx_, vdz - last_vz_) * unit_m_ > o_.change_velocity ||
-                     std::fabs(std::remainder(in.yaw - last_yaw_, 2 * kPi)) > o_.change_facing * kPi / 180;
+      std::fabs(std::remainder(in.yaw - last_yaw_, 2 * kPi)) > o_.change_facing * kPi / 180;
   int next = -1;
   if (timer_ <= 0 || sharp || !incumbent_ok) {
     last_vx_ = vdx;
@@ -211,8 +213,10 @@ void Matching::step(const SteerInput& in) {
     const Ground g = stream_.ground();
     double lean = 0;
     if (travel_at_ >= 0) {
-      const float* f = stream_.rows().db().match_features.data() + static_cast<std::size_t>(stream_.row()) * static_cast<std::size_t>(search_->schema().values()) + travel_at_;
-      if (std::hypot(static_cast<double>(f[0]), static_cast<double>(f[1])) * unit_m_ > 0.05) lean = std::atan2(static_cast<double>(f[0]), static_cast<double>(f[1]));
+      const float* f = stream_.rows().db().match_features.data() +
+          static_cast<std::size_t>(stream_.row()) * static_cast<std::size_t>(search_->schema().values()) + travel_at_;
+      if (std::hypot(static_cast<double>(f[0]), static_cast<double>(f[1])) * unit_m_ > 0.05)
+        lean = std::atan2(static_cast<double>(f[0]), static_cast<double>(f[1]));
     }
     const double want = std::hypot(svx_, svz_) * unit_m_ > 0.1 ? std::atan2(svx_, svz_) : syaw_;
     const double miss = std::remainder(want - (g.yaw + lean), 2 * kPi);

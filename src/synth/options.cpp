@@ -38,10 +38,14 @@ constexpr double kMaxTuning = 1e6;  // a tuning value past this is a typo, not a
 template <typename T>
 using Fields = std::vector<std::pair<const char*, double T::*>>;
 const Fields<SteerTuning>& steer_fields() {
-  static const Fields<SteerTuning> f = {{"horizon", &SteerTuning::horizon},           {"min_segment", &SteerTuning::min_segment},
-                                        {"facing_weight", &SteerTuning::facing_weight}, {"transition_weight", &SteerTuning::transition_weight},
-                                        {"hysteresis", &SteerTuning::hysteresis},       {"response_half_life", &SteerTuning::response_half_life},
-                                        {"max_correction", &SteerTuning::max_correction}, {"correction_time", &SteerTuning::correction_time}};
+  static const Fields<SteerTuning> f = {{"horizon", &SteerTuning::horizon},
+                                        {"min_segment", &SteerTuning::min_segment},
+                                        {"facing_weight", &SteerTuning::facing_weight},
+                                        {"transition_weight", &SteerTuning::transition_weight},
+                                        {"hysteresis", &SteerTuning::hysteresis},
+                                        {"response_half_life", &SteerTuning::response_half_life},
+                                        {"max_correction", &SteerTuning::max_correction},
+                                        {"correction_time", &SteerTuning::correction_time}};
   return f;
 }
 const Fields<MatchTuning>& match_fields() {
@@ -131,7 +135,8 @@ Status steer_from_json(const nlohmann::json& v, SynthOptions& o, const std::stri
 
 constexpr const char* kKeys =
     "mode, clip, frame, seconds, seed, plan, path, steer, blend, half_life, fix_feet, unlock_radius, release_half_life, threshold, crop, tags, tag_costs, "
-    "min_segment, mean_segment, beam, search_step, lookahead, progress_weight, carrot, path_correction, search_actions, path_speed, search_interval, steering, matching";
+    "min_segment, mean_segment, beam, search_step, lookahead, progress_weight, carrot, path_correction, search_actions, path_speed, search_interval, steering, "
+    "matching";
 
 // One key of synth_options_from_json; false when the key is not an option.
 Result<bool> apply_key(const std::string& k, const nlohmann::json& v, SynthOptions& o, const std::string& source) {
@@ -145,25 +150,42 @@ Result<bool> apply_key(const std::string& k, const nlohmann::json& v, SynthOptio
     auto m = synth_mode_from_name(v.get<std::string>());
     if (!m) return Error("synthesis options: mode: " + m.error().message, source);
     o.mode = *m;
-  } else if (k == "clip") o.clip = v.get<std::string>();
-  else if (k == "frame") o.start_frame = v.get<int>();
-  else if (k == "seconds") o.seconds = v.get<double>();
-  else if (k == "seed") o.seed = v.get<std::uint64_t>();
-  else if (k == "plan") s = plan_from_json(v, o, source);
-  else if (k == "path") s = path_from_json(v, o, source);
-  else if (k == "steer") s = steer_from_json(v, o, source);
+  } else if (k == "clip")
+    o.clip = v.get<std::string>();
+  else if (k == "frame")
+    o.start_frame = v.get<int>();
+  else if (k == "seconds")
+    o.seconds = v.get<double>();
+  else if (k == "seed")
+    o.seed = v.get<std::uint64_t>();
+  else if (k == "plan")
+    s = plan_from_json(v, o, source);
+  else if (k == "path")
+    s = path_from_json(v, o, source);
+  else if (k == "steer")
+    s = steer_from_json(v, o, source);
   else if (k == "blend") {
     if (auto j = parse_join(v.get<std::string>(), o); !j) return Error("synthesis options: blend: " + j.error().message, source);
-  } else if (k == "fix_feet") o.lock_feet = v.get<bool>();
-  else if (k == "crop") o.crop = v.get<bool>();
-  else if (k == "tags") o.limits.tags = v.get<std::vector<std::string>>();
-  else if (k == "tag_costs") o.limits.costs = v.get<std::map<std::string, double>>();
-  else if (k == "beam") o.beam = v.get<int>();
-  else if (k == "search_actions") o.search_actions = v.get<bool>();
-  else if (k == "search_interval") o.matching.search_interval = v.get<double>();
-  else if (k == "steering") s = tuning_from_json(v, o.steering, steer_fields(), "steering", source);
-  else if (k == "matching") s = tuning_from_json(v, o.matching, match_fields(), "matching", source);
-  else return false;
+  } else if (k == "fix_feet")
+    o.lock_feet = v.get<bool>();
+  else if (k == "crop")
+    o.crop = v.get<bool>();
+  else if (k == "tags")
+    o.limits.tags = v.get<std::vector<std::string>>();
+  else if (k == "tag_costs")
+    o.limits.costs = v.get<std::map<std::string, double>>();
+  else if (k == "beam")
+    o.beam = v.get<int>();
+  else if (k == "search_actions")
+    o.search_actions = v.get<bool>();
+  else if (k == "search_interval")
+    o.matching.search_interval = v.get<double>();
+  else if (k == "steering")
+    s = tuning_from_json(v, o.steering, steer_fields(), "steering", source);
+  else if (k == "matching")
+    s = tuning_from_json(v, o.matching, match_fields(), "matching", source);
+  else
+    return false;
   if (!s) return s.error();
   return true;
 }
@@ -175,7 +197,8 @@ Status SynthOptions::validate() const {
     if (!(this->*(n.field) >= n.lo && this->*(n.field) <= n.hi)) return range_error(n.key, n.lo, n.hi);
   const bool along = mode == SynthMode::Path || (mode == SynthMode::Match && !path.empty());
   if (!(seconds > 0 && seconds <= kMaxSynthSeconds) && !(along && seconds == 0))
-    return Error("seconds must be more than 0 and at most " + std::to_string(static_cast<int>(kMaxSynthSeconds)) + (along ? " (or 0: as long as the path needs)" : ""));
+    return Error("seconds must be more than 0 and at most " + std::to_string(static_cast<int>(kMaxSynthSeconds)) +
+                 (along ? " (or 0: as long as the path needs)" : ""));
   if (start_frame < 0) return Error("frame must be 0 or more");
   if (start_frame != 0 && clip.empty() && mode != SynthMode::Plan) return Error("frame needs clip (the frame is of that clip)");
   if (beam < 1 || beam > 1024) return range_error("beam", 1, 1024);

@@ -19,14 +19,16 @@ GroundPoint catmull_rom(const GroundPoint& p0, const GroundPoint& p1, const Grou
 }
 GroundPoint bezier(const GroundPoint& p0, const GroundPoint& p1, const GroundPoint& p2, const GroundPoint& p3, double t) {
   const double s = 1 - t;
-  return {s * s * s * p0[0] + 3 * s * s * t * p1[0] + 3 * s * t * t * p2[0] + t * t * t * p3[0], s * s * s * p0[1] + 3 * s * s * t * p1[1] + 3 * s * t * t * p2[1] + t * t * t * p3[1]};
+  return {s * s * s * p0[0] + 3 * s * s * t * p1[0] + 3 * s * t * t * p2[0] + t * t * t * p3[0],
+          s * s * s * p0[1] + 3 * s * s * t * p1[1] + 3 * s * t * t * p2[1] + t * t * t * p3[1]};
 }
 }  // namespace
 
 Result<std::vector<GroundPoint>> sample_spline(SplineKind kind, const std::vector<GroundPoint>& c, double spacing) {
   if (!(spacing > 0)) return Error("spline: the spacing must be positive");
   for (const auto& p : c)
-    if (!std::isfinite(p[0]) || !std::isfinite(p[1]) || std::abs(p[0]) > 1e5 || std::abs(p[1]) > 1e5) return Error("spline: control points must be finite metres within 100 km");
+    if (!std::isfinite(p[0]) || !std::isfinite(p[1]) || std::abs(p[0]) > 1e5 || std::abs(p[1]) > 1e5)
+      return Error("spline: control points must be finite metres within 100 km");
   // Dense evaluation (64 samples per segment), then arc-length resampling of that polyline.
   std::vector<GroundPoint> dense;
   constexpr int kDense = 64;
@@ -47,7 +49,8 @@ Result<std::vector<GroundPoint>> sample_spline(SplineKind kind, const std::vecto
       for (int i = 0; i < kDense; ++i) dense.push_back(catmull_rom(at(s - 1), at(s), at(s + 1), at(s + 2), static_cast<double>(i) / kDense));
     dense.push_back(p[n - 1]);
   } else {
-    if (c.size() < 4 || (c.size() - 1) % 3 != 0) return Error("spline: a cubic Bezier path needs 3n + 1 control points (4, 7, 10, ...), not " + std::to_string(c.size()));
+    if (c.size() < 4 || (c.size() - 1) % 3 != 0)
+      return Error("spline: a cubic Bezier path needs 3n + 1 control points (4, 7, 10, ...), not " + std::to_string(c.size()));
     for (std::size_t s = 0; s + 3 < c.size(); s += 3)
       for (int i = 0; i < kDense; ++i) dense.push_back(bezier(c[s], c[s + 1], c[s + 2], c[s + 3], static_cast<double>(i) / kDense));
     dense.push_back(c.back());

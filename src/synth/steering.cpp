@@ -40,7 +40,8 @@ Result<Steering> Steering::create(const MotionDatabase& db, const SteerOptions& 
         past = true;
         extra = compose(extra, step);
       }
-      if (k * kPoints >= (h + 1) * H) s.future_[static_cast<std::size_t>(r) * kPoints + static_cast<std::size_t>(h++)] = compose(compose(g0_inv, rows.ground(at)), extra);
+      if (k * kPoints >= (h + 1) * H)
+        s.future_[static_cast<std::size_t>(r) * kPoints + static_cast<std::size_t>(h++)] = compose(compose(g0_inv, rows.ground(at)), extra);
     }
   }
   int start = -1;

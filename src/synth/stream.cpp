@@ -21,9 +21,16 @@ MotionStream::MotionStream(const MotionDatabase& db, const StreamOptions& o) : M
 MotionStream::MotionStream(const DatabaseRows& rows, const StreamOptions& o) : MotionStream(rows, rows.db(), o) {}
 
 MotionStream::MotionStream(const DatabaseRows& rows, const MotionDatabase& db, const StreamOptions& o)
-    : rows_(rows), o_(o), J_(db.skeleton.num_joints()), dt_(db.clips.empty() ? 1.0 / 30 : db.clips.front().frame_time()),
-      y_(halflife_to_spring(o.half_life)), off_x_(static_cast<std::size_t>(J_)), off_v_(static_cast<std::size_t>(J_)),
-      frame_(J_, 1, dt_), wr_(static_cast<std::size_t>(J_)), wp_(static_cast<std::size_t>(J_)) {
+    : rows_(rows),
+      o_(o),
+      J_(db.skeleton.num_joints()),
+      dt_(db.clips.empty() ? 1.0 / 30 : db.clips.front().frame_time()),
+      y_(halflife_to_spring(o.half_life)),
+      off_x_(static_cast<std::size_t>(J_)),
+      off_v_(static_cast<std::size_t>(J_)),
+      frame_(J_, 1, dt_),
+      wr_(static_cast<std::size_t>(J_)),
+      wp_(static_cast<std::size_t>(J_)) {
   unlock_units_ = o.unlock_radius > 0 ? o.unlock_radius / standard_metres_per_unit(db.skeleton) : 0;
   const int lf = db.skeleton.find("LeftFoot"), rf = db.skeleton.find("RightFoot");
   if (o_.lock_feet && lf >= 0 && rf >= 0 && !db.contacts.empty()) {

@@ -47,8 +47,8 @@ std::vector<double> max_angular_acceleration(const Clip& c) {
 }
 // A polyline on the ground with arc length: nearest points and progress along it.
 struct Polyline {
-  std::vector<Vec3> p;       // y = 0
-  std::vector<double> s;     // arc length at each point
+  std::vector<Vec3> p;    // y = 0
+  std::vector<double> s;  // arc length at each point
   double length() const { return s.empty() ? 0 : s.back(); }
   // Distance of q (xz) to the polyline (the part between arc lengths lo and hi) and the arc
   // length of the nearest point. The window keeps progress local where a path comes back near
@@ -97,7 +97,8 @@ std::vector<std::vector<double>> clip_accelerations(const MotionDatabase& db) {
   for (const Clip& c : db.clips) {
     const auto a = max_angular_acceleration(c);
     std::vector<double> w;
-    for (std::size_t f = 1; f + kJoinWindow <= a.size() - 1 && a.size() > 2; ++f) w.push_back(*std::max_element(a.begin() + static_cast<std::ptrdiff_t>(f), a.begin() + static_cast<std::ptrdiff_t>(f + kJoinWindow)));
+    for (std::size_t f = 1; f + kJoinWindow <= a.size() - 1 && a.size() > 2; ++f)
+      w.push_back(*std::max_element(a.begin() + static_cast<std::ptrdiff_t>(f), a.begin() + static_cast<std::ptrdiff_t>(f + kJoinWindow)));
     out.push_back(std::move(w));
   }
   return out;
@@ -191,7 +192,8 @@ void measure_steering(const SynthOptions& o, const Clip& clip, std::span<const i
   double settled_sum = 0;
   int settled_n = 0;
   for (std::size_t i = 0; i < o.steer.size(); ++i) {
-    const int a = std::clamp(static_cast<int>(std::lround(o.steer[i].time / dt)), 0, n), b = i + 1 < o.steer.size() ? std::clamp(static_cast<int>(std::lround(o.steer[i + 1].time / dt)), a, n) : n;
+    const int a = std::clamp(static_cast<int>(std::lround(o.steer[i].time / dt)), 0, n),
+              b = i + 1 < o.steer.size() ? std::clamp(static_cast<int>(std::lround(o.steer[i + 1].time / dt)), a, n) : n;
     if (a >= b) continue;
     int settle = b;
     for (int k = b - 1; k >= a; --k) {
@@ -260,7 +262,8 @@ Result<SynthResult> steer_script(const MotionDatabase& db, const SynthOptions& o
       path.p.push_back(v);
     }
     if (path.p.size() < 2) return Error("synthesis: the path has no length");
-    if (o.seconds == 0) n = std::max(1, static_cast<int>(std::lround(std::min(kMaxSynthSeconds, 3 * path.length() * unit_m / std::max(0.1, o.path_speed) + 10) / dt)));
+    if (o.seconds == 0)
+      n = std::max(1, static_cast<int>(std::lround(std::min(kMaxSynthSeconds, 3 * path.length() * unit_m / std::max(0.1, o.path_speed) + 10) / dt)));
   }
   const auto input = [&](int k, const Ground& root, SteerInput& in) {
     if (!along_path) {
@@ -282,8 +285,8 @@ Result<SynthResult> steer_script(const MotionDatabase& db, const SynthOptions& o
   SynthResult out;
   const DatabaseRows rows(db);
   const auto used = [&](int output_frame, int from, int to, double probability) {
-    out.report.transitions.push_back({output_frame, db.info.clips[rows.clip_of(from)], db.info.clips[rows.clip_of(to)],
-                                      rows.frame(from), rows.frame(to), probability, 0});
+    out.report.transitions.push_back(
+        {output_frame, db.info.clips[rows.clip_of(from)], db.info.clips[rows.clip_of(to)], rows.frame(from), rows.frame(to), probability, 0});
   };
   if (match) {
     MatchOptions mo;
@@ -358,7 +361,11 @@ struct Source {
   int target;  // output frames asked for (o.seconds)
 
   Source(const DatabaseRows& rows, const SynthOptions& opts)
-      : db(rows.db()), o(opts), src(rows), dt(db.clips.front().frame_time()), target(std::max(1, static_cast<int>(std::lround(std::min(opts.seconds, kMaxSynthSeconds) / dt)))) {}
+      : db(rows.db()),
+        o(opts),
+        src(rows),
+        dt(db.clips.front().frame_time()),
+        target(std::max(1, static_cast<int>(std::lround(std::min(opts.seconds, kMaxSynthSeconds) / dt)))) {}
 
   int clip_index(const std::string& name) const { return find_clip(db.info.clips, name); }
   // Options leaving a row, above the threshold, staying in the largest component.
@@ -376,8 +383,7 @@ struct Source {
   }
   // Records the jump that output frame `at` makes from row r to row `to` in the report.
   void record_jump(SynthReport& rep, int at, int r, int to, double p) const {
-    rep.transitions.push_back({at, db.info.clips[src.clip_of(r)], db.info.clips[src.clip_of(to)], src.frame(r),
-                               src.frame(to), p, 0});
+    rep.transitions.push_back({at, db.info.clips[src.clip_of(r)], db.info.clips[src.clip_of(to)], src.frame(r), src.frame(to), p, 0});
   }
 };
 
@@ -394,9 +400,11 @@ Result<int> start_row(const Source& S) {
     if (o.start_frame < 0 || o.start_frame >= S.src.frames(c))
       return Error("synthesis: clip '" + start_clip + "' has frames 0.." + std::to_string(S.src.frames(c) - 1) + ", not " + std::to_string(o.start_frame));
     start = S.src.first(c) + o.start_frame;
-    if (S.src.excluded(start)) return Error("synthesis: frame " + std::to_string(o.start_frame) + " of clip '" + start_clip + "' is tagged exclude (never played)");
+    if (S.src.excluded(start))
+      return Error("synthesis: frame " + std::to_string(o.start_frame) + " of clip '" + start_clip + "' is tagged exclude (never played)");
     if (!o.limits.tags.empty() && o.mode != SynthMode::Base && o.mode != SynthMode::Plan && !S.src.in_scc(start))
-      return Error("synthesis: frame " + std::to_string(o.start_frame) + " of clip '" + start_clip + "' is outside the frames the tags allow (--tags) and their loops");
+      return Error("synthesis: frame " + std::to_string(o.start_frame) + " of clip '" + start_clip +
+                   "' is outside the frames the tags allow (--tags) and their loops");
   } else if (o.mode == SynthMode::Base) {
     return Error("synthesis: the base motion needs a clip (--clip)");
   } else {
@@ -419,16 +427,17 @@ Result<PlanRows> plan_rows(const Source& S, int start) {
   for (std::size_t k = 0; k < S.o.plan.size(); ++k) {
     const PlanStep& s = S.o.plan[k];
     const int a = S.clip_index(s.from_clip), b = S.clip_index(s.to_clip);
-    const std::string what = "plan step " + std::to_string(k + 1) + " (" + s.from_clip + " frame " + std::to_string(s.from_frame) + " -> " + s.to_clip + " frame " +
-                             std::to_string(s.to_frame) + ")";
+    const std::string what = "plan step " + std::to_string(k + 1) + " (" + s.from_clip + " frame " + std::to_string(s.from_frame) + " -> " + s.to_clip +
+        " frame " + std::to_string(s.to_frame) + ")";
     if (a < 0 || b < 0) return Error("synthesis: " + what + ": " + unknown_clip(S.db.info.clips, a < 0 ? s.from_clip : s.to_clip).message);
-    if (s.from_frame < 0 || s.from_frame >= src.frames(a) || s.to_frame < 0 || s.to_frame >= src.frames(b)) return Error("synthesis: " + what + ": frame out of range");
+    if (s.from_frame < 0 || s.from_frame >= src.frames(a) || s.to_frame < 0 || s.to_frame >= src.frames(b))
+      return Error("synthesis: " + what + ": frame out of range");
     const int from = src.first(a) + s.from_frame, to = src.first(b) + s.to_frame;
     for (int r = at; r <= from; ++r)
-      if (src.excluded(r)) return Error("synthesis: " + what + ": plays frame " + std::to_string(src.frame(r)) + " of " + s.from_clip + ", which is tagged exclude");
+      if (src.excluded(r))
+        return Error("synthesis: " + what + ": plays frame " + std::to_string(src.frame(r)) + " of " + s.from_clip + ", which is tagged exclude");
     if (src.clip_of(at) != a || from < at)
-      return Error("synthesis: " + what + ": not reachable by playing on from " + S.db.info.clips[src.clip_of(at)] + " frame " +
-                   std::to_string(src.frame(at)));
+      return Error("synthesis: " + what + ": not reachable by playing on from " + S.db.info.clips[src.clip_of(at)] + " frame " + std::to_string(src.frame(at)));
     const Transition* tr = S.find_transition(from, to);
     if (!tr || static_cast<double>(tr->probability) < S.o.min_probability) {
       std::string opts;
@@ -437,7 +446,8 @@ Result<PlanRows> plan_rows(const Source& S, int start) {
         if (shown++ == 5) break;
         opts += (opts.empty() ? "" : ", ") + S.db.info.clips[src.clip_of(t->to)] + " " + std::to_string(src.frame(t->to));
       }
-      return Error("synthesis: " + what + ": the database has no such transition" + (opts.empty() ? std::string(" (that frame has none)") : " (that frame offers: " + opts + ")"));
+      return Error("synthesis: " + what + ": the database has no such transition" +
+                   (opts.empty() ? std::string(" (that frame has none)") : " (that frame offers: " + opts + ")"));
     }
     out.from.push_back(from);
     out.to.push_back(to);
@@ -649,10 +659,10 @@ class PathFollower {
   std::vector<Ground>& adjust_;  // per output frame: the placement change after it
   const int D_, H_;              // frames per step; steps looked ahead
   const bool by_action_;
-  const double mu_;              // reward per length unit of progress, against squared metres of deviation
-  const double limit_;           // the heading correction's most per frame, radians
+  const double mu_;     // reward per length unit of progress, against squared metres of deviation
+  const double limit_;  // the heading correction's most per frame, radians
   Ground m_cur_;
-  double s_cur_ = 0;             // arc length reached
+  double s_cur_ = 0;  // arc length reached
 };
 
 // Stage 2 for --mode path (PathFollower).
@@ -769,8 +779,10 @@ Result<SynthResult> synthesize(const MotionDatabase& db, const SynthOptions& o) 
   if (db.clips.empty()) return Error("synthesis: the database holds no clips");
   // Lengths: a day of motion at most (at 120 fps, 10 million frames, ~15 GB of poses for a
   // 65-joint skeleton is already more than a machine should be asked for by a typo).
-  if (!std::isfinite(o.seconds) || o.seconds > kMaxSynthSeconds || o.seconds < 0 || (o.seconds == 0 && o.mode != SynthMode::Path && !(o.mode == SynthMode::Match && !o.path.empty())))
-    return Error("synthesis: the length must be more than 0 and at most " + std::to_string(static_cast<int>(kMaxSynthSeconds)) + " seconds, not " + std::to_string(o.seconds));
+  if (!std::isfinite(o.seconds) || o.seconds > kMaxSynthSeconds || o.seconds < 0 ||
+      (o.seconds == 0 && o.mode != SynthMode::Path && !(o.mode == SynthMode::Match && !o.path.empty())))
+    return Error("synthesis: the length must be more than 0 and at most " + std::to_string(static_cast<int>(kMaxSynthSeconds)) + " seconds, not " +
+                 std::to_string(o.seconds));
   if (o.mode == SynthMode::Steer || o.mode == SynthMode::Match) return steer_script(db, o);
   TagLimits limits = o.limits;
   if (o.mode == SynthMode::Base || o.mode == SynthMode::Plan) limits = {};  // they play what they are given (exclusions aside)
@@ -801,12 +813,21 @@ Result<SynthResult> synthesize(const MotionDatabase& db, const SynthOptions& o) 
   std::vector<Ground> adjust;
   rows.push_back(*start);
   switch (o.mode) {
-    case SynthMode::Path: follow_path(S, path, unit_m, start_m, rows, adjust, rep); break;
-    case SynthMode::Base: play_base(S, rows, rep); break;
-    case SynthMode::Plan: play_plan(S, plan, rows, rep); break;
-    case SynthMode::Random: random_walk(S, rows, rep); break;
+    case SynthMode::Path:
+      follow_path(S, path, unit_m, start_m, rows, adjust, rep);
+      break;
+    case SynthMode::Base:
+      play_base(S, rows, rep);
+      break;
+    case SynthMode::Plan:
+      play_plan(S, plan, rows, rep);
+      break;
+    case SynthMode::Random:
+      random_walk(S, rows, rep);
+      break;
     case SynthMode::Steer:
-    case SynthMode::Match: break;  // handled above
+    case SynthMode::Match:
+      break;  // handled above
   }
   if (rep.cropped && !o.crop)
     while (static_cast<int>(rows.size()) < S.target) rows.push_back(rows.back());
@@ -853,8 +874,10 @@ Result<std::vector<std::array<double, 2>>> path_shape(const std::string& name) {
     // A figure eight of two loops of radius v: left around (v, 0), then right around (-v, 0).
     for (int i = 0; i <= 144; ++i) {
       const double a = 2 * kPi * (i % 72) / 72;
-      if (i <= 72) p.push_back({v * (1 - std::cos(a)), v * std::sin(a)});
-      else p.push_back({-v * (1 - std::cos(a)), v * std::sin(a)});
+      if (i <= 72)
+        p.push_back({v * (1 - std::cos(a)), v * std::sin(a)});
+      else
+        p.push_back({-v * (1 - std::cos(a)), v * std::sin(a)});
     }
   } else {
     return Error("path shape '" + name + "': expected line:L, circle:R, s:L, square:S or eight:R");
@@ -864,7 +887,7 @@ Result<std::vector<std::array<double, 2>>> path_shape(const std::string& name) {
 
 namespace {
 constexpr std::pair<SynthMode, std::string_view> kModeNames[] = {{SynthMode::Base, "base"}, {SynthMode::Random, "random"}, {SynthMode::Plan, "plan"},
-                                                                 {SynthMode::Path, "path"}, {SynthMode::Steer, "steer"}, {SynthMode::Match, "match"}};
+                                                                 {SynthMode::Path, "path"}, {SynthMode::Steer, "steer"},   {SynthMode::Match, "match"}};
 }  // namespace
 
 std::string_view synth_mode_name(SynthMode mode) {
@@ -886,8 +909,14 @@ Result<SynthMode> synth_mode_from_name(std::string_view name) {
 nlohmann::json report_to_json(const SynthReport& r, const SynthOptions& o, double frame_time) {
   nlohmann::json t = nlohmann::json::array();
   for (const auto& x : r.transitions)
-    t.push_back({{"output_frame", x.output_frame}, {"time", x.output_frame * frame_time}, {"from_clip", x.from_clip}, {"from_frame", x.from_frame}, {"to_clip", x.to_clip},
-                 {"to_frame", x.to_frame}, {"probability", x.probability}, {"discontinuity", x.discontinuity}});
+    t.push_back({{"output_frame", x.output_frame},
+                 {"time", x.output_frame * frame_time},
+                 {"from_clip", x.from_clip},
+                 {"from_frame", x.from_frame},
+                 {"to_clip", x.to_clip},
+                 {"to_frame", x.to_frame},
+                 {"probability", x.probability},
+                 {"discontinuity", x.discontinuity}});
   const nlohmann::json j = {{"mode", std::string(synth_mode_name(o.mode))},
                             {"seed", o.seed},
                             {"join", o.join == JoinMethod::Inertialize ? "inertialize" : "frames:" + std::to_string(o.in_between)},
@@ -898,11 +927,24 @@ nlohmann::json report_to_json(const SynthReport& r, const SynthOptions& o, doubl
                             {"foot_skate_max_cm_per_frame", r.foot_skate_max_cm},
                             {"contact_foot_frames", r.contact_frames},
                             {"cropped_at_dead_end", r.cropped},
-                            {"path", {{"rms_m", r.path_rms_m}, {"max_m", r.path_max_m}, {"length_m", r.path_length_m}, {"completed", r.path_completed}, {"too_tight", r.path_too_tight},
-                                      {"planning_seconds", r.planning_seconds}}},
-                            {"steering", {{"settle_seconds", r.steer_settle_s}, {"heading_error_deg", r.steer_heading_error_deg},
-                                          {"step_ms_mean", r.steer_step_ms_mean}, {"step_ms_max", r.steer_step_ms_max}, {"switches_per_second", r.switches_per_second}}},
-                            {"matching", {{"searches", r.match_searches}, {"query_us_mean", r.match_query_us_mean}, {"query_us_p99", r.match_query_us_p99}, {"query_us_max", r.match_query_us_max}}},
+                            {"path",
+                             {{"rms_m", r.path_rms_m},
+                              {"max_m", r.path_max_m},
+                              {"length_m", r.path_length_m},
+                              {"completed", r.path_completed},
+                              {"too_tight", r.path_too_tight},
+                              {"planning_seconds", r.planning_seconds}}},
+                            {"steering",
+                             {{"settle_seconds", r.steer_settle_s},
+                              {"heading_error_deg", r.steer_heading_error_deg},
+                              {"step_ms_mean", r.steer_step_ms_mean},
+                              {"step_ms_max", r.steer_step_ms_max},
+                              {"switches_per_second", r.switches_per_second}}},
+                            {"matching",
+                             {{"searches", r.match_searches},
+                              {"query_us_mean", r.match_query_us_mean},
+                              {"query_us_p99", r.match_query_us_p99},
+                              {"query_us_max", r.match_query_us_max}}},
                             {"seconds_taken", r.seconds_taken}};
   return j;
 }

@@ -20,9 +20,9 @@ Mat4 mat4_look_at(const Vec3& eye, const Vec3& target, const Vec3& up) {
   const Vec3 f = normalize(target - eye);
   const Vec3 s = normalize(cross(f, up));
   const Vec3 u = cross(s, f);
-  return {static_cast<float>(s.x), static_cast<float>(u.x), static_cast<float>(-f.x), 0,
-          static_cast<float>(s.y), static_cast<float>(u.y), static_cast<float>(-f.y), 0,
-          static_cast<float>(s.z), static_cast<float>(u.z), static_cast<float>(-f.z), 0,
+  return {static_cast<float>(s.x),          static_cast<float>(u.x),          static_cast<float>(-f.x),        0,
+          static_cast<float>(s.y),          static_cast<float>(u.y),          static_cast<float>(-f.y),        0,
+          static_cast<float>(s.z),          static_cast<float>(u.z),          static_cast<float>(-f.z),        0,
           static_cast<float>(-dot(s, eye)), static_cast<float>(-dot(u, eye)), static_cast<float>(dot(f, eye)), 1};
 }
 

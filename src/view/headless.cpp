@@ -29,14 +29,31 @@ Result<std::unique_ptr<HeadlessGl>> HeadlessGl::create(int w, int h) {
   m.display = get_platform_display(EGL_PLATFORM_SURFACELESS_MESA, EGL_DEFAULT_DISPLAY, nullptr);
   EGLint major = 0, minor = 0;
   if (m.display == EGL_NO_DISPLAY || !eglInitialize(m.display, &major, &minor))
-    return Error("headless GL: cannot open Mesa's surfaceless EGL display (error 0x" + std::to_string(eglGetError()) + "; install libegl-mesa0 libgl1-mesa-dri)");
-  const EGLint config_attrs[] = {EGL_SURFACE_TYPE, EGL_PBUFFER_BIT, EGL_RENDERABLE_TYPE, EGL_OPENGL_BIT, EGL_RED_SIZE, 8, EGL_GREEN_SIZE, 8, EGL_BLUE_SIZE, 8,
-                                 EGL_ALPHA_SIZE, 8, EGL_DEPTH_SIZE, 24, EGL_STENCIL_SIZE, 8, EGL_NONE};
+    return Error("headless GL: cannot open Mesa's surfaceless EGL display (error 0x" + std::to_string(eglGetError()) +
+                 "; install libegl-mesa0 libgl1-mesa-dri)");
+  const EGLint config_attrs[] = {EGL_SURFACE_TYPE,
+                                 EGL_PBUFFER_BIT,
+                                 EGL_RENDERABLE_TYPE,
+                                 EGL_OPENGL_BIT,
+                                 EGL_RED_SIZE,
+                                 8,
+                                 EGL_GREEN_SIZE,
+                                 8,
+                                 EGL_BLUE_SIZE,
+                                 8,
+                                 EGL_ALPHA_SIZE,
+                                 8,
+                                 EGL_DEPTH_SIZE,
+                                 24,
+                                 EGL_STENCIL_SIZE,
+                                 8,
+                                 EGL_NONE};
   EGLConfig config;
   EGLint count = 0;
   if (!eglChooseConfig(m.display, config_attrs, &config, 1, &count) || count < 1) return Error("headless GL: no RGBA8 + depth/stencil EGL config");
   if (!eglBindAPI(EGL_OPENGL_API)) return Error("headless GL: EGL cannot bind desktop OpenGL");
-  const EGLint ctx_attrs[] = {EGL_CONTEXT_MAJOR_VERSION, 3, EGL_CONTEXT_MINOR_VERSION, 3, EGL_CONTEXT_OPENGL_PROFILE_MASK, EGL_CONTEXT_OPENGL_CORE_PROFILE_BIT, EGL_NONE};
+  const EGLint ctx_attrs[] = {EGL_CONTEXT_MAJOR_VERSION,           3,       EGL_CONTEXT_MINOR_VERSION, 3, EGL_CONTEXT_OPENGL_PROFILE_MASK,
+                              EGL_CONTEXT_OPENGL_CORE_PROFILE_BIT, EGL_NONE};
   m.context = eglCreateContext(m.display, config, EGL_NO_CONTEXT, ctx_attrs);
   if (m.context == EGL_NO_CONTEXT) return Error("headless GL: cannot create an OpenGL 3.3 core context");
   if (!eglMakeCurrent(m.display, EGL_NO_SURFACE, EGL_NO_SURFACE, m.context)) return Error("headless GL: cannot make the context current (surfaceless)");

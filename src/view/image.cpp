@@ -31,7 +31,9 @@ Status write_png(const std::string& path, const Image& im) {
   if (im.width < 1 || im.height < 1 || im.rgba.size() != static_cast<std::size_t>(im.width) * static_cast<std::size_t>(im.height) * 4)
     return Error(path + ": no image to write");
   std::string bytes;
-  const auto sink = [](void* ctx, void* data, int size) { static_cast<std::string*>(ctx)->append(static_cast<const char*>(data), static_cast<std::size_t>(size)); };
+  const auto sink = [](void* ctx, void* data, int size) {
+    static_cast<std::string*>(ctx)->append(static_cast<const char*>(data), static_cast<std::size_t>(size));
+  };
   if (!stbi_write_png_to_func(sink, &bytes, im.width, im.height, 4, im.rgba.data(), im.width * 4)) return Error(path + ": PNG encoding failed");
   return write_file_atomic(path, bytes);
 }
@@ -55,7 +57,8 @@ ImageDiff compare_images(const Image& a, const Image& b, int tolerance) {
   }
   for (std::size_t p = 0; p < a.rgba.size(); p += 4) {
     int worst = 0;
-    for (int c = 0; c < 4; ++c) worst = std::max(worst, std::abs(static_cast<int>(a.rgba[p + static_cast<std::size_t>(c)]) - static_cast<int>(b.rgba[p + static_cast<std::size_t>(c)])));
+    for (int c = 0; c < 4; ++c)
+      worst = std::max(worst, std::abs(static_cast<int>(a.rgba[p + static_cast<std::size_t>(c)]) - static_cast<int>(b.rgba[p + static_cast<std::size_t>(c)])));
     d.max_channel_diff = std::max(d.max_channel_diff, worst);
     if (worst > tolerance) ++d.mismatched;
   }
@@ -73,11 +76,14 @@ Result<VideoWriter> VideoWriter::open(const std::string& path, int w, int h, dou
   // ffmpeg's own messages go to the temporary folder: beside the output they would be lost with
   // it when that folder cannot be written, and the error would have no reason.
   std::error_code ec;
-  v.log_ = (std::filesystem::temp_directory_path(ec) / ("segue-ffmpeg-" + std::to_string(::getpid()) + "-" + std::filesystem::path(path).filename().string() + ".log")).string();
+  v.log_ = (std::filesystem::temp_directory_path(ec) /
+            ("segue-ffmpeg-" + std::to_string(::getpid()) + "-" + std::filesystem::path(path).filename().string() + ".log"))
+               .string();
   v.frame_bytes_ = static_cast<std::size_t>(w) * static_cast<std::size_t>(h) * 4;
   char rate[32];
   std::snprintf(rate, sizeof rate, "%.6g", fps);
-  std::string cmd = shell_quote(ffmpeg) + " -nostdin -y -loglevel error -f rawvideo -pix_fmt rgba -s " + std::to_string(w) + "x" + std::to_string(h) + " -r " + rate + " -i - ";
+  std::string cmd = shell_quote(ffmpeg) + " -nostdin -y -loglevel error -f rawvideo -pix_fmt rgba -s " + std::to_string(w) + "x" + std::to_string(h) + " -r " +
+      rate + " -i - ";
   if (ext == ".mp4")
     cmd += "-c:v libx264 -preset veryfast -crf 20 -pix_fmt yuv420p -movflags +faststart -f mp4 ";
   else
@@ -90,7 +96,12 @@ Result<VideoWriter> VideoWriter::open(const std::string& path, int w, int h, dou
 }
 
 VideoWriter::VideoWriter(VideoWriter&& o) noexcept
-    : pipe_(std::exchange(o.pipe_, nullptr)), path_(std::move(o.path_)), tmp_(std::move(o.tmp_)), log_(std::move(o.log_)), frame_bytes_(o.frame_bytes_), frames_(o.frames_) {}
+    : pipe_(std::exchange(o.pipe_, nullptr)),
+      path_(std::move(o.path_)),
+      tmp_(std::move(o.tmp_)),
+      log_(std::move(o.log_)),
+      frame_bytes_(o.frame_bytes_),
+      frames_(o.frames_) {}
 
 VideoWriter& VideoWriter::operator=(VideoWriter&& o) noexcept {
   std::swap(pipe_, o.pipe_);

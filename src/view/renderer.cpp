@@ -198,7 +198,8 @@ void make_mesh(Mesh& m, const std::vector<float>& verts, const std::vector<unsig
   glBindBuffer(GL_ARRAY_BUFFER, m.inst);
   for (int k = 0; k < 5; ++k) {
     glEnableVertexAttribArray(static_cast<GLuint>(2 + k));
-    glVertexAttribPointer(static_cast<GLuint>(2 + k), 4, GL_FLOAT, GL_FALSE, 20 * sizeof(float), reinterpret_cast<void*>(static_cast<std::size_t>(k) * 4 * sizeof(float)));
+    glVertexAttribPointer(static_cast<GLuint>(2 + k), 4, GL_FLOAT, GL_FALSE, 20 * sizeof(float),
+                          reinterpret_cast<void*>(static_cast<std::size_t>(k) * 4 * sizeof(float)));
     glVertexAttribDivisor(static_cast<GLuint>(2 + k), 1);
   }
   glBindVertexArray(0);
@@ -209,7 +210,8 @@ void sphere(std::vector<float>& v, std::vector<unsigned>& i, int rings, int segs
   for (int r = 0; r <= rings; ++r)
     for (int s = 0; s <= segs; ++s) {
       const double th = kPi * r / rings, ph = 2 * kPi * s / segs;
-      const float x = static_cast<float>(std::sin(th) * std::cos(ph)), y = static_cast<float>(std::cos(th)), z = static_cast<float>(std::sin(th) * std::sin(ph));
+      const float x = static_cast<float>(std::sin(th) * std::cos(ph)), y = static_cast<float>(std::cos(th)),
+                  z = static_cast<float>(std::sin(th) * std::sin(ph));
       v.insert(v.end(), {x, y, z, x, y, z});
     }
   for (int r = 0; r < rings; ++r)
@@ -242,7 +244,8 @@ void bone_instance(std::vector<float>& out, const Vec3& a, const Vec3& b, double
   const Vec3 helper = std::fabs(y.y) < 0.9 ? Vec3{0, 1, 0} : Vec3{1, 0, 0};
   const Vec3 x = normalize(cross(helper, y)), z = cross(x, y);
   const auto f = [](double v) { return static_cast<float>(v); };
-  out.insert(out.end(), {f(x.x * r), f(x.y * r), f(x.z * r), 0, f(axis.x), f(axis.y), f(axis.z), 0, f(z.x * r), f(z.y * r), f(z.z * r), 0, f(a.x), f(a.y), f(a.z), 1});
+  out.insert(out.end(),
+             {f(x.x * r), f(x.y * r), f(x.z * r), 0, f(axis.x), f(axis.y), f(axis.z), 0, f(z.x * r), f(z.y * r), f(z.z * r), 0, f(a.x), f(a.y), f(a.z), 1});
   put_color(out, c);
 }
 
@@ -271,7 +274,7 @@ struct Posed {
 
 struct Renderer::Impl {
   GLuint mesh_prog = 0, line_prog = 0, skin_tf_prog = 0, skin_tf_tex_prog = 0, posed_prog = 0;
-  int uniform_joints = 0;  // skeletons up to this size read their palette from uniforms
+  int uniform_joints = 0;                 // skeletons up to this size read their palette from uniforms
   std::vector<std::vector<Posed>> posed;  // per skin of the draw list, per mesh
   GLuint palette_buf = 0, palette_tex = 0;
   std::map<std::uint64_t, SkinBuffers> skins;  // by SkinnedMesh::id; unused ones are freed after each draw
@@ -299,7 +302,9 @@ struct Renderer::Impl {
     jt.reserve(mesh.positions.size() * 4);
     for (std::size_t i = 0; i < mesh.positions.size(); ++i) {
       const Vec3 p = mesh.positions[i], n = i < mesh.normals.size() ? mesh.normals[i] : Vec3{0, 1, 0};
-      v.insert(v.end(), {static_cast<float>(p.x), static_cast<float>(p.y), static_cast<float>(p.z), static_cast<float>(n.x), static_cast<float>(n.y), static_cast<float>(n.z)});
+      v.insert(v.end(),
+               {static_cast<float>(p.x), static_cast<float>(p.y), static_cast<float>(p.z), static_cast<float>(n.x), static_cast<float>(n.y),
+                static_cast<float>(n.z)});
       const auto& w = mesh.weights[i];
       v.insert(v.end(), {w[0], w[1], w[2], w[3]});
       for (int k = 0; k < 4; ++k) jt.push_back(mesh.joints[i][k]);
@@ -398,116 +403,115 @@ struct Renderer::Impl {
   }
   // One line segment, two vertices of position and colour, appended to `lines`.
   void add_line(const Vec3& a, const Vec3& b, const Color& c) {
-    lines.insert(lines.end(), {static_cast<float>(a.x), static_cast<float>(a.y), static_cast<float>(a.z), c.r, c.g, c.b, c.a, static_cast<float>(b.x),
-                               static_cast<float>(b.y), static_cast<float>(b.z), c.r, c.g, c.b, c.a});
+    lines.insert(lines.end(),
+                 {static_cast<float>(a.x), static_cast<float>(a.y), static_cast<float>(a.z), c.r, c.g, c.b, c.a, static_cast<float>(b.x),
+                  static_cast<float>(b.y), static_cast<float>(b.z), c.r, c.g, c.b, c.a});
   }
 
   void draw_ground(const DrawList& d, const Mat4& vp, const RenderStyle& st) {
-  // Ground and grid: a square around what is drawn and the camera's target, snapped to the grid.
-  const double g = d.grid_step > 0 ? d.grid_step : 100;
-  const double span = std::max({d.hi.x - d.lo.x, d.hi.z - d.lo.z, 4 * g}) * 0.5 + 3 * g;
-  const double cx = std::round((d.lo.x + d.hi.x) * 0.5 / g) * g, cz = std::round((d.lo.z + d.hi.z) * 0.5 / g) * g;
-  const int n = std::min(400, static_cast<int>(std::ceil(span / g)));
-  lines.clear();
-  if (st.grid_on) {
-    // The plane as two triangles (drawn with the line program as a triangle list).
-    const double e = n * g;
-    std::vector<float> quad;
-    const Color c = st.ground;
-    for (const auto& [px, pz] : {std::pair{-e, -e}, {e, -e}, {e, e}, {-e, -e}, {e, e}, {-e, e}})
-      quad.insert(quad.end(), {static_cast<float>(cx + px), 0, static_cast<float>(cz + pz), c.r, c.g, c.b, 1});
-    glEnable(GL_POLYGON_OFFSET_FILL);
-    glPolygonOffset(1, 1);
-    draw_lines(quad, GL_TRIANGLES, vp);
-    glDisable(GL_POLYGON_OFFSET_FILL);
-    for (int k = -n; k <= n; ++k) {
-      add_line({cx + k * g, 0, cz - e}, {cx + k * g, 0, cz + e}, st.grid);
-      add_line({cx - e, 0, cz + k * g}, {cx + e, 0, cz + k * g}, st.grid);
+    // Ground and grid: a square around what is drawn and the camera's target, snapped to the grid.
+    const double g = d.grid_step > 0 ? d.grid_step : 100;
+    const double span = std::max({d.hi.x - d.lo.x, d.hi.z - d.lo.z, 4 * g}) * 0.5 + 3 * g;
+    const double cx = std::round((d.lo.x + d.hi.x) * 0.5 / g) * g, cz = std::round((d.lo.z + d.hi.z) * 0.5 / g) * g;
+    const int n = std::min(400, static_cast<int>(std::ceil(span / g)));
+    lines.clear();
+    if (st.grid_on) {
+      // The plane as two triangles (drawn with the line program as a triangle list).
+      const double e = n * g;
+      std::vector<float> quad;
+      const Color c = st.ground;
+      for (const auto& [px, pz] : {std::pair{-e, -e}, {e, -e}, {e, e}, {-e, -e}, {e, e}, {-e, e}})
+        quad.insert(quad.end(), {static_cast<float>(cx + px), 0, static_cast<float>(cz + pz), c.r, c.g, c.b, 1});
+      glEnable(GL_POLYGON_OFFSET_FILL);
+      glPolygonOffset(1, 1);
+      draw_lines(quad, GL_TRIANGLES, vp);
+      glDisable(GL_POLYGON_OFFSET_FILL);
+      for (int k = -n; k <= n; ++k) {
+        add_line({cx + k * g, 0, cz - e}, {cx + k * g, 0, cz + e}, st.grid);
+        add_line({cx - e, 0, cz + k * g}, {cx + e, 0, cz + k * g}, st.grid);
+      }
+      draw_lines(lines, GL_LINES, vp);
     }
-    draw_lines(lines, GL_LINES, vp);
-  }
-
   }
 
   // Planar shadows: everything projected along the light onto y = 0, each pixel darkened once
   // (the stencil), blended over the ground.
   void draw_shadows(const DrawList& d, const Mat4& vp, const Mat4& flatten, const RenderStyle& st) {
     if (!st.shadow_on) return;
-  glUniform1i(glGetUniformLocation(mesh_prog, "u_shadow"), 1);
-  glEnable(GL_BLEND);
-  glBlendFunc(GL_SRC_ALPHA, GL_ONE_MINUS_SRC_ALPHA);
-  glEnable(GL_STENCIL_TEST);
-  glStencilFunc(GL_EQUAL, 0, 0xFF);
-  glStencilOp(GL_KEEP, GL_KEEP, GL_INCR);
-  glDepthMask(GL_FALSE);
-  glEnable(GL_POLYGON_OFFSET_FILL);
-  glPolygonOffset(-1, -1);
-  draw_instances(bone, bones);
-  draw_instances(ball, balls);
-  if (!st.mesh_shadows && !d.shadow_bones.empty()) {
-    scratch.clear();
-    for (const auto& b : d.shadow_bones) bone_instance(scratch, b.a, b.b, b.radius, b.color);
-    draw_instances(bone, scratch);
-    scratch.clear();
-    for (const auto& b : d.shadow_bones) ball_instance(scratch, b.b, b.radius, b.color);
-    draw_instances(ball, scratch);
-  }
-  if (!d.skins.empty() && st.mesh_shadows) {
-    glUseProgram(posed_prog);
-    glUniformMatrix4fv(glGetUniformLocation(posed_prog, "u_vp"), 1, GL_FALSE, vp.data());
-    glUniformMatrix4fv(glGetUniformLocation(posed_prog, "u_flatten"), 1, GL_FALSE, flatten.data());
-    glUniform4f(glGetUniformLocation(posed_prog, "u_shadow_color"), 0.05f, 0.06f, 0.08f, st.shadow_alpha);
-    glUniform1i(glGetUniformLocation(posed_prog, "u_shadow"), 1);
-    draw_skins(d);
-    glUseProgram(mesh_prog);
-  }
-  glDisable(GL_POLYGON_OFFSET_FILL);
-  glDepthMask(GL_TRUE);
-  glDisable(GL_STENCIL_TEST);
-  glDisable(GL_BLEND);
+    glUniform1i(glGetUniformLocation(mesh_prog, "u_shadow"), 1);
+    glEnable(GL_BLEND);
+    glBlendFunc(GL_SRC_ALPHA, GL_ONE_MINUS_SRC_ALPHA);
+    glEnable(GL_STENCIL_TEST);
+    glStencilFunc(GL_EQUAL, 0, 0xFF);
+    glStencilOp(GL_KEEP, GL_KEEP, GL_INCR);
+    glDepthMask(GL_FALSE);
+    glEnable(GL_POLYGON_OFFSET_FILL);
+    glPolygonOffset(-1, -1);
+    draw_instances(bone, bones);
+    draw_instances(ball, balls);
+    if (!st.mesh_shadows && !d.shadow_bones.empty()) {
+      scratch.clear();
+      for (const auto& b : d.shadow_bones) bone_instance(scratch, b.a, b.b, b.radius, b.color);
+      draw_instances(bone, scratch);
+      scratch.clear();
+      for (const auto& b : d.shadow_bones) ball_instance(scratch, b.b, b.radius, b.color);
+      draw_instances(ball, scratch);
+    }
+    if (!d.skins.empty() && st.mesh_shadows) {
+      glUseProgram(posed_prog);
+      glUniformMatrix4fv(glGetUniformLocation(posed_prog, "u_vp"), 1, GL_FALSE, vp.data());
+      glUniformMatrix4fv(glGetUniformLocation(posed_prog, "u_flatten"), 1, GL_FALSE, flatten.data());
+      glUniform4f(glGetUniformLocation(posed_prog, "u_shadow_color"), 0.05f, 0.06f, 0.08f, st.shadow_alpha);
+      glUniform1i(glGetUniformLocation(posed_prog, "u_shadow"), 1);
+      draw_skins(d);
+      glUseProgram(mesh_prog);
+    }
+    glDisable(GL_POLYGON_OFFSET_FILL);
+    glDepthMask(GL_TRUE);
+    glDisable(GL_STENCIL_TEST);
+    glDisable(GL_BLEND);
   }
 
   void draw_lit(const DrawList& d, const Mat4& vp) {
-  glUniform1i(glGetUniformLocation(mesh_prog, "u_shadow"), 0);
-  glUniform1i(glGetUniformLocation(mesh_prog, "u_lit"), d.lit ? 1 : 0);
-  draw_instances(bone, bones);
-  draw_instances(ball, balls);
-  if (!d.skins.empty()) {
-    glUseProgram(posed_prog);
-    glUniformMatrix4fv(glGetUniformLocation(posed_prog, "u_vp"), 1, GL_FALSE, vp.data());
-    glUniform1i(glGetUniformLocation(posed_prog, "u_shadow"), 0);
-    glUniform1i(glGetUniformLocation(posed_prog, "u_lit"), 1);
-    glUniform1i(glGetUniformLocation(posed_prog, "u_two_sided"), 1);
-    draw_skins(d);
-  }
+    glUniform1i(glGetUniformLocation(mesh_prog, "u_shadow"), 0);
+    glUniform1i(glGetUniformLocation(mesh_prog, "u_lit"), d.lit ? 1 : 0);
+    draw_instances(bone, bones);
+    draw_instances(ball, balls);
+    if (!d.skins.empty()) {
+      glUseProgram(posed_prog);
+      glUniformMatrix4fv(glGetUniformLocation(posed_prog, "u_vp"), 1, GL_FALSE, vp.data());
+      glUniform1i(glGetUniformLocation(posed_prog, "u_shadow"), 0);
+      glUniform1i(glGetUniformLocation(posed_prog, "u_lit"), 1);
+      glUniform1i(glGetUniformLocation(posed_prog, "u_two_sided"), 1);
+      draw_skins(d);
+    }
   }
 
   // GPU copies of meshes no longer drawn are freed.
   void release_unused() {
-  for (auto it = skins.begin(); it != skins.end();) {
-    if (!it->second.used) {
-      release(it->second);
-      it = skins.erase(it);
-    } else {
-      it->second.used = false;
-      ++it;
+    for (auto it = skins.begin(); it != skins.end();) {
+      if (!it->second.used) {
+        release(it->second);
+        it = skins.erase(it);
+      } else {
+        it->second.used = false;
+        ++it;
+      }
     }
-  }
-
   }
 
   // Trajectories over the ground; the skeleton over bodies.
   void draw_overlays(const DrawList& d, const Mat4& vp) {
-  lines.clear();
-  for (const auto& l : d.lines) add_line(l.a, l.b, l.color);
-  draw_lines(lines, GL_LINES, vp);
-  if (!d.overlay.empty()) {
     lines.clear();
-    for (const auto& l : d.overlay) add_line(l.a, l.b, l.color);
-    glDisable(GL_DEPTH_TEST);
+    for (const auto& l : d.lines) add_line(l.a, l.b, l.color);
     draw_lines(lines, GL_LINES, vp);
-    glEnable(GL_DEPTH_TEST);
-  }
+    if (!d.overlay.empty()) {
+      lines.clear();
+      for (const auto& l : d.overlay) add_line(l.a, l.b, l.color);
+      glDisable(GL_DEPTH_TEST);
+      draw_lines(lines, GL_LINES, vp);
+      glEnable(GL_DEPTH_TEST);
+    }
   }
 
   void draw_instances(const Mesh& m, const std::vector<float>& inst) {
@@ -531,7 +535,8 @@ Result<std::unique_ptr<Renderer>> Renderer::create() {
   GLint vectors = 0;
   glGetIntegerv(GL_MAX_VERTEX_UNIFORM_VECTORS, &vectors);
   m.uniform_joints = std::clamp((vectors - 32) / 3, 0, 256);
-  const std::string uniform_vs = std::string(kSkinTfHead) + "#define JOINTS " + std::to_string(std::max(1, m.uniform_joints)) + "\n" + kSkinTfUniform + kSkinTfMain;
+  const std::string uniform_vs =
+      std::string(kSkinTfHead) + "#define JOINTS " + std::to_string(std::max(1, m.uniform_joints)) + "\n" + kSkinTfUniform + kSkinTfMain;
   const std::string texture_vs = std::string(kSkinTfHead) + kSkinTfTexture + kSkinTfMain;
   auto tp = program(uniform_vs.c_str(), nullptr);
   if (!tp) return tp.error();
@@ -637,8 +642,9 @@ void Renderer::draw_lines(const std::vector<DrawList::Line>& lines, const Camera
   const Mat4 vp = mat4_mul(cam.projection(static_cast<double>(w) / std::max(1, h)), cam.view());
   std::vector<float> L;
   for (const auto& l : lines)
-    L.insert(L.end(), {static_cast<float>(l.a.x), static_cast<float>(l.a.y), static_cast<float>(l.a.z), l.color.r, l.color.g, l.color.b, l.color.a,
-                       static_cast<float>(l.b.x), static_cast<float>(l.b.y), static_cast<float>(l.b.z), l.color.r, l.color.g, l.color.b, l.color.a});
+    L.insert(L.end(),
+             {static_cast<float>(l.a.x), static_cast<float>(l.a.y), static_cast<float>(l.a.z), l.color.r, l.color.g, l.color.b, l.color.a,
+              static_cast<float>(l.b.x), static_cast<float>(l.b.y), static_cast<float>(l.b.z), l.color.r, l.color.g, l.color.b, l.color.a});
   glDisable(GL_DEPTH_TEST);
   m.draw_lines(L, GL_LINES, vp);
   glEnable(GL_DEPTH_TEST);

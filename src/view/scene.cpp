@@ -16,7 +16,8 @@
 namespace segue {
 
 Color character_color(int i) {
-  static const Color palette[] = {{0.90f, 0.45f, 0.20f, 1}, {0.20f, 0.50f, 0.90f, 1}, {0.30f, 0.70f, 0.30f, 1}, {0.75f, 0.30f, 0.70f, 1}, {0.85f, 0.70f, 0.15f, 1}};
+  static const Color palette[] = {
+      {0.90f, 0.45f, 0.20f, 1}, {0.20f, 0.50f, 0.90f, 1}, {0.30f, 0.70f, 0.30f, 1}, {0.75f, 0.30f, 0.70f, 1}, {0.85f, 0.70f, 0.15f, 1}};
   return palette[((i % 5) + 5) % 5];
 }
 
@@ -75,8 +76,7 @@ Character Character::make(std::string name, Skeleton skeleton, Clip clip, Color 
     for (SkinnedMesh& m : meshes) scale_mesh(m, unit);
   }
   c.meshes = std::make_shared<const std::vector<SkinnedMesh>>(std::move(meshes));
-  if (c.feet[0] >= 0 && c.feet[1] >= 0 && c.clip.num_frames() > 0)
-    c.contacts = foot_contacts(c.skeleton, c.clip, c.feet[0], c.feet[1]);
+  if (c.feet[0] >= 0 && c.feet[1] >= 0 && c.clip.num_frames() > 0) c.contacts = foot_contacts(c.skeleton, c.clip, c.feet[0], c.feet[1]);
   return c;
 }
 

@@ -157,7 +157,7 @@ TEST(Cli, DatabaseCommandsAndPlots) {
     for (const auto& v : row) sum += v.get<long long>();
   EXPECT_EQ(sum, j["transitions"].get<long long>());
   EXPECT_EQ(run("prune " + db + " --threshold 0.5").code, 0);
-  EXPECT_EQ(run("prune " + db + " --threshold 0").code, 1);  // out of (0, 1]: a usage error
+  EXPECT_EQ(run("prune " + db + " --threshold 0").code, 1);             // out of (0, 1]: a usage error
   EXPECT_EQ(run("add " + db + " " + dir + "/clips/walk.bvh").code, 2);  // already there
   EXPECT_EQ(run("build " + db + " " + dir + "/clips --config " + dir + "/none.json").code, 1);
   {
@@ -184,9 +184,10 @@ TEST(Cli, DatabaseCommandsAndPlots) {
     const std::string svg = dir + "/p" + std::to_string(k++) + ".svg";
     const CliRun r = run("plot " + db + " --out " + svg + " " + p.args);
     ASSERT_EQ(r.code, 0) << p.args << ": " << r.out;
-    const std::string check = "python3 -c \"import sys, xml.etree.ElementTree as E; r = E.parse(sys.argv[1]).getroot(); "
-                              "assert r.tag.endswith('svg'); print(len(r.findall('.//{http://www.w3.org/2000/svg}" +
-                              p.element + "')))\" " + svg + " > " + svg + ".count";
+    const std::string check =
+        "python3 -c \"import sys, xml.etree.ElementTree as E; r = E.parse(sys.argv[1]).getroot(); "
+        "assert r.tag.endswith('svg'); print(len(r.findall('.//{http://www.w3.org/2000/svg}" +
+        p.element + "')))\" " + svg + " > " + svg + ".count";
     ASSERT_EQ(std::system(check.c_str()), 0) << svg << " is not valid XML/SVG";
     std::ifstream in(svg + ".count");
     int count = 0;
@@ -226,10 +227,13 @@ TEST(Cli, SynthAndExport) {
     EXPECT_EQ(bad.code, 2);
     EXPECT_NE(bad.err.find("bad.txt: line 2, column 3: expected a number"), std::string::npos) << bad.err;
     std::ofstream(dir + "/back.txt") << "2 0 1.3\n1 0 1.3\n";
-    EXPECT_NE(run("synth " + db + " --mode steer --steer " + dir + "/back.txt --out " + dir + "/x.bvh").err.find("back.txt: line 2, column 1: times must not decrease"), std::string::npos);
+    EXPECT_NE(run("synth " + db + " --mode steer --steer " + dir + "/back.txt --out " + dir + "/x.bvh")
+                  .err.find("back.txt: line 2, column 1: times must not decrease"),
+              std::string::npos);
     EXPECT_EQ(run("synth " + db + " --mode steer --out " + dir + "/x.bvh").code, 1);
     // Motion matching from the same script: steer's report fields and the query times.
-    const CliRun m = run("synth " + db + " --mode match --steer " + dir + "/steer.txt --seconds 6 --fix-feet --out " + dir + "/match.glb --report " + dir + "/match.json");
+    const CliRun m =
+        run("synth " + db + " --mode match --steer " + dir + "/steer.txt --seconds 6 --fix-feet --out " + dir + "/match.glb --report " + dir + "/match.json");
     ASSERT_EQ(m.code, 0) << m.err;
     EXPECT_NE(m.out.find("matching: "), std::string::npos) << m.out;
     std::ifstream mr(dir + "/match.json");
@@ -248,7 +252,8 @@ TEST(Cli, SynthAndExport) {
     EXPECT_EQ(run("synth " + db + " --mode match --out " + dir + "/x.bvh").code, 1);
     EXPECT_EQ(run("synth " + db + " --mode match --plan " + dir + "/steer.txt --out " + dir + "/x.bvh").code, 1);
     EXPECT_EQ(run("synth " + db + " --search-interval 0.2 --out " + dir + "/x.bvh").code, 1);
-    std::ofstream(dir + "/schema.json") << "{\"channels\": [{\"kind\": \"velocity\", \"joint\": \"Hips\"}, {\"kind\": \"trajectory_direction\", \"times\": [0.5, 1]}]}";
+    std::ofstream(dir + "/schema.json")
+        << "{\"channels\": [{\"kind\": \"velocity\", \"joint\": \"Hips\"}, {\"kind\": \"trajectory_direction\", \"times\": [0.5, 1]}]}";
     const CliRun mf = run("match-features " + db + " --schema " + dir + "/schema.json --json");
     ASSERT_EQ(mf.code, 0) << mf.err;
     EXPECT_EQ(nlohmann::json::parse(mf.out)["values"], 7);

@@ -30,7 +30,8 @@ void write_samples(const std::string& dir) {
   const Skeleton s = sample_humanoid();
   for (const auto& spec : builtin_sample_specs()) {
     fs::create_directories(dir + "/" + (spec.gait == Gait::Run ? "run" : "walk"));
-    ASSERT_TRUE(save_bvh(bvh_from_motion(s, generate_locomotion(s, spec, 30)), dir + "/" + (spec.gait == Gait::Run ? "run/" : "walk/") + spec.name + ".bvh").ok());
+    ASSERT_TRUE(
+        save_bvh(bvh_from_motion(s, generate_locomotion(s, spec, 30)), dir + "/" + (spec.gait == Gait::Run ? "run/" : "walk/") + spec.name + ".bvh").ok());
   }
 }
 }  // namespace
@@ -95,8 +96,8 @@ TEST(Archive, IncrementalIndexRecordsUnreadableFilesAndKeepsTheRest) {
   fs::copy_file(test::fixture("bad/27_too_few_values.bvh"), root + "/run/broken.bvh");
   auto c = index_archive(root, cat);
   ASSERT_TRUE(c.ok()) << c.error().to_string();
-  EXPECT_EQ(c->read, 3);       // walk.bvh (changed), idle.bvh (now a link), broken.bvh (new)
-  EXPECT_EQ(c->removed, 1);    // run.bvh
+  EXPECT_EQ(c->read, 3);     // walk.bvh (changed), idle.bvh (now a link), broken.bvh (new)
+  EXPECT_EQ(c->removed, 1);  // run.bvh
   EXPECT_EQ(c->failed, 3);
   auto rows = list_archive(cat);
   ASSERT_TRUE(rows.ok());
@@ -149,9 +150,13 @@ TEST(Archive, SharedFolderIndexedTwiceGivesTheSameCatalog) {
   // Headless Chromium opens it with no console errors, and takes a screenshot.
   if (std::system("command -v chromium >/dev/null 2>&1") != 0) GTEST_SKIP() << "chromium absent";
   const std::string shot = html + "/shot.png", log = html + "/chromium.log";
-  const std::string cmd = "chromium --headless --no-sandbox --disable-gpu --disable-quic --no-first-run --disable-background-networking "
-                          "--disable-component-update --disable-sync --user-data-dir=" + html + "/profile --enable-logging=stderr --v=0 "
-                          "--window-size=1280,2000 --screenshot=" + shot + " file://" + html + "/index.html >" + log + " 2>&1";
+  const std::string cmd =
+      "chromium --headless --no-sandbox --disable-gpu --disable-quic --no-first-run --disable-background-networking "
+      "--disable-component-update --disable-sync --user-data-dir=" +
+      html +
+      "/profile --enable-logging=stderr --v=0 "
+      "--window-size=1280,2000 --screenshot=" +
+      shot + " file://" + html + "/index.html >" + log + " 2>&1";
   ASSERT_EQ(std::system(cmd.c_str()), 0);
   EXPECT_GT(fs::file_size(shot), 10000u);
   std::ifstream lg(log);

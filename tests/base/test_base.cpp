@@ -71,9 +71,10 @@ TEST(Parallel, AFailureInAWorkerReachesTheCaller) {
                               if (b == 100 && a > 0) throw std::bad_alloc();
                             }),
                std::bad_alloc);
-  EXPECT_THROW(parallel_for(0, 100, 1, 4, [](long long a, long long) {
-                 if (a == 0) throw std::runtime_error("caller's block");
-               }),
+  EXPECT_THROW(parallel_for(0, 100, 1, 4,
+                            [](long long a, long long) {
+                              if (a == 0) throw std::runtime_error("caller's block");
+                            }),
                std::runtime_error);
 }
 

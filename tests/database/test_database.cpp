@@ -56,9 +56,11 @@ TEST(MotionDatabase, BandaiLocomotionStaysConnected) {
   for (std::size_t a = 0; a < C; ++a)
     for (std::size_t b = 0; b < C; ++b) tm[type(info->clips[a])][type(info->clips[b])] += (*m)[a * C + b];
   const double share = static_cast<double>(info->frames_in_largest) / info->frames;
-  std::printf("bandai: %d frames, %lld pairs -> %lld local minima -> %lld contacts -> %lld threshold -> %lld trivial -> %lld kept; sigma %.3g; %.1f%% in the largest SCC; %.2f s\n",
-              info->frames, info->counts.pairs, info->counts.local_minima, info->counts.after_contacts, info->counts.after_threshold, info->counts.after_trivial,
-              info->counts.after_dead_ends, info->sigma, 100 * share, info->times.total);
+  std::printf(
+      "bandai: %d frames, %lld pairs -> %lld local minima -> %lld contacts -> %lld threshold -> %lld trivial -> %lld kept; sigma %.3g; %.1f%% in the largest "
+      "SCC; %.2f s\n",
+      info->frames, info->counts.pairs, info->counts.local_minima, info->counts.after_contacts, info->counts.after_threshold, info->counts.after_trivial,
+      info->counts.after_dead_ends, info->sigma, 100 * share, info->times.total);
   const char* names[4] = {"walk", "run", "turn-left", "turn-right"};
   std::printf("%-11s %8s %8s %10s %10s\n", "from \\ to", names[0], names[1], names[2], names[3]);
   for (int a = 0; a < 4; ++a) std::printf("%-11s %8lld %8lld %10lld %10lld\n", names[a], tm[a][0], tm[a][1], tm[a][2], tm[a][3]);
@@ -257,7 +259,8 @@ TEST(MotionDatabase, AddInStepsEqualsOneBuild) {
   EXPECT_TRUE(transitions_of(steps) == transitions_of(one));
   // The last add scanned only pairs with the new clip: (frames - clips) x frames minus the old square.
   const long long n_old = a1->frames, c_old = static_cast<long long>(a1->clips.size());
-  std::printf("add: %lld of %lld pairs were new (%.2f s for the add's scan)\n", full->counts.pairs - (n_old - c_old) * n_old, full->counts.pairs, a2->times.pairs);
+  std::printf("add: %lld of %lld pairs were new (%.2f s for the add's scan)\n", full->counts.pairs - (n_old - c_old) * n_old, full->counts.pairs,
+              a2->times.pairs);
   // A clip already in the database is refused; a foreign file too.
   EXPECT_FALSE(add_to_database(steps, {files[4]}).ok());
   const std::string foreign = test::temp_path("segue_db_foreign2.sqlite");
@@ -326,7 +329,9 @@ TEST(MotionDatabase, DamagedDatabasesAreRefused) {
   {
     sqlite3* db = nullptr;
     ASSERT_EQ(sqlite3_open(bad.c_str(), &db), SQLITE_OK);
-    ASSERT_EQ(sqlite3_exec(db, "UPDATE transitions SET to_row = 99999999 WHERE (from_row, to_row) = (SELECT from_row, to_row FROM transitions LIMIT 1)", nullptr, nullptr, nullptr), SQLITE_OK);
+    ASSERT_EQ(sqlite3_exec(db, "UPDATE transitions SET to_row = 99999999 WHERE (from_row, to_row) = (SELECT from_row, to_row FROM transitions LIMIT 1)",
+                           nullptr, nullptr, nullptr),
+              SQLITE_OK);
     sqlite3_close(db);
   }
   auto r = load_database(bad);
@@ -346,7 +351,8 @@ TEST(MotionDatabase, CraftedValuesAreRefusedByEveryReader) {
       "UPDATE clips SET first_row = 100000000 WHERE id = (SELECT MIN(id) + 1 FROM clips)",
       "UPDATE clips SET first_row = -1000000 WHERE id = (SELECT MIN(id) + 1 FROM clips)",
       // A consistent shift of the last clip's rows and first_row (leaves a gap).
-      "UPDATE clips SET first_row = first_row + 7 WHERE id = (SELECT MAX(id) FROM clips); UPDATE frames SET row = -row - 1 WHERE clip = (SELECT COUNT(*) - 1 FROM clips);"
+      "UPDATE clips SET first_row = first_row + 7 WHERE id = (SELECT MAX(id) FROM clips); UPDATE frames SET row = -row - 1 WHERE clip = (SELECT COUNT(*) - 1 "
+      "FROM clips);"
       "UPDATE frames SET row = -row - 1 + 7 WHERE row < 0",
       "UPDATE clips SET frames = 2000000000 WHERE id = (SELECT MIN(id) FROM clips)",
       "UPDATE clips SET frames = 'many' WHERE id = (SELECT MIN(id) FROM clips)",

@@ -26,7 +26,7 @@ int kind_of(const std::string& name) {
 const char* const kKinds[4] = {"walk", "run", "turn-left", "turn-right"};
 
 struct Connectivity {
-  double share = 0;           // of frames in the largest component
+  double share = 0;  // of frames in the largest component
   long long between[4][4] = {};
 };
 
@@ -86,9 +86,10 @@ TEST(DatabaseDefaults, AnySubsetWithTwoClipsOfEachKindStaysConnected) {
         EXPECT_GT(c.between[a][b], 0) << "case " << k << ": " << kKinds[a] << " -> " << kKinds[b];
         fewest = fewest < 0 ? c.between[a][b] : std::min(fewest, c.between[a][b]);
       }
-    std::printf("case %2d: %2d walks, %2d runs, %2d turn-left, %2d turn-right: %5d frames, %.1f%% in the largest component, sigma median %.3g, "
-                "fewest transitions between two kinds %lld\n",
-                k, counts[0], counts[1], counts[2], counts[3], info->frames, 100 * c.share, info->sigma, fewest);
+    std::printf(
+        "case %2d: %2d walks, %2d runs, %2d turn-left, %2d turn-right: %5d frames, %.1f%% in the largest component, sigma median %.3g, "
+        "fewest transitions between two kinds %lld\n",
+        k, counts[0], counts[1], counts[2], counts[3], info->frames, 100 * c.share, info->sigma, fewest);
     EXPECT_GE(c.share, 0.95) << "case " << k;
   }
 }
@@ -111,8 +112,8 @@ TEST(DatabaseDefaults, AThresholdCutDoesNotDependOnTheOtherClips) {
   std::vector<std::string> more = base;
   for (const auto& e : std::filesystem::directory_iterator(root + "/bandai-namco"))
     if (e.path().filename().string().rfind("dataset-1_", 0) == 0) more.push_back(e.path().string());
-  for (const char* f : {"/cmu-iclone/002_02.bvh", "/cmu-iclone/002_03.bvh", "/cmu-daz-ganimator-pr17/08_01_trimmed.bvh", "/mixamo-ganimator/Joe_Walk-In-Circle.bvh",
-                        "/mixamo-ganimator/Joe_Salsa-Dancing-6.bvh"})
+  for (const char* f : {"/cmu-iclone/002_02.bvh", "/cmu-iclone/002_03.bvh", "/cmu-daz-ganimator-pr17/08_01_trimmed.bvh",
+                        "/mixamo-ganimator/Joe_Walk-In-Circle.bvh", "/mixamo-ganimator/Joe_Salsa-Dancing-6.bvh"})
     if (std::filesystem::exists(root + f)) more.push_back(root + f);
   ASSERT_GT(more.size(), base.size() + 8);
 
@@ -140,8 +141,7 @@ TEST(DatabaseDefaults, AThresholdCutDoesNotDependOnTheOtherClips) {
       const int a = m->clip_of(t.from), b = m->clip_of(t.to);
       const std::string& ca = m->info.clips[a];
       const std::string& cb = m->info.clips[b];
-      if (originals.count(ca) && originals.count(cb))
-        kept.insert({ca, t.from - m->info.clip_first_row[a], cb, t.to - m->info.clip_first_row[b]});
+      if (originals.count(ca) && originals.count(cb)) kept.insert({ca, t.from - m->info.clip_first_row[a], cb, t.to - m->info.clip_first_row[b]});
     }
     std::printf("%s: %zu clips, sigma %s%.3g, %zu transitions between the %zu original clips\n", name.c_str(), info->clips.size(),
                 info->sigma_per_pair ? "median " : "", info->sigma, kept.size(), base.size());

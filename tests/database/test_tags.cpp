@@ -22,9 +22,7 @@ std::string tagged_samples(const std::string& name) {
   std::ofstream(dir + "/walk.tags.json") << R"({"tags": [{"frames": [100, 150], "tag": "exclude"}, {"frames": [200, 239], "tag": "no-enter"}]})";
   return dir;
 }
-int row_of(const MotionDatabase& db, const std::string& clip, int frame) {
-  return db.info.clip_first_row[find_clip(db.info.clips, clip)] + frame;
-}
+int row_of(const MotionDatabase& db, const std::string& clip, int frame) { return db.info.clip_first_row[find_clip(db.info.clips, clip)] + frame; }
 }  // namespace
 
 TEST(Tags, SidecarsAreReadAtBuildAndKeptByAdd) {

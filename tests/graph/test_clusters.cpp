@@ -94,8 +94,8 @@ TEST(Clusters, BandaiClustersSeparateRunsFromWalksAndFewActionsRemain) {
   for (std::size_t r = 0; r < runs.size(); ++r) runs[r] = db->info.clips[db->clip_of(static_cast<int>(r))].find("run") != std::string::npos;
   const ClusterAgreement a = cluster_agreement(db->cluster, runs);
   const ActionCounts n = count_actions(*db);
-  std::printf("bandai: %d clusters, purity against run/walk %.4f, ARI %.3f; %.2f options -> %.2f actions per frame\n", db->clusters, a.purity, a.adjusted_rand, n.options,
-              n.actions);
+  std::printf("bandai: %d clusters, purity against run/walk %.4f, ARI %.3f; %.2f options -> %.2f actions per frame\n", db->clusters, a.purity, a.adjusted_rand,
+              n.options, n.actions);
   EXPECT_GE(a.purity, 0.99);
   EXPECT_LT(n.actions, n.options / 2.5);
 }

@@ -40,8 +40,8 @@ TEST(ContactChanges, TheFramesAreContactChangesAndGapFrames) {
   // Clip 1 (rows 40..69): no change at all; a change at its first frame (row 40 against row 39,
   // the other clip's last) is none.
   const TransitionFrameSet s = contact_change_frames(f, contacts, 0.5);
-  const std::vector<int> want = {3, 4, 9, 14, 19, 20, 25, 30, 35,  // clip 0: changes and gap frames
-                                 45, 50, 55, 60, 65};              // clip 1: gap frames
+  const std::vector<int> want = {3,  4,  9,  14, 19, 20, 25, 30, 35,  // clip 0: changes and gap frames
+                                 45, 50, 55, 60, 65};                 // clip 1: gap frames
   EXPECT_EQ(s.row, want);
   ASSERT_EQ(s.features.clip_start, (std::vector<int>{0, 9, 14}));
   ASSERT_EQ(s.features.num_frames, 14);
@@ -121,8 +121,10 @@ TEST(ContactChanges, EveryTransitionLeavesAndLandsAtAContactChangeOrGapFrame) {
   // Frames before a clip's first landing frame and after its last leaving one are never reached:
   // on these short clips a quarter (Bandai's: 9%).
   EXPECT_GT(b->frames_in_largest, b->frames * 2 / 3);
-  std::printf("samples: every frame %lld transitions from %lld pairs; contact changes %lld transitions from %lld pairs (%.1f%%), %d of them landing on a change\n",
-              e->transitions, e->counts.pairs, b->transitions, b->counts.pairs, 100.0 * static_cast<double>(b->counts.pairs) / static_cast<double>(e->counts.pairs), changes);
+  std::printf(
+      "samples: every frame %lld transitions from %lld pairs; contact changes %lld transitions from %lld pairs (%.1f%%), %d of them landing on a change\n",
+      e->transitions, e->counts.pairs, b->transitions, b->counts.pairs, 100.0 * static_cast<double>(b->counts.pairs) / static_cast<double>(e->counts.pairs),
+      changes);
 }
 
 TEST(ContactChanges, OptionsNameTheModeAndRefuseAWindow) {

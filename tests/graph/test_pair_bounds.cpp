@@ -64,9 +64,9 @@ void expect_same_database(const std::string& name, const std::vector<std::string
   ASSERT_TRUE(f.ok()) << f.error().to_string();
   long long stopped = 0;
   for (int s = 0; s < DistanceKernel::kStages; ++s) stopped += b->work.stopped[s];
-  std::printf("%s: %d frames, %lld transitions; bounded scan skipped %.1f%% of %lld pairs in tiles, %.1f%% of a full scan's work (%.2f s against %.2f s)\n", name.c_str(),
-              b->frames, b->transitions, 100.0 * static_cast<double>(stopped) / static_cast<double>(b->work.pairs), b->work.pairs, 100.0 * b->work.work / static_cast<double>(b->work.pairs),
-              b->times.pairs, f->times.pairs);
+  std::printf("%s: %d frames, %lld transitions; bounded scan skipped %.1f%% of %lld pairs in tiles, %.1f%% of a full scan's work (%.2f s against %.2f s)\n",
+              name.c_str(), b->frames, b->transitions, 100.0 * static_cast<double>(stopped) / static_cast<double>(b->work.pairs), b->work.pairs,
+              100.0 * b->work.work / static_cast<double>(b->work.pairs), b->times.pairs, f->times.pairs);
   EXPECT_GT(stopped, 0) << name << ": the bounds skipped nothing";
   EXPECT_EQ(f->work.stopped[DistanceKernel::kStages], f->work.pairs) << "--full-scan evaluates every pair";
   EXPECT_EQ(b->transitions, f->transitions);
@@ -160,9 +160,14 @@ TEST(PairBounds, SameDatabaseAsTheFullScanAtContactChanges) {
 // CMU ASF/AMC original, Mixamo, Bandai's first dataset.
 TEST(PairBounds, SameDatabaseAsTheFullScanOnAMixedSet) {
   const std::string root = test::shared_data();
-  const std::vector<std::string> want = {"cmu-iclone/002_01.bvh", "cmu-iclone/007_01.bvh", "cmu-iclone/007_02.bvh", "cmu-fairmotion/01_01.amc",
-                                         "mixamo-ganimator/Joe_Walk-In-Circle.bvh", "cmu-daz-ganimator-pr17/08_01_trimmed.bvh",
-                                         "bandai-namco/dataset-1_walk_normal_001.bvh", "bandai-namco/dataset-1_run_normal_001.bvh"};
+  const std::vector<std::string> want = {"cmu-iclone/002_01.bvh",
+                                         "cmu-iclone/007_01.bvh",
+                                         "cmu-iclone/007_02.bvh",
+                                         "cmu-fairmotion/01_01.amc",
+                                         "mixamo-ganimator/Joe_Walk-In-Circle.bvh",
+                                         "cmu-daz-ganimator-pr17/08_01_trimmed.bvh",
+                                         "bandai-namco/dataset-1_walk_normal_001.bvh",
+                                         "bandai-namco/dataset-1_run_normal_001.bvh"};
   std::vector<std::string> files;
   for (const auto& w : want)
     if (fs::exists(root + "/" + w)) files.push_back(root + "/" + w);

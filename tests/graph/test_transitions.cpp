@@ -100,7 +100,8 @@ CandidateScan reference_scan(const FrameFeatures& f, const std::vector<std::uint
   const int n = f.num_frames;
   std::vector<double> D(static_cast<std::size_t>(n) * static_cast<std::size_t>(n));
   for (int r = 0; r < n; ++r)
-    for (int j = 0; j < n; ++j) D[static_cast<std::size_t>(r) * static_cast<std::size_t>(n) + static_cast<std::size_t>(j)] = window_distance_reference(f, r, j, window);
+    for (int j = 0; j < n; ++j)
+      D[static_cast<std::size_t>(r) * static_cast<std::size_t>(n) + static_cast<std::size_t>(j)] = window_distance_reference(f, r, j, window);
   const auto at = [&](int r, int j) { return D[static_cast<std::size_t>(r) * static_cast<std::size_t>(n) + static_cast<std::size_t>(j)]; };
   CandidateScan s;
   s.grow(static_cast<int>(f.clip_start.size()) - 1);
@@ -157,7 +158,8 @@ SampleSet sample_set(double fps, double jitter = 0) {
           Quat& q = s.clips.back().rotation(f, j);
           q = quat_normalize(q * quat_from_axis_index(static_cast<int>(rng() % 3), jitter * u(rng)));
         }
-    for (const auto& c : locomotion_contacts(spec, fps, s.clips.back().num_frames())) s.contacts.push_back(static_cast<std::uint8_t>((c[0] ? 1 : 0) | (c[1] ? 2 : 0)));
+    for (const auto& c : locomotion_contacts(spec, fps, s.clips.back().num_frames()))
+      s.contacts.push_back(static_cast<std::uint8_t>((c[0] ? 1 : 0) | (c[1] ? 2 : 0)));
   }
   std::vector<const Clip*> ptrs;
   for (const auto& c : s.clips) ptrs.push_back(&c);
@@ -206,8 +208,8 @@ TEST(Transitions, ScanEqualsTheReferencePath) {
       }
     }
     EXPECT_LE(differ, 2);
-    std::printf("window %d: %zu candidates (reference %zu), %d decided differently, all near ties (%zu ties in the reference)\n", window, fast.candidates.size(),
-                ref.candidates.size(), differ, ties.size());
+    std::printf("window %d: %zu candidates (reference %zu), %d decided differently, all near ties (%zu ties in the reference)\n", window,
+                fast.candidates.size(), ref.candidates.size(), differ, ties.size());
     if (differ == 0) {
       // Local minima whose feet disagree are not candidates: a near tie among them may go either
       // way (the kernel sums the heaviest terms first, the reference in the formula's order).
@@ -269,7 +271,6 @@ TEST(Transitions, HistogramQuantiles) {
   EXPECT_EQ(back.total(), 1000);
   EXPECT_EQ(back.quantile(0.9), h.quantile(0.9));
 }
-
 
 // limit_per_frame (counting sort by source frame, then each frame's best) against the plain
 // definition: sort everything, keep each frame's `keep` best by better(), order by position. On

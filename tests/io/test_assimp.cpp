@@ -92,8 +92,9 @@ TEST(Assimp, GenoMeshCountsAreAssimpsOwn) {
   const std::string root = test::shared_data();
   if (root.empty()) GTEST_SKIP() << "shared data absent";
   const std::string f = root + "/../characters/geno/Geno.fbx";
-  const aiScene* scene = aiImportFile(f.c_str(), aiProcess_Triangulate | aiProcess_JoinIdenticalVertices | aiProcess_LimitBoneWeights | aiProcess_GenSmoothNormals |
-                                                     aiProcess_ValidateDataStructure);
+  const aiScene* scene = aiImportFile(
+      f.c_str(),
+      aiProcess_Triangulate | aiProcess_JoinIdenticalVertices | aiProcess_LimitBoneWeights | aiProcess_GenSmoothNormals | aiProcess_ValidateDataStructure);
   ASSERT_NE(scene, nullptr) << aiGetErrorString();
   std::size_t verts = 0, tris = 0;
   std::set<std::string> bones;
@@ -116,8 +117,8 @@ TEST(Assimp, GenoMeshCountsAreAssimpsOwn) {
       for (int k = 0; k < 4; ++k)
         if (m.joints[v][k] >= 0 && m.weights[v][k] > 0) used.insert(m.joints[v][k]);
   }
-  std::printf("Geno.fbx: Assimp %zu vertices, %zu triangles, %zu bones; segue %zu, %zu, %zu joints weighted (%d in the skeleton)\n", verts, tris, bones.size(), our_verts,
-              our_tris, used.size(), sc->skeleton.num_joints());
+  std::printf("Geno.fbx: Assimp %zu vertices, %zu triangles, %zu bones; segue %zu, %zu, %zu joints weighted (%d in the skeleton)\n", verts, tris, bones.size(),
+              our_verts, our_tris, used.size(), sc->skeleton.num_joints());
   EXPECT_EQ(our_verts, verts);
   EXPECT_EQ(our_tris, tris);
   EXPECT_LE(used.size(), bones.size());

@@ -32,6 +32,6 @@ TEST(BvhDocument, KeepsTheFilesOwnLayout) {
   ASSERT_EQ(d->end_sites.size(), 2u);
   EXPECT_EQ(d->end_sites[1].parent, 2);
   EXPECT_EQ(d->end_sites[1].offset.y, -9);
-  EXPECT_EQ(d->frame(1)[0], 4);   // frame-major
+  EXPECT_EQ(d->frame(1)[0], 4);  // frame-major
   EXPECT_EQ(d->frame(1)[10], 10);
 }

@@ -51,7 +51,8 @@ const Case kCases[] = {
     {"33_no_channels_but_data.bvh", "expected no motion values: the hierarchy declares no channels", 10, 1},
     {"34_merge_conflict.bvh", "frame 2: expected a number for joint 'Hips' Xposition (value 1 of 9), found '<<<<<<<'", 20, 1},
     {"35_channels_after_child.bvh", "CHANNELS after a child JOINT in joint 'Hips': a joint's channels must come before its children", 14, 2},
-    {"36_empty_frames_wide_skeleton.bvh", "without any channels: the hierarchy declares no motion data (at most 333333 empty frames are accepted for 3 joint(s))", 18, 1},
+    {"36_empty_frames_wide_skeleton.bvh",
+     "without any channels: the hierarchy declares no motion data (at most 333333 empty frames are accepted for 3 joint(s))", 18, 1},
 };
 }  // namespace
 
@@ -77,8 +78,7 @@ TEST(BvhErrors, EveryFixtureIsRefusedWithFileLineColumnAndWhatWasExpected) {
 
 TEST(BvhErrors, FixtureSetCoversTheFolder) {
   int n = 0;
-  for (const auto& e : std::filesystem::directory_iterator(test::fixture("bad")))
-    n += e.path().extension() == ".bvh";
+  for (const auto& e : std::filesystem::directory_iterator(test::fixture("bad"))) n += e.path().extension() == ".bvh";
   EXPECT_EQ(n, static_cast<int>(std::size(kCases)));
 }
 

@@ -233,9 +233,10 @@ TEST(BvhReader, NoChannelsAndAHugeFrameCountIsRefused) {
 // Numbers with many significant digits (found by fuzz_bvh: the digit accumulator wrapped to 0,
 // stopped counting, and the fast path returned a wrong value) are read correctly rounded.
 TEST(BvhReader, LongNumbersAreReadCorrectlyRounded) {
-  const std::string text = "HIERARCHY\nROOT Hips\n{\n OFFSET 0 0 0\n CHANNELS 3 Zrotation Xrotation Yrotation\n}\nMOTION\nFrames: 1\nFrame Time: 0.1\n"
-                           "000000000000000000000000000000000000018446744073709551614.9999999999999999999999 123456789012345678901234567890 "
-                           "0.0000000000000000000000000012345678901234567890123\n";
+  const std::string text =
+      "HIERARCHY\nROOT Hips\n{\n OFFSET 0 0 0\n CHANNELS 3 Zrotation Xrotation Yrotation\n}\nMOTION\nFrames: 1\nFrame Time: 0.1\n"
+      "000000000000000000000000000000000000018446744073709551614.9999999999999999999999 123456789012345678901234567890 "
+      "0.0000000000000000000000000012345678901234567890123\n";
   auto d = parse_bvh(text, "long.bvh");
   ASSERT_TRUE(d.ok()) << d.error().to_string();
   EXPECT_EQ(d->values[0], std::strtod("18446744073709551614.9999999999999999999999", nullptr));

@@ -16,8 +16,7 @@ bool same(const BvhDocument& a, const BvhDocument& b) {
   if (a.joints.size() != b.joints.size() || a.end_sites.size() != b.end_sites.size()) return false;
   for (std::size_t j = 0; j < a.joints.size(); ++j) {
     const auto &x = a.joints[j], &y = b.joints[j];
-    if (x.name != y.name || x.parent != y.parent || !(x.offset == y.offset) || !(x.channels == y.channels) || x.first_channel != y.first_channel)
-      return false;
+    if (x.name != y.name || x.parent != y.parent || !(x.offset == y.offset) || !(x.channels == y.channels) || x.first_channel != y.first_channel) return false;
   }
   for (std::size_t e = 0; e < a.end_sites.size(); ++e)
     if (a.end_sites[e].parent != b.end_sites[e].parent || !(a.end_sites[e].offset == b.end_sites[e].offset) || a.end_sites[e].slot != b.end_sites[e].slot)

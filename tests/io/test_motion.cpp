@@ -76,10 +76,11 @@ TEST(Motion, AnimatedNonRootTranslationKeepsChannelsWithZeroOffset) {
 
 TEST(Motion, ChangingRotationOrderKeepsWorldPositions) {
   // Non-trivial rotations on both joints, including a large one.
-  const BvhDocument d = doc(std::string(kHeader) + "Frames: 3\nFrame Time: 0.1\n"
-                                                   "0 100 0 170 -80 95 10 0 0 45 60 -120\n"
-                                                   "1 99 2 -179 89.9 -10 10 0 0 -30 10 200\n"
-                                                   "2 98 4 30 -30 360 10 0 0 0 90 0\n");
+  const BvhDocument d = doc(std::string(kHeader) +
+                            "Frames: 3\nFrame Time: 0.1\n"
+                            "0 100 0 170 -80 95 10 0 0 45 60 -120\n"
+                            "1 99 2 -179 89.9 -10 10 0 0 -30 10 200\n"
+                            "2 98 4 30 -30 360 10 0 0 0 90 0\n");
   auto m = motion_from_bvh(d);
   for (EulerOrder o : kAllEulerOrders) {
     BvhExportOptions eo;

@@ -35,8 +35,10 @@ TEST(Scene, BlenderExportsGiveTheBvhTheyWereMadeFrom) {
     const char* bvh;
     double scale;
   };
-  const Case cases[] = {{"bandai_walk_001.fbx", "bandai-namco/dataset-2_walk_normal_001.bvh", 100}, {"bandai_walk_001.glb", "bandai-namco/dataset-2_walk_normal_001.bvh", 1},
-                        {"cmu_01_01.fbx", "cmu-fairmotion/01_01.bvh", 100},                     {"cmu_01_01.glb", "cmu-fairmotion/01_01.bvh", 1},
+  const Case cases[] = {{"bandai_walk_001.fbx", "bandai-namco/dataset-2_walk_normal_001.bvh", 100},
+                        {"bandai_walk_001.glb", "bandai-namco/dataset-2_walk_normal_001.bvh", 1},
+                        {"cmu_01_01.fbx", "cmu-fairmotion/01_01.bvh", 100},
+                        {"cmu_01_01.glb", "cmu-fairmotion/01_01.bvh", 1},
                         {"mixamo_Joe_Salsa-Dancing-6.fbx", "mixamo-ganimator/Joe_Salsa-Dancing-6.bvh", 100},
                         {"mixamo_Joe_Salsa-Dancing-6.glb", "mixamo-ganimator/Joe_Salsa-Dancing-6.bvh", 1}};
   for (const Case& c : cases) {

@@ -123,9 +123,9 @@ TEST(SharedData, OffsetModeDecisionsPerSource) {
   };
   const Case cases[] = {
       {"bandai-namco/dataset-2_walk_normal_001.bvh", OffsetMode::Replace},  // channels equal OFFSET
-      {"cmu-iclone/001_01.bvh", OffsetMode::Add},                          // CC_Base_Hip root displacements
+      {"cmu-iclone/001_01.bvh", OffsetMode::Add},                           // CC_Base_Hip root displacements
       {"cmu-iclone/007_04.bvh", OffsetMode::Add},
-      {"mixamo-ganimator/Joe_Walk-In-Circle.bvh", OffsetMode::Replace},    // OFFSET holds hip height
+      {"mixamo-ganimator/Joe_Walk-In-Circle.bvh", OffsetMode::Replace},  // OFFSET holds hip height
       {"truebones-ganimator/Crab-dance-long.bvh", OffsetMode::Replace},
   };
   for (const Case& c : cases) {

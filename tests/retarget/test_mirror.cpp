@@ -57,7 +57,8 @@ TEST(Mirror, PositionsAreReflectedAndTwiceIsTheClip) {
   for (int f = 0; f < c.num_frames(); ++f)
     for (int j = 0; j < s.num_joints(); ++j) {
       const Quat a = c.rotation(f, j), b = twice.rotation(f, j);
-      back = std::max({back, std::fabs(a.w - b.w), std::fabs(a.x - b.x), std::fabs(a.y - b.y), std::fabs(a.z - b.z), length(c.translation(f, j) - twice.translation(f, j))});
+      back = std::max({back, std::fabs(a.w - b.w), std::fabs(a.x - b.x), std::fabs(a.y - b.y), std::fabs(a.z - b.z),
+                       length(c.translation(f, j) - twice.translation(f, j))});
     }
   std::printf("mirror: worst joint off its reflected partner %.3g cm; twice vs the clip %.3g\n", worst, back);
   EXPECT_LT(worst, 1e-9);
@@ -120,8 +121,7 @@ TEST(Mirror, DatabaseBuildStoresMirroredClips) {
   auto m = load_database(db);
   ASSERT_TRUE(m.ok());
   const int a = m->info.clip_first_row[2], mb = m->info.clip_first_row[3];
-  for (int k = 0; k < m->info.clip_frames[2]; ++k)
-    EXPECT_EQ(mirror_contacts(m->contacts[a + k]), m->contacts[mb + k]) << "frame " << k;
+  for (int k = 0; k < m->info.clip_frames[2]; ++k) EXPECT_EQ(mirror_contacts(m->contacts[a + k]), m->contacts[mb + k]) << "frame " << k;
   // The mirrored left turn turns right.
   EXPECT_LT(total_turn(m->clips[3]), -0.5);
 }
@@ -135,7 +135,8 @@ TEST(Mirror, MirroredBandaiLeftTurnsMeetTheRightTurns) {
   if (files.empty()) GTEST_SKIP() << "shared data absent";
   std::vector<std::string> set;
   for (const auto& f : files)
-    if ((f.find("walk-turn-left_normal_00") != std::string::npos || f.find("walk-turn-right_normal_00") != std::string::npos) && set.size() < 40) set.push_back(f);
+    if ((f.find("walk-turn-left_normal_00") != std::string::npos || f.find("walk-turn-right_normal_00") != std::string::npos) && set.size() < 40)
+      set.push_back(f);
   DatabaseOptions o;
   o.mirror = true;
   const std::string db = test::temp_path("mirror_bandai.sqlite");

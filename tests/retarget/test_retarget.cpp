@@ -36,11 +36,21 @@ TEST(Names, NormalizesExportersConventions) {
     const char* base;
   };
   const C cases[] = {
-      {"mixamorig7:LeftUpLeg", Side::Left, "upleg"}, {"CC_Base_L_Thigh", Side::Left, "thigh"},  {"Shoulder_L", Side::Left, "shoulder"},
-      {"lfemur", Side::Left, "femur"},              {"rShldr", Side::Right, "shldr"},          {"LHipJoint", Side::Left, "hipjoint"},
-      {"Spine1", Side::Center, "spine1"},           {"RightHandThumb1", Side::Right, "handthumb1"}, {"hand.R", Side::Right, "hand"},
-      {"lowerback", Side::Center, "lowerback"},     {"root", Side::Center, "root"},            {"DEF_BN_Leg_L_11", Side::Left, "leg11"},
-      {"Bip01 L Hand", Side::Left, "hand"},         {"joint_Root", Side::Center, "jointroot"}, {"L", Side::Center, "l"},
+      {"mixamorig7:LeftUpLeg", Side::Left, "upleg"},
+      {"CC_Base_L_Thigh", Side::Left, "thigh"},
+      {"Shoulder_L", Side::Left, "shoulder"},
+      {"lfemur", Side::Left, "femur"},
+      {"rShldr", Side::Right, "shldr"},
+      {"LHipJoint", Side::Left, "hipjoint"},
+      {"Spine1", Side::Center, "spine1"},
+      {"RightHandThumb1", Side::Right, "handthumb1"},
+      {"hand.R", Side::Right, "hand"},
+      {"lowerback", Side::Center, "lowerback"},
+      {"root", Side::Center, "root"},
+      {"DEF_BN_Leg_L_11", Side::Left, "leg11"},
+      {"Bip01 L Hand", Side::Left, "hand"},
+      {"joint_Root", Side::Center, "jointroot"},
+      {"L", Side::Center, "l"},
   };
   for (const C& c : cases) {
     const auto n = normalize_joint_name(c.in, known);
@@ -106,50 +116,53 @@ TEST(JointMapping, EverySharedHumanoidFamilyMapsCorrectly) {
   const std::string root = test::shared_data();
   if (root.empty()) GTEST_SKIP() << "shared data absent";
   const SkeletonDefinition def = humanoid();
-  const std::vector<std::string> order = {"Hips", "Spine", "Spine1", "Chest", "Neck", "Head", "LeftCollar", "LeftUpArm", "LeftLowArm", "LeftHand",
-                                          "RightCollar", "RightUpArm", "RightLowArm", "RightHand", "LeftUpLeg", "LeftLowLeg", "LeftFoot", "LeftToe",
-                                          "RightUpLeg", "RightLowLeg", "RightFoot", "RightToe"};
+  const std::vector<std::string> order = {"Hips",       "Spine",    "Spine1",      "Chest",       "Neck",        "Head",      "LeftCollar", "LeftUpArm",
+                                          "LeftLowArm", "LeftHand", "RightCollar", "RightUpArm",  "RightLowArm", "RightHand", "LeftUpLeg",  "LeftLowLeg",
+                                          "LeftFoot",   "LeftToe",  "RightUpLeg",  "RightLowLeg", "RightFoot",   "RightToe"};
   struct Family {
     const char* file;
     std::vector<const char*> expected;  // in `order`; "" = the source lacks it
   };
   const Family families[] = {
       {"bandai-namco/dataset-2_walk_normal_001.bvh",
-       {"Hips", "Spine", "", "Chest", "Neck", "Head", "Shoulder_L", "UpperArm_L", "LowerArm_L", "Hand_L", "Shoulder_R", "UpperArm_R", "LowerArm_R", "Hand_R",
-        "UpperLeg_L", "LowerLeg_L", "Foot_L", "Toes_L", "UpperLeg_R", "LowerLeg_R", "Foot_R", "Toes_R"}},
+       {"Hips",       "Spine",      "",       "Chest",      "Neck",       "Head",   "Shoulder_L", "UpperArm_L", "LowerArm_L", "Hand_L", "Shoulder_R",
+        "UpperArm_R", "LowerArm_R", "Hand_R", "UpperLeg_L", "LowerLeg_L", "Foot_L", "Toes_L",     "UpperLeg_R", "LowerLeg_R", "Foot_R", "Toes_R"}},
       {"cmu-iclone/001_01.bvh",
-       {"CC_Base_Hip", "CC_Base_Waist", "CC_Base_Spine01", "CC_Base_Spine02", "CC_Base_NeckTwist01", "CC_Base_Head", "CC_Base_L_Clavicle",
-        "CC_Base_L_Upperarm", "CC_Base_L_Forearm", "CC_Base_L_Hand", "CC_Base_R_Clavicle", "CC_Base_R_Upperarm", "CC_Base_R_Forearm", "CC_Base_R_Hand",
-        "CC_Base_L_Thigh", "CC_Base_L_Calf", "CC_Base_L_Foot", "CC_Base_L_ToeBase", "CC_Base_R_Thigh", "CC_Base_R_Calf", "CC_Base_R_Foot", "CC_Base_R_ToeBase"}},
+       {"CC_Base_Hip",        "CC_Base_Waist",      "CC_Base_Spine01",   "CC_Base_Spine02",  "CC_Base_NeckTwist01", "CC_Base_Head",
+        "CC_Base_L_Clavicle", "CC_Base_L_Upperarm", "CC_Base_L_Forearm", "CC_Base_L_Hand",   "CC_Base_R_Clavicle",  "CC_Base_R_Upperarm",
+        "CC_Base_R_Forearm",  "CC_Base_R_Hand",     "CC_Base_L_Thigh",   "CC_Base_L_Calf",   "CC_Base_L_Foot",      "CC_Base_L_ToeBase",
+        "CC_Base_R_Thigh",    "CC_Base_R_Calf",     "CC_Base_R_Foot",    "CC_Base_R_ToeBase"}},
       {"cmu-iclone/002_01.bvh",  // RL_BoneRoot above the hips, Z up inside
-       {"CC_Base_Hip", "CC_Base_Waist", "CC_Base_Spine01", "CC_Base_Spine02", "CC_Base_NeckTwist01", "CC_Base_Head", "CC_Base_L_Clavicle",
-        "CC_Base_L_Upperarm", "CC_Base_L_Forearm", "CC_Base_L_Hand", "CC_Base_R_Clavicle", "CC_Base_R_Upperarm", "CC_Base_R_Forearm", "CC_Base_R_Hand",
-        "CC_Base_L_Thigh", "CC_Base_L_Calf", "CC_Base_L_Foot", "CC_Base_L_ToeBase", "CC_Base_R_Thigh", "CC_Base_R_Calf", "CC_Base_R_Foot", "CC_Base_R_ToeBase"}},
+       {"CC_Base_Hip",        "CC_Base_Waist",      "CC_Base_Spine01",   "CC_Base_Spine02",  "CC_Base_NeckTwist01", "CC_Base_Head",
+        "CC_Base_L_Clavicle", "CC_Base_L_Upperarm", "CC_Base_L_Forearm", "CC_Base_L_Hand",   "CC_Base_R_Clavicle",  "CC_Base_R_Upperarm",
+        "CC_Base_R_Forearm",  "CC_Base_R_Hand",     "CC_Base_L_Thigh",   "CC_Base_L_Calf",   "CC_Base_L_Foot",      "CC_Base_L_ToeBase",
+        "CC_Base_R_Thigh",    "CC_Base_R_Calf",     "CC_Base_R_Foot",    "CC_Base_R_ToeBase"}},
       {"cmu-fairmotion/01_01.bvh",
-       {"Hips", "LowerBack", "Spine", "Spine1", "Neck", "Head", "LeftShoulder", "LeftArm", "LeftForeArm", "LeftHand", "RightShoulder", "RightArm",
-        "RightForeArm", "RightHand", "LeftUpLeg", "LeftLeg", "LeftFoot", "LeftToeBase", "RightUpLeg", "RightLeg", "RightFoot", "RightToeBase"}},
+       {"Hips",     "LowerBack",    "Spine",     "Spine1",    "Neck",    "Head",     "LeftShoulder", "LeftArm",    "LeftForeArm", "LeftHand",  "RightShoulder",
+        "RightArm", "RightForeArm", "RightHand", "LeftUpLeg", "LeftLeg", "LeftFoot", "LeftToeBase",  "RightUpLeg", "RightLeg",    "RightFoot", "RightToeBase"}},
       {"cmu-fairmotion/01_01.amc",
-       {"root", "lowerback", "upperback", "thorax", "lowerneck", "head", "lclavicle", "lhumerus", "lradius", "lwrist", "rclavicle", "rhumerus", "rradius",
-        "rwrist", "lfemur", "ltibia", "lfoot", "ltoes", "rfemur", "rtibia", "rfoot", "rtoes"}},
+       {"root",     "lowerback", "upperback", "thorax", "lowerneck", "head",  "lclavicle", "lhumerus", "lradius", "lwrist", "rclavicle",
+        "rhumerus", "rradius",   "rwrist",    "lfemur", "ltibia",    "lfoot", "ltoes",     "rfemur",   "rtibia",  "rfoot",  "rtoes"}},
       {"mixamo-ganimator/Joe_Walk-In-Circle.bvh",
-       {"mixamorig7:Hips", "mixamorig7:Spine", "mixamorig7:Spine1", "mixamorig7:Spine2", "mixamorig7:Neck", "mixamorig7:Head", "mixamorig7:LeftShoulder",
-        "mixamorig7:LeftArm", "mixamorig7:LeftForeArm", "mixamorig7:LeftHand", "mixamorig7:RightShoulder", "mixamorig7:RightArm", "mixamorig7:RightForeArm",
-        "mixamorig7:RightHand", "mixamorig7:LeftUpLeg", "mixamorig7:LeftLeg", "mixamorig7:LeftFoot", "mixamorig7:LeftToeBase", "mixamorig7:RightUpLeg",
-        "mixamorig7:RightLeg", "mixamorig7:RightFoot", "mixamorig7:RightToeBase"}},
+       {"mixamorig7:Hips",          "mixamorig7:Spine",        "mixamorig7:Spine1",       "mixamorig7:Spine2",      "mixamorig7:Neck",
+        "mixamorig7:Head",          "mixamorig7:LeftShoulder", "mixamorig7:LeftArm",      "mixamorig7:LeftForeArm", "mixamorig7:LeftHand",
+        "mixamorig7:RightShoulder", "mixamorig7:RightArm",     "mixamorig7:RightForeArm", "mixamorig7:RightHand",   "mixamorig7:LeftUpLeg",
+        "mixamorig7:LeftLeg",       "mixamorig7:LeftFoot",     "mixamorig7:LeftToeBase",  "mixamorig7:RightUpLeg",  "mixamorig7:RightLeg",
+        "mixamorig7:RightFoot",     "mixamorig7:RightToeBase"}},
       {"mixamo-bvh-python/test_freebvh.bvh",
-       {"mixamorig:Hips", "mixamorig:Spine", "mixamorig:Spine1", "mixamorig:Spine2", "mixamorig:Neck", "mixamorig:Head", "mixamorig:LeftShoulder",
-        "mixamorig:LeftArm", "mixamorig:LeftForeArm", "mixamorig:LeftHand", "mixamorig:RightShoulder", "mixamorig:RightArm", "mixamorig:RightForeArm",
-        "mixamorig:RightHand", "mixamorig:LeftUpLeg", "mixamorig:LeftLeg", "mixamorig:LeftFoot", "mixamorig:LeftToeBase", "mixamorig:RightUpLeg",
-        "mixamorig:RightLeg", "mixamorig:RightFoot", "mixamorig:RightToeBase"}},
+       {"mixamorig:Hips",         "mixamorig:Spine",     "mixamorig:Spine1",      "mixamorig:Spine2",      "mixamorig:Neck",          "mixamorig:Head",
+        "mixamorig:LeftShoulder", "mixamorig:LeftArm",   "mixamorig:LeftForeArm", "mixamorig:LeftHand",    "mixamorig:RightShoulder", "mixamorig:RightArm",
+        "mixamorig:RightForeArm", "mixamorig:RightHand", "mixamorig:LeftUpLeg",   "mixamorig:LeftLeg",     "mixamorig:LeftFoot",      "mixamorig:LeftToeBase",
+        "mixamorig:RightUpLeg",   "mixamorig:RightLeg",  "mixamorig:RightFoot",   "mixamorig:RightToeBase"}},
       {"mocapbank-bvh-python/test_mocapbank.bvh",
-       {"Hips", "Chest", "", "Chest2", "Neck", "Head", "LeftCollar", "LeftShoulder", "LeftElbow", "LeftWrist", "RightCollar", "RightShoulder", "RightElbow",
-        "RightWrist", "LeftHip", "LeftKnee", "LeftAnkle", "", "RightHip", "RightKnee", "RightAnkle", ""}},
+       {"Hips",          "Chest",      "",           "Chest2",  "Neck",     "Head",      "LeftCollar", "LeftShoulder", "LeftElbow", "LeftWrist",  "RightCollar",
+        "RightShoulder", "RightElbow", "RightWrist", "LeftHip", "LeftKnee", "LeftAnkle", "",           "RightHip",     "RightKnee", "RightAnkle", ""}},
       {"cmu-daz-ganimator-pr17/08_01_trimmed.bvh",
-       {"hip", "abdomen", "", "chest", "neck", "head", "lCollar", "lShldr", "lForeArm", "lHand", "rCollar", "rShldr", "rForeArm", "rHand", "lThigh", "lShin",
-        "lFoot", "", "rThigh", "rShin", "rFoot", ""}},
+       {"hip",    "abdomen",  "",      "chest",  "neck",  "head",  "lCollar", "lShldr", "lForeArm", "lHand", "rCollar",
+        "rShldr", "rForeArm", "rHand", "lThigh", "lShin", "lFoot", "",        "rThigh", "rShin",    "rFoot", ""}},
       {"xia-ganimator/xia_normal.bvh",
-       {"Hips", "LowerBack", "Spine", "Spine1", "Neck", "Head", "LeftShoulder", "LeftArm", "LeftForeArm", "LeftHand", "RightShoulder", "RightArm",
-        "RightForeArm", "RightHand", "LeftUpLeg", "LeftLeg", "LeftFoot", "LeftToeBase", "RightUpLeg", "RightLeg", "RightFoot", "RightToeBase"}},
+       {"Hips",     "LowerBack",    "Spine",     "Spine1",    "Neck",    "Head",     "LeftShoulder", "LeftArm",    "LeftForeArm", "LeftHand",  "RightShoulder",
+        "RightArm", "RightForeArm", "RightHand", "LeftUpLeg", "LeftLeg", "LeftFoot", "LeftToeBase",  "RightUpLeg", "RightLeg",    "RightFoot", "RightToeBase"}},
   };
   for (const Family& fam : families) {
     const Mapped m = load_and_map(root + "/" + fam.file, def);
@@ -200,8 +213,10 @@ TEST(JointMapping, SampleHumanoidMapsAndALeftRightSwapIsAnError) {
   SkeletonBuilder b;
   for (int j = 0; j < s.num_joints(); ++j) {
     std::string n = s.name(j);
-    if (n.rfind("Left", 0) == 0) n = "Right" + n.substr(4);
-    else if (n.rfind("Right", 0) == 0) n = "Left" + n.substr(5);
+    if (n.rfind("Left", 0) == 0)
+      n = "Right" + n.substr(4);
+    else if (n.rfind("Right", 0) == 0)
+      n = "Left" + n.substr(5);
     b.add_joint(n, s.parent(j), s.offset(j), s.layout(j));
   }
   for (const EndSite& e : s.end_sites()) b.add_end_site(e.parent, e.offset, e.slot);
@@ -212,7 +227,7 @@ TEST(JointMapping, SampleHumanoidMapsAndALeftRightSwapIsAnError) {
   // An override file fixes it by hand (and a bad override is refused).
   MapOverrides o;
   for (const char* part : {"UpLeg", "LowLeg", "Foot", "Toe", "Collar", "UpArm", "LowArm", "Hand"}) {
-    const std::map<std::string, std::string> names = {{"UpLeg", "Hip"}, {"LowLeg", "Knee"}, {"Foot", "Ankle"}, {"Toe", "Toe"},
+    const std::map<std::string, std::string> names = {{"UpLeg", "Hip"},     {"LowLeg", "Knee"},    {"Foot", "Ankle"},   {"Toe", "Toe"},
                                                       {"Collar", "Collar"}, {"UpArm", "Shoulder"}, {"LowArm", "Elbow"}, {"Hand", "Wrist"}};
     o[std::string("Left") + part] = "Right" + names.at(part);
     o[std::string("Right") + part] = "Left" + names.at(part);
@@ -253,7 +268,11 @@ TEST(Retarget, LengthsReproducesTheSourceAngles) {
   const SkeletonDefinition def = humanoid();
   auto m = map_joints(s, &c, def);
   ASSERT_TRUE(m.ok());
-  auto r = retarget(s, c, def.skeleton(), plan_onto_definition(def, *m), [] { RetargetOptions o; o.method = RetargetMethod::Lengths; return o; }());
+  auto r = retarget(s, c, def.skeleton(), plan_onto_definition(def, *m), [] {
+    RetargetOptions o;
+    o.method = RetargetMethod::Lengths;
+    return o;
+  }());
   ASSERT_TRUE(r.ok());
   int compared = 0;
   for (std::size_t d = 0; d < def.joints.size(); ++d) {

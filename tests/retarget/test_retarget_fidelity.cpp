@@ -19,7 +19,11 @@ OnCanon onto_canonical(const std::string& path, const SkeletonDefinition& def) {
   EXPECT_TRUE(lm.ok()) << path;
   auto m = map_joints(lm->motion.skeleton, &lm->motion.clip, def);
   EXPECT_TRUE(m.ok()) << path;
-  auto r = retarget(lm->motion.skeleton, lm->motion.clip, def.skeleton(), plan_onto_definition(def, *m), [] { RetargetOptions o; o.measure = false; return o; }());
+  auto r = retarget(lm->motion.skeleton, lm->motion.clip, def.skeleton(), plan_onto_definition(def, *m), [] {
+    RetargetOptions o;
+    o.measure = false;
+    return o;
+  }());
   EXPECT_TRUE(r.ok());
   return {r->skeleton, r->clip, r->report.scale};
 }

@@ -25,10 +25,17 @@ std::vector<Rig> shared_rigs(const SkeletonDefinition& def) {
   const std::string root = test::shared_data();
   std::vector<Rig> rigs;
   if (root.empty()) return rigs;
-  const char* files[] = {"mocap/bandai-namco/dataset-2_walk_normal_001.bvh", "mocap/cmu-iclone/007_02.bvh", "mocap/cmu-iclone/002_01.bvh",
-                         "mocap/cmu-fairmotion/01_01.bvh", "mocap/cmu-fairmotion/01_01.amc", "mocap/mixamo-ganimator/Joe_Walk-In-Circle.bvh",
-                         "mocap/mixamo-bvh-python/test_freebvh.bvh", "mocap/mocapbank-bvh-python/test_mocapbank.bvh",
-                         "mocap/cmu-daz-ganimator-pr17/08_01_trimmed.bvh", "mocap/xia-ganimator/xia_normal.bvh", "characters/geno/Geno_bind.bvh"};
+  const char* files[] = {"mocap/bandai-namco/dataset-2_walk_normal_001.bvh",
+                         "mocap/cmu-iclone/007_02.bvh",
+                         "mocap/cmu-iclone/002_01.bvh",
+                         "mocap/cmu-fairmotion/01_01.bvh",
+                         "mocap/cmu-fairmotion/01_01.amc",
+                         "mocap/mixamo-ganimator/Joe_Walk-In-Circle.bvh",
+                         "mocap/mixamo-bvh-python/test_freebvh.bvh",
+                         "mocap/mocapbank-bvh-python/test_mocapbank.bvh",
+                         "mocap/cmu-daz-ganimator-pr17/08_01_trimmed.bvh",
+                         "mocap/xia-ganimator/xia_normal.bvh",
+                         "characters/geno/Geno_bind.bvh"};
   for (const char* f : files) {
     auto lm = load_motion(root + "/../" + f);  // shared_data() is data/mocap
     EXPECT_TRUE(lm.ok()) << f;
@@ -58,9 +65,7 @@ double worst_local_difference(const Clip& a, const Clip& b, const std::vector<bo
 RetargetPlan between(const SkeletonDefinition& def, const Rig& s, const Rig& t) { return plan_between(def, s.map, t.motion.skeleton, t.map); }
 
 // Each rig's neutral pose from its own file (what the CLI does for a target file).
-std::vector<Quat> own_neutral(const SkeletonDefinition& def, const Rig& r) {
-  return target_neutral_pose(r.motion.skeleton, r.motion.clip, between(def, r, r));
-}
+std::vector<Quat> own_neutral(const SkeletonDefinition& def, const Rig& r) { return target_neutral_pose(r.motion.skeleton, r.motion.clip, between(def, r, r)); }
 
 }  // namespace
 

@@ -33,8 +33,7 @@ TEST(Sample, PlantedFeetDoNotSlideAndStayOnTheGround) {
         if (!contacts[f][side] || !contacts[f - 1][side]) continue;
         const int ankle = s.find(side == 0 ? "LeftAnkle" : "RightAnkle");
         const int toe = s.find(side == 0 ? "LeftToe" : "RightToe");
-        worst_slide = std::max({worst_slide, length(p[ankle] - prev[ankle]),
-                                length(p[toe] - prev[toe])});
+        worst_slide = std::max({worst_slide, length(p[ankle] - prev[ankle]), length(p[toe] - prev[toe])});
         ++planted_pairs;
       }
     }

@@ -29,7 +29,8 @@ struct Synthetic {
 Synthetic synthetic(int rows, int values, std::uint64_t seed) {
   std::mt19937_64 rng(seed);
   std::normal_distribution<float> step(0, 0.08f);
-  Synthetic s{rows, values, std::vector<float>(static_cast<std::size_t>(rows) * static_cast<std::size_t>(values)), std::vector<std::uint8_t>(static_cast<std::size_t>(rows), 1)};
+  Synthetic s{rows, values, std::vector<float>(static_cast<std::size_t>(rows) * static_cast<std::size_t>(values)),
+              std::vector<std::uint8_t>(static_cast<std::size_t>(rows), 1)};
   std::vector<float> x(static_cast<std::size_t>(values), 0);
   for (int r = 0; r < rows; ++r) {
     if (rng() % 400 == 0)  // a new clip: somewhere else
@@ -55,7 +56,8 @@ TEST(MatchIndex, SameAnswerAsBruteForceOnThousandsOfQueries) {
       std::vector<float> query(static_cast<std::size_t>(values));
       for (int j = 0; j < values; ++j)
         query[j] = q % 3 == 0 ? std::normal_distribution<float>(0, 1.5f)(rng)
-                                                        : s.f[static_cast<std::size_t>(near) * static_cast<std::size_t>(values) + static_cast<std::size_t>(j)] + std::normal_distribution<float>(0, 0.1f)(rng);
+                              : s.f[static_cast<std::size_t>(near) * static_cast<std::size_t>(values) + static_cast<std::size_t>(j)] +
+                std::normal_distribution<float>(0, 0.1f)(rng);
       const int cur = static_cast<int>(rng() % static_cast<std::uint64_t>(s.rows));
       const float bias = q % 4 == 0 ? 0.0f : 0.05f;
       const MatchIndex::Match inc = q % 5 == 0 ? MatchIndex::Match{} : MatchIndex::Match{cur, idx.cost(cur, query)};
@@ -88,9 +90,10 @@ TEST(MatchSchema, DefaultJsonRoundTripAndErrors) {
   auto back = schema_from_json(schema_to_json(d), "round trip");
   ASSERT_TRUE(back.ok()) << back.error().to_string();
   EXPECT_EQ(*back, d);
-  for (const char* bad : {R"({"channels": []})", R"({"channels": [{"kind": "pose", "joint": "Hips"}]})", R"({"channels": [{"kind": "position"}]})",
-                          R"({"channels": [{"kind": "velocity", "joint": "Hips", "weight": -1}]})", R"({"channels": [{"kind": "trajectory_position", "times": [0]}]})",
-                          R"({"channels": [{"kind": "trajectory_position", "times": [1], "joint": "Hips"}]})", R"({"chanels": []})"}) {
+  for (const char* bad :
+       {R"({"channels": []})", R"({"channels": [{"kind": "pose", "joint": "Hips"}]})", R"({"channels": [{"kind": "position"}]})",
+        R"({"channels": [{"kind": "velocity", "joint": "Hips", "weight": -1}]})", R"({"channels": [{"kind": "trajectory_position", "times": [0]}]})",
+        R"({"channels": [{"kind": "trajectory_position", "times": [1], "joint": "Hips"}]})", R"({"chanels": []})"}) {
     auto r = schema_from_text(bad, "s.json");
     EXPECT_FALSE(r.ok()) << bad;
     if (!r.ok()) {
@@ -122,9 +125,9 @@ TEST(MatchFeatures, StoredByTheDatabaseAndKeptInStepByAdd) {
   ASSERT_GE(walk, 0);
   const std::size_t row = static_cast<std::size_t>(db.info.clip_first_row[walk] + 5);
   const float* f = db.match_features.data() + row * V;
-  EXPECT_GT(f[15 + 5], 50.0f);                 // trajectory position z at 1 s (cm)
+  EXPECT_GT(f[15 + 5], 50.0f);  // trajectory position z at 1 s (cm)
   EXPECT_LT(std::fabs(f[15 + 4]), 0.2f * f[15 + 5]);
-  EXPECT_NEAR(f[21 + 5], 1.0f, 0.05f);         // facing z at 1 s
+  EXPECT_NEAR(f[21 + 5], 1.0f, 0.05f);  // facing z at 1 s
   // A file from before the table: the same features, computed on load.
   {
     const std::string old = test::temp_path("match_old.sqlite");
@@ -265,7 +268,8 @@ TEST(Matching, BandaiScriptedRequestsSettleFast) {
     const double dt = out.frame_time(), u = standard_metres_per_unit(db->skeleton);
     for (std::size_t i = 1; i < o.steer.size(); ++i) {
       if (turn_of[i] >= 0) continue;
-      const int a = static_cast<int>(std::lround(o.steer[i].time / dt)), b = i + 1 < o.steer.size() ? static_cast<int>(std::lround(o.steer[i + 1].time / dt)) : out.num_frames();
+      const int a = static_cast<int>(std::lround(o.steer[i].time / dt)),
+                b = i + 1 < o.steer.size() ? static_cast<int>(std::lround(o.steer[i + 1].time / dt)) : out.num_frames();
       int settle = b;
       for (int k = b - 1; k >= a; --k) {
         const Vec3 step = out.translation(k, 0) - out.translation(k - 10, 0);
@@ -285,8 +289,8 @@ TEST(Matching, BandaiScriptedRequestsSettleFast) {
     const double m90 = at90[at90.size() / 2], m180 = at180[at180.size() / 2];
     int over = 0;
     for (const auto& t : p.transitions) over += t.discontinuity > 1.0;
-    std::printf("90 degrees: %.2f s median; 180: %.2f s; heading error %.1f deg; %d of %zu switches over 1.0; query %.1f us mean\n", m90, m180, p.steer_heading_error_deg, over,
-                p.transitions.size(), p.match_query_us_mean);
+    std::printf("90 degrees: %.2f s median; 180: %.2f s; heading error %.1f deg; %d of %zu switches over 1.0; query %.1f us mean\n", m90, m180,
+                p.steer_heading_error_deg, over, p.transitions.size(), p.match_query_us_mean);
     EXPECT_LT(m90, 0.45);
     EXPECT_LT(m180, 0.9);
     EXPECT_LT(p.steer_heading_error_deg, 5);

@@ -79,8 +79,8 @@ TEST(Synth, RandomWalksAreDeterministicAndStayOnTheGround) {
     EXPECT_TRUE(found) << from << " -> " << to;
     EXPECT_EQ(db.component[to], 0);
   }
-  std::printf("40 s random walk: %zu transitions, discontinuity max %.2f, foot skate %.2f cm/frame\n", a->report.transitions.size(), a->report.discontinuity_max,
-              a->report.foot_skate_mean_cm);
+  std::printf("40 s random walk: %zu transitions, discontinuity max %.2f, foot skate %.2f cm/frame\n", a->report.transitions.size(),
+              a->report.discontinuity_max, a->report.foot_skate_mean_cm);
 }
 
 TEST(Synth, InertializationSmoothsTheJoins) {
@@ -195,7 +195,8 @@ TEST(Synth, BandaiRandomWalkQuality) {
     worst = std::max(worst, r->report.discontinuity_max);
     skate = std::max(skate, r->report.foot_skate_mean_cm);
     std::printf("bandai 60 s walk, seed %d: %zu transitions, discontinuity max %.2f, foot skate %.2f cm/frame (max %.2f), %.1f ms\n", static_cast<int>(seed),
-                r->report.transitions.size(), r->report.discontinuity_max, r->report.foot_skate_mean_cm, r->report.foot_skate_max_cm, r->report.seconds_taken * 1e3);
+                r->report.transitions.size(), r->report.discontinuity_max, r->report.foot_skate_mean_cm, r->report.foot_skate_max_cm,
+                r->report.seconds_taken * 1e3);
   }
   EXPECT_LT(skate, 0.5);
   EXPECT_LT(worst, 1.25);  // the target is 1.0; seeds 1-10 give 0.81-1.05
@@ -206,7 +207,8 @@ TEST(Synth, BandaiRandomWalkQuality) {
     f.in_between = 8;
     auto r = synthesize(*db, f);
     ASSERT_TRUE(r.ok());
-    std::printf("bandai 60 s walk, seed 1, 8 in-between frames: discontinuity max %.2f, foot skate %.2f cm/frame\n", r->report.discontinuity_max, r->report.foot_skate_mean_cm);
+    std::printf("bandai 60 s walk, seed 1, 8 in-between frames: discontinuity max %.2f, foot skate %.2f cm/frame\n", r->report.discontinuity_max,
+                r->report.foot_skate_mean_cm);
   }
   // With foot locking the planted feet stay put, across joins too, and the joins score as they
   // do without it (holding the foot's height as well bent knees at heel-off: seeds 1-3 scored
@@ -241,7 +243,8 @@ TEST(Synth, PathsAreFollowedOrRefused) {
   // It starts on the path, along it.
   EXPECT_NEAR(r->clip.translation(0, 0).x, 0, 1e-9);
   EXPECT_NEAR(r->clip.translation(0, 0).z, 0, 1e-9);
-  std::printf("sample, straight 10 m: %.3f m RMS, %d frames, planned in %.1f ms\n", r->report.path_rms_m, r->clip.num_frames(), r->report.planning_seconds * 1e3);
+  std::printf("sample, straight 10 m: %.3f m RMS, %d frames, planned in %.1f ms\n", r->report.path_rms_m, r->clip.num_frames(),
+              r->report.planning_seconds * 1e3);
   EXPECT_FALSE(r->report.path_too_tight);
   {
     // --seconds is honoured: the same path cut at 3 s, not completed; 0 is as long as it needs.
@@ -268,8 +271,8 @@ TEST(Synth, PathsAreFollowedOrRefused) {
   ASSERT_TRUE(tight.ok()) << tight.error().to_string();
   EXPECT_TRUE(tight->report.path_too_tight);
   EXPECT_GT(tight->clip.num_frames(), 30);
-  std::printf("sample, circle of 0.15 m: %.3f m RMS, %s, too tight: %d\n", tight->report.path_rms_m, tight->report.path_completed ? "completed" : "not completed",
-              tight->report.path_too_tight);
+  std::printf("sample, circle of 0.15 m: %.3f m RMS, %s, too tight: %d\n", tight->report.path_rms_m,
+              tight->report.path_completed ? "completed" : "not completed", tight->report.path_too_tight);
   o.path = {{0, 0}};
   EXPECT_FALSE(synthesize(db, o).ok());
   o.path = {{0, 0}, {0, 0}};
@@ -291,9 +294,9 @@ TEST(Synth, BandaiPathFollowing) {
     auto r = synthesize(*db, o);
     ASSERT_TRUE(r.ok()) << r.error().to_string();
     const SynthReport& p = r->report;
-    std::printf("bandai path %-9s %.1f m: %s, %.3f m RMS (max %.3f), %zu transitions, planning %.1f ms per 10 m, discontinuity max %.2f, skate %.2f cm/frame\n", shape, p.path_length_m,
-                p.path_completed ? "completed" : "not completed", p.path_rms_m, p.path_max_m, p.transitions.size(), p.planning_seconds * 1e4 / p.path_length_m,
-                p.discontinuity_max, p.foot_skate_mean_cm);
+    std::printf("bandai path %-9s %.1f m: %s, %.3f m RMS (max %.3f), %zu transitions, planning %.1f ms per 10 m, discontinuity max %.2f, skate %.2f cm/frame\n",
+                shape, p.path_length_m, p.path_completed ? "completed" : "not completed", p.path_rms_m, p.path_max_m, p.transitions.size(),
+                p.planning_seconds * 1e4 / p.path_length_m, p.discontinuity_max, p.foot_skate_mean_cm);
     EXPECT_TRUE(p.path_completed) << shape;
     EXPECT_LT(p.path_rms_m, 0.3) << shape;
     EXPECT_FALSE(p.path_too_tight) << shape;
@@ -322,9 +325,11 @@ TEST(Synth, BandaiSteering) {
     std::vector<double> after_start(p.steer_settle_s.begin() + 1, p.steer_settle_s.end());
     for (double s : after_start) settle += " " + std::to_string(s).substr(0, 4);
     std::sort(after_start.begin(), after_start.end());
-    std::printf("bandai steering (%s turns): settle (s):%s; heading error once settled %.1f deg; step %.4f ms mean, %.3f ms max; %zu transitions, discontinuity max %.2f, skate %.2f cm/frame\n",
-                k == 0 ? "45-degree" : "90-degree", settle.c_str(), p.steer_heading_error_deg, p.steer_step_ms_mean, p.steer_step_ms_max, p.transitions.size(), p.discontinuity_max,
-                p.foot_skate_mean_cm);
+    std::printf(
+        "bandai steering (%s turns): settle (s):%s; heading error once settled %.1f deg; step %.4f ms mean, %.3f ms max; %zu transitions, discontinuity max "
+        "%.2f, skate %.2f cm/frame\n",
+        k == 0 ? "45-degree" : "90-degree", settle.c_str(), p.steer_heading_error_deg, p.steer_step_ms_mean, p.steer_step_ms_max, p.transitions.size(),
+        p.discontinuity_max, p.foot_skate_mean_cm);
     EXPECT_LT(p.steer_heading_error_deg, 8);
     // Every request settles within a second (the target); with the correction measured
     // at the horizon instead of now, the 90-degree ones took 0.63-1.86 s.

@@ -21,7 +21,9 @@ using namespace segue;
 
 #if defined(__SANITIZE_ADDRESS__)
 // Mesa's llvmpipe keeps allocations alive until exit.
-extern "C" const char* __lsan_default_suppressions() { return "leak:libLLVM\nleak:libgallium\nleak:swrast_dri\nleak:libEGL_mesa\nleak:libglapi\nleak:libdrm\n"; }
+extern "C" const char* __lsan_default_suppressions() {
+  return "leak:libLLVM\nleak:libgallium\nleak:swrast_dri\nleak:libEGL_mesa\nleak:libglapi\nleak:libdrm\n";
+}
 #endif
 
 namespace {
@@ -51,7 +53,9 @@ Image render(const std::vector<Character>& cs, int frame, const SceneOptions& so
   return im;
 }
 
-const std::uint8_t* px(const Image& im, int x, int y) { return im.rgba.data() + (static_cast<std::size_t>(y) * static_cast<std::size_t>(im.width) + static_cast<std::size_t>(x)) * 4; }
+const std::uint8_t* px(const Image& im, int x, int y) {
+  return im.rgba.data() + (static_cast<std::size_t>(y) * static_cast<std::size_t>(im.width) + static_cast<std::size_t>(x)) * 4;
+}
 }  // namespace
 
 TEST(Render, MatchesTheGoldenImage) {
@@ -64,7 +68,8 @@ TEST(Render, MatchesTheGoldenImage) {
   ASSERT_TRUE(want.ok()) << want.error().to_string();
   const ImageDiff d = compare_images(im, *want, 16);
   // Small differences (another Mesa build's rounding) pass; a moved bone does not.
-  EXPECT_LT(static_cast<double>(d.mismatched) / static_cast<double>(d.pixels), 0.003) << d.mismatched << " of " << d.pixels << " pixels differ, by up to " << d.max_channel_diff;
+  EXPECT_LT(static_cast<double>(d.mismatched) / static_cast<double>(d.pixels), 0.003)
+      << d.mismatched << " of " << d.pixels << " pixels differ, by up to " << d.max_channel_diff;
   if (d.mismatched > 0) {
     const std::string actual = ::testing::TempDir() + "/segue_render_actual.png";  // kept for a look
     EXPECT_TRUE(write_png(actual, im).ok());
@@ -126,7 +131,10 @@ TEST(Render, VideosHaveTheirFrameCountAndSize) {
     }
     ASSERT_TRUE(v->finish().ok());
     const std::string probe = test::temp_path("probe.txt");
-    ASSERT_EQ(std::system(("ffprobe -v error -count_frames -select_streams v:0 -show_entries stream=nb_read_frames,width,height -of csv=p=0 '" + path + "' >" + probe).c_str()), 0);
+    ASSERT_EQ(
+        std::system(("ffprobe -v error -count_frames -select_streams v:0 -show_entries stream=nb_read_frames,width,height -of csv=p=0 '" + path + "' >" + probe)
+                        .c_str()),
+        0);
     std::ifstream in(probe);
     std::string line;
     std::getline(in, line);
@@ -144,7 +152,10 @@ TEST(Render, TheCommandWritesPicturesAndRefusesBadInput) {
   ASSERT_TRUE(im.ok());
   EXPECT_EQ(im->width, 200);
   EXPECT_EQ(im->height, 120);
-  EXPECT_EQ(std::system((cli + " render " + dir + "/walk.bvh " + dir + "/run.bvh --out " + dir + "/two.gif --frames 0:9 --size 160x90 --mode lines --camera fixed >/dev/null").c_str()), 0);
+  EXPECT_EQ(std::system((cli + " render " + dir + "/walk.bvh " + dir + "/run.bvh --out " + dir +
+                         "/two.gif --frames 0:9 --size 160x90 --mode lines --camera fixed >/dev/null")
+                            .c_str()),
+            0);
   EXPECT_TRUE(std::filesystem::exists(dir + "/two.gif"));
   EXPECT_NE(std::system((cli + " render " + test::fixture("bad/29_value_not_a_number.bvh") + " --out " + dir + "/bad.png 2>/dev/null").c_str()), 0);
   EXPECT_FALSE(std::filesystem::exists(dir + "/bad.png"));
@@ -159,7 +170,10 @@ TEST(Render, SeveralMotionsAreAllInThePicture) {
   if (std::system((cli + " render --help >/dev/null 2>&1").c_str()) != 0) GTEST_SKIP() << "segue built without headless rendering";
   for (const char* frame : {"0", "60", "-1"}) {
     const std::string png = dir + "/two_" + frame + ".png";
-    ASSERT_EQ(std::system((cli + " render " + dir + "/walk.bvh " + dir + "/run.bvh -o " + png + " --frames " + frame + " --size 320x180 --no-trajectory >/dev/null").c_str()), 0);
+    ASSERT_EQ(
+        std::system(
+            (cli + " render " + dir + "/walk.bvh " + dir + "/run.bvh -o " + png + " --frames " + frame + " --size 320x180 --no-trajectory >/dev/null").c_str()),
+        0);
     auto im = read_png(png);
     ASSERT_TRUE(im.ok());
     int orange = 0, blue = 0;  // character_color(0) and (1), shaded
@@ -197,7 +211,9 @@ bool character_pixel_near(const Image& im, double x, double y, const std::uint8_
 std::string run_viewer_script(const std::string& cli, const std::string& script, const std::string& dir) {
   const std::string rc_file = dir + "/view.rc";
   std::filesystem::remove(rc_file);
-  std::system(("xvfb-run -a -s '-screen 0 1280x720x24' sh -c '\"$0\" view --script \"$1\"; echo $? >\"$2\"' " + cli + " " + script + " " + rc_file + " > " + dir + "/view.log 2>&1").c_str());
+  std::system(("xvfb-run -a -s '-screen 0 1280x720x24' sh -c '\"$0\" view --script \"$1\"; echo $? >\"$2\"' " + cli + " " + script + " " + rc_file + " > " +
+               dir + "/view.log 2>&1")
+                  .c_str());
   std::string rc;
   std::ifstream(rc_file) >> rc;
   return rc;
@@ -213,10 +229,13 @@ TEST(Viewer, ScriptedSessionUnderXvfb) {
   std::ofstream(dir + "/bad.bvh") << "HIERARCHY\nROOT Hips\n{\n  OFFSET 0 0\n";
   const std::string script = dir + "/script.txt";
   std::ofstream(script) << "open " << dir << "/walk.bvh\nopen " << dir << "/run.bvh\nwait 2\nscreenshot " << dir << "/s1.png\nplay\nwait 30\nscreenshot " << dir
-                        << "/s2.png\nmode lines\ncamera glue\nselect LeftKnee\npanel browser on\nwait 2\nscreenshot " << dir << "/s3.png\npanel browser off\nopen " << dir
-                        << "/bad.bvh\nwait 1\nscreenshot " << dir << "/s4.png\nbuild-option threshold 0.35\nbuild-option LeftHand 0\nbuild-option nu 0.004\nbuild " << dir << "/built.db\npanel graphs on\nsynth base walk\npause\nseek 1.0\nhighlight 0\nwait 2\nscreenshot "
-                        << dir << "/s5.png\nchoose 0\nplay\nwait 10\npath 0 0 0 3 2 5 4 5\nwait 20\nscreenshot " << dir << "/s6.png\nsteer 90 1.3\nwait 60\nscreenshot " << dir
-                        << "/s7.png\npanel convert on\nconvert\nwait 2\nscreenshot " << dir << "/s8.png\nquit\n";
+                        << "/s2.png\nmode lines\ncamera glue\nselect LeftKnee\npanel browser on\nwait 2\nscreenshot " << dir
+                        << "/s3.png\npanel browser off\nopen " << dir << "/bad.bvh\nwait 1\nscreenshot " << dir
+                        << "/s4.png\nbuild-option threshold 0.35\nbuild-option LeftHand 0\nbuild-option nu 0.004\nbuild " << dir
+                        << "/built.db\npanel graphs on\nsynth base walk\npause\nseek 1.0\nhighlight 0\nwait 2\nscreenshot " << dir
+                        << "/s5.png\nchoose 0\nplay\nwait 10\npath 0 0 0 3 2 5 4 5\nwait 20\nscreenshot " << dir
+                        << "/s6.png\nsteer 90 1.3\nwait 60\nscreenshot " << dir << "/s7.png\npanel convert on\nconvert\nwait 2\nscreenshot " << dir
+                        << "/s8.png\nquit\n";
   const std::string view_rc = run_viewer_script(cli, script, dir);
   std::ostringstream log;
   {
@@ -242,7 +261,9 @@ TEST(Viewer, ScriptedSessionUnderXvfb) {
         if (x < 3 || y < 3 || x > im->width - 4 || y > im->height - 4) continue;
         bool under_panel = false;
         for (const auto& [name, r] : j["panels"].items())
-          under_panel = under_panel || (x >= r[0].get<double>() - 3 && x <= r[0].get<double>() + r[2].get<double>() + 3 && y >= r[1].get<double>() - 3 && y <= r[1].get<double>() + r[3].get<double>() + 3);
+          under_panel = under_panel ||
+              (x >= r[0].get<double>() - 3 && x <= r[0].get<double>() + r[2].get<double>() + 3 && y >= r[1].get<double>() - 3 &&
+               y <= r[1].get<double>() + r[3].get<double>() + 3);
         if (under_panel) continue;
         ++tested;
         hits += character_pixel_near(*im, x, y, sky);
@@ -301,8 +322,8 @@ TEST(Viewer, ActionsAndSplinePathUnderXvfb) {
   ASSERT_EQ(std::system((cli + " build " + dir + "/db.sqlite " + dir + " >/dev/null 2>&1").c_str()), 0);
   const std::string script = dir + "/script.txt";
   std::ofstream(script) << "db " << dir << "/db.sqlite\nsynth base walk\npause\nseek 2.0\nactions on\nwait 2\nscreenshot " << dir
-                        << "/a.png\nspline catmull-rom 0 0 1 3 -1 6 0 9\ncamera frame\nwait 2\nscreenshot " << dir << "/b.png\nspline-move 2 -2 6\nwait 2\nscreenshot " << dir
-                        << "/c.png\nquit\n";
+                        << "/a.png\nspline catmull-rom 0 0 1 3 -1 6 0 9\ncamera frame\nwait 2\nscreenshot " << dir
+                        << "/b.png\nspline-move 2 -2 6\nwait 2\nscreenshot " << dir << "/c.png\nquit\n";
   EXPECT_EQ(run_viewer_script(cli, script, dir), "0");
   const auto json = [&](const char* name) {
     std::ifstream js(dir + "/" + name + ".json");
@@ -337,8 +358,9 @@ TEST(Viewer, MatchingSteeringAndCrowdUnderXvfb) {
   const std::string dir = test::write_sample_clips("viewer_match");
   ASSERT_EQ(std::system((cli + " build " + dir + "/db.sqlite " + dir + " >/dev/null 2>&1").c_str()), 0);
   const std::string script = dir + "/script.txt";
-  std::ofstream(script) << "db " << dir << "/db.sqlite\npanel steer on\nsteer 0 1.3\nwait 20\nscreenshot " << dir << "/graph.png\nsteer-mode match\nsteer 90 1.3\nwait 40\nscreenshot "
-                        << dir << "/match.png\ncrowd 100\nwait 10\nscreenshot " << dir << "/crowd.png\ncrowd off\nsteer-mode graph\nwait 5\nscreenshot " << dir << "/back.png\nquit\n";
+  std::ofstream(script) << "db " << dir << "/db.sqlite\npanel steer on\nsteer 0 1.3\nwait 20\nscreenshot " << dir
+                        << "/graph.png\nsteer-mode match\nsteer 90 1.3\nwait 40\nscreenshot " << dir << "/match.png\ncrowd 100\nwait 10\nscreenshot " << dir
+                        << "/crowd.png\ncrowd off\nsteer-mode graph\nwait 5\nscreenshot " << dir << "/back.png\nquit\n";
   EXPECT_EQ(run_viewer_script(cli, script, dir), "0");
   const auto json = [&](const char* name) {
     std::ifstream js(dir + "/" + name + ".json");
@@ -383,8 +405,8 @@ TEST(Viewer, FirstMinuteHintAndSampleMotions) {
   if (std::system((cli + " view --help >/dev/null 2>&1").c_str()) != 0) GTEST_SKIP() << "segue built without the viewer";
   const std::string dir = test::temp_path("viewer_first");
   std::filesystem::create_directories(dir);
-  std::ofstream(dir + "/script.txt") << "screenshot " << dir << "/none.png\nhint on\nwait 2\nscreenshot " << dir << "/empty.png\nsamples\nwait 2\nscreenshot " << dir
-                                     << "/samples.png\nquit\n";
+  std::ofstream(dir + "/script.txt") << "screenshot " << dir << "/none.png\nhint on\nwait 2\nscreenshot " << dir << "/empty.png\nsamples\nwait 2\nscreenshot "
+                                     << dir << "/samples.png\nquit\n";
   ASSERT_EQ(run_viewer_script(cli, dir + "/script.txt", dir), "0");
   const auto json_of = [&](const char* name) { return nlohmann::json::parse(std::ifstream(dir + "/" + name + ".png.json")); };
   EXPECT_FALSE(json_of("none")["panels"].contains("hint"));  // a script starts without it

@@ -15,16 +15,16 @@ struct CatalogEntry {
   std::string path;      // relative to the indexed root, '/' separated
   std::string category;  // the folder part of `path` ("" at the top)
   long long size = 0;
-  std::string hash;      // FNV-1a 64 of the bytes, 16 hex digits
-  std::string format;    // bvh, asf, asf+amc
-  std::string family;    // skeleton family label ("<root> <joints>j <signature prefix>")
+  std::string hash;    // FNV-1a 64 of the bytes, 16 hex digits
+  std::string format;  // bvh, asf, asf+amc
+  std::string family;  // skeleton family label ("<root> <joints>j <signature prefix>")
   std::string signature;
   int joints = 0, frames = 0;
   double fps = 0, duration = 0;
   std::string root;
-  std::string mapping;   // "22/22" joints mapped onto the canonical humanoid, or "no"
+  std::string mapping;  // "22/22" joints mapped onto the canonical humanoid, or "no"
   std::string mapping_note;
-  std::string error;     // why the file could not be read; empty when it was
+  std::string error;  // why the file could not be read; empty when it was
 };
 
 struct IndexStats {

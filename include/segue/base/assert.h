@@ -6,8 +6,7 @@ namespace segue::detail {
 }
 
 #if defined(SEGUE_ENABLE_ASSERTS)
-#define SEGUE_ASSERT(expr, msg) \
-  ((expr) ? static_cast<void>(0) : ::segue::detail::assert_fail(#expr, msg, __FILE__, __LINE__))
+#define SEGUE_ASSERT(expr, msg) ((expr) ? static_cast<void>(0) : ::segue::detail::assert_fail(#expr, msg, __FILE__, __LINE__))
 #else
 #define SEGUE_ASSERT(expr, msg) static_cast<void>(0)
 #endif

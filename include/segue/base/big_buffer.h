@@ -23,7 +23,9 @@ struct BigBufferAllocator {
   T* allocate(std::size_t n) { return static_cast<T*>(detail::big_allocate(n * sizeof(T))); }
   void deallocate(T* p, std::size_t n) noexcept { detail::big_deallocate(p, n * sizeof(T)); }
   template <typename U>
-  friend bool operator==(const BigBufferAllocator&, const BigBufferAllocator<U>&) noexcept { return true; }
+  friend bool operator==(const BigBufferAllocator&, const BigBufferAllocator<U>&) noexcept {
+    return true;
+  }
 };
 
 template <typename T>

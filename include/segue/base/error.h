@@ -34,22 +34,37 @@ Error error_at_offset(std::string message, std::string file, std::string_view te
 template <typename T>
 class [[nodiscard]] Result {
  public:
-  Result(T value) : v_(std::move(value)) {}                // NOLINT(google-explicit-constructor)
-  Result(Error error) : v_(std::move(error)) {}            // NOLINT(google-explicit-constructor)
+  Result(T value) : v_(std::move(value)) {}      // NOLINT(google-explicit-constructor)
+  Result(Error error) : v_(std::move(error)) {}  // NOLINT(google-explicit-constructor)
 
   bool ok() const { return v_.index() == 0; }
   explicit operator bool() const { return ok(); }
 
-  T& value() & { SEGUE_ASSERT(ok(), "Result::value() on an error"); return std::get<0>(v_); }
-  const T& value() const& { SEGUE_ASSERT(ok(), "Result::value() on an error"); return std::get<0>(v_); }
-  T&& value() && { SEGUE_ASSERT(ok(), "Result::value() on an error"); return std::get<0>(std::move(v_)); }
+  T& value() & {
+    SEGUE_ASSERT(ok(), "Result::value() on an error");
+    return std::get<0>(v_);
+  }
+  const T& value() const& {
+    SEGUE_ASSERT(ok(), "Result::value() on an error");
+    return std::get<0>(v_);
+  }
+  T&& value() && {
+    SEGUE_ASSERT(ok(), "Result::value() on an error");
+    return std::get<0>(std::move(v_));
+  }
   T* operator->() { return &value(); }
   const T* operator->() const { return &value(); }
   T& operator*() & { return value(); }
   const T& operator*() const& { return value(); }
 
-  const Error& error() const { SEGUE_ASSERT(!ok(), "Result::error() on a value"); return std::get<1>(v_); }
-  Error& error() { SEGUE_ASSERT(!ok(), "Result::error() on a value"); return std::get<1>(v_); }
+  const Error& error() const {
+    SEGUE_ASSERT(!ok(), "Result::error() on a value");
+    return std::get<1>(v_);
+  }
+  Error& error() {
+    SEGUE_ASSERT(!ok(), "Result::error() on a value");
+    return std::get<1>(v_);
+  }
 
  private:
   std::variant<T, Error> v_;

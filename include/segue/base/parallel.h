@@ -18,9 +18,7 @@
 namespace segue {
 
 // The number of threads `requested` means: itself when positive, else the hardware concurrency.
-inline int worker_threads(int requested) {
-  return requested > 0 ? requested : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
-}
+inline int worker_threads(int requested) { return requested > 0 ? requested : static_cast<int>(std::max(1u, std::thread::hardware_concurrency())); }
 
 template <typename Fn>
 void parallel_for(long long begin, long long end, long long min_block, int threads, Fn&& fn) {
@@ -49,8 +47,7 @@ void parallel_for(long long begin, long long end, long long min_block, int threa
   try {
     pool.reserve(t - 1);
     for (long long i = 1; i < t; ++i, ++started) pool.emplace_back([&, i] { guarded(begin + n * i / t, begin + n * (i + 1) / t); });
-  } catch (...) {
-  }
+  } catch (...) {}
   guarded(begin, begin + n / t);
   for (long long i = started; i < t; ++i) guarded(begin + n * i / t, begin + n * (i + 1) / t);
   for (auto& th : pool) th.join();

@@ -50,10 +50,22 @@ class Statement {
   ~Statement() { sqlite3_finalize(s_); }
   bool ok() const { return s_ != nullptr; }  // false when the SQL did not prepare (no such table, ...)
 
-  Statement& text(int i, const std::string& v) { sqlite3_bind_text(s_, i, v.c_str(), static_cast<int>(v.size()), SQLITE_TRANSIENT); return *this; }
-  Statement& integer(int i, long long v) { sqlite3_bind_int64(s_, i, v); return *this; }
-  Statement& real(int i, double v) { sqlite3_bind_double(s_, i, v); return *this; }
-  Statement& blob(int i, const void* p, int bytes) { sqlite3_bind_blob(s_, i, p, bytes, SQLITE_TRANSIENT); return *this; }
+  Statement& text(int i, const std::string& v) {
+    sqlite3_bind_text(s_, i, v.c_str(), static_cast<int>(v.size()), SQLITE_TRANSIENT);
+    return *this;
+  }
+  Statement& integer(int i, long long v) {
+    sqlite3_bind_int64(s_, i, v);
+    return *this;
+  }
+  Statement& real(int i, double v) {
+    sqlite3_bind_double(s_, i, v);
+    return *this;
+  }
+  Statement& blob(int i, const void* p, int bytes) {
+    sqlite3_bind_blob(s_, i, p, bytes, SQLITE_TRANSIENT);
+    return *this;
+  }
 
   int step() { return sqlite3_step(s_); }      // SQLITE_ROW, SQLITE_DONE or an error code
   bool row() { return step() == SQLITE_ROW; }  // the next row is there

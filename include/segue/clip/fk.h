@@ -9,8 +9,8 @@
 
 namespace segue {
 
-void fk_frame(const Skeleton& skeleton, std::span<const Quat> local_rotations, std::span<const Vec3> local_translations,
-              std::span<Quat> out_world_rotations, std::span<Vec3> out_world_positions);
+void fk_frame(const Skeleton& skeleton, std::span<const Quat> local_rotations, std::span<const Vec3> local_translations, std::span<Quat> out_world_rotations,
+              std::span<Vec3> out_world_positions);
 
 // World positions of the end sites from the joints' world transforms.
 void fk_end_sites(const Skeleton& skeleton, std::span<const Quat> world_rotations, std::span<const Vec3> world_positions,

@@ -19,10 +19,10 @@ namespace segue {
 
 struct SkinnedMesh {
   std::string name;
-  std::vector<Vec3> positions, normals;           // bind pose, world coordinates
+  std::vector<Vec3> positions, normals;  // bind pose, world coordinates
   std::vector<std::array<std::uint32_t, 3>> triangles;
-  std::vector<std::array<int, 4>> joints;         // per vertex: up to 4 skeleton joints (-1: none)
-  std::vector<std::array<float, 4>> weights;      // per vertex: their weights, summing to 1
+  std::vector<std::array<int, 4>> joints;     // per vertex: up to 4 skeleton joints (-1: none)
+  std::vector<std::array<float, 4>> weights;  // per vertex: their weights, summing to 1
   // Identifies the mesh's contents for caches (GPU buffers): a new number whenever a mesh is
   // made or changed through these functions.
   std::uint64_t id = 0;

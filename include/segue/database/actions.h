@@ -14,16 +14,16 @@ namespace segue {
 inline constexpr int kPlayOn = -1;  // an option that is no jump: play on in the clip
 
 struct Action {
-  std::vector<int> path;              // clusters passed through, in order
-  std::vector<int> targets;           // rows it lands at (kPlayOn: the next frame), best first
-  std::vector<double> probability;    // per target (playing on counts as 1)
+  std::vector<int> path;            // clusters passed through, in order
+  std::vector<int> targets;         // rows it lands at (kPlayOn: the next frame), best first
+  std::vector<double> probability;  // per target (playing on counts as 1)
   int representative() const { return targets.front(); }
 };
 
 struct ActionOptions {
-  double seconds = 1.0;               // how far each option is followed
-  int samples = 2;                    // cluster samples over that time (after the landing frame)
-  double min_probability = 0;         // transitions below this are not options
+  double seconds = 1.0;        // how far each option is followed
+  int samples = 2;             // cluster samples over that time (after the landing frame)
+  double min_probability = 0;  // transitions below this are not options
 };
 
 // The clusters playing on from `row` passes through (its own first), as actions_at names an option

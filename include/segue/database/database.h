@@ -39,22 +39,22 @@ struct BuildTimes {
 };
 
 struct DatabaseInfo {
-  std::vector<std::string> clips;       // names (file stems, made unique)
+  std::vector<std::string> clips;  // names (file stems, made unique)
   std::vector<int> clip_frames;
   std::vector<int> clip_first_row;
   int frames = 0;
   long long transitions = 0, candidates = 0;
   int frames_in_largest = 0;
-  double sigma = 0, min_probability = 0;  // sigma: the one sigma, or the median over pairs of clips when per pair
-  bool sigma_per_pair = false;          // sigma rule "variation": each pair of clips has its own
+  double sigma = 0, min_probability = 0;                              // sigma: the one sigma, or the median over pairs of clips when per pair
+  bool sigma_per_pair = false;                                        // sigma rule "variation": each pair of clips has its own
   TransitionFrames transition_frames = TransitionFrames::EveryFrame;  // what a candidate is: a local minimum, or a pair of contact-change frames
-  double cap = 0;                       // candidates are kept up to this distance
+  double cap = 0;                                                     // candidates are kept up to this distance
   PruneCounts counts;
-  std::string definition;               // "" when built without retargeting
-  std::string parameters;               // every build parameter, the JSON object stored in meta
-  BuildTimes times;                     // of the operation that returned this (zero when only read)
-  ScanWork work;                        // of the pair scan of the operation that returned this (bounds, pairs evaluated)
-  std::vector<std::string> warnings;    // of the operation that returned this (e.g. a clip whose feet were not found)
+  std::string definition;             // "" when built without retargeting
+  std::string parameters;             // every build parameter, the JSON object stored in meta
+  BuildTimes times;                   // of the operation that returned this (zero when only read)
+  ScanWork work;                      // of the pair scan of the operation that returned this (bounds, pairs evaluated)
+  std::vector<std::string> warnings;  // of the operation that returned this (e.g. a clip whose feet were not found)
 };
 
 // The pruning funnel as JSON {"pairs", "local_minima", "after_contacts", "after_threshold",

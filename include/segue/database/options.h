@@ -39,13 +39,13 @@ namespace segue {
 
 struct DatabaseOptions {
   TransitionOptions transitions;
-  bool retarget = true;                 // onto `definition`; false: every clip must share one skeleton
-  int clusters = 0;                     // pose clusters (graph/clusters.h); 0: from the frame count
-  bool mirror = false;                  // also store each clip mirrored (retarget/mirror.h) as NAME_mirror
+  bool retarget = true;  // onto `definition`; false: every clip must share one skeleton
+  int clusters = 0;      // pose clusters (graph/clusters.h); 0: from the frame count
+  bool mirror = false;   // also store each clip mirrored (retarget/mirror.h) as NAME_mirror
   std::string definition = "humanoid";
   MatchSchema match = default_match_schema();  // features stored for motion matching
-  FeatureWeights weights;               // joint weights empty: the definition's (or 1 each)
-  std::optional<double> length_unit;    // metres per length unit; unset: 1.7 m over the skeleton's rest height
+  FeatureWeights weights;                      // joint weights empty: the definition's (or 1 each)
+  std::optional<double> length_unit;           // metres per length unit; unset: 1.7 m over the skeleton's rest height
   DistributedScan* distributed = nullptr;
   // Evaluate every pair in full, without the scan's bounds (graph/transitions.h): the same
   // database, for comparison. bounded_scan: bounds whatever the size (by default only from

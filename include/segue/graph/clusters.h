@@ -18,17 +18,17 @@
 namespace segue {
 
 struct ClusterOptions {
-  int clusters = 0;        // 0: clamp(round(sqrt(frames / 32)), 2, 32): 20 for the 13k Bandai frames
-  int iterations = 16;     // Lloyd iterations at most (stops when no frame changes cluster)
+  int clusters = 0;     // 0: clamp(round(sqrt(frames / 32)), 2, 32): 20 for the 13k Bandai frames
+  int iterations = 16;  // Lloyd iterations at most (stops when no frame changes cluster)
   std::uint64_t seed = 1;
-  int threads = 0;         // 0: all cores
+  int threads = 0;  // 0: all cores
 };
 
 struct PoseClusters {
   int count = 0;
-  std::vector<int> of;     // per frame: its cluster, 0..count-1
-  std::vector<int> size;   // per cluster
-  int iterations = 0;      // Lloyd iterations run
+  std::vector<int> of;    // per frame: its cluster, 0..count-1
+  std::vector<int> size;  // per cluster
+  int iterations = 0;     // Lloyd iterations run
 };
 
 // The number of clusters the options ask for `frames` frames.

@@ -31,9 +31,9 @@ double frame_distance_reference(const FrameFeatures& f, int i, int j);
 // one: tiles_bounded stops a tile as soon as every lane's partial sum exceeds its threshold.
 class DistanceKernel {
  public:
-  static constexpr int kLanes = 16;  // columns per column tile
+  static constexpr int kLanes = 16;       // columns per column tile
   static constexpr int kRowsBounded = 4;  // rows that tiles_bounded carries together (and tiles, so both give the same bits)
-  static constexpr int kStages = 4;  // checkpoints of tiles_bounded
+  static constexpr int kStages = 4;       // checkpoints of tiles_bounded
   explicit DistanceKernel(const FrameFeatures& f);
   int num_frames() const { return n_; }
   int num_tiles() const { return tiles_; }
@@ -59,7 +59,9 @@ class DistanceKernel {
   };
   const std::vector<Unit>& units() const { return units_; }  // in summation order
   int dims() const { return dims_; }
-  const float* features(int i) const { return rows_.data() + static_cast<std::size_t>(i) * static_cast<std::size_t>(dims_); }  // frame i's dimensions, in unit order
+  const float* features(int i) const {
+    return rows_.data() + static_cast<std::size_t>(i) * static_cast<std::size_t>(dims_);
+  }  // frame i's dimensions, in unit order
 
  private:
   int n_ = 0, tiles_ = 0, dims_ = 0;
@@ -68,7 +70,7 @@ class DistanceKernel {
   // rows_[i * dims_ + d], the same values frame-major for broadcasting.
   BigVector<float> packed_, rows_;
   std::vector<Unit> units_;
-  std::vector<int> checkpoints_;   // kStages unit counts after which tiles_bounded checks
+  std::vector<int> checkpoints_;  // kStages unit counts after which tiles_bounded checks
   std::vector<double> stage_cost_;
 };
 

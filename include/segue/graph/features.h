@@ -25,7 +25,7 @@ struct FeatureWeights {
   // unit of the clips (0.01 for centimetres). The motion database sets it from the skeleton's
   // height (1.7 m / rest height), so any file's units and any body size compare alike.
   double length_unit = 1.0;
-  double height = 1.0;        // weight of (height difference in m)^2
+  double height = 1.0;  // weight of (height difference in m)^2
   // Velocity term weight (Lee's nu), per (m/s)^2 and (rad/s)^2. 0.003: a joint's angular velocity
   // differing by 1 rad/s counts like its pose differing by 6.3 degrees (2 sqrt(nu) rad), about what
   // that difference turns in 3 frames at 30 fps. (0.1 let velocities swamp poses: walks and runs
@@ -36,12 +36,12 @@ struct FeatureWeights {
 // Features of many clips concatenated: frame f of clip c is row clip_start[c] + f.
 struct FrameFeatures {
   int num_frames = 0, num_joints = 0;
-  std::vector<int> clip_start;   // first row of each clip; clip_start.back() == num_frames
-  std::vector<double> height;    // num_frames
-  std::vector<Quat> rotation;    // num_frames x num_joints (joint 0: root tilt), hemisphere w >= 0
-  std::vector<Vec3> root_velocity;      // num_frames, in the heading frame
-  std::vector<Vec3> angular_velocity;   // num_frames x num_joints
-  FeatureWeights weights;        // with weights.joint sized num_joints
+  std::vector<int> clip_start;         // first row of each clip; clip_start.back() == num_frames
+  std::vector<double> height;          // num_frames
+  std::vector<Quat> rotation;          // num_frames x num_joints (joint 0: root tilt), hemisphere w >= 0
+  std::vector<Vec3> root_velocity;     // num_frames, in the heading frame
+  std::vector<Vec3> angular_velocity;  // num_frames x num_joints
+  FeatureWeights weights;              // with weights.joint sized num_joints
   // Per clip, its natural variation: the median distance between frames 1/30 s apart, scaled to
   // exactly 1/30 s ((1/30 / gap)^2; every term of the distance grows with the square of the time
   // between two frames of smooth motion), floored at kMinVariation. What a transition's distance

@@ -65,12 +65,12 @@ void keep_best_per_frame(std::vector<Candidate>& candidates, int keep);
 // What a scan did, for messages (not stored: a bounded scan and a full one differ here and only
 // here). Pairs in groups of DistanceKernel::kRowsBounded rows x 16 columns.
 struct ScanWork {
-  long long pairs = 0;                 // pairs of the scan's items (with halos and padding)
-  long long old_pairs = 0;             // of items `add` had no need to scan (old x old)
-  std::array<long long, 5> stopped{};  // pairs stopped by the partial-distance bound at checkpoint s (DistanceKernel::kStages: evaluated in full)
-  double work = 0;                     // pairs' worth of full evaluations done
+  long long pairs = 0;                             // pairs of the scan's items (with halos and padding)
+  long long old_pairs = 0;                         // of items `add` had no need to scan (old x old)
+  std::array<long long, 5> stopped{};              // pairs stopped by the partial-distance bound at checkpoint s (DistanceKernel::kStages: evaluated in full)
+  double work = 0;                                 // pairs' worth of full evaluations done
   long long local_minima = 0, after_contacts = 0;  // among the pairs evaluated
-  double seed_seconds = 0;             // finding each clip pair's first candidate (PairScan::descend_to_candidate)
+  double seed_seconds = 0;                         // finding each clip pair's first candidate (PairScan::descend_to_candidate)
   void merge(const ScanWork& o);
 };
 
@@ -80,7 +80,7 @@ struct CandidateScan {
   // scan (ScanOptions::known_cuts), of the kept candidates only.
   DistanceHistogram histogram;
   int clips = 0;
-  std::vector<Candidate> pair_best;   // clips x clips: the best candidate from clip a to b (distance kNoCandidate: none)
+  std::vector<Candidate> pair_best;  // clips x clips: the best candidate from clip a to b (distance kNoCandidate: none)
   // pairs: every pair of frames considered. local_minima, after_contacts: the funnel; with the
   // cuts known before the scan, the number of kept candidates (a bounded scan never sees the rest).
   long long pairs = 0, local_minima = 0, after_contacts = 0;
@@ -94,7 +94,7 @@ struct CandidateScan {
 struct ScanOptions {
   int window = 1;
   bool prune_contacts = true, prune_local_maxima = true;
-  float cap = 3.0e38f;           // keep candidates with distance <= cap (times m_ab when clip_scale is given)
+  float cap = 3.0e38f;  // keep candidates with distance <= cap (times m_ab when clip_scale is given)
   // Cuts known before the scan (sigma given, or per pair of clips): only what can be kept is
   // recorded. Per ordered pair of clips (a, b), m_ab = (clip_scale[a] + clip_scale[b]) / 2 (1
   // when clip_scale is empty); candidates are kept up to cap * m_ab, and the pair's best candidate
@@ -106,7 +106,7 @@ struct ScanOptions {
   // With known cuts and window 1: skip, through DistanceKernel::tiles_bounded, every group of pairs
   // whose partial distance already exceeds all that could keep it (exact: the result is the same).
   bool bounds = false;
-  int keep_per_frame = 64;       // and only each source frame's best this many (0: all)
+  int keep_per_frame = 64;  // and only each source frame's best this many (0: all)
   // Every pair is a candidate, with no local-minimum test, and counts toward its clip pair's best
   // (TransitionFrames::ContactChanges, whose frames are sparse: the frame before one is not in the
   // set, so a candidate's `from` is the compared frame itself, not the one before it).
@@ -124,7 +124,7 @@ class PairScan {
   // `contacts` (may be empty): per frame, a bit per foot (bit 0 left, bit 1 right).
   PairScan(const FrameFeatures& features, const std::vector<std::uint8_t>& contacts, ScanOptions options);
   int num_blocks() const { return static_cast<int>(work_.size()); }  // work items
-  std::pair<int, int> item(int k) const { return work_[k]; }  // blocks (I, J) of frames, I <= J
+  std::pair<int, int> item(int k) const { return work_[k]; }         // blocks (I, J) of frames, I <= J
   // The pairs of these work items, restricted to those involving a frame at or after `first_new`
   // (the first frame of clips added to an existing database; 0 = every pair). Candidates come
   // out sorted, each frame's best keep_per_frame; any split of the items merges (merge, then
@@ -153,7 +153,7 @@ class PairScan {
   ScanOptions o_;
   DistanceKernel kernel_;
   int n_ = 0;
-  std::vector<int> clip_;  // per frame
+  std::vector<int> clip_;                  // per frame
   std::vector<std::pair<int, int>> work_;  // block pairs
 };
 

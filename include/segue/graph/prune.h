@@ -25,10 +25,10 @@
 namespace segue {
 
 struct PruneCounts {
-  long long pairs = 0;           // (i, j) pairs evaluated
-  long long local_minima = 0;    // after the local-maxima rule (all pairs when it is off), playing on (j = i+1) excluded
+  long long pairs = 0;         // (i, j) pairs evaluated
+  long long local_minima = 0;  // after the local-maxima rule (all pairs when it is off), playing on (j = i+1) excluded
   long long after_contacts = 0, after_threshold = 0, after_trivial = 0, after_dead_ends = 0;
-  long long connected = 0;       // added by the connect rule after the frame limit
+  long long connected = 0;  // added by the connect rule after the frame limit
   long long after_frame_limit = 0;
 };
 
@@ -39,8 +39,8 @@ class SigmaModel {
   static SigmaModel uniform(double sigma);
   static SigmaModel per_clip(std::vector<double> variation, double factor);
   double of(int a, int b) const { return variation_.empty() ? sigma_ : factor_ * 0.5 * (variation_[a] + variation_[b]); }
-  double largest() const;   // over all pairs
-  double typical() const;   // one figure for messages: the median over ordered pairs (a, b) of different clips
+  double largest() const;  // over all pairs
+  double typical() const;  // one figure for messages: the median over ordered pairs (a, b) of different clips
   bool per_pair() const { return !variation_.empty(); }
 
  private:
@@ -52,7 +52,7 @@ struct TransitionGraph {
   std::vector<Transition> transitions;  // sorted by (from, to)
   std::vector<int> component;           // per frame: 0 if in the largest strongly connected component, -1 otherwise
   int frames_in_largest = 0;
-  double sigma = 0;                     // SigmaModel::typical()
+  double sigma = 0;  // SigmaModel::typical()
   SigmaModel sigmas;
   PruneCounts counts;
 };

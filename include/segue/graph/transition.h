@@ -14,9 +14,9 @@
 namespace segue {
 
 struct Transition {
-  int from = 0, to = 0;  // play frame `from`, then continue at frame `to`
-  float distance = 0;    // D_{from+1, to}
-  float probability = 0; // exp(-distance / sigma)
+  int from = 0, to = 0;   // play frame `from`, then continue at frame `to`
+  float distance = 0;     // D_{from+1, to}
+  float probability = 0;  // exp(-distance / sigma)
 };
 
 // sigma when not given (options.sigma):
@@ -45,23 +45,23 @@ inline constexpr double kVariationFactor = 2.0;  // SigmaRule::Variation's defau
 enum class TransitionFrames { EveryFrame, ContactChanges };
 
 struct TransitionOptions {
-  std::optional<double> sigma;   // unset: from the data (sigma_rule)
+  std::optional<double> sigma;  // unset: from the data (sigma_rule)
   SigmaRule sigma_rule = SigmaRule::Variation;
   double sigma_quantile = 0.5;
   double variation_factor = 0;   // Variation: sigma_ab = this * (v_a + v_b) / 2; 0 = kVariationFactor
   double min_probability = 0.2;  // threshold rule
   // Candidates kept for later thresholds (segue prune, synthesis): down to this probability.
   double keep_probability = 0.02;
-  int keep_per_frame = 64;       // candidates kept per frame for later thresholds
-  int max_per_frame = 16;        // per-frame limit: each frame keeps its best this many transitions (0: all)
+  int keep_per_frame = 64;  // candidates kept per frame for later thresholds
+  int max_per_frame = 16;   // per-frame limit: each frame keeps its best this many transitions (0: all)
   bool connect_clips = true;
-  double connect_factor = 10;    // best transition of a clip pair kept down to D = connect_factor * sigma
-  int window = 1;                // frames compared per transition (Kovar's k); 1 = Lee's D_{i+1,j}
+  double connect_factor = 10;  // best transition of a clip pair kept down to D = connect_factor * sigma
+  int window = 1;              // frames compared per transition (Kovar's k); 1 = Lee's D_{i+1,j}
   TransitionFrames frames = TransitionFrames::EveryFrame;
-  double contact_gap = 0.5;      // ContactChanges: seconds at most between two frames a transition may use
+  double contact_gap = 0.5;  // ContactChanges: seconds at most between two frames a transition may use
   bool prune_contacts = true, prune_local_maxima = true, prune_threshold = true, prune_trivial = true, prune_dead_ends = true;
-  int trivial_frames = 10;       // "a few frames forward"
-  int threads = 0;               // 0 = all cores
+  int trivial_frames = 10;  // "a few frames forward"
+  int threads = 0;          // 0 = all cores
 };
 
 // The one distance cut: a transition has probability exp(-D / sigma) >= p exactly when

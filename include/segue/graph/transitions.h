@@ -23,19 +23,19 @@ namespace segue {
 struct TransitionBuildInput {
   DistributedScan* distributed = nullptr;
   std::function<void(long long done, long long total)> progress;  // blocks; from the calling thread
-  std::optional<float> cap;   // the cap the earlier candidates were kept to (add); unset: estimate it
-  int first_new = 0;          // scan only pairs involving a frame at or after this one (add)
-  CandidateScan previous;     // add: the stored candidates of the frames before first_new
-  bool full_scan = false;     // evaluate every pair in full (no bounds): the same result, for comparison
-  bool bounded_scan = false;  // bounds at any size
+  std::optional<float> cap;                                       // the cap the earlier candidates were kept to (add); unset: estimate it
+  int first_new = 0;                                              // scan only pairs involving a frame at or after this one (add)
+  CandidateScan previous;                                         // add: the stored candidates of the frames before first_new
+  bool full_scan = false;                                         // evaluate every pair in full (no bounds): the same result, for comparison
+  bool bounded_scan = false;                                      // bounds at any size
   // Bounds from this many frames on. Below, their bookkeeping (thresholds, each clip pair's first
   // candidate, the ordering) costs more than they save (docs/motion_database.md has the runs).
   static constexpr int kBoundsFrom = 65536;
 };
 struct TransitionBuild {
-  CandidateScan scan;         // every kept candidate (the database stores them for later thresholds)
-  float cap = 0;              // the distance they were kept up to
-  TransitionGraph graph;      // empty on processes other than the root
+  CandidateScan scan;     // every kept candidate (the database stores them for later thresholds)
+  float cap = 0;          // the distance they were kept up to
+  TransitionGraph graph;  // empty on processes other than the root
   double prune_seconds = 0;
 };
 TransitionBuild build_transitions(const FrameFeatures& features, const std::vector<std::uint8_t>& contacts, const TransitionOptions& options,

@@ -19,29 +19,29 @@ std::string_view asf_dof_name(AsfDof d);
 struct AsfBone {
   int id = 0;
   std::string name;
-  Vec3 direction;                 // unit vector in the global rest frame
-  double length = 0;              // file length units
-  std::array<double, 3> axis{};   // the "axis" angles, one per letter of axis_order, in the file's angle unit
+  Vec3 direction;                           // unit vector in the global rest frame
+  double length = 0;                        // file length units
+  std::array<double, 3> axis{};             // the "axis" angles, one per letter of axis_order, in the file's angle unit
   EulerOrder axis_order = EulerOrder::XYZ;  // letters as written: the first is applied first
-  std::vector<AsfDof> dofs;       // in the order the AMC lists their values
-  int parent = -1;                // bone index, -1 = the root
+  std::vector<AsfDof> dofs;                 // in the order the AMC lists their values
+  int parent = -1;                          // bone index, -1 = the root
 };
 
 struct AsfSkeleton {
   std::string name;
   double mass_unit = 1, length_unit = 1;
-  bool degrees = true;                  // ":units angle deg" (default) or "rad"
-  std::vector<AsfDof> root_order;       // e.g. TX TY TZ RX RY RZ
+  bool degrees = true;             // ":units angle deg" (default) or "rad"
+  std::vector<AsfDof> root_order;  // e.g. TX TY TZ RX RY RZ
   EulerOrder root_axis = EulerOrder::XYZ;
   Vec3 root_position;
   std::array<double, 3> root_orientation{};
-  std::vector<AsfBone> bones;           // as listed in :bonedata
+  std::vector<AsfBone> bones;             // as listed in :bonedata
   int find(std::string_view name) const;  // bone index or -1
 };
 
 struct AmcMotion {
-  bool degrees = true;                  // :DEGREES / :RADIANS (default degrees)
-  std::vector<int> frame_numbers;       // as written (CMU starts at 1)
+  bool degrees = true;             // :DEGREES / :RADIANS (default degrees)
+  std::vector<int> frame_numbers;  // as written (CMU starts at 1)
   // Values per frame: the root's (root_order) then each bone's dofs in bone order; bones missing
   // from a frame keep 0.
   int values_per_frame = 0;

@@ -27,8 +27,7 @@ struct BvhReadOptions {
 // `file_name` is used in messages only. `warnings`, when given, receives non-fatal findings.
 Result<BvhDocument> parse_bvh(std::string_view text, std::string_view file_name, const BvhReadOptions& options = {},
                               std::vector<std::string>* warnings = nullptr);
-Result<BvhDocument> read_bvh(const std::string& path, const BvhReadOptions& options = {},
-                             std::vector<std::string>* warnings = nullptr);
+Result<BvhDocument> read_bvh(const std::string& path, const BvhReadOptions& options = {}, std::vector<std::string>* warnings = nullptr);
 
 // LF line endings, tab indentation, numbers in shortest round-trip form, so that
 // parse_bvh(write_bvh(d)) == d bit for bit.

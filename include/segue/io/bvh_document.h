@@ -12,10 +12,10 @@ namespace segue {
 
 struct BvhJoint {
   std::string name;
-  int parent = -1;        // index into BvhDocument::joints, -1 for a ROOT
-  Vec3 offset;            // OFFSET as written
+  int parent = -1;         // index into BvhDocument::joints, -1 for a ROOT
+  Vec3 offset;             // OFFSET as written
   ChannelLayout channels;  // CHANNELS as written
-  int first_channel = 0;  // index of this joint's first value within a frame
+  int first_channel = 0;   // index of this joint's first value within a frame
 };
 
 struct BvhEndSite {
@@ -27,10 +27,10 @@ struct BvhEndSite {
 struct BvhDocument {
   std::vector<BvhJoint> joints;  // declaration (pre-)order: parents before children
   std::vector<BvhEndSite> end_sites;
-  int num_channels = 0;          // values per frame
+  int num_channels = 0;  // values per frame
   int num_frames = 0;
-  double frame_time = 0;         // seconds
-  BigVector<double> values;      // num_frames x num_channels, frame-major, as in the file
+  double frame_time = 0;     // seconds
+  BigVector<double> values;  // num_frames x num_channels, frame-major, as in the file
 
   const double* frame(int f) const { return values.data() + static_cast<std::size_t>(f) * static_cast<std::size_t>(num_channels); }
 };

@@ -14,15 +14,15 @@ namespace segue {
 struct LoadOptions {
   OffsetMode offset_mode = OffsetMode::Auto;  // BVH position channels vs OFFSET
   BvhReadOptions bvh;
-  std::string asf_path;                       // for .amc; empty: found beside it (see find_asf_for)
-  double amc_frame_time = 1.0 / 120.0;        // Acclaim files carry no frame rate (CMU: 120 fps)
+  std::string asf_path;                 // for .amc; empty: found beside it (see find_asf_for)
+  double amc_frame_time = 1.0 / 120.0;  // Acclaim files carry no frame rate (CMU: 120 fps)
 };
 
 struct LoadedMotion {
   Motion motion;
-  std::string format;               // "bvh", "asf", "asf+amc", "fbx" or "gltf"
-  std::string skeleton_path;        // the .asf used for an .amc
-  BvhImportInfo bvh;                // BVH only: how position channels were read
+  std::string format;         // "bvh", "asf", "asf+amc", "fbx" or "gltf"
+  std::string skeleton_path;  // the .asf used for an .amc
+  BvhImportInfo bvh;          // BVH only: how position channels were read
   std::vector<std::string> warnings;
 };
 

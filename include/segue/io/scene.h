@@ -24,12 +24,12 @@ namespace segue {
 
 struct SceneMotion {
   Skeleton skeleton;
-  Clip clip;                          // the first animation; the bind pose (one frame) when there is none
+  Clip clip;  // the first animation; the bind pose (one frame) when there is none
   std::vector<SkinnedMesh> meshes;
-  std::vector<Vec3> bind_positions;   // per joint, world (= rest positions of `skeleton`)
-  std::string animation;              // its name; empty when the file has none
-  int animations = 0;                 // how many the file holds
-  double ticks_per_second = 0;        // as the file states (0: not stated)
+  std::vector<Vec3> bind_positions;  // per joint, world (= rest positions of `skeleton`)
+  std::string animation;             // its name; empty when the file has none
+  int animations = 0;                // how many the file holds
+  double ticks_per_second = 0;       // as the file states (0: not stated)
   std::vector<std::string> warnings;
 };
 

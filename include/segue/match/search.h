@@ -52,20 +52,22 @@ class MatchIndex {
   int rows() const { return rows_; }
   int values() const { return values_; }
   bool allowed(int row) const { return allowed_[row] != 0; }
-  std::span<const float> features(int row) const { return {data_.data() + static_cast<std::size_t>(row) * static_cast<std::size_t>(stride_), static_cast<std::size_t>(values_)}; }
+  std::span<const float> features(int row) const {
+    return {data_.data() + static_cast<std::size_t>(row) * static_cast<std::size_t>(stride_), static_cast<std::size_t>(values_)};
+  }
 
  private:
   // A bounding-box tree over the allowed rows in feature space (nodes depth first: a node's
   // first child is the next node, its second `right`), with the rows copied in tree order.
   struct Tree {
-    std::vector<float> box, pairs, data;  // while building: nodes x (lo, hi); per inner node its children's; rows in tree order
+    std::vector<float> box, pairs, data;                // while building: nodes x (lo, hi); per inner node its children's; rows in tree order
     std::vector<int> right, first, count, pair_at, id;  // per node; id: tree order -> row
   };
   void padded(std::span<const float> query, float* out) const;
   void build_tree(std::vector<int>& ids);
 
   int rows_ = 0, values_ = 0, stride_ = 0;
-  std::vector<float> data_;       // rows x stride, zero padded
+  std::vector<float> data_;  // rows x stride, zero padded
   std::vector<std::uint8_t> allowed_;
   Tree tree_;
 };

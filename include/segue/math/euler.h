@@ -20,7 +20,7 @@ inline constexpr std::array<EulerOrder, 6> kAllEulerOrders{EulerOrder::XYZ, Eule
 
 // Axis indices (0 = x, 1 = y, 2 = z) in listed order.
 std::array<int, 3> euler_axes(EulerOrder order);
-std::string_view euler_order_name(EulerOrder order);            // "XYZ" ...
+std::string_view euler_order_name(EulerOrder order);                     // "XYZ" ...
 std::optional<EulerOrder> euler_order_from_name(std::string_view name);  // case-insensitive "zxy"
 std::optional<EulerOrder> euler_order_from_axes(int a0, int a1, int a2);
 
@@ -32,11 +32,9 @@ Quat quat_from_euler(EulerOrder order, const std::array<double, 3>& e);
 // for continuity, so that written curves never flip by +-180 degrees. In gimbal lock (middle angle
 // within ~1e-7 rad of +-90 degrees) the first angle is taken from the reference and the third
 // absorbs the rest, so the rotation is still reproduced exactly.
-std::array<double, 3> euler_from_quat(EulerOrder order, const Quat& q,
-                                      const std::array<double, 3>& reference = {0, 0, 0});
+std::array<double, 3> euler_from_quat(EulerOrder order, const Quat& q, const std::array<double, 3>& reference = {0, 0, 0});
 
 // Wrap every component of `e` by multiples of 2 pi to be nearest `reference` (no family switch).
 std::array<double, 3> euler_wrap_near(const std::array<double, 3>& e, const std::array<double, 3>& reference);
-
 
 }  // namespace segue

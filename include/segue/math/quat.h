@@ -19,9 +19,7 @@ inline constexpr Quat quat_identity() { return {1, 0, 0, 0}; }
 
 // Hamilton product a*b: apply b first, then a.
 constexpr Quat operator*(const Quat& a, const Quat& b) {
-  return {a.w * b.w - a.x * b.x - a.y * b.y - a.z * b.z,
-          a.w * b.x + a.x * b.w + a.y * b.z - a.z * b.y,
-          a.w * b.y - a.x * b.z + a.y * b.w + a.z * b.x,
+  return {a.w * b.w - a.x * b.x - a.y * b.y - a.z * b.z, a.w * b.x + a.x * b.w + a.y * b.z - a.z * b.y, a.w * b.y - a.x * b.z + a.y * b.w + a.z * b.x,
           a.w * b.z + a.x * b.y - a.y * b.x + a.z * b.w};
 }
 // Inverse of a unit quaternion.
@@ -71,10 +69,14 @@ inline double quat_angle_between(const Quat& a, const Quat& b) {
 // rotations are within ~1e-6 rad, where slerp's sin ratio loses precision.
 inline Quat quat_slerp(const Quat& a, Quat b, double t) {
   double c = quat_dot(a, b);
-  if (c < 0) { b = quat_neg(b); c = -c; }
+  if (c < 0) {
+    b = quat_neg(b);
+    c = -c;
+  }
   double wa, wb;
   if (c > 1.0 - 1e-12) {
-    wa = 1.0 - t; wb = t;
+    wa = 1.0 - t;
+    wb = t;
   } else {
     const double th = std::acos(c), s = std::sin(th);
     wa = std::sin((1.0 - t) * th) / s;
@@ -100,7 +102,9 @@ inline Quat quat_from_rotvec(const Vec3& v) {
 }
 
 // Row-major 3x3 rotation matrix of a unit quaternion: m[r][c], v'_r = sum_c m[r][c] v_c.
-struct Mat3 { double m[3][3]; };
+struct Mat3 {
+  double m[3][3];
+};
 constexpr Mat3 quat_to_mat3(const Quat& q) {
   const double xx = q.x * q.x, yy = q.y * q.y, zz = q.z * q.z;
   const double xy = q.x * q.y, xz = q.x * q.z, yz = q.y * q.z;

@@ -21,10 +21,10 @@ struct ChartOptions {
   std::string title, x_label, y_label;
   int width = 960, height = 440;  // pixels
   CurveStyle style = CurveStyle::Lines;
-  std::vector<std::string> colors;  // palette; empty: a default colour-blind-safe one
+  std::vector<std::string> colors;                             // palette; empty: a default colour-blind-safe one
   double marker_y = std::numeric_limits<double>::quiet_NaN();  // dashed horizontal line (e.g. a threshold)
   std::string marker_label;
-  bool log_color = true;            // heat maps: colour by log(1 + value)
+  bool log_color = true;  // heat maps: colour by log(1 + value)
 };
 
 std::string line_chart_svg(const std::vector<Series>& series, const ChartOptions& options);

@@ -14,8 +14,8 @@ namespace segue {
 
 struct JointDefinition {
   std::string name;
-  int parent = -1;                    // index into SkeletonDefinition::joints
-  Vec3 offset;                        // rest offset in the parent's frame
+  int parent = -1;  // index into SkeletonDefinition::joints
+  Vec3 offset;      // rest offset in the parent's frame
   Side side = Side::Center;
   double weight = 1;                  // importance in frame distances (0 for fingers and the like)
   bool required = false;              // a source that lacks it cannot be mapped onto this definition
@@ -38,15 +38,15 @@ struct SkeletonDefinition {
   std::vector<JointDefinition> joints;  // parents first
   std::vector<std::pair<int, Vec3>> end_sites;
   std::vector<ChainDefinition> chains;
-  std::vector<int> leg;                 // joints whose bone lengths sum to the leg length (root scaling)
-  std::vector<int> root_anchor;         // joints whose mean position is scaled (e.g. the hip joints); empty: the root
-  std::vector<int> contacts;            // joints that touch the ground (feet): their heights are kept
+  std::vector<int> leg;          // joints whose bone lengths sum to the leg length (root scaling)
+  std::vector<int> root_anchor;  // joints whose mean position is scaled (e.g. the hip joints); empty: the root
+  std::vector<int> contacts;     // joints that touch the ground (feet): their heights are kept
   // Segments (from, to) whose summed directions give the body's up and forward, for the
   // left/right check: "orientation": {"up": [["Hips", "Head"]], "forward": [["LeftFoot", "LeftToe"], ...]}.
   std::vector<std::pair<int, int>> up, forward;
 
   int find(std::string_view name) const;
-  Skeleton skeleton() const;            // rest pose; root gets position + rotation channels
+  Skeleton skeleton() const;  // rest pose; root gets position + rotation channels
   bool is_humanoid() const { return kind == "humanoid"; }
 };
 

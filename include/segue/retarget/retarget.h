@@ -38,7 +38,7 @@ struct RetargetPlan {
   // (the hip joints: so feet land where the source's feet land whatever the pelvis shapes);
   // empty: the root joint itself.
   std::vector<int> anchor;
-  std::vector<int> contacts;   // target joints that touch the ground (feet), for keep_feet
+  std::vector<int> contacts;  // target joints that touch the ground (feet), for keep_feet
 };
 
 struct RetargetOptions {
@@ -80,7 +80,7 @@ RetargetPlan plan_onto_definition(const SkeletonDefinition& def, const JointMap&
 RetargetPlan plan_between(const SkeletonDefinition& def, const JointMap& source_map, const Skeleton& target, const JointMap& target_map);
 
 struct BoneFidelity {
-  std::string joint;           // target joint whose bone (toward its aim) is measured
+  std::string joint;                 // target joint whose bone (toward its aim) is measured
   double mean_deg = 0, max_deg = 0;  // world bone direction against the source bone's
   // Twist about the bone (the swing-twist split of the joint's local rotation about its rest bone
   // direction): the target's relative to its bind pose; the source joint's relative to its match
@@ -95,15 +95,15 @@ struct BoneFidelity {
 // A target joint the source has no joint for, and what was done with it.
 struct FilledJoint {
   std::string joint;
-  std::string how;             // "shares the rotation from Spine1 to Spine3", "keeps its rest pose"
+  std::string how;  // "shares the rotation from Spine1 to Spine3", "keeps its rest pose"
 };
 struct RetargetReport {
-  double scale = 1;            // root translation scale (target leg length / source leg length)
+  double scale = 1;  // root translation scale (target leg length / source leg length)
   int mapped = 0, target_joints = 0, source_joints = 0;
   std::vector<BoneFidelity> bones;  // every mapped joint with a bone, in target order
   std::vector<FilledJoint> filled;  // unmapped target joints that move with a chain (leaves and fingers not listed)
   double max_deg = 0, mean_deg = 0;
-  double twist_max_deg = 0;    // largest |target twist - source twist| over joints mapped one to one
+  double twist_max_deg = 0;  // largest |target twist - source twist| over joints mapped one to one
 };
 
 // The source in the match pose, as one frame of local rotations in the source's own frames (root
@@ -130,7 +130,6 @@ struct Retargeted {
   RetargetReport report;
 };
 
-Result<Retargeted> retarget(const Skeleton& source, const Clip& clip, const Skeleton& target, const RetargetPlan& plan,
-                            const RetargetOptions& options = {});
+Result<Retargeted> retarget(const Skeleton& source, const Clip& clip, const Skeleton& target, const RetargetPlan& plan, const RetargetOptions& options = {});
 
 }  // namespace segue

@@ -14,10 +14,10 @@ namespace segue {
 enum class Gait : std::uint8_t { Idle, Walk, Run };
 
 struct LocomotionSpec {
-  std::string name;        // file stem, e.g. "walk"
+  std::string name;  // file stem, e.g. "walk"
   Gait gait = Gait::Walk;
-  double speed = 110;      // cm/s along the heading
-  double turn_rate = 0;    // rad/s about +Y; positive turns left
+  double speed = 110;    // cm/s along the heading
+  double turn_rate = 0;  // rad/s about +Y; positive turns left
   double seconds = 8;
 };
 

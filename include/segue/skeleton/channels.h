@@ -35,7 +35,8 @@ struct ChannelLayout {
   std::optional<EulerOrder> euler_order() const;
   friend bool operator==(const ChannelLayout& a, const ChannelLayout& b) {
     if (a.count != b.count) return false;
-    for (int i = 0; i < a.count; ++i) if (a[i] != b[i]) return false;
+    for (int i = 0; i < a.count; ++i)
+      if (a[i] != b[i]) return false;
     return true;
   }
 };

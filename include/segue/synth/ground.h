@@ -22,7 +22,7 @@ struct Ground {
 
 Ground compose(const Ground& a, const Ground& b);  // a after b
 Ground inverse(const Ground& a);
-Vec3 apply(const Ground& m, const Vec3& p);        // y kept
+Vec3 apply(const Ground& m, const Vec3& p);  // y kept
 // The rotation by `yaw` about the vertical line through (x, z).
 Ground rotation_about(double x, double z, double yaw);
 

@@ -31,7 +31,7 @@
 namespace segue {
 
 struct MatchTuning {
-  double search_interval = 0.1;      // seconds between searches
+  double search_interval = 0.1;  // seconds between searches
   // Tuned on Bandai by bench_match (SEGUE_MATCH_TUNING; docs/design_figures.md has the runs).
   double velocity_half_life = 0.05;  // seconds: the simulated velocity gets halfway to the request
   double facing_half_life = 0.05;    // seconds: the simulated facing gets halfway to the request
@@ -68,10 +68,10 @@ class MatchSearch {
 };
 
 struct MatchOptions : StreamOptions, MatchTuning {
-  std::string clip;                  // start clip (empty: the first frame a search may land on)
+  std::string clip;  // start clip (empty: the first frame a search may land on)
   int start_frame = 0;
   TagLimits limits;
-  Ground start_at;                   // where the start frame's root is placed, length units (default: origin, facing +Z)
+  Ground start_at;  // where the start frame's root is placed, length units (default: origin, facing +Z)
 };
 
 class Matching {
@@ -125,8 +125,8 @@ class Matching {
   MatchOptions o_;
   MotionStream stream_;
   double dt_ = 1.0 / 30, unit_m_ = 1;
-  int skip_ = 10;                    // ignore_surrounding in frames
-  int travel_at_ = -1;               // the first future trajectory position's value in a feature vector
+  int skip_ = 10;       // ignore_surrounding in frames
+  int travel_at_ = -1;  // the first future trajectory position's value in a feature vector
   // The simulation (output coordinates, length units; yaw in radians).
   double sx_ = 0, sz_ = 0, svx_ = 0, svz_ = 0, sax_ = 0, saz_ = 0, syaw_ = 0, sw_ = 0;
   double last_vx_ = 0, last_vz_ = 0, last_yaw_ = 0;  // the request at the last search (units/s, radians)

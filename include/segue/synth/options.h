@@ -62,7 +62,7 @@ inline constexpr double kMaxSynthSeconds = 86400;
 // Joins and feet: StreamOptions (stream.h).
 struct SynthOptions : StreamOptions {
   SynthMode mode = SynthMode::Random;
-  std::string clip;              // start clip (random, plan: the first step's clip if empty; base: required)
+  std::string clip;  // start clip (random, plan: the first step's clip if empty; base: required)
   int start_frame = 0;
   // Length of the output in seconds, in (0, kMaxSynthSeconds]. random, steer: exactly this;
   // base: the clip from start_frame to its end, cut at this; plan: the plan and then its last
@@ -71,7 +71,7 @@ struct SynthOptions : StreamOptions {
   double seconds = 10;
   std::uint64_t seed = 1;
   std::vector<PlanStep> plan;
-  double min_probability = 0;    // raise the database's threshold (0: as built)
+  double min_probability = 0;                    // raise the database's threshold (0: as built)
   double min_segment = 0.5, mean_segment = 1.0;  // seconds (random walks)
   // A walk that reaches a dead end anyway (an unpruned database) stops there (crop) or holds its
   // last frame for the rest of `seconds`.

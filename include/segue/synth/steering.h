@@ -24,26 +24,26 @@
 namespace segue {
 
 struct SteerTuning {
-  double horizon = 1.0;              // seconds of future compared, sampled at 1/3, 2/3 and 3/3
-  double min_segment = 0.2;          // seconds between jumps
+  double horizon = 1.0;      // seconds of future compared, sampled at 1/3, 2/3 and 3/3
+  double min_segment = 0.2;  // seconds between jumps
   double facing_weight = 1.0;
   double transition_weight = 0.02;
   double hysteresis = 0.02;
-  double response_half_life = 0.3;   // seconds for the wanted velocity and facing to get halfway to the request
+  double response_half_life = 0.3;  // seconds for the wanted velocity and facing to get halfway to the request
   // Heading correction: each frame the avatar is turned about its root toward the request by
   // (facing miss) / correction_time per second, at most max_correction degrees per second (0: off).
   // Lets a database whose turns are gentle (walks turn ~60 degrees per second) answer within a
   // second; feet slide by the correction unless locked (--fix-feet).
   double max_correction = 150;
-  double correction_time = 0.25;     // seconds
+  double correction_time = 0.25;  // seconds
 };
 
 struct SteerOptions : StreamOptions, SteerTuning {
-  std::string clip;                  // start clip (empty: the first frame in the strongest component)
+  std::string clip;  // start clip (empty: the first frame in the strongest component)
   int start_frame = 0;
-  double min_probability = 0;        // raise the database's threshold
-  TagLimits limits;                  // frames it may use (synth/ground.h)
-  Ground start_at;                   // where the start frame's root is placed, length units (default: origin, facing +Z)
+  double min_probability = 0;  // raise the database's threshold
+  TagLimits limits;            // frames it may use (synth/ground.h)
+  Ground start_at;             // where the start frame's root is placed, length units (default: origin, facing +Z)
 };
 
 // Direction on the ground as a yaw (radians; 0 = +Z, pi/2 = +X, the heading convention of
@@ -65,7 +65,7 @@ class Steering {
   void continue_from(const MotionStream& stream);
 
   const MotionStream& stream() const { return stream_; }
-  int frames() const { return frames_; }                 // frames produced so far (the start counts)
+  int frames() const { return frames_; }  // frames produced so far (the start counts)
   double metres_per_unit() const { return unit_m_; }
   // Transitions taken so far: (output frame, from row, to row, probability).
   struct Jump {

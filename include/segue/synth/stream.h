@@ -21,8 +21,8 @@ enum class JoinMethod { Inertialize, InBetween };
 
 struct StreamOptions {
   JoinMethod join = JoinMethod::Inertialize;
-  double half_life = 0.1;        // seconds: offsets halve in this time
-  int in_between = 8;            // frames of cross-fade (InBetween, only between different clips)
+  double half_life = 0.1;  // seconds: offsets halve in this time
+  int in_between = 8;      // frames of cross-fade (InBetween, only between different clips)
   // Foot locking: while the source frame has a foot in contact, two-bone IK holds it where the
   // contact began (through joins too), on the ground plane only: its height follows the motion, so
   // a heel lifting before the contact ends lifts the foot (holding the height too bent the knee
@@ -91,13 +91,13 @@ class MotionStream {
   // Feet.
   int feet_[2] = {-1, -1}, knee_[2] = {-1, -1}, hip_[2] = {-1, -1};
   bool locked_[2] = {false, false};
-  Vec3 lock_[2];                  // the held position (its y is not used)
+  Vec3 lock_[2];  // the held position (its y is not used)
   bool releasing_[2] = {false, false};
   bool unlocked_[2] = {false, false};  // released by the radius during a contact: no relock until it ends
-  double unlock_units_ = 0;       // unlock_radius in length units (0: off)
-  Vec3 rel_x_[2], rel_v_[2];      // at the release: goal - motion's foot on the ground plane, and its velocity
-  double rel_t_[2] = {0, 0};      // seconds since the release
-  Vec3 here_prev_[2];             // the motion's foot last frame
+  double unlock_units_ = 0;            // unlock_radius in length units (0: off)
+  Vec3 rel_x_[2], rel_v_[2];           // at the release: goal - motion's foot on the ground plane, and its velocity
+  double rel_t_[2] = {0, 0};           // seconds since the release
+  Vec3 here_prev_[2];                  // the motion's foot last frame
   std::vector<Quat> wr_;
   std::vector<Vec3> wp_;
 };

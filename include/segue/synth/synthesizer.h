@@ -25,11 +25,11 @@
 namespace segue {
 
 struct UsedTransition {
-  int output_frame = 0;          // first output frame of the new segment
+  int output_frame = 0;  // first output frame of the new segment
   std::string from_clip, to_clip;
   int from_frame = 0, to_frame = 0;
   double probability = 0;
-  double discontinuity = 0;      // see SynthReport
+  double discontinuity = 0;  // see SynthReport
 };
 
 // Quality of a synthesized motion. discontinuity: per transition, the largest joint angular
@@ -43,7 +43,7 @@ struct SynthReport {
   double discontinuity_max = 0, discontinuity_p99_capture = 0;
   double foot_skate_mean_cm = 0, foot_skate_max_cm = 0;
   int contact_frames = 0;
-  bool cropped = false;          // a dead end ended the motion early
+  bool cropped = false;  // a dead end ended the motion early
   // Path following: the root's distance to the path (metres), whether it reached the end.
   double path_rms_m = 0, path_max_m = 0, path_length_m = 0;
   bool path_completed = false;
@@ -60,12 +60,12 @@ struct SynthReport {
   // Matching: searches made and their wall time (micro-seconds).
   long long match_searches = 0;
   double match_query_us_mean = 0, match_query_us_p99 = 0, match_query_us_max = 0;
-  double seconds_taken = 0;      // wall time of the synthesis
+  double seconds_taken = 0;  // wall time of the synthesis
 };
 
 struct SynthResult {
-  Clip clip;                     // on the database's skeleton
-  std::vector<int> source_row;   // per output frame: the database row it was cut from
+  Clip clip;                    // on the database's skeleton
+  std::vector<int> source_row;  // per output frame: the database row it was cut from
   SynthReport report;
 };
 

@@ -45,22 +45,22 @@ struct Character {
   // The body drawn in solid mode: the character's own skinned meshes (bound to `skeleton`'s rest
   // pose, metres), or the procedural mannequin made from the skeleton (skin.h).
   std::shared_ptr<const std::vector<SkinnedMesh>> meshes;
-  std::vector<Vec3> rest;              // joint positions in the meshes' bind pose, metres
-  std::vector<Quat> bind;              // joint world rotations in that pose; empty: the rest (identity)
-  bool own_meshes = false;             // meshes came from a character file, not the mannequin
+  std::vector<Vec3> rest;   // joint positions in the meshes' bind pose, metres
+  std::vector<Quat> bind;   // joint world rotations in that pose; empty: the rest (identity)
+  bool own_meshes = false;  // meshes came from a character file, not the mannequin
 
   // Converts to metres (the unit guessed from the rest height), fills height, feet (through the
   // humanoid joint mapping) and contacts. `meshes` (in the skeleton's unit, bound to its rest
   // pose): the character's own; empty: the mannequin.
   static Character make(std::string name, Skeleton skeleton, Clip clip, Color color = {0.90f, 0.45f, 0.20f, 1}, std::vector<SkinnedMesh> meshes = {});
-  int frame_at(double seconds) const;  // clamped to the clip
+  int frame_at(double seconds) const;   // clamped to the clip
   Vec3 body_position(int frame) const;  // world position of `body` (offset included)
 };
 
 struct SceneOptions {
   RenderMode mode = RenderMode::Solid;
-  bool body = true;        // solid mode: draw each character's skinned body (mesh or mannequin)
-  bool skeleton = false;   // solid mode with bodies: also draw the skeleton, as lines over them
+  bool body = true;       // solid mode: draw each character's skinned body (mesh or mannequin)
+  bool skeleton = false;  // solid mode with bodies: also draw the skeleton, as lines over them
   bool grid = true, shadow = true, trajectory = true, contacts = true;
   int highlight_character = -1, highlight_joint = -1;  // drawn in the highlight colour
   Color highlight{1.0f, 0.85f, 0.1f, 1};
@@ -83,7 +83,7 @@ struct DrawList {
   };
   std::vector<Bone> bones;
   std::vector<Ball> balls;
-  std::vector<Line> lines;   // trajectories
+  std::vector<Line> lines;  // trajectories
   // Skinned bodies: meshes in their bind pose and the frame's palette (skin_palette, metres).
   struct Skin {
     std::shared_ptr<const std::vector<SkinnedMesh>> meshes;
@@ -94,10 +94,10 @@ struct DrawList {
   // The bodies' stand-in for cheap shadows: capsules along their bones, a little thicker than the
   // skeleton's (RenderStyle::mesh_shadows off draws these instead of the meshes' shadows).
   std::vector<Bone> shadow_bones;
-  std::vector<Line> overlay; // drawn over everything (the skeleton over a body)
-  bool lit = true;           // solid: shaded; lines: flat
-  Vec3 lo{}, hi{};           // bounds of what is drawn (for the grid and framing)
-  double grid_step = 100;    // one metre in the first character's units
+  std::vector<Line> overlay;  // drawn over everything (the skeleton over a body)
+  bool lit = true;            // solid: shaded; lines: flat
+  Vec3 lo{}, hi{};            // bounds of what is drawn (for the grid and framing)
+  double grid_step = 100;     // one metre in the first character's units
 };
 
 // The draw list of each character at its frame frames[i] (clamped).

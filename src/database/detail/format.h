@@ -26,7 +26,7 @@ using St = sqlite::Statement;
 // Clips on one skeleton with everything the scan and the file need.
 struct Prepared {
   Skeleton skeleton;
-  std::string signature;               // of the clips' skeleton (the --no-retarget check)
+  std::string signature;  // of the clips' skeleton (the --no-retarget check)
   std::vector<Clip> clips;
   std::vector<std::string> names, paths, hashes;
   std::vector<std::uint8_t> contacts;  // per row
@@ -34,9 +34,8 @@ struct Prepared {
   std::vector<int> cluster;            // per row: its pose cluster (graph/clusters.h)
   std::vector<TagRange> tags;          // annotations, clip by name
 
-  std::vector<std::string> warnings;   // for the user (DatabaseInfo::warnings); not stored
+  std::vector<std::string> warnings;  // for the user (DatabaseInfo::warnings); not stored
 };
-
 
 // A database's clips, candidates and parameters, as loaded for add and prune.
 struct Stored {
@@ -45,7 +44,6 @@ struct Stored {
   CandidateScan scan;
   float cap = 0;
 };
-
 
 // ---- inputs.cpp
 // Motion files (.bvh, .amc) named or found under folders, sorted, each once.
