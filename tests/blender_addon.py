@@ -29,6 +29,9 @@ addon_utils.enable("segue_motion", default_set=True, handle_error=lambda e: (_ f
 prefs = bpy.context.preferences.addons["segue_motion"].preferences
 prefs.module_path = python_dir
 assert hasattr(bpy.types.Scene, "segue") and hasattr(bpy.ops.segue, "synthesize"), "the add-on did not register"
+# With the add-on on, Blender 3.4's own glTF importer works on NumPy 1.24 (it uses numpy.bool).
+import numpy  # noqa: E402
+assert hasattr(numpy, "bool"), "the add-on did not put numpy.bool back for Blender's glTF importer"
 
 bandai = pathlib.Path(shared) / "mocap" / "bandai-namco"
 geno = pathlib.Path(shared) / "characters" / "geno" / "Geno.fbx"

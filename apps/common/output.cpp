@@ -10,6 +10,7 @@
 #include "segue/io/bvh.h"
 #include "segue/io/gltf.h"
 #include "segue/io/motion.h"
+#include "segue/view/mannequin.h"
 #include "segue/base/text.h"
 
 namespace segue::cli {
@@ -43,9 +44,7 @@ Result<PreparedOutput> prepare_output(const Skeleton& skeleton, const Clip& clip
     p.skeleton = std::move(r->skeleton);
     p.clip = std::move(r->clip);
   }
-  if (p.body.meshes.empty() && with_body)
-    p.body = make_mannequin_body(p.skeleton,
-                                 p.clip.num_frames() > 0 ? std::vector<Quat>(p.clip.rotations(0).begin(), p.clip.rotations(0).end()) : std::vector<Quat>{});
+  if (p.body.meshes.empty() && with_body) p.body = mannequin_for_motion(p.skeleton, p.clip);
   return p;
 }
 

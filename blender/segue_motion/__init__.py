@@ -326,7 +326,17 @@ classes = (SeguePreferences, SeguePlanStep, SegueSettings, SEGUE_OT_build, SEGUE
            SEGUE_UL_plan, SEGUE_PT_panel)
 
 
+def _numpy_bool_for_gltf_import():
+    """Blender 3.4's own glTF importer (File > Import > glTF 2.0) uses numpy.bool for skinned meshes,
+    which NumPy 1.24 (Debian 12's) removed: importing any skinned .glb, segue's among them, then
+    fails with "module 'numpy' has no attribute 'bool'". numpy.bool was an alias of bool; put it back."""
+    import numpy
+    if not hasattr(numpy, "bool"):
+        numpy.bool = bool
+
+
 def register():
+    _numpy_bool_for_gltf_import()
     for c in classes:
         bpy.utils.register_class(c)
     bpy.types.Scene.segue = PointerProperty(type=SegueSettings)

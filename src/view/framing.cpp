@@ -77,7 +77,10 @@ void follow_group(Camera& cam, const std::vector<Character>& cs, const std::vect
   if (cs.empty()) return;
   Vec3 lo, hi;
   body_box(cs, frames, lo, hi);
-  const Vec3 centre{(lo.x + hi.x) / 2, cs.front().body_position(frames.empty() ? 0 : frames.front()).y, (lo.z + hi.z) / 2};
+  // At the body's height, or higher when the travelling joint runs low (a root on the floor under
+  // the hips): the middle of the body stays in the middle of the picture, feet and head inside it.
+  const double root_y = cs.front().body_position(frames.empty() ? 0 : frames.front()).y;
+  const Vec3 centre{(lo.x + hi.x) / 2, std::max(root_y, 0.5 * hi.y), (lo.z + hi.z) / 2};
   cam.follow(centre);
   if (cs.size() > 1) {
     const double needed = std::max(1e-6, length(hi - lo) * 0.5) / std::sin(cam.fov_y / 2) * 1.05;

@@ -10,6 +10,7 @@
 #include "segue/retarget/definition.h"
 #include "segue/retarget/joint_map.h"
 #include "segue/retarget/retarget.h"
+#include "segue/view/mannequin.h"
 
 #include <optional>
 
@@ -27,10 +28,11 @@ Character Character::make(std::string name, Skeleton skeleton, Clip clip, Color 
   c.skeleton = std::move(skeleton);
   c.clip = std::move(clip);
   c.color = color;
-  // Everything is drawn in metres: the file's unit is guessed from the rest height (a person of
-  // 1.2-2.3 in metres, centimetres or inches; anything else is scaled to 1.7 m).
-  const double h = rest_height(c.skeleton) > 0 ? rest_height(c.skeleton) : 1.0;
-  const double unit = guess_metres_per_unit(c.skeleton);
+  // Everything is drawn in metres: the file's unit is guessed from the height the body stands at
+  // (a person of 1.0-2.4 in metres, centimetres or inches; anything else is scaled to 1.7 m).
+  const double stand = standing_height(c.skeleton, c.clip);
+  const double h = stand > 0 ? stand : 1.0;
+  const double unit = metres_per_unit_of_height(stand);
   c.source_metres_per_unit = unit;
   if (unit != 1.0) {
     c.skeleton = skeleton_scaled(c.skeleton, unit);
@@ -40,35 +42,16 @@ Character Character::make(std::string name, Skeleton skeleton, Clip clip, Color 
   c.metres_per_unit = 1.0;
   c.own_meshes = !meshes.empty();
   c.rest = rest_positions(c.skeleton);
-  int hips = 0;
   if (auto def = find_definition("humanoid")) {
     const BodyJoints b = find_body_joints(c.skeleton, &c.clip, *def);
     c.feet[0] = b.left_foot;
     c.feet[1] = b.right_foot;
-    if (b.hips >= 0) hips = b.hips;
   }
-  // The travelling joint: joint 0 if it moves (more than 1 cm over the clip), else its child that
-  // moves most.
-  const auto travel = [&](int j) {
-    double most = 0;
-    for (int f = 1; f < c.clip.num_frames(); ++f) most = std::max(most, length(c.clip.translation(f, j) - c.clip.translation(0, j)));
-    return most;
-  };
-  if (c.skeleton.num_joints() > 1 && travel(0) < 0.01) {
-    double best = 0.01;
-    for (int j = 1; j < c.skeleton.num_joints(); ++j)
-      if (c.skeleton.parent(j) == 0)
-        if (const double t = travel(j); t > best) {
-          best = t;
-          c.body = j;
-        }
-  }
-  const int handle = c.body != 0 ? 0 : -1;
+  c.body = travelling_joint(c.skeleton, c.clip);
   if (meshes.empty()) {
-    // The mannequin, shaped in the rig's neutral pose when its rest does not stand like a body
-    // (Bandai's bones all rest along +X).
-    const std::vector<Quat> neutral = c.clip.num_frames() > 0 ? neutral_pose(c.skeleton, c.clip, hips) : std::vector<Quat>{};
-    Body b = make_mannequin_body(c.skeleton, neutral, handle);
+    // The mannequin (view/mannequin.h), shaped in the rig's neutral pose when its rest does not
+    // stand like a body (Bandai's bones all rest along +X).
+    Body b = mannequin_for_motion(c.skeleton, c.clip);
     meshes = std::move(b.meshes);
     c.bind = std::move(b.bind_rotations);
     c.rest = std::move(b.bind_positions);

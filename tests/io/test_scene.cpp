@@ -12,6 +12,7 @@
 #include "segue/database/database.h"
 #include "segue/io/gltf.h"
 #include "segue/sample/locomotion.h"
+#include "segue/view/mannequin.h"
 #include "test_util.h"
 
 using namespace segue;

@@ -11,6 +11,7 @@
 
 #include "segue/database/database.h"
 #include "segue/io/bvh.h"
+#include "segue/io/load.h"
 #include "segue/io/motion.h"
 #include "segue/retarget/definition.h"
 #include "segue/sample/locomotion.h"
@@ -74,6 +75,40 @@ TEST(Render, MatchesTheGoldenImage) {
     const std::string actual = ::testing::TempDir() + "/segue_render_actual.png";  // kept for a look
     EXPECT_TRUE(write_png(actual, im).ok());
     std::printf("rendered image differs from %s: see %s\n", golden.c_str(), actual.c_str());
+  }
+}
+
+// One file per rig family of the shared data, drawn as segue render draws it (the mannequin, the
+// track camera): a golden image each, so a body that goes wrong on one rig shows here.
+TEST(Render, EveryRigFamilyMatchesItsGoldenImage) {
+  const std::string root = test::shared_data();
+  if (root.empty()) GTEST_SKIP() << "shared data absent";
+  const std::pair<const char*, const char*> families[] = {{"bandai", "bandai-namco/dataset-1_walk_normal_001.bvh"},
+                                                          {"cc", "cmu-iclone/001_01.bvh"},
+                                                          {"cc_z_up", "cmu-iclone/002_01.bvh"},
+                                                          {"cmu_asf", "cmu-fairmotion/01_01.amc"},
+                                                          {"cmu_bvh", "cmu-fairmotion/01_01.bvh"},
+                                                          {"daz", "cmu-daz-ganimator-pr17/08_01_trimmed.bvh"},
+                                                          {"mixamo", "mixamo-bvh-python/test_freebvh.bvh"},
+                                                          {"mixamo_joe", "mixamo-ganimator/Joe_Walk-In-Circle.bvh"},
+                                                          {"mocapbank", "mocapbank-bvh-python/test_mocapbank.bvh"},
+                                                          {"xia", "xia-ganimator/xia_normal.bvh"},
+                                                          {"cmu31", "cmu31-deepmotionediting/example.bvh"},
+                                                          {"crab", "truebones-ganimator/Crab-dance-long.bvh"}};
+  for (const auto& [name, file] : families) {
+    auto lm = load_motion(root + "/" + file);
+    ASSERT_TRUE(lm.ok()) << file;
+    const std::vector<Character> cs{Character::make(name, lm->motion.skeleton, lm->motion.clip)};
+    const Image im = render(cs, 40, {});
+    const std::string golden = std::string(SEGUE_GOLDEN) + "/family_" + name + "_320x180.png";
+    if (std::getenv("SEGUE_UPDATE_GOLDEN")) {
+      ASSERT_TRUE(write_png(golden, im).ok());
+    }
+    auto want = read_png(golden);
+    ASSERT_TRUE(want.ok()) << want.error().to_string();
+    const ImageDiff d = compare_images(im, *want, 16);
+    EXPECT_LT(static_cast<double>(d.mismatched) / static_cast<double>(d.pixels), 0.003)
+        << name << ": " << d.mismatched << " of " << d.pixels << " pixels differ";
   }
 }
 

@@ -1,6 +1,5 @@
 #pragma once
-// Skinned meshes bound to a skeleton's rest pose, linear blend skinning, and a procedural
-// mannequin body for any skeleton.
+// Skinned meshes bound to a skeleton's rest pose, and linear blend skinning.
 //
 // A mesh is stored in the rest (bind) pose in world coordinates, in the skeleton's length unit.
 // segue's rest frames are aligned with the world, so joint j's skinning transform on a frame is
@@ -41,13 +40,6 @@ std::vector<Vec3> skin_positions(const SkinnedMesh& mesh, std::span<const float>
 // Scales positions (e.g. to metres) in place.
 void scale_mesh(SkinnedMesh& mesh, double factor);
 
-// A mannequin for any skeleton: a tapered capsule per bone (torso bones wide, the head a ball,
-// limbs thinner toward hands and feet), each vertex weighted to the bones near it with weights
-// falling with distance, so joints bend smoothly. Bones shorter than 0.5% of the rest height
-// (zero offsets, finger stubs) get no capsule. `handle` (or -1): a joint that is not part of the
-// body (Bandai's motionless joint_Root at the origin): no capsule starts there.
-SkinnedMesh make_mannequin(const Skeleton& s, int handle = -1);
-
 // A mesh with the pose it is bound to: joint world rotations (empty: the rest, all identity) and
 // positions. What exporters write as inverse bind matrices and skin_palette takes.
 struct Body {
@@ -55,9 +47,6 @@ struct Body {
   std::vector<Quat> bind_rotations;
   std::vector<Vec3> bind_positions;
 };
-// The mannequin of a skeleton, shaped in its rest pose when that stands like a body (taller than
-// 1.2 times its width), else in `pose_locals` (a body-like pose of the rig, e.g. its neutral pose or
-// a frame's local rotations; ignored when empty or the rest stands).
-Body make_mannequin_body(const Skeleton& s, std::span<const Quat> pose_locals, int handle = -1);
+// The mannequin, a Body made for any skeleton: view/mannequin.h.
 
 }  // namespace segue
