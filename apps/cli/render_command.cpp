@@ -62,6 +62,7 @@ int run_render(const RenderFlags& f) {
   if (!f.character.empty()) {
     auto c = load_character(f.character);
     if (!c) return fail(c.error().to_string());
+    if (const std::string n = character_notice(*c, f.character); !n.empty()) std::fprintf(stderr, "segue: warning: %s\n", n.c_str());
     who = std::move(c).value();
   }
   std::vector<Character> cs;

@@ -34,6 +34,7 @@ Result<PreparedOutput> prepare_output(const Skeleton& skeleton, const Clip& clip
     if (!names_a_file(t.character)) return Error("--character: expected a .fbx, .glb, .gltf or .bvh file");
     auto ch = load_character(t.character);
     if (!ch) return Error("--character " + ch.error().to_string());
+    if (const std::string n = character_notice(*ch, t.character); !n.empty()) warnings.push_back(n);
     p.body.meshes = std::move(ch->meshes);
   }
   if (!onto.empty()) {

@@ -15,6 +15,12 @@ Result<CharacterFile> load_character(const std::string& path, const LoadOptions&
   return CharacterFile{std::move(m->motion.skeleton), std::move(m->motion.clip), {}};
 }
 
+std::string character_notice(const CharacterFile& c, const std::string& path) {
+  if (!is_scene_file(path) || !c.meshes.empty()) return {};
+  return path + " holds a skeleton without a skinned mesh (" + std::to_string(c.skeleton.num_joints()) +
+      " joints): motions are retargeted onto it and drawn as the mannequin";
+}
+
 bool names_a_file(const std::string& to) {
   const std::string ext = std::filesystem::path(to).extension().string();
   return ext == ".bvh" || ext == ".asf" || ext == ".amc" || is_scene_file(to);

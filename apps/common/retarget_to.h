@@ -19,6 +19,9 @@ struct CharacterFile {
   std::vector<SkinnedMesh> meshes;
 };
 Result<CharacterFile> load_character(const std::string& path, const LoadOptions& load = {});
+// What a user is told about a character that will not look as they may expect: a scene file
+// (.fbx, .glb, .gltf) without a skinned mesh, drawn and exported as the mannequin; "" otherwise.
+std::string character_notice(const CharacterFile& character, const std::string& path);
 
 // True for a --skeleton/--character that names a file (not a definition).
 bool names_a_file(const std::string& to);

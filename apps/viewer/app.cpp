@@ -192,9 +192,10 @@ bool choose_character(App& a, const std::string& path) {
     fail(a, c.error().to_string());
     return false;
   }
+  const std::string notice = cli::character_notice(*c, path);
   a.character = std::move(c).value();
   a.character_path = path;
-  a.status = "character " + path + ": motions opened from now on are retargeted onto it";
+  a.status = notice.empty() ? "character " + path + ": motions opened from now on are retargeted onto it" : notice;
   return true;
 }
 

@@ -67,7 +67,8 @@ nlohmann::json tuning_to_json(const T& t, const Fields<T>& fields) {
 template <typename T>
 Status tuning_from_json(const nlohmann::json& j, T& t, const Fields<T>& fields, const std::string& what, const std::string& source) {
   if (!j.is_object()) return Error("synthesis options: " + what + ": expected an object of named values", source);
-  for (const auto& [k, v] : j.items()) {
+  for (const auto& [key, v] : j.items()) {
+    const std::string& k = key;  // a structured binding cannot be captured by clang 14's lambdas
     auto it = std::find_if(fields.begin(), fields.end(), [&](const auto& f) { return k == f.first; });
     if (it == fields.end()) {
       std::string known;

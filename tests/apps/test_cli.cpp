@@ -436,3 +436,18 @@ TEST(Cli, RunawaySizesAreRefusedBeforeWork) {
   EXPECT_EQ(pipe.code, 2);
   EXPECT_NE(pipe.err.find("pipe"), std::string::npos) << pipe.err;
 }
+
+TEST(Cli, ACharacterWithoutAMeshIsSaidSo) {
+  const std::string exports = std::string(SEGUE_SHARED_DATA) + "/../exports/blender-3.4/bandai_walk_001.fbx";
+  if (!std::filesystem::exists(exports)) GTEST_SKIP() << "shared data absent";
+  const std::string dir = segue::test::write_sample_clips("cli_character_notice");
+  // An armature-only FBX (Blender's export of a BVH) as the character of an export: a warning, and
+  // the mannequin in the .glb.
+  const CliRun e = run("export " + dir + "/walk.bvh --character " + exports + " --out " + dir + "/w.glb");
+  EXPECT_EQ(e.code, 0) << e.err;
+  EXPECT_NE(e.err.find("without a skinned mesh"), std::string::npos) << e.err;
+  if (run("render --help").code != 0) GTEST_SKIP() << "segue built without headless rendering";
+  const CliRun r = run("render " + dir + "/walk.bvh --character " + exports + " --out " + dir + "/w.png --frames 3 --size 64x64");
+  EXPECT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.err.find("without a skinned mesh"), std::string::npos) << r.err;
+}
