@@ -234,6 +234,18 @@ SynthOptions synth_options(const App& a) {
   return o;
 }
 
+// A motion as the viewer draws it: retargeted onto the chosen character (--character, the
+// "character" action) with its meshes when there is one, else on its own skeleton.
+Character on_chosen_character(App& a, const std::string& name, const Skeleton& skeleton, Clip clip) {
+  if (a.character) {
+    std::vector<std::string> warnings;
+    auto r = cli::retarget_onto(skeleton, clip, name, a.character_path, {}, {}, RetargetOptions{}, warnings);
+    if (r) return Character::make(name, std::move(r->skeleton), std::move(r->clip), {0.90f, 0.45f, 0.20f, 1}, a.character->meshes);
+    a.status += " (not on " + a.character_path + ": " + r.error().message + ")";
+  }
+  return Character::make(name, skeleton, std::move(clip));
+}
+
 bool run_synthesis(App& a, const SynthOptions& o, const std::string& label) {
   if (!a.db) {
     fail(a, "open a motion database first");
@@ -251,7 +263,7 @@ bool run_synthesis(App& a, const SynthOptions& o, const std::string& label) {
                 o.mode == SynthMode::Path ? (", path RMS " + std::to_string(r->report.path_rms_m).substr(0, 5) + " m").c_str() : "");
   a.status = msg;
   a.error.clear();
-  replace_character(a, a.synth_index, Character::make("synthesized", a.db->skeleton, std::move(r->clip)), "synth:" + label);
+  replace_character(a, a.synth_index, on_chosen_character(a, "synthesized", a.db->skeleton, std::move(r->clip)), "synth:" + label);
   a.synth_index = a.synth_index >= 0 ? a.synth_index : static_cast<int>(a.chars.size()) - 1;
   a.sel = a.synth_index;
   a.time = 0;

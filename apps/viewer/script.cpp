@@ -311,7 +311,7 @@ const ScriptAction kScriptActions[] = {
     {"mode", "lines|solid", "bones as lines, or solid: shaded bodies", act_mode},
     {"body", "on|off|bones", "solid mode: the skinned body (the character's mesh or a mannequin), capsules (off), or the body with the bones drawn over it",
      act_body},
-    {"character", "FILE|none", "retarget motions opened from now on onto this character (.fbx, .glb, .bvh) and draw its meshes", act_character},
+    {"character", "FILE|none", "retarget motions opened and synthesized from now on onto this character (.fbx, .glb, .bvh) and draw its meshes", act_character},
     {"panel", "NAME on|off", "show a panel: skeleton, database, graphs, convert, browser, steer; build-options opens that section", act_panel},
     {"select", "JOINT", "select a joint of the selected motion (its bone highlighted, its curves shown)", act_select},
     {"synth", "random [SECONDS] | base CLIP", "synthesize from the open database", act_synth},

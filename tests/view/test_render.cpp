@@ -457,3 +457,24 @@ TEST(Viewer, FirstMinuteHintAndSampleMotions) {
     EXPECT_EQ(inside, total) << c["name"] << ": " << inside << " of " << total << " joints on screen";
   }
 }
+
+// With a character chosen, synthesized motion is drawn on it (its skeleton and meshes), not on
+// the database's skeleton.
+TEST(Viewer, SynthesizedMotionWearsTheChosenCharacter) {
+  if (std::system("command -v xvfb-run >/dev/null 2>&1") != 0) GTEST_SKIP() << "xvfb-run absent";
+  const std::string cli = SEGUE_CLI;
+  if (std::system((cli + " view --help >/dev/null 2>&1").c_str()) != 0) GTEST_SKIP() << "segue built without the viewer";
+  const std::string geno = std::string(SEGUE_SHARED_DATA) + "/../characters/geno/Geno.fbx";
+  if (!std::filesystem::exists(geno)) GTEST_SKIP() << "shared data absent";
+  const std::string dir = test::write_sample_clips("viewer_character_synth");
+  ASSERT_EQ(std::system((cli + " build " + dir + "/db.sqlite " + dir + " >/dev/null 2>&1").c_str()), 0);
+  const std::string script = dir + "/script.txt";
+  std::ofstream(script) << "db " << dir << "/db.sqlite\ncharacter " << geno << "\nsynth random 4\nwait 3\nscreenshot " << dir << "/a.png\nquit\n";
+  EXPECT_EQ(run_viewer_script(cli, script, dir), "0");
+  std::ifstream js(dir + "/a.png.json");
+  const auto j = nlohmann::json::parse(js);
+  ASSERT_EQ(j["characters"].size(), 1u);
+  const auto g = load_motion(geno);
+  ASSERT_TRUE(g.ok());
+  EXPECT_EQ(j["characters"][0]["joints_px"].size(), static_cast<std::size_t>(g->motion.skeleton.num_joints()));
+}
