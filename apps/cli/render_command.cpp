@@ -73,7 +73,7 @@ int run_render(const RenderFlags& f) {
     if (who) {
       // The motion onto the character's skeleton, drawn with its meshes.
       std::vector<std::string> warnings;
-      auto r = retarget_onto(m->skeleton, m->clip, f.in[i], f.character, {}, {}, RetargetOptions{}, warnings);
+      auto r = retarget_onto_character(m->skeleton, m->clip, f.in[i], f.character, *who, RetargetOptions{}, warnings);
       for (const auto& wmsg : warnings) std::fprintf(stderr, "segue: warning: %s\n", wmsg.c_str());
       if (!r) return fail(r.error().to_string());
       cs.push_back(Character::make(name, std::move(r->skeleton), std::move(r->clip), character_color(static_cast<int>(i)), who->meshes));

@@ -4,6 +4,7 @@
 
 #include <cctype>
 #include <filesystem>
+#include <optional>
 
 #include "retarget_to.h"
 #include "segue/io/blender.h"
@@ -30,21 +31,25 @@ Result<PreparedOutput> prepare_output(const Skeleton& skeleton, const Clip& clip
   PreparedOutput p{skeleton, clip, {}};
   if (!t.skeleton.empty() && !t.character.empty()) return Error("--skeleton and --character both name a target: give one");
   const std::string& onto = t.character.empty() ? t.skeleton : t.character;
+  std::optional<CharacterFile> ch;
   if (!t.character.empty()) {
     if (!names_a_file(t.character)) return Error("--character: expected a .fbx, .glb, .gltf or .bvh file");
-    auto ch = load_character(t.character);
-    if (!ch) return Error("--character " + ch.error().to_string());
-    if (const std::string n = character_notice(*ch, t.character); !n.empty()) warnings.push_back(n);
-    p.body.meshes = std::move(ch->meshes);
+    auto loaded = load_character(t.character);
+    if (!loaded) return Error("--character " + loaded.error().to_string());
+    if (const std::string n = character_notice(*loaded, t.character); !n.empty()) warnings.push_back(n);
+    ch = std::move(loaded).value();
   }
   if (!onto.empty()) {
     RetargetOptions ro;
     ro.fix_feet = t.fix_feet;
-    auto r = retarget_onto(skeleton, clip, "the motion", onto, {}, {}, ro, warnings);
+    // Onto a character, its soles on the ground (retarget_onto_character).
+    auto r = ch ? retarget_onto_character(skeleton, clip, "the motion", onto, *ch, ro, warnings)
+                : retarget_onto(skeleton, clip, "the motion", onto, {}, {}, ro, warnings);
     if (!r) return Error((t.character.empty() ? "--skeleton " : "--character ") + onto + ": " + with_mapping_hint(r.error().to_string(), false));
     p.skeleton = std::move(r->skeleton);
     p.clip = std::move(r->clip);
   }
+  if (ch) p.body.meshes = std::move(ch->meshes);
   if (p.body.meshes.empty() && with_body) p.body = mannequin_for_motion(p.skeleton, p.clip);
   return p;
 }

@@ -1,6 +1,13 @@
 #include "retarget_to.h"
 
+#include <cmath>
 #include <filesystem>
+
+#include "segue/clip/contacts.h"
+#include "segue/clip/fk.h"
+#include "segue/clip/skin.h"
+#include "segue/clip/units.h"
+#include "segue/retarget/joint_map.h"
 
 namespace segue::cli {
 
@@ -51,6 +58,21 @@ Result<Retargeted> retarget_onto(const Skeleton& source, const Clip& clip, const
     plan = plan_onto_definition(*def, *sm);
   }
   return retarget(source, clip, target, plan, o);
+}
+
+Result<Retargeted> retarget_onto_character(const Skeleton& source, const Clip& clip, const std::string& source_name, const std::string& character_path,
+                                           const CharacterFile& character, const RetargetOptions& options, std::vector<std::string>& warnings) {
+  auto r = retarget_onto(source, clip, source_name, character_path, {}, {}, options, warnings);
+  if (!r || character.meshes.empty()) return r;
+  auto def = find_definition("humanoid");
+  if (!def) return r;
+  const BodyJoints feet = find_body_joints(r->skeleton, &r->clip, *def);
+  if (!feet.has_feet()) return r;
+  const std::vector<std::uint8_t> contacts = foot_contacts(r->skeleton, r->clip, feet.left_foot, feet.right_foot);
+  const double sole = planted_sole_height(r->skeleton, r->clip, character.meshes, rest_positions(r->skeleton), contacts);
+  if (sole != 0 && std::abs(sole) < 0.1 * rest_height(r->skeleton))
+    for (int f = 0; f < r->clip.num_frames(); ++f) r->clip.translation(f, 0).y -= sole;
+  return r;
 }
 
 }  // namespace segue::cli

@@ -23,6 +23,13 @@ Result<CharacterFile> load_character(const std::string& path, const LoadOptions&
 // (.fbx, .glb, .gltf) without a skinned mesh, drawn and exported as the mannequin; "" otherwise.
 std::string character_notice(const CharacterFile& character, const std::string& path);
 
+// retarget_onto a character file, with its soles put on the ground: the character's feet land
+// where the source's feet land, and its mesh's soles (which lie below its foot joints by its own
+// amount) would float or sink by the difference; the root is moved by planted_sole_height
+// (clip/skin.h) while the feet are in contact, when that is under a tenth of the body's height.
+Result<Retargeted> retarget_onto_character(const Skeleton& source, const Clip& clip, const std::string& source_name, const std::string& character_path,
+                                           const CharacterFile& character, const RetargetOptions& options, std::vector<std::string>& warnings);
+
 // True for a --skeleton/--character that names a file (not a definition).
 bool names_a_file(const std::string& to);
 

@@ -166,7 +166,7 @@ bool open_file(App& a, const std::string& path) {
   const std::string name = fs::path(path).stem().string();
   if (a.character) {
     std::vector<std::string> warnings;
-    auto r = cli::retarget_onto(m->skeleton, m->clip, path, a.character_path, {}, {}, RetargetOptions{}, warnings);
+    auto r = cli::retarget_onto_character(m->skeleton, m->clip, path, a.character_path, *a.character, RetargetOptions{}, warnings);
     if (!r) {
       fail(a, r.error().to_string());
       return false;
@@ -239,7 +239,7 @@ SynthOptions synth_options(const App& a) {
 Character on_chosen_character(App& a, const std::string& name, const Skeleton& skeleton, Clip clip) {
   if (a.character) {
     std::vector<std::string> warnings;
-    auto r = cli::retarget_onto(skeleton, clip, name, a.character_path, {}, {}, RetargetOptions{}, warnings);
+    auto r = cli::retarget_onto_character(skeleton, clip, name, a.character_path, *a.character, RetargetOptions{}, warnings);
     if (r) return Character::make(name, std::move(r->skeleton), std::move(r->clip), {0.90f, 0.45f, 0.20f, 1}, a.character->meshes);
     a.status += " (not on " + a.character_path + ": " + r.error().message + ")";
   }

@@ -1,5 +1,7 @@
 #include "segue/clip/skin.h"
 
+#include "segue/clip/fk.h"
+
 #include <algorithm>
 #include <atomic>
 #include <cmath>
@@ -43,6 +45,30 @@ std::vector<Vec3> skin_positions(const SkinnedMesh& m, std::span<const float> pa
     out[v] = acc;
   }
   return out;
+}
+
+double planted_sole_height(const Skeleton& s, const Clip& clip, std::span<const SkinnedMesh> meshes, std::span<const Vec3> rest,
+                           std::span<const std::uint8_t> contacts) {
+  std::vector<int> planted;
+  for (int f = 0; f < clip.num_frames() && f < static_cast<int>(contacts.size()); ++f)
+    if (contacts[f] != 0) planted.push_back(f);
+  if (planted.empty() || meshes.empty() || clip.num_joints() != s.num_joints()) return 0;
+  const int n = std::min<int>(24, static_cast<int>(planted.size()));
+  std::vector<Quat> wr(s.num_joints());
+  std::vector<Vec3> wp(s.num_joints());
+  std::vector<float> palette;
+  std::vector<double> lows;
+  for (int k = 0; k < n; ++k) {
+    const int f = planted[static_cast<std::size_t>(k) * planted.size() / static_cast<std::size_t>(n)];
+    fk_frame(s, clip.rotations(f), clip.translations(f), wr, wp);
+    skin_palette(wr, wp, rest, palette);
+    double low = 1e300;
+    for (const SkinnedMesh& m : meshes)
+      for (const Vec3& v : skin_positions(m, palette)) low = std::min(low, v.y);
+    lows.push_back(low);
+  }
+  std::nth_element(lows.begin(), lows.begin() + static_cast<std::ptrdiff_t>(lows.size() / 2), lows.end());
+  return lows[lows.size() / 2];
 }
 
 void scale_mesh(SkinnedMesh& m, double f) {

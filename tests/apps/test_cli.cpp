@@ -3,6 +3,7 @@
 
 #include <nlohmann/json.hpp>
 #include <filesystem>
+#include <map>
 #include <fstream>
 #include <sstream>
 
@@ -450,4 +451,23 @@ TEST(Cli, ACharacterWithoutAMeshIsSaidSo) {
   const CliRun r = run("render " + dir + "/walk.bvh --character " + exports + " --out " + dir + "/w.png --frames 3 --size 64x64");
   EXPECT_EQ(r.code, 0) << r.err;
   EXPECT_NE(r.err.find("without a skinned mesh"), std::string::npos) << r.err;
+}
+
+// A motion retargeted onto a character stands on its soles: the lowest skinned vertex of Geno under
+// a CMU walk is within 2 cm of the ground on planted frames (it sank 9-10 cm before the character's
+// own sole height was taken into account).
+TEST(Cli, ACharacterStandsOnItsSoles) {
+  const std::string shared = std::string(SEGUE_SHARED_DATA) + "/..";
+  const std::string geno = shared + "/characters/geno/Geno.fbx", cmu = shared + "/mocap/cmu-fairmotion/01_01.amc";
+  if (!std::filesystem::exists(geno) || !std::filesystem::exists(cmu)) GTEST_SKIP() << "shared data absent";
+  const std::string out = segue::test::temp_path("soles.txt");
+  const CliRun r = run("skin-points " + cmu + " " + out + " --character " + geno + " --frames 10,30,50,70,90,110,130");
+  ASSERT_EQ(r.code, 0) << r.err;
+  std::map<int, double> low;
+  std::ifstream in(out);
+  int frame = 0;
+  double x = 0, y = 0, z = 0;
+  while (in >> frame >> x >> y >> z) low[frame] = low.count(frame) ? std::min(low[frame], y) : y;
+  ASSERT_EQ(low.size(), 7u);
+  for (const auto& [f, lowest] : low) EXPECT_LT(std::abs(lowest), 0.02) << "frame " << f << ": the lowest vertex is at " << lowest << " m";
 }

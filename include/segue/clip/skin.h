@@ -11,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "segue/clip/clip.h"
 #include "segue/math/quat.h"
 #include "segue/skeleton/skeleton.h"
 
@@ -36,6 +37,14 @@ void skin_palette(std::span<const Quat> world_rotations, std::span<const Vec3> w
 
 // The mesh's vertices on a frame (CPU reference of the shader).
 std::vector<Vec3> skin_positions(const SkinnedMesh& mesh, std::span<const float> palette);
+
+// How high a skinned body's soles stand while its feet are planted: the median, over up to 24
+// frames with a foot in contact (`contacts`: per frame, bit 0 left, bit 1 right), of the lowest
+// vertex of the body on that frame, in the skeleton's units (0 when no frame has a contact).
+// A character retargeted from another body keeps its feet's joints where the source's were, and
+// its soles then float or sink by this much. O(24 x (joints + vertices)).
+double planted_sole_height(const Skeleton& s, const Clip& clip, std::span<const SkinnedMesh> meshes, std::span<const Vec3> rest,
+                           std::span<const std::uint8_t> contacts);
 
 // Scales positions (e.g. to metres) in place.
 void scale_mesh(SkinnedMesh& mesh, double factor);
