@@ -70,7 +70,7 @@ Result<Retargeted> retarget_onto_character(const Skeleton& source, const Clip& c
   if (!feet.has_feet()) return r;
   const std::vector<std::uint8_t> contacts = foot_contacts(r->skeleton, r->clip, feet.left_foot, feet.right_foot);
   const double sole = planted_sole_height(r->skeleton, r->clip, character.meshes, rest_positions(r->skeleton), contacts);
-  if (sole != 0 && std::abs(sole) < 0.1 * rest_height(r->skeleton))
+  if (sole != 0 && std::abs(sole) < 0.1 * standing_height(r->skeleton, r->clip))
     for (int f = 0; f < r->clip.num_frames(); ++f) r->clip.translation(f, 0).y -= sole;
   return r;
 }

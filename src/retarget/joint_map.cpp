@@ -301,22 +301,20 @@ Result<JointMap> map_joints(const Skeleton& src, const Clip* pose, const Skeleto
   return std::move(m);
 }
 
+int mapped_joint(const JointMap& map, const SkeletonDefinition& def, std::string_view name) {
+  const int d = def.find(name);
+  return d >= 0 ? map.joints[d].source : -1;
+}
+
+BodyJoints body_joints(const JointMap& map, const SkeletonDefinition& def) {
+  return {mapped_joint(map, def, "LeftFoot"), mapped_joint(map, def, "RightFoot"), mapped_joint(map, def, "Hips")};
+}
+
 BodyJoints find_body_joints(const Skeleton& skeleton, const Clip* pose, const SkeletonDefinition& def) {
-  BodyJoints b;
-  const int lf = def.find("LeftFoot"), rf = def.find("RightFoot"), hp = def.find("Hips");
   // The definition's own names (a retargeted clip, or an exporter that uses them): no mapping.
-  if (skeleton.find("LeftFoot") >= 0 && skeleton.find("RightFoot") >= 0) {
-    b.left_foot = skeleton.find("LeftFoot");
-    b.right_foot = skeleton.find("RightFoot");
-    b.hips = skeleton.find("Hips");
-    return b;
-  }
+  if (skeleton.find("LeftFoot") >= 0 && skeleton.find("RightFoot") >= 0) return {skeleton.find("LeftFoot"), skeleton.find("RightFoot"), skeleton.find("Hips")};
   auto m = map_joints(skeleton, pose, def);
-  if (!m) return b;
-  if (lf >= 0) b.left_foot = m->joints[lf].source;
-  if (rf >= 0) b.right_foot = m->joints[rf].source;
-  if (hp >= 0) b.hips = m->joints[hp].source;
-  return b;
+  return m ? body_joints(*m, def) : BodyJoints{};
 }
 
 }  // namespace segue

@@ -6,6 +6,7 @@
 #include <cstring>
 #include <optional>
 
+#include "segue/clip/fk.h"
 #include "segue/clip/rebase.h"
 #include "segue/clip/units.h"
 #include "segue/retarget/retarget.h"
@@ -81,7 +82,6 @@ void emit(SkinnedMesh& m, const Part& p) {
       const double th = kPi * (k + 0.5) / kRings;  // from the bottom pole to the top
       rings.push_back({-p.r1 * std::cos(th), p.r0 * std::sin(th), -std::cos(th), 0.5 - 0.5 * std::cos(th)});
     }
-    origin = p.a;
   }
   for (const Ring& r : rings)
     for (int i = 0; i < kAround; ++i) {
@@ -536,7 +536,7 @@ Body make_mannequin_body(const Skeleton& s, std::span<const Quat> locals, int ha
 }
 
 int travelling_joint(const Skeleton& s, const Clip& clip) {
-  const double still = 0.01 / guess_metres_per_unit(s);  // 1 cm in the skeleton's units
+  const double still = 0.01 / metres_per_unit_of_height(standing_height(s, clip));  // 1 cm in the skeleton's units
   const auto travel = [&](int j) {
     double most = 0;
     for (int f = 1; f < clip.num_frames(); ++f) most = std::max(most, length(clip.translation(f, j) - clip.translation(0, j)));
@@ -559,8 +559,9 @@ namespace {
 // body's height, if the head is above the hips and both feet below them; negative otherwise.
 double standing(const Skeleton& s, std::span<const Quat> locals, const BodyJoints& b, int head) {
   if (b.hips < 0 || b.left_foot < 0 || b.right_foot < 0 || head < 0) return -1;
-  const Skeleton posed = rebase_skeleton(s, pose_world(s, locals));
-  const std::vector<Vec3> P = rest_positions(posed);
+  std::vector<Quat> wr(s.num_joints());
+  std::vector<Vec3> P(s.num_joints());
+  fk_frame(s, locals, s.offsets(), wr, P);
   const double hy = P[b.hips].y, top = P[head].y, foot = std::max(P[b.left_foot].y, P[b.right_foot].y);
   const double height = top - std::min(P[b.left_foot].y, P[b.right_foot].y);
   if (!(top > hy) || height <= 0) return -1;
@@ -578,9 +579,8 @@ Body mannequin_for_motion(const Skeleton& s, const Clip& clip, MannequinInfo* in
   if (const SkeletonDefinition* def = humanoid_definition())
     if (auto m = map_joints(s, frames ? &clip : nullptr, *def)) {
       map = std::move(m).value();
-      const auto src = [&](const char* n) { return def->find(n) >= 0 ? map->joints[def->find(n)].source : -1; };
-      b = {src("LeftFoot"), src("RightFoot"), src("Hips")};
-      head = src("Head");
+      b = body_joints(*map, *def);
+      head = mapped_joint(*map, *def, "Head");
     }
   const int handle = frames && travelling_joint(s, clip) != 0 ? 0 : -1;
   // The pose to shape the body in, when the rest does not stand: the rig's neutral pose, unless
@@ -623,18 +623,19 @@ BodyShape measure_body_shape(const Skeleton& s, const Body& body, std::span<cons
     const double t = std::clamp(dot(p - a, ab) / std::max(dot(ab, ab), 1e-18), 0.0, 1.0);
     return length(p - (a + ab * t));
   };
-  double lo = 1e300, hi = -1e300;
-  for (const Vec3& p : wp) {
-    lo = std::min(lo, p.y);
-    hi = std::max(hi, p.y);
-  }
   // The height of the body standing: the rest pose's, whatever the frame does.
   const Extent e = extent_of(s, body.bind_positions.empty() ? rest_positions(s) : body.bind_positions);
   out.height = e.height();
   const double H = out.height;
   int vertex_base = 0;
+  std::vector<Vec3> all;                 // every skinned vertex, for coverage
+  std::vector<bool> weighted(n, false);  // joints some vertex follows with a weight of 0.5 or more
   for (const SkinnedMesh& m : body.meshes) {
     const std::vector<Vec3> v = skin_positions(m, palette);
+    all.insert(all.end(), v.begin(), v.end());
+    for (std::size_t i = 0; i < m.joints.size(); ++i)
+      for (int k = 0; k < 4; ++k)
+        if (m.joints[i][k] >= 0 && m.weights[i][k] >= 0.5f) weighted[m.joints[i][k]] = true;
     for (std::size_t i = 0; i < v.size(); ++i) {
       double worst = 0;
       int worst_joint = -1;
@@ -656,16 +657,6 @@ BodyShape measure_body_shape(const Skeleton& s, const Body& body, std::span<cons
     vertex_base += static_cast<int>(v.size());
   }
   // Coverage: the bones between two joints the body is weighted to, 5% of the height or longer.
-  std::vector<bool> weighted(n, false);
-  for (const SkinnedMesh& m : body.meshes)
-    for (std::size_t i = 0; i < m.joints.size(); ++i)
-      for (int k = 0; k < 4; ++k)
-        if (m.joints[i][k] >= 0 && m.weights[i][k] >= 0.5f) weighted[m.joints[i][k]] = true;
-  std::vector<Vec3> all;
-  for (const SkinnedMesh& m : body.meshes) {
-    const std::vector<Vec3> v = skin_positions(m, palette);
-    all.insert(all.end(), v.begin(), v.end());
-  }
   int bones_seen = 0, covered = 0;
   for (int j = 0; j < n; ++j) {
     const int p = s.parent(j);

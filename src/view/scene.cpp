@@ -58,6 +58,12 @@ Character Character::make(std::string name, Skeleton skeleton, Clip clip, Color 
   } else if (unit != 1.0) {
     for (SkinnedMesh& m : meshes) scale_mesh(m, unit);
   }
+  // The body reaches past its joints (the top of the head, the soles): its height is the taller
+  // of the joints' and the mesh's as bound, so cameras and sizes fit what is drawn.
+  double lo = 1e300, hi = -1e300;
+  for (const SkinnedMesh& m : meshes)
+    for (const Vec3& p : m.positions) lo = std::min(lo, p.y), hi = std::max(hi, p.y);
+  if (hi > lo) c.height = std::max(c.height, hi - lo);
   c.meshes = std::make_shared<const std::vector<SkinnedMesh>>(std::move(meshes));
   if (c.feet[0] >= 0 && c.feet[1] >= 0 && c.clip.num_frames() > 0) c.contacts = foot_contacts(c.skeleton, c.clip, c.feet[0], c.feet[1]);
   return c;

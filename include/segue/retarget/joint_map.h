@@ -50,5 +50,9 @@ struct BodyJoints {
   bool has_feet() const { return left_foot >= 0 && right_foot >= 0; }
 };
 BodyJoints find_body_joints(const Skeleton& skeleton, const Clip* pose, const SkeletonDefinition& definition);
+// The same read off a map already made onto `definition`; mapped_joint: one joint by its
+// definition name (-1 when the definition has no such joint or nothing maps to it).
+BodyJoints body_joints(const JointMap& map, const SkeletonDefinition& definition);
+int mapped_joint(const JointMap& map, const SkeletonDefinition& definition, std::string_view name);
 
 }  // namespace segue
