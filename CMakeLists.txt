@@ -47,11 +47,11 @@ find_package(SQLite3 REQUIRED)
 segue_library(segue_sqlite SOURCES src/base/sqlite.cpp DEPS segue_base SQLite::SQLite3)
 segue_library(segue_math SOURCES src/math/quat.cpp src/math/euler.cpp DEPS segue_base)
 segue_library(segue_anim SOURCES src/skeleton/channels.cpp src/skeleton/skeleton.cpp src/clip/clip.cpp
-                                 src/clip/fk.cpp src/clip/edit.cpp src/clip/ik.cpp src/clip/rebase.cpp src/clip/skin.cpp
+                                 src/clip/fk.cpp src/clip/edit.cpp src/clip/ik.cpp src/clip/rebase.cpp src/clip/skin.cpp src/clip/material.cpp
                                  src/clip/contacts.cpp src/clip/heading.cpp src/clip/units.cpp DEPS segue_math)
 find_package(assimp REQUIRED)  # FBX and glTF characters (Debian: libassimp-dev)
 segue_library(segue_io SOURCES src/io/bvh_reader.cpp src/io/bvh_writer.cpp src/io/motion_bvh.cpp
-                               src/io/asf_amc.cpp src/io/motion_asf.cpp src/io/load.cpp src/io/blender.cpp src/io/scene.cpp DEPS segue_anim)
+                               src/io/asf_amc.cpp src/io/motion_asf.cpp src/io/load.cpp src/io/blender.cpp src/io/scene.cpp src/io/scene_materials.cpp DEPS segue_anim)
 target_link_libraries(segue_io PRIVATE assimp::assimp)
 segue_library(segue_retarget SOURCES src/retarget/names.cpp src/retarget/mirror.cpp src/retarget/definition.cpp src/retarget/joint_map.cpp
                                      src/retarget/retarget.cpp DEPS segue_anim nlohmann_json::nlohmann_json)

@@ -136,12 +136,17 @@ if(SEGUE_BLENDER)
   add_test(NAME Fbx.ReadAsBlenderReadsIt COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/fbx_blender_check.sh $<TARGET_FILE:segue> ${SEGUE_BLENDER}
                                                   ${PROJECT_SOURCE_DIR}/../shared/data/mocap)
   set_tests_properties(Fbx.ReadAsBlenderReadsIt PROPERTIES TIMEOUT 300 SKIP_RETURN_CODE 77)
+  # A character's meshes, materials, texture and UVs through .glb and .blend (exit 77: no shared blockman).
+  add_test(NAME Looks.ACharacterKeepsItsLooksInBlenderAndThreejs COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/looks_check.sh $<TARGET_FILE:segue> ${SEGUE_BLENDER}
+                                                                    ${PROJECT_SOURCE_DIR}/../shared/data/mocap ${PROJECT_SOURCE_DIR})
+  set_tests_properties(Looks.ACharacterKeepsItsLooksInBlenderAndThreejs PROPERTIES TIMEOUT 300 SKIP_RETURN_CODE 77)
   add_test(NAME Blend.SavedScenesOpenInBlender COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/blend_blender.sh $<TARGET_FILE:segue> ${SEGUE_BLENDER})
   set_tests_properties(Blend.SavedScenesOpenInBlender PROPERTIES TIMEOUT 300)
 else()
   segue_skipped_test(Gltf.OpensInBlender "blender not found (Debian: blender python3-numpy)")
   segue_skipped_test(Fbx.ReadAsBlenderReadsIt "blender not found (Debian: blender python3-numpy)")
   segue_skipped_test(Blend.SavedScenesOpenInBlender "blender not found (Debian: blender python3-numpy)")
+  segue_skipped_test(Looks.ACharacterKeepsItsLooksInBlenderAndThreejs "blender not found (Debian: blender python3-numpy)")
 endif()
 
 # The core `segue` loads no GL, GLFW, X11 or MPI library (they belong to the helpers).

@@ -4,6 +4,7 @@
 #include <array>
 #include <cstdint>
 #include <cstring>
+#include <map>
 
 #include <sstream>
 #include <tiny_gltf.h>  // Debian's libtinygltf2d holds the implementation
@@ -143,21 +144,76 @@ class GlbWriter {
     return scene;
   }
 
-  // One mesh with a primitive per body mesh, on a node of its own (glTF ignores a skinned mesh
-  // node's transform), skinned by the skin.
+  // One glTF mesh per body mesh, under the body mesh's name, each on a node of its own (glTF
+  // ignores a skinned mesh node's transform) skinned by the skin, with its material.
   void add_body(const Body& body, tinygltf::Scene& scene) {
-    tinygltf::Mesh mesh;
-    mesh.name = "body";
-    for (const SkinnedMesh& sm : body.meshes)
-      if (!sm.positions.empty() && !sm.triangles.empty()) mesh.primitives.push_back(primitive(sm));
-    if (mesh.primitives.empty()) return;
-    m_.meshes.push_back(mesh);
-    tinygltf::Node mn;
-    mn.name = "body";
-    mn.mesh = 0;
-    mn.skin = 0;
-    m_.nodes.push_back(mn);
-    scene.nodes.push_back(static_cast<int>(m_.nodes.size()) - 1);
+    for (const SkinnedMesh& sm : body.meshes) {
+      if (sm.positions.empty() || sm.triangles.empty()) continue;
+      tinygltf::Mesh mesh;
+      mesh.name = sm.name.empty() ? "body" : sm.name;
+      mesh.primitives.push_back(primitive(sm));
+      mesh.primitives.back().material = material(sm.material);
+      m_.meshes.push_back(mesh);
+      tinygltf::Node mn;
+      mn.name = mesh.name;
+      mn.mesh = static_cast<int>(m_.meshes.size()) - 1;
+      mn.skin = 0;
+      m_.nodes.push_back(mn);
+      scene.nodes.push_back(static_cast<int>(m_.nodes.size()) - 1);
+    }
+  }
+
+  // The material's index, written once per distinct look. A mesh without an authored look (the
+  // mannequin) gets a plain one in segue's character colour.
+  int material(const Material& mt) {
+    tinygltf::Material g;
+    g.name = mt.name.empty() ? "material" : mt.name;
+    auto& pbr = g.pbrMetallicRoughness;
+    if (mt.authored) {
+      pbr.baseColorFactor = {mt.base_color[0], mt.base_color[1], mt.base_color[2], mt.base_color[3]};
+      g.doubleSided = mt.double_sided;
+      g.alphaMode = alpha_mode_name(mt.alpha_mode);
+      if (mt.alpha_mode == AlphaMode::Mask) g.alphaCutoff = mt.alpha_cutoff;
+      if (mt.texture) pbr.baseColorTexture.index = texture(*mt.texture);
+    } else {
+      pbr.baseColorFactor = {0.79, 0.17, 0.03, 1};  // linear of the viewer's orange (0.90, 0.45, 0.20)
+      g.doubleSided = true;
+    }
+    pbr.metallicFactor = 0;  // characters are not metal; glTF's default (1) would draw them dark
+    pbr.roughnessFactor = 0.7;
+    for (std::size_t i = 0; i < m_.materials.size(); ++i)
+      if (m_.materials[i] == g) return static_cast<int>(i);
+    m_.materials.push_back(g);
+    return static_cast<int>(m_.materials.size()) - 1;
+  }
+
+  // The texture's index: the image's bytes in the binary buffer, unchanged, once per image.
+  int texture(const Texture& t) {
+    if (auto it = textures_.find(t.id); it != textures_.end()) return it->second;
+    auto& buf = m_.buffers[0].data;
+    while (buf.size() % 4) buf.push_back(0);
+    tinygltf::BufferView v;
+    v.buffer = 0;
+    v.byteOffset = buf.size();
+    v.byteLength = t.bytes.size();
+    buf.insert(buf.end(), t.bytes.begin(), t.bytes.end());
+    m_.bufferViews.push_back(v);
+    tinygltf::Image im;
+    im.name = t.name;
+    im.mimeType = t.mime_type;
+    im.bufferView = static_cast<int>(m_.bufferViews.size()) - 1;
+    m_.images.push_back(im);
+    if (m_.samplers.empty()) {
+      tinygltf::Sampler sampler;  // repeat, linear, mipmapped: glTF's defaults, said outright
+      sampler.magFilter = TINYGLTF_TEXTURE_FILTER_LINEAR;
+      sampler.minFilter = TINYGLTF_TEXTURE_FILTER_LINEAR_MIPMAP_LINEAR;
+      m_.samplers.push_back(sampler);
+    }
+    tinygltf::Texture tex;
+    tex.source = static_cast<int>(m_.images.size()) - 1;
+    tex.sampler = 0;
+    m_.textures.push_back(tex);
+    return textures_[t.id] = static_cast<int>(m_.textures.size()) - 1;
   }
 
   tinygltf::Primitive primitive(const SkinnedMesh& sm) {
@@ -184,6 +240,18 @@ class GlbWriter {
     prim.attributes["POSITION"] = pa;
     prim.attributes["NORMAL"] = add_accessor(m_, nrm, TINYGLTF_TYPE_VEC3, count);
     prim.attributes["WEIGHTS_0"] = add_accessor(m_, wts, TINYGLTF_TYPE_VEC4, count);
+    if (sm.uvs.size() == sm.positions.size()) {  // both glTF's and segue's UVs start top-left
+      std::vector<float> uv;
+      uv.reserve(sm.uvs.size() * 2);
+      for (const auto& t : sm.uvs) uv.insert(uv.end(), {t[0], t[1]});
+      prim.attributes["TEXCOORD_0"] = add_accessor(m_, uv, TINYGLTF_TYPE_VEC2, count);
+    }
+    if (sm.colors.size() == sm.positions.size()) {
+      std::vector<float> col;
+      col.reserve(sm.colors.size() * 4);
+      for (const auto& c : sm.colors) col.insert(col.end(), {c[0], c[1], c[2], c[3]});
+      prim.attributes["COLOR_0"] = add_accessor(m_, col, TINYGLTF_TYPE_VEC4, count);
+    }
     std::vector<std::uint16_t> jts;
     for (const auto& jv : sm.joints)
       for (int k = 0; k < 4; ++k) jts.push_back(static_cast<std::uint16_t>(std::max(0, jv[k])));
@@ -245,6 +313,7 @@ class GlbWriter {
   const int J_;
   tinygltf::Model m_;
   std::vector<Vec3> world_;  // joint positions at rest, metres
+  std::map<std::uint64_t, int> textures_;  // Texture::id -> glTF texture
   std::vector<int> roots_;
 };
 

@@ -19,6 +19,7 @@
 #include "segue/base/file.h"
 #include "segue/base/text.h"
 #include "assimp_import.h"
+#include "detail/scene_materials.h"
 
 namespace segue {
 
@@ -104,7 +105,8 @@ bool is_scene_file(const std::string& path) {
 }
 
 namespace {
-Result<SceneMotion> from_scene(const aiScene* sc, const std::string& path);
+// `images_beside`: the character's own folder holds its image files (false when read from memory).
+Result<SceneMotion> from_scene(const aiScene* sc, const std::string& path, bool images_beside = true);
 // The importer settings every read uses.
 using detail::configure_assimp;
 using detail::kAssimpFlags;
@@ -132,7 +134,7 @@ Result<SceneMotion> read_scene_memory_here(std::span<const std::uint8_t> bytes, 
   configure_assimp(imp);
   const aiScene* sc = imp.ReadFileFromMemory(bytes.data(), bytes.size(), kAssimpFlags, format.c_str());
   if (!sc || !sc->mRootNode) return Error("cannot read this as " + format + ": " + imp.GetErrorString(), name);
-  return from_scene(sc, name);
+  return from_scene(sc, name, false);
 }
 
 // ---- Isolation: Assimp's parsers crash on some malformed files (fuzzing found a SEGV in its
@@ -211,6 +213,16 @@ std::string serialize(const Result<SceneMotion>& r) {
     w.b.append(reinterpret_cast<const char*>(m.clip.rotations(f).data()), m.clip.rotations(f).size_bytes());
     w.b.append(reinterpret_cast<const char*>(m.clip.translations(f).data()), m.clip.translations(f).size_bytes());
   }
+  // Textures once each (materials share them), then meshes naming them by index.
+  std::vector<const Texture*> textures;
+  for (const SkinnedMesh& x : m.meshes)
+    if (const Texture* t = x.material.texture.get(); t && std::find(textures.begin(), textures.end(), t) == textures.end()) textures.push_back(t);
+  w.pod(static_cast<std::uint64_t>(textures.size()));
+  for (const Texture* t : textures) {
+    w.str(t->name);
+    w.str(t->mime_type);
+    w.vec(t->bytes);
+  }
   w.pod(static_cast<std::uint64_t>(m.meshes.size()));
   for (const SkinnedMesh& x : m.meshes) {
     w.str(x.name);
@@ -219,6 +231,17 @@ std::string serialize(const Result<SceneMotion>& r) {
     w.vec(x.triangles);
     w.vec(x.joints);
     w.vec(x.weights);
+    w.vec(x.uvs);
+    w.vec(x.colors);
+    const Material& mt = x.material;
+    w.str(mt.name);
+    w.pod(mt.base_color);
+    const auto ti = std::find(textures.begin(), textures.end(), mt.texture.get());
+    w.pod(static_cast<std::int64_t>(mt.texture ? ti - textures.begin() : -1));
+    w.pod(static_cast<std::uint8_t>(mt.alpha_mode));
+    w.pod(mt.alpha_cutoff);
+    w.pod(static_cast<std::uint8_t>(mt.double_sided));
+    w.pod(static_cast<std::uint8_t>(mt.authored));
   }
   w.vec(m.bind_positions);
   w.str(m.animation);
@@ -265,6 +288,16 @@ Result<SceneMotion> deserialize(std::string_view bytes, const std::string& name)
     std::memcpy(m.clip.translations(f).data(), r.b.data(), m.clip.translations(f).size_bytes());
     r.b.remove_prefix(m.clip.translations(f).size_bytes());
   }
+  std::vector<std::shared_ptr<const Texture>> textures;
+  const auto nt = r.pod<std::uint64_t>();
+  for (std::uint64_t k = 0; k < nt && r.ok; ++k) {
+    Texture t;
+    t.id = next_texture_id();
+    t.name = r.str();
+    t.mime_type = r.str();
+    t.bytes = r.vec<std::uint8_t>();
+    textures.push_back(std::make_shared<const Texture>(std::move(t)));
+  }
   const auto nm = r.pod<std::uint64_t>();
   for (std::uint64_t k = 0; k < nm && r.ok; ++k) {
     SkinnedMesh x;
@@ -275,6 +308,18 @@ Result<SceneMotion> deserialize(std::string_view bytes, const std::string& name)
     x.triangles = r.vec<std::array<std::uint32_t, 3>>();
     x.joints = r.vec<std::array<int, 4>>();
     x.weights = r.vec<std::array<float, 4>>();
+    x.uvs = r.vec<std::array<float, 2>>();
+    x.colors = r.vec<std::array<float, 4>>();
+    Material& mt = x.material;
+    mt.name = r.str();
+    mt.base_color = r.pod<std::array<float, 4>>();
+    const auto ti = r.pod<std::int64_t>();
+    if (ti >= 0 && static_cast<std::uint64_t>(ti) < textures.size()) mt.texture = textures[static_cast<std::size_t>(ti)];
+    const auto am = r.pod<std::uint8_t>();
+    mt.alpha_mode = am <= 2 ? static_cast<AlphaMode>(am) : AlphaMode::Opaque;
+    mt.alpha_cutoff = r.pod<float>();
+    mt.double_sided = r.pod<std::uint8_t>() != 0;
+    mt.authored = r.pod<std::uint8_t>() != 0;
     m.meshes.push_back(std::move(x));
   }
   m.bind_positions = r.vec<Vec3>();
@@ -399,9 +444,10 @@ namespace {
 // (parents first), build_skeleton (bind pose), sample_animation (the animation's own key rate,
 // sampled per block of frames) and read_mesh (each skinned mesh, in world coordinates at bind).
 struct SceneReader {
-  SceneReader(const aiScene* scene, const std::string& file) : sc(scene), path(file) {}
+  SceneReader(const aiScene* scene, const std::string& file, bool images_beside) : sc(scene), path(file), looks(scene, images_beside ? file : "") {}
   const aiScene* sc;
   const std::string& path;
+  detail::MaterialReader looks;
   SceneMotion out;
   std::map<std::string, const aiNode*> by_name;
   std::map<const aiNode*, Xf> rest_world;
@@ -449,8 +495,14 @@ struct SceneReader {
       for (unsigned mi : meshes) {
         const aiMesh* m = sc->mMeshes[mi];
         if (m->mNumBones == 0 || !(m->mPrimitiveTypes & aiPrimitiveType_TRIANGLE)) continue;
-        out.meshes.push_back(read_mesh(node, m));
+        SkinnedMesh& sm = out.meshes.emplace_back(read_mesh(node, m));
+        // The name the author gave the object ("head"), not its mesh data's ("Sphere"), when
+        // the node holds one mesh (a node with several materials holds a mesh per material).
+        if (meshes.size() == 1 && node->mName.length > 0) sm.name = node->mName.C_Str();
+        sm.material = looks.material(m->mMaterialIndex);
+        detail::MaterialReader::read_vertex_attributes(m, sm);
       }
+    for (std::string& w : looks.warnings) out.warnings.push_back(std::move(w));
     return std::move(out);
   }
 
@@ -867,7 +919,7 @@ SkinnedMesh SceneReader::read_mesh(const aiNode* node, const aiMesh* m) {
   return sm;
 }
 
-Result<SceneMotion> from_scene(const aiScene* sc, const std::string& path) { return SceneReader(sc, path).read(); }
+Result<SceneMotion> from_scene(const aiScene* sc, const std::string& path, bool images_beside) { return SceneReader(sc, path, images_beside).read(); }
 
 }  // namespace
 

@@ -5,6 +5,7 @@
 #include <unistd.h>
 
 #include <csignal>
+#include <cstdint>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -42,6 +43,20 @@ Result<Image> read_png(const std::string& path) {
   int w = 0, h = 0, n = 0;
   unsigned char* data = stbi_load(path.c_str(), &w, &h, &n, 4);
   if (!data) return Error(path + ": cannot read as an image (" + (stbi_failure_reason() ? stbi_failure_reason() : "unknown") + ")");
+  Image im{w, h, std::vector<std::uint8_t>(data, data + static_cast<std::size_t>(w) * static_cast<std::size_t>(h) * 4)};
+  stbi_image_free(data);
+  return im;
+}
+
+Result<Image> decode_image(std::span<const std::uint8_t> bytes, const std::string& name) {
+  constexpr int kMaxSide = 16384;
+  int w = 0, h = 0, n = 0;
+  if (bytes.empty() || bytes.size() > static_cast<std::size_t>(INT32_MAX)) return Error(name + ": not an image (empty or over 2 GB)");
+  const int len = static_cast<int>(bytes.size());
+  if (!stbi_info_from_memory(bytes.data(), len, &w, &h, &n)) return Error(name + ": not an image stb reads (" + (stbi_failure_reason() ? stbi_failure_reason() : "unknown") + ")");
+  if (w < 1 || h < 1 || w > kMaxSide || h > kMaxSide) return Error(name + ": image of " + std::to_string(w) + "x" + std::to_string(h) + " pixels (at most " + std::to_string(kMaxSide) + " a side)");
+  unsigned char* data = stbi_load_from_memory(bytes.data(), len, &w, &h, &n, 4);
+  if (!data) return Error(name + ": cannot decode the image (" + (stbi_failure_reason() ? stbi_failure_reason() : "unknown") + ")");
   Image im{w, h, std::vector<std::uint8_t>(data, data + static_cast<std::size_t>(w) * static_cast<std::size_t>(h) * 4)};
   stbi_image_free(data);
   return im;

@@ -480,6 +480,7 @@ const SkeletonDefinition* humanoid_definition() {
 SkinnedMesh make_mesh(const Skeleton& s, int handle, const JointMap* given, MannequinInfo& info) {
   SkinnedMesh m;
   m.name = "mannequin";
+  m.material.name = "mannequin";  // not authored: drawn and exported in its character's colour
   m.id = next_mesh_id();
   if (s.num_joints() == 0) return m;
   std::vector<Part> parts;

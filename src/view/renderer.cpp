@@ -1,5 +1,7 @@
 #include "segue/view/renderer.h"
 
+#include "segue/view/image.h"
+
 #define GL_GLEXT_PROTOTYPES 1
 #include <GL/gl.h>
 #include <GL/glext.h>
@@ -7,6 +9,7 @@
 #include <algorithm>
 #include <cmath>
 #include <map>
+#include <array>
 #include <vector>
 
 namespace segue {
@@ -100,21 +103,54 @@ void main() {
 }
 )";
 
+// Posed bodies: positions and normals from the skinning pass; UVs and vertex colours (linear)
+// from the mesh. u_color is the material's base colour already in display (sRGB) values.
 constexpr const char* kPosedVs = R"(#version 330 core
 layout(location = 0) in vec3 a_pos;
 layout(location = 1) in vec3 a_nrm;
+layout(location = 2) in vec2 a_uv;
+layout(location = 3) in vec4 a_vcol;
 uniform mat4 u_vp;
 uniform mat4 u_flatten;
 uniform int u_shadow;
 uniform vec4 u_color;
 out vec3 v_nrm;
 out vec4 v_col;
+out vec2 v_uv;
 void main() {
   vec4 w = vec4(a_pos, 1.0);
   if (u_shadow == 1) w = u_flatten * w;
   gl_Position = u_vp * w;
   v_nrm = a_nrm;
-  v_col = u_color;
+  v_col = u_color * vec4(pow(clamp(a_vcol.rgb, 0.0, 1.0), vec3(1.0 / 2.2)), a_vcol.a);
+  v_uv = a_uv;
+}
+)";
+
+// u_mode: 0 opaque, 1 mask (fragments under u_cutoff dropped), 2 blend.
+constexpr const char* kPosedFs = R"(#version 330 core
+in vec3 v_nrm;
+in vec4 v_col;
+in vec2 v_uv;
+uniform int u_two_sided;
+uniform int u_shadow;
+uniform vec4 u_shadow_color;
+uniform int u_has_tex;
+uniform sampler2D u_tex;
+uniform int u_mode;
+uniform float u_cutoff;
+out vec4 o_col;
+void main() {
+  vec4 base = v_col;
+  if (u_has_tex == 1) base *= texture(u_tex, v_uv);
+  if (u_mode == 1 && base.a < u_cutoff) discard;
+  if (u_shadow == 1) { o_col = u_shadow_color; return; }
+  vec3 n = normalize(u_two_sided == 1 && !gl_FrontFacing ? -v_nrm : v_nrm);
+  vec3 key = normalize(vec3(0.35, 0.9, 0.45));
+  float diffuse = max(dot(n, key), 0.0);
+  float sky = 0.5 + 0.5 * n.y;
+  vec3 c = base.rgb * (0.28 + 0.22 * sky + 0.62 * diffuse);
+  o_col = vec4(min(c, vec3(1.0)), u_mode == 2 ? base.a : 1.0);
 }
 )";
 
@@ -257,12 +293,24 @@ void ball_instance(std::vector<float>& out, const Vec3& p, float r, const Color&
 
 }  // namespace
 
-// A skinned mesh on the GPU: positions+normals, joints (int), weights; triangles.
+// A skinned mesh on the GPU: positions+normals, joints (int), weights; triangles; UVs and
+// vertex colours (`abo`, 6 floats a vertex) when the mesh has either.
 struct SkinBuffers {
-  GLuint vao = 0, vbo = 0, jbo = 0, ibo = 0;
+  GLuint vao = 0, vbo = 0, jbo = 0, ibo = 0, abo = 0;
   GLsizei count = 0;
   bool used = false;
+  bool uvs = false, colors = false;
 };
+
+// A decoded texture on the GPU (0: the image could not be decoded; drawn without it).
+struct GpuTexture {
+  GLuint tex = 0;
+  bool used = false;
+  bool used_before = false;  // decoding was tried (a failed decode is not retried every frame)
+};
+
+// sRGB display value of a linear channel (what the shaders work in).
+float to_display(float linear) { return linear <= 0.0031308f ? 12.92f * linear : 1.055f * std::pow(linear, 1 / 2.4f) - 0.055f; }
 
 // One drawn body's posed vertices (positions and normals, 6 floats each), written by the skinning
 // pass; a VAO over them with the mesh's triangles.
@@ -278,6 +326,7 @@ struct Renderer::Impl {
   std::vector<std::vector<Posed>> posed;  // per skin of the draw list, per mesh
   GLuint palette_buf = 0, palette_tex = 0;
   std::map<std::uint64_t, SkinBuffers> skins;  // by SkinnedMesh::id; unused ones are freed after each draw
+  std::map<std::uint64_t, GpuTexture> textures;  // by Texture::id; likewise
   Mesh ball, bone;
   GLuint line_vao = 0, line_vbo = 0;
   std::vector<float> scratch, balls, bones, lines;
@@ -330,9 +379,44 @@ struct Renderer::Impl {
     glBufferData(GL_ELEMENT_ARRAY_BUFFER, static_cast<GLsizeiptr>(mesh.triangles.size() * sizeof(mesh.triangles[0])), mesh.triangles.data(), GL_STATIC_DRAW);
     b.count = static_cast<GLsizei>(mesh.triangles.size() * 3);
     glBindVertexArray(0);
+    const std::size_t nv = mesh.positions.size();
+    b.uvs = mesh.uvs.size() == nv;
+    b.colors = mesh.colors.size() == nv;
+    if (b.uvs || b.colors) {
+      std::vector<float> a;
+      a.reserve(nv * 6);
+      for (std::size_t i = 0; i < nv; ++i) {
+        const auto uv = b.uvs ? mesh.uvs[i] : std::array<float, 2>{0, 0};
+        const auto c = b.colors ? mesh.colors[i] : std::array<float, 4>{1, 1, 1, 1};
+        a.insert(a.end(), {uv[0], uv[1], c[0], c[1], c[2], c[3]});
+      }
+      glGenBuffers(1, &b.abo);
+      glBindBuffer(GL_ARRAY_BUFFER, b.abo);
+      glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(a.size() * sizeof(float)), a.data(), GL_STATIC_DRAW);
+    }
     return b;
   }
+  // The texture's GL name, decoded and uploaded (with mipmaps) the first time it is drawn.
+  GLuint texture(const Texture& t) {
+    GpuTexture& g = textures[t.id];
+    g.used = true;
+    if (g.tex || g.used_before) return g.tex;
+    g.used_before = true;
+    auto im = decode_image(t.bytes, t.name);
+    if (!im) return 0;
+    glGenTextures(1, &g.tex);
+    glBindTexture(GL_TEXTURE_2D, g.tex);
+    glPixelStorei(GL_UNPACK_ALIGNMENT, 1);
+    glTexImage2D(GL_TEXTURE_2D, 0, GL_RGBA8, im->width, im->height, 0, GL_RGBA, GL_UNSIGNED_BYTE, im->rgba.data());
+    glGenerateMipmap(GL_TEXTURE_2D);
+    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_LINEAR_MIPMAP_LINEAR);
+    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_LINEAR);
+    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_S, GL_REPEAT);  // glTF's default sampler
+    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_T, GL_REPEAT);
+    return g.tex;
+  }
   static void release(SkinBuffers& b) {
+    glDeleteBuffers(1, &b.abo);
     glDeleteBuffers(1, &b.vbo);
     glDeleteBuffers(1, &b.jbo);
     glDeleteBuffers(1, &b.ibo);
@@ -375,6 +459,16 @@ struct Renderer::Impl {
         glVertexAttribPointer(0, 3, GL_FLOAT, GL_FALSE, 6 * sizeof(float), nullptr);
         glEnableVertexAttribArray(1);
         glVertexAttribPointer(1, 3, GL_FLOAT, GL_FALSE, 6 * sizeof(float), reinterpret_cast<void*>(3 * sizeof(float)));
+        if (b.abo) {
+          glBindBuffer(GL_ARRAY_BUFFER, b.abo);
+          glEnableVertexAttribArray(2);
+          glVertexAttribPointer(2, 2, GL_FLOAT, GL_FALSE, 6 * sizeof(float), nullptr);
+          glEnableVertexAttribArray(3);
+          glVertexAttribPointer(3, 4, GL_FLOAT, GL_FALSE, 6 * sizeof(float), reinterpret_cast<void*>(2 * sizeof(float)));
+        } else {  // the constant attribute values (glVertexAttrib4f below) apply
+          glDisableVertexAttribArray(2);
+          glDisableVertexAttribArray(3);
+        }
         p.ibo = b.ibo;
         glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, p.ibo);
         glBindVertexArray(b.vao);
@@ -388,18 +482,66 @@ struct Renderer::Impl {
     glDisable(GL_RASTERIZER_DISCARD);
     glBindVertexArray(0);
   }
-  // Draws the posed bodies with the posed program (its uniforms u_vp, u_flatten, u_shadow set).
-  void draw_skins(const DrawList& d) {
-    for (std::size_t k = 0; k < d.skins.size() && k < posed.size(); ++k) {
-      const auto& sk = d.skins[k];
-      glUniform4f(glGetUniformLocation(posed_prog, "u_color"), sk.color.r, sk.color.g, sk.color.b, sk.color.a);
-      for (std::size_t i = 0; i < sk.meshes->size() && i < posed[k].size(); ++i) {
-        const SkinnedMesh& mesh = (*sk.meshes)[i];
-        glBindVertexArray(posed[k][i].vao);
-        glDrawElements(GL_TRIANGLES, static_cast<GLsizei>(mesh.triangles.size() * 3), GL_UNSIGNED_INT, nullptr);
+  // Draws the posed bodies with the posed program (its uniforms u_vp, u_flatten, u_shadow set):
+  // opaque and masked meshes first, then blended ones over them without writing depth.
+  // `lit`: the lit pass (materials, culling, blending); else the shadow pass (shapes only).
+  void draw_skins(const DrawList& d, bool lit) {
+    glVertexAttrib2f(2, 0, 0);
+    glVertexAttrib4f(3, 1, 1, 1, 1);
+    for (const bool blended : {false, true}) {
+      if (blended && !lit) break;
+      for (std::size_t k = 0; k < d.skins.size() && k < posed.size(); ++k) {
+        const auto& sk = d.skins[k];
+        for (std::size_t i = 0; i < sk.meshes->size() && i < posed[k].size(); ++i) {
+          const SkinnedMesh& mesh = (*sk.meshes)[i];
+          const Material& mt = mesh.material;
+          const bool blend = lit && mt.authored && mt.alpha_mode == AlphaMode::Blend;
+          if (blend != blended) continue;
+          set_material(sk, mesh, lit);
+          if (blend) {
+            glEnable(GL_BLEND);
+            glBlendFunc(GL_SRC_ALPHA, GL_ONE_MINUS_SRC_ALPHA);
+            glDepthMask(GL_FALSE);
+          }
+          const bool cull = lit && mt.authored && !mt.double_sided;
+          if (cull) glEnable(GL_CULL_FACE);
+          glBindVertexArray(posed[k][i].vao);
+          glDrawElements(GL_TRIANGLES, static_cast<GLsizei>(mesh.triangles.size() * 3), GL_UNSIGNED_INT, nullptr);
+          if (cull) glDisable(GL_CULL_FACE);
+          if (blend) {
+            glDisable(GL_BLEND);
+            glDepthMask(GL_TRUE);
+          }
+        }
       }
     }
     glBindVertexArray(0);
+  }
+  // The posed program's material uniforms for one mesh: its authored look (mixed with the
+  // character's colour by the skin's tint) or the character's colour.
+  void set_material(const DrawList::Skin& sk, const SkinnedMesh& mesh, bool lit) {
+    const Material& mt = mesh.material;
+    Color c = sk.color;
+    GLuint tex = 0;
+    int mode = 0;
+    if (mt.authored) {
+      const float t = sk.tint;
+      const auto mix = [t](float authored, float own) { return authored * (1 - t) + own * t; };
+      c = {mix(to_display(mt.base_color[0]), c.r), mix(to_display(mt.base_color[1]), c.g), mix(to_display(mt.base_color[2]), c.b), mt.base_color[3]};
+      if (mt.texture && mesh.uvs.size() == mesh.positions.size()) tex = texture(*mt.texture);
+      mode = mt.alpha_mode == AlphaMode::Mask ? 1 : mt.alpha_mode == AlphaMode::Blend ? 2 : 0;
+    }
+    glUniform4f(glGetUniformLocation(posed_prog, "u_color"), c.r, c.g, c.b, c.a);
+    // The shadow pass keeps cut-outs (mask) but not textures' colours.
+    glUniform1i(glGetUniformLocation(posed_prog, "u_has_tex"), tex && (lit || mode == 1) ? 1 : 0);
+    glUniform1i(glGetUniformLocation(posed_prog, "u_mode"), mode);
+    glUniform1f(glGetUniformLocation(posed_prog, "u_cutoff"), mt.alpha_cutoff);
+    if (tex) {
+      glActiveTexture(GL_TEXTURE1);
+      glBindTexture(GL_TEXTURE_2D, tex);
+      glUniform1i(glGetUniformLocation(posed_prog, "u_tex"), 1);
+      glActiveTexture(GL_TEXTURE0);
+    }
   }
   // One line segment, two vertices of position and colour, appended to `lines`.
   void add_line(const Vec3& a, const Vec3& b, const Color& c) {
@@ -463,7 +605,7 @@ struct Renderer::Impl {
       glUniformMatrix4fv(glGetUniformLocation(posed_prog, "u_flatten"), 1, GL_FALSE, flatten.data());
       glUniform4f(glGetUniformLocation(posed_prog, "u_shadow_color"), 0.05f, 0.06f, 0.08f, st.shadow_alpha);
       glUniform1i(glGetUniformLocation(posed_prog, "u_shadow"), 1);
-      draw_skins(d);
+      draw_skins(d, false);
       glUseProgram(mesh_prog);
     }
     glDisable(GL_POLYGON_OFFSET_FILL);
@@ -481,14 +623,22 @@ struct Renderer::Impl {
       glUseProgram(posed_prog);
       glUniformMatrix4fv(glGetUniformLocation(posed_prog, "u_vp"), 1, GL_FALSE, vp.data());
       glUniform1i(glGetUniformLocation(posed_prog, "u_shadow"), 0);
-      glUniform1i(glGetUniformLocation(posed_prog, "u_lit"), 1);
       glUniform1i(glGetUniformLocation(posed_prog, "u_two_sided"), 1);
-      draw_skins(d);
+      draw_skins(d, true);
     }
   }
 
-  // GPU copies of meshes no longer drawn are freed.
+  // GPU copies of meshes and textures no longer drawn are freed.
   void release_unused() {
+    for (auto it = textures.begin(); it != textures.end();) {
+      if (!it->second.used) {
+        glDeleteTextures(1, &it->second.tex);
+        it = textures.erase(it);
+      } else {
+        it->second.used = false;
+        ++it;
+      }
+    }
     for (auto it = skins.begin(); it != skins.end();) {
       if (!it->second.used) {
         release(it->second);
@@ -543,7 +693,7 @@ Result<std::unique_ptr<Renderer>> Renderer::create() {
   auto tt = program(texture_vs.c_str(), nullptr);
   if (!tt) return tt.error();
   m.skin_tf_tex_prog = *tt;
-  auto pp = program(kPosedVs, kMeshFs);
+  auto pp = program(kPosedVs, kPosedFs);
   if (!pp) return pp.error();
   m.skin_tf_prog = *tp;
   m.posed_prog = *pp;
@@ -587,6 +737,7 @@ Renderer::~Renderer() {
   glDeleteBuffers(1, &impl_->line_vbo);
   glDeleteVertexArrays(1, &impl_->line_vao);
   for (auto& [id, b] : impl_->skins) Impl::release(b);
+  for (auto& [id, t] : impl_->textures) glDeleteTextures(1, &t.tex);
   glDeleteTextures(1, &impl_->palette_tex);
   glDeleteBuffers(1, &impl_->palette_buf);
   for (auto& v : impl_->posed)

@@ -123,7 +123,7 @@ class CharacterShapes {
 
   // The skinned body, its shadow as capsules, and the skeleton as lines over it when asked.
   void skinned() {
-    DrawList::Skin sk{c_.meshes, {}, color_of(-2)};
+    DrawList::Skin sk{c_.meshes, {}, color_of(-2), highlighted(-2) ? 0.5f : 0.0f};
     skin_palette(wr_, p_, c_.rest, sk.palette, c_.bind);
     d_.skins.push_back(std::move(sk));
     for (int j = 0; j < s_.num_joints(); ++j) grow(p_[j]);

@@ -6,6 +6,7 @@
 #include <fstream>
 #include <sstream>
 
+#include "segue/base/file.h"
 #include "segue/clip/fk.h"
 #include "segue/io/load.h"
 #include "segue/io/scene.h"
@@ -217,4 +218,78 @@ TEST(Scene, AFileThatCrashesAssimpIsAnErrorAboutIt) {
   auto db = build_database(test::temp_path("crashes_assimp.sqlite"), {dir}, d);
   ASSERT_FALSE(db.ok());
   EXPECT_EQ(db.error().file, bad) << db.error().to_string();
+}
+
+// Blockman (written by Blender: two meshes, two materials, a checker texture embedded in the .glb
+// and beside the .fbx, UVs) keeps its looks through either file, and through the isolated reader.
+TEST(Scene, BlockmanKeepsItsMaterialsTextureAndUvs) {
+  const std::string dir = test::shared_data() + "/../characters/blockman";
+  if (test::shared_data().empty() || !std::filesystem::exists(dir)) GTEST_SKIP() << "no shared blockman";
+  auto checker = read_text_file(dir + "/checker.png", 1 << 20);
+  ASSERT_TRUE(checker.ok());
+  for (const char* name : {"blockman.glb", "blockman.fbx"}) {
+    SCOPED_TRACE(name);
+    for (const bool isolated : {false, true}) {
+      auto r = isolated ? std::move(read_scenes({dir + "/" + name}, 1)[0]) : read_scene(dir + "/" + name);
+      ASSERT_TRUE(r.ok()) << r.error().to_string();
+      ASSERT_EQ(r->meshes.size(), 2u);
+      const SkinnedMesh* body = nullptr;
+      const SkinnedMesh* head = nullptr;
+      for (const auto& m : r->meshes) (m.material.texture ? body : head) = &m;
+      ASSERT_TRUE(body && head) << "one mesh textured, one plain";
+      EXPECT_EQ(body->material.name, "skin_checker");
+      EXPECT_EQ(head->material.name, "head_blue");
+      EXPECT_TRUE(body->material.authored);
+      EXPECT_NEAR(head->material.base_color[0], 0.1, 0.01);
+      EXPECT_NEAR(head->material.base_color[1], 0.3, 0.01);
+      EXPECT_NEAR(head->material.base_color[2], 0.9, 0.01);
+      const Texture& t = *body->material.texture;
+      EXPECT_EQ(t.mime_type, "image/png");
+      EXPECT_EQ((texture_size(t)), (std::array<int, 2>{64, 64}));
+      EXPECT_EQ(std::string(t.bytes.begin(), t.bytes.end()), *checker) << "the image exactly as Blender wrote it";
+      ASSERT_EQ(body->uvs.size(), body->positions.size());
+      float lo = 1, hi = 0;
+      for (const auto& uv : body->uvs) lo = std::min({lo, uv[0], uv[1]}), hi = std::max({hi, uv[0], uv[1]});
+      EXPECT_GE(lo, -1e-4f);
+      EXPECT_LE(hi, 1 + 1e-4f);
+      EXPECT_GT(hi - lo, 0.9f) << "Smart UV Project spreads the islands over the image";
+    }
+  }
+}
+
+// A character's looks survive segue's .glb: mesh names, materials, the image's bytes, UVs (read
+// back through Assimp, as Blender's and three.js's importers see the same glTF fields).
+TEST(Scene, ACharactersLooksSurviveTheGlbExport) {
+  const std::string dir = test::shared_data() + "/../characters/blockman";
+  if (test::shared_data().empty() || !std::filesystem::exists(dir)) GTEST_SKIP() << "no shared blockman";
+  for (const char* name : {"blockman.glb", "blockman.fbx"}) {
+    SCOPED_TRACE(name);
+    auto in = read_scene(dir + "/" + name);
+    ASSERT_TRUE(in.ok()) << in.error().to_string();
+    Body body{in->meshes, {}, in->bind_positions};
+    GltfExportOptions o;
+    o.body = &body;
+    o.metres_per_unit = 1;
+    const std::string out = test::temp_path(std::string("looks_") + name + ".glb");
+    ASSERT_TRUE(save_glb(in->skeleton, in->clip, out, o).ok());
+    auto back = read_scene(out);
+    ASSERT_TRUE(back.ok()) << back.error().to_string();
+    ASSERT_EQ(back->meshes.size(), in->meshes.size());
+    for (std::size_t i = 0; i < in->meshes.size(); ++i) {
+      const SkinnedMesh &a = in->meshes[i], &b = back->meshes[i];
+      EXPECT_EQ(b.name, a.name);
+      EXPECT_TRUE(a.name == "body" || a.name == "head") << a.name << ": the object's name, not its mesh data's";
+      EXPECT_EQ(b.material.name, a.material.name);
+      for (int k = 0; k < 4; ++k) EXPECT_NEAR(b.material.base_color[k], a.material.base_color[k], 1e-6);
+      ASSERT_EQ(!a.material.texture, !b.material.texture);
+      if (a.material.texture) {
+        EXPECT_EQ(b.material.texture->bytes, a.material.texture->bytes);
+      }
+      ASSERT_EQ(b.uvs.size(), a.uvs.size());
+      ASSERT_EQ(b.positions.size(), a.positions.size());
+      float worst = 0;
+      for (std::size_t v = 0; v < a.uvs.size(); ++v) worst = std::max({worst, std::fabs(a.uvs[v][0] - b.uvs[v][0]), std::fabs(a.uvs[v][1] - b.uvs[v][1])});
+      EXPECT_LT(worst, 1e-6);
+    }
+  }
 }

@@ -7,12 +7,14 @@
 #include <string>
 
 #include <nlohmann/json.hpp>
+#include <set>
 #include <sys/wait.h>
 
 #include "segue/database/database.h"
 #include "segue/io/bvh.h"
 #include "segue/io/load.h"
 #include "segue/io/motion.h"
+#include "segue/io/scene.h"
 #include "segue/retarget/definition.h"
 #include "segue/sample/locomotion.h"
 #include "segue/view/offscreen.h"
@@ -110,6 +112,44 @@ TEST(Render, EveryRigFamilyMatchesItsGoldenImage) {
     EXPECT_LT(static_cast<double>(d.mismatched) / static_cast<double>(d.pixels), 0.003)
         << name << ": " << d.mismatched << " of " << d.pixels << " pixels differ";
   }
+}
+
+// Blockman (shared/characters: a checker-textured body, a plain blue head) is drawn with its
+// texture and colours; the same meshes without their materials are one flat colour.
+TEST(Render, ACharacterIsDrawnWithItsTextureAndColours) {
+  const std::string file = test::shared_data() + "/../characters/blockman/blockman.glb";
+  if (test::shared_data().empty() || !std::filesystem::exists(file)) GTEST_SKIP() << "no shared blockman";
+  auto sc = read_scene(file);
+  ASSERT_TRUE(sc.ok()) << sc.error().to_string();
+  struct Counts {
+    long long blue = 0, body = 0;
+    std::size_t colours = 0;
+  };
+  const auto count = [&](bool authored) {
+    std::vector<SkinnedMesh> meshes = sc->meshes;
+    for (SkinnedMesh& m : meshes) m.material.authored = authored;
+    const std::vector<Character> cs{Character::make("blockman", sc->skeleton, sc->clip, character_color(0), meshes)};
+    const Image im = render(cs, 0, {}, nullptr, 240, 320);
+    Counts c;
+    std::set<int> seen;
+    for (std::size_t p = 0; p < im.rgba.size(); p += 4) {
+      const int r = im.rgba[p], g = im.rgba[p + 1], b = im.rgba[p + 2];
+      if (b > 140 && r < 110 && b > g + 40) ++c.blue;
+      // Body pixels: saturated (the sky, ground and grid are greys and pale blues).
+      if (std::max({r, g, b}) - std::min({r, g, b}) > 60) {
+        ++c.body;
+        seen.insert((r >> 5) * 64 + (g >> 5) * 8 + (b >> 5));
+      }
+    }
+    c.colours = seen.size();
+    return c;
+  };
+  const Counts authored = count(true), flat = count(false);
+  std::printf("authored: %lld blue, %zu colours; flat: %lld blue, %zu colours\n", authored.blue, authored.colours, flat.blue, flat.colours);
+  EXPECT_GT(authored.blue, 300) << "the blue head";
+  EXPECT_LT(flat.blue, 20);
+  EXPECT_GT(authored.colours, 3 * std::max<std::size_t>(flat.colours, 4)) << "the colour grid's many hues against one shaded colour";
+  EXPECT_GT(authored.body, 2000);
 }
 
 TEST(Render, TheSkeletonIsWhereItsJointsProject) {

@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "segue/clip/clip.h"
+#include "segue/clip/material.h"
 #include "segue/math/quat.h"
 #include "segue/skeleton/skeleton.h"
 
@@ -23,6 +24,10 @@ struct SkinnedMesh {
   std::vector<std::array<std::uint32_t, 3>> triangles;
   std::vector<std::array<int, 4>> joints;     // per vertex: up to 4 skeleton joints (-1: none)
   std::vector<std::array<float, 4>> weights;  // per vertex: their weights, summing to 1
+  // Per vertex or empty: texture coordinates (origin top-left, material.h) and linear RGBA colours.
+  std::vector<std::array<float, 2>> uvs;
+  std::vector<std::array<float, 4>> colors;
+  Material material;
   // Identifies the mesh's contents for caches (GPU buffers): a new number whenever a mesh is
   // made or changed through these functions.
   std::uint64_t id = 0;

@@ -3,6 +3,7 @@
 // RGBA frames into ffmpeg (H.264 .mp4 in yuv420p, or .gif through a generated palette).
 #include <cstdint>
 #include <cstdio>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -18,6 +19,9 @@ struct Image {
 // Atomic (temporary beside `path`, renamed over).
 Status write_png(const std::string& path, const Image& image);
 Result<Image> read_png(const std::string& path);
+// A PNG or JPEG in memory (a character's texture) to RGBA; `name` names it in errors. Images
+// over 16384 pixels a side are refused before decoding (a hostile header cannot allocate 1 TB).
+Result<Image> decode_image(std::span<const std::uint8_t> bytes, const std::string& name);
 
 // Per-pixel comparison: the largest channel difference, and how many pixels differ by more than
 // `tolerance` in some channel. Sizes must match (else mismatched = every pixel).

@@ -85,10 +85,13 @@ struct DrawList {
   std::vector<Ball> balls;
   std::vector<Line> lines;  // trajectories
   // Skinned bodies: meshes in their bind pose and the frame's palette (skin_palette, metres).
+  // A mesh with an authored material (material.h) is drawn as its author made it, mixed with
+  // `color` by `tint` (0: as authored; highlighting mixes half); the mannequin is drawn in `color`.
   struct Skin {
     std::shared_ptr<const std::vector<SkinnedMesh>> meshes;
     std::vector<float> palette;
     Color color;
+    float tint = 0;
   };
   std::vector<Skin> skins;
   // The bodies' stand-in for cheap shadows: capsules along their bones, a little thicker than the
