@@ -10,6 +10,7 @@
 #include "segue/clip/fk.h"
 #include "segue/io/bvh.h"
 #include "segue/io/load.h"
+#include "segue/io/scene.h"
 #include "segue/sample/locomotion.h"
 
 namespace segue::cli {
@@ -43,6 +44,77 @@ nlohmann::json info_json(const std::string& path, const LoadedMotion& lm) {
   return j;
 }
 
+// What a character file holds besides its skeleton: its meshes (vertices, triangles, the joints
+// weighted), materials and textures, from the scene reader's own result.
+nlohmann::json character_json(const SceneMotion& sc) {
+  nlohmann::json meshes = nlohmann::json::array(), materials = nlohmann::json::array(), textures = nlohmann::json::array();
+  std::vector<const Texture*> seen_textures;
+  std::vector<std::string> seen_materials;
+  std::vector<bool> weighted(static_cast<std::size_t>(sc.skeleton.num_joints()), false);
+  for (const SkinnedMesh& m : sc.meshes) {
+    for (std::size_t v = 0; v < m.joints.size(); ++v)
+      for (int k = 0; k < 4; ++k)
+        if (m.joints[v][k] >= 0 && m.weights[v][k] > 0) weighted[static_cast<std::size_t>(m.joints[v][k])] = true;
+    meshes.push_back({{"name", m.name},
+                      {"vertices", m.positions.size()},
+                      {"triangles", m.triangles.size()},
+                      {"material", m.material.name},
+                      {"uvs", !m.uvs.empty()},
+                      {"vertex_colors", !m.colors.empty()}});
+    const Material& mt = m.material;
+    if (std::find(seen_materials.begin(), seen_materials.end(), mt.name) == seen_materials.end()) {
+      seen_materials.push_back(mt.name);
+      nlohmann::json j = {{"name", mt.name},
+                          {"base_color", mt.base_color},
+                          {"alpha_mode", alpha_mode_name(mt.alpha_mode)},
+                          {"double_sided", mt.double_sided},
+                          {"texture", mt.texture ? nlohmann::json(mt.texture->name) : nlohmann::json()}};
+      materials.push_back(j);
+    }
+    if (const Texture* t = mt.texture.get(); t && std::find(seen_textures.begin(), seen_textures.end(), t) == seen_textures.end()) {
+      seen_textures.push_back(t);
+      const auto wh = texture_size(*t);
+      textures.push_back({{"name", t->name}, {"type", t->mime_type}, {"width", wh[0]}, {"height", wh[1]}, {"bytes", t->bytes.size()}});
+    }
+  }
+  return {{"meshes", meshes},
+          {"materials", materials},
+          {"textures", textures},
+          {"bones_weighted", std::count(weighted.begin(), weighted.end(), true)},
+          {"animations", sc.animations},
+          {"animation", sc.animation}};
+}
+
+std::string kib(long long bytes) {
+  char b[32];
+  if (bytes < 1024) return std::to_string(bytes) + " bytes";
+  std::snprintf(b, sizeof b, bytes < (1 << 20) ? "%.1f KiB" : "%.1f MiB", bytes < (1 << 20) ? bytes / 1024.0 : bytes / 1048576.0);
+  return b;
+}
+
+void print_character(const nlohmann::json& c) {
+  long long verts = 0, tris = 0;
+  for (const auto& m : c["meshes"]) verts += m["vertices"].get<long long>(), tris += m["triangles"].get<long long>();
+  std::printf("  meshes      %zu (%lld vertices, %lld triangles)%s\n", c["meshes"].size(), verts, tris, c["meshes"].empty() ? ": an armature only, drawn as the mannequin" : "");
+  for (const auto& m : c["meshes"])
+    std::printf("    %-18s %lld vertices, %lld triangles, material '%s'%s%s\n", m["name"].get<std::string>().c_str(), m["vertices"].get<long long>(),
+                m["triangles"].get<long long>(), m["material"].get<std::string>().c_str(), m["uvs"].get<bool>() ? ", UVs" : "",
+                m["vertex_colors"].get<bool>() ? ", vertex colours" : "");
+  if (!c["meshes"].empty()) std::printf("  skin        %lld joints carry weights\n", c["bones_weighted"].get<long long>());
+  std::printf("  materials   %zu\n", c["materials"].size());
+  for (const auto& m : c["materials"]) {
+    const auto& b = m["base_color"];
+    std::printf("    %-18s base colour (%.3g, %.3g, %.3g, %.3g)%s, %s%s\n", m["name"].get<std::string>().c_str(), b[0].get<double>(), b[1].get<double>(),
+                b[2].get<double>(), b[3].get<double>(), m["texture"].is_null() ? "" : (" x '" + m["texture"].get<std::string>() + "'").c_str(),
+                m["alpha_mode"].get<std::string>().c_str(), m["double_sided"].get<bool>() ? ", two-sided" : "");
+  }
+  std::printf("  textures    %zu\n", c["textures"].size());
+  for (const auto& t : c["textures"])
+    std::printf("    %-18s %s %dx%d, %s\n", t["name"].get<std::string>().c_str(), t["type"].get<std::string>().c_str(), t["width"].get<int>(),
+                t["height"].get<int>(), kib(t["bytes"].get<long long>()).c_str());
+  std::printf("  animations  %d%s\n", c["animations"].get<int>(), c["animation"].get<std::string>().empty() ? "" : (" (read: '" + c["animation"].get<std::string>() + "')").c_str());
+}
+
 int cmd_info(const std::vector<std::string>& files, bool json, const ReadFlags& flags) {
   nlohmann::json all = nlohmann::json::array();
   int status = kOk;
@@ -56,7 +128,12 @@ int cmd_info(const std::vector<std::string>& files, bool json, const ReadFlags& 
       continue;
     }
     print_warnings(*r);
-    const nlohmann::json j = info_json(path, *r);
+    nlohmann::json j = info_json(path, *r);
+    if (is_scene_file(path)) {
+      // Read again for the meshes: load_motion keeps only the motion (a database build reads
+      // many files and needs no meshes).
+      if (auto sc = read_scene(path)) j["character"] = character_json(*sc);
+    }
     if (json) {
       all.push_back(j);
       continue;
@@ -74,6 +151,7 @@ int cmd_info(const std::vector<std::string>& files, bool json, const ReadFlags& 
     std::printf("  bounds      min (%s, %s, %s)  max (%s, %s, %s)\n", fmt_double(mn[0]).c_str(), fmt_double(mn[1]).c_str(), fmt_double(mn[2]).c_str(),
                 fmt_double(mx[0]).c_str(), fmt_double(mx[1]).c_str(), fmt_double(mx[2]).c_str());
     std::printf("  signature   %s\n", j["signature"].get<std::string>().c_str());
+    if (j.contains("character")) print_character(j["character"]);
   }
   progress.finish();
   if (json) std::printf("%s\n", all.dump(2).c_str());

@@ -453,6 +453,28 @@ TEST(Cli, ACharacterWithoutAMeshIsSaidSo) {
   EXPECT_NE(r.err.find("without a skinned mesh"), std::string::npos) << r.err;
 }
 
+// segue info on a character lists its meshes, skin, materials and textures; on an armature-only
+// file it says the meshes are missing.
+TEST(Cli, InfoListsACharactersMeshesMaterialsAndTextures) {
+  const std::string shared = std::string(SEGUE_SHARED_DATA) + "/..";
+  const std::string blockman = shared + "/characters/blockman/blockman.glb", bare = shared + "/exports/blender-3.4/bandai_walk_001.fbx";
+  if (!std::filesystem::exists(blockman) || !std::filesystem::exists(bare)) GTEST_SKIP() << "shared data absent";
+  const CliRun r = run("info --json " + blockman);
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto c = nlohmann::json::parse(r.out).at(0).at("character");
+  ASSERT_EQ(c["meshes"].size(), 2u);
+  EXPECT_EQ(c["meshes"][0]["name"], "body");
+  EXPECT_EQ(c["meshes"][1]["name"], "head");
+  EXPECT_EQ(c["materials"].size(), 2u);
+  ASSERT_EQ(c["textures"].size(), 1u);
+  EXPECT_EQ(c["textures"][0]["width"], 64);
+  EXPECT_EQ(c["textures"][0]["type"], "image/png");
+  EXPECT_EQ(c["bones_weighted"], 31);
+  const CliRun t = run("info " + bare);
+  ASSERT_EQ(t.code, 0) << t.err;
+  EXPECT_NE(t.out.find("an armature only"), std::string::npos) << t.out;
+}
+
 // A motion retargeted onto a character stands on its soles: the lowest skinned vertex of Geno under
 // a CMU walk is within 2 cm of the ground on planted frames (it sank 9-10 cm before the character's
 // own sole height was taken into account).
