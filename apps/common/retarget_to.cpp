@@ -75,4 +75,42 @@ Result<Retargeted> retarget_onto_character(const Skeleton& source, const Clip& c
   return r;
 }
 
+Result<FrameRetargeter> FrameRetargeter::make(const Skeleton& source, const Clip& sample, const std::string& character_path, const CharacterFile& character) {
+  auto def = find_definition("humanoid");
+  if (!def) return def.error();
+  auto sm = map_joints(source, &sample, *def);
+  if (!sm) return sm.error();
+  auto tm = map_joints(character.skeleton, &character.clip, *def);
+  if (!tm) return Error(character_path + ": " + tm.error().to_string());
+  FrameRetargeter r;
+  r.source_ = source;
+  r.target_ = character.skeleton;
+  r.plan_ = plan_between(*def, *sm, r.target_, *tm);
+  r.options_.keep_feet = false;
+  r.options_.measure = false;
+  r.options_.target_neutral = target_neutral_pose(r.target_, character.clip, r.plan_);
+  int hips = -1;
+  for (std::size_t t = 0; t < r.plan_.source_of.size() && hips < 0; ++t) hips = r.plan_.source_of[t];
+  r.options_.source_neutral = hips >= 0 ? neutral_pose(source, sample, hips) : std::vector<Quat>(static_cast<std::size_t>(source.num_joints()), quat_identity());
+  // The soles' offset from the sample, as retarget_onto_character finds it for a whole clip.
+  auto on = retarget(source, sample, r.target_, r.plan_, r.options_);
+  if (!on) return on.error();
+  if (!character.meshes.empty()) {
+    const BodyJoints feet = find_body_joints(on->skeleton, &on->clip, *def);
+    if (feet.has_feet()) {
+      const auto contacts = foot_contacts(on->skeleton, on->clip, feet.left_foot, feet.right_foot);
+      const double sole = planted_sole_height(on->skeleton, on->clip, character.meshes, rest_positions(on->skeleton), contacts);
+      if (std::abs(sole) < 0.1 * standing_height(on->skeleton, on->clip)) r.sole_ = sole;
+    }
+  }
+  return r;
+}
+
+Result<Clip> FrameRetargeter::operator()(const Clip& frames) const {
+  auto on = retarget(source_, frames, target_, plan_, options_);
+  if (!on) return on.error();
+  for (int f = 0; f < on->clip.num_frames(); ++f) on->clip.translation(f, 0).y -= sole_;
+  return std::move(on->clip);
+}
+
 }  // namespace segue::cli

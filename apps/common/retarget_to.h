@@ -30,6 +30,25 @@ std::string character_notice(const CharacterFile& character, const std::string& 
 Result<Retargeted> retarget_onto_character(const Skeleton& source, const Clip& clip, const std::string& source_name, const std::string& character_path,
                                            const CharacterFile& character, const RetargetOptions& options, std::vector<std::string>& warnings);
 
+// Retargets a stream frame by frame onto a character (the viewer's steered and crowd characters):
+// the joint maps, the plan, both neutral poses and the soles' offset are found once, from a
+// sample clip of the source (a database's clip), so a frame costs one retarget of one frame.
+// Feet are not re-grounded per frame (one frame has no ground of its own): the root is scaled
+// by the legs' ratio and lowered by the character's own sole height, as retarget_onto_character.
+class FrameRetargeter {
+ public:
+  static Result<FrameRetargeter> make(const Skeleton& source, const Clip& sample, const std::string& character_path, const CharacterFile& character);
+  // `frames` of the source skeleton (any number) onto the character's skeleton.
+  Result<Clip> operator()(const Clip& frames) const;
+  const Skeleton& target() const { return target_; }
+
+ private:
+  Skeleton source_, target_;
+  RetargetPlan plan_;
+  RetargetOptions options_;
+  double sole_ = 0;
+};
+
 // True for a --skeleton/--character that names a file (not a definition).
 bool names_a_file(const std::string& to);
 

@@ -88,6 +88,7 @@ bool open_database(App& a, const std::string& path) {
     return false;
   }
   a.db = std::move(db).value();
+  a.stream_retarget.reset();
   a.db_path = path;
   std::snprintf(a.db_out, sizeof a.db_out, "%s", path.c_str());  // Build rewrites it, Add adds to it
   a.show_database = true;
@@ -184,6 +185,7 @@ bool choose_character(App& a, const std::string& path) {
   if (path.empty() || path == "none") {
     a.character.reset();
     a.character_path.clear();
+    a.stream_retarget.reset();
     a.status = "motions on their own skeletons";
     return true;
   }
@@ -195,6 +197,7 @@ bool choose_character(App& a, const std::string& path) {
   const std::string notice = cli::character_notice(*c, path);
   a.character = std::move(c).value();
   a.character_path = path;
+  a.stream_retarget.reset();
   a.status = notice.empty() ? "character " + path + ": motions opened from now on are retargeted onto it" : notice;
   return true;
 }
@@ -232,6 +235,40 @@ SynthOptions synth_options(const App& a) {
   const Status s = synth_options_from_json(j, o, "the viewer's synthesis panel");
   SEGUE_ASSERT(s.ok(), "the viewer's synthesis values are keys of synth/options.h");
   return o;
+}
+
+// The retargeter of streamed frames onto the chosen character (made once per database and
+// character, from the database's first clip), or null without a character or when the database's
+// skeleton does not map onto it (the status says so; the stream is then drawn on its own skeleton).
+const cli::FrameRetargeter* stream_retargeter(App& a) {
+  if (!a.character || !a.db) return nullptr;
+  if (!a.stream_retarget) {
+    auto r = cli::FrameRetargeter::make(a.db->skeleton, a.db->clips.front(), a.character_path, *a.character);
+    if (!r) {
+      a.status += " (not on " + a.character_path + ": " + r.error().message + ")";
+      return nullptr;
+    }
+    a.stream_retarget.emplace(std::move(r).value());
+  }
+  return &*a.stream_retarget;
+}
+
+// A streamed frame (database skeleton and units) as a character draws it, in metres (`unit`:
+// the character's source_metres_per_unit): onto the chosen character when there is one.
+Clip streamed_frame(App& a, Clip one, double unit) {
+  if (const cli::FrameRetargeter* r = stream_retargeter(a)) {
+    if (auto on = (*r)(one)) one = std::move(on).value();
+  }
+  clip_scale(one, unit);
+  return one;
+}
+
+// The first frame of a stream as a new character: on the chosen character, with its meshes.
+Character streamed_character(App& a, const std::string& name, Clip one) {
+  if (const cli::FrameRetargeter* r = stream_retargeter(a)) {
+    if (auto on = (*r)(one)) return Character::make(name, r->target(), std::move(on).value(), {0.90f, 0.45f, 0.20f, 1}, a.character->meshes);
+  }
+  return Character::make(name, a.db->skeleton, std::move(one));
 }
 
 // A motion as the viewer draws it: retargeted onto the chosen character (--character, the
@@ -442,7 +479,7 @@ void start_steering(App& a) {
   if (!start_controller(a, "", 0, nullptr)) return;
   Clip one(a.db->skeleton.num_joints(), 1, a.db->clips.front().frame_time());
   steer_stream(a)->copy_to(one, 0);
-  Character c = Character::make("steered", a.db->skeleton, std::move(one));
+  Character c = streamed_character(a, "steered", std::move(one));
   c.contacts.clear();
   replace_character(a, a.steer_index, std::move(c), "steer");
   a.steer_index = a.steer_index >= 0 ? a.steer_index : static_cast<int>(a.chars.size()) - 1;
@@ -475,8 +512,7 @@ void advance_steering(App& a, double dt) {
   // The stream is in database units; the character in metres.
   Clip one(a.db->skeleton.num_joints(), 1, ft);
   steer_stream(a)->copy_to(one, 0);
-  clip_scale(one, c.source_metres_per_unit);
-  c.clip = std::move(one);
+  c.clip = streamed_frame(a, std::move(one), c.source_metres_per_unit);
   c.offset = {};
   const Vec3 root = c.clip.translation(0, 0);
   if (a.steer_trail.empty() || length(a.steer_trail.back() - root) > 0.05) a.steer_trail.push_back({root.x, 0.003, root.z});
@@ -529,7 +565,7 @@ void start_crowd(App& a, int n) {
     a.crowd_next.push_back(1 + (i % 7) * 0.4);
     Clip one(a.db->skeleton.num_joints(), 1, a.db->clips.front().frame_time());
     a.crowd.back().stream().copy_to(one, 0);
-    Character c = Character::make("crowd " + std::to_string(i + 1), a.db->skeleton, std::move(one));
+    Character c = streamed_character(a, "crowd " + std::to_string(i + 1), std::move(one));
     c.contacts.clear();
     a.chars.push_back(std::move(c));
     a.sources.push_back("crowd");
@@ -563,8 +599,7 @@ void advance_crowd(App& a, double dt) {
     Character& c = a.chars[static_cast<std::size_t>(a.crowd_first) + i];
     Clip one(a.db->skeleton.num_joints(), 1, ft);
     a.crowd[i].stream().copy_to(one, 0);
-    clip_scale(one, c.source_metres_per_unit);
-    c.clip = std::move(one);
+    c.clip = streamed_frame(a, std::move(one), c.source_metres_per_unit);
     c.offset = {};
   }
 }

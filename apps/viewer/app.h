@@ -46,6 +46,9 @@ struct App {
   // The character motions are retargeted onto (--character, the "character" action), or none.
   std::optional<cli::CharacterFile> character;
   std::string character_path;
+  // Steered and crowd frames onto that character: made on first use for the open database,
+  // dropped when the character or the database changes.
+  std::optional<cli::FrameRetargeter> stream_retarget;
   std::unique_ptr<Renderer> renderer;
   std::vector<Character> chars;
   std::vector<std::string> sources;  // file or "synth:..." per character

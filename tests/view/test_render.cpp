@@ -509,12 +509,19 @@ TEST(Viewer, SynthesizedMotionWearsTheChosenCharacter) {
   const std::string dir = test::write_sample_clips("viewer_character_synth");
   ASSERT_EQ(std::system((cli + " build " + dir + "/db.sqlite " + dir + " >/dev/null 2>&1").c_str()), 0);
   const std::string script = dir + "/script.txt";
-  std::ofstream(script) << "db " << dir << "/db.sqlite\ncharacter " << geno << "\nsynth random 4\nwait 3\nscreenshot " << dir << "/a.png\nquit\n";
+  // Synthesized, then steered, then a crowd of two: every one of them on Geno's skeleton.
+  std::ofstream(script) << "db " << dir << "/db.sqlite\ncharacter " << geno << "\nsynth random 4\nwait 3\nscreenshot " << dir
+                        << "/a.png\nsteer 90 1.3\nwait 20\ncrowd 2\nwait 20\nscreenshot " << dir << "/b.png\nquit\n";
   EXPECT_EQ(run_viewer_script(cli, script, dir), "0");
+  const auto g = load_motion(geno);
+  ASSERT_TRUE(g.ok());
+  const std::size_t joints = static_cast<std::size_t>(g->motion.skeleton.num_joints());
   std::ifstream js(dir + "/a.png.json");
   const auto j = nlohmann::json::parse(js);
   ASSERT_EQ(j["characters"].size(), 1u);
-  const auto g = load_motion(geno);
-  ASSERT_TRUE(g.ok());
-  EXPECT_EQ(j["characters"][0]["joints_px"].size(), static_cast<std::size_t>(g->motion.skeleton.num_joints()));
+  EXPECT_EQ(j["characters"][0]["joints_px"].size(), joints);
+  std::ifstream js2(dir + "/b.png.json");
+  const auto k = nlohmann::json::parse(js2);
+  ASSERT_EQ(k["characters"].size(), 4u) << "synthesized, steered, two of the crowd";
+  for (const auto& c : k["characters"]) EXPECT_EQ(c["joints_px"].size(), joints) << c.dump().substr(0, 200);
 }
