@@ -95,7 +95,8 @@ std::string kib(long long bytes) {
 void print_character(const nlohmann::json& c) {
   long long verts = 0, tris = 0;
   for (const auto& m : c["meshes"]) verts += m["vertices"].get<long long>(), tris += m["triangles"].get<long long>();
-  std::printf("  meshes      %zu (%lld vertices, %lld triangles)%s\n", c["meshes"].size(), verts, tris, c["meshes"].empty() ? ": an armature only, drawn as the mannequin" : "");
+  std::printf("  meshes      %zu (%lld vertices, %lld triangles)%s\n", c["meshes"].size(), verts, tris,
+              c["meshes"].empty() ? ": an armature only, drawn as the mannequin" : "");
   for (const auto& m : c["meshes"])
     std::printf("    %-18s %lld vertices, %lld triangles, material '%s'%s%s\n", m["name"].get<std::string>().c_str(), m["vertices"].get<long long>(),
                 m["triangles"].get<long long>(), m["material"].get<std::string>().c_str(), m["uvs"].get<bool>() ? ", UVs" : "",
@@ -112,7 +113,8 @@ void print_character(const nlohmann::json& c) {
   for (const auto& t : c["textures"])
     std::printf("    %-18s %s %dx%d, %s\n", t["name"].get<std::string>().c_str(), t["type"].get<std::string>().c_str(), t["width"].get<int>(),
                 t["height"].get<int>(), kib(t["bytes"].get<long long>()).c_str());
-  std::printf("  animations  %d%s\n", c["animations"].get<int>(), c["animation"].get<std::string>().empty() ? "" : (" (read: '" + c["animation"].get<std::string>() + "')").c_str());
+  std::printf("  animations  %d%s\n", c["animations"].get<int>(),
+              c["animation"].get<std::string>().empty() ? "" : (" (read: '" + c["animation"].get<std::string>() + "')").c_str());
 }
 
 int cmd_info(const std::vector<std::string>& files, bool json, const ReadFlags& flags) {

@@ -6,5 +6,6 @@
 int main(int argc, char** argv) {
   using namespace segue::cli;
   constexpr AddCommands kCommands[] = {add_render_command, add_thumbnails_command};
+  prefer_more_software_gl_threads();
   return run_app(argc, argv, kCommands);
 }

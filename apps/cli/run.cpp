@@ -1,6 +1,9 @@
 #include "run.h"
 
 #include <algorithm>
+#include <cstdlib>
+#include <string>
+#include <thread>
 #include <cctype>
 #include <cstdio>
 #include <exception>
@@ -76,9 +79,14 @@ const CLI::App* explain(CLI::App& app, int argc, char** argv, std::string& hints
 }
 }  // namespace
 
-int run_app(int argc, char** argv, std::span<const AddCommands> commands, bool keep_freed_memory) {
+void prefer_more_software_gl_threads() {
+  const unsigned cores = std::max(1u, std::thread::hardware_concurrency());
+  ::setenv("LP_NUM_THREADS", std::to_string(std::min(16u, 2 * cores)).c_str(), /*overwrite=*/0);
+}
+
+int run_app(int argc, char** argv, std::span<const AddCommands> commands, FreedMemory freed) {
   remember_arguments(argc, argv);
-  if (keep_freed_memory) segue::keep_freed_memory();
+  segue::keep_freed_memory(freed == FreedMemory::Batch ? std::size_t{1} << 30 : std::size_t{128} << 20);
   try {
     CLI::App app{"segue: read, convert and synthesize motion-capture data", "segue"};
     app.require_subcommand(1);

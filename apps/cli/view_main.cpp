@@ -5,6 +5,6 @@
 int main(int argc, char** argv) {
   using namespace segue::cli;
   constexpr AddCommands kCommands[] = {add_view_command};
-  // The viewer keeps the allocator's default and gives memory back.
-  return run_app(argc, argv, kCommands, /*keep_freed_memory=*/false);
+  prefer_more_software_gl_threads();
+  return run_app(argc, argv, kCommands, FreedMemory::Interactive);
 }

@@ -91,7 +91,8 @@ Result<FrameRetargeter> FrameRetargeter::make(const Skeleton& source, const Clip
   r.options_.target_neutral = target_neutral_pose(r.target_, character.clip, r.plan_);
   int hips = -1;
   for (std::size_t t = 0; t < r.plan_.source_of.size() && hips < 0; ++t) hips = r.plan_.source_of[t];
-  r.options_.source_neutral = hips >= 0 ? neutral_pose(source, sample, hips) : std::vector<Quat>(static_cast<std::size_t>(source.num_joints()), quat_identity());
+  r.options_.source_neutral =
+      hips >= 0 ? neutral_pose(source, sample, hips) : std::vector<Quat>(static_cast<std::size_t>(source.num_joints()), quat_identity());
   // The soles' offset from the sample, as retarget_onto_character finds it for a whole clip.
   auto on = retarget(source, sample, r.target_, r.plan_, r.options_);
   if (!on) return on.error();

@@ -12,9 +12,12 @@ std::uint64_t next_texture_id() {
 
 const char* alpha_mode_name(AlphaMode m) {
   switch (m) {
-    case AlphaMode::Mask: return "MASK";
-    case AlphaMode::Blend: return "BLEND";
-    case AlphaMode::Opaque: break;
+    case AlphaMode::Mask:
+      return "MASK";
+    case AlphaMode::Blend:
+      return "BLEND";
+    case AlphaMode::Opaque:
+      break;
   }
   return "OPAQUE";
 }

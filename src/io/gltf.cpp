@@ -312,7 +312,7 @@ class GlbWriter {
   const double unit_;
   const int J_;
   tinygltf::Model m_;
-  std::vector<Vec3> world_;  // joint positions at rest, metres
+  std::vector<Vec3> world_;                // joint positions at rest, metres
   std::map<std::uint64_t, int> textures_;  // Texture::id -> glTF texture
   std::vector<int> roots_;
 };

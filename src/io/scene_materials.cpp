@@ -90,8 +90,8 @@ std::shared_ptr<const Texture> MaterialReader::texture(const std::string& path) 
       break;
     }
     if (t.bytes.empty()) {
-      warnings.push_back("texture '" + path + "' was not found " + (file_.empty() ? "(read from memory: only embedded images are found)" : "beside the character") +
-                         ": drawn without it");
+      warnings.push_back("texture '" + path + "' was not found " +
+                         (file_.empty() ? "(read from memory: only embedded images are found)" : "beside the character") + ": drawn without it");
       return slot;
     }
   }

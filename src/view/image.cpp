@@ -53,8 +53,10 @@ Result<Image> decode_image(std::span<const std::uint8_t> bytes, const std::strin
   int w = 0, h = 0, n = 0;
   if (bytes.empty() || bytes.size() > static_cast<std::size_t>(INT32_MAX)) return Error(name + ": not an image (empty or over 2 GB)");
   const int len = static_cast<int>(bytes.size());
-  if (!stbi_info_from_memory(bytes.data(), len, &w, &h, &n)) return Error(name + ": not an image stb reads (" + (stbi_failure_reason() ? stbi_failure_reason() : "unknown") + ")");
-  if (w < 1 || h < 1 || w > kMaxSide || h > kMaxSide) return Error(name + ": image of " + std::to_string(w) + "x" + std::to_string(h) + " pixels (at most " + std::to_string(kMaxSide) + " a side)");
+  if (!stbi_info_from_memory(bytes.data(), len, &w, &h, &n))
+    return Error(name + ": not an image stb reads (" + (stbi_failure_reason() ? stbi_failure_reason() : "unknown") + ")");
+  if (w < 1 || h < 1 || w > kMaxSide || h > kMaxSide)
+    return Error(name + ": image of " + std::to_string(w) + "x" + std::to_string(h) + " pixels (at most " + std::to_string(kMaxSide) + " a side)");
   unsigned char* data = stbi_load_from_memory(bytes.data(), len, &w, &h, &n, 4);
   if (!data) return Error(name + ": cannot decode the image (" + (stbi_failure_reason() ? stbi_failure_reason() : "unknown") + ")");
   Image im{w, h, std::vector<std::uint8_t>(data, data + static_cast<std::size_t>(w) * static_cast<std::size_t>(h) * 4)};

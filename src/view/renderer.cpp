@@ -103,8 +103,44 @@ void main() {
 }
 )";
 
-// Posed bodies: positions and normals from the skinning pass; UVs and vertex colours (linear)
-// from the mesh. u_color is the material's base colour already in display (sRGB) values.
+// Posed bodies: positions and normals from the skinning pass; UVs and vertex colours from the
+// mesh. u_color and the vertex colours are in display (sRGB) values, converted once on upload.
+// Skinning in the draw itself, for bodies drawn once a frame (capsule shadows): no separate
+// pass writing posed vertices (under llvmpipe vertex work runs on the calling thread, and the
+// extra pass and its stream-out cost more than skinning twice would save).
+constexpr const char* kSkinDrawHead = R"(#version 330 core
+layout(location = 0) in vec3 a_pos;
+layout(location = 1) in vec3 a_nrm;
+layout(location = 2) in ivec4 a_joints;
+layout(location = 3) in vec4 a_weights;
+layout(location = 4) in vec2 a_uv;
+layout(location = 5) in vec4 a_vcol;
+uniform mat4 u_vp;
+uniform vec4 u_color;
+out vec3 v_nrm;
+out vec4 v_col;
+out vec2 v_uv;
+)";
+constexpr const char* kSkinDrawMain = R"(
+void main() {
+  vec4 r0 = vec4(0.0), r1 = vec4(0.0), r2 = vec4(0.0);
+  for (int k = 0; k < 4; ++k) {
+    int j = a_joints[k];
+    if (j >= 0) {
+      float w = a_weights[k];
+      r0 += w * row(3 * j);
+      r1 += w * row(3 * j + 1);
+      r2 += w * row(3 * j + 2);
+    }
+  }
+  vec4 p = vec4(a_pos, 1.0);
+  gl_Position = u_vp * vec4(dot(r0, p), dot(r1, p), dot(r2, p), 1.0);
+  v_nrm = vec3(dot(r0.xyz, a_nrm), dot(r1.xyz, a_nrm), dot(r2.xyz, a_nrm));
+  v_col = u_color * a_vcol;
+  v_uv = a_uv;
+}
+)";
+
 constexpr const char* kPosedVs = R"(#version 330 core
 layout(location = 0) in vec3 a_pos;
 layout(location = 1) in vec3 a_nrm;
@@ -122,7 +158,7 @@ void main() {
   if (u_shadow == 1) w = u_flatten * w;
   gl_Position = u_vp * w;
   v_nrm = a_nrm;
-  v_col = u_color * vec4(pow(clamp(a_vcol.rgb, 0.0, 1.0), vec3(1.0 / 2.2)), a_vcol.a);
+  v_col = u_color * a_vcol;
   v_uv = a_uv;
 }
 )";
@@ -322,10 +358,12 @@ struct Posed {
 
 struct Renderer::Impl {
   GLuint mesh_prog = 0, line_prog = 0, skin_tf_prog = 0, skin_tf_tex_prog = 0, posed_prog = 0;
-  int uniform_joints = 0;                 // skeletons up to this size read their palette from uniforms
-  std::vector<std::vector<Posed>> posed;  // per skin of the draw list, per mesh
+  GLuint skin_draw_prog = 0, skin_draw_tex_prog = 0;  // skinning in the draw: palette from uniforms, from the buffer texture
+  GLuint prog = 0;                                    // the program draw_skins draws with
+  int uniform_joints = 0;                             // skeletons up to this size read their palette from uniforms
+  std::vector<std::vector<Posed>> posed;              // per skin of the draw list, per mesh
   GLuint palette_buf = 0, palette_tex = 0;
-  std::map<std::uint64_t, SkinBuffers> skins;  // by SkinnedMesh::id; unused ones are freed after each draw
+  std::map<std::uint64_t, SkinBuffers> skins;    // by SkinnedMesh::id; unused ones are freed after each draw
   std::map<std::uint64_t, GpuTexture> textures;  // by Texture::id; likewise
   Mesh ball, bone;
   GLuint line_vao = 0, line_vbo = 0;
@@ -388,11 +426,17 @@ struct Renderer::Impl {
       for (std::size_t i = 0; i < nv; ++i) {
         const auto uv = b.uvs ? mesh.uvs[i] : std::array<float, 2>{0, 0};
         const auto c = b.colors ? mesh.colors[i] : std::array<float, 4>{1, 1, 1, 1};
-        a.insert(a.end(), {uv[0], uv[1], c[0], c[1], c[2], c[3]});
+        a.insert(a.end(), {uv[0], uv[1], to_display(c[0]), to_display(c[1]), to_display(c[2]), c[3]});
       }
       glGenBuffers(1, &b.abo);
       glBindBuffer(GL_ARRAY_BUFFER, b.abo);
       glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(a.size() * sizeof(float)), a.data(), GL_STATIC_DRAW);
+      glBindVertexArray(b.vao);  // for skinning in the draw (attributes 4, 5)
+      glEnableVertexAttribArray(4);
+      glVertexAttribPointer(4, 2, GL_FLOAT, GL_FALSE, 6 * sizeof(float), nullptr);
+      glEnableVertexAttribArray(5);
+      glVertexAttribPointer(5, 4, GL_FLOAT, GL_FALSE, 6 * sizeof(float), reinterpret_cast<void*>(2 * sizeof(float)));
+      glBindVertexArray(0);
     }
     return b;
   }
@@ -482,21 +526,28 @@ struct Renderer::Impl {
     glDisable(GL_RASTERIZER_DISCARD);
     glBindVertexArray(0);
   }
-  // Draws the posed bodies with the posed program (its uniforms u_vp, u_flatten, u_shadow set):
-  // opaque and masked meshes first, then blended ones over them without writing depth.
-  // `lit`: the lit pass (materials, culling, blending); else the shadow pass (shapes only).
-  void draw_skins(const DrawList& d, bool lit) {
-    glVertexAttrib2f(2, 0, 0);
-    glVertexAttrib4f(3, 1, 1, 1, 1);
+  // Draws the bodies: opaque and masked meshes first, then blended ones over them without
+  // writing depth. `lit`: the lit pass (materials, culling, blending); else the shadow pass
+  // (shapes only). `direct`: skinned in the draw (skin_draw programs, the mesh's own buffers);
+  // else the posed buffers of pose_skins with the posed program (its u_vp, u_flatten, u_shadow set).
+  void draw_skins(const DrawList& d, bool lit, bool direct, const Mat4& vp) {
+    glVertexAttrib2f(direct ? 4 : 2, 0, 0);
+    glVertexAttrib4f(direct ? 5 : 3, 1, 1, 1, 1);
+    if (!direct) prog = posed_prog;
     for (const bool blended : {false, true}) {
       if (blended && !lit) break;
-      for (std::size_t k = 0; k < d.skins.size() && k < posed.size(); ++k) {
+      for (std::size_t k = 0; k < d.skins.size() && (direct || k < posed.size()); ++k) {
         const auto& sk = d.skins[k];
-        for (std::size_t i = 0; i < sk.meshes->size() && i < posed[k].size(); ++i) {
+        bool palette_set = false;
+        for (std::size_t i = 0; i < sk.meshes->size() && (direct || i < posed[k].size()); ++i) {
           const SkinnedMesh& mesh = (*sk.meshes)[i];
           const Material& mt = mesh.material;
           const bool blend = lit && mt.authored && mt.alpha_mode == AlphaMode::Blend;
           if (blend != blended) continue;
+          if (direct && !palette_set) {
+            use_palette(sk, vp);
+            palette_set = true;
+          }
           set_material(sk, mesh, lit);
           if (blend) {
             glEnable(GL_BLEND);
@@ -505,7 +556,7 @@ struct Renderer::Impl {
           }
           const bool cull = lit && mt.authored && !mt.double_sided;
           if (cull) glEnable(GL_CULL_FACE);
-          glBindVertexArray(posed[k][i].vao);
+          glBindVertexArray(direct ? upload(mesh).vao : posed[k][i].vao);
           glDrawElements(GL_TRIANGLES, static_cast<GLsizei>(mesh.triangles.size() * 3), GL_UNSIGNED_INT, nullptr);
           if (cull) glDisable(GL_CULL_FACE);
           if (blend) {
@@ -516,6 +567,24 @@ struct Renderer::Impl {
       }
     }
     glBindVertexArray(0);
+  }
+  // Skinning in the draw: the program for this skin's skeleton size, its palette and view.
+  void use_palette(const DrawList::Skin& sk, const Mat4& vp) {
+    const auto joints = static_cast<int>(sk.palette.size() / 12);
+    prog = joints <= uniform_joints ? skin_draw_prog : skin_draw_tex_prog;
+    glUseProgram(prog);
+    glUniformMatrix4fv(glGetUniformLocation(prog, "u_vp"), 1, GL_FALSE, vp.data());
+    glUniform1i(glGetUniformLocation(prog, "u_shadow"), 0);
+    glUniform1i(glGetUniformLocation(prog, "u_two_sided"), 1);
+    if (prog == skin_draw_prog) {
+      glUniform4fv(glGetUniformLocation(prog, "u_pal"), 3 * joints, sk.palette.data());
+    } else {
+      glActiveTexture(GL_TEXTURE0);
+      glBindTexture(GL_TEXTURE_BUFFER, palette_tex);
+      glUniform1i(glGetUniformLocation(prog, "u_palette"), 0);
+      glBindBuffer(GL_TEXTURE_BUFFER, palette_buf);
+      glBufferData(GL_TEXTURE_BUFFER, static_cast<GLsizeiptr>(sk.palette.size() * sizeof(float)), sk.palette.data(), GL_STREAM_DRAW);
+    }
   }
   // The posed program's material uniforms for one mesh: its authored look (mixed with the
   // character's colour by the skin's tint) or the character's colour.
@@ -531,15 +600,15 @@ struct Renderer::Impl {
       if (mt.texture && mesh.uvs.size() == mesh.positions.size()) tex = texture(*mt.texture);
       mode = mt.alpha_mode == AlphaMode::Mask ? 1 : mt.alpha_mode == AlphaMode::Blend ? 2 : 0;
     }
-    glUniform4f(glGetUniformLocation(posed_prog, "u_color"), c.r, c.g, c.b, c.a);
+    glUniform4f(glGetUniformLocation(prog, "u_color"), c.r, c.g, c.b, c.a);
     // The shadow pass keeps cut-outs (mask) but not textures' colours.
-    glUniform1i(glGetUniformLocation(posed_prog, "u_has_tex"), tex && (lit || mode == 1) ? 1 : 0);
-    glUniform1i(glGetUniformLocation(posed_prog, "u_mode"), mode);
-    glUniform1f(glGetUniformLocation(posed_prog, "u_cutoff"), mt.alpha_cutoff);
+    glUniform1i(glGetUniformLocation(prog, "u_has_tex"), tex && (lit || mode == 1) ? 1 : 0);
+    glUniform1i(glGetUniformLocation(prog, "u_mode"), mode);
+    glUniform1f(glGetUniformLocation(prog, "u_cutoff"), mt.alpha_cutoff);
     if (tex) {
       glActiveTexture(GL_TEXTURE1);
       glBindTexture(GL_TEXTURE_2D, tex);
-      glUniform1i(glGetUniformLocation(posed_prog, "u_tex"), 1);
+      glUniform1i(glGetUniformLocation(prog, "u_tex"), 1);
       glActiveTexture(GL_TEXTURE0);
     }
   }
@@ -605,7 +674,7 @@ struct Renderer::Impl {
       glUniformMatrix4fv(glGetUniformLocation(posed_prog, "u_flatten"), 1, GL_FALSE, flatten.data());
       glUniform4f(glGetUniformLocation(posed_prog, "u_shadow_color"), 0.05f, 0.06f, 0.08f, st.shadow_alpha);
       glUniform1i(glGetUniformLocation(posed_prog, "u_shadow"), 1);
-      draw_skins(d, false);
+      draw_skins(d, false, false, vp);
       glUseProgram(mesh_prog);
     }
     glDisable(GL_POLYGON_OFFSET_FILL);
@@ -614,17 +683,19 @@ struct Renderer::Impl {
     glDisable(GL_BLEND);
   }
 
-  void draw_lit(const DrawList& d, const Mat4& vp) {
+  void draw_lit(const DrawList& d, const Mat4& vp, bool direct) {
     glUniform1i(glGetUniformLocation(mesh_prog, "u_shadow"), 0);
     glUniform1i(glGetUniformLocation(mesh_prog, "u_lit"), d.lit ? 1 : 0);
     draw_instances(bone, bones);
     draw_instances(ball, balls);
     if (!d.skins.empty()) {
-      glUseProgram(posed_prog);
-      glUniformMatrix4fv(glGetUniformLocation(posed_prog, "u_vp"), 1, GL_FALSE, vp.data());
-      glUniform1i(glGetUniformLocation(posed_prog, "u_shadow"), 0);
-      glUniform1i(glGetUniformLocation(posed_prog, "u_two_sided"), 1);
-      draw_skins(d, true);
+      if (!direct) {
+        glUseProgram(posed_prog);
+        glUniformMatrix4fv(glGetUniformLocation(posed_prog, "u_vp"), 1, GL_FALSE, vp.data());
+        glUniform1i(glGetUniformLocation(posed_prog, "u_shadow"), 0);
+        glUniform1i(glGetUniformLocation(posed_prog, "u_two_sided"), 1);
+      }
+      draw_skins(d, true, direct, vp);
     }
   }
 
@@ -693,6 +764,15 @@ Result<std::unique_ptr<Renderer>> Renderer::create() {
   auto tt = program(texture_vs.c_str(), nullptr);
   if (!tt) return tt.error();
   m.skin_tf_tex_prog = *tt;
+  const std::string uniform_draw =
+      std::string(kSkinDrawHead) + "#define JOINTS " + std::to_string(std::max(1, m.uniform_joints)) + "\n" + kSkinTfUniform + kSkinDrawMain;
+  const std::string texture_draw = std::string(kSkinDrawHead) + kSkinTfTexture + kSkinDrawMain;
+  auto sd = program(uniform_draw.c_str(), kPosedFs);
+  if (!sd) return sd.error();
+  m.skin_draw_prog = *sd;
+  auto sdt = program(texture_draw.c_str(), kPosedFs);
+  if (!sdt) return sdt.error();
+  m.skin_draw_tex_prog = *sdt;
   auto pp = program(kPosedVs, kPosedFs);
   if (!pp) return pp.error();
   m.skin_tf_prog = *tp;
@@ -748,6 +828,8 @@ Renderer::~Renderer() {
   glDeleteProgram(impl_->skin_tf_prog);
   glDeleteProgram(impl_->skin_tf_tex_prog);
   glDeleteProgram(impl_->posed_prog);
+  glDeleteProgram(impl_->skin_draw_prog);
+  glDeleteProgram(impl_->skin_draw_tex_prog);
   glDeleteProgram(impl_->mesh_prog);
   glDeleteProgram(impl_->line_prog);
 }
@@ -766,8 +848,10 @@ void Renderer::draw(const DrawList& d, const Camera& cam, int x, int y, int w, i
   glDisable(GL_CULL_FACE);
   const Mat4 vp = mat4_mul(cam.projection(static_cast<double>(w) / std::max(1, h)), cam.view());
   m.draw_ground(d, vp, st);
-  // Bodies: skinned once into their posed buffers, drawn by the shadow and lit passes.
-  if (!d.skins.empty()) m.pose_skins(d);
+  // Bodies: with their own shadows, skinned once into posed buffers that the shadow and lit
+  // passes draw; with capsule shadows, skinned in the lit pass's draw.
+  const bool direct = !st.mesh_shadows || !st.shadow_on;
+  if (!d.skins.empty() && !direct) m.pose_skins(d);
   // Instances.
   m.bones.clear();
   m.balls.clear();
@@ -782,7 +866,7 @@ void Renderer::draw(const DrawList& d, const Camera& cam, int x, int y, int w, i
   glUniformMatrix4fv(glGetUniformLocation(m.mesh_prog, "u_flatten"), 1, GL_FALSE, flatten.data());
   glUniform4f(glGetUniformLocation(m.mesh_prog, "u_shadow_color"), 0.05f, 0.06f, 0.08f, st.shadow_alpha);
   m.draw_shadows(d, vp, flatten, st);
-  m.draw_lit(d, vp);
+  m.draw_lit(d, vp, direct);
   m.release_unused();
   m.draw_overlays(d, vp);
   glUseProgram(0);
