@@ -47,6 +47,16 @@ Camera initial_camera(const std::vector<Character>& cs, CameraMode mode, int fra
     Vec3 lo, hi;
     body_box(cs, frames, lo, hi);
     cam.frame_box(lo, hi);
+    // Far enough for the bodies as they stand at that frame too (a crab's tail above its height,
+    // legs spread wider than a person's), a twentieth of the height past the farthest joint for
+    // the mesh; a handle joint (Bandai's joint_Root on the floor) is not the body.
+    const Vec3 mid = (lo + hi) * 0.5;
+    double r = 0;
+    for (std::size_t i = 0; i < cs.size(); ++i) {
+      const auto p = joint_positions(cs[i], frames[i]);
+      for (std::size_t j = cs[i].body != 0 ? 1 : 0; j < p.size(); ++j) r = std::max(r, length(p[j] - mid) + 0.05 * cs[i].height);
+    }
+    cam.distance = std::max(cam.distance, r / std::sin(cam.fov_y / 2) * 1.05);
     follow_group(cam, cs, frames);
   }
   return cam;

@@ -129,7 +129,7 @@ TEST(Render, ACharacterIsDrawnWithItsTextureAndColours) {
     std::vector<SkinnedMesh> meshes = sc->meshes;
     for (SkinnedMesh& m : meshes) m.material.authored = authored;
     const std::vector<Character> cs{Character::make("blockman", sc->skeleton, sc->clip, character_color(0), meshes)};
-    const Image im = render(cs, 0, {}, nullptr, 240, 320);
+    const Image im = render(cs, 0, {}, nullptr, 320, 400);
     Counts c;
     std::set<int> seen;
     for (std::size_t p = 0; p < im.rgba.size(); p += 4) {
@@ -146,10 +146,10 @@ TEST(Render, ACharacterIsDrawnWithItsTextureAndColours) {
   };
   const Counts authored = count(true), flat = count(false);
   std::printf("authored: %lld blue, %zu colours; flat: %lld blue, %zu colours\n", authored.blue, authored.colours, flat.blue, flat.colours);
-  EXPECT_GT(authored.blue, 300) << "the blue head";
+  EXPECT_GT(authored.blue, 120) << "the blue head";
   EXPECT_LT(flat.blue, 20);
   EXPECT_GT(authored.colours, 3 * std::max<std::size_t>(flat.colours, 4)) << "the colour grid's many hues against one shaded colour";
-  EXPECT_GT(authored.body, 2000);
+  EXPECT_GT(authored.body, 600);
 }
 
 TEST(Render, TheSkeletonIsWhereItsJointsProject) {

@@ -1,10 +1,12 @@
 // The viewer's camera and draw lists (no GL).
 #include <cmath>
+#include <filesystem>
 
 #include "segue/clip/fk.h"
 #include "segue/io/load.h"
 #include "segue/sample/locomotion.h"
 #include "segue/view/camera.h"
+#include "segue/view/framing.h"
 #include "segue/view/scene.h"
 #include "test_util.h"
 
@@ -162,4 +164,44 @@ TEST(ViewScene, SharedSkeletonFamiliesFindTheirFeet) {
     ++checked;
   }
   EXPECT_GT(checked, 5);
+}
+
+// The track camera (what `segue render` uses by default) keeps every joint of the body inside the
+// picture on every frame of one file per shared rig family: feet above the bottom edge (they sat
+// on or under it for Bandai clips), heads and tails below the top.
+TEST(ViewCamera, TheTrackCameraKeepsTheBodyInsideThePicture) {
+  const std::string root = test::shared_data();
+  if (root.empty()) GTEST_SKIP() << "shared data absent";
+  const char* files[] = {"bandai-namco/dataset-1_walk_normal_001.bvh",
+                         "bandai-namco/dataset-2_run_normal_001.bvh",
+                         "cmu-iclone/001_01.bvh",
+                         "cmu-fairmotion/01_01.amc",
+                         "mixamo-ganimator/Joe_Walk-In-Circle.bvh",
+                         "xia-ganimator/xia_normal.bvh",
+                         "truebones-ganimator/Crab-dance-long.bvh"};
+  const int w = 640, h = 360;
+  for (const char* f : files) {
+    if (!std::filesystem::exists(root + "/" + f)) continue;
+    auto lm = load_motion(root + "/" + f);
+    ASSERT_TRUE(lm.ok()) << f;
+    const std::vector<Character> cs{Character::make(f, lm->motion.skeleton, lm->motion.clip)};
+    const Character& c = cs[0];
+    Camera cam = initial_camera(cs, CameraMode::Track, 0, static_cast<double>(w) / h);
+    double worst_bottom = 0, worst_top = h;
+    for (int fr = 0; fr < c.clip.num_frames(); fr += 5) {
+      follow_group(cam, cs, {fr});
+      const auto p = joint_positions(c, fr);
+      for (std::size_t j = c.body != 0 ? 1 : 0; j < p.size(); ++j) {
+        double x = 0, y = 0;
+        ASSERT_TRUE(cam.project(p[j], w, h, x, y)) << f << " frame " << fr << ": joint behind the camera";
+        EXPECT_GE(x, 0) << f << " frame " << fr << " joint " << c.skeleton.name(static_cast<int>(j));
+        EXPECT_LE(x, w) << f << " frame " << fr << " joint " << c.skeleton.name(static_cast<int>(j));
+        worst_bottom = std::max(worst_bottom, y);
+        worst_top = std::min(worst_top, y);
+      }
+    }
+    std::printf("%-45s joints between rows %.0f and %.0f of %d\n", f, worst_top, worst_bottom, h);
+    EXPECT_LT(worst_bottom, 0.97 * h) << f << ": a foot at the bottom edge";
+    EXPECT_GT(worst_top, 0.0) << f << ": past the top edge";
+  }
 }
