@@ -17,6 +17,8 @@ cases=("$work/clips/walk.bvh|")
 geno="$shared/../characters/geno/Geno.fbx"
 walk="$shared/bandai-namco/dataset-2_walk_normal_001.bvh"
 if [[ -f $geno && -f $walk ]]; then cases+=("$walk|$geno"); fi
+blockman="$shared/../characters/blockman/blockman.glb"  # two meshes, two materials
+if [[ -f $blockman && -f $walk ]]; then cases+=("$walk|$blockman"); fi
 cat >"$work/check.py" <<'PY'
 import bpy, sys, mathutils
 import numpy
@@ -29,7 +31,7 @@ bpy.ops.import_scene.gltf(filepath=path)
 scene = bpy.context.scene
 arms = [o for o in bpy.data.objects if o.type == 'ARMATURE']
 meshes = [o for o in bpy.data.objects if o.type == 'MESH']
-assert len(arms) == 1 and len(meshes) == 1, f"{len(arms)} armatures, {len(meshes)} meshes"
+assert len(arms) == 1 and len(meshes) >= 1, f"{len(arms)} armatures, {len(meshes)} meshes"
 assert len(arms[0].data.bones) == int(joints), f"{len(arms[0].data.bones)} bones, expected {joints}"
 lo, hi = bpy.data.actions[0].frame_range
 want = float(seconds) * scene.render.fps
@@ -38,15 +40,17 @@ ours = {}
 for line in open(points):
     f, x, y, z = line.split()
     ours.setdefault(int(f), []).append(mathutils.Vector((float(x), float(y), float(z))))
-mesh = meshes[0]
 worst, height = 0.0, 0.0
 for frame, pts in sorted(ours.items()):
     scene.frame_set(round(frame / 30 * scene.render.fps))  # segue frames at 30 fps
     dg = bpy.context.evaluated_depsgraph_get()
-    ev = mesh.evaluated_get(dg)
-    m = ev.to_mesh()
+    verts = []
+    for mesh in meshes:  # every body mesh, together (segue's points are all of them)
+        ev = mesh.evaluated_get(dg)
+        m = ev.to_mesh()
+        verts += [mesh.matrix_world @ v.co for v in m.vertices]
+        ev.to_mesh_clear()
     # Blender is Z up: glTF (x, y, z) is Blender (x, -z, y).
-    verts = [mesh.matrix_world @ v.co for v in m.vertices]
     verts = [mathutils.Vector((v.x, v.z, -v.y)) for v in verts]
     assert len(verts) == len(pts), f"frame {frame}: {len(verts)} vertices in Blender, {len(pts)} in segue"
     tree = kdtree.KDTree(len(verts))
@@ -56,8 +60,7 @@ for frame, pts in sorted(ours.items()):
     height = max(height, max(ys) - min(ys))
     for p in pts:
         worst = max(worst, tree.find(p)[2])
-    ev.to_mesh_clear()
-print(f"blender: 1 skinned mesh, {len(verts)} vertices, {joints} bones, action 0..{hi:.1f}; "
+print(f"blender: {len(meshes)} skinned mesh(es), {len(verts)} vertices, {joints} bones, action 0..{hi:.1f}; "
       f"largest vertex difference from segue's skinning {worst / height:.2g} of the height")
 assert worst < 1e-3 * height, f"vertices differ by {worst} m (height {height} m)"
 PY
@@ -69,19 +72,23 @@ const [file, vertices, joints, seconds, threeDir] = process.argv.slice(2);
 const url = f => pathToFileURL(path.join(threeDir, f)).href;
 const THREE = await import(url('build/three.module.js'));
 const { GLTFLoader } = await import(url('examples/jsm/loaders/GLTFLoader.js'));
+// Node has no DOM: textures get what a browser gives the loader (looks_check.sh checks them).
+globalThis.self ??= globalThis;
+if (typeof navigator === 'undefined') globalThis.navigator = { userAgent: 'node' };
+globalThis.createImageBitmap = async () => ({ width: 1, height: 1, close() {} });
 const data = fs.readFileSync(file);
 const buf = data.buffer.slice(data.byteOffset, data.byteOffset + data.byteLength);
 const gltf = await new Promise((ok, bad) => new GLTFLoader().parse(buf, '', ok, bad));
 const skinned = [];
 gltf.scene.traverse(o => { if (o.isSkinnedMesh) skinned.push(o); });
 const fail = m => { console.log(`three.js: ${m}`); process.exit(1); };
-if (skinned.length !== 1) fail(`${skinned.length} skinned meshes`);
-const n = skinned[0].geometry.attributes.position.count;
+if (skinned.length < 1) fail('no skinned mesh');
+const n = skinned.reduce((sum, m) => sum + m.geometry.attributes.position.count, 0);
 if (n !== Number(vertices)) fail(`${n} vertices, expected ${vertices}`);
 if (skinned[0].skeleton.bones.length !== Number(joints)) fail(`${skinned[0].skeleton.bones.length} bones, expected ${joints}`);
 const d = gltf.animations[0].duration;
 if (Math.abs(d - Number(seconds)) > 1e-3) fail(`animation ${d} s, expected ${seconds}`);
-console.log(`three.js: 1 skinned mesh, ${n} vertices, ${joints} bones, animation ${d.toFixed(3)} s`);
+console.log(`three.js: ${skinned.length} skinned mesh(es), ${n} vertices, ${joints} bones, animation ${d.toFixed(3)} s`);
 JS
 three=""
 for d in "$npm_root" "$(pwd)"; do
