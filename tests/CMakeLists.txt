@@ -3,7 +3,7 @@ include(GoogleTest)
 # One folder per module of the library (docs/architecture.md), each test file named for the
 # header it tests; apps/ holds the command's tests. Tests that need Assimp or GL are added below.
 add_executable(segue_tests
-  base/test_base.cpp base/test_sqlite.cpp
+  base/test_base.cpp base/test_sqlite.cpp base/test_file.cpp
   math/test_euler.cpp math/test_quat.cpp math/test_vec3.cpp
   skeleton/test_channels.cpp skeleton/test_skeleton.cpp
   clip/test_clip.cpp clip/test_contacts.cpp clip/test_fk.cpp clip/test_heading.cpp clip/test_ik.cpp clip/test_units.cpp

@@ -90,6 +90,24 @@ Result<FileFingerprint> fingerprint_file(const std::string& path) {
   return FileFingerprint{fnv1a64_hex(f->text()), static_cast<long long>(f->text().size())};
 }
 
+namespace {
+// Whether following the symbolic link `link` is safe, by the rule the kernel applies to opens
+// (fs.protected_symlinks): a link in a sticky, world-writable folder (/tmp) is followed only when
+// it belongs to this user or to the folder's owner. segue reads the link and renames over its
+// target, which the kernel's own check never sees, so it checks here. "" when safe, else why not.
+std::string unsafe_link(const std::filesystem::path& link) {
+  struct stat ls {
+  }, ds{};
+  if (::lstat(link.c_str(), &ls) != 0) return {};
+  const std::filesystem::path dir = link.parent_path().empty() ? std::filesystem::path(".") : link.parent_path();
+  if (::stat(dir.c_str(), &ds) != 0) return {};
+  const bool shared = (ds.st_mode & S_ISVTX) && (ds.st_mode & S_IWOTH);
+  if (!shared || ls.st_uid == ::geteuid() || ls.st_uid == ds.st_uid) return {};
+  return "cannot write through the symbolic link: it belongs to another user (uid " + std::to_string(ls.st_uid) + ") in the shared folder " + dir.string() +
+      ", so it may point anywhere; remove it or write elsewhere";
+}
+}  // namespace
+
 Result<std::string> resolve_output(const std::string& path) {
   namespace fs = std::filesystem;
   std::error_code ec;
@@ -98,6 +116,7 @@ Result<std::string> resolve_output(const std::string& path) {
     const fs::file_status st = fs::symlink_status(p, ec);
     if (ec || st.type() == fs::file_type::not_found) return p.string();  // a new file
     if (st.type() == fs::file_type::symlink) {
+      if (const std::string why = unsafe_link(p); !why.empty()) return Error(why, path);
       const fs::path target = fs::read_symlink(p, ec);
       if (ec) return Error("cannot read the symbolic link: " + ec.message(), path);
       p = target.is_absolute() ? target : p.parent_path() / target;
@@ -111,6 +130,22 @@ Result<std::string> resolve_output(const std::string& path) {
     return Error(std::string("cannot write: it is ") + what, path);
   }
   return Error("cannot write: too many levels of symbolic links", path);
+}
+
+Status replace_file(const std::string& tmp, const std::string& path, const std::string& given) {
+  struct stat old {};
+  if (::lstat(path.c_str(), &old) == 0 && S_ISREG(old.st_mode)) {
+    struct stat now {};
+    if (::stat(tmp.c_str(), &now) != 0) return Error{std::string("cannot replace: ") + std::strerror(errno), given};
+    // The owner first (chown may clear set-id bits), then the mode.
+    if ((now.st_uid != old.st_uid || now.st_gid != old.st_gid) && ::chown(tmp.c_str(), old.st_uid, old.st_gid) != 0 && now.st_uid != old.st_uid)
+      return Error{"cannot replace: the file belongs to uid " + std::to_string(old.st_uid) +
+                       ", and a new file in its place would belong to this user; remove it first or write elsewhere",
+                   given};
+    if (::chmod(tmp.c_str(), old.st_mode & 07777) != 0) return Error{std::string("cannot keep the file's mode: ") + std::strerror(errno), given};
+  }
+  if (::rename(tmp.c_str(), path.c_str()) != 0) return Error{std::string("cannot replace: ") + std::strerror(errno), given};
+  return Ok{};
 }
 
 Status check_output_path(const std::string& given) {
@@ -135,7 +170,8 @@ Status write_file_atomic(const std::string& given, std::string_view contents) {
   const std::string& path = *resolved;  // a symlink's target: the link stays
   std::random_device rd;
   const std::string tmp = path + ".tmp" + std::to_string(rd() % 1000000) + "~";
-  const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  // O_EXCL | O_NOFOLLOW: never through a file or link someone placed under that name.
+  const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_NOFOLLOW | O_CLOEXEC, 0644);
   if (fd < 0) return Error{std::string("cannot write: ") + std::strerror(errno), given};
   if (!write_all(fd, contents.data(), contents.size())) {
     const int e = errno;
@@ -147,10 +183,9 @@ Status write_file_atomic(const std::string& given, std::string_view contents) {
     ::unlink(tmp.c_str());
     return Error{"cannot flush", given};
   }
-  if (::rename(tmp.c_str(), path.c_str()) != 0) {
-    const int e = errno;
+  if (auto s = replace_file(tmp, path, given); !s) {
     ::unlink(tmp.c_str());
-    return Error{std::string("cannot replace: ") + std::strerror(e), given};
+    return s;
   }
   return Ok{};
 }

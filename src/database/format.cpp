@@ -362,9 +362,9 @@ Status write_all(const std::string& given, const Prepared& p, const FeatureWeigh
     Db old;
     if (open_db(old, db_path, true)) old.try_exec("PRAGMA wal_checkpoint(TRUNCATE)");
   }
-  if (::rename(tmp.c_str(), db_path.c_str()) != 0) {
+  if (auto s = replace_file(tmp, db_path, given); !s) {
     ::unlink(tmp.c_str());
-    return Error(std::string("motion database: cannot replace the file: ") + std::strerror(errno), db_path);
+    return Error("motion database: " + s.error().message, given);
   }
   ::unlink((db_path + "-wal").c_str());
   ::unlink((db_path + "-shm").c_str());

@@ -25,7 +25,8 @@ std::string lock_path(const std::string& db_path) {
 
 Result<WriterLock> WriterLock::acquire(const std::string& db_path, const std::function<void(const std::string&)>& notice, double wait_seconds) {
   const std::string path = lock_path(db_path);
-  const int fd = ::open(path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
+  // O_NOFOLLOW: a lock file name someone made a link cannot send the open anywhere.
+  const int fd = ::open(path.c_str(), O_RDWR | O_CREAT | O_NOFOLLOW | O_CLOEXEC, 0644);
   if (fd < 0) return Error(std::string("motion database: cannot create its lock file ") + path + ": " + std::strerror(errno), db_path);
   const auto start = std::chrono::steady_clock::now();
   bool told = false;

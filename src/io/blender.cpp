@@ -128,9 +128,9 @@ Status run_blender_save(const char* script, const std::string& input, double fps
   if (!rc) return Error(path + ": " + rc.error().message);
   std::error_code ec;
   if (*rc != 0 || !std::filesystem::exists(out, ec)) return Error(path + ": Blender failed (exit " + std::to_string(*rc) + "): " + tail_of(log, 600));
-  std::filesystem::rename(out, path, ec);
-  if (ec) return Error(path + ": cannot replace: " + ec.message());
-  return Ok{};
+  auto target = resolve_output(path);  // through the user's own links, as every output
+  if (!target) return target.error();
+  return replace_file(out, *target, path);
 }
 }  // namespace
 

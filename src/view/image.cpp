@@ -5,6 +5,9 @@
 #include <unistd.h>
 
 #include <csignal>
+#include <random>
+#include <fcntl.h>
+#include <sys/stat.h>
 #include <cstdint>
 #include <cstring>
 #include <filesystem>
@@ -87,15 +90,28 @@ Result<VideoWriter> VideoWriter::open(const std::string& path, int w, int h, dou
   if (ext != ".mp4" && ext != ".gif") return Error(path + ": video output must end in .mp4 or .gif");
   if (ext == ".mp4" && (w % 2 || h % 2)) return Error(path + ": H.264 needs an even width and height, not " + std::to_string(w) + "x" + std::to_string(h));
   if (!(fps > 0 && fps <= 1000)) return Error(path + ": frame rate out of range");
+  auto target = resolve_output(path);  // refuses unsafe links before any work
+  if (!target) return target.error();
   VideoWriter v;
   v.path_ = path;
-  v.tmp_ = std::filesystem::absolute(path).string() + ".tmp";
-  // ffmpeg's own messages go to the temporary folder: beside the output they would be lost with
-  // it when that folder cannot be written, and the error would have no reason.
+  // The temporary beside the file replaced, and ffmpeg's log (in the temporary folder: beside the
+  // output it would be lost with it when that folder cannot be written) are made here, new and
+  // ours (O_EXCL, no link followed), before ffmpeg writes into them: a name someone placed in a
+  // shared folder cannot redirect its output.
   std::error_code ec;
-  v.log_ = (std::filesystem::temp_directory_path(ec) /
-            ("segue-ffmpeg-" + std::to_string(::getpid()) + "-" + std::filesystem::path(path).filename().string() + ".log"))
-               .string();
+  std::random_device rd;
+  const std::string tag = std::to_string(::getpid()) + "-" + std::to_string(rd() % 1000000);
+  v.tmp_ = std::filesystem::absolute(*target).string() + ".tmp" + tag + "~";
+  v.log_ = (std::filesystem::temp_directory_path(ec) / ("segue-ffmpeg-" + tag + ".log")).string();
+  for (const std::string* f : {&v.tmp_, &v.log_}) {
+    const int fd = ::open(f->c_str(), O_WRONLY | O_CREAT | O_EXCL | O_NOFOLLOW | O_CLOEXEC, f == &v.tmp_ ? 0644 : 0600);
+    if (fd < 0) {
+      const int e = errno;
+      if (f == &v.log_) std::filesystem::remove(v.tmp_, ec);  // ours
+      return Error(path + ": cannot create " + *f + ": " + std::strerror(e));
+    }
+    ::close(fd);
+  }
   v.frame_bytes_ = static_cast<std::size_t>(w) * static_cast<std::size_t>(h) * 4;
   char rate[32];
   std::snprintf(rate, sizeof rate, "%.6g", fps);
@@ -158,8 +174,15 @@ Status VideoWriter::finish() {
     return Error(path_ + ": ffmpeg failed: " + log);
   }
   std::filesystem::remove(log_, ec);
-  std::filesystem::rename(tmp_, path_, ec);
-  if (ec) return Error(path_ + ": cannot replace: " + ec.message());
+  auto target = resolve_output(path_);  // through the user's own links, as every output
+  if (!target) {
+    std::filesystem::remove(tmp_, ec);
+    return target.error();
+  }
+  if (auto s = replace_file(tmp_, *target, path_); !s) {
+    std::filesystem::remove(tmp_, ec);
+    return s;
+  }
   return Ok{};
 }
 

@@ -536,6 +536,12 @@ TEST(MotionDatabase, SpecialOutputsAndStaleTemporaries) {
   std::ofstream(stale) << "half a database";
   ASSERT_TRUE(add_to_database(link, {sample_dir() + "/run.bvh"}).ok());
   EXPECT_FALSE(fs::exists(stale));
+  // A private database stays private when a write replaces it (it became 0644 before).
+  ASSERT_EQ(::chmod(real.c_str(), 0600), 0);
+  ASSERT_TRUE(add_to_database(link, {sample_dir() + "/idle.bvh"}).ok());
+  struct stat st {};
+  ASSERT_EQ(::stat(real.c_str(), &st), 0);
+  EXPECT_EQ(st.st_mode & 07777, 0600u);
 }
 
 // A valid database on read-only media reads (issue 17: "not a segue motion database", as WAL mode

@@ -44,8 +44,16 @@ Result<FileFingerprint> fingerprint_file(const std::string& path);
 // The file an output to `path` really replaces: `path` itself, or the file a symlink (or a
 // chain of them) points to, so the link stays and its target is replaced atomically. An existing
 // path that is not a regular file (a device such as /dev/full, a FIFO, a socket, a folder) is
-// refused: writing it by temporary file and rename would replace the device with a file.
+// refused: writing it by temporary file and rename would replace the device with a file. A link
+// in a sticky, world-writable folder (/tmp) that belongs to neither this user nor the folder's
+// owner is refused, not followed (the kernel's fs.protected_symlinks rule, which renames escape).
 Result<std::string> resolve_output(const std::string& path);
+
+// Renames the finished temporary `tmp` over `path` (a resolve_output result) keeping an existing
+// file's owner and mode: a 0600 file stays 0600, and a file of another user keeps its owner
+// (root writing it: chown) or is refused (anyone else: it would change hands). `given` names the
+// output in errors. Every output of segue ends here.
+Status replace_file(const std::string& tmp, const std::string& path, const std::string& given);
 
 // Whether `path` can be written as an output before any work starts: its folder exists, is a
 // folder and is writable, and `path` is not a folder. The error names `path` as the user gave it.
