@@ -10,7 +10,12 @@
 #include "segue/base/sqlite.h"
 
 #include <sqlite3.h>
+#include <fcntl.h>
 #include <sys/stat.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstring>
 
 #include <algorithm>
 #include <chrono>
@@ -40,6 +45,10 @@ constexpr int kCreate = SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE;
 // A file that is not a catalog is named for what it is ("it is a segue motion database").
 Error not_a_catalog(const Db& db, const char* why) {
   const std::string what = sqlite::describe_file(db.path());
+  if (what == "a segue archive catalog")  // its tables, without what a finished one holds
+    return Error(std::string("an unfinished segue archive catalog (") + why +
+                     ": an index made by an older segue was interrupted); remove it and run segue archive index again",
+                 db.path());
   return Error(
       what.empty() || what == "an SQLite database" ? std::string("not a segue archive catalog (") + why + ")" : "not a segue archive catalog: it is " + what,
       db.path());
@@ -114,6 +123,39 @@ long long mtime_ns(const fs::path& p) {
   return static_cast<long long>(st.st_mtim.tv_sec) * 1000000000LL + st.st_mtim.tv_nsec;
 }
 
+// A new, empty catalog at `path`, made whole or not at all: its tables and schema version are
+// written to a temporary beside it, which is then linked into place (link fails when the name
+// exists: of two first indexes at once, one makes the catalog and both then use it). A first
+// index killed half-way used to leave tables without a version, refused for ever after.
+Status create_catalog(const std::string& path) {
+  const std::string tmp = path + ".new-" + std::to_string(::getpid());
+  ::unlink(tmp.c_str());
+  {
+    Db db;
+    if (auto s = db.open(tmp, kCreate, "catalog"); !s) return s;
+    const std::string sql = "BEGIN; CREATE TABLE meta(key TEXT PRIMARY KEY, value TEXT);"
+                            "CREATE TABLE files(path TEXT PRIMARY KEY, category TEXT, size INTEGER, mtime_ns INTEGER, hash TEXT,"
+                            " format TEXT, family TEXT, signature TEXT, joints INTEGER, frames INTEGER, fps REAL, duration REAL, root TEXT,"
+                            " mapping TEXT, mapping_note TEXT, error TEXT);"
+                            "INSERT INTO meta VALUES('schema_version', '" +
+        std::to_string(kSchemaVersion) + "'); COMMIT;";
+    if (auto s = db.exec(sql.c_str()); !s) {
+      db.close();
+      ::unlink(tmp.c_str());
+      return s;
+    }
+  }
+  if (const int fd = ::open(tmp.c_str(), O_RDONLY | O_CLOEXEC); fd >= 0) {
+    ::fsync(fd);
+    ::close(fd);
+  }
+  const int rc = ::link(tmp.c_str(), path.c_str());
+  const int e = errno;
+  ::unlink(tmp.c_str());
+  if (rc != 0 && e != EEXIST) return Error(std::string("catalog: cannot create: ") + std::strerror(e), path);
+  return Ok{};
+}
+
 }  // namespace
 
 // ---- 2. indexing -------------------------------------------------------------------------------
@@ -123,19 +165,13 @@ Result<IndexStats> index_archive(const std::string& root, const std::string& cat
   const auto t0 = std::chrono::steady_clock::now();
   std::error_code ec;
   if (!fs::is_directory(root, ec)) return Error("not a folder", root);
-  const bool existed = fs::exists(catalog_path, ec);
+  if (!fs::exists(catalog_path, ec)) {
+    if (auto s = create_catalog(catalog_path); !s) return s.error();
+  }
   Db db;
   if (auto s = db.open(catalog_path, kCreate, "catalog"); !s) return s.error();
-  if (existed) {
-    if (auto s = check_schema(db, false); !s) return s.error();
-  }
+  if (auto s = check_schema(db, false); !s) return s.error();
   if (auto s = db.exec("PRAGMA journal_mode=WAL; PRAGMA synchronous=NORMAL;"); !s) return s.error();
-  if (auto s = db.exec("CREATE TABLE IF NOT EXISTS meta(key TEXT PRIMARY KEY, value TEXT);"
-                       "CREATE TABLE IF NOT EXISTS files(path TEXT PRIMARY KEY, category TEXT, size INTEGER, mtime_ns INTEGER, hash TEXT,"
-                       " format TEXT, family TEXT, signature TEXT, joints INTEGER, frames INTEGER, fps REAL, duration REAL, root TEXT,"
-                       " mapping TEXT, mapping_note TEXT, error TEXT);");
-      !s)
-    return s.error();
 
   // What the catalog holds now.
   std::map<std::string, std::pair<long long, long long>> known;  // path -> (size, mtime)

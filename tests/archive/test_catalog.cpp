@@ -1,5 +1,7 @@
 // The motion archive: incremental indexing, unreadable files, foreign catalogs, the HTML view.
 #include <fstream>
+#include <sys/wait.h>
+#include <unistd.h>
 #include <sstream>
 
 #include "segue/archive/catalog.h"
@@ -162,4 +164,33 @@ TEST(Archive, SharedFolderIndexedTwiceGivesTheSameCatalog) {
   std::ifstream lg(log);
   std::string line;
   while (std::getline(lg, line)) EXPECT_EQ(line.find("CONSOLE"), std::string::npos) << line;
+}
+
+// A first index killed half-way (here: the process ends inside the progress callback, after the
+// first file) leaves no catalog, or a whole one: the next index and list work (they refused the
+// half-made catalog for ever, "not a segue archive catalog: it is a segue archive catalog").
+TEST(Archive, AnInterruptedFirstIndexLeavesAUsableCatalog) {
+  const std::string d = fresh_dir("segue_archive_killed");
+  const Skeleton s = sample_humanoid();
+  for (const auto& spec : builtin_sample_specs()) ASSERT_TRUE(save_bvh(bvh_from_motion(s, generate_locomotion(s, spec, 30)), d + "/" + spec.name + ".bvh").ok());
+  const std::string cat = d + "/catalog.sqlite";
+  const pid_t child = ::fork();
+  if (child == 0) {
+    IndexOptions o;
+    o.progress = [](int done, int) {
+      if (done == 1) ::_exit(9);
+    };
+    (void)index_archive(d, cat, o);
+    ::_exit(0);
+  }
+  int status = 0;
+  ::waitpid(child, &status, 0);
+  ASSERT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 9) << "the child was to die mid-index";
+  auto l = list_archive(cat);
+  ASSERT_TRUE(l.ok()) << l.error().to_string();
+  EXPECT_TRUE(l->empty()) << "the killed index's transaction is not there";
+  auto r = index_archive(d, cat);
+  ASSERT_TRUE(r.ok()) << r.error().to_string();
+  EXPECT_EQ(r->scanned, static_cast<int>(builtin_sample_specs().size()));
+  for (const auto& e : std::filesystem::directory_iterator(d)) EXPECT_EQ(e.path().filename().string().find(".new-"), std::string::npos) << e.path();
 }
