@@ -55,6 +55,7 @@ Error not_a_catalog(const Db& db, const char* why) {
 }
 
 Status check_schema(Db& db, bool created) {
+  if (auto s = db.require_tables({"meta", "files"}); !s) return s;
   Stmt q(db, "SELECT value FROM meta WHERE key = 'schema_version'");
   if (!q.ok()) {
     if (created) return Ok{};

@@ -1,5 +1,11 @@
 #include "segue/base/sqlite.h"
 
+#include <sys/stat.h>
+
+#include <chrono>
+
+#include "segue/base/text.h"
+
 #include <unistd.h>
 
 #include <cctype>
@@ -21,7 +27,7 @@ std::string describe_file(const std::string& path) {
   if (h.empty()) return "an empty file";
   if (h.rfind("SQLite format 3", 0) == 0) {
     Database d;
-    if (!d.open(path, SQLITE_OPEN_READONLY, "file")) return "an SQLite database";
+    if (!d.open(path, SQLITE_OPEN_READONLY, "file") || !d.require_tables({"meta", "files"})) return "an SQLite database";
     Statement kind(d, "SELECT value FROM meta WHERE key = 'kind'");
     if (kind.ok() && kind.row() && kind.col_text(0).find("motion database") != std::string::npos) return "a segue motion database";
     Statement version(d, "SELECT value FROM meta WHERE key = 'schema_version'");
@@ -64,6 +70,16 @@ Status Database::open(const std::string& path, int flags, std::string kind) {
   close();
   path_ = path;
   kind_ = std::move(kind);
+  // Only regular files: SQLite's open() of a FIFO blocks for ever (holding a writer's lock
+  // meanwhile), and a device or folder is no database.
+  if (struct stat st {}; ::stat(path.c_str(), &st) == 0 && !S_ISREG(st.st_mode))
+    return Error(kind_ + ": cannot open: it is " +
+                     (S_ISFIFO(st.st_mode)  ? std::string("a pipe (FIFO)")
+                      : S_ISDIR(st.st_mode) ? std::string("a folder")
+                      : S_ISSOCK(st.st_mode) ? std::string("a socket")
+                                             : std::string("a device")) +
+                     ", not a file",
+                 path);
   // Reading from read-only media (or a file or folder this user may not write): a database in
   // WAL mode needs to create DB-shm beside it, which fails there, so it is opened immutable
   // (nobody can be writing it), which needs no side files.
@@ -74,11 +90,37 @@ Status Database::open(const std::string& path, int flags, std::string kind) {
       const std::string uri = file_uri(path) + "?immutable=1";
       if (sqlite3_open_v2(uri.c_str(), &db_, flags | SQLITE_OPEN_URI, nullptr) != SQLITE_OK) return error("cannot open (read-only)");
       sqlite3_busy_timeout(db_, 5000);
+      bound_steps();
       return Ok{};
     }
   }
   if (sqlite3_open_v2(path.c_str(), &db_, flags, nullptr) != SQLITE_OK) return error("cannot open");
   sqlite3_busy_timeout(db_, 5000);
+  bound_steps();
+  return Ok{};
+}
+
+namespace {
+// The progress handler: true (interrupt) once the current step has run past its limit.
+int past_step_limit(void* self) { return static_cast<const Database*>(self)->step_overdue() ? 1 : 0; }
+}  // namespace
+
+void Database::bound_steps() { sqlite3_progress_handler(db_, 1 << 16, past_step_limit, this); }
+
+bool Database::step_overdue() const {
+  return std::chrono::steady_clock::now() - step_started_ > std::chrono::duration<double>(step_limit_seconds_);
+}
+
+Status Database::require_tables(std::initializer_list<const char*> names) {
+  for (const char* n : names) {
+    Statement q(*this, "SELECT type, sql FROM sqlite_master WHERE name = ?1");
+    q.text(1, n);
+    if (!q.ok() || !q.row()) continue;  // missing: the caller's own check says what is missing
+    const std::string type = q.col_text(0), sql = ascii_lowercase(q.col_text(1));
+    if (type != "table" || sql.rfind("create virtual table", 0) == 0)
+      return Error(kind_ + ": '" + n + "' is " + (type == "table" ? std::string("a virtual table") : "a " + type) + ", not a table: not a file segue wrote",
+                   path_);
+  }
   return Ok{};
 }
 
@@ -90,6 +132,7 @@ void Database::close() {
 }
 
 Status Database::exec(const char* sql) {
+  begin_step();
   char* err = nullptr;
   if (sqlite3_exec(db_, sql, nullptr, nullptr, &err) != SQLITE_OK) {
     const std::string m = err ? err : "unknown error";

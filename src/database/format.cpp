@@ -51,6 +51,7 @@ Status open_db(Db& d, const std::string& path, bool write) {
   if (!write && !existed) return Error("no motion database here", path);
   if (auto s = d.open(path, write ? (SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE) : SQLITE_OPEN_READONLY, "motion database"); !s) return s;
   if (existed) {
+    if (auto s = d.require_tables({"meta", "clips", "frames", "transitions", "candidates", "blobs", "tags", "match_features"}); !s) return s;
     // A file that is not ours (or not SQLite at all) is refused, never overwritten.
     St q(d, "SELECT value FROM meta WHERE key = 'kind'");
     if (!q.ok() || !q.row() || q.col_text(0) != kKind) {

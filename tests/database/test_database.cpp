@@ -381,6 +381,11 @@ TEST(MotionDatabase, CraftedValuesAreRefusedByEveryReader) {
       "~UPDATE candidates SET data = zeroblob(12) || x'ffffff7f' || zeroblob(8)",
       "~DROP TABLE candidates",
       "DROP TABLE frames",
+      // Views over endless recursive queries where tables belong: every command spun at 100% CPU.
+      "ALTER TABLE meta RENAME TO meta_real; CREATE VIEW meta AS WITH RECURSIVE r(n) AS (SELECT 1 UNION ALL SELECT n + 1 FROM r) "
+      "SELECT key, value FROM meta_real, r",
+      "ALTER TABLE frames RENAME TO frames_real; CREATE VIEW frames AS WITH RECURSIVE r(n) AS (SELECT 1 UNION ALL SELECT n + 1 FROM r) "
+      "SELECT f.* FROM frames_real f, r",
   };
   // "~": damage to what only writers read (candidates, clip-pair bests): readers may load the
   // file, prune and add must refuse it (prune with the candidates table gone rewrote the database
@@ -522,6 +527,11 @@ TEST(MotionDatabase, SpecialOutputsAndStaleTemporaries) {
   ASSERT_FALSE(f.ok());
   EXPECT_NE(f.error().message.find("pipe"), std::string::npos) << f.error().message;
   EXPECT_TRUE(fs::is_fifo(fifo));
+  // Reading one returns at once (it blocked every database command for ever).
+  auto lf = load_database(fifo);
+  ASSERT_FALSE(lf.ok());
+  EXPECT_NE(lf.error().message.find("pipe"), std::string::npos) << lf.error().message;
+  EXPECT_FALSE(read_database_info(fifo).ok());
   EXPECT_FALSE(write_file_atomic(fifo, "x").ok());
   EXPECT_TRUE(fs::is_fifo(fifo));
   if (fs::exists("/dev/full")) {

@@ -4,6 +4,8 @@
 // binds and NULL-safe column reads. Indexes are SQLite's: binds from 1, columns from 0.
 #include <sqlite3.h>
 
+#include <chrono>
+#include <initializer_list>
 #include <string>
 #include <string_view>
 
@@ -25,12 +27,25 @@ class Database {
   ~Database() { close(); }
 
   // `kind` names the file in messages ("motion database", "catalog"); `flags` are
-  // sqlite3_open_v2's. Waits up to 5 s for another connection's lock.
+  // sqlite3_open_v2's. Waits up to 5 s for another connection's lock. Refuses what is not a
+  // regular file (a FIFO would block the open for ever). Every step of a statement is bounded
+  // (step_limit_seconds): a crafted file cannot make a query spin.
   Status open(const std::string& path, int flags, std::string kind);
+  // Each named schema object that exists is a real table (not a view, which may hide an endless
+  // recursive query, nor a virtual table): files segue wrote hold only tables.
+  Status require_tables(std::initializer_list<const char*> names);
+  // The longest one step of a statement may run before SQLite interrupts it. A real table's step
+  // yields a row or ends in microseconds; the bound only stops what a crafted file set spinning.
+  double step_limit_seconds_ = 60;
+  void begin_step() { step_started_ = std::chrono::steady_clock::now(); }
+  bool step_overdue() const;
   void close();
   // Runs SQL without results; the error names the kind of file and SQLite's reason.
   Status exec(const char* sql);
-  bool try_exec(const char* sql) { return sqlite3_exec(db_, sql, nullptr, nullptr, nullptr) == SQLITE_OK; }
+  bool try_exec(const char* sql) {
+    begin_step();
+    return sqlite3_exec(db_, sql, nullptr, nullptr, nullptr) == SQLITE_OK;
+  }
   // "<kind>: <what>: <SQLite's last message>", with the path.
   Error error(const std::string& what) const;
 
@@ -38,13 +53,15 @@ class Database {
   const std::string& path() const { return path_; }
 
  private:
+  void bound_steps();
   sqlite3* db_ = nullptr;
   std::string path_, kind_;
+  std::chrono::steady_clock::time_point step_started_ = std::chrono::steady_clock::now();
 };
 
 class Statement {
  public:
-  Statement(Database& db, const char* sql) { sqlite3_prepare_v2(db.get(), sql, -1, &s_, nullptr); }
+  Statement(Database& db, const char* sql) : db_(&db) { sqlite3_prepare_v2(db.get(), sql, -1, &s_, nullptr); }
   Statement(const Statement&) = delete;
   Statement& operator=(const Statement&) = delete;
   ~Statement() { sqlite3_finalize(s_); }
@@ -67,11 +84,14 @@ class Statement {
     return *this;
   }
 
-  int step() { return sqlite3_step(s_); }      // SQLITE_ROW, SQLITE_DONE or an error code
+  int step() {  // SQLITE_ROW, SQLITE_DONE or an error code (SQLITE_INTERRUPT: over the step limit)
+    db_->begin_step();
+    return sqlite3_step(s_);
+  }
   bool row() { return step() == SQLITE_ROW; }  // the next row is there
   // Steps once and resets, keeping the bindings: true when the statement completed.
   bool done() {
-    const bool ok = sqlite3_step(s_) == SQLITE_DONE;
+    const bool ok = step() == SQLITE_DONE;
     sqlite3_reset(s_);
     return ok;
   }
@@ -94,6 +114,7 @@ class Statement {
   sqlite3_stmt* get() const { return s_; }
 
  private:
+  Database* db_;
   sqlite3_stmt* s_ = nullptr;
 };
 
