@@ -53,6 +53,9 @@ find_package(assimp REQUIRED)  # FBX and glTF characters (Debian: libassimp-dev)
 segue_library(segue_io SOURCES src/io/bvh_reader.cpp src/io/bvh_writer.cpp src/io/motion_bvh.cpp
                                src/io/asf_amc.cpp src/io/motion_asf.cpp src/io/load.cpp src/io/blender.cpp src/io/scene.cpp src/io/scene_materials.cpp DEPS segue_anim)
 target_link_libraries(segue_io PRIVATE assimp::assimp)
+# Where read_scene finds its reader program in a process with threads (io/scene.h).
+target_compile_definitions(segue_io PRIVATE SEGUE_SCENE_READER_BUILD="${CMAKE_BINARY_DIR}/segue-scene-reader"
+                                            SEGUE_SCENE_READER_INSTALL="${CMAKE_INSTALL_FULL_LIBEXECDIR}/segue/segue-scene-reader")
 segue_library(segue_retarget SOURCES src/retarget/names.cpp src/retarget/mirror.cpp src/retarget/definition.cpp src/retarget/joint_map.cpp
                                      src/retarget/retarget.cpp DEPS segue_anim nlohmann_json::nlohmann_json)
 target_compile_definitions(segue_retarget PRIVATE SEGUE_SOURCE_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data"
@@ -136,9 +139,13 @@ target_link_libraries(segue_cli PUBLIC segue_app_common CLI11::CLI11 nlohmann_js
 segue_target_options(segue_cli)
 # mpi_scan.cpp is compiled into each program that runs the database commands, with or without MPI.
 add_executable(segue apps/cli/main.cpp apps/cli/mpi_scan.cpp)
+# Assimp apart from processes with threads (io/scene.h scene_reader_main): installed with the helpers.
+add_executable(segue-scene-reader apps/cli/scene_reader_main.cpp)
+target_link_libraries(segue-scene-reader PRIVATE segue_io)
+segue_target_options(segue-scene-reader)
 target_link_libraries(segue PRIVATE segue_cli)
 segue_target_options(segue)
-set(SEGUE_HELPERS)
+set(SEGUE_HELPERS segue-scene-reader)
 if(SEGUE_WITH_VIEW)
   add_library(segue_app_render STATIC apps/common/render_frames.cpp)
   target_link_libraries(segue_app_render PUBLIC segue_app_common segue_view_gl)

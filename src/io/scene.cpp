@@ -5,9 +5,12 @@
 #include <algorithm>
 #include <cerrno>
 #include <cstdlib>
+#include <cstdio>
 #include <cstring>
 #include <string_view>
 
+#include <fcntl.h>
+#include <spawn.h>
 #include <sys/wait.h>
 #include <thread>
 #include <unistd.h>
@@ -20,6 +23,8 @@
 #include "segue/base/text.h"
 #include "assimp_import.h"
 #include "detail/scene_materials.h"
+
+extern char** environ;
 
 namespace segue {
 
@@ -389,23 +394,109 @@ Result<SceneMotion> collect(Child c, const std::string& name) {
   return deserialize(bytes, name);
 }
 
+// The reader program (segue-scene-reader, scene_reader_main) for processes with other threads:
+// SEGUE_SCENE_READER, else the build tree's, else the installed one; "" when there is none.
+std::string reader_program() {
+  if (const char* e = std::getenv("SEGUE_SCENE_READER"); e && *e) return e;
+  for (const char* p : {SEGUE_SCENE_READER_BUILD, SEGUE_SCENE_READER_INSTALL})
+    if (::access(p, X_OK) == 0) return p;
+  return {};
+}
+
+// The reader program on `args`, its output through a pipe (posix_spawn: no fork of this
+// process's threads and locks, so safe where fork is not).
+Child spawn_program(const std::string& program, const std::vector<std::string>& args) {
+  int fds[2];
+  if (::pipe2(fds, O_CLOEXEC) != 0) return {};
+  posix_spawn_file_actions_t fa;
+  posix_spawn_file_actions_init(&fa);
+  posix_spawn_file_actions_adddup2(&fa, fds[1], 1);
+  std::vector<char*> argv{const_cast<char*>(program.c_str())};
+  for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+  argv.push_back(nullptr);
+  pid_t pid = -1;
+  const int rc = posix_spawn(&pid, program.c_str(), &fa, nullptr, argv.data(), environ);
+  posix_spawn_file_actions_destroy(&fa);
+  ::close(fds[1]);
+  if (rc != 0) {
+    ::close(fds[0]);
+    return {};
+  }
+  return {pid, fds[0]};
+}
+
+// In a process with other threads (Python with any thread running, the viewer), through the
+// reader program; without it, refused: fork there can leave the child waiting for a lock another
+// thread held (a database build loading files on several threads hung so under the sanitizers),
+// and Assimp in this process can crash it. `memory`: bytes to read (written to a private
+// temporary the program reads), else `path` is read.
+Result<SceneMotion> read_in_program(const std::string& path, std::span<const std::uint8_t> memory, const std::string& format, const std::string& name) {
+  const std::string program = reader_program();
+  if (program.empty())
+    return Error("cannot read FBX or glTF safely in a process running other threads: the reader program segue-scene-reader is not installed (set "
+                 "SEGUE_SCENE_READER to it, or SEGUE_ASSIMP_IN_PROCESS=1 for trusted files)",
+                 name);
+  std::string tmp;
+  std::vector<std::string> args{path};
+  if (!format.empty()) {
+    std::error_code ec;
+    tmp = (std::filesystem::temp_directory_path(ec) / ("segue-scene-XXXXXX")).string();
+    const int fd = ::mkstemp(tmp.data());
+    if (fd < 0) return Error(std::string("cannot make a temporary file for the reader: ") + std::strerror(errno), name);
+    const bool ok = write_all(fd, memory.data(), memory.size());
+    ::close(fd);
+    if (!ok) {
+      ::unlink(tmp.c_str());
+      return Error("cannot write a temporary file for the reader", name);
+    }
+    args = {tmp, format, name};
+  }
+  const Child c = spawn_program(program, args);
+  if (c.pid < 0) {
+    if (!tmp.empty()) ::unlink(tmp.c_str());
+    return Error("cannot start the reader program " + program, name);
+  }
+  auto r = collect(c, name);
+  if (!tmp.empty()) ::unlink(tmp.c_str());
+  return r;
+}
+
 template <class F>
-Result<SceneMotion> isolated(const std::string& name, F&& read) {
-  // Forking a process with other threads can leave the child waiting for a lock another thread
-  // held (the allocator's, a sanitizer's): a database build loading files on several threads
-  // hung so under the sanitizers. So only a single-threaded process isolates; with threads the
-  // read runs here (read_scenes reads many files isolated before threads start).
-  if (in_process_forced() || other_threads()) return read();
+Result<SceneMotion> isolated(const std::string& name, F&& read, const std::string& path, std::span<const std::uint8_t> memory = {},
+                             const std::string& format = {}) {
+  if (in_process_forced()) return read();
+  if (other_threads()) return read_in_program(path, memory, format, name);
   const Child c = spawn(read);
   if (c.pid < 0) return read();  // no pipe or no fork: read in this process
   return collect(c, name);
 }
 }  // namespace
 
+int scene_reader_main(int argc, char** argv) {
+  if (argc != 2 && argc != 4) {
+    std::fprintf(stderr, "usage: segue-scene-reader FILE | BYTES_FILE FORMAT NAME\n(segue runs it to read FBX and glTF apart from a process with threads)\n");
+    return 1;
+  }
+  Result<SceneMotion> r = Error("unread");
+  if (argc == 2) {
+    r = read_scene_here(argv[1]);
+  } else {
+    auto bytes = read_text_file(argv[1], std::size_t{1} << 31);
+    if (!bytes) {
+      r = Error(bytes.error().message, argv[3]);
+    } else {
+      const auto* p = reinterpret_cast<const std::uint8_t*>(bytes->data());
+      r = read_scene_memory_here({p, bytes->size()}, argv[2], argv[3]);
+    }
+  }
+  const std::string out = serialize(r);
+  return write_all(1, out.data(), out.size()) ? 0 : 1;
+}
+
 std::vector<Result<SceneMotion>> read_scenes(const std::vector<std::string>& paths, int jobs, const std::function<void(long long, long long)>& progress) {
   std::vector<Result<SceneMotion>> out;
   out.reserve(paths.size());
-  if (in_process_forced() || other_threads() || paths.size() < 2) {
+  if (in_process_forced() || other_threads() || paths.size() < 2) {  // one at a time (read_scene isolates each)
     for (const auto& p : paths) {
       out.push_back(read_scene(p));
       if (progress) progress(static_cast<long long>(out.size()), static_cast<long long>(paths.size()));
@@ -428,11 +519,11 @@ std::vector<Result<SceneMotion>> read_scenes(const std::vector<std::string>& pat
 }
 
 Result<SceneMotion> read_scene(const std::string& path) {
-  return isolated(path, [&] { return read_scene_here(path); });
+  return isolated(path, [&] { return read_scene_here(path); }, path);
 }
 
 Result<SceneMotion> read_scene_memory(std::span<const std::uint8_t> bytes, const std::string& format, const std::string& name) {
-  return isolated(name, [&] { return read_scene_memory_here(bytes, format, name); });
+  return isolated(name, [&] { return read_scene_memory_here(bytes, format, name); }, name, bytes, format);
 }
 
 namespace {

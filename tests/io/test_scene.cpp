@@ -1,7 +1,10 @@
 // FBX and glTF characters and animations through Assimp (issue 12): files written by Blender's
 // exporters from shared BVH give the BVH's joint world positions on every frame; the Geno
 // character's skeleton matches its BVH; malformed files are refused with the file named.
+#include <atomic>
+#include <chrono>
 #include <cmath>
+#include <thread>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -218,6 +221,27 @@ TEST(Scene, AFileThatCrashesAssimpIsAnErrorAboutIt) {
   auto db = build_database(test::temp_path("crashes_assimp.sqlite"), {dir}, d);
   ASSERT_FALSE(db.ok());
   EXPECT_EQ(db.error().file, bad) << db.error().to_string();
+
+  // With another thread running (a Jupyter kernel, the viewer) the reader program isolates the
+  // read: an error, not a crash of this process (it died with SIGSEGV), and good files still read,
+  // from a path and from memory.
+  std::atomic<bool> stop{false};
+  std::thread other([&] {
+    while (!stop) std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  });
+  auto threaded = read_scene(bad);
+  const std::vector<std::uint8_t> mem(bytes.begin(), bytes.end());
+  auto threaded_memory = read_scene_memory(mem, "glb", "bad bytes");
+  auto threaded_good = read_scene(good);
+  stop = true;
+  other.join();
+  ASSERT_FALSE(threaded.ok());
+  EXPECT_NE(threaded.error().message.find("crashed the reader"), std::string::npos) << threaded.error().to_string();
+  ASSERT_FALSE(threaded_memory.ok());
+  EXPECT_NE(threaded_memory.error().message.find("crashed the reader"), std::string::npos) << threaded_memory.error().to_string();
+  ASSERT_TRUE(threaded_good.ok()) << threaded_good.error().to_string();
+  EXPECT_EQ(threaded_good->clip.num_frames(), many[0].ok() ? many[0]->motion.clip.num_frames() : -1);
+  EXPECT_FALSE(threaded_good->meshes.empty());
 }
 
 // Blockman (written by Blender: two meshes, two materials, a checker texture embedded in the .glb

@@ -143,3 +143,26 @@ def test_malformed_shared_files_raise_not_crash():
             segue.load(str(p))
         except segue.Error as e:
             assert e.file and e.message
+
+
+def test_a_file_that_crashes_assimp_raises_with_other_threads_running(samples, tmp_path):
+    """With another Python thread running (every Jupyter kernel has some), segue.load of a glTF skin
+    without inverse bind matrices raised nothing: the process died with SIGSEGV (issue 31)."""
+    import threading, time
+    good = tmp_path / "good.glb"
+    run_cli("export", samples / "walk.bvh", "--out", good)
+    data = good.read_bytes()
+    at = data.find(b'"inverseBindMatrices"')
+    assert at > 0
+    bad = tmp_path / "bad.glb"
+    bad.write_bytes(data[:at] + b'"inverseBinXMatrices"' + data[at + 21:])
+    stop = threading.Event()
+    t = threading.Thread(target=lambda: [time.sleep(0.001) for _ in iter(lambda: stop.is_set(), True)])
+    t.start()
+    try:
+        with pytest.raises(segue.Error, match="crashed the reader"):
+            segue.load(str(bad))
+        assert len(segue.load(str(good))) > 10
+    finally:
+        stop.set()
+        t.join()

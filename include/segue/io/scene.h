@@ -34,7 +34,9 @@ struct SceneMotion {
 };
 
 // Fails with the file and Assimp's reason on malformed files, and with what the file holds when it
-// has no skeleton (meshes without bones, no animated nodes).
+// has no skeleton (meshes without bones, no animated nodes). Assimp runs in another process, so
+// a file that crashes it is an error about the file: a forked child in a single-threaded process,
+// the segue-scene-reader program in one with other threads (SEGUE_ASSIMP_IN_PROCESS=1: here).
 Result<SceneMotion> read_scene(const std::string& path);
 
 // The same from bytes in memory; `format` is the extension without the dot ("fbx", "glb",
@@ -47,6 +49,12 @@ Result<SceneMotion> read_scene_memory(std::span<const std::uint8_t> bytes, const
 // `progress(done, total)` is called after each file.
 std::vector<Result<SceneMotion>> read_scenes(const std::vector<std::string>& paths, int jobs = 0,
                                              const std::function<void(long long, long long)>& progress = {});
+
+// The body of the segue-scene-reader program: `FILE`, or `BYTES_FILE FORMAT NAME` (what
+// read_scene_memory reads), read by Assimp here and the result written to stdout in the form the
+// isolated readers send back. read_scene runs it in a process that has other threads (Python with
+// threads, the viewer), where forking is unsafe; single-threaded processes fork instead.
+int scene_reader_main(int argc, char** argv);
 
 // True for the extensions read_scene reads.
 bool is_scene_file(const std::string& path);
