@@ -42,7 +42,7 @@ endfunction()
 # Layers (docs/architecture.md; tests/check_layers.py enforces the include rules):
 #   base <- math <- anim (skeleton, clip) <- io, retarget, graph <- database <- synth
 #   view (scene, camera) over anim and retarget; view_gl (GL, EGL) over view; archive, sample, plot.
-segue_library(segue_base SOURCES src/base/error.cpp src/base/big_buffer.cpp src/base/allocator.cpp src/base/file.cpp src/base/suggest.cpp DEPS Threads::Threads)
+segue_library(segue_base SOURCES src/base/error.cpp src/base/big_buffer.cpp src/base/allocator.cpp src/base/file.cpp src/base/suggest.cpp src/base/memory.cpp DEPS Threads::Threads)
 find_package(SQLite3 REQUIRED)
 segue_library(segue_sqlite SOURCES src/base/sqlite.cpp DEPS segue_base SQLite::SQLite3)
 segue_library(segue_math SOURCES src/math/quat.cpp src/math/euler.cpp DEPS segue_base)

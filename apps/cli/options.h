@@ -13,6 +13,7 @@
 #include <utility>
 
 #include "commands.h"     // exit codes
+#include "segue/base/memory.h"
 #include "retarget_to.h"  // with_mapping_hint
 #include "segue/base/file.h"
 #include "segue/io/load.h"
@@ -116,33 +117,7 @@ inline std::string output_extension(const std::string& path, std::initializer_li
   return "";
 }
 
-// How much memory a command may plan to use, in bytes: SEGUE_MEMORY_LIMIT (in GB) when set, else
-// three quarters of the machine's physical memory. Commands estimate what an output will need
-// before making it and refuse above this, so a typo (--fps 3e6, --seconds 1e7) is an error, not
-// the kernel's OOM killer.
-inline double memory_limit_bytes() {
-  if (const char* e = std::getenv("SEGUE_MEMORY_LIMIT")) {
-    char* end = nullptr;
-    const double gb = std::strtod(e, &end);
-    if (end != e && gb > 0 && std::isfinite(gb)) return gb * 1e9;
-  }
-  const long pages = ::sysconf(_SC_PHYS_PAGES), page = ::sysconf(_SC_PAGE_SIZE);
-  return pages > 0 && page > 0 ? 0.75 * static_cast<double>(pages) * static_cast<double>(page) : 8e9;
-}
-// "" when `bytes` fits the limit, else what to do about `what`.
-inline std::string memory_problem(double bytes, const std::string& what) {
-  const double limit = memory_limit_bytes();
-  if (bytes <= limit) return "";
-  const auto size = [](double v) {
-    char t[32];
-    if (v >= 1e9)
-      std::snprintf(t, sizeof t, "%.1f GB", v / 1e9);
-    else
-      std::snprintf(t, sizeof t, "%.0f MB", v / 1e6);
-    return std::string(t);
-  };
-  return what + " would need about " + size(bytes) + ", more than the " + size(limit) + " this machine allows (SEGUE_MEMORY_LIMIT=GB raises the limit)";
-}
+// memory_budget_bytes and memory_problem: segue/base/memory.h.
 // Bytes per frame and joint of a clip in memory and on its way out as BVH text (rotation and
 // translation, the document's channels, the text): a planning figure, not an exact one.
 inline constexpr double kBytesPerJointFrame = 4 * 7 * sizeof(double);

@@ -42,8 +42,11 @@ Status DatabaseOptions::validate() const {
   if (!(t.sigma_quantile > 0 && t.sigma_quantile < 1)) return range_error("sigma_quantile", "in (0, 1)");
   if (!(t.variation_factor >= 0 && finite(t.variation_factor))) return range_error("variation_factor", "positive (or 0: the default)");
   if (!(t.keep_probability > 0 && t.keep_probability <= 1)) return range_error("keep", "in (0, 1]");
-  if (t.keep_per_frame < 0) return range_error("keep_per_frame", "0 (all) or more");
-  if (t.max_per_frame < 0) return range_error("max_per_frame", "0 (all) or more");
+  // Bounded: the scan keeps this many candidates per frame in memory (1e8 made a 44-frame build
+  // take 100 s; 1e9 stored in a database made add fail). No frame has more useful ones.
+  if (t.keep_per_frame < 0 || t.keep_per_frame > 10000) return range_error("keep_per_frame", "0 (all) to 10000");
+  if (t.max_per_frame < 0 || t.max_per_frame > 10000) return range_error("max_per_frame", "0 (all) to 10000");
+  if (t.trivial_frames > 10000) return range_error("trivial_frames", "0 to 10000");
   if (!(t.connect_factor > 0 && finite(t.connect_factor))) return range_error("connect_factor", "positive");
   if (t.window < 1 || t.window > 60) return range_error("window", "1..60 frames");
   if (t.frames == TransitionFrames::ContactChanges && t.window != 1)

@@ -20,6 +20,7 @@
 #include <set>
 
 #include "segue/base/file.h"
+#include "segue/base/memory.h"
 #include "segue/base/text.h"
 #include "assimp_import.h"
 #include "detail/scene_materials.h"
@@ -825,8 +826,20 @@ struct SceneReader {
     k.first = first;
     k.dt = k.step / tps;
     if (const double fps = 1.0 / k.dt; std::abs(fps - std::round(fps)) < 0.01 && std::round(fps) > 0) k.dt = 1.0 / std::round(fps);
-    k.frames = static_cast<int>(std::lround((last - first) / k.step)) + 1;
-    if (k.frames < 1 || k.frames > 10000000) return Error("the animation's keys span " + std::to_string(k.frames) + " frames (expected 1 to 10^7)", path);
+    // A crafted file's key rate or span would make the clip whatever size it says: the rate must
+    // be one a capture has (0.0001 to 1 s a frame, as the database's), and the frames must fit
+    // the memory budget (a key at 66,666 s beside a 30 fps channel asked for 10 GB).
+    if (!(k.dt >= 1e-4 && k.dt <= 1.0))
+      return Error("the animation's keys come " + std::to_string(1.0 / k.dt) + " times a second (expected 1 to 10,000: a frame time of 0.0001 to 1 s)", path);
+    const double frames = std::round((last - first) / k.step) + 1;
+    if (!(frames >= 1 && frames <= 1e7))
+      return Error("the animation's keys span " + std::to_string(static_cast<long long>(std::min(frames, 9e18))) + " frames (expected 1 to 10^7)", path);
+    k.frames = static_cast<int>(frames);
+    const double seconds = (last - first) / tps;
+    if (const std::string m = memory_problem(frames * nj * (sizeof(Quat) + sizeof(Vec3)) * 3,
+                                             "the animation's keys span " + std::to_string(seconds) + " s (" + std::to_string(k.frames) + " frames)");
+        !m.empty())
+      return Error(m, path);
     return k;
   }
 

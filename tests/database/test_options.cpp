@@ -76,6 +76,9 @@ TEST(Options, ValidateRefusesEachOutOfRangeValue) {
   refused([](DatabaseOptions& o) { o.weights.height = -1; }, "height_weight");
   refused([](DatabaseOptions& o) { o.weights.joint = {1, -2}; }, "joint_weights");
   refused([](DatabaseOptions& o) { o.length_unit = 0.0; }, "length_unit");
+  // Unbounded before (issue 31): 1e8 made a 44-frame build take 100 s, 1e9 stored made add fail.
+  refused([](DatabaseOptions& o) { o.transitions.keep_per_frame = 100000000; }, "keep_per_frame");
+  refused([](DatabaseOptions& o) { o.transitions.max_per_frame = 1000000000; }, "max_per_frame");
 }
 
 TEST(Options, NamedWeightsNeedAndUseTheDefinition) {

@@ -4,6 +4,10 @@
 #include <tiny_gltf.h>
 
 #include "segue/clip/fk.h"
+#include "segue/io/scene.h"
+
+#include <algorithm>
+#include <cstdlib>
 #include "segue/sample/locomotion.h"
 #include "test_util.h"
 
@@ -51,4 +55,66 @@ TEST(Gltf, SampleWalkReadsBackWithItsSkeletonAndAnimation) {
     EXPECT_NEAR(v[1], c.translation(10, 0).y * 0.01, 1e-5);
   }
   EXPECT_FALSE(save_glb(s, Clip(3, 2, 0.1), path).ok());  // a clip of another skeleton
+}
+
+// A crafted animation cannot make the clip any size it says (issue 31): a channel keyed at 0 and
+// 66,666 s beside the 30 fps ones became a 5.2 GB BVH using 10 GB even under SEGUE_MEMORY_LIMIT=1;
+// it is refused by the memory budget, and key rates outside 1 to 10,000 a second are refused.
+TEST(Gltf, CraftedKeySpansAndRatesAreRefusedBeforeMemoryIsSpent) {
+  const Skeleton s = sample_humanoid();
+  const Clip c = generate_locomotion(s, builtin_sample_specs()[0], 30);
+  const std::string path = test::temp_path("segue_span.glb");
+  ASSERT_TRUE(save_glb(s, c, path).ok());
+  const auto craft = [&](const std::vector<float>& times, const std::string& out) {
+    tinygltf::Model m;
+    tinygltf::TinyGLTF io;
+    std::string err, warn;
+    ASSERT_TRUE(io.LoadBinaryFromFile(&m, &err, &warn, path)) << err;
+    auto& buf = m.buffers[0].data;
+    const auto add = [&](const std::vector<float>& v, int type) {
+      while (buf.size() % 4) buf.push_back(0);
+      tinygltf::BufferView bv;
+      bv.buffer = 0;
+      bv.byteOffset = buf.size();
+      bv.byteLength = v.size() * 4;
+      buf.insert(buf.end(), reinterpret_cast<const unsigned char*>(v.data()), reinterpret_cast<const unsigned char*>(v.data() + v.size()));
+      m.bufferViews.push_back(bv);
+      tinygltf::Accessor a;
+      a.bufferView = static_cast<int>(m.bufferViews.size()) - 1;
+      a.componentType = TINYGLTF_COMPONENT_TYPE_FLOAT;
+      a.type = type;
+      a.count = type == TINYGLTF_TYPE_SCALAR ? v.size() : v.size() / 4;
+      if (type == TINYGLTF_TYPE_SCALAR) {
+        a.minValues = {*std::min_element(v.begin(), v.end())};
+        a.maxValues = {*std::max_element(v.begin(), v.end())};
+      }
+      m.accessors.push_back(a);
+      return static_cast<int>(m.accessors.size()) - 1;
+    };
+    std::vector<float> q;
+    for (std::size_t k = 0; k < times.size(); ++k) q.insert(q.end(), {0, 0, 0, 1});
+    tinygltf::AnimationSampler sm;
+    sm.input = add(times, TINYGLTF_TYPE_SCALAR);
+    sm.output = add(q, TINYGLTF_TYPE_VEC4);
+    auto& anim = m.animations[0];
+    anim.samplers.push_back(sm);
+    // Replace the rotation channel of one joint (a glTF target takes one channel per path).
+    for (auto& ch : anim.channels)
+      if (ch.target_node == 3 && ch.target_path == "rotation") ch.sampler = static_cast<int>(anim.samplers.size()) - 1;
+    ASSERT_TRUE(io.WriteGltfSceneToFile(&m, out, false, true, false, true));
+  };
+  const std::string far = test::temp_path("segue_far_key.glb"), fast = test::temp_path("segue_fast_keys.glb");
+  craft({0.0f, 66666.0f}, far);
+  ::setenv("SEGUE_MEMORY_LIMIT", "1", 1);
+  auto r = read_scene(far);
+  ::unsetenv("SEGUE_MEMORY_LIMIT");
+  ASSERT_FALSE(r.ok()) << r->clip.num_frames() << " frames read";
+  EXPECT_NE(r.error().message.find("66666"), std::string::npos) << r.error().message;
+  EXPECT_NE(r.error().message.find("would need"), std::string::npos) << r.error().message;
+  std::vector<float> dense;
+  for (int k = 0; k < 2000; ++k) dense.push_back(static_cast<float>(k) * 1e-6f);  // a million keys a second, the densest channel
+  craft(dense, fast);
+  auto f = read_scene(fast);
+  ASSERT_FALSE(f.ok());
+  EXPECT_NE(f.error().message.find("times a second"), std::string::npos) << f.error().message;
 }
