@@ -2,6 +2,9 @@
 // case-insensitive. Sections: 1. line splitting  2. ASF  3. AMC.
 #include "segue/io/asf_amc.h"
 
+#include <cstdint>
+#include <unordered_map>
+
 #include <algorithm>
 #include <charconv>
 
@@ -249,8 +252,10 @@ class AsfParser {
       }
       if (!have_name) return in_.error("a bone without a name");
       if (!have_dir || !have_len) return in_.error("bone '" + b.name + "' lacks " + (have_dir ? "length" : "direction"));
-      if (a_.find(b.name) >= 0 || iequals(b.name, "root")) return in_.error("bone name '" + b.name + "' is used twice");
+      if (index_.count(b.name) || iequals(b.name, "root")) return in_.error("bone name '" + b.name + "' is used twice");
+      if (a_.bones.size() >= kMaxBones) return in_.error("more than " + std::to_string(kMaxBones) + " bones (no skeleton has that many; is this an ASF file?)");
       b.direction = normalize(b.direction, Vec3{});
+      index_.emplace(b.name, static_cast<int>(a_.bones.size()));
       a_.bones.push_back(std::move(b));
       more = in_.next(w_);
     }
@@ -265,30 +270,47 @@ class AsfParser {
       if (iequals(w_[0].text, "end")) break;
       int parent = -1;
       if (!iequals(w_[0].text, "root")) {
-        parent = a_.find(w_[0].text);
+        parent = bone(w_[0].text);
         if (parent < 0) return in_.error("unknown bone " + quoted(w_[0].text) + " in :hierarchy", w_[0].column);
       }
       for (std::size_t i = 1; i < w_.size(); ++i) {
-        const int child = a_.find(w_[i].text);
+        const int child = bone(w_[i].text);
         if (child < 0) return in_.error("unknown bone " + quoted(w_[i].text) + " in :hierarchy", w_[i].column);
         if (a_.bones[child].parent != -2) return in_.error("bone " + quoted(w_[i].text) + " has two parents in :hierarchy", w_[i].column);
         a_.bones[child].parent = parent;
       }
     }
-    // Cycles: every bone must reach the root.
+    // Cycles: every bone must reach the root. Each bone is walked up once (0: unseen, 1: on the
+    // current walk, 2: reaches the root), so a chain of n bones costs n steps, not n^2 / 2.
+    std::vector<std::uint8_t> state(a_.bones.size(), 0);
+    std::vector<int> walk;
     for (std::size_t i = 0; i < a_.bones.size(); ++i) {
-      int p = a_.bones[i].parent;
-      std::size_t steps = 0;
-      while (p >= 0 && steps++ <= a_.bones.size()) p = a_.bones[p].parent;
-      if (p >= 0) return in_.error("bone '" + a_.bones[i].name + "' is part of a cycle in :hierarchy");
+      walk.clear();
+      int p = static_cast<int>(i);
+      while (p >= 0 && state[static_cast<std::size_t>(p)] == 0) {
+        state[static_cast<std::size_t>(p)] = 1;
+        walk.push_back(p);
+        p = a_.bones[static_cast<std::size_t>(p)].parent;
+      }
+      if (p >= 0 && state[static_cast<std::size_t>(p)] == 1) return in_.error("bone '" + a_.bones[i].name + "' is part of a cycle in :hierarchy");
+      for (int b : walk) state[static_cast<std::size_t>(b)] = 2;
     }
     more = in_.next(w_);
     return Ok{};
   }
 
+  // A bone by name, -1 when there is none (a hash lookup: a name per hierarchy word).
+  int bone(std::string_view n) const {
+    const auto it = index_.find(std::string(n));
+    return it == index_.end() ? -1 : it->second;
+  }
+  // The BVH reader's joint limit.
+  static constexpr std::size_t kMaxBones = 100000;
+
   Lines in_;
   std::vector<Word> w_;
   AsfSkeleton a_;
+  std::unordered_map<std::string, int> index_;
 };
 
 }  // namespace
@@ -321,6 +343,8 @@ Result<AmcMotion> parse_amc(std::string_view text, std::string_view file_name, c
     n += static_cast<int>(asf.bones[b].dofs.size());
   }
   m.values_per_frame = n;
+  std::unordered_map<std::string_view, int> index;  // bone names (the ASF's strings outlive this)
+  for (std::size_t b = 0; b < asf.bones.size(); ++b) index.emplace(asf.bones[b].name, static_cast<int>(b));
   std::vector<Word> w;
   bool header = true;
   while (in.next(w)) {
@@ -346,7 +370,8 @@ Result<AmcMotion> parse_amc(std::string_view text, std::string_view file_name, c
     if (iequals(k, "root")) {
       count = asf.root_order.size();
     } else {
-      const int b = asf.find(k);
+      const auto it = index.find(k);
+      const int b = it == index.end() ? -1 : it->second;
       if (b < 0) return in.error("unknown bone " + quoted(k) + " (not in the ASF skeleton)", w[0].column);
       count = asf.bones[b].dofs.size();
       dst += first[b];

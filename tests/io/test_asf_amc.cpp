@@ -199,3 +199,30 @@ TEST(AsfAmc, CmuSubjectOneMatchesDirectEvaluation) {
   EXPECT_EQ(asf->bones.size(), 30u);
   EXPECT_LT(max_error_via_bvh(*asf, *amc), 1e-6);
 }
+
+// Skeletons as large as the BVH reader takes read in linear time (64,000 chained bones took 16 s:
+// the cycle check walked every bone to the root), and larger ones are refused (issue 31). The
+// benchmark-free check: 60,000 bones, each the child of the one before, and a cycle among them.
+TEST(AsfAmc, LargeSkeletonsReadLinearlyAndAreCapped) {
+  const auto asf = [](int n, bool cycle) {
+    std::string t = ":version 1.10\n:name big\n:units\n  angle deg\n:root\n  order TX TY TZ RX RY RZ\n  axis XYZ\n  position 0 0 0\n  orientation 0 0 0\n"
+                    ":bonedata\n";
+    for (int i = 0; i < n; ++i)
+      t += "  begin\n    id " + std::to_string(i + 1) + "\n    name b" + std::to_string(i) + "\n    direction 0 1 0\n    length 1\n    axis 0 0 0 XYZ\n  end\n";
+    t += cycle ? ":hierarchy\n  begin\n" : ":hierarchy\n  begin\n    root b0\n";
+    for (int i = 0; i + 1 < n; ++i) t += "    b" + std::to_string(i) + " b" + std::to_string(i + 1) + "\n";
+    if (cycle) t += "    b" + std::to_string(n - 1) + " b0\n";  // the chain closes on itself: never reaches the root
+    t += "  end\n";
+    return t;
+  };
+  auto big = parse_asf(asf(60000, false), "big.asf");
+  ASSERT_TRUE(big.ok()) << big.error().to_string();
+  ASSERT_EQ(big->bones.size(), 60000u);
+  EXPECT_EQ(big->bones.back().parent, 59998);
+  auto cyc = parse_asf(asf(60000, true), "cycle.asf");
+  ASSERT_FALSE(cyc.ok());
+  EXPECT_NE(cyc.error().message.find("cycle"), std::string::npos) << cyc.error().message;
+  auto over = parse_asf(asf(100001, false), "over.asf");
+  ASSERT_FALSE(over.ok());
+  EXPECT_NE(over.error().message.find("more than 100000 bones"), std::string::npos) << over.error().message;
+}
