@@ -6,6 +6,8 @@
 #include <thread>
 #include <cctype>
 #include <cstdio>
+#include <cstring>
+#include <cerrno>
 #include <exception>
 #include <new>
 
@@ -111,6 +113,12 @@ int run_app(int argc, char** argv, std::span<const AddCommands> commands, FreedM
       std::fprintf(stderr, "%s: %s\n%sRun '%s --help' for %s.\n", path.c_str(), e.what(), hints.c_str(), path.c_str(),
                    cmd == &app ? "the commands" : "its options");
       return kUsage;
+    }
+    // What a command printed must have reached its reader: `segue graph DB --json > /dev/full`
+    // exited 0 with nothing written.
+    if (std::fflush(stdout) != 0 || std::ferror(stdout)) {
+      std::fprintf(stderr, "segue: cannot write the output: %s\n", std::strerror(errno ? errno : EIO));
+      return rc == kOk ? kInternal : rc;
     }
     return rc;
   } catch (const std::bad_alloc&) {

@@ -493,3 +493,20 @@ TEST(Cli, ACharacterStandsOnItsSoles) {
   ASSERT_EQ(low.size(), 7u);
   for (const auto& [f, lowest] : low) EXPECT_LT(std::abs(lowest), 0.02) << "frame " << f << ": the lowest vertex is at " << lowest << " m";
 }
+
+// A command whose output cannot be written says so and fails (every printing command exited 0
+// with `> /dev/full`, issue 31).
+TEST(Cli, AnOutputThatCannotBeWrittenIsAFailure) {
+  if (!std::filesystem::exists("/dev/full")) GTEST_SKIP() << "no /dev/full";
+  const std::string dir = segue::test::write_sample_clips("cli_dev_full");
+  const std::string err = segue::test::temp_path("full_err.txt");
+  for (const std::string& args : std::vector<std::string>{"info --json " + dir + "/walk.bvh", "info " + dir + "/walk.bvh", "map " + dir + "/walk.bvh"}) {
+    const int status = std::system((std::string(SEGUE_CLI) + " " + args + " >/dev/full 2>" + err).c_str());
+    ASSERT_TRUE(WIFEXITED(status));
+    EXPECT_NE(WEXITSTATUS(status), 0) << args;
+    std::ifstream in(err);
+    std::stringstream ss;
+    ss << in.rdbuf();
+    EXPECT_NE(ss.str().find("cannot write the output"), std::string::npos) << args << ": " << ss.str();
+  }
+}
