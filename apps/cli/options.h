@@ -12,7 +12,7 @@
 #include <string>
 #include <utility>
 
-#include "commands.h"     // exit codes
+#include "commands.h"  // exit codes
 #include "segue/base/memory.h"
 #include "retarget_to.h"  // with_mapping_hint
 #include "segue/base/file.h"

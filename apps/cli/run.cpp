@@ -1,4 +1,6 @@
 #include "run.h"
+#include "segue/base/file.h"
+#include "segue/base/text.h"
 
 #include <algorithm>
 #include <cstdlib>
@@ -81,6 +83,30 @@ const CLI::App* explain(CLI::App& app, int argc, char** argv, std::string& hints
 }
 }  // namespace
 
+namespace {
+// stdout through printable() (base/text.h): names from files and databases are printed in many
+// listings, and a crafted one must not reach the terminal with its escape sequences. Every
+// command's stdout is text (none writes binary there). stderr stays raw: progress bars draw
+// with CR, and error messages go through Error::to_string, which filters the same way.
+struct Filter {
+  unsigned char held = 0;
+};
+ssize_t filtered_write(void* cookie, const char* data, size_t n) {
+  auto* f = static_cast<Filter*>(cookie);
+  const std::string out = segue::printable(std::string_view(data, n), &f->held);
+  return segue::write_all(1, out.data(), out.size()) ? static_cast<ssize_t>(n) : -1;
+}
+void filter_stdout() {
+  static Filter filter;
+  cookie_io_functions_t io{};
+  io.write = filtered_write;
+  FILE* f = ::fopencookie(&filter, "w", io);
+  if (!f) return;
+  std::setvbuf(f, nullptr, ::isatty(1) ? _IOLBF : _IOFBF, 1 << 16);
+  stdout = f;
+}
+}  // namespace
+
 void prefer_more_software_gl_threads() {
   const unsigned cores = std::max(1u, std::thread::hardware_concurrency());
   ::setenv("LP_NUM_THREADS", std::to_string(std::min(16u, 2 * cores)).c_str(), /*overwrite=*/0);
@@ -89,6 +115,7 @@ void prefer_more_software_gl_threads() {
 int run_app(int argc, char** argv, std::span<const AddCommands> commands, FreedMemory freed) {
   remember_arguments(argc, argv);
   segue::keep_freed_memory(freed == FreedMemory::Batch ? std::size_t{1} << 30 : std::size_t{128} << 20);
+  filter_stdout();
   try {
     CLI::App app{"segue: read, convert and synthesize motion-capture data", "segue"};
     app.require_subcommand(1);

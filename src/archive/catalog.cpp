@@ -134,11 +134,12 @@ Status create_catalog(const std::string& path) {
   {
     Db db;
     if (auto s = db.open(tmp, kCreate, "catalog"); !s) return s;
-    const std::string sql = "BEGIN; CREATE TABLE meta(key TEXT PRIMARY KEY, value TEXT);"
-                            "CREATE TABLE files(path TEXT PRIMARY KEY, category TEXT, size INTEGER, mtime_ns INTEGER, hash TEXT,"
-                            " format TEXT, family TEXT, signature TEXT, joints INTEGER, frames INTEGER, fps REAL, duration REAL, root TEXT,"
-                            " mapping TEXT, mapping_note TEXT, error TEXT);"
-                            "INSERT INTO meta VALUES('schema_version', '" +
+    const std::string sql =
+        "BEGIN; CREATE TABLE meta(key TEXT PRIMARY KEY, value TEXT);"
+        "CREATE TABLE files(path TEXT PRIMARY KEY, category TEXT, size INTEGER, mtime_ns INTEGER, hash TEXT,"
+        " format TEXT, family TEXT, signature TEXT, joints INTEGER, frames INTEGER, fps REAL, duration REAL, root TEXT,"
+        " mapping TEXT, mapping_note TEXT, error TEXT);"
+        "INSERT INTO meta VALUES('schema_version', '" +
         std::to_string(kSchemaVersion) + "'); COMMIT;";
     if (auto s = db.exec(sql.c_str()); !s) {
       db.close();

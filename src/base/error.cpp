@@ -1,5 +1,7 @@
 #include "segue/base/error.h"
 
+#include "segue/base/text.h"
+
 #include <cstdio>
 #include <cstdlib>
 
@@ -14,7 +16,7 @@ std::string Error::to_string() const {
   }
   if (!s.empty()) s += ": ";
   s += message;
-  return s;
+  return printable(s);  // a crafted file or clip name cannot send the terminal escape sequences
 }
 
 Error error_at_offset(std::string message, std::string file, std::string_view text, std::size_t offset) {

@@ -72,12 +72,12 @@ Status Database::open(const std::string& path, int flags, std::string kind) {
   kind_ = std::move(kind);
   // Only regular files: SQLite's open() of a FIFO blocks for ever (holding a writer's lock
   // meanwhile), and a device or folder is no database.
-  if (struct stat st {}; ::stat(path.c_str(), &st) == 0 && !S_ISREG(st.st_mode))
+  if (struct stat st{}; ::stat(path.c_str(), &st) == 0 && !S_ISREG(st.st_mode))
     return Error(kind_ + ": cannot open: it is " +
-                     (S_ISFIFO(st.st_mode)  ? std::string("a pipe (FIFO)")
-                      : S_ISDIR(st.st_mode) ? std::string("a folder")
-                      : S_ISSOCK(st.st_mode) ? std::string("a socket")
-                                             : std::string("a device")) +
+                     (S_ISFIFO(st.st_mode)       ? std::string("a pipe (FIFO)")
+                          : S_ISDIR(st.st_mode)  ? std::string("a folder")
+                          : S_ISSOCK(st.st_mode) ? std::string("a socket")
+                                                 : std::string("a device")) +
                      ", not a file",
                  path);
   // Reading from read-only media (or a file or folder this user may not write): a database in
@@ -107,9 +107,7 @@ int past_step_limit(void* self) { return static_cast<const Database*>(self)->ste
 
 void Database::bound_steps() { sqlite3_progress_handler(db_, 1 << 16, past_step_limit, this); }
 
-bool Database::step_overdue() const {
-  return std::chrono::steady_clock::now() - step_started_ > std::chrono::duration<double>(step_limit_seconds_);
-}
+bool Database::step_overdue() const { return std::chrono::steady_clock::now() - step_started_ > std::chrono::duration<double>(step_limit_seconds_); }
 
 Status Database::require_tables(std::initializer_list<const char*> names) {
   for (const char* n : names) {

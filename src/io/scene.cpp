@@ -434,9 +434,10 @@ Child spawn_program(const std::string& program, const std::vector<std::string>& 
 Result<SceneMotion> read_in_program(const std::string& path, std::span<const std::uint8_t> memory, const std::string& format, const std::string& name) {
   const std::string program = reader_program();
   if (program.empty())
-    return Error("cannot read FBX or glTF safely in a process running other threads: the reader program segue-scene-reader is not installed (set "
-                 "SEGUE_SCENE_READER to it, or SEGUE_ASSIMP_IN_PROCESS=1 for trusted files)",
-                 name);
+    return Error(
+        "cannot read FBX or glTF safely in a process running other threads: the reader program segue-scene-reader is not installed (set "
+        "SEGUE_SCENE_READER to it, or SEGUE_ASSIMP_IN_PROCESS=1 for trusted files)",
+        name);
   std::string tmp;
   std::vector<std::string> args{path};
   if (!format.empty()) {
@@ -520,11 +521,13 @@ std::vector<Result<SceneMotion>> read_scenes(const std::vector<std::string>& pat
 }
 
 Result<SceneMotion> read_scene(const std::string& path) {
-  return isolated(path, [&] { return read_scene_here(path); }, path);
+  return isolated(
+      path, [&] { return read_scene_here(path); }, path);
 }
 
 Result<SceneMotion> read_scene_memory(std::span<const std::uint8_t> bytes, const std::string& format, const std::string& name) {
-  return isolated(name, [&] { return read_scene_memory_here(bytes, format, name); }, name, bytes, format);
+  return isolated(
+      name, [&] { return read_scene_memory_here(bytes, format, name); }, name, bytes, format);
 }
 
 namespace {

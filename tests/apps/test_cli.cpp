@@ -7,6 +7,8 @@
 #include <fstream>
 #include <sstream>
 
+#include "segue/base/error.h"
+#include "segue/base/text.h"
 #include "segue/io/bvh.h"
 #include "segue/io/load.h"
 #include "test_util.h"
@@ -509,4 +511,25 @@ TEST(Cli, AnOutputThatCannotBeWrittenIsAFailure) {
     ss << in.rdbuf();
     EXPECT_NE(ss.str().find("cannot write the output"), std::string::npos) << args << ": " << ss.str();
   }
+}
+
+// A clip named with terminal escape sequences (from a crafted file name) is shown escaped in
+// listings: ESC and CR reached the terminal raw in `segue graph` (issue 31).
+TEST(Cli, ControlCharactersInNamesAreEscaped) {
+  const std::string dir = segue::test::write_sample_clips("cli_escapes");
+  const std::string evil = dir + "/a\x1b[31mred\rX.bvh";
+  std::filesystem::copy_file(dir + "/walk.bvh", evil);
+  ASSERT_EQ(run("build " + dir + "/db.sqlite " + dir).code, 0);
+  for (const std::string& cmd : std::vector<std::string>{"graph " + dir + "/db.sqlite", "info " + dir + "/db.sqlite"}) {
+    const CliRun r = run(cmd);
+    EXPECT_EQ(r.out.find('\x1b'), std::string::npos) << cmd;
+    EXPECT_EQ(r.out.find('\r'), std::string::npos) << cmd;
+    if (cmd.rfind("graph", 0) == 0) {
+      EXPECT_NE(r.out.find("a\\x1b[31mred\\x0dX"), std::string::npos) << r.out.substr(0, 400);
+    }
+  }
+  const segue::Error e("cannot read clip 'a\x1b]0;owned\x07'", "x\x9b.bvh");
+  EXPECT_EQ(e.to_string().find('\x1b'), std::string::npos);
+  EXPECT_EQ(e.to_string().find('\x07'), std::string::npos);
+  EXPECT_EQ(segue::printable("caf\xc3\xa9 \xc2\x9b[2J"), "caf\xc3\xa9 \\x9b[2J") << "UTF-8 kept, the C1 control escaped";
 }

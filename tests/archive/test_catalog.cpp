@@ -172,7 +172,8 @@ TEST(Archive, SharedFolderIndexedTwiceGivesTheSameCatalog) {
 TEST(Archive, AnInterruptedFirstIndexLeavesAUsableCatalog) {
   const std::string d = fresh_dir("segue_archive_killed");
   const Skeleton s = sample_humanoid();
-  for (const auto& spec : builtin_sample_specs()) ASSERT_TRUE(save_bvh(bvh_from_motion(s, generate_locomotion(s, spec, 30)), d + "/" + spec.name + ".bvh").ok());
+  for (const auto& spec : builtin_sample_specs())
+    ASSERT_TRUE(save_bvh(bvh_from_motion(s, generate_locomotion(s, spec, 30)), d + "/" + spec.name + ".bvh").ok());
   const std::string cat = d + "/catalog.sqlite";
   const pid_t child = ::fork();
   if (child == 0) {

@@ -205,8 +205,9 @@ TEST(AsfAmc, CmuSubjectOneMatchesDirectEvaluation) {
 // benchmark-free check: 60,000 bones, each the child of the one before, and a cycle among them.
 TEST(AsfAmc, LargeSkeletonsReadLinearlyAndAreCapped) {
   const auto asf = [](int n, bool cycle) {
-    std::string t = ":version 1.10\n:name big\n:units\n  angle deg\n:root\n  order TX TY TZ RX RY RZ\n  axis XYZ\n  position 0 0 0\n  orientation 0 0 0\n"
-                    ":bonedata\n";
+    std::string t =
+        ":version 1.10\n:name big\n:units\n  angle deg\n:root\n  order TX TY TZ RX RY RZ\n  axis XYZ\n  position 0 0 0\n  orientation 0 0 0\n"
+        ":bonedata\n";
     for (int i = 0; i < n; ++i)
       t += "  begin\n    id " + std::to_string(i + 1) + "\n    name b" + std::to_string(i) + "\n    direction 0 1 0\n    length 1\n    axis 0 0 0 XYZ\n  end\n";
     t += cycle ? ":hierarchy\n  begin\n" : ":hierarchy\n  begin\n    root b0\n";

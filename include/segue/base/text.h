@@ -32,4 +32,43 @@ inline std::string lower_extension(std::string_view path) {
   return ascii_lowercase(name.substr(dot));
 }
 
+// `text` safe to show on a terminal: control characters other than newline and tab (ESC, CR,
+// backspace, DEL, and the C1 controls U+0080..U+009F in UTF-8) become \xNN, so a crafted clip or
+// file name cannot move the cursor, rewrite a line or send a terminal command. Other UTF-8 is
+// kept. `state` carries a lead byte 0xC2 split from its continuation across calls (0: none).
+inline std::string printable(std::string_view text, unsigned char* state = nullptr) {
+  std::string out;
+  out.reserve(text.size());
+  unsigned char held = state ? *state : 0;
+  const auto hex = [&out](unsigned c) {
+    static const char digits[] = "0123456789abcdef";
+    out += "\\x";
+    out += digits[c >> 4];
+    out += digits[c & 15];
+  };
+  for (const char ch : text) {
+    const auto c = static_cast<unsigned char>(ch);
+    if (held) {
+      held = 0;
+      if (c >= 0x80 && c <= 0x9f) {  // U+0080..U+009F: a C1 control
+        hex(c);
+        continue;
+      }
+      out += static_cast<char>(0xc2);
+    }
+    if (c == 0xc2) {
+      held = c;
+    } else if ((c < 0x20 && c != '\n' && c != '\t') || c == 0x7f) {
+      hex(c);
+    } else {
+      out += ch;
+    }
+  }
+  if (state)
+    *state = held;
+  else if (held)
+    out += static_cast<char>(0xc2);
+  return out;
+}
+
 }  // namespace segue
