@@ -46,6 +46,20 @@ Status detail::open_snapshot(Db& d, const std::string& db_path) {
 
 namespace {
 
+// Transitions with each cell's storage class: a crafted cell ('abc', '5x', 3.7 where a row
+// belongs) was read as SQLite converts it (0, 5, 3).
+constexpr const char* kTransitionRows =
+    "SELECT from_row, to_row, distance, probability, typeof(from_row), typeof(to_row), typeof(distance), typeof(probability) FROM transitions";
+
+Result<Transition> transition_row(St& q, int frames, const std::string& db_path) {
+  const auto number = [](const std::string& t) { return t == "real" || t == "integer"; };
+  if (q.col_text(4) != "integer" || q.col_text(5) != "integer" || !number(q.col_text(6)) || !number(q.col_text(7)))
+    return Error("motion database: damaged transitions table (a row of " + q.col_text(4) + ", " + q.col_text(5) + ", " + q.col_text(6) + ", " +
+                     q.col_text(7) + " where integer rows and numbers belong)",
+                 db_path);
+  return checked_transition(q.col_int(0), q.col_int(1), q.col_real(2), q.col_real(3), frames, db_path);
+}
+
 double meta_number(const std::map<std::string, std::string>& meta, const char* key, bool& ok) {
   const auto it = meta.find(key);
   if (it == meta.end()) return ok = false, 0.0;
@@ -168,10 +182,11 @@ Result<MotionDatabase> load_database(const std::string& db_path) {
       for (const Clip& c : m.clips) clip_match_features(m.skeleton, c, m.match_schema, *joints, m.match_features);
     }  // else (its own joint names, --no-retarget): no features until `segue match-features DB --schema FILE`
   }
-  St q(d, "SELECT from_row, to_row, distance, probability FROM transitions ORDER BY from_row, to_row");
+  St q(d, (std::string(kTransitionRows) + " ORDER BY from_row, to_row").c_str());
+  if (!q.ok()) return Error("motion database: no transitions table of segue's shape (from_row, to_row, distance, probability)", db_path);
   const int n = m.info.frames;
   while (q.row()) {
-    auto t = checked_transition(q.col_int(0), q.col_int(1), q.col_real(2), q.col_real(3), n, db_path);
+    auto t = transition_row(q, n, db_path);
     if (!t) return t.error();
     m.transitions.push_back(*t);
   }
@@ -191,9 +206,14 @@ Result<std::vector<TransitionChoice>> transitions_at(const std::string& db_path,
   St q(d,
        "SELECT clips.name, frames.frame, t.probability, t.distance FROM transitions t JOIN frames ON frames.row = t.to_row JOIN clips ON clips.id = frames.clip"
        " WHERE t.from_row = ? AND t.probability >= ? ORDER BY t.probability DESC");
+  if (!q.ok()) return Error("motion database: no transitions table of segue's shape (from_row, to_row, distance, probability)", db_path);
   q.integer(1, first + frame).real(2, min_probability);
   std::vector<TransitionChoice> out;
-  while (q.row()) out.push_back({q.col_text(0), static_cast<int>(q.col_int(1)), q.col_real(2), q.col_real(3)});
+  while (q.row()) {
+    if (sqlite3_column_type(q.get(), 2) != SQLITE_FLOAT && sqlite3_column_type(q.get(), 2) != SQLITE_INTEGER)
+      return Error("motion database: damaged transitions table (a probability that is not a number)", db_path);
+    out.push_back({q.col_text(0), static_cast<int>(q.col_int(1)), q.col_real(2), q.col_real(3)});
+  }
   return out;
 }
 
@@ -207,10 +227,10 @@ Result<std::vector<long long>> transition_matrix(const std::string& db_path) {
   std::vector<int> clip_of_row(static_cast<std::size_t>(rows->total));
   for (std::size_t c = 0; c < C; ++c)
     for (int f = 0; f < rows->frames[c]; ++f) clip_of_row[rows->first[c] + f] = static_cast<int>(c);
-  St q(d, "SELECT from_row, to_row, distance, probability FROM transitions");
-  if (!q.ok()) return Error("motion database: no transitions table", db_path);
+  St q(d, kTransitionRows);
+  if (!q.ok()) return Error("motion database: no transitions table of segue's shape (from_row, to_row, distance, probability)", db_path);
   while (q.row()) {
-    auto t = checked_transition(q.col_int(0), q.col_int(1), q.col_real(2), q.col_real(3), rows->total, db_path);
+    auto t = transition_row(q, rows->total, db_path);
     if (!t) return t.error();
     ++m[static_cast<std::size_t>(clip_of_row[t->from]) * C + static_cast<std::size_t>(clip_of_row[t->to])];
   }

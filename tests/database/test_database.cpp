@@ -381,6 +381,13 @@ TEST(MotionDatabase, CraftedValuesAreRefusedByEveryReader) {
       "~UPDATE candidates SET data = zeroblob(12) || x'ffffff7f' || zeroblob(8)",
       "~DROP TABLE candidates",
       "DROP TABLE frames",
+      // Cells of the wrong kind were converted ('abc' -> 0, '5x' -> 5, 3.7 -> 3); a table of
+      // another shape gave synth and transitions no transitions, exit 0.
+      "UPDATE transitions SET from_row = 'abc' WHERE from_row = (SELECT MIN(from_row) FROM transitions)",
+      "UPDATE transitions SET to_row = to_row || 'x' WHERE from_row = (SELECT MIN(from_row) FROM transitions)",
+      "UPDATE transitions SET from_row = from_row + 0.7 WHERE from_row = (SELECT MIN(from_row) FROM transitions)",
+      "UPDATE transitions SET probability = 'high' WHERE from_row = (SELECT MIN(from_row) FROM transitions)",
+      "ALTER TABLE transitions RENAME TO t_old; CREATE TABLE transitions(a INTEGER, b INTEGER); INSERT INTO transitions SELECT from_row, to_row FROM t_old",
       // Views over endless recursive queries where tables belong: every command spun at 100% CPU.
       "ALTER TABLE meta RENAME TO meta_real; CREATE VIEW meta AS WITH RECURSIVE r(n) AS (SELECT 1 UNION ALL SELECT n + 1 FROM r) "
       "SELECT key, value FROM meta_real, r",
