@@ -409,8 +409,11 @@ Result<int> start_row(const Source& S) {
     return Error("synthesis: the base motion needs a clip (--clip)");
   } else {
     for (int r = 0; r < S.db.info.frames && start < 0; ++r)
-      if (S.src.in_scc(r)) start = r;
-    if (start < 0) start = 0;
+      if (S.src.in_scc(r) && !S.src.excluded(r)) start = r;
+    for (int r = 0; r < S.db.info.frames && start < 0; ++r)
+      if (!S.src.excluded(r)) start = r;
+    // Every frame tagged exclude: nothing may be played (it played excluded frames from row 0).
+    if (start < 0) return Error("synthesis: every frame of the database is tagged exclude: nothing may be played (segue tag DB --clip CLIP --tag exclude --remove takes it off)");
   }
   return start;
 }

@@ -5,6 +5,7 @@
 
 #include <filesystem>
 
+#include "segue/database/tags.h"
 #include "segue/io/bvh.h"
 #include "segue/io/motion.h"
 #include "segue/sample/locomotion.h"
@@ -424,4 +425,31 @@ TEST(Synth, DenselySampledPathsCostWhatSparseOnesDo) {
   EXPECT_NEAR(dense->clip.num_frames(), sparse->clip.num_frames(), 0.15 * sparse->clip.num_frames());
   EXPECT_NEAR(dense->report.path_rms_m, sparse->report.path_rms_m, 0.01);
   EXPECT_LT(dense->report.seconds_taken, 10 * sparse->report.seconds_taken + 0.5);
+}
+
+// Every frame tagged exclude: no mode plays anything (random and path synthesis played excluded
+// frames from the first row, issue 31).
+TEST(Synth, EveryFrameExcludedPlaysNothing) {
+  const std::string dir = test::write_sample_clips("segue_synth_all_excluded");
+  const std::string path = dir + "/db.sqlite";
+  ASSERT_TRUE(build_database(path, {dir}).ok());
+  auto info = read_database_info(path);
+  ASSERT_TRUE(info.ok());
+  for (std::size_t c = 0; c < info->clips.size(); ++c) {
+    auto db0 = load_database(path);
+    ASSERT_TRUE(db0.ok());
+    const int frames = db0->clips[c].num_frames();
+    ASSERT_TRUE(tag_database(path, {info->clips[c], 0, frames - 1, "exclude"}, false).ok()) << info->clips[c];
+  }
+  auto db = load_database(path);
+  ASSERT_TRUE(db.ok());
+  for (const SynthMode mode : {SynthMode::Random, SynthMode::Path}) {
+    SynthOptions o;
+    o.mode = mode;
+    o.seconds = 5;
+    if (mode == SynthMode::Path) o.path = {{0, 0}, {0, 3}};
+    auto r = synthesize(*db, o);
+    ASSERT_FALSE(r.ok()) << "mode " << static_cast<int>(mode) << " played " << r->clip.num_frames() << " frames";
+    EXPECT_NE(r.error().message.find("exclude"), std::string::npos) << r.error().message;
+  }
 }
