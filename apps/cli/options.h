@@ -64,9 +64,10 @@ inline CLI::Validator frame_rate(bool zero_keeps = false) {
       [zero_keeps](std::string& s) -> std::string {
         char* end = nullptr;
         const double v = std::strtod(s.c_str(), &end);
-        const bool ok = end != s.c_str() && *end == 0 && std::isfinite(v) && ((v > 0 && v <= 1000) || (zero_keeps && v == 0));
-        return ok ? std::string()
-                  : "expected frames per second greater than 0, at most 1000" + std::string(zero_keeps ? " (or 0: the input's)" : "") + ", not '" + s + "'";
+        // At least 1 (a frame time of at most 1 s, what a database stores; --fps 1e-300 wrote a BVH
+        // no reader takes back), at most 1000.
+        const bool ok = end != s.c_str() && *end == 0 && std::isfinite(v) && ((v >= 1 && v <= 1000) || (zero_keeps && v == 0));
+        return ok ? std::string() : "expected frames per second from 1 to 1000" + std::string(zero_keeps ? " (or 0: the input's)" : "") + ", not '" + s + "'";
       },
       "");
 }

@@ -1,5 +1,7 @@
 #include "output.h"
 
+#include <cmath>
+
 #include <unistd.h>
 
 #include <cctype>
@@ -57,6 +59,18 @@ Result<PreparedOutput> prepare_output(const Skeleton& skeleton, const Clip& clip
 Status save_motion(const Skeleton& skeleton, const Clip& clip, const std::string& out, const OutputTarget& t, std::vector<std::string>& warnings, int* joints) {
   const bool glb = ends_with(out, ".glb"), blend = ends_with(out, ".blend");
   if (!glb && !blend && !ends_with(out, ".bvh")) return Error("expected a .bvh, .glb or .blend output", out);
+  // What a writer cannot write faithfully is refused, not changed: a clip without frames (a .glb
+  // read back with one) and values that are not numbers (NaN became identity rotations).
+  if (clip.num_frames() < 1) return Error("the clip has no frames: nothing to save", out);
+  for (int f = 0; f < clip.num_frames(); ++f)
+    for (int j = 0; j < clip.num_joints(); ++j) {
+      const Quat& q = clip.rotation(f, j);
+      const Vec3& p = clip.translation(f, j);
+      if (!std::isfinite(q.w + q.x + q.y + q.z) || !std::isfinite(p.x + p.y + p.z) || !(std::abs(q.w) + std::abs(q.x) + std::abs(q.y) + std::abs(q.z) > 0))
+        return Error("frame " + std::to_string(f) + ", joint '" + skeleton.name(j) +
+                         "': a rotation or translation that is not a number (or a zero quaternion): nothing saved",
+                     out);
+    }
   auto prep = prepare_output(skeleton, clip, t, glb || blend, warnings);
   if (!prep) return prep.error();
   if (joints) *joints = prep->skeleton.num_joints();

@@ -249,6 +249,8 @@ void bind_database_edits(DatabaseClass& cls) {
           [](Database& d, double threshold, const py::object& sigma) {
             Result<DatabaseInfo> r = Error("");
             const double s = sigma.is_none() ? -1 : sigma.cast<double>();
+            if (!sigma.is_none() && !(s > 0 && std::isfinite(s)))  // -1 was taken as "the stored rule"
+              raise("prune: sigma must be a positive number (or None: the rule the database was built with)");
             {
               py::gil_scoped_release unlocked;
               r = prune_database(d.path(), threshold, s);

@@ -62,7 +62,7 @@ MotionPtr load(const std::string& path, const std::string& offset_mode, const st
   if (!mode) raise("offset_mode: auto, replace or add, not '" + offset_mode + "'");
   o.offset_mode = *mode;
   o.asf_path = asf;
-  if (!(amc_fps > 0 && amc_fps <= 10000)) raise("amc_fps: frames per second in (0, 10000]");
+  if (!(amc_fps >= 1 && amc_fps <= 10000)) raise("amc_fps: frames per second from 1 to 10000");
   o.amc_frame_time = 1.0 / amc_fps;
   Result<LoadedMotion> r = Error("");
   {
@@ -90,7 +90,7 @@ MotionPtr make_clip(const Skeleton& s, const py::array_t<double, py::array::c_st
                     const py::object& root_positions, double fps) {
   const int J = s.num_joints();
   if (rot.ndim() != 3 || rot.shape(1) != J || rot.shape(2) != 4) raise("rotations: expected an array of frames x " + std::to_string(J) + " x 4 (w, x, y, z)");
-  if (!(fps > 0 && fps <= 10000)) raise("fps: frames per second in (0, 10000]");
+  if (!(fps >= 1 && fps <= 10000)) raise("fps: frames per second from 1 to 10000 (a frame time of at most 1 s, as files and databases store)");
   const auto F = static_cast<int>(rot.shape(0));
   auto m = std::make_shared<Motion>();
   m->skeleton = s;
@@ -273,21 +273,27 @@ void bind_clip(py::module_& m) {
           "World positions of every joint on every frame (forward kinematics), frames x joints x 3, a new array.")
       .def(
           "slice",
-          [](const Motion& c, int first, py::object last) {
-            const int n = c.clip.num_frames();
-            int b = last.is_none() ? n : last.cast<int>();
-            int a = first < 0 ? first + n : first;
+          [](const Motion& c, const py::int_& first, py::object last) {
+            // Python integers of any size: one past int's range raised RuntimeError, not segue.Error.
+            const long long n = c.clip.num_frames();
+            const auto bound = [n](const py::handle& v) {
+              int overflow = 0;
+              const long long x = PyLong_AsLongLongAndOverflow(v.ptr(), &overflow);
+              return overflow > 0 ? 2 * n + 1 : overflow < 0 ? -2 * n - 1 : std::clamp(x, -2 * n - 1, 2 * n + 1);
+            };
+            const std::string shown = "slice(" + py::repr(first).cast<std::string>() + ", " + py::repr(last).cast<std::string>() + ")";
+            if (!last.is_none() && !py::isinstance<py::int_>(last)) raise(shown + ": last must be an integer or None");
+            long long a = bound(first), b = last.is_none() ? n : bound(last);
+            if (a < 0) a += n;
             if (b < 0) b += n;
-            if (a < 0 || a > n || b < a || b > n)
-              raise("slice(" + std::to_string(first) + ", " + (last.is_none() ? "None" : std::to_string(last.cast<int>())) + "): out of the " +
-                    std::to_string(n) + " frames");
-            return with_clip(c, clip_slice(c.clip, a, b));
+            if (a < 0 || a > n || b < a || b > n) raise(shown + ": out of the " + std::to_string(n) + " frames");
+            return with_clip(c, clip_slice(c.clip, static_cast<int>(a), static_cast<int>(b)));
           },
           py::arg("first") = 0, py::arg("last") = py::none(), "Frames [first, last) (negative: from the end), a new clip.")
       .def(
           "resample",
           [](const Motion& c, double fps) {
-            if (!(fps > 0 && fps <= 10000)) raise("resample: frames per second in (0, 10000]");
+            if (!(fps >= 1 && fps <= 10000)) raise("resample: frames per second from 1 to 10000");
             py::gil_scoped_release unlocked;
             return with_clip(c, clip_resample(c.clip, 1.0 / fps));
           },

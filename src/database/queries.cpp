@@ -54,8 +54,8 @@ constexpr const char* kTransitionRows =
 Result<Transition> transition_row(St& q, int frames, const std::string& db_path) {
   const auto number = [](const std::string& t) { return t == "real" || t == "integer"; };
   if (q.col_text(4) != "integer" || q.col_text(5) != "integer" || !number(q.col_text(6)) || !number(q.col_text(7)))
-    return Error("motion database: damaged transitions table (a row of " + q.col_text(4) + ", " + q.col_text(5) + ", " + q.col_text(6) + ", " +
-                     q.col_text(7) + " where integer rows and numbers belong)",
+    return Error("motion database: damaged transitions table (a row of " + q.col_text(4) + ", " + q.col_text(5) + ", " + q.col_text(6) + ", " + q.col_text(7) +
+                     " where integer rows and numbers belong)",
                  db_path);
   return checked_transition(q.col_int(0), q.col_int(1), q.col_real(2), q.col_real(3), frames, db_path);
 }

@@ -413,7 +413,9 @@ Result<int> start_row(const Source& S) {
     for (int r = 0; r < S.db.info.frames && start < 0; ++r)
       if (!S.src.excluded(r)) start = r;
     // Every frame tagged exclude: nothing may be played (it played excluded frames from row 0).
-    if (start < 0) return Error("synthesis: every frame of the database is tagged exclude: nothing may be played (segue tag DB --clip CLIP --tag exclude --remove takes it off)");
+    if (start < 0)
+      return Error(
+          "synthesis: every frame of the database is tagged exclude: nothing may be played (segue tag DB --clip CLIP --tag exclude --remove takes it off)");
   }
   return start;
 }

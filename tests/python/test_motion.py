@@ -166,3 +166,26 @@ def test_a_file_that_crashes_assimp_raises_with_other_threads_running(samples, t
     finally:
         stop.set()
         t.join()
+
+
+def test_misuse_raises_segue_error_and_saves_nothing_wrong(samples, tmp_path, sample_db):
+    """Each of these did something quietly wrong (issue 31): a frame rate no reader takes back,
+    NaN saved as the identity, a 0-frame .glb read back with a frame, RuntimeError for a big
+    index, a negative sigma ignored."""
+    import numpy as np
+    c = segue.load(str(samples / "walk.bvh"))
+    with pytest.raises(segue.Error, match="frames per second"):
+        segue.Clip(c.skeleton, np.asarray(c.rotations), np.asarray(c.translations), fps=1e-308)
+    with pytest.raises(segue.Error, match="out of the"):
+        c.slice(0, 10**12)
+    with pytest.raises(segue.Error, match="out of the"):
+        c.slice(10**30)
+    bad = c.slice(0, 10)
+    bad.rotations[3, 2, 0] = float("nan")
+    with pytest.raises(segue.Error, match="not a number"):
+        segue.save(bad, str(tmp_path / "nan.bvh"))
+    assert not (tmp_path / "nan.bvh").exists()
+    with pytest.raises(segue.Error, match="no frames"):
+        segue.save(c.slice(5, 5), str(tmp_path / "empty.glb"))
+    with pytest.raises(segue.Error, match="sigma"):
+        sample_db.prune(0.3, sigma=-1)
