@@ -144,7 +144,14 @@ static int render_thumbnails(const std::string& root, const std::string& catalog
   for (const CatalogEntry& e : *entries) {
     bar.advance();
     if (!e.error.empty() || e.frames < 1) continue;
-    const fs::path src = fs::path(root) / e.path, png = fs::path(out_dir) / "thumbs" / (e.path + ".png");
+    // A catalog's paths are relative and stay inside the archive: a crafted catalog's absolute or
+    // "../" paths wrote PNGs wherever they pointed (archive index --html filters them too).
+    const fs::path rel = fs::path(e.path).lexically_normal();
+    if (rel.empty() || rel.is_absolute() || *rel.begin() == "..") {
+      ++failed;
+      continue;
+    }
+    const fs::path src = fs::path(root) / rel, png = fs::path(out_dir) / "thumbs" / (rel.string() + ".png");
     std::error_code ec;
     if (fs::exists(png, ec) && fs::last_write_time(png, ec) >= fs::last_write_time(src, ec)) continue;  // up to date
     auto m = load_motion(src.string());

@@ -2,6 +2,7 @@
 #include <sys/stat.h>
 
 #include <nlohmann/json.hpp>
+#include <sqlite3.h>
 #include <filesystem>
 #include <map>
 #include <fstream>
@@ -532,4 +533,31 @@ TEST(Cli, ControlCharactersInNamesAreEscaped) {
   EXPECT_EQ(e.to_string().find('\x1b'), std::string::npos);
   EXPECT_EQ(e.to_string().find('\x07'), std::string::npos);
   EXPECT_EQ(segue::printable("caf\xc3\xa9 \xc2\x9b[2J"), "caf\xc3\xa9 \\x9b[2J") << "UTF-8 kept, the C1 control escaped";
+}
+
+// The hidden thumbnails helper keeps to the archive: a crafted catalog's absolute and "../" paths
+// wrote PNGs wherever they pointed (issue 31).
+TEST(Cli, ThumbnailsStayInsideTheirFolder) {
+  const std::string helper = (std::filesystem::path(SEGUE_CLI).parent_path() / "segue-render").string();
+  if (!std::filesystem::exists(helper)) GTEST_SKIP() << "segue built without headless rendering";
+  const std::string root = segue::test::write_sample_clips("cli_thumbs_root");
+  const std::string elsewhere = segue::test::write_sample_clips("cli_thumbs_elsewhere");
+  const std::string cat = root + "/catalog.sqlite", out = segue::test::temp_path("cli_thumbs_out");
+  ASSERT_EQ(run("archive index " + root + " --catalog " + cat).code, 0);
+  {
+    sqlite3* db = nullptr;
+    ASSERT_EQ(sqlite3_open(cat.c_str(), &db), SQLITE_OK);
+    const std::string sql = "UPDATE files SET path = '" + elsewhere + "/walk.bvh' WHERE path = 'walk.bvh';"
+                            "UPDATE files SET path = '../cli_thumbs_elsewhere/run.bvh' WHERE path = 'run.bvh';";
+    ASSERT_EQ(sqlite3_exec(db, sql.c_str(), nullptr, nullptr, nullptr), SQLITE_OK);
+    sqlite3_close(db);
+  }
+  const int status = std::system((helper + " thumbnails " + root + " " + cat + " " + out + " >/dev/null 2>&1").c_str());
+  EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0);
+  EXPECT_FALSE(std::filesystem::exists(elsewhere + "/walk.bvh.png"));
+  EXPECT_FALSE(std::filesystem::exists(out + "/cli_thumbs_elsewhere/run.bvh.png"));
+  for (const auto& e : std::filesystem::recursive_directory_iterator(std::filesystem::path(out).parent_path()))
+    if (e.path().extension() == ".png") {
+      EXPECT_EQ(e.path().string().rfind(out + "/thumbs/", 0), 0u) << e.path();
+    }
 }
