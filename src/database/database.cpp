@@ -1,4 +1,6 @@
 #include "segue/database/database.h"
+#include <thread>
+#include "segue/base/memory.h"
 
 // The pipeline: build, add and prune (detail/format.h says where the rest lives).
 #include <fcntl.h>
@@ -170,12 +172,25 @@ Result<DatabaseInfo> reprune_and_finish(const std::string& db_path, const Stored
 }
 }  // namespace
 
+// The scan keeps state per pair of clips (its best candidate, 12 bytes, per thread and merged;
+// its cut, 4 bytes per thread; the pruner's allowed best, 12 bytes): a square of the clips that
+// outgrows memory long before the frames do (100,000 clips failed after 29 s). Checked with the
+// least number of clips the files give, before any is read.
+static Status clip_pairs_fit(std::size_t clips, const DatabaseOptions& o) {
+  const double threads = o.transitions.threads > 0 ? o.transitions.threads : std::max(1u, std::thread::hardware_concurrency());
+  const double bytes = static_cast<double>(clips) * static_cast<double>(clips) * (24 + 16 * threads);
+  if (const std::string m = memory_problem(bytes, std::to_string(clips) + " clips (state per pair of clips)"); !m.empty())
+    return Error(m + "; build from fewer, longer files, or several databases");
+  return Ok{};
+}
+
 Result<DatabaseInfo> build_database(const std::string& db_path, const std::vector<std::string>& inputs, const DatabaseOptions& given) {
   DatabaseOptions o = given;
   const auto start = Clock::now();
   BuildTimes times;
   const std::vector<std::string> files = expand(inputs);
   if (files.empty()) return Error("no motion files given");
+  if (auto s = clip_pairs_fit(files.size() * (o.mirror ? 2 : 1), o); !s) return s.error();
   if (auto s = check_output_path(db_path); !s) return s.error();
   std::optional<WriterLock> lock;  // the writer (rank 0) only: other ranks never write
   if (!o.distributed || o.distributed->is_root()) {
@@ -229,6 +244,7 @@ Result<DatabaseInfo> add_to_database(const std::string& db_path, const std::vect
     if (std::find(p.paths.begin(), p.paths.end(), abs) != p.paths.end()) return Error("already in the database (rebuild to replace it)", f);
   }
   const int first_new = static_cast<int>(p.contacts.size());
+  if (auto s = clip_pairs_fit(p.names.size() + files.size() * (o.mirror ? 2 : 1), o); !s) return s.error();
   if (auto s = load_inputs(files, o, p); !s) return s.error();
   times.load = since(t);
   t = Clock::now();

@@ -561,3 +561,24 @@ TEST(Cli, ThumbnailsStayInsideTheirFolder) {
       EXPECT_EQ(e.path().string().rfind(out + "/thumbs/", 0), 0u) << e.path();
     }
 }
+
+// The memory budget follows the process's own limits: under ulimit -v 4 GB a day of synthesis is
+// refused at once (it ran 25 s to 7.5 GB under an 8 GB limit, then failed with exit 3).
+TEST(Cli, TheMemoryBudgetFollowsTheProcessLimits) {
+#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
+  GTEST_SKIP() << "sanitizers reserve more address space than the limit";
+#endif
+  const std::string dir = segue::test::write_sample_clips("cli_budget");
+  ASSERT_EQ(run("build " + dir + "/db.sqlite " + dir).code, 0);
+  const std::string err = segue::test::temp_path("budget_err.txt");
+  const int status = std::system(("sh -c 'ulimit -v 4000000; exec \"$0\" synth \"$1\" -o \"$2\" --seconds 86400' " + std::string(SEGUE_CLI) + " " + dir +
+                                  "/db.sqlite " + dir + "/day.bvh 2>" + err)
+                                     .c_str());
+  ASSERT_TRUE(WIFEXITED(status));
+  EXPECT_NE(WEXITSTATUS(status), 0);
+  std::ifstream in(err);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  EXPECT_NE(ss.str().find("would need"), std::string::npos) << ss.str();
+  EXPECT_FALSE(std::filesystem::exists(dir + "/day.bvh"));
+}

@@ -582,3 +582,17 @@ TEST(MotionDatabase, ReadsFromReadOnlyMedia) {
   EXPECT_TRUE(i.ok()) << i.error().to_string();
   EXPECT_TRUE(t.ok()) << t.error().to_string();
 }
+
+// The clip-pair state grows with the square of the clips: too many clips for the memory budget
+// are refused before any file is read (100,000 clips failed after 29 s, issue 31).
+TEST(MotionDatabase, TooManyClipsAreRefusedBeforeReading) {
+  const std::string dir = test::temp_path("segue_db_many_clips");
+  fs::create_directories(dir);
+  for (int k = 0; k < 300; ++k) fs::copy_file(sample_dir() + "/walk.bvh", dir + "/w" + std::to_string(k) + ".bvh", fs::copy_options::overwrite_existing);
+  ::setenv("SEGUE_MEMORY_LIMIT", "0.001", 1);  // 1 MB: 300 clips need about 5 MB of pair state
+  auto r = build_database(test::temp_path("segue_db_many.sqlite"), {dir});
+  ::unsetenv("SEGUE_MEMORY_LIMIT");
+  ASSERT_FALSE(r.ok());
+  EXPECT_NE(r.error().message.find("300 clips"), std::string::npos) << r.error().message;
+  EXPECT_FALSE(fs::exists(test::temp_path("segue_db_many.sqlite")));
+}
