@@ -160,7 +160,7 @@ struct Writer {
   template <class T>
   void vec(const std::vector<T>& v) {
     pod(static_cast<std::uint64_t>(v.size()));
-    b.append(reinterpret_cast<const char*>(v.data()), v.size() * sizeof(T));
+    if (!v.empty()) b.append(reinterpret_cast<const char*>(v.data()), v.size() * sizeof(T));
   }
 };
 struct Reader {
@@ -189,7 +189,7 @@ struct Reader {
     const auto n = pod<std::uint64_t>();
     if (!ok || n > b.size() / std::max<std::size_t>(1, sizeof(T))) return ok = false, std::vector<T>();
     std::vector<T> v(n);
-    std::memcpy(v.data(), b.data(), n * sizeof(T));
+    if (n > 0) std::memcpy(v.data(), b.data(), n * sizeof(T));  // an empty vector's data() may be null
     b.remove_prefix(n * sizeof(T));
     return v;
   }
