@@ -55,10 +55,7 @@ void relayout(App& a) {
     if (a.sources[i].rfind("synth:", 0) != 0 && a.sources[i] != "steer" && a.sources[i] != "convert" && a.sources[i] != "crowd") files.push_back(&a.chars[i]);
   }
   if (!a.side_by_side || files.size() < 2) return;
-  std::vector<Character> tmp;
-  for (Character* c : files) tmp.push_back(*c);
-  arrange_side_by_side(tmp);
-  for (std::size_t i = 0; i < files.size(); ++i) files[i]->offset = tmp[i].offset;
+  arrange_side_by_side(std::span<Character* const>(files));  // in place: each open copied every clip
 }
 
 void add_character(App& a, Character c, const std::string& source) {

@@ -63,11 +63,17 @@ Camera initial_camera(const std::vector<Character>& cs, CameraMode mode, int fra
 }
 
 void arrange_side_by_side(std::vector<Character>& cs) {
+  std::vector<Character*> all;
+  for (Character& c : cs) all.push_back(&c);
+  arrange_side_by_side(std::span<Character* const>(all));
+}
+
+void arrange_side_by_side(std::span<Character* const> cs) {
   if (cs.empty()) return;
-  const Vec3 first = cs.front().body_position(0) - cs.front().offset;
+  const Vec3 first = cs.front()->body_position(0) - cs.front()->offset;
   double x = first.x;
   for (std::size_t i = 0; i < cs.size(); ++i) {
-    Character& c = cs[i];
+    Character& c = *cs[i];
     c.offset = {};
     const Vec3 start = c.body_position(0);
     // Half-widths of the first frame's pose about the body (arms out count).

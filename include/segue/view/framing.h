@@ -1,6 +1,7 @@
 #pragma once
 // Where characters stand and what the camera looks at when several are shown: the one framing
 // rule of `segue render`, the viewer and the thumbnails. Lengths in metres (Character::make).
+#include <span>
 #include <vector>
 
 #include "segue/view/camera.h"
@@ -19,6 +20,9 @@ Camera initial_camera(const std::vector<Character>& characters, CameraMode mode,
 // of the previous one's, a metre and a body apart, level with the first in Z; so at the start
 // they are in a row across the picture whatever their clips' paths. Overlaid: offsets zero.
 void arrange_side_by_side(std::vector<Character>& characters);
+// The same for characters held elsewhere (the viewer's opened files among its other characters):
+// no copies of their clips.
+void arrange_side_by_side(std::span<Character* const> characters);
 
 // Track and Glue with several characters: the camera follows the middle of all their bodies at
 // `frames` (one per character) and backs off when they no longer fit (it never moves closer by
