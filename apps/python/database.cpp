@@ -13,20 +13,29 @@ namespace {
 
 // The progress callback runs on the building thread with the GIL taken; an exception it raises
 // (KeyboardInterrupt, say) is kept and raised when the call returns, and further calls are
-// skipped (the build itself runs to its end: it cannot be stopped half way without a half file).
+// skipped. Between stages the build asks `cancelled`, which also runs Python's signal handlers:
+// Ctrl-C (or an exception from the callback) stops the build before it writes, leaving the old
+// database (it used to be raised only after the database had been replaced).
 struct Progress {
   py::object callback;
   std::shared_ptr<py::error_already_set> raised;
   std::function<void(const char*, long long, long long)> function() {
-    if (callback.is_none()) return {};
     return [this](const char* stage, long long done, long long total) {
       py::gil_scoped_acquire locked;
       if (raised) return;
       try {
-        callback(stage, done, total);
+        if (PyErr_CheckSignals() != 0) throw py::error_already_set();
+        if (!callback.is_none()) callback(stage, done, total);
       } catch (py::error_already_set& e) {
         raised = std::make_shared<py::error_already_set>(std::move(e));
       }
+    };
+  }
+  std::function<bool()> cancelled() {
+    return [this] {
+      py::gil_scoped_acquire locked;
+      if (!raised && PyErr_CheckSignals() != 0) raised = std::make_shared<py::error_already_set>();
+      return raised != nullptr;
     };
   }
   void rethrow() {
@@ -233,6 +242,7 @@ void bind_database_edits(DatabaseClass& cls) {
             o.transitions.threads = jobs;
             o.full_scan = full_scan;
             o.progress = p.function();
+            o.cancelled = p.cancelled();
             Result<DatabaseInfo> r = Error("");
             {
               py::gil_scoped_release unlocked;
@@ -278,6 +288,7 @@ void bind_database(py::module_& m) {
         o.transitions.threads = jobs;
         o.full_scan = full_scan;
         o.progress = p.function();
+        o.cancelled = p.cancelled();
         Result<DatabaseInfo> r = Error("");
         {
           py::gil_scoped_release unlocked;

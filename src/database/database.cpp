@@ -176,6 +176,12 @@ Result<DatabaseInfo> reprune_and_finish(const std::string& db_path, const Stored
 // its cut, 4 bytes per thread; the pruner's allowed best, 12 bytes): a square of the clips that
 // outgrows memory long before the frames do (100,000 clips failed after 29 s). Checked with the
 // least number of clips the files give, before any is read.
+// Between stages: a cancelled build stops before anything is written.
+static Status go_on(const DatabaseOptions& o) {
+  if (o.cancelled && o.cancelled()) return Error("cancelled: the database was left as it was");
+  return Ok{};
+}
+
 static Status clip_pairs_fit(std::size_t clips, const DatabaseOptions& o) {
   const double threads = o.transitions.threads > 0 ? o.transitions.threads : std::max(1u, std::thread::hardware_concurrency());
   const double bytes = static_cast<double>(clips) * static_cast<double>(clips) * (24 + 16 * threads);
@@ -203,6 +209,7 @@ Result<DatabaseInfo> build_database(const std::string& db_path, const std::vecto
   auto t = Clock::now();
   if (auto s = load_inputs(files, o, p); !s) return s.error();
   if (auto s = resolve_match_schema(o, p); !s) return s.error();
+  if (auto s = go_on(o); !s) return s.error();
   times.load = since(t);
   t = Clock::now();
   const FeatureWeights w = weights_for(o, p.skeleton);
@@ -211,10 +218,12 @@ Result<DatabaseInfo> build_database(const std::string& db_path, const std::vecto
   p.cluster = cluster_poses(F, cluster_options(o)).of;
   times.features = since(t);
   t = Clock::now();
+  if (auto s = go_on(o); !s) return s.error();
   TransitionBuild b = build_transitions(F, p.contacts, o.transitions, pipeline_input(o), rules_for(p));
   times.prune = b.prune_seconds;
   times.pairs = since(t) - times.prune;
   if (o.distributed && !o.distributed->is_root()) return DatabaseInfo{};
+  if (auto s = go_on(o); !s) return s.error();
   return finish(db_path, p, w, o, b.scan, b.cap, b.graph, times, start);
 }
 
@@ -238,6 +247,7 @@ Result<DatabaseInfo> add_to_database(const std::string& db_path, const std::vect
   o.full_scan = runtime.full_scan;
   o.bounded_scan = runtime.bounded_scan;
   o.progress = runtime.progress;
+  o.cancelled = runtime.cancelled;
   Prepared& p = st->prepared;
   for (const auto& f : files) {
     const std::string abs = fs::absolute(f).string();
@@ -246,6 +256,7 @@ Result<DatabaseInfo> add_to_database(const std::string& db_path, const std::vect
   const int first_new = static_cast<int>(p.contacts.size());
   if (auto s = clip_pairs_fit(p.names.size() + files.size() * (o.mirror ? 2 : 1), o); !s) return s.error();
   if (auto s = load_inputs(files, o, p); !s) return s.error();
+  if (auto s = go_on(o); !s) return s.error();
   times.load = since(t);
   t = Clock::now();
   const FeatureWeights w = o.weights;
@@ -262,6 +273,7 @@ Result<DatabaseInfo> add_to_database(const std::string& db_path, const std::vect
   times.prune = b.prune_seconds;
   times.pairs = since(t) - times.prune;
   if (o.distributed && !o.distributed->is_root()) return DatabaseInfo{};
+  if (auto s = go_on(o); !s) return s.error();
   return finish(db_path, p, w, o, b.scan, b.cap, b.graph, times, start);
 }
 

@@ -134,4 +134,22 @@ def test_a_progress_callback_that_raises_stops_nothing_half_way(samples, tmp_pat
 
     with pytest.raises(KeyboardInterrupt):
         segue.build(str(tmp_path / "p.sqlite"), [str(samples)], progress=boom)
-    segue.open(str(tmp_path / "p.sqlite"))  # the build finished and the file is whole
+    # The build stopped at its next stage, before writing: no file, no temporary left.
+    assert not (tmp_path / "p.sqlite").exists()
+    assert not [p for p in tmp_path.iterdir() if ".tmp" in p.name]
+
+
+def test_ctrl_c_during_a_build_leaves_the_old_database(samples, tmp_path):
+    """Ctrl-C (here raised by the progress callback, as Python raises it in any code) stops the
+    build before it writes: the database stays what it was (it was replaced, then the
+    KeyboardInterrupt arrived)."""
+    path = str(tmp_path / "kept.sqlite")
+    old = segue.build(path, [str(samples)])
+    clips = len(old.info["clips"])
+
+    def interrupt(stage, done, total):
+        raise KeyboardInterrupt
+
+    with pytest.raises(KeyboardInterrupt):
+        segue.build(path, [str(samples / "walk.bvh")], progress=interrupt)
+    assert len(segue.open(path).info["clips"]) == clips

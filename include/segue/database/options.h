@@ -57,6 +57,10 @@ struct DatabaseOptions {
   // (up to lock_wait_seconds, then refused). Runtime only, like progress.
   std::function<void(const std::string& message)> notice;
   double lock_wait_seconds = 600;
+  // Asked between stages (after reading, after features, after the scan, before writing): true
+  // stops the build with "cancelled" and leaves the database as it was (Python's Ctrl-C; the
+  // scan itself runs to its stage's end). Runtime only, like progress.
+  std::function<bool()> cancelled;
 
   // Every value in its range (the table above); the error names the key.
   Status validate() const;
