@@ -361,9 +361,12 @@ TEST(Cli, NothingIgnoredSilently) {
   // Numbers out of range get a plain message (--fps 0 printed a 300-digit range).
   const CliRun fps = run("sample " + dir + "/s2 --fps 0");
   EXPECT_EQ(fps.code, 1);
-  EXPECT_NE(fps.err.find("greater than 0"), std::string::npos) << fps.err;
+  EXPECT_NE(fps.err.find("from 1 to 1000"), std::string::npos) << fps.err;
   EXPECT_LT(fps.err.size(), 200u) << fps.err;
   EXPECT_EQ(run("convert " + walk + " " + dir + "/f.bvh --fps 3e6").code, 1);
+  // A frame time no reader takes back (1e300 s) is refused, not written.
+  EXPECT_EQ(run("convert " + walk + " " + dir + "/f.bvh --fps 1e-300").code, 1);
+  EXPECT_FALSE(std::filesystem::exists(dir + "/f.bvh"));
   // --no-retarget keeps the contacts rule (it used to pass every local minimum: 9,255 -> 9,255).
   const std::string clips = walk + " " + dir + "/run.bvh " + dir + "/idle.bvh " + dir + "/walk_turn_left.bvh " + dir + "/walk_turn_right.bvh";
   // (The scan line of the build's output counts the local minima it saw, and those whose feet agree.)
@@ -547,8 +550,9 @@ TEST(Cli, ThumbnailsStayInsideTheirFolder) {
   {
     sqlite3* db = nullptr;
     ASSERT_EQ(sqlite3_open(cat.c_str(), &db), SQLITE_OK);
-    const std::string sql = "UPDATE files SET path = '" + elsewhere + "/walk.bvh' WHERE path = 'walk.bvh';"
-                            "UPDATE files SET path = '../cli_thumbs_elsewhere/run.bvh' WHERE path = 'run.bvh';";
+    const std::string sql = "UPDATE files SET path = '" + elsewhere +
+        "/walk.bvh' WHERE path = 'walk.bvh';"
+        "UPDATE files SET path = '../cli_thumbs_elsewhere/run.bvh' WHERE path = 'run.bvh';";
     ASSERT_EQ(sqlite3_exec(db, sql.c_str(), nullptr, nullptr, nullptr), SQLITE_OK);
     sqlite3_close(db);
   }
