@@ -519,7 +519,8 @@ Status parse_motion_data(Cursor& c, BvhDocument& d, const BvhReadOptions& opt, i
   if (found != d.num_frames) {
     const std::string m =
         "frame count mismatch: 'Frames:' says " + std::to_string(d.num_frames) + " but the motion section has " + std::to_string(found) + " data lines";
-    if (!opt.accept_frame_count_mismatch) return c.error_at(m, frames_line, 1);
+    if (!opt.accept_frame_count_mismatch)
+      return c.error_at(m + " (--accept-frame-count-mismatch reads the " + std::to_string(found) + " lines there are, with a warning)", frames_line, 1);
     if (warnings) warnings->push_back(Error(m, std::string(c.file()), frames_line).to_string() + "; using " + std::to_string(found));
     if (found > 2000000000LL) return c.error_at("too many frames", frames_line, 1);
     d.num_frames = static_cast<int>(found);

@@ -57,9 +57,33 @@ std::string find_asf_for(const std::string& amc_path) {
   return count == 1 ? only : std::string();
 }
 
+namespace {
+// What a file's first bytes say it is when that is not what its name says: "" when they say
+// nothing known (the reader of its extension then says what it expected).
+std::string other_format(std::string_view head, const std::string& ext) {
+  const auto starts = [&](std::string_view w) { return head.substr(0, w.size()) == w; };
+  std::size_t k = 0;
+  while (k < head.size() && (head[k] == ' ' || head[k] == '\n' || head[k] == '\r' || head[k] == '\t')) ++k;
+  const std::string_view text = head.substr(k);
+  if (starts("Kaydara FBX Binary") || text.substr(0, 5) == "; FBX") return ext == ".fbx" ? "" : "an FBX file: name it .fbx";
+  if (starts("glTF")) return ext == ".glb" ? "" : "a binary glTF file: name it .glb";
+  if (text.substr(0, 1) == "{" && head.find("\"asset\"") != std::string_view::npos) return ext == ".gltf" ? "" : "a glTF file: name it .gltf";
+  if (starts("SQLite format 3"))
+    return "an SQLite file, not a motion file (a segue motion database: segue graph DB shows it; an archive catalog: segue archive list)";
+  return "";
+}
+}  // namespace
+
 Result<LoadedMotion> load_motion(const std::string& path, const LoadOptions& options) {
   const std::string ext = lower_extension(path);
   LoadedMotion out;
+  {
+    // A file under another format's name (an FBX renamed .bvh said "expected HIERARCHY ... found
+    // 'Kaydara'"): said what it is.
+    auto f = MappedFile::open(path);
+    if (!f) return f.error();
+    if (const std::string other = other_format(f->text().substr(0, 256), ext); !other.empty()) return Error{"this is " + other, path};
+  }
   if (ext == ".asf" || ext == ".amc") {
     out.skeleton_path = ext == ".asf" ? path : (options.asf_path.empty() ? find_asf_for(path) : options.asf_path);
     if (out.skeleton_path.empty()) return Error{"cannot find the ASF skeleton for this AMC file (looked for <subject>.asf beside it): pass --asf FILE", path};

@@ -586,3 +586,24 @@ TEST(Cli, TheMemoryBudgetFollowsTheProcessLimits) {
   EXPECT_NE(ss.str().find("would need"), std::string::npos) << ss.str();
   EXPECT_FALSE(std::filesystem::exists(dir + "/day.bvh"));
 }
+
+// A file under another format's name is said to be what it is (an FBX renamed .bvh said "expected
+// HIERARCHY ... found 'Kaydara'"; a database given to info said "unknown motion format", issue 30).
+TEST(Cli, AFileUnderAnotherFormatsNameIsSaidWhatItIs) {
+  const std::string dir = segue::test::write_sample_clips("cli_other_format");
+  ASSERT_EQ(run("build " + dir + "/db.sqlite " + dir).code, 0);
+  const CliRun db = run("info " + dir + "/db.sqlite");
+  EXPECT_NE(db.code, 0);
+  EXPECT_NE(db.err.find("segue graph"), std::string::npos) << db.err;
+  ASSERT_EQ(run("export " + dir + "/walk.bvh --out " + dir + "/w.glb").code, 0);
+  std::filesystem::copy_file(dir + "/w.glb", dir + "/renamed.bvh");
+  const CliRun glb = run("info " + dir + "/renamed.bvh");
+  EXPECT_NE(glb.code, 0);
+  EXPECT_NE(glb.err.find("name it .glb"), std::string::npos) << glb.err;
+  const std::string fbx = std::string(SEGUE_SHARED_DATA) + "/../exports/blender-3.4/bandai_walk_001.fbx";
+  if (std::filesystem::exists(fbx)) {
+    std::filesystem::copy_file(fbx, dir + "/renamed_fbx.bvh");
+    const CliRun f = run("info " + dir + "/renamed_fbx.bvh");
+    EXPECT_NE(f.err.find("an FBX file"), std::string::npos) << f.err;
+  }
+}

@@ -204,6 +204,10 @@ TEST(BvhReader, AcceptFrameCountMismatchWithWarning) {
   EXPECT_EQ(r->num_frames, 2);
   ASSERT_EQ(warnings.size(), 1u);
   EXPECT_NE(warnings[0].find("says 5"), std::string::npos);
+  // Without the option the error says how to read it anyway (issue 30).
+  auto refused = parse_bvh(t, "x.bvh", BvhReadOptions{}, nullptr);
+  ASSERT_FALSE(refused.ok());
+  EXPECT_NE(refused.error().message.find("--accept-frame-count-mismatch"), std::string::npos) << refused.error().message;
 }
 
 TEST(BvhReader, DeepNestingDoesNotExhaustTheStack) {
