@@ -127,6 +127,18 @@ int run_app(int argc, char** argv, std::span<const AddCommands> commands, FreedM
     int rc = kOk;
     for (const AddCommands add : commands) add(app, rc);
     hide_empty_defaults(app);
+    // A first word that is no command: said so, even when --help follows (`segue eval --help`
+    // printed the top-level help and exited 0).
+    if (argc > 1 && argv[1][0] != '-') {
+      bool known = false;
+      for (CLI::App* c : app.get_subcommands([](CLI::App*) { return true; })) known = known || c->check_name(argv[1]);
+      if (!known) {
+        std::string hints;
+        explain(app, argc, argv, hints);
+        std::fprintf(stderr, "segue: '%s' is not a command\n%sRun 'segue --help' for the commands.\n", argv[1], hints.c_str());
+        return kUsage;
+      }
+    }
     try {
       app.parse(argc, argv);
     } catch (const CLI::ParseError& e) {

@@ -607,3 +607,14 @@ TEST(Cli, AFileUnderAnotherFormatsNameIsSaidWhatItIs) {
     EXPECT_NE(f.err.find("an FBX file"), std::string::npos) << f.err;
   }
 }
+
+// A word that is no command is said so, --help or not (`segue eval --help` printed the top-level
+// help and exited 0, issue 30).
+TEST(Cli, AWordThatIsNoCommandIsSaidSoEvenWithHelp) {
+  for (const std::string& args : std::vector<std::string>{"eval --help", "infoo x.bvh"}) {
+    const CliRun r = run(args);
+    EXPECT_EQ(r.code, 1) << args;
+    EXPECT_NE(r.err.find("is not a command"), std::string::npos) << args << ": " << r.err;
+  }
+  EXPECT_NE(run("infoo x.bvh").err.find("did you mean info?"), std::string::npos);
+}
