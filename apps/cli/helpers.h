@@ -5,6 +5,8 @@
 //   segue-render   render, and the archive's HTML thumbnails   OpenGL, EGL
 //   segue-view     view                                         + GLFW, X11, ImGui
 //   segue-mpi      build --mpi, add --mpi                       Open MPI
+//   segue-scene-reader  no command: the library's Assimp reader for processes with threads
+//                  (segue/io/scene.h), found by the library itself
 // So `segue info` loads none of them. `segue` lists the helpers' commands in its help and hands
 // each invocation over unchanged (same arguments, same environment, same process id: mpirun's
 // ranks stay its ranks).
