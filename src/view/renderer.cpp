@@ -84,10 +84,10 @@ constexpr const char* kSkinTfTexture = R"(
 uniform samplerBuffer u_palette;
 vec4 row(int i) { return texelFetch(u_palette, i); }
 )";
-constexpr const char* kSkinTfMain = R"(
-void main() {
-  // Rows of the blended 3x4 matrix.
-  vec4 r0 = vec4(0.0), r1 = vec4(0.0), r2 = vec4(0.0);
+// Rows of the vertex's blended 3x4 matrix (both skinning programs, after row()).
+constexpr const char* kBlendRows = R"(
+void blend_rows(out vec4 r0, out vec4 r1, out vec4 r2) {
+  r0 = vec4(0.0); r1 = vec4(0.0); r2 = vec4(0.0);
   for (int k = 0; k < 4; ++k) {
     int j = a_joints[k];
     if (j >= 0) {
@@ -97,6 +97,12 @@ void main() {
       r2 += w * row(3 * j + 2);
     }
   }
+}
+)";
+constexpr const char* kSkinTfMain = R"(
+void main() {
+  vec4 r0, r1, r2;
+  blend_rows(r0, r1, r2);
   vec4 p = vec4(a_pos, 1.0);
   o_pos = vec3(dot(r0, p), dot(r1, p), dot(r2, p));
   o_nrm = vec3(dot(r0.xyz, a_nrm), dot(r1.xyz, a_nrm), dot(r2.xyz, a_nrm));
@@ -123,16 +129,8 @@ out vec2 v_uv;
 )";
 constexpr const char* kSkinDrawMain = R"(
 void main() {
-  vec4 r0 = vec4(0.0), r1 = vec4(0.0), r2 = vec4(0.0);
-  for (int k = 0; k < 4; ++k) {
-    int j = a_joints[k];
-    if (j >= 0) {
-      float w = a_weights[k];
-      r0 += w * row(3 * j);
-      r1 += w * row(3 * j + 1);
-      r2 += w * row(3 * j + 2);
-    }
-  }
+  vec4 r0, r1, r2;
+  blend_rows(r0, r1, r2);
   vec4 p = vec4(a_pos, 1.0);
   gl_Position = u_vp * vec4(dot(r0, p), dot(r1, p), dot(r2, p), 1.0);
   v_nrm = vec3(dot(r0.xyz, a_nrm), dot(r1.xyz, a_nrm), dot(r2.xyz, a_nrm));
@@ -757,16 +755,16 @@ Result<std::unique_ptr<Renderer>> Renderer::create() {
   glGetIntegerv(GL_MAX_VERTEX_UNIFORM_VECTORS, &vectors);
   m.uniform_joints = std::clamp((vectors - 32) / 3, 0, 256);
   const std::string uniform_vs =
-      std::string(kSkinTfHead) + "#define JOINTS " + std::to_string(std::max(1, m.uniform_joints)) + "\n" + kSkinTfUniform + kSkinTfMain;
-  const std::string texture_vs = std::string(kSkinTfHead) + kSkinTfTexture + kSkinTfMain;
+      std::string(kSkinTfHead) + "#define JOINTS " + std::to_string(std::max(1, m.uniform_joints)) + "\n" + kSkinTfUniform + kBlendRows + kSkinTfMain;
+  const std::string texture_vs = std::string(kSkinTfHead) + kSkinTfTexture + kBlendRows + kSkinTfMain;
   auto tp = program(uniform_vs.c_str(), nullptr);
   if (!tp) return tp.error();
   auto tt = program(texture_vs.c_str(), nullptr);
   if (!tt) return tt.error();
   m.skin_tf_tex_prog = *tt;
   const std::string uniform_draw =
-      std::string(kSkinDrawHead) + "#define JOINTS " + std::to_string(std::max(1, m.uniform_joints)) + "\n" + kSkinTfUniform + kSkinDrawMain;
-  const std::string texture_draw = std::string(kSkinDrawHead) + kSkinTfTexture + kSkinDrawMain;
+      std::string(kSkinDrawHead) + "#define JOINTS " + std::to_string(std::max(1, m.uniform_joints)) + "\n" + kSkinTfUniform + kBlendRows + kSkinDrawMain;
+  const std::string texture_draw = std::string(kSkinDrawHead) + kSkinTfTexture + kBlendRows + kSkinDrawMain;
   auto sd = program(uniform_draw.c_str(), kPosedFs);
   if (!sd) return sd.error();
   m.skin_draw_prog = *sd;
