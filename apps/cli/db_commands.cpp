@@ -4,6 +4,7 @@
 #include <memory>
 #include <optional>
 #include <nlohmann/json.hpp>
+#include <fnmatch.h>
 #include <regex.h>
 
 #include <cctype>
@@ -23,11 +24,22 @@
 namespace segue::cli {
 namespace {
 
-void print_db(const DatabaseInfo& i) {
-  std::printf("%zu clips, %d frames, %lld transitions; %d frames (%.1f%%) in the largest strongly connected component; sigma %s%.4g, threshold %.3g%s\n",
-              i.clips.size(), i.frames, i.transitions, i.frames_in_largest, i.frames ? 100.0 * i.frames_in_largest / i.frames : 0.0,
-              i.sigma_per_pair ? "per pair of clips, median " : "", i.sigma, i.min_probability,
-              i.definition.empty() ? "" : (" (on '" + i.definition + "')").c_str());
+// A number with thousands separators: 29,808.
+std::string grouped(long long n) {
+  std::string d = std::to_string(n < 0 ? -n : n), out;
+  for (std::size_t k = 0; k < d.size(); ++k) {
+    if (k && (d.size() - k) % 3 == 0) out += ',';
+    out += d[k];
+  }
+  return (n < 0 ? "-" : "") + out;
+}
+
+// What a build, add, prune or tag made, for a newcomer: clips, frames, the transitions synthesis
+// uses, how much of the motion a walk can reach, and the time. `verbose`: also every pruning
+// rule's count, the scan's work and the stage times (verbose_counts).
+void print_db(const DatabaseInfo& i, bool verbose = false);
+
+void verbose_counts(const DatabaseInfo& i) {
   // A prune starts from the stored candidates: it scans no pairs, so it shows no pair count or rate.
   const bool sparse = i.transition_frames == TransitionFrames::ContactChanges;
   const std::string pairs =
@@ -36,14 +48,17 @@ void print_db(const DatabaseInfo& i) {
   if (i.counts.local_minima == i.counts.after_contacts && i.counts.after_contacts == i.candidates)
     // The cuts were known before the scan (sigma per pair of clips, or given): only what can be kept is counted.
     std::printf(
-        "  %skept candidates %lld (%s, feet agreeing, each frame's best under its pair's cap) -> threshold %lld -> trivial %lld -> best per frame %lld, + best "
-        "between clips %lld -> dead ends %lld\n",
+        "  %skept candidates %lld (%s, feet agreeing, each frame's best under its pair's cap) -> after the threshold %lld -> after trivial ones %lld -> each "
+        "frame's best "
+        "%lld, + the best between clips %lld -> after removing dead ends %lld\n",
         pairs.c_str(), i.counts.after_contacts, minima, i.counts.after_threshold, i.counts.after_trivial, i.counts.after_frame_limit, i.counts.connected,
         i.counts.after_dead_ends);
   else
-    std::printf("  %s%s %lld -> contacts %lld -> threshold %lld -> trivial %lld -> best per frame %lld, + best between clips %lld -> dead ends %lld\n",
-                pairs.c_str(), minima, i.counts.local_minima, i.counts.after_contacts, i.counts.after_threshold, i.counts.after_trivial,
-                i.counts.after_frame_limit, i.counts.connected, i.counts.after_dead_ends);
+    std::printf(
+        "  %s%s %lld -> after contacts %lld -> after the threshold %lld -> after trivial ones %lld -> each frame's best %lld, + the best between clips "
+        "%lld -> after removing dead ends %lld\n",
+        pairs.c_str(), minima, i.counts.local_minima, i.counts.after_contacts, i.counts.after_threshold, i.counts.after_trivial, i.counts.after_frame_limit,
+        i.counts.connected, i.counts.after_dead_ends);
   if (const ScanWork& w = i.work; w.pairs > 0) {
     // What this scan computed: pairs in the kernel's tiles (halos and padding included).
     const double all = static_cast<double>(w.pairs);
@@ -63,6 +78,22 @@ void print_db(const DatabaseInfo& i) {
       std::snprintf(scan, sizeof scan, ", pairs %.2f (%.0f million/s)", i.times.pairs, static_cast<double>(i.counts.pairs) / i.times.pairs / 1e6);
     std::printf("  %.2f s: load %.2f, features %.2f%s, prune %.2f, write %.2f; %lld candidates kept for re-thresholding\n", i.times.total, i.times.load,
                 i.times.features, scan, i.times.prune, i.times.write, i.candidates);
+  }
+}
+
+void print_db(const DatabaseInfo& i, bool verbose) {
+  std::printf(
+      "%zu clips, %s frames; %s transitions between them; %.1f%% of the frames can be reached and left again (the largest strongly connected "
+      "component)\n",
+      i.clips.size(), grouped(i.frames).c_str(), grouped(i.transitions).c_str(), i.frames ? 100.0 * i.frames_in_largest / i.frames : 0.0);
+  std::printf("  kept: transitions of probability %.3g or more (the threshold; sigma %s%.4g)%s%s\n", i.min_probability,
+              i.sigma_per_pair ? "per pair of clips, median " : "", i.sigma, i.definition.empty() ? "" : (", on the '" + i.definition + "' skeleton").c_str(),
+              i.rig.empty() ? "" : ("; synthesis writes onto the clips' own rig (as in " + i.rig_clip + ")").c_str());
+  if (i.times.total > 0) std::printf("  took %.2f s; %s candidates stored for segue prune\n", i.times.total, grouped(i.candidates).c_str());
+  if (verbose) {
+    verbose_counts(i);
+  } else if (i.times.total > 0) {
+    std::printf("  (--verbose: the count after each pruning rule and the scan's work)\n");
   }
 }
 
@@ -95,7 +126,7 @@ struct BuildFlags {
   std::optional<std::string> sigma_rule, transitions_at;
   std::optional<int> window;
   int jobs = 0;
-  bool no_retarget = false, mpi = false, mirror = false, full_scan = false, bounded_scan = false;
+  bool no_retarget = false, mpi = false, mirror = false, full_scan = false, bounded_scan = false, skip_bad = false, verbose = false;
   std::optional<int> clusters;
   std::vector<std::string> no_rules;
 };
@@ -140,6 +171,7 @@ Result<DatabaseOptions> options_of(const BuildFlags& b) {
   t.threads = b.jobs;
   o.full_scan = b.full_scan;
   o.bounded_scan = b.bounded_scan;
+  o.skip_bad = b.skip_bad;
   if (b.full_scan && b.bounded_scan) return Error("--full-scan and --bounded-scan: one or the other");
   for (const auto& r : b.no_rules) {
     bool* flag = r == "contacts" ? &t.prune_contacts
@@ -190,7 +222,7 @@ int run_build(const std::string& db, const std::vector<std::string>& inputs, con
   if (mpi && !mpi->is_root()) return r ? kOk : kBadInput;
   if (!r) return std::fprintf(stderr, "segue: %s\n", with_mapping_hint(r.error().to_string(), false).c_str()), kBadInput;
   std::printf("%s: ", db.c_str());
-  print_db(*r);
+  print_db(*r, b.verbose);
   print_warnings(db, *r);
   return kOk;
 }
@@ -266,7 +298,7 @@ int run_graph(const std::string& db, bool json, const std::string& group, bool p
     std::printf("%s\n", out.dump(2).c_str());
     return kOk;
   }
-  print_db(*r);
+  print_db(*r, true);
   std::printf("\ntransitions between clip groups (row: from, column: to; %s):\n",
               group.empty() ? "names without their trailing number" : ("groups by --group '" + group + "'").c_str());
   std::size_t w = 6;
@@ -395,6 +427,9 @@ int run_clusters(const std::string& path, const std::string& group, bool json) {
 
 void add_build_flags(CLI::App* c, BuildFlags& b) {
   const DatabaseOptions defaults;
+  c->add_flag("--skip-bad", b.skip_bad,
+              "Skip a file that cannot be read (a warning names it and why; the skipped files are listed at the end) instead of stopping");
+  c->add_flag("--verbose", b.verbose, "Print the count after each pruning rule, the scan's work and the stage times");
   const auto num = [](double v) {
     char buf[32];
     std::snprintf(buf, sizeof buf, "%g", v);
@@ -455,7 +490,7 @@ struct DatabaseFlags {
 };
 struct TagFlags {
   std::string db, clip, frames, tag;
-  bool remove = false, list = false, json = false;
+  bool remove = false, list = false, json = false, verbose = false;
 };
 struct MatchFlags {
   std::string db, schema;
@@ -470,38 +505,60 @@ int run_tag(const TagFlags& f) {
     if (!tags) return fail(tags.error().to_string(), kBadInput, "tag");
     if (f.json) {
       nlohmann::json j = nlohmann::json::array();
-      for (const TagRange& t : *tags) j.push_back({{"clip", t.clip}, {"frames", {t.first, t.last}}, {"tag", t.tag}});
+      for (const TagRange& t : *tags) j.push_back({{"clip", t.clip}, {"frames", std::to_string(t.first) + ":" + std::to_string(t.last + 1)}, {"tag", t.tag}});
       std::printf("%s\n", nlohmann::json{{"tags", j}}.dump(2).c_str());
     } else {
-      for (const TagRange& t : *tags) std::printf("%-40s frames %5d..%-5d %s\n", t.clip.c_str(), t.first, t.last, t.tag.c_str());
+      for (const TagRange& t : *tags) {
+        const std::string frames = std::to_string(t.first) + ":" + std::to_string(t.last + 1);  // the --frames grammar: the last one past the end
+        std::printf("%-40s frames %-11s %s\n", t.clip.c_str(), frames.c_str(), t.tag.c_str());
+      }
       if (tags->empty()) std::printf("no tags\n");
     }
     return kOk;
   }
   if (f.clip.empty() || f.tag.empty()) return fail("--clip and --tag are required (or --list)", kUsage, "tag");
-  TagRange r{f.clip, 0, -1, f.tag};
-  if (!f.frames.empty()) {
-    const auto colon = f.frames.find(':');
-    const std::string a = f.frames.substr(0, colon), b = colon == std::string::npos ? a : f.frames.substr(colon + 1);
-    const auto whole = [](const std::string& t, int& out) {
-      if (t.empty() || t.size() > 9 || !std::all_of(t.begin(), t.end(), [](char c) { return c >= '0' && c <= '9'; })) return false;
-      out = std::stoi(t);
-      return true;
-    };
-    if (!whole(a, r.first) || !whole(b, r.last)) return fail("--frames " + f.frames + ": expected A:B (0-based frames, A <= B) or A", kUsage, "tag");
+  auto info = read_database_info(f.db);
+  if (!info) return fail(info.error().to_string(), kBadInput, "tag");
+  // --clip: a name, or a shell pattern (walk_*, *run?) matched against every clip's name.
+  std::vector<int> clips;
+  if (f.clip.find_first_of("*?[") != std::string::npos) {
+    for (std::size_t c = 0; c < info->clips.size(); ++c)
+      if (fnmatch(f.clip.c_str(), info->clips[c].c_str(), 0) == 0) clips.push_back(static_cast<int>(c));
+    if (clips.empty()) return fail("--clip " + f.clip + ": no clip's name matches (the clips: " + name_list(info->clips) + ")", kBadInput, "tag");
   } else {
-    auto info = read_database_info(f.db);
-    if (!info) return fail(info.error().to_string(), kBadInput, "tag");
     const int c = find_clip(info->clips, f.clip);
     if (c < 0) return fail(unknown_clip(info->clips, f.clip, f.db).to_string(), kBadInput, "tag");
-    r.last = info->clip_frames[c] - 1;
+    clips.push_back(c);
   }
-  auto out = tag_database(f.db, r, f.remove);
+  std::vector<TagRange> ranges;
+  for (const int c : clips) {
+    const int n = info->clip_frames[static_cast<std::size_t>(c)];
+    auto range = f.frames.empty() ? Result<std::pair<int, int>>(std::pair<int, int>{0, n}) : parse_frames(f.frames, n);
+    if (!range) return fail(range.error().message + (clips.size() > 1 ? " (clip " + info->clips[c] + ")" : ""), kUsage, "tag");
+    ranges.push_back({info->clips[c], range->first, range->second - 1, f.tag});  // TagRange frames are inclusive
+  }
+  auto out = tag_database(f.db, ranges, f.remove);
   if (!out) return fail(out.error().to_string(), kBadInput, "tag");
-  std::printf("%s: %s '%s' %s frames %d..%d of %s\n", f.db.c_str(), f.remove ? "removed" : "tagged", r.tag.c_str(), f.remove ? "from" : "on", r.first, r.last,
-              f.clip.c_str());
-  std::printf("%s: ", f.db.c_str());
-  print_db(*out);
+  const TagRange& r = ranges.front();
+  if (ranges.size() == 1)
+    std::printf("%s: %s '%s' %s frames %d:%d of %s (%d frames)\n", f.db.c_str(), f.remove ? "removed" : "tagged", r.tag.c_str(), f.remove ? "from" : "on",
+                r.first, r.last + 1, r.clip.c_str(), r.last - r.first + 1);
+  else
+    std::printf("%s: %s '%s' %s %s of %zu clips: %s\n", f.db.c_str(), f.remove ? "removed" : "tagged", r.tag.c_str(), f.remove ? "from" : "on",
+                f.frames.empty() ? "every frame" : ("frames " + f.frames).c_str(), ranges.size(),
+                name_list([&] {
+                  std::vector<std::string> names;
+                  for (const auto& x : ranges) names.push_back(x.clip);
+                  return names;
+                }())
+                    .c_str());
+  if (f.verbose) {
+    std::printf("%s: ", f.db.c_str());
+    print_db(*out, true);
+  } else {
+    std::printf("%s: %s transitions; %.1f%% of the frames can be reached and left again\n", f.db.c_str(), grouped(out->transitions).c_str(),
+                out->frames ? 100.0 * out->frames_in_largest / out->frames : 0.0);
+  }
   return kOk;
 }
 
@@ -544,11 +601,11 @@ int run_match_features(const MatchFlags& f) {
 }
 
 // segue prune: a new threshold (and sigma) from the stored candidates.
-int run_prune(const std::string& db, double threshold, std::optional<double> sigma) {
+int run_prune(const std::string& db, double threshold, std::optional<double> sigma, bool verbose) {
   auto r = prune_database(db, threshold, sigma.value_or(-1));
   if (!r) return fail(r.error().to_string());
   std::printf("%s: ", db.c_str());
-  print_db(*r);
+  print_db(*r, verbose);
   print_warnings(db, *r);
   return kOk;
 }
@@ -559,12 +616,15 @@ void add_tag_command(CLI::App& app, int& rc) {
   auto* tag = app.add_subcommand(
       "tag", "Tag frames of a clip (exclude: never played; no-enter: no transition lands there; any other tag for --tags), or list the tags");
   tag->add_option("db", tf->db, "Database file")->required()->check(CLI::ExistingFile);
-  tag->add_option("--clip", tf->clip, "Clip name (see segue graph); required unless --list");
-  tag->add_option("--frames", tf->frames, "Frames A:B (0-based, inclusive), or A for one frame; default: the whole clip");
+  tag->add_option("--clip", tf->clip, "Clip name (see segue graph), or a shell pattern such as 'walk_*' for every clip it matches; required unless --list");
+  tag->add_option("--frames", tf->frames,
+                  "Frames A:B as everywhere (0-based, B one past the last; either may be left out or negative, counting from the end), or A for one "
+                  "frame; default: the whole clip");
   tag->add_option("--tag", tf->tag, "The tag: exclude, no-enter, or a name of your own (walk, take 3); required unless --list");
   tag->add_flag("--remove", tf->remove, "Take the tag off those frames instead");
   tag->add_flag("--list", tf->list, "List the database's tags (default: add --tag)");
   tag->add_flag("--json", tf->json, "--list: print JSON");
+  tag->add_flag("--verbose", tf->verbose, "Print the database's full summary after the change");
   tag->callback([tf, &rc] { rc = run_tag(*tf); });
 }
 
@@ -626,13 +686,16 @@ void add_database_commands(CLI::App& app, int& rc) {
   add->add_flag("--mpi", s->flags.mpi, "Spread the pair scan over MPI ranks");
   add->add_flag("--full-scan", s->flags.full_scan, "Evaluate every new pair in full, without the scan's bounds (the same database)");
   add->add_flag("--bounded-scan", s->flags.bounded_scan, "Use the scan's bounds at any size (the same database)");
+  add->add_flag("--skip-bad", s->flags.skip_bad, "Skip a file that cannot be read (a warning names it and why) instead of stopping");
+  add->add_flag("--verbose", s->flags.verbose, "Print the count after each pruning rule and the scan's work");
   add->callback([s, &rc] { rc = run_build(s->db, s->inputs, s->flags, true); });
 
   auto* prune = app.add_subcommand("prune", "Re-threshold a motion database from its stored candidates, without a rebuild");
   prune->add_option("db", s->db, "Database file")->required()->check(CLI::ExistingFile);
   prune->add_option("--threshold", s->threshold, "New threshold on the probability, in (0, 1]")->required()->check(within(1e-9, 1));
   prune->add_option("--sigma", s->sigma, "New sigma (default: as built)")->check(positive());
-  prune->callback([s, &rc] { rc = run_prune(s->db, s->threshold, s->sigma); });
+  prune->add_flag("--verbose", s->flags.verbose, "Print the count after each pruning rule");
+  prune->callback([s, &rc] { rc = run_prune(s->db, s->threshold, s->sigma, s->flags.verbose); });
 
   add_tag_command(app, rc);
   add_inspect_commands(app, rc, s);

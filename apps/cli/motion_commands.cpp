@@ -11,6 +11,7 @@
 #include "segue/io/bvh.h"
 #include "segue/io/load.h"
 #include "segue/io/scene.h"
+#include "segue/base/file.h"
 #include "segue/sample/locomotion.h"
 
 namespace segue::cli {
@@ -233,7 +234,15 @@ int cmd_sample(const std::string& dir, double fps) {
       std::fprintf(stderr, "segue: %s\n", s.error().to_string().c_str());
       return kBadInput;
     }
-    std::printf("%s  %d frames, %.1f s\n", path.c_str(), clip.num_frames(), clip.duration());
+    // Each sample tagged with its gait (walk.tags.json beside walk.bvh), so --tags walk,run works.
+    const char* gait = spec.gait == Gait::Run ? "run" : spec.gait == Gait::Idle ? "idle" : "walk";
+    const std::string tags = "{\"tags\": [{\"frames\": [0, " + std::to_string(clip.num_frames() - 1) + "], \"tag\": \"" + gait + "\"}]}\n";
+    if (auto s = write_file_atomic((fs::path(dir) / (spec.name + ".tags.json")).string(), tags); !s) {
+      std::fprintf(stderr, "segue: %s\n", s.error().to_string().c_str());
+      return kBadInput;
+    }
+    // Duration as `segue info` gives it: (frames - 1) x frame time.
+    std::printf("%s  %d frames at %g fps, %g s (tagged '%s')\n", path.c_str(), clip.num_frames(), fps, clip.duration(), gait);
   }
   return kOk;
 }

@@ -85,12 +85,16 @@ Result<std::string> mode_of(const SynthFlags& f, const std::string& chosen) {
 }
 
 // Writes a motion as .bvh, .glb or .blend (by extension), retargeted first with --skeleton or
-// --character (apps/common/output.h). `joints`: set to the joints of what was written.
-int write_output(const Skeleton& skeleton, const Clip& clip, const std::string& out, const OutFlags& f, bool fix_feet, int* joints = nullptr) {
+// --character (apps/common/output.h), else onto `rig` (a database's own, DatabaseInfo::rig).
+// `joints`: set to the joints of what was written; `onto`: what they are, for the "wrote" line.
+int write_output(const Skeleton& skeleton, const Clip& clip, const std::string& out, const OutFlags& f, bool fix_feet, int* joints = nullptr,
+                 const DatabaseInfo* rig = nullptr, std::string* onto = nullptr) {
   if (const std::string e = output_extension(out, {".bvh", ".glb", ".blend"}, "this writes BVH, glTF binary or a Blender scene"); !e.empty())
     return fail(e, kUsage);
   std::vector<std::string> warnings;
-  const Status s = save_motion(skeleton, clip, out, OutputTarget{f.skeleton, f.character, f.blender, fix_feet}, warnings, joints);
+  OutputTarget t{f.skeleton, f.character, f.blender, fix_feet, rig ? rig->rig : "", rig ? rig->rig_clip : ""};
+  if (onto) *onto = output_skeleton_phrase(t, rig && !rig->definition.empty() ? "the " + rig->definition + " skeleton" : "the clips' own skeleton");
+  const Status s = save_motion(skeleton, clip, out, t, warnings, joints);
   for (const auto& w : warnings) std::fprintf(stderr, "segue: warning: %s\n", w.c_str());
   if (!s) {
     const std::string& m = s.error().message;
@@ -108,7 +112,8 @@ int write_output(const Skeleton& skeleton, const Clip& clip, const std::string& 
 
 void add_out_options(CLI::App* c, OutFlags& f) {
   c->add_option("--skeleton", f.skeleton,
-                "Retarget the output onto this skeleton: a definition (humanoid, or a .json) or a motion file's skeleton (.bvh/.asf); default: as it is");
+                "Retarget the output onto this skeleton: a definition (humanoid, or a .json) or a motion file's skeleton (.bvh/.asf); default: the "
+                "input's own (for synth: the rig the database's clips came from when they share one, else the database's skeleton)");
   c->add_option("--character", f.character,
                 "Retarget the output onto this character (.fbx, .glb, .gltf) and write its meshes into a .glb (without it a .glb carries the mannequin)")
       ->check(CLI::ExistingFile);
@@ -232,14 +237,16 @@ int run_synth(const SynthFlags& f) {
   auto r = synthesize(*db, o);
   if (!r) return fail(r.error().to_string());
   int joints = 0;
-  if (const int w = write_output(db->skeleton, r->clip, f.out.path(), f.out_flags, o.lock_feet, &joints); w != kOk) return w;
+  std::string onto;
+  if (const int w = write_output(db->skeleton, r->clip, f.out.path(), f.out_flags, o.lock_feet, &joints, &db->info, &onto); w != kOk) return w;
   const SynthReport& rep = r->report;
+  std::printf("wrote %s on %s (%d joints): ", f.out.path().c_str(), onto.c_str(), joints);
   std::printf(
-      "wrote %s: %d frames (%.1f s), %zu transitions%s; discontinuity max %.2f (1.0 = as abrupt as the joined clips themselves at their 1%% most abrupt), foot "
+      "%d frames (%.1f s), %zu transitions%s; discontinuity max %.2f (1.0 = as abrupt as the joined clips themselves at their 1%% most abrupt), foot "
       "skate %.2f cm/frame mean "
       "(max %.2f) over %d contact foot-frames; %.1f ms\n",
-      f.out.path().c_str(), r->clip.num_frames(), r->clip.duration(), rep.transitions.size(), rep.cropped ? ", cropped at a dead end" : "",
-      rep.discontinuity_max, rep.foot_skate_mean_cm, rep.foot_skate_max_cm, rep.contact_frames, rep.seconds_taken * 1e3);
+      r->clip.num_frames(), r->clip.duration(), rep.transitions.size(), rep.cropped ? ", cropped at a dead end" : "", rep.discontinuity_max,
+      rep.foot_skate_mean_cm, rep.foot_skate_max_cm, rep.contact_frames, rep.seconds_taken * 1e3);
   if (o.mode == SynthMode::Match && !o.path.empty())
     std::printf("path %.1f m %s: root within %.3f m RMS (max %.3f m) of it\n", rep.path_length_m, rep.path_completed ? "completed" : "NOT completed",
                 rep.path_rms_m, rep.path_max_m);
@@ -361,7 +368,7 @@ void add_check_commands(CLI::App& app, int& rc) {
       return;
     }
     std::vector<std::string> warnings;
-    auto p = prepare_output(m->motion.skeleton, m->motion.clip, OutputTarget{f->of.skeleton, f->of.character, f->of.blender, false}, true, warnings);
+    auto p = prepare_output(m->motion.skeleton, m->motion.clip, OutputTarget{f->of.skeleton, f->of.character, f->of.blender, false, "", ""}, true, warnings);
     if (!p) {
       rc = fail(p.error().message);
       return;
@@ -402,7 +409,8 @@ void add_synth_command(CLI::App& app, int& rc) {
                                "Synthesize motion from a motion database: a clip, a random walk, a plan of chosen transitions, a path to follow or steering");
   f->cmd = c;
   c->add_option("db", f->db, "Motion database (segue build)")->required()->check(CLI::ExistingFile);
-  f->out.add(*c, "Output .bvh, .glb or .blend (on the database's skeleton unless --skeleton)", false);
+  f->out.add(*c, "Output .bvh, .glb or .blend (on the rig the database's clips came from when they share one, else the database's skeleton; see --skeleton)",
+             false);
   c->add_option(
        "--mode", f->mode,
        "random (a random walk by the transitions' probabilities), base (one clip as it is), plan (chosen transitions), path (follow a path), steer (a steering "

@@ -41,7 +41,17 @@ Result<PreparedOutput> prepare_output(const Skeleton& skeleton, const Clip& clip
     if (const std::string n = character_notice(*loaded, t.character); !n.empty()) warnings.push_back(n);
     ch = std::move(loaded).value();
   }
-  if (!onto.empty()) {
+  if (onto.empty() && !t.rig.empty()) {
+    auto doc = parse_bvh(t.rig, t.rig_name);
+    auto rig = doc ? motion_from_bvh(*doc, OffsetMode::Replace) : Result<Motion>(doc.error());
+    if (!rig) return Error("the database's rig (" + t.rig_name + "): " + rig.error().to_string() + "; write with --skeleton humanoid");
+    RetargetOptions ro;
+    ro.fix_feet = t.fix_feet;
+    auto r = retarget_onto(skeleton, clip, "the motion", *rig, t.rig_name, ro, warnings);
+    if (!r) return Error("onto the database's rig (" + t.rig_name + "): " + r.error().to_string() + "; write with --skeleton humanoid");
+    p.skeleton = std::move(r->skeleton);
+    p.clip = std::move(r->clip);
+  } else if (!onto.empty()) {
     RetargetOptions ro;
     ro.fix_feet = t.fix_feet;
     // Onto a character, its soles on the ground (retarget_onto_character).
@@ -54,6 +64,13 @@ Result<PreparedOutput> prepare_output(const Skeleton& skeleton, const Clip& clip
   if (ch) p.body.meshes = std::move(ch->meshes);
   if (p.body.meshes.empty() && with_body) p.body = mannequin_for_motion(p.skeleton, p.clip);
   return p;
+}
+
+std::string output_skeleton_phrase(const OutputTarget& t, const std::string& as_it_is) {
+  if (!t.character.empty()) return t.character + "'s skeleton";
+  if (!t.skeleton.empty()) return names_a_file(t.skeleton) ? t.skeleton + "'s skeleton" : "the " + t.skeleton + " skeleton";
+  if (!t.rig.empty()) return "the clips' own rig as in " + t.rig_name;
+  return as_it_is;
 }
 
 Status save_motion(const Skeleton& skeleton, const Clip& clip, const std::string& out, const OutputTarget& t, std::vector<std::string>& warnings, int* joints) {

@@ -17,7 +17,14 @@ struct OutputTarget {
   std::string character;  // a .fbx/.glb/.gltf: its skeleton and meshes; empty: none
   std::string blender = "blender";
   bool fix_feet = false;  // while retargeting onto the target
+  // The target when `skeleton` and `character` are empty: a rig as BVH text (a database's
+  // clips' own, DatabaseInfo::rig) named `rig_name` in messages; empty: the motion as it is.
+  std::string rig, rig_name;
 };
+
+// What a "wrote" line says the output is on: the target's name ("the humanoid skeleton",
+// "the rig of walk_01", "character.fbx's skeleton").
+std::string output_skeleton_phrase(const OutputTarget& target, const std::string& as_it_is);
 
 // What an output holds: the motion retargeted onto the target (or as it is) and, `with_body`, the
 // body (the character's meshes, else the mannequin shaped in the first frame's pose).

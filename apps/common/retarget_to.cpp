@@ -33,31 +33,49 @@ bool names_a_file(const std::string& to) {
   return ext == ".bvh" || ext == ".asf" || ext == ".amc" || is_scene_file(to);
 }
 
+namespace {
+// The source mapped onto `def` (the mapping's warnings kept), for both retarget_onto forms.
+Result<JointMap> map_source(const Skeleton& source, const Clip& clip, const std::string& source_name, const SkeletonDefinition& def,
+                            const MapOverrides& overrides, std::vector<std::string>& warnings) {
+  auto sm = map_joints(source, &clip, def, overrides);
+  if (!sm) return Error(source_name + ": " + sm.error().to_string());
+  warnings.insert(warnings.end(), sm->warnings.begin(), sm->warnings.end());
+  return sm;
+}
+
+Result<Retargeted> onto_motion(const Skeleton& source, const Clip& clip, const JointMap& sm, const SkeletonDefinition& def, const Motion& target,
+                               const std::string& target_name, RetargetOptions o) {
+  auto tm = map_joints(target.skeleton, &target.clip, def);
+  if (!tm) return Error(target_name + ": " + tm.error().to_string());
+  const RetargetPlan plan = plan_between(def, sm, target.skeleton, *tm);
+  // The target's own frames say what its rest frames mean (its neutral pose).
+  if (o.target_neutral.empty()) o.target_neutral = target_neutral_pose(target.skeleton, target.clip, plan);
+  return retarget(source, clip, target.skeleton, plan, o);
+}
+}  // namespace
+
 Result<Retargeted> retarget_onto(const Skeleton& source, const Clip& clip, const std::string& source_name, const std::string& to, const MapOverrides& overrides,
                                  const LoadOptions& load, const RetargetOptions& options, std::vector<std::string>& warnings) {
   const bool to_file = names_a_file(to);
   auto def = find_definition(to_file ? std::string("humanoid") : to);
   if (!def) return def.error();
-  auto sm = map_joints(source, &clip, *def, overrides);
-  if (!sm) return Error(source_name + ": " + sm.error().to_string());
-  warnings.insert(warnings.end(), sm->warnings.begin(), sm->warnings.end());
-  Skeleton target;
-  RetargetPlan plan;
-  RetargetOptions o = options;
+  auto sm = map_source(source, clip, source_name, *def, overrides, warnings);
+  if (!sm) return sm.error();
   if (to_file) {
     auto tl = load_motion(to, load);
     if (!tl) return tl.error();
-    auto tm = map_joints(tl->motion.skeleton, &tl->motion.clip, *def);
-    if (!tm) return Error(to + ": " + tm.error().to_string());
-    target = tl->motion.skeleton;
-    plan = plan_between(*def, *sm, target, *tm);
-    // The target file's own frames say what its rest frames mean (its neutral pose).
-    if (o.target_neutral.empty()) o.target_neutral = target_neutral_pose(target, tl->motion.clip, plan);
-  } else {
-    target = def->skeleton();
-    plan = plan_onto_definition(*def, *sm);
+    return onto_motion(source, clip, *sm, *def, tl->motion, to, options);
   }
-  return retarget(source, clip, target, plan, o);
+  return retarget(source, clip, def->skeleton(), plan_onto_definition(*def, *sm), options);
+}
+
+Result<Retargeted> retarget_onto(const Skeleton& source, const Clip& clip, const std::string& source_name, const Motion& target, const std::string& target_name,
+                                 const RetargetOptions& options, std::vector<std::string>& warnings) {
+  auto def = find_definition("humanoid");
+  if (!def) return def.error();
+  auto sm = map_source(source, clip, source_name, *def, {}, warnings);
+  if (!sm) return sm.error();
+  return onto_motion(source, clip, *sm, *def, target, target_name, options);
 }
 
 Result<Retargeted> retarget_onto_character(const Skeleton& source, const Clip& clip, const std::string& source_name, const std::string& character_path,

@@ -63,5 +63,8 @@ inline std::string with_mapping_hint(const std::string& message, bool has_map_fl
 
 Result<Retargeted> retarget_onto(const Skeleton& source, const Clip& clip, const std::string& source_name, const std::string& to, const MapOverrides& overrides,
                                  const LoadOptions& load, const RetargetOptions& options, std::vector<std::string>& warnings);
+// Onto a motion in memory (a database's rig, MotionDatabase::info.rig), mapped through humanoid.
+Result<Retargeted> retarget_onto(const Skeleton& source, const Clip& clip, const std::string& source_name, const Motion& target, const std::string& target_name,
+                                 const RetargetOptions& options, std::vector<std::string>& warnings);
 
 }  // namespace segue::cli

@@ -68,9 +68,8 @@ struct Motion {
 };
 using MotionPtr = std::shared_ptr<Motion>;
 
-// The contents of a segue.Database object (read on first use) and what its file says.
+// The contents of a segue.Database object (read on first use), or of the database at a path.
 std::shared_ptr<const MotionDatabase> database_contents(py::handle db);
-const DatabaseInfo& database_info(py::handle db);
 
 void bind_motion(py::module_& m);
 void bind_database(py::module_& m);

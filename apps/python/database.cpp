@@ -213,27 +213,41 @@ void bind_database_contents(DatabaseClass& cls) {
           [](Database& d) {
             py::list out;
             for (const TagRange& t : unwrap(read_tags(d.path())))
-              out.append(py::dict(py::arg("clip") = t.clip, py::arg("first") = t.first, py::arg("last") = t.last, py::arg("tag") = t.tag));
+              out.append(py::dict(py::arg("clip") = t.clip, py::arg("frames") = py::make_tuple(t.first, t.last + 1), py::arg("tag") = t.tag));
             return out;
           },
-          "Tags on frame ranges (first..last inclusive) as dicts of clip, first, last, tag.");
+          "Tags on frame ranges as dicts of clip, frames (first, end: end one past the last, as `segue tag --frames A:B`) and tag.");
 }
 
 // What changes it: tags, clips added, a new threshold.
 void bind_database_edits(DatabaseClass& cls) {
   cls.def(
          "tag",
-         [](Database& d, const std::string& clip, int first, int last, const std::string& tag, bool remove) {
+         [](Database& d, const std::string& clip, const std::string& tag, const py::object& frames, bool remove) {
+           const int c = d.clip_index(clip);
+           const int n = d.info().clip_frames[static_cast<std::size_t>(c)];
+           int first = 0, end = n;
+           if (!frames.is_none()) {
+             // (A, B) as `segue tag --frames A:B`: B one past the last, either None (the start, the end) or negative (from the end).
+             const auto t = frames.cast<py::tuple>();
+             if (t.size() != 2) raise("tag: frames=(first, end), end one past the last frame");
+             const auto side = [n](py::handle v, int empty) { return v.is_none() ? empty : v.cast<int>() < 0 ? n + v.cast<int>() : v.cast<int>(); };
+             first = side(t[0], 0);
+             end = side(t[1], n);
+             if (first < 0 || end > n || first >= end)
+               raise("tag: frames=(" + std::to_string(first) + ", " + std::to_string(end) + ") selects no frames of clip '" + clip + "' (frames 0.." +
+                     std::to_string(n - 1) + ")");
+           }
            Result<DatabaseInfo> r = Error("");
            {
              py::gil_scoped_release unlocked;
-             r = tag_database(d.path(), TagRange{clip, first, last, tag}, remove);
+             r = tag_database(d.path(), TagRange{clip, first, end - 1, tag}, remove);
            }
            d.reread(unwrap(std::move(r)));
          },
-         py::arg("clip"), py::arg("first"), py::arg("last"), py::arg("tag"), py::arg("remove") = false,
-         "Tag frames first..last (inclusive) of a clip (as `segue tag`): exclude (never played), no-enter (no transition lands there) or any tag for synth's "
-         "tags=.")
+         py::arg("clip"), py::arg("tag"), py::kw_only(), py::arg("frames") = py::none(), py::arg("remove") = false,
+         "Tag frames of a clip (as `segue tag`): exclude (never played), no-enter (no transition lands there) or any tag for synth's tags=. "
+         "frames=(first, end) as `segue tag --frames A:B` (end one past the last; None or negative as there); default: the whole clip.")
       .def(
           "add",
           [](Database& d, const std::vector<std::string>& files, const py::object& progress, int jobs, bool full_scan) {
@@ -313,7 +327,16 @@ void bind_database(py::module_& m) {
 }
 
 // For synth.cpp: the database's contents, shared with controllers made from it.
-std::shared_ptr<const MotionDatabase> database_contents(py::handle db) { return db.cast<std::shared_ptr<Database>>()->shared(); }
-const DatabaseInfo& database_info(py::handle db) { return db.cast<std::shared_ptr<Database>>()->info(); }
+// A segue.Database, or a path (str or os.PathLike) opened as one; anything else a TypeError that
+// says what is expected (pybind's own reads "Unable to cast Python instance to C++ type").
+std::shared_ptr<const MotionDatabase> database_contents(py::handle db) {
+  if (py::isinstance<Database>(db)) return db.cast<std::shared_ptr<Database>>()->shared();
+  if (py::isinstance<py::str>(db) || py::hasattr(db, "__fspath__")) {
+    const std::string path = py::str(py::module_::import("os").attr("fspath")(db));
+    return Database(path).shared();
+  }
+  throw py::type_error("db: expected a segue.Database or the path of a motion database file, got " +
+                       std::string(py::str(py::type::handle_of(db).attr("__name__"))));
+}
 
 }  // namespace segue::python

@@ -340,7 +340,7 @@ void bind_motion(py::module_& m) {
         Status s = Ok{};
         {
           py::gil_scoped_release unlocked;
-          s = cli::save_motion(c.skeleton, c.clip, path, cli::OutputTarget{skeleton, character, blender, fix_feet}, warnings);
+          s = cli::save_motion(c.skeleton, c.clip, path, cli::OutputTarget{skeleton, character, blender, fix_feet, "", ""}, warnings);
         }
         if (!s && s.error().file.empty()) raise(s.error().message, path);
         check(s);

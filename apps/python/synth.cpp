@@ -7,6 +7,7 @@
 #include <optional>
 
 #include "common.h"
+#include "output.h"
 #include "segue/synth/inputs.h"
 #include "segue/synth/matching.h"
 #include "segue/synth/options.h"
@@ -39,9 +40,22 @@ TagLimits limits_of(const std::vector<std::string>& tags, const std::map<std::st
 
 // segue.synth(db, **options): the keyword arguments are synthesis options' JSON keys
 // (synth/options.h), read and checked by the library as `segue synth --config` is.
+// `skeleton` and `character` are not synthesis options: they say what the result is retargeted
+// onto, as `segue synth --skeleton/--character` (default: the database's rig, DatabaseInfo::rig).
 py::tuple synth(py::object db_object, const py::kwargs& kw) {
+  py::dict options;
+  std::string skeleton, character;
+  for (const auto& [k, v] : kw) {
+    const std::string key = py::str(k);
+    if ((key == "skeleton" || key == "character") && !v.is_none()) {
+      if (!py::isinstance<py::str>(v)) raise(key + ": a skeleton definition or file name (str)");
+      (key == "skeleton" ? skeleton : character) = v.cast<std::string>();
+    } else if (key != "skeleton" && key != "character") {
+      options[k] = v;
+    }
+  }
   SynthOptions o;
-  check(synth_options_from_json(to_json(kw, "options"), o, "options"));
+  check(synth_options_from_json(to_json(options, "options"), o, "options"));
   check(o.validate());
   std::shared_ptr<const MotionDatabase> db = database_contents(db_object);
   Result<SynthResult> r = Error("");
@@ -51,11 +65,18 @@ py::tuple synth(py::object db_object, const py::kwargs& kw) {
   }
   SynthResult s = unwrap(std::move(r));
   auto out = std::make_shared<Motion>();
-  out->skeleton = db->skeleton;
   out->name = "synth_" + std::string(synth_mode_name(o.mode));
   out->source_rows = std::move(s.source_row);
   const nlohmann::json report = report_to_json(s.report, o, s.clip.frame_time());
-  out->clip = std::move(s.clip);
+  const cli::OutputTarget target{skeleton, character, "blender", o.lock_feet, db->info.rig, db->info.rig_clip};
+  Result<cli::PreparedOutput> p = Error("");
+  {
+    py::gil_scoped_release unlocked;
+    p = cli::prepare_output(db->skeleton, s.clip, target, false, out->warnings);
+  }
+  cli::PreparedOutput prepared = unwrap(std::move(p));
+  out->skeleton = std::move(prepared.skeleton);
+  out->clip = std::move(prepared.clip);
   return py::make_tuple(out, from_json(report));
 }
 
@@ -129,14 +150,13 @@ struct Stepper {
   void start() {
     rec.skeleton = db->skeleton;
     rec.frame_time = db->clips.empty() ? 1.0 / 30 : db->clips.front().frame_time();
-    if (record) rec.add(c->stream());
   }
 };
 using SteerStepper = Stepper<Steering>;
 using MatchStepper = Stepper<Matching>;
 
-// A controller on `db` from its options (those both kinds take set here), started and recording
-// its first frame when asked.
+// A controller on `db` from its options (those both kinds take set here), started. The start pose
+// is not a frame of the recording: after N steps, frames is N and clip() holds N frames.
 template <typename S, typename Options>
 std::shared_ptr<S> start_stepper(py::object db, Options& o, const std::string& clip, int frame, bool fix_feet, double half_life, bool record) {
   auto s = std::make_shared<S>();
@@ -152,11 +172,11 @@ std::shared_ptr<S> start_stepper(py::object db, Options& o, const std::string& c
 }
 
 template <typename S>
-void bind_stepper_common(py::class_<S, std::shared_ptr<S>>& cls) {
+void bind_stepper_common(py::class_<S, std::shared_ptr<S>>& cls, const char* name) {
   cls.def("step", &S::step, py::arg("yaw") = 0.0, py::arg("speed") = 1.3,
           "Advance one frame toward travelling along `yaw` (radians; 0 = +Z, pi/2 = +X) at `speed` m/s.")
       .def_property_readonly(
-          "frames", [](const S& s) { return s.c->frames(); }, "Frames produced so far (the start counts).")
+          "frames", [](const S& s) { return s.steps; }, "Frames produced so far: one per step (the start pose is not one); clip() holds as many.")
       .def_property_readonly(
           "row", [](const S& s) { return s.c->stream().row(); }, "The database row playing now.")
       .def_property_readonly(
@@ -176,14 +196,14 @@ void bind_stepper_common(py::class_<S, std::shared_ptr<S>>& cls) {
             const Ground g = s.c->stream().ground();
             return py::make_tuple(g.x, g.z, g.yaw);
           },
-          "Where the root stands on the ground now: (x, z, yaw).")
+          "Where the root stands on the ground now: (x, z, yaw): x and z in the database's length unit, yaw the facing in radians (0 = +Z, pi/2 = +X).")
       .def_readonly("steps", &S::steps)
       .def_readonly("step_seconds", &S::step_seconds, "Wall time of the C++ steps so far, seconds.")
       .def(
           "clip",
-          [](const S& s) {
+          [name](const S& s) {
             if (!s.record) raise("clip(): the controller was made without record=True");
-            return s.rec.clip("steered");
+            return s.rec.clip(name);
           },
           "Everything played so far as a Clip, with source_rows (made with record=True; recording costs ~1.2 KB per frame).");
 }
@@ -196,7 +216,9 @@ void bind_synth(py::module_& m) {
         "else random. seconds: the length (path: as long as it needs). Random walks: min_segment and mean_segment seconds between jumps. Paths: the beam "
         "search's beam, search_step and lookahead (seconds), carrot (metres) and path_correction (degrees per second), search_actions. The keywords are "
         "`segue synth --config`'s keys; segue.synth_options() lists every one with its default. None leaves a key at its default. Returns (clip, report), "
-        "the report being `segue synth --report`'s JSON as a dict.");
+        "the report being `segue synth --report`'s JSON as a dict. "
+        "skeleton= or character= retarget the clip as `segue synth --skeleton/--character` do; by default it is on the rig the database's clips came "
+        "from when they share one (Database.info['rig']), else on the database's skeleton (skeleton='humanoid' for that).");
   m.def(
       "synth_options", [] { return from_json(synth_options_to_json(SynthOptions{})); },
       "Every option segue.synth takes (and `segue synth --config` reads), with its default, as a dict.");
@@ -217,7 +239,7 @@ void bind_synth(py::module_& m) {
                py::arg("db"), py::kw_only(), py::arg("clip") = "", py::arg("frame") = 0, py::arg("fix_feet") = false, py::arg("blend") = "inertialize",
                py::arg("half_life") = StreamOptions{}.half_life, py::arg("threshold") = 0.0, py::arg("tags") = std::vector<std::string>{},
                py::arg("tag_costs") = std::map<std::string, double>{}, py::arg("record") = false, py::arg("tuning") = py::none());
-  bind_stepper_common(steering);
+  bind_stepper_common(steering, "steered");
   steering.def_property_readonly(
       "jumps",
       [](const SteerStepper& s) {
@@ -243,7 +265,7 @@ void bind_synth(py::module_& m) {
                py::arg("db"), py::kw_only(), py::arg("clip") = "", py::arg("frame") = 0, py::arg("fix_feet") = false,
                py::arg("half_life") = StreamOptions{}.half_life, py::arg("tags") = std::vector<std::string>{}, py::arg("record") = false,
                py::arg("tuning") = py::none());
-  bind_stepper_common(matching);
+  bind_stepper_common(matching, "matched");
   matching.def_property_readonly("searches", [](const MatchStepper& s) { return s.c->searches(); })
       .def_property_readonly(
           "query_us_mean", [](const MatchStepper& s) { return s.c->query_us_mean(); }, "Mean wall time of a search, micro-seconds.")

@@ -319,24 +319,18 @@ Result<DatabaseInfo> set_match_schema(const std::string& db_path, const MatchSch
   return reprune_and_finish(db_path, *st, o, times, start);  // the same candidates: the transitions are what they were
 }
 
-Result<DatabaseInfo> tag_database(const std::string& db_path, const TagRange& range, bool remove) {
-  const auto start = Clock::now();
-  BuildTimes times;
+namespace {
+// `range`'s tag on its clip's frames changed in `p.tags`, then cut into ranges again (adding
+// merges overlapping and touching ranges; removing cuts them).
+Status apply_tag(Prepared& p, const TagRange& range, bool remove, const std::string& db_path) {
   if (auto s = check_tag(range.tag); !s) return Error(s.error().message, db_path);
-  auto lock = WriterLock::acquire(db_path, nullptr, DatabaseOptions{}.lock_wait_seconds);
-  if (!lock) return lock.error();
-  auto st = read_stored(db_path, true);
-  if (!st) return st.error();
-  Prepared& p = st->prepared;
   const int c = find_clip(p.names, range.clip);
   if (c < 0) return unknown_clip(p.names, range.clip, db_path);
   const int frames = p.clips[c].num_frames();
   if (range.first < 0 || range.last < range.first || range.last >= frames)
-    return Error("frames " + std::to_string(range.first) + ":" + std::to_string(range.last) + " are not in clip '" + p.names[c] + "' (frames 0.." +
-                     std::to_string(frames - 1) + ")",
+    return Error("frames " + std::to_string(range.first) + ":" + std::to_string(range.last + 1) + " are not in clip '" + p.names[c] +
+                     "' (frames 0:" + std::to_string(frames) + ")",
                  db_path);
-  // This tag's frames in this clip, changed, then cut into ranges again (adding merges overlapping
-  // and touching ranges; removing cuts them).
   const std::string& name = p.names[c];
   std::vector<char> on(static_cast<std::size_t>(frames), 0);
   std::vector<TagRange> next;
@@ -357,12 +351,32 @@ Result<DatabaseInfo> tag_database(const std::string& db_path, const TagRange& ra
     next.push_back({name, f, e, range.tag});
     f = e + 1;
   }
+  p.tags = std::move(next);
+  return Ok{};
+}
+}  // namespace
+
+Result<DatabaseInfo> tag_database(const std::string& db_path, const TagRange& range, bool remove) {
+  return tag_database(db_path, std::span<const TagRange>(&range, 1), remove);
+}
+
+Result<DatabaseInfo> tag_database(const std::string& db_path, std::span<const TagRange> ranges, bool remove) {
+  const auto start = Clock::now();
+  BuildTimes times;
+  for (const TagRange& r : ranges)
+    if (auto s = check_tag(r.tag); !s) return Error(s.error().message, db_path);
+  auto lock = WriterLock::acquire(db_path, nullptr, DatabaseOptions{}.lock_wait_seconds);
+  if (!lock) return lock.error();
+  auto st = read_stored(db_path, true);
+  if (!st) return st.error();
+  Prepared& p = st->prepared;
+  for (const TagRange& r : ranges)
+    if (auto s = apply_tag(p, r, remove, db_path); !s) return s.error();
   // By clip id, as the tags table is read back.
   std::map<std::string, int> id;
   for (std::size_t k = 0; k < p.names.size(); ++k) id[p.names[k]] = static_cast<int>(k);
-  std::sort(next.begin(), next.end(),
+  std::sort(p.tags.begin(), p.tags.end(),
             [&](const TagRange& a, const TagRange& b) { return std::tie(id[a.clip], a.first, a.last, a.tag) < std::tie(id[b.clip], b.first, b.last, b.tag); });
-  p.tags = std::move(next);
   times.load = since(start);
   return reprune_and_finish(db_path, *st, st->options, times, start);
 }

@@ -108,7 +108,10 @@ bool write_meta(Db& d, const Prepared& p, const FeatureWeights& w, const Databas
                                                     {"parameters", stored_parameters(o, w).dump()},
                                                     {"frames_in_largest", std::to_string(g.frames_in_largest)},
                                                     {"signature", p.signature},
-                                                    {"skeleton", write_bvh(sd)}};
+                                                    {"skeleton", write_bvh(sd)},
+                                                    {"rig_family", p.rig_family},
+                                                    {"rig", p.rig},
+                                                    {"rig_clip", p.rig_clip}};
   for (const auto& [k, v] : kv) ok = ok && meta.text(1, k).text(2, v).done();
   const nlohmann::json scan_counts = {{"pairs", scan.pairs}, {"local_minima", scan.local_minima}, {"after_contacts", scan.after_contacts}};
   return ok && meta.text(1, "scan_counts").text(2, scan_counts.dump()).done();
@@ -522,6 +525,9 @@ Result<Stored> read_stored(const std::string& db_path, bool with_clips) {
   Prepared& p = st.prepared;
   p.skeleton = std::move(skel).value();
   p.signature = (*meta)["signature"];
+  p.rig_family = meta->count("rig_family") ? (*meta)["rig_family"] : std::string(kMixedRigs);  // older files: unknown
+  p.rig = (*meta)["rig"];
+  p.rig_clip = (*meta)["rig_clip"];
   std::vector<int> component;
   auto rows = read_clip_rows(d, db_path);
   if (!rows) return rows.error();

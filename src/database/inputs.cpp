@@ -23,10 +23,13 @@
 #include "segue/base/file.h"
 #include "segue/base/parallel.h"
 #include "segue/clip/contacts.h"
+#include "segue/io/bvh.h"
 #include "segue/io/load.h"
+#include "segue/io/motion.h"
 #include "segue/io/scene.h"
 #include "segue/retarget/mirror.h"
 #include "segue/retarget/retarget.h"
+#include "segue/base/suggest.h"
 #include "segue/base/text.h"
 
 namespace segue::detail {
@@ -64,7 +67,32 @@ struct Loaded {
   std::vector<std::uint8_t> contacts;
   std::string hash;
   bool feet_found = true;
+  // Retargeted: the clip's own skeleton and a few of its frames (what its rest frames mean),
+  // kept so synthesis can write onto the user's rig (Prepared::rig).
+  Skeleton source;
+  Clip sample;
 };
+
+// A skeleton's family: its joint names and parents (bone lengths differ between performers).
+std::string family_of(const Skeleton& s) {
+  std::string k;
+  for (int j = 0; j < s.num_joints(); ++j) k += s.name(j) + '\x1f' + std::to_string(s.parent(j)) + '\x1e';
+  return k;
+}
+
+// Up to 30 frames spread over the clip: enough for target_neutral_pose to read the rig's rest.
+Clip sample_frames(const Clip& c) {
+  const int n = std::min(c.num_frames(), 30);
+  Clip out(c.num_joints(), n, c.frame_time());
+  for (int k = 0; k < n; ++k) {
+    const int f = n > 1 ? static_cast<int>(static_cast<long long>(k) * (c.num_frames() - 1) / (n - 1)) : 0;
+    for (int j = 0; j < c.num_joints(); ++j) {
+      out.rotation(k, j) = c.rotation(f, j);
+      out.translation(k, j) = c.translation(f, j);
+    }
+  }
+  return out;
+}
 Loaded load_one(const std::string& f, std::optional<Result<LoadedMotion>> preloaded, const std::optional<SkeletonDefinition>& def,
                 const std::optional<SkeletonDefinition>& names) {
   Loaded out;
@@ -84,6 +112,8 @@ Loaded load_one(const std::string& f, std::optional<Result<LoadedMotion>> preloa
       } else {
         out.skel = std::move(r->skeleton);
         out.clip = std::move(r->clip);
+        out.sample = sample_frames(lm->motion.clip);
+        out.source = std::move(lm->motion.skeleton);
       }
     }
   } else {
@@ -115,7 +145,7 @@ Error skeleton_mismatch(const Skeleton& s0, const Skeleton& skel, const Prepared
 }
 
 // Appends one loaded clip (and its mirror) to `p` under a unique name, with its tags.
-Status append_clip(const std::string& f, Loaded& in, const DatabaseOptions& o, std::optional<MirrorMap>& mirror, Prepared& p) {
+Status append_clip(const std::string& f, Loaded& in, const DatabaseOptions& o, const std::optional<MirrorMap>& mirror, Prepared& p) {
   const std::string stem = fs::path(f).stem().string();
   const auto unique = [&](const std::string& base) {
     std::string name = base;
@@ -135,11 +165,6 @@ Status append_clip(const std::string& f, Loaded& in, const DatabaseOptions& o, s
   p.hashes.push_back(in.hash);
   if (o.mirror) {
     // Right after its original, named NAME_mirror: the same source, left and right exchanged.
-    if (!mirror) {
-      auto m = mirror_map(p.skeleton);
-      if (!m) return Error(m.error().message + " (--mirror)", f);
-      mirror = std::move(m).value();
-    }
     const std::string mname = unique(name + "_mirror");
     for (std::size_t k = 0, n = tags->size(); k < n; ++k) p.tags.push_back({mname, (*tags)[k].first, (*tags)[k].last, (*tags)[k].tag});
     for (const std::uint8_t c : in.contacts) p.contacts.push_back(mirror_contacts(c));
@@ -149,6 +174,39 @@ Status append_clip(const std::string& f, Loaded& in, const DatabaseOptions& o, s
     p.hashes.push_back(in.hash);
   }
   return Ok{};
+}
+
+// Whether a loaded clip can join `p`: it loaded, its frame rate is one a database takes, and
+// (without retargeting) it has the database's skeleton. The first such clip sets the skeleton.
+Status accept_clip(const std::string& f, const Loaded& in, bool retargeted, Prepared& p) {
+  if (in.error) return *in.error;
+  if (const double ft = in.clip.frame_time(); !(ft >= kMinFrameTime && ft <= kMaxFrameTime)) {
+    char v[64];
+    std::snprintf(v, sizeof v, "%g s (%g frames per second)", ft, 1 / ft);
+    return Error(std::string("frame time ") + v + ": a motion database takes clips of 1 to 10,000 frames per second (resample it first: segue convert --fps)",
+                 f);
+  }
+  if (!retargeted && !p.signature.empty() && in.skel.signature() != p.signature) return skeleton_mismatch(p.skeleton, in.skel, p, f);
+  if (p.signature.empty()) {
+    p.signature = in.skel.signature();
+    p.skeleton = in.skel;
+  }
+  return Ok{};
+}
+
+// The clips' own rig: the first clip's while every clip shares its family; "mixed" after one
+// that does not (and for databases written before the rig was kept: rig_family empty with clips).
+void note_rig(const Loaded& in, const std::string& file, bool first, Prepared& p) {
+  const std::string family = family_of(in.source);
+  if (first && p.rig_family.empty()) {
+    p.rig_family = family;
+    p.rig_clip = fs::path(file).stem().string();
+    p.rig = write_bvh(bvh_from_motion(in.source, in.sample));
+  } else if (p.rig_family != family) {
+    p.rig_family = kMixedRigs;
+    p.rig.clear();
+    p.rig_clip.clear();
+  }
 }
 
 }  // namespace
@@ -189,23 +247,32 @@ Status load_inputs(const std::vector<std::string>& files, const DatabaseOptions&
     }
   });
   std::optional<MirrorMap> mirror;
+  std::vector<std::string> skipped;
   for (std::size_t i = 0; i < files.size(); ++i) {
     const std::string& f = files[i];
     Loaded& in = got[i];
-    if (in.error) return *in.error;
-    if (const double ft = in.clip.frame_time(); !(ft >= kMinFrameTime && ft <= kMaxFrameTime)) {
-      char v[64];
-      std::snprintf(v, sizeof v, "%g s (%g frames per second)", ft, 1 / ft);
-      return Error(std::string("frame time ") + v + ": a motion database takes clips of 1 to 10,000 frames per second (resample it first: segue convert --fps)",
-                   f);
+    if (auto s = accept_clip(f, in, def.has_value(), p); !s) {
+      if (!o.skip_bad) return s;
+      p.warnings.push_back("skipped (--skip-bad): " + s.error().to_string());
+      skipped.push_back(f);
+      continue;
     }
-    if (!def && !p.signature.empty() && in.skel.signature() != p.signature) return skeleton_mismatch(p.skeleton, in.skel, p, f);
-    if (p.signature.empty()) {
-      p.signature = in.skel.signature();
-      p.skeleton = in.skel;
+    if (o.mirror && !mirror) {  // of the database's skeleton: not a fault of one file, never skipped
+      auto m = mirror_map(p.skeleton);
+      if (!m) return Error(m.error().message + " (--mirror)", f);
+      mirror = std::move(m).value();
     }
-    if (auto s = append_clip(f, in, o, mirror, p); !s) return s;
+    const bool first = p.clips.empty();
+    if (auto s = append_clip(f, in, o, mirror, p); !s) {
+      if (!o.skip_bad) return s;
+      p.warnings.push_back("skipped (--skip-bad): " + s.error().to_string());
+      skipped.push_back(f);
+      continue;
+    }
+    if (def) note_rig(in, f, first, p);
   }
+  if (!skipped.empty()) p.warnings.push_back(std::to_string(skipped.size()) + " of " + std::to_string(files.size()) + " files skipped: " + name_list(skipped));
+  if (p.clips.empty() && !files.empty()) return Error("no file could be read (" + std::to_string(skipped.size()) + " skipped): nothing to build");
   return Ok{};
 }
 

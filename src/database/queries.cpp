@@ -76,6 +76,8 @@ Result<DatabaseInfo> read_info(Db& d, const std::string& db_path, ClipRows* rows
   auto& meta = *m;
   DatabaseInfo info;
   info.definition = meta["definition"];
+  info.rig = meta["rig"];
+  info.rig_clip = info.rig.empty() ? std::string() : meta["rig_clip"];
   info.parameters = meta["parameters"];
   bool ok = true;
   info.sigma = meta_number(meta, "sigma", ok);
@@ -279,6 +281,7 @@ nlohmann::json info_to_json(const DatabaseInfo& i) {
           {"min_probability", i.min_probability},
           {"cap", i.cap},
           {"definition", i.definition},
+          {"rig", i.rig.empty() ? nlohmann::json() : nlohmann::json(i.rig_clip)},
           {"parameters", parameters.is_discarded() ? nlohmann::json::object() : parameters},
           {"counts", counts_to_json(i.counts)},
           {"times", {{"load", t.load}, {"features", t.features}, {"pairs", t.pairs}, {"prune", t.prune}, {"write", t.write}, {"total", t.total}}},

@@ -127,7 +127,7 @@ TEST(Cli, BuildGraphAndTransitions) {
   ASSERT_EQ(run("sample " + dir + "/lib").code, 0);
   const CliRun b = run("build " + dir + "/motion.db " + dir + "/lib");
   ASSERT_EQ(b.code, 0) << b.err;
-  EXPECT_NE(b.out.find("5 clips, 1050 frames"), std::string::npos) << b.out;
+  EXPECT_NE(b.out.find("5 clips, 1,050 frames"), std::string::npos) << b.out;
   const CliRun g = run("graph --json " + dir + "/motion.db");
   ASSERT_EQ(g.code, 0);
   const auto j = nlohmann::json::parse(g.out);
@@ -370,7 +370,7 @@ TEST(Cli, NothingIgnoredSilently) {
   // --no-retarget keeps the contacts rule (it used to pass every local minimum: 9,255 -> 9,255).
   const std::string clips = walk + " " + dir + "/run.bvh " + dir + "/idle.bvh " + dir + "/walk_turn_left.bvh " + dir + "/walk_turn_right.bvh";
   // (The scan line of the build's output counts the local minima it saw, and those whose feet agree.)
-  const CliRun nr = run("build " + dir + "/nr.db " + clips + " --no-retarget");
+  const CliRun nr = run("build " + dir + "/nr.db " + clips + " --no-retarget --verbose");
   ASSERT_EQ(nr.code, 0);
   long long seen = 0, agreeing = 0;
   const std::size_t at = nr.out.find("local minima seen");

@@ -115,7 +115,7 @@ TEST(Tags, TagCommandAddsMergesAndRemoves) {
   EXPECT_EQ((*t)[1].last, 60);
   auto bad = tag_database(db, {"walk", 230, 300, "slow"});
   ASSERT_FALSE(bad.ok());
-  EXPECT_NE(bad.error().message.find("frames 0..239"), std::string::npos);
+  EXPECT_NE(bad.error().message.find("frames 0:240"), std::string::npos);
   EXPECT_FALSE(tag_database(db, {"wlak", 0, 1, "slow"}).ok());
   EXPECT_FALSE(tag_database(db, {"walk", 0, 1, ""}).ok());
   // A damaged tags row is refused, naming the table.

@@ -80,9 +80,10 @@ def test_add_prune_and_tags_equal_the_cli(samples, tmp_path):
     run_cli("prune", cli, "--threshold", "0.5")
     assert tables(cli) == tables(steps)
     assert db.info["min_probability"] == 0.5
-    db.tag("walk", 0, 20, "exclude")
+    db.tag("walk", "exclude", frames=(0, 20))
     run_cli("tag", cli, "--clip", "walk", "--frames", "0:20", "--tag", "exclude")
-    assert db.tags == [{"clip": "walk", "first": 0, "last": 20, "tag": "exclude"}]
+    assert [t for t in db.tags if t["tag"] == "exclude"] == [{"clip": "walk", "frames": (0, 20), "tag": "exclude"}]
+    assert {"clip": "run", "frames": (0, 150), "tag": "run"} in db.tags  # the samples' own tags (run.tags.json)
     assert tables(cli) == tables(steps)
 
 

@@ -36,11 +36,17 @@ def test_random_walks_equal_the_cli(sample_db, tmp_path, seed):
     assert report["mode"] == "random" and len(clip) == 240 and len(clip.source_rows) == len(clip)
 
 
-def test_joins_feet_and_base_equal_the_cli(sample_db, tmp_path):
+def test_joins_feet_and_base_equal_the_cli(sample_db, samples, tmp_path):
     same_as_cli(sample_db, tmp_path, ["--seed", 3, "--seconds", 6, "--blend", "frames:6", "--fix-feet"], seed=3, seconds=6, blend="frames:6", fix_feet=True)
-    clip, _ = same_as_cli(sample_db, tmp_path, ["--mode", "base", "--clip", "run"], mode="base", clip="run")
+    clip, _ = same_as_cli(sample_db, tmp_path, ["--mode", "base", "--clip", "run", "--skeleton", "humanoid"], mode="base", clip="run", skeleton="humanoid")
     mine, stored = clip.positions()[0], sample_db.clip("run").positions()[0]
     np.testing.assert_allclose(mine - mine[0] * [1, 0, 1], stored - stored[0] * [1, 0, 1], atol=1e-6)  # placed at the origin, the same pose
+    # By default the output is on the rig the clips came from: the sample's own joints and pose.
+    on_rig, _ = same_as_cli(sample_db, tmp_path, ["--mode", "base", "--clip", "run"], mode="base", clip="run")
+    source = segue.load(str(samples / "run.bvh"))
+    assert on_rig.skeleton.names == source.skeleton.names
+    mine, theirs = on_rig.positions(), source.positions()
+    np.testing.assert_allclose(mine - mine[0, 0] * [1, 0, 1], theirs - theirs[0, 0] * [1, 0, 1], atol=1e-3)
 
 
 def test_a_plan_equals_the_cli(sample_db, tmp_path):
@@ -100,9 +106,9 @@ def test_a_thousand_steering_steps_from_python(sample_db):
     s = segue.Steering(sample_db, record=True)
     for k in range(1000):
         s.step(yaw=math.pi / 2 if k >= 300 else 0.0, speed=1.3)  # along +Z, then turn toward +X
-    assert s.frames == 1001 and s.steps == 1000
+    assert s.frames == 1000 and s.steps == 1000  # one frame per step, the start pose not one
     clip = s.clip()
-    assert len(clip) == 1001 and (clip.source_rows >= 0).all()
+    assert len(clip) == 1000 and (clip.source_rows >= 0).all() and clip.name == "steered"
     root = clip.root_positions
     unit = 1.0 / 100  # the samples are in centimetres
     late = (root[-1] - root[700]) * unit
@@ -122,3 +128,7 @@ def test_matching_steps(sample_db):
         m.step(yaw=0, speed=-1)
     with pytest.raises(segue.Error, match="record"):
         m.clip()
+    recorded = segue.Matching(sample_db, record=True)
+    for _ in range(10):
+        recorded.step(yaw=0.0, speed=1.3)
+    assert recorded.frames == 10 and recorded.clip().name == "matched"

@@ -17,11 +17,12 @@ Long calls (load, build, add, synth, render) release the GIL.
 """
 from __future__ import annotations
 
-import base64
-import os
-import struct
-import tempfile
-import zlib
+import base64 as _base64
+import builtins as _builtins  # segue.open shadows the built-in inside this module
+import os as _os
+import struct as _struct
+import tempfile as _tempfile
+import zlib as _zlib
 
 from ._segue import (  # noqa: F401  (the public names)
     Clip,
@@ -66,7 +67,7 @@ def render_file(clips, path, **kw):
     number of pictures drawn. Written atomically."""
     from . import _render
 
-    return _render.render_file(clips, os.fspath(path), **kw)
+    return _render.render_file(clips, _os.fspath(path), **kw)
 
 
 def png_bytes(image) -> bytes:
@@ -80,10 +81,10 @@ def png_bytes(image) -> bytes:
     raw = b"".join(b"\x00" + a[y].tobytes() for y in range(h))
 
     def chunk(kind, data):
-        return struct.pack(">I", len(data)) + kind + data + struct.pack(">I", zlib.crc32(kind + data) & 0xFFFFFFFF)
+        return _struct.pack(">I", len(data)) + kind + data + _struct.pack(">I", _zlib.crc32(kind + data) & 0xFFFFFFFF)
 
-    header = struct.pack(">IIBBBBB", w, h, 8, 2 if c == 3 else 6, 0, 0, 0)
-    return b"\x89PNG\r\n\x1a\n" + chunk(b"IHDR", header) + chunk(b"IDAT", zlib.compress(raw, 6)) + chunk(b"IEND", b"")
+    header = _struct.pack(">IIBBBBB", w, h, 8, 2 if c == 3 else 6, 0, 0, 0)
+    return b"\x89PNG\r\n\x1a\n" + chunk(b"IHDR", header) + chunk(b"IDAT", _zlib.compress(raw, 6)) + chunk(b"IEND", b"")
 
 
 class Video:
@@ -95,20 +96,15 @@ class Video:
 
     def mp4_bytes(self) -> bytes:
         last = min(len(self.clip), int(round(self.seconds * self.clip.fps)) + 1)
-        with tempfile.TemporaryDirectory() as d:
-            path = os.path.join(d, "clip.mp4")
+        with _tempfile.TemporaryDirectory() as d:
+            path = _os.path.join(d, "clip.mp4")
             render_file(self.clip, path, frames=(0, max(1, last)), width=self.width, height=self.height, **self.look)
-            with builtins_open(path, "rb") as f:
+            with _builtins.open(path, "rb") as f:
                 return f.read()
 
     def _repr_html_(self):
-        data = base64.b64encode(self.mp4_bytes()).decode("ascii")
+        data = _base64.b64encode(self.mp4_bytes()).decode("ascii")
         return f'<video controls loop autoplay muted width="{self.width}" src="data:video/mp4;base64,{data}"></video>'
-
-
-import builtins as _builtins  # noqa: E402  (segue.open shadows the built-in inside this module)
-
-builtins_open = _builtins.open
 
 
 def _clip_repr_png(self):

@@ -50,7 +50,11 @@ struct DatabaseInfo {
   TransitionFrames transition_frames = TransitionFrames::EveryFrame;  // what a candidate is: a local minimum, or a pair of contact-change frames
   double cap = 0;                                                     // candidates are kept up to this distance
   PruneCounts counts;
-  std::string definition;             // "" when built without retargeting
+  std::string definition;  // "" when built without retargeting
+  // Retargeted clips that all came from one rig (joint names and parents): that rig as BVH text
+  // (skeleton and up to 30 frames of `rig_clip`), what synthesis writes onto by default. ""
+  // when the clips came from several rigs, without retargeting, or in files before rigs were kept.
+  std::string rig, rig_clip;
   std::string parameters;             // every build parameter, the JSON object stored in meta
   BuildTimes times;                   // of the operation that returned this (zero when only read)
   ScanWork work;                      // of the pair scan of the operation that returned this (bounds, pairs evaluated)

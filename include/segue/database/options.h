@@ -61,6 +61,9 @@ struct DatabaseOptions {
   // stops the build with "cancelled" and leaves the database as it was (Python's Ctrl-C; the
   // scan itself runs to its stage's end). Runtime only, like progress.
   std::function<bool()> cancelled;
+  // A file that cannot be read or retargeted is skipped with a warning (DatabaseInfo::warnings,
+  // each naming the file and why) instead of failing the whole build or add. Runtime only.
+  bool skip_bad = false;
 
   // Every value in its range (the table above); the error names the key.
   Status validate() const;

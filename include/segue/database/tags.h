@@ -42,6 +42,8 @@ Result<std::vector<TagRange>> read_tags(const std::string& db_path);
 // ranges that overlap), then prunes the graph again from the stored candidates and replaces the
 // file atomically. Errors: unknown clip (with the closest names), frames out of range, a bad tag.
 Result<DatabaseInfo> tag_database(const std::string& db_path, const TagRange& range, bool remove = false);
+// Several ranges (of any clips and tags) in one change: one prune and one write.
+Result<DatabaseInfo> tag_database(const std::string& db_path, std::span<const TagRange> ranges, bool remove = false);
 
 // Per row: kNeverPlay for frames tagged exclude, kNoEnter for frames tagged no-enter (graph/transitions.h).
 std::vector<std::uint8_t> frame_rules(const MotionDatabase& db);

@@ -24,6 +24,8 @@ using Db = sqlite::Database;
 using St = sqlite::Statement;
 
 // Clips on one skeleton with everything the scan and the file need.
+inline constexpr const char* kMixedRigs = "mixed";
+
 struct Prepared {
   Skeleton skeleton;
   std::string signature;  // of the clips' skeleton (the --no-retarget check)
@@ -33,6 +35,11 @@ struct Prepared {
   std::vector<double> variation;       // per clip (FrameFeatures::variation)
   std::vector<int> cluster;            // per row: its pose cluster (graph/clusters.h)
   std::vector<TagRange> tags;          // annotations, clip by name
+  // The clips' own skeleton when every clip has one family (joint names and parents): BVH text
+  // of the first clip's skeleton with up to 30 of its frames, and that clip's file stem. Clips of
+  // several families (or a database written before rigs were kept) have rig_family kMixedRigs
+  // and no rig. Not kept without retargeting (the clips are then on their own skeleton).
+  std::string rig_family, rig, rig_clip;
 
   std::vector<std::string> warnings;  // for the user (DatabaseInfo::warnings); not stored
 };
