@@ -266,8 +266,11 @@ int run_synth(const SynthFlags& f) {
     std::printf("steering: heading settled after %s s per command; mean heading error once settled %.1f deg; step %.3f ms mean, %.3f ms max\n", settle.c_str(),
                 rep.steer_heading_error_deg, rep.steer_step_ms_mean, rep.steer_step_ms_max);
   }
-  if (!f.report.empty())
-    if (auto s = write_file_atomic(f.report, report_to_json(rep, o, r->clip.frame_time()).dump(2) + "\n"); !s) return fail(s.error().to_string());
+  if (!f.report.empty()) {
+    nlohmann::json j = report_to_json(rep, o, r->clip.frame_time());
+    j["inputs"]["database"] = f.db;
+    if (auto s = write_file_atomic(f.report, j.dump(2) + "\n"); !s) return fail(s.error().to_string());
+  }
   return kOk;
 }
 }  // namespace

@@ -67,7 +67,8 @@ py::tuple synth(py::object db_object, const py::kwargs& kw) {
   auto out = std::make_shared<Motion>();
   out->name = "synth_" + std::string(synth_mode_name(o.mode));
   out->source_rows = std::move(s.source_row);
-  const nlohmann::json report = report_to_json(s.report, o, s.clip.frame_time());
+  nlohmann::json report = report_to_json(s.report, o, s.clip.frame_time());
+  report["inputs"]["database"] = py::str(py::hasattr(db_object, "path") ? db_object.attr("path") : py::module_::import("os").attr("fspath")(db_object));
   const cli::OutputTarget target{skeleton, character, "blender", o.lock_feet, db->info.rig, db->info.rig_clip};
   Result<cli::PreparedOutput> p = Error("");
   {

@@ -911,46 +911,64 @@ Result<SynthMode> synth_mode_from_name(std::string_view name) {
   return Error("expected one of " + names + ", found '" + std::string(name) + "'");
 }
 
+// Long: one JSON object of the report, each mode's section only where that mode ran; kept as
+// one table so the keys read in one place (docs/synthesis.md lists them).
 nlohmann::json report_to_json(const SynthReport& r, const SynthOptions& o, double frame_time) {
+  const bool match = o.mode == SynthMode::Match;
+  const bool along = o.mode == SynthMode::Path || (match && !o.path.empty());
+  const bool steered = o.mode == SynthMode::Steer || (match && o.path.empty());
   nlohmann::json t = nlohmann::json::array();
-  for (const auto& x : r.transitions)
-    t.push_back({{"output_frame", x.output_frame},
-                 {"time", x.output_frame * frame_time},
-                 {"from_clip", x.from_clip},
-                 {"from_frame", x.from_frame},
-                 {"to_clip", x.to_clip},
-                 {"to_frame", x.to_frame},
-                 {"probability", x.probability},
-                 {"discontinuity", x.discontinuity}});
-  const nlohmann::json j = {{"mode", std::string(synth_mode_name(o.mode))},
-                            {"seed", o.seed},
-                            {"join", o.join == JoinMethod::Inertialize ? "inertialize" : "frames:" + std::to_string(o.in_between)},
-                            {"transitions", t},
-                            {"discontinuity_max", r.discontinuity_max},
-                            {"capture_p99_angular_acceleration", r.discontinuity_p99_capture},
-                            {"foot_skate_mean_cm_per_frame", r.foot_skate_mean_cm},
-                            {"foot_skate_max_cm_per_frame", r.foot_skate_max_cm},
-                            {"contact_foot_frames", r.contact_frames},
-                            {"cropped_at_dead_end", r.cropped},
-                            {"path",
-                             {{"rms_m", r.path_rms_m},
-                              {"max_m", r.path_max_m},
-                              {"length_m", r.path_length_m},
-                              {"completed", r.path_completed},
-                              {"too_tight", r.path_too_tight},
-                              {"planning_seconds", r.planning_seconds}}},
-                            {"steering",
-                             {{"settle_seconds", r.steer_settle_s},
-                              {"heading_error_deg", r.steer_heading_error_deg},
-                              {"step_ms_mean", r.steer_step_ms_mean},
-                              {"step_ms_max", r.steer_step_ms_max},
-                              {"switches_per_second", r.switches_per_second}}},
-                            {"matching",
-                             {{"searches", r.match_searches},
-                              {"query_us_mean", r.match_query_us_mean},
-                              {"query_us_p99", r.match_query_us_p99},
-                              {"query_us_max", r.match_query_us_max}}},
-                            {"seconds_taken", r.seconds_taken}};
+  for (const auto& x : r.transitions) {
+    nlohmann::json e = {{"output_frame", x.output_frame},
+                        {"time", x.output_frame * frame_time},
+                        {"from_clip", x.from_clip},
+                        {"from_frame", x.from_frame},
+                        {"to_clip", x.to_clip},
+                        {"to_frame", x.to_frame},
+                        {"discontinuity", x.discontinuity}};
+    if (!match) e["probability"] = x.probability;  // matching jumps by feature cost, not along the graph's transitions
+    t.push_back(std::move(e));
+  }
+  // The inputs that decided this run: the mode's own, not every mode's defaults.
+  nlohmann::json in = synth_options_to_json(o);
+  for (const char* k : {"plan", "path", "steer"})
+    if (in[k].empty()) in.erase(k);
+  if (!steered) in.erase("steering");
+  if (!match) in.erase("matching");
+  if (o.mode != SynthMode::Path) {
+    in.erase("beam");
+    in.erase("search_actions");
+  }
+  if (o.mode != SynthMode::Random) in.erase("seed");
+  nlohmann::json j = {{"mode", std::string(synth_mode_name(o.mode))},
+                      {"inputs", in},
+                      {"join", o.join == JoinMethod::Inertialize ? "inertialize" : "frames:" + std::to_string(o.in_between)},
+                      {"transitions", t},
+                      {"discontinuity_max", r.discontinuity_max},
+                      {"capture_p99_angular_acceleration", r.discontinuity_p99_capture},
+                      {"foot_skate_mean_cm_per_frame", r.foot_skate_mean_cm},
+                      {"foot_skate_max_cm_per_frame", r.foot_skate_max_cm},
+                      {"contact_foot_frames", r.contact_frames},
+                      {"seconds_taken", r.seconds_taken}};
+  if (o.mode == SynthMode::Random) {
+    j["seed"] = o.seed;
+    j["cropped_at_dead_end"] = r.cropped;
+  }
+  if (along)
+    j["path"] = {{"rms_m", r.path_rms_m},         {"max_m", r.path_max_m},         {"length_m", r.path_length_m},
+                 {"completed", r.path_completed}, {"too_tight", r.path_too_tight}, {"planning_seconds", r.planning_seconds}};
+  if (steered)
+    j["steering"] = {{"settle_seconds", r.steer_settle_s},
+                     {"heading_error_deg", r.steer_heading_error_deg},
+                     {"step_ms_mean", r.steer_step_ms_mean},
+                     {"step_ms_max", r.steer_step_ms_max},
+                     {"switches_per_second", r.switches_per_second}};
+  if (match)
+    j["matching"] = {{"searches", r.match_searches},
+                     {"query_us_mean", r.match_query_us_mean},
+                     {"query_us_p99", r.match_query_us_p99},
+                     {"query_us_max", r.match_query_us_max},
+                     {"switches_per_second", r.switches_per_second}};
   return j;
 }
 

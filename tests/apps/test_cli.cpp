@@ -217,6 +217,13 @@ TEST(Cli, SynthAndExport) {
   EXPECT_EQ(j["mode"], "random");
   EXPECT_EQ(j["seed"], 3);
   EXPECT_TRUE(j["transitions"].is_array());
+  // Only this mode's sections, and the inputs that decided it (the database named as given).
+  for (const char* other : {"path", "steering", "matching"}) EXPECT_FALSE(j.contains(other)) << other;
+  EXPECT_EQ(j["inputs"]["database"], db);
+  EXPECT_EQ(j["inputs"]["seconds"], 6);
+  EXPECT_FALSE(j["inputs"].contains("steering"));
+  // Output on the samples' own rig (21 joints, as walk.bvh), and the line says so.
+  EXPECT_NE(r.out.find("on the clips' own rig as in idle (21 joints)"), std::string::npos) << r.out;
   {
     std::ofstream(dir + "/steer.txt") << "# time direction speed\n0 0 1.3\n2 90 1.3   # turn toward +X\n4 -45 1.3\n";
     const CliRun s = run("synth " + db + " --mode steer --steer " + dir + "/steer.txt --seconds 6 --out " + dir + "/steer.glb --report " + dir + "/steer.json");
@@ -226,6 +233,9 @@ TEST(Cli, SynthAndExport) {
     const auto sj = nlohmann::json::parse(sr);
     EXPECT_EQ(sj["mode"], "steer");
     EXPECT_EQ(sj["steering"]["settle_seconds"].size(), 3u);
+    EXPECT_FALSE(sj.contains("path") || sj.contains("matching") || sj.contains("seed")) << sj.dump();
+    EXPECT_EQ(sj["inputs"]["steer"][1][1], 90);  // the script echoed: time, direction (degrees), speed
+    EXPECT_EQ(sj["inputs"]["steer"][1][2], 1.3);
     std::ofstream(dir + "/bad.txt") << "0 0 1.3\n2 ninety 1.3\n";
     const CliRun bad = run("synth " + db + " --mode steer --steer " + dir + "/bad.txt --out " + dir + "/x.bvh");
     EXPECT_EQ(bad.code, 2);
@@ -247,6 +257,8 @@ TEST(Cli, SynthAndExport) {
     EXPECT_GT(mj["matching"]["searches"].get<int>(), 30);
     EXPECT_GT(mj["matching"]["query_us_mean"].get<double>(), 0);
     EXPECT_GT(mj["transitions"].size(), 0u);
+    EXPECT_FALSE(mj["transitions"][0].contains("probability"));  // matching jumps by feature cost
+    EXPECT_FALSE(mj.contains("path"));
     for (const char* key : {"discontinuity_max", "foot_skate_mean_cm_per_frame"}) EXPECT_TRUE(mj.contains(key)) << key;
     // Along a path, as long as the path needs.
     const CliRun mp = run("synth " + db + " --mode match --path-shape s:8 --out " + dir + "/match_path.bvh");
