@@ -242,11 +242,12 @@ int run_synth(const SynthFlags& f) {
   const SynthReport& rep = r->report;
   std::printf("wrote %s on %s (%d joints): ", f.out.path().c_str(), onto.c_str(), joints);
   std::printf(
-      "%d frames (%.1f s), %zu transitions%s; discontinuity max %.2f (1.0 = as abrupt as the joined clips themselves at their 1%% most abrupt), foot "
+      "%d frame%s (%.1f s), %zu transition%s%s; discontinuity max %.2f (1.0 = as abrupt as the joined clips themselves at their 1%% most abrupt), foot "
       "skate %.2f cm/frame mean "
       "(max %.2f) over %d contact foot-frames; %.1f ms\n",
-      r->clip.num_frames(), r->clip.duration(), rep.transitions.size(), rep.cropped ? ", cropped at a dead end" : "", rep.discontinuity_max,
-      rep.foot_skate_mean_cm, rep.foot_skate_max_cm, rep.contact_frames, rep.seconds_taken * 1e3);
+      r->clip.num_frames(), r->clip.num_frames() == 1 ? "" : "s", r->clip.duration(), rep.transitions.size(), rep.transitions.size() == 1 ? "" : "s",
+      rep.cropped ? ", cropped at a dead end" : "", rep.discontinuity_max, rep.foot_skate_mean_cm, rep.foot_skate_max_cm, rep.contact_frames,
+      rep.seconds_taken * 1e3);
   if (o.mode == SynthMode::Match && !o.path.empty())
     std::printf("path %.1f m %s: root within %.3f m RMS (max %.3f m) of it\n", rep.path_length_m, rep.path_completed ? "completed" : "NOT completed",
                 rep.path_rms_m, rep.path_max_m);

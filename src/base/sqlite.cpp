@@ -11,6 +11,8 @@
 #include <cctype>
 #include <cstdio>
 #include <filesystem>
+#include <cstdint>
+#include <cstring>
 #include <fstream>
 
 namespace segue::sqlite {
@@ -47,6 +49,18 @@ std::string describe_file(const std::string& path) {
   const std::string ext = fs::path(path).extension().string();
   if (ext == ".amc" || ext == ".AMC") return "an AMC motion file";
   return "";
+}
+
+long long header_size(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  unsigned char h[100] = {};
+  in.read(reinterpret_cast<char*>(h), sizeof h);
+  if (in.gcount() != 100 || std::memcmp(h, "SQLite format 3", 16) != 0) return 0;
+  const auto be32 = [&h](int at) { return (std::uint32_t{h[at]} << 24) | (std::uint32_t{h[at + 1]} << 16) | (std::uint32_t{h[at + 2]} << 8) | h[at + 3]; };
+  const std::uint32_t page = (std::uint32_t{h[16]} << 8 | h[17]) == 1 ? 65536u : (std::uint32_t{h[16]} << 8 | h[17]);
+  // The in-header page count is valid only when "version-valid-for" equals the change counter.
+  if (be32(92) != be32(24)) return 0;
+  return static_cast<long long>(page) * be32(28);
 }
 
 namespace {

@@ -51,6 +51,12 @@ Status open_db(Db& d, const std::string& path, bool write) {
   if (!write && !existed) return Error("no motion database here", path);
   if (auto s = d.open(path, write ? (SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE) : SQLITE_OPEN_READONLY, "motion database"); !s) return s;
   if (existed) {
+    // A file shorter than its header says (an interrupted copy or download) is damage, not some
+    // other SQLite file: say so before any table is looked for.
+    if (const long long want = sqlite::header_size(path), have = static_cast<long long>(fs::file_size(path, ec)); !ec && want > 0 && have < want)
+      return Error("damaged motion database: the file is cut short (" + std::to_string(have) + " of " + std::to_string(want) +
+                       " bytes; an interrupted copy or download?): copy it again or rebuild it with segue build",
+                   path);
     if (auto s = d.require_tables({"meta", "clips", "frames", "transitions", "candidates", "blobs", "tags", "match_features"}); !s) return s;
     // A file that is not ours (or not SQLite at all) is refused, never overwritten.
     St q(d, "SELECT value FROM meta WHERE key = 'kind'");
@@ -347,7 +353,9 @@ Status write_all(const std::string& given, const Prepared& p, const FeatureWeigh
   for (std::size_t c = 0; c < p.clips.size(); ++c) first[c + 1] = first[c] + p.clips[c].num_frames();
   const bool ok = write_meta(d, p, w, o, scan, cap, g) && write_clips(d, p, first) && write_frames(d, p, first, g, bad) && write_transitions(d, g) &&
       write_candidates(d, p, first, scan) && write_blobs(d, scan) && write_tags(d, p) && write_match(d, p, o.match, *match_joints, bad);
-  if (!ok || !d.try_exec("COMMIT") || !d.try_exec("PRAGMA journal_mode=WAL")) {
+  // Rollback-journal mode: every write replaces the whole file, so readers never meet a writer in
+  // the file and need no WAL; readers of a WAL file leave DB-wal and DB-shm beside it.
+  if (!ok || !d.try_exec("COMMIT") || !d.try_exec("PRAGMA journal_mode=DELETE")) {
     Error e = bad.empty() ? d.error("writing failed") : Error("motion database: not written: " + bad, db_path);
     d.try_exec("ROLLBACK");
     d.close();
@@ -395,7 +403,13 @@ Result<std::map<std::string, std::string>> read_meta(Db& d) {
       how = "rebuild it from its sources with the options it was built with: " + cmd +
           "; schema 3 judges transitions per pair of clips (add --sigma-rule clip_pairs for the old single sigma)";
     }
-    return Error("motion database schema " + v + (older ? ", written by an older segue" : "") + " (this segue reads " + std::to_string(kSchema) + "): " + how,
+    const bool newer = !v.empty() && std::atoi(v.c_str()) > kSchema;
+    if (newer) how = "open it with the segue that wrote it, or rebuild it with this one (segue build DB CLIPS...)";
+    return Error("motion database schema " + v +
+                     (older       ? ", written by an older segue"
+                          : newer ? ", written by a newer segue"
+                                  : "") +
+                     " (this segue reads " + std::to_string(kSchema) + "): " + how,
                  d.path());
   }
   return meta;

@@ -2,6 +2,7 @@
 #include <fcntl.h>
 #include <signal.h>
 #include <sys/file.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <cerrno>
@@ -26,11 +27,27 @@ std::string lock_path(const std::string& db_path) {
 Result<WriterLock> WriterLock::acquire(const std::string& db_path, const std::function<void(const std::string&)>& notice, double wait_seconds) {
   const std::string path = lock_path(db_path);
   // O_NOFOLLOW: a lock file name someone made a link cannot send the open anywhere.
-  const int fd = ::open(path.c_str(), O_RDWR | O_CREAT | O_NOFOLLOW | O_CLOEXEC, 0644);
+  const auto open_lock = [&path]() { return ::open(path.c_str(), O_RDWR | O_CREAT | O_NOFOLLOW | O_CLOEXEC, 0644); };
+  // The lock file is removed by its writer when done (no file stays beside the database). A
+  // writer that opened it before that removal locks a file no longer there: after locking, the
+  // name must still be this file, else it starts over on the new one.
+  const auto stale = [&path](int locked) {
+    struct stat a {
+    }, b{};
+    return ::fstat(locked, &a) != 0 || ::lstat(path.c_str(), &b) != 0 || a.st_ino != b.st_ino || a.st_dev != b.st_dev;
+  };
+  int fd = open_lock();
   if (fd < 0) return Error(std::string("motion database: cannot create its lock file ") + path + ": " + std::strerror(errno), db_path);
   const auto start = std::chrono::steady_clock::now();
   bool told = false;
-  while (::flock(fd, LOCK_EX | LOCK_NB) != 0) {
+  for (;;) {
+    if (::flock(fd, LOCK_EX | LOCK_NB) == 0) {
+      if (!stale(fd)) break;
+      ::close(fd);
+      fd = open_lock();
+      if (fd < 0) return Error(std::string("motion database: cannot create its lock file ") + path + ": " + std::strerror(errno), db_path);
+      continue;
+    }
     if (errno != EWOULDBLOCK && errno != EINTR) {
       const int e = errno;
       ::close(fd);
@@ -52,17 +69,20 @@ Result<WriterLock> WriterLock::acquire(const std::string& db_path, const std::fu
   if (::ftruncate(fd, 0) == 0) (void)::pwrite(fd, me.data(), me.size(), 0);
   WriterLock l;
   l.fd_ = fd;
+  l.path_ = path;
   return l;
 }
 
 WriterLock& WriterLock::operator=(WriterLock&& o) noexcept {
   std::swap(fd_, o.fd_);
+  std::swap(path_, o.path_);
   return *this;
 }
 
 WriterLock::~WriterLock() {
   if (fd_ >= 0) {
     if (::ftruncate(fd_, 0) != 0) {}
+    ::unlink(path_.c_str());  // while still locked: a writer waiting on it sees the name gone and opens anew
     ::flock(fd_, LOCK_UN);
     ::close(fd_);
   }

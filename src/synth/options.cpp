@@ -214,6 +214,16 @@ Status SynthOptions::validate() const {
   if (mode == SynthMode::Path && path.empty()) return Error("mode path needs a path (points [[x, z], ...] in metres, or a shape such as circle:2)");
   if (mode == SynthMode::Steer && steer.empty()) return Error("mode steer needs steering commands (time, direction_deg, speed)");
   if (mode == SynthMode::Match && steer.empty() == path.empty()) return Error("mode match needs steering commands or a path, one of them");
+  if (along) {
+    // Shorter than a step: nothing a captured motion could follow (it gave a 1-frame result).
+    double length = 0;
+    for (std::size_t k = 1; k < path.size(); ++k) length += std::hypot(path[k][0] - path[k - 1][0], path[k][1] - path[k - 1][1]);
+    if (length < kMinPathMetres) {
+      char b[160];
+      std::snprintf(b, sizeof b, "the path is %.2f m long: too short to follow (at least %.1f m, about a step)", length, kMinPathMetres);
+      return Error(b);
+    }
+  }
   if (!plan.empty() && mode != SynthMode::Plan) return Error("a plan is for mode plan, not " + m);
   if (!path.empty() && mode != SynthMode::Path && mode != SynthMode::Match) return Error("a path is for mode path or match, not " + m);
   if (!steer.empty() && mode != SynthMode::Steer && mode != SynthMode::Match) return Error("steering commands are for mode steer or match, not " + m);

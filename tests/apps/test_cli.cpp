@@ -630,3 +630,67 @@ TEST(Cli, AWordThatIsNoCommandIsSaidSoEvenWithHelp) {
   }
   EXPECT_NE(run("infoo x.bvh").err.find("did you mean info?"), std::string::npos);
 }
+
+// What a newcomer met (issue 30): files left beside a database, a newer or cut-short database,
+// a path too short to walk, one bad file stopping a build, tagging one clip per command.
+TEST(Cli, ADatabaseLeavesNoFilesBesideItAndSaysWhatIsWrong) {
+  const std::string dir = segue::test::write_sample_clips("cli_db_files");
+  const std::string db = dir + "/db.sqlite";
+  ASSERT_EQ(run("build " + db + " " + dir).code, 0);
+  ASSERT_EQ(run("synth " + db + " -o " + dir + "/x.bvh --seconds 2").code, 0);
+  ASSERT_EQ(run("tag " + db + " --clip walk --tag slow").code, 0);
+  ASSERT_EQ(run("graph " + db).code, 0);
+  for (const char* ext : {"-wal", "-shm", ".lock", "-journal"}) EXPECT_FALSE(std::filesystem::exists(db + ext)) << ext;
+  // Written by a newer segue: said so, not "rebuild it".
+  std::filesystem::copy_file(db, dir + "/newer.sqlite");
+  sqlite3* h = nullptr;
+  ASSERT_EQ(sqlite3_open((dir + "/newer.sqlite").c_str(), &h), SQLITE_OK);
+  sqlite3_exec(h, "UPDATE meta SET value = '99' WHERE key = 'schema_version'", nullptr, nullptr, nullptr);
+  sqlite3_close(h);
+  EXPECT_NE(run("graph " + dir + "/newer.sqlite").err.find("written by a newer segue"), std::string::npos);
+  // Cut short (an interrupted copy): damaged, not "it is an SQLite database".
+  std::filesystem::copy_file(db, dir + "/cut.sqlite");
+  std::filesystem::resize_file(dir + "/cut.sqlite", std::filesystem::file_size(db) / 2);
+  const CliRun cut = run("synth " + dir + "/cut.sqlite -o " + dir + "/y.bvh");
+  EXPECT_EQ(cut.code, 2);
+  EXPECT_NE(cut.err.find("cut short"), std::string::npos) << cut.err;
+  // A path shorter than a step is refused (it gave a 1-frame BVH and exit 0).
+  std::ofstream(dir + "/short.json") << R"({"points": [[0, 0], [0, 0.1]]})";
+  const CliRun shortp = run("synth " + db + " -o " + dir + "/s.bvh --path " + dir + "/short.json");
+  EXPECT_NE(shortp.code, 0);
+  EXPECT_NE(shortp.err.find("too short to follow"), std::string::npos) << shortp.err;
+}
+
+TEST(Cli, BuildSkipsBadFilesWhenAskedAndTagTakesPatterns) {
+  const std::string dir = segue::test::write_sample_clips("cli_skip_bad");
+  std::ofstream(dir + "/broken.bvh") << "HIERARCHY\nROOT Hips\n{\n  OFFSET 0 0\n";
+  const CliRun stop = run("build " + dir + "/a.sqlite " + dir);
+  EXPECT_EQ(stop.code, 2);
+  const CliRun skip = run("build " + dir + "/b.sqlite " + dir + " --skip-bad");
+  ASSERT_EQ(skip.code, 0) << skip.err;
+  EXPECT_NE(skip.err.find("skipped (--skip-bad): "), std::string::npos) << skip.err;
+  EXPECT_NE(skip.err.find("1 of 6 files skipped: "), std::string::npos) << skip.err;
+  EXPECT_NE(skip.err.find("broken.bvh"), std::string::npos) << skip.err;
+  // A newcomer's summary by default, every rule's count with --verbose.
+  EXPECT_EQ(skip.out.find("after removing dead ends"), std::string::npos) << skip.out;
+  EXPECT_NE(run("build " + dir + "/c.sqlite " + dir + " --skip-bad --verbose").out.find("after removing dead ends"), std::string::npos);
+  // One pattern tags every walk; the frames grammar is render's (B one past the last).
+  const CliRun t = run("tag " + dir + "/b.sqlite --clip 'walk*' --frames 10:20 --tag fwd");
+  ASSERT_EQ(t.code, 0) << t.err;
+  EXPECT_NE(t.out.find("of 3 clips"), std::string::npos) << t.out;
+  const CliRun l = run("tag " + dir + "/b.sqlite --list --json");
+  const auto j = nlohmann::json::parse(l.out);
+  int fwd = 0;
+  for (const auto& x : j["tags"])
+    if (x["tag"] == "fwd") {
+      EXPECT_EQ(x["frames"], "10:20");
+      ++fwd;
+    }
+  EXPECT_EQ(fwd, 3);
+  EXPECT_NE(run("tag " + dir + "/b.sqlite --clip 'jump*' --tag x").err.find("no clip's name matches"), std::string::npos);
+  // `segue sample` tags its clips with their gait, so the README's --tags walk,run works on them.
+  ASSERT_EQ(run("sample " + dir + "/own").code, 0);
+  ASSERT_EQ(run("build " + dir + "/own.sqlite " + dir + "/own").code, 0);
+  const CliRun wr = run("synth " + dir + "/own.sqlite -o " + dir + "/wr.bvh --tags walk,run --seconds 3");
+  EXPECT_EQ(wr.code, 0) << wr.err;
+}

@@ -18,6 +18,9 @@ namespace segue::sqlite {
 // first words), a folder, an empty file; "" when none of these. Reads at most the file's header
 // and its meta table, never writes.
 std::string describe_file(const std::string& path);
+// The size an SQLite file's header says it has (page size x the in-header page count), or 0 when
+// the header does not say (not SQLite, or a count older writers left stale).
+long long header_size(const std::string& path);
 
 class Database {
  public:

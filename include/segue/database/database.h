@@ -1,5 +1,5 @@
 #pragma once
-// The motion database file (SQLite, WAL): clips on one skeleton, their frames, foot contacts, the
+// The motion database file (SQLite, rollback journal; every write replaces the file): clips on one skeleton, their frames, foot contacts, the
 // candidates of the pair scan, the pruned transitions with distance and probability, the strongly
 // connected component and every build parameter. Each build, add or prune is one transaction: an
 // interrupted one leaves the previous database as it was. Schema (version 3; older files are

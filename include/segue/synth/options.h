@@ -60,6 +60,9 @@ struct PlanStep {
 inline constexpr double kMaxSynthSeconds = 86400;
 
 // Joins and feet: StreamOptions (stream.h).
+// The shortest path modes path and match follow (metres; about one step).
+inline constexpr double kMinPathMetres = 0.5;
+
 struct SynthOptions : StreamOptions {
   SynthMode mode = SynthMode::Random;
   std::string clip;  // start clip (random, plan: the first step's clip if empty; base: required)

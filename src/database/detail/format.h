@@ -67,14 +67,15 @@ class WriterLock {
  public:
   static Result<WriterLock> acquire(const std::string& db_path, const std::function<void(const std::string&)>& notice, double wait_seconds);
   WriterLock() = default;
-  WriterLock(WriterLock&& o) noexcept : fd_(o.fd_) { o.fd_ = -1; }
+  WriterLock(WriterLock&& o) noexcept : fd_(o.fd_), path_(std::move(o.path_)) { o.fd_ = -1; }
   WriterLock& operator=(WriterLock&& o) noexcept;
   WriterLock(const WriterLock&) = delete;
   WriterLock& operator=(const WriterLock&) = delete;
-  ~WriterLock();
+  ~WriterLock();  // removes the lock file, then unlocks
 
  private:
   int fd_ = -1;
+  std::string path_;
 };
 // Temporary files of writers that died (DB.tmp-PID whose process is gone), removed under the lock.
 void remove_stale_temporaries(const std::string& db_path);
