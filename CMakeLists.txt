@@ -255,6 +255,10 @@ install(FILES ${SEGUE_ADDON_ZIP} DESTINATION ${CMAKE_INSTALL_DATADIR}/segue)
 # segue and every helper this configuration has: `cmake --build ... --target segue_programs`.
 add_custom_target(segue_programs)
 add_dependencies(segue_programs segue ${SEGUE_HELPERS})
+# ... and what a user runs beside them: the Python module (when built) and the Blender add-on
+# (scripts/demo.sh builds this, so the README's Python and Blender lines work after it).
+add_custom_target(segue_user_programs)
+add_dependencies(segue_user_programs segue_programs segue_blender_addon ${SEGUE_PYTHON_TARGETS})
 
 # ---- install: cmake --install BUILD [--prefix P] ----------------------------------------------------
 # bin/segue, libexec/segue/segue-* (the helpers), the public headers, share/segue/skeletons, the

@@ -8,7 +8,7 @@ cd "$root"
 out=${1:-out/demo}
 SEGUE_SETUP_MINIMAL=${SEGUE_SETUP_MINIMAL:-0} bash scripts/setup.sh
 cmake --preset release >/dev/null
-cmake --build --preset release -j "$(nproc)" --target segue_programs  # segue and its helpers (segue-render, ...)
+cmake --build --preset release -j "$(nproc)" --target segue_user_programs  # segue, its helpers, the Python module, the add-on
 segue=build/release/segue
 
 mkdir -p "$out/samples" "$out/converted"

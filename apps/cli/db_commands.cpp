@@ -420,8 +420,16 @@ int run_clusters(const std::string& path, const std::string& group, bool json) {
               db->info.frames);
   std::printf("  agreement with the %zu clip groups (%s): purity %.3f, adjusted Rand index %.3f\n", names.size(),
               group.empty() ? "names without their trailing number" : group.c_str(), a.purity, a.adjusted_rand);
+  std::printf(
+      "    purity: the share of frames whose cluster's most common group is their own (1: no cluster mixes groups; clusters may still\n"
+      "    split one group, as a walk's left and right steps do); adjusted Rand index: 1 when clusters and groups are the same\n"
+      "    partition, about 0 when they agree no more than chance. Poses shared by several kinds of motion (a stand, a walk's\n"
+      "    passing pose) lower both and are what make good transitions: low figures are not a fault.\n");
   std::printf("  per frame with transitions (%d): %.2f options (transitions and playing on, at most %d) -> %.2f actions (at most %d)\n", n.frames, n.options,
               n.most_options, n.actions, n.most_actions);
+  std::printf(
+      "    an action groups the options that lead through the same pose clusters (Lee et al. 2002): what `segue transitions --clusters`\n"
+      "    and the viewer offer as choices instead of every transition.\n");
   return kOk;
 }
 

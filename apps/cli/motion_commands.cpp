@@ -264,7 +264,7 @@ void add_motion_commands(CLI::App& app, int& rc) {
   static ConvertFlags cf;
   static std::string conv_in;
   static OutputArg conv_out;
-  auto* convert = app.add_subcommand("convert", "Convert BVH or ASF/AMC to BVH that Blender, Assimp and three.js read alike");
+  auto* convert = app.add_subcommand("convert", "Convert a motion (BVH, ASF/AMC, FBX, glTF) to BVH that Blender, Assimp and three.js read alike");
   convert->add_option("in", conv_in, "Input: .bvh, .amc (with its .asf), .asf, .fbx, .glb or .gltf")->required()->check(CLI::ExistingFile);
   conv_out.add(*convert, "Output .bvh (written atomically)", true);
   convert->add_option("--rotation-order", cf.rotation_order, "Euler order for every joint (XYZ XZY YXZ YZX ZXY ZYX); default: each joint's own")

@@ -105,14 +105,16 @@ using DatabaseClass = py::class_<Database, std::shared_ptr<Database>>;
 // What a database holds: clips, rows, transitions, features, tags.
 // Long: one Python class's binding chain (each .def a property or method with its docstring).
 void bind_database_contents(DatabaseClass& cls) {
-  cls.def_property_readonly("path", &Database::path)
+  cls.def_property_readonly("path", &Database::path, "The database file's path, as given.")
       .def_property_readonly(
           "info", [](const Database& d) { return info_dict(d.info()); },
           "What the file says (clips, counts of each pruning rule, sigma, parameters) and, after build, add or prune, their times and warnings.")
       .def_property_readonly(
           "clips", [](const Database& d) { return d.info().clips; }, "Clip names, in row order.")
-      .def_property_readonly("num_frames", [](const Database& d) { return d.info().frames; })
-      .def_property_readonly("num_transitions", [](const Database& d) { return d.info().transitions; })
+      .def_property_readonly(
+          "num_frames", [](const Database& d) { return d.info().frames; }, "Frames of every clip, in all (the rows).")
+      .def_property_readonly(
+          "num_transitions", [](const Database& d) { return d.info().transitions; }, "Transitions kept after pruning.")
       .def_property_readonly(
           "skeleton", [](Database& d) { return d.loaded().skeleton; }, "The clips' skeleton (a copy).")
       .def(
@@ -197,7 +199,8 @@ void bind_database_contents(DatabaseClass& cls) {
           "component", [](Database& d) { return array_of(d.loaded().component); }, "Per row: 0 in the largest strongly connected component (int32).")
       .def_property_readonly(
           "clusters", [](Database& d) { return array_of(d.loaded().cluster); }, "Per row: its pose cluster (Lee et al. 2002's higher layer), int32.")
-      .def_property_readonly("num_clusters", [](Database& d) { return d.loaded().clusters; })
+      .def_property_readonly(
+          "num_clusters", [](Database& d) { return d.loaded().clusters; }, "How many pose clusters (segue clusters).")
       .def_property_readonly(
           "match_features",
           [](Database& d) {

@@ -183,7 +183,7 @@ void bind_skeleton(py::module_& m) {
   py::class_<Skeleton>(m, "Skeleton",
                        "A skeleton: joints with parents (parents before children), rest offsets in the parent's frame (the rest pose has "
                        "every rotation the identity), end sites. Immutable.")
-      .def_property_readonly("num_joints", &Skeleton::num_joints)
+      .def_property_readonly("num_joints", &Skeleton::num_joints, "How many joints (end sites not counted).")
       .def("__len__", &Skeleton::num_joints)
       .def_property_readonly(
           "names", [](const Skeleton& s) { return std::vector<std::string>(s.names().begin(), s.names().end()); }, "Joint names, in joint order.")
@@ -220,8 +220,10 @@ void bind_clip(py::module_& m) {
            "(the other joints at their rest offsets; neither: every joint at its offset). Copies.")
       .def_property_readonly(
           "skeleton", [](const Motion& c) { return c.skeleton; }, "The skeleton (a copy).")
-      .def_property_readonly("num_frames", [](const Motion& c) { return c.clip.num_frames(); })
-      .def_property_readonly("num_joints", [](const Motion& c) { return c.clip.num_joints(); })
+      .def_property_readonly(
+          "num_frames", [](const Motion& c) { return c.clip.num_frames(); }, "How many frames (len(clip)).")
+      .def_property_readonly(
+          "num_joints", [](const Motion& c) { return c.clip.num_joints(); }, "How many joints of its skeleton.")
       .def("__len__", [](const Motion& c) { return c.clip.num_frames(); })
       .def_property(
           "frame_time", [](const Motion& c) { return c.clip.frame_time(); },
@@ -317,7 +319,8 @@ void bind_clip(py::module_& m) {
             return out;
           },
           py::arg("factor"), "Every length times `factor` (offsets, end sites, translations), a new clip.")
-      .def("copy", [](const Motion& c) { return std::make_shared<Motion>(c); })
+      .def(
+          "copy", [](const Motion& c) { return std::make_shared<Motion>(c); }, "An independent copy: its arrays are not views into this clip.")
       .def("__repr__", [](const Motion& c) {
         char b[160];
         std::snprintf(b, sizeof b, "<segue.Clip '%s': %d frames at %.4g fps (%.2f s), %d joints>", c.name.c_str(), c.clip.num_frames(),

@@ -161,7 +161,8 @@ PYBIND11_MODULE(_render, m) {
       },
       py::arg("clips"), py::arg("frame") = 0, py::kw_only(), py::arg("width") = 640, py::arg("height") = 360, py::arg("camera") = "track",
       py::arg("mode") = "solid", py::arg("layout") = "side", py::arg("character") = "", py::arg("yaw") = 0.6, py::arg("pitch") = 0.3, py::arg("shadow") = true,
-      py::arg("grid") = true, py::arg("trajectory") = true, py::arg("contacts") = true, py::arg("skeleton") = false);
+      py::arg("grid") = true, py::arg("trajectory") = true, py::arg("contacts") = true, py::arg("skeleton") = false,
+      "One frame of one or more clips (side by side, or layout='overlay') as an H x W x 3 uint8 array, drawn headless as `segue render` does.");
   m.def(
       "render_file",
       [](const py::object& clips, const std::string& path, const py::object& frames, double fps, int width, int height, const std::string& camera,
@@ -193,5 +194,6 @@ PYBIND11_MODULE(_render, m) {
       py::arg("clips"), py::arg("path"), py::kw_only(), py::arg("frames") = py::none(), py::arg("fps") = 0.0, py::arg("width") = 640, py::arg("height") = 360,
       py::arg("camera") = "track", py::arg("mode") = "solid", py::arg("layout") = "side", py::arg("character") = "", py::arg("yaw") = 0.6,
       py::arg("pitch") = 0.3, py::arg("shadow") = true, py::arg("grid") = true, py::arg("trajectory") = true, py::arg("contacts") = true,
-      py::arg("skeleton") = false);
+      py::arg("skeleton") = false,
+      "Render clips to .png (one frame), .mp4 or .gif (ffmpeg), written atomically; frames=(first, end) of the first clip. Returns the pictures drawn.");
 }

@@ -198,7 +198,7 @@ void bind_stepper_common(py::class_<S, std::shared_ptr<S>>& cls, const char* nam
             return py::make_tuple(g.x, g.z, g.yaw);
           },
           "Where the root stands on the ground now: (x, z, yaw): x and z in the database's length unit, yaw the facing in radians (0 = +Z, pi/2 = +X).")
-      .def_readonly("steps", &S::steps)
+      .def_readonly("steps", &S::steps, "step() calls so far.")
       .def_readonly("step_seconds", &S::step_seconds, "Wall time of the C++ steps so far, seconds.")
       .def(
           "clip",
@@ -267,7 +267,10 @@ void bind_synth(py::module_& m) {
                py::arg("half_life") = StreamOptions{}.half_life, py::arg("tags") = std::vector<std::string>{}, py::arg("record") = false,
                py::arg("tuning") = py::none());
   bind_stepper_common(matching, "matched");
-  matching.def_property_readonly("searches", [](const MatchStepper& s) { return s.c->searches(); })
+  matching
+      .def_property_readonly(
+          "searches", [](const MatchStepper& s) { return s.c->searches(); },
+          "Database searches so far (every search_interval, and when the request changes sharply).")
       .def_property_readonly(
           "query_us_mean", [](const MatchStepper& s) { return s.c->query_us_mean(); }, "Mean wall time of a search, micro-seconds.")
       .def_property_readonly(

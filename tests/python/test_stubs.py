@@ -47,3 +47,42 @@ def test_everything_public_has_a_docstring():
         obj = getattr(segue, name)
         assert (obj.__doc__ or "").strip(), name
     assert "segue.load" in segue.__doc__ and "segue.synth" in segue.__doc__
+
+
+def test_every_stub_entry_has_a_docstring():
+    """help() and editors show the stubs' docstrings: every function, method and property has one
+    (7 of 74 had, issue 30). Constructors are described by their class."""
+    here = pathlib.Path(segue.__file__).parent
+    for stub in ("_segue.pyi", "_render.pyi"):
+        tree = ast.parse((here / stub).read_text())
+        bare = []
+
+        def visit(body, owner):
+            for node in body:
+                if isinstance(node, ast.ClassDef):
+                    if not ast.get_docstring(node):
+                        bare.append(node.name)
+                    visit(node.body, node.name + ".")
+                elif isinstance(node, ast.FunctionDef) and not node.name.startswith("__") and not ast.get_docstring(node):
+                    bare.append(owner + node.name)
+
+        visit(tree.body, "")
+        assert not bare, (stub, bare)
+
+
+def test_the_module_namespace_holds_only_segue():
+    """No helper module leaks into `segue.` (base64, os, struct, tempfile, zlib, builtins_open did)."""
+    import types
+
+    leaked = [n for n in dir(segue) if not n.startswith("_") and isinstance(getattr(segue, n), types.ModuleType)]
+    assert leaked == [], leaked
+    assert "builtins_open" not in dir(segue)
+
+
+def test_a_path_is_taken_for_a_database_and_anything_else_is_a_clear_type_error(sample_db):
+    import pytest
+
+    clip, report = segue.synth(sample_db.path, seconds=1)
+    assert len(clip) == 30 and report["inputs"]["database"] == sample_db.path
+    with pytest.raises(TypeError, match="segue.Database or the path"):
+        segue.synth(42, seconds=1)
