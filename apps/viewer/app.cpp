@@ -90,6 +90,23 @@ bool open_database(App& a, const std::string& path) {
   std::snprintf(a.db_out, sizeof a.db_out, "%s", path.c_str());  // Build rewrites it, Add adds to it
   a.show_database = true;
   a.status = "opened database " + path + ": " + std::to_string(a.db->clips.size()) + " clips, " + std::to_string(a.db->transitions.size()) + " transitions";
+  if (a.chars.empty() && !a.db->clips.empty()) {
+    // Nothing else open: a character on the ground at once, playing the clip a walk starts in,
+    // with its options at the playhead (the first screen showed sky and two panels).
+    const DatabaseRows rows(*a.db);
+    const int row = rows.start_near_speed(kWalkingSpeed, [&](int r) { return rows.in_scc(r) && !rows.excluded(r); });
+    if (row >= 0) {
+      a.base_clip = rows.clip_of(row);
+      SynthOptions o = synth_options(a);
+      o.mode = SynthMode::Base;
+      o.clip = a.db->info.clips[static_cast<std::size_t>(a.base_clip)];
+      o.start_frame = rows.frame(row);
+      o.seconds = kMaxSynthSeconds;
+      if (run_synthesis(a, o, "base motion " + o.clip))
+        a.status = "opened " + fs::path(path).filename().string() + ": playing " + o.clip +
+            ". Next: pick an option at the playhead, Random walk (right), or Steer (top left)";
+    }
+  }
   return true;
 }
 
@@ -484,6 +501,7 @@ void start_steering(App& a) {
   a.sel = a.steer_index;
   a.steer_trail.clear();
   a.show_steer = true;
+  a.live_seconds = 0;
   a.cam.mode = CameraMode::Track;
 }
 
@@ -501,6 +519,7 @@ void advance_steering(App& a, double dt) {
   a.steer_accum += dt;
   while (a.steer_accum >= ft) {
     a.steer_accum -= ft;
+    a.live_seconds += ft;
     if (a.matching)
       a.matching->step(a.steer_input);
     else
@@ -569,6 +588,10 @@ void start_crowd(App& a, int n) {
     a.chars.back().offset = {};
   }
   a.status = std::to_string(n) + " matched characters, each with its own requests";
+  a.live_seconds = 0;
+  // Framed at once, all of them (a crowd started from a script was a speck on the horizon).
+  a.sel = a.crowd_first;
+  a.cam = initial_camera(a.chars, CameraMode::Fixed, 0);
 }
 
 void advance_crowd(App& a, double dt) {
@@ -579,6 +602,7 @@ void advance_crowd(App& a, double dt) {
   int steps = 0;
   while (a.crowd_accum >= ft) {
     a.crowd_accum -= ft;
+    if (!steer_stream(a)) a.live_seconds += ft;  // steering counts it when both run
     ++steps;
     for (std::size_t i = 0; i < a.crowd.size(); ++i) {
       a.crowd_next[i] -= ft;

@@ -59,7 +59,9 @@ struct App {
   SceneOptions scene;
   int sel = 0, sel_joint = -1;
   std::string status, error;
-  bool show_skeleton = true, show_database = false, show_graphs = false, show_convert = false, show_browser = false, show_steer = false;
+  // The skeleton tree is opened by its checkbox or by selecting a joint (it covered a third of
+  // the scene at 1280x720 when it opened by itself).
+  bool show_skeleton = false, show_database = false, show_graphs = false, show_convert = false, show_browser = false, show_steer = false;
   std::map<std::string, Rect> panels;  // drawn this frame
   // Database and synthesis.
   std::optional<MotionDatabase> db;
@@ -124,6 +126,7 @@ struct App {
   // The first-minute hint (mouse, space, panels): shown until the first click, wheel or key;
   // a script starts without it ("hint on" shows it).
   bool show_hint = true;
+  double live_seconds = 0;  // how long the steered character or the crowd has played (the time line shows it)
   std::vector<std::string> script;
   std::size_t script_pos = 0;
   int wait_frames = 0;

@@ -13,6 +13,7 @@
 #include <sstream>
 #include <unistd.h>
 
+#include "segue/base/text.h"
 #include "segue/clip/edit.h"
 #include "segue/clip/fk.h"
 #include "segue/clip/heading.h"
@@ -47,8 +48,10 @@ void note_panel(App& a, const char* name) {
 void hint_panel(App& a) {
   if (!a.show_hint) return;
   const char* lines[3] = {"Left-drag: orbit    Right- or middle-drag: pan    Wheel: zoom    Space: play / pause",
-                          a.chars.empty() ? "Open... (top left) or drop .bvh, .amc or .db files here; or open the sample motions."
-                                          : "The panel at the top left plays, frames the camera and opens Skeleton, Database, Graphs, Convert and Steer.",
+                          a.chars.empty()
+                              ? "Open... (top left) or drop motion files (.bvh, .amc, .fbx, .glb, .gltf) or a database (.db) here; or open the samples."
+                              : a.db ? "Database panel (right): pick an option at the playhead, or Random walk. Steer (top left): drive it with WASD."
+                                     : "The panel at the top left plays, frames the camera and opens Skeleton, Database, Graphs, Convert and Steer.",
                           "(click or press a key to hide this)"};
   const float pad = 8, line_h = ImGui::GetTextLineHeightWithSpacing();
   float w = 0;
@@ -62,6 +65,8 @@ void hint_panel(App& a) {
   a.panels["hint"] = {lo.x, lo.y, hi.x - lo.x, hi.y - lo.y};
 }
 
+// Long: the main panel's rows top to bottom (files, playback, camera, drawing, panels, status),
+// each a few ImGui calls; splitting it would scatter one window's layout.
 void main_panel(App& a) {
   ImGui::SetNextWindowPos(ImVec2(8, 8), ImGuiCond_FirstUseEver);
   ImGui::SetNextWindowSize(ImVec2(330, 330), ImGuiCond_FirstUseEver);
@@ -70,7 +75,8 @@ void main_panel(App& a) {
   if (ImGui::Button("Open...")) a.show_browser = true;
   ImGui::SameLine();
   if (a.chars.empty() && !a.db && ImGui::Button("Open the sample motions")) open_samples(a);
-  if (a.chars.empty() && !a.db) ImGui::SameLine();
+  // On its own line when the samples button is there too (the panel cut it to "side by").
+  if (!(a.chars.empty() && !a.db)) ImGui::SameLine();
   if (ImGui::Checkbox("side by side", &a.side_by_side)) relayout(a);
   for (std::size_t i = 0; i < a.chars.size(); ++i) {
     ImGui::PushID(static_cast<int>(i));
@@ -89,8 +95,17 @@ void main_panel(App& a) {
   if (ImGui::Button(">")) a.time += ft;
   ImGui::SameLine();
   ImGui::Checkbox("loop", &a.loop);
-  float t = static_cast<float>(a.time);
-  if (ImGui::SliderFloat("time", &t, 0, static_cast<float>(std::max(duration_of(a), 1e-3)), "%.2f s")) a.time = t;
+  const bool live = a.sel >= 0 && a.sel < static_cast<int>(a.sources.size()) && (a.sources[a.sel] == "steer" || a.sources[a.sel] == "crowd");
+  if (live) {
+    // A steered or crowd character has no timeline: it shows how long it has played.
+    float t = static_cast<float>(a.live_seconds);
+    ImGui::BeginDisabled();
+    ImGui::SliderFloat("time", &t, 0, std::max(t, 1.0f), "%.2f s live");
+    ImGui::EndDisabled();
+  } else {
+    float t = static_cast<float>(a.time);
+    if (ImGui::SliderFloat("time", &t, 0, static_cast<float>(std::max(duration_of(a), 1e-3)), "%.2f s")) a.time = t;
+  }
   ImGui::SliderFloat("speed", &a.speed, 0.1f, 4.0f, "%.2fx");
   ImGui::Separator();
   // Camera and drawing.
@@ -153,7 +168,7 @@ void skeleton_node(App& a, const Skeleton& s, const std::vector<std::vector<int>
 void skeleton_panel(App& a) {
   if (!a.show_skeleton || a.chars.empty()) return;
   ImGui::SetNextWindowPos(ImVec2(8, 346), ImGuiCond_FirstUseEver);
-  ImGui::SetNextWindowSize(ImVec2(330, 360), ImGuiCond_FirstUseEver);
+  ImGui::SetNextWindowSize(ImVec2(330, 260), ImGuiCond_FirstUseEver);
   ImGui::Begin("Skeleton", &a.show_skeleton);
   note_panel(a, "skeleton");
   const Character& c = selected(a);
@@ -204,7 +219,8 @@ void browser_panel(App& a) {
     const std::string ext = e.path().extension().string();
     if (e.is_directory(ec)) {
       if (ImGui::Selectable((name + "/").c_str())) a.browse_dir = e.path().string();
-    } else if (ext == ".bvh" || ext == ".amc" || ext == ".db" || ext == ".sqlite") {
+    } else if (const std::string x = lower_extension(name);
+               x == ".bvh" || x == ".amc" || x == ".fbx" || x == ".glb" || x == ".gltf" || x == ".db" || x == ".sqlite") {
       if (ImGui::Selectable(name.c_str())) open_file(a, e.path().string());
     }
   }
@@ -263,8 +279,7 @@ void synthesis_section(App& a) {
   if (ImGui::Button("Random walk")) run_synthesis(a, synth_options(a), "random walk");
   std::vector<const char*> names;
   for (const auto& n : a.db->info.clips) names.push_back(n.c_str());
-  ImGui::Combo("base", &a.base_clip, names.data(), static_cast<int>(names.size()));
-  ImGui::SameLine();
+  // The combo leaves room for the button on its line (it ran past the panel's edge).
   if (ImGui::Button("Play base")) {
     SynthOptions o = synth_options(a);
     o.mode = SynthMode::Base;
@@ -273,6 +288,10 @@ void synthesis_section(App& a) {
     a.plan.clear();
     run_synthesis(a, o, "base motion " + o.clip);
   }
+  ImGui::SameLine();
+  ImGui::SetNextItemWidth(-1);
+  ImGui::Combo("##base", &a.base_clip, names.data(), static_cast<int>(names.size()));
+  if (ImGui::IsItemHovered()) ImGui::SetTooltip("the clip Play base plays, to choose transitions along it");
 }
 
 // Choose transitions: the options at the playhead (as actions when the database has clusters).
@@ -285,7 +304,10 @@ void choices_section(App& a) {
     const DatabaseRows rows(*a.db);
     ImGui::Text("%s frame %d: %zu options", a.db->info.clips[rows.clip_of(row)].c_str(), rows.frame(row), opts.size());
     if (!opts.empty()) a.playing = a.playing && !ImGui::IsWindowHovered(ImGuiHoveredFlags_ChildWindows);
-    if (a.db->clusters > 0) ImGui::Checkbox("group into actions (pose clusters they lead through)", &a.group_actions);
+    if (a.db->clusters > 0) {
+      ImGui::Checkbox("group into actions", &a.group_actions);
+      if (ImGui::IsItemHovered()) ImGui::SetTooltip("options that lead through the same pose clusters as one action (Lee et al. 2002)");
+    }
     ImGui::BeginChild("options", ImVec2(0, 150), true);
     const auto option_label = [&](const Transition* t) {
       char label[160];
@@ -360,11 +382,15 @@ void database_panel(App& a) {
   ImGui::SetNextWindowSize(ImVec2(372, 520), ImGuiCond_FirstUseEver);
   ImGui::Begin("Database and synthesis", &a.show_database);
   note_panel(a, "database");
+  // Labels keep 130 px on the right of every slider and field (ImGui's default of 65% of the
+  // width cut "use transitions" and others at 1280x720).
+  ImGui::PushItemWidth(-130);
   ImGui::InputText("database file", a.db_out, sizeof a.db_out);
   if (ImGui::IsItemHovered()) ImGui::SetTooltip("The file Build writes (replacing it) and Add adds the open files to; opening a database shows it here.");
   build_section(a);
   if (!a.db) {
     ImGui::TextWrapped("Or open a motion database (segue build DB CLIPS...) with Open... or drop it on the window.");
+    ImGui::PopItemWidth();
     ImGui::End();
     return;
   }
@@ -376,6 +402,7 @@ void database_panel(App& a) {
   paths_section(a);
   ImGui::InputText("file", a.save_path, sizeof a.save_path);
   if (ImGui::Button("Save .bvh/.glb/.blend") && a.sel >= 0 && a.sel < static_cast<int>(a.chars.size())) save_selected(a, a.save_path);
+  ImGui::PopItemWidth();
   ImGui::End();
 }
 
@@ -544,9 +571,10 @@ void convert_panel(App& a) {
 
 void steer_panel(App& a) {
   if (!a.show_steer) return;
-  ImGui::SetNextWindowPos(ImVec2(static_cast<float>(ImGui::GetIO().DisplaySize.x - 540), static_cast<float>(ImGui::GetIO().DisplaySize.y - 270)),
-                          ImGuiCond_FirstUseEver);
-  ImGui::SetNextWindowSize(ImVec2(532, 262), ImGuiCond_FirstUseEver);
+  // Bottom left, under the main panel: the track camera keeps the steered character in the middle,
+  // and the database panel has the right (this panel sat over both at 1280x720).
+  ImGui::SetNextWindowPos(ImVec2(8, static_cast<float>(ImGui::GetIO().DisplaySize.y - 216)), ImGuiCond_FirstUseEver);
+  ImGui::SetNextWindowSize(ImVec2(430, 208), ImGuiCond_FirstUseEver);
   ImGui::Begin("Steer", &a.show_steer);
   note_panel(a, "steer");
   int method = a.steer_match ? 1 : 0;

@@ -363,6 +363,7 @@ void write_screenshot(App& a, int w, int h) {
   j["width"] = w;
   j["height"] = h;
   j["time"] = a.time;
+  j["live_seconds"] = a.live_seconds;
   j["error"] = a.error;
   j["status"] = a.status;
   nlohmann::json chars = nlohmann::json::array();

@@ -332,13 +332,7 @@ void run_frame(App& a, double dt) {
   steer_panel(a);
   ImGui::Render();
   glBindFramebuffer(GL_FRAMEBUFFER, 0);
-  if (a.chars.empty()) {
-    glViewport(0, 0, w, h);
-    glClearColor(0.80f, 0.84f, 0.88f, 1);
-    glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT | GL_STENCIL_BUFFER_BIT);
-  } else {
-    draw_scene(a, w, h);
-  }
+  draw_scene(a, w, h);  // with nothing open too: the ground and the sky
   glViewport(0, 0, w, h);
   ImGui_ImplOpenGL3_RenderDrawData(ImGui::GetDrawData());
   if (!a.pending_screenshot.empty()) write_screenshot(a, w, h);
@@ -362,6 +356,10 @@ int run_viewer(const ViewerArgs& args) {
   if (!open_window(a, args)) return 2;
   if (!args.character.empty() && !choose_character(a, args.character)) return 2;
   for (const auto& f : args.files) open_file(a, f);
+  if (a.chars.empty()) {  // the empty start looks at the ground from a person's distance (the grid's units: centimetres)
+    a.cam.target = {0, 80, 0};
+    a.cam.distance = 600;
+  }
   if (!args.script.empty()) {
     std::ifstream in(args.script);
     if (!in) {

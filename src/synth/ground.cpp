@@ -2,6 +2,10 @@
 
 #include <cmath>
 
+#include "segue/clip/units.h"
+
+#include <cmath>
+
 #include "segue/clip/heading.h"
 #include "segue/database/tags.h"
 
@@ -54,6 +58,30 @@ Result<int> DatabaseRows::start_row(const std::string& clip, int f, bool with_ta
   if (with_tags && !in_scc(row))
     return Error(who + ": frame " + std::to_string(f) + " of clip '" + clip + "' is outside the frames the tags allow and their loops");
   return row;
+}
+
+int DatabaseRows::start_near_speed(double want, const std::function<bool(int)>& allowed) const {
+  const double unit = standard_metres_per_unit(db_->skeleton);
+  int best = -1;
+  double best_gap = 0;
+  for (int c = 0; c < static_cast<int>(db_->clips.size()); ++c) {
+    int first_allowed = -1, steps = 0;
+    double travel = 0;
+    for (int r = first(c); r < first(c) + frames(c); ++r) {
+      if (!allowed(r)) continue;
+      if (first_allowed < 0) first_allowed = r;
+      if (r + 1 < first(c) + frames(c) && allowed(r + 1)) {
+        const Vec3 a = db_->clips[c].translation(r - first(c), 0), b = db_->clips[c].translation(r + 1 - first(c), 0);
+        travel += std::hypot(b.x - a.x, b.z - a.z);
+        ++steps;
+      }
+    }
+    if (first_allowed < 0) continue;
+    const double speed = steps > 0 ? travel * unit / (steps * db_->clips[c].frame_time()) : 0;
+    const double gap = std::abs(speed - want);
+    if (best < 0 || gap < best_gap) best = first_allowed, best_gap = gap;
+  }
+  return best;
 }
 
 Ground DatabaseRows::ground(int row) const {

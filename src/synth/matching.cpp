@@ -78,8 +78,7 @@ Result<Matching> Matching::create(const MotionDatabase& db, const MatchOptions& 
     if (!r) return r.error();
     start = *r;
   } else {
-    for (int r = 0; r < idx.rows() && start < 0; ++r)
-      if (idx.allowed(r)) start = r;
+    start = rows.start_near_speed(o.start_speed, [&](int r) { return r < idx.rows() && idx.allowed(r); });
     if (start < 0) return Error("motion matching: no frame may be played (every clip shorter than the end margin, or excluded)");
   }
   m.skip_ = static_cast<int>(std::lround(o.ignore_surrounding / m.dt_));

@@ -50,8 +50,7 @@ Result<Steering> Steering::create(const MotionDatabase& db, const SteerOptions& 
     if (!r) return r.error();
     start = *r;
   } else {
-    for (int r = 0; r < n && start < 0; ++r)
-      if (rows.in_scc(r)) start = r;
+    start = rows.start_near_speed(o.start_speed, [&](int r) { return rows.in_scc(r) && !rows.excluded(r); });
     if (start < 0) start = 0;
   }
   const Ground g = rows.ground(start);

@@ -22,6 +22,14 @@ namespace segue {
 
 namespace {
 
+// The speed a start without --clip fits (metres per second): the first steering command's, the
+// path speed along a path, else walking.
+double start_speed(const SynthOptions& o) {
+  if (!o.steer.empty()) return o.steer.front().speed;
+  if (o.mode == SynthMode::Match && !o.path.empty()) return o.path_speed;
+  return kWalkingSpeed;
+}
+
 double percentile(std::vector<double> v, double q) {
   if (v.empty()) return 0;
   const auto k = static_cast<std::ptrdiff_t>(std::clamp(q, 0.0, 1.0) * static_cast<double>(v.size() - 1));
@@ -294,6 +302,7 @@ Result<SynthResult> steer_script(const MotionDatabase& db, const SynthOptions& o
     static_cast<MatchTuning&>(mo) = o.matching;
     mo.clip = o.clip;
     mo.start_frame = o.start_frame;
+    mo.start_speed = start_speed(o);
     mo.limits = o.limits;
     if (along_path) {
       const Vec3 d0 = path.p[1] - path.p[0];
@@ -319,6 +328,7 @@ Result<SynthResult> steer_script(const MotionDatabase& db, const SynthOptions& o
     static_cast<SteerTuning&>(so) = o.steering;
     so.clip = o.clip;
     so.start_frame = o.start_frame;
+    so.start_speed = start_speed(o);
     so.min_probability = o.min_probability;
     so.limits = o.limits;
     auto created = Steering::create(db, so);
@@ -388,7 +398,7 @@ struct Source {
 };
 
 // Stage 1: the row the output starts at: --clip/--frame, the plan's first clip, or the first row
-// of the largest strongly connected component.
+// of the clip whose speed fits the request (start_speed) in the largest strongly connected component.
 Result<int> start_row(const Source& S) {
   const SynthOptions& o = S.o;
   std::string start_clip = o.clip;
@@ -408,8 +418,7 @@ Result<int> start_row(const Source& S) {
   } else if (o.mode == SynthMode::Base) {
     return Error("synthesis: the base motion needs a clip (--clip)");
   } else {
-    for (int r = 0; r < S.db.info.frames && start < 0; ++r)
-      if (S.src.in_scc(r) && !S.src.excluded(r)) start = r;
+    start = S.src.start_near_speed(start_speed(o), [&](int r) { return S.src.in_scc(r) && !S.src.excluded(r); });
     for (int r = 0; r < S.db.info.frames && start < 0; ++r)
       if (!S.src.excluded(r)) start = r;
     // Every frame tagged exclude: nothing may be played (it played excluded frames from row 0).

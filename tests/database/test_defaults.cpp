@@ -183,11 +183,17 @@ TEST(DatabaseDefaults, JoinsScoreNoWorseThanWithOneSigma) {
     auto m = load_database(db);
     EXPECT_TRUE(m.ok());
     if (!m) return t;
+    // Walks start walking (DatabaseRows::start_near_speed): every other seed starts in a run,
+    // so both kinds of motion and the joins between them are compared.
+    std::string run_clip;
+    for (const std::string& c : m->info.clips)
+      if (run_clip.empty() && kind_of(c) == 1) run_clip = c;
     for (std::uint64_t seed = 1; seed <= 40; ++seed) {
       SynthOptions so;
       so.mode = SynthMode::Random;
       so.seconds = 30;
       so.seed = seed;
+      if (seed % 2 == 0) so.clip = run_clip;
       auto r = synthesize(*m, so);
       EXPECT_TRUE(r.ok());
       if (!r) continue;

@@ -455,9 +455,10 @@ TEST(Viewer, MatchingSteeringAndCrowdUnderXvfb) {
     EXPECT_NEAR(sum, cand["cost"].get<double>(), 1e-3 * (1 + sum));
   }
   EXPECT_EQ(c["steering"]["crowd"].get<int>(), 100);
-  EXPECT_EQ(c["characters"].size(), 101u);
+  // The database opened alone plays a walk at once (the first screen shows a character): 1 + 1 + 100.
+  EXPECT_EQ(c["characters"].size(), 102u);
   EXPECT_EQ(b["steering"]["mode"], "graph");
-  EXPECT_EQ(b["characters"].size(), 1u);
+  EXPECT_EQ(b["characters"].size(), 2u);
   // The trajectories are drawn: cyan (0.1, 0.85, 0.9) and magenta (0.9, 0.2, 0.8) pixels.
   auto im = read_png(dir + "/match.png");
   ASSERT_TRUE(im.ok());
@@ -524,4 +525,63 @@ TEST(Viewer, SynthesizedMotionWearsTheChosenCharacter) {
   const auto k = nlohmann::json::parse(js2);
   ASSERT_EQ(k["characters"].size(), 4u) << "synthesized, steered, two of the crowd";
   for (const auto& c : k["characters"]) EXPECT_EQ(c["joints_px"].size(), joints) << c.dump().substr(0, 200);
+}
+
+// What a newcomer sees first (issue 30): a database opened alone showed sky and two panels. Now a
+// character walks on the ground with its options at the playhead and the hint says what is next;
+// the panels fit 1280x720 without covering each other; the time line runs while steering; a
+// crowd is framed, not a speck on the horizon.
+TEST(Viewer, TheFirstScreenShowsTheGroundACharacterAndTheNextStep) {
+  if (std::system("command -v xvfb-run >/dev/null 2>&1") != 0) GTEST_SKIP() << "xvfb-run absent";
+  const std::string cli = SEGUE_CLI;
+  if (std::system((cli + " view --help >/dev/null 2>&1").c_str()) != 0) GTEST_SKIP() << "segue built without the viewer";
+  const std::string dir = test::write_sample_clips("viewer_first");
+  ASSERT_EQ(std::system((cli + " build " + dir + "/db.sqlite " + dir + " >/dev/null 2>&1").c_str()), 0);
+  const std::string script = dir + "/script.txt";
+  std::ofstream(script) << "db " << dir << "/db.sqlite\nhint on\nwait 10\nscreenshot " << dir
+                        << "/first.png\npanel steer on\nsteer 90 1.3\nwait 30\nscreenshot " << dir << "/steer.png\nsteer off\ncrowd 9\nwait 5\nscreenshot "
+                        << dir << "/crowd.png\nquit\n";
+  ASSERT_EQ(run_viewer_script(cli, script, dir), "0");
+  const auto json = [&](const char* name) {
+    std::ifstream js(dir + "/" + name + ".json");
+    return nlohmann::json::parse(js);
+  };
+  const auto f = json("first.png"), s = json("steer.png"), c = json("crowd.png");
+  ASSERT_EQ(f["characters"].size(), 1u);
+  EXPECT_GT(f["choices"]["options"].get<int>(), 0);
+  EXPECT_NE(f["status"].get<std::string>().find("Next:"), std::string::npos) << f["status"];
+  // The ground: its light grey fills much of the lower half (sky above is blue-grey).
+  auto im = read_png(dir + "/first.png");
+  ASSERT_TRUE(im.ok());
+  int ground = 0;
+  for (int y = im->height / 2; y < im->height; ++y)
+    for (int x = 0; x < im->width; ++x) {
+      const std::uint8_t* p = px(*im, x, y);
+      ground += p[0] > 215 && p[1] > 215 && p[2] > 205 && std::abs(p[0] - p[2]) < 20;
+    }
+  EXPECT_GT(ground, im->width * im->height / 10);
+  // Every panel inside the window; the steer panel clear of the database panel.
+  for (const auto& [name, r] : s["panels"].items()) {
+    EXPECT_GE(r[0].get<double>(), 0) << name;
+    EXPECT_LE(r[0].get<double>() + r[2].get<double>(), 1280.5) << name;
+    EXPECT_LE(r[1].get<double>() + r[3].get<double>(), 720.5) << name;
+  }
+  ASSERT_TRUE(s["panels"].contains("steer") && s["panels"].contains("database"));
+  const auto& st = s["panels"]["steer"];
+  const auto& db = s["panels"]["database"];
+  const bool apart = st[0].get<double>() + st[2].get<double>() <= db[0].get<double>() || st[1].get<double>() >= db[1].get<double>() + db[3].get<double>();
+  EXPECT_TRUE(apart) << st << " " << db;
+  EXPECT_GT(s["live_seconds"].get<double>(), 0.3);  // the time line shows the steered character playing
+  // The crowd on screen, spread over more than a speck.
+  double lo = 1e9, hi = -1e9;
+  int crowd = 0;
+  for (const auto& ch : c["characters"]) {
+    if (ch["name"].get<std::string>().rfind("crowd", 0) != 0) continue;
+    ++crowd;
+    for (const auto& p : ch["joints_px"]) lo = std::min(lo, p[0].get<double>()), hi = std::max(hi, p[0].get<double>());
+  }
+  EXPECT_EQ(crowd, 9);
+  EXPECT_GT(hi - lo, 300) << "the crowd spans " << hi - lo << " px";
+  EXPECT_GE(lo, 0);
+  EXPECT_LE(hi, 1280);
 }

@@ -4,6 +4,7 @@
 // the rigid motion of the plane that carries its first frame's ground onto where the motion is.
 // Height and tilt are never touched. Units are the database's length unit; yaw in radians with
 // the convention of quat_from_axis_index(1, yaw) (math/quat.h): (x, z) -> (x cos + z sin, -x sin + z cos).
+#include <functional>
 #include <map>
 #include <memory>
 #include <span>
@@ -34,6 +35,9 @@ struct TagLimits {
   std::vector<std::string> tags;
   std::map<std::string, double> costs;
 };
+
+// A person's usual walking speed, metres per second: what a start fits when nothing asks otherwise.
+inline constexpr double kWalkingSpeed = 1.3;
 
 class DatabaseRows {
  public:
@@ -67,6 +71,11 @@ class DatabaseRows {
   // Errors: an unknown clip, a frame outside it, a frame tagged exclude, and with tags a frame
   // outside the frames they allow and their loops.
   Result<int> start_row(const std::string& clip, int frame, bool with_tags, const std::string& who) const;
+  // Where a motion starts when no clip is asked for: the first row `allowed` of the clip whose
+  // mean speed on the ground (metres per second, over its allowed rows) is nearest
+  // `metres_per_second`, so a walk starts walking and a run running (the alphabetically first
+  // clip, a dash on Bandai, started everything before). -1 when no row is allowed.
+  int start_near_speed(double metres_per_second, const std::function<bool(int)>& allowed) const;
   // The placement that continues a segment placed by `m` at `from` with a jump to `to`.
   Ground jump(const Ground& m, int from, int to) const { return compose(compose(m, ground_after(from)), inverse(ground(to))); }
 

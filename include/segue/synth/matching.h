@@ -71,7 +71,8 @@ struct MatchOptions : StreamOptions, MatchTuning {
   std::string clip;  // start clip (empty: the first frame a search may land on)
   int start_frame = 0;
   TagLimits limits;
-  Ground start_at;  // where the start frame's root is placed, length units (default: origin, facing +Z)
+  double start_speed = kWalkingSpeed;  // m/s: without `clip`, start in the clip whose speed is nearest (DatabaseRows::start_near_speed)
+  Ground start_at;                     // where the start frame's root is placed, length units (default: origin, facing +Z)
 };
 
 class Matching {

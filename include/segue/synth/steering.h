@@ -41,9 +41,10 @@ struct SteerTuning {
 struct SteerOptions : StreamOptions, SteerTuning {
   std::string clip;  // start clip (empty: the first frame in the strongest component)
   int start_frame = 0;
-  double min_probability = 0;  // raise the database's threshold
-  TagLimits limits;            // frames it may use (synth/ground.h)
-  Ground start_at;             // where the start frame's root is placed, length units (default: origin, facing +Z)
+  double min_probability = 0;          // raise the database's threshold
+  TagLimits limits;                    // frames it may use (synth/ground.h)
+  double start_speed = kWalkingSpeed;  // m/s: without `clip`, start in the clip whose speed is nearest (DatabaseRows::start_near_speed)
+  Ground start_at;                     // where the start frame's root is placed, length units (default: origin, facing +Z)
 };
 
 // Direction on the ground as a yaw (radians; 0 = +Z, pi/2 = +X, the heading convention of
