@@ -27,7 +27,36 @@ bpy.ops.wm.read_factory_settings(use_empty=True)
 bpy.ops.preferences.addon_install(filepath=addon_zip, overwrite=True)
 addon_utils.enable("segue_motion", default_set=True, handle_error=lambda e: (_ for _ in ()).throw(e))
 prefs = bpy.context.preferences.addons["segue_motion"].preferences
+import importlib.util  # noqa: E402
+
+# Before its module folder is set, the add-on says how to set it (a raw ModuleNotFoundError
+# traceback before): the operator is cancelled, not raised.
+def refusal(op):
+    """What an operator said when it refused (headless, bpy.ops raises its ERROR report)."""
+    try:
+        op()
+    except RuntimeError as e:
+        return str(e)
+    raise AssertionError(f"{op} was not refused")
+
+
+setup_said = None
+if importlib.util.find_spec("segue") is None:
+    prefs.module_path = str(work / "no_module_here")
+    said = refusal(bpy.ops.segue.open_database)
+    assert "segue module folder" in said and "Traceback" not in said and "ModuleNotFoundError" not in said.split("(")[0], said
+    setup_said = True
 prefs.module_path = python_dir
+# A database path relative to a .blend never saved is refused, not written to Blender's working folder.
+assert not bpy.data.filepath
+bpy.context.scene.segue.db_path = "//motion.sqlite"
+bpy.context.scene.segue.motion_folder = samples
+assert "not saved yet" in refusal(bpy.ops.segue.build_database)
+assert not os.path.exists(os.path.join(os.getcwd(), "motion.sqlite")), "the database landed in Blender's working folder"
+import segue_motion  # noqa: E402
+
+for op in (segue_motion.SEGUE_OT_synthesize, segue_motion.SEGUE_OT_plan_add, segue_motion.SEGUE_OT_plan_remove):
+    assert "UNDO" in op.bl_options, op
 assert hasattr(bpy.types.Scene, "segue") and hasattr(bpy.ops.segue, "synthesize"), "the add-on did not register"
 # With the add-on on, Blender 3.4's own glTF importer works on NumPy 1.24 (it uses numpy.bool).
 import numpy  # noqa: E402
@@ -144,15 +173,37 @@ s.mode = "random"
 s.seconds = 4
 assert bpy.ops.segue.synthesize() == {"FINISHED"}, s.status
 random_frames = int(arm.animation_data.action.frame_range[1] - arm.animation_data.action.frame_range[0]) + 1
+first_action = arm.animation_data.action
 s.mode = "plan"
-assert bpy.ops.segue.plan_add() == {"FINISHED"}
-assert bpy.ops.segue.plan_add() == {"FINISHED"}
+for _ in range(4):  # a plan grows step by step (on Bandai it stopped after one)
+    assert bpy.ops.segue.plan_add() == {"FINISHED"}, f"plan step {len(s.plan) + 1}"
 assert bpy.ops.segue.synthesize() == {"FINISHED"}, s.status
 print("plan:", s.status)
+# Steering by the graph and by motion matching, from the panel's script.
+s.seconds = 6
+s.steer_script = "0 0 1.3; 2 90 1.3"
+modes = {}
+for mode in ("steer", "match"):
+    s.mode = mode
+    assert bpy.ops.segue.synthesize() == {"FINISHED"}, s.status
+    modes[mode] = int(arm.animation_data.action.frame_range[1] - arm.animation_data.action.frame_range[0]) + 1
+    print(mode + ":", s.status)
+s.steer_script = "0 zero 1.3"
+assert "expected TIME DIRECTION SPEED" in refusal(bpy.ops.segue.synthesize)
+# Every Action made is kept: each has a fake user, so saving the .blend keeps the earlier ones.
+assert first_action.use_fake_user and first_action.name in bpy.data.actions
+bones = len(arm.data.bones)
 
-result = {"source": source, "character": character, "bones": len(arm.data.bones), "path_frames": len(d), "path_rms_m": round(rms, 4),
-          "path_max_m": round(max(d), 4), "end_from_curve_end_m": round(reached, 3), "joint_error_max_m": round(joint_error, 5), "random_frames": random_frames, "plan_steps": len(s.plan)}
+saved = work / "scene.blend"
+bpy.ops.wm.save_as_mainfile(filepath=str(saved))
+bpy.ops.wm.open_mainfile(filepath=str(saved))
+kept = sorted(a.name for a in bpy.data.actions if a.name.startswith("segue_"))
+assert len(kept) >= 5, kept
+result = {"source": source, "character": character, "bones": bones, "path_frames": len(d), "path_rms_m": round(rms, 4),
+          "path_max_m": round(max(d), 4), "end_from_curve_end_m": round(reached, 3), "joint_error_max_m": round(joint_error, 5), "random_frames": random_frames,
+          "plan_steps": 4, "steer_frames": modes["steer"], "match_frames": modes["match"], "actions_kept_after_save": len(kept), "setup_error_said": setup_said}
 print("SEGUE_ADDON " + json.dumps(result))
 assert joint_error < 0.005, f"a bone is {joint_error:.4f} m from where segue put its joint"
 assert rms < 0.3, f"the root path is {rms:.3f} m RMS from the curve (limit 0.3 m)"
 assert abs(random_frames - 4 * 30) <= 1, random_frames
+assert abs(modes["steer"] - 6 * 30) <= 1 and abs(modes["match"] - 6 * 30) <= 1, modes

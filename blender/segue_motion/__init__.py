@@ -26,15 +26,34 @@ _databases = {}  # path -> segue.Database, opened once per session
 last_clip = None  # the clip the last synthesis keyed (retargeted onto the armature), for scripts
 
 
+class SetupError(Exception):
+    """What the add-on needs before it can work (the module, a saved .blend): said, not a traceback."""
+
+
 def _segue():
-    """The segue module, from the preference's folder when one is set."""
+    """The segue module, from the preference's folder when one is set. A SetupError that says how to
+    get it when it cannot be imported (a raw ModuleNotFoundError traceback before)."""
     prefs = bpy.context.preferences.addons[__package__].preferences if __package__ in bpy.context.preferences.addons else None
     folder = (prefs.module_path if prefs else "") or os.environ.get("SEGUE_PYTHONPATH", "")
-    if folder and folder not in sys.path:
-        sys.path.insert(0, bpy.path.abspath(folder))
-    import segue
-
+    if folder:
+        folder = bpy.path.abspath(folder)
+        if folder not in sys.path:
+            sys.path.insert(0, folder)
+    try:
+        import segue
+    except ImportError as e:
+        where = f"'{folder}' does not hold it" if folder else "no module folder is set"
+        raise SetupError(f"the segue Python module is not found ({where}): set Edit > Preferences > Add-ons > segue motion synthesis > "
+                         f"'segue module folder' to a segue build's python/ folder, or install segue (cmake --install BUILD --prefix /usr) ({e})") from None
     return segue
+
+
+def _file(path, what):
+    """An absolute path for a property's file. A path relative to the .blend (//...) in a .blend never
+    saved would land in Blender's working folder without a word: refused instead."""
+    if path.startswith("//") and not bpy.data.filepath:
+        raise SetupError(f"the {what} '{path}' is relative to the .blend, which is not saved yet: save the .blend first, or give an absolute path")
+    return bpy.path.abspath(path)
 
 
 def _refused(op, error):
@@ -49,7 +68,7 @@ def _describe(db):
 
 def _database(settings):
     segue = _segue()
-    path = bpy.path.abspath(settings.db_path)
+    path = _file(settings.db_path, "database")
     if path not in _databases:
         _databases[path] = segue.open(path)
     return _databases[path]
@@ -84,9 +103,16 @@ class SegueSettings(bpy.types.PropertyGroup):
                                      description="Transitions only where a foot plants or lifts: builds big libraries in a fraction of the time, with fewer transitions")
     mode: EnumProperty(name="Mode", items=[("random", "Walk", "A random walk over the transitions"),
                                            ("path", "Curve", "Follow a curve object drawn in the scene"),
-                                           ("plan", "Plan", "The transitions listed below, in order")], default="random")
+                                           ("plan", "Plan", "The transitions listed below, in order"),
+                                           ("steer", "Steer", "Steer by the graph's transitions, following the steering script"),
+                                           ("match", "Match", "Motion matching, following the steering script (or the curve, with Along the curve)")],
+                       default="random")
+    steer_script: StringProperty(name="Steering", default="0 0 1.3; 4 90 1.3; 8 -45 3.5",
+                                 description="Requests 'TIME DIRECTION SPEED' separated by ';': seconds, degrees (0 = the scene's -Y, segue's +Z; 90 = +X), metres per second")
+    match_curve: BoolProperty(name="Along the curve", default=False, description="Match mode: follow the curve object at the path speed instead of the script")
+    path_speed: FloatProperty(name="Speed", default=1.3, min=0.1, max=10.0, description="Metres per second along the curve (match mode)")
     curve: PointerProperty(name="Curve", type=bpy.types.Object, poll=_is_curve, description="A Bezier or NURBS curve to follow (its first spline, on the ground)")
-    start_clip: StringProperty(name="Start clip", description="Clip to start from (empty: the database's first in its largest component)")
+    start_clip: StringProperty(name="Start clip", description="Clip to start from (empty: the clip nearest the requested speed, a walk by default)")
     seconds: FloatProperty(name="Seconds", default=10.0, min=0.0, max=3600.0, description="Length (random walk and plan: this; follow curve: at most this, 0 as long as the curve needs)")
     seed: IntProperty(name="Seed", default=1, min=0)
     join: EnumProperty(name="Joins", items=[("inertialize", "Inertialize", "Offsets at a join decay over the half-life"),
@@ -135,18 +161,25 @@ class SEGUE_OT_build(bpy.types.Operator):
     bl_idname = "segue.build_database"
     bl_label = "Build database"
     bl_description = "Build a motion database from the motion files' folder"
+    bl_options = {"REGISTER"}  # writes a file, not the scene: nothing to undo
 
     def execute(self, context):
         s = context.scene.segue
-        segue = _segue()
-        path = bpy.path.abspath(s.db_path)
-        folder = bpy.path.abspath(s.motion_folder)
+        wm = context.window_manager
         try:
-            wm = context.window_manager
-            db = segue.build(path, [folder], threshold=s.threshold, mirror=s.mirror,
-                             transitions_at="contact_changes" if s.at_contact_changes else "every_frame",
-                             progress=lambda stage, done, total: wm.progress_update(done))
-        except segue.Error as e:
+            segue = _segue()
+            path = _file(s.db_path, "database")
+            folder = _file(s.motion_folder, "motion folder")
+            wm.progress_begin(0, 1000)
+            try:
+                def progress(stage, done, total):
+                    wm.progress_update(int(1000 * done / total) if total else 0)
+
+                db = segue.build(path, [folder], threshold=s.threshold, mirror=s.mirror,
+                                 transitions_at="contact_changes" if s.at_contact_changes else "every_frame", progress=progress)
+            finally:
+                wm.progress_end()
+        except (SetupError, ValueError) as e:  # segue.Error is a ValueError
             return _refused(self, e)
         _databases[path] = db
         s.status = f"{_describe(db)} ({db.info['times']['total']:.2f} s)"
@@ -157,56 +190,72 @@ class SEGUE_OT_build(bpy.types.Operator):
 class SEGUE_OT_open(bpy.types.Operator):
     bl_idname = "segue.open_database"
     bl_label = "Open database"
+    bl_options = {"REGISTER"}
 
     def execute(self, context):
         s = context.scene.segue
-        segue = _segue()
-        path = bpy.path.abspath(s.db_path)
-        _databases.pop(path, None)
         try:
+            _segue()  # the module first: without it nothing else can be said
+            _databases.pop(_file(s.db_path, "database"), None)
             db = _database(s)
-        except segue.Error as e:
+        except (SetupError, ValueError) as e:  # segue.Error is a ValueError
             return _refused(self, e)
         s.status = _describe(db)
         return {"FINISHED"}
+
+
+def _next_step(db, clip, earliest, preferred):
+    """A frame of `clip` at or after `earliest` with a transition that leaves it (not a jump of a few
+    frames within itself), and that transition, best first: from `preferred` on, else the frames
+    between (a plan grows past short clips, where a step a second later ran off the clip's end).
+    (frame, option) or None."""
+    n = db.info["clip_frames"][db.clips.index(clip)]
+    preferred = max(earliest, min(preferred, n - 1))
+    for frames in (range(preferred, n), range(earliest, preferred)):
+        for f in frames:
+            options = [o for o in db.transitions(clip, f) if not (o["clip"] == clip and abs(o["frame"] - f) < 10)]
+            if options:
+                return f, options[0]
+    return None
 
 
 class SEGUE_OT_plan_add(bpy.types.Operator):
     bl_idname = "segue.plan_add"
     bl_label = "Add step"
     bl_description = "Add a step after the last: from the last step's target a little later, to its best transition"
+    bl_options = {"REGISTER", "UNDO"}
 
     def execute(self, context):
         s = context.scene.segue
-        segue = _segue()
         try:
+            segue = _segue()
             db = _database(s)
             if s.plan:
                 last = s.plan[-1]
-                clip, frame = last.to_clip, last.to_frame + int(round(db.clip(last.to_clip).fps))
+                # Best a second after the last step lands, so the plan plays some of it; sooner when
+                # the clip ends before that.
+                clip, earliest, preferred = last.to_clip, last.to_frame + 1, last.to_frame + int(round(db.clip(last.to_clip).fps))
             else:
-                clip, frame = (s.start_clip or db.clips[0]), 15
-            n = db.info["clip_frames"][db.clips.index(clip)] if clip in db.clips else 0
-            options = []
-            for f in range(min(frame, max(0, n - 1)), n):
-                options = db.transitions(clip, f)
-                options = [o for o in options if not (o["clip"] == clip and abs(o["frame"] - f) < 10)]
-                if options:
-                    frame = f
-                    break
-        except (segue.Error, ValueError) as e:
+                clip, earliest, preferred = (s.start_clip or db.clips[0]), 0, 15
+            if clip not in db.clips:
+                raise ValueError(f"no clip '{clip}' in the database")
+            found = _next_step(db, clip, earliest, preferred)
+        except (SetupError, ValueError) as e:  # segue.Error is a ValueError
             return _refused(self, e)
-        if not options:
-            self.report({"WARNING"}, f"no transition leaves '{clip}' after frame {frame}")
+        if found is None:
+            self.report({"WARNING"}, f"no transition leaves '{clip}' after frame {earliest - 1 if s.plan else 0}: remove the last step and add again")
             return {"CANCELLED"}
+        frame, option = found
         step = s.plan.add()
-        step.from_clip, step.from_frame, step.to_clip, step.to_frame = clip, frame, options[0]["clip"], options[0]["frame"]
+        step.from_clip, step.from_frame, step.to_clip, step.to_frame = clip, frame, option["clip"], option["frame"]
+        s.plan_index = len(s.plan) - 1
         return {"FINISHED"}
 
 
 class SEGUE_OT_plan_remove(bpy.types.Operator):
     bl_idname = "segue.plan_remove"
     bl_label = "Remove step"
+    bl_options = {"REGISTER", "UNDO"}
 
     def execute(self, context):
         s = context.scene.segue
@@ -215,22 +264,40 @@ class SEGUE_OT_plan_remove(bpy.types.Operator):
         return {"FINISHED"}
 
 
+def _steer_script(text):
+    """'TIME DIRECTION SPEED; ...' as segue.synth's steer list of (seconds, degrees, m/s)."""
+    out = []
+    for k, part in enumerate(p for p in text.split(";") if p.strip()):
+        words = part.split()
+        try:
+            t, d, v = (float(w) for w in words)
+        except ValueError:
+            raise ValueError(f"steering request {k + 1} '{part.strip()}': expected TIME DIRECTION SPEED (three numbers)") from None
+        out.append((t, d, v))
+    if not out:
+        raise ValueError("the steering script is empty: give requests 'TIME DIRECTION SPEED; ...'")
+    return out
+
+
 class SEGUE_OT_synthesize(bpy.types.Operator):
     bl_idname = "segue.synthesize"
     bl_label = "Synthesize onto armature"
     bl_description = "Synthesize motion from the database, retarget it onto the selected armature and make it the armature's Action"
+    bl_options = {"REGISTER", "UNDO"}  # Ctrl-Z takes the Action off again
 
     @classmethod
     def poll(cls, context):
         return context.active_object is not None and context.active_object.type == "ARMATURE"
 
+    # Long: the options of each mode mapped to segue.synth's keywords, then one synthesis and one
+    # Action; each branch a few lines.
     def execute(self, context):
         from . import armature
 
         s = context.scene.segue
-        segue = _segue()
         obj = context.active_object
         try:
+            segue = _segue()
             db = _database(s)
             with tempfile.TemporaryDirectory() as d:
                 target = os.path.join(d, f"{bpy.path.clean_name(obj.name)}.bvh")
@@ -238,15 +305,18 @@ class SEGUE_OT_synthesize(bpy.types.Operator):
                     f.write(armature.armature_bvh(obj))
                 kw = dict(seed=s.seed, fix_feet=s.fix_feet, half_life=s.half_life, clip=s.start_clip,
                           blend="inertialize" if s.join == "inertialize" else f"frames:{s.in_between}")
-                if s.mode == "path":
+                along = s.mode == "path" or (s.mode == "match" and s.match_curve)
+                if along:
                     if s.curve is None:
                         raise ValueError("choose a curve object to follow")
-                    # The retargeting's root scale, from the first frame of a stored clip.
+                    # The retargeting's root scale, from the first frame of a stored clip on the database's skeleton.
                     _, probe = segue.retarget(db.clip(db.clips[0]).slice(0, 2), target)
                     unit = db.info["parameters"].get("length_unit")
                     if not unit:
                         raise ValueError("the database does not say its length unit: rebuild it")
-                    kw.update(mode="path", path=_path_of(context, s, unit, probe["scale"]), seconds=s.seconds if s.seconds > 0 else None)
+                    kw.update(mode=s.mode, path=_path_of(context, s, unit, probe["scale"]), seconds=s.seconds if s.seconds > 0 else None)
+                    if s.mode == "match":
+                        kw.update(path_speed=s.path_speed)
                 elif s.mode == "plan":
                     if not s.plan:
                         raise ValueError("add at least one step to the plan")
@@ -254,21 +324,28 @@ class SEGUE_OT_synthesize(bpy.types.Operator):
                     kw.pop("clip")
                 else:
                     if s.seconds <= 0:
-                        raise ValueError("a random walk needs a length in seconds")
-                    kw.update(mode="random", seconds=s.seconds)
-                clip, report = segue.synth(db, **kw)
+                        raise ValueError(f"{'a random walk' if s.mode == 'random' else 'steering'} needs a length in seconds")
+                    kw.update(mode=s.mode, seconds=s.seconds)
+                    if s.mode in ("steer", "match"):
+                        kw.update(steer=_steer_script(s.steer_script))
+                # Onto the armature in one go (segue synth --skeleton), from the database's skeleton.
+                moved, report = segue.synth(db, skeleton=target, **kw)
                 fps = context.scene.render.fps / context.scene.render.fps_base
-                if abs(clip.fps - fps) > 1e-4 * fps:  # a file saying 0.033333 s is 30 fps
-                    clip = clip.resample(fps)
-                moved, rep = segue.retarget(clip, target, fix_feet=s.fix_feet)
+                if abs(moved.fps - fps) > 1e-4 * fps:  # a file saying 0.033333 s is 30 fps
+                    moved = moved.resample(fps)
             action = armature.write_action(obj, moved, f"segue_{s.mode}_{s.seed}", frame_start=context.scene.frame_start)
             global last_clip
             last_clip = moved
             context.scene.frame_end = context.scene.frame_start + len(moved) - 1
-        except (segue.Error, ValueError) as e:
+        except (SetupError, ValueError) as e:  # segue.Error is a ValueError: said in the status bar
             return _refused(self, e)
+        extra = ""
+        if "path" in report:
+            extra = f", path RMS {report['path']['rms_m']:.3f} m"
+        elif "steering" in report:
+            extra = f", heading error {report['steering']['heading_error_deg']:.1f} deg"
         s.status = (f"{action.name}: {len(moved)} frames, {len(report['transitions'])} transitions, discontinuity max {report['discontinuity_max']:.2f}, "
-                    f"foot skate {report['foot_skate_mean_cm_per_frame']:.2f} cm/frame" + (f", path RMS {report['path']['rms_m']:.3f} m" if s.mode == "path" else ""))
+                    f"foot skate {report['foot_skate_mean_cm_per_frame']:.2f} cm/frame" + extra)
         self.report({"INFO"}, s.status)
         return {"FINISHED"}
 
@@ -304,6 +381,15 @@ class SEGUE_PT_panel(bpy.types.Panel):
         box.row().prop(s, "mode", expand=True)
         if s.mode == "path":
             box.prop(s, "curve", text="Curve")
+        elif s.mode in ("steer", "match"):
+            if s.mode == "match":
+                box.prop(s, "match_curve")
+            if s.mode == "match" and s.match_curve:
+                box.prop(s, "curve", text="Curve")
+                box.prop(s, "path_speed")
+            else:
+                box.label(text="Steering (time, direction, speed; ...):")
+                box.prop(s, "steer_script", text="")
         elif s.mode == "plan":
             box.template_list("SEGUE_UL_plan", "", s, "plan", s, "plan_index", rows=3)
             row = box.row(align=True)

@@ -93,7 +93,8 @@ def rest_rotation(obj, bone):
 
 def write_action(obj, clip, name, frame_start=1):
     """Keys the clip (retargeted onto armature_bvh(obj)) as a new Action on the armature: every bone's
-    rotation_quaternion and the root bone's location, one key per frame. Returns the Action."""
+    rotation_quaternion and the root bone's location, one key per frame. The Action keeps a fake
+    user, so earlier ones survive saving. Returns the Action."""
     import bpy
 
     bones = {b.name: b for b in obj.data.bones}
@@ -105,6 +106,9 @@ def write_action(obj, clip, name, frame_start=1):
     L = np.array(clip.rotations)  # frames x joints x 4, segue's axes
     Lw = qmul(qmul(C, L), qconj(C))  # the same rotations in Blender's axes
     action = bpy.data.actions.new(name)
+    # Kept when the armature moves on to the next synthesis: an Action nobody uses is dropped when
+    # the .blend is saved, unless it has a fake user.
+    action.use_fake_user = True
     if obj.animation_data is None:
         obj.animation_data_create()
     obj.animation_data.action = action
