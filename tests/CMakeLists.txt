@@ -136,6 +136,10 @@ if(SEGUE_BLENDER)
   add_test(NAME Fbx.ReadAsBlenderReadsIt COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/fbx_blender_check.sh $<TARGET_FILE:segue> ${SEGUE_BLENDER}
                                                   ${PROJECT_SOURCE_DIR}/../shared/data/mocap)
   set_tests_properties(Fbx.ReadAsBlenderReadsIt PROPERTIES TIMEOUT 300 SKIP_RETURN_CODE 77)
+  # segue's own .fbx (Blender's exporter) read back by Assimp and by Blender.
+  add_test(NAME Fbx.ExportReadsBackInAssimpAndBlender COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/fbx_export_check.sh $<TARGET_FILE:segue> ${SEGUE_BLENDER}
+                                                          ${PROJECT_SOURCE_DIR}/../shared/data/mocap)
+  set_tests_properties(Fbx.ExportReadsBackInAssimpAndBlender PROPERTIES TIMEOUT 400)
   # A character's meshes, materials, texture and UVs through .glb and .blend (exit 77: no shared blockman).
   add_test(NAME Looks.ACharacterKeepsItsLooksInBlenderAndThreejs COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/looks_check.sh $<TARGET_FILE:segue> ${SEGUE_BLENDER}
                                                                     ${PROJECT_SOURCE_DIR}/../shared/data/mocap ${PROJECT_SOURCE_DIR})

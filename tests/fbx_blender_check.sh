@@ -3,17 +3,18 @@
 # segue (segue joint-points) and by Blender's own FBX importer (headless), agree within 1e-4 of the
 # body's height, after the one similarity Blender's import applies (its axis change, a rotation by
 # quarter turns, and its unit scale, a power of ten; both checked, so a wrong axis or unit fails).
-# Files: the Blender 3.4 FBX exports in the shared data, and the Geno character (its bind pose).
-# Usage: fbx_blender_check.sh SEGUE BLENDER SHARED_DATA_DIR
+# Files: the Blender 3.4 FBX exports in the shared data, the Geno character (its bind pose), and
+# any FBX files given after the shared folder (fbx_export_check.sh gives segue's own).
+# Usage: fbx_blender_check.sh SEGUE BLENDER SHARED_DATA_DIR [FILE.fbx...]
 set -euo pipefail
 segue=$1
 blender=$2
 shared=$3
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
-files=()
+files=("${@:4}")
 for f in "$shared"/../exports/blender-3.4/*.fbx "$shared"/../characters/geno/Geno.fbx; do
-  [[ -f $f ]] && files+=("$f")
+  [[ -f $f && ${SEGUE_FBX_ONLY_GIVEN:-0} != 1 ]] && files+=("$f")
 done
 if ((${#files[@]} == 0)); then
   echo "no FBX files in the shared data: skipped"

@@ -84,12 +84,12 @@ Result<std::string> mode_of(const SynthFlags& f, const std::string& chosen) {
   return mode;
 }
 
-// Writes a motion as .bvh, .glb or .blend (by extension), retargeted first with --skeleton or
+// Writes a motion as .bvh, .glb, .fbx or .blend (by extension), retargeted first with --skeleton or
 // --character (apps/common/output.h), else onto `rig` (a database's own, DatabaseInfo::rig).
 // `joints`: set to the joints of what was written; `onto`: what they are, for the "wrote" line.
 int write_output(const Skeleton& skeleton, const Clip& clip, const std::string& out, const OutFlags& f, bool fix_feet, int* joints = nullptr,
                  const DatabaseInfo* rig = nullptr, std::string* onto = nullptr) {
-  if (const std::string e = output_extension(out, {".bvh", ".glb", ".blend"}, "this writes BVH, glTF binary or a Blender scene"); !e.empty())
+  if (const std::string e = output_extension(out, {".bvh", ".glb", ".fbx", ".blend"}, "this writes BVH, glTF binary, FBX or a Blender scene"); !e.empty())
     return fail(e, kUsage);
   std::vector<std::string> warnings;
   OutputTarget t{f.skeleton, f.character, f.blender, fix_feet, rig ? rig->rig : "", rig ? rig->rig_clip : ""};
@@ -117,7 +117,7 @@ void add_out_options(CLI::App* c, OutFlags& f) {
   c->add_option("--character", f.character,
                 "Retarget the output onto this character (.fbx, .glb, .gltf) and write its meshes into a .glb (without it a .glb carries the mannequin)")
       ->check(CLI::ExistingFile);
-  c->add_option("--blender", f.blender, "Blender executable for .blend output");
+  c->add_option("--blender", f.blender, "Blender executable for .blend and .fbx output");
   c->add_flag("--open-blender", f.open_blender, "Open Blender on the .blend when done");
 }
 
@@ -221,7 +221,8 @@ int synth_options(const SynthFlags& f, SynthOptions& o) {
 
 int run_synth(const SynthFlags& f) {
   if (const std::string p = f.out.problem(); !p.empty()) return fail(p, kUsage);
-  if (const std::string e = output_extension(f.out.path(), {".bvh", ".glb", ".blend"}, "synth writes BVH, glTF binary or a Blender scene"); !e.empty())
+  if (const std::string e = output_extension(f.out.path(), {".bvh", ".glb", ".fbx", ".blend"}, "synth writes BVH, glTF binary, FBX or a Blender scene");
+      !e.empty())
     return fail(e, kUsage);
   SynthOptions o;
   if (const int rc = synth_options(f, o); rc != kOk) return rc;
@@ -283,10 +284,11 @@ void add_export_command(CLI::App& app, int& rc) {
     OutFlags out;
   };
   auto f = std::make_shared<Flags>();
-  auto* c = app.add_subcommand(
-      "export", "Export a motion (.bvh, .amc, .fbx, .glb) as glTF 2.0 binary (.glb, with the body), a Blender scene (.blend, Blender run headless) or BVH");
+  auto* c = app.add_subcommand("export",
+                               "Export a motion (.bvh, .amc, .fbx, .glb) as glTF 2.0 binary (.glb, with the body), FBX (.fbx, with the body; Blender run "
+                               "headless), a Blender scene (.blend) or BVH");
   c->add_option("in", f->in, "Motion file")->required()->check(CLI::ExistingFile);
-  f->to.add(*c, "Output .glb, .blend or .bvh", false, "--to");
+  f->to.add(*c, "Output .glb, .fbx (Blender's FBX exporter), .blend or .bvh", false, "--to");
   add_out_options(c, f->out);
   c->callback([f, &rc] {
     auto m = load_motion(f->in);
@@ -298,7 +300,8 @@ void add_export_command(CLI::App& app, int& rc) {
       rc = fail(p, kUsage);
       return;
     }
-    if (const std::string e = output_extension(f->to.path(), {".bvh", ".glb", ".blend"}, "export writes BVH, glTF binary or a Blender scene"); !e.empty()) {
+    if (const std::string e = output_extension(f->to.path(), {".bvh", ".glb", ".fbx", ".blend"}, "export writes BVH, glTF binary, FBX or a Blender scene");
+        !e.empty()) {
       rc = fail(e, kUsage);
       return;
     }
@@ -413,7 +416,8 @@ void add_synth_command(CLI::App& app, int& rc) {
                                "Synthesize motion from a motion database: a clip, a random walk, a plan of chosen transitions, a path to follow or steering");
   f->cmd = c;
   c->add_option("db", f->db, "Motion database (segue build)")->required()->check(CLI::ExistingFile);
-  f->out.add(*c, "Output .bvh, .glb or .blend (on the rig the database's clips came from when they share one, else the database's skeleton; see --skeleton)",
+  f->out.add(*c,
+             "Output .bvh, .glb, .fbx or .blend (on the rig the database's clips came from when they share one, else the database's skeleton; see --skeleton)",
              false);
   c->add_option(
        "--mode", f->mode,

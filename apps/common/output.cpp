@@ -74,8 +74,8 @@ std::string output_skeleton_phrase(const OutputTarget& t, const std::string& as_
 }
 
 Status save_motion(const Skeleton& skeleton, const Clip& clip, const std::string& out, const OutputTarget& t, std::vector<std::string>& warnings, int* joints) {
-  const bool glb = ends_with(out, ".glb"), blend = ends_with(out, ".blend");
-  if (!glb && !blend && !ends_with(out, ".bvh")) return Error("expected a .bvh, .glb or .blend output", out);
+  const bool glb = ends_with(out, ".glb"), blend = ends_with(out, ".blend"), fbx = ends_with(out, ".fbx");
+  if (!glb && !blend && !fbx && !ends_with(out, ".bvh")) return Error("expected a .bvh, .glb, .fbx or .blend output", out);
   // What a writer cannot write faithfully is refused, not changed: a clip without frames (a .glb
   // read back with one) and values that are not numbers (NaN became identity rotations).
   if (clip.num_frames() < 1) return Error("the clip has no frames: nothing to save", out);
@@ -88,19 +88,20 @@ Status save_motion(const Skeleton& skeleton, const Clip& clip, const std::string
                          "': a rotation or translation that is not a number (or a zero quaternion): nothing saved",
                      out);
     }
-  auto prep = prepare_output(skeleton, clip, t, glb || blend, warnings);
+  auto prep = prepare_output(skeleton, clip, t, glb || blend || fbx, warnings);
   if (!prep) return prep.error();
   if (joints) *joints = prep->skeleton.num_joints();
   GltfExportOptions go;
   go.body = &prep->body;
   if (glb) return save_glb(prep->skeleton, prep->clip, out, go);
-  if (blend) {
-    // The body goes through a glTF binary that Blender imports (mesh, skin and action).
+  if (blend || fbx) {
+    // The body goes through a glTF binary that Blender imports (mesh, skin and action), then
+    // saves as a scene or exports as FBX.
     BlenderOptions bo;
     bo.executable = t.blender;
     const std::string tmp = out + ".tmp" + std::to_string(::getpid()) + ".glb";
     Status s = save_glb(prep->skeleton, prep->clip, tmp, go);
-    if (s) s = save_blend_from_gltf(tmp, 1.0 / prep->clip.frame_time(), out, bo);
+    if (s) s = fbx ? save_fbx_from_gltf(tmp, 1.0 / prep->clip.frame_time(), out, bo) : save_blend_from_gltf(tmp, 1.0 / prep->clip.frame_time(), out, bo);
     std::error_code ec;
     std::filesystem::remove(tmp, ec);
     return s;

@@ -286,7 +286,7 @@ TEST(Cli, SynthAndExport) {
   ASSERT_TRUE(onto.ok() && walk.ok());
   EXPECT_EQ(onto->motion.skeleton.num_joints(), walk->motion.skeleton.num_joints());
   EXPECT_EQ(onto->motion.clip.num_frames(), 60);
-  EXPECT_EQ(run("synth " + db + " --seconds 2 --out " + dir + "/x.fbx").code, 1);
+  EXPECT_EQ(run("synth " + db + " --seconds 2 --out " + dir + "/x.obj").code, 1);  // .fbx is written now (Blender's exporter)
   EXPECT_EQ(run("synth " + db + " --seconds 2 --out " + dir + "/x.bvh --skeleton nonesuch").code, 2);
   EXPECT_EQ(run("export " + dir + "/walk.bvh --to " + dir + "/walk.glb").code, 0);
   EXPECT_EQ(run("export " + dir + "/walk.bvh --to " + dir + "/walk.bvh.bvh --skeleton " + dir + "/clips/run.bvh").code, 0);

@@ -28,6 +28,11 @@ Status save_blend(const Skeleton& skeleton, const Clip& clip, const std::string&
 Status save_blend_from_gltf(const std::string& glb_path, double fps, const std::string& path, const BlenderOptions& options = {});
 
 // Starts Blender with its window on `blend_path` and returns without waiting.
+// The same glTF binary exported by Blender as binary FBX (7.4: what Unity, Unreal, Blender and
+// Assimp read): the armature, the skinned meshes with their materials and embedded textures, and
+// the animation keyed on every frame. Written atomically.
+Status save_fbx_from_gltf(const std::string& glb_path, double fps, const std::string& path, const BlenderOptions& options = {});
+
 Status open_in_blender(const std::string& blend_path, const BlenderOptions& options = {});
 
 }  // namespace segue
