@@ -101,8 +101,9 @@ int cmd_retarget(const std::string& in, const OutputArg& output, const MapFlags&
   if (!r) return std::fprintf(stderr, "segue: %s\n", with_mapping_hint(r.error().to_string(), true).c_str()), kBadInput;
   if (auto s = save_bvh(bvh_from_motion(r->skeleton, r->clip), out); !s) return std::fprintf(stderr, "segue: %s\n", s.error().to_string().c_str()), kBadInput;
   const RetargetReport& rep = r->report;
-  std::printf("wrote %s (%d joints, %d frames; %d target joints driven, root scale %.4g; bone direction error mean %.2g, max %.2g degrees)\n", out.c_str(),
-              r->skeleton.num_joints(), r->clip.num_frames(), rep.mapped, rep.scale, rep.mean_deg, rep.max_deg);
+  const std::string onto = names_a_file(mf.skeleton) ? mf.skeleton + "'s skeleton" : "the " + mf.skeleton + " skeleton";
+  std::printf("wrote %s on %s (%d joints, %d frames; %d target joints driven, root scale %.4g; bone direction error mean %.2g, max %.2g degrees)\n",
+              out.c_str(), onto.c_str(), r->skeleton.num_joints(), r->clip.num_frames(), rep.mapped, rep.scale, rep.mean_deg, rep.max_deg);
   if (rf.report) {
     // Twist: the largest about the bone over the clip, the target's against its bind pose beside
     // the source's against its rest; a rig that maps badly has target twist the source lacks.

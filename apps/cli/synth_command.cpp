@@ -43,7 +43,7 @@ struct SynthFlags {
   double seconds = defaults.seconds, half_life = defaults.half_life, threshold = defaults.min_probability, progress = defaults.progress_weight,
          lookahead = defaults.lookahead, search_interval = defaults.matching.search_interval, unlock_radius = defaults.unlock_radius,
          path_speed = defaults.path_speed;
-  bool fix_feet = defaults.lock_feet, crop = defaults.crop, no_crop = false;
+  bool fix_feet = defaults.lock_feet, free_feet = false, crop = defaults.crop, no_crop = false;
   std::uint64_t seed = defaults.seed;
   OutFlags out_flags;
   CLI::App* cmd = nullptr;  // to ask which options were given
@@ -93,7 +93,11 @@ int write_output(const Skeleton& skeleton, const Clip& clip, const std::string& 
     return fail(e, kUsage);
   std::vector<std::string> warnings;
   OutputTarget t{f.skeleton, f.character, f.blender, fix_feet, rig ? rig->rig : "", rig ? rig->rig_clip : ""};
-  if (onto) *onto = output_skeleton_phrase(t, rig && !rig->definition.empty() ? "the " + rig->definition + " skeleton" : "the clips' own skeleton");
+  if (onto)
+    *onto = output_skeleton_phrase(t,
+                                   !rig                           ? std::string("its own skeleton")
+                                       : !rig->definition.empty() ? "the " + rig->definition + " skeleton"
+                                                                  : std::string("the clips' own skeleton"));
   const Status s = save_motion(skeleton, clip, out, t, warnings, joints);
   for (const auto& w : warnings) std::fprintf(stderr, "segue: warning: %s\n", w.c_str());
   if (!s) {
@@ -145,7 +149,8 @@ Result<nlohmann::json> flags_json(const SynthFlags& f, const std::string& mode) 
                           {"--blend", "blend", f.blend},
                           {"--half-life", "half_life", f.half_life},
                           {"--threshold", "threshold", f.threshold},
-                          {"--fix-feet", "fix_feet", f.fix_feet},
+                          {"--fix-feet", "fix_feet", true},
+                          {"--free-feet", "fix_feet", false},
                           {"--unlock-radius", "unlock_radius", f.unlock_radius},
                           {"--search-interval", "search_interval", f.search_interval},
                           {"--path-speed", "path_speed", f.path_speed},
@@ -306,8 +311,9 @@ void add_export_command(CLI::App& app, int& rc) {
       return;
     }
     int joints = 0;
-    rc = write_output(m->motion.skeleton, m->motion.clip, f->to.path(), f->out, false, &joints);
-    if (rc == kOk) std::printf("wrote %s (%d joints, %d frames)\n", f->to.path().c_str(), joints, m->motion.clip.num_frames());
+    std::string onto;
+    rc = write_output(m->motion.skeleton, m->motion.clip, f->to.path(), f->out, false, &joints, nullptr, &onto);
+    if (rc == kOk) std::printf("wrote %s on %s (%d joints, %d frames)\n", f->to.path().c_str(), onto.c_str(), joints, m->motion.clip.num_frames());
   });
 }
 
@@ -454,7 +460,8 @@ void add_synth_command(CLI::App& app, int& rc) {
                 "How segments join: inertialize (offsets decay, no frames lost), or frames:N (N in-between frames cross-faded, after a jump to another clip)");
   c->add_option("--half-life", f->half_life, "Inertialization half-life in seconds")->check(within(0.001, 10));
   c->add_option("--threshold", f->threshold, "Only transitions with probability at least this (0: the database's own threshold)")->check(within(0, 1));
-  c->add_flag("--fix-feet", f->fix_feet, "Lock feet in contact with two-bone IK (also across joins)");
+  c->add_flag("--free-feet", f->free_feet, "Let the feet follow the motion as it is (default: feet in contact locked with two-bone IK, also across joins)");
+  c->add_flag("--fix-feet", f->fix_feet, "Lock feet in contact (the default; kept for scripts that say it)")->excludes("--free-feet")->group("");
   c->add_option("--unlock-radius", f->unlock_radius,
                 "--fix-feet: a locked foot this far (metres) from the motion's foot is released until its next contact (0: never)")
       ->check(within(0, 10))

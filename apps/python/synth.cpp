@@ -237,7 +237,7 @@ void bind_synth(py::module_& m) {
                  apply_steer_tuning(tuning, o);
                  return start_stepper<SteerStepper>(db, o, clip, frame, fix_feet, half_life, record);
                }),
-               py::arg("db"), py::kw_only(), py::arg("clip") = "", py::arg("frame") = 0, py::arg("fix_feet") = false, py::arg("blend") = "inertialize",
+               py::arg("db"), py::kw_only(), py::arg("clip") = "", py::arg("frame") = 0, py::arg("fix_feet") = true, py::arg("blend") = "inertialize",
                py::arg("half_life") = StreamOptions{}.half_life, py::arg("threshold") = 0.0, py::arg("tags") = std::vector<std::string>{},
                py::arg("tag_costs") = std::map<std::string, double>{}, py::arg("record") = false, py::arg("tuning") = py::none());
   bind_stepper_common(steering, "steered");
@@ -263,7 +263,7 @@ void bind_synth(py::module_& m) {
                  apply_match_tuning(tuning, o);
                  return start_stepper<MatchStepper>(db, o, clip, frame, fix_feet, half_life, record);
                }),
-               py::arg("db"), py::kw_only(), py::arg("clip") = "", py::arg("frame") = 0, py::arg("fix_feet") = false,
+               py::arg("db"), py::kw_only(), py::arg("clip") = "", py::arg("frame") = 0, py::arg("fix_feet") = true,
                py::arg("half_life") = StreamOptions{}.half_life, py::arg("tags") = std::vector<std::string>{}, py::arg("record") = false,
                py::arg("tuning") = py::none());
   bind_stepper_common(matching, "matched");

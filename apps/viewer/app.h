@@ -69,7 +69,7 @@ struct App {
   // The CLI's defaults (SynthOptions): the same database gives the same motion in both.
   float threshold = 0, half_life = static_cast<float>(SynthOptions{}.half_life), seconds = static_cast<float>(SynthOptions{}.seconds);
   int join = 0, in_between = 8, seed = 1, base_clip = 0;
-  bool fix_feet = false;
+  bool fix_feet = true;         // as synthesis: feet in contact locked by default
   int synth_index = -1;         // the character holding synthesized motion
   std::vector<int> synth_rows;  // its source row per frame
   std::vector<PlanStep> plan;

@@ -38,11 +38,12 @@ def test_random_walks_equal_the_cli(sample_db, tmp_path, seed):
 
 def test_joins_feet_and_base_equal_the_cli(sample_db, samples, tmp_path):
     same_as_cli(sample_db, tmp_path, ["--seed", 3, "--seconds", 6, "--blend", "frames:6", "--fix-feet"], seed=3, seconds=6, blend="frames:6", fix_feet=True)
-    clip, _ = same_as_cli(sample_db, tmp_path, ["--mode", "base", "--clip", "run", "--skeleton", "humanoid"], mode="base", clip="run", skeleton="humanoid")
+    clip, _ = same_as_cli(sample_db, tmp_path, ["--mode", "base", "--clip", "run", "--skeleton", "humanoid", "--free-feet"], mode="base", clip="run",
+                          skeleton="humanoid", fix_feet=False)
     mine, stored = clip.positions()[0], sample_db.clip("run").positions()[0]
     np.testing.assert_allclose(mine - mine[0] * [1, 0, 1], stored - stored[0] * [1, 0, 1], atol=1e-6)  # placed at the origin, the same pose
     # By default the output is on the rig the clips came from: the sample's own joints and pose.
-    on_rig, _ = same_as_cli(sample_db, tmp_path, ["--mode", "base", "--clip", "run"], mode="base", clip="run")
+    on_rig, _ = same_as_cli(sample_db, tmp_path, ["--mode", "base", "--clip", "run", "--free-feet"], mode="base", clip="run", fix_feet=False)
     source = segue.load(str(samples / "run.bvh"))
     assert on_rig.skeleton.names == source.skeleton.names
     mine, theirs = on_rig.positions(), source.positions()

@@ -28,7 +28,9 @@ const MotionDatabase& sample_db() {
 
 TEST(Stream, PlayingOnReproducesTheClip) {
   const MotionDatabase& db = sample_db();
-  MotionStream s(db, {});
+  StreamOptions free_feet;
+  free_feet.lock_feet = false;  // the clip exactly: no IK on it
+  MotionStream s(db, free_feet);
   const int first = db.info.clip_first_row[0];
   s.start(first, Ground{});
   const Clip& src = db.clips[0];

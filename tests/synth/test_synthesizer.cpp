@@ -114,8 +114,9 @@ TEST(Synth, FootLockingHoldsPlantedFeet) {
   SynthOptions o;
   o.seconds = 30;
   o.seed = 5;
+  o.lock_feet = false;
   auto free = synthesize(db, o);
-  o.lock_feet = true;
+  o.lock_feet = true;  // the default
   auto held = synthesize(db, o);
   ASSERT_TRUE(free.ok() && held.ok());
   EXPECT_EQ(free->source_row, held->source_row);
@@ -130,6 +131,7 @@ TEST(Synth, BaseMotionPlaysTheClip) {
   o.mode = SynthMode::Base;
   o.clip = "run";
   o.seconds = 100;
+  o.lock_feet = false;  // the clip exactly: no IK on it
   auto r = synthesize(db, o);
   ASSERT_TRUE(r.ok()) << r.error().to_string();
   const Clip& run = db.clips[std::find(db.info.clips.begin(), db.info.clips.end(), "run") - db.info.clips.begin()];
@@ -451,5 +453,26 @@ TEST(Synth, EveryFrameExcludedPlaysNothing) {
     auto r = synthesize(*db, o);
     ASSERT_FALSE(r.ok()) << "mode " << static_cast<int>(mode) << " played " << r->clip.num_frames() << " frames";
     EXPECT_NE(r.error().message.find("exclude"), std::string::npos) << r.error().message;
+  }
+}
+
+// Feet are planted by default (issue 29): default random walks on unseen data skate under 0.1 cm
+// per contact frame (0.29-0.31 unlocked on the shared Bandai set).
+TEST(Synth, FeetArePlantedByDefault) {
+  EXPECT_TRUE(SynthOptions{}.lock_feet);
+  const std::vector<std::string> files = test::bandai_dataset2();
+  if (files.empty()) GTEST_SKIP() << "shared data absent";
+  const std::string path = test::temp_path("feet_default.sqlite");
+  ASSERT_TRUE(build_database(path, files).ok());
+  auto db = load_database(path);
+  ASSERT_TRUE(db.ok());
+  for (std::uint64_t seed = 1; seed <= 5; ++seed) {
+    SynthOptions o;
+    o.seconds = 30;
+    o.seed = seed;
+    auto r = synthesize(*db, o);
+    ASSERT_TRUE(r.ok()) << r.error().to_string();
+    EXPECT_GT(r->report.contact_frames, 300) << seed;
+    EXPECT_LT(r->report.foot_skate_mean_cm, 0.1) << "seed " << seed;
   }
 }

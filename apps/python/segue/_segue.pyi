@@ -304,7 +304,7 @@ class _Controller:
 
 class Steering(_Controller):
     """Real-time steering by the motion graph, one frame per step()."""
-    def __init__(self, db: Database, *, clip: str = "", frame: int = 0, fix_feet: bool = False, blend: str = "inertialize", half_life: float = 0.1,
+    def __init__(self, db: Database, *, clip: str = "", frame: int = 0, fix_feet: bool = True, blend: str = "inertialize", half_life: float = 0.1,
                  threshold: float = 0.0, tags: Sequence[str] = (), tag_costs: Mapping[str, float] = {}, record: bool = False,
                  tuning: Optional[Mapping[str, float]] = None) -> None: ...
     @property
@@ -314,7 +314,7 @@ class Steering(_Controller):
 
 class Matching(_Controller):
     """Motion matching, one frame per step()."""
-    def __init__(self, db: Database, *, clip: str = "", frame: int = 0, fix_feet: bool = False, half_life: float = 0.1, tags: Sequence[str] = (),
+    def __init__(self, db: Database, *, clip: str = "", frame: int = 0, fix_feet: bool = True, half_life: float = 0.1, tags: Sequence[str] = (),
                  record: bool = False, tuning: Optional[Mapping[str, float]] = None) -> None: ...
     @property
     def searches(self) -> int:

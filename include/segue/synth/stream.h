@@ -32,7 +32,9 @@ struct StreamOptions {
   // A locked foot further than `unlock_radius` metres (on the ground) from the motion's foot is
   // released early and locks again only at its next contact (Holden's unlock radius): a turn or
   // a jump never drags a leg out straight. 0: only contacts release.
-  bool lock_feet = false;
+  // On by default in every mode (Lee et al. enforced contacts always; users expect planted feet
+  // without asking): --free-feet, fix_feet=False turn it off.
+  bool lock_feet = true;
   double release_half_life = 0.1;  // seconds
   double unlock_radius = 0.2;      // metres
 };
