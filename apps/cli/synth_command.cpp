@@ -272,6 +272,11 @@ int run_synth(const SynthFlags& f) {
     for (double x : rep.steer_settle_s) settle += (settle.empty() ? "" : " ") + std::to_string(x).substr(0, 4);
     std::printf("steering: heading settled after %s s per command; mean heading error once settled %.1f deg; step %.3f ms mean, %.3f ms max\n", settle.c_str(),
                 rep.steer_heading_error_deg, rep.steer_step_ms_mean, rep.steer_step_ms_max);
+    for (const auto& q : rep.requests)
+      std::printf(
+          "  at %.1f s toward %.0f deg at %.1f m/s: facing within 10 deg after %.2f s (off by %.0f deg at 1 s), %.2f m/s at 1.5 s, %.0f%% of frames "
+          "travelling backwards\n",
+          q.time, q.yaw_deg, q.speed, q.facing_settle_s, q.facing_error_at_1s_deg, q.speed_at_1_5s, 100 * q.backwards_share);
   }
   if (!f.report.empty()) {
     nlohmann::json j = report_to_json(rep, o, r->clip.frame_time());

@@ -217,6 +217,65 @@ void measure_steering(const SynthOptions& o, const Clip& clip, std::span<const i
   rep.steer_heading_error_deg = settled_n ? settled_sum / settled_n : 0;
 }
 
+// Long: per command, facing (from the hip line), speed and backward travel over the command's
+// frames (SynthReport::Request); one pass of forward kinematics, then a few lines per figure.
+void measure_requests(const MotionDatabase& db, const SynthOptions& o, const Clip& clip, SynthReport& rep) {
+  const Skeleton& sk = db.skeleton;
+  const int lf = sk.find("LeftFoot"), rf = sk.find("RightFoot");
+  const int lh = lf >= 0 && sk.parent(lf) >= 0 ? sk.parent(sk.parent(lf)) : -1, rh = rf >= 0 && sk.parent(rf) >= 0 ? sk.parent(sk.parent(rf)) : -1;
+  const int n = clip.num_frames();
+  if (lh < 0 || rh < 0 || n < 2) return;
+  const double dt = clip.frame_time(), unit = standard_metres_per_unit(sk);
+  // The hip line swings with each step (10-15 degrees at a run): averaged over 0.6 s, a gait
+  // cycle, so the facing is the body's, not the pelvis's phase.
+  std::vector<double> fx(static_cast<std::size_t>(n)), fz(static_cast<std::size_t>(n)), facing(static_cast<std::size_t>(n));
+  for (int k = 0; k < n; ++k) {
+    const auto p = fk_positions(sk, clip, k);
+    const Vec3 h = p[lh] - p[rh];  // left minus right: +X for a body facing +Z
+    const double len = std::hypot(h.x, h.z);
+    fx[k] = len > 0 ? -h.z / len : 0;
+    fz[k] = len > 0 ? h.x / len : 0;
+  }
+  const int half = std::max(1, static_cast<int>(std::lround(0.3 / dt)));
+  for (int k = 0; k < n; ++k) {
+    double x = 0, z = 0;
+    for (int q = std::max(0, k - half); q <= std::min(n - 1, k + half); ++q) x += fx[q], z += fz[q];
+    facing[k] = std::atan2(x, z);
+  }
+  const int w = std::max(1, static_cast<int>(std::lround(1.0 / 3.0 / dt)));
+  const auto speed_at = [&](int k) {  // m/s over the last w frames
+    const int a = std::max(0, k - w);
+    const Vec3 d = clip.translation(k, 0) - clip.translation(a, 0);
+    return k > a ? std::hypot(d.x, d.z) * unit / ((k - a) * dt) : 0.0;
+  };
+  const auto error_deg = [](double a, double b) { return std::fabs(std::remainder(a - b, 2 * kPi)) * 180 / kPi; };
+  for (std::size_t i = 0; i < o.steer.size(); ++i) {
+    const auto& c = o.steer[i];
+    const int a = std::clamp(static_cast<int>(std::lround(c.time / dt)), 0, n - 1),
+              b = i + 1 < o.steer.size() ? std::clamp(static_cast<int>(std::lround(o.steer[i + 1].time / dt)), a + 1, n) : n;
+    SynthReport::Request r;
+    r.time = c.time;
+    r.yaw_deg = c.yaw * 180 / kPi;
+    r.speed = c.speed;
+    int settle = b;
+    for (int k = b - 1; k >= a && error_deg(facing[k], c.yaw) < 10; --k) settle = k;
+    r.facing_settle_s = (settle - a) * dt;
+    r.facing_error_at_1s_deg = error_deg(facing[std::min(b - 1, a + static_cast<int>(std::lround(1.0 / dt)))], c.yaw);
+    const int at = std::min(b - 1, a + static_cast<int>(std::lround(1.5 / dt)));
+    double sum = 0;
+    int m = 0;
+    for (int k = std::max(a, at - w / 2 * 3 / 2); k <= std::min(b - 1, at + w / 2 * 3 / 2); ++k, ++m) sum += speed_at(k);
+    r.speed_at_1_5s = m ? sum / m : 0;
+    int back = 0;
+    for (int k = a; k < b; ++k) {
+      const Vec3 d = clip.translation(k, 0) - clip.translation(std::max(0, k - w), 0);
+      if (speed_at(k) > 0.2 && error_deg(std::atan2(d.x, d.z), facing[k]) > 90) ++back;
+    }
+    r.backwards_share = static_cast<double>(back) / (b - a);
+    rep.requests.push_back(r);
+  }
+}
+
 // Runs a controller (Steering or Matching) for n frames, the input of frame k from `input(k, root)`
 // (root: the output root's ground so far); stops early when `input` says so (returns false).
 template <typename Controller, typename Input>
@@ -343,6 +402,7 @@ Result<SynthResult> steer_script(const MotionDatabase& db, const SynthOptions& o
   rep.switches_per_second = secs > 0 ? static_cast<double>(rep.transitions.size()) / secs : 0;
   if (!along_path) {
     measure_steering(o, out.clip, command, rep);
+    measure_requests(db, o, out.clip, rep);
   } else {
     double sum = 0;
     for (int k = 0; k < out.clip.num_frames(); ++k) {
@@ -966,6 +1026,18 @@ nlohmann::json report_to_json(const SynthReport& r, const SynthOptions& o, doubl
   if (along)
     j["path"] = {{"rms_m", r.path_rms_m},         {"max_m", r.path_max_m},         {"length_m", r.path_length_m},
                  {"completed", r.path_completed}, {"too_tight", r.path_too_tight}, {"planning_seconds", r.planning_seconds}};
+  if (steered) {
+    nlohmann::json reqs = nlohmann::json::array();
+    for (const auto& q : r.requests)
+      reqs.push_back({{"time", q.time},
+                      {"direction_deg", q.yaw_deg},
+                      {"speed", q.speed},
+                      {"facing_settle_s", q.facing_settle_s},
+                      {"facing_error_at_1s_deg", q.facing_error_at_1s_deg},
+                      {"speed_at_1_5s", q.speed_at_1_5s},
+                      {"backwards_share", q.backwards_share}});
+    j["requests"] = reqs;
+  }
   if (steered)
     j["steering"] = {{"settle_seconds", r.steer_settle_s},
                      {"heading_error_deg", r.steer_heading_error_deg},

@@ -236,6 +236,16 @@ TEST(Cli, SynthAndExport) {
     EXPECT_FALSE(sj.contains("path") || sj.contains("matching") || sj.contains("seed")) << sj.dump();
     EXPECT_EQ(sj["inputs"]["steer"][1][1], 90);  // the script echoed: time, direction (degrees), speed
     EXPECT_EQ(sj["inputs"]["steer"][1][2], 1.3);
+    // Per request, what the body did: facing (hip line), speed reached, backward travel.
+    ASSERT_EQ(sj["requests"].size(), 3u);
+    EXPECT_EQ(sj["requests"][1]["direction_deg"], 90);
+    for (const auto& q : sj["requests"]) {
+      EXPECT_GE(q["backwards_share"].get<double>(), 0);
+      EXPECT_LE(q["backwards_share"].get<double>(), 1);
+      EXPECT_GT(q["speed_at_1_5s"].get<double>(), 0.3) << q;  // the samples walk at 1.1 m/s
+    }
+    EXPECT_LT(sj["requests"][0]["facing_error_at_1s_deg"].get<double>(), 20) << sj["requests"][0];
+    EXPECT_NE(s.out.find("travelling backwards"), std::string::npos) << s.out;
     std::ofstream(dir + "/bad.txt") << "0 0 1.3\n2 ninety 1.3\n";
     const CliRun bad = run("synth " + db + " --mode steer --steer " + dir + "/bad.txt --out " + dir + "/x.bvh");
     EXPECT_EQ(bad.code, 2);
