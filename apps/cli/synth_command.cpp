@@ -73,8 +73,9 @@ Result<std::string> mode_of(const SynthFlags& f, const std::string& chosen) {
     }
   }
   if (mode.empty()) mode = "random";
-  for (const char* flag : {"--search-interval", "--path-speed"})
-    if (f.given(flag) && mode != "match") return Error(std::string(flag) + " is an option of --mode match, not of --mode " + mode);
+  if (f.given("--search-interval") && mode != "match") return Error("--search-interval is an option of --mode match, not of --mode " + mode);
+  if (f.given("--path-speed") && mode != "match" && mode != "path")
+    return Error("--path-speed is an option of --mode path and --mode match along a path, not of --mode " + mode);
   if (f.given("--no-crop") && mode != "random") return Error("--no-crop applies to --mode random (a walk that reaches a dead end), not to --mode " + mode);
   if (f.given("--clip") && mode == "plan") return Error("--mode plan starts at its first step's clip; --clip is not used (give from_clip in the plan)");
   if (f.given("--frame") && !f.given("--clip") && mode != "plan") return Error("--frame needs --clip (the frame is of that clip)");
@@ -474,7 +475,9 @@ void add_synth_command(CLI::App& app, int& rc) {
   c->add_option("--search-interval", f->search_interval, "--mode match: seconds between searches (a sharp change of the request searches at once)")
       ->check(within(0.001, 10))
       ->capture_default_str();
-  c->add_option("--path-speed", f->path_speed, "--mode match --path: travel speed along the path, m/s")->check(within(0.1, 20))->capture_default_str();
+  c->add_option("--path-speed", f->path_speed, "--mode path and match: the speed to travel the path at, m/s (the start and the search keep to it)")
+      ->check(within(0.1, 20))
+      ->capture_default_str();
   c->add_option("--tags", f->tags,
                 "--mode random, path, steer: only frames tagged one of these (segue tag), inside their loops of transitions (default: every frame)")
       ->delimiter(',');

@@ -26,7 +26,7 @@ namespace {
 // path speed along a path, else walking.
 double start_speed(const SynthOptions& o) {
   if (!o.steer.empty()) return o.steer.front().speed;
-  if (o.mode == SynthMode::Match && !o.path.empty()) return o.path_speed;
+  if (!o.path.empty()) return o.path_speed;  // path, and match along a path
   return kWalkingSpeed;
 }
 
@@ -583,7 +583,7 @@ class PathFollower {
         D_(std::max(1, static_cast<int>(std::lround(o_.step / dt_)))),
         H_(std::max(1, static_cast<int>(std::lround(o_.lookahead / o_.step)))),
         by_action_(o_.search_actions && !S.db.cluster.empty()),
-        mu_(o_.progress_weight * unit_m),
+        lambda_(64 * o_.progress_weight),
         limit_(o_.path_correction * kPi / 180 * dt_) {}
 
   void run(const Ground& start_m, SynthReport& rep) {
@@ -610,6 +610,7 @@ class PathFollower {
     Ground m;
     double cost, s;  // squared deviation so far (square metres per frame); arc length reached
     int first_jump;  // -1: the first step played on; -2: the root (no step)
+    int frames = 0;  // played since the search's root
   };
 
   // Plays one step from (row, m): optionally jump first. False if it cannot (a clip ends).
@@ -627,6 +628,7 @@ class PathFollower {
       const auto [d, at] = path_.project(apply(n.m, Vec3{g.x, 0, g.z}), n.s - 0.5 / unit_m_, n.s + 2.0 / unit_m_);
       n.cost += d * d * unit_m_ * unit_m_;
       n.s = std::max(n.s, at);
+      ++n.frames;
       if (i + 1 == D_) break;
       if (!src_.can_play_on(n.row)) return !S_.options(n.row).empty();  // a short step, ending where it can jump
       ++n.row;
@@ -681,7 +683,17 @@ class PathFollower {
   // The best leaf's first move after H levels of the beam (-2: none could be played).
   int search() const {
     std::vector<Node> beam{{rows_.back(), m_cur_, 0, s_cur_, -2}};
-    const auto score = [&](const Node& x) { return x.cost - mu_ * x.s; };
+    // Deviation, plus the miss of the arc the path speed would have covered in the node's frames
+    // (squared metres, weighted by progress_weight x 64: a 0.1 m/s miss over the 1.33 s lookahead
+    // weighs as a 0.1 m deviation does). It replaced a reward for progress alone, which ran every
+    // path (3.2 m/s on a 10 m line on Bandai). Weights 4, 16 and 64 on Bandai's line:10, s:10,
+    // square:6, circle:3 and eight:3: at 4 the circle still runs (2.6 m/s); at 64 every shape is
+    // walked at 1.25-1.28 m/s, 0.016-0.082 m RMS (0.019-0.500 before).
+    const double v_units = o_.path_speed * dt_ / unit_m_;  // arc per frame at the path speed
+    const auto score = [&](const Node& x) {
+      const double miss = (x.s - s_cur_ - v_units * x.frames) * unit_m_;
+      return x.cost + lambda_ * miss * miss;
+    };
     for (int level = 0; level < H_; ++level) {
       std::vector<Node> next;
       for (const Node& b : beam)
@@ -733,8 +745,8 @@ class PathFollower {
   std::vector<Ground>& adjust_;  // per output frame: the placement change after it
   const int D_, H_;              // frames per step; steps looked ahead
   const bool by_action_;
-  const double mu_;     // reward per length unit of progress, against squared metres of deviation
-  const double limit_;  // the heading correction's most per frame, radians
+  const double lambda_;  // weight of the squared miss of the path speed's arc (square metres), against squared deviation
+  const double limit_;   // the heading correction's most per frame, radians
   Ground m_cur_;
   double s_cur_ = 0;  // arc length reached
 };

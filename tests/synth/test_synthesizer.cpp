@@ -1,5 +1,6 @@
 // Synthesis: deterministic walks, aligned roots, plans checked against the database, joins.
 #include "segue/synth/synthesizer.h"
+#include "segue/clip/units.h"
 #include "segue/synth/inputs.h"
 #include "segue/synth/steering.h"
 
@@ -474,5 +475,32 @@ TEST(Synth, FeetArePlantedByDefault) {
     ASSERT_TRUE(r.ok()) << r.error().to_string();
     EXPECT_GT(r->report.contact_frames, 300) << seed;
     EXPECT_LT(r->report.foot_skate_mean_cm, 0.1) << "seed " << seed;
+  }
+}
+
+// Paths are walked unless a speed is asked (issue 29: a 10 m path was run at 2.9 m/s): the beam
+// search keeps to path_speed, and the start fits it. The samples walk at 1.1 m/s and run at 3.
+TEST(Synth, APathIsTravelledAtThePathSpeed) {
+  const MotionDatabase& db = sample_db();
+  const double unit = standard_metres_per_unit(db.skeleton);
+  for (const double speed : {1.3, 3.0}) {
+    SynthOptions o;
+    o.mode = SynthMode::Path;
+    o.seconds = 0;
+    o.path_speed = speed;
+    auto p = path_shape("line:12");
+    ASSERT_TRUE(p.ok());
+    o.path = *p;
+    auto r = synthesize(db, o);
+    ASSERT_TRUE(r.ok()) << r.error().to_string();
+    EXPECT_TRUE(r->report.path_completed) << speed;
+    const Vec3 a = r->clip.translation(0, 0), b = r->clip.translation(r->clip.num_frames() - 1, 0);
+    const double mean = std::hypot(b.x - a.x, b.z - a.z) * unit / r->clip.duration();
+    std::printf("line:12 at path_speed %.1f: %.2f m/s, %.3f m RMS\n", speed, mean, r->report.path_rms_m);
+    if (speed < 2) {
+      EXPECT_NEAR(mean, 1.1, 0.3);  // the walk (it was 3.2 m/s on Bandai's line:10 before)
+    } else {
+      EXPECT_GT(mean, 1.8);  // runs for much of it (the walk start's first steps included)
+    }
   }
 }

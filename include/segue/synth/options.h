@@ -13,14 +13,14 @@
 //   steer           [[time_s, direction_deg, speed_m_s], ...], or a script's text
 //   blend           "inertialize" or "frames:N" (in-between frames, 0..120)               inertialize
 //   half_life       inertialization, seconds [0.001, 10]                                    0.1
-//   fix_feet, unlock_radius, release_half_life   foot locking (stream.h)                    false, 0.2, 0.1
+//   fix_feet, unlock_radius, release_half_life   foot locking (stream.h)                    true, 0.2, 0.1
 //   threshold       raise the database's threshold [0, 1] (0: as built)                     0
 //   crop            random: stop at a dead end (false: hold the last frame)                 true
 //   tags, tag_costs frames by tags, and {tag: factor > 0} costs (database/tags.h)            [], {}
 //   min_segment, mean_segment   random walks, seconds                                       0.5, 1
 //   beam, search_step, lookahead, progress_weight, carrot, path_correction, search_actions
 //                   path following                                       32, 0.33, 1.33, 1, 1, 90, false
-//   path_speed      match along a path, m/s [0.1, 20]                                       1.3
+//   path_speed      path, and match along a path: the speed to keep, m/s [0.1, 20]         1.3
 //   steering        {SteerTuning's fields} (steering.h)
 //   matching        {MatchTuning's fields} (matching.h); "search_interval" may also be given
 //                   at the top level, as `segue synth --search-interval` takes it
