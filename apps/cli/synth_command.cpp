@@ -255,6 +255,18 @@ int run_synth(const SynthFlags& f) {
       r->clip.num_frames(), r->clip.num_frames() == 1 ? "" : "s", r->clip.duration(), rep.transitions.size(), rep.transitions.size() == 1 ? "" : "s",
       rep.cropped ? ", cropped at a dead end" : "", rep.discontinuity_max, rep.foot_skate_mean_cm, rep.foot_skate_max_cm, rep.contact_frames,
       rep.seconds_taken * 1e3);
+  if (o.mode == SynthMode::Random && !rep.kinds.empty()) {
+    // The kinds of motion played against their share of the data (balance_kinds), largest first.
+    std::vector<SynthReport::KindShare> k = rep.kinds;
+    std::sort(k.begin(), k.end(), [](const auto& a, const auto& b) { return a.share > b.share; });
+    std::string line;
+    for (std::size_t i = 0; i < k.size() && i < 5; ++i) {
+      char b[200];
+      std::snprintf(b, sizeof b, "%s%s %.0f%% (%.0f%% of the data)", i ? ", " : "", k[i].kind.c_str(), 100 * k[i].share, 100 * k[i].data_share);
+      line += b;
+    }
+    std::printf("kinds of motion: %s%s\n", line.c_str(), k.size() > 5 ? ", ..." : "");
+  }
   if (o.mode == SynthMode::Match && !o.path.empty())
     std::printf("path %.1f m %s: root within %.3f m RMS (max %.3f m) of it\n", rep.path_length_m, rep.path_completed ? "completed" : "NOT completed",
                 rep.path_rms_m, rep.path_max_m);

@@ -136,7 +136,8 @@ Status steer_from_json(const nlohmann::json& v, SynthOptions& o, const std::stri
 
 constexpr const char* kKeys =
     "mode, clip, frame, seconds, seed, plan, path, steer, blend, half_life, fix_feet, unlock_radius, release_half_life, threshold, crop, tags, tag_costs, "
-    "min_segment, mean_segment, beam, search_step, lookahead, progress_weight, carrot, path_correction, search_actions, path_speed, search_interval, steering, "
+    "min_segment, mean_segment, beam, search_step, lookahead, progress_weight, carrot, path_correction, search_actions, path_speed, search_interval, "
+    "balance_kinds, steering, "
     "matching";
 
 // One key of synth_options_from_json; false when the key is not an option.
@@ -171,6 +172,8 @@ Result<bool> apply_key(const std::string& k, const nlohmann::json& v, SynthOptio
     o.lock_feet = v.get<bool>();
   else if (k == "crop")
     o.crop = v.get<bool>();
+  else if (k == "balance_kinds")
+    o.balance_kinds = v.get<bool>();
   else if (k == "tags")
     o.limits.tags = v.get<std::vector<std::string>>();
   else if (k == "tag_costs")
@@ -249,6 +252,7 @@ nlohmann::json synth_options_to_json(const SynthOptions& o) {
                       {"blend", join_name(o)},
                       {"fix_feet", o.lock_feet},
                       {"crop", o.crop},
+                      {"balance_kinds", o.balance_kinds},
                       {"tags", o.limits.tags},
                       {"tag_costs", o.limits.costs},
                       {"beam", o.beam},

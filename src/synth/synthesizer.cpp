@@ -3,6 +3,7 @@
 #include "segue/database/actions.h"
 
 #include <algorithm>
+#include <cctype>
 #include <chrono>
 #include <map>
 #include <cmath>
@@ -789,9 +790,61 @@ void play_plan(const Source& S, const PlanRows& plan, std::vector<int>& rows, Sy
 // Stage 2 for --mode random: plays on, and after at least o.min_segment seconds jumps with a rate
 // that makes segments o.mean_segment long on average, to a transition drawn by probability;
 // never leaving the largest strongly connected component. Stops at a dead end (rep.cropped).
+// A clip's kind: its name without a trailing number or "_mirror" (walk_normal_003 -> walk_normal).
+std::string kind_of_clip(std::string name) {
+  const std::string mirror = "_mirror";
+  if (name.size() > mirror.size() && name.compare(name.size() - mirror.size(), mirror.size(), mirror) == 0) name.resize(name.size() - mirror.size());
+  std::size_t end = name.size();
+  while (
+      end > 0 &&
+      (std::isdigit(static_cast<unsigned char>(name[end - 1])) || name[end - 1] == '_' || name[end - 1] == '-' || name[end - 1] == '.' || name[end - 1] == ' '))
+    --end;
+  return end > 0 ? name.substr(0, end) : name;
+}
+
+// Each kind's share of the frames a walk may play (its component's), and per clip its kind.
+struct KindShares {
+  std::vector<int> of_clip;       // clip -> kind
+  std::vector<std::string> name;  // kind -> name
+  std::vector<double> target;     // kind -> share of the component's frames
+  explicit KindShares(const Source& S) {
+    std::map<std::string, int> index;
+    for (const std::string& c : S.db.info.clips) {
+      const auto [it, fresh] = index.try_emplace(kind_of_clip(c), static_cast<int>(name.size()));
+      if (fresh) name.push_back(it->first);
+      of_clip.push_back(it->second);
+    }
+    target.assign(name.size(), 0);
+    double all = 0;
+    for (int r = 0; r < S.db.info.frames; ++r)
+      if (S.src.in_scc(r) && !S.src.excluded(r)) target[static_cast<std::size_t>(of_clip[static_cast<std::size_t>(S.src.clip_of(r))])] += 1, all += 1;
+    for (double& t : target) t = all > 0 ? t / all : 0;
+  }
+};
+
 void random_walk(const Source& S, std::vector<int>& rows, SynthReport& rep) {
   const SynthOptions& o = S.o;
   const DatabaseRows& src = S.src;
+  // Kind balance: an option into kind k is drawn with its probability times target_k / played_k
+  // (clamped to [1/4, 4]; played counts start at 10 s of the target mix, so the first choices
+  // follow the graph). Squared and clamped to [1/64, 64] it came closer to the mix (run 9.8% of an
+  // hour on Bandai against 7%) but took worse joins (1.42 on a 60 s walk that scores 0.95 now). A walk then spends about each kind's share of the data on it, where the
+  // graph alone keeps to the best-connected kinds (SynthOptions::balance_kinds).
+  const KindShares kinds(S);
+  std::vector<double> played(kinds.name.size());
+  const double prior = 10 / S.dt;
+  for (std::size_t k = 0; k < played.size(); ++k) played[k] = kinds.target[k] * prior;
+  double played_all = prior;
+  const auto count = [&](int row) {
+    played[static_cast<std::size_t>(kinds.of_clip[static_cast<std::size_t>(src.clip_of(row))])] += 1;
+    played_all += 1;
+  };
+  const auto balance = [&](int row) {
+    if (!o.balance_kinds) return 1.0;
+    const std::size_t k = static_cast<std::size_t>(kinds.of_clip[static_cast<std::size_t>(src.clip_of(row))]);
+    const double have = played[k] / played_all;
+    return std::clamp(have > 0 ? kinds.target[k] / have : 4.0, 0.25, 4.0);
+  };
   std::mt19937_64 rng(o.seed);
   const auto uniform = [&rng] { return static_cast<double>(rng() >> 11) * 0x1.0p-53; };
   const int min_play = std::max(1, static_cast<int>(std::lround(o.min_segment / S.dt)));
@@ -804,6 +857,7 @@ void random_walk(const Source& S, std::vector<int>& rows, SynthReport& rep) {
     const bool want = !can_play_on || (since >= min_play && !opts.empty() && uniform() < p_jump);
     if (!want) {
       rows.push_back(r + 1);
+      count(r + 1);
       ++since;
       continue;
     }
@@ -811,8 +865,8 @@ void random_walk(const Source& S, std::vector<int>& rows, SynthReport& rep) {
       rep.cropped = true;  // a dead end: stop here
       break;
     }
-    // Drawn by P / the cost factor of where it lands (tag costs; 1 without).
-    const auto weight = [&](const Transition* t) { return static_cast<double>(t->probability) / src.cost(t->to); };
+    // Drawn by P / the cost factor of where it lands (tag costs; 1 without), times its kind's balance.
+    const auto weight = [&](const Transition* t) { return static_cast<double>(t->probability) / src.cost(t->to) * balance(t->to); };
     double total = 0;
     for (const Transition* t : opts) total += weight(t);
     double u = uniform() * total;
@@ -824,8 +878,14 @@ void random_walk(const Source& S, std::vector<int>& rows, SynthReport& rep) {
       }
     S.record_jump(rep, static_cast<int>(rows.size()), r, pick->to, static_cast<double>(pick->probability));
     rows.push_back(pick->to);
+    count(pick->to);
     since = 0;
   }
+  std::vector<double> share(kinds.name.size(), 0);
+  for (const int r : rows) share[static_cast<std::size_t>(kinds.of_clip[static_cast<std::size_t>(src.clip_of(r))])] += 1;
+  for (std::size_t k = 0; k < share.size(); ++k)
+    if (kinds.target[k] > 0 || share[k] > 0)
+      rep.kinds.push_back({kinds.name[k], kinds.target[k], rows.empty() ? 0 : share[k] / static_cast<double>(rows.size())});
 }
 
 // Stage 3: frames from rows: aligned segments joined (the output starts above the origin at the
@@ -1034,6 +1094,9 @@ nlohmann::json report_to_json(const SynthReport& r, const SynthOptions& o, doubl
   if (o.mode == SynthMode::Random) {
     j["seed"] = o.seed;
     j["cropped_at_dead_end"] = r.cropped;
+    nlohmann::json kinds = nlohmann::json::array();
+    for (const auto& k : r.kinds) kinds.push_back({{"kind", k.kind}, {"data_share", k.data_share}, {"share", k.share}});
+    j["kinds"] = kinds;
   }
   if (along)
     j["path"] = {{"rms_m", r.path_rms_m},         {"max_m", r.path_max_m},         {"length_m", r.path_length_m},

@@ -504,3 +504,34 @@ TEST(Synth, APathIsTravelledAtThePathSpeed) {
     }
   }
 }
+
+// Random walks play each kind of motion about its share of the data (issue 29: an hour on Bandai
+// spent 80% of its transitions on runs and dashes when it started in a dash, 54% of its frames on
+// walks that are 32% of the data when it started walking), and the report says the shares.
+TEST(Synth, RandomWalksFollowTheDatasMixOfKinds) {
+  const std::vector<std::string> files = test::bandai_dataset2();
+  if (files.empty()) GTEST_SKIP() << "shared data absent";
+  const std::string path = test::temp_path("kinds.sqlite");
+  ASSERT_TRUE(build_database(path, files).ok());
+  auto db = load_database(path);
+  ASSERT_TRUE(db.ok());
+  SynthOptions o;
+  o.seconds = 900;
+  o.seed = 2;
+  o.balance_kinds = false;
+  auto free = synthesize(*db, o);
+  o.balance_kinds = true;
+  auto held = synthesize(*db, o);
+  ASSERT_TRUE(free.ok() && held.ok());
+  const auto gap = [](const SynthReport& r) {
+    double worst = 0;
+    for (const auto& k : r.kinds) worst = std::max(worst, std::abs(k.share - k.data_share));
+    return worst;
+  };
+  ASSERT_FALSE(held->report.kinds.empty());
+  double shares = 0;
+  for (const auto& k : held->report.kinds) shares += k.share;
+  EXPECT_NEAR(shares, 1.0, 1e-9);
+  std::printf("largest gap between a kind's share of the walk and of the data: %.3f balanced, %.3f not\n", gap(held->report), gap(free->report));
+  EXPECT_LT(gap(held->report), 0.75 * gap(free->report));
+}

@@ -16,6 +16,7 @@
 //   fix_feet, unlock_radius, release_half_life   foot locking (stream.h)                    true, 0.2, 0.1
 //   threshold       raise the database's threshold [0, 1] (0: as built)                     0
 //   crop            random: stop at a dead end (false: hold the last frame)                 true
+//   balance_kinds   random: each kind of clip about its share of the frames                  true
 //   tags, tag_costs frames by tags, and {tag: factor > 0} costs (database/tags.h)            [], {}
 //   min_segment, mean_segment   random walks, seconds                                       0.5, 1
 //   beam, search_step, lookahead, progress_weight, carrot, path_correction, search_actions
@@ -79,6 +80,11 @@ struct SynthOptions : StreamOptions {
   // A walk that reaches a dead end anyway (an unpruned database) stops there (crop) or holds its
   // last frame for the rest of `seconds`.
   bool crop = true;
+  // Random walks: each kind of motion (clips by name without their trailing number: walk_001 and
+  // walk_002 are one kind) gets about its share of the database's frames (synthesizer.cpp,
+  // random_walk). Without it a walk keeps to the best-connected kinds: an hour on the shared
+  // Bandai set spent 54% on walks that are 32% of the data, 3.6% on runs that are 19%.
+  bool balance_kinds = true;
   // Path following: a polyline on the ground (x, z in metres; the motion starts at its first
   // point, facing along it). A beam search over the graph looks `lookahead` seconds ahead in
   // steps of `step` seconds, minimizing the root's squared distance to the path while rewarding

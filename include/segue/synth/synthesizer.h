@@ -68,6 +68,13 @@ struct SynthReport {
     double facing_settle_s = 0, facing_error_at_1s_deg = 0, speed_at_1_5s = 0, backwards_share = 0;
   };
   std::vector<Request> requests;
+  // Random walks: per kind of clip (its name without the trailing number), its share of the
+  // database's frames in the walk's component and its share of the walk's frames.
+  struct KindShare {
+    std::string kind;
+    double data_share = 0, share = 0;
+  };
+  std::vector<KindShare> kinds;
   double switches_per_second = 0;  // steering's transitions, matching's switches
   // Matching: searches made and their wall time (micro-seconds).
   long long match_searches = 0;
