@@ -42,59 +42,44 @@ bpy.ops.wm.save_as_mainfile(filepath=out, compress=True)
 print('segue: saved', out)
 )PY";
 
-// Imports argv[-3] (glTF binary with the body), saves argv[-1]; argv[-2] is the frame rate.
+// Imports argv[-3] (glTF binary with the body); argv[-2] is the frame rate. argv[-1] ending in
+// .fbx: exported as binary FBX by Blender's exporter, not Assimp's (Debian 12's Assimp 5.2.5
+// writes binary FBX that no reader takes back, assimp#4686: "block offset is out of range" on
+// its own output, and its ASCII FBX is refused by Blender's importer); else saved as a scene.
 constexpr const char* kGltfScript = R"PY(
 import bpy, sys
 import numpy
 # Blender 3.4's glTF importer uses numpy.bool (skinned meshes), which NumPy 1.24 (Debian 12) removed.
 if not hasattr(numpy, 'bool'): numpy.bool = bool
 glb, fps, out = sys.argv[sys.argv.index('--') + 1:]
+fbx = out.endswith('.fbx')
 bpy.ops.wm.read_factory_settings(use_empty=True)
 scene = bpy.context.scene
 scene.render.fps = max(1, round(float(fps)))
 scene.render.fps_base = scene.render.fps / float(fps)
 r = bpy.ops.import_scene.gltf(filepath=glb)
 assert r == {'FINISHED'}, r
-# Keys on frames 1..N, as the BVH path writes them (the importer starts at frame 0).
-for act in bpy.data.actions:
-    for fc in act.fcurves:
-        for kp in fc.keyframe_points:
-            kp.co.x += 1
-            kp.handle_left.x += 1
-            kp.handle_right.x += 1
+if not fbx:
+    # Keys on frames 1..N, as the BVH path writes them (the importer starts at frame 0).
+    for act in bpy.data.actions:
+        for fc in act.fcurves:
+            for kp in fc.keyframe_points:
+                kp.co.x += 1
+                kp.handle_left.x += 1
+                kp.handle_right.x += 1
 acts = list(bpy.data.actions)
 if acts:
     lo, hi = acts[0].frame_range
     scene.frame_start, scene.frame_end = int(round(lo)), int(round(hi))
-bpy.ops.wm.save_as_mainfile(filepath=out, compress=True)
-print('segue: saved', out)
-)PY";
-
-// Imports argv[-3] (glTF binary with the body), exports argv[-1] as binary FBX; argv[-2] is the
-// frame rate. Blender's exporter, not Assimp's: Debian 12's Assimp 5.2.5 writes binary FBX that
-// no reader takes back (assimp#4686: "block offset is out of range" on its own output), and its
-// ASCII FBX is refused by Blender's importer.
-constexpr const char* kFbxScript = R"PY(
-import bpy, sys
-import numpy
-if not hasattr(numpy, 'bool'): numpy.bool = bool
-glb, fps, out = sys.argv[sys.argv.index('--') + 1:]
-bpy.ops.wm.read_factory_settings(use_empty=True)
-scene = bpy.context.scene
-scene.render.fps = max(1, round(float(fps)))
-scene.render.fps_base = scene.render.fps / float(fps)
-r = bpy.ops.import_scene.gltf(filepath=glb)
-assert r == {'FINISHED'}, r
-acts = list(bpy.data.actions)
-if acts:
-    lo, hi = acts[0].frame_range
-    scene.frame_start, scene.frame_end = int(round(lo)), int(round(hi))
-# Every frame keyed as it is (no simplification), no leaf bones added, Y up and -Z forward as
-# engines and Blender's own importer expect; textures embedded so the file travels alone.
-r = bpy.ops.export_scene.fbx(filepath=out, object_types={'ARMATURE', 'MESH'}, add_leaf_bones=False, bake_anim=True, bake_anim_use_all_actions=False,
-                             bake_anim_use_nla_strips=False, bake_anim_force_startend_keying=True, bake_anim_simplify_factor=0.0,
-                             apply_unit_scale=True, axis_forward='-Z', axis_up='Y', path_mode='COPY', embed_textures=True)
-assert r == {'FINISHED'}, r
+if fbx:
+    # Every frame keyed as it is (no simplification), no leaf bones added, Y up and -Z forward as
+    # engines and Blender's own importer expect; textures embedded so the file travels alone.
+    r = bpy.ops.export_scene.fbx(filepath=out, object_types={'ARMATURE', 'MESH'}, add_leaf_bones=False, bake_anim=True, bake_anim_use_all_actions=False,
+                                 bake_anim_use_nla_strips=False, bake_anim_force_startend_keying=True, bake_anim_simplify_factor=0.0,
+                                 apply_unit_scale=True, axis_forward='-Z', axis_up='Y', path_mode='COPY', embed_textures=True)
+    assert r == {'FINISHED'}, r
+else:
+    bpy.ops.wm.save_as_mainfile(filepath=out, compress=True)
 print('segue: saved', out)
 )PY";
 
@@ -185,7 +170,7 @@ Status save_blend_from_gltf(const std::string& glb_path, double fps, const std::
 
 Status save_fbx_from_gltf(const std::string& glb_path, double fps, const std::string& path, const BlenderOptions& o) {
   const std::string base = std::filesystem::absolute(path).string() + ".tmp" + std::to_string(::getpid());
-  return run_blender_save(kFbxScript, std::filesystem::absolute(glb_path).string(), fps, base, path, o, ".fbx");
+  return run_blender_save(kGltfScript, std::filesystem::absolute(glb_path).string(), fps, base, path, o, ".fbx");
 }
 
 Status open_in_blender(const std::string& blend_path, const BlenderOptions& o) {
