@@ -461,12 +461,8 @@ TEST(Synth, EveryFrameExcludedPlaysNothing) {
 // per contact frame (0.29-0.31 unlocked on the shared Bandai set).
 TEST(Synth, FeetArePlantedByDefault) {
   EXPECT_TRUE(SynthOptions{}.lock_feet);
-  const std::vector<std::string> files = test::bandai_dataset2();
-  if (files.empty()) GTEST_SKIP() << "shared data absent";
-  const std::string path = test::temp_path("feet_default.sqlite");
-  ASSERT_TRUE(build_database(path, files).ok());
-  auto db = load_database(path);
-  ASSERT_TRUE(db.ok());
+  const MotionDatabase* db = bandai_db();
+  if (!db) GTEST_SKIP() << "shared data absent";
   for (std::uint64_t seed = 1; seed <= 5; ++seed) {
     SynthOptions o;
     o.seconds = 30;
@@ -509,12 +505,8 @@ TEST(Synth, APathIsTravelledAtThePathSpeed) {
 // spent 80% of its transitions on runs and dashes when it started in a dash, 54% of its frames on
 // walks that are 32% of the data when it started walking), and the report says the shares.
 TEST(Synth, RandomWalksFollowTheDatasMixOfKinds) {
-  const std::vector<std::string> files = test::bandai_dataset2();
-  if (files.empty()) GTEST_SKIP() << "shared data absent";
-  const std::string path = test::temp_path("kinds.sqlite");
-  ASSERT_TRUE(build_database(path, files).ok());
-  auto db = load_database(path);
-  ASSERT_TRUE(db.ok());
+  const MotionDatabase* db = bandai_db();
+  if (!db) GTEST_SKIP() << "shared data absent";
   SynthOptions o;
   o.seconds = 900;
   o.seed = 2;
