@@ -72,7 +72,7 @@ segue_library(segue_database SOURCES src/database/database.cpp src/database/tags
 segue_library(segue_sample SOURCES src/sample/locomotion.cpp DEPS segue_anim)
 find_package(TinyGLTF REQUIRED)
 segue_library(segue_gltf SOURCES src/io/gltf.cpp DEPS segue_io TinyGLTF::TinyGLTF nlohmann_json::nlohmann_json)
-segue_library(segue_synth SOURCES src/synth/ground.cpp src/synth/stream.cpp src/synth/steering.cpp src/synth/matching.cpp src/synth/synthesizer.cpp src/synth/options.cpp src/synth/inputs.cpp src/synth/spline.cpp DEPS segue_database segue_match nlohmann_json::nlohmann_json)
+segue_library(segue_synth SOURCES src/synth/ground.cpp src/synth/join_score.cpp src/synth/stream.cpp src/synth/steering.cpp src/synth/matching.cpp src/synth/synthesizer.cpp src/synth/options.cpp src/synth/inputs.cpp src/synth/spline.cpp DEPS segue_database segue_match nlohmann_json::nlohmann_json)
 segue_library(segue_view SOURCES src/view/camera.cpp src/view/scene.cpp src/view/framing.cpp src/view/mannequin.cpp DEPS segue_anim segue_retarget)
 # The GL side of the viewer: found packages switch it on (SEGUE_SETUP_MINIMAL machines build without).
 find_package(PkgConfig)

@@ -42,7 +42,7 @@ struct SynthFlags {
   int frame = defaults.start_frame;
   double seconds = defaults.seconds, half_life = defaults.half_life, threshold = defaults.min_probability, progress = defaults.progress_weight,
          lookahead = defaults.lookahead, search_interval = defaults.matching.search_interval, unlock_radius = defaults.unlock_radius,
-         path_speed = defaults.path_speed;
+         path_speed = defaults.path_speed, max_join = defaults.max_join_score;
   bool fix_feet = defaults.lock_feet, free_feet = false, crop = defaults.crop, no_crop = false;
   std::uint64_t seed = defaults.seed;
   OutFlags out_flags;
@@ -153,6 +153,7 @@ Result<nlohmann::json> flags_json(const SynthFlags& f, const std::string& mode) 
                           {"--fix-feet", "fix_feet", true},
                           {"--free-feet", "fix_feet", false},
                           {"--unlock-radius", "unlock_radius", f.unlock_radius},
+                          {"--max-join", "max_join_score", f.max_join},
                           {"--search-interval", "search_interval", f.search_interval},
                           {"--path-speed", "path_speed", f.path_speed},
                           {"--progress-weight", "progress_weight", f.progress},
@@ -481,8 +482,13 @@ void add_synth_command(CLI::App& app, int& rc) {
   c->add_flag("--free-feet", f->free_feet, "Let the feet follow the motion as it is (default: feet in contact locked with two-bone IK, also across joins)");
   c->add_flag("--fix-feet", f->fix_feet, "Lock feet in contact (the default; kept for scripts that say it)")->excludes("--free-feet")->group("");
   c->add_option("--unlock-radius", f->unlock_radius,
-                "--fix-feet: a locked foot this far (metres) from the motion's foot is released until its next contact (0: never)")
+                "Locked feet: a locked foot this far (metres) from the motion's foot is released until its next contact (0: never)")
       ->check(within(0, 10))
+      ->capture_default_str();
+  c->add_option("--max-join", f->max_join,
+                "Refuse jumps whose join would score above this (the report's discontinuity; 1.0: the source clips' own 1% most abrupt), taking the next "
+                "choice; forced only at a clip's end with nothing better (0: no limit)")
+      ->check(within(0, 1000))
       ->capture_default_str();
   c->add_option("--search-interval", f->search_interval, "--mode match: seconds between searches (a sharp change of the request searches at once)")
       ->check(within(0.001, 10))

@@ -198,31 +198,69 @@ void Matching::step(const SteerInput& in) {
     query_us_sum_ += query_us_.back();
     timer_ = o_.search_interval;
     if (best.row >= 0 && best.row != r) {
-      next = best.row + 1;  // allowed rows play on (MatchSearch::build)
-      switches_.push_back({frames_, r, next, inc.cost, best.cost});
+      const MatchIndex::Match pick = guarded(best, inc, incumbent_ok, r);
+      if (pick.row >= 0) {
+        next = pick.row + 1;  // allowed rows play on (MatchSearch::build)
+        switches_.push_back({frames_, r, next, inc.cost, pick.cost});
+      } else {
+        timer_ = 0;  // every better row's join refused: play on and search again next frame
+      }
     }
   }
   if (next < 0) next = rows.can_play_on(r) && !rows.excluded(r + 1) ? r + 1 : r;  // nothing better: play on (or hold)
   stream_.push(next);
   ++frames_;
-  if (o_.max_correction > 0) {
-    // The playing frame's travel over the next trajectory point (its own features) against the
-    // simulation's: what the character will do against what is wanted. (Against the facing instead,
-    // a clip whose travel leans off its root's heading kept that lean: docs/design_figures.md.)
-    const Ground g = stream_.ground();
-    double lean = 0;
-    if (travel_at_ >= 0) {
-      const float* f = stream_.rows().db().match_features.data() +
-          static_cast<std::size_t>(stream_.row()) * static_cast<std::size_t>(search_->schema().values()) + travel_at_;
-      if (std::hypot(static_cast<double>(f[0]), static_cast<double>(f[1])) * unit_m_ > 0.05)
-        lean = std::atan2(static_cast<double>(f[0]), static_cast<double>(f[1]));
+  if (o_.max_correction > 0) stream_.adjust_placement(correction(stream_, svx_, svz_, syaw_));
+}
+
+// The search's best row, or (its join refused by the stream, StreamOptions::max_join_score) the
+// best of the next rows that still beat the incumbent and whose join is allowed; none: no row
+// (play on), or where the incumbent cannot play on, the lowest-scoring of them.
+MatchIndex::Match Matching::guarded(const MatchIndex::Match& best, const MatchIndex::Match& inc, bool incumbent_ok, int r) const {
+  if (stream_.max_join_score() <= 0) return best;
+  // The next frame's correction: the simulation one frame on toward the same request.
+  const MotionStream::Between between = [&](const MotionStream& s) {
+    double x = sx_, vx = svx_, ax = sax_, z = sz_, vz = svz_, az = saz_, q = syaw_, w = sw_;
+    const double yv = damping(o_.velocity_half_life), yf = damping(o_.facing_half_life);
+    spring_velocity(x, vx, ax, last_vx_, yv, dt_);
+    spring_velocity(z, vz, az, last_vz_, yv, dt_);
+    spring_angle(q, w, last_yaw_, yf, dt_);
+    return o_.max_correction > 0 ? correction(s, vx, vz, q) : Ground{};
+  };
+  double lowest_score = stream_.join_score(best.row + 1, between);
+  if (lowest_score <= stream_.max_join_score()) return best;
+  MatchIndex::Match lowest = best;
+  // A full scan, made only when the best is refused (a few percent of the switches).
+  for (const MatchIndex::Match& m : search_->index().best(query_, 16)) {
+    if (m.row == best.row || (m.row >= r - skip_ && m.row <= r + skip_)) continue;
+    if (incumbent_ok && m.cost + static_cast<float>(o_.continue_bias) >= inc.cost) break;  // best first: no more beat it
+    const double score = stream_.join_score(m.row + 1, between);
+    if (score <= stream_.max_join_score()) return m;
+    if (score < lowest_score) {
+      lowest_score = score;
+      lowest = m;
     }
-    const double want = std::hypot(svx_, svz_) * unit_m_ > 0.1 ? std::atan2(svx_, svz_) : syaw_;
-    const double miss = std::remainder(want - (g.yaw + lean), 2 * kPi);
-    const double limit = o_.max_correction * kPi / 180 * dt_;
-    const double turn = std::clamp(miss * dt_ / std::max(dt_, o_.correction_time), -limit, limit);
-    stream_.adjust_placement(rotation_about(g.x, g.z, turn));
   }
+  return incumbent_ok ? MatchIndex::Match{} : lowest;
+}
+
+Ground Matching::correction(const MotionStream& s, double svx, double svz, double syaw) const {
+  // The playing frame's travel over the next trajectory point (its own features) against the
+  // simulation's: what the character will do against what is wanted. (Against the facing instead,
+  // a clip whose travel leans off its root's heading kept that lean: docs/design_figures.md.)
+  const Ground g = s.ground();
+  double lean = 0;
+  if (travel_at_ >= 0) {
+    const float* f =
+        s.rows().db().match_features.data() + static_cast<std::size_t>(s.row()) * static_cast<std::size_t>(search_->schema().values()) + travel_at_;
+    if (std::hypot(static_cast<double>(f[0]), static_cast<double>(f[1])) * unit_m_ > 0.05)
+      lean = std::atan2(static_cast<double>(f[0]), static_cast<double>(f[1]));
+  }
+  const double want = std::hypot(svx, svz) * unit_m_ > 0.1 ? std::atan2(svx, svz) : syaw;
+  const double miss = std::remainder(want - (g.yaw + lean), 2 * kPi);
+  const double limit = o_.max_correction * kPi / 180 * dt_;
+  const double turn = std::clamp(miss * dt_ / std::max(dt_, o_.correction_time), -limit, limit);
+  return rotation_about(g.x, g.z, turn);
 }
 
 std::vector<Ground> Matching::predicted() const {

@@ -21,6 +21,7 @@ struct Number {
 constexpr Number kNumbers[] = {
     {"half_life", &SynthOptions::half_life, 0.001, 10},
     {"unlock_radius", &SynthOptions::unlock_radius, 0, 10},
+    {"max_join_score", &SynthOptions::max_join_score, 0, 1000},
     {"release_half_life", &SynthOptions::release_half_life, 0.001, 10},
     {"threshold", &SynthOptions::min_probability, 0, 1},
     {"min_segment", &SynthOptions::min_segment, 0, 60},
@@ -135,7 +136,8 @@ Status steer_from_json(const nlohmann::json& v, SynthOptions& o, const std::stri
 }
 
 constexpr const char* kKeys =
-    "mode, clip, frame, seconds, seed, plan, path, steer, blend, half_life, fix_feet, unlock_radius, release_half_life, threshold, crop, tags, tag_costs, "
+    "mode, clip, frame, seconds, seed, plan, path, steer, blend, half_life, fix_feet, unlock_radius, release_half_life, max_join_score, threshold, crop, tags, "
+    "tag_costs, "
     "min_segment, mean_segment, beam, search_step, lookahead, progress_weight, carrot, path_correction, search_actions, path_speed, search_interval, "
     "balance_kinds, steering, "
     "matching";

@@ -98,16 +98,36 @@ void Steering::step(const SteerInput& in) {
       const double t = static_cast<double>(h + 1) * horizon_frames_ / kPoints * dt_, decay = (1 - std::exp(-lambda * t)) / lambda;
       want.at[h] = {in.yaw + dyaw * std::exp(-lambda * t), now.x + vdx * t + (v0x - vdx) * decay, now.z + vdz * t + (v0z - vdz) * decay};
     }
-    double best = can_play_on ? cost(r + 1, m, want) - o_.hysteresis : 1e300;
+    const double stay = can_play_on ? cost(r + 1, m, want) - o_.hysteresis : 1e300;
+    struct Option {
+      double cost;
+      int to;
+      double p;
+    };
+    std::vector<Option> better;  // jumps that beat playing on
     auto it = std::lower_bound(db_->transitions.begin(), db_->transitions.end(), r, [](const Transition& t, int x) { return t.from < x; });
     for (; it != db_->transitions.end() && it->from == r; ++it) {
       const double p = static_cast<double>(it->probability);
       if (p < o_.min_probability || !rows.in_scc(it->to) || rows.excluded(it->to)) continue;
       const double c = cost(it->to, rows.jump(m, r, it->to), want) + o_.transition_weight * -std::log(std::max(p / rows.cost(it->to), 1e-9));
-      if (c < best) {
-        best = c;
-        next = it->to;
-        p_next = p;
+      if (c < stay) better.push_back({c, it->to, p});
+    }
+    // The cheapest whose join the stream allows; none: play on, or (at a clip's end) the
+    // lowest-scoring join.
+    std::sort(better.begin(), better.end(), [](const Option& a, const Option& b) { return a.cost < b.cost; });
+    const MotionStream::Between between = [&](const MotionStream& s) { return correction(s, in); };
+    double lowest = 1e300;
+    for (const Option& x : better) {
+      const double score = stream_.max_join_score() > 0 ? stream_.join_score(x.to, between) : 0;
+      if (score <= stream_.max_join_score() || stream_.max_join_score() <= 0) {
+        next = x.to;
+        p_next = x.p;
+        break;
+      }
+      if (!can_play_on && score < lowest) {
+        lowest = score;
+        next = x.to;
+        p_next = x.p;
       }
     }
   }
@@ -120,17 +140,20 @@ void Steering::step(const SteerInput& in) {
   }
   stream_.push(next);
   ++frames_;
-  if (o_.max_correction > 0) {
-    // Where the avatar faces now, against the request: turn about the root at miss / correction_time
-    // per second, at most max_correction. (Measured against the facing the chosen motion would
-    // reach at the horizon instead, the correction left the turn to the clip's own turning rate,
-    // and requests settled twice as slowly: docs/design_figures.md.)
-    const Ground g = stream_.ground();
-    const double miss = std::remainder(in.yaw - g.yaw, 2 * kPi);
-    const double limit = o_.max_correction * kPi / 180 * dt_;
-    const double turn = std::clamp(miss * dt_ / std::max(dt_, o_.correction_time), -limit, limit);
-    stream_.adjust_placement(rotation_about(g.x, g.z, turn));
-  }
+  if (o_.max_correction > 0) stream_.adjust_placement(correction(stream_, in));
+}
+
+Ground Steering::correction(const MotionStream& s, const SteerInput& in) const {
+  // Where the avatar faces now, against the request: turn about the root at miss / correction_time
+  // per second, at most max_correction. (Measured against the facing the chosen motion would
+  // reach at the horizon instead, the correction left the turn to the clip's own turning rate,
+  // and requests settled twice as slowly: docs/design_figures.md.)
+  if (o_.max_correction <= 0) return {};
+  const Ground g = s.ground();
+  const double miss = std::remainder(in.yaw - g.yaw, 2 * kPi);
+  const double limit = o_.max_correction * kPi / 180 * dt_;
+  const double turn = std::clamp(miss * dt_ / std::max(dt_, o_.correction_time), -limit, limit);
+  return rotation_about(g.x, g.z, turn);
 }
 
 }  // namespace segue

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "segue/base/assert.h"
 #include "segue/clip/fk.h"
@@ -30,7 +31,8 @@ MotionStream::MotionStream(const DatabaseRows& rows, const MotionDatabase& db, c
       off_v_(static_cast<std::size_t>(J_)),
       frame_(J_, 1, dt_),
       wr_(static_cast<std::size_t>(J_)),
-      wp_(static_cast<std::size_t>(J_)) {
+      wp_(static_cast<std::size_t>(J_)),
+      scale_(std::make_shared<const JoinScale>(db)) {
   unlock_units_ = o.unlock_radius > 0 ? o.unlock_radius / standard_metres_per_unit(db.skeleton) : 0;
   const int lf = db.skeleton.find("LeftFoot"), rf = db.skeleton.find("RightFoot");
   if (o_.lock_feet && lf >= 0 && rf >= 0 && !db.contacts.empty()) {
@@ -76,6 +78,7 @@ void MotionStream::start(int row, const Ground& placement) {
   locked_[0] = locked_[1] = false;
   releasing_[0] = releasing_[1] = false;
   unlocked_[0] = unlocked_[1] = false;
+  emitted_ = 0;
   emit(pose(row, m_));
 }
 
@@ -144,7 +147,28 @@ void MotionStream::emit(Pose p) {
   }
   prev_ = std::move(p);
   if (feet_[0] >= 0) lock_feet();
+  std::swap(older_, last_);
+  last_.assign(frame_.rotations(0).begin(), frame_.rotations(0).end());
+  ++emitted_;
 }
+
+double MotionStream::join_score(int row, const Between& between) const {
+  SEGUE_ASSERT(row_ >= 0 && row >= 0 && row < rows_.db().info.frames, "join_score before start, or row out of range");
+  if (!rows_.next_in_clip(row)) return std::numeric_limits<double>::infinity();
+  MotionStream s = *this;
+  s.push(row);
+  // The report's frames: k-1 (older, last, k) when the output has two frames before the join,
+  // and k (last, k, k+1).
+  double worst = 0;
+  if (emitted_ >= 2) worst = max_angular_acceleration(older_, last_, s.last_, dt_);
+  if (between) s.adjust_placement(between(s));
+  s.push(row + 1);
+  worst = std::max(worst, max_angular_acceleration(last_, s.older_, s.last_, dt_));
+  const double scale = scale_->pair(rows_.clip_of(row_), rows_.clip_of(row));
+  return scale > 0 ? worst / scale : 0;
+}
+
+bool MotionStream::join_allowed(int row, const Between& between) const { return o_.max_join_score <= 0 || join_score(row, between) <= o_.max_join_score; }
 
 void MotionStream::lock_feet() {
   const Skeleton& sk = rows_.db().skeleton;

@@ -16,6 +16,7 @@
 #include "segue/clip/heading.h"
 #include "segue/clip/units.h"
 #include "segue/synth/ground.h"
+#include "segue/synth/join_score.h"
 #include "segue/synth/matching.h"
 #include "segue/synth/steering.h"
 
@@ -31,29 +32,6 @@ double start_speed(const SynthOptions& o) {
   return kWalkingSpeed;
 }
 
-double percentile(std::vector<double> v, double q) {
-  if (v.empty()) return 0;
-  const auto k = static_cast<std::ptrdiff_t>(std::clamp(q, 0.0, 1.0) * static_cast<double>(v.size() - 1));
-  std::nth_element(v.begin(), v.begin() + k, v.end());
-  return v[k];
-}
-
-// Per frame f (1..n-2) the largest over joints of |w(f+1) - w(f)| / dt, w the angular velocity
-// (rad/s) of each joint's local rotation (the root's world rotation).
-std::vector<double> max_angular_acceleration(const Clip& c) {
-  const int n = c.num_frames(), J = c.num_joints();
-  const double dt = c.frame_time();
-  std::vector<double> out(static_cast<std::size_t>(std::max(0, n)), 0.0);
-  if (n < 3) return out;
-  std::vector<Vec3> w(static_cast<std::size_t>(J));
-  for (int f = 0; f + 2 < n; ++f)
-    for (int j = 0; j < J; ++j) {
-      const Vec3 a = quat_to_rotvec(quat_inv_mul(c.rotation(f, j), c.rotation(f + 1, j))) / dt;
-      const Vec3 b = quat_to_rotvec(quat_inv_mul(c.rotation(f + 1, j), c.rotation(f + 2, j))) / dt;
-      out[f + 1] = std::max(out[f + 1], length(b - a) / dt);
-    }
-  return out;
-}
 // A polyline on the ground with arc length: nearest points and progress along it.
 struct Polyline {
   std::vector<Vec3> p;    // y = 0
@@ -92,60 +70,21 @@ struct Polyline {
 };
 }  // namespace
 
-namespace {
-// The frames a join at output frame k disturbs: the angular velocity across the cut (k-1 -> k)
-// enters the accelerations at k-1 and k. The score takes the larger of the two, and the capture's
-// scale is the same statistic (the larger of two consecutive frames' values) over the source
-// clips, so a flawless join scores above 1.0 only as often as the capture itself does (1%).
-constexpr int kJoinWindow = 2;
-
-// Per clip, max over kJoinWindow consecutive frames of the per-frame largest angular acceleration
-// change (frames whose values are defined: 1..n-2).
-std::vector<std::vector<double>> clip_accelerations(const MotionDatabase& db) {
-  std::vector<std::vector<double>> out;
-  for (const Clip& c : db.clips) {
-    const auto a = max_angular_acceleration(c);
-    std::vector<double> w;
-    for (std::size_t f = 1; f + kJoinWindow <= a.size() - 1 && a.size() > 2; ++f)
-      w.push_back(*std::max_element(a.begin() + static_cast<std::ptrdiff_t>(f), a.begin() + static_cast<std::ptrdiff_t>(f + kJoinWindow)));
-    out.push_back(std::move(w));
-  }
-  return out;
-}
-}  // namespace
-
-double capture_p99_angular_acceleration(const MotionDatabase& db) {
-  std::vector<double> all;
-  for (const auto& a : clip_accelerations(db)) all.insert(all.end(), a.begin(), a.end());
-  return percentile(all, 0.99);
-}
+double capture_p99_angular_acceleration(const MotionDatabase& db) { return JoinScale(db).capture(); }
 
 void measure_quality(const MotionDatabase& db, const Clip& clip, std::span<const int> rows, SynthReport& rep) {
   const int n = clip.num_frames();
-  const auto acc = clip_accelerations(db);
-  {
-    std::vector<double> all;
-    for (const auto& v : acc) all.insert(all.end(), v.begin(), v.end());
-    rep.discontinuity_p99_capture = percentile(all, 0.99);
-  }
+  const JoinScale scale(db);
+  rep.discontinuity_p99_capture = scale.capture();
   rep.discontinuity_max = 0;
   const auto a = max_angular_acceleration(clip);
-  std::map<std::pair<std::string, std::string>, double> scale;  // per pair of clips joined: the p99 of both
-  const auto clip_index = [&](const std::string& name) {
-    return static_cast<std::size_t>(std::find(db.info.clips.begin(), db.info.clips.end(), name) - db.info.clips.begin());
-  };
   for (UsedTransition& t : rep.transitions) {
+    // The join's frames k-1 and k (synth/join_score.h), inside the output.
     double worst = 0;
-    for (int f = std::max(1, t.output_frame - 1); f <= std::min(n - 2, t.output_frame - 1 + kJoinWindow - 1); ++f) worst = std::max(worst, a[f]);
-    auto [it, fresh] = scale.try_emplace({t.from_clip, t.to_clip}, 0.0);
-    if (fresh) {
-      const std::size_t x = clip_index(t.from_clip), y = clip_index(t.to_clip);
-      std::vector<double> both;
-      if (x < acc.size()) both = acc[x];
-      if (y < acc.size() && y != x) both.insert(both.end(), acc[y].begin(), acc[y].end());
-      it->second = percentile(both, 0.99);
-    }
-    t.discontinuity = it->second > 0 ? worst / it->second : 0;
+    for (int f = std::max(1, t.output_frame - 1); f <= std::min(n - 2, t.output_frame); ++f) worst = std::max(worst, a[f]);
+    const int x = find_clip(db.info.clips, t.from_clip), y = find_clip(db.info.clips, t.to_clip);
+    const double s = x >= 0 && y >= 0 ? scale.pair(x, y) : 0;
+    t.discontinuity = s > 0 ? worst / s : 0;
     rep.discontinuity_max = std::max(rep.discontinuity_max, t.discontinuity);
   }
   const int lf = db.skeleton.find("LeftFoot"), rf = db.skeleton.find("RightFoot");
@@ -585,16 +524,19 @@ class PathFollower {
         H_(std::max(1, static_cast<int>(std::lround(o_.lookahead / o_.step)))),
         by_action_(o_.search_actions && !S.db.cluster.empty()),
         lambda_(64 * o_.progress_weight),
-        limit_(o_.path_correction * kPi / 180 * dt_) {}
+        limit_(o_.path_correction * kPi / 180 * dt_),
+        out_(S.src, S.o) {}
 
   void run(const Ground& start_m, SynthReport& rep) {
     const auto t_plan = std::chrono::steady_clock::now();
     m_cur_ = start_m;
+    out_.start(rows_.back(), start_m);
     correct(m_cur_, rows_.back());
+    out_.adjust_placement(adjust_.back());
     // o.seconds, or (0) as long as the path needs: at most its length at a sixth of a walk's speed.
     const int max_frames = o_.seconds > 0 ? S_.target : static_cast<int>(std::lround(3.0 * path_.length() * unit_m_ / (0.5 * dt_)));
     while (static_cast<int>(rows_.size()) < max_frames && s_cur_ < path_.length() - 0.1 / unit_m_) {
-      const int first = search();
+      const int first = guarded_search();
       if (first == -2) {
         rep.cropped = true;  // nowhere to go
         break;
@@ -641,6 +583,11 @@ class PathFollower {
   // most path_correction degrees per second, toward a point `carrot` metres on along the path,
   // by where the motion's next third of a second travels. The search replans from the result.
   void correct(Ground& m, int row) {
+    const Ground delta = correction(m, row);
+    m = compose(delta, m);
+    adjust_.push_back(delta);
+  }
+  Ground correction(const Ground& m, int row) const {
     Ground delta{};
     if (limit_ > 0) {
       const Ground g = compose(m, src_.ground(row));
@@ -653,10 +600,9 @@ class PathFollower {
       if (std::hypot(carrot.x - g.x, carrot.z - g.z) > 1e-9) {
         const double miss = std::remainder(std::atan2(carrot.x - g.x, carrot.z - g.z) - travel, 2 * kPi);
         delta = rotation_about(g.x, g.z, std::clamp(miss * dt_ / 0.5, -limit_, limit_));
-        m = compose(delta, m);
       }
     }
-    adjust_.push_back(delta);
+    return delta;
   }
 
   // The moves a node branches into: playing on (-1) and its most probable options (at most 8),
@@ -682,7 +628,7 @@ class PathFollower {
   }
 
   // The best leaf's first move after H levels of the beam (-2: none could be played).
-  int search() const {
+  int search(const std::vector<int>& refused) const {
     std::vector<Node> beam{{rows_.back(), m_cur_, 0, s_cur_, -2}};
     // Deviation, plus the miss of the arc the path speed would have covered in the node's frames
     // (squared metres, weighted by progress_weight x 64: a 0.1 m/s miss over the 1.33 s lookahead
@@ -699,6 +645,7 @@ class PathFollower {
       std::vector<Node> next;
       for (const Node& b : beam)
         for (int mv : moves_from(b.row)) {
+          if (level == 0 && std::find(refused.begin(), refused.end(), mv) != refused.end()) continue;
           Node c = b;
           if (!play(c, mv)) continue;
           if (level == 0) c.first_jump = mv;
@@ -710,6 +657,28 @@ class PathFollower {
       beam = std::move(next);
     }
     return beam.front().first_jump;
+  }
+
+  // The search's first move, with jumps whose join the output stream refuses
+  // (StreamOptions::max_join_score) searched again without them; every move refused: the
+  // lowest-scoring jump.
+  int guarded_search() const {
+    std::vector<int> refused;
+    int lowest = -2;
+    double lowest_score = 0;
+    const MotionStream::Between between = [&](const MotionStream& s) { return correction(s.placement(), s.row()); };
+    for (;;) {
+      const int first = search(refused);
+      if (first == -2 && !refused.empty()) return lowest;
+      if (first < 0 || out_.max_join_score() <= 0) return first;
+      const double score = out_.join_score(first, between);
+      if (score <= out_.max_join_score()) return first;
+      if (lowest == -2 || score < lowest_score) {
+        lowest = first;
+        lowest_score = score;
+      }
+      refused.push_back(first);
+    }
   }
 
   // Plays the chosen first step (a jump, or playing on) frame by frame, correcting after each.
@@ -726,11 +695,16 @@ class PathFollower {
       c.row = rows_.back() + 1;
       rows_.push_back(c.row);
     }
-    correct(c.m, c.row);
+    const auto played = [&] {
+      out_.push(c.row);
+      correct(c.m, c.row);
+      out_.adjust_placement(adjust_.back());
+    };
+    played();
     for (int i = 1; i < D_; ++i) {
       if (!src_.can_play_on(c.row)) break;
       rows_.push_back(++c.row);
-      correct(c.m, c.row);
+      played();
     }
     const Ground g = src_.ground(rows_.back());
     s_cur_ = std::max(s_cur_, path_.project(apply(c.m, Vec3{g.x, 0, g.z}), s_cur_ - 0.5 / unit_m_, s_cur_ + 2.0 / unit_m_).second);
@@ -750,6 +724,7 @@ class PathFollower {
   const double limit_;   // the heading correction's most per frame, radians
   Ground m_cur_;
   double s_cur_ = 0;  // arc length reached
+  MotionStream out_;  // the output as frames_of will make it, for join scores
 };
 
 // Stage 2 for --mode path (PathFollower).
@@ -822,7 +797,37 @@ struct KindShares {
   }
 };
 
-void random_walk(const Source& S, std::vector<int>& rows, SynthReport& rep) {
+// A random walk's jump: options drawn in proportion to `weight` without replacement until one
+// whose join the stream allows (StreamOptions::max_join_score). None allowed: nullptr where
+// playing on is possible (the walk tries again on a later frame), else the lowest-scoring.
+template <class Uniform, class Weight>
+const Transition* draw_join(const MotionStream& out, std::vector<const Transition*> opts, bool can_play_on, Uniform& uniform, const Weight& weight) {
+  const Transition* lowest = nullptr;
+  double lowest_score = 0;
+  while (!opts.empty()) {
+    double total = 0;
+    for (const Transition* t : opts) total += weight(t);
+    double u = uniform() * total;
+    std::size_t k = opts.size() - 1;
+    for (std::size_t i = 0; i < opts.size(); ++i)
+      if ((u -= weight(opts[i])) <= 0) {
+        k = i;
+        break;
+      }
+    const Transition* t = opts[k];
+    if (out.max_join_score() <= 0) return t;
+    const double score = out.join_score(t->to);
+    if (score <= out.max_join_score()) return t;
+    if (!lowest || score < lowest_score) {
+      lowest = t;
+      lowest_score = score;
+    }
+    opts.erase(opts.begin() + static_cast<std::ptrdiff_t>(k));
+  }
+  return can_play_on ? nullptr : lowest;
+}
+
+void random_walk(const Source& S, const Ground& start_m, std::vector<int>& rows, SynthReport& rep) {
   const SynthOptions& o = S.o;
   const DatabaseRows& src = S.src;
   // Kind balance: an option into kind k is drawn with its probability times target_k / played_k
@@ -849,36 +854,36 @@ void random_walk(const Source& S, std::vector<int>& rows, SynthReport& rep) {
   const auto uniform = [&rng] { return static_cast<double>(rng() >> 11) * 0x1.0p-53; };
   const int min_play = std::max(1, static_cast<int>(std::lround(o.min_segment / S.dt)));
   const double p_jump = 1 - std::exp(-S.dt / std::max(1e-6, o.mean_segment));
+  // The output as frames_of will make it, for the join scores of the jumps on offer.
+  MotionStream out(src, S.o);
+  out.start(rows.back(), start_m);
   int since = 0;
   while (static_cast<int>(rows.size()) < S.target) {
     const int r = rows.back();
     const bool can_play_on = src.next_in_clip(r) && (src.in_scc(r + 1) || !src.in_scc(r));
-    const auto opts = S.options(r);
+    auto opts = S.options(r);
     const bool want = !can_play_on || (since >= min_play && !opts.empty() && uniform() < p_jump);
-    if (!want) {
-      rows.push_back(r + 1);
-      count(r + 1);
-      ++since;
-      continue;
-    }
-    if (opts.empty()) {
+    const Transition* pick = want ? draw_join(out, opts, can_play_on, uniform,
+                                              [&](const Transition* t) {
+                                                // Drawn by P / the cost factor of where it lands (tag costs; 1 without), times its kind's balance.
+                                                return static_cast<double>(t->probability) / src.cost(t->to) * balance(t->to);
+                                              })
+                                  : nullptr;
+    if (!pick && !can_play_on) {
       rep.cropped = true;  // a dead end: stop here
       break;
     }
-    // Drawn by P / the cost factor of where it lands (tag costs; 1 without), times its kind's balance.
-    const auto weight = [&](const Transition* t) { return static_cast<double>(t->probability) / src.cost(t->to) * balance(t->to); };
-    double total = 0;
-    for (const Transition* t : opts) total += weight(t);
-    double u = uniform() * total;
-    const Transition* pick = opts.back();
-    for (const Transition* t : opts)
-      if ((u -= weight(t)) <= 0) {
-        pick = t;
-        break;
-      }
+    if (!pick) {
+      rows.push_back(r + 1);
+      count(r + 1);
+      out.push(r + 1);
+      ++since;
+      continue;
+    }
     S.record_jump(rep, static_cast<int>(rows.size()), r, pick->to, static_cast<double>(pick->probability));
     rows.push_back(pick->to);
     count(pick->to);
+    out.push(pick->to);
     since = 0;
   }
   std::vector<double> share(kinds.name.size(), 0);
@@ -969,7 +974,7 @@ Result<SynthResult> synthesize(const MotionDatabase& db, const SynthOptions& o) 
       play_plan(S, plan, rows, rep);
       break;
     case SynthMode::Random:
-      random_walk(S, rows, rep);
+      random_walk(S, start_m, rows, rep);
       break;
     case SynthMode::Steer:
     case SynthMode::Match:

@@ -4,7 +4,9 @@
 #include "segue/synth/inputs.h"
 #include "segue/synth/steering.h"
 
+#include <cmath>
 #include <filesystem>
+#include <map>
 
 #include "segue/database/tags.h"
 #include "segue/io/bvh.h"
@@ -90,6 +92,7 @@ TEST(Synth, InertializationSmoothsTheJoins) {
   SynthOptions o;
   o.seconds = 60;
   o.seed = 3;
+  o.max_join_score = 0;  // the join limit would pick the walk by the join method
   auto inert = synthesize(db, o);
   o.join = JoinMethod::InBetween;
   o.in_between = 0;  // hard cuts
@@ -115,6 +118,7 @@ TEST(Synth, FootLockingHoldsPlantedFeet) {
   SynthOptions o;
   o.seconds = 30;
   o.seed = 5;
+  o.max_join_score = 0;  // the same walk both ways
   o.lock_feet = false;
   auto free = synthesize(db, o);
   o.lock_feet = true;  // the default
@@ -526,4 +530,100 @@ TEST(Synth, RandomWalksFollowTheDatasMixOfKinds) {
   EXPECT_NEAR(shares, 1.0, 1e-9);
   std::printf("largest gap between a kind's share of the walk and of the data: %.3f balanced, %.3f not\n", gap(held->report), gap(free->report));
   EXPECT_LT(gap(held->report), 0.75 * gap(free->report));
+}
+
+namespace {
+// Every mode on one database: (label, options) for 20 random-walk seeds, reversals at walk and
+// run speed and a script of turns for steering and matching, and two paths.
+std::vector<std::pair<std::string, SynthOptions>> every_mode() {
+  const double d = kPi / 180;
+  std::vector<std::pair<std::string, SynthOptions>> out;
+  for (std::uint64_t seed = 1; seed <= 20; ++seed) {
+    SynthOptions o;
+    o.seconds = 60;
+    o.seed = seed;
+    out.emplace_back("random seed " + std::to_string(seed), o);
+  }
+  const std::vector<std::vector<SynthOptions::SteerCommand>> scripts = {
+      {{0, 0, 1.3}, {3, 180 * d, 1.3}}, {{0, 0, 1.3}, {3, 180 * d, 3.5}}, {{0, 0, 1.3}, {2, 90 * d, 1.3}, {4, 180 * d, 2.5}, {6, 270 * d, 1.3}, {8, 0, 3.5}}};
+  for (const SynthMode mode : {SynthMode::Steer, SynthMode::Match})
+    for (std::size_t k = 0; k < scripts.size(); ++k) {
+      SynthOptions o;
+      o.mode = mode;
+      o.seconds = 10;
+      o.steer = scripts[k];
+      out.emplace_back(std::string(synth_mode_name(mode)) + " script " + std::to_string(k), o);
+    }
+  for (const char* shape : {"square:4", "eight:3"}) {
+    SynthOptions o;
+    o.mode = SynthMode::Path;
+    o.seconds = 0;
+    o.path = *path_shape(shape);
+    out.emplace_back(std::string("path ") + shape, o);
+  }
+  return out;
+}
+}  // namespace
+
+// The score a stream predicts for a jump is the one the report then gives it (issue 29: the
+// limit refuses what the report would score above it, so the two must agree exactly).
+TEST(Synth, AJoinsPredictedScoreIsTheReportsScore) {
+  const MotionDatabase& db = sample_db();
+  SynthOptions o;
+  o.seconds = 60;
+  o.seed = 4;
+  o.max_join_score = 0;
+  auto r = synthesize(db, o);
+  ASSERT_TRUE(r.ok());
+  ASSERT_GT(r->report.transitions.size(), 10u);
+  const auto& rows = r->source_row;
+  MotionStream s(db, o);
+  s.start(rows[0], Ground{0, -DatabaseRows(db).ground(rows[0]).x, -DatabaseRows(db).ground(rows[0]).z});
+  std::size_t t = 0, checked = 0;
+  for (std::size_t k = 1; k < rows.size(); ++k) {
+    if (t < r->report.transitions.size() && r->report.transitions[t].output_frame == static_cast<int>(k)) {
+      const double predicted = s.join_score(rows[k]);
+      if (std::isfinite(predicted) && k + 1 < rows.size()) {
+        EXPECT_NEAR(predicted, r->report.transitions[t].discontinuity, 1e-9) << "join at output frame " << k;
+        ++checked;
+      }
+      ++t;
+    }
+    s.push(rows[k]);
+  }
+  EXPECT_GT(checked, 10u);
+}
+
+// Joins at most 1.0 in every mode on unseen data (issue 29: ten 60 s walks on Bandai had 12 of 618
+// joins above 1.0, the worst 1.12). Shared Bandai dataset-2, built with the defaults.
+TEST(Synth, EveryModesJoinsScoreAtMostOne) {
+  const MotionDatabase* db = bandai_db();
+  if (!db) GTEST_SKIP() << "shared data absent";
+  EXPECT_EQ(SynthOptions{}.max_join_score, 1.0);
+  std::map<std::string, std::vector<double>> limited, free;
+  for (auto [label, o] : every_mode()) {
+    const std::string mode = label.substr(0, label.find(' '));
+    for (const bool limit : {true, false}) {
+      o.max_join_score = limit ? 1.0 : 0.0;
+      auto r = synthesize(*db, o);
+      ASSERT_TRUE(r.ok()) << label << ": " << r.error().to_string();
+      for (const auto& t : r->report.transitions) {
+        (limit ? limited : free)[mode].push_back(t.discontinuity);
+        if (limit) {
+          EXPECT_LE(t.discontinuity, 1.0) << label << ", join at output frame " << t.output_frame;
+        }
+      }
+    }
+  }
+  const auto line = [](const char* what, const std::string& mode, std::vector<double> v) {
+    std::sort(v.begin(), v.end());
+    const auto q = [&](double p) { return v.empty() ? 0.0 : v[static_cast<std::size_t>(p * static_cast<double>(v.size() - 1))]; };
+    std::printf("%-6s %-9s %4zu joins: p50 %.2f p90 %.2f p99 %.2f max %.2f, above 1.0: %td\n", mode.c_str(), what, v.size(), q(0.5), q(0.9), q(0.99),
+                v.empty() ? 0.0 : v.back(), std::count_if(v.begin(), v.end(), [](double x) { return x > 1.0; }));
+  };
+  for (const auto& [mode, v] : limited) {
+    line("limit 1.0", mode, v);
+    line("no limit", mode, free[mode]);
+    EXPECT_GT(v.size(), 10u) << mode;
+  }
 }

@@ -251,7 +251,7 @@ PathInput = Union[str, Sequence[Sequence[float]], Mapping[str, Any]]
 def synth(db: Union[Database, str, "os.PathLike[str]"], *, skeleton: Optional[str] = None, character: Optional[str] = None, **options: Any) -> tuple[Clip, dict[str, Any]]:
     """Synthesize motion, as `segue synth --config` does: the keywords are its JSON keys (mode, seconds,
     seed, clip, frame, plan, path, steer, blend, half_life, threshold, fix_feet, unlock_radius,
-    search_interval, path_speed, progress_weight, lookahead, crop, tags, tag_costs, steering, matching,
+    max_join_score, search_interval, path_speed, progress_weight, lookahead, crop, tags, tag_costs, steering, matching,
     min_segment, mean_segment, beam, search_step, carrot, path_correction, search_actions).
     synth_options() lists every one with its default. Returns (clip, report)."""
     ...

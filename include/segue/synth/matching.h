@@ -120,6 +120,8 @@ class Matching {
   Matching(const MotionDatabase& db, std::shared_ptr<const MatchSearch> s, const MatchOptions& o);
   void make_query(int row, const Ground& here);
   void reset_simulation();
+  MatchIndex::Match guarded(const MatchIndex::Match& best, const MatchIndex::Match& inc, bool incumbent_ok, int r) const;
+  Ground correction(const MotionStream& s, double svx, double svz, double syaw) const;
   std::vector<double> trajectory_times() const;
 
   std::shared_ptr<const MatchSearch> search_;

@@ -14,6 +14,7 @@
 //   blend           "inertialize" or "frames:N" (in-between frames, 0..120)               inertialize
 //   half_life       inertialization, seconds [0.001, 10]                                    0.1
 //   fix_feet, unlock_radius, release_half_life   foot locking (stream.h)                    true, 0.2, 0.1
+//   max_join_score  jumps scoring above it refused where another choice exists (stream.h)  1.0
 //   threshold       raise the database's threshold [0, 1] (0: as built)                     0
 //   crop            random: stop at a dead end (false: hold the last frame)                 true
 //   balance_kinds   random: each kind of clip about its share of the frames                  true

@@ -77,6 +77,8 @@ class Steering {
 
  private:
   Steering(const DatabaseRows& rows, const SteerOptions& options);
+  // The heading correction after a frame of `s` (none with max_correction 0).
+  Ground correction(const MotionStream& s, const SteerInput& in) const;
   struct Desired {
     std::array<Ground, 3> at;  // wanted root placement at each horizon point
   };

@@ -8,12 +8,15 @@
 //
 // Cost per frame: O(joints) for the join plus one forward-kinematics pass when feet are locked.
 // The batch modes (synthesizer.h), steering (steering.h) and the viewer all drive this.
+#include <functional>
+#include <memory>
 #include <span>
 #include <vector>
 
 #include "segue/clip/clip.h"
 #include "segue/database/database.h"
 #include "segue/synth/ground.h"
+#include "segue/synth/join_score.h"
 
 namespace segue {
 
@@ -37,6 +40,11 @@ struct StreamOptions {
   bool lock_feet = true;
   double release_half_life = 0.1;  // seconds
   double unlock_radius = 0.2;      // metres
+  // Joins: the controllers (random walks, path search, steering, matching) refuse a jump whose
+  // discontinuity score (synth/join_score.h) would be above this, taking their next choice, and
+  // force one only where nothing else may play (a clip's end with every option above it: then
+  // the lowest). The report's tail stays within the capture's own 1% (0: no limit).
+  double max_join_score = 1.0;
 };
 
 class MotionStream {
@@ -63,6 +71,17 @@ class MotionStream {
   std::span<const Vec3> translations() const { return frame_.translations(0); }
   void copy_to(Clip& clip, int frame) const;
   const DatabaseRows& rows() const { return rows_; }
+
+  // What a jump to `row` at the next frame would score (synth/join_score.h), made on a copy of
+  // this stream: the jump's frame and the one after it (playing on), `between` (if given) being
+  // the placement change the controller applies after a frame (its heading correction). Infinity
+  // for a clip's last frame (its next frame would be another jump). Cost: two frames' join and
+  // foot locking, a few microseconds.
+  using Between = std::function<Ground(const MotionStream&)>;
+  double join_score(int row, const Between& between = {}) const;
+  // join_score(row) <= max_join_score (always, without a limit).
+  bool join_allowed(int row, const Between& between = {}) const;
+  double max_join_score() const { return o_.max_join_score; }
 
  private:
   MotionStream(const DatabaseRows& rows, const MotionDatabase& db, const StreamOptions& options);
@@ -102,6 +121,10 @@ class MotionStream {
   Vec3 here_prev_[2];                  // the motion's foot last frame
   std::vector<Quat> wr_;
   std::vector<Vec3> wp_;
+  // The output's last two frames' rotations (last_ is the current frame), for join scores.
+  std::vector<Quat> last_, older_;
+  int emitted_ = 0;  // frames since start()
+  std::shared_ptr<const JoinScale> scale_;
 };
 
 }  // namespace segue
