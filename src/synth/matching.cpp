@@ -182,7 +182,11 @@ void Matching::step(const SteerInput& in) {
     sz_ = here.z + cz * o_.clamp_distance / d;
   }
   timer_ -= dt_;
-  const bool incumbent_ok = rows.can_play_on(r) && idx.allowed(r + 1);
+  // The incumbent plays on into its clip's last end_margin seconds (searches never land there),
+  // to its last frame but one: a jump that lands just before the margin is not then forced out
+  // again at once, while its join's offsets still move (those forced joins scored up to 1.2).
+  const bool incumbent_ok = rows.can_play_on(r) && !rows.excluded(r + 1) && rows.next_in_clip(r + 1) && !rows.excluded(r + 2) &&
+      (o_.limits.tags.empty() || rows.in_scc(r + 1));
   const bool sharp = std::hypot(vdx - last_vx_, vdz - last_vz_) * unit_m_ > o_.change_velocity ||
       std::fabs(std::remainder(in.yaw - last_yaw_, 2 * kPi)) > o_.change_facing * kPi / 180;
   int next = -1;
@@ -230,8 +234,9 @@ MatchIndex::Match Matching::guarded(const MatchIndex::Match& best, const MatchIn
   double lowest_score = stream_.join_score(best.row + 1, between);
   if (lowest_score <= stream_.max_join_score()) return best;
   MatchIndex::Match lowest = best;
-  // A full scan, made only when the best is refused (a few percent of the switches).
-  for (const MatchIndex::Match& m : search_->index().best(query_, 16)) {
+  // A full scan, made only when the best is refused (a few percent of the switches); wider where
+  // the incumbent must leave (its clip ends), as every row then competes.
+  for (const MatchIndex::Match& m : search_->index().best(query_, incumbent_ok ? 16 : 256)) {
     if (m.row == best.row || (m.row >= r - skip_ && m.row <= r + skip_)) continue;
     if (incumbent_ok && m.cost + static_cast<float>(o_.continue_bias) >= inc.cost) break;  // best first: no more beat it
     const double score = stream_.join_score(m.row + 1, between);
