@@ -182,11 +182,10 @@ void Matching::step(const SteerInput& in) {
     sz_ = here.z + cz * o_.clamp_distance / d;
   }
   timer_ -= dt_;
-  // The incumbent plays on into its clip's last end_margin seconds (searches never land there),
-  // to its last frame but one: a jump that lands just before the margin is not then forced out
-  // again at once, while its join's offsets still move (those forced joins scored up to 1.2).
-  const bool incumbent_ok = rows.can_play_on(r) && !rows.excluded(r + 1) && rows.next_in_clip(r + 1) && !rows.excluded(r + 2) &&
-      (o_.limits.tags.empty() || rows.in_scc(r + 1));
+  // (Playing the incumbent on into the end margin, so a jump landing just before it is not forced
+  // out at once, slowed a run-to-walk change on Bandai from 0.33 s to 1.73 s and raised locked
+  // skate from 0.20 to 0.31 cm: the margin's features are extrapolated.)
+  const bool incumbent_ok = rows.can_play_on(r) && idx.allowed(r + 1);
   const bool sharp = std::hypot(vdx - last_vx_, vdz - last_vz_) * unit_m_ > o_.change_velocity ||
       std::fabs(std::remainder(in.yaw - last_yaw_, 2 * kPi)) > o_.change_facing * kPi / 180;
   int next = -1;
