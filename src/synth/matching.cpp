@@ -28,6 +28,22 @@ void spring_angle(double& q, double& w, double qd, double y, double t) {
 }
 }  // namespace
 
+void Matching::advance(Sim& s, double speed, double yaw, double t) const {
+  // The velocity's target turns with the facing, leading it by at most travel_lead: a reversal
+  // curves round instead of stopping and walking back along the old line (issue 29: 76% of the
+  // frames after a reversal travelled backwards; 3-8% still did with the straight spring).
+  const double yv = damping(o_.velocity_half_life), yf = damping(o_.facing_half_life);
+  const double lead = o_.travel_lead * kPi / 180;
+  const int steps = std::max(1, static_cast<int>(std::ceil(t / dt_ - 1e-9)));
+  const double h = t / steps;
+  for (int i = 0; i < steps; ++i) {
+    spring_angle(s.q, s.w, yaw, yf, h);
+    const double dir = s.q + std::clamp(std::remainder(yaw - s.q, 2 * kPi), -lead, lead);
+    spring_velocity(s.x, s.vx, s.ax, std::sin(dir) * speed, yv, h);
+    spring_velocity(s.z, s.vz, s.az, std::cos(dir) * speed, yv, h);
+  }
+}
+
 Result<std::shared_ptr<const MatchSearch>> MatchSearch::build(const MotionDatabase& db, const TagLimits& limits, const MatchTuning& tuning) {
   if (db.clips.empty() || db.info.frames == 0) return Error("motion matching: the database holds no clips");
   const int V = db.match_schema.values(), n = db.info.frames;
@@ -100,14 +116,14 @@ Result<Matching> Matching::create(const MotionDatabase& db, const MatchOptions& 
 void Matching::reset_simulation() {
   const int r = stream_.row();
   const Ground g = stream_.ground(), after = compose(stream_.placement(), stream_.rows().ground_after(r));
-  sx_ = g.x;
-  sz_ = g.z;
-  svx_ = (after.x - g.x) / dt_;
-  svz_ = (after.z - g.z) / dt_;
-  sax_ = saz_ = sw_ = 0;
-  syaw_ = last_yaw_ = g.yaw;
-  last_vx_ = svx_;
-  last_vz_ = svz_;
+  sim_.x = g.x;
+  sim_.z = g.z;
+  sim_.vx = (after.x - g.x) / dt_;
+  sim_.vz = (after.z - g.z) / dt_;
+  sim_.ax = sim_.az = sim_.w = 0;
+  sim_.q = last_yaw_ = g.yaw;
+  last_vx_ = sim_.vx;
+  last_vz_ = sim_.vz;
   timer_ = 0;
 }
 
@@ -129,14 +145,12 @@ void Matching::make_query(int row, const Ground& here) {
   raw_.assign(raw_db.begin() + static_cast<std::ptrdiff_t>(static_cast<std::size_t>(row) * V),
               raw_db.begin() + static_cast<std::ptrdiff_t>((static_cast<std::size_t>(row) + 1) * V));
   const CharacterFrame me{here.yaw, here.x, here.z};
-  const double yv = damping(o_.velocity_half_life), yf = damping(o_.facing_half_life);
   // The simulation's future at time t (t > 0); the past is the motion's own (the row's features).
+  const double speed = std::hypot(last_vx_, last_vz_);
   const auto future = [&](double t) {
-    double x = sx_, vx = svx_, ax = sax_, z = sz_, vz = svz_, az = saz_, q = syaw_, w = sw_;
-    spring_velocity(x, vx, ax, last_vx_, yv, t);
-    spring_velocity(z, vz, az, last_vz_, yv, t);
-    spring_angle(q, w, last_yaw_, yf, t);
-    return Ground{q, x, z};
+    Sim f = sim_;
+    advance(f, speed, last_yaw_, t);
+    return Ground{f.q, f.x, f.z};
   };
   std::size_t at = 0;
   for (const auto& c : schema.channels) {
@@ -171,15 +185,12 @@ void Matching::step(const SteerInput& in) {
   const int r = stream_.row();
   const double vdx = std::sin(in.yaw) * in.speed / unit_m_, vdz = std::cos(in.yaw) * in.speed / unit_m_;
   // The simulation moves one frame toward the request, then is kept near the character.
-  const double yv = damping(o_.velocity_half_life), yf = damping(o_.facing_half_life);
-  spring_velocity(sx_, svx_, sax_, vdx, yv, dt_);
-  spring_velocity(sz_, svz_, saz_, vdz, yv, dt_);
-  spring_angle(syaw_, sw_, in.yaw, yf, dt_);
+  advance(sim_, in.speed / unit_m_, in.yaw, dt_);
   const Ground here = stream_.ground();
-  const double cx = sx_ - here.x, cz = sz_ - here.z, d = std::hypot(cx, cz) * unit_m_;
+  const double cx = sim_.x - here.x, cz = sim_.z - here.z, d = std::hypot(cx, cz) * unit_m_;
   if (d > o_.clamp_distance) {
-    sx_ = here.x + cx * o_.clamp_distance / d;
-    sz_ = here.z + cz * o_.clamp_distance / d;
+    sim_.x = here.x + cx * o_.clamp_distance / d;
+    sim_.z = here.z + cz * o_.clamp_distance / d;
   }
   timer_ -= dt_;
   // (Playing the incumbent on into the end margin, so a jump landing just before it is not forced
@@ -213,7 +224,7 @@ void Matching::step(const SteerInput& in) {
   if (next < 0) next = rows.can_play_on(r) && !rows.excluded(r + 1) ? r + 1 : r;  // nothing better: play on (or hold)
   stream_.push(next);
   ++frames_;
-  if (o_.max_correction > 0) stream_.adjust_placement(correction(stream_, svx_, svz_, syaw_));
+  if (o_.max_correction > 0) stream_.adjust_placement(correction(stream_, sim_.vx, sim_.vz, sim_.q));
 }
 
 // The search's best row, or (its join refused by the stream, StreamOptions::max_join_score) the
@@ -223,12 +234,9 @@ MatchIndex::Match Matching::guarded(const MatchIndex::Match& best, const MatchIn
   if (stream_.max_join_score() <= 0) return best;
   // The next frame's correction: the simulation one frame on toward the same request.
   const MotionStream::Between between = [&](const MotionStream& s) {
-    double x = sx_, vx = svx_, ax = sax_, z = sz_, vz = svz_, az = saz_, q = syaw_, w = sw_;
-    const double yv = damping(o_.velocity_half_life), yf = damping(o_.facing_half_life);
-    spring_velocity(x, vx, ax, last_vx_, yv, dt_);
-    spring_velocity(z, vz, az, last_vz_, yv, dt_);
-    spring_angle(q, w, last_yaw_, yf, dt_);
-    return o_.max_correction > 0 ? correction(s, vx, vz, q) : Ground{};
+    Sim f = sim_;
+    advance(f, std::hypot(last_vx_, last_vz_), last_yaw_, dt_);
+    return o_.max_correction > 0 ? correction(s, f.vx, f.vz, f.q) : Ground{};
   };
   double lowest_score = stream_.join_score(best.row + 1, between);
   if (lowest_score <= stream_.max_join_score()) return best;

@@ -44,6 +44,9 @@ Result<Steering> Steering::create(const MotionDatabase& db, const SteerOptions& 
         s.future_[static_cast<std::size_t>(r) * kPoints + static_cast<std::size_t>(h++)] = compose(compose(g0_inv, rows.ground(at)), extra);
     }
   }
+  s.run_.assign(static_cast<std::size_t>(n), 0);
+  for (int r = n - 2; r >= 0; --r)
+    if (rows.can_play_on(r)) s.run_[r] = s.run_[r + 1] + 1;
   int start = -1;
   if (!o.clip.empty()) {
     auto r = rows.start_row(o.clip, o.start_frame, !o.limits.tags.empty(), "steering");
@@ -62,6 +65,7 @@ Result<Steering> Steering::create(const MotionDatabase& db, const SteerOptions& 
 void Steering::continue_from(const MotionStream& s) {
   stream_ = s;
   since_jump_ = 0;
+  sim_ = false;
 }
 
 double Steering::cost(int row, const Ground& m, const Desired& want) const {
@@ -76,6 +80,57 @@ double Steering::cost(int row, const Ground& m, const Desired& want) const {
   return c;
 }
 
+Ground Steering::ahead(int row, int q) const {
+  const DatabaseRows& rows = stream_.rows();
+  const int run = run_[static_cast<std::size_t>(row)];
+  const Ground inv = inverse(rows.ground(row));
+  if (q <= run) return compose(inv, rows.ground(row + q));
+  // On in a straight line from where it must stop, at its last step (as future_ extrapolates).
+  const int last = row + run;
+  Ground step = compose(inverse(rows.ground(last)), rows.ground_after(last));
+  const double k = q - run;
+  return compose(compose(inv, rows.ground(last)), Ground{0, step.x * k, step.z * k});
+}
+
+double Steering::cost_of(const std::array<Ground, kPoints>& at, const Desired& want) const {
+  double c = 0;
+  for (int h = 0; h < kPoints; ++h) {
+    const Ground& f = at[static_cast<std::size_t>(h)];
+    const auto& w = want.at[static_cast<std::size_t>(h)];
+    const double ex = (f.x - w.x) * unit_m_, ez = (f.z - w.z) * unit_m_;
+    c += ex * ex + ez * ez + o_.facing_weight * (1 - std::cos(f.yaw - w.yaw));
+  }
+  return c;
+}
+
+double Steering::later_cost(int row, const Ground& m, const Desired& want, int min_gap) const {
+  const DatabaseRows& rows = stream_.rows();
+  const Ground g = compose(m, rows.ground(row));
+  std::array<int, kPoints> tau{};  // the horizon points' frames (future_'s sampling)
+  for (int h = 0; h < kPoints; ++h) tau[static_cast<std::size_t>(h)] = ((h + 1) * horizon_frames_ + kPoints - 1) / kPoints;
+  double best = 1e300;
+  // Jumps every 0.1 s of the first two thirds of the horizon (neighbouring frames' transitions
+  // land on neighbours): on Bandai at 30 fps a third of the cost of every frame, the same choices.
+  const int stride = std::max(1, static_cast<int>(std::lround(0.1 / dt_)));
+  const int last_j = std::min(run_[static_cast<std::size_t>(row)], tau[kPoints - 2]);
+  std::array<Ground, kPoints> at;
+  for (int h = 0; h < kPoints; ++h) at[static_cast<std::size_t>(h)] = compose(g, ahead(row, tau[static_cast<std::size_t>(h)]));
+  for (int j = min_gap; j <= last_j; j += stride) {
+    const int y = row + j;
+    auto it = std::lower_bound(db_->transitions.begin(), db_->transitions.end(), y, [](const Transition& t, int x) { return t.from < x; });
+    for (; it != db_->transitions.end() && it->from == y; ++it) {
+      const double p = static_cast<double>(it->probability);
+      if (p < o_.min_probability || !rows.in_scc(it->to) || rows.excluded(it->to)) continue;
+      const Ground g2 = compose(rows.jump(m, y, it->to), rows.ground(it->to));
+      std::array<Ground, kPoints> path = at;  // played on up to the jump, then the target
+      for (int h = 0; h < kPoints; ++h)
+        if (const int t = tau[static_cast<std::size_t>(h)]; t > j) path[static_cast<std::size_t>(h)] = compose(g2, ahead(it->to, t - j - 1));
+      best = std::min(best, cost_of(path, want) + o_.transition_weight * -std::log(std::max(p / rows.cost(it->to), 1e-9)));
+    }
+  }
+  return best;
+}
+
 void Steering::step(const SteerInput& in) {
   const DatabaseRows& rows = stream_.rows();
   const int r = stream_.row();
@@ -83,22 +138,52 @@ void Steering::step(const SteerInput& in) {
   const int min_gap = std::max(1, static_cast<int>(std::lround(o_.min_segment / dt_)));
   int next = can_play_on ? r + 1 : -1;
   double p_next = 0;
-  if (!can_play_on || since_jump_ >= min_gap) {
+  {
+    // The wanted velocity, kept from frame to frame and moved toward the request by a spring (as
+    // matching's simulation): re-anchored on the avatar's own velocity each frame, every plan put
+    // the speed-up off to later and a walk asked to run kept walking (1.2 m/s for 3.5 on Bandai).
+    const double vdx = std::sin(in.yaw) * in.speed / unit_m_, vdz = std::cos(in.yaw) * in.speed / unit_m_;
+    if (!sim_) {
+      const Ground m = stream_.placement();
+      const Ground a = compose(m, rows.ground(r)), b = compose(m, rows.ground_after(r));
+      svx_ = (b.x - a.x) / dt_;
+      svz_ = (b.z - a.z) / dt_;
+      sim_ = true;
+    }
+    const double e = std::exp(-halflife_to_decay(o_.response_half_life) * dt_);
+    svx_ = vdx + (svx_ - vdx) * e;
+    svz_ = vdz + (svz_ - vdz) * e;
+  }
+  // With the lookahead a decision costs ~0.5 ms on Bandai (every option's later jumps): it is
+  // made every 0.1 s, at once when the request changes or the clip must be left.
+  const int every = 1;
+  const bool changed = in.yaw != last_in_.yaw || in.speed != last_in_.speed;
+  last_in_ = in;
+  if (changed) since_decision_ = every;
+  ++since_decision_;
+  if (!can_play_on || (since_jump_ >= min_gap && since_decision_ >= every)) {
+    since_decision_ = 0;
     // Where the motion is now: the root's ground after this frame (what a jump would start from).
     const Ground m = stream_.placement();
-    const Ground now = compose(m, rows.ground_after(r)), before = compose(m, rows.ground(r));
+    const Ground now = compose(m, rows.ground_after(r));
     // The wanted future: velocity and facing move from the current ones to the request,
     // critically damped... here a first-order spring (exp(-lambda t)), as in motion matching.
     Desired want;
     const double lambda = halflife_to_decay(o_.response_half_life);
     const double vdx = std::sin(in.yaw) * in.speed / unit_m_, vdz = std::cos(in.yaw) * in.speed / unit_m_;  // units per second
-    const double v0x = (now.x - before.x) / dt_, v0z = (now.z - before.z) / dt_;
+    const double v0x = svx_, v0z = svz_;
     const double dyaw = std::remainder(now.yaw - in.yaw, 2 * kPi);
     for (int h = 0; h < kPoints; ++h) {
       const double t = static_cast<double>(h + 1) * horizon_frames_ / kPoints * dt_, decay = (1 - std::exp(-lambda * t)) / lambda;
       want.at[h] = {in.yaw + dyaw * std::exp(-lambda * t), now.x + vdx * t + (v0x - vdx) * decay, now.z + vdz * t + (v0z - vdz) * decay};
     }
-    const double stay = can_play_on ? cost(r + 1, m, want) - o_.hysteresis : 1e300;
+    // A move's value: its own horizon, or the best jump it offers later in it (a depth-2 search:
+    // a turning clip that leads to a run is worth taking when the run is asked for).
+    const auto value = [&](int row, const Ground& at) {
+      const double own = cost(row, at, want);
+      return o_.lookahead_jumps ? std::min(own, later_cost(row, at, want, min_gap)) : own;
+    };
+    const double stay = can_play_on ? value(r + 1, m) - o_.hysteresis : 1e300;
     struct Option {
       double cost;
       int to;
@@ -109,7 +194,7 @@ void Steering::step(const SteerInput& in) {
     for (; it != db_->transitions.end() && it->from == r; ++it) {
       const double p = static_cast<double>(it->probability);
       if (p < o_.min_probability || !rows.in_scc(it->to) || rows.excluded(it->to)) continue;
-      const double c = cost(it->to, rows.jump(m, r, it->to), want) + o_.transition_weight * -std::log(std::max(p / rows.cost(it->to), 1e-9));
+      const double c = value(it->to, rows.jump(m, r, it->to)) + o_.transition_weight * -std::log(std::max(p / rows.cost(it->to), 1e-9));
       if (c < stay) better.push_back({c, it->to, p});
     }
     // The cheapest whose join the stream allows; none: play on, or (at a clip's end) the

@@ -197,8 +197,11 @@ void measure_requests(const MotionDatabase& db, const SynthOptions& o, const Cli
     r.time = c.time;
     r.yaw_deg = c.yaw * 180 / kPi;
     r.speed = c.speed;
+    // The facing's window reaches `half` frames past a frame: the command's last `half` frames
+    // already see the next command (or the clip's end), so the settle is judged before them.
+    const int judged = b - half > a ? b - half : b;
     int settle = b;
-    for (int k = b - 1; k >= a && error_deg(facing[k], c.yaw) < 10; --k) settle = k;
+    for (int k = judged - 1; k >= a && error_deg(facing[k], c.yaw) < 10; --k) settle = k;
     r.facing_settle_s = (settle - a) * dt;
     r.facing_error_at_1s_deg = error_deg(facing[std::min(b - 1, a + static_cast<int>(std::lround(1.0 / dt)))], c.yaw);
     const int at = std::min(b - 1, a + static_cast<int>(std::lround(1.5 / dt)));
@@ -206,10 +209,13 @@ void measure_requests(const MotionDatabase& db, const SynthOptions& o, const Cli
     int m = 0;
     for (int k = std::max(a, at - w / 2 * 3 / 2); k <= std::min(b - 1, at + w / 2 * 3 / 2); ++k, ++m) sum += speed_at(k);
     r.speed_at_1_5s = m ? sum / m : 0;
+    // Travel over the 1/3 s centred on the frame, as the facing is centred: a causal travel
+    // lagged the facing by ~0.3 s and counted a quick pivot's turn as walking backwards.
     int back = 0;
     for (int k = a; k < b; ++k) {
-      const Vec3 d = clip.translation(k, 0) - clip.translation(std::max(0, k - w), 0);
-      if (speed_at(k) > 0.2 && error_deg(std::atan2(d.x, d.z), facing[k]) > 90) ++back;
+      const int k0 = std::max(0, k - w / 2), k1 = std::min(n - 1, k0 + w);
+      const Vec3 d = clip.translation(k1, 0) - clip.translation(k0, 0);
+      if (k1 > k0 && std::hypot(d.x, d.z) * unit / ((k1 - k0) * dt) > 0.2 && error_deg(std::atan2(d.x, d.z), facing[k]) > 90) ++back;
     }
     r.backwards_share = static_cast<double>(back) / (b - a);
     rep.requests.push_back(r);

@@ -43,6 +43,7 @@ struct MatchTuning {
   double clamp_distance = 0.15;      // metres: the simulation's furthest from the character
   double max_correction = 300;       // degrees per second toward the simulated travel (0: off)
   double correction_time = 0.1;      // seconds: the travel miss corrected per second is miss / this
+  double travel_lead = 90;           // degrees the simulated travel may lead its facing (180: a straight spring)
 };
 
 // The searchable database: features normalized over every row, frames a search may land on, and
@@ -131,7 +132,12 @@ class Matching {
   int skip_ = 10;       // ignore_surrounding in frames
   int travel_at_ = -1;  // the first future trajectory position's value in a feature vector
   // The simulation (output coordinates, length units; yaw in radians).
-  double sx_ = 0, sz_ = 0, svx_ = 0, svz_ = 0, sax_ = 0, saz_ = 0, syaw_ = 0, sw_ = 0;
+  struct Sim {
+    double x = 0, vx = 0, ax = 0, z = 0, vz = 0, az = 0, q = 0, w = 0;
+  };
+  Sim sim_;
+  // Moves `s` t seconds toward a request (speed in units per second, yaw in radians).
+  void advance(Sim& s, double speed, double yaw, double t) const;
   double last_vx_ = 0, last_vz_ = 0, last_yaw_ = 0;  // the request at the last search (units/s, radians)
   double timer_ = 0;
   int frames_ = 0;

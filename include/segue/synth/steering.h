@@ -29,13 +29,16 @@ struct SteerTuning {
   double facing_weight = 1.0;
   double transition_weight = 0.02;
   double hysteresis = 0.02;
-  double response_half_life = 0.3;  // seconds for the wanted velocity and facing to get halfway to the request
+  double response_half_life = 0.2;  // seconds for the wanted velocity and facing to get halfway to the request
   // Heading correction: each frame the avatar is turned about its root toward the request by
   // (facing miss) / correction_time per second, at most max_correction degrees per second (0: off).
   // Lets a database whose turns are gentle (walks turn ~60 degrees per second) answer within a
   // second; feet slide by the correction unless locked (--fix-feet).
-  double max_correction = 150;
+  double max_correction = 250;
   double correction_time = 0.25;  // seconds
+  // Each move is also valued by the best jump it offers later within the horizon (depth 2):
+  // graph steering reaches a speed or facing two clips away. Off: the move's own horizon only.
+  bool lookahead_jumps = true;
 };
 
 struct SteerOptions : StreamOptions, SteerTuning {
@@ -83,8 +86,14 @@ class Steering {
     std::array<Ground, 3> at;  // wanted root placement at each horizon point
   };
   double cost(int row, const Ground& placement, const Desired& want) const;
-
   static constexpr int kPoints = 3;
+  double cost_of(const std::array<Ground, kPoints>& at, const Desired& want) const;
+  // The root q frames after `row` (playing on, extrapolated), relative to the row's ground.
+  Ground ahead(int row, int q) const;
+  // The least cost of playing `row` (placed by `placement`) on for min_gap frames or more and
+  // then jumping (within the horizon's first two thirds), the jump's -log P weighed in.
+  double later_cost(int row, const Ground& placement, const Desired& want, int min_gap) const;
+
   const MotionDatabase* db_;
   SteerOptions o_;
   MotionStream stream_;
@@ -93,7 +102,13 @@ class Steering {
   // Per row and horizon point: where the root is kPoints[h] frames on, relative to the row's own
   // ground (playing on; extrapolated past the clip's end).
   std::vector<Ground> future_;
+  std::vector<int> run_;  // per row: frames it plays on before it must stop (clip end, component edge)
   int since_jump_ = 0, frames_ = 0;
+  // The wanted velocity (output coordinates, units per second), once the first step set it.
+  double svx_ = 0, svz_ = 0;
+  bool sim_ = false;
+  SteerInput last_in_;
+  int since_decision_ = 1 << 20;
   std::vector<Jump> jumps_;
 };
 

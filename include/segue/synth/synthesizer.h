@@ -59,10 +59,11 @@ struct SynthReport {
   // Per steering command, what the body did (steer, and match by a script), facing taken from the
   // hip line (the perpendicular of left hip minus right hip on the ground, averaged over 0.6 s), travel from the root's
   // displacement over the last 1/3 s: the seconds until the facing stays within 10 degrees of the
-  // request (the command's whole time if never), the facing error 1 s after the command, the
+  // request (judged up to 0.3 s before the next command or the end, where the averaged facing
+  // starts to see past it; the command's whole time if never), the facing error 1 s after the command, the
   // ground speed reached 1.5 s after it (m/s, mean over 0.5 s) against the speed asked, and the
-  // share of the command's frames that travel more than 90 degrees from the facing at more than
-  // 0.2 m/s (walking backwards). Empty without hips found (LeftFoot/RightFoot's grandparents).
+  // share of the command's frames that travel (over the 1/3 s centred on the frame, as the facing
+  // is centred) more than 90 degrees from the facing at more than 0.2 m/s (walking backwards). Empty without hips found (LeftFoot/RightFoot's grandparents).
   struct Request {
     double time = 0, yaw_deg = 0, speed = 0;
     double facing_settle_s = 0, facing_error_at_1s_deg = 0, speed_at_1_5s = 0, backwards_share = 0;
