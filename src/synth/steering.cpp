@@ -154,15 +154,9 @@ void Steering::step(const SteerInput& in) {
     svx_ = vdx + (svx_ - vdx) * e;
     svz_ = vdz + (svz_ - vdz) * e;
   }
-  // With the lookahead a decision costs ~0.5 ms on Bandai (every option's later jumps): it is
-  // made every 0.1 s, at once when the request changes or the clip must be left.
-  const int every = 1;
-  const bool changed = in.yaw != last_in_.yaw || in.speed != last_in_.speed;
-  last_in_ = in;
-  if (changed) since_decision_ = every;
-  ++since_decision_;
-  if (!can_play_on || (since_jump_ >= min_gap && since_decision_ >= every)) {
-    since_decision_ = 0;
+  // With the lookahead a decision costs ~0.5 ms on Bandai (every option's later jumps). Deciding
+  // only every 0.1 s cut that to 0.2 ms but reached a run's speed in 19 of 40 reversals, not 26.
+  if (!can_play_on || since_jump_ >= min_gap) {
     // Where the motion is now: the root's ground after this frame (what a jump would start from).
     const Ground m = stream_.placement();
     const Ground now = compose(m, rows.ground_after(r));

@@ -627,3 +627,38 @@ TEST(Synth, EveryModesJoinsScoreAtMostOne) {
     EXPECT_GT(v.size(), 10u) << mode;
   }
 }
+
+// 180-degree reversals turn the body round (issue 29: matching walked backwards for 76% of the
+// frames after one, and its report said it had settled). Walk and run speeds, before and after,
+// at three times; the report's per-request figures: facing within 10 degrees of the request within
+// 1 s, speed within 15% of it 1.5 s after, no frame travelling backwards.
+TEST(Synth, ReversalsTurnTheBody) {
+  const MotionDatabase* db = bandai_db();
+  if (!db) GTEST_SKIP() << "shared data absent";
+  for (const SynthMode mode : {SynthMode::Steer, SynthMode::Match}) {
+    int facing = 0, speed = 0, forward = 0, n = 0;
+    for (const double v0 : {1.3, 3.5})
+      for (const double v1 : {1.3, 3.5})
+        for (const double t : {2.0, 3.0, 4.0}) {
+          SynthOptions o;
+          o.mode = mode;
+          o.seconds = t + 4;
+          o.steer = {{0, 0, v0}, {t, kPi, v1}};
+          auto r = synthesize(*db, o);
+          ASSERT_TRUE(r.ok()) << r.error().to_string();
+          ASSERT_EQ(r->report.requests.size(), 2u);
+          const auto& q = r->report.requests[1];
+          ++n;
+          facing += q.facing_settle_s <= 1.0;
+          speed += std::fabs(q.speed_at_1_5s - v1) <= 0.15 * v1;
+          forward += q.backwards_share == 0;
+        }
+    std::printf("%s reversals: facing within 10 deg in 1 s %d/%d, speed within 15%% at 1.5 s %d/%d, no backward frame %d/%d\n",
+                std::string(synth_mode_name(mode)).c_str(), facing, n, speed, n, forward, n);
+    // Measured on this set: steer 10, 8, 10 of 12; match 12, 12, 8 (before: steer's facing 0 of
+    // 12 within 1 s; matching's backward share 3-8% in every reversal).
+    EXPECT_GE(facing, 10);
+    EXPECT_GE(speed, 8);
+    EXPECT_GE(forward, 8);
+  }
+}

@@ -107,8 +107,6 @@ class Steering {
   // The wanted velocity (output coordinates, units per second), once the first step set it.
   double svx_ = 0, svz_ = 0;
   bool sim_ = false;
-  SteerInput last_in_;
-  int since_decision_ = 1 << 20;
   std::vector<Jump> jumps_;
 };
 
