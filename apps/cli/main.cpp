@@ -13,6 +13,7 @@
 //   plot     DB|FILE --kind ...          SVG charts                               plot_command.cpp
 //   synth    DB --out F [--mode ...]     new motion from a database               synth_command.cpp
 //   export   IN --to F.glb|.blend|.bvh   glTF, Blender scenes                     synth_command.cpp
+//   eval     DB --held-out FILES         published metrics on unseen clips         eval_command.cpp
 //   render   IN... --out F               PNG, MP4, GIF without a display          segue-render
 //   view     [FILES...]                  the interactive viewer                   segue-view
 #include <string_view>
@@ -40,6 +41,7 @@ constexpr AddCommands kCommands[] = {
     add_plot_command,       // plot
     add_synth_command,      // synth
     add_export_command,     // export
+    add_eval_command,       // eval
     add_check_commands,     // skin-points, joint-points (hidden)
     add_render_stub,        // render -> segue-render
     add_view_stub,          // view -> segue-view

@@ -131,6 +131,8 @@ double Steering::later_cost(int row, const Ground& m, const Desired& want, int m
   return best;
 }
 
+// Long: the wanted trajectory, every option's value (its own horizon and its later jumps), the
+// join limit's pick and the heading correction, each a few lines of the one decision.
 void Steering::step(const SteerInput& in) {
   const DatabaseRows& rows = stream_.rows();
   const int r = stream_.row();
@@ -188,7 +190,10 @@ void Steering::step(const SteerInput& in) {
     for (; it != db_->transitions.end() && it->from == r; ++it) {
       const double p = static_cast<double>(it->probability);
       if (p < o_.min_probability || !rows.in_scc(it->to) || rows.excluded(it->to)) continue;
-      const double c = value(it->to, rows.jump(m, r, it->to)) + o_.transition_weight * -std::log(std::max(p / rows.cost(it->to), 1e-9));
+      // A target that cannot play min_segment before its clip ends forces another join while this
+      // one's offsets still move: only where nothing else may play.
+      const double short_of_room = run_[static_cast<std::size_t>(it->to)] < min_gap ? 1e6 : 0;
+      const double c = value(it->to, rows.jump(m, r, it->to)) + o_.transition_weight * -std::log(std::max(p / rows.cost(it->to), 1e-9)) + short_of_room;
       if (c < stay) better.push_back({c, it->to, p});
     }
     // The cheapest whose join the stream allows; none: play on, or (at a clip's end) the

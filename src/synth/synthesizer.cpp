@@ -677,7 +677,10 @@ class PathFollower {
       const int first = search(refused);
       if (first == -2 && !refused.empty()) return lowest;
       if (first < 0 || out_.max_join_score() <= 0) return first;
-      const double score = out_.join_score(first, between);
+      // A jump that cannot play a step before its clip ends is a last resort (random_walk's rule).
+      int room = 0;
+      for (int at = first; room < D_ && src_.can_play_on(at); ++at) ++room;
+      const double score = out_.join_score(first, between) + (room < D_ ? 1e6 : 0);
       if (score <= out_.max_join_score()) return first;
       if (lowest == -2 || score < lowest_score) {
         lowest = first;
@@ -804,10 +807,19 @@ struct KindShares {
 };
 
 // A random walk's jump: options drawn in proportion to `weight` without replacement until one
-// whose join the stream allows (StreamOptions::max_join_score). None allowed: nullptr where
-// playing on is possible (the walk tries again on a later frame), else the lowest-scoring.
+// whose join the stream allows (StreamOptions::max_join_score) and that can play `hold` frames
+// (the minimum segment) before its clip or component ends: landing 8 frames before a clip's end
+// forced a second join while the first one's offsets still moved (1.42 on a Bandai set). None
+// allowed: nullptr where playing on is possible (the walk tries again on a later frame), else
+// the lowest-scoring.
 template <class Uniform, class Weight>
-const Transition* draw_join(const MotionStream& out, std::vector<const Transition*> opts, bool can_play_on, Uniform& uniform, const Weight& weight) {
+const Transition* draw_join(const MotionStream& out, int hold, std::vector<const Transition*> opts, bool can_play_on, Uniform& uniform, const Weight& weight) {
+  const DatabaseRows& rows = out.rows();
+  const auto room = [&](int to) {
+    for (int k = 0; k < hold; ++k, ++to)
+      if (!rows.can_play_on(to)) return false;
+    return true;
+  };
   const Transition* lowest = nullptr;
   double lowest_score = 0;
   while (!opts.empty()) {
@@ -822,7 +834,7 @@ const Transition* draw_join(const MotionStream& out, std::vector<const Transitio
       }
     const Transition* t = opts[k];
     if (out.max_join_score() <= 0) return t;
-    const double score = out.join_score(t->to);
+    const double score = out.join_score(t->to) + (room(t->to) ? 0 : 1e6);  // short of room: only as a last resort
     if (score <= out.max_join_score()) return t;
     if (!lowest || score < lowest_score) {
       lowest = t;
@@ -869,7 +881,7 @@ void random_walk(const Source& S, const Ground& start_m, std::vector<int>& rows,
     const bool can_play_on = src.next_in_clip(r) && (src.in_scc(r + 1) || !src.in_scc(r));
     auto opts = S.options(r);
     const bool want = !can_play_on || (since >= min_play && !opts.empty() && uniform() < p_jump);
-    const Transition* pick = want ? draw_join(out, opts, can_play_on, uniform,
+    const Transition* pick = want ? draw_join(out, min_play, opts, can_play_on, uniform,
                                               [&](const Transition* t) {
                                                 // Drawn by P / the cost factor of where it lands (tag costs; 1 without), times its kind's balance.
                                                 return static_cast<double>(t->probability) / src.cost(t->to) * balance(t->to);

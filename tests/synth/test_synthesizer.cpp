@@ -655,8 +655,8 @@ TEST(Synth, ReversalsTurnTheBody) {
         }
     std::printf("%s reversals: facing within 10 deg in 1 s %d/%d, speed within 15%% at 1.5 s %d/%d, no backward frame %d/%d\n",
                 std::string(synth_mode_name(mode)).c_str(), facing, n, speed, n, forward, n);
-    // Measured on this set: steer 10, 8, 10 of 12; match 12, 12, 8 (before: steer's facing 0 of
-    // 12 within 1 s; matching's backward share 3-8% in every reversal).
+    // Measured on this set: steer 10, 8, 10 of 12; match 12, 12, 8 (before, on every shared Bandai
+    // clip: steering's facing settled in 1.3-1.4 s, matching travelled backwards in every one).
     EXPECT_GE(facing, 10);
     EXPECT_GE(speed, 8);
     EXPECT_GE(forward, 8);
