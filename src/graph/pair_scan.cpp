@@ -456,6 +456,7 @@ class PairScanRun {
   std::span<const int> items_;
   const int first_new_, n_, W_, K_, C_, nblocks_;
   const bool known_, bounded_, contacts_rule_, rule_, every_;
+  const std::vector<std::uint8_t>& landing_only_;
   const std::size_t trim_at_;
   std::vector<RowBuffer> rows_of_;  // per block of source frames
   // Per source frame, the distance of its K-th best candidate so far (once it has that many):
@@ -526,6 +527,7 @@ PairScanRun::PairScanRun(const PairScan& s, std::span<const int> items, int firs
       contacts_rule_(s.o_.prune_contacts && !s.contacts_.empty()),
       rule_(s.o_.prune_local_maxima),
       every_(s.o_.every_pair),
+      landing_only_(s.o_.landing_only),
       trim_at_(s.o_.keep_per_frame > 0 ? static_cast<std::size_t>(4 * s.o_.keep_per_frame * PairScan::kBlock) : SIZE_MAX),
       rows_of_(nblocks_),
       row_cut_(n_),
@@ -763,7 +765,8 @@ void TileScanner::scan_tile(const float* T, std::size_t tld, int row0, int col0,
   // sparse (the frame before one is not in the set), so there r keys its own candidates.
   for (int r = R.every_ ? ra : std::max(ra, 1); r < rb; ++r) {
     const int ci = R.clip(r);
-    if (!R.every_ && R.clip(r - 1) != ci) continue;  // r - 1 is its clip's last frame: nothing follows it
+    if (!R.every_ && R.clip(r - 1) != ci) continue;                            // r - 1 is its clip's last frame: nothing follows it
+    if (R.every_ && !R.landing_only_.empty() && R.landing_only_[r]) continue;  // landed on only
     const int ja = r < R.first_new_ ? std::max(ca, R.first_new_) : ca, jb = cb;
     if (ja >= jb) continue;
     out_.pairs += jb - ja;

@@ -68,12 +68,18 @@ TransitionFrameSet contact_change_frames(const FrameFeatures& f, const std::vect
     const int first = f.clip_start[c], end = f.clip_start[static_cast<std::size_t>(c) + 1];
     o.clip_start.push_back(static_cast<int>(s.row.size()));
     const int gap = std::max(1, static_cast<int>(std::lround(contact_gap / f.frame_time[c])));
-    // From the clip's second frame: a transition leaves from the frame before.
-    for (int r = first + 1, last = first; r < end; ++r) {
-      const bool change = !contacts.empty() && contacts[r] != contacts[static_cast<std::size_t>(r) - 1];
-      if (change || r - last >= gap) {
+    // A transition leaves from the frame before the one compared. The first two frames and the
+    // last always count: a clip is entered at its start and left near its end (without them the
+    // frames before its first contact change and after its last could not be reached or left:
+    // 9.2% of Bandai's frames fell out of the largest component, 1.3% now). The first frame is
+    // landed on only (nothing before it in its clip to leave from): the scan takes it as a
+    // column, never as a row (ScanOptions::landing_only).
+    for (int r = first, last = first; r < end; ++r) {
+      const bool change = r > first && !contacts.empty() && contacts[r] != contacts[static_cast<std::size_t>(r) - 1];
+      if (change || r - last >= gap || r <= first + 1 || r == end - 1) {
         s.compact[r] = static_cast<int>(s.row.size());
         s.row.push_back(r);
+        s.landing_only.push_back(r == first ? 1 : 0);
         last = r;
       }
     }
@@ -162,6 +168,7 @@ class TransitionPipeline {
     so.prune_contacts = o_.prune_contacts;
     so.prune_local_maxima = o_.prune_local_maxima && !sparse_;
     so.every_pair = sparse_.has_value();
+    if (sparse_) so.landing_only = sparse_->landing_only;
     so.cap = cap;
     so.known_cuts = cuts_.known;
     so.clip_scale = cuts_.scale;

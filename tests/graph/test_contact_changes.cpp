@@ -40,11 +40,14 @@ TEST(ContactChanges, TheFramesAreContactChangesAndGapFrames) {
   // Clip 1 (rows 40..69): no change at all; a change at its first frame (row 40 against row 39,
   // the other clip's last) is none.
   const TransitionFrameSet s = contact_change_frames(f, contacts, 0.5);
-  const std::vector<int> want = {3,  4,  9,  14, 19, 20, 25, 30, 35,  // clip 0: changes and gap frames
-                                 45, 50, 55, 60, 65};                 // clip 1: gap frames
+  // Each clip's first two frames and its last count too (issue 29: the frames before a clip's
+  // first change and after its last fell out of the largest component); the first is landed on only.
+  const std::vector<int> want = {0,  1,  3,  4,  9,  14, 19, 20, 25, 30, 35, 39,  // clip 0: ends, changes and gap frames
+                                 40, 41, 46, 51, 56, 61, 66, 69};                 // clip 1: ends and gap frames
   EXPECT_EQ(s.row, want);
-  ASSERT_EQ(s.features.clip_start, (std::vector<int>{0, 9, 14}));
-  ASSERT_EQ(s.features.num_frames, 14);
+  ASSERT_EQ(s.features.clip_start, (std::vector<int>{0, 12, 20}));
+  ASSERT_EQ(s.features.num_frames, 20);
+  for (std::size_t q = 0; q < s.row.size(); ++q) EXPECT_EQ(s.landing_only[q], s.row[q] == 0 || s.row[q] == 40 ? 1 : 0) << q;
   const auto J = static_cast<std::size_t>(f.num_joints);
   for (std::size_t q = 0; q < s.row.size(); ++q) {
     const auto r = static_cast<std::size_t>(s.row[q]);
@@ -57,15 +60,17 @@ TEST(ContactChanges, TheFramesAreContactChangesAndGapFrames) {
       EXPECT_EQ(length_sq(s.features.angular_velocity[q * J + k] - f.angular_velocity[r * J + k]), 0.0) << q << " joint " << k;
     }
   }
-  EXPECT_EQ(s.compact[0], -1);
-  EXPECT_EQ(s.compact[40], -1);
+  EXPECT_EQ(s.compact[0], 0);
+  EXPECT_EQ(s.compact[40], 12);
+  EXPECT_EQ(s.compact[2], -1);
   EXPECT_EQ(s.features.variation, f.variation);
-  // A gap in seconds: at 20 fps the same 0.5 s is 10 frames. A clip shorter than the gap keeps none.
+  // A gap in seconds: at 20 fps the same 0.5 s is 10 frames (counted from the second frame). A
+  // clip shorter than the gap keeps its ends only.
   const FrameFeatures g = two_clips(40, 6, 0.05);
   const TransitionFrameSet t = contact_change_frames(g, std::vector<std::uint8_t>(static_cast<std::size_t>(g.num_frames), 1), 0.5);
-  EXPECT_EQ(t.row, (std::vector<int>{10, 20, 30}));
-  EXPECT_EQ(t.features.clip_start, (std::vector<int>{0, 3, 3}));
-  EXPECT_EQ(t.features.clip_of(2), 0);
+  EXPECT_EQ(t.row, (std::vector<int>{0, 1, 11, 21, 31, 39, 40, 41, 45}));
+  EXPECT_EQ(t.features.clip_start, (std::vector<int>{0, 6, 9}));
+  EXPECT_EQ(t.features.clip_of(5), 0);
 }
 
 // Every transition of a database built so leaves from a frame whose next frame is a transition

@@ -112,6 +112,9 @@ struct ScanOptions {
   // set, so a candidate's `from` is the compared frame itself, not the one before it).
   // prune_local_maxima must be off.
   bool every_pair = false;
+  // every_pair: per frame, 1 where the frame is only landed on (a clip's first frame: what would
+  // leave from before it is another clip's). Empty: none.
+  std::vector<std::uint8_t> landing_only;
   int threads = 0;
   std::function<void(long long done, long long total)> progress;  // blocks; from the calling thread
 };

@@ -50,14 +50,15 @@ struct ScanCuts {
   std::vector<double> scale;
 };
 ScanCuts scan_cuts(const FrameFeatures& features, const TransitionOptions& options);
-// The frames TransitionFrames::ContactChanges compares (never a clip's first: a transition leaves
-// from the frame before), as features of their own. Rows keep their clips, so cuts, sigma and
+// The frames TransitionFrames::ContactChanges compares, as features of their own: contact
+// changes, gap frames, and each clip's first two and last (its first landed on only). Rows keep their clips, so cuts, sigma and
 // clip pairs are the same; a clip may have none.
 struct TransitionFrameSet {
   FrameFeatures features;
-  std::vector<std::uint8_t> contacts;  // empty when the input's are
-  std::vector<int> row;                // compact frame -> its row in the input
-  std::vector<int> compact;            // input row -> compact frame, -1 when not kept
+  std::vector<std::uint8_t> contacts;      // empty when the input's are
+  std::vector<int> row;                    // compact frame -> its row in the input
+  std::vector<int> compact;                // input row -> compact frame, -1 when not kept
+  std::vector<std::uint8_t> landing_only;  // per compact frame: a clip's first (ScanOptions::landing_only)
 };
 // O(frames x joints). `features.frame_time` must be filled (compute_features does).
 TransitionFrameSet contact_change_frames(const FrameFeatures& features, const std::vector<std::uint8_t>& contacts, double contact_gap);
