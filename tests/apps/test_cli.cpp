@@ -630,10 +630,10 @@ TEST(Cli, AFileUnderAnotherFormatsNameIsSaidWhatItIs) {
   }
 }
 
-// A word that is no command is said so, --help or not (`segue eval --help` printed the top-level
-// help and exited 0, issue 30).
+// A word that is no command is said so, --help or not (`segue eval --help`, before eval was a
+// command, printed the top-level help and exited 0, issue 30).
 TEST(Cli, AWordThatIsNoCommandIsSaidSoEvenWithHelp) {
-  for (const std::string& args : std::vector<std::string>{"eval --help", "infoo x.bvh"}) {
+  for (const std::string& args : std::vector<std::string>{"evaluate --help", "infoo x.bvh"}) {
     const CliRun r = run(args);
     EXPECT_EQ(r.code, 1) << args;
     EXPECT_NE(r.err.find("is not a command"), std::string::npos) << args << ": " << r.err;
