@@ -30,6 +30,8 @@
 #include <filesystem>
 #include <fstream>
 #include <string>
+#include <thread>
+#include <vector>
 
 #include "bench_util.h"
 #include "segue/base/allocator.h"
@@ -49,6 +51,34 @@ namespace {
 double since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
 
 void reset_peak() { std::ofstream("/proc/self/clear_refs") << "5"; }
+// This machine's floating-point bound for this build, measured: on every core a register-resident
+// loop of independent multiply-adds on 4-lane float vectors (the SSE2 width the kernel is compiled
+// to; no -march), 16 chains so no add waits for the one before. 2 FLOPs per lane per step. What
+// the kernel could at most reach; the scan's share of it is what is left for tuning.
+double flop_bound() {
+  typedef float v4 __attribute__((vector_size(16)));
+  const int threads = std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
+  const long long steps = 20'000'000;
+  std::vector<float> sink(static_cast<std::size_t>(threads));
+  const auto t = Clock::now();
+  parallel_for(0, threads, 1, threads, [&](long long t0, long long t1) {
+    for (long long th = t0; th < t1; ++th) {
+      v4 acc[16], m = {0.999999f, 0.999999f, 0.999999f, 0.999999f}, c = {1e-7f, 1e-7f, 1e-7f, 1e-7f};
+      for (int k = 0; k < 16; ++k) acc[k] = v4{1.0f, 1.0f, 1.0f, 1.0f} * static_cast<float>(k + 1);
+      for (long long i = 0; i < steps; ++i)
+        for (int k = 0; k < 16; ++k) acc[k] = acc[k] * m + c;
+      float x = 0;
+      for (int k = 0; k < 16; ++k) x += acc[k][0] + acc[k][1] + acc[k][2] + acc[k][3];
+      sink[static_cast<std::size_t>(th)] = x;
+    }
+  });
+  const double secs = since(t);
+  float x = 0;
+  for (const float v : sink) x += v;
+  if (x == 12345.0f) std::printf(" ");  // keeps the loop
+  return 2.0 * 4 * 16 * static_cast<double>(steps) * threads / secs;
+}
+
 double peak_mib() {
   std::ifstream in("/proc/self/status");
   for (std::string line; std::getline(in, line);)
@@ -250,6 +280,12 @@ int main() {
   }
   const double bandai_rate = static_cast<double>(bandai->counts.pairs) / bandai->times.pairs;
   std::printf("speed-up of the build's scan over the reference: %.0fx (raw kernel %.0fx)\n", bandai_rate / ref_rate, kernel_rate / ref_rate);
+  {
+    const double bound = flop_bound();
+    std::printf("this machine's floating-point bound (%u cores, 4-lane float multiply-adds, 16 chains each, measured): %.1f GFLOP/s;\n"
+                "  the build's every-frame scan of (i) runs at %.1f GFLOP/s, %.0f%% of it (826 flops per pair); the raw kernel at %.0f%%\n",
+                std::thread::hardware_concurrency(), bound / 1e9, bandai_rate * 826 / 1e9, 100 * bandai_rate * 826 / bound, 100 * kernel_rate * 826 / bound);
+  }
 
   // (ii) One hour: mirrored and time-warped copies. (SEGUE_BENCH_FRAMES=N: N frames instead.)
   // With SEGUE_BENCH_BIG, five hours are written; the hour is their first 108,000 frames.
