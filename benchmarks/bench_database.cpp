@@ -282,9 +282,10 @@ int main() {
   std::printf("speed-up of the build's scan over the reference: %.0fx (raw kernel %.0fx)\n", bandai_rate / ref_rate, kernel_rate / ref_rate);
   {
     const double bound = flop_bound();
-    std::printf("this machine's floating-point bound (%u cores, 4-lane float multiply-adds, 16 chains each, measured): %.1f GFLOP/s;\n"
-                "  the build's every-frame scan of (i) runs at %.1f GFLOP/s, %.0f%% of it (826 flops per pair); the raw kernel at %.0f%%\n",
-                std::thread::hardware_concurrency(), bound / 1e9, bandai_rate * 826 / 1e9, 100 * bandai_rate * 826 / bound, 100 * kernel_rate * 826 / bound);
+    std::printf(
+        "this machine's floating-point bound (%u cores, 4-lane float multiply-adds, 16 chains each, measured): %.1f GFLOP/s;\n"
+        "  the build's every-frame scan of (i) runs at %.1f GFLOP/s, %.0f%% of it (826 flops per pair); the raw kernel at %.0f%%\n",
+        std::thread::hardware_concurrency(), bound / 1e9, bandai_rate * 826 / 1e9, 100 * bandai_rate * 826 / bound, 100 * kernel_rate * 826 / bound);
   }
 
   // (ii) One hour: mirrored and time-warped copies. (SEGUE_BENCH_FRAMES=N: N frames instead.)

@@ -7,6 +7,7 @@
 #include <optional>
 
 #include "common.h"
+#include "segue/eval/evaluation.h"
 #include "output.h"
 #include "segue/synth/inputs.h"
 #include "segue/synth/matching.h"
@@ -220,6 +221,24 @@ void bind_synth(py::module_& m) {
         "the report being `segue synth --report`'s JSON as a dict. "
         "skeleton= or character= retarget the clip as `segue synth --skeleton/--character` do; by default it is on the rig the database's clips came "
         "from when they share one (Database.info['rig']), else on the database's skeleton (skeleton='humanoid' for that).");
+  m.def(
+      "evaluate",
+      [](py::object db, const std::vector<std::string>& held_out, const std::vector<int>& gaps, int walks, bool inbetween) {
+        const auto contents = database_contents(db);
+        const std::vector<Clip> clips = unwrap(load_held_out(*contents, held_out));
+        EvalOptions o;
+        o.inbetween.gaps = gaps;
+        o.walks = walks;
+        o.run_inbetween = inbetween;
+        const EvalReport r = [&] {
+          py::gil_scoped_release nogil;
+          return unwrap(evaluate(*contents, clips, o));
+        }();
+        return from_json(eval_to_json(r));
+      },
+      py::arg("db"), py::arg("held_out"), py::arg("gaps") = std::vector<int>{5, 15, 30, 45}, py::arg("walks") = 10, py::arg("inbetween") = true,
+      "Published metrics on clips the database was not built from, as `segue eval` (docs/evaluation.md): held_out is a list of motion files. Returns a "
+      "dict: inbetween (LAFAN1 L2Q, L2P, NPSS per method and gap), foot_skating, responsiveness, joins.");
   m.def(
       "synth_options", [] { return from_json(synth_options_to_json(SynthOptions{})); },
       "Every option segue.synth takes (and `segue synth --config` reads), with its default, as a dict.");

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 import segue
-from conftest import run_cli
+from conftest import run_cli, shared
 
 # What differs between two runs of the same synthesis: wall times.
 TIMES = {"seconds_taken", "planning_seconds", "step_ms_mean", "step_ms_max", "query_us_mean", "query_us_p99", "query_us_max"}
@@ -133,3 +133,21 @@ def test_matching_steps(sample_db):
     for _ in range(10):
         recorded.step(yaw=0.0, speed=1.3)
     assert recorded.frames == 10 and recorded.clip().name == "matched"
+
+
+def test_evaluate_equals_the_cli(tmp_path):
+    """segue.evaluate gives `segue eval --json`'s figures on held-out Bandai clips."""
+    d = shared("mocap", "bandai-namco")
+    train = sorted(str(p) for p in d.glob("dataset-2_walk_normal_00[1-4].bvh"))
+    held = sorted(str(p) for p in d.glob("dataset-2_walk_normal_00[5-6].bvh"))
+    db = str(tmp_path / "train.sqlite")
+    run_cli("build", db, *train)
+    mine = segue.evaluate(db, held, gaps=[15], walks=1)
+    run_cli("eval", db, "--held-out", *held, "--gaps", "15", "--walks", "1", "--json", str(tmp_path / "e.json"))
+    theirs = json.loads((tmp_path / "e.json").read_text())
+    assert mine == theirs
+    by = {r["method"]: r for r in mine["inbetween"]}
+    assert set(by) == {"zero-velocity", "interpolation", "graph", "matching"}
+    assert by["graph"]["l2p"] < by["zero-velocity"]["l2p"]
+    refused = run_cli("eval", db, "--held-out", train[0], check=False)
+    assert refused.returncode == 1 and "held-out clips must be ones it was not built from" in refused.stderr

@@ -33,6 +33,7 @@ from ._segue import (  # noqa: F401  (the public names)
     Steering,
     build,
     build_options,
+    evaluate,
     load,
     map_joints,
     open,
@@ -43,7 +44,7 @@ from ._segue import (  # noqa: F401  (the public names)
 )
 
 __all__ = [
-    "Clip", "Database", "Error", "Matching", "Skeleton", "Steering", "build", "build_options", "load", "map_joints", "open",
+    "Clip", "Database", "Error", "Matching", "Skeleton", "Steering", "build", "build_options", "evaluate", "load", "map_joints", "open",
     "retarget", "save", "synth", "synth_options", "render", "render_file", "png_bytes", "Video",
 ]
 

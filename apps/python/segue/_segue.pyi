@@ -255,6 +255,11 @@ def synth(db: Union[Database, str, "os.PathLike[str]"], *, skeleton: Optional[st
     min_segment, mean_segment, beam, search_step, carrot, path_correction, search_actions).
     synth_options() lists every one with its default. Returns (clip, report)."""
     ...
+def evaluate(db: Union[Database, str, "os.PathLike[str]"], held_out: Sequence[str], gaps: Sequence[int] = (5, 15, 30, 45), walks: int = 10,
+             inbetween: bool = True) -> dict[str, Any]:
+    """Published metrics on clips the database was not built from, as `segue eval` (docs/evaluation.md): held_out is a list of motion files.
+    Returns a dict: inbetween (LAFAN1 L2Q, L2P, NPSS per method and gap), foot_skating, responsiveness, joins."""
+    ...
 def synth_options() -> dict[str, Any]:
     """Every option segue.synth takes (and `segue synth --config` reads), with its default, as a dict."""
     ...
