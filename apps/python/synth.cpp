@@ -211,6 +211,8 @@ void bind_stepper_common(py::class_<S, std::shared_ptr<S>>& cls, const char* nam
 }
 }  // namespace
 
+// Long: the module's synthesis functions and the two controller classes, each a def with its
+// docstring (split, the docstrings would be far from what they document).
 void bind_synth(py::module_& m) {
   m.def("synth", &synth, py::arg("db"),
         "Synthesize motion from a Database (as `segue synth`): mode random (a random walk), base (one clip), plan (chosen transitions: plan=), "
