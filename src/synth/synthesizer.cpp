@@ -876,11 +876,16 @@ void random_walk(const Source& S, const Ground& start_m, std::vector<int>& rows,
   MotionStream out(src, S.o);
   out.start(rows.back(), start_m);
   int since = 0;
+  // A jump wanted but refused (every option over the join limit) is wanted again at the next frame
+  // with options, not left to a new draw of p_jump: the walk keeps its rate of jumps, and the kinds
+  // whose joins are refused more often keep their share (the balance's gap on Bandai grew from
+  // 0.11 to 0.20 with the limit and no retry).
+  bool pending = false;
   while (static_cast<int>(rows.size()) < S.target) {
     const int r = rows.back();
     const bool can_play_on = src.next_in_clip(r) && (src.in_scc(r + 1) || !src.in_scc(r));
     auto opts = S.options(r);
-    const bool want = !can_play_on || (since >= min_play && !opts.empty() && uniform() < p_jump);
+    const bool want = !can_play_on || (since >= min_play && !opts.empty() && (pending || uniform() < p_jump));
     const Transition* pick = want ? draw_join(out, min_play, opts, can_play_on, uniform,
                                               [&](const Transition* t) {
                                                 // Drawn by P / the cost factor of where it lands (tag costs; 1 without), times its kind's balance.
@@ -892,6 +897,7 @@ void random_walk(const Source& S, const Ground& start_m, std::vector<int>& rows,
       break;
     }
     if (!pick) {
+      pending = pending || want;
       rows.push_back(r + 1);
       count(r + 1);
       out.push(r + 1);
@@ -903,6 +909,7 @@ void random_walk(const Source& S, const Ground& start_m, std::vector<int>& rows,
     count(pick->to);
     out.push(pick->to);
     since = 0;
+    pending = false;
   }
   std::vector<double> share(kinds.name.size(), 0);
   for (const int r : rows) share[static_cast<std::size_t>(kinds.of_clip[static_cast<std::size_t>(src.clip_of(r))])] += 1;

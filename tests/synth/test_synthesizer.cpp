@@ -511,25 +511,33 @@ TEST(Synth, APathIsTravelledAtThePathSpeed) {
 TEST(Synth, RandomWalksFollowTheDatasMixOfKinds) {
   const MotionDatabase* db = bandai_db();
   if (!db) GTEST_SKIP() << "shared data absent";
-  SynthOptions o;
-  o.seconds = 900;
-  o.seed = 2;
-  o.balance_kinds = false;
-  auto free = synthesize(*db, o);
-  o.balance_kinds = true;
-  auto held = synthesize(*db, o);
-  ASSERT_TRUE(free.ok() && held.ok());
   const auto gap = [](const SynthReport& r) {
     double worst = 0;
     for (const auto& k : r.kinds) worst = std::max(worst, std::abs(k.share - k.data_share));
     return worst;
   };
-  ASSERT_FALSE(held->report.kinds.empty());
-  double shares = 0;
-  for (const auto& k : held->report.kinds) shares += k.share;
-  EXPECT_NEAR(shares, 1.0, 1e-9);
-  std::printf("largest gap between a kind's share of the walk and of the data: %.3f balanced, %.3f not\n", gap(held->report), gap(free->report));
-  EXPECT_LT(gap(held->report), 0.75 * gap(free->report));
+  // Over 8 walks: one walk's gap is mostly whether it found one of the few walk-to-run
+  // transitions (runs are 20% of the data; a fresh machine's last-bit differences in the
+  // maths changed that for one seed), the mean is the balance's.
+  double held_gap = 0, free_gap = 0;
+  for (std::uint64_t seed = 1; seed <= 8; ++seed) {
+    SynthOptions o;
+    o.seconds = 900;
+    o.seed = seed;
+    o.balance_kinds = false;
+    auto free = synthesize(*db, o);
+    o.balance_kinds = true;
+    auto held = synthesize(*db, o);
+    ASSERT_TRUE(free.ok() && held.ok());
+    ASSERT_FALSE(held->report.kinds.empty());
+    double shares = 0;
+    for (const auto& k : held->report.kinds) shares += k.share;
+    EXPECT_NEAR(shares, 1.0, 1e-9);
+    held_gap += gap(held->report) / 8;
+    free_gap += gap(free->report) / 8;
+  }
+  std::printf("largest gap between a kind's share of the walk and of the data, mean of 8 walks of 900 s: %.3f balanced, %.3f not\n", held_gap, free_gap);
+  EXPECT_LT(held_gap, 0.75 * free_gap);
 }
 
 namespace {
