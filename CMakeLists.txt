@@ -60,7 +60,7 @@ segue_library(segue_retarget SOURCES src/retarget/names.cpp src/retarget/mirror.
                                      src/retarget/retarget.cpp DEPS segue_anim nlohmann_json::nlohmann_json)
 target_compile_definitions(segue_retarget PRIVATE SEGUE_SOURCE_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data"
                                                   SEGUE_INSTALL_DATA_DIR="${CMAKE_INSTALL_FULL_DATADIR}/segue")
-segue_library(segue_graph SOURCES src/graph/features.cpp src/graph/distance.cpp src/graph/pair_scan.cpp src/graph/prune.cpp src/graph/transitions.cpp src/graph/clusters.cpp DEPS segue_anim)
+segue_library(segue_graph SOURCES src/graph/features.cpp src/graph/distance.cpp src/graph/pair_scan.cpp src/graph/clip_pair_bests.cpp src/graph/prune.cpp src/graph/transitions.cpp src/graph/clusters.cpp DEPS segue_anim)
 segue_library(segue_match SOURCES src/match/schema.cpp src/match/features.cpp src/match/search.cpp DEPS segue_anim nlohmann_json::nlohmann_json)
 # Exact search: every multiply and add rounded on its own, so a box's bound and a row's cost round
 # alike wherever the compiler inlines them (contracted into FMAs in one place and not in another,

@@ -51,32 +51,59 @@ namespace {
 double since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
 
 void reset_peak() { std::ofstream("/proc/self/clear_refs") << "5"; }
-// This machine's floating-point bound for this build, measured: on every core a register-resident
-// loop of independent multiply-adds on 4-lane float vectors (the SSE2 width the kernel is compiled
-// to; no -march), 16 chains so no add waits for the one before. 2 FLOPs per lane per step. What
-// the kernel could at most reach; the scan's share of it is what is left for tuning.
-double flop_bound() {
-  typedef float v4 __attribute__((vector_size(16)));
+// Multiply-add chains on vectors of LANES floats, 16 independent chains per thread so the
+// latency is hidden.
+#define SEGUE_CHAINS(NAME, LANES, ATTR)                                     \
+  ATTR float NAME(long long steps) {                                        \
+    typedef float V __attribute__((vector_size(LANES * 4)));                \
+    const V zero = {};                                                      \
+    const V m = zero + 0.999999f, c = zero + 1e-7f;                         \
+    V acc[16];                                                              \
+    for (int k = 0; k < 16; ++k) acc[k] = zero + static_cast<float>(k + 1); \
+    for (long long i = 0; i < steps; ++i)                                   \
+      for (int k = 0; k < 16; ++k) acc[k] = acc[k] * m + c;                 \
+    float x = 0;                                                            \
+    for (int k = 0; k < 16; ++k)                                            \
+      for (int l = 0; l < LANES; ++l) x += acc[k][l];                       \
+    return x;                                                               \
+  }
+SEGUE_CHAINS(chains4, 4, )
+#if defined(__x86_64__)
+SEGUE_CHAINS(chains16, 16, __attribute__((target("avx512f,fma"))))
+SEGUE_CHAINS(chains8, 8, __attribute__((target("avx2,fma"))))
+#endif
+#undef SEGUE_CHAINS
+
+// This machine's floating-point bound, measured: the widest vectors the distance kernel's
+// dispatch would pick here (AVX-512, AVX2 or 4 lanes; graph/distance.h), with fused multiply-adds
+// where the machine has them, on every hardware thread. Returns flops per second and the lanes.
+std::pair<double, int> flop_bound() {
   const int threads = std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
   const long long steps = 20'000'000;
+  int lanes = 4;
+#if defined(__x86_64__)
+  if (__builtin_cpu_supports("avx512f")) {
+    lanes = 16;
+  } else if (__builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma")) {
+    lanes = 8;
+  }
+#endif
   std::vector<float> sink(static_cast<std::size_t>(threads));
   const auto t = Clock::now();
   parallel_for(0, threads, 1, threads, [&](long long t0, long long t1) {
     for (long long th = t0; th < t1; ++th) {
-      v4 acc[16], m = {0.999999f, 0.999999f, 0.999999f, 0.999999f}, c = {1e-7f, 1e-7f, 1e-7f, 1e-7f};
-      for (int k = 0; k < 16; ++k) acc[k] = v4{1.0f, 1.0f, 1.0f, 1.0f} * static_cast<float>(k + 1);
-      for (long long i = 0; i < steps; ++i)
-        for (int k = 0; k < 16; ++k) acc[k] = acc[k] * m + c;
-      float x = 0;
-      for (int k = 0; k < 16; ++k) x += acc[k][0] + acc[k][1] + acc[k][2] + acc[k][3];
-      sink[static_cast<std::size_t>(th)] = x;
+#if defined(__x86_64__)
+      sink[static_cast<std::size_t>(th)] = lanes == 16 ? chains16(steps) : lanes == 8 ? chains8(steps) : chains4(steps);
+#else
+      sink[static_cast<std::size_t>(th)] = chains4(steps);
+#endif
     }
   });
   const double secs = since(t);
   float x = 0;
   for (const float v : sink) x += v;
   if (x == 12345.0f) std::printf(" ");  // keeps the loop
-  return 2.0 * 4 * 16 * static_cast<double>(steps) * threads / secs;
+  return {2.0 * lanes * 16 * static_cast<double>(steps) * threads / secs, lanes};
 }
 
 double peak_mib() {
@@ -86,7 +113,35 @@ double peak_mib() {
   return 0;
 }
 
-void report(const char* what, const DatabaseInfo& i, double peak) {
+// The connect rule's state (ScanWork::connect_bytes, measured) and its projection to forty hours
+// (clips grow with the hours: this set's clips per hour). Two parts (graph/clip_pair_bests.h): the
+// nearest-clip lists, at most 2 x kKeep 16-byte entries and two 32-byte headers per clip and
+// thread, plus two 4-byte limits and the descents' heap of kKeep floats per clip: linear in the
+// clips; and the groups, per clip and group of kGroup clips two 12-byte candidates per thread and
+// two 4-byte thresholds: clips^2 / kGroup. The lists part is projected from its measured bytes a
+// clip, the groups part exactly. Beside it, the layout before it: every ordered pair of clips'
+// best (12 bytes) in each thread's scan and in the merged one, and per pair a cut, a best cut and
+// a threshold (4 bytes each).
+void connect_state(const ScanWork& w, double hours) {
+  if (w.clips == 0) return;
+  const double mib = 1048576.0, c = w.clips;
+  const int threads = worker_threads(0);
+  const auto groups = [&](double clips) { return clips * std::ceil(clips / ClipPairBests::kGroup) * (2.0 * 12 * threads + 2.0 * 4); };
+  const auto dense = [&](double clips) { return clips * clips * (12.0 * (threads + 1) + 12.0); };
+  const double lists = static_cast<double>(w.connect_bytes) - groups(c);
+  std::printf(
+      "  connect rule's state: %.2f MiB for %d clips (nearest-clip lists %.2f MiB, groups %.2f MiB; %d threads); the per-pair layout before it: %.1f MiB\n",
+      static_cast<double>(w.connect_bytes) / mib, w.clips, lists / mib, groups(c) / mib, threads, dense(c) / mib);
+  if (hours <= 0) return;
+  const double c40 = c * 40 / hours;
+  const double full_lists = c40 * (threads * 2.0 * (ClipPairBests::kKeep * 16 + 32) + 8 + ClipPairBests::kKeep * 4);
+  std::printf(
+      "  projected at forty hours (%.0f clips): %.0f MiB (lists %.0f, at most %.0f with every list full; groups %.0f), against %.1f GiB in the per-pair "
+      "layout\n",
+      c40, (lists * c40 / c + groups(c40)) / mib, lists * c40 / c / mib, full_lists / mib, groups(c40) / mib, dense(c40) / (1024 * mib));
+}
+
+void report(const char* what, const DatabaseInfo& i, double peak, double hours = 0) {
   std::printf(
       "%s: %zu clips, %d frames, %lld pairs in %.2f s (%.1f million pairs/s over the scan); total %.2f s (load %.2f, features and clusters %.2f, prune %.2f, "
       "write %.2f)\n",
@@ -108,6 +163,7 @@ void report(const char* what, const DatabaseInfo& i, double peak) {
               w.seed_seconds);
   if (w.old_pairs) std::printf("; %lld stored pairs not rescanned", w.old_pairs);
   std::printf("\n");
+  connect_state(w, hours);
 }
 
 // Every table of a database, hashed row by row (primary-key order): equal files hash equal.
@@ -281,11 +337,15 @@ int main() {
   const double bandai_rate = static_cast<double>(bandai->counts.pairs) / bandai->times.pairs;
   std::printf("speed-up of the build's scan over the reference: %.0fx (raw kernel %.0fx)\n", bandai_rate / ref_rate, kernel_rate / ref_rate);
   {
-    const double bound = flop_bound();
+    // The scan evaluates each unordered pair once (counts.pairs counts both orders: the tiles'
+    // pairs, ScanWork::pairs, are what was evaluated, with halos), the raw kernel every pair.
+    const auto [bound, lanes] = flop_bound();
+    const double scan_evals = static_cast<double>(bandai->work.pairs) / bandai->times.pairs;
     std::printf(
-        "this machine's floating-point bound (%u cores, 4-lane float multiply-adds, 16 chains each, measured): %.1f GFLOP/s;\n"
-        "  the build's every-frame scan of (i) runs at %.1f GFLOP/s, %.0f%% of it (826 flops per pair); the raw kernel at %.0f%%\n",
-        std::thread::hardware_concurrency(), bound / 1e9, bandai_rate * 826 / 1e9, 100 * bandai_rate * 826 / bound, 100 * kernel_rate * 826 / bound);
+        "this machine's floating-point bound (%u hardware threads, %d-lane float multiply-adds, 16 chains each, measured): %.1f GFLOP/s;\n"
+        "  the build's every-frame scan of (i) evaluates %.0f million pairs/s: %.1f GFLOP/s at 826 flops each, %.0f%% of the bound; the raw kernel %.0f%%\n",
+        std::thread::hardware_concurrency(), lanes, bound / 1e9, scan_evals / 1e6, scan_evals * 826 / 1e9, 100 * scan_evals * 826 / bound,
+        100 * kernel_rate * 826 / bound);
   }
 
   // (ii) One hour: mirrored and time-warped copies. (SEGUE_BENCH_FRAMES=N: N frames instead.)
@@ -326,7 +386,7 @@ int main() {
   auto hour = build_database((tmp / "hour.db").string(), hour_files, o);
   const double hour_peak = peak_mib();
   if (!hour) return std::fprintf(stderr, "%s\n", hour.error().to_string().c_str()), 1;
-  report("(ii) one hour", *hour, hour_peak);
+  report("(ii) one hour", *hour, hour_peak, 1.0);
   identical = compare_full_scan("one hour", (tmp / "hour.db").string(), hour_files, o, *hour) && identical;
   const double hour_rate = static_cast<double>(hour->counts.pairs) / hour->times.pairs;
   std::printf("  speed-up of the scan over the reference: %.0fx\n", hour_rate / ref_rate);
@@ -387,7 +447,7 @@ int main() {
     auto five = build_database((tmp / "five.db").string(), all, o);
     const double five_peak = peak_mib();
     if (!five) return std::fprintf(stderr, "%s\n", five.error().to_string().c_str()), 1;
-    report("(iv) five hours", *five, five_peak);
+    report("(iv) five hours", *five, five_peak, 5.0);
     // Per work item (a pair of 256-frame blocks), for projections: the scan's wall time over items.
     const double blocks = std::ceil(five->frames / 256.0), items = blocks * (blocks + 1) / 2;
     std::printf("  %.0f work items, %.2f ms each on average (scan wall time x 2 cores / items)\n", items, five->times.pairs * 2 * 1000 / items);

@@ -78,15 +78,17 @@ class MpiScan final : public DistributedScan {
                     longest - x[3]);
       }
     }
-    // Message: 3 counts, histogram length, clip count, histogram, clip-pair minima, candidates
-    // (12 bytes each).
+    // Message: 3 counts, histogram length, clip count, clip-pair entry count, histogram, the
+    // connect lists' entries (ClipPairBests::entries, rebuilt on the root: exact, as any split
+    // merges to the whole), candidates (12 bytes each).
     const auto hist = s.histogram.to_sparse();
-    const std::size_t hist_bytes = hist.size() * sizeof(std::uint64_t), min_bytes = s.pair_best.size() * sizeof(Candidate);
-    const long long head[5] = {s.pairs, s.local_minima, s.after_contacts, static_cast<long long>(hist.size()), s.clips};
+    const std::vector<Candidate> pairs = s.pair_best.entries();
+    const std::size_t hist_bytes = hist.size() * sizeof(std::uint64_t), min_bytes = pairs.size() * sizeof(Candidate);
+    const long long head[6] = {s.pairs, s.local_minima, s.after_contacts, static_cast<long long>(hist.size()), s.clips, static_cast<long long>(pairs.size())};
     std::vector<char> msg(sizeof head + hist_bytes + min_bytes + s.candidates.size() * sizeof(Candidate));
     std::memcpy(msg.data(), head, sizeof head);
     if (hist_bytes) std::memcpy(msg.data() + sizeof head, hist.data(), hist_bytes);
-    if (min_bytes) std::memcpy(msg.data() + sizeof head + hist_bytes, s.pair_best.data(), min_bytes);
+    if (min_bytes) std::memcpy(msg.data() + sizeof head + hist_bytes, pairs.data(), min_bytes);
     if (!s.candidates.empty()) std::memcpy(msg.data() + sizeof head + hist_bytes + min_bytes, s.candidates.data(), s.candidates.size() * sizeof(Candidate));
     // Sizes first (as long long: a rank's share may pass 2 GiB on big sets), then the bytes in
     // chunks MPI's int counts can carry.
@@ -105,7 +107,7 @@ class MpiScan final : public DistributedScan {
       for (long long off = 0; off < n; off += kChunk)
         MPI_Recv(in.data() + off, static_cast<int>(std::min(kChunk, n - off)), MPI_BYTE, r, 7, MPI_COMM_WORLD, MPI_STATUS_IGNORE);
       CandidateScan o;
-      long long h[5];
+      long long h[6];
       std::memcpy(h, in.data(), sizeof h);
       o.pairs = h[0];
       o.local_minima = h[1];
@@ -114,10 +116,11 @@ class MpiScan final : public DistributedScan {
       if (!sparse.empty()) std::memcpy(sparse.data(), in.data() + sizeof h, sparse.size() * sizeof(std::uint64_t));
       o.histogram = DistanceHistogram::from_sparse(sparse);
       o.clips = static_cast<int>(h[4]);
-      o.pair_best.resize(static_cast<std::size_t>(h[4]) * static_cast<std::size_t>(h[4]));
+      std::vector<Candidate> best(static_cast<std::size_t>(h[5]));
       std::size_t at = sizeof h + sparse.size() * sizeof(std::uint64_t);
-      if (!o.pair_best.empty()) std::memcpy(o.pair_best.data(), in.data() + at, o.pair_best.size() * sizeof(Candidate));
-      at += o.pair_best.size() * sizeof(Candidate);
+      if (!best.empty()) std::memcpy(best.data(), in.data() + at, best.size() * sizeof(Candidate));
+      at += best.size() * sizeof(Candidate);
+      o.pair_best.assign(o.clips, best, [&](int frame) { return scan.clip_of(frame); });
       o.candidates.resize((in.size() - at) / sizeof(Candidate));
       if (!o.candidates.empty()) std::memcpy(o.candidates.data(), in.data() + at, o.candidates.size() * sizeof(Candidate));
       s.merge(std::move(o));

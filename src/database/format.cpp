@@ -255,19 +255,22 @@ bool write_tags(Db& d, const Prepared& p) {
   return ok;
 }
 
-// blobs: the candidates' distance histogram and the best candidate of every clip pair.
+// blobs: the candidates' distance histogram and the connect rule's clip pairs ("clip_bests": the
+// lists' keep as int32, then each held pair's best as from, to int32 and distance float32, sorted
+// by position; files before it hold "pair_best", every ordered pair's best, clips^2 entries).
 bool write_blobs(Db& d, const CandidateScan& scan) {
   bool ok = true;
   const auto sparse = scan.histogram.to_sparse();
   St bl(d, "INSERT INTO blobs(name, data) VALUES(?, ?)");
   ok = ok && bl.text(1, "histogram").blob(2, sparse.data(), static_cast<int>(sparse.size() * sizeof(std::uint64_t))).done();
   std::string pb;
-  for (const Candidate& c : scan.pair_best) {
+  put_le(pb, static_cast<std::int32_t>(scan.pair_best.empty() ? ClipPairBests::kKeep : scan.pair_best.keep()));
+  for (const Candidate& c : scan.pair_best.entries()) {
     put_le(pb, static_cast<std::int32_t>(c.from));
     put_le(pb, static_cast<std::int32_t>(c.to));
     put_le(pb, c.distance);
   }
-  ok = ok && bl.text(1, "pair_best").blob(2, pb.data(), static_cast<int>(pb.size())).done();
+  ok = ok && bl.text(1, "clip_bests").blob(2, pb.data(), static_cast<int>(pb.size())).done();
   return ok;
 }
 }  // namespace
@@ -523,6 +526,62 @@ Status read_clips(Db& d, const std::string& path, int joints, const ClipRows& ro
   return Ok{};
 }
 
+// The connect rule's clip pairs from "clip_bests" (or, in files before it, the clips^2 entries of
+// "pair_best"), each entry checked: a candidate from one clip to another.
+Status read_clip_bests(Db& d, const std::string& path, const ClipRows& rows, CandidateScan& scan) {
+  const int C = static_cast<int>(rows.names.size());
+  std::vector<int> clip_of(static_cast<std::size_t>(std::max(rows.total, 0)), 0);
+  for (int k = 0; k < C; ++k) std::fill_n(clip_of.begin() + rows.first[k], rows.frames[k], k);
+  const auto damaged = [&](const std::string& what) { return Error("motion database: damaged clip-pair bests (" + what + ")", path); };
+  std::string blob;
+  bool dense = false;
+  {
+    St q(d, "SELECT data FROM blobs WHERE name = 'clip_bests'");
+    if (q.row()) {
+      blob.assign(reinterpret_cast<const char*>(q.col_blob(0).data()), q.col_blob(0).size());
+    } else {
+      St old(d, "SELECT data FROM blobs WHERE name = 'pair_best'");
+      if (!old.row()) return damaged("none stored");
+      blob.assign(reinterpret_cast<const char*>(old.col_blob(0).data()), old.col_blob(0).size());
+      dense = true;
+      if (blob.size() != static_cast<std::size_t>(C) * static_cast<std::size_t>(C) * 12) return damaged("not one per pair of clips");
+    }
+  }
+  std::int32_t keep = ClipPairBests::kKeep;
+  std::size_t at = 0;
+  if (!dense) {
+    if (blob.size() < 4 || (blob.size() - 4) % 12 != 0) return damaged("a blob of " + std::to_string(blob.size()) + " bytes");
+    std::memcpy(&keep, blob.data(), 4);
+    if (keep < 1 || keep > (1 << 20)) return damaged("keep " + std::to_string(keep));
+    at = 4;
+  }
+  std::vector<Candidate> entries;
+  for (std::size_t i = 0; at + 12 <= blob.size(); at += 12, ++i) {
+    std::int32_t from, to;
+    Candidate c;
+    std::memcpy(&from, blob.data() + at, 4);
+    std::memcpy(&to, blob.data() + at + 4, 4);
+    std::memcpy(&c.distance, blob.data() + at + 8, 4);
+    c.from = from;
+    c.to = to;
+    if (dense && c.distance >= kNoCandidate) continue;  // no candidate for this pair
+    const bool rows_ok = from >= 0 && to >= 0 && from < rows.total && to < rows.total;
+    if (!rows_ok || !std::isfinite(c.distance) || c.distance < 0 || clip_of[from] == clip_of[to]) {
+      if (dense && rows_ok && clip_of[from] == clip_of[to]) continue;  // old files held pairs within a clip too
+      return damaged("entry " + std::to_string(i + 1));
+    }
+    if (dense &&
+        (static_cast<std::size_t>(clip_of[from]) != i / static_cast<std::size_t>(C) ||
+         static_cast<std::size_t>(clip_of[to]) != i % static_cast<std::size_t>(C)))
+      return damaged("entry " + std::to_string(i + 1) + " not of its pair of clips");
+    entries.push_back(c);
+  }
+  scan.clips = C;
+  scan.pair_best.reset(C);  // this build's keep: a file's other keep is re-ranked
+  scan.pair_best.assign(C, entries, [&](int r) { return clip_of[static_cast<std::size_t>(r)]; });
+  return Ok{};
+}
+
 // Long: every table of one snapshot read in order inside one read transaction, each a few
 // checked lines; kept together so no read can fall outside the snapshot.
 Result<Stored> read_stored(const std::string& db_path, bool with_clips) {
@@ -585,27 +644,7 @@ Result<Stored> read_stored(const std::string& db_path, bool with_clips) {
     }
   }
   {
-    const auto C = p.clips.size();
-    St q(d, "SELECT data FROM blobs WHERE name = 'pair_best'");
-    if (!q.row() || q.col_blob(0).size() != C * C * 12) return Error("motion database: damaged clip-pair bests", db_path);
-    st.scan.clips = static_cast<int>(C);
-    st.scan.pair_best.resize(C * C);
-    const auto* b = q.col_blob(0).data();
-    for (std::size_t i = 0; i < C * C; ++i) {
-      std::int32_t from, to;
-      std::memcpy(&from, b + i * 12, 4);
-      std::memcpy(&to, b + i * 12 + 4, 4);
-      std::memcpy(&st.scan.pair_best[i].distance, b + i * 12 + 8, 4);
-      st.scan.pair_best[i].from = from;
-      st.scan.pair_best[i].to = to;
-      // Each entry is a candidate from clip a to clip b, or none (kNoCandidate).
-      const Candidate& pb = st.scan.pair_best[i];
-      const std::size_t a = i / C, bc = i % C;
-      const bool none = pb.distance >= kNoCandidate;
-      const auto in_clip = [&](int r, std::size_t k) { return r >= rows->first[k] && r < rows->first[k] + rows->frames[k]; };
-      if (!none && (!std::isfinite(pb.distance) || pb.distance < 0 || !in_clip(pb.from, a) || !in_clip(pb.to, bc)))
-        return Error("motion database: damaged clip-pair bests (clips " + std::to_string(a + 1) + " -> " + std::to_string(bc + 1) + ")", db_path);
-    }
+    if (auto s = read_clip_bests(d, db_path, *rows, st.scan); !s) return s.error();
   }
   try {
     const auto c = nlohmann::json::parse((*meta)["scan_counts"]);

@@ -71,10 +71,9 @@ void CandidateScan::merge(CandidateScan&& o) {
   if (pair_best.empty()) {
     pair_best = std::move(o.pair_best);
     clips = o.clips;
-  } else if (!o.pair_best.empty()) {
-    SEGUE_ASSERT(clips == o.clips, "CandidateScan::merge: different clip counts");
-    for (std::size_t k = 0; k < pair_best.size(); ++k)
-      if (better(o.pair_best[k], pair_best[k])) pair_best[k] = o.pair_best[k];
+  } else {
+    SEGUE_ASSERT(o.pair_best.empty() || clips == o.clips, "CandidateScan::merge: different clip counts");
+    pair_best.merge(o.pair_best);
   }
   pairs += o.pairs;
   local_minima += o.local_minima;
@@ -88,18 +87,19 @@ void ScanWork::merge(const ScanWork& o) {
   for (std::size_t s = 0; s < stopped.size(); ++s) stopped[s] += o.stopped[s];
   work += o.work;
   seed_seconds += o.seed_seconds;
+  connect_bytes += o.connect_bytes;
+  clips = std::max(clips, o.clips);
   local_minima += o.local_minima;
   after_contacts += o.after_contacts;
 }
 
 void CandidateScan::grow(int c) {
   SEGUE_ASSERT(c >= clips, "CandidateScan::grow: clips only grow");
-  std::vector<Candidate> m(static_cast<std::size_t>(c) * static_cast<std::size_t>(c), Candidate{0, 0, kNoCandidate});
-  for (int a = 0; a < clips && !pair_best.empty(); ++a)
-    for (int b = 0; b < clips; ++b)
-      m[static_cast<std::size_t>(a) * static_cast<std::size_t>(c) + static_cast<std::size_t>(b)] =
-          pair_best[static_cast<std::size_t>(a) * static_cast<std::size_t>(clips) + static_cast<std::size_t>(b)];
-  pair_best = std::move(m);
+  if (pair_best.empty()) {
+    pair_best.reset(c);
+  } else {
+    pair_best.grow(c);
+  }
   clips = c;
 }
 
@@ -384,8 +384,9 @@ float PairScan::pair_cut(int a, int b) const { return clip_pair_best_cut(o_.cap,
 //
 // Bounds (ScanOptions::bounds). A pair (r, j) must be known exactly when its distance could be
 // kept: need(r, j) = max(min(cut_ab, R(r - 1)), P_ab), where R(i) is frame i's keep_per_frame-th
-// best candidate so far (a per-frame heap; +inf until it has that many), P_ab the best candidate
-// of clips (a, b) so far (from pair_cut_ab down), and a, b the clips of r and j. A pair also
+// best candidate so far (a per-frame heap; +inf until it has that many), P_ab what the connect
+// rule could still take from clips (a, b) (a != b; PairScanRun::connect_need: the larger of a's
+// and b's list limits, at most the pair's best cut), and a, b the clips of r and j. A pair also
 // decides whether its 3 x 3 neighbours are local minima, so the kernel may stop a pair only above
 // the largest need in its neighbourhood, for both uses (rows r against j, and j against r):
 // thr(r, j) = max over {(r, j), (j, r)} of max(min(cut_ab, Rext(row)), P_ab), Rext(r) = max of
@@ -393,12 +394,12 @@ float PairScan::pair_cut(int a, int b) const { return clip_pair_best_cut(o_.cap,
 // need at the end, which is at most its need at any earlier time (all thresholds only fall); each
 // neighbour the kernel stopped had D' > thr >= that need >= D, so treating it as +inf changes no
 // decision about a kept pair. Pairs that wrongly pass as local minima next to a stopped one have
-// D >= D' > their need, so the row buffers and pair bests never take them.
+// D >= D' > their need, so the row buffers and the connect lists never take them.
 // PairScanRun holds what the threads share, TileScanner what each thread owns.
 // The state one PairScan::run shares between its threads: per-frame row cuts (with the heaps that
-// keep them exact), per clip pair cuts and best-so-far thresholds, and the per-block row buffers
-// candidates are delivered to. Stages: the constructor seeds the row cuts and clip pair cuts,
-// seed_pair_thresholds() starts each clip pair from a descent, order_items() ranks the work,
+// keep them exact), per clip connect limits, and the per-block row buffers candidates are
+// delivered to. Stages: the constructor seeds the row cuts, seed_pair_thresholds() starts each
+// clip's connect limits from descents, order_items() ranks the work,
 // scan() runs the workers (TileScanner, one per thread), collect() merges their results.
 class PairScanRun {
  public:
@@ -417,7 +418,6 @@ class PairScanRun {
 
   int clip(int r) const { return clip_[r]; }
   int end_of(int r) const { return f_.clip_start[clip_[r] + 1]; }
-  std::size_t pair_index(int a, int b) const { return static_cast<std::size_t>(a) * static_cast<std::size_t>(C_) + static_cast<std::size_t>(b); }
   float row_cut(int r) const { return row_cut_[r].load(std::memory_order_relaxed); }
   // Rext(i) = max(R(i - 2), R(i - 1), R(i)): the loosest row cut of row i's neighbourhood.
   float rext(int i) const {
@@ -441,9 +441,36 @@ class PairScanRun {
     }
     if (hs == K_) row_cut_[from].store(h[0], std::memory_order_relaxed);
   }
-  void lower_pair(int a, int b, float d) {
-    std::atomic<float>& p = pair_thr_[pair_index(a, b)];
+  static void lower(std::atomic<float>& p, float d) {
     for (float cur = p.load(std::memory_order_relaxed); d < cur && !p.compare_exchange_weak(cur, d, std::memory_order_relaxed);) {}
+  }
+  // The cut of clip pair (a, b), and the cut of its best (ScanOptions).
+  float cut(int a, int b) const { return known_ ? s_.cut(a, b) : o_.cap; }
+  float best_cut(int a, int b) const { return known_ ? s_.pair_cut(a, b) : 3.0e38f; }
+  // The distance a candidate of clips a -> b (a != b) must not exceed to be one of the connect
+  // rule's: a's list of nearest targets or b's of nearest sources could still take it.
+  float connect_limit(int a, int b) const {
+    const float lists = std::max(out_limit_[static_cast<std::size_t>(a)].load(std::memory_order_relaxed),
+                                 in_limit_[static_cast<std::size_t>(b)].load(std::memory_order_relaxed));
+    const float groups = std::max(out_group_thr(a, ClipPairBests::group_of(b)).load(std::memory_order_relaxed),
+                                  in_group_thr(ClipPairBests::group_of(a), b).load(std::memory_order_relaxed));
+    return std::max(lists, groups);
+  }
+  std::atomic<float>& out_group_thr(int a, int g) const {
+    return group_thr_[(static_cast<std::size_t>(a) * static_cast<std::size_t>(G_) + static_cast<std::size_t>(g)) * 2];
+  }
+  std::atomic<float>& in_group_thr(int g, int b) const {
+    return group_thr_[(static_cast<std::size_t>(b) * static_cast<std::size_t>(G_) + static_cast<std::size_t>(g)) * 2 + 1];
+  }
+  // What could keep a candidate of clips a -> b for the connect rule (-1: nothing, within a clip).
+  float connect_need(int a, int b) const { return a == b ? -1.0f : std::min(best_cut(a, b), connect_limit(a, b)); }
+  // After a thread's lists took a candidate of a -> b: the shared limits follow its lists (a
+  // part's keep-th best is an upper bound of the whole's).
+  void lower_limits(int a, int b, const ClipPairBests& mine) {
+    lower(out_limit_[static_cast<std::size_t>(a)], mine.out_limit(a));
+    lower(in_limit_[static_cast<std::size_t>(b)], mine.in_limit(b));
+    lower(out_group_thr(a, ClipPairBests::group_of(b)), mine.out_group(a, ClipPairBests::group_of(b)).distance);
+    lower(in_group_thr(ClipPairBests::group_of(a), b), mine.in_group(ClipPairBests::group_of(a), b).distance);
   }
 
   const PairScan& s_;
@@ -454,7 +481,7 @@ class PairScanRun {
   const std::vector<int>& clip_;                  // per frame
   const std::vector<std::pair<int, int>>& work_;  // block pairs
   std::span<const int> items_;
-  const int first_new_, n_, W_, K_, C_, nblocks_;
+  const int first_new_, n_, W_, K_, C_, nblocks_, G_;  // G_: groups of clips (ClipPairBests::groups)
   const bool known_, bounded_, contacts_rule_, rule_, every_;
   const std::vector<std::uint8_t>& landing_only_;
   const std::size_t trim_at_;
@@ -466,14 +493,16 @@ class PairScanRun {
   std::vector<std::atomic<float>> row_cut_;
   std::vector<float> heap_;
   std::vector<int> heap_size_;
-  // Per ordered clip pair (pair_index): its cut, and the cut of its best.
-  std::vector<float> clip_cut_, best_cut_;
-  // Per ordered clip pair, the best candidate so far (from its cut down): a pair's best can only
-  // be beaten below it. Bounded scans only.
-  std::vector<std::atomic<float>> pair_thr_;
+  // Per clip, the connect rule's limits as a source and as a target (ClipPairBests::out_limit,
+  // in_limit): the lowest any thread's lists reached, or a descent's bound. Only ever lowered.
+  std::vector<std::atomic<float>> out_limit_, in_limit_;
+  // Per clip and group of clips (ClipPairBests::groups), the best so far from the clip into the
+  // group and from the group into the clip, interleaved; a group's best can only be beaten below it.
+  mutable std::vector<std::atomic<float>> group_thr_;
   std::atomic<std::size_t> next_{0};
   std::atomic<long long> done_{0};
   double seed_seconds_ = 0;
+  long long seed_bytes_ = 0;  // the descents' heaps, while they live
 };
 
 // One thread's share of a run: its tile buffers, and the candidates it found that wait for
@@ -487,7 +516,6 @@ class TileScanner {
   // One row r of a tile: the distances of r, the rows above and below (an +inf row outside r's clip).
   struct Row {
     int r, ci;
-    std::size_t crow;  // pair_index(ci, 0)
     const float *M, *U, *Dn;
   };
   void compute_tile(int h0, int h1, int tl0, int tl1, int e0, int e1, int base);
@@ -495,6 +523,7 @@ class TileScanner {
   void thresholds(int h0, int h1, int base, int tiles, int e0, int e1);
   void scan_tile(const float* T, std::size_t tld, int row0, int col0, int ra, int rb, int ca, int cb);
   void take(const Row& row, int j);
+  void offer(int a, int b, const Candidate& c);
   void scan_every_pair(const Row& row, int ja, int jb);
   void scan_local_minima(const Row& row, int ja, int jb);
   void deliver(int block);
@@ -522,6 +551,7 @@ PairScanRun::PairScanRun(const PairScan& s, std::span<const int> items, int firs
       K_(s.o_.keep_per_frame),
       C_(static_cast<int>(s.f_.clip_start.size()) - 1),
       nblocks_((s.n_ + PairScan::kBlock - 1) / PairScan::kBlock),
+      G_((C_ + ClipPairBests::kGroup - 1) / ClipPairBests::kGroup),
       known_(s.o_.known_cuts),
       bounded_(s.o_.known_cuts && s.o_.bounds && s.o_.window == 1),
       contacts_rule_(s.o_.prune_contacts && !s.contacts_.empty()),
@@ -538,33 +568,64 @@ PairScanRun::PairScanRun(const PairScan& s, std::span<const int> items, int firs
   if (K_ > 0)
     for (const Candidate& c : seed)
       if (c.from < first_new_) heap_push(c.from, c.distance);
-  const std::size_t pairs_of_clips = static_cast<std::size_t>(C_) * static_cast<std::size_t>(C_);
-  clip_cut_.resize(pairs_of_clips);
-  best_cut_.resize(pairs_of_clips);
-  for (int a = 0; a < C_; ++a)
-    for (int b = 0; b < C_; ++b) {
-      clip_cut_[pair_index(a, b)] = known_ ? s.cut(a, b) : s.o_.cap;
-      best_cut_[pair_index(a, b)] = known_ ? s.pair_cut(a, b) : 3.0e38f;
-    }
-  pair_thr_ = std::vector<std::atomic<float>>(bounded_ ? pairs_of_clips : 0);
-  for (std::size_t q = 0; q < pair_thr_.size(); ++q) pair_thr_[q].store(best_cut_[q], std::memory_order_relaxed);
+  out_limit_ = std::vector<std::atomic<float>>(static_cast<std::size_t>(C_));
+  in_limit_ = std::vector<std::atomic<float>>(static_cast<std::size_t>(C_));
+  for (int c = 0; c < C_; ++c) {
+    out_limit_[static_cast<std::size_t>(c)].store(3.4e38f, std::memory_order_relaxed);
+    in_limit_[static_cast<std::size_t>(c)].store(3.4e38f, std::memory_order_relaxed);
+  }
+  group_thr_ = std::vector<std::atomic<float>>(static_cast<std::size_t>(C_) * static_cast<std::size_t>(G_) * 2);
+  for (auto& t : group_thr_) t.store(3.4e38f, std::memory_order_relaxed);
 }
 
-// Each pair of different clips starts from a candidate found by descent (when the local-maxima
-// rule is on: a descent ends at a local minimum), a little above its distance: the descent's
-// kernel call groups rows differently from the scan's, and a last-bit difference must not put
-// the pair's true best above its threshold.
+// Each clip's connect limits start from candidates found by descent (when the local-maxima rule
+// is on: a descent ends at a local minimum): the keep-th smallest of a clip's descents, each a
+// little above its distance (the descent's kernel call groups rows differently from the scan's,
+// and a last-bit difference must not put a pair's true best above the limit), bounds the keep-th
+// best of its pairs. Only descents the scan will record count (under their pair's cut). As a
+// target, a clip's descents come from every source: a max-heap of keep per clip, under a lock
+// per 64 clips.
 void PairScanRun::seed_pair_thresholds() {
   const auto start = std::chrono::steady_clock::now();
   if (bounded_ && rule_) {
+    const int keep = ClipPairBests::kKeep;
+    std::vector<std::vector<float>> in_heap(static_cast<std::size_t>(C_));
+    std::vector<std::mutex> locks(static_cast<std::size_t>(C_ / 64 + 1));
     parallel_for(0, C_, 1, o_.threads, [&](long long a0, long long a1) {
-      for (int a = static_cast<int>(a0); a < a1; ++a)
+      std::vector<float> out;
+      for (int a = static_cast<int>(a0); a < a1; ++a) {
+        out.clear();
         for (int b = 0; b < C_; ++b) {
           if (b == a || (first_new_ > 0 && f_.clip_start[std::max(a, b) + 1] <= first_new_)) continue;  // old x old: not scanned
           const Candidate c = s_.descend_to_candidate(a, b);
-          if (c.distance < kNoCandidate) lower_pair(a, b, c.distance * (1.0f + 1e-5f));
+          const float bound = c.distance * (1.0f + 1e-5f);
+          if (c.distance >= kNoCandidate || bound > best_cut(a, b)) continue;
+          out.push_back(bound);
+          lower(out_group_thr(a, ClipPairBests::group_of(b)), bound);
+          lower(in_group_thr(ClipPairBests::group_of(a), b), bound);
+          std::lock_guard<std::mutex> lock(locks[static_cast<std::size_t>(b / 64)]);
+          std::vector<float>& h = in_heap[static_cast<std::size_t>(b)];
+          if (static_cast<int>(h.size()) < keep) {
+            h.push_back(bound);
+            std::push_heap(h.begin(), h.end());
+          } else if (bound < h.front()) {
+            std::pop_heap(h.begin(), h.end());
+            h.back() = bound;
+            std::push_heap(h.begin(), h.end());
+          }
         }
+        if (static_cast<int>(out.size()) >= keep) {
+          std::nth_element(out.begin(), out.begin() + (keep - 1), out.end());
+          lower(out_limit_[static_cast<std::size_t>(a)], out[static_cast<std::size_t>(keep - 1)]);
+        }
+      }
     });
+    seed_bytes_ = static_cast<long long>(in_heap.capacity() * sizeof(in_heap[0]));
+    for (int b = 0; b < C_; ++b) {
+      const auto& h = in_heap[static_cast<std::size_t>(b)];
+      seed_bytes_ += static_cast<long long>(h.capacity() * sizeof(float));
+      if (static_cast<int>(h.size()) == keep) lower(in_limit_[static_cast<std::size_t>(b)], h.front());
+    }
   }
   seed_seconds_ = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 }
@@ -625,9 +686,13 @@ CandidateScan PairScanRun::run() {
 }
 
 CandidateScan PairScanRun::collect(std::vector<CandidateScan>& parts) {
+  long long connect = seed_bytes_ + static_cast<long long>((out_limit_.size() + in_limit_.size() + group_thr_.size()) * sizeof(std::atomic<float>));
+  for (const CandidateScan& p : parts) connect += static_cast<long long>(p.pair_best.bytes());
   CandidateScan all = std::move(parts[0]);
   for (std::size_t t = 1; t < parts.size(); ++t) all.merge(std::move(parts[t]));
   all.work.seed_seconds = seed_seconds_;
+  all.work.connect_bytes = connect;
+  all.work.clips = C_;
   all.candidates.clear();
   for (auto& rb : rows_of_) {
     keep_best_per_frame(rb.c, K_);
@@ -734,7 +799,7 @@ void TileScanner::thresholds(int h0, int h1, int base, int tiles, int e0, int e1
     const int a = R.clip(r0), r1 = std::min(h1, R.end_of(r0));
     for (int j0 = e0; j0 < e1;) {
       const int b = R.clip(j0), j1 = std::min(e1, R.end_of(j0));
-      const float cab = R.clip_cut_[R.pair_index(a, b)], pba = R.pair_thr_[R.pair_index(b, a)].load(std::memory_order_relaxed);
+      const float cab = R.cut(a, b), pba = R.connect_need(b, a);
       for (int j = j0; j < j1; ++j) col_part_[j - base] = std::max(std::min(cab, col_ext_[j - base]), pba);
       j0 = j1;
     }
@@ -745,8 +810,7 @@ void TileScanner::thresholds(int h0, int h1, int base, int tiles, int e0, int e1
       for (int j = e1; j < base + w; ++j) o[j - base] = -1.0f;
       for (int j0 = e0; j0 < e1;) {
         const int b = R.clip(j0), j1 = std::min(e1, R.end_of(j0));
-        const std::size_t ab = R.pair_index(a, b);
-        const float rp = std::max(std::min(R.clip_cut_[ab], re), R.pair_thr_[ab].load(std::memory_order_relaxed));
+        const float rp = std::max(std::min(R.cut(a, b), re), R.connect_need(a, b));
         const float* cp = col_part_.data() - base;
         for (int j = j0; j < j1; ++j) o[j - base] = std::max(rp, cp[j]);
         j0 = j1;
@@ -772,7 +836,7 @@ void TileScanner::scan_tile(const float* T, std::size_t tld, int row0, int col0,
     out_.pairs += jb - ja;
     const bool up = r - 2 >= 0 && R.clip(r - 2) == ci, down = r + 1 < R.n_ && R.clip(r + 1) == ci;
     const float* none = inf_.data() + 1 - (ja - 1);
-    const Row row{r, ci, R.pair_index(ci, 0), row_of(r), up ? row_of(r - 1) : none, down ? row_of(r + 1) : none};
+    const Row row{r, ci, row_of(r), up ? row_of(r - 1) : none, down ? row_of(r + 1) : none};
     if (R.every_) {
       scan_every_pair(row, ja, jb);
     } else {
@@ -790,16 +854,11 @@ void TileScanner::take(const Row& row, int j) {
   if (R.contacts_rule_ && R.contacts_[r] != R.contacts_[j]) return;
   const float m = row.M[j];
   const int cj = R.clip(j);
-  const std::size_t ab = row.crow + static_cast<std::size_t>(cj);
   if (!R.known_) out_.histogram.add(m);
-  Candidate& best = out_.pair_best[ab];
-  if (const Candidate c{r - 1, j, m}; (!R.known_ || m <= R.best_cut_[ab]) && better(c, best)) {
-    best = c;
-    if (R.bounded_) R.lower_pair(row.ci, cj, m);
-  }
+  offer(row.ci, cj, {r - 1, j, m});
   if (!R.rule_) return;
   ++out_.work.after_contacts;
-  if (m <= R.clip_cut_[ab] && m <= R.row_cut(r - 1)) mine_.push_back({r - 1, j, m});
+  if (m <= R.cut(row.ci, cj) && m <= R.row_cut(r - 1)) mine_.push_back({r - 1, j, m});
 }
 
 // take() for every pair (ScanOptions::every_pair), a run of columns of one clip at a time: the clip
@@ -813,8 +872,7 @@ void TileScanner::scan_every_pair(const Row& row, int ja, int jb) {
   const std::uint8_t cr = R.contacts_rule_ ? contacts[r] : 0;
   for (int s = ja; s < jb;) {
     const int cj = R.clip(s), e = std::min(R.end_of(s), jb);
-    const std::size_t ab = row.crow + static_cast<std::size_t>(cj);
-    const float lim = std::min(R.clip_cut_[ab], R.row_cut(r));
+    const float lim = std::min(R.cut(row.ci, cj), R.row_cut(r));
     float low = std::numeric_limits<float>::infinity();
     int at = -1;
     long long seen = 0, agree = 0;
@@ -833,11 +891,7 @@ void TileScanner::scan_every_pair(const Row& row, int ja, int jb) {
     }
     out_.work.local_minima += seen;
     out_.work.after_contacts += agree;
-    Candidate& best = out_.pair_best[ab];
-    if (const Candidate c{r, at, low}; at >= 0 && (!R.known_ || low <= R.best_cut_[ab]) && better(c, best)) {
-      best = c;
-      if (R.bounded_) R.lower_pair(row.ci, cj, low);
-    }
+    if (at >= 0) offer(row.ci, cj, {r, at, low});
     s = e;
   }
 }
@@ -870,13 +924,26 @@ void TileScanner::scan_local_minima(const Row& row, int ja, int jb) {
   // Every pair is a candidate (the histogram holds only the local minima, so sigma means the same
   // with the rule on or off).
   const int r = row.r;
-  for (int j = ja; j < jb; ++j) {
-    if (j == r) continue;
-    ++out_.work.local_minima;
-    if (R.contacts_rule_ && R.contacts_[r] != R.contacts_[j]) continue;
-    ++out_.work.after_contacts;
-    if (M[j] <= R.clip_cut_[row.crow + static_cast<std::size_t>(R.clip(j))] && M[j] <= R.row_cut(r - 1)) mine_.push_back({r - 1, j, M[j]});
+  for (int s = ja; s < jb;) {
+    const int e = std::min(R.end_of(s), jb);
+    const float lim = R.cut(row.ci, R.clip(s));
+    for (int j = s; j < e; ++j) {
+      if (j == r) continue;
+      ++out_.work.local_minima;
+      if (R.contacts_rule_ && R.contacts_[r] != R.contacts_[j]) continue;
+      ++out_.work.after_contacts;
+      if (M[j] <= lim && M[j] <= R.row_cut(r - 1)) mine_.push_back({r - 1, j, M[j]});
+    }
+    s = e;
   }
+}
+
+// The connect rule's candidate c of clips a -> b, to this thread's lists, when it is under the
+// pair's cut and either list could still take it.
+void TileScanner::offer(int a, int b, const Candidate& c) {
+  PairScanRun& R = run_;
+  if (a == b || c.distance > R.best_cut(a, b) || c.distance > R.connect_limit(a, b)) return;
+  if (out_.pair_best.offer(a, b, c)) R.lower_limits(a, b, out_.pair_best);
 }
 
 void TileScanner::deliver(int block) {

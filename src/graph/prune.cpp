@@ -1,6 +1,7 @@
 #include "segue/graph/prune.h"
 
 #include <algorithm>
+#include <unordered_map>
 #include <cmath>
 
 #include "segue/base/assert.h"
@@ -132,12 +133,9 @@ SigmaModel sigma_of(const FrameFeatures& f, const CandidateScan& s, const Transi
   }
   if (s.histogram.total() == 0) return SigmaModel::uniform(1.0);
   if (o.sigma_rule == SigmaRule::ClipPairs) {
+    // Over the pairs the connect lists hold (each clip's nearest, both ways).
     std::vector<float> best;
-    for (int a = 0; a < s.clips; ++a)
-      for (int b = 0; b < s.clips; ++b) {
-        const float d = s.pair_best[static_cast<std::size_t>(a) * static_cast<std::size_t>(s.clips) + static_cast<std::size_t>(b)].distance;
-        if (a != b && d < kNoCandidate) best.push_back(d);
-      }
+    for (const Candidate& c : s.pair_best.entries()) best.push_back(c.distance);
     if (!best.empty()) {
       std::nth_element(best.begin(), best.begin() + static_cast<std::ptrdiff_t>(best.size() / 2), best.end());
       return SigmaModel::uniform(std::max(1e-12, static_cast<double>(best[best.size() / 2])));
@@ -184,24 +182,24 @@ TransitionGraph prune_candidates(const FrameFeatures& f, const CandidateScan& sc
   // connect: each ordered pair of different clips' best candidate, if not kept already.
   if (o.connect_clips && o.prune_threshold) {
     std::vector<Candidate> add;
-    const auto C = static_cast<std::size_t>(scan.clips);
+    std::vector<Candidate> bests = scan.pair_best.entries();
     // With annotations, a pair whose best candidate is forbidden falls back to its best allowed
     // candidate among the kept ones.
-    std::vector<Candidate> allowed_best;
     if (!rules.empty()) {
-      allowed_best.assign(C * C, Candidate{0, 0, kNoCandidate});
-      for (const Candidate& c : scan.candidates) {
-        Candidate& b = allowed_best[static_cast<std::size_t>(clip(c.from)) * C + static_cast<std::size_t>(clip(c.to))];
-        if (!forbidden(c) && better(c, b)) b = c;
-      }
+      std::unordered_map<std::uint64_t, Candidate> allowed;
+      const auto key = [&](const Candidate& c) { return static_cast<std::uint64_t>(clip(c.from)) << 32 | static_cast<std::uint32_t>(clip(c.to)); };
+      for (const Candidate& c : bests)
+        if (forbidden(c)) allowed.emplace(key(c), Candidate{0, 0, kNoCandidate});
+      if (!allowed.empty())
+        for (const Candidate& c : scan.candidates)
+          if (const auto it = allowed.find(key(c)); it != allowed.end() && !forbidden(c) && better(c, it->second)) it->second = c;
+      for (Candidate& c : bests)
+        if (forbidden(c)) c = allowed.at(key(c));
     }
-    for (int a = 0; a < scan.clips; ++a)
-      for (int b = 0; b < scan.clips; ++b) {
-        const std::size_t k = static_cast<std::size_t>(a) * C + static_cast<std::size_t>(b);
-        const Candidate& c = !rules.empty() && forbidden(scan.pair_best[k]) ? allowed_best[k] : scan.pair_best[k];
-        if (a == b || c.distance >= kNoCandidate || static_cast<double>(c.distance) > o.connect_factor * g.sigmas.of(a, b) || forbidden(c)) continue;
-        if (!std::binary_search(pass.begin(), pass.end(), c, by_position)) add.push_back(c);
-      }
+    for (const Candidate& c : bests) {
+      if (c.distance >= kNoCandidate || static_cast<double>(c.distance) > o.connect_factor * g.sigmas.of(clip(c.from), clip(c.to)) || forbidden(c)) continue;
+      if (!std::binary_search(pass.begin(), pass.end(), c, by_position)) add.push_back(c);
+    }
     g.counts.connected = static_cast<long long>(add.size());
     pass.insert(pass.end(), add.begin(), add.end());
     std::sort(pass.begin(), pass.end(), by_position);

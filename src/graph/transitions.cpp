@@ -155,11 +155,18 @@ class TransitionPipeline {
     for (const Candidate& c : in_.previous.candidates)
       if (auto k = to_compact(*sparse_, c)) kept.push_back(*k);
     in_.previous.candidates = std::move(kept);
-    for (Candidate& c : in_.previous.pair_best)
-      if (c.distance < kNoCandidate) {
-        const auto k = to_compact(*sparse_, c);
-        c = k ? *k : Candidate{0, 0, kNoCandidate};
-      }
+    remap_pair_bests(in_.previous, sparse_->features, [&](const Candidate& c) { return to_compact(*sparse_, c); });
+  }
+
+  // Rebuilds s's connect lists from their entries, each mapped by f (to frames of `on`) or
+  // dropped (nullopt).
+  template <class F>
+  static void remap_pair_bests(CandidateScan& s, const FrameFeatures& on, F f) {
+    if (s.pair_best.empty()) return;
+    std::vector<Candidate> kept;
+    for (const Candidate& c : s.pair_best.entries())
+      if (const std::optional<Candidate> k = f(c)) kept.push_back(*k);
+    s.pair_best.assign(s.clips, kept, [&](int frame) { return on.clip_of(frame); });
   }
 
   CandidateScan scan(float cap, int first_new, std::span<const Candidate> seed) const {
@@ -190,8 +197,7 @@ class TransitionPipeline {
     const auto t = std::chrono::steady_clock::now();
     if (sparse_) {
       for (Candidate& c : scan.candidates) c = to_rows(*sparse_, c);
-      for (Candidate& c : scan.pair_best)
-        if (c.distance < kNoCandidate) c = to_rows(*sparse_, c);
+      scan.pair_best.for_each([&](Candidate& c) { c = to_rows(*sparse_, c); });
     }
     out_.graph = prune_candidates(full_, scan, o_, frame_rules_);
     out_.prune_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
@@ -211,8 +217,7 @@ class TransitionPipeline {
         return c.distance <= (pair ? clip_pair_best_cut(cuts_.cap, cuts_.pair_cap, cuts_.scale, a, b) : clip_pair_cut(cuts_.cap, cuts_.scale, a, b));
       };
       std::erase_if(in_.previous.candidates, [&](const Candidate& c) { return !kept(c, false); });
-      for (Candidate& c : in_.previous.pair_best)
-        if (c.distance < kNoCandidate && !kept(c, true)) c = Candidate{0, 0, kNoCandidate};
+      remap_pair_bests(in_.previous, f, [&](const Candidate& c) { return kept(c, true) ? std::optional<Candidate>(c) : std::nullopt; });
     }
     const auto seed = in_.first_new > 0 ? std::span<const Candidate>(in_.previous.candidates) : std::span<const Candidate>{};
     CandidateScan s = scan(cuts_.cap, in_.first_new, seed);

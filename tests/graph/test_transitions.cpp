@@ -129,13 +129,22 @@ CandidateScan reference_scan(const FrameFeatures& f, const std::vector<std::uint
       if (!contacts.empty() && contacts[r] != contacts[j]) continue;
       ++s.after_contacts;
       s.histogram.add(static_cast<float>(d));
-      Candidate& best = s.pair_best[static_cast<std::size_t>(ci) * static_cast<std::size_t>(s.clips) + static_cast<std::size_t>(cj)];
-      if (const Candidate c{r - 1, j, static_cast<float>(d)}; better(c, best)) best = c;
+      if (ci != cj) s.pair_best.offer(ci, cj, {r - 1, j, static_cast<float>(d)});
       s.candidates.push_back({r - 1, j, static_cast<float>(d)});
     }
   }
   s.sort();
   return s;
+}
+
+void expect_same_pair_bests(const ClipPairBests& a, const ClipPairBests& b) {
+  const std::vector<Candidate> x = a.entries(), y = b.entries();
+  ASSERT_EQ(x.size(), y.size());
+  for (std::size_t k = 0; k < x.size(); ++k) {
+    EXPECT_EQ(x[k].from, y[k].from);
+    EXPECT_EQ(x[k].to, y[k].to);
+    EXPECT_EQ(x[k].distance, y[k].distance);
+  }
 }
 
 struct SampleSet {
@@ -246,12 +255,7 @@ TEST(Transitions, BlockSplitsMergeToTheSameScan) {
     EXPECT_EQ(parts.candidates[k].to, whole.candidates[k].to);
     EXPECT_EQ(parts.candidates[k].distance, whole.candidates[k].distance);
   }
-  ASSERT_EQ(parts.pair_best.size(), whole.pair_best.size());
-  for (std::size_t k = 0; k < whole.pair_best.size(); ++k) {
-    EXPECT_EQ(parts.pair_best[k].from, whole.pair_best[k].from);
-    EXPECT_EQ(parts.pair_best[k].to, whole.pair_best[k].to);
-    EXPECT_EQ(parts.pair_best[k].distance, whole.pair_best[k].distance);
-  }
+  expect_same_pair_bests(parts.pair_best, whole.pair_best);
   EXPECT_EQ(parts.histogram.to_sparse(), whole.histogram.to_sparse());
   // Pairs involving the last clip only, plus the rest's own pairs, make the whole.
   const int first_new = set.features.clip_start[4];

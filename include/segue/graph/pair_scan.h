@@ -21,6 +21,8 @@
 #include <utility>
 #include <vector>
 
+#include "segue/graph/candidate.h"
+#include "segue/graph/clip_pair_bests.h"
 #include "segue/graph/distance.h"
 #include "segue/graph/features.h"
 
@@ -46,18 +48,6 @@ class DistanceHistogram {
   long long total_ = 0;
 };
 
-struct Candidate {
-  int from = 0, to = 0;
-  float distance = 0;
-};
-// The order candidates compete in: distance, then position (so every split of the work agrees).
-inline bool better(const Candidate& a, const Candidate& b) {
-  return a.distance != b.distance ? a.distance < b.distance : a.from != b.from ? a.from < b.from : a.to < b.to;
-}
-inline constexpr float kNoCandidate = 3.4e38f;
-
-// Orders by (from, to).
-inline bool by_position(const Candidate& a, const Candidate& b) { return a.from != b.from ? a.from < b.from : a.to < b.to; }
 // Sorts by position and keeps each source frame's best `keep` (all when keep <= 0). O(n) for the
 // narrow source ranges the scan produces (a counting sort by source frame).
 void keep_best_per_frame(std::vector<Candidate>& candidates, int keep);
@@ -71,6 +61,10 @@ struct ScanWork {
   double work = 0;                                 // pairs' worth of full evaluations done
   long long local_minima = 0, after_contacts = 0;  // among the pairs evaluated
   double seed_seconds = 0;                         // finding each clip pair's first candidate (PairScan::descend_to_candidate)
+  // The connect rule's state at its largest: every thread's lists, the shared limits and the
+  // descents' heaps (bytes; summed over the scans merged, so over processes too).
+  long long connect_bytes = 0;
+  int clips = 0;  // of the scan
   void merge(const ScanWork& o);
 };
 
@@ -80,13 +74,16 @@ struct CandidateScan {
   // scan (ScanOptions::known_cuts), of the kept candidates only.
   DistanceHistogram histogram;
   int clips = 0;
-  std::vector<Candidate> pair_best;  // clips x clips: the best candidate from clip a to b (distance kNoCandidate: none)
+  // The connect rule's clip pairs: each clip's nearest clips (by their pair's best candidate), in
+  // both directions, up to each pair's cut (ScanOptions::pair_cap). Pairs within a clip are not
+  // recorded (the rule joins different clips).
+  ClipPairBests pair_best;
   // pairs: every pair of frames considered. local_minima, after_contacts: the funnel; with the
   // cuts known before the scan, the number of kept candidates (a bounded scan never sees the rest).
   long long pairs = 0, local_minima = 0, after_contacts = 0;
   ScanWork work;
   void merge(CandidateScan&& other);  // same clip count, or either side empty
-  void grow(int clips);               // keep pair_best's values for a larger clip count (clips added at the end)
+  void grow(int clips);               // keep pair_best's lists for a larger clip count (clips added at the end)
   void limit_per_frame(int keep);     // the best `keep` candidates of each source frame (all when keep <= 0); sorts
   void sort();                        // by (from, to): scans of the same pairs in any split compare equal
 };
@@ -128,6 +125,7 @@ class PairScan {
   PairScan(const FrameFeatures& features, const std::vector<std::uint8_t>& contacts, ScanOptions options);
   int num_blocks() const { return static_cast<int>(work_.size()); }  // work items
   std::pair<int, int> item(int k) const { return work_[k]; }         // blocks (I, J) of frames, I <= J
+  int clip_of(int frame) const { return clip_[static_cast<std::size_t>(frame)]; }
   // The pairs of these work items, restricted to those involving a frame at or after `first_new`
   // (the first frame of clips added to an existing database; 0 = every pair). Candidates come
   // out sorted, each frame's best keep_per_frame; any split of the items merges (merge, then

@@ -3,7 +3,8 @@
 //
 // Pruning (prune_candidates), each rule switchable and counted:
 //   threshold    P_ij >= min_probability;
-//   connect      (adds back) for every ordered pair of different clips, its best candidate when
+//   connect      (adds back) for each clip and its ClipPairBests::kKeep nearest other clips, in
+//                both directions (graph/clip_pair_bests.h), the pair's best candidate when
 //                the threshold dropped it and P >= exp(-connect_factor): kinds of motion whose
 //                frames are never close (a walk and a run differ 50 times more than two walks)
 //                stay connected through their best transitions, with the low probability that
