@@ -1,6 +1,7 @@
 #include "segue/synth/matching.h"
 
 #include <algorithm>
+#include <limits>
 #include <chrono>
 #include <cmath>
 
@@ -200,7 +201,10 @@ void Matching::step(const SteerInput& in) {
   const bool sharp = std::hypot(vdx - last_vx_, vdz - last_vz_) * unit_m_ > o_.change_velocity ||
       std::fabs(std::remainder(in.yaw - last_yaw_, 2 * kPi)) > o_.change_facing * kPi / 180;
   int next = -1;
-  if (timer_ <= 0 || sharp || !incumbent_ok) {
+  // A jump the frame after another is not searched for while the incumbent may play on: the
+  // first join's score (two frames, synth/join_score.h) was judged on playing on.
+  const bool just_jumped = !switches_.empty() && switches_.back().output_frame == frames_ - 1;
+  if ((timer_ <= 0 || sharp || !incumbent_ok) && !(just_jumped && incumbent_ok)) {
     last_vx_ = vdx;
     last_vz_ = vdz;
     last_yaw_ = in.yaw;
@@ -212,7 +216,7 @@ void Matching::step(const SteerInput& in) {
     query_us_sum_ += query_us_.back();
     timer_ = o_.search_interval;
     if (best.row >= 0 && best.row != r) {
-      const MatchIndex::Match pick = guarded(best, inc, incumbent_ok, r);
+      const MatchIndex::Match pick = guarded(best, inc, incumbent_ok, r, sharp);
       if (pick.row >= 0) {
         next = pick.row + 1;  // allowed rows play on (MatchSearch::build)
         switches_.push_back({frames_, r, next, inc.cost, pick.cost});
@@ -230,30 +234,43 @@ void Matching::step(const SteerInput& in) {
 // The search's best row, or (its join refused by the stream, StreamOptions::max_join_score) the
 // best of the next rows that still beat the incumbent and whose join is allowed; none: no row
 // (play on), or where the incumbent cannot play on, the lowest-scoring of them.
-MatchIndex::Match Matching::guarded(const MatchIndex::Match& best, const MatchIndex::Match& inc, bool incumbent_ok, int r) const {
-  if (stream_.max_join_score() <= 0) return best;
-  // The next frame's correction: the simulation one frame on toward the same request.
-  const MotionStream::Between between = [&](const MotionStream& s) {
-    Sim f = sim_;
-    advance(f, std::hypot(last_vx_, last_vz_), last_yaw_, dt_);
-    return o_.max_correction > 0 ? correction(s, f.vx, f.vz, f.q) : Ground{};
-  };
-  double lowest_score = stream_.join_score(best.row + 1, between);
-  if (lowest_score <= stream_.max_join_score()) return best;
-  MatchIndex::Match lowest = best;
+MatchIndex::Match Matching::guarded(const MatchIndex::Match& best, const MatchIndex::Match& inc, bool incumbent_ok, int r, bool sharp) const {
+  const bool limit = stream_.max_join_score() > 0;
+  if (!limit && o_.max_lock_strain <= 0) return best;
+  // The correction step() applies after the jump's frame: this step's simulation (advanced at
+  // its start), as step() computes it after the push.
+  const MotionStream::Between between = [&](const MotionStream& s) { return o_.max_correction > 0 ? correction(s, sim_.vx, sim_.vz, sim_.q) : Ground{}; };
+  const auto score_of = [&](const MatchIndex::Match& m) { return limit ? stream_.join_score(m.row + 1, between) : 0.0; };
+  const auto join_ok = [&](double score) { return !limit || score <= stream_.max_join_score(); };
+  // A row whose join would break a foot lock (MotionStream::lock_strain) is refused like a join
+  // above the limit, except right after a sharp change of request (a reversal must turn, planted
+  // feet or not: refusing there cost 5 of 12 scripted reversals their facing within 1 s). When
+  // every row that beats the incumbent breaks a lock, the incumbent plays on.
+  // Nor where the incumbent nears the end margin: refusing there forced joins at its end (1.04).
+  const DatabaseRows& rows = stream_.rows();
+  const int left = rows.clip(r).num_frames() - 1 - rows.frame(r);
+  const bool locks = o_.max_lock_strain > 0 && !sharp && left * dt_ > 3 * o_.end_margin;
+  const auto keeps_locks = [&](const MatchIndex::Match& m) { return !locks || stream_.lock_strain(m.row + 1) <= o_.max_lock_strain; };
+  const double best_score = score_of(best);
+  if (join_ok(best_score) && keeps_locks(best)) return best;
   // A full scan, made only when the best is refused (a few percent of the switches); wider where
   // the incumbent must leave (its clip ends), as every row then competes.
+  // Where the incumbent cannot play on and every row is refused: the best whose join is allowed
+  // (breaking a lock), else the lowest-scoring one.
+  MatchIndex::Match lowest = best, joins = join_ok(best_score) ? best : MatchIndex::Match{};
+  double lowest_score = best_score;
   for (const MatchIndex::Match& m : search_->index().best(query_, incumbent_ok ? 16 : 256)) {
     if (m.row == best.row || (m.row >= r - skip_ && m.row <= r + skip_)) continue;
     if (incumbent_ok && m.cost + static_cast<float>(o_.continue_bias) >= inc.cost) break;  // best first: no more beat it
-    const double score = stream_.join_score(m.row + 1, between);
-    if (score <= stream_.max_join_score()) return m;
+    const double score = score_of(m);
+    if (join_ok(score) && keeps_locks(m)) return m;
+    if (join_ok(score) && joins.row < 0) joins = m;
     if (score < lowest_score) {
       lowest_score = score;
       lowest = m;
     }
   }
-  return incumbent_ok ? MatchIndex::Match{} : lowest;
+  return incumbent_ok ? MatchIndex::Match{} : joins.row >= 0 ? joins : lowest;
 }
 
 Ground Matching::correction(const MotionStream& s, double svx, double svz, double syaw) const {

@@ -55,7 +55,8 @@ const Fields<MatchTuning>& match_fields() {
                                         {"ignore_surrounding", &MatchTuning::ignore_surrounding}, {"end_margin", &MatchTuning::end_margin},
                                         {"change_velocity", &MatchTuning::change_velocity},       {"change_facing", &MatchTuning::change_facing},
                                         {"clamp_distance", &MatchTuning::clamp_distance},         {"max_correction", &MatchTuning::max_correction},
-                                        {"correction_time", &MatchTuning::correction_time},       {"travel_lead", &MatchTuning::travel_lead}};
+                                        {"correction_time", &MatchTuning::correction_time},       {"travel_lead", &MatchTuning::travel_lead},
+                                        {"max_lock_strain", &MatchTuning::max_lock_strain}};
   return f;
 }
 

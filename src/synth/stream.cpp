@@ -152,6 +152,37 @@ void MotionStream::emit(Pose p) {
   ++emitted_;
 }
 
+double MotionStream::lock_strain(int row) const {
+  SEGUE_ASSERT(row_ >= 0 && row >= 0 && row < rows_.db().info.frames, "lock_strain before start, or row out of range");
+  if (feet_[0] < 0 || unlock_units_ <= 0) return 0;
+  const bool jumped = row != row_ + 1 || !rows_.next_in_clip(row_);
+  const Pose p = pose(row, jumped ? rows_.jump(m_, row_, row) : m_);
+  const Clip& c = rows_.clip(row);
+  const int f = rows_.frame(row);
+  std::vector<Vec3> t(static_cast<std::size_t>(J_));
+  for (int j = 0; j < J_; ++j) t[static_cast<std::size_t>(j)] = j == 0 ? p.root : c.translation(f, j);
+  std::vector<Quat> wr(static_cast<std::size_t>(J_));
+  std::vector<Vec3> wp(static_cast<std::size_t>(J_));
+  fk_frame(rows_.db().skeleton, p.r, t, wr, wp);
+  // Feet in contact in the target frame or within the join's first frames (a contact that begins
+  // while the offsets decay locks short of where the motion then takes the foot).
+  unsigned bits = 0;
+  for (int q = row, k = 0; k <= kStrainFrames; ++k, ++q) {
+    bits |= rows_.db().contacts[q];
+    if (!rows_.next_in_clip(q)) break;
+  }
+  double worst = 0;
+  for (int s = 0; s < 2; ++s) {
+    if (!((bits >> s) & 1) || (unlocked_[s] && !locked_[s])) continue;
+    // Locked: held where it is; about to lock: where the output's foot is now (the join's
+    // offsets keep the first frames near it).
+    const Vec3 held = locked_[s] ? lock_[s] : placed_[s];
+    const Vec3 foot = wp[static_cast<std::size_t>(feet_[s])];
+    worst = std::max(worst, std::hypot(held.x - foot.x, held.z - foot.z) / unlock_units_);
+  }
+  return worst;
+}
+
 double MotionStream::join_score(int row, const Between& between) const {
   SEGUE_ASSERT(row_ >= 0 && row >= 0 && row < rows_.db().info.frames, "join_score before start, or row out of range");
   if (!rows_.next_in_clip(row)) return std::numeric_limits<double>::infinity();
@@ -205,6 +236,7 @@ void MotionStream::lock_feet() {
     }
     goal.y = here.y;
     here_prev_[s] = here;
+    placed_[s] = goal;
     // The legs are separate branches: one forward pass serves both.
     if (length(goal - here) > 0) two_bone_ik(sk, frame_, 0, hip_[s], knee_[s], feet_[s], goal, wr_, wp_);
   }

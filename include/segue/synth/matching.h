@@ -43,7 +43,11 @@ struct MatchTuning {
   double clamp_distance = 0.15;      // metres: the simulation's furthest from the character
   double max_correction = 300;       // degrees per second toward the simulated travel (0: off)
   double correction_time = 0.1;      // seconds: the travel miss corrected per second is miss / this
-  double travel_lead = 90;           // degrees the simulated travel may lead its facing (180: a straight spring)
+  // Refuse a switch that would leave a planted foot further than this share of the unlock radius
+  // from where the new frame puts it (MotionStream::lock_strain), taking the next best row, or
+  // playing on; not right after a sharp change of request (change_velocity, change_facing). 0: off.
+  double max_lock_strain = 1.0;
+  double travel_lead = 90;  // degrees the simulated travel may lead its facing (180: a straight spring)
 };
 
 // The searchable database: features normalized over every row, frames a search may land on, and
@@ -121,7 +125,7 @@ class Matching {
   Matching(const MotionDatabase& db, std::shared_ptr<const MatchSearch> s, const MatchOptions& o);
   void make_query(int row, const Ground& here);
   void reset_simulation();
-  MatchIndex::Match guarded(const MatchIndex::Match& best, const MatchIndex::Match& inc, bool incumbent_ok, int r) const;
+  MatchIndex::Match guarded(const MatchIndex::Match& best, const MatchIndex::Match& inc, bool incumbent_ok, int r, bool sharp) const;
   Ground correction(const MotionStream& s, double svx, double svz, double syaw) const;
   std::vector<double> trajectory_times() const;
 

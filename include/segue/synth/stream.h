@@ -82,6 +82,13 @@ class MotionStream {
   // join_score(row) <= max_join_score (always, without a limit).
   bool join_allowed(int row, const Between& between = {}) const;
   double max_join_score() const { return o_.max_join_score; }
+  // How far a jump to `row` at the next frame would leave a planted foot from where the target
+  // frame puts it, as a share of the unlock radius, for feet in contact in `row`: a locked one
+  // from its lock, one about to lock from where the output's foot is now (0: none, or no radius). Above 1, the lock breaks once the join's offsets have decayed and
+  // the foot slides to the motion's during the contact: what matching's skate was made of. The
+  // target pose without offsets, its placement as the jump makes it; one forward pass.
+  double lock_strain(int row) const;
+  static constexpr int kStrainFrames = 4;  // lock_strain: contacts this many frames after the target count
 
  private:
   MotionStream(const DatabaseRows& rows, const MotionDatabase& db, const StreamOptions& options);
@@ -119,6 +126,7 @@ class MotionStream {
   Vec3 rel_x_[2], rel_v_[2];           // at the release: goal - motion's foot on the ground plane, and its velocity
   double rel_t_[2] = {0, 0};           // seconds since the release
   Vec3 here_prev_[2];                  // the motion's foot last frame
+  Vec3 placed_[2];                     // where the output's foot is (the IK goal; the motion's when free)
   std::vector<Quat> wr_;
   std::vector<Vec3> wp_;
   // The output's last two frames' rotations (last_ is the current frame), for join scores.
