@@ -201,10 +201,7 @@ void Matching::step(const SteerInput& in) {
   const bool sharp = std::hypot(vdx - last_vx_, vdz - last_vz_) * unit_m_ > o_.change_velocity ||
       std::fabs(std::remainder(in.yaw - last_yaw_, 2 * kPi)) > o_.change_facing * kPi / 180;
   int next = -1;
-  // A jump the frame after another is not searched for while the incumbent may play on: the
-  // first join's score (two frames, synth/join_score.h) was judged on playing on.
-  const bool just_jumped = !switches_.empty() && switches_.back().output_frame == frames_ - 1;
-  if ((timer_ <= 0 || sharp || !incumbent_ok) && !(just_jumped && incumbent_ok)) {
+  if (timer_ <= 0 || sharp || !incumbent_ok) {
     last_vx_ = vdx;
     last_vz_ = vdz;
     last_yaw_ = in.yaw;
