@@ -213,10 +213,10 @@ void Matching::step(const SteerInput& in) {
     query_us_sum_ += query_us_.back();
     timer_ = o_.search_interval;
     if (best.row >= 0 && best.row != r) {
-      const MatchIndex::Match pick = guarded(best, inc, incumbent_ok, r, sharp);
+      const auto [pick, predicted] = guarded(best, inc, incumbent_ok, r, sharp);
       if (pick.row >= 0) {
         next = pick.row + 1;  // allowed rows play on (MatchSearch::build)
-        switches_.push_back({frames_, r, next, inc.cost, pick.cost});
+        switches_.push_back({frames_, r, next, inc.cost, pick.cost, predicted});
       } else {
         timer_ = 0;  // every better row's join refused: play on and search again next frame
       }
@@ -231,13 +231,15 @@ void Matching::step(const SteerInput& in) {
 // The search's best row, or (its join refused by the stream, StreamOptions::max_join_score) the
 // best of the next rows that still beat the incumbent and whose join is allowed; none: no row
 // (play on), or where the incumbent cannot play on, the lowest-scoring of them.
-MatchIndex::Match Matching::guarded(const MatchIndex::Match& best, const MatchIndex::Match& inc, bool incumbent_ok, int r, bool sharp) const {
+std::pair<MatchIndex::Match, double> Matching::guarded(const MatchIndex::Match& best, const MatchIndex::Match& inc, bool incumbent_ok, int r,
+                                                       bool sharp) const {
   const bool limit = stream_.max_join_score() > 0;
-  if (!limit && o_.max_lock_strain <= 0) return best;
+  constexpr double none = std::numeric_limits<double>::quiet_NaN();
+  if (!limit && o_.max_lock_strain <= 0) return {best, none};
   // The correction step() applies after the jump's frame: this step's simulation (advanced at
   // its start), as step() computes it after the push.
   const MotionStream::Between between = [&](const MotionStream& s) { return o_.max_correction > 0 ? correction(s, sim_.vx, sim_.vz, sim_.q) : Ground{}; };
-  const auto score_of = [&](const MatchIndex::Match& m) { return limit ? stream_.join_score(m.row + 1, between) : 0.0; };
+  const auto score_of = [&](const MatchIndex::Match& m) { return limit ? stream_.join_score(m.row + 1, between) : none; };
   const auto join_ok = [&](double score) { return !limit || score <= stream_.max_join_score(); };
   // A row whose join would break a foot lock (MotionStream::lock_strain) is refused like a join
   // above the limit, except right after a sharp change of request (a reversal must turn, planted
@@ -249,25 +251,29 @@ MatchIndex::Match Matching::guarded(const MatchIndex::Match& best, const MatchIn
   const bool locks = o_.max_lock_strain > 0 && !sharp && left * dt_ > 3 * o_.end_margin;
   const auto keeps_locks = [&](const MatchIndex::Match& m) { return !locks || stream_.lock_strain(m.row + 1) <= o_.max_lock_strain; };
   const double best_score = score_of(best);
-  if (join_ok(best_score) && keeps_locks(best)) return best;
+  if (join_ok(best_score) && keeps_locks(best)) return {best, best_score};
   // A full scan, made only when the best is refused (a few percent of the switches); wider where
   // the incumbent must leave (its clip ends), as every row then competes.
   // Where the incumbent cannot play on and every row is refused: the best whose join is allowed
   // (breaking a lock), else the lowest-scoring one.
   MatchIndex::Match lowest = best, joins = join_ok(best_score) ? best : MatchIndex::Match{};
-  double lowest_score = best_score;
+  double lowest_score = best_score, joins_score = best_score;
   for (const MatchIndex::Match& m : search_->index().best(query_, incumbent_ok ? 16 : 256)) {
     if (m.row == best.row || (m.row >= r - skip_ && m.row <= r + skip_)) continue;
     if (incumbent_ok && m.cost + static_cast<float>(o_.continue_bias) >= inc.cost) break;  // best first: no more beat it
     const double score = score_of(m);
-    if (join_ok(score) && keeps_locks(m)) return m;
-    if (join_ok(score) && joins.row < 0) joins = m;
+    if (join_ok(score) && keeps_locks(m)) return {m, score};
+    if (join_ok(score) && joins.row < 0) {
+      joins = m;
+      joins_score = score;
+    }
     if (score < lowest_score) {
       lowest_score = score;
       lowest = m;
     }
   }
-  return incumbent_ok ? MatchIndex::Match{} : joins.row >= 0 ? joins : lowest;
+  if (incumbent_ok) return {MatchIndex::Match{}, none};
+  return joins.row >= 0 ? std::pair{joins, joins_score} : std::pair{lowest, lowest_score};
 }
 
 Ground Matching::correction(const MotionStream& s, double svx, double svz, double syaw) const {

@@ -2,6 +2,7 @@
 #include "segue/synth/synthesizer.h"
 #include "segue/clip/units.h"
 #include "segue/synth/inputs.h"
+#include "segue/synth/matching.h"
 #include "segue/synth/steering.h"
 
 #include <cmath>
@@ -600,6 +601,48 @@ TEST(Synth, AJoinsPredictedScoreIsTheReportsScore) {
     s.push(rows[k]);
   }
   EXPECT_GT(checked, 10u);
+}
+
+// Matching's joins as predicted before each switch (Matching::Switch::predicted_join) are the
+// report's scores (a prediction that advanced its simulation one frame too far let a predicted
+// 0.99 join become 1.04). Bandai dataset-2, the README's turns and a run reversal.
+TEST(Synth, MatchingsPredictedJoinsAreTheReportsScores) {
+  const MotionDatabase* db = bandai_db();
+  if (!db) GTEST_SKIP() << "shared data absent";
+  std::size_t checked = 0;
+  for (const auto& script : {std::vector<SynthOptions::SteerCommand>{{0, 0, 1.3}, {2, kPi / 2, 1.3}, {4, kPi, 2.5}, {6, 1.5 * kPi, 1.3}, {8, 0, 3.5}},
+                             std::vector<SynthOptions::SteerCommand>{{0, 0, 3.5}, {3, kPi, 3.5}}}) {
+    MatchOptions mo;
+    auto created = Matching::create(*db, mo);
+    ASSERT_TRUE(created.ok()) << created.error().to_string();
+    Matching& m = *created;
+    const int n = 300;
+    const double dt = db->clips.front().frame_time();
+    Clip clip(db->skeleton.num_joints(), n, dt);
+    std::vector<int> rows{m.stream().row()};
+    m.stream().copy_to(clip, 0);
+    for (int k = 1; k < n; ++k) {
+      SteerInput in;
+      for (const SynthOptions::SteerCommand& c : script)
+        if (c.time <= k * dt) in = {c.yaw, c.speed};
+      m.step(in);
+      m.stream().copy_to(clip, k);
+      rows.push_back(m.stream().row());
+    }
+    SynthReport rep;
+    const DatabaseRows dr(*db);
+    for (const Matching::Switch& w : m.switches())
+      rep.transitions.push_back({w.output_frame, db->info.clips[dr.clip_of(w.from)], db->info.clips[dr.clip_of(w.to)], dr.frame(w.from), dr.frame(w.to), 0, 0});
+    measure_quality(*db, clip, rows, rep);
+    ASSERT_EQ(rep.transitions.size(), m.switches().size());
+    for (std::size_t t = 0; t < rep.transitions.size(); ++t) {
+      const double p = m.switches()[t].predicted_join;
+      if (!std::isfinite(p) || m.switches()[t].output_frame + 2 >= n) continue;
+      EXPECT_NEAR(p, rep.transitions[t].discontinuity, 1e-9) << "switch at output frame " << m.switches()[t].output_frame;
+      ++checked;
+    }
+  }
+  EXPECT_GT(checked, 20u);
 }
 
 // Joins at most 1.0 in every mode on unseen data (issue 29: ten 60 s walks on Bandai had 12 of 618

@@ -16,6 +16,7 @@
 // Cost per frame: O(joints) for the stream, plus one search per `search_interval` (micro-seconds:
 // match/search.h). Many characters share one MatchSearch.
 #include <array>
+#include <limits>
 #include <memory>
 #include <string>
 #include <vector>
@@ -94,10 +95,13 @@ class Matching {
 
   const MotionStream& stream() const { return stream_; }
   int frames() const { return frames_; }
-  // Switches so far: output frame, from row, to row, cost before and after (normalized feature units).
+  // Switches so far: output frame, from row, to row, cost before and after (normalized feature
+  // units), and the join's score as predicted before it was made (MotionStream::join_score; NaN
+  // without a join limit): the report's discontinuity for it, exactly.
   struct Switch {
     int output_frame, from, to;
     float cost_before, cost_after;
+    double predicted_join = std::numeric_limits<double>::quiet_NaN();
   };
   const std::vector<Switch>& switches() const { return switches_; }
   // Wall time of every search so far, micro-seconds.
@@ -125,7 +129,8 @@ class Matching {
   Matching(const MotionDatabase& db, std::shared_ptr<const MatchSearch> s, const MatchOptions& o);
   void make_query(int row, const Ground& here);
   void reset_simulation();
-  MatchIndex::Match guarded(const MatchIndex::Match& best, const MatchIndex::Match& inc, bool incumbent_ok, int r, bool sharp) const;
+  // The row to switch to (none: play on) and its join's predicted score.
+  std::pair<MatchIndex::Match, double> guarded(const MatchIndex::Match& best, const MatchIndex::Match& inc, bool incumbent_ok, int r, bool sharp) const;
   Ground correction(const MotionStream& s, double svx, double svz, double syaw) const;
   std::vector<double> trajectory_times() const;
 
