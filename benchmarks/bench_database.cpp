@@ -303,7 +303,7 @@ int main() {
   FeatureWeights w;
   w.length_unit = 0.017;  // any: speed does not depend on it
   const FrameFeatures F = compute_features(db->skeleton, ptrs, w);
-  double ref_rate = 0, kernel_rate = 0;
+  double ref_rate = 0, kernel_rate = 0, flops = 0;
   {
     const int n = F.num_frames, m = 600, step = n / m;
     double sum = 0;
@@ -315,6 +315,11 @@ int main() {
   }
   {
     const DistanceKernel k(F);
+    // Floating-point operations a pair, counted from the kernel's units (graph/distance.cpp's
+    // eval; a multiply-add 2, a compare none): a rotation (4 values) 4 differences, 7 for the
+    // squared chord, 1 for its complement, 1 weight, 14 for the degree-6 polynomial and 2 to
+    // accumulate, 29 in all; any other value a difference and a multiply-add, 3.
+    for (const DistanceKernel::Unit& u : k.units()) flops += u.kind == 4 ? 29.0 : 3.0 * u.kind;
     const int n = k.num_frames(), tiles = k.num_tiles();
     const auto t = Clock::now();
     std::vector<float> mins(static_cast<std::size_t>((n + 63) / 64));
@@ -331,8 +336,8 @@ int main() {
       }
     });
     kernel_rate = static_cast<double>(n) * n / since(t);
-    std::printf("raw kernel (all cores, no scan): %.0f million pairs/s = %.0f GFLOP/s at 826 flops per pair (22 joints)\n", kernel_rate / 1e6,
-                kernel_rate * 826 / 1e9);
+    std::printf("raw kernel (all cores, no scan): %.0f million pairs/s = %.0f GFLOP/s at %.0f flops per pair (counted from the kernel's %zu units)\n",
+                kernel_rate / 1e6, kernel_rate * flops / 1e9, flops, k.units().size());
   }
   const double bandai_rate = static_cast<double>(bandai->counts.pairs) / bandai->times.pairs;
   std::printf("speed-up of the build's scan over the reference: %.0fx (raw kernel %.0fx)\n", bandai_rate / ref_rate, kernel_rate / ref_rate);
@@ -343,9 +348,9 @@ int main() {
     const double scan_evals = static_cast<double>(bandai->work.pairs) / bandai->times.pairs;
     std::printf(
         "this machine's floating-point bound (%u hardware threads, %d-lane float multiply-adds, 16 chains each, measured): %.1f GFLOP/s;\n"
-        "  the build's every-frame scan of (i) evaluates %.0f million pairs/s: %.1f GFLOP/s at 826 flops each, %.0f%% of the bound; the raw kernel %.0f%%\n",
-        std::thread::hardware_concurrency(), lanes, bound / 1e9, scan_evals / 1e6, scan_evals * 826 / 1e9, 100 * scan_evals * 826 / bound,
-        100 * kernel_rate * 826 / bound);
+        "  the build's every-frame scan of (i) evaluates %.0f million pairs/s: %.1f GFLOP/s at %.0f flops each, %.0f%% of the bound; the raw kernel %.0f%%\n",
+        std::thread::hardware_concurrency(), lanes, bound / 1e9, scan_evals / 1e6, scan_evals * flops / 1e9, flops, 100 * scan_evals * flops / bound,
+        100 * kernel_rate * flops / bound);
   }
 
   // (ii) One hour: mirrored and time-warped copies. (SEGUE_BENCH_FRAMES=N: N frames instead.)
