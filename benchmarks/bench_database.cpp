@@ -30,6 +30,7 @@
 #include <filesystem>
 #include <fstream>
 #include <string>
+#include <mutex>
 #include <thread>
 #include <vector>
 
@@ -117,8 +118,8 @@ double peak_mib() {
 // (clips grow with the hours: this set's clips per hour). Two parts (graph/clip_pair_bests.h): the
 // nearest-clip lists, at most 2 x kKeep 16-byte entries and two 32-byte headers per clip and
 // thread, plus two 4-byte limits and the descents' heap of kKeep floats per clip: linear in the
-// clips; and the groups, per clip and group of kGroup clips two 12-byte candidates per thread and
-// two 4-byte thresholds: clips^2 / kGroup. The lists part is projected from its measured bytes a
+// clips; and the groups, one copy shared by the threads, per clip and group of kGroup clips two
+// 12-byte candidates and two 4-byte thresholds (and 4,096 lock stripes): clips^2 / kGroup. The lists part is projected from its measured bytes a
 // clip, the groups part exactly. Beside it, the layout before it: every ordered pair of clips'
 // best (12 bytes) in each thread's scan and in the merged one, and per pair a cut, a best cut and
 // a threshold (4 bytes each).
@@ -126,7 +127,7 @@ void connect_state(const ScanWork& w, double hours) {
   if (w.clips == 0) return;
   const double mib = 1048576.0, c = w.clips;
   const int threads = worker_threads(0);
-  const auto groups = [&](double clips) { return clips * std::ceil(clips / ClipPairBests::kGroup) * (2.0 * 12 * threads + 2.0 * 4); };
+  const auto groups = [&](double clips) { return clips * std::ceil(clips / ClipPairBests::kGroup) * (2.0 * 12 + 2.0 * 4) + 4096.0 * sizeof(std::mutex); };
   const auto dense = [&](double clips) { return clips * clips * (12.0 * (threads + 1) + 12.0); };
   const double lists = static_cast<double>(w.connect_bytes) - groups(c);
   std::printf(

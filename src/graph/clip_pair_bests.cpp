@@ -6,13 +6,14 @@
 
 namespace segue {
 
-void ClipPairBests::reset(int clips, int keep) {
+void ClipPairBests::reset(int clips, int keep, bool grouped) {
   SEGUE_ASSERT(clips >= 0 && keep >= 1, "ClipPairBests: a clip count and a positive keep");
   clips_ = clips;
   keep_ = keep;
   out_.assign(static_cast<std::size_t>(clips), List{});
   in_.assign(static_cast<std::size_t>(clips), List{});
-  groups_ = (clips + kGroup - 1) / kGroup;
+  grouped_ = grouped;
+  groups_ = grouped ? (clips + kGroup - 1) / kGroup : 0;
   const std::size_t cells = static_cast<std::size_t>(clips) * static_cast<std::size_t>(groups_);
   out_group_.assign(cells, Candidate{0, 0, kNoCandidate});
   in_group_.assign(cells, Candidate{0, 0, kNoCandidate});
@@ -52,6 +53,7 @@ bool ClipPairBests::offer(int a, int b, const Candidate& c) {
   const bool o = out_[static_cast<std::size_t>(a)].offer(b, c, keep_);
   const bool i = in_[static_cast<std::size_t>(b)].offer(a, c, keep_);
   bool g = false;
+  if (!grouped_) return o || i;
   if (Candidate& x = out_group_at(a, group_of(b)); better(c, x)) {
     x = c;
     g = true;
@@ -76,6 +78,7 @@ void ClipPairBests::merge(const ClipPairBests& o) {
     for (const Entry& x : o.in_[static_cast<std::size_t>(b)].e) offer(x.other, b, x.c);
   // A group's best is the best of its pair too: offered like the lists' entries (clips from the
   // candidate's frames are not known here, so through the group's cell).
+  if (!grouped_ || !o.grouped_) return;
   for (int a = 0; a < clips_; ++a)
     for (int g = 0; g < groups_; ++g)
       if (const Candidate& x = o.out_group(a, g); better(x, out_group_at(a, g))) out_group_at(a, g) = x;
@@ -88,7 +91,7 @@ void ClipPairBests::grow(int clips) {
   SEGUE_ASSERT(clips >= clips_, "ClipPairBests::grow: clips only grow");
   out_.resize(static_cast<std::size_t>(clips));
   in_.resize(static_cast<std::size_t>(clips));
-  const int groups = (clips + kGroup - 1) / kGroup;
+  const int groups = grouped_ ? (clips + kGroup - 1) / kGroup : 0;
   const auto relayout = [&](const std::vector<Candidate>& old) {
     std::vector<Candidate> m(static_cast<std::size_t>(clips) * static_cast<std::size_t>(groups), Candidate{0, 0, kNoCandidate});
     for (int c = 0; c < clips_; ++c)

@@ -469,8 +469,21 @@ class PairScanRun {
   void lower_limits(int a, int b, const ClipPairBests& mine) {
     lower(out_limit_[static_cast<std::size_t>(a)], mine.out_limit(a));
     lower(in_limit_[static_cast<std::size_t>(b)], mine.in_limit(b));
-    lower(out_group_thr(a, ClipPairBests::group_of(b)), mine.out_group(a, ClipPairBests::group_of(b)).distance);
-    lower(in_group_thr(ClipPairBests::group_of(a), b), mine.in_group(ClipPairBests::group_of(a), b).distance);
+  }
+  // c of clips a -> b into the shared group bests (a cell only ever improves, under its stripe's
+  // lock; the thresholds are read without one).
+  void offer_group(int a, int b, const Candidate& c) {
+    const int ga = ClipPairBests::group_of(a), gb = ClipPairBests::group_of(b);
+    const std::size_t cells[2] = {(static_cast<std::size_t>(a) * static_cast<std::size_t>(G_) + static_cast<std::size_t>(gb)) * 2,
+                                  (static_cast<std::size_t>(b) * static_cast<std::size_t>(G_) + static_cast<std::size_t>(ga)) * 2 + 1};
+    for (const std::size_t q : cells) {
+      if (c.distance > group_thr_[q].load(std::memory_order_relaxed)) continue;
+      std::lock_guard<std::mutex> lock(group_locks_[q % group_locks_.size()]);
+      if (better(c, group_best_[q])) {
+        group_best_[q] = c;
+        lower(group_thr_[q], c.distance);
+      }
+    }
   }
 
   const PairScan& s_;
@@ -499,6 +512,8 @@ class PairScanRun {
   // Per clip and group of clips (ClipPairBests::groups), the best so far from the clip into the
   // group and from the group into the clip, interleaved; a group's best can only be beaten below it.
   mutable std::vector<std::atomic<float>> group_thr_;
+  std::vector<Candidate> group_best_;    // the cells' candidates, laid out as group_thr_
+  std::vector<std::mutex> group_locks_;  // stripes over the cells
   std::atomic<std::size_t> next_{0};
   std::atomic<long long> done_{0};
   double seed_seconds_ = 0;
@@ -576,6 +591,8 @@ PairScanRun::PairScanRun(const PairScan& s, std::span<const int> items, int firs
   }
   group_thr_ = std::vector<std::atomic<float>>(static_cast<std::size_t>(C_) * static_cast<std::size_t>(G_) * 2);
   for (auto& t : group_thr_) t.store(3.4e38f, std::memory_order_relaxed);
+  group_best_.assign(group_thr_.size(), Candidate{0, 0, kNoCandidate});
+  group_locks_ = std::vector<std::mutex>(4096);
 }
 
 // Each clip's connect limits start from candidates found by descent (when the local-maxima rule
@@ -686,10 +703,19 @@ CandidateScan PairScanRun::run() {
 }
 
 CandidateScan PairScanRun::collect(std::vector<CandidateScan>& parts) {
-  long long connect = seed_bytes_ + static_cast<long long>((out_limit_.size() + in_limit_.size() + group_thr_.size()) * sizeof(std::atomic<float>));
+  long long connect = seed_bytes_ +
+      static_cast<long long>((out_limit_.size() + in_limit_.size() + group_thr_.size()) * sizeof(std::atomic<float>) + group_best_.size() * sizeof(Candidate) +
+                             group_locks_.size() * sizeof(std::mutex));
   for (const CandidateScan& p : parts) connect += static_cast<long long>(p.pair_best.bytes());
   CandidateScan all = std::move(parts[0]);
   for (std::size_t t = 1; t < parts.size(); ++t) all.merge(std::move(parts[t]));
+  // The threads' lists and the shared groups into one set with both (exact: each is a set of
+  // pairs' bests, and offering them rebuilds the whole's; ClipPairBests).
+  ClipPairBests both(C_);
+  both.merge(all.pair_best);
+  for (const Candidate& c : group_best_)
+    if (c.distance < kNoCandidate) both.offer(clip_[static_cast<std::size_t>(c.from)], clip_[static_cast<std::size_t>(c.to)], c);
+  all.pair_best = std::move(both);
   all.work.seed_seconds = seed_seconds_;
   all.work.connect_bytes = connect;
   all.work.clips = C_;
@@ -721,6 +747,7 @@ TileScanner::TileScanner(PairScanRun& run, CandidateScan& out)
       inf_(ld_ + 2, std::numeric_limits<float>::infinity()),
       found_(PairScan::kBlock + 16) {
   out_.grow(run.C_);
+  out_.pair_best.reset(run.C_, ClipPairBests::kKeep, false);  // the groups are the run's (PairScanRun::offer_group)
 }
 
 void TileScanner::scan_item(int item) {
@@ -944,6 +971,7 @@ void TileScanner::offer(int a, int b, const Candidate& c) {
   PairScanRun& R = run_;
   if (a == b || c.distance > R.best_cut(a, b) || c.distance > R.connect_limit(a, b)) return;
   if (out_.pair_best.offer(a, b, c)) R.lower_limits(a, b, out_.pair_best);
+  R.offer_group(a, b, c);
 }
 
 void TileScanner::deliver(int block) {

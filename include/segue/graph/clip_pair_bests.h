@@ -13,7 +13,8 @@
 //
 // Memory: nearest is clips x 2 x keep entries (16 bytes), linear in the clips; groups are
 // clips^2 / kGroup x 2 candidates (12 bytes): the best of every ordered pair of clips was
-// clips^2 x 12 bytes per scan and per thread (38 GB at forty hours), groups divide it by 64.
+// clips^2 x 12 bytes per scan and per thread (38 GB at forty hours), groups divide it by 64. A
+// scan's threads keep lists only (grouped() false) and share one copy of the groups.
 //
 // Exact under any split of the work: a part's lists hold, per clip, the best `keep` among the
 // clip pairs it saw, each at its best so far. The true best `keep` of a clip are each the best of
@@ -35,7 +36,10 @@ class ClipPairBests {
   static constexpr int kGroup = 64;  // clips per group
   ClipPairBests() = default;
   explicit ClipPairBests(int clips, int keep = kKeep) { reset(clips, keep); }
-  void reset(int clips, int keep = kKeep);
+  // grouped false: the nearest-clip lists only (a scan's threads share one copy of the groups,
+  // PairScanRun, and merge their lists into one that has them).
+  void reset(int clips, int keep = kKeep, bool grouped = true);
+  bool grouped() const { return grouped_; }
   int clips() const { return clips_; }
   int keep() const { return keep_; }
   bool empty() const { return clips_ == 0; }
@@ -56,7 +60,7 @@ class ClipPairBests {
   const Candidate& in_group(int g, int b) const {
     return in_group_[static_cast<std::size_t>(b) * static_cast<std::size_t>(groups_) + static_cast<std::size_t>(g)];
   }
-  void merge(const ClipPairBests& other);  // same clip count, or this one empty
+  void merge(const ClipPairBests& other);  // same clip count, or this one empty; other's groups only if both have them
   void grow(int clips);                    // clips added at the end keep the lists
   // Each pair of clips held by either list, once, sorted by (from, to).
   std::vector<Candidate> entries() const;
@@ -94,6 +98,7 @@ class ClipPairBests {
   Candidate& out_group_at(int a, int g) { return out_group_[static_cast<std::size_t>(a) * static_cast<std::size_t>(groups_) + static_cast<std::size_t>(g)]; }
   Candidate& in_group_at(int g, int b) { return in_group_[static_cast<std::size_t>(b) * static_cast<std::size_t>(groups_) + static_cast<std::size_t>(g)]; }
   int clips_ = 0, keep_ = kKeep, groups_ = 0;
+  bool grouped_ = true;
   std::vector<List> out_, in_;
   std::vector<Candidate> out_group_, in_group_;  // clips x groups each (row: the clip)
 };
