@@ -116,9 +116,8 @@ double peak_mib() {
 
 // The connect rule's state (ScanWork::connect_bytes, measured) and its projection to forty hours
 // (clips grow with the hours: this set's clips per hour). Two parts (graph/clip_pair_bests.h): the
-// nearest-clip lists, at most 2 x kKeep 16-byte entries and two 32-byte headers per clip and
-// thread, plus two 4-byte limits and the descents' heap of kKeep floats per clip: linear in the
-// clips; and the groups, one copy shared by the threads, per clip and group of kGroup clips two
+// nearest-clip lists, at most 2 x kKeep 16-byte entries per clip and thread, with the limits and
+// the descents' heaps: linear in the clips; and the groups, one copy shared by the threads, per clip and group of kGroup clips two
 // 12-byte candidates and two 4-byte thresholds (and 4,096 lock stripes): clips^2 / kGroup. The lists part is projected from its measured bytes a
 // clip, the groups part exactly. Beside it, the layout before it: every ordered pair of clips'
 // best (12 bytes) in each thread's scan and in the merged one, and per pair a cut, a best cut and
@@ -135,11 +134,8 @@ void connect_state(const ScanWork& w, double hours) {
       static_cast<double>(w.connect_bytes) / mib, w.clips, lists / mib, groups(c) / mib, threads, dense(c) / mib);
   if (hours <= 0) return;
   const double c40 = c * 40 / hours;
-  const double full_lists = c40 * (threads * 2.0 * (ClipPairBests::kKeep * 16 + 32) + 8 + ClipPairBests::kKeep * 4);
-  std::printf(
-      "  projected at forty hours (%.0f clips): %.0f MiB (lists %.0f, at most %.0f with every list full; groups %.0f), against %.1f GiB in the per-pair "
-      "layout\n",
-      c40, (lists * c40 / c + groups(c40)) / mib, lists * c40 / c / mib, full_lists / mib, groups(c40) / mib, dense(c40) / (1024 * mib));
+  std::printf("  projected at forty hours (%.0f clips): %.0f MiB (lists %.0f, groups %.0f), against %.1f GiB in the per-pair layout\n", c40,
+              (lists * c40 / c + groups(c40)) / mib, lists * c40 / c / mib, groups(c40) / mib, dense(c40) / (1024 * mib));
 }
 
 void report(const char* what, const DatabaseInfo& i, double peak, double hours = 0) {

@@ -746,8 +746,10 @@ TileScanner::TileScanner(PairScanRun& run, CandidateScan& out)
       col_part_(run.bounded_ ? ld_ : 0),
       inf_(ld_ + 2, std::numeric_limits<float>::infinity()),
       found_(PairScan::kBlock + 16) {
-  out_.grow(run.C_);
-  out_.pair_best.reset(run.C_, ClipPairBests::kKeep, false);  // the groups are the run's (PairScanRun::offer_group)
+  // Lists only: the groups are the run's (PairScanRun::offer_group). Not through grow(), which
+  // would allocate a thread's copy of them first (clips^2 / 32 candidates).
+  out_.clips = run.C_;
+  out_.pair_best.reset(run.C_, ClipPairBests::kKeep, false);
 }
 
 void TileScanner::scan_item(int item) {
